@@ -1,0 +1,34 @@
+"""jumpcheck: check jump conditions at moving discontinuities in thin bodies.
+
+>>> import jumpcheck
+>>> report = jumpcheck.check("samples/string-cayley.json")   # doctest: +SKIP
+>>> report.passed, report.cases[0].supplies["E"].mean          # doctest: +SKIP
+
+The command line (``jumpcheck validate``) and the renderers are loaded only
+when used: importing jumpcheck imports neither click nor rich.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from .errors import JumpcheckError
+
+__version__ = "0.1.0"
+
+__all__ = ["JumpcheckError", "Report", "__version__", "check", "check_many", "load"]
+
+if TYPE_CHECKING:
+    from .api import check, check_many
+    from .documents import load
+    from .report import Report
+
+_LAZY = {"check": "api", "check_many": "api", "load": "documents", "Report": "report"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module 'jumpcheck' has no attribute {name!r}")

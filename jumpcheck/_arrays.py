@@ -1,0 +1,118 @@
+"""Coercion of input values to float64 arrays with a leading sample axis.
+
+Every array field of a document has a *kind* that fixes its trailing shape;
+the leading axis counts samples (length N, or 1 for a value that broadcasts):
+
+========  ==================  =================================
+kind      accepted input      stored as
+========  ==================  =================================
+scalar    ``()`` or ``(n,)``  ``(n,)``
+vector    ``(d,)``/``(n,d)``  ``(n, 3)``, d in {2, 3}; z = 0 added
+pair      ``(2,)``/``(n,2)``  ``(n, 2)`` (surface components)
+frame     ``(2,d)``/(n,2,d)   ``(n, 2, 3)`` (``X_a[n, alpha]``)
+matrix    ``(2,2)``/(n,2,2)   ``(n, 2, 2)`` (``sigma^ab``, ``a_ab``)
+========  ==================  =================================
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .errors import JumpcheckError
+
+#: trailing shape of one sample, per kind (``None`` marks the spatial axis, 2 or 3)
+TRAILING: dict[str, tuple[int | None, ...]] = {
+    "scalar": (),
+    "vector": (None,),
+    "pair": (2,),
+    "frame": (2, None),
+    "matrix": (2, 2),
+}
+
+
+def _describe(shape: tuple[int, ...]) -> str:
+    return "a single number" if shape == () else "shape " + "×".join(map(str, shape))
+
+
+def _locate_non_number(value: Any, prefix: str = "") -> str | None:
+    """Path (``[3][1]``) and description of the first entry that is not a number."""
+    if isinstance(value, (list, tuple)):
+        for i, item in enumerate(value):
+            found = _locate_non_number(item, f"{prefix}[{i}]")
+            if found:
+                return found
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+        shown = "null" if value is None else repr(value)
+        if len(shown) > 40:
+            shown = shown[:37] + "..."
+        return f"{prefix}: expected a number, got {shown}"
+    return None
+
+
+def coerce(value: Any, kind: str) -> np.ndarray:
+    """Validate ``value`` as an array of ``kind``; raise JumpcheckError (no field set).
+
+    Messages that concern one entry start with its index path, e.g.
+    ``[3][1]: not a finite number``.
+    """
+    if isinstance(value, np.ndarray):
+        arr = value
+        if arr.dtype.kind not in "fiu":
+            if arr.dtype.kind == "O":
+                raise JumpcheckError("object arrays are not accepted (no pickled data)")
+            raise JumpcheckError(f"expected numbers, got an array of dtype {arr.dtype}")
+    else:
+        if isinstance(value, (bool, str, dict)) or value is None:
+            what = "null" if value is None else type(value).__name__
+            raise JumpcheckError(f"expected a number or an array of numbers, got {what}")
+        try:
+            arr = np.asarray(value)
+        except ValueError:
+            raise JumpcheckError("ragged array (rows of different lengths)") from None
+        if arr.dtype.kind not in "fiu":
+            found = _locate_non_number(value)
+            if found is None:
+                raise JumpcheckError("ragged array (rows of different lengths)")
+            raise JumpcheckError(found.lstrip(": ") if found.startswith(":") else found)
+    arr = np.asarray(arr, dtype=np.float64)
+    if arr.size == 0:
+        raise JumpcheckError("empty array (no samples)")
+    shape_in = arr.shape
+
+    trailing = TRAILING[kind]
+    t = len(trailing)
+    if arr.ndim not in (t, t + 1):
+        raise JumpcheckError(f"{_describe(arr.shape)} does not fit a {kind} field {_expect(kind)}")
+    single = arr.ndim == t
+    if single:
+        arr = arr[np.newaxis]
+    for axis, want in enumerate(trailing, start=1):
+        have = arr.shape[axis]
+        if want is None:
+            if have not in (2, 3):
+                raise JumpcheckError(
+                    f"a vector needs 2 or 3 components, got {have} ({_describe(shape_in)})"
+                )
+        elif have != want:
+            raise JumpcheckError(f"{_describe(shape_in)} does not fit a {kind} field {_expect(kind)}")
+    finite = np.isfinite(arr)
+    if not finite.all():
+        bad = np.argwhere(~finite)[0][1 if single else 0 :]
+        index = "".join(f"[{i}]" for i in bad)
+        raise JumpcheckError(f"{index}: not a finite number" if index else "not a finite number")
+    if trailing and trailing[-1] is None and arr.shape[-1] == 2:
+        arr = np.concatenate([arr, np.zeros((*arr.shape[:-1], 1))], axis=-1)
+    return arr
+
+
+def _expect(kind: str) -> str:
+    return {
+        "scalar": "(a number, or N numbers)",
+        "vector": "(a vector [x, y(, z)], or N of them)",
+        "pair": "(a pair [a1, a2], or N of them)",
+        "frame": "(two vectors [X_1, X_2], or N such pairs)",
+        "matrix": "(a 2×2 matrix, or N of them)",
+    }[kind]

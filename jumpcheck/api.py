@@ -1,0 +1,104 @@
+"""The library's entry points: load documents, check them, get a Report."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+import numpy as np
+
+from .documents import body_of, load, parse
+from .engine import DEFAULT_CHUNK, Options, evaluate_case
+from .errors import JumpcheckError
+from .report import InputError, Report
+from .tolerances import ToleranceLayer
+
+Source = str | os.PathLike[str] | Mapping[str, Any] | Any
+
+
+def _document(item: Source) -> tuple[Any, str]:
+    """(validated document, source label) of a path, a tree or a document."""
+    if isinstance(item, (str, os.PathLike)):
+        return load(item), os.fspath(item)
+    if isinstance(item, Mapping):
+        return parse(dict(item), "<document>"), "<document>"
+    return item, "<document>"
+
+
+def _expect(expect: Mapping[str, Any] | None) -> dict[str, np.ndarray]:
+    from ._arrays import coerce
+
+    out = {}
+    for name, value in (expect or {}).items():
+        kind = "scalar" if name == "E" else "vector"
+        if name not in ("P", "E", "R"):
+            raise JumpcheckError(f"unknown supply {name!r} (expected P, E or R)", field="expect")
+        if kind == "vector" and np.ndim(value) == 0:
+            value = np.full(3, float(value))
+        out[name] = coerce(value, kind)
+    return out
+
+
+def make_options(
+    *,
+    rtol: float | None = None,
+    atol: float | None = None,
+    check_tolerances: Mapping[str, tuple[float | None, float | None]] | None = None,
+    expect: Mapping[str, Any] | None = None,
+    skip: Iterable[str] = (),
+    only: Iterable[str] = (),
+    boosts: Iterable[Iterable[float]] = (),
+    per_sample: bool = False,
+    chunk_size: int = DEFAULT_CHUNK,
+    config: ToleranceLayer | None = None,
+) -> Options:
+    """Options from keyword arguments (as :func:`check` takes them)."""
+    from .bodies import all_check_ids
+
+    known = all_check_ids() | {"galilean", "rotation"}
+    for check_id in (*skip, *only, *(check_tolerances or {})):
+        if check_id not in known:
+            raise JumpcheckError(
+                f"unknown check id {check_id!r} (known: {', '.join(sorted(known))})"
+            )
+    return Options(
+        cli_tolerance=ToleranceLayer(rtol, atol, dict(check_tolerances or {})),
+        config_tolerance=config or ToleranceLayer(),
+        expect=_expect(expect),
+        skip=frozenset(skip),
+        only=frozenset(only),
+        boosts=tuple(tuple(float(c) for c in b) for b in boosts),
+        per_sample=per_sample,
+        chunk_size=chunk_size,
+    )
+
+
+def check_document(document, source: str, options: Options):
+    """The CaseReport of one validated document."""
+    return evaluate_case(body_of({"body": document.body}), document, source=source, options=options)
+
+
+def check(document: Source, **kwargs: Any) -> Report:
+    """Check one document (a path, a parsed tree or a document model) and return its Report.
+
+    Keyword arguments are those of :func:`make_options`: ``rtol``, ``atol``,
+    ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0, "E": 0}),
+    ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``. Bad input
+    raises :class:`~jumpcheck.errors.JumpcheckError`.
+    """
+    options = make_options(**kwargs)
+    doc, source = _document(document)
+    return Report(cases=[check_document(doc, source, options)])
+
+
+def check_paths(paths: Iterable[str], options: Options) -> Report:
+    """Check files in order; a file that cannot be read becomes an entry of ``errors``."""
+    cases, errors = [], []
+    for path in paths:
+        try:
+            doc, source = _document(path)
+            cases.append(check_document(doc, source, options))
+        except JumpcheckError as err:
+            errors.append(InputError(os.fspath(path), err.with_source(os.fspath(path)).located()))
+    return Report(cases, errors)

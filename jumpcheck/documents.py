@@ -1,0 +1,83 @@
+"""From a tree (see :mod:`jumpcheck.readers`) to a validated document model."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from .errors import JumpcheckError
+
+KINDS = ("jump",)
+
+
+def _field(loc: tuple[Any, ...]) -> str:
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+def _message(error: dict[str, Any]) -> str:
+    kind = error["type"]
+    if kind == "missing":
+        return "required field is missing"
+    if kind == "extra_forbidden":
+        return "unknown field"
+    if kind == "jumpcheck":
+        return error["msg"]
+    return error["msg"][0].lower() + error["msg"][1:]
+
+
+def from_validation_error(err, source: str | None) -> JumpcheckError:
+    """A pydantic ValidationError as one JumpcheckError (the first problem, and a count)."""
+    errors = err.errors(include_url=False)
+    first = errors[0]
+    field = _field(first["loc"])
+    message = _message(first)
+    if message.startswith("["):
+        index, _, message = message.partition(": ")
+        field += index
+    if len(errors) > 1:
+        message += f" (and {len(errors) - 1} more problem{'s' * (len(errors) > 2)})"
+    return JumpcheckError(message, source=source, field=field or None)
+
+
+def body_of(tree: dict[str, Any]):
+    """The body class named by a tree's ``body`` field."""
+    from .bodies import BODIES
+
+    body = tree.get("body")
+    if body is None:
+        raise JumpcheckError("required field is missing", field="body")
+    if body not in BODIES:
+        choices = ", ".join(repr(b) for b in BODIES)
+        raise JumpcheckError(f"unknown body {body!r} (expected one of {choices})", field="body")
+    return BODIES[body]
+
+
+def parse(tree: dict[str, Any], source: str | None = None):
+    """Validate a tree as a jump-state document of its ``body``."""
+    from pydantic import ValidationError
+
+    try:
+        kind = tree.get("kind")
+        if kind is None:
+            raise JumpcheckError("required field is missing", field="kind")
+        if kind not in KINDS:
+            choices = ", ".join(repr(k) for k in KINDS)
+            raise JumpcheckError(f"unknown kind {kind!r} (expected one of {choices})", field="kind")
+        model = body_of(tree).document_model()
+        try:
+            return model.model_validate(tree)
+        except ValidationError as err:
+            raise from_validation_error(err, source) from None
+    except JumpcheckError as err:
+        raise err.with_source(source) if source else err
+
+
+def load(path: str | os.PathLike[str]):
+    """Read and validate the document at ``path`` (``-`` for standard input)."""
+    from .readers import read_tree
+
+    source = os.fspath(path)
+    return parse(read_tree(source), source)

@@ -1,0 +1,296 @@
+"""Evaluate a document: chunked kernels -> verdicts, supply statistics, invariance.
+
+Samples are processed in chunks so that memory stays bounded for long
+records; every statistic (max, argmax, min, mean) is exact across chunks, so
+the report does not depend on the chunk size. Means are exactly rounded sums
+of fixed blocks of samples (``_BLOCK``), whatever the chunking.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import invariance
+from .bodies import Body
+from .bodies._base import rows, take
+from .kernels._jump import Jump, deviation, magnitude
+from .kernels.supplies import release_rate
+from .report import CaseReport, CheckVerdict, SupplyStats
+from .tolerances import ToleranceLayer, Tolerances
+
+_BLOCK = 1024
+_SUPPLY_ORDER = ["P", "R", "E", "W", "D", "G", "F_ext"]
+DEFAULT_CHUNK = 64 * _BLOCK
+
+
+@dataclass(frozen=True)
+class Options:
+    """How to check a case (everything the command line can set)."""
+
+    #: tolerances from the command line (above the file's block)
+    cli_tolerance: ToleranceLayer = field(default_factory=ToleranceLayer)
+    #: tolerances from configuration (below the file's block)
+    config_tolerance: ToleranceLayer = field(default_factory=ToleranceLayer)
+    #: declared supplies from the command line (name -> value), overriding the file's
+    expect: Mapping[str, np.ndarray] = field(default_factory=dict)
+    skip: frozenset[str] = frozenset()
+    only: frozenset[str] = frozenset()
+    boosts: tuple[tuple[float, float, float], ...] = ()
+    per_sample: bool = False
+    chunk_size: int = DEFAULT_CHUNK
+
+
+class _CheckAccumulator:
+    """Running max residual, max scaled residual and worst sample of one check."""
+
+    def __init__(self, rtol: float, atol: float, keep: bool):
+        self.rtol, self.atol = rtol, atol
+        self.max_r = 0.0
+        self.max_scaled = 0.0
+        self.worst_ratio = -1.0
+        self.worst = 0
+        self.values: list[np.ndarray] | None = [] if keep else None
+
+    def ratios(self, components: list[Jump], n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        r = np.zeros(n)
+        scaled = np.zeros(n)
+        ratio = np.zeros(n)
+        for c in components:
+            rc = np.broadcast_to(magnitude(c.value), (n,))
+            sc = np.broadcast_to(c.scale, (n,))
+            bound = self.atol + self.rtol * sc
+            np.maximum(r, rc, out=r)
+            np.maximum(scaled, np.divide(rc, sc, out=np.zeros(n), where=sc > 0), out=scaled)
+            q = np.divide(rc, bound, out=np.where(rc > 0, np.inf, 0.0), where=bound > 0)
+            np.maximum(ratio, q, out=ratio)
+        return r, scaled, ratio
+
+    def add(self, offset: int, components: list[Jump], n: int) -> None:
+        r, scaled, ratio = self.ratios(components, n)
+        self.max_r = max(self.max_r, float(r.max()))
+        self.max_scaled = max(self.max_scaled, float(scaled.max()))
+        i = int(np.argmax(ratio))
+        if ratio[i] > self.worst_ratio:
+            self.worst_ratio, self.worst = float(ratio[i]), offset + i
+        if self.values is not None:
+            self.values.append(scaled)
+
+    @property
+    def passed(self) -> bool:
+        return self.worst_ratio <= 1.0
+
+    def verdict(self, info, reason: str | None = None) -> CheckVerdict:
+        return CheckVerdict(
+            id=info.id,
+            equation=info.equation,
+            status="pass" if self.passed else "fail",
+            rtol=self.rtol,
+            atol=self.atol,
+            max_residual=self.max_r,
+            max_scaled_residual=self.max_scaled,
+            worst_sample=self.worst,
+            reason=reason,
+            values=np.concatenate(self.values) if self.values else None,
+        )
+
+
+def _block_sums(a: np.ndarray) -> np.ndarray:
+    n = a.shape[0]
+    full = n // _BLOCK * _BLOCK
+    parts = [a[:full].reshape(-1, _BLOCK, *a.shape[1:]).sum(axis=1)]
+    if full < n:
+        parts.append(a[full:].sum(axis=0, keepdims=True))
+    return np.concatenate(parts)
+
+
+class _StatAccumulator:
+    """Exact mean, min and max of one supply over its defined samples."""
+
+    def __init__(self, name: str, keep: bool, masked: bool = False):
+        self.name, self.masked = name, masked
+        self.sums: list[np.ndarray] = []
+        self.count = 0
+        self.lo: np.ndarray | None = None
+        self.hi: np.ndarray | None = None
+        self.values: list[np.ndarray] | None = [] if keep else None
+        self.masks: list[np.ndarray] = []
+
+    def add(self, value: np.ndarray, n: int, defined: np.ndarray | None = None) -> None:
+        value = np.broadcast_to(value, (n, *value.shape[1:]))
+        if self.values is not None:
+            self.values.append(np.array(value))
+        if defined is not None:
+            self.masks.append(np.array(defined))
+            shaped = defined.reshape(-1, *([1] * (value.ndim - 1)))
+            self.sums.append(_block_sums(np.where(shaped, value, 0.0)))
+            self.count += int(defined.sum())
+            if not defined.any():
+                return
+            value = value[defined]
+        else:
+            self.sums.append(_block_sums(value))
+            self.count += n
+        lo, hi = value.min(axis=0), value.max(axis=0)
+        self.lo = lo if self.lo is None else np.minimum(self.lo, lo)
+        self.hi = hi if self.hi is None else np.maximum(self.hi, hi)
+
+    def stats(self) -> SupplyStats:
+        mask = np.concatenate(self.masks) if self.masked else None
+        if self.count == 0:
+            return SupplyStats(self.name, None, None, None, 0, None, mask)
+        sums = np.concatenate(self.sums)
+        if sums.ndim == 1:
+            mean: Any = math.fsum(sums.tolist()) / self.count
+        else:
+            mean = np.array([math.fsum(col) for col in sums.T.tolist()]) / self.count
+        values = np.concatenate(self.values) if self.values is not None else None
+        return SupplyStats(self.name, mean, self.lo, self.hi, self.count, values, mask)
+
+
+def _declared(document, options: Options) -> dict[str, np.ndarray]:
+    out: dict[str, np.ndarray] = {}
+    if document.supplies is not None:
+        for name in ("P", "E", "R"):
+            value = getattr(document.supplies, name)
+            if value is not None:
+                out[name] = value
+    out.update(options.expect)
+    return out
+
+
+def _wanted(check_id: str, options: Options) -> bool:
+    if options.only and check_id not in options.only:
+        return False
+    return check_id not in options.skip
+
+
+def _chunks(n: int, size: int) -> Iterable[tuple[int, int]]:
+    size = max(_BLOCK, size // _BLOCK * _BLOCK)
+    for start in range(0, n, size):
+        yield start, min(n, start + size)
+
+
+def evaluate_case(
+    body: type[Body], document, *, source: str, options: Options, name: str | None = None
+) -> CaseReport:
+    """Check one validated document of ``body``; return its :class:`CaseReport`."""
+    state = body.state(document)
+    n = document.n_samples
+    tolerances = Tolerances(
+        (options.cli_tolerance, ToleranceLayer.from_model(document.tolerance), options.config_tolerance)
+    )
+    declared = _declared(document, options)
+    keep = options.per_sample
+    infos = [c for c in body.checks if _wanted(c.id, options)]
+    supply_of = body.supply_checks
+
+    accs = {c.id: _CheckAccumulator(*tolerances.for_check(c.id), keep) for c in infos}
+    w_acc = _CheckAccumulator(*tolerances.for_check("energy"), keep) if "E" in declared else None
+    na: dict[str, str] = {}
+    stats: dict[str, _StatAccumulator] = {}
+    galilean = rotation = None
+
+    for start, stop in _chunks(n, options.chunk_size):
+        chunk = take(state, start, stop)
+        m = stop - start
+        ev = body.evaluate(chunk)
+        sup = ev.supplies()
+        if galilean is None:
+            boosts = invariance.default_boosts(ev, options.boosts)
+            galilean = invariance.Galilean(body, boosts, tolerances)
+            rotation = invariance.Rotation(body, tolerances)
+        galilean.add(chunk, sup)
+        rotation.add(chunk, sup)
+
+        for info in infos:
+            if info.id in supply_of:
+                supply = supply_of[info.id]
+                if supply not in declared:
+                    continue
+                target = rows(declared[supply], start, stop)
+                q = sup[supply]
+                accs[info.id].add(start, [deviation(q.value, target, q.scale)], m)
+                if supply == "E" and w_acc is not None:
+                    W = sup["W"]
+                    w_acc.add(start, [deviation(W.value, target, W.scale)], m)
+                continue
+            result = ev.checks[info.id]
+            if isinstance(result, str):
+                na[info.id] = result
+            else:
+                accs[info.id].add(start, result, m)
+
+        for key, q in sup.items():
+            stats.setdefault(key, _StatAccumulator(key, keep)).add(q.value, m)
+        G, defined = release_rate(sup["E"], ev.speed)
+        stats.setdefault("G", _StatAccumulator("G", keep, masked=True)).add(G, m, defined)
+
+    verdicts: list[CheckVerdict] = []
+    declared_report: dict[str, Any] | None = None
+    for info in infos:
+        acc = accs[info.id]
+        if info.id in na:
+            verdicts.append(_not_applicable(info, acc, na[info.id]))
+        elif info.id in supply_of and supply_of[info.id] not in declared:
+            supply = supply_of[info.id]
+            verdicts.append(
+                _not_applicable(
+                    info, acc, f"no {supply} declared; the inferred {supply} is under supplies"
+                )
+            )
+        elif info.id == "energy" and w_acc is not None:
+            matches = "E" if acc.passed else "W" if w_acc.passed else "neither"
+            declared_report = {"E_matches": matches}
+            if matches == "W":
+                verdicts.append(
+                    w_acc.verdict(info, "the declared E is the frame-dependent form W")
+                )
+            else:
+                verdicts.append(acc.verdict(info))
+        else:
+            verdicts.append(acc.verdict(info))
+    if declared and declared_report is None:
+        declared_report = {}
+    if declared_report is not None:
+        declared_report["supplies"] = sorted(declared)
+
+    mass_failed = any(v.id == "mass" and v.status == "fail" for v in verdicts)
+    supplies = {k: a.stats() for k, a in stats.items()}
+    supplies = {k: supplies[k] for k in sorted(supplies, key=_SUPPLY_ORDER.index)}
+    return CaseReport(
+        source=source,
+        name=name or document.name or _stem(source),
+        body=body.name,
+        n_samples=n,
+        checks=verdicts,
+        supplies=supplies,
+        invariance={
+            "galilean": galilean.verdict(mass_failed),
+            "rotation": rotation.verdict(),
+        },
+        declared=declared_report,
+        coordinate=_coordinate(document),
+    )
+
+
+def _not_applicable(info, acc: _CheckAccumulator, reason: str) -> CheckVerdict:
+    return CheckVerdict(info.id, info.equation, "n/a", acc.rtol, acc.atol, reason=reason)
+
+
+def _stem(source: str) -> str:
+    base = source.replace("\\", "/").rsplit("/", 1)[-1]
+    return base.split(".", 1)[0] or source
+
+
+def _coordinate(document) -> tuple[str, np.ndarray] | None:
+    jump = document.jump
+    for key in ("t", "l"):
+        value = getattr(jump, key, None)
+        if value is not None:
+            return key, value
+    return None

@@ -1,0 +1,149 @@
+"""Exact string solutions: the paper's steady and semi-quiescent configurations
+(section "Examples of sheet motions near a line discontinuity", applied to a
+string), Cayley's chain drawn from a heap, a chain falling onto a table.
+
+Each builder returns N samples of kinks with varied geometry and speeds
+(seeded), with the supplies that the solution implies declared analytically.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._geometry import kinked_tangents, random_units
+
+N = 16
+MU = 0.08
+
+
+def _doc(name: str, plus, minus, s0_dot, supplies, *, mu=MU, t=None) -> dict[str, Any]:
+    n = len(s0_dot)
+    return {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "string",
+        "name": name,
+        "params": {"mu": mu},
+        "jump": {"s0_dot": s0_dot, "t": np.linspace(0.0, 1.0, n) if t is None else t},
+        "plus": plus,
+        "minus": minus,
+        "supplies": supplies,
+    }
+
+
+def _side(X, X_s, X_t, sigma) -> dict[str, Any]:
+    return {"X": X, "X_s": X_s, "X_t": X_t, "sigma": sigma}
+
+
+def lariat(n: int = N, seed: int = 1, extra_tension: float = 0.0) -> dict[str, Any]:
+    """Routh's lariat through a kink: X_t± = T X_s±, s0_dot = -T, sigma = mu T².
+
+    With ``extra_tension`` Δσ added on the plus side the kink needs a supply
+    P = Δσ X_s+ and E = ½ Δσ T (1 - X_s+·X_s-).
+    """
+    rng = np.random.default_rng(seed)
+    X_s_minus, X_s_plus = kinked_tangents(rng, n)
+    T = rng.uniform(0.5, 3.0, n)
+    X = rng.uniform(-1, 1, (n, 3))
+    sigma = MU * T**2
+    P = extra_tension * X_s_plus
+    E = 0.5 * extra_tension * T * (1.0 - np.einsum("ij,ij->i", X_s_plus, X_s_minus))
+    return _doc(
+        "lariat with extra tension" if extra_tension else "lariat",
+        _side(X, X_s_plus, T[:, None] * X_s_plus, sigma + extra_tension),
+        _side(X, X_s_minus, T[:, None] * X_s_minus, sigma),
+        -T,
+        {"P": P, "E": E},
+    )
+
+
+def fold(n: int = N, seed: int = 2) -> dict[str, Any]:
+    """The semi-quiescent fold (falling folded chain): plus side at rest,
+    X_t- = -U [[X_s]], s0_dot = -U, sigma = mu U².
+    """
+    rng = np.random.default_rng(seed)
+    X_s_minus, X_s_plus = kinked_tangents(rng, n)
+    U = rng.uniform(0.5, 3.0, n)
+    X = rng.uniform(-1, 1, (n, 3))
+    sigma = MU * U**2
+    return _doc(
+        "semi-quiescent fold",
+        _side(X, X_s_plus, np.zeros((n, 3)), sigma),
+        _side(X, X_s_minus, -U[:, None] * (X_s_plus - X_s_minus), sigma),
+        -U,
+        {"P": np.zeros(3), "E": 0.0},
+    )
+
+
+def cayley(n: int = N, seed: int = 3) -> dict[str, Any]:
+    """Cayley's chain drawn from a heap at rest (minus side) at speed v with
+    tension mu v² at the pick-up: P = 0, E = D = ½ mu v³.
+    """
+    rng = np.random.default_rng(seed)
+    X_s = random_units(rng, n)
+    v = rng.uniform(0.5, 3.0, n)
+    return _doc(
+        "Cayley's chain from a heap",
+        _side(rng.uniform(-1, 1, (n, 3)), X_s, v[:, None] * X_s, MU * v**2),
+        {"reservoir": True},
+        -v,
+        {"P": np.zeros(3), "E": 0.5 * MU * v**3},
+    )
+
+
+def table(n: int = N, seed: int = 4) -> dict[str, Any]:
+    """A chain falling at speed v onto a table (a reservoir, minus side) with
+    zero tension: P = -mu v² X_s+ (the table pushes with F_ext = +mu v² up the
+    chain), E = 0, D = ½ mu v³.
+    """
+    rng = np.random.default_rng(seed)
+    v = rng.uniform(0.5, 3.0, n)
+    X_s = np.tile([0.0, 0.0, 1.0], (n, 1))
+    return _doc(
+        "chain falling onto a table",
+        _side(np.zeros((n, 3)), X_s, -v[:, None] * X_s, np.zeros(n)),
+        {"reservoir": True},
+        v,
+        {"P": -MU * v[:, None] ** 2 * X_s, "E": 0.0},
+    )
+
+
+def bad_compatibility(n: int = N, seed: int = 5) -> dict[str, Any]:
+    """A lariat whose kink moves at the wrong speed: it breaks velocity
+    compatibility and needs a force supply, against the declared P = 0."""
+    doc = lariat(n, seed)
+    doc["name"] = "lariat with a wrong kink speed (fails)"
+    doc["jump"]["s0_dot"] = 1.1 * doc["jump"]["s0_dot"]
+    return doc
+
+
+def _samples():
+    from . import Sample
+
+    return (
+        Sample("string-lariat", "Routh's lariat through a steady kink: P = 0, E = 0", lariat),
+        Sample(
+            "string-fold",
+            "semi-quiescent fold, a falling folded chain: P = 0, E = 0",
+            fold,
+            format="npz",
+        ),
+        Sample("string-cayley", "Cayley's chain drawn from a heap: P = 0, E = ½μv³", cayley),
+        Sample(
+            "string-table", "chain falling onto a table: F_ext = μv², E = 0, D = ½μv³", table
+        ),
+        Sample(
+            "string-lariat-tension",
+            "lariat with extra tension: non-zero P and E, declared",
+            lambda: lariat(seed=6, extra_tension=0.05),
+            format="npz",
+        ),
+        Sample(
+            "string-bad-compatibility",
+            "a kink at the wrong speed: fails velocity_compatibility and momentum",
+            bad_compatibility,
+            expect=1,
+        ),
+    )

@@ -1,0 +1,143 @@
+"""Galilean and rotation invariance of the inferred supplies (SPEC §4), for any body.
+
+Each chunk of a case is evaluated again under boosts ``X -> X + C t``,
+``X_t -> X_t + C`` and under a proper rotation Q. P, E, D (and R) must not
+change under a boost and W must change by exactly ``P·C``; under Q vectors
+rotate and scalars stay. The comparison uses the tolerances of SPEC §5 with the
+scales of both evaluations (check ids ``galilean`` and ``rotation``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .bodies._base import boost, rotate
+from .kernels._jump import dot, magnitude, norm
+
+#: the rotation is drawn once from this seed, so reports are reproducible
+ROTATION_SEED = 20150601
+
+
+def proper_rotation(seed: int = ROTATION_SEED) -> np.ndarray:
+    """A random proper rotation (det = +1), the same for the same seed."""
+    rng = np.random.default_rng(seed)
+    q, r = np.linalg.qr(rng.standard_normal((3, 3)))
+    q = q * np.sign(np.diag(r))
+    if np.linalg.det(q) < 0:
+        q[:, 0] = -q[:, 0]
+    return q
+
+
+def velocity_scale(ev) -> float:
+    """The largest material or discontinuity speed in an evaluation (1 if all are 0)."""
+    speeds = [norm(ev.X_t_plus).max(), norm(ev.X_t_minus).max(), norm(ev.w).max()]
+    v = float(max(speeds))
+    return v if v > 0 else 1.0
+
+
+def default_boosts(ev, extra) -> list[np.ndarray]:
+    """Three orthogonal boosts of the case's velocity scale, then the user's."""
+    v = velocity_scale(ev)
+    return [v * e for e in np.eye(3)] + [np.asarray(c, dtype=float) for c in extra]
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.3g}"
+
+
+class _Comparison:
+    def __init__(self, tolerances, check_id: str, names: tuple[str, ...]):
+        self.rtol, self.atol = tolerances.for_check(check_id)
+        self.max_change = {k: 0.0 for k in names}
+        self.worst = {k: 0.0 for k in names}
+
+    def compare(self, name: str, change: np.ndarray, scale: np.ndarray) -> None:
+        bound = self.atol + self.rtol * scale
+        ratio = np.divide(change, bound, out=np.where(change > 0, np.inf, 0.0), where=bound > 0)
+        self.max_change[name] = max(self.max_change[name], float(change.max()))
+        self.worst[name] = max(self.worst[name], float(ratio.max()))
+
+    @property
+    def passed(self) -> bool:
+        return all(r <= 1.0 for r in self.worst.values())
+
+    def failing(self) -> list[str]:
+        return [k for k, r in self.worst.items() if r > 1.0]
+
+
+class Galilean(_Comparison):
+    """Accumulates the changes of the supplies under each boost over the chunks."""
+
+    def __init__(self, body, boosts: list[np.ndarray], tolerances):
+        self.body, self.boosts = body, boosts
+        self.invariant = ("P", "E", "D", *(["R"] if "torque" in body.supply_checks else []))
+        super().__init__(tolerances, "galilean", (*self.invariant, "W"))
+
+    def add(self, chunk, sup) -> None:
+        t = self.body.times(chunk)
+        for C in self.boosts:
+            boosted = self.body.evaluate(boost(chunk, C, t), checks=False).supplies()
+            for name in self.invariant:
+                a, b = sup[name], boosted[name]
+                self.compare(name, magnitude(b.value - a.value), a.scale + b.scale)
+            P, W, Wb = sup["P"], sup["W"], boosted["W"]
+            shift = Wb.value - W.value - dot(P.value, C)
+            self.compare("W", np.abs(shift), W.scale + Wb.scale + norm(P.value) * norm(C))
+
+    def verdict(self, mass_failed: bool):
+        from .report import InvarianceVerdict
+
+        reason = None
+        bad = self.failing()
+        if bad:
+            parts = [f"{k} changes by up to {_fmt(self.max_change[k])}" for k in bad if k != "W"]
+            if "W" in bad:
+                parts.append(f"W misses its shift P·C by up to {_fmt(self.max_change['W'])}")
+            reason = "; ".join(parts) + " under a boost"
+            if mass_failed:
+                reason += " (mass is not conserved across the jump: see check 'mass')"
+        changes = {k: v for k, v in self.max_change.items() if k != "W"}
+        return InvarianceVerdict(
+            kind="galilean",
+            passed=not bad,
+            max_change=changes,
+            boosts=[c.tolist() for c in self.boosts],
+            W_shift_error=self.max_change["W"],
+            reason=reason,
+        )
+
+
+class Rotation(_Comparison):
+    """Accumulates the changes of the supplies under one proper rotation."""
+
+    def __init__(self, body, tolerances, Q: np.ndarray | None = None):
+        self.body = body
+        self.Q = proper_rotation() if Q is None else Q
+        vectors = ("P", *(["R"] if "torque" in body.supply_checks else []))
+        self.vectors, self.scalars = vectors, ("E", "W", "D")
+        super().__init__(tolerances, "rotation", (*vectors, *self.scalars))
+
+    def add(self, chunk, sup) -> None:
+        rotated = self.body.evaluate(rotate(chunk, self.Q), checks=False).supplies()
+        for name in self.vectors:
+            a, b = sup[name], rotated[name]
+            self.compare(name, norm(b.value - a.value @ self.Q.T), a.scale + b.scale)
+        for name in self.scalars:
+            a, b = sup[name], rotated[name]
+            self.compare(name, np.abs(b.value - a.value), a.scale + b.scale)
+
+    def verdict(self):
+        from .report import InvarianceVerdict
+
+        bad = self.failing()
+        reason = None
+        if bad:
+            reason = "; ".join(f"{k} changes by up to {_fmt(self.max_change[k])}" for k in bad)
+            reason += " under a rotation"
+        return InvarianceVerdict(
+            kind="rotation",
+            passed=not bad,
+            max_change=dict(self.max_change),
+            rotation=self.Q.tolist(),
+            reason=reason,
+        )

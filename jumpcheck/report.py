@@ -1,0 +1,241 @@
+"""Result objects: what was checked and what came out. They only record outcomes.
+
+``Report.to_dict()`` is the JSON report of SPEC §7; renderers format these
+objects and nothing else.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+
+REPORT_FORMAT = 1
+
+#: check statuses, and the exit code each contributes (SPEC §8)
+STATUSES = ("pass", "fail", "n/a", "inconclusive")
+EXIT_OK, EXIT_FAIL, EXIT_INPUT, EXIT_INCONCLUSIVE = 0, 1, 2, 3
+_SEVERITY = {EXIT_OK: 0, EXIT_INCONCLUSIVE: 1, EXIT_FAIL: 2, EXIT_INPUT: 3}
+
+
+def worst_exit(codes: list[int]) -> int:
+    """The worst of several exit codes: 2 > 1 > 3 > 0."""
+    return max(codes, key=_SEVERITY.__getitem__, default=EXIT_OK)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+@dataclass(frozen=True)
+class CheckVerdict:
+    """One check of one case. ``status`` is pass, fail, n/a or inconclusive."""
+
+    id: str
+    equation: str
+    status: str
+    rtol: float
+    atol: float
+    max_residual: float | None = None
+    max_scaled_residual: float | None = None
+    worst_sample: int | None = None
+    reason: str | None = None
+    #: largest uncertainty of the residual (extracted data only)
+    max_uncertainty: float | None = None
+    #: per-sample scaled residuals (with per_sample)
+    values: np.ndarray | None = None
+
+    @property
+    def passed(self) -> bool:
+        return self.status in ("pass", "n/a")
+
+    @property
+    def applicable(self) -> bool:
+        return self.status != "n/a"
+
+    def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "id": self.id,
+            "equation": self.equation,
+            "status": self.status,
+            "passed": self.passed,
+            "applicable": self.applicable,
+            "max_residual": self.max_residual,
+            "max_scaled_residual": self.max_scaled_residual,
+            "worst_sample": self.worst_sample,
+            "rtol": self.rtol,
+            "atol": self.atol,
+        }
+        if self.reason is not None:
+            out["reason"] = self.reason
+        if self.max_uncertainty is not None:
+            out["max_uncertainty"] = self.max_uncertainty
+        if per_sample and self.values is not None:
+            out["values"] = _plain(self.values)
+        return out
+
+
+@dataclass(frozen=True)
+class SupplyStats:
+    """Summary of one supply over the samples where it is defined."""
+
+    name: str
+    mean: Any
+    min: Any
+    max: Any
+    n_defined: int
+    values: np.ndarray | None = None
+    #: mask of defined samples, for supplies such as G that are not defined everywhere
+    defined: np.ndarray | None = None
+    #: largest uncertainty (extracted data only)
+    uncertainty: Any = None
+
+    def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "mean": _plain(self.mean),
+            "min": _plain(self.min),
+            "max": _plain(self.max),
+        }
+        if self.defined is not None:
+            out["n_defined"] = self.n_defined
+        if self.uncertainty is not None:
+            out["uncertainty"] = _plain(self.uncertainty)
+        if per_sample and self.values is not None:
+            values = self.values.tolist()
+            if self.defined is not None:
+                values = [v if d else None for v, d in zip(values, self.defined.tolist(), strict=True)]
+            out["values"] = values
+        return out
+
+
+@dataclass(frozen=True)
+class InvarianceVerdict:
+    """Galilean or rotation invariance of the inferred supplies (SPEC §4)."""
+
+    kind: str
+    passed: bool
+    max_change: dict[str, float]
+    boosts: list[list[float]] | None = None
+    W_shift_error: float | None = None
+    rotation: list[list[float]] | None = None
+    reason: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"passed": self.passed, "max_change": dict(self.max_change)}
+        if self.boosts is not None:
+            out["boosts"] = self.boosts
+            out["W_shift_error"] = self.W_shift_error
+        if self.rotation is not None:
+            out["rotation"] = self.rotation
+        if self.reason is not None:
+            out["reason"] = self.reason
+        return out
+
+
+@dataclass(frozen=True)
+class CaseReport:
+    """Everything about one case (one document)."""
+
+    source: str
+    name: str
+    body: str
+    n_samples: int
+    checks: list[CheckVerdict]
+    supplies: dict[str, SupplyStats]
+    invariance: dict[str, InvarianceVerdict]
+    declared: dict[str, Any] | None = None
+    #: how the jump states were obtained from raw fields (extracted data only)
+    extraction: dict[str, Any] | None = None
+    #: per-sample coordinate (t for strings and elastica, l for sheets)
+    coordinate: tuple[str, np.ndarray] | None = None
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks) and all(
+            v.passed for v in self.invariance.values()
+        )
+
+    @property
+    def status(self) -> str:
+        if not self.passed:
+            return "fail"
+        if any(c.status == "inconclusive" for c in self.checks):
+            return "inconclusive"
+        return "pass"
+
+    @property
+    def exit_code(self) -> int:
+        return {"pass": EXIT_OK, "fail": EXIT_FAIL, "inconclusive": EXIT_INCONCLUSIVE}[self.status]
+
+    def check(self, check_id: str) -> CheckVerdict:
+        """The verdict of ``check_id`` (KeyError if it was not run)."""
+        for c in self.checks:
+            if c.id == check_id:
+                return c
+        raise KeyError(check_id)
+
+    def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "source": self.source,
+            "name": self.name,
+            "body": self.body,
+            "n_samples": self.n_samples,
+            "passed": self.passed,
+            "status": self.status,
+            "checks": [c.to_dict(per_sample) for c in self.checks],
+            "supplies": {k: v.to_dict(per_sample) for k, v in self.supplies.items()},
+            "invariance": {k: v.to_dict() for k, v in self.invariance.items()},
+        }
+        if self.declared is not None:
+            out["declared"] = self.declared
+        if self.extraction is not None:
+            out["extraction"] = self.extraction
+        return out
+
+
+@dataclass(frozen=True)
+class InputError:
+    """A file that could not be checked (bad input): exit code 2."""
+
+    source: str
+    message: str
+
+    def to_dict(self) -> dict[str, str]:
+        return {"source": self.source, "message": self.message}
+
+
+@dataclass(frozen=True)
+class Report:
+    """The outcome of a run over one or more files."""
+
+    cases: list[CaseReport] = field(default_factory=list)
+    errors: list[InputError] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return not self.errors and all(c.passed for c in self.cases)
+
+    @property
+    def exit_code(self) -> int:
+        codes = [c.exit_code for c in self.cases] + [EXIT_INPUT] * bool(self.errors)
+        return worst_exit(codes)
+
+    def __add__(self, other: Report) -> Report:
+        return Report(self.cases + other.cases, self.errors + other.errors)
+
+    def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
+        return {
+            "tool": "jumpcheck",
+            "version": __version__,
+            "report_format": REPORT_FORMAT,
+            "passed": self.passed,
+            "cases": [c.to_dict(per_sample) for c in self.cases],
+            "errors": [e.to_dict() for e in self.errors],
+        }

@@ -1,0 +1,56 @@
+"""Tolerances: the defaults, and how layers of settings combine (SPEC §5).
+
+A check passes when ``|r| <= atol + rtol * scale`` for every sample. Settings
+come in layers, command line > the file's ``tolerance`` block > configuration
+> defaults; a per-check value beats a global one from any layer.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+RTOL = 1e-9
+ATOL = 1e-12
+
+
+@dataclass(frozen=True)
+class ToleranceLayer:
+    """One layer of settings; ``None`` leaves the value to the layer below."""
+
+    rtol: float | None = None
+    atol: float | None = None
+    checks: Mapping[str, tuple[float | None, float | None]] = field(default_factory=dict)
+
+    @classmethod
+    def from_model(cls, model) -> ToleranceLayer:
+        """From a document's ``tolerance`` block (or ``None``)."""
+        if model is None:
+            return cls()
+        return cls(model.rtol, model.atol, {k: (v.rtol, v.atol) for k, v in model.checks.items()})
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """Resolved settings: layers, highest precedence first."""
+
+    layers: tuple[ToleranceLayer, ...] = ()
+
+    def then(self, lower: ToleranceLayer) -> Tolerances:
+        """These settings with ``lower`` beneath them."""
+        return Tolerances((*self.layers, lower))
+
+    def for_check(self, check_id: str) -> tuple[float, float]:
+        """``(rtol, atol)`` for ``check_id``."""
+        return (self._pick(check_id, 0, RTOL), self._pick(check_id, 1, ATOL))
+
+    def _pick(self, check_id: str, which: int, default: float) -> float:
+        for layer in self.layers:
+            per = layer.checks.get(check_id)
+            if per is not None and per[which] is not None:
+                return per[which]
+        for layer in self.layers:
+            value = (layer.rtol, layer.atol)[which]
+            if value is not None:
+                return value
+        return default

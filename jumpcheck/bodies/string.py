@@ -108,7 +108,7 @@ class String(Body):
         if checks:
             reservoir = next((n for n, s in (("plus", plus), ("minus", minus)) if s.reservoir), None)
             if reservoir:
-                why = f"the {reservoir} side is a reservoir (no X, X_s)"
+                why = f"the {reservoir} side is a reservoir: no X, X_s"
                 results["position"] = why
                 results["velocity_compatibility"] = why
             else:

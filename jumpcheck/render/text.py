@@ -1,0 +1,112 @@
+"""The human-readable report: a rich table of checks per case, supplies, invariance."""
+
+from __future__ import annotations
+
+import io
+from typing import Any
+
+from ..report import CaseReport, Report
+
+_STATUS_STYLE = {"pass": "green", "fail": "bold red", "n/a": "dim", "inconclusive": "yellow"}
+
+
+def _num(x: Any) -> str:
+    if x is None:
+        return "—"
+    if hasattr(x, "tolist"):
+        x = x.tolist()
+    if isinstance(x, (list, tuple)):
+        return "(" + ", ".join(_num(v) for v in x) + ")"
+    return f"{x:.3g}" if x != 0 else "0"
+
+
+class TextRenderer:
+    needs_per_sample = False
+
+    def render(self, report: Report, *, per_sample: bool, color: bool) -> str:
+        from rich.console import Console
+
+        buffer = io.StringIO()
+        console = Console(
+            file=buffer, force_terminal=color, no_color=not color, width=110, highlight=False
+        )
+        for case in report.cases:
+            self._case(console, case, per_sample)
+        for error in report.errors:
+            console.print(f"[bold red]error[/] {error.source}: {error.message}")
+        console.print(self._summary(report))
+        return buffer.getvalue()
+
+    def _case(self, console, case: CaseReport, per_sample: bool) -> None:
+        from rich.table import Table
+
+        style = _STATUS_STYLE.get(case.status, "")
+        console.print(
+            f"[bold]{case.source}[/] — {case.name} ({case.body}, {case.n_samples} "
+            f"sample{'s' * (case.n_samples != 1)}): [{style}]{case.status.upper()}[/]"
+        )
+        if case.extraction is not None:
+            console.print(f"  extracted from raw fields: {_extraction_line(case.extraction)}")
+        table = Table(show_edge=False, pad_edge=False, box=None, header_style="bold")
+        for col, justify in (
+            ("check", "left"),
+            ("equation", "left"),
+            ("max residual", "right"),
+            ("max scaled", "right"),
+            ("worst", "right"),
+            ("status", "left"),
+            ("note", "left"),
+        ):
+            table.add_column(col, justify=justify)
+        for c in case.checks:
+            status = f"[{_STATUS_STYLE[c.status]}]{c.status}[/]"
+            worst = "" if c.worst_sample is None else str(c.worst_sample)
+            table.add_row(
+                c.id,
+                c.equation or "—",
+                _num(c.max_residual),
+                _num(c.max_scaled_residual),
+                worst,
+                status,
+                f"[dim]{c.reason}[/]" if c.reason else "",
+            )
+        console.print(table)
+
+        supplies = Table(show_edge=False, pad_edge=False, box=None, header_style="bold")
+        for col in ("supply", "mean", "min", "max"):
+            supplies.add_column(col, justify="left" if col == "supply" else "right")
+        for name, s in case.supplies.items():
+            if s.n_defined == 0:
+                supplies.add_row(name, "undefined (zero speed)", "", "")
+                continue
+            mean = _num(s.mean)
+            if s.uncertainty is not None:
+                mean += f" ± {_num(s.uncertainty)}"
+            supplies.add_row(name, mean, _num(s.min), _num(s.max))
+        console.print(supplies)
+        for kind, v in case.invariance.items():
+            verdict = "[green]invariant[/]" if v.passed else "[bold red]NOT invariant[/]"
+            changes = ", ".join(f"Δ{k} {_num(x)}" for k, x in v.max_change.items())
+            extra = f", W shift error {_num(v.W_shift_error)}" if v.W_shift_error is not None else ""
+            console.print(f"  {kind}: {verdict} (max {changes}{extra})")
+            if v.reason:
+                console.print(f"    [red]{v.reason}[/]")
+        if case.declared and "E_matches" in case.declared:
+            console.print(f"  declared E matches: {case.declared['E_matches']}")
+        console.print()
+
+    @staticmethod
+    def _summary(report: Report) -> str:
+        counts: dict[str, int] = {}
+        for case in report.cases:
+            counts[case.status] = counts.get(case.status, 0) + 1
+        parts = [f"{n} {status}" for status, n in counts.items()]
+        if report.errors:
+            parts.append(f"{len(report.errors)} unreadable")
+        total = len(report.cases) + len(report.errors)
+        return f"{total} file{'s' * (total != 1)}: " + (", ".join(parts) or "nothing checked")
+
+
+def _extraction_line(info: dict[str, Any]) -> str:
+    keys = ("degree", "window", "gap", "frames_used", "frames_skipped")
+    return ", ".join(f"{k} {info[k]}" for k in keys if k in info)

@@ -34,8 +34,11 @@ def _expect(expect: Mapping[str, Any] | None) -> dict[str, np.ndarray]:
         kind = "scalar" if name == "E" else "vector"
         if name not in ("P", "E", "R"):
             raise JumpcheckError(f"unknown supply {name!r} (expected P, E or R)", field="expect")
-        if kind == "vector" and np.ndim(value) == 0:
-            value = np.full(3, float(value))
+        value = np.asarray(value, dtype=float)
+        if kind == "vector" and value.size == 1:
+            value = np.full(3, value.item())  # P=0: every component
+        if kind == "scalar" and value.size == 1:
+            value = value.reshape(())
         out[name] = coerce(value, kind)
     return out
 

@@ -193,17 +193,14 @@ def evaluate_case(
     w_acc = _CheckAccumulator(*tolerances.for_check("energy"), keep) if "E" in declared else None
     na: dict[str, str] = {}
     stats: dict[str, _StatAccumulator] = {}
-    galilean = rotation = None
+    galilean = invariance.Galilean(body, invariance.default_boosts(state, options.boosts), tolerances)
+    rotation = invariance.Rotation(body, tolerances)
 
     for start, stop in _chunks(n, options.chunk_size):
         chunk = take(state, start, stop)
         m = stop - start
         ev = body.evaluate(chunk)
         sup = ev.supplies()
-        if galilean is None:
-            boosts = invariance.default_boosts(ev, options.boosts)
-            galilean = invariance.Galilean(body, boosts, tolerances)
-            rotation = invariance.Rotation(body, tolerances)
         galilean.add(chunk, sup)
         rotation.add(chunk, sup)
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .bodies._base import boost, rotate
+from .bodies._base import boost, rotate, velocities
 from .kernels._jump import dot, magnitude, norm
 
 #: the rotation is drawn once from this seed, so reports are reproducible
@@ -28,16 +28,15 @@ def proper_rotation(seed: int = ROTATION_SEED) -> np.ndarray:
     return q
 
 
-def velocity_scale(ev) -> float:
-    """The largest material or discontinuity speed in an evaluation (1 if all are 0)."""
-    speeds = [norm(ev.X_t_plus).max(), norm(ev.X_t_minus).max(), norm(ev.w).max()]
-    v = float(max(speeds))
+def velocity_scale(state) -> float:
+    """The largest material speed |X_t| of a state, over all samples (1 if all are at rest)."""
+    v = max((float(norm(a).max()) for a in velocities(state)), default=0.0)
     return v if v > 0 else 1.0
 
 
-def default_boosts(ev, extra) -> list[np.ndarray]:
+def default_boosts(state, extra) -> list[np.ndarray]:
     """Three orthogonal boosts of the case's velocity scale, then the user's."""
-    v = velocity_scale(ev)
+    v = velocity_scale(state)
     return [v * e for e in np.eye(3)] + [np.asarray(c, dtype=float) for c in extra]
 
 

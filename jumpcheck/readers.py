@@ -48,7 +48,9 @@ def parse_json(data: bytes, source: str) -> dict[str, Any]:
 
     try:
         tree = orjson.loads(data)
-    except orjson.JSONDecodeError:
+    except orjson.JSONDecodeError as err:
+        if "depth" in str(err) or "recursion" in str(err):
+            raise JumpcheckError("not valid JSON: nested too deeply", source=source) from None
         tree = _parse_json_slowly(data, source)
     if not isinstance(tree, dict):
         kind = {list: "an array", str: "a string"}.get(type(tree), type(tree).__name__)
@@ -102,11 +104,14 @@ def read_npz(path: Path, source: str) -> dict[str, Any]:
     """Read an NPZ archive whose member names are ``/``-separated field paths."""
     members: dict[str, Any] = {}
     try:
-        with np.load(path, allow_pickle=False) as archive:
+        with open(path, "rb") as handle, np.load(handle, allow_pickle=False) as archive:
             for name in archive.files:
                 field = name.replace("/", ".")
                 try:
-                    members[name] = _npz_value(archive[name])
+                    value = archive[name]
+                    if not isinstance(value, np.ndarray):
+                        raise JumpcheckError("not a .npy array member", source=source, field=field)
+                    members[name] = _npz_value(value)
                 except ValueError as err:
                     if "allow_pickle" in str(err) or "Object arrays" in str(err):
                         raise JumpcheckError(

@@ -56,6 +56,19 @@ def rotate(state: Any, Q: np.ndarray) -> Any:
     return _map(state, lambda f, a: a @ Q.T if f.metadata.get("spatial") else a)
 
 
+def velocities(state: Any) -> list[np.ndarray]:
+    """Every velocity-role array (``X_t`` of each side) of a state."""
+    found: list[np.ndarray] = []
+
+    def collect(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
+        if f.metadata.get("role") == "velocity":
+            found.append(a)
+        return a
+
+    _map(state, collect)
+    return found
+
+
 def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:
     """Galilean boost ``X -> X + C t``, ``X_t -> X_t + C`` (other fields unchanged)."""
 

@@ -1,0 +1,121 @@
+"""Bad input: exit code 2, one line naming the file and the field, never a traceback."""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from jumpcheck.cli import main
+
+from .conftest import DELETE, string_tree
+
+
+def _run(args, **kw):
+    return CliRunner().invoke(main, ["validate", *args], **kw)
+
+
+def _write(tmp_path, name, text):
+    path = tmp_path / name
+    path.write_text(text) if isinstance(text, str) else path.write_bytes(text)
+    return str(path)
+
+
+def _json(tree):
+    return json.dumps(tree, default=lambda a: a.tolist(), allow_nan=True)
+
+
+CASES = {
+    "truncated": ('{"jumpcheck": 1, "kind": "jump", "bo', "not valid JSON"),
+    "top-level array": ("[1, 2, 3]", "the top level must be a JSON object, not an array"),
+    "deeply nested array": ("[" * 100000 + "]" * 100000, "not valid JSON: nested too deeply"),
+    "deeply nested object": ('{"a":' * 100000 + "1" + "}" * 100000, "not valid JSON: nested too deeply"),
+    "nan": (_json(string_tree(**{"plus.X": [[0, 0, 0], [0, float("nan"), 0]]})), "plus.X[1][1]: not a finite number"),
+    "infinity": (_json(string_tree(**{"plus.sigma": float("inf")})), "plus.sigma: not a finite number"),
+    "string for number": (_json(string_tree(**{"minus.X_t": [0, "fast", 0]})), "minus.X_t[1]: expected a number, got 'fast'"),
+    "4 components": (_json(string_tree(**{"plus.X": [0, 0, 0, 0]})), "plus.X: a vector needs 2 or 3 components, got 4"),
+    "sample mismatch": (_json(string_tree(**{"jump.s0_dot": [1.0, 2.0, 3.0]})), "plus.X_s: has 2 samples, but jump.s0_dot has 3"),
+    "empty array": (_json(string_tree(**{"jump.s0_dot": []})), "jump.s0_dot: empty array"),
+    "missing field": (_json(string_tree(**{"plus.X_s": DELETE})), "plus.X_s: required field is missing"),
+    "unknown body": (_json(string_tree(body="rope")), "body: unknown body 'rope'"),
+    "unknown kind": (_json(string_tree(kind="state")), "kind: unknown kind 'state'"),
+    "mu not positive": (_json(string_tree(**{"params.mu": -1.0})), "params.mu: must be > 0"),
+    "unknown field": (_json(string_tree(**{"plus.X_tt": [0, 0, 0]})), "plus.X_tt: unknown field"),
+    "two reservoirs": (_json(string_tree(plus={"reservoir": True}, minus={"reservoir": True})), "minus.reservoir: at most one side"),
+    "wrong version": (_json(string_tree(jumpcheck=2)), "jumpcheck: input should be 1"),
+    "empty file": ("", "empty file"),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_bad_json(tmp_path, case):
+    text, message = CASES[case]
+    path = _write(tmp_path, "bad.json", text)
+    result = _run([path])
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith(f"{path}: ")
+    assert message in lines[0]
+    assert "Traceback" not in result.output + result.stderr
+
+
+def test_missing_file_and_directory(tmp_path):
+    result = _run([str(tmp_path / "nope.json"), str(tmp_path)])
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert lines == [f"{tmp_path / 'nope.json'}: no such file", f"{tmp_path}: is a directory, not a file"]
+
+
+def test_corrupt_npz(tmp_path):
+    path = _write(tmp_path, "bad.npz", b"PK\x03\x04garbage-not-a-zip")
+    result = _run([path])
+    assert result.exit_code == 2
+    assert "not a readable NPZ file" in result.stderr
+
+
+def test_npz_with_pickled_object_array(tmp_path):
+    buffer = io.BytesIO()
+    np.savez(buffer, **{"jumpcheck": np.array(1), "kind": np.array("jump"), "body": np.array("string"),
+                        "plus/X": np.array([{"evil": 1}], dtype=object)})
+    path = _write(tmp_path, "pickled.npz", buffer.getvalue())
+    result = _run([path])
+    assert result.exit_code == 2
+    assert f"{path}: plus.X: object (pickled) arrays are not accepted" in result.stderr
+
+
+def test_npz_member_truncated(tmp_path):
+    from jumpcheck.exact import string as exact
+    from jumpcheck.writers import tree_to_npz
+
+    data = tree_to_npz(exact.fold())
+    path = _write(tmp_path, "cut.npz", data[: len(data) // 2])
+    result = _run([path])
+    assert result.exit_code == 2
+    assert path in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_a_bad_file_does_not_stop_the_batch(tmp_path):
+    good = "samples/string-lariat.json"
+    bad = _write(tmp_path, "bad.json", "{")
+    failing = "samples/string-bad-compatibility.json"
+    result = _run([good, bad, failing, "--format", "json"])
+    assert result.exit_code == 2
+    report = json.loads(result.stdout)
+    assert [c["source"] for c in report["cases"]] == [good, failing]
+    assert [c["passed"] for c in report["cases"]] == [True, False]
+    assert report["errors"] == [{"source": bad, "message": "not valid JSON: Expecting property name enclosed in double quotes at line 1 column 2"}]
+
+
+def test_zip_that_is_not_npz(tmp_path):
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w") as z:
+        z.writestr("readme.txt", "hello")
+    path = _write(tmp_path, "x.npz", buffer.getvalue())
+    result = _run([path])
+    assert result.exit_code == 2
+    assert path in result.stderr

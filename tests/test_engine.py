@@ -1,0 +1,121 @@
+"""The engine: chunking exactness, tolerances and their precedence, declared supplies."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import jumpcheck
+from jumpcheck.errors import JumpcheckError
+from jumpcheck.exact import string as exact
+from jumpcheck.tolerances import ATOL, RTOL
+
+from .conftest import string_tree
+
+
+def _noisy_lariat(n, seed=7):
+    tree = exact.lariat(n=n, seed=seed)
+    rng = np.random.default_rng(seed)
+    tree["plus"]["X_t"] = tree["plus"]["X_t"] + 1e-7 * rng.standard_normal((n, 3))
+    return tree
+
+
+def test_report_does_not_depend_on_chunk_size():
+    tree = _noisy_lariat(5000)
+    whole = jumpcheck.check(tree, per_sample=True, chunk_size=1 << 20).to_dict(per_sample=True)
+    for size in (1024, 2048, 3072):
+        chunked = jumpcheck.check(tree, per_sample=True, chunk_size=size).to_dict(per_sample=True)
+        assert chunked == whole
+
+
+def test_mean_is_exactly_rounded_and_worst_sample_is_found():
+    tree = _noisy_lariat(3000)
+    tree["plus"]["X"] = tree["plus"]["X"].copy()
+    tree["plus"]["X"][2345] += [0.0, 1e-3, 0.0]
+    case = jumpcheck.check(tree, per_sample=True, chunk_size=1024).cases[0]
+    pos = case.check("position")
+    assert pos.status == "fail"
+    assert pos.worst_sample == 2345
+    assert pos.max_residual == pytest.approx(1e-3)
+    E = case.supplies["E"]
+    assert E.mean == pytest.approx(float(np.mean(E.values)), rel=1e-12, abs=1e-18)
+    assert E.min == E.values.min() and E.max == E.values.max()
+
+
+def test_default_tolerances():
+    case = jumpcheck.check(string_tree()).cases[0]
+    assert {(c.rtol, c.atol) for c in case.checks} == {(RTOL, ATOL)}
+
+
+def test_tolerance_precedence():
+    tree = string_tree(tolerance={"rtol": 1e-6, "checks": {"momentum": {"atol": 0.5}}})
+    case = jumpcheck.check(tree).cases[0]
+    assert case.check("position").rtol == 1e-6  # file beats default
+    assert case.check("momentum").atol == 0.5  # per-check in the file
+    case = jumpcheck.check(tree, rtol=1e-3, atol=1e-4).cases[0]
+    assert case.check("position").rtol == 1e-3  # command line beats file
+    assert case.check("position").atol == 1e-4
+    assert case.check("momentum").atol == 0.5  # per-check beats global
+    case = jumpcheck.check(tree, check_tolerances={"momentum": (None, 0.25)}).cases[0]
+    assert case.check("momentum").atol == 0.25  # per-check: command line beats file
+
+
+def test_a_loose_tolerance_turns_a_failure_into_a_pass():
+    tree = exact.bad_compatibility()
+    assert jumpcheck.check(tree).cases[0].check("velocity_compatibility").status == "fail"
+    assert jumpcheck.check(tree, rtol=0.1).cases[0].check("velocity_compatibility").status == "pass"
+
+
+def test_undeclared_supplies_do_not_fail():
+    tree = exact.lariat(extra_tension=0.5)
+    del tree["supplies"]
+    case = jumpcheck.check(tree).cases[0]
+    assert case.check("momentum").status == "n/a"
+    assert "no P declared" in case.check("momentum").reason
+    assert case.passed
+    assert case.declared is None
+    failing = jumpcheck.check(tree, expect={"P": 0, "E": 0}).cases[0]
+    assert failing.check("momentum").status == "fail"
+    assert failing.check("energy").status == "fail"
+
+
+def test_declared_E_is_matched_against_E_or_W():
+    tree = exact.lariat(extra_tension=0.5)
+    case = jumpcheck.check(tree).cases[0]
+    assert case.declared["E_matches"] == "E"
+    W = case.supplies["W"]
+    tree_w = exact.lariat(extra_tension=0.5)
+    report = jumpcheck.check(tree_w, per_sample=True)
+    tree_w["supplies"]["E"] = report.cases[0].supplies["W"].values
+    case_w = jumpcheck.check(tree_w).cases[0]
+    assert case_w.declared["E_matches"] == "W"
+    assert case_w.check("energy").status == "pass"
+    assert "frame-dependent" in case_w.check("energy").reason
+    tree_n = exact.lariat(extra_tension=0.5)
+    tree_n["supplies"]["E"] = W.mean + 1.0
+    case_n = jumpcheck.check(tree_n).cases[0]
+    assert case_n.declared["E_matches"] == "neither"
+    assert case_n.check("energy").status == "fail"
+
+
+def test_expect_overrides_the_file():
+    tree = exact.lariat(extra_tension=0.5)  # declares the true P
+    assert jumpcheck.check(tree, expect={"P": 0}).cases[0].check("momentum").status == "fail"
+
+
+def test_skip_and_only():
+    case = jumpcheck.check(string_tree(), skip=["mass", "position"]).cases[0]
+    assert [c.id for c in case.checks] == ["velocity_compatibility", "inextensibility", "momentum", "energy"]
+    case = jumpcheck.check(string_tree(), only=["momentum"]).cases[0]
+    assert [c.id for c in case.checks] == ["momentum"]
+    with pytest.raises(JumpcheckError, match="unknown check id 'momentm'"):
+        jumpcheck.check(string_tree(), skip=["momentm"])
+
+
+def test_extra_boosts_are_reported():
+    case = jumpcheck.check(exact.cayley(), boosts=[(100.0, -3.0, 2.0)]).cases[0]
+    gal = case.invariance["galilean"]
+    assert len(gal.boosts) == 4 and gal.boosts[-1] == [100.0, -3.0, 2.0]
+    assert gal.passed
+    v = max(np.linalg.norm(b) for b in gal.boosts[:3])
+    assert v == pytest.approx(np.abs(exact.cayley()["jump"]["s0_dot"]).max())

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 import numpy as np
@@ -43,6 +43,13 @@ def _expect(expect: Mapping[str, Any] | None) -> dict[str, np.ndarray]:
     return out
 
 
+def known_check_ids() -> set[str]:
+    """Every check id of every body, and the invariance verdicts (``galilean``, ``rotation``)."""
+    from .bodies import all_check_ids
+
+    return all_check_ids() | {"galilean", "rotation"}
+
+
 def make_options(
     *,
     rtol: float | None = None,
@@ -55,11 +62,15 @@ def make_options(
     per_sample: bool = False,
     chunk_size: int = DEFAULT_CHUNK,
     config: ToleranceLayer | None = None,
+    config_expect: Mapping[str, Any] | None = None,
 ) -> Options:
-    """Options from keyword arguments (as :func:`check` takes them)."""
-    from .bodies import all_check_ids
+    """Options from keyword arguments (as :func:`check` takes them).
 
-    known = all_check_ids() | {"galilean", "rotation"}
+    ``rtol``, ``atol``, ``check_tolerances`` and ``expect`` are the command
+    line's layer, above a file's own ``tolerance`` block and ``supplies``;
+    ``config`` and ``config_expect`` are the configuration's, below them.
+    """
+    known = known_check_ids()
     for check_id in (*skip, *only, *(check_tolerances or {})):
         if check_id not in known:
             raise JumpcheckError(
@@ -69,6 +80,7 @@ def make_options(
         cli_tolerance=ToleranceLayer(rtol, atol, dict(check_tolerances or {})),
         config_tolerance=config or ToleranceLayer(),
         expect=_expect(expect),
+        config_expect=_expect(config_expect),
         skip=frozenset(skip),
         only=frozenset(only),
         boosts=tuple(tuple(float(c) for c in b) for b in boosts),
@@ -96,12 +108,35 @@ def check(document: Source, **kwargs: Any) -> Report:
 
 
 def check_paths(paths: Iterable[str], options: Options) -> Report:
-    """Check files in order; a file that cannot be read becomes an entry of ``errors``."""
-    cases, errors = [], []
-    for path in paths:
-        try:
-            doc, source = _document(path)
-            cases.append(check_document(doc, source, options))
-        except JumpcheckError as err:
-            errors.append(InputError(os.fspath(path), err.with_source(os.fspath(path)).located()))
-    return Report(cases, errors)
+    """Check files in order (no expansion); a file that cannot be read becomes an entry of ``errors``."""
+    from .batch import check_file
+
+    results = [check_file(os.fspath(p), options) for p in paths]
+    return Report(
+        [r for r in results if not isinstance(r, InputError)],
+        [r for r in results if isinstance(r, InputError)],
+    )
+
+
+def check_many(
+    paths: str | os.PathLike[str] | Iterable[str | os.PathLike[str]],
+    *,
+    jobs: int = 1,
+    progress: Callable[[int, int], None] | None = None,
+    **kwargs: Any,
+) -> Report:
+    """Check a batch: files, directories (every ``*.json``/``*.npz`` below) and glob patterns.
+
+    Arguments keep their order, each one's files are sorted, duplicates are
+    checked once. A file that cannot be read, or a directory or pattern that
+    names no file, becomes an entry of ``errors`` and the others are still
+    checked. ``jobs`` worker processes (0: one per CPU) give the same Report
+    as a serial run. ``progress(done, total)`` is called as files finish.
+    Other keyword arguments are those of :func:`check`. No configuration file
+    is read: that is the command line's business (see :mod:`jumpcheck.config`).
+    """
+    from .batch import check_batch
+
+    if isinstance(paths, (str, os.PathLike)):
+        paths = [paths]
+    return check_batch(paths, make_options(**kwargs), jobs=jobs, progress=progress)

@@ -19,14 +19,31 @@ from .report import EXIT_INPUT
 EPILOG_VALIDATE = """\b
 Examples:
   jumpcheck validate samples/string-cayley.json
-  jumpcheck validate samples/* --format json > report.json
+  jumpcheck validate samples/ --format json -o report.json
+  jumpcheck validate 'runs/**/*.npz' -j 0 --quiet
   jumpcheck validate run.npz --expect P=0,E=0 --rtol 1e-6
   jumpcheck validate kink.json --boost 10,0,0 --skip mass --per-sample
+  jumpcheck validate out/ --format junit -o jumpcheck.xml
   cat case.json | jumpcheck validate -
+
+\b
+PATH may be a file, a directory (every *.json and *.npz below it) or a
+glob pattern ('**' for any depth; quote it). Settings also come from
+[tool.jumpcheck] in pyproject.toml or from jumpcheck.toml (see --config).
 
 \b
 Exit codes: 0 every check passed; 1 a check failed; 2 bad input or
 command line; 3 nothing failed but a check was inconclusive.
+"""
+
+EPILOG_PLOT = """\b
+Examples:
+  jumpcheck plot samples/string-bad-compatibility.json -o bad.png
+  jumpcheck plot run.npz --expect P=0,E=0 -o run.svg
+
+\b
+Needs matplotlib: pip install "jumpcheck[plot]". Exits 0 once the figure
+is written (use validate for the verdict), 2 for bad input.
 """
 
 
@@ -76,7 +93,8 @@ def main() -> None:
     """Check jump conditions at moving discontinuities in strings, sheets and elastica.
 
     \b
-    jumpcheck validate FILE...    check jump-state documents (JSON or NPZ)
+    jumpcheck validate PATH...    check jump-state documents (JSON or NPZ)
+    jumpcheck plot PATH -o FIG    draw supplies and residuals of one document
     jumpcheck equations [BODY]    the equations and their check ids
     jumpcheck sample NAME         write a built-in exact solution
     jumpcheck schema              the JSON Schema of the input format
@@ -89,59 +107,116 @@ def _format_choices() -> list[str]:
     return list(RENDERERS)
 
 
+def _check_ids(ctx, param, values: tuple[str, ...]) -> tuple[str, ...]:
+    from .api import known_check_ids
+
+    known = known_check_ids()
+    for value in values:
+        if value not in known:
+            raise click.BadParameter(
+                f"unknown check id {value!r} (known: {', '.join(sorted(known))})"
+            )
+    return values
+
+
+def _parse_expect_option(ctx, param, values: tuple[str, ...]) -> dict[str, list[float]]:
+    return _parse_expect(values)
+
+
+def _check_options(command):
+    """The options that decide the checks, shared by validate and plot."""
+    for option in reversed(
+        [
+            click.option("--rtol", type=click.FloatRange(min=0), help="Relative tolerance (default 1e-9)."),
+            click.option("--atol", type=click.FloatRange(min=0), help="Absolute tolerance (default 1e-12)."),
+            click.option(
+                "--boost",
+                multiple=True,
+                callback=_parse_boost,
+                metavar="CX,CY,CZ",
+                help="An extra Galilean boost velocity (repeatable).",
+            ),
+            click.option(
+                "--expect",
+                multiple=True,
+                callback=_parse_expect_option,
+                metavar="P=..,E=..",
+                help="Declare supplies, e.g. P=0,E=0 (a free discontinuity) or P=0,0,1.",
+            ),
+            click.option("--skip", multiple=True, callback=_check_ids, metavar="ID",
+                         help="Do not run this check (repeatable)."),
+            click.option("--only", multiple=True, callback=_check_ids, metavar="ID",
+                         help="Run only this check (repeatable)."),
+            click.option(
+                "--config",
+                "config",
+                type=click.Path(dir_okay=False),
+                help="Read settings from this TOML file (pyproject.toml: its [tool.jumpcheck]).",
+            ),
+            click.option("--no-config", is_flag=True, help="Ignore pyproject.toml and jumpcheck.toml."),
+        ]
+    ):
+        command = option(command)
+    return command
+
+
+def _check_request(rtol, atol, boost, expect, skip, only, config, no_config):
+    from .commands import CheckRequest
+
+    if config is not None and no_config:
+        raise click.UsageError("--config and --no-config exclude each other")
+    return CheckRequest(
+        rtol=rtol, atol=atol, expect=expect, skip=skip, only=only, boosts=boost,
+        config=config, no_config=no_config,
+    )
+
+
 @main.command(epilog=EPILOG_VALIDATE)
-@click.argument("paths", nargs=-1, required=True, type=click.Path(dir_okay=True, allow_dash=True))
-@click.option("--format", "fmt", type=click.Choice(_format_choices()), default="text", show_default=True)
+@click.argument("paths", nargs=-1, required=True, type=click.Path(allow_dash=True))
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(_format_choices()),
+    help="Report format (default: the configuration's, else text).",
+)
+@click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True),
+              help="Write the report to this file (atomically).")
 @click.option("--per-sample", is_flag=True, help="Include per-sample values in the report.")
-@click.option("--rtol", type=click.FloatRange(min=0), help="Relative tolerance (default 1e-9).")
-@click.option("--atol", type=click.FloatRange(min=0), help="Absolute tolerance (default 1e-12).")
-@click.option(
-    "--boost",
-    multiple=True,
-    callback=_parse_boost,
-    metavar="CX,CY,CZ",
-    help="An extra Galilean boost velocity (repeatable).",
-)
-@click.option(
-    "--expect",
-    multiple=True,
-    metavar="P=..,E=..",
-    help="Declare supplies, e.g. P=0,E=0 (a free discontinuity) or P=0,0,1.",
-)
-@click.option("--skip", multiple=True, metavar="ID", help="Do not run this check (repeatable).")
-@click.option("--only", multiple=True, metavar="ID", help="Run only this check (repeatable).")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True), help="Write the report here.")
-@click.option("--color/--no-color", default=None, help="Colour the text report (default: on a terminal).")
-def validate(paths, fmt, per_sample, rtol, atol, boost, expect, skip, only, output, color):
+@click.option("-j", "--jobs", type=click.IntRange(min=0), default=1, show_default=True,
+              help="Worker processes (0: one per CPU).")
+@click.option("-q", "--quiet", is_flag=True,
+              help="Text: only failures and the summary. No progress bar.")
+@click.option("--color", type=click.Choice(["auto", "always", "never"]), default="auto",
+              show_default=True, help="Colour the text report (auto: on a terminal, unless NO_COLOR).")
+@_check_options
+def validate(paths, fmt, output, per_sample, jobs, quiet, color, **checks):
     """Check the jump conditions of each PATH (JSON or NPZ; '-' reads JSON from stdin)."""
-    from . import render
-    from .api import check_paths, make_options
+    from .commands import ValidateRequest, execute_validate
 
-    try:
-        options = make_options(
-            rtol=rtol,
-            atol=atol,
-            expect=_parse_expect(expect),
-            skip=skip,
-            only=only,
-            boosts=boost,
-            per_sample=per_sample or render.get(fmt).needs_per_sample,
-        )
-    except JumpcheckError as err:
-        raise click.UsageError(str(err)) from None
-    report = check_paths(paths, options)
-    for error in report.errors:
-        click.echo(f"{error.source}: {error.message}", err=True)
-    if color is None:
-        color = output is None and sys.stdout.isatty() and "NO_COLOR" not in os.environ
-    text = render.get(fmt).render(report, per_sample=per_sample, color=color)
-    if output:
-        from .writers import atomic_write
+    request = ValidateRequest(
+        paths=paths,
+        checks=_check_request(**checks),
+        format=fmt,
+        output=output,
+        per_sample=per_sample,
+        jobs=jobs,
+        quiet=quiet,
+        color=color,
+    )
+    sys.exit(execute_validate(request, sys.stdout, sys.stderr))
 
-        atomic_write(output, text.encode())
-    else:
-        click.echo(text, nl=False)
-    sys.exit(report.exit_code)
+
+@main.command(epilog=EPILOG_PLOT)
+@click.argument("path", type=click.Path(allow_dash=True))
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False, writable=True),
+              help="The figure (.png, .svg or .pdf).")
+@_check_options
+def plot(path, output, **checks):
+    """Draw PATH's supplies and each check's scaled residual against its tolerance."""
+    from .commands import PlotRequest, execute_plot
+
+    request = PlotRequest(path=path, output=output, checks=_check_request(**checks))
+    sys.exit(execute_plot(request, sys.stderr))
 
 
 @main.command()

@@ -38,6 +38,8 @@ class Options:
     config_tolerance: ToleranceLayer = field(default_factory=ToleranceLayer)
     #: declared supplies from the command line (name -> value), overriding the file's
     expect: Mapping[str, np.ndarray] = field(default_factory=dict)
+    #: declared supplies from configuration, which the file's override
+    config_expect: Mapping[str, np.ndarray] = field(default_factory=dict)
     skip: frozenset[str] = frozenset()
     only: frozenset[str] = frozenset()
     boosts: tuple[tuple[float, float, float], ...] = ()
@@ -153,7 +155,8 @@ class _StatAccumulator:
 
 
 def _declared(document, options: Options) -> dict[str, np.ndarray]:
-    out: dict[str, np.ndarray] = {}
+    """Declared supplies: command line > the file's ``supplies`` > configuration."""
+    out: dict[str, np.ndarray] = dict(options.config_expect)
     if document.supplies is not None:
         for name in ("P", "E", "R"):
             value = getattr(document.supplies, name)

@@ -64,11 +64,13 @@ def test_bad_json(tmp_path, case):
     assert "Traceback" not in result.output + result.stderr
 
 
-def test_missing_file_and_directory(tmp_path):
+def test_missing_file_and_directory_without_documents(tmp_path):
+    (tmp_path / "notes.txt").write_text("not a document")
     result = _run([str(tmp_path / "nope.json"), str(tmp_path)])
     assert result.exit_code == 2
     lines = result.stderr.strip().splitlines()
-    assert lines == [f"{tmp_path / 'nope.json'}: no such file", f"{tmp_path}: is a directory, not a file"]
+    assert lines == [f"{tmp_path / 'nope.json'}: no such file",
+                     f"{tmp_path}: no .json or .npz files in this directory"]
 
 
 def test_corrupt_npz(tmp_path):

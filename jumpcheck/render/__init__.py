@@ -1,6 +1,6 @@
 """Renderers: the only place that formats output. A registry of name -> class.
 
-A renderer turns a :class:`~jumpcheck.report.Report` into bytes of one
+A renderer turns a :class:`~jumpcheck.report.Report` into text of one
 format. ``--format`` takes its choices from :data:`RENDERERS`, so adding a
 format is adding a module and a line here; the command line does not change.
 Renderer modules are imported only when used (rich is heavy).
@@ -9,22 +9,18 @@ Renderer modules are imported only when used (rich is heavy).
 from __future__ import annotations
 
 import importlib
-from typing import Protocol
 
-from ..report import Report
+from ._base import Renderer, RenderOptions
 
 #: format name -> "module:Class" (imported lazily)
 RENDERERS: dict[str, str] = {
     "text": "jumpcheck.render.text:TextRenderer",
     "json": "jumpcheck.render.json:JsonRenderer",
+    "jsonl": "jumpcheck.render.jsonl:JsonLinesRenderer",
+    "csv": "jumpcheck.render.csv:CsvRenderer",
+    "junit": "jumpcheck.render.junit:JUnitRenderer",
+    "github": "jumpcheck.render.github:GitHubRenderer",
 }
-
-
-class Renderer(Protocol):
-    #: whether the format shows per-sample values (the engine then keeps them)
-    needs_per_sample: bool
-
-    def render(self, report: Report, *, per_sample: bool, color: bool) -> str: ...
 
 
 def get(name: str) -> Renderer:
@@ -33,4 +29,4 @@ def get(name: str) -> Renderer:
     return getattr(importlib.import_module(module), cls)()
 
 
-__all__ = ["RENDERERS", "Renderer", "get"]
+__all__ = ["RENDERERS", "RenderOptions", "Renderer", "get"]

@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+from typing import TextIO
+
 from ..report import Report
+from ._base import Renderer, RenderOptions
 
 
-class JsonRenderer:
-    needs_per_sample = False
-
-    def render(self, report: Report, *, per_sample: bool, color: bool) -> str:
+class JsonRenderer(Renderer):
+    def write(self, report: Report, stream: TextIO, options: RenderOptions) -> None:
         import orjson
 
-        data = report.to_dict(per_sample)
-        return orjson.dumps(data, option=orjson.OPT_INDENT_2 | orjson.OPT_SERIALIZE_NUMPY).decode() + "\n"
+        data = report.to_dict(options.per_sample)
+        option = orjson.OPT_INDENT_2 | orjson.OPT_SERIALIZE_NUMPY
+        stream.write(orjson.dumps(data, option=option).decode() + "\n")

@@ -2,42 +2,39 @@
 
 from __future__ import annotations
 
-import io
-from typing import Any
+from typing import Any, TextIO
 
 from ..report import CaseReport, Report
+from ._base import Renderer, RenderOptions
+from ._common import num as _num
+from ._common import summary
 
 _STATUS_STYLE = {"pass": "green", "fail": "bold red", "n/a": "dim", "inconclusive": "yellow"}
 
 
-def _num(x: Any) -> str:
-    if x is None:
-        return "—"
-    if hasattr(x, "tolist"):
-        x = x.tolist()
-    if isinstance(x, (list, tuple)):
-        return "(" + ", ".join(_num(v) for v in x) + ")"
-    return f"{x:.3g}" if x != 0 else "0"
+class TextRenderer(Renderer):
+    """A table per case; with ``quiet``, only the cases that did not pass, their
+    failing or inconclusive checks and invariance verdicts, errors and the summary."""
 
-
-class TextRenderer:
-    needs_per_sample = False
-
-    def render(self, report: Report, *, per_sample: bool, color: bool) -> str:
+    def write(self, report: Report, stream: TextIO, options: RenderOptions) -> None:
         from rich.console import Console
 
-        buffer = io.StringIO()
         console = Console(
-            file=buffer, force_terminal=color, no_color=not color, width=110, highlight=False
+            file=stream,
+            force_terminal=options.color,
+            no_color=not options.color,
+            width=110,
+            highlight=False,
         )
         for case in report.cases:
-            self._case(console, case, per_sample)
+            if options.quiet and case.status == "pass":
+                continue
+            self._case(console, case, options.quiet)
         for error in report.errors:
             console.print(f"[bold red]error[/] {error.source}: {error.message}")
-        console.print(self._summary(report))
-        return buffer.getvalue()
+        console.print(summary(report))
 
-    def _case(self, console, case: CaseReport, per_sample: bool) -> None:
+    def _case(self, console, case: CaseReport, quiet: bool) -> None:
         from rich.table import Table
 
         style = _STATUS_STYLE.get(case.status, "")
@@ -59,6 +56,8 @@ class TextRenderer:
         ):
             table.add_column(col, justify=justify)
         for c in case.checks:
+            if quiet and c.status in ("pass", "n/a"):
+                continue
             status = f"[{_STATUS_STYLE[c.status]}]{c.status}[/]"
             worst = "" if c.worst_sample is None else str(c.worst_sample)
             table.add_row(
@@ -71,6 +70,24 @@ class TextRenderer:
                 f"[dim]{c.reason}[/]" if c.reason else "",
             )
         console.print(table)
+        if not quiet:
+            self._supplies(console, case)
+        for kind, v in case.invariance.items():
+            if quiet and v.passed:
+                continue
+            verdict = "[green]invariant[/]" if v.passed else "[bold red]NOT invariant[/]"
+            changes = ", ".join(f"Δ{k} {_num(x)}" for k, x in v.max_change.items())
+            extra = f", W shift error {_num(v.W_shift_error)}" if v.W_shift_error is not None else ""
+            console.print(f"  {kind}: {verdict} (max {changes}{extra})")
+            if v.reason:
+                console.print(f"    [red]{v.reason}[/]")
+        if case.declared and "E_matches" in case.declared:
+            console.print(f"  declared E matches: {case.declared['E_matches']}")
+        console.print()
+
+    @staticmethod
+    def _supplies(console, case: CaseReport) -> None:
+        from rich.table import Table
 
         supplies = Table(show_edge=False, pad_edge=False, box=None, header_style="bold")
         for col in ("supply", "mean", "min", "max"):
@@ -84,27 +101,6 @@ class TextRenderer:
                 mean += f" ± {_num(s.uncertainty)}"
             supplies.add_row(name, mean, _num(s.min), _num(s.max))
         console.print(supplies)
-        for kind, v in case.invariance.items():
-            verdict = "[green]invariant[/]" if v.passed else "[bold red]NOT invariant[/]"
-            changes = ", ".join(f"Δ{k} {_num(x)}" for k, x in v.max_change.items())
-            extra = f", W shift error {_num(v.W_shift_error)}" if v.W_shift_error is not None else ""
-            console.print(f"  {kind}: {verdict} (max {changes}{extra})")
-            if v.reason:
-                console.print(f"    [red]{v.reason}[/]")
-        if case.declared and "E_matches" in case.declared:
-            console.print(f"  declared E matches: {case.declared['E_matches']}")
-        console.print()
-
-    @staticmethod
-    def _summary(report: Report) -> str:
-        counts: dict[str, int] = {}
-        for case in report.cases:
-            counts[case.status] = counts.get(case.status, 0) + 1
-        parts = [f"{n} {status}" for status, n in counts.items()]
-        if report.errors:
-            parts.append(f"{len(report.errors)} unreadable")
-        total = len(report.cases) + len(report.errors)
-        return f"{total} file{'s' * (total != 1)}: " + (", ".join(parts) or "nothing checked")
 
 
 def _extraction_line(info: dict[str, Any]) -> str:

@@ -1,0 +1,189 @@
+"""Batches: expand PATH arguments into files, check them serially or in worker processes.
+
+A PATH may be a file (checked whatever its name), ``-`` (JSON on standard
+input), a directory (every ``*.json`` and ``*.npz`` below it, at any depth) or
+a glob pattern (the ``*.json`` and ``*.npz`` files it matches, ``**`` matching
+any depth; a directory it matches counts as the documents below it). Each argument's files are sorted; arguments keep their order; a file
+named twice is checked once. A directory or pattern that yields nothing is an
+input error for that argument, and the others are still checked.
+
+Results come back in that order whatever the number of workers, so a
+parallel run reports exactly what a serial one does.
+"""
+
+from __future__ import annotations
+
+import glob
+import itertools
+import os
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import Future, ProcessPoolExecutor
+from dataclasses import dataclass
+
+from .engine import Options
+from .errors import JumpcheckError
+from .readers import JSON_SUFFIXES, NPZ_SUFFIXES, STDIN
+from .report import CaseReport, InputError, Report
+
+DOCUMENT_SUFFIXES = JSON_SUFFIXES + NPZ_SUFFIXES
+_GLOB_MAGIC = frozenset("*?[")
+
+#: progress callback: (files done, files in the batch)
+Progress = Callable[[int, int], None]
+
+
+@dataclass(frozen=True)
+class Expansion:
+    """In argument order: the files to check, and an InputError for each argument
+    (a directory, a pattern) that named none."""
+
+    items: list[str | InputError]
+
+    @property
+    def paths(self) -> list[str]:
+        return [item for item in self.items if isinstance(item, str)]
+
+    @property
+    def errors(self) -> list[InputError]:
+        return [item for item in self.items if isinstance(item, InputError)]
+
+
+def _is_document(name: str) -> bool:
+    return name.lower().endswith(DOCUMENT_SUFFIXES)
+
+
+def _documents_below(folder: str) -> list[str]:
+    found = []
+    for root, dirs, files in os.walk(folder):
+        dirs.sort()
+        found.extend(os.path.join(root, f) for f in files if _is_document(f))
+    return sorted(found)
+
+
+def _expand_one(arg: str) -> list[str] | InputError:
+    if arg == STDIN or os.path.isfile(arg):
+        return [arg]
+    if os.path.isdir(arg):
+        found = _documents_below(arg)
+        return found or InputError(arg, "no .json or .npz files in this directory")
+    if _GLOB_MAGIC & set(arg):
+        found = []
+        for match in sorted(glob.glob(arg, recursive=True)):
+            if os.path.isdir(match):
+                found.extend(_documents_below(match))
+            elif _is_document(match):
+                found.append(match)
+        return found or InputError(arg, "no files match this pattern")
+    return [arg]  # does not exist: reading it reports "no such file"
+
+
+def _identity(path: str) -> str:
+    return path if path == STDIN else os.path.realpath(path)
+
+
+def expand(args: Iterable[str | os.PathLike[str]]) -> Expansion:
+    """The files named by PATH arguments (see the module docstring)."""
+    items: list[str | InputError] = []
+    seen: set[str] = set()
+    for arg in map(os.fspath, args):
+        result = _expand_one(arg)
+        if isinstance(result, InputError):
+            items.append(result)
+            continue
+        for path in result:
+            key = _identity(path)
+            if key not in seen:
+                seen.add(key)
+                items.append(path)
+    return Expansion(items)
+
+
+def check_file(path: str, options: Options) -> CaseReport | InputError:
+    """One file's CaseReport, or the InputError that says why it could not be checked."""
+    from .api import _document, check_document
+
+    try:
+        doc, source = _document(path)
+        return check_document(doc, source, options)
+    except JumpcheckError as err:
+        return InputError(path, err.with_source(path).located())
+
+
+def worker_count(jobs: int) -> int:
+    """``jobs``, with 0 meaning every CPU this process may use."""
+    if jobs < 0:
+        raise JumpcheckError(f"must be 0 (every CPU) or more, got {jobs}", field="jobs")
+    if jobs:
+        return jobs
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on every platform
+        return os.cpu_count() or 1
+
+
+def _run(
+    paths: list[str], options: Options, jobs: int, progress: Progress | None
+) -> Iterator[CaseReport | InputError]:
+    """The result of each path, in order."""
+    total = len(paths)
+    workers = min(worker_count(jobs), total)
+    if workers <= 1:
+        for done, path in enumerate(paths, 1):
+            result = check_file(path, options)
+            if progress:
+                progress(done, total)
+            yield result
+        return
+    counter = itertools.count(1)  # next() on it is atomic: callbacks run in the pool's thread
+
+    def tick(_: Future | None) -> None:
+        done = next(counter)
+        if progress:
+            progress(done, total)
+
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures: list[Future | None] = []
+        try:
+            for path in paths:
+                # worker processes have no standard input: read "-" here
+                future = None if path == STDIN else pool.submit(check_file, path, options)
+                if future is not None:
+                    future.add_done_callback(tick)
+                futures.append(future)
+            for path, future in zip(paths, futures, strict=True):
+                if future is None:
+                    result = check_file(path, options)
+                    tick(None)
+                    yield result
+                else:
+                    yield future.result()
+        except BaseException:
+            for future in futures:
+                if future is not None:
+                    future.cancel()
+            raise
+
+
+def check_batch(
+    args: Iterable[str | os.PathLike[str]],
+    options: Options,
+    *,
+    jobs: int = 1,
+    progress: Progress | None = None,
+) -> Report:
+    """Expand ``args`` and check every file; unreadable ones become ``errors`` entries.
+
+    ``jobs`` worker processes (0: one per CPU); the Report is the same for any
+    ``jobs``. ``progress(done, total)`` is called as files finish.
+    """
+    expansion = expand(args)
+    results = _run(expansion.paths, options, jobs, progress)
+    cases: list[CaseReport] = []
+    errors: list[InputError] = []
+    for item in expansion.items:
+        result = next(results) if isinstance(item, str) else item
+        (errors if isinstance(result, InputError) else cases).append(result)
+    return Report(cases, errors)
+
+
+__all__ = ["Expansion", "check_batch", "check_file", "expand", "worker_count"]

@@ -1,0 +1,128 @@
+"""CSV: one row per sample per case, ready for ``pandas.read_csv``.
+
+Columns, always in this order:
+
+- ``source``, ``case``, ``body``, ``sample`` (0-based index), ``t``, ``l``
+  (the case's coordinate, empty when the document does not give it);
+- every supply component present in any case: ``P_x``, ``P_y``, ``P_z``, ``E``,
+  ``W``, ``D``, ``G``, ``F_ext_x`` ..., ``R_x`` ..., then any other supply in
+  name order; empty where a case lacks the supply or it is undefined (G at
+  zero speed);
+- ``check:<id>`` for every check run in any case, in the bodies' registry
+  order: the per-sample scaled residual ``|r|/scale``, empty where the check
+  is ``n/a``.
+
+Numbers are written in the shortest form that reads back to the same float.
+Input errors have no samples and so no rows (they are on standard error).
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Iterator
+from typing import TextIO
+
+import numpy as np
+
+from ..report import CaseReport, Report, SupplyStats
+from ._base import Renderer, RenderOptions
+
+FIXED_COLUMNS = ("source", "case", "body", "sample", "t", "l")
+COORDINATES = ("t", "l")
+#: supplies in column order; any other supply follows in name order
+SUPPLY_ORDER = ("P", "E", "W", "D", "G", "F_ext", "R")
+_AXES = ("x", "y", "z")
+
+
+def _supply_columns(name: str, values: np.ndarray) -> list[str]:
+    shape = values.shape[1:]
+    if not shape:
+        return [name]
+    if shape == (3,):
+        return [f"{name}_{a}" for a in _AXES]
+    return [f"{name}_" + "_".join(map(str, i)) for i in np.ndindex(*shape)]
+
+
+def _per_sample(case: CaseReport, s: SupplyStats) -> bool:
+    return s.values is not None and s.values.shape[:1] == (case.n_samples,)
+
+
+def _check_order() -> list[str]:
+    from ..bodies import BODIES
+
+    order: list[str] = []
+    for body in BODIES.values():
+        order.extend(c.id for c in body.checks if c.id not in order)
+    return order
+
+
+def columns(report: Report) -> list[str]:
+    """The header: fixed columns, the union of supply components, the union of checks."""
+    supplies: dict[str, list[str]] = {}
+    check_ids: set[str] = set()
+    for case in report.cases:
+        for name, s in case.supplies.items():
+            if _per_sample(case, s) and name not in supplies:
+                supplies[name] = _supply_columns(name, s.values)
+        check_ids.update(c.id for c in case.checks)
+    rank = {name: i for i, name in enumerate(SUPPLY_ORDER)}
+    names = sorted(supplies, key=lambda n: (rank.get(n, len(rank)), n))
+    order = _check_order()
+    checks = [i for i in order if i in check_ids] + sorted(check_ids - set(order))
+    return [
+        *FIXED_COLUMNS,
+        *(col for n in names for col in supplies[n]),
+        *(f"check:{i}" for i in checks),
+    ]
+
+
+_CHUNK = 4096
+
+
+def _case_matrix(case: CaseReport, header: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """This case's numbers for the columns after ``sample`` (samples x columns), and
+    the mask of cells that hold a value (the others are written empty)."""
+    n = case.n_samples
+    index = {col: j for j, col in enumerate(header[len(FIXED_COLUMNS) - len(COORDINATES) :])}
+    values = np.zeros((n, len(index)))
+    present = np.zeros((n, len(index)), dtype=bool)
+
+    def put(col: str, column: np.ndarray, defined: np.ndarray | None = None) -> None:
+        j = index[col]
+        values[:, j] = np.broadcast_to(column, (n,))
+        present[:, j] = True if defined is None else defined
+
+    if case.coordinate is not None:
+        put(*case.coordinate)
+    for name, s in case.supplies.items():
+        if _per_sample(case, s):
+            flat = s.values.reshape(n, -1)
+            for j, col in enumerate(_supply_columns(name, s.values)):
+                put(col, flat[:, j], s.defined)
+    for c in case.checks:
+        if c.values is not None:
+            put(f"check:{c.id}", c.values)
+    return values, present
+
+
+def rows(report: Report, header: list[str]) -> Iterator[list[str]]:
+    """One row per sample per case, in the header's column order."""
+    for case in report.cases:
+        values, present = _case_matrix(case, header)
+        label = [case.source, case.name, case.body]
+        for start in range(0, case.n_samples, _CHUNK):
+            block = values[start : start + _CHUNK].tolist()
+            mask = present[start : start + _CHUNK].tolist()
+            for i, (numbers, defined) in enumerate(zip(block, mask, strict=True)):
+                cells = [repr(v) if d else "" for v, d in zip(numbers, defined, strict=True)]
+                yield [*label, str(start + i), *cells]
+
+
+class CsvRenderer(Renderer):
+    needs_per_sample = True
+
+    def write(self, report: Report, stream: TextIO, options: RenderOptions) -> None:
+        header = columns(report)
+        writer = csv.writer(stream, lineterminator="\n")
+        writer.writerow(header)
+        writer.writerows(rows(report, header))

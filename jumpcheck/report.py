@@ -164,7 +164,9 @@ class CaseReport:
 
     @property
     def status(self) -> str:
-        if not self.passed:
+        """fail if a check or invariance failed; else inconclusive if a check is; else pass."""
+        failed = any(c.status == "fail" for c in self.checks)
+        if failed or not all(v.passed for v in self.invariance.values()):
             return "fail"
         if any(c.status == "inconclusive" for c in self.checks):
             return "inconclusive"

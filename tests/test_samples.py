@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -37,9 +39,24 @@ def test_shipped_sample_is_up_to_date(sample, tmp_path):
         _same(read_tree(fresh), read_tree(shipped))
 
 
+#: figures for the README (``jumpcheck plot``), not samples
+PLOTS = SAMPLE_DIR / "plots"
+
+
 def test_no_stray_files_in_samples():
     expected = {s.filename for s in SAMPLES.values()}
-    assert {p.name for p in SAMPLE_DIR.iterdir()} == expected
+    assert {p.name for p in SAMPLE_DIR.iterdir() if p != PLOTS} == expected
+
+
+def test_the_readmes_figure_exists():
+    """samples/plots/ holds the README's figure: jumpcheck plot SAMPLE -o samples/plots/SAMPLE.png."""
+    from .conftest import ROOT
+
+    linked = re.findall(r"\]\((samples/plots/[^)]+)\)", (ROOT / "README.md").read_text())
+    assert linked == ["samples/plots/string-bad-compatibility.png"]
+    assert sorted(p.name for p in PLOTS.iterdir()) == ["string-bad-compatibility.png"]
+    data = (ROOT / linked[0]).read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) < 150_000
 
 
 def test_both_formats_are_represented():

@@ -45,15 +45,17 @@ def figure_format(path: str | os.PathLike[str]) -> str:
     return kind
 
 
-def _matplotlib() -> tuple[Any, Any]:
+def _matplotlib() -> tuple[Any, Any, Any]:
+    """(matplotlib, Figure, FigureCanvasAgg), or the one-line error saying how to install it."""
     try:
+        import matplotlib
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
     except ImportError:
         raise JumpcheckError(
             'jumpcheck plot needs matplotlib: pip install "jumpcheck[plot]"'
         ) from None
-    return Figure, FigureCanvasAgg
+    return matplotlib, Figure, FigureCanvasAgg
 
 
 def _abscissa(case: CaseReport) -> tuple[np.ndarray, str]:
@@ -143,7 +145,7 @@ def figure(case: CaseReport) -> Any:
     if case.n_samples and all(c.values is None for c in case.checks if c.status != "n/a"):
         if any(c.status != "n/a" for c in case.checks):
             raise JumpcheckError("the case was checked without per-sample values")
-    Figure, FigureCanvasAgg = _matplotlib()
+    _, Figure, FigureCanvasAgg = _matplotlib()
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
     forces, powers, residuals = fig.subplots(3, 1, sharex=True, height_ratios=(1, 1, 1.4))
@@ -159,10 +161,13 @@ def figure(case: CaseReport) -> Any:
 
 def figure_bytes(case: CaseReport, kind: str = "png") -> bytes:
     """The case's figure as a PNG, SVG or PDF file's bytes."""
+    matplotlib, _, _ = _matplotlib()
     fig = figure(case)
     buffer = io.BytesIO()
     extra = {"pil_kwargs": {"optimize": True}} if kind == "png" else {}
-    fig.savefig(buffer, format=kind, metadata=_metadata(kind), **extra)
+    # SVG element ids are random unless salted; rc_context restores the setting afterwards
+    with matplotlib.rc_context({"svg.hashsalt": "jumpcheck"}):
+        fig.savefig(buffer, format=kind, metadata=_metadata(kind), **extra)
     return buffer.getvalue()
 
 

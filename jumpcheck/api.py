@@ -23,6 +23,8 @@ def _document(item: Source) -> tuple[Any, str]:
         return load(item), os.fspath(item)
     if isinstance(item, Mapping):
         return parse(dict(item), "<document>"), "<document>"
+    if hasattr(item, "model_dump"):  # an instance of a generated pydantic model
+        return parse(item.model_dump(exclude_none=True), "<document>"), "<document>"
     return item, "<document>"
 
 

@@ -55,20 +55,36 @@ def body_of(tree: dict[str, Any]):
     return BODIES[body]
 
 
+def _check_kind(tree: dict[str, Any]) -> None:
+    kind = tree.get("kind")
+    if kind is None:
+        raise JumpcheckError("required field is missing", field="kind")
+    if kind not in KINDS:
+        choices = ", ".join(repr(k) for k in KINDS)
+        raise JumpcheckError(f"unknown kind {kind!r} (expected one of {choices})", field="kind")
+
+
 def parse(tree: dict[str, Any], source: str | None = None):
-    """Validate a tree as a jump-state document of its ``body``."""
-    from pydantic import ValidationError
+    """Validate a tree as a jump-state document of its ``body`` (an immutable Record)."""
+    from .models import validate
 
     try:
-        kind = tree.get("kind")
-        if kind is None:
-            raise JumpcheckError("required field is missing", field="kind")
-        if kind not in KINDS:
-            choices = ", ".join(repr(k) for k in KINDS)
-            raise JumpcheckError(f"unknown kind {kind!r} (expected one of {choices})", field="kind")
-        model = body_of(tree).document_model()
+        _check_kind(tree)
+        return validate(tree, body_of(tree).document)
+    except JumpcheckError as err:
+        raise err.with_source(source) if source else err
+
+
+def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
+    """The same validation through the generated pydantic model (an instance of it)."""
+    from pydantic import ValidationError
+
+    from .models import pydantic_model
+
+    try:
+        _check_kind(tree)
         try:
-            return model.model_validate(tree)
+            return pydantic_model(body_of(tree).document).model_validate(tree)
         except ValidationError as err:
             raise from_validation_error(err, source) from None
     except JumpcheckError as err:

@@ -11,8 +11,9 @@ def jump_schema() -> dict[str, Any]:
     from pydantic import Field, TypeAdapter
 
     from .bodies import BODIES
+    from .models import pydantic_model
 
-    models = tuple(b.document_model() for b in BODIES.values())
+    models = tuple(pydantic_model(b.document) for b in BODIES.values())
     if len(models) == 1:
         adapter = TypeAdapter(models[0])
     else:

@@ -46,7 +46,7 @@ CASES = {
     "mu not positive": (_json(string_tree(**{"params.mu": -1.0})), "params.mu: must be > 0"),
     "unknown field": (_json(string_tree(**{"plus.X_tt": [0, 0, 0]})), "plus.X_tt: unknown field"),
     "two reservoirs": (_json(string_tree(plus={"reservoir": True}, minus={"reservoir": True})), "minus.reservoir: at most one side"),
-    "wrong version": (_json(string_tree(jumpcheck=2)), "jumpcheck: input should be 1"),
+    "wrong version": (_json(string_tree(jumpcheck=2)), "jumpcheck: must be 1, got 2"),
     "empty file": ("", "empty file"),
 }
 

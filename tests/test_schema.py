@@ -27,3 +27,28 @@ def test_schema_describes_the_string_document():
     text = schema_json()
     for name in ("s0_dot", "X_s", "X_t", "sigma", "reservoir", "supplies", "tolerance"):
         assert f'"{name}"' in text
+
+
+def test_lean_and_pydantic_validators_agree():
+    """The run-time validator and the generated pydantic model accept and reject alike."""
+    import pytest
+
+    from jumpcheck.documents import parse, parse_with_pydantic
+    from jumpcheck.errors import JumpcheckError
+    from jumpcheck.exact import SAMPLES
+
+    from .conftest import string_tree
+
+    for sample in SAMPLES.values():
+        tree = sample.build()
+        lean, model = parse(tree), parse_with_pydantic(tree)
+        assert lean.n_samples == model.n_samples
+    trees = [string_tree(**{"plus.X": [[0, 0, 0], [0, float("nan"), 0]]}),
+             string_tree(**{"params.mu": -1.0}), string_tree(plus={"reservoir": True}, minus={"reservoir": True}),
+             string_tree(**{"plus.X_tt": [0, 0, 0]}), string_tree(jumpcheck=2), string_tree(**{"jump.s0_dot": [1.0, 2.0, 3.0]})]
+    for tree in trees:
+        with pytest.raises(JumpcheckError) as lean:
+            parse(tree, "f.json")
+        with pytest.raises(JumpcheckError) as model:
+            parse_with_pydantic(tree, "f.json")
+        assert lean.value.field == model.value.field

@@ -22,6 +22,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..kernels._jump import Jump
+from ..models._spec import Block
 from ..kernels.supplies import dissipation, energy
 
 
@@ -139,11 +140,8 @@ class Body(ABC):
     supply_checks: ClassVar[dict[str, str]] = {"momentum": "P", "energy": "E"}
     #: what the speed in G = E / speed is
     speed_name: ClassVar[str] = "|s0_dot|"
-
-    @classmethod
-    @abstractmethod
-    def document_model(cls) -> type:
-        """The pydantic model of this body's jump-state document."""
+    #: the format of this body's jump-state document (see jumpcheck.models)
+    document: ClassVar[Block]
 
     @classmethod
     @abstractmethod

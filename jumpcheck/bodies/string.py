@@ -8,6 +8,7 @@ import numpy as np
 
 from ..kernels import string as k
 from ..kernels._jump import Jump
+from ..models.string import DOCUMENT
 from ._base import Body, CheckInfo, Evaluation, spatial
 
 
@@ -54,6 +55,7 @@ def _terms(side: StringSide):
 
 class String(Body):
     name = "string"
+    document = DOCUMENT
     section = "A point discontinuity in a string"
     checks = (
         CheckInfo("position", "", "[[X]] = 0", "both sides meet at the discontinuity"),
@@ -78,12 +80,6 @@ class String(Body):
             "power supply E against the declared one",
         ),
     )
-
-    @classmethod
-    def document_model(cls):
-        from ..models.string import StringDocument
-
-        return StringDocument
 
     @classmethod
     def state(cls, document) -> StringState:

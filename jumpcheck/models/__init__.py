@@ -1,5 +1,11 @@
-"""Pydantic models of jumpcheck's input documents, one module per body."""
+"""jumpcheck's input formats, one module per body.
 
-from ._base import JumpDocumentBase, Supplies, Tolerance
+Each body module defines its blocks as tables of fields (:mod:`._spec`);
+:func:`document_block` of a body validates at run time without pydantic, and
+:func:`pydantic_model` gives the equivalent pydantic v2 model, e.g.
+``jumpcheck.models.pydantic_model(jumpcheck.models.string.DOCUMENT)``.
+"""
 
-__all__ = ["JumpDocumentBase", "Supplies", "Tolerance"]
+from ._spec import Block, Field, Record, pydantic_model, validate
+
+__all__ = ["Block", "Field", "Record", "pydantic_model", "validate"]

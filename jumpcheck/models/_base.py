@@ -1,164 +1,74 @@
-"""Pieces shared by every body's document model.
+"""Blocks shared by every body's jump-state document (SPEC §6.1).
 
-Array fields are numpy arrays produced by :func:`jumpcheck._arrays.coerce`
-(float64, finite, leading sample axis). Unknown keys are rejected everywhere so
-that a misspelt field is an error rather than silently ignored.
+Unknown keys are rejected everywhere, so a misspelt field is an error rather
+than silently ignored.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from typing import Annotated, Any, ClassVar, Literal
+from collections.abc import Callable
+from typing import Any
 
-import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PlainValidator, WithJsonSchema, model_validator
-from pydantic_core import PydanticCustomError
-
-from .._arrays import coerce
 from ..errors import JumpcheckError
+from ._spec import Block, Field, array, set_samples
 
-_NUMBER = {"type": "number"}
+CHECK_TOLERANCE = Block(
+    "CheckTolerance",
+    "Tolerances for one check.",
+    {
+        "rtol": Field("tol", "relative tolerance for this check"),
+        "atol": Field("tol", "absolute tolerance for this check"),
+    },
+)
 
+TOLERANCE = Block(
+    "Tolerance",
+    "|r| <= atol + rtol * scale for every sample (SPEC §5).",
+    {
+        "rtol": Field("tol", "relative tolerance (default 1e-9)"),
+        "atol": Field("tol", "absolute tolerance (default 1e-12)"),
+        "checks": Field("map", "per-check overrides, by check id", block=CHECK_TOLERANCE, default={}),
+    },
+)
 
-def _nested(depth: int, leaf: dict[str, Any], sizes: tuple[tuple[int, int] | None, ...]) -> dict:
-    schema: dict[str, Any] = leaf
-    for size in reversed(sizes[:depth]):
-        schema = {"type": "array", "items": schema}
-        if size is not None:
-            schema["minItems"], schema["maxItems"] = size
-        else:
-            schema["minItems"] = 1
-    return schema
-
-
-def _array_schema(kind: str, positive: bool) -> dict[str, Any]:
-    leaf = {"type": "number", "exclusiveMinimum": 0} if positive else _NUMBER
-    one = {
-        "scalar": (),
-        "vector": ((2, 3),),
-        "pair": ((2, 2),),
-        "frame": ((2, 2), (2, 3)),
-        "matrix": ((2, 2), (2, 2)),
-    }[kind]
-    single = _nested(len(one), leaf, one)
-    many = {"type": "array", "items": single, "minItems": 1}
-    return {"anyOf": [single, many], "description": f"{kind}: one value (broadcast) or N samples"}
-
-
-def _validator(kind: str, positive: bool):
-    def validate(value: Any) -> np.ndarray:
-        try:
-            arr = coerce(value, kind)
-        except JumpcheckError as err:
-            raise PydanticCustomError("jumpcheck", "{msg}", {"msg": err.message}) from None
-        if positive and not (arr > 0).all():
-            bad = np.argwhere(~(arr > 0))[0]
-            where = "".join(f"[{i}]" for i in bad) if np.ndim(value) else ""
-            raise PydanticCustomError(
-                "jumpcheck", "{msg}", {"msg": f"{where}: must be > 0".lstrip(": ")}
-            )
-        return arr
-
-    return validate
+SUPPLIES = Block(
+    "Supplies",
+    "Declared concentrated supplies; the supply checks compare against them.",
+    {
+        "P": array("vector", "force supply P"),
+        "E": array("scalar", "power supply E (invariant form, or the frame-dependent W)"),
+        "R": array("vector", "torque supply R (elastica only)"),
+    },
+)
 
 
-def _array(kind: str, positive: bool = False) -> Any:
-    return Annotated[
-        np.ndarray,
-        PlainValidator(_validator(kind, positive)),
-        WithJsonSchema(_array_schema(kind, positive)),
-    ]
+def document_block(
+    body: str,
+    doc: str,
+    fields: dict[str, Field],
+    finish: Callable[[Any], None],
+    supplies: tuple[str, ...] = ("P", "E"),
+) -> Block:
+    """The top-level block of a body's document: the common fields, then the body's."""
 
-
-Scalar = _array("scalar")
-PositiveScalar = _array("scalar", positive=True)
-Vector = _array("vector")
-Pair = _array("pair")
-Frame = _array("frame")
-Matrix = _array("matrix")
-
-
-class Strict(BaseModel):
-    """A block of a document: no unknown keys, numpy arrays allowed, immutable."""
-
-    model_config = ConfigDict(extra="forbid", arbitrary_types_allowed=True, frozen=True)
-
-
-class CheckTolerance(Strict):
-    rtol: float | None = Field(None, ge=0, description="relative tolerance for this check")
-    atol: float | None = Field(None, ge=0, description="absolute tolerance for this check")
-
-
-class Tolerance(Strict):
-    """``|r| <= atol + rtol * scale`` for every sample (SPEC §5)."""
-
-    rtol: float | None = Field(None, ge=0)
-    atol: float | None = Field(None, ge=0)
-    checks: dict[str, CheckTolerance] = Field(
-        default_factory=dict, description="per-check overrides, by check id"
-    )
-
-
-class Supplies(Strict):
-    """Declared concentrated supplies; the supply checks compare against them."""
-
-    P: Vector | None = Field(None, description="force supply P (vector)")
-    E: Scalar | None = Field(None, description="power supply E (scalar)")
-    R: Vector | None = Field(None, description="torque supply R (elastica only)")
-
-
-def _walk(model: BaseModel, prefix: str = "") -> Iterator[tuple[str, np.ndarray]]:
-    for name in type(model).model_fields:
-        value = getattr(model, name)
-        path = f"{prefix}{name}"
-        if isinstance(value, np.ndarray):
-            yield path, value
-        elif isinstance(value, BaseModel) and name != "tolerance":
-            yield from _walk(value, path + ".")
-
-
-class JumpDocumentBase(Strict):
-    """The fields every jump-state document has (SPEC §6.1)."""
-
-    #: supplies this body can declare
-    SUPPLIES: ClassVar[tuple[str, ...]] = ("P", "E")
-
-    jumpcheck: Literal[1] = Field(description="format version")
-    kind: Literal["jump"]
-    name: str | None = Field(None, description="case name shown in reports")
-    supplies: Supplies | None = None
-    tolerance: Tolerance | None = None
-
-    @property
-    def n_samples(self) -> int:
-        return self._n
-
-    def arrays(self) -> Iterator[tuple[str, np.ndarray]]:
-        """Every array field with its dotted path."""
-        return _walk(self)
-
-    @model_validator(mode="after")
-    def _consistent_samples(self) -> JumpDocumentBase:
-        first: tuple[str, int] | None = None
-        for path, arr in self.arrays():
-            n = arr.shape[0]
-            if n == 1:
-                continue
-            if first is None:
-                first = (path, n)
-            elif n != first[1]:
-                raise JumpcheckError(
-                    f"has {n} samples, but {first[0]} has {first[1]}", field=path
-                )
-        object.__setattr__(self, "_n", first[1] if first else 1)
-        if self.supplies is not None:
+    def finish_document(document: Any) -> None:
+        set_samples(document, block)
+        declared = getattr(document, "supplies", None)
+        if declared is not None:
             for name in ("P", "E", "R"):
-                if name not in self.SUPPLIES and getattr(self.supplies, name) is not None:
-                    raise JumpcheckError(
-                        f"a {self.body_name()} has no {name} supply", field=f"supplies.{name}"
-                    )
-        return self
+                if name not in supplies and getattr(declared, name) is not None:
+                    raise JumpcheckError(f"a {body} has no {name} supply", field=f"supplies.{name}")
+        finish(document)
 
-    @classmethod
-    def body_name(cls) -> str:
-        return cls.model_fields["body"].annotation.__args__[0]  # type: ignore[union-attr]
+    common = {
+        "jumpcheck": Field("literal", "format version", required=True, choices=(1,)),
+        "kind": Field("literal", "document kind", required=True, choices=("jump",)),
+        "body": Field("literal", "the body", required=True, choices=(body,)),
+        "name": Field("str", "case name shown in reports"),
+    }
+    tail = {
+        "supplies": Field("block", "declared supplies", block=SUPPLIES),
+        "tolerance": Field("block", "tolerances", block=TOLERANCE),
+    }
+    block = Block(f"{body.capitalize()}Document", doc, {**common, **fields, **tail}, finish_document)
+    return block

@@ -1,0 +1,292 @@
+"""Document formats as data: one table of fields per block.
+
+The same table drives two validators that must agree:
+
+- :func:`validate`, the lean one used at run time (plain Python and numpy:
+  no pydantic import, so ``jumpcheck validate`` starts fast), which builds
+  immutable :class:`Record` objects with attribute access;
+- :func:`pydantic_model`, which generates the pydantic v2 models of the
+  format (the JSON Schema in ``schemas/`` and ``jumpcheck schema`` come from
+  them, and ``jumpcheck.models`` exposes them for users' own code).
+
+Array fields go through :func:`jumpcheck._arrays.coerce` in both. Checks that
+involve several fields are plain functions of a document (``finish``), called
+by both validators on their own objects, which have the same attributes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Iterator
+from functools import cache
+from typing import Any
+
+import numpy as np
+
+from .._arrays import TRAILING, coerce
+from ..errors import JumpcheckError
+
+ARRAY_KINDS = frozenset(TRAILING)
+
+
+@dataclasses.dataclass(frozen=True)
+class Field:
+    """One field of a block: its kind, whether it is required, and its meaning."""
+
+    kind: str
+    doc: str = ""
+    required: bool = False
+    default: Any = None
+    #: for arrays: every entry > 0 ("positive") or >= 0 ("nonnegative")
+    sign: str | None = None
+    #: for kind "literal": the accepted values
+    choices: tuple[Any, ...] = ()
+    #: for kinds "block" and "map" (the map's values)
+    block: Block | None = None
+
+
+def array(kind: str, doc: str, *, required: bool = False, sign: str | None = None) -> Field:
+    assert kind in ARRAY_KINDS, kind
+    return Field(kind, doc, required, sign=sign)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Block:
+    """A JSON object of the format: named fields, no others allowed."""
+
+    name: str
+    doc: str
+    fields: dict[str, Field]
+    #: cross-field checks run after the fields validate (document blocks only)
+    finish: Callable[[Any], None] | None = None
+
+    @property
+    def record(self) -> type:
+        return _record_class(self)
+
+
+class Record:
+    """An immutable, validated block of a document; fields are attributes."""
+
+    __slots__ = ()
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"{type(self).__name__} is immutable")
+
+    def __repr__(self) -> str:
+        shown = ", ".join(
+            f"{k}={'array' + str(v.shape) if isinstance(v, np.ndarray) else repr(v)}"
+            for k in self.__slots__
+            if (v := getattr(self, k)) is not None
+        )
+        return f"{type(self).__name__}({shown})"
+
+
+@cache
+def _record_class(block: Block) -> type:
+    names = (*block.fields, *(("n_samples",) if block.finish else ()))
+
+    def __init__(self, **values: Any) -> None:
+        for k in names:
+            object.__setattr__(self, k, values.get(k))
+
+    return type(block.name, (Record,), {"__slots__": names, "__init__": __init__, "__doc__": block.doc})
+
+
+def _kind_name(value: Any) -> str:
+    if value is None:
+        return "null"
+    return {dict: "an object", list: "an array", str: "a string", bool: "a boolean"}.get(
+        type(value), type(value).__name__
+    )
+
+
+def _join(path: str, key: str) -> str:
+    return f"{path}.{key}" if path else key
+
+
+def _array(value: Any, f: Field, path: str) -> np.ndarray:
+    try:
+        arr = coerce(value, f.kind)
+    except JumpcheckError as err:
+        index, sep, rest = err.message.partition(": ")
+        if err.message.startswith("[") and sep:
+            raise JumpcheckError(rest, field=path + index) from None
+        raise JumpcheckError(err.message, field=path) from None
+    check_sign(arr, f.sign, path, single=np.ndim(value) == len(TRAILING[f.kind]))
+    return arr
+
+
+def check_sign(arr: np.ndarray, sign: str | None, path: str, single: bool) -> None:
+    """Raise unless every entry is > 0 (``positive``) or >= 0 (``nonnegative``)."""
+    if sign is None:
+        return
+    ok = arr > 0 if sign == "positive" else arr >= 0
+    if not ok.all():
+        bad = np.argwhere(~ok)[0][1 if single else 0 :]
+        where = "".join(f"[{i}]" for i in bad)
+        raise JumpcheckError("must be > 0" if sign == "positive" else "must be >= 0", field=path + where)
+
+
+def _value(value: Any, f: Field, path: str) -> Any:
+    if f.kind in ARRAY_KINDS:
+        return _array(value, f, path)
+    if f.kind == "block":
+        return validate(value, f.block, path)
+    if f.kind == "map":
+        if not isinstance(value, dict):
+            raise JumpcheckError(f"expected an object, got {_kind_name(value)}", field=path)
+        return {k: validate(v, f.block, _join(path, k)) for k, v in value.items()}
+    if f.kind == "literal":
+        if value not in f.choices or isinstance(value, bool):
+            choices = " or ".join(repr(c) for c in f.choices)
+            raise JumpcheckError(f"must be {choices}, got {value!r}", field=path)
+        return value
+    if f.kind == "bool":
+        if not isinstance(value, (bool, np.bool_)):
+            raise JumpcheckError(f"expected true or false, got {_kind_name(value)}", field=path)
+        return bool(value)
+    if f.kind == "str":
+        if not isinstance(value, str):
+            raise JumpcheckError(f"expected a string, got {_kind_name(value)}", field=path)
+        return value
+    if f.kind == "tol":
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
+            raise JumpcheckError(f"expected a number >= 0, got {value!r}", field=path)
+        return float(value)
+    raise AssertionError(f.kind)
+
+
+def validate(tree: Any, block: Block, path: str = "") -> Any:
+    """Validate a JSON-like tree against ``block``; a Record, or JumpcheckError."""
+    if not isinstance(tree, dict):
+        raise JumpcheckError(f"expected an object, got {_kind_name(tree)}", field=path or None)
+    for key in tree:
+        if key not in block.fields:
+            raise JumpcheckError("unknown field", field=_join(path, str(key)))
+    values = {}
+    for name, f in block.fields.items():
+        if name in tree and tree[name] is not None:
+            values[name] = _value(tree[name], f, _join(path, name))
+        elif f.required:
+            raise JumpcheckError("required field is missing", field=_join(path, name))
+        else:
+            values[name] = f.default
+    record = block.record(**values)
+    if block.finish is not None:
+        block.finish(record)
+    return record
+
+
+def walk(obj: Any, block: Block, prefix: str = "") -> Iterator[tuple[str, np.ndarray]]:
+    """Every array of a validated block (Record or pydantic model) with its dotted path."""
+    for name, f in block.fields.items():
+        value = getattr(obj, name, None)
+        if value is None:
+            continue
+        if f.kind in ARRAY_KINDS:
+            yield prefix + name, value
+        elif f.kind == "block":
+            yield from walk(value, f.block, prefix + name + ".")
+
+
+def set_samples(doc: Any, block: Block) -> int:
+    """Check that every array has N or 1 samples; record and return N."""
+    first: tuple[str, int] | None = None
+    for path, arr in walk(doc, block):
+        n = arr.shape[0]
+        if n == 1:
+            continue
+        if first is None:
+            first = (path, n)
+        elif n != first[1]:
+            raise JumpcheckError(f"has {n} samples, but {first[0]} has {first[1]}", field=path)
+    n = first[1] if first else 1
+    object.__setattr__(doc, "n_samples", n)
+    return n
+
+
+# ---- pydantic models generated from the tables -------------------------------------------------
+_NUMBER = {"type": "number"}
+_SINGLE = {
+    "scalar": (),
+    "vector": ((2, 3),),
+    "pair": ((2, 2),),
+    "frame": ((2, 2), (2, 3)),
+    "matrix": ((2, 2), (2, 2)),
+}
+
+
+def _array_schema(f: Field) -> dict[str, Any]:
+    leaf: dict[str, Any] = dict(_NUMBER)
+    if f.sign == "positive":
+        leaf["exclusiveMinimum"] = 0
+    elif f.sign == "nonnegative":
+        leaf["minimum"] = 0
+    single = leaf
+    for lo, hi in reversed(_SINGLE[f.kind]):
+        single = {"type": "array", "items": single, "minItems": lo, "maxItems": hi}
+    many = {"type": "array", "items": single, "minItems": 1}
+    return {"anyOf": [single, many]}
+
+
+def _annotation(f: Field) -> Any:
+    from typing import Annotated, Literal
+
+    from pydantic import PlainValidator, StrictBool, StrictStr, WithJsonSchema
+    from pydantic import Field as PydField
+    from pydantic_core import PydanticCustomError
+
+    if f.kind in ARRAY_KINDS:
+
+        def check(value: Any, f: Field = f) -> np.ndarray:
+            try:
+                return _array(value, f, "")
+            except JumpcheckError as err:
+                # keep the index path (e.g. "[3][1]") in the message; pydantic adds the field
+                raise PydanticCustomError("jumpcheck", "{msg}", {"msg": err.located()}) from None
+
+        return Annotated[np.ndarray, PlainValidator(check), WithJsonSchema(_array_schema(f))]
+    if f.kind == "block":
+        return pydantic_model(f.block)
+    if f.kind == "map":
+        return dict[str, pydantic_model(f.block)]
+    if f.kind == "literal":
+        return Literal[f.choices]
+    if f.kind == "bool":
+        return StrictBool
+    if f.kind == "str":
+        return StrictStr
+    if f.kind == "tol":
+        return Annotated[float, PydField(ge=0)]
+    raise AssertionError(f.kind)
+
+
+@cache
+def pydantic_model(block: Block) -> type:
+    """The pydantic v2 model of ``block`` (generated once, cached)."""
+    from pydantic import ConfigDict, create_model, model_validator
+    from pydantic import Field as PydField
+
+    fields = {}
+    for name, f in block.fields.items():
+        annotation = _annotation(f)
+        if f.required:
+            fields[name] = (annotation, PydField(description=f.doc or None))
+        else:
+            fields[name] = (annotation | None, PydField(f.default, description=f.doc or None))
+    validators = {}
+    if block.finish is not None:
+
+        def _finish(self, finish=block.finish):
+            finish(self)
+            return self
+
+        validators["finish"] = model_validator(mode="after")(_finish)
+    return create_model(
+        block.name,
+        __config__=ConfigDict(extra="forbid", arbitrary_types_allowed=True, frozen=True),
+        __doc__=block.doc,
+        __validators__=validators,
+        **fields,
+    )

@@ -53,3 +53,8 @@ def jump(plus: Sequence[np.ndarray], minus: Sequence[np.ndarray]) -> Jump:
 def deviation(value: np.ndarray, target: np.ndarray, value_scale: np.ndarray) -> Jump:
     """``value - target``, with the scale of value's terms plus ``|target|``."""
     return Jump(value - target, value_scale + magnitude(target))
+
+
+def difference(a: Jump, b: Jump) -> Jump:
+    """``a - b`` of two forms of one quantity; every term of both enters the scale."""
+    return Jump(a.value - b.value, a.scale + b.scale)

@@ -31,8 +31,12 @@ def _nested(depth: int, leaf: dict[str, Any], sizes: tuple[tuple[int, int] | Non
     return schema
 
 
-def _array_schema(kind: str, positive: bool) -> dict[str, Any]:
-    leaf = {"type": "number", "exclusiveMinimum": 0} if positive else _NUMBER
+def _array_schema(kind: str, positive: bool, nonnegative: bool = False) -> dict[str, Any]:
+    leaf: dict[str, Any] = dict(_NUMBER)
+    if positive:
+        leaf["exclusiveMinimum"] = 0
+    elif nonnegative:
+        leaf["minimum"] = 0
     one = {
         "scalar": (),
         "vector": ((2, 3),),
@@ -45,33 +49,35 @@ def _array_schema(kind: str, positive: bool) -> dict[str, Any]:
     return {"anyOf": [single, many], "description": f"{kind}: one value (broadcast) or N samples"}
 
 
-def _validator(kind: str, positive: bool):
+def _validator(kind: str, positive: bool, nonnegative: bool = False):
     def validate(value: Any) -> np.ndarray:
         try:
             arr = coerce(value, kind)
         except JumpcheckError as err:
             raise PydanticCustomError("jumpcheck", "{msg}", {"msg": err.message}) from None
-        if positive and not (arr > 0).all():
-            bad = np.argwhere(~(arr > 0))[0]
-            where = "".join(f"[{i}]" for i in bad) if np.ndim(value) else ""
-            raise PydanticCustomError(
-                "jumpcheck", "{msg}", {"msg": f"{where}: must be > 0".lstrip(": ")}
-            )
+        for bounded, ok, rule in ((positive, arr > 0, "> 0"), (nonnegative, arr >= 0, ">= 0")):
+            if bounded and not ok.all():
+                bad = np.argwhere(~ok)[0]
+                where = "".join(f"[{i}]" for i in bad) if np.ndim(value) else ""
+                raise PydanticCustomError(
+                    "jumpcheck", "{msg}", {"msg": f"{where}: must be {rule}".lstrip(": ")}
+                )
         return arr
 
     return validate
 
 
-def _array(kind: str, positive: bool = False) -> Any:
+def _array(kind: str, positive: bool = False, nonnegative: bool = False) -> Any:
     return Annotated[
         np.ndarray,
-        PlainValidator(_validator(kind, positive)),
-        WithJsonSchema(_array_schema(kind, positive)),
+        PlainValidator(_validator(kind, positive, nonnegative)),
+        WithJsonSchema(_array_schema(kind, positive, nonnegative)),
     ]
 
 
 Scalar = _array("scalar")
 PositiveScalar = _array("scalar", positive=True)
+NonNegativeScalar = _array("scalar", nonnegative=True)
 Vector = _array("vector")
 Pair = _array("pair")
 Frame = _array("frame")

@@ -20,7 +20,11 @@ from typing import Any
 
 import numpy as np
 
+from ._memory import release
 from .errors import JumpcheckError
+
+#: rows per pass when scanning a large (memory-mapped) array
+SCAN_ROWS = 1 << 16
 
 #: trailing shape of one sample, per kind (``None`` marks the spatial axis, 2 or 3)
 TRAILING: dict[str, tuple[int | None, ...]] = {
@@ -98,14 +102,25 @@ def coerce(value: Any, kind: str) -> np.ndarray:
                 )
         elif have != want:
             raise JumpcheckError(f"{_describe(shape_in)} does not fit a {kind} field {_expect(kind)}")
-    finite = np.isfinite(arr)
-    if not finite.all():
-        bad = np.argwhere(~finite)[0][1 if single else 0 :]
-        index = "".join(f"[{i}]" for i in bad)
+    bad = _first_non_finite(arr)
+    if bad is not None:
+        index = "".join(f"[{i}]" for i in bad[1 if single else 0 :])
         raise JumpcheckError(f"{index}: not a finite number" if index else "not a finite number")
     if trailing and trailing[-1] is None and arr.shape[-1] == 2:
         arr = np.concatenate([arr, np.zeros((*arr.shape[:-1], 1))], axis=-1)
     return arr
+
+
+def _first_non_finite(arr: np.ndarray) -> tuple[int, ...] | None:
+    """Index of the first NaN or infinity, scanning in passes of SCAN_ROWS rows."""
+    for start in range(0, arr.shape[0], SCAN_ROWS):
+        part = arr[start : start + SCAN_ROWS]
+        finite = np.isfinite(part)
+        if not finite.all():
+            bad = np.argwhere(~finite)[0]
+            return (start + int(bad[0]), *map(int, bad[1:]))
+        release(arr, start + SCAN_ROWS)
+    return None
 
 
 def _expect(kind: str) -> str:

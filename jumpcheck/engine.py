@@ -17,7 +17,7 @@ import numpy as np
 
 from . import invariance
 from .bodies import Body
-from .bodies._base import rows, take
+from .bodies._base import release, rows, take
 from .kernels._jump import Jump, deviation, magnitude
 from .kernels.supplies import release_rate
 from .report import CaseReport, CheckVerdict, SupplyStats
@@ -25,7 +25,7 @@ from .tolerances import ToleranceLayer, Tolerances
 
 _BLOCK = 1024
 _SUPPLY_ORDER = ["P", "R", "E", "W", "D", "G", "F_ext"]
-DEFAULT_CHUNK = 64 * _BLOCK
+DEFAULT_CHUNK = 16 * _BLOCK
 
 
 @dataclass(frozen=True)
@@ -193,7 +193,7 @@ def evaluate_case(
     w_acc = _CheckAccumulator(*tolerances.for_check("energy"), keep) if "E" in declared else None
     na: dict[str, str] = {}
     stats: dict[str, _StatAccumulator] = {}
-    galilean = invariance.Galilean(body, invariance.default_boosts(state, options.boosts), tolerances)
+    galilean = invariance.Galilean(body, invariance.default_boosts(state, options.boosts, options.chunk_size), tolerances)
     rotation = invariance.Rotation(body, tolerances)
 
     for start, stop in _chunks(n, options.chunk_size):
@@ -226,6 +226,7 @@ def evaluate_case(
             stats.setdefault(key, _StatAccumulator(key, keep)).add(q.value, m)
         G, defined = release_rate(sup["E"], ev.speed)
         stats.setdefault("G", _StatAccumulator("G", keep, masked=True)).add(G, m, defined)
+        release(state, stop)
 
     verdicts: list[CheckVerdict] = []
     declared_report: dict[str, Any] | None = None

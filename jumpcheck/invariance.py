@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._memory import release
 from .bodies._base import boost, rotate, velocities
 from .kernels._jump import dot, magnitude, norm
 
@@ -28,15 +29,22 @@ def proper_rotation(seed: int = ROTATION_SEED) -> np.ndarray:
     return q
 
 
-def velocity_scale(state) -> float:
-    """The largest material speed |X_t| of a state, over all samples (1 if all are at rest)."""
-    v = max((float(norm(a).max()) for a in velocities(state)), default=0.0)
+def velocity_scale(state, chunk: int = 1 << 16) -> float:
+    """The largest material speed |X_t| of a state, over all samples (1 if all are at rest).
+
+    Scanned ``chunk`` rows at a time, so that memory-mapped records stay out of memory.
+    """
+    v = 0.0
+    for a in velocities(state):
+        for start in range(0, a.shape[0], chunk):
+            v = max(v, float(norm(a[start : start + chunk]).max()))
+            release(a, start + chunk)
     return v if v > 0 else 1.0
 
 
-def default_boosts(state, extra) -> list[np.ndarray]:
+def default_boosts(state, extra, chunk: int = 1 << 16) -> list[np.ndarray]:
     """Three orthogonal boosts of the case's velocity scale, then the user's."""
-    v = velocity_scale(state)
+    v = velocity_scale(state, chunk)
     return [v * e for e in np.eye(3)] + [np.asarray(c, dtype=float) for c in extra]
 
 

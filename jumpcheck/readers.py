@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import struct
 import sys
 import zipfile
 from pathlib import Path
@@ -19,6 +20,8 @@ import numpy as np
 from .errors import JumpcheckError
 
 STDIN = "-"
+#: uncompressed NPZ members at least this large are memory-mapped, not read
+MMAP_MIN_BYTES = 1 << 20
 JSON_SUFFIXES = (".json",)
 NPZ_SUFFIXES = (".npz",)
 
@@ -32,14 +35,17 @@ def read_tree(path: str | os.PathLike[str]) -> dict[str, Any]:
     if p.is_dir():
         raise JumpcheckError("is a directory, not a file", source=source)
     try:
-        data = p.read_bytes()
+        with open(p, "rb") as handle:
+            if p.suffix.lower() in NPZ_SUFFIXES or handle.read(4) == b"PK\x03\x04":
+                data = None
+            else:
+                handle.seek(0)
+                data = handle.read()
     except FileNotFoundError:
         raise JumpcheckError("no such file", source=source) from None
     except OSError as err:
         raise JumpcheckError(f"cannot read: {err.strerror or err}", source=source) from None
-    if p.suffix.lower() in NPZ_SUFFIXES or data[:4] == b"PK\x03\x04":
-        return read_npz(p, source)
-    return parse_json(data, source)
+    return read_npz(p, source) if data is None else parse_json(data, source)
 
 
 def parse_json(data: bytes, source: str) -> dict[str, Any]:
@@ -100,15 +106,46 @@ def _npz_value(arr: np.ndarray) -> Any:
     return arr
 
 
+def _memory_map(handle, path: Path, info: zipfile.ZipInfo) -> np.ndarray | None:
+    """A read-only memory map of an uncompressed ``.npy`` member (None if it cannot be)."""
+    if info.compress_type != zipfile.ZIP_STORED or info.file_size < MMAP_MIN_BYTES:
+        return None
+    handle.seek(info.header_offset)
+    local = handle.read(30)
+    if len(local) < 30 or local[:4] != b"PK\x03\x04":
+        return None
+    name_length, extra_length = struct.unpack("<HH", local[26:30])
+    handle.seek(info.header_offset + 30 + name_length + extra_length)
+    version = np.lib.format.read_magic(handle)
+    if version == (1, 0):
+        shape, fortran, dtype = np.lib.format.read_array_header_1_0(handle)
+    elif version == (2, 0):
+        shape, fortran, dtype = np.lib.format.read_array_header_2_0(handle)
+    else:
+        return None
+    if dtype.hasobject:
+        raise ValueError("Object arrays cannot be loaded when allow_pickle=False")
+    order = "F" if fortran else "C"
+    return np.memmap(path, dtype=dtype, mode="r", offset=handle.tell(), shape=shape, order=order)
+
+
 def read_npz(path: Path, source: str) -> dict[str, Any]:
-    """Read an NPZ archive whose member names are ``/``-separated field paths."""
+    """Read an NPZ archive whose member names are ``/``-separated field paths.
+
+    Large uncompressed members are memory-mapped (see MMAP_MIN_BYTES), so a
+    record larger than memory is read as it is checked, chunk by chunk.
+    """
     members: dict[str, Any] = {}
     try:
         with open(path, "rb") as handle, np.load(handle, allow_pickle=False) as archive:
+            infos = {i.filename: i for i in archive.zip.infolist()}
             for name in archive.files:
                 field = name.replace("/", ".")
                 try:
-                    value = archive[name]
+                    info = infos.get(name + ".npy")
+                    value = _memory_map(handle, path, info) if info is not None else None
+                    if value is None:
+                        value = archive[name]
                     if not isinstance(value, np.ndarray):
                         raise JumpcheckError("not a .npy array member", source=source, field=field)
                     members[name] = _npz_value(value)

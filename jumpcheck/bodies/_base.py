@@ -48,13 +48,30 @@ def rows(a: np.ndarray, start: int, stop: int) -> np.ndarray:
 
 
 def take(state: Any, start: int, stop: int) -> Any:
-    """The samples ``start:stop`` of a state."""
-    return _map(state, lambda f, a: rows(a, start, stop))
+    """The samples ``start:stop`` of a state, column-major.
+
+    Kernels broadcast scalars over vectors (``sigma[:, None] * X_s``) and dot
+    rows; with the sample axis contiguous for each component (Fortran order)
+    numpy runs these about three times faster than on row-major (N, 3) arrays,
+    and the results stay column-major.
+    """
+    return _map(state, lambda f, a: np.asfortranarray(rows(a, start, stop)))
+
+
+def release(state: Any, stop: int) -> None:
+    """Let the memory-mapped arrays of a state drop their rows before ``stop``."""
+    from .._memory import release as release_rows
+
+    def drop(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
+        release_rows(a, stop)
+        return a
+
+    _map(state, drop)
 
 
 def rotate(state: Any, Q: np.ndarray) -> Any:
     """Every spatial vector ``v -> Q v``."""
-    return _map(state, lambda f, a: a @ Q.T if f.metadata.get("spatial") else a)
+    return _map(state, lambda f, a: np.asfortranarray(a @ Q.T) if f.metadata.get("spatial") else a)
 
 
 def velocities(state: Any) -> list[np.ndarray]:

@@ -1,0 +1,45 @@
+"""Bounded memory for memory-mapped arrays: drop pages that have been consumed.
+
+Pages of a file mapping that have been read stay resident (and count in the
+process's RSS) until the kernel needs the memory. A single pass over a
+several-GB record would therefore look like a several-GB process. After each
+chunk of samples, :func:`release` tells the kernel that the rows before it are
+no longer needed (``MADV_DONTNEED`` on a read-only file mapping only drops the
+pages; reading them again would fetch them from the file).
+"""
+
+from __future__ import annotations
+
+import mmap
+
+import numpy as np
+
+_PAGE = mmap.PAGESIZE
+
+
+def _mapping(arr: np.ndarray) -> np.memmap | None:
+    base = arr
+    while base is not None and not isinstance(base, np.memmap):
+        base = base.base
+    if base is None or getattr(base, "_mmap", None) is None:
+        return None
+    return base
+
+
+def release(arr: np.ndarray, stop: int | None = None) -> None:
+    """Drop the resident pages of ``arr``'s rows before ``stop`` (all rows if None).
+
+    A no-op for arrays that are not views of a read-only memory map, and for
+    layouts where rows are not contiguous bytes.
+    """
+    base = _mapping(arr)
+    if base is None or not arr.flags.c_contiguous or not hasattr(mmap, "MADV_DONTNEED"):
+        return
+    mm = base._mmap
+    start = np.frombuffer(mm, dtype=np.uint8).__array_interface__["data"][0]
+    lo = arr.__array_interface__["data"][0] - start
+    rows = arr.shape[0] if stop is None else min(stop, arr.shape[0])
+    hi = lo + rows * (arr.nbytes // max(arr.shape[0], 1))
+    first, last = (lo // _PAGE) * _PAGE, (hi // _PAGE) * _PAGE
+    if last > first:
+        mm.madvise(mmap.MADV_DONTNEED, first, last - first)

@@ -152,6 +152,45 @@ class _StatAccumulator:
         return SupplyStats(self.name, mean, self.lo, self.hi, self.count, values, mask)
 
 
+class _LineIntegral:
+    """Trapezoidal integrals along the line: ``∫ P dS``, ``∫ E dS`` and ``∫ dS``,
+    with ``dS = (dS/dl) |dl|``.
+
+    The interval between samples i-1 and i is credited to sample i, the previous
+    chunk's last sample is carried over, and the credits are summed in the fixed
+    blocks of the means: the totals do not depend on the chunking.
+    """
+
+    def __init__(self) -> None:
+        self.last: tuple[np.ndarray, dict[str, np.ndarray]] | None = None
+        self.sums: dict[str, list[np.ndarray]] = {"P": [], "E": [], "length": []}
+
+    def add(self, l: np.ndarray, dS_dl: np.ndarray, sup: dict[str, Jump], n: int) -> None:
+        l, dS_dl = np.broadcast_to(l, (n,)), np.broadcast_to(dS_dl, (n,))
+        f = {
+            "P": np.broadcast_to(sup["P"].value, (n, 3)) * dS_dl[:, None],
+            "E": np.broadcast_to(sup["E"].value, (n,)) * dS_dl,
+            "length": dS_dl,
+        }
+        l_prev, f_prev = self.last if self.last else (l[:1], {k: v[:1] for k, v in f.items()})
+        dl = np.abs(np.diff(np.concatenate([l_prev, l])))
+        for key, value in f.items():
+            both = np.concatenate([f_prev[key], value])
+            mean = 0.5 * (both[1:] + both[:-1])
+            self.sums[key].append(_block_sums(mean * (dl[:, None] if mean.ndim > 1 else dl)))
+        self.last = (l[-1:], {k: v[-1:] for k, v in f.items()})
+
+    def totals(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for key, parts in self.sums.items():
+            sums = np.concatenate(parts)
+            columns = sums.T.tolist() if sums.ndim > 1 else None
+            out[key] = (
+                np.array([math.fsum(c) for c in columns]) if columns else math.fsum(sums.tolist())
+            )
+        return out
+
+
 def _declared(document, options: Options) -> dict[str, np.ndarray]:
     out: dict[str, np.ndarray] = {}
     if document.supplies is not None:
@@ -194,6 +233,7 @@ def evaluate_case(
     na: dict[str, str] = {}
     stats: dict[str, _StatAccumulator] = {}
     galilean = rotation = None
+    line: _LineIntegral | None = None
 
     for start, stop in _chunks(n, options.chunk_size):
         chunk = take(state, start, stop)
@@ -229,6 +269,10 @@ def evaluate_case(
             stats.setdefault(key, _StatAccumulator(key, keep)).add(q.value, m)
         G, defined = release_rate(sup["E"], ev.speed)
         stats.setdefault("G", _StatAccumulator("G", keep, masked=True)).add(G, m, defined)
+        element = body.line_element(chunk)
+        if element is not None:
+            line = line or _LineIntegral()
+            line.add(*element, sup, m)
 
     verdicts: list[CheckVerdict] = []
     declared_report: dict[str, Any] | None = None
@@ -275,6 +319,7 @@ def evaluate_case(
         },
         declared=declared_report,
         coordinate=_coordinate(document),
+        totals=line.totals() if line is not None else None,
     )
 
 

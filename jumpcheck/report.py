@@ -155,6 +155,8 @@ class CaseReport:
     extraction: dict[str, Any] | None = None
     #: per-sample coordinate (t for strings and elastica, l for sheets)
     coordinate: tuple[str, np.ndarray] | None = None
+    #: integrals along the line (sheets with jump.l): ∫ P dS, ∫ E dS and the length ∫ dS
+    totals: dict[str, Any] | None = None
 
     @property
     def passed(self) -> bool:
@@ -197,6 +199,8 @@ class CaseReport:
             out["declared"] = self.declared
         if self.extraction is not None:
             out["extraction"] = self.extraction
+        if self.totals is not None:
+            out["totals"] = {k: _plain(v) for k, v in self.totals.items()}
         return out
 
 

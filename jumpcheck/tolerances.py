@@ -13,6 +13,11 @@ from dataclasses import dataclass, field
 RTOL = 1e-9
 ATOL = 1e-12
 
+#: input validation of sheet frames: ``|X_1 × X_2| > RANK_RTOL · |X_1| |X_2|``
+RANK_RTOL = 1e-9
+#: input validation of 2×2 tensors: ``|s^12 - s^21| <= SYMMETRY_RTOL · |s|``
+SYMMETRY_RTOL = 1e-9
+
 
 @dataclass(frozen=True)
 class ToleranceLayer:

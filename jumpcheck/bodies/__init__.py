@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from ._base import Body
+from .sheet import Sheet
 from .string import String
 
-BODIES: dict[str, type[Body]] = {b.name: b for b in (String,)}
+BODIES: dict[str, type[Body]] = {b.name: b for b in (String, Sheet)}
 
 
 def get(name: str) -> type[Body]:

@@ -147,6 +147,12 @@ class Body(ABC):
         """Sample times, when the document gave them (used by boosts of X)."""
         return getattr(state, "t", None)
 
+    @staticmethod
+    def line_element(state: Any) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(l, dS/dl)`` per sample when the samples lie along a line (a sheet's
+        discontinuity), else None. The engine then integrates P and E along it."""
+        return None
+
     @classmethod
     def info(cls, check_id: str) -> CheckInfo:
         return next(c for c in cls.checks if c.id == check_id)

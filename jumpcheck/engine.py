@@ -125,6 +125,7 @@ class _StatAccumulator:
         if self.values is not None:
             self.values.append(np.array(value))
         if defined is not None:
+            defined = np.broadcast_to(defined, (n,))
             self.masks.append(np.array(defined))
             shaped = defined.reshape(-1, *([1] * (value.ndim - 1)))
             self.sums.append(_block_sums(np.where(shaped, value, 0.0)))

@@ -194,7 +194,8 @@ class Sheet(Body):
         }
         missing = [name for name, s in (("plus", plus), ("minus", minus)) if s.X_ll is None]
         if missing:
-            why = f"X_ll is not given on the {' and '.join(missing)} side" + "s" * (len(missing) > 1)
+            sides = " and ".join(missing) + " side" + "s" * (len(missing) > 1)
+            why = f"X_ll is not given on the {sides}"
             results["curve_curvature"] = results["geodesic_curvature"] = why
         else:
             results["curve_curvature"] = [k.curve_curvature(plus.X_ll, minus.X_ll)]

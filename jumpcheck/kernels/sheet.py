@@ -136,7 +136,9 @@ def velocity_compatibility(plus, minus, lam0_dot: np.ndarray) -> Jump:
 
     ``plus`` and ``minus`` are ``(X_t, X_a)`` of each side.
     """
-    return _bracket(spatial_velocity_terms(*plus, lam0_dot), spatial_velocity_terms(*minus, lam0_dot))
+    return _bracket(
+        spatial_velocity_terms(*plus, lam0_dot), spatial_velocity_terms(*minus, lam0_dot)
+    )
 
 
 def line_velocity_terms(X_t: np.ndarray, V_n: np.ndarray, nu: np.ndarray) -> Term:

@@ -185,9 +185,10 @@ class _LineIntegral:
         out: dict[str, Any] = {}
         for key, parts in self.sums.items():
             sums = np.concatenate(parts)
-            columns = sums.T.tolist() if sums.ndim > 1 else None
             out[key] = (
-                np.array([math.fsum(c) for c in columns]) if columns else math.fsum(sums.tolist())
+                np.array([math.fsum(c) for c in sums.T.tolist()])
+                if sums.ndim > 1
+                else math.fsum(sums.tolist())
             )
         return out
 

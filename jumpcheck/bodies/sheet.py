@@ -1,10 +1,11 @@
 """The sheet body: document -> state -> residuals (SPEC §2.2).
 
 Each side carries its own Darboux frame ``θ = X_l/|X_l|``, ``N = X_1 × X_2/|…|``,
-``ν = θ × N``. The components ``ν^a`` (and, with a continuous metric, ``ν_a``)
-are the same on both sides, so ``ν`` points into the plus material on the plus
-side and away from the minus material on the minus side: the plus side is the
-one at ``λ0 + ε ν^a``, as the momentum and energy brackets require.
+``ν = θ × N``. Its components ``ν^a`` (and, with a continuous metric, ``ν_a``)
+are the same on both sides. The plus side is the one at ``λ0 + ε ν^a``: there
+ν points into the material, while on the minus side it points away from the
+material. This is the orientation the momentum and energy brackets assume
+(each side's outward boundary terms, matched across the line).
 """
 
 from __future__ import annotations

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from ._base import Body
 from .elastica import Elastica
+from .sheet import Sheet
 from .string import String
 
-BODIES: dict[str, type[Body]] = {b.name: b for b in (String, Elastica)}
+BODIES: dict[str, type[Body]] = {b.name: b for b in (String, Sheet, Elastica)}
 
 
 def get(name: str) -> type[Body]:

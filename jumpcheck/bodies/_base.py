@@ -22,6 +22,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..kernels._jump import Jump
+from ..models._spec import Block
 from ..kernels.supplies import dissipation, energy
 
 
@@ -47,13 +48,30 @@ def rows(a: np.ndarray, start: int, stop: int) -> np.ndarray:
 
 
 def take(state: Any, start: int, stop: int) -> Any:
-    """The samples ``start:stop`` of a state."""
-    return _map(state, lambda f, a: rows(a, start, stop))
+    """The samples ``start:stop`` of a state, column-major.
+
+    Kernels broadcast scalars over vectors (``sigma[:, None] * X_s``) and dot
+    rows; with the sample axis contiguous for each component (Fortran order)
+    numpy runs these about three times faster than on row-major (N, 3) arrays,
+    and the results stay column-major.
+    """
+    return _map(state, lambda f, a: np.asfortranarray(rows(a, start, stop)))
+
+
+def release(state: Any, stop: int) -> None:
+    """Let the memory-mapped arrays of a state drop their rows before ``stop``."""
+    from .._memory import release as release_rows
+
+    def drop(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
+        release_rows(a, stop)
+        return a
+
+    _map(state, drop)
 
 
 def rotate(state: Any, Q: np.ndarray) -> Any:
     """Every spatial vector ``v -> Q v``."""
-    return _map(state, lambda f, a: a @ Q.T if f.metadata.get("spatial") else a)
+    return _map(state, lambda f, a: np.asfortranarray(a @ Q.T) if f.metadata.get("spatial") else a)
 
 
 def velocities(state: Any) -> list[np.ndarray]:
@@ -139,11 +157,8 @@ class Body(ABC):
     supply_checks: ClassVar[dict[str, str]] = {"momentum": "P", "energy": "E"}
     #: what the speed in G = E / speed is
     speed_name: ClassVar[str] = "|s0_dot|"
-
-    @classmethod
-    @abstractmethod
-    def document_model(cls) -> type:
-        """The pydantic model of this body's jump-state document."""
+    #: the format of this body's jump-state document (see jumpcheck.models)
+    document: ClassVar[Block]
 
     @classmethod
     @abstractmethod
@@ -159,6 +174,12 @@ class Body(ABC):
     def times(state: Any) -> np.ndarray | None:
         """Sample times, when the document gave them (used by boosts of X)."""
         return getattr(state, "t", None)
+
+    @staticmethod
+    def line_element(state: Any) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(l, dS/dl)`` per sample when the samples lie along a line (a sheet's
+        discontinuity), else None. The engine then integrates P and E along it."""
+        return None
 
     @classmethod
     def info(cls, check_id: str) -> CheckInfo:

@@ -336,8 +336,9 @@ def _stem(source: str) -> str:
 
 
 def _coordinate(document) -> tuple[str, np.ndarray] | None:
+    """The samples' coordinate: l along a sheet's line (its samples lie along it), else t."""
     jump = document.jump
-    for key in ("t", "l"):
+    for key in ("l", "t"):
         value = getattr(jump, key, None)
         if value is not None:
             return key, value

@@ -12,6 +12,7 @@ import jumpcheck
 from jumpcheck import commands
 from jumpcheck.batch import expand, worker_count
 from jumpcheck.cli import main
+from jumpcheck.exact import SAMPLES
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.render import progress
 from jumpcheck.report import CaseReport, CheckVerdict, InvarianceVerdict, Report
@@ -77,7 +78,7 @@ def test_parallel_report_is_the_serial_report(tree, jobs):
     assert serial.stderr == parallel.stderr == f"{tree}/a/broken.json: not valid JSON: " \
         "Expecting property name enclosed in double quotes at line 1 column 2\n"
     report = json.loads(parallel.stdout)
-    assert len(report["cases"]) == 4 + 6 and len(report["errors"]) == 1
+    assert len(report["cases"]) == 4 + len(SAMPLES) and len(report["errors"]) == 1
     assert [c["passed"] for c in report["cases"][:4]] == [False, True, True, True]
 
 

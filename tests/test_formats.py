@@ -14,6 +14,7 @@ from click.testing import CliRunner
 
 from jumpcheck import render
 from jumpcheck.cli import main
+from jumpcheck.exact import SAMPLES
 from jumpcheck.render.csv import FIXED_COLUMNS
 from jumpcheck.render.github import command
 from jumpcheck.report import CaseReport, CheckVerdict, InputError, InvarianceVerdict, Report, SupplyStats
@@ -51,7 +52,7 @@ def test_jsonl_lines_are_the_json_reports_cases_then_errors(batch):
     result = invoke("validate", *batch, "--format", "jsonl", "--per-sample")
     assert result.exit_code == code == 2
     lines = result.stdout.splitlines()
-    assert len(lines) == len(report["cases"]) + len(report["errors"]) == 7
+    assert len(lines) == len(report["cases"]) + len(report["errors"]) == len(SAMPLES) + 1
     parsed = [json.loads(line) for line in lines]
     assert parsed[: len(report["cases"])] == report["cases"]
     assert parsed[len(report["cases"]) :] == report["errors"]
@@ -82,7 +83,8 @@ def test_csv_rows_match_the_json_per_sample_values(batch):
     report, _ = _json_report(batch)
     header, rows, result = _csv(batch)
     assert result.exit_code == 2
-    assert len(rows) == sum(c["n_samples"] for c in report["cases"]) == 6 * 16
+    assert len(rows) == sum(c["n_samples"] for c in report["cases"])
+    assert {r["body"] for r in rows} == {"string", "sheet", "elastica"} & {s.name.split("-")[0] for s in SAMPLES.values()}
     assert header[: len(FIXED_COLUMNS)] == list(FIXED_COLUMNS)
     assert header[6:9] == ["P_x", "P_y", "P_z"] and "F_ext_z" in header and "check:energy" in header
     by_case = {}
@@ -92,7 +94,7 @@ def test_csv_rows_match_the_json_per_sample_values(batch):
         case_rows = by_case[case["source"]]
         assert [int(r["sample"]) for r in case_rows] == list(range(case["n_samples"]))
         assert {r["case"] for r in case_rows} == {case["name"]}
-        assert {r["body"] for r in case_rows} == {"string"}
+        assert {r["body"] for r in case_rows} == {case["body"]}
         for name, supply in case["supplies"].items():
             values = supply["values"]
             for i, row in enumerate(case_rows):
@@ -210,7 +212,10 @@ def test_junit_structure_and_counts(batch):
             assert len(list(t)) <= 1
     for key, value in totals.items():
         assert _int(root, key) == value
-    assert totals["errors"] == 1 and totals["failures"] == 2
+    failing = sum(c["status"] == "fail" for case in report["cases"] for c in case["checks"])
+    failing += sum(not v["passed"] for case in report["cases"] for v in case["invariance"].values())
+    assert totals["errors"] == 1 and totals["failures"] == failing >= 2
+    assert totals["skipped"] == sum(c["status"] == "n/a" for case in report["cases"] for c in case["checks"])
     for case, suite in zip(report["cases"], suites, strict=False):
         assert suite.get("name") == f"{case['source']}::{case['name']}"
         names = [t.get("name") for t in suite.findall("testcase")]
@@ -260,17 +265,26 @@ def _annotations(text):
 
 
 def test_github_annotations(batch):
+    report, _ = _json_report(batch)
     result = invoke("validate", *batch, "--format", "github")
     assert result.exit_code == 2
     found, plain = _annotations(result.stdout)
+    expected = []
+    for case in report["cases"]:
+        expected += [("error", case["source"], f"jumpcheck {c['id']}") for c in case["checks"]
+                     if c["status"] == "fail"]
+        expected += [("error", case["source"], f"jumpcheck {kind}")
+                     for kind, v in case["invariance"].items() if not v["passed"]]
+    expected.append(("error", str(batch[1]), "jumpcheck input"))
+    assert [(level, f, title) for level, f, title, _ in found] == expected
     bad = str(SAMPLE_DIR / "string-bad-compatibility.json")
-    assert [(level, f, title) for level, f, title, _ in found] == [
-        ("error", bad, "jumpcheck velocity_compatibility"),
-        ("error", bad, "jumpcheck momentum"),
-        ("error", str(batch[1]), "jumpcheck input"),
-    ]
-    assert "max scaled residual" in found[0][3] and "worst sample 12" in found[0][3]
-    assert plain == ["jumpcheck: 7 files: 1 fail, 5 pass, 1 unreadable"]
+    (first,) = [m for _, f, title, m in found if f == bad and title.endswith("velocity_compatibility")]
+    assert "max scaled residual 0.0452" in first and "worst sample 12" in first
+    assert first.startswith("lariat with a wrong kink speed (fails): velocity_compatibility")
+    statuses = [c["status"] for c in report["cases"]]
+    counts = ", ".join(f"{statuses.count(st)} {st}" for st in dict.fromkeys(statuses))
+    assert plain == [f"jumpcheck: {len(SAMPLES) + 1} files: {counts}, 1 unreadable"]
+    assert "fail" in counts and "pass" in counts
 
 
 def test_github_escapes_and_no_file_for_stdin():
@@ -294,6 +308,7 @@ def test_github_warns_for_inconclusive():
 
 
 def test_quiet_text_shows_only_problems(batch):
+    batch = [*SAMPLE_DIR.glob("string-*"), batch[1]]
     loud = invoke("validate", *batch)
     quiet = invoke("validate", *batch, "--quiet")
     assert quiet.exit_code == loud.exit_code == 2

@@ -11,7 +11,7 @@ import numpy as np
 from .documents import body_of, load, parse
 from .engine import DEFAULT_CHUNK, Options, evaluate_case
 from .errors import JumpcheckError
-from .report import InputError, Report
+from .report import Report
 from .tolerances import ToleranceLayer
 
 Source = str | os.PathLike[str] | Mapping[str, Any] | Any
@@ -107,17 +107,6 @@ def check(document: Source, **kwargs: Any) -> Report:
     options = make_options(**kwargs)
     doc, source = _document(document)
     return Report(cases=[check_document(doc, source, options)])
-
-
-def check_paths(paths: Iterable[str], options: Options) -> Report:
-    """Check files in order (no expansion); a file that cannot be read becomes an entry of ``errors``."""
-    from .batch import check_file
-
-    results = [check_file(os.fspath(p), options) for p in paths]
-    return Report(
-        [r for r in results if not isinstance(r, InputError)],
-        [r for r in results if isinstance(r, InputError)],
-    )
 
 
 def check_many(

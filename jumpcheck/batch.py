@@ -3,8 +3,9 @@
 A PATH may be a file (checked whatever its name), ``-`` (JSON on standard
 input), a directory (every ``*.json`` and ``*.npz`` below it, at any depth) or
 a glob pattern (the ``*.json`` and ``*.npz`` files it matches, ``**`` matching
-any depth; a directory it matches counts as the documents below it). Each argument's files are sorted; arguments keep their order; a file
-named twice is checked once. A directory or pattern that yields nothing is an
+any depth; a directory it matches counts as the documents below it). Each
+argument's files are sorted; arguments keep their order; a file named twice
+is checked once. A directory or pattern that yields nothing is an
 input error for that argument, and the others are still checked.
 
 Results come back in that order whatever the number of workers, so a

@@ -127,8 +127,12 @@ def _check_options(command):
     """The options that decide the checks, shared by validate and plot."""
     for option in reversed(
         [
-            click.option("--rtol", type=click.FloatRange(min=0), help="Relative tolerance (default 1e-9)."),
-            click.option("--atol", type=click.FloatRange(min=0), help="Absolute tolerance (default 1e-12)."),
+            click.option(
+                "--rtol", type=click.FloatRange(min=0), help="Relative tolerance (default 1e-9)."
+            ),
+            click.option(
+                "--atol", type=click.FloatRange(min=0), help="Absolute tolerance (default 1e-12)."
+            ),
             click.option(
                 "--boost",
                 multiple=True,
@@ -153,7 +157,9 @@ def _check_options(command):
                 type=click.Path(dir_okay=False),
                 help="Read settings from this TOML file (pyproject.toml: its [tool.jumpcheck]).",
             ),
-            click.option("--no-config", is_flag=True, help="Ignore pyproject.toml and jumpcheck.toml."),
+            click.option(
+                "--no-config", is_flag=True, help="Ignore pyproject.toml and jumpcheck.toml."
+            ),
         ]
     ):
         command = option(command)
@@ -187,7 +193,8 @@ def _check_request(rtol, atol, boost, expect, skip, only, config, no_config):
 @click.option("-q", "--quiet", is_flag=True,
               help="Text: only failures and the summary. No progress bar.")
 @click.option("--color", type=click.Choice(["auto", "always", "never"]), default="auto",
-              show_default=True, help="Colour the text report (auto: on a terminal, unless NO_COLOR).")
+              show_default=True,
+              help="Colour the text report (auto: on a terminal, unless NO_COLOR).")
 @_check_options
 def validate(paths, fmt, output, per_sample, jobs, quiet, color, **checks):
     """Check the jump conditions of each PATH (JSON or NPZ; '-' reads JSON from stdin)."""

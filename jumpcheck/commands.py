@@ -116,7 +116,8 @@ def execute_validate(
         config = configuration(request.checks)
         fmt = request.format or config.format or "text"
         renderer = render.get(fmt)
-        opts = options(request.checks, config, per_sample=request.per_sample or renderer.needs_per_sample)
+        per_sample = request.per_sample or renderer.needs_per_sample
+        opts = options(request.checks, config, per_sample=per_sample)
     except JumpcheckError as err:
         stderr.write(f"{err}\n")
         return EXIT_INPUT

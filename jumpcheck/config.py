@@ -215,12 +215,10 @@ def _expect(value: Any, key: str) -> dict[str, list[float]]:
             raise JumpcheckError("unknown key (expected P, E or R)", field=where)
         items = item if isinstance(item, list) else [item]
         numbers = [_number(x, where) for x in items]
-        allowed = (1,) if name == "E" else (1, 2, 3)
-        if len(numbers) not in allowed:
-            raise JumpcheckError(
-                "E takes one number" if name == "E" else "takes 1 (every component), 2 or 3 numbers",
-                field=where,
-            )
+        if name == "E" and len(numbers) != 1:
+            raise JumpcheckError("E takes one number", field=where)
+        if len(numbers) not in (1, 2, 3):
+            raise JumpcheckError("takes 1 (every component), 2 or 3 numbers", field=where)
         out[name] = numbers
     return out
 

@@ -12,8 +12,8 @@ import jumpcheck
 from jumpcheck import commands
 from jumpcheck.batch import expand, worker_count
 from jumpcheck.cli import main
-from jumpcheck.exact import SAMPLES
 from jumpcheck.errors import JumpcheckError
+from jumpcheck.exact import SAMPLES
 from jumpcheck.render import progress
 from jumpcheck.report import CaseReport, CheckVerdict, InvarianceVerdict, Report
 

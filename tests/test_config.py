@@ -187,3 +187,20 @@ def test_the_repositorys_own_pyproject_has_no_table():
     own = config.load(ROOT / "pyproject.toml")
     assert (own.tolerance, own.skip, own.format, own.expect) == (config.ToleranceLayer(), None, None, {})
     assert config.find(ROOT) is None
+
+
+def test_the_readmes_example_is_a_valid_configuration(project):
+    """The [tool.jumpcheck] block in the README loads, and means what it says."""
+    import re
+
+    from .conftest import ROOT
+
+    block = re.search(r"```toml\n(\[tool\.jumpcheck\].*?)```", (ROOT / "README.md").read_text(), re.S)
+    (project / "pyproject.toml").write_text(block.group(1))
+    loaded = config.discover()
+    assert loaded.source == "pyproject.toml"
+    assert (loaded.tolerance.rtol, loaded.tolerance.atol) == (1e-6, 1e-10)
+    assert loaded.tolerance.checks == {"momentum": (1e-4, None)}
+    assert loaded.skip == ("mass",) and loaded.format == "text"
+    assert loaded.boosts == ((10.0, 0.0, 0.0), (0.0, 0.0, -3.0))
+    assert loaded.expect == {"P": [0.0], "E": [0.0]}

@@ -17,7 +17,14 @@ from jumpcheck.cli import main
 from jumpcheck.exact import SAMPLES
 from jumpcheck.render.csv import FIXED_COLUMNS
 from jumpcheck.render.github import command
-from jumpcheck.report import CaseReport, CheckVerdict, InputError, InvarianceVerdict, Report, SupplyStats
+from jumpcheck.report import (
+    CaseReport,
+    CheckVerdict,
+    InputError,
+    InvarianceVerdict,
+    Report,
+    SupplyStats,
+)
 
 from .conftest import SAMPLES as SAMPLE_DIR
 from .conftest import string_tree
@@ -113,12 +120,12 @@ def test_csv_rows_match_the_json_per_sample_values(batch):
 
 
 def test_csv_coordinate_and_undefined_cells():
-    header, rows, _ = _csv([SAMPLE_DIR / "string-bad-compatibility.json"])
+    _, rows, _ = _csv([SAMPLE_DIR / "string-bad-compatibility.json"])
     ts = [float(r["t"]) for r in rows]
     assert ts == sorted(ts) and ts[0] == 0.0 and ts[-1] == 1.0
     assert {r["l"] for r in rows} == {""}
     tree = string_tree(**{"jump.s0_dot": [0.0, -2.0]})  # no t; G undefined at zero speed
-    header, rows, result = _csv(["-"], input=json.dumps(tree))
+    _, rows, result = _csv(["-"], input=json.dumps(tree))
     assert result.exit_code in (0, 1)
     assert [r["t"] for r in rows] == ["", ""]
     assert rows[0]["G"] == "" and rows[1]["G"] != ""

@@ -1,4 +1,4 @@
-"""`import jumpcheck` stays light: neither click nor rich (nor pydantic) at import time."""
+"""`import jumpcheck` stays light: neither click nor rich (nor pydantic, nor matplotlib) at import time."""
 
 import subprocess
 import sys
@@ -7,7 +7,7 @@ from .conftest import ROOT
 
 
 def test_import_is_light():
-    code = "import sys, jumpcheck; print(sorted(m for m in ('click', 'rich', 'pydantic') if m in sys.modules))"
+    code = "import sys, jumpcheck; print(sorted(m for m in ('click', 'rich', 'pydantic', 'matplotlib') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
 
@@ -16,5 +16,6 @@ def test_lazy_public_api():
     import jumpcheck
 
     assert callable(jumpcheck.check) and callable(jumpcheck.load)
+    assert jumpcheck.check_many.__module__ == "jumpcheck.api"
     assert jumpcheck.Report.__name__ == "Report"
     assert issubclass(jumpcheck.JumpcheckError, Exception)

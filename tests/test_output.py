@@ -68,10 +68,14 @@ def test_failure_mid_render_creates_nothing(tmp_path, monkeypatch):
 
 
 def test_any_exception_inside_atomic_open_removes_the_temporary(tmp_path, previous):
-    with pytest.raises(RuntimeError, match="renderer bug"), atomic_open(previous) as handle:
-        handle.write("half a report")
-        assert len(list(tmp_path.iterdir())) == 2  # the target and the temporary beside it
-        raise RuntimeError("renderer bug")
+    def render_half_then_fail():
+        with atomic_open(previous) as handle:
+            handle.write("half a report")
+            assert len(list(tmp_path.iterdir())) == 2  # the target and the temporary beside it
+            raise RuntimeError("renderer bug")
+
+    with pytest.raises(RuntimeError, match="renderer bug"):
+        render_half_then_fail()
     assert previous.read_text() == OLD
     assert [p.name for p in tmp_path.iterdir()] == ["report.csv"]
 

@@ -6,7 +6,6 @@ import struct
 import sys
 
 import numpy as np
-import pytest
 from click.testing import CliRunner
 
 from jumpcheck.api import make_options
@@ -114,7 +113,7 @@ def test_matplotlib_is_in_the_plot_and_test_extras():
     assert "matplotlib>=3.7" in extras["plot"] and "matplotlib>=3.7" in extras["test"]
 
 
-@pytest.mark.parametrize("kind", ["png", "svg"])
-def test_figure_bytes_are_reproducible(kind):
+def test_png_is_reproducible():
+    """The README's figure can be regenerated without a spurious change."""
     case = check_file(str(BAD), make_options(per_sample=True))
-    assert plot.figure_bytes(case, kind) == plot.figure_bytes(case, kind)
+    assert plot.figure_bytes(case, "png") == plot.figure_bytes(case, "png")

@@ -31,7 +31,8 @@ def summary(report: Report) -> str:
 
 
 def check_message(c: CheckVerdict) -> str:
-    """Why a check failed (or is inconclusive): residual, scaled residual, worst sample, tolerance."""
+    """Why a check failed (or is inconclusive): the residual, scaled residual, worst
+    sample and tolerance."""
     equation = f" [{c.equation}]" if c.equation else ""
     verb = "failed" if c.status == "fail" else c.status
     text = (

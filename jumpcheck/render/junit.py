@@ -61,7 +61,8 @@ def _case_suite(parent: ET.Element, case: CaseReport) -> dict[str, int]:
     counts["skipped"] = sum(o[1] == "skipped" for o in outcomes)
     suite = _suite(parent, name, counts)
     properties = _element("properties", suite)
-    for key, value in (("body", case.body), ("n_samples", str(case.n_samples)), ("status", case.status)):
+    described = {"body": case.body, "n_samples": str(case.n_samples), "status": case.status}
+    for key, value in described.items():
         _element("property", properties, name=key, value=value)
     for check_id, outcome, message, details in outcomes:
         testcase = _element("testcase", suite, classname=name, name=check_id)

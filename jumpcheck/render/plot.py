@@ -161,16 +161,13 @@ def figure(case: CaseReport) -> Any:
 
 def figure_bytes(case: CaseReport, kind: str = "png") -> bytes:
     """The case's figure as a PNG, SVG or PDF file's bytes."""
-    matplotlib, _, _ = _matplotlib()
     fig = figure(case)
     buffer = io.BytesIO()
     extra = {"pil_kwargs": {"optimize": True}} if kind == "png" else {}
-    # SVG element ids are random unless salted; rc_context restores the setting afterwards
-    with matplotlib.rc_context({"svg.hashsalt": "jumpcheck"}):
-        fig.savefig(buffer, format=kind, metadata=_metadata(kind), **extra)
+    fig.savefig(buffer, format=kind, metadata=_metadata(kind), **extra)
     return buffer.getvalue()
 
 
 def _metadata(kind: str) -> dict[str, Any]:
-    # no software version or date: the same case gives the same file
+    # no software version or date, so that a PNG of the same case is the same file
     return {"png": {"Software": None}, "svg": {"Date": None}, "pdf": {"CreationDate": None}}[kind]

@@ -305,6 +305,7 @@ def evaluate_case(
 
     mass_failed = any(v.id == "mass" and v.status == "fail" for v in verdicts)
     supplies = {k: a.stats() for k, a in stats.items()}
+    supplies["F_ext"] = _negated("F_ext", supplies["P"])
     supplies = {k: supplies[k] for k in sorted(supplies, key=_SUPPLY_ORDER.index)}
     return CaseReport(
         source=source,
@@ -321,6 +322,12 @@ def evaluate_case(
         coordinate=_coordinate(document),
         totals=line.totals() if line is not None else None,
     )
+
+
+def _negated(name: str, s: SupplyStats) -> SupplyStats:
+    """The statistics of ``-q`` from those of ``q`` (``F_ext = -P``); ``0.0 - x`` avoids -0."""
+    neg = None if s.values is None else 0.0 - s.values
+    return SupplyStats(name, 0.0 - s.mean, 0.0 - s.max, 0.0 - s.min, s.n_defined, neg)
 
 
 def _not_applicable(info, acc: _CheckAccumulator, reason: str) -> CheckVerdict:

@@ -15,11 +15,19 @@ from ._memory import release
 from .bodies._base import boost, rotate, velocities
 from .kernels._jump import dot, magnitude, norm
 
-#: the rotation is drawn once from this seed, so reports are reproducible
-ROTATION_SEED = 20150601
+def rotation_about(axis, angle: float) -> np.ndarray:
+    """The proper rotation by ``angle`` about ``axis`` (Rodrigues' formula)."""
+    k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
 
 
-def proper_rotation(seed: int = ROTATION_SEED) -> np.ndarray:
+#: the rotation of the invariance check: fixed, so reports are reproducible; about an
+#: axis along no coordinate direction, by an angle that is no simple fraction of a turn
+DEFAULT_ROTATION = rotation_about((1.0, 2.0, 3.0), 1.1)
+
+
+def proper_rotation(seed: int) -> np.ndarray:
     """A random proper rotation (det = +1), the same for the same seed."""
     rng = np.random.default_rng(seed)
     q, r = np.linalg.qr(rng.standard_normal((3, 3)))
@@ -119,7 +127,7 @@ class Rotation(_Comparison):
 
     def __init__(self, body, tolerances, Q: np.ndarray | None = None):
         self.body = body
-        self.Q = proper_rotation() if Q is None else Q
+        self.Q = DEFAULT_ROTATION if Q is None else Q
         vectors = ("P", *(["R"] if "torque" in body.supply_checks else []))
         self.vectors, self.scalars = vectors, ("E", "W", "D")
         super().__init__(tolerances, "rotation", (*vectors, *self.scalars))

@@ -12,7 +12,6 @@ import os
 import struct
 import sys
 import zipfile
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -31,12 +30,11 @@ def read_tree(path: str | os.PathLike[str]) -> dict[str, Any]:
     source = os.fspath(path)
     if source == STDIN:
         return parse_json(sys.stdin.buffer.read(), source)
-    p = Path(source)
-    if p.is_dir():
+    if os.path.isdir(source):
         raise JumpcheckError("is a directory, not a file", source=source)
     try:
-        with open(p, "rb") as handle:
-            if p.suffix.lower() in NPZ_SUFFIXES or handle.read(4) == b"PK\x03\x04":
+        with open(source, "rb") as handle:
+            if source.lower().endswith(NPZ_SUFFIXES) or handle.read(4) == b"PK\x03\x04":
                 data = None
             else:
                 handle.seek(0)
@@ -45,7 +43,7 @@ def read_tree(path: str | os.PathLike[str]) -> dict[str, Any]:
         raise JumpcheckError("no such file", source=source) from None
     except OSError as err:
         raise JumpcheckError(f"cannot read: {err.strerror or err}", source=source) from None
-    return read_npz(p, source) if data is None else parse_json(data, source)
+    return read_npz(source, source) if data is None else parse_json(data, source)
 
 
 def parse_json(data: bytes, source: str) -> dict[str, Any]:
@@ -106,7 +104,7 @@ def _npz_value(arr: np.ndarray) -> Any:
     return arr
 
 
-def _memory_map(handle, path: Path, info: zipfile.ZipInfo) -> np.ndarray | None:
+def _memory_map(handle, path: str, info: zipfile.ZipInfo) -> np.ndarray | None:
     """A read-only memory map of an uncompressed ``.npy`` member (None if it cannot be)."""
     if info.compress_type != zipfile.ZIP_STORED or info.file_size < MMAP_MIN_BYTES:
         return None
@@ -129,7 +127,7 @@ def _memory_map(handle, path: Path, info: zipfile.ZipInfo) -> np.ndarray | None:
     return np.memmap(path, dtype=dtype, mode="r", offset=handle.tell(), shape=shape, order=order)
 
 
-def read_npz(path: Path, source: str) -> dict[str, Any]:
+def read_npz(path: str, source: str) -> dict[str, Any]:
     """Read an NPZ archive whose member names are ``/``-separated field paths.
 
     Large uncompressed members are memory-mapped (see MMAP_MIN_BYTES), so a

@@ -69,11 +69,19 @@ def test_kernels_match_the_reference_loop(rng):
         assert sup["E"].value[j] == pytest.approx(E, rel=1e-12, abs=1e-13)
         assert sup["D"].value[j] == pytest.approx(D, rel=1e-12, abs=1e-13)
         np.testing.assert_allclose(ev.checks["velocity_compatibility"][0].value[j], compat, atol=1e-13)
-        np.testing.assert_allclose(sup["F_ext"].value[j], [-p for p in P], rtol=1e-13, atol=1e-13)
     for k, label in ((0, "plus"), (1, "minus")):
         lengths = np.linalg.norm(tree[label]["X_s"], axis=1)
         np.testing.assert_allclose(ev.checks["inextensibility"][k].value, lengths - 1.0)
     np.testing.assert_allclose(ev.checks["mass"][0].value, tree["plus"]["mu"] - tree["minus"]["mu"])
+
+
+def test_F_ext_is_minus_P_in_the_report(rng):
+    case = jumpcheck.check(_random_tree(rng, 50), per_sample=True).cases[0]
+    P, F = case.supplies["P"], case.supplies["F_ext"]
+    np.testing.assert_array_equal(F.values, -P.values)
+    np.testing.assert_array_equal(F.mean, -P.mean)
+    np.testing.assert_array_equal(F.min, -P.max)
+    np.testing.assert_array_equal(F.max, -P.min)
 
 
 def test_scale_is_the_sum_of_term_norms():

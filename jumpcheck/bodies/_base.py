@@ -133,13 +133,15 @@ class Evaluation:
     extra: dict[str, Jump] = dataclasses.field(default_factory=dict)
 
     def supplies(self) -> dict[str, Jump]:
-        """P, E, W, D, F_ext and the body's extras (e.g. R), per sample (SPEC §3)."""
+        """P, E, W, D and the body's extras (e.g. R), per sample (SPEC §3).
+
+        ``F_ext = -P`` is not computed per sample: the report derives it from P.
+        """
         out = {
             "P": self.P,
             "E": energy(self.P, self.W, self.X_t_plus, self.X_t_minus),
             "W": self.W,
             "D": dissipation(self.P, self.W, self.w),
-            "F_ext": Jump(0.0 - self.P.value, self.P.scale),
         }
         out.update(self.extra)
         return out

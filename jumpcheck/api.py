@@ -72,8 +72,9 @@ def make_options(
     line's layer, above a file's own ``tolerance`` block and ``supplies``;
     ``config`` and ``config_expect`` are the configuration's, below them.
     """
-    known = known_check_ids()
-    for check_id in (*skip, *only, *(check_tolerances or {})):
+    named = (*skip, *only, *(check_tolerances or {}))
+    known = known_check_ids() if named else set()  # importing every body only when needed
+    for check_id in named:
         if check_id not in known:
             raise JumpcheckError(
                 f"unknown check id {check_id!r} (known: {', '.join(sorted(known))})"

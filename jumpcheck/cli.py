@@ -108,6 +108,8 @@ def _format_choices() -> list[str]:
 
 
 def _check_ids(ctx, param, values: tuple[str, ...]) -> tuple[str, ...]:
+    if not values:
+        return values
     from .api import known_check_ids
 
     known = known_check_ids()

@@ -155,8 +155,9 @@ def _validate(table: dict[str, Any], prefix: str, label: str) -> Config:
     from .api import known_check_ids
     from .render import RENDERERS
 
-    known = known_check_ids()
     table = _table(table, prefix.rstrip(".") or "(top level)")
+    # every body is imported only when check ids need validating
+    known = known_check_ids() if {"checks", "skip", "only"} & set(table) else set()
     for key in table:
         if key not in _KEYS:
             raise JumpcheckError("unknown key", field=prefix + key)

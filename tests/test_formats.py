@@ -338,3 +338,25 @@ def test_every_format_renders_an_empty_report():
         text = render.get(name).render(Report([], [InputError("x.json", "no such file")]))
         assert "x.json" in text or name == "csv", name
     assert render.get("csv").render(Report()).strip() == ",".join(FIXED_COLUMNS)
+
+
+def test_a_string_batch_does_not_import_the_other_bodies(tmp_path):
+    """CSV's column order and configuration both respect the bodies' lazy registry."""
+    import subprocess
+    import sys
+
+    from .conftest import ROOT
+
+    (tmp_path / ".git").mkdir()
+    (tmp_path / "jumpcheck.toml").write_text("rtol = 1e-8\n")
+    code = (
+        "import io, sys\n"
+        "from jumpcheck.commands import ValidateRequest, execute_validate\n"
+        f"request = ValidateRequest(paths=({str(SAMPLE_DIR / 'string-cayley.json')!r},), format='csv')\n"
+        "assert execute_validate(request, io.StringIO(), sys.stderr) == 0\n"
+        "print(sorted(m for m in sys.modules if m.startswith('jumpcheck.bodies.')))\n"
+    )
+    env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
+                         env=env, check=True)
+    assert out.stdout.strip() == "['jumpcheck.bodies._base', 'jumpcheck.bodies.string']"

@@ -47,12 +47,14 @@ def _per_sample(case: CaseReport, s: SupplyStats) -> bool:
     return s.values is not None and s.values.shape[:1] == (case.n_samples,)
 
 
-def _check_order() -> list[str]:
+def _check_order(bodies: set[str]) -> list[str]:
+    """Check ids in the registry's order of bodies, then each body's order."""
     from ..bodies import BODIES
 
     order: list[str] = []
-    for body in BODIES.values():
-        order.extend(c.id for c in body.checks if c.id not in order)
+    for name in BODIES:
+        if name in bodies:
+            order.extend(c.id for c in BODIES[name].checks if c.id not in order)
     return order
 
 
@@ -67,7 +69,7 @@ def columns(report: Report) -> list[str]:
         check_ids.update(c.id for c in case.checks)
     rank = {name: i for i, name in enumerate(SUPPLY_ORDER)}
     names = sorted(supplies, key=lambda n: (rank.get(n, len(rank)), n))
-    order = _check_order()
+    order = _check_order({case.body for case in report.cases})
     checks = [i for i in order if i in check_ids] + sorted(check_ids - set(order))
     return [
         *FIXED_COLUMNS,

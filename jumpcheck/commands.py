@@ -9,14 +9,14 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TextIO
+from typing import TYPE_CHECKING, TextIO
 
 from .config import Config, discover, load
-from .engine import Options
 from .errors import JumpcheckError
 from .report import EXIT_INPUT, EXIT_OK, InputError
 
-COLOR_MODES = ("auto", "always", "never")
+if TYPE_CHECKING:
+    from .engine import Options
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,8 @@
 """Batches: expand PATH arguments into files, check them serially or in worker processes.
 
 A PATH may be a file (checked whatever its name), ``-`` (JSON on standard
-input), a directory (every ``*.json`` and ``*.npz`` below it, at any depth) or
+input), a directory (every ``*.json`` and ``*.npz`` below it, at any depth,
+hidden ones excepted) or
 a glob pattern (the ``*.json`` and ``*.npz`` files it matches, ``**`` matching
 any depth; a directory it matches counts as the documents below it). Each
 argument's files are sorted; arguments keep their order; a file named twice
@@ -54,10 +55,13 @@ def _is_document(name: str) -> bool:
 
 
 def _documents_below(folder: str) -> list[str]:
+    """Every document below ``folder``; hidden files and folders are passed over, as glob does."""
     found = []
     for root, dirs, files in os.walk(folder):
-        dirs.sort()
-        found.extend(os.path.join(root, f) for f in files if _is_document(f))
+        dirs[:] = [d for d in dirs if not d.startswith(".")]
+        found.extend(
+            os.path.join(root, f) for f in files if _is_document(f) and not f.startswith(".")
+        )
     return sorted(found)
 
 

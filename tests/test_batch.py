@@ -36,6 +36,9 @@ def tree(tmp_path):
     shutil.copy(SAMPLE_DIR / "string-cayley.json", runs / "top.json")
     (runs / "a" / "broken.json").write_text("{")
     (runs / "notes.txt").write_text("not a document")
+    (runs / ".cache").mkdir()
+    (runs / ".cache" / "old.json").write_text("{")  # hidden: passed over, as glob does
+    (runs / ".partial.json").write_text("{")
     return runs
 
 

@@ -11,19 +11,57 @@ import numpy as np
 from .documents import body_of, load, parse
 from .engine import DEFAULT_CHUNK, Options, evaluate_case
 from .errors import JumpcheckError
+from .extract import Settings as ExtractSettings
+from .extract import extract
+from .models.fields import FieldsDocument
 from .report import InputError, Report
 from .tolerances import ToleranceLayer
 
 Source = str | os.PathLike[str] | Mapping[str, Any] | Any
 
 
-def _document(item: Source) -> tuple[Any, str]:
-    """(validated document, source label) of a path, a tree or a document."""
+def _document(item: Source, settings: ExtractSettings | None = None) -> tuple[Any, str]:
+    """(validated jump document, source label) of a path, a tree or a document.
+
+    A field document is extracted on the fly (with ``settings``); the jump
+    document then carries the extraction record, which the report shows.
+    """
     if isinstance(item, (str, os.PathLike)):
-        return load(item), os.fspath(item)
-    if isinstance(item, Mapping):
-        return parse(dict(item), "<document>"), "<document>"
-    return item, "<document>"
+        doc, source = load(item), os.fspath(item)
+    elif isinstance(item, Mapping):
+        doc, source = parse(dict(item), "<document>"), "<document>"
+    else:
+        doc, source = item, "<document>"
+    if isinstance(doc, FieldsDocument):
+        tree = extract_document(doc, source, settings)
+        tree["extraction"]["on_the_fly"] = True
+        doc = parse(tree, source)
+    return doc, source
+
+
+def extract_document(
+    document: FieldsDocument, source: str, settings: ExtractSettings | None = None
+) -> dict[str, Any]:
+    """The jump-state tree extracted from a validated field document (uncertainties included)."""
+    try:
+        result = extract(document, settings)
+    except JumpcheckError as err:
+        raise err.with_source(source) from None
+    result.tree["extraction"]["source"] = source
+    return result.tree
+
+
+def extract_path(path: str | os.PathLike[str], settings: ExtractSettings | None = None) -> dict[str, Any]:
+    """Read the field document at ``path`` and return its extracted jump-state tree."""
+    source = os.fspath(path)
+    doc = load(source)
+    if not isinstance(doc, FieldsDocument):
+        raise JumpcheckError(
+            f"expected a field document (kind 'fields'), got kind {doc.kind!r}",
+            source=source,
+            field="kind",
+        )
+    return extract_document(doc, source, settings)
 
 
 def _expect(expect: Mapping[str, Any] | None) -> dict[str, np.ndarray]:
@@ -52,6 +90,7 @@ def make_options(
     per_sample: bool = False,
     chunk_size: int = DEFAULT_CHUNK,
     config: ToleranceLayer | None = None,
+    extraction: ExtractSettings | None = None,
 ) -> Options:
     """Options from keyword arguments (as :func:`check` takes them)."""
     from .bodies import all_check_ids
@@ -71,6 +110,7 @@ def make_options(
         boosts=tuple(tuple(float(c) for c in b) for b in boosts),
         per_sample=per_sample,
         chunk_size=chunk_size,
+        extraction=extraction,
     )
 
 
@@ -84,11 +124,12 @@ def check(document: Source, **kwargs: Any) -> Report:
 
     Keyword arguments are those of :func:`make_options`: ``rtol``, ``atol``,
     ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0, "E": 0}),
-    ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``. Bad input
-    raises :class:`~jumpcheck.errors.JumpcheckError`.
+    ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``,
+    ``extraction`` (:class:`jumpcheck.extract.Settings`, for field documents).
+    Bad input raises :class:`~jumpcheck.errors.JumpcheckError`.
     """
     options = make_options(**kwargs)
-    doc, source = _document(document)
+    doc, source = _document(document, options.extraction)
     return Report(cases=[check_document(doc, source, options)])
 
 
@@ -97,7 +138,7 @@ def check_paths(paths: Iterable[str], options: Options) -> Report:
     cases, errors = [], []
     for path in paths:
         try:
-            doc, source = _document(path)
+            doc, source = _document(path, options.extraction)
             cases.append(check_document(doc, source, options))
         except JumpcheckError as err:
             errors.append(InputError(os.fspath(path), err.with_source(os.fspath(path)).located()))

@@ -7,7 +7,7 @@ from typing import Any
 
 from .errors import JumpcheckError
 
-KINDS = ("jump",)
+KINDS = ("jump", "fields")
 
 
 def _field(loc: tuple[Any, ...]) -> str:
@@ -55,8 +55,22 @@ def body_of(tree: dict[str, Any]):
     return BODIES[body]
 
 
+def fields_model_of(tree: dict[str, Any]):
+    """The field-document model of a tree's ``body`` (bodies that extraction supports)."""
+    from .extract._recipes import RECIPES
+    from .models.fields import fields_model
+
+    body = body_of(tree)
+    if body.name not in RECIPES:
+        choices = ", ".join(repr(b) for b in RECIPES)
+        raise JumpcheckError(
+            f"field documents of a {body.name} are not supported (only {choices})", field="body"
+        )
+    return fields_model(body.name, body.document_model().model_fields["params"].annotation)
+
+
 def parse(tree: dict[str, Any], source: str | None = None):
-    """Validate a tree as a jump-state document of its ``body``."""
+    """Validate a tree as a jump-state document, or a field document, of its ``body``."""
     from pydantic import ValidationError
 
     try:
@@ -66,7 +80,7 @@ def parse(tree: dict[str, Any], source: str | None = None):
         if kind not in KINDS:
             choices = ", ".join(repr(k) for k in KINDS)
             raise JumpcheckError(f"unknown kind {kind!r} (expected one of {choices})", field="kind")
-        model = body_of(tree).document_model()
+        model = fields_model_of(tree) if kind == "fields" else body_of(tree).document_model()
         try:
             return model.model_validate(tree)
         except ValidationError as err:

@@ -18,10 +18,12 @@ import numpy as np
 from . import invariance
 from .bodies import Body
 from .bodies._base import rows, take
+from .extract import Settings as ExtractSettings
 from .kernels._jump import Jump, deviation, magnitude
 from .kernels.supplies import release_rate
 from .report import CaseReport, CheckVerdict, SupplyStats
-from .tolerances import ToleranceLayer, Tolerances
+from .tolerances import COVERAGE, ToleranceLayer, Tolerances
+from .uncertainty import Propagation
 
 _BLOCK = 1024
 _SUPPLY_ORDER = ["P", "R", "E", "W", "D", "G", "F_ext"]
@@ -43,10 +45,18 @@ class Options:
     boosts: tuple[tuple[float, float, float], ...] = ()
     per_sample: bool = False
     chunk_size: int = DEFAULT_CHUNK
+    #: how to extract jump states from field documents (None: the body's defaults)
+    extraction: ExtractSettings | None = None
 
 
 class _CheckAccumulator:
-    """Running max residual, max scaled residual and worst sample of one check."""
+    """Running max residual, max scaled residual and worst sample of one check.
+
+    With uncertainties δ (extracted data) a sample is inconclusive when its
+    band ``COVERAGE · δ`` exceeds the tolerance and the residual lies within
+    the band; it fails only when the residual exceeds both the tolerance and
+    the band; it passes when residual and band are both within the tolerance.
+    """
 
     def __init__(self, rtol: float, atol: float, keep: bool):
         self.rtol, self.atol = rtol, atol
@@ -54,24 +64,35 @@ class _CheckAccumulator:
         self.max_scaled = 0.0
         self.worst_ratio = -1.0
         self.worst = 0
+        self.max_u: float | None = None
+        self.inconclusive = False
         self.values: list[np.ndarray] | None = [] if keep else None
 
-    def ratios(self, components: list[Jump], n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def ratios(
+        self, components: list[Jump], n: int, deltas: list[np.ndarray] | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r = np.zeros(n)
         scaled = np.zeros(n)
         ratio = np.zeros(n)
-        for c in components:
+        for i, c in enumerate(components):
             rc = np.broadcast_to(magnitude(c.value), (n,))
             sc = np.broadcast_to(c.scale, (n,))
             bound = self.atol + self.rtol * sc
+            if deltas is not None:
+                band = COVERAGE * np.broadcast_to(deltas[i], (n,))
+                self.inconclusive |= bool(((band > bound) & (rc <= band)).any())
+                self.max_u = max(self.max_u or 0.0, float(deltas[i].max()))
+                bound = np.maximum(bound, band)
             np.maximum(r, rc, out=r)
             np.maximum(scaled, np.divide(rc, sc, out=np.zeros(n), where=sc > 0), out=scaled)
             q = np.divide(rc, bound, out=np.where(rc > 0, np.inf, 0.0), where=bound > 0)
             np.maximum(ratio, q, out=ratio)
         return r, scaled, ratio
 
-    def add(self, offset: int, components: list[Jump], n: int) -> None:
-        r, scaled, ratio = self.ratios(components, n)
+    def add(
+        self, offset: int, components: list[Jump], n: int, deltas: list[np.ndarray] | None = None
+    ) -> None:
+        r, scaled, ratio = self.ratios(components, n, deltas)
         self.max_r = max(self.max_r, float(r.max()))
         self.max_scaled = max(self.max_scaled, float(scaled.max()))
         i = int(np.argmax(ratio))
@@ -82,19 +103,27 @@ class _CheckAccumulator:
 
     @property
     def passed(self) -> bool:
+        """No sample fails (each passes or is inconclusive)."""
         return self.worst_ratio <= 1.0
+
+    @property
+    def status(self) -> str:
+        if not self.passed:
+            return "fail"
+        return "inconclusive" if self.inconclusive else "pass"
 
     def verdict(self, info, reason: str | None = None) -> CheckVerdict:
         return CheckVerdict(
             id=info.id,
             equation=info.equation,
-            status="pass" if self.passed else "fail",
+            status=self.status,
             rtol=self.rtol,
             atol=self.atol,
             max_residual=self.max_r,
             max_scaled_residual=self.max_scaled,
             worst_sample=self.worst,
             reason=reason,
+            max_uncertainty=self.max_u,
             values=np.concatenate(self.values) if self.values else None,
         )
 
@@ -119,11 +148,22 @@ class _StatAccumulator:
         self.hi: np.ndarray | None = None
         self.values: list[np.ndarray] | None = [] if keep else None
         self.masks: list[np.ndarray] = []
+        #: largest uncertainty (per component) and per-sample uncertainties (with keep)
+        self.u_max: np.ndarray | None = None
+        self.u_values: list[np.ndarray] | None = [] if keep else None
 
-    def add(self, value: np.ndarray, n: int, defined: np.ndarray | None = None) -> None:
+    def add(
+        self,
+        value: np.ndarray,
+        n: int,
+        defined: np.ndarray | None = None,
+        delta: np.ndarray | None = None,
+    ) -> None:
         value = np.broadcast_to(value, (n, *value.shape[1:]))
         if self.values is not None:
             self.values.append(np.array(value))
+        if delta is not None:
+            self._add_delta(np.broadcast_to(delta, value.shape), defined)
         if defined is not None:
             self.masks.append(np.array(defined))
             shaped = defined.reshape(-1, *([1] * (value.ndim - 1)))
@@ -139,8 +179,18 @@ class _StatAccumulator:
         self.lo = lo if self.lo is None else np.minimum(self.lo, lo)
         self.hi = hi if self.hi is None else np.maximum(self.hi, hi)
 
+    def _add_delta(self, delta: np.ndarray, defined: np.ndarray | None) -> None:
+        if self.u_values is not None:
+            self.u_values.append(np.array(delta))
+        if defined is not None:
+            delta = delta[defined]
+        if delta.shape[0]:
+            top = delta.max(axis=0)
+            self.u_max = top if self.u_max is None else np.maximum(self.u_max, top)
+
     def stats(self) -> SupplyStats:
         mask = np.concatenate(self.masks) if self.masked else None
+        u_values = np.concatenate(self.u_values) if self.u_values else None
         if self.count == 0:
             return SupplyStats(self.name, None, None, None, 0, None, mask)
         sums = np.concatenate(self.sums)
@@ -149,7 +199,9 @@ class _StatAccumulator:
         else:
             mean = np.array([math.fsum(col) for col in sums.T.tolist()]) / self.count
         values = np.concatenate(self.values) if self.values is not None else None
-        return SupplyStats(self.name, mean, self.lo, self.hi, self.count, values, mask)
+        return SupplyStats(
+            self.name, mean, self.lo, self.hi, self.count, values, mask, self.u_max, u_values
+        )
 
 
 def _declared(document, options: Options) -> dict[str, np.ndarray]:
@@ -194,12 +246,14 @@ def evaluate_case(
     na: dict[str, str] = {}
     stats: dict[str, _StatAccumulator] = {}
     galilean = rotation = None
+    propagation = Propagation.of(body, document)
 
     for start, stop in _chunks(n, options.chunk_size):
         chunk = take(state, start, stop)
         m = stop - start
         ev = body.evaluate(chunk)
         sup = ev.supplies()
+        unc = propagation.chunk(start, stop, m) if propagation else None
         if galilean is None:
             boosts = invariance.default_boosts(ev, options.boosts)
             galilean = invariance.Galilean(body, boosts, tolerances)
@@ -214,21 +268,25 @@ def evaluate_case(
                     continue
                 target = rows(declared[supply], start, stop)
                 q = sup[supply]
-                accs[info.id].add(start, [deviation(q.value, target, q.scale)], m)
+                du = [unc.radius(supply, q.value)] if unc else None
+                accs[info.id].add(start, [deviation(q.value, target, q.scale)], m, du)
                 if supply == "E" and w_acc is not None:
                     W = sup["W"]
-                    w_acc.add(start, [deviation(W.value, target, W.scale)], m)
+                    dw = [unc.radius("W", W.value)] if unc else None
+                    w_acc.add(start, [deviation(W.value, target, W.scale)], m, dw)
                 continue
             result = ev.checks[info.id]
             if isinstance(result, str):
                 na[info.id] = result
             else:
-                accs[info.id].add(start, result, m)
+                accs[info.id].add(start, result, m, unc.check(info.id, len(result)) if unc else None)
 
         for key, q in sup.items():
-            stats.setdefault(key, _StatAccumulator(key, keep)).add(q.value, m)
+            du = unc.supply(key, q.value) if unc else None
+            stats.setdefault(key, _StatAccumulator(key, keep)).add(q.value, m, delta=du)
         G, defined = release_rate(sup["E"], ev.speed)
-        stats.setdefault("G", _StatAccumulator("G", keep, masked=True)).add(G, m, defined)
+        dG = unc.supply("G", G) if unc else None
+        stats.setdefault("G", _StatAccumulator("G", keep, masked=True)).add(G, m, defined, dG)
 
     verdicts: list[CheckVerdict] = []
     declared_report: dict[str, Any] | None = None
@@ -274,12 +332,24 @@ def evaluate_case(
             "rotation": rotation.verdict(),
         },
         declared=declared_report,
+        extraction=_plain(getattr(document, "extraction", None)),
         coordinate=_coordinate(document),
     )
 
 
 def _not_applicable(info, acc: _CheckAccumulator, reason: str) -> CheckVerdict:
     return CheckVerdict(info.id, info.equation, "n/a", acc.rtol, acc.atol, reason=reason)
+
+
+def _plain(value: Any) -> Any:
+    """A JSON-ready copy (arrays -> lists), e.g. of an extraction record read from NPZ."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, (np.ndarray, np.generic)):
+        return value.tolist()
+    return value
 
 
 def _stem(source: str) -> str:

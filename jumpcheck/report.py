@@ -96,6 +96,8 @@ class SupplyStats:
     defined: np.ndarray | None = None
     #: largest uncertainty (extracted data only)
     uncertainty: Any = None
+    #: per-sample uncertainties (extracted data, with per_sample)
+    uncertainty_values: np.ndarray | None = None
 
     def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -112,6 +114,8 @@ class SupplyStats:
             if self.defined is not None:
                 values = [v if d else None for v, d in zip(values, self.defined.tolist(), strict=True)]
             out["values"] = values
+            if self.uncertainty_values is not None:
+                out["uncertainty_values"] = _plain(self.uncertainty_values)
         return out
 
 
@@ -164,7 +168,9 @@ class CaseReport:
 
     @property
     def status(self) -> str:
-        if not self.passed:
+        """fail if a check or an invariance failed; else inconclusive if a check was; else pass."""
+        failed = any(c.status == "fail" for c in self.checks)
+        if failed or not all(v.passed for v in self.invariance.values()):
             return "fail"
         if any(c.status == "inconclusive" for c in self.checks):
             return "inconclusive"

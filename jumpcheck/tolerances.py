@@ -13,6 +13,10 @@ from dataclasses import dataclass, field
 RTOL = 1e-9
 ATOL = 1e-12
 
+#: on extracted data, a residual is "within its uncertainty" when ``|r| <= COVERAGE · δ``;
+#: δ is a one-standard-deviation-like estimate, so the band is 3δ
+COVERAGE = 3.0
+
 
 @dataclass(frozen=True)
 class ToleranceLayer:

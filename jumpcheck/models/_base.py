@@ -99,6 +99,38 @@ class Tolerance(Strict):
     )
 
 
+def _uncertainty_block(value: Any) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise PydanticCustomError(
+            "jumpcheck", "{msg}", {"msg": "expected an object of field -> uncertainty"}
+        )
+    return dict(value)
+
+
+#: ``{"X_s": δ, ...}``: the uncertainty of each named field of the same block, same shape;
+#: checked against the block's fields by the document (see ``_uncertainties``)
+Uncertainty = Annotated[
+    dict,
+    PlainValidator(_uncertainty_block),
+    WithJsonSchema(
+        {
+            "type": "object",
+            "additionalProperties": {"anyOf": [_NUMBER, {"type": "array"}]},
+            "description": "per-field uncertainty (>= 0), same shape as the field",
+        }
+    ),
+]
+
+
+def _kind_of(arr: np.ndarray) -> str:
+    """The array kind of a validated (coerced) field, from its stored shape."""
+    if arr.ndim == 1:
+        return "scalar"
+    if arr.ndim == 2:
+        return "pair" if arr.shape[1] == 2 else "vector"
+    return "frame" if arr.shape[2] == 3 else "matrix"
+
+
 class Supplies(Strict):
     """Declared concentrated supplies; the supply checks compare against them."""
 
@@ -128,6 +160,9 @@ class JumpDocumentBase(Strict):
     name: str | None = Field(None, description="case name shown in reports")
     supplies: Supplies | None = None
     tolerance: Tolerance | None = None
+    extraction: dict[str, Any] | None = Field(
+        None, description="how the jump states were extracted from fields (informational)"
+    )
 
     @property
     def n_samples(self) -> int:
@@ -151,6 +186,7 @@ class JumpDocumentBase(Strict):
                     f"has {n} samples, but {first[0]} has {first[1]}", field=path
                 )
         object.__setattr__(self, "_n", first[1] if first else 1)
+        self._uncertainties()
         if self.supplies is not None:
             for name in ("P", "E", "R"):
                 if name not in self.SUPPLIES and getattr(self.supplies, name) is not None:
@@ -158,6 +194,44 @@ class JumpDocumentBase(Strict):
                         f"a {self.body_name()} has no {name} supply", field=f"supplies.{name}"
                     )
         return self
+
+    def _uncertainties(self) -> None:
+        """Coerce each block's ``uncertainty`` entries like the fields they belong to."""
+        for label in type(self).model_fields:
+            block = getattr(self, label)
+            delta = getattr(block, "uncertainty", None) if isinstance(block, BaseModel) else None
+            if not delta:
+                continue
+            for name, raw in list(delta.items()):
+                path = f"{label}.uncertainty.{name}"
+                value = getattr(block, name, None) if name in type(block).model_fields else None
+                if not isinstance(value, np.ndarray):
+                    raise JumpcheckError(
+                        f"{label} has no array field {name!r} to attach an uncertainty to",
+                        field=path,
+                    )
+                try:
+                    arr = coerce(raw, _kind_of(value))
+                except JumpcheckError as err:
+                    index, sep, rest = err.message.partition(": ")
+                    if sep and index.startswith("["):
+                        raise JumpcheckError(rest, field=path + index) from None
+                    raise JumpcheckError(err.message, field=path) from None
+                if (arr < 0).any():
+                    raise JumpcheckError("an uncertainty must be >= 0", field=path)
+                if arr.shape[0] not in (1, self._n):
+                    raise JumpcheckError(
+                        f"has {arr.shape[0]} samples, but the document has {self._n}", field=path
+                    )
+                delta[name] = arr
+
+    def uncertain(self) -> bool:
+        """Whether any block carries an uncertainty (extracted data)."""
+        return any(
+            getattr(getattr(self, label), "uncertainty", None)
+            for label in type(self).model_fields
+            if isinstance(getattr(self, label), BaseModel)
+        )
 
     @classmethod
     def body_name(cls) -> str:

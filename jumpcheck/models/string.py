@@ -7,7 +7,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from ..errors import JumpcheckError
-from ._base import JumpDocumentBase, PositiveScalar, Scalar, Strict, Vector
+from ._base import JumpDocumentBase, PositiveScalar, Scalar, Strict, Uncertainty, Vector
 
 
 class StringParams(Strict):
@@ -20,6 +20,7 @@ class StringJump(Strict):
     s0_dot: Scalar = Field(description="ds0/dt: speed of the discontinuity through s")
     t: Scalar | None = Field(None, description="time of each sample")
     s0: Scalar | None = Field(None, description="material position of the discontinuity")
+    uncertainty: Uncertainty | None = Field(None, description="uncertainty of s0_dot (and s0)")
 
 
 class StringSide(Strict):
@@ -31,6 +32,9 @@ class StringSide(Strict):
     X_t: Vector | None = Field(None, description="material velocity (reservoir default 0)")
     sigma: Scalar | None = Field(None, description="tension (reservoir default 0)")
     mu: PositiveScalar | None = Field(None, description="this side's mass per length")
+    uncertainty: Uncertainty | None = Field(
+        None, description="uncertainty of each extracted field (same shapes)"
+    )
 
 
 class StringDocument(JumpDocumentBase):

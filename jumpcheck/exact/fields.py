@@ -1,0 +1,287 @@
+"""Manufactured field documents: exact continuous motions with a moving discontinuity.
+
+Each :class:`Motion` gives, in closed form, every field of each side as a
+function of ``ell = s - s0(t)`` and ``t``, so that a field document can be
+sampled on any grid of nodes and frames and the exact one-sided limits
+(``ell = 0``) are known at every frame. The motions:
+
+- **lariat**: Routh's lariat through a kink (seed paper, "Steady
+  configuration"): material flows along a fixed curved shape, a helix joined to
+  a circle at a corner, ``X(s, t) = Γ(s - s0(t))``, ``s0_dot = -T``,
+  ``sigma = mu T²``. An exact solution of the bulk equations as well. P = 0, E = 0.
+- **fold**: the semi-quiescent fold ("Semi-quiescent configuration") on a
+  helix: the plus side is a helix at rest; the minus side is its mirror image
+  (axial component of the tangent reversed), translating rigidly at
+  ``X_t- = s0_dot [[X_s]]``; the fold accelerates, ``sigma = mu s0_dot²`` at the
+  fold (and varies smoothly away from it). P = 0, E = 0 in every frame.
+- **cayley**: Cayley's chain drawn up from a heap at rest (the minus side, a
+  reservoir) along a rising helix at speed v, tension ``mu v²`` at the pick-up.
+  P = 0, E = ½ mu v³.
+
+Fields away from the discontinuity (the tension's variation along s) need not
+solve the bulk equations: only the one-sided limits enter the jump conditions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+MU = 0.08
+
+
+@dataclass(frozen=True)
+class Helix:
+    """A helix by arc length through the origin: curvature ``kappa``, torsion ``tau``,
+    Frenet frame ``(T, N, B)`` at ``ell = 0`` given by the rows of ``frame``
+    (``tau = 0``: a circle)."""
+
+    kappa: float
+    tau: float
+    frame: np.ndarray
+
+    def d(self, ell: np.ndarray, k: int) -> np.ndarray:
+        """The k-th derivative in ell, shape ``ell.shape + (3,)``."""
+        w = np.hypot(self.kappa, self.tau)
+        a, b = self.kappa / w**2, self.tau / w**2
+        phase = w * ell + k * np.pi / 2
+        x = a * w**k * np.cos(phase) - (a if k == 0 else 0.0)
+        y = a * w**k * np.sin(phase)
+        z = {0: b * w * ell, 1: b * w + 0 * ell}.get(k, 0 * ell)
+        # Frenet frame of the standard helix (a cos, a sin, b w ell) at ell = 0
+        standard = np.array([[0.0, a * w, b * w], [-1.0, 0.0, 0.0], [0.0, -b * w, a * w]])
+        return np.stack([x, y, z], axis=-1) @ standard.T @ self.frame
+
+    @property
+    def axis(self) -> np.ndarray:
+        """Unit vector along the helix axis (the direction of the Darboux vector)."""
+        return (self.tau * self.frame[0] + self.kappa * self.frame[2]) / np.hypot(self.kappa, self.tau)
+
+
+def frame(tangent, normal_hint) -> np.ndarray:
+    """A proper orthonormal frame (T, N, B): T along ``tangent``, N towards ``normal_hint``."""
+    T = np.asarray(tangent, dtype=float)
+    T = T / np.linalg.norm(T)
+    N = np.asarray(normal_hint, dtype=float)
+    N = N - (N @ T) * T
+    N = N / np.linalg.norm(N)
+    return np.stack([T, N, np.cross(T, N)])
+
+
+def _quadratic(t: np.ndarray, s_mid: float, rate: float, accel: float):
+    """(s0, s0_dot, s0_ddot) of ``s0 = s_mid + rate t + ½ accel t²``."""
+    return s_mid + rate * t + 0.5 * accel * t**2, rate + accel * t, accel + 0 * t
+
+
+class Motion:
+    """An exact motion: ``s0(t)`` and each side's fields at (ell, t) (same shapes)."""
+
+    name: str
+    body = "string"
+    #: s runs over [0, length]; s0(0) = length / 2
+    length = 3.0
+    reservoir: str | None = None
+
+    @property
+    def params(self) -> dict[str, float]:
+        return {"mu": MU}
+
+    def s0(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s0, s0_dot, s0_ddot) at times t."""
+        raise NotImplementedError
+
+    def side(self, label: str, ell: np.ndarray, t: np.ndarray) -> dict[str, np.ndarray]:
+        """Every field of side ``label`` (X, X_s, X_t, sigma, ...) at ``ell = s - s0(t)``."""
+        raise NotImplementedError
+
+    def supplies(self) -> dict[str, Any]:
+        """The supplies the motion implies (declared in its field documents)."""
+        return {"P": np.zeros(3), "E": 0.0}
+
+    def limits(self, t: np.ndarray) -> dict[str, Any]:
+        """The exact jump-state tree at times ``t``."""
+        s0, s0_dot, _ = self.s0(t)
+        tree: dict[str, Any] = {
+            "jumpcheck": 1,
+            "kind": "jump",
+            "body": self.body,
+            "name": f"{self.name} (exact limits)",
+            "params": self.params,
+            "jump": {"s0_dot": s0_dot, "t": t, "s0": s0},
+            "supplies": self.supplies(),
+        }
+        for label in ("plus", "minus"):
+            if label == self.reservoir:
+                tree[label] = {"reservoir": True}
+            else:
+                fields = self.side(label, np.zeros_like(t), t)
+                tree[label] = {k: v for k, v in fields.items() if k != "X_tt"}
+        return tree
+
+
+class Lariat(Motion):
+    """Routh's lariat: a helix and a circle joined at a corner, material flowing at speed T."""
+
+    name = "lariat on a helix and a circle"
+
+    def __init__(self, T: float = 1.5):
+        self.T = T
+        self.curves = {
+            "plus": Helix(1.1, 0.4, frame([1.0, 0.2, 0.1], [0.0, 1.0, 0.3])),
+            "minus": Helix(0.8, 0.0, frame([0.3, 1.0, -0.2], [1.0, 0.0, 0.5])),
+        }
+
+    def s0(self, t):
+        return _quadratic(t, 0.5 * self.length, -self.T, 0.0)
+
+    def side(self, label, ell, t):
+        curve = self.curves[label]
+        _, s0_dot, _ = self.s0(t)
+        X_s = curve.d(ell, 1)
+        return {
+            "X": np.array([0.2, -0.1, 0.3]) + curve.d(ell, 0),
+            "X_s": X_s,
+            "X_t": -s0_dot[..., None] * X_s,
+            "sigma": MU * s0_dot**2,
+        }
+
+
+class Fold(Motion):
+    """The semi-quiescent fold on a helix: plus side at rest, minus side its mirror image
+    translating at ``s0_dot D``, ``D = [[X_s]]`` along the axis; the fold's speed
+    oscillates, ``s0_dot = -U (1 + wobble sin(omega t))``."""
+
+    name = "semi-quiescent fold on a helix"
+
+    def __init__(self, U: float = 1.2, wobble: float = 0.25, omega: float = 4.0):
+        self.U, self.wobble, self.omega = U, wobble, omega
+        self.helix = Helix(1.0, 0.9, frame([0.6, 0.8, 0.0], [0.0, 0.0, 1.0]))
+        axis = self.helix.axis
+        self.D = 2.0 * (self.helix.d(np.zeros(()), 1) @ axis) * axis
+
+    def s0(self, t):
+        U, a, w = self.U, self.wobble, self.omega
+        s0 = 0.5 * self.length - U * t + U * a * (np.cos(w * t) - 1.0) / w
+        return s0, -U * (1.0 + a * np.sin(w * t)), -U * a * w * np.cos(w * t)
+
+    def side(self, label, ell, t):
+        s0, s0_dot, _ = self.s0(t)
+        s = s0 + ell - 0.5 * self.length
+        X, X_s = self.helix.d(s, 0), self.helix.d(s, 1)
+        slope = 0.3 if label == "plus" else -0.5
+        sigma = MU * s0_dot**2 * (1.0 + slope * ell + 0.2 * ell**2)
+        if label == "plus":
+            return {"X": X, "X_s": X_s, "X_t": 0 * X, "sigma": sigma}
+        return {
+            "X": X - ell[..., None] * self.D,
+            "X_s": X_s - self.D,
+            "X_t": s0_dot[..., None] * self.D + 0 * X,
+            "sigma": sigma,
+        }
+
+
+class Cayley(Motion):
+    """Cayley's chain: drawn at speed v from a heap at the origin (the minus side)
+    up a rising helix; tension mu v² at the pick-up, growing along the chain."""
+
+    name = "Cayley's chain drawn from a heap"
+    reservoir = "minus"
+
+    def __init__(self, v: float = 1.4):
+        self.v = v
+        self.curve = Helix(0.9, 0.5, frame([0.2, 0.1, 1.0], [1.0, 0.0, 0.0]))
+
+    def s0(self, t):
+        return _quadratic(t, 0.5 * self.length, -self.v, 0.0)
+
+    def supplies(self):
+        return {"P": np.zeros(3), "E": 0.5 * MU * self.v**3}
+
+    def side(self, label, ell, t):
+        _, s0_dot, _ = self.s0(t)
+        if label == "minus":
+            # the heap: material at rest at the pick-up point, no tension
+            zero = np.zeros((*np.shape(ell), 3))
+            return {"X": zero, "X_s": zero, "X_t": zero, "sigma": 0 * ell}
+        X_s = self.curve.d(ell, 1)
+        return {
+            "X": self.curve.d(ell, 0),
+            "X_s": X_s,
+            "X_t": -s0_dot[..., None] * X_s,
+            "sigma": MU * s0_dot**2 * (1.0 + 0.6 * ell),
+        }
+
+
+MOTIONS: dict[str, type[Motion]] = {"lariat": Lariat, "fold": Fold, "cayley": Cayley}
+
+
+def sample(
+    motion: Motion,
+    n: int,
+    frames: int = 41,
+    *,
+    nodes_per_frame: float = 0.5,
+    X_t: bool = True,
+    track: bool = True,
+    sigma_at_links: bool = False,
+    noise: float = 0.0,
+    seed: int = 0,
+) -> dict[str, Any]:
+    """A field document of ``motion`` on ``n`` nodes and ``frames`` frames centred on t = 0.
+
+    The frame interval follows the node spacing (the discontinuity moves
+    ``nodes_per_frame`` nodes per frame), so refining the grid refines both.
+    ``noise`` adds seeded Gaussian noise of that standard deviation to X (and
+    X_t, relative to the speed scale, and sigma, relative to the tension scale).
+    """
+    s = np.linspace(0.0, motion.length, n)
+    h = s[1] - s[0]
+    _, rate, _ = motion.s0(np.zeros(1))
+    dt = nodes_per_frame * h / abs(rate[0])
+    t = (np.arange(frames) - (frames - 1) / 2) * dt
+    S, T = np.meshgrid(s, t)
+    values = _grid(motion, S, T)
+    coords = s
+    if sigma_at_links:
+        coords = 0.5 * (s[1:] + s[:-1])
+        S2, T2 = np.meshgrid(coords, t)
+        values["sigma"] = _grid(motion, S2, T2)["sigma"]
+    rng = np.random.default_rng(seed)
+    if noise:
+        speed = abs(rate[0])
+        tension = MU * rate[0] ** 2
+        values["X"] = values["X"] + noise * rng.standard_normal(values["X"].shape)
+        values["X_t"] = values["X_t"] + noise * speed * rng.standard_normal(values["X_t"].shape)
+        values["sigma"] = values["sigma"] + noise * tension * rng.standard_normal(values["sigma"].shape)
+    tree: dict[str, Any] = {
+        "jumpcheck": 1,
+        "kind": "fields",
+        "body": motion.body,
+        "name": f"{motion.name}, n = {n}" + (f", noise {noise:g}" if noise else ""),
+        "params": motion.params,
+        "fields": {"s": s, "t": t, "X": values["X"], "sigma": values["sigma"]},
+        "supplies": motion.supplies(),
+    }
+    if X_t:
+        tree["fields"]["X_t"] = values["X_t"]
+    if sigma_at_links:
+        tree["fields"]["s_sigma"] = coords
+    if track:
+        tree["track"] = {"s0": motion.s0(t)[0]}
+    if motion.reservoir:
+        tree[motion.reservoir] = {"reservoir": True}
+    return tree
+
+
+def _grid(motion: Motion, S: np.ndarray, T: np.ndarray) -> dict[str, np.ndarray]:
+    """Every field at the points (S, T), each side's formula on its own side of s0."""
+    ell = S - motion.s0(T)[0]
+    plus = motion.side("plus", ell, T)
+    minus = motion.side("minus", ell, T)
+    on_plus = ell > 0
+    return {
+        k: np.where(on_plus[..., None] if plus[k].ndim > ell.ndim else on_plus, plus[k], minus[k])
+        for k in plus
+    }

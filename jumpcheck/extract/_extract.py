@@ -1,0 +1,344 @@
+"""Field document -> jump-state tree with per-field uncertainties.
+
+For each frame and each side of ``s0``, a least-squares polynomial in
+``s - s0`` of degree ``p`` over ``window`` nodes, leaving out ``gap`` nodes next
+to the discontinuity, gives the limit of the value and of its s-derivatives
+at ``s0``. Time derivatives are material (at fixed s): each node's history is
+fitted by a polynomial of ``time_degree`` over ``time_window`` frames, and the
+resulting node field is fitted in s the same way; since a node's time window
+must not see the discontinuity cross it, those fits also leave out the nodes
+the discontinuity sweeps during the time window. ``s0_dot`` is the derivative
+of a polynomial fit of ``s0(t)``.
+
+Each limit carries an uncertainty, combined in quadrature from: the space
+truncation ``|fit(p+1) - fit(p)|``, the residual scatter propagated through
+the least-squares weights, the time truncation (the limit from node fields of
+``time_degree + 1`` minus the limit from ``time_degree``), and the uncertainty
+of ``s0`` times the next s-derivative.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from ..errors import JumpcheckError
+from ._fit import fit, time_derivative
+from ._recipes import RECIPES, Recipe
+from ._track import track
+
+SIDES = ("plus", "minus")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How limits are fitted. ``None`` takes the body's default (see :data:`DEFAULTS`)."""
+
+    #: polynomial degree in s
+    degree: int | None = None
+    #: nodes in each one-sided window
+    window: int | None = None
+    #: nodes left out next to the discontinuity
+    gap: int | None = None
+    #: which frames to extract (a slice of frame indices; default all)
+    frames: slice | None = None
+    #: polynomial degree in t (for material time derivatives and s0_dot)
+    time_degree: int | None = None
+    #: frames in each time window (odd)
+    time_window: int | None = None
+
+    def resolve(self, body: str) -> Settings:
+        """Concrete settings for ``body``; bad values raise JumpcheckError naming the setting."""
+        base = DEFAULTS[body]
+        out = replace(
+            self,
+            **{k: getattr(base, k) for k in _NUMBERS if getattr(self, k) is None},
+            frames=self.frames if self.frames is not None else slice(None),
+        )
+        for name in _NUMBERS:
+            value = getattr(out, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+                raise JumpcheckError(f"must be a non-negative integer, got {value!r}", field=name)
+        need_s = max(ks for _, ks in RECIPES[body].limits.values())
+        need_t = max(kt for kt, _ in RECIPES[body].limits.values())
+        if out.degree < need_s:
+            raise JumpcheckError(
+                f"must be at least {need_s}: a {body} needs s-derivatives of order {need_s}",
+                field="degree",
+            )
+        if out.window < out.degree + 2:
+            raise JumpcheckError(
+                f"must be at least degree + 2 = {out.degree + 2} nodes", field="window"
+            )
+        if out.time_degree < max(need_t, 1):
+            raise JumpcheckError(
+                f"must be at least {max(need_t, 1)} (time derivatives of order {max(need_t, 1)})",
+                field="time_degree",
+            )
+        if out.time_window % 2 == 0 or out.time_window < out.time_degree + 2:
+            raise JumpcheckError(
+                f"must be odd and at least time_degree + 2 = {out.time_degree + 2} frames",
+                field="time_window",
+            )
+        return out
+
+    def describe(self) -> dict[str, Any]:
+        """The settings as plain values, for the extraction record."""
+        frames = self.frames if self.frames is not None else slice(None)
+        parts = [frames.start, frames.stop] + ([frames.step] if frames.step not in (None, 1) else [])
+        return {
+            **{k: getattr(self, k) for k in _NUMBERS},
+            "frames": ":".join("" if p is None else str(p) for p in parts),
+        }
+
+
+_NUMBERS = ("degree", "window", "gap", "time_degree", "time_window")
+
+#: per body: what a fit uses unless told otherwise
+DEFAULTS: dict[str, Settings] = {
+    "string": Settings(degree=2, window=12, gap=3, time_degree=2, time_window=13),
+    "elastica": Settings(degree=4, window=14, gap=2, time_degree=4, time_window=15),
+}
+
+
+@dataclass(frozen=True)
+class Extraction:
+    """The jump-state tree (SPEC §6.1, with uncertainty blocks) and how it was obtained."""
+
+    tree: dict[str, Any]
+    info: dict[str, Any]
+    #: indices of the frames that became samples
+    frames: np.ndarray = field(repr=False)
+
+
+@dataclass(frozen=True)
+class _Source:
+    """A node field to fit in s: values (m, n', c) at ``coords``, optionally time-derived."""
+
+    values: np.ndarray
+    coords: np.ndarray
+    #: the same field from a time fit one degree higher (time-truncation estimate)
+    alt: np.ndarray | None = None
+
+    @property
+    def swept(self) -> bool:
+        return self.alt is not None
+
+
+def _sources(doc, recipe: Recipe, cfg: Settings) -> tuple[dict, dict[str, tuple[tuple, int]]]:
+    """Node fields to fit, and for each limit (source key, s-derivative order)."""
+    f = doc.fields
+    half = cfg.time_window // 2
+    sources: dict[tuple, _Source] = {("X", 0): _Source(f.X, f.s)}
+    plan: dict[str, tuple[tuple, int]] = {}
+    for name, (kt, ks) in recipe.limits.items():
+        base, order = ("X_t", kt - 1) if (kt and f.X_t is not None) else ("X", kt)
+        key = (base, order)
+        if key not in sources:
+            values = getattr(f, base)
+            if order == 0:
+                sources[key] = _Source(values, f.s)
+            else:
+                sources[key] = _Source(
+                    time_derivative(f.t, values, half, cfg.time_degree, order),
+                    f.s,
+                    time_derivative(f.t, values, half, cfg.time_degree + 1, order),
+                )
+        plan[name] = (key, ks)
+    s_sigma = f.s_sigma if f.s_sigma is not None else f.s
+    sources[("sigma", 0)] = _Source(f.sigma[:, :, None], s_sigma)
+    plan["sigma"] = (("sigma", 0), 0)
+    return sources, plan
+
+
+def _windows(coords, lo, hi, side: str, cfg: Settings) -> tuple[np.ndarray, np.ndarray]:
+    """Node indices (F, window) on ``side`` of [lo, hi], past the gap; and whether they fit."""
+    n = coords.shape[0]
+    safe_lo = np.where(np.isfinite(lo), lo, coords[0])
+    safe_hi = np.where(np.isfinite(hi), hi, coords[0])
+    if side == "plus":
+        first = np.searchsorted(coords, safe_hi, side="right") + cfg.gap
+        idx = first[:, None] + np.arange(cfg.window)
+        ok = idx[:, -1] < n
+    else:
+        last = np.searchsorted(coords, safe_lo, side="left") - 1 - cfg.gap
+        idx = last[:, None] - np.arange(cfg.window)
+        ok = idx[:, -1] >= 0
+    ok &= np.isfinite(lo) & np.isfinite(hi)
+    return np.clip(idx, 0, n - 1), ok
+
+
+def _rate(t, s0, cfg: Settings):
+    """s0_dot and its uncertainty per frame (NaN where the time window does not fit)."""
+    m = t.shape[0]
+    half = cfg.time_window // 2
+    rate = np.full(m, np.nan)
+    delta = np.full(m, np.nan)
+    if m < cfg.time_window:
+        return rate, delta
+    tw = np.lib.stride_tricks.sliding_window_view(t, cfg.time_window)
+    sw = np.lib.stride_tricks.sliding_window_view(s0, cfg.time_window)
+    ok = np.isfinite(sw).all(axis=1)
+    u = tw[ok] - tw[ok, half : half + 1]
+    y = sw[ok][..., None]
+    lo, hi = fit(u, y, cfg.time_degree), fit(u, y, cfg.time_degree + 1)
+    value = lo.derivative(1)[:, 0]
+    err = np.hypot(hi.derivative(1)[:, 0] - value, lo.stat_error(1)[:, 0])
+    centres = np.flatnonzero(ok) + half
+    rate[centres], delta[centres] = value, err
+    return rate, delta
+
+
+def _swept(s0, cfg: Settings) -> tuple[np.ndarray, np.ndarray]:
+    """The interval of s that the discontinuity covers during each frame's time window."""
+    m = s0.shape[0]
+    half = cfg.time_window // 2
+    lo = np.full(m, np.nan)
+    hi = np.full(m, np.nan)
+    if m >= cfg.time_window:
+        sw = np.lib.stride_tricks.sliding_window_view(s0, cfg.time_window)
+        lo[half : m - half] = sw.min(axis=1)
+        hi[half : m - half] = sw.max(axis=1)
+    return lo, hi
+
+
+def extract(doc, settings: Settings | None = None) -> Extraction:
+    """Estimate the one-sided limits of a validated field document, frame by frame."""
+    body = doc.body
+    recipe = RECIPES[body]
+    cfg = (settings or Settings()).resolve(body)
+    f = doc.fields
+    m = doc.n_frames
+    selected = np.arange(m)[cfg.frames]
+    sides = [label for label in SIDES if not getattr(doc, label).reservoir]
+
+    if doc.track is not None:
+        s0, ds0 = doc.track.s0, np.zeros(m)
+        found = np.ones(m, dtype=bool)
+        method = "given (track.s0)"
+    else:
+        tracked = track(f.s, f.X, recipe.kink_order, cfg.degree, cfg.window, cfg.gap)
+        s0, ds0, found = tracked.s0, tracked.uncertainty, tracked.found
+        method = f"tracked: {recipe.indicator}, refined where the one-sided fits meet"
+    s0_dot, ds0_dot = _rate(f.t, s0, cfg)
+    swept = _swept(s0, cfg)
+    sources, plan = _sources(doc, recipe, cfg)
+
+    reasons = {
+        "no discontinuity found": ~found[selected],
+        "time window does not fit": found[selected] & ~np.isfinite(s0_dot[selected]),
+    }
+    space_ok = np.ones(selected.size, dtype=bool)
+    time_ok = np.ones(selected.size, dtype=bool)
+    point = (s0[selected], s0[selected])
+    placed: dict[tuple, dict[str, np.ndarray]] = {}
+    for key, src in sources.items():
+        lo, hi = (swept[0][selected], swept[1][selected]) if src.swept else point
+        for side in sides:
+            idx, ok = _windows(src.coords, lo, hi, side, cfg)
+            space_ok &= ok
+            if src.swept:
+                time_ok &= np.isfinite(src.values[selected, idx[:, 0], 0])
+            placed.setdefault(side, {})[key] = idx
+    bad_before = reasons["no discontinuity found"] | reasons["time window does not fit"]
+    reasons["time window does not fit"] |= ~bad_before & ~time_ok
+    bad_before |= ~time_ok
+    reasons["space window does not fit"] = ~bad_before & ~space_ok
+    use = ~bad_before & space_ok
+    frames = selected[use]
+    if frames.size == 0:
+        raise JumpcheckError(
+            f"no frame where the windows fit (settings {cfg.describe()}; "
+            f"{m} frames, {doc.n_nodes} nodes)",
+            field="fields",
+        )
+
+    s0_used, ds0_used = s0[frames], ds0[frames]
+    limits = {
+        side: _side_limits(sources, plan, placed[side], cfg.degree, frames, use, s0_used, ds0_used)
+        for side in sides
+    }
+
+    tree = _tree(doc, frames, s0_used, ds0_used, s0_dot[frames], ds0_dot[frames], limits)
+    info = {
+        "from": "fields",
+        "body": body,
+        "settings": cfg.describe(),
+        "frames": {
+            "total": m,
+            "selected": int(selected.size),
+            "used": int(frames.size),
+            "skipped": int(selected.size - frames.size),
+            "skipped_because": {k: int(v.sum()) for k, v in reasons.items() if v.any()},
+        },
+        "frame_index": frames.tolist(),
+        "track": {
+            "method": method,
+            "s0": s0_used.tolist(),
+            "uncertainty": ds0_used.tolist(),
+            "s0_dot_mean": float(np.mean(s0_dot[frames])),
+        },
+    }
+    tree["extraction"] = info
+    return Extraction(tree, info, frames)
+
+
+def _side_limits(sources, plan, placed, degree, frames, use, s0, ds0) -> dict[str, tuple]:
+    """(value, uncertainty) of each limit on one side, at the used frames."""
+    fits: dict[tuple, tuple] = {}
+    out = {}
+    for name, (key, ks) in plan.items():
+        if key not in fits:
+            src = sources[key]
+            idx = placed[key][use]
+            u = src.coords[idx] - s0[:, None]
+            y = src.values[frames[:, None], idx]
+            alt = fit(u, src.alt[frames[:, None], idx], degree) if src.swept else None
+            fits[key] = (fit(u, y, degree), fit(u, y, degree + 1), alt)
+        lo, hi, alt = fits[key]
+        value = lo.derivative(ks)
+        parts = [hi.derivative(ks) - value, lo.stat_error(ks), lo.derivative(ks + 1) * ds0[:, None]]
+        if alt is not None:
+            parts.append(alt.derivative(ks) - value)
+        delta = np.sqrt(sum(p**2 for p in parts))
+        out[name] = (value, delta)
+    return out
+
+
+def _tree(doc, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:
+    def dump(model):
+        return None if model is None else model.model_dump(exclude_none=True)
+
+    tree: dict[str, Any] = {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": doc.body,
+        "params": dump(doc.params),
+        "jump": {
+            "s0_dot": s0_dot,
+            "t": doc.fields.t[frames],
+            "s0": s0,
+            "uncertainty": {"s0_dot": ds0_dot, "s0": ds0},
+        },
+    }
+    if doc.name is not None:
+        tree["name"] = doc.name
+    for side in SIDES:
+        if side not in limits:
+            tree[side] = {"reservoir": True}
+            continue
+        block: dict[str, Any] = {}
+        delta: dict[str, Any] = {}
+        for name, (value, err) in limits[side].items():
+            squeeze = name == "sigma"
+            block[name] = value[:, 0] if squeeze else value
+            delta[name] = err[:, 0] if squeeze else err
+        block["uncertainty"] = delta
+        tree[side] = block
+    for key in ("supplies", "tolerance"):
+        value = dump(getattr(doc, key))
+        if value:
+            tree[key] = value
+    return tree

@@ -1,0 +1,117 @@
+"""First-order propagation of input uncertainties to residuals and supplies, for any body.
+
+A document whose blocks carry ``uncertainty`` entries (extracted data) is
+evaluated again with each uncertain input component moved by ``±δ``; the
+change of every residual and supply, ``Δ = (q(x + δ) - q(x - δ)) / 2``, is the
+contribution of that input, and contributions add in quadrature (inputs are
+treated as independent). The body's own kernels do the work, so nothing here
+knows a body's equations: one pair of evaluations per uncertain component.
+
+A residual's uncertainty is the radius ``sqrt(Σ_k |Δ_k|²)`` of the vector
+contributions; a supply's is given per component.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import BaseModel
+
+from .bodies._base import take
+from .kernels._jump import Jump, magnitude
+from .kernels.supplies import release_rate
+
+
+def _replace(document, label: str, name: str, value: np.ndarray):
+    block = getattr(document, label)
+    return document.model_copy(update={label: block.model_copy(update={name: value})})
+
+
+def perturbations(document) -> Iterator[tuple[str, object, object]]:
+    """``(input label, document + δ, document - δ)`` for every uncertain input component."""
+    for label in type(document).model_fields:
+        block = getattr(document, label)
+        delta = getattr(block, "uncertainty", None) if isinstance(block, BaseModel) else None
+        for name, d in (delta or {}).items():
+            value = getattr(block, name)
+            n = max(value.shape[0], d.shape[0])
+            base = np.broadcast_to(value, (n, *value.shape[1:]))
+            d = np.broadcast_to(d, base.shape)
+            flat = d.reshape(n, -1)
+            for c in range(flat.shape[1]):
+                if not flat[:, c].any():
+                    continue
+                step = np.zeros_like(flat)
+                step[:, c] = flat[:, c]
+                step = step.reshape(base.shape)
+                where = f"{label}.{name}" + (f"[{c}]" if flat.shape[1] > 1 else "")
+                yield where, _replace(document, label, name, base + step), _replace(
+                    document, label, name, base - step
+                )
+
+
+@dataclass(frozen=True)
+class ChunkUncertainty:
+    """Uncertainties of one chunk: per check, per residual component (radius, (m,)); per supply."""
+
+    checks: dict[str, list[np.ndarray]]
+    supplies: dict[str, np.ndarray]
+    m: int
+
+    def check(self, check_id: str, count: int) -> list[np.ndarray]:
+        """Per residual component of ``check_id``; zero when no input moves it."""
+        return self.checks.get(check_id) or [np.zeros(self.m)] * count
+
+    def supply(self, key: str, like: np.ndarray) -> np.ndarray:
+        """Per component of supply ``key`` (shaped like its values); zero when nothing moves it."""
+        if key in self.supplies:
+            return self.supplies[key]
+        return np.zeros((self.m, *np.shape(like)[1:]))
+
+    def radius(self, key: str, like: np.ndarray) -> np.ndarray:
+        """The uncertainty of a supply as one number per sample (a vector's radius)."""
+        return magnitude(self.supply(key, like))
+
+
+class Propagation:
+    """Perturbed evaluations of a document, chunk by chunk as the engine goes."""
+
+    def __init__(self, body, document):
+        self.body = body
+        self.states = [
+            (label, body.state(plus), body.state(minus))
+            for label, plus, minus in perturbations(document)
+        ]
+
+    @classmethod
+    def of(cls, body, document) -> Propagation | None:
+        """The propagation for a document with uncertainties, else None."""
+        uncertain = getattr(document, "uncertain", None)
+        return cls(body, document) if uncertain is not None and uncertain() else None
+
+    def chunk(self, start: int, stop: int, m: int) -> ChunkUncertainty:
+        checks: dict[str, list[np.ndarray]] = {}
+        supplies: dict[str, np.ndarray] = {}
+        for _, plus, minus in self.states:
+            a = self.body.evaluate(take(plus, start, stop))
+            b = self.body.evaluate(take(minus, start, stop))
+            for check_id, ca in a.checks.items():
+                if isinstance(ca, str):
+                    continue
+                acc = checks.setdefault(check_id, [np.zeros(m) for _ in ca])
+                for i, (ja, jb) in enumerate(zip(ca, b.checks[check_id], strict=True)):
+                    acc[i] += np.broadcast_to(magnitude(0.5 * (ja.value - jb.value)) ** 2, (m,))
+            sa, sb = a.supplies(), b.supplies()
+            sa["G"] = Jump(release_rate(sa["E"], a.speed)[0], sa["E"].scale)
+            sb["G"] = Jump(release_rate(sb["E"], b.speed)[0], sb["E"].scale)
+            for key, qa in sa.items():
+                change = 0.5 * (qa.value - sb[key].value)
+                change = np.broadcast_to(change, (m, *change.shape[1:]))
+                supplies[key] = supplies.get(key, 0.0) + change**2
+        return ChunkUncertainty(
+            {k: [np.sqrt(c) for c in v] for k, v in checks.items()},
+            {k: np.sqrt(v) for k, v in supplies.items()},
+            m,
+        )

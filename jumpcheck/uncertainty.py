@@ -2,13 +2,15 @@
 
 A document whose blocks carry ``uncertainty`` entries (extracted data) is
 evaluated again with each uncertain input component moved by ``±δ``; the
-change of every residual and supply, ``Δ = (q(x + δ) - q(x - δ)) / 2``, is the
-contribution of that input, and contributions add in quadrature (inputs are
-treated as independent). The body's own kernels do the work, so nothing here
+change of every residual and supply, ``Δ = (q(x + δ) - q(x - δ)) / 2``, is that
+component's contribution. The body's own kernels do the work, so nothing here
 knows a body's equations: one pair of evaluations per uncertain component.
 
-A residual's uncertainty is the radius ``sqrt(Σ_k |Δ_k|²)`` of the vector
-contributions; a supply's is given per component.
+Contributions combine as errors of fitted limits do: the components of one
+field (X_s of one side, say) come from the same fit and their truncation
+errors are alike, so they add linearly, ``Σ_c |Δ_c|``; different fields add
+in quadrature. A residual's uncertainty is a radius (one number per sample);
+a supply's is given per component.
 """
 
 from __future__ import annotations
@@ -29,8 +31,8 @@ def _replace(document, label: str, name: str, value: np.ndarray):
     return document.model_copy(update={label: block.model_copy(update={name: value})})
 
 
-def perturbations(document) -> Iterator[tuple[str, object, object]]:
-    """``(input label, document + δ, document - δ)`` for every uncertain input component."""
+def perturbations(document) -> Iterator[tuple[str, list[tuple[object, object]]]]:
+    """``(field, [(document + δ_c, document - δ_c) for each uncertain component c])``."""
     for label in type(document).model_fields:
         block = getattr(document, label)
         delta = getattr(block, "uncertainty", None) if isinstance(block, BaseModel) else None
@@ -38,18 +40,19 @@ def perturbations(document) -> Iterator[tuple[str, object, object]]:
             value = getattr(block, name)
             n = max(value.shape[0], d.shape[0])
             base = np.broadcast_to(value, (n, *value.shape[1:]))
-            d = np.broadcast_to(d, base.shape)
-            flat = d.reshape(n, -1)
+            flat = np.broadcast_to(d, base.shape).reshape(n, -1)
+            pairs = []
             for c in range(flat.shape[1]):
                 if not flat[:, c].any():
                     continue
                 step = np.zeros_like(flat)
                 step[:, c] = flat[:, c]
                 step = step.reshape(base.shape)
-                where = f"{label}.{name}" + (f"[{c}]" if flat.shape[1] > 1 else "")
-                yield where, _replace(document, label, name, base + step), _replace(
-                    document, label, name, base - step
+                pairs.append(
+                    (_replace(document, label, name, base + step), _replace(document, label, name, base - step))
                 )
+            if pairs:
+                yield f"{label}.{name}", pairs
 
 
 @dataclass(frozen=True)
@@ -80,9 +83,9 @@ class Propagation:
 
     def __init__(self, body, document):
         self.body = body
-        self.states = [
-            (label, body.state(plus), body.state(minus))
-            for label, plus, minus in perturbations(document)
+        self.fields = [
+            (name, [(body.state(plus), body.state(minus)) for plus, minus in pairs])
+            for name, pairs in perturbations(document)
         ]
 
     @classmethod
@@ -91,25 +94,47 @@ class Propagation:
         uncertain = getattr(document, "uncertain", None)
         return cls(body, document) if uncertain is not None and uncertain() else None
 
+    def _changes(self, plus, minus, start: int, stop: int, m: int):
+        """Half the change of every residual component and supply between two states."""
+        a = self.body.evaluate(take(plus, start, stop))
+        b = self.body.evaluate(take(minus, start, stop))
+        checks = {
+            check_id: [
+                np.broadcast_to(magnitude(0.5 * (ja.value - jb.value)), (m,))
+                for ja, jb in zip(ca, b.checks[check_id], strict=True)
+            ]
+            for check_id, ca in a.checks.items()
+            if not isinstance(ca, str)
+        }
+        sa, sb = a.supplies(), b.supplies()
+        sa["G"] = Jump(release_rate(sa["E"], a.speed)[0], sa["E"].scale)
+        sb["G"] = Jump(release_rate(sb["E"], b.speed)[0], sb["E"].scale)
+        supplies = {}
+        for key, qa in sa.items():
+            change = np.abs(0.5 * (qa.value - sb[key].value))
+            supplies[key] = np.broadcast_to(change, (m, *change.shape[1:]))
+        return checks, supplies
+
     def chunk(self, start: int, stop: int, m: int) -> ChunkUncertainty:
         checks: dict[str, list[np.ndarray]] = {}
         supplies: dict[str, np.ndarray] = {}
-        for _, plus, minus in self.states:
-            a = self.body.evaluate(take(plus, start, stop))
-            b = self.body.evaluate(take(minus, start, stop))
-            for check_id, ca in a.checks.items():
-                if isinstance(ca, str):
-                    continue
-                acc = checks.setdefault(check_id, [np.zeros(m) for _ in ca])
-                for i, (ja, jb) in enumerate(zip(ca, b.checks[check_id], strict=True)):
-                    acc[i] += np.broadcast_to(magnitude(0.5 * (ja.value - jb.value)) ** 2, (m,))
-            sa, sb = a.supplies(), b.supplies()
-            sa["G"] = Jump(release_rate(sa["E"], a.speed)[0], sa["E"].scale)
-            sb["G"] = Jump(release_rate(sb["E"], b.speed)[0], sb["E"].scale)
-            for key, qa in sa.items():
-                change = 0.5 * (qa.value - sb[key].value)
-                change = np.broadcast_to(change, (m, *change.shape[1:]))
-                supplies[key] = supplies.get(key, 0.0) + change**2
+        for _, pairs in self.fields:
+            field_checks: dict[str, list[np.ndarray]] = {}
+            field_supplies: dict[str, np.ndarray] = {}
+            for plus, minus in pairs:
+                dc, ds = self._changes(plus, minus, start, stop, m)
+                for check_id, parts in dc.items():
+                    acc = field_checks.setdefault(check_id, [np.zeros(m) for _ in parts])
+                    for total, part in zip(acc, parts, strict=True):
+                        total += part
+                for key, part in ds.items():
+                    field_supplies[key] = field_supplies.get(key, 0.0) + part
+            for check_id, parts in field_checks.items():
+                acc = checks.setdefault(check_id, [np.zeros(m) for _ in parts])
+                for total, part in zip(acc, parts, strict=True):
+                    total += part**2
+            for key, part in field_supplies.items():
+                supplies[key] = supplies.get(key, 0.0) + part**2
         return ChunkUncertainty(
             {k: [np.sqrt(c) for c in v] for k, v in checks.items()},
             {k: np.sqrt(v) for k, v in supplies.items()},

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from . import string
+from . import fields, string
 
 
 @dataclass(frozen=True)
@@ -29,7 +29,7 @@ class Sample:
         return f"{self.name}.{self.format}"
 
 
-SAMPLES: dict[str, Sample] = {s.name: s for s in (*string._samples(),)}
+SAMPLES: dict[str, Sample] = {s.name: s for s in (*string._samples(), *fields._samples())}
 
 
 def get(name: str) -> Sample:

@@ -129,8 +129,8 @@ class Lariat(Motion):
     def __init__(self, T: float = 1.5):
         self.T = T
         self.curves = {
-            "plus": Helix(1.1, 0.4, frame([1.0, 0.2, 0.1], [0.0, 1.0, 0.3])),
-            "minus": Helix(0.8, 0.0, frame([0.3, 1.0, -0.2], [1.0, 0.0, 0.5])),
+            "plus": Helix(0.6, 0.25, frame([1.0, 0.2, 0.1], [0.0, 1.0, 0.3])),
+            "minus": Helix(0.5, 0.0, frame([0.3, 1.0, -0.2], [1.0, 0.0, 0.5])),
         }
 
     def s0(self, t):
@@ -155,9 +155,13 @@ class Fold(Motion):
 
     name = "semi-quiescent fold on a helix"
 
-    def __init__(self, U: float = 1.2, wobble: float = 0.25, omega: float = 4.0):
+    def __init__(
+        self, U: float = 1.2, wobble: float = 0.25, omega: float = 4.0, extra_tension: float = 0.0
+    ):
         self.U, self.wobble, self.omega = U, wobble, omega
-        self.helix = Helix(1.0, 0.9, frame([0.6, 0.8, 0.0], [0.0, 0.0, 1.0]))
+        #: added to the minus side's tension: the fold then needs a supply P = -Δσ X_s-
+        self.extra_tension = extra_tension
+        self.helix = Helix(0.5, 0.45, frame([0.6, 0.8, 0.0], [0.0, 0.0, 1.0]))
         axis = self.helix.axis
         self.D = 2.0 * (self.helix.d(np.zeros(()), 1) @ axis) * axis
 
@@ -169,7 +173,7 @@ class Fold(Motion):
     def side(self, label, ell, t):
         s0, s0_dot, _ = self.s0(t)
         s = s0 + ell - 0.5 * self.length
-        X, X_s = self.helix.d(s, 0), self.helix.d(s, 1)
+        X, X_s = self.helix.d(s, 0) + np.array([0.4, 0.3, -0.2]), self.helix.d(s, 1)
         slope = 0.3 if label == "plus" else -0.5
         sigma = MU * s0_dot**2 * (1.0 + slope * ell + 0.2 * ell**2)
         if label == "plus":
@@ -178,7 +182,7 @@ class Fold(Motion):
             "X": X - ell[..., None] * self.D,
             "X_s": X_s - self.D,
             "X_t": s0_dot[..., None] * self.D + 0 * X,
-            "sigma": sigma,
+            "sigma": sigma + self.extra_tension,
         }
 
 
@@ -191,7 +195,7 @@ class Cayley(Motion):
 
     def __init__(self, v: float = 1.4):
         self.v = v
-        self.curve = Helix(0.9, 0.5, frame([0.2, 0.1, 1.0], [1.0, 0.0, 0.0]))
+        self.curve = Helix(0.5, 0.3, frame([0.2, 0.1, 1.0], [1.0, 0.0, 0.0]))
 
     def s0(self, t):
         return _quadratic(t, 0.5 * self.length, -self.v, 0.0)
@@ -228,6 +232,7 @@ def sample(
     sigma_at_links: bool = False,
     noise: float = 0.0,
     seed: int = 0,
+    rtol: float | None = None,
 ) -> dict[str, Any]:
     """A field document of ``motion`` on ``n`` nodes and ``frames`` frames centred on t = 0.
 
@@ -235,6 +240,7 @@ def sample(
     ``nodes_per_frame`` nodes per frame), so refining the grid refines both.
     ``noise`` adds seeded Gaussian noise of that standard deviation to X (and
     X_t, relative to the speed scale, and sigma, relative to the tension scale).
+    ``rtol`` sets the document's relative tolerance.
     """
     s = np.linspace(0.0, motion.length, n)
     h = s[1] - s[0]
@@ -272,6 +278,8 @@ def sample(
         tree["track"] = {"s0": motion.s0(t)[0]}
     if motion.reservoir:
         tree[motion.reservoir] = {"reservoir": True}
+    if rtol is not None:
+        tree["tolerance"] = {"rtol": rtol}
     return tree
 
 
@@ -285,3 +293,60 @@ def _grid(motion: Motion, S: np.ndarray, T: np.ndarray) -> dict[str, np.ndarray]
         k: np.where(on_plus[..., None] if plus[k].ndim > ell.ndim else on_plus, plus[k], minus[k])
         for k in plus
     }
+
+
+#: tolerance of the shipped samples: extracted limits at n = 100 are good to about 1 %
+SAMPLE_RTOL = 0.05
+
+
+def _samples():
+    from . import Sample
+
+    def make(motion, n=100, **kw):
+        return lambda: sample(motion(), n, rtol=kw.pop("rtol", SAMPLE_RTOL), **kw)
+
+    series = tuple(
+        Sample(
+            f"fields-string-lariat-n{n}",
+            f"lariat fields on {n} nodes (time derivatives fitted): the convergence series",
+            make(Lariat, n, frames=25, X_t=False),
+            format="npz",
+            expect=3 if n == 50 else 0,
+        )
+        for n in (50, 100, 200, 400)
+    )
+    return (
+        Sample(
+            "fields-string-fold",
+            "semi-quiescent fold on a helix, fields with velocities, tension at link midpoints",
+            make(Fold, sigma_at_links=True),
+            format="npz",
+        ),
+        Sample(
+            "fields-string-cayley",
+            "Cayley's chain drawn from a heap (a reservoir side): E = ½μv³",
+            make(Cayley),
+            format="npz",
+        ),
+        Sample(
+            "fields-string-lariat-tracked",
+            "lariat fields without a track: the kink is located in each frame",
+            make(Lariat, frames=41, X_t=False, track=False),
+            format="npz",
+        ),
+        Sample(
+            "fields-string-fold-noisy",
+            "noisy fold fields against a 0.1 % tolerance: inconclusive (exit 3)",
+            make(Fold, noise=1e-3, seed=11, rtol=1e-3),
+            format="npz",
+            expect=3,
+        ),
+        Sample(
+            "fields-string-fold-wrong-tension",
+            "fold fields whose moving side carries 20 % extra tension: P = 0 fails",
+            lambda: sample(Fold(extra_tension=0.2 * MU * 1.2**2), 100, rtol=SAMPLE_RTOL),
+            format="npz",
+            expect=1,
+        ),
+        *series,
+    )

@@ -10,7 +10,15 @@
 ``result.info`` records the settings, the frames used and skipped, and the track.
 """
 
-from ._extract import DEFAULTS, Extraction, Settings, extract
+from ._extract import DEFAULTS, Extraction, Settings, extract, parse_frames, promised_order
 from ._recipes import RECIPES
 
-__all__ = ["DEFAULTS", "RECIPES", "Extraction", "Settings", "extract"]
+__all__ = [
+    "DEFAULTS",
+    "RECIPES",
+    "Extraction",
+    "Settings",
+    "extract",
+    "parse_frames",
+    "promised_order",
+]

@@ -103,6 +103,43 @@ DEFAULTS: dict[str, Settings] = {
 }
 
 
+def parse_frames(text: str) -> slice:
+    """``"44:302"``, ``"::2"``, ``"10:"`` or ``"7"`` (one frame) as a slice of frame indices."""
+    parts = text.strip().split(":")
+    if len(parts) > 3 or not text.strip():
+        raise JumpcheckError(f"expected START:STOP[:STEP], got {text!r}", field="frames")
+    try:
+        values = [int(p) if p.strip() else None for p in parts]
+    except ValueError:
+        raise JumpcheckError(f"expected integers START:STOP[:STEP], got {text!r}", field="frames") from None
+    if len(values) == 1:
+        if values[0] is None:
+            raise JumpcheckError(f"expected START:STOP[:STEP], got {text!r}", field="frames")
+        stop = values[0] + 1 or None
+        return slice(values[0], stop)
+    if len(values) == 3 and values[2] is not None and values[2] <= 0:
+        raise JumpcheckError("the step must be positive", field="frames")
+    return slice(*values)
+
+
+def promised_order(body: str, settings: Settings | None = None, *, velocities: bool = True) -> int:
+    """The order of convergence of the extracted limits (and so of P and E) under refinement.
+
+    A limit with ``ks`` s-derivatives from a fit of degree p errs by
+    O(h^(p+1-ks)); a material time derivative of order kt from a fit of degree
+    q by O(dt^(q+1-kt)), and ``s0_dot`` by O(dt^q). With ``velocities`` given
+    (``fields.X_t``), one time derivative comes from the data instead.
+    """
+    cfg = (settings or Settings()).resolve(body)
+    orders = [cfg.time_degree]
+    for kt, ks in RECIPES[body].limits.values():
+        fitted = kt - 1 if (kt and velocities) else kt
+        orders.append(cfg.degree + 1 - ks)
+        if fitted:
+            orders.append(cfg.time_degree + 1 - fitted)
+    return min(orders)
+
+
 @dataclass(frozen=True)
 class Extraction:
     """The jump-state tree (SPEC §6.1, with uncertainty blocks) and how it was obtained."""
@@ -185,7 +222,7 @@ def _rate(t, s0, cfg: Settings):
     y = sw[ok][..., None]
     lo, hi = fit(u, y, cfg.time_degree), fit(u, y, cfg.time_degree + 1)
     value = lo.derivative(1)[:, 0]
-    err = np.hypot(hi.derivative(1)[:, 0] - value, lo.stat_error(1)[:, 0])
+    err = _combine(lo, hi, 1, value[:, None])[:, 0]
     centres = np.flatnonzero(ok) + half
     rate[centres], delta[centres] = value, err
     return rate, delta
@@ -299,12 +336,28 @@ def _side_limits(sources, plan, placed, degree, frames, use, s0, ds0) -> dict[st
             fits[key] = (fit(u, y, degree), fit(u, y, degree + 1), alt)
         lo, hi, alt = fits[key]
         value = lo.derivative(ks)
-        parts = [hi.derivative(ks) - value, lo.stat_error(ks), lo.derivative(ks + 1) * ds0[:, None]]
+        delta2 = _combine(lo, hi, ks, value) ** 2 + (lo.derivative(ks + 1) * ds0[:, None]) ** 2
         if alt is not None:
-            parts.append(alt.derivative(ks) - value)
-        delta = np.sqrt(sum(p**2 for p in parts))
+            delta2 += _truncation(alt.derivative(ks) - value, lo.stat_error(ks), alt.stat_error(ks)) ** 2
+        delta = np.sqrt(delta2)
         out[name] = (value, delta)
     return out
+
+
+def _truncation(diff: np.ndarray, stat_lo: np.ndarray, stat_hi: np.ndarray) -> np.ndarray:
+    """The truncation estimate ``|fit(p+1) - fit(p)|``, but never below its own noise.
+
+    For nested least-squares fits the difference has variance
+    ``stat(p+1)² - stat(p)²``; when noise makes the difference small by
+    chance, that spread still bounds what the difference could not resolve.
+    """
+    return np.sqrt(np.maximum(diff**2, stat_hi**2 - stat_lo**2))
+
+
+def _combine(lo, hi, k: int, value: np.ndarray) -> np.ndarray:
+    """Uncertainty of the k-th derivative of fit ``lo``: truncation and scatter in quadrature."""
+    stat = lo.stat_error(k)
+    return np.hypot(_truncation(hi.derivative(k) - value, stat, hi.stat_error(k)), stat)
 
 
 def _tree(doc, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:

@@ -167,6 +167,11 @@ class FieldsDocument(Strict):
             raise JumpcheckError(
                 "required: the jump conditions need the tension on each side", field="fields.sigma"
             )
+        params = getattr(self, "params", None)
+        for name in type(params).model_fields if params is not None else ():
+            # no per-side alternatives here: the fields carry no per-side parameters
+            if getattr(params, name) is None:
+                raise JumpcheckError("required in a field document", field=f"params.{name}")
         return self
 
 

@@ -1,0 +1,104 @@
+"""Convergence and coverage of field extraction, measured on the manufactured motions.
+
+:func:`compare` samples a motion, extracts the limits and evaluates P and E
+(with their propagated uncertainties) next to the exact values at the same
+frames; :func:`convergence` repeats it on refined grids and measures the
+observed order. The tests and ``benchmarks/bench_extract_convergence.py`` use them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .fields import Motion, sample
+
+RESOLUTIONS = (50, 100, 200, 400)
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Extracted and exact supplies at the frames extraction used."""
+
+    n: int
+    h: float
+    t: np.ndarray
+    P: np.ndarray
+    E: np.ndarray
+    P_exact: np.ndarray
+    E_exact: np.ndarray
+    #: propagated uncertainties: P per component, E
+    dP: np.ndarray
+    dE: np.ndarray
+
+    @property
+    def error_P(self) -> np.ndarray:
+        """``|P - P_exact|`` per frame."""
+        return np.linalg.norm(self.P - self.P_exact, axis=1)
+
+    @property
+    def error_E(self) -> np.ndarray:
+        return np.abs(self.E - self.E_exact)
+
+    @property
+    def radius_P(self) -> np.ndarray:
+        """The uncertainty of P as a radius, ``|δP|``."""
+        return np.linalg.norm(self.dP, axis=1)
+
+    def coverage(self, factor: float = 3.0) -> tuple[float, float]:
+        """Fractions of frames whose true error lies within ``factor`` δ, for P and E."""
+        return (
+            float(np.mean(self.error_P <= factor * self.radius_P)),
+            float(np.mean(self.error_E <= factor * self.dE)),
+        )
+
+
+def _supplies(tree):
+    from ..bodies import get
+    from ..documents import parse
+    from ..uncertainty import Propagation
+
+    doc = parse(tree)
+    body = get(doc.body)
+    sup = body.evaluate(body.state(doc)).supplies()
+    P, E = sup["P"].value, sup["E"].value
+    if not doc.uncertain():
+        return P, E, None, None
+    unc = Propagation(body, doc).chunk(0, doc.n_samples, doc.n_samples)
+    return P, E, unc.supply("P", P), unc.supply("E", E)
+
+
+def compare(motion: Motion, n: int, settings=None, **sample_options) -> Comparison:
+    """Sample ``motion`` on ``n`` nodes, extract, and compare P and E with the exact ones."""
+    from ..documents import parse
+    from ..extract import extract
+
+    tree = sample(motion, n, **sample_options)
+    result = extract(parse(tree), settings)
+    t = result.tree["jump"]["t"]
+    P, E, dP, dE = _supplies(result.tree)
+    P_exact, E_exact, _, _ = _supplies(motion.limits(t))
+    h = float(tree["fields"]["s"][1] - tree["fields"]["s"][0])
+    return Comparison(n, h, t, P, E, P_exact, E_exact, dP, dE)
+
+
+def observed_order(h, error) -> float:
+    """Least-squares slope of log(error) against log(h)."""
+    return float(np.polyfit(np.log(h), np.log(error), 1)[0])
+
+
+def convergence(motion: Motion, settings=None, resolutions=RESOLUTIONS, **sample_options):
+    """Max errors of P and E over the frames at each resolution, and the observed orders."""
+    rows = [compare(motion, n, settings, **sample_options) for n in resolutions]
+    h = [r.h for r in rows]
+    P = [float(r.error_P.max()) for r in rows]
+    E = [float(r.error_E.max()) for r in rows]
+    return {
+        "n": list(resolutions),
+        "frames": [r.t.size for r in rows],
+        "error_P": P,
+        "error_E": E,
+        "order_P": observed_order(h, P),
+        "order_E": observed_order(h, E) if min(E) > 0 else float("nan"),
+    }

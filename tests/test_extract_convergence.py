@@ -1,0 +1,99 @@
+"""Extraction converges at the promised order; its uncertainties cover the true errors.
+
+Manufactured motions (jumpcheck.exact.fields) are sampled at n = 50, 100,
+200, 400 nodes with the frame interval following the node spacing; the
+extracted P and E are compared with the exact ones at the same frames.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from jumpcheck.exact.fields import Cayley, Fold, Lariat
+from jumpcheck.exact.study import compare, convergence
+from jumpcheck.extract import Settings, promised_order
+
+FRAMES = 31
+
+CASES = {
+    "lariat, velocities fitted": (Lariat, {"X_t": False}, Settings()),
+    "lariat, tracked": (Lariat, {"track": False}, Settings()),
+    "lariat, cubic": (Lariat, {}, Settings(degree=3, time_degree=3)),
+    "cayley": (Cayley, {}, Settings()),
+    "cayley, linear, velocities fitted": (
+        Cayley,
+        {"X_t": False},
+        Settings(degree=1, window=8, time_degree=1, time_window=9),
+    ),
+    "fold, tension at links": (Fold, {"sigma_at_links": True}, Settings()),
+}
+
+
+@pytest.fixture(scope="module", params=list(CASES))
+def study(request):
+    motion, options, settings = CASES[request.param]
+    result = convergence(motion(), settings, frames=FRAMES, **options)
+    order = promised_order("string", settings, velocities=options.get("X_t", True))
+    return request.param, result, order
+
+
+def test_P_converges_at_the_promised_order(study):
+    name, result, order = study
+    assert all(f >= 9 for f in result["frames"]), result["frames"]
+    errors = result["error_P"]
+    assert all(b < a for a, b in zip(errors, errors[1:], strict=False)), errors
+    assert result["order_P"] >= order - 0.3, (name, result)
+    # and not by luck of a vanishing error: the error is well above rounding
+    assert errors[-1] > 1e-9
+
+
+def test_E_converges_at_the_promised_order(study):
+    name, result, order = study
+    if name.startswith("fold"):
+        # (X_s+ + X_s-) ⊥ [[X_s]] on the mirrored helix, so E does not see the fit errors
+        assert max(result["error_E"]) < 1e-12
+        return
+    assert result["order_E"] >= order - 0.3, (name, result)
+    assert result["error_E"][-1] > 1e-12
+
+
+def test_orders_follow_the_degree():
+    """Degree 1 converges at first order and degree 3 at third: the order is the method's."""
+    linear = convergence(Lariat(), Settings(degree=1, window=8, time_degree=1, time_window=9), frames=FRAMES)
+    cubic = convergence(Lariat(), Settings(degree=3, time_degree=3), frames=FRAMES)
+    assert linear["order_P"] == pytest.approx(1.0, abs=0.15)
+    assert cubic["order_P"] == pytest.approx(3.0, abs=0.3)
+
+
+def test_exact_data_errors_lie_within_their_uncertainty():
+    for motion in (Lariat(), Fold(), Cayley()):
+        c = compare(motion, 100, frames=FRAMES)
+        assert (c.error_P <= 3 * c.radius_P).all()
+        assert (c.error_E <= 3 * c.dE + 1e-15).all()
+
+
+NOISY = {
+    "lariat": (Lariat, {}),
+    "lariat, velocities fitted": (Lariat, {"X_t": False}),
+    "lariat, tracked": (Lariat, {"track": False}),
+    "fold": (Fold, {"sigma_at_links": True}),
+    "fold, tracked": (Fold, {"track": False}),
+    "cayley": (Cayley, {}),
+}
+
+
+@pytest.mark.parametrize("noise", [1e-4, 1e-3])
+@pytest.mark.parametrize("name", list(NOISY))
+def test_noisy_errors_fall_inside_the_3_delta_band(name, noise):
+    motion, options = NOISY[name]
+    c = compare(motion(), 100, frames=101, noise=noise, seed=20240611, **options)
+    assert c.t.size >= 80
+    cover_P, cover_E = c.coverage(3.0)
+    assert cover_P >= 0.95, (cover_P, cover_E)
+    assert cover_E >= 0.95, (cover_P, cover_E)
+    # the band is informative, not inflated: typical errors are a sizeable part of δ
+    assert np.median(c.error_P / c.radius_P) > 0.1
+    # and noise does show: the uncertainty grows with it
+    quiet = compare(motion(), 100, frames=101, **options)
+    assert np.median(c.radius_P) > np.median(quiet.radius_P)

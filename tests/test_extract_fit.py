@@ -1,0 +1,179 @@
+"""The batched local fits and the tracker, against explicit per-window references."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from jumpcheck.exact.fields import Fold, Helix, Lariat, frame, sample
+from jumpcheck.extract import Settings, parse_frames, promised_order
+from jumpcheck.extract._fit import fit, time_derivative
+from jumpcheck.extract._track import guess, track
+from jumpcheck.errors import JumpcheckError
+
+
+def _windows(rng, F=7, w=9, c=2):
+    u = np.sort(rng.uniform(0.05, 1.0, (F, w)), axis=1) * rng.uniform(0.01, 10.0, (F, 1))
+    y = rng.standard_normal((F, w, c))
+    return u, y
+
+
+@pytest.mark.parametrize("degree", [0, 1, 2, 4])
+def test_fit_matches_polyfit_window_by_window(degree):
+    rng = np.random.default_rng(1)
+    u, y = _windows(rng)
+    f = fit(u, y, degree)
+    at = rng.uniform(-0.5, 0.5, u.shape[0])
+    for i in range(u.shape[0]):
+        for c in range(y.shape[2]):
+            poly = np.poly1d(np.polyfit(u[i], y[i, :, c], degree))
+            for k in range(degree + 2):
+                want = poly.deriv(k)(0.0) if k <= degree else 0.0
+                assert f.derivative(k)[i, c] == pytest.approx(want, rel=1e-8, abs=1e-10)
+            assert f.derivative(1, at)[i, c] == pytest.approx(poly.deriv(1)(at[i]), rel=1e-8, abs=1e-10)
+
+
+def test_stat_error_is_the_least_squares_covariance():
+    rng = np.random.default_rng(2)
+    u, y = _windows(rng, F=4, w=11, c=1)
+    degree = 2
+    f = fit(u, y, degree)
+    for i in range(u.shape[0]):
+        V = np.vander(u[i], degree + 1, increasing=True)
+        coef, *_ = np.linalg.lstsq(V, y[i, :, 0], rcond=None)
+        resid = y[i, :, 0] - V @ coef
+        s2 = resid @ resid / (u.shape[1] - degree - 1)
+        cov = s2 * np.linalg.inv(V.T @ V)
+        for k in range(degree + 1):
+            want = math.factorial(k) * np.sqrt(cov[k, k])
+            assert f.stat_error(k)[i, 0] == pytest.approx(want, rel=1e-7)
+
+
+def test_stat_error_matches_the_scatter_of_noisy_fits():
+    """Over many noisy windows the reported error is the observed spread of the estimates."""
+    rng = np.random.default_rng(3)
+    F, w = 4000, 12
+    u = np.tile(np.linspace(0.1, 1.2, w), (F, 1))
+    noise = 0.01
+    y = (1.0 + 2.0 * u + noise * rng.standard_normal((F, w)))[..., None]
+    f = fit(u, y, 1)
+    spread = f.derivative(1)[:, 0].std()
+    assert np.median(f.stat_error(1)[:, 0]) == pytest.approx(spread, rel=0.05)
+
+
+def test_interpolating_fit_has_no_scatter():
+    u = np.array([[0.5, 1.0, 1.5]])
+    y = np.array([[[1.0], [3.0], [2.0]]])
+    f = fit(u, y, 2)
+    assert f.stat_error(0)[0, 0] == 0.0
+
+
+def test_time_derivative_of_a_polynomial_history_is_exact():
+    t = np.cumsum(np.random.default_rng(4).uniform(0.5, 1.5, 30)) * 0.01
+    A = np.stack([t**2, np.sin(3.0 * t)], axis=1)[:, :, None]
+    first = time_derivative(t, A, 3, 2, 1)
+    second = time_derivative(t, A, 3, 2, 2)
+    assert np.isnan(first[:3]).all()
+    assert np.isnan(first[-3:]).all()
+    np.testing.assert_allclose(first[3:-3, 0, 0], 2 * t[3:-3], rtol=1e-9)
+    np.testing.assert_allclose(second[3:-3, 0, 0], 2.0, rtol=1e-7)
+    # a smooth history: a quartic over 7 frames is good to ~ (span)^4 |f^(5)| / 5!
+    quartic = time_derivative(t, A, 3, 4, 1)
+    np.testing.assert_allclose(quartic[3:-3, 1, 0], 3 * np.cos(3 * t[3:-3]), rtol=1e-5)
+    assert np.abs(first[3:-3, 1, 0] - 3 * np.cos(3 * t[3:-3])).max() > 1e-4
+
+
+def test_helix_derivatives_and_frame():
+    h = Helix(0.7, 0.3, frame([1.0, 1.0, 0.0], [0.0, 0.0, 1.0]))
+    ell = np.linspace(-1.0, 1.0, 5)
+    eps = 1e-6
+    for k in range(3):
+        numeric = (h.d(ell + eps, k) - h.d(ell - eps, k)) / (2 * eps)
+        np.testing.assert_allclose(numeric, h.d(ell, k + 1), atol=1e-7)
+    np.testing.assert_allclose(np.linalg.norm(h.d(ell, 1), axis=1), 1.0)
+    np.testing.assert_allclose(np.linalg.norm(h.d(ell, 2), axis=1), 0.7)
+    np.testing.assert_allclose(
+        h.d(np.zeros(1), 1)[0], np.array([1.0, 1.0, 0.0]) / np.sqrt(2), atol=1e-15
+    )
+    # the tangent keeps a constant angle with the axis
+    np.testing.assert_allclose(h.d(ell, 1) @ h.axis, 0.3 / np.hypot(0.7, 0.3))
+
+
+def test_guess_brackets_the_kink():
+    motion = Lariat()
+    tree = sample(motion, 80, frames=9)
+    s, X, s0 = tree["fields"]["s"], tree["fields"]["X"], tree["track"]["s0"]
+    last_minus, first_plus = guess(s, X, kink_order=1)
+    assert (s[last_minus] < s0).all()
+    assert (s[first_plus] > s0).all()
+    assert (first_plus - last_minus == 2).all()
+
+
+def test_track_locates_the_kink_below_the_node_spacing():
+    errors = []
+    for n in (100, 200):
+        tree = sample(Lariat(), n, frames=9)
+        s, X, s0 = tree["fields"]["s"], tree["fields"]["X"], tree["track"]["s0"]
+        found = track(s, X, kink_order=1, degree=2, window=10, gap=1)
+        h = s[1] - s[0]
+        assert found.found.all()
+        err = np.abs(found.s0 - s0)
+        assert (err <= 3 * found.uncertainty).all()
+        assert found.uncertainty.max() < 0.05 * h
+        errors.append(err.max())
+    # the meeting point of two quadratic fits errs like their values, O(h^3)
+    assert errors[1] < errors[0] / 6
+
+
+def test_track_reports_no_kink_without_room_for_windows():
+    tree = sample(Fold(), 100, frames=3)
+    found = track(tree["fields"]["s"], tree["fields"]["X"], 1, 2, window=60, gap=1)
+    assert not found.found.any()
+    assert np.isnan(found.s0).all()
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        ("44:302", slice(44, 302)),
+        ("::2", slice(None, None, 2)),
+        ("7", slice(7, 8)),
+        ("-1", slice(-1, None)),
+        (":", slice(None, None)),
+    ],
+)
+def test_parse_frames(text, want):
+    assert parse_frames(text) == want
+
+
+@pytest.mark.parametrize("text", ["", "a:b", "1:2:3:4", "::0", "1.5"])
+def test_parse_frames_rejects(text):
+    with pytest.raises(JumpcheckError) as info:
+        parse_frames(text)
+    assert info.value.field == "frames"
+
+
+@pytest.mark.parametrize(
+    ("settings", "field"),
+    [
+        (Settings(degree=0), "degree"),
+        (Settings(window=3), "window"),
+        (Settings(gap=-1), "gap"),
+        (Settings(time_window=8), "time_window"),
+        (Settings(time_degree=0), "time_degree"),
+        (Settings(time_degree=4, time_window=5), "time_window"),
+    ],
+)
+def test_settings_are_checked(settings, field):
+    with pytest.raises(JumpcheckError) as info:
+        settings.resolve("string")
+    assert info.value.field == field
+
+
+def test_promised_order():
+    assert promised_order("string") == 2
+    assert promised_order("string", Settings(degree=3, time_degree=3)) == 3
+    assert promised_order("string", Settings(degree=3, time_degree=2), velocities=False) == 2
+    assert promised_order("string", Settings(degree=1, window=8, time_degree=1, time_window=9)) == 1

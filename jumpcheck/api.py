@@ -13,7 +13,7 @@ from .engine import DEFAULT_CHUNK, Options, evaluate_case
 from .errors import JumpcheckError
 from .extract import Settings as ExtractSettings
 from .extract import extract
-from .models.fields import FieldsDocument
+from .models.fields import is_fields
 from .report import InputError, Report
 from .tolerances import ToleranceLayer
 
@@ -30,9 +30,11 @@ def _document(item: Source, settings: ExtractSettings | None = None) -> tuple[An
         doc, source = load(item), os.fspath(item)
     elif isinstance(item, Mapping):
         doc, source = parse(dict(item), "<document>"), "<document>"
+    elif hasattr(item, "model_dump"):  # an instance of a generated pydantic model
+        doc, source = parse(item.model_dump(exclude_none=True), "<document>"), "<document>"
     else:
         doc, source = item, "<document>"
-    if isinstance(doc, FieldsDocument):
+    if is_fields(doc):
         tree = extract_document(doc, source, settings)
         tree["extraction"]["on_the_fly"] = True
         doc = parse(tree, source)
@@ -40,7 +42,7 @@ def _document(item: Source, settings: ExtractSettings | None = None) -> tuple[An
 
 
 def extract_document(
-    document: FieldsDocument, source: str, settings: ExtractSettings | None = None
+    document, source: str, settings: ExtractSettings | None = None
 ) -> dict[str, Any]:
     """The jump-state tree extracted from a validated field document (uncertainties included)."""
     try:
@@ -55,7 +57,7 @@ def extract_path(path: str | os.PathLike[str], settings: ExtractSettings | None 
     """Read the field document at ``path`` and return its extracted jump-state tree."""
     source = os.fspath(path)
     doc = load(source)
-    if not isinstance(doc, FieldsDocument):
+    if not is_fields(doc):
         raise JumpcheckError(
             f"expected a field document (kind 'fields'), got kind {doc.kind!r}",
             source=source,
@@ -72,8 +74,11 @@ def _expect(expect: Mapping[str, Any] | None) -> dict[str, np.ndarray]:
         kind = "scalar" if name == "E" else "vector"
         if name not in ("P", "E", "R"):
             raise JumpcheckError(f"unknown supply {name!r} (expected P, E or R)", field="expect")
-        if kind == "vector" and np.ndim(value) == 0:
-            value = np.full(3, float(value))
+        value = np.asarray(value, dtype=float)
+        if kind == "vector" and value.size == 1:
+            value = np.full(3, value.item())  # P=0: every component
+        if kind == "scalar" and value.size == 1:
+            value = value.reshape(())
         out[name] = coerce(value, kind)
     return out
 

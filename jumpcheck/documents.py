@@ -55,34 +55,52 @@ def body_of(tree: dict[str, Any]):
     return BODIES[body]
 
 
-def fields_model_of(tree: dict[str, Any]):
-    """The field-document model of a tree's ``body`` (bodies that extraction supports)."""
-    from .extract._recipes import RECIPES
-    from .models.fields import fields_model
-
+def block_of(tree: dict[str, Any]):
+    """The format (a Block) of a tree: its body's jump document, or its field document."""
     body = body_of(tree)
+    if tree.get("kind") != "fields":
+        return body.document
+    from .extract import RECIPES
+    from .models.fields import fields_block
+
     if body.name not in RECIPES:
         choices = ", ".join(repr(b) for b in RECIPES)
         raise JumpcheckError(
             f"field documents of a {body.name} are not supported (only {choices})", field="body"
         )
-    return fields_model(body.name, body.document_model().model_fields["params"].annotation)
+    return fields_block(body.name, body.document.fields["params"].block)
+
+
+def _check_kind(tree: dict[str, Any]) -> None:
+    kind = tree.get("kind")
+    if kind is None:
+        raise JumpcheckError("required field is missing", field="kind")
+    if kind not in KINDS:
+        choices = ", ".join(repr(k) for k in KINDS)
+        raise JumpcheckError(f"unknown kind {kind!r} (expected one of {choices})", field="kind")
 
 
 def parse(tree: dict[str, Any], source: str | None = None):
-    """Validate a tree as a jump-state document, or a field document, of its ``body``."""
-    from pydantic import ValidationError
+    """Validate a tree as a jump-state or field document of its ``body`` (an immutable Record)."""
+    from .models import validate
 
     try:
-        kind = tree.get("kind")
-        if kind is None:
-            raise JumpcheckError("required field is missing", field="kind")
-        if kind not in KINDS:
-            choices = ", ".join(repr(k) for k in KINDS)
-            raise JumpcheckError(f"unknown kind {kind!r} (expected one of {choices})", field="kind")
-        model = fields_model_of(tree) if kind == "fields" else body_of(tree).document_model()
+        _check_kind(tree)
+        return validate(tree, block_of(tree))
+    except JumpcheckError as err:
+        raise err.with_source(source) if source else err
+
+
+def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
+    """The same validation through the generated pydantic model (an instance of it)."""
+    from pydantic import ValidationError
+
+    from .models import pydantic_model
+
+    try:
+        _check_kind(tree)
         try:
-            return model.model_validate(tree)
+            return pydantic_model(block_of(tree)).model_validate(tree)
         except ValidationError as err:
             raise from_validation_error(err, source) from None
     except JumpcheckError as err:

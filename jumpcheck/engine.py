@@ -17,7 +17,7 @@ import numpy as np
 
 from . import invariance
 from .bodies import Body
-from .bodies._base import rows, take
+from .bodies._base import release, rows, take
 from .extract import Settings as ExtractSettings
 from .kernels._jump import Jump, deviation, magnitude
 from .kernels.supplies import release_rate
@@ -27,7 +27,7 @@ from .uncertainty import Propagation
 
 _BLOCK = 1024
 _SUPPLY_ORDER = ["P", "R", "E", "W", "D", "G", "F_ext"]
-DEFAULT_CHUNK = 64 * _BLOCK
+DEFAULT_CHUNK = 16 * _BLOCK
 
 
 @dataclass(frozen=True)
@@ -165,6 +165,7 @@ class _StatAccumulator:
         if delta is not None:
             self._add_delta(np.broadcast_to(delta, value.shape), defined)
         if defined is not None:
+            defined = np.broadcast_to(defined, (n,))
             self.masks.append(np.array(defined))
             shaped = defined.reshape(-1, *([1] * (value.ndim - 1)))
             self.sums.append(_block_sums(np.where(shaped, value, 0.0)))
@@ -202,6 +203,46 @@ class _StatAccumulator:
         return SupplyStats(
             self.name, mean, self.lo, self.hi, self.count, values, mask, self.u_max, u_values
         )
+
+
+class _LineIntegral:
+    """Trapezoidal integrals along the line: ``∫ P dS``, ``∫ E dS`` and ``∫ dS``,
+    with ``dS = (dS/dl) |dl|``.
+
+    The interval between samples i-1 and i is credited to sample i, the previous
+    chunk's last sample is carried over, and the credits are summed in the fixed
+    blocks of the means: the totals do not depend on the chunking.
+    """
+
+    def __init__(self) -> None:
+        self.last: tuple[np.ndarray, dict[str, np.ndarray]] | None = None
+        self.sums: dict[str, list[np.ndarray]] = {"P": [], "E": [], "length": []}
+
+    def add(self, l: np.ndarray, dS_dl: np.ndarray, sup: dict[str, Jump], n: int) -> None:
+        l, dS_dl = np.broadcast_to(l, (n,)), np.broadcast_to(dS_dl, (n,))
+        f = {
+            "P": np.broadcast_to(sup["P"].value, (n, 3)) * dS_dl[:, None],
+            "E": np.broadcast_to(sup["E"].value, (n,)) * dS_dl,
+            "length": dS_dl,
+        }
+        l_prev, f_prev = self.last if self.last else (l[:1], {k: v[:1] for k, v in f.items()})
+        dl = np.abs(np.diff(np.concatenate([l_prev, l])))
+        for key, value in f.items():
+            both = np.concatenate([f_prev[key], value])
+            mean = 0.5 * (both[1:] + both[:-1])
+            self.sums[key].append(_block_sums(mean * (dl[:, None] if mean.ndim > 1 else dl)))
+        self.last = (l[-1:], {k: v[-1:] for k, v in f.items()})
+
+    def totals(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for key, parts in self.sums.items():
+            sums = np.concatenate(parts)
+            out[key] = (
+                np.array([math.fsum(c) for c in sums.T.tolist()])
+                if sums.ndim > 1
+                else math.fsum(sums.tolist())
+            )
+        return out
 
 
 def _declared(document, options: Options) -> dict[str, np.ndarray]:
@@ -245,7 +286,9 @@ def evaluate_case(
     w_acc = _CheckAccumulator(*tolerances.for_check("energy"), keep) if "E" in declared else None
     na: dict[str, str] = {}
     stats: dict[str, _StatAccumulator] = {}
-    galilean = rotation = None
+    galilean = invariance.Galilean(body, invariance.default_boosts(state, options.boosts, options.chunk_size), tolerances)
+    rotation = invariance.Rotation(body, tolerances)
+    line: _LineIntegral | None = None
     propagation = Propagation.of(body, document)
 
     for start, stop in _chunks(n, options.chunk_size):
@@ -254,10 +297,6 @@ def evaluate_case(
         ev = body.evaluate(chunk)
         sup = ev.supplies()
         unc = propagation.chunk(start, stop, m) if propagation else None
-        if galilean is None:
-            boosts = invariance.default_boosts(ev, options.boosts)
-            galilean = invariance.Galilean(body, boosts, tolerances)
-            rotation = invariance.Rotation(body, tolerances)
         galilean.add(chunk, sup)
         rotation.add(chunk, sup)
 
@@ -287,6 +326,11 @@ def evaluate_case(
         G, defined = release_rate(sup["E"], ev.speed)
         dG = unc.supply("G", G) if unc else None
         stats.setdefault("G", _StatAccumulator("G", keep, masked=True)).add(G, m, defined, dG)
+        element = body.line_element(chunk)
+        if element is not None:
+            line = line or _LineIntegral()
+            line.add(*element, sup, m)
+        release(state, stop)
 
     verdicts: list[CheckVerdict] = []
     declared_report: dict[str, Any] | None = None
@@ -334,6 +378,7 @@ def evaluate_case(
         declared=declared_report,
         extraction=_plain(getattr(document, "extraction", None)),
         coordinate=_coordinate(document),
+        totals=line.totals() if line is not None else None,
     )
 
 

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .bodies._base import boost, rotate
+from ._memory import release
+from .bodies._base import boost, rotate, velocities
 from .kernels._jump import dot, magnitude, norm
 
 #: the rotation is drawn once from this seed, so reports are reproducible
@@ -28,16 +29,22 @@ def proper_rotation(seed: int = ROTATION_SEED) -> np.ndarray:
     return q
 
 
-def velocity_scale(ev) -> float:
-    """The largest material or discontinuity speed in an evaluation (1 if all are 0)."""
-    speeds = [norm(ev.X_t_plus).max(), norm(ev.X_t_minus).max(), norm(ev.w).max()]
-    v = float(max(speeds))
+def velocity_scale(state, chunk: int = 1 << 16) -> float:
+    """The largest material speed |X_t| of a state, over all samples (1 if all are at rest).
+
+    Scanned ``chunk`` rows at a time, so that memory-mapped records stay out of memory.
+    """
+    v = 0.0
+    for a in velocities(state):
+        for start in range(0, a.shape[0], chunk):
+            v = max(v, float(norm(a[start : start + chunk]).max()))
+            release(a, start + chunk)
     return v if v > 0 else 1.0
 
 
-def default_boosts(ev, extra) -> list[np.ndarray]:
+def default_boosts(state, extra, chunk: int = 1 << 16) -> list[np.ndarray]:
     """Three orthogonal boosts of the case's velocity scale, then the user's."""
-    v = velocity_scale(ev)
+    v = velocity_scale(state, chunk)
     return [v * e for e in np.eye(3)] + [np.asarray(c, dtype=float) for c in extra]
 
 

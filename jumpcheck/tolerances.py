@@ -13,6 +13,11 @@ from dataclasses import dataclass, field
 RTOL = 1e-9
 ATOL = 1e-12
 
+#: input validation of sheet frames: ``|X_1 × X_2| > RANK_RTOL · |X_1| |X_2|``
+RANK_RTOL = 1e-9
+#: input validation of 2×2 tensors: ``|s^12 - s^21| <= SYMMETRY_RTOL · |s|``
+SYMMETRY_RTOL = 1e-9
+
 #: on extracted data, a residual is "within its uncertainty" when ``|r| <= COVERAGE · δ``;
 #: δ is a one-standard-deviation-like estimate, so the band is 3δ
 COVERAGE = 3.0

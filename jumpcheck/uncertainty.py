@@ -19,25 +19,41 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
-from pydantic import BaseModel
-
 from .bodies._base import take
 from .kernels._jump import Jump, magnitude
 from .kernels.supplies import release_rate
 
 
-def _replace(document, label: str, name: str, value: np.ndarray):
-    block = getattr(document, label)
-    return document.model_copy(update={label: block.model_copy(update={name: value})})
+def _replace(record, **changes):
+    """A copy of an immutable Record with some fields changed."""
+    values = {k: getattr(record, k) for k in type(record).__slots__}
+    return type(record)(**{**values, **changes})
 
 
-def perturbations(document) -> Iterator[tuple[str, list[tuple[object, object]]]]:
-    """``(field, [(document + δ_c, document - δ_c) for each uncertain component c])``."""
-    for label in type(document).model_fields:
+def _uncertain_blocks(body, document) -> Iterator[tuple[str, object, object]]:
+    """(label, block, its uncertainty record) for each block of the document that has one."""
+    for label, f in body.document.fields.items():
+        if f.kind != "block" or "uncertainty" not in f.block.fields:
+            continue
         block = getattr(document, label)
-        delta = getattr(block, "uncertainty", None) if isinstance(block, BaseModel) else None
-        for name, d in (delta or {}).items():
-            value = getattr(block, name)
+        delta = getattr(block, "uncertainty", None) if block is not None else None
+        if delta is not None:
+            yield label, block, delta
+
+
+def uncertain(body, document) -> bool:
+    """Whether any block of the document carries uncertainties (extracted data)."""
+    return any(True for _ in _uncertain_blocks(body, document))
+
+
+def perturbations(body, document) -> Iterator[tuple[str, list[tuple[object, object]]]]:
+    """``(field, [(document + δ_c, document - δ_c) for each uncertain component c])``."""
+    for label, block, delta in _uncertain_blocks(body, document):
+        for name in type(delta).__slots__:
+            d = getattr(delta, name)
+            value = getattr(block, name, None)
+            if d is None or value is None:
+                continue
             n = max(value.shape[0], d.shape[0])
             base = np.broadcast_to(value, (n, *value.shape[1:]))
             flat = np.broadcast_to(d, base.shape).reshape(n, -1)
@@ -48,9 +64,8 @@ def perturbations(document) -> Iterator[tuple[str, list[tuple[object, object]]]]
                 step = np.zeros_like(flat)
                 step[:, c] = flat[:, c]
                 step = step.reshape(base.shape)
-                pairs.append(
-                    (_replace(document, label, name, base + step), _replace(document, label, name, base - step))
-                )
+                moved = [_replace(block, **{name: base + sign * step}) for sign in (1, -1)]
+                pairs.append(tuple(_replace(document, **{label: b}) for b in moved))
             if pairs:
                 yield f"{label}.{name}", pairs
 
@@ -85,14 +100,13 @@ class Propagation:
         self.body = body
         self.fields = [
             (name, [(body.state(plus), body.state(minus)) for plus, minus in pairs])
-            for name, pairs in perturbations(document)
+            for name, pairs in perturbations(body, document)
         ]
 
     @classmethod
     def of(cls, body, document) -> Propagation | None:
         """The propagation for a document with uncertainties, else None."""
-        uncertain = getattr(document, "uncertain", None)
-        return cls(body, document) if uncertain is not None and uncertain() else None
+        return cls(body, document) if uncertain(body, document) else None
 
     def _changes(self, plus, minus, start: int, stop: int, m: int):
         """Half the change of every residual component and supply between two states."""

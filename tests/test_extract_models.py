@@ -7,10 +7,12 @@ import copy
 import numpy as np
 import pytest
 
-from jumpcheck.documents import parse
+from jumpcheck.bodies import get
+from jumpcheck.documents import parse, parse_with_pydantic
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.fields import Cayley, Fold, sample
-from jumpcheck.models.fields import FieldsDocument
+from jumpcheck.models.fields import is_fields
+from jumpcheck.uncertainty import uncertain
 from jumpcheck.readers import parse_json
 from jumpcheck.writers import tree_to_json
 
@@ -21,15 +23,21 @@ def fold_tree():
 
 
 def _error(tree) -> JumpcheckError:
+    """The error of the run-time validator, which the pydantic model must share."""
     with pytest.raises(JumpcheckError) as info:
         parse(tree, "f.json")
+    with pytest.raises(JumpcheckError) as model:
+        parse_with_pydantic(tree, "f.json")
+    assert model.value.field == info.value.field
     return info.value
 
 
-def test_parse_dispatches_on_kind_fields(fold_tree):
-    doc = parse(fold_tree)
-    assert isinstance(doc, FieldsDocument)
-    assert (doc.n_frames, doc.n_nodes) == (5, 20)
+@pytest.mark.parametrize("validate", [parse, parse_with_pydantic])
+def test_parse_dispatches_on_kind_fields(fold_tree, validate):
+    doc = validate(fold_tree)
+    assert is_fields(doc)
+    assert doc.n_samples == 5
+    assert doc.fields.s.shape == (20,)
     assert doc.fields.X.shape == (5, 20, 3)
     assert doc.fields.sigma.shape == (5, 19)
     assert float(doc.params.mu[0]) == pytest.approx(0.08)
@@ -64,7 +72,7 @@ def test_planar_fields_are_promoted(fold_tree):
         (lambda t: t["fields"].update(s_sigma=t["fields"]["s_sigma"][:-1]), "fields.sigma", "has 18"),
         (lambda t: t["track"].update(s0=t["track"]["s0"][:3]), "track.s0", "fields.t has 5"),
         (lambda t: t["fields"].update(X=np.zeros((5, 20, 4))), "fields.X", "2 or 3 components"),
-        (lambda t: t["fields"].update(X=np.zeros((5, 20))), "fields.X", "frames × nodes × components"),
+        (lambda t: t["fields"].update(X=np.zeros((5, 20))), "fields.X", "with 3 axes, got shape 5×20"),
         (lambda t: t.update(body="rod"), "body", "unknown body 'rod'"),
         (lambda t: t["params"].pop("mu"), "params.mu", "required in a field document"),
         (lambda t: t["params"].update(mu=-1.0), "params.mu", "must be > 0"),
@@ -118,23 +126,26 @@ def _jump_tree():
 def test_uncertainty_blocks_are_coerced_like_their_fields():
     doc = parse(_jump_tree())
     delta = doc.plus.uncertainty
-    np.testing.assert_array_equal(delta["X_s"], [[0.01, 0.02, 0.0]])
-    np.testing.assert_array_equal(delta["sigma"], [0.5])
-    np.testing.assert_array_equal(doc.jump.uncertainty["s0_dot"], [0.1, 0.2])
-    assert doc.uncertain()
+    np.testing.assert_array_equal(delta.X_s, [[0.01, 0.02, 0.0]])
+    np.testing.assert_array_equal(delta.sigma, [0.5])
+    assert delta.X is None
+    np.testing.assert_array_equal(doc.jump.uncertainty.s0_dot, [0.1, 0.2])
+    body = get("string")
+    assert uncertain(body, doc)
     plain = _jump_tree()
     for block in ("jump", "plus"):
         del plain[block]["uncertainty"]
-    assert not parse(plain).uncertain()
+    assert not uncertain(body, parse(plain))
 
 
 @pytest.mark.parametrize(
     ("block", "value", "field", "words"),
     [
-        ("plus", {"X_ss": [1.0, 0, 0]}, "plus.uncertainty.X_ss", "no array field"),
-        ("plus", {"X_s": [-0.1, 0, 0]}, "plus.uncertainty.X_s", ">= 0"),
+        ("plus", {"X_ss": [1.0, 0, 0]}, "plus.uncertainty.X_ss", "unknown field"),
+        ("plus", {"X_s": [-0.1, 0, 0]}, "plus.uncertainty.X_s[0]", ">= 0"),
         ("plus", {"sigma": [0.1, 0.1, 0.1]}, "plus.uncertainty.sigma", "3 samples"),
         ("plus", {"X_s": [[0, 0, 0], [0, np.inf, 0]]}, "plus.uncertainty.X_s[1][1]", "not a finite"),
+        ("plus", {"mu": 0.1}, "plus.uncertainty.mu", "not given"),
         ("jump", {"s0_dot": [[0.1, 0.2]]}, "jump.uncertainty.s0_dot", "does not fit"),
         ("minus", 3, "minus.uncertainty", "expected an object"),
     ],

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..kernels import string as k
 from ..kernels._jump import Jump
+from ..models.string import DOCUMENT
 from ._base import Body, CheckInfo, Evaluation, spatial
 
 
@@ -54,6 +55,7 @@ def _terms(side: StringSide):
 
 class String(Body):
     name = "string"
+    document = DOCUMENT
     section = "A point discontinuity in a string"
     checks = (
         CheckInfo("position", "", "[[X]] = 0", "both sides meet at the discontinuity"),
@@ -80,12 +82,6 @@ class String(Body):
     )
 
     @classmethod
-    def document_model(cls):
-        from ..models.string import StringDocument
-
-        return StringDocument
-
-    @classmethod
     def state(cls, document) -> StringState:
         mu = document.params.mu
         return StringState(
@@ -108,7 +104,7 @@ class String(Body):
         if checks:
             reservoir = next((n for n, s in (("plus", plus), ("minus", minus)) if s.reservoir), None)
             if reservoir:
-                why = f"the {reservoir} side is a reservoir (no X, X_s)"
+                why = f"the {reservoir} side is a reservoir: no X, X_s"
                 results["position"] = why
                 results["velocity_compatibility"] = why
             else:

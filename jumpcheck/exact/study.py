@@ -57,13 +57,13 @@ class Comparison:
 def _supplies(tree):
     from ..bodies import get
     from ..documents import parse
-    from ..uncertainty import Propagation
+    from ..uncertainty import Propagation, uncertain
 
     doc = parse(tree)
     body = get(doc.body)
     sup = body.evaluate(body.state(doc)).supplies()
     P, E = sup["P"].value, sup["E"].value
-    if not doc.uncertain():
+    if not uncertain(body, doc):
         return P, E, None, None
     unc = Propagation(body, doc).chunk(0, doc.n_samples, doc.n_samples)
     return P, E, unc.supply("P", P), unc.supply("E", E)

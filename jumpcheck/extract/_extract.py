@@ -247,9 +247,9 @@ def extract(doc, settings: Settings | None = None) -> Extraction:
     recipe = RECIPES[body]
     cfg = (settings or Settings()).resolve(body)
     f = doc.fields
-    m = doc.n_frames
+    m = f.t.shape[0]
     selected = np.arange(m)[cfg.frames]
-    sides = [label for label in SIDES if not getattr(doc, label).reservoir]
+    sides = [label for label in SIDES if not _is_reservoir(doc, label)]
 
     if doc.track is not None:
         s0, ds0 = doc.track.s0, np.zeros(m)
@@ -288,7 +288,7 @@ def extract(doc, settings: Settings | None = None) -> Extraction:
     if frames.size == 0:
         raise JumpcheckError(
             f"no frame where the windows fit (settings {cfg.describe()}; "
-            f"{m} frames, {doc.n_nodes} nodes)",
+            f"{m} frames, {f.s.shape[0]} nodes)",
             field="fields",
         )
 
@@ -360,15 +360,22 @@ def _combine(lo, hi, k: int, value: np.ndarray) -> np.ndarray:
     return np.hypot(_truncation(hi.derivative(k) - value, stat, hi.stat_error(k)), stat)
 
 
-def _tree(doc, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:
-    def dump(model):
-        return None if model is None else model.model_dump(exclude_none=True)
+def _is_reservoir(doc, label: str) -> bool:
+    side = getattr(doc, label)
+    return side is not None and side.reservoir
 
+
+def _tree(doc, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:
+    from ..bodies import get
+    from ..models._base import SUPPLIES, TOLERANCE
+    from ..models._spec import as_tree
+
+    params = get(doc.body).document.fields["params"].block
     tree: dict[str, Any] = {
         "jumpcheck": 1,
         "kind": "jump",
         "body": doc.body,
-        "params": dump(doc.params),
+        "params": as_tree(doc.params, params),
         "jump": {
             "s0_dot": s0_dot,
             "t": doc.fields.t[frames],
@@ -390,8 +397,10 @@ def _tree(doc, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:
             delta[name] = err[:, 0] if squeeze else err
         block["uncertainty"] = delta
         tree[side] = block
-    for key in ("supplies", "tolerance"):
-        value = dump(getattr(doc, key))
-        if value:
-            tree[key] = value
+    if doc.supplies is not None:
+        # per-frame declarations follow the frames that became samples
+        declared = as_tree(doc.supplies, SUPPLIES)
+        tree["supplies"] = {k: v[frames] if v.shape[0] > 1 else v for k, v in declared.items()}
+    if doc.tolerance is not None:
+        tree["tolerance"] = as_tree(doc.tolerance, TOLERANCE)
     return tree

@@ -1,0 +1,133 @@
+"""The sheet jump-state document (SPEC §2.2).
+
+Coordinates λ^α are general curvilinear ones: nothing here assumes that the
+frame ``X_a`` is orthonormal. The validators reject what would make the
+Darboux frame of a side undefined (a frame of rank < 2, a line without a
+tangent) and stresses or metrics that are not symmetric, naming the field and
+the sample.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import JumpcheckError
+from ..tolerances import RANK_RTOL, SYMMETRY_RTOL
+from ._base import document_block
+from ._spec import Block, Field, array
+
+PARAMS = Block(
+    "SheetParams",
+    "Material parameters.",
+    {
+        "mu": array("scalar", "mass per area (required unless both sides give mu)", sign="positive"),
+        "a": array("matrix", "reference metric a_ab (N×2×2, symmetric, positive definite)"),
+    },
+)
+
+JUMP = Block(
+    "SheetJump",
+    "The line discontinuity λ0(l, t).",
+    {
+        "lam0_dot": array("pair", "∂t λ0^a: velocity of the line through the coordinates", required=True),
+        "lam0_l": array("pair", "∂l λ0^a: tangent of the line in the coordinates", required=True),
+        "l": array("scalar", "curve coordinate of each sample (strictly monotonic); enables totals"),
+        "t": array("scalar", "time of each sample"),
+    },
+)
+
+SIDE = Block(
+    "SheetSide",
+    "One-sided limits at the line λ0(l, t).",
+    {
+        "X": array("vector", "position", required=True),
+        "X_a": array("frame", "tangents ∂aX: X_a[n, a] (N×2×3)", required=True),
+        "X_t": array("vector", "material velocity", required=True),
+        "sigma": array("matrix", "surface stress sigma^ab (contravariant, symmetric)", required=True),
+        "X_ll": array("vector", "∂l²X, second derivative along the line"),
+        "mu": array("scalar", "this side's mass per area", sign="positive"),
+    },
+)
+
+
+def _first(bad: np.ndarray) -> int:
+    return int(np.argmax(bad))
+
+
+def _check_symmetric(s: np.ndarray, field: str, symbol: str) -> None:
+    size = np.sqrt(np.einsum("nab,nab->n", s, s))
+    bad = ~(np.abs(s[:, 0, 1] - s[:, 1, 0]) <= SYMMETRY_RTOL * size)
+    if bad.any():
+        i = _first(bad)
+        raise JumpcheckError(
+            f"not symmetric: {symbol}12 = {s[i, 0, 1]:.6g} but {symbol}21 = {s[i, 1, 0]:.6g}",
+            field=f"{field}[{i}]",
+        )
+
+
+def _finish(doc) -> None:
+    lam0_l = doc.jump.lam0_l
+    for label in ("plus", "minus"):
+        side = getattr(doc, label)
+        X_1, X_2 = side.X_a[:, 0], side.X_a[:, 1]
+        size_1, size_2 = np.linalg.norm(X_1, axis=-1), np.linalg.norm(X_2, axis=-1)
+        cross = np.linalg.norm(np.cross(X_1, X_2), axis=-1)
+        bad = ~(cross > RANK_RTOL * size_1 * size_2)
+        if bad.any():
+            i = _first(bad)
+            raise JumpcheckError(
+                "X_1 and X_2 must span a plane (rank 2), but "
+                f"|X_1 × X_2| = {cross[i]:.3g} for |X_1| = {size_1[i]:.3g}, "
+                f"|X_2| = {size_2[i]:.3g}",
+                field=f"{label}.X_a[{i}]",
+            )
+        X_l = np.einsum("...a,...ai->...i", lam0_l, side.X_a)
+        reach = np.abs(lam0_l[..., 0]) * size_1 + np.abs(lam0_l[..., 1]) * size_2
+        bad = ~(np.linalg.norm(X_l, axis=-1) > RANK_RTOL * reach)
+        if bad.any():
+            i = _first(bad)
+            raise JumpcheckError(
+                "the line has no tangent: "
+                f"X_l = lam0_l^a X_a[a] is zero on the {label} side",
+                field=f"jump.lam0_l[{i}]",
+            )
+        _check_symmetric(side.sigma, f"{label}.sigma", "sigma^")
+    if doc.params.a is not None:
+        a = doc.params.a
+        _check_symmetric(a, "params.a", "a_")
+        bad = ~((a[:, 0, 0] > 0) & (a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] * a[:, 1, 0] > 0))
+        if bad.any():
+            raise JumpcheckError("must be positive definite", field=f"params.a[{_first(bad)}]")
+    if doc.params.mu is None and (doc.plus.mu is None or doc.minus.mu is None):
+        raise JumpcheckError("required unless both sides give mu", field="params.mu")
+    _check_l(doc)
+
+
+def _check_l(doc) -> None:
+    l = doc.jump.l
+    if l is None or doc.n_samples == 1:
+        return
+    if l.shape[0] != doc.n_samples:
+        raise JumpcheckError(
+            f"needs one value per sample ({doc.n_samples}), got {l.shape[0]}", field="jump.l"
+        )
+    step = np.diff(l)
+    if not ((step > 0).all() or (step < 0).all()):
+        i = _first(~(step * np.sign(step[0]) > 0)) + 1
+        raise JumpcheckError(
+            "must be strictly monotonic (samples ordered along the line)",
+            field=f"jump.l[{i}]",
+        )
+
+
+DOCUMENT = document_block(
+    "sheet",
+    "A line discontinuity in an inextensible sheet.",
+    {
+        "params": Field("block", "material parameters", required=True, block=PARAMS),
+        "jump": Field("block", "the line discontinuity", required=True, block=JUMP),
+        "plus": Field("block", "the side that ν = θ × N points into", required=True, block=SIDE),
+        "minus": Field("block", "the other side", required=True, block=SIDE),
+    },
+    _finish,
+)

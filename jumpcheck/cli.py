@@ -27,7 +27,46 @@ Examples:
 \b
 Exit codes: 0 every check passed; 1 a check failed; 2 bad input or
 command line; 3 nothing failed but a check was inconclusive.
+
+\b
+Field documents (kind "fields") are extracted on the fly; --degree,
+--window, --gap, --frames, --time-degree, --time-window set the fits.
 """
+
+EPILOG_EXTRACT = """\b
+Examples:
+  jumpcheck extract run.npz -o jumps.npz
+  jumpcheck extract run.npz --window 20 --gap 5 --degree 1 -o jumps.json
+  jumpcheck extract run.npz --frames 44:302 | jumpcheck validate - --expect P=0,E=0
+"""
+
+
+def _extraction_options(command):
+    """The fit settings of field extraction (jumpcheck.extract.Settings)."""
+    options = [
+        click.option("--degree", type=click.IntRange(min=0), help="Polynomial degree in s (string 2, elastica 4)."),
+        click.option("--window", type=click.IntRange(min=1), help="Nodes per one-sided window (string 12, elastica 14)."),
+        click.option("--gap", type=click.IntRange(min=0), help="Nodes left out next to the discontinuity (3, 2)."),
+        click.option("--frames", metavar="START:STOP[:STEP]", help="Frames to extract (default all)."),
+        click.option("--time-degree", type=click.IntRange(min=0), help="Polynomial degree in t (as --degree)."),
+        click.option("--time-window", type=click.IntRange(min=1), help="Frames per time window, odd (13, 15)."),
+    ]
+    for option in reversed(options):
+        command = option(command)
+    return command
+
+
+def _settings(degree, window, gap, frames, time_degree, time_window):
+    from .extract import Settings, parse_frames
+
+    return Settings(
+        degree=degree,
+        window=window,
+        gap=gap,
+        frames=parse_frames(frames) if frames is not None else None,
+        time_degree=time_degree,
+        time_window=time_window,
+    )
 
 
 def _parse_expect(values: tuple[str, ...]) -> dict[str, list[float]]:
@@ -76,7 +115,8 @@ def main() -> None:
     """Check jump conditions at moving discontinuities in strings, sheets and elastica.
 
     \b
-    jumpcheck validate FILE...    check jump-state documents (JSON or NPZ)
+    jumpcheck validate FILE...    check jump-state or field documents (JSON or NPZ)
+    jumpcheck extract FIELDS      one-sided limits with uncertainties from raw fields
     jumpcheck equations [BODY]    the equations and their check ids
     jumpcheck sample NAME         write a built-in exact solution
     jumpcheck schema              the JSON Schema of the input format
@@ -112,13 +152,15 @@ def _format_choices() -> list[str]:
 @click.option("--only", multiple=True, metavar="ID", help="Run only this check (repeatable).")
 @click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True), help="Write the report here.")
 @click.option("--color/--no-color", default=None, help="Colour the text report (default: on a terminal).")
-def validate(paths, fmt, per_sample, rtol, atol, boost, expect, skip, only, output, color):
+@_extraction_options
+def validate(paths, fmt, per_sample, rtol, atol, boost, expect, skip, only, output, color, **fits):
     """Check the jump conditions of each PATH (JSON or NPZ; '-' reads JSON from stdin)."""
     from . import render
     from .api import check_paths, make_options
 
     try:
         options = make_options(
+            extraction=_settings(**fits),
             rtol=rtol,
             atol=atol,
             expect=_parse_expect(expect),
@@ -142,6 +184,40 @@ def validate(paths, fmt, per_sample, rtol, atol, boost, expect, skip, only, outp
     else:
         click.echo(text, nl=False)
     sys.exit(report.exit_code)
+
+
+@main.command(epilog=EPILOG_EXTRACT)
+@click.argument("path", type=click.Path(dir_okay=False, allow_dash=True))
+@click.option(
+    "-o", "--output", type=click.Path(dir_okay=False, writable=True),
+    help="Write the jump document here (.json or .npz; default JSON to stdout).",
+)
+@_extraction_options
+def extract(path, output, **fits):
+    """Estimate one-sided limits, with uncertainties, from the field document PATH.
+
+    The result is a jump-state document whose sides carry an 'uncertainty'
+    block, with the settings, the frames used and skipped and the track
+    recorded under 'extraction'.
+    """
+    from .api import extract_path
+    from .writers import tree_to_json, write_tree
+
+    try:
+        tree = extract_path(path, _settings(**fits))
+    except JumpcheckError as err:
+        click.echo(f"jumpcheck: {err}", err=True)
+        sys.exit(EXIT_INPUT)
+    frames = tree["extraction"]["frames"]
+    if output:
+        write_tree(tree, output)
+        click.echo(
+            f"{output}: {frames['used']} samples from {frames['total']} frames "
+            f"({frames['skipped']} of {frames['selected']} selected skipped)",
+            err=True,
+        )
+    else:
+        click.echo(tree_to_json(tree).decode(), nl=False)
 
 
 @main.command()

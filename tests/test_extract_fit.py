@@ -142,6 +142,7 @@ def test_track_reports_no_kink_without_room_for_windows():
         ("7", slice(7, 8)),
         ("-1", slice(-1, None)),
         (":", slice(None, None)),
+        ("all", slice(None, None)),
     ],
 )
 def test_parse_frames(text, want):

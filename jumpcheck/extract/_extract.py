@@ -88,23 +88,23 @@ class Settings:
         """The settings as plain values, for the extraction record."""
         frames = self.frames if self.frames is not None else slice(None)
         parts = [frames.start, frames.stop] + ([frames.step] if frames.step not in (None, 1) else [])
-        return {
-            **{k: getattr(self, k) for k in _NUMBERS},
-            "frames": ":".join("" if p is None else str(p) for p in parts),
-        }
+        text = ":".join("" if p is None else str(p) for p in parts)
+        return {**{k: getattr(self, k) for k in _NUMBERS}, "frames": "all" if text == ":" else text}
 
 
 _NUMBERS = ("degree", "window", "gap", "time_degree", "time_window")
 
 #: per body: what a fit uses unless told otherwise
 DEFAULTS: dict[str, Settings] = {
-    "string": Settings(degree=2, window=12, gap=3, time_degree=2, time_window=13),
+    "string": Settings(degree=2, window=16, gap=3, time_degree=2, time_window=13),
     "elastica": Settings(degree=4, window=14, gap=2, time_degree=4, time_window=15),
 }
 
 
 def parse_frames(text: str) -> slice:
-    """``"44:302"``, ``"::2"``, ``"10:"`` or ``"7"`` (one frame) as a slice of frame indices."""
+    """``"44:302"``, ``"::2"``, ``"10:"``, ``"7"`` (one frame) or ``"all"`` as a slice of frames."""
+    if text.strip() == "all":
+        return slice(None)
     parts = text.strip().split(":")
     if len(parts) > 3 or not text.strip():
         raise JumpcheckError(f"expected START:STOP[:STEP], got {text!r}", field="frames")

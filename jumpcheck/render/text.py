@@ -68,7 +68,7 @@ class TextRenderer:
                 _num(c.max_scaled_residual),
                 worst,
                 status,
-                f"[dim]{c.reason}[/]" if c.reason else "",
+                f"[dim]{c.reason}[/]" if c.reason else _uncertainty_note(c),
             )
         console.print(table)
 
@@ -107,6 +107,21 @@ class TextRenderer:
         return f"{total} file{'s' * (total != 1)}: " + (", ".join(parts) or "nothing checked")
 
 
+def _uncertainty_note(c) -> str:
+    if c.max_uncertainty is None:
+        return ""
+    return f"[dim]uncertainty δ up to {_num(c.max_uncertainty)}[/]"
+
+
 def _extraction_line(info: dict[str, Any]) -> str:
-    keys = ("degree", "window", "gap", "frames_used", "frames_skipped")
-    return ", ".join(f"{k} {info[k]}" for k in keys if k in info)
+    """Settings, frames used and skipped, and how s0 was found, on one line."""
+    settings = info.get("settings", {})
+    parts = [f"{k.replace('_', ' ')} {settings[k]}" for k in settings if settings[k] != ""]
+    frames = info.get("frames", {})
+    if frames:
+        parts.append(f"{frames.get('used')} of {frames.get('selected')} frames used")
+        parts += [f"{n} skipped: {why}" for why, n in frames.get("skipped_because", {}).items()]
+    track = info.get("track", {})
+    if "method" in track:
+        parts.append(f"s0 {track['method']}")
+    return "; ".join(str(p) for p in parts)

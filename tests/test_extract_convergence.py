@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from jumpcheck.exact.fields import Cayley, Fold, Lariat
+from jumpcheck.exact.fields import Cayley, Fold, Lariat, Peel
 from jumpcheck.exact.study import compare, convergence
 from jumpcheck.extract import Settings, promised_order
 
@@ -27,6 +27,9 @@ CASES = {
         Settings(degree=1, window=8, time_degree=1, time_window=9),
     ),
     "fold, tension at links": (Fold, {"sigma_at_links": True}, Settings()),
+    "elastica peel": (Peel, {}, Settings()),
+    "elastica peel, velocities fitted, tracked": (Peel, {"X_t": False, "track": False}, Settings()),
+    "elastica peel, degree 5": (Peel, {}, Settings(degree=5, window=16, time_degree=5, time_window=17)),
 }
 
 
@@ -34,7 +37,7 @@ CASES = {
 def study(request):
     motion, options, settings = CASES[request.param]
     result = convergence(motion(), settings, frames=FRAMES, **options)
-    order = promised_order("string", settings, velocities=options.get("X_t", True))
+    order = promised_order(motion.body, settings, velocities=options.get("X_t", True))
     return request.param, result, order
 
 
@@ -66,8 +69,14 @@ def test_orders_follow_the_degree():
     assert cubic["order_P"] == pytest.approx(3.0, abs=0.3)
 
 
+def test_promised_orders_of_the_elastica():
+    # X_sss from a quartic errs like h^2; a quintic gains one order
+    assert promised_order("elastica") == 2
+    assert promised_order("elastica", Settings(degree=5, window=16, time_degree=5, time_window=17)) == 3
+
+
 def test_exact_data_errors_lie_within_their_uncertainty():
-    for motion in (Lariat(), Fold(), Cayley()):
+    for motion in (Lariat(), Fold(), Cayley(), Peel()):
         c = compare(motion, 100, frames=FRAMES)
         assert (c.error_P <= 3 * c.radius_P).all()
         assert (c.error_E <= 3 * c.dE + 1e-15).all()
@@ -82,11 +91,21 @@ NOISY = {
     "cayley": (Cayley, {}),
 }
 
+#: the elastica needs X_sss: noise is amplified by ~h^-3, so it is tested at lower noise
+NOISY_ELASTICA = {
+    "peel": (Peel, {}),
+    "peel, velocities fitted": (Peel, {"X_t": False}),
+    "peel, tracked": (Peel, {"track": False}),
+}
 
-@pytest.mark.parametrize("noise", [1e-4, 1e-3])
-@pytest.mark.parametrize("name", list(NOISY))
+
+@pytest.mark.parametrize(
+    ("name", "noise"),
+    [(name, noise) for name in NOISY for noise in (1e-4, 1e-3)]
+    + [(name, noise) for name in NOISY_ELASTICA for noise in (1e-6, 1e-5)],
+)
 def test_noisy_errors_fall_inside_the_3_delta_band(name, noise):
-    motion, options = NOISY[name]
+    motion, options = {**NOISY, **NOISY_ELASTICA}[name]
     c = compare(motion(), 100, frames=101, noise=noise, seed=20240611, **options)
     assert c.t.size >= 80
     cover_P, cover_E = c.coverage(3.0)

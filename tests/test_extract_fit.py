@@ -178,3 +178,26 @@ def test_promised_order():
     assert promised_order("string", Settings(degree=3, time_degree=3)) == 3
     assert promised_order("string", Settings(degree=3, time_degree=2), velocities=False) == 2
     assert promised_order("string", Settings(degree=1, window=8, time_degree=1, time_window=9)) == 1
+
+
+def test_peel_supplies_worked_by_hand_agree_with_the_elastica_kernels():
+    from jumpcheck.bodies import get
+    from jumpcheck.documents import parse
+    from jumpcheck.exact.fields import Peel
+
+    motion = Peel()
+    t = np.linspace(-0.4, 0.4, 9)
+    body = get("elastica")
+    doc = parse(motion.limits(t))
+    ev = body.evaluate(body.state(doc))
+    supplies = ev.supplies()
+    declared = motion.supplies(t)
+    for name in ("P", "R", "E"):
+        np.testing.assert_allclose(supplies[name].value, declared[name], atol=1e-14)
+    # the exact limits are an inextensible motion with a continuous tangent
+    for check in ("position", "velocity_compatibility", "inextensibility", "inextensibility_derivatives"):
+        assert max(np.abs(j.value).max() for j in ev.checks[check]) < 1e-14
+    # the contact absorbs ½ (B - M s0_dot²) κ² per unit length peeled
+    G = declared["E"] / np.abs(motion.s0(t)[1])
+    p = motion.params
+    np.testing.assert_allclose(G, 0.5 * (p["B"] - p["M"] * motion.s0(t)[1] ** 2) * 0.8**2)

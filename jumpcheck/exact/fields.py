@@ -17,6 +17,10 @@ sampled on any grid of nodes and frames and the exact one-sided limits
 - **cayley**: Cayley's chain drawn up from a heap at rest (the minus side, a
   reservoir) along a rising helix at speed v, tension ``mu v²`` at the pick-up.
   P = 0, E = ½ mu v³.
+- **peel** (elastica): a tape peeled from a straight bond (the minus side, at
+  rest) along a helix that leaves it tangentially, the contact moving at an
+  oscillating speed: ``X_s`` is continuous and ``X_ss`` jumps by ``κ N``. The
+  supplies P, R, E follow from the limits; only they enter the comparison.
 
 Fields away from the discontinuity (the tension's variation along s) need not
 solve the bulk equations: only the one-sided limits enter the jump conditions.
@@ -96,8 +100,8 @@ class Motion:
         """Every field of side ``label`` (X, X_s, X_t, sigma, ...) at ``ell = s - s0(t)``."""
         raise NotImplementedError
 
-    def supplies(self) -> dict[str, Any]:
-        """The supplies the motion implies (declared in its field documents)."""
+    def supplies(self, t: np.ndarray) -> dict[str, Any]:
+        """The supplies the motion implies at times t (declared in its field documents)."""
         return {"P": np.zeros(3), "E": 0.0}
 
     def limits(self, t: np.ndarray) -> dict[str, Any]:
@@ -110,7 +114,7 @@ class Motion:
             "name": f"{self.name} (exact limits)",
             "params": self.params,
             "jump": {"s0_dot": s0_dot, "t": t, "s0": s0},
-            "supplies": self.supplies(),
+            "supplies": self.supplies(t),
         }
         for label in ("plus", "minus"):
             if label == self.reservoir:
@@ -200,7 +204,7 @@ class Cayley(Motion):
     def s0(self, t):
         return _quadratic(t, 0.5 * self.length, -self.v, 0.0)
 
-    def supplies(self):
+    def supplies(self, t):
         return {"P": np.zeros(3), "E": 0.5 * MU * self.v**3}
 
     def side(self, label, ell, t):
@@ -218,7 +222,80 @@ class Cayley(Motion):
         }
 
 
-MOTIONS: dict[str, type[Motion]] = {"lariat": Lariat, "fold": Fold, "cayley": Cayley}
+class Peel(Motion):
+    """An elastica peeled from a straight bond: ``X = Γ(s - s0(t)) + e (s0(t) - s0(0))``
+    with Γ the bond line ``e ell`` for ell < 0 and a helix tangent to it for ell > 0."""
+
+    name = "elastica peeled from a straight bond"
+    body = "elastica"
+
+    def __init__(self, v: float = -0.9, wobble: float = 0.3, omega: float = 3.0):
+        self.v, self.wobble, self.omega = v, wobble, omega
+        self.e = np.array([0.8, 0.6, 0.0])
+        self.curve = Helix(0.8, 0.3, frame(self.e, [0.0, 0.0, 1.0]))
+        self.origin = np.array([0.1, -0.2, 0.3])
+
+    @property
+    def params(self) -> dict[str, float]:
+        from .elastica import B_BEND, M_ROT
+
+        return {"mu": MU, "M": M_ROT, "B": B_BEND}
+
+    def s0(self, t):
+        v, a, w = self.v, self.wobble, self.omega
+        s0 = 0.5 * self.length + v * t + v * a * (1.0 - np.cos(w * t)) / w
+        return s0, v * (1.0 + a * np.sin(w * t)), v * a * w * np.cos(w * t)
+
+    def supplies(self, t):
+        """Worked out in the helix's Frenet frame (T = e, N, B) at the contact, where X_t± = 0:
+        P = (Bκ² - M s0_dot² κ² + [[sigma]]) T - M s0_ddot κ N + (M s0_dot² - B) κτ B,
+        R = (B - M s0_dot²) κ N, E = -½ s0_dot κ² (B - M s0_dot²)."""
+        p = self.params
+        B, M = p["B"], p["M"]
+        kappa, tau = self.curve.kappa, self.curve.tau
+        T, N, Bn = self.curve.frame
+        _, rate, accel = self.s0(t)
+        jump_sigma = 0.4 - 0.6
+        P = (
+            (B * kappa**2 - M * rate**2 * kappa**2 + jump_sigma)[:, None] * T
+            - (M * accel * kappa)[:, None] * N
+            + ((M * rate**2 - B) * kappa * tau)[:, None] * Bn
+        )
+        R = ((B - M * rate**2) * kappa)[:, None] * N
+        E = -0.5 * rate * kappa**2 * (B - M * rate**2)
+        return {"P": P, "R": R, "E": E}
+
+    def side(self, label, ell, t):
+        s0, s0_dot, s0_ddot = self.s0(t)
+        drift = self.origin + (s0 - 0.5 * self.length)[..., None] * self.e
+        rate, accel = s0_dot[..., None], s0_ddot[..., None]
+        if label == "minus":
+            zero = 0 * ell[..., None] * self.e
+            X_s = self.e + zero
+            return {
+                "X": drift + ell[..., None] * self.e,
+                "X_s": X_s,
+                "X_ss": zero,
+                "X_sss": zero,
+                "X_t": rate * (self.e - X_s),
+                "X_ts": zero,
+                "X_tts": zero,
+                "sigma": 0.6 + 0.1 * ell + 0 * t,
+            }
+        d = [self.curve.d(ell, k) for k in range(4)]
+        return {
+            "X": drift + d[0],
+            "X_s": d[1],
+            "X_ss": d[2],
+            "X_sss": d[3],
+            "X_t": rate * (self.e - d[1]),
+            "X_ts": -rate * d[2],
+            "X_tts": -accel * d[2] + rate**2 * d[3],
+            "sigma": 0.4 + 0.2 * ell - 0.1 * ell**2 + 0 * t,
+        }
+
+
+MOTIONS: dict[str, type[Motion]] = {"lariat": Lariat, "fold": Fold, "cayley": Cayley, "peel": Peel}
 
 
 def sample(
@@ -233,6 +310,7 @@ def sample(
     noise: float = 0.0,
     seed: int = 0,
     rtol: float | None = None,
+    atol: float | None = None,
 ) -> dict[str, Any]:
     """A field document of ``motion`` on ``n`` nodes and ``frames`` frames centred on t = 0.
 
@@ -240,7 +318,7 @@ def sample(
     ``nodes_per_frame`` nodes per frame), so refining the grid refines both.
     ``noise`` adds seeded Gaussian noise of that standard deviation to X (and
     X_t, relative to the speed scale, and sigma, relative to the tension scale).
-    ``rtol`` sets the document's relative tolerance.
+    ``rtol`` and ``atol`` set the document's tolerances.
     """
     s = np.linspace(0.0, motion.length, n)
     h = s[1] - s[0]
@@ -268,7 +346,7 @@ def sample(
         "name": f"{motion.name}, n = {n}" + (f", noise {noise:g}" if noise else ""),
         "params": motion.params,
         "fields": {"s": s, "t": t, "X": values["X"], "sigma": values["sigma"]},
-        "supplies": motion.supplies(),
+        "supplies": motion.supplies(t),
     }
     if X_t:
         tree["fields"]["X_t"] = values["X_t"]
@@ -278,8 +356,9 @@ def sample(
         tree["track"] = {"s0": motion.s0(t)[0]}
     if motion.reservoir:
         tree[motion.reservoir] = {"reservoir": True}
-    if rtol is not None:
-        tree["tolerance"] = {"rtol": rtol}
+    tolerance = {k: v for k, v in (("rtol", rtol), ("atol", atol)) if v is not None}
+    if tolerance:
+        tree["tolerance"] = tolerance
     return tree
 
 
@@ -295,15 +374,18 @@ def _grid(motion: Motion, S: np.ndarray, T: np.ndarray) -> dict[str, np.ndarray]
     }
 
 
-#: tolerance of the shipped samples: extracted limits at n = 100 are good to about 1 %
+#: tolerances of the shipped samples: extracted limits at n = 100 are good to about 1 %,
+#: and limits that vanish exactly (a straight side's curvature) come out at rounding level
 SAMPLE_RTOL = 0.05
+SAMPLE_ATOL = 1e-9
 
 
 def _samples():
     from . import Sample
 
     def make(motion, n=100, **kw):
-        return lambda: sample(motion(), n, rtol=kw.pop("rtol", SAMPLE_RTOL), **kw)
+        rtol = kw.pop("rtol", SAMPLE_RTOL)
+        return lambda: sample(motion(), n, rtol=rtol, atol=SAMPLE_ATOL, **kw)
 
     series = tuple(
         Sample(
@@ -344,9 +426,23 @@ def _samples():
         Sample(
             "fields-string-fold-wrong-tension",
             "fold fields whose moving side carries 20 % extra tension: P = 0 fails",
-            lambda: sample(Fold(extra_tension=0.2 * MU * 1.2**2), 100, rtol=SAMPLE_RTOL),
+            lambda: sample(
+                Fold(extra_tension=0.2 * MU * 1.2**2), 100, rtol=SAMPLE_RTOL, atol=SAMPLE_ATOL
+            ),
             format="npz",
             expect=1,
+        ),
+        Sample(
+            "fields-elastica-peel",
+            "an elastica peeled from a straight bond: X_ss jumps at the moving contact",
+            make(Peel),
+            format="npz",
+        ),
+        Sample(
+            "fields-elastica-peel-tracked",
+            "the peeled elastica without a track or velocities: contact located by the X_ss jump",
+            make(Peel, X_t=False, track=False),
+            format="npz",
         ),
         *series,
     )

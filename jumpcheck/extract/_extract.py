@@ -286,8 +286,9 @@ def extract(doc, settings: Settings | None = None) -> Extraction:
     use = ~bad_before & space_ok
     frames = selected[use]
     if frames.size == 0:
+        why = ", ".join(f"{int(v.sum())} {k}" for k, v in reasons.items() if v.any())
         raise JumpcheckError(
-            f"no frame where the windows fit (settings {cfg.describe()}; "
+            f"no frame where the windows fit ({why}; settings {cfg.describe()}; "
             f"{m} frames, {f.s.shape[0]} nodes)",
             field="fields",
         )

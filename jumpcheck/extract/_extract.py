@@ -263,27 +263,28 @@ def extract(doc, settings: Settings | None = None) -> Extraction:
     swept = _swept(s0, cfg)
     sources, plan = _sources(doc, recipe, cfg)
 
-    reasons = {
-        "no discontinuity found": ~found[selected],
-        "time window does not fit": found[selected] & ~np.isfinite(s0_dot[selected]),
-    }
     space_ok = np.ones(selected.size, dtype=bool)
-    time_ok = np.ones(selected.size, dtype=bool)
+    time_ok = np.isfinite(s0_dot[selected])
     point = (s0[selected], s0[selected])
-    placed: dict[tuple, dict[str, np.ndarray]] = {}
+    placed: dict[str, dict[tuple, np.ndarray]] = {}
     for key, src in sources.items():
         lo, hi = (swept[0][selected], swept[1][selected]) if src.swept else point
+        if src.swept:
+            # the node time fits exist only where a whole time window of frames does
+            time_ok &= np.isfinite(lo) & np.isfinite(hi) & np.isfinite(src.values[selected, 0, 0])
         for side in sides:
             idx, ok = _windows(src.coords, lo, hi, side, cfg)
             space_ok &= ok
-            if src.swept:
-                time_ok &= np.isfinite(src.values[selected, idx[:, 0], 0])
             placed.setdefault(side, {})[key] = idx
-    bad_before = reasons["no discontinuity found"] | reasons["time window does not fit"]
-    reasons["time window does not fit"] |= ~bad_before & ~time_ok
-    bad_before |= ~time_ok
-    reasons["space window does not fit"] = ~bad_before & ~space_ok
-    use = ~bad_before & space_ok
+    no_kink = ~found[selected]
+    no_time = ~no_kink & ~time_ok
+    no_space = ~no_kink & ~no_time & ~space_ok
+    reasons = {
+        "no discontinuity found": no_kink,
+        "time window does not fit": no_time,
+        "space window does not fit": no_space,
+    }
+    use = ~(no_kink | no_time | no_space)
     frames = selected[use]
     if frames.size == 0:
         why = ", ".join(f"{int(v.sum())} {k}" for k, v in reasons.items() if v.any())

@@ -1,0 +1,69 @@
+"""Convergence of field extraction on the manufactured motions: the table of errors and orders.
+
+    PYTHONPATH=. python benchmarks/bench_extract_convergence.py [--frames 31]
+
+For each motion and setting, the fields are sampled on n = 50, 100, 200, 400
+nodes (the frame interval following the node spacing), the limits are
+extracted, and the largest errors of P and E over the frames are printed
+with the observed order between successive resolutions, the least-squares
+order over all four, and the order the method promises. The last column is
+the fraction of frames whose true errors lie within 3δ.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+from jumpcheck.exact.fields import Cayley, Fold, Lariat, Peel
+from jumpcheck.exact.study import RESOLUTIONS, compare, observed_order
+from jumpcheck.extract import Settings, promised_order
+
+CASES = [
+    ("lariat", Lariat, {}, Settings()),
+    ("lariat, velocities fitted", Lariat, {"X_t": False}, Settings()),
+    ("lariat, tracked", Lariat, {"track": False}, Settings()),
+    ("lariat, degree 1", Lariat, {}, Settings(degree=1, window=8, time_degree=1, time_window=9)),
+    ("lariat, degree 3", Lariat, {}, Settings(degree=3, time_degree=3)),
+    ("fold, tension at links", Fold, {"sigma_at_links": True}, Settings()),
+    ("cayley (reservoir)", Cayley, {}, Settings()),
+    ("elastica peel", Peel, {}, Settings()),
+    ("elastica peel, fitted + tracked", Peel, {"X_t": False, "track": False}, Settings()),
+    ("elastica peel, degree 5", Peel, {}, Settings(degree=5, window=16, time_degree=5, time_window=17)),
+]
+
+
+def _order(a: float, b: float) -> str:
+    return f"{math.log2(a / b):5.2f}" if a > 0 and b > 0 else "    —"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=31, help="frames per record (default 31)")
+    args = parser.parse_args()
+    start = time.perf_counter()
+    header = f"{'case':<34} {'n':>4} {'frames':>6} {'error P':>10} {'order':>5} {'error E':>10} {'order':>5} {'in 3δ':>6}"
+    print(header)
+    print("-" * len(header))
+    for name, motion, options, settings in CASES:
+        rows = [compare(motion(), n, settings, frames=args.frames, **options) for n in RESOLUTIONS]
+        eP = [float(r.error_P.max()) for r in rows]
+        eE = [float(r.error_E.max()) for r in rows]
+        for i, r in enumerate(rows):
+            oP = _order(eP[i - 1], eP[i]) if i else "     "
+            oE = _order(eE[i - 1], eE[i]) if i else "     "
+            cover = min(r.coverage(3.0))
+            label = name if i == 0 else ""
+            print(f"{label:<34} {r.n:>4} {r.t.size:>6} {eP[i]:>10.3e} {oP} {eE[i]:>10.3e} {oE} {cover:>6.2f}")
+        h = [r.h for r in rows]
+        fitted = observed_order(h, eP)
+        fitted_E = observed_order(h, eE) if min(eE) > 1e-13 else float("nan")
+        promised = promised_order(motion.body, settings, velocities=options.get("X_t", True))
+        e_text = "E exact to rounding" if math.isnan(fitted_E) else f"E {fitted_E:.2f}"
+        print(f"{'':<34} observed order P {fitted:.2f}, {e_text}; promised {promised}")
+    print(f"\n{time.perf_counter() - start:.1f} s")
+
+
+if __name__ == "__main__":
+    main()

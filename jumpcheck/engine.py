@@ -386,7 +386,16 @@ def evaluate_case(
 def _negated(name: str, s: SupplyStats) -> SupplyStats:
     """The statistics of ``-q`` from those of ``q`` (``F_ext = -P``); ``0.0 - x`` avoids -0."""
     neg = None if s.values is None else 0.0 - s.values
-    return SupplyStats(name, 0.0 - s.mean, 0.0 - s.max, 0.0 - s.min, s.n_defined, neg)
+    return SupplyStats(
+        name,
+        0.0 - s.mean,
+        0.0 - s.max,
+        0.0 - s.min,
+        s.n_defined,
+        neg,
+        uncertainty=s.uncertainty,
+        uncertainty_values=s.uncertainty_values,
+    )
 
 
 def _not_applicable(info, acc: _CheckAccumulator, reason: str) -> CheckVerdict:

@@ -20,6 +20,8 @@ from jumpcheck.exact.fields import Cayley, Fold, Lariat, Peel
 from jumpcheck.exact.study import RESOLUTIONS, compare, observed_order
 from jumpcheck.extract import Settings, promised_order
 
+QUINTIC = Settings(degree=5, window=16, time_degree=5, time_window=17)
+
 CASES = [
     ("lariat", Lariat, {}, Settings()),
     ("lariat, velocities fitted", Lariat, {"X_t": False}, Settings()),
@@ -30,7 +32,7 @@ CASES = [
     ("cayley (reservoir)", Cayley, {}, Settings()),
     ("elastica peel", Peel, {}, Settings()),
     ("elastica peel, fitted + tracked", Peel, {"X_t": False, "track": False}, Settings()),
-    ("elastica peel, degree 5", Peel, {}, Settings(degree=5, window=16, time_degree=5, time_window=17)),
+    ("elastica peel, degree 5", Peel, {}, QUINTIC),
 ]
 
 
@@ -43,7 +45,8 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=31, help="frames per record (default 31)")
     args = parser.parse_args()
     start = time.perf_counter()
-    header = f"{'case':<34} {'n':>4} {'frames':>6} {'error P':>10} {'order':>5} {'error E':>10} {'order':>5} {'in 3δ':>6}"
+    columns = ("n", 4), ("frames", 6), ("error P", 10), ("order", 5), ("error E", 10), ("order", 5)
+    header = f"{'case':<34} " + " ".join(f"{c:>{w}}" for c, w in columns) + f" {'in 3δ':>6}"
     print(header)
     print("-" * len(header))
     for name, motion, options, settings in CASES:
@@ -55,7 +58,8 @@ def main() -> None:
             oE = _order(eE[i - 1], eE[i]) if i else "     "
             cover = min(r.coverage(3.0))
             label = name if i == 0 else ""
-            print(f"{label:<34} {r.n:>4} {r.t.size:>6} {eP[i]:>10.3e} {oP} {eE[i]:>10.3e} {oE} {cover:>6.2f}")
+            numbers = f"{r.n:>4} {r.t.size:>6} {eP[i]:>10.3e} {oP} {eE[i]:>10.3e} {oE}"
+            print(f"{label:<34} {numbers} {cover:>6.2f}")
         h = [r.h for r in rows]
         fitted = observed_order(h, eP)
         fitted_E = observed_order(h, eE) if min(eE) > 1e-13 else float("nan")

@@ -53,7 +53,9 @@ def extract_document(
     return result.tree
 
 
-def extract_path(path: str | os.PathLike[str], settings: ExtractSettings | None = None) -> dict[str, Any]:
+def extract_path(
+    path: str | os.PathLike[str], settings: ExtractSettings | None = None
+) -> dict[str, Any]:
     """Read the field document at ``path`` and return its extracted jump-state tree."""
     source = os.fspath(path)
     doc = load(source)

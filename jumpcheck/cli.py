@@ -43,13 +43,14 @@ Examples:
 
 def _extraction_options(command):
     """The fit settings of field extraction (jumpcheck.extract.Settings)."""
+    count = click.IntRange(min=0)
     options = [
-        click.option("--degree", type=click.IntRange(min=0), help="Polynomial degree in s (string 2, elastica 4)."),
-        click.option("--window", type=click.IntRange(min=1), help="Nodes per one-sided window (string 12, elastica 14)."),
-        click.option("--gap", type=click.IntRange(min=0), help="Nodes left out next to the discontinuity (3, 2)."),
+        click.option("--degree", type=count, help="Degree of the fits in s (string 2, elastica 4)."),
+        click.option("--window", type=count, help="Nodes per one-sided window (string 16, elastica 14)."),
+        click.option("--gap", type=count, help="Nodes left out next to the discontinuity (3, 2)."),
         click.option("--frames", metavar="START:STOP[:STEP]", help="Frames to extract (default all)."),
-        click.option("--time-degree", type=click.IntRange(min=0), help="Polynomial degree in t (as --degree)."),
-        click.option("--time-window", type=click.IntRange(min=1), help="Frames per time window, odd (13, 15)."),
+        click.option("--time-degree", type=count, help="Degree of the fits in t (2, 4)."),
+        click.option("--time-window", type=count, help="Frames per time window, odd (13, 15)."),
     ]
     for option in reversed(options):
         command = option(command)

@@ -318,7 +318,8 @@ def evaluate_case(
             if isinstance(result, str):
                 na[info.id] = result
             else:
-                accs[info.id].add(start, result, m, unc.check(info.id, len(result)) if unc else None)
+                deltas = unc.check(info.id, len(result)) if unc else None
+                accs[info.id].add(start, result, m, deltas)
 
         for key, q in sup.items():
             du = unc.supply(key, q.value) if unc else None

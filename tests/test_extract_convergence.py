@@ -15,21 +15,20 @@ from jumpcheck.exact.study import compare, convergence
 from jumpcheck.extract import Settings, promised_order
 
 FRAMES = 31
+LINEAR = Settings(degree=1, window=8, time_degree=1, time_window=9)
+CUBIC = Settings(degree=3, time_degree=3)
+QUINTIC = Settings(degree=5, window=16, time_degree=5, time_window=17)
 
 CASES = {
     "lariat, velocities fitted": (Lariat, {"X_t": False}, Settings()),
     "lariat, tracked": (Lariat, {"track": False}, Settings()),
-    "lariat, cubic": (Lariat, {}, Settings(degree=3, time_degree=3)),
+    "lariat, cubic": (Lariat, {}, CUBIC),
     "cayley": (Cayley, {}, Settings()),
-    "cayley, linear, velocities fitted": (
-        Cayley,
-        {"X_t": False},
-        Settings(degree=1, window=8, time_degree=1, time_window=9),
-    ),
+    "cayley, linear, velocities fitted": (Cayley, {"X_t": False}, LINEAR),
     "fold, tension at links": (Fold, {"sigma_at_links": True}, Settings()),
     "elastica peel": (Peel, {}, Settings()),
     "elastica peel, velocities fitted, tracked": (Peel, {"X_t": False, "track": False}, Settings()),
-    "elastica peel, degree 5": (Peel, {}, Settings(degree=5, window=16, time_degree=5, time_window=17)),
+    "elastica peel, degree 5": (Peel, {}, QUINTIC),
 }
 
 
@@ -63,8 +62,8 @@ def test_E_converges_at_the_promised_order(study):
 
 def test_orders_follow_the_degree():
     """Degree 1 converges at first order and degree 3 at third: the order is the method's."""
-    linear = convergence(Lariat(), Settings(degree=1, window=8, time_degree=1, time_window=9), frames=FRAMES)
-    cubic = convergence(Lariat(), Settings(degree=3, time_degree=3), frames=FRAMES)
+    linear = convergence(Lariat(), LINEAR, frames=FRAMES)
+    cubic = convergence(Lariat(), CUBIC, frames=FRAMES)
     assert linear["order_P"] == pytest.approx(1.0, abs=0.15)
     assert cubic["order_P"] == pytest.approx(3.0, abs=0.3)
 
@@ -72,7 +71,7 @@ def test_orders_follow_the_degree():
 def test_promised_orders_of_the_elastica():
     # X_sss from a quartic errs like h^2; a quintic gains one order
     assert promised_order("elastica") == 2
-    assert promised_order("elastica", Settings(degree=5, window=16, time_degree=5, time_window=17)) == 3
+    assert promised_order("elastica", QUINTIC) == 3
 
 
 def test_exact_data_errors_lie_within_their_uncertainty():

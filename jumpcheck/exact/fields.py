@@ -61,7 +61,8 @@ class Helix:
     @property
     def axis(self) -> np.ndarray:
         """Unit vector along the helix axis (the direction of the Darboux vector)."""
-        return (self.tau * self.frame[0] + self.kappa * self.frame[2]) / np.hypot(self.kappa, self.tau)
+        T, _, B = self.frame
+        return (self.tau * T + self.kappa * B) / np.hypot(self.kappa, self.tau)
 
 
 def frame(tangent, normal_hint) -> np.ndarray:
@@ -338,7 +339,8 @@ def sample(
         tension = MU * rate[0] ** 2
         values["X"] = values["X"] + noise * rng.standard_normal(values["X"].shape)
         values["X_t"] = values["X_t"] + noise * speed * rng.standard_normal(values["X_t"].shape)
-        values["sigma"] = values["sigma"] + noise * tension * rng.standard_normal(values["sigma"].shape)
+        shape = values["sigma"].shape
+        values["sigma"] = values["sigma"] + noise * tension * rng.standard_normal(shape)
     tree: dict[str, Any] = {
         "jumpcheck": 1,
         "kind": "fields",

@@ -87,7 +87,8 @@ class Settings:
     def describe(self) -> dict[str, Any]:
         """The settings as plain values, for the extraction record."""
         frames = self.frames if self.frames is not None else slice(None)
-        parts = [frames.start, frames.stop] + ([frames.step] if frames.step not in (None, 1) else [])
+        step = [frames.step] if frames.step not in (None, 1) else []
+        parts = [frames.start, frames.stop, *step]
         text = ":".join("" if p is None else str(p) for p in parts)
         return {**{k: getattr(self, k) for k in _NUMBERS}, "frames": "all" if text == ":" else text}
 
@@ -111,7 +112,9 @@ def parse_frames(text: str) -> slice:
     try:
         values = [int(p) if p.strip() else None for p in parts]
     except ValueError:
-        raise JumpcheckError(f"expected integers START:STOP[:STEP], got {text!r}", field="frames") from None
+        raise JumpcheckError(
+            f"expected integers START:STOP[:STEP], got {text!r}", field="frames"
+        ) from None
     if len(values) == 1:
         if values[0] is None:
             raise JumpcheckError(f"expected START:STOP[:STEP], got {text!r}", field="frames")
@@ -340,7 +343,8 @@ def _side_limits(sources, plan, placed, degree, frames, use, s0, ds0) -> dict[st
         value = lo.derivative(ks)
         delta2 = _combine(lo, hi, ks, value) ** 2 + (lo.derivative(ks + 1) * ds0[:, None]) ** 2
         if alt is not None:
-            delta2 += _truncation(alt.derivative(ks) - value, lo.stat_error(ks), alt.stat_error(ks)) ** 2
+            diff = alt.derivative(ks) - value
+            delta2 += _truncation(diff, lo.stat_error(ks), alt.stat_error(ks)) ** 2
         delta = np.sqrt(delta2)
         out[name] = (value, delta)
     return out

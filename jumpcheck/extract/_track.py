@@ -77,11 +77,12 @@ def track(
         D = pp.derivative(k, u) - mp.derivative(k, u)
         slope = pp.derivative(k + 1, u) - mp.derivative(k + 1, u)
         denom = np.einsum("fc,fc->f", slope, slope)
-        step = np.divide(np.einsum("fc,fc->f", D, slope), denom, out=np.zeros_like(u), where=denom > 0)
+        along = np.einsum("fc,fc->f", D, slope)
+        step = np.divide(along, denom, out=np.zeros_like(u), where=denom > 0)
         u = np.clip(u - step, lo - centre, hi - centre)
     D = pp.derivative(k, u) - mp.derivative(k, u)
     slope = np.linalg.norm(pp.derivative(k + 1, u) - mp.derivative(k + 1, u), axis=1)
-    trunc = (ph.derivative(k, u) - pp.derivative(k, u)) - (mh.derivative(k, u) - mp.derivative(k, u))
+    trunc = ph.derivative(k, u) - pp.derivative(k, u) - (mh.derivative(k, u) - mp.derivative(k, u))
     stat2 = (pp.stat_error(k) ** 2 + mp.stat_error(k) ** 2).sum(axis=1)
     miss2 = np.einsum("fc,fc->f", D, D) + np.einsum("fc,fc->f", trunc, trunc) + stat2
     ok = slope > 0

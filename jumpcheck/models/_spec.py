@@ -176,7 +176,9 @@ def _grid_value(value: Any, f: Field) -> np.ndarray:
         steps = np.diff(arr)
         if (steps <= 0).any():
             i = int(np.argmax(steps <= 0)) + 1
-            raise JumpcheckError(f"[{i}]: must be strictly increasing ({arr[i]!r} after {arr[i - 1]!r})")
+            raise JumpcheckError(
+                f"[{i}]: must be strictly increasing ({arr[i]!r} after {arr[i - 1]!r})"
+            )
     if f.ndim == 3 and arr.shape[2] == 2:
         arr = np.concatenate([arr, np.zeros((*arr.shape[:2], 1))], axis=2)
     return arr
@@ -194,7 +196,8 @@ def _grid(value: Any, f: Field, path: str) -> np.ndarray:
 
 def _zero_d(value: Any) -> Any:
     """A 0-d numeric array (an NPZ member) as the number it holds."""
-    if isinstance(value, (np.ndarray, np.generic)) and np.ndim(value) == 0 and value.dtype.kind in "fiu":
+    numeric = isinstance(value, (np.ndarray, np.generic)) and value.dtype.kind in "fiu"
+    if numeric and np.ndim(value) == 0:
         return value.item()
     return value
 

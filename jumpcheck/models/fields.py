@@ -20,9 +20,9 @@ FIELDS = Block(
     "Fields",
     "The body's fields at every node and frame.",
     {
-        "s": grid(1, "material coordinate (arc length) of the n nodes", required=True, increasing=True),
+        "s": grid(1, "arc length (material coordinate) of the n nodes", required=True, increasing=True),
         "t": grid(1, "time of the m frames", required=True, increasing=True),
-        "X": grid(3, "node positions, m × n × d (d = 2 or 3: planar data get z = 0)", required=True),
+        "X": grid(3, "node positions, m × n × d (d = 2 or 3; planar: z = 0)", required=True),
         "X_t": grid(3, "node (material) velocities, m × n × d"),
         "sigma": grid(2, "tension, m × k, at s_sigma (default: at the nodes)"),
         "s_sigma": grid(1, "where sigma is given, k (e.g. link midpoints)", increasing=True),
@@ -38,7 +38,7 @@ TRACK = Block(
 FIELD_SIDE = Block(
     "FieldSide",
     "A side of the discontinuity.",
-    {"reservoir": Field("bool", "a pile or heap at rest: no limits are extracted there", default=False)},
+    {"reservoir": Field("bool", "a pile or heap at rest: no limits extracted", default=False)},
 )
 
 
@@ -68,7 +68,8 @@ def _finish(doc: Any, params: Block) -> None:
         raise JumpcheckError(
             f"has {doc.track.s0.shape[0]} entries, but fields.t has {m}", field="track.s0"
         )
-    reservoirs = [s for s in ("plus", "minus") if getattr(doc, s) is not None and getattr(doc, s).reservoir]
+    sides = {label: getattr(doc, label) for label in ("plus", "minus")}
+    reservoirs = [label for label, side in sides.items() if side is not None and side.reservoir]
     if len(reservoirs) > 1:
         raise JumpcheckError("at most one side may be a reservoir", field="minus.reservoir")
     if reservoirs and doc.track is None:

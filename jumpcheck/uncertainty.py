@@ -10,7 +10,8 @@ Contributions combine as errors of fitted limits do: the components of one
 field (X_s of one side, say) come from the same fit and their truncation
 errors are alike, so they add linearly, ``Σ_c |Δ_c|``; different fields add
 in quadrature. A residual's uncertainty is a radius (one number per sample);
-a supply's is given per component.
+a supply's is given per component. The document is moved chunk by chunk, so
+memory stays that of a chunk whatever the number of samples.
 """
 
 from __future__ import annotations
@@ -19,15 +20,31 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
-from .bodies._base import take
+
+from .bodies._base import rows
 from .kernels._jump import Jump, magnitude
 from .kernels.supplies import release_rate
+from .models._spec import ARRAY_KINDS
 
 
 def _replace(record, **changes):
     """A copy of an immutable Record with some fields changed."""
     values = {k: getattr(record, k) for k in type(record).__slots__}
     return type(record)(**{**values, **changes})
+
+
+def _rows(record, block, start: int, stop: int):
+    """Samples ``start:stop`` of every array of a validated block (a broadcast one stays)."""
+    changes = {}
+    for name, f in block.fields.items():
+        value = getattr(record, name, None)
+        if value is None:
+            continue
+        if f.kind in ARRAY_KINDS:
+            changes[name] = rows(value, start, stop)
+        elif f.kind == "block":
+            changes[name] = _rows(value, f.block, start, stop)
+    return _replace(record, **changes)
 
 
 def _uncertain_blocks(body, document) -> Iterator[tuple[str, object, object]]:
@@ -97,21 +114,17 @@ class Propagation:
     """Perturbed evaluations of a document, chunk by chunk as the engine goes."""
 
     def __init__(self, body, document):
-        self.body = body
-        self.fields = [
-            (name, [(body.state(plus), body.state(minus)) for plus, minus in pairs])
-            for name, pairs in perturbations(body, document)
-        ]
+        self.body, self.document = body, document
 
     @classmethod
     def of(cls, body, document) -> Propagation | None:
         """The propagation for a document with uncertainties, else None."""
         return cls(body, document) if uncertain(body, document) else None
 
-    def _changes(self, plus, minus, start: int, stop: int, m: int):
-        """Half the change of every residual component and supply between two states."""
-        a = self.body.evaluate(take(plus, start, stop))
-        b = self.body.evaluate(take(minus, start, stop))
+    def _changes(self, plus, minus, m: int):
+        """Half the change of every residual component and supply between two documents."""
+        a = self.body.evaluate(self.body.state(plus))
+        b = self.body.evaluate(self.body.state(minus))
         checks = {
             check_id: [
                 np.broadcast_to(magnitude(0.5 * (ja.value - jb.value)), (m,))
@@ -130,13 +143,15 @@ class Propagation:
         return checks, supplies
 
     def chunk(self, start: int, stop: int, m: int) -> ChunkUncertainty:
+        """The uncertainties of samples ``start:stop`` (``m`` of them)."""
         checks: dict[str, list[np.ndarray]] = {}
         supplies: dict[str, np.ndarray] = {}
-        for _, pairs in self.fields:
+        part_of_doc = _rows(self.document, self.body.document, start, stop)
+        for _, pairs in perturbations(self.body, part_of_doc):
             field_checks: dict[str, list[np.ndarray]] = {}
             field_supplies: dict[str, np.ndarray] = {}
             for plus, minus in pairs:
-                dc, ds = self._changes(plus, minus, start, stop, m)
+                dc, ds = self._changes(plus, minus, m)
                 for check_id, parts in dc.items():
                     acc = field_checks.setdefault(check_id, [np.zeros(m) for _ in parts])
                     for total, part in zip(acc, parts, strict=True):

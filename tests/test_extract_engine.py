@@ -210,3 +210,17 @@ def test_fields_are_extracted_on_the_fly_and_say_so():
     assert len(info["track"]["s0"]) == case.n_samples
     json.dumps(report.to_dict())
     assert all(c.max_uncertainty is not None for c in case.checks if c.status != "n/a")
+
+
+def test_uncertainties_do_not_depend_on_the_chunking():
+    tree = _random_case(np.random.default_rng(9), n=2600)
+    tree["supplies"] = {"P": [0, 0, 0]}
+    whole = jumpcheck.check(tree, per_sample=True).cases[0]
+    chunked = jumpcheck.check(tree, per_sample=True, chunk_size=1024).cases[0]
+    for name in ("P", "E", "G"):
+        np.testing.assert_array_equal(
+            whole.supplies[name].uncertainty_values, chunked.supplies[name].uncertainty_values
+        )
+        np.testing.assert_array_equal(whole.supplies[name].uncertainty, chunked.supplies[name].uncertainty)
+    for a, b in zip(whole.checks, chunked.checks, strict=True):
+        assert (a.status, a.max_uncertainty, a.worst_sample) == (b.status, b.max_uncertainty, b.worst_sample)

@@ -244,7 +244,7 @@ def evaluate_case(
         ev = body.evaluate(chunk)
         sup = ev.supplies()
         galilean.add(chunk, sup)
-        rotation.add(chunk, sup)
+        rotation.add(chunk, sup, start, m)
 
         for info in infos:
             if info.id in supply_of:

@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from ._memory import release
-from .bodies._base import boost, rotate, velocities
-from .kernels._jump import dot, magnitude, norm
+from .bodies._base import boost, rotate, select, select_rows, velocities
+from .kernels._jump import Jump, dot, magnitude, norm
 
 def rotation_about(axis, angle: float) -> np.ndarray:
     """The proper rotation by ``angle`` about ``axis`` (Rodrigues' formula)."""
@@ -122,18 +122,38 @@ class Galilean(_Comparison):
         )
 
 
+#: on long records the rotation is evaluated on one block of BLOCK samples in every STRIDE
+ROTATION_BLOCK, ROTATION_STRIDE = 1024, 8
+
+
 class Rotation(_Comparison):
-    """Accumulates the changes of the supplies under one proper rotation."""
+    """Accumulates the changes of the supplies under one proper rotation.
+
+    Every formula is built from dot products and linear combinations of the
+    vectors, so only an implementation error (never the data) can break this;
+    on long records it is evaluated on the samples of every ROTATION_STRIDE-th
+    block of ROTATION_BLOCK samples (fixed blocks, so the verdict does not depend
+    on the chunking), and the verdict says on how many samples.
+    """
 
     def __init__(self, body, tolerances, Q: np.ndarray | None = None):
         self.body = body
         self.Q = DEFAULT_ROTATION if Q is None else Q
+        self.n_samples = 0
         vectors = ("P", *(["R"] if "torque" in body.supply_checks else []))
         self.vectors, self.scalars = vectors, ("E", "W", "D")
         super().__init__(tolerances, "rotation", (*vectors, *self.scalars))
 
-    def add(self, chunk, sup) -> None:
-        rotated = self.body.evaluate(rotate(chunk, self.Q), checks=False).supplies()
+    def add(self, chunk, sup, start: int, n: int) -> None:
+        index = np.arange(start, start + n)
+        picked = np.flatnonzero((index // ROTATION_BLOCK) % ROTATION_STRIDE == 0)
+        if picked.size == 0:
+            return
+        self.n_samples += picked.size
+        whole = picked.size == n
+        part = chunk if whole else select(chunk, picked)
+        sup = sup if whole else {k: Jump(*(select_rows(a, picked) for a in q)) for k, q in sup.items()}
+        rotated = self.body.evaluate(rotate(part, self.Q), checks=False).supplies()
         for name in self.vectors:
             a, b = sup[name], rotated[name]
             self.compare(name, norm(b.value - a.value @ self.Q.T), a.scale + b.scale)
@@ -155,4 +175,5 @@ class Rotation(_Comparison):
             max_change=dict(self.max_change),
             rotation=self.Q.tolist(),
             reason=reason,
+            n_samples=self.n_samples,
         )

@@ -126,9 +126,13 @@ class InvarianceVerdict:
     W_shift_error: float | None = None
     rotation: list[list[float]] | None = None
     reason: str | None = None
+    #: how many samples were evaluated (the rotation check samples long records)
+    n_samples: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"passed": self.passed, "max_change": dict(self.max_change)}
+        if self.n_samples is not None:
+            out["n_samples"] = self.n_samples
         if self.boosts is not None:
             out["boosts"] = self.boosts
             out["W_shift_error"] = self.W_shift_error

@@ -228,5 +228,5 @@ def test_without_bending_or_rotary_inertia_it_is_a_string(seed):
     got, want = elastica.supplies(), string.supplies()
     for name in ("P", "E", "W", "D"):
         np.testing.assert_array_equal(got[name].value, want[name].value)
-        np.testing.assert_array_equal(got[name].scale, want[name].scale)
+        np.testing.assert_allclose(got[name].scale, want[name].scale, rtol=1e-14)  # scales: to rounding
     np.testing.assert_array_equal(got["R"].value, 0.0)

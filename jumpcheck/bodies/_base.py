@@ -47,6 +47,16 @@ def rows(a: np.ndarray, start: int, stop: int) -> np.ndarray:
     return a[start:stop] if a.shape[0] > 1 else a
 
 
+def select_rows(a: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """The samples ``index`` of an array; a broadcast (length-1) array stays as it is."""
+    return a[index] if a.shape[0] > 1 else a
+
+
+def select(state: Any, index: np.ndarray) -> Any:
+    """The samples ``index`` (an integer array) of a state, column-major."""
+    return _map(state, lambda f, a: np.asfortranarray(select_rows(a, index)))
+
+
 def take(state: Any, start: int, stop: int) -> Any:
     """The samples ``start:stop`` of a state, column-major.
 
@@ -131,6 +141,8 @@ class Evaluation:
     w: np.ndarray
     speed: np.ndarray
     extra: dict[str, Jump] = dataclasses.field(default_factory=dict)
+    #: norms the body computed already ("X_t_plus", "X_t_minus"), reused by the supplies
+    norms: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
 
     def supplies(self) -> dict[str, Jump]:
         """P, E, W, D and the body's extras (e.g. R), per sample (SPEC §3).
@@ -139,7 +151,14 @@ class Evaluation:
         """
         out = {
             "P": self.P,
-            "E": energy(self.P, self.W, self.X_t_plus, self.X_t_minus),
+            "E": energy(
+                self.P,
+                self.W,
+                self.X_t_plus,
+                self.X_t_minus,
+                self.norms.get("X_t_plus"),
+                self.norms.get("X_t_minus"),
+            ),
             "W": self.W,
             "D": dissipation(self.P, self.W, self.w),
         }

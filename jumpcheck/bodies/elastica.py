@@ -140,7 +140,7 @@ class Elastica(Body):
         if checks:
             results["position"] = [k.position(plus.X, minus.X)]
             results["velocity_compatibility"] = [
-                k.velocity_compatibility(plus.X_t, plus.X_s, minus.X_t, minus.X_s, s0_dot)
+                k.velocity_compatibility((plus.X_t, plus.X_s), (minus.X_t, minus.X_s), s0_dot)
             ]
             results["inextensibility"] = [k.inextensibility(s.X_s) for s in (plus, minus)]
             results["inextensibility_derivatives"] = [

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kernels import string as k
-from ..kernels._jump import Jump
+from ..kernels._jump import Jump, norm
 from ..models.string import DOCUMENT
 from ._base import Body, CheckInfo, Evaluation, spatial
 
@@ -47,10 +47,15 @@ def _side(doc_side, mu) -> StringSide:
     )
 
 
-def _terms(side: StringSide):
-    """(sigma, X_s, X_t, mu) of a side; a reservoir without X_s has zero tension."""
+def _terms(side: StringSide, X_s_norm: np.ndarray, X_t_norm: np.ndarray):
+    """(sigma, X_s, X_t, mu, |X_s|, |X_t|) of a side; a reservoir without X_s has no tension."""
     X_s = side.X_s if side.X_s is not None else _ZERO_VECTOR
-    return side.sigma, X_s, side.X_t, side.mu
+    return side.sigma, X_s, side.X_t, side.mu, X_s_norm, X_t_norm
+
+
+def _kinematics(side: StringSide, X_t_norm: dict, X_s_norm: dict):
+    """(X_t, X_s, |X_t|, |X_s|) of a side, for the spatial velocity X_t + s0_dot X_s."""
+    return side.X_t, side.X_s, X_t_norm[id(side)], X_s_norm[id(side)]
 
 
 class String(Body):
@@ -95,11 +100,16 @@ class String(Body):
     @classmethod
     def evaluate(cls, state: StringState, *, checks: bool = True) -> Evaluation:
         plus, minus, s0_dot = state.plus, state.minus, state.s0_dot
-        P = k.momentum(_terms(plus), _terms(minus), s0_dot)
-        W = k.energy_bracket(_terms(plus), _terms(minus), s0_dot)
+        # the norms every scale is made of, computed once per side
+        X_s_norm = {id(s): norm(s.X_s) if s.X_s is not None else _ZERO for s in (plus, minus)}
+        X_t_norm = {id(s): norm(s.X_t) for s in (plus, minus)}
+        tp = _terms(plus, X_s_norm[id(plus)], X_t_norm[id(plus)])
+        tm = _terms(minus, X_s_norm[id(minus)], X_t_norm[id(minus)])
+        P = k.momentum(tp, tm, s0_dot)
+        W = k.energy_bracket(tp, tm, s0_dot)
         sides = [s for s in (plus, minus) if not s.reservoir]
         w_sides = [sum(k.spatial_velocity_terms(s.X_t, s.X_s, s0_dot)) for s in sides]
-        w = sum(w_sides) / len(w_sides)
+        w = w_sides[0] if len(w_sides) == 1 else 0.5 * (w_sides[0] + w_sides[1])
         results: dict[str, list[Jump] | str] = {}
         if checks:
             reservoir = next((n for n, s in (("plus", plus), ("minus", minus)) if s.reservoir), None)
@@ -110,10 +120,14 @@ class String(Body):
             else:
                 results["position"] = [k.position(plus.X, minus.X)]
                 results["velocity_compatibility"] = [
-                    k.velocity_compatibility(plus.X_t, plus.X_s, minus.X_t, minus.X_s, s0_dot)
+                    k.velocity_compatibility(
+                        _kinematics(plus, X_t_norm, X_s_norm),
+                        _kinematics(minus, X_t_norm, X_s_norm),
+                        s0_dot,
+                    )
                 ]
             results["inextensibility"] = [
-                k.inextensibility(s.X_s) for s in (plus, minus) if s.X_s is not None
+                k.inextensibility(s.X_s, X_s_norm[id(s)]) for s in (plus, minus) if s.X_s is not None
             ]
             results["mass"] = (
                 [k.mass(plus.mu, minus.mu)] if state.mu_per_side else "no per-side mu given"
@@ -126,4 +140,5 @@ class String(Body):
             X_t_minus=minus.X_t,
             w=w,
             speed=np.abs(s0_dot),
+            norms={"X_t_plus": X_t_norm[id(plus)], "X_t_minus": X_t_norm[id(minus)]},
         )

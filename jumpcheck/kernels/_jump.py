@@ -31,6 +31,21 @@ def magnitude(q: np.ndarray) -> np.ndarray:
     return np.sqrt(np.einsum("ij,ij->i", flat, flat))
 
 
+class Term(NamedTuple):
+    """A term whose magnitude is known already, e.g. ``|c v| = |c| |v|`` with ``|v|`` shared."""
+
+    value: np.ndarray
+    size: np.ndarray
+
+
+def _value(t) -> np.ndarray:
+    return t.value if isinstance(t, Term) else t
+
+
+def _size(t) -> np.ndarray:
+    return t.size if isinstance(t, Term) else magnitude(np.asarray(t))
+
+
 class Jump(NamedTuple):
     """``value = [[sum of terms]]`` and ``scale = sum of |term|`` per sample."""
 
@@ -43,11 +58,15 @@ class Jump(NamedTuple):
         return magnitude(self.value)
 
 
-def jump(plus: Sequence[np.ndarray], minus: Sequence[np.ndarray]) -> Jump:
-    """``[[sum(terms)]] = sum(plus) - sum(minus)`` with the scale of SPEC §5."""
-    value = sum(plus[1:], start=plus[0]) - sum(minus[1:], start=minus[0])
-    scale = sum(magnitude(np.asarray(t)) for t in (*plus, *minus))
-    return Jump(value, scale)
+def jump(plus: Sequence[np.ndarray | Term], minus: Sequence[np.ndarray | Term]) -> Jump:
+    """``[[sum(terms)]] = sum(plus) - sum(minus)`` with the scale of SPEC §5.
+
+    A term is an array, or a :class:`Term` that brings its own magnitude.
+    """
+    p, m = [_value(t) for t in plus], [_value(t) for t in minus]
+    value = sum(p[1:], start=p[0]) - sum(m[1:], start=m[0])
+    sizes = [_size(t) for t in (*plus, *minus)]
+    return Jump(value, sum(sizes[1:], start=sizes[0]))
 
 
 def deviation(value: np.ndarray, target: np.ndarray, value_scale: np.ndarray) -> Jump:

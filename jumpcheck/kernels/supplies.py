@@ -11,13 +11,17 @@ import numpy as np
 from ._jump import Jump, dot, norm
 
 
-def energy(P: Jump, W: Jump, X_t_plus: np.ndarray, X_t_minus: np.ndarray) -> Jump:
+def energy(P: Jump, W: Jump, X_t_plus, X_t_minus, X_t_plus_norm=None, X_t_minus_norm=None) -> Jump:
     """``E = W - ½ P·(X_t+ + X_t-)``, the Galilean-invariant power supply.
 
     Right side of eqs. ``energyjump``, ``energyjumpsurf``, ``energyjumpelastica``.
+    The norms of X_t± may be given when they are known already.
     """
     value = W.value - 0.5 * dot(P.value, X_t_plus + X_t_minus)
-    scale = W.scale + 0.5 * norm(P.value) * (norm(X_t_plus) + norm(X_t_minus))
+    speeds = (norm(X_t_plus) if X_t_plus_norm is None else X_t_plus_norm) + (
+        norm(X_t_minus) if X_t_minus_norm is None else X_t_minus_norm
+    )
+    scale = W.scale + 0.5 * norm(P.value) * speeds
     return Jump(value, scale)
 
 

@@ -121,7 +121,8 @@ def floor(t):
         V_n = np.einsum("na,na->n", j["lam0_dot"], nu_a)
         T = np.einsum("na,nab,nbi->ni", nu_a, s["sigma"], X_a)
         flux = T + (mu * V_n)[:, None] * s["X_t"]
-        power = np.einsum("ni,ni->n", T, s["X_t"]) + 0.5 * mu * V_n * np.einsum("ni,ni->n", s["X_t"], s["X_t"])
+        kinetic = np.einsum("ni,ni->n", s["X_t"], s["X_t"])
+        power = np.einsum("ni,ni->n", T, s["X_t"]) + 0.5 * mu * V_n * kinetic
         return flux, power
     (fp, wp), (fm, wm) = side(t["plus"]), side(t["minus"])
     P = fp - fm

@@ -163,7 +163,9 @@ def equations(body):
 
 @main.command()
 @click.argument("name", required=False)
-@click.option("-o", "--output", type=click.Path(writable=True), help="File (.json or .npz), or a folder with --all.")
+@click.option(
+    "-o", "--output", type=click.Path(writable=True), help="File (.json or .npz), or a folder with --all."
+)
 @click.option("--list", "list_", is_flag=True, help="List the built-in samples.")
 @click.option("--all", "all_", is_flag=True, help="Write every sample into the folder given by -o.")
 def sample(name, output, list_, all_):

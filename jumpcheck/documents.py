@@ -72,7 +72,7 @@ def parse(tree: dict[str, Any], source: str | None = None):
         _check_kind(tree)
         return validate(tree, body_of(tree).document)
     except JumpcheckError as err:
-        raise err.with_source(source) if source else err
+        raise (err.with_source(source) if source else err) from None
 
 
 def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
@@ -88,7 +88,7 @@ def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
         except ValidationError as err:
             raise from_validation_error(err, source) from None
     except JumpcheckError as err:
-        raise err.with_source(source) if source else err
+        raise (err.with_source(source) if source else err) from None
 
 
 def load(path: str | os.PathLike[str]):

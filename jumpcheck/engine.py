@@ -234,7 +234,8 @@ def evaluate_case(
     w_acc = _CheckAccumulator(*tolerances.for_check("energy"), keep) if "E" in declared else None
     na: dict[str, str] = {}
     stats: dict[str, _StatAccumulator] = {}
-    galilean = invariance.Galilean(body, invariance.default_boosts(state, options.boosts, options.chunk_size), tolerances)
+    boosts = invariance.default_boosts(state, options.boosts, options.chunk_size)
+    galilean = invariance.Galilean(body, boosts, tolerances)
     rotation = invariance.Rotation(body, tolerances)
     line: _LineIntegral | None = None
 

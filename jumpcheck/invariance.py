@@ -15,6 +15,7 @@ from ._memory import release
 from .bodies._base import boost, rotate, select, select_rows, velocities
 from .kernels._jump import Jump, dot, magnitude, norm
 
+
 def rotation_about(axis, angle: float) -> np.ndarray:
     """The proper rotation by ``angle`` about ``axis`` (Rodrigues' formula)."""
     k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)

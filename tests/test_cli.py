@@ -14,7 +14,8 @@ from jumpcheck import __version__
 from jumpcheck.cli import _parse_expect, main
 from jumpcheck.exact import SAMPLES
 
-from .conftest import ROOT, SAMPLES as SAMPLE_DIR
+from .conftest import ROOT
+from .conftest import SAMPLES as SAMPLE_DIR
 
 
 def invoke(*args, **kw):

@@ -185,12 +185,12 @@ def test_energy_bracket_is_the_temporal_noether_current():
 
 def test_smooth_form_follows_when_tangent_and_velocity_are_continuous():
     """With X_s- = X_s+, X_t- = X_t+ and one mu, P and E reduce to the smooth forms."""
-    same = {m: p for f in ("X_s", "X_t") for m, p in zip(getattr(MINUS, f), getattr(PLUS, f))}
+    same = {m: p for f in ("X_s", "X_t") for m, p in zip(getattr(MINUS, f), getattr(PLUS, f), strict=True)}
     same[MINUS.mu] = PLUS.mu
     assert (P_SYM - P_SMOOTH_SYM).subs(same).expand() == sp.zeros(3, 1)
     assert sp.expand((E_SYM - E_SMOOTH_SYM).subs(same)) == 0
     # and without continuous velocity they differ (the premise matters)
-    tangent_only = {m: p for m, p in zip(MINUS.X_s, PLUS.X_s)} | {MINUS.mu: PLUS.mu}
+    tangent_only = {m: p for m, p in zip(MINUS.X_s, PLUS.X_s, strict=True)} | {MINUS.mu: PLUS.mu}
     assert sp.expand((E_SYM - E_SMOOTH_SYM).subs(tangent_only)) != 0
 
 

@@ -69,5 +69,5 @@ def test_torque_supply_is_an_elastica_supply():
 
 
 def test_check_raises_for_bad_input():
-    with pytest.raises(JumpcheckError, match="plus.X_sss"):
+    with pytest.raises(JumpcheckError, match=r"plus\.X_sss"):
         jumpcheck.check(adhesion_tree(**{"plus.X_sss": DELETE}))

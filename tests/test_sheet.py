@@ -17,6 +17,7 @@ from jumpcheck.exact import SAMPLES
 from jumpcheck.exact import sheet as ex
 from jumpcheck.kernels import sheet as k
 from jumpcheck.writers import write_tree
+
 from .test_sheet_kernels import random_tree
 
 SETTINGS = settings(max_examples=20, derandomize=True, deadline=None, database=None)
@@ -525,9 +526,9 @@ def test_other_bad_documents():
     tree = _sample()
     tree["supplies"]["R"] = [0.0, 0.0, 1.0]
     assert _error(tree).field == "supplies.R"
-    with pytest.raises(jumpcheck.JumpcheckError, match="plus.sigma"):
-        bad = _sample()
-        bad["plus"]["sigma"] = [[1.0, 2.0], [0.0, 1.0]]
+    bad = _sample()
+    bad["plus"]["sigma"] = [[1.0, 2.0], [0.0, 1.0]]
+    with pytest.raises(jumpcheck.JumpcheckError, match=r"plus\.sigma"):
         jumpcheck.check(bad)
 
 

@@ -221,7 +221,7 @@ def test_reference_metric_residual_per_side():
     tree = random_tree(3)
     a = np.array([[2.0, 0.3], [0.3, 1.5]])
     tree["params"]["a"] = a
-    metric, plus_ref, minus_ref = _evaluate(tree).checks["metric"]
+    _, plus_ref, minus_ref = _evaluate(tree).checks["metric"]
     for component, label in ((plus_ref, "plus"), (minus_ref, "minus")):
         X_a = tree[label]["X_a"]
         expected = np.einsum("nai,nbi->nab", X_a, X_a) - a

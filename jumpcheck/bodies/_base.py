@@ -22,8 +22,8 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..kernels._jump import Jump
-from ..models._spec import Block
 from ..kernels.supplies import dissipation, energy
+from ..models._spec import Block
 
 
 def spatial(role: str | None = None, default: Any = dataclasses.MISSING) -> Any:

@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from ..kernels import elastica as k
 from ..kernels._jump import Jump, difference
 from ..kernels.supplies import energy
+from ..models.elastica import DOCUMENT
 from ..tolerances import ATOL, RTOL
 from ._base import Body, CheckInfo, Evaluation, spatial
-from ..models.elastica import DOCUMENT
 
 #: why ``energy_smooth`` does not apply to a case with a kink
 KINKED = "the tangent jumps ([[X_s]] ≠ 0): the smooth form does not apply"
@@ -68,7 +69,7 @@ class Elastica(Body):
     name = "elastica"
     document = DOCUMENT
     section = "A point discontinuity in an elastica"
-    supply_checks = {"momentum": "P", "energy": "E", "torque": "R"}
+    supply_checks: ClassVar[dict[str, str]] = {"momentum": "P", "energy": "E", "torque": "R"}
     checks = (
         CheckInfo("position", "", "[[X]] = 0", "both sides meet at the discontinuity"),
         CheckInfo(

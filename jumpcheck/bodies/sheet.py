@@ -16,8 +16,8 @@ import numpy as np
 
 from ..kernels import sheet as k
 from ..kernels._jump import Jump, norm
-from ._base import Body, CheckInfo, Evaluation, spatial
 from ..models.sheet import DOCUMENT
+from ._base import Body, CheckInfo, Evaluation, spatial
 
 
 @dataclass(frozen=True)

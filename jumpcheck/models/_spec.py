@@ -233,8 +233,8 @@ def _array_schema(f: Field) -> dict[str, Any]:
 def _annotation(f: Field) -> Any:
     from typing import Annotated, Literal
 
-    from pydantic import PlainValidator, StrictBool, StrictStr, WithJsonSchema
     from pydantic import Field as PydField
+    from pydantic import PlainValidator, StrictBool, StrictStr, WithJsonSchema
     from pydantic_core import PydanticCustomError
 
     if f.kind in ARRAY_KINDS:

@@ -12,7 +12,9 @@ PARAMS = Block(
     "Material parameters.",
     {
         "mu": array("scalar", "mass per length (required unless both sides give mu)", sign="positive"),
-        "M": array("scalar", "rotary inertia density (moment of inertia / length)", required=True, sign="nonnegative"),
+        "M": array(
+            "scalar", "rotary inertia density (moment of inertia / length)", required=True, sign="nonnegative"
+        ),
         "B": array("scalar", "bending modulus", required=True, sign="nonnegative"),
     },
 )

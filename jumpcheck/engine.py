@@ -286,7 +286,8 @@ def evaluate_case(
     w_acc = _CheckAccumulator(*tolerances.for_check("energy"), keep) if "E" in declared else None
     na: dict[str, str] = {}
     stats: dict[str, _StatAccumulator] = {}
-    galilean = invariance.Galilean(body, invariance.default_boosts(state, options.boosts, options.chunk_size), tolerances)
+    boosts = invariance.default_boosts(state, options.boosts, options.chunk_size)
+    galilean = invariance.Galilean(body, boosts, tolerances)
     rotation = invariance.Rotation(body, tolerances)
     line: _LineIntegral | None = None
     propagation = Propagation.of(body, document)
@@ -298,7 +299,7 @@ def evaluate_case(
         sup = ev.supplies()
         unc = propagation.chunk(start, stop, m) if propagation else None
         galilean.add(chunk, sup)
-        rotation.add(chunk, sup)
+        rotation.add(chunk, sup, start, m)
 
         for info in infos:
             if info.id in supply_of:

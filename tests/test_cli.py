@@ -15,7 +15,8 @@ from jumpcheck.cli import _parse_expect, main
 from jumpcheck.exact import SAMPLES
 from jumpcheck.report import worst_exit
 
-from .conftest import ROOT, SAMPLES as SAMPLE_DIR
+from .conftest import ROOT
+from .conftest import SAMPLES as SAMPLE_DIR
 
 
 def invoke(*args, **kw):

@@ -7,6 +7,8 @@ extracted P and E are compared with the exact ones at the same frames.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -44,7 +46,7 @@ def test_P_converges_at_the_promised_order(study):
     name, result, order = study
     assert all(f >= 9 for f in result["frames"]), result["frames"]
     errors = result["error_P"]
-    assert all(b < a for a, b in zip(errors, errors[1:], strict=False)), errors
+    assert all(b < a for a, b in itertools.pairwise(errors)), errors
     assert result["order_P"] >= order - 0.3, (name, result)
     # and not by luck of a vanishing error: the error is well above rounding
     assert errors[-1] > 1e-9

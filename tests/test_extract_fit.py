@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
+from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.fields import Fold, Helix, Lariat, frame, sample
 from jumpcheck.extract import Settings, parse_frames, promised_order
 from jumpcheck.extract._fit import fit, time_derivative
 from jumpcheck.extract._track import guess, track
-from jumpcheck.errors import JumpcheckError
 
 
 def _windows(rng, F=7, w=9, c=2):

@@ -12,8 +12,8 @@ from jumpcheck.documents import parse, parse_with_pydantic
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.fields import Cayley, Fold, sample
 from jumpcheck.models.fields import is_fields
-from jumpcheck.uncertainty import uncertain
 from jumpcheck.readers import parse_json
+from jumpcheck.uncertainty import uncertain
 from jumpcheck.writers import tree_to_json
 
 

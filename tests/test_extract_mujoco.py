@@ -59,7 +59,7 @@ def extracted(request, document, truth):
 
 
 def test_clean_frames_are_used(extracted, truth):
-    name, result = extracted
+    _, result = extracted
     clean = truth["measured"]["clean_frames"]
     frames = result.info["frames"]
     assert frames["selected"] == clean["last"] - clean["first"] + 1 == 258

@@ -108,7 +108,7 @@ def check_file(path: str, options: Options) -> CaseReport | InputError:
     from .api import _document, check_document
 
     try:
-        doc, source = _document(path)
+        doc, source = _document(path, options.extraction)
         return check_document(doc, source, options)
     except JumpcheckError as err:
         return InputError(path, err.with_source(path).located())

@@ -34,6 +34,10 @@ glob pattern ('**' for any depth; quote it). Settings also come from
 \b
 Exit codes: 0 every check passed; 1 a check failed; 2 bad input or
 command line; 3 nothing failed but a check was inconclusive.
+
+\b
+Field documents (kind "fields") are extracted on the fly; --degree,
+--window, --gap, --frames, --time-degree, --time-window set the fits.
 """
 
 EPILOG_PLOT = """\b
@@ -45,6 +49,43 @@ Examples:
 Needs matplotlib: pip install "jumpcheck[plot]". Exits 0 once the figure
 is written (use validate for the verdict), 2 for bad input.
 """
+
+
+EPILOG_EXTRACT = """\b
+Examples:
+  jumpcheck extract run.npz -o jumps.npz
+  jumpcheck extract run.npz --window 20 --gap 5 --degree 1 -o jumps.json
+  jumpcheck extract run.npz --frames 44:302 | jumpcheck validate - --expect P=0,E=0
+"""
+
+
+def _extraction_options(command):
+    """The fit settings of field extraction (jumpcheck.extract.Settings)."""
+    count = click.IntRange(min=0)
+    options = [
+        click.option("--degree", type=count, help="Degree of the fits in s (string 2, elastica 4)."),
+        click.option("--window", type=count, help="Nodes per one-sided window (string 16, elastica 14)."),
+        click.option("--gap", type=count, help="Nodes left out next to the discontinuity (3, 2)."),
+        click.option("--frames", metavar="START:STOP[:STEP]", help="Frames to extract (default all)."),
+        click.option("--time-degree", type=count, help="Degree of the fits in t (2, 4)."),
+        click.option("--time-window", type=count, help="Frames per time window, odd (13, 15)."),
+    ]
+    for option in reversed(options):
+        command = option(command)
+    return command
+
+
+def _settings(degree, window, gap, frames, time_degree, time_window):
+    from .extract import Settings, parse_frames
+
+    return Settings(
+        degree=degree,
+        window=window,
+        gap=gap,
+        frames=parse_frames(frames) if frames is not None else None,
+        time_degree=time_degree,
+        time_window=time_window,
+    )
 
 
 def _parse_expect(values: tuple[str, ...]) -> dict[str, list[float]]:
@@ -93,8 +134,9 @@ def main() -> None:
     """Check jump conditions at moving discontinuities in strings, sheets and elastica.
 
     \b
-    jumpcheck validate PATH...    check jump-state documents (JSON or NPZ)
+    jumpcheck validate PATH...    check jump-state or field documents (JSON or NPZ)
     jumpcheck plot PATH -o FIG    draw supplies and residuals of one document
+    jumpcheck extract FIELDS      one-sided limits with uncertainties from raw fields
     jumpcheck equations [BODY]    the equations and their check ids
     jumpcheck sample NAME         write a built-in exact solution
     jumpcheck schema              the JSON Schema of the input format
@@ -168,14 +210,18 @@ def _check_options(command):
     return command
 
 
-def _check_request(rtol, atol, boost, expect, skip, only, config, no_config):
+def _check_request(rtol, atol, boost, expect, skip, only, config, no_config, **fits):
     from .commands import CheckRequest
 
     if config is not None and no_config:
         raise click.UsageError("--config and --no-config exclude each other")
+    try:
+        extraction = _settings(**fits)
+    except JumpcheckError as err:
+        raise click.UsageError(str(err)) from None
     return CheckRequest(
         rtol=rtol, atol=atol, expect=expect, skip=skip, only=only, boosts=boost,
-        config=config, no_config=no_config,
+        config=config, no_config=no_config, extraction=extraction,
     )
 
 
@@ -198,6 +244,7 @@ def _check_request(rtol, atol, boost, expect, skip, only, config, no_config):
               show_default=True,
               help="Colour the text report (auto: on a terminal, unless NO_COLOR).")
 @_check_options
+@_extraction_options
 def validate(paths, fmt, output, per_sample, jobs, quiet, color, **checks):
     """Check the jump conditions of each PATH (JSON or NPZ; '-' reads JSON from stdin)."""
     from .commands import ValidateRequest, execute_validate
@@ -220,12 +267,47 @@ def validate(paths, fmt, output, per_sample, jobs, quiet, color, **checks):
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False, writable=True),
               help="The figure (.png, .svg or .pdf).")
 @_check_options
+@_extraction_options
 def plot(path, output, **checks):
     """Draw PATH's supplies and each check's scaled residual against its tolerance."""
     from .commands import PlotRequest, execute_plot
 
     request = PlotRequest(path=path, output=output, checks=_check_request(**checks))
     sys.exit(execute_plot(request, sys.stderr))
+
+
+@main.command(epilog=EPILOG_EXTRACT)
+@click.argument("path", type=click.Path(dir_okay=False, allow_dash=True))
+@click.option(
+    "-o", "--output", type=click.Path(dir_okay=False, writable=True),
+    help="Write the jump document here (.json or .npz; default JSON to stdout).",
+)
+@_extraction_options
+def extract(path, output, **fits):
+    """Estimate one-sided limits, with uncertainties, from the field document PATH.
+
+    The result is a jump-state document whose sides carry an 'uncertainty'
+    block, with the settings, the frames used and skipped and the track
+    recorded under 'extraction'.
+    """
+    from .api import extract_path
+    from .writers import tree_to_json, write_tree
+
+    try:
+        tree = extract_path(path, _settings(**fits))
+    except JumpcheckError as err:
+        click.echo(f"jumpcheck: {err}", err=True)
+        sys.exit(EXIT_INPUT)
+    frames = tree["extraction"]["frames"]
+    if output:
+        write_tree(tree, output)
+        click.echo(
+            f"{output}: {frames['used']} samples from {frames['total']} frames "
+            f"({frames['skipped']} of {frames['selected']} selected skipped)",
+            err=True,
+        )
+    else:
+        click.echo(tree_to_json(tree).decode(), nl=False)
 
 
 @main.command()
@@ -247,7 +329,9 @@ def equations(body):
 
 @main.command()
 @click.argument("name", required=False)
-@click.option("-o", "--output", type=click.Path(writable=True), help="File (.json or .npz), or a folder with --all.")
+@click.option(
+    "-o", "--output", type=click.Path(writable=True), help="File (.json or .npz), or a folder with --all."
+)
 @click.option("--list", "list_", is_flag=True, help="List the built-in samples.")
 @click.option("--all", "all_", is_flag=True, help="Write every sample into the folder given by -o.")
 def sample(name, output, list_, all_):

@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 from .config import Config, discover, load
 from .errors import JumpcheckError
@@ -32,6 +32,8 @@ class CheckRequest:
     #: an explicit configuration file; otherwise one is looked for (unless no_config)
     config: str | None = None
     no_config: bool = False
+    #: fit settings for field documents (jumpcheck.extract.Settings; None: the defaults)
+    extraction: Any = None
 
 
 @dataclass(frozen=True)
@@ -77,6 +79,7 @@ def options(request: CheckRequest, config: Config, *, per_sample: bool) -> Optio
         per_sample=per_sample,
         config=config.tolerance,
         config_expect=config.expect,
+        extraction=request.extraction,
     )
 
 

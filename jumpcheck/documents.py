@@ -7,7 +7,7 @@ from typing import Any
 
 from .errors import JumpcheckError
 
-KINDS = ("jump",)
+KINDS = ("jump", "fields")
 
 
 def _field(loc: tuple[Any, ...]) -> str:
@@ -55,6 +55,22 @@ def body_of(tree: dict[str, Any]):
     return BODIES[body]
 
 
+def block_of(tree: dict[str, Any]):
+    """The format (a Block) of a tree: its body's jump document, or its field document."""
+    body = body_of(tree)
+    if tree.get("kind") != "fields":
+        return body.document
+    from .extract import RECIPES
+    from .models.fields import fields_block
+
+    if body.name not in RECIPES:
+        choices = ", ".join(repr(b) for b in RECIPES)
+        raise JumpcheckError(
+            f"field documents of a {body.name} are not supported (only {choices})", field="body"
+        )
+    return fields_block(body.name, body.document.fields["params"].block)
+
+
 def _check_kind(tree: dict[str, Any]) -> None:
     kind = tree.get("kind")
     if kind is None:
@@ -65,14 +81,14 @@ def _check_kind(tree: dict[str, Any]) -> None:
 
 
 def parse(tree: dict[str, Any], source: str | None = None):
-    """Validate a tree as a jump-state document of its ``body`` (an immutable Record)."""
+    """Validate a tree as a jump-state or field document of its ``body`` (an immutable Record)."""
     from .models import validate
 
     try:
         _check_kind(tree)
-        return validate(tree, body_of(tree).document)
+        return validate(tree, block_of(tree))
     except JumpcheckError as err:
-        raise err.with_source(source) if source else err
+        raise (err.with_source(source) if source else err) from None
 
 
 def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
@@ -84,11 +100,11 @@ def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
     try:
         _check_kind(tree)
         try:
-            return pydantic_model(body_of(tree).document).model_validate(tree)
+            return pydantic_model(block_of(tree)).model_validate(tree)
         except ValidationError as err:
             raise from_validation_error(err, source) from None
     except JumpcheckError as err:
-        raise err.with_source(source) if source else err
+        raise (err.with_source(source) if source else err) from None
 
 
 def load(path: str | os.PathLike[str]):

@@ -96,6 +96,8 @@ class SupplyStats:
     defined: np.ndarray | None = None
     #: largest uncertainty (extracted data only)
     uncertainty: Any = None
+    #: per-sample uncertainties (extracted data, with per_sample)
+    uncertainty_values: np.ndarray | None = None
 
     def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -112,6 +114,8 @@ class SupplyStats:
             if self.defined is not None:
                 values = [v if d else None for v, d in zip(values, self.defined.tolist(), strict=True)]
             out["values"] = values
+            if self.uncertainty_values is not None:
+                out["uncertainty_values"] = _plain(self.uncertainty_values)
         return out
 
 
@@ -126,9 +130,13 @@ class InvarianceVerdict:
     W_shift_error: float | None = None
     rotation: list[list[float]] | None = None
     reason: str | None = None
+    #: how many samples were evaluated (the rotation check samples long records)
+    n_samples: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"passed": self.passed, "max_change": dict(self.max_change)}
+        if self.n_samples is not None:
+            out["n_samples"] = self.n_samples
         if self.boosts is not None:
             out["boosts"] = self.boosts
             out["W_shift_error"] = self.W_shift_error
@@ -166,7 +174,7 @@ class CaseReport:
 
     @property
     def status(self) -> str:
-        """fail if a check or invariance failed; else inconclusive if a check is; else pass."""
+        """fail if a check or an invariance failed; else inconclusive if a check was; else pass."""
         failed = any(c.status == "fail" for c in self.checks)
         if failed or not all(v.passed for v in self.invariance.values()):
             return "fail"

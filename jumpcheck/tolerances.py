@@ -18,6 +18,10 @@ RANK_RTOL = 1e-9
 #: input validation of 2×2 tensors: ``|s^12 - s^21| <= SYMMETRY_RTOL · |s|``
 SYMMETRY_RTOL = 1e-9
 
+#: on extracted data, a residual is "within its uncertainty" when ``|r| <= COVERAGE · δ``;
+#: δ is a one-standard-deviation-like estimate, so the band is 3δ
+COVERAGE = 3.0
+
 
 @dataclass(frozen=True)
 class ToleranceLayer:

@@ -125,10 +125,15 @@ def test_exit_code_is_the_worst(statuses, errors, code):
     assert report.exit_code == code
 
 
-def test_exit_code_of_real_batches(tree):
-    assert invoke("validate", f"{tree}/top.json", f"{tree}/b").exit_code == 0
-    assert invoke("validate", f"{tree}/top.json", f"{tree}/a/bad-speed.json", "-j", "2").exit_code == 1
-    assert invoke("validate", f"{tree}/a", "-j", "2").exit_code == 2
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_exit_code_of_real_batches(tree, jobs):
+    """2 > 1 > 3 > 0, with a field document whose noise makes its checks inconclusive."""
+    noisy = SAMPLE_DIR / "fields-string-fold-noisy.npz"
+    assert SAMPLES["fields-string-fold-noisy"].expect == 3
+    assert invoke("validate", f"{tree}/top.json", f"{tree}/b", "-j", jobs).exit_code == 0
+    assert invoke("validate", f"{tree}/top.json", noisy, "-j", jobs).exit_code == 3
+    assert invoke("validate", noisy, f"{tree}/a/bad-speed.json", "-j", jobs).exit_code == 1
+    assert invoke("validate", noisy, f"{tree}/a", "-j", jobs).exit_code == 2
 
 
 def test_worker_count():

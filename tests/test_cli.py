@@ -13,8 +13,10 @@ from click.testing import CliRunner
 from jumpcheck import __version__
 from jumpcheck.cli import _parse_expect, main
 from jumpcheck.exact import SAMPLES
+from jumpcheck.report import worst_exit
 
-from .conftest import ROOT, SAMPLES as SAMPLE_DIR
+from .conftest import ROOT
+from .conftest import SAMPLES as SAMPLE_DIR
 
 
 def invoke(*args, **kw):
@@ -73,7 +75,7 @@ def test_every_shipped_sample_gives_its_expected_exit_code(sample):
 
 def test_batch_exit_code_is_the_worst():
     result = invoke("validate", *(str(SAMPLE_DIR / s.filename) for s in SAMPLES.values()))
-    assert result.exit_code == max(s.expect for s in SAMPLES.values())
+    assert result.exit_code == worst_exit([s.expect for s in SAMPLES.values()])
 
 
 def test_expect_option():

@@ -185,12 +185,12 @@ def test_energy_bracket_is_the_temporal_noether_current():
 
 def test_smooth_form_follows_when_tangent_and_velocity_are_continuous():
     """With X_s- = X_s+, X_t- = X_t+ and one mu, P and E reduce to the smooth forms."""
-    same = {m: p for f in ("X_s", "X_t") for m, p in zip(getattr(MINUS, f), getattr(PLUS, f))}
+    same = {m: p for f in ("X_s", "X_t") for m, p in zip(getattr(MINUS, f), getattr(PLUS, f), strict=True)}
     same[MINUS.mu] = PLUS.mu
     assert (P_SYM - P_SMOOTH_SYM).subs(same).expand() == sp.zeros(3, 1)
     assert sp.expand((E_SYM - E_SMOOTH_SYM).subs(same)) == 0
     # and without continuous velocity they differ (the premise matters)
-    tangent_only = {m: p for m, p in zip(MINUS.X_s, PLUS.X_s)} | {MINUS.mu: PLUS.mu}
+    tangent_only = {m: p for m, p in zip(MINUS.X_s, PLUS.X_s, strict=True)} | {MINUS.mu: PLUS.mu}
     assert sp.expand((E_SYM - E_SMOOTH_SYM).subs(tangent_only)) != 0
 
 
@@ -228,5 +228,5 @@ def test_without_bending_or_rotary_inertia_it_is_a_string(seed):
     got, want = elastica.supplies(), string.supplies()
     for name in ("P", "E", "W", "D"):
         np.testing.assert_array_equal(got[name].value, want[name].value)
-        np.testing.assert_array_equal(got[name].scale, want[name].scale)
+        np.testing.assert_allclose(got[name].scale, want[name].scale, rtol=1e-14)  # scales: to rounding
     np.testing.assert_array_equal(got["R"].value, 0.0)

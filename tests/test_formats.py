@@ -222,7 +222,8 @@ def test_junit_structure_and_counts(batch):
     failing = sum(c["status"] == "fail" for case in report["cases"] for c in case["checks"])
     failing += sum(not v["passed"] for case in report["cases"] for v in case["invariance"].values())
     assert totals["errors"] == 1 and totals["failures"] == failing >= 2
-    assert totals["skipped"] == sum(c["status"] == "n/a" for case in report["cases"] for c in case["checks"])
+    assert totals["skipped"] == sum(  # n/a, and inconclusive (JUnit has no third outcome)
+        c["status"] in ("n/a", "inconclusive") for case in report["cases"] for c in case["checks"])
     for case, suite in zip(report["cases"], suites, strict=False):
         assert suite.get("name") == f"{case['source']}::{case['name']}"
         names = [t.get("name") for t in suite.findall("testcase")]
@@ -278,8 +279,9 @@ def test_github_annotations(batch):
     found, plain = _annotations(result.stdout)
     expected = []
     for case in report["cases"]:
-        expected += [("error", case["source"], f"jumpcheck {c['id']}") for c in case["checks"]
-                     if c["status"] == "fail"]
+        levels = {"fail": "error", "inconclusive": "warning"}
+        expected += [(levels[c["status"]], case["source"], f"jumpcheck {c['id']}")
+                     for c in case["checks"] if c["status"] in levels]
         expected += [("error", case["source"], f"jumpcheck {kind}")
                      for kind, v in case["invariance"].items() if not v["passed"]]
     expected.append(("error", str(batch[1]), "jumpcheck input"))
@@ -292,6 +294,7 @@ def test_github_annotations(batch):
     counts = ", ".join(f"{statuses.count(st)} {st}" for st in dict.fromkeys(statuses))
     assert plain == [f"jumpcheck: {len(SAMPLES) + 1} files: {counts}, 1 unreadable"]
     assert "fail" in counts and "pass" in counts
+    assert ("warning" in {level for level, *_ in found}) == ("inconclusive" in statuses)
 
 
 def test_github_escapes_and_no_file_for_stdin():

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from . import elastica, sheet, string
+from . import elastica, fields, sheet, string
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,8 @@ class Sample:
 
 
 SAMPLES: dict[str, Sample] = {
-    s.name: s for s in (*string._samples(), *sheet._samples(), *elastica._samples())
+    s.name: s
+    for s in (*string._samples(), *sheet._samples(), *elastica._samples(), *fields._samples())
 }
 
 

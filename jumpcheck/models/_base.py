@@ -10,7 +10,7 @@ from collections.abc import Callable
 from typing import Any
 
 from ..errors import JumpcheckError
-from ._spec import Block, Field, array, set_samples
+from ._spec import ARRAY_KINDS, Block, Field, array, set_samples
 
 CHECK_TOLERANCE = Block(
     "CheckTolerance",
@@ -42,6 +42,39 @@ SUPPLIES = Block(
 )
 
 
+def with_uncertainty(block: Block) -> Block:
+    """``block`` with an optional ``uncertainty`` block: δ of each of its array fields.
+
+    Extracted jump states carry these (see :mod:`jumpcheck.extract`); each entry
+    has the shape of its field and is >= 0, and the sample counts are checked
+    with the rest of the document.
+    """
+    delta = Block(
+        f"{block.name}Uncertainty",
+        f"Uncertainty (>= 0, same shape) of each field of {block.name}.",
+        {
+            name: array(f.kind, f"uncertainty of {name}", sign="nonnegative")
+            for name, f in block.fields.items()
+            if f.kind in ARRAY_KINDS
+        },
+    )
+    extra = {"uncertainty": Field("block", "uncertainties of extracted limits", block=delta)}
+    return Block(block.name, block.doc, {**block.fields, **extra}, block.finish)
+
+
+def _uncertainties_have_fields(document: Any, block: Block) -> None:
+    for label, f in block.fields.items():
+        part = getattr(document, label, None)
+        if f.kind != "block" or part is None or getattr(part, "uncertainty", None) is None:
+            continue
+        for name in f.block.fields["uncertainty"].block.fields:
+            if getattr(part.uncertainty, name) is not None and getattr(part, name) is None:
+                raise JumpcheckError(
+                    f"an uncertainty of {label}.{name}, which is not given",
+                    field=f"{label}.uncertainty.{name}",
+                )
+
+
 def document_block(
     body: str,
     doc: str,
@@ -53,6 +86,7 @@ def document_block(
 
     def finish_document(document: Any) -> None:
         set_samples(document, block)
+        _uncertainties_have_fields(document, block)
         declared = getattr(document, "supplies", None)
         if declared is not None:
             for name in ("P", "E", "R"):
@@ -69,6 +103,7 @@ def document_block(
     tail = {
         "supplies": Field("block", "declared supplies", block=SUPPLIES),
         "tolerance": Field("block", "tolerances", block=TOLERANCE),
+        "extraction": Field("info", "how the states were extracted from fields (informational)"),
     }
     block = Block(f"{body.capitalize()}Document", doc, {**common, **fields, **tail}, finish_document)
     return block

@@ -43,6 +43,8 @@ class Field:
     choices: tuple[Any, ...] = ()
     #: for kinds "block" and "map" (the map's values)
     block: Block | None = None
+    #: for kind "grid": the number of axes (a 3-axis grid holds vectors: last axis 2 or 3)
+    ndim: int = 0
 
 
 def array(kind: str, doc: str, *, required: bool = False, sign: str | None = None) -> Field:
@@ -128,9 +130,87 @@ def check_sign(arr: np.ndarray, sign: str | None, path: str, single: bool) -> No
         raise JumpcheckError("must be > 0" if sign == "positive" else "must be >= 0", field=path + where)
 
 
+def grid(ndim: int, doc: str, *, required: bool = False, increasing: bool = False) -> Field:
+    """An array with ``ndim`` axes of its own (no sample axis), e.g. fields on nodes × frames."""
+    return Field("grid", doc, required, sign="increasing" if increasing else None, ndim=ndim)
+
+
+def _numbers(value: Any) -> np.ndarray:
+    """``value`` as a finite float64 array of any shape (messages start with the index path)."""
+    from .._arrays import _locate_non_number
+
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind == "O":
+            raise JumpcheckError("object arrays are not accepted (no pickled data)")
+        if value.dtype.kind not in "fiu":
+            raise JumpcheckError(f"expected numbers, got an array of dtype {value.dtype}")
+        arr = value
+    else:
+        if isinstance(value, (bool, str, dict)) or value is None:
+            raise JumpcheckError(f"expected an array of numbers, got {_kind_name(value)}")
+        try:
+            arr = np.asarray(value)
+        except ValueError:
+            raise JumpcheckError("ragged array (rows of different lengths)") from None
+        if arr.dtype.kind not in "fiu":
+            found = _locate_non_number(value)
+            raise JumpcheckError(found if found else "ragged array (rows of different lengths)")
+    arr = np.asarray(arr, dtype=np.float64)
+    if arr.size == 0:
+        raise JumpcheckError("empty array")
+    finite = np.isfinite(arr)
+    if not finite.all():
+        index = "".join(f"[{i}]" for i in np.argwhere(~finite)[0])
+        raise JumpcheckError(f"{index}: not a finite number")
+    return arr
+
+
+def _grid_value(value: Any, f: Field) -> np.ndarray:
+    arr = _numbers(value)
+    if arr.ndim != f.ndim:
+        shape = "×".join(map(str, arr.shape)) or "a single number"
+        raise JumpcheckError(f"expected an array with {f.ndim} axes, got shape {shape}")
+    if f.ndim == 3 and arr.shape[2] not in (2, 3):
+        raise JumpcheckError(f"a vector needs 2 or 3 components, got {arr.shape[2]}")
+    if f.sign == "increasing":
+        steps = np.diff(arr)
+        if (steps <= 0).any():
+            i = int(np.argmax(steps <= 0)) + 1
+            raise JumpcheckError(
+                f"[{i}]: must be strictly increasing ({arr[i]!r} after {arr[i - 1]!r})"
+            )
+    if f.ndim == 3 and arr.shape[2] == 2:
+        arr = np.concatenate([arr, np.zeros((*arr.shape[:2], 1))], axis=2)
+    return arr
+
+
+def _grid(value: Any, f: Field, path: str) -> np.ndarray:
+    try:
+        return _grid_value(value, f)
+    except JumpcheckError as err:
+        index, sep, rest = err.message.partition(": ")
+        if err.message.startswith("[") and sep:
+            raise JumpcheckError(rest, field=path + index) from None
+        raise JumpcheckError(err.message, field=path) from None
+
+
+def _zero_d(value: Any) -> Any:
+    """A 0-d numeric array (an NPZ member) as the number it holds."""
+    numeric = isinstance(value, (np.ndarray, np.generic)) and value.dtype.kind in "fiu"
+    if numeric and np.ndim(value) == 0:
+        return value.item()
+    return value
+
+
 def _value(value: Any, f: Field, path: str) -> Any:
     if f.kind in ARRAY_KINDS:
         return _array(value, f, path)
+    if f.kind == "grid":
+        return _grid(value, f, path)
+    if f.kind == "info":
+        if not isinstance(value, dict):
+            raise JumpcheckError(f"expected an object, got {_kind_name(value)}", field=path)
+        return value
     if f.kind == "block":
         return validate(value, f.block, path)
     if f.kind == "map":
@@ -151,6 +231,7 @@ def _value(value: Any, f: Field, path: str) -> Any:
             raise JumpcheckError(f"expected a string, got {_kind_name(value)}", field=path)
         return value
     if f.kind == "tol":
+        value = _zero_d(value)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
             raise JumpcheckError(f"expected a number >= 0, got {value!r}", field=path)
         return float(value)
@@ -188,6 +269,22 @@ def walk(obj: Any, block: Block, prefix: str = "") -> Iterator[tuple[str, np.nda
             yield prefix + name, value
         elif f.kind == "block":
             yield from walk(value, f.block, prefix + name + ".")
+
+
+def as_tree(obj: Any, block: Block) -> dict[str, Any]:
+    """A validated block back as a plain tree (fields left at None are left out)."""
+    out: dict[str, Any] = {}
+    for name, f in block.fields.items():
+        value = getattr(obj, name, None)
+        if value is None:
+            continue
+        if f.kind == "block":
+            out[name] = as_tree(value, f.block)
+        elif f.kind == "map":
+            out[name] = {k: as_tree(v, f.block) for k, v in value.items()}
+        else:
+            out[name] = value
+    return out
 
 
 def set_samples(doc: Any, block: Block) -> int:
@@ -233,8 +330,8 @@ def _array_schema(f: Field) -> dict[str, Any]:
 def _annotation(f: Field) -> Any:
     from typing import Annotated, Literal
 
-    from pydantic import PlainValidator, StrictBool, StrictStr, WithJsonSchema
     from pydantic import Field as PydField
+    from pydantic import PlainValidator, StrictBool, StrictStr, WithJsonSchema
     from pydantic_core import PydanticCustomError
 
     if f.kind in ARRAY_KINDS:
@@ -247,6 +344,20 @@ def _annotation(f: Field) -> Any:
                 raise PydanticCustomError("jumpcheck", "{msg}", {"msg": err.located()}) from None
 
         return Annotated[np.ndarray, PlainValidator(check), WithJsonSchema(_array_schema(f))]
+    if f.kind == "grid":
+
+        def check_grid(value: Any, f: Field = f) -> np.ndarray:
+            try:
+                return _grid_value(value, f)
+            except JumpcheckError as err:
+                raise PydanticCustomError("jumpcheck", "{msg}", {"msg": err.located()}) from None
+
+        schema: dict[str, Any] = dict(_NUMBER)
+        for _ in range(f.ndim):
+            schema = {"type": "array", "items": schema, "minItems": 1}
+        return Annotated[np.ndarray, PlainValidator(check_grid), WithJsonSchema(schema)]
+    if f.kind == "info":
+        return dict[str, Any]
     if f.kind == "block":
         return pydantic_model(f.block)
     if f.kind == "map":
@@ -258,7 +369,9 @@ def _annotation(f: Field) -> Any:
     if f.kind == "str":
         return StrictStr
     if f.kind == "tol":
-        return Annotated[float, PydField(ge=0)]
+        from pydantic import BeforeValidator
+
+        return Annotated[float, BeforeValidator(_zero_d), PydField(ge=0)]
     raise AssertionError(f.kind)
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import JumpcheckError
-from ._base import document_block
+from ._base import document_block, with_uncertainty
 from ._spec import Block, Field, array
 from .string import JUMP
 
@@ -12,25 +12,29 @@ PARAMS = Block(
     "Material parameters.",
     {
         "mu": array("scalar", "mass per length (required unless both sides give mu)", sign="positive"),
-        "M": array("scalar", "rotary inertia density (moment of inertia / length)", required=True, sign="nonnegative"),
+        "M": array(
+            "scalar", "rotary inertia density (moment of inertia / length)", required=True, sign="nonnegative"
+        ),
         "B": array("scalar", "bending modulus", required=True, sign="nonnegative"),
     },
 )
 
-SIDE = Block(
-    "ElasticaSide",
-    "One-sided limits at s0 of the midline and its derivatives.",
-    {
-        "X": array("vector", "position", required=True),
-        "X_s": array("vector", "unit tangent dX/ds", required=True),
-        "X_ss": array("vector", "d²X/ds² (curvature vector)", required=True),
-        "X_sss": array("vector", "d³X/ds³", required=True),
-        "X_t": array("vector", "material velocity dX/dt", required=True),
-        "X_ts": array("vector", "d/dt dX/ds: rate of change of the tangent", required=True),
-        "X_tts": array("vector", "d²/dt² dX/ds", required=True),
-        "sigma": array("scalar", "tension (the inextensibility multiplier)", required=True),
-        "mu": array("scalar", "this side's mass per length", sign="positive"),
-    },
+SIDE = with_uncertainty(
+    Block(
+        "ElasticaSide",
+        "One-sided limits at s0 of the midline and its derivatives.",
+        {
+            "X": array("vector", "position", required=True),
+            "X_s": array("vector", "unit tangent dX/ds", required=True),
+            "X_ss": array("vector", "d²X/ds² (curvature vector)", required=True),
+            "X_sss": array("vector", "d³X/ds³", required=True),
+            "X_t": array("vector", "material velocity dX/dt", required=True),
+            "X_ts": array("vector", "d/dt dX/ds: rate of change of the tangent", required=True),
+            "X_tts": array("vector", "d²/dt² dX/ds", required=True),
+            "sigma": array("scalar", "tension (the inextensibility multiplier)", required=True),
+            "mu": array("scalar", "this side's mass per length", sign="positive"),
+        },
+    )
 )
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import JumpcheckError
-from ._base import document_block
+from ._base import document_block, with_uncertainty
 from ._spec import Block, Field, array
 
 PARAMS = Block(
@@ -12,27 +12,31 @@ PARAMS = Block(
     {"mu": array("scalar", "mass per length (required unless both sides give mu)", sign="positive")},
 )
 
-JUMP = Block(
-    "StringJump",
-    "The discontinuity.",
-    {
-        "s0_dot": array("scalar", "ds0/dt: speed of the discontinuity through s", required=True),
-        "t": array("scalar", "time of each sample"),
-        "s0": array("scalar", "material position of the discontinuity"),
-    },
+JUMP = with_uncertainty(
+    Block(
+        "StringJump",
+        "The discontinuity.",
+        {
+            "s0_dot": array("scalar", "ds0/dt: speed of the discontinuity through s", required=True),
+            "t": array("scalar", "time of each sample"),
+            "s0": array("scalar", "material position of the discontinuity"),
+        },
+    )
 )
 
-SIDE = Block(
-    "StringSide",
-    "One-sided limits at s0; a reservoir (pile, heap, spool) needs neither X nor X_s.",
-    {
-        "reservoir": Field("bool", "a pile or heap at rest (Cayley's chain, a table)", default=False),
-        "X": array("vector", "position"),
-        "X_s": array("vector", "unit tangent dX/ds"),
-        "X_t": array("vector", "material velocity (reservoir default 0)"),
-        "sigma": array("scalar", "tension (reservoir default 0)"),
-        "mu": array("scalar", "this side's mass per length", sign="positive"),
-    },
+SIDE = with_uncertainty(
+    Block(
+        "StringSide",
+        "One-sided limits at s0; a reservoir (pile, heap, spool) needs neither X nor X_s.",
+        {
+            "reservoir": Field("bool", "a pile or heap at rest (Cayley's chain, a table)", default=False),
+            "X": array("vector", "position"),
+            "X_s": array("vector", "unit tangent dX/ds"),
+            "X_t": array("vector", "material velocity (reservoir default 0)"),
+            "sigma": array("scalar", "tension (reservoir default 0)"),
+            "mu": array("scalar", "this side's mass per length", sign="positive"),
+        },
+    )
 )
 
 

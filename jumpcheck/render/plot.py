@@ -97,11 +97,13 @@ def _residuals(ax, case: CaseReport, x: np.ndarray) -> list[str]:
     small = case.n_samples <= 50
     notes = []
     tolerances: dict[float, list[str]] = {}
+    lowest = np.inf
     for i, c in enumerate(case.checks):
         if c.values is None:
             notes.append(f"{c.id} {c.status}" + (f" ({c.reason})" if c.reason else ""))
             continue
         values = np.maximum(np.broadcast_to(np.asarray(c.values, dtype=float), x.shape), FLOOR)
+        lowest = min(lowest, float(values.min()))
         style = {"marker": _MARKERS[i % len(_MARKERS)], "markersize": 4} if small else {}
         ax.plot(x, values, _LINES[i % len(_LINES)], label=f"{c.id} ({c.status})", **style)
         if c.status in _STATUS_COLORS and c.worst_sample is not None:
@@ -120,7 +122,8 @@ def _residuals(ax, case: CaseReport, x: np.ndarray) -> list[str]:
         ax.axhline(max(rtol, FLOOR), color="black", linestyle="--", linewidth=1.2,
                    label=f"rtol = {rtol:g}{which}")
     ax.set_yscale("log")
-    ax.set_ylim(bottom=FLOOR / 10)
+    # a decade below the smallest residual or rtol drawn (FLOOR / 10 when some residual is 0)
+    ax.set_ylim(bottom=min(lowest, *(max(r, FLOOR) for r in tolerances), 1.0) / 10)
     ax.set_ylabel(f"|r| / scale  (0 drawn at {FLOOR:g})", fontsize=9)
     ax.set_title(
         "scaled residuals; dashed: rtol (a sample passes when |r|/scale <= rtol + atol/scale)",

@@ -19,13 +19,16 @@ import glob
 import itertools
 import os
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from .engine import Options
 from .errors import JumpcheckError
 from .readers import JSON_SUFFIXES, NPZ_SUFFIXES, STDIN
 from .report import CaseReport, InputError, Report
+
+if TYPE_CHECKING:
+    from concurrent.futures import Future
 
 DOCUMENT_SUFFIXES = JSON_SUFFIXES + NPZ_SUFFIXES
 _GLOB_MAGIC = frozenset("*?[")
@@ -145,6 +148,8 @@ def _run(
         done = next(counter)
         if progress:
             progress(done, total)
+
+    from concurrent.futures import ProcessPoolExecutor  # only parallel runs pay its import
 
     with ProcessPoolExecutor(max_workers=workers) as pool:
         futures: list[Future | None] = []

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -87,6 +86,8 @@ def _read(path: Path) -> dict[str, Any]:
         raise JumpcheckError("no such file", source=label) from None
     except OSError as err:
         raise JumpcheckError(f"cannot read: {err.strerror or err}", source=label) from None
+    import tomllib  # only when there is a configuration to read
+
     try:
         return tomllib.loads(data.decode("utf-8"))
     except UnicodeDecodeError as err:

@@ -19,3 +19,19 @@ def test_lazy_public_api():
     assert jumpcheck.check_many.__module__ == "jumpcheck.api"
     assert jumpcheck.Report.__name__ == "Report"
     assert issubclass(jumpcheck.JumpcheckError, Exception)
+
+
+def test_plain_text_report_does_not_import_rich(tmp_path):
+    """Text to a pipe is drawn without rich (its import is the largest start-up cost)."""
+    code = (
+        "import sys\n"
+        "from jumpcheck.cli import main\n"
+        "try:\n"
+        "    main(['validate', 'samples/string-cayley.json'])\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "sys.stderr.write(str('rich' in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    assert out.stderr.strip() == "False"
+    assert "string-cayley.json — Cayley's chain from a heap (string, 16 samples): PASS" in out.stdout

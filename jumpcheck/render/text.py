@@ -1,7 +1,15 @@
-"""The human-readable report: a rich table of checks per case, supplies, invariance."""
+"""The human-readable report: a table of checks per case, supplies, invariance.
+
+The layout is built once, as lines and tables of (text, style) cells, and
+drawn in one of two ways: with rich when the output is coloured (a terminal,
+or ``--color always``), and as plain aligned text otherwise (pipes, files, CI
+logs), which keeps rich's import off the path where nobody sees colours.
+Data (names, reasons, paths) is never parsed as markup.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import Any, TextIO
 
 from ..report import CaseReport, Report
@@ -11,41 +19,48 @@ from ._common import summary
 
 _STATUS_STYLE = {"pass": "green", "fail": "bold red", "n/a": "dim", "inconclusive": "yellow"}
 
+Cell = tuple[str, str]  # (text, rich style; "" for none)
+Line = list[Cell]
+
+
+@dataclass
+class _Table:
+    columns: list[tuple[str, str]]  # (header, "left" | "right")
+    rows: list[list[Cell]] = field(default_factory=list)
+
+
+Block = Line | _Table
+
 
 class TextRenderer(Renderer):
     """A table per case; with ``quiet``, only the cases that did not pass, their
     failing or inconclusive checks and invariance verdicts, errors and the summary."""
 
     def write(self, report: Report, stream: TextIO, options: RenderOptions) -> None:
-        from rich.console import Console
-
-        console = Console(
-            file=stream,
-            force_terminal=options.color,
-            no_color=not options.color,
-            width=110,
-            highlight=False,
-        )
+        blocks: list[Block] = []
         for case in report.cases:
             if options.quiet and case.status == "pass":
                 continue
-            self._case(console, case, options.quiet)
+            blocks += _case(case, options.quiet)
         for error in report.errors:
-            console.print(f"[bold red]error[/] {error.source}: {error.message}")
-        console.print(summary(report))
+            blocks.append([("error", "bold red"), (f" {error.source}: {error.message}", "")])
+        blocks.append([(summary(report), "")])
+        (_draw_rich if options.color else _draw_plain)(blocks, stream)
 
-    def _case(self, console, case: CaseReport, quiet: bool) -> None:
-        from rich.table import Table
 
-        style = _STATUS_STYLE.get(case.status, "")
-        console.print(
-            f"[bold]{case.source}[/] — {case.name} ({case.body}, {case.n_samples} "
-            f"sample{'s' * (case.n_samples != 1)}): [{style}]{case.status.upper()}[/]"
-        )
-        if case.extraction is not None:
-            console.print(f"  extracted from raw fields: {_extraction_line(case.extraction)}")
-        table = Table(show_edge=False, pad_edge=False, box=None, header_style="bold")
-        for col, justify in (
+def _case(case: CaseReport, quiet: bool) -> list[Block]:
+    samples = f"{case.n_samples} sample{'s' * (case.n_samples != 1)}"
+    out: list[Block] = [
+        [
+            (case.source, "bold"),
+            (f" — {case.name} ({case.body}, {samples}): ", ""),
+            (case.status.upper(), _STATUS_STYLE.get(case.status, "")),
+        ]
+    ]
+    if case.extraction is not None:
+        out.append([(f"  extracted from raw fields: {_extraction_line(case.extraction)}", "")])
+    checks = _Table(
+        [
             ("check", "left"),
             ("equation", "left"),
             ("max residual", "right"),
@@ -53,60 +68,96 @@ class TextRenderer(Renderer):
             ("worst", "right"),
             ("status", "left"),
             ("note", "left"),
-        ):
-            table.add_column(col, justify=justify)
-        for c in case.checks:
-            if quiet and c.status in ("pass", "n/a"):
-                continue
-            status = f"[{_STATUS_STYLE[c.status]}]{c.status}[/]"
-            worst = "" if c.worst_sample is None else str(c.worst_sample)
-            table.add_row(
-                c.id,
-                c.equation or "—",
-                _num(c.max_residual),
-                _num(c.max_scaled_residual),
-                worst,
-                status,
-                f"[dim]{c.reason}[/]" if c.reason else _uncertainty_note(c),
-            )
-        console.print(table)
-        if not quiet:
-            self._supplies(console, case)
-        for kind, v in case.invariance.items():
-            if quiet and v.passed:
-                continue
-            verdict = "[green]invariant[/]" if v.passed else "[bold red]NOT invariant[/]"
-            changes = ", ".join(f"Δ{k} {_num(x)}" for k, x in v.max_change.items())
-            extra = f", W shift error {_num(v.W_shift_error)}" if v.W_shift_error is not None else ""
-            console.print(f"  {kind}: {verdict} (max {changes}{extra})")
-            if v.reason:
-                console.print(f"    [red]{v.reason}[/]")
-        if case.declared and "E_matches" in case.declared:
-            console.print(f"  declared E matches: {case.declared['E_matches']}")
-        console.print()
+        ]
+    )
+    for c in case.checks:
+        if quiet and c.status in ("pass", "n/a"):
+            continue
+        note = c.reason or _uncertainty_note(c)
+        checks.rows.append(
+            [
+                (c.id, ""),
+                (c.equation or "—", ""),
+                (_num(c.max_residual), ""),
+                (_num(c.max_scaled_residual), ""),
+                ("" if c.worst_sample is None else str(c.worst_sample), ""),
+                (c.status, _STATUS_STYLE[c.status]),
+                (note, "dim"),
+            ]
+        )
+    out.append(checks)
+    if not quiet:
+        out.append(_supplies(case))
+    for kind, v in case.invariance.items():
+        if quiet and v.passed:
+            continue
+        changes = ", ".join(f"Δ{k} {_num(x)}" for k, x in v.max_change.items())
+        extra = f", W shift error {_num(v.W_shift_error)}" if v.W_shift_error is not None else ""
+        out.append(
+            [
+                (f"  {kind}: ", ""),
+                ("invariant", "green") if v.passed else ("NOT invariant", "bold red"),
+                (f" (max {changes}{extra})", ""),
+            ]
+        )
+        if v.reason:
+            out.append([(f"    {v.reason}", "red")])
+    if case.declared and "E_matches" in case.declared:
+        out.append([(f"  declared E matches: {case.declared['E_matches']}", "")])
+    out.append([])
+    return out
 
-    @staticmethod
-    def _supplies(console, case: CaseReport) -> None:
-        from rich.table import Table
 
-        supplies = Table(show_edge=False, pad_edge=False, box=None, header_style="bold")
-        for col in ("supply", "mean", "min", "max"):
-            supplies.add_column(col, justify="left" if col == "supply" else "right")
-        for name, s in case.supplies.items():
-            if s.n_defined == 0:
-                supplies.add_row(name, "undefined (zero speed)", "", "")
-                continue
-            mean = _num(s.mean)
-            if s.uncertainty is not None:
-                mean += f" ± {_num(s.uncertainty)}"
-            supplies.add_row(name, mean, _num(s.min), _num(s.max))
-        console.print(supplies)
+def _supplies(case: CaseReport) -> _Table:
+    table = _Table([("supply", "left"), ("mean", "right"), ("min", "right"), ("max", "right")])
+    for name, s in case.supplies.items():
+        if s.n_defined == 0:
+            table.rows.append([(name, ""), ("undefined (zero speed)", ""), ("", ""), ("", "")])
+            continue
+        mean = _num(s.mean)
+        if s.uncertainty is not None:
+            mean += f" ± {_num(s.uncertainty)}"
+        table.rows.append([(name, ""), (mean, ""), (_num(s.min), ""), (_num(s.max), "")])
+    return table
+
+
+def _draw_plain(blocks: list[Block], stream: TextIO) -> None:
+    for block in blocks:
+        if isinstance(block, _Table):
+            texts = [[h for h, _ in block.columns]] + [[t for t, _ in row] for row in block.rows]
+            widths = [max(len(r[i]) for r in texts) for i in range(len(block.columns))]
+            for r in texts:
+                cells = [
+                    t.rjust(w) if justify == "right" else t.ljust(w)
+                    for t, w, (_, justify) in zip(r, widths, block.columns, strict=True)
+                ]
+                stream.write("  ".join(cells).rstrip() + "\n")
+        else:
+            stream.write("".join(t for t, _ in block) + "\n")
+
+
+def _draw_rich(blocks: list[Block], stream: TextIO) -> None:
+    from rich.console import Console
+    from rich.table import Table
+    from rich.text import Text
+
+    console = Console(file=stream, force_terminal=True, width=110, highlight=False)
+    for block in blocks:
+        if isinstance(block, _Table):
+            table = Table(show_edge=False, pad_edge=False, box=None, header_style="bold")
+            for header, justify in block.columns:
+                table.add_column(header, justify=justify)
+            for row in block.rows:
+                table.add_row(*(Text(t, style=s) for t, s in row))
+            console.print(table)
+        else:
+            console.print(Text.assemble(*block) if block else "")
 
 
 def _uncertainty_note(c) -> str:
     if c.max_uncertainty is None:
         return ""
-    return f"[dim]uncertainty δ up to {_num(c.max_uncertainty)}[/]"
+    return f"uncertainty δ up to {_num(c.max_uncertainty)}"
 
 
 def _extraction_line(info: dict[str, Any]) -> str:

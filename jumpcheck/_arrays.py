@@ -56,32 +56,51 @@ def _locate_non_number(value: Any, prefix: str = "") -> str | None:
     return None
 
 
+def numbers(value: Any) -> np.ndarray:
+    """``value`` as a float64 array of any shape: numbers only, not ragged, no pickles.
+
+    Finiteness is checked by the callers (they know which indices to report).
+    """
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind not in "fiu":
+            if value.dtype.kind == "O":
+                raise JumpcheckError("object arrays are not accepted (no pickled data)")
+            raise JumpcheckError(f"expected numbers, got an array of dtype {value.dtype}")
+        return np.asarray(value, dtype=np.float64)
+    if isinstance(value, (bool, str, dict)) or value is None:
+        what = "null" if value is None else type(value).__name__
+        raise JumpcheckError(f"expected a number or an array of numbers, got {what}")
+    try:
+        arr = np.asarray(value)
+    except ValueError:
+        raise JumpcheckError("ragged array (rows of different lengths)") from None
+    if arr.dtype.kind not in "fiu":
+        found = _locate_non_number(value)
+        if found is None:
+            raise JumpcheckError("ragged array (rows of different lengths)")
+        raise JumpcheckError(found.lstrip(": ") if found.startswith(":") else found)
+    return np.asarray(arr, dtype=np.float64)
+
+
+def first_non_finite(arr: np.ndarray) -> tuple[int, ...] | None:
+    """Index of the first NaN or infinity, scanning in passes of SCAN_ROWS rows."""
+    for start in range(0, arr.shape[0], SCAN_ROWS):
+        part = arr[start : start + SCAN_ROWS]
+        finite = np.isfinite(part)
+        if not finite.all():
+            bad = np.argwhere(~finite)[0]
+            return (start + int(bad[0]), *map(int, bad[1:]))
+        release(arr, start + SCAN_ROWS)
+    return None
+
+
 def coerce(value: Any, kind: str) -> np.ndarray:
     """Validate ``value`` as an array of ``kind``; raise JumpcheckError (no field set).
 
     Messages that concern one entry start with its index path, e.g.
     ``[3][1]: not a finite number``.
     """
-    if isinstance(value, np.ndarray):
-        arr = value
-        if arr.dtype.kind not in "fiu":
-            if arr.dtype.kind == "O":
-                raise JumpcheckError("object arrays are not accepted (no pickled data)")
-            raise JumpcheckError(f"expected numbers, got an array of dtype {arr.dtype}")
-    else:
-        if isinstance(value, (bool, str, dict)) or value is None:
-            what = "null" if value is None else type(value).__name__
-            raise JumpcheckError(f"expected a number or an array of numbers, got {what}")
-        try:
-            arr = np.asarray(value)
-        except ValueError:
-            raise JumpcheckError("ragged array (rows of different lengths)") from None
-        if arr.dtype.kind not in "fiu":
-            found = _locate_non_number(value)
-            if found is None:
-                raise JumpcheckError("ragged array (rows of different lengths)")
-            raise JumpcheckError(found.lstrip(": ") if found.startswith(":") else found)
-    arr = np.asarray(arr, dtype=np.float64)
+    arr = numbers(value)
     if arr.size == 0:
         raise JumpcheckError("empty array (no samples)")
     shape_in = arr.shape
@@ -102,25 +121,13 @@ def coerce(value: Any, kind: str) -> np.ndarray:
                 )
         elif have != want:
             raise JumpcheckError(f"{_describe(shape_in)} does not fit a {kind} field {_expect(kind)}")
-    bad = _first_non_finite(arr)
+    bad = first_non_finite(arr)
     if bad is not None:
         index = "".join(f"[{i}]" for i in bad[1 if single else 0 :])
         raise JumpcheckError(f"{index}: not a finite number" if index else "not a finite number")
     if trailing and trailing[-1] is None and arr.shape[-1] == 2:
         arr = np.concatenate([arr, np.zeros((*arr.shape[:-1], 1))], axis=-1)
     return arr
-
-
-def _first_non_finite(arr: np.ndarray) -> tuple[int, ...] | None:
-    """Index of the first NaN or infinity, scanning in passes of SCAN_ROWS rows."""
-    for start in range(0, arr.shape[0], SCAN_ROWS):
-        part = arr[start : start + SCAN_ROWS]
-        finite = np.isfinite(part)
-        if not finite.all():
-            bad = np.argwhere(~finite)[0]
-            return (start + int(bad[0]), *map(int, bad[1:]))
-        release(arr, start + SCAN_ROWS)
-    return None
 
 
 def _expect(kind: str) -> str:

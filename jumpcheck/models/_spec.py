@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .._arrays import TRAILING, coerce
+from .._arrays import TRAILING, coerce, first_non_finite, numbers
 from ..errors import JumpcheckError
 
 ARRAY_KINDS = frozenset(TRAILING)
@@ -137,31 +137,13 @@ def grid(ndim: int, doc: str, *, required: bool = False, increasing: bool = Fals
 
 def _numbers(value: Any) -> np.ndarray:
     """``value`` as a finite float64 array of any shape (messages start with the index path)."""
-    from .._arrays import _locate_non_number
-
-    if isinstance(value, np.ndarray):
-        if value.dtype.kind == "O":
-            raise JumpcheckError("object arrays are not accepted (no pickled data)")
-        if value.dtype.kind not in "fiu":
-            raise JumpcheckError(f"expected numbers, got an array of dtype {value.dtype}")
-        arr = value
-    else:
-        if isinstance(value, (bool, str, dict)) or value is None:
-            raise JumpcheckError(f"expected an array of numbers, got {_kind_name(value)}")
-        try:
-            arr = np.asarray(value)
-        except ValueError:
-            raise JumpcheckError("ragged array (rows of different lengths)") from None
-        if arr.dtype.kind not in "fiu":
-            found = _locate_non_number(value)
-            raise JumpcheckError(found if found else "ragged array (rows of different lengths)")
-    arr = np.asarray(arr, dtype=np.float64)
+    arr = numbers(value)
     if arr.size == 0:
         raise JumpcheckError("empty array")
-    finite = np.isfinite(arr)
-    if not finite.all():
-        index = "".join(f"[{i}]" for i in np.argwhere(~finite)[0])
-        raise JumpcheckError(f"{index}: not a finite number")
+    bad = first_non_finite(arr) if arr.ndim else (None if np.isfinite(arr) else ())
+    if bad is not None:
+        index = "".join(f"[{i}]" for i in bad)
+        raise JumpcheckError(f"{index}: not a finite number" if index else "not a finite number")
     return arr
 
 

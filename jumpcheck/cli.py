@@ -370,12 +370,25 @@ def sample(name, output, list_, all_):
 
 
 @main.command()
+@click.option(
+    "--kind",
+    type=click.Choice(["jump", "fields"]),
+    default="jump",
+    show_default=True,
+    help="Jump-state documents, or raw field documents.",
+)
 @click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True), help="Write the schema here.")
-def schema(output):
-    """Print the JSON Schema of jump-state documents."""
+def schema(kind, output):
+    """Print the JSON Schema of jump-state (or field) documents.
+
+    \b
+    Examples:
+      jumpcheck schema -o schemas/jump.schema.json
+      jumpcheck schema --kind fields -o schemas/fields.schema.json
+    """
     from .schema import schema_json
 
-    text = schema_json()
+    text = schema_json(kind)
     if output:
         from .writers import atomic_write
 

@@ -13,8 +13,22 @@ from .conftest import ROOT
 
 
 def test_schemas_folder_is_in_step_with_the_models():
-    shipped = (ROOT / "schemas" / "jump.schema.json").read_text()
-    assert shipped == schema_json(), "regenerate: jumpcheck schema -o schemas/jump.schema.json"
+    from jumpcheck.schema import KINDS
+
+    for kind, (name, _) in KINDS.items():
+        shipped = (ROOT / "schemas" / name).read_text()
+        assert shipped == schema_json(kind), f"regenerate: jumpcheck schema --kind {kind} -o schemas/{name}"
+    assert {p.name for p in (ROOT / "schemas").iterdir()} == {name for name, _ in KINDS.values()}
+
+
+def test_field_schema_describes_the_grid_and_its_bodies():
+    from jumpcheck.schema import document_schema
+
+    schema = document_schema("fields")
+    text = json.dumps(schema)
+    for name in ("s_sigma", "track", "reservoir", "StringFieldsDocument", "ElasticaFieldsDocument"):
+        assert name in text
+    assert "SheetFieldsDocument" not in text  # no extraction for sheets
 
 
 def test_schema_command_prints_it():

@@ -28,6 +28,7 @@ solve the bulk equations: only the one-sided limits enter the jump conditions.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any
 
@@ -80,7 +81,7 @@ def _quadratic(t: np.ndarray, s_mid: float, rate: float, accel: float):
     return s_mid + rate * t + 0.5 * accel * t**2, rate + accel * t, accel + 0 * t
 
 
-class Motion:
+class Motion(ABC):
     """An exact motion: ``s0(t)`` and each side's fields at (ell, t) (same shapes)."""
 
     name: str
@@ -93,13 +94,13 @@ class Motion:
     def params(self) -> dict[str, float]:
         return {"mu": MU}
 
+    @abstractmethod
     def s0(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(s0, s0_dot, s0_ddot) at times t."""
-        raise NotImplementedError
 
+    @abstractmethod
     def side(self, label: str, ell: np.ndarray, t: np.ndarray) -> dict[str, np.ndarray]:
         """Every field of side ``label`` (X, X_s, X_t, sigma, ...) at ``ell = s - s0(t)``."""
-        raise NotImplementedError
 
     def supplies(self, t: np.ndarray) -> dict[str, Any]:
         """The supplies the motion implies at times t (declared in its field documents)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TextIO
 
@@ -21,7 +22,7 @@ class RenderOptions:
     quiet: bool = False
 
 
-class Renderer:
+class Renderer(ABC):
     """A format. Subclasses implement :meth:`write`, which streams into a text file.
 
     Streaming lets ``-o FILE`` go straight into the temporary file that
@@ -32,8 +33,9 @@ class Renderer:
     #: whether the format shows per-sample values (the engine then keeps them)
     needs_per_sample: bool = False
 
+    @abstractmethod
     def write(self, report: Report, stream: TextIO, options: RenderOptions) -> None:
-        raise NotImplementedError
+        """Write the report of this format into ``stream``."""
 
     def render(
         self, report: Report, *, per_sample: bool = False, color: bool = False, quiet: bool = False

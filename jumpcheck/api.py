@@ -46,7 +46,8 @@ def extract_document(
 ) -> dict[str, Any]:
     """The jump-state tree extracted from a validated field document (uncertainties included)."""
     try:
-        result = extract(document, settings)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            result = extract(document, settings)
     except JumpcheckError as err:
         raise err.with_source(source) from None
     result.tree["extraction"]["source"] = source

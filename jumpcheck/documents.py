@@ -5,6 +5,8 @@ from __future__ import annotations
 import os
 from typing import Any
 
+import numpy as np
+
 from .errors import JumpcheckError
 
 KINDS = ("jump", "fields")
@@ -49,7 +51,7 @@ def body_of(tree: dict[str, Any]):
     body = tree.get("body")
     if body is None:
         raise JumpcheckError("required field is missing", field="body")
-    if body not in BODIES:
+    if not isinstance(body, str) or body not in BODIES:
         choices = ", ".join(repr(b) for b in BODIES)
         raise JumpcheckError(f"unknown body {body!r} (expected one of {choices})", field="body")
     return BODIES[body]
@@ -75,7 +77,7 @@ def _check_kind(tree: dict[str, Any]) -> None:
     kind = tree.get("kind")
     if kind is None:
         raise JumpcheckError("required field is missing", field="kind")
-    if kind not in KINDS:
+    if not isinstance(kind, str) or kind not in KINDS:
         choices = ", ".join(repr(k) for k in KINDS)
         raise JumpcheckError(f"unknown kind {kind!r} (expected one of {choices})", field="kind")
 
@@ -86,7 +88,8 @@ def parse(tree: dict[str, Any], source: str | None = None):
 
     try:
         _check_kind(tree)
-        return validate(tree, block_of(tree))
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow: a failed check, not a warning
+            return validate(tree, block_of(tree))
     except JumpcheckError as err:
         raise (err.with_source(source) if source else err) from None
 

@@ -26,6 +26,7 @@ from .tolerances import COVERAGE, ToleranceLayer, Tolerances
 from .uncertainty import Propagation
 
 _BLOCK = 1024
+_OVERFLOW = "the residual is not finite: the inputs overflow float64"
 _SUPPLY_ORDER = ["P", "R", "E", "W", "D", "G", "F_ext"]
 DEFAULT_CHUNK = 16 * _BLOCK
 
@@ -68,6 +69,7 @@ class _CheckAccumulator:
         self.worst = 0
         self.max_u: float | None = None
         self.inconclusive = False
+        self.nonfinite = False
         self.values: list[np.ndarray] | None = [] if keep else None
 
     def ratios(
@@ -88,6 +90,12 @@ class _CheckAccumulator:
             np.maximum(r, rc, out=r)
             np.maximum(scaled, np.divide(rc, sc, out=np.zeros(n), where=sc > 0), out=scaled)
             q = np.divide(rc, bound, out=np.where(rc > 0, np.inf, 0.0), where=bound > 0)
+            # an overflowed residual or scale (inputs too large for float64) fails, never passes
+            finite = np.isfinite(rc) & np.isfinite(sc)
+            if not finite.all():
+                self.nonfinite = True
+                q = np.where(finite, q, np.inf)
+                r = np.where(np.isfinite(r), r, np.inf)
             np.maximum(ratio, q, out=ratio)
         return r, scaled, ratio
 
@@ -124,7 +132,7 @@ class _CheckAccumulator:
             max_residual=self.max_r,
             max_scaled_residual=self.max_scaled,
             worst_sample=self.worst,
-            reason=reason,
+            reason=reason or (_OVERFLOW if self.nonfinite else None),
             max_uncertainty=self.max_u,
             values=np.concatenate(self.values) if self.values else None,
         )
@@ -274,7 +282,18 @@ def _chunks(n: int, size: int) -> Iterable[tuple[int, int]]:
 def evaluate_case(
     body: type[Body], document, *, source: str, options: Options, name: str | None = None
 ) -> CaseReport:
-    """Check one validated document of ``body``; return its :class:`CaseReport`."""
+    """Check one validated document of ``body``; return its :class:`CaseReport`.
+
+    Inputs that overflow float64 give non-finite residuals, which fail their
+    checks with a reason; numpy's warnings about them are not printed.
+    """
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        return _evaluate_case(body, document, source=source, options=options, name=name)
+
+
+def _evaluate_case(
+    body: type[Body], document, *, source: str, options: Options, name: str | None = None
+) -> CaseReport:
     state = body.state(document)
     n = document.n_samples
     tolerances = Tolerances(

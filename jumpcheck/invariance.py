@@ -70,6 +70,9 @@ class _Comparison:
     def compare(self, name: str, change: np.ndarray, scale: np.ndarray) -> None:
         bound = self.atol + self.rtol * scale
         ratio = np.divide(change, bound, out=np.where(change > 0, np.inf, 0.0), where=bound > 0)
+        # a change that overflowed float64 is not invariance
+        ratio = np.where(np.isfinite(change) & np.isfinite(bound), ratio, np.inf)
+        change = np.where(np.isfinite(change), change, np.inf)
         self.max_change[name] = max(self.max_change[name], float(change.max()))
         self.worst[name] = max(self.worst[name], float(ratio.max()))
 

@@ -119,3 +119,14 @@ def test_extra_boosts_are_reported():
     assert gal.passed
     v = max(np.linalg.norm(b) for b in gal.boosts[:3])
     assert v == pytest.approx(np.abs(exact.cayley()["jump"]["s0_dot"]).max())
+
+
+def test_overflowing_inputs_fail_instead_of_passing():
+    """Finite inputs whose products overflow float64 fail their checks, with a reason."""
+    tree = string_tree(**{"plus.sigma": 1e300, "plus.X_t": [[1e300, 0, 0], [0, 1e300, 0]]})
+    case = jumpcheck.check(tree, expect={"P": 0, "E": 0}).cases[0]
+    energy = case.check("energy")
+    assert energy.status == "fail"
+    assert "overflow" in energy.reason
+    assert not case.passed
+    assert jumpcheck.check(tree, expect={"P": 0, "E": 0}).exit_code == 1

@@ -44,17 +44,22 @@ def from_validation_error(err, source: str | None) -> JumpcheckError:
     return JumpcheckError(message, source=source, field=field or None)
 
 
+def _named(tree: dict[str, Any], key: str, choices) -> str:
+    """The value of ``tree[key]``, which must be one of ``choices`` (a string)."""
+    value = tree.get(key)
+    if value is None:
+        raise JumpcheckError("required field is missing", field=key)
+    if not isinstance(value, str) or value not in choices:
+        names = ", ".join(repr(c) for c in choices)
+        raise JumpcheckError(f"unknown {key} {value!r} (expected one of {names})", field=key)
+    return value
+
+
 def body_of(tree: dict[str, Any]):
     """The body class named by a tree's ``body`` field."""
     from .bodies import BODIES
 
-    body = tree.get("body")
-    if body is None:
-        raise JumpcheckError("required field is missing", field="body")
-    if not isinstance(body, str) or body not in BODIES:
-        choices = ", ".join(repr(b) for b in BODIES)
-        raise JumpcheckError(f"unknown body {body!r} (expected one of {choices})", field="body")
-    return BODIES[body]
+    return BODIES[_named(tree, "body", BODIES)]
 
 
 def block_of(tree: dict[str, Any]):
@@ -74,12 +79,7 @@ def block_of(tree: dict[str, Any]):
 
 
 def _check_kind(tree: dict[str, Any]) -> None:
-    kind = tree.get("kind")
-    if kind is None:
-        raise JumpcheckError("required field is missing", field="kind")
-    if not isinstance(kind, str) or kind not in KINDS:
-        choices = ", ".join(repr(k) for k in KINDS)
-        raise JumpcheckError(f"unknown kind {kind!r} (expected one of {choices})", field="kind")
+    _named(tree, "kind", KINDS)
 
 
 def parse(tree: dict[str, Any], source: str | None = None):

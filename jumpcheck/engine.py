@@ -21,7 +21,7 @@ from .bodies._base import release, rows, take
 from .extract import Settings as ExtractSettings
 from .kernels._jump import Jump, deviation, magnitude
 from .kernels.supplies import release_rate
-from .report import CaseReport, CheckVerdict, SupplyStats
+from .report import CaseReport, CheckVerdict, SupplyStats, plain
 from .tolerances import COVERAGE, ToleranceLayer, Tolerances
 from .uncertainty import Propagation
 
@@ -401,7 +401,7 @@ def _evaluate_case(
             "rotation": rotation.verdict(),
         },
         declared=declared_report,
-        extraction=_plain(getattr(document, "extraction", None)),
+        extraction=plain(getattr(document, "extraction", None)),
         coordinate=_coordinate(document),
         totals=line.totals() if line is not None else None,
     )
@@ -424,17 +424,6 @@ def _negated(name: str, s: SupplyStats) -> SupplyStats:
 
 def _not_applicable(info, acc: _CheckAccumulator, reason: str) -> CheckVerdict:
     return CheckVerdict(info.id, info.equation, "n/a", acc.rtol, acc.atol, reason=reason)
-
-
-def _plain(value: Any) -> Any:
-    """A JSON-ready copy (arrays -> lists), e.g. of an extraction record read from NPZ."""
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, (np.ndarray, np.generic)):
-        return value.tolist()
-    return value
 
 
 def _stem(source: str) -> str:

@@ -26,7 +26,12 @@ def worst_exit(codes: list[int]) -> int:
     return max(codes, key=_SEVERITY.__getitem__, default=EXIT_OK)
 
 
-def _plain(value: Any) -> Any:
+def plain(value: Any) -> Any:
+    """A JSON-ready copy: arrays and numpy scalars become lists and numbers, recursively."""
+    if isinstance(value, dict):
+        return {k: plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
@@ -78,7 +83,7 @@ class CheckVerdict:
         if self.max_uncertainty is not None:
             out["max_uncertainty"] = self.max_uncertainty
         if per_sample and self.values is not None:
-            out["values"] = _plain(self.values)
+            out["values"] = plain(self.values)
         return out
 
 
@@ -101,21 +106,21 @@ class SupplyStats:
 
     def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
         out: dict[str, Any] = {
-            "mean": _plain(self.mean),
-            "min": _plain(self.min),
-            "max": _plain(self.max),
+            "mean": plain(self.mean),
+            "min": plain(self.min),
+            "max": plain(self.max),
         }
         if self.defined is not None:
             out["n_defined"] = self.n_defined
         if self.uncertainty is not None:
-            out["uncertainty"] = _plain(self.uncertainty)
+            out["uncertainty"] = plain(self.uncertainty)
         if per_sample and self.values is not None:
             values = self.values.tolist()
             if self.defined is not None:
                 values = [v if d else None for v, d in zip(values, self.defined.tolist(), strict=True)]
             out["values"] = values
             if self.uncertainty_values is not None:
-                out["uncertainty_values"] = _plain(self.uncertainty_values)
+                out["uncertainty_values"] = plain(self.uncertainty_values)
         return out
 
 
@@ -210,7 +215,7 @@ class CaseReport:
         if self.extraction is not None:
             out["extraction"] = self.extraction
         if self.totals is not None:
-            out["totals"] = {k: _plain(v) for k, v in self.totals.items()}
+            out["totals"] = {k: plain(v) for k, v in self.totals.items()}
         return out
 
 

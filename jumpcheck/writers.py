@@ -15,6 +15,8 @@ from typing import IO, Any
 
 import numpy as np
 
+from .report import plain
+
 
 @contextmanager
 def atomic_open(path: str | os.PathLike[str], *, text: bool = True) -> Iterator[IO[Any]]:
@@ -46,21 +48,11 @@ def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
         handle.write(data)
 
 
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
-
-
 def tree_to_json(tree: dict[str, Any]) -> bytes:
     """A tree as indented JSON (numbers in full precision)."""
     import orjson
 
-    return orjson.dumps(_jsonable(tree), option=orjson.OPT_INDENT_2) + b"\n"
+    return orjson.dumps(plain(tree), option=orjson.OPT_INDENT_2) + b"\n"
 
 
 def _flatten(tree: dict[str, Any], prefix: str = "") -> Iterator[tuple[str, np.ndarray]]:

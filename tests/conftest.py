@@ -22,6 +22,15 @@ def string_tree(**overrides):
         "plus": {"X": [0, 0, 0], "X_s": [[1, 0, 0], [0, 1, 0]], "X_t": [[2, 0, 0], [0, 2, 0]], "sigma": 4.0},
         "minus": {"X": [0, 0, 0], "X_s": [0, 0, 1], "X_t": [0, 0, 2], "sigma": 4.0},
     }
+    return edited(tree, **overrides)
+
+
+#: an override value that removes the key
+DELETE = object()
+
+
+def edited(tree, **overrides):
+    """A deep copy of ``tree`` with ``{"plus.X_s": value}`` overrides (DELETE removes a key)."""
     tree = copy.deepcopy(tree)
     for path, value in overrides.items():
         node = tree
@@ -33,9 +42,6 @@ def string_tree(**overrides):
         else:
             node[leaf] = value
     return tree
-
-
-DELETE = object()
 
 
 @pytest.fixture

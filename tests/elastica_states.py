@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 
 import numpy as np
 
 from jumpcheck.bodies.elastica import ElasticaSide, ElasticaState
+
+from .conftest import edited
 
 VECTORS = ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts")
 #: fields that change sign when the orientation of s is reversed
@@ -73,19 +74,6 @@ ADHESION = {
     "supplies": {"P": [0.5, 0], "R": [0, 1.0], "E": [0.075, -0.075]},
 }
 
-DELETE = object()
-
-
 def adhesion_tree(**overrides):
     """A copy of ADHESION with ``{"plus.X_sss": value}`` overrides (DELETE removes a key)."""
-    tree = copy.deepcopy(ADHESION)
-    for path, value in overrides.items():
-        node = tree
-        *parents, leaf = path.split(".")
-        for part in parents:
-            node = node[part]
-        if value is DELETE:
-            del node[leaf]
-        else:
-            node[leaf] = value
-    return tree
+    return edited(ADHESION, **overrides)

@@ -9,7 +9,8 @@ import jumpcheck
 from jumpcheck.documents import parse
 from jumpcheck.errors import JumpcheckError
 
-from .elastica_states import DELETE, adhesion_tree
+from .conftest import DELETE
+from .elastica_states import adhesion_tree
 
 
 def _error(tree) -> JumpcheckError:

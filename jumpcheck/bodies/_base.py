@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 from abc import ABC, abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any, ClassVar
 
 import numpy as np
@@ -40,6 +40,16 @@ def _map(obj: Any, fn: Callable[[dataclasses.Field, np.ndarray], np.ndarray]) ->
         elif dataclasses.is_dataclass(value):
             changes[f.name] = _map(value, fn)
     return dataclasses.replace(obj, **changes)
+
+
+def _arrays(obj: Any) -> Iterator[tuple[dataclasses.Field, np.ndarray]]:
+    """Every (field, array) of a state, its sides included."""
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if isinstance(value, np.ndarray):
+            yield f, value
+        elif dataclasses.is_dataclass(value):
+            yield from _arrays(value)
 
 
 def rows(a: np.ndarray, start: int, stop: int) -> np.ndarray:
@@ -72,11 +82,8 @@ def release(state: Any, stop: int) -> None:
     """Let the memory-mapped arrays of a state drop their rows before ``stop``."""
     from .._memory import release as release_rows
 
-    def drop(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
+    for _, a in _arrays(state):
         release_rows(a, stop)
-        return a
-
-    _map(state, drop)
 
 
 def rotate(state: Any, Q: np.ndarray) -> Any:
@@ -86,15 +93,7 @@ def rotate(state: Any, Q: np.ndarray) -> Any:
 
 def velocities(state: Any) -> list[np.ndarray]:
     """Every velocity-role array (``X_t`` of each side) of a state."""
-    found: list[np.ndarray] = []
-
-    def collect(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
-        if f.metadata.get("role") == "velocity":
-            found.append(a)
-        return a
-
-    _map(state, collect)
-    return found
+    return [a for f, a in _arrays(state) if f.metadata.get("role") == "velocity"]
 
 
 def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:

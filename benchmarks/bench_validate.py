@@ -44,8 +44,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import jumpcheck  # noqa: E402
+from jumpcheck.containers.json import dumps as tree_to_json  # noqa: E402
 from jumpcheck.documents import parse  # noqa: E402
-from jumpcheck.writers import tree_to_json, write_tree  # noqa: E402
+from jumpcheck.writers import write_tree  # noqa: E402
 
 PY = sys.executable
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}

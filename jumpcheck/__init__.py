@@ -12,9 +12,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from ._version import __version__
 from .errors import JumpcheckError
-
-__version__ = "0.1.0"
 
 __all__ = ["JumpcheckError", "Report", "__version__", "check", "check_many", "load"]
 

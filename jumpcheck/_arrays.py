@@ -40,11 +40,11 @@ def _describe(shape: tuple[int, ...]) -> str:
     return "a single number" if shape == () else "shape " + "×".join(map(str, shape))
 
 
-def _locate_non_number(value: Any, prefix: str = "") -> str | None:
-    """Path (``[3][1]``) and description of the first entry that is not a number."""
+def _locate_non_number(value: Any, index: tuple[int, ...] = ()) -> JumpcheckError | None:
+    """The error for the first entry that is not a number (with its index), or None."""
     if isinstance(value, (list, tuple)):
         for i, item in enumerate(value):
-            found = _locate_non_number(item, f"{prefix}[{i}]")
+            found = _locate_non_number(item, (*index, i))
             if found:
                 return found
         return None
@@ -52,7 +52,7 @@ def _locate_non_number(value: Any, prefix: str = "") -> str | None:
         shown = "null" if value is None else repr(value)
         if len(shown) > 40:
             shown = shown[:37] + "..."
-        return f"{prefix}: expected a number, got {shown}"
+        return JumpcheckError(f"expected a number, got {shown}", index=index)
     return None
 
 
@@ -75,10 +75,7 @@ def numbers(value: Any) -> np.ndarray:
     except ValueError:
         raise JumpcheckError("ragged array (rows of different lengths)") from None
     if arr.dtype.kind not in "fiu":
-        found = _locate_non_number(value)
-        if found is None:
-            raise JumpcheckError("ragged array (rows of different lengths)")
-        raise JumpcheckError(found.lstrip(": ") if found.startswith(":") else found)
+        raise _locate_non_number(value) or JumpcheckError("ragged array (rows of different lengths)")
     return np.asarray(arr, dtype=np.float64)
 
 
@@ -97,8 +94,8 @@ def first_non_finite(arr: np.ndarray) -> tuple[int, ...] | None:
 def coerce(value: Any, kind: str) -> np.ndarray:
     """Validate ``value`` as an array of ``kind``; raise JumpcheckError (no field set).
 
-    Messages that concern one entry start with its index path, e.g.
-    ``[3][1]: not a finite number``.
+    An error that concerns one entry carries its index, e.g. ``(3, 1)`` for
+    ``not a finite number`` (the caller adds the field).
     """
     arr = numbers(value)
     if arr.size == 0:
@@ -123,8 +120,7 @@ def coerce(value: Any, kind: str) -> np.ndarray:
             raise JumpcheckError(f"{_describe(shape_in)} does not fit a {kind} field {_expect(kind)}")
     bad = first_non_finite(arr)
     if bad is not None:
-        index = "".join(f"[{i}]" for i in bad[1 if single else 0 :])
-        raise JumpcheckError(f"{index}: not a finite number" if index else "not a finite number")
+        raise JumpcheckError("not a finite number", index=bad[1 if single else 0 :])
     if trailing and trailing[-1] is None and arr.shape[-1] == 2:
         arr = np.concatenate([arr, np.zeros((*arr.shape[:-1], 1))], axis=-1)
     return arr

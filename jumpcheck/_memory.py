@@ -19,9 +19,9 @@ _PAGE = mmap.PAGESIZE
 
 def _mapping(arr: np.ndarray) -> np.memmap | None:
     base = arr
-    while base is not None and not isinstance(base, np.memmap):
+    while isinstance(base, np.ndarray) and not isinstance(base, np.memmap):
         base = base.base
-    if base is None or getattr(base, "_mmap", None) is None:
+    if not isinstance(base, np.memmap) or getattr(base, "_mmap", None) is None:
         return None
     return base
 

@@ -6,91 +6,28 @@ import os
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
-import numpy as np
-
-from .documents import body_of, load, parse
-from .engine import DEFAULT_CHUNK, Options, evaluate_case
-from .errors import JumpcheckError
-from .extract import Settings as ExtractSettings
-from .extract import extract
-from .models.fields import is_fields
+from .batch import check_batch
+from .bodies import all_check_ids, all_supplies
+from .documents import Loader
+from .engine import DEFAULT_CHUNK, Options, check_document
+from .quantities import check_ids, declarable, parse_boosts, parse_declarations
 from .report import Report
 from .tolerances import ToleranceLayer
 
 Source = str | os.PathLike[str] | Mapping[str, Any] | Any
 
-
-def _document(item: Source, settings: ExtractSettings | None = None) -> tuple[Any, str]:
-    """(validated jump document, source label) of a path, a tree or a document.
-
-    A field document is extracted on the fly (with ``settings``); the jump
-    document then carries the extraction record, which the report shows.
-    """
-    if isinstance(item, (str, os.PathLike)):
-        doc, source = load(item), os.fspath(item)
-    elif isinstance(item, Mapping):
-        doc, source = parse(dict(item), "<document>"), "<document>"
-    elif hasattr(item, "model_dump"):  # an instance of a generated pydantic model
-        doc, source = parse(item.model_dump(exclude_none=True), "<document>"), "<document>"
-    else:
-        doc, source = item, "<document>"
-    if is_fields(doc):
-        tree = extract_document(doc, source, settings)
-        tree["extraction"]["on_the_fly"] = True
-        doc = parse(tree, source)
-    return doc, source
-
-
-def extract_document(
-    document, source: str, settings: ExtractSettings | None = None
-) -> dict[str, Any]:
-    """The jump-state tree extracted from a validated field document (uncertainties included)."""
-    try:
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            result = extract(document, settings)
-    except JumpcheckError as err:
-        raise err.with_source(source) from None
-    result.tree["extraction"]["source"] = source
-    return result.tree
-
-
-def extract_path(
-    path: str | os.PathLike[str], settings: ExtractSettings | None = None
-) -> dict[str, Any]:
-    """Read the field document at ``path`` and return its extracted jump-state tree."""
-    source = os.fspath(path)
-    doc = load(source)
-    if not is_fields(doc):
-        raise JumpcheckError(
-            f"expected a field document (kind 'fields'), got kind {doc.kind!r}",
-            source=source,
-            field="kind",
-        )
-    return extract_document(doc, source, settings)
-
-
-def _expect(expect: Mapping[str, Any] | None) -> dict[str, np.ndarray]:
-    from ._arrays import coerce
-
-    out = {}
-    for name, value in (expect or {}).items():
-        kind = "scalar" if name == "E" else "vector"
-        if name not in ("P", "E", "R"):
-            raise JumpcheckError(f"unknown supply {name!r} (expected P, E or R)", field="expect")
-        value = np.asarray(value, dtype=float)
-        if kind == "vector" and value.size == 1:
-            value = np.full(3, value.item())  # P=0: every component
-        if kind == "scalar" and value.size == 1:
-            value = value.reshape(())
-        out[name] = coerce(value, kind)
-    return out
+#: the verdicts beside the bodies' checks that --skip, --only and tolerances may name
+INVARIANCE_CHECKS = ("galilean", "rotation")
 
 
 def known_check_ids() -> set[str]:
     """Every check id of every body, and the invariance verdicts (``galilean``, ``rotation``)."""
-    from .bodies import all_check_ids
+    return all_check_ids() | set(INVARIANCE_CHECKS)
 
-    return all_check_ids() | {"galilean", "rotation"}
+
+def declarable_supplies() -> dict:
+    """Every supply a document or the command line may declare, by name (any body's)."""
+    return declarable(all_supplies())
 
 
 def make_options(
@@ -98,59 +35,55 @@ def make_options(
     rtol: float | None = None,
     atol: float | None = None,
     check_tolerances: Mapping[str, tuple[float | None, float | None]] | None = None,
-    expect: Mapping[str, Any] | None = None,
+    expect: Mapping[str, Any] | Iterable[str] | None = None,
     skip: Iterable[str] = (),
     only: Iterable[str] = (),
-    boosts: Iterable[Iterable[float]] = (),
+    boosts: Iterable[Any] = (),
     per_sample: bool = False,
     chunk_size: int = DEFAULT_CHUNK,
     config: ToleranceLayer | None = None,
     config_expect: Mapping[str, Any] | None = None,
-    extraction: ExtractSettings | None = None,
 ) -> Options:
     """Options from keyword arguments (as :func:`check` takes them).
 
     ``rtol``, ``atol``, ``check_tolerances`` and ``expect`` are the command
     line's layer, above a file's own ``tolerance`` block and ``supplies``;
     ``config`` and ``config_expect`` are the configuration's, below them.
+    ``expect`` is a mapping (``{"P": 0, "E": 0.5}``) or the command line's
+    ``NAME=V,...`` texts.
     """
+    skip, only = tuple(skip), tuple(only)
     named = (*skip, *only, *(check_tolerances or {}))
-    known = known_check_ids() if named else set()  # importing every body only when needed
-    for check_id in named:
-        if check_id not in known:
-            raise JumpcheckError(
-                f"unknown check id {check_id!r} (known: {', '.join(sorted(known))})"
-            )
+    if named:  # every body is imported only when check ids need validating
+        known = known_check_ids()
+        check_ids(skip, known, field="skip")
+        check_ids(only, known, field="only")
+        check_ids(check_tolerances or {}, known, field="check_tolerances")
+    supplies = declarable_supplies() if (expect or config_expect) else {}
     return Options(
         cli_tolerance=ToleranceLayer(rtol, atol, dict(check_tolerances or {})),
         config_tolerance=config or ToleranceLayer(),
-        expect=_expect(expect),
-        config_expect=_expect(config_expect),
+        expect=parse_declarations(expect, supplies) if expect else {},
+        config_expect=parse_declarations(config_expect, supplies) if config_expect else {},
         skip=frozenset(skip),
         only=frozenset(only),
-        boosts=tuple(tuple(float(c) for c in b) for b in boosts),
+        boosts=parse_boosts(boosts),
         per_sample=per_sample,
         chunk_size=chunk_size,
-        extraction=extraction,
     )
 
 
-def check_document(document, source: str, options: Options):
-    """The CaseReport of one validated document."""
-    return evaluate_case(body_of({"body": document.body}), document, source=source, options=options)
-
-
-def check(document: Source, **kwargs: Any) -> Report:
+def check(document: Source, *, extraction: Any = None, **kwargs: Any) -> Report:
     """Check one document (a path, a parsed tree or a document model) and return its Report.
 
     Keyword arguments are those of :func:`make_options`: ``rtol``, ``atol``,
     ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0, "E": 0}),
-    ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``,
+    ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``; and
     ``extraction`` (:class:`jumpcheck.extract.Settings`, for field documents).
     Bad input raises :class:`~jumpcheck.errors.JumpcheckError`.
     """
     options = make_options(**kwargs)
-    doc, source = _document(document, options.extraction)
+    doc, source = Loader(extraction)(document)
     return Report(cases=[check_document(doc, source, options)])
 
 
@@ -159,9 +92,10 @@ def check_many(
     *,
     jobs: int = 1,
     progress: Callable[[int, int], None] | None = None,
+    extraction: Any = None,
     **kwargs: Any,
 ) -> Report:
-    """Check a batch: files, directories (every ``*.json``/``*.npz`` below) and glob patterns.
+    """Check a batch: files, directories (every document below) and glob patterns.
 
     Arguments keep their order, each one's files are sorted, duplicates are
     checked once. A file that cannot be read, or a directory or pattern that
@@ -171,8 +105,6 @@ def check_many(
     Other keyword arguments are those of :func:`check`. No configuration file
     is read: that is the command line's business (see :mod:`jumpcheck.config`).
     """
-    from .batch import check_batch
-
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
-    return check_batch(paths, make_options(**kwargs), jobs=jobs, progress=progress)
+    return check_batch(paths, make_options(**kwargs), Loader(extraction), jobs=jobs, progress=progress)

@@ -1,10 +1,10 @@
 """Batches: expand PATH arguments into files, check them serially or in worker processes.
 
-A PATH may be a file (checked whatever its name), ``-`` (JSON on standard
-input), a directory (every ``*.json`` and ``*.npz`` below it, at any depth,
-hidden ones excepted) or
-a glob pattern (the ``*.json`` and ``*.npz`` files it matches, ``**`` matching
-any depth; a directory it matches counts as the documents below it). Each
+A PATH may be a file (checked whatever its name), ``-`` (standard input), a
+directory (every document below it, at any depth, hidden ones excepted: a
+document is a file with a container's suffix, see :mod:`jumpcheck.containers`)
+or a glob pattern (the documents it matches, ``**`` matching any depth; a
+directory it matches counts as the documents below it). Each
 argument's files are sorted; arguments keep their order; a file named twice
 is checked once. A directory or pattern that yields nothing is an
 input error for that argument, and the others are still checked.
@@ -22,15 +22,16 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from .engine import Options
+from .containers import suffixes
+from .documents import Loader
+from .engine import Options, check_document
 from .errors import JumpcheckError
-from .readers import JSON_SUFFIXES, NPZ_SUFFIXES, STDIN
+from .readers import STDIN
 from .report import CaseReport, InputError, Report
 
 if TYPE_CHECKING:
     from concurrent.futures import Future
 
-DOCUMENT_SUFFIXES = JSON_SUFFIXES + NPZ_SUFFIXES
 _GLOB_MAGIC = frozenset("*?[")
 
 #: progress callback: (files done, files in the batch)
@@ -54,7 +55,7 @@ class Expansion:
 
 
 def _is_document(name: str) -> bool:
-    return name.lower().endswith(DOCUMENT_SUFFIXES)
+    return name.lower().endswith(suffixes())
 
 
 def _documents_below(folder: str) -> list[str]:
@@ -73,7 +74,7 @@ def _expand_one(arg: str) -> list[str] | InputError:
         return [arg]
     if os.path.isdir(arg):
         found = _documents_below(arg)
-        return found or InputError(arg, "no .json or .npz files in this directory")
+        return found or InputError(arg, f"no documents ({', '.join(suffixes())}) in this directory")
     if _GLOB_MAGIC & set(arg):
         found = []
         for match in sorted(glob.glob(arg, recursive=True)):
@@ -106,12 +107,10 @@ def expand(args: Iterable[str | os.PathLike[str]]) -> Expansion:
     return Expansion(items)
 
 
-def check_file(path: str, options: Options) -> CaseReport | InputError:
+def check_file(path: str, options: Options, loader: Loader | None = None) -> CaseReport | InputError:
     """One file's CaseReport, or the InputError that says why it could not be checked."""
-    from .api import _document, check_document
-
     try:
-        doc, source = _document(path, options.extraction)
+        doc, source = (loader or Loader())(path)
         return check_document(doc, source, options)
     except JumpcheckError as err:
         return InputError(path, err.with_source(path).located())
@@ -130,14 +129,14 @@ def worker_count(jobs: int) -> int:
 
 
 def _run(
-    paths: list[str], options: Options, jobs: int, progress: Progress | None
+    paths: list[str], options: Options, loader: Loader, jobs: int, progress: Progress | None
 ) -> Iterator[CaseReport | InputError]:
     """The result of each path, in order."""
     total = len(paths)
     workers = min(worker_count(jobs), total)
     if workers <= 1:
         for done, path in enumerate(paths, 1):
-            result = check_file(path, options)
+            result = check_file(path, options, loader)
             if progress:
                 progress(done, total)
             yield result
@@ -156,13 +155,13 @@ def _run(
         try:
             for path in paths:
                 # worker processes have no standard input: read "-" here
-                future = None if path == STDIN else pool.submit(check_file, path, options)
+                future = None if path == STDIN else pool.submit(check_file, path, options, loader)
                 if future is not None:
                     future.add_done_callback(tick)
                 futures.append(future)
             for path, future in zip(paths, futures, strict=True):
                 if future is None:
-                    result = check_file(path, options)
+                    result = check_file(path, options, loader)
                     tick(None)
                     yield result
                 else:
@@ -177,6 +176,7 @@ def _run(
 def check_batch(
     args: Iterable[str | os.PathLike[str]],
     options: Options,
+    loader: Loader | None = None,
     *,
     jobs: int = 1,
     progress: Progress | None = None,
@@ -187,7 +187,7 @@ def check_batch(
     ``jobs``. ``progress(done, total)`` is called as files finish.
     """
     expansion = expand(args)
-    results = _run(expansion.paths, options, jobs, progress)
+    results = _run(expansion.paths, options, loader or Loader(), jobs, progress)
     cases: list[CaseReport] = []
     errors: list[InputError] = []
     for item in expansion.items:

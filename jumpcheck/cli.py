@@ -1,18 +1,17 @@
-"""The command line: parse options, call the library, render, set the exit code.
+"""The command line: click parses the options into a request of :mod:`jumpcheck.commands`,
+whose ``execute_*`` does the work and returns the exit code.
 
-Nothing here computes or formats: options go into a plain
-:class:`~jumpcheck.engine.Options`, the library returns a Report, a renderer
-from :mod:`jumpcheck.render` formats it.
+Nothing here computes, reads, writes or formats; values are parsed by the
+same functions the library and the configuration use (:mod:`jumpcheck.quantities`).
 """
 
 from __future__ import annotations
 
-import os
 import sys
 
 import click
 
-from . import __version__
+from ._version import __version__
 from .errors import JumpcheckError
 from .report import EXIT_INPUT
 
@@ -88,44 +87,30 @@ def _settings(degree, window, gap, frames, time_degree, time_window):
     )
 
 
-def _parse_expect(values: tuple[str, ...]) -> dict[str, list[float]]:
-    """``P=0,E=0`` / ``P=1,2,3`` (repeatable) -> {"P": [1, 2, 3], "E": [0]}."""
-    out: dict[str, list[float]] = {}
-    current = None
-    for value in values:
-        for token in value.split(","):
-            token = token.strip()
-            if "=" in token:
-                current, _, token = token.partition("=")
-                current = current.strip()
-                if current not in ("P", "E", "R"):
-                    raise click.BadParameter(f"unknown supply {current!r} (use P, E or R)")
-                out[current] = []
-            if current is None:
-                raise click.BadParameter(f"{value!r}: expected NAME=VALUE, e.g. P=0,E=0")
-            try:
-                out[current].append(float(token))
-            except ValueError:
-                raise click.BadParameter(f"{value!r}: {token!r} is not a number") from None
-    for name, numbers in out.items():
-        if name == "E" and len(numbers) != 1:
-            raise click.BadParameter(f"E takes one number, got {len(numbers)}")
-        if name != "E" and len(numbers) not in (1, 2, 3):
-            raise click.BadParameter(f"{name} takes 1 (all components), 2 or 3 numbers")
-    return out
+def _bad_parameter(err: JumpcheckError) -> click.BadParameter:
+    return click.BadParameter(err.message)
+
+
+def _parse_expect(ctx, param, values: tuple[str, ...]):
+    """``--expect P=0,E=0`` / ``P=1,2,3`` (repeatable) -> declared supplies, by name."""
+    if not values:
+        return {}
+    from .api import declarable_supplies
+    from .quantities import parse_declarations
+
+    try:
+        return parse_declarations(values, declarable_supplies(), field="--expect")
+    except JumpcheckError as err:
+        raise click.BadParameter(err.located().removeprefix("--expect").lstrip(".: ")) from None
 
 
 def _parse_boost(ctx, param, values: tuple[str, ...]) -> tuple[tuple[float, float, float], ...]:
-    boosts = []
-    for value in values:
-        try:
-            parts = [float(p) for p in value.split(",")]
-        except ValueError:
-            raise click.BadParameter(f"{value!r}: expected CX,CY,CZ numbers") from None
-        if len(parts) not in (2, 3):
-            raise click.BadParameter(f"{value!r}: expected 2 or 3 components")
-        boosts.append((*parts, 0.0)[:3] if len(parts) == 2 else tuple(parts))
-    return tuple(boosts)
+    from .quantities import parse_boosts
+
+    try:
+        return parse_boosts(values, field="--boost")
+    except JumpcheckError as err:
+        raise _bad_parameter(err) from None
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -153,18 +138,13 @@ def _check_ids(ctx, param, values: tuple[str, ...]) -> tuple[str, ...]:
     if not values:
         return values
     from .api import known_check_ids
+    from .quantities import check_ids
 
     known = known_check_ids()
-    for value in values:
-        if value not in known:
-            raise click.BadParameter(
-                f"unknown check id {value!r} (known: {', '.join(sorted(known))})"
-            )
-    return values
-
-
-def _parse_expect_option(ctx, param, values: tuple[str, ...]) -> dict[str, list[float]]:
-    return _parse_expect(values)
+    try:
+        return tuple(check_ids([v], known, field=param.name)[0] for v in values)
+    except JumpcheckError as err:
+        raise click.BadParameter(f"{err.message} (known: {', '.join(sorted(known))})") from None
 
 
 def _check_options(command):
@@ -187,7 +167,7 @@ def _check_options(command):
             click.option(
                 "--expect",
                 multiple=True,
-                callback=_parse_expect_option,
+                callback=_parse_expect,
                 metavar="P=..,E=..",
                 help="Declare supplies, e.g. P=0,E=0 (a free discontinuity) or P=0,0,1.",
             ),
@@ -290,41 +270,23 @@ def extract(path, output, **fits):
     block, with the settings, the frames used and skipped and the track
     recorded under 'extraction'.
     """
-    from .api import extract_path
-    from .writers import tree_to_json, write_tree
+    from .commands import ExtractRequest, execute_extract
 
     try:
-        tree = extract_path(path, _settings(**fits))
+        settings = _settings(**fits)
     except JumpcheckError as err:
-        click.echo(f"jumpcheck: {err}", err=True)
-        sys.exit(EXIT_INPUT)
-    frames = tree["extraction"]["frames"]
-    if output:
-        write_tree(tree, output)
-        click.echo(
-            f"{output}: {frames['used']} samples from {frames['total']} frames "
-            f"({frames['skipped']} of {frames['selected']} selected skipped)",
-            err=True,
-        )
-    else:
-        click.echo(tree_to_json(tree).decode(), nl=False)
+        raise click.UsageError(str(err)) from None
+    request = ExtractRequest(path=path, settings=settings, output=output)
+    sys.exit(execute_extract(request, sys.stdout, sys.stderr))
 
 
 @main.command()
 @click.argument("body", required=False)
 def equations(body):
     """Print the jump conditions of BODY (string, sheet, elastica; default all) with check ids."""
-    from .bodies import BODIES
+    from .commands import execute_equations
 
-    if body is not None and body not in BODIES:
-        raise click.BadParameter(f"unknown body {body!r} (one of {', '.join(BODIES)})")
-    for cls in [BODIES[body]] if body else BODIES.values():
-        click.echo(f"{cls.name} — seed section \"{cls.section}\"")
-        width = max(len(c.id) for c in cls.checks)
-        for c in cls.checks:
-            label = f"[{c.equation}]" if c.equation else ""
-            click.echo(f"  {c.id:<{width}}  {c.formula}  {label}")
-        click.echo("")
+    sys.exit(execute_equations(body, sys.stdout, sys.stderr))
 
 
 @main.command()
@@ -343,30 +305,10 @@ def sample(name, output, list_, all_):
       jumpcheck sample string-cayley -o cayley.json
       jumpcheck sample --all -o samples/
     """
-    from .exact import SAMPLES
-    from .writers import tree_to_json, write_tree
+    from .commands import SampleRequest, execute_sample
 
-    if list_:
-        width = max(map(len, SAMPLES))
-        for s in SAMPLES.values():
-            click.echo(f"{s.name:<{width}}  {s.description}")
-        return
-    if all_:
-        if not output:
-            raise click.UsageError("--all needs -o FOLDER")
-        os.makedirs(output, exist_ok=True)
-        for s in SAMPLES.values():
-            write_tree(s.build(), os.path.join(output, s.filename))
-        return
-    if name is None:
-        raise click.UsageError("give a sample NAME (see --list)")
-    if name not in SAMPLES:
-        raise click.BadParameter(f"unknown sample {name!r} (see jumpcheck sample --list)")
-    tree = SAMPLES[name].build()
-    if output:
-        write_tree(tree, output)
-    else:
-        click.echo(tree_to_json(tree).decode(), nl=False)
+    request = SampleRequest(name=name, output=output, list=list_, all=all_)
+    sys.exit(execute_sample(request, sys.stdout, sys.stderr))
 
 
 @main.command()
@@ -386,15 +328,9 @@ def schema(kind, output):
       jumpcheck schema -o schemas/jump.schema.json
       jumpcheck schema --kind fields -o schemas/fields.schema.json
     """
-    from .schema import schema_json
+    from .commands import execute_schema
 
-    text = schema_json(kind)
-    if output:
-        from .writers import atomic_write
-
-        atomic_write(output, text.encode())
-    else:
-        click.echo(text, nl=False)
+    sys.exit(execute_schema(kind, output, sys.stdout, sys.stderr))
 
 
 def run() -> None:

@@ -1,7 +1,8 @@
 """What the commands do, given plain request objects (the click layer only fills these in).
 
 Each ``execute_*`` writes to the streams it is given and returns the exit code
-(SPEC §8). Configuration is read here: the library itself never reads it.
+(SPEC §8); bad input is one line on the error stream and exit 2.
+Configuration is read here: the library itself never reads it.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, TextIO
 
-from .config import Config, discover, load
+from .config import Config, Names, find, load
 from .errors import JumpcheckError
 from .report import EXIT_INPUT, EXIT_OK, InputError
 
@@ -35,6 +36,13 @@ class CheckRequest:
     #: fit settings for field documents (jumpcheck.extract.Settings; None: the defaults)
     extraction: Any = None
 
+    @property
+    def loader(self):
+        """How documents are loaded (field documents extracted with these settings)."""
+        from .documents import Loader
+
+        return Loader(self.extraction)
+
 
 @dataclass(frozen=True)
 class ValidateRequest:
@@ -56,13 +64,27 @@ class PlotRequest:
     checks: CheckRequest = field(default_factory=CheckRequest)
 
 
+def _formats() -> tuple[str, ...]:
+    from .render import RENDERERS
+
+    return tuple(RENDERERS)
+
+
+def names() -> Names:
+    """What a configuration may name: every body's check ids and supplies, every format."""
+    from .api import declarable_supplies, known_check_ids
+
+    return Names(checks=known_check_ids, formats=_formats, supplies=declarable_supplies)
+
+
 def configuration(request: CheckRequest) -> Config:
     """The configuration that applies: ``--config FILE``, the discovered one, or none."""
     if request.no_config:
         return Config()
     if request.config is not None:
-        return load(request.config)
-    return discover()
+        return load(request.config, names())
+    path = find()
+    return load(path, names()) if path is not None else Config()
 
 
 def options(request: CheckRequest, config: Config, *, per_sample: bool) -> Options:
@@ -79,7 +101,6 @@ def options(request: CheckRequest, config: Config, *, per_sample: bool) -> Optio
         per_sample=per_sample,
         config=config.tolerance,
         config_expect=config.expect,
-        extraction=request.extraction,
     )
 
 
@@ -125,7 +146,8 @@ def execute_validate(
         stderr.write(f"{err}\n")
         return EXIT_INPUT
     with ProgressBar(stderr, enabled=not request.quiet and _isatty(stderr)) as bar:
-        report = check_batch(request.paths, opts, jobs=request.jobs, progress=bar.update)
+        loader = request.checks.loader
+        report = check_batch(request.paths, opts, loader, jobs=request.jobs, progress=bar.update)
     _print_errors(report.errors, stderr)
     render_options = render.RenderOptions(
         per_sample=request.per_sample,
@@ -162,7 +184,7 @@ def execute_plot(request: PlotRequest, stderr: TextIO) -> int:
     except JumpcheckError as err:
         stderr.write(f"{err}\n")
         return EXIT_INPUT
-    result = check_file(request.path, opts)
+    result = check_file(request.path, opts, request.checks.loader)
     if isinstance(result, InputError):
         _print_errors([result], stderr)
         return EXIT_INPUT
@@ -171,11 +193,130 @@ def execute_plot(request: PlotRequest, stderr: TextIO) -> int:
     except JumpcheckError as err:
         stderr.write(f"{err}\n")
         return EXIT_INPUT
+    return _write(request.output, data, stderr)
+
+
+def _write(path: str, data: bytes, stderr: TextIO) -> int:
+    """Write ``data`` to ``path`` atomically; a failure is one line and exit 2."""
     from .writers import atomic_write
 
     try:
-        atomic_write(request.output, data)
+        atomic_write(path, data)
     except OSError as err:
-        stderr.write(f"{request.output}: cannot write: {err.strerror or err}\n")
+        stderr.write(f"{path}: cannot write: {err.strerror or err}\n")
         return EXIT_INPUT
     return EXIT_OK
+
+
+@dataclass(frozen=True)
+class ExtractRequest:
+    path: str
+    #: jumpcheck.extract.Settings (None: the defaults)
+    settings: Any = None
+    #: None: JSON to standard output; else a file whose suffix names its container
+    output: str | None = None
+
+
+def execute_extract(request: ExtractRequest, stdout: TextIO, stderr: TextIO) -> int:
+    """Extract a field document's one-sided limits into a jump-state document."""
+    from .containers import CONTAINERS, by_suffix
+    from .documents import extracted_tree, load
+
+    try:
+        tree = extracted_tree(load(request.path), request.path, request.settings)
+    except JumpcheckError as err:
+        stderr.write(f"{err}\n")
+        return EXIT_INPUT
+    frames = tree["extraction"]["frames"]
+    if request.output is None:
+        stdout.write(CONTAINERS["json"].implementation().dumps(tree).decode())
+        return EXIT_OK
+    container = by_suffix(request.output) or CONTAINERS["json"]
+    try:
+        data = container.implementation(request.output).dumps(tree)
+    except JumpcheckError as err:
+        stderr.write(f"{err}\n")
+        return EXIT_INPUT
+    code = _write(request.output, data, stderr)
+    if code == EXIT_OK:
+        stderr.write(
+            f"{request.output}: {frames['used']} samples from {frames['total']} frames "
+            f"({frames['skipped']} of {frames['selected']} selected skipped)\n"
+        )
+    return code
+
+
+def execute_equations(body: str | None, stdout: TextIO, stderr: TextIO) -> int:
+    """Print the jump conditions of ``body`` (every body when None) with their check ids."""
+    from .bodies import BODIES
+    from .quantities import suggest
+
+    if body is not None and body not in BODIES:
+        stderr.write(f"unknown body {body!r}{suggest(body, BODIES)} (one of {', '.join(BODIES)})\n")
+        return EXIT_INPUT
+    for cls in [BODIES[body]] if body else BODIES.values():
+        stdout.write(f"{cls.name} — seed section \"{cls.section}\"\n")
+        width = max(len(c.id) for c in cls.checks)
+        for c in cls.checks:
+            label = f"[{c.equation}]" if c.equation else ""
+            stdout.write(f"  {c.id:<{width}}  {c.formula}  {label}".rstrip() + "\n")
+        stdout.write("\n")
+    return EXIT_OK
+
+
+@dataclass(frozen=True)
+class SampleRequest:
+    name: str | None = None
+    output: str | None = None
+    list: bool = False
+    all: bool = False
+
+
+def execute_sample(request: SampleRequest, stdout: TextIO, stderr: TextIO) -> int:
+    """List the built-in exact solutions, or write one (JSON to stdout without an output) or all."""
+    from .containers import CONTAINERS
+    from .exact import SAMPLES
+    from .quantities import suggest
+    from .writers import write_tree
+
+    if request.list:
+        width = max(map(len, SAMPLES))
+        for s in SAMPLES.values():
+            stdout.write(f"{s.name:<{width}}  {s.description}\n")
+        return EXIT_OK
+    try:
+        if request.all:
+            if not request.output:
+                raise JumpcheckError("--all needs -o FOLDER")
+            os.makedirs(request.output, exist_ok=True)
+            for s in SAMPLES.values():
+                write_tree(s.build(), os.path.join(request.output, s.filename))
+            return EXIT_OK
+        if request.name is None:
+            raise JumpcheckError("give a sample NAME (see --list)")
+        if request.name not in SAMPLES:
+            hint = suggest(request.name, SAMPLES)
+            raise JumpcheckError(f"unknown sample {request.name!r}{hint} (see jumpcheck sample --list)")
+        tree = SAMPLES[request.name].build()
+        if request.output:
+            write_tree(tree, request.output)
+        else:
+            stdout.write(CONTAINERS["json"].implementation().dumps(tree).decode())
+    except JumpcheckError as err:
+        stderr.write(f"{err}\n")
+        return EXIT_INPUT
+    except OSError as err:
+        stderr.write(f"{err.filename or request.output}: cannot write: {err.strerror or err}\n")
+        return EXIT_INPUT
+    return EXIT_OK
+
+
+def execute_schema(kind: str, output: str | None, stdout: TextIO, stderr: TextIO) -> int:
+    """Print (or write) the JSON Schema of jump-state or field documents."""
+    from .schema import schema_json
+
+    text = schema_json(kind)
+    if output is None:
+        stdout.write(text)
+        return EXIT_OK
+    return _write(output, text.encode(), stderr)

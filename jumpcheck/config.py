@@ -9,9 +9,12 @@ project.
 
 Keys: ``rtol``, ``atol``, ``checks`` (``{id: {rtol, atol}}``), ``skip``,
 ``only``, ``format``, ``boosts`` (``[[cx, cy, cz], ...]``) and ``expect``
-(``{P, E, R}``). Anything else, a wrong type or an unknown check id is a
-:class:`~jumpcheck.errors.JumpcheckError` naming the file and the key:
-``pyproject.toml: tool.jumpcheck.rtoll: unknown key``.
+(the declarable supplies, e.g. ``{P, E, R}``). Anything else, a wrong type or
+an unknown check id is a :class:`~jumpcheck.errors.JumpcheckError` naming the
+file and the key: ``pyproject.toml: tool.jumpcheck.rtoll: unknown key (did
+you mean 'rtol'?)``. Which check ids, formats and supplies exist is the
+caller's to say (:class:`Names`): this module imports neither the bodies nor
+the renderers.
 
 Where the settings go (see :func:`jumpcheck.api.make_options`): tolerances
 and ``expect`` are the configuration layer, below the file's own
@@ -22,20 +25,36 @@ does not give them.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
+from collections.abc import Callable, Collection, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .errors import JumpcheckError
+from .quantities import SupplyInfo, check_ids, describe, parse_boosts, parse_declarations, suggest
 from .tolerances import ToleranceLayer
 
 PYPROJECT = "pyproject.toml"
 JUMPCHECK_TOML = "jumpcheck.toml"
 _KEYS = ("rtol", "atol", "checks", "skip", "only", "format", "boosts", "expect")
 _CHECK_KEYS = ("rtol", "atol")
-_SUPPLIES = ("P", "E", "R")
+
+
+@dataclass(frozen=True)
+class Names:
+    """What a configuration may name, given by the caller: check ids, report formats and the
+    supplies that may be declared (``expect``). Each is a function, called only when the
+    configuration names one of its kind (a configuration without check ids then never
+    imports every body)."""
+
+    checks: Callable[[], Collection[str]]
+    formats: Callable[[], Collection[str]]
+    supplies: Callable[[], Mapping[str, SupplyInfo]]
 
 
 @dataclass(frozen=True)
@@ -48,7 +67,8 @@ class Config:
     only: tuple[str, ...] | None = None
     format: str | None = None
     boosts: tuple[tuple[float, float, float], ...] | None = None
-    expect: dict[str, list[float]] = field(default_factory=dict)
+    #: declared supplies (``expect``), parsed
+    expect: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 def _label(path: Path) -> str:
@@ -96,10 +116,10 @@ def _read(path: Path) -> dict[str, Any]:
         raise JumpcheckError(f"not valid TOML: {err}", source=label) from None
 
 
-def load(path: str | os.PathLike[str]) -> Config:
+def load(path: str | os.PathLike[str], names: Names) -> Config:
     """Read and validate a configuration file: ``pyproject.toml`` (its
     ``[tool.jumpcheck]`` table, empty if it has none) or any other TOML file
-    (top-level keys)."""
+    (top-level keys); ``names`` says which check ids, formats and supplies exist."""
     path = Path(path)
     tree = _read(path)
     if path.name == PYPROJECT:
@@ -109,20 +129,21 @@ def load(path: str | os.PathLike[str]) -> Config:
     else:
         table, prefix = tree, ""
     try:
-        return _validate(table, prefix, _label(path))
+        return dataclasses.replace(_validate(table, prefix, names), source=_label(path))
     except JumpcheckError as err:
         raise err.with_source(_label(path)) from None
 
 
-def discover(start: str | os.PathLike[str] | None = None) -> Config:
-    """The configuration that applies in ``start`` (an empty one if there is none)."""
+def discover(start: str | os.PathLike[str] | None, names: Names) -> Config:
+    """The configuration that applies in ``start`` (the current directory when None; an empty
+    configuration if there is none)."""
     path = find(start)
-    return load(path) if path is not None else Config()
+    return load(path, names) if path is not None else Config()
 
 
 def _number(value: Any, key: str, *, minimum: float | None = None) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise JumpcheckError(f"expected a number, got {_kind(value)}", field=key)
+        raise JumpcheckError(f"expected a number, got {describe(value)}", field=key)
     if not math.isfinite(value):
         raise JumpcheckError("not a finite number", field=key)
     if minimum is not None and value < minimum:
@@ -130,38 +151,28 @@ def _number(value: Any, key: str, *, minimum: float | None = None) -> float:
     return float(value)
 
 
-def _kind(value: Any) -> str:
-    names = {str: "a string", bool: "a boolean", dict: "a table", list: "an array"}
-    return names.get(type(value), type(value).__name__)
-
-
 def _table(value: Any, key: str) -> dict[str, Any]:
     if not isinstance(value, dict):
-        raise JumpcheckError(f"expected a table, got {_kind(value)}", field=key)
+        raise JumpcheckError(f"expected a table, got {describe(value)}", field=key)
     return value
 
 
-def _check_ids(value: Any, key: str, known: set[str]) -> tuple[str, ...]:
+def _unknown(key: str, known: Iterable[str], prefix: str) -> JumpcheckError:
+    return JumpcheckError("unknown key" + suggest(key, known), field=prefix + key)
+
+
+def _check_list(value: Any, key: str, known: Collection[str]) -> tuple[str, ...]:
     if not isinstance(value, list):
-        raise JumpcheckError(f"expected an array of check ids, got {_kind(value)}", field=key)
-    for i, item in enumerate(value):
-        if not isinstance(item, str):
-            raise JumpcheckError(f"expected a check id, got {_kind(item)}", field=f"{key}[{i}]")
-        if item not in known:
-            raise JumpcheckError(f"unknown check id {item!r}", field=f"{key}[{i}]")
-    return tuple(value)
+        raise JumpcheckError(f"expected an array of check ids, got {describe(value)}", field=key)
+    return check_ids(value, known, field=key)
 
 
-def _validate(table: dict[str, Any], prefix: str, label: str) -> Config:
-    from .api import known_check_ids
-    from .render import RENDERERS
-
+def _validate(table: dict[str, Any], prefix: str, names: Names) -> Config:
     table = _table(table, prefix.rstrip(".") or "(top level)")
-    # every body is imported only when check ids need validating
-    known = known_check_ids() if {"checks", "skip", "only"} & set(table) else set()
+    checks = names.checks() if {"checks", "skip", "only"} & set(table) else ()
     for key in table:
         if key not in _KEYS:
-            raise JumpcheckError("unknown key", field=prefix + key)
+            raise _unknown(key, _KEYS, prefix)
     rtol = atol = None
     if "rtol" in table:
         rtol = _number(table["rtol"], prefix + "rtol", minimum=0)
@@ -170,59 +181,39 @@ def _validate(table: dict[str, Any], prefix: str, label: str) -> Config:
     per_check: dict[str, tuple[float | None, float | None]] = {}
     for check_id, entry in _table(table.get("checks", {}), prefix + "checks").items():
         key = f"{prefix}checks.{check_id}"
-        if check_id not in known:
-            raise JumpcheckError("unknown check id", field=key)
+        if check_id not in checks:
+            raise JumpcheckError("unknown check id" + suggest(check_id, checks), field=key)
         entry = _table(entry, key)
         for name in entry:
             if name not in _CHECK_KEYS:
-                raise JumpcheckError("unknown key", field=f"{key}.{name}")
+                raise _unknown(name, _CHECK_KEYS, key + ".")
         per_check[check_id] = tuple(  # type: ignore[assignment]
             _number(entry[k], f"{key}.{k}", minimum=0) if k in entry else None for k in _CHECK_KEYS
         )
     fmt = table.get("format")
-    if fmt is not None and (not isinstance(fmt, str) or fmt not in RENDERERS):
-        shown = repr(fmt) if isinstance(fmt, str) else _kind(fmt)
-        raise JumpcheckError(
-            f"unknown format {shown} (one of {', '.join(RENDERERS)})", field=prefix + "format"
-        )
+    formats = names.formats() if fmt is not None else ()
+    if fmt is not None and (not isinstance(fmt, str) or fmt not in formats):
+        shown = repr(fmt) if isinstance(fmt, str) else describe(fmt)
+        raise JumpcheckError(f"unknown format {shown} (one of {', '.join(formats)})", field=prefix + "format")
     return Config(
-        source=label,
+        source=None,
         tolerance=ToleranceLayer(rtol, atol, per_check),
-        skip=_check_ids(table["skip"], prefix + "skip", known) if "skip" in table else None,
-        only=_check_ids(table["only"], prefix + "only", known) if "only" in table else None,
+        skip=_check_list(table["skip"], prefix + "skip", checks) if "skip" in table else None,
+        only=_check_list(table["only"], prefix + "only", checks) if "only" in table else None,
         format=fmt,
         boosts=_boosts(table["boosts"], prefix + "boosts") if "boosts" in table else None,
-        expect=_expect(table.get("expect", {}), prefix + "expect"),
+        expect=_expect(table["expect"], prefix + "expect", names) if "expect" in table else {},
     )
+
+
+def _expect(value: Any, key: str, names: Names) -> dict[str, np.ndarray]:
+    return parse_declarations(_table(value, key), names.supplies(), field=key)
 
 
 def _boosts(value: Any, key: str) -> tuple[tuple[float, float, float], ...]:
     if not isinstance(value, list):
-        raise JumpcheckError(f"expected an array of [cx, cy, cz], got {_kind(value)}", field=key)
-    out = []
-    for i, boost in enumerate(value):
-        where = f"{key}[{i}]"
-        if not isinstance(boost, list) or len(boost) not in (2, 3):
-            raise JumpcheckError("expected [cx, cy, cz] (2 or 3 numbers)", field=where)
-        parts = [_number(c, f"{where}[{j}]") for j, c in enumerate(boost)]
-        out.append((*parts, 0.0)[:3])
-    return tuple(out)  # type: ignore[return-value]
+        raise JumpcheckError(f"expected an array of [cx, cy, cz], got {describe(value)}", field=key)
+    return parse_boosts(value, field=key)
 
 
-def _expect(value: Any, key: str) -> dict[str, list[float]]:
-    out = {}
-    for name, item in _table(value, key).items():
-        where = f"{key}.{name}"
-        if name not in _SUPPLIES:
-            raise JumpcheckError("unknown key (expected P, E or R)", field=where)
-        items = item if isinstance(item, list) else [item]
-        numbers = [_number(x, where) for x in items]
-        if name == "E" and len(numbers) != 1:
-            raise JumpcheckError("E takes one number", field=where)
-        if len(numbers) not in (1, 2, 3):
-            raise JumpcheckError("takes 1 (every component), 2 or 3 numbers", field=where)
-        out[name] = numbers
-    return out
-
-
-__all__ = ["Config", "discover", "find", "load"]
+__all__ = ["Config", "Names", "discover", "find", "load"]

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from .errors import JumpcheckError
+from .models.fields import is_fields
 
 KINDS = ("jump", "fields")
 
@@ -19,29 +22,28 @@ def _field(loc: tuple[Any, ...]) -> str:
     return out
 
 
-def _message(error: dict[str, Any]) -> str:
+def _message(error: dict[str, Any], block) -> str:
     kind = error["type"]
     if kind == "missing":
         return "required field is missing"
     if kind == "extra_forbidden":
-        return "unknown field"
+        parent = block.at(tuple(error["loc"][:-1]))
+        return parent.unknown(error["loc"][-1]) if parent is not None else "unknown field"
     if kind == "jumpcheck":
         return error["msg"]
     return error["msg"][0].lower() + error["msg"][1:]
 
 
-def from_validation_error(err, source: str | None) -> JumpcheckError:
-    """A pydantic ValidationError as one JumpcheckError (the first problem, and a count)."""
+def from_validation_error(err, source: str | None, block) -> JumpcheckError:
+    """A pydantic ValidationError of ``block``'s model as one JumpcheckError (the first
+    problem, and a count)."""
     errors = err.errors(include_url=False)
     first = errors[0]
-    field = _field(first["loc"])
-    message = _message(first)
-    if message.startswith("["):
-        index, _, message = message.partition(": ")
-        field += index
+    message = _message(first, block)
     if len(errors) > 1:
         message += f" (and {len(errors) - 1} more problem{'s' * (len(errors) > 2)})"
-    return JumpcheckError(message, source=source, field=field or None)
+    index = first.get("ctx", {}).get("index", ())
+    return JumpcheckError(message, source=source, field=_field(first["loc"]) or None, index=index)
 
 
 def _named(tree: dict[str, Any], key: str, choices) -> str:
@@ -75,7 +77,8 @@ def block_of(tree: dict[str, Any]):
         raise JumpcheckError(
             f"field documents of a {body.name} are not supported (only {choices})", field="body"
         )
-    return fields_block(body.name, body.document.fields["params"].block)
+    fields = body.document.fields
+    return fields_block(body.name, fields["params"].block, fields["supplies"].block)
 
 
 def _check_kind(tree: dict[str, Any]) -> None:
@@ -102,10 +105,11 @@ def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
 
     try:
         _check_kind(tree)
+        block = block_of(tree)
         try:
-            return pydantic_model(block_of(tree)).model_validate(tree)
+            return pydantic_model(block).model_validate(tree)
         except ValidationError as err:
-            raise from_validation_error(err, source) from None
+            raise from_validation_error(err, source, block) from None
     except JumpcheckError as err:
         raise (err.with_source(source) if source else err) from None
 
@@ -116,3 +120,58 @@ def load(path: str | os.PathLike[str]):
 
     source = os.fspath(path)
     return parse(read_tree(source), source)
+
+
+#: the source label of a document given as a tree or a model rather than a file
+IN_MEMORY = "<document>"
+
+
+def validated(item: Any) -> tuple[Any, str]:
+    """(validated document, source label) of a path, a tree, a pydantic model or a document."""
+    if isinstance(item, (str, os.PathLike)):
+        return load(item), os.fspath(item)
+    if isinstance(item, Mapping):
+        return parse(dict(item), IN_MEMORY), IN_MEMORY
+    if hasattr(item, "model_dump"):  # an instance of a generated pydantic model
+        return parse(item.model_dump(exclude_none=True), IN_MEMORY), IN_MEMORY
+    return item, IN_MEMORY
+
+
+def extracted_tree(document: Any, source: str, settings=None) -> dict[str, Any]:
+    """The jump-state tree extracted from a validated field document (uncertainties included)."""
+    from .extract import extract
+
+    if not is_fields(document):
+        raise JumpcheckError(
+            f"expected a field document (kind 'fields'), got kind {document.kind!r}",
+            source=source,
+            field="kind",
+        )
+    try:
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            result = extract(document, settings)
+    except JumpcheckError as err:
+        raise err.with_source(source) from None
+    result.tree["extraction"]["source"] = source
+    return result.tree
+
+
+@dataclass(frozen=True)
+class Loader:
+    """How the items of a check become validated jump-state documents.
+
+    A path is read, a tree validated; a field document is extracted on the
+    fly with ``extraction`` (:class:`jumpcheck.extract.Settings`, None for
+    the defaults), and the jump document then carries the extraction record,
+    which the report shows.
+    """
+
+    extraction: Any = None
+
+    def __call__(self, item: Any) -> tuple[Any, str]:
+        document, source = validated(item)
+        if is_fields(document):
+            tree = extracted_tree(document, source, self.extraction)
+            tree["extraction"]["on_the_fly"] = True
+            document = parse(tree, source)
+        return document, source

@@ -8,6 +8,7 @@ of fixed blocks of samples (``_BLOCK``), whatever the chunking.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -16,18 +17,17 @@ from typing import Any
 import numpy as np
 
 from . import invariance
-from .bodies import Body
+from .bodies import Body, get
 from .bodies._base import release, rows, take
-from .extract import Settings as ExtractSettings
 from .kernels._jump import Jump, deviation, magnitude
 from .kernels.supplies import release_rate
-from .report import CaseReport, CheckVerdict, SupplyStats, plain
+from .quantities import SupplyInfo
+from .report import CaseReport, CheckVerdict, Status, SupplyStats, plain
 from .tolerances import COVERAGE, ToleranceLayer, Tolerances
 from .uncertainty import Propagation
 
 _BLOCK = 1024
 _OVERFLOW = "the residual is not finite: the inputs overflow float64"
-_SUPPLY_ORDER = ["P", "R", "E", "W", "D", "G", "F_ext"]
 DEFAULT_CHUNK = 16 * _BLOCK
 
 
@@ -48,8 +48,6 @@ class Options:
     boosts: tuple[tuple[float, float, float], ...] = ()
     per_sample: bool = False
     chunk_size: int = DEFAULT_CHUNK
-    #: how to extract jump states from field documents (None: the body's defaults)
-    extraction: ExtractSettings | None = None
 
 
 class _CheckAccumulator:
@@ -117,10 +115,10 @@ class _CheckAccumulator:
         return self.worst_ratio <= 1.0
 
     @property
-    def status(self) -> str:
+    def status(self) -> Status:
         if not self.passed:
-            return "fail"
-        return "inconclusive" if self.inconclusive else "pass"
+            return Status.FAIL
+        return Status.INCONCLUSIVE if self.inconclusive else Status.PASS
 
     def verdict(self, info, reason: str | None = None) -> CheckVerdict:
         return CheckVerdict(
@@ -255,15 +253,16 @@ class _LineIntegral:
         return out
 
 
-def _declared(document, options: Options) -> dict[str, np.ndarray]:
-    """Declared supplies: command line > the file's ``supplies`` > configuration."""
-    out: dict[str, np.ndarray] = dict(options.config_expect)
+def _declared(body: type[Body], document, options: Options) -> dict[str, np.ndarray]:
+    """Declared supplies of the body: command line > the file's ``supplies`` > configuration."""
+    names = [s.name for s in body.supplies if s.declarable]
+    out: dict[str, np.ndarray] = {k: v for k, v in options.config_expect.items() if k in names}
     if document.supplies is not None:
-        for name in ("P", "E", "R"):
+        for name in names:
             value = getattr(document.supplies, name)
             if value is not None:
                 out[name] = value
-    out.update(options.expect)
+    out.update({k: v for k, v in options.expect.items() if k in names})
     return out
 
 
@@ -291,6 +290,15 @@ def evaluate_case(
         return _evaluate_case(body, document, source=source, options=options, name=name)
 
 
+def _supply_checks(body: type[Body]) -> dict[str, list[SupplyInfo]]:
+    """Check id -> the body's supplies that it compares with their declarations, in table order."""
+    out: dict[str, list[SupplyInfo]] = {}
+    for s in body.supplies:
+        if s.check is not None:
+            out.setdefault(s.check, []).append(s)
+    return out
+
+
 def _evaluate_case(
     body: type[Body], document, *, source: str, options: Options, name: str | None = None
 ) -> CaseReport:
@@ -299,15 +307,26 @@ def _evaluate_case(
     tolerances = Tolerances(
         (options.cli_tolerance, ToleranceLayer.from_model(document.tolerance), options.config_tolerance)
     )
-    declared = _declared(document, options)
+    declared = _declared(body, document, options)
     keep = options.per_sample
     infos = [c for c in body.checks if _wanted(c.id, options)]
-    supply_of = body.supply_checks
+    supply_checks = _supply_checks(body)
+    by_name = {s.name: s for s in body.supplies}
 
     accs = {c.id: _CheckAccumulator(*tolerances.for_check(c.id), keep) for c in infos}
-    w_acc = _CheckAccumulator(*tolerances.for_check("energy"), keep) if "E" in declared else None
+    # declared supplies: one comparison each, and one with the alternative it may match instead
+    compared = [s for c in infos for s in supply_checks.get(c.id, ()) if s.name in declared]
+    against = {s.name: _CheckAccumulator(*tolerances.for_check(s.check), keep) for s in compared}
+    alternatives = {
+        s.name: _CheckAccumulator(*tolerances.for_check(s.check), keep) for s in compared if s.alternative
+    }
     na: dict[str, str] = {}
-    stats: dict[str, _StatAccumulator] = {}
+    # F_ext follows from P's statistics; G is defined where the discontinuity moves
+    stats = {
+        s.name: _StatAccumulator(s.name, keep, masked=s.name == "G")
+        for s in body.supplies
+        if s.name != "F_ext"
+    }
     boosts = invariance.default_boosts(state, options.boosts, options.chunk_size)
     galilean = invariance.Galilean(body, boosts, tolerances)
     rotation = invariance.Rotation(body, tolerances)
@@ -323,19 +342,16 @@ def _evaluate_case(
         galilean.add(chunk, sup)
         rotation.add(chunk, sup, start, m)
 
-        for info in infos:
-            if info.id in supply_of:
-                supply = supply_of[info.id]
-                if supply not in declared:
+        for s in compared:
+            target = rows(declared[s.name], start, stop)
+            for acc, q_name in ((against[s.name], s.name), (alternatives.get(s.name), s.alternative)):
+                if acc is None:
                     continue
-                target = rows(declared[supply], start, stop)
-                q = sup[supply]
-                du = [unc.radius(supply, q.value)] if unc else None
-                accs[info.id].add(start, [deviation(q.value, target, q.scale)], m, du)
-                if supply == "E" and w_acc is not None:
-                    W = sup["W"]
-                    dw = [unc.radius("W", W.value)] if unc else None
-                    w_acc.add(start, [deviation(W.value, target, W.scale)], m, dw)
+                q = sup[q_name]
+                du = [unc.radius(q_name, q.value)] if unc else None
+                acc.add(start, [deviation(q.value, target, q.scale)], m, du)
+        for info in infos:
+            if info.id in supply_checks:
                 continue
             result = ev.checks[info.id]
             if isinstance(result, str):
@@ -344,12 +360,13 @@ def _evaluate_case(
                 deltas = unc.check(info.id, len(result)) if unc else None
                 accs[info.id].add(start, result, m, deltas)
 
-        for key, q in sup.items():
-            du = unc.supply(key, q.value) if unc else None
-            stats.setdefault(key, _StatAccumulator(key, keep)).add(q.value, m, delta=du)
-        G, defined = release_rate(sup["E"], ev.speed)
-        dG = unc.supply("G", G) if unc else None
-        stats.setdefault("G", _StatAccumulator("G", keep, masked=True)).add(G, m, defined, dG)
+        for key, acc in stats.items():
+            if key == "G":
+                G, defined = release_rate(sup["E"], ev.kinematics.speed)
+                acc.add(G, m, defined, unc.supply("G", G) if unc else None)
+            else:
+                q = sup[key]
+                acc.add(q.value, m, delta=unc.supply(key, q.value) if unc else None)
         element = body.line_element(chunk)
         if element is not None:
             line = line or _LineIntegral()
@@ -357,38 +374,42 @@ def _evaluate_case(
         release(state, stop)
 
     verdicts: list[CheckVerdict] = []
-    declared_report: dict[str, Any] | None = None
+    declared_report: dict[str, Any] | None = {} if declared else None
     for info in infos:
-        acc = accs[info.id]
         if info.id in na:
-            verdicts.append(_not_applicable(info, acc, na[info.id]))
-        elif info.id in supply_of and supply_of[info.id] not in declared:
-            supply = supply_of[info.id]
-            verdicts.append(
-                _not_applicable(
-                    info, acc, f"no {supply} declared; the inferred {supply} is under supplies"
-                )
-            )
-        elif info.id == "energy" and w_acc is not None:
-            matches = "E" if acc.passed else "W" if w_acc.passed else "neither"
-            declared_report = {"E_matches": matches}
-            if matches == "W":
-                verdicts.append(
-                    w_acc.verdict(info, "the declared E is the frame-dependent form W")
-                )
+            verdicts.append(_not_applicable(info, accs[info.id], na[info.id]))
+            continue
+        if info.id not in supply_checks:
+            verdicts.append(accs[info.id].verdict(info))
+            continue
+        mine = [s for s in supply_checks[info.id] if s.name in declared]
+        if not mine:
+            first = supply_checks[info.id][0].name
+            reason = f"no {first} declared; the inferred {first} is under supplies"
+            verdicts.append(_not_applicable(info, accs[info.id], reason))
+            continue
+        parts, reason = [], None
+        for s in mine:
+            acc, alternative = against[s.name], alternatives.get(s.name)
+            if alternative is None:
+                parts.append(acc)
+                continue
+            matches = s.name if acc.passed else s.alternative if alternative.passed else "neither"
+            declared_report[f"{s.name}_matches"] = matches
+            if matches == s.alternative:
+                parts.append(alternative)
+                reason = f"the declared {s.name} is the frame-dependent form {s.alternative}"
             else:
-                verdicts.append(acc.verdict(info))
-        else:
-            verdicts.append(acc.verdict(info))
-    if declared and declared_report is None:
-        declared_report = {}
+                parts.append(acc)
+        verdicts.append(_worst(parts).verdict(info, reason))
     if declared_report is not None:
         declared_report["supplies"] = sorted(declared)
 
-    mass_failed = any(v.id == "mass" and v.status == "fail" for v in verdicts)
+    mass_failed = any(v.id == "mass" and v.status == Status.FAIL for v in verdicts)
     supplies = {k: a.stats() for k, a in stats.items()}
-    supplies["F_ext"] = _negated("F_ext", supplies["P"])
-    supplies = {k: supplies[k] for k in sorted(supplies, key=_SUPPLY_ORDER.index)}
+    if "F_ext" in by_name:
+        supplies["F_ext"] = _negated("F_ext", supplies["P"])
+    supplies = {s.name: supplies[s.name] for s in body.supplies}
     return CaseReport(
         source=source,
         name=name or document.name or _stem(source),
@@ -407,6 +428,27 @@ def _evaluate_case(
     )
 
 
+def _worst(accs: list[_CheckAccumulator]) -> _CheckAccumulator:
+    """One check's accumulator from several comparisons: the worst one, with every maximum."""
+    if len(accs) == 1:
+        return accs[0]
+    out = copy.copy(max(accs, key=lambda a: a.worst_ratio))
+    out.max_r = max(a.max_r for a in accs)
+    out.max_scaled = max(a.max_scaled for a in accs)
+    out.inconclusive = any(a.inconclusive for a in accs)
+    out.nonfinite = any(a.nonfinite for a in accs)
+    uncertainties = [a.max_u for a in accs if a.max_u is not None]
+    out.max_u = max(uncertainties) if uncertainties else None
+    if out.values is not None:
+        out.values = [np.maximum.reduce([np.concatenate(a.values) for a in accs])]
+    return out
+
+
+def check_document(document, source: str, options: Options) -> CaseReport:
+    """The CaseReport of one validated jump-state document (its body named by ``document.body``)."""
+    return evaluate_case(get(document.body), document, source=source, options=options)
+
+
 def _negated(name: str, s: SupplyStats) -> SupplyStats:
     """The statistics of ``-q`` from those of ``q`` (``F_ext = -P``); ``0.0 - x`` avoids -0."""
     neg = None if s.values is None else 0.0 - s.values
@@ -423,7 +465,7 @@ def _negated(name: str, s: SupplyStats) -> SupplyStats:
 
 
 def _not_applicable(info, acc: _CheckAccumulator, reason: str) -> CheckVerdict:
-    return CheckVerdict(info.id, info.equation, "n/a", acc.rtol, acc.atol, reason=reason)
+    return CheckVerdict(info.id, info.equation, Status.NA, acc.rtol, acc.atol, reason=reason)
 
 
 def _stem(source: str) -> str:

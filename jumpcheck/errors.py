@@ -9,17 +9,34 @@ from __future__ import annotations
 
 
 class JumpcheckError(Exception):
-    """Bad input: names the source file, the field path and what is wrong.
+    """Bad input: names the source file, the field path, the index in it, and what is wrong.
 
-    ``str(err)`` is the one-line message the command line prints:
-    ``FILE: FIELD: what is wrong`` (parts that are unknown are left out).
+    The location travels as data: ``field`` is a dotted path (``plus.X``) and
+    ``index`` the position inside that field's array (``(3, 1)``), so code
+    that adds a prefix or a file never parses the message. ``str(err)`` is the
+    one-line message the command line prints, ``FILE: FIELD[3][1]: what is
+    wrong`` (parts that are unknown are left out).
     """
 
-    def __init__(self, message: str, *, source: str | None = None, field: str | None = None):
+    def __init__(
+        self,
+        message: str,
+        *,
+        source: str | None = None,
+        field: str | None = None,
+        index: tuple[int, ...] = (),
+    ):
         super().__init__(message)
         self.message = message
         self.source = source
         self.field = field
+        self.index = tuple(int(i) for i in index)
+
+    @property
+    def location(self) -> str | None:
+        """``field[3][1]``: the field path with the index, or None when neither is known."""
+        where = (self.field or "") + "".join(f"[{i}]" for i in self.index)
+        return where or None
 
     def with_source(self, source: str) -> JumpcheckError:
         """The same error, attributed to ``source`` when it has no source yet."""
@@ -27,10 +44,20 @@ class JumpcheckError(Exception):
             self.source = source
         return self
 
+    def within(self, field: str) -> JumpcheckError:
+        """The same error located inside ``field``: ``plus`` + ``X`` is ``plus.X``.
+
+        An error raised about a value (an array's entry, with an index but no
+        field yet) becomes an error of the field that holds it.
+        """
+        self.field = f"{field}.{self.field}" if self.field else field
+        return self
+
     def located(self) -> str:
-        """``FIELD: what is wrong`` without the file name."""
-        return f"{self.field}: {self.message}" if self.field else self.message
+        """``FIELD[i]: what is wrong`` without the file name."""
+        where = self.location
+        return f"{where}: {self.message}" if where else self.message
 
     def __str__(self) -> str:
-        parts = [p for p in (self.source, self.field) if p]
+        parts = [p for p in (self.source, self.location) if p]
         return ": ".join([*parts, self.message])

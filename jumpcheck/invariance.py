@@ -1,9 +1,11 @@
 """Galilean and rotation invariance of the inferred supplies (SPEC §4), for any body.
 
 Each chunk of a case is evaluated again under boosts ``X -> X + C t``,
-``X_t -> X_t + C`` and under a proper rotation Q. P, E, D (and R) must not
-change under a boost and W must change by exactly ``P·C``; under Q vectors
-rotate and scalars stay. The comparison uses the tolerances of SPEC §5 with the
+``X_t -> X_t + C`` and under a proper rotation Q. What each supply must do
+is read from the body's supply table: the invariant ones (P, E, D, and R of
+an elastica) must not change under a boost and the shifted one (W) must
+change by exactly ``P·C``; under Q vectors rotate and scalars stay. The
+comparison uses the tolerances of SPEC §5 with the
 scales of both evaluations (check ids ``galilean`` and ``rotation``).
 """
 
@@ -14,6 +16,7 @@ import numpy as np
 from ._memory import release
 from .bodies._base import boost, rotate, select, select_rows, velocities
 from .kernels._jump import Jump, dot, magnitude, norm
+from .quantities import Boost, shared_first
 
 
 def rotation_about(axis, angle: float) -> np.ndarray:
@@ -89,8 +92,10 @@ class Galilean(_Comparison):
 
     def __init__(self, body, boosts: list[np.ndarray], tolerances):
         self.body, self.boosts = body, boosts
-        self.invariant = ("P", "E", "D", *(["R"] if "torque" in body.supply_checks else []))
-        super().__init__(tolerances, "galilean", (*self.invariant, "W"))
+        rows = shared_first(body.supplies)
+        self.invariant = tuple(s.name for s in rows if s.boost == Boost.INVARIANT)
+        self.shifted = tuple(s.name for s in rows if s.boost == Boost.SHIFT)
+        super().__init__(tolerances, "galilean", (*self.invariant, *self.shifted))
 
     def add(self, chunk, sup) -> None:
         t = self.body.times(chunk)
@@ -99,9 +104,11 @@ class Galilean(_Comparison):
             for name in self.invariant:
                 a, b = sup[name], boosted[name]
                 self.compare(name, magnitude(b.value - a.value), a.scale + b.scale)
-            P, W, Wb = sup["P"], sup["W"], boosted["W"]
-            shift = Wb.value - W.value - dot(P.value, C)
-            self.compare("W", np.abs(shift), W.scale + Wb.scale + norm(P.value) * norm(C))
+            P = sup["P"]
+            for name in self.shifted:
+                a, b = sup[name], boosted[name]
+                shift = b.value - a.value - dot(P.value, C)
+                self.compare(name, np.abs(shift), a.scale + b.scale + norm(P.value) * norm(C))
 
     def verdict(self, mass_failed: bool):
         from .report import InvarianceVerdict
@@ -109,19 +116,21 @@ class Galilean(_Comparison):
         reason = None
         bad = self.failing()
         if bad:
-            parts = [f"{k} changes by up to {_fmt(self.max_change[k])}" for k in bad if k != "W"]
-            if "W" in bad:
-                parts.append(f"W misses its shift P·C by up to {_fmt(self.max_change['W'])}")
+            parts = [f"{k} changes by up to {_fmt(self.max_change[k])}" for k in bad if k in self.invariant]
+            parts += [
+                f"{k} misses its shift P·C by up to {_fmt(self.max_change[k])}"
+                for k in bad
+                if k in self.shifted
+            ]
             reason = "; ".join(parts) + " under a boost"
             if mass_failed:
                 reason += " (mass is not conserved across the jump: see check 'mass')"
-        changes = {k: v for k, v in self.max_change.items() if k != "W"}
         return InvarianceVerdict(
             kind="galilean",
             passed=not bad,
-            max_change=changes,
+            max_change={k: self.max_change[k] for k in self.invariant},
             boosts=[c.tolist() for c in self.boosts],
-            W_shift_error=self.max_change["W"],
+            W_shift_error=max((self.max_change[k] for k in self.shifted), default=0.0),
             reason=reason,
         )
 
@@ -144,9 +153,10 @@ class Rotation(_Comparison):
         self.body = body
         self.Q = DEFAULT_ROTATION if Q is None else Q
         self.n_samples = 0
-        vectors = ("P", *(["R"] if "torque" in body.supply_checks else []))
-        self.vectors, self.scalars = vectors, ("E", "W", "D")
-        super().__init__(tolerances, "rotation", (*vectors, *self.scalars))
+        compared = [s for s in shared_first(body.supplies) if s.boost != Boost.FOLLOWS]
+        self.vectors = tuple(s.name for s in compared if s.kind == "vector")
+        self.scalars = tuple(s.name for s in compared if s.kind == "scalar")
+        super().__init__(tolerances, "rotation", (*self.vectors, *self.scalars))
 
     def add(self, chunk, sup, start: int, n: int) -> None:
         index = np.arange(start, start + n)

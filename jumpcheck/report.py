@@ -7,17 +7,44 @@ objects and nothing else.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
 
-from . import __version__
+from ._version import __version__
 
 REPORT_FORMAT = 1
 
-#: check statuses, and the exit code each contributes (SPEC §8)
-STATUSES = ("pass", "fail", "n/a", "inconclusive")
 EXIT_OK, EXIT_FAIL, EXIT_INPUT, EXIT_INCONCLUSIVE = 0, 1, 2, 3
+
+
+class Status(StrEnum):
+    """A verdict; the values are SPEC §7's strings."""
+
+    PASS = "pass"
+    FAIL = "fail"
+    #: does not apply (the verdict's reason says why)
+    NA = "n/a"
+    #: extracted data: the residual lies within its uncertainty, which exceeds the tolerance
+    INCONCLUSIVE = "inconclusive"
+
+    @property
+    def passed(self) -> bool:
+        return self in (Status.PASS, Status.NA)
+
+    @property
+    def exit_code(self) -> int:
+        """What this status of a case contributes to the exit code (SPEC §8)."""
+        return _EXIT[self]
+
+
+_EXIT = {
+    Status.PASS: EXIT_OK,
+    Status.NA: EXIT_OK,
+    Status.FAIL: EXIT_FAIL,
+    Status.INCONCLUSIVE: EXIT_INCONCLUSIVE,
+}
 _SEVERITY = {EXIT_OK: 0, EXIT_INCONCLUSIVE: 1, EXIT_FAIL: 2, EXIT_INPUT: 3}
 
 
@@ -41,11 +68,11 @@ def plain(value: Any) -> Any:
 
 @dataclass(frozen=True)
 class CheckVerdict:
-    """One check of one case. ``status`` is pass, fail, n/a or inconclusive."""
+    """One check of one case."""
 
     id: str
     equation: str
-    status: str
+    status: Status
     rtol: float
     atol: float
     max_residual: float | None = None
@@ -57,19 +84,22 @@ class CheckVerdict:
     #: per-sample scaled residuals (with per_sample)
     values: np.ndarray | None = None
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "status", Status(self.status))  # a status may be given by its value
+
     @property
     def passed(self) -> bool:
-        return self.status in ("pass", "n/a")
+        return self.status.passed
 
     @property
     def applicable(self) -> bool:
-        return self.status != "n/a"
+        return self.status != Status.NA
 
     def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
         out: dict[str, Any] = {
             "id": self.id,
             "equation": self.equation,
-            "status": self.status,
+            "status": self.status.value,
             "passed": self.passed,
             "applicable": self.applicable,
             "max_residual": self.max_residual,
@@ -178,18 +208,18 @@ class CaseReport:
         )
 
     @property
-    def status(self) -> str:
+    def status(self) -> Status:
         """fail if a check or an invariance failed; else inconclusive if a check was; else pass."""
-        failed = any(c.status == "fail" for c in self.checks)
+        failed = any(c.status == Status.FAIL for c in self.checks)
         if failed or not all(v.passed for v in self.invariance.values()):
-            return "fail"
-        if any(c.status == "inconclusive" for c in self.checks):
-            return "inconclusive"
-        return "pass"
+            return Status.FAIL
+        if any(c.status == Status.INCONCLUSIVE for c in self.checks):
+            return Status.INCONCLUSIVE
+        return Status.PASS
 
     @property
     def exit_code(self) -> int:
-        return {"pass": EXIT_OK, "fail": EXIT_FAIL, "inconclusive": EXIT_INCONCLUSIVE}[self.status]
+        return self.status.exit_code
 
     def check(self, check_id: str) -> CheckVerdict:
         """The verdict of ``check_id`` (KeyError if it was not run)."""
@@ -205,7 +235,7 @@ class CaseReport:
             "body": self.body,
             "n_samples": self.n_samples,
             "passed": self.passed,
-            "status": self.status,
+            "status": self.status.value,
             "checks": [c.to_dict(per_sample) for c in self.checks],
             "supplies": {k: v.to_dict(per_sample) for k, v in self.supplies.items()},
             "invariance": {k: v.to_dict() for k, v in self.invariance.items()},

@@ -134,8 +134,8 @@ class Propagation:
             if not isinstance(ca, str)
         }
         sa, sb = a.supplies(), b.supplies()
-        sa["G"] = Jump(release_rate(sa["E"], a.speed)[0], sa["E"].scale)
-        sb["G"] = Jump(release_rate(sb["E"], b.speed)[0], sb["E"].scale)
+        sa["G"] = Jump(release_rate(sa["E"], a.kinematics.speed)[0], sa["E"].scale)
+        sb["G"] = Jump(release_rate(sb["E"], b.kinematics.speed)[0], sb["E"].scale)
         supplies = {}
         for key, qa in sa.items():
             change = np.abs(0.5 * (qa.value - sb[key].value))

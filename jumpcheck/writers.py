@@ -1,4 +1,4 @@
-"""The only module that writes files: trees as JSON or NPZ, reports as text.
+"""The only module that writes files: trees in any container, reports as text.
 
 Every write is atomic: a temporary file in the target's folder, then a rename,
 so an interrupted run never leaves a partial file behind.
@@ -13,9 +13,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import IO, Any
 
-import numpy as np
-
-from .report import plain
+from .containers import CONTAINERS, by_suffix
 
 
 @contextmanager
@@ -48,32 +46,7 @@ def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
         handle.write(data)
 
 
-def tree_to_json(tree: dict[str, Any]) -> bytes:
-    """A tree as indented JSON (numbers in full precision)."""
-    import orjson
-
-    return orjson.dumps(plain(tree), option=orjson.OPT_INDENT_2) + b"\n"
-
-
-def _flatten(tree: dict[str, Any], prefix: str = "") -> Iterator[tuple[str, np.ndarray]]:
-    for key, value in tree.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, dict):
-            yield from _flatten(value, name + "/")
-        else:
-            yield name, np.asarray(value)
-
-
-def tree_to_npz(tree: dict[str, Any], compressed: bool = False) -> bytes:
-    """A tree as an NPZ archive with ``/``-separated member names (SPEC §6.1)."""
-    import io
-
-    buffer = io.BytesIO()
-    (np.savez_compressed if compressed else np.savez)(buffer, **dict(_flatten(tree)))
-    return buffer.getvalue()
-
-
 def write_tree(tree: dict[str, Any], path: str | os.PathLike[str]) -> None:
-    """Write a tree as NPZ (``.npz``) or JSON (anything else)."""
-    is_npz = Path(path).suffix.lower() == ".npz"
-    atomic_write(path, tree_to_npz(tree) if is_npz else tree_to_json(tree))
+    """Write a tree in the container its suffix names (JSON when none does)."""
+    container = by_suffix(path) or CONTAINERS["json"]
+    atomic_write(path, container.implementation(os.fspath(path)).dumps(tree))

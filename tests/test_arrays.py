@@ -55,4 +55,4 @@ def test_planar_frames_get_z_zero():
 def test_errors_name_the_entry(value, kind, message):
     with pytest.raises(JumpcheckError) as info:
         coerce(value, kind)
-    assert message in info.value.message
+    assert message in info.value.located()

@@ -70,7 +70,7 @@ def test_missing_file_and_directory_without_documents(tmp_path):
     assert result.exit_code == 2
     lines = result.stderr.strip().splitlines()
     assert lines == [f"{tmp_path / 'nope.json'}: no such file",
-                     f"{tmp_path}: no .json or .npz files in this directory"]
+                     f"{tmp_path}: no documents (.json, .npz) in this directory"]
 
 
 def test_corrupt_npz(tmp_path):
@@ -91,8 +91,8 @@ def test_npz_with_pickled_object_array(tmp_path):
 
 
 def test_npz_member_truncated(tmp_path):
+    from jumpcheck.containers.npz import dumps as tree_to_npz
     from jumpcheck.exact import string as exact
-    from jumpcheck.writers import tree_to_npz
 
     data = tree_to_npz(exact.fold())
     path = _write(tmp_path, "cut.npz", data[: len(data) // 2])

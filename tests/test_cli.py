@@ -87,8 +87,13 @@ def test_expect_option():
 
 
 def test_parse_expect():
-    assert _parse_expect(("P=0,E=0",)) == {"P": [0.0], "E": [0.0]}
-    assert _parse_expect(("P=1,2,3", "E=-0.5")) == {"P": [1.0, 2.0, 3.0], "E": [-0.5]}
+    """--expect's texts are read by the parser the library and the configuration share."""
+    from jumpcheck.quantities import parse_assignments
+
+    assert parse_assignments(("P=0,E=0",)) == {"P": [0.0], "E": [0.0]}
+    assert parse_assignments(("P=1,2,3", "E=-0.5")) == {"P": [1.0, 2.0, 3.0], "E": [-0.5]}
+    declared = _parse_expect(None, None, ("P=1,2,3", "E=-0.5", "R=0"))
+    assert {k: v.tolist() for k, v in declared.items()} == {"P": [[1.0, 2.0, 3.0]], "E": [-0.5], "R": [[0.0] * 3]}
 
 
 @pytest.mark.parametrize("bad", ["Q=1", "P=x", "E=1,2", "1,2"])

@@ -8,7 +8,7 @@ import shutil
 import pytest
 from click.testing import CliRunner
 
-from jumpcheck import config
+from jumpcheck import commands, config
 from jumpcheck.cli import main
 
 from .conftest import SAMPLES as SAMPLE_DIR
@@ -142,19 +142,19 @@ def test_expect_from_configuration_is_below_the_files_supplies(project):
 @pytest.mark.parametrize(
     ("text", "line"),
     [
-        ("[tool.jumpcheck]\nrtoll = 1e-6\n", "pyproject.toml: tool.jumpcheck.rtoll: unknown key"),
+        ("[tool.jumpcheck]\nrtoll = 1e-6\n", "pyproject.toml: tool.jumpcheck.rtoll: unknown key (did you mean 'rtol'?)"),
         ("[tool.jumpcheck]\nrtol = 'tight'\n", "pyproject.toml: tool.jumpcheck.rtol: expected a number, got a string"),
         ("[tool.jumpcheck]\nrtol = -1\n", "pyproject.toml: tool.jumpcheck.rtol: must be >= 0, got -1"),
         ("[tool.jumpcheck]\natol = true\n", "pyproject.toml: tool.jumpcheck.atol: expected a number, got a boolean"),
-        ("[tool.jumpcheck.checks.momentm]\nrtol = 1\n", "pyproject.toml: tool.jumpcheck.checks.momentm: unknown check id"),
-        ("[tool.jumpcheck.checks.momentum]\nrtl = 1\n", "pyproject.toml: tool.jumpcheck.checks.momentum.rtl: unknown key"),
+        ("[tool.jumpcheck.checks.momentm]\nrtol = 1\n", "pyproject.toml: tool.jumpcheck.checks.momentm: unknown check id (did you mean 'momentum'?)"),
+        ("[tool.jumpcheck.checks.momentum]\nrtl = 1\n", "pyproject.toml: tool.jumpcheck.checks.momentum.rtl: unknown key (did you mean 'rtol'?)"),
         ("[tool.jumpcheck.checks]\nmomentum = 1e-6\n", "pyproject.toml: tool.jumpcheck.checks.momentum: expected a table, got float"),
         ("[tool.jumpcheck]\nskip = 'mass'\n", "pyproject.toml: tool.jumpcheck.skip: expected an array of check ids, got a string"),
-        ("[tool.jumpcheck]\nonly = ['mass', 'mas']\n", "pyproject.toml: tool.jumpcheck.only[1]: unknown check id 'mas'"),
+        ("[tool.jumpcheck]\nonly = ['mass', 'mas']\n", "pyproject.toml: tool.jumpcheck.only[1]: unknown check id 'mas' (did you mean 'mass'?)"),
         ("[tool.jumpcheck]\nformat = 'xml'\n", "pyproject.toml: tool.jumpcheck.format: unknown format 'xml' (one of text, json, jsonl, csv, junit, github)"),
         ("[tool.jumpcheck]\nboosts = [1, 2, 3]\n", "pyproject.toml: tool.jumpcheck.boosts[0]: expected [cx, cy, cz] (2 or 3 numbers)"),
         ("[tool.jumpcheck]\nboosts = [[1, 'x', 3]]\n", "pyproject.toml: tool.jumpcheck.boosts[0][1]: expected a number, got a string"),
-        ("[tool.jumpcheck.expect]\nQ = 0\n", "pyproject.toml: tool.jumpcheck.expect.Q: unknown key (expected P, E or R)"),
+        ("[tool.jumpcheck.expect]\nQ = 0\n", "pyproject.toml: tool.jumpcheck.expect.Q: unknown supply (expected P, E or R)"),
         ("[tool.jumpcheck.expect]\nE = [0, 1]\n", "pyproject.toml: tool.jumpcheck.expect.E: E takes one number"),
         ("[tool]\njumpcheck = 3\n", "pyproject.toml: tool.jumpcheck: expected a table, got int"),
         ("[tool.jumpcheck\n", "pyproject.toml: not valid TOML: "),
@@ -184,7 +184,7 @@ def test_the_repositorys_own_pyproject_has_no_table():
     """The other tests run here: no configuration may apply to them."""
     from .conftest import ROOT
 
-    own = config.load(ROOT / "pyproject.toml")
+    own = config.load(ROOT / "pyproject.toml", commands.names())
     assert (own.tolerance, own.skip, own.format, own.expect) == (config.ToleranceLayer(), None, None, {})
     assert config.find(ROOT) is None
 
@@ -197,10 +197,10 @@ def test_the_readmes_example_is_a_valid_configuration(project):
 
     block = re.search(r"```toml\n(\[tool\.jumpcheck\].*?)```", (ROOT / "README.md").read_text(), re.S)
     (project / "pyproject.toml").write_text(block.group(1))
-    loaded = config.discover()
+    loaded = config.discover(None, commands.names())
     assert loaded.source == "pyproject.toml"
     assert (loaded.tolerance.rtol, loaded.tolerance.atol) == (1e-6, 1e-10)
     assert loaded.tolerance.checks == {"momentum": (1e-4, None)}
     assert loaded.skip == ("mass",) and loaded.format == "text"
     assert loaded.boosts == ((10.0, 0.0, 0.0), (0.0, 0.0, -3.0))
-    assert loaded.expect == {"P": [0.0], "E": [0.0]}
+    assert {k: v.tolist() for k, v in loaded.expect.items()} == {"P": [[0.0, 0.0, 0.0]], "E": [0.0]}

@@ -10,10 +10,11 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from jumpcheck.bodies._base import bracket
 from jumpcheck.bodies.elastica import Elastica
 from jumpcheck.bodies.string import String, StringSide, StringState
 from jumpcheck.kernels import elastica as k
-from jumpcheck.kernels.supplies import energy
+from jumpcheck.kernels.supplies import Kinematics, energy
 
 from .elastica_states import VECTORS, random_state, reversed_orientation
 
@@ -124,9 +125,9 @@ def _close(kernel_value: np.ndarray, reference_value: np.ndarray, scale: np.ndar
 @given(seed=SEEDS)
 def test_momentum_torque_energy_match_the_seed_equations(reference, seed):
     state = random_state(np.random.default_rng(seed))
-    args = (state.plus, state.minus, state.s0_dot, state.M, state.B)
-    P, R, W = k.momentum(*args), k.torque(*args), k.energy_bracket(*args)
-    E = energy(P, W, state.plus.X_t, state.minus.X_t)
+    params = {"s0_dot": state.s0_dot, "M": state.M, "B": state.B}
+    P, R, W = (bracket(kernel, state.plus, state.minus, **params) for kernel in (k.momentum, k.torque, k.energy))
+    E = energy(P, W, Kinematics.of(X_t_plus=state.plus.X_t, X_t_minus=state.minus.X_t, w=0, speed=0))
     for name, got in (("P", P), ("R", R), ("W", W), ("E", E)):
         _close(got.value, _per_sample(reference[name], state), got.scale)
     assert np.abs(P.value).max() > 0.1 and np.abs(R.value).max() > 0.1
@@ -136,8 +137,9 @@ def test_momentum_torque_energy_match_the_seed_equations(reference, seed):
 @given(seed=SEEDS)
 def test_smooth_forms_match_the_seed_equations(reference, seed):
     state = random_state(np.random.default_rng(seed), smooth=True)
-    Ps = k.momentum_smooth(state.plus, state.minus, state.M, state.B)
-    Es = k.energy_smooth(state.plus, state.minus, state.s0_dot, state.M, state.B)
+    tangent = 0.5 * (state.plus.X_s + state.minus.X_s)
+    Ps = bracket(k.momentum_smooth, state.plus, state.minus, tangent=tangent, M=state.M, B=state.B)
+    Es = bracket(k.bending_energy, state.plus, state.minus, s0_dot=state.s0_dot, M=state.M, B=state.B)
     _close(Ps.value, _per_sample(reference["P_smooth"], state), Ps.scale)
     _close(Es.value, _per_sample(reference["E_smooth"], state), Es.scale)
 
@@ -147,7 +149,7 @@ def test_smooth_forms_match_the_seed_equations(reference, seed):
 def test_inextensibility_derivatives_match(reference, seed):
     state = random_state(np.random.default_rng(seed))
     s = state.plus
-    got = k.inextensibility_derivatives(s.X_s, s.X_ss, s.X_ts, s.X_tts)
+    got = k.inextensibility_derivatives(X_s=s.X_s, X_ss=s.X_ss, X_ts=s.X_ts, X_tts=s.X_tts)
     ref = _per_sample(reference["inext"], state)
     for i, component in enumerate(got):
         _close(component.value, ref[:, i], component.scale)
@@ -162,7 +164,7 @@ def test_inextensibility_derivatives_match(reference, seed):
 def test_scales_are_the_sums_of_the_term_norms():
     """SPEC §5: the torque's scale is |B X_ss±| + |M s0_dot X_ts±| summed over sides."""
     state = random_state(np.random.default_rng(7))
-    R = k.torque(state.plus, state.minus, state.s0_dot, state.M, state.B)
+    R = bracket(k.torque, state.plus, state.minus, s0_dot=state.s0_dot, M=state.M, B=state.B)
     norm = np.linalg.norm
     want = sum(
         state.B * norm(s.X_ss, axis=1) + np.abs(state.M * state.s0_dot) * norm(s.X_ts, axis=1)

@@ -34,7 +34,7 @@ def _error(tree) -> JumpcheckError:
 )
 def test_bad_input_names_the_field(overrides, field, message):
     err = _error(adhesion_tree(**overrides))
-    assert err.field == field
+    assert err.location == field
     assert message in err.message
     assert str(err).startswith(f"case.json: {field}: ")
 
@@ -66,7 +66,7 @@ def test_torque_supply_is_an_elastica_supply():
         "supplies": {"R": [0, 0]},
     }
     err = _error(string)
-    assert (err.field, err.message) == ("supplies.R", "a string has no R supply")
+    assert (err.location, err.message) == ("supplies.R", "unknown field (a string declares P or E)")
 
 
 def test_check_raises_for_bad_input():

@@ -153,7 +153,7 @@ def test_parse_frames(text, want):
 def test_parse_frames_rejects(text):
     with pytest.raises(JumpcheckError) as info:
         parse_frames(text)
-    assert info.value.field == "frames"
+    assert info.value.location == "frames"
 
 
 @pytest.mark.parametrize(
@@ -170,7 +170,7 @@ def test_parse_frames_rejects(text):
 def test_settings_are_checked(settings, field):
     with pytest.raises(JumpcheckError) as info:
         settings.resolve("string")
-    assert info.value.field == field
+    assert info.value.location == field
 
 
 def test_promised_order():

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from jumpcheck.bodies import get
+from jumpcheck.containers.json import dumps as tree_to_json
+from jumpcheck.containers.json import loads as parse_json
 from jumpcheck.documents import parse, parse_with_pydantic
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.fields import Cayley, Fold, sample
 from jumpcheck.models.fields import is_fields
-from jumpcheck.readers import parse_json
 from jumpcheck.uncertainty import uncertain
-from jumpcheck.writers import tree_to_json
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +28,7 @@ def _error(tree) -> JumpcheckError:
         parse(tree, "f.json")
     with pytest.raises(JumpcheckError) as model:
         parse_with_pydantic(tree, "f.json")
-    assert model.value.field == info.value.field
+    assert model.value.location == info.value.location
     return info.value
 
 
@@ -83,7 +83,7 @@ def test_bad_field_documents_name_the_field(fold_tree, edit, field, words):
     tree = copy.deepcopy(fold_tree)
     edit(tree)
     err = _error(tree)
-    assert err.field == field
+    assert err.location == field
     assert words in err.message
     assert err.source == "f.json"
 
@@ -94,14 +94,14 @@ def test_non_numbers_are_located(fold_tree):
     s[4] = "x"
     tree["fields"]["s"] = s
     err = _error(tree)
-    assert (err.field, err.message) == ("fields.s[4]", "expected a number, got 'x'")
+    assert (err.location, err.message) == ("fields.s[4]", "expected a number, got 'x'")
 
 
 def test_a_reservoir_needs_a_track():
     tree = sample(Cayley(), 20, frames=5)
     del tree["track"]
     err = _error(tree)
-    assert err.field == "track.s0"
+    assert err.location == "track.s0"
     assert "reservoir" in err.message
 
 
@@ -154,5 +154,5 @@ def test_bad_uncertainty_blocks_name_the_field(block, value, field, words):
     tree = _jump_tree()
     tree[block]["uncertainty"] = value
     err = _error(tree)
-    assert err.field == field
+    assert err.location == field
     assert words in err.message

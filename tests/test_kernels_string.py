@@ -88,9 +88,9 @@ def test_scale_is_the_sum_of_term_norms():
     tree = string_tree()
     ev = String.evaluate(String.state(parse(tree)))
     # sample 0: |sigma X_s| = 4 and |mu s0_dot X_t| = 4 on each side
-    assert ev.P.scale[0] == pytest.approx(16.0)
+    assert ev.brackets["P"].scale[0] == pytest.approx(16.0)
     # energy bracket terms: sigma X_s·X_t = 8, ½ mu s0_dot X_t·X_t = -4 on each side
-    assert ev.W.scale[0] == pytest.approx(24.0)
+    assert ev.brackets["W"].scale[0] == pytest.approx(24.0)
 
 
 # ---- physical anchors (SPEC §3) ----------------------------------------------------------------

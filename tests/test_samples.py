@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 
 import jumpcheck
+from jumpcheck.containers.json import dumps as tree_to_json
+from jumpcheck.containers.json import loads as parse_json
 from jumpcheck.exact import SAMPLES
 from jumpcheck.readers import read_tree
-from jumpcheck.writers import tree_to_json, write_tree
+from jumpcheck.writers import write_tree
 
 from .conftest import SAMPLES as SAMPLE_DIR
 
@@ -72,6 +74,6 @@ def test_sample_outcome(sample):
 def test_json_round_trip_is_lossless():
     tree = SAMPLES["string-cayley"].build()
     text = tree_to_json(tree)
-    again = jumpcheck.documents.parse(jumpcheck.readers.parse_json(text, "x"))
+    again = jumpcheck.documents.parse(parse_json(text, "x"))
     np.testing.assert_array_equal(again.plus.X_s, tree["plus"]["X_s"])
     np.testing.assert_array_equal(again.jump.s0_dot, tree["jump"]["s0_dot"])

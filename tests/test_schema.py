@@ -65,4 +65,4 @@ def test_lean_and_pydantic_validators_agree():
             parse(tree, "f.json")
         with pytest.raises(JumpcheckError) as model:
             parse_with_pydantic(tree, "f.json")
-        assert lean.value.field == model.value.field
+        assert lean.value.location == model.value.location

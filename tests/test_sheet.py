@@ -86,7 +86,6 @@ def test_sheet_is_registered_with_the_spec_checks_in_order():
     assert labels["energy"] == "energyjumpsurf"
     assert labels["boundary_velocity"] == "velocityprojtanjumpsurf, velocityprojnormjumpsurf"
     assert labels["velocity_compatibility_normal"] == "velocityjumpsurf2"
-    assert Sheet.speed_name == "|V_n|"
 
 
 # -- exact solutions -----------------------------------------------------------------------
@@ -149,8 +148,8 @@ def test_helix_fold_exercises_curvature_checks():
     tree = SAMPLES["sheet-helix-fold"].build()
     X_ll = tree["plus"]["X_ll"]
     assert np.linalg.norm(X_ll, axis=-1).min() > 0.1
-    geo_plus = k.geometry(tree["plus"]["X_a"], tree["jump"]["lam0_l"])
-    geo_minus = k.geometry(tree["minus"]["X_a"], tree["jump"]["lam0_l"])
+    geo_plus = k.geometry(X_a=tree["plus"]["X_a"], lam0_l=tree["jump"]["lam0_l"])
+    geo_minus = k.geometry(X_a=tree["minus"]["X_a"], lam0_l=tree["jump"]["lam0_l"])
     # folded back: the tangent normals are opposite in space, their components are equal
     np.testing.assert_allclose(geo_plus.nu, -geo_minus.nu, atol=1e-12)
     np.testing.assert_allclose(geo_plus.nu_up, geo_minus.nu_up, rtol=1e-12)
@@ -334,7 +333,7 @@ def test_shear_normal_to_the_line(seed):
     rng = np.random.default_rng(seed)
     tree, _ = _random_exact(seed)
     before = _supplies(tree)
-    geo = k.geometry(tree["plus"]["X_a"], tree["jump"]["lam0_l"])
+    geo = k.geometry(X_a=tree["plus"]["X_a"], lam0_l=tree["jump"]["lam0_l"])
     theta_up = tree["jump"]["lam0_l"] / np.linalg.norm(geo.X_l, axis=-1)[:, None]
     shear = np.einsum("na,nb->nab", geo.nu_up, theta_up)
     shear = shear + np.swapaxes(shear, 1, 2)
@@ -464,7 +463,7 @@ def test_asymmetric_sigma_is_rejected():
     tree["plus"]["sigma"] = np.array(tree["plus"]["sigma"])
     tree["plus"]["sigma"][3, 0, 1] += 1e-6
     err = _error(tree)
-    assert err.field == "plus.sigma[3]" and "symmetric" in err.message
+    assert err.location == "plus.sigma[3]" and "symmetric" in err.message
     assert str(err).startswith("f.json: plus.sigma[3]: ")
     # rounding-level asymmetry is accepted
     tree["plus"]["sigma"][3, 0, 1] = tree["plus"]["sigma"][3, 1, 0] * (1 + 1e-13)
@@ -477,7 +476,7 @@ def test_rank_deficient_frame_is_rejected():
     X_a[7, 1] = -2.5 * X_a[7, 0]
     tree["minus"]["X_a"] = X_a
     err = _error(tree)
-    assert err.field == "minus.X_a[7]" and "rank 2" in err.message
+    assert err.location == "minus.X_a[7]" and "rank 2" in err.message
 
 
 def test_zero_line_tangent_is_rejected():
@@ -485,7 +484,7 @@ def test_zero_line_tangent_is_rejected():
     tree["jump"]["lam0_l"] = np.array(tree["jump"]["lam0_l"])
     tree["jump"]["lam0_l"][2] = 0.0
     err = _error(tree)
-    assert err.field == "jump.lam0_l[2]" and "X_l" in err.message
+    assert err.location == "jump.lam0_l[2]" and "X_l" in err.message
 
 
 @pytest.mark.parametrize(
@@ -503,29 +502,29 @@ def test_wrong_shapes_and_values_name_the_field(where, value, field, words):
     tree = _sample()
     tree[where[0]][where[1]] = value
     err = _error(tree)
-    assert err.field == field and words in err.message
+    assert err.location == field and words in err.message
 
 
 def test_other_bad_documents():
     tree = _sample()
     tree["jump"]["l"] = np.array(tree["jump"]["l"])
     tree["jump"]["l"][5] = tree["jump"]["l"][4]
-    assert _error(tree).field == "jump.l[5]"
+    assert _error(tree).location == "jump.l[5]"
     tree = _sample()
     del tree["params"]["mu"]
-    assert _error(tree).field == "params.mu"
+    assert _error(tree).location == "params.mu"
     tree = _sample()
     tree["plus"]["reservoir"] = True
-    assert _error(tree).field == "plus.reservoir"
+    assert _error(tree).location == "plus.reservoir"
     tree = _sample()
     del tree["minus"]["X_a"]
-    assert _error(tree).field == "minus.X_a"
+    assert _error(tree).location == "minus.X_a"
     tree = _sample("sheet-helix-fold")
     tree["params"]["a"] = -np.asarray(tree["params"]["a"])
-    assert _error(tree).field == "params.a[0]"
+    assert _error(tree).location == "params.a[0]"
     tree = _sample()
     tree["supplies"]["R"] = [0.0, 0.0, 1.0]
-    assert _error(tree).field == "supplies.R"
+    assert _error(tree).location == "supplies.R"
     bad = _sample()
     bad["plus"]["sigma"] = [[1.0, 2.0], [0.0, 1.0]]
     with pytest.raises(jumpcheck.JumpcheckError, match=r"plus\.sigma"):

@@ -146,14 +146,14 @@ def test_geometry_matches_the_intrinsic_reference(seed):
     tree = random_tree(seed)
     ref = reference(tree)
     for label in ("plus", "minus"):
-        geo = k.geometry(tree[label]["X_a"], tree["jump"]["lam0_l"])
+        geo = k.geometry(X_a=tree[label]["X_a"], lam0_l=tree["jump"]["lam0_l"])
         for key in ("a", "sqrt_a", "X_l", "nu", "nu_a", "nu_up"):
             expected = np.array([r[label][key] for r in ref])
             np.testing.assert_allclose(getattr(geo, key), expected, rtol=1e-9, atol=1e-12)
         # the Darboux frame is orthonormal and right-handed: ν × θ = N
         np.testing.assert_allclose(np.cross(geo.nu, geo.theta), geo.N, atol=1e-12)
         np.testing.assert_allclose(np.linalg.norm(geo.nu, axis=-1), 1.0, rtol=1e-12)
-        V_n = k.normal_speed(tree["jump"]["lam0_dot"], geo.nu_a)
+        V_n = k.normal_speed(lam0_dot=tree["jump"]["lam0_dot"], nu_a=geo.nu_a)
         np.testing.assert_allclose(V_n, [r[label]["V_n"] for r in ref], rtol=1e-9, atol=1e-12)
 
 
@@ -191,8 +191,8 @@ def test_momentum_and_energy_brackets_match_the_reference(seed):
     tree = random_tree(seed)
     ref = reference(tree)
     ev = _evaluate(tree)
-    np.testing.assert_allclose(ev.P.value, [r["P"] for r in ref], rtol=1e-9, atol=1e-12)
-    np.testing.assert_allclose(ev.W.value, [r["W"] for r in ref], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(ev.brackets["P"].value, [r["P"] for r in ref], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(ev.brackets["W"].value, [r["W"] for r in ref], rtol=1e-9, atol=1e-12)
     sup = ev.supplies()
     X_t_sum = tree["plus"]["X_t"] + tree["minus"]["X_t"]
     E = np.array([r["W"] - 0.5 * _dot(r["P"], X_t_sum[i].tolist()) for i, r in enumerate(ref)])
@@ -201,9 +201,9 @@ def test_momentum_and_energy_brackets_match_the_reference(seed):
         [[(p + m) / 2 for p, m in zip(r["plus"]["line_velocity"], r["minus"]["line_velocity"],
                                        strict=True)] for r in ref]
     )
-    np.testing.assert_allclose(ev.w, w, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(ev.kinematics.w, w, rtol=1e-9, atol=1e-12)
     speed = [(abs(r["plus"]["V_n"]) + abs(r["minus"]["V_n"])) / 2 for r in ref]
-    np.testing.assert_allclose(ev.speed, speed, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(ev.kinematics.speed, speed, rtol=1e-9, atol=1e-12)
 
 
 @SETTINGS
@@ -211,7 +211,7 @@ def test_momentum_and_energy_brackets_match_the_reference(seed):
 def test_scales_bound_their_residuals(seed):
     """A scale is a sum of norms of the terms, so it is never below the residual."""
     ev = _evaluate(random_tree(seed))
-    components = [c for result in ev.checks.values() for c in result] + [ev.P, ev.W]
+    components = [c for result in ev.checks.values() for c in result] + [ev.brackets["P"], ev.brackets["W"]]
     for c in components:
         assert np.all(c.residual <= c.scale * (1 + 1e-12))
         assert np.all(c.scale > 0)
@@ -246,8 +246,8 @@ def test_a_hand_computed_static_fold():
                   "sigma": [[s_minus, 0.0], [0.0, 0.0]]},
     }
     ev = _evaluate(tree)
-    np.testing.assert_allclose(ev.P.value, [s_plus * e_z - s_minus * e_x], atol=1e-15)
-    np.testing.assert_allclose(ev.W.value, [0.0], atol=1e-15)
+    np.testing.assert_allclose(ev.brackets["P"].value, [s_plus * e_z - s_minus * e_x], atol=1e-15)
+    np.testing.assert_allclose(ev.brackets["W"].value, [0.0], atol=1e-15)
 
 
 def test_a_hand_computed_lariat_through_a_right_angle():
@@ -265,7 +265,7 @@ def test_a_hand_computed_lariat_through_a_right_angle():
                   "sigma": [[2.0, 0.0], [0.0, -1.0]]},
     }
     ev = _evaluate(tree)
-    assert np.abs(ev.P.value).max() == pytest.approx(0.0, abs=1e-15)
-    assert ev.W.value[0] == pytest.approx(0.0, abs=1e-15)
-    np.testing.assert_allclose(ev.w, [[0.0, 0.0, 0.0]], atol=1e-15)
-    assert ev.speed[0] == pytest.approx(2.0)
+    assert np.abs(ev.brackets["P"].value).max() == pytest.approx(0.0, abs=1e-15)
+    assert ev.brackets["W"].value[0] == pytest.approx(0.0, abs=1e-15)
+    np.testing.assert_allclose(ev.kinematics.w, [[0.0, 0.0, 0.0]], atol=1e-15)
+    assert ev.kinematics.speed[0] == pytest.approx(2.0)

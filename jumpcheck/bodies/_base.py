@@ -15,15 +15,18 @@ where a reservoir does not define a field.
 from __future__ import annotations
 
 import dataclasses
+import functools
+import inspect
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterator
 from typing import Any, ClassVar
 
 import numpy as np
 
-from ..kernels._jump import Jump
-from ..kernels.supplies import dissipation, energy
+from ..kernels._jump import Jump, Term, jump
+from ..kernels.supplies import Kinematics, derive
 from ..models._spec import Block
+from ..quantities import STANDARD, CheckInfo, SupplyInfo
 
 
 def spatial(role: str | None = None, default: Any = dataclasses.MISSING) -> Any:
@@ -110,14 +113,26 @@ def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:
     return _map(state, shift)
 
 
-@dataclasses.dataclass(frozen=True)
-class CheckInfo:
-    """A check's identity: its id, the seed equation label(s), and what it asserts."""
+@functools.cache
+def _keywords(kernel: Callable[..., Any]) -> tuple[str, ...]:
+    return tuple(inspect.signature(kernel).parameters)
 
-    id: str
-    equation: str
-    formula: str
-    description: str
+
+def apply(kernel: Callable[..., Term], side: Any, **shared: Any) -> Term:
+    """A side kernel on one side: each keyword it takes is ``shared[name]`` if given, else the
+    side's attribute of that name (attributes the side lacks or holds as None are left to
+    the kernel's defaults)."""
+    arguments = {}
+    for name in _keywords(kernel):
+        value = shared[name] if name in shared else getattr(side, name, None)
+        if value is not None:
+            arguments[name] = value
+    return kernel(**arguments)
+
+
+def bracket(kernel: Callable[..., Term], plus: Any, minus: Any, **shared: Any) -> Jump:
+    """``[[kernel]]``: the side kernel on the plus side minus the same on the minus side."""
+    return jump(apply(kernel, plus, **shared), apply(kernel, minus, **shared))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -125,58 +140,37 @@ class Evaluation:
     """What a body computes for a block of samples.
 
     ``checks`` maps a check id to its residual components (each a Jump whose
-    value must vanish) or to the reason the check does not apply. ``P`` and
-    ``W`` are the momentum jump and the energy bracket; ``X_t_plus``,
-    ``X_t_minus``, ``w`` (the discontinuity's spatial velocity) and ``speed``
-    (``|s0_dot|`` or ``|V_n|``) feed the derived supplies. ``extra`` holds
-    further body supplies (the elastica's torque ``R``).
+    value must vanish) or to the reason the check does not apply;
+    ``brackets`` holds the body's supplies by name (at least ``P``, the
+    momentum jump, and ``W``, the energy bracket); ``kinematics`` the
+    velocities that the derived supplies need.
     """
 
     checks: dict[str, list[Jump] | str]
-    P: Jump
-    W: Jump
-    X_t_plus: np.ndarray
-    X_t_minus: np.ndarray
-    w: np.ndarray
-    speed: np.ndarray
-    extra: dict[str, Jump] = dataclasses.field(default_factory=dict)
-    #: norms the body computed already ("X_t_plus", "X_t_minus"), reused by the supplies
-    norms: dict[str, np.ndarray] = dataclasses.field(default_factory=dict)
+    brackets: dict[str, Jump]
+    kinematics: Kinematics
 
     def supplies(self) -> dict[str, Jump]:
-        """P, E, W, D and the body's extras (e.g. R), per sample (SPEC §3).
-
-        ``F_ext = -P`` is not computed per sample: the report derives it from P.
-        """
-        out = {
-            "P": self.P,
-            "E": energy(
-                self.P,
-                self.W,
-                self.X_t_plus,
-                self.X_t_minus,
-                self.norms.get("X_t_plus"),
-                self.norms.get("X_t_minus"),
-            ),
-            "W": self.W,
-            "D": dissipation(self.P, self.W, self.w),
-        }
-        out.update(self.extra)
-        return out
+        """The brackets and the supplies derived from them (:func:`jumpcheck.kernels.supplies.derive`)."""
+        return derive(self.brackets, self.kinematics)
 
 
 class Body(ABC):
-    """A kind of thin body: its document, its checks and how to evaluate them."""
+    """A kind of thin body: its document, its tables of checks and supplies, and how to evaluate them.
+
+    ``checks`` and ``supplies`` are the body's rows (:mod:`jumpcheck.quantities`),
+    in report order; every other module reads them. A supply check (one named
+    by a supply's ``check``) is computed by the engine from the supplies; the
+    others come from :meth:`evaluate`.
+    """
 
     name: ClassVar[str]
     #: the seed paper's section for this body
     section: ClassVar[str]
     #: the checks this body reports, in report order (supply checks included)
     checks: ClassVar[tuple[CheckInfo, ...]]
-    #: supply check id -> supply name
-    supply_checks: ClassVar[dict[str, str]] = {"momentum": "P", "energy": "E"}
-    #: what the speed in G = E / speed is
-    speed_name: ClassVar[str] = "|s0_dot|"
+    #: the supplies this body reports, in report order
+    supplies: ClassVar[tuple[SupplyInfo, ...]] = STANDARD
     #: the format of this body's jump-state document (see jumpcheck.models)
     document: ClassVar[Block]
 
@@ -188,7 +182,8 @@ class Body(ABC):
     @classmethod
     @abstractmethod
     def evaluate(cls, state: Any, *, checks: bool = True) -> Evaluation:
-        """Residuals and brackets for every sample of ``state`` (``checks=False``: supplies only)."""
+        """Residuals, brackets and kinematics for every sample of ``state``
+        (``checks=False``: brackets and kinematics only)."""
 
     @staticmethod
     def times(state: Any) -> np.ndarray | None:
@@ -200,7 +195,3 @@ class Body(ABC):
         """``(l, dS/dl)`` per sample when the samples lie along a line (a sheet's
         discontinuity), else None. The engine then integrates P and E along it."""
         return None
-
-    @classmethod
-    def info(cls, check_id: str) -> CheckInfo:
-        return next(c for c in cls.checks if c.id == check_id)

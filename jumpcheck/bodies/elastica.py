@@ -3,16 +3,17 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
 
 import numpy as np
 
 from ..kernels import elastica as k
+from ..kernels import string
 from ..kernels._jump import Jump, difference
-from ..kernels.supplies import energy
+from ..kernels.supplies import Kinematics, energy
 from ..models.elastica import DOCUMENT
+from ..quantities import CheckInfo, R, with_supplies
 from ..tolerances import ATOL, RTOL
-from ._base import Body, CheckInfo, Evaluation, spatial
+from ._base import Body, Evaluation, apply, bracket, spatial
 
 #: why ``energy_smooth`` does not apply to a case with a kink
 KINKED = "the tangent jumps ([[X_s]] ≠ 0): the smooth form does not apply"
@@ -61,7 +62,7 @@ def _side(doc_side, mu) -> ElasticaSide:
 
 def tangent_is_continuous(plus: ElasticaSide, minus: ElasticaSide) -> bool:
     """Whether ``[[X_s]] = 0`` at every sample, within the default tolerances (SPEC §5)."""
-    kink = k.tangent(plus.X_s, minus.X_s)
+    kink = bracket(k.tangent, plus, minus)
     return bool((kink.residual <= ATOL + RTOL * kink.scale).all())
 
 
@@ -69,7 +70,7 @@ class Elastica(Body):
     name = "elastica"
     document = DOCUMENT
     section = "A point discontinuity in an elastica"
-    supply_checks: ClassVar[dict[str, str]] = {"momentum": "P", "energy": "E", "torque": "R"}
+    supplies = with_supplies(R)
     checks = (
         CheckInfo("position", "", "[[X]] = 0", "both sides meet at the discontinuity"),
         CheckInfo(
@@ -129,44 +130,44 @@ class Elastica(Body):
 
     @classmethod
     def evaluate(cls, state: ElasticaState, *, checks: bool = True) -> Evaluation:
-        plus, minus, s0_dot, M, B = state.plus, state.minus, state.s0_dot, state.M, state.B
-        P = k.momentum(plus, minus, s0_dot, M, B)
-        W = k.energy_bracket(plus, minus, s0_dot, M, B)
-        R = k.torque(plus, minus, s0_dot, M, B)
+        plus, minus = state.plus, state.minus
+        params = {"s0_dot": state.s0_dot, "M": state.M, "B": state.B}
+        brackets = {
+            "P": bracket(k.momentum, plus, minus, **params),
+            "R": bracket(k.torque, plus, minus, **params),
+            "W": bracket(k.energy, plus, minus, **params),
+        }
         w = 0.5 * (
-            sum(k.spatial_velocity_terms(plus.X_t, plus.X_s, s0_dot))
-            + sum(k.spatial_velocity_terms(minus.X_t, minus.X_s, s0_dot))
+            apply(string.spatial_velocity, plus, s0_dot=state.s0_dot).value
+            + apply(string.spatial_velocity, minus, s0_dot=state.s0_dot).value
         )
+        kinematics = Kinematics.of(X_t_plus=plus.X_t, X_t_minus=minus.X_t, w=w, speed=np.abs(state.s0_dot))
         results: dict[str, list[Jump] | str] = {}
         if checks:
-            results["position"] = [k.position(plus.X, minus.X)]
-            results["velocity_compatibility"] = [
-                k.velocity_compatibility((plus.X_t, plus.X_s), (minus.X_t, minus.X_s), s0_dot)
+            results = cls._checks(state, brackets, kinematics)
+        return Evaluation(results, brackets, kinematics)
+
+    @staticmethod
+    def _checks(state: ElasticaState, brackets, kinematics) -> dict[str, list[Jump] | str]:
+        plus, minus, s0_dot = state.plus, state.minus, state.s0_dot
+        results: dict[str, list[Jump] | str] = {
+            "position": [bracket(string.position, plus, minus)],
+            "velocity_compatibility": [bracket(string.spatial_velocity, plus, minus, s0_dot=s0_dot)],
+            "inextensibility": [apply(string.inextensibility, s) for s in (plus, minus)],
+            "inextensibility_derivatives": [
+                c for s in (plus, minus) for c in apply(k.inextensibility_derivatives, s)
+            ],
+            "mass": [bracket(string.mass, plus, minus)] if state.mu_per_side else "no per-side mu given",
+        }
+        if tangent_is_continuous(plus, minus):
+            P, W = brackets["P"], brackets["W"]
+            tangent = 0.5 * (plus.X_s + minus.X_s)
+            momentum_smooth = bracket(k.momentum_smooth, plus, minus, tangent=tangent, M=state.M, B=state.B)
+            energy_smooth = bracket(k.bending_energy, plus, minus, s0_dot=s0_dot, M=state.M, B=state.B)
+            results["energy_smooth"] = [
+                difference(momentum_smooth, P),
+                difference(energy_smooth, energy(P, W, kinematics)),
             ]
-            results["inextensibility"] = [k.inextensibility(s.X_s) for s in (plus, minus)]
-            results["inextensibility_derivatives"] = [
-                c
-                for s in (plus, minus)
-                for c in k.inextensibility_derivatives(s.X_s, s.X_ss, s.X_ts, s.X_tts)
-            ]
-            results["mass"] = (
-                [k.mass(plus.mu, minus.mu)] if state.mu_per_side else "no per-side mu given"
-            )
-            if tangent_is_continuous(plus, minus):
-                E = energy(P, W, plus.X_t, minus.X_t)
-                results["energy_smooth"] = [
-                    difference(k.momentum_smooth(plus, minus, M, B), P),
-                    difference(k.energy_smooth(plus, minus, s0_dot, M, B), E),
-                ]
-            else:
-                results["energy_smooth"] = KINKED
-        return Evaluation(
-            checks=results,
-            P=P,
-            W=W,
-            X_t_plus=plus.X_t,
-            X_t_minus=minus.X_t,
-            w=w,
-            speed=np.abs(s0_dot),
-            extra={"R": R},
-        )
+        else:
+            results["energy_smooth"] = KINKED
+        return results

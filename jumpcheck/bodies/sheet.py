@@ -15,9 +15,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kernels import sheet as k
-from ..kernels._jump import Jump, norm
+from ..kernels._jump import Jump, jump, norm
+from ..kernels.supplies import Kinematics
 from ..models.sheet import DOCUMENT
-from ._base import Body, CheckInfo, Evaluation, spatial
+from ..quantities import CheckInfo
+from ._base import Body, Evaluation, apply, bracket, spatial
 
 
 @dataclass(frozen=True)
@@ -53,16 +55,35 @@ def _side(doc_side, mu) -> SheetSide:
     )
 
 
-def _terms(side: SheetSide, geo: k.Geometry, V_n: np.ndarray):
-    """(sigma, X_a, X_t, mu, ν_a, V_n) of a side, for the momentum and energy brackets."""
-    return side.sigma, side.X_a, side.X_t, side.mu, geo.nu_a, V_n
+@dataclass(frozen=True)
+class _Limits:
+    """A side's arrays and its Darboux frame, as the kernels take them."""
+
+    X: np.ndarray
+    X_a: np.ndarray
+    X_t: np.ndarray
+    sigma: np.ndarray
+    mu: np.ndarray
+    X_ll: np.ndarray | None
+    #: the side's geometry at the line, and the normal speed V_n = lam0_dot^a nu_a
+    X_l: np.ndarray
+    nu: np.ndarray
+    nu_a: np.ndarray
+    V_n: np.ndarray
+
+    @classmethod
+    def of(cls, side: SheetSide, lam0_dot: np.ndarray, lam0_l: np.ndarray) -> _Limits:
+        geo = k.geometry(X_a=side.X_a, lam0_l=lam0_l)
+        return cls(
+            side.X, side.X_a, side.X_t, side.sigma, side.mu, side.X_ll,
+            geo.X_l, geo.nu, geo.nu_a, k.normal_speed(lam0_dot=lam0_dot, nu_a=geo.nu_a),
+        )
 
 
 class Sheet(Body):
     name = "sheet"
     document = DOCUMENT
     section = "A line discontinuity in a sheet"
-    speed_name = "|V_n|"
     checks = (
         CheckInfo("position", "xjumpsurf", "[[X]] = 0", "both sides meet on the line"),
         CheckInfo("curve_tangent", "dlxjumpsurf", "[[X_l]] = 0", "one tangent for the line"),
@@ -144,50 +165,43 @@ class Sheet(Body):
 
     @classmethod
     def evaluate(cls, state: SheetState, *, checks: bool = True) -> Evaluation:
-        plus, minus, lam0_dot = state.plus, state.minus, state.lam0_dot
-        gp, gm = k.geometry(plus.X_a, state.lam0_l), k.geometry(minus.X_a, state.lam0_l)
-        Vp, Vm = k.normal_speed(lam0_dot, gp.nu_a), k.normal_speed(lam0_dot, gm.nu_a)
-        P = k.momentum(_terms(plus, gp, Vp), _terms(minus, gm, Vm))
-        W = k.energy_bracket(_terms(plus, gp, Vp), _terms(minus, gm, Vm))
-        w_plus = k.line_velocity_terms(plus.X_t, Vp, gp.nu).value
-        w_minus = k.line_velocity_terms(minus.X_t, Vm, gm.nu).value
-        results: dict[str, list[Jump] | str] = {}
-        if checks:
-            results = cls._checks(state, gp, gm, Vp, Vm)
-        return Evaluation(
-            checks=results,
-            P=P,
-            W=W,
+        plus = _Limits.of(state.plus, state.lam0_dot, state.lam0_l)
+        minus = _Limits.of(state.minus, state.lam0_dot, state.lam0_l)
+        brackets = {"P": bracket(k.momentum, plus, minus), "W": bracket(k.energy, plus, minus)}
+        w_plus, w_minus = apply(k.line_velocity, plus).value, apply(k.line_velocity, minus).value
+        kinematics = Kinematics.of(
             X_t_plus=plus.X_t,
             X_t_minus=minus.X_t,
             w=0.5 * (w_plus + w_minus),
-            speed=0.5 * (np.abs(Vp) + np.abs(Vm)),
+            speed=0.5 * (np.abs(plus.V_n) + np.abs(minus.V_n)),
         )
+        results: dict[str, list[Jump] | str] = {}
+        if checks:
+            results = cls._checks(state, plus, minus)
+        return Evaluation(results, brackets, kinematics)
 
     @staticmethod
-    def _checks(state: SheetState, gp: k.Geometry, gm: k.Geometry, Vp, Vm):
-        plus, minus, lam0_dot = state.plus, state.minus, state.lam0_dot
+    def _checks(state: SheetState, plus: _Limits, minus: _Limits) -> dict[str, list[Jump] | str]:
+        lam0_dot = state.lam0_dot
         results: dict[str, list[Jump] | str] = {
-            "position": [k.position(plus.X, minus.X)],
-            "curve_tangent": [k.curve_tangent(gp.X_l, gm.X_l)],
-            "curve_metric": [k.curve_metric(gp.X_l, gm.X_l)],
-            "velocity_compatibility": [
-                k.velocity_compatibility((plus.X_t, plus.X_a), (minus.X_t, minus.X_a), lam0_dot)
-            ],
-            "velocity_compatibility_normal": [
-                k.velocity_compatibility_normal((plus.X_t, Vp, gp.nu), (minus.X_t, Vm, gm.nu))
-            ],
+            "position": [bracket(k.position, plus, minus)],
+            "curve_tangent": [bracket(k.curve_tangent, plus, minus)],
+            "curve_metric": [bracket(k.curve_metric, plus, minus)],
+            "velocity_compatibility": [bracket(k.spatial_velocity, plus, minus, lam0_dot=lam0_dot)],
+            "velocity_compatibility_normal": [bracket(k.line_velocity, plus, minus)],
             "boundary_velocity": [
-                k.boundary_velocity_tangential((plus.X_a, gp.X_l), (minus.X_a, gm.X_l), lam0_dot),
-                k.boundary_velocity_normal((plus.X_a, gp.nu), (minus.X_a, gm.nu), lam0_dot),
+                jump(
+                    apply(k.boundary_velocity, plus, lam0_dot=lam0_dot, direction=plus.X_l),
+                    apply(k.boundary_velocity, minus, lam0_dot=lam0_dot, direction=minus.X_l),
+                ),
+                jump(
+                    apply(k.boundary_velocity, plus, lam0_dot=lam0_dot, direction=plus.nu),
+                    apply(k.boundary_velocity, minus, lam0_dot=lam0_dot, direction=minus.nu),
+                ),
             ],
-            "metric": [k.metric_jump(plus.X_a, minus.X_a)]
-            + (
-                [k.metric_reference(s.X_a, state.a) for s in (plus, minus)]
-                if state.a is not None
-                else []
-            ),
-            "mass": [k.mass(plus.mu, plus.X_a, minus.mu, minus.X_a)],
+            "metric": [bracket(k.metric_side, plus, minus)]
+            + ([] if state.a is None else [apply(k.metric_reference, s, a=state.a) for s in (plus, minus)]),
+            "mass": [bracket(k.mass, plus, minus)],
         }
         missing = [name for name, s in (("plus", plus), ("minus", minus)) if s.X_ll is None]
         if missing:
@@ -195,8 +209,6 @@ class Sheet(Body):
             why = f"X_ll is not given on the {sides}"
             results["curve_curvature"] = results["geodesic_curvature"] = why
         else:
-            results["curve_curvature"] = [k.curve_curvature(plus.X_ll, minus.X_ll)]
-            results["geodesic_curvature"] = [
-                k.geodesic_curvature(plus.X_ll, gp.nu, minus.X_ll, gm.nu)
-            ]
+            results["curve_curvature"] = [bracket(k.curve_curvature, plus, minus)]
+            results["geodesic_curvature"] = [bracket(k.geodesic_curvature, plus, minus)]
         return results

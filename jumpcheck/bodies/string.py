@@ -8,8 +8,10 @@ import numpy as np
 
 from ..kernels import string as k
 from ..kernels._jump import Jump, norm
+from ..kernels.supplies import Kinematics
 from ..models.string import DOCUMENT
-from ._base import Body, CheckInfo, Evaluation, spatial
+from ..quantities import CheckInfo
+from ._base import Body, Evaluation, apply, bracket, spatial
 
 
 @dataclass(frozen=True)
@@ -47,15 +49,31 @@ def _side(doc_side, mu) -> StringSide:
     )
 
 
-def _terms(side: StringSide, X_s_norm: np.ndarray, X_t_norm: np.ndarray):
-    """(sigma, X_s, X_t, mu, |X_s|, |X_t|) of a side; a reservoir without X_s has no tension."""
-    X_s = side.X_s if side.X_s is not None else _ZERO_VECTOR
-    return side.sigma, X_s, side.X_t, side.mu, X_s_norm, X_t_norm
+@dataclass(frozen=True)
+class _Limits:
+    """A side's arrays as the kernels take them, with the norms every scale is made of
+    (computed once per side); a reservoir without X_s has no tension."""
 
+    X: np.ndarray | None
+    X_s: np.ndarray
+    X_t: np.ndarray
+    sigma: np.ndarray
+    mu: np.ndarray
+    X_s_norm: np.ndarray
+    X_t_norm: np.ndarray
 
-def _kinematics(side: StringSide, X_t_norm: dict, X_s_norm: dict):
-    """(X_t, X_s, |X_t|, |X_s|) of a side, for the spatial velocity X_t + s0_dot X_s."""
-    return side.X_t, side.X_s, X_t_norm[id(side)], X_s_norm[id(side)]
+    @classmethod
+    def of(cls, side: StringSide) -> _Limits:
+        given = side.X_s is not None
+        return cls(
+            X=side.X,
+            X_s=side.X_s if given else _ZERO_VECTOR,
+            X_t=side.X_t,
+            sigma=side.sigma,
+            mu=side.mu,
+            X_s_norm=norm(side.X_s) if given else _ZERO,
+            X_t_norm=norm(side.X_t),
+        )
 
 
 class String(Body):
@@ -99,46 +117,40 @@ class String(Body):
 
     @classmethod
     def evaluate(cls, state: StringState, *, checks: bool = True) -> Evaluation:
-        plus, minus, s0_dot = state.plus, state.minus, state.s0_dot
-        # the norms every scale is made of, computed once per side
-        X_s_norm = {id(s): norm(s.X_s) if s.X_s is not None else _ZERO for s in (plus, minus)}
-        X_t_norm = {id(s): norm(s.X_t) for s in (plus, minus)}
-        tp = _terms(plus, X_s_norm[id(plus)], X_t_norm[id(plus)])
-        tm = _terms(minus, X_s_norm[id(minus)], X_t_norm[id(minus)])
-        P = k.momentum(tp, tm, s0_dot)
-        W = k.energy_bracket(tp, tm, s0_dot)
-        sides = [s for s in (plus, minus) if not s.reservoir]
-        w_sides = [sum(k.spatial_velocity_terms(s.X_t, s.X_s, s0_dot)) for s in sides]
-        w = w_sides[0] if len(w_sides) == 1 else 0.5 * (w_sides[0] + w_sides[1])
+        s0_dot = state.s0_dot
+        plus, minus = _Limits.of(state.plus), _Limits.of(state.minus)
+        brackets = {
+            "P": bracket(k.momentum, plus, minus, s0_dot=s0_dot),
+            "W": bracket(k.energy, plus, minus, s0_dot=s0_dot),
+        }
+        moving = [
+            k.spatial_velocity(X_t=s.X_t, X_s=s.X_s, s0_dot=s0_dot).value
+            for s in (state.plus, state.minus)
+            if not s.reservoir
+        ]
+        w = moving[0] if len(moving) == 1 else 0.5 * (moving[0] + moving[1])
+        kinematics = Kinematics(plus.X_t, minus.X_t, w, np.abs(s0_dot), plus.X_t_norm, minus.X_t_norm)
         results: dict[str, list[Jump] | str] = {}
         if checks:
-            reservoir = next((n for n, s in (("plus", plus), ("minus", minus)) if s.reservoir), None)
-            if reservoir:
-                why = f"the {reservoir} side is a reservoir: no X, X_s"
-                results["position"] = why
-                results["velocity_compatibility"] = why
-            else:
-                results["position"] = [k.position(plus.X, minus.X)]
-                results["velocity_compatibility"] = [
-                    k.velocity_compatibility(
-                        _kinematics(plus, X_t_norm, X_s_norm),
-                        _kinematics(minus, X_t_norm, X_s_norm),
-                        s0_dot,
-                    )
-                ]
-            results["inextensibility"] = [
-                k.inextensibility(s.X_s, X_s_norm[id(s)]) for s in (plus, minus) if s.X_s is not None
-            ]
-            results["mass"] = (
-                [k.mass(plus.mu, minus.mu)] if state.mu_per_side else "no per-side mu given"
-            )
-        return Evaluation(
-            checks=results,
-            P=P,
-            W=W,
-            X_t_plus=plus.X_t,
-            X_t_minus=minus.X_t,
-            w=w,
-            speed=np.abs(s0_dot),
-            norms={"X_t_plus": X_t_norm[id(plus)], "X_t_minus": X_t_norm[id(minus)]},
-        )
+            results = cls._checks(state, plus, minus)
+        return Evaluation(results, brackets, kinematics)
+
+    @staticmethod
+    def _checks(state: StringState, plus: _Limits, minus: _Limits) -> dict[str, list[Jump] | str]:
+        results: dict[str, list[Jump] | str] = {}
+        reservoir = next((n for n, s in (("plus", state.plus), ("minus", state.minus)) if s.reservoir), None)
+        if reservoir:
+            why = f"the {reservoir} side is a reservoir: no X, X_s"
+            results["position"] = why
+            results["velocity_compatibility"] = why
+        else:
+            results["position"] = [bracket(k.position, plus, minus)]
+            compatibility = bracket(k.spatial_velocity, plus, minus, s0_dot=state.s0_dot)
+            results["velocity_compatibility"] = [compatibility]
+        results["inextensibility"] = [
+            apply(k.inextensibility, limits)
+            for side, limits in ((state.plus, plus), (state.minus, minus))
+            if side.X_s is not None
+        ]
+        results["mass"] = [bracket(k.mass, plus, minus)] if state.mu_per_side else "no per-side mu given"
+        return results

@@ -7,27 +7,8 @@ tests agree on what each one shows.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any
-
 from . import elastica, fields, sheet, string
-
-
-@dataclass(frozen=True)
-class Sample:
-    name: str
-    description: str
-    build: Callable[[], dict[str, Any]]
-    #: file format of the shipped copy in samples/
-    format: str = "json"
-    #: exit code ``jumpcheck validate`` gives it
-    expect: int = 0
-
-    @property
-    def filename(self) -> str:
-        return f"{self.name}.{self.format}"
-
+from ._sample import Sample
 
 SAMPLES: dict[str, Sample] = {
     s.name: s

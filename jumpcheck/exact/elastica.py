@@ -21,6 +21,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..kernels._jump import dot
+from ._sample import Sample
 
 N = 16
 MU = 0.08
@@ -274,8 +275,6 @@ def bad_inextensibility(n: int = N, seed: int = 15) -> dict[str, Any]:
 
 
 def _samples():
-    from . import Sample
-
     return (
         Sample(
             "elastica-adhesion",

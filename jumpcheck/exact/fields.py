@@ -34,6 +34,8 @@ from typing import Any
 
 import numpy as np
 
+from ._sample import Sample
+
 MU = 0.08
 
 
@@ -384,8 +386,6 @@ SAMPLE_ATOL = 1e-9
 
 
 def _samples():
-    from . import Sample
-
     def make(motion, n=100, **kw):
         rtol = kw.pop("rtol", SAMPLE_RTOL)
         return lambda: sample(motion(), n, rtol=rtol, atol=SAMPLE_ATOL, **kw)

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from ._geometry import unit
+from ._sample import Sample
 
 N = 24
 MU = 0.12
@@ -390,8 +391,6 @@ def metric_jump(n: int = N, seed: int = 18, stretch: float = 1.05) -> dict[str, 
 
 
 def _samples():
-    from . import Sample
-
     return (
         Sample(
             "sheet-fold-steady",

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ._geometry import kinked_tangents, random_units
+from ._sample import Sample
 
 N = 16
 MU = 0.08
@@ -120,8 +121,6 @@ def bad_compatibility(n: int = N, seed: int = 5) -> dict[str, Any]:
 
 
 def _samples():
-    from . import Sample
-
     return (
         Sample("string-lariat", "Routh's lariat through a steady kink: P = 0, E = 0", lariat),
         Sample(

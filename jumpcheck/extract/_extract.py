@@ -373,10 +373,11 @@ def _is_reservoir(doc, label: str) -> bool:
 
 def _tree(doc, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:
     from ..bodies import get
-    from ..models._base import SUPPLIES, TOLERANCE
+    from ..models._base import TOLERANCE
     from ..models._spec import as_tree
 
-    params = get(doc.body).document.fields["params"].block
+    blocks = get(doc.body).document.fields
+    params = blocks["params"].block
     tree: dict[str, Any] = {
         "jumpcheck": 1,
         "kind": "jump",
@@ -405,7 +406,7 @@ def _tree(doc, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:
         tree[side] = block
     if doc.supplies is not None:
         # per-frame declarations follow the frames that became samples
-        declared = as_tree(doc.supplies, SUPPLIES)
+        declared = as_tree(doc.supplies, blocks["supplies"].block)
         tree["supplies"] = {k: v[frames] if v.shape[0] > 1 else v for k, v in declared.items()}
     if doc.tolerance is not None:
         tree["tolerance"] = as_tree(doc.tolerance, TOLERANCE)

@@ -1,13 +1,17 @@
-"""Jumps of sums of terms, with the scale used by the tolerances (SPEC §5).
+"""Terms, jumps of sums of terms, and the scale used by the tolerances (SPEC §5).
 
-A check residual is ``[[a + b + ...]] = (a+ + b+ + ...) - (a- + b- + ...)``;
-its scale is the sum of the norms of every term on both sides, so that a
-relative tolerance compares the residual with the size of what cancelled.
+The one kernel convention: a *side kernel* takes a side's named arrays as
+keywords and returns a :class:`Term`, the sum of the terms it is made of
+together with the magnitude of each term; :func:`jump` subtracts the minus
+side's Term from the plus side's. A check residual is
+``[[a + b + ...]] = (a+ + b+ + ...) - (a- + b- + ...)`` and its scale is the
+sum of the magnitudes of every term on both sides, so that a relative
+tolerance compares the residual with the size of what cancelled.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -31,19 +35,39 @@ def magnitude(q: np.ndarray) -> np.ndarray:
     return np.sqrt(np.einsum("ij,ij->i", flat, flat))
 
 
-class Term(NamedTuple):
-    """A term whose magnitude is known already, e.g. ``|c v| = |c| |v|`` with ``|v|`` shared."""
-
-    value: np.ndarray
-    size: np.ndarray
+def _total(sizes: tuple[np.ndarray, ...]) -> np.ndarray:
+    return sum(sizes[1:], start=sizes[0])
 
 
-def _value(t) -> np.ndarray:
-    return t.value if isinstance(t, Term) else t
+@dataclass(frozen=True, slots=True)
+class Term:
+    """A sum of terms on one side: each term's value and its magnitude.
+
+    ``term(a) + term(b)`` is the Term of ``a + b``, whose scale is
+    ``|a| + |b|``. The terms are kept apart and summed in order when the
+    value is asked for, so that a sum of sums adds up exactly as one sum.
+    """
+
+    values: tuple[np.ndarray, ...]
+    sizes: tuple[np.ndarray, ...]
+
+    @property
+    def value(self) -> np.ndarray:
+        """The sum of the terms."""
+        return _total(self.values)
+
+    @property
+    def scale(self) -> np.ndarray:
+        """The sum of the terms' magnitudes."""
+        return _total(self.sizes)
+
+    def __add__(self, other: Term) -> Term:
+        return Term(self.values + other.values, self.sizes + other.sizes)
 
 
-def _size(t) -> np.ndarray:
-    return t.size if isinstance(t, Term) else magnitude(np.asarray(t))
+def term(value: np.ndarray, size: np.ndarray | None = None) -> Term:
+    """One term; ``size`` is its magnitude when it is known already (e.g. ``|c| |v|``)."""
+    return Term((value,), (magnitude(np.asarray(value)) if size is None else size,))
 
 
 class Jump(NamedTuple):
@@ -58,15 +82,9 @@ class Jump(NamedTuple):
         return magnitude(self.value)
 
 
-def jump(plus: Sequence[np.ndarray | Term], minus: Sequence[np.ndarray | Term]) -> Jump:
-    """``[[sum(terms)]] = sum(plus) - sum(minus)`` with the scale of SPEC §5.
-
-    A term is an array, or a :class:`Term` that brings its own magnitude.
-    """
-    p, m = [_value(t) for t in plus], [_value(t) for t in minus]
-    value = sum(p[1:], start=p[0]) - sum(m[1:], start=m[0])
-    sizes = [_size(t) for t in (*plus, *minus)]
-    return Jump(value, sum(sizes[1:], start=sizes[0]))
+def jump(plus: Term, minus: Term) -> Jump:
+    """``[[q]] = q+ - q-`` of a side kernel's two Terms, with the scale of SPEC §5."""
+    return Jump(plus.value - minus.value, _total(plus.sizes + minus.sizes))
 
 
 def deviation(value: np.ndarray, target: np.ndarray, value_scale: np.ndarray) -> Jump:

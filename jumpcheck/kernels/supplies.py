@@ -1,33 +1,87 @@
-"""Supplies shared by every body, from the momentum and energy brackets (SPEC §3).
+"""The supplies every body shares, derived in one place from its brackets and kinematics (SPEC §3).
 
-Each body supplies ``P`` (its momentum jump) and ``W`` (the bracket on the
-left of its energy jump condition); the rest follows the same way for all.
+A body supplies its momentum jump ``P`` and the bracket ``W`` on the left of
+its energy jump condition (and any body-specific bracket, such as the
+elastica's torque ``R``), together with its :class:`Kinematics`. If the
+force ``-P`` is applied by an agent moving with velocity ``V``, the power
+absorbed at the discontinuity is ``A(V) = W - P·V``; the named supplies are
+such agents: ``E`` (the mean material velocity, the paper's Galilean-invariant
+form of eqs. ``energyjump``, ``energyjumpsurf``, ``energyjumpelastica``),
+``W = A(0)`` and ``D`` (an agent that moves with the discontinuity).
 """
 
 from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
 from ._jump import Jump, dot, norm
 
 
-def energy(P: Jump, W: Jump, X_t_plus, X_t_minus, X_t_plus_norm=None, X_t_minus_norm=None) -> Jump:
-    """``E = W - ½ P·(X_t+ + X_t-)``, the Galilean-invariant power supply.
+@dataclass(frozen=True)
+class Kinematics:
+    """The velocities a body reports with its brackets, per sample.
 
-    Right side of eqs. ``energyjump``, ``energyjumpsurf``, ``energyjumpelastica``.
-    The norms of X_t± may be given when they are known already.
+    ``X_t_plus``/``X_t_minus`` are the material velocities on each side (zero
+    on a reservoir at rest), with their norms; ``w`` is the spatial velocity
+    of the discontinuity; ``speed`` is how fast it moves through the material
+    (``|s0_dot|``, or ``|V_n|`` for a sheet's line).
     """
-    value = W.value - 0.5 * dot(P.value, X_t_plus + X_t_minus)
-    speeds = (norm(X_t_plus) if X_t_plus_norm is None else X_t_plus_norm) + (
-        norm(X_t_minus) if X_t_minus_norm is None else X_t_minus_norm
-    )
-    scale = W.scale + 0.5 * norm(P.value) * speeds
-    return Jump(value, scale)
+
+    X_t_plus: np.ndarray
+    X_t_minus: np.ndarray
+    w: np.ndarray
+    speed: np.ndarray
+    X_t_plus_norm: np.ndarray
+    X_t_minus_norm: np.ndarray
+
+    @classmethod
+    def of(
+        cls,
+        *,
+        X_t_plus: np.ndarray,
+        X_t_minus: np.ndarray,
+        w: np.ndarray,
+        speed: np.ndarray,
+        X_t_plus_norm: np.ndarray | None = None,
+        X_t_minus_norm: np.ndarray | None = None,
+    ) -> Kinematics:
+        """The kinematics, computing the norms of the velocities unless they are known."""
+        return cls(
+            X_t_plus,
+            X_t_minus,
+            w,
+            speed,
+            norm(X_t_plus) if X_t_plus_norm is None else X_t_plus_norm,
+            norm(X_t_minus) if X_t_minus_norm is None else X_t_minus_norm,
+        )
 
 
-def dissipation(P: Jump, W: Jump, w: np.ndarray) -> Jump:
-    """``D = W - P·w``: power absorbed at a discontinuity moving with spatial velocity ``w``."""
-    return Jump(W.value - dot(P.value, w), W.scale + norm(P.value) * norm(w))
+def absorbed(P: Jump, W: Jump, V: np.ndarray, V_size: np.ndarray) -> Jump:
+    """``A(V) = W - P·V``: the power absorbed at the discontinuity when the agent that applies
+    ``-P`` moves with velocity ``V``; ``V_size`` is the size of ``V``'s terms (SPEC §5)."""
+    return Jump(W.value - dot(P.value, V), W.scale + norm(P.value) * V_size)
+
+
+def energy(P: Jump, W: Jump, kinematics: Kinematics) -> Jump:
+    """``E = W - ½ P·(X_t+ + X_t-) = A(mean material velocity)``, the Galilean-invariant
+    power supply (right side of eqs. ``energyjump``, ``energyjumpsurf``, ``energyjumpelastica``)."""
+    k = kinematics
+    mean = 0.5 * (k.X_t_plus + k.X_t_minus)
+    return absorbed(P, W, mean, 0.5 * (k.X_t_plus_norm + k.X_t_minus_norm))
+
+
+def dissipation(P: Jump, W: Jump, kinematics: Kinematics) -> Jump:
+    """``D = W - P·w = A(w)``: power absorbed by an agent that moves with the discontinuity."""
+    return absorbed(P, W, kinematics.w, norm(kinematics.w))
+
+
+def derive(brackets: Mapping[str, Jump], kinematics: Kinematics) -> dict[str, Jump]:
+    """Every per-sample supply: the body's brackets (P, W, ...) and E and D derived from them."""
+    P, W = brackets["P"], brackets["W"]
+    return {**brackets, "E": energy(P, W, kinematics), "D": dissipation(P, W, kinematics)}
 
 
 def release_rate(E: Jump, speed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

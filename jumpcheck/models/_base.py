@@ -6,10 +6,11 @@ than silently ignored.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 from ..errors import JumpcheckError
+from ..quantities import SupplyInfo
 from ._spec import ARRAY_KINDS, Block, Field, array, set_samples
 
 CHECK_TOLERANCE = Block(
@@ -31,15 +32,17 @@ TOLERANCE = Block(
     },
 )
 
-SUPPLIES = Block(
-    "Supplies",
-    "Declared concentrated supplies; the supply checks compare against them.",
-    {
-        "P": array("vector", "force supply P"),
-        "E": array("scalar", "power supply E (invariant form, or the frame-dependent W)"),
-        "R": array("vector", "torque supply R (elastica only)"),
-    },
-)
+def supplies_block(body: str, supplies: Iterable[SupplyInfo]) -> Block:
+    """The ``supplies`` block of a body's documents: one optional field per declarable supply."""
+    declarable = [s for s in supplies if s.declarable]
+    names = [s.name for s in declarable]
+    listed = ", ".join(names[:-1]) + f" or {names[-1]}" if len(names) > 1 else "".join(names)
+    return Block(
+        f"{body.capitalize()}Supplies",
+        "Declared concentrated supplies; the supply checks compare against them.",
+        {s.name: array(s.kind, f"{s.doc}") for s in declarable},
+        hint=f"a {body} declares {listed}",
+    )
 
 
 def with_uncertainty(block: Block) -> Block:
@@ -80,18 +83,14 @@ def document_block(
     doc: str,
     fields: dict[str, Field],
     finish: Callable[[Any], None],
-    supplies: tuple[str, ...] = ("P", "E"),
+    supplies: Iterable[SupplyInfo],
 ) -> Block:
-    """The top-level block of a body's document: the common fields, then the body's."""
+    """The top-level block of a body's document: the common fields, then the body's;
+    ``supplies`` is the body's supply table (its declarable rows may be declared)."""
 
     def finish_document(document: Any) -> None:
         set_samples(document, block)
         _uncertainties_have_fields(document, block)
-        declared = getattr(document, "supplies", None)
-        if declared is not None:
-            for name in ("P", "E", "R"):
-                if name not in supplies and getattr(declared, name) is not None:
-                    raise JumpcheckError(f"a {body} has no {name} supply", field=f"supplies.{name}")
         finish(document)
 
     common = {
@@ -101,7 +100,7 @@ def document_block(
         "name": Field("str", "case name shown in reports"),
     }
     tail = {
-        "supplies": Field("block", "declared supplies", block=SUPPLIES),
+        "supplies": Field("block", "declared supplies", block=supplies_block(body, supplies)),
         "tolerance": Field("block", "tolerances", block=TOLERANCE),
         "extraction": Field("info", "how the states were extracted from fields (informational)"),
     }

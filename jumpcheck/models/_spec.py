@@ -61,6 +61,28 @@ class Block:
     fields: dict[str, Field]
     #: cross-field checks run after the fields validate (document blocks only)
     finish: Callable[[Any], None] | None = None
+    #: what an unknown key is told when no field's name is close to it
+    hint: str | None = None
+
+    def unknown(self, key: str) -> str:
+        """The message for an unknown ``key``: a close field's name, or the block's hint."""
+        from ..quantities import suggest
+
+        close = suggest(str(key), self.fields)
+        return "unknown field" + (close or (f" ({self.hint})" if self.hint else ""))
+
+    def at(self, loc: tuple[Any, ...]) -> Block | None:
+        """The block at the path ``loc`` below this one (map keys included), or None."""
+        block: Block | None = self
+        items = iter(loc)
+        for key in items:
+            f = block.fields.get(key) if block is not None and isinstance(key, str) else None
+            if f is None or f.block is None:
+                return None
+            block = f.block
+            if f.kind == "map":
+                next(items, None)
+        return block
 
     @property
     def record(self) -> type:
@@ -111,10 +133,7 @@ def _array(value: Any, f: Field, path: str) -> np.ndarray:
     try:
         arr = coerce(value, f.kind)
     except JumpcheckError as err:
-        index, sep, rest = err.message.partition(": ")
-        if err.message.startswith("[") and sep:
-            raise JumpcheckError(rest, field=path + index) from None
-        raise JumpcheckError(err.message, field=path) from None
+        raise err.within(path) from None
     check_sign(arr, f.sign, path, single=np.ndim(value) == len(TRAILING[f.kind]))
     return arr
 
@@ -125,9 +144,9 @@ def check_sign(arr: np.ndarray, sign: str | None, path: str, single: bool) -> No
         return
     ok = arr > 0 if sign == "positive" else arr >= 0
     if not ok.all():
-        bad = np.argwhere(~ok)[0][1 if single else 0 :]
-        where = "".join(f"[{i}]" for i in bad)
-        raise JumpcheckError("must be > 0" if sign == "positive" else "must be >= 0", field=path + where)
+        bad = tuple(np.argwhere(~ok)[0][1 if single else 0 :])
+        message = "must be > 0" if sign == "positive" else "must be >= 0"
+        raise JumpcheckError(message, field=path or None, index=bad)
 
 
 def grid(ndim: int, doc: str, *, required: bool = False, increasing: bool = False) -> Field:
@@ -136,14 +155,13 @@ def grid(ndim: int, doc: str, *, required: bool = False, increasing: bool = Fals
 
 
 def _numbers(value: Any) -> np.ndarray:
-    """``value`` as a finite float64 array of any shape (messages start with the index path)."""
+    """``value`` as a finite float64 array of any shape (an entry's error carries its index)."""
     arr = numbers(value)
     if arr.size == 0:
         raise JumpcheckError("empty array")
     bad = first_non_finite(arr) if arr.ndim else (None if np.isfinite(arr) else ())
     if bad is not None:
-        index = "".join(f"[{i}]" for i in bad)
-        raise JumpcheckError(f"{index}: not a finite number" if index else "not a finite number")
+        raise JumpcheckError("not a finite number", index=bad)
     return arr
 
 
@@ -159,7 +177,8 @@ def _grid_value(value: Any, f: Field) -> np.ndarray:
         if (steps <= 0).any():
             i = int(np.argmax(steps <= 0)) + 1
             raise JumpcheckError(
-                f"[{i}]: must be strictly increasing ({arr[i]!r} after {arr[i - 1]!r})"
+                f"must be strictly increasing ({float(arr[i])!r} after {float(arr[i - 1])!r})",
+                index=(i,),
             )
     if f.ndim == 3 and arr.shape[2] == 2:
         arr = np.concatenate([arr, np.zeros((*arr.shape[:2], 1))], axis=2)
@@ -170,10 +189,7 @@ def _grid(value: Any, f: Field, path: str) -> np.ndarray:
     try:
         return _grid_value(value, f)
     except JumpcheckError as err:
-        index, sep, rest = err.message.partition(": ")
-        if err.message.startswith("[") and sep:
-            raise JumpcheckError(rest, field=path + index) from None
-        raise JumpcheckError(err.message, field=path) from None
+        raise err.within(path) from None
 
 
 def _zero_d(value: Any) -> Any:
@@ -226,7 +242,7 @@ def validate(tree: Any, block: Block, path: str = "") -> Any:
         raise JumpcheckError(f"expected an object, got {_kind_name(tree)}", field=path or None)
     for key in tree:
         if key not in block.fields:
-            raise JumpcheckError("unknown field", field=_join(path, str(key)))
+            raise JumpcheckError(block.unknown(key), field=_join(path, str(key)))
     values = {}
     for name, f in block.fields.items():
         if name in tree and tree[name] is not None:
@@ -309,12 +325,18 @@ def _array_schema(f: Field) -> dict[str, Any]:
     return {"anyOf": [single, many]}
 
 
+def _pydantic_error(err: JumpcheckError) -> Exception:
+    """A JumpcheckError as pydantic's error; the index travels in its context (pydantic adds the field)."""
+    from pydantic_core import PydanticCustomError
+
+    return PydanticCustomError("jumpcheck", "{msg}", {"msg": err.message, "index": err.index})
+
+
 def _annotation(f: Field) -> Any:
     from typing import Annotated, Literal
 
     from pydantic import Field as PydField
     from pydantic import PlainValidator, StrictBool, StrictStr, WithJsonSchema
-    from pydantic_core import PydanticCustomError
 
     if f.kind in ARRAY_KINDS:
 
@@ -322,8 +344,7 @@ def _annotation(f: Field) -> Any:
             try:
                 return _array(value, f, "")
             except JumpcheckError as err:
-                # keep the index path (e.g. "[3][1]") in the message; pydantic adds the field
-                raise PydanticCustomError("jumpcheck", "{msg}", {"msg": err.located()}) from None
+                raise _pydantic_error(err) from None
 
         return Annotated[np.ndarray, PlainValidator(check), WithJsonSchema(_array_schema(f))]
     if f.kind == "grid":
@@ -332,7 +353,7 @@ def _annotation(f: Field) -> Any:
             try:
                 return _grid_value(value, f)
             except JumpcheckError as err:
-                raise PydanticCustomError("jumpcheck", "{msg}", {"msg": err.located()}) from None
+                raise _pydantic_error(err) from None
 
         schema: dict[str, Any] = dict(_NUMBER)
         for _ in range(f.ndim):

@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 from ..errors import JumpcheckError
+from ..quantities import R, with_supplies
 from ._base import document_block, with_uncertainty
 from ._spec import Block, Field, array
 from .string import JUMP
+
+#: the elastica's supplies: the standard ones and the torque R
+SUPPLIES = with_supplies(R)
 
 PARAMS = Block(
     "ElasticaParams",
@@ -53,5 +57,5 @@ DOCUMENT = document_block(
         "minus": Field("block", "the side s < s0", required=True, block=SIDE),
     },
     _finish,
-    supplies=("P", "E", "R"),
+    supplies=SUPPLIES,
 )

@@ -13,7 +13,7 @@ from functools import cache, partial
 from typing import Any
 
 from ..errors import JumpcheckError
-from ._base import SUPPLIES, TOLERANCE
+from ._base import TOLERANCE
 from ._spec import Block, Field, grid
 
 FIELDS = Block(
@@ -49,7 +49,7 @@ def _axis(arr, axis: int, want: int, what: str, ref: str, path: str) -> None:
         )
 
 
-def _finish(doc: Any, params: Block) -> None:
+def _finish(doc: Any, params: Block, supplies: Block) -> None:
     f = doc.fields
     m, n = f.t.shape[0], f.s.shape[0]
     for name in ("X", "X_t"):
@@ -79,7 +79,7 @@ def _finish(doc: Any, params: Block) -> None:
     for name in params.fields:
         if getattr(doc.params, name) is None:
             raise JumpcheckError("required in a field document", field=f"params.{name}")
-    for name in SUPPLIES.fields:
+    for name in supplies.fields:
         # a declared supply is one value for all frames, or one per frame
         value = getattr(doc.supplies, name, None) if doc.supplies is not None else None
         if value is not None and value.shape[0] not in (1, m):
@@ -91,8 +91,9 @@ def _finish(doc: Any, params: Block) -> None:
 
 
 @cache
-def fields_block(body: str, params: Block) -> Block:
-    """The field document of ``body`` (whose params block is ``params``)."""
+def fields_block(body: str, params: Block, supplies: Block) -> Block:
+    """The field document of ``body``, whose jump document's params and supplies blocks
+    are ``params`` and ``supplies``."""
     return Block(
         f"{body.capitalize()}FieldsDocument",
         f"Fields of a {body} on a grid of nodes × frames (SPEC §6.2).",
@@ -106,10 +107,10 @@ def fields_block(body: str, params: Block) -> Block:
             "track": Field("block", "the discontinuity's position, when known", block=TRACK),
             "plus": Field("block", "the side s > s0", block=FIELD_SIDE),
             "minus": Field("block", "the side s < s0", block=FIELD_SIDE),
-            "supplies": Field("block", "declared supplies, for the jump document", block=SUPPLIES),
+            "supplies": Field("block", "declared supplies, for the jump document", block=supplies),
             "tolerance": Field("block", "tolerances, for the jump document", block=TOLERANCE),
         },
-        partial(_finish, params=params),
+        partial(_finish, params=params, supplies=supplies),
     )
 
 

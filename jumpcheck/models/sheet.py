@@ -12,9 +12,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import JumpcheckError
+from ..quantities import STANDARD
 from ..tolerances import RANK_RTOL, SYMMETRY_RTOL
 from ._base import document_block
 from ._spec import Block, Field, array
+
+#: the supplies of a sheet: the standard ones
+SUPPLIES = STANDARD
 
 PARAMS = Block(
     "SheetParams",
@@ -61,7 +65,8 @@ def _check_symmetric(s: np.ndarray, field: str, symbol: str) -> None:
         i = _first(bad)
         raise JumpcheckError(
             f"not symmetric: {symbol}12 = {s[i, 0, 1]:.6g} but {symbol}21 = {s[i, 1, 0]:.6g}",
-            field=f"{field}[{i}]",
+            field=field,
+            index=(i,),
         )
 
 
@@ -79,7 +84,8 @@ def _finish(doc) -> None:
                 "X_1 and X_2 must span a plane (rank 2), but "
                 f"|X_1 × X_2| = {cross[i]:.3g} for |X_1| = {size_1[i]:.3g}, "
                 f"|X_2| = {size_2[i]:.3g}",
-                field=f"{label}.X_a[{i}]",
+                field=f"{label}.X_a",
+                index=(i,),
             )
         X_l = np.einsum("...a,...ai->...i", lam0_l, side.X_a)
         reach = np.abs(lam0_l[..., 0]) * size_1 + np.abs(lam0_l[..., 1]) * size_2
@@ -89,7 +95,8 @@ def _finish(doc) -> None:
             raise JumpcheckError(
                 "the line has no tangent: "
                 f"X_l = lam0_l^a X_a[a] is zero on the {label} side",
-                field=f"jump.lam0_l[{i}]",
+                field="jump.lam0_l",
+                index=(i,),
             )
         _check_symmetric(side.sigma, f"{label}.sigma", "sigma^")
     if doc.params.a is not None:
@@ -97,7 +104,7 @@ def _finish(doc) -> None:
         _check_symmetric(a, "params.a", "a_")
         bad = ~((a[:, 0, 0] > 0) & (a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] * a[:, 1, 0] > 0))
         if bad.any():
-            raise JumpcheckError("must be positive definite", field=f"params.a[{_first(bad)}]")
+            raise JumpcheckError("must be positive definite", field="params.a", index=(_first(bad),))
     if doc.params.mu is None and (doc.plus.mu is None or doc.minus.mu is None):
         raise JumpcheckError("required unless both sides give mu", field="params.mu")
     _check_l(doc)
@@ -116,7 +123,8 @@ def _check_l(doc) -> None:
         i = _first(~(step * np.sign(step[0]) > 0)) + 1
         raise JumpcheckError(
             "must be strictly monotonic (samples ordered along the line)",
-            field=f"jump.l[{i}]",
+            field="jump.l",
+            index=(i,),
         )
 
 
@@ -130,4 +138,5 @@ DOCUMENT = document_block(
         "minus": Field("block", "the other side", required=True, block=SIDE),
     },
     _finish,
+    supplies=SUPPLIES,
 )

@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 from ..errors import JumpcheckError
+from ..quantities import STANDARD
 from ._base import document_block, with_uncertainty
 from ._spec import Block, Field, array
+
+#: the supplies of a string: the standard ones
+SUPPLIES = STANDARD
 
 PARAMS = Block(
     "StringParams",
@@ -70,4 +74,5 @@ DOCUMENT = document_block(
         "minus": Field("block", "the side s < s0", required=True, block=SIDE),
     },
     _finish,
+    supplies=SUPPLIES,
 )

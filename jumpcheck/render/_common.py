@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..report import CheckVerdict, InvarianceVerdict, Report
+from ..report import CheckVerdict, InvarianceVerdict, Report, Status
 
 
 def num(x: Any) -> str:
@@ -34,7 +34,7 @@ def check_message(c: CheckVerdict) -> str:
     """Why a check failed (or is inconclusive): the residual, scaled residual, worst
     sample and tolerance."""
     equation = f" [{c.equation}]" if c.equation else ""
-    verb = "failed" if c.status == "fail" else c.status
+    verb = "failed" if c.status == Status.FAIL else c.status.value
     text = (
         f"{c.id}{equation} {verb}: max residual {num(c.max_residual)}, "
         f"max scaled residual {num(c.max_scaled_residual)}, worst sample {c.worst_sample}; "

@@ -4,9 +4,10 @@ Columns, always in this order:
 
 - ``source``, ``case``, ``body``, ``sample`` (0-based index), ``t``, ``l``
   (the case's coordinate, empty when the document does not give it);
-- every supply component present in any case: ``P_x``, ``P_y``, ``P_z``, ``E``,
-  ``W``, ``D``, ``G``, ``F_ext_x`` ..., ``R_x`` ..., then any other supply in
-  name order; empty where a case lacks the supply or it is undefined (G at
+- every supply component present in any case, the supplies every body
+  has first, then the bodies' own (in the order of their supply tables):
+  ``P_x``, ``P_y``, ``P_z``, ``E``, ``W``, ``D``, ``G``, ``F_ext_x`` ...,
+  ``R_x`` ...; empty where a case lacks the supply or it is undefined (G at
   zero speed);
 - ``check:<id>`` for every check run in any case, in the bodies' registry
   order: the per-sample scaled residual ``|r|/scale``, empty where the check
@@ -29,8 +30,6 @@ from ._base import Renderer, RenderOptions
 
 FIXED_COLUMNS = ("source", "case", "body", "sample", "t", "l")
 COORDINATES = ("t", "l")
-#: supplies in column order; any other supply follows in name order
-SUPPLY_ORDER = ("P", "E", "W", "D", "G", "F_ext", "R")
 _AXES = ("x", "y", "z")
 
 
@@ -47,15 +46,19 @@ def _per_sample(case: CaseReport, s: SupplyStats) -> bool:
     return s.values is not None and s.values.shape[:1] == (case.n_samples,)
 
 
-def _check_order(bodies: set[str]) -> list[str]:
-    """Check ids in the registry's order of bodies, then each body's order."""
+def _orders(bodies: set[str]) -> tuple[list[str], list[str]]:
+    """Check ids and supply names in the registry's order of bodies, then each body's order
+    (supplies: those every body has first, then the bodies' own)."""
     from ..bodies import BODIES
+    from ..quantities import shared_first
 
-    order: list[str] = []
+    checks: list[str] = []
+    rows: dict[str, object] = {}
     for name in BODIES:
         if name in bodies:
-            order.extend(c.id for c in BODIES[name].checks if c.id not in order)
-    return order
+            checks.extend(c.id for c in BODIES[name].checks if c.id not in checks)
+            rows.update({s.name: s for s in BODIES[name].supplies if s.name not in rows})
+    return checks, [s.name for s in shared_first(rows.values())]
 
 
 def columns(report: Report) -> list[str]:
@@ -67,10 +70,9 @@ def columns(report: Report) -> list[str]:
             if _per_sample(case, s) and name not in supplies:
                 supplies[name] = _supply_columns(name, s.values)
         check_ids.update(c.id for c in case.checks)
-    rank = {name: i for i, name in enumerate(SUPPLY_ORDER)}
-    names = sorted(supplies, key=lambda n: (rank.get(n, len(rank)), n))
-    order = _check_order({case.body for case in report.cases})
-    checks = [i for i in order if i in check_ids] + sorted(check_ids - set(order))
+    check_order, supply_order = _orders({case.body for case in report.cases})
+    names = [n for n in supply_order if n in supplies] + sorted(set(supplies) - set(supply_order))
+    checks = [i for i in check_order if i in check_ids] + sorted(check_ids - set(check_order))
     return [
         *FIXED_COLUMNS,
         *(col for n in names for col in supplies[n]),

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import TextIO
 
-from ..report import Report
+from ..report import Report, Status
 from ._base import Renderer, RenderOptions
 from ._common import check_message, invariance_message, summary
 
@@ -38,8 +38,8 @@ class GitHubRenderer(Renderer):
     def write(self, report: Report, stream: TextIO, options: RenderOptions) -> None:
         for case in report.cases:
             for c in case.checks:
-                if c.status in ("fail", "inconclusive"):
-                    level = "error" if c.status == "fail" else "warning"
+                if c.status in (Status.FAIL, Status.INCONCLUSIVE):
+                    level = "error" if c.status == Status.FAIL else "warning"
                     message = f"{case.name}: {check_message(c)}"
                     stream.write(command(level, case.source, f"jumpcheck {c.id}", message) + "\n")
             for kind, v in case.invariance.items():

@@ -17,7 +17,7 @@ import re
 import xml.etree.ElementTree as ET
 from typing import TextIO
 
-from ..report import CaseReport, InputError, Report
+from ..report import CaseReport, InputError, Report, Status
 from ._base import Renderer, RenderOptions
 from ._common import check_details, check_message, invariance_message
 
@@ -45,11 +45,11 @@ def _case_suite(parent: ET.Element, case: CaseReport) -> dict[str, int]:
     # (testcase name, child element or None, message, text of the failure)
     outcomes: list[tuple[str, str | None, str, str]] = []
     for c in case.checks:
-        if c.status == "fail":
+        if c.status == Status.FAIL:
             outcomes.append((c.id, "failure", check_message(c), check_details(c)))
-        elif c.status == "n/a":
+        elif c.status == Status.NA:
             outcomes.append((c.id, "skipped", c.reason or "does not apply", ""))
-        elif c.status == "inconclusive":
+        elif c.status == Status.INCONCLUSIVE:
             outcomes.append((c.id, "skipped", "inconclusive: " + check_message(c), ""))
         else:
             outcomes.append((c.id, None, "", ""))

@@ -18,8 +18,10 @@ from typing import Any
 
 import numpy as np
 
+from ..bodies import get
 from ..errors import JumpcheckError
-from ..report import CaseReport
+from ..quantities import Boost
+from ..report import CaseReport, Status
 
 FIGURE_FORMATS = ("png", "svg", "pdf")
 #: scaled residuals of exactly 0 are drawn here (a log axis has no 0)
@@ -28,7 +30,7 @@ FIGSIZE = (8.0, 9.0)
 DPI = 90
 _AXES = "xyz"
 _COMPONENT_COLORS = ("tab:red", "tab:green", "tab:blue")
-_STATUS_COLORS = {"fail": "red", "inconclusive": "darkorange"}
+_STATUS_COLORS = {Status.FAIL: "red", Status.INCONCLUSIVE: "darkorange"}
 #: markers and dashes cycle over the checks, so that equal residuals stay distinguishable
 _MARKERS = "os^vDxP*"
 _LINES = ("-", "--", "-.", ":")
@@ -145,17 +147,20 @@ def _residuals(ax, case: CaseReport, x: np.ndarray) -> list[str]:
 
 def figure(case: CaseReport) -> Any:
     """The figure of a case checked with per-sample values (a matplotlib Figure)."""
-    if case.n_samples and all(c.values is None for c in case.checks if c.status != "n/a"):
-        if any(c.status != "n/a" for c in case.checks):
+    if case.n_samples and all(c.values is None for c in case.checks if c.status != Status.NA):
+        if any(c.status != Status.NA for c in case.checks):
             raise JumpcheckError("the case was checked without per-sample values")
     _, Figure, FigureCanvasAgg = _matplotlib()
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
     forces, powers, residuals = fig.subplots(3, 1, sharex=True, height_ratios=(1, 1, 1.4))
     x, label = _abscissa(case)
-    _supplies(forces, case, x, ("P", "R"), "force supply P (F_ext = −P)" + (
-        " and torque supply R" if "R" in case.supplies else ""))
-    _supplies(powers, case, x, ("E", "W", "D", "G"), "power supplies E, W, D; release rate G")
+    table = get(case.body).supplies
+    vectors = tuple(s.name for s in table if s.kind == "vector" and s.boost != Boost.FOLLOWS)
+    scalars = tuple(s.name for s in table if s.kind == "scalar")
+    titles = [f"{s.quantity} supply {s.name}" for s in table if s.name in vectors]
+    _supplies(forces, case, x, vectors, " and ".join(titles) + " (F_ext = −P)")
+    _supplies(powers, case, x, scalars, "power supplies and release rate: " + ", ".join(scalars))
     _residuals(residuals, case, x)
     residuals.set_xlabel(label)
     fig.suptitle(f"{case.name} ({case.body}): {case.status.upper()}\n{case.source}", fontsize=11)

@@ -12,12 +12,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, TextIO
 
-from ..report import CaseReport, Report
+from ..report import CaseReport, Report, Status
 from ._base import Renderer, RenderOptions
 from ._common import num as _num
 from ._common import summary
 
-_STATUS_STYLE = {"pass": "green", "fail": "bold red", "n/a": "dim", "inconclusive": "yellow"}
+_STATUS_STYLE = {
+    Status.PASS: "green",
+    Status.FAIL: "bold red",
+    Status.NA: "dim",
+    Status.INCONCLUSIVE: "yellow",
+}
 
 Cell = tuple[str, str]  # (text, rich style; "" for none)
 Line = list[Cell]
@@ -39,7 +44,7 @@ class TextRenderer(Renderer):
     def write(self, report: Report, stream: TextIO, options: RenderOptions) -> None:
         blocks: list[Block] = []
         for case in report.cases:
-            if options.quiet and case.status == "pass":
+            if options.quiet and case.status == Status.PASS:
                 continue
             blocks += _case(case, options.quiet)
         for error in report.errors:
@@ -71,7 +76,7 @@ def _case(case: CaseReport, quiet: bool) -> list[Block]:
         ]
     )
     for c in case.checks:
-        if quiet and c.status in ("pass", "n/a"):
+        if quiet and c.status.passed:
             continue
         note = c.reason or _uncertainty_note(c)
         checks.rows.append(

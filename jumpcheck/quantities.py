@@ -1,0 +1,261 @@
+"""What a body declares: its checks and its supplies, as rows of tables.
+
+Everything that lists checks or supplies reads these rows: the document
+models (which supplies a file may declare), the engine (what to compare,
+what to derive, the report's order), the invariance checks (what must not
+change under a boost, what rotates), the renderers (columns, panels), and the
+one parser of declared values shared by the command line, the library and the
+configuration. A body that adds a supply adds a row; nothing else changes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from enum import StrEnum
+from typing import Any
+
+import numpy as np
+
+from .errors import JumpcheckError
+
+
+@dataclass(frozen=True)
+class CheckInfo:
+    """A check's identity: its id, the seed equation label(s), and what it asserts."""
+
+    id: str
+    equation: str
+    formula: str
+    description: str
+
+
+class Boost(StrEnum):
+    """How a supply changes under a Galilean boost ``X -> X + C t`` (SPEC §4)."""
+
+    #: unchanged (P, E, D, R)
+    INVARIANT = "invariant"
+    #: changes by exactly ``P·C`` (W, the power in the frame of the data)
+    SHIFT = "shift"
+    #: follows from supplies that are compared (G from E, F_ext from P): not compared itself
+    FOLLOWS = "follows"
+
+
+@dataclass(frozen=True)
+class SupplyInfo:
+    """One concentrated supply: a row of a body's supply table (SPEC §3).
+
+    ``derived`` supplies are computed by the engine, the same way for every
+    body, from the body's brackets and kinematics (see
+    :mod:`jumpcheck.kernels.supplies`); the others are brackets the body's
+    ``evaluate`` returns under this name.
+    """
+
+    name: str
+    #: "vector" or "scalar" (an array kind of :mod:`jumpcheck._arrays`)
+    kind: str
+    #: what it measures, for axes and columns ("force", "power", ...)
+    quantity: str
+    doc: str
+    #: the check that compares it with a declared value (None: it cannot be declared)
+    check: str | None = None
+    boost: Boost = Boost.INVARIANT
+    derived: bool = False
+    #: a declaration of this supply that matches this other supply instead is reported so
+    alternative: str | None = None
+
+    @property
+    def declarable(self) -> bool:
+        return self.check is not None
+
+
+P = SupplyInfo(
+    "P", "vector", "force", "force supply, the momentum jump; the external force is F_ext = -P",
+    check="momentum",
+)
+R = SupplyInfo("R", "vector", "torque", "torque supply, the couple jump (elastica)", check="torque")
+E = SupplyInfo(
+    "E", "scalar", "power",
+    "power supply, Galilean invariant; E > 0 is power taken out of the body at the discontinuity",
+    check="energy", derived=True, alternative="W",
+)
+W = SupplyInfo(
+    "W", "scalar", "power", "the energy bracket: power in the frame of the data, W = E + ½ P·(X_t+ + X_t-)",
+    boost=Boost.SHIFT,
+)
+D = SupplyInfo(
+    "D", "scalar", "power", "power absorbed by an agent moving with the discontinuity, W - P·w",
+    derived=True,
+)
+G = SupplyInfo(
+    "G", "scalar", "energy per length", "E per unit length of material crossing the discontinuity",
+    boost=Boost.FOLLOWS, derived=True,
+)
+F_ext = SupplyInfo(
+    "F_ext", "vector", "force", "the concentrated external force on the body, -P",
+    boost=Boost.FOLLOWS, derived=True,
+)
+
+#: the supplies of every body, in report order; a body inserts its own (e.g. R after P)
+STANDARD = (P, E, W, D, G, F_ext)
+
+
+def with_supplies(*extra: SupplyInfo, after: str = "P") -> tuple[SupplyInfo, ...]:
+    """The standard table with ``extra`` rows inserted after the row ``after``."""
+    at = [s.name for s in STANDARD].index(after) + 1
+    return (*STANDARD[:at], *extra, *STANDARD[at:])
+
+
+def shared_first(table: Iterable[SupplyInfo]) -> list[SupplyInfo]:
+    """The rows of ``table`` that every body has (:data:`STANDARD`), then the body's own, each
+    group in table order: the order in which the invariance checks list their comparisons."""
+    rows = list(table)
+    return [s for s in rows if s in STANDARD] + [s for s in rows if s not in STANDARD]
+
+
+def declarable(tables: Iterable[Iterable[SupplyInfo]]) -> dict[str, SupplyInfo]:
+    """The supplies that may be declared in any of ``tables``, by name (first row wins)."""
+    out: dict[str, SupplyInfo] = {}
+    for table in tables:
+        for s in table:
+            if s.declarable:
+                out.setdefault(s.name, s)
+    return out
+
+
+def declared_value(info: SupplyInfo, value: Any) -> np.ndarray:
+    """A declared value as an array of the supply's kind: one number for a vector is every
+    component (``P = 0``), two are (x, y) in the plane; per-sample arrays are kept."""
+    from ._arrays import coerce
+
+    arr = np.asarray(value, dtype=float) if not isinstance(value, np.ndarray) else value
+    if info.kind == "vector" and arr.size == 1:
+        arr = np.full(3, float(arr.reshape(())))
+    elif info.kind == "scalar" and arr.size == 1:
+        arr = arr.reshape(())
+    return coerce(arr, info.kind)
+
+
+def describe(value: Any) -> str:
+    """What kind of value a user wrote, for messages: ``a string``, ``a table``, ``float`` ..."""
+    names = {str: "a string", bool: "a boolean", dict: "a table", list: "an array", type(None): "null"}
+    return names.get(type(value), type(value).__name__)
+
+
+def suggest(name: str, known: Iterable[str]) -> str:
+    """`` (did you mean 'mass'?)`` when a known name is close to ``name``, else ``""``."""
+    import difflib
+
+    close = difflib.get_close_matches(name, list(known), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _names(known: Iterable[str]) -> str:
+    names = list(known)
+    return ", ".join(names[:-1]) + f" or {names[-1]}" if len(names) > 1 else "".join(names)
+
+
+def _number(value: Any, field: str, index: tuple[int, ...] = ()) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise JumpcheckError(f"expected a number, got {describe(value)}", field=field, index=index)
+    try:
+        number = float(value)
+    except OverflowError:
+        number = float("inf")
+    if not np.isfinite(number):
+        raise JumpcheckError("not a finite number", field=field, index=index)
+    return number
+
+
+def parse_declarations(
+    values: Mapping[str, Any] | Iterable[str], known: Mapping[str, SupplyInfo], *, field: str = "expect"
+) -> dict[str, np.ndarray]:
+    """Declared supplies from a mapping (``{"P": 0, "E": [0.5]}``) or from the command line's
+    ``NAME=V[,V...]`` texts (``("P=0,E=0",)``, ``("P=1,2,3",)``), checked against ``known``.
+
+    The one parser behind ``--expect``, ``check(expect=...)`` and the
+    configuration's ``expect`` table; a problem is a JumpcheckError located
+    under ``field``. A vector takes one number (every component: ``P = 0``),
+    two (x, y) or three; a scalar one; an array of per-sample values is
+    accepted as a file's ``supplies`` block would take it.
+    """
+    mapping = values if isinstance(values, Mapping) else parse_assignments(values, field=field)
+    out = {}
+    for name, value in mapping.items():
+        where = f"{field}.{name}"
+        if name not in known:
+            raise JumpcheckError(f"unknown supply (expected {_names(known)})", field=where)
+        info = known[name]
+        if isinstance(value, (list, tuple)) and all(not isinstance(v, (list, tuple)) for v in value):
+            numbers = [_number(v, where, (i,)) for i, v in enumerate(value)]
+            if info.kind == "scalar" and len(numbers) != 1:
+                raise JumpcheckError(f"{name} takes one number", field=where)
+            if info.kind == "vector" and len(numbers) not in (1, 2, 3):
+                raise JumpcheckError(f"{name} takes 1 (every component), 2 or 3 numbers", field=where)
+            value = numbers
+        elif not isinstance(value, (list, tuple, np.ndarray)):
+            value = _number(value, where)
+        try:
+            out[name] = declared_value(info, value)
+        except JumpcheckError as err:
+            raise err.within(where) from None
+    return out
+
+
+def parse_assignments(texts: Iterable[str], *, field: str = "expect") -> dict[str, list[float]]:
+    """``NAME=V[,V...]`` texts (repeatable) as a mapping: ``("P=1,2,3", "E=0")`` is
+    ``{"P": [1, 2, 3], "E": [0]}`` and ``("P=0,E=0",)`` is ``{"P": [0], "E": [0]}``."""
+    out: dict[str, list[float]] = {}
+    current = None
+    for text in texts:
+        for token in text.split(","):
+            token = token.strip()
+            if "=" in token:
+                current, _, token = token.partition("=")
+                current = current.strip()
+                out[current] = []
+            if current is None:
+                raise JumpcheckError(f"{text!r}: expected NAME=VALUE, e.g. P=0,E=0", field=field)
+            try:
+                out[current].append(float(token))
+            except ValueError:
+                raise JumpcheckError(f"{text!r}: {token!r} is not a number", field=field) from None
+    return out
+
+
+def parse_boosts(values: Iterable[Any], *, field: str = "boosts") -> tuple[tuple[float, float, float], ...]:
+    """Boost velocities, each ``"CX,CY[,CZ]"`` (the command line) or a list of 2 or 3 numbers
+    (the configuration); z = 0 when two are given."""
+    out = []
+    for i, value in enumerate(values):
+        if isinstance(value, str):
+            parts = value.split(",")
+            if len(parts) not in (2, 3):
+                raise JumpcheckError(f"{value!r}: expected CX,CY[,CZ] (2 or 3 numbers)", field=field)
+            try:
+                numbers = [float(p) for p in parts]
+            except ValueError:
+                raise JumpcheckError(f"{value!r}: expected CX,CY[,CZ] numbers", field=field) from None
+            if not all(np.isfinite(numbers)):
+                raise JumpcheckError(f"{value!r}: not finite numbers", field=field)
+        else:
+            if not isinstance(value, (list, tuple)) or len(value) not in (2, 3):
+                raise JumpcheckError("expected [cx, cy, cz] (2 or 3 numbers)", field=field, index=(i,))
+            numbers = [_number(c, field, (i, j)) for j, c in enumerate(value)]
+        out.append((*numbers, 0.0)[:3])
+    return tuple(out)  # type: ignore[return-value]
+
+
+def check_ids(values: Iterable[Any], known: Iterable[str], *, field: str) -> tuple[str, ...]:
+    """``values`` as check ids, each one of ``known``; a JumpcheckError located under ``field``."""
+    known = set(known)
+    out = []
+    for i, value in enumerate(values):
+        if not isinstance(value, str):
+            raise JumpcheckError(f"expected a check id, got {describe(value)}", field=field, index=(i,))
+        if value not in known:
+            raise JumpcheckError(
+                f"unknown check id {value!r}{suggest(value, known)}", field=field, index=(i,)
+            )
+        out.append(value)
+    return tuple(out)

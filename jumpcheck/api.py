@@ -9,8 +9,9 @@ from typing import Any
 from .batch import check_batch
 from .bodies import all_check_ids, all_supplies
 from .documents import Loader
-from .engine import DEFAULT_CHUNK, Options, check_document
-from .quantities import check_ids, declarable, parse_boosts, parse_declarations
+from .engine import DEFAULT_CHUNK, INVARIANCE, Options, check_document
+from .errors import JumpcheckError
+from .quantities import check_ids, declarable, parse_agent, parse_boosts, parse_declarations
 from .report import Report
 from .tolerances import ToleranceLayer
 
@@ -43,6 +44,11 @@ def make_options(
     chunk_size: int = DEFAULT_CHUNK,
     config: ToleranceLayer | None = None,
     config_expect: Mapping[str, Any] | None = None,
+    agent: Any = None,
+    passive: bool | None = None,
+    invariance: str = "sampled",
+    config_agent: Any = None,
+    config_passive: bool | None = None,
 ) -> Options:
     """Options from keyword arguments (as :func:`check` takes them).
 
@@ -50,7 +56,10 @@ def make_options(
     line's layer, above a file's own ``tolerance`` block and ``supplies``;
     ``config`` and ``config_expect`` are the configuration's, below them.
     ``expect`` is a mapping (``{"P": 0, "E": 0.5}``) or the command line's
-    ``NAME=V,...`` texts.
+    ``NAME=V,...`` texts. ``agent`` (who applies -P: ``"plus"``, ``"minus"``,
+    ``"mean"``, ``"discontinuity"`` or a velocity) and ``passive`` override a
+    file's ``jump.agent`` and ``jump.passive``; ``invariance="all"`` boosts
+    every sample instead of the subsample of SPEC §4.
     """
     skip, only = tuple(skip), tuple(only)
     named = (*skip, *only, *(check_tolerances or {}))
@@ -70,7 +79,18 @@ def make_options(
         boosts=parse_boosts(boosts),
         per_sample=per_sample,
         chunk_size=chunk_size,
+        agent=parse_agent(agent) if agent is not None else None,
+        passive=passive,
+        invariance=_choice(invariance, INVARIANCE, "invariance"),
+        config_agent=parse_agent(config_agent) if config_agent is not None else None,
+        config_passive=config_passive,
     )
+
+
+def _choice(value: str, choices: tuple[str, ...], field: str) -> str:
+    if value not in choices:
+        raise JumpcheckError(f"must be one of {', '.join(choices)}, got {value!r}", field=field)
+    return value
 
 
 def check(document: Source, *, extraction: Any = None, **kwargs: Any) -> Report:
@@ -78,7 +98,8 @@ def check(document: Source, *, extraction: Any = None, **kwargs: Any) -> Report:
 
     Keyword arguments are those of :func:`make_options`: ``rtol``, ``atol``,
     ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0, "E": 0}),
-    ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``; and
+    ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``, ``agent``,
+    ``passive``, ``invariance``; and
     ``extraction`` (:class:`jumpcheck.extract.Settings`, for field documents).
     Bad input raises :class:`~jumpcheck.errors.JumpcheckError`.
     """

@@ -31,6 +31,12 @@ glob pattern ('**' for any depth; quote it). Settings also come from
 [tool.jumpcheck] in pyproject.toml or from jumpcheck.toml (see --config).
 
 \b
+Supplies: P is the momentum jump (F_ext = -P is the external force on the
+body); E > 0 is power taken out of the body at the discontinuity; A = W - P·V
+is the power absorbed by the agent (--agent) and G = A/|s0_dot| the energy
+release rate. See: jumpcheck equations.
+
+\b
 Exit codes: 0 every check passed; 1 a check failed; 2 bad input or
 command line; 3 nothing failed but a check was inconclusive.
 
@@ -171,6 +177,25 @@ def _check_options(command):
                 metavar="P=..,E=..",
                 help="Declare supplies, e.g. P=0,E=0 (a free discontinuity) or P=0,0,1.",
             ),
+            click.option(
+                "--agent",
+                callback=_parse_agent,
+                metavar="NAME|VX,VY,VZ",
+                help="Who applies -P, for A and G: plus or minus (that side's material: a table, a "
+                "heap, a substrate), mean, discontinuity, or its velocity. Default: the file's "
+                "jump.agent, else the reservoir side, else mean.",
+            ),
+            click.option(
+                "--passive",
+                is_flag=True,
+                help="The discontinuity is passive: check that it absorbs power (A >= 0).",
+            ),
+            click.option(
+                "--invariance",
+                type=click.Choice(["sampled", "all"]),
+                help="Boost fixed blocks and each block's worst mass samples (sampled, the "
+                "default), or every sample.",
+            ),
             click.option("--skip", multiple=True, callback=_check_ids, metavar="ID",
                          help="Do not run this check (repeatable)."),
             click.option("--only", multiple=True, callback=_check_ids, metavar="ID",
@@ -190,7 +215,8 @@ def _check_options(command):
     return command
 
 
-def _check_request(rtol, atol, boost, expect, skip, only, config, no_config, **fits):
+def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, invariance, config, no_config,
+                   **fits):
     from .commands import CheckRequest
 
     if config is not None and no_config:
@@ -200,9 +226,21 @@ def _check_request(rtol, atol, boost, expect, skip, only, config, no_config, **f
     except JumpcheckError as err:
         raise click.UsageError(str(err)) from None
     return CheckRequest(
-        rtol=rtol, atol=atol, expect=expect, skip=skip, only=only, boosts=boost,
-        config=config, no_config=no_config, extraction=extraction,
+        rtol=rtol, atol=atol, expect=expect, skip=skip, only=only, boosts=boost, agent=agent,
+        passive=passive or None, invariance=invariance, config=config, no_config=no_config,
+        extraction=extraction,
     )
+
+
+def _parse_agent(ctx, param, value: str | None):
+    if value is None:
+        return None
+    from .quantities import parse_agent
+
+    try:
+        return parse_agent(value, field="--agent")
+    except JumpcheckError as err:
+        raise _bad_parameter(err) from None
 
 
 @main.command(epilog=EPILOG_VALIDATE)
@@ -226,7 +264,7 @@ def _check_request(rtol, atol, boost, expect, skip, only, config, no_config, **f
 @_check_options
 @_extraction_options
 def validate(paths, fmt, output, per_sample, jobs, quiet, color, **checks):
-    """Check the jump conditions of each PATH (JSON or NPZ; '-' reads JSON from stdin)."""
+    """Check the jump conditions of each PATH (JSON or NPZ; '-' reads standard input)."""
     from .commands import ValidateRequest, execute_validate
 
     request = ValidateRequest(

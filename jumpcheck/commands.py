@@ -30,6 +30,12 @@ class CheckRequest:
     skip: tuple[str, ...] = ()
     only: tuple[str, ...] = ()
     boosts: tuple[tuple[float, float, float], ...] = ()
+    #: who applies -P (a name or a velocity), over the file's jump.agent
+    agent: Any = None
+    #: True: the discontinuity is passive (over the file's jump.passive)
+    passive: bool | None = None
+    #: "sampled" or "all" (None: the configuration's, else sampled)
+    invariance: str | None = None
     #: an explicit configuration file; otherwise one is looked for (unless no_config)
     config: str | None = None
     no_config: bool = False
@@ -101,6 +107,11 @@ def options(request: CheckRequest, config: Config, *, per_sample: bool) -> Optio
         per_sample=per_sample,
         config=config.tolerance,
         config_expect=config.expect,
+        agent=request.agent,
+        passive=request.passive,
+        invariance=request.invariance or config.invariance or "sampled",
+        config_agent=config.agent,
+        config_passive=config.passive,
     )
 
 
@@ -260,6 +271,11 @@ def execute_equations(body: str | None, stdout: TextIO, stderr: TextIO) -> int:
         for c in cls.checks:
             label = f"[{c.equation}]" if c.equation else ""
             stdout.write(f"  {c.id:<{width}}  {c.formula}  {label}".rstrip() + "\n")
+        stdout.write("  supplies (P and E are the paper's brackets: F_ext = -P is the external force,\n"
+                     "  E > 0 is power taken out of the body at the discontinuity):\n")
+        width = max(len(s.name) for s in cls.supplies)
+        for supply in cls.supplies:
+            stdout.write(f"  {supply.name:<{width}}  {supply.doc}\n")
         stdout.write("\n")
     return EXIT_OK
 

@@ -8,19 +8,21 @@ without one is passed over. The walk stops after the first folder that holds
 project.
 
 Keys: ``rtol``, ``atol``, ``checks`` (``{id: {rtol, atol}}``), ``skip``,
-``only``, ``format``, ``boosts`` (``[[cx, cy, cz], ...]``) and ``expect``
-(the declarable supplies, e.g. ``{P, E, R}``). Anything else, a wrong type or
+``only``, ``format``, ``boosts`` (``[[cx, cy, cz], ...]``), ``expect``
+(the declarable supplies, e.g. ``{P, E, W, R}``), ``agent`` (a name or
+``[vx, vy, vz]``), ``passive`` (true/false) and ``invariance``
+(``sampled``/``all``). Anything else, a wrong type or
 an unknown check id is a :class:`~jumpcheck.errors.JumpcheckError` naming the
 file and the key: ``pyproject.toml: tool.jumpcheck.rtoll: unknown key (did
 you mean 'rtol'?)``. Which check ids, formats and supplies exist is the
 caller's to say (:class:`Names`): this module imports neither the bodies nor
 the renderers.
 
-Where the settings go (see :func:`jumpcheck.api.make_options`): tolerances
-and ``expect`` are the configuration layer, below the file's own
-``tolerance`` block and ``supplies``, which are below the command line;
-``skip``, ``only``, ``format`` and ``boosts`` are used when the command line
-does not give them.
+Where the settings go (see :func:`jumpcheck.api.make_options`): tolerances,
+``expect``, ``agent`` and ``passive`` are the configuration layer, below the
+file's own ``tolerance`` block, ``supplies`` and ``jump`` block, which are
+below the command line; ``skip``, ``only``, ``format``, ``boosts`` and
+``invariance`` are used when the command line does not give them.
 """
 
 from __future__ import annotations
@@ -36,12 +38,22 @@ from typing import Any
 import numpy as np
 
 from .errors import JumpcheckError
-from .quantities import SupplyInfo, check_ids, describe, parse_boosts, parse_declarations, suggest
+from .quantities import (
+    SupplyInfo,
+    check_ids,
+    describe,
+    parse_agent,
+    parse_boosts,
+    parse_declarations,
+    suggest,
+)
 from .tolerances import ToleranceLayer
 
 PYPROJECT = "pyproject.toml"
 JUMPCHECK_TOML = "jumpcheck.toml"
-_KEYS = ("rtol", "atol", "checks", "skip", "only", "format", "boosts", "expect")
+_KEYS = (
+    "rtol", "atol", "checks", "skip", "only", "format", "boosts", "expect", "agent", "passive", "invariance",
+)
 _CHECK_KEYS = ("rtol", "atol")
 
 
@@ -69,6 +81,10 @@ class Config:
     boosts: tuple[tuple[float, float, float], ...] | None = None
     #: declared supplies (``expect``), parsed
     expect: dict[str, np.ndarray] = field(default_factory=dict)
+    #: who applies -P (a name or a velocity), whether discontinuities are passive, what to boost
+    agent: str | np.ndarray | None = None
+    passive: bool | None = None
+    invariance: str | None = None
 
 
 def _label(path: Path) -> str:
@@ -203,7 +219,25 @@ def _validate(table: dict[str, Any], prefix: str, names: Names) -> Config:
         format=fmt,
         boosts=_boosts(table["boosts"], prefix + "boosts") if "boosts" in table else None,
         expect=_expect(table["expect"], prefix + "expect", names) if "expect" in table else {},
+        agent=parse_agent(table["agent"], field=prefix + "agent") if "agent" in table else None,
+        passive=_boolean(table["passive"], prefix + "passive") if "passive" in table else None,
+        invariance=_one_of(table["invariance"], ("sampled", "all"), prefix + "invariance")
+        if "invariance" in table
+        else None,
     )
+
+
+def _boolean(value: Any, key: str) -> bool:
+    if not isinstance(value, bool):
+        raise JumpcheckError(f"expected true or false, got {describe(value)}", field=key)
+    return value
+
+
+def _one_of(value: Any, choices: tuple[str, ...], key: str) -> str:
+    if not isinstance(value, str) or value not in choices:
+        shown = repr(value) if isinstance(value, str) else describe(value)
+        raise JumpcheckError(f"must be one of {', '.join(choices)}, got {shown}", field=key)
+    return value
 
 
 def _expect(value: Any, key: str, names: Names) -> dict[str, np.ndarray]:

@@ -9,6 +9,7 @@ of fixed blocks of samples (``_BLOCK``), whatever the chunking.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -18,7 +19,7 @@ import numpy as np
 
 from . import invariance
 from .bodies import Body, get
-from .bodies._base import release, rows, take
+from .bodies._base import Partial, components, release, rows, take
 from .kernels._jump import Jump, deviation, magnitude
 from .kernels.supplies import release_rate
 from .quantities import SupplyInfo
@@ -48,6 +49,23 @@ class Options:
     boosts: tuple[tuple[float, float, float], ...] = ()
     per_sample: bool = False
     chunk_size: int = DEFAULT_CHUNK
+    #: who applies -P (a name of kernels.supplies.AGENTS, or a velocity), over the file's jump.agent
+    agent: str | np.ndarray | None = None
+    #: the discontinuity is passive (check A >= 0), over the file's jump.passive
+    passive: bool | None = None
+    #: the configuration's agent and passive, below the file's
+    config_agent: str | np.ndarray | None = None
+    config_passive: bool | None = None
+    #: "sampled": boost the fixed blocks and each block's worst mass samples (SPEC §4); "all"
+    invariance: str = "sampled"
+
+
+#: the invariance modes
+INVARIANCE = ("sampled", "all")
+#: per fixed block, how many of the samples with the largest mass and metric residuals are boosted
+WORST_BOOSTED = 8
+#: the checks whose worst samples are boosted (only mass conservation breaks Galilean invariance)
+_MASS_CHECKS = ("mass", "metric")
 
 
 class _CheckAccumulator:
@@ -99,7 +117,8 @@ class _CheckAccumulator:
 
     def add(
         self, offset: int, components: list[Jump], n: int, deltas: list[np.ndarray] | None = None
-    ) -> None:
+    ) -> np.ndarray:
+        """Accumulate one chunk's residual components; returns each sample's |r| / bound."""
         r, scaled, ratio = self.ratios(components, n, deltas)
         self.max_r = max(self.max_r, float(r.max()))
         self.max_scaled = max(self.max_scaled, float(scaled.max()))
@@ -108,6 +127,7 @@ class _CheckAccumulator:
             self.worst_ratio, self.worst = float(ratio[i]), offset + i
         if self.values is not None:
             self.values.append(scaled)
+        return ratio
 
     @property
     def passed(self) -> bool:
@@ -200,14 +220,14 @@ class _StatAccumulator:
     def stats(self) -> SupplyStats:
         mask = np.concatenate(self.masks) if self.masked else None
         u_values = np.concatenate(self.u_values) if self.u_values else None
+        values = np.concatenate(self.values) if self.values is not None else None
         if self.count == 0:
-            return SupplyStats(self.name, None, None, None, 0, None, mask)
+            return SupplyStats(self.name, None, None, None, 0, values, mask, None, u_values)
         sums = np.concatenate(self.sums)
         if sums.ndim == 1:
             mean: Any = math.fsum(sums.tolist()) / self.count
         else:
             mean = np.array([math.fsum(col) for col in sums.T.tolist()]) / self.count
-        values = np.concatenate(self.values) if self.values is not None else None
         return SupplyStats(
             self.name, mean, self.lo, self.hi, self.count, values, mask, self.u_max, u_values
         )
@@ -299,6 +319,39 @@ def _supply_checks(body: type[Body]) -> dict[str, list[SupplyInfo]]:
     return out
 
 
+def _first(*values: Any) -> Any:
+    return next((v for v in values if v is not None), None)
+
+
+def _agent(body: type[Body], state, document, options: Options) -> tuple[str, Any]:
+    """The case's agent (command line > the file's jump.agent > configuration > the reservoir
+    side > mean), and the state with the agent's velocity in it when one is given."""
+    agent = _first(options.agent, getattr(document.jump, "agent", None), options.config_agent)
+    if isinstance(agent, np.ndarray):
+        return "velocity", dataclasses.replace(state, V_agent=agent)
+    return agent or body.reservoir(state) or "mean", state
+
+
+def _boosted(start: int, m: int, ratios: list[np.ndarray]) -> np.ndarray:
+    """The samples of a chunk whose boosts are evaluated (SPEC §4): the fixed blocks of the
+    rotation check, and in each fixed block the WORST_BOOSTED samples with the largest mass
+    and metric residuals (relative to their tolerance), so that a sample that breaks mass
+    conservation is always among them. Chunks hold whole blocks: the choice does not depend on
+    the chunking."""
+    index = np.arange(start, start + m)
+    picked = (index // invariance.ROTATION_BLOCK) % invariance.ROTATION_STRIDE == 0
+    if ratios:
+        worst = np.maximum.reduce(ratios)
+        blocks = -(-m // _BLOCK)
+        padded = np.zeros(blocks * _BLOCK)
+        padded[:m] = worst
+        top = np.argsort(-padded.reshape(blocks, _BLOCK), axis=1, kind="stable")[:, :WORST_BOOSTED]
+        top = (top + _BLOCK * np.arange(blocks)[:, None]).ravel()
+        top = top[(top < m) & (padded[top] > 0)]
+        picked[top] = True
+    return np.flatnonzero(picked)
+
+
 def _evaluate_case(
     body: type[Body], document, *, source: str, options: Options, name: str | None = None
 ) -> CaseReport:
@@ -308,9 +361,12 @@ def _evaluate_case(
         (options.cli_tolerance, ToleranceLayer.from_model(document.tolerance), options.config_tolerance)
     )
     declared = _declared(body, document, options)
+    agent, state = _agent(body, state, document, options)
+    passive = bool(_first(options.passive, getattr(document.jump, "passive", None), options.config_passive))
     keep = options.per_sample
     infos = [c for c in body.checks if _wanted(c.id, options)]
     supply_checks = _supply_checks(body)
+    sign_checks = {s.nonnegative: s.name for s in body.supplies if s.nonnegative}
     by_name = {s.name: s for s in body.supplies}
 
     accs = {c.id: _CheckAccumulator(*tolerances.for_check(c.id), keep) for c in infos}
@@ -318,9 +374,13 @@ def _evaluate_case(
     compared = [s for c in infos for s in supply_checks.get(c.id, ()) if s.name in declared]
     against = {s.name: _CheckAccumulator(*tolerances.for_check(s.check), keep) for s in compared}
     alternatives = {
-        s.name: _CheckAccumulator(*tolerances.for_check(s.check), keep) for s in compared if s.alternative
+        s.name: _CheckAccumulator(*tolerances.for_check(s.check), keep)
+        for s in compared
+        if s.alternative and s.alternative in by_name
     }
     na: dict[str, str] = {}
+    #: checks that apply at some samples only (Partial), and whether any sample of the case had one
+    applied: dict[str, bool] = {}
     # F_ext follows from P's statistics; G is defined where the discontinuity moves
     stats = {
         s.name: _StatAccumulator(s.name, keep, masked=s.name == "G")
@@ -328,8 +388,8 @@ def _evaluate_case(
         if s.name != "F_ext"
     }
     boosts = invariance.default_boosts(state, options.boosts, options.chunk_size)
-    galilean = invariance.Galilean(body, boosts, tolerances)
-    rotation = invariance.Rotation(body, tolerances)
+    galilean = invariance.Galilean(body, boosts, tolerances, agent)
+    rotation = invariance.Rotation(body, tolerances, agent=agent)
     line: _LineIntegral | None = None
     propagation = Propagation.of(body, document)
 
@@ -337,10 +397,8 @@ def _evaluate_case(
         chunk = take(state, start, stop)
         m = stop - start
         ev = body.evaluate(chunk)
-        sup = ev.supplies()
-        unc = propagation.chunk(start, stop, m) if propagation else None
-        galilean.add(chunk, sup)
-        rotation.add(chunk, sup, start, m)
+        sup = ev.supplies(agent)
+        unc = propagation.chunk(start, stop, m, agent) if propagation else None
 
         for s in compared:
             target = rows(declared[s.name], start, stop)
@@ -350,19 +408,38 @@ def _evaluate_case(
                 q = sup[q_name]
                 du = [unc.radius(q_name, q.value)] if unc else None
                 acc.add(start, [deviation(q.value, target, q.scale)], m, du)
+        mass_ratios = []
         for info in infos:
             if info.id in supply_checks:
+                continue
+            if info.id in sign_checks:
+                if passive:
+                    supply = sign_checks[info.id]
+                    q = sup[supply]
+                    du = [unc.radius(supply, q.value)] if unc else None
+                    accs[info.id].add(start, [Jump(np.minimum(q.value, 0.0), q.scale)], m, du)
                 continue
             result = ev.checks[info.id]
             if isinstance(result, str):
                 na[info.id] = result
-            else:
-                deltas = unc.check(info.id, len(result)) if unc else None
-                accs[info.id].add(start, result, m, deltas)
+                continue
+            if isinstance(result, Partial):
+                applied[info.id] = applied.get(info.id, False) or bool(result.applies.any())
+                na.setdefault(f"{info.id}:reason", result.reason)
+            parts = components(result)
+            deltas = unc.check(info.id, len(parts)) if unc else None
+            ratio = accs[info.id].add(start, parts, m, deltas)
+            if info.id in _MASS_CHECKS:
+                mass_ratios.append(ratio)
 
+        if options.invariance == "all":
+            galilean.add(chunk, sup, m)
+        else:
+            galilean.add(chunk, sup, m, _boosted(start, m, mass_ratios))
+        rotation.add(chunk, sup, start, m)
         for key, acc in stats.items():
             if key == "G":
-                G, defined = release_rate(sup["E"], ev.kinematics.speed)
+                G, defined = release_rate(sup["A"], ev.kinematics.speed)
                 acc.add(G, m, defined, unc.supply("G", G) if unc else None)
             else:
                 q = sup[key]
@@ -373,35 +450,24 @@ def _evaluate_case(
             line.add(*element, sup, m)
         release(state, stop)
 
+    for check_id, any_sample in applied.items():
+        if not any_sample:
+            na[check_id] = na[f"{check_id}:reason"]
     verdicts: list[CheckVerdict] = []
     declared_report: dict[str, Any] | None = {} if declared else None
     for info in infos:
         if info.id in na:
             verdicts.append(_not_applicable(info, accs[info.id], na[info.id]))
-            continue
-        if info.id not in supply_checks:
-            verdicts.append(accs[info.id].verdict(info))
-            continue
-        mine = [s for s in supply_checks[info.id] if s.name in declared]
-        if not mine:
-            first = supply_checks[info.id][0].name
-            reason = f"no {first} declared; the inferred {first} is under supplies"
+        elif info.id in sign_checks and not passive:
+            reason = "the discontinuity is not declared passive (jump.passive, --passive)"
             verdicts.append(_not_applicable(info, accs[info.id], reason))
-            continue
-        parts, reason = [], None
-        for s in mine:
-            acc, alternative = against[s.name], alternatives.get(s.name)
-            if alternative is None:
-                parts.append(acc)
-                continue
-            matches = s.name if acc.passed else s.alternative if alternative.passed else "neither"
-            declared_report[f"{s.name}_matches"] = matches
-            if matches == s.alternative:
-                parts.append(alternative)
-                reason = f"the declared {s.name} is the frame-dependent form {s.alternative}"
-            else:
-                parts.append(acc)
-        verdicts.append(_worst(parts).verdict(info, reason))
+        elif info.id not in supply_checks:
+            verdicts.append(accs[info.id].verdict(info))
+        else:
+            verdicts.append(
+                _supply_verdict(info, supply_checks[info.id], declared, against, alternatives,
+                                accs[info.id], declared_report)
+            )
     if declared_report is not None:
         declared_report["supplies"] = sorted(declared)
 
@@ -425,7 +491,35 @@ def _evaluate_case(
         extraction=plain(getattr(document, "extraction", None)),
         coordinate=_coordinate(document),
         totals=line.totals() if line is not None else None,
+        agent=agent,
     )
+
+
+def _supply_verdict(info, rows_, declared, against, alternatives, acc, declared_report) -> CheckVerdict:
+    """The verdict of a supply check: each declared supply against its inferred value.
+
+    A declaration that fails against its supply but matches the alternative (a declared E that
+    equals W) fails, and the report says which it matched and how to declare what was meant.
+    """
+    mine = [s for s in rows_ if s.name in declared]
+    if not mine:
+        first = rows_[0].name
+        return _not_applicable(info, acc, f"no {first} declared; the inferred {first} is under supplies")
+    parts, reason = [], None
+    for s in mine:
+        own, alternative = against[s.name], alternatives.get(s.name)
+        parts.append(own)
+        if alternative is None:
+            continue
+        matches = s.name if own.passed else s.alternative if alternative.passed else "neither"
+        declared_report[f"{s.name}_matches"] = matches
+        if matches == s.alternative:
+            reason = (
+                f"the declared {s.name} equals {s.alternative}, the power in the frame of the data "
+                f"({s.alternative} = E + ½ P·(X_t+ + X_t-)); declare it as {s.alternative} "
+                f"(supplies.{s.alternative}, --expect {s.alternative}=...) if that was meant"
+            )
+    return _worst(parts).verdict(info, reason)
 
 
 def _worst(accs: list[_CheckAccumulator]) -> _CheckAccumulator:

@@ -90,17 +90,26 @@ class _Comparison:
 class Galilean(_Comparison):
     """Accumulates the changes of the supplies under each boost over the chunks."""
 
-    def __init__(self, body, boosts: list[np.ndarray], tolerances):
-        self.body, self.boosts = body, boosts
+    def __init__(self, body, boosts: list[np.ndarray], tolerances, agent: str = "mean"):
+        self.body, self.boosts, self.agent = body, boosts, agent
+        self.n_samples = 0
         rows = shared_first(body.supplies)
         self.invariant = tuple(s.name for s in rows if s.boost == Boost.INVARIANT)
         self.shifted = tuple(s.name for s in rows if s.boost == Boost.SHIFT)
         super().__init__(tolerances, "galilean", (*self.invariant, *self.shifted))
 
-    def add(self, chunk, sup) -> None:
+    def add(self, chunk, sup, m: int, picked: np.ndarray | None = None) -> None:
+        """Compare the supplies of a chunk of ``m`` samples with those of its boosts, at the
+        samples ``picked`` (positions within the chunk; None: every sample)."""
+        if picked is not None and picked.size == 0:
+            return
+        if picked is not None and picked.size < m:
+            chunk = select(chunk, picked)
+            sup = {k: Jump(*(select_rows(a, picked) for a in q)) for k, q in sup.items()}
+        self.n_samples += m if picked is None else picked.size
         t = self.body.times(chunk)
         for C in self.boosts:
-            boosted = self.body.evaluate(boost(chunk, C, t), checks=False).supplies()
+            boosted = self.body.evaluate(boost(chunk, C, t), checks=False).supplies(self.agent)
             for name in self.invariant:
                 a, b = sup[name], boosted[name]
                 self.compare(name, magnitude(b.value - a.value), a.scale + b.scale)
@@ -132,6 +141,7 @@ class Galilean(_Comparison):
             boosts=[c.tolist() for c in self.boosts],
             W_shift_error=max((self.max_change[k] for k in self.shifted), default=0.0),
             reason=reason,
+            n_samples=self.n_samples,
         )
 
 
@@ -149,8 +159,8 @@ class Rotation(_Comparison):
     on the chunking), and the verdict says on how many samples.
     """
 
-    def __init__(self, body, tolerances, Q: np.ndarray | None = None):
-        self.body = body
+    def __init__(self, body, tolerances, Q: np.ndarray | None = None, agent: str = "mean"):
+        self.body, self.agent = body, agent
         self.Q = DEFAULT_ROTATION if Q is None else Q
         self.n_samples = 0
         compared = [s for s in shared_first(body.supplies) if s.boost != Boost.FOLLOWS]
@@ -167,7 +177,7 @@ class Rotation(_Comparison):
         whole = picked.size == n
         part = chunk if whole else select(chunk, picked)
         sup = sup if whole else {k: Jump(*(select_rows(a, picked) for a in q)) for k, q in sup.items()}
-        rotated = self.body.evaluate(rotate(part, self.Q), checks=False).supplies()
+        rotated = self.body.evaluate(rotate(part, self.Q), checks=False).supplies(self.agent)
         for name in self.vectors:
             a, b = sup[name], rotated[name]
             self.compare(name, norm(b.value - a.value @ self.Q.T), a.scale + b.scale)

@@ -30,6 +30,15 @@ class CheckInfo:
     description: str
 
 
+#: the check of a passive discontinuity (every body's last): the agent's absorbed power is >= 0
+DISSIPATION = CheckInfo(
+    "dissipation",
+    "",
+    "A = W - P·V >= 0 (when passive)",
+    "a passive discontinuity cannot create energy (jump.passive, --passive)",
+)
+
+
 class Boost(StrEnum):
     """How a supply changes under a Galilean boost ``X -> X + C t`` (SPEC §4)."""
 
@@ -63,6 +72,8 @@ class SupplyInfo:
     derived: bool = False
     #: a declaration of this supply that matches this other supply instead is reported so
     alternative: str | None = None
+    #: the check that requires it to be >= 0 where the discontinuity is passive
+    nonnegative: str | None = None
 
     @property
     def declarable(self) -> bool:
@@ -70,25 +81,35 @@ class SupplyInfo:
 
 
 P = SupplyInfo(
-    "P", "vector", "force", "force supply, the momentum jump; the external force is F_ext = -P",
+    "P", "vector", "force",
+    "force supply, the momentum jump: the concentrated external force on the body is F_ext = -P",
     check="momentum",
 )
 R = SupplyInfo("R", "vector", "torque", "torque supply, the couple jump (elastica)", check="torque")
 E = SupplyInfo(
     "E", "scalar", "power",
-    "power supply, Galilean invariant; E > 0 is power taken out of the body at the discontinuity",
+    "power supply, Galilean invariant (the agent moves with the mean material velocity); "
+    "E > 0 is power taken out of the body at the discontinuity",
     check="energy", derived=True, alternative="W",
 )
 W = SupplyInfo(
-    "W", "scalar", "power", "the energy bracket: power in the frame of the data, W = E + ½ P·(X_t+ + X_t-)",
-    boost=Boost.SHIFT,
+    "W", "scalar", "power",
+    "the energy bracket, W = E + ½ P·(X_t+ + X_t-): the power absorbed by an agent at rest in the frame "
+    "of the data (changes by P·C under a boost)",
+    check="energy", boost=Boost.SHIFT,
 )
 D = SupplyInfo(
     "D", "scalar", "power", "power absorbed by an agent moving with the discontinuity, W - P·w",
     derived=True,
 )
+A = SupplyInfo(
+    "A", "scalar", "power",
+    "power absorbed at the discontinuity with the case's agent, A(V) = W - P·V; >= 0 when passive",
+    derived=True, nonnegative="dissipation",
+)
 G = SupplyInfo(
-    "G", "scalar", "energy per length", "E per unit length of material crossing the discontinuity",
+    "G", "scalar", "energy per length",
+    "A per unit length (area) of material crossing the discontinuity: the energy release rate",
     boost=Boost.FOLLOWS, derived=True,
 )
 F_ext = SupplyInfo(
@@ -97,7 +118,7 @@ F_ext = SupplyInfo(
 )
 
 #: the supplies of every body, in report order; a body inserts its own (e.g. R after P)
-STANDARD = (P, E, W, D, G, F_ext)
+STANDARD = (P, E, W, D, A, G, F_ext)
 
 
 def with_supplies(*extra: SupplyInfo, after: str = "P") -> tuple[SupplyInfo, ...]:
@@ -239,11 +260,37 @@ def parse_boosts(values: Iterable[Any], *, field: str = "boosts") -> tuple[tuple
             if not all(np.isfinite(numbers)):
                 raise JumpcheckError(f"{value!r}: not finite numbers", field=field)
         else:
+            if isinstance(value, np.ndarray):
+                value = value.tolist()
             if not isinstance(value, (list, tuple)) or len(value) not in (2, 3):
                 raise JumpcheckError("expected [cx, cy, cz] (2 or 3 numbers)", field=field, index=(i,))
             numbers = [_number(c, field, (i, j)) for j, c in enumerate(value)]
         out.append((*numbers, 0.0)[:3])
     return tuple(out)  # type: ignore[return-value]
+
+
+#: the agents a name can give (a velocity is given as numbers instead); see kernels.supplies.AGENTS
+AGENT_NAMES = ("plus", "minus", "mean", "discontinuity")
+
+
+def parse_agent(value: Any, *, field: str = "agent") -> str | np.ndarray:
+    """An agent: one of :data:`AGENT_NAMES`, or its velocity (``"VX,VY[,VZ]"``, 2-3 numbers, or
+    an array of them per sample)."""
+    if isinstance(value, str) and value in AGENT_NAMES:
+        return value
+    if isinstance(value, np.ndarray):
+        from ._arrays import coerce
+
+        try:
+            return coerce(value, "vector")
+        except JumpcheckError as err:
+            raise err.within(field) from None
+    if isinstance(value, str) and not any(c.isdigit() for c in value):
+        names = ", ".join(AGENT_NAMES)
+        raise JumpcheckError(f"unknown agent {value!r}{suggest(value, AGENT_NAMES)} (one of {names}, "
+                             "or a velocity VX,VY[,VZ])", field=field)
+    (velocity,) = parse_boosts([value], field=field)
+    return np.array([velocity])
 
 
 def check_ids(values: Iterable[Any], known: Iterable[str], *, field: str) -> tuple[str, ...]:

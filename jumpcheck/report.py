@@ -17,6 +17,8 @@ from ._version import __version__
 REPORT_FORMAT = 1
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT, EXIT_INCONCLUSIVE = 0, 1, 2, 3
+#: the supplies that depend on the case's agent: their report names it (SPEC §7)
+AGENT_SUPPLIES = ("A", "G")
 
 
 class Status(StrEnum):
@@ -134,12 +136,14 @@ class SupplyStats:
     #: per-sample uncertainties (extracted data, with per_sample)
     uncertainty_values: np.ndarray | None = None
 
-    def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
+    def to_dict(self, per_sample: bool = False, agent: str | None = None) -> dict[str, Any]:
         out: dict[str, Any] = {
             "mean": plain(self.mean),
             "min": plain(self.min),
             "max": plain(self.max),
         }
+        if agent is not None:
+            out["agent"] = agent
         if self.defined is not None:
             out["n_defined"] = self.n_defined
         if self.uncertainty is not None:
@@ -200,6 +204,8 @@ class CaseReport:
     coordinate: tuple[str, np.ndarray] | None = None
     #: integrals along the line (sheets with jump.l): ∫ P dS, ∫ E dS and the length ∫ dS
     totals: dict[str, Any] | None = None
+    #: who applies -P, for A and G: plus, minus, mean, discontinuity or velocity (SPEC §3)
+    agent: str | None = None
 
     @property
     def passed(self) -> bool:
@@ -221,6 +227,10 @@ class CaseReport:
     def exit_code(self) -> int:
         return self.status.exit_code
 
+    def _agent_of(self, supply: str) -> str | None:
+        """The agent a supply depends on (A and G), else None."""
+        return self.agent if supply in AGENT_SUPPLIES else None
+
     def check(self, check_id: str) -> CheckVerdict:
         """The verdict of ``check_id`` (KeyError if it was not run)."""
         for c in self.checks:
@@ -237,7 +247,7 @@ class CaseReport:
             "passed": self.passed,
             "status": self.status.value,
             "checks": [c.to_dict(per_sample) for c in self.checks],
-            "supplies": {k: v.to_dict(per_sample) for k, v in self.supplies.items()},
+            "supplies": {k: v.to_dict(per_sample, self._agent_of(k)) for k, v in self.supplies.items()},
             "invariance": {k: v.to_dict() for k, v in self.invariance.items()},
         }
         if self.declared is not None:

@@ -21,10 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bodies._base import rows
+from .bodies._base import components, rows
 from .kernels._jump import Jump, magnitude
 from .kernels.supplies import release_rate
-from .models._spec import ARRAY_KINDS
 
 
 def _replace(record, **changes):
@@ -40,7 +39,7 @@ def _rows(record, block, start: int, stop: int):
         value = getattr(record, name, None)
         if value is None:
             continue
-        if f.kind in ARRAY_KINDS:
+        if isinstance(value, np.ndarray):
             changes[name] = rows(value, start, stop)
         elif f.kind == "block":
             changes[name] = _rows(value, f.block, start, stop)
@@ -121,29 +120,29 @@ class Propagation:
         """The propagation for a document with uncertainties, else None."""
         return cls(body, document) if uncertain(body, document) else None
 
-    def _changes(self, plus, minus, m: int):
+    def _changes(self, plus, minus, m: int, agent: str):
         """Half the change of every residual component and supply between two documents."""
         a = self.body.evaluate(self.body.state(plus))
         b = self.body.evaluate(self.body.state(minus))
         checks = {
             check_id: [
                 np.broadcast_to(magnitude(0.5 * (ja.value - jb.value)), (m,))
-                for ja, jb in zip(ca, b.checks[check_id], strict=True)
+                for ja, jb in zip(components(ca), components(b.checks[check_id]), strict=True)
             ]
             for check_id, ca in a.checks.items()
             if not isinstance(ca, str)
         }
-        sa, sb = a.supplies(), b.supplies()
-        sa["G"] = Jump(release_rate(sa["E"], a.kinematics.speed)[0], sa["E"].scale)
-        sb["G"] = Jump(release_rate(sb["E"], b.kinematics.speed)[0], sb["E"].scale)
+        sa, sb = a.supplies(agent), b.supplies(agent)
+        sa["G"] = Jump(release_rate(sa["A"], a.kinematics.speed)[0], sa["A"].scale)
+        sb["G"] = Jump(release_rate(sb["A"], b.kinematics.speed)[0], sb["A"].scale)
         supplies = {}
         for key, qa in sa.items():
             change = np.abs(0.5 * (qa.value - sb[key].value))
             supplies[key] = np.broadcast_to(change, (m, *change.shape[1:]))
         return checks, supplies
 
-    def chunk(self, start: int, stop: int, m: int) -> ChunkUncertainty:
-        """The uncertainties of samples ``start:stop`` (``m`` of them)."""
+    def chunk(self, start: int, stop: int, m: int, agent: str = "mean") -> ChunkUncertainty:
+        """The uncertainties of samples ``start:stop`` (``m`` of them), A and G with ``agent``."""
         checks: dict[str, list[np.ndarray]] = {}
         supplies: dict[str, np.ndarray] = {}
         part_of_doc = _rows(self.document, self.body.document, start, stop)
@@ -151,7 +150,7 @@ class Propagation:
             field_checks: dict[str, list[np.ndarray]] = {}
             field_supplies: dict[str, np.ndarray] = {}
             for plus, minus in pairs:
-                dc, ds = self._changes(plus, minus, m)
+                dc, ds = self._changes(plus, minus, m, agent)
                 for check_id, parts in dc.items():
                     acc = field_checks.setdefault(check_id, [np.zeros(m) for _ in parts])
                     for total, part in zip(acc, parts, strict=True):

@@ -53,27 +53,31 @@ def reversed_orientation(state: ElasticaState) -> ElasticaState:
     )
 
 
-#: quasi-static adhesion with B = 2, κ = 0.5 (SPEC §3): the free side (plus) curls
-#: away from the straight bonded side with X_ss+ = κ n, n = e_y; both sides at rest.
-#: P = ([[sigma]] + Bκ²) X_s = 0.5 e_x, R = Bκ n = e_y, E = ½Bκ² s0_dot = ±0.075.
-ADHESION = {
+#: a contact rolling along a substrate with B = 2, M = 0.01, κ = 0.5, c = s0_dot = ±0.3 (SPEC §3):
+#: the free side (plus) curls away from the straight bonded side with X_ss+ = κ n, n = e_y; the
+#: material at the contact is at rest, but the free side's tangent turns as it is laid down or
+#: lifted: X_ts+ = -c κ n, X_tts+ = c² X_sss+. With B - M c² = 1.9991:
+#: P = (B - Mc²) κ² X_s = 0.499775 e_x, R = (B - Mc²) κ n = 0.99955 e_y,
+#: E = -½ (B - Mc²) κ² c = ∓0.07496625.
+ROLLING = {
     "jumpcheck": 1,
     "kind": "jump",
     "body": "elastica",
-    "name": "adhesion",
+    "name": "rolling contact",
     "params": {"mu": 0.1, "M": 0.01, "B": 2.0},
     "jump": {"s0_dot": [0.3, -0.3]},
     "plus": {
         "X": [0, 0], "X_s": [1, 0], "X_ss": [0, 0.5], "X_sss": [-0.25, 0],
-        "X_t": [0, 0], "X_ts": [0, 0], "X_tts": [0, 0], "sigma": 1.0,
+        "X_t": [0, 0], "X_ts": [[0, -0.15], [0, 0.15]], "X_tts": [-0.0225, 0], "sigma": 1.0,
     },
     "minus": {
         "X": [0, 0], "X_s": [1, 0], "X_ss": [0, 0], "X_sss": [0, 0],
         "X_t": [0, 0], "X_ts": [0, 0], "X_tts": [0, 0], "sigma": 1.0,
     },
-    "supplies": {"P": [0.5, 0], "R": [0, 1.0], "E": [0.075, -0.075]},
+    "supplies": {"P": [0.499775, 0], "R": [0, 0.99955], "E": [-0.07496625, 0.07496625]},
 }
 
-def adhesion_tree(**overrides):
-    """A copy of ADHESION with ``{"plus.X_sss": value}`` overrides (DELETE removes a key)."""
-    return edited(ADHESION, **overrides)
+
+def rolling_tree(**overrides):
+    """A copy of ROLLING with ``{"plus.X_sss": value}`` overrides (DELETE removes a key)."""
+    return edited(ROLLING, **overrides)

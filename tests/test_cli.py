@@ -53,7 +53,8 @@ def test_validate_json_report_has_the_spec_keys():
     check = case["checks"][0]
     assert set(check) >= {"id", "equation", "status", "passed", "applicable", "max_residual",
                           "max_scaled_residual", "worst_sample", "rtol", "atol"}
-    assert set(case["supplies"]) == {"P", "E", "W", "D", "G", "F_ext"}
+    assert set(case["supplies"]) == {"P", "E", "W", "D", "A", "G", "F_ext"}
+    assert case["supplies"]["A"]["agent"] == case["supplies"]["G"]["agent"] == "mean"
     assert set(case["supplies"]["P"]) == {"mean", "min", "max"}  # no values without --per-sample
     gal = case["invariance"]["galilean"]
     assert set(gal) >= {"passed", "boosts", "max_change", "W_shift_error"}

@@ -106,7 +106,7 @@ def test_skip_only_format_boosts_from_configuration_and_the_command_line_overrid
     result = invoke("validate", f"data/{BAD}")
     case = json.loads(result.stdout)["cases"][0]  # the configured format
     assert [c["id"] for c in case["checks"]] == [
-        "position", "velocity_compatibility", "inextensibility", "momentum", "energy"]
+        "position", "velocity_compatibility", "inextensibility", "momentum", "energy", "dissipation"]
     assert case["invariance"]["galilean"]["boosts"][-2:] == [[10.0, 0.0, 0.0], [0.0, -5.0, 0.0]]
     result = invoke("validate", f"data/{BAD}", "--skip", "position", "--boost", "1,2,3")
     case = json.loads(result.stdout)["cases"][0]
@@ -154,7 +154,7 @@ def test_expect_from_configuration_is_below_the_files_supplies(project):
         ("[tool.jumpcheck]\nformat = 'xml'\n", "pyproject.toml: tool.jumpcheck.format: unknown format 'xml' (one of text, json, jsonl, csv, junit, github)"),
         ("[tool.jumpcheck]\nboosts = [1, 2, 3]\n", "pyproject.toml: tool.jumpcheck.boosts[0]: expected [cx, cy, cz] (2 or 3 numbers)"),
         ("[tool.jumpcheck]\nboosts = [[1, 'x', 3]]\n", "pyproject.toml: tool.jumpcheck.boosts[0][1]: expected a number, got a string"),
-        ("[tool.jumpcheck.expect]\nQ = 0\n", "pyproject.toml: tool.jumpcheck.expect.Q: unknown supply (expected P, E or R)"),
+        ("[tool.jumpcheck.expect]\nQ = 0\n", "pyproject.toml: tool.jumpcheck.expect.Q: unknown supply (expected P, E, W or R)"),
         ("[tool.jumpcheck.expect]\nE = [0, 1]\n", "pyproject.toml: tool.jumpcheck.expect.E: E takes one number"),
         ("[tool]\njumpcheck = 3\n", "pyproject.toml: tool.jumpcheck: expected a table, got int"),
         ("[tool.jumpcheck\n", "pyproject.toml: not valid TOML: "),
@@ -204,3 +204,22 @@ def test_the_readmes_example_is_a_valid_configuration(project):
     assert loaded.skip == ("mass",) and loaded.format == "text"
     assert loaded.boosts == ((10.0, 0.0, 0.0), (0.0, 0.0, -3.0))
     assert {k: v.tolist() for k, v in loaded.expect.items()} == {"P": [[0.0, 0.0, 0.0]], "E": [0.0]}
+
+
+def test_agent_passive_and_invariance_from_configuration(project):
+    """The configuration's agent and passive are below the file's jump block and the command line."""
+    (project / "jumpcheck.toml").write_text('agent = "discontinuity"\npassive = true\ninvariance = "all"\n')
+    case = json.loads(invoke("validate", "data/string-table.json", "--format", "json").stdout)["cases"][0]
+    assert case["supplies"]["A"]["agent"] == "discontinuity"
+    assert {c["id"]: c["status"] for c in case["checks"]}["dissipation"] == "pass"
+    assert case["invariance"]["galilean"]["n_samples"] == case["n_samples"]
+    case = json.loads(invoke("validate", "data/string-table.json", "--format", "json", "--agent", "plus").stdout)
+    assert case["cases"][0]["supplies"]["A"]["agent"] == "plus"
+    doc = json.loads((project / "data" / "string-table.json").read_text())
+    doc["jump"]["agent"] = "mean"
+    (project / "table-mean.json").write_text(json.dumps(doc))
+    case = json.loads(invoke("validate", "table-mean.json", "--format", "json").stdout)["cases"][0]
+    assert case["supplies"]["A"]["agent"] == "mean"
+    (project / "jumpcheck.toml").write_text('agent = "sideways"\n')
+    result = invoke("validate", "data/string-table.json")
+    assert result.exit_code == 2 and "jumpcheck.toml: agent: unknown agent 'sideways'" in result.stderr

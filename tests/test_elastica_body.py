@@ -18,7 +18,8 @@ from jumpcheck.exact import elastica as exact
 from jumpcheck.invariance import proper_rotation
 from jumpcheck.writers import write_tree
 
-from .elastica_states import adhesion_tree
+from .conftest import edited
+from .elastica_states import rolling_tree
 
 ELASTICA_SAMPLES = [s for s in SAMPLES.values() if s.name.startswith("elastica-")]
 
@@ -46,11 +47,13 @@ def test_registered_with_the_checks_of_spec_2_3():
         "velocity_compatibility",
         "inextensibility",
         "inextensibility_derivatives",
+        "tangent_rate_compatibility",
         "mass",
         "momentum",
         "torque",
         "energy",
         "energy_smooth",
+        "dissipation",
     ]
     labels = {c.id: c.equation for c in Elastica.checks}
     assert labels["momentum"] == "momentumjumpelastica"
@@ -59,59 +62,94 @@ def test_registered_with_the_checks_of_spec_2_3():
     assert labels["energy_smooth"] == "energyjumpelasticasmooth"
 
 
-# --- the adhesion anchor (SPEC §3) -------------------------------------------------------
+# --- the adhesion anchor: a contact rolling along a substrate (SPEC §3) ---------------------
 
 
-def test_adhesion_anchor_by_hand():
-    """B = 2, κ = 0.5, s0_dot = ±0.3: E = ½Bκ² s0_dot = ±0.075, G = ±½Bκ² = ±0.25, R = Bκ n."""
-    case = _case(adhesion_tree())
+def test_rolling_anchor_by_hand():
+    """B = 2, M = 0.01, κ = 0.5, c = ±0.3: E = -½(B - Mc²)κ² c = ∓0.07496625,
+    G = E / |c|, R = (B - Mc²)κ n = 0.99955 e_y, P = (B - Mc²)κ² X_s = 0.499775 e_x."""
+    case = _case(rolling_tree())
     assert case.passed and case.exit_code == 0
     assert _statuses(case)["torque"] == "pass"
+    assert _statuses(case)["tangent_rate_compatibility"] == "pass"
     assert case.declared["E_matches"] == "E"
     sup = case.supplies
-    np.testing.assert_allclose(sup["E"].values, [0.075, -0.075], rtol=1e-15)
-    np.testing.assert_allclose(sup["G"].values, [0.25, -0.25], rtol=1e-15)
-    np.testing.assert_allclose(sup["R"].values, [[0, 1, 0], [0, 1, 0]], atol=1e-15)
-    np.testing.assert_allclose(sup["P"].values, [[0.5, 0, 0], [0.5, 0, 0]], atol=1e-15)
-    np.testing.assert_allclose(sup["F_ext"].values, [[-0.5, 0, 0], [-0.5, 0, 0]], atol=1e-15)
+    np.testing.assert_allclose(sup["E"].values, [-0.07496625, 0.07496625], rtol=1e-14)
+    np.testing.assert_allclose(sup["G"].values, [-0.2498875, 0.2498875], rtol=1e-14)
+    np.testing.assert_allclose(sup["R"].values, [[0, 0.99955, 0]] * 2, rtol=1e-14, atol=1e-16)
+    np.testing.assert_allclose(sup["P"].values, [[0.499775, 0, 0]] * 2, rtol=1e-14, atol=1e-16)
+    np.testing.assert_allclose(sup["F_ext"].values, [[-0.499775, 0, 0]] * 2, rtol=1e-14, atol=1e-16)
+    # at M = 0 the release rate is the contact-curvature condition of adhesion, |G| = ½ B κ²
+    still = _case(rolling_tree(**{"params.M": 0.0, "supplies": None}))
+    np.testing.assert_allclose(np.abs(still.supplies["G"].values), 0.5 * 2.0 * 0.25, rtol=1e-15)
 
 
-def test_adhesion_with_the_wrong_sign_of_E_fails():
-    case = _case(adhesion_tree(**{"supplies.E": [-0.075, 0.075]}))
+def test_rolling_with_the_sign_of_the_state_at_rest_fails():
+    case = _case(rolling_tree(**{"supplies.E": [0.075, -0.075]}))
     assert _statuses(case)["energy"] == "fail"
     assert case.declared["E_matches"] == "neither"
 
 
-def test_adhesion_sample_reproduces_the_anchor():
-    tree = SAMPLES["elastica-adhesion"].build()
+def test_a_contact_moving_while_both_sides_rest_is_inadmissible():
+    """The former adhesion anchor: both sides at rest with X_ts = 0 while the contact moves.
+    [[X_ts + s0_dot X_ss]] = -s0_dot κ n, so tangent_rate_compatibility fails by |s0_dot| κ."""
+    at_rest = rolling_tree(**{"plus.X_ts": [0, 0], "plus.X_tts": [0, 0], "supplies": None})
+    check = _case(at_rest).check("tangent_rate_compatibility")
+    assert check.status == "fail"
+    assert check.max_residual == pytest.approx(0.3 * 0.5, rel=1e-15)
+    assert check.max_scaled_residual == pytest.approx(1.0)  # nothing on the other side to cancel it
+    tree = SAMPLES["elastica-bad-static-contact"].build()
     case = _case(tree)
-    assert case.passed
-    B = exact.B_BEND
-    s0_dot = np.asarray(tree["jump"]["s0_dot"])
-    X_ss = np.asarray(tree["plus"]["X_ss"])
-    kappa = _norm(X_ss)
-    n = np.column_stack([X_ss / kappa[:, None], np.zeros(len(kappa))])
-    assert (s0_dot > 0).any() and (s0_dot < 0).any()
-    np.testing.assert_allclose(case.supplies["E"].values, 0.5 * B * kappa**2 * s0_dot, rtol=1e-13)
-    np.testing.assert_allclose(np.abs(case.supplies["G"].values), 0.5 * B * kappa**2, rtol=1e-13)
-    np.testing.assert_allclose(case.supplies["R"].values, B * kappa[:, None] * n, atol=1e-14)
+    kappa = _norm(tree["plus"]["X_ss"])
+    c = np.abs(tree["jump"]["s0_dot"])
+    assert case.check("tangent_rate_compatibility").max_residual == pytest.approx((c * kappa).max(), rel=1e-14)
+    assert [v.id for v in case.checks if v.status == "fail"] == ["tangent_rate_compatibility"]
 
 
-def test_rolling_contact_has_the_opposite_sign():
-    """The same contact geometry with the free material turning as it is laid down
-    (X_ts+ = -s0_dot X_ss+) has E = -½(B - M s0_dot²)κ² s0_dot."""
+def test_a_drum_peel_without_the_drums_spin_fails():
+    """Tape wound on a drum of radius r (curvature κ = 1/r) spinning at Ω, peeled off straight
+    at the drum's tangent: the wound material rotates with the drum, X_t- = Ω r t and
+    X_ts- = Ω n (the tangent turns at the drum's rate), while the straight arm moves along
+    itself. Leaving the spin out (X_ts- = 0) fails tangent_rate_compatibility by |Ω - c κ|."""
+    r, Omega, mu, B = 0.5, 2.0, 0.1, 0.3
+    c = Omega * r  # the contact stays put in space: material leaves the drum at the peel speed
+    tree = {
+        "jumpcheck": 1, "kind": "jump", "body": "elastica", "name": "drum peel",
+        "params": {"mu": mu, "M": 0.0, "B": B},
+        # minus: on the drum (s < s0), plus: the free straight arm; material moves to +s: s0_dot = -c
+        "jump": {"s0_dot": -c},
+        "minus": {"X": [0, 0], "X_s": [1, 0], "X_ss": [0, 1 / r], "X_sss": [-1 / r**2, 0],
+                  "X_t": [c, 0], "X_ts": [0, Omega], "X_tts": [-Omega**2, 0], "sigma": 1.0},
+        "plus": {"X": [0, 0], "X_s": [1, 0], "X_ss": [0, 0], "X_sss": [0, 0],
+                 "X_t": [c, 0], "X_ts": [0, 0], "X_tts": [0, 0], "sigma": 1.0 + 0.5 * B / r**2},
+    }
+    case = _case(tree)
+    assert case.check("tangent_rate_compatibility").status == "pass"
+    assert case.check("inextensibility_derivatives").status == "pass"
+    spin_left_out = edited(tree, **{"minus.X_ts": [0, 0], "minus.X_tts": [0, 0]})
+    bad = _case(spin_left_out).check("tangent_rate_compatibility")
+    assert bad.status == "fail" and bad.max_residual == pytest.approx(Omega, rel=1e-15)
+    # and the energy it would report has the other sign
+    E, E_bad = case.supplies["E"].mean, _case(spin_left_out).supplies["E"].mean
+    assert E * E_bad < 0
+
+
+def test_rolling_contact_sample_reproduces_the_anchor():
+    """The sample, with its substrate as the agent, in random orientations of E³."""
     tree = SAMPLES["elastica-rolling"].build()
     case = _case(tree)
-    assert case.passed
+    assert case.passed and case.agent == "minus"
     c = np.asarray(tree["jump"]["s0_dot"])
     kappa = _norm(tree["plus"]["X_ss"])
     stiffness = exact.B_BEND - exact.M_ROT * c**2
     E = case.supplies["E"].values
     np.testing.assert_allclose(E, -0.5 * stiffness * kappa**2 * c, rtol=1e-13)
+    np.testing.assert_allclose(case.supplies["A"].values, E, rtol=1e-13)  # the substrate is at rest
+    np.testing.assert_allclose(case.supplies["G"].values, E / np.abs(c), rtol=1e-13)
     assert (E * c < 0).all()
     # the tangent stays continuous as the contact moves; in the state at rest it does not
     assert _norm(_turning_jump(tree)).max() < 1e-14
-    assert _norm(_turning_jump(SAMPLES["elastica-adhesion"].build())).min() > 0.05
+    assert _norm(_turning_jump(SAMPLES["elastica-bad-static-contact"].build())).min() > 0.05
 
 
 def _turning_jump(tree):
@@ -220,8 +258,8 @@ def test_declared_torque_is_checked():
 
 
 def test_expected_torque_from_options():
-    assert _case(adhesion_tree(), expect={"R": 0}).check("torque").status == "fail"
-    tree = adhesion_tree(**{"params.B": 0.0, "supplies.P": [0, 0], "supplies.E": 0.0})
+    assert _case(rolling_tree(), expect={"R": 0}).check("torque").status == "fail"
+    tree = rolling_tree(**{"params.B": 0.0, "params.M": 0.0, "supplies.P": [0, 0], "supplies.E": 0.0})
     case = _case(tree, expect={"R": 0})
     assert _statuses(case)["torque"] == "pass"
     assert case.passed
@@ -253,7 +291,7 @@ def test_report_invariance_includes_the_torque():
     case = _case(SAMPLES["elastica-kink"].build(), boosts=[(3.0, -1.0, 2.0)])
     galilean, rotation = case.invariance["galilean"], case.invariance["rotation"]
     assert galilean.passed and rotation.passed
-    assert set(galilean.max_change) == {"P", "E", "D", "R"}
+    assert set(galilean.max_change) == {"P", "E", "D", "A", "R"}
     assert "R" in rotation.max_change
     assert len(galilean.boosts) == 4
     assert max(galilean.max_change.values()) < 1e-12
@@ -303,7 +341,10 @@ def test_boosting_without_conserved_mass_changes_P():
 
 def test_samples_cover_both_formats_and_a_failure():
     assert {s.format for s in ELASTICA_SAMPLES} == {"json", "npz"}
-    assert [s.expect for s in ELASTICA_SAMPLES].count(1) == 1
+    failing = {s.name for s in ELASTICA_SAMPLES if s.expect == 1}
+    assert failing == {
+        "elastica-bad-inextensibility", "elastica-bad-static-contact", "elastica-bad-curvature-derivative"
+    }
 
 
 @pytest.mark.parametrize("sample", ELASTICA_SAMPLES, ids=lambda s: s.name)
@@ -320,12 +361,15 @@ def test_sample_outcome_from_its_file(sample, tmp_path):
 
 @pytest.mark.parametrize("sample", ELASTICA_SAMPLES, ids=lambda s: s.name)
 def test_sample_states_are_inextensible_motions(sample):
-    """Even the failing sample keeps |X_s| = 1 and X_s·X_ss = X_s·X_ts = 0."""
+    """Even the failing samples keep |X_s| = 1 and X_s·X_ss = X_s·X_ts = 0, and all but the one
+    built to break it keep ∂s(X_s·X_ss) = X_ss·X_ss + X_s·X_sss = 0 (there it is κ² = |X_ss|²)."""
     state = _state(sample.build())
     for side in (state.plus, state.minus):
         np.testing.assert_allclose(_norm(side.X_s), 1.0, rtol=1e-15)
         assert np.abs(np.sum(side.X_s * side.X_ss, axis=1)).max() < 1e-14
         assert np.abs(np.sum(side.X_s * side.X_ts, axis=1)).max() < 1e-14
-        # the identity the check does not cover: ∂s(X_s·X_ss) = X_ss·X_ss + X_s·X_sss = 0
         curl = np.sum(side.X_ss * side.X_ss + side.X_s * side.X_sss, axis=1)
-        assert np.abs(curl).max() < 1e-13
+        if sample.name == "elastica-bad-curvature-derivative":
+            np.testing.assert_allclose(curl, _norm(side.X_ss) ** 2, rtol=1e-13)
+        else:
+            assert np.abs(curl).max() < 1e-13

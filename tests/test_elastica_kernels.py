@@ -81,6 +81,7 @@ INEXT_SYM = [
     PLUS.X_s.dot(PLUS.X_ss),
     PLUS.X_s.dot(PLUS.X_ts),
     PLUS.X_s.dot(PLUS.X_tts) + PLUS.X_ts.dot(PLUS.X_ts),
+    PLUS.X_s.dot(PLUS.X_sss) + PLUS.X_ss.dot(PLUS.X_ss),
 ]
 
 
@@ -149,7 +150,7 @@ def test_smooth_forms_match_the_seed_equations(reference, seed):
 def test_inextensibility_derivatives_match(reference, seed):
     state = random_state(np.random.default_rng(seed))
     s = state.plus
-    got = k.inextensibility_derivatives(X_s=s.X_s, X_ss=s.X_ss, X_ts=s.X_ts, X_tts=s.X_tts)
+    got = k.inextensibility_derivatives(X_s=s.X_s, X_ss=s.X_ss, X_sss=s.X_sss, X_ts=s.X_ts, X_tts=s.X_tts)
     ref = _per_sample(reference["inext"], state)
     for i, component in enumerate(got):
         _close(component.value, ref[:, i], component.scale)
@@ -158,6 +159,10 @@ def test_inextensibility_derivatives_match(reference, seed):
     np.testing.assert_allclose(
         got[2].scale,
         norm(s.X_s, axis=1) * norm(s.X_tts, axis=1) + norm(s.X_ts, axis=1) ** 2,
+    )
+    np.testing.assert_allclose(
+        got[3].scale,
+        norm(s.X_s, axis=1) * norm(s.X_sss, axis=1) + norm(s.X_ss, axis=1) ** 2,
     )
 
 

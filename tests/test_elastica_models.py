@@ -10,7 +10,7 @@ from jumpcheck.documents import parse
 from jumpcheck.errors import JumpcheckError
 
 from .conftest import DELETE
-from .elastica_states import adhesion_tree
+from .elastica_states import rolling_tree
 
 
 def _error(tree) -> JumpcheckError:
@@ -33,31 +33,31 @@ def _error(tree) -> JumpcheckError:
     ],
 )
 def test_bad_input_names_the_field(overrides, field, message):
-    err = _error(adhesion_tree(**overrides))
+    err = _error(rolling_tree(**overrides))
     assert err.location == field
     assert message in err.message
     assert str(err).startswith(f"case.json: {field}: ")
 
 
 def test_zero_bending_and_inertia_are_allowed():
-    doc = parse(adhesion_tree(**{"params.M": 0.0, "params.B": 0.0}))
+    doc = parse(rolling_tree(**{"params.M": 0.0, "params.B": 0.0}))
     assert doc.params.B.tolist() == [0.0] and doc.params.M.tolist() == [0.0]
 
 
 def test_per_side_mu_replaces_params_mu():
-    doc = parse(adhesion_tree(**{"params.mu": DELETE, "plus.mu": 0.1, "minus.mu": 0.1}))
+    doc = parse(rolling_tree(**{"params.mu": DELETE, "plus.mu": 0.1, "minus.mu": 0.1}))
     assert doc.plus.mu.tolist() == [0.1]
 
 
 def test_planar_vectors_are_promoted():
-    doc = parse(adhesion_tree())
+    doc = parse(rolling_tree())
     np.testing.assert_array_equal(doc.plus.X_ss, [[0.0, 0.5, 0.0]])
-    np.testing.assert_array_equal(doc.supplies.R, [[0.0, 1.0, 0.0]])
+    np.testing.assert_array_equal(doc.supplies.R, [[0.0, 0.99955, 0.0]])
     assert doc.n_samples == 2
 
 
 def test_torque_supply_is_an_elastica_supply():
-    assert parse(adhesion_tree()).supplies.R is not None
+    assert parse(rolling_tree()).supplies.R is not None
     string = {
         "jumpcheck": 1, "kind": "jump", "body": "string", "params": {"mu": 1.0},
         "jump": {"s0_dot": 1.0},
@@ -66,9 +66,9 @@ def test_torque_supply_is_an_elastica_supply():
         "supplies": {"R": [0, 0]},
     }
     err = _error(string)
-    assert (err.location, err.message) == ("supplies.R", "unknown field (a string declares P or E)")
+    assert (err.location, err.message) == ("supplies.R", "unknown field (a string declares P, E or W)")
 
 
 def test_check_raises_for_bad_input():
     with pytest.raises(JumpcheckError, match=r"plus\.X_sss"):
-        jumpcheck.check(adhesion_tree(**{"plus.X_sss": DELETE}))
+        jumpcheck.check(rolling_tree(**{"plus.X_sss": DELETE}))

@@ -79,23 +79,47 @@ def test_undeclared_supplies_do_not_fail():
     assert failing.check("energy").status == "fail"
 
 
-def test_declared_E_is_matched_against_E_or_W():
+def test_a_declared_E_is_compared_with_E_only():
+    """SPEC §3: a declared E that equals W fails (with a reason that says to declare W);
+    a declared W is compared with W."""
     tree = exact.lariat(extra_tension=0.5)
     case = jumpcheck.check(tree).cases[0]
-    assert case.declared["E_matches"] == "E"
-    W = case.supplies["W"]
+    assert case.declared["E_matches"] == "E" and case.check("energy").status == "pass"
+    W = jumpcheck.check(tree, per_sample=True).cases[0].supplies["W"]
     tree_w = exact.lariat(extra_tension=0.5)
-    report = jumpcheck.check(tree_w, per_sample=True)
-    tree_w["supplies"]["E"] = report.cases[0].supplies["W"].values
+    tree_w["supplies"]["E"] = W.values
     case_w = jumpcheck.check(tree_w).cases[0]
     assert case_w.declared["E_matches"] == "W"
-    assert case_w.check("energy").status == "pass"
-    assert "frame-dependent" in case_w.check("energy").reason
+    assert case_w.check("energy").status == "fail"
+    assert "declare it as W" in case_w.check("energy").reason
+    # declared as W, the same values pass
+    tree_w["supplies"] = {"P": tree_w["supplies"]["P"], "W": W.values}
+    case_W = jumpcheck.check(tree_w).cases[0]
+    assert case_W.check("energy").status == "pass" and "E_matches" not in case_W.declared
+    assert case_W.declared["supplies"] == ["P", "W"]
+    tree_w["supplies"]["W"] = W.values + 1e-3
+    assert jumpcheck.check(tree_w).cases[0].check("energy").status == "fail"
     tree_n = exact.lariat(extra_tension=0.5)
     tree_n["supplies"]["E"] = W.mean + 1.0
     case_n = jumpcheck.check(tree_n).cases[0]
     assert case_n.declared["E_matches"] == "neither"
     assert case_n.check("energy").status == "fail"
+
+
+def test_cayley_with_half_the_tension_and_a_declared_E_of_zero_fails():
+    """The issue's example: tension ½μv² at the pick-up gives W = 0 but E = ¼μv³ ≠ 0."""
+    mu, v = 0.3, 2.0
+    tree = string_tree(**{
+        "params.mu": mu, "jump.s0_dot": -v,
+        "plus": {"X": [0, 0, 1], "X_s": [0, 0, 1], "X_t": [0, 0, v], "sigma": 0.5 * mu * v**2},
+        "minus": {"reservoir": True}, "supplies": {"E": 0.0},
+    })
+    case = jumpcheck.check(tree).cases[0]
+    assert case.supplies["E"].mean == pytest.approx(0.25 * mu * v**3, rel=1e-14)
+    assert case.supplies["W"].mean == pytest.approx(0.0, abs=1e-15)
+    assert case.check("energy").status == "fail" and case.declared["E_matches"] == "W"
+    free = {**tree, "supplies": None}
+    assert jumpcheck.check(free, expect={"W": 0.0}).cases[0].check("energy").status == "pass"
 
 
 def test_expect_overrides_the_file():
@@ -105,7 +129,9 @@ def test_expect_overrides_the_file():
 
 def test_skip_and_only():
     case = jumpcheck.check(string_tree(), skip=["mass", "position"]).cases[0]
-    assert [c.id for c in case.checks] == ["velocity_compatibility", "inextensibility", "momentum", "energy"]
+    assert [c.id for c in case.checks] == [
+        "velocity_compatibility", "inextensibility", "momentum", "energy", "dissipation"
+    ]
     case = jumpcheck.check(string_tree(), only=["momentum"]).cases[0]
     assert [c.id for c in case.checks] == ["momentum"]
     with pytest.raises(JumpcheckError, match="unknown check id 'momentm'"):

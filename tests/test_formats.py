@@ -93,7 +93,8 @@ def test_csv_rows_match_the_json_per_sample_values(batch):
     assert len(rows) == sum(c["n_samples"] for c in report["cases"])
     assert {r["body"] for r in rows} == {"string", "sheet", "elastica"} & {s.name.split("-")[0] for s in SAMPLES.values()}
     assert header[: len(FIXED_COLUMNS)] == list(FIXED_COLUMNS)
-    assert header[6:9] == ["P_x", "P_y", "P_z"] and "F_ext_z" in header and "check:energy" in header
+    assert header[7:10] == ["P_x", "P_y", "P_z"] and "F_ext_z" in header and "check:energy" in header
+    assert {r["agent"] for r in rows} >= {"mean", "minus"}
     by_case = {}
     for row in rows:
         by_case.setdefault(row["source"], []).append(row)
@@ -102,6 +103,7 @@ def test_csv_rows_match_the_json_per_sample_values(batch):
         assert [int(r["sample"]) for r in case_rows] == list(range(case["n_samples"]))
         assert {r["case"] for r in case_rows} == {case["name"]}
         assert {r["body"] for r in case_rows} == {case["body"]}
+        assert {r["agent"] for r in case_rows} == {case["supplies"]["A"]["agent"]}
         for name, supply in case["supplies"].items():
             values = supply["values"]
             for i, row in enumerate(case_rows):
@@ -326,7 +328,11 @@ def test_quiet_text_shows_only_problems(batch):
     assert "string-bad-compatibility.json" in quiet.stdout
     assert "velocity_compatibility" in quiet.stdout and "inextensibility" not in quiet.stdout
     assert "supply" not in quiet.stdout and "supply" in loud.stdout
-    assert quiet.stdout.rstrip().endswith("7 files: 1 fail, 5 pass, 1 unreadable")
+    strings = [x for x in SAMPLES.values() if x.name.startswith("string-")]
+    fails = sum(x.expect == 1 for x in strings)
+    total, _, parts = quiet.stdout.rstrip().splitlines()[-1].partition(": ")
+    assert total == f"{len(strings) + 1} files"
+    assert set(parts.split(", ")) == {f"{fails} fail", f"{len(strings) - fails} pass", "1 unreadable"}
     assert quiet.stderr == loud.stderr and "broken.json" in quiet.stderr
 
 

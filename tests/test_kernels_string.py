@@ -72,7 +72,11 @@ def test_kernels_match_the_reference_loop(rng):
     for k, label in ((0, "plus"), (1, "minus")):
         lengths = np.linalg.norm(tree[label]["X_s"], axis=1)
         np.testing.assert_allclose(ev.checks["inextensibility"][k].value, lengths - 1.0)
-    np.testing.assert_allclose(ev.checks["mass"][0].value, tree["plus"]["mu"] - tree["minus"]["mu"])
+    s0_dot = tree["jump"]["s0_dot"]
+    np.testing.assert_allclose(ev.checks["mass"][0].value, (tree["plus"]["mu"] - tree["minus"]["mu"]) * s0_dot)
+    np.testing.assert_allclose(
+        ev.checks["mass"][0].scale, (tree["plus"]["mu"] + tree["minus"]["mu"]) * np.abs(s0_dot)
+    )
 
 
 def test_F_ext_is_minus_P_in_the_report(rng):
@@ -258,12 +262,12 @@ def test_mass_jump_fails_mass_and_galilean_invariance():
     tree["plus"]["mu"] = 0.1
     tree["minus"]["mu"] = 0.08
     case = jumpcheck.check(tree).cases[0]
+    s0 = np.abs(tree["jump"]["s0_dot"])
     assert case.check("mass").status == "fail"
-    assert case.check("mass").max_residual == pytest.approx(0.02)
+    assert case.check("mass").max_residual == pytest.approx(0.02 * s0.max())
     gal = case.invariance["galilean"]
     assert not gal.passed
     # a boost C changes P by [[mu]] s0_dot C: up to 0.02 · max|s0_dot| · |C|
-    s0 = np.abs(tree["jump"]["s0_dot"])
     assert gal.max_change["P"] == pytest.approx(0.02 * (s0 * max(np.linalg.norm(b) for b in gal.boosts)).max(), rel=1e-9)
     assert "mass is not conserved" in gal.reason
     assert case.invariance["rotation"].passed

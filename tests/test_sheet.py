@@ -38,6 +38,7 @@ SPEC_ORDER = [
     "mass",
     "momentum",
     "energy",
+    "dissipation",
 ]
 
 

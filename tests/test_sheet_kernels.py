@@ -68,7 +68,8 @@ def _reference_side(side, lam0_dot, lam0_l):
         "line_velocity": [X_t[c] + V_n * nu[c] for c in range(3)],
         "along": _dot(lam_X, X_l),
         "across": _dot(lam_X, nu),
-        "mass": mu * sqrt_a,
+        # the flux form of eq. transport in coordinates: mu sqrt(a) (∂tλ0^1 ∂lλ0^2 - ∂tλ0^2 ∂lλ0^1)
+        "mass": mu * sqrt_a * (lam0_dot[0] * lam0_l[1] - lam0_dot[1] * lam0_l[0]),
         "P": [traction[c] + mu * V_n * X_t[c] for c in range(3)],
         "W": _dot(traction, X_t) + 0.5 * mu * V_n * _dot(X_t, X_t),
     }

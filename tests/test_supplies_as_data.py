@@ -82,7 +82,7 @@ def test_the_supply_is_computed_checked_and_reported(flux_body):
     tree = _tree()
     Q_exact = _expected_Q(tree)
     case = jumpcheck.check({**tree, "supplies": {"Q": Q_exact}}, per_sample=True).cases[0]
-    assert list(case.supplies) == ["P", "Q", "E", "W", "D", "G", "F_ext"]
+    assert list(case.supplies) == ["P", "Q", "E", "W", "D", "A", "G", "F_ext"]
     np.testing.assert_allclose(case.supplies["Q"].values, Q_exact, rtol=1e-14)
     np.testing.assert_allclose(case.supplies["Q"].mean, Q_exact.mean(axis=0), rtol=1e-12)
     assert case.check("flux").status == "pass"
@@ -135,4 +135,4 @@ def test_a_body_without_the_supply_rejects_its_declaration(flux_body):
     with pytest.raises(jumpcheck.JumpcheckError) as err:
         jumpcheck.check(tree)
     assert err.value.location == "supplies.Q"
-    assert err.value.message == "unknown field (a string declares P or E)"
+    assert err.value.message == "unknown field (a string declares P, E or W)"

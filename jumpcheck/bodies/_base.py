@@ -113,6 +113,12 @@ def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:
     return _map(state, shift)
 
 
+def agent_velocity(document: Any) -> np.ndarray | None:
+    """The agent's velocity when the document's ``jump.agent`` gives one (else None: a name)."""
+    agent = getattr(document.jump, "agent", None)
+    return agent if isinstance(agent, np.ndarray) else None
+
+
 @functools.cache
 def _keywords(kernel: Callable[..., Any]) -> tuple[str, ...]:
     return tuple(inspect.signature(kernel).parameters)
@@ -136,23 +142,53 @@ def bracket(kernel: Callable[..., Term], plus: Any, minus: Any, **shared: Any) -
 
 
 @dataclasses.dataclass(frozen=True)
+class Partial:
+    """A check that applies at some samples only: its residual components (zero where it does
+    not apply), where it applies, and why it is n/a when it applies at no sample of a case."""
+
+    components: list[Jump]
+    applies: np.ndarray
+    reason: str
+
+    @classmethod
+    def where(cls, applies: np.ndarray, components: list[Jump], reason: str) -> Partial:
+        """The components with their residuals set to zero where ``applies`` is false."""
+        masked = []
+        for c in components:
+            keep = np.broadcast_to(applies, c.value.shape[:1]).reshape(-1, *([1] * (c.value.ndim - 1)))
+            masked.append(Jump(np.where(keep, c.value, 0.0), c.scale))
+        return cls(masked, np.asarray(applies), reason)
+
+
+#: what a body gives for one check: residual components, the reason it does not apply, or both
+CheckResult = list[Jump] | str | Partial
+
+
+def components(result: list[Jump] | Partial) -> list[Jump]:
+    """The residual components of a check result that applies (at some samples)."""
+    return result.components if isinstance(result, Partial) else result
+
+
+@dataclasses.dataclass(frozen=True)
 class Evaluation:
     """What a body computes for a block of samples.
 
     ``checks`` maps a check id to its residual components (each a Jump whose
-    value must vanish) or to the reason the check does not apply;
+    value must vanish), to the reason the check does not apply, or to a
+    :class:`Partial` check;
     ``brackets`` holds the body's supplies by name (at least ``P``, the
     momentum jump, and ``W``, the energy bracket); ``kinematics`` the
     velocities that the derived supplies need.
     """
 
-    checks: dict[str, list[Jump] | str]
+    checks: dict[str, CheckResult]
     brackets: dict[str, Jump]
     kinematics: Kinematics
 
-    def supplies(self) -> dict[str, Jump]:
-        """The brackets and the supplies derived from them (:func:`jumpcheck.kernels.supplies.derive`)."""
-        return derive(self.brackets, self.kinematics)
+    def supplies(self, agent: str = "mean") -> dict[str, Jump]:
+        """The brackets and the supplies derived from them with ``agent``
+        (:func:`jumpcheck.kernels.supplies.derive`)."""
+        return derive(self.brackets, self.kinematics, agent)
 
 
 class Body(ABC):
@@ -184,6 +220,11 @@ class Body(ABC):
     def evaluate(cls, state: Any, *, checks: bool = True) -> Evaluation:
         """Residuals, brackets and kinematics for every sample of ``state``
         (``checks=False``: brackets and kinematics only)."""
+
+    @staticmethod
+    def reservoir(state: Any) -> str | None:
+        """The side (``plus``, ``minus``) that is a reservoir at rest, if any: the default agent."""
+        return None
 
     @staticmethod
     def times(state: Any) -> np.ndarray | None:

@@ -8,12 +8,12 @@ import numpy as np
 
 from ..kernels import elastica as k
 from ..kernels import string
-from ..kernels._jump import Jump, difference
+from ..kernels._jump import difference
 from ..kernels.supplies import Kinematics, energy
 from ..models.elastica import DOCUMENT
-from ..quantities import CheckInfo, R, with_supplies
+from ..quantities import DISSIPATION, CheckInfo, R, with_supplies
 from ..tolerances import ATOL, RTOL
-from ._base import Body, Evaluation, apply, bracket, spatial
+from ._base import Body, CheckResult, Evaluation, Partial, agent_velocity, apply, bracket, spatial
 
 #: why ``energy_smooth`` does not apply to a case with a kink
 KINKED = "the tangent jumps ([[X_s]] ≠ 0): the smooth form does not apply"
@@ -44,6 +44,8 @@ class ElasticaState:
     t: np.ndarray | None
     #: whether a side gave its own mu (only then is mass conservation checked)
     mu_per_side: bool
+    #: the agent's velocity, when the document gives one (jump.agent)
+    V_agent: np.ndarray | None = spatial("velocity", None)
 
 
 def _side(doc_side, mu) -> ElasticaSide:
@@ -60,10 +62,19 @@ def _side(doc_side, mu) -> ElasticaSide:
     )
 
 
+#: why ``tangent_rate_compatibility`` does not apply
+KINKED_EVERYWHERE = "the tangent jumps ([[X_s]] ≠ 0) at every sample: no tangent rate to match"
+
+
+def continuous_tangent(plus: ElasticaSide, minus: ElasticaSide) -> np.ndarray:
+    """Per sample, whether ``[[X_s]] = 0`` within the default tolerances (SPEC §5)."""
+    kink = bracket(k.tangent, plus, minus)
+    return kink.residual <= ATOL + RTOL * kink.scale
+
+
 def tangent_is_continuous(plus: ElasticaSide, minus: ElasticaSide) -> bool:
     """Whether ``[[X_s]] = 0`` at every sample, within the default tolerances (SPEC §5)."""
-    kink = bracket(k.tangent, plus, minus)
-    return bool((kink.residual <= ATOL + RTOL * kink.scale).all())
+    return bool(continuous_tangent(plus, minus).all())
 
 
 class Elastica(Body):
@@ -83,10 +94,21 @@ class Elastica(Body):
         CheckInfo(
             "inextensibility_derivatives",
             "",
-            "X_s·X_ss = 0, X_s·X_ts = 0, X_s·X_tts + X_ts·X_ts = 0",
+            "X_s·X_ss = 0, X_s·X_ts = 0, X_s·X_tts + X_ts·X_ts = 0, X_s·X_sss + X_ss·X_ss = 0",
             "the derivatives of |X_s| = 1 on each side",
         ),
-        CheckInfo("mass", "", "[[mu]] = 0", "mass conservation (when per-side mu is given)"),
+        CheckInfo(
+            "tangent_rate_compatibility",
+            "",
+            "[[X_ts + s0_dot X_ss]] = 0 where [[X_s]] = 0",
+            "the time derivative of a continuous tangent at the moving contact",
+        ),
+        CheckInfo(
+            "mass",
+            "transport",
+            "[[mu]] s0_dot = 0",
+            "no mass is created where material crosses (when per-side mu is given)",
+        ),
         CheckInfo(
             "momentum",
             "momentumjumpelastica",
@@ -113,6 +135,7 @@ class Elastica(Body):
             "[[B X_ss·X_ts]] + [[½ s0_dot (M X_ts·X_ts + B X_ss·X_ss)]] = E",
             "where [[X_s]] = 0, the simplified conditions agree with momentum and energy",
         ),
+        DISSIPATION,
     )
 
     @classmethod
@@ -126,6 +149,7 @@ class Elastica(Body):
             B=document.params.B,
             t=document.jump.t,
             mu_per_side=document.plus.mu is not None or document.minus.mu is not None,
+            V_agent=agent_velocity(document),
         )
 
     @classmethod
@@ -141,25 +165,35 @@ class Elastica(Body):
             apply(string.spatial_velocity, plus, s0_dot=state.s0_dot).value
             + apply(string.spatial_velocity, minus, s0_dot=state.s0_dot).value
         )
-        kinematics = Kinematics.of(X_t_plus=plus.X_t, X_t_minus=minus.X_t, w=w, speed=np.abs(state.s0_dot))
-        results: dict[str, list[Jump] | str] = {}
+        kinematics = Kinematics.of(
+            X_t_plus=plus.X_t, X_t_minus=minus.X_t, w=w, speed=np.abs(state.s0_dot), V_agent=state.V_agent
+        )
+        results: dict[str, CheckResult] = {}
         if checks:
             results = cls._checks(state, brackets, kinematics)
         return Evaluation(results, brackets, kinematics)
 
     @staticmethod
-    def _checks(state: ElasticaState, brackets, kinematics) -> dict[str, list[Jump] | str]:
+    def _checks(state: ElasticaState, brackets, kinematics) -> dict[str, CheckResult]:
         plus, minus, s0_dot = state.plus, state.minus, state.s0_dot
-        results: dict[str, list[Jump] | str] = {
+        results: dict[str, CheckResult] = {
             "position": [bracket(string.position, plus, minus)],
             "velocity_compatibility": [bracket(string.spatial_velocity, plus, minus, s0_dot=s0_dot)],
             "inextensibility": [apply(string.inextensibility, s) for s in (plus, minus)],
             "inextensibility_derivatives": [
                 c for s in (plus, minus) for c in apply(k.inextensibility_derivatives, s)
             ],
-            "mass": [bracket(string.mass, plus, minus)] if state.mu_per_side else "no per-side mu given",
+            "mass": (
+                [bracket(string.mass_flux, plus, minus, s0_dot=s0_dot)]
+                if state.mu_per_side
+                else "no per-side mu given"
+            ),
         }
-        if tangent_is_continuous(plus, minus):
+        # only where the tangent is continuous does it have one rate on both sides
+        smooth = continuous_tangent(plus, minus)
+        rate = bracket(k.tangent_rate, plus, minus, s0_dot=s0_dot)
+        results["tangent_rate_compatibility"] = Partial.where(smooth, [rate], KINKED_EVERYWHERE)
+        if smooth.all():
             P, W = brackets["P"], brackets["W"]
             tangent = 0.5 * (plus.X_s + minus.X_s)
             momentum_smooth = bracket(k.momentum_smooth, plus, minus, tangent=tangent, M=state.M, B=state.B)

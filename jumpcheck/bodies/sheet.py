@@ -18,8 +18,8 @@ from ..kernels import sheet as k
 from ..kernels._jump import Jump, jump, norm
 from ..kernels.supplies import Kinematics
 from ..models.sheet import DOCUMENT
-from ..quantities import CheckInfo
-from ._base import Body, Evaluation, apply, bracket, spatial
+from ..quantities import DISSIPATION, CheckInfo
+from ._base import Body, Evaluation, agent_velocity, apply, bracket, spatial
 
 
 @dataclass(frozen=True)
@@ -42,6 +42,8 @@ class SheetState:
     a: np.ndarray | None
     l: np.ndarray | None
     t: np.ndarray | None
+    #: the agent's velocity, when the document gives one (jump.agent)
+    V_agent: np.ndarray | None = spatial("velocity", None)
 
 
 def _side(doc_side, mu) -> SheetSide:
@@ -126,7 +128,12 @@ class Sheet(Body):
             "[[a_ab]] = 0; a± - a = 0 when params.a is given",
             "C¹-foldability: the surface metric does not jump",
         ),
-        CheckInfo("mass", "", "[[mu √a]] = 0", "mass conservation across the line"),
+        CheckInfo(
+            "mass",
+            "transport",
+            "[[mu V_n |X_l|]] = 0",
+            "no mass is created where material crosses the line (flux form)",
+        ),
         CheckInfo(
             "momentum",
             "momentumjumpsurf",
@@ -139,6 +146,7 @@ class Sheet(Body):
             "E = [[nu_a sigma^ab X_b·X_t + ½ mu V_n X_t·X_t]] - ½ P·(X_t+ + X_t-)",
             "power supply E (per length of line) against the declared one",
         ),
+        DISSIPATION,
     )
 
     @classmethod
@@ -152,6 +160,7 @@ class Sheet(Body):
             a=document.params.a,
             l=document.jump.l,
             t=document.jump.t,
+            V_agent=agent_velocity(document),
         )
 
     @staticmethod
@@ -174,6 +183,7 @@ class Sheet(Body):
             X_t_minus=minus.X_t,
             w=0.5 * (w_plus + w_minus),
             speed=0.5 * (np.abs(plus.V_n) + np.abs(minus.V_n)),
+            V_agent=state.V_agent,
         )
         results: dict[str, list[Jump] | str] = {}
         if checks:
@@ -201,7 +211,7 @@ class Sheet(Body):
             ],
             "metric": [bracket(k.metric_side, plus, minus)]
             + ([] if state.a is None else [apply(k.metric_reference, s, a=state.a) for s in (plus, minus)]),
-            "mass": [bracket(k.mass, plus, minus)],
+            "mass": [bracket(k.mass_flux, plus, minus)],
         }
         missing = [name for name, s in (("plus", plus), ("minus", minus)) if s.X_ll is None]
         if missing:

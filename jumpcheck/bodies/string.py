@@ -10,8 +10,8 @@ from ..kernels import string as k
 from ..kernels._jump import Jump, norm
 from ..kernels.supplies import Kinematics
 from ..models.string import DOCUMENT
-from ..quantities import CheckInfo
-from ._base import Body, Evaluation, apply, bracket, spatial
+from ..quantities import DISSIPATION, CheckInfo
+from ._base import Body, Evaluation, agent_velocity, apply, bracket, spatial
 
 
 @dataclass(frozen=True)
@@ -32,6 +32,8 @@ class StringState:
     t: np.ndarray | None
     #: whether a side gave its own mu (only then is mass conservation checked)
     mu_per_side: bool
+    #: the agent's velocity, when the document gives one (jump.agent)
+    V_agent: np.ndarray | None = spatial("velocity", None)
 
 
 _ZERO_VECTOR = np.zeros((1, 3))
@@ -89,7 +91,12 @@ class String(Body):
             "one spatial velocity for the discontinuity",
         ),
         CheckInfo("inextensibility", "", "|X_s±| - 1 = 0", "arc length is material"),
-        CheckInfo("mass", "", "[[mu]] = 0", "mass conservation (when per-side mu is given)"),
+        CheckInfo(
+            "mass",
+            "transport",
+            "[[mu]] s0_dot = 0",
+            "no mass is created where material crosses (when per-side mu is given)",
+        ),
         CheckInfo(
             "momentum",
             "momentumjump",
@@ -102,6 +109,7 @@ class String(Body):
             "E = [[sigma X_s·X_t + ½ mu s0_dot X_t·X_t]] - ½ P·(X_t+ + X_t-)",
             "power supply E against the declared one",
         ),
+        DISSIPATION,
     )
 
     @classmethod
@@ -113,7 +121,12 @@ class String(Body):
             s0_dot=document.jump.s0_dot,
             t=document.jump.t,
             mu_per_side=document.plus.mu is not None or document.minus.mu is not None,
+            V_agent=agent_velocity(document),
         )
+
+    @staticmethod
+    def reservoir(state: StringState) -> str | None:
+        return next((n for n, s in (("plus", state.plus), ("minus", state.minus)) if s.reservoir), None)
 
     @classmethod
     def evaluate(cls, state: StringState, *, checks: bool = True) -> Evaluation:
@@ -129,7 +142,9 @@ class String(Body):
             if not s.reservoir
         ]
         w = moving[0] if len(moving) == 1 else 0.5 * (moving[0] + moving[1])
-        kinematics = Kinematics(plus.X_t, minus.X_t, w, np.abs(s0_dot), plus.X_t_norm, minus.X_t_norm)
+        kinematics = Kinematics(
+            plus.X_t, minus.X_t, w, np.abs(s0_dot), plus.X_t_norm, minus.X_t_norm, state.V_agent
+        )
         results: dict[str, list[Jump] | str] = {}
         if checks:
             results = cls._checks(state, plus, minus)
@@ -138,7 +153,7 @@ class String(Body):
     @staticmethod
     def _checks(state: StringState, plus: _Limits, minus: _Limits) -> dict[str, list[Jump] | str]:
         results: dict[str, list[Jump] | str] = {}
-        reservoir = next((n for n, s in (("plus", state.plus), ("minus", state.minus)) if s.reservoir), None)
+        reservoir = String.reservoir(state)
         if reservoir:
             why = f"the {reservoir} side is a reservoir: no X, X_s"
             results["position"] = why
@@ -152,5 +167,6 @@ class String(Body):
             for side, limits in ((state.plus, plus), (state.minus, minus))
             if side.X_s is not None
         ]
-        results["mass"] = [bracket(k.mass, plus, minus)] if state.mu_per_side else "no per-side mu given"
+        mass = [bracket(k.mass_flux, plus, minus, s0_dot=state.s0_dot)]
+        results["mass"] = mass if state.mu_per_side else "no per-side mu given"
         return results

@@ -1,6 +1,8 @@
-"""Exact elastica states: quasi-static adhesion (SPEC §3), a contact rolling
-steadily along a substrate, a moving contact with continuous tangent, a moving
-kink, and a state whose derivatives break inextensibility.
+"""Exact elastica states: a contact rolling steadily along a substrate (the
+adhesion anchor of SPEC §3), a moving contact with continuous tangent, a moving
+kink, and states that break the kinematics: a contact that moves while both
+sides stay at rest (inadmissible: its tangent would have to jump), and
+derivatives that break inextensibility.
 
 Every state is a true inextensible planar motion near s0: on each side the
 tangent is ``X_s = (cos φ, sin φ)`` with the angle φ(s, t) given by its
@@ -46,15 +48,17 @@ class Angle(NamedTuple):
     def n(self) -> np.ndarray:
         return np.stack([-np.sin(self.phi), np.cos(self.phi)], axis=-1)
 
-    def derivatives(self, centripetal: bool = True) -> dict[str, np.ndarray]:
-        """X_s, X_ss, X_sss, X_ts, X_tts in the plane (``centripetal=False`` drops
-        the ``-φ_t² t`` term of X_tts, the error that breaks inextensibility)."""
+    def derivatives(self, centripetal: bool = True, curvature_square: bool = True) -> dict[str, np.ndarray]:
+        """X_s, X_ss, X_sss, X_ts, X_tts in the plane. ``centripetal=False`` drops the
+        ``-φ_t² t`` term of X_tts and ``curvature_square=False`` the ``-φ_s² t`` term of X_sss:
+        the errors that break inextensibility."""
         t, n = self.t, self.n
         spin2 = self.phi_t**2 if centripetal else np.zeros_like(self.phi_t)
+        bend2 = self.phi_s**2 if curvature_square else np.zeros_like(self.phi_s)
         return {
             "X_s": t,
             "X_ss": self.phi_s[:, None] * n,
-            "X_sss": self.phi_ss[:, None] * n - (self.phi_s**2)[:, None] * t,
+            "X_sss": self.phi_ss[:, None] * n - bend2[:, None] * t,
             "X_ts": self.phi_t[:, None] * n,
             "X_tts": self.phi_tt[:, None] * n - spin2[:, None] * t,
         }
@@ -73,7 +77,7 @@ def _embed(v: np.ndarray, Q: np.ndarray) -> np.ndarray:
     return np.einsum("nij,nj->ni", Q, np.concatenate([v, np.zeros((len(v), 1))], axis=1))
 
 
-def _doc(name: str, plus, minus, s0_dot, supplies) -> dict[str, Any]:
+def _doc(name: str, plus, minus, s0_dot, supplies=None) -> dict[str, Any]:
     n = len(s0_dot)
     doc = {
         "jumpcheck": 1,
@@ -104,35 +108,30 @@ def _flat(n: int) -> Angle:
     return Angle(zero, zero, zero, zero, zero)
 
 
-def adhesion(n: int = N, seed: int = 11) -> dict[str, Any]:
-    """Quasi-static adhesion as SPEC §3 states it: both sides at rest, the bonded
-    side (minus) straight along x, the free side (plus) leaving it tangentially
-    with curvature κ (X_ss+ = κ n) and dκ/ds = κ_s.
+def static_contact(n: int = N, seed: int = 11) -> dict[str, Any]:
+    """An inadmissible contact: both sides at rest (X_t = X_ts = X_tts = 0) while the contact
+    moves, the bonded side (minus) straight along x, the free side (plus) leaving it
+    tangentially with curvature κ (X_ss+ = κ n).
 
-    From eqs. ``momentumjumpelastica``, ``momentumjumpelasticatorque`` and
-    ``energyjumpelastica`` with X_t = X_ts = X_tts = 0:
-    P = ([[sigma]] + Bκ²) t - Bκ_s n, R = Bκ n, E = W = ½ s0_dot [[B X_ss·X_ss]]
-    = ½ Bκ² s0_dot, so G = E / |s0_dot| = ±½ Bκ².
+    The tangent is continuous now, but ``[[X_ts + s0_dot X_ss]] = s0_dot κ n ≠ 0``: as the
+    contact moves, the tangent at the contact would jump. It fails
+    ``tangent_rate_compatibility`` by ``|s0_dot| κ`` (the admissible state is
+    :func:`rolling`, whose free material turns as it is laid down); its brackets would give
+    E = ½ Bκ² s0_dot, the opposite sign of the rolling contact's.
     """
     rng = np.random.default_rng(seed)
     kappa = rng.uniform(0.5, 3.0, n)
     kappa_s = rng.uniform(-1.0, 1.0, n)
     free = Angle(np.zeros(n), kappa, kappa_s, np.zeros(n), np.zeros(n))
-    bonded = _flat(n)
     s0_dot = _speeds(rng, n)
     sigma_plus, sigma_minus = rng.uniform(0.0, 1.0, (2, n))
     X = np.column_stack([rng.uniform(-1, 1, n), np.zeros(n)])
-    t, nrm = free.t, free.n
-    P = (sigma_plus - sigma_minus + B_BEND * kappa**2)[:, None] * t - (
-        B_BEND * kappa_s
-    )[:, None] * nrm
     rest = np.zeros((n, 2))
     return _doc(
-        "quasi-static adhesion",
+        "contact moving while both sides rest (inadmissible: fails)",
         _side(X, rest, sigma_plus, free.derivatives()),
-        _side(X, rest, sigma_minus, bonded.derivatives()),
+        _side(X, rest, sigma_minus, _flat(n).derivatives()),
         s0_dot,
-        {"P": P, "R": (B_BEND * kappa)[:, None] * nrm, "E": 0.5 * B_BEND * kappa**2 * s0_dot},
     )
 
 
@@ -145,9 +144,8 @@ def rolling(n: int = N, seed: int = 12) -> dict[str, Any]:
     laid down or lifted: X_ts+ = -c X_ss+ = -cκ n and X_tts+ = c² X_sss+, so that
     ``[[X_ts + s0_dot X_ss]] = 0`` and the tangent stays continuous. Then
     P = (Mc² - B)(κ_s n - κ² t) + [[sigma]] t, R = (B - Mc²) κ n and
-    E = W = -½ (B - Mc²) κ² c: the same |G| = ½ Bκ² as quasi-static adhesion
-    when Mc² ≪ B, of the opposite sign to the state at rest, because of the
-    power B X_ss·X_ts = -Bκ² c of the turning material.
+    E = W = -½ (B - Mc²) κ² c, so |G| = ½ Bκ² at M = 0: the contact-curvature
+    condition of adhesion. The agent is the substrate (the bonded side).
     """
     rng = np.random.default_rng(seed)
     kappa = rng.uniform(0.5, 3.0, n)
@@ -165,7 +163,7 @@ def rolling(n: int = N, seed: int = 12) -> dict[str, Any]:
     plus = {k: _embed(v, Q) for k, v in free.derivatives().items()}
     minus = {k: _embed(v, Q) for k, v in _flat(n).derivatives().items()}
     rest = np.zeros((n, 3))
-    return _doc(
+    doc = _doc(
         "contact rolling steadily along a substrate",
         _side(X, rest, sigma_plus, plus),
         _side(X, rest, sigma_minus, minus),
@@ -176,6 +174,8 @@ def rolling(n: int = N, seed: int = 12) -> dict[str, Any]:
             "E": -0.5 * stiffness * kappa**2 * c,
         },
     )
+    doc["jump"]["agent"] = "minus"
+    return doc
 
 
 def _random_angle(rng: np.random.Generator, phi: np.ndarray) -> Angle:
@@ -230,7 +230,14 @@ def _moving(n: int, seed: int, kinked: bool):
 
 
 def _moving_doc(
-    name: str, n: int, seed: int, *, kinked: bool, declare: bool = True, centripetal: bool = True
+    name: str,
+    n: int,
+    seed: int,
+    *,
+    kinked: bool,
+    declare: bool = True,
+    centripetal: bool = True,
+    curvature_square: bool = True,
 ) -> dict[str, Any]:
     rng, plus, minus, c, X_t_plus, X_t_minus, sigma_plus, sigma_minus = _moving(n, seed, kinked)
     Q = _rotations(rng, n)
@@ -241,7 +248,7 @@ def _moving_doc(
         supplies = {"P": _embed(P, Q), "R": _embed(R, Q), "E": E}
 
     def side(a: Angle, X_t, sigma):
-        vectors = {k: _embed(v, Q) for k, v in a.derivatives(centripetal).items()}
+        vectors = {k: _embed(v, Q) for k, v in a.derivatives(centripetal, curvature_square).items()}
         return _side(X, _embed(X_t, Q), sigma, vectors)
 
     return _doc(
@@ -274,17 +281,36 @@ def bad_inextensibility(n: int = N, seed: int = 15) -> dict[str, Any]:
     )
 
 
+def bad_curvature_derivative(n: int = N, seed: int = 16) -> dict[str, Any]:
+    """A moving contact with continuous tangent whose X_sss lacks its ``-κ² X_s`` part, so that
+    X_s·X_sss + X_ss·X_ss = κ² ≠ 0: P would be off by ``[[B κ² X_s]]``. P, R, E are declared
+    from the correct state, so momentum fails too."""
+    doc = _moving_doc("contact whose X_sss lacks -κ² X_s (fails)", n, seed, kinked=False)
+    wrong = _moving_doc("", n, seed, kinked=False, declare=False, curvature_square=False)
+    for side in ("plus", "minus"):
+        doc[side]["X_sss"] = wrong[side]["X_sss"]
+    return doc
+
+
 def _samples():
     return (
         Sample(
-            "elastica-adhesion",
-            "quasi-static adhesion, both sides at rest: E = ½Bκ² s0_dot, |G| = ½Bκ², R = Bκ n",
-            adhesion,
+            "elastica-rolling",
+            "contact rolling along a substrate, c = s0_dot: E = -½(B - Mc²)κ² c, R = (B - Mc²)κ n, "
+            "|G| = ½Bκ² at M = 0 (the adhesion anchor)",
+            rolling,
         ),
         Sample(
-            "elastica-rolling",
-            "contact rolling along a substrate, c = s0_dot: E = -½(B - Mc²)κ² c, R = (B - Mc²)κ n",
-            rolling,
+            "elastica-bad-static-contact",
+            "a contact moving while both sides rest, X_ts = 0: fails tangent_rate_compatibility",
+            static_contact,
+            expect=1,
+        ),
+        Sample(
+            "elastica-bad-curvature-derivative",
+            "X_sss without its -κ² X_s part: fails inextensibility_derivatives (and momentum)",
+            bad_curvature_derivative,
+            expect=1,
         ),
         Sample(
             "elastica-smooth-contact",

@@ -111,6 +111,90 @@ def table(n: int = N, seed: int = 4) -> dict[str, Any]:
     )
 
 
+def peel(n: int = N, seed: int = 7, substrate: float = 0.0) -> dict[str, Any]:
+    """A string peeled steadily from a substrate at peel angle θ, front speed c (SPEC §3).
+
+    The bonded side (minus) lies straight along a, at rest on the substrate, with no tension;
+    the peeled arm (plus) leaves along b (cos θ = a·b) with tension sigma. The front eats into
+    the bond (s0_dot = -c), and compatibility gives the arm's velocity X_t+ = -c (a - b). Then
+    P = (sigma - mu c²) b + mu c² a, W = c (1 - cos θ)(sigma - mu c²) and, with the substrate as
+    the agent (``jump.agent = "minus"``), A = W and G = A / c = (sigma - mu c²)(1 - cos θ): the
+    energy release rate of Kendall's peel with inertia; E = ½ sigma c (1 - cos θ), D = sigma c.
+
+    With ``substrate`` the substrate moves at that speed in a random direction U (every sample
+    boosted by U, positions X = X0 + U t): every supply but W is the same.
+    """
+    rng = np.random.default_rng(seed)
+    a, b = kinked_tangents(rng, n)
+    c = rng.uniform(0.3, 2.0, n)
+    sigma = MU * c**2 + rng.uniform(0.05, 1.0, n)
+    U = substrate * random_units(rng, 1)
+    t = np.linspace(0.0, 1.0, n)
+    X = rng.uniform(-1, 1, (n, 3)) + t[:, None] * U
+    cos = np.einsum("ij,ij->i", a, b)
+    doc = _doc(
+        "peel on a moving substrate" if substrate else "peel from a substrate at rest",
+        _side(X, b, U - c[:, None] * (a - b), sigma),
+        _side(X, a, np.broadcast_to(U, (n, 3)), np.zeros(n)),
+        -c,
+        {"P": (sigma - MU * c**2)[:, None] * b + (MU * c**2)[:, None] * a, "E": 0.5 * sigma * c * (1 - cos)},
+        t=t,
+    )
+    doc["jump"]["agent"] = "minus"
+    return doc
+
+
+def knot(n: int = N, seed: int = 8) -> dict[str, Any]:
+    """A knot joining ropes of mu = 0.05 and 0.2, carried with the material (s0_dot = 0): mass
+    is conserved although [[mu]] ≠ 0, and the knot needs P = [[sigma X_s]]; E = 0."""
+    rng = np.random.default_rng(seed)
+    a, b = kinked_tangents(rng, n)
+    V = rng.uniform(-2.0, 2.0, (n, 3))
+    X = rng.uniform(-1, 1, (n, 3))
+    sigma_plus, sigma_minus = rng.uniform(0.1, 2.0, (2, n))
+    doc = _doc(
+        "knot joining two ropes",
+        {**_side(X, b, V, sigma_plus), "mu": 0.2},
+        {**_side(X, a, V, sigma_minus), "mu": 0.05},
+        np.zeros(n),
+        {"P": sigma_plus[:, None] * b - sigma_minus[:, None] * a, "E": 0.0},
+    )
+    doc["params"] = {}
+    return doc
+
+
+def landing_under_tension(n: int = N, seed: int = 9) -> dict[str, Any]:
+    """A chain landing at speed v on a table (a reservoir at rest) under a tension sigma above
+    ½ mu v² at the landing point, declared passive: the table would absorb
+    A = W = v (½ mu v² - sigma) < 0, i.e. the landing creates energy, which a passive
+    discontinuity cannot: fails ``dissipation``."""
+    rng = np.random.default_rng(seed)
+    v = rng.uniform(0.5, 3.0, n)
+    X_s = random_units(rng, n)
+    doc = _doc(
+        "passive landing under too much tension (fails)",
+        _side(np.zeros((n, 3)), X_s, -v[:, None] * X_s, MU * v**2 * rng.uniform(0.6, 1.5, n)),
+        {"reservoir": True},
+        v,
+        None,
+    )
+    del doc["supplies"]
+    doc["jump"]["passive"] = True
+    return doc
+
+
+def bad_mass_flux(n: int = N, seed: int = 10) -> dict[str, Any]:
+    """The semi-quiescent fold with denser material on the minus side: the kink moves through
+    the material, so mass is created at the rate [[mu]] s0_dot; fails mass, and Galilean
+    invariance with ΔP = [[mu]] s0_dot C."""
+    doc = fold(n, seed)
+    doc["name"] = "moving kink between ropes of different mu (fails)"
+    doc["plus"]["mu"] = MU
+    doc["minus"]["mu"] = 1.5 * MU
+    del doc["supplies"]
+    return doc
+
+
 def bad_compatibility(n: int = N, seed: int = 5) -> dict[str, Any]:
     """A lariat whose kink moves at the wrong speed: it breaks velocity
     compatibility and needs a force supply, against the declared P = 0."""
@@ -138,6 +222,32 @@ def _samples():
             "lariat with extra tension: non-zero P and E, declared",
             lambda: lariat(seed=6, extra_tension=0.05),
             format="npz",
+        ),
+        Sample(
+            "string-peel",
+            "peel from a substrate at rest (agent: the substrate): G = (σ - μc²)(1 - cos θ)",
+            peel,
+        ),
+        Sample(
+            "string-peel-moving-substrate",
+            "the same peel on a substrate moving at 10⁴: every supply but W unchanged",
+            lambda: peel(seed=7, substrate=1e4),
+            format="npz",
+        ),
+        Sample(
+            "string-knot", "a knot joining ropes of μ = 0.05 and 0.2 (s0_dot = 0): mass is conserved", knot
+        ),
+        Sample(
+            "string-bad-landing-passive",
+            "a passive landing under tension above ½μv²: creates energy, fails dissipation",
+            landing_under_tension,
+            expect=1,
+        ),
+        Sample(
+            "string-bad-mass-flux",
+            "a kink moving between ropes of different μ: fails mass and Galilean invariance",
+            bad_mass_flux,
+            expect=1,
         ),
         Sample(
             "string-bad-compatibility",

@@ -22,19 +22,29 @@ def tangent(*, X_s: np.ndarray) -> Term:
 
 
 def inextensibility_derivatives(
-    *, X_s: np.ndarray, X_ss: np.ndarray, X_ts: np.ndarray, X_tts: np.ndarray
+    *, X_s: np.ndarray, X_ss: np.ndarray, X_sss: np.ndarray, X_ts: np.ndarray, X_tts: np.ndarray
 ) -> list[Jump]:
-    """Derivatives of ``X_s·X_s = 1`` on one side: ∂s, ∂t and ∂t² of it, halved.
+    """Derivatives of ``X_s·X_s = 1`` on one side: ∂s, ∂t, ∂t² and ∂s² of it, halved.
 
-    ``X_s·X_ss = 0``, ``X_s·X_ts = 0`` and ``X_s·X_tts + X_ts·X_ts = 0`` (the
-    identity the seed uses after eq. ``energyjumpelastica``). A dot product
+    ``X_s·X_ss = 0``, ``X_s·X_ts = 0``, ``X_s·X_tts + X_ts·X_ts = 0`` (the
+    identity the seed uses after eq. ``energyjumpelastica``) and
+    ``X_s·X_sss + X_ss·X_ss = 0`` (without it an ``X_sss`` that lacks its
+    ``-κ² X_s`` part would shift P by ``B κ² X_s`` unnoticed). A dot product
     ``a·b`` is scaled by ``|a| |b|``, its largest possible size.
     """
     return [
         Jump(dot(X_s, X_ss), norm(X_s) * norm(X_ss)),
         Jump(dot(X_s, X_ts), norm(X_s) * norm(X_ts)),
         Jump(dot(X_s, X_tts) + dot(X_ts, X_ts), norm(X_s) * norm(X_tts) + dot(X_ts, X_ts)),
+        Jump(dot(X_s, X_sss) + dot(X_ss, X_ss), norm(X_s) * norm(X_sss) + dot(X_ss, X_ss)),
     ]
+
+
+def tangent_rate(*, X_ts: np.ndarray, X_ss: np.ndarray, s0_dot: np.ndarray) -> Term:
+    """One side of ``[[X_ts + s0_dot X_ss]] = 0``: the rate of change of the tangent at the moving
+    contact. Where the tangent is continuous, ``[[X_s(s0(t), t)]] = 0`` holds for all t, and its
+    total time derivative is this condition (as eq. ``compatibility`` follows from ``[[X]] = 0``)."""
+    return term(X_ts) + term(s0_dot[:, None] * X_ss)
 
 
 def momentum(

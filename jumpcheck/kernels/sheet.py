@@ -152,13 +152,18 @@ def metric_reference(*, X_a: np.ndarray, a: np.ndarray) -> Jump:
     return Jump(metric(X_a) - a, _metric_size(X_a) + np.sqrt(np.einsum("...ab,...ab->...", a, a)))
 
 
-def mass(*, mu: np.ndarray, X_a: np.ndarray) -> Term:
-    """One side of ``[[mu sqrt(a)]] = 0`` with ``sqrt(a) = |X_1 × X_2|``: the mass per coordinate
-    area ``dλ^1 dλ^2``, sized by ``mu |X_1| |X_2|``. Mass is conserved across the line (the
-    paragraph on mass conservation around eq. ``transport``): the mass swept per unit l and
-    time, ``mu V_n |X_l| = mu sqrt(a) (∂tλ0^1 ∂lλ0^2 - ∂tλ0^2 ∂lλ0^1)``, is the same on both sides."""
-    X_1, X_2 = X_a[..., 0, :], X_a[..., 1, :]
-    return term(mu * norm(np.cross(X_1, X_2)), mu * norm(X_1) * norm(X_2))
+def mass_flux(*, mu: np.ndarray, V_n: np.ndarray, X_l: np.ndarray) -> Term:
+    """One side of the mass balance across the line: ``mu V_n |X_l|``, the mass that crosses unit
+    curve coordinate l of the line per unit time.
+
+    From eq. ``transport`` with ``Q = mu`` (mass per area): the boundary term of one side is
+    ``∫ dS mu ∂tλ0^a ν_a = ∫ dl |X_l| mu V_n``, and the complementary side's has the opposite
+    sense, so mass is conserved when ``[[mu V_n |X_l|]] = 0``. Since ``|X_l| ν_a = sqrt(a)
+    ε_ab ∂lλ0^b`` this is ``[[mu sqrt(a)]] (∂tλ0^1 ∂lλ0^2 - ∂tλ0^2 ∂lλ0^1) = 0``: the paper's
+    ``[[mu sqrt(a)]] = 0`` where the line moves through material, and no condition on a material
+    line (a junction of sheets of different density).
+    """
+    return term(mu * V_n * norm(X_l))
 
 
 def traction(*, sigma: np.ndarray, X_a: np.ndarray, nu_a: np.ndarray) -> Term:

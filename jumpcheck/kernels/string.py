@@ -40,9 +40,12 @@ def inextensibility(*, X_s: np.ndarray, X_s_norm: np.ndarray | None = None) -> J
     return Jump(length - 1.0, length + 1.0)
 
 
-def mass(*, mu: np.ndarray) -> Term:
-    """One side of ``[[mu]] = 0``: the string carries the same mass per length on both sides."""
-    return term(mu)
+def mass_flux(*, mu: np.ndarray, s0_dot: np.ndarray) -> Term:
+    """One side of ``[[mu]] s0_dot = 0``: ``mu s0_dot``, the mass per unit time that crosses the
+    discontinuity (eq. ``transport`` on a line: the flux through a boundary moving at s0_dot
+    through the material). A stationary material junction (s0_dot = 0: a knot, a splice) may join
+    ropes of different mu; a moving one creates or destroys mass unless [[mu]] = 0."""
+    return term(mu * s0_dot)
 
 
 def momentum(

@@ -4,10 +4,11 @@ A body supplies its momentum jump ``P`` and the bracket ``W`` on the left of
 its energy jump condition (and any body-specific bracket, such as the
 elastica's torque ``R``), together with its :class:`Kinematics`. If the
 force ``-P`` is applied by an agent moving with velocity ``V``, the power
-absorbed at the discontinuity is ``A(V) = W - P·V``; the named supplies are
-such agents: ``E`` (the mean material velocity, the paper's Galilean-invariant
-form of eqs. ``energyjump``, ``energyjumpsurf``, ``energyjumpelastica``),
-``W = A(0)`` and ``D`` (an agent that moves with the discontinuity).
+absorbed at the discontinuity is ``A(V) = W - P·V`` (SPEC §3); the named
+supplies are such agents: ``E`` (the mean material velocity, the paper's
+Galilean-invariant form of eqs. ``energyjump``, ``energyjumpsurf``,
+``energyjumpelastica``), ``W = A(0)`` and ``D`` (an agent that moves with
+the discontinuity). ``A`` is the case's own agent (:data:`AGENTS`).
 """
 
 from __future__ import annotations
@@ -36,6 +37,8 @@ class Kinematics:
     speed: np.ndarray
     X_t_plus_norm: np.ndarray
     X_t_minus_norm: np.ndarray
+    #: an agent's velocity given as data (boosted and rotated with the state), if any
+    V_agent: np.ndarray | None = None
 
     @classmethod
     def of(
@@ -47,6 +50,7 @@ class Kinematics:
         speed: np.ndarray,
         X_t_plus_norm: np.ndarray | None = None,
         X_t_minus_norm: np.ndarray | None = None,
+        V_agent: np.ndarray | None = None,
     ) -> Kinematics:
         """The kinematics, computing the norms of the velocities unless they are known."""
         return cls(
@@ -56,6 +60,7 @@ class Kinematics:
             speed,
             norm(X_t_plus) if X_t_plus_norm is None else X_t_plus_norm,
             norm(X_t_minus) if X_t_minus_norm is None else X_t_minus_norm,
+            V_agent,
         )
 
 
@@ -78,14 +83,35 @@ def dissipation(P: Jump, W: Jump, kinematics: Kinematics) -> Jump:
     return absorbed(P, W, kinematics.w, norm(kinematics.w))
 
 
-def derive(brackets: Mapping[str, Jump], kinematics: Kinematics) -> dict[str, Jump]:
-    """Every per-sample supply: the body's brackets (P, W, ...) and E and D derived from them."""
+#: who applies -P (SPEC §3): the material of one side, the mean material velocity, the
+#: discontinuity itself, or a velocity given as data
+AGENTS = ("plus", "minus", "mean", "discontinuity", "velocity")
+
+
+def agent_power(P: Jump, W: Jump, kinematics: Kinematics, agent: str, E: Jump, D: Jump) -> Jump:
+    """``A = A(V)`` for the named agent (``E`` and ``D`` are the mean and the discontinuity's)."""
+    k = kinematics
+    if agent == "plus":
+        return absorbed(P, W, k.X_t_plus, k.X_t_plus_norm)
+    if agent == "minus":
+        return absorbed(P, W, k.X_t_minus, k.X_t_minus_norm)
+    if agent == "velocity":
+        return absorbed(P, W, k.V_agent, norm(k.V_agent))
+    return {"mean": E, "discontinuity": D}[agent]
+
+
+def derive(brackets: Mapping[str, Jump], kinematics: Kinematics, agent: str = "mean") -> dict[str, Jump]:
+    """Every per-sample supply: the body's brackets (P, W, ...) and E, D and A (with ``agent``)
+    derived from them."""
     P, W = brackets["P"], brackets["W"]
-    return {**brackets, "E": energy(P, W, kinematics), "D": dissipation(P, W, kinematics)}
+    E, D = energy(P, W, kinematics), dissipation(P, W, kinematics)
+    return {**brackets, "E": E, "D": D, "A": agent_power(P, W, kinematics, agent, E, D)}
 
 
-def release_rate(E: Jump, speed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``G = E / speed`` where ``speed > 0``; returns ``(G, defined)`` (G is 0 elsewhere)."""
+def release_rate(A: Jump, speed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``G = A / speed`` where ``speed > 0`` (``|s0_dot|``, or ``|V_n|`` for a sheet): the energy
+    absorbed per unit length (area) of material crossing the discontinuity. Returns
+    ``(G, defined)`` (G is 0 elsewhere)."""
     defined = speed > 0
-    G = np.divide(E.value, speed, out=np.zeros(np.broadcast(E.value, speed).shape), where=defined)
+    G = np.divide(A.value, speed, out=np.zeros(np.broadcast(A.value, speed).shape), where=defined)
     return G, np.broadcast_to(defined, G.shape)

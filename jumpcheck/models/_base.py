@@ -11,7 +11,7 @@ from typing import Any
 
 from ..errors import JumpcheckError
 from ..quantities import SupplyInfo
-from ._spec import ARRAY_KINDS, Block, Field, array, set_samples
+from ._spec import ARRAY_KINDS, Block, Field, array, named_vector, set_samples
 
 CHECK_TOLERANCE = Block(
     "CheckTolerance",
@@ -31,6 +31,23 @@ TOLERANCE = Block(
         "checks": Field("map", "per-check overrides, by check id", block=CHECK_TOLERANCE, default={}),
     },
 )
+
+#: the agent names a document may give (a velocity is given as a vector instead)
+AGENT_NAMES = ("plus", "minus", "mean", "discontinuity")
+
+
+def jump_fields() -> dict[str, Field]:
+    """The fields of every body's ``jump`` block about what acts there (SPEC §3)."""
+    return {
+        "agent": named_vector(
+            "who applies -P: 'plus' or 'minus' (that side's material: a table, a heap, a substrate), "
+            "'mean', 'discontinuity', or its velocity (boosted with the data); default the reservoir "
+            "side, else 'mean'",
+            AGENT_NAMES,
+        ),
+        "passive": Field("bool", "the discontinuity cannot create energy: check A >= 0"),
+    }
+
 
 def supplies_block(body: str, supplies: Iterable[SupplyInfo]) -> Block:
     """The ``supplies`` block of a body's documents: one optional field per declarable supply."""

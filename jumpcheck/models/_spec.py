@@ -39,7 +39,7 @@ class Field:
     default: Any = None
     #: for arrays: every entry > 0 ("positive") or >= 0 ("nonnegative")
     sign: str | None = None
-    #: for kind "literal": the accepted values
+    #: for kinds "literal" and "named_vector": the accepted values (names)
     choices: tuple[Any, ...] = ()
     #: for kinds "block" and "map" (the map's values)
     block: Block | None = None
@@ -192,6 +192,20 @@ def _grid(value: Any, f: Field, path: str) -> np.ndarray:
         raise err.within(path) from None
 
 
+def named_vector(doc: str, choices: tuple[str, ...]) -> Field:
+    """A field that is one of ``choices`` (a name) or a vector per sample (or broadcast)."""
+    return Field("named_vector", doc, choices=choices)
+
+
+def _named_vector(value: Any, f: Field, path: str) -> str | np.ndarray:
+    if isinstance(value, str):
+        if value not in f.choices:
+            names = ", ".join(repr(c) for c in f.choices)
+            raise JumpcheckError(f"must be one of {names} or a velocity, got {value!r}", field=path)
+        return value
+    return _array(value, Field("vector"), path)
+
+
 def _zero_d(value: Any) -> Any:
     """A 0-d numeric array (an NPZ member) as the number it holds."""
     numeric = isinstance(value, (np.ndarray, np.generic)) and value.dtype.kind in "fiu"
@@ -215,6 +229,8 @@ def _value(value: Any, f: Field, path: str) -> Any:
         if not isinstance(value, dict):
             raise JumpcheckError(f"expected an object, got {_kind_name(value)}", field=path)
         return {k: validate(v, f.block, _join(path, k)) for k, v in value.items()}
+    if f.kind == "named_vector":
+        return _named_vector(value, f, path)
     if f.kind == "literal":
         if value not in f.choices or isinstance(value, bool):
             choices = " or ".join(repr(c) for c in f.choices)
@@ -263,7 +279,7 @@ def walk(obj: Any, block: Block, prefix: str = "") -> Iterator[tuple[str, np.nda
         value = getattr(obj, name, None)
         if value is None:
             continue
-        if f.kind in ARRAY_KINDS:
+        if f.kind in ARRAY_KINDS or (f.kind == "named_vector" and isinstance(value, np.ndarray)):
             yield prefix + name, value
         elif f.kind == "block":
             yield from walk(value, f.block, prefix + name + ".")
@@ -365,6 +381,16 @@ def _annotation(f: Field) -> Any:
         return pydantic_model(f.block)
     if f.kind == "map":
         return dict[str, pydantic_model(f.block)]
+    if f.kind == "named_vector":
+
+        def check_named(value: Any, f: Field = f) -> str | np.ndarray:
+            try:
+                return _named_vector(value, f, "")
+            except JumpcheckError as err:
+                raise _pydantic_error(err) from None
+
+        schema = {"anyOf": [{"enum": list(f.choices)}, _array_schema(Field("vector"))]}
+        return Annotated[Any, PlainValidator(check_named), WithJsonSchema(schema)]
     if f.kind == "literal":
         return Literal[f.choices]
     if f.kind == "bool":

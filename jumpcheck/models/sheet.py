@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import JumpcheckError
 from ..quantities import STANDARD
 from ..tolerances import RANK_RTOL, SYMMETRY_RTOL
-from ._base import document_block
+from ._base import document_block, jump_fields
 from ._spec import Block, Field, array
 
 #: the supplies of a sheet: the standard ones
@@ -37,6 +37,7 @@ JUMP = Block(
         "lam0_l": array("pair", "∂l λ0^a: tangent of the line in the coordinates", required=True),
         "l": array("scalar", "curve coordinate of each sample (strictly monotonic); enables totals"),
         "t": array("scalar", "time of each sample"),
+        **jump_fields(),
     },
 )
 

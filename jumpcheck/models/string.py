@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..errors import JumpcheckError
 from ..quantities import STANDARD
-from ._base import document_block, with_uncertainty
+from ._base import document_block, jump_fields, with_uncertainty
 from ._spec import Block, Field, array
 
 #: the supplies of a string: the standard ones
@@ -24,6 +24,7 @@ JUMP = with_uncertainty(
             "s0_dot": array("scalar", "ds0/dt: speed of the discontinuity through s", required=True),
             "t": array("scalar", "time of each sample"),
             "s0": array("scalar", "material position of the discontinuity"),
+            **jump_fields(),
         },
     )
 )

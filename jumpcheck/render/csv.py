@@ -2,8 +2,9 @@
 
 Columns, always in this order:
 
-- ``source``, ``case``, ``body``, ``sample`` (0-based index), ``t``, ``l``
-  (the case's coordinate, empty when the document does not give it);
+- ``source``, ``case``, ``body``, ``agent`` (who applies -P, for A and G),
+  ``sample`` (0-based index), ``t``, ``l`` (the case's coordinate, empty when
+  the document does not give it);
 - every supply component present in any case, the supplies every body
   has first, then the bodies' own (in the order of their supply tables):
   ``P_x``, ``P_y``, ``P_z``, ``E``, ``W``, ``D``, ``G``, ``F_ext_x`` ...,
@@ -28,7 +29,7 @@ import numpy as np
 from ..report import CaseReport, Report, SupplyStats
 from ._base import Renderer, RenderOptions
 
-FIXED_COLUMNS = ("source", "case", "body", "sample", "t", "l")
+FIXED_COLUMNS = ("source", "case", "body", "agent", "sample", "t", "l")
 COORDINATES = ("t", "l")
 _AXES = ("x", "y", "z")
 
@@ -113,7 +114,7 @@ def rows(report: Report, header: list[str]) -> Iterator[list[str]]:
     """One row per sample per case, in the header's column order."""
     for case in report.cases:
         values, present = _case_matrix(case, header)
-        label = [case.source, case.name, case.body]
+        label = [case.source, case.name, case.body, case.agent or ""]
         for start in range(0, case.n_samples, _CHUNK):
             block = values[start : start + _CHUNK].tolist()
             mask = present[start : start + _CHUNK].tolist()

@@ -62,6 +62,8 @@ def _case_suite(parent: ET.Element, case: CaseReport) -> dict[str, int]:
     suite = _suite(parent, name, counts)
     properties = _element("properties", suite)
     described = {"body": case.body, "n_samples": str(case.n_samples), "status": case.status}
+    if case.agent is not None:
+        described["agent"] = case.agent
     for key, value in described.items():
         _element("property", properties, name=key, value=value)
     for check_id, outcome, message, details in outcomes:

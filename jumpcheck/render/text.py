@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, TextIO
 
-from ..report import CaseReport, Report, Status
+from ..report import AGENT_SUPPLIES, CaseReport, Report, Status
 from ._base import Renderer, RenderOptions
 from ._common import num as _num
 from ._common import summary
@@ -98,6 +98,9 @@ def _case(case: CaseReport, quiet: bool) -> list[Block]:
             continue
         changes = ", ".join(f"Δ{k} {_num(x)}" for k, x in v.max_change.items())
         extra = f", W shift error {_num(v.W_shift_error)}" if v.W_shift_error is not None else ""
+        if v.n_samples is not None and v.n_samples < case.n_samples:
+            verb = "boosted" if kind == "galilean" else "rotated"
+            extra += f"; {verb} {v.n_samples} of {case.n_samples} samples"
         out.append(
             [
                 (f"  {kind}: ", ""),
@@ -116,6 +119,8 @@ def _case(case: CaseReport, quiet: bool) -> list[Block]:
 def _supplies(case: CaseReport) -> _Table:
     table = _Table([("supply", "left"), ("mean", "right"), ("min", "right"), ("max", "right")])
     for name, s in case.supplies.items():
+        if name in AGENT_SUPPLIES and case.agent is not None:
+            name = f"{name} (agent {case.agent})"
         if s.n_defined == 0:
             table.rows.append([(name, ""), ("undefined (zero speed)", ""), ("", ""), ("", "")])
             continue

@@ -1,36 +1,26 @@
 """Extraction on real simulator output: a kink running into a resting MuJoCo chain.
 
-The data (shared/data/mujoco_kink_fields.npz and its truth file) sit beside the
-repository, at ``<repo>/../shared/data``; ``JUMPCHECK_SHARED_DATA`` points
-elsewhere. The kink runs towards +s into the resting (plus) side: the
-semi-quiescent solution, so P = 0 and E = 0 in the ideal limit, the tension is
-1.2100 N and the kink speed (ds0/dt > 0) 3.8892 m/s; the simulator measured 3.8880.
+The run is made here (tests/mujoco_chains.py: 120 links, 0.33 s, the
+parameters of shared/data/README.md) and recorded with
+jumpcheck.adapters.mujoco.ChainRecorder. The kink runs towards +s into the
+resting (plus) side: the semi-quiescent solution, so P = 0 and E = 0 in the
+ideal limit, the tension is 1.2100 N and the kink speed (ds0/dt > 0) 3.8892
+m/s. ``measured`` values are the run's own, without jumpcheck: the kink speed
+from a line fit of the corner's track over the clean frames, the tension
+averaged more than 10 links away from the kink.
 """
 
 from __future__ import annotations
-
-import json
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import jumpcheck
-from jumpcheck.documents import load
+from jumpcheck.documents import parse
 from jumpcheck.exact.study import _supplies
 from jumpcheck.extract import Settings, extract
 
-from .conftest import ROOT
-
-DATA = Path(os.environ.get("JUMPCHECK_SHARED_DATA", ROOT.parent / "shared" / "data"))
-FIELDS = DATA / "mujoco_kink_fields.npz"
-TRUTH = DATA / "mujoco_kink_truth.json"
-
-pytestmark = pytest.mark.skipif(
-    not (FIELDS.exists() and TRUTH.exists()),
-    reason=f"MuJoCo data not found at {DATA} (set JUMPCHECK_SHARED_DATA to the shared/data folder)",
-)
+from .mujoco_chains import kink_run
 
 SETTINGS = {
     "defaults": Settings(),
@@ -40,39 +30,49 @@ SETTINGS = {
 
 
 @pytest.fixture(scope="module")
-def truth():
-    return json.loads(TRUTH.read_text())
+def run():
+    return kink_run()
 
 
 @pytest.fixture(scope="module")
-def document():
-    return load(FIELDS)
+def document(run):
+    return parse(run.tree)
+
+
+@pytest.fixture(scope="module")
+def clean(run):
+    first, last = run.info["clean"]
+    return slice(first, last + 1)
 
 
 @pytest.fixture(scope="module", params=list(SETTINGS))
-def extracted(request, document, truth):
-    clean = truth["measured"]["clean_frames"]
+def extracted(request, document, clean):
     settings = SETTINGS[request.param]
-    frames = slice(clean["first"], clean["last"] + 1)
-    settings = Settings(**{**settings.__dict__, "frames": frames})
+    settings = Settings(**{**settings.__dict__, "frames": clean})
     return request.param, extract(document, settings)
 
 
-def test_clean_frames_are_used(extracted, truth):
+def test_the_run_is_the_documented_one(run, clean):
+    """The clean frames (kink away from both ends) are the same as in shared/data's run: 44–301."""
+    assert (clean.start, clean.stop - 1) == (44, 301)
+    ideal = run.info["ideal"]
+    assert abs(ideal["tension"] - 1.2100417) < 1e-6 and abs(ideal["kink_speed"] - 3.8891543) < 1e-6
+
+
+def test_clean_frames_are_used(extracted, clean):
     _, result = extracted
-    clean = truth["measured"]["clean_frames"]
     frames = result.info["frames"]
-    assert frames["selected"] == clean["last"] - clean["first"] + 1 == 258
+    assert frames["selected"] == clean.stop - clean.start == 258
     # a frame is only skipped when its windows run off the chain's ends
     assert set(frames["skipped_because"]) <= {"space window does not fit"}
     assert frames["used"] >= 200
-    assert result.frames.min() >= clean["first"] and result.frames.max() <= clean["last"]
+    assert result.frames.min() >= clean.start and result.frames.max() <= clean.stop - 1
 
 
-def test_tension_on_the_moving_side(extracted, truth):
+def test_tension_on_the_moving_side(extracted, run):
     _, result = extracted
-    ideal = truth["theory"]["steady_state_with_end_force_balance"]["tension_N"]
-    measured = truth["measured"]["tension"]["moving_side_mean_N"]
+    ideal = run.info["ideal"]["tension"]
+    measured = run.info["tension_moving"]
     sigma = result.tree["minus"]["sigma"]
     delta = result.tree["minus"]["uncertainty"]["sigma"]
     assert abs(np.mean(sigma) - ideal) < 2e-4 * ideal
@@ -82,10 +82,10 @@ def test_tension_on_the_moving_side(extracted, truth):
     assert abs(np.mean(result.tree["plus"]["sigma"]) - ideal) < 2e-4 * ideal
 
 
-def test_kink_speed(extracted, truth):
+def test_kink_speed(extracted, run):
     _, result = extracted
-    measured = truth["measured"]["kink_speed"]["line"]["speed"]
-    ideal = truth["theory"]["steady_state_with_end_force_balance"]["kink_speed"]
+    measured = run.info["kink_speed"]
+    ideal = run.info["ideal"]["kink_speed"]
     s0_dot = result.tree["jump"]["s0_dot"]
     delta = result.tree["jump"]["uncertainty"]["s0_dot"]
     # s0 increases: the kink runs into the resting chain at s > s0
@@ -96,10 +96,10 @@ def test_kink_speed(extracted, truth):
     assert np.median(delta) < 5e-3 * measured
 
 
-def test_P_and_E_vanish_within_their_uncertainty(extracted, truth):
+def test_P_and_E_vanish_within_their_uncertainty(extracted, run):
     name, result = extracted
-    sigma = truth["parameters"]["sigma0_N"]
-    u = truth["parameters"]["u_m_per_s"]
+    sigma = run.info["sigma0"]
+    u = run.info["u"]
     P, E, dP, dE = _supplies(result.tree)
     P_norm, P_band = np.linalg.norm(P, axis=1), 3 * np.linalg.norm(dP, axis=1)
     assert np.mean(P_norm <= P_band) >= 0.95
@@ -118,26 +118,22 @@ def test_the_resting_side_rests(extracted):
     assert np.median(speed) < (0.03 if name == "defaults" else 0.005)
 
 
-def test_validate_declared_free_kink_is_not_failed(document, truth):
+def test_validate_declared_free_kink_is_not_failed(run, clean):
     """With P = 0, E = 0 declared: nothing fails; at 5 % tolerance the tuned fits pass momentum."""
-    clean = truth["measured"]["clean_frames"]
-    frames = slice(clean["first"], clean["last"] + 1)
-    report = jumpcheck.check(
-        FIELDS, expect={"P": 0, "E": 0}, extraction=Settings(frames=frames)
-    )
+    report = jumpcheck.check(run.tree, expect={"P": 0, "E": 0}, extraction=Settings(frames=clean))
     case = report.cases[0]
     assert report.exit_code == 3
     assert {c.status for c in case.checks} <= {"pass", "inconclusive", "n/a"}
     assert case.check("momentum").status == "inconclusive"
     tuned = jumpcheck.check(
-        FIELDS,
+        run.tree,
         expect={"P": 0, "E": 0},
         rtol=0.05,
-        extraction=Settings(degree=1, window=20, gap=5, frames=frames),
+        extraction=Settings(degree=1, window=20, gap=5, frames=clean),
     ).cases[0]
     assert tuned.check("momentum").status == "pass"
     assert tuned.check("position").status == "pass"
     assert tuned.check("energy").status in ("pass", "inconclusive")
     P = tuned.supplies["P"]
-    assert np.linalg.norm(P.mean) < 0.01 * truth["parameters"]["sigma0_N"]
+    assert np.linalg.norm(P.mean) < 0.01 * run.info["sigma0"]
     assert tuned.extraction["track"]["method"] == "given (track.s0)"

@@ -21,15 +21,24 @@ offset repeated once more. So a chain of n links has n + 1 nodes:
   material points at the joints), from ``xpos``/``xmat`` and the bodies'
   spatial velocities ``cvel``;
 - ``fields.sigma`` at ``fields.s_sigma`` (the link midpoints): the tension of
-  each link, the mean of the axial forces at its two ends. At the near end of
-  link i the force on it from its parent is ``F = cfrc_int[b[i], 3:]`` (after
-  :func:`mujoco.mj_rnePostConstraint`; the last three components of a "c-frame"
-  spatial force are the force in world axes, whatever the reference point),
-  and a string pulls the part beyond a point back with ``-sigma X_s``, so
-  ``sigma = -F·X_s``. At the far end the force from the next link is
+  each link at its centre. At the near end of link i the force on it from its
+  parent is ``F = cfrc_int[b[i], 3:]`` (after :func:`mujoco.mj_rnePostConstraint`;
+  the last three components of a "c-frame" spatial force are the force in
+  world axes, whatever the reference point), and a string pulls the part
+  beyond a point back with ``-sigma X_s``, so the axial force there is
+  ``-F·X_s``. At the far end the force from the next link is
   ``-cfrc_int[b[i+1], 3:]``; at the last link's far end it is the external
   force on the last body, ``cfrc_ext[b[-1], 3:]`` (applied forces, contacts and
-  equality constraints such as an anchor), taken as acting at its tip;
+  equality constraints such as an anchor), taken as acting at its tip. The
+  tension at the centre is the mean of the two plus the centrifugal part
+  ``J |ω × X_s|²``: each half of a link spinning at ω pulls on the other with
+  ω² times the first moment J of its mass about the centre. The link's mass
+  is taken as two equal point masses at ±d from its centre along it, with
+  ``m d² = I⊥`` (its inertia about a transverse axis through the centre of
+  mass), so ``J = ½ √(m I⊥)``: exact for a beaded chain (mass lumped at the
+  joints, d = l/2, where sigma is the tension of the massless rod between the
+  beads); for a uniform rod (d = l/√12) J is 15 % above the rod's own m l/8,
+  an error in a term that is itself of order m ω² l;
 - ``params.mu``: the links' mass over their length (they must agree, or give
   ``mu``).
 
@@ -138,9 +147,16 @@ class ChainRecorder(Frames):
         self.lengths = lengths
         self._end_local = end_local
         self._roots = model.body_rootid[ids]
+        self._J = _half_moment(model, ids, offsets / lengths[:, None])
         self._scratch = mujoco.MjData(model)
         self._spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
         self._state = np.empty(mujoco.mj_stateSize(model, self._spec))
+
+    @property
+    def frame_data(self):
+        """The recorder's own MjData at the last recorded frame (``mj_forward`` and
+        ``mj_rnePostConstraint`` done): any other output of the simulator at the same instant."""
+        return self._scratch
 
     def record(self, data) -> None:
         """Record the current instant of ``data`` (call after ``mj_step``, once per kept frame)."""
@@ -171,7 +187,8 @@ class ChainRecorder(Frames):
         X_s = np.diff(X, axis=0) / self.lengths[:, None]
         near = d.cfrc_int[ids, 3:]
         far = np.vstack([near[1:], -d.cfrc_ext[ids[-1], 3:]])
-        sigma = -0.5 * np.einsum("ic,ic->i", near + far, X_s)
+        spin = np.cross(omega, X_s)
+        sigma = -0.5 * np.einsum("ic,ic->i", near + far, X_s) + self._J * np.einsum("ic,ic->i", spin, spin)
         return X, X_t, sigma
 
 
@@ -197,6 +214,30 @@ def _check_chain(model, ids: np.ndarray) -> None:
                     "body's origin: the nodes are taken at the body origins",
                     field="bodies",
                 )
+
+
+def _half_moment(model, ids: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    """J = ½ √(m I⊥) per link: the first moment of half its mass about its centre, for two equal
+    point masses that give its transverse inertia I⊥ (the mean over the two axes normal to the link)."""
+    rot = _rotations(model.body_iquat[ids])
+    # inertia tensor in the body frame: R diag(I) Rᵀ; moment about the link axis e: eᵀ I e
+    tensor = np.einsum("bij,bj,bkj->bik", rot, model.body_inertia[ids], rot)
+    about_axis = np.einsum("bi,bij,bj->b", axis, tensor, axis)
+    transverse = 0.5 * (np.trace(tensor, axis1=1, axis2=2) - about_axis)
+    return 0.5 * np.sqrt(model.body_mass[ids] * np.maximum(transverse, 0.0))
+
+
+def _rotations(quat: np.ndarray) -> np.ndarray:
+    """Rotation matrices (k, 3, 3) of unit quaternions (k, 4), MuJoCo's (w, x, y, z) order."""
+    w, x, y, z = (quat / np.linalg.norm(quat, axis=1, keepdims=True)).T
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=1),
+        ],
+        axis=1,
+    )
 
 
 def _end_offset(model, ids: np.ndarray, end: str | int | None) -> np.ndarray:

@@ -137,6 +137,7 @@ def main() -> None:
     jumpcheck validate PATH...    check jump-state or field documents (JSON or NPZ)
     jumpcheck plot PATH -o FIG    draw supplies and residuals of one document
     jumpcheck extract FIELDS      one-sided limits with uncertainties from raw fields
+    jumpcheck record mujoco M S   a simulator's saved run as a field document
     jumpcheck equations [BODY]    the equations and their check ids
     jumpcheck sample NAME         write a built-in exact solution
     jumpcheck schema              the JSON Schema of the input format
@@ -308,6 +309,29 @@ def extract(path, output, **fits):
         )
     else:
         click.echo(tree_to_json(tree).decode(), nl=False)
+
+
+@main.group()
+def record():
+    """Turn a simulator's saved run into a field document (needs the simulator's extra)."""
+
+
+@record.command("mujoco")
+@click.argument("model", type=click.Path(dir_okay=False))
+@click.argument("states", type=click.Path(dir_okay=False))
+@click.option("--bodies", required=True, help="The chain, root first: a glob ('link*') or NAME,NAME,...")
+@click.option("--end", help="A site on the last body at the chain's free end.")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True),
+              help="Write the field document here (.json or .npz; default JSON to stdout).")
+def record_mujoco(model, states, bodies, end, output):
+    """Replay STATES (NPZ from mujoco.rollout: state, optional control and control_spec) through MODEL."""
+    try:
+        from .adapters.mujoco import record_command
+    except ImportError as err:
+        click.echo(f"jumpcheck: {err}", err=True)
+        sys.exit(EXIT_INPUT)
+    sys.exit(record_command(model, states, bodies, end=end, output=output, stdout=sys.stdout,
+                            stderr=sys.stderr))
 
 
 @main.command()

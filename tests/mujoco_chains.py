@@ -60,7 +60,7 @@ def links_xml(n: int, *, joint: str, geom: str = 'contype="0" conaffinity="0"', 
     return bodies + "</body>" * n
 
 
-def kink_xml(n: int = 120, dt: float = 2e-5, joint: str = 'type="hinge" axis="0 0 1"') -> str:
+def kink_xml(n: int = 120, dt: float = 5e-5, joint: str = 'type="hinge" axis="0 0 1"') -> str:
     """The kink model: driven end on two slides, anchored far end (see the module docstring)."""
     return f"""
 <mujoco model="kink">
@@ -133,7 +133,7 @@ class Run:
 
 
 @functools.cache
-def kink_run(n: int = 120, dt: float = 4e-5, frame: float = 0.0009, t_end: float = 0.33,
+def kink_run(n: int = 120, dt: float = 5e-5, frame: float = 0.0009, t_end: float = 0.33,
              sigma0: float = 1.2, u: float = 0.5, ramp: float = 0.002) -> Run:
     """The kink scenario, recorded every ``frame`` seconds from t = 0 (a few seconds of CPU)."""
     model = mujoco.MjModel.from_xml_string(kink_xml(n, dt))
@@ -207,3 +207,62 @@ def kinetic_energy(tree: dict[str, Any]) -> np.ndarray:
     h = np.diff(f["s"])
     v2 = np.sum(f["X_t"] ** 2, axis=2)
     return 0.25 * tree["params"]["mu"] * np.sum(h * (v2[:, :-1] + v2[:, 1:]), axis=1)
+
+
+def landing_xml(n: int = 100, dt: float = 1e-4, radius: float = 0.002, gap: float = 0.0005) -> str:
+    """The landing model: a vertical chain (s = 0 at the top) above a frictional plane."""
+    geom = 'contype="1" conaffinity="0" friction="1" solref="0.002 1"'
+    links = links_xml(n, joint='type="hinge" axis="0 1 0"', geom=geom, axis="0 0 -1")
+    # the top link also slides in x and z: the chain is free in its plane
+    top = '<joint name="j0" type="hinge" axis="0 1 0"/>'
+    slides = '<joint name="x" type="slide" axis="1 0 0"/><joint name="z" type="slide" axis="0 0 1"/>'
+    links = links.replace(top, slides + top, 1)
+    return f"""
+<mujoco model="landing">
+  <option timestep="{dt}" gravity="0 0 0" integrator="Euler" solver="Newton" tolerance="1e-10"
+          iterations="50" cone="elliptic"><flag energy="enable"/></option>
+  <worldbody>
+    <geom name="floor" type="plane" size="1 1 0.1" contype="0" conaffinity="1" friction="1"
+          solref="0.002 1"/>
+    <body name="top" pos="0 0 {n * LINK + radius + gap}">{links}</body>
+  </worldbody>
+</mujoco>"""
+
+
+@functools.cache
+def landing_run(n: int = 100, v: float = 2.0, dt: float = 1e-4, frame: float = 0.001,
+                zigzag: float = 0.05, radius: float = 0.002) -> Run:
+    """The landing scenario: the chain falls at v, every link tilted by ±zigzag (a straight chain
+    would land as a rigid strut and bounce), recorded every ``frame`` until 3/4 of it has landed.
+
+    The track is where the falling part's line reaches the contact height (the capsules' radius):
+    s0 = z(top) − radius; the pile, s > s0, is declared a reservoir.
+    """
+    model = mujoco.MjModel.from_xml_string(landing_xml(n, dt, radius))
+    data = mujoco.MjData(model)
+    data.qvel[model.joint("z").dofadr[0]] = -v
+    # link directions alternate ±zigzag about the vertical: hinge angles zigzag, −2 zigzag, 2 zigzag, …
+    angles = np.where(np.arange(1, n) % 2, 2 * zigzag, -2 * zigzag)
+    angles[0] = zigzag
+    data.qpos[model.jnt_qposadr[[model.joint(f"j{i}").id for i in range(1, n)]]] = angles
+    recorder = ChainRecorder(model, "link*")
+    energy, chain_kinetic = [], []
+
+    def keep() -> None:
+        recorder.record(data)
+        d = recorder.frame_data
+        energy.append(d.energy.copy())
+        chain_kinetic.append(d.energy[1])
+
+    keep()
+    every = round(frame / dt)
+    for k in range(round(0.75 * n * LINK / v / dt)):
+        mujoco.mj_step(model, data)
+        if (k + 1) % every == 0:
+            keep()
+    tree = recorder.document(name="MuJoCo chain landing on a plane")
+    s0 = tree["fields"]["X"][:, 0, 2] - radius
+    tree["track"] = {"s0": s0}
+    tree["plus"] = {"reservoir": True}
+    info = {"v": v, "zigzag": zigzag}
+    return Run(tree, recorder, np.array(energy), np.array(chain_kinetic), info)

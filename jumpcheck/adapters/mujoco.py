@@ -278,7 +278,9 @@ def _mass_per_length(model, ids: np.ndarray, lengths: np.ndarray, mu: float | No
             "has one mu; give mu= to choose it",
             field="params.mu",
         )
-    return float(np.mean(per_link))
+    # one mu: the chain's mass over its length (the links' common value when they agree exactly)
+    same = (per_link == per_link[0]).all()
+    return float(per_link[0] if same else model.body_mass[ids].sum() / lengths.sum())
 
 
 def load_model(path: str | os.PathLike[str]):
@@ -378,12 +380,34 @@ def replay(
     return recorder.document()
 
 
-def record_command(model: str, states: str, bodies: str, output: str | None, end: str | None) -> tuple:
-    """What ``jumpcheck record mujoco`` does: (tree, one-line summary)."""
-    tree = replay(model, states, bodies, end=end)
+def record_command(
+    model: str, states: str, bodies: str, *, end: str | None, output: str | None, stdout, stderr
+) -> int:
+    """``jumpcheck record mujoco MODEL STATES --bodies B [-o OUT]``: replay, write, exit code (SPEC §8).
+
+    ``bodies`` is a glob over body names, or body names separated by commas.
+    Without ``output`` the document goes to ``stdout`` as JSON.
+    """
+    from ..report import EXIT_INPUT, EXIT_OK
+    from ..writers import tree_to_json, write_tree
+
+    chain: str | list[str] = [b.strip() for b in bodies.split(",")] if "," in bodies else bodies
+    try:
+        tree = replay(model, states, chain, end=end)
+    except JumpcheckError as err:
+        stderr.write(f"jumpcheck: {err}\n")
+        return EXIT_INPUT
+    if output is None:
+        stdout.write(tree_to_json(tree).decode())
+        return EXIT_OK
+    try:
+        write_tree(tree, output)
+    except OSError as err:
+        stderr.write(f"{output}: cannot write: {err.strerror or err}\n")
+        return EXIT_INPUT
     f = tree["fields"]
-    summary = (
-        f"{output or '<stdout>'}: {f['t'].size} frames of {f['s'].size} nodes "
-        f"({f['s_sigma'].size} links, mu = {tree['params']['mu']:.6g}) from {states}"
+    stderr.write(
+        f"{output}: {f['t'].size} frames of {f['s'].size} nodes ({f['s_sigma'].size} links, "
+        f"mu = {tree['params']['mu']:.6g}) from {states}\n"
     )
-    return tree, summary
+    return EXIT_OK

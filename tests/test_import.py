@@ -1,13 +1,25 @@
-"""`import jumpcheck` stays light: neither click nor rich (nor pydantic, nor matplotlib) at import time."""
+"""`import jumpcheck` stays light: neither click nor rich (nor pydantic, matplotlib or a simulator)."""
 
 import subprocess
 import sys
 
 from .conftest import ROOT
 
+HEAVY = ("click", "rich", "pydantic", "matplotlib", "mujoco", "elastica", "numba")
+
 
 def test_import_is_light():
-    code = "import sys, jumpcheck; print(sorted(m for m in ('click', 'rich', 'pydantic', 'matplotlib') if m in sys.modules))"
+    code = f"import sys, jumpcheck; print(sorted(m for m in {HEAVY!r} if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
+def test_adapters_package_imports_no_simulator():
+    """The simulators are imported only by their own adapter modules."""
+    code = (
+        "import sys, jumpcheck.adapters, jumpcheck.adapters._frames, jumpcheck.api; "
+        f"print(sorted(m for m in {HEAVY[3:]!r} if m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
 

@@ -10,6 +10,8 @@ P = E = 0; the landing's F_ext = μv², E = 0, D = ½μv³.
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -317,6 +319,11 @@ def test_record_command_writes_the_replay(rollout_files, tmp_path):
     assert "400 frames of 21 nodes" in result.output
     doc = load(out)
     np.testing.assert_allclose(doc.fields.sigma, live["fields"]["sigma"], rtol=1e-9, atol=1e-12)
+    names = ",".join(f"link{i}" for i in range(20))
+    to_stdout = CliRunner().invoke(main, ["record", "mujoco", str(model_path), str(states), "--bodies", names])
+    assert to_stdout.exit_code == 0
+    tree = json.loads(to_stdout.output)
+    np.testing.assert_allclose(tree["fields"]["X"], live["fields"]["X"], rtol=1e-9, atol=1e-12)
     bad = CliRunner().invoke(main, ["record", "mujoco", str(model_path), str(states), "--bodies", "rope*"])
     assert bad.exit_code == 2
     assert "bodies: no body name matches 'rope*'" in bad.output

@@ -359,6 +359,14 @@ def test_bad_bodies_name_the_field(small_model, bodies, message):
     assert info.value.field == "bodies"
 
 
+def test_joint_away_from_the_body_origin_is_refused():
+    xml = kink_xml(4, 5e-5).replace('<joint name="j2" type="hinge" axis="0 0 1"/>',
+                                    '<joint name="j2" type="hinge" axis="0 0 1" pos="0.002 0 0"/>')
+    with pytest.raises(JumpcheckError, match="joint 'j2' of 'link2' is not at the body's origin") as info:
+        ChainRecorder(mujoco.MjModel.from_xml_string(xml), "link*")
+    assert info.value.field == "bodies"
+
+
 def test_bad_end_and_mass(small_model):
     with pytest.raises(JumpcheckError, match="no site") as info:
         ChainRecorder(small_model, "link*", end="tip")

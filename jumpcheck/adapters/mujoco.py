@@ -205,15 +205,15 @@ def _check_chain(model, ids: np.ndarray) -> None:
             "from the root of the chain towards its tip",
             field="bodies",
         )
-    for body in ids:
-        first, count = model.body_jntadr[body], model.body_jntnum[body]
-        for joint in range(first, first + count):
-            if int(model.jnt_type[joint]) in _ANGULAR and np.linalg.norm(model.jnt_pos[joint]) > 0:
-                raise JumpcheckError(
-                    f"joint {model.joint(joint).name or joint!r} of {_name(model, body)!r} is not at the "
-                    "body's origin: the nodes are taken at the body origins",
-                    field="bodies",
-                )
+    angular = np.isin(model.jnt_type, list(_ANGULAR)) & np.isin(model.jnt_bodyid, ids)
+    off = np.flatnonzero(angular & (np.linalg.norm(model.jnt_pos, axis=1) > 0))
+    if off.size:
+        joint = int(off[0])
+        raise JumpcheckError(
+            f"joint {model.joint(joint).name or joint!r} of {_name(model, model.jnt_bodyid[joint])!r} is "
+            "not at the body's origin: the nodes are taken at the body origins",
+            field="bodies",
+        )
 
 
 def _half_moment(model, ids: np.ndarray, axis: np.ndarray) -> np.ndarray:

@@ -333,13 +333,10 @@ def record():
               help="Write the field document here (.json or .npz; default JSON to stdout).")
 def record_mujoco(model, states, bodies, end, output):
     """Replay STATES (NPZ from mujoco.rollout: state, optional control and control_spec) through MODEL."""
-    try:
-        from .adapters.mujoco import record_command
-    except ImportError as err:
-        click.echo(f"jumpcheck: {err}", err=True)
-        sys.exit(EXIT_INPUT)
-    sys.exit(record_command(model, states, bodies, end=end, output=output, stdout=sys.stdout,
-                            stderr=sys.stderr))
+    from .commands import RecordRequest, execute_record_mujoco
+
+    request = RecordRequest(model=model, states=states, bodies=bodies, end=end, output=output)
+    sys.exit(execute_record_mujoco(request, sys.stdout, sys.stderr))
 
 
 @main.command()

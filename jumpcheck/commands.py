@@ -336,3 +336,49 @@ def execute_schema(kind: str, output: str | None, stdout: TextIO, stderr: TextIO
         stdout.write(text)
         return EXIT_OK
     return _write(output, text.encode(), stderr)
+
+
+@dataclass(frozen=True)
+class RecordRequest:
+    """``jumpcheck record mujoco MODEL STATES --bodies B``: a saved rollout as a field document."""
+
+    model: str
+    states: str
+    #: a glob over body names, or body names separated by commas (root first)
+    bodies: str
+    end: str | None = None
+    #: None: JSON to standard output; else a file whose suffix names its container
+    output: str | None = None
+
+
+def execute_record_mujoco(request: RecordRequest, stdout: TextIO, stderr: TextIO) -> int:
+    """Replay a MuJoCo rollout through its model and write the field document (SPEC §6.2)."""
+    from .containers import CONTAINERS
+    from .writers import write_tree
+
+    try:
+        from .adapters.mujoco import replay
+    except ImportError as err:
+        stderr.write(f"jumpcheck: {err}\n")
+        return EXIT_INPUT
+    bodies = request.bodies
+    chain: str | list[str] = [b.strip() for b in bodies.split(",")] if "," in bodies else bodies
+    try:
+        tree = replay(request.model, request.states, chain, end=request.end)
+    except JumpcheckError as err:
+        stderr.write(f"jumpcheck: {err}\n")
+        return EXIT_INPUT
+    if request.output is None:
+        stdout.write(CONTAINERS["json"].implementation().dumps(tree).decode())
+        return EXIT_OK
+    try:
+        write_tree(tree, request.output)
+    except OSError as err:
+        stderr.write(f"{request.output}: cannot write: {err.strerror or err}\n")
+        return EXIT_INPUT
+    f = tree["fields"]
+    stderr.write(
+        f"{request.output}: {f['t'].size} frames of {f['s'].size} nodes ({f['s_sigma'].size} links, "
+        f"mu = {tree['params']['mu']:.6g}) from {request.states}\n"
+    )
+    return EXIT_OK

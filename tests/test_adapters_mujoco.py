@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import jumpcheck
-from jumpcheck.api import extract_document
+from jumpcheck.documents import extracted_tree as extract_document
 from jumpcheck.documents import parse
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.extract import Settings

@@ -378,36 +378,3 @@ def replay(
     except JumpcheckError as err:
         raise err.with_source(source) from None
     return recorder.document()
-
-
-def record_command(
-    model: str, states: str, bodies: str, *, end: str | None, output: str | None, stdout, stderr
-) -> int:
-    """``jumpcheck record mujoco MODEL STATES --bodies B [-o OUT]``: replay, write, exit code (SPEC §8).
-
-    ``bodies`` is a glob over body names, or body names separated by commas.
-    Without ``output`` the document goes to ``stdout`` as JSON.
-    """
-    from ..report import EXIT_INPUT, EXIT_OK
-    from ..writers import tree_to_json, write_tree
-
-    chain: str | list[str] = [b.strip() for b in bodies.split(",")] if "," in bodies else bodies
-    try:
-        tree = replay(model, states, chain, end=end)
-    except JumpcheckError as err:
-        stderr.write(f"jumpcheck: {err}\n")
-        return EXIT_INPUT
-    if output is None:
-        stdout.write(tree_to_json(tree).decode())
-        return EXIT_OK
-    try:
-        write_tree(tree, output)
-    except OSError as err:
-        stderr.write(f"{output}: cannot write: {err.strerror or err}\n")
-        return EXIT_INPUT
-    f = tree["fields"]
-    stderr.write(
-        f"{output}: {f['t'].size} frames of {f['s'].size} nodes ({f['s_sigma'].size} links, "
-        f"mu = {tree['params']['mu']:.6g}) from {states}\n"
-    )
-    return EXIT_OK

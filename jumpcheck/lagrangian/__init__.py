@@ -1,0 +1,68 @@
+"""Jump conditions derived from a Lagrangian density (issue 17).
+
+A *model* (a small trusted Python module, see :mod:`jumpcheck.lagrangian.model`)
+declares a body's fields, parameters, density and constraints; :func:`derive`
+applies the seed paper's method to it (vary the one-sided action with a moving
+boundary, time derivative first) and :func:`kernels` turns the result into
+vectorized numpy functions of named one-sided arrays.
+
+Importing this package does not import sympy; the names below load it on
+first use (sympy is the optional extra ``jumpcheck[models]``).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+__all__ = [
+    "BUILTIN",
+    "Derivation",
+    "Kernels",
+    "Model",
+    "Term",
+    "derive",
+    "document_block",
+    "dot",
+    "equations_latex",
+    "equations_text",
+    "jump",
+    "kernels",
+    "load_model",
+    "norm",
+]
+
+#: built-in model name -> module in jumpcheck.lagrangian.builtin
+BUILTIN = {"string": "string", "elastica": "elastica", "extensible-string": "extensible_string"}
+
+if TYPE_CHECKING:
+    from ._terms import Term, jump
+    from .codegen import Kernels, kernels
+    from .derive import Derivation, derive
+    from .document import document_block
+    from .loader import load_model
+    from .model import Model, dot, norm
+    from .render import equations_latex, equations_text
+
+_LAZY = {
+    "Term": "_terms",
+    "jump": "_terms",
+    "Kernels": "codegen",
+    "kernels": "codegen",
+    "Derivation": "derive",
+    "derive": "derive",
+    "document_block": "document",
+    "load_model": "loader",
+    "Model": "model",
+    "dot": "model",
+    "norm": "model",
+    "equations_latex": "render",
+    "equations_text": "render",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module 'jumpcheck.lagrangian' has no attribute {name!r}")

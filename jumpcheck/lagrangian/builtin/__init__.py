@@ -1,0 +1,1 @@
+"""The built-in models, written as a researcher writes a model file."""

@@ -87,7 +87,7 @@ def split_terms(x: Any) -> tuple[Term, ...]:
     return tuple(Term(t) for t in sp.Add.make_args(sp.expand(x)) if t != 0)
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, eq=False)
 class Derivation:
     """Everything derived from a model (see :func:`derive`)."""
 

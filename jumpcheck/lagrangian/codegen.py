@@ -1,0 +1,312 @@
+"""Vectorized numpy kernels generated from a derivation.
+
+For a selection of conditions, one function evaluates every one-sided
+expression and the norms of its additive terms from named arrays::
+
+    k = kernels(load_model("string"))
+    side = k.side(X=X, X_s=X_s, X_t=X_t, sigma=sigma, mu=mu, s0_dot=s0_dot)
+    side["momentum"]   # Term(value (N, 3), sizes [|sigma| |X_s|, |mu s0_dot| |X_t|])
+
+Vectors are ``(N, 3)``, scalars ``(N,)``; a leading 1 broadcasts. The scalar
+parts (coefficients, dot products, sizes) go through ``sympy.cse`` and
+sympy's numpy printer, as ``lambdify(..., cse=True)`` would; vectors are
+assembled as ``Σ c_k[:, None] v_k``, so a dot product is computed once per
+pair of arrays and no component is split out.
+
+The size of a term (SPEC §5) is the product of the sizes of its factors, a
+dot product ``u·w`` counting ``|u| |w|`` (so that a right angle still sets the
+scale, as for the sheet) and a vector ``|v|``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterable, Mapping
+from functools import cache
+from typing import Any
+
+import numpy as np
+import sympy as sp
+from sympy.printing.numpy import NumPyPrinter
+
+from ..errors import JumpcheckError
+from ..kernels._jump import Jump
+from ._terms import Term, jump, residual
+from .derive import Derivation, derive
+from .model import Model, Vec, gram, gram_info, parse_jet
+
+
+def _col(c: Any) -> Any:
+    """A coefficient ready to multiply ``(N, 3)`` rows."""
+    return c[..., None] if isinstance(c, np.ndarray) else c
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.einsum("...i,...i->...", a, b)
+
+
+@dataclasses.dataclass(frozen=True)
+class Compiled:
+    """A generated kernel: the function, its source, and its inputs."""
+
+    function: Any
+    source: str
+    required: tuple[str, ...]
+    optional: tuple[str, ...]
+    names: tuple[str, ...]
+
+
+def _norm_symbol(name: str) -> sp.Symbol:
+    return sp.Symbol(f"|{name}|", positive=True)
+
+
+def size(expr: sp.Expr) -> sp.Expr:
+    """The size of one term: ``|c| Π|u||w|`` over its dot products (SPEC §5)."""
+    out = sp.Integer(1)
+    for factor in sp.Mul.make_args(expr):
+        base, exponent = factor.as_base_exp()
+        info = gram_info(base) if isinstance(base, sp.Symbol) else None
+        if info is not None and exponent.is_positive:
+            out *= (_norm_symbol(info.u) * _norm_symbol(info.w)) ** exponent
+        elif factor.is_number:
+            out *= abs(factor)
+        else:
+            out *= sp.Abs(factor)
+    return out
+
+
+class _Builder:
+    """Collects the scalar expressions of a kernel and prints its source."""
+
+    def __init__(self, derivation: Derivation):
+        self.d = derivation
+        model = derivation.model
+        self.laws = {law.symbol: law for law in model.laws.values()}
+        self.quantities = {q.symbol: q for q in model.quantities.values()}
+        self.params = {p.symbol for p in model.params.values() if not p.vector}
+        self.vector_params = {p.name for p in model.params.values() if p.vector}
+        self.safe: dict[sp.Symbol, str] = {}
+
+    def ident(self, symbol: sp.Symbol) -> str:
+        """A Python identifier for a symbol of the expressions."""
+        if symbol not in self.safe:
+            info = gram_info(symbol)
+            if info is not None:
+                name = f"_g_{info.u}__{info.w}"
+            elif symbol.name.startswith("|"):
+                name = f"_n_{symbol.name.strip('|')}"
+            elif symbol in self.quantities or symbol in self.laws:
+                name = f"_q_{symbol.name}"
+            else:
+                name = symbol.name
+            self.safe[symbol] = name
+        return self.safe[symbol]
+
+
+def _needed_quantities(b: _Builder, exprs: Iterable[sp.Expr]) -> list[sp.Symbol]:
+    """The quantities and laws the expressions need, in the model's declaration order."""
+    need: set[sp.Symbol] = set()
+    todo = [s for e in exprs for s in e.free_symbols]
+    while todo:
+        s = todo.pop()
+        if (s in b.quantities or s in b.laws) and s not in need:
+            need.add(s)
+            todo.extend((b.quantities[s].definition if s in b.quantities else b.laws[s].definition).free_symbols)
+    order = [*b.quantities, *b.laws]
+    return [s for s in order if s in need]
+
+
+def _with_norms(expr: sp.Expr) -> sp.Expr:
+    """``sqrt(u·u) -> |u|`` so that a norm is computed once."""
+    reps = {}
+    for s in expr.free_symbols:
+        info = gram_info(s)
+        if info is not None and info.u == info.w:
+            reps[sp.sqrt(s)] = _norm_symbol(info.u)
+    return expr.subs(reps) if reps else expr
+
+
+def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compiled:
+    """Generate, compile and return the kernel of the named conditions."""
+    b = _Builder(derivation)
+    conditions = [derivation.conditions[n] for n in names]
+    outputs: list[tuple[str, str, list[Any], list[sp.Expr]]] = []  # (name, kind, value parts, sizes)
+    scalars: list[sp.Expr] = []
+
+    def slot(expr: sp.Expr) -> int:
+        scalars.append(_with_norms(sp.sympify(expr)))
+        return len(scalars) - 1
+
+    vectors: set[str] = set()
+    law_checks = {law.check: law for law in b.laws.values()}
+    for c in conditions:
+        law = law_checks.get(c.check)
+        if law is not None:
+            # sigma − (its law): two terms, so that the scale is |sigma| + |law| (not the law's expansion)
+            by_law = law.symbol - c.expression  # the law's value
+            outputs.append((c.name, "scalar", [slot(c.expression)], [slot(sp.Abs(law.symbol)), slot(sp.Abs(by_law))]))
+            continue
+        terms = c.terms
+        sizes = []
+        for t in terms:
+            s = size(t.coefficient)
+            if t.vector is not None:
+                s = s * _norm_symbol(t.vector)
+                vectors.add(t.vector)
+            sizes.append(slot(s))
+        if c.vector:
+            parts = [(name, slot(coef)) for name, coef in c.expression.terms.items()]
+            vectors |= set(c.expression.terms)
+            outputs.append((c.name, "vector", parts, sizes))
+        else:
+            outputs.append((c.name, "scalar", [slot(c.expression)], sizes))
+
+    quantities = _needed_quantities(b, scalars)
+    definitions = {
+        s: _with_norms(b.quantities[s].definition if s in b.quantities else b.laws[s].definition)
+        for s in quantities
+    }
+    # constitutive checks compare a given law symbol with its definition: that needs the symbol given
+    checks_of_law = {c.name: law for c in conditions for law in b.laws.values() if c.check == law.check
+                     and c.expression.has(law.symbol)}
+
+    replacements, reduced = sp.cse(scalars, symbols=sp.numbered_symbols("_x"), optimizations="basic")
+    every = set().union(*(e.free_symbols for e in [*reduced, *(r for _, r in replacements), *definitions.values()]))
+    every -= {s for s, _ in replacements}
+    grams = sorted((s for s in every if gram_info(s) is not None), key=str)
+    norms = {s.name.strip("|") for s in every if s.name.startswith("|")}
+    for g in grams:
+        info = gram_info(g)
+        if info.u == info.w:
+            norms.discard(info.u)  # computed from the dot product below
+    vectors |= {n for g in grams for n in (gram_info(g).u, gram_info(g).w)} | norms
+    scalar_inputs = {s for s in every if s not in definitions and gram_info(s) is None
+                     and not s.name.startswith("|") and not s.name.startswith("_x")}
+    law_inputs = sorted((s for s in quantities if s in b.laws), key=str)
+    required = sorted({*vectors, *(s.name for s in scalar_inputs)} - b.vector_params, key=str)
+    required += sorted(v for v in vectors if v in b.vector_params)
+    optional = [s.name for s in law_inputs]
+
+    printer = NumPyPrinter({"fully_qualified_modules": True, "allow_unknown_functions": False})
+
+    def code(expr: sp.Expr) -> str:
+        mapping = {s: sp.Symbol(b.ident(s)) for s in expr.free_symbols}
+        return printer.doprint(expr.xreplace(mapping))
+
+    lines = [f"def kernel(*, {', '.join([*required, *(f'{o}=None' for o in optional)])}, **_other):"]
+    diag_norms = set()
+    for g in grams:
+        info = gram_info(g)
+        lines.append(f"    {b.ident(g)} = _dot({info.u}, {info.w})")
+        if info.u == info.w and _norm_symbol(info.u) in every | set().union(
+            *(e.free_symbols for e in definitions.values())
+        ):
+            lines.append(f"    {b.ident(_norm_symbol(info.u))} = numpy.sqrt({b.ident(g)})")
+            diag_norms.add(info.u)
+    for n in sorted(norms - diag_norms):
+        lines.append(f"    {b.ident(_norm_symbol(n))} = numpy.sqrt(_dot({n}, {n}))")
+    for s in quantities:
+        target = b.ident(s)
+        if s in b.laws:
+            lines.append(f"    _given_{s.name} = {s.name} is not None")
+            lines.append(f"    {target} = {s.name} if _given_{s.name} else {code(definitions[s])}")
+        else:
+            lines.append(f"    {target} = {code(definitions[s])}")
+    for s, r in replacements:
+        lines.append(f"    {s.name} = {code(r)}")
+    lines.append("    out = {}")
+    for name, kind, parts, sizes in outputs:
+        size_code = "[" + ", ".join(code(reduced[i]) for i in sizes) + "]"
+        if kind == "vector":
+            pieces = []
+            for vec, i in parts:
+                coefficient = reduced[i]
+                pieces.append(vec if coefficient == 1 else f"_col({code(coefficient)}) * {vec}")
+            value = " + ".join(pieces) if pieces else "numpy.zeros((1, 3))"
+        else:
+            value = code(reduced[parts[0]])
+        statement = f"out[{name!r}] = Term({value}, {size_code})"
+        law = checks_of_law.get(name)
+        if law is not None:
+            lines.append(f"    if _given_{law.symbol.name}:")
+            lines.append(f"        {statement}")
+        else:
+            lines.append(f"    {statement}")
+    lines.append("    return out")
+    source = "\n".join(lines) + "\n"
+    namespace: dict[str, Any] = {"numpy": np, "_dot": _dot, "_col": _col, "Term": Term}
+    exec(compile(source, f"<jumpcheck model {derivation.model.name}>", "exec"), namespace)  # noqa: S102
+    return Compiled(namespace["kernel"], source, tuple(required), tuple(optional), names)
+
+
+class Kernels:
+    """The numpy kernels of one model (compiled on first use per selection, then cached)."""
+
+    def __init__(self, derivation: Derivation):
+        self.derivation = derivation
+        self._compiled: dict[tuple[str, ...], Compiled] = {}
+
+    @property
+    def default(self) -> tuple[str, ...]:
+        """Every condition except the smooth forms (which take the continuous fields' mean)."""
+        return tuple(n for n in self.derivation.conditions if n not in ("momentum_smooth", "energy_smooth"))
+
+    def compiled(self, names: Iterable[str] | None = None) -> Compiled:
+        key = tuple(names) if names is not None else self.default
+        unknown = [n for n in key if n not in self.derivation.conditions]
+        if unknown:
+            raise JumpcheckError(f"the model {self.derivation.model.name} has no condition {unknown[0]!r}")
+        if key not in self._compiled:
+            self._compiled[key] = compile_conditions(self.derivation, key)
+        return self._compiled[key]
+
+    def side(self, names: Iterable[str] | None = None, **arrays: Any) -> dict[str, Term]:
+        """Every selected one-sided expression of one side: ``{name: Term(value, sizes)}``.
+
+        A law's symbol (the extensible string's ``sigma``) is optional: without
+        it the law gives it, and its ``constitutive`` check is left out.
+        """
+        c = self.compiled(names)
+        missing = [n for n in c.required if arrays.get(n) is None]
+        if missing:
+            raise JumpcheckError(f"the model {self.derivation.model.name} needs {missing[0]}", field=missing[0])
+        return c.function(**arrays)
+
+    def brackets(self, plus: Mapping[str, Any], minus: Mapping[str, Any], names: Iterable[str] | None = None,
+                 **common: Any) -> dict[str, Jump]:
+        """``[[q]]`` of every bracket condition and ``q±`` of every one-sided one (suffixed ``+``/``-``)."""
+        p = self.side(names, **{**common, **plus})
+        m = self.side(names, **{**common, **minus})
+        out: dict[str, Jump] = {}
+        for name, term in p.items():
+            if self.derivation.conditions[name].scope == "bracket":
+                out[name] = jump(term, m[name])
+            else:
+                out[name + "+"] = residual(term)
+        for name, term in m.items():
+            if self.derivation.conditions[name].scope == "side":
+                out[name + "-"] = residual(term)
+        return out
+
+    def source(self, names: Iterable[str] | None = None) -> str:
+        """The generated Python source of a selection (for inspection)."""
+        return self.compiled(names).source
+
+
+@cache
+def _kernels(derivation: Derivation) -> Kernels:
+    return Kernels(derivation)
+
+
+def kernels(model: Model | Derivation) -> Kernels:
+    """The kernels of a model (cached per model)."""
+    return _kernels(model if isinstance(model, Derivation) else derive(model))
+
+
+def inputs_of(derivation: Derivation, names: Iterable[str] | None = None) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(required, optional) keyword inputs of a selection's kernel."""
+    c = kernels(derivation).compiled(names)
+    return c.required, c.optional
+
+
+__all__ = ["Compiled", "Kernels", "gram", "inputs_of", "kernels", "parse_jet", "size", "Vec"]

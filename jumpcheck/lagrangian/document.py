@@ -1,0 +1,155 @@
+"""The jump-state document a model requires (``"body": "model"``), and its arrays for the kernels.
+
+The table is built from the derivation with the same Block/Field/array
+pieces as the hand-written bodies' documents (``jumpcheck.models.string``), so
+the run-time validator, the pydantic models and ``jumpcheck schema`` all work
+for a model unchanged.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from typing import Any
+
+import numpy as np
+
+from ..errors import JumpcheckError
+from ..models._base import document_block as _document_block
+from ..models._base import with_uncertainty
+from ..models._spec import Block, Field, array
+from ..models.string import JUMP
+from .derive import Derivation
+from .model import parse_jet
+
+_SUPERSCRIPT = {2: "²", 3: "³", 4: "⁴"}
+
+
+def _power(axis: str, n: int) -> str:
+    return "" if n == 0 else f"∂{axis}{_SUPERSCRIPT.get(n, '') if n > 1 else ''}"
+
+
+def describe(derivation: Derivation, name: str) -> str:
+    """A line of documentation for a one-sided field (``X_ts`` -> ``∂t∂s X``)."""
+    model = derivation.model
+    field, i, j = parse_jet(name)
+    if name in model.laws:
+        return model.laws[name].doc or name
+    if field in model.multipliers and i + j == 0:
+        return model.multipliers[field].doc or name
+    base = model.fields[field].doc if field in model.fields and i + j == 0 else ""
+    if base:
+        return base
+    return f"{_power('t', i)}{_power('s', j)} {field}".strip()
+
+
+def _is_vector(derivation: Derivation, name: str) -> bool:
+    field = parse_jet(name)[0]
+    info = derivation.model.fields.get(field)
+    return bool(info and info.vector)
+
+
+@cache
+def document_block(derivation: Derivation) -> Block:
+    """The Block of a ``"body": "model"`` jump document for this model (cached)."""
+    model = derivation.model
+    scalar_params = [p for p in model.params.values() if not p.vector]
+    params = Block(
+        f"{_camel(model.name)}Params",
+        f"Parameters of the model {model.name}.",
+        {
+            p.name: array("vector" if p.vector else "scalar",
+                          p.doc + ("" if p.vector else " (required unless both sides give it)"), sign=p.sign,
+                          required=p.vector)
+            for p in model.params.values()
+        },
+    )
+    side_fields: dict[str, Field] = {}
+    if model.reservoir:
+        side_fields["reservoir"] = Field("bool", "a pile or heap at rest (only X_t and the scalars; default 0)",
+                                         default=False)
+    for name in derivation.side_fields:
+        side_fields[name] = array("vector" if _is_vector(derivation, name) else "scalar",
+                                  describe(derivation, name), required=not model.reservoir)
+    for name in derivation.optional_side_fields:
+        law = model.laws[name]
+        side_fields[name] = array("scalar", f"{describe(derivation, name)}; when given, checked as {law.check}")
+    for p in scalar_params:
+        side_fields[p.name] = array("scalar", f"this side's {p.doc or p.name}", sign=p.sign)
+    side = with_uncertainty(Block(f"{_camel(model.name)}Side", f"One-sided limits at s0 ({model.name}).",
+                                  side_fields))
+
+    def finish(doc: Any) -> None:
+        named = getattr(doc, "model", None)
+        if named is not None and named != model.name:
+            raise JumpcheckError(f"the document is for the model {named!r}, not {model.name!r}", field="model")
+        if model.reservoir and doc.plus.reservoir and doc.minus.reservoir:
+            raise JumpcheckError("at most one side may be a reservoir", field="minus.reservoir")
+        for label in ("plus", "minus"):
+            s = getattr(doc, label)
+            if model.reservoir and s.reservoir:
+                continue
+            for name in derivation.side_fields:
+                if getattr(s, name) is None:
+                    raise JumpcheckError("required field is missing", field=f"{label}.{name}")
+        for p in scalar_params:
+            if getattr(doc.params, p.name) is None and (
+                getattr(doc.plus, p.name) is None or getattr(doc.minus, p.name) is None
+            ):
+                raise JumpcheckError("required unless both sides give it", field=f"params.{p.name}")
+
+    supplies = tuple(s for s in ("P", "E", "R") if s in {*derivation.supplies(), "E"})
+    return _document_block(
+        "model",
+        f"A discontinuity in a body described by the model {model.name}.",
+        {
+            "model": Field("str", "the model's name (a built-in model, or the file given with --model)"),
+            "params": Field("block", "material parameters", required=True, block=params),
+            "jump": Field("block", "the discontinuity", required=True, block=JUMP),
+            "plus": Field("block", "the side s > s0", required=True, block=side),
+            "minus": Field("block", "the side s < s0", required=True, block=side),
+        },
+        finish,
+        supplies=supplies,
+    )
+
+
+def _camel(name: str) -> str:
+    return "".join(part.capitalize() for part in name.replace("_", "-").split("-"))
+
+
+def side_arrays(derivation: Derivation, document: Any) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+    """``(plus, minus, common)`` keyword arrays for the kernels, from a validated document.
+
+    Works for a model's document and for a hand-written body's document with
+    the same field names. A reservoir side's missing vectors and scalars are 0
+    (as for the string body: no tension term, material at rest unless X_t is
+    given); a side's own parameter overrides ``params``.
+    """
+    model = derivation.model
+    common: dict[str, Any] = {"s0_dot": document.jump.s0_dot}
+    params = {p.name: getattr(document.params, p.name, None) for p in model.params.values()}
+    sides = []
+    for label in ("plus", "minus"):
+        s = getattr(document, label)
+        out: dict[str, Any] = {}
+        reservoir = bool(getattr(s, "reservoir", False))
+        for name in (*derivation.side_fields, *derivation.optional_side_fields):
+            value = getattr(s, name, None)
+            if value is None and reservoir and name not in derivation.optional_side_fields:
+                value = np.zeros((1, 3)) if _is_vector(derivation, name) else np.zeros(1)
+            if value is not None:
+                out[name] = value
+        for name, value in params.items():
+            own = getattr(s, name, None)
+            out[name] = own if own is not None else value
+        sides.append(out)
+    return sides[0], sides[1], common
+
+
+def params_per_side(derivation: Derivation, document: Any) -> bool:
+    """Whether a side gives its own parameters (then ``mass`` is checked)."""
+    return any(
+        getattr(getattr(document, label), p.name, None) is not None
+        for label in ("plus", "minus")
+        for p in derivation.model.params.values()
+    )

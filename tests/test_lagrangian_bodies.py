@@ -19,7 +19,9 @@ from .elastica_states import random_state
 
 RTOL = 1e-12
 SAMPLE_FILES = sorted(
-    p for p in SAMPLES.iterdir() if p.name.startswith(("string-", "elastica-", "fields-string-", "fields-elastica-"))
+    p
+    for p in SAMPLES.iterdir()
+    if p.name.startswith(("string-", "elastica-", "fields-string-", "fields-elastica-"))
 )
 
 
@@ -44,11 +46,15 @@ def _derived(model, plus, minus, common, reservoir=(False, False)):
     """P, W, E, D, R and the check values from the derived kernels."""
     k = kernels(model)
     p, m = k.side(**plus, **common), k.side(**minus, **common)
-    out = {name: jump(p[name], m[name]) for name in ("momentum", "energy", "velocity_compatibility", "position")}
+    out = {
+        name: jump(p[name], m[name]) for name in ("momentum", "energy", "velocity_compatibility", "position")
+    }
     if "torque" in p:
         out["torque"] = jump(p["torque"], m["torque"])
     P, W = out["momentum"], out["energy"]
-    speeds = [side["velocity_compatibility"].value for side, r in zip((p, m), reservoir, strict=True) if not r]
+    speeds = [
+        side["velocity_compatibility"].value for side, r in zip((p, m), reservoir, strict=True) if not r
+    ]
     w = speeds[0] if len(speeds) == 1 else 0.5 * (speeds[0] + speeds[1])
     supplies = {"P": P, "W": W, "E": energy(P, W, plus["X_t"], minus["X_t"]), "D": dissipation(P, W, w)}
     if "torque" in out:
@@ -116,8 +122,10 @@ def _elastica_checks(model, doc, plus, minus, common, p, m, checks, supplies, na
     k = kernels(model)
     smooth = ("momentum_smooth", "energy_smooth")
     sp_, sm_ = k.side(smooth, **{**plus, **mean}, **common), k.side(smooth, **{**minus, **mean}, **common)
-    P_smooth, E_smooth = jump(sp_["momentum_smooth"], sm_["momentum_smooth"]), jump(sp_["energy_smooth"],
-                                                                                    sm_["energy_smooth"])
+    P_smooth, E_smooth = (
+        jump(sp_["momentum_smooth"], sm_["momentum_smooth"]),
+        jump(sp_["energy_smooth"], sm_["energy_smooth"]),
+    )
     want_P, want_E = checks["energy_smooth"]
     _close(P_smooth.value - supplies["P"].value, want_P.value, want_P.scale, f"{name}: energy_smooth (P)")
     _close(E_smooth.value - supplies["E"].value, want_E.value, want_E.scale, f"{name}: energy_smooth (E)")
@@ -127,8 +135,10 @@ def _state_arrays(state):
     common = {"s0_dot": state.s0_dot}
     sides = []
     for s in (state.plus, state.minus):
-        sides.append({f: getattr(s, f) for f in ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts", "sigma", "mu")}
-                     | {"M": state.M, "B": state.B})
+        sides.append(
+            {f: getattr(s, f) for f in ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts", "sigma", "mu")}
+            | {"M": state.M, "B": state.B}
+        )
     return sides[0], sides[1], common
 
 
@@ -150,8 +160,12 @@ def test_mass_is_checked_in_flux_form():
     through the material (s0_dot = 0) conserves mass; the hand-written body's ``[[mu]]`` fails it."""
     k = kernels(load_model("string"))
     n = 3
-    side = {"X": np.zeros((n, 3)), "X_s": np.tile([1.0, 0, 0], (n, 1)), "X_t": np.zeros((n, 3)),
-            "sigma": np.ones(n)}
+    side = {
+        "X": np.zeros((n, 3)),
+        "X_s": np.tile([1.0, 0, 0], (n, 1)),
+        "X_t": np.zeros((n, 3)),
+        "sigma": np.ones(n),
+    }
     s0_dot = np.array([0.0, 0.5, -2.0])
     p = k.side(**side, mu=np.full(n, 2.0), s0_dot=s0_dot)
     m = k.side(**side, mu=np.full(n, 0.5), s0_dot=s0_dot)

@@ -42,7 +42,9 @@ class Calculus:
 
     def __init__(self, model: Model):
         self.model = model
-        self.definitions: dict[sp.Symbol, sp.Expr] = {q.symbol: q.definition for q in model.quantities.values()}
+        self.definitions: dict[sp.Symbol, sp.Expr] = {
+            q.symbol: q.definition for q in model.quantities.values()
+        }
         self.definitions.update({law.symbol: law.definition for law in model.laws.values()})
         #: (energy, variable) -> the law's symbol that names that derivative
         self.named = {(law.energy, law.variable): law.symbol for law in model.laws.values()}
@@ -150,7 +152,10 @@ class Calculus:
         if kind == "quantity":
             definition = self.definitions[symbol]
             return sp.Add(
-                *(self._named_partial(symbol, r) * self._total_symbol(r, direction) for r in definition.free_symbols)
+                *(
+                    self._named_partial(symbol, r) * self._total_symbol(r, direction)
+                    for r in definition.free_symbols
+                )
             )
         raise JumpcheckError(f"cannot differentiate {symbol} along the body", source=self.model.source)
 
@@ -175,7 +180,7 @@ class Calculus:
     # --- tidying ---------------------------------------------------------------------------------
 
     def restore(self, x: Any) -> Any:
-        """``x`` expanded, with the named quantities put back for their definitions (``sqrt(X_s·X_s) → lambda``)."""
+        """``x`` expanded, named quantities put back for their definitions (``sqrt(X_s·X_s) → lambda``)."""
         if isinstance(x, Vec):
             return x.map(self.restore)
         x = sp.expand(sp.sympify(x))

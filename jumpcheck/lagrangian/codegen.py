@@ -111,7 +111,9 @@ def _needed_quantities(b: _Builder, exprs: Iterable[sp.Expr]) -> list[sp.Symbol]
         s = todo.pop()
         if (s in b.quantities or s in b.laws) and s not in need:
             need.add(s)
-            todo.extend((b.quantities[s].definition if s in b.quantities else b.laws[s].definition).free_symbols)
+            todo.extend(
+                (b.quantities[s].definition if s in b.quantities else b.laws[s].definition).free_symbols
+            )
     order = [*b.quantities, *b.laws]
     return [s for s in order if s in need]
 
@@ -144,7 +146,9 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
         if law is not None:
             # sigma − (its law): two terms, so that the scale is |sigma| + |law| (not the law's expansion)
             by_law = law.symbol - c.expression  # the law's value
-            outputs.append((c.name, "scalar", [slot(c.expression)], [slot(sp.Abs(law.symbol)), slot(sp.Abs(by_law))]))
+            outputs.append(
+                (c.name, "scalar", [slot(c.expression)], [slot(sp.Abs(law.symbol)), slot(sp.Abs(by_law))])
+            )
             continue
         terms = c.terms
         sizes = []
@@ -167,11 +171,17 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
         for s in quantities
     }
     # constitutive checks compare a given law symbol with its definition: that needs the symbol given
-    checks_of_law = {c.name: law for c in conditions for law in b.laws.values() if c.check == law.check
-                     and c.expression.has(law.symbol)}
+    checks_of_law = {
+        c.name: law
+        for c in conditions
+        for law in b.laws.values()
+        if c.check == law.check and c.expression.has(law.symbol)
+    }
 
     replacements, reduced = sp.cse(scalars, symbols=sp.numbered_symbols("_x"), optimizations="basic")
-    every = set().union(*(e.free_symbols for e in [*reduced, *(r for _, r in replacements), *definitions.values()]))
+    every = set().union(
+        *(e.free_symbols for e in [*reduced, *(r for _, r in replacements), *definitions.values()])
+    )
     every -= {s for s, _ in replacements}
     grams = sorted((s for s in every if gram_info(s) is not None), key=str)
     norms = {s.name.strip("|") for s in every if s.name.startswith("|")}
@@ -180,8 +190,14 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
         if info.u == info.w:
             norms.discard(info.u)  # computed from the dot product below
     vectors |= {n for g in grams for n in (gram_info(g).u, gram_info(g).w)} | norms
-    scalar_inputs = {s for s in every if s not in definitions and gram_info(s) is None
-                     and not s.name.startswith("|") and not s.name.startswith("_x")}
+    scalar_inputs = {
+        s
+        for s in every
+        if s not in definitions
+        and gram_info(s) is None
+        and not s.name.startswith("|")
+        and not s.name.startswith("_x")
+    }
     law_inputs = sorted((s for s in quantities if s in b.laws), key=str)
     required = sorted({*vectors, *(s.name for s in scalar_inputs)} - b.vector_params, key=str)
     required += sorted(v for v in vectors if v in b.vector_params)
@@ -235,7 +251,7 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
     lines.append("    return out")
     source = "\n".join(lines) + "\n"
     namespace: dict[str, Any] = {"numpy": np, "_dot": _dot, "_col": _col, "Term": Term}
-    exec(compile(source, f"<jumpcheck model {derivation.model.name}>", "exec"), namespace)  # noqa: S102
+    exec(compile(source, f"<jumpcheck model {derivation.model.name}>", "exec"), namespace)
     return Compiled(namespace["kernel"], source, tuple(required), tuple(optional), names)
 
 
@@ -269,11 +285,18 @@ class Kernels:
         c = self.compiled(names)
         missing = [n for n in c.required if arrays.get(n) is None]
         if missing:
-            raise JumpcheckError(f"the model {self.derivation.model.name} needs {missing[0]}", field=missing[0])
+            raise JumpcheckError(
+                f"the model {self.derivation.model.name} needs {missing[0]}", field=missing[0]
+            )
         return c.function(**arrays)
 
-    def brackets(self, plus: Mapping[str, Any], minus: Mapping[str, Any], names: Iterable[str] | None = None,
-                 **common: Any) -> dict[str, Jump]:
+    def brackets(
+        self,
+        plus: Mapping[str, Any],
+        minus: Mapping[str, Any],
+        names: Iterable[str] | None = None,
+        **common: Any,
+    ) -> dict[str, Jump]:
         """``[[q]]`` of every bracket condition and ``q±`` of every one-sided one (suffixed ``+``/``-``)."""
         p = self.side(names, **{**common, **plus})
         m = self.side(names, **{**common, **minus})
@@ -303,10 +326,12 @@ def kernels(model: Model | Derivation) -> Kernels:
     return _kernels(model if isinstance(model, Derivation) else derive(model))
 
 
-def inputs_of(derivation: Derivation, names: Iterable[str] | None = None) -> tuple[tuple[str, ...], tuple[str, ...]]:
+def inputs_of(
+    derivation: Derivation, names: Iterable[str] | None = None
+) -> tuple[tuple[str, ...], tuple[str, ...]]:
     """(required, optional) keyword inputs of a selection's kernel."""
     c = kernels(derivation).compiled(names)
     return c.required, c.optional
 
 
-__all__ = ["Compiled", "Kernels", "gram", "inputs_of", "kernels", "parse_jet", "size", "Vec"]
+__all__ = ["Compiled", "Kernels", "Vec", "gram", "inputs_of", "kernels", "parse_jet", "size"]

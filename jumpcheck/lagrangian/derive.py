@@ -174,11 +174,15 @@ def _on_shell(model: Model, calc: Calculus, L: sp.Expr) -> sp.Expr:
         coefficient = calc.partial(L, m.symbol)
         if sp.diff(coefficient, m.symbol) != 0:
             raise JumpcheckError(
-                f"the density must be linear in the multiplier {m.symbol}", source=model.source, field="density"
+                f"the density must be linear in the multiplier {m.symbol}",
+                source=model.source,
+                field="density",
             )
         if coefficient == 0:
             raise JumpcheckError(
-                f"the multiplier {m.symbol} does not appear in the density", source=model.source, field="density"
+                f"the multiplier {m.symbol} does not appear in the density",
+                source=model.source,
+                field="density",
             )
         # the coefficient must vanish with the constraint: solve constraint = 0 for one of its symbols
         for target in sorted(m.constraint.free_symbols, key=str):
@@ -242,9 +246,13 @@ def derive(model: Model) -> Derivation:
 
     L = model.lagrangian
     if L is None:
-        raise JumpcheckError("the model has no density (call model.density)", source=model.source, field="density")
+        raise JumpcheckError(
+            "the model has no density (call model.density)", source=model.source, field="density"
+        )
     if "X" not in model.fields:
-        raise JumpcheckError("the model has no position (call model.position)", source=model.source, field="X")
+        raise JumpcheckError(
+            "the model has no position (call model.position)", source=model.source, field="X"
+        )
     calc = Calculus(model)
     calc.check_symbols(L, "density")
     for q in model.quantities.values():
@@ -299,34 +307,87 @@ def derive(model: Model) -> Derivation:
             value = info_jet(info, 0, k)
             rate = add(info_jet(info, 1, k), scale(info_jet(info, 0, k + 1), S0_DOT))
             ids = _continuity_ids(name, k)
-            put(Condition(ids[0], ids[0], "bracket", info.vector, value,
-                          description=f"[[{jet_name(name, 0, k)}]] = 0: continuity at the discontinuity"))
-            put(Condition(ids[1], ids[1], "bracket", info.vector, rate, equation="compatibility" if k == 0 else "",
-                          description=f"d/dt of [[{jet_name(name, 0, k)}(s0(t), t)]] = 0"))
+            put(
+                Condition(
+                    ids[0],
+                    ids[0],
+                    "bracket",
+                    info.vector,
+                    value,
+                    description=f"[[{jet_name(name, 0, k)}]] = 0: continuity at the discontinuity",
+                )
+            )
+            put(
+                Condition(
+                    ids[1],
+                    ids[1],
+                    "bracket",
+                    info.vector,
+                    rate,
+                    equation="compatibility" if k == 0 else "",
+                    description=f"d/dt of [[{jet_name(name, 0, k)}(s0(t), t)]] = 0",
+                )
+            )
     if model.tangent == "either":
-        put(Condition("tangent", "tangent", "bracket", True, Vec.basis("X_s"),
-                      description="[[X_s]]: whether the tangent is continuous (the smooth form's premise)",
-                      applies="decides where the smooth form applies"))
+        put(
+            Condition(
+                "tangent",
+                "tangent",
+                "bracket",
+                True,
+                Vec.basis("X_s"),
+                description="[[X_s]]: whether the tangent is continuous (the smooth form's premise)",
+                applies="decides where the smooth form applies",
+            )
+        )
         rate = Vec.basis("X_ts") + Vec.basis("X_ss") * S0_DOT
-        put(Condition("tangent_rate_compatibility", "tangent_rate_compatibility", "bracket", True, rate,
-                      description="d/dt of [[X_s(s0(t), t)]] = 0", applies="where the tangent is continuous"))
+        put(
+            Condition(
+                "tangent_rate_compatibility",
+                "tangent_rate_compatibility",
+                "bracket",
+                True,
+                rate,
+                description="d/dt of [[X_s(s0(t), t)]] = 0",
+                applies="where the tangent is continuous",
+            )
+        )
 
     # constraints (their derivatives are added below, once the document's fields are known)
     for m in model.multipliers.values():
-        put(Condition(m.check, m.check, "side", False, calc.restore(m.residual),
-                      description=f"the constraint of {m.symbol} on each side"))
+        put(
+            Condition(
+                m.check,
+                m.check,
+                "side",
+                False,
+                calc.restore(m.residual),
+                description=f"the constraint of {m.symbol} on each side",
+            )
+        )
 
     # mass in flux form
     mass = None
-    X_t_grams = [s for s in calc.base_symbols(L) if gram_info(s) and "X_t" in (gram_info(s).u, gram_info(s).w)]
+    X_t_grams = [
+        s for s in calc.base_symbols(L) if gram_info(s) and "X_t" in (gram_info(s).u, gram_info(s).w)
+    ]
     if X_t_grams == [gram("X_t", "X_t")] or not X_t_grams:
         candidate = calc.restore(2 * calc.partial(L, gram("X_t", "X_t")))
         if candidate.free_symbols <= calc.params:
             mass = candidate
     if mass is not None and mass != 0:
-        put(Condition("mass", "mass", "bracket", False, mass * S0_DOT, equation="transport",
-                      description="[[mu]] s0_dot = 0: the mass that crosses the discontinuity is conserved",
-                      applies="when a side gives its own parameters"))
+        put(
+            Condition(
+                "mass",
+                "mass",
+                "bracket",
+                False,
+                mass * S0_DOT,
+                equation="transport",
+                description="[[mu]] s0_dot = 0: the mass that crosses the discontinuity is conserved",
+                applies="when a side gives its own parameters",
+            )
+        )
 
     # balances: the coefficient of ∂s^m δF, and the energy
     for name, by_order in fluxes.items():
@@ -335,35 +396,73 @@ def derive(model: Model) -> Derivation:
             cname = _condition_name(model, name, m)
             supply = _supply_name(model, name, m)
             what = "force" if (name == "X" and m == 0) else ("couple" if name == "X" else "generalized force")
-            put(Condition(cname, cname, "bracket", info.vector, flux, supply=supply,
-                          description=f"{what} supply {supply}: coefficient of ∂s^{m}δ{name} at s0"))
+            put(
+                Condition(
+                    cname,
+                    cname,
+                    "bracket",
+                    info.vector,
+                    flux,
+                    supply=supply,
+                    description=f"{what} supply {supply}: coefficient of ∂s^{m}δ{name} at s0",
+                )
+            )
     power = sp.Integer(0)
     for name, by_order in fluxes.items():
         info = model.fields[name]
         for m, flux in by_order.items():
             power += pair(flux, info_jet(info, 1, m))
     power = calc.restore(power - S0_DOT * on_shell)
-    put(Condition("energy", "energy", "bracket", False, power, supply="W",
-                  description="power supply: E = [[Π]] − ½ P·(X_t+ + X_t−), Galilean invariant"))
+    put(
+        Condition(
+            "energy",
+            "energy",
+            "bracket",
+            False,
+            power,
+            supply="W",
+            description="power supply: E = [[Π]] − ½ P·(X_t+ + X_t−), Galilean invariant",
+        )
+    )
 
     # the smooth form, where the tangent (hence the velocity) is continuous
     if model.tangent in ("continuous", "either") and 0 in fluxes.get("X", {}):
         continuous = {"X", "X_s", "X_t"}
         P_side = _drop_continuous(calc, continuous, fluxes["X"][0])
-        E_side = _drop_continuous(calc, continuous, calc.restore(power - dot(fluxes["X"][0], Vec.basis("X_t"))))
+        E_side = _drop_continuous(
+            calc, continuous, calc.restore(power - dot(fluxes["X"][0], Vec.basis("X_t")))
+        )
         applies = "always" if model.tangent == "continuous" else "where the tangent is continuous"
-        put(Condition("momentum_smooth", "energy_smooth", "bracket", True, P_side,
-                      description="P with [[X_s]] = [[X_t]] = 0 (continuous X_s, X_t: pass their common value)",
-                      applies=applies))
-        put(Condition("energy_smooth", "energy_smooth", "bracket", False, E_side,
-                      description="E with [[X_s]] = [[X_t]] = 0 (a term P·X_t cancelled from both sides)",
-                      applies=applies))
+        put(
+            Condition(
+                "momentum_smooth",
+                "energy_smooth",
+                "bracket",
+                True,
+                P_side,
+                description="P with [[X_s]] = [[X_t]] = 0 (continuous X_s, X_t: pass their common value)",
+                applies=applies,
+            )
+        )
+        put(
+            Condition(
+                "energy_smooth",
+                "energy_smooth",
+                "bracket",
+                False,
+                E_side,
+                description="E with [[X_s]] = [[X_t]] = 0 (a term P·X_t cancelled from both sides)",
+                applies=applies,
+            )
+        )
 
     # the one-sided fields the conditions need; then the constraints' derivatives they determine
     needed: set[str] = set()
     for c in conditions.values():
         needed |= _inputs(calc, c.expression)
-    known_jets = {n for n in needed if parse_jet(n)[0] in model.fields or parse_jet(n)[0] in model.multipliers}
+    known_jets = {
+        n for n in needed if parse_jet(n)[0] in model.fields or parse_jet(n)[0] in model.multipliers
+    }
     for mult in model.multipliers.values():
         constraint = calc.restore(mult.constraint)
         for i, j in ((0, 1), (1, 0), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1, 2), (0, 3)):
@@ -372,13 +471,29 @@ def derive(model: Model) -> Derivation:
                 continue
             _, d = d.as_content_primitive()
             suffix = "t" * i + "s" * j
-            put(Condition(f"{mult.check}_derivatives.{suffix}", f"{mult.check}_derivatives", "side", False, d,
-                          description=f"∂{suffix} of the constraint of {mult.symbol}"))
+            put(
+                Condition(
+                    f"{mult.check}_derivatives.{suffix}",
+                    f"{mult.check}_derivatives",
+                    "side",
+                    False,
+                    d,
+                    description=f"∂{suffix} of the constraint of {mult.symbol}",
+                )
+            )
     for law in model.laws.values():
         residual = law.symbol - calc.restore(law.definition)
-        put(Condition(law.check, law.check, "side", False, residual,
-                      description=f"{law.symbol} against the law {law.symbol} = ∂{law.energy}/∂{law.variable}",
-                      applies=f"when {law.symbol} is given"))
+        put(
+            Condition(
+                law.check,
+                law.check,
+                "side",
+                False,
+                residual,
+                description=f"{law.symbol} against the law {law.symbol} = ∂{law.energy}/∂{law.variable}",
+                applies=f"when {law.symbol} is given",
+            )
+        )
 
     optional = tuple(sorted(law.symbol.name for law in model.laws.values()))
     required = tuple(sorted((known_jets | {"X"}) - set(optional), key=_field_order))
@@ -392,9 +507,10 @@ def info_jet(info, i: int, j: int) -> Any:
 
 def _continuity_ids(field: str, k: int) -> tuple[str, str]:
     if field == "X":
-        return {0: ("position", "velocity_compatibility"), 1: ("tangent_continuity", "tangent_rate_compatibility")}.get(
-            k, (f"X_{'s' * k}_continuity", f"X_{'s' * k}_rate_compatibility")
-        )
+        return {
+            0: ("position", "velocity_compatibility"),
+            1: ("tangent_continuity", "tangent_rate_compatibility"),
+        }.get(k, (f"X_{'s' * k}_continuity", f"X_{'s' * k}_rate_compatibility"))
     name = jet_name(field, 0, k)
     return f"{name}_continuity", f"{name}_rate_compatibility"
 

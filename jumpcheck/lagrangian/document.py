@@ -57,31 +57,43 @@ def document_block(derivation: Derivation) -> Block:
         f"{_camel(model.name)}Params",
         f"Parameters of the model {model.name}.",
         {
-            p.name: array("vector" if p.vector else "scalar",
-                          p.doc + ("" if p.vector else " (required unless both sides give it)"), sign=p.sign,
-                          required=p.vector)
+            p.name: array(
+                "vector" if p.vector else "scalar",
+                p.doc + ("" if p.vector else " (required unless both sides give it)"),
+                sign=p.sign,
+                required=p.vector,
+            )
             for p in model.params.values()
         },
     )
     side_fields: dict[str, Field] = {}
     if model.reservoir:
-        side_fields["reservoir"] = Field("bool", "a pile or heap at rest (only X_t and the scalars; default 0)",
-                                         default=False)
+        side_fields["reservoir"] = Field(
+            "bool", "a pile or heap at rest (only X_t and the scalars; default 0)", default=False
+        )
     for name in derivation.side_fields:
-        side_fields[name] = array("vector" if _is_vector(derivation, name) else "scalar",
-                                  describe(derivation, name), required=not model.reservoir)
+        side_fields[name] = array(
+            "vector" if _is_vector(derivation, name) else "scalar",
+            describe(derivation, name),
+            required=not model.reservoir,
+        )
     for name in derivation.optional_side_fields:
         law = model.laws[name]
-        side_fields[name] = array("scalar", f"{describe(derivation, name)}; when given, checked as {law.check}")
+        side_fields[name] = array(
+            "scalar", f"{describe(derivation, name)}; when given, checked as {law.check}"
+        )
     for p in scalar_params:
         side_fields[p.name] = array("scalar", f"this side's {p.doc or p.name}", sign=p.sign)
-    side = with_uncertainty(Block(f"{_camel(model.name)}Side", f"One-sided limits at s0 ({model.name}).",
-                                  side_fields))
+    side = with_uncertainty(
+        Block(f"{_camel(model.name)}Side", f"One-sided limits at s0 ({model.name}).", side_fields)
+    )
 
     def finish(doc: Any) -> None:
         named = getattr(doc, "model", None)
         if named is not None and named != model.name:
-            raise JumpcheckError(f"the document is for the model {named!r}, not {model.name!r}", field="model")
+            raise JumpcheckError(
+                f"the document is for the model {named!r}, not {model.name!r}", field="model"
+            )
         if model.reservoir and doc.plus.reservoir and doc.minus.reservoir:
             raise JumpcheckError("at most one side may be a reservoir", field="minus.reservoir")
         for label in ("plus", "minus"):
@@ -117,7 +129,9 @@ def _camel(name: str) -> str:
     return "".join(part.capitalize() for part in name.replace("_", "-").split("-"))
 
 
-def side_arrays(derivation: Derivation, document: Any) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+def side_arrays(
+    derivation: Derivation, document: Any
+) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
     """``(plus, minus, common)`` keyword arrays for the kernels, from a validated document.
 
     Works for a model's document and for a hand-written body's document with

@@ -73,7 +73,9 @@ _GRAM: dict[sp.Symbol, GramInfo] = {}
 def gram(u: str, w: str) -> sp.Symbol:
     """The real symbol ``u·w`` of two basis vectors (canonical order: lower jets first)."""
     u, w = sorted((u, w), key=_order)
-    symbol = sp.Symbol(f"{u}·{w}", real=True, nonnegative=True) if u == w else sp.Symbol(f"{u}·{w}", real=True)
+    symbol = (
+        sp.Symbol(f"{u}·{w}", real=True, nonnegative=True) if u == w else sp.Symbol(f"{u}·{w}", real=True)
+    )
     _GRAM.setdefault(symbol, GramInfo(u, w))
     return symbol
 
@@ -256,10 +258,13 @@ class Model:
     seed's elastica).
     """
 
-    def __init__(self, name: str, doc: str = "", *, section: str = "", tangent: str = "free",
-                 reservoir: bool = False):
+    def __init__(
+        self, name: str, doc: str = "", *, section: str = "", tangent: str = "free", reservoir: bool = False
+    ):
         if tangent not in _TANGENT:
-            raise JumpcheckError(f"tangent must be one of {', '.join(_TANGENT)}, got {tangent!r}", field="tangent")
+            raise JumpcheckError(
+                f"tangent must be one of {', '.join(_TANGENT)}, got {tangent!r}", field="tangent"
+            )
         self.name = name
         self.doc = doc
         self.section = section
@@ -281,7 +286,8 @@ class Model:
         if not isinstance(name, str) or not _NAME.match(name):
             raise JumpcheckError(
                 f"{name!r} is not a valid name (letters and digits, starting with a letter, no '_')",
-                source=self.source, field="name",
+                source=self.source,
+                field="name",
             )
         taken = {*self.params, *self.fields, *self.multipliers, *self.quantities, *self.laws}
         if name in taken or name in ("s0", "t", "s"):
@@ -291,7 +297,9 @@ class Model:
         """A scalar material parameter (uniform; a side may give its own value)."""
         self._claim(name)
         if sign not in (None, "positive", "nonnegative"):
-            raise JumpcheckError("sign must be 'positive', 'nonnegative' or None", source=self.source, field=name)
+            raise JumpcheckError(
+                "sign must be 'positive', 'nonnegative' or None", source=self.source, field=name
+            )
         symbol = sp.Symbol(name, real=True)
         self.params[name] = Param(name, doc, sign, False, symbol)
         return symbol
@@ -303,8 +311,13 @@ class Model:
         self.params[name] = Param(name, doc, None, True, vec)
         return vec
 
-    def position(self, doc: str = "position of the material point s", *, continuous: Iterable[int] | None = None,
-                 supplies: tuple[str, ...] = ("P", "R")) -> Field:
+    def position(
+        self,
+        doc: str = "position of the material point s",
+        *,
+        continuous: Iterable[int] | None = None,
+        supplies: tuple[str, ...] = ("P", "R"),
+    ) -> Field:
         """The position ``X(s, t)`` in E³; its supplies are the force ``P`` and the couple ``R``.
 
         ``X`` is continuous at the discontinuity; so is ``X_s`` when the model's
@@ -314,8 +327,15 @@ class Model:
             continuous = (0, 1) if self.tangent == "continuous" else (0,)
         return self.field("X", doc, vector=True, continuous=continuous, supplies=supplies)
 
-    def field(self, name: str, doc: str = "", *, vector: bool = False, continuous: Iterable[int] = (0,),
-              supplies: tuple[str, ...] | None = None) -> Field:
+    def field(
+        self,
+        name: str,
+        doc: str = "",
+        *,
+        vector: bool = False,
+        continuous: Iterable[int] = (0,),
+        supplies: tuple[str, ...] | None = None,
+    ) -> Field:
         """A further field along the curve (scalar unless ``vector``), continuous to the given orders."""
         self._claim(name)
         if supplies is None:
@@ -323,8 +343,9 @@ class Model:
         self.fields[name] = FieldInfo(name, doc, vector, tuple(supplies), tuple(sorted(continuous)))
         return Field(name, vector)
 
-    def multiplier(self, name: str, doc: str = "", *, constraint: sp.Expr, check: str,
-                   residual: sp.Expr | None = None) -> sp.Symbol:
+    def multiplier(
+        self, name: str, doc: str = "", *, constraint: sp.Expr, check: str, residual: sp.Expr | None = None
+    ) -> sp.Symbol:
         """A multiplier field enforcing ``constraint = 0``; write its term in the density yourself.
 
         ``residual`` is the form of the constraint that the check ``check``
@@ -347,8 +368,9 @@ class Model:
         self.quantities[name] = Quantity(symbol, sp.sympify(definition), doc)
         return symbol
 
-    def law(self, name: str, energy: sp.Symbol, variable: sp.Symbol, doc: str = "", *,
-            check: str = "constitutive") -> sp.Symbol:
+    def law(
+        self, name: str, energy: sp.Symbol, variable: sp.Symbol, doc: str = "", *, check: str = "constitutive"
+    ) -> sp.Symbol:
         """``name = ∂ energy / ∂ variable`` (both named quantities), e.g. the tension ``dU/dlambda``."""
         self._claim(name)
         quantities = {q.symbol: q for q in self.quantities.values()}

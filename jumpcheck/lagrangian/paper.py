@@ -45,7 +45,10 @@ def entries() -> dict[str, list[tuple[str, Any]]]:
         ],
         "momentum_smooth": [("energyjumpelasticasmooth", M * X_tts - B * X_sss + sigma * X_s)],
         "energy_smooth": [
-            ("energyjumpelasticasmooth", B * dot(X_ss, X_ts) + c / 2 * (M * dot(X_ts, X_ts) + B * dot(X_ss, X_ss)))
+            (
+                "energyjumpelasticasmooth",
+                B * dot(X_ss, X_ts) + c / 2 * (M * dot(X_ts, X_ts) + B * dot(X_ss, X_ss)),
+            )
         ],
     }
 

@@ -1,4 +1,7 @@
-"""An elastic string: ``L = ½ mu X_t·X_t − U(lambda)``, ``lambda = |X_s|``, s the reference arc length (issue 17)."""
+"""An elastic string (issue 17): ``L = ½ mu X_t·X_t − U(lambda)``, ``lambda = |X_s|``.
+
+s is the reference arc length and mu the mass per reference length.
+"""
 
 from jumpcheck.lagrangian import Model, dot, norm
 

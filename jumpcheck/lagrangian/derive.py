@@ -515,9 +515,9 @@ def _continuity_ids(field: str, k: int) -> tuple[str, str]:
     return f"{name}_continuity", f"{name}_rate_compatibility"
 
 
-def _field_order(name: str) -> tuple[int, int, int, str]:
+def _field_order(name: str) -> tuple[bool, str, int, int, str]:
     field, i, j = parse_jet(name)
-    return (field != "X", i + j, i, name)
+    return (field != "X", field, i + j, i, name)
 
 
 def _inputs(calc: Calculus, x: Any) -> set[str]:

@@ -108,6 +108,7 @@ class Vec:
         return Vec({name: sp.Integer(1)})
 
     def _combine(self, other: Vec, sign: int) -> Vec:
+        other = other.value if isinstance(other, Field) else other
         if not isinstance(other, Vec):
             raise TypeError("a vector can only be added to a vector")
         out = dict(self.terms)
@@ -152,7 +153,9 @@ class Vec:
 
 
 def dot(u: Vec, w: Vec) -> sp.Expr:
-    """``u·w``, bilinear in the basis vectors."""
+    """``u·w``, bilinear in the basis vectors (a vector field stands for its value)."""
+    u = u.value if isinstance(u, Field) else u
+    w = w.value if isinstance(w, Field) else w
     if not isinstance(u, Vec) or not isinstance(w, Vec):
         raise TypeError("dot() takes two vectors (fields' jets such as X.s, or vector parameters)")
     return sp.Add(*(a * b * gram(p, q) for p, a in u.terms.items() for q, b in w.terms.items()))

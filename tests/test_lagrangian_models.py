@@ -278,3 +278,54 @@ def test_loading_a_model_is_cheap():
         fresh = derive.__wrapped__(model)
         kernels(fresh).compiled()
         assert time.perf_counter() - t0 < 1.0
+
+
+def test_the_readme_model_file_and_document(tmp_path):
+    """The README's model file loads, and its document is a free shock that dissipates 16/3."""
+    import json
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Models: jump conditions from your Lagrangian", 1)[1]
+    source = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    document = json.loads(re.search(r"```json\n(.*?)```", section, re.S).group(1))
+    path = tmp_path / "hardening.py"
+    path.write_text(source)
+    assert len(source.strip().splitlines()) <= 15
+    model = load_model(path)
+    d = derive(model)
+    doc = validate(document, document_block(d))
+    from jumpcheck.kernels.supplies import energy
+    from jumpcheck.lagrangian.document import side_arrays
+
+    plus, minus, common = side_arrays(d, doc)
+    k = kernels(model)
+    p, m = k.side(**plus, **common), k.side(**minus, **common)
+    P, W = jump(p["momentum"], m["momentum"]), jump(p["energy"], m["energy"])
+    assert (P.residual <= 1e-12 * P.scale).all()
+    np.testing.assert_allclose(energy(P, W, plus["X_t"], minus["X_t"]).value, 16 / 3, rtol=1e-12)
+    printed = re.search(r"```text\n(.*?)```", section, re.S).group(1)
+    assert printed == equations_text(model)
+
+
+def test_a_model_with_a_continuous_tangent(tmp_path):
+    """tangent="continuous": [[X_s]] = 0 and its rate are checks, and the smooth forms always apply."""
+    path = _write(
+        tmp_path,
+        """
+        model = Model("smooth-elastica", tangent="continuous")
+        mu, M, B = model.param("mu"), model.param("M"), model.param("B")
+        X = model.position()
+        sigma = model.multiplier("sigma", constraint=dot(X.s, X.s) - 1, check="inextensibility")
+        model.density((mu * dot(X.t, X.t) + M * dot(X.ts, X.ts) - B * dot(X.ss, X.ss)
+                       - sigma * (dot(X.s, X.s) - 1)) / 2)
+        """,
+    )
+    d = derive(load_model(path))
+    checks = d.checks()
+    assert {"tangent_continuity", "tangent_rate_compatibility", "energy_smooth"} <= set(checks)
+    assert "tangent" not in d.conditions
+    assert d.conditions["energy_smooth"].applies == "always"
+    assert d.conditions["energy_smooth"].equation == "energyjumpelasticasmooth"
+    elastica = derive(load_model("elastica"))
+    assert "tangent" in elastica.conditions and "" not in elastica.checks()

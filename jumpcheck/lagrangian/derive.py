@@ -112,7 +112,8 @@ class Derivation:
         """check id -> the names of its conditions, in order."""
         out: dict[str, list[str]] = {}
         for c in self.conditions.values():
-            out.setdefault(c.check, []).append(c.name)
+            if c.check:  # "" marks a premise (the elastica's [[X_s]]), not a check
+                out.setdefault(c.check, []).append(c.name)
         return out
 
     def supplies(self) -> dict[str, str]:
@@ -332,7 +333,7 @@ def derive(model: Model) -> Derivation:
         put(
             Condition(
                 "tangent",
-                "tangent",
+                "",
                 "bracket",
                 True,
                 Vec.basis("X_s"),

@@ -112,7 +112,7 @@ def condition_text(c: Condition, model: Model) -> str:
     )
     law = next((law for law in model.laws.values() if law.check == c.check), None)
     if law is not None:
-        by_law = _text_expr(sp.factor(law.definition))
+        by_law = _text_expr(sp.factor_terms(law.definition))
         return f"{law.symbol} = ∂{law.energy}/∂{law.variable} = {by_law} (each side)"
     if c.scope == "side":
         return f"{inner} = 0 (each side)"
@@ -153,7 +153,7 @@ def _bulk_parts(d: Derivation, field: str) -> list[tuple[bool, str]]:
 
 
 def _quantity_text(expr: sp.Expr) -> str:
-    return _text_expr(sp.factor(expr))
+    return _text_expr(expr)
 
 
 def equations_text(model: Model | Derivation) -> str:
@@ -179,7 +179,7 @@ def equations_text(model: Model | Derivation) -> str:
     width = max(len(c.check) for c in d.conditions.values())
     seen: set[str] = set()
     for c in d.conditions.values():
-        check = c.check if c.check not in seen else ""
+        check = (c.check or "(premise)") if c.check not in seen else ""
         seen.add(c.check)
         note = f"   [{c.equation}]" if c.equation else ""
         applies = f"   ({c.applies})" if c.applies not in ("always",) else ""
@@ -243,7 +243,7 @@ def condition_latex(d: Derivation, c: Condition) -> str:
     bracket = r"\left\llbracket " + inner + r" \right\rrbracket"
     law = next((law for law in d.model.laws.values() if law.check == c.check), None)
     if law is not None:
-        return f"{sp.latex(law.symbol)} = {_latex_expr(d, sp.factor(law.definition))}"
+        return f"{sp.latex(law.symbol)} = {_latex_expr(d, sp.factor_terms(law.definition))}"
     if c.scope == "side":
         return f"{inner} = 0"
     if c.name == "energy":
@@ -272,7 +272,7 @@ def equations_latex(model: Model | Derivation) -> str:
         lines.append(f"0 &= {_latex_expr(d, d.bulk[field])}{tag} \\\\")
     conditions = list(d.conditions.values())
     for i, c in enumerate(conditions):
-        tag = c.check.replace("_", r"\_") + (f", {c.equation}" if c.equation else "")
+        tag = (c.check or "premise").replace("_", r"\_") + (f", {c.equation}" if c.equation else "")
         end = "" if i == len(conditions) - 1 else r" \\"
         lines.append(f"& {condition_latex(d, c)} \\tag{{{tag}}}{end}")
     lines.append(r"\end{align}")

@@ -329,3 +329,73 @@ def test_a_model_with_a_continuous_tangent(tmp_path):
     assert d.conditions["energy_smooth"].equation == "energyjumpelasticasmooth"
     elastica = derive(load_model("elastica"))
     assert "tangent" in elastica.conditions and "" not in elastica.checks()
+
+
+def _circle(n, r, v):
+    """A circle of radius r through which material runs at speed v (Routh's lariat), at s = 0."""
+    phi = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    e_r = np.stack([np.cos(phi), np.sin(phi), np.zeros(n)], axis=1)
+    e_phi = np.stack([-np.sin(phi), np.cos(phi), np.zeros(n)], axis=1)
+    # X = r e_r((s + v t)/r): every derivative by hand
+    return {
+        "X": r * e_r,
+        "X_s": e_phi,
+        "X_t": v * e_phi,
+        "X_ss": -e_r / r,
+        "X_tt": -(v**2 / r) * e_r,
+        "X_ssss": e_r / r**3,
+        "X_ttss": (v**2 / r**3) * e_r,
+        "sigma_s": np.zeros(n),
+    }
+
+
+def test_bulk_residuals_vanish_on_a_lariat():
+    """mu X_tt − ∂s(sigma X_s) = 0 needs sigma = mu v²; the elastica's bulk equation needs
+    sigma = mu v² + M v²/r² − B/r² (by hand: all terms are along e_r)."""
+    n, r, v, mu, M, B = 12, 0.7, 1.9, 0.4, 0.05, 0.3
+    arrays = _circle(n, r, v)
+    string = kernels(load_model("string"))
+    assert "bulk.X" not in string.side(**arrays, sigma=np.ones(n), mu=np.ones(1), s0_dot=np.zeros(1))
+    ok = string.side(("bulk.X",), **arrays, sigma=np.full(n, mu * v**2), mu=np.full(1, mu))["bulk.X"]
+    assert (np.linalg.norm(ok.value, axis=1) <= 1e-14 * ok.scale).all() and ok.scale.min() > 1.0
+    off = string.side(("bulk.X",), **arrays, sigma=np.full(n, 2 * mu * v**2), mu=np.full(1, mu))["bulk.X"]
+    np.testing.assert_allclose(np.linalg.norm(off.value, axis=1), mu * v**2 / r)
+    elastica = kernels(load_model("elastica"))
+    sigma = mu * v**2 + M * v**2 / r**2 - B / r**2
+    params = {"mu": np.full(1, mu), "M": np.full(1, M), "B": np.full(1, B)}
+    got = elastica.side(("bulk.X",), **arrays, sigma=np.full(n, sigma), **params)["bulk.X"]
+    assert (np.linalg.norm(got.value, axis=1) <= 1e-14 * got.scale).all()
+    assert derive(load_model("elastica")).conditions["bulk.X"].equation == "bulkmomentumelastica"
+
+
+@pytest.mark.parametrize("name", ["string", "elastica", "extensible-string"])
+def test_derived_supplies_are_galilean_invariant_and_objective(name):
+    """SPEC §4 on random states: under X_t -> X_t + C, P and E stay and W shifts by P·C; under a
+    rotation Q of every vector, P -> Q P and E stays."""
+    from jumpcheck.kernels.supplies import energy
+
+    model = load_model(name)
+    d = derive(model)
+    k = kernels(model)
+    rng = np.random.default_rng(11)
+    n = 40
+    vectors = [f for f in d.side_fields if f.startswith("X")]
+    sides = [{f: rng.normal(size=(n, 3)) for f in vectors} | {"sigma": rng.normal(size=n)} for _ in range(2)]
+    common = {p: rng.uniform(0.5, 2.0, 1) for p in model.params} | {"s0_dot": rng.normal(size=n)}
+
+    def supplies(plus, minus):
+        p, m = k.side(**plus, **common), k.side(**minus, **common)
+        P, W = jump(p["momentum"], m["momentum"]), jump(p["energy"], m["energy"])
+        return P, W, energy(P, W, plus["X_t"], minus["X_t"])
+
+    P, W, E = supplies(*sides)
+    C = rng.normal(size=3)
+    Pb, Wb, Eb = supplies(*({**s, "X_t": s["X_t"] + C} for s in sides))
+    np.testing.assert_allclose(Pb.value, P.value, atol=1e-12 * P.scale.max())
+    np.testing.assert_allclose(Eb.value, E.value, atol=1e-12 * E.scale.max())
+    np.testing.assert_allclose(Wb.value - W.value, P.value @ C, atol=1e-12 * Wb.scale.max())
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    Q *= np.sign(np.linalg.det(Q))
+    Pr, _, Er = supplies(*({f: (a @ Q.T if f in vectors else a) for f, a in s.items()} for s in sides))
+    np.testing.assert_allclose(Pr.value, P.value @ Q.T, atol=1e-12 * P.scale.max())
+    np.testing.assert_allclose(Er.value, E.value, atol=1e-12 * E.scale.max())

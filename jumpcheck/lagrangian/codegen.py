@@ -264,8 +264,13 @@ class Kernels:
 
     @property
     def default(self) -> tuple[str, ...]:
-        """Every condition except the smooth forms (which take the continuous fields' mean)."""
-        return tuple(n for n in self.derivation.conditions if n not in ("momentum_smooth", "energy_smooth"))
+        """The conditions at the discontinuity, except the smooth forms (which take the continuous
+        fields' mean); the bulk residuals (``bulk.X``) are selected by name."""
+        return tuple(
+            n
+            for n in self.derivation.conditions
+            if n not in ("momentum_smooth", "energy_smooth") and not n.startswith("bulk.")
+        )
 
     def compiled(self, names: Iterable[str] | None = None) -> Compiled:
         key = tuple(names) if names is not None else self.default

@@ -243,7 +243,7 @@ def _drop_continuous(calc: Calculus, continuous: set[str], x: Any) -> Any:
 @cache
 def derive(model: Model) -> Derivation:
     """Derive the bulk equations and every jump condition of ``model`` (cached per model)."""
-    from .paper import label
+    from .paper import bulk_label, label
 
     L = model.lagrangian
     if L is None:
@@ -498,6 +498,18 @@ def derive(model: Model) -> Derivation:
 
     optional = tuple(sorted(law.symbol.name for law in model.laws.values()))
     required = tuple(sorted((known_jets | {"X"}) - set(optional), key=_field_order))
+    # the bulk equations, as residuals for field documents (they need further jets: X_tt, sigma_s …)
+    for name, equation in bulk.items():
+        conditions[f"bulk.{name}"] = Condition(
+            f"bulk.{name}",
+            "bulk",
+            "side",
+            model.fields[name].vector,
+            equation,
+            equation=bulk_label(equation) if name == "X" else "",
+            description=f"the bulk Euler–Lagrange equation of {name}",
+            applies="in the bulk (field documents)",
+        )
     return Derivation(model, bulk, divergence, conditions, mass, required, optional, fluxes, on_shell)
 
 

@@ -176,9 +176,10 @@ def equations_text(model: Model | Derivation) -> str:
             f"bulk ({field})    {_join(_bulk_parts(d, field))} = 0" + (f"   [{label}]" if label else "")
         )
     lines.append("")
-    width = max(len(c.check) for c in d.conditions.values())
+    at_jump = [c for c in d.conditions.values() if c.check != "bulk"]  # the bulk is printed above
+    width = max(len(c.check) for c in at_jump)
     seen: set[str] = set()
-    for c in d.conditions.values():
+    for c in at_jump:
         check = (c.check or "(premise)") if c.check not in seen else ""
         seen.add(c.check)
         note = f"   [{c.equation}]" if c.equation else ""
@@ -270,7 +271,7 @@ def equations_latex(model: Model | Derivation) -> str:
         label = bulk_label(d.bulk[field])
         tag = r" \tag{" + (label or f"bulk {field}") + "}"
         lines.append(f"0 &= {_latex_expr(d, d.bulk[field])}{tag} \\\\")
-    conditions = list(d.conditions.values())
+    conditions = [c for c in d.conditions.values() if c.check != "bulk"]
     for i, c in enumerate(conditions):
         tag = (c.check or "premise").replace("_", r"\_") + (f", {c.equation}" if c.equation else "")
         end = "" if i == len(conditions) - 1 else r" \\"

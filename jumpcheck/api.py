@@ -10,7 +10,8 @@ from .batch import check_batch
 from .bodies import all_check_ids, all_supplies
 from .documents import Loader
 from .engine import DEFAULT_CHUNK, INVARIANCE, Options, check_document
-from .errors import JumpcheckError
+from .errors import JumpcheckError, internal_errors
+from .limits import DEFAULT, Limits
 from .quantities import check_ids, declarable, parse_agent, parse_boosts, parse_declarations
 from .report import Report
 from .tolerances import ToleranceLayer
@@ -49,6 +50,7 @@ def make_options(
     invariance: str = "sampled",
     config_agent: Any = None,
     config_passive: bool | None = None,
+    strict: bool = False,
 ) -> Options:
     """Options from keyword arguments (as :func:`check` takes them).
 
@@ -84,6 +86,7 @@ def make_options(
         invariance=_choice(invariance, INVARIANCE, "invariance"),
         config_agent=parse_agent(config_agent) if config_agent is not None else None,
         config_passive=config_passive,
+        strict=strict,
     )
 
 
@@ -93,19 +96,22 @@ def _choice(value: str, choices: tuple[str, ...], field: str) -> str:
     return value
 
 
-def check(document: Source, *, extraction: Any = None, **kwargs: Any) -> Report:
+def check(document: Source, *, extraction: Any = None, limits: Limits = DEFAULT, **kwargs: Any) -> Report:
     """Check one document (a path, a parsed tree or a document model) and return its Report.
 
     Keyword arguments are those of :func:`make_options`: ``rtol``, ``atol``,
     ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0, "E": 0}),
     ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``, ``agent``,
-    ``passive``, ``invariance``; and
-    ``extraction`` (:class:`jumpcheck.extract.Settings`, for field documents).
-    Bad input raises :class:`~jumpcheck.errors.JumpcheckError`.
+    ``passive``, ``invariance``, ``strict``; and ``extraction``
+    (:class:`jumpcheck.extract.Settings`, for field documents) and ``limits``
+    (:class:`jumpcheck.limits.Limits`). Bad input raises
+    :class:`~jumpcheck.errors.JumpcheckError`, and nothing else does: an
+    unexpected exception is reported as one (an internal error, to report).
     """
     options = make_options(**kwargs)
-    doc, source = Loader(extraction)(document)
-    return Report(cases=[check_document(doc, source, options)])
+    with internal_errors():
+        doc, source = Loader(extraction, limits, options.strict)(document)
+        return Report(cases=[check_document(doc, source, options)])
 
 
 def check_many(
@@ -114,6 +120,7 @@ def check_many(
     jobs: int = 1,
     progress: Callable[[int, int], None] | None = None,
     extraction: Any = None,
+    limits: Limits = DEFAULT,
     **kwargs: Any,
 ) -> Report:
     """Check a batch: files, directories (every document below) and glob patterns.
@@ -128,4 +135,6 @@ def check_many(
     """
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
-    return check_batch(paths, make_options(**kwargs), Loader(extraction), jobs=jobs, progress=progress)
+    options = make_options(**kwargs)
+    loader = Loader(extraction, limits, options.strict)
+    return check_batch(paths, options, loader, jobs=jobs, progress=progress)

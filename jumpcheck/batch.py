@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 from .containers import suffixes
 from .documents import Loader
 from .engine import Options, check_document
-from .errors import JumpcheckError
+from .errors import JumpcheckError, internal, internal_errors
 from .readers import STDIN
 from .report import CaseReport, InputError, Report
 
@@ -110,8 +110,9 @@ def expand(args: Iterable[str | os.PathLike[str]]) -> Expansion:
 def check_file(path: str, options: Options, loader: Loader | None = None) -> CaseReport | InputError:
     """One file's CaseReport, or the InputError that says why it could not be checked."""
     try:
-        doc, source = (loader or Loader())(path)
-        return check_document(doc, source, options)
+        with internal_errors(path):
+            doc, source = (loader or Loader())(path)
+            return check_document(doc, source, options)
     except JumpcheckError as err:
         return InputError(path, err.with_source(path).located())
 
@@ -149,6 +150,7 @@ def _run(
             progress(done, total)
 
     from concurrent.futures import ProcessPoolExecutor  # only parallel runs pay its import
+    from concurrent.futures.process import BrokenProcessPool
 
     with ProcessPoolExecutor(max_workers=workers) as pool:
         futures: list[Future | None] = []
@@ -164,13 +166,31 @@ def _run(
                     result = check_file(path, options, loader)
                     tick(None)
                     yield result
-                else:
+                    continue
+                try:
                     yield future.result()
+                except BrokenProcessPool:
+                    # a worker died (killed, out of memory, a crash in a library): check the files
+                    # the pool still owed one by one, each in a process of its own
+                    yield _alone(path, options, loader)
         except BaseException:
             for future in futures:
                 if future is not None:
                     future.cancel()
             raise
+
+
+def _alone(path: str, options: Options, loader: Loader) -> CaseReport | InputError:
+    """Check one file in a fresh worker process of its own: if that process dies too, the file
+    is the one that kills it, and it is recorded as an internal error."""
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
+    with ProcessPoolExecutor(max_workers=1) as pool:
+        try:
+            return pool.submit(check_file, path, options, loader).result()
+        except BrokenProcessPool as err:
+            return InputError(path, internal(RuntimeError(f"the process checking it died ({err})")).message)
 
 
 def check_batch(

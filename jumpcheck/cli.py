@@ -192,6 +192,13 @@ def _check_options(command):
                 help="The discontinuity is passive: check that it absorbs power (A >= 0).",
             ),
             click.option(
+                "--strict",
+                is_flag=True,
+                default=None,
+                help="Documents may not loosen tolerances (their tolerance block only tightens) "
+                "or bring their own uncertainties.",
+            ),
+            click.option(
                 "--invariance",
                 type=click.Choice(["sampled", "all"]),
                 help="Boost fixed blocks and each block's worst mass samples (sampled, the "
@@ -216,8 +223,8 @@ def _check_options(command):
     return command
 
 
-def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, invariance, config, no_config,
-                   **fits):
+def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, strict, invariance, config,
+                   no_config, **fits):
     from .commands import CheckRequest
 
     if config is not None and no_config:
@@ -228,7 +235,7 @@ def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, invari
         raise click.UsageError(str(err)) from None
     return CheckRequest(
         rtol=rtol, atol=atol, expect=expect, skip=skip, only=only, boosts=boost, agent=agent,
-        passive=passive or None, invariance=invariance, config=config, no_config=no_config,
+        passive=passive or None, strict=strict, invariance=invariance, config=config, no_config=no_config,
         extraction=extraction,
     )
 
@@ -245,14 +252,14 @@ def _parse_agent(ctx, param, value: str | None):
 
 
 @main.command(epilog=EPILOG_VALIDATE)
-@click.argument("paths", nargs=-1, required=True, type=click.Path(allow_dash=True))
+@click.argument("paths", nargs=-1, required=True)
 @click.option(
     "--format",
     "fmt",
     type=click.Choice(_format_choices()),
     help="Report format (default: the configuration's, else text).",
 )
-@click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True),
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
               help="Write the report to this file (atomically).")
 @click.option("--per-sample", is_flag=True, help="Include per-sample values in the report.")
 @click.option("-j", "--jobs", type=click.IntRange(min=0), default=1, show_default=True,
@@ -282,8 +289,8 @@ def validate(paths, fmt, output, per_sample, jobs, quiet, color, **checks):
 
 
 @main.command(epilog=EPILOG_PLOT)
-@click.argument("path", type=click.Path(allow_dash=True))
-@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False, writable=True),
+@click.argument("path")
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
               help="The figure (.png, .svg or .pdf).")
 @_check_options
 @_extraction_options
@@ -296,9 +303,9 @@ def plot(path, output, **checks):
 
 
 @main.command(epilog=EPILOG_EXTRACT)
-@click.argument("path", type=click.Path(dir_okay=False, allow_dash=True))
+@click.argument("path")
 @click.option(
-    "-o", "--output", type=click.Path(dir_okay=False, writable=True),
+    "-o", "--output", type=click.Path(dir_okay=False),
     help="Write the jump document here (.json or .npz; default JSON to stdout).",
 )
 @_extraction_options
@@ -329,7 +336,7 @@ def record():
 @click.argument("states", type=click.Path(dir_okay=False))
 @click.option("--bodies", required=True, help="The chain, root first: a glob ('link*') or NAME,NAME,...")
 @click.option("--end", help="A site on the last body at the chain's free end.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True),
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
               help="Write the field document here (.json or .npz; default JSON to stdout).")
 def record_mujoco(model, states, bodies, end, output):
     """Replay STATES (NPZ from mujoco.rollout: state, optional control and control_spec) through MODEL."""
@@ -351,7 +358,7 @@ def equations(body):
 @main.command()
 @click.argument("name", required=False)
 @click.option(
-    "-o", "--output", type=click.Path(writable=True), help="File (.json or .npz), or a folder with --all."
+    "-o", "--output", type=click.Path(), help="File (.json or .npz), or a folder with --all."
 )
 @click.option("--list", "list_", is_flag=True, help="List the built-in samples.")
 @click.option("--all", "all_", is_flag=True, help="Write every sample into the folder given by -o.")
@@ -378,7 +385,7 @@ def sample(name, output, list_, all_):
     show_default=True,
     help="Jump-state documents, or raw field documents.",
 )
-@click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True), help="Write the schema here.")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write the schema here.")
 def schema(kind, output):
     """Print the JSON Schema of jump-state (or field) documents.
 
@@ -393,9 +400,15 @@ def schema(kind, output):
 
 
 def run() -> None:
-    """Console entry point: any JumpcheckError that escapes is one line and exit 2."""
+    """Console entry point: whatever escapes is one line and exit 2, never a traceback (an
+    unexpected exception is an internal error, reported as such)."""
+    from .errors import internal
+
     try:
         main(standalone_mode=True)
     except JumpcheckError as err:
         click.echo(f"jumpcheck: {err}", err=True)
+        sys.exit(EXIT_INPUT)
+    except Exception as err:
+        click.echo(f"jumpcheck: {internal(err)}", err=True)
         sys.exit(EXIT_INPUT)

@@ -36,18 +36,23 @@ class CheckRequest:
     passive: bool | None = None
     #: "sampled" or "all" (None: the configuration's, else sampled)
     invariance: str | None = None
+    #: documents may not loosen tolerances or bring uncertainties (None: the configuration's)
+    strict: bool | None = None
     #: an explicit configuration file; otherwise one is looked for (unless no_config)
     config: str | None = None
     no_config: bool = False
     #: fit settings for field documents (jumpcheck.extract.Settings; None: the defaults)
     extraction: Any = None
 
-    @property
-    def loader(self):
-        """How documents are loaded (field documents extracted with these settings)."""
+    def loader(self, config: Config):
+        """How documents are loaded: within the configuration's limits, strictly if asked,
+        field documents extracted with these settings."""
         from .documents import Loader
 
-        return Loader(self.extraction)
+        return Loader(self.extraction, config.limits, self.strict_in(config))
+
+    def strict_in(self, config: Config) -> bool:
+        return bool(self.strict if self.strict is not None else config.strict)
 
 
 @dataclass(frozen=True)
@@ -112,6 +117,7 @@ def options(request: CheckRequest, config: Config, *, per_sample: bool) -> Optio
         invariance=request.invariance or config.invariance or "sampled",
         config_agent=config.agent,
         config_passive=config.passive,
+        strict=request.strict_in(config),
     )
 
 
@@ -157,9 +163,14 @@ def execute_validate(
         stderr.write(f"{err}\n")
         return EXIT_INPUT
     with ProgressBar(stderr, enabled=not request.quiet and _isatty(stderr)) as bar:
-        loader = request.checks.loader
+        loader = request.checks.loader(config)
         report = check_batch(request.paths, opts, loader, jobs=request.jobs, progress=bar.update)
     _print_errors(report.errors, stderr)
+    if report.checked_nothing:
+        stderr.write(
+            "jumpcheck: nothing was checked: every check was skipped (--skip, --only, the "
+            "configuration) or does not apply\n"
+        )
     render_options = render.RenderOptions(
         per_sample=request.per_sample,
         color=use_color(request.color, stdout, to_file=request.output is not None, env=env),
@@ -195,7 +206,7 @@ def execute_plot(request: PlotRequest, stderr: TextIO) -> int:
     except JumpcheckError as err:
         stderr.write(f"{err}\n")
         return EXIT_INPUT
-    result = check_file(request.path, opts, request.checks.loader)
+    result = check_file(request.path, opts, request.checks.loader(config))
     if isinstance(result, InputError):
         _print_errors([result], stderr)
         return EXIT_INPUT

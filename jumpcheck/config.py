@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from .errors import JumpcheckError
+from .limits import DEFAULT, Limits
 from .quantities import (
     SupplyInfo,
     check_ids,
@@ -53,6 +54,7 @@ PYPROJECT = "pyproject.toml"
 JUMPCHECK_TOML = "jumpcheck.toml"
 _KEYS = (
     "rtol", "atol", "checks", "skip", "only", "format", "boosts", "expect", "agent", "passive", "invariance",
+    "strict", "limits",
 )
 _CHECK_KEYS = ("rtol", "atol")
 
@@ -85,6 +87,10 @@ class Config:
     agent: str | np.ndarray | None = None
     passive: bool | None = None
     invariance: str | None = None
+    #: documents may not loosen tolerances or bring uncertainties
+    strict: bool | None = None
+    #: what input files may make jumpcheck do
+    limits: Limits = DEFAULT
 
 
 def _label(path: Path) -> str:
@@ -101,25 +107,45 @@ def _has_table(path: Path) -> bool:
 
 
 def find(start: str | os.PathLike[str] | None = None) -> Path | None:
-    """The configuration file that applies in ``start`` (default: the current directory)."""
+    """The configuration file that applies in ``start`` (default: the current directory).
+
+    The search climbs from ``start`` and stops at the project root, the first
+    folder that holds a ``jumpcheck.toml``, a ``pyproject.toml`` or ``.git``.
+    It never reaches above the user's home, and never reads a folder that
+    anyone may write to (a ``jumpcheck.toml`` dropped into ``/tmp`` must not
+    change a verdict).
+    """
     folder = Path(start or Path.cwd()).resolve()
+    home = Path.home().resolve()
     for candidate in (folder, *folder.parents):
+        if candidate in home.parents or _world_writable(candidate):
+            return None
         if (candidate / JUMPCHECK_TOML).is_file():
             return candidate / JUMPCHECK_TOML
         pyproject = candidate / PYPROJECT
-        if pyproject.is_file() and _has_table(pyproject):
-            return pyproject
+        if pyproject.is_file():
+            return pyproject if _has_table(pyproject) else None
         if (candidate / ".git").exists():
             return None
     return None
 
 
-def _read(path: Path) -> dict[str, Any]:
+def _world_writable(folder: Path) -> bool:
+    try:
+        return bool(folder.stat().st_mode & 0o002)
+    except OSError:
+        return True
+
+
+def _read(path: Path, limit: int = DEFAULT.config_bytes) -> dict[str, Any]:
     label = _label(path)
     try:
+        if not path.is_file():
+            what = "no such file" if not path.exists() else "is not a regular file"
+            raise JumpcheckError(what, source=label)
+        if path.stat().st_size > limit:
+            raise JumpcheckError(f"larger than {limit} bytes: not a configuration file", source=label)
         data = path.read_bytes()
-    except FileNotFoundError:
-        raise JumpcheckError("no such file", source=label) from None
     except OSError as err:
         raise JumpcheckError(f"cannot read: {err.strerror or err}", source=label) from None
     import tomllib  # only when there is a configuration to read
@@ -128,8 +154,10 @@ def _read(path: Path) -> dict[str, Any]:
         return tomllib.loads(data.decode("utf-8"))
     except UnicodeDecodeError as err:
         raise JumpcheckError(f"not UTF-8 text (byte {err.start})", source=label) from None
+    except RecursionError:
+        raise JumpcheckError("not valid TOML: nested too deeply", source=label) from None
     except tomllib.TOMLDecodeError as err:
-        raise JumpcheckError(f"not valid TOML: {err}", source=label) from None
+        raise JumpcheckError(f"not valid TOML: {' '.join(str(err).split())}", source=label) from None
 
 
 def load(path: str | os.PathLike[str], names: Names) -> Config:
@@ -224,6 +252,10 @@ def _validate(table: dict[str, Any], prefix: str, names: Names) -> Config:
         invariance=_one_of(table["invariance"], ("sampled", "all"), prefix + "invariance")
         if "invariance" in table
         else None,
+        strict=_boolean(table["strict"], prefix + "strict") if "strict" in table else None,
+        limits=DEFAULT.with_values(_table(table["limits"], prefix + "limits"), field=prefix + "limits")
+        if "limits" in table
+        else DEFAULT,
     )
 
 

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from .errors import JumpcheckError
+from .limits import DEFAULT, Limits
 from .models.fields import is_fields
 
 KINDS = ("jump", "fields")
@@ -114,22 +115,22 @@ def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
         raise (err.with_source(source) if source else err) from None
 
 
-def load(path: str | os.PathLike[str]):
+def load(path: str | os.PathLike[str], limits: Limits = DEFAULT):
     """Read and validate the document at ``path`` (``-`` for standard input)."""
     from .readers import read_tree
 
     source = os.fspath(path)
-    return parse(read_tree(source), source)
+    return parse(read_tree(source, limits), source)
 
 
 #: the source label of a document given as a tree or a model rather than a file
 IN_MEMORY = "<document>"
 
 
-def validated(item: Any) -> tuple[Any, str]:
+def validated(item: Any, limits: Limits = DEFAULT) -> tuple[Any, str]:
     """(validated document, source label) of a path, a tree, a pydantic model or a document."""
     if isinstance(item, (str, os.PathLike)):
-        return load(item), os.fspath(item)
+        return load(item, limits), os.fspath(item)
     if isinstance(item, Mapping):
         return parse(dict(item), IN_MEMORY), IN_MEMORY
     if hasattr(item, "model_dump"):  # an instance of a generated pydantic model
@@ -160,18 +161,36 @@ def extracted_tree(document: Any, source: str, settings=None) -> dict[str, Any]:
 class Loader:
     """How the items of a check become validated jump-state documents.
 
-    A path is read, a tree validated; a field document is extracted on the
-    fly with ``extraction`` (:class:`jumpcheck.extract.Settings`, None for
-    the defaults), and the jump document then carries the extraction record,
-    which the report shows.
+    A path is read within ``limits``, a tree validated; a field document is
+    extracted on the fly with ``extraction`` (:class:`jumpcheck.extract.Settings`,
+    None for the defaults), and the jump document then carries the extraction
+    record, which the report shows. With ``strict``, a jump document may not
+    bring uncertainty blocks of its own (they turn failures into inconclusive
+    verdicts); those of an extraction done here are jumpcheck's own.
     """
 
     extraction: Any = None
+    limits: Limits = DEFAULT
+    strict: bool = False
 
     def __call__(self, item: Any) -> tuple[Any, str]:
-        document, source = validated(item)
+        document, source = validated(item, self.limits)
         if is_fields(document):
             tree = extracted_tree(document, source, self.extraction)
             tree["extraction"]["on_the_fly"] = True
-            document = parse(tree, source)
+            return parse(tree, source), source
+        if self.strict:
+            _refuse_uncertainty(document, source)
         return document, source
+
+
+def _refuse_uncertainty(document: Any, source: str) -> None:
+    for label in ("jump", "plus", "minus"):
+        block = getattr(document, label, None)
+        if getattr(block, "uncertainty", None) is not None:
+            raise JumpcheckError(
+                "strict: a document may not bring its own uncertainties (they make failures "
+                "inconclusive); jumpcheck computes them when it extracts a field document",
+                source=source,
+                field=f"{label}.uncertainty",
+            )

@@ -20,6 +20,7 @@ import numpy as np
 from . import invariance
 from .bodies import Body, get
 from .bodies._base import Partial, components, release, rows, take
+from .errors import JumpcheckError
 from .kernels._jump import Jump, deviation, magnitude
 from .kernels.supplies import release_rate
 from .quantities import SupplyInfo
@@ -58,6 +59,8 @@ class Options:
     config_passive: bool | None = None
     #: "sampled": boost the fixed blocks and each block's worst mass samples (SPEC §4); "all"
     invariance: str = "sampled"
+    #: a document's tolerance block may only tighten (see also documents.Loader's strict)
+    strict: bool = False
 
 
 #: the invariance modes
@@ -310,6 +313,23 @@ def evaluate_case(
         return _evaluate_case(body, document, source=source, options=options, name=name)
 
 
+def _check_tolerance_ids(body: type[Body], document) -> None:
+    """A document's per-check tolerances must name checks that exist (a misspelt id would
+    otherwise be ignored silently)."""
+    from .quantities import suggest
+
+    if document.tolerance is None:
+        return
+    known = {c.id for c in body.checks} | {"galilean", "rotation"}
+    for check_id in document.tolerance.checks:
+        if check_id not in known:
+            raise JumpcheckError(
+                f"unknown check id {check_id!r}{suggest(check_id, known)} (a {body.name} has "
+                f"{', '.join(sorted(known))})",
+                field=f"tolerance.checks.{check_id}",
+            )
+
+
 def _supply_checks(body: type[Body]) -> dict[str, list[SupplyInfo]]:
     """Check id -> the body's supplies that it compares with their declarations, in table order."""
     out: dict[str, list[SupplyInfo]] = {}
@@ -355,11 +375,14 @@ def _boosted(start: int, m: int, ratios: list[np.ndarray]) -> np.ndarray:
 def _evaluate_case(
     body: type[Body], document, *, source: str, options: Options, name: str | None = None
 ) -> CaseReport:
+    _check_tolerance_ids(body, document)
     state = body.state(document)
     n = document.n_samples
-    tolerances = Tolerances(
-        (options.cli_tolerance, ToleranceLayer.from_model(document.tolerance), options.config_tolerance)
-    )
+    own = ToleranceLayer.from_model(document.tolerance)
+    if options.strict:
+        tolerances = Tolerances((options.cli_tolerance, options.config_tolerance), tightening=own)
+    else:
+        tolerances = Tolerances((options.cli_tolerance, own, options.config_tolerance))
     declared = _declared(body, document, options)
     agent, state = _agent(body, state, document, options)
     passive = bool(_first(options.passive, getattr(document.jump, "passive", None), options.config_passive))
@@ -388,8 +411,8 @@ def _evaluate_case(
         if s.name != "F_ext"
     }
     boosts = invariance.default_boosts(state, options.boosts, options.chunk_size)
-    galilean = invariance.Galilean(body, boosts, tolerances, agent)
-    rotation = invariance.Rotation(body, tolerances, agent=agent)
+    galilean = invariance.Galilean(body, boosts, tolerances, agent) if _wanted("galilean", options) else None
+    rotation = invariance.Rotation(body, tolerances, agent=agent) if _wanted("rotation", options) else None
     line: _LineIntegral | None = None
     propagation = Propagation.of(body, document)
 
@@ -432,11 +455,11 @@ def _evaluate_case(
             if info.id in _MASS_CHECKS:
                 mass_ratios.append(ratio)
 
-        if options.invariance == "all":
-            galilean.add(chunk, sup, m)
-        else:
-            galilean.add(chunk, sup, m, _boosted(start, m, mass_ratios))
-        rotation.add(chunk, sup, start, m)
+        if galilean is not None:
+            picked = None if options.invariance == "all" else _boosted(start, m, mass_ratios)
+            galilean.add(chunk, sup, m, picked)
+        if rotation is not None:
+            rotation.add(chunk, sup, start, m)
         for key, acc in stats.items():
             if key == "G":
                 G, defined = release_rate(sup["A"], ev.kinematics.speed)
@@ -484,8 +507,8 @@ def _evaluate_case(
         checks=verdicts,
         supplies=supplies,
         invariance={
-            "galilean": galilean.verdict(mass_failed),
-            "rotation": rotation.verdict(),
+            **({"galilean": galilean.verdict(mass_failed)} if galilean is not None else {}),
+            **({"rotation": rotation.verdict()} if rotation is not None else {}),
         },
         declared=declared_report,
         extraction=plain(getattr(document, "extraction", None)),

@@ -7,6 +7,12 @@ raised at the reader boundary with the file and the field it concerns.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+#: where an internal error should be reported
+ISSUES = "https://github.com/jumpcheck/jumpcheck/issues"
+
 
 class JumpcheckError(Exception):
     """Bad input: names the source file, the field path, the index in it, and what is wrong.
@@ -61,3 +67,24 @@ class JumpcheckError(Exception):
     def __str__(self) -> str:
         parts = [p for p in (self.source, self.location) if p]
         return ": ".join([*parts, self.message])
+
+
+def internal(err: BaseException, source: str | None = None) -> JumpcheckError:
+    """An unexpected exception as the one error type: a bug in jumpcheck, to be reported."""
+    text = " ".join(str(err).split())
+    if len(text) > 160:
+        text = text[:157] + "..."
+    where = f"{type(err).__name__}: {text}" if text else type(err).__name__
+    return JumpcheckError(f"internal error ({where}); please report it at {ISSUES}", source=source)
+
+
+@contextmanager
+def internal_errors(source: str | None = None) -> Iterator[None]:
+    """Let only JumpcheckError out: any other exception becomes an internal-error JumpcheckError
+    (MemoryError and RecursionError included; KeyboardInterrupt and SystemExit pass)."""
+    try:
+        yield
+    except JumpcheckError:
+        raise
+    except Exception as err:
+        raise internal(err, source) from err

@@ -227,6 +227,11 @@ class CaseReport:
     def exit_code(self) -> int:
         return self.status.exit_code
 
+    @property
+    def checked(self) -> bool:
+        """Whether anything was checked: an applicable check, or an invariance verdict."""
+        return bool(self.invariance) or any(c.applicable for c in self.checks)
+
     def _agent_of(self, supply: str) -> str | None:
         """The agent a supply depends on (A and G), else None."""
         return self.agent if supply in AGENT_SUPPLIES else None
@@ -282,8 +287,14 @@ class Report:
         return not self.errors and all(c.passed for c in self.cases)
 
     @property
+    def checked_nothing(self) -> bool:
+        """Cases were read but nothing was checked (every check skipped or not applicable): a
+        run that cannot fail is an input error (exit 2), not a pass."""
+        return bool(self.cases) and not any(c.checked for c in self.cases)
+
+    @property
     def exit_code(self) -> int:
-        codes = [c.exit_code for c in self.cases] + [EXIT_INPUT] * bool(self.errors)
+        codes = [c.exit_code for c in self.cases] + [EXIT_INPUT] * (bool(self.errors) or self.checked_nothing)
         return worst_exit(codes)
 
     def __add__(self, other: Report) -> Report:

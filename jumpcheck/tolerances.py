@@ -41,17 +41,23 @@ class ToleranceLayer:
 
 @dataclass(frozen=True)
 class Tolerances:
-    """Resolved settings: layers, highest precedence first."""
+    """Resolved settings: layers, highest precedence first; and a layer that may only tighten
+    what the others give (a document's own ``tolerance`` block under ``--strict``)."""
 
     layers: tuple[ToleranceLayer, ...] = ()
+    tightening: ToleranceLayer | None = None
 
     def then(self, lower: ToleranceLayer) -> Tolerances:
         """These settings with ``lower`` beneath them."""
-        return Tolerances((*self.layers, lower))
+        return Tolerances((*self.layers, lower), self.tightening)
 
     def for_check(self, check_id: str) -> tuple[float, float]:
         """``(rtol, atol)`` for ``check_id``."""
-        return (self._pick(check_id, 0, RTOL), self._pick(check_id, 1, ATOL))
+        rtol, atol = self._pick(check_id, 0, RTOL), self._pick(check_id, 1, ATOL)
+        if self.tightening is not None:
+            own = Tolerances((self.tightening,))
+            rtol, atol = min(rtol, own._pick(check_id, 0, rtol)), min(atol, own._pick(check_id, 1, atol))
+        return rtol, atol
 
     def _pick(self, check_id: str, which: int, default: float) -> float:
         for layer in self.layers:

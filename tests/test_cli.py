@@ -107,13 +107,17 @@ def test_bad_expect_is_a_usage_error(bad):
 def test_boost_skip_only_and_tolerances():
     path = str(SAMPLE_DIR / "string-bad-compatibility.json")
     result = invoke("validate", path, "--boost", "10,0,0", "--boost", "0,-5", "--only", "position",
-                    "--format", "json")
+                    "--only", "galilean", "--format", "json")
     assert result.exit_code == 0
     case = json.loads(result.stdout)["cases"][0]
     assert [c["id"] for c in case["checks"]] == ["position"]
+    assert list(case["invariance"]) == ["galilean"]  # --only and --skip name the invariance verdicts too
     assert case["invariance"]["galilean"]["boosts"][-2:] == [[10.0, 0.0, 0.0], [0.0, -5.0, 0.0]]
     assert invoke("validate", path, "--rtol", "0.1").exit_code == 0
     assert invoke("validate", path, "--skip", "nonsense").exit_code == 2
+    # a run that checks nothing cannot pass
+    nothing = invoke("validate", path, "--only", "position", "--skip", "position")
+    assert nothing.exit_code == 2 and "nothing was checked" in nothing.stderr
     assert invoke("validate", path, "--boost", "1,2,3,4").exit_code == 2
 
 

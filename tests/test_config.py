@@ -34,16 +34,40 @@ def _checks(*args):
     return {c["id"]: c for c in json.loads(result.stdout)["cases"][0]["checks"]}, result
 
 
-def test_pyproject_table_found_walking_up(project, monkeypatch):
+def test_pyproject_table_found_walking_up_to_the_project_root(project, monkeypatch):
     (project / "pyproject.toml").write_text("[project]\nname = 'x'\n[tool.jumpcheck]\nrtol = 0.1\n")
     deep = project / "sub" / "deeper"
     deep.mkdir(parents=True)
-    (project / "sub" / "pyproject.toml").write_text("[project]\nname = 'inner'\n")  # no table: passed over
     monkeypatch.chdir(deep)
     path = project / "data" / BAD
     assert config.find() == project / "pyproject.toml"
     assert invoke("validate", path).exit_code == 0
     assert invoke("validate", path, "--no-config").exit_code == 1
+    # a pyproject.toml marks a project root: one without a table there ends the search
+    (project / "sub" / "pyproject.toml").write_text("[project]\nname = 'inner'\n")
+    assert config.find() is None
+    assert invoke("validate", path).exit_code == 1
+
+
+def test_the_search_never_reads_a_world_writable_folder_or_above_home(tmp_path, monkeypatch):
+    """A jumpcheck.toml dropped in a shared folder (like /tmp) changes nothing."""
+    shared = tmp_path / "shared"
+    (shared / "work").mkdir(parents=True)
+    (shared / "jumpcheck.toml").write_text("rtol = 0.1\n")
+    shared.chmod(0o777)
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    (tmp_path / "home").mkdir()
+    monkeypatch.chdir(shared / "work")
+    assert config.find() is None
+    shared.chmod(0o755)
+    assert config.find() == shared / "jumpcheck.toml"
+    # above the home folder nothing is read either
+    home = tmp_path / "home"
+    (home / "project").mkdir()
+    monkeypatch.setenv("HOME", str(home / "project"))
+    (home / "jumpcheck.toml").write_text("rtol = 0.1\n")
+    monkeypatch.chdir(home / "project")
+    assert config.find() is None
 
 
 def test_jumpcheck_toml_wins_in_the_same_folder(project):

@@ -26,15 +26,15 @@ from .conftest import ROOT
 MAGIC = b"JDOC\n"
 
 
-def read(path: str, source: str):
+def read(path: str, source: str, limits):
     with open(path, "rb") as handle:
-        return loads(handle.read(), source)
+        return loads(handle.read(), source, limits)
 
 
-def loads(data: bytes, source: str):
+def loads(data: bytes, source: str, limits):
     if not data.startswith(MAGIC):
         raise JumpcheckError("not a jdoc file", source=source)
-    return json_container.loads(data[len(MAGIC) :], source)
+    return json_container.loads(data[len(MAGIC) :], source, limits)
 
 
 def dumps(tree) -> bytes:

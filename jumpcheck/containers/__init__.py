@@ -1,8 +1,9 @@
 """The registry of containers: the file formats that hold a document's tree.
 
 A container is a name, the suffixes and leading bytes ("magic") that identify
-it, and a module with ``read(path, source) -> tree``, ``loads(data, source)
--> tree`` (from bytes, for standard input) and ``dumps(tree) -> bytes``. The
+it, and a module with ``read(path, source, limits) -> tree``, ``loads(data,
+source, limits) -> tree`` (from bytes, for standard input) and
+``dumps(tree) -> bytes``; ``limits`` is a :class:`jumpcheck.limits.Limits`. The
 reader, the batch expansion (which files below a directory are documents),
 the writers and the pre-commit hook's file pattern all read this table, so a
 new container is one module and one line here. Containers whose library is an

@@ -1,20 +1,44 @@
-"""JSON documents: the tree is the JSON object itself (SPEC §6.1)."""
+"""JSON documents: the tree is the JSON object itself (SPEC §6.1).
+
+Hostile input meets limits before it costs anything (:class:`~jumpcheck.limits.Limits`):
+the file's size is checked before it is read; an object may not repeat a key
+(orjson would keep the last silently, so that a failing block followed by a
+good one passed); integers may not have thousands of digits; texts anywhere in
+the tree's objects are bounded in length and must be valid Unicode.
+"""
 
 from __future__ import annotations
 
 import json
+import os
+import re
 from typing import Any
 
 from ..errors import JumpcheckError
+from ..limits import DEFAULT, Limits, shown
+
+#: object braces, and strings (with a following ":" when they are keys); numbers are skipped
+_TOKENS = re.compile(rb'[{}]|"(?:[^"\\]|\\.)*"(\s*:)?')
 
 
-def read(path: str, source: str) -> dict[str, Any]:
+def read(path: str, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
     """Read and parse the JSON document at ``path``."""
     with open(path, "rb") as handle:
-        return loads(handle.read(), source)
+        size = os.fstat(handle.fileno()).st_size
+        _check_size(size, source, limits)
+        return loads(handle.read(limits.json_bytes + 1), source, limits)
 
 
-def loads(data: bytes, source: str) -> dict[str, Any]:
+def _check_size(size: int, source: str, limits: Limits) -> None:
+    if size > limits.json_bytes:
+        raise JumpcheckError(
+            f"a JSON document of {size} bytes, more than limits.json_bytes = {limits.json_bytes} "
+            "(write large records as NPZ, or raise the limit)",
+            source=source,
+        )
+
+
+def loads(data: bytes, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
     """Parse a JSON document; the top level must be an object.
 
     orjson parses first (fast); whatever it rejects is parsed again by the
@@ -23,31 +47,95 @@ def loads(data: bytes, source: str) -> dict[str, Any]:
     """
     import orjson
 
+    _check_size(len(data), source, limits)
     try:
         tree = orjson.loads(data)
     except orjson.JSONDecodeError:
-        tree = _loads_slowly(data, source)
+        tree = _loads_slowly(data, source, limits)
     if not isinstance(tree, dict):
         kind = {list: "an array", str: "a string"}.get(type(tree), type(tree).__name__)
         raise JumpcheckError(f"the top level must be a JSON object, not {kind}", source=source)
+    _check_keys(data, source)
+    _check_texts(tree, source, limits)
     return tree
 
 
-def _loads_slowly(data: bytes, source: str) -> Any:
+class _TooManyDigits(ValueError):
+    pass
+
+
+def _loads_slowly(data: bytes, source: str, limits: Limits) -> Any:
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as err:
         raise JumpcheckError(f"not UTF-8 text (byte {err.start})", source=source) from None
     if not text.strip():
         raise JumpcheckError("empty file", source=source)
+
+    def integer(digits: str) -> int:
+        if len(digits.lstrip("-")) > limits.integer_digits:
+            raise _TooManyDigits(len(digits.lstrip("-")))
+        return int(digits)
+
     try:
-        return json.loads(text)
+        return json.loads(text, parse_int=integer)
     except RecursionError:
         raise JumpcheckError("not valid JSON: nested too deeply", source=source) from None
+    except _TooManyDigits as err:
+        raise JumpcheckError(
+            f"an integer of {err.args[0]} digits, more than limits.integer_digits = {limits.integer_digits}",
+            source=source,
+        ) from None
     except json.JSONDecodeError as err:
         raise JumpcheckError(
             f"not valid JSON: {err.msg} at line {err.lineno} column {err.colno}", source=source
         ) from None
+    except ValueError as err:  # e.g. Python's own cap on the digits of an integer
+        raise JumpcheckError(f"not valid JSON: {err}", source=source) from None
+
+
+def _check_keys(data: bytes, source: str) -> None:
+    """No object repeats a key (scanned in the raw text: the parsed tree has lost them)."""
+    scopes: list[set[str]] = []
+    for match in _TOKENS.finditer(data):
+        token = match.group(0)
+        if token == b"{":
+            scopes.append(set())
+        elif token == b"}":
+            if scopes:
+                scopes.pop()
+        elif match.group(1) and scopes:
+            key = json.loads(token[: match.start(1) - match.start()])
+            if key in scopes[-1]:
+                raise JumpcheckError(f"the key {shown(key)} appears twice in one object", source=source)
+            scopes[-1].add(key)
+
+
+def _check_texts(tree: Any, source: str, limits: Limits, path: str = "") -> None:
+    """Texts in the tree's objects (keys and values): bounded, valid Unicode."""
+    items = tree.items() if isinstance(tree, dict) else enumerate(tree)
+    for key, value in items:
+        where = f"{path}.{key}".lstrip(".") if isinstance(tree, dict) else f"{path}[{key}]"
+        for text in (key, value):
+            if isinstance(text, str):
+                _check_text(text, source, where, limits)
+        nested = isinstance(value, list) and value and isinstance(value[0], (dict, str))
+        if isinstance(value, dict) or nested:
+            _check_texts(value, source, limits, where)
+
+
+def _check_text(text: str, source: str, where: str, limits: Limits) -> None:
+    if len(text) > limits.string_chars:
+        raise JumpcheckError(
+            f"a text of {len(text)} characters, more than limits.string_chars = {limits.string_chars}",
+            source=source,
+            field=where,
+        )
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        message = "not valid Unicode text (a lone surrogate)"
+        raise JumpcheckError(message, source=source, field=where) from None
 
 
 def dumps(tree: dict[str, Any]) -> bytes:

@@ -1,22 +1,34 @@
 """NPZ documents: the tree flattened with ``/`` into the members of a zip of ``.npy`` arrays
 (SPEC §6.1: ``plus/X``, ``jump/s0_dot``; ``body`` and ``kind`` as 0-d strings).
 
-Always read with ``allow_pickle=False``. Large stored members are
-memory-mapped (see MMAP_MIN_BYTES), so a record larger than memory is read as
-it is checked, chunk by chunk.
+Pickled (object) arrays are never read. Every member is checked before any of
+its data is: the zip entry (no encryption, a supported compression method, an
+inflated size within :class:`~jumpcheck.limits.Limits`), then its ``.npy``
+header, whose declared shape must account for exactly the bytes the member
+holds. Large stored members are memory-mapped (see MMAP_MIN_BYTES) once their
+CRC-32 is verified; the others are streamed and, when large, spilled to a
+memory-mapped temporary file (:mod:`._spill`): a record larger than memory is
+read as it is checked, chunk by chunk.
 """
 
 from __future__ import annotations
 
 import io
 import struct
+import tokenize
 import zipfile
+import zlib
 from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 
 from ..errors import JumpcheckError
+from ..limits import DEFAULT, Limits
+from ._spill import assemble
+
+#: the leading bytes of a bare .npy file
+NPY_MAGIC = b"\x93NUMPY"
 
 #: uncompressed NPZ members at least this large are memory-mapped, not read
 MMAP_MIN_BYTES = 1 << 20
@@ -53,44 +65,127 @@ def _header(stream) -> tuple[tuple[int, ...], bool, np.dtype]:
         return np.lib.format.read_array_header_1_0(stream)
     if version == (2, 0):
         return np.lib.format.read_array_header_2_0(stream)
-    raise ValueError(f"unsupported .npy format version {version}")
+    raise ValueError(f"unsupported .npy format version {version[0]}.{version[1]}")
 
 
-def _memory_map(handle, path: str, info: zipfile.ZipInfo) -> np.ndarray | None:
-    """A read-only memory map of a large stored ``.npy`` member (None if it cannot be)."""
-    if info.compress_type != zipfile.ZIP_STORED or info.file_size < MMAP_MIN_BYTES:
-        return None
+class _Bad(Exception):
+    """A member that cannot be read; the message says why."""
+
+
+#: zip compression methods the standard library inflates (stored, deflate, bzip2, lzma)
+_METHODS = {zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED, zipfile.ZIP_BZIP2, zipfile.ZIP_LZMA}
+#: zip flag bits: encrypted, "compressed patched data"
+_ENCRYPTED, _PATCHED = 0x1, 0x20
+#: what zipfile raises for an archive it cannot read
+_ARCHIVE_ERRORS = (
+    zipfile.BadZipFile, zlib.error, OSError, EOFError, ValueError, RuntimeError, NotImplementedError,
+)
+#: bytes per block when data is streamed (inflated, checksummed)
+_BLOCK_BYTES = 1 << 24
+
+
+def _check_entry(info: zipfile.ZipInfo, limits: Limits) -> None:
+    if info.flag_bits & _ENCRYPTED:
+        raise _Bad("the member is encrypted")
+    if info.flag_bits & _PATCHED:
+        raise _Bad("the member is compressed patched data (not supported)")
+    if info.compress_type not in _METHODS:
+        raise _Bad(f"compression method {info.compress_type} is not supported (use stored or deflated)")
+    if info.compress_type != zipfile.ZIP_STORED and info.file_size > limits.inflated_bytes:
+        raise _Bad(
+            f"inflates to {info.file_size} bytes, more than limits.inflated_bytes = {limits.inflated_bytes}"
+        )
+
+
+def _declared(shape, dtype: np.dtype, info: zipfile.ZipInfo, header_bytes: int) -> int:
+    """The data bytes the header declares, which must be what the member holds."""
+    if dtype.hasobject:
+        raise _Bad("object (pickled) arrays are not accepted")
+    if dtype.kind not in "biufcUSV":
+        raise _Bad(f"arrays of dtype {dtype} are not accepted")
+    count = 1
+    for extent in shape:
+        count *= int(extent)  # Python integers: a huge declared shape cannot overflow
+    nbytes = count * dtype.itemsize
+    held = info.file_size - header_bytes
+    if nbytes != held:
+        shown = "×".join(map(str, shape)) or "()"
+        raise _Bad(
+            f"its header declares shape {shown} of {dtype} ({nbytes} bytes), but it holds {held} bytes"
+        )
+    return nbytes
+
+
+def _data_offset(handle, info: zipfile.ZipInfo) -> int:
+    """Where a stored member's bytes begin in the file (after its local header)."""
     handle.seek(info.header_offset)
     local = handle.read(30)
     if len(local) < 30 or local[:4] != b"PK\x03\x04":
-        return None
+        raise _Bad("its local header is damaged")
     name_length, extra_length = struct.unpack("<HH", local[26:30])
-    handle.seek(info.header_offset + 30 + name_length + extra_length)
+    return info.header_offset + 30 + name_length + extra_length
+
+
+def _crc(handle, start: int, size: int) -> int:
+    """CRC-32 of ``size`` bytes of the file from ``start``, read a block at a time."""
+    handle.seek(start)
+    crc, left = 0, size
+    while left:
+        block = handle.read(min(left, _BLOCK_BYTES))
+        if not block:
+            raise _Bad("the file ends inside the member")
+        crc = zlib.crc32(block, crc)
+        left -= len(block)
+    return crc
+
+
+def _memory_map(handle, path: str, info: zipfile.ZipInfo) -> np.ndarray:
+    """A read-only memory map of a large stored member, its CRC checked first (streamed)."""
+    start = _data_offset(handle, info)
+    if _crc(handle, start, info.file_size) != info.CRC:
+        raise _Bad("the member's data does not match its CRC-32 (the file is damaged)")
+    handle.seek(start)
     shape, fortran, dtype = _header(handle)
-    if dtype.hasobject:
-        raise _Pickled
+    header_bytes = handle.tell() - start
+    _declared(shape, dtype, info, header_bytes)
     order = "F" if fortran else "C"
-    return np.memmap(path, dtype=dtype, mode="r", offset=handle.tell(), shape=shape, order=order)
+    return np.memmap(path, dtype=dtype, mode="r", offset=start + header_bytes, shape=shape, order=order)
 
 
-class _Pickled(Exception):
-    """A member holds Python objects (pickled data)."""
+def _blocks(stream, nbytes: int, itemsize: int) -> Iterator[bytes]:
+    left = nbytes
+    step = max(itemsize, _BLOCK_BYTES // itemsize * itemsize)
+    while left:
+        block = stream.read(min(left, step))
+        if not block:
+            raise _Bad(f"the data ends after {nbytes - left} of {nbytes} bytes")
+        left -= len(block)
+        yield block
 
 
-def _array(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> np.ndarray:
-    """A ``.npy`` member read into memory, its header checked before any data is read."""
+def _streamed(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> np.ndarray:
+    """A member read (and inflated) a block at a time: in memory when small, else spilled to a
+    memory-mapped temporary file (bounded memory for deflated and Fortran-order members)."""
     with archive.open(info) as stream:
         shape, fortran, dtype = _header(stream)
-        if dtype.hasobject:
-            raise _Pickled
-        count = int(np.prod(shape, dtype=np.int64)) if shape else 1
-        data = stream.read(count * dtype.itemsize)
-    if len(data) != count * dtype.itemsize:
-        raise ValueError(f"the data ends after {len(data)} of {count * dtype.itemsize} bytes")
-    return np.frombuffer(data, dtype=dtype).reshape(shape, order="F" if fortran else "C")
+        nbytes = _declared(shape, dtype, info, stream.tell())
+        raw = (np.frombuffer(b, dtype=np.uint8) for b in _blocks(stream, nbytes, dtype.itemsize))
+        data = assemble(raw, (nbytes,), np.uint8).view(dtype)
+        if stream.read(1):
+            raise _Bad("more data than its header declares")
+    if fortran:  # the bytes of an F-order array are its transpose in C order
+        return data.reshape(shape[::-1]).T
+    return data.reshape(shape)
 
 
-def _members(handle, path: str, source: str) -> Iterator[tuple[str, np.ndarray]]:
+def _member(handle, archive: zipfile.ZipFile, info: zipfile.ZipInfo, path: str, limits: Limits) -> np.ndarray:
+    _check_entry(info, limits)
+    if path and info.compress_type == zipfile.ZIP_STORED and info.file_size >= MMAP_MIN_BYTES:
+        return _memory_map(handle, path, info)
+    return _streamed(archive, info)
+
+
+def _members(handle, path: str, source: str, limits: Limits) -> Iterator[tuple[str, np.ndarray]]:
     with zipfile.ZipFile(handle) as archive:
         for info in archive.infolist():
             name = info.filename.removesuffix(".npy")
@@ -98,38 +193,51 @@ def _members(handle, path: str, source: str) -> Iterator[tuple[str, np.ndarray]]
             if not info.filename.endswith(".npy"):
                 raise JumpcheckError("not a .npy array member", source=source, field=field)
             try:
-                value = _memory_map(handle, path, info) if path else None
-                yield name, value if value is not None else _array(archive, info)
-            except _Pickled:
-                raise JumpcheckError(
-                    "object (pickled) arrays are not accepted", source=source, field=field
-                ) from None
-            except (ValueError, SyntaxError) as err:
-                raise JumpcheckError(f"unreadable array: {err}", source=source, field=field) from None
-            except (zipfile.BadZipFile, OSError, EOFError) as err:
-                raise JumpcheckError(f"corrupt member: {err}", source=source, field=field) from None
+                yield name, _member(handle, archive, info, path, limits)
+            except JumpcheckError:
+                raise
+            except _Bad as err:
+                raise JumpcheckError(str(err), source=source, field=field) from None
+            except (zipfile.BadZipFile, zlib.error, EOFError, OSError) as err:
+                raise JumpcheckError(f"corrupt member: {_reason(err)}", source=source, field=field) from None
+            except (RuntimeError, NotImplementedError) as err:  # what zipfile raises for what it cannot read
+                message = f"unreadable member: {_reason(err)}"
+                raise JumpcheckError(message, source=source, field=field) from None
+            except (ValueError, SyntaxError, TypeError, tokenize.TokenError) as err:  # a damaged .npy header
+                message = f"unreadable .npy header: {_reason(err)}"
+                raise JumpcheckError(message, source=source, field=field) from None
 
 
-def _tree(handle, path: str, source: str) -> dict[str, Any]:
+def _reason(err: Exception) -> str:
+    """An exception's message on one line, short (it may quote file contents)."""
+    text = " ".join(str(err).split()) or type(err).__name__
+    return text if len(text) <= 120 else text[:117] + "..."
+
+
+def _tree(handle, path: str, source: str, limits: Limits) -> dict[str, Any]:
+    head = handle.read(len(NPY_MAGIC))
+    handle.seek(0)
+    if head == NPY_MAGIC:
+        raise JumpcheckError("a single .npy array, not an NPZ archive of a document's fields", source=source)
     try:
-        members = {name: _npz_value(value) for name, value in _members(handle, path, source)}
+        members = {name: _npz_value(value) for name, value in _members(handle, path, source, limits)}
     except JumpcheckError:
         raise
-    except (zipfile.BadZipFile, OSError, EOFError, ValueError) as err:
-        raise JumpcheckError(f"not a readable NPZ file: {err}", source=source) from None
+    except _ARCHIVE_ERRORS as err:
+        raise JumpcheckError(f"not a readable NPZ file: {_reason(err)}", source=source) from None
     return _unflatten(members, source)
 
 
-def read(path: str, source: str) -> dict[str, Any]:
-    """Read the NPZ archive at ``path``; large stored members are memory-mapped, so a record
-    larger than memory is read as it is checked, chunk by chunk."""
+def read(path: str, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
+    """Read the NPZ archive at ``path``; large stored members are memory-mapped (after their
+    CRC is checked), others streamed, so a record larger than memory is read as it is checked."""
     with open(path, "rb") as handle:
-        return _tree(handle, path, source)
+        return _tree(handle, path, source, limits)
 
 
-def loads(data: bytes, source: str) -> dict[str, Any]:
+def loads(data: bytes, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
     """Read an NPZ archive held in memory (standard input)."""
-    return _tree(io.BytesIO(data), "", source)
+    return _tree(io.BytesIO(data), "", source, limits)
 
 
 def _flatten(tree: dict[str, Any], prefix: str = "") -> Iterator[tuple[str, np.ndarray]]:

@@ -16,6 +16,7 @@ matrix    ``(2,2)``/(n,2,2)   ``(n, 2, 2)`` (``sigma^ab``, ``a_ab``)
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 import numpy as np
@@ -70,13 +71,36 @@ def numbers(value: Any) -> np.ndarray:
     if isinstance(value, (bool, str, dict)) or value is None:
         what = "null" if value is None else type(value).__name__
         raise JumpcheckError(f"expected a number or an array of numbers, got {what}")
+    if isinstance(value, (list, tuple)) and not all(_numeric(t) for t in _leaf_types(value)):
+        # found before numpy sees the list: a long text in it would become a huge string array
+        raise _locate_non_number(value) or JumpcheckError("ragged array (rows of different lengths)")
     try:
-        arr = np.asarray(value)
+        arr = np.asarray(value, dtype=np.float64)
     except ValueError:
         raise JumpcheckError("ragged array (rows of different lengths)") from None
-    if arr.dtype.kind not in "fiu":
-        raise _locate_non_number(value) or JumpcheckError("ragged array (rows of different lengths)")
-    return np.asarray(arr, dtype=np.float64)
+    except (OverflowError, TypeError):
+        raise _locate_non_number(value) or JumpcheckError("a number too large for a float") from None
+    return arr
+
+
+def _numeric(kind: type) -> bool:
+    """Numbers as a parser gives them (int, float), numpy's, and arrays (their dtype is checked
+    on conversion); bool is not a number here."""
+    return kind is not bool and issubclass(kind, (int, float, np.number, np.ndarray)) and kind is not np.bool_
+
+
+def _leaf_types(value: list | tuple) -> set[type]:
+    """The types of the leaves of nested lists, gathered a level at a time at C speed (no
+    Python loop over the entries). Lists mixed with other values count as leaves too."""
+    depth = 0
+    while True:
+        level: Any = value
+        for _ in range(depth):
+            level = itertools.chain.from_iterable(level)
+        types = set(map(type, level))
+        if not (types and types <= {list, tuple}):
+            return types
+        depth += 1
 
 
 def first_non_finite(arr: np.ndarray) -> tuple[int, ...] | None:

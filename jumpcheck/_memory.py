@@ -30,16 +30,28 @@ def release(arr: np.ndarray, stop: int | None = None) -> None:
     """Drop the resident pages of ``arr``'s rows before ``stop`` (all rows if None).
 
     A no-op for arrays that are not views of a read-only memory map, and for
-    layouts where rows are not contiguous bytes.
+    layouts where rows are not contiguous bytes. A C-order array's first rows
+    are one range of bytes; in a Fortran-order one (an NPZ member written from
+    a transposed array) each column's first rows are a range of their own.
     """
     base = _mapping(arr)
-    if base is None or not arr.flags.c_contiguous or not hasattr(mmap, "MADV_DONTNEED"):
+    if base is None or not hasattr(mmap, "MADV_DONTNEED") or arr.shape[0] == 0:
         return
     mm = base._mmap
     start = np.frombuffer(mm, dtype=np.uint8).__array_interface__["data"][0]
     lo = arr.__array_interface__["data"][0] - start
-    rows = arr.shape[0] if stop is None else min(stop, arr.shape[0])
-    hi = lo + rows * (arr.nbytes // max(arr.shape[0], 1))
-    first, last = (lo // _PAGE) * _PAGE, (hi // _PAGE) * _PAGE
+    n = arr.shape[0]
+    rows = n if stop is None else min(stop, n)
+    if arr.flags.c_contiguous:
+        _drop(mm, lo, lo + rows * (arr.nbytes // n))
+    elif arr.flags.f_contiguous:
+        column = n * arr.itemsize
+        for c in range(arr.size // n):
+            _drop(mm, lo + c * column, lo + c * column + rows * arr.itemsize)
+
+
+def _drop(mm: mmap.mmap, lo: int, hi: int) -> None:
+    """madvise(DONTNEED) the whole pages inside the byte range [lo, hi) of a mapping."""
+    first, last = -(-lo // _PAGE) * _PAGE, (hi // _PAGE) * _PAGE
     if last > first:
         mm.madvise(mmap.MADV_DONTNEED, first, last - first)

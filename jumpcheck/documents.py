@@ -35,10 +35,30 @@ def _message(error: dict[str, Any], block) -> str:
     return error["msg"][0].lower() + error["msg"][1:]
 
 
+def _lean_order(block, error: dict[str, Any]) -> tuple:
+    """Where the lean validator would meet this error: in each block it rejects unknown keys
+    before it validates the fields, in their order; the first error of both is then the same."""
+    rank: list[int] = []
+    loc = list(error["loc"])
+    unknown = error["type"] == "extra_forbidden"
+    while loc and block is not None:
+        key = loc.pop(0)
+        if unknown and not loc:
+            rank.append(-1)
+            break
+        names = list(block.fields)
+        rank.append(names.index(key) if key in names else len(names))
+        f = block.fields.get(key)
+        block = f.block if f is not None else None
+        if f is not None and f.kind == "map" and loc:
+            loc.pop(0)
+    return tuple(rank)
+
+
 def from_validation_error(err, source: str | None, block) -> JumpcheckError:
     """A pydantic ValidationError of ``block``'s model as one JumpcheckError (the first
     problem, and a count)."""
-    errors = err.errors(include_url=False)
+    errors = sorted(err.errors(include_url=False), key=lambda e: _lean_order(block, e))
     first = errors[0]
     message = _message(first, block)
     if len(errors) > 1:
@@ -53,8 +73,13 @@ def _named(tree: dict[str, Any], key: str, choices) -> str:
     if value is None:
         raise JumpcheckError("required field is missing", field=key)
     if not isinstance(value, str) or value not in choices:
+        from .limits import shown
+        from .quantities import suggest
+
         names = ", ".join(repr(c) for c in choices)
-        raise JumpcheckError(f"unknown {key} {value!r} (expected one of {names})", field=key)
+        what = shown(value) if isinstance(value, str) else f"of type {type(value).__name__}"
+        hint = suggest(value, choices) if isinstance(value, str) and len(value) < 100 else ""
+        raise JumpcheckError(f"unknown {key} {what}{hint} (expected one of {names})", field=key)
     return value
 
 

@@ -1,13 +1,26 @@
 """The only module that writes files: trees in any container, reports as text.
 
-Every write is atomic: a temporary file in the target's folder, then a rename,
-so an interrupted run never leaves a partial file behind.
+A write to a regular file is atomic: a temporary file in the target's
+folder, then a rename, so an interrupted run never leaves a partial file
+behind. What the target is decides how:
+
+- a symbolic link is followed: its target is replaced, the link kept;
+- a device or a FIFO (``-o /dev/stdout``) is written directly, never replaced;
+- an existing file keeps its mode and (where permitted) its owner; one with
+  several hard links is rewritten in place after the temporary file is
+  complete, so that every link sees the new contents;
+- SIGTERM and SIGINT during a write remove the temporary file; after SIGKILL,
+  the next write to the same target removes what was left (the temporary
+  file's name carries its process id).
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
-import tempfile
+import signal
+import stat
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -15,29 +28,101 @@ from typing import IO, Any
 
 from .containers import CONTAINERS, by_suffix
 
+#: the marker in temporary files' names: ``.{name}.jumpcheck-{pid}.tmp``
+_TEMPORARY = ".jumpcheck-"
+
+
+def _temporary(target: Path) -> Path:
+    return target.with_name(f".{target.name}{_TEMPORARY}{os.getpid()}.tmp")
+
+
+def _remove_stale(target: Path) -> None:
+    """Remove temporary files of ``target`` left by processes that no longer exist."""
+    prefix = f".{target.name}{_TEMPORARY}"
+    with contextlib.suppress(OSError):
+        for entry in os.scandir(target.parent):
+            if not (entry.name.startswith(prefix) and entry.name.endswith(".tmp")):
+                continue
+            pid = entry.name[len(prefix) : -len(".tmp")]
+            if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
+                with contextlib.suppress(OSError):
+                    os.unlink(entry.path)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+@contextmanager
+def _interruptible() -> Iterator[None]:
+    """SIGTERM raises SystemExit while the block runs (so that cleanup runs); SIGINT already
+    raises KeyboardInterrupt. Only in the main thread, where signal handlers can be set."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def terminate(signum, frame):
+        raise SystemExit(128 + signum)
+
+    previous = signal.signal(signal.SIGTERM, terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
 
 @contextmanager
 def atomic_open(path: str | os.PathLike[str], *, text: bool = True) -> Iterator[IO[Any]]:
-    """A handle on a temporary file beside ``path``, renamed onto it when the block ends.
+    """A handle to write ``path`` through (see the module docstring): a temporary file beside the
+    target, put in its place when the block ends; a device or FIFO is written directly.
 
-    If the block raises (a renderer fails half-way, the disk fills up), the
-    temporary file is removed and ``path`` is left as it was. Text is UTF-8 and
-    written as given (no newline translation).
+    If the block raises (a renderer fails half-way, the disk fills up, SIGTERM),
+    the temporary file is removed and the target is left as it was. Text is
+    UTF-8 and written as given (no newline translation).
     """
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    mode = {"mode": "w", "encoding": "utf-8", "newline": ""} if text else {"mode": "wb"}
+    target = Path(os.path.realpath(path))
     try:
-        # mkstemp makes the file private (0600); give it the mode a plain open() would
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        mode = {"mode": "w", "encoding": "utf-8", "newline": ""} if text else {"mode": "wb"}
-        with os.fdopen(fd, **mode) as handle:
+        existing = os.stat(target)
+    except FileNotFoundError:
+        existing = None
+    if existing is not None and not stat.S_ISREG(existing.st_mode):
+        with open(target, **mode) as handle:  # a device, a FIFO: nothing to replace
             yield handle
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        return
+    _remove_stale(target)
+    tmp = _temporary(target)
+    with _interruptible():
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+            if existing is not None:
+                os.chmod(tmp, stat.S_IMODE(existing.st_mode))
+                with contextlib.suppress(OSError):  # only the owner's group, or root, may do this
+                    os.chown(tmp, existing.st_uid, existing.st_gid)
+            with os.fdopen(fd, **mode) as handle:
+                yield handle
+            if existing is not None and existing.st_nlink > 1:
+                _copy_into(tmp, target)
+                tmp.unlink()
+            else:
+                os.replace(tmp, target)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
+
+
+def _copy_into(source: Path, target: Path) -> None:
+    """Rewrite ``target`` in place with ``source``'s bytes (its hard links see them)."""
+    with open(source, "rb") as src, open(target, "r+b") as dst:
+        dst.truncate(0)
+        while block := src.read(1 << 20):
+            dst.write(block)
 
 
 def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:

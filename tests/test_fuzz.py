@@ -2,15 +2,21 @@
 
 from __future__ import annotations
 
+import collections
 import copy
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import jumpcheck
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact import SAMPLES
+
+from . import fuzzing
+
+fuzzing_trees = fuzzing.trees()
 
 # small documents of every body and kind (field samples are large: use two small ones)
 NAMES = [*sorted(n for n in SAMPLES if not n.startswith("fields-")), "fields-string-fold", "fields-elastica-peel"]
@@ -67,3 +73,63 @@ def test_corrupted_documents_never_crash(name, data):
         assert message and "\n" not in message
     else:
         assert report.exit_code in (0, 1, 3)
+
+
+# --- the seeded campaign over every kind of input (tests/fuzzing.py) ---------------------------
+CAMPAIGN = {"tree": 500, "json": 400, "npz-members": 300, "zip": 300}
+
+
+@pytest.mark.parametrize("generator", list(CAMPAIGN))
+def test_hostile_inputs_give_a_report_or_one_line(generator, tmp_path):
+    """No internal error and no crash: a report, or a one-line input error that never advises
+    unpickling."""
+    mutate, suffix = fuzzing.GENERATORS[generator]
+    rng = np.random.default_rng(2026)
+    seen = collections.Counter()
+    for _ in range(CAMPAIGN[generator]):
+        tree = fuzzing_trees[fuzzing.NAMES[int(rng.integers(len(fuzzing.NAMES)))]]
+        kind, message = fuzzing.outcome(mutate(tree, rng), suffix or "", tmp_path)
+        seen[kind] += 1
+        assert kind not in ("internal", "crash"), message
+        assert "\n" not in message and "allow_pickle" not in message
+    assert seen["input"] > 0 and seen["input"] < sum(seen.values())  # the corpus exercises both outcomes
+
+
+def test_a_corrupted_archive_that_reads_reads_the_original_arrays(tmp_path):
+    """Byte corruption of an NPZ is either refused or harmless (a field nobody reads): never
+    a different document that could pass."""
+    from jumpcheck.readers import read_tree
+
+    rng = np.random.default_rng(7)
+    readable = 0
+    for _ in range(150):
+        name = fuzzing.NAMES[int(rng.integers(len(fuzzing.NAMES)))]
+        (tmp_path / "c.npz").write_bytes(fuzzing.mutate_zip(fuzzing_trees[name], rng))
+        try:
+            got = read_tree(tmp_path / "c.npz")
+        except JumpcheckError:
+            continue
+        readable += 1
+        want, have = dict(fuzzing._flatten(fuzzing_trees[name])), dict(fuzzing._flatten(got))
+        assert want.keys() == have.keys()
+        for key, value in want.items():
+            np.testing.assert_array_equal(np.asarray(have[key]), np.asarray(value), err_msg=key)
+    assert readable > 10
+
+
+def test_the_two_validators_agree_on_the_corpus():
+    """The lean run-time validator and the generated pydantic models accept and reject the same
+    corrupted trees, at the same field."""
+    from jumpcheck.documents import parse, parse_with_pydantic
+
+    rng = np.random.default_rng(11)
+    for _ in range(400):
+        tree = fuzzing.mutate_tree(fuzzing_trees[fuzzing.NAMES[int(rng.integers(len(fuzzing.NAMES)))]], rng)
+        results = []
+        for validate in (parse, parse_with_pydantic):
+            try:
+                validate(tree, "f.json")
+                results.append("ok")
+            except JumpcheckError as err:
+                results.append(err.location)
+        assert results[0] == results[1], results

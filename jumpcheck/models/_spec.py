@@ -17,6 +17,7 @@ by both validators on their own objects, which have the same attributes.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable, Iterator
 from functools import cache
 from typing import Any
@@ -120,6 +121,8 @@ def _record_class(block: Block) -> type:
 def _kind_name(value: Any) -> str:
     if value is None:
         return "null"
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {'×'.join(map(str, value.shape)) or '()'}"
     return {dict: "an object", list: "an array", str: "a string", bool: "a boolean"}.get(
         type(value), type(value).__name__
     )
@@ -231,25 +234,61 @@ def _value(value: Any, f: Field, path: str) -> Any:
         return {k: validate(v, f.block, _join(path, k)) for k, v in value.items()}
     if f.kind == "named_vector":
         return _named_vector(value, f, path)
+    return _scalar(value, f, path)
+
+
+def _scalar(value: Any, f: Field, path: str) -> Any:
+    """A literal, bool, str or tolerance field: Python values only (an array, even one holding a
+    single value, is not a literal or a tolerance), so that the lean validator and the pydantic
+    models, which both call this, accept exactly the same values."""
+    value = _zero_d(value)
     if f.kind == "literal":
-        if value not in f.choices or isinstance(value, bool):
+        if isinstance(value, (bool, np.ndarray, list, dict)) or value not in f.choices:
             choices = " or ".join(repr(c) for c in f.choices)
-            raise JumpcheckError(f"must be {choices}, got {value!r}", field=path)
+            raise JumpcheckError(f"must be {choices}, got {_shown(value)}", field=path)
         return value
     if f.kind == "bool":
         if not isinstance(value, (bool, np.bool_)):
             raise JumpcheckError(f"expected true or false, got {_kind_name(value)}", field=path)
         return bool(value)
     if f.kind == "str":
+        from ..limits import DEFAULT
+
         if not isinstance(value, str):
             raise JumpcheckError(f"expected a string, got {_kind_name(value)}", field=path)
+        if len(value) > DEFAULT.string_chars:
+            raise JumpcheckError(f"a text of {len(value)} characters, too long", field=path)
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError:
+            raise JumpcheckError("not valid Unicode text (a lone surrogate)", field=path) from None
         return value
     if f.kind == "tol":
-        value = _zero_d(value)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
-            raise JumpcheckError(f"expected a number >= 0, got {value!r}", field=path)
-        return float(value)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise JumpcheckError(f"expected a number >= 0, got {_kind_name(value)}", field=path)
+        try:
+            number = float(value)
+        except OverflowError:
+            number = float("inf")
+        if not (math.isfinite(number) and number >= 0):
+            raise JumpcheckError(f"expected a finite number >= 0, got {_shown(value)}", field=path)
+        return number
     raise AssertionError(f.kind)
+
+
+def _shown(value: Any) -> str:
+    """A value as a message shows it: short, one line, no numpy reprs."""
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {'×'.join(map(str, value.shape)) or '()'}"
+    if isinstance(value, (list, dict)):
+        return _kind_name(value)
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, int) and len(str(abs(value))) > 20:
+        return f"an integer of {len(str(abs(value)))} digits"
+    from ..limits import shown
+
+    return shown(value) if isinstance(value, str) else repr(value)
 
 
 def validate(tree: Any, block: Block, path: str = "") -> Any:
@@ -349,10 +388,9 @@ def _pydantic_error(err: JumpcheckError) -> Exception:
 
 
 def _annotation(f: Field) -> Any:
-    from typing import Annotated, Literal
+    from typing import Annotated
 
-    from pydantic import Field as PydField
-    from pydantic import PlainValidator, StrictBool, StrictStr, WithJsonSchema
+    from pydantic import PlainValidator, WithJsonSchema
 
     if f.kind in ARRAY_KINDS:
 
@@ -392,16 +430,31 @@ def _annotation(f: Field) -> Any:
         schema = {"anyOf": [{"enum": list(f.choices)}, _array_schema(Field("vector"))]}
         return Annotated[Any, PlainValidator(check_named), WithJsonSchema(schema)]
     if f.kind == "literal":
-        return Literal[f.choices]
-    if f.kind == "bool":
-        return StrictBool
-    if f.kind == "str":
-        return StrictStr
-    if f.kind == "tol":
-        from pydantic import BeforeValidator
+        # a plain Literal: pydantic's discriminated unions need one (the body); the model's
+        # before-validator keeps booleans out, as the lean validator does (True == 1)
+        from typing import Literal
 
-        return Annotated[float, BeforeValidator(_zero_d), PydField(ge=0)]
+        return Literal[f.choices]
+    if f.kind in ("bool", "str", "tol"):
+
+        def check_scalar(value: Any, f: Field = f) -> Any:
+            try:
+                return _scalar(value, f, "")
+            except JumpcheckError as err:
+                raise _pydantic_error(err) from None
+
+        return Annotated[Any, PlainValidator(check_scalar), WithJsonSchema(_scalar_schema(f))]
     raise AssertionError(f.kind)
+
+
+def _scalar_schema(f: Field) -> dict[str, Any]:
+    if f.kind == "literal":
+        return {"enum": list(f.choices)} if len(f.choices) > 1 else {"const": f.choices[0]}
+    if f.kind == "bool":
+        return {"type": "boolean"}
+    if f.kind == "str":
+        return {"type": "string"}
+    return {"type": "number", "minimum": 0}
 
 
 @cache
@@ -418,6 +471,16 @@ def pydantic_model(block: Block) -> type:
         else:
             fields[name] = (annotation | None, PydField(f.default, description=f.doc or None))
     validators = {}
+    literals = [name for name, f in block.fields.items() if f.kind == "literal"]
+    if literals:
+
+        def _no_booleans(cls, data, names=tuple(literals)):
+            if isinstance(data, dict) and any(isinstance(data.get(n), (bool, np.bool_)) for n in names):
+                data = {k: ("(a boolean)" if k in names and isinstance(v, (bool, np.bool_)) else v)
+                        for k, v in data.items()}
+            return data
+
+        validators["no_booleans"] = model_validator(mode="before")(classmethod(_no_booleans))
     if block.finish is not None:
 
         def _finish(self, finish=block.finish):

@@ -2,9 +2,19 @@
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from ..report import CheckVerdict, InvarianceVerdict, Report, Status
+
+#: control characters (C0, DEL, C1): from a file, they could fake lines or colours in a terminal
+_CONTROL = re.compile("[\x00-\x1f\x7f-\x9f]")
+
+
+def safe(text: str) -> str:
+    """``text`` with control characters shown as escapes (``\\n``, ``\\x1b``), so that a name
+    or a message taken from a file prints as one line of plain text."""
+    return _CONTROL.sub(lambda m: repr(m.group(0))[1:-1], text)
 
 
 def num(x: Any) -> str:

@@ -114,13 +114,22 @@ def rows(report: Report, header: list[str]) -> Iterator[list[str]]:
     """One row per sample per case, in the header's column order."""
     for case in report.cases:
         values, present = _case_matrix(case, header)
-        label = [case.source, case.name, case.body, case.agent or ""]
+        label = [_cell(case.source), _cell(case.name), _cell(case.body), _cell(case.agent or "")]
         for start in range(0, case.n_samples, _CHUNK):
             block = values[start : start + _CHUNK].tolist()
             mask = present[start : start + _CHUNK].tolist()
             for i, (numbers, defined) in enumerate(zip(block, mask, strict=True)):
                 cells = [repr(v) if d else "" for v, d in zip(numbers, defined, strict=True)]
                 yield [*label, str(start + i), *cells]
+
+
+#: first characters that make a spreadsheet read a cell as a formula
+_FORMULA = ("=", "+", "-", "@", "\t", "\r")
+
+
+def _cell(text: str) -> str:
+    """A text cell as a spreadsheet must not run it: a leading formula character is quoted."""
+    return "'" + text if text.startswith(_FORMULA) else text
 
 
 class CsvRenderer(Renderer):

@@ -12,15 +12,17 @@ from typing import TextIO
 
 from ..report import Report, Status
 from ._base import Renderer, RenderOptions
-from ._common import check_message, invariance_message, summary
+from ._common import check_message, invariance_message, safe, summary
 
 #: sources that are not files in the repository (no ``file=`` property)
 _NOT_FILES = ("-", "<document>")
 
 
 def escape_data(text: str) -> str:
-    """A workflow command's message: ``%``, CR and LF are encoded."""
-    return text.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+    """A workflow command's message: ``%``, CR and LF are encoded, other control characters
+    shown as escapes (a message quoting a file cannot start a workflow command of its own)."""
+    text = text.replace("%", "%25").replace("\r", "%0D").replace("\n", "%0A")
+    return safe(text)
 
 
 def escape_property(text: str) -> str:

@@ -15,7 +15,7 @@ from typing import Any, TextIO
 from ..report import AGENT_SUPPLIES, CaseReport, Report, Status
 from ._base import Renderer, RenderOptions
 from ._common import num as _num
-from ._common import summary
+from ._common import safe, summary
 
 _STATUS_STYLE = {
     Status.PASS: "green",
@@ -134,7 +134,7 @@ def _supplies(case: CaseReport) -> _Table:
 def _draw_plain(blocks: list[Block], stream: TextIO) -> None:
     for block in blocks:
         if isinstance(block, _Table):
-            texts = [[h for h, _ in block.columns]] + [[t for t, _ in row] for row in block.rows]
+            texts = [[h for h, _ in block.columns]] + [[safe(t) for t, _ in row] for row in block.rows]
             widths = [max(len(r[i]) for r in texts) for i in range(len(block.columns))]
             for r in texts:
                 cells = [
@@ -143,7 +143,7 @@ def _draw_plain(blocks: list[Block], stream: TextIO) -> None:
                 ]
                 stream.write("  ".join(cells).rstrip() + "\n")
         else:
-            stream.write("".join(t for t, _ in block) + "\n")
+            stream.write("".join(safe(t) for t, _ in block) + "\n")
 
 
 def _draw_rich(blocks: list[Block], stream: TextIO) -> None:
@@ -158,10 +158,10 @@ def _draw_rich(blocks: list[Block], stream: TextIO) -> None:
             for header, justify in block.columns:
                 table.add_column(header, justify=justify)
             for row in block.rows:
-                table.add_row(*(Text(t, style=s) for t, s in row))
+                table.add_row(*(Text(safe(t), style=s) for t, s in row))
             console.print(table)
         else:
-            console.print(Text.assemble(*block) if block else "")
+            console.print(Text.assemble(*((safe(t), s) for t, s in block)) if block else "")
 
 
 def _uncertainty_note(c) -> str:

@@ -9,7 +9,7 @@ from typing import Any
 from .batch import check_batch
 from .bodies import all_check_ids, all_supplies
 from .documents import Loader
-from .engine import DEFAULT_CHUNK, INVARIANCE, Options, check_document
+from .engine import DEFAULT_CHUNK, INVARIANCE, OVER, Options, check_document
 from .errors import JumpcheckError, internal_errors
 from .limits import DEFAULT, Limits
 from .quantities import check_ids, declarable, parse_agent, parse_boosts, parse_declarations
@@ -51,6 +51,7 @@ def make_options(
     config_agent: Any = None,
     config_passive: bool | None = None,
     strict: bool = False,
+    over: str = "sample",
 ) -> Options:
     """Options from keyword arguments (as :func:`check` takes them).
 
@@ -87,6 +88,7 @@ def make_options(
         config_agent=parse_agent(config_agent) if config_agent is not None else None,
         config_passive=config_passive,
         strict=strict,
+        over=_choice(over, OVER, "over"),
     )
 
 
@@ -102,7 +104,8 @@ def check(document: Source, *, extraction: Any = None, limits: Limits = DEFAULT,
     Keyword arguments are those of :func:`make_options`: ``rtol``, ``atol``,
     ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0, "E": 0}),
     ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``, ``agent``,
-    ``passive``, ``invariance``, ``strict``; and ``extraction``
+    ``passive``, ``invariance``, ``strict``, ``over`` ("record": declared supplies
+    against record means); and ``extraction``
     (:class:`jumpcheck.extract.Settings`, for field documents) and ``limits``
     (:class:`jumpcheck.limits.Limits`). Bad input raises
     :class:`~jumpcheck.errors.JumpcheckError`, and nothing else does: an

@@ -199,6 +199,12 @@ def _check_options(command):
                 "or bring their own uncertainties.",
             ),
             click.option(
+                "--over",
+                type=click.Choice(["sample", "record"]),
+                help="Compare declared supplies at every sample (default) or with the record's "
+                "means, within their standard errors (noisy simulation output).",
+            ),
+            click.option(
                 "--invariance",
                 type=click.Choice(["sampled", "all"]),
                 help="Boost fixed blocks and each block's worst mass samples (sampled, the "
@@ -223,7 +229,7 @@ def _check_options(command):
     return command
 
 
-def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, strict, invariance, config,
+def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, strict, over, invariance, config,
                    no_config, **fits):
     from .commands import CheckRequest
 
@@ -235,7 +241,8 @@ def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, strict
         raise click.UsageError(str(err)) from None
     return CheckRequest(
         rtol=rtol, atol=atol, expect=expect, skip=skip, only=only, boosts=boost, agent=agent,
-        passive=passive or None, strict=strict, invariance=invariance, config=config, no_config=no_config,
+        passive=passive or None, strict=strict, over=over, invariance=invariance, config=config,
+        no_config=no_config,
         extraction=extraction,
     )
 

@@ -38,6 +38,8 @@ class CheckRequest:
     invariance: str | None = None
     #: documents may not loosen tolerances or bring uncertainties (None: the configuration's)
     strict: bool | None = None
+    #: "sample" or "record": what declared supplies are compared over (None: the configuration's)
+    over: str | None = None
     #: an explicit configuration file; otherwise one is looked for (unless no_config)
     config: str | None = None
     no_config: bool = False
@@ -118,6 +120,7 @@ def options(request: CheckRequest, config: Config, *, per_sample: bool) -> Optio
         config_agent=config.agent,
         config_passive=config.passive,
         strict=request.strict_in(config),
+        over=request.over or config.over or "sample",
     )
 
 

@@ -54,7 +54,7 @@ PYPROJECT = "pyproject.toml"
 JUMPCHECK_TOML = "jumpcheck.toml"
 _KEYS = (
     "rtol", "atol", "checks", "skip", "only", "format", "boosts", "expect", "agent", "passive", "invariance",
-    "strict", "limits",
+    "strict", "limits", "over",
 )
 _CHECK_KEYS = ("rtol", "atol")
 
@@ -91,6 +91,8 @@ class Config:
     strict: bool | None = None
     #: what input files may make jumpcheck do
     limits: Limits = DEFAULT
+    #: what declared supplies are compared over: "sample" or "record"
+    over: str | None = None
 
 
 def _label(path: Path) -> str:
@@ -253,6 +255,7 @@ def _validate(table: dict[str, Any], prefix: str, names: Names) -> Config:
         if "invariance" in table
         else None,
         strict=_boolean(table["strict"], prefix + "strict") if "strict" in table else None,
+        over=_one_of(table["over"], ("sample", "record"), prefix + "over") if "over" in table else None,
         limits=DEFAULT.with_values(_table(table["limits"], prefix + "limits"), field=prefix + "limits")
         if "limits" in table
         else DEFAULT,

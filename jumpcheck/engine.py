@@ -61,10 +61,13 @@ class Options:
     invariance: str = "sampled"
     #: a document's tolerance block may only tighten (see also documents.Loader's strict)
     strict: bool = False
+    #: "sample": a declared supply is compared at every sample; "record": its record mean is
+    over: str = "sample"
 
 
-#: the invariance modes
+#: the invariance modes, and what a declared supply is compared over
 INVARIANCE = ("sampled", "all")
+OVER = ("sample", "record")
 #: per fixed block, how many of the samples with the largest mass and metric residuals are boosted
 WORST_BOOSTED = 8
 #: the checks whose worst samples are boosted (only mass conservation breaks Galilean invariance)
@@ -168,11 +171,77 @@ def _block_sums(a: np.ndarray) -> np.ndarray:
     return np.concatenate(parts)
 
 
-class _StatAccumulator:
-    """Exact mean, min and max of one supply over its defined samples."""
+def batch_size(n: int) -> int:
+    """Samples per batch for the batch-means standard error of a record of ``n`` samples: the
+    power of two nearest below √n, at most one fixed block (chunks hold whole blocks, so no
+    batch is split between chunks and the statistics do not depend on the chunking)."""
+    return int(min(_BLOCK, 2 ** max(0, math.floor(math.log2(max(1.0, math.sqrt(n)))))))
 
-    def __init__(self, name: str, keep: bool, masked: bool = False):
-        self.name, self.masked = name, masked
+
+class _BatchMeans:
+    """The record mean of a quantity and its standard error from batch means.
+
+    Frames of a simulation are correlated (a wake, a slow drift), so the spread of single
+    frames overstates what the mean knows: the record is cut into consecutive batches, and the
+    scatter of the batch means gives the standard error. Per batch the sums of values, of
+    squares and the count are accumulated exactly; ``n_eff`` is the sample variance over the
+    squared standard error (the number of independent samples the record is worth).
+    """
+
+    def __init__(self, n: int):
+        self.size = batch_size(n)
+        self.batches = -(-n // self.size)
+        self.parts: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def add(self, start: int, value: np.ndarray, defined: np.ndarray | None) -> None:
+        m = value.shape[0]
+        index = (start + np.arange(m)) // self.size
+        first = int(index[0]) if m else 0
+        index -= first
+        weight = np.ones(m) if defined is None else np.broadcast_to(defined, (m,)).astype(float)
+        flat = value.reshape(m, -1)
+        length = int(index[-1]) + 1 if m else 0
+        columns = range(flat.shape[1])
+        sums = np.stack([np.bincount(index, flat[:, c] * weight, length) for c in columns], -1)
+        squares = np.stack([np.bincount(index, flat[:, c] ** 2 * weight, length) for c in columns], -1)
+        ids = np.arange(first, first + length)
+        self.parts.append((ids, np.bincount(index, weight, length), sums, squares))
+
+    def result(self, shape: tuple[int, ...]) -> tuple[Any, Any, Any, int]:
+        """(mean, standard error, n_eff, batches), component-wise; None where undefined."""
+        if not self.parts:
+            return None, None, None, 0
+        counts = np.zeros(self.batches)
+        sums = np.zeros((self.batches, self.parts[0][2].shape[1]))
+        squares = np.zeros_like(sums)
+        for ids, c, s, q in self.parts:  # each batch lies in one chunk: no sum is split
+            counts[ids] += c
+            sums[ids] += s
+            squares[ids] += q
+        used = counts > 0
+        B, total = int(used.sum()), float(math.fsum(counts.tolist()))
+        if B < 2 or total < 2:
+            return None, None, None, B
+        c, s, q = counts[used], sums[used], squares[used]
+        mean = np.array([math.fsum(col) for col in s.T.tolist()]) / total
+        spread = (s / c[:, None] - mean) ** 2 * (c**2)[:, None]
+        stderr = np.sqrt(np.array([math.fsum(col) for col in spread.T.tolist()]) * B / (B - 1)) / total
+        variance = (np.array([math.fsum(col) for col in q.T.tolist()]) - total * mean**2) / (total - 1)
+        n_eff = np.divide(variance, stderr**2, out=np.full_like(variance, np.inf), where=stderr > 0)
+        n_eff = np.minimum(n_eff, total)
+
+        def shaped(x):
+            return float(x[0]) if not shape else x.reshape(shape)
+
+        return shaped(mean), shaped(stderr), shaped(n_eff), B
+
+
+class _StatAccumulator:
+    """Exact mean, min and max of one supply over its defined samples (and, for records, the
+    standard error of the mean from batch means)."""
+
+    def __init__(self, name: str, keep: bool, masked: bool = False, record: _BatchMeans | None = None):
+        self.name, self.masked, self.record = name, masked, record
         self.sums: list[np.ndarray] = []
         self.count = 0
         self.lo: np.ndarray | None = None
@@ -189,8 +258,11 @@ class _StatAccumulator:
         n: int,
         defined: np.ndarray | None = None,
         delta: np.ndarray | None = None,
+        start: int = 0,
     ) -> None:
         value = np.broadcast_to(value, (n, *value.shape[1:]))
+        if self.record is not None:
+            self.record.add(start, value, defined)
         if self.values is not None:
             self.values.append(np.array(value))
         if delta is not None:
@@ -231,8 +303,12 @@ class _StatAccumulator:
             mean: Any = math.fsum(sums.tolist()) / self.count
         else:
             mean = np.array([math.fsum(col) for col in sums.T.tolist()]) / self.count
+        record = {}
+        if self.record is not None:
+            _, stderr, n_eff, batches = self.record.result(np.shape(mean))
+            record = {"stderr": stderr, "n_eff": n_eff, "batches": batches}
         return SupplyStats(
-            self.name, mean, self.lo, self.hi, self.count, values, mask, self.u_max, u_values
+            self.name, mean, self.lo, self.hi, self.count, values, mask, self.u_max, u_values, **record
         )
 
 
@@ -404,12 +480,17 @@ def _evaluate_case(
     na: dict[str, str] = {}
     #: checks that apply at some samples only (Partial), and whether any sample of the case had one
     applied: dict[str, bool] = {}
+    # a record (extracted frames, or --over record) also gets each mean's standard error
+    record = getattr(document, "extraction", None) is not None or options.over == "record"
     # F_ext follows from P's statistics; G is defined where the discontinuity moves
     stats = {
-        s.name: _StatAccumulator(s.name, keep, masked=s.name == "G")
+        s.name: _StatAccumulator(s.name, keep, s.name == "G", _BatchMeans(n) if record else None)
         for s in body.supplies
         if s.name != "F_ext"
     }
+    #: --over record: each declared supply's deviation and its scale, as record means
+    over_record = options.over == "record"
+    deviations = {s.name: (_BatchMeans(n), _BatchMeans(n)) for s in compared} if over_record else {}
     boosts = invariance.default_boosts(state, options.boosts, options.chunk_size)
     galilean = invariance.Galilean(body, boosts, tolerances, agent) if _wanted("galilean", options) else None
     rotation = invariance.Rotation(body, tolerances, agent=agent) if _wanted("rotation", options) else None
@@ -431,6 +512,10 @@ def _evaluate_case(
                 q = sup[q_name]
                 du = [unc.radius(q_name, q.value)] if unc else None
                 acc.add(start, [deviation(q.value, target, q.scale)], m, du)
+            if s.name in deviations:
+                d = deviation(sup[s.name].value, target, sup[s.name].scale)
+                deviations[s.name][0].add(start, np.broadcast_to(d.value, (m, *np.shape(d.value)[1:])), None)
+                deviations[s.name][1].add(start, np.broadcast_to(d.scale, (m,)), None)
         mass_ratios = []
         for info in infos:
             if info.id in supply_checks:
@@ -463,10 +548,10 @@ def _evaluate_case(
         for key, acc in stats.items():
             if key == "G":
                 G, defined = release_rate(sup["A"], ev.kinematics.speed)
-                acc.add(G, m, defined, unc.supply("G", G) if unc else None)
+                acc.add(G, m, defined, unc.supply("G", G) if unc else None, start)
             else:
                 q = sup[key]
-                acc.add(q.value, m, delta=unc.supply(key, q.value) if unc else None)
+                acc.add(q.value, m, delta=unc.supply(key, q.value) if unc else None, start=start)
         element = body.line_element(chunk)
         if element is not None:
             line = line or _LineIntegral()
@@ -486,6 +571,8 @@ def _evaluate_case(
             verdicts.append(_not_applicable(info, accs[info.id], reason))
         elif info.id not in supply_checks:
             verdicts.append(accs[info.id].verdict(info))
+        elif options.over == "record" and any(s.name in deviations for s in supply_checks[info.id]):
+            verdicts.append(_record_verdict(info, supply_checks[info.id], deviations, accs[info.id]))
         else:
             verdicts.append(
                 _supply_verdict(info, supply_checks[info.id], declared, against, alternatives,
@@ -515,6 +602,37 @@ def _evaluate_case(
         coordinate=_coordinate(document),
         totals=line.totals() if line is not None else None,
         agent=agent,
+    )
+
+
+def _record_verdict(info, rows_, deviations, acc: _CheckAccumulator) -> CheckVerdict:
+    """``--over record``: a declared supply against the record mean of its inferred value.
+
+    It passes when the mean deviation is within the tolerance (with the mean scale), is
+    inconclusive when only the band of COVERAGE standard errors covers it, and fails otherwise.
+    """
+    status, worst, reasons = Status.PASS, (0.0, 0.0, 0.0), []
+    for s in rows_:
+        if s.name not in deviations:
+            continue
+        values, scales = deviations[s.name]
+        mean, stderr, _, batches = values.result((3,) if s.kind == "vector" else ())
+        scale, *_ = scales.result(())
+        if mean is None:
+            return _not_applicable(info, acc, f"the record has too few samples for a mean of {s.name}")
+        off, band = float(np.linalg.norm(mean)), COVERAGE * float(np.linalg.norm(stderr))
+        bound = acc.atol + acc.rtol * float(scale)
+        if off > bound:
+            status = Status.INCONCLUSIVE if off <= band and status != Status.FAIL else Status.FAIL
+        worst = max(worst, (off, off / scale if scale else 0.0, stderr), key=lambda w: w[0])
+        reasons.append(
+            f"over the record: mean {s.name} off its declaration by {off:.3g} "
+            f"± {float(np.linalg.norm(stderr)):.3g} (standard error, {batches} batches)"
+        )
+    return CheckVerdict(
+        info.id, info.equation, status, acc.rtol, acc.atol, max_residual=worst[0],
+        max_scaled_residual=worst[1], reason="; ".join(reasons),
+        max_uncertainty=float(np.linalg.norm(worst[2])),
     )
 
 
@@ -578,6 +696,9 @@ def _negated(name: str, s: SupplyStats) -> SupplyStats:
         neg,
         uncertainty=s.uncertainty,
         uncertainty_values=s.uncertainty_values,
+        stderr=s.stderr,
+        n_eff=s.n_eff,
+        batches=s.batches,
     )
 
 

@@ -135,6 +135,11 @@ class SupplyStats:
     uncertainty: Any = None
     #: per-sample uncertainties (extracted data, with per_sample)
     uncertainty_values: np.ndarray | None = None
+    #: records (extracted data): the standard error of the mean from batch means, the number of
+    #: independent samples the record is worth, and the number of batches
+    stderr: Any = None
+    n_eff: Any = None
+    batches: int | None = None
 
     def to_dict(self, per_sample: bool = False, agent: str | None = None) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -148,6 +153,10 @@ class SupplyStats:
             out["n_defined"] = self.n_defined
         if self.uncertainty is not None:
             out["uncertainty"] = plain(self.uncertainty)
+        if self.batches is not None:
+            out["stderr"] = plain(self.stderr)
+            out["n_eff"] = plain(self.n_eff)
+            out["batches"] = self.batches
         if per_sample and self.values is not None:
             values = self.values.tolist()
             if self.defined is not None:

@@ -117,17 +117,28 @@ def _case(case: CaseReport, quiet: bool) -> list[Block]:
 
 
 def _supplies(case: CaseReport) -> _Table:
-    table = _Table([("supply", "left"), ("mean", "right"), ("min", "right"), ("max", "right")])
+    """Mean (± its standard error, for records), min and max of each supply, and the largest
+    per-frame uncertainty δ of extracted data, in a column of its own (it is not the mean's)."""
+    record = any(s.batches is not None for s in case.supplies.values())
+    extracted = any(s.uncertainty is not None for s in case.supplies.values())
+    columns = [("supply", "left"), ("mean ± standard error" if record else "mean", "right"),
+               ("min", "right"), ("max", "right")]
+    if extracted:
+        columns.append(("δ per frame (max)", "right"))
+    table = _Table(columns)
     for name, s in case.supplies.items():
         if name in AGENT_SUPPLIES and case.agent is not None:
             name = f"{name} (agent {case.agent})"
         if s.n_defined == 0:
-            table.rows.append([(name, ""), ("undefined (zero speed)", ""), ("", ""), ("", "")])
+            table.rows.append([(name, ""), ("undefined (zero speed)", ""), *[("", "")] * (len(columns) - 2)])
             continue
         mean = _num(s.mean)
-        if s.uncertainty is not None:
-            mean += f" ± {_num(s.uncertainty)}"
-        table.rows.append([(name, ""), (mean, ""), (_num(s.min), ""), (_num(s.max), "")])
+        if s.stderr is not None:
+            mean += f" ± {_num(s.stderr)}"
+        row = [(name, ""), (mean, ""), (_num(s.min), ""), (_num(s.max), "")]
+        if extracted:
+            row.append((_num(s.uncertainty) if s.uncertainty is not None else "", "dim"))
+        table.rows.append(row)
     return table
 
 

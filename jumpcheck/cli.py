@@ -268,7 +268,12 @@ def _parse_agent(ctx, param, value: str | None):
 )
 @click.option("-o", "--output", type=click.Path(dir_okay=False),
               help="Write the report to this file (atomically).")
-@click.option("--per-sample", is_flag=True, help="Include per-sample values in the report.")
+@click.option("--per-sample", is_flag=True,
+              help="JSON, JSON Lines: per-sample values of every check and supply (CSV always has "
+              "them); text: the worst samples of each check that did not pass.")
+@click.option("--inconclusive", "inconclusive", type=click.Choice(["pass", "fail", "warn"]),
+              help="What an inconclusive verdict (exit 3 by default) makes of the exit code: pass "
+              "(0), fail (1), or warn (0, and a line on stderr).")
 @click.option("-j", "--jobs", type=click.IntRange(min=0), default=1, show_default=True,
               help="Worker processes (0: one per CPU).")
 @click.option("-q", "--quiet", is_flag=True,
@@ -278,7 +283,7 @@ def _parse_agent(ctx, param, value: str | None):
               help="Colour the text report (auto: on a terminal, unless NO_COLOR).")
 @_check_options
 @_extraction_options
-def validate(paths, fmt, output, per_sample, jobs, quiet, color, **checks):
+def validate(paths, fmt, output, per_sample, inconclusive, jobs, quiet, color, **checks):
     """Check the jump conditions of each PATH (JSON or NPZ; '-' reads standard input)."""
     from .commands import ValidateRequest, execute_validate
 
@@ -291,6 +296,7 @@ def validate(paths, fmt, output, per_sample, jobs, quiet, color, **checks):
         jobs=jobs,
         quiet=quiet,
         color=color,
+        inconclusive=inconclusive,
     )
     sys.exit(execute_validate(request, sys.stdout, sys.stderr))
 

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, TextIO
 
 from .config import Config, Names, find, load
 from .errors import JumpcheckError
-from .report import EXIT_INPUT, EXIT_OK, InputError
+from .report import EXIT_FAIL, EXIT_INCONCLUSIVE, EXIT_INPUT, EXIT_OK, InputError
 
 if TYPE_CHECKING:
     from .engine import Options
@@ -68,6 +68,8 @@ class ValidateRequest:
     jobs: int = 1
     quiet: bool = False
     color: str = "auto"
+    #: what an inconclusive verdict makes of the exit code: None (3), pass, fail or warn
+    inconclusive: str | None = None
 
 
 @dataclass(frozen=True)
@@ -179,9 +181,10 @@ def execute_validate(
         color=use_color(request.color, stdout, to_file=request.output is not None, env=env),
         quiet=request.quiet,
     )
+    code = _with_inconclusive(report.exit_code, request.inconclusive or config.inconclusive, stderr)
     if request.output is None:
         renderer.write(report, stdout, render_options)
-        return report.exit_code
+        return code
     from .writers import atomic_open
 
     try:
@@ -190,7 +193,16 @@ def execute_validate(
     except OSError as err:
         stderr.write(f"{request.output}: cannot write: {err.strerror or err}\n")
         return EXIT_INPUT
-    return report.exit_code
+    return code
+
+
+def _with_inconclusive(code: int, mode: str | None, stderr: TextIO) -> int:
+    """The exit code with inconclusive verdicts counted as ``mode`` says (exit 3 when None)."""
+    if code != EXIT_INCONCLUSIVE or mode is None:
+        return code
+    if mode == "warn":
+        stderr.write("jumpcheck: warning: some checks were inconclusive (see the report)\n")
+    return EXIT_FAIL if mode == "fail" else EXIT_OK
 
 
 def execute_plot(request: PlotRequest, stderr: TextIO) -> int:

@@ -54,7 +54,7 @@ PYPROJECT = "pyproject.toml"
 JUMPCHECK_TOML = "jumpcheck.toml"
 _KEYS = (
     "rtol", "atol", "checks", "skip", "only", "format", "boosts", "expect", "agent", "passive", "invariance",
-    "strict", "limits", "over",
+    "strict", "limits", "over", "inconclusive",
 )
 _CHECK_KEYS = ("rtol", "atol")
 
@@ -93,6 +93,8 @@ class Config:
     limits: Limits = DEFAULT
     #: what declared supplies are compared over: "sample" or "record"
     over: str | None = None
+    #: what an inconclusive verdict makes of the exit code: "pass", "fail" or "warn" (None: 3)
+    inconclusive: str | None = None
 
 
 def _label(path: Path) -> str:
@@ -256,6 +258,9 @@ def _validate(table: dict[str, Any], prefix: str, names: Names) -> Config:
         else None,
         strict=_boolean(table["strict"], prefix + "strict") if "strict" in table else None,
         over=_one_of(table["over"], ("sample", "record"), prefix + "over") if "over" in table else None,
+        inconclusive=_one_of(table["inconclusive"], ("pass", "fail", "warn"), prefix + "inconclusive")
+        if "inconclusive" in table
+        else None,
         limits=DEFAULT.with_values(_table(table["limits"], prefix + "limits"), field=prefix + "limits")
         if "limits" in table
         else DEFAULT,

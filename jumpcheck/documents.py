@@ -11,6 +11,7 @@ import numpy as np
 
 from .errors import JumpcheckError
 from .limits import DEFAULT, Limits
+from .models._spec import missing_message
 from .models.fields import is_fields
 
 KINDS = ("jump", "fields")
@@ -26,7 +27,9 @@ def _field(loc: tuple[Any, ...]) -> str:
 def _message(error: dict[str, Any], block) -> str:
     kind = error["type"]
     if kind == "missing":
-        return "required field is missing"
+        parent = block.at(tuple(error["loc"][:-1]))
+        f = parent.fields.get(error["loc"][-1]) if parent is not None else None
+        return missing_message(f) if f is not None else "required field is missing"
     if kind == "extra_forbidden":
         parent = block.at(tuple(error["loc"][:-1]))
         return parent.unknown(error["loc"][-1]) if parent is not None else "unknown field"

@@ -562,7 +562,7 @@ def _evaluate_case(
         if not any_sample:
             na[check_id] = na[f"{check_id}:reason"]
     verdicts: list[CheckVerdict] = []
-    declared_report: dict[str, Any] | None = {} if declared else None
+    declared_report: dict[str, Any] = {}
     for info in infos:
         if info.id in na:
             verdicts.append(_not_applicable(info, accs[info.id], na[info.id]))
@@ -578,8 +578,7 @@ def _evaluate_case(
                 _supply_verdict(info, supply_checks[info.id], declared, against, alternatives,
                                 accs[info.id], declared_report)
             )
-    if declared_report is not None:
-        declared_report["supplies"] = sorted(declared)
+    declared_report["supplies"] = sorted(declared)
 
     mass_failed = any(v.id == "mass" and v.status == Status.FAIL for v in verdicts)
     supplies = {k: a.stats() for k, a in stats.items()}

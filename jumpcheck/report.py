@@ -68,6 +68,25 @@ def plain(value: Any) -> Any:
     return value
 
 
+def worst_at(sample: int | None, coordinate: tuple[str, np.ndarray] | None) -> dict[str, float] | None:
+    """``{"t": 0.35}``: the coordinate (time, or l along a sheet's line) of a sample, if known."""
+    if sample is None or coordinate is None:
+        return None
+    name, values = coordinate
+    values = np.asarray(values)
+    if values.ndim != 1 or not values.size:
+        return None
+    return {name: float(values[min(sample, values.size - 1)])}
+
+
+def _rendered(report: Report, fmt: str) -> str:
+    """``report`` in a format of the render registry (looked up by name at call time: the
+    renderers build on this module)."""
+    import importlib
+
+    return importlib.import_module("jumpcheck.render").get(fmt).render(report)
+
+
 @dataclass(frozen=True)
 class CheckVerdict:
     """One check of one case."""
@@ -97,7 +116,9 @@ class CheckVerdict:
     def applicable(self) -> bool:
         return self.status != Status.NA
 
-    def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
+    def to_dict(
+        self, per_sample: bool = False, coordinate: tuple[str, np.ndarray] | None = None
+    ) -> dict[str, Any]:
         out: dict[str, Any] = {
             "id": self.id,
             "equation": self.equation,
@@ -110,6 +131,9 @@ class CheckVerdict:
             "rtol": self.rtol,
             "atol": self.atol,
         }
+        where = worst_at(self.worst_sample, coordinate) if self.applicable else None
+        if where is not None:
+            out["worst_at"] = where
         if self.reason is not None:
             out["reason"] = self.reason
         if self.max_uncertainty is not None:
@@ -245,6 +269,13 @@ class CaseReport:
         """The agent a supply depends on (A and G), else None."""
         return self.agent if supply in AGENT_SUPPLIES else None
 
+    def __str__(self) -> str:
+        """This case as the text report shows it."""
+        return _rendered(Report([self]), "text")
+
+    def _repr_html_(self) -> str:
+        return _rendered(Report([self]), "html")
+
     def check(self, check_id: str) -> CheckVerdict:
         """The verdict of ``check_id`` (KeyError if it was not run)."""
         for c in self.checks:
@@ -260,12 +291,11 @@ class CaseReport:
             "n_samples": self.n_samples,
             "passed": self.passed,
             "status": self.status.value,
-            "checks": [c.to_dict(per_sample) for c in self.checks],
+            "checks": [c.to_dict(per_sample, self.coordinate) for c in self.checks],
             "supplies": {k: v.to_dict(per_sample, self._agent_of(k)) for k, v in self.supplies.items()},
             "invariance": {k: v.to_dict() for k, v in self.invariance.items()},
         }
-        if self.declared is not None:
-            out["declared"] = self.declared
+        out["declared"] = self.declared if self.declared is not None else {"supplies": []}
         if self.extraction is not None:
             out["extraction"] = self.extraction
         if self.totals is not None:
@@ -308,6 +338,14 @@ class Report:
 
     def __add__(self, other: Report) -> Report:
         return Report(self.cases + other.cases, self.errors + other.errors)
+
+    def __str__(self) -> str:
+        """The text report, as ``jumpcheck validate`` prints it."""
+        return _rendered(self, "text")
+
+    def _repr_html_(self) -> str:
+        """The report as a notebook shows it."""
+        return _rendered(self, "html")
 
     def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
         return {

@@ -175,7 +175,7 @@ def test_expect_from_configuration_is_below_the_files_supplies(project):
         ("[tool.jumpcheck.checks]\nmomentum = 1e-6\n", "pyproject.toml: tool.jumpcheck.checks.momentum: expected a table, got float"),
         ("[tool.jumpcheck]\nskip = 'mass'\n", "pyproject.toml: tool.jumpcheck.skip: expected an array of check ids, got a string"),
         ("[tool.jumpcheck]\nonly = ['mass', 'mas']\n", "pyproject.toml: tool.jumpcheck.only[1]: unknown check id 'mas' (did you mean 'mass'?)"),
-        ("[tool.jumpcheck]\nformat = 'xml'\n", "pyproject.toml: tool.jumpcheck.format: unknown format 'xml' (one of text, json, jsonl, csv, junit, github)"),
+        ("[tool.jumpcheck]\nformat = 'xml'\n", "pyproject.toml: tool.jumpcheck.format: unknown format 'xml' (one of text, json, jsonl, csv, junit, github, html)"),
         ("[tool.jumpcheck]\nboosts = [1, 2, 3]\n", "pyproject.toml: tool.jumpcheck.boosts[0]: expected [cx, cy, cz] (2 or 3 numbers)"),
         ("[tool.jumpcheck]\nboosts = [[1, 'x', 3]]\n", "pyproject.toml: tool.jumpcheck.boosts[0][1]: expected a number, got a string"),
         ("[tool.jumpcheck.expect]\nQ = 0\n", "pyproject.toml: tool.jumpcheck.expect.Q: unknown supply (expected P, E, W or R)"),

@@ -73,7 +73,7 @@ def test_undeclared_supplies_do_not_fail():
     assert case.check("momentum").status == "n/a"
     assert "no P declared" in case.check("momentum").reason
     assert case.passed
-    assert case.declared is None
+    assert case.declared == {"supplies": []} and case.to_dict()["declared"] == {"supplies": []}
     failing = jumpcheck.check(tree, expect={"P": 0, "E": 0}).cases[0]
     assert failing.check("momentum").status == "fail"
     assert failing.check("energy").status == "fail"

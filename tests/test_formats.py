@@ -51,7 +51,7 @@ def test_registry_is_what_format_offers():
     result = invoke("validate", "--help")
     choices = re.search(r"--format \[([^\]]+)\]", result.output).group(1).split("|")
     assert choices == list(render.RENDERERS)
-    assert choices == ["text", "json", "jsonl", "csv", "junit", "github"]
+    assert choices == ["text", "json", "jsonl", "csv", "junit", "github", "html"]
 
 
 def test_jsonl_lines_are_the_json_reports_cases_then_errors(batch):

@@ -57,7 +57,7 @@ def supplies_block(body: str, supplies: Iterable[SupplyInfo]) -> Block:
     return Block(
         f"{body.capitalize()}Supplies",
         "Declared concentrated supplies; the supply checks compare against them.",
-        {s.name: array(s.kind, f"{s.doc}") for s in declarable},
+        {s.name: array(s.kind, s.doc, every_component=True) for s in declarable},
         hint=f"a {body} declares {listed}",
     )
 

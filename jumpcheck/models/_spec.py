@@ -46,11 +46,15 @@ class Field:
     block: Block | None = None
     #: for kind "grid": the number of axes (a 3-axis grid holds vectors: last axis 2 or 3)
     ndim: int = 0
+    #: for vectors: a single number stands for every component (a declared ``P: 0``)
+    every_component: bool = False
 
 
-def array(kind: str, doc: str, *, required: bool = False, sign: str | None = None) -> Field:
+def array(
+    kind: str, doc: str, *, required: bool = False, sign: str | None = None, every_component: bool = False
+) -> Field:
     assert kind in ARRAY_KINDS, kind
-    return Field(kind, doc, required, sign=sign)
+    return Field(kind, doc, required, sign=sign, every_component=every_component and kind == "vector")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -133,6 +137,9 @@ def _join(path: str, key: str) -> str:
 
 
 def _array(value: Any, f: Field, path: str) -> np.ndarray:
+    if f.every_component and isinstance(value, (int, float, np.ndarray)) and np.ndim(value) == 0:
+        if not isinstance(value, bool):
+            value = np.full(3, float(value))
     try:
         arr = coerce(value, f.kind)
     except JumpcheckError as err:
@@ -303,13 +310,20 @@ def validate(tree: Any, block: Block, path: str = "") -> Any:
         if name in tree and tree[name] is not None:
             values[name] = _value(tree[name], f, _join(path, name))
         elif f.required:
-            raise JumpcheckError("required field is missing", field=_join(path, name))
+            raise JumpcheckError(missing_message(f), field=_join(path, name))
         else:
             values[name] = f.default
     record = block.record(**values)
     if block.finish is not None:
         block.finish(record)
     return record
+
+
+def missing_message(f: Field) -> str:
+    """The message for a missing required field; a missing block says what it holds."""
+    if f.kind == "block" and f.block is not None:
+        return f"required field is missing (an object with {', '.join(f.block.fields)})"
+    return "required field is missing"
 
 
 def walk(obj: Any, block: Block, prefix: str = "") -> Iterator[tuple[str, np.ndarray]]:
@@ -377,7 +391,7 @@ def _array_schema(f: Field) -> dict[str, Any]:
     for lo, hi in reversed(_SINGLE[f.kind]):
         single = {"type": "array", "items": single, "minItems": lo, "maxItems": hi}
     many = {"type": "array", "items": single, "minItems": 1}
-    return {"anyOf": [single, many]}
+    return {"anyOf": [leaf, single, many] if f.every_component else [single, many]}
 
 
 def _pydantic_error(err: JumpcheckError) -> Exception:

@@ -20,6 +20,7 @@ RENDERERS: dict[str, str] = {
     "csv": "jumpcheck.render.csv:CsvRenderer",
     "junit": "jumpcheck.render.junit:JUnitRenderer",
     "github": "jumpcheck.render.github:GitHubRenderer",
+    "html": "jumpcheck.render.html:HtmlRenderer",
 }
 
 

@@ -12,7 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, TextIO
 
-from ..report import AGENT_SUPPLIES, CaseReport, Report, Status
+import numpy as np
+
+from ..report import AGENT_SUPPLIES, CaseReport, Report, Status, worst_at
 from ._base import Renderer, RenderOptions
 from ._common import num as _num
 from ._common import safe, summary
@@ -46,14 +48,44 @@ class TextRenderer(Renderer):
         for case in report.cases:
             if options.quiet and case.status == Status.PASS:
                 continue
-            blocks += _case(case, options.quiet)
+            blocks += _case(case, options.quiet, options.per_sample)
         for error in report.errors:
             blocks.append([("error", "bold red"), (f" {error.source}: {error.message}", "")])
         blocks.append([(summary(report), "")])
         (_draw_rich if options.color else _draw_plain)(blocks, stream)
 
 
-def _case(case: CaseReport, quiet: bool) -> list[Block]:
+#: with --per-sample, how many of the worst samples of each failing check are listed
+WORST_SHOWN = 5
+
+
+def _at(case: CaseReport, sample: int) -> str:
+    """A sample's index, with its time (or l along a sheet's line) when the document gives it."""
+    where = worst_at(sample, case.coordinate)
+    if not where:
+        return str(sample)
+    ((name, value),) = where.items()
+    return f"{sample} ({name}={_num(value)})"
+
+
+def _worst(case: CaseReport, c) -> str:
+    return _at(case, c.worst_sample) if c.worst_sample is not None and c.applicable else ""
+
+
+def _worst_samples(case: CaseReport) -> list[Block]:
+    """``--per-sample``: the worst samples of each failing or inconclusive check, by scaled residual."""
+    out: list[Block] = []
+    for c in case.checks:
+        if c.status.passed or c.values is None:
+            continue
+        values = np.asarray(c.values, dtype=float)
+        worst = np.argsort(-values, kind="stable")[:WORST_SHOWN]
+        shown = [f"{_at(case, int(i))} {_num(values[i])}" for i in worst]
+        out.append([(f"  worst samples of {c.id} (scaled residual): " + ", ".join(shown), "")])
+    return out
+
+
+def _case(case: CaseReport, quiet: bool, per_sample: bool = False) -> list[Block]:
     samples = f"{case.n_samples} sample{'s' * (case.n_samples != 1)}"
     out: list[Block] = [
         [
@@ -85,12 +117,14 @@ def _case(case: CaseReport, quiet: bool) -> list[Block]:
                 (c.equation or "—", ""),
                 (_num(c.max_residual), ""),
                 (_num(c.max_scaled_residual), ""),
-                ("" if c.worst_sample is None else str(c.worst_sample), ""),
+                (_worst(case, c), ""),
                 (c.status, _STATUS_STYLE[c.status]),
                 (note, "dim"),
             ]
         )
     out.append(checks)
+    if per_sample:
+        out += _worst_samples(case)
     if not quiet:
         out.append(_supplies(case))
     for kind, v in case.invariance.items():

@@ -57,16 +57,25 @@ def _named(tree: dict[str, Any], key: str, choices) -> str:
     return value
 
 
-def body_of(tree: dict[str, Any]):
-    """The body class named by a tree's ``body`` field."""
-    from .bodies import BODIES
+def body_of(tree: dict[str, Any], models: tuple[str, ...] = ()):
+    """The body class named by a tree's ``body`` field.
 
-    return BODIES[_named(tree, "body", BODIES)]
+    A model's document (``"body": "model"``) names a built-in model or one of ``models``, the
+    models named on the command line or in the configuration (trusted: loaded when given); a
+    document that names no model is read as the first of ``models``.
+    """
+    from .bodies import BODIES, MODEL, document_bodies
+
+    if tree.get("body") == MODEL:
+        from .lagrangian.body import document_body
+
+        return document_body(tree.get("model"), models)
+    return BODIES[_named(tree, "body", document_bodies())]
 
 
-def block_of(tree: dict[str, Any]):
+def block_of(tree: dict[str, Any], models: tuple[str, ...] = ()):
     """The format (a Block) of a tree: its body's jump document, or its field document."""
-    body = body_of(tree)
+    body = body_of(tree, models)
     if tree.get("kind") != "fields":
         return body.document
     from .extract import RECIPES
@@ -85,19 +94,20 @@ def _check_kind(tree: dict[str, Any]) -> None:
     _named(tree, "kind", KINDS)
 
 
-def parse(tree: dict[str, Any], source: str | None = None):
-    """Validate a tree as a jump-state or field document of its ``body`` (an immutable Record)."""
+def parse(tree: dict[str, Any], source: str | None = None, models: tuple[str, ...] = ()):
+    """Validate a tree as a jump-state or field document of its ``body`` (an immutable Record);
+    ``models``: the trusted models a model document may name (see :func:`body_of`)."""
     from .models import validate
 
     try:
         _check_kind(tree)
         with np.errstate(over="ignore", invalid="ignore"):  # overflow: a failed check, not a warning
-            return validate(tree, block_of(tree))
+            return validate(tree, block_of(tree, models))
     except JumpcheckError as err:
         raise (err.with_source(source) if source else err) from None
 
 
-def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
+def parse_with_pydantic(tree: dict[str, Any], source: str | None = None, models: tuple[str, ...] = ()):
     """The same validation through the generated pydantic model (an instance of it)."""
     from pydantic import ValidationError
 
@@ -105,7 +115,7 @@ def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
 
     try:
         _check_kind(tree)
-        block = block_of(tree)
+        block = block_of(tree, models)
         try:
             return pydantic_model(block).model_validate(tree)
         except ValidationError as err:
@@ -114,26 +124,26 @@ def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
         raise (err.with_source(source) if source else err) from None
 
 
-def load(path: str | os.PathLike[str]):
+def load(path: str | os.PathLike[str], models: tuple[str, ...] = ()):
     """Read and validate the document at ``path`` (``-`` for standard input)."""
     from .readers import read_tree
 
     source = os.fspath(path)
-    return parse(read_tree(source), source)
+    return parse(read_tree(source), source, models)
 
 
 #: the source label of a document given as a tree or a model rather than a file
 IN_MEMORY = "<document>"
 
 
-def validated(item: Any) -> tuple[Any, str]:
+def validated(item: Any, models: tuple[str, ...] = ()) -> tuple[Any, str]:
     """(validated document, source label) of a path, a tree, a pydantic model or a document."""
     if isinstance(item, (str, os.PathLike)):
-        return load(item), os.fspath(item)
+        return load(item, models), os.fspath(item)
     if isinstance(item, Mapping):
-        return parse(dict(item), IN_MEMORY), IN_MEMORY
+        return parse(dict(item), IN_MEMORY, models), IN_MEMORY
     if hasattr(item, "model_dump"):  # an instance of a generated pydantic model
-        return parse(item.model_dump(exclude_none=True), IN_MEMORY), IN_MEMORY
+        return parse(item.model_dump(exclude_none=True), IN_MEMORY, models), IN_MEMORY
     return item, IN_MEMORY
 
 
@@ -163,15 +173,19 @@ class Loader:
     A path is read, a tree validated; a field document is extracted on the
     fly with ``extraction`` (:class:`jumpcheck.extract.Settings`, None for
     the defaults), and the jump document then carries the extraction record,
-    which the report shows.
+    which the report shows. ``models`` are the models named on the command
+    line or in the configuration (built-in names or model files' paths: the
+    only model files ever loaded), which a model document may name; they
+    travel with the loader into worker processes.
     """
 
     extraction: Any = None
+    models: tuple[str, ...] = ()
 
     def __call__(self, item: Any) -> tuple[Any, str]:
-        document, source = validated(item)
+        document, source = validated(item, self.models)
         if is_fields(document):
             tree = extracted_tree(document, source, self.extraction)
             tree["extraction"]["on_the_fly"] = True
-            document = parse(tree, source)
+            document = parse(tree, source, self.models)
         return document, source

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from . import invariance
-from .bodies import Body, get
+from .bodies import Body, for_document
 from .bodies._base import Partial, components, release, rows, take
 from .kernels._jump import Jump, deviation, magnitude
 from .kernels.supplies import release_rate
@@ -539,8 +539,9 @@ def _worst(accs: list[_CheckAccumulator]) -> _CheckAccumulator:
 
 
 def check_document(document, source: str, options: Options) -> CaseReport:
-    """The CaseReport of one validated jump-state document (its body named by ``document.body``)."""
-    return evaluate_case(get(document.body), document, source=source, options=options)
+    """The CaseReport of one validated jump-state document (its body named by ``document.body``,
+    a model's document by ``document.model``)."""
+    return evaluate_case(for_document(document), document, source=source, options=options)
 
 
 def _negated(name: str, s: SupplyStats) -> SupplyStats:

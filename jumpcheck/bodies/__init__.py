@@ -3,6 +3,10 @@
 The built-in bodies are imported when first used, so that checking a string
 never loads the sheet's or the elastica's modules. :func:`register` adds a
 body at run time (a body derived from a model, or a test's own).
+
+A body derived from a model (:mod:`jumpcheck.lagrangian.body`) is registered
+as ``model:NAME``; its documents say ``"body": "model"`` and name the model
+(``"model": NAME``), and :func:`for_document` finds its body.
 """
 
 from __future__ import annotations
@@ -16,6 +20,19 @@ from ._base import Body
 _BUILTIN = {"string": "string:String", "sheet": "sheet:Sheet", "elastica": "elastica:Elastica"}
 #: bodies registered at run time
 _ADDED: dict[str, type[Body]] = {}
+#: the ``body`` of a model's documents, and the prefix of the registered names of model bodies
+MODEL = "model"
+MODEL_PREFIX = "model:"
+
+
+def model_key(model: str) -> str:
+    """The registry name of the body derived from the model called ``model``."""
+    return MODEL_PREFIX + model
+
+
+def is_model(name: str) -> bool:
+    """Whether a registry name is a model's body."""
+    return name.startswith(MODEL_PREFIX)
 
 
 class _Bodies(Mapping[str, type[Body]]):
@@ -43,6 +60,18 @@ def get(name: str) -> type[Body]:
     return BODIES[name]
 
 
+def for_document(document) -> type[Body]:
+    """The body of a validated document (a model's document names its model)."""
+    if document.body == MODEL:
+        return BODIES[model_key(document.model)]
+    return BODIES[document.body]
+
+
+def document_bodies() -> list[str]:
+    """The names a document's ``body`` may take: every body's except the models', then ``model``."""
+    return [name for name in BODIES if not is_model(name)] + [MODEL]
+
+
 def register(body: type[Body]) -> type[Body]:
     """Add ``body`` under ``body.name`` (replacing a body registered earlier under that name)."""
     if body.name in _BUILTIN:
@@ -66,4 +95,17 @@ def all_supplies() -> list[tuple]:
     return [b.supplies for b in BODIES.values()]
 
 
-__all__ = ["BODIES", "Body", "all_check_ids", "all_supplies", "get", "register", "unregister"]
+__all__ = [
+    "BODIES",
+    "MODEL",
+    "Body",
+    "all_check_ids",
+    "all_supplies",
+    "document_bodies",
+    "for_document",
+    "get",
+    "is_model",
+    "model_key",
+    "register",
+    "unregister",
+]

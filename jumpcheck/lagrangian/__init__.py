@@ -35,7 +35,7 @@ __all__ = [
 BUILTIN = {"string": "string", "elastica": "elastica", "extensible-string": "extensible_string"}
 
 if TYPE_CHECKING:
-    from ._terms import Term, jump
+    from ..kernels._jump import Term, jump
     from .codegen import Kernels, kernels
     from .derive import Derivation, derive
     from .document import document_block
@@ -44,8 +44,9 @@ if TYPE_CHECKING:
     from .render import equations_latex, equations_text
 
 _LAZY = {
-    "Term": "_terms",
-    "jump": "_terms",
+    # the one kernel convention (jumpcheck.kernels._jump): the generated kernels return Terms
+    "Term": "..kernels._jump",
+    "jump": "..kernels._jump",
     "Kernels": "codegen",
     "kernels": "codegen",
     "Derivation": "derive",
@@ -64,5 +65,7 @@ def __getattr__(name: str) -> Any:
     if name in _LAZY:
         import importlib
 
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        module = _LAZY[name]
+        relative = module if module.startswith(".") else f".{module}"
+        return getattr(importlib.import_module(relative, __name__), name)
     raise AttributeError(f"module 'jumpcheck.lagrangian' has no attribute {name!r}")

@@ -5,17 +5,24 @@ expression and the norms of its additive terms from named arrays::
 
     k = kernels(load_model("string"))
     side = k.side(X=X, X_s=X_s, X_t=X_t, sigma=sigma, mu=mu, s0_dot=s0_dot)
-    side["momentum"]   # Term(value (N, 3), sizes [|sigma| |X_s|, |mu s0_dot| |X_t|])
+    side["momentum"]   # Term(values (sigma X_s, mu s0_dot X_t), sizes (|sigma| |X_s|, |mu s0_dot| |X_t|))
 
-Vectors are ``(N, 3)``, scalars ``(N,)``; a leading 1 broadcasts. The scalar
-parts (coefficients, dot products, sizes) go through ``sympy.cse`` and
-sympy's numpy printer, as ``lambdify(..., cse=True)`` would; vectors are
-assembled as ``Σ c_k[:, None] v_k``, so a dot product is computed once per
-pair of arrays and no component is split out.
+The result is the one kernel convention of :mod:`jumpcheck.kernels._jump`:
+a :class:`~jumpcheck.kernels._jump.Term` whose values are the expression's
+additive terms (a vector's: one per basis vector, ``c_k v_k``), summed in
+order, each with its size. Vectors are ``(N, 3)``, scalars ``(N,)``; a
+leading 1 broadcasts. The scalar parts (coefficients, dot products, sizes)
+go through ``sympy.cse`` and sympy's numpy printer, as
+``lambdify(..., cse=True)`` would; vectors are assembled as
+``c_k[:, None] v_k``, so a dot product is computed once per pair of arrays
+and no component is split out.
 
-The size of a term (SPEC §5) is the product of the sizes of its factors, a
-dot product ``u·w`` counting ``|u| |w|`` (so that a right angle still sets the
-scale, as for the sheet) and a vector ``|v|``.
+The size of a term (SPEC §5): a vector term ``c v`` counts ``|c| |v|``; in a
+bracket (a balance or a compatibility condition) a scalar term counts its
+magnitude, as the hand-written bodies' kernels do; in a one-sided residual
+(a constraint and its derivatives, whose terms cancel to zero) a dot product
+``u·w`` counts ``|u| |w|``, its largest possible size, so that a right angle
+still sets the scale.
 """
 
 from __future__ import annotations
@@ -30,8 +37,7 @@ import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
 from ..errors import JumpcheckError
-from ..kernels._jump import Jump
-from ._terms import Term, jump, residual
+from ..kernels._jump import Jump, Term, jump
 from .derive import Derivation, derive
 from .model import Model, Vec, gram, gram_info, parse_jet
 
@@ -132,7 +138,8 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
     """Generate, compile and return the kernel of the named conditions."""
     b = _Builder(derivation)
     conditions = [derivation.conditions[n] for n in names]
-    outputs: list[tuple[str, str, list[Any], list[sp.Expr]]] = []  # (name, kind, value parts, sizes)
+    #: (name, kind, [(value, size slot)]): a scalar value is a slot, a vector's is (basis vector, slot)
+    outputs: list[tuple[str, str, list[tuple[Any, int]]]] = []
     scalars: list[sp.Expr] = []
 
     def slot(expr: sp.Expr) -> int:
@@ -146,24 +153,21 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
         if law is not None:
             # sigma − (its law): two terms, so that the scale is |sigma| + |law| (not the law's expansion)
             by_law = law.symbol - c.expression  # the law's value
-            outputs.append(
-                (c.name, "scalar", [slot(c.expression)], [slot(sp.Abs(law.symbol)), slot(sp.Abs(by_law))])
-            )
+            parts = [(slot(law.symbol), slot(sp.Abs(law.symbol))), (slot(-by_law), slot(sp.Abs(by_law)))]
+            outputs.append((c.name, "scalar", parts))
             continue
-        terms = c.terms
-        sizes = []
-        for t in terms:
-            s = size(t.coefficient)
-            if t.vector is not None:
-                s = s * _norm_symbol(t.vector)
-                vectors.add(t.vector)
-            sizes.append(slot(s))
+        one_sided = c.scope == "side"
         if c.vector:
+            sizes: dict[str, sp.Expr] = {}
+            for t in c.terms:
+                sizes[t.vector] = sizes.get(t.vector, 0) + size(t.coefficient) * _norm_symbol(t.vector)
             parts = [(name, slot(coef)) for name, coef in c.expression.terms.items()]
             vectors |= set(c.expression.terms)
-            outputs.append((c.name, "vector", parts, sizes))
+            outputs.append((c.name, "vector", [(p, slot(sizes[p[0]])) for p in parts]))
         else:
-            outputs.append((c.name, "scalar", [slot(c.expression)], sizes))
+            terms = [t.coefficient for t in c.terms]
+            parts = [(slot(t), slot(size(t) if one_sided else sp.Abs(t))) for t in terms]
+            outputs.append((c.name, "scalar", parts))
 
     quantities = _needed_quantities(b, scalars)
     definitions = {
@@ -231,17 +235,19 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
     for s, r in replacements:
         lines.append(f"    {s.name} = {code(r)}")
     lines.append("    out = {}")
-    for name, kind, parts, sizes in outputs:
-        size_code = "[" + ", ".join(code(reduced[i]) for i in sizes) + "]"
-        if kind == "vector":
-            pieces = []
-            for vec, i in parts:
+    for name, kind, parts in outputs:
+        values, sizes = [], []
+        for value, size_slot in parts:
+            if kind == "vector":
+                vec, i = value
                 coefficient = reduced[i]
-                pieces.append(vec if coefficient == 1 else f"_col({code(coefficient)}) * {vec}")
-            value = " + ".join(pieces) if pieces else "numpy.zeros((1, 3))"
-        else:
-            value = code(reduced[parts[0]])
-        statement = f"out[{name!r}] = Term({value}, {size_code})"
+                values.append(vec if coefficient == 1 else f"_col({code(coefficient)}) * {vec}")
+            else:
+                values.append(code(reduced[value]))
+            sizes.append(code(reduced[size_slot]))
+        if not values:  # an expression that vanishes identically
+            values = sizes = ["numpy.zeros((1, 3))" if kind == "vector" else "numpy.zeros(1)"]
+        statement = f"out[{name!r}] = Term(({', '.join(values)},), ({', '.join(sizes)},))"
         law = checks_of_law.get(name)
         if law is not None:
             lines.append(f"    if _given_{law.symbol.name}:")
@@ -310,10 +316,10 @@ class Kernels:
             if self.derivation.conditions[name].scope == "bracket":
                 out[name] = jump(term, m[name])
             else:
-                out[name + "+"] = residual(term)
+                out[name + "+"] = Jump(term.value, term.scale)
         for name, term in m.items():
             if self.derivation.conditions[name].scope == "side":
-                out[name + "-"] = residual(term)
+                out[name + "-"] = Jump(term.value, term.scale)
         return out
 
     def source(self, names: Iterable[str] | None = None) -> str:

@@ -549,3 +549,8 @@ def _inputs(calc: Calculus, x: Any) -> set[str]:
             elif s in calc.named.values():
                 out.add(s.name)
     return out
+
+
+def inputs(derivation: Derivation, name: str) -> frozenset[str]:
+    """The one-sided arrays (jets, multipliers, law symbols) that the condition ``name`` needs."""
+    return frozenset(_inputs(Calculus(derivation.model), derivation.conditions[name].expression))

@@ -18,6 +18,7 @@ from ..models._base import document_block as _document_block
 from ..models._base import with_uncertainty
 from ..models._spec import Block, Field, array
 from ..models.string import JUMP
+from ..quantities import R, SupplyInfo, with_supplies
 from .derive import Derivation
 from .model import parse_jet
 
@@ -42,10 +43,30 @@ def describe(derivation: Derivation, name: str) -> str:
     return f"{_power('t', i)}{_power('s', j)} {field}".strip()
 
 
-def _is_vector(derivation: Derivation, name: str) -> bool:
+def is_vector(derivation: Derivation, name: str) -> bool:
+    """Whether a one-sided field of the model is a vector (a jet of a vector field)."""
     field = parse_jet(name)[0]
     info = derivation.model.fields.get(field)
     return bool(info and info.vector)
+
+
+
+
+@cache
+def supply_table(derivation: Derivation) -> tuple[SupplyInfo, ...]:
+    """The model's supplies, in report order: the standard ones (P, E, W, D, A, G, F_ext), the couple
+    R (``torque``) when the density has second s-derivatives, and one row for each further bracket
+    (a further field's supply, ``torque2`` …), each checked by the condition of its name."""
+    extra = []
+    for c in derivation.conditions.values():
+        if not c.supply or c.name in ("momentum", "energy"):
+            continue
+        if c.name == "torque":
+            extra.append(R)
+        else:
+            kind = "vector" if c.vector else "scalar"
+            extra.append(SupplyInfo(c.supply, kind, "generalized force", c.description, check=c.check))
+    return with_supplies(*extra)
 
 
 @cache
@@ -73,7 +94,7 @@ def document_block(derivation: Derivation) -> Block:
         )
     for name in derivation.side_fields:
         side_fields[name] = array(
-            "vector" if _is_vector(derivation, name) else "scalar",
+            "vector" if is_vector(derivation, name) else "scalar",
             describe(derivation, name),
             required=not model.reservoir,
         )
@@ -94,11 +115,14 @@ def document_block(derivation: Derivation) -> Block:
             raise JumpcheckError(
                 f"the document is for the model {named!r}, not {model.name!r}", field="model"
             )
+        if named is None:  # the model it was read as (the engine finds its body by this name)
+            object.__setattr__(doc, "model", model.name)
         if model.reservoir and doc.plus.reservoir and doc.minus.reservoir:
             raise JumpcheckError("at most one side may be a reservoir", field="minus.reservoir")
         for label in ("plus", "minus"):
             s = getattr(doc, label)
             if model.reservoir and s.reservoir:
+                _reservoir_side(derivation, s, label)
                 continue
             for name in derivation.side_fields:
                 if getattr(s, name) is None:
@@ -109,7 +133,6 @@ def document_block(derivation: Derivation) -> Block:
             ):
                 raise JumpcheckError("required unless both sides give it", field=f"params.{p.name}")
 
-    supplies = tuple(s for s in ("P", "E", "R") if s in {*derivation.supplies(), "E"})
     return _document_block(
         "model",
         f"A discontinuity in a body described by the model {model.name}.",
@@ -121,8 +144,19 @@ def document_block(derivation: Derivation) -> Block:
             "minus": Field("block", "the side s < s0", required=True, block=side),
         },
         finish,
-        supplies=supplies,
+        supplies=supply_table(derivation),
     )
+
+
+def _reservoir_side(derivation: Derivation, side: Any, label: str) -> None:
+    """A reservoir (a heap at rest) gives X_t and the scalars, which default to 0; a non-zero
+    scalar such as a tension needs the tangent it acts along (as for the string body)."""
+    if "X_s" not in derivation.side_fields or side.X_s is not None:
+        return
+    for name in derivation.side_fields:
+        value = getattr(side, name, None)
+        if value is not None and not is_vector(derivation, name) and (value != 0).any():
+            raise JumpcheckError(f"required when a reservoir side has non-zero {name}", field=f"{label}.X_s")
 
 
 def _camel(name: str) -> str:
@@ -150,7 +184,7 @@ def side_arrays(
         for name in (*derivation.side_fields, *derivation.optional_side_fields):
             value = getattr(s, name, None)
             if value is None and reservoir and name not in derivation.optional_side_fields:
-                value = np.zeros((1, 3)) if _is_vector(derivation, name) else np.zeros(1)
+                value = np.zeros((1, 3)) if is_vector(derivation, name) else np.zeros(1)
             if value is not None:
                 out[name] = value
         for name, value in params.items():

@@ -1,0 +1,459 @@
+"""The engine's body for a model: a :class:`~jumpcheck.bodies._base.Body` made at run time
+from a :class:`~jumpcheck.lagrangian.derive.Derivation`.
+
+Everything the hand-written bodies declare by hand is read off the derivation:
+
+- ``checks``: one row per check id of the derived conditions (``position``,
+  ``velocity_compatibility``, the constraints and their derivatives,
+  ``tangent_rate_compatibility``, ``mass``, the balances, ``energy``,
+  ``energy_smooth``, ``constitutive`` …) in the order of the hand-written
+  bodies, then ``dissipation``;
+- ``supplies``: the standard rows, R when the density has second s-derivatives,
+  and a row for each further bracket (a further field's supply);
+- ``document``: the model's jump-state document (:mod:`.document`);
+- the *state*: dataclasses made at run time, one field per one-sided array,
+  whose metadata say how it transforms (``X`` a position, ``X_t`` a velocity,
+  every other jet of a vector field a vector of E³; see
+  :func:`jumpcheck.bodies._base.spatial`), so that boosts, rotations,
+  chunking and uncertainty propagation need no code of the model's.
+
+``evaluate`` calls the generated kernels once per side and returns the
+checks' residuals, the brackets (``P``, ``W``, ``R`` …) and the kinematics,
+from which the engine derives E, D, A and G as for every body. The body is
+registered as ``model:NAME`` (:func:`jumpcheck.bodies.register`); documents
+say ``"body": "model"`` and name the model.
+
+Trust: :func:`model_body` loads what it is given, a built-in model's name or
+a model file's path; :func:`document_body` resolves the model a document
+names among the built-in models and the models it was handed (those named on
+the command line or in the configuration), and never loads a file because a
+document names it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from functools import cache
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..bodies import BODIES, Body, model_key, register
+from ..bodies._base import Evaluation, Partial, agent_velocity, spatial
+from ..bodies.elastica import KINKED, KINKED_EVERYWHERE
+from ..errors import JumpcheckError
+from ..kernels._jump import Jump, difference, jump
+from ..kernels.supplies import Kinematics, energy
+from ..quantities import DISSIPATION, CheckInfo
+from ..tolerances import ATOL, RTOL
+from . import BUILTIN
+from .codegen import kernels
+from .derive import Derivation, derive, inputs
+from .document import document_block, is_vector, supply_table
+from .model import parse_jet
+
+#: the conditions whose brackets are the standard supplies
+_STANDARD_BRACKETS = {"P": "momentum", "W": "energy"}
+_SMOOTH = ("momentum_smooth", "energy_smooth")
+
+
+def _camel(name: str) -> str:
+    return "".join(part.capitalize() for part in name.replace("_", "-").split("-"))
+
+
+# --- the check table ------------------------------------------------------------------------------
+
+
+def _rank(d: Derivation, check: str) -> int:
+    """Where a check goes in the report: the hand-written bodies' order (compatibility, constraints,
+    the tangent's rate, mass, balances, energy, the smooth form, laws)."""
+    model = d.model
+    constraints = {m.check for m in model.multipliers.values()}
+    if check == "position":
+        return 0
+    if check == "velocity_compatibility":
+        return 1
+    of_X = check.startswith(("tangent", "X_"))
+    if check.endswith("_continuity"):
+        return 2 if of_X else 6
+    if check in constraints:
+        return 3
+    if check.endswith("_derivatives") and check.removesuffix("_derivatives") in constraints:
+        return 4
+    if check.endswith("_rate_compatibility"):
+        return 5 if of_X else 6
+    if check == "mass":
+        return 7
+    if check == "energy":
+        return 9
+    if any(c.supply for c in d.conditions.values() if c.check == check):
+        return 8
+    if check == "energy_smooth":
+        return 10
+    if check in {law.check for law in model.laws.values()}:
+        return 11
+    return 12
+
+
+def check_conditions(d: Derivation) -> dict[str, list[str]]:
+    """The model's check ids at the discontinuity, in report order, with their conditions."""
+    checks = {c: names for c, names in d.checks().items() if c != "bulk"}
+    order = sorted(enumerate(checks), key=lambda item: (_rank(d, item[1]), item[0]))
+    return {c: checks[c] for _, c in order}
+
+
+def check_rows(d: Derivation) -> tuple[CheckInfo, ...]:
+    """The CheckInfo rows of the model's checks (``dissipation`` last, as for every body)."""
+    from .render import condition_text
+
+    rows = []
+    for check, names in check_conditions(d).items():
+        conditions = [d.conditions[n] for n in names]
+        labels = list(dict.fromkeys(c.equation for c in conditions if c.equation))
+        formula = "; ".join(condition_text(c, d.model) for c in conditions)
+        first = conditions[0]
+        description = first.description + (f" ({first.applies})" if first.applies != "always" else "")
+        rows.append(CheckInfo(check, ", ".join(labels), formula, description))
+    return (*rows, DISSIPATION)
+
+
+# --- the state ------------------------------------------------------------------------------------
+
+
+def _role(name: str) -> str | None:
+    field, i, j = parse_jet(name)
+    if field != "X":
+        return None
+    return {(0, 0): "position", (1, 0): "velocity"}.get((i, j))
+
+
+def _state_classes(d: Derivation) -> tuple[type, type]:
+    """(side, state) dataclasses of the model, with the transformation metadata of each field."""
+    model = d.model
+    fields: list[tuple[str, Any, Any]] = []
+    for name in (*d.side_fields, *d.optional_side_fields):
+        if is_vector(d, name):
+            fields.append((name, Any, spatial(_role(name), None)))
+        else:
+            fields.append((name, Any, dataclasses.field(default=None)))
+    for p in model.params.values():
+        if not p.vector:
+            fields.append((p.name, Any, dataclasses.field(default=None)))
+    fields.append(("reservoir", bool, dataclasses.field(default=False)))
+    camel = _camel(model.name)
+    side = dataclasses.make_dataclass(f"{camel}Side", fields, frozen=True)
+    state_fields: list[tuple[str, Any, Any]] = [
+        ("plus", side, dataclasses.field()),
+        ("minus", side, dataclasses.field()),
+        ("s0_dot", Any, dataclasses.field()),
+        ("t", Any, dataclasses.field(default=None)),
+        #: whether a side gave its own value of a parameter in the mass (then ``mass`` is checked)
+        ("own_mass", bool, dataclasses.field(default=False)),
+        #: the agent's velocity, when the document gives one (jump.agent)
+        ("V_agent", Any, spatial("velocity", None)),
+    ]
+    # constant vectors of the model rotate with the body and are not boosted
+    state_fields += [(f"param_{p.name}", Any, spatial(None, None)) for p in model.params.values() if p.vector]
+    state = dataclasses.make_dataclass(f"{camel}State", state_fields, frozen=True)
+    return side, state
+
+
+@dataclasses.dataclass(frozen=True)
+class _Plan:
+    """How one check is evaluated from the two sides' kernel outputs."""
+
+    check: str
+    #: "bracket", "side", "law", "mass", "tangent_rate" (where the tangent is continuous), "smooth"
+    kind: str
+    conditions: tuple[str, ...]
+    #: the one-sided arrays each condition needs
+    needs: tuple[frozenset[str], ...]
+
+
+def _plans(d: Derivation) -> tuple[_Plan, ...]:
+    supply_checks = {c.check for c in d.conditions.values() if c.supply}
+    laws = {law.check for law in d.model.laws.values()}
+    out = []
+    for check, names in check_conditions(d).items():
+        if check in supply_checks:
+            continue  # compared with a declaration by the engine, from the brackets
+        scopes = {d.conditions[n].scope for n in names}
+        if check == "energy_smooth":
+            kind = "smooth"
+        elif check == "tangent_rate_compatibility" and d.model.tangent == "either":
+            kind = "tangent_rate"
+        elif check in laws:
+            kind = "law"
+        elif check == "mass":
+            kind = "mass"
+        else:
+            kind = "side" if scopes == {"side"} else "bracket"
+        out.append(_Plan(check, kind, tuple(names), tuple(inputs(d, n) for n in names)))
+    return tuple(out)
+
+
+# --- the body -------------------------------------------------------------------------------------
+
+
+class ModelBody(Body):
+    """A body derived from a model; :func:`body_class` makes one subclass per derivation."""
+
+    derivation: ClassVar[Derivation]
+    model_name: ClassVar[str]
+    _side_class: ClassVar[type]
+    _state_class: ClassVar[type]
+    _plans: ClassVar[tuple[_Plan, ...]]
+    #: extra brackets: supply name -> its condition
+    _brackets: ClassVar[dict[str, str]]
+    #: the compiled kernels: with every check, supplies only (boosts, rotations), the smooth forms
+    _full: ClassVar[Any]
+    _supplies_only: ClassVar[Any]
+    _smooth: ClassVar[Any]
+    _vectors: ClassVar[frozenset[str]]
+    _vector_params: ClassVar[tuple[str, ...]]
+    _mass_params: ClassVar[frozenset[str]]
+
+    @classmethod
+    def state(cls, document) -> Any:
+        d = cls.derivation
+        own = False
+        sides = []
+        for label in ("plus", "minus"):
+            s = getattr(document, label)
+            reservoir = bool(getattr(s, "reservoir", False))
+            values: dict[str, Any] = {"reservoir": reservoir}
+            for name in (*d.side_fields, *d.optional_side_fields):
+                value = getattr(s, name, None)
+                if value is None and reservoir and name in d.side_fields:
+                    # a heap at rest: no tension unless given, material at rest (boosted with the data)
+                    if name == "X_t":
+                        value = np.zeros((1, 3))
+                    elif not is_vector(d, name):
+                        value = np.zeros(1)
+                values[name] = value
+            for p in d.model.params.values():
+                if p.vector:
+                    continue
+                value = getattr(s, p.name, None)
+                own |= value is not None and p.name in cls._mass_params
+                values[p.name] = value if value is not None else getattr(document.params, p.name)
+            sides.append(cls._side_class(**values))
+        vectors = {f"param_{n}": getattr(document.params, n) for n in cls._vector_params}
+        return cls._state_class(
+            plus=sides[0],
+            minus=sides[1],
+            s0_dot=document.jump.s0_dot,
+            t=document.jump.t,
+            own_mass=own,
+            V_agent=agent_velocity(document),
+            **vectors,
+        )
+
+    @staticmethod
+    def reservoir(state) -> str | None:
+        return next((n for n in ("plus", "minus") if getattr(state, n).reservoir), None)
+
+    @classmethod
+    def _arrays(cls, side, compiled) -> dict[str, Any]:
+        """A side's arrays for a kernel; what a reservoir does not give is 0 (no X, X_s: no term)."""
+        out = {}
+        for name in compiled.required:
+            value = getattr(side, name, None)
+            if value is None:
+                value = np.zeros((1, 3)) if name in cls._vectors else np.zeros(1)
+            out[name] = value
+        for name in compiled.optional:
+            value = getattr(side, name, None)
+            if value is not None:
+                out[name] = value
+        return out
+
+    @classmethod
+    def _common(cls, state) -> dict[str, Any]:
+        common = {"s0_dot": state.s0_dot}
+        common.update({n: getattr(state, f"param_{n}") for n in cls._vector_params})
+        return common
+
+    @classmethod
+    def evaluate(cls, state, *, checks: bool = True) -> Evaluation:
+        compiled = cls._full if checks else cls._supplies_only
+        common = cls._common(state)
+        plus = {**cls._arrays(state.plus, compiled), **common}
+        minus = {**cls._arrays(state.minus, compiled), **common}
+        p, m = compiled.function(**plus), compiled.function(**minus)
+        brackets = {name: jump(p[c], m[c]) for name, c in {**_STANDARD_BRACKETS, **cls._brackets}.items()}
+        moving = [
+            side["velocity_compatibility"].value
+            for side, s in ((p, state.plus), (m, state.minus))
+            if not s.reservoir
+        ]
+        w = moving[0] if len(moving) == 1 else 0.5 * (moving[0] + moving[1])
+        kinematics = Kinematics.of(
+            X_t_plus=plus["X_t"],
+            X_t_minus=minus["X_t"],
+            w=w,
+            speed=np.abs(state.s0_dot),
+            V_agent=state.V_agent,
+        )
+        results = cls._checks(state, p, m, plus, minus, brackets, kinematics) if checks else {}
+        return Evaluation(results, brackets, kinematics)
+
+    @classmethod
+    def _checks(cls, state, p, m, plus, minus, brackets, kinematics) -> dict[str, Any]:
+        sides = ((state.plus, p), (state.minus, m))
+        reservoir = cls.reservoir(state)
+        lacking = []
+        if reservoir:
+            side = getattr(state, reservoir)
+            given = cls.derivation.side_fields
+            lacking = [n for n in given if n in cls._vectors and getattr(side, n) is None]
+        smooth = None
+        if cls.derivation.model.tangent == "either":
+            kink = jump(p["tangent"], m["tangent"])
+            smooth = kink.residual <= ATOL + RTOL * kink.scale
+        results: dict[str, Any] = {}
+        for plan in cls._plans:
+            names = plan.conditions
+            if plan.kind == "mass":
+                results[plan.check] = (
+                    [jump(p[n], m[n]) for n in names]
+                    if state.own_mass
+                    else f"no per-side {', '.join(sorted(cls._mass_params))} given"
+                )
+            elif plan.kind == "tangent_rate":
+                rates = [jump(p[n], m[n]) for n in names]
+                results[plan.check] = Partial.where(smooth, rates, KINKED_EVERYWHERE)
+            elif plan.kind == "smooth":
+                results[plan.check] = cls._smooth_form(state, plus, minus, brackets, kinematics, smooth)
+            elif plan.kind == "bracket":
+                needed = set().union(*plan.needs)
+                if reservoir and needed & set(lacking):
+                    results[plan.check] = f"the {reservoir} side is a reservoir: no {', '.join(lacking)}"
+                else:
+                    results[plan.check] = [jump(p[n], m[n]) for n in names]
+            else:  # one-sided residuals, on each side that gives what they need (a law: its symbol)
+                parts = [
+                    Jump(out[n].value, out[n].scale)
+                    for s, out in sides
+                    for n, needs in zip(names, plan.needs, strict=True)
+                    if n in out and all(getattr(s, f, None) is not None for f in needs)
+                ]
+                if parts:
+                    results[plan.check] = parts
+                elif plan.kind == "law":
+                    law = next(law for law in cls.derivation.model.laws.values() if law.check == plan.check)
+                    rule = f"{law.symbol} = ∂{law.energy}/∂{law.variable}"
+                    results[plan.check] = f"{law.symbol} is not given: the law {rule} gives it"
+                else:
+                    fields = sorted(set().union(*plan.needs))
+                    results[plan.check] = f"no side gives {', '.join(fields)}"
+        return results
+
+    @classmethod
+    def _smooth_form(cls, state, plus, minus, brackets, kinematics, smooth) -> Any:
+        """Where the tangent is continuous, the simplified conditions against P and E (as the
+        elastica's ``energy_smooth``): X, X_s and X_t take their common (mean) value."""
+        if smooth is not None and not smooth.all():
+            return KINKED
+        common = cls._common(state)
+        mean = {f: 0.5 * (plus[f] + minus[f]) for f in ("X", "X_s", "X_t") if f in plus and f in minus}
+        ps = cls._smooth.function(**{**cls._arrays(state.plus, cls._smooth), **common, **mean})
+        ms = cls._smooth.function(**{**cls._arrays(state.minus, cls._smooth), **common, **mean})
+        P, W = brackets["P"], brackets["W"]
+        return [
+            difference(jump(ps["momentum_smooth"], ms["momentum_smooth"]), P),
+            difference(jump(ps["energy_smooth"], ms["energy_smooth"]), energy(P, W, kinematics)),
+        ]
+
+
+@cache
+def body_class(d: Derivation) -> type[ModelBody]:
+    """The Body of a derivation (made once per derivation; not registered)."""
+    model = d.model
+    k = kernels(d)
+    # a further bracket's condition is named as its check (torque, a further field's supply)
+    brackets = {s.name: s.check for s in supply_table(d) if s.check and s.name not in ("P", "E", "W")}
+    supply_conditions = {
+        *_STANDARD_BRACKETS.values(),
+        *(c.name for c in d.conditions.values() if c.supply),
+        "velocity_compatibility",
+    }
+    side, state = _state_classes(d)
+    namespace = {
+        "name": model_key(model.name),
+        "section": model.section or model.doc or f"the model {model.name}",
+        "checks": check_rows(d),
+        "supplies": supply_table(d),
+        "document": document_block(d),
+        "derivation": d,
+        "model_name": model.name,
+        "_side_class": side,
+        "_state_class": state,
+        "_plans": _plans(d),
+        "_brackets": brackets,
+        "_full": k.compiled(),
+        "_supplies_only": k.compiled(tuple(n for n in d.conditions if n in supply_conditions)),
+        "_smooth": k.compiled(_SMOOTH) if all(n in d.conditions for n in _SMOOTH) else None,
+        "_vectors": frozenset(n for n in (*d.side_fields, *d.optional_side_fields) if is_vector(d, n)),
+        "_vector_params": tuple(p.name for p in model.params.values() if p.vector),
+        "_mass_params": frozenset(s.name for s in d.mass.free_symbols) if d.mass is not None else frozenset(),
+        "__doc__": f"The body derived from the model {model.name}" + (f": {model.doc}" if model.doc else "."),
+    }
+    return type(f"{_camel(model.name)}Body", (ModelBody,), namespace)
+
+
+# --- loading and resolving ------------------------------------------------------------------------
+
+
+def model_body(spec: str) -> type[ModelBody]:
+    """The registered body of a model: ``spec`` is a built-in model's name or a model file's path
+    (trusted: it is imported). Loaded, derived and registered on first use."""
+    from .loader import load_model
+
+    spec = str(spec)
+    model = load_model(spec)
+    if spec not in BUILTIN and model.name in BUILTIN:
+        raise JumpcheckError(
+            f"the model file calls its model {model.name!r}, the name of a built-in model: give it another",
+            source=spec,
+            field="model",
+        )
+    body = body_class(derive(model))
+    if BODIES.get(body.name) is not body:
+        register(body)
+    return body
+
+
+#: what a document's ``model`` may name
+def _names(given: list[type[ModelBody]]) -> str:
+    builtin = ", ".join(BUILTIN)
+    mine = ", ".join(repr(b.model_name) for b in given)
+    return f"a built-in model ({builtin})" + (f" or the model given with --model ({mine})" if given else "")
+
+
+def document_body(named: Any, trusted: tuple[str, ...] = ()) -> type[ModelBody]:
+    """The body of a model document whose ``model`` field is ``named`` (None: not given).
+
+    ``trusted`` are the models named on the command line or in the configuration (built-in
+    names or paths): a document may name one of them or a built-in model, and a document that
+    names none is read as the first of them. Nothing else is loaded.
+    """
+    given = [model_body(spec) for spec in trusted]
+    if named is None:
+        if not given:
+            raise JumpcheckError(
+                f"a model document names its model: {_names(given)}, or is checked with --model PATH",
+                field="model",
+            )
+        return given[0]
+    if not isinstance(named, str):
+        raise JumpcheckError("expected the name of a model (a string)", field="model")
+    for body in given:
+        if body.model_name == named:
+            return body
+    if named in BUILTIN:
+        return model_body(named)
+    raise JumpcheckError(f"unknown model {named!r}: a document may name {_names(given)}", field="model")
+
+
+__all__ = ["ModelBody", "body_class", "check_conditions", "check_rows", "document_body", "model_body"]

@@ -93,18 +93,35 @@ def _choice(value: str, choices: tuple[str, ...], field: str) -> str:
     return value
 
 
-def check(document: Source, *, extraction: Any = None, **kwargs: Any) -> Report:
+def _models(model: Any) -> tuple[str, ...]:
+    """The models a check is given (a name or a path, or several), loaded and registered so that
+    their check ids and supplies are known."""
+    if model is None:
+        return ()
+    specs = (model,) if isinstance(model, (str, os.PathLike)) else tuple(model)
+    from .lagrangian.body import model_body
+
+    for spec in specs:
+        model_body(os.fspath(spec))
+    return tuple(os.fspath(spec) for spec in specs)
+
+
+def check(document: Source, *, extraction: Any = None, model: Any = None, **kwargs: Any) -> Report:
     """Check one document (a path, a parsed tree or a document model) and return its Report.
 
     Keyword arguments are those of :func:`make_options`: ``rtol``, ``atol``,
     ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0, "E": 0}),
     ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``, ``agent``,
     ``passive``, ``invariance``; and
-    ``extraction`` (:class:`jumpcheck.extract.Settings`, for field documents).
+    ``extraction`` (:class:`jumpcheck.extract.Settings`, for field documents);
+    ``model``, for documents with body ``"model"``: a built-in model's name or a model
+    file's path (trusted: it is imported), or several (a document may name any of them
+    or a built-in model; one that names none is read as the first).
     Bad input raises :class:`~jumpcheck.errors.JumpcheckError`.
     """
+    models = _models(model)
     options = make_options(**kwargs)
-    doc, source = Loader(extraction)(document)
+    doc, source = Loader(extraction, models)(document)
     return Report(cases=[check_document(doc, source, options)])
 
 
@@ -114,6 +131,7 @@ def check_many(
     jobs: int = 1,
     progress: Callable[[int, int], None] | None = None,
     extraction: Any = None,
+    model: Any = None,
     **kwargs: Any,
 ) -> Report:
     """Check a batch: files, directories (every document below) and glob patterns.
@@ -128,4 +146,5 @@ def check_many(
     """
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
-    return check_batch(paths, make_options(**kwargs), Loader(extraction), jobs=jobs, progress=progress)
+    loader = Loader(extraction, _models(model))
+    return check_batch(paths, make_options(**kwargs), loader, jobs=jobs, progress=progress)

@@ -41,6 +41,11 @@ Exit codes: 0 every check passed; 1 a check failed; 2 bad input or
 command line; 3 nothing failed but a check was inconclusive.
 
 \b
+Documents with body "model" are checked with the conditions derived from
+their model: a built-in model they name, or --model PATH (see: jumpcheck
+equations --model PATH).
+
+\b
 Field documents (kind "fields") are extracted on the fly; --degree,
 --window, --gap, --frames, --time-degree, --time-window set the fits.
 """
@@ -129,7 +134,7 @@ def main() -> None:
     jumpcheck plot PATH -o FIG    draw supplies and residuals of one document
     jumpcheck extract FIELDS      one-sided limits with uncertainties from raw fields
     jumpcheck record mujoco M S   a simulator's saved run as a field document
-    jumpcheck equations [BODY]    the equations and their check ids
+    jumpcheck equations [BODY]    the equations and their check ids (--model: derived)
     jumpcheck sample NAME         write a built-in exact solution
     jumpcheck schema              the JSON Schema of the input format
     """
@@ -202,6 +207,14 @@ def _check_options(command):
             click.option("--only", multiple=True, callback=_check_ids, metavar="ID",
                          help="Run only this check (repeatable)."),
             click.option(
+                "--model",
+                callback=_use_model,
+                is_eager=True,  # loaded first: --skip, --only and --expect may name its checks, supplies
+                metavar="PATH|NAME",
+                help="The model of documents with body 'model': a model file (trusted code: it is "
+                "imported) or a built-in model (string, elastica, extensible-string).",
+            ),
+            click.option(
                 "--config",
                 "config",
                 type=click.Path(dir_okay=False),
@@ -216,8 +229,8 @@ def _check_options(command):
     return command
 
 
-def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, invariance, config, no_config,
-                   **fits):
+def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, invariance, model, config,
+                   no_config, **fits):
     from .commands import CheckRequest
 
     if config is not None and no_config:
@@ -229,8 +242,20 @@ def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, invari
     return CheckRequest(
         rtol=rtol, atol=atol, expect=expect, skip=skip, only=only, boosts=boost, agent=agent,
         passive=passive or None, invariance=invariance, config=config, no_config=no_config,
-        extraction=extraction,
+        extraction=extraction, model=model,
     )
+
+
+def _use_model(ctx, param, value: str | None):
+    if value is None:
+        return None
+    from .commands import use_model
+
+    try:
+        use_model(value)
+    except JumpcheckError as err:
+        raise click.BadParameter(str(err)) from None
+    return value
 
 
 def _parse_agent(ctx, param, value: str | None):
@@ -341,11 +366,21 @@ def record_mujoco(model, states, bodies, end, output):
 
 @main.command()
 @click.argument("body", required=False)
-def equations(body):
-    """Print the jump conditions of BODY (string, sheet, elastica; default all) with check ids."""
+@click.option("--model", metavar="PATH|NAME",
+              help="The conditions derived from a model file or a built-in model (extensible-string …).")
+@click.option("--latex", is_flag=True, help="With --model: a LaTeX align block tagged with the check ids.")
+def equations(body, model, latex):
+    """Print the jump conditions of BODY (string, sheet, elastica; default all) with check ids.
+
+    \b
+    Examples:
+      jumpcheck equations elastica
+      jumpcheck equations --model extensible-string
+      jumpcheck equations --model my_rod.py --latex
+    """
     from .commands import execute_equations
 
-    sys.exit(execute_equations(body, sys.stdout, sys.stderr))
+    sys.exit(execute_equations(body, sys.stdout, sys.stderr, model=model, latex=latex))
 
 
 @main.command()
@@ -379,17 +414,19 @@ def sample(name, output, list_, all_):
     help="Jump-state documents, or raw field documents.",
 )
 @click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True), help="Write the schema here.")
-def schema(kind, output):
+@click.option("--model", metavar="PATH|NAME", help="The documents of this model (body 'model').")
+def schema(kind, output, model):
     """Print the JSON Schema of jump-state (or field) documents.
 
     \b
     Examples:
       jumpcheck schema -o schemas/jump.schema.json
       jumpcheck schema --kind fields -o schemas/fields.schema.json
+      jumpcheck schema --model extensible-string
     """
     from .commands import execute_schema
 
-    sys.exit(execute_schema(kind, output, sys.stdout, sys.stderr))
+    sys.exit(execute_schema(kind, output, sys.stdout, sys.stderr, model=model))
 
 
 def run() -> None:

@@ -41,13 +41,35 @@ class CheckRequest:
     no_config: bool = False
     #: fit settings for field documents (jumpcheck.extract.Settings; None: the defaults)
     extraction: Any = None
+    #: a model (a built-in model's name or a model file's path) for documents with body "model"
+    model: str | None = None
 
     @property
     def loader(self):
         """How documents are loaded (field documents extracted with these settings)."""
         from .documents import Loader
 
-        return Loader(self.extraction)
+        return Loader(self.extraction, (self.model,) if self.model else ())
+
+
+def use_model(spec: str):
+    """Load a model named on the command line or in the configuration (a built-in model's name or
+    a model file's path: trusted code, imported) and register its body, so that its check ids
+    and supplies are known; JumpcheckError (one line) if it cannot be loaded."""
+    from .lagrangian.body import model_body
+
+    return model_body(spec)
+
+
+def loader(request: CheckRequest, config: Config):
+    """How documents are loaded: field documents extracted with the request's settings; model
+    documents may name the models of the command line and the configuration (loaded here)."""
+    from .documents import Loader
+
+    models = tuple(dict.fromkeys(m for m in (request.model, config.model) if m))
+    for spec in models:
+        use_model(spec)
+    return Loader(request.extraction, models)
 
 
 @dataclass(frozen=True)
@@ -80,7 +102,7 @@ def names() -> Names:
     """What a configuration may name: every body's check ids and supplies, every format."""
     from .api import declarable_supplies, known_check_ids
 
-    return Names(checks=known_check_ids, formats=_formats, supplies=declarable_supplies)
+    return Names(checks=known_check_ids, formats=_formats, supplies=declarable_supplies, model=use_model)
 
 
 def configuration(request: CheckRequest) -> Config:
@@ -152,13 +174,13 @@ def execute_validate(
         fmt = request.format or config.format or "text"
         renderer = render.get(fmt)
         per_sample = request.per_sample or renderer.needs_per_sample
+        documents = loader(request.checks, config)  # first: the models' check ids become known
         opts = options(request.checks, config, per_sample=per_sample)
     except JumpcheckError as err:
         stderr.write(f"{err}\n")
         return EXIT_INPUT
     with ProgressBar(stderr, enabled=not request.quiet and _isatty(stderr)) as bar:
-        loader = request.checks.loader
-        report = check_batch(request.paths, opts, loader, jobs=request.jobs, progress=bar.update)
+        report = check_batch(request.paths, opts, documents, jobs=request.jobs, progress=bar.update)
     _print_errors(report.errors, stderr)
     render_options = render.RenderOptions(
         per_sample=request.per_sample,
@@ -191,11 +213,12 @@ def execute_plot(request: PlotRequest, stderr: TextIO) -> int:
     try:
         kind = figure_format(request.output)
         config = configuration(request.checks)
+        documents = loader(request.checks, config)
         opts = options(request.checks, config, per_sample=True)
     except JumpcheckError as err:
         stderr.write(f"{err}\n")
         return EXIT_INPUT
-    result = check_file(request.path, opts, request.checks.loader)
+    result = check_file(request.path, opts, documents)
     if isinstance(result, InputError):
         _print_errors([result], stderr)
         return EXIT_INPUT
@@ -257,26 +280,62 @@ def execute_extract(request: ExtractRequest, stdout: TextIO, stderr: TextIO) -> 
     return code
 
 
-def execute_equations(body: str | None, stdout: TextIO, stderr: TextIO) -> int:
-    """Print the jump conditions of ``body`` (every body when None) with their check ids."""
-    from .bodies import BODIES
+def execute_equations(
+    body: str | None,
+    stdout: TextIO,
+    stderr: TextIO,
+    *,
+    model: str | None = None,
+    latex: bool = False,
+) -> int:
+    """Print the jump conditions of ``body`` (every body when None) with their check ids; with
+    ``model``, the conditions derived from that model (text, or a LaTeX ``align`` block)."""
+    from .bodies import BODIES, is_model
     from .quantities import suggest
 
+    if model is not None:
+        return _model_equations(body, model, latex, stdout, stderr)
+    if latex:
+        stderr.write("--latex prints a model's derived conditions: give --model PATH|NAME\n")
+        return EXIT_INPUT
     if body is not None and body not in BODIES:
         stderr.write(f"unknown body {body!r}{suggest(body, BODIES)} (one of {', '.join(BODIES)})\n")
         return EXIT_INPUT
-    for cls in [BODIES[body]] if body else BODIES.values():
+    for cls in [BODIES[body]] if body else [b for name, b in BODIES.items() if not is_model(name)]:
         stdout.write(f"{cls.name} — seed section \"{cls.section}\"\n")
         width = max(len(c.id) for c in cls.checks)
         for c in cls.checks:
             label = f"[{c.equation}]" if c.equation else ""
             stdout.write(f"  {c.id:<{width}}  {c.formula}  {label}".rstrip() + "\n")
-        stdout.write("  supplies (P and E are the paper's brackets: F_ext = -P is the external force,\n"
-                     "  E > 0 is power taken out of the body at the discontinuity):\n")
-        width = max(len(s.name) for s in cls.supplies)
-        for supply in cls.supplies:
-            stdout.write(f"  {supply.name:<{width}}  {supply.doc}\n")
+        _supply_words(cls, stdout, "  ")
         stdout.write("\n")
+    return EXIT_OK
+
+
+def _supply_words(cls, stdout: TextIO, indent: str) -> None:
+    stdout.write(f"{indent}supplies (P and E are the paper's brackets: F_ext = -P is the external force,\n"
+                 f"{indent}E > 0 is power taken out of the body at the discontinuity):\n")
+    width = max(len(s.name) for s in cls.supplies)
+    for supply in cls.supplies:
+        stdout.write(f"{indent}{supply.name:<{width}}  {supply.doc}\n")
+
+
+def _model_equations(body: str | None, model: str, latex: bool, stdout: TextIO, stderr: TextIO) -> int:
+    if body is not None:
+        stderr.write(f"give a body ({body!r}) or --model, not both\n")
+        return EXIT_INPUT
+    try:
+        cls = use_model(model)
+        from .lagrangian.render import equations_latex, equations_text
+
+        text = equations_latex(cls.derivation) if latex else equations_text(cls.derivation)
+    except JumpcheckError as err:
+        stderr.write(f"{err}\n")
+        return EXIT_INPUT
+    stdout.write(text)
+    if not latex:
+        stdout.write("\n")
+        _supply_words(cls, stdout, "")
     return EXIT_OK
 
 
@@ -327,11 +386,18 @@ def execute_sample(request: SampleRequest, stdout: TextIO, stderr: TextIO) -> in
     return EXIT_OK
 
 
-def execute_schema(kind: str, output: str | None, stdout: TextIO, stderr: TextIO) -> int:
-    """Print (or write) the JSON Schema of jump-state or field documents."""
+def execute_schema(
+    kind: str, output: str | None, stdout: TextIO, stderr: TextIO, *, model: str | None = None
+) -> int:
+    """Print (or write) the JSON Schema of jump-state or field documents (of one model's, with
+    ``model``)."""
     from .schema import schema_json
 
-    text = schema_json(kind)
+    try:
+        text = schema_json(kind, use_model(model) if model is not None else None)
+    except JumpcheckError as err:
+        stderr.write(f"{err}\n")
+        return EXIT_INPUT
     if output is None:
         stdout.write(text)
         return EXIT_OK

@@ -11,7 +11,9 @@ Keys: ``rtol``, ``atol``, ``checks`` (``{id: {rtol, atol}}``), ``skip``,
 ``only``, ``format``, ``boosts`` (``[[cx, cy, cz], ...]``), ``expect``
 (the declarable supplies, e.g. ``{P, E, W, R}``), ``agent`` (a name or
 ``[vx, vy, vz]``), ``passive`` (true/false) and ``invariance``
-(``sampled``/``all``). Anything else, a wrong type or
+(``sampled``/``all``), ``model`` (a built-in model's name, or a model file's
+path relative to the configuration file: trusted code, loaded because the
+configuration names it). Anything else, a wrong type or
 an unknown check id is a :class:`~jumpcheck.errors.JumpcheckError` naming the
 file and the key: ``pyproject.toml: tool.jumpcheck.rtoll: unknown key (did
 you mean 'rtol'?)``. Which check ids, formats and supplies exist is the
@@ -53,6 +55,7 @@ PYPROJECT = "pyproject.toml"
 JUMPCHECK_TOML = "jumpcheck.toml"
 _KEYS = (
     "rtol", "atol", "checks", "skip", "only", "format", "boosts", "expect", "agent", "passive", "invariance",
+    "model",
 )
 _CHECK_KEYS = ("rtol", "atol")
 
@@ -67,6 +70,9 @@ class Names:
     checks: Callable[[], Collection[str]]
     formats: Callable[[], Collection[str]]
     supplies: Callable[[], Mapping[str, SupplyInfo]]
+    #: loads the configuration's ``model`` before its check ids and supplies are validated (the
+    #: model's become known); None: a model is only recorded
+    model: Callable[[str], Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -85,6 +91,8 @@ class Config:
     agent: str | np.ndarray | None = None
     passive: bool | None = None
     invariance: str | None = None
+    #: a model for documents with body "model": a built-in model's name or a model file's path
+    model: str | None = None
 
 
 def _label(path: Path) -> str:
@@ -145,7 +153,7 @@ def load(path: str | os.PathLike[str], names: Names) -> Config:
     else:
         table, prefix = tree, ""
     try:
-        return dataclasses.replace(_validate(table, prefix, names), source=_label(path))
+        return dataclasses.replace(_validate(table, prefix, names, path.parent), source=_label(path))
     except JumpcheckError as err:
         raise err.with_source(_label(path)) from None
 
@@ -183,12 +191,16 @@ def _check_list(value: Any, key: str, known: Collection[str]) -> tuple[str, ...]
     return check_ids(value, known, field=key)
 
 
-def _validate(table: dict[str, Any], prefix: str, names: Names) -> Config:
+def _validate(table: dict[str, Any], prefix: str, names: Names, base: Path = Path()) -> Config:
     table = _table(table, prefix.rstrip(".") or "(top level)")
-    checks = names.checks() if {"checks", "skip", "only"} & set(table) else ()
     for key in table:
         if key not in _KEYS:
             raise _unknown(key, _KEYS, prefix)
+    # the model first: its check ids and supplies are then known
+    model = _model(table["model"], prefix + "model", base) if "model" in table else None
+    if model is not None and names.model is not None:
+        names.model(model)
+    checks = names.checks() if {"checks", "skip", "only"} & set(table) else ()
     rtol = atol = None
     if "rtol" in table:
         rtol = _number(table["rtol"], prefix + "rtol", minimum=0)
@@ -224,7 +236,17 @@ def _validate(table: dict[str, Any], prefix: str, names: Names) -> Config:
         invariance=_one_of(table["invariance"], ("sampled", "all"), prefix + "invariance")
         if "invariance" in table
         else None,
+        model=model,
     )
+
+
+def _model(value: Any, key: str, base: Path) -> str:
+    """A model: a built-in model's name, or a ``.py`` file's path (relative to the configuration)."""
+    if not isinstance(value, str) or not value:
+        raise JumpcheckError(f"expected a model's name or a .py file, got {describe(value)}", field=key)
+    if value.endswith(".py") and not Path(value).is_absolute():
+        return _label(base / value)
+    return value
 
 
 def _boolean(value: Any, key: str) -> bool:

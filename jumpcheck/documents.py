@@ -75,17 +75,21 @@ def body_of(tree: dict[str, Any], models: tuple[str, ...] = ()):
 
 def block_of(tree: dict[str, Any], models: tuple[str, ...] = ()):
     """The format (a Block) of a tree: its body's jump document, or its field document."""
-    body = body_of(tree, models)
-    if tree.get("kind") != "fields":
+    return format_of(body_of(tree, models), tree.get("kind"))
+
+
+def format_of(body, kind: str | None):
+    """The format (a Block) of ``body``'s documents of ``kind`` (``"fields"``, else jump)."""
+    if kind != "fields":
         return body.document
     from .extract import RECIPES
     from .models.fields import fields_block
 
     if body.name not in RECIPES:
         choices = ", ".join(repr(b) for b in RECIPES)
-        raise JumpcheckError(
-            f"field documents of a {body.name} are not supported (only {choices})", field="body"
-        )
+        model = getattr(body, "model_name", None)
+        what = f"the model {model}" if model else f"a {body.name}"
+        raise JumpcheckError(f"field documents of {what} are not supported (only {choices})", field="body")
     fields = body.document.fields
     return fields_block(body.name, fields["params"].block, fields["supplies"].block)
 

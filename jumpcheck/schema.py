@@ -18,10 +18,10 @@ KINDS = {
 
 
 def _blocks(kind: str) -> list:
-    from .bodies import BODIES
+    from .bodies import BODIES, is_model
     from .documents import block_of
 
-    bodies = list(BODIES)
+    bodies = [b for b in BODIES if not is_model(b)]  # a model's documents: document_schema(kind, body)
     if kind == "fields":
         from .extract import RECIPES
 
@@ -29,22 +29,29 @@ def _blocks(kind: str) -> list:
     return [block_of({"kind": kind, "body": b}) for b in bodies]
 
 
-def document_schema(kind: str = "jump") -> dict[str, Any]:
-    """The schema of a document of ``kind`` ("jump" or "fields") of any body."""
+def document_schema(kind: str = "jump", body=None) -> dict[str, Any]:
+    """The schema of a document of ``kind`` ("jump" or "fields") of any built-in body, or of the
+    model body ``body`` (see :func:`jumpcheck.lagrangian.body.model_body`)."""
     from pydantic import Field, TypeAdapter
 
     from .models import pydantic_model
 
-    models = tuple(pydantic_model(block) for block in _blocks(kind))
+    from .documents import format_of
+
+    blocks = _blocks(kind) if body is None else [format_of(body, kind)]
+    models = tuple(pydantic_model(block) for block in blocks)
     if len(models) == 1:
         adapter = TypeAdapter(models[0])
     else:
         adapter = TypeAdapter(Annotated[Union[models], Field(discriminator="body")])  # noqa: UP007
-    return {
+    schema = {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": KINDS[kind][1],
         **adapter.json_schema(),
     }
+    if body is not None:
+        schema["title"] = f"{KINDS[kind][1]} of the model {body.model_name}"
+    return schema
 
 
 def jump_schema() -> dict[str, Any]:
@@ -52,6 +59,6 @@ def jump_schema() -> dict[str, Any]:
     return document_schema("jump")
 
 
-def schema_json(kind: str = "jump") -> str:
+def schema_json(kind: str = "jump", body=None) -> str:
     """The schema as indented JSON text with a final newline."""
-    return json.dumps(document_schema(kind), indent=2, ensure_ascii=False) + "\n"
+    return json.dumps(document_schema(kind, body), indent=2, ensure_ascii=False) + "\n"

@@ -1,18 +1,26 @@
-"""The string and elastica derived from their Lagrangians reproduce the hand-written bodies
-(issue 17): P, R, E, W, D and the check residuals on every shipped sample of
-those bodies (jump documents, and field documents after extraction), and on
-random elastica states, to 1e-12 relative to each quantity's scale."""
+"""The string and elastica derived from their Lagrangians reproduce the hand-written bodies through
+the engine (issue 17): ``jumpcheck.check`` of a sample read as a model document (``"body":
+"model"``, ``"model": "string"``) against ``jumpcheck.check`` of the sample itself, on every shipped
+sample of those bodies (jump documents, and field documents after extraction): every check's
+status, reason, worst sample and residuals, every supply (P, R, E, W, D, A, G, F_ext) per sample,
+the uncertainties of extracted data and both invariance verdicts, to 1e-12 relative to the scale
+of each quantity (the scales come from the hand-written body, evaluated directly)."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
 
-from jumpcheck.api import extract_document
-from jumpcheck.documents import load, parse
-from jumpcheck.kernels.supplies import dissipation, energy
+import jumpcheck
+from jumpcheck.bodies import BODIES
+from jumpcheck.bodies._base import components
+from jumpcheck.documents import extracted_tree, load, parse
 from jumpcheck.lagrangian import jump, kernels, load_model
-from jumpcheck.lagrangian.document import side_arrays
+from jumpcheck.lagrangian.body import model_body
+from jumpcheck.readers import read_tree
+from jumpcheck.report import Status
 
 from .conftest import SAMPLES
 from .elastica_states import random_state
@@ -25,110 +33,169 @@ SAMPLE_FILES = sorted(
 )
 
 
-def _handwritten(doc):
-    """The hand-written body's supplies and checks: the only calls into jumpcheck.bodies
-    (their API is being redesigned, issue 10)."""
-    from jumpcheck.bodies import BODIES
+def _tree(path):
+    """The sample as a jump-state tree (a field document extracted with the default settings)."""
+    tree = read_tree(str(path))
+    if tree["kind"] == "fields":
+        tree = extracted_tree(load(path), str(path))
+    return tree
 
+
+def as_model(tree):
+    """The same document read as a document of the built-in model of the same name."""
+    return {**tree, "body": "model", "model": tree["body"]}
+
+
+def _scales(tree, agent, velocity=None):
+    """Reference scales from the hand-written body, evaluated directly: per check (the largest
+    scale of its residuals, a declared supply's magnitude included) and per supply (per sample)."""
+    doc = parse(tree)
     body = BODIES[doc.body]
-    evaluation = body.evaluate(body.state(doc))
-    return evaluation.supplies(), evaluation.checks
-
-
-def _document(path):
-    doc = load(path)
-    if doc.kind == "fields":
-        doc = parse(extract_document(doc, str(path)), str(path))
-    return doc
-
-
-def _derived(model, plus, minus, common, reservoir=(False, False)):
-    """P, W, E, D, R and the check values from the derived kernels."""
-    k = kernels(model)
-    p, m = k.side(**plus, **common), k.side(**minus, **common)
-    out = {
-        name: jump(p[name], m[name]) for name in ("momentum", "energy", "velocity_compatibility", "position")
+    state = body.state(doc)
+    if agent == "velocity":  # the agent's velocity: the command line's, else the document's
+        given = velocity if velocity is not None else tree["jump"]["agent"]
+        state = dataclasses.replace(state, V_agent=np.atleast_2d(np.asarray(given, float)))
+    evaluation = body.evaluate(state)
+    supplies = evaluation.supplies(agent)
+    checks = {
+        check: max(float(np.max(c.scale)) for c in components(result))
+        for check, result in evaluation.checks.items()
+        if not isinstance(result, str)
     }
-    if "torque" in p:
-        out["torque"] = jump(p["torque"], m["torque"])
-    P, W = out["momentum"], out["energy"]
-    speeds = [
-        side["velocity_compatibility"].value for side, r in zip((p, m), reservoir, strict=True) if not r
-    ]
-    w = speeds[0] if len(speeds) == 1 else 0.5 * (speeds[0] + speeds[1])
-    supplies = {"P": P, "W": W, "E": energy(P, W, plus["X_t"], minus["X_t"]), "D": dissipation(P, W, w)}
-    if "torque" in out:
-        supplies["R"] = out["torque"]
-    return supplies, out, p, m
+    declared = {}
+    if doc.supplies is not None:
+        declared = {s.name: getattr(doc.supplies, s.name) for s in body.supplies if s.declarable}
+    for s in body.supplies:
+        if s.check is not None and s.name in supplies:
+            target = declared.get(s.name)
+            size = float(np.max(np.abs(target))) if target is not None else 0.0
+            checks[s.check] = max(checks.get(s.check, 0.0), float(np.max(supplies[s.name].scale)) + size)
+    checks["dissipation"] = float(np.max(supplies["A"].scale))
+    speed = np.abs(doc.jump.s0_dot)
+    per_sample = {name: q.scale for name, q in supplies.items()}
+    per_sample["G"] = np.divide(supplies["A"].scale, speed, out=np.zeros_like(speed), where=speed > 0)
+    per_sample["F_ext"] = supplies["P"].scale
+    return checks, per_sample
 
 
 def _close(got, want, scale, what):
     got, want = np.broadcast_arrays(np.asarray(got, float), np.asarray(want, float))
-    err = np.abs(got - want).reshape(got.shape[0], -1).max(axis=1)
-    reference = np.maximum(np.broadcast_to(scale, err.shape), 1e-300)
-    worst = float((err / reference).max())
+    err = np.abs(got - want).reshape(got.shape[0], -1).max(axis=1) if got.ndim else np.abs(got - want)
+    reference = np.maximum(np.broadcast_to(scale, np.shape(err)), 1e-300)
+    worst = float(np.max(err / reference))
     assert worst <= RTOL, f"{what}: relative difference {worst:.3g}"
     return worst
 
 
-@pytest.mark.parametrize("path", SAMPLE_FILES, ids=[p.name for p in SAMPLE_FILES])
-def test_derived_kernels_reproduce_the_handwritten_body(path):
-    doc = _document(path)
-    model = load_model(doc.body)
-    plus, minus, common = side_arrays(kernels(model).derivation, doc)
-    reservoir = tuple(bool(getattr(getattr(doc, s), "reservoir", False)) for s in ("plus", "minus"))
-    supplies, brackets, p, m = _derived(model, plus, minus, common, reservoir)
-    want, checks = _handwritten(doc)
-
-    for name in supplies:
-        _close(supplies[name].value, want[name].value, want[name].scale, f"{path.name}: {name}")
-    for name in ("P", "R", "D"):
-        if name in want and name != "D":
-            # vector supplies: the same terms, so the same scale (SPEC §5)
-            np.testing.assert_allclose(supplies[name].scale, want[name].scale, rtol=1e-13)
-    # scalar terms with a dot product count |c| |u| |w| (the sheet's rule), never less than |c u·w|
-    assert (supplies["W"].scale >= want["W"].scale * (1 - 1e-13)).all()
-
-    for check in ("position", "velocity_compatibility"):
-        if isinstance(checks[check], str):
-            assert any(reservoir), checks[check]
+def compare_cases(hand, derived, check_scales, supply_scales, what: str) -> float:
+    """Assert that two case reports agree; return the worst relative difference seen."""
+    worst = 0.0
+    assert derived.n_samples == hand.n_samples and derived.agent == hand.agent
+    assert [c.id for c in derived.checks] == [c.id for c in hand.checks], what
+    for h, d in zip(hand.checks, derived.checks, strict=True):
+        where = f"{what}: {h.id}"
+        assert (d.status, d.reason, d.equation) == (h.status, h.reason, h.equation), where
+        if h.status == Status.NA:
             continue
-        (hand,) = checks[check]
-        _close(brackets[check].value, hand.value, hand.scale, f"{path.name}: {check}")
-        np.testing.assert_allclose(brackets[check].scale, hand.scale, rtol=1e-13)
-    sides = [s for s, r in zip((p, m), reservoir, strict=True) if not r]
-    for side, hand in zip(sides, checks["inextensibility"], strict=True):
-        _close(side["inextensibility"].value, hand.value, hand.scale, f"{path.name}: inextensibility")
-        np.testing.assert_allclose(side["inextensibility"].scale, hand.scale, rtol=1e-13)
-    if doc.body == "elastica":
-        _elastica_checks(model, doc, plus, minus, common, p, m, checks, supplies, path.name)
+        scale = check_scales[h.id]
+        worst = max(worst, _close(d.max_residual, h.max_residual, scale, where))
+        worst = max(worst, _close(d.max_scaled_residual, h.max_scaled_residual, 1.0, where))
+        worst = max(worst, _close(d.values, h.values, 1.0, where + " (per sample)"))
+        if h.status == Status.FAIL and d.worst_sample != h.worst_sample:  # a tie within 1e-12
+            _close(h.values[d.worst_sample], h.values[h.worst_sample], h.values[h.worst_sample], where)
+        if h.max_uncertainty is not None:
+            worst = max(worst, _close(d.max_uncertainty, h.max_uncertainty, scale, where + " (δ)"))
+    assert list(derived.supplies) == list(hand.supplies), what
+    for name, h in hand.supplies.items():
+        d, scale = derived.supplies[name], supply_scales[name]
+        where = f"{what}: supply {name}"
+        assert d.n_defined == h.n_defined, where
+        if h.defined is not None:
+            assert (d.defined == h.defined).all(), where
+        worst = max(worst, _close(d.values, h.values, scale, where))
+        if h.mean is not None:
+            worst = max(worst, _close(d.mean, h.mean, np.max(scale), where + " (mean)"))
+        if h.uncertainty_values is not None:
+            worst = max(worst, _close(d.uncertainty_values, h.uncertainty_values, scale, where + " (δ)"))
+    for kind in ("galilean", "rotation"):
+        h, d = hand.invariance[kind], derived.invariance[kind]
+        assert (d.passed, d.n_samples, d.reason is None) == (h.passed, h.n_samples, h.reason is None), kind
+        assert d.boosts == h.boosts
+        if not h.passed:  # where it passes, both changes are rounding (within the tolerance)
+            for name, change in h.max_change.items():
+                _close(d.max_change[name], change, max(change, np.max(supply_scales[name])), f"{kind} {name}")
+    assert derived.declared == hand.declared, what
+    return worst
 
 
-def _elastica_checks(model, doc, plus, minus, common, p, m, checks, supplies, name):
-    # the hand-written body checks three derivatives of X_s·X_s = 1 per side; the derivation finds a
-    # fourth that the document's fields determine, X_s·X_sss + X_ss·X_ss = 0 (SPEC §2.3 lists it)
-    hand = checks["inextensibility_derivatives"]
-    derived = [side[f"inextensibility_derivatives.{s}"] for side in (p, m) for s in ("s", "t", "tt")]
-    for got, want in zip(derived, hand, strict=True):
-        _close(got.value, want.value, want.scale, f"{name}: inextensibility_derivatives")
-        np.testing.assert_allclose(got.scale, want.scale, rtol=1e-13)
-    for side in (p, m):
-        fourth = side["inextensibility_derivatives.ss"]
-        if not name.startswith("fields-") and "bad" not in name:  # exact states (extracted ones are fits)
-            assert (np.abs(fourth.value) <= 1e-9 * fourth.scale + 1e-12).all()
-    if isinstance(checks["energy_smooth"], str):
-        return
-    mean = {f: 0.5 * (plus[f] + minus[f]) for f in ("X_s", "X_t")}
-    k = kernels(model)
-    smooth = ("momentum_smooth", "energy_smooth")
-    sp_, sm_ = k.side(smooth, **{**plus, **mean}, **common), k.side(smooth, **{**minus, **mean}, **common)
-    P_smooth, E_smooth = (
-        jump(sp_["momentum_smooth"], sm_["momentum_smooth"]),
-        jump(sp_["energy_smooth"], sm_["energy_smooth"]),
-    )
-    want_P, want_E = checks["energy_smooth"]
-    _close(P_smooth.value - supplies["P"].value, want_P.value, want_P.scale, f"{name}: energy_smooth (P)")
-    _close(E_smooth.value - supplies["E"].value, want_E.value, want_E.scale, f"{name}: energy_smooth (E)")
+def _checked(tree, **options):
+    hand = jumpcheck.check(tree, per_sample=True, **options).cases[0]
+    derived = jumpcheck.check(as_model(tree), per_sample=True, **options).cases[0]
+    return hand, derived
+
+
+@pytest.mark.parametrize("path", SAMPLE_FILES, ids=[p.name for p in SAMPLE_FILES])
+def test_the_derived_body_reproduces_the_handwritten_one_through_the_engine(path):
+    tree = _tree(path)
+    hand, derived = _checked(tree)
+    assert derived.body == f"model:{tree['body']}" and hand.body == tree["body"]
+    checks, supplies = _scales(tree, hand.agent)
+    compare_cases(hand, derived, checks, supplies, path.name)
+    # the JSON reports have the same keys and the same words (every status, reason, agent)
+    assert _shape(derived.to_dict()) == _shape(hand.to_dict())
+
+
+def _shape(tree):
+    """A report's keys, strings and booleans (numbers left out; the body named as the sample's)."""
+    if isinstance(tree, dict):
+        return {k: _shape(v) for k, v in tree.items() if k != "body"}
+    if isinstance(tree, list):
+        return [_shape(v) for v in tree]
+    return tree if isinstance(tree, (str, bool)) or tree is None else "number"
+
+
+AGENTS = [
+    ("string-peel.json", {"agent": "plus"}),
+    ("string-peel.json", {"agent": "discontinuity", "passive": True}),
+    ("string-table.json", {"agent": [0.3, -1.0, 2.0], "boosts": [(1e4, 0, 0)]}),
+    ("string-peel-moving-substrate.npz", {"invariance": "all"}),
+    ("elastica-rolling.json", {"agent": "minus", "passive": True, "expect": {"R": 0}}),
+    ("elastica-kink.npz", {"agent": "velocity-given", "invariance": "all"}),
+    ("elastica-smooth-contact.json", {"expect": {"P": 0, "E": 0, "W": 0}, "rtol": 1e-6}),
+    ("fields-string-fold-noisy.npz", {"passive": True, "agent": "minus"}),
+]
+
+
+@pytest.mark.parametrize(("name", "options"), AGENTS, ids=[f"{n}-{sorted(o)}" for n, o in AGENTS])
+def test_agents_boosts_declarations_and_passive_discontinuities_agree(name, options):
+    tree = _tree(SAMPLES / name)
+    if options.get("agent") == "velocity-given":
+        n = len(tree["jump"]["s0_dot"])
+        tree["jump"] = {**tree["jump"], "agent": np.random.default_rng(3).normal(size=(n, 3))}
+        options = {k: v for k, v in options.items() if k != "agent"}
+    hand, derived = _checked(tree, **options)
+    assert derived.agent == hand.agent
+    checks, supplies = _scales(tree, hand.agent, options.get("agent"))
+    compare_cases(hand, derived, checks, supplies, name)
+
+
+def test_chunking_gives_the_same_model_report():
+    """A long record in chunks of 1024 samples: the same report as in one chunk."""
+    rng = np.random.default_rng(8)
+    state = random_state(rng, n=3000)
+    tree = {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "model",
+        "model": "elastica",
+        "params": {"mu": 0.7, "M": state.M, "B": state.B},
+        "jump": {"s0_dot": state.s0_dot, "t": state.t},
+        "plus": {f: getattr(state.plus, f) for f in ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts", "sigma")},
+        "minus": {f: getattr(state.minus, f) for f in ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts", "sigma")},
+    }
+    whole = jumpcheck.check(tree, per_sample=True).cases[0]
+    chunked = jumpcheck.check(tree, per_sample=True, chunk_size=1024).cases[0]
+    assert whole.to_dict() == chunked.to_dict()
 
 
 def _state_arrays(state):
@@ -144,20 +211,36 @@ def _state_arrays(state):
 
 @pytest.mark.parametrize("seed", [1, 2, 3, 4])
 def test_derived_elastica_on_random_states(seed):
-    """Every term non-zero and no constraint imposed: the brackets agree as polynomials do."""
+    """Every term non-zero and no constraint imposed: the model body's brackets and residuals are
+    the hand-written body's, as polynomials are, with the same scales."""
     from jumpcheck.bodies.elastica import Elastica
 
     state = random_state(np.random.default_rng(seed), n=64)
-    want = Elastica.evaluate(state).supplies()
-    supplies, *_ = _derived(load_model("elastica"), *_state_arrays(state))
-    for name in ("P", "R", "W", "E", "D"):
-        _close(supplies[name].value, want[name].value, want[name].scale, name)
-    assert np.abs(supplies["R"].value).max() > 0.1 and np.abs(supplies["E"].value).max() > 0.1
+    want = Elastica.evaluate(state)
+    body = model_body("elastica")
+    plus, minus, _ = _state_arrays(state)
+    model_state = body._state_class(
+        plus=body._side_class(**plus), minus=body._side_class(**minus), s0_dot=state.s0_dot, t=state.t
+    )
+    got = body.evaluate(model_state)
+    for agent in ("mean", "plus", "discontinuity"):
+        g, w = got.supplies(agent), want.supplies(agent)
+        for name in ("P", "R", "W", "E", "D", "A"):
+            _close(g[name].value, w[name].value, w[name].scale, name)
+            np.testing.assert_allclose(g[name].scale, w[name].scale, rtol=1e-13)
+    for check, result in want.checks.items():
+        if isinstance(result, str):
+            assert got.checks[check] == result
+            continue
+        for a, b in zip(components(got.checks[check]), components(result), strict=True):
+            _close(a.value, b.value, b.scale, check)
+            np.testing.assert_allclose(a.scale, b.scale, rtol=1e-13)
+    assert np.abs(got.brackets["R"].value).max() > 0.1 and np.abs(got.supplies()["E"].value).max() > 0.1
 
 
 def test_mass_is_checked_in_flux_form():
     """SPEC §2.1: ``[[mu]] s0_dot = 0``. A splice of ropes of different density that does not move
-    through the material (s0_dot = 0) conserves mass; the hand-written body's ``[[mu]]`` fails it."""
+    through the material (s0_dot = 0) conserves mass; one that moves does not."""
     k = kernels(load_model("string"))
     n = 3
     side = {

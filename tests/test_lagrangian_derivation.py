@@ -8,6 +8,7 @@ every pair differing by an expression that sympy simplifies to zero.
 
 from __future__ import annotations
 
+import numpy as np
 import sympy as sp
 
 from jumpcheck.lagrangian import load_model
@@ -51,6 +52,15 @@ def terms_of(model, condition):
         components(model, Vec({t.vector: t.coefficient}) if t.vector else t.coefficient)
         for t in condition.terms
     ]
+
+
+def mean_energy(P, W, X_t_plus, X_t_minus):
+    """``E = W − ½ P·(X_t+ + X_t−)`` (the agent at the mean material velocity), through the engine's
+    own function of the supplies."""
+    from jumpcheck.kernels.supplies import Kinematics, energy
+
+    kinematics = Kinematics.of(X_t_plus=X_t_plus, X_t_minus=X_t_minus, w=X_t_plus, speed=np.ones(1))
+    return energy(P, W, kinematics)
 
 
 def is_zero(x) -> bool:

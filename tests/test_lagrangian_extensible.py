@@ -32,11 +32,10 @@ import pytest
 import sympy as sp
 
 from jumpcheck.errors import JumpcheckError
-from jumpcheck.kernels.supplies import energy
 from jumpcheck.lagrangian import equations_text, jump, kernels, load_model
 from jumpcheck.lagrangian.derive import derive
 
-from .test_lagrangian_derivation import components, is_zero, vec
+from .test_lagrangian_derivation import components, is_zero, mean_energy, vec
 
 HARDENING = textwrap.dedent(
     '''
@@ -156,7 +155,7 @@ def test_a_steady_kink_through_the_kernels(boost):
     plus, minus, common, sigma = _numeric_kink(np.random.default_rng(17), 200, boost)
     p, m = k.side(**plus, **common), k.side(**minus, **common)
     P, W = jump(p["momentum"], m["momentum"]), jump(p["energy"], m["energy"])
-    E = energy(P, W, plus["X_t"], minus["X_t"])
+    E = mean_energy(P, W, plus["X_t"], minus["X_t"])
     for j in (
         P,
         E,
@@ -189,7 +188,7 @@ def _supplies(model, plus, minus, common):
     P, W = jump(p["momentum"], m["momentum"]), jump(p["energy"], m["energy"])
     return (
         P,
-        energy(P, W, plus["X_t"], minus["X_t"]),
+        mean_energy(P, W, plus["X_t"], minus["X_t"]),
         jump(p["velocity_compatibility"], m["velocity_compatibility"]),
     )
 

@@ -25,7 +25,7 @@ from jumpcheck.lagrangian.derive import derive
 from jumpcheck.models._spec import pydantic_model, validate
 
 from .conftest import ROOT
-from .test_lagrangian_derivation import components, is_zero, vec
+from .test_lagrangian_derivation import components, is_zero, mean_energy, vec
 
 HEADER = "from jumpcheck.lagrangian import Model, dot, norm\nimport sympy as sp\n"
 
@@ -135,7 +135,7 @@ def test_the_document_of_a_model():
         validate({**tree, "model": "string"}, block)
     with pytest.raises(JumpcheckError, match="required unless both sides give it"):
         validate({**tree, "params": {"mu": 0.3}}, block)
-    with pytest.raises(JumpcheckError, match="has no R supply"):
+    with pytest.raises(JumpcheckError, match=r"unknown field \(a model declares P, E or W\)"):
         validate({**tree, "supplies": {"R": [0, 0, 1]}}, block)
     schema = pydantic_model(block).model_json_schema()
     assert {"X", "X_s", "X_t", "sigma", "mu", "EA"} <= set(
@@ -295,7 +295,6 @@ def test_the_readme_model_file_and_document(tmp_path):
     model = load_model(path)
     d = derive(model)
     doc = validate(document, document_block(d))
-    from jumpcheck.kernels.supplies import energy
     from jumpcheck.lagrangian.document import side_arrays
 
     plus, minus, common = side_arrays(d, doc)
@@ -303,7 +302,7 @@ def test_the_readme_model_file_and_document(tmp_path):
     p, m = k.side(**plus, **common), k.side(**minus, **common)
     P, W = jump(p["momentum"], m["momentum"]), jump(p["energy"], m["energy"])
     assert (P.residual <= 1e-12 * P.scale).all()
-    np.testing.assert_allclose(energy(P, W, plus["X_t"], minus["X_t"]).value, 16 / 3, rtol=1e-12)
+    np.testing.assert_allclose(mean_energy(P, W, plus["X_t"], minus["X_t"]).value, 16 / 3, rtol=1e-12)
     printed = re.search(r"```text\n(.*?)```", section, re.S).group(1)
     assert printed == equations_text(model)
 
@@ -372,8 +371,6 @@ def test_bulk_residuals_vanish_on_a_lariat():
 def test_derived_supplies_are_galilean_invariant_and_objective(name):
     """SPEC §4 on random states: under X_t -> X_t + C, P and E stay and W shifts by P·C; under a
     rotation Q of every vector, P -> Q P and E stays."""
-    from jumpcheck.kernels.supplies import energy
-
     model = load_model(name)
     d = derive(model)
     k = kernels(model)
@@ -386,7 +383,7 @@ def test_derived_supplies_are_galilean_invariant_and_objective(name):
     def supplies(plus, minus):
         p, m = k.side(**plus, **common), k.side(**minus, **common)
         P, W = jump(p["momentum"], m["momentum"]), jump(p["energy"], m["energy"])
-        return P, W, energy(P, W, plus["X_t"], minus["X_t"])
+        return P, W, mean_energy(P, W, plus["X_t"], minus["X_t"])
 
     P, W, E = supplies(*sides)
     C = rng.normal(size=3)

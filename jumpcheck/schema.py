@@ -34,9 +34,8 @@ def document_schema(kind: str = "jump", body=None) -> dict[str, Any]:
     model body ``body`` (see :func:`jumpcheck.lagrangian.body.model_body`)."""
     from pydantic import Field, TypeAdapter
 
-    from .models import pydantic_model
-
     from .documents import format_of
+    from .models import pydantic_model
 
     blocks = _blocks(kind) if body is None else [format_of(body, kind)]
     models = tuple(pydantic_model(block) for block in blocks)

@@ -247,14 +247,16 @@ def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, invari
 
 
 def _use_model(ctx, param, value: str | None):
+    """Register the model before the other options are parsed (they may name its checks and
+    supplies); a model that cannot be loaded is reported by the command, in one line."""
     if value is None:
         return None
     from .commands import use_model
 
     try:
         use_model(value)
-    except JumpcheckError as err:
-        raise click.BadParameter(str(err)) from None
+    except JumpcheckError:
+        pass
     return value
 
 

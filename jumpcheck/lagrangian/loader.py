@@ -110,7 +110,12 @@ def load_model(name_or_path: str | os.PathLike[str]) -> Any:
             )
         _require_sympy(text)
         resolved = str(path.resolve())
-        model = _from_file(resolved, path.stat().st_mtime)
+        try:
+            model = _from_file(resolved, path.stat().st_mtime)
+        except JumpcheckError as err:  # named as the user named it
+            if err.source == resolved:
+                err.source = text
+            raise
         model.source = text
     try:
         derive(model)

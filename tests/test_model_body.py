@@ -251,7 +251,7 @@ def test_a_reservoir_side_of_the_string_model():
     derived = jumpcheck.check({**tree, "body": "model", "model": "string"}).cases[0]
     assert derived.check("position").reason == case.check("position").reason
     assert derived.agent == case.agent == "minus"
-    with pytest.raises(JumpcheckError, match="minus.X_s: required when a reservoir side has non-zero sigma"):
+    with pytest.raises(JumpcheckError, match=r"minus\.X_s: required when a reservoir side has non-zero sigma"):
         jumpcheck.check({**tree, "body": "model", "model": "string", "minus": {"reservoir": True, "sigma": 1.0}})
 
 

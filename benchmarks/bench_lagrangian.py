@@ -1,19 +1,24 @@
-"""Derived kernels (issue 17) against the hand-written bodies, side by side in one run.
+"""Bodies derived from a Lagrangian (issue 17) against the hand-written bodies, side by side in one run.
 
 For the string and the elastica it generates N = 10⁶ random one-sided states
-(column-major, as the engine hands them to the bodies), then times
+(column-major, as the engine hands them to the bodies) and times, best of
+several interleaved runs:
 
-- the hand-written body: ``evaluate(state)`` (every check it computes) and
-  ``supplies()`` (P, E, W, D, R);
-- the derived kernels: one generated call per side for the same brackets and
-  residuals, their jumps, and E and D from ``jumpcheck.kernels.supplies``.
+- *body*: ``evaluate(state)`` with every check, and its supplies (P, W, E, D,
+  A, and R), for the hand-written body and for the body made from the built-in
+  model (``jumpcheck.lagrangian.body.model_body``: the generated kernels);
+- *boosts*: ``evaluate(state, checks=False)`` and the supplies, what each
+  Galilean boost and the rotation re-evaluate;
+- *check()*: ``jumpcheck.check`` of the same states as a document, end to end
+  (validation, chunks, declared supplies, the three boosts, the rotation,
+  statistics), once as ``"body": "string"`` and once as ``"body": "model"``.
 
-It prints the time of each (best of several interleaved runs), their ratio
-(target <= 1.5), and the time to derive and compile each model. It also
-checks that the two agree to 1e-12 relative.
+It prints each time and the ratio derived / hand-written (target <= 1.5 for
+each), the time to load, derive and compile each model, and checks that the
+two bodies' supplies and check residuals agree to 1e-12 relative.
 
 Run: ``python benchmarks/bench_lagrangian.py [--n N] [--repeat R]``. Exit
-status 1 when the target is missed.
+status 1 when a target is missed.
 """
 
 from __future__ import annotations
@@ -25,80 +30,74 @@ from functools import partial
 
 import numpy as np
 
+import jumpcheck
+from jumpcheck.bodies._base import components
 from jumpcheck.bodies.elastica import Elastica, ElasticaSide, ElasticaState
 from jumpcheck.bodies.string import String, StringSide, StringState
-from jumpcheck.kernels.supplies import dissipation, energy
-from jumpcheck.lagrangian import jump, kernels, load_model
+from jumpcheck.lagrangian.body import model_body
 
 TARGET = 1.5
-
-#: the derived conditions that the hand-written bodies also compute
-SAME_AS_HANDWRITTEN = {
-    "string": ("position", "velocity_compatibility", "inextensibility", "momentum", "energy"),
-    "elastica": (
-        "position",
-        "velocity_compatibility",
-        "inextensibility",
-        "momentum",
-        "torque",
-        "energy",
-        "inextensibility_derivatives.s",
-        "inextensibility_derivatives.t",
-        "inextensibility_derivatives.tt",
-    ),
-}
+VECTORS = {"string": ("X", "X_s", "X_t"), "elastica": ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts")}
 
 
 def _f(a: np.ndarray) -> np.ndarray:
     return np.asfortranarray(a)
 
 
-def _string_state(rng, n):
+def _sides(rng, n, name):
     sides = []
     for _ in range(2):
-        X_s = rng.normal(size=(n, 3))
-        X_s /= np.linalg.norm(X_s, axis=1)[:, None]
-        sides.append(
-            {
-                "X": _f(rng.normal(size=(n, 3))),
-                "X_s": _f(X_s),
-                "X_t": _f(rng.normal(size=(n, 3))),
-                "sigma": rng.normal(size=n),
-                "mu": np.full(1, 1.3),
-            }
-        )
-    s0_dot = rng.uniform(-2, 2, n)
-    state = StringState(StringSide(**sides[0]), StringSide(**sides[1]), s0_dot, None, False)
-    return state, sides, {"s0_dot": s0_dot}
-
-
-def _elastica_state(rng, n):
-    sides = []
-    for _ in range(2):
-        side = {f: _f(rng.normal(size=(n, 3))) for f in ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts")}
-        side |= {"sigma": rng.normal(size=n), "mu": np.full(1, 1.3)}
+        side = {f: _f(rng.normal(size=(n, 3))) for f in VECTORS[name]}
+        side["X_s"] /= np.linalg.norm(side["X_s"], axis=1)[:, None]
+        side["sigma"] = rng.normal(size=n)
         sides.append(side)
-    M, B, s0_dot = np.full(1, 0.2), np.full(1, 0.7), rng.uniform(-2, 2, n)
-    state = ElasticaState(ElasticaSide(**sides[0]), ElasticaSide(**sides[1]), s0_dot, M, B, None, False)
-    for side in sides:
-        side |= {"M": M, "B": B}
-    return state, sides, {"s0_dot": s0_dot}
+    return sides
 
 
-def handwritten(body, state):
-    evaluation = body.evaluate(state)
-    return evaluation.supplies(), evaluation.checks
+def _states(rng, n, name):
+    """The hand-written body's state, the model body's state and the document of the same samples."""
+    plus, minus = _sides(rng, n, name)
+    s0_dot, t = rng.uniform(-2, 2, n), np.linspace(0.0, 1.0, n)
+    mu, params = np.full(1, 1.3), {"M": np.full(1, 0.2), "B": np.full(1, 0.7)} if name == "elastica" else {}
+    if name == "string":
+        hand = StringState(StringSide(**plus, mu=mu), StringSide(**minus, mu=mu), s0_dot, t, False)
+    else:
+        sides = ElasticaSide(**plus, mu=mu), ElasticaSide(**minus, mu=mu)
+        hand = ElasticaState(*sides, s0_dot, params["M"], params["B"], t, False)
+    body = model_body(name)
+    side = {"mu": mu, **params}
+    derived = body._state_class(
+        plus=body._side_class(**plus, **side), minus=body._side_class(**minus, **side), s0_dot=s0_dot, t=t
+    )
+    document = {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": name,
+        "params": {"mu": 1.3, **{k: float(v[0]) for k, v in params.items()}},
+        "jump": {"s0_dot": s0_dot, "t": t},
+        "plus": plus,
+        "minus": minus,
+        "supplies": {"P": np.zeros(3)},
+    }
+    return hand, derived, document
 
 
-def derived(k, names, plus, minus, common):
-    p, m = k.side(names, **plus, **common), k.side(names, **minus, **common)
-    out = {n: jump(p[n], m[n]) for n in names if k.derivation.conditions[n].scope == "bracket"}
-    P, W = out["momentum"], out["energy"]
-    w = 0.5 * (p["velocity_compatibility"].value + m["velocity_compatibility"].value)
-    supplies = {"P": P, "W": W, "E": energy(P, W, plus["X_t"], minus["X_t"]), "D": dissipation(P, W, w)}
-    if "torque" in out:
-        supplies["R"] = out["torque"]
-    return supplies, out, p, m
+def _agreement(hand_body, hand_state, body, state) -> float:
+    """The largest difference of the supplies and residuals, relative to each one's scale."""
+    want, got = hand_body.evaluate(hand_state), body.evaluate(state)
+    pairs = [(got.supplies()[k], q) for k, q in want.supplies().items()]
+    for check, result in want.checks.items():
+        if not isinstance(result, str):
+            pairs += list(zip(components(got.checks[check]), components(result), strict=True))
+    worst = 0.0
+    for a, b in pairs:
+        err = np.abs(a.value - b.value).reshape(b.value.shape[0], -1).max(axis=1)
+        worst = max(worst, float(np.max(err / np.maximum(b.scale, 1e-300))))
+    return worst
+
+
+def _supplies(body, state, checks):
+    return body.evaluate(state, checks=checks).supplies()
 
 
 def best(fn, repeat):
@@ -113,44 +112,36 @@ def best(fn, repeat):
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=1_000_000)
-    parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args(argv)
     rng = np.random.default_rng(2026)
     ok = True
-    print(f"N = {args.n:,} samples, best of {args.repeat} interleaved runs")
-    for name, body, make in (("string", String, _string_state), ("elastica", Elastica, _elastica_state)):
+    print(f"N = {args.n:,} samples, best of {args.repeat} interleaved runs; ratio = derived / hand-written")
+    for name, hand_body in (("string", String), ("elastica", Elastica)):
         t0 = time.perf_counter()
-        model = load_model(name)
-        k = kernels(model)
-        names = SAME_AS_HANDWRITTEN[name]
-        k.compiled(names)
-        k.compiled()
+        body = model_body(name)  # load, derive, generate and compile the kernels, register
         setup = time.perf_counter() - t0
-        state, (plus, minus), common = make(rng, args.n)
-        want, _ = handwritten(body, state)
-        got, *_ = derived(k, names, plus, minus, common)
-        worst = max(
-            float(
-                np.max(np.abs(got[s].value - want[s].value).reshape(args.n, -1).max(axis=1) / want[s].scale)
-            )
-            for s in want
-        )
-        hand_t, derived_t, full_t = [], [], []
-        runs = (
-            (hand_t, partial(handwritten, body, state)),
-            (derived_t, partial(derived, k, names, plus, minus, common)),
-            (full_t, partial(derived, k, k.default, plus, minus, common)),
-        )
+        hand, derived, document = _states(rng, args.n, name)
+        model_document = {**document, "body": "model", "model": name}
+        worst = _agreement(hand_body, hand, body, derived)
+        runs = {
+            "body": (partial(_supplies, hand_body, hand, True), partial(_supplies, body, derived, True)),
+            "boosts": (partial(_supplies, hand_body, hand, False), partial(_supplies, body, derived, False)),
+            "check()": (partial(jumpcheck.check, document), partial(jumpcheck.check, model_document)),
+        }
+        times = {key: ([], []) for key in runs}
         for _ in range(args.repeat):
-            for times, fn in runs:
-                times.append(best(fn, 1))
-        ratio = min(derived_t) / min(hand_t)
-        ok &= ratio <= TARGET and worst <= 1e-12
-        print(
-            f"{name:9s} hand-written {min(hand_t) * 1e3:7.1f} ms   derived {min(derived_t) * 1e3:7.1f} ms   "
-            f"ratio {ratio:4.2f} (target <= {TARGET})   all derived conditions {min(full_t) * 1e3:7.1f} ms   "
-            f"max rel. difference {worst:.1e}   load+derive+compile {setup * 1e3:.0f} ms"
-        )
+            for key, (h, d) in runs.items():
+                times[key][0].append(best(h, 1))
+                times[key][1].append(best(d, 1))
+        parts = []
+        for key, (h, d) in times.items():
+            ratio = min(d) / min(h)
+            ok &= ratio <= TARGET
+            parts.append(f"{key} {min(h) * 1e3:6.0f} / {min(d) * 1e3:6.0f} ms = {ratio:4.2f}")
+        ok &= worst <= 1e-12
+        print(f"{name:9s} " + "   ".join(parts) + f"   (target <= {TARGET})")
+        print(f"{'':9s} max rel. difference {worst:.1e}   load+derive+compile+register {setup * 1e3:.0f} ms")
     return 0 if ok else 1
 
 

@@ -204,6 +204,7 @@ def test_the_readmes_example_is_a_valid_configuration(project):
     assert loaded.skip == ("mass",) and loaded.format == "text"
     assert loaded.boosts == ((10.0, 0.0, 0.0), (0.0, 0.0, -3.0))
     assert {k: v.tolist() for k, v in loaded.expect.items()} == {"P": [[0.0, 0.0, 0.0]], "E": [0.0]}
+    assert loaded.model == "extensible-string"
 
 
 def test_agent_passive_and_invariance_from_configuration(project):

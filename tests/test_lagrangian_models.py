@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+import jumpcheck
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.lagrangian import (
     document_block,
@@ -280,31 +281,46 @@ def test_loading_a_model_is_cheap():
         assert time.perf_counter() - t0 < 1.0
 
 
-def test_the_readme_model_file_and_document(tmp_path):
-    """The README's model file loads, and its document is a free shock that dissipates 16/3."""
+def test_the_readme_model_file_and_document(tmp_path, monkeypatch):
+    """The README's model file (at most 15 lines) loads; the conditions it shows are what
+    ``jumpcheck equations --model`` prints; its document is a passive shock that dissipates 16/3, and
+    the report it shows is what ``jumpcheck validate --model`` prints (numbers at rounding level
+    aside); the Python lines say what they claim."""
     import json
     import re
 
-    text = (ROOT / "README.md").read_text()
-    section = text.split("## Models: jump conditions from your Lagrangian", 1)[1]
-    source = re.search(r"```python\n(.*?)```", section, re.S).group(1)
-    document = json.loads(re.search(r"```json\n(.*?)```", section, re.S).group(1))
-    path = tmp_path / "hardening.py"
-    path.write_text(source)
-    assert len(source.strip().splitlines()) <= 15
-    model = load_model(path)
-    d = derive(model)
-    doc = validate(document, document_block(d))
-    from jumpcheck.lagrangian.document import side_arrays
+    from click.testing import CliRunner
 
-    plus, minus, common = side_arrays(d, doc)
-    k = kernels(model)
-    p, m = k.side(**plus, **common), k.side(**minus, **common)
-    P, W = jump(p["momentum"], m["momentum"]), jump(p["energy"], m["energy"])
-    assert (P.residual <= 1e-12 * P.scale).all()
-    np.testing.assert_allclose(mean_energy(P, W, plus["X_t"], minus["X_t"]).value, 16 / 3, rtol=1e-12)
-    printed = re.search(r"```text\n(.*?)```", section, re.S).group(1)
-    assert printed == equations_text(model)
+    from jumpcheck.cli import main
+    from jumpcheck.report import Status
+
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Models: jump conditions from your Lagrangian", 1)[1].split("\n## ", 1)[0]
+    source = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    document = re.search(r"```json\n(.*?)```", section, re.S).group(1)
+    printed, report = re.findall(r"```text\n(.*?)```", section, re.S)[:2]
+    assert len(source.strip().splitlines()) <= 15
+    (tmp_path / "hardening.py").write_text(source)
+    (tmp_path / "shock.json").write_text(document)
+    monkeypatch.chdir(tmp_path)
+    runner = CliRunner()
+    result = runner.invoke(main, ["equations", "--model", "hardening.py"])
+    assert result.exit_code == 0 and result.stdout == printed
+    assert printed.startswith(equations_text(load_model("hardening.py")))
+    command, shown = report.split("\n", 1)
+    assert command == "$ jumpcheck validate --model hardening.py shock.json"
+    result = runner.invoke(main, ["validate", "--model", "hardening.py", "shock.json"])
+    assert result.exit_code == 0
+
+    def words(out):  # the report without its rounding-level numbers
+        return re.sub(r"-?\d\.\d+e-1\d", "~0", out)
+
+    assert words(result.stdout) == words(shown)
+    report = jumpcheck.check("shock.json", model="hardening.py")
+    case = report.cases[0]
+    np.testing.assert_allclose(case.supplies["E"].mean, 16 / 3, rtol=1e-12)
+    assert case.check("dissipation").status == Status.PASS and case.check("momentum").status == Status.PASS
+    assert json.loads(document)["model"] == case.body.removeprefix("model:")
 
 
 def test_a_model_with_a_continuous_tangent(tmp_path):

@@ -129,6 +129,21 @@ def test_the_body_of_a_model_is_made_from_its_derivation():
     assert "spatial" not in meta["sigma"] and "spatial" not in meta["mu"]
 
 
+def test_what_extraction_needs_for_a_model():
+    """The limits a model's field documents need: the hand-written bodies' recipes for the string and
+    the elastica (the tension is fitted from fields.sigma); the extensible string's tension is optional."""
+    from jumpcheck.extract import RECIPES
+
+    for name in ("string", "elastica"):
+        recipe = model_body(name).extraction_recipe()
+        assert recipe["limits"] == RECIPES[name].limits and recipe["kink_order"] == RECIPES[name].kink_order
+        assert recipe["scalars"] == {"sigma": True}
+    extensible = model_body("extensible-string").extraction_recipe()
+    assert extensible == {
+        "limits": {"X": (0, 0), "X_s": (0, 1), "X_t": (1, 0)}, "scalars": {"sigma": False}, "kink_order": 1,
+    }
+
+
 def test_a_model_file_may_not_take_a_built_in_models_name(tmp_path):
     path = tmp_path / "mystring.py"
     path.write_text(

@@ -249,6 +249,26 @@ class ModelBody(Body):
             **vectors,
         )
 
+    @classmethod
+    def extraction_recipe(cls) -> dict[str, Any]:
+        """What field extraction must estimate for this model's jump documents (plain data, in the
+        terms of :mod:`jumpcheck.extract`'s recipes): ``limits``, each one-sided jet of the
+        position by name -> (time derivatives, space derivatives) of ``fields.X``; ``scalars``,
+        each scalar side field -> whether it is required (a multiplier such as the string's
+        tension) or optional (a law's symbol, such as the extensible string's ``sigma``: the law
+        gives it when the record does not); ``kink_order``, the lowest s-derivative of X that
+        may jump (1: the tangent, a corner; 2: the curvature, where the tangent is continuous)."""
+        d = cls.derivation
+        limits = {}
+        scalars = {}
+        for name in (*d.side_fields, *d.optional_side_fields):
+            field, i, j = parse_jet(name)
+            if field == "X":
+                limits[name] = (i, j)
+            elif not is_vector(d, name):
+                scalars[name] = name in d.side_fields
+        return {"limits": limits, "scalars": scalars, "kink_order": 1 if d.model.tangent == "free" else 2}
+
     @staticmethod
     def reservoir(state) -> str | None:
         return next((n for n in ("plus", "minus") if getattr(state, n).reservoir), None)

@@ -421,3 +421,82 @@ def test_a_built_in_body_never_imports_sympy():
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert out.stderr.strip() == "False"
+
+
+# --- further fields and constant vectors go through the engine with no code of theirs -----------
+
+
+def _model_file(tmp_path, name, text):
+    path = tmp_path / name
+    path.write_text("from jumpcheck.lagrangian import Model, dot, norm\n" + textwrap.dedent(text))
+    return path
+
+
+def _sides(rng, n, **extra):
+    side = {"X": rng.normal(size=(n, 3)), "X_t": rng.normal(size=(n, 3)), "sigma": rng.normal(size=n)}
+    X_s = rng.normal(size=(n, 3))
+    side["X_s"] = X_s / np.linalg.norm(X_s, axis=1)[:, None]
+    return {**side, **extra}
+
+
+def test_a_further_field_has_its_supply_checked_declared_and_invariant(tmp_path):
+    """A string carrying a twist angle phi (ℒ += ½ rho phi_t² − ½ k phi_s²): its supply
+    Q = [[k phi_s + rho s0_dot phi_t]] is a row of the report, may be declared, and is Galilean
+    invariant; phi's continuity and its rate are checks."""
+    path = _model_file(tmp_path, "twist.py", """
+        model = Model("twisting-string")
+        mu, rho, k = model.param("mu"), model.param("rho"), model.param("k")
+        X = model.position()
+        phi = model.field("phi", "twist angle", supplies=("Q",))
+        sigma = model.multiplier("sigma", constraint=dot(X.s, X.s) - 1, check="inextensibility", residual=norm(X.s) - 1)
+        model.density(mu / 2 * dot(X.t, X.t) - sigma / 2 * (dot(X.s, X.s) - 1) + rho / 2 * phi.t**2 - k / 2 * phi.s**2)
+        """)
+    rng = np.random.default_rng(4)
+    n = 6
+    s0_dot = rng.normal(size=n)
+    minus = _sides(rng, n, phi=np.zeros(n), phi_s=rng.normal(size=n), phi_t=rng.normal(size=n))
+    plus = _sides(rng, n, phi=np.zeros(n), phi_s=rng.normal(size=n))
+    plus["phi_t"] = minus["phi_t"] - s0_dot * (plus["phi_s"] - minus["phi_s"])  # phi's rate compatibility
+    rho, k = 0.5, 2.0
+    Q = k * (plus["phi_s"] - minus["phi_s"]) + rho * s0_dot * (plus["phi_t"] - minus["phi_t"])
+    tree = {
+        "jumpcheck": 1, "kind": "jump", "body": "model",
+        "params": {"mu": 1.0, "rho": rho, "k": k},
+        "jump": {"s0_dot": s0_dot}, "plus": plus, "minus": minus,
+        "supplies": {"Q": Q},
+    }
+    case = jumpcheck.check(tree, model=path, per_sample=True).cases[0]
+    ids = [c.id for c in case.checks]
+    assert ids[:2] == ["position", "velocity_compatibility"]
+    assert {"phi_continuity", "phi_rate_compatibility", "Q"} <= set(ids)
+    assert _status(case, "phi_rate_compatibility") == Status.PASS and _status(case, "Q") == Status.PASS
+    np.testing.assert_allclose(case.supplies["Q"].values, Q, rtol=1e-12)
+    assert case.invariance["galilean"].passed and "Q" in case.invariance["galilean"].max_change
+    assert "Q" in case.invariance["rotation"].max_change
+    off = jumpcheck.check({**tree, "supplies": {"Q": Q + 1.0}}, model=path).cases[0]
+    assert _status(off, "Q") == Status.FAIL
+
+
+def test_a_constant_vector_rotates_with_the_body(tmp_path):
+    """A string on a foundation pulling along e (ℒ −= ½ kf (X·e)²): e is rotated with the state, so
+    P and E are objective, and E carries ½ kf s0_dot (X·e)² on both sides, which cancels."""
+    path = _model_file(tmp_path, "foundation.py", """
+        model = Model("foundation")
+        mu, kf = model.param("mu"), model.param("kf")
+        e = model.vector_param("e", "the foundation's normal")
+        X = model.position()
+        sigma = model.multiplier("sigma", constraint=dot(X.s, X.s) - 1, check="inextensibility")
+        model.density(mu / 2 * dot(X.t, X.t) - sigma / 2 * (dot(X.s, X.s) - 1) - kf / 2 * dot(X, e) ** 2)
+        """)
+    rng = np.random.default_rng(5)
+    n = 6
+    plus, minus = _sides(rng, n), _sides(rng, n)
+    minus["X"] = plus["X"]
+    jump_block = {"s0_dot": rng.normal(size=n), "t": np.linspace(0, 1, n)}
+    tree = {"jumpcheck": 1, "kind": "jump", "body": "model", "params": {"mu": 0.8, "kf": 3.0, "e": [0, 0.6, 0.8]},
+            "jump": jump_block, "plus": plus, "minus": minus}
+    case = jumpcheck.check(tree, model=path, per_sample=True).cases[0]
+    string = jumpcheck.check({**tree, "model": "string", "params": {"mu": 0.8}}, per_sample=True).cases[0]
+    for name in ("P", "E", "W", "D"):
+        np.testing.assert_allclose(case.supplies[name].values, string.supplies[name].values, rtol=1e-12, atol=1e-12)
+    assert case.invariance["rotation"].passed and case.invariance["galilean"].passed

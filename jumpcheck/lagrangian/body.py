@@ -278,6 +278,8 @@ class ModelBody(Body):
         """A side's arrays for a kernel; what a reservoir does not give is 0 (no X, X_s: no term)."""
         out = {}
         for name in compiled.required:
+            if name == "s0_dot" or name in cls._vector_params:
+                continue  # common to both sides (_common)
             value = getattr(side, name, None)
             if value is None:
                 value = np.zeros((1, 3)) if name in cls._vectors else np.zeros(1)

@@ -61,6 +61,18 @@ HARDENING = textwrap.dedent(
 )
 
 
+@pytest.fixture(autouse=True)
+def _registry():
+    """Each test's model bodies leave the registry when it ends (a model's supply named like another
+    body's, such as the twisting string's scalar Q, would otherwise be what --expect Q parses)."""
+    from jumpcheck import bodies
+
+    before = set(bodies._ADDED)
+    yield
+    for name in set(bodies._ADDED) - before:
+        bodies.unregister(name)
+
+
 @pytest.fixture
 def hardening(tmp_path):
     path = tmp_path / "hardening.py"

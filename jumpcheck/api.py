@@ -98,7 +98,22 @@ def _choice(value: str, choices: tuple[str, ...], field: str) -> str:
     return value
 
 
-def check(document: Source, *, extraction: Any = None, limits: Limits = DEFAULT, **kwargs: Any) -> Report:
+def _models(model: Any) -> tuple[str, ...]:
+    """The models a check is given (a name or a path, or several), loaded and registered so that
+    their check ids and supplies are known."""
+    if model is None:
+        return ()
+    specs = (model,) if isinstance(model, (str, os.PathLike)) else tuple(model)
+    from .lagrangian.body import model_body
+
+    for spec in specs:
+        model_body(os.fspath(spec))
+    return tuple(os.fspath(spec) for spec in specs)
+
+
+def check(
+    document: Source, *, extraction: Any = None, limits: Limits = DEFAULT, model: Any = None, **kwargs: Any
+) -> Report:
     """Check one document (a path, a parsed tree or a document model) and return its Report.
 
     Keyword arguments are those of :func:`make_options`: ``rtol``, ``atol``,
@@ -110,10 +125,14 @@ def check(document: Source, *, extraction: Any = None, limits: Limits = DEFAULT,
     (:class:`jumpcheck.limits.Limits`). Bad input raises
     :class:`~jumpcheck.errors.JumpcheckError`, and nothing else does: an
     unexpected exception is reported as one (an internal error, to report).
+    ``model``, for documents with body ``"model"``: a built-in model's name or a model
+    file's path (trusted: it is imported), or several (a document may name any of them
+    or a built-in model; one that names none is read as the first).
     """
+    models = _models(model)
     options = make_options(**kwargs)
     with internal_errors():
-        doc, source = Loader(extraction, limits, options.strict)(document)
+        doc, source = Loader(extraction, limits, options.strict, models)(document)
         return Report(cases=[check_document(doc, source, options)])
 
 
@@ -124,6 +143,7 @@ def check_many(
     progress: Callable[[int, int], None] | None = None,
     extraction: Any = None,
     limits: Limits = DEFAULT,
+    model: Any = None,
     **kwargs: Any,
 ) -> Report:
     """Check a batch: files, directories (every document below) and glob patterns.
@@ -139,5 +159,5 @@ def check_many(
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
     options = make_options(**kwargs)
-    loader = Loader(extraction, limits, options.strict)
+    loader = Loader(extraction, limits, options.strict, _models(model))
     return check_batch(paths, options, loader, jobs=jobs, progress=progress)

@@ -86,26 +86,39 @@ def _named(tree: dict[str, Any], key: str, choices) -> str:
     return value
 
 
-def body_of(tree: dict[str, Any]):
-    """The body class named by a tree's ``body`` field."""
-    from .bodies import BODIES
+def body_of(tree: dict[str, Any], models: tuple[str, ...] = ()):
+    """The body class named by a tree's ``body`` field.
 
-    return BODIES[_named(tree, "body", BODIES)]
+    A model's document (``"body": "model"``) names a built-in model or one of ``models``, the
+    models named on the command line or in the configuration (trusted: loaded when given); a
+    document that names no model is read as the first of ``models``.
+    """
+    from .bodies import BODIES, MODEL, document_bodies
+
+    if isinstance(tree.get("body"), str) and tree["body"] == MODEL:
+        from .lagrangian.body import document_body
+
+        return document_body(tree.get("model"), models)
+    return BODIES[_named(tree, "body", document_bodies())]
 
 
-def block_of(tree: dict[str, Any]):
+def block_of(tree: dict[str, Any], models: tuple[str, ...] = ()):
     """The format (a Block) of a tree: its body's jump document, or its field document."""
-    body = body_of(tree)
-    if tree.get("kind") != "fields":
+    return format_of(body_of(tree, models), tree.get("kind"))
+
+
+def format_of(body, kind: str | None):
+    """The format (a Block) of ``body``'s documents of ``kind`` (``"fields"``, else jump)."""
+    if kind != "fields":
         return body.document
     from .extract import RECIPES
     from .models.fields import fields_block
 
     if body.name not in RECIPES:
         choices = ", ".join(repr(b) for b in RECIPES)
-        raise JumpcheckError(
-            f"field documents of a {body.name} are not supported (only {choices})", field="body"
-        )
+        model = getattr(body, "model_name", None)
+        what = f"the model {model}" if model else f"a {body.name}"
+        raise JumpcheckError(f"field documents of {what} are not supported (only {choices})", field="body")
     fields = body.document.fields
     return fields_block(body.name, fields["params"].block, fields["supplies"].block)
 
@@ -114,19 +127,20 @@ def _check_kind(tree: dict[str, Any]) -> None:
     _named(tree, "kind", KINDS)
 
 
-def parse(tree: dict[str, Any], source: str | None = None):
-    """Validate a tree as a jump-state or field document of its ``body`` (an immutable Record)."""
+def parse(tree: dict[str, Any], source: str | None = None, models: tuple[str, ...] = ()):
+    """Validate a tree as a jump-state or field document of its ``body`` (an immutable Record);
+    ``models``: the trusted models a model document may name (see :func:`body_of`)."""
     from .models import validate
 
     try:
         _check_kind(tree)
         with np.errstate(over="ignore", invalid="ignore"):  # overflow: a failed check, not a warning
-            return validate(tree, block_of(tree))
+            return validate(tree, block_of(tree, models))
     except JumpcheckError as err:
         raise (err.with_source(source) if source else err) from None
 
 
-def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
+def parse_with_pydantic(tree: dict[str, Any], source: str | None = None, models: tuple[str, ...] = ()):
     """The same validation through the generated pydantic model (an instance of it)."""
     from pydantic import ValidationError
 
@@ -134,7 +148,7 @@ def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
 
     try:
         _check_kind(tree)
-        block = block_of(tree)
+        block = block_of(tree, models)
         try:
             return pydantic_model(block).model_validate(tree)
         except ValidationError as err:
@@ -143,26 +157,26 @@ def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
         raise (err.with_source(source) if source else err) from None
 
 
-def load(path: str | os.PathLike[str], limits: Limits = DEFAULT):
+def load(path: str | os.PathLike[str], limits: Limits = DEFAULT, models: tuple[str, ...] = ()):
     """Read and validate the document at ``path`` (``-`` for standard input)."""
     from .readers import read_tree
 
     source = os.fspath(path)
-    return parse(read_tree(source, limits), source)
+    return parse(read_tree(source, limits), source, models)
 
 
 #: the source label of a document given as a tree or a model rather than a file
 IN_MEMORY = "<document>"
 
 
-def validated(item: Any, limits: Limits = DEFAULT) -> tuple[Any, str]:
+def validated(item: Any, limits: Limits = DEFAULT, models: tuple[str, ...] = ()) -> tuple[Any, str]:
     """(validated document, source label) of a path, a tree, a pydantic model or a document."""
     if isinstance(item, (str, os.PathLike)):
-        return load(item, limits), os.fspath(item)
+        return load(item, limits, models), os.fspath(item)
     if isinstance(item, Mapping):
-        return parse(dict(item), IN_MEMORY), IN_MEMORY
+        return parse(dict(item), IN_MEMORY, models), IN_MEMORY
     if hasattr(item, "model_dump"):  # an instance of a generated pydantic model
-        return parse(item.model_dump(exclude_none=True), IN_MEMORY), IN_MEMORY
+        return parse(item.model_dump(exclude_none=True), IN_MEMORY, models), IN_MEMORY
     return item, IN_MEMORY
 
 
@@ -194,19 +208,23 @@ class Loader:
     None for the defaults), and the jump document then carries the extraction
     record, which the report shows. With ``strict``, a jump document may not
     bring uncertainty blocks of its own (they turn failures into inconclusive
-    verdicts); those of an extraction done here are jumpcheck's own.
+    verdicts); those of an extraction done here are jumpcheck's own. ``models``
+    are the models named on the command line or in the configuration (built-in
+    names or model files' paths: the only model files ever loaded), which a
+    model document may name; they travel with the loader into worker processes.
     """
 
     extraction: Any = None
     limits: Limits = DEFAULT
     strict: bool = False
+    models: tuple[str, ...] = ()
 
     def __call__(self, item: Any) -> tuple[Any, str]:
-        document, source = validated(item, self.limits)
+        document, source = validated(item, self.limits, self.models)
         if is_fields(document):
             tree = extracted_tree(document, source, self.extraction)
             tree["extraction"]["on_the_fly"] = True
-            return parse(tree, source), source
+            return parse(tree, source, self.models), source
         if self.strict:
             _refuse_uncertainty(document, source)
         return document, source

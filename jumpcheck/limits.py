@@ -21,6 +21,8 @@ class Limits:
     json_bytes: int = 256 << 20
     #: the longest text a file may hold anywhere (a name, a body, a key)
     string_chars: int = 4096
+    #: how deep objects may nest in a JSON document (a jumpcheck document needs about five)
+    json_depth: int = 64
     #: the most digits of an integer in a JSON document
     integer_digits: int = 40
     #: the largest compressed NPZ (or HDF5, Zarr) member, inflated

@@ -124,13 +124,15 @@ class Propagation:
         """Half the change of every residual component and supply between two documents."""
         a = self.body.evaluate(self.body.state(plus))
         b = self.body.evaluate(self.body.state(minus))
+        # a check that applies in one evaluation and not in the other (an extracted tangent that is
+        # continuous only within δ) has no difference to propagate
         checks = {
             check_id: [
                 np.broadcast_to(magnitude(0.5 * (ja.value - jb.value)), (m,))
                 for ja, jb in zip(components(ca), components(b.checks[check_id]), strict=True)
             ]
             for check_id, ca in a.checks.items()
-            if not isinstance(ca, str)
+            if not isinstance(ca, str) and not isinstance(b.checks[check_id], str)
         }
         sa, sb = a.supplies(agent), b.supplies(agent)
         sa["G"] = Jump(release_rate(sa["A"], a.kinematics.speed)[0], sa["A"].scale)

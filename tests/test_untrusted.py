@@ -106,10 +106,7 @@ def test_a_npy_header_length_of_20(tmp_path):
 
 def test_a_declared_shape_of_a_trillion_rows_allocates_nothing(tmp_path):
     data = bytes(_npz_bytes())
-    old = b"'shape': (16, 3)"
-    assert old in data
-    data = data.replace(old, b"'shape': (1000000000000, 3)"[: len(old)] if False else old, 1)
-    # rewrite one member's header with a huge shape, keeping its length (pad with spaces)
+    # rewrite one member's header with a huge shape
     buffer = io.BytesIO()
     with zipfile.ZipFile(io.BytesIO(data)) as source, zipfile.ZipFile(buffer, "w") as target:
         for info in source.infolist():
@@ -360,6 +357,17 @@ def test_duplicate_keys_are_an_error(tmp_path):
     bad_first = good.replace('"plus": {', '"plus": {"sigma": -100.0, ', 1)
     (tmp_path / "x.json").write_text(bad_first)
     _one_line(_validate(tmp_path / "x.json"), "the key 'sigma' appears twice in one object")
+
+
+@pytest.mark.parametrize("depth", [65, 1020, 5000])
+def test_objects_nested_deeply(tmp_path, depth):
+    """orjson parses 1020 levels, the standard library ~1000: either way one line, not a RecursionError."""
+    deep = '{"a": ' * depth + "1" + "}" * depth
+    (tmp_path / "x.json").write_text(json.dumps({**string_tree(), "meta": "DEEP"}).replace('"DEEP"', deep))
+    line = _one_line(_validate(tmp_path / "x.json"), "x.json")
+    assert "nested more than limits.json_depth = 64 deep" in line or "nested too deeply" in line
+    (tmp_path / "y.json").write_text(json.dumps({**string_tree(), "meta": "DEEP"}).replace('"DEEP"', deep[:-1]))
+    assert _validate(tmp_path / "y.json").exit_code == 2
 
 
 def test_headers_that_claim_half_the_rows(tmp_path):

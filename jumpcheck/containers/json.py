@@ -55,7 +55,7 @@ def loads(data: bytes, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
     if not isinstance(tree, dict):
         kind = {list: "an array", str: "a string"}.get(type(tree), type(tree).__name__)
         raise JumpcheckError(f"the top level must be a JSON object, not {kind}", source=source)
-    _check_keys(data, source)
+    _check_keys(data, source, limits)
     _check_texts(tree, source, limits)
     return tree
 
@@ -94,13 +94,18 @@ def _loads_slowly(data: bytes, source: str, limits: Limits) -> Any:
         raise JumpcheckError(f"not valid JSON: {err}", source=source) from None
 
 
-def _check_keys(data: bytes, source: str) -> None:
-    """No object repeats a key (scanned in the raw text: the parsed tree has lost them)."""
+def _check_keys(data: bytes, source: str, limits: Limits) -> None:
+    """No object repeats a key (scanned in the raw text: the parsed tree has lost them),
+    and objects nest at most ``limits.json_depth`` deep (what reads the tree recurses)."""
     scopes: list[set[str]] = []
     for match in _TOKENS.finditer(data):
         token = match.group(0)
         if token == b"{":
             scopes.append(set())
+            if len(scopes) > limits.json_depth:
+                raise JumpcheckError(
+                    f"objects nested more than limits.json_depth = {limits.json_depth} deep", source=source
+                )
         elif token == b"}":
             if scopes:
                 scopes.pop()

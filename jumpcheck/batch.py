@@ -2,7 +2,9 @@
 
 A PATH may be a file (checked whatever its name), ``-`` (standard input), a
 directory (every document below it, at any depth, hidden ones excepted: a
-document is a file with a container's suffix, see :mod:`jumpcheck.containers`)
+document is a file with a container's suffix, see :mod:`jumpcheck.containers`,
+or a directory with the suffix of a container whose documents are directories,
+``*.zarr``, which is not looked into), ``FILE::/GROUP`` (a group of a file)
 or a glob pattern (the documents it matches, ``**`` matching any depth; a
 directory it matches counts as the documents below it). Each
 argument's files are sorted; arguments keep their order; a file named twice
@@ -22,7 +24,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from .containers import suffixes
+from .containers import directories, suffixes
 from .documents import Loader
 from .engine import Options, check_document
 from .errors import JumpcheckError
@@ -58,11 +60,24 @@ def _is_document(name: str) -> bool:
     return name.lower().endswith(suffixes())
 
 
+def _is_document_directory(path: str) -> bool:
+    """A directory that is one document (a Zarr store), not a folder of them."""
+    return os.fspath(path).rstrip("/" + os.sep).lower().endswith(directories()) if directories() else False
+
+
+def _inside_document_directory(path: str) -> bool:
+    parents = os.path.normpath(path).split(os.sep)[:-1]
+    return any(_is_document_directory(p) for p in parents)
+
+
 def _documents_below(folder: str) -> list[str]:
-    """Every document below ``folder``; hidden files and folders are passed over, as glob does."""
+    """Every document below ``folder``; hidden files and folders are passed over, as glob does.
+    A directory that is a document (``*.zarr``) is one, and is not looked into."""
     found = []
     for root, dirs, files in os.walk(folder):
         dirs[:] = [d for d in dirs if not d.startswith(".")]
+        found.extend(os.path.join(root, d) for d in dirs if _is_document_directory(d))
+        dirs[:] = [d for d in dirs if not _is_document_directory(d)]
         found.extend(
             os.path.join(root, f) for f in files if _is_document(f) and not f.startswith(".")
         )
@@ -70,7 +85,7 @@ def _documents_below(folder: str) -> list[str]:
 
 
 def _expand_one(arg: str) -> list[str] | InputError:
-    if arg == STDIN or os.path.isfile(arg):
+    if arg == STDIN or os.path.isfile(arg) or _is_document_directory(arg) and os.path.isdir(arg):
         return [arg]
     if os.path.isdir(arg):
         found = _documents_below(arg)
@@ -78,7 +93,11 @@ def _expand_one(arg: str) -> list[str] | InputError:
     if _GLOB_MAGIC & set(arg):
         found = []
         for match in sorted(glob.glob(arg, recursive=True)):
-            if os.path.isdir(match):
+            if _inside_document_directory(match):
+                continue  # the metadata of a Zarr store (zarr.json) is no document of its own
+            if os.path.isdir(match) and _is_document_directory(match):
+                found.append(match)
+            elif os.path.isdir(match):
                 found.extend(_documents_below(match))
             elif _is_document(match):
                 found.append(match)

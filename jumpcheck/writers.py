@@ -47,6 +47,12 @@ def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
 
 
 def write_tree(tree: dict[str, Any], path: str | os.PathLike[str]) -> None:
-    """Write a tree in the container its suffix names (JSON when none does)."""
+    """Write a tree in the container its suffix names (JSON when none does): through the
+    container's own ``write(tree, path)`` when it has one (a Zarr store is a directory), else
+    its ``dumps`` and an atomic write."""
     container = by_suffix(path) or CONTAINERS["json"]
-    atomic_write(path, container.implementation(os.fspath(path)).dumps(tree))
+    module = container.implementation(os.fspath(path))
+    if hasattr(module, "write"):
+        module.write(tree, path)
+    else:
+        atomic_write(path, module.dumps(tree))

@@ -8,6 +8,23 @@ the writers and the pre-commit hook's file pattern all read this table, so a
 new container is one module and one line here. Containers whose library is an
 optional extra name it: using one without it is a one-line error saying what
 to install.
+
+Two flags extend the contract:
+
+- ``hierarchical``: the container holds groups (HDF5, Zarr, netCDF). Its
+  ``read`` and ``loads`` also take the keywords ``group`` (the path of the
+  group to read, from ``FILE::/GROUP``) and ``roles`` (a
+  :class:`._layout.RoleMap`: how arrays of files in other layouts map onto
+  the document's fields); :mod:`._layout` turns its groups into the tree.
+- ``directory``: a document of this container is a directory (a Zarr store),
+  not a file. It has ``read`` and ``write(tree, path)`` instead of ``loads``
+  and ``dumps``; batch expansion takes such a directory as one document and
+  does not look inside it. Any container may define ``write(tree, path)``
+  (writing atomically); :func:`jumpcheck.writers.write_tree` uses it when
+  there is one and ``dumps`` otherwise.
+
+When two containers share leading bytes (a netCDF-4 file is an HDF5 file),
+the one the suffix names wins.
 """
 
 from __future__ import annotations
@@ -18,6 +35,10 @@ from dataclasses import dataclass
 from types import ModuleType
 
 from ..errors import JumpcheckError
+
+
+#: the leading bytes of every HDF5 file (netCDF-4 files included)
+HDF5_MAGIC = b"\x89HDF\r\n\x1a\n"
 
 
 @dataclass(frozen=True)
@@ -32,6 +53,10 @@ class Container:
     #: the optional dependency it needs, and the extra that installs it
     requires: str | None = None
     extra: str | None = None
+    #: holds groups: read(..., group=, roles=) (see the module docstring)
+    hierarchical: bool = False
+    #: a document is a directory (read and write, no loads and dumps)
+    directory: bool = False
 
     def implementation(self, source: str | None = None) -> ModuleType:
         """The container's module; a missing optional dependency is a JumpcheckError."""
@@ -49,6 +74,16 @@ class Container:
 CONTAINERS: dict[str, Container] = {
     "json": Container("json", (".json",), (), "jumpcheck.containers.json"),
     "npz": Container("npz", (".npz",), (b"PK\x03\x04",), "jumpcheck.containers.npz"),
+    "hdf5": Container(
+        "hdf5", (".h5", ".hdf5"), (HDF5_MAGIC,), "jumpcheck.containers.hdf5", "h5py", "hdf5", hierarchical=True
+    ),
+    "zarr": Container(
+        "zarr", (".zarr",), (), "jumpcheck.containers.zarr", "zarr", "zarr", hierarchical=True, directory=True
+    ),
+    "netcdf": Container(
+        "netcdf", (".nc",), (b"CDF\x01", b"CDF\x02", b"CDF\x05", HDF5_MAGIC), "jumpcheck.containers.netcdf",
+        "xarray", "xarray", hierarchical=True,
+    ),
 }
 
 
@@ -63,15 +98,24 @@ def by_suffix(path: str | os.PathLike[str]) -> Container | None:
     return next((c for c in CONTAINERS.values() if name.endswith(c.suffixes)), None)
 
 
-def by_magic(head: bytes) -> Container | None:
-    """The container whose leading bytes ``head`` starts with, or None."""
-    return next((c for c in CONTAINERS.values() if any(head.startswith(m) for m in c.magic)), None)
+def by_magic(head: bytes, prefer: Container | None = None) -> Container | None:
+    """The container whose leading bytes ``head`` starts with, or None; ``prefer`` (the one a
+    suffix names) when it is one of several that match."""
+    found = [c for c in CONTAINERS.values() if any(head.startswith(m) for m in c.magic)]
+    return prefer if prefer in found else next(iter(found), None)
+
+
+def directories() -> tuple[str, ...]:
+    """The suffixes of containers whose documents are directories (``.zarr``)."""
+    return tuple(s for c in CONTAINERS.values() if c.directory for s in c.suffixes)
 
 
 def files_pattern() -> str:
-    """The regular expression of document file names (the pre-commit hook's ``files``)."""
-    ends = sorted(s.lstrip(".") for s in suffixes())
+    """The regular expression of document file names (the pre-commit hook's ``files``; a
+    directory is no file pre-commit could pass)."""
+    ends = sorted(s.lstrip(".") for c in CONTAINERS.values() if not c.directory for s in c.suffixes)
     return r"\.(" + "|".join(ends) + ")$"
 
 
-__all__ = ["CONTAINERS", "Container", "by_magic", "by_suffix", "files_pattern", "suffixes"]
+__all__ = ["CONTAINERS", "HDF5_MAGIC", "Container", "by_magic", "by_suffix", "directories", "files_pattern",
+           "suffixes"]

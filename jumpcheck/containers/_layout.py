@@ -1,0 +1,486 @@
+"""Groups and arrays (HDF5, Zarr, netCDF, an xarray Dataset) -> a document tree.
+
+A hierarchical container is first read into a *view*: :class:`Group` nodes
+with attributes and members, and :class:`Array` leaves that know their shape,
+data type and dimension names and read their data only when asked (memory-
+mapped or streamed block by block when large, see :mod:`._spill`). This module
+turns a view into the plain tree of :mod:`jumpcheck.readers`, in one of three
+layouts:
+
+- **native**: the SPEC's tree, as in NPZ (``plus/X`` is array ``X`` in group
+  ``plus``); ``body``, ``kind``, ``name`` (any string, boolean or integer) may
+  also be attributes of their group. A group is native when it has ``body``,
+  ``kind`` or ``jumpcheck``, as an array or an attribute;
+- **H5MD** particle trajectories (``/h5md`` beside ``/particles/<group>/
+  position/{value,time}``), read as a field document of a string;
+- **mapped**: a mapping of roles to names (:func:`parse_mapping`) says which
+  arrays are the field document's ``X``, ``X_t``, ``sigma``, ... and which
+  dimensions are ``time``, ``node``, ``component`` (and ``link``).
+
+Attributes whose names start with ``_`` (netCDF's and xarray's bookkeeping)
+are passed over everywhere, and so is :data:`MAP_ATTRIBUTE`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import JumpcheckError
+
+#: the attribute of a file (or of the selected group) that holds its mapping, as ``--map`` text
+MAP_ATTRIBUTE = "jumpcheck_map"
+
+#: mapped arrays: role -> (block, field) of the field document (SPEC §6.2)
+ARRAY_ROLES: dict[str, tuple[str, str]] = {
+    "X": ("fields", "X"),
+    "X_t": ("fields", "X_t"),
+    "sigma": ("fields", "sigma"),
+    "s": ("fields", "s"),
+    "t": ("fields", "t"),
+    "s_sigma": ("fields", "s_sigma"),
+    "s0": ("track", "s0"),
+}
+#: dimension roles, and the dimension names they take unless mapped
+DIM_ROLES = ("time", "node", "link", "component")
+#: the parameters of the bodies that have field documents (a number, or a name in the file)
+PARAM_ROLES = ("mu", "M", "B")
+#: literal values
+META_ROLES = ("body", "name")
+ROLES = (*ARRAY_ROLES, *DIM_ROLES, *PARAM_ROLES, *META_ROLES)
+
+#: the dimensions of each mapped array, in the order of the field document
+_ARRAY_DIMS: dict[str, tuple[str, ...]] = {
+    "X": ("time", "node", "component"),
+    "X_t": ("time", "node", "component"),
+    "sigma": ("time", "node"),
+    "s": ("node",),
+    "t": ("time",),
+    "s_sigma": ("link",),
+    "s0": ("time",),
+}
+
+#: groups nested deeper than this are refused (a hostile file could nest without end)
+MAX_DEPTH = 64
+
+
+@dataclass(frozen=True)
+class Array:
+    """An array of a container: ``read()`` returns its values (numbers or booleans as a numpy
+    array, memory-mapped or spilled when large; strings as ``str`` or a list of them)."""
+
+    shape: tuple[int, ...]
+    #: the numpy data type of its values (kind ``U`` for strings)
+    dtype: np.dtype
+    read: Callable[[], Any]
+    #: dimension names, when the container labels them
+    dims: tuple[str, ...] | None = None
+    attrs: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Group:
+    members: Mapping[str, Array | Group] = field(default_factory=dict)
+    attrs: Mapping[str, Any] = field(default_factory=dict)
+
+
+# ---- mappings ---------------------------------------------------------------------------------
+def _suggest(name: str, known: Iterable[str]) -> str:
+    from ..quantities import suggest
+
+    return suggest(name, known)
+
+
+def parse_mapping(value: Any, field: str = "map") -> dict[str, str | float]:
+    """``"X=position,X_t=velocity,sigma=tension"`` (or a mapping) -> ``{role: name or number}``.
+
+    Roles are :data:`ROLES`; a parameter (``mu``, ``M``, ``B``) may be a number.
+    """
+    if value is None:
+        return {}
+    if isinstance(value, str):
+        pairs = []
+        for part in filter(None, (p.strip() for p in value.split(","))):
+            role, eq, name = part.partition("=")
+            if not eq or not role.strip() or not name.strip():
+                raise JumpcheckError(f"expected ROLE=NAME, got {part!r}", field=field)
+            pairs.append((role.strip(), name.strip()))
+    elif isinstance(value, Mapping):
+        pairs = list(value.items())
+    elif isinstance(value, (list, tuple)):
+        out: dict[str, str | float] = {}
+        for item in value:
+            out.update(parse_mapping(item, field))
+        return out
+    else:
+        raise JumpcheckError(f"expected ROLE=NAME text or a table, got {type(value).__name__}", field=field)
+    out = {}
+    for role, name in pairs:
+        if not isinstance(role, str) or role not in ROLES:
+            raise JumpcheckError(
+                f"unknown role {role!r}{_suggest(str(role), ROLES)} (roles: {', '.join(ROLES)})", field=field
+            )
+        if role in PARAM_ROLES and isinstance(name, (int, float)) and not isinstance(name, bool):
+            if not math.isfinite(name):
+                raise JumpcheckError("not a finite number", field=f"{field}.{role}")
+            out[role] = float(name)
+        elif isinstance(name, str) and name:
+            out[role] = name
+        else:
+            raise JumpcheckError(f"expected a name, got {name!r}", field=f"{field}.{role}")
+    return out
+
+
+@dataclass(frozen=True)
+class RoleMap:
+    """The mappings that apply to a file, by layer: ``given`` (the command line, the library)
+    over the file's own :data:`MAP_ATTRIBUTE` over ``fallback`` (the configuration)."""
+
+    given: tuple[tuple[str, str | float], ...] = ()
+    fallback: tuple[tuple[str, str | float], ...] = ()
+
+    @classmethod
+    def of(cls, given: Any = None, fallback: Any = None) -> RoleMap:
+        if isinstance(given, RoleMap):
+            return given
+        return cls(tuple(parse_mapping(given).items()), tuple(parse_mapping(fallback).items()))
+
+    def __bool__(self) -> bool:
+        return bool(self.given or self.fallback)
+
+    def resolve(self, group: Group, source: str) -> dict[str, str | float]:
+        own = group.attrs.get(MAP_ATTRIBUTE)
+        try:
+            in_file = parse_mapping(own, MAP_ATTRIBUTE) if own is not None else {}
+        except JumpcheckError as err:
+            raise err.with_source(source) from None
+        return {**dict(self.fallback), **in_file, **dict(self.given)}
+
+
+# ---- values ------------------------------------------------------------------------------------
+def _scalar(value: Any) -> Any:
+    """A 0-d string, boolean or integer as a Python value (as NPZ members are read)."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        if value.dtype.kind == "b":
+            return bool(value)
+        if value.dtype.kind in "iu":
+            return int(value)
+    return value
+
+
+def attribute(value: Any) -> Any:
+    """An attribute as a tree value: bytes decoded, numpy scalars as Python values."""
+    if isinstance(value, bytes):
+        return value.decode("utf-8", errors="replace")
+    if isinstance(value, np.generic):
+        value = value.item()
+        return value.decode("utf-8", errors="replace") if isinstance(value, bytes) else value
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind in "OSU":
+            return [attribute(v) for v in value.reshape(-1)]
+        return _scalar(value)
+    return value
+
+
+def _read(array: Array, source: str, where: str) -> Any:
+    if array.dtype.kind not in "biufU":
+        raise JumpcheckError(f"unsupported data type {array.dtype}", source=source, field=where)
+    try:
+        return _scalar(array.read())
+    except JumpcheckError as err:
+        raise err.with_source(source) from None
+    except (OSError, ValueError, KeyError, RuntimeError, TypeError) as err:
+        raise JumpcheckError(f"unreadable array: {err}", source=source, field=where) from None
+
+
+def _visible(attrs: Mapping[str, Any]) -> Iterable[tuple[str, Any]]:
+    return ((k, v) for k, v in attrs.items() if not k.startswith("_") and k != MAP_ATTRIBUTE)
+
+
+def native(group: Group, source: str, prefix: str = "") -> dict[str, Any]:
+    """The SPEC's tree: groups as dicts, arrays as values, attributes as fields of their group."""
+    if prefix.count(".") >= MAX_DEPTH:
+        raise JumpcheckError(f"groups nested deeper than {MAX_DEPTH}", source=source, field=prefix)
+    tree: dict[str, Any] = {k: attribute(v) for k, v in _visible(group.attrs)}
+    for name, member in group.members.items():
+        where = f"{prefix}{name}"
+        if name in tree:
+            raise JumpcheckError("is both an attribute and an array", source=source, field=where)
+        if isinstance(member, Group):
+            tree[name] = native(member, source, where + ".")
+        else:
+            tree[name] = _read(member, source, where)
+    return tree
+
+
+def is_native(group: Group) -> bool:
+    return any(k in group.members or k in group.attrs for k in ("body", "kind", "jumpcheck"))
+
+
+def select(root: Group, path: str, source: str) -> Group:
+    """The group at ``path`` (``/particles/chain``) below ``root``."""
+    node: Group | Array = root
+    walked = ""
+    for part in filter(None, path.split("/")):
+        walked += "/" + part
+        child = node.members.get(part) if isinstance(node, Group) else None
+        if child is None:
+            raise JumpcheckError(f"no group {walked}", source=source)
+        node = child
+    if not isinstance(node, Group):
+        raise JumpcheckError(f"{walked} is an array, not a group", source=source)
+    return node
+
+
+def _lookup(group: Group, name: str) -> Array | Group | None:
+    node: Array | Group | None = group
+    for part in filter(None, name.split("/")):
+        node = node.members.get(part) if isinstance(node, Group) else None
+    return node
+
+
+# ---- mapped layouts ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Mapped:
+    group: Group
+    roles: dict[str, str | float]
+    source: str
+
+    def dim(self, role: str) -> str:
+        name = self.roles.get(role, role)
+        return str(name)
+
+    def array(self, role: str) -> Array | None:
+        name = self.roles.get(role)
+        if name is None:
+            return None
+        found = _lookup(self.group, str(name))
+        if not isinstance(found, Array):
+            what = "a group" if isinstance(found, Group) else "not in the file"
+            raise JumpcheckError(f"{name!r} is {what} (mapped by {role}={name})", source=self.source,
+                                 field=".".join(ARRAY_ROLES[role]))
+        return found
+
+    def coordinate(self, dim_role: str) -> Array | None:
+        """The coordinate array of a dimension: an array named as the dimension, along it."""
+        name = self.dim(dim_role)
+        found = _lookup(self.group, name)
+        if isinstance(found, Array) and len(found.shape) == 1 and found.dims in (None, (name,)):
+            return found
+        return None
+
+    def values(self, role: str, array: Array, want: tuple[str, ...] | None = None) -> np.ndarray:
+        """The array's values with its dimensions in the field document's order."""
+        where = ".".join(ARRAY_ROLES[role])
+        values = _read(array, self.source, where)
+        if not isinstance(values, np.ndarray):
+            raise JumpcheckError(f"expected numbers, got {type(values).__name__}", source=self.source,
+                                 field=where)
+        want = want or _ARRAY_DIMS[role]
+        if array.dims is None or len(array.dims) != len(want):
+            return values
+        names = [self.dim(r) for r in want]
+        if set(names) != set(array.dims):
+            raise JumpcheckError(
+                f"has dimensions ({', '.join(array.dims)}), not ({', '.join(names)}): map the "
+                f"dimension roles ({', '.join(f'{r}=NAME' for r in want)})",
+                source=self.source,
+                field=where,
+            )
+        order = [array.dims.index(n) for n in names]
+        return values if order == sorted(order) else np.transpose(values, order)
+
+    def param(self, role: str) -> Any:
+        value = self.roles.get(role)
+        if value is None:
+            own = self.group.attrs.get(role)
+            return attribute(own) if own is not None else None
+        if isinstance(value, float):
+            return value
+        found = _lookup(self.group, value)
+        if isinstance(found, Array):
+            return _read(found, self.source, f"params.{role}")
+        if value in self.group.attrs:
+            return attribute(self.group.attrs[value])
+        try:
+            return float(value)
+        except ValueError:
+            raise JumpcheckError(
+                f"no array or attribute {value!r} (mapped by {role}={value})",
+                source=self.source,
+                field=f"params.{role}",
+            ) from None
+
+
+def _sigma(m: _Mapped, fields: dict[str, Any]) -> None:
+    """``sigma`` along the nodes or along the links; ``s_sigma`` where it is given."""
+    array = m.array("sigma")
+    if array is None:
+        return
+    along_links = array.dims is not None and m.dim("link") in array.dims
+    want = ("time", "link") if along_links else ("time", "node")
+    fields["sigma"] = sigma = m.values("sigma", array, want)
+    s_sigma = m.array("s_sigma") or (m.coordinate("link") if along_links else None)
+    if s_sigma is not None:
+        fields["s_sigma"] = m.values("s_sigma", s_sigma)
+        return
+    s = fields.get("s")
+    k = sigma.shape[1] if sigma.ndim == 2 else None
+    if isinstance(s, np.ndarray) and s.ndim == 1 and k == s.size - 1 and k != s.size:
+        fields["s_sigma"] = 0.5 * (s[1:] + s[:-1])  # on the links between consecutive nodes
+
+
+def mapped(group: Group, roles: Mapping[str, str | float], source: str,
+           defaults: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """A field document (SPEC §6.2) from the arrays the roles name (and ``defaults``: values
+    for roles the mapping leaves out, as H5MD gives them)."""
+    m = _Mapped(group, dict(roles), source)
+    defaults = dict(defaults or {})
+    fields: dict[str, Any] = {}
+    for role in ("t", "s"):
+        array = m.array(role) or (None if role in defaults else m.coordinate("time" if role == "t" else "node"))
+        if array is not None:
+            fields[role] = m.values(role, array)
+        elif role in defaults:
+            fields[role] = defaults[role]
+    for role in ("X", "X_t"):
+        array = m.array(role)
+        if array is not None:
+            fields[role] = m.values(role, array)
+        elif role in defaults:
+            fields[role] = defaults[role]
+    if "X" not in fields:
+        raise JumpcheckError(
+            "required: name the positions (--map X=NAME, or the file's jumpcheck_map attribute)",
+            source=source,
+            field="fields.X",
+        )
+    for role, where in (("t", "time"), ("s", "node")):
+        if role not in fields:
+            raise JumpcheckError(
+                f"required: map it ({role}=NAME) or give the {where} dimension "
+                f"{m.dim(where)!r} a coordinate",
+                source=source,
+                field=f"fields.{role}",
+            )
+    _sigma(m, fields)
+    if "sigma" not in fields and "sigma" in defaults:
+        fields.update(defaults["sigma"])
+    tree: dict[str, Any] = {"jumpcheck": 1, "kind": "fields", "body": str(m.roles.get("body", "string"))}
+    name = m.roles.get("name", group.attrs.get("name"))
+    if name is not None:
+        tree["name"] = str(attribute(name))
+    params = {}
+    for role in PARAM_ROLES:
+        value = m.param(role)
+        if value is None and role in defaults:
+            value = defaults[role]
+        if value is not None:
+            params[role] = value
+    tree["params"] = params
+    tree["fields"] = fields
+    s0 = m.array("s0")
+    if s0 is not None:
+        tree["track"] = {"s0": m.values("s0", s0)}
+    return tree
+
+
+# ---- H5MD --------------------------------------------------------------------------------------
+def _h5md_particles(root: Group, group: Group, source: str) -> Group | None:
+    """The particle group of an H5MD file (None when ``group`` is not one, or does not hold one)."""
+    if not isinstance(root.members.get("h5md"), Group):
+        return None
+    position = group.members.get("position")
+    if isinstance(position, Group) and "value" in position.members:
+        return group
+    particles = group.members.get("particles")
+    if not isinstance(particles, Group):
+        return None
+    groups = {k: g for k, g in particles.members.items() if isinstance(g, Group) and "position" in g.members}
+    if len(groups) == 1:
+        return next(iter(groups.values()))
+    if not groups:
+        raise JumpcheckError("H5MD file without a particle group holding position", source=source)
+    names = ", ".join(f"/particles/{k}" for k in sorted(groups))
+    raise JumpcheckError(f"several H5MD particle groups ({names}): select one as FILE::GROUP",
+                         source=source)
+
+
+def _h5md_time(element: Group, frames: int, source: str, where: str) -> np.ndarray:
+    """The times of an H5MD time-dependent element: its ``time`` dataset, or a fixed interval."""
+    time = element.members.get("time")
+    if not isinstance(time, Array):
+        raise JumpcheckError("an H5MD element needs its time", source=source, field=where)
+    values = np.asarray(_read(time, source, where), dtype=np.float64)
+    if values.ndim == 1:
+        return values
+    # a fixed interval: time is the interval, its attribute offset the first time
+    offset = np.asarray(attribute(time.attrs.get("offset", 0.0)), dtype=np.float64)
+    return float(offset) + float(values) * np.arange(frames, dtype=np.float64)
+
+
+def h5md(root: Group, group: Group, roles: Mapping[str, str | float], source: str) -> dict[str, Any] | None:
+    """An H5MD particle group as a field document of a string, or None if this is no H5MD file.
+
+    ``X`` is ``position/value``, ``t`` its ``time``, ``X_t`` ``velocity/value`` and ``sigma``
+    ``tension/value`` when present; ``s`` (unless mapped) is the distance along the chain of
+    particles in the first frame; ``mu`` (unless mapped or an attribute) is the particles'
+    common ``mass`` divided by the median distance between neighbours.
+    """
+    particles = _h5md_particles(root, group, source)
+    if particles is None:
+        return None
+    position = particles.members["position"]
+    value = position.members.get("value")
+    if not isinstance(value, Array):
+        raise JumpcheckError("an H5MD position needs its value", source=source, field="fields.X")
+    defaults: dict[str, Any] = {}
+    base = dict(roles)
+    x = None
+    if "X" not in roles and "s" not in roles:  # read once: for X, and for s from the first frame
+        defaults["X"] = x = _read(value, source, "fields.X")
+    elif "X" not in roles:
+        base["X"] = "position/value"
+    frames = value.shape[0] if value.shape else 0
+    if "t" not in roles:
+        defaults["t"] = _h5md_time(position, frames, source, "fields.t")
+    for role, element in (("X_t", "velocity"), ("sigma", "tension")):
+        node = particles.members.get(element)
+        if role not in roles and isinstance(node, Group) and isinstance(node.members.get("value"), Array):
+            base[role] = f"{element}/value"
+    if "s" not in roles and isinstance(x, np.ndarray) and x.ndim == 3 and x.shape[0] > 0:
+        steps = np.linalg.norm(np.diff(np.asarray(x[0], dtype=np.float64), axis=0), axis=1)
+        defaults["s"] = np.concatenate([[0.0], np.cumsum(steps)])
+        mass = particles.members.get("mass")
+        if "mu" not in roles and "mu" not in particles.attrs and isinstance(mass, Array) and steps.size:
+            masses = np.asarray(_read(mass, source, "params.mu"), dtype=np.float64)
+            if masses.size and np.ptp(masses) <= 1e-12 * np.abs(masses).max():
+                defaults["mu"] = float(masses.reshape(-1)[0]) / float(np.median(steps))
+    return mapped(particles, base, source, defaults)
+
+
+def tree(root: Group, source: str, roles: RoleMap | None = None, group: str | None = None) -> dict[str, Any]:
+    """The document tree of ``root`` (or of its group at path ``group``)."""
+    node = select(root, group, source) if group else root
+    roles = roles or RoleMap()
+    if is_native(node):
+        return native(node, source)
+    resolved = roles.resolve(node, source)
+    found = h5md(root, node, resolved, source)
+    if found is not None:
+        return found
+    if resolved:
+        return mapped(node, resolved, source)
+    raise JumpcheckError(
+        "not a jumpcheck document (no 'body' array or attribute): name the arrays' roles "
+        "with --map X=NAME,X_t=NAME,sigma=NAME,... (or a jumpcheck_map attribute), or select a "
+        "group as FILE::/GROUP",
+        source=source,
+    )
+
+
+__all__ = ["MAP_ATTRIBUTE", "ROLES", "Array", "Group", "RoleMap", "native", "parse_mapping", "tree"]

@@ -1,0 +1,195 @@
+"""HDF5 documents (h5py, ``jumpcheck[hdf5]``): the tree as groups and datasets (SPEC §6.1).
+
+``plus/X`` is dataset ``X`` in group ``plus``; strings, booleans and integers
+may be 0-d datasets or attributes of their group. Files in other layouts are
+read through a mapping of roles to names, or as H5MD (see :mod:`._layout`);
+netCDF-4 files are HDF5 files, and their dimension names (dimension scales)
+are read as such.
+
+Large datasets never have to fit in memory: a contiguous, uncompressed
+dataset is memory-mapped where it lies in the file (``dataset.id.get_offset()``),
+and a chunked or compressed one is streamed, a block of rows at a time, into
+a memory-mapped temporary file (:func:`._spill.assemble`). External links are
+not followed, virtual and externally stored datasets are read through HDF5
+(never mapped), and a group that contains itself is an error.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from typing import Any
+
+import numpy as np
+
+from ..errors import JumpcheckError
+from . import _layout
+from ._layout import Array, Group, RoleMap
+from ._spill import assemble
+
+#: contiguous datasets at least this large are memory-mapped, not read
+MMAP_MIN_BYTES = 1 << 20
+#: bytes per block when a chunked or compressed dataset is streamed
+BLOCK_BYTES = 1 << 23
+#: the NAME of a netCDF-4 dimension that is not a variable (a placeholder dataset)
+_NETCDF_DIMENSION = b"This is a netCDF dimension but not a netCDF variable"
+
+
+def _attrs(obj, source: str, where: str) -> dict[str, Any]:
+    out = {}
+    for name in obj.attrs:
+        try:
+            out[name] = obj.attrs[name]
+        except (OSError, TypeError, ValueError) as err:
+            if name.startswith("_") or name in ("DIMENSION_LIST", "REFERENCE_LIST"):
+                continue
+            raise JumpcheckError(f"unreadable attribute {name!r}: {err}", source=source, field=where) from None
+    return out
+
+
+def _is_placeholder(dset) -> bool:
+    """A netCDF-4 dimension without a coordinate variable (an empty dimension scale)."""
+    name = dset.attrs.get("NAME") if "NAME" in dset.attrs else None
+    return isinstance(name, bytes) and name.startswith(_NETCDF_DIMENSION)
+
+
+def _dims(dset) -> tuple[str, ...] | None:
+    """The dimension names: each axis's label, else its (first) dimension scale's name."""
+    names = []
+    try:
+        for axis in dset.dims:
+            label = axis.label
+            if not label and len(axis):
+                label = axis[0].name.rsplit("/", 1)[-1]
+            if not label:
+                return None
+            names.append(label)
+    except (OSError, RuntimeError, ValueError, KeyError):
+        return None
+    return tuple(names) if names else None
+
+
+def _mappable(dset, path: str) -> int | None:
+    """The file offset of a dataset's bytes when it can be memory-mapped there, else None."""
+    if not path or dset.chunks is not None or dset.compression is not None or dset.is_virtual:
+        return None
+    if dset.external or dset.nbytes < MMAP_MIN_BYTES or dset.dtype.kind not in "biuf":
+        return None
+    offset = dset.id.get_offset()
+    if offset is None or offset + dset.nbytes > os.path.getsize(path):
+        return None  # never written (only its fill value), or a truncated file
+    return offset
+
+
+def _blocks(dset):
+    """Consecutive blocks of rows, each about BLOCK_BYTES (whole chunks along the first axis)."""
+    rows = dset.shape[0]
+    row_bytes = max(dset.nbytes // max(rows, 1), 1)
+    step = max(BLOCK_BYTES // row_bytes, 1)
+    if dset.chunks:
+        step = max(step // dset.chunks[0], 1) * dset.chunks[0]
+    for start in range(0, rows, step):
+        yield dset[start : start + step]
+
+
+def _reader(dset, path: str):
+    def read():
+        import h5py
+
+        if h5py.check_string_dtype(dset.dtype) is not None:
+            value = dset.asstr()[()]
+            return value if isinstance(value, str) else [str(v) for v in np.asarray(value).reshape(-1)]
+        offset = _mappable(dset, path)
+        if offset is not None:
+            return np.memmap(path, dtype=dset.dtype, mode="r", offset=offset, shape=dset.shape)
+        if dset.ndim == 0 or dset.nbytes < MMAP_MIN_BYTES:
+            return np.asarray(dset[()])
+        return assemble(_blocks(dset), dset.shape, dset.dtype)
+
+    return read
+
+
+def _array(dset, path: str, source: str, where: str) -> Array:
+    import h5py
+
+    dtype = np.dtype("U") if h5py.check_string_dtype(dset.dtype) is not None else dset.dtype
+    attrs = {k: v for k, v in _attrs(dset, source, where).items() if k not in ("DIMENSION_LIST", "REFERENCE_LIST")}
+    return Array(tuple(dset.shape), dtype, _reader(dset, path), _dims(dset), attrs)
+
+
+def _view(group, path: str, source: str, ancestors: frozenset[int] = frozenset(), prefix: str = "") -> Group:
+    import h5py
+
+    if len(ancestors) > _layout.MAX_DEPTH:
+        raise JumpcheckError(f"groups nested deeper than {_layout.MAX_DEPTH}", source=source, field=prefix)
+    ancestors = ancestors | {hash(group.id)}
+    members: dict[str, Array | Group] = {}
+    for name in group:
+        where = f"{prefix}{name}"
+        link = group.get(name, getlink=True)
+        if isinstance(link, h5py.ExternalLink):
+            raise JumpcheckError("an external link (to another file) is not followed", source=source,
+                                 field=where)
+        obj = group.get(name)
+        if obj is None:
+            raise JumpcheckError("a link to nothing", source=source, field=where)
+        if isinstance(obj, h5py.Group):
+            if hash(obj.id) in ancestors:
+                raise JumpcheckError("a group that contains itself", source=source, field=where)
+            members[name] = _view(obj, path, source, ancestors, where + ".")
+        elif isinstance(obj, h5py.Dataset) and not _is_placeholder(obj):
+            members[name] = _array(obj, path, source, where)
+    return Group(members, _attrs(group, source, prefix.rstrip(".") or None))
+
+
+def _read(target, path: str, source: str, roles: RoleMap | None, group: str | None) -> dict[str, Any]:
+    import h5py
+
+    try:
+        with h5py.File(target, "r") as handle:
+            return _layout.tree(_view(handle, path, source), source, roles, group)
+    except JumpcheckError:
+        raise
+    except (OSError, ValueError, KeyError, RuntimeError, TypeError) as err:
+        raise JumpcheckError(f"not a readable HDF5 file: {err}", source=source) from None
+
+
+def read(path: str, source: str, *, group: str | None = None, roles: RoleMap | None = None) -> dict[str, Any]:
+    """Read the HDF5 file at ``path`` (its group ``group``, with the mappings ``roles``)."""
+    return _read(path, path, source, roles, group)
+
+
+def loads(data: bytes, source: str, *, group: str | None = None, roles: RoleMap | None = None) -> dict[str, Any]:
+    """Read an HDF5 file held in memory (standard input)."""
+    return _read(io.BytesIO(data), "", source, roles, group)
+
+
+def _store(group, tree: dict[str, Any], where: str = "") -> None:
+    import h5py
+
+    for key, value in tree.items():
+        name = f"{where}{key}"
+        if isinstance(value, dict):
+            _store(group.create_group(key), value, name + "/")
+            continue
+        if value is None:
+            continue
+        arr = np.asarray(value)
+        if arr.dtype.kind in "US":
+            data = arr.item() if arr.ndim == 0 else arr.astype(object)
+            group.create_dataset(key, data=data, dtype=h5py.string_dtype())
+        elif arr.dtype.kind in "biuf":
+            group.create_dataset(key, data=arr)
+        else:
+            raise JumpcheckError(f"cannot be written to HDF5 (dtype {arr.dtype})", field=name.replace("/", "."))
+
+
+def dumps(tree: dict[str, Any]) -> bytes:
+    """A tree as an HDF5 file: dicts as groups, every other value a dataset (strings as
+    variable-length UTF-8 strings, booleans as HDF5's enum of FALSE and TRUE)."""
+    import h5py
+
+    buffer = io.BytesIO()
+    with h5py.File(buffer, "w") as handle:
+        _store(handle, tree)
+    return buffer.getvalue()

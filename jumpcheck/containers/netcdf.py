@@ -1,0 +1,176 @@
+"""netCDF documents and xarray Datasets (xarray, ``jumpcheck[xarray]``).
+
+A ``.nc`` file (netCDF-4, or classic netCDF-3) is opened with xarray as a tree
+of groups (``xarray.open_datatree``, times and fill values left undecoded): the
+SPEC's tree is group ``plus`` holding variable ``X``, with strings, booleans
+and integers as attributes of their group; files in other layouts are read
+through a mapping of roles to names, where the variables' dimension names
+say which axis is ``time``, ``node`` and ``component`` (see :mod:`._layout`).
+
+:func:`view` turns an in-memory ``xarray.Dataset`` or ``DataTree`` into the
+same view, so that ``jumpcheck.check(dataset)`` reads it exactly as the file
+it would be written to; in a Dataset, a variable named ``plus/X`` is ``X``
+of group ``plus``.
+
+Variables are read a block of rows at a time (xarray's lazy indexing, no
+caching) into a memory-mapped temporary file when large.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import tempfile
+from typing import Any
+
+import numpy as np
+
+from ..errors import JumpcheckError
+from . import _layout
+from ._layout import Array, Group, RoleMap
+from ._spill import assemble
+
+#: bytes per block when a variable is streamed
+BLOCK_BYTES = 1 << 23
+SMALL_BYTES = 1 << 20
+_OPEN = {"decode_times": False, "decode_timedelta": False, "mask_and_scale": False, "cache": False}
+
+
+def _blocks(variable):
+    rows = variable.shape[0]
+    row_bytes = max(variable.nbytes // max(rows, 1), 1)
+    step = max(BLOCK_BYTES // row_bytes, 1)
+    for start in range(0, rows, step):
+        yield np.asarray(variable[start : start + step].values)
+
+
+def _reader(variable):
+    def read():
+        if variable.dtype.kind in "USO":
+            value = variable.values
+            if np.ndim(value) == 0:
+                value = value.item()
+                return value.decode() if isinstance(value, bytes) else str(value)
+            return [v.decode() if isinstance(v, bytes) else str(v) for v in np.asarray(value).reshape(-1)]
+        if variable.ndim == 0 or variable.nbytes < SMALL_BYTES:
+            return np.asarray(variable.values)
+        return assemble(_blocks(variable), variable.shape, variable.dtype)
+
+    return read
+
+
+def _array(variable) -> Array:
+    dtype = np.dtype("U") if variable.dtype.kind in "USO" else np.dtype(variable.dtype)
+    dims = tuple(str(d) for d in variable.dims)
+    return Array(tuple(variable.shape), dtype, _reader(variable), dims, dict(variable.attrs))
+
+
+def _place(members: dict[str, Any], name: str, array: Array) -> None:
+    """Put ``array`` at ``name``, a ``/``-separated path, creating the groups it passes."""
+    *parents, leaf = [p for p in str(name).split("/") if p] or [str(name)]
+    node = members
+    for part in parents:
+        child = node.setdefault(part, {"members": {}, "attrs": {}})
+        node = child["members"]
+    node[leaf] = array
+
+
+def _freeze(members: dict[str, Any]) -> dict[str, Array | Group]:
+    return {
+        k: Group(_freeze(v["members"]), v["attrs"]) if isinstance(v, dict) else v for k, v in members.items()
+    }
+
+
+def _dataset_group(dataset, children: dict[str, Group] | None = None) -> Group:
+    members: dict[str, Any] = {}
+    for name, variable in dataset.variables.items():
+        _place(members, str(name), _array(variable))
+    frozen = _freeze(members)
+    frozen.update(children or {})
+    return Group(frozen, dict(dataset.attrs))
+
+
+def _tree_group(node) -> Group:
+    children = {str(name): _tree_group(child) for name, child in node.children.items()}
+    return _dataset_group(node.to_dataset(inherit=False), children)
+
+
+def view(obj: Any) -> Group:
+    """An xarray Dataset or DataTree as the view of :mod:`._layout`."""
+    if hasattr(obj, "children") and hasattr(obj, "to_dataset"):
+        return _tree_group(obj)
+    return _dataset_group(obj)
+
+
+def is_xarray(obj: Any) -> bool:
+    """Whether ``obj`` is an xarray Dataset or DataTree (without importing xarray)."""
+    return type(obj).__module__.startswith("xarray.") and type(obj).__name__ in ("Dataset", "DataTree")
+
+
+def tree_of(obj: Any, source: str, roles: RoleMap | None = None, group: str | None = None) -> dict[str, Any]:
+    """The document tree of an in-memory xarray Dataset or DataTree."""
+    return _layout.tree(view(obj), source, roles, group)
+
+
+def _open(target, source: str, roles: RoleMap | None, group: str | None) -> dict[str, Any]:
+    import xarray as xr
+
+    try:
+        with xr.open_datatree(target, **_OPEN) as dt:
+            return _layout.tree(_tree_group(dt), source, roles, group)
+    except JumpcheckError:
+        raise
+    except (OSError, ValueError, KeyError, TypeError, RuntimeError, IndexError) as err:
+        raise JumpcheckError(f"not a readable netCDF file: {err}", source=source) from None
+
+
+def read(path: str, source: str, *, group: str | None = None, roles: RoleMap | None = None) -> dict[str, Any]:
+    """Read the netCDF file at ``path``."""
+    return _open(path, source, roles, group)
+
+
+def loads(data: bytes, source: str, *, group: str | None = None, roles: RoleMap | None = None) -> dict[str, Any]:
+    """Read a netCDF file held in memory (standard input)."""
+    return _open(io.BytesIO(data), source, roles, group)
+
+
+def _datasets(tree: dict[str, Any], path: str, out: dict[str, Any]) -> None:
+    import xarray as xr
+
+    variables, attrs = {}, {}
+    for key, value in tree.items():
+        name = f"{path}/{key}" if path else key
+        if isinstance(value, dict):
+            _datasets(value, name, out)
+            continue
+        if value is None:
+            continue
+        arr = np.asarray(value)
+        if arr.dtype.kind in "US":
+            attrs[key] = arr.item() if arr.ndim == 0 else [str(v) for v in arr.reshape(-1)]
+        elif arr.dtype.kind in "iu" and arr.ndim == 0:
+            attrs[key] = int(arr)
+        elif arr.dtype.kind in "biuf":
+            # dimension names unique in the file: a child group would see its parents' dimensions
+            stem = name.replace("/", "_")
+            variables[key] = (tuple(f"{stem}_{i}" for i in range(arr.ndim)), arr)
+        else:
+            raise JumpcheckError(f"cannot be written to netCDF (dtype {arr.dtype})", field=name.replace("/", "."))
+    out["/" + path] = xr.Dataset(variables, attrs=attrs)
+
+
+def dumps(tree: dict[str, Any]) -> bytes:
+    """A tree as a netCDF-4 file: dicts as groups, arrays as variables (booleans as xarray
+    encodes them), strings and integers as attributes of their group."""
+    import xarray as xr
+
+    groups: dict[str, Any] = {}
+    _datasets(tree, "", groups)
+    fd, path = tempfile.mkstemp(suffix=".nc")
+    os.close(fd)
+    try:
+        xr.DataTree.from_dict(groups).to_netcdf(path)
+        with open(path, "rb") as handle:
+            return handle.read()
+    finally:
+        os.unlink(path)

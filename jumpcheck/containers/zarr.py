@@ -1,0 +1,153 @@
+"""Zarr documents (zarr, ``jumpcheck[zarr]``): a ``.zarr`` directory holding the tree as groups
+and arrays (SPEC §6.1), in Zarr format 2 or 3.
+
+``plus/X`` is array ``X`` in group ``plus``; strings (which Zarr 3 has no
+stable array type for) are attributes of their group, and so may be
+booleans and integers. Dimension names are Zarr 3's ``dimension_names`` or
+xarray's ``_ARRAY_DIMENSIONS`` attribute (Zarr 2). Other layouts are read
+through a mapping of roles to names (see :mod:`._layout`).
+
+A Zarr store is a directory, not a byte stream: this container has ``read``
+and ``write`` instead of ``loads`` and ``dumps`` (see
+:mod:`jumpcheck.containers`). Arrays are read a block of whole chunks at a
+time into a memory-mapped temporary file when large (:func:`._spill.assemble`),
+so a record larger than memory is checked as it is for NPZ (chunks that were
+never written read as the array's fill value, as Zarr defines).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import JumpcheckError
+from . import _layout
+from ._layout import Array, Group, RoleMap
+from ._spill import assemble
+
+#: bytes per block when an array is streamed
+BLOCK_BYTES = 1 << 23
+#: arrays smaller than this are read whole
+SMALL_BYTES = 1 << 20
+
+
+def _dims(arr) -> tuple[str, ...] | None:
+    names = getattr(arr.metadata, "dimension_names", None)
+    if names is None:
+        names = arr.attrs.get("_ARRAY_DIMENSIONS")
+    if not names or any(not isinstance(n, str) for n in names) or len(names) != arr.ndim:
+        return None
+    return tuple(names)
+
+
+def _blocks(arr):
+    rows = arr.shape[0]
+    row_bytes = max(arr.nbytes // max(rows, 1), 1)
+    chunk = arr.chunks[0] if arr.chunks else 1
+    step = max(max(BLOCK_BYTES // row_bytes, 1) // chunk, 1) * chunk
+    for start in range(0, rows, step):
+        yield arr[start : start + step]
+
+
+def _reader(arr):
+    def read():
+        if arr.dtype.kind in "UTO":
+            value = arr[()]
+            return str(value) if np.ndim(value) == 0 else [str(v) for v in np.asarray(value).reshape(-1)]
+        if arr.ndim == 0 or arr.nbytes < SMALL_BYTES:
+            return np.asarray(arr[()])
+        return assemble(_blocks(arr), arr.shape, arr.dtype)
+
+    return read
+
+
+def _array(arr) -> Array:
+    dtype = np.dtype("U") if arr.dtype.kind in "UTO" else np.dtype(arr.dtype)
+    return Array(tuple(arr.shape), dtype, _reader(arr), _dims(arr), dict(arr.attrs))
+
+
+def _view(group, source: str, prefix: str = "") -> Group:
+    import zarr
+
+    if prefix.count(".") > _layout.MAX_DEPTH:
+        raise JumpcheckError(f"groups nested deeper than {_layout.MAX_DEPTH}", source=source, field=prefix)
+    members: dict[str, Array | Group] = {}
+    for name, node in group.members():
+        where = f"{prefix}{name}"
+        if isinstance(node, zarr.Group):
+            members[name] = _view(node, source, where + ".")
+        else:
+            members[name] = _array(node)
+    return Group(members, dict(group.attrs))
+
+
+def read(path: str, source: str, *, group: str | None = None, roles: RoleMap | None = None) -> dict[str, Any]:
+    """Read the Zarr store (a directory) at ``path``."""
+    import zarr
+
+    try:
+        store = zarr.storage.LocalStore(path, read_only=True)
+        root = zarr.open_group(store=store, mode="r")
+        return _layout.tree(_view(root, source), source, roles, group)
+    except JumpcheckError:
+        raise
+    except (OSError, ValueError, KeyError, TypeError, RuntimeError) as err:
+        raise JumpcheckError(f"not a readable Zarr store: {type(err).__name__}: {err}", source=source) from None
+
+
+def _store(group, tree: dict[str, Any], where: str = "") -> None:
+    attrs: dict[str, Any] = {}
+    for key, value in tree.items():
+        name = f"{where}{key}"
+        if isinstance(value, dict):
+            _store(group.create_group(key), value, name + "/")
+            continue
+        if value is None:
+            continue
+        arr = np.asarray(value)
+        if arr.dtype.kind in "US":
+            attrs[key] = arr.item() if arr.ndim == 0 else [str(v) for v in arr.reshape(-1)]
+        elif arr.dtype.kind in "biuf":
+            out = group.create_array(key, shape=arr.shape, dtype=arr.dtype, chunks=_chunks(arr))
+            out[...] = arr
+        else:
+            raise JumpcheckError(f"cannot be written to Zarr (dtype {arr.dtype})", field=name.replace("/", "."))
+    if attrs:
+        group.attrs.update(attrs)
+
+
+def _chunks(arr: np.ndarray) -> tuple[int, ...]:
+    """Chunks of about 4 MB of whole rows."""
+    if arr.ndim == 0:
+        return ()
+    row_bytes = max(arr[:1].nbytes, 1)
+    return (max(min(arr.shape[0], (1 << 22) // row_bytes), 1), *arr.shape[1:])
+
+
+def write(tree: dict[str, Any], path: str | os.PathLike[str]) -> None:
+    """Write a tree as a Zarr (format 3) store at ``path``, atomically: the store is made in a
+    temporary folder beside it and renamed onto ``path`` (an existing store is replaced)."""
+    import zarr
+
+    target = Path(path)
+    tmp = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp"))
+    try:
+        _store(zarr.open_group(store=zarr.storage.LocalStore(tmp), mode="w", zarr_format=3), tree)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp's folder is private; a store is not
+        if target.is_dir():
+            old = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.", suffix=".old"))
+            os.replace(target, old / target.name)
+            os.replace(tmp, target)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, target)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise

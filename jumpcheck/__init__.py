@@ -3,6 +3,8 @@
 >>> import jumpcheck
 >>> report = jumpcheck.check("samples/string-cayley.json")   # doctest: +SKIP
 >>> report.passed, report.cases[0].supplies["E"].mean          # doctest: +SKIP
+>>> jumpcheck.check({"jumpcheck": 1, "kind": "jump", ...})       # doctest: +SKIP
+>>> jumpcheck.extract("fields.h5", {"window": 20}).tree          # doctest: +SKIP
 
 The command line (``jumpcheck validate``) and the renderers are loaded only
 when used: importing jumpcheck imports neither click nor rich.
@@ -15,9 +17,10 @@ from typing import TYPE_CHECKING, Any
 from ._version import __version__
 from .errors import JumpcheckError
 
-__all__ = ["JumpcheckError", "Report", "__version__", "check", "check_many", "load"]
+__all__ = ["JumpcheckError", "Report", "__version__", "check", "check_many", "extract", "load"]
 
 if TYPE_CHECKING:
+    from . import extract
     from .api import check, check_many
     from .documents import load
     from .report import Report
@@ -26,6 +29,10 @@ _LAZY = {"check": "api", "check_many": "api", "load": "documents", "Report": "re
 
 
 def __getattr__(name: str) -> Any:
+    if name == "extract":  # the subpackage, which is callable: jumpcheck.extract(document, settings)
+        import importlib
+
+        return importlib.import_module(".extract", __name__)
     if name in _LAZY:
         import importlib
 

@@ -93,19 +93,37 @@ def _choice(value: str, choices: tuple[str, ...], field: str) -> str:
     return value
 
 
-def check(document: Source, *, extraction: Any = None, **kwargs: Any) -> Report:
-    """Check one document (a path, a parsed tree or a document model) and return its Report.
+def _loader(extraction: Any, mapping: Any) -> Loader:
+    from .containers._layout import RoleMap
 
-    Keyword arguments are those of :func:`make_options`: ``rtol``, ``atol``,
-    ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0, "E": 0}),
-    ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``, ``agent``,
-    ``passive``, ``invariance``; and
-    ``extraction`` (:class:`jumpcheck.extract.Settings`, for field documents).
+    return Loader(extraction, RoleMap.of(mapping) if mapping is not None else None)
+
+
+def check(document: Source, *, extraction: Any = None, mapping: Any = None, **kwargs: Any) -> Report:
+    """Check one document and return its Report.
+
+    ``document`` is a path (JSON, NPZ, HDF5, Zarr, netCDF; ``FILE::/GROUP``),
+    a tree (nested dicts of numpy arrays, as the SPEC's document), an
+    ``xarray.Dataset`` or ``DataTree``, a document model, or a validated
+    document. Keyword arguments are those of :func:`make_options`: ``rtol``,
+    ``atol``, ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0,
+    "E": 0}), ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``,
+    ``agent``, ``passive``, ``invariance``; ``extraction``
+    (:class:`jumpcheck.extract.Settings` or a dict of them, for field
+    documents) and ``mapping`` (roles to names, for files and Datasets in other
+    layouts: ``{"X": "position", "X_t": "velocity", "sigma": "tension"}``).
     Bad input raises :class:`~jumpcheck.errors.JumpcheckError`.
     """
     options = make_options(**kwargs)
-    doc, source = Loader(extraction)(document)
+    doc, source = _loader(extraction, mapping)(document)
     return Report(cases=[check_document(doc, source, options)])
+
+
+def extract(document: Source, settings: Any = None, *, mapping: Any = None):
+    """The one-sided limits of a field document (see :func:`jumpcheck.extract.extract`)."""
+    from .documents import extraction
+
+    return extraction(document, settings, mapping)
 
 
 def check_many(
@@ -114,6 +132,7 @@ def check_many(
     jobs: int = 1,
     progress: Callable[[int, int], None] | None = None,
     extraction: Any = None,
+    mapping: Any = None,
     **kwargs: Any,
 ) -> Report:
     """Check a batch: files, directories (every document below) and glob patterns.
@@ -128,4 +147,5 @@ def check_many(
     """
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
-    return check_batch(paths, make_options(**kwargs), Loader(extraction), jobs=jobs, progress=progress)
+    options = make_options(**kwargs)
+    return check_batch(paths, options, _loader(extraction, mapping), jobs=jobs, progress=progress)

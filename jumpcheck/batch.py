@@ -85,7 +85,7 @@ def _documents_below(folder: str) -> list[str]:
 
 
 def _expand_one(arg: str) -> list[str] | InputError:
-    if arg == STDIN or os.path.isfile(arg) or _is_document_directory(arg) and os.path.isdir(arg):
+    if arg == STDIN or os.path.isfile(arg) or (_is_document_directory(arg) and os.path.isdir(arg)):
         return [arg]
     if os.path.isdir(arg):
         found = _documents_below(arg)

@@ -26,7 +26,8 @@ Examples:
   cat case.json | jumpcheck validate -
 
 \b
-PATH may be a file, a directory (every *.json and *.npz below it) or a
+PATH may be a file (JSON, NPZ, HDF5, netCDF), a Zarr store (*.zarr), a
+group of a file (run.h5::/group), a directory (every document below it) or a
 glob pattern ('**' for any depth; quote it). Settings also come from
 [tool.jumpcheck] in pyproject.toml or from jumpcheck.toml (see --config).
 
@@ -61,6 +62,8 @@ Examples:
   jumpcheck extract run.npz -o jumps.npz
   jumpcheck extract run.npz --window 20 --gap 5 --degree 1 -o jumps.json
   jumpcheck extract run.npz --frames 44:302 | jumpcheck validate - --expect P=0,E=0
+  jumpcheck extract sim.nc --map X=position,X_t=velocity,sigma=tension,mu=0.08 -o run.h5
+  jumpcheck extract traj.h5::/particles/chain --map mu=0.08 -o jumps.zarr
 """
 
 
@@ -110,6 +113,30 @@ def _parse_expect(ctx, param, values: tuple[str, ...]):
         raise click.BadParameter(err.located().removeprefix("--expect").lstrip(".: ")) from None
 
 
+def _parse_map(ctx, param, values: tuple[str, ...]):
+    """``--map X=position,X_t=velocity,sigma=tension`` (repeatable) -> {role: name}."""
+    if not values:
+        return {}
+    from .containers._layout import parse_mapping
+
+    try:
+        return parse_mapping(list(values), field="--map")
+    except JumpcheckError as err:
+        raise click.BadParameter(err.located().removeprefix("--map").lstrip(".: ")) from None
+
+
+_MAP_HELP = (
+    "For files in other layouts (HDF5, Zarr, netCDF): which arrays are the field document's "
+    "roles, and which dimensions are time, node, component, link: "
+    "X=position,X_t=velocity,sigma=tension,mu=0.08 (repeatable)."
+)
+
+
+def _map_option(command):
+    return click.option("--map", "mapping", multiple=True, callback=_parse_map, metavar="ROLE=NAME,..",
+                        help=_MAP_HELP)(command)
+
+
 def _parse_boost(ctx, param, values: tuple[str, ...]) -> tuple[tuple[float, float, float], ...]:
     from .quantities import parse_boosts
 
@@ -125,7 +152,7 @@ def main() -> None:
     """Check jump conditions at moving discontinuities in strings, sheets and elastica.
 
     \b
-    jumpcheck validate PATH...    check jump-state or field documents (JSON or NPZ)
+    jumpcheck validate PATH...    check jump-state or field documents (JSON, NPZ, HDF5, Zarr, netCDF)
     jumpcheck plot PATH -o FIG    draw supplies and residuals of one document
     jumpcheck extract FIELDS      one-sided limits with uncertainties from raw fields
     jumpcheck record mujoco M S   a simulator's saved run as a field document
@@ -210,6 +237,7 @@ def _check_options(command):
             click.option(
                 "--no-config", is_flag=True, help="Ignore pyproject.toml and jumpcheck.toml."
             ),
+            _map_option,
         ]
     ):
         command = option(command)
@@ -217,7 +245,7 @@ def _check_options(command):
 
 
 def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, invariance, config, no_config,
-                   **fits):
+                   mapping, **fits):
     from .commands import CheckRequest
 
     if config is not None and no_config:
@@ -229,7 +257,7 @@ def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, invari
     return CheckRequest(
         rtol=rtol, atol=atol, expect=expect, skip=skip, only=only, boosts=boost, agent=agent,
         passive=passive or None, invariance=invariance, config=config, no_config=no_config,
-        extraction=extraction,
+        extraction=extraction, mapping=mapping,
     )
 
 
@@ -265,7 +293,7 @@ def _parse_agent(ctx, param, value: str | None):
 @_check_options
 @_extraction_options
 def validate(paths, fmt, output, per_sample, jobs, quiet, color, **checks):
-    """Check the jump conditions of each PATH (JSON or NPZ; '-' reads standard input)."""
+    """Check the jump conditions of each PATH (JSON, NPZ, HDF5, Zarr, netCDF; '-' reads standard input)."""
     from .commands import ValidateRequest, execute_validate
 
     request = ValidateRequest(
@@ -296,13 +324,17 @@ def plot(path, output, **checks):
 
 
 @main.command(epilog=EPILOG_EXTRACT)
-@click.argument("path", type=click.Path(dir_okay=False, allow_dash=True))
+@click.argument("path", type=click.Path(allow_dash=True))
 @click.option(
-    "-o", "--output", type=click.Path(dir_okay=False, writable=True),
-    help="Write the jump document here (.json or .npz; default JSON to stdout).",
+    "-o", "--output", type=click.Path(writable=True),
+    help="Write the jump document here (.json, .npz, .h5, .zarr, .nc; default JSON to stdout).",
 )
+@_map_option
+@click.option("--config", "config", type=click.Path(dir_okay=False),
+              help="Read the map from this TOML file (pyproject.toml: its [tool.jumpcheck]).")
+@click.option("--no-config", is_flag=True, help="Ignore pyproject.toml and jumpcheck.toml.")
 @_extraction_options
-def extract(path, output, **fits):
+def extract(path, output, mapping, config, no_config, **fits):
     """Estimate one-sided limits, with uncertainties, from the field document PATH.
 
     The result is a jump-state document whose sides carry an 'uncertainty'
@@ -315,7 +347,10 @@ def extract(path, output, **fits):
         settings = _settings(**fits)
     except JumpcheckError as err:
         raise click.UsageError(str(err)) from None
-    request = ExtractRequest(path=path, settings=settings, output=output)
+    if config is not None and no_config:
+        raise click.UsageError("--config and --no-config exclude each other")
+    request = ExtractRequest(path=path, settings=settings, output=output, mapping=mapping, config=config,
+                             no_config=no_config)
     sys.exit(execute_extract(request, sys.stdout, sys.stderr))
 
 
@@ -351,7 +386,8 @@ def equations(body):
 @main.command()
 @click.argument("name", required=False)
 @click.option(
-    "-o", "--output", type=click.Path(writable=True), help="File (.json or .npz), or a folder with --all."
+    "-o", "--output", type=click.Path(writable=True),
+    help="File (.json, .npz, .h5, .zarr, .nc), or a folder with --all.",
 )
 @click.option("--list", "list_", is_flag=True, help="List the built-in samples.")
 @click.option("--all", "all_", is_flag=True, help="Write every sample into the folder given by -o.")

@@ -41,13 +41,24 @@ class CheckRequest:
     no_config: bool = False
     #: fit settings for field documents (jumpcheck.extract.Settings; None: the defaults)
     extraction: Any = None
+    #: roles to names for files in other layouts (--map), over the file's own and the configuration's
+    mapping: Mapping[str, Any] = field(default_factory=dict)
 
-    @property
-    def loader(self):
-        """How documents are loaded (field documents extracted with these settings)."""
-        from .documents import Loader
+    def loader(self, config: Config | None = None):
+        """How documents are loaded: field documents extracted with these settings, files in
+        other layouts read through ``mapping`` over the configuration's ``map``."""
+        return loader(self.extraction, self.mapping, config)
 
-        return Loader(self.extraction)
+
+def loader(extraction: Any, mapping: Mapping[str, Any], config: Config | None):
+    """A documents.Loader with the fit settings and the command line's mapping over the
+    configuration's."""
+    from .containers._layout import RoleMap
+    from .documents import Loader
+
+    fallback = config.mapping if config is not None else {}
+    roles = RoleMap.of(mapping, fallback) if (mapping or fallback) else None
+    return Loader(extraction, roles)
 
 
 @dataclass(frozen=True)
@@ -157,7 +168,7 @@ def execute_validate(
         stderr.write(f"{err}\n")
         return EXIT_INPUT
     with ProgressBar(stderr, enabled=not request.quiet and _isatty(stderr)) as bar:
-        loader = request.checks.loader
+        loader = request.checks.loader(config)
         report = check_batch(request.paths, opts, loader, jobs=request.jobs, progress=bar.update)
     _print_errors(report.errors, stderr)
     render_options = render.RenderOptions(
@@ -195,7 +206,7 @@ def execute_plot(request: PlotRequest, stderr: TextIO) -> int:
     except JumpcheckError as err:
         stderr.write(f"{err}\n")
         return EXIT_INPUT
-    result = check_file(request.path, opts, request.checks.loader)
+    result = check_file(request.path, opts, request.checks.loader(config))
     if isinstance(result, InputError):
         _print_errors([result], stderr)
         return EXIT_INPUT
@@ -226,15 +237,24 @@ class ExtractRequest:
     settings: Any = None
     #: None: JSON to standard output; else a file whose suffix names its container
     output: str | None = None
+    #: roles to names for files in other layouts (--map)
+    mapping: Mapping[str, Any] = field(default_factory=dict)
+    #: an explicit configuration file (its ``map``); otherwise one is looked for (unless no_config)
+    config: str | None = None
+    no_config: bool = False
 
 
 def execute_extract(request: ExtractRequest, stdout: TextIO, stderr: TextIO) -> int:
     """Extract a field document's one-sided limits into a jump-state document."""
-    from .containers import CONTAINERS, by_suffix
-    from .documents import extracted_tree, load
+    from .containers import CONTAINERS
+    from .documents import extracted_tree, validated
+    from .writers import write_tree
 
     try:
-        tree = extracted_tree(load(request.path), request.path, request.settings)
+        config = configuration(CheckRequest(config=request.config, no_config=request.no_config))
+        roles = loader(request.settings, request.mapping, config).roles
+        document, source = validated(request.path, roles)
+        tree = extracted_tree(document, source, request.settings)
     except JumpcheckError as err:
         stderr.write(f"{err}\n")
         return EXIT_INPUT
@@ -242,19 +262,19 @@ def execute_extract(request: ExtractRequest, stdout: TextIO, stderr: TextIO) -> 
     if request.output is None:
         stdout.write(CONTAINERS["json"].implementation().dumps(tree).decode())
         return EXIT_OK
-    container = by_suffix(request.output) or CONTAINERS["json"]
     try:
-        data = container.implementation(request.output).dumps(tree)
+        write_tree(tree, request.output)
     except JumpcheckError as err:
-        stderr.write(f"{err}\n")
+        stderr.write(f"{err.with_source(request.output)}\n")
         return EXIT_INPUT
-    code = _write(request.output, data, stderr)
-    if code == EXIT_OK:
-        stderr.write(
-            f"{request.output}: {frames['used']} samples from {frames['total']} frames "
-            f"({frames['skipped']} of {frames['selected']} selected skipped)\n"
-        )
-    return code
+    except OSError as err:
+        stderr.write(f"{request.output}: cannot write: {err.strerror or err}\n")
+        return EXIT_INPUT
+    stderr.write(
+        f"{request.output}: {frames['used']} samples from {frames['total']} frames "
+        f"({frames['skipped']} of {frames['selected']} selected skipped)\n"
+    )
+    return EXIT_OK
 
 
 def execute_equations(body: str | None, stdout: TextIO, stderr: TextIO) -> int:

@@ -10,8 +10,9 @@ project.
 Keys: ``rtol``, ``atol``, ``checks`` (``{id: {rtol, atol}}``), ``skip``,
 ``only``, ``format``, ``boosts`` (``[[cx, cy, cz], ...]``), ``expect``
 (the declarable supplies, e.g. ``{P, E, W, R}``), ``agent`` (a name or
-``[vx, vy, vz]``), ``passive`` (true/false) and ``invariance``
-(``sampled``/``all``). Anything else, a wrong type or
+``[vx, vy, vz]``), ``passive`` (true/false), ``invariance``
+(``sampled``/``all``) and ``map`` (roles to names for files in other layouts,
+``{X = "position", sigma = "tension"}``, under ``--map`` and a file's own). Anything else, a wrong type or
 an unknown check id is a :class:`~jumpcheck.errors.JumpcheckError` naming the
 file and the key: ``pyproject.toml: tool.jumpcheck.rtoll: unknown key (did
 you mean 'rtol'?)``. Which check ids, formats and supplies exist is the
@@ -37,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from .containers._layout import parse_mapping
 from .errors import JumpcheckError
 from .quantities import (
     SupplyInfo,
@@ -53,6 +55,7 @@ PYPROJECT = "pyproject.toml"
 JUMPCHECK_TOML = "jumpcheck.toml"
 _KEYS = (
     "rtol", "atol", "checks", "skip", "only", "format", "boosts", "expect", "agent", "passive", "invariance",
+    "map",
 )
 _CHECK_KEYS = ("rtol", "atol")
 
@@ -85,6 +88,8 @@ class Config:
     agent: str | np.ndarray | None = None
     passive: bool | None = None
     invariance: str | None = None
+    #: roles to names for files in other layouts (``map``), parsed
+    mapping: dict[str, str | float] = field(default_factory=dict)
 
 
 def _label(path: Path) -> str:
@@ -224,7 +229,14 @@ def _validate(table: dict[str, Any], prefix: str, names: Names) -> Config:
         invariance=_one_of(table["invariance"], ("sampled", "all"), prefix + "invariance")
         if "invariance" in table
         else None,
+        mapping=_mapping(table["map"], prefix + "map") if "map" in table else {},
     )
+
+
+def _mapping(value: Any, key: str) -> dict[str, str | float]:
+    if not isinstance(value, (dict, str)):
+        raise JumpcheckError(f"expected a table of roles, got {describe(value)}", field=key)
+    return parse_mapping(value, field=key)
 
 
 def _boolean(value: Any, key: str) -> bool:

@@ -1,4 +1,12 @@
-"""From a tree (see :mod:`jumpcheck.readers`) to a validated document model."""
+"""From a tree (see :mod:`jumpcheck.readers`) to a validated document model.
+
+A document may be given as a path (any container; ``FILE::/GROUP`` for a group
+of a hierarchical one), as a tree (nested dicts of numpy arrays, lists and
+numbers: the SPEC's tree), as an ``xarray.Dataset`` or ``DataTree``, as a
+generated pydantic model, or already validated. Arrays of files and Datasets
+in other layouts are found through a mapping of roles to names
+(:class:`jumpcheck.containers._layout.RoleMap`).
+"""
 
 from __future__ import annotations
 
@@ -69,7 +77,7 @@ def block_of(tree: dict[str, Any]):
     body = body_of(tree)
     if tree.get("kind") != "fields":
         return body.document
-    from .extract import RECIPES
+    from .extract._recipes import RECIPES
     from .models.fields import fields_block
 
     if body.name not in RECIPES:
@@ -114,32 +122,56 @@ def parse_with_pydantic(tree: dict[str, Any], source: str | None = None):
         raise (err.with_source(source) if source else err) from None
 
 
-def load(path: str | os.PathLike[str]):
-    """Read and validate the document at ``path`` (``-`` for standard input)."""
-    from .readers import read_tree
-
-    source = os.fspath(path)
-    return parse(read_tree(source), source)
+def load(item: Any, *, mapping: Any = None):
+    """Read and validate a document: a path (``-`` for standard input), a tree or an xarray
+    Dataset (see the module docstring); ``mapping`` maps roles to the names of the arrays of
+    files in other layouts (``{"X": "position", "X_t": "velocity", "sigma": "tension"}``)."""
+    return validated(item, mapping)[0]
 
 
 #: the source label of a document given as a tree or a model rather than a file
 IN_MEMORY = "<document>"
 
 
-def validated(item: Any) -> tuple[Any, str]:
-    """(validated document, source label) of a path, a tree, a pydantic model or a document."""
+def _roles(mapping: Any):
+    from .containers._layout import RoleMap
+
+    return RoleMap.of(mapping)
+
+
+def _tree_of(item: Mapping, roles) -> dict[str, Any]:
+    """A tree given in memory: the SPEC's tree as it is, arrays in another layout through roles."""
+    from .containers import _layout
+
+    tree = dict(item)
+    if roles and not any(k in tree for k in ("body", "kind", "jumpcheck")):
+        return _layout.tree(_layout.from_dict(tree), IN_MEMORY, roles)
+    return tree
+
+
+def validated(item: Any, mapping: Any = None) -> tuple[Any, str]:
+    """(validated document, source label) of a path, a tree, an xarray Dataset, a pydantic
+    model or a document; ``mapping`` (roles to names, or a RoleMap) for other layouts."""
     if isinstance(item, (str, os.PathLike)):
-        return load(item), os.fspath(item)
+        from .readers import read_tree
+
+        source = os.fspath(item)
+        return parse(read_tree(source, _roles(mapping)), source), source
+    from .containers.netcdf import is_xarray
+
+    if is_xarray(item):  # before Mapping: a Dataset is one
+        from .containers.netcdf import tree_of
+
+        return parse(tree_of(item, IN_MEMORY, _roles(mapping)), IN_MEMORY), IN_MEMORY
     if isinstance(item, Mapping):
-        return parse(dict(item), IN_MEMORY), IN_MEMORY
+        return parse(_tree_of(item, _roles(mapping)), IN_MEMORY), IN_MEMORY
     if hasattr(item, "model_dump"):  # an instance of a generated pydantic model
         return parse(item.model_dump(exclude_none=True), IN_MEMORY), IN_MEMORY
     return item, IN_MEMORY
 
 
-def extracted_tree(document: Any, source: str, settings=None) -> dict[str, Any]:
-    """The jump-state tree extracted from a validated field document (uncertainties included)."""
-    from .extract import extract
+def _extract(document: Any, source: str, settings):
+    from .extract._extract import extract
 
     if not is_fields(document):
         raise JumpcheckError(
@@ -149,11 +181,30 @@ def extracted_tree(document: Any, source: str, settings=None) -> dict[str, Any]:
         )
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            result = extract(document, settings)
+            return extract(document, settings)
     except JumpcheckError as err:
         raise err.with_source(source) from None
+
+
+def extracted_tree(document: Any, source: str, settings=None) -> dict[str, Any]:
+    """The jump-state tree extracted from a validated field document (uncertainties included)."""
+    result = _extract(document, source, settings)
     result.tree["extraction"]["source"] = source
     return result.tree
+
+
+def extraction(item: Any, settings: Any = None, mapping: Any = None):
+    """Extract a field document given in any form :func:`validated` takes; ``settings`` are
+    :class:`jumpcheck.extract.Settings` or a dict of them (``{"window": 20, "frames": "44:302"}``).
+
+    Returns the :class:`jumpcheck.extract.Extraction`; its ``tree`` is the jump-state tree,
+    whose ``extraction.source`` names the input (unless it was a validated document).
+    """
+    document, source = validated(item, mapping)
+    result = _extract(document, source, settings)
+    if document is not item:
+        result.tree["extraction"]["source"] = source
+    return result
 
 
 @dataclass(frozen=True)
@@ -161,15 +212,17 @@ class Loader:
     """How the items of a check become validated jump-state documents.
 
     A path is read, a tree validated; a field document is extracted on the
-    fly with ``extraction`` (:class:`jumpcheck.extract.Settings`, None for
-    the defaults), and the jump document then carries the extraction record,
-    which the report shows.
+    fly with ``extraction`` (:class:`jumpcheck.extract.Settings` or a dict,
+    None for the defaults), and the jump document then carries the extraction
+    record, which the report shows.
     """
 
     extraction: Any = None
+    #: how arrays of files in other layouts map onto fields (a RoleMap, or None)
+    roles: Any = None
 
     def __call__(self, item: Any) -> tuple[Any, str]:
-        document, source = validated(item)
+        document, source = validated(item, self.roles)
         if is_fields(document):
             tree = extracted_tree(document, source, self.extraction)
             tree["extraction"]["on_the_fly"] = True

@@ -51,7 +51,7 @@ def jdoc(monkeypatch):
 def test_the_pre_commit_hook_matches_the_registry():
     text = (ROOT / ".pre-commit-hooks.yaml").read_text()
     (pattern,) = re.findall(r"^\s*files:\s*(\S+)\s*$", text, re.M)
-    assert pattern == containers.files_pattern() == r"\.(json|npz)$"
+    assert pattern == containers.files_pattern() == r"\.(h5|hdf5|json|nc|npz)$"
 
 
 def test_a_new_container_is_read_written_and_found(jdoc, tmp_path):

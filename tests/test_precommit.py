@@ -23,7 +23,7 @@ def test_hook_definition():
     hook = _hook()
     assert hook["id"] == "jumpcheck" and hook["language"] == "python"
     assert hook["entry"] == "jumpcheck validate"
-    assert hook["files"] == r"\.(json|npz)$" and hook["types"] == ["file"]
+    assert hook["files"] == r"\.(h5|hdf5|json|nc|npz)$" and hook["types"] == ["file"]
     assert hook["pass_filenames"] is True
     scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
     assert hook["entry"].split()[0] in scripts

@@ -36,7 +36,6 @@ from types import ModuleType
 
 from ..errors import JumpcheckError
 
-
 #: the leading bytes of every HDF5 file (netCDF-4 files included)
 HDF5_MAGIC = b"\x89HDF\r\n\x1a\n"
 
@@ -75,7 +74,8 @@ CONTAINERS: dict[str, Container] = {
     "json": Container("json", (".json",), (), "jumpcheck.containers.json"),
     "npz": Container("npz", (".npz",), (b"PK\x03\x04",), "jumpcheck.containers.npz"),
     "hdf5": Container(
-        "hdf5", (".h5", ".hdf5"), (HDF5_MAGIC,), "jumpcheck.containers.hdf5", "h5py", "hdf5", hierarchical=True
+        "hdf5", (".h5", ".hdf5"), (HDF5_MAGIC,), "jumpcheck.containers.hdf5", "h5py", "hdf5",
+        hierarchical=True,
     ),
     "zarr": Container(
         "zarr", (".zarr",), (), "jumpcheck.containers.zarr", "zarr", "zarr", hierarchical=True, directory=True

@@ -35,6 +35,10 @@ from ..errors import JumpcheckError
 #: the attribute of a file (or of the selected group) that holds its mapping, as ``--map`` text
 MAP_ATTRIBUTE = "jumpcheck_map"
 
+#: the attribute in which a writer that cannot keep the order of a group's entries (Zarr keeps no
+#: order, netCDF keeps attributes apart from variables) records it, so a tree reads back as written
+ORDER_ATTRIBUTE = "_jumpcheck_order"
+
 #: mapped arrays: role -> (block, field) of the field document (SPEC §6.2)
 ARRAY_ROLES: dict[str, tuple[str, str]] = {
     "X": ("fields", "X"),
@@ -86,6 +90,25 @@ class Array:
 class Group:
     members: Mapping[str, Array | Group] = field(default_factory=dict)
     attrs: Mapping[str, Any] = field(default_factory=dict)
+
+
+def from_dict(tree: Mapping[str, Any]) -> Group:
+    """A tree held in memory (nested dicts of arrays) as a view: dicts are groups, strings and
+    numbers attributes, arrays (and lists) arrays without dimension names."""
+    members: dict[str, Array | Group] = {}
+    attrs: dict[str, Any] = {}
+    for key, value in tree.items():
+        if isinstance(value, Mapping):
+            members[str(key)] = from_dict(value)
+        elif isinstance(value, (np.ndarray, list, tuple)):
+            arr = np.asarray(value)
+            if arr.dtype.kind in "US":
+                members[str(key)] = Array(arr.shape, np.dtype("U"), lambda arr=arr: arr.tolist())
+            else:
+                members[str(key)] = Array(arr.shape, arr.dtype, lambda arr=arr: arr)
+        else:
+            attrs[str(key)] = value
+    return Group(members, attrs)
 
 
 # ---- mappings ---------------------------------------------------------------------------------
@@ -214,6 +237,9 @@ def native(group: Group, source: str, prefix: str = "") -> dict[str, Any]:
             tree[name] = native(member, source, where + ".")
         else:
             tree[name] = _read(member, source, where)
+    order = attribute(group.attrs.get(ORDER_ATTRIBUTE))
+    if isinstance(order, list) and set(order) == set(tree):
+        return {key: tree[key] for key in order}
     return tree
 
 
@@ -342,7 +368,8 @@ def mapped(group: Group, roles: Mapping[str, str | float], source: str,
     defaults = dict(defaults or {})
     fields: dict[str, Any] = {}
     for role in ("t", "s"):
-        array = m.array(role) or (None if role in defaults else m.coordinate("time" if role == "t" else "node"))
+        dim = "time" if role == "t" else "node"
+        array = m.array(role) or (None if role in defaults else m.coordinate(dim))
         if array is not None:
             fields[role] = m.values(role, array)
         elif role in defaults:

@@ -43,7 +43,9 @@ def _attrs(obj, source: str, where: str) -> dict[str, Any]:
         except (OSError, TypeError, ValueError) as err:
             if name.startswith("_") or name in ("DIMENSION_LIST", "REFERENCE_LIST"):
                 continue
-            raise JumpcheckError(f"unreadable attribute {name!r}: {err}", source=source, field=where) from None
+            raise JumpcheckError(
+                f"unreadable attribute {name!r}: {err}", source=source, field=where
+            ) from None
     return out
 
 
@@ -113,7 +115,8 @@ def _array(dset, path: str, source: str, where: str) -> Array:
     import h5py
 
     dtype = np.dtype("U") if h5py.check_string_dtype(dset.dtype) is not None else dset.dtype
-    attrs = {k: v for k, v in _attrs(dset, source, where).items() if k not in ("DIMENSION_LIST", "REFERENCE_LIST")}
+    scales = ("DIMENSION_LIST", "REFERENCE_LIST")
+    attrs = {k: v for k, v in _attrs(dset, source, where).items() if k not in scales}
     return Array(tuple(dset.shape), dtype, _reader(dset, path), _dims(dset), attrs)
 
 
@@ -159,7 +162,9 @@ def read(path: str, source: str, *, group: str | None = None, roles: RoleMap | N
     return _read(path, path, source, roles, group)
 
 
-def loads(data: bytes, source: str, *, group: str | None = None, roles: RoleMap | None = None) -> dict[str, Any]:
+def loads(
+    data: bytes, source: str, *, group: str | None = None, roles: RoleMap | None = None
+) -> dict[str, Any]:
     """Read an HDF5 file held in memory (standard input)."""
     return _read(io.BytesIO(data), "", source, roles, group)
 
@@ -170,7 +175,7 @@ def _store(group, tree: dict[str, Any], where: str = "") -> None:
     for key, value in tree.items():
         name = f"{where}{key}"
         if isinstance(value, dict):
-            _store(group.create_group(key), value, name + "/")
+            _store(group.create_group(key, track_order=True), value, name + "/")
             continue
         if value is None:
             continue
@@ -181,15 +186,18 @@ def _store(group, tree: dict[str, Any], where: str = "") -> None:
         elif arr.dtype.kind in "biuf":
             group.create_dataset(key, data=arr)
         else:
-            raise JumpcheckError(f"cannot be written to HDF5 (dtype {arr.dtype})", field=name.replace("/", "."))
+            raise JumpcheckError(
+                f"cannot be written to HDF5 (dtype {arr.dtype})", field=name.replace("/", ".")
+            )
 
 
 def dumps(tree: dict[str, Any]) -> bytes:
-    """A tree as an HDF5 file: dicts as groups, every other value a dataset (strings as
-    variable-length UTF-8 strings, booleans as HDF5's enum of FALSE and TRUE)."""
+    """A tree as an HDF5 file: dicts as groups (that keep the order of their entries), every
+    other value a dataset (strings as variable-length UTF-8 strings, booleans as HDF5's enum of
+    FALSE and TRUE)."""
     import h5py
 
     buffer = io.BytesIO()
-    with h5py.File(buffer, "w") as handle:
+    with h5py.File(buffer, "w", track_order=True) as handle:
         _store(handle, tree)
     return buffer.getvalue()

@@ -129,7 +129,9 @@ def read(path: str, source: str, *, group: str | None = None, roles: RoleMap | N
     return _open(path, source, roles, group)
 
 
-def loads(data: bytes, source: str, *, group: str | None = None, roles: RoleMap | None = None) -> dict[str, Any]:
+def loads(
+    data: bytes, source: str, *, group: str | None = None, roles: RoleMap | None = None
+) -> dict[str, Any]:
     """Read a netCDF file held in memory (standard input)."""
     return _open(io.BytesIO(data), source, roles, group)
 
@@ -155,7 +157,10 @@ def _datasets(tree: dict[str, Any], path: str, out: dict[str, Any]) -> None:
             stem = name.replace("/", "_")
             variables[key] = (tuple(f"{stem}_{i}" for i in range(arr.ndim)), arr)
         else:
-            raise JumpcheckError(f"cannot be written to netCDF (dtype {arr.dtype})", field=name.replace("/", "."))
+            raise JumpcheckError(
+                f"cannot be written to netCDF (dtype {arr.dtype})", field=name.replace("/", ".")
+            )
+    attrs[_layout.ORDER_ATTRIBUTE] = [key for key, value in tree.items() if value is not None]
     out["/" + path] = xr.Dataset(variables, attrs=attrs)
 
 

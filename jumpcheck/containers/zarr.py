@@ -97,7 +97,8 @@ def read(path: str, source: str, *, group: str | None = None, roles: RoleMap | N
     except JumpcheckError:
         raise
     except (OSError, ValueError, KeyError, TypeError, RuntimeError) as err:
-        raise JumpcheckError(f"not a readable Zarr store: {type(err).__name__}: {err}", source=source) from None
+        message = f"not a readable Zarr store: {type(err).__name__}: {err}"
+        raise JumpcheckError(message, source=source) from None
 
 
 def _store(group, tree: dict[str, Any], where: str = "") -> None:
@@ -116,9 +117,11 @@ def _store(group, tree: dict[str, Any], where: str = "") -> None:
             out = group.create_array(key, shape=arr.shape, dtype=arr.dtype, chunks=_chunks(arr))
             out[...] = arr
         else:
-            raise JumpcheckError(f"cannot be written to Zarr (dtype {arr.dtype})", field=name.replace("/", "."))
-    if attrs:
-        group.attrs.update(attrs)
+            raise JumpcheckError(
+                f"cannot be written to Zarr (dtype {arr.dtype})", field=name.replace("/", ".")
+            )
+    attrs[_layout.ORDER_ATTRIBUTE] = [key for key, value in tree.items() if value is not None]
+    group.attrs.update(attrs)
 
 
 def _chunks(arr: np.ndarray) -> tuple[int, ...]:

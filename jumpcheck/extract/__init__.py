@@ -1,17 +1,54 @@
 """Field extraction: one-sided limits with uncertainties from raw fields (SPEC §6.2).
 
->>> from jumpcheck.documents import load
->>> from jumpcheck.extract import Settings, extract
->>> result = extract(load("fields.npz"), Settings(window=20, gap=4))   # doctest: +SKIP
->>> result.tree["plus"]["uncertainty"]["X_s"]                           # doctest: +SKIP
+>>> import jumpcheck
+>>> result = jumpcheck.extract("fields.npz", {"window": 20, "gap": 4})   # doctest: +SKIP
+>>> result.tree["plus"]["uncertainty"]["X_s"]                            # doctest: +SKIP
+>>> jumpcheck.check(result.tree, expect={"P": 0, "E": 0})                # doctest: +SKIP
+
+The package is itself callable: ``jumpcheck.extract(document, settings)`` is
+:func:`extract`, which takes a path, a tree (nested dicts of arrays), an
+``xarray.Dataset`` or a validated document, and settings as
+:class:`Settings`, a dict of them, or None (the body's defaults).
 
 ``result.tree`` is a jump-state tree (kind "jump") whose sides carry an
-``uncertainty`` block, ready for :func:`jumpcheck.documents.parse`;
-``result.info`` records the settings, the frames used and skipped, and the track.
+``uncertainty`` block, ready for :func:`jumpcheck.check` or
+:func:`jumpcheck.documents.parse`; ``result.info`` records the settings, the
+frames used and skipped, and the track.
 """
 
-from ._extract import DEFAULTS, Extraction, Settings, extract, parse_frames, promised_order
+from __future__ import annotations
+
+import sys
+from types import ModuleType
+from typing import Any
+
+from ._extract import DEFAULTS, Extraction, Settings, parse_frames, promised_order
 from ._recipes import RECIPES
+
+
+def extract(document: Any, settings: Any = None, *, mapping: Any = None) -> Extraction:
+    """The one-sided limits of a field document, with uncertainties.
+
+    ``document``: a path (any container, ``FILE::/GROUP``), a tree, an xarray
+    Dataset or a validated field document; ``settings``: :class:`Settings`, a
+    dict of them (``{"window": 20, "frames": "44:302"}``) or None;
+    ``mapping``: roles to names for files and Datasets in other layouts
+    (``{"X": "position", "sigma": "tension"}``). Bad input raises
+    :class:`~jumpcheck.errors.JumpcheckError`.
+    """
+    from ..documents import extraction
+
+    return extraction(document, settings, mapping)
+
+
+class _CallablePackage(ModuleType):
+    """``jumpcheck.extract`` is this package; calling it calls :func:`extract`."""
+
+    def __call__(self, document: Any, settings: Any = None, *, mapping: Any = None) -> Extraction:
+        return extract(document, settings, mapping=mapping)
+
+
+sys.modules[__name__].__class__ = _CallablePackage
 
 __all__ = [
     "DEFAULTS",

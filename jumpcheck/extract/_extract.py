@@ -19,6 +19,7 @@ of ``s0`` times the next s-derivative.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -48,6 +49,33 @@ class Settings:
     time_degree: int | None = None
     #: frames in each time window (odd)
     time_window: int | None = None
+
+    @classmethod
+    def of(cls, value: Any) -> Settings:
+        """Settings from Settings, None (the defaults) or a dict of them, whose ``frames`` may be
+        ``"START:STOP[:STEP]"`` text; an unknown key is a JumpcheckError naming it."""
+        if value is None:
+            return cls()
+        if isinstance(value, Settings):
+            return value
+        if not isinstance(value, Mapping):
+            raise JumpcheckError(
+                f"expected Settings or a dict of them, got {type(value).__name__}", field="settings"
+            )
+        known = (*_NUMBERS, "frames")
+        for key in value:
+            if key not in known:
+                from ..quantities import suggest
+
+                raise JumpcheckError(f"unknown setting{suggest(str(key), known)}", field=str(key))
+        frames = value.get("frames")
+        if isinstance(frames, str):
+            frames = parse_frames(frames)
+        elif frames is not None and not isinstance(frames, slice):
+            raise JumpcheckError(
+                f"expected START:STOP[:STEP] text or a slice, got {frames!r}", field="frames"
+            )
+        return cls(**{**value, "frames": frames})
 
     def resolve(self, body: str) -> Settings:
         """Concrete settings for ``body``; bad values raise JumpcheckError naming the setting."""
@@ -244,11 +272,11 @@ def _swept(s0, cfg: Settings) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
-def extract(doc, settings: Settings | None = None) -> Extraction:
+def extract(doc, settings: Settings | Mapping[str, Any] | None = None) -> Extraction:
     """Estimate the one-sided limits of a validated field document, frame by frame."""
     body = doc.body
     recipe = RECIPES[body]
-    cfg = (settings or Settings()).resolve(body)
+    cfg = Settings.of(settings).resolve(body)
     f = doc.fields
     m = f.t.shape[0]
     selected = np.arange(m)[cfg.frames]

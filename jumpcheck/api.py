@@ -93,7 +93,9 @@ def _choice(value: str, choices: tuple[str, ...], field: str) -> str:
     return value
 
 
-def _loader(extraction: Any, mapping: Any) -> Loader:
+def loader(extraction: Any = None, mapping: Any = None) -> Loader:
+    """The documents.Loader of :func:`check`: field documents extracted with ``extraction``,
+    files and Datasets in other layouts read through ``mapping``."""
     from .containers._layout import RoleMap
 
     return Loader(extraction, RoleMap.of(mapping) if mapping is not None else None)
@@ -115,7 +117,7 @@ def check(document: Source, *, extraction: Any = None, mapping: Any = None, **kw
     Bad input raises :class:`~jumpcheck.errors.JumpcheckError`.
     """
     options = make_options(**kwargs)
-    doc, source = _loader(extraction, mapping)(document)
+    doc, source = loader(extraction, mapping)(document)
     return Report(cases=[check_document(doc, source, options)])
 
 
@@ -148,4 +150,4 @@ def check_many(
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
     options = make_options(**kwargs)
-    return check_batch(paths, options, _loader(extraction, mapping), jobs=jobs, progress=progress)
+    return check_batch(paths, options, loader(extraction, mapping), jobs=jobs, progress=progress)

@@ -286,6 +286,12 @@ def _declared(body: type[Body], document, options: Options) -> dict[str, np.ndar
     return out
 
 
+def declared_supplies(document, options: Options) -> dict[str, np.ndarray]:
+    """The supplies declared for a validated jump-state document (name -> values, one row or one
+    per sample), as its checks compare them: command line > the file's > configuration."""
+    return _declared(get(document.body), document, options)
+
+
 def _wanted(check_id: str, options: Options) -> bool:
     if options.only and check_id not in options.only:
         return False

@@ -27,7 +27,7 @@ from typing import Any
 import pytest
 
 _OPTIONS = {
-    "rtol": ("--jumpcheck-rtol", float, "Relative tolerance of jumpcheck_check (default: jumpcheck's, 1e-9)."),
+    "rtol": ("--jumpcheck-rtol", float, "Relative tolerance of jumpcheck_check (default 1e-9)."),
     "atol": ("--jumpcheck-atol", float, "Absolute tolerance of jumpcheck_check (default 1e-12)."),
     "invariance": ("--jumpcheck-invariance", str, "sampled (default) or all: which samples are boosted."),
 }
@@ -43,7 +43,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 def _suite_options(config: pytest.Config) -> dict[str, Any]:
     out: dict[str, Any] = {}
-    for name, (flag, kind, _) in _OPTIONS.items():
+    for name, (_, kind, _) in _OPTIONS.items():
         value = config.getoption(f"jumpcheck_{name}")
         if value is None:
             text = config.getini(f"jumpcheck_{name}")
@@ -51,7 +51,8 @@ def _suite_options(config: pytest.Config) -> dict[str, Any]:
                 try:
                     value = kind(text)
                 except ValueError:
-                    raise pytest.UsageError(f"jumpcheck_{name} = {text!r}: expected a {kind.__name__}") from None
+                    message = f"jumpcheck_{name} = {text!r}: expected a {kind.__name__}"
+                    raise pytest.UsageError(message) from None
         if value is not None:
             out[name] = value
     return out

@@ -70,7 +70,7 @@ def test_missing_file_and_directory_without_documents(tmp_path):
     assert result.exit_code == 2
     lines = result.stderr.strip().splitlines()
     assert lines == [f"{tmp_path / 'nope.json'}: no such file",
-                     f"{tmp_path}: no documents (.json, .npz) in this directory"]
+                     f"{tmp_path}: no documents (.json, .npz, .h5, .hdf5, .zarr, .nc) in this directory"]
 
 
 def test_corrupt_npz(tmp_path):

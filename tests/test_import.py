@@ -5,7 +5,7 @@ import sys
 
 from .conftest import ROOT
 
-HEAVY = ("click", "rich", "pydantic", "matplotlib", "mujoco", "elastica", "numba")
+HEAVY = ("click", "rich", "pydantic", "matplotlib", "mujoco", "elastica", "numba", "h5py", "zarr", "xarray")
 
 
 def test_import_is_light():

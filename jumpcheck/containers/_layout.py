@@ -281,9 +281,11 @@ class _Mapped:
         return str(name)
 
     def array(self, role: str) -> Array | None:
+        """The array of a role: the one it is mapped to, else one named as the role itself."""
         name = self.roles.get(role)
         if name is None:
-            return None
+            own = self.group.members.get(role)
+            return own if isinstance(own, Array) else None
         found = _lookup(self.group, str(name))
         if not isinstance(found, Array):
             what = "a group" if isinstance(found, Group) else "not in the file"

@@ -41,6 +41,14 @@ def pytest_addoption(parser: pytest.Parser) -> None:
         parser.addini(f"jumpcheck_{name}", help_text, default=None)
 
 
+_SUITE = pytest.StashKey[dict]()
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Read the suite's options once, at start-up (a bad ini value is a usage error)."""
+    config.stash[_SUITE] = _suite_options(config)
+
+
 def _suite_options(config: pytest.Config) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for name, (_, kind, _) in _OPTIONS.items():
@@ -80,4 +88,4 @@ class JumpcheckCheck:
 def jumpcheck_check(request: pytest.FixtureRequest) -> JumpcheckCheck:
     """Check a document's jump conditions; fail the test, showing the failing checks, if they
     do not hold (see :mod:`jumpcheck.pytest_plugin`)."""
-    return JumpcheckCheck(_suite_options(request.config))
+    return JumpcheckCheck(request.config.stash[_SUITE])

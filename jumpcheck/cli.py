@@ -365,7 +365,7 @@ def record():
 @click.option("--bodies", required=True, help="The chain, root first: a glob ('link*') or NAME,NAME,...")
 @click.option("--end", help="A site on the last body at the chain's free end.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True),
-              help="Write the field document here (.json or .npz; default JSON to stdout).")
+              help="Write the field document here (.json, .npz, .h5, .zarr, .nc; default JSON to stdout).")
 def record_mujoco(model, states, bodies, end, output):
     """Replay STATES (NPZ from mujoco.rollout: state, optional control and control_spec) through MODEL."""
     from .commands import RecordRequest, execute_record_mujoco

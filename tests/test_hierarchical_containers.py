@@ -8,6 +8,7 @@ Every file here is written by the real library (h5py, zarr, xarray with h5netcdf
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 
@@ -65,6 +66,12 @@ def test_every_sample_gives_the_same_report_in_every_container(tmp_path):
         for path in originals:
             write_tree(read_tree(path), folder / f"{path.stem}.{suffix}")
         assert _json_report(folder) == reference, suffix
+    # a netCDF-4 file is an HDF5 file: named .h5, h5py reads it (dimension placeholders, xarray's
+    # booleans and attributes included) to the same report
+    (tmp_path / "nc-as-h5").mkdir()
+    for path in (tmp_path / "nc").iterdir():
+        shutil.copy(path, tmp_path / "nc-as-h5" / f"{path.stem}.h5")
+    assert _json_report(tmp_path / "nc-as-h5") == reference
     assert len(json.loads(reference)["cases"]) == len(originals) > 30
 
 

@@ -204,7 +204,9 @@ def attribute(value: Any) -> Any:
         return value.decode("utf-8", errors="replace") if isinstance(value, bytes) else value
     if isinstance(value, np.ndarray):
         if value.dtype.kind in "OSU":
-            return [attribute(v) for v in value.reshape(-1)]
+            strings = [attribute(v) for v in value.reshape(-1)]
+            # netCDF-4 stores a UTF-8 text attribute as an array of one string
+            return strings[0] if value.shape == (1,) else strings
         return _scalar(value)
     return value
 
@@ -213,7 +215,10 @@ def _read(array: Array, source: str, where: str) -> Any:
     if array.dtype.kind not in "biufU":
         raise JumpcheckError(f"unsupported data type {array.dtype}", source=source, field=where)
     try:
-        return _scalar(array.read())
+        values = array.read()
+        if attribute(array.attrs.get("dtype")) == "bool" and getattr(values, "dtype", None) is not None:
+            values = np.asarray(values).astype(bool)  # xarray's encoding of booleans (int8, dtype="bool")
+        return _scalar(values)
     except JumpcheckError as err:
         raise err.with_source(source) from None
     except (OSError, ValueError, KeyError, RuntimeError, TypeError) as err:

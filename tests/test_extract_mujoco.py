@@ -137,3 +137,15 @@ def test_validate_declared_free_kink_is_not_failed(run, clean):
     P = tuned.supplies["P"]
     assert np.linalg.norm(P.mean) < 0.01 * run.info["sigma0"]
     assert tuned.extraction["track"]["method"] == "given (track.s0)"
+
+
+def test_a_simulators_suite_checks_the_recorders_document(run, clean, jumpcheck_check):
+    """What issue 14 asks a simulator's own tests to be able to write: the recorder's document as
+    it is (a tree held in memory), dict settings, the pytest plugin's fixture."""
+    settings = {"degree": 1, "window": 20, "gap": 5, "frames": f"{clean.start}:{clean.stop}"}
+    report = jumpcheck_check(run.tree, expect={"P": 0}, only=["momentum", "position"], rtol=0.05,
+                             extraction=settings)
+    assert report.cases[0].check("momentum").status == "pass"
+    with pytest.raises(AssertionError, match=r"momentum \[momentumjump\]: fail[\s\S]*P at sample \d+: inferred"):
+        jumpcheck_check(run.tree, expect={"P": [0.0, 0.5, 0.0]}, only=["momentum"], rtol=0.05,
+                        extraction=settings)

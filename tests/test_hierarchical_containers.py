@@ -375,3 +375,23 @@ def test_the_view_refuses_a_nesting_without_end():
         group = _layout.Group({"g": group})
     with pytest.raises(JumpcheckError, match="nested deeper than 64"):
         _layout.native(group, "deep.h5")
+
+
+def test_tension_on_the_links(fold_fields):
+    """sigma along a link dimension: at the midpoints of s unless the links have a coordinate."""
+    tree = sample(Fold(), 60, frames=25, sigma_at_links=True)
+    f = tree["fields"]
+    native = {k: v for k, v in tree.items() if k not in ("name", "supplies", "track")}
+    dataset = xr.Dataset(
+        {"X": (("time", "node", "component"), f["X"]), "X_t": (("time", "node", "component"), f["X_t"]),
+         "tension": (("time", "edge"), f["sigma"])},
+        coords={"time": f["t"], "node": f["s"]},
+        attrs={"mu": tree["params"]["mu"]},
+    )
+    reference = jumpcheck.check(native).to_dict()
+    assert jumpcheck.check(dataset, mapping="sigma=tension,link=edge").to_dict() == reference
+    with_coordinate = dataset.assign_coords(edge=f["s_sigma"])
+    assert jumpcheck.check(with_coordinate, mapping="sigma=tension,link=edge").to_dict() == reference
+    with pytest.raises(JumpcheckError, match=r"fields.sigma: has dimensions \(time, edge\), not \(time, node\): "
+                                             r"map the dimension roles \(time=NAME, node=NAME, link=NAME\)"):
+        jumpcheck.check(dataset, mapping="sigma=tension")

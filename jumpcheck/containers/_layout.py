@@ -314,13 +314,14 @@ class _Mapped:
             raise JumpcheckError(f"expected numbers, got {type(values).__name__}", source=self.source,
                                  field=where)
         want = want or _ARRAY_DIMS[role]
-        if array.dims is None or len(array.dims) != len(want):
+        if array.dims is None or len(array.dims) != len(want) or len(want) == 1:
             return values
         names = [self.dim(r) for r in want]
         if set(names) != set(array.dims):
+            roles = [*want, "link"] if role == "sigma" and "link" not in want else list(want)
             raise JumpcheckError(
                 f"has dimensions ({', '.join(array.dims)}), not ({', '.join(names)}): map the "
-                f"dimension roles ({', '.join(f'{r}=NAME' for r in want)})",
+                f"dimension roles ({', '.join(f'{r}=NAME' for r in roles)})",
                 source=self.source,
                 field=where,
             )

@@ -369,6 +369,23 @@ def test_a_missing_library_names_its_extra(tmp_path, module, suffix, extra):
         f'needs {module}: pip install "jumpcheck[{extra}]"'
 
 
+def test_netcdf_without_its_backend_names_the_extra(tmp_path):
+    path = tmp_path / "case.nc"
+    write_tree(read_tree(SAMPLES / "string-cayley.json"), path)
+    code = (
+        "import sys; sys.modules['h5netcdf'] = sys.modules['netCDF4'] = None\n"
+        "import importlib.util; find = importlib.util.find_spec\n"
+        "importlib.util.find_spec = lambda name, *a: None if name in ('h5netcdf', 'netCDF4') else find(name, *a)\n"
+        "from jumpcheck.cli import main\n"
+        f"main(['validate', {str(path)!r}])\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 2
+    assert out.stderr.strip() == (
+        f'{path}: netCDF files need h5netcdf (or netCDF4) beside xarray: pip install "jumpcheck[xarray]"'
+    )
+
+
 def test_the_view_refuses_a_nesting_without_end():
     group = _layout.Group()
     for _ in range(_layout.MAX_DEPTH + 2):

@@ -112,9 +112,21 @@ def tree_of(obj: Any, source: str, roles: RoleMap | None = None, group: str | No
     return _layout.tree(view(obj), source, roles, group)
 
 
+def _backend(source: str | None) -> None:
+    """xarray reads and writes netCDF-4 through h5netcdf (or netCDF4): one of them must be there."""
+    import importlib.util
+
+    if importlib.util.find_spec("h5netcdf") is None and importlib.util.find_spec("netCDF4") is None:
+        raise JumpcheckError(
+            'netCDF files need h5netcdf (or netCDF4) beside xarray: pip install "jumpcheck[xarray]"',
+            source=source,
+        )
+
+
 def _open(target, source: str, roles: RoleMap | None, group: str | None) -> dict[str, Any]:
     import xarray as xr
 
+    _backend(source)
     try:
         with xr.open_datatree(target, **_OPEN) as dt:
             return _layout.tree(_tree_group(dt), source, roles, group)
@@ -169,6 +181,7 @@ def dumps(tree: dict[str, Any]) -> bytes:
     encodes them), strings and integers as attributes of their group."""
     import xarray as xr
 
+    _backend(None)
     groups: dict[str, Any] = {}
     _datasets(tree, "", groups)
     fd, path = tempfile.mkstemp(suffix=".nc")

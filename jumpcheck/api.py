@@ -111,29 +111,63 @@ def _models(model: Any) -> tuple[str, ...]:
     return tuple(os.fspath(spec) for spec in specs)
 
 
-def check(
-    document: Source, *, extraction: Any = None, limits: Limits = DEFAULT, model: Any = None, **kwargs: Any
-) -> Report:
-    """Check one document (a path, a parsed tree or a document model) and return its Report.
+def loader(
+    extraction: Any = None,
+    mapping: Any = None,
+    *,
+    limits: Limits = DEFAULT,
+    strict: bool = False,
+    model: Any = None,
+) -> Loader:
+    """The documents.Loader of :func:`check`: field documents extracted with ``extraction``,
+    files and Datasets in other layouts read through ``mapping``, files read within ``limits``."""
+    from .containers._layout import RoleMap
 
-    Keyword arguments are those of :func:`make_options`: ``rtol``, ``atol``,
-    ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0, "E": 0}),
-    ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``, ``agent``,
-    ``passive``, ``invariance``, ``strict``, ``over`` ("record": declared supplies
-    against record means); and ``extraction``
-    (:class:`jumpcheck.extract.Settings`, for field documents) and ``limits``
-    (:class:`jumpcheck.limits.Limits`). Bad input raises
-    :class:`~jumpcheck.errors.JumpcheckError`, and nothing else does: an
-    unexpected exception is reported as one (an internal error, to report).
-    ``model``, for documents with body ``"model"``: a built-in model's name or a model
-    file's path (trusted: it is imported), or several (a document may name any of them
-    or a built-in model; one that names none is read as the first).
+    roles = RoleMap.of(mapping) if mapping is not None else None
+    return Loader(extraction, limits, strict, _models(model), roles)
+
+
+def check(
+    document: Source,
+    *,
+    extraction: Any = None,
+    mapping: Any = None,
+    limits: Limits = DEFAULT,
+    model: Any = None,
+    **kwargs: Any,
+) -> Report:
+    """Check one document and return its Report.
+
+    ``document`` is a path (JSON, NPZ, HDF5, Zarr, netCDF; ``FILE::/GROUP``),
+    a tree (nested dicts of numpy arrays, as the SPEC's document), an
+    ``xarray.Dataset`` or ``DataTree``, a document model, or a validated
+    document. Keyword arguments are those of :func:`make_options`: ``rtol``,
+    ``atol``, ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0,
+    "E": 0}), ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``,
+    ``agent``, ``passive``, ``invariance``, ``strict``, ``over`` ("record":
+    declared supplies against record means); ``extraction``
+    (:class:`jumpcheck.extract.Settings` or a dict of them, for field
+    documents), ``mapping`` (roles to names, for files and Datasets in other
+    layouts: ``{"X": "position", "X_t": "velocity", "sigma": "tension"}``) and
+    ``limits`` (:class:`jumpcheck.limits.Limits`). ``model``, for documents
+    with body ``"model"``: a built-in model's name or a model file's path
+    (trusted: it is imported), or several (a document may name any of them or
+    a built-in model; one that names none is read as the first). Bad input
+    raises :class:`~jumpcheck.errors.JumpcheckError`, and nothing else does:
+    an unexpected exception is reported as one (an internal error, to report).
     """
-    models = _models(model)
     options = make_options(**kwargs)
     with internal_errors():
-        doc, source = Loader(extraction, limits, options.strict, models)(document)
+        doc, source = loader(extraction, mapping, limits=limits, strict=options.strict, model=model)(document)
         return Report(cases=[check_document(doc, source, options)])
+
+
+def extract(document: Source, settings: Any = None, *, mapping: Any = None, limits: Limits = DEFAULT):
+    """The one-sided limits of a field document (see :func:`jumpcheck.extract.extract`)."""
+    from .documents import extraction
+
+    with internal_errors():
+        return extraction(document, settings, mapping, limits)
 
 
 def check_many(
@@ -142,6 +176,7 @@ def check_many(
     jobs: int = 1,
     progress: Callable[[int, int], None] | None = None,
     extraction: Any = None,
+    mapping: Any = None,
     limits: Limits = DEFAULT,
     model: Any = None,
     **kwargs: Any,
@@ -159,5 +194,5 @@ def check_many(
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
     options = make_options(**kwargs)
-    loader = Loader(extraction, limits, options.strict, _models(model))
-    return check_batch(paths, options, loader, jobs=jobs, progress=progress)
+    load = loader(extraction, mapping, limits=limits, strict=options.strict, model=model)
+    return check_batch(paths, options, load, jobs=jobs, progress=progress)

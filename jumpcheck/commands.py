@@ -47,6 +47,8 @@ class CheckRequest:
     extraction: Any = None
     #: a model (a built-in model's name or a model file's path) for documents with body "model"
     model: str | None = None
+    #: roles to names for files in other layouts (--map), over the file's own and the configuration's
+    mapping: Mapping[str, Any] = field(default_factory=dict)
 
     def strict_in(self, config: Config) -> bool:
         return bool(self.strict if self.strict is not None else config.strict)
@@ -61,16 +63,26 @@ def use_model(spec: str):
     return model_body(spec)
 
 
+def roles(mapping: Mapping[str, Any], config: Config):
+    """The command line's mapping over the configuration's (None when neither maps anything)."""
+    from .containers._layout import RoleMap
+
+    return RoleMap.of(mapping, config.mapping) if (mapping or config.mapping) else None
+
+
 def loader(request: CheckRequest, config: Config):
     """How documents are loaded: within the configuration's limits, strictly if asked, field
-    documents extracted with the request's settings; model documents may name the models of the
+    documents extracted with the request's settings, files in other layouts read through the
+    request's mapping over the configuration's; model documents may name the models of the
     command line and the configuration (loaded here)."""
     from .documents import Loader
 
     models = tuple(dict.fromkeys(m for m in (request.model, config.model) if m))
     for spec in models:
         use_model(spec)
-    return Loader(request.extraction, config.limits, request.strict_in(config), models)
+    return Loader(
+        request.extraction, config.limits, request.strict_in(config), models, roles(request.mapping, config)
+    )
 
 
 @dataclass(frozen=True)
@@ -269,15 +281,23 @@ class ExtractRequest:
     settings: Any = None
     #: None: JSON to standard output; else a file whose suffix names its container
     output: str | None = None
+    #: roles to names for files in other layouts (--map)
+    mapping: Mapping[str, Any] = field(default_factory=dict)
+    #: an explicit configuration file (its ``map``); otherwise one is looked for (unless no_config)
+    config: str | None = None
+    no_config: bool = False
 
 
 def execute_extract(request: ExtractRequest, stdout: TextIO, stderr: TextIO) -> int:
     """Extract a field document's one-sided limits into a jump-state document."""
-    from .containers import CONTAINERS, by_suffix
-    from .documents import extracted_tree, load
+    from .containers import CONTAINERS
+    from .documents import extracted_tree, validated
+    from .writers import write_tree
 
     try:
-        tree = extracted_tree(load(request.path), request.path, request.settings)
+        config = configuration(CheckRequest(config=request.config, no_config=request.no_config))
+        document, source = validated(request.path, config.limits, mapping=roles(request.mapping, config))
+        tree = extracted_tree(document, source, request.settings)
     except JumpcheckError as err:
         stderr.write(f"{err}\n")
         return EXIT_INPUT
@@ -285,19 +305,19 @@ def execute_extract(request: ExtractRequest, stdout: TextIO, stderr: TextIO) -> 
     if request.output is None:
         stdout.write(CONTAINERS["json"].implementation().dumps(tree).decode())
         return EXIT_OK
-    container = by_suffix(request.output) or CONTAINERS["json"]
     try:
-        data = container.implementation(request.output).dumps(tree)
+        write_tree(tree, request.output)
     except JumpcheckError as err:
-        stderr.write(f"{err}\n")
+        stderr.write(f"{err.with_source(request.output)}\n")
         return EXIT_INPUT
-    code = _write(request.output, data, stderr)
-    if code == EXIT_OK:
-        stderr.write(
-            f"{request.output}: {frames['used']} samples from {frames['total']} frames "
-            f"({frames['skipped']} of {frames['selected']} selected skipped)\n"
-        )
-    return code
+    except OSError as err:
+        stderr.write(f"{request.output}: cannot write: {err.strerror or err}\n")
+        return EXIT_INPUT
+    stderr.write(
+        f"{request.output}: {frames['used']} samples from {frames['total']} frames "
+        f"({frames['skipped']} of {frames['selected']} selected skipped)\n"
+    )
+    return EXIT_OK
 
 
 def execute_equations(

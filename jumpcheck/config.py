@@ -10,10 +10,12 @@ project.
 Keys: ``rtol``, ``atol``, ``checks`` (``{id: {rtol, atol}}``), ``skip``,
 ``only``, ``format``, ``boosts`` (``[[cx, cy, cz], ...]``), ``expect``
 (the declarable supplies, e.g. ``{P, E, W, R}``), ``agent`` (a name or
-``[vx, vy, vz]``), ``passive`` (true/false) and ``invariance``
+``[vx, vy, vz]``), ``passive`` (true/false), ``invariance``
 (``sampled``/``all``), ``model`` (a built-in model's name, or a model file's
 path relative to the configuration file: trusted code, loaded because the
-configuration names it). Anything else, a wrong type or
+configuration names it) and ``map`` (roles to names for files in other
+layouts, ``{X = "position", sigma = "tension"}``, under ``--map`` and a
+file's own). Anything else, a wrong type or
 an unknown check id is a :class:`~jumpcheck.errors.JumpcheckError` naming the
 file and the key: ``pyproject.toml: tool.jumpcheck.rtoll: unknown key (did
 you mean 'rtol'?)``. Which check ids, formats and supplies exist is the
@@ -39,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from .containers._layout import parse_mapping
 from .errors import JumpcheckError
 from .limits import DEFAULT, Limits
 from .quantities import (
@@ -56,7 +59,7 @@ PYPROJECT = "pyproject.toml"
 JUMPCHECK_TOML = "jumpcheck.toml"
 _KEYS = (
     "rtol", "atol", "checks", "skip", "only", "format", "boosts", "expect", "agent", "passive", "invariance",
-    "strict", "limits", "over", "inconclusive", "model",
+    "strict", "limits", "over", "inconclusive", "model", "map",
 )
 _CHECK_KEYS = ("rtol", "atol")
 
@@ -102,6 +105,8 @@ class Config:
     inconclusive: str | None = None
     #: a model for documents with body "model": a built-in model's name or a model file's path
     model: str | None = None
+    #: roles to names for files in other layouts (``map``), parsed
+    mapping: dict[str, str | float] = field(default_factory=dict)
 
 
 def _label(path: Path) -> str:
@@ -276,6 +281,7 @@ def _validate(table: dict[str, Any], prefix: str, names: Names, base: Path = Pat
         if "limits" in table
         else DEFAULT,
         model=model,
+        mapping=_mapping(table["map"], prefix + "map") if "map" in table else {},
     )
 
 
@@ -286,6 +292,12 @@ def _model(value: Any, key: str, base: Path) -> str:
     if value.endswith(".py") and not Path(value).is_absolute():
         return _label(base / value)
     return value
+
+
+def _mapping(value: Any, key: str) -> dict[str, str | float]:
+    if not isinstance(value, (dict, str)):
+        raise JumpcheckError(f"expected a table of roles, got {describe(value)}", field=key)
+    return parse_mapping(value, field=key)
 
 
 def _boolean(value: Any, key: str) -> bool:

@@ -7,11 +7,26 @@ raised at the reader boundary with the file and the field it concerns.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 from contextlib import contextmanager
 
 #: where an internal error should be reported
 ISSUES = "https://github.com/jumpcheck/jumpcheck/issues"
+
+_BREAKS = re.compile(r"\s*[\r\n]+\s*")
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
+
+
+def _escaped(text: str) -> str:
+    """Control characters (in a file's name, say) shown as escapes: ``\\n``, ``\\x1b``."""
+    return _CONTROL.sub(lambda m: repr(m.group(0))[1:-1], text)
+
+
+def _one_line(text: str) -> str:
+    """A message on one line: line breaks (a library's multi-line message) become spaces, other
+    control characters are shown as escapes."""
+    return _escaped(_BREAKS.sub(" ", text).strip())
 
 
 class JumpcheckError(Exception):
@@ -32,6 +47,7 @@ class JumpcheckError(Exception):
         field: str | None = None,
         index: tuple[int, ...] = (),
     ):
+        message = _one_line(message)
         super().__init__(message)
         self.message = message
         self.source = source
@@ -65,7 +81,7 @@ class JumpcheckError(Exception):
         return f"{where}: {self.message}" if where else self.message
 
     def __str__(self) -> str:
-        parts = [p for p in (self.source, self.location) if p]
+        parts = [_escaped(p) for p in (self.source, self.location) if p]
         return ": ".join([*parts, self.message])
 
 

@@ -56,7 +56,7 @@ def loads(data: bytes, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
         kind = {list: "an array", str: "a string"}.get(type(tree), type(tree).__name__)
         raise JumpcheckError(f"the top level must be a JSON object, not {kind}", source=source)
     _check_keys(data, source, limits)
-    _check_texts(tree, source, limits)
+    check_texts(tree, source, limits)
     return tree
 
 
@@ -116,8 +116,9 @@ def _check_keys(data: bytes, source: str, limits: Limits) -> None:
             scopes[-1].add(key)
 
 
-def _check_texts(tree: Any, source: str, limits: Limits, path: str = "") -> None:
-    """Texts in the tree's objects (keys and values): bounded, valid Unicode."""
+def check_texts(tree: Any, source: str, limits: Limits, path: str = "") -> None:
+    """Texts in the tree's objects (keys and values): bounded, valid Unicode (also the trees
+    of hierarchical containers)."""
     items = tree.items() if isinstance(tree, dict) else enumerate(tree)
     for key, value in items:
         where = f"{path}.{key}".lstrip(".") if isinstance(tree, dict) else f"{path}[{key}]"
@@ -126,7 +127,7 @@ def _check_texts(tree: Any, source: str, limits: Limits, path: str = "") -> None
                 _check_text(text, source, where, limits)
         nested = isinstance(value, list) and value and isinstance(value[0], (dict, str))
         if isinstance(value, dict) or nested:
-            _check_texts(value, source, limits, where)
+            check_texts(value, source, limits, where)
 
 
 def _check_text(text: str, source: str, where: str, limits: Limits) -> None:

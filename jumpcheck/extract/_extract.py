@@ -3,18 +3,22 @@
 For each frame and each side of ``s0``, a least-squares polynomial in
 ``s - s0`` of degree ``p`` over ``window`` nodes, leaving out ``gap`` nodes next
 to the discontinuity, gives the limit of the value and of its s-derivatives
-at ``s0``. Time derivatives are material (at fixed s): each node's history is
-fitted by a polynomial of ``time_degree`` over ``time_window`` frames, and the
+at ``s0``. By default the three are chosen from the data, per side, per limit
+and per block of frames (:mod:`._adapt`): a ladder of candidates is fitted
+in every frame at once and the one of smallest estimated error kept, the
+error made of noise (residual scatter or frame-to-frame jitter), truncation
+(the change to the next degree) and plateau (the change with the gap). Given
+``degree``, ``window`` or ``gap`` fix them.
+
+Time derivatives are material (at fixed s): each node's history is fitted by
+a polynomial of ``time_degree`` over ``time_window`` frames, and the
 resulting node field is fitted in s the same way; since a node's time window
 must not see the discontinuity cross it, those fits also leave out the nodes
-the discontinuity sweeps during the time window. ``s0_dot`` is the derivative
-of a polynomial fit of ``s0(t)``.
-
-Each limit carries an uncertainty, combined in quadrature from: the space
-truncation ``|fit(p+1) - fit(p)|``, the residual scatter propagated through
-the least-squares weights, the time truncation (the limit from node fields of
-``time_degree + 1`` minus the limit from ``time_degree``), and the uncertainty
-of ``s0`` times the next s-derivative.
+the discontinuity sweeps during the time window. Their truncation (the limit
+from node fields of ``time_degree + 1`` minus the limit from ``time_degree``)
+adds to δ, as does the uncertainty of ``s0`` times the next s-derivative.
+``s0_dot`` comes from fits of the track over as many frames as it supports
+(:mod:`._speed`).
 """
 
 from __future__ import annotations
@@ -25,16 +29,22 @@ from typing import Any
 import numpy as np
 
 from ..errors import JumpcheckError
-from ._fit import fit, time_derivative
+from . import _adapt
+from ._fit import polynomials, time_derivative
 from ._recipes import RECIPES, Recipe
+from ._speed import rate
 from ._track import track
 
 SIDES = ("plus", "minus")
 
+#: frames per chunk of the scan: memory is bounded by a chunk, whatever the record's length
+CHUNK_FRAMES = 256
+
 
 @dataclass(frozen=True)
 class Settings:
-    """How limits are fitted. ``None`` takes the body's default (see :data:`DEFAULTS`)."""
+    """How limits are fitted. ``None`` for degree, window or gap: chosen from the data
+    (adaptive); ``None`` for the time fits: the body's default (see :data:`DEFAULTS`)."""
 
     #: polynomial degree in s
     degree: int | None = None
@@ -44,34 +54,43 @@ class Settings:
     gap: int | None = None
     #: which frames to extract (a slice of frame indices; default all)
     frames: slice | None = None
-    #: polynomial degree in t (for material time derivatives and s0_dot)
+    #: polynomial degree in t (for material time derivatives)
     time_degree: int | None = None
     #: frames in each time window (odd)
     time_window: int | None = None
+    #: frames per block of the adaptive choice (one choice per side, limit and block)
+    block: int | None = None
+
+    @property
+    def adaptive(self) -> bool:
+        """Whether any of degree, window and gap is left to the data."""
+        return None in (self.degree, self.window, self.gap)
 
     def resolve(self, body: str) -> Settings:
         """Concrete settings for ``body``; bad values raise JumpcheckError naming the setting."""
         base = DEFAULTS[body]
         out = replace(
             self,
-            **{k: getattr(base, k) for k in _NUMBERS if getattr(self, k) is None},
+            **{k: getattr(base, k) for k in _FIXED if getattr(self, k) is None},
             frames=self.frames if self.frames is not None else slice(None),
         )
-        for name in _NUMBERS:
+        for name in (*_NUMBERS, "block"):
             value = getattr(out, name)
+            if value is None and name in _ADAPTIVE:
+                continue
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                 raise JumpcheckError(f"must be a non-negative integer, got {value!r}", field=name)
         need_s = max(ks for _, ks in RECIPES[body].limits.values())
         need_t = max(kt for kt, _ in RECIPES[body].limits.values())
-        if out.degree < need_s:
+        if out.degree is not None and out.degree < need_s:
             raise JumpcheckError(
                 f"must be at least {need_s}: a {body} needs s-derivatives of order {need_s}",
                 field="degree",
             )
-        if out.window < out.degree + 2:
-            raise JumpcheckError(
-                f"must be at least degree + 2 = {out.degree + 2} nodes", field="window"
-            )
+        if out.window is not None:
+            least = (out.degree if out.degree is not None else min(LADDERS[body])) + 2
+            if out.window < least:
+                raise JumpcheckError(f"must be at least degree + 2 = {least} nodes", field="window")
         if out.time_degree < max(need_t, 1):
             raise JumpcheckError(
                 f"must be at least {max(need_t, 1)} (time derivatives of order {max(need_t, 1)})",
@@ -82,24 +101,49 @@ class Settings:
                 f"must be odd and at least time_degree + 2 = {out.time_degree + 2} frames",
                 field="time_window",
             )
+        if out.block < 4:
+            raise JumpcheckError(f"must be at least 4 frames, got {out.block}", field="block")
         return out
 
+    def ladder(self, body: str) -> _adapt.Ladder:
+        """The candidates of the adaptive choice (one when degree, window and gap are all given)."""
+        fixed = {k: getattr(self, k) for k in _ADAPTIVE}
+        return _adapt.Ladder(
+            gaps=(fixed["gap"],) if fixed["gap"] is not None else _adapt.GAPS,
+            windows=(fixed["window"],) if fixed["window"] is not None else _adapt.WINDOWS,
+            degrees=(fixed["degree"],) if fixed["degree"] is not None else LADDERS[body],
+        )
+
     def describe(self) -> dict[str, Any]:
-        """The settings as plain values, for the extraction record."""
+        """The settings as plain values, for the extraction record (``"adaptive"`` where chosen)."""
         frames = self.frames if self.frames is not None else slice(None)
         step = [frames.step] if frames.step not in (None, 1) else []
         parts = [frames.start, frames.stop, *step]
         text = ":".join("" if p is None else str(p) for p in parts)
-        return {**{k: getattr(self, k) for k in _NUMBERS}, "frames": "all" if text == ":" else text}
+        out: dict[str, Any] = {
+            k: "adaptive" if getattr(self, k) is None else getattr(self, k) for k in _NUMBERS
+        }
+        out["frames"] = "all" if text == ":" else text
+        if self.adaptive:
+            out["block"] = self.block
+        return out
 
 
+_ADAPTIVE = ("degree", "window", "gap")
+_FIXED = ("time_degree", "time_window", "block")
 _NUMBERS = ("degree", "window", "gap", "time_degree", "time_window")
 
-#: per body: what a fit uses unless told otherwise
+#: per body: what the time fits use unless told otherwise (degree, window and gap are adaptive)
 DEFAULTS: dict[str, Settings] = {
-    "string": Settings(degree=2, window=16, gap=3, time_degree=2, time_window=13),
-    "elastica": Settings(degree=4, window=14, gap=2, time_degree=4, time_window=15),
+    "string": Settings(time_degree=4, time_window=15, block=_adapt.BLOCK),
+    "elastica": Settings(time_degree=4, time_window=15, block=_adapt.BLOCK),
 }
+
+#: per body: the candidate degrees of the adaptive choice (the elastica needs X_sss)
+LADDERS: dict[str, tuple[int, ...]] = {"string": (1, 2, 3, 4), "elastica": (3, 4, 5)}
+
+#: the fixed settings that locate a discontinuity when the document has no track
+_TRACK_PROBE = {"string": (2, 16, 3), "elastica": (4, 14, 2)}
 
 
 def parse_frames(text: str) -> slice:
@@ -130,14 +174,17 @@ def promised_order(body: str, settings: Settings | None = None, *, velocities: b
 
     A limit with ``ks`` s-derivatives from a fit of degree p errs by
     O(h^(p+1-ks)); a material time derivative of order kt from a fit of degree
-    q by O(dt^(q+1-kt)), and ``s0_dot`` by O(dt^q). With ``velocities`` given
-    (``fields.X_t``), one time derivative comes from the data instead.
+    q by O(dt^(q+1-kt)). With ``velocities`` given (``fields.X_t``), one time
+    derivative comes from the data instead. With an adaptive degree, the
+    order is the one the highest candidate degree reaches, which smooth data
+    choose once the grid is fine.
     """
     cfg = (settings or Settings()).resolve(body)
+    degree = cfg.degree if cfg.degree is not None else max(LADDERS[body])
     orders = [cfg.time_degree]
     for kt, ks in RECIPES[body].limits.values():
         fitted = kt - 1 if (kt and velocities) else kt
-        orders.append(cfg.degree + 1 - ks)
+        orders.append(degree + 1 - ks)
         if fitted:
             orders.append(cfg.time_degree + 1 - fitted)
     return min(orders)
@@ -193,44 +240,6 @@ def _sources(doc, recipe: Recipe, cfg: Settings) -> tuple[dict, dict[str, tuple[
     return sources, plan
 
 
-def _windows(coords, lo, hi, side: str, cfg: Settings) -> tuple[np.ndarray, np.ndarray]:
-    """Node indices (F, window) on ``side`` of [lo, hi], past the gap; and whether they fit."""
-    n = coords.shape[0]
-    safe_lo = np.where(np.isfinite(lo), lo, coords[0])
-    safe_hi = np.where(np.isfinite(hi), hi, coords[0])
-    if side == "plus":
-        first = np.searchsorted(coords, safe_hi, side="right") + cfg.gap
-        idx = first[:, None] + np.arange(cfg.window)
-        ok = idx[:, -1] < n
-    else:
-        last = np.searchsorted(coords, safe_lo, side="left") - 1 - cfg.gap
-        idx = last[:, None] - np.arange(cfg.window)
-        ok = idx[:, -1] >= 0
-    ok &= np.isfinite(lo) & np.isfinite(hi)
-    return np.clip(idx, 0, n - 1), ok
-
-
-def _rate(t, s0, cfg: Settings):
-    """s0_dot and its uncertainty per frame (NaN where the time window does not fit)."""
-    m = t.shape[0]
-    half = cfg.time_window // 2
-    rate = np.full(m, np.nan)
-    delta = np.full(m, np.nan)
-    if m < cfg.time_window:
-        return rate, delta
-    tw = np.lib.stride_tricks.sliding_window_view(t, cfg.time_window)
-    sw = np.lib.stride_tricks.sliding_window_view(s0, cfg.time_window)
-    ok = np.isfinite(sw).all(axis=1)
-    u = tw[ok] - tw[ok, half : half + 1]
-    y = sw[ok][..., None]
-    lo, hi = fit(u, y, cfg.time_degree), fit(u, y, cfg.time_degree + 1)
-    value = lo.derivative(1)[:, 0]
-    err = _combine(lo, hi, 1, value[:, None])[:, 0]
-    centres = np.flatnonzero(ok) + half
-    rate[centres], delta[centres] = value, err
-    return rate, delta
-
-
 def _swept(s0, cfg: Settings) -> tuple[np.ndarray, np.ndarray]:
     """The interval of s that the discontinuity covers during each frame's time window."""
     m = s0.shape[0]
@@ -244,14 +253,25 @@ def _swept(s0, cfg: Settings) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
+def _frames_text(frames: slice, m: int) -> str:
+    parts = [frames.start, frames.stop] + ([frames.step] if frames.step not in (None, 1) else [])
+    return ":".join("" if p is None else str(p) for p in parts)
+
+
 def extract(doc, settings: Settings | None = None) -> Extraction:
     """Estimate the one-sided limits of a validated field document, frame by frame."""
     body = doc.body
     recipe = RECIPES[body]
     cfg = (settings or Settings()).resolve(body)
+    ladder = cfg.ladder(body)
     f = doc.fields
     m = f.t.shape[0]
     selected = np.arange(m)[cfg.frames]
+    if selected.size == 0:
+        raise JumpcheckError(
+            f"the range {_frames_text(cfg.frames, m)} selects no frame (the record has {m} frames, 0 to {m - 1})",
+            field="frames",
+        )
     sides = [label for label in SIDES if not _is_reservoir(doc, label)]
 
     if doc.track is not None:
@@ -259,29 +279,33 @@ def extract(doc, settings: Settings | None = None) -> Extraction:
         found = np.ones(m, dtype=bool)
         method = "given (track.s0)"
     else:
-        tracked = track(f.s, f.X, recipe.kink_order, cfg.degree, cfg.window, cfg.gap)
+        degree, window, gap = (
+            v if v is not None else d for v, d in zip((cfg.degree, cfg.window, cfg.gap), _TRACK_PROBE[body], strict=True)
+        )
+        tracked = track(f.s, f.X, recipe.kink_order, degree, window, gap)
         s0, ds0, found = tracked.s0, tracked.uncertainty, tracked.found
         method = f"tracked: {recipe.indicator}, refined where the one-sided fits meet"
-    s0_dot, ds0_dot = _rate(f.t, s0, cfg)
+    speed = rate(f.t, s0, ds0, found, selected, given=doc.track is not None)
     swept = _swept(s0, cfg)
     sources, plan = _sources(doc, recipe, cfg)
 
-    space_ok = np.ones(selected.size, dtype=bool)
-    time_ok = np.isfinite(s0_dot[selected])
-    point = (s0[selected], s0[selected])
-    placed: dict[str, dict[tuple, np.ndarray]] = {}
-    for key, src in sources.items():
-        lo, hi = (swept[0][selected], swept[1][selected]) if src.swept else point
+    time_ok = np.ones(m, dtype=bool)
+    for src in sources.values():
         if src.swept:
-            # the node time fits exist only where a whole time window of frames does
-            time_ok &= np.isfinite(lo) & np.isfinite(hi) & np.isfinite(src.values[selected, 0, 0])
-        for side in sides:
-            idx, ok = _windows(src.coords, lo, hi, side, cfg)
-            space_ok &= ok
-            placed.setdefault(side, {})[key] = idx
+            time_ok &= np.isfinite(swept[0]) & np.isfinite(src.values[:, 0, 0])
     no_kink = ~found[selected]
-    no_time = ~no_kink & ~time_ok
-    no_space = ~no_kink & ~no_time & ~space_ok
+    no_time = ~no_kink & ~time_ok[selected]
+    candidates = selected[~no_kink & ~no_time]
+
+    limits: dict[str, dict[str, Any]] = {}
+    missing = np.zeros(candidates.size, dtype=bool)
+    if candidates.size:
+        for side in sides:
+            limits[side] = _side(sources, plan, side, candidates, s0, swept, ds0, ladder, cfg, recipe)
+            for lim in limits[side].values():
+                missing |= lim["missing"]
+    no_space = np.zeros(selected.size, dtype=bool)
+    no_space[np.searchsorted(selected, candidates[missing])] = True
     reasons = {
         "no discontinuity found": no_kink,
         "time window does not fit": no_time,
@@ -290,20 +314,18 @@ def extract(doc, settings: Settings | None = None) -> Extraction:
     use = ~(no_kink | no_time | no_space)
     frames = selected[use]
     if frames.size == 0:
-        why = ", ".join(f"{int(v.sum())} {k}" for k, v in reasons.items() if v.any())
-        raise JumpcheckError(
-            f"no frame where the windows fit ({why}; settings {cfg.describe()}; "
-            f"{m} frames, {f.s.shape[0]} nodes)",
-            field="fields",
-        )
+        raise JumpcheckError(_no_frame_message(reasons, selected, cfg, m, f.s.shape[0]), field="fields")
+    keep = ~missing
+    for side in limits:
+        for lim in limits[side].values():
+            for key in ("value", "delta", "noise", "truncation", "plateau", "time", "track", "gap", "window",
+                        "degree", "block"):
+                lim[key] = lim[key][keep]
+            lim["frames"] = frames
 
     s0_used, ds0_used = s0[frames], ds0[frames]
-    limits = {
-        side: _side_limits(sources, plan, placed[side], cfg.degree, frames, use, s0_used, ds0_used)
-        for side in sides
-    }
-
-    tree = _tree(doc, frames, s0_used, ds0_used, s0_dot[frames], ds0_dot[frames], limits)
+    values = {side: {name: (lim["value"], lim["delta"]) for name, lim in limits[side].items()} for side in limits}
+    tree = _tree(doc, frames, s0_used, ds0_used, speed.s0_dot[frames], speed.delta[frames], values)
     info = {
         "from": "fields",
         "body": body,
@@ -320,50 +342,154 @@ def extract(doc, settings: Settings | None = None) -> Extraction:
             "method": method,
             "s0": s0_used.tolist(),
             "uncertainty": ds0_used.tolist(),
-            "s0_dot_mean": float(np.mean(s0_dot[frames])),
+            "s0_dot_mean": float(np.mean(speed.s0_dot[frames])),
+            "speed": speed.describe(frames),
         },
+        "adaptive": {side: {name: _record(lim, ladder) for name, lim in limits[side].items()} for side in limits},
     }
     tree["extraction"] = info
     return Extraction(tree, info, frames)
 
 
-def _side_limits(sources, plan, placed, degree, frames, use, s0, ds0) -> dict[str, tuple]:
-    """(value, uncertainty) of each limit on one side, at the used frames."""
-    fits: dict[tuple, tuple] = {}
-    out = {}
+def _no_frame_message(reasons, selected, cfg: Settings, m: int, n: int) -> str:
+    """Why no frame could be used, and what would help."""
+    counts = {k: int(v.sum()) for k, v in reasons.items() if v.any()}
+    why = ", ".join(f"{v} of {selected.size} selected frames: {k}" for k, v in counts.items())
+    hints = []
+    if "space window does not fit" in counts:
+        if cfg.adaptive:
+            hints.append(f"the smallest windows need {min(_adapt.WINDOWS)} nodes on each side")
+        else:
+            hints.append(
+                f"gap {cfg.gap} + window {cfg.window} nodes do not fit on a side of the "
+                f"discontinuity in {n} nodes: use a smaller --gap or --window"
+            )
+    if "time window does not fit" in counts:
+        hints.append(
+            f"time fits need {cfg.time_window} frames centred on each frame: a smaller --time-window, "
+            "or frames away from the ends of the record"
+        )
+    if "no discontinuity found" in counts:
+        hints.append("give track.s0, or frames where the discontinuity is away from the ends")
+    text = f"no frame where the windows fit ({why}; record of {m} frames, {n} nodes)"
+    return text + (": " + "; ".join(hints) if hints else "")
+
+
+def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, recipe) -> dict[str, dict]:
+    """Each limit of one side at the candidate frames: value, δ and its parts, the choices."""
+    s0 = s0_all[candidates]
+    ds0 = ds0_all[candidates]
+    block_id = _adapt.blocks_of(candidates.size, cfg.block)
+    nb = int(block_id[-1]) + 1
+    # chunks of whole blocks keep the scan's memory bounded
+    per_chunk = max(1, CHUNK_FRAMES // max(cfg.block, 1))
+    chunk_of = block_id // per_chunk
+    # sources on the same nodes and windows (positions and given velocities) share their fits
+    groups: dict[tuple, list[tuple]] = {}
+    for key, src in sources.items():
+        groups.setdefault((id(src.coords), src.swept), []).append(key)
+    shared = []
+    for keys in groups.values():
+        first = sources[keys[0]]
+        sizes = [sources[k].values.shape[2] for k in keys]
+        bounds = np.concatenate([[0], np.cumsum(sizes)])
+        slices = {k: slice(int(a), int(b)) for k, a, b in zip(keys, bounds[:-1], bounds[1:], strict=True)}
+        values = first.values if len(keys) == 1 else np.concatenate([sources[k].values for k in keys], axis=2)
+        orders = sorted({ks for key, ks in plan.values() if key in slices})
+        shared.append((first, values, slices, orders))
+    out: dict[str, dict[str, Any]] = {}
     for name, (key, ks) in plan.items():
-        if key not in fits:
-            src = sources[key]
-            idx = placed[key][use]
-            u = src.coords[idx] - s0[:, None]
-            y = src.values[frames[:, None], idx]
-            alt = fit(u, src.alt[frames[:, None], idx], degree) if src.swept else None
-            fits[key] = (fit(u, y, degree), fit(u, y, degree + 1), alt)
-        lo, hi, alt = fits[key]
-        value = lo.derivative(ks)
-        delta2 = _combine(lo, hi, ks, value) ** 2 + (lo.derivative(ks + 1) * ds0[:, None]) ** 2
-        if alt is not None:
-            diff = alt.derivative(ks) - value
-            delta2 += _truncation(diff, lo.stat_error(ks), alt.stat_error(ks)) ** 2
-        delta = np.sqrt(delta2)
-        out[name] = (value, delta)
+        out[name] = {k: [] for k in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing")}
+        out[name].update(settled=np.zeros(nb, dtype=bool), dominant=np.empty(nb, dtype=object))
+    for chunk in np.unique(chunk_of):
+        sel = chunk_of == chunk
+        frames = candidates[sel]
+        bid = block_id[sel] - block_id[sel][0]
+        offset = block_id[sel][0]
+        for src, values, slices, orders in shared:
+            lo, hi = (swept[0][frames], swept[1][frames]) if src.swept else (s0[sel], s0[sel])
+            scans = _adapt.scan(src.coords, values, frames, s0[sel], lo, hi, side, orders, ladder)
+            for ks in orders:
+                wanted = {name: slices[key] for name, (key, k) in plan.items() if key in slices and k == ks}
+                for name, choice in _adapt.choose(scans[ks], ladder, bid, wanted).items():
+                    rec = out[name]
+                    for part in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing"):
+                        rec[part].append(getattr(choice, part))
+                    rec["settled"][offset : offset + choice.settled.size] = choice.settled
+                    rec["dominant"][offset : offset + choice.dominant.size] = choice.dominant
+    for name, (key, ks) in plan.items():
+        rec = out[name]
+        for part in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing"):
+            rec[part] = np.concatenate(rec[part])
+        src = sources[key]
+        lo, hi = (swept[0][candidates], swept[1][candidates]) if src.swept else (s0, s0)
+        fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec)
+        # the uncertainty of s0 moves the limit by the next derivative times δs0
+        rec["track"] = np.abs(fits.derivative(ks + 1)) * ds0[:, None]
+        rec["time"] = np.zeros_like(rec["value"])
+        if src.swept:
+            alt = fits.derivative(ks, values=src.alt)
+            rec["time"] = np.sqrt(_adapt.systematic2(alt - rec["value"], block_id))
+        rec["delta"] = np.sqrt(
+            rec["noise"] ** 2 + rec["truncation"] ** 2 + rec["plateau"] ** 2 + rec["time"] ** 2 + rec["track"] ** 2
+        )
+        rec["block"] = block_id
+        rec["candidates"] = candidates
     return out
 
 
-def _truncation(diff: np.ndarray, stat_lo: np.ndarray, stat_hi: np.ndarray) -> np.ndarray:
-    """The truncation estimate ``|fit(p+1) - fit(p)|``, but never below its own noise.
+class _Chosen:
+    """The chosen fit of one limit in every frame, refitted to evaluate it anywhere."""
 
-    For nested least-squares fits the difference has variance
-    ``stat(p+1)² - stat(p)²``; when noise makes the difference small by
-    chance, that spread still bounds what the difference could not resolve.
-    """
-    return np.sqrt(np.maximum(diff**2, stat_hi**2 - stat_lo**2))
+    def __init__(self, src: _Source, frames, s0, lo, hi, side, ladder, rec):
+        self.src, self.frames, self.s0, self.lo, self.hi, self.side = src, frames, s0, lo, hi, side
+        self.ladder = ladder
+        self.gap = np.array(ladder.gaps)[rec["gap"]]
+        self.window = np.array(ladder.windows)[rec["window"]]
+        self.degree = np.array(ladder.degrees)[rec["degree"]]
+        self.missing = rec["missing"]
+
+    def derivative(self, k: int, at: np.ndarray | None = None, values: np.ndarray | None = None) -> np.ndarray:
+        """The k-th s-derivative of the chosen fit at ``s0 + at`` (default s0), (F, c)."""
+        values = self.src.values if values is None else values
+        sign = 1.0 if self.side == "plus" else -1.0
+        out = np.full((self.frames.size, values.shape[2]), np.nan)
+        groups = np.stack([self.gap, self.window, self.degree])
+        for g, w, p in np.unique(groups[:, ~self.missing], axis=1).T:
+            use = np.flatnonzero((self.gap == g) & (self.window == w) & (self.degree == p) & ~self.missing)
+            idx, _ = _adapt.windows(self.src.coords, self.lo[use], self.hi[use], self.side, int(g), int(w))
+            r = sign * (self.src.coords[idx] - self.s0[use, None])
+            poly = polynomials(r, values[self.frames[use, None], idx], int(p))
+            where = None if at is None else sign * at[use]
+            out[use] = sign**k * poly.derivatives(k, where)[:, int(p)]
+        return out
 
 
-def _combine(lo, hi, k: int, value: np.ndarray) -> np.ndarray:
-    """Uncertainty of the k-th derivative of fit ``lo``: truncation and scatter in quadrature."""
-    stat = lo.stat_error(k)
-    return np.hypot(_truncation(hi.derivative(k) - value, stat, hi.stat_error(k)), stat)
+def _record(lim: dict[str, Any], ladder) -> dict[str, Any]:
+    """What was chosen for one limit, block by block, and why: the parts of δ (medians over the
+    block's frames) and whether the limit settled (a larger gap confirms it)."""
+    frames = lim["frames"]
+    block = lim["block"]
+    gaps, windows, degrees = (np.array(v) for v in (ladder.gaps, ladder.windows, ladder.degrees))
+    rows: dict[str, list] = {k: [] for k in ("frames", "gap", "window", "degree", "noise", "truncation",
+                                           "plateau", "time", "settled", "dominant")}
+    for b in np.unique(block):
+        here = block == b
+        if not here.any():
+            continue
+        # the block's main choice: the setting most of its frames use
+        keys = np.stack([lim["gap"][here], lim["window"][here], lim["degree"][here]])
+        uniq, counts = np.unique(keys, axis=1, return_counts=True)
+        g, w, p = uniq[:, np.argmax(counts)]
+        rows["frames"].append([int(frames[here][0]), int(frames[here][-1])])
+        rows["gap"].append(int(gaps[g]))
+        rows["window"].append(int(windows[w]))
+        rows["degree"].append(int(degrees[p]))
+        for part in ("noise", "truncation", "plateau", "time"):
+            rows[part].append(float(np.median(np.linalg.norm(lim[part][here], axis=1))))
+        rows["settled"].append(bool(lim["settled"][b]))
+        rows["dominant"].append(str(lim["dominant"][b]))
+    return rows
 
 
 def _is_reservoir(doc, label: str) -> bool:

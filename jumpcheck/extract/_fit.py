@@ -97,3 +97,92 @@ def time_derivative(t: np.ndarray, A: np.ndarray, half: int, degree: int, order:
     windows = np.lib.stride_tricks.sliding_window_view(A, 2 * half + 1, axis=0)
     out[half : m - half] = np.einsum("jl,j...l->j...", weights, windows)
     return out
+
+
+@dataclass(frozen=True)
+class Polynomials:
+    """Least-squares polynomials of every degree ``0..P`` through ``F`` windows at once.
+
+    A window holds ``w`` abscissae ``r`` (F, w) and values (F, w, c). In the
+    local variable ``x = (r - centre) / half`` (in [-1, 1]) the fits are
+    expanded in polynomials ``q_i`` orthonormal on the window's points, so
+    that the fit of degree p is the first ``p + 1`` terms of one expansion:
+    every degree comes from one factorisation, and the coefficients of
+    different degrees are uncorrelated, each with the residual variance. On a
+    uniform grid every window has the same points in x and one basis serves
+    all frames.
+    """
+
+    #: coefficients in the orthonormal basis, (F, P+1, c)
+    coef: np.ndarray
+    #: residual sum of squares of the fit of each degree, (F, P+1, c)
+    sse: np.ndarray
+    #: monomial coefficients of the basis, q_i(x) = Σ_m basis[..., m, i] x^m: (P+1, P+1) or (F, P+1, P+1)
+    basis: np.ndarray
+    centre: np.ndarray
+    half: np.ndarray
+    #: points per window
+    w: int
+
+    @property
+    def degree(self) -> int:
+        return self.coef.shape[1] - 1
+
+    def _terms(self, k: int, at: np.ndarray | None) -> np.ndarray:
+        """``d^k q_i / dr^k`` at ``r = at`` (default r = 0), (F, P+1)."""
+        P = self.degree
+        x = (0.0 if at is None else at) - self.centre
+        x = x / self.half
+        m = np.arange(P + 1)
+        falling = np.array([math.perm(int(j), k) if j >= k else 0 for j in m], dtype=float)
+        powers = np.where(m >= k, x[:, None] ** np.clip(m - k, 0, None), 0.0) * falling
+        basis = self.basis if self.basis.ndim == 3 else self.basis[None]
+        return np.einsum("fm,fmi->fi", powers, basis) / self.half[:, None] ** k
+
+    def derivatives(self, k: int, at: np.ndarray | None = None) -> np.ndarray:
+        """The k-th r-derivative at ``r = at`` (F,) or at r = 0 of the fit of each degree, (F, P+1, c)."""
+        terms = self._terms(k, at)
+        return np.cumsum(terms[:, :, None] * self.coef, axis=1)
+
+    def variance_factor(self, k: int, at: np.ndarray | None = None) -> np.ndarray:
+        """Variance of those derivatives per unit residual variance, (F, P+1)."""
+        return np.cumsum(self._terms(k, at) ** 2, axis=1)
+
+    def s2(self) -> np.ndarray:
+        """Residual variance of the fit of each degree, (F, P+1, c) (NaN without degrees of freedom)."""
+        dof = self.w - np.arange(self.degree + 1) - 1
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(dof[None, :, None] > 0, self.sse / np.maximum(dof, 1)[None, :, None], np.nan)
+
+
+def polynomials(r: np.ndarray, y: np.ndarray, degree: int) -> Polynomials:
+    """Fits of every degree up to ``degree`` of ``y`` (F, w, c) at abscissae ``r`` (F, w)."""
+    F, w = r.shape
+    centre = 0.5 * (r[:, 0] + r[:, -1])
+    half = 0.5 * (r[:, -1] - r[:, 0])
+    half = np.where(half != 0, half, 1.0)
+    x = (r - centre[:, None]) / half[:, None]
+    P = min(degree, w - 1)
+    if F and np.ptp(x, axis=0).max() < 1e-9:
+        # a uniform grid: the same points in every window, one factorisation for all
+        Q, R = np.linalg.qr(x[0][:, None] ** np.arange(P + 1))
+        basis = np.linalg.inv(R)
+        coef = np.einsum("wi,fwc->fic", Q, y)
+        fitted = np.einsum("wi,fic->fwc", Q, coef)
+    else:
+        Q, R = np.linalg.qr(x[..., None] ** np.arange(P + 1))
+        basis = np.linalg.inv(R)
+        coef = np.einsum("fwi,fwc->fic", Q, y)
+        fitted = np.einsum("fwi,fic->fwc", Q, coef)
+    top = ((y - fitted) ** 2).sum(axis=1)
+    # lower degrees leave out the higher terms: the residual grows by their squares (no cancellation)
+    tail = np.cumsum((coef**2)[:, ::-1], axis=1)[:, ::-1]
+    sse = top[:, None] + np.concatenate([tail[:, 1:], np.zeros_like(tail[:, :1])], axis=1)
+    if P < degree:
+        pad = degree - P
+        coef = np.concatenate([coef, np.zeros((F, pad, y.shape[2]))], axis=1)
+        sse = np.concatenate([sse, np.zeros((F, pad, y.shape[2]))], axis=1)
+        eye = np.zeros((degree + 1, degree + 1))
+        eye[: P + 1, : P + 1] = basis if basis.ndim == 2 else 0.0
+        basis = eye if basis.ndim == 2 else np.pad(basis, ((0, 0), (0, pad), (0, pad)))
+    return Polynomials(coef, sse, basis, centre, half, w)

@@ -1,0 +1,401 @@
+"""Discrete chains: seeded numpy simulations of point masses on stiff or damped links.
+
+Field documents with a known answer that a continuum formula does not make
+easy: a simulated chain spreads its discontinuity over a few links, rings,
+and leaves a wake, as real simulator output does. Each scenario returns a
+:class:`ChainRun`: the field document (SPEC §6.2), the exact answer of the
+continuum limit at every frame, and what the simulation measured.
+
+The chain: ``n_links`` links of rest length ``h = length / n_links`` between
+point masses ``mu h`` (half at the ends). A link carries the tension
+``T = EA (l / h - 1) + C dl/dt`` while taut and nothing when slack (a chain
+cannot push); ``C = damping · 2 sqrt(EA mu)`` is a dashpot, ``damping`` the
+fraction of a link's critical damping. Optional joints resist bending with
+energy ``(B / 2h) |t_i - t_(i-1)|²`` (``t`` the links' unit vectors) and
+dissipate ``(C_B / h) |dt_i/dt - dt_(i-1)/dt|²`` (``bending_damping``). The
+motion is integrated by symplectic Euler, vectorized over the nodes.
+
+The field document reports ``sigma = T h / l`` at the link midpoints: with
+extensible links ``|X_s| = l / h``, and ``sigma X_s`` is then the link force
+``T t``, which is what the string's momentum balance (bulkmomentum,
+momentumjump) needs. The strain ``T / EA`` is kept small (``stiffness`` is
+EA in units of the tension), so the chain is inextensible to that order.
+
+Scenarios (SPEC §3 anchors):
+
+- :func:`cayley`: Cayley's chain drawn from a heap at rest at speed ``v`` by
+  its driven end: P = 0, E = ½ μ v³ (per unit of the strained length, exactly:
+  ``E = ½ μ v³ / (1 + ε)``, tension ``μ v² / (1 + ε)``). Each link is jerked
+  into motion when it leaves the heap; the dashpots damp the ringing.
+- :func:`kink`: a kink running along a taut chain (the MuJoCo scenario of
+  ``shared/data``): the chain at rest under tension ``sigma0``, its end pulled
+  by ``sigma0`` and driven sideways at ``u``. The kink runs at
+  ``c = sqrt(T / mu)`` with ``T = sigma0 / cos θ``, ``u = c sin θ``; the plus side
+  rests. P = 0 and E = 0 without joint damping; with it, E is the power the
+  joints dissipate (measured by the simulation, per frame).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+#: integration step as a fraction of the link's wave-crossing time h / c_L
+_COURANT = 0.35
+
+
+@dataclass(frozen=True)
+class Chain:
+    """A chain's physical parameters (SI-like, the user's units)."""
+
+    n_links: int = 300
+    length: float = 3.0
+    mu: float = 1.0
+    #: axial stiffness EA in units of the scenario's tension scale
+    stiffness: float = 1000.0
+    #: dashpot of each link as a fraction of its critical damping
+    damping: float = 0.0
+    #: bending stiffness B of the joints, in units of tension scale × h² (0: a pure chain)
+    bending: float = 0.0
+    #: bending dashpot of the joints, as a fraction of the critical damping of one joint
+    bending_damping: float = 0.0
+
+    @property
+    def h(self) -> float:
+        return self.length / self.n_links
+
+
+@dataclass(frozen=True)
+class ChainRun:
+    """A simulated run: the field document, the exact answer per frame, and the measurements."""
+
+    tree: dict[str, Any]
+    #: the continuum answer at every frame: "P" (m, 3), "E" (m,), "s0_dot" (m,), and per side
+    #: "plus"/"minus" the limits "X_s", "X_t" (m, 3), "sigma" (m,) (None for a reservoir)
+    answer: dict[str, Any]
+    #: what the simulation measured (dissipated power per frame, steps, time step, strain)
+    measured: dict[str, Any] = field(default_factory=dict)
+
+
+class _Dynamics:
+    """Forces of links and joints on the nodes, vectorized over the nodes."""
+
+    def __init__(self, chain: Chain, tension: float):
+        self.h = chain.h
+        self.EA = chain.stiffness * tension
+        self.C = chain.damping * 2.0 * np.sqrt(self.EA * chain.mu)
+        self.B = chain.bending * tension * self.h**2
+        # one joint: inertia ~ mu h³, stiffness ~ B / h
+        self.CB = chain.bending_damping * 2.0 * np.sqrt(self.B / self.h * chain.mu * self.h**3) * self.h
+
+    def forces(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """(node forces, link tensions T, link lengths, dissipated power) of nodes x, v (k, 3)."""
+        d = x[1:] - x[:-1]
+        length = np.sqrt(np.einsum("ic,ic->i", d, d))
+        t = d / np.maximum(length, 1e-300)[:, None]
+        dv = v[1:] - v[:-1]
+        rate = np.einsum("ic,ic->i", t, dv)
+        taut = length > self.h
+        T = np.where(taut, np.maximum(self.EA * (length / self.h - 1.0) + self.C * rate, 0.0), 0.0)
+        power = float(np.sum(np.where(T > 0, self.C * rate**2, 0.0)))
+        F = np.zeros_like(x)
+        pull = T[:, None] * t
+        F[:-1] += pull
+        F[1:] -= pull
+        if self.B or self.CB:
+            F_bend, p_bend = self._joints(t, dv, length)
+            F += F_bend
+            power += p_bend
+        return F, T, length, power
+
+    def _joints(self, t, dv, length):
+        """Bending and its dashpot: forces from the joint energy and Rayleigh function."""
+        # rate of each link's unit vector, (I - t t) dv / l
+        tdot = (dv - np.einsum("ic,ic->i", t, dv)[:, None] * t) / length[:, None]
+        F = np.zeros((t.shape[0] + 1, 3))
+        power = 0.0
+        for coefficient, vec, dissipative in ((self.B, t, False), (self.CB, tdot, True)):
+            if not coefficient:
+                continue
+            jump = np.diff(vec, axis=0)
+            g = np.zeros_like(vec)
+            g[1:] += jump
+            g[:-1] -= jump
+            # the generalized force on each link's direction, projected off the link
+            g = g - np.einsum("ic,ic->i", g, t)[:, None] * t
+            f = (coefficient / self.h) * g / length[:, None]
+            F[1:] -= f
+            F[:-1] += f
+            if dissipative:
+                power += float((coefficient / self.h) * np.sum(jump**2))
+        return F, power
+
+
+def _schedule(start: float, stop: float, frames: int, dt_max: float) -> tuple[float, int, int]:
+    """(time step, steps per frame, step of the first frame) for frames evenly over [start, stop]."""
+    interval = (stop - start) / max(frames - 1, 1)
+    every = max(1, int(np.ceil(interval / dt_max)))
+    dt = interval / every
+    return dt, every, round(start / dt)
+
+
+def _rotation(rng: np.random.Generator) -> np.ndarray:
+    """A seeded proper rotation of E³."""
+    q, r = np.linalg.qr(rng.standard_normal((3, 3)))
+    q = q * np.sign(np.diag(r))
+    return q if np.linalg.det(q) > 0 else -q
+
+
+def _noisy(values: np.ndarray, level: float, rng: np.random.Generator) -> np.ndarray:
+    return values + level * rng.standard_normal(values.shape) if level else values
+
+
+def _document(name, chain, s, t, X, V, sigma, s0, R, noise, scales, rng, **blocks) -> dict[str, Any]:
+    """The field document of a run: positions rotated by R, measurement noise added."""
+    h, speed, tension = scales
+    X = _noisy(X @ R.T, noise * h, rng)
+    V = _noisy(V @ R.T, noise * speed, rng)
+    sigma = _noisy(sigma, noise * tension, rng)
+    tree: dict[str, Any] = {
+        "jumpcheck": 1,
+        "kind": "fields",
+        "body": "string",
+        "name": name + (f", noise {noise:g}" if noise else ""),
+        "params": {"mu": chain.mu},
+        "fields": {"s": s, "t": t, "X": X, "X_t": V, "sigma": sigma, "s_sigma": 0.5 * (s[1:] + s[:-1])},
+    }
+    if s0 is not None:
+        tree["track"] = {"s0": s0}
+    tree.update(blocks)
+    return tree
+
+
+def cayley(
+    chain: Chain | None = None,
+    *,
+    v: float = 1.0,
+    frames: int = 240,
+    picked: float = 0.6,
+    lifted: int = 40,
+    noise: float = 0.0,
+    seed: int = 0,
+) -> ChainRun:
+    """Cayley's chain drawn at speed ``v`` from a heap at rest: P = 0, E = ½ μ v³.
+
+    The heap sits at the origin; the chain leaves it along a seeded direction,
+    pulled by its last node at velocity ``v``. The run starts in the steady
+    state with ``lifted`` links in the air and records ``frames`` frames while a
+    fraction ``picked`` of the chain leaves the heap. ``noise`` adds seeded
+    Gaussian measurement noise (that fraction of h, v and μv²).
+    """
+    chain = chain or Chain(n_links=300, length=3.0, mu=1.0, stiffness=300.0, damping=1.0)
+    rng = np.random.default_rng(seed)
+    N, h, mu = chain.n_links, chain.h, chain.mu
+    tension = mu * v**2
+    dyn = _Dynamics(chain, tension)
+    strain = tension / dyn.EA
+    s = h * np.arange(N + 1)
+    c_L = np.sqrt(dyn.EA / mu)
+    dt, every, _ = _schedule(0.0, picked * chain.length / v, frames, _COURANT * h / (c_L * max(1.0, 2.0 * chain.damping)))
+    mass = np.full(N + 1, mu * h)
+    mass[-1] = 0.5 * mu * h
+
+    # steady state: nodes above the heap move at v along +x (the frame of the simulation)
+    first = N - lifted
+    x = np.zeros((N + 1, 3))
+    v_nodes = np.zeros((N + 1, 3))
+    x[first:, 0] = (s[first:] - s[first]) * (1.0 + strain)
+    v_nodes[first:, 0] = v
+    lowest = first  # nodes below this index rest in the heap at the origin
+
+    m = frames
+    X = np.zeros((m, N + 1, 3))
+    V = np.zeros((m, N + 1, 3))
+    sigma = np.zeros((m, N))
+    power = np.zeros(m)
+    s0 = np.zeros(m)
+    for k in range((m - 1) * every + 1):
+        while lowest > 0 and np.linalg.norm(x[lowest]) >= h:
+            lowest -= 1
+        free = slice(max(lowest - 1, 0), N + 1)
+        F, T, length, p = dyn.forces(x[free], v_nodes[free])
+        j, at_frame = divmod(k, every)
+        if at_frame == 0:
+            X[j], V[j] = x, v_nodes
+            ratio = np.where(length > 0, h / np.maximum(length, 1e-300), 1.0)
+            sigma[j, free.start :] = T * ratio
+            # the material point at the heap: below the lowest lifted node by its height
+            s0[j] = s[lowest] - np.linalg.norm(x[lowest]) / (1.0 + strain)
+        power[j] += p / every
+        acc = F / mass[free, None]
+        acc[0] = 0.0 if lowest > 0 else acc[0]
+        moving = v_nodes[free]
+        moving += dt * acc
+        moving[-1] = (v, 0.0, 0.0)
+        if lowest > 0:
+            moving[0] = 0.0
+        x[free] += dt * moving
+    t = dt * every * np.arange(m)
+    R = _rotation(rng)
+    e = R[:, 0]
+    tree = _document(
+        "Cayley's chain drawn from a heap (simulated)",
+        chain, s, t, X, V, sigma, s0, R, noise, (h, v, tension), rng,
+        minus={"reservoir": True},
+        supplies={"P": [0.0, 0.0, 0.0], "E": 0.5 * mu * v**3 / (1.0 + strain)},
+    )
+    ones = np.ones(m)
+    answer = {
+        "P": np.zeros((m, 3)),
+        "E": 0.5 * mu * v**3 / (1.0 + strain) * ones,
+        "s0_dot": -v / (1.0 + strain) * ones,
+        "plus": {
+            "X_s": (1.0 + strain) * np.outer(ones, e),
+            "X_t": v * np.outer(ones, e),
+            "sigma": tension / (1.0 + strain) ** 2 * ones,
+        },
+        "minus": None,
+        "scale": {"P": tension, "E": 0.5 * mu * v**3, "s0_dot": v, "sigma": tension},
+    }
+    measured = {"dissipated_power": power, "dt": dt, "steps": (m - 1) * every, "strain": strain}
+    return ChainRun(tree, answer, measured)
+
+
+def _kink_state(sigma0: float, mu: float, u: float, EA: float) -> tuple[float, float, float]:
+    """(θ, T, strain) of the steady kink: ``T cos θ = sigma0``, ``u = c' sin θ`` with the spatial
+    kink speed ``c'² = T (1 + T / EA) / mu`` (bisection: u grows with θ)."""
+    lo, hi = 0.0, 0.5 * np.pi - 1e-9
+
+    def speed(theta):
+        T = sigma0 / np.cos(theta)
+        return np.sqrt(T * (1.0 + T / EA) / mu) * np.sin(theta)
+
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if speed(mid) < u else (lo, mid)
+    theta = 0.5 * (lo + hi)
+    T = sigma0 / np.cos(theta)
+    return float(theta), float(T), float(T / EA)
+
+
+def kink(
+    chain: Chain | None = None,
+    *,
+    sigma0: float = 1.2,
+    u: float = 0.5,
+    ramp: float = 0.002,
+    frames: int = 400,
+    track: bool = True,
+    noise: float = 0.0,
+    seed: int = 0,
+) -> ChainRun:
+    """A kink running along a taut chain into its resting part: P = 0, E = 0 (or the joints' loss).
+
+    The chain lies along +x under tension ``sigma0``, anchored at s = L; from
+    t = 0 its end s = 0, pulled by ``sigma0`` along -x, is driven sideways at
+    ``u`` (reached smoothly within ``ramp``). Frames run until the kink is 15
+    links from the anchor. ``track`` gives the simulator's own track: where the
+    straight moving segment, fitted behind the kink, meets the rest line.
+    """
+    chain = chain or Chain(n_links=200, length=2.0, mu=0.08)
+    rng = np.random.default_rng(seed)
+    N, h, mu = chain.n_links, chain.h, chain.mu
+    dyn = _Dynamics(chain, sigma0)
+    theta, T, strain = _kink_state(sigma0, mu, u, dyn.EA)
+    strain0 = sigma0 / dyn.EA
+    # the kink's speed in s (material) and in space
+    s0_dot = np.sqrt(T / (mu * (1.0 + strain)))
+    c = s0_dot * (1.0 + strain)
+    s = h * np.arange(N + 1)
+    c_L = np.sqrt(dyn.EA / mu)
+    stiff = max(1.0, 2.0 * chain.damping, 3.0 * np.sqrt(chain.bending) * c / c_L)
+    # record from the kink 24 links in (the simulator's track needs a segment behind it)
+    # to 15 links before the anchor
+    start, stop = 24 * h / c + 0.5 * ramp, (chain.length - 15 * h) / c + 0.5 * ramp
+    dt, every, first = _schedule(start, stop, frames, _COURANT * h / (c_L * stiff))
+    mass = np.full(N + 1, mu * h)
+    mass[0] = 0.5 * mu * h
+
+    x = np.zeros((N + 1, 3))
+    x[:, 0] = s * (1.0 + strain0)
+    v_nodes = np.zeros((N + 1, 3))
+    m = frames
+    X = np.zeros((m, N + 1, 3))
+    V = np.zeros((m, N + 1, 3))
+    sigma = np.zeros((m, N))
+    power = np.zeros(m)
+    pull = np.array([-sigma0, 0.0, 0.0])
+    for k in range(first + (m - 1) * every + 1):
+        F, Tl, length, p = dyn.forces(x, v_nodes)
+        j, at_frame = divmod(k - first, every)
+        if k >= first and at_frame == 0:
+            X[j], V[j] = x, v_nodes
+            sigma[j] = Tl * h / length
+        if 0 <= j < m:
+            power[j] += p / every
+        F[0] += pull
+        acc = F / mass[:, None]
+        v_nodes += dt * acc
+        # the driven end: its sideways speed is prescribed, smoothly ramped
+        phase = min(k * dt / ramp, 1.0)
+        v_nodes[0, 1] = u * phase**2 * (3.0 - 2.0 * phase)
+        v_nodes[0, 2] = 0.0
+        v_nodes[-1] = 0.0
+        x += dt * v_nodes
+    t = dt * (first + every * np.arange(m))
+    # the kink's continuum track: the end's sideways lag of ramp/2 delays it by that
+    s0_exact = s0_dot * (t - 0.5 * ramp)
+    s0 = _line_track(s, X, strain0, strain) if track else None
+    R = _rotation(rng)
+    tree = _document(
+        "a kink running along a taut chain (simulated)",
+        chain, s, t, X, V, sigma, s0, R, noise, (h, u, T), rng,
+        supplies={"P": [0.0, 0.0, 0.0], "E": 0.0},
+    )
+    ones = np.ones(m)
+    rest = (1.0 + strain) * np.array([1.0, 0.0, 0.0])
+    moving = (1.0 + strain) * np.array([np.cos(theta), -np.sin(theta), 0.0])
+    velocity = np.array([c * (1.0 - np.cos(theta)), u, 0.0])
+    answer = {
+        "P": np.zeros((m, 3)),
+        "E": power,
+        "s0_dot": s0_dot * ones,
+        "s0": s0_exact,
+        "plus": {"X_s": np.outer(ones, R @ rest), "X_t": np.zeros((m, 3)), "sigma": T / (1 + strain) * ones},
+        "minus": {
+            "X_s": np.outer(ones, R @ moving),
+            "X_t": np.outer(ones, R @ velocity),
+            "sigma": T / (1 + strain) * ones,
+        },
+        "scale": {"P": T, "E": T * u, "s0_dot": c, "sigma": T},
+        "theta": theta,
+    }
+    measured = {"dissipated_power": power, "dt": dt, "steps": first + m * every, "strain": strain}
+    return ChainRun(tree, answer, measured)
+
+
+def _line_track(s, X, strain0, strain) -> np.ndarray:
+    """The simulator's track: the moving segment's line, fitted from 5 links off the end to
+    12 links behind the kink (the node of largest turning angle), meets the rest line y = 0.
+
+    NaN where the segment is still too short to fit (fewer than 4 nodes)."""
+    links = np.diff(X, axis=1)
+    links /= np.linalg.norm(links, axis=2, keepdims=True)
+    turn = 1.0 - np.einsum("mic,mic->mi", links[:, :-1], links[:, 1:])
+    peak = 1 + np.argmax(turn, axis=1)
+    index = np.arange(s.size)
+    use = (index[None, :] >= 5) & (index[None, :] <= peak[:, None] - 12)
+    w = use.astype(float)
+    count = w.sum(axis=1)
+    x, y = X[..., 0], X[..., 1]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mx, my = (w * x).sum(1) / count, (w * y).sum(1) / count
+        sxy = (w * (x - mx[:, None]) * (y - my[:, None])).sum(1)
+        syy = (w * (y - my[:, None]) ** 2).sum(1)
+        # x as a function of y along the segment, evaluated on the rest line y = 0
+        x0 = mx - sxy / syy * my
+    # the rest side ends at the anchor, x = L (1 + strain0), and is stretched by the tension T
+    anchor = s[-1] * (1.0 + strain0)
+    return np.where(count >= 4, s[-1] - (anchor - x0) / (1.0 + strain), np.nan)

@@ -1,0 +1,422 @@
+"""Adaptive one-sided limits: scan gaps, windows and degrees, and keep what has settled.
+
+For one side of the discontinuity and one node field, every candidate
+setting ``(gap, window, degree)`` of a ladder gives, in every frame, an
+estimate ``e`` of each limit (a value or an s-derivative at ``s0``) with
+its residual-based standard error ``s``. In each block of consecutive frames
+each candidate is given an error estimate, in three parts:
+
+- **noise**: the larger of ``s`` and the candidate's *jitter*, the scatter of
+  its estimates from frame to frame (third differences of the series,
+  ``var(Δ³e) = 20 var(e)`` for independent errors, blind to smooth change).
+  Jitter sees what residuals cannot: an oscillating wake or a jerky pick-up
+  makes the errors of neighbouring nodes alike, so the residual scatter
+  understates the error of the extrapolated value, while the pattern moves
+  past the nodes from frame to frame and shows as jitter.
+- **truncation**: the change to the next degree, ``e(p+1) - e(p)``, as a
+  root-mean-square over the block with its own noise taken out (plus one
+  standard error of that estimate, so that what the noise could hide still
+  counts).
+- **plateau**: the change of the estimate when the window moves further
+  from the discontinuity, ``e(g') - e(g)`` for the next larger gaps ``g'`` of
+  the ladder (same window and degree), beyond the truncation of ``e(g')``;
+  the largest such excess over ``g'``. Where the limit has settled (a plateau in the
+  gap) it vanishes; in the disturbed region next to a discrete kink or a
+  pick-up it measures the disturbance.
+
+``δ² = noise² + truncation² + plateau²`` (per component). In each block the
+candidate of smallest root-mean-square δ is chosen; a frame where it does not
+fit takes the best one that does.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._fit import polynomials
+
+#: candidate gaps and windows, in nodes (roughly geometric, so that a few cover every scale)
+GAPS = (0, 1, 2, 3, 5, 8, 12, 18, 27, 40, 60, 90)
+WINDOWS = (6, 9, 13, 19, 28, 40, 58, 84, 120)
+#: a gap beyond this many windows extrapolates too far to be worth a fit
+REACH = 2
+#: frames per block of the adaptive choice
+BLOCK = 32
+#: var(Δ³ e) / var(e) for independent errors
+_THIRD = 20.0
+#: the larger gaps each gap is compared with, as steps along the ladder: near and far, so that a
+#: disturbance that spans several small gaps still shows (the ladder is about geometric)
+_FURTHER = (1, 2, 4, 6)
+#: least frames of a block a candidate must fit to be judged there
+_MIN_FRAMES = 6
+
+
+@dataclass(frozen=True)
+class Ladder:
+    """The candidate settings: gaps and windows in nodes, degrees in s."""
+
+    gaps: tuple[int, ...]
+    windows: tuple[int, ...]
+    degrees: tuple[int, ...]
+
+    def allowed(self) -> np.ndarray:
+        """(G, W, D) mask of the candidates worth a fit: room for the next degree, gap within reach."""
+        g = np.array(self.gaps)[:, None, None]
+        w = np.array(self.windows)[None, :, None]
+        p = np.array(self.degrees)[None, None, :]
+        fixed = len(self.gaps) == 1
+        return (w >= p + 3) & ((g <= REACH * w) | fixed)
+
+    @property
+    def top(self) -> int:
+        """The highest degree fitted (one above the highest candidate, for truncation)."""
+        return max(self.degrees) + 1
+
+
+def windows(coords: np.ndarray, lo: np.ndarray, hi: np.ndarray, side: str, gap: int, width: int):
+    """Node indices (F, width) on ``side`` of [lo, hi] past ``gap`` nodes, nearest first; and whether
+    they fit on the body."""
+    n = coords.shape[0]
+    if side == "plus":
+        first = np.searchsorted(coords, hi, side="right") + gap
+        idx = first[:, None] + np.arange(width)
+        ok = idx[:, -1] < n
+    else:
+        last = np.searchsorted(coords, lo, side="left") - 1 - gap
+        idx = last[:, None] - np.arange(width)
+        ok = idx[:, -1] >= 0
+    return np.clip(idx, 0, n - 1), ok
+
+
+@dataclass(frozen=True)
+class Scan:
+    """Estimates of one limit for every candidate: (G, W, D+1, F, c), degrees ``d_min .. d_max + 1``."""
+
+    value: np.ndarray
+    stat: np.ndarray
+    #: (G, W, F): the window fits on the body
+    fits: np.ndarray
+
+
+def uniform(coords: np.ndarray) -> bool:
+    """Whether the nodes are equally spaced (to rounding)."""
+    if coords.size < 3:
+        return False
+    h = np.diff(coords)
+    return bool(np.ptp(h) <= 1e-9 * np.abs(h).max())
+
+
+def scan(coords, values, frames, s0, lo, hi, side, orders, ladder: Ladder) -> dict[int, Scan]:
+    """Estimates of the ``orders``-th s-derivatives at ``s0`` of a node field, for every candidate.
+
+    ``values`` (m, n', c) at ``coords`` (n',); ``frames`` (F,) the frames;
+    the windows start beyond ``[lo, hi]`` (F,) (``s0`` itself, or the interval
+    it sweeps during a time window). Derivatives are in s: on the minus side
+    the distance ``r = s0 - s`` runs the other way.
+    """
+    G, W = len(ladder.gaps), len(ladder.windows)
+    D1 = len(ladder.degrees) + 1
+    F, c = frames.size, values.shape[2]
+    out = {k: (np.full((G, W, D1, F, c), np.nan), np.full((G, W, D1, F, c), np.nan)) for k in orders}
+    fits = np.zeros((G, W, F), dtype=bool)
+    if uniform(coords):
+        _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits)
+    else:
+        _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits)
+    return {k: Scan(v, s, fits) for k, (v, s) in out.items()}
+
+
+def _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits) -> None:
+    """Any grid: one batched QR per candidate window."""
+    degrees = [*ladder.degrees, ladder.top]
+    sign = 1.0 if side == "plus" else -1.0
+    allowed = ladder.allowed().any(axis=2)
+    for i, g in enumerate(ladder.gaps):
+        for j, w in enumerate(ladder.windows):
+            if not allowed[i, j]:
+                continue
+            idx, ok = windows(coords, lo, hi, side, g, w)
+            fits[i, j] = ok
+            if not ok.any():
+                continue
+            use = np.flatnonzero(ok)
+            r = sign * (coords[idx[use]] - s0[use, None])
+            poly = polynomials(r, values[frames[use, None], idx[use]], ladder.top)
+            s2 = poly.s2()[:, degrees]
+            for k in orders:
+                value, stat = out[k]
+                # (mixed indexing puts the frames first)
+                value[i, j, :, use] = sign**k * poly.derivatives(k)[:, degrees]
+                stat[i, j, :, use] = np.sqrt(poly.variance_factor(k)[:, degrees, None] * s2)
+
+
+def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits) -> None:
+    """Equally spaced nodes: every window of one width has the same points, so one orthonormal
+    basis serves all frames and gaps; the nodes beyond the gap are gathered once as a strip."""
+    n = coords.size
+    h = (coords[-1] - coords[0]) / (n - 1)
+    sign = 1.0 if side == "plus" else -1.0
+    degrees = [*ladder.degrees, ladder.top]
+    P = ladder.top
+    allowed = ladder.allowed().any(axis=2)
+    if side == "plus":
+        first = np.searchsorted(coords, hi, side="right")
+        offset = (coords[np.minimum(first, n - 1)] - s0) / h
+        room = n - first
+    else:
+        first = np.searchsorted(coords, lo, side="left") - 1
+        offset = (s0 - coords[np.maximum(first, 0)]) / h
+        room = first + 1
+    reach = max(g + w for i, g in enumerate(ladder.gaps) for j, w in enumerate(ladder.windows) if allowed[i, j])
+    strip = first[:, None] + (1 if side == "plus" else -1) * np.arange(reach)
+    # (F, c, reach), nodes last for fast windows; less the first node's value, which keeps the
+    # residual sums free of cancellation (a constant shifts the value of every fit alike)
+    Y = np.ascontiguousarray(np.swapaxes(values[frames[:, None], np.clip(strip, 0, n - 1)], 1, 2))
+    base = Y[:, :, :1].copy()
+    Y -= base
+    for j, w in enumerate(ladder.windows):
+        rows = [i for i in range(len(ladder.gaps)) if allowed[i, j]]
+        if not rows:
+            continue
+        gaps = np.array(ladder.gaps)[rows]
+        fits[rows, j] = room[None, :] >= gaps[:, None] + w
+        half = 0.5 * (w - 1)
+        x = (np.arange(w) - half) / half
+        top = min(P, w - 1)
+        Q, R = np.linalg.qr(x[:, None] ** np.arange(top + 1))
+        basis = np.zeros((P + 1, P + 1))
+        basis[: top + 1, : top + 1] = np.linalg.inv(R)
+        # (F, c, gaps, w): each gap's window, a view on the strip copied once
+        Yg = np.lib.stride_tricks.sliding_window_view(Y, w, axis=2)[:, :, gaps]
+        coef = Yg @ Q
+        sse_top = np.maximum(np.einsum("...w,...w->...", Yg, Yg) - np.einsum("...i,...i->...", coef, coef), 0.0)
+        coef = np.concatenate([coef, np.zeros((*coef.shape[:-1], P - top))], axis=-1)
+        tail = np.cumsum((coef**2)[..., ::-1], axis=-1)[..., ::-1]
+        sse = sse_top[..., None] + np.concatenate([tail[..., 1:], np.zeros_like(tail[..., :1])], axis=-1)
+        dof = w - np.arange(P + 1) - 1
+        s2 = np.where(dof > 0, sse / np.maximum(dof, 1), 0.0)[..., degrees]
+        # s0 in the window's variable: r = h (gap + offset + j), x = (r / h - gap - offset - half) / half
+        x0 = -(gaps[None, :] + offset[:, None] + half) / half
+        m = np.arange(P + 1)
+        for k in orders:
+            falling = np.array([math.perm(int(q), k) if q >= k else 0 for q in m], dtype=float)
+            powers = np.where(m >= k, x0[..., None] ** np.clip(m - k, 0, None), 0.0) * falling
+            terms = (powers @ basis) / (half * h) ** k
+            # (F, c, gaps, D1)
+            value = np.cumsum(terms[:, None] * coef, axis=-1)[..., degrees]
+            if k == 0:
+                value += base[..., None]
+            var = np.cumsum(terms**2, axis=-1)[:, None][..., degrees]
+            v_out, s_out = out[k]
+            # (F, c, gaps, D1) -> (gaps, D1, F, c)
+            v_out[rows, j] = sign**k * np.transpose(value, (2, 3, 0, 1))
+            s_out[rows, j] = np.sqrt(np.transpose(var * s2, (2, 3, 0, 1)))
+    for k in orders:
+        for a in out[k]:
+            a[~np.broadcast_to(fits[:, :, None, :, None], a.shape)] = np.nan
+
+
+def blocks_of(F: int, block: int = BLOCK) -> np.ndarray:
+    """Block number of each of F consecutive frames: equal blocks of about ``block`` frames
+    (the last one may be shorter)."""
+    nb = max(1, round(F / block))
+    size = -(-F // nb)
+    return np.arange(F) // max(size, 1)
+
+
+def _msum(a: np.ndarray, mask: np.ndarray, b: np.ndarray | None = None) -> np.ndarray:
+    """Σ_f a mask (or Σ_f a b mask) over the frames of each block, in one pass, no temporaries:
+    (..., nb, B, c) -> (..., nb, c)."""
+    if b is None:
+        return np.einsum("gwdbfc,gwdbf->gwdbc", a, mask)
+    return np.einsum("gwdbfc,gwdbfc,gwdbf->gwdbc", a, b, mask)
+
+
+def _blocked(a: np.ndarray, nb: int, B: int) -> np.ndarray:
+    """(G, W, D, F, c) -> (G, W, D, nb, B, c), the missing frames of the last block zero."""
+    out = np.zeros((*a.shape[:3], nb * B, a.shape[-1]))
+    out[..., : a.shape[3], :] = a
+    return out.reshape(*a.shape[:3], nb, B, a.shape[-1])
+
+
+def _third(a: np.ndarray) -> np.ndarray:
+    """Third differences along the frames of each block."""
+    return np.diff(a, n=3, axis=-2)
+
+
+def _third_mask(m: np.ndarray) -> np.ndarray:
+    """Where a third difference has all four of its frames."""
+    return m[..., 3:] * m[..., 2:-1] * m[..., 1:-2] * m[..., :-3]
+
+
+def _ratio(num: np.ndarray, den: np.ndarray, least: float) -> np.ndarray:
+    """``num / den`` where ``den >= least`` (per component), else NaN."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(den[..., None] >= least, num / np.maximum(den, 1e-300)[..., None], np.nan)
+
+
+@dataclass(frozen=True)
+class Choice:
+    """The chosen estimate of one limit in every frame, with its error parts (all (F, c))."""
+
+    value: np.ndarray
+    noise: np.ndarray
+    truncation: np.ndarray
+    plateau: np.ndarray
+    #: indices into the ladder's gaps, windows and degrees, (F,)
+    gap: np.ndarray
+    window: np.ndarray
+    degree: np.ndarray
+    #: the frames where no candidate fits
+    missing: np.ndarray
+    #: per block: whether a larger gap confirms the chosen one within its noise (a plateau), (nb,)
+    settled: np.ndarray
+    #: per block: the part of δ that dominates ("noise", "truncation", "plateau"), (nb,)
+    dominant: np.ndarray
+    block: np.ndarray
+
+    @property
+    def delta(self) -> np.ndarray:
+        return np.sqrt(self.noise**2 + self.truncation**2 + self.plateau**2)
+
+
+def choose(result: Scan, ladder: Ladder, block_id: np.ndarray, limits: dict[str, slice]) -> dict[str, Choice]:
+    """For each limit (a slice of the scanned components): per block, the candidate of smallest
+    error; its estimate and error parts in every frame.
+
+    Sums over the frames of a block are masked einsum reductions (one pass, no
+    temporaries) over zero-filled arrays; a gap's larger neighbours on the
+    ladder are views shifted along the gap axis.
+    """
+    D = len(ladder.degrees)
+    F = block_id.size
+    nb = int(block_id[-1]) + 1
+    B = int(np.bincount(block_id).max())
+    valid = (
+        result.fits[:, :, None, :]
+        & ladder.allowed()[..., None]
+        & np.isfinite(result.value[:, :, :D]).all(axis=-1)
+        & np.isfinite(result.value[:, :, 1:]).all(axis=-1)
+    )
+    keep = valid[..., None]
+    e = _blocked(np.where(keep, result.value[:, :, :D], 0.0), nb, B)
+    eh = _blocked(np.where(keep, result.value[:, :, 1:], 0.0), nb, B)
+    s2 = _blocked(np.where(keep, result.stat[:, :, :D] ** 2, 0.0), nb, B)
+    sh2 = _blocked(np.where(keep, result.stat[:, :, 1:] ** 2, 0.0), nb, B)
+    m = _blocked(valid[..., None].astype(float), nb, B)[..., 0]
+    n = m.sum(axis=-1)
+    least = min(_MIN_FRAMES, B)
+    d3e, d3h = _third(e), _third(eh)
+    m3 = _third_mask(m)
+    n3 = m3.sum(axis=-1)
+    # jitter: the frame-to-frame variance of each candidate's estimates
+    J2 = np.nan_to_num(_ratio(_msum(d3e, m3, d3e), _THIRD * n3, 3), nan=0.0)
+    noise2 = np.maximum(s2, J2[..., None, :])
+    mean_noise2 = _ratio(_msum(noise2, m), n, 1)
+
+    def bias2(a, b, da, db, va, vb, mask, mask3):
+        """Mean square of a - b over each block less its noise (the larger of the mean
+        residual-based variance difference |va - vb| and the jitter of a - b), plus one standard
+        error of that estimate: a bias that the noise could hide is not taken to be zero."""
+        diff, d3 = a - b, da - db
+        count = mask.sum(axis=-1)
+        square = _ratio(_msum(diff, mask, diff), count, 1)
+        jitter = np.nan_to_num(_ratio(_msum(d3, mask3, d3), _THIRD * mask3.sum(axis=-1), 3), nan=0.0)
+        var = np.maximum(np.abs(_ratio(_msum(va - vb, mask), count, 1)), jitter)
+        bias = np.maximum(square - var, 0.0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            spread = np.sqrt((2 * var**2 + 4 * bias * var) / np.maximum(count, 1)[..., None])
+        return bias + spread
+
+    trunc2 = np.nan_to_num(bias2(eh, e, d3h, d3e, sh2, s2, m, m3), nan=0.0)
+    # each candidate's error but for the plateau, per block and component
+    own2 = mean_noise2 + trunc2
+
+    G, W = len(ladder.gaps), len(ladder.windows)
+    frames = np.arange(F)
+    pos = frames - block_id * B
+    blocks = np.arange(nb)
+    out = {}
+    for name, part in limits.items():
+        own = own2[..., part].sum(axis=-1)
+        own = np.where(np.isfinite(own) & (n >= least), own, np.inf)
+        # per gap and block the reference: the candidate of that gap with the smallest own error
+        best = np.argmin(own.reshape(G, W * D, nb), axis=1)
+        rw, rd = np.unravel_index(best, (W, D))
+        rg = np.arange(G)[:, None]
+        has_ref = np.isfinite(own[rg, rw, rd, blocks])
+        ref = e[rg, rw, rd, blocks][..., part]
+        ref_m = m[rg, rw, rd, blocks] * has_ref[..., None]
+        ref_d3 = d3e[rg, rw, rd, blocks][..., part]
+        ref_s2 = s2[rg, rw, rd, blocks][..., part]
+        ref_own = own2[rg, rw, rd, blocks][..., part]
+        ep, d3p, s2p = e[..., part], d3e[..., part], s2[..., part]
+        plateau2 = np.zeros(own2[..., part].shape)
+        # whether a reference at a larger gap could be compared at all, per candidate and block
+        compared = np.zeros(own.shape, dtype=bool)
+        shape = (slice(None), None, None)
+        for j in (j for j in _FURTHER if j < G):
+            pair = m[:-j] * ref_m[j:][shape]
+            b2 = bias2(
+                ep[:-j], ref[j:][shape], d3p[:-j], ref_d3[j:][shape], s2p[:-j], ref_s2[j:][shape],
+                pair, _third_mask(pair),
+            )
+            # the change beyond what the reference's own error explains
+            excess = np.sqrt(b2) - np.sqrt(ref_own[j:][shape])
+            finite = np.isfinite(excess)
+            plateau2[:-j] = np.maximum(plateau2[:-j], np.where(finite, np.maximum(excess, 0.0), 0.0) ** 2)
+            compared[:-j] |= finite.all(axis=-1)
+        crit2 = (mean_noise2[..., part] + trunc2[..., part] + plateau2).sum(axis=-1)
+        crit = np.where(np.isfinite(crit2) & (n >= least), np.sqrt(np.abs(crit2)), np.inf)
+        # a block too short to judge any candidate takes the ranking of the block before it
+        judged = np.isfinite(crit).reshape(-1, nb).any(axis=0)
+        source = np.maximum.accumulate(np.where(judged, blocks, 0))
+        crit = crit[..., source]
+        order = np.argsort(crit.reshape(-1, nb).T, axis=1, kind="stable")
+        fits_flat = valid.reshape(-1, F)
+        ranked = fits_flat[order[block_id], frames[:, None]]
+        pick = order[block_id, np.argmax(ranked, axis=1)]
+        gi, wi, di = np.unravel_index(pick, crit.shape[:3])
+        bg, bw, bd = np.unravel_index(order[:, 0], crit.shape[:3])
+        sums = np.nan_to_num(
+            np.stack(
+                [
+                    mean_noise2[bg, bw, bd, blocks][..., part].sum(axis=-1),
+                    trunc2[bg, bw, bd, blocks][..., part].sum(axis=-1),
+                    plateau2[bg, bw, bd, blocks].sum(axis=-1),
+                ]
+            ),
+            nan=0.0,
+        )
+        out[name] = Choice(
+            value=result.value[gi, wi, di, frames][:, part],
+            noise=np.sqrt(noise2[gi, wi, di, block_id, pos][:, part]),
+            truncation=np.sqrt(trunc2[gi, wi, di, block_id][:, part]),
+            plateau=np.sqrt(plateau2[gi, wi, di, block_id]),
+            gap=gi,
+            window=wi,
+            degree=di,
+            missing=~ranked.any(axis=1),
+            settled=compared[bg, bw, bd, blocks] & (sums[2] <= sums[0] + sums[1]),
+            dominant=np.array(["noise", "truncation", "plateau"])[np.argmax(sums, axis=0)],
+            block=block_id,
+        )
+    return out
+
+
+def systematic2(diff: np.ndarray, block_id: np.ndarray) -> np.ndarray:
+    """Per frame, the mean square over its block of a difference series (F, c), its jitter taken
+    out: the systematic part of a difference between two estimates."""
+    nb = int(block_id[-1]) + 1
+    B = int(np.bincount(block_id).max())
+    finite = np.isfinite(diff).all(axis=-1)
+    d = _blocked(np.where(finite[:, None], diff, 0.0)[None, None, None], nb, B)
+    m = _blocked(finite[None, None, None, :, None].astype(float), nb, B)[..., 0]
+    m3 = _third_mask(m)
+    d3 = _third(d)
+    jitter = np.nan_to_num(_ratio(_msum(d3, m3, d3), _THIRD * m3.sum(axis=-1), 3), nan=0.0)
+    b2 = np.maximum(_ratio(_msum(d, m, d), m.sum(axis=-1), 1) - jitter, 0.0)
+    return np.nan_to_num(b2[0, 0, 0][block_id], nan=0.0)

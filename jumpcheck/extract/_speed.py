@@ -1,0 +1,212 @@
+"""The track's speed ``s0_dot``: polynomial fits of ``s0(t)`` over as many frames as it supports.
+
+A kink that runs at constant speed is best measured by one line through the
+whole record: the scatter of per-frame positions averages out as the window
+grows, where short local fits leave it in the slope. A track that
+accelerates needs shorter windows or higher degrees. In every frame, centred
+windows of ``2H + 1`` frames (``H`` on a geometric ladder up to the whole
+record; shifted inwards at the record's ends) and degrees ``q`` = 1 and 3
+are fitted, and the longest window is kept that
+
+- passes a residual test: the residual sum of squares is what the noise of
+  ``s0`` explains, ``SSE / ν² ≤ dof + 3 sqrt(2 dof)``, with ``ν²`` the
+  frame-to-frame variance of the track from its third differences
+  (``var(Δ³ s0) = 20 ν²`` for independent errors); and
+- agrees with every shorter window of the same degree within ``3 σ`` of the
+  shorter one (Lepski's rule: a longer window may only be kept while it adds
+  no visible bias).
+
+Between the two degrees the smaller uncertainty wins. ``σ`` is the
+slope's standard error from the residual variance (never below ``ν²``),
+inflated for correlated residuals by ``sqrt((1 + ρ) / (1 - ρ))``, ``ρ`` the
+residuals' lag-1 correlation; δ adds the largest disagreement with the
+shorter windows beyond their noise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._fit import polynomials
+
+#: half-widths of the windows, in frames
+HALF_WIDTHS = (3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 90, 128, 181, 256, 362, 512, 724, 1024, 1448, 2048)
+DEGREES = (1, 3)
+#: disagreement allowed between windows, in standard errors of the shorter one
+KAPPA = 3.0
+#: a slow wobble of the track up to this many times its frame-to-frame noise is not resolved as motion
+RESOLUTION = 5.0
+_THIRD = 20.0
+
+
+@dataclass(frozen=True)
+class Speed:
+    """``s0_dot`` and its uncertainty in every frame of the record (NaN outside the fitted frames)."""
+
+    s0_dot: np.ndarray
+    delta: np.ndarray
+    #: the fitted track and its standard error
+    s0: np.ndarray
+    s0_delta: np.ndarray
+    #: per frame: the chosen half-width and degree (0 where none)
+    half: np.ndarray
+    degree: np.ndarray
+    #: the track's frame-to-frame noise ν
+    noise: float
+
+    def describe(self, frames: np.ndarray) -> dict[str, Any]:
+        """The choices at ``frames``, for the extraction record: the window lengths and degrees used
+        (as runs of frames), the noise of the track, and the relative spread of s0_dot."""
+        half, degree = self.half[frames], self.degree[frames]
+        change = np.flatnonzero((np.diff(half) != 0) | (np.diff(degree) != 0)) + 1
+        starts = np.concatenate([[0], change])
+        stops = np.concatenate([change, [frames.size]])
+        runs = [
+            {
+                "frames": [int(frames[a]), int(frames[b - 1])],
+                "window": int(min(2 * half[a] + 1, self.half.size)),
+                "degree": int(degree[a]),
+            }
+            for a, b in zip(starts, stops, strict=True)
+        ]
+        rate = self.s0_dot[frames]
+        return {
+            "method": "polynomial fits of s0(t), longest window that passes the residual test",
+            "track_noise": float(self.noise),
+            "runs": runs,
+            "s0_dot_median_uncertainty": float(np.median(self.delta[frames])),
+            "s0_dot_spread": float(np.std(rate)),
+        }
+
+
+def _lag1(resid: np.ndarray) -> np.ndarray:
+    """Lag-1 correlation of residual series (F, w) (0 for white noise)."""
+    a, b = resid[:, :-1], resid[:, 1:]
+    num = np.einsum("fw,fw->f", a, b)
+    den = np.einsum("fw,fw->f", resid, resid)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.clip(np.where(den > 0, num / den, 0.0), -0.9, 0.9)
+
+
+def rate(t, s0, ds0, found, selected, *, given: bool) -> Speed:
+    """Fit ``s0(t)`` over the selected frames where it is known; ``s0_dot`` in each of them."""
+    m = t.shape[0]
+    use = np.zeros(m, dtype=bool)
+    use[selected] = True
+    use &= found & np.isfinite(s0)
+    frames = np.flatnonzero(use)
+    out = Speed(*(np.full(m, np.nan) for _ in range(4)), np.zeros(m, int), np.zeros(m, int), 0.0)
+    K = frames.size
+    if K < 2:
+        return out
+    tau, z = t[frames], s0[frames]
+    if K >= 4:
+        nu2 = float(np.mean(np.diff(z, n=3) ** 2) / _THIRD)
+    else:
+        nu2 = 0.0
+    floor = (1e-13 * max(np.max(np.abs(z)), np.ptp(tau) * 1e-300)) ** 2
+    nu2 = max(nu2, floor) * RESOLUTION**2
+
+    best = {"delta": np.full(K, np.inf)}
+    for q in DEGREES:
+        if K < q + 2:
+            continue
+        chosen = _longest(tau, z, q, nu2)
+        better = chosen["delta"] < best["delta"]
+        if "slope" not in best:
+            best = chosen
+        else:
+            best = {k: np.where(better, chosen[k], best[k]) for k in best}
+    s0_dot, delta = np.full(m, np.nan), np.full(m, np.nan)
+    fit, fit_delta = np.full(m, np.nan), np.full(m, np.nan)
+    half, degree = np.zeros(m, int), np.zeros(m, int)
+    s0_dot[frames], delta[frames] = best["slope"], best["delta"]
+    fit[frames], fit_delta[frames] = best["value"], best["value_delta"]
+    half[frames], degree[frames] = best["half"], best["degree"]
+    return Speed(s0_dot, delta, fit, fit_delta, half, degree, float(np.sqrt(nu2) / RESOLUTION))
+
+
+def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np.ndarray]:
+    """For degree q: per frame, the longest window that passes the residual test (and every
+    shorter one does), with its slope, value and their uncertainties."""
+    K = tau.size
+    halves = sorted({min(H, int(np.ceil((K - 1) / 2))) for H in HALF_WIDTHS})
+    halves = [H for H in halves if min(2 * H + 1, K) >= q + 2]
+    rows = []
+    for H in halves:
+        w = min(2 * H + 1, K)
+        # the distinct windows (shifted inwards at the record's ends) are fitted once each ...
+        start = np.clip(np.arange(K) - H, 0, K - w)
+        starts = np.arange(K - w + 1)
+        idx = starts[:, None] + np.arange(w)
+        top = min(q + 2, w - 1)
+        origin = tau[idx[:, 0]]
+        r = tau[idx] - origin[:, None]
+        poly = polynomials(r, z[idx][..., None], top)
+        sse = poly.sse[:, q, 0]
+        dof = w - q - 1
+        s2 = np.maximum(sse / max(dof, 1), nu2)
+        # the residuals' correlation changes slowly with the window's start: a few windows tell it
+        stride = max(1, starts.size // 32)
+        some = starts[::stride]
+        resid = z[idx[some]] - _values(_at(poly, some), r[some], q)
+        rho = np.maximum(_lag1(resid), 0.0) if dof > 2 else np.zeros(some.size)
+        rho = rho[np.minimum(np.arange(starts.size) // stride, some.size - 1)]
+        inflate = np.sqrt((1 + rho) / (1 - rho))
+        passes = sse <= nu2 * (dof + 3 * np.sqrt(2 * max(dof, 1))) if dof > 0 else np.ones(starts.size, bool)
+        # ... and evaluated at each frame of the record that uses them
+        at = tau - origin[start]
+        one = _at(poly, start)
+        slope = one.derivatives(1, at)[:, :, 0]
+        var1 = one.variance_factor(1, at)
+        s2, inflate = s2[start], inflate[start]
+        sd = np.sqrt(s2 * var1[:, q]) * inflate
+        # the change to degree q + 2, less its own noise: what degree q leaves out
+        change2 = (slope[:, top] - slope[:, q]) ** 2 - s2 * (var1[:, top] - var1[:, q]) * inflate**2
+        rows.append(
+            {
+                "H": H,
+                "slope": slope[:, q],
+                "value": one.derivatives(0, at)[:, q, 0],
+                "sd": sd,
+                "sd_value": np.sqrt(s2 * one.variance_factor(0, at)[:, q]) * inflate,
+                "truncation": np.sqrt(np.maximum(change2, 0.0)) if top > q else np.zeros(K),
+                "passes": passes[start],
+            }
+        )
+    table = {k: np.stack([row[k] for row in rows]) for k in rows[0] if k != "H"}
+    passes = table["passes"]
+    passes[0] = True
+    # the longest window that passes: a shorter one's slope follows a wobble of the track that
+    # its own residuals cannot show
+    pick = len(rows) - 1 - np.argmax(passes[::-1], axis=0)
+    cols = np.arange(K)
+    chosen = {k: v[pick, cols] for k, v in table.items()}
+    return {
+        "slope": chosen["slope"],
+        "delta": np.hypot(chosen["sd"], chosen["truncation"]),
+        "value": chosen["value"],
+        "value_delta": chosen["sd_value"],
+        "half": np.array([row["H"] for row in rows])[pick],
+        "degree": np.full(K, q),
+    }
+
+
+def _at(poly, rows: np.ndarray):
+    """The fits of ``poly`` picked by window for each frame (rows into its windows)."""
+    basis = poly.basis if poly.basis.ndim == 2 else poly.basis[rows]
+    return type(poly)(poly.coef[rows], poly.sse[rows], basis, poly.centre[rows], poly.half[rows], poly.w)
+
+
+def _values(poly, r, q):
+    """The degree-q fit at each window point, (F, w)."""
+    x = (r - poly.centre[:, None]) / poly.half[:, None]
+    powers = x[..., None] ** np.arange(poly.degree + 1)
+    if poly.basis.ndim == 2:
+        q_at = powers @ poly.basis
+    else:
+        q_at = np.einsum("fwm,fmi->fwi", powers, poly.basis)
+    return np.einsum("fwi,fi->fw", q_at[..., : q + 1], poly.coef[:, : q + 1, 0])

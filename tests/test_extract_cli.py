@@ -27,16 +27,17 @@ def test_extract_writes_a_jump_document_with_uncertainties(tmp_path, suffix):
     out = tmp_path / f"jumps{suffix}"
     result = invoke("extract", FOLD, "-o", str(out), "--window", "14", "--gap", "2")
     assert result.exit_code == 0, result.output
-    assert f"{out}: 29 samples from 41 frames" in result.output
+    # s0_dot comes from a fit of the whole track, so no frame is lost to a time window
+    assert f"{out}: 41 samples from 41 frames" in result.output
     doc = load(out)
     assert doc.kind == "jump"
-    assert doc.n_samples == 29
-    assert doc.plus.uncertainty.X_s.shape == (29, 3)
+    assert doc.n_samples == 41
+    assert doc.plus.uncertainty.X_s.shape == (41, 3)
     assert (doc.jump.uncertainty.s0_dot > 0).all()
     info = read_tree(out)["extraction"]
     assert int(np.asarray(info["settings"]["window"])) == 14
     assert int(np.asarray(info["settings"]["gap"])) == 2
-    assert int(np.asarray(info["frames"]["used"])) == 29
+    assert int(np.asarray(info["frames"]["used"])) == 41
 
 
 def test_extracted_file_checks_like_the_fields(tmp_path):
@@ -51,7 +52,7 @@ def test_extracted_file_checks_like_the_fields(tmp_path):
     np.testing.assert_allclose(a["supplies"]["E"]["uncertainty"], b["supplies"]["E"]["uncertainty"])
     assert a["extraction"]["on_the_fly"] is True
     assert "on_the_fly" not in b["extraction"]
-    assert b["extraction"]["settings"]["degree"] == 2
+    assert b["extraction"]["settings"]["degree"] == "adaptive"
 
 
 def test_extract_to_stdout_pipes_into_validate():
@@ -76,7 +77,7 @@ def test_validate_options_reach_the_extraction():
 def test_text_report_says_the_states_were_extracted():
     result = invoke("validate", FOLD)
     assert result.exit_code == 0
-    assert "extracted from raw fields: degree 2; window 16; gap 3" in result.output
+    assert "extracted from raw fields: degree adaptive; window adaptive; gap adaptive" in result.output
     assert "s0 given (track.s0)" in result.output
     assert "uncertainty δ up to" in result.output
     assert " ± " in result.output

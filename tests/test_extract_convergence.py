@@ -17,8 +17,10 @@ from jumpcheck.exact.study import compare, convergence
 from jumpcheck.extract import Settings, promised_order
 
 FRAMES = 31
-LINEAR = Settings(degree=1, window=8, time_degree=1, time_window=9)
-CUBIC = Settings(degree=3, time_degree=3)
+# every fit setting fixed (gap and window as the fixed defaults before the adaptive ones), so that
+# the order is the method's
+LINEAR = Settings(degree=1, window=8, gap=3, time_degree=1, time_window=9)
+CUBIC = Settings(degree=3, window=16, gap=3, time_degree=3, time_window=13)
 QUINTIC = Settings(degree=5, window=16, time_degree=5, time_window=17)
 
 CASES = {
@@ -71,9 +73,11 @@ def test_orders_follow_the_degree():
 
 
 def test_promised_orders_of_the_elastica():
-    # X_sss from a quartic errs like h^2; a quintic gains one order
-    assert promised_order("elastica") == 2
+    # X_sss from a quartic errs like h^2; a quintic gains one order, and the adaptive default's
+    # highest candidate is a quintic
+    assert promised_order("elastica", Settings(degree=4, window=14, gap=2)) == 2
     assert promised_order("elastica", QUINTIC) == 3
+    assert promised_order("elastica") == 3
 
 
 def test_exact_data_errors_lie_within_their_uncertainty():

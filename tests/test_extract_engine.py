@@ -204,7 +204,7 @@ def test_fields_are_extracted_on_the_fly_and_say_so():
     info = case.extraction
     assert info["on_the_fly"] is True
     assert info["from"] == "fields"
-    assert info["settings"]["window"] == 16
+    assert info["settings"]["window"] == "adaptive"
     assert info["frames"]["used"] == case.n_samples
     assert info["frames"]["total"] == 25
     assert len(info["track"]["s0"]) == case.n_samples

@@ -160,7 +160,7 @@ def test_parse_frames_rejects(text):
     ("settings", "field"),
     [
         (Settings(degree=0), "degree"),
-        (Settings(window=3), "window"),
+        (Settings(window=2), "window"),
         (Settings(gap=-1), "gap"),
         (Settings(time_window=8), "time_window"),
         (Settings(time_degree=0), "time_degree"),
@@ -174,7 +174,8 @@ def test_settings_are_checked(settings, field):
 
 
 def test_promised_order():
-    assert promised_order("string") == 2
+    # the adaptive default reaches the order of its highest candidate degree, 4 (and time degree 4)
+    assert promised_order("string") == 4
     assert promised_order("string", Settings(degree=3, time_degree=3)) == 3
     assert promised_order("string", Settings(degree=3, time_degree=2), velocities=False) == 2
     assert promised_order("string", Settings(degree=1, window=8, time_degree=1, time_window=9)) == 1

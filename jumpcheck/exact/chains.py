@@ -287,7 +287,7 @@ def kink(
     u: float = 0.5,
     ramp: float = 0.002,
     frames: int = 400,
-    track: bool = True,
+    track: str | None = "simulator",
     noise: float = 0.0,
     seed: int = 0,
 ) -> ChainRun:
@@ -296,8 +296,9 @@ def kink(
     The chain lies along +x under tension ``sigma0``, anchored at s = L; from
     t = 0 its end s = 0, pulled by ``sigma0`` along -x, is driven sideways at
     ``u`` (reached smoothly within ``ramp``). Frames run until the kink is 15
-    links from the anchor. ``track`` gives the simulator's own track: where the
-    straight moving segment, fitted behind the kink, meets the rest line.
+    links from the anchor. ``track``: ``"simulator"``, the simulator's own track
+    (where the straight moving segment, fitted behind the kink, meets the rest
+    line); ``"exact"``, the continuum's; ``None``, none (jumpcheck finds it).
     """
     chain = chain or Chain(n_links=200, length=2.0, mu=0.08)
     rng = np.random.default_rng(seed)
@@ -347,7 +348,9 @@ def kink(
     t = dt * (first + every * np.arange(m))
     # the kink's continuum track: the end's sideways lag of ramp/2 delays it by that
     s0_exact = s0_dot * (t - 0.5 * ramp)
-    s0 = _line_track(s, X, strain0, strain) if track else None
+    if track not in ("simulator", "exact", None):
+        raise ValueError(f"track must be 'simulator', 'exact' or None, got {track!r}")
+    s0 = {"simulator": _line_track(s, X, strain0, strain), "exact": s0_exact, None: None}[track]
     R = _rotation(rng)
     tree = _document(
         "a kink running along a taut chain (simulated)",

@@ -7,8 +7,8 @@ its residual-based standard error ``s``. In each block of consecutive frames
 each candidate is given an error estimate, in three parts:
 
 - **noise**: the larger of ``s`` and the candidate's *jitter*, the scatter of
-  its estimates from frame to frame (third differences of the series,
-  ``var(Δ³e) = 20 var(e)`` for independent errors, blind to smooth change).
+  its estimates from frame to frame (from the differences of the series, see
+  :func:`_jitter2`: blind to smooth change).
   Jitter sees what residuals cannot: an oscillating wake or a jerky pick-up
   makes the errors of neighbouring nodes alike, so the residual scatter
   understates the error of the extrapolated value, while the pattern moves
@@ -61,6 +61,9 @@ class Ladder:
     gaps: tuple[int, ...]
     windows: tuple[int, ...]
     degrees: tuple[int, ...]
+    #: nodes beyond the degree a window needs: 3 leaves the next degree's fit a residual
+    #: (2, when the user fixes the window, lets that fit interpolate)
+    spare: int = 3
 
     def allowed(self) -> np.ndarray:
         """(G, W, D) mask of the candidates worth a fit: room for the next degree, gap within reach."""
@@ -68,7 +71,7 @@ class Ladder:
         w = np.array(self.windows)[None, :, None]
         p = np.array(self.degrees)[None, None, :]
         fixed = len(self.gaps) == 1
-        return (w >= p + 3) & ((g <= REACH * w) | fixed)
+        return (w >= p + self.spare) & ((g <= REACH * w) | fixed)
 
     @property
     def top(self) -> int:
@@ -252,6 +255,34 @@ def _third_mask(m: np.ndarray) -> np.ndarray:
     return m[..., 3:] * m[..., 2:-1] * m[..., 1:-2] * m[..., :-3]
 
 
+def _first(a: np.ndarray) -> np.ndarray:
+    return np.diff(a, axis=-2)
+
+
+def _first_mask(m: np.ndarray) -> np.ndarray:
+    return m[..., 1:] * m[..., :-1]
+
+
+def _jitter2(d1, m1, d3, m3) -> np.ndarray:
+    """Frame-to-frame variance of a series from its first and third differences, (..., nb, c).
+
+    Third differences (``var(Δ³e) / 20``) are blind to a smooth trend, but
+    see only part of an error that is correlated over a few frames (a wake
+    or a pick-up drifting past the nodes); first differences about their
+    block mean (``var(Δe) / 2``) see such errors, but a curved trend too.
+    The estimate is the first-difference one, never more than four times the
+    third-difference one (twice in standard deviation): for independent
+    errors the two agree, and a trend cannot inflate it by more.
+    """
+    n1 = m1.sum(axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean1 = _msum(d1, m1) / np.maximum(n1, 1)[..., None]
+        var1 = (_msum(d1, m1, d1) - n1[..., None] * mean1**2) / np.maximum(n1 - 1, 1)[..., None]
+    J1 = np.where(n1[..., None] >= 3, np.maximum(var1, 0.0) / 2.0, 0.0)
+    J3 = np.nan_to_num(_ratio(_msum(d3, m3, d3), _THIRD * m3.sum(axis=-1), 3), nan=0.0)
+    return np.maximum(J3, np.minimum(J1, 4.0 * J3))
+
+
 def _ratio(num: np.ndarray, den: np.ndarray, least: float) -> np.ndarray:
     """``num / den`` where ``den >= least`` (per component), else NaN."""
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -309,29 +340,28 @@ def choose(result: Scan, ladder: Ladder, block_id: np.ndarray, limits: dict[str,
     m = _blocked(valid[..., None].astype(float), nb, B)[..., 0]
     n = m.sum(axis=-1)
     least = min(_MIN_FRAMES, B)
-    d3e, d3h = _third(e), _third(eh)
-    m3 = _third_mask(m)
-    n3 = m3.sum(axis=-1)
+    d1e, d1h, d3e, d3h = _first(e), _first(eh), _third(e), _third(eh)
+    m1, m3 = _first_mask(m), _third_mask(m)
     # jitter: the frame-to-frame variance of each candidate's estimates
-    J2 = np.nan_to_num(_ratio(_msum(d3e, m3, d3e), _THIRD * n3, 3), nan=0.0)
+    J2 = _jitter2(d1e, m1, d3e, m3)
     noise2 = np.maximum(s2, J2[..., None, :])
     mean_noise2 = _ratio(_msum(noise2, m), n, 1)
 
-    def bias2(a, b, da, db, va, vb, mask, mask3):
+    def bias2(a, b, d1a, d1b, da, db, va, vb, mask):
         """Mean square of a - b over each block less its noise (the larger of the mean
         residual-based variance difference |va - vb| and the jitter of a - b), plus one standard
         error of that estimate: a bias that the noise could hide is not taken to be zero."""
-        diff, d3 = a - b, da - db
+        diff = a - b
         count = mask.sum(axis=-1)
         square = _ratio(_msum(diff, mask, diff), count, 1)
-        jitter = np.nan_to_num(_ratio(_msum(d3, mask3, d3), _THIRD * mask3.sum(axis=-1), 3), nan=0.0)
+        jitter = _jitter2(d1a - d1b, _first_mask(mask), da - db, _third_mask(mask))
         var = np.maximum(np.abs(_ratio(_msum(va - vb, mask), count, 1)), jitter)
         bias = np.maximum(square - var, 0.0)
         with np.errstate(invalid="ignore", divide="ignore"):
             spread = np.sqrt((2 * var**2 + 4 * bias * var) / np.maximum(count, 1)[..., None])
         return bias + spread
 
-    trunc2 = np.nan_to_num(bias2(eh, e, d3h, d3e, sh2, s2, m, m3), nan=0.0)
+    trunc2 = np.nan_to_num(bias2(eh, e, d1h, d1e, d3h, d3e, sh2, s2, m), nan=0.0)
     # each candidate's error but for the plateau, per block and component
     own2 = mean_noise2 + trunc2
 
@@ -350,10 +380,11 @@ def choose(result: Scan, ladder: Ladder, block_id: np.ndarray, limits: dict[str,
         has_ref = np.isfinite(own[rg, rw, rd, blocks])
         ref = e[rg, rw, rd, blocks][..., part]
         ref_m = m[rg, rw, rd, blocks] * has_ref[..., None]
+        ref_d1 = d1e[rg, rw, rd, blocks][..., part]
         ref_d3 = d3e[rg, rw, rd, blocks][..., part]
         ref_s2 = s2[rg, rw, rd, blocks][..., part]
         ref_own = own2[rg, rw, rd, blocks][..., part]
-        ep, d3p, s2p = e[..., part], d3e[..., part], s2[..., part]
+        ep, d1p, d3p, s2p = e[..., part], d1e[..., part], d3e[..., part], s2[..., part]
         plateau2 = np.zeros(own2[..., part].shape)
         # whether a reference at a larger gap could be compared at all, per candidate and block
         compared = np.zeros(own.shape, dtype=bool)
@@ -361,8 +392,8 @@ def choose(result: Scan, ladder: Ladder, block_id: np.ndarray, limits: dict[str,
         for j in (j for j in _FURTHER if j < G):
             pair = m[:-j] * ref_m[j:][shape]
             b2 = bias2(
-                ep[:-j], ref[j:][shape], d3p[:-j], ref_d3[j:][shape], s2p[:-j], ref_s2[j:][shape],
-                pair, _third_mask(pair),
+                ep[:-j], ref[j:][shape], d1p[:-j], ref_d1[j:][shape], d3p[:-j], ref_d3[j:][shape],
+                s2p[:-j], ref_s2[j:][shape], pair,
             )
             # the change beyond what the reference's own error explains
             excess = np.sqrt(b2) - np.sqrt(ref_own[j:][shape])
@@ -415,8 +446,6 @@ def systematic2(diff: np.ndarray, block_id: np.ndarray) -> np.ndarray:
     finite = np.isfinite(diff).all(axis=-1)
     d = _blocked(np.where(finite[:, None], diff, 0.0)[None, None, None], nb, B)
     m = _blocked(finite[None, None, None, :, None].astype(float), nb, B)[..., 0]
-    m3 = _third_mask(m)
-    d3 = _third(d)
-    jitter = np.nan_to_num(_ratio(_msum(d3, m3, d3), _THIRD * m3.sum(axis=-1), 3), nan=0.0)
+    jitter = _jitter2(_first(d), _first_mask(m), _third(d), _third_mask(m))
     b2 = np.maximum(_ratio(_msum(d, m, d), m.sum(axis=-1), 1) - jitter, 0.0)
     return np.nan_to_num(b2[0, 0, 0][block_id], nan=0.0)

@@ -88,9 +88,12 @@ class Settings:
                 field="degree",
             )
         if out.window is not None:
-            least = (out.degree if out.degree is not None else min(LADDERS[body])) + 2
-            if out.window < least:
-                raise JumpcheckError(f"must be at least degree + 2 = {least} nodes", field="window")
+            degree = out.degree if out.degree is not None else min(LADDERS[body])
+            if out.window < degree + 2:
+                lowest = "" if out.degree is not None else " (the lowest candidate degree)"
+                raise JumpcheckError(
+                    f"must be at least degree + 2 = {degree + 2} nodes{lowest}", field="window"
+                )
         if out.time_degree < max(need_t, 1):
             raise JumpcheckError(
                 f"must be at least {max(need_t, 1)} (time derivatives of order {max(need_t, 1)})",
@@ -112,6 +115,8 @@ class Settings:
             gaps=(fixed["gap"],) if fixed["gap"] is not None else _adapt.GAPS,
             windows=(fixed["window"],) if fixed["window"] is not None else _adapt.WINDOWS,
             degrees=(fixed["degree"],) if fixed["degree"] is not None else LADDERS[body],
+            # a window the user fixes may leave the next degree's fit no residual
+            spare=2 if fixed["window"] is not None else 3,
         )
 
     def describe(self) -> dict[str, Any]:
@@ -278,50 +283,29 @@ def extract(doc, settings: Settings | None = None) -> Extraction:
         s0, ds0 = doc.track.s0, np.zeros(m)
         found = np.ones(m, dtype=bool)
         method = "given (track.s0)"
+        speed = rate(f.t, s0, ds0, found, selected, given=True)
     else:
         degree, window, gap = (
-            v if v is not None else d for v, d in zip((cfg.degree, cfg.window, cfg.gap), _TRACK_PROBE[body], strict=True)
+            v if v is not None else d
+            for v, d in zip((cfg.degree, cfg.window, cfg.gap), _TRACK_PROBE[body], strict=True)
         )
         tracked = track(f.s, f.X, recipe.kink_order, degree, window, gap)
         s0, ds0, found = tracked.s0, tracked.uncertainty, tracked.found
         method = f"tracked: {recipe.indicator}, refined where the one-sided fits meet"
-    speed = rate(f.t, s0, ds0, found, selected, given=doc.track is not None)
-    swept = _swept(s0, cfg)
-    sources, plan = _sources(doc, recipe, cfg)
-
-    time_ok = np.ones(m, dtype=bool)
-    for src in sources.values():
-        if src.swept:
-            time_ok &= np.isfinite(swept[0]) & np.isfinite(src.values[:, 0, 0])
-    no_kink = ~found[selected]
-    no_time = ~no_kink & ~time_ok[selected]
-    candidates = selected[~no_kink & ~no_time]
-
-    limits: dict[str, dict[str, Any]] = {}
-    missing = np.zeros(candidates.size, dtype=bool)
-    if candidates.size:
-        for side in sides:
-            limits[side] = _side(sources, plan, side, candidates, s0, swept, ds0, ladder, cfg, recipe)
-            for lim in limits[side].values():
-                missing |= lim["missing"]
-    no_space = np.zeros(selected.size, dtype=bool)
-    no_space[np.searchsorted(selected, candidates[missing])] = True
-    reasons = {
-        "no discontinuity found": no_kink,
-        "time window does not fit": no_time,
-        "space window does not fit": no_space,
-    }
-    use = ~(no_kink | no_time | no_space)
-    frames = selected[use]
-    if frames.size == 0:
-        raise JumpcheckError(_no_frame_message(reasons, selected, cfg, m, f.s.shape[0]), field="fields")
-    keep = ~missing
-    for side in limits:
-        for lim in limits[side].values():
-            for key in ("value", "delta", "noise", "truncation", "plateau", "time", "track", "gap", "window",
-                        "degree", "block"):
-                lim[key] = lim[key][keep]
-            lim["frames"] = frames
+        if found[selected].any():
+            # the tracker's fits sit next to the discontinuity; the adaptive ones, clear of what
+            # disturbs it there, place it again (one Newton step where the two sides meet), and
+            # the fitted track smooths what is left of the frame-to-frame scatter
+            first = _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found)
+            s0, ds0, found = _meet(first, recipe, s0, ds0, found)
+            speed = rate(f.t, s0, ds0, found, selected, given=False)
+            smooth = np.isfinite(speed.s0) & found
+            s0 = np.where(smooth, speed.s0, s0)
+            ds0 = np.where(smooth, np.minimum(ds0, speed.s0_delta), ds0)
+            method += "; placed again where the adaptive fits meet, then smoothed by the track fit"
+        else:
+            speed = rate(f.t, s0, ds0, found, selected, given=False)
+    limits, frames, reasons = _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found)
 
     s0_used, ds0_used = s0[frames], ds0[frames]
     values = {side: {name: (lim["value"], lim["delta"]) for name, lim in limits[side].items()} for side in limits}
@@ -349,6 +333,71 @@ def extract(doc, settings: Settings | None = None) -> Extraction:
     }
     tree["extraction"] = info
     return Extraction(tree, info, frames)
+
+
+def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found):
+    """Every side's limits at the frames where they can be had: (limits, frames, reasons)."""
+    f = doc.fields
+    m = f.t.shape[0]
+    swept = _swept(s0, cfg)
+    sources, plan = _sources(doc, recipe, cfg)
+    time_ok = np.ones(m, dtype=bool)
+    for src in sources.values():
+        if src.swept:
+            time_ok &= np.isfinite(swept[0]) & np.isfinite(src.values[:, 0, 0])
+    no_kink = ~found[selected]
+    no_time = ~no_kink & ~time_ok[selected]
+    candidates = selected[~no_kink & ~no_time]
+    limits: dict[str, dict[str, Any]] = {}
+    missing = np.zeros(candidates.size, dtype=bool)
+    if candidates.size:
+        for side in sides:
+            limits[side] = _side(sources, plan, side, candidates, s0, swept, ds0, ladder, cfg, recipe)
+            for lim in limits[side].values():
+                missing |= lim["missing"]
+    no_space = np.zeros(selected.size, dtype=bool)
+    no_space[np.searchsorted(selected, candidates[missing])] = True
+    reasons = {
+        "no discontinuity found": no_kink,
+        "time window does not fit": no_time,
+        "space window does not fit": no_space,
+    }
+    use = ~(no_kink | no_time | no_space)
+    frames = selected[use]
+    if frames.size == 0:
+        raise JumpcheckError(_no_frame_message(reasons, selected, cfg, m, f.s.shape[0]), field="fields")
+    keep = ~missing
+    for side in limits:
+        for lim in limits[side].values():
+            for key in ("value", "delta", "noise", "truncation", "plateau", "time", "track", "gap", "window",
+                        "degree", "block", "s0"):
+                lim[key] = lim[key][keep]
+            lim["frames"] = frames
+    return limits, frames, reasons
+
+
+def _meet(first, recipe: Recipe, s0, ds0, found):
+    """Where the two sides' fitted curves meet, from one pass of limits: s0 moves by
+    ``u = -[[D]]·[[D']] / |[[D']]|²``, D the derivative below the one that jumps (X for a
+    string's kink, X_s for an elastica's contact); its uncertainty is ``|δ[[D]]| / |[[D']]|``.
+    Frames the pass did not reach (their time windows did not fit) keep the tracker's s0."""
+    limits, frames, _ = first
+    names = [name for name, (kt, ks) in recipe.limits.items() if kt == 0]
+    below, jumping = names[recipe.kink_order - 1], names[recipe.kink_order]
+    jump = {
+        name: limits["plus"][name]["value"] - limits["minus"][name]["value"] for name in (below, jumping)
+    }
+    spread = np.hypot(limits["plus"][below]["delta"], limits["minus"][below]["delta"])
+    size2 = np.einsum("fc,fc->f", jump[jumping], jump[jumping])
+    ok = size2 > 0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        u = -np.einsum("fc,fc->f", jump[below], jump[jumping]) / size2
+        delta = np.linalg.norm(spread, axis=1) / np.sqrt(size2)
+    s0, ds0, found = s0.copy(), ds0.copy(), found.copy()
+    moved = ok & np.isfinite(u)
+    s0[frames] = np.where(moved, limits["plus"]["X"]["s0"] + u, s0[frames])
+    ds0[frames] = np.where(moved, delta, ds0[frames])
+    return s0, ds0, found
 
 
 def _no_frame_message(reasons, selected, cfg: Settings, m: int, n: int) -> str:
@@ -435,6 +484,7 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
         )
         rec["block"] = block_id
         rec["candidates"] = candidates
+        rec["s0"] = s0
     return out
 
 

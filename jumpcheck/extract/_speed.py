@@ -5,7 +5,7 @@ whole record: the scatter of per-frame positions averages out as the window
 grows, where short local fits leave it in the slope. A track that
 accelerates needs shorter windows or higher degrees. In every frame, centred
 windows of ``2H + 1`` frames (``H`` on a geometric ladder up to the whole
-record; shifted inwards at the record's ends) and degrees ``q`` = 1 and 3
+record; shifted inwards at the record's ends) and degrees ``q`` = 1, 3 and 5
 are fitted, and the longest window is kept that
 
 - passes a residual test: the residual sum of squares is what the noise of
@@ -16,7 +16,9 @@ are fitted, and the longest window is kept that
   shorter one (Lepski's rule: a longer window may only be kept while it adds
   no visible bias).
 
-Between the two degrees the smaller uncertainty wins. ``σ`` is the
+Of the degrees, the one whose passing window is longest is kept, the lowest
+of several; where no degree passes more than the shortest window, the
+smallest uncertainty decides. ``σ`` is the
 slope's standard error from the residual variance (never below ``ν²``),
 inflated for correlated residuals by ``sqrt((1 + ρ) / (1 - ρ))``, ``ρ`` the
 residuals' lag-1 correlation; δ adds the largest disagreement with the
@@ -25,6 +27,7 @@ shorter windows beyond their noise.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,12 +37,11 @@ from ._fit import polynomials
 
 #: half-widths of the windows, in frames
 HALF_WIDTHS = (3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 90, 128, 181, 256, 362, 512, 724, 1024, 1448, 2048)
-DEGREES = (1, 3)
+DEGREES = (1, 3, 5)
 #: disagreement allowed between windows, in standard errors of the shorter one
 KAPPA = 3.0
 #: a slow wobble of the track up to this many times its frame-to-frame noise is not resolved as motion
 RESOLUTION = 5.0
-_THIRD = 20.0
 
 
 @dataclass(frozen=True)
@@ -58,20 +60,19 @@ class Speed:
     noise: float
 
     def describe(self, frames: np.ndarray) -> dict[str, Any]:
-        """The choices at ``frames``, for the extraction record: the window lengths and degrees used
-        (as runs of frames), the noise of the track, and the relative spread of s0_dot."""
+        """The choices at ``frames``, for the extraction record: the window lengths (in frames) and
+        degrees used, as runs of frames; the track's frame-to-frame noise; the median uncertainty
+        and the spread of s0_dot."""
         half, degree = self.half[frames], self.degree[frames]
         change = np.flatnonzero((np.diff(half) != 0) | (np.diff(degree) != 0)) + 1
         starts = np.concatenate([[0], change])
         stops = np.concatenate([change, [frames.size]])
-        runs = [
-            {
-                "frames": [int(frames[a]), int(frames[b - 1])],
-                "window": int(min(2 * half[a] + 1, self.half.size)),
-                "degree": int(degree[a]),
-            }
-            for a, b in zip(starts, stops, strict=True)
-        ]
+        # columns, not a list of records: the record must also fit an NPZ file
+        runs = {
+            "frames": [[int(frames[a]), int(frames[b - 1])] for a, b in zip(starts, stops, strict=True)],
+            "window": [int(min(2 * half[a] + 1, self.half.size)) for a in starts],
+            "degree": [int(degree[a]) for a in starts],
+        }
         rate = self.s0_dot[frames]
         return {
             "method": "polynomial fits of s0(t), longest window that passes the residual test",
@@ -80,6 +81,13 @@ class Speed:
             "s0_dot_median_uncertainty": float(np.median(self.delta[frames])),
             "s0_dot_spread": float(np.std(rate)),
         }
+
+
+def _noise2(z: np.ndarray) -> float:
+    """The frame-to-frame variance of a series: ``var(Δ^k z) / C(2k, k)`` for independent errors,
+    the smallest over k = 3..6 (a smooth trend leaves higher differences smaller, noise does not)."""
+    out = [float(np.mean(np.diff(z, n=k) ** 2)) / math.comb(2 * k, k) for k in range(3, 7) if z.size > k + 2]
+    return min(out) if out else 0.0
 
 
 def _lag1(resid: np.ndarray) -> np.ndarray:
@@ -103,23 +111,22 @@ def rate(t, s0, ds0, found, selected, *, given: bool) -> Speed:
     if K < 2:
         return out
     tau, z = t[frames], s0[frames]
-    if K >= 4:
-        nu2 = float(np.mean(np.diff(z, n=3) ** 2) / _THIRD)
-    else:
-        nu2 = 0.0
+    nu2 = _noise2(z)
     floor = (1e-13 * max(np.max(np.abs(z)), np.ptp(tau) * 1e-300)) ** 2
     nu2 = max(nu2, floor) * RESOLUTION**2
 
-    best = {"delta": np.full(K, np.inf)}
-    for q in DEGREES:
-        if K < q + 2:
-            continue
-        chosen = _longest(tau, z, q, nu2)
-        better = chosen["delta"] < best["delta"]
-        if "slope" not in best:
-            best = chosen
-        else:
-            best = {k: np.where(better, chosen[k], best[k]) for k in best}
+    fits = [_longest(tau, z, q, nu2) for q in DEGREES if K >= q + 2]
+    table = {k: np.stack([fit[k] for fit in fits]) for k in fits[0]}
+    # the degree whose passing window is longest; of several, the lowest (Occam's razor: a higher
+    # degree is kept only when the lower cannot fit as long a stretch), unless none passes more
+    # than the shortest window, where the smallest uncertainty decides
+    longest = table["half"].max(axis=0)
+    ties = table["half"] == longest
+    shortest = longest <= min(table["half"].min(), HALF_WIDTHS[0])
+    lowest = np.argmax(ties, axis=0)
+    smallest = np.argmin(np.where(ties, table["delta"], np.inf), axis=0)
+    pick = np.where(shortest, smallest, lowest)
+    best = {k: v[pick, np.arange(K)] for k, v in table.items()}
     s0_dot, delta = np.full(m, np.nan), np.full(m, np.nan)
     fit, fit_delta = np.full(m, np.nan), np.full(m, np.nan)
     half, degree = np.zeros(m, int), np.zeros(m, int)

@@ -288,6 +288,7 @@ def kink(
     ramp: float = 0.002,
     frames: int = 400,
     track: str | None = "simulator",
+    turn: tuple[float, float] | None = None,
     noise: float = 0.0,
     seed: int = 0,
 ) -> ChainRun:
@@ -299,6 +300,9 @@ def kink(
     links from the anchor. ``track``: ``"simulator"``, the simulator's own track
     (where the straight moving segment, fitted behind the kink, meets the rest
     line); ``"exact"``, the continuum's; ``None``, none (jumpcheck finds it).
+    ``turn = (t1, u1)`` changes the end's sideways speed to ``u1`` at ``t1``: a
+    second kink follows the first (whose answer it does not change) at the
+    distance the first has run by ``t1``.
     """
     chain = chain or Chain(n_links=200, length=2.0, mu=0.08)
     rng = np.random.default_rng(seed)
@@ -340,8 +344,9 @@ def kink(
         acc = F / mass[:, None]
         v_nodes += dt * acc
         # the driven end: its sideways speed is prescribed, smoothly ramped
-        phase = min(k * dt / ramp, 1.0)
-        v_nodes[0, 1] = u * phase**2 * (3.0 - 2.0 * phase)
+        v_nodes[0, 1] = u * _smoothstep(k * dt / ramp)
+        if turn is not None:
+            v_nodes[0, 1] += (turn[1] - u) * _smoothstep((k * dt - turn[0]) / ramp)
         v_nodes[0, 2] = 0.0
         v_nodes[-1] = 0.0
         x += dt * v_nodes
@@ -377,6 +382,12 @@ def kink(
     }
     measured = {"dissipated_power": power, "dt": dt, "steps": first + m * every, "strain": strain}
     return ChainRun(tree, answer, measured)
+
+
+def _smoothstep(x: float) -> float:
+    """0 before 0, 1 after 1, and 3x² - 2x³ between."""
+    x = min(max(x, 0.0), 1.0)
+    return x * x * (3.0 - 2.0 * x)
 
 
 def _line_track(s, X, strain0, strain) -> np.ndarray:

@@ -10,15 +10,19 @@
 ``result.info`` records the settings, the frames used and skipped, and the track.
 """
 
+from ._diagnose import diagnose
 from ._extract import DEFAULTS, Extraction, Settings, extract, parse_frames, promised_order
 from ._recipes import RECIPES
+from ._record import record_mean
 
 __all__ = [
     "DEFAULTS",
     "RECIPES",
     "Extraction",
     "Settings",
+    "diagnose",
     "extract",
     "parse_frames",
     "promised_order",
+    "record_mean",
 ]

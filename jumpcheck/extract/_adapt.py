@@ -18,9 +18,13 @@ each candidate is given an error estimate, in three parts:
   standard error of that estimate, so that what the noise could hide still
   counts).
 - **plateau**: the change of the estimate when the window moves further
-  from the discontinuity, ``e(g') - e(g)`` for the next larger gaps ``g'`` of
-  the ladder (same window and degree), beyond the truncation of ``e(g')``;
-  the largest such excess over ``g'``. Where the limit has settled (a plateau in the
+  from the discontinuity: ``e(g) - r(g')`` against the *reference* of each of
+  a few larger gaps ``g'`` (the candidate of that gap, any window and degree,
+  of smallest error but for its plateau), beyond the reference's own error;
+  the largest such excess. A candidate that nothing further out can confirm
+  (the largest gaps that fit, or a second corner beyond) takes its change from
+  the reference of the gap before it: the limit is taken to be still changing
+  as fast as it was. Where the limit has settled (a plateau in the
   gap) it vanishes; in the disturbed region next to a discrete kink or a
   pick-up it measures the disturbance.
 
@@ -112,12 +116,13 @@ def uniform(coords: np.ndarray) -> bool:
     return bool(np.ptp(h) <= 1e-9 * np.abs(h).max())
 
 
-def scan(coords, values, frames, s0, lo, hi, side, orders, ladder: Ladder) -> dict[int, Scan]:
+def scan(coords, values, frames, s0, lo, hi, side, orders, ladder: Ladder, stop=None) -> dict[int, Scan]:
     """Estimates of the ``orders``-th s-derivatives at ``s0`` of a node field, for every candidate.
 
     ``values`` (m, n', c) at ``coords`` (n',); ``frames`` (F,) the frames;
     the windows start beyond ``[lo, hi]`` (F,) (``s0`` itself, or the interval
-    it sweeps during a time window). Derivatives are in s: on the minus side
+    it sweeps during a time window) and end short of ``stop`` (F,), a second
+    corner (default: the body's end). Derivatives are in s: on the minus side
     the distance ``r = s0 - s`` runs the other way.
     """
     G, W = len(ladder.gaps), len(ladder.windows)
@@ -125,14 +130,16 @@ def scan(coords, values, frames, s0, lo, hi, side, orders, ladder: Ladder) -> di
     F, c = frames.size, values.shape[2]
     out = {k: (np.full((G, W, D1, F, c), np.nan), np.full((G, W, D1, F, c), np.nan)) for k in orders}
     fits = np.zeros((G, W, F), dtype=bool)
+    if stop is None:
+        stop = np.full(F, np.inf if side == "plus" else -np.inf)
     if uniform(coords):
-        _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits)
+        _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop)
     else:
-        _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits)
+        _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop)
     return {k: Scan(v, s, fits) for k, (v, s) in out.items()}
 
 
-def _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits) -> None:
+def _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop) -> None:
     """Any grid: one batched QR per candidate window."""
     degrees = [*ladder.degrees, ladder.top]
     sign = 1.0 if side == "plus" else -1.0
@@ -142,6 +149,7 @@ def _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
             if not allowed[i, j]:
                 continue
             idx, ok = windows(coords, lo, hi, side, g, w)
+            ok &= sign * (stop - coords[idx[:, -1]]) > 0
             fits[i, j] = ok
             if not ok.any():
                 continue
@@ -156,7 +164,7 @@ def _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
                 stat[i, j, :, use] = np.sqrt(poly.variance_factor(k)[:, degrees, None] * s2)
 
 
-def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits) -> None:
+def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop) -> None:
     """Equally spaced nodes: every window of one width has the same points, so one orthonormal
     basis serves all frames and gaps; the nodes beyond the gap are gathered once as a strip."""
     n = coords.size
@@ -168,11 +176,11 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
     if side == "plus":
         first = np.searchsorted(coords, hi, side="right")
         offset = (coords[np.minimum(first, n - 1)] - s0) / h
-        room = n - first
+        room = np.minimum(n, np.searchsorted(coords, stop, side="left")) - first
     else:
         first = np.searchsorted(coords, lo, side="left") - 1
         offset = (s0 - coords[np.maximum(first, 0)]) / h
-        room = first + 1
+        room = first + 1 - np.maximum(0, np.searchsorted(coords, stop, side="right"))
     reach = max(g + w for i, g in enumerate(ladder.gaps) for j, w in enumerate(ladder.windows) if allowed[i, j])
     strip = first[:, None] + (1 if side == "plus" else -1) * np.arange(reach)
     # (F, c, reach), nodes last for fast windows; less the first node's value, which keeps the
@@ -303,20 +311,28 @@ class Choice:
     degree: np.ndarray
     #: the frames where no candidate fits
     missing: np.ndarray
-    #: per block: whether a larger gap confirms the chosen one within its noise (a plateau), (nb,)
+    #: per block: whether the limit has settled: its plateau part (the change with the gap) is no
+    #: larger than its noise and truncation together, (nb,)
     settled: np.ndarray
+    #: per block: whether a reference at a larger gap could be compared at all, (nb,)
+    confirmed: np.ndarray
     #: per block: the part of δ that dominates ("noise", "truncation", "plateau"), (nb,)
     dominant: np.ndarray
     block: np.ndarray
+    #: (with ``tables``) per candidate (G, W, D, nb): "criterion", "own" (its error but for the
+    #: plateau) and "plateau", and per gap and block the reference's window and degree indices
+    table: dict[str, np.ndarray] | None = None
 
     @property
     def delta(self) -> np.ndarray:
         return np.sqrt(self.noise**2 + self.truncation**2 + self.plateau**2)
 
 
-def choose(result: Scan, ladder: Ladder, block_id: np.ndarray, limits: dict[str, slice]) -> dict[str, Choice]:
+def choose(
+    result: Scan, ladder: Ladder, block_id: np.ndarray, limits: dict[str, slice], *, tables: bool = False
+) -> dict[str, Choice]:
     """For each limit (a slice of the scanned components): per block, the candidate of smallest
-    error; its estimate and error parts in every frame.
+    error; its estimate and error parts in every frame (and, with ``tables``, the scan itself).
 
     Sums over the frames of a block are masked einsum reductions (one pass, no
     temporaries) over zero-filled arrays; a gap's larger neighbours on the
@@ -400,6 +416,16 @@ def choose(result: Scan, ladder: Ladder, block_id: np.ndarray, limits: dict[str,
             finite = np.isfinite(excess)
             plateau2[:-j] = np.maximum(plateau2[:-j], np.where(finite, np.maximum(excess, 0.0), 0.0) ** 2)
             compared[:-j] |= finite.all(axis=-1)
+        # where nothing further out can confirm a candidate, its change from the gap before it is
+        # what its plateau may still hide: the limit is taken to be changing as fast as it did
+        pair = m[1:] * ref_m[:-1][shape]
+        b2 = bias2(
+            ep[1:], ref[:-1][shape], d1p[1:], ref_d1[:-1][shape], d3p[1:], ref_d3[:-1][shape],
+            s2p[1:], ref_s2[:-1][shape], pair,
+        )
+        excess = np.sqrt(b2) - np.sqrt(ref_own[:-1][shape])
+        unconfirmed = ~compared[1:, ..., None] & np.isfinite(excess)
+        plateau2[1:] = np.where(unconfirmed, np.maximum(plateau2[1:], np.maximum(excess, 0.0) ** 2), plateau2[1:])
         crit2 = (mean_noise2[..., part] + trunc2[..., part] + plateau2).sum(axis=-1)
         crit = np.where(np.isfinite(crit2) & (n >= least), np.sqrt(np.abs(crit2)), np.inf)
         # a block too short to judge any candidate takes the ranking of the block before it
@@ -431,9 +457,17 @@ def choose(result: Scan, ladder: Ladder, block_id: np.ndarray, limits: dict[str,
             window=wi,
             degree=di,
             missing=~ranked.any(axis=1),
-            settled=compared[bg, bw, bd, blocks] & (sums[2] <= sums[0] + sums[1]),
+            settled=sums[2] <= sums[0] + sums[1],
+            confirmed=compared[bg, bw, bd, blocks],
             dominant=np.array(["noise", "truncation", "plateau"])[np.argmax(sums, axis=0)],
             block=block_id,
+            table=None if not tables else {
+                "criterion": crit,
+                "own": np.sqrt(own),
+                "plateau": np.sqrt(plateau2.sum(axis=-1)),
+                "reference_window": rw,
+                "reference_degree": rd,
+            },
         )
     return out
 

@@ -30,10 +30,11 @@ import numpy as np
 
 from ..errors import JumpcheckError
 from . import _adapt
+from ._bulk import bulk_momentum
 from ._fit import polynomials, time_derivative
 from ._recipes import RECIPES, Recipe
 from ._speed import rate
-from ._track import track
+from ._track import CHORD, second_corners, track
 
 SIDES = ("plus", "minus")
 
@@ -265,6 +266,21 @@ def _frames_text(frames: slice, m: int) -> str:
 
 def extract(doc, settings: Settings | None = None) -> Extraction:
     """Estimate the one-sided limits of a validated field document, frame by frame."""
+    return _run(doc, settings)[0]
+
+
+@dataclass(frozen=True)
+class _State:
+    """What an extraction knows beyond its tree (for :func:`jumpcheck.extract.diagnose`)."""
+
+    cfg: Settings
+    ladder: _adapt.Ladder
+    limits: dict[str, dict[str, Any]]
+    s0: np.ndarray
+    stops: dict[str, np.ndarray]
+
+
+def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     body = doc.body
     recipe = RECIPES[body]
     cfg = (settings or Settings()).resolve(body)
@@ -330,9 +346,15 @@ def extract(doc, settings: Settings | None = None) -> Extraction:
             "speed": speed.describe(frames),
         },
         "adaptive": {side: {name: _record(lim, ladder) for name, lim in limits[side].items()} for side in limits},
+        "bulk_momentum": {
+            side: _bulk_record(doc, recipe, cfg, side, frames, s0, limits[side]["X_s"], ladder) for side in limits
+        },
     }
+    stops = _stops(doc, cfg, recipe, s0)
+    info["diagnostics"] = _diagnostics(limits, ladder, cfg, stops, s0, _spacing(f.s))
     tree["extraction"] = info
-    return Extraction(tree, info, frames)
+    state = _State(cfg, ladder, limits, s0, stops)
+    return Extraction(tree, info, frames), state
 
 
 def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found):
@@ -348,11 +370,12 @@ def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found):
     no_kink = ~found[selected]
     no_time = ~no_kink & ~time_ok[selected]
     candidates = selected[~no_kink & ~no_time]
+    stops = _stops(doc, cfg, recipe, s0)
     limits: dict[str, dict[str, Any]] = {}
     missing = np.zeros(candidates.size, dtype=bool)
     if candidates.size:
         for side in sides:
-            limits[side] = _side(sources, plan, side, candidates, s0, swept, ds0, ladder, cfg, recipe)
+            limits[side] = _side(sources, plan, side, candidates, s0, swept, ds0, ladder, cfg, stops[side])
             for lim in limits[side].values():
                 missing |= lim["missing"]
     no_space = np.zeros(selected.size, dtype=bool)
@@ -424,9 +447,27 @@ def _no_frame_message(reasons, selected, cfg: Settings, m: int, n: int) -> str:
     return text + (": " + "; ".join(hints) if hints else "")
 
 
-def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, recipe) -> dict[str, dict]:
+def _stops(doc, cfg: Settings, recipe: Recipe, s0: np.ndarray) -> dict[str, np.ndarray]:
+    """Where each side's windows must end: adaptive windows (and the gaps before them) stop short
+    of a second corner, since what lies beyond is another state of the body (given gap and
+    window are the user's, corner or not)."""
+    f = doc.fields
+    m = f.t.shape[0]
+    if cfg.gap is None or cfg.window is None:
+        corners = second_corners(f.s, f.X, s0, recipe.kink_order)
+    else:
+        corners = (np.full(m, np.inf), np.full(m, -np.inf))
+    return {"plus": corners[0] - CHORD * _spacing(f.s), "minus": corners[1] + CHORD * _spacing(f.s)}
+
+
+def _spacing(s: np.ndarray) -> float:
+    return float(np.median(np.diff(s))) if s.size > 1 else 0.0
+
+
+def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, stop_all) -> dict[str, dict]:
     """Each limit of one side at the candidate frames: value, δ and its parts, the choices."""
     s0 = s0_all[candidates]
+    stop = stop_all[candidates]
     ds0 = ds0_all[candidates]
     block_id = _adapt.blocks_of(candidates.size, cfg.block)
     nb = int(block_id[-1]) + 1
@@ -449,7 +490,9 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
     out: dict[str, dict[str, Any]] = {}
     for name, (key, ks) in plan.items():
         out[name] = {k: [] for k in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing")}
-        out[name].update(settled=np.zeros(nb, dtype=bool), dominant=np.empty(nb, dtype=object))
+        out[name].update(
+            settled=np.zeros(nb, dtype=bool), confirmed=np.zeros(nb, dtype=bool), dominant=np.empty(nb, dtype=object)
+        )
     for chunk in np.unique(chunk_of):
         sel = chunk_of == chunk
         frames = candidates[sel]
@@ -457,7 +500,7 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
         offset = block_id[sel][0]
         for src, values, slices, orders in shared:
             lo, hi = (swept[0][frames], swept[1][frames]) if src.swept else (s0[sel], s0[sel])
-            scans = _adapt.scan(src.coords, values, frames, s0[sel], lo, hi, side, orders, ladder)
+            scans = _adapt.scan(src.coords, values, frames, s0[sel], lo, hi, side, orders, ladder, stop[sel])
             for ks in orders:
                 wanted = {name: slices[key] for name, (key, k) in plan.items() if key in slices and k == ks}
                 for name, choice in _adapt.choose(scans[ks], ladder, bid, wanted).items():
@@ -465,6 +508,7 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
                     for part in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing"):
                         rec[part].append(getattr(choice, part))
                     rec["settled"][offset : offset + choice.settled.size] = choice.settled
+                    rec["confirmed"][offset : offset + choice.settled.size] = choice.confirmed
                     rec["dominant"][offset : offset + choice.dominant.size] = choice.dominant
     for name, (key, ks) in plan.items():
         rec = out[name]
@@ -483,8 +527,12 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
             rec["noise"] ** 2 + rec["truncation"] ** 2 + rec["plateau"] ** 2 + rec["time"] ** 2 + rec["track"] ** 2
         )
         rec["block"] = block_id
+        rec["block_of_candidates"] = block_id
         rec["candidates"] = candidates
         rec["s0"] = s0
+        rec["source"] = key
+        rec["order"] = ks
+        rec["fits"] = fits
     return out
 
 
@@ -515,14 +563,64 @@ class _Chosen:
         return out
 
 
+_HINTS = {
+    "noise": "a longer window or a lower degree (--window, --degree) would average more of it",
+    "truncation": "a shorter window or a higher degree (--window, --degree) would follow the field closer",
+    "plateau": "a larger --gap would help, if the body has the nodes",
+}
+
+
+def _diagnostics(limits, ladder, cfg: Settings, stops, s0, h: float) -> dict[str, Any]:
+    """Where the limits have not settled (they still change with the gap more than their noise and
+    truncation explain), and the setting that would help, as plain sentences."""
+    messages = []
+    settled_all = True
+    for side, named in limits.items():
+        for name, lim in named.items():
+            block = lim["block"]
+            frames = lim["frames"]
+            unsettled = [b for b in np.unique(block) if not lim["settled"][b]]
+            if not unsettled or not cfg.adaptive:
+                continue
+            settled_all = False
+            here = np.isin(block, unsettled)
+            largest = int(np.array(ladder.gaps)[lim["gap"][here]].max())
+            confirmed = bool(lim["confirmed"][unsettled].all())
+            why = "" if confirmed else f"; nothing beyond the gap it uses (up to {largest} nodes) fits to confirm it"
+            corner = np.abs(stops[side][frames[here]] - s0[frames[here]])
+            if np.isfinite(corner).any():
+                nodes = int(round(float(np.median(corner[np.isfinite(corner)])) / h))
+                why += f"; a second corner bounds the windows about {nodes} nodes from the discontinuity"
+            messages.append(
+                f"{side} {name}: no plateau in {int(here.sum())} of {frames.size} frames "
+                f"({int(frames[here][0])}-{int(frames[here][-1])}): the limit still changes with the gap{why}; "
+                f"{_HINTS['plateau']} (or a longer body beyond the discontinuity), or a coarser tolerance"
+            )
+    return {"settled": settled_all, "messages": messages}
+
+
+def _bulk_record(doc, recipe, cfg, side, frames, s0, tangent, ladder) -> dict[str, list]:
+    """The bulk momentum residual over the windows of the side's tangent, as plain lists."""
+    choice = (
+        np.array(ladder.gaps)[tangent["gap"]],
+        np.array(ladder.windows)[tangent["window"]],
+        np.array(ladder.degrees)[tangent["degree"]],
+    )
+    bulk = bulk_momentum(doc, recipe, cfg, side, frames, s0, choice)
+    return {k: v.tolist() for k, v in bulk.items()}
+
+
 def _record(lim: dict[str, Any], ladder) -> dict[str, Any]:
     """What was chosen for one limit, block by block, and why: the parts of δ (medians over the
     block's frames) and whether the limit settled (a larger gap confirms it)."""
     frames = lim["frames"]
     block = lim["block"]
     gaps, windows, degrees = (np.array(v) for v in (ladder.gaps, ladder.windows, ladder.degrees))
-    rows: dict[str, list] = {k: [] for k in ("frames", "gap", "window", "degree", "noise", "truncation",
-                                           "plateau", "time", "settled", "dominant")}
+    rows: dict[str, list] = {
+        k: []
+        for k in ("frames", "gap", "window", "degree", "noise", "truncation", "plateau", "time", "settled",
+                  "confirmed", "dominant")
+    }
     for b in np.unique(block):
         here = block == b
         if not here.any():
@@ -538,6 +636,7 @@ def _record(lim: dict[str, Any], ladder) -> dict[str, Any]:
         for part in ("noise", "truncation", "plateau", "time"):
             rows[part].append(float(np.median(np.linalg.norm(lim[part][here], axis=1))))
         rows["settled"].append(bool(lim["settled"][b]))
+        rows["confirmed"].append(bool(lim["confirmed"][b]))
         rows["dominant"].append(str(lim["dominant"][b]))
     return rows
 

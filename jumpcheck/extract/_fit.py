@@ -186,3 +186,40 @@ def polynomials(r: np.ndarray, y: np.ndarray, degree: int) -> Polynomials:
         eye[: P + 1, : P + 1] = basis if basis.ndim == 2 else 0.0
         basis = eye if basis.ndim == 2 else np.pad(basis, ((0, 0), (0, pad), (0, pad)))
     return Polynomials(coef, sse, basis, centre, half, w)
+
+
+def evaluate(poly: Polynomials, k: int, r: np.ndarray, degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """The k-th r-derivative of the degree-``degree`` fit at many points ``r`` (F, J) of each window:
+    the values (F, J, c) and their variance per unit residual variance (F, J)."""
+    P = poly.degree
+    x = (r - poly.centre[:, None]) / poly.half[:, None]
+    m = np.arange(P + 1)
+    falling = np.array([math.perm(int(j), k) if j >= k else 0 for j in m], dtype=float)
+    powers = np.where(m >= k, x[..., None] ** np.clip(m - k, 0, None), 0.0) * falling
+    if poly.basis.ndim == 2:
+        terms = powers @ poly.basis
+    else:
+        terms = np.einsum("fjm,fmi->fji", powers, poly.basis)
+    terms = terms[..., : degree + 1] / poly.half[:, None, None] ** k
+    value = np.einsum("fji,fic->fjc", terms, poly.coef[:, : degree + 1])
+    return value, (terms**2).sum(axis=-1)
+
+
+def time_derivative_shifted(t: np.ndarray, A: np.ndarray, frames: np.ndarray, half: int, degree: int,
+                            order: int) -> np.ndarray:
+    """The ``order``-th time derivative of ``A`` (m, ...) at ``frames``, at fixed node: a polynomial
+    of ``degree`` over ``2 half + 1`` frames, centred where it fits and shifted inwards at the
+    record's ends (so that every frame has one)."""
+    m = A.shape[0]
+    w = min(2 * half + 1, m)
+    start = np.clip(frames - half, 0, m - w)
+    idx = start[:, None] + np.arange(w)
+    u = t[idx] - t[frames][:, None]
+    q = min(degree, w - 1)
+    scale = np.abs(u).max(axis=1)
+    scale = np.where(scale > 0, scale, 1.0)
+    V = (u / scale[:, None])[..., None] ** np.arange(q + 1)
+    Q, R = np.linalg.qr(V)
+    rows = np.linalg.solve(R, np.swapaxes(Q, 1, 2))
+    weights = math.factorial(order) * rows[:, order] / scale[:, None] ** order if order <= q else 0 * u
+    return np.einsum("fl,fl...->f...", weights, A[idx])

@@ -19,6 +19,11 @@ import numpy as np
 from ._fit import fit
 
 _ITERATIONS = 8
+#: chords of this many nodes on each side measure a corner's net turning (a discrete body's wake
+#: turns it node by node, back and forth; a corner turns it for good)
+CHORD = 6
+#: a second corner turns the chords by at least this fraction of the discontinuity's own turning
+SECOND = 0.75
 
 
 @dataclass(frozen=True)
@@ -35,7 +40,17 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 
 def guess(s: np.ndarray, X: np.ndarray, kink_order: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per frame, the last node surely on the minus side and the first surely on the plus side."""
+    """Per frame, the last node surely on the minus side and the first surely on the plus side.
+
+    The node where chords of a few nodes on each side turn most (:func:`corner_indicator`): a
+    discrete body's wake or forerunner turns it node by node, back and forth, and may outdo the
+    discontinuity at a single node, but not over a chord. Bodies too short for chords take the
+    single node that turns most."""
+    if X.shape[1] > 4 * CHORD:
+        node = np.argmax(corner_indicator(s, X, kink_order), axis=1)
+        if kink_order == 1:
+            return node - 1, node + 1
+        return node - 1, node + 1
     if kink_order == 1:
         links = _unit(np.diff(X, axis=1))
         cos = np.einsum("mic,mic->mi", links[:, :-1], links[:, 1:])
@@ -94,3 +109,54 @@ def track(
     delta[frames] = np.where(ok, err, np.nan)
     found[frames] = ok
     return TrackResult(s0, delta, found)
+
+
+def corner_indicator(s: np.ndarray, X: np.ndarray, kink_order: int) -> np.ndarray:
+    """(m, n): at each node, the turning between chords of ``CHORD`` nodes before and after it
+    (string), or the jump of the curvature averaged over such chords (elastica); 0 near the ends."""
+    m, n = X.shape[:2]
+    k = CHORD
+    out = np.zeros((m, n))
+    if n <= 2 * k + 2:
+        return out
+    if kink_order == 1:
+        before = _unit(X[:, k:-k] - X[:, : -2 * k])
+        after = _unit(X[:, 2 * k :] - X[:, k:-k])
+        cos = np.clip(np.einsum("mic,mic->mi", before, after), -1.0, 1.0)
+        out[:, k:-k] = np.arccos(cos)
+        return out
+    h = np.diff(s)
+    slopes = np.diff(X, axis=1) / h[None, :, None]
+    curvature = np.diff(slopes, axis=1) / (0.5 * (h[:-1] + h[1:]))[None, :, None]
+    # mean curvature over a chord: (slope at the far end - slope at the node) / length
+    c = np.cumsum(np.concatenate([np.zeros((m, 1, X.shape[2])), curvature], axis=1), axis=1)
+    i = np.arange(k, n - k - 1)
+    mean_before = (c[:, i] - c[:, i - k + 1]) / (k - 1)
+    mean_after = (c[:, np.minimum(i + k - 1, c.shape[1] - 1)] - c[:, i]) / (k - 1)
+    out[:, i] = np.linalg.norm(mean_after - mean_before, axis=2)
+    return out
+
+
+def second_corners(s: np.ndarray, X: np.ndarray, s0: np.ndarray, kink_order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per frame, where the nearest second corner lies on each side of ``s0``: (plus, minus)
+    positions in s (``+inf`` / ``-inf`` where there is none). A second corner is a local peak of
+    :func:`corner_indicator` at least ``2 CHORD`` nodes from ``s0`` that turns the chords by
+    ``SECOND`` of the discontinuity's own turning (the largest within ``CHORD`` nodes of s0)."""
+    m, n = X.shape[:2]
+    indicator = corner_indicator(s, X, kink_order)
+    finite = np.isfinite(s0)
+    node = np.searchsorted(s, np.where(finite, s0, s[0]))
+    near = np.clip(node[:, None] + np.arange(-CHORD, CHORD + 1), 0, n - 1)
+    own = np.take_along_axis(indicator, near, axis=1).max(axis=1)
+    peak = np.zeros((m, n), dtype=bool)
+    peak[:, 1:-1] = (indicator[:, 1:-1] >= indicator[:, :-2]) & (indicator[:, 1:-1] >= indicator[:, 2:])
+    strong = peak & (indicator > SECOND * own[:, None]) & (own[:, None] > 0)
+    index = np.arange(n)[None, :]
+    ahead = strong & (index >= node[:, None] + 2 * CHORD)
+    behind = strong & (index < node[:, None] - 2 * CHORD)
+    plus = np.where(ahead.any(axis=1), s[np.argmax(ahead, axis=1)], np.inf)
+    last = n - 1 - np.argmax(behind[:, ::-1], axis=1)
+    minus = np.where(behind.any(axis=1), s[last], -np.inf)
+    plus = np.where(finite, plus, np.inf)
+    minus = np.where(finite, minus, -np.inf)
+    return plus, minus

@@ -1,0 +1,145 @@
+"""Bulk momentum residuals over the one-sided windows: does the simulation solve the body's
+equations where the limits come from?
+
+The one-sided limits are only as good as the fields they extrapolate: a
+window that straddles a second discontinuity, or fields that do not solve
+the bulk equations next to the discontinuity, make them meaningless however
+small their δ. For each side and used frame, over the nodes of the window
+the tangent ``X_s`` was fitted from, the residual of the bulk momentum balance
+
+- string (bulkmomentum): ``mu X_tt - ∂s(sigma X_s) = mu X_tt - sigma_s X_s - sigma X_ss``,
+- elastica (bulkmomentumelastica):
+  ``mu X_tt - ∂s(M X_tts - B X_sss + sigma X_s)
+  = mu X_tt - M X_ttss + B X_ssss - sigma_s X_s - sigma X_ss``,
+
+is evaluated from polynomial fits in s of X, of the node accelerations
+``X_tt`` (material time fits of ``X_t``, or of ``X``) and of ``sigma``, each
+of at least the degree its derivatives need. The window is that of the
+tangent (its gap and width), moved, as the time-derived limits' windows
+are, beyond the nodes the discontinuity sweeps during the time fits. Reported per frame: the
+root-mean-square over the window's nodes of ``|r|`` (``residual``), of the
+sum of the norms of its terms (``scale``, SPEC §5) and of its uncertainty
+(the fits' residual scatter propagated to each term, and the change when
+every fit gains a degree). ``straddles`` marks frames whose window, or the
+gap before it, holds a second corner (:func:`._track.second_corners`: chords
+of a few nodes turning by most of the discontinuity's own turning). Adaptive
+windows stop short of such corners; given ones may not. A frame whose window, so moved, runs off the body has no residual
+(NaN).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _adapt
+from ._fit import evaluate, polynomials, time_derivative_shifted
+from ._track import second_corners
+
+
+def _fit_at(values, frames, idx, r, at, degree, orders):
+    """Fits of ``values`` at nodes ``idx`` (F, w) (abscissae ``r``), of degree ``degree`` and one
+    more, evaluated at ``at`` (F, J): per order k, (value, stat, change to the next degree)."""
+    y = values[frames[:, None], idx]
+    top = min(degree + 1, idx.shape[1] - 1)
+    degree = min(degree, top)
+    poly = polynomials(r, y, top)
+    s2 = poly.s2()
+    out = {}
+    for k in orders:
+        low, var = evaluate(poly, k, at, degree)
+        high, _ = evaluate(poly, k, at, top)
+        out[k] = (low, np.sqrt(var[..., None] * s2[:, None, degree]), high - low)
+    return out
+
+
+def bulk_momentum(doc, recipe, cfg, side: str, frames, s0_all, choice) -> dict[str, np.ndarray]:
+    """The bulk momentum residual of one side at the used ``frames`` (``s0_all`` the track in every
+    frame); ``choice`` gives, per frame, the gap, window and degree of the tangent's fit (the
+    ``X_s`` limit's choice)."""
+    f = doc.fields
+    body = doc.body
+    sign = 1.0 if side == "plus" else -1.0
+    half = cfg.time_window // 2
+    # the nodes the discontinuity sweeps during each time window see it pass: the windows start
+    # beyond them (the time windows are shifted inwards at the record's ends)
+    m = f.t.shape[0]
+    width = min(2 * half + 1, m)
+    start = np.clip(frames - half, 0, m - width)
+    track = s0_all[start[:, None] + np.arange(width)]
+    swept_lo, swept_hi = np.nanmin(track, axis=1), np.nanmax(track, axis=1)
+    if f.X_t is not None:
+        acc = time_derivative_shifted(f.t, f.X_t, frames, half, cfg.time_degree, 1)
+    else:
+        acc = time_derivative_shifted(f.t, f.X, frames, half, cfg.time_degree, 2)
+    local = np.arange(frames.size)
+    s0 = s0_all[frames]
+    s_sigma = f.s_sigma if f.s_sigma is not None else f.s
+    sigma = f.sigma[:, :, None]
+    mu = float(doc.params.mu[0])
+    elastica = body == "elastica"
+    if elastica:
+        M, B = float(doc.params.M[0]), float(doc.params.B[0])
+    F = frames.size
+    residual, scale, uncertainty = (np.full(F, np.nan) for _ in range(3))
+    straddles = np.zeros(F, dtype=bool)
+    gaps, widths, degrees = choice
+    corner = second_corners(f.s, f.X, s0_all, recipe.kink_order)[0 if side == "plus" else 1][frames]
+    keys = np.stack([gaps, widths, degrees])
+    for g, w, p in np.unique(keys, axis=1).T:
+        use = np.flatnonzero((gaps == g) & (widths == w) & (degrees == p))
+        idx, fits = _adapt.windows(f.s, swept_lo[use], swept_hi[use], side, int(g), int(w))
+        use, idx = use[fits], idx[fits]
+        if not use.size:
+            continue
+        r = sign * (f.s[idx] - s0[use, None])
+        # the tension at its own points within the window's span
+        lo = np.minimum(f.s[idx[:, 0]], f.s[idx[:, -1]])
+        hi = np.maximum(f.s[idx[:, 0]], f.s[idx[:, -1]])
+        first = np.searchsorted(s_sigma, lo, side="left")
+        count = max(int(np.min(np.searchsorted(s_sigma, hi, side="right") - first)), 1)
+        sidx = np.clip(first[:, None] + np.arange(count), 0, s_sigma.size - 1)
+        rs = sign * (s_sigma[sidx] - s0[use, None])
+        need = 4 if elastica else 2
+        shape = _fit_at(f.X, frames[use], idx, r, r, max(int(p), need), range(1, need + 1))
+        accel = _fit_at(acc, local[use], idx, r, r, max(int(p), 2), (0, 2) if elastica else (0,))
+        tension = _fit_at(sigma, frames[use], sidx, rs, r, min(2, max(count - 2, 0)), (0, 1))
+
+        def term(fits, k):
+            value, stat, change = fits[k]
+            return sign**k * value, stat, sign**k * change
+
+        X_s, X_ss = term(shape, 1), term(shape, 2)
+        sig, sig_s = term(tension, 0), term(tension, 1)
+        X_tt = term(accel, 0)
+        terms = [
+            (mu * X_tt[0], mu * X_tt[1], mu * X_tt[2]),
+            _product(sig_s, X_s, -1.0),
+            _product(sig, X_ss, -1.0),
+        ]
+        if elastica:
+            X_ttss, X_ssss = term(accel, 2), term(shape, 4)
+            terms += [
+                (-M * X_ttss[0], M * X_ttss[1], -M * X_ttss[2]),
+                (B * X_ssss[0], B * X_ssss[1], B * X_ssss[2]),
+            ]
+        total = sum(t[0] for t in terms)
+        stat2 = sum(t[1] ** 2 for t in terms)
+        change = sum(t[2] for t in terms)
+        node_r = np.linalg.norm(total, axis=-1)
+        node_scale = sum(np.linalg.norm(t[0], axis=-1) for t in terms)
+        node_delta = np.sqrt(stat2.sum(axis=-1) + (change**2).sum(axis=-1))
+        residual[use] = np.sqrt(np.mean(node_r**2, axis=1))
+        scale[use] = np.sqrt(np.mean(node_scale**2, axis=1))
+        uncertainty[use] = np.sqrt(np.mean(node_delta**2, axis=1))
+        # a second corner between s0 and the window's far end
+        far = f.s[idx[:, -1]]
+        straddles[use] = sign * (far - corner[use]) >= 0
+    return {"residual": residual, "scale": scale, "uncertainty": uncertainty, "straddles": straddles}
+
+
+def _product(a, b, factor):
+    """``factor · a b`` of a scalar fit ``a`` and a vector fit ``b``: value, stat, change."""
+    value = factor * a[0] * b[0]
+    stat = np.sqrt((a[1] * b[0]) ** 2 + (a[0] * b[1]) ** 2)
+    change = factor * (a[2] * b[0] + a[0] * b[2])
+    return value, stat, change

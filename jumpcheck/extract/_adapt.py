@@ -18,13 +18,14 @@ each candidate is given an error estimate, in three parts:
   standard error of that estimate, so that what the noise could hide still
   counts).
 - **plateau**: the change of the estimate when the window moves further
-  from the discontinuity: ``e(g) - r(g')`` against the *reference* of each of
-  a few larger gaps ``g'`` (the candidate of that gap, any window and degree,
-  of smallest error but for its plateau), beyond the reference's own error;
-  the largest such excess. A candidate that nothing further out can confirm
-  (the largest gaps that fit, or a second corner beyond) takes its change from
-  the reference of the gap before it: the limit is taken to be still changing
-  as fast as it was. Where the limit has settled (a plateau in the
+  from the discontinuity. Each gap has a *reference*, its candidate (any
+  window and degree) of smallest error but for the plateau; the gap's plateau
+  is the largest change from its reference to those of a few larger gaps,
+  beyond their own errors. A gap that nothing further out can confirm (the
+  largest gaps that fit, or a second corner beyond) takes its change from the
+  reference of the gap before it: the limit is taken to be still changing as
+  fast as it was. A candidate adds, in quadrature, what sets it apart from
+  its gap's reference beyond the reference's own error. Where the limit has settled (a plateau in the
   gap) it vanishes; in the disturbed region next to a discrete kink or a
   pick-up it measures the disturbance.
 
@@ -77,10 +78,30 @@ class Ladder:
         fixed = len(self.gaps) == 1
         return (w >= p + self.spare) & ((g <= REACH * w) | fixed)
 
+    def trim(self, reach: int) -> tuple[Ladder, np.ndarray, np.ndarray]:
+        """The part of the ladder that can fit in ``reach`` nodes (gap + window), and where its gaps
+        and windows sit in this one (a shorter body or frame is not scanned for what cannot fit)."""
+        gaps = [i for i, g in enumerate(self.gaps) if g + min(self.windows) <= reach] or [0]
+        windows = [j for j, w in enumerate(self.windows) if min(self.gaps) + w <= reach] or [0]
+        trimmed = Ladder(
+            tuple(self.gaps[i] for i in gaps), tuple(self.windows[j] for j in windows), self.degrees, self.spare
+        )
+        return trimmed, np.array(gaps), np.array(windows)
+
     @property
     def top(self) -> int:
         """The highest degree fitted (one above the highest candidate, for truncation)."""
         return max(self.degrees) + 1
+
+
+def reach(coords: np.ndarray, lo: np.ndarray, hi: np.ndarray, side: str, stop: np.ndarray) -> int:
+    """The most nodes any frame has on ``side`` beyond [lo, hi] and short of ``stop``."""
+    n = coords.shape[0]
+    if side == "plus":
+        room = np.minimum(n, np.searchsorted(coords, stop, side="left")) - np.searchsorted(coords, hi, side="right")
+    else:
+        room = np.searchsorted(coords, lo, side="left") - np.maximum(0, np.searchsorted(coords, stop, side="right"))
+    return int(room.max()) if room.size else 0
 
 
 def windows(coords: np.ndarray, lo: np.ndarray, hi: np.ndarray, side: str, gap: int, width: int):
@@ -396,36 +417,36 @@ def choose(
         has_ref = np.isfinite(own[rg, rw, rd, blocks])
         ref = e[rg, rw, rd, blocks][..., part]
         ref_m = m[rg, rw, rd, blocks] * has_ref[..., None]
+        ref = np.where(has_ref[..., None, None], ref, 0.0)
         ref_d1 = d1e[rg, rw, rd, blocks][..., part]
         ref_d3 = d3e[rg, rw, rd, blocks][..., part]
         ref_s2 = s2[rg, rw, rd, blocks][..., part]
         ref_own = own2[rg, rw, rd, blocks][..., part]
         ep, d1p, d3p, s2p = e[..., part], d1e[..., part], d3e[..., part], s2[..., part]
-        plateau2 = np.zeros(own2[..., part].shape)
-        # whether a reference at a larger gap could be compared at all, per candidate and block
-        compared = np.zeros(own.shape, dtype=bool)
-        shape = (slice(None), None, None)
+        # the references in the candidates' layout, one window and degree each: (G, 1, 1, nb, ...)
+        R, Rm, R1, R3, Rs2, Rown = (a[:, None, None] for a in (ref, ref_m, ref_d1, ref_d3, ref_s2, ref_own))
+        # each gap's plateau: its reference against the references of a few larger gaps, beyond
+        # their own errors ...
+        gap_plateau2 = np.zeros(Rown.shape)
+        compared = np.zeros(Rown.shape[:-1], dtype=bool)
         for j in (j for j in _FURTHER if j < G):
-            pair = m[:-j] * ref_m[j:][shape]
-            b2 = bias2(
-                ep[:-j], ref[j:][shape], d1p[:-j], ref_d1[j:][shape], d3p[:-j], ref_d3[j:][shape],
-                s2p[:-j], ref_s2[j:][shape], pair,
-            )
-            # the change beyond what the reference's own error explains
-            excess = np.sqrt(b2) - np.sqrt(ref_own[j:][shape])
+            b2 = bias2(R[:-j], R[j:], R1[:-j], R1[j:], R3[:-j], R3[j:], Rs2[:-j], Rs2[j:], Rm[:-j] * Rm[j:])
+            excess = np.sqrt(b2) - np.sqrt(Rown[j:])
             finite = np.isfinite(excess)
-            plateau2[:-j] = np.maximum(plateau2[:-j], np.where(finite, np.maximum(excess, 0.0), 0.0) ** 2)
+            gap_plateau2[:-j] = np.maximum(gap_plateau2[:-j], np.where(finite, np.maximum(excess, 0.0), 0.0) ** 2)
             compared[:-j] |= finite.all(axis=-1)
-        # where nothing further out can confirm a candidate, its change from the gap before it is
-        # what its plateau may still hide: the limit is taken to be changing as fast as it did
-        pair = m[1:] * ref_m[:-1][shape]
-        b2 = bias2(
-            ep[1:], ref[:-1][shape], d1p[1:], ref_d1[:-1][shape], d3p[1:], ref_d3[:-1][shape],
-            s2p[1:], ref_s2[:-1][shape], pair,
-        )
-        excess = np.sqrt(b2) - np.sqrt(ref_own[:-1][shape])
+        # ... and where nothing further out can confirm it, its change from the gap before: the
+        # limit is taken to be still changing as fast as it was
+        b2 = bias2(R[1:], R[:-1], R1[1:], R1[:-1], R3[1:], R3[:-1], Rs2[1:], Rs2[:-1], Rm[1:] * Rm[:-1])
+        excess = np.sqrt(b2) - np.sqrt(Rown[:-1])
         unconfirmed = ~compared[1:, ..., None] & np.isfinite(excess)
-        plateau2[1:] = np.where(unconfirmed, np.maximum(plateau2[1:], np.maximum(excess, 0.0) ** 2), plateau2[1:])
+        gap_plateau2[1:] = np.where(unconfirmed, np.maximum(gap_plateau2[1:], np.maximum(excess, 0.0) ** 2),
+                                    gap_plateau2[1:])
+        # a candidate adds what sets it apart from its gap's reference, beyond the reference's error
+        b2 = bias2(ep, R, d1p, R1, d3p, R3, s2p, Rs2, m * Rm)
+        apart = np.nan_to_num(np.maximum(np.sqrt(b2) - np.sqrt(Rown), 0.0), nan=0.0)
+        plateau2 = gap_plateau2 + apart**2
+        compared = np.broadcast_to(compared, own.shape)
         crit2 = (mean_noise2[..., part] + trunc2[..., part] + plateau2).sum(axis=-1)
         crit = np.where(np.isfinite(crit2) & (n >= least), np.sqrt(np.abs(crit2)), np.inf)
         # a block too short to judge any candidate takes the ranking of the block before it

@@ -12,7 +12,7 @@ the tangent ``X_s`` was fitted from, the residual of the bulk momentum balance
   ``mu X_tt - ∂s(M X_tts - B X_sss + sigma X_s)
   = mu X_tt - M X_ttss + B X_ssss - sigma_s X_s - sigma X_ss``,
 
-is evaluated from polynomial fits in s of X, of the node accelerations
+is evaluated, at a few nodes spread over the window, from polynomial fits in s of X, of the node accelerations
 ``X_tt`` (material time fits of ``X_t``, or of ``X``) and of ``sigma``, each
 of at least the degree its derivatives need. The window is that of the
 tangent (its gap and width), moved, as the time-derived limits' windows
@@ -32,15 +32,19 @@ from __future__ import annotations
 import numpy as np
 
 from . import _adapt
-from ._fit import evaluate, polynomials, time_derivative_shifted
+from ._fit import evaluate, node_time_derivative, polynomials
 from ._track import second_corners
 
+#: nodes of a window the balance is evaluated at (spread over it)
+POINTS = 8
 
-def _fit_at(values, frames, idx, r, at, degree, orders):
-    """Fits of ``values`` at nodes ``idx`` (F, w) (abscissae ``r``), of degree ``degree`` and one
-    more, evaluated at ``at`` (F, J): per order k, (value, stat, change to the next degree)."""
-    y = values[frames[:, None], idx]
-    top = min(degree + 1, idx.shape[1] - 1)
+
+def _fit_at(values, idx, r, at, degree, orders):
+    """Fits of ``values`` (F, n, c) at nodes ``idx`` (F, w) (abscissae ``r``; ``idx`` None: the
+    values are the window's already), of degree ``degree`` and one more, evaluated at ``at``
+    (F, J): per order k, (value, stat, change to the next degree)."""
+    y = values if idx is None else np.take_along_axis(values, idx[..., None], axis=1)
+    top = min(degree + 1, r.shape[1] - 1)
     degree = min(degree, top)
     poly = polynomials(r, y, top)
     s2 = poly.s2()
@@ -67,11 +71,7 @@ def bulk_momentum(doc, recipe, cfg, side: str, frames, s0_all, choice) -> dict[s
     start = np.clip(frames - half, 0, m - width)
     track = s0_all[start[:, None] + np.arange(width)]
     swept_lo, swept_hi = np.nanmin(track, axis=1), np.nanmax(track, axis=1)
-    if f.X_t is not None:
-        acc = time_derivative_shifted(f.t, f.X_t, frames, half, cfg.time_degree, 1)
-    else:
-        acc = time_derivative_shifted(f.t, f.X, frames, half, cfg.time_degree, 2)
-    local = np.arange(frames.size)
+    source, order = (f.X_t, 1) if f.X_t is not None else (f.X, 2)
     s0 = s0_all[frames]
     s_sigma = f.s_sigma if f.s_sigma is not None else f.s
     sigma = f.sigma[:, :, None]
@@ -92,6 +92,9 @@ def bulk_momentum(doc, recipe, cfg, side: str, frames, s0_all, choice) -> dict[s
         if not use.size:
             continue
         r = sign * (f.s[idx] - s0[use, None])
+        # the balance is evaluated at a few nodes spread over the window
+        at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
+        acc = node_time_derivative(f.t, source, frames[use], idx, half, cfg.time_degree, order)
         # the tension at its own points within the window's span
         lo = np.minimum(f.s[idx[:, 0]], f.s[idx[:, -1]])
         hi = np.maximum(f.s[idx[:, 0]], f.s[idx[:, -1]])
@@ -100,9 +103,9 @@ def bulk_momentum(doc, recipe, cfg, side: str, frames, s0_all, choice) -> dict[s
         sidx = np.clip(first[:, None] + np.arange(count), 0, s_sigma.size - 1)
         rs = sign * (s_sigma[sidx] - s0[use, None])
         need = 4 if elastica else 2
-        shape = _fit_at(f.X, frames[use], idx, r, r, max(int(p), need), range(1, need + 1))
-        accel = _fit_at(acc, local[use], idx, r, r, max(int(p), 2), (0, 2) if elastica else (0,))
-        tension = _fit_at(sigma, frames[use], sidx, rs, r, min(2, max(count - 2, 0)), (0, 1))
+        shape = _fit_at(f.X[frames[use]], idx, r, at, max(int(p), need), range(1, need + 1))
+        accel = _fit_at(acc, None, r, at, max(int(p), 2), (0, 2) if elastica else (0,))
+        tension = _fit_at(sigma[frames[use]], sidx, rs, at, min(2, max(count - 2, 0)), (0, 1))
 
         def term(fits, k):
             value, stat, change = fits[k]

@@ -500,13 +500,17 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
         offset = block_id[sel][0]
         for src, values, slices, orders in shared:
             lo, hi = (swept[0][frames], swept[1][frames]) if src.swept else (s0[sel], s0[sel])
-            scans = _adapt.scan(src.coords, values, frames, s0[sel], lo, hi, side, orders, ladder, stop[sel])
+            # only what can fit in some frame of the chunk is scanned
+            part, gap_at, window_at = ladder.trim(_adapt.reach(src.coords, lo, hi, side, stop[sel]))
+            scans = _adapt.scan(src.coords, values, frames, s0[sel], lo, hi, side, orders, part, stop[sel])
             for ks in orders:
                 wanted = {name: slices[key] for name, (key, k) in plan.items() if key in slices and k == ks}
-                for name, choice in _adapt.choose(scans[ks], ladder, bid, wanted).items():
+                for name, choice in _adapt.choose(scans[ks], part, bid, wanted).items():
                     rec = out[name]
-                    for part in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing"):
-                        rec[part].append(getattr(choice, part))
+                    choice = replace(choice, gap=gap_at[choice.gap], window=window_at[choice.window])
+                    for part_name in ("value", "noise", "truncation", "plateau", "gap", "window", "degree",
+                                      "missing"):
+                        rec[part_name].append(getattr(choice, part_name))
                     rec["settled"][offset : offset + choice.settled.size] = choice.settled
                     rec["confirmed"][offset : offset + choice.settled.size] = choice.confirmed
                     rec["dominant"][offset : offset + choice.dominant.size] = choice.dominant

@@ -205,11 +205,13 @@ def evaluate(poly: Polynomials, k: int, r: np.ndarray, degree: int) -> tuple[np.
     return value, (terms**2).sum(axis=-1)
 
 
-def time_derivative_shifted(t: np.ndarray, A: np.ndarray, frames: np.ndarray, half: int, degree: int,
-                            order: int) -> np.ndarray:
-    """The ``order``-th time derivative of ``A`` (m, ...) at ``frames``, at fixed node: a polynomial
-    of ``degree`` over ``2 half + 1`` frames, centred where it fits and shifted inwards at the
-    record's ends (so that every frame has one)."""
+def node_time_derivative(
+    t: np.ndarray, A: np.ndarray, frames: np.ndarray, nodes: np.ndarray, half: int, degree: int, order: int
+) -> np.ndarray:
+    """The ``order``-th time derivative of ``A`` (m, n, c) at ``frames`` (F,) and, in each, the
+    nodes ``nodes`` (F, J): a polynomial of ``degree`` over ``2 half + 1`` frames at fixed node,
+    centred where it fits and shifted inwards at the record's ends (so that every frame has one).
+    Returns (F, J, c); the histories are gathered in chunks of frames."""
     m = A.shape[0]
     w = min(2 * half + 1, m)
     start = np.clip(frames - half, 0, m - w)
@@ -221,5 +223,12 @@ def time_derivative_shifted(t: np.ndarray, A: np.ndarray, frames: np.ndarray, ha
     V = (u / scale[:, None])[..., None] ** np.arange(q + 1)
     Q, R = np.linalg.qr(V)
     rows = np.linalg.solve(R, np.swapaxes(Q, 1, 2))
-    weights = math.factorial(order) * rows[:, order] / scale[:, None] ** order if order <= q else 0 * u
-    return np.einsum("fl,fl...->f...", weights, A[idx])
+    if order > q:
+        return np.zeros((*nodes.shape, A.shape[2]))
+    weights = math.factorial(order) * rows[:, order] / scale[:, None] ** order
+    out = np.empty((*nodes.shape, A.shape[2]))
+    for a in range(0, frames.size, 256):
+        b = slice(a, a + 256)
+        history = A[idx[b][:, :, None], nodes[b][:, None, :]]
+        out[b] = np.einsum("fl,fljc->fjc", weights[b], history)
+    return out

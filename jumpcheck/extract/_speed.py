@@ -147,7 +147,11 @@ def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np
         w = min(2 * H + 1, K)
         # the distinct windows (shifted inwards at the record's ends) are fitted once each ...
         start = np.clip(np.arange(K) - H, 0, K - w)
-        starts = np.arange(K - w + 1)
+        # long windows that start a few frames apart fit alike: at most 256 distinct ones
+        thin = max(1, (K - w + 1) // 256)
+        start = np.minimum((start // thin) * thin, K - w)
+        starts = np.unique(start)
+        slot = np.searchsorted(starts, start)
         idx = starts[:, None] + np.arange(w)
         top = min(q + 2, w - 1)
         origin = tau[idx[:, 0]]
@@ -158,18 +162,18 @@ def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np
         s2 = np.maximum(sse / max(dof, 1), nu2)
         # the residuals' correlation changes slowly with the window's start: a few windows tell it
         stride = max(1, starts.size // 32)
-        some = starts[::stride]
+        some = np.arange(0, starts.size, stride)
         resid = z[idx[some]] - _values(_at(poly, some), r[some], q)
         rho = np.maximum(_lag1(resid), 0.0) if dof > 2 else np.zeros(some.size)
         rho = rho[np.minimum(np.arange(starts.size) // stride, some.size - 1)]
         inflate = np.sqrt((1 + rho) / (1 - rho))
         passes = sse <= nu2 * (dof + 3 * np.sqrt(2 * max(dof, 1))) if dof > 0 else np.ones(starts.size, bool)
         # ... and evaluated at each frame of the record that uses them
-        at = tau - origin[start]
-        one = _at(poly, start)
+        at = tau - origin[slot]
+        one = _at(poly, slot)
         slope = one.derivatives(1, at)[:, :, 0]
         var1 = one.variance_factor(1, at)
-        s2, inflate = s2[start], inflate[start]
+        s2, inflate = s2[slot], inflate[slot]
         sd = np.sqrt(s2 * var1[:, q]) * inflate
         # the change to degree q + 2, less its own noise: what degree q leaves out
         change2 = (slope[:, top] - slope[:, q]) ** 2 - s2 * (var1[:, top] - var1[:, q]) * inflate**2
@@ -181,7 +185,7 @@ def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np
                 "sd": sd,
                 "sd_value": np.sqrt(s2 * one.variance_factor(0, at)[:, q]) * inflate,
                 "truncation": np.sqrt(np.maximum(change2, 0.0)) if top > q else np.zeros(K),
-                "passes": passes[start],
+                "passes": passes[slot],
             }
         )
     table = {k: np.stack([row[k] for row in rows]) for k in rows[0] if k != "H"}

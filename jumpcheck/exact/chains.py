@@ -28,8 +28,8 @@ Scenarios (SPEC §3 anchors):
   ``E = ½ μ v³ / (1 + ε)``, tension ``μ v² / (1 + ε)``). Each link is jerked
   into motion when it leaves the heap; the dashpots damp the ringing.
 - :func:`kink`: a kink running along a taut chain (the MuJoCo scenario of
-  ``shared/data``): the chain at rest under tension ``sigma0``, its end pulled
-  by ``sigma0`` and driven sideways at ``u``. The kink runs at
+  ``shared/data``): the chain at rest under tension, its end pulled by
+  ``sigma0`` and driven sideways at ``u``. The kink runs at
   ``c = sqrt(T / mu)`` with ``T = sigma0 / cos θ``, ``u = c sin θ``; the plus side
   rests. P = 0 and E = 0 without joint damping; with it, E is the power the
   joints dissipate (measured by the simulation, per frame).
@@ -294,9 +294,13 @@ def kink(
 ) -> ChainRun:
     """A kink running along a taut chain into its resting part: P = 0, E = 0 (or the joints' loss).
 
-    The chain lies along +x under tension ``sigma0``, anchored at s = L; from
-    t = 0 its end s = 0, pulled by ``sigma0`` along -x, is driven sideways at
-    ``u`` (reached smoothly within ``ramp``). Frames run until the kink is 15
+    The chain lies along +x, anchored at s = L; from t = 0 its end s = 0 is
+    driven sideways at ``u`` (reached smoothly within ``ramp``) while pulled
+    along -x by ``sigma0`` in the steady state. The chain starts under the
+    steady tension ``T = sigma0 / cos θ`` and the pull follows the end's
+    angle, ``T cos θ(t)`` with ``sin θ(t) = u(t) / c``, so that the tension
+    does not change as the kink forms (a change would ring along stiff links
+    for the whole run, as longitudinal waves). Frames run until the kink is 15
     links from the anchor. ``track``: ``"simulator"``, the simulator's own track
     (where the straight moving segment, fitted behind the kink, meets the rest
     line); ``"exact"``, the continuum's; ``None``, none (jumpcheck finds it).
@@ -309,7 +313,6 @@ def kink(
     N, h, mu = chain.n_links, chain.h, chain.mu
     dyn = _Dynamics(chain, sigma0)
     theta, T, strain = _kink_state(sigma0, mu, u, dyn.EA)
-    strain0 = sigma0 / dyn.EA
     # the kink's speed in s (material) and in space
     s0_dot = np.sqrt(T / (mu * (1.0 + strain)))
     c = s0_dot * (1.0 + strain)
@@ -324,14 +327,13 @@ def kink(
     mass[0] = 0.5 * mu * h
 
     x = np.zeros((N + 1, 3))
-    x[:, 0] = s * (1.0 + strain0)
+    x[:, 0] = s * (1.0 + strain)
     v_nodes = np.zeros((N + 1, 3))
     m = frames
     X = np.zeros((m, N + 1, 3))
     V = np.zeros((m, N + 1, 3))
     sigma = np.zeros((m, N))
     power = np.zeros(m)
-    pull = np.array([-sigma0, 0.0, 0.0])
     for k in range(first + (m - 1) * every + 1):
         F, Tl, length, p = dyn.forces(x, v_nodes)
         j, at_frame = divmod(k - first, every)
@@ -340,13 +342,14 @@ def kink(
             sigma[j] = Tl * h / length
         if 0 <= j < m:
             power[j] += p / every
-        F[0] += pull
+        # the driven end: its sideways speed is prescribed, smoothly ramped, and its pull follows
+        side_speed = u * _smoothstep(k * dt / ramp)
+        if turn is not None:
+            side_speed += (turn[1] - u) * _smoothstep((k * dt - turn[0]) / ramp)
+        F[0, 0] -= T * np.sqrt(max(1.0 - (side_speed / c) ** 2, 0.0))
         acc = F / mass[:, None]
         v_nodes += dt * acc
-        # the driven end: its sideways speed is prescribed, smoothly ramped
-        v_nodes[0, 1] = u * _smoothstep(k * dt / ramp)
-        if turn is not None:
-            v_nodes[0, 1] += (turn[1] - u) * _smoothstep((k * dt - turn[0]) / ramp)
+        v_nodes[0, 1] = side_speed
         v_nodes[0, 2] = 0.0
         v_nodes[-1] = 0.0
         x += dt * v_nodes
@@ -355,7 +358,7 @@ def kink(
     s0_exact = s0_dot * (t - 0.5 * ramp)
     if track not in ("simulator", "exact", None):
         raise ValueError(f"track must be 'simulator', 'exact' or None, got {track!r}")
-    s0 = {"simulator": _line_track(s, X, strain0, strain), "exact": s0_exact, None: None}[track]
+    s0 = {"simulator": _line_track(s, X, strain), "exact": s0_exact, None: None}[track]
     R = _rotation(rng)
     tree = _document(
         "a kink running along a taut chain (simulated)",
@@ -390,7 +393,7 @@ def _smoothstep(x: float) -> float:
     return x * x * (3.0 - 2.0 * x)
 
 
-def _line_track(s, X, strain0, strain) -> np.ndarray:
+def _line_track(s, X, strain) -> np.ndarray:
     """The simulator's track: the moving segment's line, fitted from 5 links off the end to
     12 links behind the kink (the node of largest turning angle), meets the rest line y = 0.
 
@@ -410,6 +413,6 @@ def _line_track(s, X, strain0, strain) -> np.ndarray:
         syy = (w * (y - my[:, None]) ** 2).sum(1)
         # x as a function of y along the segment, evaluated on the rest line y = 0
         x0 = mx - sxy / syy * my
-    # the rest side ends at the anchor, x = L (1 + strain0), and is stretched by the tension T
-    anchor = s[-1] * (1.0 + strain0)
+    # the rest side ends at the anchor, x = L (1 + strain), stretched by the tension T
+    anchor = s[-1] * (1.0 + strain)
     return np.where(count >= 4, s[-1] - (anchor - x0) / (1.0 + strain), np.nan)

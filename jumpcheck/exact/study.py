@@ -1,14 +1,19 @@
-"""Convergence and coverage of field extraction, measured on the manufactured motions.
+"""Convergence and coverage of field extraction, measured on the manufactured motions and on
+simulated chains.
 
 :func:`compare` samples a motion, extracts the limits and evaluates P and E
 (with their propagated uncertainties) next to the exact values at the same
 frames; :func:`convergence` repeats it on refined grids and measures the
-observed order. The tests and ``benchmarks/bench_extract_convergence.py`` use them.
+observed order. :func:`compare_run` does the same for a simulated chain
+(:mod:`jumpcheck.exact.chains`) against its known answer, and
+:class:`Calibration` sums up how well δ describes the errors. The tests and
+``benchmarks/bench_extract_*.py`` use them.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -102,3 +107,41 @@ def convergence(motion: Motion, settings=None, resolutions=RESOLUTIONS, **sample
         "order_P": observed_order(h, P),
         "order_E": observed_order(h, E) if min(E) > 0 else float("nan"),
     }
+
+
+def compare_run(run, settings=None) -> tuple[Comparison, Any]:
+    """Extract a simulated chain run (:mod:`jumpcheck.exact.chains`) and compare P and E with its
+    known answer at the frames extraction used; returns the comparison and the extraction."""
+    from ..documents import parse
+    from ..extract import extract
+
+    result = extract(parse(run.tree), settings)
+    frames = result.frames
+    P, E, dP, dE = _supplies(result.tree)
+    s = run.tree["fields"]["s"]
+    comparison = Comparison(
+        int(s.size), float(s[1] - s[0]), result.tree["jump"]["t"], P, E,
+        run.answer["P"][frames], run.answer["E"][frames], dP, dE,
+    )
+    return comparison, result
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """How well δ describes the actual errors of some quantity over many frames."""
+
+    #: fraction of frames whose error exceeds COVERAGE · δ
+    outside: float
+    #: median δ over median |error|: 1.5 for errors normal with standard deviation δ
+    sharpness: float
+    frames: int
+
+    @classmethod
+    def of(cls, error: np.ndarray, delta: np.ndarray, coverage: float = 3.0) -> Calibration:
+        error, delta = np.asarray(error, dtype=float), np.asarray(delta, dtype=float)
+        middle = float(np.median(error))
+        return cls(
+            float(np.mean(error > coverage * delta)),
+            float(np.median(delta) / middle) if middle > 0 else float("inf"),
+            int(error.size),
+        )

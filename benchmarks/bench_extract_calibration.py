@@ -44,22 +44,36 @@ def cases(quick: bool):
     bend = Chain(n_links=200, length=2.0, mu=0.08, bending=0.5)
     out = [
         ("cayley, dashpot links", lambda: cayley(seed=1), None),
-        ("cayley, weak dashpots", lambda: cayley(Chain(300, 3.0, 1.0, stiffness=300.0, damping=0.5), seed=2), None),
+        (
+            "cayley, weak dashpots",
+            lambda: cayley(Chain(300, 3.0, 1.0, stiffness=300.0, damping=0.5), seed=2),
+            None,
+        ),
         ("cayley, noise 1e-3", lambda: cayley(noise=1e-3, seed=3), None),
         ("kink, stiff links", lambda: kink(kink_chain, seed=4), None),
         ("kink, tracked", lambda: kink(kink_chain, track=None, seed=5), None),
         ("kink, noise 1e-3", lambda: kink(kink_chain, noise=1e-3, seed=6), None),
-        ("kink, dispersive (bending)", lambda: kink(bend, track="exact", seed=7), Settings(frames=slice(0, 300))),
+        (
+            "kink, dispersive (bending)",
+            lambda: kink(bend, track="exact", seed=7),
+            Settings(frames=slice(0, 300)),
+        ),
         (
             "kink, damped joints",
-            lambda: kink(Chain(200, 2.0, 0.08, damping=1.0, bending=0.5, bending_damping=1.0), track="exact", seed=8),
+            lambda: kink(
+                Chain(200, 2.0, 0.08, damping=1.0, bending=0.5, bending_damping=1.0), track="exact", seed=8
+            ),
             Settings(frames=slice(0, 300)),
         ),
         ("kink, strong wake (u = 1)", lambda: kink(kink_chain, u=1.0, seed=9), None),
     ]
     if not quick:
         out += [
-            ("cayley, stiff links", lambda: cayley(Chain(400, 4.0, 1.0, stiffness=1000.0, damping=1.0), seed=10), None),
+            (
+                "cayley, stiff links",
+                lambda: cayley(Chain(400, 4.0, 1.0, stiffness=1000.0, damping=1.0), seed=10),
+                None,
+            ),
             ("kink, coarse (80 links)", lambda: kink(Chain(80, 0.8, 0.08), frames=200, seed=11), None),
             ("kink, noise 3e-3, tracked", lambda: kink(kink_chain, noise=3e-3, track=None, seed=12), None),
         ]
@@ -94,8 +108,10 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer simulations")
     args = parser.parse_args()
     start = time.perf_counter()
-    header = f"{'simulation':<28} {'frames':>6} {'P out':>6} {'sharp':>6} {'E out':>6} {'sharp':>6} " \
-             f"{'X_t,σ out':>9} {'sharp':>6} {'sim s':>6} {'ext s':>6}"
+    header = (
+        f"{'simulation':<28} {'frames':>6} {'P out':>6} {'sharp':>6} {'E out':>6} {'sharp':>6} "
+        f"{'X_t,σ out':>9} {'sharp':>6} {'sim s':>6} {'ext s':>6}"
+    )
     print(header)
     print("-" * len(header))
     pooled = {"P": ([], []), "E": ([], []), "limits": ([], [])}
@@ -131,31 +147,41 @@ def main() -> None:
     print("-" * len(header))
     for key, (e, d) in pooled.items():
         c = Calibration.of(np.concatenate(e), np.concatenate(d))
-        print(f"pooled {key:<8} frames {c.frames:>6}: outside 3δ {c.outside:.3f} (target ≤ 0.05-0.10), "
-              f"median δ / median error {c.sharpness:.2f} (target ≤ 3)")
+        print(
+            f"pooled {key:<8} frames {c.frames:>6}: outside 3δ {c.outside:.3f} (target ≤ 0.05-0.10), "
+            f"median δ / median error {c.sharpness:.2f} (target ≤ 3)"
+        )
 
     print("\ntargets (default settings)")
     run, comparison, result, scale = targets["cayley, dashpot links"]
     mean_E, se_E, n_eff = record_mean(comparison.E, comparison.dE)
-    mean_P, se_P, _ = record_mean(comparison.P, np.abs(comparison.dP))
+    mean_P, _, _ = record_mean(comparison.P, np.abs(comparison.dP))
     half = 0.5 * run.tree["params"]["mu"] * 1.0**3
     outside = np.mean(np.linalg.norm(comparison.P, axis=1) > 3 * comparison.radius_P)
-    print(f"  cayley (300 nodes, dashpot links, v = 1, mu = 1): record-mean E / (½μv³) = {mean_E / half:.4f} "
-          f"± {se_E / half:.4f} (n_eff {n_eff:.0f}; target within 0.03 of 1), |mean P| / μv² = "
-          f"{np.linalg.norm(mean_P) / scale['P']:.4f} (target ≤ 0.03); plain mean E / (½μv³) "
-          f"{np.mean(comparison.E) / half:.4f}; frames with |P| > 3δP: {outside:.3f}, with |E - ½μv³/(1+ε)| > 3δE: "
-          f"{np.mean(np.abs(comparison.E - comparison.E_exact) > 3 * comparison.dE):.3f}")
+    print(
+        f"  cayley (300 nodes, dashpot links, v = 1, mu = 1): record-mean E / (½μv³) = {mean_E / half:.4f} "
+        f"± {se_E / half:.4f} (n_eff {n_eff:.0f}; target within 0.03 of 1), |mean P| / μv² = "
+        f"{np.linalg.norm(mean_P) / scale['P']:.4f} (target ≤ 0.03); plain mean E / (½μv³) "
+        f"{np.mean(comparison.E) / half:.4f}; frames with |P| > 3δP: {outside:.3f}, "
+        f"with |E - ½μv³/(1+ε)| > 3δE: "
+        f"{np.mean(np.abs(comparison.E - comparison.E_exact) > 3 * comparison.dE):.3f}"
+    )
     run, comparison, result, scale = targets["kink, stiff links"]
     sigma, c = scale["P"], run.answer["s0_dot"][0]
     speed = np.mean(result.tree["jump"]["s0_dot"])
     mean_P, _, _ = record_mean(comparison.P, np.abs(comparison.dP))
-    print(f"  kink (200 links): |mean P| / σ = {np.linalg.norm(mean_P) / sigma:.5f} (target ≤ 0.02), "
-          f"median δP / σ = {np.median(comparison.radius_P) / sigma:.5f} (target ≤ 0.10), "
-          f"kink speed / c - 1 = {speed / c - 1:+.5f} (target within ±0.015)")
+    print(
+        f"  kink (200 links): |mean P| / σ = {np.linalg.norm(mean_P) / sigma:.5f} (target ≤ 0.02), "
+        f"median δP / σ = {np.median(comparison.radius_P) / sigma:.5f} (target ≤ 0.10), "
+        f"kink speed / c - 1 = {speed / c - 1:+.5f} (target within ±0.015)"
+    )
     run, comparison, result, scale = targets["kink, tracked"]
     speed = np.mean(result.tree["jump"]["s0_dot"])
-    print(f"  kink, tracked: |mean P| / σ = {np.linalg.norm(record_mean(comparison.P, np.abs(comparison.dP))[0]) / sigma:.5f}, "
-          f"median δP / σ = {np.median(comparison.radius_P) / sigma:.5f}, speed / c - 1 = {speed / c - 1:+.5f}")
+    mean_P, _, _ = record_mean(comparison.P, np.abs(comparison.dP))
+    print(
+        f"  kink, tracked: |mean P| / σ = {np.linalg.norm(mean_P) / sigma:.5f}, "
+        f"median δP / σ = {np.median(comparison.radius_P) / sigma:.5f}, speed / c - 1 = {speed / c - 1:+.5f}"
+    )
     if SHARED.exists():
         from jumpcheck.documents import load
         from jumpcheck.exact.study import _supplies
@@ -164,11 +190,13 @@ def main() -> None:
         mujoco = extract(load(SHARED), Settings(frames=slice(39, 306)))
         P, _, dP, _ = _supplies(mujoco.tree)
         tension = 1.21
-        print(f"  MuJoCo kink (shared/data, frames 39-305, development only): median |P| / σ = "
-              f"{np.median(np.linalg.norm(P, axis=1)) / tension:.5f} (target ≤ 0.02), median δP / σ = "
-              f"{np.median(np.linalg.norm(dP, axis=1)) / tension:.5f}, frames with |P| > 3δP: "
-              f"{np.mean(np.linalg.norm(P, axis=1) > 3 * np.linalg.norm(dP, axis=1)):.3f}, kink speed "
-              f"{np.mean(mujoco.tree['jump']['s0_dot']):.5f} m/s (theory 3.88915, simulator 3.88801)")
+        print(
+            f"  MuJoCo kink (shared/data, frames 39-305, development only): median |P| / σ = "
+            f"{np.median(np.linalg.norm(P, axis=1)) / tension:.5f} (target ≤ 0.02), median δP / σ = "
+            f"{np.median(np.linalg.norm(dP, axis=1)) / tension:.5f}, frames with |P| > 3δP: "
+            f"{np.mean(np.linalg.norm(P, axis=1) > 3 * np.linalg.norm(dP, axis=1)):.3f}, kink speed "
+            f"{np.mean(mujoco.tree['jump']['s0_dot']):.5f} m/s (theory 3.88915, simulator 3.88801)"
+        )
     print(f"\n{time.perf_counter() - start:.1f} s")
 
 

@@ -198,7 +198,9 @@ def cayley(
     strain = tension / dyn.EA
     s = h * np.arange(N + 1)
     c_L = np.sqrt(dyn.EA / mu)
-    dt, every, _ = _schedule(0.0, picked * chain.length / v, frames, _COURANT * h / (c_L * max(1.0, 2.0 * chain.damping)))
+    dt, every, _ = _schedule(
+        0.0, picked * chain.length / v, frames, _COURANT * h / (c_L * max(1.0, 2.0 * chain.damping))
+    )
     mass = np.full(N + 1, mu * h)
     mass[-1] = 0.5 * mu * h
 
@@ -242,7 +244,17 @@ def cayley(
     e = R[:, 0]
     tree = _document(
         "Cayley's chain drawn from a heap (simulated)",
-        chain, s, t, X, V, sigma, s0, R, noise, (h, v, tension), rng,
+        chain,
+        s,
+        t,
+        X,
+        V,
+        sigma,
+        s0,
+        R,
+        noise,
+        (h, v, tension),
+        rng,
         minus={"reservoir": True},
         supplies={"P": [0.0, 0.0, 0.0], "E": 0.5 * mu * v**3 / (1.0 + strain)},
     )
@@ -362,7 +374,17 @@ def kink(
     R = _rotation(rng)
     tree = _document(
         "a kink running along a taut chain (simulated)",
-        chain, s, t, X, V, sigma, s0, R, noise, (h, u, T), rng,
+        chain,
+        s,
+        t,
+        X,
+        V,
+        sigma,
+        s0,
+        R,
+        noise,
+        (h, u, T),
+        rng,
         supplies={"P": [0.0, 0.0, 0.0], "E": 0.0},
     )
     ones = np.ones(m)

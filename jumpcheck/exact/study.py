@@ -120,8 +120,15 @@ def compare_run(run, settings=None) -> tuple[Comparison, Any]:
     P, E, dP, dE = _supplies(result.tree)
     s = run.tree["fields"]["s"]
     comparison = Comparison(
-        int(s.size), float(s[1] - s[0]), result.tree["jump"]["t"], P, E,
-        run.answer["P"][frames], run.answer["E"][frames], dP, dE,
+        int(s.size),
+        float(s[1] - s[0]),
+        result.tree["jump"]["t"],
+        P,
+        E,
+        run.answer["P"][frames],
+        run.answer["E"][frames],
+        dP,
+        dE,
     )
     return comparison, result
 

@@ -84,7 +84,10 @@ class Ladder:
         gaps = [i for i, g in enumerate(self.gaps) if g + min(self.windows) <= reach] or [0]
         windows = [j for j, w in enumerate(self.windows) if min(self.gaps) + w <= reach] or [0]
         trimmed = Ladder(
-            tuple(self.gaps[i] for i in gaps), tuple(self.windows[j] for j in windows), self.degrees, self.spare
+            tuple(self.gaps[i] for i in gaps),
+            tuple(self.windows[j] for j in windows),
+            self.degrees,
+            self.spare,
         )
         return trimmed, np.array(gaps), np.array(windows)
 
@@ -98,9 +101,13 @@ def reach(coords: np.ndarray, lo: np.ndarray, hi: np.ndarray, side: str, stop: n
     """The most nodes any frame has on ``side`` beyond [lo, hi] and short of ``stop``."""
     n = coords.shape[0]
     if side == "plus":
-        room = np.minimum(n, np.searchsorted(coords, stop, side="left")) - np.searchsorted(coords, hi, side="right")
+        room = np.minimum(n, np.searchsorted(coords, stop, side="left")) - np.searchsorted(
+            coords, hi, side="right"
+        )
     else:
-        room = np.searchsorted(coords, lo, side="left") - np.maximum(0, np.searchsorted(coords, stop, side="right"))
+        room = np.searchsorted(coords, lo, side="left") - np.maximum(
+            0, np.searchsorted(coords, stop, side="right")
+        )
     return int(room.max()) if room.size else 0
 
 
@@ -202,7 +209,9 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
         first = np.searchsorted(coords, lo, side="left") - 1
         offset = (s0 - coords[np.maximum(first, 0)]) / h
         room = first + 1 - np.maximum(0, np.searchsorted(coords, stop, side="right"))
-    reach = max(g + w for i, g in enumerate(ladder.gaps) for j, w in enumerate(ladder.windows) if allowed[i, j])
+    reach = max(
+        g + w for i, g in enumerate(ladder.gaps) for j, w in enumerate(ladder.windows) if allowed[i, j]
+    )
     strip = first[:, None] + (1 if side == "plus" else -1) * np.arange(reach)
     # (F, c, reach), nodes last for fast windows; less the first node's value, which keeps the
     # residual sums free of cancellation (a constant shifts the value of every fit alike)
@@ -224,7 +233,9 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
         # (F, c, gaps, w): each gap's window, a view on the strip copied once
         Yg = np.lib.stride_tricks.sliding_window_view(Y, w, axis=2)[:, :, gaps]
         coef = Yg @ Q
-        sse_top = np.maximum(np.einsum("...w,...w->...", Yg, Yg) - np.einsum("...i,...i->...", coef, coef), 0.0)
+        sse_top = np.maximum(
+            np.einsum("...w,...w->...", Yg, Yg) - np.einsum("...i,...i->...", coef, coef), 0.0
+        )
         coef = np.concatenate([coef, np.zeros((*coef.shape[:-1], P - top))], axis=-1)
         tail = np.cumsum((coef**2)[..., ::-1], axis=-1)[..., ::-1]
         sse = sse_top[..., None] + np.concatenate([tail[..., 1:], np.zeros_like(tail[..., :1])], axis=-1)
@@ -433,15 +444,18 @@ def choose(
             b2 = bias2(R[:-j], R[j:], R1[:-j], R1[j:], R3[:-j], R3[j:], Rs2[:-j], Rs2[j:], Rm[:-j] * Rm[j:])
             excess = np.sqrt(b2) - np.sqrt(Rown[j:])
             finite = np.isfinite(excess)
-            gap_plateau2[:-j] = np.maximum(gap_plateau2[:-j], np.where(finite, np.maximum(excess, 0.0), 0.0) ** 2)
+            gap_plateau2[:-j] = np.maximum(
+                gap_plateau2[:-j], np.where(finite, np.maximum(excess, 0.0), 0.0) ** 2
+            )
             compared[:-j] |= finite.all(axis=-1)
         # ... and where nothing further out can confirm it, its change from the gap before: the
         # limit is taken to be still changing as fast as it was
         b2 = bias2(R[1:], R[:-1], R1[1:], R1[:-1], R3[1:], R3[:-1], Rs2[1:], Rs2[:-1], Rm[1:] * Rm[:-1])
         excess = np.sqrt(b2) - np.sqrt(Rown[:-1])
         unconfirmed = ~compared[1:, ..., None] & np.isfinite(excess)
-        gap_plateau2[1:] = np.where(unconfirmed, np.maximum(gap_plateau2[1:], np.maximum(excess, 0.0) ** 2),
-                                    gap_plateau2[1:])
+        gap_plateau2[1:] = np.where(
+            unconfirmed, np.maximum(gap_plateau2[1:], np.maximum(excess, 0.0) ** 2), gap_plateau2[1:]
+        )
         # a candidate adds what sets it apart from its gap's reference, beyond the reference's error
         b2 = bias2(ep, R, d1p, R1, d3p, R3, s2p, Rs2, m * Rm)
         apart = np.nan_to_num(np.maximum(np.sqrt(b2) - np.sqrt(Rown), 0.0), nan=0.0)
@@ -482,7 +496,9 @@ def choose(
             confirmed=compared[bg, bw, bd, blocks],
             dominant=np.array(["noise", "truncation", "plateau"])[np.argmax(sums, axis=0)],
             block=block_id,
-            table=None if not tables else {
+            table=None
+            if not tables
+            else {
                 "criterion": crit,
                 "own": np.sqrt(own),
                 "plateau": np.sqrt(plateau2.sum(axis=-1)),

@@ -23,8 +23,8 @@ sum of the norms of its terms (``scale``, SPEC §5) and of its uncertainty
 every fit gains a degree). ``straddles`` marks frames whose window, or the
 gap before it, holds a second corner (:func:`._track.second_corners`: chords
 of a few nodes turning by most of the discontinuity's own turning). Adaptive
-windows stop short of such corners; given ones may not. A frame whose window, so moved, runs off the body has no residual
-(NaN).
+windows stop short of such corners; given ones may not. A frame whose
+window, so moved, runs off the body has no residual (NaN).
 """
 
 from __future__ import annotations
@@ -33,7 +33,6 @@ import numpy as np
 
 from . import _adapt
 from ._fit import evaluate, node_time_derivative, polynomials
-from ._track import second_corners
 
 #: nodes of a window the balance is evaluated at (spread over it)
 POINTS = 8
@@ -56,10 +55,11 @@ def _fit_at(values, idx, r, at, degree, orders):
     return out
 
 
-def bulk_momentum(doc, recipe, cfg, side: str, frames, s0_all, choice) -> dict[str, np.ndarray]:
+def bulk_momentum(doc, recipe, cfg, side: str, frames, s0_all, choice, corner_all) -> dict[str, np.ndarray]:
     """The bulk momentum residual of one side at the used ``frames`` (``s0_all`` the track in every
     frame); ``choice`` gives, per frame, the gap, window and degree of the tangent's fit (the
-    ``X_s`` limit's choice)."""
+    ``X_s`` limit's choice); ``corner_all`` where the nearest second corner on this side is in
+    every frame (:func:`._track.second_corners`)."""
     f = doc.fields
     body = doc.body
     sign = 1.0 if side == "plus" else -1.0
@@ -83,7 +83,7 @@ def bulk_momentum(doc, recipe, cfg, side: str, frames, s0_all, choice) -> dict[s
     residual, scale, uncertainty = (np.full(F, np.nan) for _ in range(3))
     straddles = np.zeros(F, dtype=bool)
     gaps, widths, degrees = choice
-    corner = second_corners(f.s, f.X, s0_all, recipe.kink_order)[0 if side == "plus" else 1][frames]
+    corner = corner_all[frames]
     keys = np.stack([gaps, widths, degrees])
     for g, w, p in np.unique(keys, axis=1).T:
         use = np.flatnonzero((gaps == g) & (widths == w) & (degrees == p))

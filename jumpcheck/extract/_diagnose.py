@@ -59,7 +59,8 @@ def diagnose(doc, settings: Settings | None = None, frame: int = 0) -> dict[str,
         skipped = result.info["frames"]["skipped_because"]
         why = "; ".join(f"{n} frames: {k}" for k, n in skipped.items()) or "it was not selected"
         raise JumpcheckError(
-            f"frame {index} was not extracted ({why}); extracted frames run {int(frames[0])} to {int(frames[-1])}",
+            f"frame {index} was not extracted ({why}); "
+            f"extracted frames run {int(frames[0])} to {int(frames[-1])}",
             field="frame",
         )
     k = int(where[0])
@@ -131,13 +132,23 @@ def _scan(doc, state, side, lim, row: int, chosen: tuple[int, int, int]) -> dict
     position = int(np.flatnonzero(np.flatnonzero(here) == row)[0])
     src = fits.src
     result = _adapt.scan(
-        src.coords, src.values, frames, fits.s0[here], fits.lo[here], fits.hi[here], side, [lim["order"]],
-        ladder, state.stops[side][frames],
+        src.coords,
+        src.values,
+        frames,
+        fits.s0[here],
+        fits.lo[here],
+        fits.hi[here],
+        side,
+        [lim["order"]],
+        ladder,
+        state.stops[side][frames],
     )[lim["order"]]
     c = src.values.shape[2]
-    choice = _adapt.choose(result, ladder, np.zeros(frames.size, dtype=int), {"limit": slice(0, c)}, tables=True)
+    choice = _adapt.choose(
+        result, ladder, np.zeros(frames.size, dtype=int), {"limit": slice(0, c)}, tables=True
+    )
     table = choice["limit"].table
-    g_i, w_i, p_i = chosen
+    _, w_i, p_i = chosen
     G = len(ladder.gaps)
     rw, rd = table["reference_window"][:, 0], table["reference_degree"][:, 0]
     value = result.value[:, :, : len(ladder.degrees)]

@@ -162,9 +162,7 @@ def parse_frames(text: str) -> slice:
     try:
         values = [int(p) if p.strip() else None for p in parts]
     except ValueError:
-        raise JumpcheckError(
-            f"expected integers START:STOP[:STEP], got {text!r}", field="frames"
-        ) from None
+        raise JumpcheckError(f"expected integers START:STOP[:STEP], got {text!r}", field="frames") from None
     if len(values) == 1:
         if values[0] is None:
             raise JumpcheckError(f"expected START:STOP[:STEP], got {text!r}", field="frames")
@@ -290,7 +288,8 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     selected = np.arange(m)[cfg.frames]
     if selected.size == 0:
         raise JumpcheckError(
-            f"the range {_frames_text(cfg.frames, m)} selects no frame (the record has {m} frames, 0 to {m - 1})",
+            f"the range {_frames_text(cfg.frames, m)} selects no frame "
+            f"(the record has {m} frames, 0 to {m - 1})",
             field="frames",
         )
     sides = [label for label in SIDES if not _is_reservoir(doc, label)]
@@ -312,7 +311,10 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
             # the tracker's fits sit next to the discontinuity; the adaptive ones, clear of what
             # disturbs it there, place it again (one Newton step where the two sides meet), and
             # the fitted track smooths what is left of the frame-to-frame scatter
-            first = _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found)
+            corners = second_corners(f.s, f.X, s0, recipe.kink_order)
+            first = _limits(
+                doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, _stops(doc, cfg, corners)
+            )
             s0, ds0, found = _meet(first, recipe, s0, ds0, found)
             speed = rate(f.t, s0, ds0, found, selected, given=False)
             smooth = np.isfinite(speed.s0) & found
@@ -321,10 +323,14 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
             method += "; placed again where the adaptive fits meet, then smoothed by the track fit"
         else:
             speed = rate(f.t, s0, ds0, found, selected, given=False)
-    limits, frames, reasons = _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found)
+    corners = second_corners(f.s, f.X, s0, recipe.kink_order)
+    stops = _stops(doc, cfg, corners)
+    limits, frames, reasons = _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops)
 
     s0_used, ds0_used = s0[frames], ds0[frames]
-    values = {side: {name: (lim["value"], lim["delta"]) for name, lim in limits[side].items()} for side in limits}
+    values = {
+        side: {name: (lim["value"], lim["delta"]) for name, lim in limits[side].items()} for side in limits
+    }
     tree = _tree(doc, frames, s0_used, ds0_used, speed.s0_dot[frames], speed.delta[frames], values)
     info = {
         "from": "fields",
@@ -345,19 +351,21 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
             "s0_dot_mean": float(np.mean(speed.s0_dot[frames])),
             "speed": speed.describe(frames),
         },
-        "adaptive": {side: {name: _record(lim, ladder) for name, lim in limits[side].items()} for side in limits},
+        "adaptive": {
+            side: {name: _record(lim, ladder) for name, lim in limits[side].items()} for side in limits
+        },
         "bulk_momentum": {
-            side: _bulk_record(doc, recipe, cfg, side, frames, s0, limits[side]["X_s"], ladder) for side in limits
+            side: _bulk_record(doc, recipe, cfg, side, frames, s0, limits[side]["X_s"], ladder, corners)
+            for side in limits
         },
     }
-    stops = _stops(doc, cfg, recipe, s0)
     info["diagnostics"] = _diagnostics(limits, ladder, cfg, stops, s0, _spacing(f.s))
     tree["extraction"] = info
     state = _State(cfg, ladder, limits, s0, stops)
     return Extraction(tree, info, frames), state
 
 
-def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found):
+def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops):
     """Every side's limits at the frames where they can be had: (limits, frames, reasons)."""
     f = doc.fields
     m = f.t.shape[0]
@@ -370,7 +378,6 @@ def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found):
     no_kink = ~found[selected]
     no_time = ~no_kink & ~time_ok[selected]
     candidates = selected[~no_kink & ~no_time]
-    stops = _stops(doc, cfg, recipe, s0)
     limits: dict[str, dict[str, Any]] = {}
     missing = np.zeros(candidates.size, dtype=bool)
     if candidates.size:
@@ -392,8 +399,20 @@ def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found):
     keep = ~missing
     for side in limits:
         for lim in limits[side].values():
-            for key in ("value", "delta", "noise", "truncation", "plateau", "time", "track", "gap", "window",
-                        "degree", "block", "s0"):
+            for key in (
+                "value",
+                "delta",
+                "noise",
+                "truncation",
+                "plateau",
+                "time",
+                "track",
+                "gap",
+                "window",
+                "degree",
+                "block",
+                "s0",
+            ):
                 lim[key] = lim[key][keep]
             lim["frames"] = frames
     return limits, frames, reasons
@@ -407,9 +426,7 @@ def _meet(first, recipe: Recipe, s0, ds0, found):
     limits, frames, _ = first
     names = [name for name, (kt, ks) in recipe.limits.items() if kt == 0]
     below, jumping = names[recipe.kink_order - 1], names[recipe.kink_order]
-    jump = {
-        name: limits["plus"][name]["value"] - limits["minus"][name]["value"] for name in (below, jumping)
-    }
+    jump = {name: limits["plus"][name]["value"] - limits["minus"][name]["value"] for name in (below, jumping)}
     spread = np.hypot(limits["plus"][below]["delta"], limits["minus"][below]["delta"])
     size2 = np.einsum("fc,fc->f", jump[jumping], jump[jumping])
     ok = size2 > 0
@@ -447,17 +464,15 @@ def _no_frame_message(reasons, selected, cfg: Settings, m: int, n: int) -> str:
     return text + (": " + "; ".join(hints) if hints else "")
 
 
-def _stops(doc, cfg: Settings, recipe: Recipe, s0: np.ndarray) -> dict[str, np.ndarray]:
+def _stops(doc, cfg: Settings, corners) -> dict[str, np.ndarray]:
     """Where each side's windows must end: adaptive windows (and the gaps before them) stop short
-    of a second corner, since what lies beyond is another state of the body (given gap and
-    window are the user's, corner or not)."""
+    of a second corner (``corners``, the nearest on each side), since what lies beyond is another
+    state of the body (given gap and window are the user's, corner or not)."""
     f = doc.fields
-    m = f.t.shape[0]
-    if cfg.gap is None or cfg.window is None:
-        corners = second_corners(f.s, f.X, s0, recipe.kink_order)
-    else:
-        corners = (np.full(m, np.inf), np.full(m, -np.inf))
-    return {"plus": corners[0] - CHORD * _spacing(f.s), "minus": corners[1] + CHORD * _spacing(f.s)}
+    if cfg.gap is not None and cfg.window is not None:
+        return {"plus": np.full(f.t.shape[0], np.inf), "minus": np.full(f.t.shape[0], -np.inf)}
+    h = CHORD * _spacing(f.s)
+    return {"plus": corners[0] - h, "minus": corners[1] + h}
 
 
 def _spacing(s: np.ndarray) -> float:
@@ -488,10 +503,14 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
         orders = sorted({ks for key, ks in plan.values() if key in slices})
         shared.append((first, values, slices, orders))
     out: dict[str, dict[str, Any]] = {}
-    for name, (key, ks) in plan.items():
-        out[name] = {k: [] for k in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing")}
+    for name in plan:
+        out[name] = {
+            k: [] for k in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing")
+        }
         out[name].update(
-            settled=np.zeros(nb, dtype=bool), confirmed=np.zeros(nb, dtype=bool), dominant=np.empty(nb, dtype=object)
+            settled=np.zeros(nb, dtype=bool),
+            confirmed=np.zeros(nb, dtype=bool),
+            dominant=np.empty(nb, dtype=object),
         )
     for chunk in np.unique(chunk_of):
         sel = chunk_of == chunk
@@ -508,8 +527,16 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
                 for name, choice in _adapt.choose(scans[ks], part, bid, wanted).items():
                     rec = out[name]
                     choice = replace(choice, gap=gap_at[choice.gap], window=window_at[choice.window])
-                    for part_name in ("value", "noise", "truncation", "plateau", "gap", "window", "degree",
-                                      "missing"):
+                    for part_name in (
+                        "value",
+                        "noise",
+                        "truncation",
+                        "plateau",
+                        "gap",
+                        "window",
+                        "degree",
+                        "missing",
+                    ):
                         rec[part_name].append(getattr(choice, part_name))
                     rec["settled"][offset : offset + choice.settled.size] = choice.settled
                     rec["confirmed"][offset : offset + choice.settled.size] = choice.confirmed
@@ -528,7 +555,11 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
             alt = fits.derivative(ks, values=src.alt)
             rec["time"] = np.sqrt(_adapt.systematic2(alt - rec["value"], block_id))
         rec["delta"] = np.sqrt(
-            rec["noise"] ** 2 + rec["truncation"] ** 2 + rec["plateau"] ** 2 + rec["time"] ** 2 + rec["track"] ** 2
+            rec["noise"] ** 2
+            + rec["truncation"] ** 2
+            + rec["plateau"] ** 2
+            + rec["time"] ** 2
+            + rec["track"] ** 2
         )
         rec["block"] = block_id
         rec["block_of_candidates"] = block_id
@@ -551,7 +582,9 @@ class _Chosen:
         self.degree = np.array(ladder.degrees)[rec["degree"]]
         self.missing = rec["missing"]
 
-    def derivative(self, k: int, at: np.ndarray | None = None, values: np.ndarray | None = None) -> np.ndarray:
+    def derivative(
+        self, k: int, at: np.ndarray | None = None, values: np.ndarray | None = None
+    ) -> np.ndarray:
         """The k-th s-derivative of the chosen fit at ``s0 + at`` (default s0), (F, c)."""
         values = self.src.values if values is None else values
         sign = 1.0 if self.side == "plus" else -1.0
@@ -590,27 +623,32 @@ def _diagnostics(limits, ladder, cfg: Settings, stops, s0, h: float) -> dict[str
             here = np.isin(block, unsettled)
             largest = int(np.array(ladder.gaps)[lim["gap"][here]].max())
             confirmed = bool(lim["confirmed"][unsettled].all())
-            why = "" if confirmed else f"; nothing beyond the gap it uses (up to {largest} nodes) fits to confirm it"
+            why = (
+                ""
+                if confirmed
+                else f"; nothing beyond the gap it uses (up to {largest} nodes) fits to confirm it"
+            )
             corner = np.abs(stops[side][frames[here]] - s0[frames[here]])
             if np.isfinite(corner).any():
-                nodes = int(round(float(np.median(corner[np.isfinite(corner)])) / h))
+                nodes = round(float(np.median(corner[np.isfinite(corner)])) / h)
                 why += f"; a second corner bounds the windows about {nodes} nodes from the discontinuity"
             messages.append(
                 f"{side} {name}: no plateau in {int(here.sum())} of {frames.size} frames "
-                f"({int(frames[here][0])}-{int(frames[here][-1])}): the limit still changes with the gap{why}; "
+                f"({int(frames[here][0])}-{int(frames[here][-1])}): "
+                f"the limit still changes with the gap{why}; "
                 f"{_HINTS['plateau']} (or a longer body beyond the discontinuity), or a coarser tolerance"
             )
     return {"settled": settled_all, "messages": messages}
 
 
-def _bulk_record(doc, recipe, cfg, side, frames, s0, tangent, ladder) -> dict[str, list]:
+def _bulk_record(doc, recipe, cfg, side, frames, s0, tangent, ladder, corners) -> dict[str, list]:
     """The bulk momentum residual over the windows of the side's tangent, as plain lists."""
     choice = (
         np.array(ladder.gaps)[tangent["gap"]],
         np.array(ladder.windows)[tangent["window"]],
         np.array(ladder.degrees)[tangent["degree"]],
     )
-    bulk = bulk_momentum(doc, recipe, cfg, side, frames, s0, choice)
+    bulk = bulk_momentum(doc, recipe, cfg, side, frames, s0, choice, corners[0 if side == "plus" else 1])
     return {k: v.tolist() for k, v in bulk.items()}
 
 
@@ -622,8 +660,19 @@ def _record(lim: dict[str, Any], ladder) -> dict[str, Any]:
     gaps, windows, degrees = (np.array(v) for v in (ladder.gaps, ladder.windows, ladder.degrees))
     rows: dict[str, list] = {
         k: []
-        for k in ("frames", "gap", "window", "degree", "noise", "truncation", "plateau", "time", "settled",
-                  "confirmed", "dominant")
+        for k in (
+            "frames",
+            "gap",
+            "window",
+            "degree",
+            "noise",
+            "truncation",
+            "plateau",
+            "time",
+            "settled",
+            "confirmed",
+            "dominant",
+        )
     }
     for b in np.unique(block):
         here = block == b

@@ -41,8 +41,9 @@ def record_mean(values, deltas=None) -> tuple[np.ndarray, np.ndarray, float]:
     vector = x.ndim == 2
     x = x if vector else x[:, None]
     if x.ndim != 2 or x.shape[0] == 0:
-        raise JumpcheckError(f"expected one value (or vector) per frame, got shape {np.shape(values)}",
-                             field="values")
+        raise JumpcheckError(
+            f"expected one value (or vector) per frame, got shape {np.shape(values)}", field="values"
+        )
     if deltas is None:
         d = np.ones_like(x)
     else:

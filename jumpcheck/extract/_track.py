@@ -64,9 +64,7 @@ def guess(s: np.ndarray, X: np.ndarray, kink_order: int) -> tuple[np.ndarray, np
     return pair, pair + 1
 
 
-def track(
-    s: np.ndarray, X: np.ndarray, kink_order: int, degree: int, window: int, gap: int
-) -> TrackResult:
+def track(s: np.ndarray, X: np.ndarray, kink_order: int, degree: int, window: int, gap: int) -> TrackResult:
     """Locate the discontinuity in every frame of ``X`` (m, n, 3)."""
     m, n = X.shape[:2]
     last_minus, first_plus = guess(s, X, kink_order)
@@ -137,7 +135,9 @@ def corner_indicator(s: np.ndarray, X: np.ndarray, kink_order: int) -> np.ndarra
     return out
 
 
-def second_corners(s: np.ndarray, X: np.ndarray, s0: np.ndarray, kink_order: int) -> tuple[np.ndarray, np.ndarray]:
+def second_corners(
+    s: np.ndarray, X: np.ndarray, s0: np.ndarray, kink_order: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Per frame, where the nearest second corner lies on each side of ``s0``: (plus, minus)
     positions in s (``+inf`` / ``-inf`` where there is none). A second corner is a local peak of
     :func:`corner_indicator` at least ``2 CHORD`` nodes from ``s0`` that turns the chords by

@@ -7,7 +7,7 @@ nodes (the frame interval following the node spacing), the limits are
 extracted, and the largest errors of P and E over the frames are printed
 with the observed order between successive resolutions, the least-squares
 order over all four, and the order the method promises. The column ``rel P``
-is the largest error of P relative to the motion's tension scale; the last
+is the largest error of P relative to the motion's tension at the discontinuity; the last
 column is the fraction of frames whose true errors lie within 3δ. The cases
 marked "default" use the default (adaptive) settings; the summary at the end
 checks them against the targets: at n = 400 a relative error of at most
@@ -49,13 +49,9 @@ CASES = [
 
 
 def _scale(motion) -> float:
-    """The motion's force scale: its tension at the discontinuity (an elastica: its supply |P|)."""
-    t = np.linspace(-0.5, 0.5, 11)
-    if motion.body == "elastica":
-        return float(np.linalg.norm(np.atleast_2d(motion.supplies(t)["P"]), axis=-1).max())
+    """The motion's force scale: its tension at the discontinuity (the larger side's)."""
     limits = motion.limits(np.zeros(1))
-    side = "plus" if "sigma" in limits["plus"] else "minus"
-    return float(np.abs(limits[side]["sigma"]).max())
+    return max(float(np.abs(limits[side]["sigma"]).max()) for side in ("plus", "minus") if "sigma" in limits[side])
 
 
 def _order(a: float, b: float) -> str:

@@ -51,7 +51,8 @@ CASES = [
 def _scale(motion) -> float:
     """The motion's force scale: its tension at the discontinuity (the larger side's)."""
     limits = motion.limits(np.zeros(1))
-    return max(float(np.abs(limits[side]["sigma"]).max()) for side in ("plus", "minus") if "sigma" in limits[side])
+    tensions = [np.abs(limits[side]["sigma"]).max() for side in ("plus", "minus") if "sigma" in limits[side]]
+    return float(max(tensions))
 
 
 def _order(a: float, b: float) -> str:

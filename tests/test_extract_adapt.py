@@ -1,0 +1,251 @@
+"""The adaptive choice of gap, window and degree, against references and on fields built to need it.
+
+The window fits of every degree at once are checked against per-window
+``numpy.polyfit``; the scan of a uniform grid against the general one; the
+jitter against series of known variance; the choice on a smooth field with
+a disturbance of known length next to the discontinuity (it must step over
+it), on exact and on noisy data (it must pick high degrees and short windows,
+or low degrees and long windows); the batch-means standard error against an
+AR(1) series whose standard error is known in closed form.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from jumpcheck.documents import parse
+from jumpcheck.errors import JumpcheckError
+from jumpcheck.exact.fields import Fold, Lariat, sample
+from jumpcheck.extract import Settings, extract, record_mean
+from jumpcheck.extract import _adapt as adapt
+from jumpcheck.extract._fit import evaluate, fit, polynomials
+from jumpcheck.extract._track import corner_indicator, guess, second_corners
+
+
+@pytest.mark.parametrize("uniform", [True, False])
+def test_polynomials_of_every_degree_match_polyfit(uniform):
+    rng = np.random.default_rng(5)
+    F, w, c = 6, 11, 2
+    if uniform:
+        r = (np.arange(w)[None, :] + rng.uniform(0, 1, (F, 1))) * 0.07
+    else:
+        r = np.sort(rng.uniform(0.02, 1.0, (F, w)), axis=1)
+    y = rng.standard_normal((F, w, c))
+    poly = polynomials(r, y, 5)
+    at = rng.uniform(0.0, 1.2, (F, 3))
+    for p in range(6):
+        reference = fit(r, y, p)
+        for k in range(3):
+            np.testing.assert_allclose(poly.derivatives(k)[:, p], reference.derivative(k), rtol=1e-8, atol=1e-9)
+            stat = np.sqrt(poly.s2()[:, p] * poly.variance_factor(k)[:, p, None])
+            np.testing.assert_allclose(stat, reference.stat_error(k), rtol=1e-6)
+        for i in range(F):
+            for comp in range(c):
+                ref = np.poly1d(np.polyfit(r[i], y[i, :, comp], p))
+                value, _ = evaluate(poly, 1, at, p)
+                np.testing.assert_allclose(value[i, :, comp], ref.deriv(1)(at[i]), rtol=1e-7, atol=1e-8)
+
+
+@pytest.mark.parametrize("side", ["plus", "minus"])
+def test_the_uniform_scan_is_the_general_one(side):
+    rng = np.random.default_rng(6)
+    n, m = 90, 7
+    coords = np.linspace(0.0, 1.0, n)
+    values = np.cumsum(rng.standard_normal((m, n, 2)), axis=1) * 0.05 + np.sin(3 * coords)[None, :, None]
+    frames = np.arange(m)
+    s0 = rng.uniform(0.35, 0.65, m)
+    ladder = adapt.Ladder((0, 1, 3, 8, 27), (6, 9, 19, 40), (1, 2, 3))
+    stop = np.full(m, np.inf if side == "plus" else -np.inf)
+    shape = (5, 4, 4, m, 2)
+    results = []
+    for scan in (adapt._scan_uniform, adapt._scan_general):
+        out = {k: (np.full(shape, np.nan), np.full(shape, np.nan)) for k in (0, 1)}
+        fits = np.zeros((5, 4, m), dtype=bool)
+        scan(coords, values, frames, s0, s0, s0, side, [0, 1], ladder, out, fits, stop)
+        results.append((out, fits))
+    (a, fa), (b, fb) = results
+    np.testing.assert_array_equal(fa, fb)
+    assert fa.any() and not fa.all()
+    for k in (0, 1):
+        for x, y in zip(a[k], b[k], strict=True):
+            np.testing.assert_array_equal(np.isfinite(x), np.isfinite(y))
+            ok = np.isfinite(y)
+            np.testing.assert_allclose(x[ok], y[ok], rtol=1e-8, atol=1e-10)
+
+
+def _blocked_series(series):
+    """A (F, c) series as the single block of one candidate: (1, 1, 1, 1, F, c) and its mask."""
+    x = series[None, None, None, None]
+    return x, np.ones(x.shape[:-1])
+
+
+def test_jitter_measures_independent_noise_and_ignores_smooth_trends():
+    rng = np.random.default_rng(7)
+    F = 400
+    t = np.linspace(0.0, 1.0, F)
+    trend = np.stack([np.sin(3 * t), t**2], axis=1)
+    noise = 0.01 * rng.standard_normal((F, 2))
+
+    def jitter(series):
+        x, m = _blocked_series(series)
+        d1, d3 = np.diff(x, axis=-2), np.diff(x, n=3, axis=-2)
+        return np.sqrt(adapt._jitter2(d1, adapt._first_mask(m), d3, adapt._third_mask(m)))[0, 0, 0, 0]
+
+    np.testing.assert_allclose(jitter(trend + noise), 0.01, rtol=0.15)
+    assert (jitter(trend) < 1e-4).all()
+    # errors correlated from frame to frame (red noise) are seen more fully by first differences
+    red = np.zeros(F)
+    z = rng.standard_normal(F)
+    for i in range(1, F):
+        red[i] = 0.7 * red[i - 1] + np.sqrt(1 - 0.7**2) * z[i]
+    third_only = np.sqrt(np.mean(np.diff(red, n=3) ** 2) / 20)
+    first = np.sqrt(np.var(np.diff(red), ddof=1) / 2)
+    seen = jitter(np.stack([red, red], axis=1))[0]
+    # AR(1) at 0.7: var(Δe) / 2 = 0.3 var(e), var(Δ³e) / 20 = 0.21 var(e)
+    assert seen == pytest.approx(first, rel=1e-6)
+    assert seen > 1.1 * third_only
+
+
+def _disturbed(n=300, frames=64, length=20, amplitude=0.05, noise=0.0, seed=0):
+    """A straight moving segment on the minus side whose velocity, within ``length`` nodes of the
+    discontinuity, is disturbed by a decaying ripple; its limit is the undisturbed velocity."""
+    rng = np.random.default_rng(seed)
+    s = np.linspace(0.0, 3.0, n)
+    h = s[1] - s[0]
+    t = np.arange(frames) * 0.5 * h
+    s0 = 2.0 - 0.5 * t / 0.5
+    V = np.array([0.3, -0.4, 0.2])
+    ell = s[None, :] - s0[:, None]
+    ripple = amplitude * np.exp(ell / (length * h / 3)) * np.cos(ell / h * 2.1 + 7 * t[:, None])
+    X_t = np.where((ell < 0)[..., None], V + ripple[..., None] * np.array([1.0, 0.5, 0.0]), 0.0)
+    X_t = X_t + noise * rng.standard_normal(X_t.shape)
+    return s, X_t, s0, V
+
+
+@pytest.mark.parametrize(("length", "noise"), [(20, 0.0), (20, 1e-3), (0, 0.0)])
+def test_the_choice_steps_over_a_disturbance_and_its_delta_covers_the_error(length, noise):
+    s, X_t, s0, V = _disturbed(length=max(length, 1), amplitude=0.05 if length else 0.0, noise=noise)
+    ladder = Settings().resolve("string").ladder("string")
+    frames = np.arange(s0.size)
+    scan = adapt.scan(s, X_t, frames, s0, s0, s0, "minus", [0], ladder)[0]
+    choice = adapt.choose(scan, ladder, adapt.blocks_of(frames.size), {"X_t": slice(0, 3)})["X_t"]
+    gap = np.array(ladder.gaps)[choice.gap]
+    error = np.linalg.norm(choice.value - V, axis=1)
+    delta = np.linalg.norm(choice.delta, axis=1)
+    assert np.mean(error <= 3 * delta) >= 0.95
+    if length:
+        # the ripple decays over a third of its length: the chosen gap leaves most of it behind
+        assert gap.min() >= 0.6 * length
+        assert np.median(error) < 0.005 * np.linalg.norm(V)
+    else:
+        # nothing to step over: the nearest nodes serve, and exact data give the exact limit
+        assert gap.max() <= 3
+        assert error.max() < 1e-10
+
+
+def test_exact_smooth_data_choose_high_degrees_and_noisy_data_low_ones():
+    exact = extract(parse(sample(Lariat(), 200, frames=31)))
+    noisy = extract(parse(sample(Lariat(), 200, frames=61, noise=1e-2, seed=3)))
+    for side in ("plus", "minus"):
+        clean, rough = exact.info["adaptive"][side]["X_s"], noisy.info["adaptive"][side]["X_s"]
+        assert min(clean["degree"]) == 4
+        assert max(clean["window"]) <= 13
+        assert max(rough["degree"]) <= 2
+        assert min(rough["window"]) >= 4 * max(clean["window"])
+
+
+def test_given_settings_fix_the_choice():
+    doc = parse(sample(Fold(), 100, frames=31))
+    result = extract(doc, Settings(degree=1, window=20, gap=5))
+    for side in ("plus", "minus"):
+        for record in result.info["adaptive"][side].values():
+            assert set(record["degree"]) == {1}
+            assert set(record["window"]) == {20}
+            assert set(record["gap"]) == {5}
+    assert result.info["settings"]["degree"] == 1
+    adaptive = extract(doc, Settings(gap=2))
+    assert all(set(r["gap"]) == {2} for r in adaptive.info["adaptive"]["plus"].values())
+    assert adaptive.info["settings"]["window"] == "adaptive"
+    assert adaptive.info["settings"]["gap"] == 2
+
+
+def test_the_ladder_keeps_only_what_fits():
+    ladder = adapt.Ladder(adapt.GAPS, adapt.WINDOWS, (1, 2, 3, 4))
+    trimmed, gaps, windows = ladder.trim(40)
+    assert max(trimmed.windows) + min(trimmed.gaps) <= 40
+    assert max(trimmed.gaps) + min(trimmed.windows) <= 40
+    assert [ladder.gaps[i] for i in gaps] == list(trimmed.gaps)
+    assert [ladder.windows[j] for j in windows] == list(trimmed.windows)
+    allowed = ladder.allowed()
+    # room for the next degree's check, and no gap beyond twice the window
+    p4 = ladder.degrees.index(4)
+    assert not allowed[:, ladder.windows.index(6), p4].any()
+    assert not allowed[ladder.gaps.index(40), ladder.windows.index(13)].any()
+
+
+def test_record_mean_standard_error_knows_correlated_frames():
+    rng = np.random.default_rng(11)
+    N, rho, runs = 1200, 0.9, 60
+    within = []
+    errors = []
+    for _ in range(runs):
+        z = rng.standard_normal(N)
+        e = np.zeros(N)
+        e[0] = z[0]
+        for i in range(1, N):
+            e[i] = rho * e[i - 1] + np.sqrt(1 - rho**2) * z[i]
+        mean, se, _ = record_mean(2.0 + e)
+        within.append(abs(mean - 2.0) <= 2 * se)
+        errors.append(se)
+    # the AR(1) mean's standard error, sqrt((1 + rho) / (1 - rho) / N)
+    exact = np.sqrt((1 + rho) / (1 - rho) / N)
+    assert np.median(errors) == pytest.approx(exact, rel=0.3)
+    assert np.mean(within) >= 0.85
+    # independent frames of unequal precision: the inverse-variance mean, its error sqrt(1 / Σ δ⁻²)
+    delta = np.where(np.arange(400) < 200, 0.1, 1.0)
+    values = 1.0 + delta * rng.standard_normal(400)
+    mean, se, _ = record_mean(values, delta)
+    assert se == pytest.approx(np.sqrt(1 / np.sum(delta**-2.0)), rel=0.3)
+    assert abs(mean - 1.0) < 3 * se
+    vector_mean, _, _ = record_mean(np.stack([values, 2 * values], axis=1), np.stack([delta, delta], axis=1))
+    np.testing.assert_allclose(vector_mean, [mean, 2 * mean])
+    with pytest.raises(JumpcheckError):
+        record_mean(values, -delta)
+
+
+def _polyline(frames=3, n=121, corners=((0.5, 0.4),)):
+    """Unit-speed planar polylines with corners (position along s, turning angle)."""
+    s = np.linspace(0.0, 1.2, n)
+    angle = sum(np.where(s > where, turn, 0.0) for where, turn in corners)
+    step = np.stack([np.cos(angle), np.sin(angle), 0 * s], axis=1)
+    X = np.concatenate([[np.zeros(3)], np.cumsum(0.5 * (step[1:] + step[:-1]) * np.diff(s)[:, None], axis=0)])
+    return s, np.repeat(X[None], frames, axis=0)
+
+
+def test_second_corners_are_found_and_smooth_curves_have_none():
+    s, X = _polyline(corners=((0.5, 0.4), (0.8, 0.5)))
+    s0 = np.full(3, 0.5)
+    plus, minus = second_corners(s, X, s0, kink_order=1)
+    np.testing.assert_allclose(plus, 0.8, atol=0.015)
+    assert np.isneginf(minus).all()
+    # a weaker second corner (a fifth of the turning) is part of the scenery
+    s, X = _polyline(corners=((0.5, 0.4), (0.8, 0.08)))
+    assert np.isposinf(second_corners(s, X, s0, 1)[0]).all()
+    # the chords see the corner where a single node's turning would not choose it
+    last_minus, first_plus = guess(s, X, 1)
+    assert (s[last_minus] < 0.5).all() and (s[first_plus] > 0.5).all()
+    assert corner_indicator(s, X, 1)[:, 0].max() == 0.0
+
+
+def test_windows_stop_short_of_a_second_corner():
+    s, X = _polyline(frames=3, n=241, corners=((0.6, 0.4), (0.9, 0.5)))
+    stop = second_corners(s, X, np.full(3, 0.6), 1)[0]
+    ladder = adapt.Ladder(adapt.GAPS, adapt.WINDOWS, (1, 2))
+    scan = adapt.scan(s, X, np.arange(3), np.full(3, 0.6), np.full(3, 0.6), np.full(3, 0.6), "plus", [1],
+                      ladder, stop)[1]
+    for i, g in enumerate(ladder.gaps):
+        for j, w in enumerate(ladder.windows):
+            far = 0.6 + (g + w) * (s[1] - s[0])
+            if far > stop[0]:
+                assert not scan.fits[i, j].any()

@@ -32,7 +32,7 @@ Scenarios (SPEC §3 anchors):
   ``sigma0`` and driven sideways at ``u``. The kink runs at
   ``c = sqrt(T / mu)`` with ``T = sigma0 / cos θ``, ``u = c sin θ``; the plus side
   rests. P = 0 and E = 0 without joint damping; with it, E is the power the
-  joints dissipate (measured by the simulation, per frame).
+  kink absorbs (measured from the run's energy balance, per frame).
 """
 
 from __future__ import annotations
@@ -75,7 +75,8 @@ class ChainRun:
     #: the continuum answer at every frame: "P" (m, 3), "E" (m,), "s0_dot" (m,), and per side
     #: "plus"/"minus" the limits "X_s", "X_t" (m, 3), "sigma" (m,) (None for a reservoir)
     answer: dict[str, Any]
-    #: what the simulation measured (dissipated power per frame, steps, time step, strain)
+    #: what the simulation measured: "absorbed_power" per frame (the power sent into the chain less
+    #: its kinetic energy's rate, averaged over 41 frames), "dt", "steps", "strain"
     measured: dict[str, Any] = field(default_factory=dict)
 
 
@@ -90,8 +91,8 @@ class _Dynamics:
         # one joint: inertia ~ mu h³, stiffness ~ B / h
         self.CB = chain.bending_damping * 2.0 * np.sqrt(self.B / self.h * chain.mu * self.h**3) * self.h
 
-    def forces(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-        """(node forces, link tensions T, link lengths, dissipated power) of nodes x, v (k, 3)."""
+    def forces(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(node forces, link tensions T, link lengths) of nodes x, v (k, 3)."""
         d = x[1:] - x[:-1]
         length = np.sqrt(np.einsum("ic,ic->i", d, d))
         t = d / np.maximum(length, 1e-300)[:, None]
@@ -99,24 +100,20 @@ class _Dynamics:
         rate = np.einsum("ic,ic->i", t, dv)
         taut = length > self.h
         T = np.where(taut, np.maximum(self.EA * (length / self.h - 1.0) + self.C * rate, 0.0), 0.0)
-        power = float(np.sum(np.where(T > 0, self.C * rate**2, 0.0)))
         F = np.zeros_like(x)
         pull = T[:, None] * t
         F[:-1] += pull
         F[1:] -= pull
         if self.B or self.CB:
-            F_bend, p_bend = self._joints(t, dv, length)
-            F += F_bend
-            power += p_bend
-        return F, T, length, power
+            F += self._joints(t, dv, length)
+        return F, T, length
 
-    def _joints(self, t, dv, length):
+    def _joints(self, t, dv, length) -> np.ndarray:
         """Bending and its dashpot: forces from the joint energy and Rayleigh function."""
         # rate of each link's unit vector, (I - t t) dv / l
         tdot = (dv - np.einsum("ic,ic->i", t, dv)[:, None] * t) / length[:, None]
         F = np.zeros((t.shape[0] + 1, 3))
-        power = 0.0
-        for coefficient, vec, dissipative in ((self.B, t, False), (self.CB, tdot, True)):
+        for coefficient, vec in ((self.B, t), (self.CB, tdot)):
             if not coefficient:
                 continue
             jump = np.diff(vec, axis=0)
@@ -128,9 +125,7 @@ class _Dynamics:
             f = (coefficient / self.h) * g / length[:, None]
             F[1:] -= f
             F[:-1] += f
-            if dissipative:
-                power += float((coefficient / self.h) * np.sum(jump**2))
-        return F, power
+        return F
 
 
 def _schedule(start: float, stop: float, frames: int, dt_max: float) -> tuple[float, int, int]:
@@ -216,13 +211,12 @@ def cayley(
     X = np.zeros((m, N + 1, 3))
     V = np.zeros((m, N + 1, 3))
     sigma = np.zeros((m, N))
-    power = np.zeros(m)
     s0 = np.zeros(m)
     for k in range((m - 1) * every + 1):
         while lowest > 0 and np.linalg.norm(x[lowest]) >= h:
             lowest -= 1
         free = slice(max(lowest - 1, 0), N + 1)
-        F, T, length, p = dyn.forces(x[free], v_nodes[free])
+        F, T, length = dyn.forces(x[free], v_nodes[free])
         j, at_frame = divmod(k, every)
         if at_frame == 0:
             X[j], V[j] = x, v_nodes
@@ -230,7 +224,6 @@ def cayley(
             sigma[j, free.start :] = T * ratio
             # the material point at the heap: below the lowest lifted node by its height
             s0[j] = s[lowest] - np.linalg.norm(x[lowest]) / (1.0 + strain)
-        power[j] += p / every
         acc = F / mass[free, None]
         acc[0] = 0.0 if lowest > 0 else acc[0]
         moving = v_nodes[free]
@@ -240,6 +233,8 @@ def cayley(
             moving[0] = 0.0
         x[free] += dt * moving
     t = dt * every * np.arange(m)
+    # through the top link, into the chain below it: the pull T t on node N - 1
+    absorbed = _absorbed(t, X, V, sigma, mass, h, link=N - 1, into="below")
     R = _rotation(rng)
     e = R[:, 0]
     tree = _document(
@@ -271,7 +266,7 @@ def cayley(
         "minus": None,
         "scale": {"P": tension, "E": 0.5 * mu * v**3, "s0_dot": v, "sigma": tension},
     }
-    measured = {"dissipated_power": power, "dt": dt, "steps": (m - 1) * every, "strain": strain}
+    measured = {"absorbed_power": absorbed, "dt": dt, "steps": (m - 1) * every, "strain": strain}
     return ChainRun(tree, answer, measured)
 
 
@@ -345,15 +340,12 @@ def kink(
     X = np.zeros((m, N + 1, 3))
     V = np.zeros((m, N + 1, 3))
     sigma = np.zeros((m, N))
-    power = np.zeros(m)
     for k in range(first + (m - 1) * every + 1):
-        F, Tl, length, p = dyn.forces(x, v_nodes)
+        F, Tl, length = dyn.forces(x, v_nodes)
         j, at_frame = divmod(k - first, every)
         if k >= first and at_frame == 0:
             X[j], V[j] = x, v_nodes
             sigma[j] = Tl * h / length
-        if 0 <= j < m:
-            power[j] += p / every
         # the driven end: its sideways speed is prescribed, smoothly ramped, and its pull follows
         side_speed = u * _smoothstep(k * dt / ramp)
         if turn is not None:
@@ -366,6 +358,9 @@ def kink(
         v_nodes[-1] = 0.0
         x += dt * v_nodes
     t = dt * (first + every * np.arange(m))
+    # what the kink absorbs: the power sent through a link near the end, less the kinetic energy
+    # gained beyond it (the joints' dissipation where they are damped; 0 for a chain without)
+    absorbed = _absorbed(t, X, V, sigma, mass, h, link=4, into="beyond")
     # the kink's continuum track: the end's sideways lag of ramp/2 delays it by that
     s0_exact = s0_dot * (t - 0.5 * ramp)
     if track not in ("simulator", "exact", None):
@@ -393,7 +388,7 @@ def kink(
     velocity = np.array([c * (1.0 - np.cos(theta)), u, 0.0])
     answer = {
         "P": np.zeros((m, 3)),
-        "E": power,
+        "E": absorbed if chain.bending_damping else np.zeros(m),
         "s0_dot": s0_dot * ones,
         "s0": s0_exact,
         "plus": {"X_s": np.outer(ones, R @ rest), "X_t": np.zeros((m, 3)), "sigma": T / (1 + strain) * ones},
@@ -405,8 +400,30 @@ def kink(
         "scale": {"P": T, "E": T * u, "s0_dot": c, "sigma": T},
         "theta": theta,
     }
-    measured = {"dissipated_power": power, "dt": dt, "steps": first + m * every, "strain": strain}
+    measured = {"absorbed_power": absorbed, "dt": dt, "steps": first + m * every, "strain": strain}
     return ChainRun(tree, answer, measured)
+
+
+def _absorbed(t, X, V, sigma, mass, h, link: int, into: str, span: int = 41) -> np.ndarray:
+    """Per frame, the power absorbed in one part of the chain, from the recorded fields: what link
+    ``link`` delivers to the nodes ``"beyond"`` it (higher s) or ``"below"`` it, less the rate of
+    their kinetic energy, both averaged over ``span`` frames (the ringing of stiff links comes and
+    goes; its mean does not). The stretch energy, of the order of the strain, is left out."""
+    d = X[:, link + 1] - X[:, link]
+    length = np.linalg.norm(d, axis=1)
+    force = (sigma[:, link] * length / h)[:, None] * d / length[:, None]
+    if into == "beyond":
+        flux = -np.einsum("mc,mc->m", force, V[:, link + 1])
+        part = slice(link + 1, None)
+    else:
+        flux = np.einsum("mc,mc->m", force, V[:, link])
+        part = slice(None, link + 1)
+    kinetic = 0.5 * np.einsum("n,mn->m", mass[part], np.einsum("mnc,mnc->mn", V[:, part], V[:, part]))
+    rate = flux - np.gradient(kinetic, t)
+    width = min(span, X.shape[0])
+    kernel = np.ones(width) / width
+    padded = np.pad(rate, (width // 2, width - 1 - width // 2), mode="edge")
+    return np.convolve(padded, kernel, mode="valid")
 
 
 def _smoothstep(x: float) -> float:

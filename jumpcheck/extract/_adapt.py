@@ -55,6 +55,12 @@ _THIRD = 20.0
 #: the larger gaps each gap is compared with, as steps along the ladder: near and far, so that a
 #: disturbance that spans several small gaps still shows (the ladder is about geometric)
 _FURTHER = (1, 2, 4, 6)
+#: for the diagnosis "settled": a change from a reference within this many times the reference's
+#: own error may be the reference's (its truncation, estimated from the next degree, can fall short
+#: by about that much); δ itself allows only the reference's error once
+_REFERENCE = 2.0
+#: a limit has settled when its change with the gap is within this many times its other errors
+SETTLED = 3.0
 #: least frames of a block a candidate must fit to be judged there
 _MIN_FRAMES = 6
 
@@ -343,8 +349,9 @@ class Choice:
     degree: np.ndarray
     #: the frames where no candidate fits
     missing: np.ndarray
-    #: per block: whether the limit has settled: its plateau part (the change with the gap) is no
-    #: larger than its noise and truncation together, (nb,)
+    #: per block: whether the limit has settled: the change of its gap's reference with the gap,
+    #: beyond what the further references' errors (allowed to fall short by _REFERENCE) explain,
+    #: is within SETTLED times its noise and truncation together, (nb,)
     settled: np.ndarray
     #: per block: whether a reference at a larger gap could be compared at all, (nb,)
     confirmed: np.ndarray
@@ -438,24 +445,28 @@ def choose(
         R, Rm, R1, R3, Rs2, Rown = (a[:, None, None] for a in (ref, ref_m, ref_d1, ref_d3, ref_s2, ref_own))
         # each gap's plateau: its reference against the references of a few larger gaps, beyond
         # their own errors ...
-        gap_plateau2 = np.zeros(Rown.shape)
+        # (twice, once allowing the references' truncation to fall short by _REFERENCE: for the
+        # diagnosis "settled", which should not blame the limit for what the references miss)
+        gap_plateau2 = np.zeros((2, *Rown.shape))
         compared = np.zeros(Rown.shape[:-1], dtype=bool)
+        allowance = np.array([1.0, _REFERENCE])[:, None, None, None, None, None]
         for j in (j for j in _FURTHER if j < G):
             b2 = bias2(R[:-j], R[j:], R1[:-j], R1[j:], R3[:-j], R3[j:], Rs2[:-j], Rs2[j:], Rm[:-j] * Rm[j:])
-            excess = np.sqrt(b2) - np.sqrt(Rown[j:])
+            excess = np.sqrt(b2) - allowance * np.sqrt(Rown[j:])
             finite = np.isfinite(excess)
-            gap_plateau2[:-j] = np.maximum(
-                gap_plateau2[:-j], np.where(finite, np.maximum(excess, 0.0), 0.0) ** 2
+            gap_plateau2[:, :-j] = np.maximum(
+                gap_plateau2[:, :-j], np.where(finite, np.maximum(excess, 0.0), 0.0) ** 2
             )
-            compared[:-j] |= finite.all(axis=-1)
+            compared[:-j] |= finite[0].all(axis=-1)
         # ... and where nothing further out can confirm it, its change from the gap before: the
         # limit is taken to be still changing as fast as it was
         b2 = bias2(R[1:], R[:-1], R1[1:], R1[:-1], R3[1:], R3[:-1], Rs2[1:], Rs2[:-1], Rm[1:] * Rm[:-1])
-        excess = np.sqrt(b2) - np.sqrt(Rown[:-1])
+        excess = np.sqrt(b2) - allowance * np.sqrt(Rown[:-1])
         unconfirmed = ~compared[1:, ..., None] & np.isfinite(excess)
-        gap_plateau2[1:] = np.where(
-            unconfirmed, np.maximum(gap_plateau2[1:], np.maximum(excess, 0.0) ** 2), gap_plateau2[1:]
+        gap_plateau2[:, 1:] = np.where(
+            unconfirmed, np.maximum(gap_plateau2[:, 1:], np.maximum(excess, 0.0) ** 2), gap_plateau2[:, 1:]
         )
+        gap_plateau2, strict2 = gap_plateau2
         # a candidate adds what sets it apart from its gap's reference, beyond the reference's error
         b2 = bias2(ep, R, d1p, R1, d3p, R3, s2p, Rs2, m * Rm)
         apart = np.nan_to_num(np.maximum(np.sqrt(b2) - np.sqrt(Rown), 0.0), nan=0.0)
@@ -479,6 +490,7 @@ def choose(
                     mean_noise2[bg, bw, bd, blocks][..., part].sum(axis=-1),
                     trunc2[bg, bw, bd, blocks][..., part].sum(axis=-1),
                     plateau2[bg, bw, bd, blocks].sum(axis=-1),
+                    strict2[bg, 0, 0, blocks].sum(axis=-1),
                 ]
             ),
             nan=0.0,
@@ -492,9 +504,9 @@ def choose(
             window=wi,
             degree=di,
             missing=~ranked.any(axis=1),
-            settled=sums[2] <= sums[0] + sums[1],
+            settled=sums[3] <= SETTLED**2 * (sums[0] + sums[1]),
             confirmed=compared[bg, bw, bd, blocks],
-            dominant=np.array(["noise", "truncation", "plateau"])[np.argmax(sums, axis=0)],
+            dominant=np.array(["noise", "truncation", "plateau"])[np.argmax(sums[:3], axis=0)],
             block=block_id,
             table=None
             if not tables

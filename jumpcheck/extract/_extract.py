@@ -23,6 +23,7 @@ adds to δ, as does the uncertainty of ``s0`` times the next s-derivative.
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -79,8 +80,9 @@ class Settings:
             value = getattr(out, name)
             if value is None and name in _ADAPTIVE:
                 continue
-            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
-                raise JumpcheckError(f"must be a non-negative integer, got {value!r}", field=name)
+            if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)) or value < 0:
+                raise JumpcheckError(f"must be a non-negative integer, got {_plain(value)}", field=name)
+            out = replace(out, **{name: int(value)})
         need_s = max(ks for _, ks in RECIPES[body].limits.values())
         need_t = max(kt for kt, _ in RECIPES[body].limits.values())
         if out.degree is not None and out.degree < need_s:
@@ -150,6 +152,13 @@ LADDERS: dict[str, tuple[int, ...]] = {"string": (1, 2, 3, 4), "elastica": (3, 4
 
 #: the fixed settings that locate a discontinuity when the document has no track
 _TRACK_PROBE = {"string": (2, 16, 3), "elastica": (4, 14, 2)}
+
+
+def _plain(value: Any) -> str:
+    """A value as a user wrote it: numbers without their numpy type, text quoted."""
+    if isinstance(value, (np.generic, np.ndarray)):
+        value = value.tolist()
+    return repr(value) if isinstance(value, str) else str(value)
 
 
 def parse_frames(text: str) -> slice:

@@ -184,7 +184,10 @@ def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np
                 "value": one.derivatives(0, at)[:, q, 0],
                 "sd": sd,
                 "sd_value": np.sqrt(s2 * one.variance_factor(0, at)[:, q]) * inflate,
-                "truncation": np.sqrt(np.maximum(change2, 0.0)) if top > q else np.zeros(K),
+                # (never below half the change: what a smooth track's misfit hides is no noise)
+                "truncation": np.sqrt(np.maximum(change2, 0.25 * (slope[:, top] - slope[:, q]) ** 2))
+                if top > q
+                else np.zeros(K),
                 "passes": passes[slot],
             }
         )

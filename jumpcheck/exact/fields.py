@@ -396,7 +396,7 @@ def _samples():
             f"lariat fields on {n} nodes (time derivatives fitted): the convergence series",
             make(Lariat, n, frames=25, X_t=False),
             format="npz",
-            expect=3 if n == 50 else 0,
+            expect=0,
         )
         for n in (50, 100, 200, 400)
     )

@@ -40,7 +40,7 @@ from ._track import CHORD, second_corners, track
 SIDES = ("plus", "minus")
 
 #: frames per chunk of the scan: memory is bounded by a chunk, whatever the record's length
-CHUNK_FRAMES = 256
+CHUNK_FRAMES = 128
 
 
 @dataclass(frozen=True)

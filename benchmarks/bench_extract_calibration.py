@@ -156,7 +156,8 @@ def main() -> None:
     run, comparison, result, scale = targets["cayley, dashpot links"]
     mean_E, se_E, n_eff = record_mean(comparison.E, comparison.dE)
     mean_P, _, _ = record_mean(comparison.P, np.abs(comparison.dP))
-    half = 0.5 * run.tree["params"]["mu"] * 1.0**3
+    # ½μv³ with the chain's own μ = 1 (the document's density is the strained one, μ / (1 + ε))
+    half = scale["E"]
     outside = np.mean(np.linalg.norm(comparison.P, axis=1) > 3 * comparison.radius_P)
     print(
         f"  cayley (300 nodes, dashpot links, v = 1, mu = 1): record-mean E / (½μv³) = {mean_E / half:.4f} "

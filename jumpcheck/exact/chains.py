@@ -15,17 +15,20 @@ energy ``(B / 2h) |t_i - t_(i-1)|²`` (``t`` the links' unit vectors) and
 dissipate ``(C_B / h) |dt_i/dt - dt_(i-1)/dt|²`` (``bending_damping``). The
 motion is integrated by symplectic Euler, vectorized over the nodes.
 
-The field document reports ``sigma = T h / l`` at the link midpoints: with
-extensible links ``|X_s| = l / h``, and ``sigma X_s`` is then the link force
-``T t``, which is what the string's momentum balance (bulkmomentum,
-momentumjump) needs. The strain ``T / EA`` is kept small (``stiffness`` is
-EA in units of the tension), so the chain is inextensible to that order.
+The strain ``T / EA`` is kept small (``stiffness`` is EA in units of the
+tension), and the field document describes the chain as the inextensible
+string it is to that order: s is measured along the chain stretched by its
+steady strain ε (``s = (1 + ε) × rest length``), the density is
+``mu / (1 + ε)``, and the tension at the link midpoints is
+``sigma = T (1 + ε) h / l``, so that ``|X_s| = 1`` where the strain is the
+steady one and ``sigma X_s`` is the link force ``T t`` everywhere, which is
+what the string's momentum balance (bulkmomentum, momentumjump) needs.
 
 Scenarios (SPEC §3 anchors):
 
 - :func:`cayley`: Cayley's chain drawn from a heap at rest at speed ``v`` by
-  its driven end: P = 0, E = ½ μ v³ (per unit of the strained length, exactly:
-  ``E = ½ μ v³ / (1 + ε)``, tension ``μ v² / (1 + ε)``). Each link is jerked
+  its driven end: P = 0, E = ½ μ' v³ with the strained density
+  ``μ' = μ / (1 + ε)`` (tension ``μ' v²``). Each link is jerked
   into motion when it leaves the heap; the dashpots damp the ringing.
 - :func:`kink`: a kink running along a taut chain (the MuJoCo scenario of
   ``shared/data``): the chain at rest under tension, its end pulled by
@@ -147,9 +150,13 @@ def _noisy(values: np.ndarray, level: float, rng: np.random.Generator) -> np.nda
     return values + level * rng.standard_normal(values.shape) if level else values
 
 
-def _document(name, chain, s, t, X, V, sigma, s0, R, noise, scales, rng, **blocks) -> dict[str, Any]:
-    """The field document of a run: positions rotated by R, measurement noise added."""
+def _document(name, chain, s, t, X, V, sigma, s0, R, noise, scales, stretch, rng, **blocks) -> dict[str, Any]:
+    """The field document of a run: positions rotated by R, measurement noise added, and s measured
+    along the chain stretched by its steady strain (``stretch = 1 + ε``): an inextensible string
+    of density ``mu / stretch`` whose ``sigma X_s`` is the link force."""
     h, speed, tension = scales
+    s, s0 = s * stretch, None if s0 is None else s0 * stretch
+    sigma = sigma * stretch
     X = _noisy(X @ R.T, noise * h, rng)
     V = _noisy(V @ R.T, noise * speed, rng)
     sigma = _noisy(sigma, noise * tension, rng)
@@ -158,7 +165,7 @@ def _document(name, chain, s, t, X, V, sigma, s0, R, noise, scales, rng, **block
         "kind": "fields",
         "body": "string",
         "name": name + (f", noise {noise:g}" if noise else ""),
-        "params": {"mu": chain.mu},
+        "params": {"mu": chain.mu / stretch},
         "fields": {"s": s, "t": t, "X": X, "X_t": V, "sigma": sigma, "s_sigma": 0.5 * (s[1:] + s[:-1])},
     }
     if s0 is not None:
@@ -249,6 +256,7 @@ def cayley(
         R,
         noise,
         (h, v, tension),
+        1.0 + strain,
         rng,
         minus={"reservoir": True},
         supplies={"P": [0.0, 0.0, 0.0], "E": 0.5 * mu * v**3 / (1.0 + strain)},
@@ -257,11 +265,11 @@ def cayley(
     answer = {
         "P": np.zeros((m, 3)),
         "E": 0.5 * mu * v**3 / (1.0 + strain) * ones,
-        "s0_dot": -v / (1.0 + strain) * ones,
+        "s0_dot": -v * ones,
         "plus": {
-            "X_s": (1.0 + strain) * np.outer(ones, e),
+            "X_s": np.outer(ones, e),
             "X_t": v * np.outer(ones, e),
-            "sigma": tension / (1.0 + strain) ** 2 * ones,
+            "sigma": tension / (1.0 + strain) * ones,
         },
         "minus": None,
         "scale": {"P": tension, "E": 0.5 * mu * v**3, "s0_dot": v, "sigma": tension},
@@ -379,23 +387,24 @@ def kink(
         R,
         noise,
         (h, u, T),
+        1.0 + strain,
         rng,
         supplies={"P": [0.0, 0.0, 0.0], "E": 0.0},
     )
     ones = np.ones(m)
-    rest = (1.0 + strain) * np.array([1.0, 0.0, 0.0])
-    moving = (1.0 + strain) * np.array([np.cos(theta), -np.sin(theta), 0.0])
+    rest = np.array([1.0, 0.0, 0.0])
+    moving = np.array([np.cos(theta), -np.sin(theta), 0.0])
     velocity = np.array([c * (1.0 - np.cos(theta)), u, 0.0])
     answer = {
         "P": np.zeros((m, 3)),
         "E": absorbed if chain.bending_damping else np.zeros(m),
-        "s0_dot": s0_dot * ones,
-        "s0": s0_exact,
-        "plus": {"X_s": np.outer(ones, R @ rest), "X_t": np.zeros((m, 3)), "sigma": T / (1 + strain) * ones},
+        "s0_dot": c * ones,
+        "s0": s0_exact * (1.0 + strain),
+        "plus": {"X_s": np.outer(ones, R @ rest), "X_t": np.zeros((m, 3)), "sigma": T * ones},
         "minus": {
             "X_s": np.outer(ones, R @ moving),
             "X_t": np.outer(ones, R @ velocity),
-            "sigma": T / (1 + strain) * ones,
+            "sigma": T * ones,
         },
         "scale": {"P": T, "E": T * u, "s0_dot": c, "sigma": T},
         "theta": theta,

@@ -8,8 +8,8 @@ each candidate is given an error estimate, in three parts:
 
 - **noise**: the larger of ``s`` and the candidate's *jitter*, the scatter of
   its estimates from frame to frame (from the differences of the series, see
-  :func:`_jitter2`: blind to smooth change).
-  Jitter sees what residuals cannot: an oscillating wake or a jerky pick-up
+  :func:`_jitter2`: blind to smooth change). Jitter sees what residuals
+  cannot: an oscillating wake or a jerky pick-up
   makes the errors of neighbouring nodes alike, so the residual scatter
   understates the error of the extrapolated value, while the pattern moves
   past the nodes from frame to frame and shows as jitter.
@@ -25,13 +25,15 @@ each candidate is given an error estimate, in three parts:
   largest gaps that fit, or a second corner beyond) takes its change from the
   reference of the gap before it: the limit is taken to be still changing as
   fast as it was. A candidate adds, in quadrature, what sets it apart from
-  its gap's reference beyond the reference's own error. Where the limit has settled (a plateau in the
-  gap) it vanishes; in the disturbed region next to a discrete kink or a
-  pick-up it measures the disturbance.
+  its gap's reference beyond the reference's own error. Where the limit has
+  settled (a plateau in the gap) it vanishes; in the disturbed region next to
+  a discrete kink or a pick-up it measures the disturbance.
 
 ``δ² = noise² + truncation² + plateau²`` (per component). In each block the
 candidate of smallest root-mean-square δ is chosen; a frame where it does not
-fit takes the best one that does.
+fit takes the best one that does. Everything is vectorized over frames,
+candidates and components (loops run over the ladder's windows and a few gap
+steps only); sums over the frames of a block are masked einsum reductions.
 """
 
 from __future__ import annotations

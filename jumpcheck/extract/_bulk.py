@@ -55,7 +55,7 @@ def _fit_at(values, idx, r, at, degree, orders):
     return out
 
 
-def bulk_momentum(doc, recipe, cfg, side: str, frames, s0_all, choice, corner_all) -> dict[str, np.ndarray]:
+def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all) -> dict[str, np.ndarray]:
     """The bulk momentum residual of one side at the used ``frames`` (``s0_all`` the track in every
     frame); ``choice`` gives, per frame, the gap, window and degree of the tangent's fit (the
     ``X_s`` limit's choice); ``corner_all`` where the nearest second corner on this side is in

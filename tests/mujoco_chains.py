@@ -183,8 +183,13 @@ def kink_run(n: int = 120, dt: float = 5e-5, frame: float = 0.0009, t_end: float
     ss = f["s_sigma"][None, :]
     near = s0[first : last + 1, None]
     sigma = f["sigma"][first : last + 1]
-    moving = sigma[(ss < near - 10 * LINK) & (ss > 5 * LINK)].mean()
+    far = (ss < near - 10 * LINK) & (ss > 5 * LINK)
+    moving = sigma[far].mean()
     resting = sigma[ss > near + 10 * LINK].mean()
+    # the same in each frame (the tension rings in time): NaN while the kink is too near the start
+    with np.errstate(invalid="ignore"):
+        moving_frames = np.full(f["t"].shape, np.nan)
+        moving_frames[first : last + 1] = np.where(far, sigma, 0.0).sum(axis=1) / far.sum(axis=1)
     info = {
         "sigma0": sigma0,
         "u": u,
@@ -192,6 +197,7 @@ def kink_run(n: int = 120, dt: float = 5e-5, frame: float = 0.0009, t_end: float
         "clean": (first, last),
         "kink_speed": float(speed),
         "tension_moving": float(moving),
+        "tension_moving_frames": moving_frames,
         "tension_resting": float(resting),
         "anchor_force": np.array(anchor),
         "pull": np.array(pull),

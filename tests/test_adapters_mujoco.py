@@ -27,7 +27,8 @@ mujoco = pytest.importorskip("mujoco")
 
 from jumpcheck.adapters.mujoco import ChainRecorder, replay  # noqa: E402
 
-TUNED = Settings(degree=1, window=20, gap=5)
+# long, low-degree windows clear of the discontinuity, and the time fits these were tuned with
+TUNED = Settings(degree=1, window=20, gap=5, time_degree=2, time_window=13)
 
 
 # -- the kink (120 links, shared with test_extract_mujoco) ---------------------------------------
@@ -141,16 +142,22 @@ def test_landing_energy_and_free_fall(landing):
 
 @pytest.mark.parametrize("settings", [Settings(), TUNED], ids=["defaults", "tuned"])
 def test_landing_force_and_dissipation(landing, settings):
-    """The pile (a reservoir) stops the chain: F_ext = μv² up the chain, E = 0, D = ½μv³ (record means
-    within 10 %, E within 10 % of ½μv³)."""
+    """The pile (a reservoir) stops the chain: F_ext = μv² up the chain, E = 0, D = ½μv³: record means
+    within 10 %, the adaptive defaults' within 1 %, their standard errors under 2 %. (The standard
+    error is statistical: the discrete chain's own bias, ~0.5 % here, is not in it.)"""
     v = landing.info["v"]
+    # from frame 12: the first impact, before a pile forms, is no steady landing (fixed windows take
+    # it at face value; the adaptive δ weighs it down in the record's means)
+    settings = Settings(**{**settings.__dict__, "frames": slice(12, None)})
     case = jumpcheck.check(landing.tree, extraction=settings).cases[0]
     assert case.extraction["frames"]["used"] >= 300
-    F_ext = case.supplies["F_ext"].mean
-    assert abs(F_ext[2] / (MU * v**2) - 1) < 0.1
-    assert np.hypot(F_ext[0], F_ext[1]) < 0.01 * MU * v**2
-    assert abs(case.supplies["D"].mean / (0.5 * MU * v**3) - 1) < 0.1
-    assert abs(case.supplies["E"].mean) < 0.1 * 0.5 * MU * v**3
+    F_ext, D, E = (case.supplies[name] for name in ("F_ext", "D", "E"))
+    force, power = MU * v**2, 0.5 * MU * v**3
+    assert np.hypot(F_ext.mean[0], F_ext.mean[1]) < 0.01 * force
+    for stats, expected, scale in ((F_ext, force, force), (D, power, power), (E, 0.0, power)):
+        mean, stderr = np.asarray(stats.mean).reshape(-1)[-1], np.asarray(stats.stderr).reshape(-1)[-1]
+        assert stderr < 0.02 * scale, stats.name
+        assert abs(mean - expected) < (0.01 if settings.adaptive else 0.1) * scale, stats.name
 
 
 # -- a 3-D chain on ball joints, against MuJoCo's own routes ------------------------------------------

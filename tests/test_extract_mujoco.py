@@ -64,7 +64,7 @@ def test_clean_frames_are_used(extracted, clean):
     frames = result.info["frames"]
     assert frames["selected"] == clean.stop - clean.start == 258
     # a frame is only skipped when its windows run off the chain's ends
-    assert set(frames["skipped_because"]) <= {"space window does not fit"}
+    assert set(frames.get("skipped_because", {})) <= {"space window does not fit"}
     assert frames["used"] >= 200
     assert result.frames.min() >= clean.start and result.frames.max() <= clean.stop - 1
 
@@ -76,7 +76,13 @@ def test_tension_on_the_moving_side(extracted, run):
     sigma = result.tree["minus"]["sigma"]
     delta = result.tree["minus"]["uncertainty"]["sigma"]
     assert abs(np.mean(sigma) - ideal) < 2e-4 * ideal
-    assert np.mean(np.abs(sigma - measured) <= 3 * delta) >= 0.95
+    # against the tension of the same frame (it rings in time: the record's mean is not each
+    # frame's limit, and the adaptive δ is sharp enough to tell, ~2e-5 of σ)
+    in_frame = run.info["tension_moving_frames"][result.frames]
+    known = np.isfinite(in_frame)
+    assert known.sum() >= 150
+    assert np.mean(np.abs(sigma - in_frame)[known] <= 3 * delta[known]) >= 0.95
+    assert abs(np.mean(sigma) - measured) < 1e-4 * ideal
     assert np.median(delta) < 1e-3 * ideal
     # the resting side carries the same tension
     assert abs(np.mean(result.tree["plus"]["sigma"]) - ideal) < 2e-4 * ideal

@@ -196,7 +196,7 @@ def test_a_mapping_reads_a_simulators_dataset_in_memory_and_in_every_container(t
         report["cases"][0]["name"] = reference["cases"][0]["name"]
         assert report == reference, path
     result = _validate(tmp_path / "sim.h5", "--map", "X=position,X_t=velocity", "--map", "sigma=tension,s=s,t=t")
-    assert result.exit_code == 3 and "13 samples" in result.stdout, result.output
+    assert result.exit_code == 3 and "25 samples" in result.stdout, result.output
     # the dimension names must fit the roles
     result = _validate(tmp_path / "sim.nc", "--map", "X=position,X_t=velocity,sigma=tension,mu=line_density")
     assert result.exit_code == 2
@@ -267,7 +267,7 @@ def test_h5md_trajectories_are_read_without_a_mapping(tmp_path, fold_fields, fix
     spacing = np.median(np.diff(f["s"]))
     assert tree["params"]["mu"] == pytest.approx(fold_fields["params"]["mu"] * (want["s"][1] - want["s"][0]) / spacing)
     report = jumpcheck.check(path)
-    assert report.cases[0].n_samples == 13
+    assert report.cases[0].n_samples == 25  # every frame: s0_dot comes from the whole track
 
 
 def test_several_h5md_particle_groups_need_a_selection(tmp_path, fold_fields):
@@ -276,7 +276,7 @@ def test_several_h5md_particle_groups_need_a_selection(tmp_path, fold_fields):
     result = _validate(path)
     assert result.exit_code == 2
     assert "several H5MD particle groups (/particles/a, /particles/b): select one as FILE::GROUP" in result.stderr
-    assert jumpcheck.check(f"{path}::/particles/b").cases[0].n_samples == 13
+    assert jumpcheck.check(f"{path}::/particles/b").cases[0].n_samples == 25
 
 
 # ---- bounded memory -----------------------------------------------------------------------------

@@ -40,6 +40,10 @@ MAP_ATTRIBUTE = "jumpcheck_map"
 #: order, netCDF keeps attributes apart from variables) records it, so a tree reads back as written
 ORDER_ATTRIBUTE = "_jumpcheck_order"
 
+#: the attribute in which a writer whose attributes cannot tell a list of one string from a string
+#: (netCDF's) records, as JSON text, which of a group's attributes are lists
+LISTS_ATTRIBUTE = "_jumpcheck_lists"
+
 #: mapped arrays: role -> (block, field) of the field document (SPEC §6.2)
 ARRAY_ROLES: dict[str, tuple[str, str]] = {
     "X": ("fields", "X"),
@@ -248,6 +252,17 @@ def native(group: Group, source: str, prefix: str = "") -> dict[str, Any]:
             tree[name] = native(member, source, where + ".")
         else:
             tree[name] = _read(member, source, where)
+    lists = attribute(group.attrs.get(LISTS_ATTRIBUTE))
+    if isinstance(lists, str):
+        import json
+
+        try:
+            names = json.loads(lists)
+        except ValueError:
+            raise JumpcheckError("not JSON text", source=source, field=f"{prefix}{LISTS_ATTRIBUTE}") from None
+        for key in names if isinstance(names, list) else ():
+            if isinstance(tree.get(key), str):
+                tree[key] = [tree[key]]
     order = attribute(group.attrs.get(ORDER_ATTRIBUTE))
     if isinstance(order, list) and set(order) == set(tree):
         return {key: tree[key] for key in order}

@@ -19,6 +19,7 @@ caching) into a memory-mapped temporary file when large.
 from __future__ import annotations
 
 import io
+import json
 import os
 import tempfile
 from typing import Any
@@ -193,6 +194,9 @@ def _datasets(tree: dict[str, Any], path: str, out: dict[str, Any]) -> None:
                 f"cannot be written to netCDF (dtype {arr.dtype})", field=name.replace("/", ".")
             )
     attrs[_layout.ORDER_ATTRIBUTE] = [key for key, value in tree.items() if value is not None]
+    lists = [k for k, v in attrs.items() if isinstance(v, list) and k != _layout.ORDER_ATTRIBUTE]
+    if lists:  # a netCDF attribute of one string reads back as that string
+        attrs[_layout.LISTS_ATTRIBUTE] = json.dumps(lists)
     out["/" + path] = xr.Dataset(variables, attrs=attrs)
 
 

@@ -22,8 +22,10 @@ import sys
 from types import ModuleType
 from typing import Any
 
+from ._diagnose import diagnose
 from ._extract import DEFAULTS, Extraction, Settings, parse_frames, promised_order
 from ._recipes import RECIPES
+from ._record import record_mean
 
 
 def extract(document: Any, settings: Any = None, *, mapping: Any = None) -> Extraction:
@@ -55,7 +57,9 @@ __all__ = [
     "RECIPES",
     "Extraction",
     "Settings",
+    "diagnose",
     "extract",
     "parse_frames",
     "promised_order",
+    "record_mean",
 ]

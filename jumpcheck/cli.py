@@ -67,6 +67,7 @@ Examples:
   jumpcheck extract run.npz -o jumps.npz
   jumpcheck extract run.npz --window 20 --gap 5 --degree 1 -o jumps.json
   jumpcheck extract run.npz --frames 44:302 | jumpcheck validate - --expect P=0,E=0
+  jumpcheck extract run.npz -o - --format npz | jumpcheck validate -
   jumpcheck extract sim.nc --map X=position,X_t=velocity,sigma=tension,mu=0.08 -o run.h5
   jumpcheck extract traj.h5::/particles/chain --map mu=0.08 -o jumps.zarr
 """
@@ -76,19 +77,23 @@ def _extraction_options(command):
     """The fit settings of field extraction (jumpcheck.extract.Settings)."""
     count = click.IntRange(min=0)
     options = [
-        click.option("--degree", type=count, help="Degree of the fits in s (string 2, elastica 4)."),
-        click.option("--window", type=count, help="Nodes per one-sided window (string 16, elastica 14)."),
-        click.option("--gap", type=count, help="Nodes left out next to the discontinuity (3, 2)."),
+        click.option("--degree", type=count,
+                     help="Degree of the fits in s (default: chosen per side and block of frames from the data)."),
+        click.option("--window", type=count, help="Nodes per one-sided window (default: chosen from the data)."),
+        click.option("--gap", type=count,
+                     help="Nodes left out next to the discontinuity (default: chosen from the data)."),
         click.option("--frames", metavar="START:STOP[:STEP]", help="Frames to extract (default all)."),
-        click.option("--time-degree", type=count, help="Degree of the fits in t (2, 4)."),
-        click.option("--time-window", type=count, help="Frames per time window, odd (13, 15)."),
+        click.option("--time-degree", type=count, help="Degree of the fits in t (default 4)."),
+        click.option("--time-window", type=count, help="Frames per time window, odd (default 15)."),
+        click.option("--block", type=click.IntRange(min=1),
+                     help="Frames per block of the adaptive choice (default 32)."),
     ]
     for option in reversed(options):
         command = option(command)
     return command
 
 
-def _settings(degree, window, gap, frames, time_degree, time_window):
+def _settings(degree, window, gap, frames, time_degree, time_window, block):
     from .extract import Settings, parse_frames
 
     return Settings(
@@ -98,6 +103,7 @@ def _settings(degree, window, gap, frames, time_degree, time_window):
         frames=parse_frames(frames) if frames is not None else None,
         time_degree=time_degree,
         time_window=time_window,
+        block=block,
     )
 
 
@@ -372,15 +378,19 @@ def plot(path, output, **checks):
 @main.command(epilog=EPILOG_EXTRACT)
 @click.argument("path", type=click.Path(allow_dash=True))
 @click.option(
-    "-o", "--output", type=click.Path(writable=True),
-    help="Write the jump document here (.json, .npz, .h5, .zarr, .nc; default JSON to stdout).",
+    "-o", "--output", type=click.Path(writable=True, allow_dash=True),
+    help="Write the jump document here (.json, .npz, .h5, .zarr, .nc; '-' or none: standard output).",
+)
+@click.option(
+    "--format", "fmt", metavar="CONTAINER",
+    help="json, npz, hdf5 or netcdf (default: the suffix of -o; JSON on standard output).",
 )
 @_map_option
 @click.option("--config", "config", type=click.Path(dir_okay=False),
               help="Read the map from this TOML file (pyproject.toml: its [tool.jumpcheck]).")
 @click.option("--no-config", is_flag=True, help="Ignore pyproject.toml and jumpcheck.toml.")
 @_extraction_options
-def extract(path, output, mapping, config, no_config, **fits):
+def extract(path, output, fmt, mapping, config, no_config, **fits):
     """Estimate one-sided limits, with uncertainties, from the field document PATH.
 
     The result is a jump-state document whose sides carry an 'uncertainty'
@@ -396,7 +406,7 @@ def extract(path, output, mapping, config, no_config, **fits):
     if config is not None and no_config:
         raise click.UsageError("--config and --no-config exclude each other")
     request = ExtractRequest(path=path, settings=settings, output=output, mapping=mapping, config=config,
-                             no_config=no_config)
+                             no_config=no_config, format=fmt)
     sys.exit(execute_extract(request, sys.stdout, sys.stderr))
 
 

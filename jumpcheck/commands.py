@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, TextIO
+from typing import TYPE_CHECKING, Any, BinaryIO, TextIO
 
 from .config import Config, Names, find, load
 from .errors import JumpcheckError
@@ -279,22 +279,64 @@ class ExtractRequest:
     path: str
     #: jumpcheck.extract.Settings (None: the defaults)
     settings: Any = None
-    #: None: JSON to standard output; else a file whose suffix names its container
+    #: None or "-": standard output; else a file whose suffix names its container
     output: str | None = None
     #: roles to names for files in other layouts (--map)
     mapping: Mapping[str, Any] = field(default_factory=dict)
     #: an explicit configuration file (its ``map``); otherwise one is looked for (unless no_config)
     config: str | None = None
     no_config: bool = False
+    #: the container to write (a name of jumpcheck.containers.CONTAINERS); None: the output's
+    #: suffix, JSON on standard output
+    format: str | None = None
 
 
-def execute_extract(request: ExtractRequest, stdout: TextIO, stderr: TextIO) -> int:
-    """Extract a field document's one-sided limits into a jump-state document."""
-    from .containers import CONTAINERS
+def _extract_container(request: ExtractRequest):
+    """The container the extraction is written in: --format, else the output's suffix, else JSON."""
+    from .containers import CONTAINERS, by_suffix
+
+    to_stdout = request.output in (None, "-")
+    named = by_suffix(request.output) if not to_stdout else None
+    if request.format is not None:
+        container = CONTAINERS.get(request.format) or by_suffix(f"x.{request.format}")  # nc, h5
+        if container is None:
+            from .quantities import suggest
+
+            raise JumpcheckError(
+                f"unknown format {request.format!r}{suggest(request.format, CONTAINERS)} "
+                f"(one of {', '.join(CONTAINERS)})",
+                field="--format",
+            )
+        if named is not None and named.name != container.name:
+            raise JumpcheckError(f"--format {container.name}, but the suffix of {request.output} says {named.name}")
+    else:
+        container = named or CONTAINERS["json"]
+    if to_stdout and container.directory:
+        raise JumpcheckError(
+            f"a {container.name} store is a directory and cannot go to standard output: "
+            f"give -o NAME{container.suffixes[0]}",
+            field="--format",
+        )
+    return container
+
+
+def execute_extract(
+    request: ExtractRequest, stdout: TextIO, stderr: TextIO, stdout_bytes: BinaryIO | None = None
+) -> int:
+    """Extract a field document's one-sided limits into a jump-state document, written to a file
+    or to standard output (JSON text, or another container's bytes with ``format``)."""
     from .documents import extracted_tree, validated
     from .writers import write_tree
 
+    to_stdout = request.output in (None, "-")
+    binary = stdout_bytes if stdout_bytes is not None else getattr(stdout, "buffer", None)
     try:
+        container = _extract_container(request)
+        if to_stdout and container.name != "json":
+            if binary is None:
+                raise JumpcheckError(f"standard output takes text here: {container.name} needs -o FILE")
+            if _isatty(binary):
+                raise JumpcheckError(f"{container.name} is binary: redirect standard output, or give -o FILE")
         config = configuration(CheckRequest(config=request.config, no_config=request.no_config))
         document, source = validated(request.path, config.limits, mapping=roles(request.mapping, config))
         tree = extracted_tree(document, source, request.settings)
@@ -302,11 +344,21 @@ def execute_extract(request: ExtractRequest, stdout: TextIO, stderr: TextIO) -> 
         stderr.write(f"{err}\n")
         return EXIT_INPUT
     frames = tree["extraction"]["frames"]
-    if request.output is None:
-        stdout.write(CONTAINERS["json"].implementation().dumps(tree).decode())
+    if to_stdout:
+        try:
+            data = container.implementation("-").dumps(tree)
+        except JumpcheckError as err:
+            stderr.write(f"{err}\n")
+            return EXIT_INPUT
+        if container.name == "json":
+            stdout.write(data.decode())
+        else:
+            stdout.flush()
+            binary.write(data)
+            binary.flush()
         return EXIT_OK
     try:
-        write_tree(tree, request.output)
+        write_tree(tree, request.output, container)
     except JumpcheckError as err:
         stderr.write(f"{err.with_source(request.output)}\n")
         return EXIT_INPUT

@@ -131,11 +131,11 @@ def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
         handle.write(data)
 
 
-def write_tree(tree: dict[str, Any], path: str | os.PathLike[str]) -> None:
-    """Write a tree in the container its suffix names (JSON when none does): through the
-    container's own ``write(tree, path)`` when it has one (a Zarr store is a directory), else
-    its ``dumps`` and an atomic write."""
-    container = by_suffix(path) or CONTAINERS["json"]
+def write_tree(tree: dict[str, Any], path: str | os.PathLike[str], container=None) -> None:
+    """Write a tree in ``container`` (default: the one its suffix names, JSON when none does):
+    through the container's own ``write(tree, path)`` when it has one (a Zarr store is a
+    directory), else its ``dumps`` and an atomic write."""
+    container = container or by_suffix(path) or CONTAINERS["json"]
     module = container.implementation(os.fspath(path))
     if hasattr(module, "write"):
         module.write(tree, path)

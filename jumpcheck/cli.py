@@ -78,8 +78,9 @@ def _extraction_options(command):
     count = click.IntRange(min=0)
     options = [
         click.option("--degree", type=count,
-                     help="Degree of the fits in s (default: chosen per side and block of frames from the data)."),
-        click.option("--window", type=count, help="Nodes per one-sided window (default: chosen from the data)."),
+                     help="Degree of the fits in s (default: chosen per side and block of frames)."),
+        click.option("--window", type=count,
+                     help="Nodes per one-sided window (default: chosen from the data)."),
         click.option("--gap", type=count,
                      help="Nodes left out next to the discontinuity (default: chosen from the data)."),
         click.option("--frames", metavar="START:STOP[:STEP]", help="Frames to extract (default all)."),

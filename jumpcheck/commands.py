@@ -308,7 +308,8 @@ def _extract_container(request: ExtractRequest):
                 field="--format",
             )
         if named is not None and named.name != container.name:
-            raise JumpcheckError(f"--format {container.name}, but the suffix of {request.output} says {named.name}")
+            suffix = f"the suffix of {request.output} says {named.name}"
+            raise JumpcheckError(f"--format {container.name}, but {suffix}")
     else:
         container = named or CONTAINERS["json"]
     if to_stdout and container.directory:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import collections
 import copy
+import re
 
 import numpy as np
 import pytest
@@ -71,8 +72,13 @@ def test_corrupted_documents_never_crash(name, data):
     except JumpcheckError as err:
         message = str(err)
         assert message and "\n" not in message
+        assert not NUMPY_REPR.search(message), message
     else:
         assert report.exit_code in (0, 1, 3)
+
+
+#: numpy's reprs in a message (``np.float64(0.018)``, ``array([...])``): numbers must be formatted
+NUMPY_REPR = re.compile(r"\bnp\.\w+\(|\barray\(|dtype=")
 
 
 # --- the seeded campaign over every kind of input (tests/fuzzing.py) ---------------------------
@@ -92,6 +98,7 @@ def test_hostile_inputs_give_a_report_or_one_line(generator, tmp_path):
         seen[kind] += 1
         assert kind not in ("internal", "crash"), message
         assert "\n" not in message and "allow_pickle" not in message
+        assert not NUMPY_REPR.search(message), message  # numbers are formatted, not repr'd
     assert seen["input"] > 0 and seen["input"] < sum(seen.values())  # the corpus exercises both outcomes
 
 

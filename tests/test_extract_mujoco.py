@@ -155,3 +155,20 @@ def test_a_simulators_suite_checks_the_recorders_document(run, clean, jumpcheck_
     with pytest.raises(AssertionError, match=r"momentum \[momentumjump\]: fail[\s\S]*P at sample \d+: inferred"):
         jumpcheck_check(run.tree, expect={"P": [0.0, 0.5, 0.0]}, only=["momentum"], rtol=0.05,
                         extraction=settings)
+
+
+def test_the_recorders_document_over_the_record(run, clean):
+    """Issue 14's line, as a simulator's suite writes it: the recorder's document, P = 0 and E = 0
+    declared, judged over the record (means against their standard errors)."""
+    from jumpcheck.testing import assert_jump_conditions
+
+    frames = {"frames": f"{clean.start}:{clean.stop}"}
+    report = assert_jump_conditions(run.recorder.document(), expect={"P": 0, "E": 0}, over="record",
+                                    rtol=1e-2, only=["momentum", "energy"], extraction=frames)
+    case = report.cases[0]
+    assert {c.id: c.status for c in case.checks if c.applicable} == {"momentum": "pass", "energy": "pass"}
+    assert case.supplies["P"].stderr is not None and np.min(case.supplies["P"].n_eff) > 30  # frames are correlated
+    # per sample, the same declarations are not met at this tolerance: the record decides
+    with pytest.raises(AssertionError, match=r"momentum \[momentumjump\]"):
+        assert_jump_conditions(run.recorder.document(), expect={"P": 0, "E": 0}, rtol=1e-2,
+                               only=["momentum", "energy"], extraction=frames)

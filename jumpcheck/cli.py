@@ -55,10 +55,21 @@ EPILOG_PLOT = """\b
 Examples:
   jumpcheck plot samples/string-bad-compatibility.json -o bad.png
   jumpcheck plot run.npz --expect P=0,E=0 -o run.svg
+  jumpcheck plot samples/fields-string-fold-noisy.npz --frame 20 -o frame.png
+  jumpcheck plot a.json b.npz samples/ -o summary.png
+
+\b
+One document: its supplies (with their ±3δ bands on extracted data, the
+declared values and their tolerance) and each check's scaled residual
+against rtol. --frame K: how frame K of a field document was extracted (the
+nodes, the one-sided fits, the windows and the plateau scans). Several
+PATHs, a directory, a pattern or --summary: each file's worst scaled
+residual per check against its tolerance.
 
 \b
 Needs matplotlib: pip install "jumpcheck[plot]". Exits 0 once the figure
-is written (use validate for the verdict), 2 for bad input.
+is written (use validate for the verdict), 2 for bad input (a summary is
+still written, listing the unreadable files).
 """
 
 
@@ -165,7 +176,7 @@ def main() -> None:
 
     \b
     jumpcheck validate PATH...    check jump-state or field documents (JSON, NPZ, HDF5, Zarr, netCDF)
-    jumpcheck plot PATH -o FIG    draw supplies and residuals of one document
+    jumpcheck plot PATH... -o FIG draw a document, a frame of a field document, or a batch
     jumpcheck extract FIELDS      one-sided limits with uncertainties from raw fields
     jumpcheck record mujoco M S   a simulator's saved run as a field document
     jumpcheck equations [BODY]    the equations and their check ids (--model: derived)
@@ -363,16 +374,26 @@ def validate(paths, fmt, output, per_sample, inconclusive, jobs, quiet, color, *
 
 
 @main.command(epilog=EPILOG_PLOT)
-@click.argument("path")
+@click.argument("paths", nargs=-1, required=True)
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
               help="The figure (.png, .svg or .pdf).")
+@click.option("--frame", type=int, metavar="K",
+              help="Draw frame K of a field document's extraction (an index into its record; "
+              "negative counts from the end).")
+@click.option("--summary", is_flag=True,
+              help="Draw the summary of the files even for one PATH (several PATHs, a directory "
+              "or a pattern always give it).")
+@click.option("-j", "--jobs", type=click.IntRange(min=0), default=1, show_default=True,
+              help="Worker processes for a summary (0: one per CPU).")
 @_check_options
 @_extraction_options
-def plot(path, output, **checks):
-    """Draw PATH's supplies and each check's scaled residual against its tolerance."""
+def plot(paths, output, frame, summary, jobs, **checks):
+    """Draw PATH's supplies and each check's scaled residual against its tolerance; a frame of
+    a field document (--frame); or a summary of several files."""
     from .commands import PlotRequest, execute_plot
 
-    request = PlotRequest(path=path, output=output, checks=_check_request(**checks))
+    request = PlotRequest(paths=paths, output=output, checks=_check_request(**checks), frame=frame,
+                          summary=summary, jobs=jobs)
     sys.exit(execute_plot(request, sys.stderr))
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, BinaryIO, TextIO
 
 from .config import Config, Names, find, load
-from .errors import JumpcheckError
+from .errors import JumpcheckError, internal_errors
 from .report import EXIT_FAIL, EXIT_INCONCLUSIVE, EXIT_INPUT, EXIT_OK, InputError
 
 if TYPE_CHECKING:
@@ -102,9 +102,15 @@ class ValidateRequest:
 
 @dataclass(frozen=True)
 class PlotRequest:
-    path: str
+    paths: tuple[str, ...]
     output: str
     checks: CheckRequest = field(default_factory=CheckRequest)
+    #: a frame of a field document (an index into its record): the figure of that frame's extraction
+    frame: int | None = None
+    #: the summary figure even of one file (several paths, a directory or a pattern always give it)
+    summary: bool = False
+    #: worker processes for a summary (0: one per CPU)
+    jobs: int = 1
 
 
 def _formats() -> tuple[str, ...]:
@@ -234,32 +240,109 @@ def _with_inconclusive(code: int, mode: str | None, stderr: TextIO) -> int:
 
 
 def execute_plot(request: PlotRequest, stderr: TextIO) -> int:
-    """Check one document with per-sample values and draw its figure into ``request.output``.
+    """Draw a figure into ``request.output``: a document's supplies and residuals (checked with
+    per-sample values), one frame of a field document's extraction (``frame``), or the summary
+    of several files (``summary``, several paths, a directory or a pattern).
 
-    Exit 0 once the figure is written, whatever the checks say (``validate``
-    gives verdicts); 2 for bad input, a bad figure name or no matplotlib.
+    Exit 0 once the figure is written, whatever the checks say (``validate`` gives verdicts);
+    2 for bad input, a bad figure name or no matplotlib (a summary is still written when some
+    of its files are unreadable: they are listed in it, and the exit code is 2).
     """
-    from .batch import check_file
-    from .render.plot import figure_bytes, figure_format
+    from .render import plot
 
     try:
-        kind = figure_format(request.output)
+        kind = plot.figure_format(request.output)
+        plot.require()  # before any work: without matplotlib, say so at once
+        mode = _plot_mode(request)
         config = configuration(request.checks)
         documents = loader(request.checks, config)
-        opts = options(request.checks, config, per_sample=True)
+        opts = options(request.checks, config, per_sample=mode == "case")
     except JumpcheckError as err:
         stderr.write(f"{err}\n")
         return EXIT_INPUT
-    result = check_file(request.path, opts, documents)
-    if isinstance(result, InputError):
-        _print_errors([result], stderr)
-        return EXIT_INPUT
+    if mode == "summary":
+        from .batch import check_batch
+
+        report = check_batch(request.paths, opts, documents, jobs=request.jobs)
+        _print_errors(report.errors, stderr)
+        drawn = _drawn(lambda: plot.summary_figure(report), kind, request.output, stderr)
+        code = EXIT_INPUT if drawn is None else _write(request.output, drawn, stderr)
+        return EXIT_INPUT if report.errors else code
+    path = request.paths[0]
     try:
-        data = figure_bytes(result, kind)
+        with internal_errors(path):
+            if mode == "frame":
+                draw, messages = _frame(path, request, documents)
+            else:
+                draw, messages = _case(path, opts, documents)
+    except JumpcheckError as err:
+        stderr.write(f"{path}: {err.with_source(path).located()}\n")
+        return EXIT_INPUT
+    for message in messages:
+        stderr.write(f"{path}: extraction: {message}\n")
+    data = _drawn(draw, kind, request.output, stderr)
+    return EXIT_INPUT if data is None else _write(request.output, data, stderr)
+
+
+def _plot_mode(request: PlotRequest) -> str:
+    """"frame", "summary" or "case"; JumpcheckError when --frame is given with a batch."""
+    from .batch import expand
+
+    batch = request.summary or len(request.paths) != 1 or expand(request.paths).items != list(request.paths)
+    if request.frame is None:
+        return "summary" if batch else "case"
+    if batch:
+        raise JumpcheckError("draws one frame of one field document: give one file, without --summary",
+                             field="--frame")
+    return "frame"
+
+
+def _case(path: str, opts: Options, documents) -> tuple[Any, list[str]]:
+    """How to draw a document's figure, and its extraction's diagnostics."""
+    from .engine import check_document
+    from .render import plot
+
+    doc, source = documents(path)
+    case = check_document(doc, source, opts)
+    context = plot.context(doc, opts, case.agent)
+    messages = ((case.extraction or {}).get("diagnostics") or {}).get("messages") or []
+    return (lambda: plot.figure(case, context)), list(messages)
+
+
+def _frame(path: str, request: PlotRequest, documents) -> tuple[Any, list[str]]:
+    """How to draw a field document's frame, and its extraction's diagnostics."""
+    from .documents import validated
+    from .extract import diagnose
+    from .models.fields import is_fields
+    from .render import plot
+
+    doc, source = validated(path, documents.limits, documents.models, documents.roles)
+    if not is_fields(doc):
+        raise JumpcheckError(
+            f"a frame is drawn from a field document (kind 'fields'), this is kind {doc.kind!r}: "
+            "plot it without --frame",
+            field="--frame",
+        )
+    try:
+        diagnosis = diagnose(doc, request.checks.extraction, request.frame)
+    except JumpcheckError as err:
+        if err.field == "frame":
+            err.field = "--frame"
+        raise
+    name = getattr(doc, "name", None)
+    return (lambda: plot.frame_figure(diagnosis, name=name, source=source)), diagnosis["messages"]
+
+
+def _drawn(draw, kind: str, output: str, stderr: TextIO) -> bytes | None:
+    """The bytes of the figure ``draw()`` makes, or None after one line on ``stderr``."""
+    from .render import plot
+
+    try:
+        with internal_errors(output):
+            return plot.image(draw(), kind)
     except JumpcheckError as err:
         stderr.write(f"{err}\n")
-        return EXIT_INPUT
-    return _write(request.output, data, stderr)
+        return None
 
 
 def _write(path: str, data: bytes, stderr: TextIO) -> int:

@@ -30,7 +30,8 @@ def diagnose(doc, settings: Settings | None = None, frame: int = 0) -> dict[str,
 
         {"frame": k, "t": …, "s0": …, "s0_dot": …, "s0_dot_uncertainty": …,
          "nodes": {"s": [...], "X": [...], "X_t": [...] (if given), "s_sigma": [...], "sigma": [...]},
-         "sides": {"plus": {"X_s": {"gap", "window", "degree", "nodes": [node indices],
+         "messages": [...],
+         "sides": {"plus": {"X_s": {"order", "gap", "window", "degree", "nodes": [node indices],
                                     "window_s": [...], "data": [...], "curve_s": [...], "curve": [...],
                                     "value": [...], "delta": [...], "noise", "truncation", "plateau",
                                     "time", "track",
@@ -42,7 +43,9 @@ def diagnose(doc, settings: Settings | None = None, frame: int = 0) -> dict[str,
     ``data`` are the node values the limit was fitted to (positions for X and
     X_s, velocities for X_t, tensions for sigma); ``curve`` is the fit's
     s-derivative of the limit's order along ``curve_s`` (from s0 to the far
-    end of the window). In ``scan``, ``chosen`` is the estimate with the
+    end of the window); ``order`` is that derivative's order (0: the data's own quantity).
+    ``messages`` are the extraction's diagnostics (plain sentences: where the limits have
+    not settled, and the setting that would help). In ``scan``, ``chosen`` is the estimate with the
     chosen window and degree at each gap of the ladder, ``reference`` that of
     the gap's reference candidate (NaN where none fits).
     """
@@ -80,6 +83,8 @@ def diagnose(doc, settings: Settings | None = None, frame: int = 0) -> dict[str,
         "s0_dot_uncertainty": float(tree["jump"]["uncertainty"]["s0_dot"][k]),
         "nodes": nodes,
         "sides": {},
+        # where the limits have not settled, and what would help (the extraction's diagnostics)
+        "messages": list(result.info.get("diagnostics", {}).get("messages", [])),
     }
     for side, named in state.limits.items():
         out["sides"][side] = {name: _limit(doc, state, side, lim, k, index) for name, lim in named.items()}
@@ -105,6 +110,7 @@ def _limit(doc, state, side: str, lim: dict[str, Any], k: int, index: int) -> di
     grid = np.linspace(0.0, far, CURVE_POINTS)[None, :]
     curve, _ = evaluate(poly, ks, grid, degree)
     entry: dict[str, Any] = {
+        "order": int(ks),
         "gap": gap,
         "window": width,
         "degree": degree,

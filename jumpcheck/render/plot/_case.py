@@ -1,0 +1,322 @@
+"""The figure of one case: its supplies along the samples, one panel per physical quantity
+(force, torque, power, energy per length), and each check's scaled residual on a log axis
+against its tolerance, so a failing balance shows at once.
+
+On extracted data each supply carries a shaded band of ``±COVERAGE·δ`` (the band within
+which a residual is inconclusive rather than failing); a declared supply is a black dashed
+line, with its tolerance ``±(atol + rtol·scale)`` shaded grey around it. With a
+:class:`~._context.Context`, a supply within ``ROUNDING`` of the size of its terms is drawn
+as 0, and a panel where every value is is marked "zero to rounding" (rounding noise is not
+autoscaled into apparent structure).
+
+Bands and declared lines carry a ``gid`` (``band P_x``, ``declared E``, ``tolerance P_y``;
+the ids of an SVG), by which they can be found.
+
+A check passes at a sample when ``|r|/scale <= rtol + atol/scale``: the dashed line of the
+residual panel is ``rtol``, the bound where ``scale`` is large against ``atol/rtol``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ...bodies import get
+from ...quantities import Boost
+from ...report import AGENT_SUPPLIES, CaseReport, Status
+from ...tolerances import COVERAGE
+from ._context import Context
+from ._figure import (
+    AXES,
+    COMPONENT_COLORS,
+    LEGEND_SIZE,
+    NOTE_WIDTH,
+    STATUS_COLORS,
+    LegendLayout,
+    new_figure,
+    notes_height,
+    notes_panel,
+    split,
+    wrap,
+)
+
+#: scaled residuals of exactly 0 are drawn here (a log axis has no 0)
+FLOOR = 1e-18
+#: a supply within this fraction of the size of its terms is rounding noise: drawn as 0
+ROUNDING = 1e-13
+#: samples up to which every sample gets a marker; and up to which lines are dashed
+MARKED = 50
+DASHED = 200
+#: heights in inches: the title, a supply panel, the residual panel
+HEADER = 0.75
+PANEL = 1.85
+RESIDUALS = 3.0
+#: the colours and dashes of the scalar supplies, in table order
+_SCALAR_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+_SCALAR_LINES = ("-", "--", ":", "-.")
+#: markers and dashes cycle over the checks, so that equal residuals stay distinguishable
+_MARKERS = "os^vDxP*"
+_LINES = ("-", "--", "-.", ":")
+#: the colours of the checks (20 distinct ones)
+_CHECK_COLORS = "tab20"
+
+
+def _abscissa(case: CaseReport) -> tuple[np.ndarray, str]:
+    n = case.n_samples
+    if case.coordinate is not None:
+        name, value = case.coordinate
+        if np.shape(value) == (n,) and n > 1:
+            return np.asarray(value, dtype=float), name
+    return np.arange(n, dtype=float), "sample"
+
+
+def panels(case: CaseReport) -> list[tuple[str, list[str]]]:
+    """The supply panels of a case: (quantity, supply names) in the body's table order, one
+    panel per quantity; the force a vector follows from (F_ext = −P) is not drawn again."""
+    out: dict[str, list[str]] = {}
+    for s in get(case.body).supplies:
+        if s.kind == "vector" and s.boost == Boost.FOLLOWS:
+            continue
+        if s.name in case.supplies:
+            out.setdefault(s.quantity, []).append(s.name)
+    return list(out.items())
+
+
+def _title(case: CaseReport, quantity: str, names: list[str]) -> str:
+    table = {s.name: s for s in get(case.body).supplies}
+    title = f"{quantity}: {', '.join(names)}"
+    follows = [s.name for s in table.values() if s.kind == "vector" and s.boost == Boost.FOLLOWS]
+    if any(table[n].kind == "vector" for n in names) and follows and "P" in names:
+        title += f" ({follows[0]} = −P)"
+    if case.agent and any(n in AGENT_SUPPLIES for n in names):
+        title += f"; agent of {', '.join(n for n in names if n in AGENT_SUPPLIES)}: {case.agent}"
+    return title
+
+
+def _resolved(values: np.ndarray, scale: np.ndarray | None) -> tuple[np.ndarray, bool]:
+    """Values with those below the rounding of their terms set to 0; whether any was."""
+    if scale is None:
+        return values, False
+    noise = np.abs(values) <= ROUNDING * scale.reshape(-1, *([1] * (values.ndim - 1)))
+    zeroed = noise & (values != 0)
+    return np.where(noise, 0.0, values), bool(zeroed.any())
+
+
+def _supply_panel(ax, case: CaseReport, x: np.ndarray, quantity: str, names: list[str],
+                  context: Context | None) -> None:
+    """Draw a panel's supplies, their bands, and the declared values with their tolerance.
+
+    Every component of a vector gets its ±COVERAGE·δ band; of several scalars in a panel only
+    the declared ones do (else the first), as overlapping bands of four powers hide each other.
+    """
+    n = case.n_samples
+    marker = {"marker": "o", "markersize": 3} if n <= MARKED else {}
+    width = 1.5 if n <= DASHED else 0.8
+    declared = set(context.declared) if context else set()
+    scalars = [m for m in names if case.supplies[m].values is not None
+               and np.size(case.supplies[m].values) == n]
+    banded = [m for m in scalars if m in declared] or scalars[:1]
+    zeroed_any, any_value, all_zero, largest = False, False, True, 0.0
+    extra: list[tuple[Any, str]] = []  # bands, declared lines and tolerances: listed after the supplies
+    scalar = 0
+    for name in names:
+        s = case.supplies[name]
+        if s.values is None:
+            continue
+        values = np.array(s.values, dtype=float).reshape(n, -1)
+        c = values.shape[1]
+        scale = context.scales.get(name) if context else None
+        largest = max(largest, float(np.nanmax(np.abs(values), initial=0.0)))
+        values, zeroed = _resolved(values, scale)
+        zeroed_any = zeroed_any or zeroed
+        if s.defined is not None:
+            values[~np.asarray(s.defined).reshape(n)] = np.nan
+        finite = values[np.isfinite(values)]
+        any_value = any_value or bool(finite.size)
+        all_zero = all_zero and not bool(np.any(finite != 0))
+        if c == 1:
+            colors = [_SCALAR_COLORS[scalar % len(_SCALAR_COLORS)]]
+            dashes = _SCALAR_LINES[scalar % len(_SCALAR_LINES)] if n <= DASHED else "-"
+            scalar += 1
+        else:
+            colors, dashes = list(COMPONENT_COLORS), "-"
+        for j in range(c):
+            label = f"{name}_{AXES[j]}" if c == 3 else name
+            ax.plot(x, values[:, j], dashes, color=colors[j], label=label, linewidth=width, zorder=4,
+                    **marker)
+        if s.uncertainty_values is not None and (c > 1 or name in banded):
+            delta = COVERAGE * np.abs(np.asarray(s.uncertainty_values, dtype=float).reshape(n, -1))
+            for j in range(c):
+                band = ax.fill_between(x, values[:, j] - delta[:, j], values[:, j] + delta[:, j],
+                                       color=colors[j], alpha=0.18, linewidth=0, zorder=1, label="_",
+                                       gid=f"band {name}" + (f"_{AXES[j]}" if c == 3 else ""))
+                if j == 0:
+                    extra.append((band, f"±{COVERAGE:g}δ" + (f" of {name}" if c == 1 else "")))
+        if context is not None and name in context.declared:
+            extra.extend(_declared(ax, case, x, name, c, context))
+    ax.set_title(_title(case, quantity, names), fontsize=10, loc="left")
+    ax.axhline(0.0, color="0.7", linewidth=0.8, zorder=0)
+    ax.grid(True, alpha=0.3)
+    if not any_value:
+        ax.text(0.5, 0.5, "not defined at any sample (the discontinuity does not move through the "
+                "material)", transform=ax.transAxes, ha="center", va="center", fontsize=8, color="0.3")
+    elif all_zero and zeroed_any:
+        ax.text(0.5, 0.62, f"zero to rounding (|value| ≤ {ROUNDING:g} × the size of its terms; "
+                f"largest {largest:.2g})", transform=ax.transAxes, ha="center", va="center", fontsize=8,
+                color="0.25", bbox={"facecolor": "white", "edgecolor": "0.8", "alpha": 0.9}, zorder=5)
+    handles, labels = ax.get_legend_handles_labels()
+    handles += [h for h, _ in extra]
+    labels += [text for _, text in extra]
+    if handles:
+        ax.legend(handles, labels, fontsize=LEGEND_SIZE - 1, loc="upper left", bbox_to_anchor=(1.005, 1.0),
+                  borderaxespad=0.0, frameon=False)
+
+
+def _declared(ax, case: CaseReport, x, name: str, c: int, context: Context) -> list[tuple[Any, str]]:
+    """The declared value of a supply (a dashed line) and its tolerance band around it (edged,
+    so that the bands of a vector's components stay apart); their legend entries."""
+    n = case.n_samples
+    target = np.broadcast_to(context.declared[name].reshape(-1, c), (n, c))
+    info = {s.name: s for s in get(case.body).supplies}[name]
+    verdict = next((v for v in case.checks if v.id == info.check), None)
+    bound = None
+    if verdict is not None and verdict.status != Status.NA and name in context.scales:
+        # the check's bound on |value - declared|: the value's terms plus |declared| (kernels' deviation)
+        size = context.scales[name] + np.linalg.norm(target, axis=1)
+        bound = verdict.atol + verdict.rtol * size
+    out = []
+    for j in range(c):
+        suffix = f"_{AXES[j]}" if c == 3 else ""
+        (line,) = ax.plot(x, target[:, j], color="black", linestyle=(0, (5, 3)), linewidth=1.0, zorder=5,
+                          label="_", gid=f"declared {name}{suffix}")
+        if j == 0:
+            out.append((line, f"declared {name}"))
+        if bound is None:
+            continue
+        band = ax.fill_between(x, target[:, j] - bound, target[:, j] + bound, facecolor="0.5", alpha=0.12,
+                               edgecolor="none", zorder=2, label="_", gid=f"tolerance {name}{suffix}")
+        for edge in (target[:, j] - bound, target[:, j] + bound):
+            ax.plot(x, edge, color="0.45", linewidth=0.6, zorder=2, label="_")
+        if j == 0:
+            out.append((band, f"tolerance of {name}"))
+    return out
+
+
+def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str], list[str]]:
+    """Each applicable check's scaled residual and its rtol line; (handles, labels, notes)."""
+    n = case.n_samples
+    small = n <= MARKED
+    notes = []
+    tolerances: dict[float, list[str]] = {}
+    lowest = np.inf
+    colors = _colors(len(case.checks))
+    for i, c in enumerate(case.checks):
+        if c.values is None:
+            notes.append(f"{c.id} {c.status}" + (f" ({c.reason})" if c.reason else ""))
+            continue
+        values = np.maximum(np.broadcast_to(np.asarray(c.values, dtype=float), x.shape), FLOOR)
+        lowest = min(lowest, float(values.min()))
+        style = {"marker": _MARKERS[i % len(_MARKERS)], "markersize": 4} if small else {}
+        dashes = _LINES[i % len(_LINES)] if n <= DASHED else "-"
+        ax.plot(x, values, dashes, color=colors[i], label=f"{c.id} ({c.status})",
+                linewidth=1.4 if n <= DASHED else 0.7, **style)
+        if c.status in (Status.FAIL, Status.INCONCLUSIVE) and c.worst_sample is not None:
+            ax.plot(x[c.worst_sample], values[c.worst_sample], "o", markersize=9, markerfacecolor="none",
+                    markeredgecolor=STATUS_COLORS[c.status], markeredgewidth=2, label="_")
+        tolerances.setdefault(c.rtol, []).append(c.id)
+    for rtol, text in _tolerance_labels(case).items():
+        ax.axhline(max(rtol, FLOOR), color="black", linestyle="--", linewidth=1.2, label=text)
+    ax.set_yscale("log")
+    # a decade below the smallest residual or rtol drawn (FLOOR / 10 when some residual is 0)
+    ax.set_ylim(bottom=min(lowest, *(max(r, FLOOR) for r in tolerances), 1.0) / 10)
+    ax.set_ylabel(f"|r| / scale  (0 drawn at {FLOOR:g})", fontsize=9)
+    ax.set_title("scaled residuals; dashed: rtol (a sample passes when |r|/scale ≤ rtol + atol/scale)",
+                 fontsize=10, loc="left")
+    ax.grid(True, which="major", alpha=0.3)
+    handles, labels = ax.get_legend_handles_labels()
+    return handles, labels, notes
+
+
+def _tolerance_labels(case: CaseReport) -> dict[float, str]:
+    """rtol -> the label of its line (naming its checks when the checks have several)."""
+    tolerances: dict[float, list[str]] = {}
+    for c in case.checks:
+        if c.values is not None:
+            tolerances.setdefault(c.rtol, []).append(c.id)
+    return {
+        rtol: f"rtol = {rtol:g}" + ("" if len(tolerances) == 1 else " (" + ", ".join(ids) + ")")
+        for rtol, ids in sorted(tolerances.items())
+    }
+
+
+def _colors(k: int) -> list[Any]:
+    from matplotlib import colormaps
+
+    cmap = colormaps[_CHECK_COLORS]
+    # the dark shade of each of tab20's pairs first, then the light ones
+    order = [*range(0, 20, 2), *range(1, 20, 2)]
+    return [cmap(order[i % 20]) for i in range(k)]
+
+
+def _invariance_notes(case: CaseReport) -> list[str]:
+    out = []
+    for kind, v in case.invariance.items():
+        if v.passed:
+            out.append(f"{kind}: invariant")
+        else:
+            out.append(f"{kind}: NOT invariant" + (f" ({v.reason})" if v.reason else ""))
+    return ["; ".join(out)] if out else []
+
+
+def _extraction_notes(case: CaseReport) -> list[str]:
+    messages = ((case.extraction or {}).get("diagnostics") or {}).get("messages") or []
+    return [f"extraction: {m}" for m in messages]
+
+
+def figure(case: CaseReport, context: Context | None = None) -> Any:
+    """The figure of a case checked with per-sample values (a matplotlib Figure).
+
+    ``context`` (:func:`jumpcheck.render.plot.context`) brings the declared supplies' values
+    and the size of each supply's terms: without it, no declared line or tolerance band is
+    drawn and no value is taken for rounding noise.
+    """
+    from ...errors import JumpcheckError
+
+    if case.n_samples and all(c.values is None for c in case.checks if c.status != Status.NA):
+        if any(c.status != Status.NA for c in case.checks):
+            raise JumpcheckError("the case was checked without per-sample values")
+    groups = panels(case)
+    x, label = _abscissa(case)
+    # the residuals' legend and the notes: measured first, so that their row has the room they need
+    labels = [f"{c.id} ({c.status})" for c in case.checks if c.values is not None]
+    labels += list(_tolerance_labels(case).values())
+    legend = LegendLayout.of(labels, NOTE_WIDTH)
+    not_drawn = [f"{c.id} {c.status}" + (f" ({c.reason})" if c.reason else "")
+                 for c in case.checks if c.values is None]
+    paragraphs = (["not drawn: " + "; ".join(not_drawn)] if not_drawn else [])
+    above = [c.id for c in case.checks if c.values is not None and c.status == Status.PASS
+             and c.max_scaled_residual is not None and c.max_scaled_residual > c.rtol]
+    if above:
+        paragraphs.append(
+            f"{', '.join(above)} pass{'es' * (len(above) == 1)} above the rtol line: where the scale is "
+            "small, the absolute tolerance atol decides"
+        )
+    paragraphs += _invariance_notes(case) + _extraction_notes(case)
+    lines = wrap(paragraphs, NOTE_WIDTH)
+    below = notes_height(legend, lines)
+    body = HEADER + PANEL * len(groups) + RESIDUALS
+    fig = new_figure(body + below)
+    top, bottom = split(fig, body, below)
+    axes = top.subplots(len(groups) + 1, 1, sharex=True,
+                        height_ratios=[PANEL] * len(groups) + [RESIDUALS], squeeze=False)[:, 0]
+    for ax, (quantity, names) in zip(axes, groups, strict=False):
+        _supply_panel(ax, case, x, quantity, names, context)
+    handles, legend_labels, _ = _residuals(axes[-1], case, x)
+    axes[-1].set_xlabel(label)
+    if bottom is not None:
+        notes_panel(bottom, below, handles, legend_labels, lines, legend)
+    else:
+        axes[-1].legend(fontsize=LEGEND_SIZE)
+    top.suptitle(f"{case.name} ({case.body}): {case.status.upper()}\n{case.source}", fontsize=11)
+    return fig

@@ -217,13 +217,15 @@ def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str
             continue
         values = np.maximum(np.broadcast_to(np.asarray(c.values, dtype=float), x.shape), FLOOR)
         lowest = min(lowest, float(values.min()))
-        style = {"marker": _MARKERS[i % len(_MARKERS)], "markersize": 4} if small else {}
+        # earlier checks get larger markers, drawn below: equal residuals show as rings
+        size = max(3.0, 7.0 - 0.5 * i)
+        style = {"marker": _MARKERS[i % len(_MARKERS)], "markersize": size} if small else {}
         dashes = _LINES[i % len(_LINES)] if n <= DASHED else "-"
         ax.plot(x, values, dashes, color=colors[i], label=f"{c.id} ({c.status})",
-                linewidth=1.4 if n <= DASHED else 0.7, **style)
+                linewidth=1.4 if n <= DASHED else 0.7, zorder=2 + i / 100, **style)
         if c.status in (Status.FAIL, Status.INCONCLUSIVE) and c.worst_sample is not None:
             ax.plot(x[c.worst_sample], values[c.worst_sample], "o", markersize=9, markerfacecolor="none",
-                    markeredgecolor=STATUS_COLORS[c.status], markeredgewidth=2, label="_")
+                    markeredgecolor=STATUS_COLORS[c.status], markeredgewidth=2, label="_", zorder=3)
         tolerances.setdefault(c.rtol, []).append(c.id)
     for rtol, text in _tolerance_labels(case).items():
         ax.axhline(max(rtol, FLOOR), color="black", linestyle="--", linewidth=1.2, label=text)

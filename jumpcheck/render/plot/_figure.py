@@ -81,11 +81,28 @@ def figure_format(path: str | os.PathLike[str]) -> str:
 
 
 def image(fig: Any, kind: str = "png") -> bytes:
-    """A figure as a PNG, SVG or PDF file's bytes (the same bytes for the same figure)."""
+    """A figure as a PNG, SVG or PDF file's bytes (the same bytes for the same figure).
+
+    A PNG has a palette of PNG_COLORS colours (median cut, no dithering): lines, text and
+    shaded bands look the same, at a third of the size of full colour.
+    """
     buffer = io.BytesIO()
-    extra = {"pil_kwargs": {"optimize": True}} if kind == "png" else {}
-    fig.savefig(buffer, format=kind, metadata=_METADATA[kind], **extra)
-    return buffer.getvalue()
+    fig.savefig(buffer, format=kind, metadata=_METADATA[kind])
+    if kind != "png":
+        return buffer.getvalue()
+    from PIL import Image  # matplotlib's own dependency
+
+    buffer.seek(0)
+    with Image.open(buffer) as full:
+        palette = full.convert("RGB").quantize(PNG_COLORS, method=Image.Quantize.MEDIANCUT,
+                                               dither=Image.Dither.NONE)
+    out = io.BytesIO()
+    palette.save(out, format="png", optimize=True)
+    return out.getvalue()
+
+
+#: the colours of a PNG's palette
+PNG_COLORS = 256
 
 
 #: no software version or date, so that a PNG of the same case is the same file

@@ -277,10 +277,29 @@ def test_matplotlib_is_in_the_plot_and_test_extras():
     assert "matplotlib>=3.7" in extras["plot"] and "matplotlib>=3.7" in extras["test"]
 
 
-def test_png_is_reproducible(bad_case):
-    """The README's figures can be regenerated without a spurious change."""
-    case, context = bad_case
-    assert plot.figure_bytes(case, "png", context) == plot.figure_bytes(case, "png", context)
+def test_png_palette_keeps_every_colour_drawn_and_is_reproducible():
+    """A PNG has a palette of 256 colours: each line's colour survives exactly, even one drawn
+    on a few pixels only (P_y of the sheet lies under P_z: its legend entry is all that shows)."""
+    from matplotlib.colors import to_rgb
+
+    case, context = drawn(SAMPLE_DIR / "sheet-fold-steady.json")
+    fig = plot.figure(case, context)
+    data = plot.image(fig, "png")
+    # the same case gives the same file: the README's figures regenerate without a spurious change
+    assert plot.figure_bytes(case, "png", context) == data
+    assert data[25] == 3  # colour type 3: indexed
+    pixels = np.rint(_pixels(data) * 255).astype(int).reshape(-1, 3)
+    present = {tuple(p) for p in np.unique(pixels, axis=0)}
+    assert len(present) <= 256
+    for ax in fig.axes[:2]:
+        for name, line in lines_of(ax).items():
+            if not name.startswith("_"):
+                assert tuple(round(255 * c) for c in to_rgb(line.get_color())) in present, name
+    full = io.BytesIO()
+    fig.savefig(full, format="png")
+    reference = _pixels(full.getvalue())
+    assert np.abs(_pixels(data) - reference).mean() < 0.002  # it looks the same
+    assert len(data) < len(full.getvalue()) / 2
 
 
 def test_the_plot_package_does_not_import_matplotlib():

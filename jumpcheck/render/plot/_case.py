@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ...bodies import get
+from ...errors import JumpcheckError
 from ...quantities import Boost
 from ...report import AGENT_SUPPLIES, CaseReport, Status
 from ...tolerances import COVERAGE
@@ -203,17 +204,14 @@ def _declared(ax, case: CaseReport, x, name: str, c: int, context: Context) -> l
     return out
 
 
-def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str], list[str]]:
-    """Each applicable check's scaled residual and its rtol line; (handles, labels, notes)."""
+def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str]]:
+    """Each applicable check's scaled residual and its rtol line; the legend's (handles, labels)."""
     n = case.n_samples
     small = n <= MARKED
-    notes = []
-    tolerances: dict[float, list[str]] = {}
     lowest = np.inf
     colors = _colors(len(case.checks))
     for i, c in enumerate(case.checks):
         if c.values is None:
-            notes.append(f"{c.id} {c.status}" + (f" ({c.reason})" if c.reason else ""))
             continue
         values = np.maximum(np.broadcast_to(np.asarray(c.values, dtype=float), x.shape), FLOOR)
         lowest = min(lowest, float(values.min()))
@@ -226,8 +224,8 @@ def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str
         if c.status in (Status.FAIL, Status.INCONCLUSIVE) and c.worst_sample is not None:
             ax.plot(x[c.worst_sample], values[c.worst_sample], "o", markersize=9, markerfacecolor="none",
                     markeredgecolor=STATUS_COLORS[c.status], markeredgewidth=2, label="_", zorder=3)
-        tolerances.setdefault(c.rtol, []).append(c.id)
-    for rtol, text in _tolerance_labels(case).items():
+    tolerances = _tolerance_labels(case)
+    for rtol, text in tolerances.items():
         ax.axhline(max(rtol, FLOOR), color="black", linestyle="--", linewidth=1.2, label=text)
     ax.set_yscale("log")
     # a decade below the smallest residual or rtol drawn (FLOOR / 10 when some residual is 0)
@@ -236,8 +234,7 @@ def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str
     ax.set_title("scaled residuals; dashed: rtol (a sample passes when |r|/scale ≤ rtol + atol/scale)",
                  fontsize=10, loc="left")
     ax.grid(True, which="major", alpha=0.3)
-    handles, labels = ax.get_legend_handles_labels()
-    return handles, labels, notes
+    return ax.get_legend_handles_labels()
 
 
 def _tolerance_labels(case: CaseReport) -> dict[float, str]:
@@ -283,8 +280,6 @@ def figure(case: CaseReport, context: Context | None = None) -> Any:
     and the size of each supply's terms: without it, no declared line or tolerance band is
     drawn and no value is taken for rounding noise.
     """
-    from ...errors import JumpcheckError
-
     if case.n_samples and all(c.values is None for c in case.checks if c.status != Status.NA):
         if any(c.status != Status.NA for c in case.checks):
             raise JumpcheckError("the case was checked without per-sample values")
@@ -314,7 +309,7 @@ def figure(case: CaseReport, context: Context | None = None) -> Any:
                         height_ratios=[PANEL] * len(groups) + [RESIDUALS], squeeze=False)[:, 0]
     for ax, (quantity, names) in zip(axes, groups, strict=False):
         _supply_panel(ax, case, x, quantity, names, context)
-    handles, legend_labels, _ = _residuals(axes[-1], case, x)
+    handles, legend_labels = _residuals(axes[-1], case, x)
     axes[-1].set_xlabel(label)
     if bottom is not None:
         notes_panel(bottom, below, handles, legend_labels, lines, legend)

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ...errors import JumpcheckError
 from ...report import Status
 
@@ -83,8 +85,9 @@ def figure_format(path: str | os.PathLike[str]) -> str:
 def image(fig: Any, kind: str = "png") -> bytes:
     """A figure as a PNG, SVG or PDF file's bytes (the same bytes for the same figure).
 
-    A PNG has a palette of PNG_COLORS colours (median cut, no dithering): lines, text and
-    shaded bands look the same, at a third of the size of full colour.
+    A PNG has a palette of at most PNG_COLORS colours: every colour an artist was drawn with
+    (exactly), then the image's most frequent ones (antialiased edges, overlapping bands);
+    each pixel takes the nearest. It looks the same at a third of the size of full colour.
     """
     buffer = io.BytesIO()
     fig.savefig(buffer, format=kind, metadata=_METADATA[kind])
@@ -94,15 +97,58 @@ def image(fig: Any, kind: str = "png") -> bytes:
 
     buffer.seek(0)
     with Image.open(buffer) as full:
-        palette = full.convert("RGB").quantize(PNG_COLORS, method=Image.Quantize.MEDIANCUT,
-                                               dither=Image.Dither.NONE)
+        pixels = np.asarray(full.convert("RGB"))
+    flat = pixels.reshape(-1, 3).astype(np.int64)
+    keys, inverse, counts = np.unique(flat[:, 0] << 16 | flat[:, 1] << 8 | flat[:, 2], return_inverse=True,
+                                      return_counts=True)
+    colors = _palette(fig, keys, counts)
+    # each colour of the image to the nearest of the palette (PIL's own mapping is approximate)
+    unique = np.stack([keys >> 16, (keys >> 8) & 255, keys & 255], axis=1)
+    nearest = np.empty(keys.size, dtype=np.uint8)
+    for start in range(0, keys.size, 4096):
+        d = ((unique[start:start + 4096, None, :] - colors[None, :, :].astype(np.int64)) ** 2).sum(axis=2)
+        nearest[start:start + 4096] = np.argmin(d, axis=1)
+    indexed = Image.fromarray(nearest[inverse].reshape(pixels.shape[:2]), mode="P")
+    indexed.putpalette(colors.ravel().tolist())
     out = io.BytesIO()
-    palette.save(out, format="png", optimize=True)
+    indexed.save(out, format="png", optimize=True)
     return out.getvalue()
 
 
-#: the colours of a PNG's palette
+#: the most colours of a PNG's palette
 PNG_COLORS = 256
+
+
+def _palette(fig: Any, keys: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """(k, 3) uint8, k <= PNG_COLORS: the artists' colours (over white, by their alpha), then
+    the image's most frequent colours (``keys``: 0xRRGGBB, with their ``counts``)."""
+    from matplotlib.colors import to_rgba_array
+
+    exact: dict[int, None] = {}
+    for artist in fig.findobj():
+        for getter in ("get_color", "get_markerfacecolor", "get_markeredgecolor", "get_facecolor",
+                       "get_edgecolor"):
+            method = getattr(artist, getter, None)
+            if method is None:
+                continue
+            try:
+                rgba = to_rgba_array(method())
+            except (TypeError, ValueError):  # not a colour ("auto", a cycle marker, ...)
+                continue
+            for r, g, b, a in rgba.tolist():
+                if a > 0:
+                    red, green, blue = (round(255 * (a * c + 1 - a)) for c in (r, g, b))
+                    exact[red << 16 | green << 8 | blue] = None
+    chosen = list(exact)[:PNG_COLORS]
+    have = set(chosen)
+    for key in keys[np.argsort(-counts, kind="stable")].tolist():
+        if len(chosen) >= PNG_COLORS:
+            break
+        if key not in have:
+            chosen.append(key)
+            have.add(key)
+    code = np.array(chosen, dtype=np.int64)
+    return np.stack([code >> 16, (code >> 8) & 255, code & 255], axis=1).astype(np.uint8)
 
 
 #: no software version or date, so that a PNG of the same case is the same file

@@ -179,6 +179,7 @@ def check_many(
     mapping: Any = None,
     limits: Limits = DEFAULT,
     model: Any = None,
+    client: Any = None,
     **kwargs: Any,
 ) -> Report:
     """Check a batch: files, directories (every document below) and glob patterns.
@@ -187,12 +188,14 @@ def check_many(
     checked once. A file that cannot be read, or a directory or pattern that
     names no file, becomes an entry of ``errors`` and the others are still
     checked. ``jobs`` worker processes (0: one per CPU) give the same Report
-    as a serial run. ``progress(done, total)`` is called as files finish.
-    Other keyword arguments are those of :func:`check`. No configuration file
+    as a serial run; so does ``client``, a ``distributed.Client`` or a Dask
+    scheduler's address (``"tcp://host:8786"``; ``jumpcheck[dask]``), which
+    checks each file as one task on that cluster. ``progress(done, total)`` is
+    called as files finish. Other keyword arguments are those of :func:`check`. No configuration file
     is read: that is the command line's business (see :mod:`jumpcheck.config`).
     """
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
     options = make_options(**kwargs)
     load = loader(extraction, mapping, limits=limits, strict=options.strict, model=model)
-    return check_batch(paths, options, load, jobs=jobs, progress=progress)
+    return check_batch(paths, options, load, jobs=jobs, progress=progress, client=client)

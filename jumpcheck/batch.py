@@ -149,9 +149,16 @@ def worker_count(jobs: int) -> int:
 
 
 def _run(
-    paths: list[str], options: Options, loader: Loader, jobs: int, progress: Progress | None
+    paths: list[str], options: Options, loader: Loader, jobs: int, progress: Progress | None, client=None
 ) -> Iterator[CaseReport | InputError]:
-    """The result of each path, in order."""
+    """The result of each path, in order (one task per file on ``client``'s Dask cluster, if given)."""
+    if client is not None:
+        from functools import partial
+
+        from .cluster import run_files  # only runs on a cluster import dask
+
+        yield from run_files(paths, partial(check_file, options=options, loader=loader), client, progress)
+        return
     total = len(paths)
     workers = min(worker_count(jobs), total)
     if workers <= 1:
@@ -219,14 +226,29 @@ def check_batch(
     *,
     jobs: int = 1,
     progress: Progress | None = None,
+    client=None,
 ) -> Report:
     """Expand ``args`` and check every file; unreadable ones become ``errors`` entries.
 
-    ``jobs`` worker processes (0: one per CPU); the Report is the same for any
-    ``jobs``. ``progress(done, total)`` is called as files finish.
+    ``jobs`` worker processes (0: one per CPU), or one task per file on a Dask cluster:
+    ``client`` is a ``distributed.Client`` or a scheduler's address (:mod:`jumpcheck.cluster`;
+    ``jobs`` is then unused). The Report is the same for any ``jobs`` and on any cluster.
+    ``progress(done, total)`` is called as files finish.
     """
     expansion = expand(args)
-    results = _run(expansion.paths, options, loader or Loader(), jobs, progress)
+    owned = None
+    if client is not None:
+        from .cluster import connect
+
+        client, owned = connect(client)
+    try:
+        return _report(expansion, _run(expansion.paths, options, loader or Loader(), jobs, progress, client))
+    finally:
+        if owned:
+            client.close()
+
+
+def _report(expansion: Expansion, results: Iterator[CaseReport | InputError]) -> Report:
     cases: list[CaseReport] = []
     errors: list[InputError] = []
     for item in expansion.items:

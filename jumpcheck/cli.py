@@ -337,6 +337,9 @@ def _parse_agent(ctx, param, value: str | None):
               "(0), fail (1), or warn (0, and a line on stderr).")
 @click.option("-j", "--jobs", type=click.IntRange(min=0), default=1, show_default=True,
               help="Worker processes (0: one per CPU).")
+@click.option("--scheduler", metavar="ADDRESS",
+              help="Check each file as one task on the Dask cluster of this scheduler "
+              "(tcp://host:8786; jumpcheck[dask]). The report is a serial run's.")
 @click.option("-q", "--quiet", is_flag=True,
               help="Text: only failures and the summary. No progress bar.")
 @click.option("--color", type=click.Choice(["auto", "always", "never"]), default="auto",
@@ -344,7 +347,7 @@ def _parse_agent(ctx, param, value: str | None):
               help="Colour the text report (auto: on a terminal, unless NO_COLOR).")
 @_check_options
 @_extraction_options
-def validate(paths, fmt, output, per_sample, inconclusive, jobs, quiet, color, **checks):
+def validate(paths, fmt, output, per_sample, inconclusive, jobs, scheduler, quiet, color, **checks):
     """Check the jump conditions of each PATH (JSON, NPZ, HDF5, Zarr, netCDF; '-' reads standard input)."""
     from .commands import ValidateRequest, execute_validate
 
@@ -355,6 +358,7 @@ def validate(paths, fmt, output, per_sample, inconclusive, jobs, quiet, color, *
         output=output,
         per_sample=per_sample,
         jobs=jobs,
+        scheduler=scheduler,
         quiet=quiet,
         color=color,
         inconclusive=inconclusive,

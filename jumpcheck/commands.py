@@ -94,6 +94,8 @@ class ValidateRequest:
     output: str | None = None
     per_sample: bool = False
     jobs: int = 1
+    #: a Dask scheduler's address: one task per file on that cluster (None: the configuration's)
+    scheduler: str | None = None
     quiet: bool = False
     color: str = "auto"
     #: what an inconclusive verdict makes of the exit code: None (3), pass, fail or warn
@@ -196,8 +198,15 @@ def execute_validate(
     except JumpcheckError as err:
         stderr.write(f"{err}\n")
         return EXIT_INPUT
-    with ProgressBar(stderr, enabled=not request.quiet and _isatty(stderr)) as bar:
-        report = check_batch(request.paths, opts, documents, jobs=request.jobs, progress=bar.update)
+    scheduler = request.scheduler or config.scheduler
+    try:
+        with ProgressBar(stderr, enabled=not request.quiet and _isatty(stderr)) as bar:
+            report = check_batch(
+                request.paths, opts, documents, jobs=request.jobs, progress=bar.update, client=scheduler
+            )
+    except JumpcheckError as err:  # the scheduler cannot be reached, or dask is not installed
+        stderr.write(f"{err}\n")
+        return EXIT_INPUT
     _print_errors(report.errors, stderr)
     if report.checked_nothing:
         stderr.write(

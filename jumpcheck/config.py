@@ -15,7 +15,8 @@ Keys: ``rtol``, ``atol``, ``checks`` (``{id: {rtol, atol}}``), ``skip``,
 path relative to the configuration file: trusted code, loaded because the
 configuration names it) and ``map`` (roles to names for files in other
 layouts, ``{X = "position", sigma = "tension"}``, under ``--map`` and a
-file's own). Anything else, a wrong type or
+file's own) and ``scheduler`` (a Dask scheduler's address, under
+``--scheduler``). Anything else, a wrong type or
 an unknown check id is a :class:`~jumpcheck.errors.JumpcheckError` naming the
 file and the key: ``pyproject.toml: tool.jumpcheck.rtoll: unknown key (did
 you mean 'rtol'?)``. Which check ids, formats and supplies exist is the
@@ -59,7 +60,7 @@ PYPROJECT = "pyproject.toml"
 JUMPCHECK_TOML = "jumpcheck.toml"
 _KEYS = (
     "rtol", "atol", "checks", "skip", "only", "format", "boosts", "expect", "agent", "passive", "invariance",
-    "strict", "limits", "over", "inconclusive", "model", "map",
+    "strict", "limits", "over", "inconclusive", "model", "map", "scheduler",
 )
 _CHECK_KEYS = ("rtol", "atol")
 
@@ -107,6 +108,8 @@ class Config:
     model: str | None = None
     #: roles to names for files in other layouts (``map``), parsed
     mapping: dict[str, str | float] = field(default_factory=dict)
+    #: a Dask scheduler's address (``tcp://host:8786``): batches run one task per file there
+    scheduler: str | None = None
 
 
 def _label(path: Path) -> str:
@@ -282,7 +285,15 @@ def _validate(table: dict[str, Any], prefix: str, names: Names, base: Path = Pat
         else DEFAULT,
         model=model,
         mapping=_mapping(table["map"], prefix + "map") if "map" in table else {},
+        scheduler=_address(table["scheduler"], prefix + "scheduler") if "scheduler" in table else None,
     )
+
+
+def _address(value: Any, key: str) -> str:
+    if not isinstance(value, str) or not value:
+        what = f"expected a scheduler's address (tcp://host:8786), got {describe(value)}"
+        raise JumpcheckError(what, field=key)
+    return value
 
 
 def _model(value: Any, key: str, base: Path) -> str:

@@ -5,7 +5,10 @@ import sys
 
 from .conftest import ROOT
 
-HEAVY = ("click", "rich", "pydantic", "matplotlib", "mujoco", "elastica", "numba", "h5py", "zarr", "xarray")
+HEAVY = (
+    "click", "rich", "pydantic", "matplotlib", "mujoco", "elastica", "numba", "h5py", "zarr", "xarray",
+    "dask", "distributed",
+)
 
 
 def test_import_is_light():
@@ -47,3 +50,20 @@ def test_plain_text_report_does_not_import_rich(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert out.stderr.strip() == "False"
     assert "string-cayley.json — Cayley's chain from a heap (string, 16 samples): PASS" in out.stdout
+
+
+def test_batches_import_dask_only_on_a_cluster(tmp_path):
+    """A serial or -j batch (the command line included) does not import dask."""
+    code = (
+        "import sys, jumpcheck\n"
+        "from jumpcheck.cli import main\n"
+        "jumpcheck.check_many(['samples/string-cayley.json'], jobs=2)\n"
+        "try:\n"
+        "    main(['validate', 'samples/', '-j', '2', '--format', 'json', '-o', sys.argv[1]])\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "print(sorted(m for m in ('dask', 'distributed') if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code, str(tmp_path / "r.json")], cwd=ROOT, capture_output=True,
+                         text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -1,0 +1,135 @@
+"""Batches on a Dask cluster: --scheduler, check_many(client=...), on a real LocalCluster (loopback)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import pytest
+from click.testing import CliRunner
+
+import jumpcheck
+from jumpcheck.cli import main
+from jumpcheck.render import get
+
+from .conftest import SAMPLES as SAMPLE_DIR
+
+distributed = pytest.importorskip("distributed")
+
+
+def invoke(*args, **kw):
+    return CliRunner().invoke(main, [str(a) for a in args], **kw)
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """Two single-threaded workers in this process, reached over TCP on the loopback."""
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=False, protocol="tcp", host="127.0.0.1",
+        dashboard_address=":0",  # the HTTP server on a free port (8787 may be taken)
+    ) as cluster:
+        yield cluster
+
+
+@pytest.fixture
+def runs(tmp_path):
+    """Documents that pass, fail and cannot be read, in folders."""
+    runs = tmp_path / "runs"
+    (runs / "b").mkdir(parents=True)
+    (runs / "a").mkdir()
+    shutil.copy(SAMPLE_DIR / "string-lariat.json", runs / "b" / "z.json")
+    shutil.copy(SAMPLE_DIR / "string-fold.npz", runs / "b" / "fold.npz")
+    shutil.copy(SAMPLE_DIR / "string-bad-compatibility.json", runs / "a" / "bad-speed.json")
+    (runs / "a" / "broken.json").write_text("{")
+    (runs / "a" / "nan.json").write_text(
+        (SAMPLE_DIR / "string-cayley.json").read_text().replace('"s0_dot": [', '"s0_dot": [NaN, ', 1)
+    )
+    return runs
+
+
+def test_scheduler_report_is_the_serial_and_the_parallel_report(cluster, runs):
+    args = [runs, SAMPLE_DIR, "--format", "json", "--per-sample"]
+    serial = invoke("validate", *args)
+    parallel = invoke("validate", *args, "-j", "2")
+    on_cluster = invoke("validate", *args, "--scheduler", cluster.scheduler_address)
+    assert serial.exit_code == parallel.exit_code == on_cluster.exit_code == 2
+    assert on_cluster.stdout == serial.stdout == parallel.stdout
+    assert on_cluster.stderr == serial.stderr
+    report = json.loads(on_cluster.stdout)
+    assert [e["source"] for e in report["errors"]] == [f"{runs}/a/broken.json", f"{runs}/a/nan.json"]
+    assert [c["passed"] for c in report["cases"][:3]] == [False, True, True]
+    assert len(report["cases"]) == 3 + len(list(SAMPLE_DIR.glob("*.json")) + list(SAMPLE_DIR.glob("*.npz")))
+
+
+def test_check_many_with_a_client_and_progress(cluster, runs):
+    serial = jumpcheck.check_many([runs], per_sample=True)
+    seen = []
+    with distributed.Client(cluster) as client:
+        remote = jumpcheck.check_many(
+            [runs], per_sample=True, client=client, progress=lambda done, total: seen.append((done, total))
+        )
+        assert client.status == "running"  # a Client that was given is left open
+    text = get("json")
+    assert text.render(remote) == text.render(serial)
+    assert seen == [(i, 5) for i in range(1, 6)]
+    assert [e.source for e in remote.errors] == [f"{runs}/a/broken.json", f"{runs}/a/nan.json"]
+    assert "not a finite number" in remote.errors[1].message
+
+
+def test_standard_input_is_read_by_the_client(cluster, runs):
+    text = (SAMPLE_DIR / "string-cayley.json").read_text()
+    result = invoke("validate", runs / "b", "-", "--scheduler", cluster.scheduler_address, "--format", "json",
+                    input=text)
+    assert [c["source"] for c in json.loads(result.stdout)["cases"]] == [
+        f"{runs}/b/fold.npz", f"{runs}/b/z.json", "-",
+    ]
+    assert result.exit_code == 0
+
+
+def test_scheduler_from_the_configuration(cluster, runs, tmp_path, monkeypatch):
+    (tmp_path / "jumpcheck.toml").write_text(f'scheduler = "{cluster.scheduler_address}"\nformat = "json"\n')
+    monkeypatch.chdir(tmp_path)
+    configured = invoke("validate", runs / "b")
+    assert configured.exit_code == 0
+    assert configured.stdout == invoke("validate", runs / "b", "--no-config", "--format", "json").stdout
+    (tmp_path / "jumpcheck.toml").write_text("scheduler = 8786\n")
+    bad = invoke("validate", runs / "b")
+    assert bad.exit_code == 2
+    assert bad.stderr == (
+        "jumpcheck.toml: scheduler: expected a scheduler's address (tcp://host:8786), got int\n"
+    )
+
+
+def test_an_unreachable_scheduler_is_one_line(runs, monkeypatch):
+    monkeypatch.setattr("jumpcheck.cluster.CONNECT_TIMEOUT", 0.5)
+    result = invoke("validate", runs / "b", "--scheduler", "tcp://127.0.0.1:1")
+    assert result.exit_code == 2
+    assert result.stderr.startswith("scheduler: cannot reach the scheduler tcp://127.0.0.1:1: ")
+    assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+
+
+def test_a_file_whose_worker_dies_is_an_error_and_the_others_are_checked(tmp_path):
+    """A task that kills its worker process (a crash in a library) on every try is recorded as
+    an internal error of that file; the nanny restarts the worker and the others are checked."""
+    from jumpcheck.cluster import run_files
+
+    def check(path):
+        if path.endswith("die.json"):
+            import os
+
+            os._exit(3)
+        from jumpcheck.api import make_options
+        from jumpcheck.batch import check_file
+
+        return check_file(path, make_options())
+
+    paths = [str(SAMPLE_DIR / "string-cayley.json"), "die.json", str(SAMPLE_DIR / "string-lariat.json")]
+    import dask
+
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=":0",
+    ) as cluster, distributed.Client(cluster) as client:
+        results = list(run_files(paths, check, client))
+    assert [r.name for r in (results[0], results[2])] == ["Cayley's chain from a heap", "lariat"]
+    assert results[1].source == "die.json"
+    assert results[1].message.startswith("internal error (RuntimeError: the worker checking it died (")

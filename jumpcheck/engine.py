@@ -121,13 +121,45 @@ class _CheckAccumulator:
             np.maximum(ratio, q, out=ratio)
         return r, scaled, ratio
 
+    def _finite(self, components: list[Jump], n: int):
+        """What :meth:`ratios` gives when every residual and scale is finite and every scale and
+        bound is positive (the usual case; else None): the same values in fewer passes, and
+        the per-sample scaled residuals only when they are kept."""
+        max_r = max_scaled = 0.0
+        scaled: np.ndarray | None = None
+        ratio: np.ndarray | None = None
+        for c in components:
+            rc, sc = magnitude(c.value), c.scale
+            top, low, high = float(rc.max()), float(sc.min()), float(sc.max())
+            positive = low > 0 and self.atol + self.rtol * low > 0
+            if not (positive and math.isfinite(top) and math.isfinite(high)):
+                return None
+            q = rc / (self.atol + self.rtol * sc)
+            ratio = q if ratio is None else np.maximum(ratio, q)
+            max_r = max(max_r, top)
+            if self.values is None:
+                max_scaled = max(max_scaled, float((rc / sc).max()))
+            else:
+                scaled = rc / sc if scaled is None else np.maximum(scaled, rc / sc)
+        if ratio is None:
+            return None
+        if scaled is not None:
+            scaled = np.array(np.broadcast_to(scaled, (n,)))
+            max_scaled = float(scaled.max())
+        return max_r, max_scaled, scaled, np.broadcast_to(ratio, (n,))
+
     def add(
         self, offset: int, components: list[Jump], n: int, deltas: list[np.ndarray] | None = None
     ) -> np.ndarray:
         """Accumulate one chunk's residual components; returns each sample's |r| / bound."""
-        r, scaled, ratio = self.ratios(components, n, deltas)
-        self.max_r = max(self.max_r, float(r.max()))
-        self.max_scaled = max(self.max_scaled, float(scaled.max()))
+        fast = self._finite(components, n) if deltas is None else None
+        if fast is None:
+            r, scaled, ratio = self.ratios(components, n, deltas)
+            max_r, max_scaled = float(r.max()), float(scaled.max())
+        else:
+            max_r, max_scaled, scaled, ratio = fast
+        self.max_r = max(self.max_r, max_r)
+        self.max_scaled = max(self.max_scaled, max_scaled)
         i = int(np.argmax(ratio))
         if ratio[i] > self.worst_ratio:
             self.worst_ratio, self.worst = float(ratio[i]), offset + i
@@ -440,18 +472,28 @@ def _boosted(start: int, m: int, ratios: list[np.ndarray]) -> np.ndarray:
     and metric residuals (relative to their tolerance), so that a sample that breaks mass
     conservation is always among them. Chunks hold whole blocks: the choice does not depend on
     the chunking."""
-    index = np.arange(start, start + m)
-    picked = (index // invariance.ROTATION_BLOCK) % invariance.ROTATION_STRIDE == 0
-    if ratios:
-        worst = np.maximum.reduce(ratios)
-        blocks = -(-m // _BLOCK)
-        padded = np.zeros(blocks * _BLOCK)
-        padded[:m] = worst
-        top = np.argsort(-padded.reshape(blocks, _BLOCK), axis=1, kind="stable")[:, :WORST_BOOSTED]
-        top = (top + _BLOCK * np.arange(blocks)[:, None]).ravel()
-        top = top[(top < m) & (padded[top] > 0)]
-        picked[top] = True
+    fixed = invariance.fixed_blocks(start, m)
+    if not ratios:
+        return fixed
+    picked = np.zeros(m, dtype=bool)
+    picked[fixed] = True
+    worst = np.maximum.reduce(ratios)
+    blocks = -(-m // _BLOCK)
+    padded = np.zeros(blocks * _BLOCK)
+    padded[:m] = worst
+    top = np.argsort(-padded.reshape(blocks, _BLOCK), axis=1, kind="stable")[:, :WORST_BOOSTED]
+    top = (top + _BLOCK * np.arange(blocks)[:, None]).ravel()
+    top = top[(top < m) & (padded[top] > 0)]
+    picked[top] = True
     return np.flatnonzero(picked)
+
+
+def _shared_part(chunk, sup, start: int, m: int, picked: np.ndarray | None):
+    """The chunk's state and supplies at the boosted samples when the rotation's fixed blocks
+    are the same samples (no mass residual singled out others), so that both select them once."""
+    if picked is None or picked.size in (0, m) or picked.size != invariance.fixed_blocks(start, m).size:
+        return None
+    return invariance.subsample(chunk, sup, picked)
 
 
 def _evaluate_case(
@@ -546,11 +588,12 @@ def _evaluate_case(
             if info.id in _MASS_CHECKS:
                 mass_ratios.append(ratio)
 
+        picked = None if options.invariance == "all" else _boosted(start, m, mass_ratios)
+        part = _shared_part(chunk, sup, start, m, picked) if galilean and rotation else None
         if galilean is not None:
-            picked = None if options.invariance == "all" else _boosted(start, m, mass_ratios)
-            galilean.add(chunk, sup, m, picked)
+            galilean.add(chunk, sup, m, picked, part)
         if rotation is not None:
-            rotation.add(chunk, sup, start, m)
+            rotation.add(chunk, sup, start, m, part)
         for key, acc in stats.items():
             if key == "G":
                 G, defined = release_rate(sup["A"], ev.kinematics.speed)

@@ -46,11 +46,14 @@ def velocity_scale(state, chunk: int = 1 << 16) -> float:
 
     Scanned ``chunk`` rows at a time, so that memory-mapped records stay out of memory.
     """
-    v = 0.0
+    v2 = 0.0
     for a in velocities(state):
         for start in range(0, a.shape[0], chunk):
-            v = max(v, float(norm(a[start : start + chunk]).max()))
+            part = a[start : start + chunk]
+            # the largest |X_t|² (one square root at the end: it is monotonic, so max |X_t| exactly)
+            v2 = max(v2, float(dot(part, part).max()))
             release(a, start + chunk)
+    v = float(np.sqrt(v2))
     return v if v > 0 else 1.0
 
 
@@ -72,6 +75,13 @@ class _Comparison:
 
     def compare(self, name: str, change: np.ndarray, scale: np.ndarray) -> None:
         bound = self.atol + self.rtol * scale
+        ratio = change / bound
+        worst = ratio.max()
+        if np.isfinite(worst) and bound.min() > 0 and np.isfinite(bound.max()):
+            # every bound positive and finite (the usual case): the same maxima with fewer passes
+            self.max_change[name] = max(self.max_change[name], float(change.max()))
+            self.worst[name] = max(self.worst[name], float(worst))
+            return
         ratio = np.divide(change, bound, out=np.where(change > 0, np.inf, 0.0), where=bound > 0)
         # a change that overflowed float64 is not invariance
         ratio = np.where(np.isfinite(change) & np.isfinite(bound), ratio, np.inf)
@@ -98,14 +108,14 @@ class Galilean(_Comparison):
         self.shifted = tuple(s.name for s in rows if s.boost == Boost.SHIFT)
         super().__init__(tolerances, "galilean", (*self.invariant, *self.shifted))
 
-    def add(self, chunk, sup, m: int, picked: np.ndarray | None = None) -> None:
+    def add(self, chunk, sup, m: int, picked: np.ndarray | None = None, part=None) -> None:
         """Compare the supplies of a chunk of ``m`` samples with those of its boosts, at the
-        samples ``picked`` (positions within the chunk; None: every sample)."""
+        samples ``picked`` (positions within the chunk; None: every sample); ``part``: the
+        chunk's state and supplies at those samples, when they are selected already."""
         if picked is not None and picked.size == 0:
             return
         if picked is not None and picked.size < m:
-            chunk = select(chunk, picked)
-            sup = {k: Jump(*(select_rows(a, picked) for a in q)) for k, q in sup.items()}
+            chunk, sup = part if part is not None else subsample(chunk, sup, picked)
         self.n_samples += m if picked is None else picked.size
         t = self.body.times(chunk)
         for C in self.boosts:
@@ -149,6 +159,24 @@ class Galilean(_Comparison):
 ROTATION_BLOCK, ROTATION_STRIDE = 1024, 8
 
 
+def fixed_blocks(start: int, n: int) -> np.ndarray:
+    """The positions, within samples ``start:start + n``, of the samples of every
+    ROTATION_STRIDE-th block of ROTATION_BLOCK (by global index: the same whatever the chunking)."""
+    first = start // ROTATION_BLOCK
+    last = (start + n - 1) // ROTATION_BLOCK if n else first - 1
+    blocks = range(-(-first // ROTATION_STRIDE) * ROTATION_STRIDE, last + 1, ROTATION_STRIDE)
+    if not blocks:
+        return np.zeros(0, dtype=np.intp)
+    stop = start + n
+    spans = [np.arange(max(start, b * ROTATION_BLOCK), min(stop, (b + 1) * ROTATION_BLOCK)) for b in blocks]
+    return np.concatenate(spans) - start
+
+
+def subsample(state, sup, picked: np.ndarray):
+    """The samples ``picked`` of a chunk's state (column-major) and of its supplies."""
+    return select(state, picked), {k: Jump(*(select_rows(a, picked) for a in q)) for k, q in sup.items()}
+
+
 class Rotation(_Comparison):
     """Accumulates the changes of the supplies under one proper rotation.
 
@@ -168,15 +196,19 @@ class Rotation(_Comparison):
         self.scalars = tuple(s.name for s in compared if s.kind == "scalar")
         super().__init__(tolerances, "rotation", (*self.vectors, *self.scalars))
 
-    def add(self, chunk, sup, start: int, n: int) -> None:
-        index = np.arange(start, start + n)
-        picked = np.flatnonzero((index // ROTATION_BLOCK) % ROTATION_STRIDE == 0)
+    def add(self, chunk, sup, start: int, n: int, part=None) -> None:
+        """Compare the supplies of the chunk's samples in the fixed blocks (:func:`fixed_blocks`)
+        with those of the rotated state; ``part``: the chunk's state and supplies at those
+        samples, when they are selected already."""
+        picked = fixed_blocks(start, n)
         if picked.size == 0:
             return
         self.n_samples += picked.size
         whole = picked.size == n
-        part = chunk if whole else select(chunk, picked)
-        sup = sup if whole else {k: Jump(*(select_rows(a, picked) for a in q)) for k, q in sup.items()}
+        if whole:
+            part, sup = chunk, sup
+        else:
+            part, sup = part if part is not None else subsample(chunk, sup, picked)
         rotated = self.body.evaluate(rotate(part, self.Q), checks=False).supplies(self.agent)
         for name in self.vectors:
             a, b = sup[name], rotated[name]

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..kernels import elastica as k
 from ..kernels import string
-from ..kernels._jump import difference
+from ..kernels._jump import difference, jump, norm
 from ..kernels.supplies import Kinematics, energy
 from ..models.elastica import DOCUMENT
 from ..quantities import DISSIPATION, CheckInfo, R, with_supplies
@@ -66,9 +66,16 @@ def _side(doc_side, mu) -> ElasticaSide:
 KINKED_EVERYWHERE = "the tangent jumps ([[X_s]] ≠ 0) at every sample: no tangent rate to match"
 
 
-def continuous_tangent(plus: ElasticaSide, minus: ElasticaSide) -> np.ndarray:
-    """Per sample, whether ``[[X_s]] = 0`` within the default tolerances (SPEC §5)."""
-    kink = bracket(k.tangent, plus, minus)
+def continuous_tangent(
+    plus: ElasticaSide, minus: ElasticaSide, X_s_norms: tuple[np.ndarray, np.ndarray] | None = None
+) -> np.ndarray:
+    """Per sample, whether ``[[X_s]] = 0`` within the default tolerances (SPEC §5);
+    ``X_s_norms``: ``|X_s|`` of each side when they are known already."""
+    if X_s_norms is None:
+        kink = bracket(k.tangent, plus, minus)
+    else:
+        sides = zip((plus, minus), X_s_norms, strict=True)
+        kink = jump(*(k.tangent(X_s=s.X_s, X_s_norm=n) for s, n in sides))
     return kink.residual <= ATOL + RTOL * kink.scale
 
 
@@ -161,10 +168,9 @@ class Elastica(Body):
             "R": bracket(k.torque, plus, minus, **params),
             "W": bracket(k.energy, plus, minus, **params),
         }
-        w = 0.5 * (
-            apply(string.spatial_velocity, plus, s0_dot=state.s0_dot).value
-            + apply(string.spatial_velocity, minus, s0_dot=state.s0_dot).value
-        )
+        # the values of eq. compatibility's side kernel, X_t + s0_dot X_s (its terms' sizes unused)
+        s0_dot = state.s0_dot[:, None]
+        w = 0.5 * ((plus.X_t + s0_dot * plus.X_s) + (minus.X_t + s0_dot * minus.X_s))
         kinematics = Kinematics.of(
             X_t_plus=plus.X_t, X_t_minus=minus.X_t, w=w, speed=np.abs(state.s0_dot), V_agent=state.V_agent
         )
@@ -176,12 +182,15 @@ class Elastica(Body):
     @staticmethod
     def _checks(state: ElasticaState, brackets, kinematics) -> dict[str, CheckResult]:
         plus, minus, s0_dot = state.plus, state.minus, state.s0_dot
+        # |X_s| of each side, once for the checks that scale by it
+        lengths = norm(plus.X_s), norm(minus.X_s)
+        sides = tuple(zip((plus, minus), lengths, strict=True))
         results: dict[str, CheckResult] = {
             "position": [bracket(string.position, plus, minus)],
             "velocity_compatibility": [bracket(string.spatial_velocity, plus, minus, s0_dot=s0_dot)],
-            "inextensibility": [apply(string.inextensibility, s) for s in (plus, minus)],
+            "inextensibility": [apply(string.inextensibility, s, X_s_norm=n) for s, n in sides],
             "inextensibility_derivatives": [
-                c for s in (plus, minus) for c in apply(k.inextensibility_derivatives, s)
+                c for s, n in sides for c in apply(k.inextensibility_derivatives, s, X_s_norm=n)
             ],
             "mass": (
                 [bracket(string.mass_flux, plus, minus, s0_dot=s0_dot)]
@@ -190,7 +199,7 @@ class Elastica(Body):
             ),
         }
         # only where the tangent is continuous does it have one rate on both sides
-        smooth = continuous_tangent(plus, minus)
+        smooth = continuous_tangent(plus, minus, lengths)
         rate = bracket(k.tangent_rate, plus, minus, s0_dot=s0_dot)
         results["tangent_rate_compatibility"] = Partial.where(smooth, [rate], KINKED_EVERYWHERE)
         if smooth.all():

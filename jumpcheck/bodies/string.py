@@ -136,11 +136,8 @@ class String(Body):
             "P": bracket(k.momentum, plus, minus, s0_dot=s0_dot),
             "W": bracket(k.energy, plus, minus, s0_dot=s0_dot),
         }
-        moving = [
-            k.spatial_velocity(X_t=s.X_t, X_s=s.X_s, s0_dot=s0_dot).value
-            for s in (state.plus, state.minus)
-            if not s.reservoir
-        ]
+        # the value of eq. compatibility's side kernel, X_t + s0_dot X_s (its terms' sizes unused)
+        moving = [s.X_t + s0_dot[:, None] * s.X_s for s in (state.plus, state.minus) if not s.reservoir]
         w = moving[0] if len(moving) == 1 else 0.5 * (moving[0] + moving[1])
         kinematics = Kinematics(
             plus.X_t, minus.X_t, w, np.abs(s0_dot), plus.X_t_norm, minus.X_t_norm, state.V_agent

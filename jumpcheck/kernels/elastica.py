@@ -16,13 +16,19 @@ from . import string
 from ._jump import Jump, Term, dot, norm, term
 
 
-def tangent(*, X_s: np.ndarray) -> Term:
+def tangent(*, X_s: np.ndarray, X_s_norm: np.ndarray | None = None) -> Term:
     """One side of ``[[X_s]]``: whether the tangent is continuous (the smooth form's premise)."""
-    return term(X_s)
+    return term(X_s, X_s_norm)
 
 
 def inextensibility_derivatives(
-    *, X_s: np.ndarray, X_ss: np.ndarray, X_sss: np.ndarray, X_ts: np.ndarray, X_tts: np.ndarray
+    *,
+    X_s: np.ndarray,
+    X_ss: np.ndarray,
+    X_sss: np.ndarray,
+    X_ts: np.ndarray,
+    X_tts: np.ndarray,
+    X_s_norm: np.ndarray | None = None,
 ) -> list[Jump]:
     """Derivatives of ``X_s·X_s = 1`` on one side: ∂s, ∂t, ∂t² and ∂s² of it, halved.
 
@@ -30,13 +36,16 @@ def inextensibility_derivatives(
     identity the seed uses after eq. ``energyjumpelastica``) and
     ``X_s·X_sss + X_ss·X_ss = 0`` (without it an ``X_sss`` that lacks its
     ``-κ² X_s`` part would shift P by ``B κ² X_s`` unnoticed). A dot product
-    ``a·b`` is scaled by ``|a| |b|``, its largest possible size.
+    ``a·b`` is scaled by ``|a| |b|``, its largest possible size (``X_s_norm``: ``|X_s|`` when it
+    is known already).
     """
+    length = norm(X_s) if X_s_norm is None else X_s_norm
+    spin, bend = dot(X_ts, X_ts), dot(X_ss, X_ss)
     return [
-        Jump(dot(X_s, X_ss), norm(X_s) * norm(X_ss)),
-        Jump(dot(X_s, X_ts), norm(X_s) * norm(X_ts)),
-        Jump(dot(X_s, X_tts) + dot(X_ts, X_ts), norm(X_s) * norm(X_tts) + dot(X_ts, X_ts)),
-        Jump(dot(X_s, X_sss) + dot(X_ss, X_ss), norm(X_s) * norm(X_sss) + dot(X_ss, X_ss)),
+        Jump(dot(X_s, X_ss), length * norm(X_ss)),
+        Jump(dot(X_s, X_ts), length * norm(X_ts)),
+        Jump(dot(X_s, X_tts) + spin, length * norm(X_tts) + spin),
+        Jump(dot(X_s, X_sss) + bend, length * norm(X_sss) + bend),
     ]
 
 

@@ -64,23 +64,26 @@ class Kinematics:
         )
 
 
-def absorbed(P: Jump, W: Jump, V: np.ndarray, V_size: np.ndarray) -> Jump:
+def absorbed(
+    P: Jump, W: Jump, V: np.ndarray, V_size: np.ndarray, P_size: np.ndarray | None = None
+) -> Jump:
     """``A(V) = W - P·V``: the power absorbed at the discontinuity when the agent that applies
-    ``-P`` moves with velocity ``V``; ``V_size`` is the size of ``V``'s terms (SPEC §5)."""
-    return Jump(W.value - dot(P.value, V), W.scale + norm(P.value) * V_size)
+    ``-P`` moves with velocity ``V``; ``V_size`` is the size of ``V``'s terms (SPEC §5), and
+    ``P_size`` is ``|P|`` when it is known already."""
+    return Jump(W.value - dot(P.value, V), W.scale + (norm(P.value) if P_size is None else P_size) * V_size)
 
 
-def energy(P: Jump, W: Jump, kinematics: Kinematics) -> Jump:
+def energy(P: Jump, W: Jump, kinematics: Kinematics, P_size: np.ndarray | None = None) -> Jump:
     """``E = W - ½ P·(X_t+ + X_t-) = A(mean material velocity)``, the Galilean-invariant
     power supply (right side of eqs. ``energyjump``, ``energyjumpsurf``, ``energyjumpelastica``)."""
     k = kinematics
     mean = 0.5 * (k.X_t_plus + k.X_t_minus)
-    return absorbed(P, W, mean, 0.5 * (k.X_t_plus_norm + k.X_t_minus_norm))
+    return absorbed(P, W, mean, 0.5 * (k.X_t_plus_norm + k.X_t_minus_norm), P_size)
 
 
-def dissipation(P: Jump, W: Jump, kinematics: Kinematics) -> Jump:
+def dissipation(P: Jump, W: Jump, kinematics: Kinematics, P_size: np.ndarray | None = None) -> Jump:
     """``D = W - P·w = A(w)``: power absorbed by an agent that moves with the discontinuity."""
-    return absorbed(P, W, kinematics.w, norm(kinematics.w))
+    return absorbed(P, W, kinematics.w, norm(kinematics.w), P_size)
 
 
 #: who applies -P (SPEC §3): the material of one side, the mean material velocity, the
@@ -88,15 +91,17 @@ def dissipation(P: Jump, W: Jump, kinematics: Kinematics) -> Jump:
 AGENTS = ("plus", "minus", "mean", "discontinuity", "velocity")
 
 
-def agent_power(P: Jump, W: Jump, kinematics: Kinematics, agent: str, E: Jump, D: Jump) -> Jump:
+def agent_power(
+    P: Jump, W: Jump, kinematics: Kinematics, agent: str, E: Jump, D: Jump, P_size: np.ndarray | None = None
+) -> Jump:
     """``A = A(V)`` for the named agent (``E`` and ``D`` are the mean and the discontinuity's)."""
     k = kinematics
     if agent == "plus":
-        return absorbed(P, W, k.X_t_plus, k.X_t_plus_norm)
+        return absorbed(P, W, k.X_t_plus, k.X_t_plus_norm, P_size)
     if agent == "minus":
-        return absorbed(P, W, k.X_t_minus, k.X_t_minus_norm)
+        return absorbed(P, W, k.X_t_minus, k.X_t_minus_norm, P_size)
     if agent == "velocity":
-        return absorbed(P, W, k.V_agent, norm(k.V_agent))
+        return absorbed(P, W, k.V_agent, norm(k.V_agent), P_size)
     return {"mean": E, "discontinuity": D}[agent]
 
 
@@ -104,8 +109,9 @@ def derive(brackets: Mapping[str, Jump], kinematics: Kinematics, agent: str = "m
     """Every per-sample supply: the body's brackets (P, W, ...) and E, D and A (with ``agent``)
     derived from them."""
     P, W = brackets["P"], brackets["W"]
-    E, D = energy(P, W, kinematics), dissipation(P, W, kinematics)
-    return {**brackets, "E": E, "D": D, "A": agent_power(P, W, kinematics, agent, E, D)}
+    P_size = norm(P.value)  # once for every supply's scale
+    E, D = energy(P, W, kinematics, P_size), dissipation(P, W, kinematics, P_size)
+    return {**brackets, "E": E, "D": D, "A": agent_power(P, W, kinematics, agent, E, D, P_size)}
 
 
 def release_rate(A: Jump, speed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -17,8 +17,9 @@ from typing import Any
 from ..errors import JumpcheckError
 from ..limits import DEFAULT, Limits, shown
 
-#: object braces, and strings (with a following ":" when they are keys); numbers are skipped
-_TOKENS = re.compile(rb'[{}]|"(?:[^"\\]|\\.)*"(\s*:)?')
+#: what lies between tokens (numbers, commas, brackets, space: skipped in one possessive run),
+#: then an object brace, or a string (with a following ":" when it is a key), or the end
+_TOKENS = re.compile(rb'[^{}"]*+(?:([{}])|("(?:[^"\\]|\\.)*+")(\s*:)?|\Z)')
 
 
 def read(path: str, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
@@ -99,7 +100,7 @@ def _check_keys(data: bytes, source: str, limits: Limits) -> None:
     and objects nest at most ``limits.json_depth`` deep (what reads the tree recurses)."""
     scopes: list[set[str]] = []
     for match in _TOKENS.finditer(data):
-        token = match.group(0)
+        token = match.group(1)
         if token == b"{":
             scopes.append(set())
             if len(scopes) > limits.json_depth:
@@ -109,8 +110,8 @@ def _check_keys(data: bytes, source: str, limits: Limits) -> None:
         elif token == b"}":
             if scopes:
                 scopes.pop()
-        elif match.group(1) and scopes:
-            key = json.loads(token[: match.start(1) - match.start()])
+        elif match.group(3) and scopes:
+            key = json.loads(match.group(2))
             if key in scopes[-1]:
                 raise JumpcheckError(f"the key {shown(key)} appears twice in one object", source=source)
             scopes[-1].add(key)

@@ -17,15 +17,20 @@ from typing import TYPE_CHECKING, Any
 from ._version import __version__
 from .errors import JumpcheckError
 
-__all__ = ["JumpcheckError", "Report", "__version__", "check", "check_many", "extract", "load"]
+__all__ = [
+    "JumpcheckError", "Report", "__version__", "check", "check_many", "check_record", "extract", "load",
+]
 
 if TYPE_CHECKING:
     from . import extract
     from .api import check, check_many
     from .documents import load
+    from .records import check_record
     from .report import Report
 
-_LAZY = {"check": "api", "check_many": "api", "load": "documents", "Report": "report"}
+_LAZY = {
+    "check": "api", "check_many": "api", "check_record": "records", "load": "documents", "Report": "report",
+}
 
 
 def __getattr__(name: str) -> Any:

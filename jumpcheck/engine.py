@@ -13,7 +13,7 @@ import dataclasses
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -409,22 +409,37 @@ def _wanted(check_id: str, options: Options) -> bool:
     return check_id not in options.skip
 
 
+def whole_chunk(size: int) -> int:
+    """The samples of a chunk asked to hold ``size``: whole fixed blocks, at least one."""
+    return max(_BLOCK, size // _BLOCK * _BLOCK)
+
+
 def _chunks(n: int, size: int) -> Iterable[tuple[int, int]]:
-    size = max(_BLOCK, size // _BLOCK * _BLOCK)
+    size = whole_chunk(size)
     for start in range(0, n, size):
         yield start, min(n, start + size)
 
 
 def evaluate_case(
-    body: type[Body], document, *, source: str, options: Options, name: str | None = None
-) -> CaseReport:
+    body: type[Body],
+    document,
+    *,
+    source: str,
+    options: Options,
+    name: str | None = None,
+    span: Span | None = None,
+) -> CaseReport | Tally:
     """Check one validated document of ``body``; return its :class:`CaseReport`.
+
+    With a ``span`` the document is a part of a longer record (:class:`Span`): the statistics
+    of its samples are returned as a :class:`Tally`, to be merged with the others' in order;
+    with the span's ``merged`` tally, the record's report is made from it.
 
     Inputs that overflow float64 give non-finite residuals, which fail their
     checks with a reason; numpy's warnings about them are not printed.
     """
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        return _evaluate_case(body, document, source=source, options=options, name=name)
+        return _evaluate_case(body, document, source=source, options=options, name=name, span=span)
 
 
 def _check_tolerance_ids(body: type[Body], document) -> None:
@@ -497,11 +512,17 @@ def _shared_part(chunk, sup, start: int, m: int, picked: np.ndarray | None):
 
 
 def _evaluate_case(
-    body: type[Body], document, *, source: str, options: Options, name: str | None = None
-) -> CaseReport:
+    body: type[Body],
+    document,
+    *,
+    source: str,
+    options: Options,
+    name: str | None = None,
+    span: Span | None = None,
+) -> CaseReport | Tally:
     _check_tolerance_ids(body, document)
     state = body.state(document)
-    n = document.n_samples
+    n = document.n_samples if span is None else span.n
     own = ToleranceLayer.from_model(document.tolerance)
     if options.strict:
         tolerances = Tolerances((options.cli_tolerance, options.config_tolerance), tightening=own)
@@ -539,21 +560,30 @@ def _evaluate_case(
     #: --over record: each declared supply's deviation and its scale, as record means
     over_record = options.over == "record"
     deviations = {s.name: (_BatchMeans(n), _BatchMeans(n)) for s in compared} if over_record else {}
-    boosts = invariance.default_boosts(state, options.boosts, options.chunk_size)
+    if span is None:
+        boosts = invariance.default_boosts(state, options.boosts, options.chunk_size)
+    else:  # the speed of a part's boosts is the whole record's
+        boosts = span.boosts
     galilean = invariance.Galilean(body, boosts, tolerances, agent) if _wanted("galilean", options) else None
     rotation = invariance.Rotation(body, tolerances, agent=agent) if _wanted("rotation", options) else None
     line: _LineIntegral | None = None
     propagation = Propagation.of(body, document)
 
-    for start, stop in _chunks(n, options.chunk_size):
-        chunk = take(state, start, stop)
+    # a span of a record (jumpcheck.records) holds samples offset:offset + its length
+    offset = 0 if span is None else span.offset
+    tally = span.merged if span is not None else None
+    if tally is not None:
+        accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line = tally
+    spans = _chunks(n, options.chunk_size) if span is None else span.chunks(document.n_samples)
+    for start, stop in spans if tally is None else ():
+        chunk = take(state, start - offset, stop - offset)
         m = stop - start
         ev = body.evaluate(chunk)
         sup = ev.supplies(agent)
-        unc = propagation.chunk(start, stop, m, agent) if propagation else None
+        unc = propagation.chunk(start - offset, stop - offset, m, agent) if propagation else None
 
         for s in compared:
-            target = rows(declared[s.name], start, stop)
+            target = rows(declared[s.name], start - offset, stop - offset)
             for acc, q_name in ((against[s.name], s.name), (alternatives.get(s.name), s.alternative)):
                 if acc is None:
                     continue
@@ -605,7 +635,14 @@ def _evaluate_case(
         if element is not None:
             line = line or _LineIntegral()
             line.add(*element, sup, m)
-        release(state, stop)
+        release(state, stop - offset)
+    if span is not None and tally is None:
+        if line is not None:
+            raise JumpcheckError(
+                "a record with samples along a line (jump.l) is checked in one process: its line "
+                "integral runs across the chunks", field="jump.l",
+            )
+        return Tally(accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line)
 
     for check_id, any_sample in applied.items():
         if not any_sample:
@@ -647,7 +684,7 @@ def _evaluate_case(
         },
         declared=declared_report,
         extraction=plain(getattr(document, "extraction", None)),
-        coordinate=_coordinate(document),
+        coordinate=_coordinate(document) if span is None else span.coordinate,
         totals=line.totals() if line is not None else None,
         agent=agent,
     )
@@ -768,3 +805,108 @@ def _coordinate(document) -> tuple[str, np.ndarray] | None:
         if value is not None:
             return key, value
     return None
+
+
+# ---- a record checked in parts (jumpcheck.records): the same accumulators, merged in order ----
+
+
+@dataclass(frozen=True)
+class Span:
+    """A part of a record that is checked on its own, or the whole record's merged statistics.
+
+    The document of a part holds the record's samples ``offset:offset + len``, ``offset`` a
+    multiple of the chunk size, so that its chunks are the single-process run's; ``n`` is the
+    record's length (batch means), ``boosts`` its boosts (their speed is the whole record's).
+    With ``merged`` (the tally of every part, merged in order), the report is made from it, with
+    ``coordinate`` the record's (t or l, for the worst samples' coordinates).
+    """
+
+    n: int
+    offset: int
+    boosts: list[np.ndarray]
+    chunk_size: int = DEFAULT_CHUNK
+    merged: Tally | None = None
+    coordinate: tuple[str, Any] | None = None
+
+    def chunks(self, rows_: int) -> Iterable[tuple[int, int]]:
+        """The chunks (global samples) of a part of ``rows_`` samples."""
+        for start, stop in _chunks(rows_, self.chunk_size):
+            yield self.offset + start, self.offset + stop
+
+
+class Tally(NamedTuple):
+    """The accumulators of a part of a record, as the chunk loop leaves them."""
+
+    accs: dict[str, _CheckAccumulator]
+    against: dict[str, _CheckAccumulator]
+    alternatives: dict[str, _CheckAccumulator]
+    na: dict[str, str]
+    applied: dict[str, bool]
+    stats: dict[str, _StatAccumulator]
+    deviations: dict[str, tuple[_BatchMeans, _BatchMeans]]
+    galilean: Any
+    rotation: Any
+    line: Any
+
+
+def merge(a: Tally, b: Tally) -> Tally:
+    """The tally of two consecutive parts of a record (``a`` before ``b``): exactly what one loop
+    over both would have accumulated (maxima, the first worst sample on ties, counts, the block
+    sums and batch sums in order)."""
+    accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line = a
+    accs_b, against_b, alternatives_b, na_b, applied_b, stats_b, deviations_b, galilean_b, rotation_b, _ = b
+    return Tally(
+        {k: _merge_check(v, accs_b[k]) for k, v in accs.items()},
+        {k: _merge_check(v, against_b[k]) for k, v in against.items()},
+        {k: _merge_check(v, alternatives_b[k]) for k, v in alternatives.items()},
+        {**na, **{k: v for k, v in na_b.items() if k not in na}},
+        {k: applied.get(k, False) or applied_b.get(k, False) for k in {**applied, **applied_b}},
+        {k: _merge_stats(v, stats_b[k]) for k, v in stats.items()},
+        {k: (_merge_batches(x, deviations_b[k][0]), _merge_batches(y, deviations_b[k][1]))
+         for k, (x, y) in deviations.items()},
+        _merge_comparison(galilean, galilean_b),
+        _merge_comparison(rotation, rotation_b),
+        line,
+    )
+
+
+def _merge_check(a: _CheckAccumulator, b: _CheckAccumulator) -> _CheckAccumulator:
+    out = copy.copy(a)
+    out.max_r, out.max_scaled = max(a.max_r, b.max_r), max(a.max_scaled, b.max_scaled)
+    if b.worst_ratio > a.worst_ratio:  # as in add: a later chunk wins only when it is worse
+        out.worst_ratio, out.worst = b.worst_ratio, b.worst
+    uncertainties = [u for u in (a.max_u, b.max_u) if u is not None]
+    out.max_u = max(uncertainties) if uncertainties else None
+    out.inconclusive, out.nonfinite = a.inconclusive or b.inconclusive, a.nonfinite or b.nonfinite
+    out.values = None if a.values is None else a.values + b.values
+    return out
+
+
+def _merge_batches(a: _BatchMeans | None, b: _BatchMeans | None) -> _BatchMeans | None:
+    if a is None:
+        return None
+    out = copy.copy(a)
+    out.parts = a.parts + b.parts
+    return out
+
+
+def _merge_stats(a: _StatAccumulator, b: _StatAccumulator) -> _StatAccumulator:
+    out = copy.copy(a)
+    out.sums, out.count, out.masks = a.sums + b.sums, a.count + b.count, a.masks + b.masks
+    out.lo = b.lo if a.lo is None else a.lo if b.lo is None else np.minimum(a.lo, b.lo)
+    out.hi = b.hi if a.hi is None else a.hi if b.hi is None else np.maximum(a.hi, b.hi)
+    out.u_max = b.u_max if a.u_max is None else a.u_max if b.u_max is None else np.maximum(a.u_max, b.u_max)
+    out.values = None if a.values is None else a.values + b.values
+    out.u_values = None if a.u_values is None else a.u_values + b.u_values
+    out.record = _merge_batches(a.record, b.record)
+    return out
+
+
+def _merge_comparison(a, b):
+    if a is None:
+        return None
+    out = copy.copy(a)
+    out.max_change = {k: max(v, b.max_change[k]) for k, v in a.max_change.items()}
+    out.worst = {k: max(v, b.worst[k]) for k, v in a.worst.items()}
+    out.n_samples = a.n_samples + b.n_samples
+    return out

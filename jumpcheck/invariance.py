@@ -46,6 +46,17 @@ def velocity_scale(state, chunk: int = 1 << 16) -> float:
 
     Scanned ``chunk`` rows at a time, so that memory-mapped records stay out of memory.
     """
+    return speed_of(largest_speed_squared(state, chunk))
+
+
+def speed_of(v2: float) -> float:
+    """The velocity scale from the largest |X_t|² (1 if all are at rest)."""
+    v = float(np.sqrt(v2))
+    return v if v > 0 else 1.0
+
+
+def largest_speed_squared(state, chunk: int = 1 << 16) -> float:
+    """The largest |X_t|² of a state (the parts of a record: their maximum is the record's)."""
     v2 = 0.0
     for a in velocities(state):
         for start in range(0, a.shape[0], chunk):
@@ -53,13 +64,13 @@ def velocity_scale(state, chunk: int = 1 << 16) -> float:
             # the largest |X_t|² (one square root at the end: it is monotonic, so max |X_t| exactly)
             v2 = max(v2, float(dot(part, part).max()))
             release(a, start + chunk)
-    v = float(np.sqrt(v2))
-    return v if v > 0 else 1.0
+    return v2
 
 
-def default_boosts(state, extra, chunk: int = 1 << 16) -> list[np.ndarray]:
-    """Three orthogonal boosts of the case's velocity scale, then the user's."""
-    v = velocity_scale(state, chunk)
+def default_boosts(state, extra, chunk: int = 1 << 16, v: float | None = None) -> list[np.ndarray]:
+    """Three orthogonal boosts of the case's velocity scale (``v``, else the state's), then the
+    user's."""
+    v = velocity_scale(state, chunk) if v is None else v
     return [v * e for e in np.eye(3)] + [np.asarray(c, dtype=float) for c in extra]
 
 

@@ -1,9 +1,10 @@
 """One record larger than a machine: a Zarr or HDF5 document checked as Dask arrays (``jumpcheck[dask]``).
 
-:func:`check_record` reads nothing but the document's small fields on the client. Every array
-with a row per sample becomes a Dask array (read by the workers, by path, from the store),
-rechunked into *parts* of whole engine chunks (a multiple of the chunk size: the single-process
-run's chunks, whatever the store's chunking). Each part is one task that validates its rows
+:func:`check_record` reads nothing but the document's small fields (and its first chunk) on the
+client. The record's samples are cut into *parts* of whole engine chunks (a multiple of the
+chunk size: the single-process run's chunks, whatever the store's chunking); each part is one
+task of a Dask graph that reads its rows of every array itself (by path, from the store: only
+the small tallies travel between workers), validates them
 (the same validator, so bad input is found where it is, with its global index) and runs the
 engine's chunk loop on them (:class:`jumpcheck.engine.Span`), returning the accumulators of
 its samples (:class:`jumpcheck.engine.Tally`). The tallies are merged in a tree of tasks in
@@ -172,14 +173,20 @@ def _part_document(skeleton, fields, offset: int, source: str, models, blocks):
         raise
 
 
-def _prepare(skeleton, fields, offset: int, source: str, models, *blocks):
+def _read(rows: list[Rows], start: int, stop: int) -> list[np.ndarray]:
+    """A part's rows of every array, read by the task that checks them (nothing travels between
+    workers but the small tallies)."""
+    return [r[start:stop] for r in rows]
+
+
+def _prepare(skeleton, fields, offset: int, stop: int, source: str, models, rows):
     """First pass over a part: (its largest |X_t|², None), or (0, the error of its input)."""
     from .bodies import for_document
     from .invariance import largest_speed_squared
 
     try:
         with internal_errors(source):
-            document = _part_document(skeleton, fields, offset, source, models, blocks)
+            document = _part_document(skeleton, fields, offset, source, models, _read(rows, offset, stop))
             return largest_speed_squared(for_document(document).state(document)), None
     except JumpcheckError as err:
         return 0.0, err
@@ -190,13 +197,13 @@ def _first_of(a, b):
     return max(a[0], b[0]), a[1] if a[1] is not None else b[1]
 
 
-def _tally(skeleton, fields, offset: int, n: int, source: str, models, options, boosts, *blocks):
+def _tally(skeleton, fields, offset: int, stop: int, n: int, source: str, models, options, boosts, rows):
     """Second pass over a part: the engine's accumulators of its samples."""
     from .bodies import for_document
     from .engine import Span, evaluate_case
 
     with internal_errors(source):
-        document = _part_document(skeleton, fields, offset, source, models, blocks)
+        document = _part_document(skeleton, fields, offset, source, models, _read(rows, offset, stop))
         span = Span(n, offset, boosts, options.chunk_size)
         return evaluate_case(for_document(document), document, source=source, options=options, span=span)
 
@@ -254,7 +261,6 @@ def check_record(
 
 def _check(source: str, options, models, client, chunks_per_part: int):
     import dask
-    import dask.array as da
 
     from .bodies import for_document
     from .engine import Span, evaluate_case, merge, whole_chunk
@@ -266,10 +272,8 @@ def _check(source: str, options, models, client, chunks_per_part: int):
     fields = list(rows)
     chunk = whole_chunk(options.chunk_size)
     size = max(1, chunks_per_part) * chunk  # whole engine chunks: the single-process run's
-    arrays = [da.from_array(r, chunks=(size, *r.shape[1:]), asarray=True, lock=False, fancy=False)
-              for r in rows.values()]
-    parts = [[a.blocks[i] for a in arrays] for i in range(-(-n // size))] if arrays else [[]]
-    offsets = [i * size for i in range(len(parts))]
+    arrays = list(rows.values())
+    offsets = list(range(0, n, size))
     # the record's first chunk, here: what the report takes from the document (name, body, agent)
     first = _part_document(skeleton, fields, 0, source, models, [r[0:chunk] for r in rows.values()])
     body = for_document(first)
@@ -277,14 +281,14 @@ def _check(source: str, options, models, client, chunks_per_part: int):
         raise JumpcheckError("a record with samples along a line (jump.l) is checked in one process: its "
                              "line integral runs across the parts", source=source, field="jump.l")
     prepare = dask.delayed(_prepare, pure=True)
-    checked = [prepare(skeleton, fields, o, source, models, *p) for o, p in zip(offsets, parts, strict=True)]
+    checked = [prepare(skeleton, fields, o, min(n, o + size), source, models, arrays) for o in offsets]
     v2, error = _compute(_reduce(checked, _first_of), client)
     if error is not None:
         raise error
     boosts = default_boosts(None, options.boosts, v=speed_of(v2))
     tally = dask.delayed(_tally, pure=True)
-    tallies = [tally(skeleton, fields, o, n, source, models, options, boosts, *p)
-               for o, p in zip(offsets, parts, strict=True)]
+    tallies = [tally(skeleton, fields, o, min(n, o + size), n, source, models, options, boosts, arrays)
+               for o in offsets]
     merged = _compute(_reduce(tallies, merge), client)
     coordinate = _coordinate(first, rows, merged, n, options.per_sample)
     span = Span(n, 0, boosts, options.chunk_size, merged=merged, coordinate=coordinate)

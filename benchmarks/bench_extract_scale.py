@@ -32,9 +32,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from jumpcheck.documents import parse  # noqa: E402
-from jumpcheck.exact.fields import Lariat, sample  # noqa: E402
-from jumpcheck.extract import Settings, extract  # noqa: E402
+from jumpcheck.documents import parse
+from jumpcheck.exact.fields import Lariat, sample
+from jumpcheck.extract import Settings, extract
 
 DEGREE, WINDOW, GAP = 2, 20, 5
 

@@ -76,7 +76,8 @@ def floor(doc) -> dict[str, np.ndarray]:
         V = h[..., None] ** powers  # (m, WINDOW, DEGREE + 1)
         fit = np.linalg.pinv(V)  # (m, DEGREE + 1, WINDOW)
         frames = np.arange(s0.size)[:, None]
-        values = np.concatenate([f.X[frames, index], f.X_t[frames, index], f.sigma[frames, index][..., None]], -1)
+        fields = [f.X[frames, index], f.X_t[frames, index], f.sigma[frames, index][..., None]]
+        values = np.concatenate(fields, -1)
         c = fit @ values  # (m, DEGREE + 1, 7)
         out[side] = {"X": c[:, 0, :3], "X_s": c[:, 1, :3], "X_t": c[:, 0, 3:6], "sigma": c[:, 0, 6]}
     return out
@@ -102,7 +103,8 @@ def main() -> None:
     used = extract(doc).info["frames"]["used"]
     print(f"record: {m} frames × {n} nodes ({size / 1e6:.0f} MB of fields), {used} frames extracted")
     print(f"  floor: one least-squares fit per side per frame  {t_floor:8.2f} s")
-    print(f"  extraction, every setting given                  {t_fixed:8.2f} s  ({t_fixed / t_floor:5.1f}x the floor)")
+    print(f"  extraction, every setting given                  {t_fixed:8.2f} s  "
+          f"({t_fixed / t_floor:5.1f}x the floor)")
     print(f"  extraction, adaptive (the defaults)              {t_adaptive:8.2f} s  "
           f"({t_adaptive / t_floor:5.1f}x the floor, target <= 5x)")
     fewer_frames = record(m // 10, n)

@@ -91,7 +91,8 @@ def main() -> int:
     try:
         path = tmp / "record.zarr"
         t_write, _ = timed(lambda: write(path, args.samples))
-        print(f"record: {args.samples:.2e} string samples, Zarr chunks of {ROWS} rows, written in {t_write:.0f} s")
+        print(f"record: {args.samples:.2e} string samples, Zarr chunks of {ROWS} rows, "
+              f"written in {t_write:.0f} s")
         t_serial, serial = timed(lambda: json.render(jumpcheck.check(path)))
         print(f"  single process (jumpcheck.check)      {t_serial:7.1f} s   "
               f"{args.samples / t_serial:.2e} samples/s")

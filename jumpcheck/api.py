@@ -99,16 +99,10 @@ def _choice(value: str, choices: tuple[str, ...], field: str) -> str:
 
 
 def _models(model: Any) -> tuple[str, ...]:
-    """The models a check is given (a name or a path, or several), loaded and registered so that
-    their check ids and supplies are known."""
-    if model is None:
-        return ()
-    specs = (model,) if isinstance(model, (str, os.PathLike)) else tuple(model)
-    from .lagrangian.body import model_body
+    """The models a check is given (see :func:`jumpcheck.documents.trusted_models`)."""
+    from .documents import trusted_models
 
-    for spec in specs:
-        model_body(os.fspath(spec))
-    return tuple(os.fspath(spec) for spec in specs)
+    return trusted_models(model)
 
 
 def loader(
@@ -162,12 +156,20 @@ def check(
         return Report(cases=[check_document(doc, source, options)])
 
 
-def extract(document: Source, settings: Any = None, *, mapping: Any = None, limits: Limits = DEFAULT):
-    """The one-sided limits of a field document (see :func:`jumpcheck.extract.extract`)."""
+def extract(
+    document: Source,
+    settings: Any = None,
+    *,
+    mapping: Any = None,
+    limits: Limits = DEFAULT,
+    model: Any = None,
+):
+    """The one-sided limits of a field document (see :func:`jumpcheck.extract.extract`);
+    ``model`` as for :func:`check` (a model's field document may name a built-in model)."""
     from .documents import extraction
 
     with internal_errors():
-        return extraction(document, settings, mapping, limits)
+        return extraction(document, settings, mapping, limits, model)
 
 
 def check_many(

@@ -390,8 +390,14 @@ def plot(path, output, **checks):
 @click.option("--config", "config", type=click.Path(dir_okay=False),
               help="Read the map from this TOML file (pyproject.toml: its [tool.jumpcheck]).")
 @click.option("--no-config", is_flag=True, help="Ignore pyproject.toml and jumpcheck.toml.")
+@click.option(
+    "--model",
+    metavar="PATH|NAME",
+    help="The model of field documents with body 'model': a model file (trusted code: it is "
+    "imported) or a built-in model (string, elastica, extensible-string).",
+)
 @_extraction_options
-def extract(path, output, fmt, mapping, config, no_config, **fits):
+def extract(path, output, fmt, mapping, config, no_config, model, **fits):
     """Estimate one-sided limits, with uncertainties, from the field document PATH.
 
     The result is a jump-state document whose sides carry an 'uncertainty'
@@ -407,7 +413,7 @@ def extract(path, output, fmt, mapping, config, no_config, **fits):
     if config is not None and no_config:
         raise click.UsageError("--config and --no-config exclude each other")
     request = ExtractRequest(path=path, settings=settings, output=output, mapping=mapping, config=config,
-                             no_config=no_config, format=fmt)
+                             no_config=no_config, format=fmt, model=model)
     sys.exit(execute_extract(request, sys.stdout, sys.stderr))
 
 

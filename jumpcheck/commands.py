@@ -289,6 +289,8 @@ class ExtractRequest:
     #: the container to write (a name of jumpcheck.containers.CONTAINERS); None: the output's
     #: suffix, JSON on standard output
     format: str | None = None
+    #: a model (a built-in model's name or a model file's path) for documents with body "model"
+    model: str | None = None
 
 
 def _extract_container(request: ExtractRequest):
@@ -339,7 +341,10 @@ def execute_extract(
             if _isatty(binary):
                 raise JumpcheckError(f"{container.name} is binary: redirect standard output, or give -o FILE")
         config = configuration(CheckRequest(config=request.config, no_config=request.no_config))
-        document, source = validated(request.path, config.limits, mapping=roles(request.mapping, config))
+        models = tuple(dict.fromkeys(m for m in (request.model, config.model) if m))
+        for spec in models:
+            use_model(spec)
+        document, source = validated(request.path, config.limits, models, roles(request.mapping, config))
         tree = extracted_tree(document, source, request.settings)
     except JumpcheckError as err:
         stderr.write(f"{err}\n")

@@ -119,16 +119,17 @@ def format_of(body, kind: str | None):
     """The format (a Block) of ``body``'s documents of ``kind`` (``"fields"``, else jump)."""
     if kind != "fields":
         return body.document
-    from .extract._recipes import RECIPES
+    from .extract._recipes import recipe_for
     from .models.fields import fields_block
 
-    if body.name not in RECIPES:
-        choices = ", ".join(repr(b) for b in RECIPES)
-        model = getattr(body, "model_name", None)
-        what = f"the model {model}" if model else f"a {body.name}"
-        raise JumpcheckError(f"field documents of {what} are not supported (only {choices})", field="body")
+    recipe = recipe_for(body)  # a body whose fields cannot be extracted says so here
     fields = body.document.fields
-    return fields_block(body.name, fields["params"].block, fields["supplies"].block)
+    model = getattr(body, "model_name", None)
+    if model is None:
+        return fields_block(body.name, fields["params"].block, fields["supplies"].block)
+    from .lagrangian.body import model_fields
+
+    return model_fields(body, recipe)
 
 
 def _check_kind(tree: dict[str, Any]) -> None:
@@ -241,14 +242,36 @@ def extracted_tree(document: Any, source: str, settings=None) -> dict[str, Any]:
     return result.tree
 
 
-def extraction(item: Any, settings: Any = None, mapping: Any = None, limits: Limits = DEFAULT):
+def trusted_models(model: Any) -> tuple[str, ...]:
+    """The models a check or an extraction is given (a built-in model's name or a model file's
+    path, or several; None: none), loaded and registered so that their check ids and supplies
+    are known: the only model files ever loaded."""
+    if model is None:
+        return ()
+    specs = (model,) if isinstance(model, (str, os.PathLike)) else tuple(model)
+    from .lagrangian.body import model_body
+
+    for spec in specs:
+        model_body(os.fspath(spec))
+    return tuple(os.fspath(spec) for spec in specs)
+
+
+def extraction(
+    item: Any,
+    settings: Any = None,
+    mapping: Any = None,
+    limits: Limits = DEFAULT,
+    model: Any = None,
+):
     """Extract a field document given in any form :func:`validated` takes; ``settings`` are
-    :class:`jumpcheck.extract.Settings` or a dict of them (``{"window": 20, "frames": "44:302"}``).
+    :class:`jumpcheck.extract.Settings` or a dict of them (``{"window": 20, "frames": "44:302"}``);
+    ``model``: the models a model's field document may name (see :func:`trusted_models` and
+    :func:`body_of`; a built-in model needs none).
 
     Returns the :class:`jumpcheck.extract.Extraction`; its ``tree`` is the jump-state tree,
     whose ``extraction.source`` names the input (unless it was a validated document).
     """
-    document, source = validated(item, limits, mapping=mapping)
+    document, source = validated(item, limits, trusted_models(model), mapping)
     result = _extract(document, source, settings)
     if document is not item:
         result.tree["extraction"]["source"] = source

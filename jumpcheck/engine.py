@@ -23,7 +23,7 @@ from .bodies._base import Partial, components, release, rows, take
 from .errors import JumpcheckError
 from .kernels._jump import Jump, deviation, magnitude
 from .kernels.supplies import release_rate
-from .quantities import SupplyInfo
+from .quantities import SupplyInfo, resolve
 from .report import CaseReport, CheckVerdict, Status, SupplyStats, plain
 from .tolerances import COVERAGE, ToleranceLayer, Tolerances
 from .uncertainty import Propagation
@@ -354,14 +354,15 @@ class _LineIntegral:
 
 def _declared(body: type[Body], document, options: Options) -> dict[str, np.ndarray]:
     """Declared supplies of the body: command line > the file's ``supplies`` > configuration."""
-    names = [s.name for s in body.supplies if s.declarable]
-    out: dict[str, np.ndarray] = {k: v for k, v in options.config_expect.items() if k in names}
+    rows = {s.name: s for s in body.supplies if s.declarable}
+    # a name some other body declares with another kind is read as this body's (quantities.resolve)
+    out = {k: resolve(rows[k], v) for k, v in options.config_expect.items() if k in rows}
     if document.supplies is not None:
-        for name in names:
+        for name in rows:
             value = getattr(document.supplies, name)
             if value is not None:
                 out[name] = value
-    out.update({k: v for k, v in options.expect.items() if k in names})
+    out.update({k: resolve(rows[k], v) for k, v in options.expect.items() if k in rows})
     return out
 
 

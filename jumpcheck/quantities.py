@@ -134,14 +134,42 @@ def shared_first(table: Iterable[SupplyInfo]) -> list[SupplyInfo]:
     return [s for s in rows if s in STANDARD] + [s for s in rows if s not in STANDARD]
 
 
-def declarable(tables: Iterable[Iterable[SupplyInfo]]) -> dict[str, SupplyInfo]:
-    """The supplies that may be declared in any of ``tables``, by name (first row wins)."""
-    out: dict[str, SupplyInfo] = {}
+@dataclass(frozen=True)
+class Ambiguous:
+    """A supply name that bodies declare with different kinds: a model's scalar ``R`` (a further
+    field's supply) beside the elastica's vector couple ``R``. A declaration of it is kept as
+    given (:class:`Pending`) and read as the kind of each case's body (:func:`resolve`)."""
+
+    name: str
+    rows: tuple[SupplyInfo, ...]
+
+
+@dataclass(frozen=True)
+class Pending:
+    """A declared value of an :class:`Ambiguous` supply, as given, and where it was given."""
+
+    value: Any
+    field: str
+
+
+def declarable(tables: Iterable[Iterable[SupplyInfo]]) -> dict[str, SupplyInfo | Ambiguous]:
+    """The supplies that may be declared in any of ``tables``, by name: the first row, or an
+    :class:`Ambiguous` entry when rows of that name differ in kind."""
+    rows: dict[str, list[SupplyInfo]] = {}
     for table in tables:
         for s in table:
-            if s.declarable:
-                out.setdefault(s.name, s)
-    return out
+            if s.declarable and all(s.kind != r.kind for r in rows.get(s.name, ())):
+                rows.setdefault(s.name, []).append(s)
+    return {name: k[0] if len(k) == 1 else Ambiguous(name, tuple(k)) for name, k in rows.items()}
+
+
+def resolve(info: SupplyInfo, value: Any) -> np.ndarray:
+    """A parsed declaration for a body whose row of that supply is ``info``: a :class:`Pending`
+    value is read now, as that kind (a JumpcheckError where it was given if it cannot be)."""
+    if not isinstance(value, Pending):
+        return value
+    field, _, _ = value.field.rpartition(".")
+    return parse_declarations({info.name: value.value}, {info.name: info}, field=field)[info.name]
 
 
 def declared_value(info: SupplyInfo, value: Any) -> np.ndarray:
@@ -189,8 +217,11 @@ def _number(value: Any, field: str, index: tuple[int, ...] = ()) -> float:
 
 
 def parse_declarations(
-    values: Mapping[str, Any] | Iterable[str], known: Mapping[str, SupplyInfo], *, field: str = "expect"
-) -> dict[str, np.ndarray]:
+    values: Mapping[str, Any] | Iterable[str],
+    known: Mapping[str, SupplyInfo | Ambiguous],
+    *,
+    field: str = "expect",
+) -> dict[str, Any]:
     """Declared supplies from a mapping (``{"P": 0, "E": [0.5]}``) or from the command line's
     ``NAME=V[,V...]`` texts (``("P=0,E=0",)``, ``("P=1,2,3",)``), checked against ``known``.
 
@@ -201,12 +232,26 @@ def parse_declarations(
     accepted as a file's ``supplies`` block would take it.
     """
     mapping = values if isinstance(values, Mapping) else parse_assignments(values, field=field)
-    out = {}
+    out: dict[str, Any] = {}
     for name, value in mapping.items():
         where = f"{field}.{name}"
         if name not in known:
             raise JumpcheckError(f"unknown supply (expected {_names(known)})", field=where)
         info = known[name]
+        if isinstance(value, Pending):
+            value = value.value
+        if isinstance(info, Ambiguous):
+            # valid as one of its kinds at least; each body reads it as its own (resolve)
+            errors = []
+            for row in info.rows:
+                try:
+                    parse_declarations({name: value}, {name: row}, field=field)
+                except JumpcheckError as err:
+                    errors.append(err)
+            if len(errors) == len(info.rows):
+                raise errors[0]
+            out[name] = Pending(value, where)
+            continue
         if isinstance(value, (list, tuple)) and all(not isinstance(v, (list, tuple)) for v in value):
             numbers = [_number(v, where, (i,)) for i, v in enumerate(value)]
             if info.kind == "scalar" and len(numbers) != 1:

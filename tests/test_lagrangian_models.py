@@ -136,11 +136,11 @@ def test_the_document_of_a_model():
         validate({**tree, "model": "string"}, block)
     with pytest.raises(JumpcheckError, match="required unless both sides give it"):
         validate({**tree, "params": {"mu": 0.3}}, block)
-    with pytest.raises(JumpcheckError, match=r"unknown field \(a model declares P, E or W\)"):
+    with pytest.raises(JumpcheckError, match=r"unknown field \(the model extensible-string declares P, E or W\)"):
         validate({**tree, "supplies": {"R": [0, 0, 1]}}, block)
     schema = pydantic_model(block).model_json_schema()
     assert {"X", "X_s", "X_t", "sigma", "mu", "EA"} <= set(
-        schema["$defs"]["ExtensibleStringSide"]["properties"]
+        schema["$defs"]["ModelExtensibleStringSide"]["properties"]
     )
     # the string's document allows a reservoir side, like the hand-written string's
     string = document_block(derive(load_model("string")))

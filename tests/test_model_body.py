@@ -153,6 +153,7 @@ def test_what_extraction_needs_for_a_model():
     extensible = model_body("extensible-string").extraction_recipe()
     assert extensible == {
         "limits": {"X": (0, 0), "X_s": (0, 1), "X_t": (1, 0)}, "scalars": {"sigma": False}, "kink_order": 1,
+        "unsupported": [],
     }
 
 
@@ -282,19 +283,6 @@ def test_a_reservoir_side_of_the_string_model():
         jumpcheck.check({**tree, "body": "model", "model": "string", "minus": {"reservoir": True, "sigma": 1.0}})
 
 
-def test_field_documents_of_a_model_are_refused_in_one_line():
-    fields = {
-        "jumpcheck": 1,
-        "kind": "fields",
-        "body": "model",
-        "model": "extensible-string",
-        "params": {"mu": 1.0, "EA": 2.0},
-        "fields": {"s": [0, 1], "t": [0, 1], "X": [[[0, 0], [1, 0]], [[0, 0], [1, 0]]], "sigma": [[1, 1], [1, 1]]},
-    }
-    with pytest.raises(JumpcheckError, match="field documents of the model extensible-string are not supported"):
-        jumpcheck.check(fields)
-
-
 # --- which models are loaded: the trust rule ---------------------------------------------------
 
 
@@ -420,9 +408,9 @@ def test_schema_of_a_model():
     assert result.exit_code == 0
     schema = json.loads(result.stdout)
     assert schema["title"] == "jumpcheck jump-state document of the model extensible-string"
-    side = schema["$defs"]["ExtensibleStringSide"]["properties"]
+    side = schema["$defs"]["ModelExtensibleStringSide"]["properties"]
     assert {"X", "X_s", "X_t", "sigma", "mu", "EA", "uncertainty"} <= set(side)
-    assert set(schema["$defs"]["ExtensibleStringParams"]["properties"]) == {"mu", "EA"}
+    assert set(schema["$defs"]["ModelExtensibleStringParams"]["properties"]) == {"mu", "EA"}
 
 
 def test_a_built_in_body_never_imports_sympy():

@@ -16,13 +16,22 @@ dissipate ``(C_B / h) |dt_i/dt - dt_(i-1)/dt|²`` (``bending_damping``). The
 motion is integrated by symplectic Euler, vectorized over the nodes.
 
 The strain ``T / EA`` is kept small (``stiffness`` is EA in units of the
-tension), and the field document describes the chain as the inextensible
-string it is to that order: s is measured along the chain stretched by its
-steady strain ε (``s = (1 + ε) × rest length``), the density is
-``mu / (1 + ε)``, and the tension at the link midpoints is
+tension). By default (``model="string"``) the field document describes the
+chain as the inextensible string it is to that order: s is measured along
+the chain stretched by its steady strain ε (``s = (1 + ε) × rest length``),
+the density is ``mu / (1 + ε)``, and the tension at the link midpoints is
 ``sigma = T (1 + ε) h / l``, so that ``|X_s| = 1`` where the strain is the
 steady one and ``sigma X_s`` is the link force ``T t`` everywhere, which is
 what the string's momentum balance (bulkmomentum, momentumjump) needs.
+
+With ``model="extensible-string"`` the document is the chain as it is, for
+the built-in model of an elastic string (``L = ½ mu X_t·X_t − ½ EA (|X_s| −
+1)²``): ``"body": "model"``, s the rest length, ``mu`` per rest length, ``EA``
+the links' stiffness, and ``sigma`` the links' tension ``T`` (optional in
+that model: ``tension=False`` leaves it out, and the law gives it). No
+approximation is made: ``|X_s| = 1 + ε`` and the link force is
+``sigma X_s / |X_s|``. Checked as the inextensible string instead (the same
+document with ``"body": "string"``), the stretch shows as ``|X_s| − 1 = ε``.
 
 Scenarios (SPEC §3 anchors):
 
@@ -150,23 +159,43 @@ def _noisy(values: np.ndarray, level: float, rng: np.random.Generator) -> np.nda
     return values + level * rng.standard_normal(values.shape) if level else values
 
 
-def _document(name, chain, s, t, X, V, sigma, s0, R, noise, scales, stretch, rng, **blocks) -> dict[str, Any]:
-    """The field document of a run: positions rotated by R, measurement noise added, and s measured
-    along the chain stretched by its steady strain (``stretch = 1 + ε``): an inextensible string
-    of density ``mu / stretch`` whose ``sigma X_s`` is the link force."""
-    h, speed, tension = scales
+#: the documents a run can give: the inextensible string (strained arc length), the elastic one
+MODELS = ("string", "extensible-string")
+
+
+def _document(
+    name, chain, s, t, X, V, sigma, T, s0, R, noise, scales, stretch, rng, model, tension, EA, **blocks
+) -> dict[str, Any]:
+    """The field document of a run: positions rotated by R, measurement noise added. For the
+    inextensible string, s is measured along the chain stretched by its steady strain
+    (``stretch = 1 + ε``): a string of density ``mu / stretch`` whose ``sigma X_s`` is the link
+    force (``sigma`` is ``T h / l``, of the link tensions T and lengths l). For the extensible
+    string, s is the rest length, ``EA`` the links' stiffness and sigma (unless not
+    ``tension``) the link tension T."""
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {', '.join(MODELS)}, got {model!r}")
+    h, speed, scale = scales
+    extensible = model == "extensible-string"
+    if extensible:
+        stretch = 1.0
+        sigma = T
+    else:
+        sigma = sigma * stretch
     s, s0 = s * stretch, None if s0 is None else s0 * stretch
-    sigma = sigma * stretch
     X = _noisy(X @ R.T, noise * h, rng)
     V = _noisy(V @ R.T, noise * speed, rng)
-    sigma = _noisy(sigma, noise * tension, rng)
+    sigma = _noisy(sigma, noise * scale, rng)
+    fields: dict[str, Any] = {"s": s, "t": t, "X": X, "X_t": V}
+    if tension or not extensible:
+        fields.update(sigma=sigma, s_sigma=0.5 * (s[1:] + s[:-1]))
     tree: dict[str, Any] = {
         "jumpcheck": 1,
         "kind": "fields",
-        "body": "string",
+        "body": "model" if extensible else "string",
+        **({"model": model} if extensible else {}),
         "name": name + (f", noise {noise:g}" if noise else ""),
-        "params": {"mu": chain.mu / stretch},
-        "fields": {"s": s, "t": t, "X": X, "X_t": V, "sigma": sigma, "s_sigma": 0.5 * (s[1:] + s[:-1])},
+        "params": {"mu": chain.mu, "EA": EA} if extensible else {"mu": chain.mu / stretch},
+        "fields": fields,
     }
     if s0 is not None:
         tree["track"] = {"s0": s0}
@@ -185,6 +214,9 @@ def cayley(
     seed: int = 0,
 ) -> ChainRun:
     """Cayley's chain drawn at speed ``v`` from a heap at rest: P = 0, E = ½ μ v³.
+
+    Its document is the inextensible string's (the extensible string has no reservoir side: a
+    heap's state is not in its fields).
 
     The heap sits at the origin; the chain leaves it along a seeded direction,
     pulled by its last node at velocity ``v``. The run starts in the steady
@@ -218,6 +250,7 @@ def cayley(
     X = np.zeros((m, N + 1, 3))
     V = np.zeros((m, N + 1, 3))
     sigma = np.zeros((m, N))
+    T_links = np.zeros((m, N))
     s0 = np.zeros(m)
     for k in range((m - 1) * every + 1):
         while lowest > 0 and np.linalg.norm(x[lowest]) >= h:
@@ -229,6 +262,7 @@ def cayley(
             X[j], V[j] = x, v_nodes
             ratio = np.where(length > 0, h / np.maximum(length, 1e-300), 1.0)
             sigma[j, free.start :] = T * ratio
+            T_links[j, free.start :] = T
             # the material point at the heap: below the lowest lifted node by its height
             s0[j] = s[lowest] - np.linalg.norm(x[lowest]) / (1.0 + strain)
         acc = F / mass[free, None]
@@ -252,12 +286,16 @@ def cayley(
         X,
         V,
         sigma,
+        T_links,
         s0,
         R,
         noise,
         (h, v, tension),
         1.0 + strain,
         rng,
+        "string",
+        True,
+        dyn.EA,
         minus={"reservoir": True},
         supplies={"P": [0.0, 0.0, 0.0], "E": 0.5 * mu * v**3 / (1.0 + strain)},
     )
@@ -306,6 +344,8 @@ def kink(
     turn: tuple[float, float] | None = None,
     noise: float = 0.0,
     seed: int = 0,
+    model: str = "string",
+    tension: bool = True,
 ) -> ChainRun:
     """A kink running along a taut chain into its resting part: P = 0, E = 0 (or the joints' loss).
 
@@ -322,6 +362,12 @@ def kink(
     ``turn = (t1, u1)`` changes the end's sideways speed to ``u1`` at ``t1``: a
     second kink follows the first (whose answer it does not change) at the
     distance the first has run by ``t1``.
+
+    ``model``: ``"string"`` (the default), the document of the inextensible string in the
+    strained arc length; ``"extensible-string"``, the chain as it is, in its rest length, with
+    the links' stiffness as ``EA`` and their tension as ``sigma`` (left out unless
+    ``tension``). The answer is in the document's arc length (``s0``, ``s0_dot``, and ``X_s``
+    of length ``1 + ε`` for the extensible string).
     """
     chain = chain or Chain(n_links=200, length=2.0, mu=0.08)
     rng = np.random.default_rng(seed)
@@ -348,12 +394,14 @@ def kink(
     X = np.zeros((m, N + 1, 3))
     V = np.zeros((m, N + 1, 3))
     sigma = np.zeros((m, N))
+    T_links = np.zeros((m, N))
     for k in range(first + (m - 1) * every + 1):
         F, Tl, length = dyn.forces(x, v_nodes)
         j, at_frame = divmod(k - first, every)
         if k >= first and at_frame == 0:
             X[j], V[j] = x, v_nodes
             sigma[j] = Tl * h / length
+            T_links[j] = Tl
         # the driven end: its sideways speed is prescribed, smoothly ramped, and its pull follows
         side_speed = u * _smoothstep(k * dt / ramp)
         if turn is not None:
@@ -383,30 +431,37 @@ def kink(
         X,
         V,
         sigma,
+        T_links,
         s0,
         R,
         noise,
         (h, u, T),
         1.0 + strain,
         rng,
+        model,
+        tension,
+        dyn.EA,
         supplies={"P": [0.0, 0.0, 0.0], "E": 0.0},
     )
     ones = np.ones(m)
-    rest = np.array([1.0, 0.0, 0.0])
-    moving = np.array([np.cos(theta), -np.sin(theta), 0.0])
+    # the document's arc length: strained (the string's), or the rest length (|X_s| = 1 + ε)
+    stretch = 1.0 + strain if model == "string" else 1.0
+    lam = 1.0 + strain if model != "string" else 1.0
+    rest = lam * np.array([1.0, 0.0, 0.0])
+    moving = lam * np.array([np.cos(theta), -np.sin(theta), 0.0])
     velocity = np.array([c * (1.0 - np.cos(theta)), u, 0.0])
     answer = {
         "P": np.zeros((m, 3)),
         "E": absorbed if chain.bending_damping else np.zeros(m),
-        "s0_dot": c * ones,
-        "s0": s0_exact * (1.0 + strain),
+        "s0_dot": c / lam * ones,
+        "s0": s0_exact * stretch,
         "plus": {"X_s": np.outer(ones, R @ rest), "X_t": np.zeros((m, 3)), "sigma": T * ones},
         "minus": {
             "X_s": np.outer(ones, R @ moving),
             "X_t": np.outer(ones, R @ velocity),
             "sigma": T * ones,
         },
-        "scale": {"P": T, "E": T * u, "s0_dot": c, "sigma": T},
+        "scale": {"P": T, "E": T * u, "s0_dot": c / lam, "sigma": T},
         "theta": theta,
     }
     measured = {"absorbed_power": absorbed, "dt": dt, "steps": first + m * every, "strain": strain}

@@ -17,6 +17,14 @@ sampled on any grid of nodes and frames and the exact one-sided limits
 - **cayley**: Cayley's chain drawn up from a heap at rest (the minus side, a
   reservoir) along a rising helix at speed v, tension ``mu v²`` at the pick-up.
   P = 0, E = ½ mu v³.
+- **extensible lariat** (the built-in model ``extensible-string``): the
+  lariat in an elastic string stretched uniformly by ``lambda``,
+  ``X(s, t) = Γ(lambda (s - s0(t)))``, the material flowing at ``v = -s0_dot``
+  (per reference length) whose momentum flux is the tension:
+  ``sigma = EA (lambda - 1) = mu lambda v²``. It solves the model's bulk
+  equation ``mu X_tt - ∂s(sigma X_s / lambda) = 0``; read as the inextensible
+  string (same fields, ``sigma`` recorded) it leaves ``mu X_tt - ∂s(sigma X_s)
+  = (1 - lambda) mu v² X_ss``. P = 0, E = 0.
 - **peel** (elastica): a tape peeled from a straight bond (the minus side, at
   rest) along a helix that leaves it tangentially, the contact moving at an
   oscillating speed: ``X_s`` is continuous and ``X_ss`` jumps by ``κ N``. The
@@ -88,6 +96,8 @@ class Motion(ABC):
 
     name: str
     body = "string"
+    #: the model of a document with body "model"
+    model: str | None = None
     #: s runs over [0, length]; s0(0) = length / 2
     length = 3.0
     reservoir: str | None = None
@@ -115,6 +125,7 @@ class Motion(ABC):
             "jumpcheck": 1,
             "kind": "jump",
             "body": self.body,
+            **({"model": self.model} if self.model else {}),
             "name": f"{self.name} (exact limits)",
             "params": self.params,
             "jump": {"s0_dot": s0_dot, "t": t, "s0": s0},
@@ -153,6 +164,36 @@ class Lariat(Motion):
             "X_s": X_s,
             "X_t": -s0_dot[..., None] * X_s,
             "sigma": MU * s0_dot**2,
+        }
+
+
+class ExtensibleLariat(Lariat):
+    """Routh's lariat in an elastic string stretched by ``stretch``, flowing at ``v`` per reference
+    length: ``EA = mu stretch v² / (stretch - 1)`` makes the momentum flux the tension."""
+
+    name = "lariat in a stretched elastic string"
+    body = "model"
+    model = "extensible-string"
+
+    def __init__(self, v: float = 1.5, stretch: float = 1.1):
+        super().__init__(v)
+        self.stretch = stretch
+        self.EA = MU * stretch * v**2 / (stretch - 1.0)
+
+    @property
+    def params(self) -> dict[str, float]:
+        return {"mu": MU, "EA": self.EA}
+
+    def side(self, label, ell, t):
+        curve = self.curves[label]
+        _, s0_dot, _ = self.s0(t)
+        lam = self.stretch
+        X_s = lam * curve.d(lam * ell, 1)
+        return {
+            "X": np.array([0.2, -0.1, 0.3]) + curve.d(lam * ell, 0),
+            "X_s": X_s,
+            "X_t": -s0_dot[..., None] * X_s,
+            "sigma": self.EA * (lam - 1.0) + 0.0 * ell,
         }
 
 
@@ -299,7 +340,13 @@ class Peel(Motion):
         }
 
 
-MOTIONS: dict[str, type[Motion]] = {"lariat": Lariat, "fold": Fold, "cayley": Cayley, "peel": Peel}
+MOTIONS: dict[str, type[Motion]] = {
+    "lariat": Lariat,
+    "fold": Fold,
+    "cayley": Cayley,
+    "peel": Peel,
+    "extensible-lariat": ExtensibleLariat,
+}
 
 
 def sample(
@@ -348,6 +395,7 @@ def sample(
         "jumpcheck": 1,
         "kind": "fields",
         "body": motion.body,
+        **({"model": motion.model} if motion.model else {}),
         "name": f"{motion.name}, n = {n}" + (f", noise {noise:g}" if noise else ""),
         "params": motion.params,
         "fields": {"s": s, "t": t, "X": values["X"], "sigma": values["sigma"]},

@@ -28,26 +28,31 @@ from ._recipes import RECIPES
 from ._record import record_mean
 
 
-def extract(document: Any, settings: Any = None, *, mapping: Any = None) -> Extraction:
+def extract(document: Any, settings: Any = None, *, mapping: Any = None, model: Any = None) -> Extraction:
     """The one-sided limits of a field document, with uncertainties.
 
     ``document``: a path (any container, ``FILE::/GROUP``), a tree, an xarray
     Dataset or a validated field document; ``settings``: :class:`Settings`, a
     dict of them (``{"window": 20, "frames": "44:302"}``) or None;
     ``mapping``: roles to names for files and Datasets in other layouts
-    (``{"X": "position", "sigma": "tension"}``). Bad input raises
+    (``{"X": "position", "sigma": "tension"}``); ``model``: for field
+    documents with body ``"model"``, a model file's path or a built-in
+    model's name (or several), as for :func:`jumpcheck.check` (a document may
+    name a built-in model without it). Bad input raises
     :class:`~jumpcheck.errors.JumpcheckError`.
     """
     from ..documents import extraction
 
-    return extraction(document, settings, mapping)
+    return extraction(document, settings, mapping, model=model)
 
 
 class _CallablePackage(ModuleType):
     """``jumpcheck.extract`` is this package; calling it calls :func:`extract`."""
 
-    def __call__(self, document: Any, settings: Any = None, *, mapping: Any = None) -> Extraction:
-        return extract(document, settings, mapping=mapping)
+    def __call__(
+        self, document: Any, settings: Any = None, *, mapping: Any = None, model: Any = None
+    ) -> Extraction:
+        return extract(document, settings, mapping=mapping, model=model)
 
 
 sys.modules[__name__].__class__ = _CallablePackage

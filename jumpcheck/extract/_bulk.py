@@ -29,6 +29,9 @@ window, so moved, runs off the body has no residual (NaN).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 
 from . import _adapt
@@ -55,13 +58,76 @@ def _fit_at(values, idx, r, at, degree, orders):
     return out
 
 
-def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all) -> dict[str, np.ndarray]:
+@dataclass(frozen=True)
+class _Written:
+    """The hand-written balance of a built-in body: what it takes, and its terms."""
+
+    elastica: bool
+
+    @property
+    def shape(self) -> int:
+        """The highest s-derivative of X it takes (from fits of ``fields.X``)."""
+        return 4 if self.elastica else 2
+
+    @property
+    def rates(self) -> dict[int, tuple[int, ...]]:
+        """Time order -> the s-derivatives of that time derivative of X it takes."""
+        return {2: (0, 2) if self.elastica else (0,)}
+
+    @property
+    def scalars(self) -> dict[str, tuple[int, ...]]:
+        return {"sigma": (0, 1)}
+
+    def params(self, doc) -> dict[str, float]:
+        names = ("mu", "M", "B") if self.elastica else ("mu",)
+        return {name: float(getattr(doc.params, name)[0]) for name in names}
+
+    def evaluate(self, jets, params) -> tuple:
+        """bulkmomentum, bulkmomentumelastica: the residual at each node, its scale (the sum of the
+        norms of its terms), the statistical variance per component and the change with a degree."""
+        mu = params["mu"]
+        X_s, X_ss, X_tt = jets["X_s"], jets["X_ss"], jets["X_tt"]
+        sig, sig_s = jets["sigma"], jets["sigma_s"]
+        terms = [
+            (mu * X_tt[0], mu * X_tt[1], mu * X_tt[2]),
+            _product(sig_s, X_s, -1.0),
+            _product(sig, X_ss, -1.0),
+        ]
+        if self.elastica:
+            M, B = params["M"], params["B"]
+            X_ttss, X_ssss = jets["X_ttss"], jets["X_ssss"]
+            terms += [
+                (-M * X_ttss[0], M * X_ttss[1], -M * X_ttss[2]),
+                (B * X_ssss[0], B * X_ssss[1], B * X_ssss[2]),
+            ]
+        total = sum(t[0] for t in terms)
+        stat2 = sum(t[1] ** 2 for t in terms)
+        change = sum(t[2] for t in terms)
+        node_scale = sum(np.linalg.norm(t[0], axis=-1) for t in terms)
+        return total, node_scale, stat2, change
+
+
+_WRITTEN = {"string": _Written(elastica=False), "elastica": _Written(elastica=True)}
+
+
+def bulk_balance(body) -> Any:
+    """The bulk balance of a body: the hand-written one of the string or the elastica, else the
+    body's own (a model's, derived from its Lagrangian: :meth:`ModelBody.bulk_balance`)."""
+    if body.name in _WRITTEN:
+        return _WRITTEN[body.name]
+    return body.bulk_balance()
+
+
+def _jet(field: str, i: int, j: int) -> str:
+    return field if i + j == 0 else f"{field}_{'t' * i}{'s' * j}"
+
+
+def bulk_momentum(doc, balance, cfg, side: str, frames, s0_all, choice, corner_all) -> dict[str, np.ndarray]:
     """The bulk momentum residual of one side at the used ``frames`` (``s0_all`` the track in every
-    frame); ``choice`` gives, per frame, the gap, window and degree of the tangent's fit (the
-    ``X_s`` limit's choice); ``corner_all`` where the nearest second corner on this side is in
-    every frame (:func:`._track.second_corners`)."""
+    frame); ``balance`` is the body's (:func:`bulk_balance`); ``choice`` gives, per frame, the gap,
+    window and degree of the tangent's fit (the ``X_s`` limit's choice); ``corner_all`` where the
+    nearest second corner on this side is in every frame (:func:`._track.second_corners`)."""
     f = doc.fields
-    body = doc.body
     sign = 1.0 if side == "plus" else -1.0
     half = cfg.time_window // 2
     # the nodes the discontinuity sweeps during each time window see it pass: the windows start
@@ -71,14 +137,8 @@ def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all) -> di
     start = np.clip(frames - half, 0, m - width)
     track = s0_all[start[:, None] + np.arange(width)]
     swept_lo, swept_hi = np.nanmin(track, axis=1), np.nanmax(track, axis=1)
-    source, order = (f.X_t, 1) if f.X_t is not None else (f.X, 2)
     s0 = s0_all[frames]
-    s_sigma = f.s_sigma if f.s_sigma is not None else f.s
-    sigma = f.sigma[:, :, None]
-    mu = float(doc.params.mu[0])
-    elastica = body == "elastica"
-    if elastica:
-        M, B = float(doc.params.M[0]), float(doc.params.B[0])
+    params = balance.params(doc)
     F = frames.size
     residual, scale, uncertainty = (np.full(F, np.nan) for _ in range(3))
     straddles = np.zeros(F, dtype=bool)
@@ -94,42 +154,36 @@ def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all) -> di
         r = sign * (f.s[idx] - s0[use, None])
         # the balance is evaluated at a few nodes spread over the window
         at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
-        acc = node_time_derivative(f.t, source, frames[use], idx, half, cfg.time_degree, order)
-        # the tension at its own points within the window's span
-        lo = np.minimum(f.s[idx[:, 0]], f.s[idx[:, -1]])
-        hi = np.maximum(f.s[idx[:, 0]], f.s[idx[:, -1]])
-        first = np.searchsorted(s_sigma, lo, side="left")
-        count = max(int(np.min(np.searchsorted(s_sigma, hi, side="right") - first)), 1)
-        sidx = np.clip(first[:, None] + np.arange(count), 0, s_sigma.size - 1)
-        rs = sign * (s_sigma[sidx] - s0[use, None])
-        need = 4 if elastica else 2
-        shape = _fit_at(f.X[frames[use]], idx, r, at, max(int(p), need), range(1, need + 1))
-        accel = _fit_at(acc, None, r, at, max(int(p), 2), (0, 2) if elastica else (0,))
-        tension = _fit_at(sigma[frames[use]], sidx, rs, at, min(2, max(count - 2, 0)), (0, 1))
 
         def term(fits, k):
             value, stat, change = fits[k]
             return sign**k * value, stat, sign**k * change
 
-        X_s, X_ss = term(shape, 1), term(shape, 2)
-        sig, sig_s = term(tension, 0), term(tension, 1)
-        X_tt = term(accel, 0)
-        terms = [
-            (mu * X_tt[0], mu * X_tt[1], mu * X_tt[2]),
-            _product(sig_s, X_s, -1.0),
-            _product(sig, X_ss, -1.0),
-        ]
-        if elastica:
-            X_ttss, X_ssss = term(accel, 2), term(shape, 4)
-            terms += [
-                (-M * X_ttss[0], M * X_ttss[1], -M * X_ttss[2]),
-                (B * X_ssss[0], B * X_ssss[1], B * X_ssss[2]),
-            ]
-        total = sum(t[0] for t in terms)
-        stat2 = sum(t[1] ** 2 for t in terms)
-        change = sum(t[2] for t in terms)
+        jets = {}
+        need = balance.shape
+        if need:
+            shape = _fit_at(f.X[frames[use]], idx, r, at, max(int(p), need), range(1, need + 1))
+            jets.update({_jet("X", 0, k): term(shape, k) for k in range(1, need + 1)})
+        for i, orders in balance.rates.items():
+            source, order = (f.X_t, i - 1) if f.X_t is not None else (f.X, i)
+            acc = node_time_derivative(f.t, source, frames[use], idx, half, cfg.time_degree, order)
+            rate = _fit_at(acc, None, r, at, max(int(p), 2, *orders), orders)
+            jets.update({_jet("X", i, k): term(rate, k) for k in orders})
+        for name, orders in balance.scalars.items():
+            # the field at its own points within the window's span
+            values, s_at = getattr(f, name), getattr(f, f"s_{name}")
+            s_at = s_at if s_at is not None else f.s
+            lo = np.minimum(f.s[idx[:, 0]], f.s[idx[:, -1]])
+            hi = np.maximum(f.s[idx[:, 0]], f.s[idx[:, -1]])
+            first = np.searchsorted(s_at, lo, side="left")
+            count = max(int(np.min(np.searchsorted(s_at, hi, side="right") - first)), 1)
+            sidx = np.clip(first[:, None] + np.arange(count), 0, s_at.size - 1)
+            rs = sign * (s_at[sidx] - s0[use, None])
+            degree = min(max(2, max(orders) + 1), max(count - 2, 0))
+            scalar = _fit_at(values[frames[use]][:, :, None], sidx, rs, at, degree, orders)
+            jets.update({_jet(name, 0, k): term(scalar, k) for k in orders})
+        total, node_scale, stat2, change = balance.evaluate(jets, params)
         node_r = np.linalg.norm(total, axis=-1)
-        node_scale = sum(np.linalg.norm(t[0], axis=-1) for t in terms)
         node_delta = np.sqrt(stat2.sum(axis=-1) + (change**2).sum(axis=-1))
         residual[use] = np.sqrt(np.mean(node_r**2, axis=1))
         scale[use] = np.sqrt(np.mean(node_scale**2, axis=1))

@@ -69,9 +69,12 @@ def diagnose(doc, settings: Settings | None = None, frame: int = 0) -> dict[str,
     nodes: dict[str, Any] = {"s": f.s.tolist(), "X": f.X[index].tolist()}
     if f.X_t is not None:
         nodes["X_t"] = f.X_t[index].tolist()
-    s_sigma = f.s_sigma if f.s_sigma is not None else f.s
-    nodes["s_sigma"] = s_sigma.tolist()
-    nodes["sigma"] = f.sigma[index].tolist()
+    for name in state.recipe.scalars:  # a tension; an optional one when given
+        values = getattr(f, name)
+        if values is not None:
+            at = getattr(f, f"s_{name}")
+            nodes[f"s_{name}"] = (at if at is not None else f.s).tolist()
+            nodes[name] = values[index].tolist()
     out: dict[str, Any] = {
         "frame": index,
         "t": float(f.t[index]),

@@ -32,9 +32,9 @@ import numpy as np
 
 from ..errors import JumpcheckError
 from . import _adapt
-from ._bulk import bulk_momentum
+from ._bulk import bulk_balance, bulk_momentum
 from ._fit import polynomials, time_derivative
-from ._recipes import RECIPES, Recipe
+from ._recipes import Recipe, recipe_for
 from ._speed import rate
 from ._track import CHORD, second_corners, track
 
@@ -96,9 +96,11 @@ class Settings:
             )
         return cls(**{**value, "frames": frames})
 
-    def resolve(self, body: str) -> Settings:
-        """Concrete settings for ``body``; bad values raise JumpcheckError naming the setting."""
-        base = DEFAULTS[body]
+    def resolve(self, body: Any) -> Settings:
+        """Concrete settings for ``body`` (a body's name, a body or a Recipe); bad values raise
+        JumpcheckError naming the setting."""
+        recipe = recipe_for(body)
+        base = DEFAULTS[recipe.family]
         out = replace(
             self,
             **{k: getattr(base, k) for k in _FIXED if getattr(self, k) is None},
@@ -111,15 +113,15 @@ class Settings:
             if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)) or value < 0:
                 raise JumpcheckError(f"must be a non-negative integer, got {_plain(value)}", field=name)
             out = replace(out, **{name: int(value)})
-        need_s = max(ks for _, ks in RECIPES[body].limits.values())
-        need_t = max(kt for kt, _ in RECIPES[body].limits.values())
+        need_s = max(ks for _, ks in recipe.limits.values())
+        need_t = max(kt for kt, _ in recipe.limits.values())
         if out.degree is not None and out.degree < need_s:
             raise JumpcheckError(
-                f"must be at least {need_s}: a {body} needs s-derivatives of order {need_s}",
+                f"must be at least {need_s}: {recipe.label} needs s-derivatives of order {need_s}",
                 field="degree",
             )
         if out.window is not None:
-            degree = out.degree if out.degree is not None else min(LADDERS[body])
+            degree = out.degree if out.degree is not None else min(degrees(recipe))
             if out.window < degree + 2:
                 lowest = "" if out.degree is not None else " (the lowest candidate degree)"
                 raise JumpcheckError(
@@ -139,13 +141,13 @@ class Settings:
             raise JumpcheckError(f"must be at least 4 frames, got {out.block}", field="block")
         return out
 
-    def ladder(self, body: str) -> _adapt.Ladder:
+    def ladder(self, body: Any) -> _adapt.Ladder:
         """The candidates of the adaptive choice (one when degree, window and gap are all given)."""
         fixed = {k: getattr(self, k) for k in _ADAPTIVE}
         return _adapt.Ladder(
             gaps=(fixed["gap"],) if fixed["gap"] is not None else _adapt.GAPS,
             windows=(fixed["window"],) if fixed["window"] is not None else _adapt.WINDOWS,
-            degrees=(fixed["degree"],) if fixed["degree"] is not None else LADDERS[body],
+            degrees=(fixed["degree"],) if fixed["degree"] is not None else degrees(recipe_for(body)),
             # a window the user fixes may leave the next degree's fit no residual
             spare=2 if fixed["window"] is not None else 3,
         )
@@ -169,7 +171,8 @@ _ADAPTIVE = ("degree", "window", "gap")
 _FIXED = ("time_degree", "time_window", "block")
 _NUMBERS = ("degree", "window", "gap", "time_degree", "time_window")
 
-#: per body: what the time fits use unless told otherwise (degree, window and gap are adaptive)
+#: per body: what the time fits use unless told otherwise (degree, window and gap are adaptive);
+#: a model's body follows the built-in body of its kink order (its recipe's family)
 DEFAULTS: dict[str, Settings] = {
     "string": Settings(time_degree=4, time_window=15, block=_adapt.BLOCK),
     "elastica": Settings(time_degree=4, time_window=15, block=_adapt.BLOCK),
@@ -180,6 +183,12 @@ LADDERS: dict[str, tuple[int, ...]] = {"string": (1, 2, 3, 4), "elastica": (3, 4
 
 #: the fixed settings that locate a discontinuity when the document has no track
 _TRACK_PROBE = {"string": (2, 16, 3), "elastica": (4, 14, 2)}
+
+
+def degrees(recipe: Recipe) -> tuple[int, ...]:
+    """The candidate degrees of a recipe: its family's, from the lowest its s-derivatives allow."""
+    need = max(ks for _, ks in recipe.limits.values())
+    return tuple(d for d in LADDERS[recipe.family] if d >= need) or (need, need + 1, need + 2)
 
 
 def _plain(value: Any) -> str:
@@ -210,7 +219,7 @@ def parse_frames(text: str) -> slice:
     return slice(*values)
 
 
-def promised_order(body: str, settings: Settings | None = None, *, velocities: bool = True) -> int:
+def promised_order(body: Any, settings: Settings | None = None, *, velocities: bool = True) -> int:
     """The order of convergence of the extracted limits (and so of P and E) under refinement.
 
     A limit with ``ks`` s-derivatives from a fit of degree p errs by
@@ -220,10 +229,11 @@ def promised_order(body: str, settings: Settings | None = None, *, velocities: b
     order is the one the highest candidate degree reaches, which smooth data
     choose once the grid is fine.
     """
-    cfg = (settings or Settings()).resolve(body)
-    degree = cfg.degree if cfg.degree is not None else max(LADDERS[body])
+    recipe = recipe_for(body)
+    cfg = (settings or Settings()).resolve(recipe)
+    degree = cfg.degree if cfg.degree is not None else max(degrees(recipe))
     orders = [cfg.time_degree]
-    for kt, ks in RECIPES[body].limits.values():
+    for kt, ks in recipe.limits.values():
         fitted = kt - 1 if (kt and velocities) else kt
         orders.append(degree + 1 - ks)
         if fitted:
@@ -275,9 +285,14 @@ def _sources(doc, recipe: Recipe, cfg: Settings) -> tuple[dict, dict[str, tuple[
                     time_derivative(f.t, values, half, cfg.time_degree + 1, order),
                 )
         plan[name] = (key, ks)
-    s_sigma = f.s_sigma if f.s_sigma is not None else f.s
-    sources[("sigma", 0)] = _Source(f.sigma[:, :, None], s_sigma)
-    plan["sigma"] = (("sigma", 0), 0)
+    # scalar side fields (a tension) at their own points; an optional one only when given
+    for name in recipe.scalars:
+        values = getattr(f, name)
+        if values is None:
+            continue
+        at = getattr(f, f"s_{name}")
+        sources[(name, 0)] = _Source(values[:, :, None], at if at is not None else f.s)
+        plan[name] = ((name, 0), 0)
     return sources, plan
 
 
@@ -309,6 +324,7 @@ class _State:
     """What an extraction knows beyond its tree (for :func:`jumpcheck.extract.diagnose`)."""
 
     cfg: Settings
+    recipe: Recipe
     ladder: _adapt.Ladder
     limits: dict[str, dict[str, Any]]
     s0: np.ndarray
@@ -316,10 +332,12 @@ class _State:
 
 
 def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
-    body = doc.body
-    recipe = RECIPES[body]
-    cfg = Settings.of(settings).resolve(body)
-    ladder = cfg.ladder(body)
+    from ..bodies import for_document
+
+    body = for_document(doc)
+    recipe = recipe_for(body)
+    cfg = Settings.of(settings).resolve(recipe)
+    ladder = cfg.ladder(recipe)
     f = doc.fields
     m = f.t.shape[0]
     selected = np.arange(m)[cfg.frames]
@@ -339,7 +357,7 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     else:
         degree, window, gap = (
             v if v is not None else d
-            for v, d in zip((cfg.degree, cfg.window, cfg.gap), _TRACK_PROBE[body], strict=True)
+            for v, d in zip((cfg.degree, cfg.window, cfg.gap), _TRACK_PROBE[recipe.family], strict=True)
         )
         tracked = track(f.s, f.X, recipe.kink_order, degree, window, gap)
         s0, ds0, found = tracked.s0, tracked.uncertainty, tracked.found
@@ -365,13 +383,16 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     limits, frames, reasons = _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops)
 
     s0_used, ds0_used = s0[frames], ds0[frames]
+    balance = bulk_balance(body)
     values = {
         side: {name: (lim["value"], lim["delta"]) for name, lim in limits[side].items()} for side in limits
     }
-    tree = _tree(doc, frames, s0_used, ds0_used, speed.s0_dot[frames], speed.delta[frames], values)
+    speeds = (speed.s0_dot[frames], speed.delta[frames])
+    tree = _tree(doc, body, recipe, frames, s0_used, ds0_used, *speeds, values)
     info = {
         "from": "fields",
-        "body": body,
+        "body": doc.body,
+        **({"model": doc.model} if recipe.body != doc.body else {}),
         "settings": cfg.describe(),
         "frames": {
             "total": m,
@@ -391,7 +412,7 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
             side: {name: _record(lim, ladder) for name, lim in limits[side].items()} for side in limits
         },
         "bulk_momentum": {
-            side: _bulk_record(doc, cfg, side, frames, s0, limits[side]["X_s"], ladder, corners)
+            side: _bulk_record(doc, balance, cfg, side, frames, s0, limits[side]["X_s"], ladder, corners)
             for side in limits
         },
     }
@@ -400,7 +421,7 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
         info["frames"]["skipped_because"] = skipped
     info["diagnostics"] = _diagnostics(limits, ladder, cfg, stops, s0, _spacing(f.s))
     tree["extraction"] = info
-    state = _State(cfg, ladder, limits, s0, stops)
+    state = _State(cfg, recipe, ladder, limits, s0, stops)
     return Extraction(tree, info, frames), state
 
 
@@ -463,7 +484,9 @@ def _meet(first, recipe: Recipe, s0, ds0, found):
     string's kink, X_s for an elastica's contact); its uncertainty is ``|δ[[D]]| / |[[D']]|``.
     Frames the pass did not reach (their time windows did not fit) keep the tracker's s0."""
     limits, frames, _ = first
-    names = [name for name, (kt, ks) in recipe.limits.items() if kt == 0]
+    names = {ks: name for name, (kt, ks) in recipe.limits.items() if kt == 0}
+    if recipe.kink_order not in names or recipe.kink_order - 1 not in names:
+        return s0, ds0, found  # the document has no limit to place it by: the tracker's s0 stays
     below, jumping = names[recipe.kink_order - 1], names[recipe.kink_order]
     jump = {name: limits["plus"][name]["value"] - limits["minus"][name]["value"] for name in (below, jumping)}
     spread = np.hypot(limits["plus"][below]["delta"], limits["minus"][below]["delta"])
@@ -680,14 +703,14 @@ def _diagnostics(limits, ladder, cfg: Settings, stops, s0, h: float) -> dict[str
     return {"settled": settled_all, "messages": messages}
 
 
-def _bulk_record(doc, cfg, side, frames, s0, tangent, ladder, corners) -> dict[str, list]:
+def _bulk_record(doc, balance, cfg, side, frames, s0, tangent, ladder, corners) -> dict[str, list]:
     """The bulk momentum residual over the windows of the side's tangent, as plain lists."""
     choice = (
         np.array(ladder.gaps)[tangent["gap"]],
         np.array(ladder.windows)[tangent["window"]],
         np.array(ladder.degrees)[tangent["degree"]],
     )
-    bulk = bulk_momentum(doc, cfg, side, frames, s0, choice, corners[0 if side == "plus" else 1])
+    bulk = bulk_momentum(doc, balance, cfg, side, frames, s0, choice, corners[0 if side == "plus" else 1])
     return {k: v.tolist() for k, v in bulk.items()}
 
 
@@ -738,17 +761,17 @@ def _is_reservoir(doc, label: str) -> bool:
     return side is not None and side.reservoir
 
 
-def _tree(doc, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:
-    from ..bodies import get
+def _tree(doc, body, recipe: Recipe, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:
     from ..models._base import TOLERANCE
     from ..models._spec import as_tree
 
-    blocks = get(doc.body).document.fields
+    blocks = body.document.fields
     params = blocks["params"].block
     tree: dict[str, Any] = {
         "jumpcheck": 1,
         "kind": "jump",
         "body": doc.body,
+        **({"model": doc.model} if "model" in blocks else {}),
         "params": as_tree(doc.params, params),
         "jump": {
             "s0_dot": s0_dot,
@@ -766,7 +789,7 @@ def _tree(doc, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:
         block: dict[str, Any] = {}
         delta: dict[str, Any] = {}
         for name, (value, err) in limits[side].items():
-            squeeze = name == "sigma"
+            squeeze = name in recipe.scalars
             block[name] = value[:, 0] if squeeze else value
             delta[name] = err[:, 0] if squeeze else err
         block["uncertainty"] = delta

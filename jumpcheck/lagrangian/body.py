@@ -49,7 +49,7 @@ from ..tolerances import ATOL, RTOL
 from . import BUILTIN
 from .codegen import kernels
 from .derive import Derivation, derive, inputs
-from .document import document_block, is_vector, supply_table
+from .document import describe, document_block, is_vector, supply_table
 from .model import parse_jet
 
 #: the conditions whose brackets are the standard supplies
@@ -257,17 +257,34 @@ class ModelBody(Body):
         each scalar side field -> whether it is required (a multiplier such as the string's
         tension) or optional (a law's symbol, such as the extensible string's ``sigma``: the law
         gives it when the record does not); ``kink_order``, the lowest s-derivative of X that
-        may jump (1: the tangent, a corner; 2: the curvature, where the tangent is continuous)."""
+        may jump (1: the tangent, a corner; 2: the curvature, where the tangent is continuous);
+        ``unsupported``, the side fields extraction cannot estimate (jets of further fields)."""
         d = cls.derivation
         limits = {}
         scalars = {}
+        unsupported = []
         for name in (*d.side_fields, *d.optional_side_fields):
             field, i, j = parse_jet(name)
             if field == "X":
                 limits[name] = (i, j)
-            elif not is_vector(d, name):
+            elif not is_vector(d, name) and i + j == 0 and field not in d.model.fields:
                 scalars[name] = name in d.side_fields
-        return {"limits": limits, "scalars": scalars, "kink_order": 1 if d.model.tangent == "free" else 2}
+            else:
+                unsupported.append(name)
+        return {
+            "limits": limits,
+            "scalars": scalars,
+            "kink_order": 1 if d.model.tangent == "free" else 2,
+            "unsupported": unsupported,
+        }
+
+    @classmethod
+    def bulk_balance(cls) -> Any:
+        """The bulk residual field extraction evaluates over the one-sided windows: the
+        derivation's ``bulk.X`` with its sensitivities (:func:`jumpcheck.lagrangian.bulk.balance`)."""
+        from .bulk import balance
+
+        return balance(cls.derivation)
 
     @staticmethod
     def reservoir(state) -> str | None:
@@ -422,6 +439,28 @@ def body_class(d: Derivation) -> type[ModelBody]:
         "__doc__": f"The body derived from the model {model.name}" + (f": {model.doc}" if model.doc else "."),
     }
     return type(f"{_camel(model.name)}Body", (ModelBody,), namespace)
+
+
+def model_fields(body: type[ModelBody], recipe) -> Any:
+    """The field document (a Block) of a model's body, whose scalar fields are those of ``recipe``
+    (:func:`jumpcheck.extract._recipes.recipe_for`): each given as ``fields.<name>`` at
+    ``fields.s_<name>``, required as in the jump document."""
+    from ..models.fields import model_fields_block
+
+    d = body.derivation
+    fields = body.document.fields
+    scalars = tuple(
+        (name, required, f"{name}, {describe(d, name)}" if describe(d, name) != name else name)
+        for name, required in recipe.scalars.items()
+    )
+    return model_fields_block(
+        body.model_name,
+        f"Model{_camel(body.model_name)}",
+        fields["params"].block,
+        fields["supplies"].block,
+        scalars,
+        d.model.reservoir,
+    )
 
 
 # --- loading and resolving ------------------------------------------------------------------------

@@ -74,8 +74,11 @@ def document_block(derivation: Derivation) -> Block:
     """The Block of a ``"body": "model"`` jump document for this model (cached)."""
     model = derivation.model
     scalar_params = [p for p in model.params.values() if not p.vector]
+    # block names say "Model": the JSON Schema of a model named "string" defines no StringParams,
+    # StringSide of its own beside the built-in string's (whose fields differ)
+    prefix = f"Model{_camel(model.name)}"
     params = Block(
-        f"{_camel(model.name)}Params",
+        f"{prefix}Params",
         f"Parameters of the model {model.name}.",
         {
             p.name: array(
@@ -106,7 +109,7 @@ def document_block(derivation: Derivation) -> Block:
     for p in scalar_params:
         side_fields[p.name] = array("scalar", f"this side's {p.doc or p.name}", sign=p.sign)
     side = with_uncertainty(
-        Block(f"{_camel(model.name)}Side", f"One-sided limits at s0 ({model.name}).", side_fields)
+        Block(f"{prefix}Side", f"One-sided limits at s0 ({model.name}).", side_fields)
     )
 
     def finish(doc: Any) -> None:
@@ -145,6 +148,8 @@ def document_block(derivation: Derivation) -> Block:
         },
         finish,
         supplies=supply_table(derivation),
+        name=prefix,
+        who=f"the model {model.name}",
     )
 
 

@@ -49,16 +49,20 @@ def jump_fields() -> dict[str, Field]:
     }
 
 
-def supplies_block(body: str, supplies: Iterable[SupplyInfo]) -> Block:
-    """The ``supplies`` block of a body's documents: one optional field per declarable supply."""
+def supplies_block(
+    body: str, supplies: Iterable[SupplyInfo], *, name: str | None = None, who: str | None = None
+) -> Block:
+    """The ``supplies`` block of a body's documents: one optional field per declarable supply.
+    ``name`` prefixes the block's name (default the body's, capitalized); ``who`` is the body as
+    messages name it (default ``a BODY``)."""
     declarable = [s for s in supplies if s.declarable]
     names = [s.name for s in declarable]
     listed = ", ".join(names[:-1]) + f" or {names[-1]}" if len(names) > 1 else "".join(names)
     return Block(
-        f"{body.capitalize()}Supplies",
+        f"{name or body.capitalize()}Supplies",
         "Declared concentrated supplies; the supply checks compare against them.",
         {s.name: array(s.kind, s.doc, every_component=True) for s in declarable},
-        hint=f"a {body} declares {listed}",
+        hint=f"{who or 'a ' + body} declares {listed}",
     )
 
 
@@ -101,9 +105,15 @@ def document_block(
     fields: dict[str, Field],
     finish: Callable[[Any], None],
     supplies: Iterable[SupplyInfo],
+    *,
+    name: str | None = None,
+    who: str | None = None,
 ) -> Block:
     """The top-level block of a body's document: the common fields, then the body's;
-    ``supplies`` is the body's supply table (its declarable rows may be declared)."""
+    ``supplies`` is the body's supply table (its declarable rows may be declared). ``name``
+    prefixes the names of the block and its supplies block (default the body's, capitalized:
+    ``StringDocument``), so that the JSON Schemas of different formats do not define one name
+    twice; ``who`` names the body in messages (see :func:`supplies_block`)."""
 
     def finish_document(document: Any) -> None:
         set_samples(document, block)
@@ -117,9 +127,11 @@ def document_block(
         "name": Field("str", "case name shown in reports"),
     }
     tail = {
-        "supplies": Field("block", "declared supplies", block=supplies_block(body, supplies)),
+        "supplies": Field(
+            "block", "declared supplies", block=supplies_block(body, supplies, name=name, who=who)
+        ),
         "tolerance": Field("block", "tolerances", block=TOLERANCE),
         "extraction": Field("info", "how the states were extracted from fields (informational)"),
     }
-    block = Block(f"{body.capitalize()}Document", doc, {**common, **fields, **tail}, finish_document)
+    block = Block(f"{name or body.capitalize()}Document", doc, {**common, **fields, **tail}, finish_document)
     return block

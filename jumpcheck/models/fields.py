@@ -49,27 +49,53 @@ def _axis(arr, axis: int, want: int, what: str, ref: str, path: str) -> None:
         )
 
 
-def _finish(doc: Any, params: Block, supplies: Block) -> None:
+#: the scalar side fields of the built-in bodies' field documents: (name, required, what it is)
+TENSION = (("sigma", True, "the tension"),)
+
+
+def _finish(
+    doc: Any,
+    params: Block,
+    supplies: Block,
+    scalars: tuple[tuple[str, bool, str], ...] = TENSION,
+    model: str | None = None,
+    reservoir: bool = True,
+) -> None:
     f = doc.fields
     m, n = f.t.shape[0], f.s.shape[0]
+    if model is not None:
+        named = getattr(doc, "model", None)
+        if named is not None and named != model:
+            raise JumpcheckError(f"the document is for the model {named!r}, not {model!r}", field="model")
+        if named is None:  # the model it was read as (extraction writes it into the jump document)
+            object.__setattr__(doc, "model", model)
     for name in ("X", "X_t"):
         arr = getattr(f, name)
         if arr is not None:
             _axis(arr, 0, m, "frames", "fields.t", f"fields.{name}")
             _axis(arr, 1, n, "nodes", "fields.s", f"fields.{name}")
-    if f.sigma is None:
-        if f.s_sigma is not None:
-            raise JumpcheckError("given without fields.sigma", field="fields.s_sigma")
-        raise JumpcheckError("required: the jump conditions need the tension", field="fields.sigma")
-    _axis(f.sigma, 0, m, "frames", "fields.t", "fields.sigma")
-    where, ref = (f.s_sigma, "fields.s_sigma") if f.s_sigma is not None else (f.s, "fields.s")
-    _axis(f.sigma, 1, where.shape[0], "points", ref, "fields.sigma")
+    for name, required, what in scalars:
+        values, at = getattr(f, name), getattr(f, f"s_{name}")
+        if values is None:
+            if at is not None:
+                raise JumpcheckError(f"given without fields.{name}", field=f"fields.s_{name}")
+            if required:
+                raise JumpcheckError(f"required: the jump conditions need {what}", field=f"fields.{name}")
+            continue
+        _axis(values, 0, m, "frames", "fields.t", f"fields.{name}")
+        where, ref = (at, f"fields.s_{name}") if at is not None else (f.s, "fields.s")
+        _axis(values, 1, where.shape[0], "points", ref, f"fields.{name}")
     if doc.track is not None and doc.track.s0.shape[0] != m:
         raise JumpcheckError(
             f"has {doc.track.s0.shape[0]} entries, but fields.t has {m}", field="track.s0"
         )
     sides = {label: getattr(doc, label) for label in ("plus", "minus")}
     reservoirs = [label for label, side in sides.items() if side is not None and side.reservoir]
+    if reservoirs and not reservoir:
+        raise JumpcheckError(
+            f"the model {model} has no reservoir sides (its jump document has none)",
+            field=f"{reservoirs[0]}.reservoir",
+        )
     if len(reservoirs) > 1:
         raise JumpcheckError("at most one side may be a reservoir", field="minus.reservoir")
     if reservoirs and doc.track is None:
@@ -90,27 +116,79 @@ def _finish(doc: Any, params: Block, supplies: Block) -> None:
     object.__setattr__(doc, "n_samples", m)
 
 
-@cache
-def fields_block(body: str, params: Block, supplies: Block) -> Block:
-    """The field document of ``body``, whose jump document's params and supplies blocks
-    are ``params`` and ``supplies``."""
+def _document(
+    name: str, doc: str, body: str, fields: Block, params: Block, supplies: Block, finish, model=()
+) -> Block:
+    """A field document's top-level block; ``model``: the ``model`` field of a model's."""
     return Block(
-        f"{body.capitalize()}FieldsDocument",
-        f"Fields of a {body} on a grid of nodes × frames (SPEC §6.2).",
+        name,
+        doc,
         {
             "jumpcheck": Field("literal", "format version", required=True, choices=(1,)),
             "kind": Field("literal", "document kind", required=True, choices=("fields",)),
             "body": Field("literal", "the body", required=True, choices=(body,)),
             "name": Field("str", "case name shown in reports"),
+            **dict(model),
             "params": Field("block", "as in the body's jump document", required=True, block=params),
-            "fields": Field("block", "the fields", required=True, block=FIELDS),
+            "fields": Field("block", "the fields", required=True, block=fields),
             "track": Field("block", "the discontinuity's position, when known", block=TRACK),
             "plus": Field("block", "the side s > s0", block=FIELD_SIDE),
             "minus": Field("block", "the side s < s0", block=FIELD_SIDE),
             "supplies": Field("block", "declared supplies, for the jump document", block=supplies),
             "tolerance": Field("block", "tolerances, for the jump document", block=TOLERANCE),
         },
+        finish,
+    )
+
+
+@cache
+def fields_block(body: str, params: Block, supplies: Block) -> Block:
+    """The field document of ``body``, whose jump document's params and supplies blocks
+    are ``params`` and ``supplies``."""
+    return _document(
+        f"{body.capitalize()}FieldsDocument",
+        f"Fields of a {body} on a grid of nodes × frames (SPEC §6.2).",
+        body,
+        FIELDS,
+        params,
+        supplies,
         partial(_finish, params=params, supplies=supplies),
+    )
+
+
+@cache
+def model_fields_block(
+    model: str,
+    prefix: str,
+    params: Block,
+    supplies: Block,
+    scalars: tuple[tuple[str, bool, str], ...],
+    reservoir: bool,
+) -> Block:
+    """The field document of the model ``model`` (body ``"model"``): the position's fields, and
+    per scalar side field ``(name, required, what it is)`` its values ``fields.<name>`` at
+    ``fields.s_<name>``; ``prefix`` names the blocks (``ModelExtensibleString``)."""
+    own: dict[str, Field] = {}
+    for name, required, what in scalars:
+        need = "required" if required else "optional: when absent, the model's law gives it"
+        own[name] = grid(2, f"{what}, m × k, at s_{name} (default: at the nodes); {need}")
+        own[f"s_{name}"] = grid(1, f"where {name} is given, k (e.g. link midpoints)", increasing=True)
+    position = {k: v for k, v in FIELDS.fields.items() if k in ("s", "t", "X", "X_t")}
+    fields = Block(f"{prefix}Fields", f"The fields of the model {model} at every node and frame.",
+                   {**position, **own})
+    named = Field("str", "the model's name (a built-in model, or the file given with --model)")
+    finish = partial(
+        _finish, params=params, supplies=supplies, scalars=scalars, model=model, reservoir=reservoir
+    )
+    return _document(
+        f"{prefix}FieldsDocument",
+        f"Fields of a body of the model {model} on a grid of nodes × frames (SPEC §6.2).",
+        "model",
+        fields,
+        params,
+        supplies,
+        finish,
+        model=(("model", named),),
     )
 
 

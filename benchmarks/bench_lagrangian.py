@@ -11,7 +11,12 @@ several interleaved runs:
   Galilean boost and the rotation re-evaluate;
 - *check()*: ``jumpcheck.check`` of the same states as a document, end to end
   (validation, chunks, declared supplies, the three boosts, the rotation,
-  statistics), once as ``"body": "string"`` and once as ``"body": "model"``.
+  statistics), once as ``"body": "string"`` and once as ``"body": "model"``;
+- *bulk*: the bulk momentum residual of field extraction at N nodes of random
+  jets (its value, scale, variance and change), the hand-written balance
+  against the model's derived ``bulk.X`` with its generated sensitivities;
+- *extract()*: ``jumpcheck.extract`` of a shipped field document (the lariat on
+  200 nodes, the peel), as the body and as the model.
 
 It prints each time and the ratio derived / hand-written (target <= 1.5 for
 each), the time to load, derive and compile each model, and checks that the
@@ -27,6 +32,7 @@ import argparse
 import sys
 import time
 from functools import partial
+from pathlib import Path
 
 import numpy as np
 
@@ -34,10 +40,16 @@ import jumpcheck
 from jumpcheck.bodies._base import components
 from jumpcheck.bodies.elastica import Elastica, ElasticaSide, ElasticaState
 from jumpcheck.bodies.string import String, StringSide, StringState
+from jumpcheck.extract._bulk import bulk_balance
 from jumpcheck.lagrangian.body import model_body
+from jumpcheck.readers import read_tree
 
 TARGET = 1.5
 VECTORS = {"string": ("X", "X_s", "X_t"), "elastica": ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts")}
+#: the jets of the bulk residual, and the field document extracted, per body
+BULK = {"string": ("X_s", "X_ss", "X_tt"), "elastica": ("X_s", "X_ss", "X_tt", "X_ssss", "X_ttss")}
+FIELDS = {"string": "fields-string-lariat-n200.npz", "elastica": "fields-elastica-peel.npz"}
+SAMPLES = Path(__file__).resolve().parents[1] / "samples"
 
 
 def _f(a: np.ndarray) -> np.ndarray:
@@ -96,6 +108,22 @@ def _agreement(hand_body, hand_state, body, state) -> float:
     return worst
 
 
+def _jets(rng, n, name):
+    """Random jets of the bulk residual at n nodes (500 windows of n / 500 nodes): value, stat, change."""
+    shape = (500, max(n // 500, 1))
+    jets = {k: tuple(rng.normal(size=(*shape, 3)) for _ in range(3)) for k in BULK[name]}
+    jets.update({k: tuple(rng.normal(size=(*shape, 1)) for _ in range(3)) for k in ("sigma", "sigma_s")})
+    return jets
+
+
+def _bulk(balance, jets, params):
+    return balance.evaluate(jets, params)
+
+
+def _extract(tree):
+    return jumpcheck.extract(tree)
+
+
 def _supplies(body, state, checks):
     return body.evaluate(state, checks=checks).supplies()
 
@@ -124,10 +152,19 @@ def main(argv=None) -> int:
         hand, derived, document = _states(rng, args.n, name)
         model_document = {**document, "body": "model", "model": name}
         worst = _agreement(hand_body, hand, body, derived)
+        jets = _jets(rng, args.n, name)
+        params = {"mu": 1.3, "M": 0.2, "B": 0.7} if name == "elastica" else {"mu": 1.3}
+        balances = bulk_balance(hand_body), bulk_balance(body)
+        for a, b in zip(*(balance.evaluate(jets, params) for balance in balances), strict=True):
+            worst = max(worst, float(np.max(np.abs(a - b)) / np.max(np.abs(a))))
+        fields = read_tree(str(SAMPLES / FIELDS[name]))
+        model_fields = {**fields, "body": "model", "model": name}
         runs = {
             "body": (partial(_supplies, hand_body, hand, True), partial(_supplies, body, derived, True)),
             "boosts": (partial(_supplies, hand_body, hand, False), partial(_supplies, body, derived, False)),
             "check()": (partial(jumpcheck.check, document), partial(jumpcheck.check, model_document)),
+            "bulk": tuple(partial(_bulk, balance, jets, params) for balance in balances),
+            "extract()": (partial(_extract, fields), partial(_extract, model_fields)),
         }
         times = {key: ([], []) for key in runs}
         for _ in range(args.repeat):
@@ -140,7 +177,8 @@ def main(argv=None) -> int:
             ok &= ratio <= TARGET
             parts.append(f"{key} {min(h) * 1e3:6.0f} / {min(d) * 1e3:6.0f} ms = {ratio:4.2f}")
         ok &= worst <= 1e-12
-        print(f"{name:9s} " + "   ".join(parts) + f"   (target <= {TARGET})")
+        print(f"{name:9s} " + "   ".join(parts[:3]))
+        print(f"{'':9s} " + "   ".join(parts[3:]) + f"   (target <= {TARGET})")
         print(f"{'':9s} max rel. difference {worst:.1e}   load+derive+compile+register {setup * 1e3:.0f} ms")
     return 0 if ok else 1
 

@@ -150,9 +150,13 @@ def check(
     raises :class:`~jumpcheck.errors.JumpcheckError`, and nothing else does:
     an unexpected exception is reported as one (an internal error, to report).
     """
+    with internal_errors():
+        # the models first: the options may name their check ids and supplies
+        models = _models(model)
     options = make_options(**kwargs)
     with internal_errors():
-        doc, source = loader(extraction, mapping, limits=limits, strict=options.strict, model=model)(document)
+        load = loader(extraction, mapping, limits=limits, strict=options.strict, model=models)
+        doc, source = load(document)
         return Report(cases=[check_document(doc, source, options)])
 
 
@@ -195,6 +199,7 @@ def check_many(
     """
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
+    models = _models(model)  # first: the options may name their check ids and supplies
     options = make_options(**kwargs)
-    load = loader(extraction, mapping, limits=limits, strict=options.strict, model=model)
+    load = loader(extraction, mapping, limits=limits, strict=options.strict, model=models)
     return check_batch(paths, options, load, jobs=jobs, progress=progress)

@@ -60,12 +60,12 @@ class Comparison:
 
 
 def _supplies(tree):
-    from ..bodies import get
+    from ..bodies import for_document
     from ..documents import parse
     from ..uncertainty import Propagation, uncertain
 
     doc = parse(tree)
-    body = get(doc.body)
+    body = for_document(doc)
     sup = body.evaluate(body.state(doc)).supplies()
     P, E = sup["P"].value, sup["E"].value
     if not uncertain(body, doc):

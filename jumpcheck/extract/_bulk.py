@@ -11,10 +11,14 @@ the tangent ``X_s`` was fitted from, the residual of the bulk momentum balance
 - elastica (bulkmomentumelastica):
   ``mu X_tt - ∂s(M X_tts - B X_sss + sigma X_s)
   = mu X_tt - M X_ttss + B X_ssss - sigma_s X_s - sigma X_ss``,
+- a body derived from a model: the derivation's bulk Euler–Lagrange equation of X
+  (``bulk.X``; the extensible string's ``mu X_tt - ∂s(sigma(lambda) X_s / lambda)``), evaluated
+  by kernels generated from it with its sensitivities to each jet
+  (:meth:`jumpcheck.lagrangian.body.ModelBody.bulk_balance`), which say which jets it needs,
 
 is evaluated, at a few nodes spread over the window, from polynomial fits in s of X, of the node accelerations
-``X_tt`` (material time fits of ``X_t``, or of ``X``) and of ``sigma``, each
-of at least the degree its derivatives need. The window is that of the
+``X_tt`` (material time fits of ``X_t``, or of ``X``) and of ``sigma`` (a model's scalar fields),
+each of at least the degree its derivatives need. The window is that of the
 tangent (its gap and width), moved, as the time-derived limits' windows
 are, beyond the nodes the discontinuity sweeps during the time fits. Reported per frame: the
 root-mean-square over the window's nodes of ``|r|`` (``residual``), of the

@@ -336,6 +336,7 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
 
     body = for_document(doc)
     recipe = recipe_for(body)
+    balance = bulk_balance(body)  # a model's bulk equation that the fits cannot give says so first
     cfg = Settings.of(settings).resolve(recipe)
     ladder = cfg.ladder(recipe)
     f = doc.fields
@@ -383,7 +384,6 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     limits, frames, reasons = _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops)
 
     s0_used, ds0_used = s0[frames], ds0[frames]
-    balance = bulk_balance(body)
     values = {
         side: {name: (lim["value"], lim["delta"]) for name, lim in limits[side].items()} for side in limits
     }

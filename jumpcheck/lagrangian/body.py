@@ -450,7 +450,7 @@ def model_fields(body: type[ModelBody], recipe) -> Any:
     d = body.derivation
     fields = body.document.fields
     scalars = tuple(
-        (name, required, f"{name}, {describe(d, name)}" if describe(d, name) != name else name)
+        (name, required, f"{name}, the {describe(d, name)}" if describe(d, name) != name else name)
         for name, required in recipe.scalars.items()
     )
     return model_fields_block(

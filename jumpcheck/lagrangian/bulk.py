@@ -9,10 +9,10 @@ e.g. ``mu X_tt − ∂s(sigma/lambda X_s)`` of the extensible string, eq.
 polynomial fits of its jets (``X_s``, ``X_ss``, ``X_tt`` …, and of scalar
 fields such as ``sigma``, ``sigma_s``). Its uncertainty propagates each
 jet's fit error to first order, which needs the equation's derivative with
-respect to each jet: derived here symbolically (the directional derivative
-``D_u f[du]``, through the named quantities and laws by the chain rule) and
-compiled with the equation into one kernel, so no code of a model's is
-involved.
+respect to each jet: derived here symbolically (:func:`sensitivities`,
+through the named quantities and laws by the chain rule) and compiled as
+scalar coefficients into one kernel beside the equation's own, so no code
+of a model's is involved.
 
 A law's symbol (the extensible string's tension) is not an input: the bulk
 equation uses the law (``sigma = ∂U/∂lambda`` at the fitted stretch), as the
@@ -33,40 +33,39 @@ from ..errors import JumpcheckError
 from .calculus import Calculus
 from .codegen import compile_conditions
 from .derive import Condition, Derivation, inputs
-from .model import Vec, gram, gram_info, parse_jet
+from .model import Vec, gram_info, parse_jet
 
 #: the condition of the position's bulk equation
 BULK = "bulk.X"
 
 
-def _delta(name: str) -> str:
-    """The name of the perturbation of the input ``name`` (a basis vector or a scalar)."""
-    return f"d{name}"
+def sensitivities(calc: Calculus, f: Vec, name: str, vector: bool) -> dict[tuple[str, ...], sp.Expr]:
+    """The derivative of the vector expression ``f = Σ_v c_v v`` with respect to one input, as
+    scalar coefficients (the model's dot products make it a short sum):
 
-
-def directional(calc: Calculus, f: Vec, name: str, vector: bool) -> Vec:
-    """``D f[d name]``: the derivative of the vector expression ``f`` in the direction of a
-    perturbation ``d name`` of the input ``name`` (a jet vector, or a scalar jet), linear in it.
-
-    A coefficient depends on a vector ``u`` through its dot products: ``δ(u·w) = du·w`` and
-    ``δ(u·u) = 2 u·du``; on named quantities and laws by the chain rule (:meth:`Calculus.partial`).
+    - a vector input ``u``: ``D_u f[δu] = c_u δu + Σ_{v,w} a_vw (w·δu) v``, returned as
+      ``{(): c_u, (v, w): a_vw}`` — a coefficient depends on ``u`` through its dot products,
+      ``δ(u·w) = w·δu`` and ``δ(u·u) = 2 u·δu``, and on the named quantities and laws by the
+      chain rule (:meth:`Calculus.partial`);
+    - a scalar input ``q``: ``D_q f[δq] = δq Σ_v a_v v``, returned as ``{(v,): a_v}``.
     """
-    out = Vec()
+    out: dict[tuple[str, ...], sp.Expr] = {}
+    if vector and f.terms.get(name, 0) != 0:
+        out[()] = f.terms[name]
     for v, c in f.terms.items():
-        dc = sp.Integer(0)
-        if vector:
-            for g in calc.base_symbols(c):
-                info = gram_info(g)
-                if info is None or name not in (info.u, info.w):
-                    continue
-                other = info.w if info.u == name else info.u
-                dg = 2 * gram(name, _delta(name)) if other == name else gram(_delta(name), other)
-                dc += calc.partial(c, g) * dg
-        else:
-            dc = calc.partial(c, sp.Symbol(name, real=True)) * sp.Symbol(_delta(name), real=True)
-        out = out + Vec.basis(v) * sp.expand(dc)
-        if vector and v == name:
-            out = out + Vec.basis(_delta(name)) * c
+        if not vector:
+            a = sp.expand(calc.partial(c, sp.Symbol(name, real=True)))
+            if a != 0:
+                out[(v,)] = a
+            continue
+        for g in calc.base_symbols(c):
+            info = gram_info(g)
+            if info is None or name not in (info.u, info.w):
+                continue
+            w = info.w if info.u == name else info.u
+            a = sp.expand(calc.partial(c, g) * (2 if w == name else 1))
+            if a != 0:
+                out[(v, w)] = out.get((v, w), 0) + a
     return out
 
 
@@ -86,8 +85,12 @@ class DerivedBalance:
     scalars: dict[str, tuple[int, ...]]
     vectors: tuple[str, ...]
     scalar_jets: tuple[str, ...]
+    #: per input, the (v, w) pairs (vectors) or (v,) (scalars) of its sensitivities
+    pairs: dict[str, tuple[tuple[str, ...], ...]]
+    vector_params: frozenset[str]
+    #: kernels: the residual's terms and sizes; the sensitivities' coefficients
     value: Any = dataclasses.field(repr=False)
-    jacobian: Any = dataclasses.field(repr=False)
+    coefficients: Any = dataclasses.field(repr=False)
 
     def params(self, doc: Any) -> dict[str, Any]:
         """The model's parameters from a field document (one value each)."""
@@ -106,25 +109,33 @@ class DerivedBalance:
         base = {name: jets[name][0] for name in self.vectors}
         base.update({name: jets[name][0][..., 0] for name in self.scalar_jets})
         term = self.value.function(**base, **params)[BULK]
-        stat2 = 0.0
-        change = 0.0
-        for k in range(3):
-            unit = np.zeros(3)
-            unit[k] = 1.0
-            deltas = {_delta(n): unit for n in self.vectors}
-            deltas.update({_delta(n): float(k == 0) for n in self.scalar_jets})
-            columns = self.jacobian.function(**base, **params, **deltas)
-            for name in self.vectors:
-                column = columns[f"{BULK}.d.{name}"].value
-                _, stat, delta = jets[name]
-                stat2 = stat2 + (column * stat[..., k : k + 1]) ** 2
-                change = change + column * delta[..., k : k + 1]
-            if k == 0:
-                for name in self.scalar_jets:
-                    column = columns[f"{BULK}.d.{name}"].value
-                    _, stat, delta = jets[name]
-                    stat2 = stat2 + (column * stat) ** 2
-                    change = change + column * delta
+        coefficient = {
+            key: np.asarray(t.value) for key, t in self.coefficients.function(**base, **params).items()
+        }
+        vectors = {**{n: v for n, v in params.items() if n in self.vector_params}, **base}
+        stat2 = np.zeros_like(term.value)
+        change = np.zeros_like(term.value)
+        for name in self.vectors:
+            _, stat, delta = jets[name]
+            c = coefficient.get(f"{BULK}.c.{name}", np.zeros(()))[..., None]
+            pairs = self.pairs[name]
+            if not pairs:  # D f[δu] = c_u δu: one number per node
+                stat2 += (c * stat) ** 2
+                change += c * delta
+                continue
+            matrix = c[..., None] * np.eye(3)
+            for v, w in pairs:
+                a = coefficient[f"{BULK}.a.{name}.{v}.{w}"][..., None, None]
+                matrix = matrix + a * vectors[v][..., :, None] * vectors[w][..., None, :]
+            stat2 += ((matrix * stat[..., None, :]) ** 2).sum(axis=-1)
+            change += np.einsum("...ck,...k->...c", matrix, delta)
+        for name in self.scalar_jets:
+            _, stat, delta = jets[name]
+            column = sum(
+                coefficient[f"{BULK}.a.{name}.{v}"][..., None] * vectors[v] for (v,) in self.pairs[name]
+            )
+            stat2 += (column * stat) ** 2
+            change += column * delta
         return term.value, term.scale, stat2, change
 
 
@@ -158,15 +169,18 @@ def balance(d: Derivation) -> DerivedBalance:
                 field="body",
             )
     calc = Calculus(model)
-    extra = {}
+    extra: dict[str, Condition] = {}
+    pairs: dict[str, tuple[tuple[str, ...], ...]] = {}
     for name in [*vectors, *scalar_jets]:
-        expression = directional(calc, condition.expression, name, name in vectors)
-        extra[f"{BULK}.d.{name}"] = Condition(
-            f"{BULK}.d.{name}", "bulk", "side", True, expression, description=f"∂({BULK})/∂{name}"
-        )
+        found = sensitivities(calc, condition.expression, name, name in vectors)
+        pairs[name] = tuple(key for key in found if key)
+        for key, expression in found.items():
+            label = f"{BULK}.{'a' if key else 'c'}.{'.'.join((name, *key))}"
+            what = f"∂({BULK})/∂{name}"
+            extra[label] = Condition(label, "bulk", "side", False, expression, description=what)
     extended = dataclasses.replace(d, conditions={**d.conditions, **extra})
     value = compile_conditions(d, (BULK,))
-    jacobian = compile_conditions(extended, tuple(extra))
+    coefficients = compile_conditions(extended, tuple(extra))
     missing = set(value.required) - set(names) - {p.name for p in model.params.values()} - vector_params
     if missing:  # an input neither fitted nor a parameter (s0_dot has no place in the bulk)
         raise JumpcheckError(
@@ -179,9 +193,11 @@ def balance(d: Derivation) -> DerivedBalance:
         {name: tuple(sorted(js)) for name, js in scalars.items()},
         tuple(vectors),
         tuple(scalar_jets),
+        pairs,
+        frozenset(vector_params),
         value,
-        jacobian,
+        coefficients,
     )
 
 
-__all__ = ["BULK", "DerivedBalance", "balance", "directional"]
+__all__ = ["BULK", "DerivedBalance", "balance", "sensitivities"]

@@ -170,8 +170,8 @@ def model_fields_block(
     ``fields.s_<name>``; ``prefix`` names the blocks (``ModelExtensibleString``)."""
     own: dict[str, Field] = {}
     for name, required, what in scalars:
-        need = "required" if required else "optional: when absent, the model's law gives it"
-        own[name] = grid(2, f"{what}, m × k, at s_{name} (default: at the nodes); {need}")
+        need = "; required" if required else ""
+        own[name] = grid(2, f"{what}, m × k, at s_{name} (default: at the nodes){need}")
         own[f"s_{name}"] = grid(1, f"where {name} is given, k (e.g. link midpoints)", increasing=True)
     position = {k: v for k, v in FIELDS.fields.items() if k in ("s", "t", "X", "X_t")}
     fields = Block(f"{prefix}Fields", f"The fields of the model {model} at every node and frame.",

@@ -70,6 +70,7 @@ Examples:
   jumpcheck extract run.npz -o - --format npz | jumpcheck validate -
   jumpcheck extract sim.nc --map X=position,X_t=velocity,sigma=tension,mu=0.08 -o run.h5
   jumpcheck extract traj.h5::/particles/chain --map mu=0.08 -o jumps.zarr
+  jumpcheck extract --model hardening.py run.npz -o jumps.npz   (body "model")
 """
 
 

@@ -81,6 +81,7 @@ Examples:
   jumpcheck extract run.npz -o - --format npz | jumpcheck validate -
   jumpcheck extract sim.nc --map X=position,X_t=velocity,sigma=tension,mu=0.08 -o run.h5
   jumpcheck extract traj.h5::/particles/chain --map mu=0.08 -o jumps.zarr
+  jumpcheck extract --model hardening.py run.npz -o jumps.npz   (body "model")
 """
 
 
@@ -415,8 +416,14 @@ def plot(paths, output, frame, summary, jobs, **checks):
 @click.option("--config", "config", type=click.Path(dir_okay=False),
               help="Read the map from this TOML file (pyproject.toml: its [tool.jumpcheck]).")
 @click.option("--no-config", is_flag=True, help="Ignore pyproject.toml and jumpcheck.toml.")
+@click.option(
+    "--model",
+    metavar="PATH|NAME",
+    help="The model of field documents with body 'model': a model file (trusted code: it is "
+    "imported) or a built-in model (string, elastica, extensible-string).",
+)
 @_extraction_options
-def extract(path, output, fmt, mapping, config, no_config, **fits):
+def extract(path, output, fmt, mapping, config, no_config, model, **fits):
     """Estimate one-sided limits, with uncertainties, from the field document PATH.
 
     The result is a jump-state document whose sides carry an 'uncertainty'
@@ -432,7 +439,7 @@ def extract(path, output, fmt, mapping, config, no_config, **fits):
     if config is not None and no_config:
         raise click.UsageError("--config and --no-config exclude each other")
     request = ExtractRequest(path=path, settings=settings, output=output, mapping=mapping, config=config,
-                             no_config=no_config, format=fmt)
+                             no_config=no_config, format=fmt, model=model)
     sys.exit(execute_extract(request, sys.stdout, sys.stderr))
 
 

@@ -243,8 +243,8 @@ def check_record(
     """
     from .api import _models, make_options
 
+    models = _models(model)  # first: the options may name the models' check ids and supplies
     options = make_options(**kwargs)
-    models = _models(model)
     source = os.fspath(path)
     owned = False
     if client is not None:

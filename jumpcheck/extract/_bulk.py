@@ -43,6 +43,8 @@ from ._fit import evaluate, node_time_derivative, polynomials
 
 #: nodes of a window the balance is evaluated at (spread over it)
 POINTS = 8
+#: frames evaluated at once (whole frames of the fields are gathered for them)
+FRAMES = 256
 
 
 def _fit_at(values, idx, r, at, degree, orders):
@@ -150,51 +152,53 @@ def bulk_momentum(doc, balance, cfg, side: str, frames, s0_all, choice, corner_a
     corner = corner_all[frames]
     keys = np.stack([gaps, widths, degrees])
     for g, w, p in np.unique(keys, axis=1).T:
-        use = np.flatnonzero((gaps == g) & (widths == w) & (degrees == p))
-        idx, fits = _adapt.windows(f.s, swept_lo[use], swept_hi[use], side, int(g), int(w))
-        use, idx = use[fits], idx[fits]
-        if not use.size:
-            continue
-        r = sign * (f.s[idx] - s0[use, None])
-        # the balance is evaluated at a few nodes spread over the window
-        at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
+        same = np.flatnonzero((gaps == g) & (widths == w) & (degrees == p))
+        for start in range(0, same.size, FRAMES):  # memory bounded by chunks of frames
+            use = same[start : start + FRAMES]
+            idx, fits = _adapt.windows(f.s, swept_lo[use], swept_hi[use], side, int(g), int(w))
+            use, idx = use[fits], idx[fits]
+            if not use.size:
+                continue
+            r = sign * (f.s[idx] - s0[use, None])
+            # the balance is evaluated at a few nodes spread over the window
+            at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
 
-        def term(fits, k):
-            value, stat, change = fits[k]
-            return sign**k * value, stat, sign**k * change
+            def term(fits, k):
+                value, stat, change = fits[k]
+                return sign**k * value, stat, sign**k * change
 
-        jets = {}
-        need = balance.shape
-        if need:
-            shape = _fit_at(f.X[frames[use]], idx, r, at, max(int(p), need), range(1, need + 1))
-            jets.update({_jet("X", 0, k): term(shape, k) for k in range(1, need + 1)})
-        for i, orders in balance.rates.items():
-            source, order = (f.X_t, i - 1) if f.X_t is not None else (f.X, i)
-            acc = node_time_derivative(f.t, source, frames[use], idx, half, cfg.time_degree, order)
-            rate = _fit_at(acc, None, r, at, max(int(p), 2, *orders), orders)
-            jets.update({_jet("X", i, k): term(rate, k) for k in orders})
-        for name, orders in balance.scalars.items():
-            # the field at its own points within the window's span
-            values, s_at = getattr(f, name), getattr(f, f"s_{name}")
-            s_at = s_at if s_at is not None else f.s
-            lo = np.minimum(f.s[idx[:, 0]], f.s[idx[:, -1]])
-            hi = np.maximum(f.s[idx[:, 0]], f.s[idx[:, -1]])
-            first = np.searchsorted(s_at, lo, side="left")
-            count = max(int(np.min(np.searchsorted(s_at, hi, side="right") - first)), 1)
-            sidx = np.clip(first[:, None] + np.arange(count), 0, s_at.size - 1)
-            rs = sign * (s_at[sidx] - s0[use, None])
-            degree = min(max(2, max(orders) + 1), max(count - 2, 0))
-            scalar = _fit_at(values[frames[use]][:, :, None], sidx, rs, at, degree, orders)
-            jets.update({_jet(name, 0, k): term(scalar, k) for k in orders})
-        total, node_scale, stat2, change = balance.evaluate(jets, params)
-        node_r = np.linalg.norm(total, axis=-1)
-        node_delta = np.sqrt(stat2.sum(axis=-1) + (change**2).sum(axis=-1))
-        residual[use] = np.sqrt(np.mean(node_r**2, axis=1))
-        scale[use] = np.sqrt(np.mean(node_scale**2, axis=1))
-        uncertainty[use] = np.sqrt(np.mean(node_delta**2, axis=1))
-        # a second corner between s0 and the window's far end
-        far = f.s[idx[:, -1]]
-        straddles[use] = sign * (far - corner[use]) >= 0
+            jets = {}
+            need = balance.shape
+            if need:
+                shape = _fit_at(f.X[frames[use]], idx, r, at, max(int(p), need), range(1, need + 1))
+                jets.update({_jet("X", 0, k): term(shape, k) for k in range(1, need + 1)})
+            for i, orders in balance.rates.items():
+                source, order = (f.X_t, i - 1) if f.X_t is not None else (f.X, i)
+                acc = node_time_derivative(f.t, source, frames[use], idx, half, cfg.time_degree, order)
+                rate = _fit_at(acc, None, r, at, max(int(p), 2, *orders), orders)
+                jets.update({_jet("X", i, k): term(rate, k) for k in orders})
+            for name, orders in balance.scalars.items():
+                # the field at its own points within the window's span
+                values, s_at = getattr(f, name), getattr(f, f"s_{name}")
+                s_at = s_at if s_at is not None else f.s
+                lo = np.minimum(f.s[idx[:, 0]], f.s[idx[:, -1]])
+                hi = np.maximum(f.s[idx[:, 0]], f.s[idx[:, -1]])
+                first = np.searchsorted(s_at, lo, side="left")
+                count = max(int(np.min(np.searchsorted(s_at, hi, side="right") - first)), 1)
+                sidx = np.clip(first[:, None] + np.arange(count), 0, s_at.size - 1)
+                rs = sign * (s_at[sidx] - s0[use, None])
+                degree = min(max(2, max(orders) + 1), max(count - 2, 0))
+                scalar = _fit_at(values[frames[use]][:, :, None], sidx, rs, at, degree, orders)
+                jets.update({_jet(name, 0, k): term(scalar, k) for k in orders})
+            total, node_scale, stat2, change = balance.evaluate(jets, params)
+            node_r = np.linalg.norm(total, axis=-1)
+            node_delta = np.sqrt(stat2.sum(axis=-1) + (change**2).sum(axis=-1))
+            residual[use] = np.sqrt(np.mean(node_r**2, axis=1))
+            scale[use] = np.sqrt(np.mean(node_scale**2, axis=1))
+            uncertainty[use] = np.sqrt(np.mean(node_delta**2, axis=1))
+            # a second corner between s0 and the window's far end
+            far = f.s[idx[:, -1]]
+            straddles[use] = sign * (far - corner[use]) >= 0
     return {"residual": residual, "scale": scale, "uncertainty": uncertainty, "straddles": straddles}
 
 

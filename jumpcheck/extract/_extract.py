@@ -561,9 +561,8 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
         sizes = [sources[k].values.shape[2] for k in keys]
         bounds = np.concatenate([[0], np.cumsum(sizes)])
         slices = {k: slice(int(a), int(b)) for k, a, b in zip(keys, bounds[:-1], bounds[1:], strict=True)}
-        values = first.values if len(keys) == 1 else np.concatenate([sources[k].values for k in keys], axis=2)
         orders = sorted({ks for key, ks in plan.values() if key in slices})
-        shared.append((first, values, slices, orders))
+        shared.append((first, keys, slices, orders))
     out: dict[str, dict[str, Any]] = {}
     for name in plan:
         out[name] = {
@@ -579,11 +578,16 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
         frames = candidates[sel]
         bid = block_id[sel] - block_id[sel][0]
         offset = block_id[sel][0]
-        for src, values, slices, orders in shared:
+        for src, keys, slices, orders in shared:
             lo, hi = (swept[0][frames], swept[1][frames]) if src.swept else (s0[sel], s0[sel])
             # only what can fit in some frame of the chunk is scanned
             part, gap_at, window_at = ladder.trim(_adapt.reach(src.coords, lo, hi, side, stop[sel]))
-            scans = _adapt.scan(src.coords, values, frames, s0[sel], lo, hi, side, orders, part, stop[sel])
+            if len(keys) == 1:
+                values, at = src.values, frames
+            else:  # the chunk's frames of the fields fitted together (never a copy of the record)
+                values = np.concatenate([sources[k].values[frames] for k in keys], axis=2)
+                at = np.arange(frames.size)
+            scans = _adapt.scan(src.coords, values, at, s0[sel], lo, hi, side, orders, part, stop[sel])
             for ks in orders:
                 wanted = {name: slices[key] for name, (key, k) in plan.items() if key in slices and k == ks}
                 for name, choice in _adapt.choose(scans[ks], part, bid, wanted).items():
@@ -653,12 +657,15 @@ class _Chosen:
         out = np.full((self.frames.size, values.shape[2]), np.nan)
         groups = np.stack([self.gap, self.window, self.degree])
         for g, w, p in np.unique(groups[:, ~self.missing], axis=1).T:
-            use = np.flatnonzero((self.gap == g) & (self.window == w) & (self.degree == p) & ~self.missing)
-            idx, _ = _adapt.windows(self.src.coords, self.lo[use], self.hi[use], self.side, int(g), int(w))
-            r = sign * (self.src.coords[idx] - self.s0[use, None])
-            poly = polynomials(r, values[self.frames[use, None], idx], int(p))
-            where = None if at is None else sign * at[use]
-            out[use] = sign**k * poly.derivatives(k, where)[:, int(p)]
+            same = np.flatnonzero((self.gap == g) & (self.window == w) & (self.degree == p) & ~self.missing)
+            for start in range(0, same.size, CHUNK_FRAMES * 2):  # memory bounded by chunks of frames
+                use = same[start : start + CHUNK_FRAMES * 2]
+                lo, hi = self.lo[use], self.hi[use]
+                idx, _ = _adapt.windows(self.src.coords, lo, hi, self.side, int(g), int(w))
+                r = sign * (self.src.coords[idx] - self.s0[use, None])
+                poly = polynomials(r, values[self.frames[use, None], idx], int(p))
+                where = None if at is None else sign * at[use]
+                out[use] = sign**k * poly.derivatives(k, where)[:, int(p)]
         return out
 
 

@@ -99,6 +99,10 @@ def _lag1(resid: np.ndarray) -> np.ndarray:
         return np.clip(np.where(den > 0, num / den, 0.0), -0.9, 0.9)
 
 
+#: the frames of the distinct windows of one width fitted at once (memory bound of the track fit)
+WINDOW_BUDGET = 1 << 19
+
+
 def rate(t, s0, ds0, found, selected, *, given: bool) -> Speed:
     """Fit ``s0(t)`` over the selected frames where it is known; ``s0_dot`` in each of them."""
     m = t.shape[0]
@@ -147,8 +151,10 @@ def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np
         w = min(2 * H + 1, K)
         # the distinct windows (shifted inwards at the record's ends) are fitted once each ...
         start = np.clip(np.arange(K) - H, 0, K - w)
-        # long windows that start a few frames apart fit alike: at most 256 distinct ones
-        thin = max(1, (K - w + 1) // 256)
+        # long windows that start a few frames apart fit alike: at most 256 distinct ones, fewer
+        # for windows of more than 2048 frames (memory: distinct windows × frames stays bounded)
+        distinct = min(256, max(16, WINDOW_BUDGET // w))
+        thin = max(1, (K - w + 1) // distinct)
         start = np.minimum((start // thin) * thin, K - w)
         starts = np.unique(start)
         slot = np.searchsorted(starts, start)

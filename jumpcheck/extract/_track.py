@@ -24,6 +24,12 @@ _ITERATIONS = 8
 CHORD = 6
 #: a second corner turns the chords by at least this fraction of the discontinuity's own turning
 SECOND = 0.75
+#: frames handled at once: what is made per frame and node (chords, window fits) stays bounded
+FRAMES = 512
+
+
+def _chunks(m: int) -> list[slice]:
+    return [slice(a, min(a + FRAMES, m)) for a in range(0, m, FRAMES)]
 
 
 @dataclass(frozen=True)
@@ -65,8 +71,12 @@ def guess(s: np.ndarray, X: np.ndarray, kink_order: int) -> tuple[np.ndarray, np
 
 
 def track(s: np.ndarray, X: np.ndarray, kink_order: int, degree: int, window: int, gap: int) -> TrackResult:
-    """Locate the discontinuity in every frame of ``X`` (m, n, 3)."""
+    """Locate the discontinuity in every frame of ``X`` (m, n, 3), :data:`FRAMES` frames at a time."""
     m, n = X.shape[:2]
+    if m > FRAMES:
+        parts = [track(s, X[c], kink_order, degree, window, gap) for c in _chunks(m)]
+        fields = ("s0", "uncertainty", "found")
+        return TrackResult(*(np.concatenate([getattr(p, k) for p in parts]) for k in fields))
     last_minus, first_plus = guess(s, X, kink_order)
     minus_idx = last_minus[:, None] - gap - np.arange(window)
     plus_idx = first_plus[:, None] + gap + np.arange(window)
@@ -143,6 +153,9 @@ def second_corners(
     :func:`corner_indicator` at least ``2 CHORD`` nodes from ``s0`` that turns the chords by
     ``SECOND`` of the discontinuity's own turning (the largest within ``CHORD`` nodes of s0)."""
     m, n = X.shape[:2]
+    if m > FRAMES:  # :data:`FRAMES` frames at a time
+        parts = [second_corners(s, X[c], s0[c], kink_order) for c in _chunks(m)]
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
     indicator = corner_indicator(s, X, kink_order)
     finite = np.isfinite(s0)
     node = np.searchsorted(s, np.where(finite, s0, s[0]))

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from . import invariance
+from . import invariance, records
 from .bodies import Body, for_document
 from .bodies._base import Partial, components, release, rows, take
 from .errors import JumpcheckError
@@ -502,6 +502,10 @@ def _evaluate_case(
     rotation = invariance.Rotation(body, tolerances, agent=agent) if _wanted("rotation", options) else None
     line: _LineIntegral | None = None
     propagation = Propagation.of(body, document)
+    # record checks read the extraction record (or do not apply); their reasons are notes
+    from_record = {c.id: records.evaluate(c.id, document, n) for c in infos if c.record}
+    na.update({k: v for k, v in from_record.items() if isinstance(v, str)})
+    notes = {k: v.reason for k, v in from_record.items() if not isinstance(v, str) and v.reason}
 
     for start, stop in _chunks(n, options.chunk_size):
         chunk = take(state, start, stop)
@@ -525,6 +529,12 @@ def _evaluate_case(
         mass_ratios = []
         for info in infos:
             if info.id in supply_checks:
+                continue
+            if info.record:
+                record_check = from_record[info.id]
+                if not isinstance(record_check, str):
+                    parts, deltas = record_check.chunk(start, stop, sup)
+                    accs[info.id].add(start, parts, m, deltas)
                 continue
             if info.id in sign_checks:
                 if passive:
@@ -576,7 +586,7 @@ def _evaluate_case(
             reason = "the discontinuity is not declared passive (jump.passive, --passive)"
             verdicts.append(_not_applicable(info, accs[info.id], reason))
         elif info.id not in supply_checks:
-            verdicts.append(accs[info.id].verdict(info))
+            verdicts.append(accs[info.id].verdict(info, notes.get(info.id)))
         elif options.over == "record" and any(s.name in deviations for s in supply_checks[info.id]):
             verdicts.append(_record_verdict(info, supply_checks[info.id], deviations, accs[info.id]))
         else:

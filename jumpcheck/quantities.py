@@ -22,12 +22,18 @@ from .errors import JumpcheckError
 
 @dataclass(frozen=True)
 class CheckInfo:
-    """A check's identity: its id, the seed equation label(s), and what it asserts."""
+    """A check's identity: its id, the seed equation label(s), and what it asserts.
+
+    A *record* check is evaluated over the document's extraction record (what the fields the
+    limits came from say, :mod:`jumpcheck.records`) instead of by the body's kernels; it is
+    ``n/a`` for a document that was not extracted from fields.
+    """
 
     id: str
     equation: str
     formula: str
     description: str
+    record: bool = False
 
 
 #: the check of a passive discontinuity (every body's last): the agent's absorbed power is >= 0
@@ -37,6 +43,19 @@ DISSIPATION = CheckInfo(
     "A = W - P·V >= 0 (when passive)",
     "a passive discontinuity cannot create energy (jump.passive, --passive)",
 )
+
+
+def bulk_momentum(equation: str, balance: str) -> CheckInfo:
+    """The record check of a body's bulk momentum balance over the extraction's fit windows
+    (``equation`` its seed label, ``balance`` the expression that vanishes)."""
+    return CheckInfo(
+        "bulk_momentum",
+        equation,
+        f"{balance} = 0 over each side's fit window (extracted data)",
+        "the fields solve the bulk equations where the limits come from: the imbalance over the "
+        "window, as a force, against the forces of the jump",
+        record=True,
+    )
 
 
 class Boost(StrEnum):

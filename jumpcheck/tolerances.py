@@ -2,7 +2,10 @@
 
 A check passes when ``|r| <= atol + rtol * scale`` for every sample. Settings
 come in layers, command line > the file's ``tolerance`` block > configuration
-> defaults; a per-check value beats a global one from any layer.
+> defaults; a per-check value beats a global one from any layer. A check with
+a default of its own (:data:`CHECK_DEFAULTS`) counts that default as a
+per-check value of the lowest layer: a per-check value of any layer beats it,
+and it beats every global one.
 """
 
 from __future__ import annotations
@@ -17,6 +20,15 @@ ATOL = 1e-12
 RANK_RTOL = 1e-9
 #: input validation of 2×2 tensors: ``|s^12 - s^21| <= SYMMETRY_RTOL · |s|``
 SYMMETRY_RTOL = 1e-9
+
+#: bulk_momentum (jumpcheck.records): the bulk imbalance over a fit window, as a force, within 5 %
+#: of the jump's forces. Discrete chains that solve their equations stay within 2.5 % wherever the
+#: imbalance is resolved (outside its band: simulated kinks, MuJoCo); fields that do not solve them
+#: (the manufactured folds, peel and Cayley samples) reach 8.5-38 %. The README gives the figures.
+BULK_MOMENTUM_RTOL = 0.05
+
+#: checks whose tolerance is not the global one by default: check id -> (rtol, atol)
+CHECK_DEFAULTS: dict[str, tuple[float, float]] = {"bulk_momentum": (BULK_MOMENTUM_RTOL, ATOL)}
 
 #: on extracted data, a residual is "within its uncertainty" when ``|r| <= COVERAGE · δ``;
 #: δ is a one-standard-deviation-like estimate, so the band is 3δ
@@ -64,6 +76,8 @@ class Tolerances:
             per = layer.checks.get(check_id)
             if per is not None and per[which] is not None:
                 return per[which]
+        if check_id in CHECK_DEFAULTS:
+            return CHECK_DEFAULTS[check_id][which]
         for layer in self.layers:
             value = (layer.rtol, layer.atol)[which]
             if value is not None:

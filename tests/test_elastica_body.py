@@ -53,6 +53,7 @@ def test_registered_with_the_checks_of_spec_2_3():
         "torque",
         "energy",
         "energy_smooth",
+        "bulk_momentum",
         "dissipation",
     ]
     labels = {c.id: c.equation for c in Elastica.checks}

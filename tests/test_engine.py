@@ -8,7 +8,7 @@ import pytest
 import jumpcheck
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact import string as exact
-from jumpcheck.tolerances import ATOL, RTOL
+from jumpcheck.tolerances import ATOL, BULK_MOMENTUM_RTOL, RTOL
 
 from .conftest import string_tree
 
@@ -44,7 +44,21 @@ def test_mean_is_exactly_rounded_and_worst_sample_is_found():
 
 def test_default_tolerances():
     case = jumpcheck.check(string_tree()).cases[0]
-    assert {(c.rtol, c.atol) for c in case.checks} == {(RTOL, ATOL)}
+    assert {(c.rtol, c.atol) for c in case.checks if c.id != "bulk_momentum"} == {(RTOL, ATOL)}
+    # a check with a default of its own keeps it against global values, not per-check ones
+    assert (case.check("bulk_momentum").rtol, case.check("bulk_momentum").atol) == (BULK_MOMENTUM_RTOL, ATOL)
+    tree = string_tree(tolerance={"rtol": 1e-3})
+    assert jumpcheck.check(tree, rtol=1e-6).cases[0].check("bulk_momentum").rtol == BULK_MOMENTUM_RTOL
+    tree = string_tree(tolerance={"checks": {"bulk_momentum": {"rtol": 0.2}}})
+    assert jumpcheck.check(tree, rtol=1e-6).cases[0].check("bulk_momentum").rtol == 0.2
+    assert jumpcheck.check(tree, check_tolerances={"bulk_momentum": (0.01, None)}).cases[0].check(
+        "bulk_momentum"
+    ).rtol == 0.01
+    # under --strict a document may only tighten it: its global rtol does not reach it either
+    strict = jumpcheck.check(string_tree(tolerance={"rtol": 1e-3}), strict=True).cases[0]
+    assert strict.check("bulk_momentum").rtol == BULK_MOMENTUM_RTOL
+    strict = jumpcheck.check(tree, strict=True).cases[0]
+    assert strict.check("bulk_momentum").rtol == BULK_MOMENTUM_RTOL
 
 
 def test_tolerance_precedence():
@@ -130,7 +144,7 @@ def test_expect_overrides_the_file():
 def test_skip_and_only():
     case = jumpcheck.check(string_tree(), skip=["mass", "position"]).cases[0]
     assert [c.id for c in case.checks] == [
-        "velocity_compatibility", "inextensibility", "momentum", "energy", "dissipation"
+        "velocity_compatibility", "inextensibility", "momentum", "energy", "bulk_momentum", "dissipation"
     ]
     case = jumpcheck.check(string_tree(), only=["momentum"]).cases[0]
     assert [c.id for c in case.checks] == ["momentum"]

@@ -296,7 +296,8 @@ def test_github_annotations(batch):
     counts = ", ".join(f"{statuses.count(st)} {st}" for st in dict.fromkeys(statuses))
     assert plain == [f"jumpcheck: {len(SAMPLES) + 1} files: {counts}, 1 unreadable"]
     assert "fail" in counts and "pass" in counts
-    assert ("warning" in {level for level, *_ in found}) == ("inconclusive" in statuses)
+    inconclusive = any(c["status"] == "inconclusive" for case in report["cases"] for c in case["checks"])
+    assert ("warning" in {level for level, *_ in found}) == inconclusive
 
 
 def test_github_escapes_and_no_file_for_stdin():

@@ -180,7 +180,8 @@ MAP = "X=position,X_t=velocity,sigma=tension,component=xyz,mu=line_density"
 
 
 def test_a_mapping_reads_a_simulators_dataset_in_memory_and_in_every_container(tmp_path, fold_fields):
-    native = {k: v for k, v in fold_fields.items() if k not in ("name", "supplies", "track")}
+    # (a simulator's layout has no tolerance block: the fold's, for its bulk balance, is left out)
+    native = {k: v for k, v in fold_fields.items() if k not in ("name", "supplies", "track", "tolerance")}
     reference = _without_sources(jumpcheck.check(native).to_dict())
     dataset = _foreign(fold_fields)
     in_memory = _without_sources(jumpcheck.check(dataset, mapping=MAP).to_dict())
@@ -196,7 +197,9 @@ def test_a_mapping_reads_a_simulators_dataset_in_memory_and_in_every_container(t
         report["cases"][0]["name"] = reference["cases"][0]["name"]
         assert report == reference, path
     result = _validate(tmp_path / "sim.h5", "--map", "X=position,X_t=velocity", "--map", "sigma=tension,s=s,t=t")
-    assert result.exit_code == 3 and "25 samples" in result.stdout, result.output
+    # inconclusive jump conditions; the manufactured fold does not solve its bulk equations
+    assert result.exit_code == 1 and "25 samples" in result.stdout, result.output
+    assert "bulk_momentum" in result.stdout and "inconclusive" in result.stdout
     # the dimension names must fit the roles
     result = _validate(tmp_path / "sim.nc", "--map", "X=position,X_t=velocity,sigma=tension,mu=line_density")
     assert result.exit_code == 2
@@ -425,7 +428,7 @@ def test_tension_on_the_links(fold_fields):
     """sigma along a link dimension: at the midpoints of s unless the links have a coordinate."""
     tree = sample(Fold(), 60, frames=25, sigma_at_links=True)
     f = tree["fields"]
-    native = {k: v for k, v in tree.items() if k not in ("name", "supplies", "track")}
+    native = {k: v for k, v in tree.items() if k not in ("name", "supplies", "track", "tolerance")}
     dataset = xr.Dataset(
         {"X": (("time", "node", "component"), f["X"]), "X_t": (("time", "node", "component"), f["X_t"]),
          "tension": (("time", "edge"), f["sigma"])},

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import jumpcheck
+from jumpcheck import records
 from jumpcheck.bodies import BODIES
 from jumpcheck.bodies._base import components
 from jumpcheck.documents import extracted_tree, load, parse
@@ -71,6 +72,11 @@ def _scales(tree, agent, velocity=None):
             size = float(np.max(np.abs(target))) if target is not None else 0.0
             checks[s.check] = max(checks.get(s.check, 0.0), float(np.max(supplies[s.name].scale)) + size)
     checks["dissipation"] = float(np.max(supplies["A"].scale))
+    for c in body.checks:  # record checks: the scales the extraction record gives them
+        found = records.evaluate(c.id, doc, doc.n_samples) if c.record else "n/a"
+        if not isinstance(found, str):
+            parts, _ = found.chunk(0, doc.n_samples, supplies)
+            checks[c.id] = max(float(np.max(p.scale)) for p in parts)
     speed = np.abs(doc.jump.s0_dot)
     per_sample = {name: q.scale for name, q in supplies.items()}
     per_sample["G"] = np.divide(supplies["A"].scale, speed, out=np.zeros_like(speed), where=speed > 0)

@@ -84,7 +84,7 @@ def test_a_plain_dict_of_a_simulators_arrays_through_a_mapping(fields):
     f = fields["fields"]
     arrays = {"pos": f["X"], "vel": f["X_t"], "ten": f["sigma"], "s": f["s"], "time": f["t"], "rho": 0.3}
     mapping = {"X": "pos", "X_t": "vel", "sigma": "ten", "t": "time", "mu": "rho"}
-    native = {k: v for k, v in fields.items() if k not in ("name", "supplies", "track")}
+    native = {k: v for k, v in fields.items() if k not in ("name", "supplies", "track", "tolerance")}
     native = {**native, "params": {"mu": 0.3}}
     a = jumpcheck.check(arrays, mapping=mapping).to_dict()
     b = jumpcheck.check(native).to_dict()

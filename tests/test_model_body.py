@@ -122,7 +122,8 @@ def test_the_body_of_a_model_is_made_from_its_derivation():
     body = model_body("extensible-string")
     assert body.name == "model:extensible-string" and BODIES[body.name] is body
     assert [c.id for c in body.checks] == [
-        "position", "velocity_compatibility", "mass", "momentum", "energy", "constitutive", "dissipation",
+        "position", "velocity_compatibility", "mass", "momentum", "energy", "constitutive", "bulk_momentum",
+        "dissipation",
     ]
     assert [s.name for s in body.supplies] == ["P", "E", "W", "D", "A", "G", "F_ext"]
     # the derived string and elastica list the hand-written bodies' checks, in the same order
@@ -180,7 +181,7 @@ def test_a_free_kink_in_a_stretched_string(boost, sigma):
     assert report.passed, case.to_dict()
     assert [c.status for c in case.checks] == [
         Status.PASS, Status.PASS, Status.NA, Status.PASS, Status.PASS,
-        Status.PASS if sigma else Status.NA, Status.NA,
+        Status.PASS if sigma else Status.NA, Status.NA, Status.NA,
     ]
     if sigma is None:
         assert case.check("constitutive").reason == "sigma is not given: the law sigma = ∂U/∂lambda gives it"
@@ -406,7 +407,8 @@ def test_equations_of_a_model(hardening):
     assert text.exit_code == 0
     body = model_body(str(hardening))
     for check in body.checks[:-1]:  # dissipation is the engine's
-        assert f"\n{check.id} " in text.stdout
+        if not check.record:  # bulk_momentum is checked over an extraction's windows
+            assert f"\n{check.id} " in text.stdout
     assert "E > 0 is power taken out of the body" in text.stdout and "F_ext = -P" in text.stdout
     latex = runner.invoke(main, ["equations", "--model", "elastica", "--latex"])
     assert latex.exit_code == 0 and latex.stdout.startswith(r"\begin{align}")

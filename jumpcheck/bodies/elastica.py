@@ -11,7 +11,7 @@ from ..kernels import string
 from ..kernels._jump import difference
 from ..kernels.supplies import Kinematics, energy
 from ..models.elastica import DOCUMENT
-from ..quantities import DISSIPATION, CheckInfo, R, with_supplies
+from ..quantities import DISSIPATION, CheckInfo, R, bulk_momentum, with_supplies
 from ..tolerances import ATOL, RTOL
 from ._base import Body, CheckResult, Evaluation, Partial, agent_velocity, apply, bracket, spatial
 
@@ -135,6 +135,7 @@ class Elastica(Body):
             "[[B X_ss·X_ts]] + [[½ s0_dot (M X_ts·X_ts + B X_ss·X_ss)]] = E",
             "where [[X_s]] = 0, the simplified conditions agree with momentum and energy",
         ),
+        bulk_momentum("bulkmomentumelastica", "mu X_tt - ∂s(M X_tts - B X_sss + sigma X_s)"),
         DISSIPATION,
     )
 

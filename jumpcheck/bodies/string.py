@@ -10,7 +10,7 @@ from ..kernels import string as k
 from ..kernels._jump import Jump, norm
 from ..kernels.supplies import Kinematics
 from ..models.string import DOCUMENT
-from ..quantities import DISSIPATION, CheckInfo
+from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
 from ._base import Body, Evaluation, agent_velocity, apply, bracket, spatial
 
 
@@ -109,6 +109,7 @@ class String(Body):
             "E = [[sigma X_s·X_t + ½ mu s0_dot X_t·X_t]] - ½ P·(X_t+ + X_t-)",
             "power supply E against the declared one",
         ),
+        bulk_momentum("bulkmomentum", "mu X_tt - ∂s(sigma X_s)"),
         DISSIPATION,
     )
 

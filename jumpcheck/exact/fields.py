@@ -24,6 +24,12 @@ sampled on any grid of nodes and frames and the exact one-sided limits
 
 Fields away from the discontinuity (the tension's variation along s) need not
 solve the bulk equations: only the one-sided limits enter the jump conditions.
+The check ``bulk_momentum`` (:mod:`jumpcheck.records`) would see it (a helix at
+rest under tension is not in equilibrium: the fold, Cayley and peel fields
+leave an imbalance of 8-38 % of the jump's forces over their windows), so the
+documents of a motion that does not solve its bulk equations (``solves_bulk``
+false: all but the lariat) say so, with ``bulk_momentum``'s tolerance set to
+1 in their ``tolerance`` block: an imbalance as large as its own terms.
 """
 
 from __future__ import annotations
@@ -91,6 +97,8 @@ class Motion(ABC):
     #: s runs over [0, length]; s0(0) = length / 2
     length = 3.0
     reservoir: str | None = None
+    #: whether the fields solve the body's bulk equations away from the discontinuity
+    solves_bulk = False
 
     @property
     def params(self) -> dict[str, float]:
@@ -133,6 +141,7 @@ class Lariat(Motion):
     """Routh's lariat: a helix and a circle joined at a corner, material flowing at speed T."""
 
     name = "lariat on a helix and a circle"
+    solves_bulk = True
 
     def __init__(self, T: float = 1.5):
         self.T = T
@@ -322,7 +331,8 @@ def sample(
     ``nodes_per_frame`` nodes per frame), so refining the grid refines both.
     ``noise`` adds seeded Gaussian noise of that standard deviation to X (and
     X_t, relative to the speed scale, and sigma, relative to the tension scale).
-    ``rtol`` and ``atol`` set the document's tolerances.
+    ``rtol`` and ``atol`` set the document's tolerances; a motion that does not solve its bulk
+    equations sets ``bulk_momentum``'s to 1 (see the module docstring).
     """
     s = np.linspace(0.0, motion.length, n)
     h = s[1] - s[0]
@@ -361,7 +371,9 @@ def sample(
         tree["track"] = {"s0": motion.s0(t)[0]}
     if motion.reservoir:
         tree[motion.reservoir] = {"reservoir": True}
-    tolerance = {k: v for k, v in (("rtol", rtol), ("atol", atol)) if v is not None}
+    tolerance: dict[str, Any] = {k: v for k, v in (("rtol", rtol), ("atol", atol)) if v is not None}
+    if not motion.solves_bulk:
+        tolerance["checks"] = {"bulk_momentum": {"rtol": 1.0}}
     if tolerance:
         tree["tolerance"] = tolerance
     return tree

@@ -80,7 +80,7 @@ def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all) -> di
     if elastica:
         M, B = float(doc.params.M[0]), float(doc.params.B[0])
     F = frames.size
-    residual, scale, uncertainty = (np.full(F, np.nan) for _ in range(3))
+    residual, scale, uncertainty, length = (np.full(F, np.nan) for _ in range(4))
     straddles = np.zeros(F, dtype=bool)
     gaps, widths, degrees = choice
     corner = corner_all[frames]
@@ -95,6 +95,8 @@ def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all) -> di
         # the balance is evaluated at a few nodes spread over the window
         at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
         acc = node_time_derivative(f.t, source, frames[use], idx, half, cfg.time_degree, order)
+        # the time fit one degree higher: what the accelerations' time truncation may be
+        acc_alt = node_time_derivative(f.t, source, frames[use], idx, half, cfg.time_degree + 1, order)
         # the tension at its own points within the window's span
         lo = np.minimum(f.s[idx[:, 0]], f.s[idx[:, -1]])
         hi = np.maximum(f.s[idx[:, 0]], f.s[idx[:, -1]])
@@ -104,7 +106,13 @@ def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all) -> di
         rs = sign * (s_sigma[sidx] - s0[use, None])
         need = 4 if elastica else 2
         shape = _fit_at(f.X[frames[use]], idx, r, at, max(int(p), need), range(1, need + 1))
-        accel = _fit_at(acc, None, r, at, max(int(p), 2), (0, 2) if elastica else (0,))
+        accel_orders = (0, 2) if elastica else (0,)
+        accel = _fit_at(acc, None, r, at, max(int(p), 2), accel_orders)
+        accel_alt = _fit_at(acc_alt, None, r, at, max(int(p), 2), accel_orders)
+        # the inertial terms' change with the time degree (mu X_tt, and M X_ttss of the elastica)
+        time_change = mu * (accel_alt[0][0] - accel[0][0])
+        if elastica:
+            time_change = time_change - M * (accel_alt[2][0] - accel[2][0])
         tension = _fit_at(sigma[frames[use]], sidx, rs, at, min(2, max(count - 2, 0)), (0, 1))
 
         def term(fits, k):
@@ -130,14 +138,21 @@ def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all) -> di
         change = sum(t[2] for t in terms)
         node_r = np.linalg.norm(total, axis=-1)
         node_scale = sum(np.linalg.norm(t[0], axis=-1) for t in terms)
-        node_delta = np.sqrt(stat2.sum(axis=-1) + (change**2).sum(axis=-1))
+        node_delta = np.sqrt(stat2.sum(axis=-1) + (change**2).sum(axis=-1) + (time_change**2).sum(axis=-1))
         residual[use] = np.sqrt(np.mean(node_r**2, axis=1))
         scale[use] = np.sqrt(np.mean(node_scale**2, axis=1))
         uncertainty[use] = np.sqrt(np.mean(node_delta**2, axis=1))
+        length[use] = r[:, -1]
         # a second corner between s0 and the window's far end
         far = f.s[idx[:, -1]]
         straddles[use] = sign * (far - corner[use]) >= 0
-    return {"residual": residual, "scale": scale, "uncertainty": uncertainty, "straddles": straddles}
+    return {
+        "residual": residual,
+        "scale": scale,
+        "uncertainty": uncertainty,
+        "length": length,
+        "straddles": straddles,
+    }
 
 
 def _product(a, b, factor):

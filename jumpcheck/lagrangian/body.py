@@ -44,7 +44,7 @@ from ..bodies.elastica import KINKED, KINKED_EVERYWHERE
 from ..errors import JumpcheckError
 from ..kernels._jump import Jump, difference, jump
 from ..kernels.supplies import Kinematics, energy
-from ..quantities import DISSIPATION, CheckInfo
+from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
 from ..tolerances import ATOL, RTOL
 from . import BUILTIN
 from .codegen import kernels
@@ -114,6 +114,12 @@ def check_rows(d: Derivation) -> tuple[CheckInfo, ...]:
         first = conditions[0]
         description = first.description + (f" ({first.applies})" if first.applies != "always" else "")
         rows.append(CheckInfo(check, ", ".join(labels), formula, description))
+    # the bulk equations, checked over the fit windows of an extraction (as for every body)
+    bulk = [d.conditions[n] for n in d.checks().get("bulk", ())]
+    if bulk:
+        labels = list(dict.fromkeys(c.equation for c in bulk if c.equation))
+        balance = "; ".join(condition_text(c, d.model).removesuffix(" = 0 (each side)") for c in bulk)
+        rows.append(bulk_momentum(", ".join(labels), balance))
     return (*rows, DISSIPATION)
 
 

@@ -164,7 +164,9 @@ def bulk_momentum(extraction: Mapping[str, Any], n: int) -> RecordCheck | str:
         return "no frame has a bulk residual: every window runs off the body"
     unknown = [f"{count} of {n} frames ({side})" for side, count in gaps if count]
     if unknown:
-        notes.append(f"no residual in {', '.join(unknown)}: the window runs off the body")
+        notes.append(
+            f"no residual in {', '.join(unknown)}: the window runs off the body or into a second corner"
+        )
     return RecordCheck(residuals, scales, deltas, "P", "; ".join(notes) or None)
 
 

@@ -9,12 +9,14 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+import jumpcheck
 from jumpcheck.cli import main
-from jumpcheck.documents import parse
+from jumpcheck.documents import extracted_tree, parse
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.chains import Chain, kink
 from jumpcheck.exact.fields import Fold, Lariat, sample
 from jumpcheck.extract import Settings, diagnose, extract
+from jumpcheck.writers import write_tree
 
 from .conftest import SAMPLES as SAMPLE_DIR
 
@@ -80,16 +82,39 @@ def test_the_record_says_what_was_chosen_and_why():
     assert result.info["diagnostics"] == {"settled": True, "messages": []}
 
 
-def test_limits_that_do_not_settle_are_reported_with_what_would_help():
-    # a second kink about 15 links behind the first leaves the windows too little room to settle
+@pytest.fixture(scope="module")
+def cornered():
+    """A second kink about 15 links behind the first: the windows have too little room to settle."""
     run = kink(Chain(n_links=160, length=1.6, mu=0.08), turn=(0.04, -0.3), track="exact", frames=120, seed=43)
-    diagnostics = extract(parse(run.tree)).info["diagnostics"]
+    return extracted_tree(parse(run.tree), "cornered.npz")
+
+
+def test_limits_that_do_not_settle_are_reported_with_what_would_help(cornered):
+    diagnostics = cornered["extraction"]["diagnostics"]
     assert diagnostics["settled"] is False
     text = " ".join(diagnostics["messages"])
     assert "minus" in text
     assert "no plateau" in text
     assert "--gap" in text
     assert "second corner" in text
+
+
+@pytest.mark.parametrize("container", ["memory", ".npz", ".json"])
+def test_the_text_report_prints_the_diagnostics_under_the_extraction_line(tmp_path, cornered, container):
+    messages = cornered["extraction"]["diagnostics"]["messages"]
+    assert messages
+    source = cornered
+    if container != "memory":
+        source = tmp_path / f"cornered{container}"
+        write_tree(cornered, source)
+    report = jumpcheck.check(source)
+    lines = str(report).splitlines()
+    at = next(i for i, line in enumerate(lines) if line.startswith("  extracted from raw fields: "))
+    assert lines[at + 1 : at + 1 + len(messages)] == [f"    {m}" for m in messages]
+    assert not lines[at + 1 + len(messages)].startswith("    ")
+    # and the JSON report keeps them
+    assert report.to_dict()["cases"][0]["extraction"]["diagnostics"]["messages"] == messages
+    assert "a second corner bounds the windows" in lines[at + 1]
 
 
 def invoke(*args):

@@ -92,7 +92,7 @@ def test_a_simulated_kink_is_within_its_band(chain):
     assert bulk.status == "inconclusive"
     assert bulk.max_scaled_residual == pytest.approx(_reference(chain), rel=1e-9)
     assert bulk.max_scaled_residual < 2 * BULK_MOMENTUM_RTOL
-    assert "second corner" not in bulk.reason and "no residual in" in bulk.reason
+    assert "holds a second corner" not in bulk.reason and "no residual in" in bulk.reason
 
 
 def test_a_tension_that_cannot_be_balanced_fails(graded):
@@ -172,7 +172,10 @@ def test_null_residuals_are_frames_without_one(tmp_path, lariat):
     path.write_text(json.dumps(tree))
     bulk = jumpcheck.check(path).cases[0].check("bulk_momentum")
     assert bulk.status == "pass"
-    assert bulk.reason == f"no residual in 1 of {len(record['residual'])} frames (plus): the window runs off the body"
+    assert bulk.reason == (
+        f"no residual in 1 of {len(record['residual'])} frames (plus): the window runs off the body or into a "
+        "second corner"
+    )
 
 
 def test_skip_only_and_the_configured_tolerance(tmp_path, graded):

@@ -16,15 +16,20 @@ is evaluated, at a few nodes spread over the window, from polynomial fits in s o
 ``X_tt`` (material time fits of ``X_t``, or of ``X``) and of ``sigma``, each
 of at least the degree its derivatives need. The window is that of the
 tangent (its gap and width), moved, as the time-derived limits' windows
-are, beyond the nodes the discontinuity sweeps during the time fits. Reported per frame: the
-root-mean-square over the window's nodes of ``|r|`` (``residual``), of the
-sum of the norms of its terms (``scale``, SPEC §5) and of its uncertainty
-(the fits' residual scatter propagated to each term, and the change when
-every fit gains a degree). ``straddles`` marks frames whose window, or the
+are, beyond the nodes the discontinuity sweeps during the time fits, and
+ended, as adaptive windows are, short of a second corner. Reported per frame:
+the root-mean-square over the window's nodes of ``|r|`` (``residual``), of
+the sum of the norms of its terms (``scale``, SPEC §5) and of its uncertainty
+(the fits' residual scatter propagated to each term, the change when every
+fit gains a degree, and the accelerations' change when the time fits gain
+one), and the window's reach from the discontinuity (``length``: the record
+check ``bulk_momentum`` weighs the imbalance over it as a force, see
+:mod:`jumpcheck.records`). ``straddles`` marks frames whose window, or the
 gap before it, holds a second corner (:func:`._track.second_corners`: chords
 of a few nodes turning by most of the discontinuity's own turning). Adaptive
 windows stop short of such corners; given ones may not. A frame whose
-window, so moved, runs off the body has no residual (NaN).
+window, so moved, runs off the body (or keeps too few nodes short of a
+second corner) has no residual (NaN).
 """
 
 from __future__ import annotations
@@ -55,11 +60,12 @@ def _fit_at(values, idx, r, at, degree, orders):
     return out
 
 
-def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all) -> dict[str, np.ndarray]:
+def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all, stop_all) -> dict[str, np.ndarray]:
     """The bulk momentum residual of one side at the used ``frames`` (``s0_all`` the track in every
     frame); ``choice`` gives, per frame, the gap, window and degree of the tangent's fit (the
     ``X_s`` limit's choice); ``corner_all`` where the nearest second corner on this side is in
-    every frame (:func:`._track.second_corners`)."""
+    every frame (:func:`._track.second_corners`), ``stop_all`` where the side's adaptive windows
+    end, short of it (±inf for given windows)."""
     f = doc.fields
     body = doc.body
     sign = 1.0 if side == "plus" else -1.0
@@ -84,13 +90,21 @@ def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all) -> di
     straddles = np.zeros(F, dtype=bool)
     gaps, widths, degrees = choice
     corner = corner_all[frames]
-    keys = np.stack([gaps, widths, degrees])
-    for g, w, p in np.unique(keys, axis=1).T:
-        use = np.flatnonzero((gaps == g) & (widths == w) & (degrees == p))
+    need = 4 if elastica else 2
+    # each frame's window, moved past the swept nodes, and how many of its nodes lie short of the
+    # side's stop (a second corner, for adaptive windows): the balance is evaluated over those
+    kept = np.zeros(F, dtype=int)
+    for g, w in np.unique(np.stack([gaps, widths]), axis=1).T:
+        use = np.flatnonzero((gaps == g) & (widths == w))
         idx, fits = _adapt.windows(f.s, swept_lo[use], swept_hi[use], side, int(g), int(w))
-        use, idx = use[fits], idx[fits]
-        if not use.size:
-            continue
+        short = (sign * (stop_all[frames[use], None] - f.s[idx]) > 0).sum(axis=1)
+        kept[use] = np.where(fits, short, 0)
+    # the fits need room for one more degree than the derivatives they give
+    enough = kept >= np.maximum(degrees, need) + 3
+    keys = np.stack([gaps, kept, degrees])
+    for g, w, p in np.unique(keys[:, enough], axis=1).T:
+        use = np.flatnonzero((gaps == g) & (kept == w) & (degrees == p))
+        idx, _ = _adapt.windows(f.s, swept_lo[use], swept_hi[use], side, int(g), int(w))
         r = sign * (f.s[idx] - s0[use, None])
         # the balance is evaluated at a few nodes spread over the window
         at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
@@ -104,7 +118,6 @@ def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all) -> di
         count = max(int(np.min(np.searchsorted(s_sigma, hi, side="right") - first)), 1)
         sidx = np.clip(first[:, None] + np.arange(count), 0, s_sigma.size - 1)
         rs = sign * (s_sigma[sidx] - s0[use, None])
-        need = 4 if elastica else 2
         shape = _fit_at(f.X[frames[use]], idx, r, at, max(int(p), need), range(1, need + 1))
         accel_orders = (0, 2) if elastica else (0,)
         accel = _fit_at(acc, None, r, at, max(int(p), 2), accel_orders)

@@ -391,7 +391,7 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
             side: {name: _record(lim, ladder) for name, lim in limits[side].items()} for side in limits
         },
         "bulk_momentum": {
-            side: _bulk_record(doc, cfg, side, frames, s0, limits[side]["X_s"], ladder, corners)
+            side: _bulk_record(doc, cfg, side, frames, s0, limits[side]["X_s"], ladder, corners, stops)
             for side in limits
         },
     }
@@ -680,14 +680,15 @@ def _diagnostics(limits, ladder, cfg: Settings, stops, s0, h: float) -> dict[str
     return {"settled": settled_all, "messages": messages}
 
 
-def _bulk_record(doc, cfg, side, frames, s0, tangent, ladder, corners) -> dict[str, list]:
+def _bulk_record(doc, cfg, side, frames, s0, tangent, ladder, corners, stops) -> dict[str, list]:
     """The bulk momentum residual over the windows of the side's tangent, as plain lists."""
     choice = (
         np.array(ladder.gaps)[tangent["gap"]],
         np.array(ladder.windows)[tangent["window"]],
         np.array(ladder.degrees)[tangent["degree"]],
     )
-    bulk = bulk_momentum(doc, cfg, side, frames, s0, choice, corners[0 if side == "plus" else 1])
+    corner = corners[0 if side == "plus" else 1]
+    bulk = bulk_momentum(doc, cfg, side, frames, s0, choice, corner, stops[side])
     return {k: v.tolist() for k, v in bulk.items()}
 
 

@@ -96,6 +96,7 @@ def _case(case: CaseReport, quiet: bool, per_sample: bool = False) -> list[Block
     ]
     if case.extraction is not None:
         out.append([(f"  extracted from raw fields: {_extraction_line(case.extraction)}", "")])
+        out += [[(f"    {message}", "yellow")] for message in _diagnostics(case.extraction)]
     checks = _Table(
         [
             ("check", "left"),
@@ -213,6 +214,18 @@ def _uncertainty_note(c) -> str:
     if c.max_uncertainty is None:
         return ""
     return f"uncertainty δ up to {_num(c.max_uncertainty)}"
+
+
+def _diagnostics(info: dict[str, Any]) -> list[str]:
+    """The extraction's diagnostic messages (plain sentences naming the setting that would help),
+    as the record holds them: a list, or an array once read back from a container."""
+    diagnostics = info.get("diagnostics")
+    messages = diagnostics.get("messages") if isinstance(diagnostics, dict) else None
+    if isinstance(messages, np.ndarray):
+        messages = messages.ravel().tolist()
+    if isinstance(messages, str):
+        messages = [messages]
+    return [m for m in messages if isinstance(m, str)] if isinstance(messages, (list, tuple)) else []
 
 
 def _extraction_line(info: dict[str, Any]) -> str:

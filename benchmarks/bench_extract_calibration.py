@@ -14,6 +14,10 @@ with the default (adaptive) settings. For P, E and the one-sided limits
 - ``sharp``: median δ over median actual error (1.5 for errors normal with
   standard deviation δ), target at most about 3;
 
+(E's δ uses the correlation of each vector limit's error that the extraction
+records, see jumpcheck.uncertainty: a kink's E sees the velocities' error
+along the tangents only, and the wake's ripple lies across them.)
+
 then the targets of the extraction issue measured in the same run: the
 Cayley record mean of E against ½μv³ and of P against μv² (the record mean
 weights frames by 1/δ², with a batch-means standard error; see
@@ -115,6 +119,7 @@ def main() -> None:
     print(header)
     print("-" * len(header))
     pooled = {"P": ([], []), "E": ([], []), "limits": ([], [])}
+    jump_E: tuple[list, list] = ([], [])
     targets = {}
     for name, simulate, settings in cases(args.quick):
         t0 = time.perf_counter()
@@ -139,6 +144,9 @@ def main() -> None:
         for key, (e, d) in rows:
             pooled[key][0].append(e)
             pooled[key][1].append(d)
+        if name not in NO_LIMITS:
+            jump_E[0].append(eE)
+            jump_E[1].append(comparison.dE)
         print(
             f"{name:<28} {cP.frames:>6} {cP.outside:>6.3f} {cP.sharpness:>6.2f} {cE.outside:>6.3f} "
             f"{cE.sharpness:>6.2f} {limits_text} {t1 - t0:>6.2f} {t2 - t1:>6.2f}"
@@ -151,6 +159,12 @@ def main() -> None:
             f"pooled {key:<8} frames {c.frames:>6}: outside 3δ {c.outside:.3f} (target ≤ 0.05-0.10), "
             f"median δ / median error {c.sharpness:.2f} (target ≤ 3)"
         )
+
+    c = Calibration.of(np.concatenate(jump_E[0]), np.concatenate(jump_E[1]))
+    print(
+        f"pooled E without {', '.join(sorted(NO_LIMITS))} (its answer is the run's dissipation, which the "
+        f"string's E does not reach): outside 3δ {c.outside:.3f}, median δ / median error {c.sharpness:.2f}"
+    )
 
     print("\ntargets (default settings)")
     run, comparison, result, scale = targets["cayley, dashpot links"]

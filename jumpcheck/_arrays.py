@@ -11,6 +11,8 @@ vector    ``(d,)``/``(n,d)``  ``(n, 3)``, d in {2, 3}; z = 0 added
 pair      ``(2,)``/``(n,2)``  ``(n, 2)`` (surface components)
 frame     ``(2,d)``/(n,2,d)   ``(n, 2, 3)`` (``X_a[n, alpha]``)
 matrix    ``(2,2)``/(n,2,2)   ``(n, 2, 2)`` (``sigma^ab``, ``a_ab``)
+corr.     ``(d,d)``/(n,d,d)   ``(n, 3, 3)``: the correlation of a vector's components;
+                              planar ones get z uncorrelated (1 on the diagonal)
 ========  ==================  =================================
 """
 
@@ -34,6 +36,7 @@ TRAILING: dict[str, tuple[int | None, ...]] = {
     "pair": (2,),
     "frame": (2, None),
     "matrix": (2, 2),
+    "correlation": (None, None),
 }
 
 
@@ -137,16 +140,32 @@ def coerce(value: Any, kind: str) -> np.ndarray:
         have = arr.shape[axis]
         if want is None:
             if have not in (2, 3):
-                raise JumpcheckError(
-                    f"a vector needs 2 or 3 components, got {have} ({_describe(shape_in)})"
+                what = "a correlation matrix needs 2 or 3 rows and columns" if kind == "correlation" else (
+                    "a vector needs 2 or 3 components"
                 )
+                raise JumpcheckError(f"{what}, got {have} ({_describe(shape_in)})")
         elif have != want:
             raise JumpcheckError(f"{_describe(shape_in)} does not fit a {kind} field {_expect(kind)}")
     bad = first_non_finite(arr)
     if bad is not None:
         raise JumpcheckError("not a finite number", index=bad[1 if single else 0 :])
+    if kind == "correlation":
+        return _square(arr, shape_in)
     if trailing and trailing[-1] is None and arr.shape[-1] == 2:
         arr = np.concatenate([arr, np.zeros((*arr.shape[:-1], 1))], axis=-1)
+    return arr
+
+
+def _square(arr: np.ndarray, shape_in: tuple[int, ...]) -> np.ndarray:
+    """A correlation matrix per sample, (n, d, d) with d = 2 or 3, as (n, 3, 3): a planar
+    vector's z component (zero, with zero uncertainty) is uncorrelated with the others."""
+    if arr.shape[1] != arr.shape[2]:
+        raise JumpcheckError(f"a correlation matrix is square, got {_describe(shape_in)}")
+    if arr.shape[1] == 2:
+        out = np.zeros((arr.shape[0], 3, 3))
+        out[:, :2, :2] = arr
+        out[:, 2, 2] = 1.0
+        return out
     return arr
 
 
@@ -157,4 +176,5 @@ def _expect(kind: str) -> str:
         "pair": "(a pair [a1, a2], or N of them)",
         "frame": "(two vectors [X_1, X_2], or N such pairs)",
         "matrix": "(a 2×2 matrix, or N of them)",
+        "correlation": "(a 3×3 (or 2×2) correlation matrix, or N of them)",
     }[kind]

@@ -20,6 +20,9 @@ ATOL = 1e-12
 RANK_RTOL = 1e-9
 #: input validation of 2×2 tensors: ``|s^12 - s^21| <= SYMMETRY_RTOL · |s|``
 SYMMETRY_RTOL = 1e-9
+#: input validation of correlation matrices: symmetric, unit diagonal, |entries| <= 1 and no
+#: eigenvalue below 0, each to within this
+CORRELATION_ATOL = 1e-9
 
 #: bulk_momentum (jumpcheck.records): the bulk imbalance over a fit window, as a force, within 5 %
 #: of the jump's forces. Discrete chains that solve their equations stay within 2.5 % wherever the

@@ -2,13 +2,24 @@
 
 A document whose blocks carry ``uncertainty`` entries (extracted data) is
 evaluated again with each uncertain input component moved by ``±δ``; the
-change of every residual and supply, ``Δ = (q(x + δ) - q(x - δ)) / 2``, is that
-component's contribution. The body's own kernels do the work, so nothing here
-knows a body's equations: one pair of evaluations per uncertain component.
+change of every residual and supply, ``Δ_c = (q(x + δ_c e_c) - q(x - δ_c e_c)) / 2``,
+is that component's contribution. The body's own kernels do the work, so
+nothing here knows a body's equations: one pair of evaluations per uncertain
+component.
 
-Contributions combine as errors of fitted limits do: the components of one
-field (X_s of one side, say) come from the same fit and their truncation
-errors are alike, so they add linearly, ``Σ_c |Δ_c|``; different fields add
+**How contributions combine.** To first order ``Δ_c = J_c δ_c`` (``J_c = ∂q/∂x_c``).
+Let the error of one field (a vector limit) be ``ε`` with standard deviations
+``δ_c`` and correlations ``R_cd``, its covariance ``C_cd = δ_c R_cd δ_d``. Then
+
+    var q = J C Jᵀ = Σ_cd Δ_c R_cd Δ_d,
+
+per component of a supply, and for a residual's radius ``E|J ε|² = Σ_cd R_cd Δ_c·Δ_d``.
+The extraction measures ``R`` (``uncertainty.correlation``: a fitted vector's
+error has a direction, a wake's ripple across the body, say, and a quantity
+that depends on another direction of the vector hardly sees it). Where no
+correlation is given the components' errors are taken to be as alike as can
+be with unknown signs, the largest ``|Σ_c ±Δ_c|``: ``Σ_c |Δ_c|`` (components of one
+fit share its truncation). Different fields come from different fits and add
 in quadrature. A residual's uncertainty is a radius (one number per sample);
 a supply's is given per component. The document is moved chunk by chunk, so
 memory stays that of a chunk whatever the number of samples.
@@ -62,28 +73,49 @@ def uncertain(body, document) -> bool:
     return any(True for _ in _uncertain_blocks(body, document))
 
 
-def perturbations(body, document) -> Iterator[tuple[str, list[tuple[object, object]]]]:
-    """``(field, [(document + δ_c, document - δ_c) for each uncertain component c])``."""
+def perturbations(body, document) -> Iterator[tuple[str, list[tuple[object, object]], np.ndarray | None]]:
+    """``(field, [(document + δ_c, document - δ_c) for each uncertain component c], R)``, with ``R``
+    (n, k, k) the correlation of the moved components' errors when the document gives one."""
     for label, block, delta in _uncertain_blocks(body, document):
+        correlations = getattr(delta, "correlation", None)
         for name in type(delta).__slots__:
             d = getattr(delta, name)
             value = getattr(block, name, None)
-            if d is None or value is None:
+            if not isinstance(d, np.ndarray) or value is None:
                 continue
             n = max(value.shape[0], d.shape[0])
             base = np.broadcast_to(value, (n, *value.shape[1:]))
             flat = np.broadcast_to(d, base.shape).reshape(n, -1)
-            pairs = []
+            pairs, moved = [], []
             for c in range(flat.shape[1]):
                 if not flat[:, c].any():
                     continue
                 step = np.zeros_like(flat)
                 step[:, c] = flat[:, c]
                 step = step.reshape(base.shape)
-                moved = [_replace(block, **{name: base + sign * step}) for sign in (1, -1)]
-                pairs.append(tuple(_replace(document, **{label: b}) for b in moved))
+                changed = [_replace(block, **{name: base + sign * step}) for sign in (1, -1)]
+                pairs.append(tuple(_replace(document, **{label: b}) for b in changed))
+                moved.append(c)
+            R = getattr(correlations, name, None) if correlations is not None else None
+            if R is not None:
+                R = R[:, moved][:, :, moved]
             if pairs:
-                yield f"{label}.{name}", pairs
+                yield f"{label}.{name}", pairs, R
+
+
+def _combine(changes: list[np.ndarray], R: np.ndarray | None, radius: bool) -> np.ndarray:
+    """One field's contribution, squared, from its components' signed changes ``Δ_c`` (each (m, ...)):
+    ``Σ_cd R_cd Δ_c Δ_d`` with the correlation (per component of the quantity, or summed over them
+    for a residual's ``radius``), else ``(Σ_c |Δ_c|)²``."""
+    D = np.stack(changes)
+    if R is None:
+        size = np.linalg.norm(D.reshape(*D.shape[:2], -1), axis=-1) if radius else np.abs(D)
+        return size.sum(axis=0) ** 2
+    R = np.broadcast_to(R, (D.shape[1], *R.shape[1:]))
+    flat = D.reshape(D.shape[0], D.shape[1], -1)
+    var = np.einsum("mcd,cmk,dmk->mk", R, flat, flat)
+    var = var.sum(axis=1) if radius else var.reshape(D.shape[1:])
+    return np.maximum(var, 0.0)
 
 
 @dataclass(frozen=True)
@@ -121,14 +153,14 @@ class Propagation:
         return cls(body, document) if uncertain(body, document) else None
 
     def _changes(self, plus, minus, m: int, agent: str):
-        """Half the change of every residual component and supply between two documents."""
+        """Half the (signed) change of every residual component and supply between two documents."""
         a = self.body.evaluate(self.body.state(plus))
         b = self.body.evaluate(self.body.state(minus))
         # a check that applies in one evaluation and not in the other (an extracted tangent that is
         # continuous only within δ) has no difference to propagate
         checks = {
             check_id: [
-                np.broadcast_to(magnitude(0.5 * (ja.value - jb.value)), (m,))
+                np.broadcast_to(0.5 * (ja.value - jb.value), (m, *np.shape(ja.value)[1:]))
                 for ja, jb in zip(components(ca), components(b.checks[check_id]), strict=True)
             ]
             for check_id, ca in a.checks.items()
@@ -139,8 +171,8 @@ class Propagation:
         sb["G"] = Jump(release_rate(sb["A"], b.kinematics.speed)[0], sb["A"].scale)
         supplies = {}
         for key, qa in sa.items():
-            change = np.abs(0.5 * (qa.value - sb[key].value))
-            supplies[key] = np.broadcast_to(change, (m, *change.shape[1:]))
+            change = 0.5 * (qa.value - sb[key].value)
+            supplies[key] = np.broadcast_to(change, (m, *np.shape(change)[1:]))
         return checks, supplies
 
     def chunk(self, start: int, stop: int, m: int, agent: str = "mean") -> ChunkUncertainty:
@@ -148,23 +180,18 @@ class Propagation:
         checks: dict[str, list[np.ndarray]] = {}
         supplies: dict[str, np.ndarray] = {}
         part_of_doc = _rows(self.document, self.body.document, start, stop)
-        for _, pairs in perturbations(self.body, part_of_doc):
-            field_checks: dict[str, list[np.ndarray]] = {}
-            field_supplies: dict[str, np.ndarray] = {}
-            for plus, minus in pairs:
-                dc, ds = self._changes(plus, minus, m, agent)
-                for check_id, parts in dc.items():
-                    acc = field_checks.setdefault(check_id, [np.zeros(m) for _ in parts])
-                    for total, part in zip(acc, parts, strict=True):
-                        total += part
-                for key, part in ds.items():
-                    field_supplies[key] = field_supplies.get(key, 0.0) + part
-            for check_id, parts in field_checks.items():
-                acc = checks.setdefault(check_id, [np.zeros(m) for _ in parts])
-                for total, part in zip(acc, parts, strict=True):
-                    total += part**2
-            for key, part in field_supplies.items():
-                supplies[key] = supplies.get(key, 0.0) + part**2
+        for _, pairs, R in perturbations(self.body, part_of_doc):
+            changes = [self._changes(plus, minus, m, agent) for plus, minus in pairs]
+            for check_id in dict.fromkeys(k for dc, _ in changes for k in dc):
+                # a pair in which the check does not apply moves nothing
+                first = next(dc[check_id] for dc, _ in changes if check_id in dc)
+                parts = [dc.get(check_id, [np.zeros_like(c) for c in first]) for dc, _ in changes]
+                acc = checks.setdefault(check_id, [np.zeros(m) for _ in first])
+                for j, total in enumerate(acc):
+                    total += _combine([p[j] for p in parts], R, radius=True)
+            for key in changes[0][1]:
+                part = _combine([ds[key] for _, ds in changes], R, radius=False)
+                supplies[key] = supplies.get(key, 0.0) + part
         return ChunkUncertainty(
             {k: [np.sqrt(c) for c in v] for k, v in checks.items()},
             {k: np.sqrt(v) for k, v in supplies.items()},

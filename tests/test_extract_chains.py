@@ -111,6 +111,11 @@ def test_uncertainties_are_calibrated(which, cayley_run, kink_run):
     P = Calibration.of(eP, comparison.radius_P)
     assert P.outside <= 0.05
     assert P.sharpness <= 3.0
+    # E of a kink depends on the velocities' error along the tangents, which their correlation
+    # knows to be small (the wake ripples across the chain)
+    E = Calibration.of(np.abs(comparison.E - comparison.E_exact), comparison.dE)
+    assert E.outside <= 0.05
+    assert E.sharpness <= 3.5  # (2.65 and 2.95 here; the kink's was 19 without the correlation)
     frames = result.frames
     # (Cayley's X_t is left out: long, far windows extrapolate its last 1e-4 with a δ about half
     # the error in the later frames, where the chain in the air is longest)

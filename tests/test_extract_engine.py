@@ -3,6 +3,7 @@ pass / fail / inconclusive rule."""
 
 from __future__ import annotations
 
+import copy
 import json
 
 import numpy as np
@@ -103,10 +104,72 @@ def test_propagation_matches_an_independent_reference():
     np.testing.assert_allclose(unc.radius("P", ev["P"].value), np.linalg.norm(dP_ref, axis=1), rtol=1e-6)
 
 
+def _random_correlations(rng, n):
+    """n random 3×3 correlation matrices: from random covariances, one of them nearly of rank 1."""
+    A = rng.standard_normal((n, 3, 3))
+    A[:, :, 0] *= 30.0  # a dominant direction, as a wake's ripple across the body gives
+    C = A @ np.swapaxes(A, 1, 2)
+    d = np.sqrt(np.einsum("nii->ni", C))
+    return C / (d[:, :, None] * d[:, None, :])
+
+
+def test_correlated_components_propagate_jointly():
+    """With a correlation R of a field's errors, var q = Σ_cd Δ_c R_cd Δ_d (J C Jᵀ with C = D R D),
+    against the gradients of the written-out reference; the missing correlation's worst case,
+    Σ_c |Δ_c|, bounds it; R = I is quadrature."""
+    rng = np.random.default_rng(10)
+    tree = _random_case(rng)
+    n = tree["jump"]["s0_dot"].size
+    correlations = {}
+    for side in ("plus", "minus"):
+        correlations[side] = {name: _random_correlations(rng, n) for name in ("X", "X_s", "X_t")}
+        tree[side]["uncertainty"]["correlation"] = correlations[side]
+    doc = parse(tree)
+    unc = Propagation(STRING, doc).chunk(0, n, n)
+    ev = STRING.evaluate(STRING.state(doc)).supplies()
+    eps = 1e-6
+    varP, varE = 0.0, 0.0
+    for block, name in [("jump", "s0_dot")] + [(s, k) for s in ("plus", "minus") for k in FIELDS]:
+        value = np.asarray(tree[block][name], dtype=float)
+        delta = np.asarray(tree[block]["uncertainty"][name], dtype=float).reshape(n, -1)
+        gradients = []
+        for c in range(delta.shape[1]):
+            moved = []
+            for sign in (1, -1):
+                t = copy.deepcopy(tree)
+                v = value.reshape(n, -1).copy()
+                v[:, c] += sign * eps
+                t[block][name] = v.reshape(value.shape)
+                moved.append(_reference_P_E(t))
+            gradients.append([(a - b) / (2 * eps) for a, b in zip(moved[0], moved[1], strict=True)])
+        gP = np.stack([g[0] for g in gradients], axis=1) * delta[:, :, None]  # (n, c, 3)
+        gE = np.stack([g[1] for g in gradients], axis=1) * delta  # (n, c)
+        R = correlations[block][name] if block != "jump" and name in ("X", "X_s", "X_t") else None
+        if R is None:  # as alike as can be
+            varP, varE = varP + np.abs(gP).sum(axis=1) ** 2, varE + np.abs(gE).sum(axis=1) ** 2
+        else:
+            varP = varP + np.einsum("ncd,nck,ndk->nk", R, gP, gP)
+            varE = varE + np.einsum("ncd,nc,nd->n", R, gE, gE)
+    np.testing.assert_allclose(unc.supply("P", ev["P"].value), np.sqrt(varP), rtol=1e-6)
+    np.testing.assert_allclose(unc.supply("E", ev["E"].value), np.sqrt(varE), rtol=1e-6)
+    worst = Propagation(STRING, parse(_random_case(np.random.default_rng(10)))).chunk(0, n, n)
+    assert (unc.supply("E", ev["E"].value) <= worst.supply("E", ev["E"].value) * (1 + 1e-12)).all()
+    assert (unc.supply("E", ev["E"].value) < 0.9 * worst.supply("E", ev["E"].value)).any()
+    # the radius of a residual: the same, summed over its components
+    for side in ("plus", "minus"):
+        eye = np.broadcast_to(np.eye(3), (n, 3, 3))
+        tree[side]["uncertainty"]["correlation"] = {k: eye for k in ("X", "X_s", "X_t")}
+    identity = Propagation(STRING, parse(tree)).chunk(0, n, n)
+    # position [[X]]: moved by δ_c in component c of each side's X, so its radius is the quadrature sum
+    squares = sum(np.asarray(tree[s]["uncertainty"]["X"]) ** 2 for s in ("plus", "minus"))
+    expected = np.sqrt(squares.sum(axis=1))
+    np.testing.assert_allclose(identity.check("position", 1)[0], expected, rtol=1e-12)
+
+
 def test_one_perturbation_pair_per_uncertain_component():
     tree = string_tree(**{"plus.uncertainty": {"X_s": [0.1, 0.0, 0.2], "sigma": 0.1}})
     doc = parse(tree)
-    found = {name: len(pairs) for name, pairs in perturbations(STRING, doc)}
+    found = {name: len(pairs) for name, pairs, _ in perturbations(STRING, doc)}
     # the zero y component of X_s is not perturbed
     assert found == {"plus.X_s": 2, "plus.sigma": 1}
     assert uncertain(STRING, doc)

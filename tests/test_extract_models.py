@@ -123,6 +123,14 @@ def _jump_tree():
     }
 
 
+def test_a_planar_correlation_leaves_z_uncorrelated():
+    tree = _jump_tree()
+    tree["plus"]["uncertainty"]["correlation"] = {"X_s": [[1.0, -0.5], [-0.5, 1.0]]}
+    for validate in (parse, parse_with_pydantic):
+        R = validate(tree).plus.uncertainty.correlation.X_s
+        np.testing.assert_array_equal(R, [[[1.0, -0.5, 0.0], [-0.5, 1.0, 0.0], [0.0, 0.0, 1.0]]])
+
+
 def test_uncertainty_blocks_are_coerced_like_their_fields():
     doc = parse(_jump_tree())
     delta = doc.plus.uncertainty
@@ -148,6 +156,21 @@ def test_uncertainty_blocks_are_coerced_like_their_fields():
         ("plus", {"mu": 0.1}, "plus.uncertainty.mu", "not given"),
         ("jump", {"s0_dot": [[0.1, 0.2]]}, "jump.uncertainty.s0_dot", "does not fit"),
         ("minus", 3, "minus.uncertainty", "expected an object"),
+        ("plus", {"X_s": [0.1, 0, 0], "correlation": {"X_t": np.eye(3).tolist()}},
+         "plus.uncertainty.correlation.X_t", "whose uncertainty is not given"),
+        ("plus", {"X_s": [0.1, 0, 0], "correlation": {"sigma": [[1.0]]}},
+         "plus.uncertainty.correlation.sigma", "unknown field"),
+        ("plus", {"X_s": [0.1, 0, 0], "correlation": {"X_s": [[1, 0.5], [0.4, 1]]}},
+         "plus.uncertainty.correlation.X_s", "not a correlation matrix: not symmetric"),
+        ("plus", {"X_s": [0.1, 0, 0], "correlation": {"X_s": [[1, 0.5, 0], [0.5, 0.9, 0], [0, 0, 1]]}},
+         "plus.uncertainty.correlation.X_s", "the diagonal must be 1"),
+        ("plus", {"X_s": [0.1, 0, 0], "correlation": {"X_s": [[[1, 2], [2, 1]], np.eye(2).tolist()]}},
+         "plus.uncertainty.correlation.X_s[0]", "an entry beyond [-1, 1]"),
+        ("plus", {"X_s": [0.1, 0, 0],
+                  "correlation": {"X_s": [[1, 0.9, 0.9], [0.9, 1, -0.9], [0.9, -0.9, 1]]}},
+         "plus.uncertainty.correlation.X_s", "not positive semidefinite"),
+        ("plus", {"X_s": [0.1, 0, 0], "correlation": {"X_s": [[1, 0, 0], [0, 1, 0]]}},
+         "plus.uncertainty.correlation.X_s", "a correlation matrix is square"),
     ],
 )
 def test_bad_uncertainty_blocks_name_the_field(block, value, field, words):

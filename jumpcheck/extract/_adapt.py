@@ -534,3 +534,39 @@ def systematic2(diff: np.ndarray, block_id: np.ndarray) -> np.ndarray:
     jitter = _jitter2(_first(d), _first_mask(m), _third(d), _third_mask(m))
     b2 = np.maximum(_ratio(_msum(d, m, d), m.sum(axis=-1), 1) - jitter, 0.0)
     return np.nan_to_num(b2[0, 0, 0][block_id], nan=0.0)
+
+
+def correlation(parts: list[tuple[np.ndarray, np.ndarray]], block_id: np.ndarray) -> np.ndarray:
+    """The correlation of a vector limit's error in every frame, (F, c, c), from its parts.
+
+    Each part of δ is given by its size per frame and component ``p`` (F, c) and by samples of
+    its direction ``v`` (F, c; NaN where there is none): the frame-to-frame differences of the
+    estimate for the noise, the change to the next degree for the truncation, and so on. A
+    part's correlation ``ρ`` is the second moment of its samples over the block, normalized
+    (a component without samples is uncorrelated), and the error's covariance in a frame is
+    ``C = Σ_parts ρ ∘ p pᵀ``, whose diagonal is ``δ² = Σ p²``: the result is ``C / δ δᵀ`` (the
+    identity where δ vanishes). Every ``ρ`` is positive semidefinite and so, by Schur's product
+    theorem, is each term and ``C``.
+    """
+    F, c = parts[0][0].shape
+    nb = int(block_id[-1]) + 1
+    eye = np.eye(c)
+    C = np.zeros((F, c, c))
+    for size, direction in parts:
+        finite = np.isfinite(direction).all(axis=1)
+        v = np.where(finite[:, None], direction, 0.0)
+        second = np.zeros((nb, c, c))
+        np.add.at(second, block_id, np.einsum("fi,fj->fij", v, v))
+        spread = np.sqrt(np.einsum("bii->bi", second))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rho = second / (spread[:, :, None] * spread[:, None, :])
+        known = (spread[:, :, None] > 0) & (spread[:, None, :] > 0)
+        rho = np.where(known, rho, eye)
+        C += rho[block_id] * size[:, :, None] * size[:, None, :]
+    delta = np.sqrt(np.einsum("fii->fi", C))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        R = C / (delta[:, :, None] * delta[:, None, :])
+    known = (delta[:, :, None] > 0) & (delta[:, None, :] > 0)
+    R = np.where(known, R, eye)
+    # rounding can leave an entry a hair beyond ±1
+    return np.clip(0.5 * (R + np.swapaxes(R, 1, 2)), -1.0, 1.0)

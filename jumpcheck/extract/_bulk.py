@@ -108,9 +108,9 @@ def bulk_momentum(doc, cfg, side: str, frames, s0_all, choice, corner_all, stop_
         r = sign * (f.s[idx] - s0[use, None])
         # the balance is evaluated at a few nodes spread over the window
         at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
-        acc = node_time_derivative(f.t, source, frames[use], idx, half, cfg.time_degree, order)
-        # the time fit one degree higher: what the accelerations' time truncation may be
-        acc_alt = node_time_derivative(f.t, source, frames[use], idx, half, cfg.time_degree + 1, order)
+        # and from the time fit one degree higher: what the accelerations' time truncation may be
+        time_degrees = (cfg.time_degree, cfg.time_degree + 1)
+        acc, acc_alt = node_time_derivative(f.t, source, frames[use], idx, half, time_degrees, order)
         # the tension at its own points within the window's span
         lo = np.minimum(f.s[idx[:, 0]], f.s[idx[:, -1]])
         hi = np.maximum(f.s[idx[:, 0]], f.s[idx[:, -1]])

@@ -350,7 +350,8 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
             # the fitted track smooths what is left of the frame-to-frame scatter
             corners = second_corners(f.s, f.X, s0, recipe.kink_order)
             first = _limits(
-                doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, _stops(doc, cfg, corners)
+                doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, _stops(doc, cfg, corners),
+                correlations=False,
             )
             s0, ds0, found = _meet(first, recipe, s0, ds0, found)
             speed = rate(f.t, s0, ds0, found, selected, given=False)
@@ -366,7 +367,8 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
 
     s0_used, ds0_used = s0[frames], ds0[frames]
     values = {
-        side: {name: (lim["value"], lim["delta"]) for name, lim in limits[side].items()} for side in limits
+        side: {name: (lim["value"], lim["delta"], lim.get("correlation")) for name, lim in named.items()}
+        for side, named in limits.items()
     }
     tree = _tree(doc, frames, s0_used, ds0_used, speed.s0_dot[frames], speed.delta[frames], values)
     info = {
@@ -404,8 +406,9 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     return Extraction(tree, info, frames), state
 
 
-def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops):
-    """Every side's limits at the frames where they can be had: (limits, frames, reasons)."""
+def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, correlations=True):
+    """Every side's limits at the frames where they can be had: (limits, frames, reasons); with
+    ``correlations``, also the correlation of each vector limit's error."""
     f = doc.fields
     m = f.t.shape[0]
     swept = _swept(s0, cfg)
@@ -421,7 +424,9 @@ def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops):
     missing = np.zeros(candidates.size, dtype=bool)
     if candidates.size:
         for side in sides:
-            limits[side] = _side(sources, plan, side, candidates, s0, swept, ds0, ladder, cfg, stops[side])
+            limits[side] = _side(
+                sources, plan, side, candidates, s0, swept, ds0, ladder, cfg, stops[side], correlations
+            )
             for lim in limits[side].values():
                 missing |= lim["missing"]
     no_space = np.zeros(selected.size, dtype=bool)
@@ -438,6 +443,8 @@ def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops):
     keep = ~missing
     for side in limits:
         for lim in limits[side].values():
+            if "correlation" in lim:
+                lim["correlation"] = lim["correlation"][keep]
             for key in (
                 "value",
                 "delta",
@@ -518,7 +525,9 @@ def _spacing(s: np.ndarray) -> float:
     return float(np.median(np.diff(s))) if s.size > 1 else 0.0
 
 
-def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, stop_all) -> dict[str, dict]:
+def _side(
+    sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, stop_all, correlations=True
+) -> dict[str, dict]:
     """Each limit of one side at the candidate frames: value, δ and its parts, the choices."""
     s0 = s0_all[candidates]
     stop = stop_all[candidates]
@@ -586,7 +595,7 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
             rec[part] = np.concatenate(rec[part])
         src = sources[key]
         lo, hi = (swept[0][candidates], swept[1][candidates]) if src.swept else (s0, s0)
-        fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec)
+        fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop)
         # the uncertainty of s0 moves the limit by the next derivative times δs0
         rec["track"] = np.abs(fits.derivative(ks + 1)) * ds0[:, None]
         rec["time"] = np.zeros_like(rec["value"])
@@ -600,6 +609,17 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
             + rec["time"] ** 2
             + rec["track"] ** 2
         )
+        if correlations and rec["value"].shape[1] > 1:
+            # a vector's error has a direction: each part's, from samples of it (see _adapt.correlation)
+            directions = {
+                "noise": _centred_steps(rec["value"], block_id),
+                "truncation": fits.variant(ks, extra_degree=1) - rec["value"],
+                "plateau": _gap_change(fits, ks, rec["value"]),
+                "time": alt - rec["value"] if src.swept else np.zeros_like(rec["value"]),
+                "track": fits.derivative(ks + 1) * ds0[:, None],
+            }
+            parts = [(rec[part], direction) for part, direction in directions.items()]
+            rec["correlation"] = _adapt.correlation(parts, block_id)
         rec["block"] = block_id
         rec["block_of_candidates"] = block_id
         rec["candidates"] = candidates
@@ -610,12 +630,37 @@ def _side(sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, 
     return out
 
 
+def _gap_change(fits: _Chosen, k: int, value: np.ndarray) -> np.ndarray:
+    """How the estimate changes with the gap, a sample of the plateau's direction: to the next gap
+    of the ladder, or from the gap before where the next does not fit."""
+    further = fits.variant(k, gap_step=1) - value
+    short = ~np.isfinite(further).all(axis=1)
+    if short.any():
+        further[short] = (value - fits.variant(k, gap_step=-1, only=short))[short]
+    return further
+
+
+def _centred_steps(value: np.ndarray, block_id: np.ndarray) -> np.ndarray:
+    """The frame-to-frame steps of an estimate (F, c) about their block's mean (NaN at a block's
+    first frame): samples of the direction of its noise, as the jitter sees it."""
+    steps = np.full_like(value, np.nan)
+    steps[1:] = np.diff(value, axis=0)
+    steps[np.concatenate([[True], block_id[1:] != block_id[:-1]])] = np.nan
+    finite = np.isfinite(steps).all(axis=1)
+    nb = int(block_id[-1]) + 1
+    sums = np.zeros((nb, value.shape[1]))
+    np.add.at(sums, block_id[finite], steps[finite])
+    counts = np.bincount(block_id[finite], minlength=nb)
+    return steps - (sums / np.maximum(counts, 1)[:, None])[block_id]
+
+
 class _Chosen:
     """The chosen fit of one limit in every frame, refitted to evaluate it anywhere."""
 
-    def __init__(self, src: _Source, frames, s0, lo, hi, side, ladder, rec):
+    def __init__(self, src: _Source, frames, s0, lo, hi, side, ladder, rec, stop=None):
         self.src, self.frames, self.s0, self.lo, self.hi, self.side = src, frames, s0, lo, hi, side
         self.ladder = ladder
+        self.stop = stop
         self.gap = np.array(ladder.gaps)[rec["gap"]]
         self.window = np.array(ladder.windows)[rec["window"]]
         self.degree = np.array(ladder.degrees)[rec["degree"]]
@@ -636,6 +681,36 @@ class _Chosen:
             poly = polynomials(r, values[self.frames[use, None], idx], int(p))
             where = None if at is None else sign * at[use]
             out[use] = sign**k * poly.derivatives(k, where)[:, int(p)]
+        return out
+
+    def variant(
+        self, k: int, *, gap_step: int = 0, extra_degree: int = 0, only: np.ndarray | None = None
+    ) -> np.ndarray:
+        """The k-th s-derivative at s0 of the chosen fit with its gap moved ``gap_step`` steps along
+        the ladder (short of the side's stop) or its degree raised by ``extra_degree``, (F, c), in
+        the frames ``only`` (a mask; default all); NaN where that fit does not fit."""
+        values = self.src.values
+        sign = 1.0 if self.side == "plus" else -1.0
+        gaps = np.array(self.ladder.gaps)
+        out = np.full((self.frames.size, values.shape[2]), np.nan)
+        groups = np.stack([self.gap, self.window, self.degree])
+        for g, w, p in np.unique(groups[:, ~self.missing], axis=1).T:
+            moved = int(np.searchsorted(gaps, g)) + gap_step
+            if not 0 <= moved < gaps.size:
+                continue
+            chosen = (self.gap == g) & (self.window == w) & (self.degree == p) & ~self.missing
+            use = np.flatnonzero(chosen if only is None else chosen & only)
+            gap = int(gaps[moved])
+            idx, ok = _adapt.windows(self.src.coords, self.lo[use], self.hi[use], self.side, gap, int(w))
+            if self.stop is not None:
+                ok &= sign * (self.stop[use] - self.src.coords[idx[:, -1]]) > 0
+            use, idx = use[ok], idx[ok]
+            if not use.size:
+                continue
+            r = sign * (self.src.coords[idx] - self.s0[use, None])
+            degree = int(p) + extra_degree
+            poly = polynomials(r, values[self.frames[use, None], idx], degree)
+            out[use] = sign**k * poly.derivatives(k)[:, degree]
         return out
 
 
@@ -766,10 +841,15 @@ def _tree(doc, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:
             continue
         block: dict[str, Any] = {}
         delta: dict[str, Any] = {}
-        for name, (value, err) in limits[side].items():
+        correlation: dict[str, Any] = {}
+        for name, (value, err, corr) in limits[side].items():
             squeeze = name == "sigma"
             block[name] = value[:, 0] if squeeze else value
             delta[name] = err[:, 0] if squeeze else err
+            if corr is not None:
+                correlation[name] = corr
+        if correlation:
+            delta["correlation"] = correlation
         block["uncertainty"] = delta
         tree[side] = block
     if doc.supplies is not None:

@@ -206,29 +206,36 @@ def evaluate(poly: Polynomials, k: int, r: np.ndarray, degree: int) -> tuple[np.
 
 
 def node_time_derivative(
-    t: np.ndarray, A: np.ndarray, frames: np.ndarray, nodes: np.ndarray, half: int, degree: int, order: int
-) -> np.ndarray:
+    t: np.ndarray, A: np.ndarray, frames: np.ndarray, nodes: np.ndarray, half: int, degree, order: int
+):
     """The ``order``-th time derivative of ``A`` (m, n, c) at ``frames`` (F,) and, in each, the
     nodes ``nodes`` (F, J): a polynomial of ``degree`` over ``2 half + 1`` frames at fixed node,
     centred where it fits and shifted inwards at the record's ends (so that every frame has one).
-    Returns (F, J, c); the histories are gathered in chunks of frames."""
+    Returns (F, J, c); the histories are gathered in chunks of frames. ``degree`` may be a tuple
+    of degrees: then a tuple of results, from one gathering of the histories."""
+    degrees = degree if isinstance(degree, tuple) else (degree,)
     m = A.shape[0]
     w = min(2 * half + 1, m)
     start = np.clip(frames - half, 0, m - w)
     idx = start[:, None] + np.arange(w)
     u = t[idx] - t[frames][:, None]
-    q = min(degree, w - 1)
     scale = np.abs(u).max(axis=1)
     scale = np.where(scale > 0, scale, 1.0)
-    V = (u / scale[:, None])[..., None] ** np.arange(q + 1)
-    Q, R = np.linalg.qr(V)
-    rows = np.linalg.solve(R, np.swapaxes(Q, 1, 2))
-    if order > q:
-        return np.zeros((*nodes.shape, A.shape[2]))
-    weights = math.factorial(order) * rows[:, order] / scale[:, None] ** order
-    out = np.empty((*nodes.shape, A.shape[2]))
+    weights = []
+    for d in degrees:
+        q = min(d, w - 1)
+        V = (u / scale[:, None])[..., None] ** np.arange(q + 1)
+        Q, R = np.linalg.qr(V)
+        rows = np.linalg.solve(R, np.swapaxes(Q, 1, 2))
+        weights.append(
+            None if order > q else math.factorial(order) * rows[:, order] / scale[:, None] ** order
+        )
+    outs = [np.zeros((*nodes.shape, A.shape[2])) if wt is None else np.empty((*nodes.shape, A.shape[2]))
+            for wt in weights]
     for a in range(0, frames.size, 256):
         b = slice(a, a + 256)
         history = A[idx[b][:, :, None], nodes[b][:, None, :]]
-        out[b] = np.einsum("fl,fljc->fjc", weights[b], history)
-    return out
+        for wt, out in zip(weights, outs, strict=True):
+            if wt is not None:
+                out[b] = np.einsum("fl,fljc->fjc", wt[b], history)
+    return tuple(outs) if isinstance(degree, tuple) else outs[0]

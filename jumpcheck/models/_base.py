@@ -63,20 +63,34 @@ def supplies_block(body: str, supplies: Iterable[SupplyInfo]) -> Block:
 
 
 def with_uncertainty(block: Block) -> Block:
-    """``block`` with an optional ``uncertainty`` block: δ of each of its array fields.
+    """``block`` with an optional ``uncertainty`` block: δ of each of its array fields, and for
+    its vectors optionally the correlation of their components' errors.
 
-    Extracted jump states carry these (see :mod:`jumpcheck.extract`); each entry
-    has the shape of its field and is >= 0, and the sample counts are checked
-    with the rest of the document.
+    Extracted jump states carry these (see :mod:`jumpcheck.extract`); each δ
+    has the shape of its field and is >= 0, each correlation is a 3×3 (2×2 for
+    planar data) correlation matrix per sample, and the sample counts are
+    checked with the rest of the document. Without a correlation the errors of
+    one vector's components are taken to be as alike as can be (see
+    :mod:`jumpcheck.uncertainty`).
     """
+    fields = {
+        name: array(f.kind, f"uncertainty of {name}", sign="nonnegative")
+        for name, f in block.fields.items()
+        if f.kind in ARRAY_KINDS
+    }
+    vectors = [name for name, f in block.fields.items() if f.kind == "vector"]
+    if vectors:
+        correlation = Block(
+            f"{block.name}Correlation",
+            f"Correlation of the errors of the components of each vector of {block.name} "
+            "(a correlation matrix per sample).",
+            {name: array("correlation", f"correlation of the error of {name}") for name in vectors},
+        )
+        fields["correlation"] = Field("block", "correlations of the vectors' errors", block=correlation)
     delta = Block(
         f"{block.name}Uncertainty",
         f"Uncertainty (>= 0, same shape) of each field of {block.name}.",
-        {
-            name: array(f.kind, f"uncertainty of {name}", sign="nonnegative")
-            for name, f in block.fields.items()
-            if f.kind in ARRAY_KINDS
-        },
+        fields,
     )
     extra = {"uncertainty": Field("block", "uncertainties of extracted limits", block=delta)}
     return Block(block.name, block.doc, {**block.fields, **extra}, block.finish)
@@ -87,11 +101,22 @@ def _uncertainties_have_fields(document: Any, block: Block) -> None:
         part = getattr(document, label, None)
         if f.kind != "block" or part is None or getattr(part, "uncertainty", None) is None:
             continue
-        for name in f.block.fields["uncertainty"].block.fields:
-            if getattr(part.uncertainty, name) is not None and getattr(part, name) is None:
+        delta = part.uncertainty
+        fields = f.block.fields["uncertainty"].block.fields
+        for name, g in fields.items():
+            if g.kind in ARRAY_KINDS and getattr(delta, name) is not None and getattr(part, name) is None:
                 raise JumpcheckError(
                     f"an uncertainty of {label}.{name}, which is not given",
                     field=f"{label}.uncertainty.{name}",
+                )
+        correlation = getattr(delta, "correlation", None)
+        if correlation is None:
+            continue
+        for name in fields["correlation"].block.fields:
+            if getattr(correlation, name) is not None and getattr(delta, name) is None:
+                raise JumpcheckError(
+                    f"a correlation of the error of {label}.{name}, whose uncertainty is not given",
+                    field=f"{label}.uncertainty.correlation.{name}",
                 )
 
 

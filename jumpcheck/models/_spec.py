@@ -144,8 +144,35 @@ def _array(value: Any, f: Field, path: str) -> np.ndarray:
         arr = coerce(value, f.kind)
     except JumpcheckError as err:
         raise err.within(path) from None
-    check_sign(arr, f.sign, path, single=np.ndim(value) == len(TRAILING[f.kind]))
+    single = np.ndim(value) == len(TRAILING[f.kind])
+    check_sign(arr, f.sign, path, single=single)
+    if f.kind == "correlation":
+        check_correlation(arr, path, single)
     return arr
+
+
+def check_correlation(arr: np.ndarray, path: str, single: bool) -> None:
+    """Raise unless every (3, 3) matrix of ``arr`` is a correlation matrix: symmetric, 1 on the
+    diagonal, entries within [-1, 1], positive semidefinite (each within CORRELATION_ATOL)."""
+    from ..tolerances import CORRELATION_ATOL as tol
+
+    def fail(message: str, bad: np.ndarray) -> None:
+        n = int(np.flatnonzero(bad)[0])
+        raise JumpcheckError(f"not a correlation matrix: {message}", field=path or None,
+                             index=() if single else (n,))
+
+    asymmetric = np.abs(arr - np.swapaxes(arr, 1, 2)).max(axis=(1, 2)) > tol
+    if asymmetric.any():
+        fail("not symmetric", asymmetric)
+    diagonal = np.abs(np.einsum("nii->ni", arr) - 1.0).max(axis=1) > tol
+    if diagonal.any():
+        fail("the diagonal must be 1", diagonal)
+    large = np.abs(arr).max(axis=(1, 2)) > 1.0 + tol
+    if large.any():
+        fail("an entry beyond [-1, 1]", large)
+    negative = np.linalg.eigvalsh(0.5 * (arr + np.swapaxes(arr, 1, 2)))[:, 0] < -tol
+    if negative.any():
+        fail("not positive semidefinite (a negative eigenvalue)", negative)
 
 
 def check_sign(arr: np.ndarray, sign: str | None, path: str, single: bool) -> None:
@@ -378,6 +405,7 @@ _SINGLE = {
     "pair": ((2, 2),),
     "frame": ((2, 2), (2, 3)),
     "matrix": ((2, 2), (2, 2)),
+    "correlation": ((2, 3), (2, 3)),
 }
 
 

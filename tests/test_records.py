@@ -225,3 +225,12 @@ def test_manufactured_fields_say_they_do_not_solve_their_bulk():
     bulk = jumpcheck.check(tree).cases[0].check("bulk_momentum")
     assert bulk.status == "fail" and bulk.max_scaled_residual > 0.05
     assert "tolerance" not in sample(Lariat(), 60, frames=21)
+
+
+def test_the_elastica_checks_its_own_bulk_balance():
+    """The peel's record is the elastica's balance (bulkmomentumelastica); its manufactured fields
+    do not solve it, and its document's tolerance of 1 says so."""
+    case = jumpcheck.check(SAMPLES / "fields-elastica-peel.npz").cases[0]
+    bulk = case.check("bulk_momentum")
+    assert (bulk.equation, bulk.rtol, bulk.status) == ("bulkmomentumelastica", 1.0, "pass")
+    assert 0.05 < bulk.max_scaled_residual < 1.0

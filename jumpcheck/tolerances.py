@@ -26,8 +26,9 @@ CORRELATION_ATOL = 1e-9
 
 #: bulk_momentum (jumpcheck.records): the bulk imbalance over a fit window, as a force, within 5 %
 #: of the jump's forces. Discrete chains that solve their equations stay within 2.5 % wherever the
-#: imbalance is resolved (outside its band: simulated kinks, MuJoCo); fields that do not solve them
-#: (the manufactured folds, peel and Cayley samples) reach 8.5-38 %. The README gives the figures.
+#: imbalance is resolved (outside its band: 8 simulated kinks, 4 Cayley chains but for one frame of
+#: start-up ringing the time fits do not follow, at 17 %; MuJoCo 3e-5); fields that do not solve
+#: them (the manufactured fold, peel and Cayley fields) reach 8.5-38 %. The README gives the figures.
 BULK_MOMENTUM_RTOL = 0.05
 
 #: checks whose tolerance is not the global one by default: check id -> (rtol, atol)

@@ -249,3 +249,35 @@ def test_windows_stop_short_of_a_second_corner():
             far = 0.6 + (g + w) * (s[1] - s[0])
             if far > stop[0]:
                 assert not scan.fits[i, j].any()
+
+
+def test_the_correlation_of_a_vector_error_from_samples_of_its_parts_directions():
+    """One part whose direction samples come from a known covariance: its correlation, within
+    sampling error; two parts of different directions combine by their sizes; R is a correlation
+    matrix (unit diagonal, positive semidefinite) whatever the samples, and the identity where the
+    samples or the sizes say nothing."""
+    rng = np.random.default_rng(31)
+    F, block = 2000, np.zeros(2000, dtype=int)
+    L = np.array([[1.0, 0.0, 0.0], [0.9, 0.3, 0.0], [-0.5, 0.2, 0.4]])
+    Sigma = L @ L.T
+    want = Sigma / np.sqrt(np.outer(np.diag(Sigma), np.diag(Sigma)))
+    samples = rng.standard_normal((F, 3)) @ L.T
+    size = np.broadcast_to(np.sqrt(np.diag(Sigma)), (F, 3))
+    R = adapt.correlation([(size, samples)], block)
+    np.testing.assert_allclose(R[0], want, atol=0.05)
+    np.testing.assert_allclose(np.einsum("fii->fi", R), 1.0)
+    # a second part, across the first's main direction and four times as large in y
+    across = np.zeros((F, 3))
+    across[:, 1] = rng.standard_normal(F)
+    second = np.zeros((F, 3))
+    second[:, 1] = 4.0 * size[:, 1]
+    R2 = adapt.correlation([(size, samples), (second, across)], block)
+    C = want * np.outer(size[0], size[0]) + np.diag([0.0, 16.0 * size[0, 1] ** 2, 0.0])
+    expected = C / np.sqrt(np.outer(np.diag(C), np.diag(C)))
+    np.testing.assert_allclose(R2[0], expected, atol=0.05)
+    assert np.linalg.eigvalsh(R2).min() >= -1e-12
+    # no samples (NaN) or no size: uncorrelated
+    none = adapt.correlation([(size, np.full((F, 3), np.nan))], block)
+    np.testing.assert_array_equal(none, np.broadcast_to(np.eye(3), (F, 3, 3)))
+    zero = adapt.correlation([(np.zeros((F, 3)), samples)], block)
+    np.testing.assert_array_equal(zero, np.broadcast_to(np.eye(3), (F, 3, 3)))

@@ -568,5 +568,7 @@ def correlation(parts: list[tuple[np.ndarray, np.ndarray]], block_id: np.ndarray
         R = C / (delta[:, :, None] * delta[:, None, :])
     known = (delta[:, :, None] > 0) & (delta[:, None, :] > 0)
     R = np.where(known, R, eye)
+    # a frame whose parts are not all finite (no candidate fits there) knows no correlation
+    R = np.where(np.isfinite(R).all(axis=(1, 2))[:, None, None], R, eye)
     # rounding can leave an entry a hair beyond ±1
     return np.clip(0.5 * (R + np.swapaxes(R, 1, 2)), -1.0, 1.0)

@@ -16,7 +16,11 @@ resulting node field is fitted in s the same way; since a node's time window
 must not see the discontinuity cross it, those fits also leave out the nodes
 the discontinuity sweeps during the time window. Their truncation (the limit
 from node fields of ``time_degree + 1`` minus the limit from ``time_degree``)
-adds to δ, as does the uncertainty of ``s0`` times the next s-derivative.
+adds to δ, as does the uncertainty of ``s0`` times the next s-derivative. A
+vector limit's error has a direction (a wake ripples across the body): the
+correlation of its components is estimated from samples of each part's
+direction (:func:`._adapt.correlation`) and written beside δ
+(``uncertainty.correlation``), for :mod:`jumpcheck.uncertainty` to propagate.
 ``s0_dot`` comes from fits of the track over as many frames as it supports
 (:mod:`._speed`).
 """

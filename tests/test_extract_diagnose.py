@@ -154,3 +154,19 @@ def test_numbers_in_messages_are_plain():
     with pytest.raises(JumpcheckError) as info:
         Settings(window=np.float64(3.5)).resolve("string")
     assert "got 3.5" in info.value.message
+
+
+@pytest.mark.parametrize(
+    ("edit", "shown"),
+    [
+        ({"settings": 3}, "11 of 25 frames used"),
+        ({"frames": [1, 2]}, "degree adaptive"),
+        ({"diagnostics": {"messages": [1, "a hint", None]}}, "    a hint"),
+        ({"diagnostics": "settled"}, "degree adaptive"),
+    ],
+)
+def test_a_hand_edited_extraction_record_is_shown_as_far_as_it_goes(edit, shown):
+    tree = extracted_tree(parse(sample(Lariat(), 50, frames=25, X_t=False)), "x")
+    tree["extraction"].update(edit)
+    text = str(jumpcheck.check(tree))
+    assert shown in text

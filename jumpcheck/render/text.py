@@ -219,8 +219,7 @@ def _uncertainty_note(c) -> str:
 def _diagnostics(info: dict[str, Any]) -> list[str]:
     """The extraction's diagnostic messages (plain sentences naming the setting that would help),
     as the record holds them: a list, or an array once read back from a container."""
-    diagnostics = info.get("diagnostics")
-    messages = diagnostics.get("messages") if isinstance(diagnostics, dict) else None
+    messages = _table(info, "diagnostics").get("messages")
     if isinstance(messages, np.ndarray):
         messages = messages.ravel().tolist()
     if isinstance(messages, str):
@@ -228,15 +227,21 @@ def _diagnostics(info: dict[str, Any]) -> list[str]:
     return [m for m in messages if isinstance(m, str)] if isinstance(messages, (list, tuple)) else []
 
 
+def _table(info: Any, key: str) -> dict[str, Any]:
+    """``info[key]`` when it is a table (a hand-edited extraction record may hold anything)."""
+    value = info.get(key) if isinstance(info, dict) else None
+    return value if isinstance(value, dict) else {}
+
+
 def _extraction_line(info: dict[str, Any]) -> str:
     """Settings, frames used and skipped, and how s0 was found, on one line."""
-    settings = info.get("settings", {})
-    parts = [f"{k.replace('_', ' ')} {settings[k]}" for k in settings if settings[k] != ""]
-    frames = info.get("frames", {})
+    settings = _table(info, "settings")
+    parts = [f"{str(k).replace('_', ' ')} {settings[k]}" for k in settings if str(settings[k]) != ""]
+    frames = _table(info, "frames")
     if frames:
         parts.append(f"{frames.get('used')} of {frames.get('selected')} frames used")
-        parts += [f"{n} skipped: {why}" for why, n in frames.get("skipped_because", {}).items()]
-    track = info.get("track", {})
+        parts += [f"{n} skipped: {why}" for why, n in _table(frames, "skipped_because").items()]
+    track = _table(info, "track")
     if "method" in track:
         parts.append(f"s0 {track['method']}")
     return "; ".join(str(p) for p in parts)

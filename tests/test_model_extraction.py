@@ -91,6 +91,16 @@ def stretched():
 # --- the built-in string and elastica extract as the hand-written bodies do ----------------------
 
 
+def _same(got, want):
+    """Nested trees of arrays equal, key order included (the uncertainty block nests correlations)."""
+    assert list(got) == list(want)
+    for key, value in want.items():
+        if isinstance(value, dict):
+            _same(got[key], value)
+        elif not isinstance(value, bool):
+            np.testing.assert_array_equal(got[key], value)
+
+
 @pytest.mark.parametrize(
     "name",
     ["fields-string-lariat-n100.npz", "fields-string-lariat-tracked.npz", "fields-string-cayley.npz",
@@ -106,21 +116,16 @@ def test_built_in_models_extract_as_the_hand_written_bodies(name):
     for block in ("plus", "minus", "jump"):
         want, got = hand.tree[block], derived.tree[block]
         assert list(got) == list(want)
-        for key, value in want.items():
-            if isinstance(value, dict):
-                for k, v in value.items():
-                    np.testing.assert_array_equal(got[key][k], v)
-            elif not isinstance(value, bool):
-                np.testing.assert_array_equal(got[key], value)
+        _same(got, want)
     assert derived.info["adaptive"] == hand.info["adaptive"] and derived.info["track"] == hand.info["track"]
     # the bulk residual: the derivation's bulk.X on the same fits as the hand-written balance
     assert set(derived.info["bulk_momentum"]) == set(hand.info["bulk_momentum"])
     for side, want in hand.info["bulk_momentum"].items():
         got = derived.info["bulk_momentum"][side]
-        assert list(got) == ["residual", "scale", "uncertainty", "straddles"] == list(want)
+        assert list(got) == ["residual", "scale", "uncertainty", "length", "straddles"] == list(want)
         assert got["straddles"] == want["straddles"]
         scale = np.asarray(want["scale"])
-        for key in ("residual", "scale", "uncertainty"):
+        for key in ("residual", "scale", "uncertainty", "length"):
             a, b = np.asarray(got[key]), np.asarray(want[key])
             assert np.isfinite(b).mean() > 0.8
             np.testing.assert_array_equal(np.isnan(a), np.isnan(b))

@@ -20,15 +20,20 @@ is evaluated, at a few nodes spread over the window, from polynomial fits in s o
 ``X_tt`` (material time fits of ``X_t``, or of ``X``) and of ``sigma`` (a model's scalar fields),
 each of at least the degree its derivatives need. The window is that of the
 tangent (its gap and width), moved, as the time-derived limits' windows
-are, beyond the nodes the discontinuity sweeps during the time fits. Reported per frame: the
-root-mean-square over the window's nodes of ``|r|`` (``residual``), of the
-sum of the norms of its terms (``scale``, SPEC §5) and of its uncertainty
-(the fits' residual scatter propagated to each term, and the change when
-every fit gains a degree). ``straddles`` marks frames whose window, or the
+are, beyond the nodes the discontinuity sweeps during the time fits, and
+ended, as adaptive windows are, short of a second corner. Reported per frame:
+the root-mean-square over the window's nodes of ``|r|`` (``residual``), of
+the sum of the norms of its terms (``scale``, SPEC §5) and of its uncertainty
+(the fits' residual scatter propagated to each term, the change when every
+fit gains a degree, and the accelerations' change when the time fits gain
+one), and the window's reach from the discontinuity (``length``: the record
+check ``bulk_momentum`` weighs the imbalance over it as a force, see
+:mod:`jumpcheck.record_checks`). ``straddles`` marks frames whose window, or the
 gap before it, holds a second corner (:func:`._track.second_corners`: chords
 of a few nodes turning by most of the discontinuity's own turning). Adaptive
 windows stop short of such corners; given ones may not. A frame whose
-window, so moved, runs off the body has no residual (NaN).
+window, so moved, runs off the body (or keeps too few nodes short of a
+second corner) has no residual (NaN).
 """
 
 from __future__ import annotations
@@ -128,11 +133,14 @@ def _jet(field: str, i: int, j: int) -> str:
     return field if i + j == 0 else f"{field}_{'t' * i}{'s' * j}"
 
 
-def bulk_momentum(doc, balance, cfg, side: str, frames, s0_all, choice, corner_all) -> dict[str, np.ndarray]:
+def bulk_momentum(
+    doc, balance, cfg, side: str, frames, s0_all, choice, corner_all, stop_all
+) -> dict[str, np.ndarray]:
     """The bulk momentum residual of one side at the used ``frames`` (``s0_all`` the track in every
     frame); ``balance`` is the body's (:func:`bulk_balance`); ``choice`` gives, per frame, the gap,
     window and degree of the tangent's fit (the ``X_s`` limit's choice); ``corner_all`` where the
-    nearest second corner on this side is in every frame (:func:`._track.second_corners`)."""
+    nearest second corner on this side is in every frame (:func:`._track.second_corners`),
+    ``stop_all`` where the side's adaptive windows end, short of it (±inf for given windows)."""
     f = doc.fields
     sign = 1.0 if side == "plus" else -1.0
     half = cfg.time_window // 2
@@ -146,19 +154,28 @@ def bulk_momentum(doc, balance, cfg, side: str, frames, s0_all, choice, corner_a
     s0 = s0_all[frames]
     params = balance.params(doc)
     F = frames.size
-    residual, scale, uncertainty = (np.full(F, np.nan) for _ in range(3))
+    residual, scale, uncertainty, length = (np.full(F, np.nan) for _ in range(4))
     straddles = np.zeros(F, dtype=bool)
     gaps, widths, degrees = choice
     corner = corner_all[frames]
-    keys = np.stack([gaps, widths, degrees])
-    for g, w, p in np.unique(keys, axis=1).T:
-        same = np.flatnonzero((gaps == g) & (widths == w) & (degrees == p))
+    need = balance.shape or 2
+    # each frame's window, moved past the swept nodes, and how many of its nodes lie short of the
+    # side's stop (a second corner, for adaptive windows): the balance is evaluated over those
+    kept = np.zeros(F, dtype=int)
+    for g, w in np.unique(np.stack([gaps, widths]), axis=1).T:
+        use = np.flatnonzero((gaps == g) & (widths == w))
+        idx, fits = _adapt.windows(f.s, swept_lo[use], swept_hi[use], side, int(g), int(w))
+        short = (sign * (stop_all[frames[use], None] - f.s[idx]) > 0).sum(axis=1)
+        kept[use] = np.where(fits, short, 0)
+    # the fits need room for one more degree than the derivatives they give
+    enough = kept >= np.maximum(degrees, need) + 3
+    keys = np.stack([gaps, kept, degrees])
+    time_degrees = (cfg.time_degree, cfg.time_degree + 1)
+    for g, w, p in np.unique(keys[:, enough], axis=1).T:
+        same = np.flatnonzero((gaps == g) & (kept == w) & (degrees == p))
         for start in range(0, same.size, FRAMES):  # memory bounded by chunks of frames
             use = same[start : start + FRAMES]
-            idx, fits = _adapt.windows(f.s, swept_lo[use], swept_hi[use], side, int(g), int(w))
-            use, idx = use[fits], idx[fits]
-            if not use.size:
-                continue
+            idx, _ = _adapt.windows(f.s, swept_lo[use], swept_hi[use], side, int(g), int(w))
             r = sign * (f.s[idx] - s0[use, None])
             # the balance is evaluated at a few nodes spread over the window
             at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
@@ -168,15 +185,20 @@ def bulk_momentum(doc, balance, cfg, side: str, frames, s0_all, choice, corner_a
                 return sign**k * value, stat, sign**k * change
 
             jets = {}
-            need = balance.shape
-            if need:
+            if balance.shape:
                 shape = _fit_at(f.X[frames[use]], idx, r, at, max(int(p), need), range(1, need + 1))
                 jets.update({_jet("X", 0, k): term(shape, k) for k in range(1, need + 1)})
+            # the time derivatives, and from the time fit one degree higher: what their time
+            # truncation may be
+            alt_jets = {}
             for i, orders in balance.rates.items():
                 source, order = (f.X_t, i - 1) if f.X_t is not None else (f.X, i)
-                acc = node_time_derivative(f.t, source, frames[use], idx, half, cfg.time_degree, order)
-                rate = _fit_at(acc, None, r, at, max(int(p), 2, *orders), orders)
+                acc, acc_alt = node_time_derivative(f.t, source, frames[use], idx, half, time_degrees, order)
+                degree = max(int(p), 2, *orders)
+                rate = _fit_at(acc, None, r, at, degree, orders)
+                rate_alt = _fit_at(acc_alt, None, r, at, degree, orders)
                 jets.update({_jet("X", i, k): term(rate, k) for k in orders})
+                alt_jets.update({_jet("X", i, k): term(rate_alt, k) for k in orders})
             for name, orders in balance.scalars.items():
                 # the field at its own points within the window's span
                 values, s_at = getattr(f, name), getattr(f, f"s_{name}")
@@ -191,15 +213,26 @@ def bulk_momentum(doc, balance, cfg, side: str, frames, s0_all, choice, corner_a
                 scalar = _fit_at(values[frames[use]][:, :, None], sidx, rs, at, degree, orders)
                 jets.update({_jet(name, 0, k): term(scalar, k) for k in orders})
             total, node_scale, stat2, change = balance.evaluate(jets, params)
+            # the balance's change when the time derivatives come from the higher time degree
+            time_change = balance.evaluate({**jets, **alt_jets}, params)[0] - total
             node_r = np.linalg.norm(total, axis=-1)
-            node_delta = np.sqrt(stat2.sum(axis=-1) + (change**2).sum(axis=-1))
+            node_delta = np.sqrt(
+                stat2.sum(axis=-1) + (change**2).sum(axis=-1) + (time_change**2).sum(axis=-1)
+            )
             residual[use] = np.sqrt(np.mean(node_r**2, axis=1))
             scale[use] = np.sqrt(np.mean(node_scale**2, axis=1))
             uncertainty[use] = np.sqrt(np.mean(node_delta**2, axis=1))
+            length[use] = r[:, -1]
             # a second corner between s0 and the window's far end
             far = f.s[idx[:, -1]]
             straddles[use] = sign * (far - corner[use]) >= 0
-    return {"residual": residual, "scale": scale, "uncertainty": uncertainty, "straddles": straddles}
+    return {
+        "residual": residual,
+        "scale": scale,
+        "uncertainty": uncertainty,
+        "length": length,
+        "straddles": straddles,
+    }
 
 
 def _product(a, b, factor):

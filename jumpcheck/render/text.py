@@ -96,6 +96,7 @@ def _case(case: CaseReport, quiet: bool, per_sample: bool = False) -> list[Block
     ]
     if case.extraction is not None:
         out.append([(f"  extracted from raw fields: {_extraction_line(case.extraction)}", "")])
+        out += [[(f"    {message}", "yellow")] for message in _diagnostics(case.extraction)]
     checks = _Table(
         [
             ("check", "left"),
@@ -215,15 +216,32 @@ def _uncertainty_note(c) -> str:
     return f"uncertainty δ up to {_num(c.max_uncertainty)}"
 
 
+def _diagnostics(info: dict[str, Any]) -> list[str]:
+    """The extraction's diagnostic messages (plain sentences naming the setting that would help),
+    as the record holds them: a list, or an array once read back from a container."""
+    messages = _table(info, "diagnostics").get("messages")
+    if isinstance(messages, np.ndarray):
+        messages = messages.ravel().tolist()
+    if isinstance(messages, str):
+        messages = [messages]
+    return [m for m in messages if isinstance(m, str)] if isinstance(messages, (list, tuple)) else []
+
+
+def _table(info: Any, key: str) -> dict[str, Any]:
+    """``info[key]`` when it is a table (a hand-edited extraction record may hold anything)."""
+    value = info.get(key) if isinstance(info, dict) else None
+    return value if isinstance(value, dict) else {}
+
+
 def _extraction_line(info: dict[str, Any]) -> str:
     """Settings, frames used and skipped, and how s0 was found, on one line."""
-    settings = info.get("settings", {})
-    parts = [f"{k.replace('_', ' ')} {settings[k]}" for k in settings if settings[k] != ""]
-    frames = info.get("frames", {})
+    settings = _table(info, "settings")
+    parts = [f"{str(k).replace('_', ' ')} {settings[k]}" for k in settings if str(settings[k]) != ""]
+    frames = _table(info, "frames")
     if frames:
         parts.append(f"{frames.get('used')} of {frames.get('selected')} frames used")
-        parts += [f"{n} skipped: {why}" for why, n in frames.get("skipped_because", {}).items()]
-    track = info.get("track", {})
+        parts += [f"{n} skipped: {why}" for why, n in _table(frames, "skipped_because").items()]
+    track = _table(info, "track")
     if "method" in track:
         parts.append(f"s0 {track['method']}")
     return "; ".join(str(p) for p in parts)

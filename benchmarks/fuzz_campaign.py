@@ -6,7 +6,8 @@ raw zip/npy bytes built from every shipped sample. Each goes through ``jumpcheck
 share also through ``jumpcheck validate`` (click's runner, in process), whose exit code must
 be 0-3 with at most one line on standard error and never a traceback.
 
-Run: ``python benchmarks/fuzz_campaign.py [--inputs 100000] [--cli 0.02] [--seed 1]``.
+Run: ``python benchmarks/fuzz_campaign.py [--inputs 100000] [--cli 0.02] [--seed 1] [--save DIR]``
+(``--save``: every input that gives an internal error, written to DIR to reproduce it).
 Prints the counts per generator and outcome, and every distinct internal error or crash;
 exit status 1 if there is any.
 """
@@ -45,11 +46,21 @@ def _cli(data, suffix: str, folder: Path) -> str:
     return f"exit {result.exit_code}"
 
 
+def _save(folder: Path, i: int, name: str, suffix: str | None, data) -> None:
+    """An input that gave an internal error, to reproduce it: a file, or a tree as pickle-free NPZ."""
+    folder.mkdir(parents=True, exist_ok=True)
+    if isinstance(data, dict):
+        (folder / f"{i:06d}-{name}.json").write_bytes(fuzzing._json(data))
+    else:
+        (folder / f"{i:06d}-{name}{suffix}").write_bytes(data)
+
+
 def main_() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--inputs", type=int, default=100_000)
     parser.add_argument("--cli", type=float, default=0.02, help="share also run through the CLI")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--save", type=Path, help="write each input that gives an internal error here")
     args = parser.parse_args()
     trees = fuzzing.trees()
     names = list(trees)
@@ -67,6 +78,8 @@ def main_() -> int:
         counts[name][kind] += 1
         if kind in ("internal", "crash") or "\n" in message:
             problems.add(f"{name}: {kind}: {message[:300]}")
+            if args.save is not None:
+                _save(args.save, i, name, suffix, data)
         if rng.random() < args.cli:
             verdict = _cli(data, suffix, folder)
             cli[verdict.split(":")[0]] += 1

@@ -23,6 +23,7 @@ from click.testing import CliRunner
 import jumpcheck
 from jumpcheck.cli import main
 from jumpcheck.containers.npz import dumps as tree_to_npz
+from jumpcheck.documents import parse, parse_with_pydantic
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact import string as exact
 from jumpcheck.limits import Limits
@@ -142,6 +143,10 @@ def test_a_tolerance_of_ten_to_the_400(tmp_path):
     _one_line(_validate(tmp_path / "x.json"), "tolerance.rtol", "finite number")
     with pytest.raises(JumpcheckError, match="finite number >= 0"):
         jumpcheck.check({**string_tree(), "tolerance": {"rtol": 10**400}})
+    # a scalar for every component of a declared vector supply, beyond float64 (both validators)
+    for validate in (parse, parse_with_pydantic):
+        with pytest.raises(JumpcheckError, match=r"supplies\.P: a number too large for a float"):
+            validate({**string_tree(), "supplies": {"P": 10**400}}, "x")
 
 
 def test_a_lone_surrogate_in_the_name(tmp_path):

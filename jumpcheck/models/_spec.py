@@ -139,7 +139,7 @@ def _join(path: str, key: str) -> str:
 def _array(value: Any, f: Field, path: str) -> np.ndarray:
     if f.every_component and isinstance(value, (int, float, np.ndarray)) and np.ndim(value) == 0:
         if not isinstance(value, bool):
-            value = np.full(3, float(value))
+            value = [value] * 3  # checked as any vector (an integer beyond float64 too)
     try:
         arr = coerce(value, f.kind)
     except JumpcheckError as err:

@@ -28,6 +28,8 @@ from .errors import JumpcheckError
 
 #: rows per pass when scanning a large (memory-mapped) array
 SCAN_ROWS = 1 << 16
+#: the deepest nesting of lists an array of a document has (samples × 3 × 3 at most) is far below
+MAX_DEPTH = 8
 
 #: trailing shape of one sample, per kind (``None`` marks the spatial axis, 2 or 3)
 TRAILING: dict[str, tuple[int | None, ...]] = {
@@ -44,19 +46,20 @@ def _describe(shape: tuple[int, ...]) -> str:
     return "a single number" if shape == () else "shape " + "×".join(map(str, shape))
 
 
-def _locate_non_number(value: Any, index: tuple[int, ...] = ()) -> JumpcheckError | None:
-    """The error for the first entry that is not a number (with its index), or None."""
-    if isinstance(value, (list, tuple)):
-        for i, item in enumerate(value):
-            found = _locate_non_number(item, (*index, i))
-            if found:
-                return found
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
-        shown = "null" if value is None else repr(value)
-        if len(shown) > 40:
-            shown = shown[:37] + "..."
-        return JumpcheckError(f"expected a number, got {shown}", index=index)
+def _locate_non_number(value: Any) -> JumpcheckError | None:
+    """The error for the first entry that is not a number (with its index), or None (depth first,
+    with a stack of its own: a hostile list may nest as deep as the parser allows)."""
+    stack: list[tuple[Any, tuple[int, ...]]] = [(value, ())]
+    while stack:
+        item, index = stack.pop()
+        if isinstance(item, (list, tuple)):
+            stack.extend((item[i], (*index, i)) for i in range(len(item) - 1, -1, -1))
+            continue
+        if isinstance(item, bool) or not isinstance(item, (int, float, np.number)):
+            shown = "null" if item is None else repr(item)
+            if len(shown) > 40:
+                shown = shown[:37] + "..."
+            return JumpcheckError(f"expected a number, got {shown}", index=index)
     return None
 
 
@@ -104,6 +107,8 @@ def _leaf_types(value: list | tuple) -> set[type]:
         if not (types and types <= {list, tuple}):
             return types
         depth += 1
+        if depth > MAX_DEPTH:
+            raise JumpcheckError(f"lists nested more than {MAX_DEPTH} deep: not an array of a document")
 
 
 def first_non_finite(arr: np.ndarray) -> tuple[int, ...] | None:

@@ -375,6 +375,24 @@ def test_objects_nested_deeply(tmp_path, depth):
     assert _validate(tmp_path / "y.json").exit_code == 2
 
 
+@pytest.mark.parametrize("ragged", [False, True], ids=["uniform", "ragged"])
+def test_lists_nested_deeply(tmp_path, ragged):
+    """Lists nested 1,000 deep (orjson parses them) are one line, from the file or from a tree:
+    the checks of the entries have no recursion of their own to exhaust."""
+    deep: object = 1.0
+    for _ in range(1000):
+        deep = [deep]
+    value = [1.0, deep] if ragged else deep
+    message = "ragged array" if ragged else "lists nested more than 8 deep"
+    with pytest.raises(JumpcheckError, match=message):
+        jumpcheck.check({**string_tree(), "jump": {**string_tree()["jump"], "s0_dot": value}})
+    text = json.dumps({**string_tree(), "jump": "DEEP"}, default=lambda a: a.tolist())
+    deep_text = "[" * 1000 + "1.0" + "]" * 1000
+    deep_text = f"[1.0, {deep_text}]" if ragged else deep_text
+    (tmp_path / "x.json").write_text(text.replace('"DEEP"', f'{{"s0_dot": {deep_text}, "t": [0.0]}}'))
+    _one_line(_validate(tmp_path / "x.json"), "jump.s0_dot", message)
+
+
 def test_headers_that_claim_half_the_rows(tmp_path):
     buffer = io.BytesIO()
     with zipfile.ZipFile(io.BytesIO(bytes(_npz_bytes()))) as source, zipfile.ZipFile(buffer, "w") as target:

@@ -74,6 +74,48 @@ def test_the_uniform_scan_is_the_general_one(side):
             np.testing.assert_allclose(x[ok], y[ok], rtol=1e-8, atol=1e-10)
 
 
+def test_the_uniform_scan_measures_the_residuals_of_an_exact_fit_as_zero():
+    """A polynomial of the top degree is fitted exactly: its residual standard error is the
+    rounding of the residuals themselves (~1e-16 of the values), not the rounding of the
+    difference of two O(1) sums of squares (~1e-8), which set the choice on smooth data."""
+    n, m = 120, 3
+    coords = np.linspace(0.0, 1.0, n)
+    values = np.stack([1.0 + coords - 2 * coords**2 + 0.7 * coords**3, np.cos(0.2) + 0 * coords], axis=-1)
+    values = np.broadcast_to(values, (m, n, 2)).copy()
+    ladder = adapt.Ladder((0, 3), (9, 19, 40), (1, 2))
+    shape = (2, 3, 3, m, 2)
+    out = {0: (np.full(shape, np.nan), np.full(shape, np.nan))}
+    s0 = np.full(m, 0.3)
+    adapt._scan_uniform(coords, values, np.arange(m), s0, s0, s0, "plus", [0], ladder, out, np.zeros((2, 3, m), bool),
+                        np.full(m, np.inf))
+    value, stat = out[0]
+    # the cubic is exact at the top degree (the ladder's highest candidate, 2, plus one)
+    top = stat[:, :, -1]
+    assert np.isfinite(top).all()
+    assert top.max() < 1e-14, top.max()
+    np.testing.assert_allclose(value[:, :, -1, :, 0], 1.0 + 0.3 - 2 * 0.09 + 0.7 * 0.027, rtol=1e-12)
+
+
+def test_the_choice_does_not_depend_on_rounding():
+    """Changing the last bits of exact smooth fields (as another machine's BLAS kernels round
+    differently) keeps every adaptive choice and moves P by no more than rounding amplified."""
+    tree = sample(Lariat(), 200, frames=31)
+    rng = np.random.default_rng(3)
+    other = {**tree, "fields": dict(tree["fields"])}
+    X = np.asarray(tree["fields"]["X"])
+    other["fields"]["X"] = X * (1.0 + 4e-16 * rng.choice([-1.0, 1.0], X.shape))
+    results = [extract(parse(t)).tree for t in (tree, other)]
+    (a, b) = (r["extraction"]["adaptive"] for r in results)
+    for side in ("plus", "minus"):
+        for limit, choice in a[side].items():
+            for key in ("gap", "window", "degree"):
+                np.testing.assert_array_equal(choice[key], b[side][limit][key], err_msg=f"{side}.{limit}.{key}")
+    from jumpcheck.exact.study import _supplies
+
+    P_a, P_b = (_supplies(r)[0] for r in results)
+    np.testing.assert_allclose(P_a, P_b, rtol=0, atol=1e-9)
+
+
 def _blocked_series(series):
     """A (F, c) series as the single block of one candidate: (1, 1, 1, 1, F, c) and its mask."""
     x = series[None, None, None, None]

@@ -50,8 +50,9 @@ def test_P_converges_at_the_promised_order(study):
     errors = result["error_P"]
     assert all(b < a for a, b in itertools.pairwise(errors)), errors
     assert result["order_P"] >= order - 0.3, (name, result)
-    # and not by luck of a vanishing error: the error is well above rounding
-    assert errors[-1] > 1e-9
+    # and not by luck of a vanishing error: the error is well above rounding (1e-16 of P's
+    # scale, about 1; the extraction's smallest errors at n = 400 are 6e-10)
+    assert errors[-1] > 1e-11
 
 
 def test_E_converges_at_the_promised_order(study):
@@ -61,7 +62,7 @@ def test_E_converges_at_the_promised_order(study):
         assert max(result["error_E"]) < 1e-12
         return
     assert result["order_E"] >= order - 0.3, (name, result)
-    assert result["error_E"][-1] > 1e-12
+    assert result["error_E"][-1] > 2e-14  # ~100 times rounding (the peel's E reaches 2e-13)
 
 
 def test_orders_follow_the_degree():

@@ -241,9 +241,12 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
         # (F, c, gaps, w): each gap's window, a view on the strip copied once
         Yg = np.lib.stride_tricks.sliding_window_view(Y, w, axis=2)[:, :, gaps]
         coef = Yg @ Q
-        sse_top = np.maximum(
-            np.einsum("...w,...w->...", Yg, Yg) - np.einsum("...i,...i->...", coef, coef), 0.0
-        )
+        # the residual sum of squares from the residuals themselves: as sum(Y²) - sum(coef²) it
+        # was the difference of two O(1) sums, so that rounding (which differs with the BLAS
+        # kernel of the machine) set the smallest residuals, and through them the choice
+        resid = Yg - coef @ Q.T
+        sse_top = np.einsum("...w,...w->...", resid, resid)
+        del resid
         coef = np.concatenate([coef, np.zeros((*coef.shape[:-1], P - top))], axis=-1)
         tail = np.cumsum((coef**2)[..., ::-1], axis=-1)[..., ::-1]
         sse = sse_top[..., None] + np.concatenate([tail[..., 1:], np.zeros_like(tail[..., :1])], axis=-1)

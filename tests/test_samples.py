@@ -16,15 +16,30 @@ from jumpcheck.writers import write_tree
 
 from .conftest import SAMPLES as SAMPLE_DIR
 
+#: the exact states use matrix products, which the BLAS kernel numpy picks for the CPU rounds
+#: differently in the last bit (OpenBLAS's SkylakeX kernels wrote the shipped samples; its Zen
+#: and Haswell kernels move the coordinates by up to 9e-16): the shipped numbers are compared
+#: within a few units of rounding on O(1) values, everything else exactly
+ROUNDING = {"rtol": 1e-13, "atol": 1e-14}
+
 
 def _same(a, b, path=""):
-    assert type(a) is type(b) or isinstance(a, np.ndarray), path
+    assert type(a) is type(b) or isinstance(a, np.ndarray | float), path
     if isinstance(a, dict):
         assert a.keys() == b.keys(), path
         for k in a:
             _same(a[k], b[k], f"{path}.{k}")
-    elif isinstance(a, np.ndarray):
-        np.testing.assert_array_equal(a, b, err_msg=path)
+    elif isinstance(a, list) and a and all(isinstance(x, dict | str) for x in a):
+        assert len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            _same(x, y, f"{path}[{i}]")
+    elif isinstance(a, np.ndarray | float | list) and not isinstance(a, bool):
+        x, y = np.asarray(a), np.asarray(b)
+        assert x.shape == y.shape and x.dtype.kind == y.dtype.kind, path
+        if x.dtype.kind == "f":
+            np.testing.assert_allclose(x, y, err_msg=path, **ROUNDING)
+        else:
+            np.testing.assert_array_equal(x, y, err_msg=path)
     else:
         assert a == b, path
 
@@ -35,10 +50,7 @@ def test_shipped_sample_is_up_to_date(sample, tmp_path):
     assert shipped.exists(), f"run: jumpcheck sample --all -o samples/ ({shipped} is missing)"
     fresh = tmp_path / sample.filename
     write_tree(sample.build(), fresh)
-    if sample.format == "json":
-        assert shipped.read_bytes() == fresh.read_bytes()
-    else:
-        _same(read_tree(fresh), read_tree(shipped))
+    _same(read_tree(fresh), read_tree(shipped))
 
 
 #: figures for the README (``jumpcheck plot``), not samples

@@ -504,14 +504,6 @@ def _boosted(start: int, m: int, ratios: list[np.ndarray]) -> np.ndarray:
     return np.flatnonzero(picked)
 
 
-def _shared_part(chunk, sup, start: int, m: int, picked: np.ndarray | None):
-    """The chunk's state and supplies at the boosted samples when the rotation's fixed blocks
-    are the same samples (no mass residual singled out others), so that both select them once."""
-    if picked is None or picked.size in (0, m) or picked.size != invariance.fixed_blocks(start, m).size:
-        return None
-    return invariance.subsample(chunk, sup, picked)
-
-
 def _evaluate_case(
     body: type[Body],
     document,
@@ -630,11 +622,12 @@ def _evaluate_case(
                 mass_ratios.append(ratio)
 
         picked = None if options.invariance == "all" else _boosted(start, m, mass_ratios)
-        part = _shared_part(chunk, sup, start, m, picked) if galilean and rotation else None
-        if galilean is not None:
-            galilean.add(chunk, sup, m, picked, part)
-        if rotation is not None:
-            rotation.add(chunk, sup, start, m, part)
+        if galilean is not None and rotation is not None:
+            invariance.add_both(galilean, rotation, chunk, sup, start, m, picked)
+        elif galilean is not None:
+            galilean.add(chunk, sup, m, picked)
+        elif rotation is not None:
+            rotation.add(chunk, sup, start, m)
         for key, acc in stats.items():
             if key == "G":
                 G, defined = release_rate(sup["A"], ev.kinematics.speed)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._memory import release
-from .bodies._base import boost, rotate, select, select_rows, velocities
+from .bodies._base import block, boost, rotate, select, select_rows, stack, velocities
 from .kernels._jump import Jump, dot, magnitude, norm
 from .quantities import Boost, shared_first
 
@@ -119,24 +119,32 @@ class Galilean(_Comparison):
         self.shifted = tuple(s.name for s in rows if s.boost == Boost.SHIFT)
         super().__init__(tolerances, "galilean", (*self.invariant, *self.shifted))
 
-    def add(self, chunk, sup, m: int, picked: np.ndarray | None = None, part=None) -> None:
+    def add(self, chunk, sup, m: int, picked: np.ndarray | None = None) -> None:
         """Compare the supplies of a chunk of ``m`` samples with those of its boosts, at the
-        samples ``picked`` (positions within the chunk; None: every sample); ``part``: the
-        chunk's state and supplies at those samples, when they are selected already."""
+        samples ``picked`` (positions within the chunk; None: every sample)."""
         if picked is not None and picked.size == 0:
             return
         if picked is not None and picked.size < m:
-            chunk, sup = part if part is not None else subsample(chunk, sup, picked)
-        self.n_samples += m if picked is None else picked.size
-        t = self.body.times(chunk)
-        for C in self.boosts:
-            boosted = self.body.evaluate(boost(chunk, C, t), checks=False).supplies(self.agent)
+            chunk, sup = subsample(chunk, sup, picked)
+            m = picked.size
+        self.compare_copies(sup, evaluate_copies(self.body, self.copies(chunk), m, self.agent), m)
+
+    def copies(self, state) -> list:
+        """The state under each boost."""
+        t = self.body.times(state)
+        return [boost(state, C, t) for C in self.boosts]
+
+    def compare_copies(self, sup, boosted: list[dict], m: int) -> None:
+        """Compare the supplies ``sup`` of ``m`` samples with those of each boosted copy (in the
+        boosts' order)."""
+        self.n_samples += m
+        for C, b_sup in zip(self.boosts, boosted, strict=True):
             for name in self.invariant:
-                a, b = sup[name], boosted[name]
+                a, b = sup[name], b_sup[name]
                 self.compare(name, magnitude(b.value - a.value), a.scale + b.scale)
             P = sup["P"]
             for name in self.shifted:
-                a, b = sup[name], boosted[name]
+                a, b = sup[name], b_sup[name]
                 shift = b.value - a.value - dot(P.value, C)
                 self.compare(name, np.abs(shift), a.scale + b.scale + norm(P.value) * norm(C))
 
@@ -188,6 +196,17 @@ def subsample(state, sup, picked: np.ndarray):
     return select(state, picked), {k: Jump(*(select_rows(a, picked) for a in q)) for k, q in sup.items()}
 
 
+def evaluate_copies(body, copies: list, m: int, agent: str) -> list[dict]:
+    """The supplies of each of several transformed copies of ``m`` samples, from one evaluation
+    of the copies stacked (:func:`~jumpcheck.bodies._base.stack`): numpy's cost per call is
+    paid once for all of them."""
+    if len(copies) == 1:
+        return [body.evaluate(copies[0], checks=False).supplies(agent)]
+    sup = body.evaluate(stack(copies, m), checks=False).supplies(agent)
+    parts = range(len(copies))
+    return [{k: Jump(block(q.value, i, m), block(q.scale, i, m)) for k, q in sup.items()} for i in parts]
+
+
 class Rotation(_Comparison):
     """Accumulates the changes of the supplies under one proper rotation.
 
@@ -207,20 +226,24 @@ class Rotation(_Comparison):
         self.scalars = tuple(s.name for s in compared if s.kind == "scalar")
         super().__init__(tolerances, "rotation", (*self.vectors, *self.scalars))
 
-    def add(self, chunk, sup, start: int, n: int, part=None) -> None:
+    def add(self, chunk, sup, start: int, n: int) -> None:
         """Compare the supplies of the chunk's samples in the fixed blocks (:func:`fixed_blocks`)
-        with those of the rotated state; ``part``: the chunk's state and supplies at those
-        samples, when they are selected already."""
+        with those of the rotated state."""
         picked = fixed_blocks(start, n)
         if picked.size == 0:
             return
-        self.n_samples += picked.size
-        whole = picked.size == n
-        if whole:
-            part, sup = chunk, sup
-        else:
-            part, sup = part if part is not None else subsample(chunk, sup, picked)
-        rotated = self.body.evaluate(rotate(part, self.Q), checks=False).supplies(self.agent)
+        part, sup = (chunk, sup) if picked.size == n else subsample(chunk, sup, picked)
+        rotated = evaluate_copies(self.body, self.copies(part), picked.size, self.agent)
+        self.compare_copies(sup, rotated, picked.size)
+
+    def copies(self, state) -> list:
+        """The state rotated by Q."""
+        return [rotate(state, self.Q)]
+
+    def compare_copies(self, sup, rotated: list[dict], m: int) -> None:
+        """Compare the supplies ``sup`` of ``m`` samples with those of the rotated copy."""
+        (rotated,) = rotated
+        self.n_samples += m
         for name in self.vectors:
             a, b = sup[name], rotated[name]
             self.compare(name, norm(b.value - a.value @ self.Q.T), a.scale + b.scale)
@@ -244,3 +267,21 @@ class Rotation(_Comparison):
             reason=reason,
             n_samples=self.n_samples,
         )
+
+
+def add_both(galilean: Galilean, rotation: Rotation, chunk, sup, start: int, m: int, picked) -> None:
+    """Both invariance checks on a chunk of ``m`` samples from ``start``, the boosts at
+    ``picked`` (None: every sample). When the boosts and the rotation fall on the same samples
+    (no mass residual singled out others), the samples are selected once and every copy is
+    evaluated in one stacked evaluation."""
+    fixed = fixed_blocks(start, m)
+    boosted = m if picked is None else picked.size
+    if fixed.size == 0 or boosted != fixed.size:  # the boosted samples hold the fixed blocks
+        galilean.add(chunk, sup, m, picked)
+        rotation.add(chunk, sup, start, m)
+        return
+    part, part_sup = (chunk, sup) if fixed.size == m else subsample(chunk, sup, fixed)
+    copies = galilean.copies(part) + rotation.copies(part)
+    supplies = evaluate_copies(galilean.body, copies, fixed.size, galilean.agent)
+    galilean.compare_copies(part_sup, supplies[:-1], fixed.size)
+    rotation.compare_copies(part_sup, supplies[-1:], fixed.size)

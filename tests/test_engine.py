@@ -170,3 +170,33 @@ def test_overflowing_inputs_fail_instead_of_passing():
     assert "overflow" in energy.reason
     assert not case.passed
     assert jumpcheck.check(tree, expect={"P": 0, "E": 0}).exit_code == 1
+
+
+@pytest.mark.parametrize("body_name", ["string", "sheet", "elastica"])
+def test_copies_evaluated_stacked_are_the_copies_evaluated_one_by_one(body_name):
+    """The boosted and rotated copies of a chunk are evaluated in one stacked evaluation
+    (invariance.evaluate_copies): each copy's supplies are those of its own evaluation."""
+    from jumpcheck.bodies import for_document
+    from jumpcheck.bodies._base import boost, rotate, take
+    from jumpcheck.documents import parse
+    from jumpcheck.exact import SAMPLES
+    from jumpcheck.invariance import DEFAULT_ROTATION, evaluate_copies
+
+    name = {"string": "string-lariat", "sheet": "sheet-fold-steady", "elastica": "elastica-kink"}[body_name]
+    doc = parse(SAMPLES[name].build())
+    body = for_document(doc)
+    m = doc.n_samples
+    state = take(body.state(doc), 0, m)
+    t = body.times(state)
+    copies = [boost(state, C, t) for C in (np.array([3.0, 0, 0]), np.array([0, -2.0, 0.5]))]
+    copies.append(rotate(state, DEFAULT_ROTATION))
+    stacked = evaluate_copies(body, copies, m, "mean")
+    assert len(stacked) == 3
+    for copy, together in zip(copies, stacked, strict=True):
+        alone = body.evaluate(copy, checks=False).supplies("mean")
+        assert together.keys() == alone.keys()
+        for key, q in alone.items():
+            value, scale = np.broadcast_to(q.value, together[key].value.shape), q.scale
+            np.testing.assert_allclose(together[key].value, value, rtol=0, atol=1e-14 * float(np.max(scale)))
+            np.testing.assert_allclose(together[key].scale, np.broadcast_to(scale, together[key].scale.shape),
+                                       rtol=1e-14)

@@ -81,6 +81,39 @@ def take(state: Any, start: int, stop: int) -> Any:
     return _map(state, lambda f, a: np.asfortranarray(rows(a, start, stop)))
 
 
+def stack(states: list[Any], m: int) -> Any:
+    """The states (each of ``m`` samples, or broadcast) one after the other: ``len(states) * m``
+    samples, column-major, so that one evaluation serves several transformed copies of a chunk.
+
+    An array that is the same broadcast (length-1) array in every copy stays broadcast; any
+    other is laid out as ``len(states)`` blocks of ``m`` rows. Every kernel works row by row, so
+    the rows of each block are the rows of that copy's own evaluation.
+    """
+
+    def merge(objs: list[Any]) -> Any:
+        changes = {}
+        for f in dataclasses.fields(objs[0]):
+            values = [getattr(o, f.name) for o in objs]
+            first = values[0]
+            if isinstance(first, np.ndarray):
+                if first.shape[0] == 1 and all(v is first for v in values):
+                    continue
+                out = np.empty((len(values) * m, *first.shape[1:]), order="F")
+                for k, v in enumerate(values):
+                    out[k * m : (k + 1) * m] = v
+                changes[f.name] = out
+            elif dataclasses.is_dataclass(first):
+                changes[f.name] = merge(values)
+        return dataclasses.replace(objs[0], **changes)
+
+    return merge(states)
+
+
+def block(a: np.ndarray, k: int, m: int) -> np.ndarray:
+    """Rows ``k m : (k + 1) m`` of a stacked array (:func:`stack`); a broadcast array as it is."""
+    return a[k * m : (k + 1) * m] if a.shape[0] > 1 else a
+
+
 def release(state: Any, stop: int) -> None:
     """Let the memory-mapped arrays of a state drop their rows before ``stop``."""
     from .._memory import release as release_rows

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,6 +61,42 @@ def _side(doc_side, mu) -> ElasticaSide:
         sigma=doc_side.sigma,
         mu=doc_side.mu if doc_side.mu is not None else mu,
     )
+
+
+class _Limits:
+    """A side's one-sided limits as the kernels take them (:func:`~._base.apply`), with the norm
+    of each vector (``X_s_norm``, ..., ``X_tts_norm``) computed once, when a kernel first asks
+    for it: every term ``c v`` of a side is then sized ``|c| |v|``."""
+
+    def __init__(self, side: ElasticaSide):
+        self._side = side
+
+    def __getattr__(self, name: str):
+        return getattr(self._side, name)
+
+    @functools.cached_property
+    def X_s_norm(self) -> np.ndarray:
+        return norm(self._side.X_s)
+
+    @functools.cached_property
+    def X_ss_norm(self) -> np.ndarray:
+        return norm(self._side.X_ss)
+
+    @functools.cached_property
+    def X_sss_norm(self) -> np.ndarray:
+        return norm(self._side.X_sss)
+
+    @functools.cached_property
+    def X_t_norm(self) -> np.ndarray:
+        return norm(self._side.X_t)
+
+    @functools.cached_property
+    def X_ts_norm(self) -> np.ndarray:
+        return norm(self._side.X_ts)
+
+    @functools.cached_property
+    def X_tts_norm(self) -> np.ndarray:
+        return norm(self._side.X_tts)
 
 
 #: why ``tangent_rate_compatibility`` does not apply
@@ -162,7 +199,7 @@ class Elastica(Body):
 
     @classmethod
     def evaluate(cls, state: ElasticaState, *, checks: bool = True) -> Evaluation:
-        plus, minus = state.plus, state.minus
+        plus, minus = _Limits(state.plus), _Limits(state.minus)
         params = {"s0_dot": state.s0_dot, "M": state.M, "B": state.B}
         brackets = {
             "P": bracket(k.momentum, plus, minus, **params),
@@ -173,25 +210,31 @@ class Elastica(Body):
         s0_dot = state.s0_dot[:, None]
         w = 0.5 * ((plus.X_t + s0_dot * plus.X_s) + (minus.X_t + s0_dot * minus.X_s))
         kinematics = Kinematics.of(
-            X_t_plus=plus.X_t, X_t_minus=minus.X_t, w=w, speed=np.abs(state.s0_dot), V_agent=state.V_agent
+            X_t_plus=plus.X_t,
+            X_t_minus=minus.X_t,
+            w=w,
+            speed=np.abs(state.s0_dot),
+            X_t_plus_norm=plus.X_t_norm,
+            X_t_minus_norm=minus.X_t_norm,
+            V_agent=state.V_agent,
         )
         results: dict[str, CheckResult] = {}
         if checks:
-            results = cls._checks(state, brackets, kinematics)
+            results = cls._checks(state, plus, minus, brackets, kinematics)
         return Evaluation(results, brackets, kinematics)
 
     @staticmethod
-    def _checks(state: ElasticaState, brackets, kinematics) -> dict[str, CheckResult]:
-        plus, minus, s0_dot = state.plus, state.minus, state.s0_dot
-        # |X_s| of each side, once for the checks that scale by it
-        lengths = norm(plus.X_s), norm(minus.X_s)
-        sides = tuple(zip((plus, minus), lengths, strict=True))
+    def _checks(
+        state: ElasticaState, plus: _Limits, minus: _Limits, brackets, kinematics
+    ) -> dict[str, CheckResult]:
+        s0_dot = state.s0_dot
+        lengths = plus.X_s_norm, minus.X_s_norm
         results: dict[str, CheckResult] = {
             "position": [bracket(string.position, plus, minus)],
             "velocity_compatibility": [bracket(string.spatial_velocity, plus, minus, s0_dot=s0_dot)],
-            "inextensibility": [apply(string.inextensibility, s, X_s_norm=n) for s, n in sides],
+            "inextensibility": [apply(string.inextensibility, s) for s in (plus, minus)],
             "inextensibility_derivatives": [
-                c for s, n in sides for c in apply(k.inextensibility_derivatives, s, X_s_norm=n)
+                c for s in (plus, minus) for c in apply(k.inextensibility_derivatives, s)
             ],
             "mass": (
                 [bracket(string.mass_flux, plus, minus, s0_dot=s0_dot)]

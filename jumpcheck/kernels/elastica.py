@@ -5,7 +5,9 @@ Side kernels: a side's named arrays in (keywords), a :class:`~._jump.Term`
 out. Vectors are ``(N, 3)``, scalars ``(N,)`` (a leading 1 broadcasts);
 ``s0_dot`` is ∂t s0, ``M`` the rotary inertia density and ``B`` the bending
 modulus. The conditions shared with the string (position, velocity
-compatibility, ``|X_s| = 1``, mass) are the string's own kernels.
+compatibility, ``|X_s| = 1``, mass) are the string's own kernels. Where the
+norms of a side's vectors are given (``X_s_norm``, ``X_tts_norm``, ...), a
+term ``c v`` is sized ``|c| |v|`` without another norm.
 """
 
 from __future__ import annotations
@@ -14,6 +16,12 @@ import numpy as np
 
 from . import string
 from ._jump import Jump, Term, dot, norm, term
+
+
+def _scaled(c: np.ndarray, v: np.ndarray, v_norm: np.ndarray | None) -> Term:
+    """The term ``c v`` (a scalar per sample times a vector), sized ``|c| |v|`` when ``|v|`` is
+    given."""
+    return term(c[:, None] * v, None if v_norm is None else np.abs(c) * v_norm)
 
 
 def tangent(*, X_s: np.ndarray, X_s_norm: np.ndarray | None = None) -> Term:
@@ -29,6 +37,10 @@ def inextensibility_derivatives(
     X_ts: np.ndarray,
     X_tts: np.ndarray,
     X_s_norm: np.ndarray | None = None,
+    X_ss_norm: np.ndarray | None = None,
+    X_sss_norm: np.ndarray | None = None,
+    X_ts_norm: np.ndarray | None = None,
+    X_tts_norm: np.ndarray | None = None,
 ) -> list[Jump]:
     """Derivatives of ``X_s·X_s = 1`` on one side: ∂s, ∂t, ∂t² and ∂s² of it, halved.
 
@@ -36,24 +48,35 @@ def inextensibility_derivatives(
     identity the seed uses after eq. ``energyjumpelastica``) and
     ``X_s·X_sss + X_ss·X_ss = 0`` (without it an ``X_sss`` that lacks its
     ``-κ² X_s`` part would shift P by ``B κ² X_s`` unnoticed). A dot product
-    ``a·b`` is scaled by ``|a| |b|``, its largest possible size (``X_s_norm``: ``|X_s|`` when it
-    is known already).
+    ``a·b`` is scaled by ``|a| |b|``, its largest possible size (the ``*_norm``: the norms when
+    they are known already).
     """
-    length = norm(X_s) if X_s_norm is None else X_s_norm
+
+    def size(v: np.ndarray, v_norm: np.ndarray | None) -> np.ndarray:
+        return norm(v) if v_norm is None else v_norm
+
+    length = size(X_s, X_s_norm)
     spin, bend = dot(X_ts, X_ts), dot(X_ss, X_ss)
     return [
-        Jump(dot(X_s, X_ss), length * norm(X_ss)),
-        Jump(dot(X_s, X_ts), length * norm(X_ts)),
-        Jump(dot(X_s, X_tts) + spin, length * norm(X_tts) + spin),
-        Jump(dot(X_s, X_sss) + bend, length * norm(X_sss) + bend),
+        Jump(dot(X_s, X_ss), length * size(X_ss, X_ss_norm)),
+        Jump(dot(X_s, X_ts), length * size(X_ts, X_ts_norm)),
+        Jump(dot(X_s, X_tts) + spin, length * size(X_tts, X_tts_norm) + spin),
+        Jump(dot(X_s, X_sss) + bend, length * size(X_sss, X_sss_norm) + bend),
     ]
 
 
-def tangent_rate(*, X_ts: np.ndarray, X_ss: np.ndarray, s0_dot: np.ndarray) -> Term:
+def tangent_rate(
+    *,
+    X_ts: np.ndarray,
+    X_ss: np.ndarray,
+    s0_dot: np.ndarray,
+    X_ts_norm: np.ndarray | None = None,
+    X_ss_norm: np.ndarray | None = None,
+) -> Term:
     """One side of ``[[X_ts + s0_dot X_ss]] = 0``: the rate of change of the tangent at the moving
     contact. Where the tangent is continuous, ``[[X_s(s0(t), t)]] = 0`` holds for all t, and its
     total time derivative is this condition (as eq. ``compatibility`` follows from ``[[X]] = 0``)."""
-    return term(X_ts) + term(s0_dot[:, None] * X_ss)
+    return term(X_ts, X_ts_norm) + _scaled(s0_dot, X_ss, X_ss_norm)
 
 
 def momentum(
@@ -67,19 +90,34 @@ def momentum(
     s0_dot: np.ndarray,
     M: np.ndarray,
     B: np.ndarray,
+    X_s_norm: np.ndarray | None = None,
+    X_t_norm: np.ndarray | None = None,
+    X_tts_norm: np.ndarray | None = None,
+    X_sss_norm: np.ndarray | None = None,
 ) -> Term:
     """One side of eq. ``momentumjumpelastica``: ``F + mu s0_dot X_t``,
     ``F = M X_tts - B X_sss + sigma X_s``."""
     return (
-        string.momentum(sigma=sigma, X_s=X_s, X_t=X_t, mu=mu, s0_dot=s0_dot)
-        + term(M[:, None] * X_tts)
-        + term(-B[:, None] * X_sss)
+        string.momentum(
+            sigma=sigma, X_s=X_s, X_t=X_t, mu=mu, s0_dot=s0_dot, X_s_norm=X_s_norm, X_t_norm=X_t_norm
+        )
+        + _scaled(M, X_tts, X_tts_norm)
+        + _scaled(-B, X_sss, X_sss_norm)
     )
 
 
-def torque(*, X_ss: np.ndarray, X_ts: np.ndarray, s0_dot: np.ndarray, M: np.ndarray, B: np.ndarray) -> Term:
+def torque(
+    *,
+    X_ss: np.ndarray,
+    X_ts: np.ndarray,
+    s0_dot: np.ndarray,
+    M: np.ndarray,
+    B: np.ndarray,
+    X_ss_norm: np.ndarray | None = None,
+    X_ts_norm: np.ndarray | None = None,
+) -> Term:
     """One side of eq. ``momentumjumpelasticatorque``: ``B X_ss + M s0_dot X_ts``."""
-    return term(B[:, None] * X_ss) + term((M * s0_dot)[:, None] * X_ts)
+    return _scaled(B, X_ss, X_ss_norm) + _scaled(M * s0_dot, X_ts, X_ts_norm)
 
 
 def bending_energy(
@@ -129,8 +167,10 @@ def momentum_smooth(
     tangent: np.ndarray,
     M: np.ndarray,
     B: np.ndarray,
+    X_tts_norm: np.ndarray | None = None,
+    X_sss_norm: np.ndarray | None = None,
 ) -> Term:
     """One side of the smooth-tangent form of eq. ``momentumjumpelastica`` (the first of the
     three equations ending in ``energyjumpelasticasmooth``): its jump is
     ``P = [[M X_tts - B X_sss]] + [[sigma]] X_s``, with the common ``tangent`` X_s."""
-    return term(M[:, None] * X_tts) + term(-B[:, None] * X_sss) + term(sigma[:, None] * tangent)
+    return _scaled(M, X_tts, X_tts_norm) + _scaled(-B, X_sss, X_sss_norm) + term(sigma[:, None] * tangent)

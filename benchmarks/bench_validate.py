@@ -8,7 +8,7 @@ time to a floor that does the least the same job needs:
 - end-to-end ``jumpcheck validate`` on an NPZ of N = 10⁶ samples, against
   ``python -c`` loading the NPZ and computing that expression (target <= 2x);
 - JSON input of N = 10⁵ samples, against parsing the file with orjson plus
-  ``np.asarray`` of every array (target <= 2x);
+  ``np.asarray`` of every array (target <= 1.5x);
 - start-up: ``jumpcheck validate`` of a one-sample file, against
   ``python -c "import numpy"`` (target <= 2x);
 - peak RSS of ``validate`` at N = 10⁶, against 2x the input arrays' bytes +
@@ -29,6 +29,7 @@ when a target is missed. Timings are the best of several runs.
 from __future__ import annotations
 
 import argparse
+import compileall
 import os
 import resource
 import subprocess
@@ -275,7 +276,7 @@ def json_input(body: str, n: int, repeat: int, tmp: Path) -> None:
     """)
     t_floor, _ = run([PY, "-c", floor_script], repeat)
     t_ours, _ = run([PY, "-m", "jumpcheck", "validate", str(path), "--format", "json"], repeat)
-    record(body, f"validate JSON N={n:.0e}", t_ours / t_floor, 2,
+    record(body, f"validate JSON N={n:.0e}", t_ours / t_floor, 1.5,
            f"{t_ours * 1e3:.0f} ms vs {t_floor * 1e3:.0f} ms")
 
 
@@ -365,6 +366,9 @@ def main() -> int:
     args = parser.parse_args()
     n = 100_000 if args.quick else 1_000_000
     repeat = 2 if args.quick else 3
+    # the bytecode an installed package has (pip compiles it; where PYTHONDONTWRITEBYTECODE is
+    # set, a working tree's changed modules would otherwise be compiled at every start-up)
+    compileall.compile_dir(ROOT / "jumpcheck", quiet=1)
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
         for body in TREES:

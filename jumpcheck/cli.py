@@ -107,6 +107,10 @@ def _extraction_options(command):
 
 
 def _settings(degree, window, gap, frames, time_degree, time_window, block):
+    """The fit settings given on the command line; None when none is (the defaults: a jump
+    document's check then never imports the extraction)."""
+    if all(v is None for v in (degree, window, gap, frames, time_degree, time_window, block)):
+        return None
     from .extract import Settings, parse_frames
 
     return Settings(

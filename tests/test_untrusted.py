@@ -364,6 +364,77 @@ def test_duplicate_keys_are_an_error(tmp_path):
     _one_line(_validate(tmp_path / "x.json"), "the key 'sigma' appears twice in one object")
 
 
+def _repeated_key_by_regex(data: bytes, depth: int = 64):
+    """An independent reference for the scan of repeated keys: one regular expression over
+    every token (the scanner before it used bytes.find), the first repeated key or None."""
+    import re
+
+    tokens = re.compile(rb'[^{}"]*+(?:([{}])|("(?:[^"\\]|\\.)*+")(\s*:)?|\Z)')
+    scopes: list[set] = []
+    for match in tokens.finditer(data):
+        if match.group(1) == b"{":
+            scopes.append(set())
+            if len(scopes) > depth:
+                return "depth"
+        elif match.group(1) == b"}":
+            scopes.pop()
+        elif match.group(3) and scopes:
+            key = json.loads(match.group(2))
+            if key in scopes[-1]:
+                return key
+            scopes[-1].add(key)
+    return None
+
+
+def test_the_scan_for_repeated_keys_agrees_with_a_regular_expression():
+    from jumpcheck.containers.json import _check_keys
+
+    rng = np.random.default_rng(11)
+    texts = ["a", "b", "{", "}", 'q"', "x\\", "{\"a\": 1}", "é", "a b"]
+
+    def value(level):
+        kind = rng.integers(0, 5 if level < 4 else 3)
+        if kind == 0:
+            return float(rng.standard_normal())
+        if kind == 1:
+            return str(rng.choice(texts))
+        if kind == 2:
+            return [value(level + 1) for _ in range(rng.integers(0, 3))]
+        if kind == 3:
+            return obj(level + 1)
+        return None
+
+    def obj(level):
+        keys = [str(rng.choice(texts)) for _ in range(rng.integers(0, 4))]
+        body = ", ".join(f"{json.dumps(k)}: {json.dumps(value(level))}" for k in keys)
+        return json.loads("{" + body + "}") if len(set(keys)) == len(keys) else _Raw("{" + body + "}")
+
+    class _Raw(str):
+        pass
+
+    found = {"repeated": 0, "none": 0}
+    for _ in range(600):
+        keys = [str(rng.choice(texts)) for _ in range(rng.integers(1, 5))]
+        parts = []
+        for k in keys:
+            v = value(1)
+            parts.append(f"{json.dumps(k)}:{' ' * int(rng.integers(0, 2))}{v if isinstance(v, _Raw) else json.dumps(v)}")
+        data = ("{" + ", ".join(parts) + "}").encode()
+        expected = _repeated_key_by_regex(data)
+        try:
+            _check_keys(data, "x", Limits())
+            got = None
+        except JumpcheckError as err:
+            got = err.message
+        if expected is None:
+            assert got is None, data
+            found["none"] += 1
+        else:
+            assert got is not None and repr(expected) in got, (data, got)
+            found["repeated"] += 1
+    assert min(found.values()) > 100, found
+
+
 @pytest.mark.parametrize("depth", [65, 1020, 5000])
 def test_objects_nested_deeply(tmp_path, depth):
     """orjson parses 1020 levels, the standard library ~1000: either way one line, not a RecursionError."""

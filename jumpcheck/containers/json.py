@@ -17,10 +17,8 @@ from typing import Any
 from ..errors import JumpcheckError
 from ..limits import DEFAULT, Limits, shown
 
-#: what lies between tokens (numbers, commas, brackets, space: skipped in one possessive run),
-#: then an object brace, or a string (with a following ":" when it is a key), or the end
-_TOKENS = re.compile(rb'[^{}"]*+(?:([{}])|("(?:[^"\\]|\\.)*+")(\s*:)?|\Z)')
-
+#: a JSON string (escapes included) and, when it is a key, the ":" after it
+_STRING = re.compile(rb'"(?:[^"\\]|\\.)*+"(\s*:)?')
 
 def read(path: str, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
     """Read and parse the JSON document at ``path``."""
@@ -97,24 +95,49 @@ def _loads_slowly(data: bytes, source: str, limits: Limits) -> Any:
 
 def _check_keys(data: bytes, source: str, limits: Limits) -> None:
     """No object repeats a key (scanned in the raw text: the parsed tree has lost them),
-    and objects nest at most ``limits.json_depth`` deep (what reads the tree recurses)."""
+    and objects nest at most ``limits.json_depth`` deep (what reads the tree recurses).
+
+    The text is valid JSON (it parsed), so only braces and strings matter: the next ``{``,
+    ``}`` and ``"`` are each found with ``bytes.find`` (memchr speed over the numbers that
+    make up most of a document; each search resumes where the last of its kind stopped), and a
+    string is matched whole, braces and quotes inside it skipped.
+    """
+    end = len(data)
+
+    def following(char: bytes, start: int) -> int:
+        found = data.find(char, start)
+        return end if found < 0 else found
+
     scopes: list[set[str]] = []
-    for match in _TOKENS.finditer(data):
-        token = match.group(1)
-        if token == b"{":
+    opening, closing, quote = following(b"{", 0), following(b"}", 0), following(b'"', 0)
+    while True:
+        here = min(opening, closing, quote)
+        if here >= end:
+            return
+        if here == quote:
+            match = _STRING.match(data, quote)
+            after = match.end()
+            if match.group(1) and scopes:
+                key = json.loads(data[quote : match.start(1)])
+                if key in scopes[-1]:
+                    raise JumpcheckError(f"the key {shown(key)} appears twice in one object", source=source)
+                scopes[-1].add(key)
+            quote = following(b'"', after)
+            if opening < after:
+                opening = following(b"{", after)
+            if closing < after:
+                closing = following(b"}", after)
+        elif here == opening:
             scopes.append(set())
             if len(scopes) > limits.json_depth:
                 raise JumpcheckError(
                     f"objects nested more than limits.json_depth = {limits.json_depth} deep", source=source
                 )
-        elif token == b"}":
+            opening = following(b"{", here + 1)
+        else:
             if scopes:
                 scopes.pop()
-        elif match.group(3) and scopes:
-            key = json.loads(match.group(2))
-            if key in scopes[-1]:
-                raise JumpcheckError(f"the key {shown(key)} appears twice in one object", source=source)
-            scopes[-1].add(key)
+            closing = following(b"}", here + 1)
 
 
 def check_texts(tree: Any, source: str, limits: Limits, path: str = "") -> None:

@@ -30,7 +30,9 @@ from .uncertainty import Propagation
 
 _BLOCK = 1024
 _OVERFLOW = "the residual is not finite: the inputs overflow float64"
-DEFAULT_CHUNK = 16 * _BLOCK
+#: samples per chunk of the engine's loop: numpy's cost per call spread over enough rows, the
+#: temporaries of a chunk still a few MB (65,536 ran 11-13 % faster than 16,384 for every body)
+DEFAULT_CHUNK = 64 * _BLOCK
 
 
 @dataclass(frozen=True)

@@ -29,8 +29,8 @@ import numpy as np
 from .errors import JumpcheckError, internal_errors
 from .report import Report
 
-#: engine chunks per part (one task each): 64 chunks of 16,384 samples, about 20 MB of a string
-CHUNKS_PER_PART = 64
+#: engine chunks per part (one task each): 16 chunks of 65,536 samples, about 20 MB of a string
+CHUNKS_PER_PART = 16
 
 
 @dataclass(frozen=True)

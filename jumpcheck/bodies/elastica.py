@@ -63,6 +63,16 @@ def _side(doc_side, mu) -> ElasticaSide:
     )
 
 
+def _norm_of(name: str) -> functools.cached_property:
+    """``|side.name|`` per sample, computed once per side when first asked for."""
+
+    def size(self: _Limits) -> np.ndarray:
+        return norm(getattr(self._side, name))
+
+    size.__name__ = f"{name}_norm"
+    return functools.cached_property(size)
+
+
 class _Limits:
     """A side's one-sided limits as the kernels take them (:func:`~._base.apply`), with the norm
     of each vector (``X_s_norm``, ..., ``X_tts_norm``) computed once, when a kernel first asks
@@ -74,29 +84,12 @@ class _Limits:
     def __getattr__(self, name: str):
         return getattr(self._side, name)
 
-    @functools.cached_property
-    def X_s_norm(self) -> np.ndarray:
-        return norm(self._side.X_s)
-
-    @functools.cached_property
-    def X_ss_norm(self) -> np.ndarray:
-        return norm(self._side.X_ss)
-
-    @functools.cached_property
-    def X_sss_norm(self) -> np.ndarray:
-        return norm(self._side.X_sss)
-
-    @functools.cached_property
-    def X_t_norm(self) -> np.ndarray:
-        return norm(self._side.X_t)
-
-    @functools.cached_property
-    def X_ts_norm(self) -> np.ndarray:
-        return norm(self._side.X_ts)
-
-    @functools.cached_property
-    def X_tts_norm(self) -> np.ndarray:
-        return norm(self._side.X_tts)
+    X_s_norm = _norm_of("X_s")
+    X_ss_norm = _norm_of("X_ss")
+    X_sss_norm = _norm_of("X_sss")
+    X_t_norm = _norm_of("X_t")
+    X_ts_norm = _norm_of("X_ts")
+    X_tts_norm = _norm_of("X_tts")
 
 
 #: why ``tangent_rate_compatibility`` does not apply

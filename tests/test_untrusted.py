@@ -365,8 +365,9 @@ def test_duplicate_keys_are_an_error(tmp_path):
 
 
 def _repeated_key_by_regex(data: bytes, depth: int = 64):
-    """An independent reference for the scan of repeated keys: one regular expression over
-    every token (the scanner before it used bytes.find), the first repeated key or None."""
+    """An independent reference for the scan of repeated keys (which finds braces and quotes
+    with bytes.find): one regular expression over every token, as the scan was written before;
+    the first repeated key, "depth", or None."""
     import re
 
     tokens = re.compile(rb'[^{}"]*+(?:([{}])|("(?:[^"\\]|\\.)*+")(\s*:)?|\Z)')

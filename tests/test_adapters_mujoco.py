@@ -90,9 +90,10 @@ def test_kinetic_energy_is_mujoco_s(kink):
     np.testing.assert_allclose(kink.energy[:, 0], 0.0, atol=1e-15)  # no gravity, no springs
 
 
-#: record-mean |P|/σ and |E|/(σ u) that extraction reaches today: 3.2 % and 2.3 % with the fixed default
-#: windows (the wake biases them), 0.11 % and 0.25 % with long linear windows clear of the kink
-FREE_KINK = {"defaults": (Settings(), 0.05, 0.05), "tuned": (TUNED, 0.005, 0.005)}
+#: record-mean |P|/σ and |E|/(σ u) that extraction reaches today: 0.02 % and 0.11 % with the adaptive
+#: defaults (3.2 % and 2.3 % with the fixed windows they replaced: the wake biased them), 0.11 % and
+#: 0.25 % with long linear windows clear of the kink
+FREE_KINK = {"defaults": (Settings(), 0.005, 0.005), "tuned": (TUNED, 0.005, 0.005)}
 
 
 @pytest.mark.parametrize("name", list(FREE_KINK))

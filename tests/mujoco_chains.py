@@ -7,7 +7,7 @@ anchor's constraint force, the driven end's velocity) and the measurements a
 physicist would make without jumpcheck (the kink's track by a line fit, its
 speed, the tension on each side), which the tests compare with.
 
-**Kink** (the run described in ``shared/data/README.md``, made here): a
+**Kink** (the parameters of the MuJoCo run the extraction was developed on, made here): a
 horizontal chain of 120 rigid 1 cm links along +x, mass lumped at the joints
 (each link a dumbbell: mass m at its centre, inertia m l²/4 about it), hinge
 joints about z (the motion is planar; ball joints give the same result at

@@ -1,7 +1,7 @@
 """Extraction on real simulator output: a kink running into a resting MuJoCo chain.
 
 The run is made here (tests/mujoco_chains.py: 120 links, 0.33 s, the
-parameters of shared/data/README.md) and recorded with
+parameters of the run the extraction was developed on) and recorded with
 jumpcheck.adapters.mujoco.ChainRecorder. The kink runs towards +s into the
 resting (plus) side: the semi-quiescent solution, so P = 0 and E = 0 in the
 ideal limit, the tension is 1.2100 N and the kink speed (ds0/dt > 0) 3.8892
@@ -53,7 +53,7 @@ def extracted(request, document, clean):
 
 
 def test_the_run_is_the_documented_one(run, clean):
-    """The clean frames (kink away from both ends) are the same as in shared/data's run: 44–301."""
+    """The clean frames (kink away from both ends) are 44–301, as in the development run."""
     assert (clean.start, clean.stop - 1) == (44, 301)
     ideal = run.info["ideal"]
     assert abs(ideal["tension"] - 1.2100417) < 1e-6 and abs(ideal["kink_speed"] - 3.8891543) < 1e-6

@@ -78,7 +78,9 @@ _METHODS = {zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED, zipfile.ZIP_BZIP2, zipfile
 _ENCRYPTED, _PATCHED = 0x1, 0x20
 #: what zipfile raises for an archive it cannot read
 _ARCHIVE_ERRORS = (
-    zipfile.BadZipFile, zlib.error, OSError, EOFError, ValueError, RuntimeError, NotImplementedError,
+    zipfile.BadZipFile, zlib.error, OSError, EOFError, ValueError,
+    # encrypted members and compression methods zipfile lacks raise RuntimeError (or a subclass)
+    RuntimeError,
 )
 #: bytes per block when data is streamed (inflated, checksummed)
 _BLOCK_BYTES = 1 << 24
@@ -200,7 +202,7 @@ def _members(handle, path: str, source: str, limits: Limits) -> Iterator[tuple[s
                 raise JumpcheckError(str(err), source=source, field=field) from None
             except (zipfile.BadZipFile, zlib.error, EOFError, OSError) as err:
                 raise JumpcheckError(f"corrupt member: {_reason(err)}", source=source, field=field) from None
-            except (RuntimeError, NotImplementedError) as err:  # what zipfile raises for what it cannot read
+            except RuntimeError as err:  # what zipfile raises for what it cannot read (an unknown method too)
                 message = f"unreadable member: {_reason(err)}"
                 raise JumpcheckError(message, source=source, field=field) from None
             except (ValueError, SyntaxError, TypeError, tokenize.TokenError) as err:  # a damaged .npy header

@@ -39,8 +39,8 @@ Scenarios (SPEC §3 anchors):
   its driven end: P = 0, E = ½ μ' v³ with the strained density
   ``μ' = μ / (1 + ε)`` (tension ``μ' v²``). Each link is jerked
   into motion when it leaves the heap; the dashpots damp the ringing.
-- :func:`kink`: a kink running along a taut chain (the MuJoCo scenario of
-  ``shared/data``): the chain at rest under tension, its end pulled by
+- :func:`kink`: a kink running along a taut chain (the scenario of the MuJoCo
+  kink in tests/mujoco_chains.py): the chain at rest under tension, its end pulled by
   ``sigma0`` and driven sideways at ``u``. The kink runs at
   ``c = sqrt(T / mu)`` with ``T = sigma0 / cos θ``, ``u = c sin θ``; the plus side
   rests. P = 0 and E = 0 without joint damping; with it, E is the power the

@@ -22,9 +22,10 @@ def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.einsum("...i,...i->...", a, b)
 
 
-def norm(v: np.ndarray) -> np.ndarray:
-    """Row-wise Euclidean norm over the last axis."""
-    return np.sqrt(dot(v, v))
+def norm(v: np.ndarray, known: np.ndarray | None = None) -> np.ndarray:
+    """Row-wise Euclidean norm over the last axis (``known``: the norm, when it is computed
+    already)."""
+    return np.sqrt(dot(v, v)) if known is None else known
 
 
 def magnitude(q: np.ndarray) -> np.ndarray:
@@ -68,6 +69,12 @@ class Term:
 def term(value: np.ndarray, size: np.ndarray | None = None) -> Term:
     """One term; ``size`` is its magnitude when it is known already (e.g. ``|c| |v|``)."""
     return Term((value,), (magnitude(np.asarray(value)) if size is None else size,))
+
+
+def scaled(c: np.ndarray, v: np.ndarray, v_norm: np.ndarray | None = None) -> Term:
+    """The term ``c v`` (a scalar per sample times a vector per sample), sized ``|c| |v|`` when
+    ``|v|`` is given (``v_norm``), else by its own norm."""
+    return term(c[:, None] * v, None if v_norm is None else np.abs(c) * v_norm)
 
 
 class Jump(NamedTuple):

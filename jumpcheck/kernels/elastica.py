@@ -15,13 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import string
-from ._jump import Jump, Term, dot, norm, term
-
-
-def _scaled(c: np.ndarray, v: np.ndarray, v_norm: np.ndarray | None) -> Term:
-    """The term ``c v`` (a scalar per sample times a vector), sized ``|c| |v|`` when ``|v|`` is
-    given."""
-    return term(c[:, None] * v, None if v_norm is None else np.abs(c) * v_norm)
+from ._jump import Jump, Term, dot, norm, scaled, term
 
 
 def tangent(*, X_s: np.ndarray, X_s_norm: np.ndarray | None = None) -> Term:
@@ -51,17 +45,13 @@ def inextensibility_derivatives(
     ``a·b`` is scaled by ``|a| |b|``, its largest possible size (the ``*_norm``: the norms when
     they are known already).
     """
-
-    def size(v: np.ndarray, v_norm: np.ndarray | None) -> np.ndarray:
-        return norm(v) if v_norm is None else v_norm
-
-    length = size(X_s, X_s_norm)
+    length = norm(X_s, X_s_norm)
     spin, bend = dot(X_ts, X_ts), dot(X_ss, X_ss)
     return [
-        Jump(dot(X_s, X_ss), length * size(X_ss, X_ss_norm)),
-        Jump(dot(X_s, X_ts), length * size(X_ts, X_ts_norm)),
-        Jump(dot(X_s, X_tts) + spin, length * size(X_tts, X_tts_norm) + spin),
-        Jump(dot(X_s, X_sss) + bend, length * size(X_sss, X_sss_norm) + bend),
+        Jump(dot(X_s, X_ss), length * norm(X_ss, X_ss_norm)),
+        Jump(dot(X_s, X_ts), length * norm(X_ts, X_ts_norm)),
+        Jump(dot(X_s, X_tts) + spin, length * norm(X_tts, X_tts_norm) + spin),
+        Jump(dot(X_s, X_sss) + bend, length * norm(X_sss, X_sss_norm) + bend),
     ]
 
 
@@ -76,7 +66,7 @@ def tangent_rate(
     """One side of ``[[X_ts + s0_dot X_ss]] = 0``: the rate of change of the tangent at the moving
     contact. Where the tangent is continuous, ``[[X_s(s0(t), t)]] = 0`` holds for all t, and its
     total time derivative is this condition (as eq. ``compatibility`` follows from ``[[X]] = 0``)."""
-    return term(X_ts, X_ts_norm) + _scaled(s0_dot, X_ss, X_ss_norm)
+    return term(X_ts, X_ts_norm) + scaled(s0_dot, X_ss, X_ss_norm)
 
 
 def momentum(
@@ -101,8 +91,8 @@ def momentum(
         string.momentum(
             sigma=sigma, X_s=X_s, X_t=X_t, mu=mu, s0_dot=s0_dot, X_s_norm=X_s_norm, X_t_norm=X_t_norm
         )
-        + _scaled(M, X_tts, X_tts_norm)
-        + _scaled(-B, X_sss, X_sss_norm)
+        + scaled(M, X_tts, X_tts_norm)
+        + scaled(-B, X_sss, X_sss_norm)
     )
 
 
@@ -117,7 +107,7 @@ def torque(
     X_ts_norm: np.ndarray | None = None,
 ) -> Term:
     """One side of eq. ``momentumjumpelasticatorque``: ``B X_ss + M s0_dot X_ts``."""
-    return _scaled(B, X_ss, X_ss_norm) + _scaled(M * s0_dot, X_ts, X_ts_norm)
+    return scaled(B, X_ss, X_ss_norm) + scaled(M * s0_dot, X_ts, X_ts_norm)
 
 
 def bending_energy(
@@ -173,4 +163,4 @@ def momentum_smooth(
     """One side of the smooth-tangent form of eq. ``momentumjumpelastica`` (the first of the
     three equations ending in ``energyjumpelasticasmooth``): its jump is
     ``P = [[M X_tts - B X_sss]] + [[sigma]] X_s``, with the common ``tangent`` X_s."""
-    return _scaled(M, X_tts, X_tts_norm) + _scaled(-B, X_sss, X_sss_norm) + term(sigma[:, None] * tangent)
+    return scaled(M, X_tts, X_tts_norm) + scaled(-B, X_sss, X_sss_norm) + term(sigma[:, None] * tangent)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jump import Jump, Term, dot, norm, term
+from ._jump import Jump, Term, dot, norm, scaled, term
 
 
 def position(*, X: np.ndarray) -> Term:
@@ -28,15 +28,12 @@ def spatial_velocity(
     X_s_norm: np.ndarray | None = None,
 ) -> Term:
     """One side of eq. ``compatibility``: ``X_t + s0_dot X_s``, the kink's spatial velocity."""
-    moving = s0_dot[:, None] * X_s
-    if X_t_norm is None or X_s_norm is None:
-        return term(X_t) + term(moving)
-    return term(X_t, X_t_norm) + term(moving, np.abs(s0_dot) * X_s_norm)
+    return term(X_t, X_t_norm) + scaled(s0_dot, X_s, X_s_norm)
 
 
 def inextensibility(*, X_s: np.ndarray, X_s_norm: np.ndarray | None = None) -> Jump:
     """``|X_s| - 1 = 0`` on one side (arc length is the material coordinate)."""
-    length = norm(X_s) if X_s_norm is None else X_s_norm
+    length = norm(X_s, X_s_norm)
     return Jump(length - 1.0, length + 1.0)
 
 
@@ -59,10 +56,7 @@ def momentum(
     X_t_norm: np.ndarray | None = None,
 ) -> Term:
     """One side of eq. ``momentumjump``: ``sigma X_s + mu s0_dot X_t``."""
-    flux = (mu * s0_dot)[:, None] * X_t
-    if X_s_norm is None or X_t_norm is None:
-        return term(sigma[:, None] * X_s) + term(flux)
-    return term(sigma[:, None] * X_s, np.abs(sigma) * X_s_norm) + term(flux, np.abs(mu * s0_dot) * X_t_norm)
+    return scaled(sigma, X_s, X_s_norm) + scaled(mu * s0_dot, X_t, X_t_norm)
 
 
 def energy(

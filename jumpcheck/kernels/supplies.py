@@ -58,8 +58,8 @@ class Kinematics:
             X_t_minus,
             w,
             speed,
-            norm(X_t_plus) if X_t_plus_norm is None else X_t_plus_norm,
-            norm(X_t_minus) if X_t_minus_norm is None else X_t_minus_norm,
+            norm(X_t_plus, X_t_plus_norm),
+            norm(X_t_minus, X_t_minus_norm),
             V_agent,
         )
 
@@ -70,7 +70,7 @@ def absorbed(
     """``A(V) = W - P·V``: the power absorbed at the discontinuity when the agent that applies
     ``-P`` moves with velocity ``V``; ``V_size`` is the size of ``V``'s terms (SPEC §5), and
     ``P_size`` is ``|P|`` when it is known already."""
-    return Jump(W.value - dot(P.value, V), W.scale + (norm(P.value) if P_size is None else P_size) * V_size)
+    return Jump(W.value - dot(P.value, V), W.scale + norm(P.value, P_size) * V_size)
 
 
 def energy(P: Jump, W: Jump, kinematics: Kinematics, P_size: np.ndarray | None = None) -> Jump:

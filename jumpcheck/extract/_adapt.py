@@ -38,12 +38,11 @@ steps only); sums over the frames of a block are masked einsum reductions.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ._fit import polynomials
+from ._fit import derivative_powers, polynomials, vander
 
 #: candidate gaps and windows, in nodes (roughly geometric, so that a few cover every scale)
 GAPS = (0, 1, 2, 3, 5, 8, 12, 18, 27, 40, 60, 90)
@@ -235,7 +234,7 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
         half = 0.5 * (w - 1)
         x = (np.arange(w) - half) / half
         top = min(P, w - 1)
-        Q, R = np.linalg.qr(x[:, None] ** np.arange(top + 1))
+        Q, R = np.linalg.qr(vander(x, top))
         basis = np.zeros((P + 1, P + 1))
         basis[: top + 1, : top + 1] = np.linalg.inv(R)
         # (F, c, gaps, w): each gap's window, a view on the strip copied once
@@ -254,10 +253,8 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
         s2 = np.where(dof > 0, sse / np.maximum(dof, 1), 0.0)[..., degrees]
         # s0 in the window's variable: r = h (gap + offset + j), x = (r / h - gap - offset - half) / half
         x0 = -(gaps[None, :] + offset[:, None] + half) / half
-        m = np.arange(P + 1)
         for k in orders:
-            falling = np.array([math.perm(int(q), k) if q >= k else 0 for q in m], dtype=float)
-            powers = np.where(m >= k, x0[..., None] ** np.clip(m - k, 0, None), 0.0) * falling
+            powers = derivative_powers(x0, P, k)
             terms = (powers @ basis) / (half * h) ** k
             # (F, c, gaps, D1)
             value = np.cumsum(terms[:, None] * coef, axis=-1)[..., degrees]

@@ -16,6 +16,28 @@ from dataclasses import dataclass
 import numpy as np
 
 
+def vander(x: np.ndarray, degree: int) -> np.ndarray:
+    """``x**q`` for ``q = 0 .. degree`` along a new last axis, by repeated products (numpy's
+    power of a float array costs about ten products per element)."""
+    x = np.asarray(x, dtype=float)
+    out = np.empty((*x.shape, degree + 1))
+    out[..., 0] = 1.0
+    for q in range(1, degree + 1):
+        np.multiply(out[..., q - 1], x, out=out[..., q])
+    return out
+
+
+def derivative_powers(x: np.ndarray, degree: int, k: int) -> np.ndarray:
+    """The k-th derivatives of the monomials ``x**q``, ``q = 0 .. degree``, at ``x``:
+    ``q!/(q-k)! x**(q-k)``, zero for ``q < k``; along a new last axis."""
+    x = np.asarray(x, dtype=float)
+    out = np.zeros((*x.shape, degree + 1))
+    if k <= degree:
+        falling = np.array([math.perm(q, k) for q in range(k, degree + 1)], dtype=float)
+        np.multiply(vander(x, degree - k), falling, out=out[..., k:])
+    return out
+
+
 @dataclass(frozen=True)
 class Fit:
     """Polynomial fits of ``F`` windows: ``coef`` (F, p+1, c) in ``xi = u / scale``."""
@@ -37,10 +59,7 @@ class Fit:
         if k > p:
             return np.zeros((self.coef.shape[0], self.coef.shape[2]))
         xi = np.zeros(self.coef.shape[0]) if at is None else at / self.scale
-        j = np.arange(k, p + 1)
-        falling = np.array([math.perm(int(jj), k) for jj in j], dtype=float)
-        powers = xi[:, None] ** (j - k)
-        value = np.einsum("fj,fjc->fc", falling * powers, self.coef[:, k:])
+        value = np.einsum("fj,fjc->fc", derivative_powers(xi, p, k)[:, k:], self.coef[:, k:])
         return value / self.scale[:, None] ** k
 
     def stat_error(self, k: int) -> np.ndarray:
@@ -56,7 +75,7 @@ def fit(u: np.ndarray, y: np.ndarray, degree: int) -> Fit:
     w = u.shape[1]
     scale = np.abs(u).max(axis=1)
     scale = np.where(scale > 0, scale, 1.0)
-    V = (u / scale[:, None])[..., None] ** np.arange(degree + 1)
+    V = vander(u / scale[:, None], degree)
     Q, R = np.linalg.qr(V)
     coef = np.linalg.solve(R, np.einsum("fwk,fwc->fkc", Q, y))
     resid = y - np.einsum("fwk,fkc->fwc", V, coef)
@@ -77,7 +96,7 @@ def time_weights(t: np.ndarray, half: int, degree: int, order: int) -> np.ndarra
     windows = np.lib.stride_tricks.sliding_window_view(t, length)
     u = windows - windows[:, half : half + 1]
     scale = np.abs(u).max(axis=1)
-    V = (u / scale[:, None])[..., None] ** np.arange(degree + 1)
+    V = vander(u / scale[:, None], degree)
     Q, R = np.linalg.qr(V)
     rows = np.linalg.solve(R, np.swapaxes(Q, 1, 2))
     return math.factorial(order) * rows[:, order] / scale[:, None] ** order
@@ -133,9 +152,7 @@ class Polynomials:
         P = self.degree
         x = (0.0 if at is None else at) - self.centre
         x = x / self.half
-        m = np.arange(P + 1)
-        falling = np.array([math.perm(int(j), k) if j >= k else 0 for j in m], dtype=float)
-        powers = np.where(m >= k, x[:, None] ** np.clip(m - k, 0, None), 0.0) * falling
+        powers = derivative_powers(x, P, k)
         basis = self.basis if self.basis.ndim == 3 else self.basis[None]
         return np.einsum("fm,fmi->fi", powers, basis) / self.half[:, None] ** k
 
@@ -165,12 +182,12 @@ def polynomials(r: np.ndarray, y: np.ndarray, degree: int) -> Polynomials:
     P = min(degree, w - 1)
     if F and np.ptp(x, axis=0).max() < 1e-9:
         # a uniform grid: the same points in every window, one factorisation for all
-        Q, R = np.linalg.qr(x[0][:, None] ** np.arange(P + 1))
+        Q, R = np.linalg.qr(vander(x[0], P))
         basis = np.linalg.inv(R)
         coef = np.einsum("wi,fwc->fic", Q, y)
         fitted = np.einsum("wi,fic->fwc", Q, coef)
     else:
-        Q, R = np.linalg.qr(x[..., None] ** np.arange(P + 1))
+        Q, R = np.linalg.qr(vander(x, P))
         basis = np.linalg.inv(R)
         coef = np.einsum("fwi,fwc->fic", Q, y)
         fitted = np.einsum("fwi,fic->fwc", Q, coef)
@@ -193,9 +210,7 @@ def evaluate(poly: Polynomials, k: int, r: np.ndarray, degree: int) -> tuple[np.
     the values (F, J, c) and their variance per unit residual variance (F, J)."""
     P = poly.degree
     x = (r - poly.centre[:, None]) / poly.half[:, None]
-    m = np.arange(P + 1)
-    falling = np.array([math.perm(int(j), k) if j >= k else 0 for j in m], dtype=float)
-    powers = np.where(m >= k, x[..., None] ** np.clip(m - k, 0, None), 0.0) * falling
+    powers = derivative_powers(x, P, k)
     if poly.basis.ndim == 2:
         terms = powers @ poly.basis
     else:
@@ -224,7 +239,7 @@ def node_time_derivative(
     weights = []
     for d in degrees:
         q = min(d, w - 1)
-        V = (u / scale[:, None])[..., None] ** np.arange(q + 1)
+        V = vander(u / scale[:, None], q)
         Q, R = np.linalg.qr(V)
         rows = np.linalg.solve(R, np.swapaxes(Q, 1, 2))
         weights.append(

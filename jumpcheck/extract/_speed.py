@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from ._fit import polynomials
+from ._fit import polynomials, vander
 
 #: half-widths of the windows, in frames
 HALF_WIDTHS = (3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 90, 128, 181, 256, 362, 512, 724, 1024, 1448, 2048)
@@ -224,7 +224,7 @@ def _at(poly, rows: np.ndarray):
 def _values(poly, r, q):
     """The degree-q fit at each window point, (F, w)."""
     x = (r - poly.centre[:, None]) / poly.half[:, None]
-    powers = x[..., None] ** np.arange(poly.degree + 1)
+    powers = vander(x, poly.degree)
     if poly.basis.ndim == 2:
         q_at = powers @ poly.basis
     else:

@@ -237,30 +237,38 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
         Q, R = np.linalg.qr(vander(x, top))
         basis = np.zeros((P + 1, P + 1))
         basis[: top + 1, : top + 1] = np.linalg.inv(R)
-        # (F, c, gaps, w): each gap's window, a view on the strip copied once
+        # (F c gaps, w): each gap's window, a view on the strip copied once, one row per fit
         Yg = np.lib.stride_tricks.sliding_window_view(Y, w, axis=2)[:, :, gaps]
+        shape = Yg.shape[:-1]
+        Yg = Yg.reshape(-1, w)
         coef = Yg @ Q
         # the residual sum of squares from the residuals themselves: as sum(Y²) - sum(coef²) it
         # was the difference of two O(1) sums, so that rounding (which differs with the BLAS
         # kernel of the machine) set the smallest residuals, and through them the choice
-        resid = Yg - coef @ Q.T
-        sse_top = np.einsum("...w,...w->...", resid, resid)
-        del resid
-        coef = np.concatenate([coef, np.zeros((*coef.shape[:-1], P - top))], axis=-1)
-        tail = np.cumsum((coef**2)[..., ::-1], axis=-1)[..., ::-1]
-        sse = sse_top[..., None] + np.concatenate([tail[..., 1:], np.zeros_like(tail[..., :1])], axis=-1)
-        dof = w - np.arange(P + 1) - 1
-        s2 = np.where(dof > 0, sse / np.maximum(dof, 1), 0.0)[..., degrees]
+        resid = coef @ Q.T
+        np.subtract(Yg, resid, out=resid)
+        sse_top = np.einsum("ij,ij->i", resid, resid)
+        del resid, Yg
+        coef = np.concatenate([coef, np.zeros((coef.shape[0], P - top))], axis=-1)
+        # a lower degree d leaves out the terms above it: sse(d) = sse(top) + Σ_{q > d} coef_q²,
+        # and the fit's k-th derivative is Σ_{q <= d} (the q-th term): sums by matrix products
+        q = np.arange(P + 1)[:, None]
+        above = (q > np.array(degrees)[None, :]).astype(float)
+        upto = 1.0 - above
+        sse = sse_top[:, None] + (coef**2) @ above
+        dof = (w - np.array(degrees) - 1).astype(float)
+        s2 = np.where(dof > 0, sse / np.maximum(dof, 1), 0.0).reshape(*shape, len(degrees))
+        coef = coef.reshape(*shape, P + 1)
         # s0 in the window's variable: r = h (gap + offset + j), x = (r / h - gap - offset - half) / half
         x0 = -(gaps[None, :] + offset[:, None] + half) / half
         for k in orders:
             powers = derivative_powers(x0, P, k)
             terms = (powers @ basis) / (half * h) ** k
             # (F, c, gaps, D1)
-            value = np.cumsum(terms[:, None] * coef, axis=-1)[..., degrees]
+            value = (terms[:, None] * coef) @ upto
             if k == 0:
                 value += base[..., None]
-            var = np.cumsum(terms**2, axis=-1)[:, None][..., degrees]
+            var = ((terms**2) @ upto)[:, None]
             v_out, s_out = out[k]
             # (F, c, gaps, D1) -> (gaps, D1, F, c)
             v_out[rows, j] = sign**k * np.transpose(value, (2, 3, 0, 1))

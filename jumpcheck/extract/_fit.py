@@ -184,13 +184,13 @@ def polynomials(r: np.ndarray, y: np.ndarray, degree: int) -> Polynomials:
         # a uniform grid: the same points in every window, one factorisation for all
         Q, R = np.linalg.qr(vander(x[0], P))
         basis = np.linalg.inv(R)
-        coef = np.einsum("wi,fwc->fic", Q, y)
-        fitted = np.einsum("wi,fic->fwc", Q, coef)
+        coef = np.matmul(Q.T, y)
+        fitted = np.matmul(Q, coef)
     else:
         Q, R = np.linalg.qr(vander(x, P))
         basis = np.linalg.inv(R)
-        coef = np.einsum("fwi,fwc->fic", Q, y)
-        fitted = np.einsum("fwi,fic->fwc", Q, coef)
+        coef = np.matmul(np.swapaxes(Q, 1, 2), y)
+        fitted = np.matmul(Q, coef)
     top = ((y - fitted) ** 2).sum(axis=1)
     # lower degrees leave out the higher terms: the residual grows by their squares (no cancellation)
     tail = np.cumsum((coef**2)[:, ::-1], axis=1)[:, ::-1]

@@ -117,9 +117,12 @@ def test_the_choice_does_not_depend_on_rounding():
 
 
 def _blocked_series(series):
-    """A (F, c) series as the single block of one candidate: (1, 1, 1, 1, F, c) and its mask."""
-    x = series[None, None, None, None]
-    return x, np.ones(x.shape[:-1])
+    """A (F, c) series as the single block of one candidate: (1, 1, 1, c, 1, F) and its mask
+    (1, 1, 1, 1, F)."""
+    F = series.shape[0]
+    x = adapt._blocked(series[None, None, None], 1, F)
+    assert x.shape == (1, 1, 1, series.shape[1], 1, F)
+    return x, adapt._blocked_mask(np.ones((1, 1, 1, F), dtype=bool), 1, F)
 
 
 def test_jitter_measures_independent_noise_and_ignores_smooth_trends():
@@ -131,7 +134,7 @@ def test_jitter_measures_independent_noise_and_ignores_smooth_trends():
 
     def jitter(series):
         x, m = _blocked_series(series)
-        d1, d3 = np.diff(x, axis=-2), np.diff(x, n=3, axis=-2)
+        d1, d3 = np.diff(x, axis=-1), np.diff(x, n=3, axis=-1)
         return np.sqrt(adapt._jitter2(d1, adapt._first_mask(m), d3, adapt._third_mask(m)))[0, 0, 0, 0]
 
     np.testing.assert_allclose(jitter(trend + noise), 0.01, rtol=0.15)

@@ -237,8 +237,8 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
         Q, R = np.linalg.qr(vander(x, top))
         basis = np.zeros((P + 1, P + 1))
         basis[: top + 1, : top + 1] = np.linalg.inv(R)
-        # (F c gaps, w): each gap's window, a view on the strip copied once, one row per fit
-        Yg = np.lib.stride_tricks.sliding_window_view(Y, w, axis=2)[:, :, gaps]
+        # (F c gaps, w): each gap's window gathered from the strip, one row per fit
+        Yg = np.take(Y, gaps[:, None] + np.arange(w), axis=2)
         shape = Yg.shape[:-1]
         Yg = Yg.reshape(-1, w)
         coef = Yg @ Q
@@ -275,7 +275,7 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
             s_out[rows, j] = np.sqrt(np.transpose(var * s2, (2, 3, 0, 1)))
     for k in orders:
         for a in out[k]:
-            a[~np.broadcast_to(fits[:, :, None, :, None], a.shape)] = np.nan
+            np.copyto(a, np.nan, where=~fits[:, :, None, :, None])
 
 
 def blocks_of(F: int, block: int = BLOCK) -> np.ndarray:
@@ -288,22 +288,36 @@ def blocks_of(F: int, block: int = BLOCK) -> np.ndarray:
 
 def _msum(a: np.ndarray, mask: np.ndarray, b: np.ndarray | None = None) -> np.ndarray:
     """Σ_f a mask (or Σ_f a b mask) over the frames of each block, in one pass, no temporaries:
-    (..., nb, B, c) -> (..., nb, c)."""
+    a, b (..., c, nb, B) and mask (..., nb, B) -> (..., nb, c)."""
     if b is None:
-        return np.einsum("gwdbfc,gwdbf->gwdbc", a, mask)
-    return np.einsum("gwdbfc,gwdbfc,gwdbf->gwdbc", a, b, mask)
+        return np.einsum("gwdcbf,gwdbf->gwdbc", a, mask)
+    return np.einsum("gwdcbf,gwdcbf,gwdbf->gwdbc", a, b, mask)
 
 
-def _blocked(a: np.ndarray, nb: int, B: int) -> np.ndarray:
-    """(G, W, D, F, c) -> (G, W, D, nb, B, c), the missing frames of the last block zero."""
-    out = np.zeros((*a.shape[:3], nb * B, a.shape[-1]))
-    out[..., : a.shape[3], :] = a
-    return out.reshape(*a.shape[:3], nb, B, a.shape[-1])
+def _blocked(a: np.ndarray, nb: int, B: int, keep: np.ndarray | None = None) -> np.ndarray:
+    """(G, W, D, F, c) -> (G, W, D, c, nb, B): each component's frames in blocks (frames last, so
+    that sums and differences over them run along contiguous memory); the missing frames of the
+    last block, and with ``keep`` (G, W, D, F) the frames not kept, zero."""
+    F, c = a.shape[-2:]
+    out = np.zeros((*a.shape[:-2], c, nb * B))
+    src = np.swapaxes(a, -1, -2)
+    if keep is None:
+        out[..., :F] = src
+    else:
+        np.copyto(out[..., :F], src, where=keep[..., None, :])
+    return out.reshape(*a.shape[:-2], c, nb, B)
+
+
+def _blocked_mask(keep: np.ndarray, nb: int, B: int) -> np.ndarray:
+    """(..., F) booleans -> (..., nb, B) ones and zeros, the missing frames of the last block zero."""
+    out = np.zeros((*keep.shape[:-1], nb * B))
+    out[..., : keep.shape[-1]] = keep
+    return out.reshape(*keep.shape[:-1], nb, B)
 
 
 def _third(a: np.ndarray) -> np.ndarray:
     """Third differences along the frames of each block."""
-    return np.diff(a, n=3, axis=-2)
+    return np.diff(a, n=3, axis=-1)
 
 
 def _third_mask(m: np.ndarray) -> np.ndarray:
@@ -312,7 +326,7 @@ def _third_mask(m: np.ndarray) -> np.ndarray:
 
 
 def _first(a: np.ndarray) -> np.ndarray:
-    return np.diff(a, axis=-2)
+    return np.diff(a, axis=-1)
 
 
 def _first_mask(m: np.ndarray) -> np.ndarray:
@@ -391,42 +405,36 @@ def choose(
     F = block_id.size
     nb = int(block_id[-1]) + 1
     B = int(np.bincount(block_id).max())
-    valid = (
-        result.fits[:, :, None, :]
-        & ladder.allowed()[..., None]
-        & np.isfinite(result.value[:, :, :D]).all(axis=-1)
-        & np.isfinite(result.value[:, :, 1:]).all(axis=-1)
-    )
-    keep = valid[..., None]
-    e = _blocked(np.where(keep, result.value[:, :, :D], 0.0), nb, B)
-    eh = _blocked(np.where(keep, result.value[:, :, 1:], 0.0), nb, B)
-    s2 = _blocked(np.where(keep, result.stat[:, :, :D] ** 2, 0.0), nb, B)
-    sh2 = _blocked(np.where(keep, result.stat[:, :, 1:] ** 2, 0.0), nb, B)
-    m = _blocked(valid[..., None].astype(float), nb, B)[..., 0]
+    finite = np.isfinite(result.value).all(axis=-1)
+    valid = result.fits[:, :, None, :] & ladder.allowed()[..., None] & finite[:, :, :D] & finite[:, :, 1:]
+    # frame-level arrays are (G, W, D, c, nb, B), zero where the candidate is not valid
+    e = _blocked(result.value[:, :, :D], nb, B, valid)
+    eh = _blocked(result.value[:, :, 1:], nb, B, valid)
+    s2 = np.square(_blocked(result.stat[:, :, :D], nb, B, valid))
+    sh2 = np.square(_blocked(result.stat[:, :, 1:], nb, B, valid))
+    m = _blocked_mask(valid, nb, B)
     n = m.sum(axis=-1)
     least = min(_MIN_FRAMES, B)
-    d1e, d1h, d3e, d3h = _first(e), _first(eh), _third(e), _third(eh)
-    m1, m3 = _first_mask(m), _third_mask(m)
     # jitter: the frame-to-frame variance of each candidate's estimates
-    J2 = _jitter2(d1e, m1, d3e, m3)
-    noise2 = np.maximum(s2, J2[..., None, :])
+    J2 = _jitter2(_first(e), _first_mask(m), _third(e), _third_mask(m))
+    noise2 = np.maximum(s2, np.swapaxes(J2, -1, -2)[..., None])
     mean_noise2 = _ratio(_msum(noise2, m), n, 1)
 
-    def bias2(a, b, d1a, d1b, da, db, va, vb, mask):
+    def bias2(a, b, va, vb, mask):
         """Mean square of a - b over each block less its noise (the larger of the mean
         residual-based variance difference |va - vb| and the jitter of a - b), plus one standard
         error of that estimate: a bias that the noise could hide is not taken to be zero."""
         diff = a - b
         count = mask.sum(axis=-1)
         square = _ratio(_msum(diff, mask, diff), count, 1)
-        jitter = _jitter2(d1a - d1b, _first_mask(mask), da - db, _third_mask(mask))
+        jitter = _jitter2(_first(diff), _first_mask(mask), _third(diff), _third_mask(mask))
         var = np.maximum(np.abs(_ratio(_msum(va - vb, mask), count, 1)), jitter)
         bias = np.maximum(square - var, 0.0)
         with np.errstate(invalid="ignore", divide="ignore"):
             spread = np.sqrt((2 * var**2 + 4 * bias * var) / np.maximum(count, 1)[..., None])
         return bias + spread
 
-    trunc2 = np.nan_to_num(bias2(eh, e, d1h, d1e, d3h, d3e, sh2, s2, m), nan=0.0)
+    trunc2 = np.nan_to_num(bias2(eh, e, sh2, s2, m), nan=0.0)
     # each candidate's error but for the plateau, per block and component
     own2 = mean_noise2 + trunc2
 
@@ -443,16 +451,14 @@ def choose(
         rw, rd = np.unravel_index(best, (W, D))
         rg = np.arange(G)[:, None]
         has_ref = np.isfinite(own[rg, rw, rd, blocks])
-        ref = e[rg, rw, rd, blocks][..., part]
+        # the references' frame-level series, (G, c, nb, B)
+        ref, ref_s2 = (np.swapaxes(a[rg, rw, rd, part, blocks], 1, 2) for a in (e, s2))
         ref_m = m[rg, rw, rd, blocks] * has_ref[..., None]
-        ref = np.where(has_ref[..., None, None], ref, 0.0)
-        ref_d1 = d1e[rg, rw, rd, blocks][..., part]
-        ref_d3 = d3e[rg, rw, rd, blocks][..., part]
-        ref_s2 = s2[rg, rw, rd, blocks][..., part]
+        ref = np.where(has_ref[:, None, :, None], ref, 0.0)
         ref_own = own2[rg, rw, rd, blocks][..., part]
-        ep, d1p, d3p, s2p = e[..., part], d1e[..., part], d3e[..., part], s2[..., part]
-        # the references in the candidates' layout, one window and degree each: (G, 1, 1, nb, ...)
-        R, Rm, R1, R3, Rs2, Rown = (a[:, None, None] for a in (ref, ref_m, ref_d1, ref_d3, ref_s2, ref_own))
+        ep, s2p = e[:, :, :, part], s2[:, :, :, part]
+        # the references in the candidates' layout, one window and degree each: (G, 1, 1, ...)
+        R, Rm, Rs2, Rown = (a[:, None, None] for a in (ref, ref_m, ref_s2, ref_own))
         # each gap's plateau: its reference against the references of a few larger gaps, beyond
         # their own errors ...
         # (twice, once allowing the references' truncation to fall short by _REFERENCE: for the
@@ -461,7 +467,7 @@ def choose(
         compared = np.zeros(Rown.shape[:-1], dtype=bool)
         allowance = np.array([1.0, _REFERENCE])[:, None, None, None, None, None]
         for j in (j for j in _FURTHER if j < G):
-            b2 = bias2(R[:-j], R[j:], R1[:-j], R1[j:], R3[:-j], R3[j:], Rs2[:-j], Rs2[j:], Rm[:-j] * Rm[j:])
+            b2 = bias2(R[:-j], R[j:], Rs2[:-j], Rs2[j:], Rm[:-j] * Rm[j:])
             excess = np.sqrt(b2) - allowance * np.sqrt(Rown[j:])
             finite = np.isfinite(excess)
             gap_plateau2[:, :-j] = np.maximum(
@@ -470,7 +476,7 @@ def choose(
             compared[:-j] |= finite[0].all(axis=-1)
         # ... and where nothing further out can confirm it, its change from the gap before: the
         # limit is taken to be still changing as fast as it was
-        b2 = bias2(R[1:], R[:-1], R1[1:], R1[:-1], R3[1:], R3[:-1], Rs2[1:], Rs2[:-1], Rm[1:] * Rm[:-1])
+        b2 = bias2(R[1:], R[:-1], Rs2[1:], Rs2[:-1], Rm[1:] * Rm[:-1])
         excess = np.sqrt(b2) - allowance * np.sqrt(Rown[:-1])
         unconfirmed = ~compared[1:, ..., None] & np.isfinite(excess)
         gap_plateau2[:, 1:] = np.where(
@@ -478,7 +484,7 @@ def choose(
         )
         gap_plateau2, strict2 = gap_plateau2
         # a candidate adds what sets it apart from its gap's reference, beyond the reference's error
-        b2 = bias2(ep, R, d1p, R1, d3p, R3, s2p, Rs2, m * Rm)
+        b2 = bias2(ep, R, s2p, Rs2, m * Rm)
         apart = np.nan_to_num(np.maximum(np.sqrt(b2) - np.sqrt(Rown), 0.0), nan=0.0)
         plateau2 = gap_plateau2 + apart**2
         compared = np.broadcast_to(compared, own.shape)
@@ -507,7 +513,7 @@ def choose(
         )
         out[name] = Choice(
             value=result.value[gi, wi, di, frames][:, part],
-            noise=np.sqrt(noise2[gi, wi, di, block_id, pos][:, part]),
+            noise=np.sqrt(noise2[gi, wi, di, part, block_id, pos]),
             truncation=np.sqrt(trunc2[gi, wi, di, block_id][:, part]),
             plateau=np.sqrt(plateau2[gi, wi, di, block_id]),
             gap=gi,
@@ -537,8 +543,8 @@ def systematic2(diff: np.ndarray, block_id: np.ndarray) -> np.ndarray:
     nb = int(block_id[-1]) + 1
     B = int(np.bincount(block_id).max())
     finite = np.isfinite(diff).all(axis=-1)
-    d = _blocked(np.where(finite[:, None], diff, 0.0)[None, None, None], nb, B)
-    m = _blocked(finite[None, None, None, :, None].astype(float), nb, B)[..., 0]
+    d = _blocked(diff[None, None, None], nb, B, finite[None, None, None])
+    m = _blocked_mask(finite[None, None, None], nb, B)
     jitter = _jitter2(_first(d), _first_mask(m), _third(d), _third_mask(m))
     b2 = np.maximum(_ratio(_msum(d, m, d), m.sum(axis=-1), 1) - jitter, 0.0)
     return np.nan_to_num(b2[0, 0, 0][block_id], nan=0.0)

@@ -66,8 +66,10 @@ def select_rows(a: np.ndarray, index: np.ndarray) -> np.ndarray:
 
 
 def select(state: Any, index: np.ndarray) -> Any:
-    """The samples ``index`` (an integer array) of a state, column-major."""
-    return _map(state, lambda f, a: np.asfortranarray(select_rows(a, index)))
+    """The samples ``index`` (an integer array) of a state, column-major (gathered straight into
+    that layout: the transpose of a column-major array is row-major, and ``take`` along its last
+    axis writes a row-major result, whose transpose is column-major again)."""
+    return _map(state, lambda f, a: np.take(a.T, index, axis=-1).T if a.shape[0] > 1 else a)
 
 
 def take(state: Any, start: int, stop: int) -> Any:
@@ -124,7 +126,13 @@ def release(state: Any, stop: int) -> None:
 
 def rotate(state: Any, Q: np.ndarray) -> Any:
     """Every spatial vector ``v -> Q v``."""
-    return _map(state, lambda f, a: np.asfortranarray(a @ Q.T) if f.metadata.get("spatial") else a)
+    def turn(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
+        if not f.metadata.get("spatial"):
+            return a
+        # (Q a^T)^T of a column-major (n, 3) array is column-major with no copy
+        return (Q @ a.T).T if a.ndim == 2 else np.asfortranarray(a @ Q.T)
+
+    return _map(state, turn)
 
 
 def velocities(state: Any) -> list[np.ndarray]:

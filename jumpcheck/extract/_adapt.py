@@ -315,11 +315,6 @@ def _blocked_mask(keep: np.ndarray, nb: int, B: int) -> np.ndarray:
     return out.reshape(*keep.shape[:-1], nb, B)
 
 
-def _third(a: np.ndarray) -> np.ndarray:
-    """Third differences along the frames of each block."""
-    return np.diff(a, n=3, axis=-1)
-
-
 def _third_mask(m: np.ndarray) -> np.ndarray:
     """Where a third difference has all four of its frames."""
     return m[..., 3:] * m[..., 2:-1] * m[..., 1:-2] * m[..., :-3]
@@ -351,6 +346,13 @@ def _jitter2(d1, m1, d3, m3) -> np.ndarray:
     J1 = np.where(n1[..., None] >= 3, np.maximum(var1, 0.0) / 2.0, 0.0)
     J3 = np.nan_to_num(_ratio(_msum(d3, m3, d3), _THIRD * m3.sum(axis=-1), 3), nan=0.0)
     return np.maximum(J3, np.minimum(J1, 4.0 * J3))
+
+
+def _series_jitter2(x: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """:func:`_jitter2` of a blocked series ``x`` with mask ``m``; the third differences are the
+    second differences of the first ones (what ``np.diff(x, n=3)`` computes, in one pass fewer)."""
+    d1 = _first(x)
+    return _jitter2(d1, _first_mask(m), np.diff(d1, n=2, axis=-1), _third_mask(m))
 
 
 def _ratio(num: np.ndarray, den: np.ndarray, least: float) -> np.ndarray:
@@ -416,7 +418,7 @@ def choose(
     n = m.sum(axis=-1)
     least = min(_MIN_FRAMES, B)
     # jitter: the frame-to-frame variance of each candidate's estimates
-    J2 = _jitter2(_first(e), _first_mask(m), _third(e), _third_mask(m))
+    J2 = _series_jitter2(e, m)
     noise2 = np.maximum(s2, np.swapaxes(J2, -1, -2)[..., None])
     mean_noise2 = _ratio(_msum(noise2, m), n, 1)
 
@@ -427,7 +429,7 @@ def choose(
         diff = a - b
         count = mask.sum(axis=-1)
         square = _ratio(_msum(diff, mask, diff), count, 1)
-        jitter = _jitter2(_first(diff), _first_mask(mask), _third(diff), _third_mask(mask))
+        jitter = _series_jitter2(diff, mask)
         var = np.maximum(np.abs(_ratio(_msum(va - vb, mask), count, 1)), jitter)
         bias = np.maximum(square - var, 0.0)
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -545,7 +547,7 @@ def systematic2(diff: np.ndarray, block_id: np.ndarray) -> np.ndarray:
     finite = np.isfinite(diff).all(axis=-1)
     d = _blocked(diff[None, None, None], nb, B, finite[None, None, None])
     m = _blocked_mask(finite[None, None, None], nb, B)
-    jitter = _jitter2(_first(d), _first_mask(m), _third(d), _third_mask(m))
+    jitter = _series_jitter2(d, m)
     b2 = np.maximum(_ratio(_msum(d, m, d), m.sum(axis=-1), 1) - jitter, 0.0)
     return np.nan_to_num(b2[0, 0, 0][block_id], nan=0.0)
 

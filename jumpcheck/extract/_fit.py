@@ -191,7 +191,8 @@ def polynomials(r: np.ndarray, y: np.ndarray, degree: int) -> Polynomials:
         basis = np.linalg.inv(R)
         coef = np.matmul(np.swapaxes(Q, 1, 2), y)
         fitted = np.matmul(Q, coef)
-    top = ((y - fitted) ** 2).sum(axis=1)
+    np.subtract(y, fitted, out=fitted)
+    top = np.einsum("fwc,fwc->fc", fitted, fitted)
     # lower degrees leave out the higher terms: the residual grows by their squares (no cancellation)
     tail = np.cumsum((coef**2)[:, ::-1], axis=1)[:, ::-1]
     sse = top[:, None] + np.concatenate([tail[:, 1:], np.zeros_like(tail[:, :1])], axis=1)

@@ -200,3 +200,36 @@ def test_copies_evaluated_stacked_are_the_copies_evaluated_one_by_one(body_name)
             np.testing.assert_allclose(together[key].value, value, rtol=0, atol=1e-14 * float(np.max(scale)))
             np.testing.assert_allclose(together[key].scale, np.broadcast_to(scale, together[key].scale.shape),
                                        rtol=1e-14)
+
+
+@pytest.mark.parametrize("body_name", ["string", "sheet", "elastica"])
+def test_selected_and_rotated_states_are_column_major_copies_of_the_rows(body_name):
+    """select() gathers the samples straight into column-major order and rotate() turns every
+    spatial vector as Q v: each array against fancy indexing and a @ Q.T, element by element."""
+    from jumpcheck.bodies import for_document
+    from jumpcheck.bodies._base import _arrays, rotate, select, take
+    from jumpcheck.documents import parse
+    from jumpcheck.exact import SAMPLES
+    from jumpcheck.invariance import DEFAULT_ROTATION
+
+    name = {"string": "string-lariat", "sheet": "sheet-fold-steady", "elastica": "elastica-kink"}[body_name]
+    doc = parse(SAMPLES[name].build())
+    body = for_document(doc)
+    state = take(body.state(doc), 0, doc.n_samples)
+    index = np.array([0, 2, 3, doc.n_samples - 1])
+    for (f, a), (_, b) in zip(_arrays(state), _arrays(select(state, index)), strict=True):
+        if a.shape[0] == 1:
+            assert b is a, f.name  # a broadcast array stays as it is
+            continue
+        np.testing.assert_array_equal(b, a[index], err_msg=f.name)
+        assert b.flags.f_contiguous, f.name
+    Q = DEFAULT_ROTATION
+    turned = 0
+    for (f, a), (_, b) in zip(_arrays(state), _arrays(rotate(state, Q)), strict=True):
+        if not f.metadata.get("spatial"):
+            assert b is a, f.name
+            continue
+        turned += 1
+        np.testing.assert_allclose(b, a @ Q.T, rtol=0, atol=1e-15 * max(1.0, float(np.abs(a).max())))
+        assert b.flags.f_contiguous or a.shape[0] == 1, f.name
+    assert turned > 0

@@ -10,7 +10,7 @@ import pytest
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.fields import Fold, Helix, Lariat, frame, sample
 from jumpcheck.extract import Settings, parse_frames, promised_order
-from jumpcheck.extract._fit import fit, time_derivative
+from jumpcheck.extract._fit import derivative_powers, fit, polynomials, time_derivative, vander
 from jumpcheck.extract._track import guess, track
 
 
@@ -202,3 +202,37 @@ def test_peel_supplies_worked_by_hand_agree_with_the_elastica_kernels():
     G = declared["E"] / np.abs(motion.s0(t)[1])
     p = motion.params
     np.testing.assert_allclose(G, 0.5 * (p["B"] - p["M"] * motion.s0(t)[1] ** 2) * 0.8**2)
+
+
+@pytest.mark.parametrize("degree", [0, 1, 3, 6])
+def test_vander_and_derivative_powers_match_an_explicit_loop(degree):
+    rng = np.random.default_rng(11)
+    x = rng.uniform(-2.0, 2.0, (5, 4))
+    V = vander(x, degree)
+    assert V.shape == (5, 4, degree + 1)
+    for q in range(degree + 1):
+        np.testing.assert_allclose(V[..., q], x**q, rtol=4e-16 * (q + 1), atol=0)
+    for k in range(degree + 2):
+        D = derivative_powers(x, degree, k)
+        for q in range(degree + 1):
+            want = math.perm(q, k) * x ** (q - k) if q >= k else np.zeros_like(x)
+            np.testing.assert_allclose(D[..., q], want, rtol=4e-16 * (q + 1), atol=0, err_msg=f"k={k} q={q}")
+
+
+@pytest.mark.parametrize("uniform", [True, False])
+def test_polynomials_match_polyfit_with_their_residual_sums(uniform):
+    rng = np.random.default_rng(12)
+    F, w, c, degree = 6, 11, 2, 3
+    r = np.tile(np.linspace(0.1, 1.3, w), (F, 1))
+    if not uniform:
+        r = np.sort(rng.uniform(0.1, 1.3, (F, w)), axis=1)
+    y = rng.standard_normal((F, w, c))
+    poly = polynomials(r, y, degree)
+    for i in range(F):
+        for j in range(c):
+            for p in range(degree + 1):
+                coef = np.polyfit(r[i], y[i, :, j], p)
+                sse = np.sum((np.polyval(coef, r[i]) - y[i, :, j]) ** 2)
+                assert poly.sse[i, p, j] == pytest.approx(sse, rel=1e-10)
+                value = poly.derivatives(0, np.zeros(F))[i, p, j]
+                assert value == pytest.approx(np.polyval(coef, 0.0), rel=1e-9, abs=1e-12)

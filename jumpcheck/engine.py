@@ -624,12 +624,7 @@ def _evaluate_case(
                 mass_ratios.append(ratio)
 
         picked = None if options.invariance == "all" else _boosted(start, m, mass_ratios)
-        if galilean is not None and rotation is not None:
-            invariance.add_both(galilean, rotation, chunk, sup, start, m, picked)
-        elif galilean is not None:
-            galilean.add(chunk, sup, m, picked)
-        elif rotation is not None:
-            rotation.add(chunk, sup, start, m)
+        invariance.add(galilean, rotation, chunk, sup, start, m, picked)
         for key, acc in stats.items():
             if key == "G":
                 G, defined = release_rate(sup["A"], ev.kinematics.speed)

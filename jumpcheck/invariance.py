@@ -124,9 +124,8 @@ class Galilean(_Comparison):
         samples ``picked`` (positions within the chunk; None: every sample)."""
         if picked is not None and picked.size == 0:
             return
-        if picked is not None and picked.size < m:
-            chunk, sup = subsample(chunk, sup, picked)
-            m = picked.size
+        chunk, sup = subsample(chunk, sup, picked, m)
+        m = m if picked is None else picked.size
         self.compare_copies(sup, evaluate_copies(self.body, self.copies(chunk), m, self.agent), m)
 
     def copies(self, state) -> list:
@@ -191,8 +190,11 @@ def fixed_blocks(start: int, n: int) -> np.ndarray:
     return np.concatenate(spans) - start
 
 
-def subsample(state, sup, picked: np.ndarray):
-    """The samples ``picked`` of a chunk's state (column-major) and of its supplies."""
+def subsample(state, sup, picked: np.ndarray | None, m: int):
+    """The samples ``picked`` of a chunk of ``m`` samples: its state (column-major) and its
+    supplies; the chunk as it is when ``picked`` is None or every sample."""
+    if picked is None or picked.size == m:
+        return state, sup
     return select(state, picked), {k: Jump(*(select_rows(a, picked) for a in q)) for k, q in sup.items()}
 
 
@@ -232,7 +234,7 @@ class Rotation(_Comparison):
         picked = fixed_blocks(start, n)
         if picked.size == 0:
             return
-        part, sup = (chunk, sup) if picked.size == n else subsample(chunk, sup, picked)
+        part, sup = subsample(chunk, sup, picked, n)
         rotated = evaluate_copies(self.body, self.copies(part), picked.size, self.agent)
         self.compare_copies(sup, rotated, picked.size)
 
@@ -269,18 +271,21 @@ class Rotation(_Comparison):
         )
 
 
-def add_both(galilean: Galilean, rotation: Rotation, chunk, sup, start: int, m: int, picked) -> None:
-    """Both invariance checks on a chunk of ``m`` samples from ``start``, the boosts at
-    ``picked`` (None: every sample). When the boosts and the rotation fall on the same samples
-    (no mass residual singled out others), the samples are selected once and every copy is
-    evaluated in one stacked evaluation."""
+def add(galilean: Galilean | None, rotation: Rotation | None, chunk, sup, start: int, m: int, picked) -> None:
+    """The invariance checks wanted (None: not wanted) on a chunk of ``m`` samples from
+    ``start``, the boosts at ``picked`` (None: every sample). When the boosts and the rotation
+    fall on the same samples (no mass residual singled out others), the samples are selected
+    once and every copy is evaluated in one stacked evaluation."""
     fixed = fixed_blocks(start, m)
     boosted = m if picked is None else picked.size
-    if fixed.size == 0 or boosted != fixed.size:  # the boosted samples hold the fixed blocks
-        galilean.add(chunk, sup, m, picked)
-        rotation.add(chunk, sup, start, m)
+    # the boosted samples hold the fixed blocks: as many of them means the same samples
+    if galilean is None or rotation is None or fixed.size == 0 or boosted != fixed.size:
+        if galilean is not None:
+            galilean.add(chunk, sup, m, picked)
+        if rotation is not None:
+            rotation.add(chunk, sup, start, m)
         return
-    part, part_sup = (chunk, sup) if fixed.size == m else subsample(chunk, sup, fixed)
+    part, part_sup = subsample(chunk, sup, fixed, m)
     copies = galilean.copies(part) + rotation.copies(part)
     supplies = evaluate_copies(galilean.body, copies, fixed.size, galilean.agent)
     galilean.compare_copies(part_sup, supplies[:-1], fixed.size)

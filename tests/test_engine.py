@@ -233,3 +233,20 @@ def test_selected_and_rotated_states_are_column_major_copies_of_the_rows(body_na
         np.testing.assert_allclose(b, a @ Q.T, rtol=0, atol=1e-15 * max(1.0, float(np.abs(a).max())))
         assert b.flags.f_contiguous or a.shape[0] == 1, f.name
     assert turned > 0
+
+
+
+@pytest.mark.parametrize("make", [exact.lariat, exact.bad_mass_flux])
+def test_each_invariance_check_alone_gives_what_it_gives_beside_the_other(make):
+    """invariance.add evaluates the boosts and the rotation together when they fall on the same
+    samples (the lariat), apart when mass residuals add samples to the boosts (a mass flux that
+    jumps); skipping one leaves the other's verdict, change for change, as it was."""
+    tree = make(n=3 * 1024 + 17)
+    both = jumpcheck.check(tree).cases[0].invariance
+    assert both["rotation"].n_samples == 1024  # the fixed blocks: every 8th of 1024
+    boosted_more = both["galilean"].n_samples > both["rotation"].n_samples
+    assert boosted_more == (make is exact.bad_mass_flux)
+    for kind, other in (("galilean", "rotation"), ("rotation", "galilean")):
+        alone = jumpcheck.check(tree, skip=[other]).cases[0].invariance
+        assert set(alone) == {kind}
+        assert alone[kind] == both[kind], kind

@@ -33,7 +33,7 @@ def _same(a, b, path=""):
         assert len(a) == len(b), path
         for i, (x, y) in enumerate(zip(a, b, strict=True)):
             _same(x, y, f"{path}[{i}]")
-    elif isinstance(a, np.ndarray | float | list) and not isinstance(a, bool):
+    elif isinstance(a, np.ndarray | float | list):
         x, y = np.asarray(a), np.asarray(b)
         assert x.shape == y.shape and x.dtype.kind == y.dtype.kind, path
         if x.dtype.kind == "f":

@@ -20,6 +20,7 @@ from ..limits import DEFAULT, Limits, shown
 #: a JSON string (escapes included) and, when it is a key, the ":" after it
 _STRING = re.compile(rb'"(?:[^"\\]|\\.)*+"(\s*:)?')
 
+
 def read(path: str, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
     """Read and parse the JSON document at ``path``."""
     with open(path, "rb") as handle:

@@ -219,6 +219,11 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
     reach = max(
         g + w for i, g in enumerate(ladder.gaps) for j, w in enumerate(ladder.windows) if allowed[i, j]
     )
+    # a lower degree d leaves out the terms above it: sse(d) = sse(top) + Σ_{q > d} coef_q², and
+    # the fit's k-th derivative is Σ_{q <= d} (the q-th term): sums by products with these 0/1
+    # matrices (P + 1, degrees)
+    above = (np.arange(P + 1)[:, None] > np.array(degrees)[None, :]).astype(float)
+    upto = 1.0 - above
     strip = first[:, None] + (1 if side == "plus" else -1) * np.arange(reach)
     # (F, c, reach), nodes last for fast windows; less the first node's value, which keeps the
     # residual sums free of cancellation (a constant shifts the value of every fit alike)
@@ -250,11 +255,6 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
         sse_top = np.einsum("ij,ij->i", resid, resid)
         del resid, Yg
         coef = np.concatenate([coef, np.zeros((coef.shape[0], P - top))], axis=-1)
-        # a lower degree d leaves out the terms above it: sse(d) = sse(top) + Σ_{q > d} coef_q²,
-        # and the fit's k-th derivative is Σ_{q <= d} (the q-th term): sums by matrix products
-        q = np.arange(P + 1)[:, None]
-        above = (q > np.array(degrees)[None, :]).astype(float)
-        upto = 1.0 - above
         sse = sse_top[:, None] + (coef**2) @ above
         dof = (w - np.array(degrees) - 1).astype(float)
         s2 = np.where(dof > 0, sse / np.maximum(dof, 1), 0.0).reshape(*shape, len(degrees))
@@ -407,8 +407,8 @@ def choose(
     F = block_id.size
     nb = int(block_id[-1]) + 1
     B = int(np.bincount(block_id).max())
-    finite = np.isfinite(result.value).all(axis=-1)
-    valid = result.fits[:, :, None, :] & ladder.allowed()[..., None] & finite[:, :, :D] & finite[:, :, 1:]
+    known = np.isfinite(result.value).all(axis=-1)
+    valid = result.fits[:, :, None, :] & ladder.allowed()[..., None] & known[:, :, :D] & known[:, :, 1:]
     # frame-level arrays are (G, W, D, c, nb, B), zero where the candidate is not valid
     e = _blocked(result.value[:, :, :D], nb, B, valid)
     eh = _blocked(result.value[:, :, 1:], nb, B, valid)

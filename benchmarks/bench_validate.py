@@ -23,7 +23,8 @@ It also checks that jumpcheck's P and E equal the floor's to 1e-12 relative.
 uncompressed NPZ of ~8 GB, memory-mapped), peak RSS < 2 GB.
 
 Run: ``python benchmarks/bench_validate.py [--quick] [--huge]``. Exit status 1
-when a target is missed. Timings are the best of several runs.
+when a target is missed. Timings are the best of several runs (in-process, five runs
+of the floor and of ``check()`` in alternation).
 """
 
 from __future__ import annotations
@@ -167,6 +168,16 @@ def best(fn, repeat: int) -> float:
     return min(times)
 
 
+def best_of_pairs(floor, ours, repeat: int) -> tuple[float, float]:
+    """The best times of ``floor`` and ``ours`` run in alternation: on a shared host the speed
+    drifts over seconds, and alternating puts both minima in the same conditions."""
+    t_floor, t_ours = [], []
+    for _ in range(repeat):
+        t_floor.append(best(floor, 1))
+        t_ours.append(best(ours, 1))
+    return min(t_floor), min(t_ours)
+
+
 def run(cmd: list[str], repeat: int, stdin=None) -> tuple[float, int]:
     """Best wall time of a command, and the peak RSS (KiB) of its last run."""
     times, rss = [], 0
@@ -230,8 +241,8 @@ def in_process(body: str, n: int, repeat: int) -> None:
     tree = TREES[body](n)
     doc = parse(tree)
     floor = _floor(body)
-    t_floor = best(lambda: floor(tree), repeat)
-    t_check = best(lambda: jumpcheck.check(doc), repeat)
+    jumpcheck.check(doc)  # the first call imports the engine's modules
+    t_floor, t_check = best_of_pairs(lambda: floor(tree), lambda: jumpcheck.check(doc), repeat)
     record(body, f"check() N={n:.0e}", t_check / t_floor, 3,
            f"{t_check * 1e3:.0f} ms vs floor {t_floor * 1e3:.0f} ms")
 
@@ -374,7 +385,7 @@ def main() -> int:
         for body in TREES:
             correctness(body, 20_000)
         for body in TREES:
-            in_process(body, n, repeat)
+            in_process(body, n, repeat if args.quick else 5)
             end_to_end(body, n, max(2, repeat // 2), tmp)
             json_input(body, n // 10, max(2, repeat // 2), tmp)
             start_up(body, 5 if args.quick else 8, tmp)

@@ -60,11 +60,20 @@ def largest_speed_squared(state, chunk: int = 1 << 16) -> float:
     v2 = 0.0
     for a in velocities(state):
         for start in range(0, a.shape[0], chunk):
-            part = a[start : start + chunk]
             # the largest |X_t|² (one square root at the end: it is monotonic, so max |X_t| exactly)
-            v2 = max(v2, float(dot(part, part).max()))
+            v2 = max(v2, float(squares(a[start : start + chunk]).max()))
             release(a, start + chunk)
     return v2
+
+
+def squares(v: np.ndarray) -> np.ndarray:
+    """``v·v`` per row of a row-major (n, k) array, summed a column at a time: twice as fast as a
+    row-wise dot product on this layout, and the same sums, bit for bit, as the kernels' dot
+    products on their column-major chunks."""
+    out = v[:, 0] * v[:, 0]
+    for j in range(1, v.shape[1]):
+        out += v[:, j] * v[:, j]
+    return out
 
 
 def default_boosts(state, extra, chunk: int = 1 << 16, v: float | None = None) -> list[np.ndarray]:

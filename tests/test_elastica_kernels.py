@@ -178,6 +178,34 @@ def test_scales_are_the_sums_of_the_term_norms():
     np.testing.assert_allclose(R.scale, want, rtol=1e-14)
 
 
+def test_the_squares_the_norms_were_taken_of_give_the_same_terms():
+    """The body hands the kernels each vector's square (X_t_sq, X_ss_sq, X_ts_sq) with its norm,
+    formed once per side: every bracket and identity is the same, bit for bit, as the kernels
+    forming X_t·X_t, X_ss·X_ss and X_ts·X_ts themselves."""
+    from jumpcheck.bodies.elastica import _Limits
+
+    state = random_state(np.random.default_rng(11), n=64)
+    given = _Limits(state.plus), _Limits(state.minus)
+    params = {"s0_dot": state.s0_dot, "M": state.M, "B": state.B}
+    for kernel in (k.energy, k.bending_energy):
+        ours = bracket(kernel, *given, **params)
+        alone = bracket(kernel, state.plus, state.minus, **params)
+        np.testing.assert_array_equal(ours.value, alone.value)
+        np.testing.assert_array_equal(ours.scale, alone.scale)
+    limits = given[0]
+    assert limits.X_ts_sq is limits.X_ts_sq  # formed once
+    np.testing.assert_array_equal(limits.X_ts_norm, np.sqrt(limits.X_ts_sq))
+    s = state.plus
+    alone = k.inextensibility_derivatives(X_s=s.X_s, X_ss=s.X_ss, X_sss=s.X_sss, X_ts=s.X_ts, X_tts=s.X_tts)
+    ours = k.inextensibility_derivatives(
+        X_s=s.X_s, X_ss=s.X_ss, X_sss=s.X_sss, X_ts=s.X_ts, X_tts=s.X_tts,
+        X_ss_sq=limits.X_ss_sq, X_ts_sq=limits.X_ts_sq, X_ss_norm=limits.X_ss_norm,
+    )
+    for a, b in zip(ours, alone, strict=True):
+        np.testing.assert_array_equal(a.value, b.value)
+        np.testing.assert_array_equal(a.scale, b.scale)
+
+
 # --- the seed's derivations, checked symbolically ------------------------------------------
 
 

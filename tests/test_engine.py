@@ -235,6 +235,27 @@ def test_selected_and_rotated_states_are_column_major_copies_of_the_rows(body_na
     assert turned > 0
 
 
+@pytest.mark.parametrize("body_name", ["string", "sheet", "elastica"])
+def test_the_velocity_scale_is_the_largest_speed_the_kernels_see(body_name):
+    """The boosts' speed comes from a pass over the row-major velocities before any chunk is
+    taken: its squares are the kernels' own X_t·X_t on the column-major chunks, bit for bit."""
+    from jumpcheck.bodies import for_document
+    from jumpcheck.bodies._base import take, velocities
+    from jumpcheck.documents import parse
+    from jumpcheck.exact import SAMPLES
+    from jumpcheck.invariance import largest_speed_squared, squares
+    from jumpcheck.kernels._jump import dot
+
+    rng = np.random.default_rng(5)
+    v = rng.standard_normal((4099, 3)) * rng.uniform(0.0, 1e3, (4099, 1))
+    np.testing.assert_array_equal(squares(v), dot(np.asfortranarray(v), np.asfortranarray(v)))
+    name = {"string": "string-lariat", "sheet": "sheet-fold-steady", "elastica": "elastica-kink"}[body_name]
+    doc = parse(SAMPLES[name].build())
+    state = for_document(doc).state(doc)
+    chunk = take(state, 0, doc.n_samples)
+    largest = max(float(dot(a, a).max()) for a in velocities(chunk))
+    assert largest_speed_squared(state, chunk=7) == largest > 0
+
 
 @pytest.mark.parametrize("make", [exact.lariat, exact.bad_mass_flux])
 def test_each_invariance_check_alone_gives_what_it_gives_beside_the_other(make):

@@ -97,6 +97,23 @@ def test_scale_is_the_sum_of_term_norms():
     assert ev.brackets["W"].scale[0] == pytest.approx(24.0)
 
 
+def test_the_energy_bracket_with_the_square_of_X_t_given_is_the_same():
+    """The body forms X_t·X_t once per side (its norm is the root of it) and hands it to the
+    energy kernel: W is the same, bit for bit, as the kernel forming it itself."""
+    from jumpcheck.bodies._base import bracket
+    from jumpcheck.bodies.string import _Limits
+    from jumpcheck.kernels import string as k
+
+    doc = parse(exact.lariat(n=50, seed=3))
+    state = String.state(doc)
+    given = _Limits.of(state.plus), _Limits.of(state.minus)
+    ours = bracket(k.energy, *given, s0_dot=state.s0_dot)
+    alone = bracket(k.energy, state.plus, state.minus, s0_dot=state.s0_dot)
+    np.testing.assert_array_equal(ours.value, alone.value)
+    np.testing.assert_array_equal(ours.scale, alone.scale)
+    np.testing.assert_array_equal(given[0].X_t_norm, np.sqrt(given[0].X_t_sq))
+
+
 # ---- physical anchors (SPEC §3) ----------------------------------------------------------------
 def test_cayley_anchor():
     mu, v = 0.3, 2.5

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..kernels import elastica as k
 from ..kernels import string
-from ..kernels._jump import difference, jump, norm
+from ..kernels._jump import difference, dot, jump
 from ..kernels.supplies import Kinematics, energy
 from ..models.elastica import DOCUMENT
 from ..quantities import DISSIPATION, CheckInfo, R, bulk_momentum, with_supplies
@@ -63,11 +63,23 @@ def _side(doc_side, mu) -> ElasticaSide:
     )
 
 
+def _square_of(name: str) -> functools.cached_property:
+    """``side.name · side.name`` per sample, computed once per side when first asked for."""
+
+    def sq(self: _Limits) -> np.ndarray:
+        v = getattr(self._side, name)
+        return dot(v, v)
+
+    sq.__name__ = f"{name}_sq"
+    return functools.cached_property(sq)
+
+
 def _norm_of(name: str) -> functools.cached_property:
-    """``|side.name|`` per sample, computed once per side when first asked for."""
+    """``|side.name|`` per sample (the root of its square, :func:`_square_of`), computed once per
+    side when first asked for."""
 
     def size(self: _Limits) -> np.ndarray:
-        return norm(getattr(self._side, name))
+        return np.sqrt(getattr(self, f"{name}_sq"))
 
     size.__name__ = f"{name}_norm"
     return functools.cached_property(size)
@@ -75,8 +87,9 @@ def _norm_of(name: str) -> functools.cached_property:
 
 class _Limits:
     """A side's one-sided limits as the kernels take them (:func:`~._base.apply`), with the norm
-    of each vector (``X_s_norm``, ..., ``X_tts_norm``) computed once, when a kernel first asks
-    for it: every term ``c v`` of a side is then sized ``|c| |v|``."""
+    of each vector (``X_s_norm``, ..., ``X_tts_norm``) and its square (``X_s_sq``, ...)
+    computed once, when a kernel first asks for it: every term ``c v`` of a side is then sized
+    ``|c| |v|``, and ``X_t·X_t``, ``X_ss·X_ss``, ``X_ts·X_ts`` are formed once."""
 
     def __init__(self, side: ElasticaSide):
         self._side = side
@@ -84,6 +97,12 @@ class _Limits:
     def __getattr__(self, name: str):
         return getattr(self._side, name)
 
+    X_s_sq = _square_of("X_s")
+    X_ss_sq = _square_of("X_ss")
+    X_sss_sq = _square_of("X_sss")
+    X_t_sq = _square_of("X_t")
+    X_ts_sq = _square_of("X_ts")
+    X_tts_sq = _square_of("X_tts")
     X_s_norm = _norm_of("X_s")
     X_ss_norm = _norm_of("X_ss")
     X_sss_norm = _norm_of("X_sss")

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kernels import string as k
-from ..kernels._jump import Jump, norm
+from ..kernels._jump import Jump, dot, norm
 from ..kernels.supplies import Kinematics
 from ..models.string import DOCUMENT
 from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
@@ -53,8 +53,8 @@ def _side(doc_side, mu) -> StringSide:
 
 @dataclass(frozen=True)
 class _Limits:
-    """A side's arrays as the kernels take them, with the norms every scale is made of
-    (computed once per side); a reservoir without X_s has no tension."""
+    """A side's arrays as the kernels take them, with the norms every scale is made of and
+    ``X_t·X_t`` (computed once per side); a reservoir without X_s has no tension."""
 
     X: np.ndarray | None
     X_s: np.ndarray
@@ -63,10 +63,12 @@ class _Limits:
     mu: np.ndarray
     X_s_norm: np.ndarray
     X_t_norm: np.ndarray
+    X_t_sq: np.ndarray
 
     @classmethod
     def of(cls, side: StringSide) -> _Limits:
         given = side.X_s is not None
+        X_t_sq = dot(side.X_t, side.X_t)
         return cls(
             X=side.X,
             X_s=side.X_s if given else _ZERO_VECTOR,
@@ -74,7 +76,8 @@ class _Limits:
             sigma=side.sigma,
             mu=side.mu,
             X_s_norm=norm(side.X_s) if given else _ZERO,
-            X_t_norm=norm(side.X_t),
+            X_t_norm=np.sqrt(X_t_sq),
+            X_t_sq=X_t_sq,
         )
 
 

@@ -22,6 +22,11 @@ def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.einsum("...i,...i->...", a, b)
 
 
+def square(v: np.ndarray, known: np.ndarray | None = None) -> np.ndarray:
+    """Row-wise ``v·v`` (``known``: that square, when it is computed already, e.g. with a norm)."""
+    return dot(v, v) if known is None else known
+
+
 def norm(v: np.ndarray, known: np.ndarray | None = None) -> np.ndarray:
     """Row-wise Euclidean norm over the last axis (``known``: the norm, when it is computed
     already)."""

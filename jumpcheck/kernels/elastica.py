@@ -7,7 +7,9 @@ out. Vectors are ``(N, 3)``, scalars ``(N,)`` (a leading 1 broadcasts);
 modulus. The conditions shared with the string (position, velocity
 compatibility, ``|X_s| = 1``, mass) are the string's own kernels. Where the
 norms of a side's vectors are given (``X_s_norm``, ``X_tts_norm``, ...), a
-term ``c v`` is sized ``|c| |v|`` without another norm.
+term ``c v`` is sized ``|c| |v|`` without another norm; where their squares are
+(``X_t_sq``, ``X_ss_sq``, ``X_ts_sq``: the squares the norms were taken of),
+``X_t·X_t`` and the like are not formed again.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import string
-from ._jump import Jump, Term, dot, norm, scaled, term
+from ._jump import Jump, Term, dot, norm, scaled, square, term
 
 
 def tangent(*, X_s: np.ndarray, X_s_norm: np.ndarray | None = None) -> Term:
@@ -35,6 +37,8 @@ def inextensibility_derivatives(
     X_sss_norm: np.ndarray | None = None,
     X_ts_norm: np.ndarray | None = None,
     X_tts_norm: np.ndarray | None = None,
+    X_ss_sq: np.ndarray | None = None,
+    X_ts_sq: np.ndarray | None = None,
 ) -> list[Jump]:
     """Derivatives of ``X_s·X_s = 1`` on one side: ∂s, ∂t, ∂t² and ∂s² of it, halved.
 
@@ -43,10 +47,10 @@ def inextensibility_derivatives(
     ``X_s·X_sss + X_ss·X_ss = 0`` (without it an ``X_sss`` that lacks its
     ``-κ² X_s`` part would shift P by ``B κ² X_s`` unnoticed). A dot product
     ``a·b`` is scaled by ``|a| |b|``, its largest possible size (the ``*_norm``: the norms when
-    they are known already).
+    they are known already; the ``*_sq``: the squares).
     """
     length = norm(X_s, X_s_norm)
-    spin, bend = dot(X_ts, X_ts), dot(X_ss, X_ss)
+    spin, bend = square(X_ts, X_ts_sq), square(X_ss, X_ss_sq)
     return [
         Jump(dot(X_s, X_ss), length * norm(X_ss, X_ss_norm)),
         Jump(dot(X_s, X_ts), length * norm(X_ts, X_ts_norm)),
@@ -111,14 +115,21 @@ def torque(
 
 
 def bending_energy(
-    *, X_ss: np.ndarray, X_ts: np.ndarray, s0_dot: np.ndarray, M: np.ndarray, B: np.ndarray
+    *,
+    X_ss: np.ndarray,
+    X_ts: np.ndarray,
+    s0_dot: np.ndarray,
+    M: np.ndarray,
+    B: np.ndarray,
+    X_ss_sq: np.ndarray | None = None,
+    X_ts_sq: np.ndarray | None = None,
 ) -> Term:
     """``B X_ss·X_ts + ½ s0_dot (M X_ts·X_ts + B X_ss·X_ss)``: one side of eq.
     ``energyjumpelasticasmooth``, and the bending part of eq. ``energyjumpelastica``."""
     return (
         term(B * dot(X_ss, X_ts))
-        + term(0.5 * M * s0_dot * dot(X_ts, X_ts))
-        + term(0.5 * B * s0_dot * dot(X_ss, X_ss))
+        + term(0.5 * M * s0_dot * square(X_ts, X_ts_sq))
+        + term(0.5 * B * s0_dot * square(X_ss, X_ss_sq))
     )
 
 
@@ -135,6 +146,9 @@ def energy(
     s0_dot: np.ndarray,
     M: np.ndarray,
     B: np.ndarray,
+    X_t_sq: np.ndarray | None = None,
+    X_ss_sq: np.ndarray | None = None,
+    X_ts_sq: np.ndarray | None = None,
 ) -> Term:
     """One side of the bracket of eq. ``energyjumpelastica``:
     ``B X_ss·X_ts + F·X_t + ½ s0_dot (mu X_t·X_t + M X_ts·X_ts + B X_ss·X_ss)``.
@@ -142,10 +156,10 @@ def energy(
     Its jump is ``W = E + ½ P·(X_t+ + X_t-)`` (see :mod:`jumpcheck.kernels.supplies`).
     """
     return (
-        string.energy(sigma=sigma, X_s=X_s, X_t=X_t, mu=mu, s0_dot=s0_dot)
+        string.energy(sigma=sigma, X_s=X_s, X_t=X_t, mu=mu, s0_dot=s0_dot, X_t_sq=X_t_sq)
         + term(M * dot(X_tts, X_t))
         + term(-B * dot(X_sss, X_t))
-        + bending_energy(X_ss=X_ss, X_ts=X_ts, s0_dot=s0_dot, M=M, B=B)
+        + bending_energy(X_ss=X_ss, X_ts=X_ts, s0_dot=s0_dot, M=M, B=B, X_ss_sq=X_ss_sq, X_ts_sq=X_ts_sq)
     )
 
 

@@ -4,14 +4,15 @@ Side kernels: a side's named arrays in (keywords), a :class:`~._jump.Term`
 out; :func:`~._jump.jump` of the plus and minus Terms is the bracket. Vectors
 are ``(N, 3)``, scalars ``(N,)`` (a leading 1 broadcasts); ``s0_dot`` is
 ∂t s0. Where the norms of ``X_s`` and ``X_t`` are given (``X_s_norm``,
-``X_t_norm``), a term ``c v`` is sized ``|c| |v|`` without another norm.
+``X_t_norm``), a term ``c v`` is sized ``|c| |v|`` without another norm; where
+``X_t·X_t`` is (``X_t_sq``, the square the norm was taken of), it is not formed again.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._jump import Jump, Term, dot, norm, scaled, term
+from ._jump import Jump, Term, dot, norm, scaled, square, term
 
 
 def position(*, X: np.ndarray) -> Term:
@@ -60,10 +61,16 @@ def momentum(
 
 
 def energy(
-    *, sigma: np.ndarray, X_s: np.ndarray, X_t: np.ndarray, mu: np.ndarray, s0_dot: np.ndarray
+    *,
+    sigma: np.ndarray,
+    X_s: np.ndarray,
+    X_t: np.ndarray,
+    mu: np.ndarray,
+    s0_dot: np.ndarray,
+    X_t_sq: np.ndarray | None = None,
 ) -> Term:
     """One side of the bracket of eq. ``energyjump``: ``sigma X_s·X_t + ½ mu s0_dot X_t·X_t``.
 
     Its jump is ``W = E + ½ P·(X_t+ + X_t-)`` (see :mod:`jumpcheck.kernels.supplies`).
     """
-    return term(sigma * dot(X_s, X_t)) + term(0.5 * mu * s0_dot * dot(X_t, X_t))
+    return term(sigma * dot(X_s, X_t)) + term(0.5 * mu * s0_dot * square(X_t, X_t_sq))

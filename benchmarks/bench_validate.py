@@ -23,8 +23,8 @@ It also checks that jumpcheck's P and E equal the floor's to 1e-12 relative.
 uncompressed NPZ of ~8 GB, memory-mapped), peak RSS < 2 GB.
 
 Run: ``python benchmarks/bench_validate.py [--quick] [--huge]``. Exit status 1
-when a target is missed. Timings are the best of several runs (in-process, five runs
-of the floor and of ``check()`` in alternation).
+when a target is missed. Timings are the best of several runs, each floor and
+jumpcheck run in alternation (on a shared host the speed drifts over seconds).
 """
 
 from __future__ import annotations
@@ -32,7 +32,6 @@ from __future__ import annotations
 import argparse
 import compileall
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -178,20 +177,26 @@ def best_of_pairs(floor, ours, repeat: int) -> tuple[float, float]:
     return min(t_floor), min(t_ours)
 
 
-def run(cmd: list[str], repeat: int, stdin=None) -> tuple[float, int]:
-    """Best wall time of a command, and the peak RSS (KiB) of its last run."""
-    times, rss = [], 0
+def run(cmd: list[str], repeat: int) -> float:
+    """Best wall time of a command over ``repeat`` runs (exit 0 or 1: a report either way)."""
+    times = []
     for _ in range(repeat):
-        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         t0 = time.perf_counter()
-        proc = subprocess.run(cmd, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                              stdin=stdin, check=False)
+        proc = subprocess.run(cmd, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, check=False)
         times.append(time.perf_counter() - t0)
         if proc.returncode not in (0, 1):
             raise SystemExit(f"{cmd} failed ({proc.returncode}): {proc.stderr.decode()[-500:]}")
-        rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-        del before
-    return min(times), rss
+    return min(times)
+
+
+def alternate(cmds: list[list[str]], repeat: int) -> list[float]:
+    """The best wall time of each command, the commands run in turn ``repeat`` times (a floor and
+    jumpcheck side by side: on a shared host the speed drifts over seconds)."""
+    times = [[] for _ in cmds]
+    for _ in range(repeat):
+        for cmd, t in zip(cmds, times, strict=True):
+            t.append(run(cmd, 1))
+    return [min(t) for t in times]
 
 
 def peak_rss(cmd: list[str]) -> int:
@@ -262,8 +267,8 @@ def end_to_end(body: str, n: int, repeat: int, tmp: Path) -> None:
             node[leaf] = z[k] if z[k].ndim else z[k].item()
         floor(t)
     """)
-    t_floor, _ = run([PY, "-c", "import numpy as np\n" + floor_script], repeat)
-    t_ours, _ = run([PY, "-m", "jumpcheck", "validate", str(path), "--format", "json"], repeat)
+    t_floor, t_ours = alternate([[PY, "-c", "import numpy as np\n" + floor_script],
+                                 [PY, "-m", "jumpcheck", "validate", str(path), "--format", "json"]], repeat)
     record(body, f"validate NPZ N={n:.0e}", t_ours / t_floor, 2,
            f"{t_ours * 1e3:.0f} ms vs {t_floor * 1e3:.0f} ms")
     rss = peak_rss([PY, "-m", "jumpcheck", "validate", str(path), "--format", "json"])
@@ -285,8 +290,8 @@ def json_input(body: str, n: int, repeat: int, tmp: Path) -> None:
                     np.asarray(v, dtype=float)
         arrays(orjson.loads(open({str(path)!r}, "rb").read()))
     """)
-    t_floor, _ = run([PY, "-c", floor_script], repeat)
-    t_ours, _ = run([PY, "-m", "jumpcheck", "validate", str(path), "--format", "json"], repeat)
+    t_floor, t_ours = alternate([[PY, "-c", floor_script],
+                                 [PY, "-m", "jumpcheck", "validate", str(path), "--format", "json"]], repeat)
     record(body, f"validate JSON N={n:.0e}", t_ours / t_floor, 1.5,
            f"{t_ours * 1e3:.0f} ms vs {t_floor * 1e3:.0f} ms")
 
@@ -294,9 +299,11 @@ def json_input(body: str, n: int, repeat: int, tmp: Path) -> None:
 def start_up(body: str, repeat: int, tmp: Path) -> None:
     path = tmp / f"{body}-one.json"
     path.write_bytes(tree_to_json(TREES[body](1)))
-    t_floor, _ = run([PY, "-c", "import numpy"], repeat)
-    for fmt in ("text", "json"):
-        t_ours, _ = run([PY, "-m", "jumpcheck", "validate", str(path), "--format", fmt], repeat)
+    formats = ("text", "json")
+    t_floor, *t_formats = alternate(
+        [[PY, "-c", "import numpy"]]
+        + [[PY, "-m", "jumpcheck", "validate", str(path), "--format", fmt] for fmt in formats], repeat)
+    for fmt, t_ours in zip(formats, t_formats, strict=True):
         record(body, f"start-up, one sample ({fmt})", t_ours / t_floor, 2,
                f"{t_ours * 1e3:.0f} ms vs import numpy {t_floor * 1e3:.0f} ms")
 
@@ -327,9 +334,9 @@ def many_files(count: int, tmp: Path, calls: int) -> None:
     for name in files[:calls]:
         subprocess.run([PY, str(script), name], env=ENV, check=True)
     per_call = (time.perf_counter() - t0) / calls
-    t_batch, _ = run([PY, str(script), *files], 1)
-    t_ours, _ = run([PY, "-m", "jumpcheck", "validate", *files, "--format", "json"], 1)
-    t_jobs, _ = run([PY, "-m", "jumpcheck", "validate", *files, "--format", "json", "-j", "2"], 1)
+    t_batch = run([PY, str(script), *files], 1)
+    t_ours = run([PY, "-m", "jumpcheck", "validate", *files, "--format", "json"], 1)
+    t_jobs = run([PY, "-m", "jumpcheck", "validate", *files, "--format", "json", "-j", "2"], 1)
     detail = (f"jumpcheck {count / t_ours:.0f} files/s (-j 2: {count / t_jobs:.0f}); "
               f"script per file {1 / per_call:.0f} files/s; one script for all {count / t_batch:.0f} files/s")
     record("string", f"{count} one-sample files vs a script each", (t_ours / count) / per_call, 1, detail)

@@ -264,7 +264,8 @@ def end_to_end(body: str, n: int, repeat: int, tmp: Path) -> None:
             *ps, leaf = k.split("/")
             for p in ps:
                 node = node.setdefault(p, {{}})
-            node[leaf] = z[k] if z[k].ndim else z[k].item()
+            a = z[k]  # each member read once (z[k] reads it again at every access)
+            node[leaf] = a if a.ndim else a.item()
         floor(t)
     """)
     t_floor, t_ours = alternate([[PY, "-c", "import numpy as np\n" + floor_script],
@@ -393,8 +394,8 @@ def main() -> int:
             correctness(body, 20_000)
         for body in TREES:
             in_process(body, n, repeat if args.quick else 5)
-            end_to_end(body, n, max(2, repeat // 2), tmp)
-            json_input(body, n // 10, max(2, repeat // 2), tmp)
+            end_to_end(body, n, repeat, tmp)
+            json_input(body, n // 10, repeat, tmp)
             start_up(body, 5 if args.quick else 8, tmp)
         many_files(200 if args.quick else 2000, tmp, calls=20 if args.quick else 100)
         if args.huge:

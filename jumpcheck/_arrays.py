@@ -129,6 +129,15 @@ def coerce(value: Any, kind: str) -> np.ndarray:
     An error that concerns one entry carries its index, e.g. ``(3, 1)`` for
     ``not a finite number`` (the caller adds the field).
     """
+    return coerce_single(value, kind)[0]
+
+
+def coerce_single(value: Any, kind: str) -> tuple[np.ndarray, bool]:
+    """:func:`coerce`, and whether ``value`` was a single item (no sample axis: it broadcasts).
+
+    The input's shape is known only once it is an array: asking ``np.ndim`` of a nested list
+    would convert it a second time.
+    """
     arr = numbers(value)
     if arr.size == 0:
         raise JumpcheckError("empty array (no samples)")
@@ -155,10 +164,10 @@ def coerce(value: Any, kind: str) -> np.ndarray:
     if bad is not None:
         raise JumpcheckError("not a finite number", index=bad[1 if single else 0 :])
     if kind == "correlation":
-        return _square(arr, shape_in)
+        return _square(arr, shape_in), single
     if trailing and trailing[-1] is None and arr.shape[-1] == 2:
         arr = np.concatenate([arr, np.zeros((*arr.shape[:-1], 1))], axis=-1)
-    return arr
+    return arr, single
 
 
 def _square(arr: np.ndarray, shape_in: tuple[int, ...]) -> np.ndarray:

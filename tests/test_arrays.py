@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from jumpcheck._arrays import coerce
+from jumpcheck._arrays import coerce, coerce_single
 from jumpcheck.errors import JumpcheckError
 
 
@@ -25,6 +25,27 @@ def test_shapes(value, kind, shape):
     arr = coerce(value, kind)
     assert arr.shape == shape
     assert arr.dtype == np.float64
+
+
+@pytest.mark.parametrize(
+    ("value", "kind", "single"),
+    [
+        (2.0, "scalar", True),
+        ([2.0], "scalar", False),
+        ([1, 2, 3], "vector", True),
+        ([[1, 2, 3]], "vector", False),
+        (np.zeros((5, 2)), "vector", False),
+        ([[1, 0, 0], [0, 1, 0]], "frame", True),
+        ([[[1, 0], [0, 1]]] * 4, "frame", False),
+        ([[1, 0], [0, 1]], "correlation", True),
+    ],
+)
+def test_whether_a_value_was_a_single_item(value, kind, single):
+    """coerce_single says whether the input had no sample axis (it broadcasts), from the array
+    it made: the same array as coerce gives."""
+    arr, got = coerce_single(value, kind)
+    assert got is single
+    np.testing.assert_array_equal(arr, coerce(value, kind))
 
 
 def test_planar_vectors_get_z_zero():

@@ -9,7 +9,7 @@ The same table drives two validators that must agree:
   format (the JSON Schema in ``schemas/`` and ``jumpcheck schema`` come from
   them, and ``jumpcheck.models`` exposes them for users' own code).
 
-Array fields go through :func:`jumpcheck._arrays.coerce` in both. Checks that
+Array fields go through :func:`jumpcheck._arrays.coerce_single` in both. Checks that
 involve several fields are plain functions of a document (``finish``), called
 by both validators on their own objects, which have the same attributes.
 """
@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .._arrays import TRAILING, coerce, first_non_finite, numbers
+from .._arrays import TRAILING, coerce_single, first_non_finite, numbers
 from ..errors import JumpcheckError
 
 ARRAY_KINDS = frozenset(TRAILING)
@@ -141,10 +141,9 @@ def _array(value: Any, f: Field, path: str) -> np.ndarray:
         if not isinstance(value, bool):
             value = [value] * 3  # checked as any vector (an integer beyond float64 too)
     try:
-        arr = coerce(value, f.kind)
+        arr, single = coerce_single(value, f.kind)
     except JumpcheckError as err:
         raise err.within(path) from None
-    single = np.ndim(value) == len(TRAILING[f.kind])
     check_sign(arr, f.sign, path, single=single)
     if f.kind == "correlation":
         check_correlation(arr, path, single)

@@ -84,6 +84,8 @@ class _Stat:
             self.sums.append(x[full:].sum(axis=0, keepdims=True))
         kept = x if defined is None else x[defined]
         self.count += kept.shape[0]
+        if not kept.shape[0]:
+            return
         lo, hi = kept.min(axis=0), kept.max(axis=0)
         self.lo = lo if self.lo is None else np.minimum(self.lo, lo)
         self.hi = hi if self.hi is None else np.maximum(self.hi, hi)

@@ -146,15 +146,16 @@ class Galilean(_Comparison):
         """Compare the supplies ``sup`` of ``m`` samples with those of each boosted copy (in the
         boosts' order)."""
         self.n_samples += m
+        P = sup["P"].value
+        P_size = norm(P)  # once for every boost
         for C, b_sup in zip(self.boosts, boosted, strict=True):
             for name in self.invariant:
                 a, b = sup[name], b_sup[name]
                 self.compare(name, magnitude(b.value - a.value), a.scale + b.scale)
-            P = sup["P"]
             for name in self.shifted:
                 a, b = sup[name], b_sup[name]
-                shift = b.value - a.value - dot(P.value, C)
-                self.compare(name, np.abs(shift), a.scale + b.scale + norm(P.value) * norm(C))
+                shift = b.value - a.value - dot(P, C)
+                self.compare(name, np.abs(shift), a.scale + b.scale + P_size * norm(C))
 
     def verdict(self, mass_failed: bool):
         from .report import InvarianceVerdict

@@ -235,20 +235,30 @@ def test_selected_and_rotated_states_are_column_major_copies_of_the_rows(body_na
     assert turned > 0
 
 
-@pytest.mark.parametrize("body_name", ["string", "sheet", "elastica"])
-def test_the_velocity_scale_is_the_largest_speed_the_kernels_see(body_name):
-    """The boosts' speed comes from a pass over the row-major velocities before any chunk is
-    taken: its squares are the kernels' own X_t·X_t on the column-major chunks, bit for bit."""
-    from jumpcheck.bodies import for_document
-    from jumpcheck.bodies._base import take, velocities
-    from jumpcheck.documents import parse
-    from jumpcheck.exact import SAMPLES
-    from jumpcheck.invariance import largest_speed_squared, squares
+def test_row_major_squares_are_the_column_major_dot_products():
+    """invariance.squares sums a row-major array's squares a column at a time: the same sums, bit
+    for bit, as the kernels' dot product on the column-major copy (a row-wise einsum on the
+    row-major array rounds a quarter of these rows differently)."""
+    from jumpcheck.invariance import squares
     from jumpcheck.kernels._jump import dot
 
     rng = np.random.default_rng(5)
     v = rng.standard_normal((4099, 3)) * rng.uniform(0.0, 1e3, (4099, 1))
-    np.testing.assert_array_equal(squares(v), dot(np.asfortranarray(v), np.asfortranarray(v)))
+    column_major = np.asfortranarray(v)
+    np.testing.assert_array_equal(squares(v), dot(column_major, column_major))
+
+
+@pytest.mark.parametrize("body_name", ["string", "sheet", "elastica"])
+def test_the_velocity_scale_is_the_largest_speed_the_kernels_see(body_name):
+    """The boosts' speed comes from a pass over the row-major velocities before any chunk is
+    taken: its largest square is the kernels' own largest X_t·X_t on the column-major chunk."""
+    from jumpcheck.bodies import for_document
+    from jumpcheck.bodies._base import take, velocities
+    from jumpcheck.documents import parse
+    from jumpcheck.exact import SAMPLES
+    from jumpcheck.invariance import largest_speed_squared
+    from jumpcheck.kernels._jump import dot
+
     name = {"string": "string-lariat", "sheet": "sheet-fold-steady", "elastica": "elastica-kink"}[body_name]
     doc = parse(SAMPLES[name].build())
     state = for_document(doc).state(doc)

@@ -51,7 +51,7 @@ def make_options(
     config_agent: Any = None,
     config_passive: bool | None = None,
     strict: bool = False,
-    over: str = "sample",
+    over: str | None = None,
 ) -> Options:
     """Options from keyword arguments (as :func:`check` takes them).
 
@@ -88,7 +88,7 @@ def make_options(
         config_agent=parse_agent(config_agent) if config_agent is not None else None,
         config_passive=config_passive,
         strict=strict,
-        over=_choice(over, OVER, "over"),
+        over=None if over is None else _choice(over, OVER, "over"),
     )
 
 
@@ -139,7 +139,9 @@ def check(
     ``atol``, ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0,
     "E": 0}), ``skip``, ``only``, ``boosts``, ``per_sample``, ``chunk_size``,
     ``agent``, ``passive``, ``invariance``, ``strict``, ``over`` ("record":
-    declared supplies against record means); ``extraction``
+    declared supplies against record means, by the equivalence rule, and per-frame checks on
+    measured data by their count of frames; "sample": every sample decides; default: "record"
+    for documents extracted from fields, else "sample", SPEC §9); ``extraction``
     (:class:`jumpcheck.extract.Settings` or a dict of them, for field
     documents), ``mapping`` (roles to names, for files and Datasets in other
     layouts: ``{"X": "position", "X_t": "velocity", "sigma": "tension"}``) and

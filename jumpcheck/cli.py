@@ -256,8 +256,10 @@ def _check_options(command):
             click.option(
                 "--over",
                 type=click.Choice(["sample", "record"]),
-                help="Compare declared supplies at every sample (default) or with the record's "
-                "means, within their standard errors (noisy simulation output).",
+                help="record: compare declared supplies by their record means (equivalence "
+                "within tau, with statistical and systematic errors) and fail a per-frame check "
+                "only on statistical evidence; sample: every sample decides. Default: record for "
+                "documents extracted from fields, sample otherwise.",
             ),
             click.option(
                 "--invariance",

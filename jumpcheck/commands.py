@@ -158,7 +158,7 @@ def options(request: CheckRequest, config: Config, *, per_sample: bool) -> Optio
         config_agent=config.agent,
         config_passive=config.passive,
         strict=request.strict_in(config),
-        over=request.over or config.over or "sample",
+        over=request.over or config.over,
     )
 
 

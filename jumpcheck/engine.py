@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -25,8 +26,9 @@ from .kernels._jump import Jump, deviation, magnitude
 from .kernels.supplies import release_rate
 from .quantities import SupplyInfo, resolve
 from .report import CaseReport, CheckVerdict, Status, SupplyStats, plain
-from .tolerances import COVERAGE, ToleranceLayer, Tolerances
+from .tolerances import COVERAGE, MEASURED_RTOL, ROUNDING, ToleranceLayer, Tolerances
 from .uncertainty import Propagation
+from .verdicts import FrameCounts, equivalence
 
 _BLOCK = 1024
 _OVERFLOW = "the residual is not finite: the inputs overflow float64"
@@ -63,8 +65,11 @@ class Options:
     invariance: str = "sampled"
     #: a document's tolerance block may only tighten (see also documents.Loader's strict)
     strict: bool = False
-    #: "sample": a declared supply is compared at every sample; "record": its record mean is
-    over: str = "sample"
+    #: "sample": a declared supply is compared at every sample (and the worst sample decides
+    #: every check); "record": its record mean is, by the equivalence rule, and a per-frame check
+    #: on measured data fails only on statistical evidence (SPEC §9); None: "record" for a
+    #: document extracted from fields, else "sample"
+    over: str | None = None
 
 
 #: the invariance modes, and what a declared supply is compared over
@@ -85,8 +90,10 @@ class _CheckAccumulator:
     the band; it passes when residual and band are both within the tolerance.
     """
 
-    def __init__(self, rtol: float, atol: float, keep: bool):
+    def __init__(self, rtol: float, atol: float, keep: bool, frames: FrameCounts | None = None):
         self.rtol, self.atol = rtol, atol
+        #: measured data in the record mode: the per-frame counts that decide (SPEC §9)
+        self.frames = frames
         self.max_r = 0.0
         self.max_scaled = 0.0
         self.worst_ratio = -1.0
@@ -97,11 +104,18 @@ class _CheckAccumulator:
         self.values: list[np.ndarray] | None = [] if keep else None
 
     def ratios(
-        self, components: list[Jump], n: int, deltas: list[np.ndarray] | None = None
+        self,
+        components: list[Jump],
+        n: int,
+        deltas: list[np.ndarray] | None = None,
+        offset: int = 0,
+        applies: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r = np.zeros(n)
         scaled = np.zeros(n)
         ratio = np.zeros(n)
+        beyond = np.zeros(n, dtype=bool)
+        within = np.ones(n, dtype=bool)
         for i, c in enumerate(components):
             rc = np.broadcast_to(magnitude(c.value), (n,))
             sc = np.broadcast_to(c.scale, (n,))
@@ -110,6 +124,9 @@ class _CheckAccumulator:
                 band = COVERAGE * np.broadcast_to(deltas[i], (n,))
                 self.inconclusive |= bool(((band > bound) & (rc <= band)).any())
                 self.max_u = max(self.max_u or 0.0, float(deltas[i].max()))
+                with np.errstate(invalid="ignore"):
+                    beyond |= ~(rc - band <= bound)  # a residual that is not finite is beyond
+                    within &= rc + band <= bound
                 bound = np.maximum(bound, band)
             np.maximum(r, rc, out=r)
             np.maximum(scaled, np.divide(rc, sc, out=np.zeros(n), where=sc > 0), out=scaled)
@@ -121,6 +138,8 @@ class _CheckAccumulator:
                 q = np.where(finite, q, np.inf)
                 r = np.where(np.isfinite(r), r, np.inf)
             np.maximum(ratio, q, out=ratio)
+        if self.frames is not None and deltas is not None:
+            self.frames.add(offset, beyond, within, applies)
         return r, scaled, ratio
 
     def _finite(self, components: list[Jump], n: int):
@@ -151,12 +170,17 @@ class _CheckAccumulator:
         return max_r, max_scaled, scaled, np.broadcast_to(ratio, (n,))
 
     def add(
-        self, offset: int, components: list[Jump], n: int, deltas: list[np.ndarray] | None = None
+        self,
+        offset: int,
+        components: list[Jump],
+        n: int,
+        deltas: list[np.ndarray] | None = None,
+        applies: np.ndarray | None = None,
     ) -> np.ndarray:
         """Accumulate one chunk's residual components; returns each sample's |r| / bound."""
         fast = self._finite(components, n) if deltas is None else None
         if fast is None:
-            r, scaled, ratio = self.ratios(components, n, deltas)
+            r, scaled, ratio = self.ratios(components, n, deltas, offset, applies)
             max_r, max_scaled = float(r.max()), float(scaled.max())
         else:
             max_r, max_scaled, scaled, ratio = fast
@@ -176,15 +200,26 @@ class _CheckAccumulator:
 
     @property
     def status(self) -> Status:
+        if self.frames is not None and self.frames.total:
+            return self.frames.status()[0]
         if not self.passed:
             return Status.FAIL
         return Status.INCONCLUSIVE if self.inconclusive else Status.PASS
 
+    def counts(self) -> dict[str, Any] | None:
+        """The per-frame counts of measured data (SPEC §9), when they were kept."""
+        return self.frames.summary() if self.frames is not None and self.frames.total else None
+
     def verdict(self, info, reason: str | None = None) -> CheckVerdict:
+        status = self.status
+        counts = self.counts()
+        if counts is not None and status == Status.FAIL:
+            note = _beyond_note(counts)
+            reason = f"{reason}; {note}" if reason else note
         return CheckVerdict(
             id=info.id,
             equation=info.equation,
-            status=self.status,
+            status=status,
             rtol=self.rtol,
             atol=self.atol,
             max_residual=self.max_r,
@@ -193,7 +228,18 @@ class _CheckAccumulator:
             reason=reason or (_OVERFLOW if self.nonfinite else None),
             max_uncertainty=self.max_u,
             values=np.concatenate(self.values) if self.values else None,
+            measurement=counts,
         )
+
+
+def _beyond_note(counts: Mapping[str, Any]) -> str:
+    """Why a per-frame check on measured data fails: the count against a calibrated δ."""
+    return (
+        f"{counts['frames_beyond']} of {counts['frames']} frames lie beyond the tolerance and "
+        f"{COVERAGE:g}δ, in {counts['batches_beyond']} of {counts['batches']} batches "
+        f"({counts['batches_expected']:.2g} expected if δ is calibrated; "
+        f"binomial p = {counts['p_value']:.2g} < {counts['false_alarm']:g})"
+    )
 
 
 def _block_sums(a: np.ndarray) -> np.ndarray:
@@ -274,8 +320,13 @@ class _StatAccumulator:
     """Exact mean, min and max of one supply over its defined samples (and, for records, the
     standard error of the mean from batch means)."""
 
-    def __init__(self, name: str, keep: bool, masked: bool = False, record: _BatchMeans | None = None):
+    def __init__(
+        self, name: str, keep: bool, masked: bool = False, record: _BatchMeans | None = None,
+        systematic: tuple[_BatchMeans, _BatchMeans] | None = None,
+    ):
         self.name, self.masked, self.record = name, masked, record
+        #: measured data: the record means of the per-frame δ and of the bulk imbalance (SPEC §9)
+        self.systematic = systematic
         self.sums: list[np.ndarray] = []
         self.count = 0
         self.lo: np.ndarray | None = None
@@ -293,10 +344,19 @@ class _StatAccumulator:
         defined: np.ndarray | None = None,
         delta: np.ndarray | None = None,
         start: int = 0,
+        bulk: np.ndarray | None = None,
     ) -> None:
         value = np.broadcast_to(value, (n, *value.shape[1:]))
         if self.record is not None:
             self.record.add(start, value, defined)
+        if self.systematic is not None:
+            zero = np.zeros(value.shape)
+            spread = zero if delta is None else np.broadcast_to(delta, value.shape)
+            self.systematic[0].add(start, spread, defined)
+            extra = zero if bulk is None else np.broadcast_to(
+                np.broadcast_to(bulk, (n,)).reshape(-1, *([1] * (value.ndim - 1))), value.shape
+            )
+            self.systematic[1].add(start, extra, defined)
         if self.values is not None:
             self.values.append(np.array(value))
         if delta is not None:
@@ -341,9 +401,21 @@ class _StatAccumulator:
         if self.record is not None:
             _, stderr, n_eff, batches = self.record.result(np.shape(mean))
             record = {"stderr": stderr, "n_eff": n_eff, "batches": batches}
+        if self.systematic is not None:
+            record["u_sys"] = _systematic(*self.systematic, np.shape(mean))
         return SupplyStats(
             self.name, mean, self.lo, self.hi, self.count, values, mask, self.u_max, u_values, **record
         )
+
+
+def _systematic(delta: _BatchMeans, bulk: _BatchMeans, shape: tuple[int, ...]) -> Any:
+    """``u_sys``: the record means of the per-frame δ and of the bulk imbalance, in quadrature
+    (SPEC §9: a systematic part every frame shares is not divided by √n)."""
+    d, *_ = delta.result(shape)
+    b, *_ = bulk.result(shape)
+    if d is None:
+        return None
+    return float(np.hypot(d, b)) if not shape else np.hypot(d, b)
 
 
 class _LineIntegral:
@@ -523,6 +595,12 @@ def _evaluate_case(
         tolerances = Tolerances((options.cli_tolerance, options.config_tolerance), tightening=own)
     else:
         tolerances = Tolerances((options.cli_tolerance, own, options.config_tolerance))
+    # a document extracted from fields is a measurement (SPEC §9): its own default tolerance, and
+    # by default its declared supplies are compared over the record
+    measured = getattr(document, "extraction", None) is not None
+    if measured:
+        tolerances = tolerances.then(ToleranceLayer(rtol=MEASURED_RTOL))
+    over = options.over or ("record" if measured else "sample")
     declared = _declared(body, document, options)
     agent, state = _agent(body, state, document, options)
     passive = bool(_first(options.passive, getattr(document.jump, "passive", None), options.config_passive))
@@ -532,29 +610,45 @@ def _evaluate_case(
     sign_checks = {s.nonnegative: s.name for s in body.supplies if s.nonnegative}
     by_name = {s.name: s for s in body.supplies}
 
-    accs = {c.id: _CheckAccumulator(*tolerances.for_check(c.id), keep) for c in infos}
+    propagation = Propagation.of(body, document)
+    over_record = over == "record"
+    # measured data in the record mode: per-frame checks are decided by their count of frames
+    counted = over_record and propagation is not None
+
+    def frames() -> FrameCounts | None:
+        return FrameCounts(n, batch_size(n)) if counted else None
+
+    accs = {c.id: _CheckAccumulator(*tolerances.for_check(c.id), keep, frames()) for c in infos}
     # declared supplies: one comparison each, and one with the alternative it may match instead
     compared = [s for c in infos for s in supply_checks.get(c.id, ()) if s.name in declared]
-    against = {s.name: _CheckAccumulator(*tolerances.for_check(s.check), keep) for s in compared}
+    against = {s.name: _CheckAccumulator(*tolerances.for_check(s.check), keep, frames()) for s in compared}
     alternatives = {
-        s.name: _CheckAccumulator(*tolerances.for_check(s.check), keep)
+        s.name: _CheckAccumulator(*tolerances.for_check(s.check), keep, frames())
         for s in compared
         if s.alternative and s.alternative in by_name
     }
     na: dict[str, str] = {}
     #: checks that apply at some samples only (Partial), and whether any sample of the case had one
     applied: dict[str, bool] = {}
-    # a record (extracted frames, or --over record) also gets each mean's standard error
-    record = getattr(document, "extraction", None) is not None or options.over == "record"
+    # a record (extracted frames, or --over record) also gets each mean's standard error, and
+    # measured data the systematic part of its uncertainty
+    record = measured or over_record
     # F_ext follows from P's statistics; G is defined where the discontinuity moves
     stats = {
-        s.name: _StatAccumulator(s.name, keep, s.name == "G", _BatchMeans(n) if record else None)
+        s.name: _StatAccumulator(
+            s.name, keep, s.name == "G", _BatchMeans(n) if record else None,
+            (_BatchMeans(n), _BatchMeans(n)) if record and propagation is not None else None,
+        )
         for s in body.supplies
         if s.name != "F_ext"
     }
-    #: --over record: each declared supply's deviation and its scale, as record means
-    over_record = options.over == "record"
-    deviations = {s.name: (_BatchMeans(n), _BatchMeans(n)) for s in compared} if over_record else {}
+    #: the record mode: each declared supply (and its alternative) against its record mean
+    deviations = {
+        s.name: (_Measured(n), _Measured(n) if s.name in alternatives else None) for s in compared
+    } if over_record else {}
+    #: measured data: the bulk imbalance over the fit windows, a force per frame (SPEC §9)
+    bulk = record_checks.bulk_force(document, n) if measured else None
+    resolution = _resolution(document) if measured else None
     if span is None:
         boosts = invariance.default_boosts(state, options.boosts, options.chunk_size)
     else:  # the speed of a part's boosts is the whole record's
@@ -562,7 +656,6 @@ def _evaluate_case(
     galilean = invariance.Galilean(body, boosts, tolerances, agent) if _wanted("galilean", options) else None
     rotation = invariance.Rotation(body, tolerances, agent=agent) if _wanted("rotation", options) else None
     line: _LineIntegral | None = None
-    propagation = Propagation.of(body, document)
     # record checks read the extraction record (or do not apply); their reasons are notes
     from_record = {c.id: record_checks.evaluate(c.id, document, n) for c in infos if c.record}
     na.update({k: v for k, v in from_record.items() if isinstance(v, str)})
@@ -579,20 +672,27 @@ def _evaluate_case(
         m = stop - start
         ev = body.evaluate(chunk)
         sup = ev.supplies(agent)
+        physical = ev.scales(agent)
         unc = propagation.chunk(start - offset, stop - offset, m, agent) if propagation else None
+        imbalance = {}
+        if bulk is not None:
+            part = [[rows(a, start - offset, stop - offset) for a in side] for side in bulk]
+            excess = _excess(*part, sup, tolerances.for_check("bulk_momentum"), m)
+            imbalance = _imbalance(excess, ev.kinematics, m)
 
         for s in compared:
             target = rows(declared[s.name], start - offset, stop - offset)
-            for acc, q_name in ((against[s.name], s.name), (alternatives.get(s.name), s.alternative)):
+            pairs = ((against[s.name], s.name), (alternatives.get(s.name), s.alternative))
+            for k, (acc, q_name) in enumerate(pairs):
                 if acc is None:
                     continue
                 q = sup[q_name]
+                d = _compare(q, target, physical, q_name, acc.rtol)
                 du = [unc.radius(q_name, q.value)] if unc else None
-                acc.add(start, [deviation(q.value, target, q.scale)], m, du)
-            if s.name in deviations:
-                d = deviation(sup[s.name].value, target, sup[s.name].scale)
-                deviations[s.name][0].add(start, np.broadcast_to(d.value, (m, *np.shape(d.value)[1:])), None)
-                deviations[s.name][1].add(start, np.broadcast_to(d.scale, (m,)), None)
+                acc.add(start, [d], m, du)
+                if s.name in deviations:
+                    delta = unc.supply(q_name, q.value) if unc else None
+                    deviations[s.name][k].add(start, d, m, delta, imbalance.get(q_name))
         mass_ratios = []
         for info in infos:
             if info.id in supply_checks:
@@ -607,19 +707,24 @@ def _evaluate_case(
                 if passive:
                     supply = sign_checks[info.id]
                     q = sup[supply]
+                    scale = _physical_scale(q, physical, supply, accs[info.id].rtol)
                     du = [unc.radius(supply, q.value)] if unc else None
-                    accs[info.id].add(start, [Jump(np.minimum(q.value, 0.0), q.scale)], m, du)
+                    accs[info.id].add(start, [Jump(np.minimum(q.value, 0.0), scale)], m, du)
                 continue
             result = ev.checks[info.id]
             if isinstance(result, str):
                 na[info.id] = result
                 continue
+            applies = None
             if isinstance(result, Partial):
                 applied[info.id] = applied.get(info.id, False) or bool(result.applies.any())
                 na.setdefault(f"{info.id}:reason", result.reason)
+                applies = result.applies
             parts = components(result)
+            if measured and info.id == "position" and resolution is not None:
+                parts = [_resolved(p, resolution, m) for p in parts]
             deltas = unc.check(info.id, len(parts)) if unc else None
-            ratio = accs[info.id].add(start, parts, m, deltas)
+            ratio = accs[info.id].add(start, parts, m, deltas, applies)
             if info.id in _MASS_CHECKS:
                 mass_ratios.append(ratio)
 
@@ -628,10 +733,11 @@ def _evaluate_case(
         for key, acc in stats.items():
             if key == "G":
                 G, defined = release_rate(sup["A"], ev.kinematics.speed)
-                acc.add(G, m, defined, unc.supply("G", G) if unc else None, start)
+                acc.add(G, m, defined, unc.supply("G", G) if unc else None, start, imbalance.get("G"))
             else:
                 q = sup[key]
-                acc.add(q.value, m, delta=unc.supply(key, q.value) if unc else None, start=start)
+                acc.add(q.value, m, delta=unc.supply(key, q.value) if unc else None, start=start,
+                        bulk=imbalance.get(key))
         element = body.line_element(chunk)
         if element is not None:
             line = line or _LineIntegral()
@@ -658,8 +764,11 @@ def _evaluate_case(
             verdicts.append(_not_applicable(info, accs[info.id], reason))
         elif info.id not in supply_checks:
             verdicts.append(accs[info.id].verdict(info, notes.get(info.id)))
-        elif options.over == "record" and any(s.name in deviations for s in supply_checks[info.id]):
-            verdicts.append(_record_verdict(info, supply_checks[info.id], deviations, accs[info.id]))
+        elif over_record and any(s.name in deviations for s in supply_checks[info.id]):
+            verdicts.append(
+                _record_verdict(info, supply_checks[info.id], deviations, against, accs[info.id],
+                                declared_report)
+            )
         else:
             verdicts.append(
                 _supply_verdict(info, supply_checks[info.id], declared, against, alternatives,
@@ -691,34 +800,193 @@ def _evaluate_case(
     )
 
 
-def _record_verdict(info, rows_, deviations, acc: _CheckAccumulator) -> CheckVerdict:
-    """``--over record``: a declared supply against the record mean of its inferred value.
+class _Measured:
+    """The record mode's comparison of one declared supply: the record means of its deviation,
+    of its physical scale, of its per-frame δ and of the bulk imbalance (SPEC §9).
 
-    It passes when the mean deviation is within the tolerance (with the mean scale), is
-    inconclusive when only the band of COVERAGE standard errors covers it, and fails otherwise.
+    On measured data the means are weighted by ``1/δ²`` (δ the frame's uncertainty of the
+    supply, a radius for a vector): a frame the extraction could not resolve (start-up
+    ringing, a front near an end) counts for less, in the deviation as in its uncertainty
+    (the batch means of weighted sums: a ratio estimator). Without δ every frame weighs 1.
     """
-    status, worst, reasons = Status.PASS, (0.0, 0.0, 0.0), []
+
+    def __init__(self, n: int):
+        self.dev, self.scale, self.delta, self.bulk = (_BatchMeans(n) for _ in range(4))
+
+    def add(self, start: int, d: Jump, m: int, delta: np.ndarray | None, bulk: np.ndarray | None) -> None:
+        value = np.broadcast_to(d.value, (m, *np.shape(d.value)[1:]))
+        scale = np.broadcast_to(d.scale, (m,))
+        weight = None
+        if delta is not None:
+            delta = np.broadcast_to(delta, value.shape)
+            radius = magnitude(delta)
+            weight = 1.0 / (radius * radius + (_WEIGHT_FLOOR * scale) ** 2 + np.finfo(float).tiny)
+        self.dev.add(start, value, weight)
+        self.scale.add(start, scale, weight)
+        self.delta.add(start, np.zeros(value.shape) if delta is None else delta, weight)
+        self.bulk.add(start, np.zeros(m) if bulk is None else np.broadcast_to(bulk, (m,)), weight)
+
+    def result(self, kind: str) -> dict[str, Any] | None:
+        """The deviation of the record mean, its error parts and the mean scale (None when the
+        record has too few samples for batch means)."""
+        shape = (3,) if kind == "vector" else ()
+        mean, stderr, _, batches = self.dev.result(shape)
+        if mean is None:
+            return None
+        delta = float(np.linalg.norm(self.delta.result(shape)[0]))
+        bulk = float(self.bulk.result(())[0])
+        u_stat = float(np.linalg.norm(stderr))
+        u_sys = float(np.hypot(delta, bulk))
+        return {
+            "deviation": float(np.linalg.norm(mean)),
+            "u_stat": u_stat,
+            "u_sys": u_sys,
+            "u_sys_parts": {"delta": delta, "bulk": bulk},
+            "u": float(np.hypot(u_stat, u_sys)),
+            "scale": float(self.scale.result(())[0]),
+            "batches": batches,
+        }
+
+
+#: frames whose δ is below this fraction of their scale weigh as if it were this: no frame takes
+#: every weight because its δ happens to vanish, and δ far below any tolerance one would state
+#: (the default is 5 % of the scale) does not make the weights follow its rounding
+_WEIGHT_FLOOR = 1e-3
+
+
+def _merge_measured(a: _Measured | None, b: _Measured | None) -> _Measured | None:
+    if a is None:
+        return None
+    out = copy.copy(a)
+    out.dev, out.scale = _merge_batches(a.dev, b.dev), _merge_batches(a.scale, b.scale)
+    out.delta, out.bulk = _merge_batches(a.delta, b.delta), _merge_batches(a.bulk, b.bulk)
+    return out
+
+
+def _compare(q: Jump, target: Any, physical: Mapping[str, np.ndarray] | None, name: str, rtol: float) -> Jump:
+    """``q - target`` on the supply's physical, Galilean-invariant scale (SPEC §9), never below
+    the rounding of the terms ``q`` is summed from; where the body has no physical scale (a
+    model's), on the scale of its terms plus ``|target|`` (SPEC §5)."""
+    if physical is None or name not in physical:
+        return deviation(q.value, target, q.scale)
+    return Jump(q.value - target, _physical_scale(q, physical, name, rtol))
+
+
+def _physical_scale(q: Jump, physical: Mapping[str, np.ndarray] | None, name: str, rtol: float) -> np.ndarray:
+    """The physical scale of supply ``name`` (its terms' where the body has none), never below
+    the rounding of the terms ``q`` is summed from: ``atol + rtol · scale`` then holds at least
+    :data:`~jumpcheck.tolerances.ROUNDING` times the sum of their norms."""
+    if physical is None or name not in physical:
+        return q.scale
+    scale = physical[name]
+    return scale + (ROUNDING / rtol) * q.scale if rtol > 0 else scale
+
+
+def _excess(residuals, scales, deltas, sup, tolerance: tuple[float, float], m: int) -> np.ndarray:
+    """The bulk imbalance that the windows resolve beyond what ``bulk_momentum`` accepts: beyond
+    its bound ``atol + rtol · (scale + scale_P)`` per side (as :mod:`jumpcheck.record_checks`
+    states it) and beyond its own band 3δ; sides in quadrature. An imbalance within the check's
+    tolerance, or within its uncertainty (a wake's ripples below what the windows resolve), is
+    no measured bias of the limits; what the data show beyond both is (SPEC §9)."""
+    rtol, atol = tolerance
+    scale_P = sup["P"].scale
+    total = np.zeros(m)
+    for r, sc, d in zip(residuals, scales, deltas, strict=True):
+        bound = atol + rtol * (sc + np.broadcast_to(scale_P, (m,))) + COVERAGE * np.broadcast_to(d, (m,))
+        over = np.maximum(np.broadcast_to(r, (m,)) - bound, 0.0)
+        total += over * over
+    return np.sqrt(total)
+
+
+def _imbalance(force: np.ndarray, kinematics, m: int) -> dict[str, np.ndarray]:
+    """The bulk imbalance's share of the systematic error of P and E per sample: a force ``F``
+    unexplained in the windows moves P by up to ``F`` and ``E = <f>·[[X_t]]`` by up to
+    ``½ F |[[X_t]]|`` (SPEC §9; ``F`` from :func:`_excess`)."""
+    force = np.broadcast_to(force, (m,))
+    dX_t = magnitude(np.broadcast_to(kinematics.X_t_plus - kinematics.X_t_minus, (m, 3)))
+    return {"P": force, "F_ext": force, "E": 0.5 * force * dX_t}
+
+
+def _resolved(part: Jump, h: float, m: int) -> Jump:
+    """``position`` on measured data: its scale is the extraction's node spacing (twice, a node
+    on each side) instead of ``|X+| + |X-|``, which depends on where the origin is (a front at
+    X = 0 would have no tolerance at all)."""
+    return Jump(part.value, np.full(m, 2.0 * h))
+
+
+def _resolution(document) -> float | None:
+    """The node spacing in s of the fields a document was extracted from, if recorded."""
+    extraction = getattr(document, "extraction", None)
+    h = extraction.get("resolution", {}).get("h") if isinstance(extraction, Mapping) else None
+    return float(h) if isinstance(h, (int, float)) and math.isfinite(h) and h > 0 else None
+
+
+_ORDER = {Status.PASS: 0, Status.INCONCLUSIVE: 1, Status.FAIL: 2}
+
+
+def _record_verdict(
+    info, rows_, deviations, against, acc: _CheckAccumulator, declared_report
+) -> CheckVerdict:
+    """The record mode: each declared supply against the record mean of its inferred value, by
+    the equivalence rule (:func:`jumpcheck.verdicts.equivalence`): pass when the deviation and
+    k u lie within τ = atol + rtol · scale (the record mean of the physical scale), fail when
+    the deviation exceeds τ by more than k u, else inconclusive. A declared E that fails while
+    its record mean equals W's reports ``E_matches: "W"`` and says how to declare W."""
+    status, worst, reasons, per_frame = Status.PASS, None, [], []
+
+    def shown(x: float) -> str:  # below atol a number is rounding: the same words either way
+        return f"{x:.3g}" if x >= acc.atol else f"< {acc.atol:g}"
+
     for s in rows_:
         if s.name not in deviations:
             continue
-        values, scales = deviations[s.name]
-        mean, stderr, _, batches = values.result((3,) if s.kind == "vector" else ())
-        scale, *_ = scales.result(())
-        if mean is None:
+        if against[s.name].values is not None:
+            per_frame.append(np.concatenate(against[s.name].values))
+        own, alternative = deviations[s.name]
+        res = own.result(s.kind)
+        if res is None:
             return _not_applicable(info, acc, f"the record has too few samples for a mean of {s.name}")
-        off, band = float(np.linalg.norm(mean)), COVERAGE * float(np.linalg.norm(stderr))
-        bound = acc.atol + acc.rtol * float(scale)
-        if off > bound:
-            status = Status.INCONCLUSIVE if off <= band and status != Status.FAIL else Status.FAIL
-        worst = max(worst, (off, off / scale if scale else 0.0, stderr), key=lambda w: w[0])
-        reasons.append(
-            f"over the record: mean {s.name} off its declaration by {off:.3g} "
-            f"± {float(np.linalg.norm(stderr)):.3g} (standard error, {batches} batches)"
+        tol = against[s.name]
+        tau = tol.atol + tol.rtol * res["scale"]
+        st, tau_pass, tau_fail = equivalence(res["deviation"], res["u"], tau)
+        measurement = {"tau": tau, "tau_pass": tau_pass, "tau_fail": tau_fail, **res}
+        counts = tol.counts()
+        if counts is not None:
+            measurement.update(counts)
+        fails = f", fails for τ < {tau_fail:.3g}" if tau_fail else ", fails for no τ"
+        parts = res["u_sys_parts"]
+        text = (
+            f"over the record: mean {s.name} off its declaration by {shown(res['deviation'])} "
+            f"± {shown(res['u'])} (u_stat {shown(res['u_stat'])}, u_sys {shown(res['u_sys'])}: δ "
+            f"{shown(parts['delta'])}, bulk imbalance {shown(parts['bulk'])}; "
+            f"{res['batches']} batches); passes for τ ≥ {shown(tau_pass)}{fails}; "
+            f"τ = {tau:.3g} ({tol.rtol:g} of the scale {res['scale']:.3g})"
         )
+        if alternative is not None:
+            alt = alternative.result("scalar")
+            alt_status = Status.INCONCLUSIVE
+            if alt is not None:
+                alt_status = equivalence(alt["deviation"], alt["u"], tau)[0]
+            matches = s.name if st != Status.FAIL else "neither"
+            if st == Status.FAIL and alt_status == Status.PASS:
+                matches = s.alternative
+            declared_report[f"{s.name}_matches"] = matches
+            if matches == s.alternative:
+                text += (
+                    f"; the declared {s.name} equals the record mean of {s.alternative}, the power in "
+                    f"the frame of the data; declare it as {s.alternative} (supplies.{s.alternative}, "
+                    f"--expect {s.alternative}=...) if that was meant"
+                )
+        reasons.append(text)
+        if worst is None or _ORDER[st] > _ORDER[status]:
+            worst = measurement
+        status = max(status, st, key=_ORDER.__getitem__)
+    assert worst is not None
     return CheckVerdict(
-        info.id, info.equation, status, acc.rtol, acc.atol, max_residual=worst[0],
-        max_scaled_residual=worst[1], reason="; ".join(reasons),
-        max_uncertainty=float(np.linalg.norm(worst[2])),
+        info.id, info.equation, status, acc.rtol, acc.atol, max_residual=worst["deviation"],
+        max_scaled_residual=worst["deviation"] / worst["scale"] if worst["scale"] else None,
+        reason="; ".join(reasons), max_uncertainty=worst["u"], measurement=worst,
+        values=np.maximum.reduce(per_frame) if per_frame else None,
     )
 
 
@@ -738,7 +1006,8 @@ def _supply_verdict(info, rows_, declared, against, alternatives, acc, declared_
         parts.append(own)
         if alternative is None:
             continue
-        matches = s.name if own.passed else s.alternative if alternative.passed else "neither"
+        # an alternative that is only inconclusive is not a match (nor is one that fails)
+        matches = s.name if own.passed else s.alternative if alternative.status == Status.PASS else "neither"
         declared_report[f"{s.name}_matches"] = matches
         if matches == s.alternative:
             reason = (
@@ -760,6 +1029,9 @@ def _worst(accs: list[_CheckAccumulator]) -> _CheckAccumulator:
     out.nonfinite = any(a.nonfinite for a in accs)
     uncertainties = [a.max_u for a in accs if a.max_u is not None]
     out.max_u = max(uncertainties) if uncertainties else None
+    frames = [a.frames for a in accs if a.frames is not None]
+    if frames:
+        out.frames = functools.reduce(FrameCounts.merged, frames)
     if out.values is not None:
         out.values = [np.maximum.reduce([np.concatenate(a.values) for a in accs])]
     return out
@@ -863,7 +1135,7 @@ def merge(a: Tally, b: Tally) -> Tally:
         {**na, **{k: v for k, v in na_b.items() if k not in na}},
         {k: applied.get(k, False) or applied_b.get(k, False) for k in {**applied, **applied_b}},
         {k: _merge_stats(v, stats_b[k]) for k, v in stats.items()},
-        {k: (_merge_batches(x, deviations_b[k][0]), _merge_batches(y, deviations_b[k][1]))
+        {k: (_merge_measured(x, deviations_b[k][0]), _merge_measured(y, deviations_b[k][1]))
          for k, (x, y) in deviations.items()},
         _merge_comparison(galilean, galilean_b),
         _merge_comparison(rotation, rotation_b),
@@ -879,6 +1151,7 @@ def _merge_check(a: _CheckAccumulator, b: _CheckAccumulator) -> _CheckAccumulato
     uncertainties = [u for u in (a.max_u, b.max_u) if u is not None]
     out.max_u = max(uncertainties) if uncertainties else None
     out.inconclusive, out.nonfinite = a.inconclusive or b.inconclusive, a.nonfinite or b.nonfinite
+    out.frames = None if a.frames is None else a.frames.merged(b.frames)
     out.values = None if a.values is None else a.values + b.values
     return out
 
@@ -900,6 +1173,8 @@ def _merge_stats(a: _StatAccumulator, b: _StatAccumulator) -> _StatAccumulator:
     out.values = None if a.values is None else a.values + b.values
     out.u_values = None if a.u_values is None else a.u_values + b.u_values
     out.record = _merge_batches(a.record, b.record)
+    if a.systematic is not None:
+        out.systematic = tuple(_merge_batches(x, y) for x, y in zip(a.systematic, b.systematic, strict=True))
     return out
 
 

@@ -170,6 +170,21 @@ def bulk_momentum(extraction: Mapping[str, Any], n: int) -> RecordCheck | str:
     return RecordCheck(residuals, scales, deltas, "P", "; ".join(notes) or None)
 
 
+def bulk_force(document: Any, n: int) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]] | None:
+    """Per fitted side and sample, the bulk imbalance over the fit window as a force
+    (``residual · length``, 0 where a frame has none), its own scale (``scale · length``) and
+    its uncertainty, or None when the extraction record has none. The imbalance bounds the
+    force the windows' material leaves unexplained, which may enter the extrapolated limits:
+    beyond what ``bulk_momentum`` accepts, it is a systematic part of P's uncertainty (SPEC §9)."""
+    extraction = getattr(document, "extraction", None)
+    if extraction is None:
+        return None
+    check = bulk_momentum(extraction, n)
+    if isinstance(check, str):
+        return None
+    return check.residuals, check.scales, check.deltas
+
+
 #: record check id -> how it is made from a document's extraction record
 RECORD_CHECKS: dict[str, Callable[[Mapping[str, Any], int], RecordCheck | str]] = {
     "bulk_momentum": bulk_momentum,

@@ -104,6 +104,10 @@ class CheckVerdict:
     max_uncertainty: float | None = None
     #: per-sample scaled residuals (with per_sample)
     values: np.ndarray | None = None
+    #: measured data (SPEC §9): the tolerance, the error parts and the equivalence verdict's
+    #: bounds of a record comparison (tau, tau_pass, tau_fail, u_stat, u_sys, scale, deviation),
+    #: and the per-frame counts (frames_beyond, frames_expected, p_value, ...)
+    measurement: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "status", Status(self.status))  # a status may be given by its value
@@ -138,6 +142,8 @@ class CheckVerdict:
             out["reason"] = self.reason
         if self.max_uncertainty is not None:
             out["max_uncertainty"] = self.max_uncertainty
+        if self.measurement is not None:
+            out.update(plain(self.measurement))
         if per_sample and self.values is not None:
             out["values"] = plain(self.values)
         return out
@@ -164,6 +170,17 @@ class SupplyStats:
     stderr: Any = None
     n_eff: Any = None
     batches: int | None = None
+    #: measured data (SPEC §9): the systematic part of the record mean's uncertainty (the mean
+    #: per-frame δ, not divided by √n, and for P and E the bulk imbalance); ``u`` combines it with
+    #: the statistical part ``stderr`` in quadrature
+    u_sys: Any = None
+
+    @property
+    def u(self) -> Any:
+        """``√(stderr² + u_sys²)`` component-wise (None unless both are known)."""
+        if self.u_sys is None or self.stderr is None:
+            return None
+        return np.sqrt(np.square(self.stderr) + np.square(self.u_sys))
 
     def to_dict(self, per_sample: bool = False, agent: str | None = None) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -181,6 +198,10 @@ class SupplyStats:
             out["stderr"] = plain(self.stderr)
             out["n_eff"] = plain(self.n_eff)
             out["batches"] = self.batches
+        if self.u_sys is not None:
+            out["u_stat"] = plain(self.stderr)
+            out["u_sys"] = plain(self.u_sys)
+            out["u"] = plain(self.u)
         if per_sample and self.values is not None:
             values = self.values.tolist()
             if self.defined is not None:
@@ -276,12 +297,28 @@ class CaseReport:
     def _repr_html_(self) -> str:
         return _rendered(Report([self]), "html")
 
+    def frame_of(self, sample: int | None) -> int | None:
+        """The frame of the fields a sample of extracted data came from
+        (``extraction.frame_index``), else None."""
+        index = (self.extraction or {}).get("frame_index") if isinstance(self.extraction, dict) else None
+        if sample is None or not isinstance(index, list) or not 0 <= sample < len(index):
+            return None
+        frame = index[sample]
+        return int(frame) if isinstance(frame, (int, np.integer)) else None
+
     def check(self, check_id: str) -> CheckVerdict:
         """The verdict of ``check_id`` (KeyError if it was not run)."""
         for c in self.checks:
             if c.id == check_id:
                 return c
         raise KeyError(check_id)
+
+    def _check_dict(self, c: CheckVerdict, per_sample: bool) -> dict[str, Any]:
+        out = c.to_dict(per_sample, self.coordinate)
+        frame = self.frame_of(c.worst_sample) if c.applicable else None
+        if frame is not None:
+            out["worst_frame"] = frame
+        return out
 
     def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -291,7 +328,7 @@ class CaseReport:
             "n_samples": self.n_samples,
             "passed": self.passed,
             "status": self.status.value,
-            "checks": [c.to_dict(per_sample, self.coordinate) for c in self.checks],
+            "checks": [self._check_dict(c, per_sample) for c in self.checks],
             "supplies": {k: v.to_dict(per_sample, self._agent_of(k)) for k, v in self.supplies.items()},
             "invariance": {k: v.to_dict() for k, v in self.invariance.items()},
         }

@@ -3,9 +3,9 @@
 A check passes when ``|r| <= atol + rtol * scale`` for every sample. Settings
 come in layers, command line > the file's ``tolerance`` block > configuration
 > defaults; a per-check value beats a global one from any layer. A check with
-a default of its own (:data:`CHECK_DEFAULTS`) counts that default as a
-per-check value of the lowest layer: a per-check value of any layer beats it,
-and it beats every global one.
+a default of its own (:data:`CHECK_DEFAULTS`) takes it where no layer gives a
+value: a global ``--rtol`` sets it too (SPEC §9: tolerances apply to every
+check alike, record checks included).
 """
 
 from __future__ import annotations
@@ -15,6 +15,12 @@ from dataclasses import dataclass, field
 
 RTOL = 1e-9
 ATOL = 1e-12
+#: the default rtol of measured data (a document extracted from fields, SPEC §9), on the
+#: physical scale of each supply and on the terms' scale of every other check
+MEASURED_RTOL = 0.05
+#: a declared supply's tolerance is never below the rounding of the terms its value is summed
+#: from: ``ROUNDING`` times the sum of their norms (SPEC §5), added to the physical scale's share
+ROUNDING = 64 * 2.220446049250313e-16
 
 #: input validation of sheet frames: ``|X_1 × X_2| > RANK_RTOL · |X_1| |X_2|``
 RANK_RTOL = 1e-9
@@ -80,10 +86,10 @@ class Tolerances:
             per = layer.checks.get(check_id)
             if per is not None and per[which] is not None:
                 return per[which]
-        if check_id in CHECK_DEFAULTS:
-            return CHECK_DEFAULTS[check_id][which]
         for layer in self.layers:
             value = (layer.rtol, layer.atol)[which]
             if value is not None:
                 return value
+        if check_id in CHECK_DEFAULTS:
+            return CHECK_DEFAULTS[check_id][which]
         return default

@@ -45,18 +45,20 @@ def test_mean_is_exactly_rounded_and_worst_sample_is_found():
 def test_default_tolerances():
     case = jumpcheck.check(string_tree()).cases[0]
     assert {(c.rtol, c.atol) for c in case.checks if c.id != "bulk_momentum"} == {(RTOL, ATOL)}
-    # a check with a default of its own keeps it against global values, not per-check ones
+    # a check with a default of its own keeps it where no layer gives a value; a global value of
+    # any layer sets it too (SPEC §9: --rtol applies to every check, record checks included)
     assert (case.check("bulk_momentum").rtol, case.check("bulk_momentum").atol) == (BULK_MOMENTUM_RTOL, ATOL)
     tree = string_tree(tolerance={"rtol": 1e-3})
-    assert jumpcheck.check(tree, rtol=1e-6).cases[0].check("bulk_momentum").rtol == BULK_MOMENTUM_RTOL
+    assert jumpcheck.check(tree).cases[0].check("bulk_momentum").rtol == 1e-3
+    assert jumpcheck.check(tree, rtol=1e-6).cases[0].check("bulk_momentum").rtol == 1e-6
     tree = string_tree(tolerance={"checks": {"bulk_momentum": {"rtol": 0.2}}})
     assert jumpcheck.check(tree, rtol=1e-6).cases[0].check("bulk_momentum").rtol == 0.2
     assert jumpcheck.check(tree, check_tolerances={"bulk_momentum": (0.01, None)}).cases[0].check(
         "bulk_momentum"
     ).rtol == 0.01
-    # under --strict a document may only tighten it: its global rtol does not reach it either
+    # under --strict a document may only tighten it: its global rtol does
     strict = jumpcheck.check(string_tree(tolerance={"rtol": 1e-3}), strict=True).cases[0]
-    assert strict.check("bulk_momentum").rtol == BULK_MOMENTUM_RTOL
+    assert strict.check("bulk_momentum").rtol == 1e-3
     strict = jumpcheck.check(tree, strict=True).cases[0]
     assert strict.check("bulk_momentum").rtol == BULK_MOMENTUM_RTOL
 

@@ -84,12 +84,21 @@ def _scales(tree, agent, velocity=None):
     return checks, per_sample
 
 
-def _close(got, want, scale, what):
+#: a declared supply is compared on its physical scale (SPEC §9), which is smaller than the
+#: terms it is summed from (at most ROUNDING / rtol of them: 7e4 at rtol 1e-9), so the two
+#: implementations' rounding of a supply, divided by it, differs by up to that much more
+SUPPLY_RTOL = 1e-10
+#: a record verdict's mean is weighted by 1/δ², and δ (a difference of perturbed evaluations)
+#: carries the implementations' rounding relative to itself into the weights
+RECORD_RTOL = 1e-9
+
+
+def _close(got, want, scale, what, rtol=RTOL):
     got, want = np.broadcast_arrays(np.asarray(got, float), np.asarray(want, float))
     err = np.abs(got - want).reshape(got.shape[0], -1).max(axis=1) if got.ndim else np.abs(got - want)
     reference = np.maximum(np.broadcast_to(scale, np.shape(err)), 1e-300)
     worst = float(np.max(err / reference))
-    assert worst <= RTOL, f"{what}: relative difference {worst:.3g}"
+    assert worst <= rtol, f"{what}: relative difference {worst:.3g}"
     return worst
 
 
@@ -104,9 +113,13 @@ def compare_cases(hand, derived, check_scales, supply_scales, what: str) -> floa
         if h.status == Status.NA:
             continue
         scale = check_scales[h.id]
-        worst = max(worst, _close(d.max_residual, h.max_residual, scale, where))
-        worst = max(worst, _close(d.max_scaled_residual, h.max_scaled_residual, 1.0, where))
-        worst = max(worst, _close(d.values, h.values, 1.0, where + " (per sample)"))
+        record = h.measurement is not None and "tau_pass" in h.measurement
+        supply = h.id in ("momentum", "energy", "torque", "dissipation")
+        tight = RECORD_RTOL if record else SUPPLY_RTOL if supply else RTOL
+        worst = max(worst, _close(d.max_residual, h.max_residual, scale, where, tight))
+        worst = max(worst, _close(d.max_scaled_residual, h.max_scaled_residual, 1.0, where, tight))
+        per = SUPPLY_RTOL if supply else RTOL
+        worst = max(worst, _close(d.values, h.values, 1.0, where + " (per sample)", per))
         if h.status == Status.FAIL and d.worst_sample != h.worst_sample:  # a tie within 1e-12
             _close(h.values[d.worst_sample], h.values[h.worst_sample], h.values[h.worst_sample], where)
         if h.max_uncertainty is not None:

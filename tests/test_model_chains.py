@@ -26,7 +26,10 @@ from jumpcheck.exact.chains import Chain, kink
 from jumpcheck.extract import extract
 from jumpcheck.report import Status
 
-RTOL = 0.02
+#: these tests read the per-frame bands (``over="sample"``, the strict rule; the record rule of
+#: measured data is tested in tests/test_verdicts.py), at the default tolerance of measured data:
+#: the physical scale of P (SPEC §9) is about a tenth of its terms' sizes, which 0.02 was of
+RTOL = 0.05
 CHAIN = Chain(n_links=200, length=2.0, mu=0.08)
 
 
@@ -65,12 +68,17 @@ def test_checked_as_the_extensible_string_without_an_inextensibility_tolerance(r
     for side in ("plus", "minus"):
         assert np.median(_stretch(result.tree, side)) == pytest.approx(eps, rel=0.005), side
     assert np.median(result.tree["jump"]["s0_dot"]) == pytest.approx(elastic.answer["s0_dot"][0], rel=1e-4)
-    case = jumpcheck.check(result.tree, rtol=RTOL, per_sample=True).cases[0]
+    case = jumpcheck.check(result.tree, rtol=RTOL, per_sample=True, over="sample").cases[0]
     assert case.body == "model:extensible-string"
     status = {c.id: c.status for c in case.checks}
     assert "inextensibility" not in status
-    assert [k for k, v in status.items() if v is Status.PASS] == ["position", "velocity_compatibility", "momentum"]
+    # per frame the worst frame's band (3δ of P, 3 % of its physical scale) exceeds 5 % of it
+    assert [k for k, v in status.items() if v is Status.PASS] == ["position", "velocity_compatibility", "energy"]
+    assert status["momentum"] is Status.INCONCLUSIVE
     assert Status.FAIL not in status.values()
+    # over the record (the default for measured data) the mean of P is 0.08 % of its scale,
+    # with u 0.7 %: it passes
+    assert jumpcheck.check(result.tree).cases[0].check("momentum").status is Status.PASS
     # the recorded tension against the law sigma = EA (|X_s| − 1): the fit of the stretch limits it,
     # as EA δλ (inconclusive, not failed, at 2 %)
     law = case.check("constitutive")
@@ -95,7 +103,7 @@ def test_without_the_recorded_tension_the_law_gives_it_from_the_stretch(runs):
     for side in ("plus", "minus"):
         bare[side].pop("sigma")
         bare[side]["uncertainty"].pop("sigma")
-    case = jumpcheck.check(bare, rtol=RTOL).cases[0]
+    case = jumpcheck.check(bare, rtol=RTOL, over="sample").cases[0]
     assert case.check("constitutive").status is Status.NA
     assert Status.FAIL not in [c.status for c in case.checks]
     # P now carries EA times the stretch's uncertainty: consistent, but no longer 2 % of T
@@ -110,7 +118,7 @@ def test_read_as_the_inextensible_string_the_stretch_shows_by_the_strain(runs):
     rest.pop("model")
     rest["params"] = {"mu": elastic.tree["params"]["mu"]}
     tight = {"inextensibility": (0.0, 0.25 * eps)}
-    case = jumpcheck.check(rest, rtol=RTOL, check_tolerances=tight).cases[0]
+    case = jumpcheck.check(rest, rtol=RTOL, check_tolerances=tight, over="sample").cases[0]
     inextensibility = case.check("inextensibility")
     assert inextensibility.status is Status.FAIL
     assert inextensibility.max_residual == pytest.approx(eps, rel=0.005)
@@ -118,11 +126,12 @@ def test_read_as_the_inextensible_string_the_stretch_shows_by_the_strain(runs):
         assert np.median(_stretch(rest, side)) == pytest.approx(eps, rel=0.005)
     # the approximation: in the strained arc length the string's |X_s| − 1 is a small part of ε
     # (within the band of the tangent's fits, 3δ up to 2.4 ε at the worst frame: not a failure)
-    case = jumpcheck.check(approximate.tree, rtol=RTOL, check_tolerances=tight).cases[0]
+    case = jumpcheck.check(approximate.tree, rtol=RTOL, check_tolerances=tight, over="sample").cases[0]
     assert case.check("inextensibility").status is Status.INCONCLUSIVE
     assert case.check("inextensibility").max_residual < eps / 25
-    case = jumpcheck.check(approximate.tree, rtol=RTOL).cases[0]
+    case = jumpcheck.check(approximate.tree, rtol=RTOL, over="sample").cases[0]
     status = {c.id: c.status for c in case.checks}
     assert [k for k, v in status.items() if v is Status.PASS] == [
-        "position", "velocity_compatibility", "inextensibility", "momentum",
+        "position", "velocity_compatibility", "inextensibility", "energy",
     ]
+    assert jumpcheck.check(approximate.tree).cases[0].check("momentum").status is Status.PASS

@@ -185,8 +185,9 @@ def test_skip_only_and_the_configured_tolerance(tmp_path, graded):
     assert "bulk_momentum" not in {c["id"] for c in skipped["cases"][0]["checks"]}
     only = json.loads(invoke("validate", path, "--only", "bulk_momentum", "--format", "json").stdout)
     assert [c["id"] for c in only["cases"][0]["checks"]] == ["bulk_momentum"]
-    # --rtol is global: bulk_momentum keeps its own default; a per-check setting wins
-    assert invoke("validate", path, "--only", "bulk_momentum", "--rtol", "0.5").exit_code == 1
+    # --rtol sets it like every other check (SPEC §9), and so does a per-check setting
+    assert invoke("validate", path, "--only", "bulk_momentum").exit_code == 1
+    assert invoke("validate", path, "--only", "bulk_momentum", "--rtol", "0.5").exit_code in (0, 3)
     (tmp_path / "jumpcheck.toml").write_text("[checks.bulk_momentum]\nrtol = 0.5\n")
     configured = invoke(
         "validate", path, "--only", "bulk_momentum", "--config", tmp_path / "jumpcheck.toml", "--format", "json"

@@ -24,7 +24,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..kernels._jump import Jump, Term, jump
-from ..kernels.supplies import Kinematics, derive
+from ..kernels.supplies import Kinematics, derive, supply_scales
 from ..models._spec import Block
 from ..quantities import STANDARD, CheckInfo, SupplyInfo
 
@@ -219,17 +219,28 @@ class Evaluation:
     :class:`Partial` check;
     ``brackets`` holds the body's supplies by name (at least ``P``, the
     momentum jump, and ``W``, the energy bracket); ``kinematics`` the
-    velocities that the derived supplies need.
+    velocities that the derived supplies need; ``physical`` the Galilean-invariant scales of
+    ``P`` and ``E`` (:func:`jumpcheck.kernels.supplies.physical_scales`, SPEC §9), and of any
+    other bracket whose terms' sizes are invariant already (the elastica's ``R``), when the body
+    knows them.
     """
 
     checks: dict[str, CheckResult]
     brackets: dict[str, Jump]
     kinematics: Kinematics
+    physical: dict[str, np.ndarray] | None = None
 
     def supplies(self, agent: str = "mean") -> dict[str, Jump]:
         """The brackets and the supplies derived from them with ``agent``
         (:func:`jumpcheck.kernels.supplies.derive`)."""
         return derive(self.brackets, self.kinematics, agent)
+
+    def scales(self, agent: str = "mean") -> dict[str, np.ndarray] | None:
+        """The physical scale of every supply with ``agent`` (None when the body has none:
+        a declared supply is then compared on the scale of its terms, SPEC §5)."""
+        if self.physical is None:
+            return None
+        return supply_scales(self.physical, self.kinematics, agent)
 
 
 class Body(ABC):

@@ -10,7 +10,7 @@ import numpy as np
 from ..kernels import elastica as k
 from ..kernels import string
 from ..kernels._jump import difference, dot, jump
-from ..kernels.supplies import Kinematics, energy
+from ..kernels.supplies import Kinematics, energy, physical_scales
 from ..models.elastica import DOCUMENT
 from ..quantities import DISSIPATION, CheckInfo, R, bulk_momentum, with_supplies
 from ..tolerances import ATOL, RTOL
@@ -109,6 +109,27 @@ class _Limits:
     X_t_norm = _norm_of("X_t")
     X_ts_norm = _norm_of("X_ts")
     X_tts_norm = _norm_of("X_tts")
+
+
+def _physical(state: ElasticaState, plus: _Limits, minus: _Limits, brackets, kinematics) -> dict:
+    """The invariant scales of P, E and R (SPEC §9). Each side's force is
+    ``F = M X_tts - B X_sss + sigma X_s`` (eq. ``momentumjumpelastica``), and with mass conserved
+    eq. ``energyjumpelastica`` gives ``E = <F>·[[X_t]] + [[B X_ss·X_ts + ½ s0_dot (M X_ts·X_ts + B
+    X_ss·X_ss)]]`` (the kinetic terms cancel as for the string); the bending bracket is made of
+    invariant fields, and its terms' sizes enter the scale of E. R's terms (``B X_ss``,
+    ``M s0_dot X_ts``) are invariant: R keeps the scale of its terms."""
+    s0_dot, M, B = state.s0_dot, state.M, state.B
+
+    def force(s: _Limits) -> np.ndarray:
+        return M[:, None] * s.X_tts - B[:, None] * s.X_sss + s.sigma[:, None] * s.X_s
+
+    extra = sum(
+        np.abs(B * dot(s.X_ss, s.X_ts)) + 0.5 * np.abs(s0_dot) * (M * s.X_ts_sq + B * s.X_ss_sq)
+        for s in (plus, minus)
+    )
+    out = physical_scales(force(plus), force(minus), plus.mu * s0_dot, minus.mu * s0_dot, kinematics, extra)
+    out["R"] = brackets["R"].scale
+    return out
 
 
 #: why ``tangent_rate_compatibility`` does not apply
@@ -233,7 +254,7 @@ class Elastica(Body):
         results: dict[str, CheckResult] = {}
         if checks:
             results = cls._checks(state, plus, minus, brackets, kinematics)
-        return Evaluation(results, brackets, kinematics)
+        return Evaluation(results, brackets, kinematics, _physical(state, plus, minus, brackets, kinematics))
 
     @staticmethod
     def _checks(

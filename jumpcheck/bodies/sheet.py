@@ -16,7 +16,7 @@ import numpy as np
 
 from ..kernels import sheet as k
 from ..kernels._jump import Jump, jump, norm
-from ..kernels.supplies import Kinematics
+from ..kernels.supplies import Kinematics, physical_scales
 from ..models.sheet import DOCUMENT
 from ..quantities import DISSIPATION, CheckInfo
 from ._base import Body, Evaluation, agent_velocity, apply, bracket, spatial
@@ -185,10 +185,17 @@ class Sheet(Body):
             speed=0.5 * (np.abs(plus.V_n) + np.abs(minus.V_n)),
             V_agent=state.V_agent,
         )
+        physical = physical_scales(
+            apply(k.traction, plus).value,
+            apply(k.traction, minus).value,
+            plus.mu * plus.V_n,
+            minus.mu * minus.V_n,
+            kinematics,
+        )
         results: dict[str, list[Jump] | str] = {}
         if checks:
             results = cls._checks(state, plus, minus)
-        return Evaluation(results, brackets, kinematics)
+        return Evaluation(results, brackets, kinematics, physical)
 
     @staticmethod
     def _checks(state: SheetState, plus: _Limits, minus: _Limits) -> dict[str, list[Jump] | str]:

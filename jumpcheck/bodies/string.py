@@ -8,7 +8,7 @@ import numpy as np
 
 from ..kernels import string as k
 from ..kernels._jump import Jump, dot, norm
-from ..kernels.supplies import Kinematics
+from ..kernels.supplies import Kinematics, physical_scales
 from ..models.string import DOCUMENT
 from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
 from ._base import Body, Evaluation, agent_velocity, apply, bracket, spatial
@@ -146,10 +146,17 @@ class String(Body):
         kinematics = Kinematics(
             plus.X_t, minus.X_t, w, np.abs(s0_dot), plus.X_t_norm, minus.X_t_norm, state.V_agent
         )
+        physical = physical_scales(
+            plus.sigma[:, None] * plus.X_s,
+            minus.sigma[:, None] * minus.X_s,
+            plus.mu * s0_dot,
+            minus.mu * s0_dot,
+            kinematics,
+        )
         results: dict[str, list[Jump] | str] = {}
         if checks:
             results = cls._checks(state, plus, minus)
-        return Evaluation(results, brackets, kinematics)
+        return Evaluation(results, brackets, kinematics, physical)
 
     @staticmethod
     def _checks(state: StringState, plus: _Limits, minus: _Limits) -> dict[str, list[Jump] | str]:

@@ -407,6 +407,8 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
             "skipped": int(selected.size - frames.size),
         },
         "frame_index": frames.tolist(),
+        # the node spacing in s: the length on which measured positions are judged (SPEC §9)
+        "resolution": {"h": _spacing(f.s), "nodes": int(f.s.size)},
         "track": {
             "method": method,
             "s0": s0_used.tolist(),

@@ -121,3 +121,59 @@ def release_rate(A: Jump, speed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     defined = speed > 0
     G = np.divide(A.value, speed, out=np.zeros(np.broadcast(A.value, speed).shape), where=defined)
     return G, np.broadcast_to(defined, G.shape)
+
+
+def physical_scales(
+    f_plus: np.ndarray,
+    f_minus: np.ndarray,
+    m_plus: np.ndarray,
+    m_minus: np.ndarray,
+    kinematics: Kinematics,
+    E_extra: np.ndarray | None = None,
+) -> dict[str, np.ndarray]:
+    """Galilean-invariant scales of ``P`` and ``E`` per sample (SPEC §9), from each side's force
+    ``f`` (``sigma X_s``; a sheet's traction ``nu_a sigma^ab X_b``; the elastica's
+    ``M X_tts - B X_sss + sigma X_s``) and mass flux ``m`` (``mu s0_dot``, ``mu V_n``).
+
+    With mass conserved (``m+ = m- = m``) eq. ``momentumjump`` reads ``P = [[f]] + m [[X_t]]``, and
+    the energy supply that follows from eq. ``energyjump``, ``E = W - ½ P·(X_t+ + X_t-)``, is
+    exactly ``E = <f>·[[X_t]]`` (``<f>`` the mean of the sides; the kinetic terms cancel, see the
+    derivation in ``docs/reference/spec.md`` §9). Every factor is invariant under ``X_t -> X_t +
+    C``, unlike the sum of the norms of the frame's terms (SPEC §5), which grows with the
+    frame's speed. The scales are the norms of these invariant terms, and for E also the
+    kinetic-energy flux ``½ |m| |[[X_t]]|²`` (the power a pick-up or a landing absorbs):
+
+        scale_P = |[[f]]| + |m| |[[X_t]]|
+        scale_E = |<f>| |[[X_t]]| + ½ |m| |[[X_t]]|²  (+ ``E_extra``, a body's own invariant terms)
+
+    For Cayley's chain (heap at rest, speed v, tension mu v²) they are 2 mu v² and mu v³.
+    """
+    k = kinematics
+    dX_t = norm(k.X_t_plus - k.X_t_minus)
+    m = 0.5 * np.abs(m_plus + m_minus)
+    scale_P = norm(f_plus - f_minus) + m * dX_t
+    scale_E = norm(0.5 * (f_plus + f_minus)) * dX_t + 0.5 * m * dX_t * dX_t
+    if E_extra is not None:
+        scale_E = scale_E + E_extra
+    return {"P": scale_P, "E": scale_E}
+
+
+def supply_scales(
+    physical: Mapping[str, np.ndarray], kinematics: Kinematics, agent: str
+) -> dict[str, np.ndarray]:
+    """The physical scale of every supply from those of ``P`` and ``E`` (:func:`physical_scales`).
+
+    ``A(V) = E + P·(<X_t> - V)`` (SPEC §3), so its scale is ``scale_E + scale_P |V - <X_t>|``,
+    which is invariant when ``V`` moves with the data (the agents ``plus``, ``minus``, ``mean``,
+    ``discontinuity``, or a velocity given as data); ``W = A(0)`` is not invariant, and neither
+    is its scale. A body's other supplies (the elastica's ``R``) keep theirs."""
+    k = kinematics
+    mean = 0.5 * (k.X_t_plus + k.X_t_minus)
+    sP, sE = physical["P"], physical["E"]
+
+    def of(V: np.ndarray | None) -> np.ndarray:
+        return sE + sP * (norm(mean) if V is None else norm(V - mean))
+
+    velocity = {"plus": k.X_t_plus, "minus": k.X_t_minus, "discontinuity": k.w, "velocity": k.V_agent}
+    A = sE if agent == "mean" else of(velocity[agent])
+    return {**physical, "W": of(None), "D": of(k.w), "A": A}

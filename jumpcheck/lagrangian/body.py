@@ -43,7 +43,7 @@ from ..bodies._base import Evaluation, Partial, agent_velocity, spatial
 from ..bodies.elastica import KINKED, KINKED_EVERYWHERE
 from ..errors import JumpcheckError
 from ..kernels._jump import Jump, difference, jump
-from ..kernels.supplies import Kinematics, energy
+from ..kernels.supplies import Kinematics, energy, physical_scales
 from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
 from ..tolerances import ATOL, RTOL
 from . import BUILTIN
@@ -341,7 +341,41 @@ class ModelBody(Body):
             V_agent=state.V_agent,
         )
         results = cls._checks(state, p, m, plus, minus, brackets, kinematics) if checks else {}
-        return Evaluation(results, brackets, kinematics)
+        physical = cls._physical(state, p, m, common, brackets, kinematics)
+        return Evaluation(results, brackets, kinematics, physical)
+
+    @classmethod
+    def _physical(cls, state, p, m, common, brackets, kinematics) -> dict[str, Any] | None:
+        """The invariant scales of P and E (SPEC §9, :func:`physical_scales`) from the derived
+        side terms themselves: each side's force is its momentum term at rest
+        (``X_t = 0``), its mass flux the part of that term proportional to ``X_t``, and the
+        sizes of its energy terms at rest (what no boost changes: the elastica's bending
+        bracket) enter the scale of E. The model's own brackets keep the sizes of their terms.
+        Galilean invariance (a momentum term linear in X_t) is what these scales assume."""
+        compiled = cls._supplies_only
+        forces, fluxes, extra = [], [], []
+        for side, full in ((state.plus, p), (state.minus, m)):
+            args = {**cls._arrays(side, compiled), **common}
+            if "X_t" not in args:
+                return None
+            shape = np.shape(full["momentum"].value)
+            rest = compiled.function(**{**args, "X_t": np.zeros((1, 3))})
+            f = np.broadcast_to(rest["momentum"].value, shape)
+            # the flux from a probe velocity along x as fast as the faster side (1 where both
+            # rest): the momentum term is linear in X_t, and with a probe of that size the
+            # flux's rounding, times [[X_t]] in the scales, stays at the rounding of the force
+            size = np.broadcast_to(np.maximum(kinematics.X_t_plus_norm, kinematics.X_t_minus_norm), shape[:1])
+            size = np.where(size > 0, size, 1.0)
+            probe = np.zeros(shape)
+            probe[:, 0] = size
+            pushed = compiled.function(**{**args, "X_t": probe})
+            flux = (np.broadcast_to(pushed["momentum"].value, shape)[:, 0] - f[:, 0]) / size
+            forces.append(f)
+            fluxes.append(flux)
+            extra.append(rest["energy"].scale)
+        out = physical_scales(*forces, *fluxes, kinematics, extra[0] + extra[1])
+        out.update({name: brackets[name].scale for name in cls._brackets})
+        return out
 
     @classmethod
     def _checks(cls, state, p, m, plus, minus, brackets, kinematics) -> dict[str, Any]:

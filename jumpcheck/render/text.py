@@ -60,12 +60,15 @@ WORST_SHOWN = 5
 
 
 def _at(case: CaseReport, sample: int) -> str:
-    """A sample's index, with its time (or l along a sheet's line) when the document gives it."""
+    """A sample's index, with its time (or l along a sheet's line) when the document gives it;
+    for extracted data the frame of the fields it came from (what ``plot --frame`` takes)."""
+    frame = case.frame_of(sample)
+    label = f"frame {frame}" if frame is not None else str(sample)
     where = worst_at(sample, case.coordinate)
     if not where:
-        return str(sample)
+        return label
     ((name, value),) = where.items()
-    return f"{sample} ({name}={_num(value)})"
+    return f"{label} ({name}={_num(value)})"
 
 
 def _worst(case: CaseReport, c) -> str:

@@ -25,16 +25,12 @@ from .report import CaseReport, InputError
 
 #: how long a scheduler may take to answer before ``--scheduler`` gives up (seconds)
 CONNECT_TIMEOUT = 10
-#: the extra to install when dask.distributed is missing
-EXTRA = "pip install 'jumpcheck[dask]'"
 
 
 def _distributed():
-    try:
-        import distributed
-    except ImportError:
-        raise JumpcheckError(f"a scheduler needs dask.distributed ({EXTRA})", field="scheduler") from None
-    return distributed
+    from .errors import require
+
+    return require("distributed", "dask", "a scheduler needs dask.distributed", field="scheduler")
 
 
 def connect(scheduler: Any) -> tuple[Any, bool]:

@@ -58,6 +58,9 @@ def use_model(spec: str):
     """Load a model named on the command line or in the configuration (a built-in model's name or
     a model file's path: trusted code, imported) and register its body, so that its check ids
     and supplies are known; JumpcheckError (one line) if it cannot be loaded."""
+    from .lagrangian import require_sympy
+
+    require_sympy()
     from .lagrangian.body import model_body
 
     return model_body(spec)

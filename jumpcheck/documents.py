@@ -104,6 +104,9 @@ def body_of(tree: dict[str, Any], models: tuple[str, ...] = ()):
     from .bodies import BODIES, MODEL, document_bodies
 
     if isinstance(tree.get("body"), str) and tree["body"] == MODEL:
+        from .lagrangian import require_sympy
+
+        require_sympy()  # one line naming jumpcheck[models] on an install without it
         from .lagrangian.body import document_body
 
         return document_body(tree.get("model"), models)
@@ -249,6 +252,11 @@ def trusted_models(model: Any) -> tuple[str, ...]:
     if model is None:
         return ()
     specs = (model,) if isinstance(model, (str, os.PathLike)) else tuple(model)
+    if not specs:  # no model: nothing of jumpcheck.lagrangian (nor sympy) is imported
+        return ()
+    from .lagrangian import require_sympy
+
+    require_sympy()
     from .lagrangian.body import model_body
 
     for spec in specs:

@@ -85,6 +85,25 @@ class JumpcheckError(Exception):
         return ": ".join([*parts, self.message])
 
 
+class MissingExtra(JumpcheckError, ImportError):
+    """A feature needs an optional dependency that is not installed: one line naming the extra
+    (``models need sympy: pip install "jumpcheck[models]"``). It is a JumpcheckError (exit 2 on
+    the command line) and an ImportError (``from jumpcheck.lagrangian import Model`` fails as
+    an import)."""
+
+
+def require(module: str, extra: str, needs: str, *, source: str | None = None, field: str | None = None):
+    """Import ``module`` (the top-level name of an optional dependency) and return it, or raise
+    :class:`MissingExtra`: ``{needs}: pip install "jumpcheck[{extra}]"`` (``needs``: "models
+    need sympy")."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingExtra(f'{needs}: pip install "jumpcheck[{extra}]"', source=source, field=field) from None
+
+
 def internal(err: BaseException, source: str | None = None) -> JumpcheckError:
     """An unexpected exception as the one error type: a bug in jumpcheck, to be reported."""
     text = " ".join(str(err).split())

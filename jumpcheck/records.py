@@ -242,7 +242,9 @@ def check_record(
     sample where a part found it.
     """
     from .api import _models, make_options
+    from .errors import require
 
+    require("dask", "dask", "check_record needs dask")  # before anything is read
     models = _models(model)  # first: the options may name the models' check ids and supplies
     options = make_options(**kwargs)
     source = os.fspath(path)

@@ -61,10 +61,24 @@ _LAZY = {
 }
 
 
+#: the lazy names whose modules work without sympy
+_WITHOUT_SYMPY = {"Term", "jump", "load_model"}
+
+
+def require_sympy(source: str | None = None) -> None:
+    """Raise :class:`~jumpcheck.errors.MissingExtra` (one line naming ``jumpcheck[models]``)
+    when sympy is not installed; called before anything of a model is imported."""
+    from ..errors import require
+
+    require("sympy", "models", "models need sympy", source=source)
+
+
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
         import importlib
 
+        if name not in _WITHOUT_SYMPY:
+            require_sympy()
         module = _LAZY[name]
         relative = module if module.startswith(".") else f".{module}"
         return getattr(importlib.import_module(relative, __name__), name)

@@ -16,14 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import JumpcheckError
-from . import BUILTIN
-
-
-def _require_sympy(source: str | None) -> None:
-    if importlib.util.find_spec("sympy") is None:
-        raise JumpcheckError(
-            "models need sympy: pip install 'jumpcheck[models]'", source=source, field="model"
-        )
+from . import BUILTIN, require_sympy
 
 
 def _the_model(module: Any, source: str) -> Any:
@@ -95,11 +88,9 @@ def load_model(name_or_path: str | os.PathLike[str]) -> Any:
     derivation is checked at load time, so a density with an unknown symbol is
     reported here (``JumpcheckError``, one line).
     """
-    from .derive import derive
-
     text = os.fspath(name_or_path)
     if text in BUILTIN:
-        _require_sympy(None)
+        require_sympy()
         model = _builtin(text)
     else:
         path = Path(text)
@@ -108,7 +99,7 @@ def load_model(name_or_path: str | os.PathLike[str]) -> Any:
             raise JumpcheckError(
                 f"unknown model {text!r}: a built-in model ({names}) or a .py model file", field="model"
             )
-        _require_sympy(text)
+        require_sympy()
         resolved = str(path.resolve())
         try:
             model = _from_file(resolved, path.stat().st_mtime)
@@ -117,6 +108,8 @@ def load_model(name_or_path: str | os.PathLike[str]) -> Any:
                 err.source = text
             raise
         model.source = text
+    from .derive import derive
+
     try:
         derive(model)
     except JumpcheckError as err:

@@ -77,12 +77,12 @@ def loader(request: CheckRequest, config: Config):
     """How documents are loaded: within the configuration's limits, strictly if asked, field
     documents extracted with the request's settings, files in other layouts read through the
     request's mapping over the configuration's; model documents may name the models of the
-    command line and the configuration (loaded here)."""
+    command line (loaded here) and the configuration (loaded when a document needs one)."""
     from .documents import Loader
 
     models = tuple(dict.fromkeys(m for m in (request.model, config.model) if m))
-    for spec in models:
-        use_model(spec)
+    if request.model:  # the command line's at once; the configuration's when a document needs it
+        use_model(request.model)
     return Loader(
         request.extraction, config.limits, request.strict_in(config), models, roles(request.mapping, config)
     )
@@ -437,8 +437,8 @@ def execute_extract(
                 raise JumpcheckError(f"{container.name} is binary: redirect standard output, or give -o FILE")
         config = configuration(CheckRequest(config=request.config, no_config=request.no_config))
         models = tuple(dict.fromkeys(m for m in (request.model, config.model) if m))
-        for spec in models:
-            use_model(spec)
+        if request.model:  # the configuration's when the document needs one
+            use_model(request.model)
         document, source = validated(request.path, config.limits, models, roles(request.mapping, config))
         tree = extracted_tree(document, source, request.settings)
     except JumpcheckError as err:

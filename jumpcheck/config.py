@@ -235,11 +235,13 @@ def _validate(table: dict[str, Any], prefix: str, names: Names, base: Path = Pat
     for key in table:
         if key not in _KEYS:
             raise _unknown(key, _KEYS, prefix)
-    # the model first: its check ids and supplies are then known
+    # a model is loaded when a document needs it, or here when the configuration names one of
+    # its check ids or supplies (which are then known)
     model = _model(table["model"], prefix + "model", base) if "model" in table else None
-    if model is not None and names.model is not None:
-        names.model(model)
     checks = names.checks() if {"checks", "skip", "only"} & set(table) else ()
+    if model is not None and names.model is not None and _names_more(table, checks, names):
+        names.model(model)
+        checks = names.checks() if checks else ()
     rtol = atol = None
     if "rtol" in table:
         rtol = _number(table["rtol"], prefix + "rtol", minimum=0)
@@ -287,6 +289,18 @@ def _validate(table: dict[str, Any], prefix: str, names: Names, base: Path = Pat
         mapping=_mapping(table["map"], prefix + "map") if "map" in table else {},
         scheduler=_address(table["scheduler"], prefix + "scheduler") if "scheduler" in table else None,
     )
+
+
+def _names_more(table: dict[str, Any], checks: Collection[str], names: Names) -> bool:
+    """Whether the table names a check id or a supply that no body declares (a model's)."""
+    named = list(table.get("checks", {}) if isinstance(table.get("checks"), dict) else ())
+    for key in ("skip", "only"):
+        if isinstance(table.get(key), list):
+            named += [c for c in table[key] if isinstance(c, str)]
+    if any(c not in checks for c in named):
+        return True
+    expect = table.get("expect")
+    return isinstance(expect, dict) and any(k not in names.supplies() for k in expect)
 
 
 def _address(value: Any, key: str) -> str:

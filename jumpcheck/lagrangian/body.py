@@ -485,10 +485,34 @@ def model_body(spec: str) -> type[ModelBody]:
             source=spec,
             field="model",
         )
-    body = body_class(derive(model))
+    body = _body(model)
     if BODIES.get(body.name) is not body:
         register(body)
     return body
+
+
+#: models whose kernels could not be generated (not tried again)
+_FAILED: dict[Any, JumpcheckError] = {}
+
+
+def _body(model) -> type[ModelBody]:
+    """The body of a loaded model, its kernels generated within the bounds of :mod:`.bounds`."""
+    from .bounds import deadline
+
+    if model in _FAILED:
+        err = _FAILED[model]
+        raise JumpcheckError(err.message, source=err.source, field=err.field)
+    try:
+        with deadline("generating the kernels", model.source, "density"):
+            return body_class(derive(model))
+    except JumpcheckError as err:
+        _FAILED[model] = err
+        raise
+    except (RecursionError, MemoryError) as err:  # beyond what the bounds measure: one line
+        _FAILED[model] = JumpcheckError(
+            f"generating the kernels fails: {type(err).__name__}", source=model.source, field="density"
+        )
+        raise JumpcheckError(_FAILED[model].message, source=model.source, field="density") from None
 
 
 #: what a document's ``model`` may name

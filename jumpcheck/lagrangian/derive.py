@@ -263,7 +263,19 @@ def derive(model: Model) -> Derivation:
         calc.check_symbols(m.residual, m.symbol.name)
     if S0_DOT in calc.base_symbols(L):
         raise JumpcheckError("the density may not involve s0_dot", source=model.source, field="density")
+    from .bounds import MAX_ORDER, measure
+
+    measure(L, "density", model._sizes, source=model.source)  # also a density set without model.density
     jets = _jets(calc, L)
+    for where, expr in (("density", L), *((m.symbol.name, m.constraint) for m in model.multipliers.values())):
+        for field, orders in _jets(calc, expr).items():
+            if any(i + j > MAX_ORDER for i, j in orders):
+                raise JumpcheckError(
+                    f"derivatives of {field} of order above {MAX_ORDER} are not supported "
+                    "(a bound of jumpcheck.lagrangian.bounds)",
+                    source=model.source,
+                    field=where,
+                )
     for field, orders in jets.items():
         if any(i >= 2 for i, _ in orders):
             raise JumpcheckError(

@@ -44,6 +44,10 @@ def _builtin(name: str) -> Any:
     return model
 
 
+#: models that failed to load, by (path, mtime): a file that fails is not imported again
+_FAILED: dict[tuple[str, float], JumpcheckError] = {}
+
+
 @cache
 def _from_file(path: str, mtime: float) -> Any:
     name = f"jumpcheck_model_{abs(hash((path, mtime)))}"
@@ -58,6 +62,12 @@ def _from_file(path: str, mtime: float) -> Any:
         raise err.with_source(path) from None
     except SyntaxError as err:
         raise JumpcheckError(f"line {err.lineno}: {err.msg}", source=path, field="model") from None
+    except (SystemExit, KeyboardInterrupt) as err:  # never a silent exit: the file is bad input
+        line = _line_of(err, path)
+        what = f"sys.exit({err.code!r})" if isinstance(err, SystemExit) else "KeyboardInterrupt"
+        raise JumpcheckError(
+            f"{line}the model file stops jumpcheck on import ({what})", source=path, field="model"
+        ) from None
     except Exception as err:  # a model file is user code: any failure is bad input, reported in one line
         line = _line_of(err, path)
         raise JumpcheckError(
@@ -100,18 +110,37 @@ def load_model(name_or_path: str | os.PathLike[str]) -> Any:
                 f"unknown model {text!r}: a built-in model ({names}) or a .py model file", field="model"
             )
         require_sympy()
-        resolved = str(path.resolve())
+        key = (str(path.resolve()), path.stat().st_mtime)
+        if key in _FAILED:  # a model file that failed is not imported or derived again
+            err = _FAILED[key]
+            raise JumpcheckError(err.message, source=err.source, field=err.field)
         try:
-            model = _from_file(resolved, path.stat().st_mtime)
-        except JumpcheckError as err:  # named as the user named it
-            if err.source == resolved:
-                err.source = text
+            return _derived(_file_model(key, text))
+        except JumpcheckError as err:
+            _FAILED[key] = JumpcheckError(err.message, source=err.source, field=err.field)
             raise
-        model.source = text
+    return _derived(model)
+
+
+def _file_model(key: tuple[str, float], text: str) -> Any:
+    try:
+        model = _from_file(*key)
+    except JumpcheckError as err:  # named as the user named it
+        if err.source == key[0]:
+            err.source = text
+        raise
+    model.source = text
+    return model
+
+
+def _derived(model: Any) -> Any:
+    """The model, once its derivation is done (within the bounds of :mod:`.bounds`)."""
+    from .bounds import deadline
     from .derive import derive
 
     try:
-        derive(model)
+        with deadline("the derivation", model.source, "density"):
+            derive(model)
     except JumpcheckError as err:
         raise err.with_source(model.source) from None
     except Exception as err:  # sympy's own errors on a malformed density: bad input, one line

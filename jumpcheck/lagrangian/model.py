@@ -282,6 +282,17 @@ class Model:
         self.lagrangian: sp.Expr | None = None
         #: where the model was loaded from (set by the loader)
         self.source: str | None = None
+        #: (terms, depth) of each named quantity's definition (jumpcheck.lagrangian.bounds)
+        self._sizes: dict[sp.Symbol, tuple[int, int]] = {}
+
+    def _bounded(self, expr: Any, where: str) -> sp.Expr:
+        """``expr`` as a sympy expression, measured against the derivation's bounds before
+        anything differentiates or expands it (see :mod:`jumpcheck.lagrangian.bounds`)."""
+        from .bounds import measure
+
+        expr = sp.sympify(expr)
+        measure(expr, where, self._sizes, source=self.source)
+        return expr
 
     # --- declarations -------------------------------------------------------------------------
 
@@ -358,17 +369,20 @@ class Model:
         """
         self._claim(name)
         symbol = sp.Symbol(name, real=True)
-        constraint = sp.sympify(constraint)
-        self.multipliers[name] = Multiplier(
-            symbol, doc, constraint, check, sp.sympify(residual) if residual is not None else constraint
-        )
+        constraint = self._bounded(constraint, name)
+        residual = self._bounded(residual, name) if residual is not None else constraint
+        self.multipliers[name] = Multiplier(symbol, doc, constraint, check, residual)
         return symbol
 
     def quantity(self, name: str, definition: sp.Expr, doc: str = "") -> sp.Symbol:
         """A named scalar (kept by name in the derived conditions, computed by the kernels)."""
         self._claim(name)
         symbol = sp.Symbol(name, real=True)
-        self.quantities[name] = Quantity(symbol, sp.sympify(definition), doc)
+        definition = self._bounded(definition, name)
+        from .bounds import measure
+
+        self._sizes[symbol] = measure(definition, name, self._sizes, source=self.source)
+        self.quantities[name] = Quantity(symbol, definition, doc)
         return symbol
 
     def law(
@@ -382,13 +396,13 @@ class Model:
                 "a law relates two quantities declared with model.quantity", source=self.source, field=name
             )
         symbol = sp.Symbol(name, real=True)
-        definition = sp.diff(quantities[energy].definition, variable)
+        definition = self._bounded(sp.diff(quantities[energy].definition, variable), name)
         self.laws[name] = Law(symbol, energy, variable, definition, doc, check)
         return symbol
 
     def density(self, lagrangian: sp.Expr) -> None:
         """The Lagrangian density ``ℒ`` per unit (reference) length."""
-        self.lagrangian = sp.sympify(lagrangian)
+        self.lagrangian = self._bounded(lagrangian, "density")
 
     # --- what was declared ----------------------------------------------------------------------
 

@@ -7,12 +7,13 @@ Configuration is read here: the library itself never reads it.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, BinaryIO, TextIO
 
-from .config import Config, Names, find, load
+from .config import Config, Names, load, refuse_loosening, search
 from .errors import JumpcheckError, internal_errors
 from .report import EXIT_FAIL, EXIT_INCONCLUSIVE, EXIT_INPUT, EXIT_OK, InputError
 
@@ -131,14 +132,22 @@ def names() -> Names:
     return Names(checks=known_check_ids, formats=_formats, supplies=declarable_supplies, model=use_model)
 
 
-def configuration(request: CheckRequest) -> Config:
-    """The configuration that applies: ``--config FILE``, the discovered one, or none."""
+def configuration(request: CheckRequest, stderr: TextIO | None = None) -> Config:
+    """The configuration that applies: ``--config FILE``, the discovered one (if trusted: an
+    untrusted one is a warning on ``stderr``), or none. Under ``--strict`` (the request's or the
+    configuration's), a configuration that loosens a verdict is a JumpcheckError."""
     if request.no_config:
         return Config()
     if request.config is not None:
-        return load(request.config, names())
-    path = find()
-    return load(path, names()) if path is not None else Config()
+        config = load(request.config, names())
+    else:
+        path, why = search()
+        if why is not None and stderr is not None:
+            stderr.write(f"jumpcheck: warning: {why}\n")
+        config = load(path, names()) if path is not None else Config()
+    if request.strict_in(config):
+        refuse_loosening(config)
+    return config
 
 
 def options(request: CheckRequest, config: Config, *, per_sample: bool) -> Options:
@@ -198,7 +207,7 @@ def execute_validate(
     from .render.progress import ProgressBar
 
     try:
-        config = configuration(request.checks)
+        config = configuration(request.checks, stderr)
         fmt = request.format or config.format or "text"
         renderer = render.get(fmt)
         per_sample = request.per_sample or renderer.needs_per_sample
@@ -216,6 +225,7 @@ def execute_validate(
     except JumpcheckError as err:  # the scheduler cannot be reached, or dask is not installed
         stderr.write(f"{err}\n")
         return EXIT_INPUT
+    report = dataclasses.replace(report, configuration=config.source)
     _print_errors(report.errors, stderr)
     if report.checked_nothing:
         stderr.write(
@@ -266,7 +276,7 @@ def execute_plot(request: PlotRequest, stderr: TextIO) -> int:
         kind = plot.figure_format(request.output)
         plot.require()  # before any work: without matplotlib, say so at once
         mode = _plot_mode(request)
-        config = configuration(request.checks)
+        config = configuration(request.checks, stderr)
         documents = loader(request.checks, config)
         opts = options(request.checks, config, per_sample=mode == "case")
     except JumpcheckError as err:
@@ -435,7 +445,7 @@ def execute_extract(
                 raise JumpcheckError(f"standard output takes text here: {container.name} needs -o FILE")
             if _isatty(binary):
                 raise JumpcheckError(f"{container.name} is binary: redirect standard output, or give -o FILE")
-        config = configuration(CheckRequest(config=request.config, no_config=request.no_config))
+        config = configuration(CheckRequest(config=request.config, no_config=request.no_config), stderr)
         models = tuple(dict.fromkeys(m for m in (request.model, config.model) if m))
         if request.model:  # the configuration's when the document needs one
             use_model(request.model)

@@ -7,6 +7,15 @@ without one is passed over. The walk stops after the first folder that holds
 ``.git`` (the repository root), so settings never leak in from above a
 project.
 
+Trust (:func:`distrust`), as git's ``safe.directory``: a discovered file is
+read only when it and every folder above it belong to the user or to root
+and nobody else can change them: the file and its folders are not writable
+by their group (unless it is the user's own private group) or by others; a
+folder above may be writable by others only with the sticky bit (``/tmp``:
+nobody can replace what is the user's in it). A file named with
+``--config`` is trusted: the user chose it. Under ``--strict`` a
+configuration may not loosen a verdict (:func:`refuse_loosening`).
+
 Keys: ``rtol``, ``atol``, ``checks`` (``{id: {rtol, atol}}``), ``skip``,
 ``only``, ``format``, ``boosts`` (``[[cx, cy, cz], ...]``), ``expect``
 (the declarable supplies, e.g. ``{P, E, W, R}``), ``agent`` (a name or
@@ -54,7 +63,7 @@ from .quantities import (
     parse_declarations,
     suggest,
 )
-from .tolerances import ToleranceLayer
+from .tolerances import ATOL, RTOL, ToleranceLayer
 
 PYPROJECT = "pyproject.toml"
 JUMPCHECK_TOML = "jumpcheck.toml"
@@ -110,6 +119,8 @@ class Config:
     mapping: dict[str, str | float] = field(default_factory=dict)
     #: a Dask scheduler's address (``tcp://host:8786``): batches run one task per file there
     scheduler: str | None = None
+    #: how the file's keys are named in messages (``tool.jumpcheck.`` in a pyproject.toml)
+    prefix: str = ""
 
 
 def _label(path: Path) -> str:
@@ -130,30 +141,90 @@ def find(start: str | os.PathLike[str] | None = None) -> Path | None:
 
     The search climbs from ``start`` and stops at the project root, the first
     folder that holds a ``jumpcheck.toml``, a ``pyproject.toml`` or ``.git``.
-    It never reaches above the user's home, and never reads a folder that
-    anyone may write to (a ``jumpcheck.toml`` dropped into ``/tmp`` must not
-    change a verdict).
+    It never reaches above the user's home, never reads a folder that
+    others may write to or that belongs to another user (a ``jumpcheck.toml``
+    dropped into ``/tmp`` must not change a verdict), and a file it finds is
+    used only if it is trusted (:func:`distrust`).
     """
+    return search(start)[0]
+
+
+def search(start: str | os.PathLike[str] | None = None) -> tuple[Path | None, str | None]:
+    """``(file, None)`` for the configuration that applies in ``start`` (see :func:`find`), or
+    ``(None, why)`` when the file found is not trusted (``why``: a sentence), or ``(None, None)``."""
     folder = Path(start or Path.cwd()).resolve()
     home = Path.home().resolve()
     for candidate in (folder, *folder.parents):
-        if candidate in home.parents or _world_writable(candidate):
-            return None
-        if (candidate / JUMPCHECK_TOML).is_file():
-            return candidate / JUMPCHECK_TOML
-        pyproject = candidate / PYPROJECT
-        if pyproject.is_file():
-            return pyproject if _has_table(pyproject) else None
-        if (candidate / ".git").exists():
-            return None
+        if candidate in home.parents or _unsafe(candidate, sticky=False) is not None:
+            return None, None
+        found = candidate / JUMPCHECK_TOML
+        if not found.is_file():
+            pyproject = candidate / PYPROJECT
+            if not pyproject.is_file():
+                if (candidate / ".git").exists():
+                    return None, None
+                continue
+            if not _has_table(pyproject):
+                return None, None
+            found = pyproject
+        why = distrust(found)
+        if why is not None:
+            return None, f"{_label(found)} is not used: {why} (give it with --config to use it)"
+        return found, None
+    return None, None
+
+
+def _user() -> int | None:
+    """The effective user id (None where files have no owners to compare, as on Windows)."""
+    return os.geteuid() if hasattr(os, "geteuid") else None
+
+
+def _private_group(gid: int, uid: int) -> bool:
+    """Whether ``gid`` is the user's own group (named as the user, with no other member)."""
+    try:
+        import grp
+        import pwd
+
+        user, group = pwd.getpwuid(uid), grp.getgrgid(gid)
+    except (ImportError, KeyError, OSError):
+        return False
+    own = group.gr_gid == user.pw_gid and group.gr_name == user.pw_name
+    return own and set(group.gr_mem) <= {user.pw_name}
+
+
+def _unsafe(path: Path, *, sticky: bool) -> str | None:
+    """Why ``path`` (a file or a folder) could be changed by someone else than the user or root,
+    or None. ``sticky``: a folder writable by others is safe with the sticky bit."""
+    uid = _user()
+    if uid is None:
+        return None
+    try:
+        st = path.stat()
+    except OSError as err:
+        return f"cannot inspect {path}: {err.strerror or err}"
+    if st.st_uid not in (uid, 0):
+        return f"{path} belongs to another user (uid {st.st_uid})"
+    if st.st_mode & 0o002 and not (sticky and st.st_mode & 0o1000):
+        return f"{path} is writable by everyone"
+    if st.st_mode & 0o020 and not (sticky and st.st_mode & 0o1000) and not _private_group(st.st_gid, uid):
+        return f"{path} is writable by its group (gid {st.st_gid})"
     return None
 
 
-def _world_writable(folder: Path) -> bool:
-    try:
-        return bool(folder.stat().st_mode & 0o002)
-    except OSError:
-        return True
+def distrust(path: str | os.PathLike[str]) -> str | None:
+    """Why a configuration file is not to be trusted, or None: the file (a symbolic link's
+    target) and every folder above it must belong to the user or to root; the file and its
+    folder may not be writable by their group (unless it is the user's private group) or by
+    others, and a folder further up only with the sticky bit."""
+    target = Path(path).resolve()
+    why = _unsafe(target, sticky=False) or _unsafe(target.parent, sticky=False)
+    if why is not None:
+        return why
+    for folder in target.parent.parents:
+        why = _unsafe(folder, sticky=True)
+        if why is not None:
+            return why
+    return None
 
 
 def _read(path: Path, limit: int = DEFAULT.config_bytes) -> dict[str, Any]:
@@ -192,16 +263,47 @@ def load(path: str | os.PathLike[str], names: Names) -> Config:
     else:
         table, prefix = tree, ""
     try:
-        return dataclasses.replace(_validate(table, prefix, names, path.parent), source=_label(path))
+        config = _validate(table, prefix, names, path.parent)
+        return dataclasses.replace(config, source=_label(path), prefix=prefix)
     except JumpcheckError as err:
         raise err.with_source(_label(path)) from None
 
 
 def discover(start: str | os.PathLike[str] | None, names: Names) -> Config:
     """The configuration that applies in ``start`` (the current directory when None; an empty
-    configuration if there is none)."""
+    configuration if there is none, or if the one found is not trusted)."""
     path = find(start)
     return load(path, names) if path is not None else Config()
+
+
+def refuse_loosening(config: Config) -> None:
+    """Under ``--strict``: a JumpcheckError naming the first setting of ``config`` that loosens a
+    verdict: a tolerance above its default, ``skip`` or ``only`` (checks turned off),
+    ``inconclusive = "pass"`` or ``"warn"``, ``over = "record"`` (declared supplies within
+    standard errors)."""
+    from .tolerances import CHECK_DEFAULTS
+
+    def refuse(key: str, what: str) -> JumpcheckError:
+        return JumpcheckError(f"--strict: a configuration may not {what}", source=config.source,
+                              field=config.prefix + key)
+
+    layer = config.tolerance
+    for key, value, default in (("rtol", layer.rtol, RTOL), ("atol", layer.atol, ATOL)):
+        if value is not None and value > default:
+            raise refuse(key, f"loosen a tolerance ({value:g} > the default {default:g})")
+    for check_id, values in layer.checks.items():
+        defaults = CHECK_DEFAULTS.get(check_id, (RTOL, ATOL))
+        for key, value, default in zip(_CHECK_KEYS, values, defaults, strict=True):
+            if value is not None and value > default:
+                raise refuse(f"checks.{check_id}.{key}",
+                             f"loosen a tolerance ({value:g} > the default {default:g})")
+    for key in ("skip", "only"):
+        if getattr(config, key):
+            raise refuse(key, "turn checks off")
+    if config.inconclusive in ("pass", "warn"):
+        raise refuse("inconclusive", f"let inconclusive verdicts pass ({config.inconclusive!r})")
+    if config.over == "record":
+        raise refuse("over", "compare declared supplies within standard errors ('record')")
 
 
 def _number(value: Any, key: str, *, minimum: float | None = None) -> float:
@@ -348,4 +450,4 @@ def _boosts(value: Any, key: str) -> tuple[tuple[float, float, float], ...]:
     return parse_boosts(value, field=key)
 
 
-__all__ = ["Config", "Names", "discover", "find", "load"]
+__all__ = ["Config", "Names", "discover", "distrust", "find", "load", "refuse_loosening", "search"]

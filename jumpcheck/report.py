@@ -320,6 +320,8 @@ class Report:
 
     cases: list[CaseReport] = field(default_factory=list)
     errors: list[InputError] = field(default_factory=list)
+    #: the configuration file that applied (the command line's; None: none, as in the library)
+    configuration: str | None = None
 
     @property
     def passed(self) -> bool:
@@ -337,7 +339,8 @@ class Report:
         return worst_exit(codes)
 
     def __add__(self, other: Report) -> Report:
-        return Report(self.cases + other.cases, self.errors + other.errors)
+        configuration = self.configuration or other.configuration
+        return Report(self.cases + other.cases, self.errors + other.errors, configuration)
 
     def __str__(self) -> str:
         """The text report, as ``jumpcheck validate`` prints it."""
@@ -355,4 +358,5 @@ class Report:
             "passed": self.passed,
             "cases": [c.to_dict(per_sample) for c in self.cases],
             "errors": [e.to_dict() for e in self.errors],
+            "configuration": self.configuration,
         }

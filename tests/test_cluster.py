@@ -91,7 +91,10 @@ def test_scheduler_from_the_configuration(cluster, runs, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     configured = invoke("validate", runs / "b")
     assert configured.exit_code == 0
-    assert configured.stdout == invoke("validate", runs / "b", "--no-config", "--format", "json").stdout
+    report, plain = json.loads(configured.stdout), json.loads(invoke("validate", runs / "b", "--no-config",
+                                                                          "--format", "json").stdout)
+    assert (report.pop("configuration"), plain.pop("configuration")) == ("jumpcheck.toml", None)
+    assert report == plain
     (tmp_path / "jumpcheck.toml").write_text("scheduler = 8786\n")
     bad = invoke("validate", runs / "b")
     assert bad.exit_code == 2

@@ -151,6 +151,9 @@ def test_a_configurations_model_is_loaded_only_when_a_document_needs_one(tmp_pat
     result = CliRunner().invoke(main, ["validate", "bad.json"])
     assert result.exit_code == 1 and "FAIL" in result.stdout  # momentum fails, and nothing else ran
     assert not (project / "ran").exists()
+    result = CliRunner().invoke(main, ["validate", "bad.json", "--format", "json"])
+    assert json.loads(result.stdout)["configuration"] == "jumpcheck.toml"
+    assert not (project / "ran").exists()
     # a model document needs it: the trusted configuration's model is loaded (and fails here)
     result = CliRunner().invoke(main, ["validate", "model.json"])
     assert result.exit_code == 2

@@ -51,6 +51,8 @@ class TextRenderer(Renderer):
             blocks += _case(case, options.quiet, options.per_sample)
         for error in report.errors:
             blocks.append([("error", "bold red"), (f" {error.source}: {error.message}", "")])
+        if report.configuration is not None:
+            blocks.append([(f"configuration: {safe(report.configuration)}", "")])
         blocks.append([(summary(report), "")])
         (_draw_rich if options.color else _draw_plain)(blocks, stream)
 

@@ -43,11 +43,72 @@ def connect(scheduler: Any) -> tuple[Any, bool]:
     if not isinstance(scheduler, str) or not scheduler:
         what = f"expected a scheduler's address or a Client, got {scheduler!r}"
         raise JumpcheckError(what, field="scheduler")
+    _probe(scheduler)
     try:
         return distributed.Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False), True
-    except (OSError, TimeoutError, ValueError) as err:
+    except Exception as err:  # whatever answered is not a scheduler we can use: one line
+        _forget(err, distributed)
         text = " ".join(str(err).split()) or type(err).__name__
+        if len(text) > 160:
+            text = text[:157] + "..."
         raise JumpcheckError(f"cannot reach the scheduler {scheduler}: {text}", field="scheduler") from None
+
+
+#: the largest first message a Dask scheduler sends (its handshake: a few hundred bytes)
+HANDSHAKE_BYTES = 1 << 20
+
+
+def _probe(scheduler: str) -> None:
+    """Before distributed connects (and allocates whatever the first 8 bytes it reads say): a
+    ``tcp://`` address must answer within CONNECT_TIMEOUT with the length of a Dask handshake.
+    A Dask server writes its handshake as soon as it accepts; anything else (an HTTP server,
+    a silent port) is a JumpcheckError of one line."""
+    import socket
+    import struct
+
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(scheduler)
+        if scheme != "tcp":
+            return  # tls://, inproc://, ucx://: distributed's own checks
+        host, port = parse_host_port(location)
+    except (ValueError, TypeError) as err:
+        raise JumpcheckError(f"not a scheduler's address ({err})", field="scheduler") from None
+    try:
+        with socket.create_connection((host, port), timeout=CONNECT_TIMEOUT) as probe:
+            header = b""
+            while len(header) < 8:
+                chunk = probe.recv(8 - len(header))
+                if not chunk:
+                    break
+                header += chunk
+    except OSError as err:
+        what = f"no answer within {CONNECT_TIMEOUT:g} s" if isinstance(err, TimeoutError) else err.strerror
+        what = what or type(err).__name__
+        raise JumpcheckError(f"cannot reach the scheduler {scheduler}: {what}", field="scheduler") from None
+    length = struct.unpack("<Q", header)[0] if len(header) == 8 else 0
+    if not 0 < length <= HANDSHAKE_BYTES:
+        raise JumpcheckError(
+            f"cannot reach the scheduler {scheduler}: what answers there is not a Dask scheduler",
+            field="scheduler",
+        )
+
+
+def _forget(err: BaseException, distributed) -> None:
+    """The Client whose constructor raised ``err`` would, when collected, wait 20 s to close
+    and print a traceback: close it briefly here, and make its ``__del__`` do nothing."""
+    tb = err.__traceback__
+    while tb is not None:
+        client = tb.tb_frame.f_locals.get("self")
+        if isinstance(client, distributed.Client):
+            try:
+                client.close(timeout=1)
+            except Exception:  # a client that never connected may not close cleanly
+                pass
+            client._Client__loop = None
+            return
+        tb = tb.tb_next
 
 
 def _died(path: str, err: BaseException) -> InputError:

@@ -136,3 +136,59 @@ def test_a_file_whose_worker_dies_is_an_error_and_the_others_are_checked(tmp_pat
     assert [r.name for r in (results[0], results[2])] == ["Cayley's chain from a heap", "lariat"]
     assert results[1].source == "die.json"
     assert results[1].message.startswith("internal error (RuntimeError: the worker checking it died (")
+
+
+@pytest.fixture
+def not_a_scheduler():
+    """A plain TCP server on the loopback that answers every connection with ``payload`` (set
+    by the test), keeps it open for a second and closes it; stopped after the test."""
+    import socket
+    import threading
+
+    server = socket.create_server(("127.0.0.1", 0))
+    server.settimeout(0.2)
+    state = {"payload": b"", "stop": False, "hold": 1.0}
+
+    def serve():
+        while not state["stop"]:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                continue
+            with conn:
+                conn.settimeout(state["hold"])
+                try:
+                    conn.sendall(state["payload"])
+                    conn.recv(1 << 16)
+                except OSError:
+                    pass
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    yield f"tcp://127.0.0.1:{server.getsockname()[1]}", state
+    state["stop"] = True
+    thread.join(5)
+    server.close()
+
+
+def test_an_endpoint_that_is_not_a_scheduler_is_one_line(runs, not_a_scheduler, monkeypatch):
+    """An HTTP server's reply was read as a Dask frame: "internal error (MemoryError: Unable to
+    allocate 3.07 EiB ...)", and a traceback when the half-made Client was collected."""
+    import struct
+
+    address, state = not_a_scheduler
+    monkeypatch.setattr("jumpcheck.cluster.CONNECT_TIMEOUT", 1)
+    state["payload"] = b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 4
+    result = invoke("validate", runs / "b", "--scheduler", address)
+    assert (result.exit_code, result.stdout) == (2, "")
+    assert result.stderr == (
+        f"scheduler: cannot reach the scheduler {address}: what answers there is not a Dask scheduler\n"
+    )
+    state["payload"], state["hold"] = b"", 2.5  # a port that accepts and says nothing
+    with pytest.raises(jumpcheck.JumpcheckError, match=r"no answer within 1 s$"):
+        jumpcheck.check_many([runs / "b"], client=address)
+    # the length of a handshake, then garbage: distributed's own error, as one line
+    state["payload"], state["hold"] = struct.pack("<Q", 100) + b"\xff" * 100, 1.0
+    with pytest.raises(jumpcheck.JumpcheckError, match=r"^scheduler: cannot reach the scheduler tcp://") as err:
+        jumpcheck.check_many([runs / "b"], client=address)
+    assert "\n" not in str(err.value) and "internal error" not in str(err.value)

@@ -21,11 +21,11 @@ Keys: ``rtol``, ``atol``, ``checks`` (``{id: {rtol, atol}}``), ``skip``,
 (the declarable supplies, e.g. ``{P, E, W, R}``), ``agent`` (a name or
 ``[vx, vy, vz]``), ``passive`` (true/false), ``invariance``
 (``sampled``/``all``), ``model`` (a built-in model's name, or a model file's
-path relative to the configuration file: trusted code, loaded because the
-configuration names it) and ``map`` (roles to names for files in other
-layouts, ``{X = "position", sigma = "tension"}``, under ``--map`` and a
-file's own) and ``scheduler`` (a Dask scheduler's address, under
-``--scheduler``). Anything else, a wrong type or
+path relative to the configuration file: trusted code, loaded when a document
+needs a model or the configuration names one of its check ids or supplies)
+and ``map`` (roles to names for files in other layouts,
+``{X = "position", sigma = "tension"}``, under ``--map`` and a file's own)
+and ``scheduler`` (a Dask scheduler's address, under ``--scheduler``). Anything else, a wrong type or
 an unknown check id is a :class:`~jumpcheck.errors.JumpcheckError` naming the
 file and the key: ``pyproject.toml: tool.jumpcheck.rtoll: unknown key (did
 you mean 'rtol'?)``. Which check ids, formats and supplies exist is the

@@ -220,3 +220,15 @@ def test_the_command_line_without_extras(tmp_path):
         2,
         f'{h5}: reading hdf5 needs h5py: pip install "jumpcheck[hdf5]"\n',
     ]
+
+
+def test_ci_runs_the_base_install_smoke_job():
+    """.ci/run installs the project alone in a venv of its own and runs .ci/base_smoke.py there,
+    before the README's test command (its last line: the script's status is that command's)."""
+    run = (ROOT / ".ci" / "run").read_text().splitlines()
+    assert '    "$base/bin/python" -m pip install --quiet .' in run
+    assert '    "$base/bin/python" .ci/base_smoke.py' in run
+    assert run.index("base_smoke") < len(run) - 1
+    assert run[-1] == 'python -m pip install ".[test]" && python -m pytest'
+    assert "set -euo pipefail" in run[:5]
+    assert (ROOT / ".ci" / "base_smoke.py").is_file()

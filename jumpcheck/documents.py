@@ -109,7 +109,13 @@ def body_of(tree: dict[str, Any], models: tuple[str, ...] = ()):
         require_sympy()  # one line naming jumpcheck[models] on an install without it
         from .lagrangian.body import document_body
 
-        return document_body(tree.get("model"), models)
+        try:
+            return document_body(tree.get("model"), models)
+        except JumpcheckError as err:
+            if err.source is None:
+                raise
+            # a model file (the configuration's, loaded now) that fails: named after the document
+            raise JumpcheckError(f"{err.source}: {err.message}", field=err.field, index=err.index) from None
     return BODIES[_named(tree, "body", document_bodies())]
 
 

@@ -157,5 +157,5 @@ def test_a_configurations_model_is_loaded_only_when_a_document_needs_one(tmp_pat
     # a model document needs it: the trusted configuration's model is loaded (and fails here)
     result = CliRunner().invoke(main, ["validate", "model.json"])
     assert result.exit_code == 2
-    assert result.stderr == "model.json: model: line 3: the model file fails to import: RuntimeError: evil\n"
+    assert result.stderr == "model.json: model: evil.py: line 3: the model file fails to import: RuntimeError: evil\n"
     assert (project / "ran").read_text() == "x"

@@ -104,9 +104,18 @@ def body_of(tree: dict[str, Any], models: tuple[str, ...] = ()):
     from .bodies import BODIES, MODEL, document_bodies
 
     if isinstance(tree.get("body"), str) and tree["body"] == MODEL:
+        from .lagrangian import require_sympy
+
+        require_sympy()  # one line naming jumpcheck[models] on an install without it
         from .lagrangian.body import document_body
 
-        return document_body(tree.get("model"), models)
+        try:
+            return document_body(tree.get("model"), models)
+        except JumpcheckError as err:
+            if err.source is None:
+                raise
+            # a model file (the configuration's, loaded now) that fails: named after the document
+            raise JumpcheckError(f"{err.source}: {err.message}", field=err.field, index=err.index) from None
     return BODIES[_named(tree, "body", document_bodies())]
 
 
@@ -249,6 +258,11 @@ def trusted_models(model: Any) -> tuple[str, ...]:
     if model is None:
         return ()
     specs = (model,) if isinstance(model, (str, os.PathLike)) else tuple(model)
+    if not specs:  # no model: nothing of jumpcheck.lagrangian (nor sympy) is imported
+        return ()
+    from .lagrangian import require_sympy
+
+    require_sympy()
     from .lagrangian.body import model_body
 
     for spec in specs:

@@ -5,6 +5,7 @@
 >>> report.passed, report.cases[0].supplies["E"].mean          # doctest: +SKIP
 >>> jumpcheck.check({"jumpcheck": 1, "kind": "jump", ...})       # doctest: +SKIP
 >>> jumpcheck.extract("fields.h5", {"window": 20}).tree          # doctest: +SKIP
+>>> jumpcheck.converge(["n100.npz", "n200.npz", "n400.npz"], expect={"E": 0.5})  # doctest: +SKIP
 
 The command line (``jumpcheck validate``) and the renderers are loaded only
 when used: importing jumpcheck imports neither click nor rich.
@@ -18,7 +19,8 @@ from ._version import __version__
 from .errors import JumpcheckError
 
 __all__ = [
-    "JumpcheckError", "Report", "__version__", "check", "check_many", "check_record", "extract", "load",
+    "JumpcheckError", "Report", "__version__", "check", "check_many", "check_record", "converge", "extract",
+    "load",
 ]
 
 if TYPE_CHECKING:
@@ -27,9 +29,11 @@ if TYPE_CHECKING:
     from .documents import load
     from .records import check_record
     from .report import Report
+    from .resolution import converge
 
 _LAZY = {
     "check": "api", "check_many": "api", "check_record": "records", "load": "documents", "Report": "report",
+    "converge": "resolution",
 }
 
 

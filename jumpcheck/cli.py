@@ -183,6 +183,7 @@ def main() -> None:
     jumpcheck validate PATH...    check jump-state or field documents (JSON, NPZ, HDF5, Zarr, netCDF)
     jumpcheck plot PATH... -o FIG draw a document, a frame of a field document, or a batch
     jumpcheck extract FIELDS      one-sided limits with uncertainties from raw fields
+    jumpcheck converge RUN...     a resolution series: observed order, Richardson, GCI, verdict
     jumpcheck record mujoco M S   a simulator's saved run as a field document
     jumpcheck equations [BODY]    the equations and their check ids (--model: derived)
     jumpcheck sample NAME         write a built-in exact solution
@@ -445,6 +446,93 @@ def extract(path, output, fmt, mapping, config, no_config, model, **fits):
     request = ExtractRequest(path=path, settings=settings, output=output, mapping=mapping, config=config,
                              no_config=no_config, format=fmt, model=model)
     sys.exit(execute_extract(request, sys.stdout, sys.stderr))
+
+
+EPILOG_CONVERGE = """\b
+Examples:
+  jumpcheck converge run-n100.npz run-n200.npz run-n400.npz --expect P=0,E=0
+  jumpcheck converge samples/fields-string-lariat-n{100,200,400}.npz
+  jumpcheck converge fine.npz coarse.npz --order 2 --expect E=0.5
+  jumpcheck converge j1.json j2.json j3.json --h 0.005,0.01,0.02 --format json -o series.json
+  jumpcheck converge a.npz b.npz c.npz --nodes 1000,500,250 --rtol 0.02
+
+\b
+Each RUN is a field document (extracted first, with the fit options below)
+or a jump document; all of one problem (body, params, length). The
+resolution is each field document's node spacing, or --h / --nodes (a jump
+document records none). From the record means of the three finest runs:
+the observed order p (Celik et al. 2008, any refinement ratios), the
+Richardson-extrapolated supply, GCI_fine (Roache, Fs = 1.25; two runs: Fs = 3
+with --order), the asymptotic-range indicator, oscillation. Declared
+supplies (--expect, or the documents') are judged on the extrapolated value:
+pass when |q - q_declared| + k·u <= tau, fail when |q - q_declared| - k·u >
+tau, else inconclusive; u = sqrt(GCI^2 + standard error^2), tau = atol +
+rtol · the supply's scale (rtol: --rtol, else the document's, else 0.05).
+
+\b
+Exit codes: 0 every verdict passed (or nothing was declared); 1 a verdict
+failed; 2 bad input or command line; 3 nothing failed but a verdict was
+inconclusive.
+"""
+
+
+def _numbers(kind):
+    def parse(ctx, param, value: str | None):
+        if value is None:
+            return None
+        try:
+            return tuple(kind(v) for v in value.split(",") if v.strip())
+        except ValueError:
+            raise click.BadParameter(f"expected comma-separated numbers, got {value!r}") from None
+
+    return parse
+
+
+@main.command(epilog=EPILOG_CONVERGE)
+@click.argument("paths", nargs=-1, required=True)
+@click.option("--h", "h", callback=_numbers(float), metavar="H1,H2,..",
+              help="The node spacing of each run, in the order given (default: from fields.s).")
+@click.option("--nodes", callback=_numbers(int), metavar="N1,N2,..",
+              help="The node count of each run (grids of one length: h = 1/(N - 1)).")
+@click.option("--order", type=click.FloatRange(min=0, min_open=True),
+              help="The formal order: assumed with two runs (Fs = 3); with three or more it judges "
+              "the asymptotic range.")
+@click.option("--expect", multiple=True, callback=_parse_expect, metavar="P=..,E=..",
+              help="Declare supplies (over the documents' own), e.g. P=0,E=0.")
+@click.option("--rtol", type=click.FloatRange(min=0),
+              help="Tolerance, a fraction of the supply's scale (default: the document's, else 0.05).")
+@click.option("--atol", type=click.FloatRange(min=0),
+              help="Absolute tolerance (default: the document's, else 1e-12).")
+@click.option("-k", "--coverage", type=click.FloatRange(min=0), default=3.0, show_default=True,
+              help="Coverage k of the equivalence rule.")
+@click.option("--agent", callback=_parse_agent, metavar="NAME|VX,VY,VZ",
+              help="Who applies -P, for A and G (as for validate).")
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True,
+              help="Report format.")
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
+              help="Write the report to this file (atomically).")
+@click.option("--color", type=click.Choice(["auto", "always", "never"]), default="auto", show_default=True,
+              help="Colour the text report (auto: on a terminal, unless NO_COLOR).")
+@click.option("--model", metavar="PATH|NAME",
+              help="The model of documents with body 'model' (a model file is trusted code: it is imported).")
+@_map_option
+@_extraction_options
+def converge(paths, h, nodes, order, expect, rtol, atol, coverage, agent, fmt, output, color, model, mapping,
+             **fits):
+    """Runs of one problem at several resolutions: observed order, Richardson extrapolation,
+    grid-convergence index and a verdict on the extrapolated supplies."""
+    from .commands import ConvergeRequest, execute_converge
+
+    try:
+        extraction = _settings(**fits)
+    except JumpcheckError as err:
+        raise click.UsageError(str(err)) from None
+    request = ConvergeRequest(
+        paths=paths, h=h, nodes=nodes, order=order, expect=expect, rtol=rtol, atol=atol, coverage=coverage,
+        agent=agent, extraction=extraction, model=model, mapping=mapping, format=fmt, output=output,
+        color=color,
+    )
+    sys.exit(execute_converge(request, sys.stdout, sys.stderr))
 
 
 @main.group()

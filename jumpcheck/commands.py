@@ -638,3 +638,81 @@ def execute_record_mujoco(request: RecordRequest, stdout: TextIO, stderr: TextIO
         f"mu = {tree['params']['mu']:.6g}) from {request.states}\n"
     )
     return EXIT_OK
+
+
+@dataclass(frozen=True)
+class ConvergeRequest:
+    """``jumpcheck converge``: runs of one problem at several resolutions."""
+
+    paths: tuple[str, ...]
+    #: node spacings, or node counts, one per run (None: each field document's fields.s)
+    h: tuple[float, ...] | None = None
+    nodes: tuple[int, ...] | None = None
+    #: the formal order (assumed with two runs; with three or more, judges the asymptotic range)
+    order: float | None = None
+    expect: Mapping[str, Any] = field(default_factory=dict)
+    rtol: float | None = None
+    atol: float | None = None
+    coverage: float = 3.0
+    agent: Any = None
+    #: fit settings for field documents (jumpcheck.extract.Settings; None: the defaults)
+    extraction: Any = None
+    model: str | None = None
+    mapping: Mapping[str, Any] = field(default_factory=dict)
+    format: str = "text"
+    output: str | None = None
+    color: str = "auto"
+
+
+def execute_converge(
+    request: ConvergeRequest, stdout: TextIO, stderr: TextIO, env: Mapping[str, str] = os.environ
+) -> int:
+    """Read every run (each unreadable one is a line on ``stderr``, and exit 2), analyse the
+    series and write its report; the exit code of its verdicts (SPEC §8)."""
+    from .containers._layout import RoleMap
+    from .documents import validated
+    from .limits import DEFAULT
+    from .render import converge as render
+    from .resolution import converge_documents
+
+    models = (request.model,) if request.model else ()
+    try:
+        for spec in models:
+            use_model(spec)
+        roles_ = RoleMap.of(request.mapping) if request.mapping else None
+    except JumpcheckError as err:
+        stderr.write(f"{err}\n")
+        return EXIT_INPUT
+    documents, failed = [], False
+    for path in request.paths:
+        try:
+            with internal_errors(path):
+                documents.append(validated(path, DEFAULT, models, roles_))
+        except JumpcheckError as err:
+            stderr.write(f"{err.with_source(path)}\n")
+            failed = True
+    if failed:
+        return EXIT_INPUT
+    try:
+        with internal_errors():
+            report = converge_documents(
+                documents, h=request.h, nodes=request.nodes, order=request.order, expect=request.expect,
+                rtol=request.rtol, atol=request.atol, coverage=request.coverage, agent=request.agent,
+                extraction=request.extraction, models=models,
+            )
+    except JumpcheckError as err:
+        stderr.write(f"{err}\n")
+        return EXIT_INPUT
+    color = use_color(request.color, stdout, to_file=request.output is not None, env=env)
+    if request.output is None:
+        render.write_format(report, request.format, stdout, color)
+        return report.exit_code
+    from .writers import atomic_open
+
+    try:
+        with atomic_open(request.output) as handle:
+            render.write_format(report, request.format, handle, False)
+    except OSError as err:
+        stderr.write(f"{request.output}: cannot write: {err.strerror or err}\n")
+        return EXIT_INPUT
+    return report.exit_code

@@ -201,7 +201,15 @@ class Series:
         return out
 
 
-def _triple(values, stderr, r21, r32, coverage, floor):
+def _unresolved(e21, se1, se2, r21: float, order: float | None):
+    """The numerical uncertainty of a finest pair whose difference is not resolved: the two-run
+    GCI (Fs = 3) of the difference or of its noise, whichever is larger, with the order assumed
+    (``order``, else 1: a small change across a small refinement ratio is no small error)."""
+    p = 1.0 if order is None else float(order)
+    return FS_ASSUMED * np.maximum(np.abs(e21), np.hypot(se1, se2)) / (r21**p - 1.0)
+
+
+def _triple(values, stderr, r21, r32, coverage, floor, order=None):
     """(convergence, order, extrapolated, gci) of the three finest rows of ``values``
     (runs × components), with the observed order."""
     phi1, phi2, phi3 = values[0], values[1], values[2]
@@ -219,8 +227,7 @@ def _triple(values, stderr, r21, r32, coverage, floor):
     monotone = resolved & ~oscillatory & ~diverging
     convergence = np.select([monotone, oscillatory, diverging], [MONOTONE, OSCILLATORY, DIVERGING], NOISE)
     spread = np.ptp(values[:3], axis=0)
-    # not resolved: the two-run GCI with Fs = 3 and r^p - 1 = 1, of the difference or its noise
-    unresolved = FS_ASSUMED * np.maximum(np.abs(e21), np.hypot(se[0], se[1]))
+    unresolved = _unresolved(e21, se[0], se[1], r21, order)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         ext = np.where(monotone, extrapolated(phi1, phi2, r21, p), phi1)
         u = np.where(monotone, gci(phi1, phi2, r21, p), np.where(resolved, FS_ASSUMED * spread, unresolved))
@@ -245,8 +252,8 @@ def analyse(
     two runs: ``order`` is assumed, Fs = 3. Per component:
 
     - ``within noise``: the finest two differ by no more than ``coverage`` standard errors
-      (or rounding): nothing is extrapolated, and the uncertainty is the two-run GCI with
-      Fs = 3 and ``r^p − 1 = 1`` of that difference (or of its noise, if larger);
+      (or rounding): nothing is extrapolated, and the uncertainty is the two-run GCI (Fs = 3,
+      the order ``order`` or else 1 assumed) of that difference or of its noise, if larger;
     - ``oscillatory`` (ε21 and ε32 of opposite signs) and ``diverging`` (the differences do not
       shrink fast enough for any positive order): nothing is extrapolated, the uncertainty is
       three times the range of the three finest values, and a verdict can fail but not pass;
@@ -287,11 +294,11 @@ def analyse(
         resolved = np.abs(e21) > noise
         convergence = [ASSUMED if ok else NOISE for ok in resolved]
         ext = np.where(resolved, extrapolated(values[0], values[1], r[0], p), values[0])
-        unresolved = FS_ASSUMED * np.maximum(np.abs(e21), np.hypot(se[0], se[1]) if se is not None else 0.0)
+        unresolved = _unresolved(e21, *((se[0], se[1]) if se is not None else (0.0, 0.0)), r[0], order)
         u_num = np.where(resolved, gci(values[0], values[1], r[0], p, FS_ASSUMED), unresolved)
         order_out, ratio, ratio_coarse, safety = np.where(resolved, p, np.nan), nan, nan, FS_ASSUMED
     else:
-        convergence, order_out, ext, u_num = _triple(values, se, r[0], r[1], coverage, floor)
+        convergence, order_out, ext, u_num = _triple(values, se, r[0], r[1], coverage, floor, order)
         safety = FS_OBSERVED
         monotone = np.array([c == MONOTONE for c in convergence])
         ratio = nan

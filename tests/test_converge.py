@@ -162,6 +162,11 @@ def test_differences_within_the_noise_are_not_extrapolated():
     assert s.convergence == [NOISE] and s.extrapolated[0] == 1.0
     assert s.gci[0] == pytest.approx(3 * math.hypot(0.001, 0.001))  # the noise exceeds the difference
     assert s.uncertainty[0] == pytest.approx(math.hypot(s.gci[0], 0.001))
+    # a smaller refinement ratio: the same change says less (order 1 assumed, else --order)
+    close = analyse("E", [1.0, 1.001, 1.1], [0.01, 0.0125, 0.02], stderr=[0.001, 0.001, 0.001])
+    assert close.gci[0] == pytest.approx(3 * math.hypot(0.001, 0.001) / 0.25)
+    second = analyse("E", [1.0, 1.001, 1.1], [0.01, 0.0125, 0.02], stderr=[0.001] * 3, order=2.0)
+    assert second.gci[0] == pytest.approx(3 * math.hypot(0.001, 0.001) / (1.25**2 - 1))
 
 
 def test_equivalence_rule_and_the_taus():

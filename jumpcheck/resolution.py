@@ -638,7 +638,7 @@ def converge_documents(
         raise JumpcheckError("every node spacing must be a positive number", field="--h")
     if order is not None and not (math.isfinite(order) and order > 0):
         raise JumpcheckError("the order must be a positive number", field="--order")
-    options = make_options(expect=expect, rtol=rtol, atol=atol, agent=agent, over="record")
+    options = make_options(expect=expect, rtol=rtol, atol=atol, agent=agent, over="record", per_sample=True)
     _same_problem(documents)
     built: list[Run] = []
     with internal_errors():
@@ -661,7 +661,7 @@ def converge_documents(
     order_index = sorted(range(len(built)), key=lambda i: built[i].h)
     built = [built[i] for i in order_index]
     finest = built[0]
-    notes = _notes(built)
+    masks, notes = _common_span(built)
     declared = declared_supplies(finest.document, options)
     own = ToleranceLayer.from_model(finest.document.tolerance)
     layers = Tolerances((options.cli_tolerance, own, ToleranceLayer(MEASURED_RTOL, None)))
@@ -673,19 +673,22 @@ def converge_documents(
     supplies: dict[str, Series] = {}
     for name in finest.case.supplies:
         stats = [r.case.supplies[name] for r in built]
-        if any(s.n_defined == 0 or s.mean is None for s in stats):
+        means = [_record(s, mask) for s, mask in zip(stats, masks, strict=True)]
+        if any(m is None for m in means):
             notes.append(f"{name}: undefined in some run (zero speed); not analysed")
             continue
-        values = np.array([np.atleast_1d(np.asarray(s.mean, dtype=float)) for s in stats])
+        values = np.array([np.atleast_1d(np.asarray(m, dtype=float)) for m, _ in means])
         se = None
-        if all(s.stderr is not None for s in stats):
-            se = np.array([np.atleast_1d(np.asarray(s.stderr, dtype=float)) for s in stats])
+        if all(e is not None for _, e in means):
+            se = np.array([np.atleast_1d(np.asarray(e, dtype=float)) for _, e in means])
             se = np.where(np.isfinite(se), se, 0.0)
         kind = "vector" if np.ndim(stats[0].mean) else "scalar"
         series = analyse(name, values, [r.h for r in built], stderr=se, order=order, coverage=coverage,
                          asymptotic_tol=asymptotic_tol, kind=kind)
         if name in declared and name in rows and rows[name].check is not None:
             target = np.asarray(declared[name], dtype=float)
+            if masks[0] is not None and target.shape[:1] == masks[0].shape:
+                target = target[masks[0]]
             mean_target = np.mean(target, axis=0) if target.ndim > (1 if kind == "vector" else 0) else target
             scale = supply_scale(finest.document, options, name, mean_target)
             rt, at = layers.for_check(rows[name].check)
@@ -706,16 +709,46 @@ def _body(document):
     return for_document(document)
 
 
-def _notes(runs: list[Run]) -> list[str]:
-    """What the reader should know about the runs: records over different time spans."""
-    notes = []
-    spans = [r.t for r in runs if r.t is not None]
-    if len(spans) == len(runs) and len(spans) > 1:
-        lo, hi = max(t[0] for t in spans), min(t[1] for t in spans)
-        width = max(t[1] - t[0] for t in spans)
-        common = max(hi - lo, 0.0)
-        if width > 0 and common < 0.9 * width:
-            notes.append(f"the records span different times (common part {common:.4g} of {width:.4g}): "
-                         "record means of a time-dependent supply are compared over different intervals")
-    return notes
+#: fewest samples of each run in the common time span for the means to be taken over it
+MIN_COMMON = 4
+
+
+def _common_span(runs: list[Run]) -> tuple[list[np.ndarray | None], list[str]]:
+    """Where the runs' records cover different times, the samples of each within the span they
+    all cover (the record means of a time-dependent supply are then means over one interval);
+    None for a run whose every sample is used. And what the reader should know about it."""
+    none: list[np.ndarray | None] = [None] * len(runs)
+    times = [getattr(r.document.jump, "t", None) for r in runs]
+    if any(t is None or np.ndim(t) != 1 or np.size(t) != r.samples for t, r in zip(times, runs, strict=True)):
+        return none, []
+    lo, hi = max(float(np.min(t)) for t in times), min(float(np.max(t)) for t in times)
+    width = max(float(np.ptp(t)) for t in times)
+    slack = 1e-9 * max(width, abs(lo), abs(hi))
+    masks = [(np.asarray(t) >= lo - slack) & (np.asarray(t) <= hi + slack) for t in times]
+    if all(m.all() for m in masks):
+        return none, []
+    counts = [int(m.sum()) for m in masks]
+    if min(counts) < MIN_COMMON:
+        return none, [f"the records span different times (common part {max(hi - lo, 0.0):.4g} of "
+                      f"{width:.4g}, too short for a mean): record means of a time-dependent supply are "
+                      "compared over different intervals"]
+    return [None if m.all() else m for m in masks], [
+        f"the records span different times: the means are taken over the span they share, "
+        f"t = {lo:.6g} … {hi:.6g} ({', '.join(map(str, counts))} samples of the runs, finest first; "
+        "standard errors from batch means of those samples)"
+    ]
+
+
+def _record(stats, mask: np.ndarray | None):
+    """(mean, standard error) of a supply over a run's samples in ``mask`` (None: the report's,
+    over all of them); None where the supply is defined at no such sample."""
+    if mask is None:
+        return None if stats.n_defined == 0 or stats.mean is None else (stats.mean, stats.stderr)
+    from .extract import record_mean
+
+    use = mask if stats.defined is None else mask & stats.defined
+    if not use.any():
+        return None
+    mean, stderr, _ = record_mean(np.asarray(stats.values)[use])
+    return mean, stderr
 

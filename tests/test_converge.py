@@ -338,3 +338,25 @@ def test_the_command_line_runs_and_has_examples():
                            "--rtol", "0.01"], capture_output=True, text=True, env=env, cwd=ROOT)
     assert done.returncode == 1, done.stderr  # E declared off by 0.01: 1.2 % of its scale 0.81
     assert "converge: fail" in done.stdout
+
+
+def test_means_are_taken_over_the_time_span_every_run_covers():
+    """The peel's E changes in time, and these runs' frame interval follows h: each run's mean is
+    over the span the finest covers (its own declared, per-frame E passes there)."""
+    from jumpcheck.extract import record_mean
+
+    report = jumpcheck.converge([F.sample(F.Peel(), n, rtol=0.05, atol=1e-9) for n in (100, 200, 400)])
+    assert any("the span they share" in note for note in report.notes)
+    finest, coarsest = report.runs[0], report.runs[2]
+    t_fine, t = np.asarray(finest.document.jump.t), np.asarray(coarsest.document.jump.t)
+    inside = (t >= t_fine.min() - 1e-12) & (t <= t_fine.max() + 1e-12)
+    assert 4 <= inside.sum() < t.size
+    E = coarsest.case.supplies["E"]
+    assert report.supplies["E"].values[2, 0] == pytest.approx(record_mean(E.values[inside])[0], rel=1e-12)
+    assert report.supplies["E"].values[2, 0] != pytest.approx(E.mean, rel=1e-5)  # not the whole record's
+    assert report.supplies["E"].values[0, 0] == finest.case.supplies["E"].mean  # the finest: all of it
+    assert report.supplies["E"].verdict["status"] == "pass"
+    # the shipped lariat series: too few frames of the coarse runs in the finest's span
+    lariat = jumpcheck.converge(LARIAT)
+    assert any("too short for a mean" in note for note in lariat.notes)
+    assert lariat.supplies["E"].values[2, 0] == lariat.runs[2].case.supplies["E"].mean

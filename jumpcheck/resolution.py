@@ -271,6 +271,8 @@ def analyse(
         raise JumpcheckError(f"{values.shape[0]} runs but {h.size} resolutions", field="h")
     if values.shape[0] < 2:
         raise JumpcheckError("a resolution series needs two runs or more", field="runs")
+    if not np.all(np.isfinite(values)):
+        raise JumpcheckError("every value of a series must be a finite number", field=name)
     if not np.all(np.isfinite(h)) or np.any(h <= 0):
         raise JumpcheckError("every node spacing must be a positive number", field="h")
     sort = np.argsort(h, kind="stable")
@@ -515,9 +517,9 @@ def _same_problem(docs: Sequence[tuple[Any, str]]) -> None:
         if _reservoirs(doc) != _reservoirs(first):
             raise JumpcheckError(f"its reservoir sides are not those of {src0}", source=src,
                                  field="reservoir")
-        f, f0 = getattr(doc, "fields", None), getattr(first, "fields", None)
+        f, f0 = (getattr(getattr(d, "fields", None), "s", None) for d in (doc, first))
         if f is not None and f0 is not None:
-            length, length0 = float(f.s[-1] - f.s[0]), float(f0.s[-1] - f0.s[0])
+            length, length0 = float(f[-1] - f[0]), float(f0[-1] - f0[0])
             if not math.isclose(length, length0, rel_tol=1e-6):
                 raise JumpcheckError(f"the body spans {length:.6g} in s, {src0}'s {length0:.6g}: the runs "
                                      "of a series are of one problem", source=src, field="fields.s")
@@ -546,11 +548,12 @@ def supply_scale(document, options, name: str, declared) -> float:
     return total / max(n, 1) + float(np.linalg.norm(np.mean(np.atleast_1d(declared), axis=0)))
 
 
-def _resolution(doc, source: str) -> tuple[float | None, int | None]:
-    fields = getattr(doc, "fields", None)
-    if fields is None:
+def _resolution(doc) -> tuple[float | None, int | None]:
+    """(mean node spacing, node count) of a field document's ``fields.s``; (None, None) else."""
+    s = getattr(getattr(doc, "fields", None), "s", None)
+    if s is None:
         return None, None
-    s = np.asarray(fields.s, dtype=float)
+    s = np.asarray(s, dtype=float)
     return float((s[-1] - s[0]) / (s.size - 1)), int(s.size)
 
 
@@ -638,30 +641,34 @@ def converge_documents(
         raise JumpcheckError("every node spacing must be a positive number", field="--h")
     if order is not None and not (math.isfinite(order) and order > 0):
         raise JumpcheckError("the order must be a positive number", field="--order")
-    options = make_options(expect=expect, rtol=rtol, atol=atol, agent=agent, over="record", per_sample=True)
     _same_problem(documents)
-    built: list[Run] = []
+    jumps: list[tuple[Any, str, float, int | None]] = []
     with internal_errors():
         for i, (doc, source) in enumerate(documents):
-            spacing, count = _resolution(doc, source)
+            spacing, count = _resolution(doc)
             if h is not None:
                 spacing = float(h[i])
             if spacing is None:
                 raise JumpcheckError("a jump document does not record its node spacing: give --h (one per "
                                      "run) or --nodes, or the field documents", source=source, field="h")
             if is_fields(doc):
-                tree = extracted_tree(doc, source, extraction)
-                doc = parse(tree, source, models)
+                doc = parse(extracted_tree(doc, source, extraction), source, models)
+            jumps.append((doc, source, spacing, count))
+    jumps.sort(key=lambda j: j[2])
+    masks, notes = _common_span([doc for doc, *_ in jumps])
+    built: list[Run] = []
+    with internal_errors():
+        for (doc, source, spacing, count), mask in zip(jumps, masks, strict=True):
+            # per-sample values only where the means are taken over part of the record
+            options = make_options(expect=expect, rtol=rtol, atol=atol, agent=agent, over="record",
+                                   per_sample=mask is not None)
             case = check_document(doc, source, options)
             frames = getattr(doc.jump, "t", None)
             t = None
             if frames is not None and np.size(frames):
                 t = (float(np.min(frames)), float(np.max(frames)))
             built.append(Run(source, case.name, spacing, count, doc.n_samples, t, case, doc))
-    order_index = sorted(range(len(built)), key=lambda i: built[i].h)
-    built = [built[i] for i in order_index]
     finest = built[0]
-    masks, notes = _common_span(built)
     declared = declared_supplies(finest.document, options)
     own = ToleranceLayer.from_model(finest.document.tolerance)
     layers = Tolerances((options.cli_tolerance, own, ToleranceLayer(MEASURED_RTOL, None)))
@@ -674,14 +681,27 @@ def converge_documents(
     for name in finest.case.supplies:
         stats = [r.case.supplies[name] for r in built]
         means = [_record(s, mask) for s, mask in zip(stats, masks, strict=True)]
-        if any(m is None for m in means):
-            notes.append(f"{name}: undefined in some run (zero speed); not analysed")
+        wanted = name in declared and name in rows and rows[name].check is not None
+        lacking = (r for r, m in zip(built, means, strict=True) if m is None or not np.all(np.isfinite(m[0])))
+        missing = next(lacking, None)
+        if missing is not None:
+            if wanted:
+                raise JumpcheckError(f"the declared {name} has no finite record mean in this run (no frame "
+                                     "defines it): the series cannot judge it", source=missing.source,
+                                     field=f"supplies.{name}")
+            notes.append(f"{name}: undefined in {missing.source} (zero speed, or no frame); not analysed")
             continue
         values = np.array([np.atleast_1d(np.asarray(m, dtype=float)) for m, _ in means])
         se = None
-        if all(e is not None for _, e in means):
-            se = np.array([np.atleast_1d(np.asarray(e, dtype=float)) for _, e in means])
-            se = np.where(np.isfinite(se), se, 0.0)
+        if any(e is not None for _, e in means):
+            # an extracted run without a standard error (too few samples for batch means) is not
+            # exact: its statistical part is unknown, never zero
+            unknown_se = [np.inf if getattr(r.document, "extraction", None) else 0.0 for r in built]
+            se = np.array([
+                np.atleast_1d(np.asarray(e, dtype=float)) if e is not None else np.full(values.shape[1], u)
+                for (_, e), u in zip(means, unknown_se, strict=True)
+            ])
+            se = np.where(np.isnan(se), np.inf, se)
         kind = "vector" if np.ndim(stats[0].mean) else "scalar"
         series = analyse(name, values, [r.h for r in built], stderr=se, order=order, coverage=coverage,
                          asymptotic_tol=asymptotic_tol, kind=kind)
@@ -713,13 +733,14 @@ def _body(document):
 MIN_COMMON = 4
 
 
-def _common_span(runs: list[Run]) -> tuple[list[np.ndarray | None], list[str]]:
+def _common_span(docs: list[Any]) -> tuple[list[np.ndarray | None], list[str]]:
     """Where the runs' records cover different times, the samples of each within the span they
     all cover (the record means of a time-dependent supply are then means over one interval);
     None for a run whose every sample is used. And what the reader should know about it."""
-    none: list[np.ndarray | None] = [None] * len(runs)
-    times = [getattr(r.document.jump, "t", None) for r in runs]
-    if any(t is None or np.ndim(t) != 1 or np.size(t) != r.samples for t, r in zip(times, runs, strict=True)):
+    none: list[np.ndarray | None] = [None] * len(docs)
+    times = [getattr(d.jump, "t", None) for d in docs]
+    pairs = zip(times, docs, strict=True)
+    if any(t is None or np.ndim(t) != 1 or np.size(t) != d.n_samples for t, d in pairs):
         return none, []
     lo, hi = max(float(np.min(t)) for t in times), min(float(np.max(t)) for t in times)
     width = max(float(np.ptp(t)) for t in times)

@@ -360,3 +360,25 @@ def test_means_are_taken_over_the_time_span_every_run_covers():
     lariat = jumpcheck.converge(LARIAT)
     assert any("too short for a mean" in note for note in lariat.notes)
     assert lariat.supplies["E"].values[2, 0] == lariat.runs[2].case.supplies["E"].mean
+
+
+def test_text_report_of_four_runs_in_colour_and_plain():
+    """Four runs: the coarser triple's order has a column; rich draws the same table."""
+    from jumpcheck.render.converge import render
+
+    h = np.array([0.01, 0.02, 0.04, 0.08])
+    values = 1.0 + 2.0 * h**2
+    runs = [{"jumpcheck": 1, "kind": "jump", "body": "string", "params": {"mu": 1.0},
+             "jump": {"s0_dot": [-1.0]}, "plus": {"X": [0, 0, 0], "X_s": [0, 0, 1], "X_t": [0, 0, 1],
+                                                 "sigma": [1.0 + e]},
+             "minus": {"reservoir": True}, "supplies": {"P": [0, 0, 0]}} for e in values - 1.0]
+    report = jumpcheck.converge(runs, h=h)
+    P = report.supplies["P"]
+    # P = [[σ X_s + μ s0_dot X_t]] (momentumjump), here P_z = σ+ − μ: 2 h², order 2
+    assert P.convergence[2] == MONOTONE and P.order[2] == pytest.approx(2.0, rel=1e-9)
+    assert P.coarser[0]["order"][2] == pytest.approx(2.0, rel=1e-9) and P.asymptotic[2] is True
+    assert P.extrapolated[2] == pytest.approx(0.0, abs=1e-12)
+    plain = render(report)
+    assert "p, coarser triples" in plain and "P[z]" in plain
+    coloured = render(report, color=True)
+    assert "\x1b[" in coloured and "resolution series" in coloured

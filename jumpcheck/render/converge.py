@@ -29,7 +29,7 @@ def _order(x: float) -> str:
     return "—" if not np.isfinite(x) else f"{x:.3g}"
 
 
-def _series_rows(series: Series) -> list[list[tuple[str, str]]]:
+def _series_rows(series: Series, coarser: bool) -> list[list[tuple[str, str]]]:
     rows = []
     comps = series.values.shape[1]
     for j in range(comps):
@@ -50,7 +50,9 @@ def _series_rows(series: Series) -> list[list[tuple[str, str]]]:
             verdict = (series.verdict["status"], _STYLE[series.verdict["status"]])
         rows.append([
             (_component(series, j), ""), (finest, ""), (_order(float(series.order[j])), ""), (conv, style),
-            (num(float(series.extrapolated[j])), ""), (gci, ""), (asym, ""), verdict,
+            (num(float(series.extrapolated[j])), ""), (gci, ""), (asym, ""),
+            *([(", ".join(_order(float(c["order"][j])) for c in series.coarser), "")] if coarser else []),
+            verdict,
         ])
     return rows
 
@@ -80,11 +82,12 @@ def blocks(report: ConvergenceReport) -> list:
         ])
     record = any(s.stderr is not None for s in report.supplies.values())
     finest = "finest ± standard error" if record else "finest"
+    coarser = len(report.runs) >= 4
     table = _Table([("supply", "left"), (finest, "right"), ("order p", "right"), ("convergence", "left"),
                     ("extrapolated", "right"), ("GCI_fine", "right"), ("asymptotic", "left"),
-                    ("verdict", "left")])
+                    *([("p, coarser triples", "right")] if coarser else []), ("verdict", "left")])
     for series in report.supplies.values():
-        table.rows += _series_rows(series)
+        table.rows += _series_rows(series, coarser)
     fs = {s.safety_factor for s in report.supplies.values()}
     what = (
         f"order observed from the three finest runs (Celik et al. 2008), Fs = {num(min(fs, default=1.25))}"

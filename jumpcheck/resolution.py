@@ -108,6 +108,10 @@ def observed_order(phi1, phi2, phi3, r21: float, r32: float) -> np.ndarray:
     ratio = np.where(valid, ratio, 1.0)
     s = np.where(valid, s, 1.0)
     p, converged = _fixed_point(ratio, s, r21, r32)
+    # Celik's |·| admits a root of ln|ratio| + q(p) = -p ln r21 too: keep only true roots
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        residual = p * math.log(r21) - np.log(np.abs(ratio)) - np.log((r21**p - s) / (r32**p - s))
+    converged &= np.abs(residual) <= 1e-9 * np.maximum(1.0, p * math.log(r21))
     if not converged.all():
         p = np.where(converged, p, _bisection(ratio, s, r21, r32))
     return np.where(valid, p, np.nan)

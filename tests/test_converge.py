@@ -96,9 +96,15 @@ def test_closed_form_order_extrapolation_and_gci(h, p):
 
 def test_uniform_order_is_the_log_of_the_ratio_of_differences():
     rng = np.random.default_rng(7)
-    phi = np.sort(rng.uniform(1.0, 2.0, size=(3, 50)), axis=0)[::-1]  # monotone, not all asymptotic
+    phi = np.sort(rng.uniform(1.0, 2.0, size=(3, 50)), axis=0)[::-1]  # monotone, not all converging
+    ratio = (phi[2] - phi[1]) / (phi[1] - phi[0])
     p = observed_order(*phi, 2.0, 2.0)
-    assert p == pytest.approx(np.abs(np.log(np.abs((phi[2] - phi[1]) / (phi[1] - phi[0])))) / np.log(2.0), rel=1e-10)
+    shrinking = ratio > 1
+    assert 10 < shrinking.sum() < 40
+    assert p[shrinking] == pytest.approx(np.log(ratio[shrinking]) / np.log(2.0), rel=1e-10)
+    # differences that grow as the grid is refined have no positive order (Celik's |·| would
+    # give one: ln|ratio| + q = -p ln r, a spurious root)
+    assert np.isnan(p[~shrinking]).all()
 
 
 def test_two_runs_assume_the_order_with_safety_factor_3():

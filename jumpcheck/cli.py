@@ -513,12 +513,15 @@ def _numbers(kind):
               help="Write the report to this file (atomically).")
 @click.option("--color", type=click.Choice(["auto", "always", "never"]), default="auto", show_default=True,
               help="Colour the text report (auto: on a terminal, unless NO_COLOR).")
+@click.option("--inconclusive", "inconclusive", type=click.Choice(["pass", "fail", "warn"]),
+              help="What an inconclusive verdict (exit 3 by default) makes of the exit code: pass "
+              "(0), fail (1), or warn (0, and a line on stderr).")
 @click.option("--model", metavar="PATH|NAME",
               help="The model of documents with body 'model' (a model file is trusted code: it is imported).")
 @_map_option
 @_extraction_options
-def converge(paths, h, nodes, order, expect, rtol, atol, coverage, agent, fmt, output, color, model, mapping,
-             **fits):
+def converge(paths, h, nodes, order, expect, rtol, atol, coverage, agent, fmt, output, color, inconclusive,
+             model, mapping, **fits):
     """Runs of one problem at several resolutions: observed order, Richardson extrapolation,
     grid-convergence index and a verdict on the extrapolated supplies."""
     from .commands import ConvergeRequest, execute_converge
@@ -530,7 +533,7 @@ def converge(paths, h, nodes, order, expect, rtol, atol, coverage, agent, fmt, o
     request = ConvergeRequest(
         paths=paths, h=h, nodes=nodes, order=order, expect=expect, rtol=rtol, atol=atol, coverage=coverage,
         agent=agent, extraction=extraction, model=model, mapping=mapping, format=fmt, output=output,
-        color=color,
+        color=color, inconclusive=inconclusive,
     )
     sys.exit(execute_converge(request, sys.stdout, sys.stderr))
 

@@ -662,6 +662,8 @@ class ConvergeRequest:
     format: str = "text"
     output: str | None = None
     color: str = "auto"
+    #: what an inconclusive verdict makes of the exit code: None (3), pass, fail or warn
+    inconclusive: str | None = None
 
 
 def execute_converge(
@@ -704,9 +706,10 @@ def execute_converge(
         stderr.write(f"{err}\n")
         return EXIT_INPUT
     color = use_color(request.color, stdout, to_file=request.output is not None, env=env)
+    code = _with_inconclusive(report.exit_code, request.inconclusive, stderr)
     if request.output is None:
         render.write_format(report, request.format, stdout, color)
-        return report.exit_code
+        return code
     from .writers import atomic_open
 
     try:
@@ -715,4 +718,4 @@ def execute_converge(
     except OSError as err:
         stderr.write(f"{request.output}: cannot write: {err.strerror or err}\n")
         return EXIT_INPUT
-    return report.exit_code
+    return code

@@ -388,3 +388,31 @@ def test_text_report_of_four_runs_in_colour_and_plain():
     assert "p, coarser triples" in plain and "P[z]" in plain
     coloured = render(report, color=True)
     assert "\x1b[" in coloured and "resolution series" in coloured
+
+
+def test_cli_two_runs_node_counts_and_the_inconclusive_exit(tmp_path):
+    """Two jump documents at node counts 100 and 200 with an assumed order; an oscillating
+    declaration-passing series is exit 3, or 0 / 1 as --inconclusive says."""
+    h = np.array([0.01, 0.02, 0.04])
+    paths = []
+    for i, sigma in enumerate((1.0, 1.02, 0.99)):  # P_z = σ - μ oscillates with refinement
+        tree = {"jumpcheck": 1, "kind": "jump", "body": "string", "params": {"mu": 1.0},
+                "jump": {"s0_dot": [-1.0]}, "plus": {"X": [0, 0, 0], "X_s": [0, 0, 1], "X_t": [0, 0, 1],
+                                                    "sigma": [sigma]}, "minus": {"reservoir": True}}
+        paths.append(tmp_path / f"run{i}.json")
+        paths[-1].write_text(json.dumps(tree))
+    paths = [str(p) for p in paths]
+    code, out, err = run(*paths, h=tuple(h), expect={"P": [0.0]}, rtol=0.5)
+    assert code == 3 and "oscillatory" in out and "oscillates" in out, err
+    assert run(*paths, h=tuple(h), expect={"P": [0.0]}, rtol=0.5, inconclusive="pass")[0] == 0
+    code, _, err = run(*paths, h=tuple(h), expect={"P": [0.0]}, rtol=0.5, inconclusive="warn")
+    assert code == 0 and "inconclusive" in err
+    assert run(*paths, h=tuple(h), expect={"P": [0.0]}, rtol=0.5, inconclusive="fail")[0] == 1
+    code, out, err = run(*paths[:2], nodes=(101, 51), order=2.0, expect={"P": [0.0]}, rtol=0.1, format="json")
+    report = json.loads(out)
+    assert code == 0, err
+    assert report["ratios"] == [2.0] and report["supplies"]["P"]["safety_factor"] == 3.0
+    assert report["supplies"]["P"]["convergence"][2] == "assumed order"
+    # φ1 = 0, φ2 = 0.02, order 2, r = 2: φ_ext = -0.02 / 3, GCI = 3 · 0.02 / 3
+    assert report["supplies"]["P"]["extrapolated"][2] == pytest.approx(-0.02 / 3)
+    assert report["supplies"]["P"]["gci"][2] == pytest.approx(0.02)

@@ -416,3 +416,21 @@ def test_cli_two_runs_node_counts_and_the_inconclusive_exit(tmp_path):
     # φ1 = 0, φ2 = 0.02, order 2, r = 2: φ_ext = -0.02 / 3, GCI = 3 · 0.02 / 3
     assert report["supplies"]["P"]["extrapolated"][2] == pytest.approx(-0.02 / 3)
     assert report["supplies"]["P"]["gci"][2] == pytest.approx(0.02)
+
+
+def test_a_simulated_kink_series_passes_the_truth_and_fails_an_energy_off():
+    """Discrete chains of 60, 120 and 240 damped stiff links (jumpcheck.exact.chains, seeded):
+    the kink's P = 0 and E = 0 pass on the series; E declared at 20 % of its scale fails."""
+    from jumpcheck.exact import chains
+
+    runs = [
+        chains.kink(chains.Chain(n_links=n, length=1.0, mu=1.0, stiffness=1000.0, damping=1.0), frames=120).tree
+        for n in (60, 120, 240)
+    ]
+    truth = jumpcheck.converge(runs, expect={"P": 0, "E": 0})
+    assert [r.nodes for r in truth.runs] == [241, 121, 61]
+    assert {k: s.verdict["status"] for k, s in truth.supplies.items() if s.verdict} == {"P": "pass", "E": "pass"}
+    E = truth.supplies["E"]
+    scale, rtol = E.verdict["scale"], E.verdict["rtol"]  # |declared| = 0 in this scale
+    off = verdict(E, 0.2 * scale, scale + 0.2 * scale, rtol, 0.0)
+    assert off["status"] == "fail" and off["tau_fail"] > off["tolerance"]

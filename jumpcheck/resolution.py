@@ -263,7 +263,8 @@ def analyse(
       three times the range of the three finest values, and a verdict can fail but not pass;
     - ``monotone``: the order, the extrapolation and GCI_fine. The asymptotic range is judged
       where an indicator tells something: with ``order`` (the formal order) from the three
-      finest runs, and with four or more runs from the next triple with the fine order.
+      finest runs, and with four or more runs from the next triple with the fine order (which
+      must not oscillate or diverge itself).
     """
     values = np.asarray(values, dtype=float)
     if values.ndim == 1:
@@ -327,7 +328,9 @@ def analyse(
     asymptotic: list[bool | None] = []
     for j in range(comps):
         ratios = [x[j] for x in (ratio, ratio_coarse) if np.isfinite(x[j])]
-        if convergence[j] in (OSCILLATORY, DIVERGING):
+        # a coarser triple that oscillates or diverges is not in the asymptotic range either
+        coarse_bad = bool(coarser) and coarser[0]["convergence"][j] in (OSCILLATORY, DIVERGING)
+        if convergence[j] in (OSCILLATORY, DIVERGING) or (convergence[j] == MONOTONE and coarse_bad):
             asymptotic.append(False)
         elif not ratios:
             asymptotic.append(None)

@@ -434,3 +434,13 @@ def test_a_simulated_kink_series_passes_the_truth_and_fails_an_energy_off():
     scale, rtol = E.verdict["scale"], E.verdict["rtol"]  # |declared| = 0 in this scale
     off = verdict(E, 0.2 * scale, scale + 0.2 * scale, rtol, 0.0)
     assert off["status"] == "fail" and off["tau_fail"] > off["tolerance"]
+
+
+def test_a_coarser_triple_that_oscillates_is_outside_the_asymptotic_range():
+    h = np.array([0.01, 0.02, 0.04, 0.08])
+    q = 1.0 + 2.0 * h**2
+    q[3] = q[2] - 0.01  # the coarsest run lies on the other side
+    s = analyse("E", q, h)
+    assert s.convergence == [MONOTONE] and s.coarser[0]["convergence"] == [OSCILLATORY]
+    assert s.asymptotic == [False]
+    assert verdict(s, 1.0, scale=1.0, rtol=0.5, atol=0.0)["status"] == "inconclusive"

@@ -489,8 +489,8 @@ def _numbers(kind):
 
 
 @main.command(epilog=EPILOG_CONVERGE)
-@click.argument("paths", nargs=-1, required=True)
-@click.option("--h", "h", callback=_numbers(float), metavar="H1,H2,..",
+@click.argument("paths", nargs=-1, required=True, metavar="RUN...")
+@click.option("--h", "--spacing", "h", callback=_numbers(float), metavar="H1,H2,..",
               help="The node spacing of each run, in the order given (default: from fields.s).")
 @click.option("--nodes", callback=_numbers(int), metavar="N1,N2,..",
               help="The node count of each run (grids of one length: h = 1/(N - 1)).")

@@ -74,7 +74,8 @@ def _fixed_point(ratio, s, r21, r32, steps: int = 200) -> tuple[np.ndarray, np.n
 
 def _bisection(ratio, s, r21, r32, steps: int = 200) -> np.ndarray:
     """The root of ``p ln r21 − ln|ratio| − q(p) = 0`` in (0, 64], where the fixed point does
-    not converge (``ln r32 > 2 ln r21`` makes it repel); NaN where there is no root."""
+    not settle (r32 much larger than r21 makes it repel) or settles on a root of the other
+    branch of Celik's absolute value; NaN where there is no root."""
 
     def f(p):
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):

@@ -45,6 +45,17 @@ Scenarios (SPEC §3 anchors):
   ``c = sqrt(T / mu)`` with ``T = sigma0 / cos θ``, ``u = c sin θ``; the plus side
   rests. P = 0 and E = 0 without joint damping; with it, E is the power the
   kink absorbs (measured from the run's energy balance, per frame).
+- :func:`fall`: a chain falling along its length at ``v`` onto a table (no
+  gravity): the landed part is a pile at rest (a reservoir), the falling part
+  is free. F_ext = +μv² upward, E = 0, D = ½μv³; the table as the agent,
+  A = ½μv³ and G = ½μv².
+- :func:`laydown`: a chain falling at ``v`` onto a belt moving at U and laid
+  out straight along it. P = −μv² (e_belt + e_up), E = 0; the belt as the
+  agent, A = μv³ and G = μv² (the derivation is in its docstring).
+
+Fall and lay-down land on a penalty contact (a stiff spring and dashpot per
+node along the normal, a stiff grip along the plane): each landing is a
+discrete impact, and on the belt a pulse of tension a few links long.
 """
 
 from __future__ import annotations
@@ -465,6 +476,231 @@ def kink(
         "theta": theta,
     }
     measured = {"absorbed_power": absorbed, "dt": dt, "steps": first + m * every, "strain": strain}
+    return ChainRun(tree, answer, measured)
+
+
+def _agent_frame_power(t, V, mass, velocity, span: int = 41) -> np.ndarray:
+    """Per frame, ``−dK/dt`` of the chain's kinetic energy in the frame of an agent moving at
+    ``velocity`` (the power absorbed with that agent, SPEC §3), averaged over ``span`` frames."""
+    relative = V - np.asarray(velocity)[None, None, :]
+    kinetic = 0.5 * np.einsum("n,mn->m", mass, np.einsum("mnc,mnc->mn", relative, relative))
+    rate = -np.gradient(kinetic, t)
+    width = min(span, V.shape[0])
+    kernel = np.ones(width) / width
+    padded = np.pad(rate, (width // 2, width - 1 - width // 2), mode="edge")
+    return np.convolve(padded, kernel, mode="valid")
+
+
+def _landing(chain, *, v, belt, laid, frames, landed, fraction, contact, contact_damping):
+    """Integrate a chain falling at ``v`` (along −z, s = 0 at its free top end) onto the plane z = 0,
+    which moves at ``belt`` along +x; the landed part piles at the contact point (``laid`` False)
+    or lies along +x (``laid`` True). Returns the recorded arrays and the run's numbers.
+
+    The contact is a penalty on each node below the plane, a linear spring and dashpot along the
+    normal (frequency ``contact · v / h``, damping ratio ``contact_damping``: from 1 up a node
+    that lands stays in contact, below it bounces), and along the plane a critically damped spring
+    of the same frequency that ties the node to the point of the plane where it touched down (the
+    grip of static friction: a node that slides on after touching down is pulled back, so that
+    the landed links keep their length and no strain is frozen into them)."""
+    if chain.bending or chain.bending_damping:
+        raise ValueError("a landing chain has no bending joints (bending and bending_damping must be 0)")
+    if not 0 < landed < chain.n_links:
+        raise ValueError(f"landed must lie between 0 and n_links = {chain.n_links}, got {landed}")
+    N, h, mu = chain.n_links, chain.h, chain.mu
+    tension = mu * v**2
+    dyn = _Dynamics(chain, tension)
+    c_L = np.sqrt(dyn.EA / mu)
+    omega = contact * v / h
+    first = N - landed  # nodes first … N are on the plane at the start
+    duration = min(fraction, (first - 1) / N) * chain.length / v
+    # the links' step (as cayley's) and a tenth of the contact's period, shortened by its damping
+    dt_links = _COURANT * h / (c_L * max(1.0, 2.0 * chain.damping))
+    dt_max = min(dt_links, 0.1 / (omega * max(1.0, contact_damping)))
+    dt, every, _ = _schedule(0.0, duration, frames, dt_max)
+    s = h * np.arange(N + 1)
+    mass = np.full(N + 1, mu * h)
+    mass[0] = 0.5 * mu * h  # the free top end
+    k_n = mass * omega**2
+    c_n = 2.0 * contact_damping * mass * omega
+    c_t = 2.0 * mass * omega
+    k_t = mass * omega**2
+    plane = np.array([belt, 0.0])
+
+    x = np.zeros((N + 1, 3))
+    v_nodes = np.zeros((N + 1, 3))
+    x[:first, 2] = h * (first - np.arange(first))
+    v_nodes[:first] = (belt - v if laid else 0.0, 0.0, -v)
+    if laid:
+        x[first:, 0] = s[first:] - s[first]
+        v_nodes[first:, 0] = belt
+    touched = np.zeros(N + 1, dtype=bool)
+    touched[first:] = True
+    anchor = x[:, :2].copy()  # where each node touched the plane, carried with it
+
+    m = frames
+    X = np.zeros((m, N + 1, 3))
+    V = np.zeros((m, N + 1, 3))
+    sigma = np.zeros((m, N))
+    T_links = np.zeros((m, N))
+    s0 = np.zeros(m)
+    for k in range((m - 1) * every + 1):
+        F, T, length = dyn.forces(x, v_nodes)
+        depth = -x[:, 2]
+        touching = depth > 0.0
+        landing = touching & ~touched
+        # the point where it crossed the plane within the step, carried on with the plane since
+        back = depth[landing] / np.maximum(-v_nodes[landing, 2], 1e-300)
+        anchor[landing] = x[landing, :2] - back[:, None] * (v_nodes[landing, :2] - plane)
+        touched |= touching
+        j, at_frame = divmod(k, every)
+        if at_frame == 0:
+            X[j], V[j] = x, v_nodes
+            sigma[j] = np.where(length > 0, T * h / np.maximum(length, 1e-300), 0.0)
+            T_links[j] = T
+            # the material point at the plane: the lowest node that has not landed, its height above it
+            low = int(np.argmax(touched)) - 1
+            s0[j] = s[low] + x[low, 2]
+        F[:, 2] += np.where(touching, k_n * depth - c_n * v_nodes[:, 2], 0.0)
+        grip = k_t[:, None] * (x[:, :2] - anchor) + c_t[:, None] * (v_nodes[:, :2] - plane)
+        F[:, :2] -= np.where(touching[:, None], grip, 0.0)
+        v_nodes += dt * F / mass[:, None]
+        x += dt * v_nodes
+        anchor += dt * plane
+    t = dt * every * np.arange(m)
+    return s, t, X, V, sigma, T_links, s0, mass, dyn.EA, dt, (m - 1) * every
+
+
+def fall(
+    chain: Chain | None = None,
+    *,
+    v: float = 1.0,
+    frames: int = 200,
+    landed: int = 20,
+    fraction: float = 0.5,
+    contact: float = 20.0,
+    contact_damping: float = 1.0,
+    noise: float = 0.0,
+    seed: int = 0,
+) -> ChainRun:
+    """A chain falling at speed ``v`` onto a table: F_ext = +μv² up the chain, E = 0, D = ½μv³.
+
+    The chain falls straight, along its length, onto a table at rest (no gravity: it falls at a
+    uniform speed, as the landing of tests/mujoco_chains.py); ``landed`` links lie in the pile at
+    the start, and ``frames`` frames are recorded while a further ``fraction`` of the chain lands.
+    Each node that reaches the table is stopped by the contact (see :func:`_landing`) and comes to
+    rest in a pile at the contact point: the plus side (s > s0, s = 0 the chain's top) is a
+    reservoir at rest. The falling part is free: its links are slack as they land, it carries no
+    tension and keeps its speed. With the table as the agent (the reservoir side, the default),
+    ``A = ½μv³`` and ``G = ½μv²``: the kinetic energy per length lost at the landing (SPEC §3);
+    ``measured["absorbed_power"]`` is the rate at which the chain loses its kinetic energy.
+    """
+    chain = chain or Chain(n_links=200, length=2.0, mu=1.0, stiffness=1000.0, damping=1.0)
+    rng = np.random.default_rng(seed)
+    mu = chain.mu
+    s, t, X, V, sigma, T_links, s0, mass, EA, dt, steps = _landing(
+        chain, v=v, belt=0.0, laid=False, frames=frames, landed=landed, fraction=fraction,
+        contact=contact, contact_damping=contact_damping,
+    )
+    absorbed = _agent_frame_power(t, V, mass, np.zeros(3))
+    R = _rotation(rng)
+    up = R[:, 2]
+    P = -mu * v**2 * up
+    tree = _document(
+        "a chain falling onto a table (simulated)",
+        chain, s, t, X, V, sigma, T_links, s0, R, noise, (chain.h, v, mu * v**2), 1.0, rng,
+        "string", True, EA,
+        plus={"reservoir": True},
+        supplies={"P": P.tolist(), "E": 0.0},
+    )
+    ones = np.ones(frames)
+    answer = {
+        "P": np.outer(ones, P),
+        "E": np.zeros(frames),
+        "A": 0.5 * mu * v**3 * ones,
+        "G": 0.5 * mu * v**2 * ones,
+        "D": 0.5 * mu * v**3 * ones,
+        "agent": "plus",
+        "s0_dot": -v * ones,
+        "plus": None,
+        "minus": {"X_s": np.outer(ones, -up), "X_t": np.outer(ones, -v * up), "sigma": np.zeros(frames)},
+        # the physical scales (SPEC §9): |[[sigma X_s]]| + mu |s0_dot| |[[X_t]]|, and
+        # |<sigma X_s>| |[[X_t]]| + ½ mu |s0_dot| |[[X_t]]|²
+        "scale": {"P": mu * v**2, "E": 0.5 * mu * v**3, "s0_dot": v, "sigma": mu * v**2},
+    }
+    measured = {"absorbed_power": absorbed, "dt": dt, "steps": steps, "strain": 0.0}
+    return ChainRun(tree, answer, measured)
+
+
+def laydown(
+    chain: Chain | None = None,
+    *,
+    v: float = 1.0,
+    belt: float = 1.5,
+    frames: int = 200,
+    landed: int = 40,
+    fraction: float = 0.4,
+    contact: float = 20.0,
+    contact_damping: float = 1.0,
+    noise: float = 0.0,
+    seed: int = 0,
+) -> ChainRun:
+    """A chain laid onto a moving belt: ``P = −μv² (e_belt + e_up)``, E = 0; with the belt as the
+    agent, ``A = μv³`` and ``G = μv²``.
+
+    A straight chain falls at ``v`` along its length onto a belt moving at ``belt`` (a speed U,
+    along e_belt, in the belt's plane) and lies on it along e_belt: the lay-down of a chain fed
+    onto a conveyor. (s = 0 is the falling part's top; the plus side, s > s0, is on the belt.)
+    The continuum's steady state, free of tension: on the belt the material moves with the belt,
+    ``X_t+ = U e_belt``, and lies straight, ``X_s+ = e_belt``; the landing point moves along the
+    belt at ``w = U − v`` (compatibility, ``X_t+ + s0_dot X_s+ = w`` with ``s0_dot = −v``), and the
+    falling part, straight with ``X_s− = −e_up``, moves with it: ``X_t− = (U − v) e_belt − v e_up``.
+    Neither side carries tension (the falling part is free; each link lands slack), so
+
+    - ``P = [[σ X_s + μ s0_dot X_t]] = −μv [[X_t]] = −μv² (e_belt + e_up)``: the belt pushes up
+      by μv² (it stops the fall) and forward by μv² (it brings the landing material from U − v to U);
+    - ``E = <σ X_s>·[[X_t]] = 0`` (SPEC §3 with mass conserved);
+    - the belt as the agent, ``A(U e_belt) = W − P·U e_belt = ½ μ v |[[X_t]]|² = μv³``: the kinetic
+      energy, in the belt's frame, of the material that lands (``½|X_t− − U e_belt|² = v²`` per
+      mass) at the rate μv; ``G = A / v = μv²``; and ``D = A(w) = 0`` with the landing point's
+      velocity ``w = (U − v) e_belt``.
+
+    At ``belt = v`` the landing point is at rest and the chain falls straight down. The contact is
+    that of :func:`fall`; ``measured["absorbed_power"]`` is the rate at which the chain loses its
+    kinetic energy in the belt's frame.
+    """
+    chain = chain or Chain(n_links=200, length=2.0, mu=1.0, stiffness=1000.0, damping=1.0)
+    rng = np.random.default_rng(seed)
+    mu = chain.mu
+    s, t, X, V, sigma, T_links, s0, mass, EA, dt, steps = _landing(
+        chain, v=v, belt=belt, laid=True, frames=frames, landed=landed, fraction=fraction,
+        contact=contact, contact_damping=contact_damping,
+    )
+    absorbed = _agent_frame_power(t, V, mass, np.array([belt, 0.0, 0.0]))
+    R = _rotation(rng)
+    along, up = R[:, 0], R[:, 2]
+    P = -mu * v**2 * (along + up)
+    tree = _document(
+        "a chain laid onto a moving belt (simulated)",
+        chain, s, t, X, V, sigma, T_links, s0, R, noise, (chain.h, max(v, abs(belt)), mu * v**2), 1.0, rng,
+        "string", True, EA,
+        supplies={"P": P.tolist(), "E": 0.0},
+    )
+    ones = np.ones(frames)
+    minus_velocity = (belt - v) * along - v * up
+    answer = {
+        "P": np.outer(ones, P),
+        "E": np.zeros(frames),
+        "A": mu * v**3 * ones,
+        "G": mu * v**2 * ones,
+        "D": np.zeros(frames),
+        "agent": "plus",
+        "s0_dot": -v * ones,
+        "plus": {"X_s": np.outer(ones, along), "X_t": np.outer(ones, belt * along), "sigma": 0.0 * ones},
+        "minus": {"X_s": np.outer(ones, -up), "X_t": np.outer(ones, minus_velocity), "sigma": 0.0 * ones},
+        # |[[X_t]]| = √2 v: the physical scales of SPEC §9
+        "scale": {"P": np.sqrt(2.0) * mu * v**2, "E": mu * v**3, "s0_dot": v, "sigma": mu * v**2},
+    }
+    measured = {"absorbed_power": absorbed, "dt": dt, "steps": steps, "strain": 0.0}
     return ChainRun(tree, answer, measured)
 
 

@@ -522,9 +522,10 @@ def _landing(chain, *, v, belt, laid, frames, landed, fraction, contact, contact
     mass[0] = 0.5 * mu * h  # the free top end
     k_n = mass * omega**2
     c_n = 2.0 * contact_damping * mass * omega
-    c_t = 2.0 * mass * omega
-    k_t = mass * omega**2
+    c_t = 2.0 * mass[:, None] * omega
+    k_t = mass[:, None] * omega**2
     plane = np.array([belt, 0.0])
+    step = dt / mass[:, None]
 
     x = np.zeros((N + 1, 3))
     v_nodes = np.zeros((N + 1, 3))
@@ -545,13 +546,18 @@ def _landing(chain, *, v, belt, laid, frames, landed, fraction, contact, contact
     s0 = np.zeros(m)
     for k in range((m - 1) * every + 1):
         F, T, length = dyn.forces(x, v_nodes)
-        depth = -x[:, 2]
+        # the nodes that can touch the plane: those that have, and the two above them
+        low = int(np.argmax(touched))
+        c = slice(max(low - 2, 0), None)
+        xc, vc = x[c], v_nodes[c]
+        depth = -xc[:, 2]
         touching = depth > 0.0
-        landing = touching & ~touched
-        # the point where it crossed the plane within the step, carried on with the plane since
-        back = depth[landing] / np.maximum(-v_nodes[landing, 2], 1e-300)
-        anchor[landing] = x[landing, :2] - back[:, None] * (v_nodes[landing, :2] - plane)
-        touched |= touching
+        landing = touching & ~touched[c]
+        if landing.any():
+            # the point where it crossed the plane within the step, carried on with the plane since
+            back = depth[landing] / np.maximum(-vc[landing, 2], 1e-300)
+            anchor[c][landing] = xc[landing, :2] - back[:, None] * (vc[landing, :2] - plane)
+            touched[c] |= touching
         j, at_frame = divmod(k, every)
         if at_frame == 0:
             X[j], V[j] = x, v_nodes
@@ -560,12 +566,11 @@ def _landing(chain, *, v, belt, laid, frames, landed, fraction, contact, contact
             # the material point at the plane: the lowest node that has not landed, its height above it
             low = int(np.argmax(touched)) - 1
             s0[j] = s[low] + x[low, 2]
-        F[:, 2] += np.where(touching, k_n * depth - c_n * v_nodes[:, 2], 0.0)
-        grip = k_t[:, None] * (x[:, :2] - anchor) + c_t[:, None] * (v_nodes[:, :2] - plane)
-        F[:, :2] -= np.where(touching[:, None], grip, 0.0)
-        v_nodes += dt * F / mass[:, None]
+        F[c, 2] += touching * (k_n[c] * depth - c_n[c] * vc[:, 2])
+        F[c, :2] -= touching[:, None] * (k_t[c] * (xc[:, :2] - anchor[c]) + c_t[c] * (vc[:, :2] - plane))
+        v_nodes += step * F
         x += dt * v_nodes
-        anchor += dt * plane
+        anchor[c] += dt * plane
     t = dt * every * np.arange(m)
     return s, t, X, V, sigma, T_links, s0, mass, dyn.EA, dt, (m - 1) * every
 

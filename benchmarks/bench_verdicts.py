@@ -23,10 +23,11 @@ some other check fails: they are listed below the table), the record mean of
 E minus the truth with the engine's u_stat and u_sys (``-`` where the engine
 gives none), both in units of scale_E, the frames whose E lies beyond 3δ of
 the truth (counted here from the per-frame values) and the engine's
-``frames_beyond``/``frames_expected`` where it reports them, and the seconds
-spent. The summary counts: truth never fails (any check, either mode), 50 %
-off never passes, and the fraction of cases that are decisive in the default
-mode (truth passes, 20 % off fails), target at least 75 %.
+``frames_beyond``/``frames_expected`` where it reports them, the simulation's
+time steps, and the seconds spent simulating and in all. The summary counts:
+truth never fails (any check, either mode), 50 % off never passes, and the
+fraction of cases that are decisive in the default mode (truth passes, 20 %
+off fails), target at least 75 %.
 """
 
 from __future__ import annotations
@@ -60,10 +61,10 @@ def _row(row) -> str:
         if engine.get("frames_beyond") is not None and engine.get("frames_expected") is not None
         else "-"
     )
-    seconds = sum(row["times"].values())
+    seconds = f"{row['times']['simulate']:.1f}/{sum(row['times'].values()):.1f}"
     return (
-        f"{row['case']:<40} {cells[0]:<8} {cells[1]:<8} {errors:<30} {beyond:>3}/{frames:<4} {counted:<10}"
-        f" {seconds:5.1f}"
+        f"{row['case']:<50} {cells[0]:<8} {cells[1]:<8} {errors:<30} {beyond:>3}/{frames:<4} {counted:<10}"
+        f" {row['steps']:>8} {seconds:>10}"
     )
 
 
@@ -80,8 +81,8 @@ def main() -> None:
         "scale_E = |<sigma X_s>| |[[X_t]]| + 1/2 mu |s0_dot| |[[X_t]]|^2 (SPEC §9)"
     )
     header = (
-        f"{'case':<40} {'default':<8} {'record':<8} {'E - truth ± u_stat ± u_sys (/scale_E)':<30}"
-        f" {'>3δ':<8} {'engine':<10} {'s':>5}"
+        f"{'case':<50} {'default':<8} {'record':<8} {'E - truth ± u_stat ± u_sys (/scale_E)':<30}"
+        f" {'>3δ':<8} {'engine':<10} {'steps':>8} {'sim/all s':>10}"
     )
     print(header)
     print("-" * len(header))

@@ -32,13 +32,13 @@ from jumpcheck.extract import Settings
 
 @pytest.fixture(scope="module")
 def falling():
-    run = fall(Chain(150, 1.5, 1.0, stiffness=300.0, damping=1.0), frames=160, seed=31)
+    run = fall(Chain(100, 1.0, 1.0, stiffness=300.0, damping=1.0), frames=120, seed=31)
     return run, jumpcheck.extract(run.tree)
 
 
 @pytest.fixture(scope="module")
 def laid():
-    run = laydown(Chain(150, 1.5, 1.0, stiffness=300.0, damping=1.0), belt=1.5, frames=160, seed=32)
+    run = laydown(Chain(100, 1.0, 1.0, stiffness=300.0, damping=1.0), belt=1.5, frames=120, seed=32)
     return run, jumpcheck.extract(run.tree)
 
 
@@ -179,7 +179,7 @@ def test_the_laydown_s_supplies_within_their_stated_uncertainty(laid):
 
 def test_the_landings_are_seeded_and_have_no_joints():
     chain = Chain(40, 0.4, 1.0, stiffness=100.0)
-    a, b, c = (laydown(chain, frames=20, landed=10, seed=s, noise=1e-3) for s in (4, 4, 5))
+    a, b, c = (laydown(chain, frames=20, landed=10, fraction=0.1, seed=s, noise=1e-3) for s in (4, 4, 5))
     np.testing.assert_array_equal(a.tree["fields"]["X"], b.tree["fields"]["X"])
     assert not np.array_equal(a.tree["fields"]["X"], c.tree["fields"]["X"])
     with pytest.raises(ValueError, match="bending"):

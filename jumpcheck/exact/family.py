@@ -177,6 +177,7 @@ def judge(case: Case, *, offsets=OFFSETS, modes=MODES, run: ChainRun | None = No
         "momentum": {},
         "engine": {},
         "times": {"simulate": simulated, "extract": extracted},
+        "steps": int(run.measured["steps"]),
     }
     clock = time.perf_counter()
     for mode in modes:

@@ -20,9 +20,9 @@ T = 1.21, c = 3.9, u = 0.5). P is declared true.
 Columns: the energy check's verdict with the truth / 20 % / 50 % off in each
 mode (``P`` pass, ``F`` fail, ``?`` inconclusive; ``!`` marks a truth where
 some other check fails: they are listed below the table), the record mean of
-E minus the truth with the engine's u_stat and u_sys (``-`` where the engine
-gives none), both in units of scale_E, the frames whose E lies beyond 3δ of
-the truth (counted here from the per-frame values) and the engine's
+E, then that mean minus the truth with the engine's u_stat and u_sys (``-``
+where the engine gives none) in units of scale_E, the frames whose E lies
+beyond 3δ of the truth (counted here from the per-frame values) and the engine's
 ``frames_beyond``/``frames_expected`` where it reports them, the simulation's
 time steps, and the seconds spent simulating and in all. The summary counts:
 truth never fails (any check, either mode), 50 % off never passes, and the
@@ -53,7 +53,7 @@ def _row(row) -> str:
     scale = row["scale_E"]
     E = row["E"]
     bias = f"{(E['mean'] - row['E_true']) / scale:+.1e}"
-    errors = f"{bias} ± {_fmt(E['u_stat'], scale)} ± {_fmt(E['u_sys'], scale)}"
+    errors = f"{E['mean']:+.4f} {bias} ± {_fmt(E['u_stat'], scale)} ± {_fmt(E['u_sys'], scale)}"
     beyond, frames = row["beyond"]
     engine = row["engine"]["default"]
     counted = (
@@ -63,7 +63,7 @@ def _row(row) -> str:
     )
     seconds = f"{row['times']['simulate']:.1f}/{sum(row['times'].values()):.1f}"
     return (
-        f"{row['case']:<50} {cells[0]:<8} {cells[1]:<8} {errors:<30} {beyond:>3}/{frames:<4} {counted:<10}"
+        f"{row['case']:<50} {cells[0]:<8} {cells[1]:<8} {errors:<42} {beyond:>3}/{frames:<4} {counted:<10}"
         f" {row['steps']:>8} {seconds:>10}"
     )
 
@@ -81,7 +81,7 @@ def main() -> None:
         "scale_E = |<sigma X_s>| |[[X_t]]| + 1/2 mu |s0_dot| |[[X_t]]|^2 (SPEC §9)"
     )
     header = (
-        f"{'case':<50} {'default':<8} {'record':<8} {'E - truth ± u_stat ± u_sys (/scale_E)':<30}"
+        f"{'case':<50} {'default':<8} {'record':<8} {'E; E - truth ± u_stat ± u_sys (/scale_E)':<42}"
         f" {'>3δ':<8} {'engine':<10} {'steps':>8} {'sim/all s':>10}"
     )
     print(header)

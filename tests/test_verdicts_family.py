@@ -7,11 +7,12 @@ A = ½μv³ with the table as agent) and a chain laid onto a moving belt
 derived here with sympy from the brackets of SPEC §2.1 and §3).
 
 Then the verdicts, on the fast subset of jumpcheck.exact.family (QUICK) and
-on a MuJoCo kink and a MuJoCo fall simulated here: with the truth declared no
-check fails, in the default mode and over the record; E declared 50 % off
-(of its value, or of its physical scale where it is zero: see
-jumpcheck.exact.family) never passes; at least 75 % of the subset is
-decisive (truth passes, 20 % off fails).
+on a MuJoCo kink (with the recorder's track, and tracked by jumpcheck) and a
+MuJoCo fall, simulated here: with the truth declared no check fails, in the
+default mode and over the record; E declared 50 % off (of its value, or of
+its physical scale where it is zero: see jumpcheck.exact.family) never
+passes; at least 75 % of the subset is decisive (truth passes, 20 % off
+fails).
 """
 
 from __future__ import annotations
@@ -243,6 +244,17 @@ def mujoco_kink():
 
 
 @pytest.fixture(scope="module")
+def mujoco_kink_tracked(mujoco_kink):
+    """The same kink without the recorder's track: jumpcheck tracks it (SPEC §9, a robust track)."""
+    run = _mujoco().kink_run()
+    first, last = run.info["clean"]
+    tree = {key: value for key, value in run.tree.items() if key != "track"}
+    result = jumpcheck.extract(tree, Settings(frames=slice(first, last + 1)))
+    assert result.info["track"]["method"].startswith("tracked")
+    return result, *mujoco_kink[1:]
+
+
+@pytest.fixture(scope="module")
 def mujoco_fall():
     """The recorder's fall onto a plane, from frame 12 (a pile has formed): F_ext = μv² up the chain."""
     chains = _mujoco()
@@ -254,7 +266,7 @@ def mujoco_fall():
 
 
 @pytest.mark.parametrize("mode", MODES)
-@pytest.mark.parametrize("which", ["mujoco_kink", "mujoco_fall"])
+@pytest.mark.parametrize("which", ["mujoco_kink", "mujoco_kink_tracked", "mujoco_fall"])
 def test_mujoco_truth_never_fails_and_half_off_never_passes(which, mode, request):
     result, truth, scale_E = request.getfixturevalue(which)
     over = {} if mode == "default" else {"over": mode}

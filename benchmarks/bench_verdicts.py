@@ -55,6 +55,7 @@ def _row(row) -> str:
     bias = f"{(E['mean'] - row['E_true']) / scale:+.1e}"
     errors = f"{E['mean']:+.4f} {bias} ± {_fmt(E['u_stat'], scale)} ± {_fmt(E['u_sys'], scale)}"
     beyond, frames = row["beyond"]
+    beyond = "-" if beyond is None else beyond
     engine = row["engine"]["default"]
     counted = (
         f"{engine['frames_beyond']}/{engine['frames_expected']:.1f}"

@@ -218,6 +218,9 @@ def judge(case: Case, *, offsets=OFFSETS, modes=MODES, run: ChainRun | None = No
                 "u_stat": _first(supply.get("u_stat", supply.get("stderr"))),
                 "u_sys": _first(supply.get("u_sys")),
             }
+            if E.values is None or E.uncertainty_values is None:
+                row["beyond"] = (None, int(result.frames.size))
+                continue
             values, delta = np.asarray(E.values, float), np.asarray(E.uncertainty_values, float)
             row["beyond"] = (int(np.sum(np.abs(values - E_declared) > COVERAGE * delta)), int(values.size))
     row["times"]["check"] = time.perf_counter() - clock

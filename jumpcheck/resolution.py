@@ -535,12 +535,10 @@ def _same_problem(docs: Sequence[tuple[Any, str]]) -> None:
 
 def supply_scale(document, options, name: str, declared) -> float:
     """The physical scale of the supply ``name`` on which its tolerance is stated: the record mean
-    of the scale its check uses today (SPEC §5, the sum of the norms of its terms, plus
-    |declared|), as ``--over record`` takes it.
-
-    SPEC §9 asks for a Galilean-invariant scale built from invariant brackets; when the
-    engine has one, this is the one function to swap.
-    """
+    of its Galilean-invariant scale (SPEC §9, :func:`jumpcheck.kernels.supplies.physical_scales`;
+    ``G``'s is ``A``'s over the speed), as the record verdicts of ``validate`` take it. A body
+    without physical scales (none of the built-in ones) falls back on the sum of the norms of the
+    supply's terms plus ``|declared|`` (SPEC §5)."""
     from .bodies import for_document
     from .bodies._base import take
     from .engine import _agent, _chunks
@@ -548,12 +546,31 @@ def supply_scale(document, options, name: str, declared) -> float:
     body = for_document(document)
     state = body.state(document)
     agent, state = _agent(body, state, document, options)
-    total, n = 0.0, document.n_samples
+    total, count, fallback = 0.0, 0, False
+    n = document.n_samples
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         for start, stop in _chunks(n, options.chunk_size):
-            sup = body.evaluate(take(state, start, stop)).supplies(agent)
-            total += float(np.sum(np.broadcast_to(sup[name].scale, (stop - start,))))
-    return total / max(n, 1) + float(np.linalg.norm(np.mean(np.atleast_1d(declared), axis=0)))
+            ev = body.evaluate(take(state, start, stop))
+            m = stop - start
+            physical = ev.scales(agent)
+            key = "A" if name == "G" else name
+            if physical is not None and key in physical:
+                scale = np.broadcast_to(physical[key], (m,))
+                if name == "G":
+                    speed = np.broadcast_to(ev.kinematics.speed, (m,))
+                    moving = speed > 0
+                    total += float(np.sum(scale[moving] / speed[moving]))
+                    count += int(moving.sum())
+                    continue
+            else:
+                fallback = True
+                scale = np.broadcast_to(ev.supplies(agent)[name].scale, (m,))
+            total += float(np.sum(scale))
+            count += m
+    mean = total / max(count, 1)
+    if fallback:
+        mean += float(np.linalg.norm(np.mean(np.atleast_1d(declared), axis=0)))
+    return mean
 
 
 def _resolution(doc) -> tuple[float | None, int | None]:

@@ -16,13 +16,13 @@ largest that would fail (none when it is ≤ 0).
 **The count of frames.** A per-frame check on measured data does not let the worst of hundreds
 of frames decide, nor the least resolved: with calibrated one-standard-deviation δ, a frame's
 residual lies beyond ``τ + k δ`` with probability ``p0 = erfc(k/√2)`` (0.27 % at k = 3), so
-about one frame in 370 does so by chance. Frames are correlated (a wake, a slow drift), so they
-are counted in the batches of the batch means: a batch of ``b`` frames holds a frame beyond with probability at most
-``1 − (1 − p0)^b`` (reached when its frames are independent), and the check fails only when the
-number of such batches is improbable under that rate (a binomial tail below
-:data:`FALSE_ALARM`). It passes when most frames (:data:`RESOLVED`) show it holds, their
-band included, and none contradicts it beyond chance; the frames whose band exceeds the
-tolerance cannot tell, and where they are the majority the check is inconclusive.
+about one frame in 370 does so by chance. Frames are correlated (a wake, a slow drift), so
+they are counted in the batches of the batch means: a batch of ``b`` frames holds a frame
+beyond with probability at most ``1 − (1 − p0)^b`` (reached when its frames are independent),
+and the check fails only when the number of such batches is improbable under that rate (a
+binomial tail below :data:`FALSE_ALARM`). It passes when most frames (:data:`RESOLVED`) show
+it holds, their band included, and none contradicts it beyond chance; the frames whose band
+exceeds the tolerance cannot tell, and where they are the majority the check is inconclusive.
 """
 
 from __future__ import annotations

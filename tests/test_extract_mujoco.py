@@ -125,12 +125,18 @@ def test_the_resting_side_rests(extracted):
 
 
 def test_validate_declared_free_kink_is_not_failed(run, clean):
-    """With P = 0, E = 0 declared: nothing fails; at 5 % tolerance the tuned fits pass momentum."""
+    """With P = 0, E = 0 declared: nothing fails; over the record (the default for measured data,
+    at 5 % of P's physical scale) the default fits pass momentum, and so do the tuned ones."""
     report = jumpcheck.check(run.tree, expect={"P": 0, "E": 0}, extraction=Settings(frames=clean))
     case = report.cases[0]
-    assert report.exit_code == 3
+    assert report.exit_code in (0, 3)
     assert {c.status for c in case.checks} <= {"pass", "inconclusive", "n/a"}
-    assert case.check("momentum").status == "inconclusive"
+    assert case.check("momentum").status == "pass"
+    # the strict per-frame rule at the exact data's tolerance cannot tell
+    strict = jumpcheck.check(
+        run.tree, expect={"P": 0, "E": 0}, extraction=Settings(frames=clean), over="sample", rtol=1e-9
+    ).cases[0]
+    assert strict.check("momentum").status == "inconclusive"
     tuned = jumpcheck.check(
         run.tree,
         expect={"P": 0, "E": 0},

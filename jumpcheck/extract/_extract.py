@@ -39,6 +39,7 @@ from . import _adapt
 from ._bulk import bulk_balance, bulk_momentum
 from ._fit import polynomials, time_derivative
 from ._recipes import Recipe, recipe_for
+from ._robust import place_outliers, robust_track
 from ._speed import rate
 from ._track import CHORD, second_corners, track
 
@@ -354,11 +355,14 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
         )
     sides = [label for label in SIDES if not _is_reservoir(doc, label)]
 
+    h = _spacing(f.s)
     if doc.track is not None:
         s0, ds0 = doc.track.s0, np.zeros(m)
         found = np.ones(m, dtype=bool)
         method = "given (track.s0)"
-        speed = rate(f.t, s0, ds0, found, selected, given=True)
+        robust = robust_track(f.t, s0, found, selected, h)
+        s0, ds0, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=True)
+        near_end = None
     else:
         degree, window, gap = (
             v if v is not None else d
@@ -366,7 +370,13 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
         )
         tracked = track(f.s, f.X, recipe.kink_order, degree, window, gap)
         s0, ds0, found = tracked.s0, tracked.uncertainty, tracked.found
+        near_end = tracked
         method = f"tracked: {recipe.indicator}, refined where the one-sided fits meet"
+        # a frame where the locator jumps to another feature is placed on the robust local line
+        # of its neighbours before any fit is taken there
+        robust = robust_track(f.t, s0, found, selected, h)
+        s0 = np.where(robust.outliers, robust.line, s0)
+        ds0 = np.where(robust.outliers, np.maximum(ds0, robust.bound), ds0)
         if found[selected].any():
             # the tracker's fits sit next to the discontinuity; the adaptive ones, clear of what
             # disturbs it there, place it again (one Newton step where the two sides meet), and
@@ -376,17 +386,23 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
                 doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, _stops(doc, cfg, corners),
                 correlations=False,
             )
+            first_outliers = robust.outliers
             s0, ds0, found = _meet(first, recipe, s0, ds0, found)
-            speed = rate(f.t, s0, ds0, found, selected, given=False)
+            robust = robust_track(f.t, s0, found, selected, h)
+            robust = replace(robust, outliers=robust.outliers | (first_outliers & found))
+            smoothed, smoothed_delta, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=False)
             smooth = np.isfinite(speed.s0) & found
-            s0 = np.where(smooth, speed.s0, s0)
-            ds0 = np.where(smooth, np.minimum(ds0, speed.s0_delta), ds0)
+            s0 = np.where(smooth, smoothed, s0)
+            ds0 = np.where(smooth & ~robust.outliers, np.minimum(ds0, smoothed_delta), ds0)
+            ds0 = np.where(smooth & robust.outliers, smoothed_delta, ds0)
             method += "; placed again where the adaptive fits meet, then smoothed by the track fit"
-        else:
-            speed = rate(f.t, s0, ds0, found, selected, given=False)
+        else:  # (nothing found: the track stays as the tracker left it)
+            s0, ds0, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=True)
     corners = second_corners(f.s, f.X, s0, recipe.kink_order)
     stops = _stops(doc, cfg, corners)
-    limits, frames, reasons = _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops)
+    limits, frames, reasons = _limits(
+        doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, near_end=near_end
+    )
 
     s0_used, ds0_used = s0[frames], ds0[frames]
     values = {
@@ -413,6 +429,10 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
             "uncertainty": ds0_used.tolist(),
             "s0_dot_mean": float(np.mean(speed.s0_dot[frames])),
             "speed": speed.describe(frames),
+            # frames of the record where the locator jumped to another feature (their samples)
+            "outliers": frames[robust.outliers[frames]].tolist(),
+            "outlier_samples": np.flatnonzero(robust.outliers[frames]).tolist(),
+            "segments": _segments(robust.segment, frames),
         },
         "adaptive": {
             side: {name: _record(lim, ladder) for name, lim in limits[side].items()} for side in limits
@@ -428,14 +448,22 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     if skipped:  # left out when empty: NPZ has no empty groups, and every container reads the same
         info["frames"]["skipped_because"] = skipped
     info["diagnostics"] = _diagnostics(limits, ladder, cfg, stops, s0, _spacing(f.s))
+    stretched = _stretch_hint(doc, limits)
+    if stretched:
+        info["diagnostics"]["messages"].append(stretched)
+    if reasons[NEAR_END].any():
+        info["diagnostics"]["messages"].append(near_end_message(near_end, selected[reasons[NEAR_END]], f.s))
     tree["extraction"] = info
     state = _State(cfg, recipe, ladder, limits, s0, stops)
     return Extraction(tree, info, frames), state
 
 
-def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, correlations=True):
+def _limits(
+    doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, correlations=True, near_end=None
+):
     """Every side's limits at the frames where they can be had: (limits, frames, reasons); with
-    ``correlations``, also the correlation of each vector limit's error."""
+    ``correlations``, also the correlation of each vector limit's error. ``near_end``: the
+    tracker's result, which tells frames whose discontinuity is too near an end of the body."""
     f = doc.fields
     m = f.t.shape[0]
     swept = _swept(s0, cfg)
@@ -458,15 +486,22 @@ def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, co
                 missing |= lim["missing"]
     no_space = np.zeros(selected.size, dtype=bool)
     no_space[np.searchsorted(selected, candidates[missing])] = True
+    near = np.zeros(selected.size, dtype=bool)
+    if near_end is not None and near_end.near_end is not None:
+        near = no_kink & np.isfinite(near_end.near_end[selected])
     reasons = {
-        "no discontinuity found": no_kink,
+        "no discontinuity found": no_kink & ~near,
+        NEAR_END: near,
         "time window does not fit": no_time,
         "space window does not fit": no_space,
     }
     use = ~(no_kink | no_time | no_space)
     frames = selected[use]
     if frames.size == 0:
-        raise JumpcheckError(_no_frame_message(reasons, selected, cfg, m, f.s.shape[0]), field="fields")
+        text = _no_frame_message(reasons, selected, cfg, m, f.s.shape[0])
+        if near.any():
+            text += "; " + near_end_message(near_end, selected[near], f.s)
+        raise JumpcheckError(text, field="fields")
     keep = ~missing
     for side in limits:
         for lim in limits[side].values():
@@ -489,6 +524,45 @@ def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, co
                 lim[key] = lim[key][keep]
             lim["frames"] = frames
     return limits, frames, reasons
+
+
+def _segments(segment: np.ndarray, frames: np.ndarray) -> list[list[int]]:
+    """The track's segments as [first, last] frames of the record (of the used frames)."""
+    seg = segment[frames]
+    out = []
+    for k in np.unique(seg[seg >= 0]):
+        here = frames[seg == k]
+        out.append([int(here[0]), int(here[-1])])
+    return out
+
+
+def _robust_rate(t, s0, ds0, found, selected, robust, *, given: bool):
+    """The track's speed fitted segment by segment over its inliers (:mod:`._robust`), the outliers
+    placed on the fitted track: (s0, δs0, Speed). A given track keeps its own s0 but at outliers;
+    a located one takes the fitted s0."""
+    inliers = found & ~robust.outliers
+    segments = range(int(robust.segment.max()) + 1) if (robust.segment >= 0).any() else [None]
+    speed = None
+    for k in segments:
+        mask = inliers if k is None else inliers & (robust.segment == k)
+        part = rate(t, s0, ds0, mask, selected, given=given)
+        if speed is None:
+            speed = part
+            continue
+        here = mask & np.isfinite(part.s0_dot)
+        merged = {
+            name: np.where(here, getattr(part, name), getattr(speed, name))
+            for name in ("s0_dot", "delta", "s0", "s0_delta", "half", "degree")
+        }
+        speed = replace(speed, **merged, noise=max(speed.noise, part.noise))
+    fitted, fitted_delta, s0_dot, delta = place_outliers(
+        t, robust, speed.s0, speed.s0_delta, speed.s0_dot, speed.delta
+    )
+    speed = replace(speed, s0_dot=s0_dot, delta=delta, s0=fitted, s0_delta=fitted_delta)
+    if given:
+        flagged = robust.outliers & np.isfinite(fitted)
+        return np.where(flagged, fitted, s0), np.where(flagged, fitted_delta, ds0), speed
+    return fitted, fitted_delta, speed
 
 
 def _meet(first, recipe: Recipe, s0, ds0, found):
@@ -515,6 +589,37 @@ def _meet(first, recipe: Recipe, s0, ds0, found):
     return s0, ds0, found
 
 
+#: the reason for frames whose discontinuity the tracker sees too near an end for its windows
+NEAR_END = "discontinuity too near an end"
+
+
+def near_end_message(near, frames: np.ndarray, s: np.ndarray) -> str:
+    """What the tracker saw in ``frames`` (its :class:`~._track.TrackResult` ``near``): how far the
+    discontinuity is from which end, what its windows need, and what would fit."""
+    parts = []
+    for start in (True, False):
+        here = frames[near.at_start[frames] == start]
+        if not here.size:
+            continue
+        d = near.near_end[here]
+        lo, hi = int(np.nanmin(d)), int(np.nanmax(d))
+        end = f"the end s = {float(s[0] if start else s[-1]):.6g}"
+        span = f"{lo}" if lo == hi else f"{lo}-{hi}"
+        # a fit of degree 2 needs 4 nodes; the gap and the corner node itself come first
+        fits = hi - 1
+        hint = (
+            f"--gap 1 --window {fits} would fit where it is {hi} nodes away (as would track.s0)"
+            if fits >= 5
+            else "no window fits there: give track.s0, or leave those frames out (--frames)"
+        )
+        parts.append(
+            f"in {here.size} frames ({int(here[0])}-{int(here[-1])}) the discontinuity is {span} nodes "
+            f"from {end}, too near it for the tracker's windows, which need {near.needs} nodes on "
+            f"each side (gap + window); {hint}"
+        )
+    return "; ".join(parts)
+
+
 def _no_frame_message(reasons, selected, cfg: Settings, m: int, n: int) -> str:
     """Why no frame could be used, and what would help."""
     counts = {k: int(v.sum()) for k, v in reasons.items() if v.any()}
@@ -534,6 +639,8 @@ def _no_frame_message(reasons, selected, cfg: Settings, m: int, n: int) -> str:
             "or frames away from the ends of the record"
         )
     if "no discontinuity found" in counts:
+        hints.append("give track.s0, or frames where the discontinuity is away from the ends")
+    if NEAR_END in counts and "no discontinuity found" not in counts:
         hints.append("give track.s0, or frames where the discontinuity is away from the ends")
     text = f"no frame where the windows fit ({why}; record of {m} frames, {n} nodes)"
     return text + (": " + "; ".join(hints) if hints else "")
@@ -789,6 +896,46 @@ def _diagnostics(limits, ladder, cfg: Settings, stops, s0, h: float) -> dict[str
                 f"{_HINTS['plateau']} (or a longer body beyond the discontinuity), or a coarser tolerance"
             )
     return {"settled": settled_all, "messages": messages}
+
+
+#: a steady stretch |X_s| − 1 = ε is hinted at when it exceeds this many times the median δ of
+#: |X_s|, in this fraction of the frames at least, within half of ε of its median
+STRETCH_DELTAS = 10.0
+STRETCH_STEADY = 0.9
+#: ... and this much (a stretch below it is within any inextensibility tolerance worth stating)
+STRETCH_LEAST = 1e-6
+
+
+def _stretch_hint(doc, limits) -> str | None:
+    """For the inextensible string: a sentence when a side's ``|X_s| − 1 = ε`` is steady and well
+    beyond its δ (the data are of a stretched body, such as a chain of springs, which the
+    inextensible string cannot be: its momentum jump then leaves a residual of order ε times the
+    tension), suggesting the extensible string; None otherwise."""
+    if doc.body != "string":
+        return None
+    found = []
+    for side, named in limits.items():
+        if "X_s" not in named:
+            continue
+        value, delta = named["X_s"]["value"], named["X_s"]["delta"]
+        eps = np.linalg.norm(value, axis=1) - 1.0
+        if not eps.size:
+            continue
+        mid = float(np.median(eps))
+        scale = float(np.median(np.linalg.norm(delta, axis=1)))
+        steady = np.mean(np.abs(eps - mid) <= 0.5 * abs(mid))
+        if abs(mid) > max(STRETCH_DELTAS * scale, STRETCH_LEAST) and steady >= STRETCH_STEADY:
+            found.append(
+                f"{side} |X_s| − 1 = {mid:.3g} (δ {scale:.2g}, steady in {100 * steady:.0f} % of frames)"
+            )
+    if not found:
+        return None
+    return (
+        f"{'; '.join(found)}: the body is stretched, which the inextensible string is not "
+        "(its momentum jump then leaves a residual of about ε times the tension); if it is a chain "
+        'of springs or an elastic string, check it with --model extensible-string (body "model", '
+        "params mu and EA)"
+    )
 
 
 def _bulk_record(doc, balance, cfg, side, frames, s0, tangent, ladder, corners, stops) -> dict[str, list]:

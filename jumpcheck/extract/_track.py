@@ -38,6 +38,13 @@ class TrackResult:
     uncertainty: np.ndarray
     #: frames where a discontinuity was located
     found: np.ndarray
+    #: per frame, where a corner was seen but the tracker's windows do not fit beside it: its
+    #: distance in nodes from the nearer end of the body (NaN elsewhere), and whether that end is
+    #: the one at the first node
+    near_end: np.ndarray | None = None
+    at_start: np.ndarray | None = None
+    #: the nodes the tracker's windows need on each side of the corner (gap + window)
+    needs: int = 0
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -75,17 +82,19 @@ def track(s: np.ndarray, X: np.ndarray, kink_order: int, degree: int, window: in
     m, n = X.shape[:2]
     if m > FRAMES:
         parts = [track(s, X[c], kink_order, degree, window, gap) for c in _chunks(m)]
-        fields = ("s0", "uncertainty", "found")
-        return TrackResult(*(np.concatenate([getattr(p, k) for p in parts]) for k in fields))
+        fields = ("s0", "uncertainty", "found", "near_end", "at_start")
+        joined = (np.concatenate([getattr(p, k) for p in parts]) for k in fields)
+        return TrackResult(*joined, needs=gap + window)
     last_minus, first_plus = guess(s, X, kink_order)
     minus_idx = last_minus[:, None] - gap - np.arange(window)
     plus_idx = first_plus[:, None] + gap + np.arange(window)
     found = (minus_idx[:, -1] >= 0) & (plus_idx[:, -1] < n)
     s0 = np.full(m, np.nan)
     delta = np.full(m, np.nan)
+    near_end, at_start = _near_end(s, X, kink_order, last_minus, first_plus, found)
     frames = np.flatnonzero(found)
     if frames.size == 0:
-        return TrackResult(s0, delta, found)
+        return TrackResult(s0, delta, found, near_end, at_start, gap + window)
     lo, hi = s[last_minus[frames]], s[first_plus[frames]]
     centre = 0.5 * (lo + hi)
     k = kink_order - 1
@@ -116,7 +125,29 @@ def track(s: np.ndarray, X: np.ndarray, kink_order: int, degree: int, window: in
     s0[frames] = np.where(ok, centre + u, np.nan)
     delta[frames] = np.where(ok, err, np.nan)
     found[frames] = ok
-    return TrackResult(s0, delta, found)
+    return TrackResult(s0, delta, found, near_end, at_start, gap + window)
+
+
+def _near_end(s, X, kink_order, last_minus, first_plus, found) -> tuple[np.ndarray, np.ndarray]:
+    """Per frame whose windows do not fit: the corner's distance in nodes from the nearer end of
+    the body, where a corner is seen at all (the indicator there above 10⁻³ of its largest over
+    the record, and above rounding), NaN elsewhere; and whether that end is the first node's."""
+    m, n = X.shape[:2]
+    out = np.full(m, np.nan)
+    node = np.clip((last_minus + first_plus) // 2, 0, n - 1)
+    at_start = node <= n - 1 - node
+    if found.all():
+        return out, at_start
+    node = np.clip((last_minus + first_plus) // 2, 0, n - 1)
+    if n > 4 * CHORD:
+        indicator = corner_indicator(s, X, kink_order)
+        peak = indicator[np.arange(m), node]
+        seen = (peak > 1e-3 * indicator.max()) & (peak > 1e-9)
+    else:
+        seen = np.ones(m, dtype=bool)
+    distance = np.minimum(node, n - 1 - node).astype(float)
+    out[~found & seen] = distance[~found & seen]
+    return out, at_start
 
 
 def corner_indicator(s: np.ndarray, X: np.ndarray, kink_order: int) -> np.ndarray:

@@ -736,12 +736,18 @@ def _side(
         src = sources[key]
         lo, hi = (swept[0][candidates], swept[1][candidates]) if src.swept else (s0, s0)
         fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop)
+        # the own block's choice in every frame; near a block's edges the estimate and its error
+        # parts are blended with the neighbouring block's choice (a partition of unity), so that
+        # the limit does not step where the choice changes
+        own = rec["value"]
+        if cfg.adaptive and nb > 1:
+            _blend(rec, fits, ks, block_id)
         # the uncertainty of s0 moves the limit by the next derivative times δs0
         rec["track"] = np.abs(fits.derivative(ks + 1)) * ds0[:, None]
         rec["time"] = np.zeros_like(rec["value"])
         if src.swept:
             alt = fits.derivative(ks, values=src.alt)
-            rec["time"] = np.sqrt(_adapt.systematic2(alt - rec["value"], block_id))
+            rec["time"] = np.sqrt(_adapt.systematic2(alt - own, block_id))
         rec["delta"] = np.sqrt(
             rec["noise"] ** 2
             + rec["truncation"] ** 2
@@ -753,9 +759,9 @@ def _side(
             # a vector's error has a direction: each part's, from samples of it (see _adapt.correlation)
             directions = {
                 "noise": _centred_steps(rec["value"], block_id),
-                "truncation": fits.variant(ks, extra_degree=1) - rec["value"],
-                "plateau": _gap_change(fits, ks, rec["value"]),
-                "time": alt - rec["value"] if src.swept else np.zeros_like(rec["value"]),
+                "truncation": fits.variant(ks, extra_degree=1) - own,
+                "plateau": _gap_change(fits, ks, own),
+                "time": alt - own if src.swept else np.zeros_like(own),
                 "track": fits.derivative(ks + 1) * ds0[:, None],
             }
             parts = [(rec[part], direction) for part, direction in directions.items()]
@@ -768,6 +774,68 @@ def _side(
         rec["order"] = ks
         rec["fits"] = fits
     return out
+
+
+def blend_weights(block_id: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per frame of F, the neighbouring block whose choice is blended in (-1: none) and its weight.
+
+    The weights are the hat functions of the blocks' centres, a partition of unity: a frame
+    between the centres c_b and c_b' of two neighbouring blocks gives block b' the weight
+    ``|f − c_b| / |c_b' − c_b|`` and its own block the rest, so that at a block's edge both
+    choices weigh about half and at its centre the own choice alone; before the first centre and
+    after the last the own choice alone."""
+    F = block_id.size
+    nb = int(block_id[-1]) + 1
+    frames = np.arange(F)
+    centre = np.bincount(block_id, weights=frames, minlength=nb) / np.maximum(
+        np.bincount(block_id, minlength=nb), 1
+    )
+    c = centre[block_id]
+    left = (frames < c) & (block_id > 0)
+    right = (frames > c) & (block_id < nb - 1)
+    neighbour = np.where(left, block_id - 1, np.where(right, block_id + 1, -1))
+    other = centre[np.clip(neighbour, 0, nb - 1)]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        weight = np.where(neighbour >= 0, np.abs(frames - c) / np.abs(other - c), 0.0)
+    return neighbour, np.clip(weight, 0.0, 0.5)
+
+
+def _blend(rec: dict[str, Any], fits: _Chosen, k: int, block_id: np.ndarray) -> None:
+    """Blend, in place, each frame's estimate and error parts with the choice of the neighbouring
+    block (its choice at its frame nearest the edge; :func:`blend_weights`), where that choice
+    differs and fits in the frame. The error parts are blended as the estimates are (the
+    neighbour's at its edge frame): a mixture's error is at most the mixture of the errors."""
+    neighbour, weight = blend_weights(block_id)
+    F = block_id.size
+    frames = np.arange(F)
+    first = np.searchsorted(block_id, np.arange(int(block_id[-1]) + 1), side="left")
+    last = np.searchsorted(block_id, np.arange(int(block_id[-1]) + 1), side="right") - 1
+    # the neighbour's frame nearest the edge: its last frame on the left, its first on the right
+    near = np.clip(neighbour, 0, None)
+    source = np.where(neighbour < block_id, last[near], first[near])
+    source = np.where(neighbour >= 0, source, frames)
+    choice = np.stack([rec["gap"], rec["window"], rec["degree"]])
+    differs = (
+        (neighbour >= 0)
+        & (weight > 0)
+        & ~rec["missing"]
+        & ~rec["missing"][source]
+        & (choice[:, source] != choice).any(axis=0)
+    )
+    rows = np.flatnonzero(differs)
+    if not rows.size:
+        return
+    other = fits.at(k, rows, *(c[source[rows]] for c in choice))
+    ok = np.isfinite(other).all(axis=1)
+    rows, other = rows[ok], other[ok]
+    w = weight[rows, None]
+    value = rec["value"].copy()
+    value[rows] = (1 - w) * value[rows] + w * other
+    rec["value"] = value
+    for part in ("noise", "truncation", "plateau"):
+        mixed = rec[part].copy()
+        mixed[rows] = (1 - w) * mixed[rows] + w * rec[part][source[rows]]
+        rec[part] = mixed
 
 
 def _gap_change(fits: _Chosen, k: int, value: np.ndarray) -> np.ndarray:
@@ -824,6 +892,30 @@ class _Chosen:
                 poly = polynomials(r, values[self.frames[use, None], idx], int(p))
                 where = None if at is None else sign * at[use]
                 out[use] = sign**k * poly.derivatives(k, where)[:, int(p)]
+        return out
+
+    def at(self, k: int, rows: np.ndarray, gap, window, degree) -> np.ndarray:
+        """The k-th s-derivative at s0 in the frames ``rows`` of the fits of other choices (ladder
+        indices of gap, window and degree per row), (R, c); NaN where such a fit does not fit."""
+        values = self.src.values
+        sign = 1.0 if self.side == "plus" else -1.0
+        ladder = self.ladder
+        gaps, widths, degrees = (np.array(v) for v in (ladder.gaps, ladder.windows, ladder.degrees))
+        out = np.full((rows.size, values.shape[2]), np.nan)
+        groups = np.stack([gap, window, degree])
+        for g, w, p in np.unique(groups, axis=1).T:
+            pick = np.flatnonzero((gap == g) & (window == w) & (degree == p))
+            use = rows[pick]
+            lo, hi = self.lo[use], self.hi[use]
+            idx, ok = _adapt.windows(self.src.coords, lo, hi, self.side, int(gaps[g]), int(widths[w]))
+            if self.stop is not None:
+                ok &= sign * (self.stop[use] - self.src.coords[idx[:, -1]]) > 0
+            pick, use, idx = pick[ok], use[ok], idx[ok]
+            if not use.size:
+                continue
+            r = sign * (self.src.coords[idx] - self.s0[use, None])
+            poly = polynomials(r, values[self.frames[use, None], idx], int(degrees[p]))
+            out[pick] = sign**k * poly.derivatives(k)[:, int(degrees[p])]
         return out
 
     def variant(

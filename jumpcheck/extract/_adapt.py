@@ -85,11 +85,14 @@ class Ladder:
         fixed = len(self.gaps) == 1
         return (w >= p + self.spare) & ((g <= REACH * w) | fixed)
 
-    def trim(self, reach: int) -> tuple[Ladder, np.ndarray, np.ndarray]:
-        """The part of the ladder that can fit in ``reach`` nodes (gap + window), and where its gaps
-        and windows sit in this one (a shorter body or frame is not scanned for what cannot fit)."""
-        gaps = [i for i, g in enumerate(self.gaps) if g + min(self.windows) <= reach] or [0]
-        windows = [j for j, w in enumerate(self.windows) if min(self.gaps) + w <= reach] or [0]
+    def trim(self, reach: int, least_gap: int = 0) -> tuple[Ladder, np.ndarray, np.ndarray]:
+        """The part of the ladder that can fit in ``reach`` nodes (gap + window), of gaps at least
+        ``least_gap``, and where its gaps and windows sit in this one (a shorter body or frame is
+        not scanned for what cannot fit)."""
+        allowed = [i for i, g in enumerate(self.gaps) if g >= least_gap] or [len(self.gaps) - 1]
+        smallest = self.gaps[allowed[0]]
+        gaps = [i for i in allowed if self.gaps[i] + min(self.windows) <= reach] or allowed[:1]
+        windows = [j for j, w in enumerate(self.windows) if smallest + w <= reach] or [0]
         trimmed = Ladder(
             tuple(self.gaps[i] for i in gaps),
             tuple(self.windows[j] for j in windows),

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import JumpcheckError
-from . import _adapt
+from . import _adapt, _layer
 from ._bulk import bulk_balance, bulk_momentum
 from ._fit import polynomials, time_derivative
 from ._recipes import Recipe, recipe_for
@@ -403,6 +403,11 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     limits, frames, reasons = _limits(
         doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, near_end=near_end
     )
+    layer = None
+    if cfg.adaptive and "sigma" in recipe.scalars and f.sigma is not None and limits:
+        # a front with inner structure: move the windows out of the layer, or widen δ over it
+        args = (doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, near_end)
+        limits, frames, reasons, layer = _layers(args, limits, frames, reasons, speed)
 
     s0_used, ds0_used = s0[frames], ds0[frames]
     values = {
@@ -448,6 +453,10 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     if skipped:  # left out when empty: NPZ has no empty groups, and every container reads the same
         info["frames"]["skipped_because"] = skipped
     info["diagnostics"] = _diagnostics(limits, ladder, cfg, stops, s0, _spacing(f.s))
+    if layer is not None:
+        info["diagnostics"]["layer"] = layer
+        info["diagnostics"]["messages"].append(layer["reason"])
+        info["diagnostics"]["settled"] &= layer["resolved"]
     stretched = _stretch_hint(doc, limits)
     if stretched:
         info["diagnostics"]["messages"].append(stretched)
@@ -459,11 +468,24 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
 
 
 def _limits(
-    doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, correlations=True, near_end=None
+    doc,
+    cfg,
+    ladder,
+    recipe,
+    sides,
+    selected,
+    s0,
+    ds0,
+    found,
+    stops,
+    correlations=True,
+    near_end=None,
+    least_gaps=None,
 ):
     """Every side's limits at the frames where they can be had: (limits, frames, reasons); with
     ``correlations``, also the correlation of each vector limit's error. ``near_end``: the
-    tracker's result, which tells frames whose discontinuity is too near an end of the body."""
+    tracker's result, which tells frames whose discontinuity is too near an end of the body;
+    ``least_gaps``: per side, the smallest gap the adaptive choice may take (beyond a layer)."""
     f = doc.fields
     m = f.t.shape[0]
     swept = _swept(s0, cfg)
@@ -480,7 +502,18 @@ def _limits(
     if candidates.size:
         for side in sides:
             limits[side] = _side(
-                sources, plan, side, candidates, s0, swept, ds0, ladder, cfg, stops[side], correlations
+                sources,
+                plan,
+                side,
+                candidates,
+                s0,
+                swept,
+                ds0,
+                ladder,
+                cfg,
+                stops[side],
+                correlations,
+                (least_gaps or {}).get(side, 0),
             )
             for lim in limits[side].values():
                 missing |= lim["missing"]
@@ -524,6 +557,127 @@ def _limits(
                 lim[key] = lim[key][keep]
             lim["frames"] = frames
     return limits, frames, reasons
+
+
+#: the reason for frames where no window beyond a layer fits (the others were resolved)
+BEYOND_LAYER = "no window beyond the layer fits"
+#: a layer is resolved when windows beyond it fit in at least this fraction of the frames
+RESOLVED = 0.5
+
+
+def _layers(args, limits, frames, reasons, speed):
+    """Fronts with inner structure (:mod:`._layer`): where a side's tension is intermittent at the
+    node scale next to the front and its limits were taken inside that layer, extract again with
+    gaps beyond it; where no window beyond it fits in enough frames, widen the tension's δ to the
+    pulses' jitter over each frame's window (so that the checks are inconclusive, not failed).
+    Returns (limits, frames, reasons, the layer's record or None)."""
+    doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, _ = args
+    f = doc.fields
+    h = _spacing(f.s)
+    coords = f.s_sigma if f.s_sigma is not None else f.s
+    mu = getattr(doc.params, "mu", None)
+    mu = float(np.median(np.asarray(mu, dtype=float))) if mu is not None else 0.0
+    flux = mu * float(np.nanmedian(speed.s0_dot[frames])) ** 2 if frames.size else 0.0
+    gaps = np.array(ladder.gaps)
+    layered: dict[str, _layer.Profile] = {}
+    beyond: dict[str, str] = {}
+    for side in limits:
+        prof = _layer.profile(coords, f.sigma[frames], s0[frames], side, h, abs(flux))
+        if not prof.detected:
+            continue
+        used = min(int(gaps[lim["gap"]].min()) for lim in limits[side].values())
+        if np.isfinite(prof.thickness) and used >= prof.thickness:
+            beyond[side] = f"{side} side: its windows lie beyond it already (gaps of {used} nodes or more)"
+        layered[side] = prof
+    if not layered:
+        return limits, frames, reasons, None
+    inside = [side for side in layered if side not in beyond]
+    least = {}
+    for side in inside:
+        thick = layered[side].thickness
+        larger = gaps[gaps >= thick] if np.isfinite(thick) else gaps[:0]
+        if larger.size:
+            least[side] = int(larger[0])
+    moved: dict[str, int] = {}
+    if least:
+        try:
+            second = _limits(
+                doc, cfg, ladder, recipe, sides, frames, s0, ds0, found, stops, least_gaps=least
+            )
+        except JumpcheckError:
+            second = None
+        if second is not None and second[1].size >= RESOLVED * frames.size:
+            limits, kept = second[0], second[1]
+            lost = np.isin(selected, frames) & ~np.isin(selected, kept)
+            reasons = {**reasons, BEYOND_LAYER: lost}
+            moved = {side: int(kept.size) for side in least}
+            frames_before, frames = frames, kept
+        else:
+            frames_before = frames
+    else:
+        frames_before = frames
+    quantities, parts = [], []
+    resolved = True
+    thickness = 0.0
+    for side, prof in layered.items():
+        thick = prof.thickness
+        size = f"{thick:.0f} nodes" if np.isfinite(thick) else f"more than {prof.reach} nodes"
+        thickness = max(thickness, thick if np.isfinite(thick) else float(prof.reach))
+        peak = float(np.nanmax(prof.relative()[: prof.reach + 1]))
+        what = (
+            f"{side} side: the tension within {size} of the front is intermittent at the node scale "
+            f"(its frame-to-frame jitter up to {peak:.2g} of its scale {prof.scale:.3g}: a discrete "
+            "chain's pick-up sends tension pulses about sqrt(EA/(mu v²)) links apart)"
+        )
+        if side in beyond:
+            parts.append(f"{what}; {beyond[side].split(': ', 1)[1]}")
+            continue
+        quantities += [f"{side}.{name}" for name in limits[side]]
+        if side in moved:
+            parts.append(
+                f"{what}; the limits are taken beyond it, with gaps of at least {least[side]} nodes, "
+                f"in {moved[side]} of {frames_before.size} frames (in the others no such window fits)"
+            )
+            continue
+        resolved = False
+        _widen(limits[side], prof, ladder)
+        parts.append(
+            f"{what}; no window beyond it fits in enough frames: the tension's δ is widened to the "
+            "pulses' jitter over each window, so the checks that use it cannot pass or fail; a longer "
+            "body beyond the front (or windows averaged over several link passages) would resolve it"
+        )
+    return (
+        limits,
+        frames,
+        reasons,
+        {
+            "detected": True,
+            "resolved": resolved,
+            "thickness_nodes": float(thickness),
+            "quantities": quantities,
+            "reason": "front with inner structure (a layer): " + "; ".join(parts),
+        },
+    )
+
+
+def _widen(named: dict[str, dict[str, Any]], prof, ladder) -> None:
+    """Widen, in place, the δ of a side's tension to the largest jitter of the raw tension over the
+    distances each frame's window spans (from its gap to its far end), in quadrature."""
+    lim = named.get("sigma")
+    if lim is None:
+        return
+    gap = np.array(ladder.gaps)[lim["gap"]]
+    reach = gap + np.array(ladder.windows)[lim["window"]]
+    jitter = np.nan_to_num(prof.jitter, nan=0.0)
+    # the largest jitter from each distance out to each farther one: a running maximum per row
+    J = jitter.size
+    span = np.zeros(gap.size)
+    for g in np.unique(gap):
+        rows = gap == g
+        tail = np.maximum.accumulate(jitter[min(int(g), J - 1) :])
+        span[rows] = tail[np.clip(reach[rows] - int(g) - 1, 0, tail.size - 1)]
+    lim["delta"] = np.hypot(lim["delta"], span[:, None])
+    lim["layer"] = span[:, None]
 
 
 def _segments(segment: np.ndarray, frames: np.ndarray) -> list[list[int]]:
@@ -662,7 +816,18 @@ def _spacing(s: np.ndarray) -> float:
 
 
 def _side(
-    sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, stop_all, correlations=True
+    sources,
+    plan,
+    side,
+    candidates,
+    s0_all,
+    swept,
+    ds0_all,
+    ladder,
+    cfg,
+    stop_all,
+    correlations=True,
+    least_gap=0,
 ) -> dict[str, dict]:
     """Each limit of one side at the candidate frames: value, δ and its parts, the choices."""
     s0 = s0_all[candidates]
@@ -703,7 +868,8 @@ def _side(
         for src, keys, slices, orders in shared:
             lo, hi = (swept[0][frames], swept[1][frames]) if src.swept else (s0[sel], s0[sel])
             # only what can fit in some frame of the chunk is scanned
-            part, gap_at, window_at = ladder.trim(_adapt.reach(src.coords, lo, hi, side, stop[sel]))
+            room = _adapt.reach(src.coords, lo, hi, side, stop[sel])
+            part, gap_at, window_at = ladder.trim(room, least_gap)
             if len(keys) == 1:
                 values, at = src.values, frames
             else:  # the chunk's frames of the fields fitted together (never a copy of the record)

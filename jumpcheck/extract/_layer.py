@@ -1,0 +1,98 @@
+"""Fronts with inner structure: is the tension next to the front intermittent at the node scale?
+
+A discrete chain picks up one link at a time: each pick-up launches a tension
+pulse that runs away from the front at the links' wave speed, so that the
+pulses lie about ``sqrt(EA / (mu v²))`` links apart (10, 32 and 100 links at
+EA/(mu v²) = 10², 10³, 10⁴) and decay as dashpots smooth them. Next to the
+front the tension is a train of pulses; the continuum's one-sided limit
+(``mu v²`` for Cayley's chain) exists only as its time average, and a fit
+over a few nodes there reads between pulses.
+
+The diagnosis reads the raw tension at fixed distances from the front: at
+``j`` nodes from ``s0`` on a side, over the frames, its record mean and its
+*jitter* (the frame-to-frame scatter, ``sqrt(mean(Δ²) / 2)``, which a slow
+change of the tension does not inflate). Relative to the tension's scale
+(the larger of the median of the means over the distances and
+``mu s0_dot²``, the momentum flux), a jitter beyond ``INTERMITTENT`` is a
+tension intermittent at the node scale. The **layer's thickness** is the
+distance beyond which it is not, at every distance further out that enough
+frames reach; a thickness of ``LEAST`` nodes or more is a layer (the link
+being picked up disturbs a node or two of any discrete chain, which the gaps
+of the adaptive choice leave out).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: relative jitter of the tension beyond which it is intermittent
+INTERMITTENT = 0.25
+#: a layer is at least this many nodes thick
+LEAST = 3
+#: a distance counts when at least this fraction of the frames reach it
+REACHED = 0.25
+#: the farthest distance examined, in nodes (the adaptive choice's largest gap and window)
+FARTHEST = 210
+
+
+@dataclass(frozen=True)
+class Profile:
+    """The tension at fixed distances from the front (nodes 0 … J − 1) over the frames."""
+
+    #: per distance: frames that reach it, the record mean, the jitter
+    count: np.ndarray
+    mean: np.ndarray
+    jitter: np.ndarray
+    #: the tension's scale
+    scale: float
+    #: the layer's thickness in nodes (NaN: intermittent as far as the frames reach)
+    thickness: float
+    #: the farthest distance enough frames reach
+    reach: int
+
+    @property
+    def detected(self) -> bool:
+        return not np.isfinite(self.thickness) or self.thickness >= LEAST
+
+    def relative(self) -> np.ndarray:
+        return self.jitter / self.scale
+
+
+def profile(
+    coords: np.ndarray, sigma: np.ndarray, s0: np.ndarray, side: str, h: float, flux: float
+) -> Profile:
+    """The tension's profile on ``side`` of the front: ``sigma`` (F, k) at ``coords`` (k,) in the
+    frames whose front is at ``s0`` (F,), node spacing ``h``; ``flux`` the momentum flux
+    ``mu s0_dot²`` (a floor of the scale, for a side whose tension vanishes)."""
+    F, k = sigma.shape
+    sign = 1.0 if side == "plus" else -1.0
+    J = FARTHEST
+    at = s0[:, None] + sign * (np.arange(J)[None, :] + 0.5) * h
+    idx = np.searchsorted(coords, at)
+    if side == "minus":
+        idx = idx - 1
+    ok = (idx >= 0) & (idx < k) & np.isfinite(at)
+    values = np.where(ok, sigma[np.arange(F)[:, None], np.clip(idx, 0, k - 1)], np.nan)
+    count = ok.sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.nansum(values, axis=0) / np.maximum(count, 1)
+        step = np.diff(values, axis=0)
+        pairs = np.isfinite(step).sum(axis=0)
+        jitter = np.sqrt(np.nansum(step**2, axis=0) / np.maximum(2 * pairs, 1))
+    enough = (count >= max(REACHED * F, 8)) & (pairs >= 4)
+    if not enough.any():
+        return Profile(count, mean, jitter, 1.0, 0.0, 0)
+    reach = int(np.flatnonzero(enough)[-1])
+    scale = max(float(np.median(np.abs(mean[enough]))), float(flux), 1e-300)
+    quiet = jitter / scale <= INTERMITTENT
+    # the first distance from which every distance enough frames reach is quiet
+    loud = np.flatnonzero(enough & ~quiet)
+    if not loud.size:
+        thickness = 0.0
+    elif loud[-1] >= reach:
+        thickness = np.nan
+    else:
+        thickness = float(loud[-1] + 1)
+    return Profile(count, mean, jitter, scale, thickness, reach)

@@ -592,12 +592,18 @@ def _layers(args, limits, frames, reasons, speed):
     if not layered:
         return limits, frames, reasons, None
     inside = [side for side in layered if side not in beyond]
-    least = {}
+    least: dict[str, int] = {}
+    unresolved: set[str] = set()
     for side in inside:
         thick = layered[side].thickness
         larger = gaps[gaps >= thick] if np.isfinite(thick) else gaps[:0]
         if larger.size:
             least[side] = int(larger[0])
+        else:
+            # no gap clears it: at least the link being picked up, whose tension is low in the
+            # time mean too, is left out (the pulses beyond average out over the record)
+            least[side] = int(gaps[gaps >= _layer.LEAST][0]) if (gaps >= _layer.LEAST).any() else 0
+            unresolved.add(side)
     moved: dict[str, int] = {}
     if least:
         try:
@@ -633,7 +639,7 @@ def _layers(args, limits, frames, reasons, speed):
             parts.append(f"{what}; {beyond[side].split(': ', 1)[1]}")
             continue
         quantities += [f"{side}.{name}" for name in limits[side]]
-        if side in moved:
+        if side in moved and side not in unresolved:
             parts.append(
                 f"{what}; the limits are taken beyond it, with gaps of at least {least[side]} nodes, "
                 f"in {moved[side]} of {frames_before.size} frames (in the others no such window fits)"
@@ -641,10 +647,15 @@ def _layers(args, limits, frames, reasons, speed):
             continue
         resolved = False
         _widen(limits[side], prof, ladder)
+        out = (
+            f" (gaps of at least {least[side]} nodes leave out the link being picked up)"
+            if side in moved
+            else ""
+        )
         parts.append(
-            f"{what}; no window beyond it fits in enough frames: the tension's δ is widened to the "
-            "pulses' jitter over each window, so the checks that use it cannot pass or fail; a longer "
-            "body beyond the front (or windows averaged over several link passages) would resolve it"
+            f"{what}; no window beyond it fits in enough frames{out}: the tension's δ is widened to "
+            "the pulses' jitter over each window, so the checks that use it cannot pass or fail; a "
+            "longer body beyond the front, or a tolerance as wide as the pulses, would resolve it"
         )
     return (
         limits,

@@ -96,3 +96,4 @@ def profile(
     else:
         thickness = float(loud[-1] + 1)
     return Profile(count, mean, jitter, scale, thickness, reach)
+

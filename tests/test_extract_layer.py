@@ -97,3 +97,13 @@ def test_a_kink_has_no_layer():
     run = kink(Chain(n_links=120, length=1.2, mu=0.08), frames=150, track="exact", seed=23)
     result = extract(run.tree)
     assert "layer" not in result.info["diagnostics"]
+
+
+def test_noise_alike_at_every_distance_is_no_layer():
+    rng = np.random.default_rng(51)
+    F, k, h = 60, 200, 0.01
+    coords = h * (np.arange(k) + 0.5)
+    s0 = 0.2 + 0.002 * np.arange(F)
+    noisy = profile(coords, 1.0 + 0.5 * rng.standard_normal((F, k)), s0, "plus", h, 0.0)
+    assert not np.isfinite(noisy.thickness)  # loud as far as the frames reach ...
+    assert noisy.contrast < 2.0 and not noisy.detected  # ... but no louder next to the front

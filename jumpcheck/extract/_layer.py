@@ -18,7 +18,9 @@ tension intermittent at the node scale. The **layer's thickness** is the
 distance beyond which it is not, at every distance further out that enough
 frames reach; a thickness of ``LEAST`` nodes or more is a layer (the link
 being picked up disturbs a node or two of any discrete chain, which the gaps
-of the adaptive choice leave out).
+of the adaptive choice leave out), provided the jitter next to the front is
+at least ``CONTRAST`` times the jitter furthest out: noise of the measurement,
+alike at every distance, is no layer.
 """
 
 from __future__ import annotations
@@ -33,6 +35,9 @@ INTERMITTENT = 0.25
 LEAST = 3
 #: a distance counts when at least this fraction of the frames reach it
 REACHED = 0.25
+#: a layer's jitter next to the front is at least this many times its jitter furthest out (noise
+#: of the measurement, alike at every distance, is no layer)
+CONTRAST = 2.0
 #: the farthest distance examined, in nodes (the adaptive choice's largest gap and window)
 FARTHEST = 210
 
@@ -52,9 +57,14 @@ class Profile:
     #: the farthest distance enough frames reach
     reach: int
 
+    #: the jitter next to the front (the median over the first LEAST distances) over the jitter
+    #: furthest out (the median over the last ten distances enough frames reach)
+    contrast: float = np.inf
+
     @property
     def detected(self) -> bool:
-        return not np.isfinite(self.thickness) or self.thickness >= LEAST
+        layered = not np.isfinite(self.thickness) or self.thickness >= LEAST
+        return layered and self.contrast >= CONTRAST
 
     def relative(self) -> np.ndarray:
         return self.jitter / self.scale
@@ -89,11 +99,14 @@ def profile(
     quiet = jitter / scale <= INTERMITTENT
     # the first distance from which every distance enough frames reach is quiet
     loud = np.flatnonzero(enough & ~quiet)
+    reached = np.flatnonzero(enough)
+    near = float(np.median(jitter[reached[:LEAST]]))
+    far = float(np.median(jitter[reached[-10:]]))
+    contrast = near / far if far > 0 else np.inf
     if not loud.size:
         thickness = 0.0
     elif loud[-1] >= reach:
         thickness = np.nan
     else:
         thickness = float(loud[-1] + 1)
-    return Profile(count, mean, jitter, scale, thickness, reach)
-
+    return Profile(count, mean, jitter, scale, thickness, reach, contrast)

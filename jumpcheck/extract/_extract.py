@@ -634,7 +634,7 @@ def _layers(args, limits, frames, reasons, speed):
             f"{side} side: the tension within {size} of the front is intermittent at the node scale "
             f"(its frame-to-frame jitter up to {peak:.2g} of its scale {prof.scale:.3g}: a discrete "
             "chain's front takes up or lays down one link at a time, each sending a tension pulse; "
-            "a pick-up's lie about sqrt(EA/(mu v²)) links apart)"
+            "at a pick-up they lie about sqrt(EA/(mu v²)) links apart)"
         )
         if side in beyond:
             parts.append(f"{what}; {beyond[side].split(': ', 1)[1]}")

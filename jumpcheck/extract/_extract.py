@@ -35,10 +35,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import JumpcheckError
-from . import _adapt
+from . import _adapt, _layer
 from ._bulk import bulk_balance, bulk_momentum
 from ._fit import polynomials, time_derivative
 from ._recipes import Recipe, recipe_for
+from ._robust import place_outliers, robust_track
 from ._speed import rate
 from ._track import CHORD, second_corners, track
 
@@ -354,11 +355,14 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
         )
     sides = [label for label in SIDES if not _is_reservoir(doc, label)]
 
+    h = _spacing(f.s)
     if doc.track is not None:
         s0, ds0 = doc.track.s0, np.zeros(m)
         found = np.ones(m, dtype=bool)
         method = "given (track.s0)"
-        speed = rate(f.t, s0, ds0, found, selected, given=True)
+        robust = robust_track(f.t, s0, found, selected, h)
+        s0, ds0, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=True)
+        near_end = None
     else:
         degree, window, gap = (
             v if v is not None else d
@@ -366,7 +370,13 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
         )
         tracked = track(f.s, f.X, recipe.kink_order, degree, window, gap)
         s0, ds0, found = tracked.s0, tracked.uncertainty, tracked.found
+        near_end = tracked
         method = f"tracked: {recipe.indicator}, refined where the one-sided fits meet"
+        # a frame where the locator jumps to another feature is placed on the robust local line
+        # of its neighbours before any fit is taken there
+        robust = robust_track(f.t, s0, found, selected, h)
+        s0 = np.where(robust.outliers, robust.line, s0)
+        ds0 = np.where(robust.outliers, np.maximum(ds0, robust.bound), ds0)
         if found[selected].any():
             # the tracker's fits sit next to the discontinuity; the adaptive ones, clear of what
             # disturbs it there, place it again (one Newton step where the two sides meet), and
@@ -376,17 +386,28 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
                 doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, _stops(doc, cfg, corners),
                 correlations=False,
             )
+            first_outliers = robust.outliers
             s0, ds0, found = _meet(first, recipe, s0, ds0, found)
-            speed = rate(f.t, s0, ds0, found, selected, given=False)
+            robust = robust_track(f.t, s0, found, selected, h)
+            robust = replace(robust, outliers=robust.outliers | (first_outliers & found))
+            smoothed, smoothed_delta, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=False)
             smooth = np.isfinite(speed.s0) & found
-            s0 = np.where(smooth, speed.s0, s0)
-            ds0 = np.where(smooth, np.minimum(ds0, speed.s0_delta), ds0)
+            s0 = np.where(smooth, smoothed, s0)
+            ds0 = np.where(smooth & ~robust.outliers, np.minimum(ds0, smoothed_delta), ds0)
+            ds0 = np.where(smooth & robust.outliers, smoothed_delta, ds0)
             method += "; placed again where the adaptive fits meet, then smoothed by the track fit"
-        else:
-            speed = rate(f.t, s0, ds0, found, selected, given=False)
+        else:  # (nothing found: the track stays as the tracker left it)
+            s0, ds0, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=True)
     corners = second_corners(f.s, f.X, s0, recipe.kink_order)
     stops = _stops(doc, cfg, corners)
-    limits, frames, reasons = _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops)
+    limits, frames, reasons = _limits(
+        doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, near_end=near_end
+    )
+    layer = None
+    if cfg.adaptive and "sigma" in recipe.scalars and f.sigma is not None and limits:
+        # a front with inner structure: move the windows out of the layer, or widen δ over it
+        args = (doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, near_end)
+        limits, frames, reasons, layer = _layers(args, limits, frames, reasons, speed)
 
     s0_used, ds0_used = s0[frames], ds0[frames]
     values = {
@@ -415,6 +436,10 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
             "uncertainty": ds0_used.tolist(),
             "s0_dot_mean": float(np.mean(speed.s0_dot[frames])),
             "speed": speed.describe(frames),
+            # frames of the record where the locator jumped to another feature (their samples)
+            "outliers": frames[robust.outliers[frames]].tolist(),
+            "outlier_samples": np.flatnonzero(robust.outliers[frames]).tolist(),
+            "segments": _segments(robust.segment, frames),
         },
         "adaptive": {
             side: {name: _record(lim, ladder) for name, lim in limits[side].items()} for side in limits
@@ -430,14 +455,39 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     if skipped:  # left out when empty: NPZ has no empty groups, and every container reads the same
         info["frames"]["skipped_because"] = skipped
     info["diagnostics"] = _diagnostics(limits, ladder, cfg, stops, s0, _spacing(f.s))
+    if layer is not None:
+        info["diagnostics"]["layer"] = layer
+        info["diagnostics"]["messages"].append(layer["reason"])
+        info["diagnostics"]["settled"] &= layer["resolved"]
+    stretched = _stretch_hint(doc, limits)
+    if stretched:
+        info["diagnostics"]["messages"].append(stretched)
+    if reasons[NEAR_END].any():
+        info["diagnostics"]["messages"].append(near_end_message(near_end, selected[reasons[NEAR_END]], f.s))
     tree["extraction"] = info
     state = _State(cfg, recipe, ladder, limits, s0, stops)
     return Extraction(tree, info, frames), state
 
 
-def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, correlations=True):
+def _limits(
+    doc,
+    cfg,
+    ladder,
+    recipe,
+    sides,
+    selected,
+    s0,
+    ds0,
+    found,
+    stops,
+    correlations=True,
+    near_end=None,
+    least_gaps=None,
+):
     """Every side's limits at the frames where they can be had: (limits, frames, reasons); with
-    ``correlations``, also the correlation of each vector limit's error."""
+    ``correlations``, also the correlation of each vector limit's error. ``near_end``: the
+    tracker's result, which tells frames whose discontinuity is too near an end of the body;
+    ``least_gaps``: per side, the smallest gap the adaptive choice may take (beyond a layer)."""
     f = doc.fields
     m = f.t.shape[0]
     swept = _swept(s0, cfg)
@@ -454,21 +504,39 @@ def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, co
     if candidates.size:
         for side in sides:
             limits[side] = _side(
-                sources, plan, side, candidates, s0, swept, ds0, ladder, cfg, stops[side], correlations
+                sources,
+                plan,
+                side,
+                candidates,
+                s0,
+                swept,
+                ds0,
+                ladder,
+                cfg,
+                stops[side],
+                correlations,
+                (least_gaps or {}).get(side, 0),
             )
             for lim in limits[side].values():
                 missing |= lim["missing"]
     no_space = np.zeros(selected.size, dtype=bool)
     no_space[np.searchsorted(selected, candidates[missing])] = True
+    near = np.zeros(selected.size, dtype=bool)
+    if near_end is not None and near_end.near_end is not None:
+        near = no_kink & np.isfinite(near_end.near_end[selected])
     reasons = {
-        "no discontinuity found": no_kink,
+        "no discontinuity found": no_kink & ~near,
+        NEAR_END: near,
         "time window does not fit": no_time,
         "space window does not fit": no_space,
     }
     use = ~(no_kink | no_time | no_space)
     frames = selected[use]
     if frames.size == 0:
-        raise JumpcheckError(_no_frame_message(reasons, selected, cfg, m, f.s.shape[0]), field="fields")
+        text = _no_frame_message(reasons, selected, cfg, m, f.s.shape[0])
+        if near.any():
+            text += "; " + near_end_message(near_end, selected[near], f.s)
+        raise JumpcheckError(text, field="fields")
     keep = ~missing
     for side in limits:
         for lim in limits[side].values():
@@ -491,6 +559,178 @@ def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, co
                 lim[key] = lim[key][keep]
             lim["frames"] = frames
     return limits, frames, reasons
+
+
+#: the reason for frames where no window beyond a layer fits (the others were resolved)
+BEYOND_LAYER = "no window beyond the layer fits"
+#: a layer is resolved when windows beyond it fit in at least this fraction of the frames
+RESOLVED = 0.5
+
+
+def _layers(args, limits, frames, reasons, speed):
+    """Fronts with inner structure (:mod:`._layer`): where a side's tension is intermittent at the
+    node scale next to the front and its limits were taken inside that layer, extract again with
+    gaps beyond it; where no window beyond it fits in enough frames, widen the tension's δ to the
+    pulses' jitter over each frame's window (so that the checks are inconclusive, not failed).
+    Returns (limits, frames, reasons, the layer's record or None)."""
+    doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, _ = args
+    f = doc.fields
+    h = _spacing(f.s)
+    coords = f.s_sigma if f.s_sigma is not None else f.s
+    mu = getattr(doc.params, "mu", None)
+    mu = float(np.median(np.asarray(mu, dtype=float))) if mu is not None else 0.0
+    flux = mu * float(np.nanmedian(speed.s0_dot[frames])) ** 2 if frames.size else 0.0
+    gaps = np.array(ladder.gaps)
+    layered: dict[str, _layer.Profile] = {}
+    beyond: dict[str, str] = {}
+    for side in limits:
+        prof = _layer.profile(coords, f.sigma[frames], s0[frames], side, h, abs(flux))
+        if not prof.detected:
+            continue
+        used = min(int(gaps[lim["gap"]].min()) for lim in limits[side].values())
+        if np.isfinite(prof.thickness) and used >= prof.thickness:
+            beyond[side] = f"{side} side: its windows lie beyond it already (gaps of {used} nodes or more)"
+        layered[side] = prof
+    if not layered:
+        return limits, frames, reasons, None
+    inside = [side for side in layered if side not in beyond]
+    least: dict[str, int] = {}
+    unresolved: set[str] = set()
+    for side in inside:
+        thick = layered[side].thickness
+        larger = gaps[gaps >= thick] if np.isfinite(thick) else gaps[:0]
+        if larger.size:
+            least[side] = int(larger[0])
+        else:
+            # no gap clears it: at least the link being picked up, whose tension is low in the
+            # time mean too, is left out (the pulses beyond average out over the record)
+            least[side] = int(gaps[gaps >= _layer.LEAST][0]) if (gaps >= _layer.LEAST).any() else 0
+            unresolved.add(side)
+    moved: dict[str, int] = {}
+    if least:
+        try:
+            second = _limits(
+                doc, cfg, ladder, recipe, sides, frames, s0, ds0, found, stops, least_gaps=least
+            )
+        except JumpcheckError:
+            second = None
+        if second is not None and second[1].size >= RESOLVED * frames.size:
+            limits, kept = second[0], second[1]
+            lost = np.isin(selected, frames) & ~np.isin(selected, kept)
+            reasons = {**reasons, BEYOND_LAYER: lost}
+            moved = {side: int(kept.size) for side in least}
+            frames_before, frames = frames, kept
+        else:
+            frames_before = frames
+    else:
+        frames_before = frames
+    quantities, parts = [], []
+    resolved = True
+    thickness = 0.0
+    for side, prof in layered.items():
+        thick = prof.thickness
+        size = f"{thick:.0f} nodes" if np.isfinite(thick) else f"more than {prof.reach} nodes"
+        thickness = max(thickness, thick if np.isfinite(thick) else float(prof.reach))
+        peak = float(np.nanmax(prof.relative()[: prof.reach + 1]))
+        what = (
+            f"{side} side: the tension within {size} of the front is intermittent at the node scale "
+            f"(its frame-to-frame jitter up to {peak:.2g} of its scale {prof.scale:.3g}: a discrete "
+            "chain's front takes up or lays down one link at a time, each sending a tension pulse; "
+            "at a pick-up they lie about sqrt(EA/(mu v²)) links apart)"
+        )
+        if side in beyond:
+            parts.append(f"{what}; {beyond[side].split(': ', 1)[1]}")
+            continue
+        quantities += [f"{side}.{name}" for name in limits[side]]
+        if side in moved and side not in unresolved:
+            parts.append(
+                f"{what}; the limits are taken beyond it, with gaps of at least {least[side]} nodes, "
+                f"in {moved[side]} of {frames_before.size} frames (in the others no such window fits)"
+            )
+            continue
+        resolved = False
+        _widen(limits[side], prof, ladder)
+        out = (
+            f" (gaps of at least {least[side]} nodes leave out the link being picked up)"
+            if side in moved
+            else ""
+        )
+        parts.append(
+            f"{what}; no window beyond it fits in enough frames{out}: the tension's δ is widened to "
+            "the pulses' jitter over each window, so the checks that use it cannot pass or fail; a "
+            "longer body beyond the front, or a tolerance as wide as the pulses, would resolve it"
+        )
+    return (
+        limits,
+        frames,
+        reasons,
+        {
+            "detected": True,
+            "resolved": resolved,
+            "thickness_nodes": float(thickness),
+            "quantities": quantities,
+            "reason": "front with inner structure (a layer): " + "; ".join(parts),
+        },
+    )
+
+
+def _widen(named: dict[str, dict[str, Any]], prof, ladder) -> None:
+    """Widen, in place, the δ of a side's tension to the largest jitter of the raw tension over the
+    distances each frame's window spans (from its gap to its far end), in quadrature."""
+    lim = named.get("sigma")
+    if lim is None:
+        return
+    gap = np.array(ladder.gaps)[lim["gap"]]
+    reach = gap + np.array(ladder.windows)[lim["window"]]
+    jitter = np.nan_to_num(prof.jitter, nan=0.0)
+    # the largest jitter from each distance out to each farther one: a running maximum per row
+    J = jitter.size
+    span = np.zeros(gap.size)
+    for g in np.unique(gap):
+        rows = gap == g
+        tail = np.maximum.accumulate(jitter[min(int(g), J - 1) :])
+        span[rows] = tail[np.clip(reach[rows] - int(g) - 1, 0, tail.size - 1)]
+    lim["delta"] = np.hypot(lim["delta"], span[:, None])
+    lim["layer"] = span[:, None]
+
+
+def _segments(segment: np.ndarray, frames: np.ndarray) -> list[list[int]]:
+    """The track's segments as [first, last] frames of the record (of the used frames)."""
+    seg = segment[frames]
+    out = []
+    for k in np.unique(seg[seg >= 0]):
+        here = frames[seg == k]
+        out.append([int(here[0]), int(here[-1])])
+    return out
+
+
+def _robust_rate(t, s0, ds0, found, selected, robust, *, given: bool):
+    """The track's speed fitted segment by segment over its inliers (:mod:`._robust`), the outliers
+    placed on the fitted track: (s0, δs0, Speed). A given track keeps its own s0 but at outliers;
+    a located one takes the fitted s0."""
+    inliers = found & ~robust.outliers
+    segments = range(int(robust.segment.max()) + 1) if (robust.segment >= 0).any() else [None]
+    speed = None
+    for k in segments:
+        mask = inliers if k is None else inliers & (robust.segment == k)
+        part = rate(t, s0, ds0, mask, selected, given=given)
+        if speed is None:
+            speed = part
+            continue
+        here = mask & np.isfinite(part.s0_dot)
+        merged = {
+            name: np.where(here, getattr(part, name), getattr(speed, name))
+            for name in ("s0_dot", "delta", "s0", "s0_delta", "half", "degree")
+        }
+        speed = replace(speed, **merged, noise=max(speed.noise, part.noise))
+    fitted, fitted_delta, s0_dot, delta = place_outliers(
+        t, robust, speed.s0, speed.s0_delta, speed.s0_dot, speed.delta
+    )
+    speed = replace(speed, s0_dot=s0_dot, delta=delta, s0=fitted, s0_delta=fitted_delta)
+    if given:
+        flagged = robust.outliers & np.isfinite(fitted)
+        return np.where(flagged, fitted, s0), np.where(flagged, fitted_delta, ds0), speed
+    return fitted, fitted_delta, speed
 
 
 def _meet(first, recipe: Recipe, s0, ds0, found):
@@ -517,6 +757,37 @@ def _meet(first, recipe: Recipe, s0, ds0, found):
     return s0, ds0, found
 
 
+#: the reason for frames whose discontinuity the tracker sees too near an end for its windows
+NEAR_END = "discontinuity too near an end"
+
+
+def near_end_message(near, frames: np.ndarray, s: np.ndarray) -> str:
+    """What the tracker saw in ``frames`` (its :class:`~._track.TrackResult` ``near``): how far the
+    discontinuity is from which end, what its windows need, and what would fit."""
+    parts = []
+    for start in (True, False):
+        here = frames[near.at_start[frames] == start]
+        if not here.size:
+            continue
+        d = near.near_end[here]
+        lo, hi = int(np.nanmin(d)), int(np.nanmax(d))
+        end = f"the end s = {float(s[0] if start else s[-1]):.6g}"
+        span = f"{lo}" if lo == hi else f"{lo}-{hi}"
+        # a fit of degree 2 needs 4 nodes; the gap and the corner node itself come first
+        fits = hi - 1
+        hint = (
+            f"--gap 1 --window {fits} would fit where it is {hi} nodes away (as would track.s0)"
+            if fits >= 5
+            else "no window fits there: give track.s0, or leave those frames out (--frames)"
+        )
+        parts.append(
+            f"in {here.size} frames ({int(here[0])}-{int(here[-1])}) the discontinuity is {span} nodes "
+            f"from {end}, too near it for the tracker's windows, which need {near.needs} nodes on "
+            f"each side (gap + window); {hint}"
+        )
+    return "; ".join(parts)
+
+
 def _no_frame_message(reasons, selected, cfg: Settings, m: int, n: int) -> str:
     """Why no frame could be used, and what would help."""
     counts = {k: int(v.sum()) for k, v in reasons.items() if v.any()}
@@ -536,6 +807,8 @@ def _no_frame_message(reasons, selected, cfg: Settings, m: int, n: int) -> str:
             "or frames away from the ends of the record"
         )
     if "no discontinuity found" in counts:
+        hints.append("give track.s0, or frames where the discontinuity is away from the ends")
+    if NEAR_END in counts and "no discontinuity found" not in counts:
         hints.append("give track.s0, or frames where the discontinuity is away from the ends")
     text = f"no frame where the windows fit ({why}; record of {m} frames, {n} nodes)"
     return text + (": " + "; ".join(hints) if hints else "")
@@ -557,7 +830,18 @@ def _spacing(s: np.ndarray) -> float:
 
 
 def _side(
-    sources, plan, side, candidates, s0_all, swept, ds0_all, ladder, cfg, stop_all, correlations=True
+    sources,
+    plan,
+    side,
+    candidates,
+    s0_all,
+    swept,
+    ds0_all,
+    ladder,
+    cfg,
+    stop_all,
+    correlations=True,
+    least_gap=0,
 ) -> dict[str, dict]:
     """Each limit of one side at the candidate frames: value, δ and its parts, the choices."""
     s0 = s0_all[candidates]
@@ -598,7 +882,8 @@ def _side(
         for src, keys, slices, orders in shared:
             lo, hi = (swept[0][frames], swept[1][frames]) if src.swept else (s0[sel], s0[sel])
             # only what can fit in some frame of the chunk is scanned
-            part, gap_at, window_at = ladder.trim(_adapt.reach(src.coords, lo, hi, side, stop[sel]))
+            room = _adapt.reach(src.coords, lo, hi, side, stop[sel])
+            part, gap_at, window_at = ladder.trim(room, least_gap)
             if len(keys) == 1:
                 values, at = src.values, frames
             else:  # the chunk's frames of the fields fitted together (never a copy of the record)
@@ -631,12 +916,18 @@ def _side(
         src = sources[key]
         lo, hi = (swept[0][candidates], swept[1][candidates]) if src.swept else (s0, s0)
         fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop)
+        # the own block's choice in every frame; near a block's edges the estimate and its error
+        # parts are blended with the neighbouring block's choice (a partition of unity), so that
+        # the limit does not step where the choice changes
+        own = rec["value"]
+        if cfg.adaptive and nb > 1:
+            _blend(rec, fits, ks, block_id)
         # the uncertainty of s0 moves the limit by the next derivative times δs0
         rec["track"] = np.abs(fits.derivative(ks + 1)) * ds0[:, None]
         rec["time"] = np.zeros_like(rec["value"])
         if src.swept:
             alt = fits.derivative(ks, values=src.alt)
-            rec["time"] = np.sqrt(_adapt.systematic2(alt - rec["value"], block_id))
+            rec["time"] = np.sqrt(_adapt.systematic2(alt - own, block_id))
         rec["delta"] = np.sqrt(
             rec["noise"] ** 2
             + rec["truncation"] ** 2
@@ -648,9 +939,9 @@ def _side(
             # a vector's error has a direction: each part's, from samples of it (see _adapt.correlation)
             directions = {
                 "noise": _centred_steps(rec["value"], block_id),
-                "truncation": fits.variant(ks, extra_degree=1) - rec["value"],
-                "plateau": _gap_change(fits, ks, rec["value"]),
-                "time": alt - rec["value"] if src.swept else np.zeros_like(rec["value"]),
+                "truncation": fits.variant(ks, extra_degree=1) - own,
+                "plateau": _gap_change(fits, ks, own),
+                "time": alt - own if src.swept else np.zeros_like(own),
                 "track": fits.derivative(ks + 1) * ds0[:, None],
             }
             parts = [(rec[part], direction) for part, direction in directions.items()]
@@ -663,6 +954,68 @@ def _side(
         rec["order"] = ks
         rec["fits"] = fits
     return out
+
+
+def blend_weights(block_id: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per frame of F, the neighbouring block whose choice is blended in (-1: none) and its weight.
+
+    The weights are the hat functions of the blocks' centres, a partition of unity: a frame
+    between the centres c_b and c_b' of two neighbouring blocks gives block b' the weight
+    ``|f − c_b| / |c_b' − c_b|`` and its own block the rest, so that at a block's edge both
+    choices weigh about half and at its centre the own choice alone; before the first centre and
+    after the last the own choice alone."""
+    F = block_id.size
+    nb = int(block_id[-1]) + 1
+    frames = np.arange(F)
+    centre = np.bincount(block_id, weights=frames, minlength=nb) / np.maximum(
+        np.bincount(block_id, minlength=nb), 1
+    )
+    c = centre[block_id]
+    left = (frames < c) & (block_id > 0)
+    right = (frames > c) & (block_id < nb - 1)
+    neighbour = np.where(left, block_id - 1, np.where(right, block_id + 1, -1))
+    other = centre[np.clip(neighbour, 0, nb - 1)]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        weight = np.where(neighbour >= 0, np.abs(frames - c) / np.abs(other - c), 0.0)
+    return neighbour, np.clip(weight, 0.0, 0.5)
+
+
+def _blend(rec: dict[str, Any], fits: _Chosen, k: int, block_id: np.ndarray) -> None:
+    """Blend, in place, each frame's estimate and error parts with the choice of the neighbouring
+    block (its choice at its frame nearest the edge; :func:`blend_weights`), where that choice
+    differs and fits in the frame. The error parts are blended as the estimates are (the
+    neighbour's at its edge frame): a mixture's error is at most the mixture of the errors."""
+    neighbour, weight = blend_weights(block_id)
+    F = block_id.size
+    frames = np.arange(F)
+    first = np.searchsorted(block_id, np.arange(int(block_id[-1]) + 1), side="left")
+    last = np.searchsorted(block_id, np.arange(int(block_id[-1]) + 1), side="right") - 1
+    # the neighbour's frame nearest the edge: its last frame on the left, its first on the right
+    near = np.clip(neighbour, 0, None)
+    source = np.where(neighbour < block_id, last[near], first[near])
+    source = np.where(neighbour >= 0, source, frames)
+    choice = np.stack([rec["gap"], rec["window"], rec["degree"]])
+    differs = (
+        (neighbour >= 0)
+        & (weight > 0)
+        & ~rec["missing"]
+        & ~rec["missing"][source]
+        & (choice[:, source] != choice).any(axis=0)
+    )
+    rows = np.flatnonzero(differs)
+    if not rows.size:
+        return
+    other = fits.at(k, rows, *(c[source[rows]] for c in choice))
+    ok = np.isfinite(other).all(axis=1)
+    rows, other = rows[ok], other[ok]
+    w = weight[rows, None]
+    value = rec["value"].copy()
+    value[rows] = (1 - w) * value[rows] + w * other
+    rec["value"] = value
+    for part in ("noise", "truncation", "plateau"):
+        mixed = rec[part].copy()
+        mixed[rows] = (1 - w) * mixed[rows] + w * rec[part][source[rows]]
+        rec[part] = mixed
 
 
 def _gap_change(fits: _Chosen, k: int, value: np.ndarray) -> np.ndarray:
@@ -719,6 +1072,30 @@ class _Chosen:
                 poly = polynomials(r, values[self.frames[use, None], idx], int(p))
                 where = None if at is None else sign * at[use]
                 out[use] = sign**k * poly.derivatives(k, where)[:, int(p)]
+        return out
+
+    def at(self, k: int, rows: np.ndarray, gap, window, degree) -> np.ndarray:
+        """The k-th s-derivative at s0 in the frames ``rows`` of the fits of other choices (ladder
+        indices of gap, window and degree per row), (R, c); NaN where such a fit does not fit."""
+        values = self.src.values
+        sign = 1.0 if self.side == "plus" else -1.0
+        ladder = self.ladder
+        gaps, widths, degrees = (np.array(v) for v in (ladder.gaps, ladder.windows, ladder.degrees))
+        out = np.full((rows.size, values.shape[2]), np.nan)
+        groups = np.stack([gap, window, degree])
+        for g, w, p in np.unique(groups, axis=1).T:
+            pick = np.flatnonzero((gap == g) & (window == w) & (degree == p))
+            use = rows[pick]
+            lo, hi = self.lo[use], self.hi[use]
+            idx, ok = _adapt.windows(self.src.coords, lo, hi, self.side, int(gaps[g]), int(widths[w]))
+            if self.stop is not None:
+                ok &= sign * (self.stop[use] - self.src.coords[idx[:, -1]]) > 0
+            pick, use, idx = pick[ok], use[ok], idx[ok]
+            if not use.size:
+                continue
+            r = sign * (self.src.coords[idx] - self.s0[use, None])
+            poly = polynomials(r, values[self.frames[use, None], idx], int(degrees[p]))
+            out[pick] = sign**k * poly.derivatives(k)[:, int(degrees[p])]
         return out
 
     def variant(
@@ -791,6 +1168,46 @@ def _diagnostics(limits, ladder, cfg: Settings, stops, s0, h: float) -> dict[str
                 f"{_HINTS['plateau']} (or a longer body beyond the discontinuity), or a coarser tolerance"
             )
     return {"settled": settled_all, "messages": messages}
+
+
+#: a steady stretch |X_s| − 1 = ε is hinted at when it exceeds this many times the median δ of
+#: |X_s|, in this fraction of the frames at least, within half of ε of its median
+STRETCH_DELTAS = 10.0
+STRETCH_STEADY = 0.9
+#: ... and this much (a stretch below it is within any inextensibility tolerance worth stating)
+STRETCH_LEAST = 1e-6
+
+
+def _stretch_hint(doc, limits) -> str | None:
+    """For the inextensible string: a sentence when a side's ``|X_s| − 1 = ε`` is steady and well
+    beyond its δ (the data are of a stretched body, such as a chain of springs, which the
+    inextensible string cannot be: its momentum jump then leaves a residual of order ε times the
+    tension), suggesting the extensible string; None otherwise."""
+    if doc.body != "string":
+        return None
+    found = []
+    for side, named in limits.items():
+        if "X_s" not in named:
+            continue
+        value, delta = named["X_s"]["value"], named["X_s"]["delta"]
+        eps = np.linalg.norm(value, axis=1) - 1.0
+        if not eps.size:
+            continue
+        mid = float(np.median(eps))
+        scale = float(np.median(np.linalg.norm(delta, axis=1)))
+        steady = np.mean(np.abs(eps - mid) <= 0.5 * abs(mid))
+        if abs(mid) > max(STRETCH_DELTAS * scale, STRETCH_LEAST) and steady >= STRETCH_STEADY:
+            found.append(
+                f"{side} |X_s| − 1 = {mid:.3g} (δ {scale:.2g}, steady in {100 * steady:.0f} % of frames)"
+            )
+    if not found:
+        return None
+    return (
+        f"{'; '.join(found)}: the body is stretched, which the inextensible string is not "
+        "(its momentum jump then leaves a residual of about ε times the tension); if it is a chain "
+        'of springs or an elastic string, check it with --model extensible-string (body "model", '
+        "params mu and EA)"
+    )
 
 
 def _bulk_record(doc, balance, cfg, side, frames, s0, tangent, ladder, corners, stops) -> dict[str, list]:

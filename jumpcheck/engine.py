@@ -775,6 +775,8 @@ def _evaluate_case(
                                 accs[info.id], declared_report)
             )
     declared_report["supplies"] = sorted(declared)
+    if measured:
+        verdicts = _layered(verdicts, document.extraction)
 
     mass_failed = any(v.id == "mass" and v.status == Status.FAIL for v in verdicts)
     supplies = {k: a.stats() for k, a in stats.items()}
@@ -922,6 +924,28 @@ def _resolution(document) -> float | None:
 
 
 _ORDER = {Status.PASS: 0, Status.INCONCLUSIVE: 1, Status.FAIL: 2}
+#: the checks a front's unresolved inner layer leaves inconclusive (its supplies and the bulk)
+_LAYERED = ("momentum", "energy", "torque", "dissipation", "bulk_momentum")
+
+
+def _layered(verdicts: list[CheckVerdict], extraction: Any) -> list[CheckVerdict]:
+    """Measured data whose limits were taken inside a front's inner layer that the windows could
+    not leave (``extraction.diagnostics.layer``, resolved false): the inconclusive supply and
+    bulk checks say so, with the layer's thickness in nodes (SPEC §9: unresolved fronts)."""
+    diagnostics = extraction.get("diagnostics") if isinstance(extraction, Mapping) else None
+    layer = diagnostics.get("layer") if isinstance(diagnostics, Mapping) else None
+    if not isinstance(layer, Mapping) or not layer.get("detected") or layer.get("resolved", True):
+        return verdicts
+    thickness = layer.get("thickness_nodes")
+    known = isinstance(thickness, (int, float))
+    size = f"about {thickness:g} nodes thick" if known else "of unknown thickness"
+    note = f"the limits are taken inside the front's inner layer, {size}, which the windows could not leave"
+    return [
+        dataclasses.replace(v, reason=f"{v.reason}; {note}" if v.reason else note)
+        if v.id in _LAYERED and v.status == Status.INCONCLUSIVE
+        else v
+        for v in verdicts
+    ]
 
 
 def _record_verdict(

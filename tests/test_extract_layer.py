@@ -90,7 +90,10 @@ def test_stiffer_links_the_layer_is_reported_and_the_tension_widened():
     assert abs(np.mean(E) - np.mean(truth)) <= 3 * stderr
     assert np.all(np.abs(E - truth) <= 3 * dE)
     report = jumpcheck.check(result.tree, expect={"P": [0, 0, 0], "E": float(np.mean(truth))})
-    assert report.cases[0].check("energy").status.value != "fail"
+    energy = report.cases[0].check("energy")
+    assert energy.status.value == "inconclusive"
+    # the verdict says why, with the layer's thickness in nodes (SPEC §9: unresolved fronts)
+    assert f"inner layer, about {layer['thickness_nodes']:g} nodes thick" in energy.reason
 
 
 def test_a_kink_has_no_layer():

@@ -14,6 +14,11 @@ matrix    ``(2,2)``/(n,2,2)   ``(n, 2, 2)`` (``sigma^ab``, ``a_ab``)
 corr.     ``(d,d)``/(n,d,d)   ``(n, 3, 3)``: the correlation of a vector's components;
                               planar ones get z uncorrelated (1 on the diagonal)
 ========  ==================  =================================
+
+The ``points_*`` kinds hold one value of the corresponding kind at each of K points of a curve
+(a contour around a sheet's tip, SPEC §2.4): ``points`` is ``(K,)``/``(n, K)``, and
+``points_vector``, ``points_pair``, ``points_frame``, ``points_matrix`` put a K axis of any length
+before the trailing shape above (``(n, K, 3)``, ``(n, K, 2)``, ``(n, K, 2, 3)``, ``(n, K, 2, 2)``).
 """
 
 from __future__ import annotations
@@ -31,7 +36,11 @@ SCAN_ROWS = 1 << 16
 #: the deepest nesting of lists an array of a document has (samples × 3 × 3 at most) is far below
 MAX_DEPTH = 8
 
-#: trailing shape of one sample, per kind (``None`` marks the spatial axis, 2 or 3)
+#: marks an axis of points (any length >= 1) in :data:`TRAILING`
+POINTS = 0
+
+#: trailing shape of one sample, per kind (``None`` marks the spatial axis, 2 or 3; ``POINTS`` an
+#: axis of points of any length)
 TRAILING: dict[str, tuple[int | None, ...]] = {
     "scalar": (),
     "vector": (None,),
@@ -39,6 +48,11 @@ TRAILING: dict[str, tuple[int | None, ...]] = {
     "frame": (2, None),
     "matrix": (2, 2),
     "correlation": (None, None),
+    "points": (POINTS,),
+    "points_vector": (POINTS, None),
+    "points_pair": (POINTS, 2),
+    "points_frame": (POINTS, 2, None),
+    "points_matrix": (POINTS, 2, 2),
 }
 
 
@@ -158,7 +172,7 @@ def coerce_single(value: Any, kind: str) -> tuple[np.ndarray, bool]:
                     "a vector needs 2 or 3 components"
                 )
                 raise JumpcheckError(f"{what}, got {have} ({_describe(shape_in)})")
-        elif have != want:
+        elif want != POINTS and have != want:
             raise JumpcheckError(f"{_describe(shape_in)} does not fit a {kind} field {_expect(kind)}")
     bad = first_non_finite(arr)
     if bad is not None:
@@ -191,4 +205,9 @@ def _expect(kind: str) -> str:
         "frame": "(two vectors [X_1, X_2], or N such pairs)",
         "matrix": "(a 2×2 matrix, or N of them)",
         "correlation": "(a 3×3 (or 2×2) correlation matrix, or N of them)",
+        "points": "(K numbers, one per point, or N rows of them)",
+        "points_vector": "(K vectors, one per point, or N rows of them)",
+        "points_pair": "(K pairs, one per point, or N rows of them)",
+        "points_frame": "(K frames [X_1, X_2], one per point, or N rows of them)",
+        "points_matrix": "(K 2×2 matrices, one per point, or N rows of them)",
     }[kind]

@@ -73,7 +73,7 @@ OVER = ("sample", "record")
 #: per fixed block, how many of the samples with the largest mass and metric residuals are boosted
 WORST_BOOSTED = 8
 #: the checks whose worst samples are boosted (only mass conservation breaks Galilean invariance)
-_MASS_CHECKS = ("mass", "metric")
+_MASS_CHECKS = ("mass", "metric", "tip_mass")
 
 
 class _CheckAccumulator:
@@ -478,10 +478,16 @@ def _first(*values: Any) -> Any:
 def _agent(body: type[Body], state, document, options: Options) -> tuple[str, Any]:
     """The case's agent (command line > the file's jump.agent > configuration > the reservoir
     side > mean), and the state with the agent's velocity in it when one is given."""
-    agent = _first(options.agent, getattr(document.jump, "agent", None), options.config_agent)
+    block = _discontinuity(body, document)
+    agent = _first(options.agent, getattr(block, "agent", None), options.config_agent)
     if isinstance(agent, np.ndarray):
         return "velocity", dataclasses.replace(state, V_agent=agent)
-    return agent or body.reservoir(state) or "mean", state
+    return agent or body.default_agent(state), state
+
+
+def _discontinuity(body: type[Body], document) -> Any:
+    """The document's block that describes the discontinuity (``jump``; a tip's ``tip``)."""
+    return getattr(document, body.discontinuity, None)
 
 
 def _boosted(start: int, m: int, ratios: list[np.ndarray]) -> np.ndarray:
@@ -525,7 +531,8 @@ def _evaluate_case(
         tolerances = Tolerances((options.cli_tolerance, own, options.config_tolerance))
     declared = _declared(body, document, options)
     agent, state = _agent(body, state, document, options)
-    passive = bool(_first(options.passive, getattr(document.jump, "passive", None), options.config_passive))
+    own_passive = getattr(_discontinuity(body, document), "passive", None)
+    passive = bool(_first(options.passive, own_passive, options.config_passive))
     keep = options.per_sample
     infos = [c for c in body.checks if _wanted(c.id, options)]
     supply_checks = _supply_checks(body)
@@ -654,7 +661,7 @@ def _evaluate_case(
         if info.id in na:
             verdicts.append(_not_applicable(info, accs[info.id], na[info.id]))
         elif info.id in sign_checks and not passive:
-            reason = "the discontinuity is not declared passive (jump.passive, --passive)"
+            reason = f"the discontinuity is not declared passive ({body.discontinuity}.passive, --passive)"
             verdicts.append(_not_applicable(info, accs[info.id], reason))
         elif info.id not in supply_checks:
             verdicts.append(accs[info.id].verdict(info, notes.get(info.id)))
@@ -667,7 +674,9 @@ def _evaluate_case(
             )
     declared_report["supplies"] = sorted(declared)
 
-    mass_failed = any(v.id == "mass" and v.status == Status.FAIL for v in verdicts)
+    mass_failed = next(
+        (v.id for v in verdicts if v.id in ("mass", "tip_mass") and v.status == Status.FAIL), None
+    )
     supplies = {k: a.stats() for k, a in stats.items()}
     if "F_ext" in by_name:
         supplies["F_ext"] = _negated("F_ext", supplies["P"])
@@ -685,7 +694,7 @@ def _evaluate_case(
         },
         declared=declared_report,
         extraction=plain(getattr(document, "extraction", None)),
-        coordinate=_coordinate(document) if span is None else span.coordinate,
+        coordinate=_coordinate(_discontinuity(body, document)) if span is None else span.coordinate,
         totals=line.totals() if line is not None else None,
         agent=agent,
     )
@@ -798,9 +807,9 @@ def _stem(source: str) -> str:
     return base.split(".", 1)[0] or source
 
 
-def _coordinate(document) -> tuple[str, np.ndarray] | None:
-    """The samples' coordinate: l along a sheet's line (its samples lie along it), else t."""
-    jump = document.jump
+def _coordinate(jump) -> tuple[str, np.ndarray] | None:
+    """The samples' coordinate: l along a sheet's line (its samples lie along it), else t (``jump``:
+    the document's block that describes the discontinuity)."""
     for key in ("l", "t"):
         value = getattr(jump, key, None)
         if value is not None:

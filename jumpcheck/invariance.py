@@ -59,6 +59,8 @@ def largest_speed_squared(state, chunk: int = 1 << 16) -> float:
     """The largest |X_t|² of a state (the parts of a record: their maximum is the record's)."""
     v2 = 0.0
     for a in velocities(state):
+        if a.ndim > 2:  # velocities at several points per sample (a tip's contours and arms)
+            a = a.reshape(-1, a.shape[-1])
         for start in range(0, a.shape[0], chunk):
             # the largest |X_t|² (one square root at the end: it is monotonic, so max |X_t| exactly)
             v2 = max(v2, float(squares(a[start : start + chunk]).max()))
@@ -157,7 +159,8 @@ class Galilean(_Comparison):
                 shift = b.value - a.value - dot(P, C)
                 self.compare(name, np.abs(shift), a.scale + b.scale + P_size * norm(C))
 
-    def verdict(self, mass_failed: bool):
+    def verdict(self, mass_failed: str | bool | None):
+        """The verdict; ``mass_failed`` names the failed mass check (``mass``, ``tip_mass``), if any."""
         from .report import InvarianceVerdict
 
         reason = None
@@ -171,7 +174,9 @@ class Galilean(_Comparison):
             ]
             reason = "; ".join(parts) + " under a boost"
             if mass_failed:
-                reason += " (mass is not conserved across the jump: see check 'mass')"
+                check = mass_failed if isinstance(mass_failed, str) else "mass"
+                where = "at the tip" if check == "tip_mass" else "across the jump"
+                reason += f" (mass is not conserved {where}: see check '{check}')"
         return InvarianceVerdict(
             kind="galilean",
             passed=not bad,

@@ -22,7 +22,7 @@ from .test_sheet_kernels import random_tree
 
 SETTINGS = settings(max_examples=20, derandomize=True, deadline=None, database=None)
 SEEDS = st.integers(0, 2**32 - 1)
-SHEET_SAMPLES = [s for s in SAMPLES.values() if s.name.startswith("sheet-")]
+SHEET_SAMPLES = [s for s in SAMPLES.values() if s.name.startswith("sheet-") and not s.name.startswith("sheet-tip-")]
 EXACT = [s for s in SHEET_SAMPLES if s.expect == 0]
 
 SPEC_ORDER = [

@@ -17,7 +17,12 @@ from collections.abc import Iterator, Mapping
 from ._base import Body
 
 #: built-in body name -> "module:Class" within this package
-_BUILTIN = {"string": "string:String", "sheet": "sheet:Sheet", "elastica": "elastica:Elastica"}
+_BUILTIN = {
+    "string": "string:String",
+    "sheet": "sheet:Sheet",
+    "elastica": "elastica:Elastica",
+    "sheet-tip": "tip:SheetTip",
+}
 #: bodies registered at run time
 _ADDED: dict[str, type[Body]] = {}
 #: the ``body`` of a model's documents, and the prefix of the registered names of model bodies

@@ -148,7 +148,8 @@ def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:
         if role == "velocity":
             return a + C
         if role == "position" and t is not None:
-            return a + t[:, None] * C
+            # a stack of positions per sample (a tip's arms, N×A×3) moves with the sample's time
+            return a + t.reshape(-1, *([1] * (a.ndim - 1))) * C
         return a
 
     return _map(state, shift)
@@ -250,6 +251,8 @@ class Body(ABC):
     supplies: ClassVar[tuple[SupplyInfo, ...]] = STANDARD
     #: the format of this body's jump-state document (see jumpcheck.models)
     document: ClassVar[Block]
+    #: the document's block that describes the discontinuity (its agent, passive, t, l)
+    discontinuity: ClassVar[str] = "jump"
 
     @classmethod
     @abstractmethod
@@ -266,6 +269,12 @@ class Body(ABC):
     def reservoir(state: Any) -> str | None:
         """The side (``plus``, ``minus``) that is a reservoir at rest, if any: the default agent."""
         return None
+
+    @classmethod
+    def default_agent(cls, state: Any) -> str:
+        """The agent when neither the document nor the options name one: the reservoir side,
+        else the mean material velocity (SPEC §3)."""
+        return cls.reservoir(state) or "mean"
 
     @staticmethod
     def times(state: Any) -> np.ndarray | None:

@@ -7,12 +7,14 @@ tests agree on what each one shows.
 
 from __future__ import annotations
 
-from . import elastica, fields, sheet, string
+from . import elastica, fields, sheet, string, tip
 from ._sample import Sample
 
 SAMPLES: dict[str, Sample] = {
     s.name: s
-    for s in (*string._samples(), *sheet._samples(), *elastica._samples(), *fields._samples())
+    for s in (
+        *string._samples(), *sheet._samples(), *elastica._samples(), *fields._samples(), *tip._samples()
+    )
 }
 
 

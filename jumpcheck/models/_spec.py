@@ -229,14 +229,19 @@ def _grid(value: Any, f: Field, path: str) -> np.ndarray:
 
 
 def named_vector(doc: str, choices: tuple[str, ...]) -> Field:
-    """A field that is one of ``choices`` (a name) or a vector per sample (or broadcast)."""
+    """A field that is one of ``choices`` (a name) or a vector per sample (or broadcast). A choice
+    that ends in ``:`` is a prefix: ``"arm:"`` admits ``"arm:NAME"`` for any non-empty NAME."""
     return Field("named_vector", doc, choices=choices)
+
+
+def _prefixed(value: str, choices: tuple[str, ...]) -> bool:
+    return any(c.endswith(":") and value.startswith(c) and len(value) > len(c) for c in choices)
 
 
 def _named_vector(value: Any, f: Field, path: str) -> str | np.ndarray:
     if isinstance(value, str):
-        if value not in f.choices:
-            names = ", ".join(repr(c) for c in f.choices)
+        if value not in f.choices and not _prefixed(value, f.choices):
+            names = ", ".join(repr(c + "NAME" if c.endswith(":") else c) for c in f.choices)
             raise JumpcheckError(f"must be one of {names} or a velocity, got {value!r}", field=path)
         return value
     return _array(value, Field("vector"), path)
@@ -362,6 +367,9 @@ def walk(obj: Any, block: Block, prefix: str = "") -> Iterator[tuple[str, np.nda
             yield prefix + name, value
         elif f.kind == "block":
             yield from walk(value, f.block, prefix + name + ".")
+        elif f.kind == "map":
+            for key, item in value.items():
+                yield from walk(item, f.block, f"{prefix}{name}.{key}.")
 
 
 def as_tree(obj: Any, block: Block) -> dict[str, Any]:
@@ -405,6 +413,11 @@ _SINGLE = {
     "frame": ((2, 2), (2, 3)),
     "matrix": ((2, 2), (2, 2)),
     "correlation": ((2, 3), (2, 3)),
+    "points": ((1, None),),
+    "points_vector": ((1, None), (2, 3)),
+    "points_pair": ((1, None), (2, 2)),
+    "points_frame": ((1, None), (2, 2), (2, 3)),
+    "points_matrix": ((1, None), (2, 2), (2, 2)),
 }
 
 
@@ -416,7 +429,8 @@ def _array_schema(f: Field) -> dict[str, Any]:
         leaf["minimum"] = 0
     single = leaf
     for lo, hi in reversed(_SINGLE[f.kind]):
-        single = {"type": "array", "items": single, "minItems": lo, "maxItems": hi}
+        bounds = {"minItems": lo, **({} if hi is None else {"maxItems": hi})}
+        single = {"type": "array", "items": single, **bounds}
     many = {"type": "array", "items": single, "minItems": 1}
     return {"anyOf": [leaf, single, many] if f.every_component else [single, many]}
 
@@ -468,7 +482,9 @@ def _annotation(f: Field) -> Any:
             except JumpcheckError as err:
                 raise _pydantic_error(err) from None
 
-        schema = {"anyOf": [{"enum": list(f.choices)}, _array_schema(Field("vector"))]}
+        names = [c for c in f.choices if not c.endswith(":")]
+        prefixes = [{"type": "string", "pattern": f"^{c}.+"} for c in f.choices if c.endswith(":")]
+        schema = {"anyOf": [{"enum": names}, *prefixes, _array_schema(Field("vector"))]}
         return Annotated[Any, PlainValidator(check_named), WithJsonSchema(schema)]
     if f.kind == "literal":
         # a plain Literal: pydantic's discriminated unions need one (the body); the model's

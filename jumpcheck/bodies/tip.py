@@ -1,0 +1,493 @@
+"""The sheet-tip body: document -> state -> point balances (SPEC §2.4; the tip formulation's §3).
+
+The state stacks what the document gives by name: every contour's points one after the other
+along one axis of points (``bounds`` says where each contour lies, smallest radius first), every
+arm along an axis of arms, every face's one-sided state along an axis of sides. The shared state
+transforms (boosts, rotations, sample selection) then act on them as on any body's arrays.
+
+Choices (the tip formulation's §8): ``L_S = -gamma`` and ``θ^R - θ^L = -Σ_k t_k`` (A-1, A-2; the
+paper fixes neither, and these make the boundary-boundary term ``d/dt ∫_∂V L_S dS``);
+``∂tλ0^a`` at the tip is its total derivative (A-3); the Galilean-invariant ``E`` is absorbed by
+an agent moving with the tip, ``E = D + BB`` (A-6: the paper's mean of two sides' velocities,
+eq. ``energyjumpsurf``, has no counterpart where three or more pieces meet).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import JumpcheckError
+from ..kernels import tip as k
+from ..kernels._jump import Jump, norm
+from ..kernels.sheet import contract
+from ..kernels.supplies import Kinematics, absorbed
+from ..models.tip import DOCUMENT, SUPPLIES
+from ..quantities import CheckInfo
+from ._base import Body, Evaluation, Partial, spatial
+
+#: how closely an arm's tangent must follow the tip's motion for ``X_t + s τ = w`` to apply
+_ALONG_RTOL = 1e-9
+_NO_SPEED = "the tip does not move through the material (adot = 0)"
+
+
+@dataclass(frozen=True)
+class Contours:
+    """Every contour's points along one axis (``(N, K, ...)``), smallest radius first."""
+
+    n: np.ndarray
+    ds: np.ndarray
+    X_a: np.ndarray = spatial()
+    X_t: np.ndarray = spatial("velocity")
+    sigma: np.ndarray = field(default=None)  # type: ignore[assignment]
+    mu: np.ndarray = field(default=None)  # type: ignore[assignment]
+    #: (start, stop) of each contour's points, and its radius, smallest radius first
+    bounds: tuple[tuple[int, int], ...] = ()
+    eps: tuple[float, ...] = ()
+
+    def part(self, c: int) -> dict[str, np.ndarray]:
+        start, stop = self.bounds[c]
+        return {
+            "n": self.n[:, start:stop],
+            "ds": self.ds[:, start:stop],
+            "X_a": self.X_a[:, start:stop],
+            "X_t": self.X_t[:, start:stop],
+            "sigma": self.sigma[:, start:stop],
+            "mu": self.mu[:, start:stop],
+        }
+
+
+@dataclass(frozen=True)
+class Arms:
+    """Every arm along one axis (``(N, A, ...)``)."""
+
+    t: np.ndarray
+    tau: np.ndarray = spatial()
+    X_t: np.ndarray = spatial("velocity")
+    X: np.ndarray = spatial("position")
+    f: np.ndarray = field(default=None)  # type: ignore[assignment]
+    m: np.ndarray = field(default=None)  # type: ignore[assignment]
+    gamma: np.ndarray = field(default=None)  # type: ignore[assignment]
+    names: tuple[str, ...] = ()
+    roles: tuple[str, ...] = ()
+    has_X: tuple[bool, ...] = ()
+    has_X_t: tuple[bool, ...] = ()
+
+
+@dataclass(frozen=True)
+class Sides:
+    """The one-sided states of the faces that give one (``(N, S, ...)``), and their arms."""
+
+    n: np.ndarray
+    X_a: np.ndarray = spatial()
+    sigma: np.ndarray = field(default=None)  # type: ignore[assignment]
+    arm: tuple[int, ...] = ()
+
+
+@dataclass(frozen=True)
+class TipState:
+    lam0_dot: np.ndarray
+    X: np.ndarray = spatial("position")
+    #: the tip's spatial velocity (given, or taken from an arm or a contour)
+    w: np.ndarray = spatial("velocity")
+    a: np.ndarray = field(default=None)  # type: ignore[assignment]
+    e: np.ndarray | None = None
+    t: np.ndarray | None = None
+    contours: Contours = field(default=None)  # type: ignore[assignment]
+    arms: Arms = field(default=None)  # type: ignore[assignment]
+    sides: Sides = field(default=None)  # type: ignore[assignment]
+    steady: bool = False
+    ideal: bool = False
+    #: the agent's velocity, when the document gives one (tip.agent)
+    V_agent: np.ndarray | None = spatial("velocity", None)
+
+
+def _stack(values: list[np.ndarray], trailing: tuple[int, ...], axis_len: int = 0) -> np.ndarray:
+    """Arrays ``(n_i, *trailing)`` (or ``(n_i, K_i, *trailing)``) one after the other along a new
+    axis (or their K axes, ``axis_len`` > 0), broadcast to the largest sample count."""
+    if not values:
+        return np.zeros((1, 0, *trailing))
+    n = max(v.shape[0] for v in values)
+    parts = [np.broadcast_to(v, (n, *v.shape[1:])) for v in values]
+    if axis_len:
+        return np.ascontiguousarray(np.concatenate(parts, axis=1))
+    return np.ascontiguousarray(np.stack(parts, axis=1))
+
+
+def _contours(document, mu: np.ndarray | None) -> Contours:
+    items = sorted(document.contours.items(), key=lambda kv: float(kv[1].eps[0]))
+    bounds, start = [], 0
+    for _, c in items:
+        bounds.append((start, start + c.n.shape[1]))
+        start += c.n.shape[1]
+    mus = [
+        c.mu if c.mu is not None else np.broadcast_to(mu[:, None], (mu.shape[0], c.n.shape[1]))
+        for _, c in items
+    ]
+    return Contours(
+        n=_stack([c.n for _, c in items], (2,), 1),
+        ds=_stack([c.ds for _, c in items], (), 1),
+        X_a=_stack([c.X_a for _, c in items], (2, 3), 1),
+        X_t=_stack([c.X_t for _, c in items], (3,), 1),
+        sigma=_stack([c.sigma for _, c in items], (2, 2), 1),
+        mu=_stack(mus, (), 1),
+        bounds=tuple(bounds),
+        eps=tuple(float(c.eps[0]) for _, c in items),
+    )
+
+
+_ZERO = np.zeros(1)
+_ZERO_VECTOR = np.zeros((1, 3))
+
+
+def _arms(document) -> tuple[Arms, Sides]:
+    items = list(document.arms.items())
+    tip_X = document.tip.X
+
+    def given(v, default):
+        return v if v is not None else default
+
+    arms = Arms(
+        t=_stack([a.t for _, a in items], (2,)),
+        tau=_stack([a.tau for _, a in items], (3,)),
+        X_t=_stack([given(a.X_t, _ZERO_VECTOR) for _, a in items], (3,)),
+        X=_stack([given(a.X, tip_X) for _, a in items], (3,)),
+        f=_stack([given(a.f, _ZERO) for _, a in items], ()),
+        m=_stack([given(a.m, _ZERO) for _, a in items], ()),
+        gamma=_stack([given(a.gamma, _ZERO) for _, a in items], ()),
+        names=tuple(name for name, _ in items),
+        roles=tuple(a.role for _, a in items),
+        has_X=tuple(a.X is not None for _, a in items),
+        has_X_t=tuple(a.X_t is not None for _, a in items),
+    )
+    with_side = [(i, a.side) for i, (_, a) in enumerate(items) if a.side is not None]
+    sides = Sides(
+        n=_stack([s.n for _, s in with_side], (2,)),
+        X_a=_stack([s.X_a for _, s in with_side], (2, 3)),
+        sigma=_stack([s.sigma for _, s in with_side], (2, 2)),
+        arm=tuple(i for i, _ in with_side),
+    )
+    return arms, sides
+
+
+def _metric(document, contours: Contours) -> np.ndarray:
+    """params.a; else the ds-weighted mean of X_a·X_b over the smallest contour; else the identity."""
+    params = document.params
+    if params is not None and params.a is not None:
+        return params.a
+    if contours.bounds:
+        part = contours.part(0)
+        metric = np.einsum("nkai,nkbi->nkab", part["X_a"], part["X_a"])
+        total = part["ds"].sum(axis=1)
+        if (total > 0).all():
+            return np.einsum("nk,nkab->nab", part["ds"], metric) / total[:, None, None]
+    return np.eye(2)[None]
+
+
+def _along(a: np.ndarray, lam0_dot: np.ndarray, t: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Whether each arm's tangent follows the tip's motion, ``lam0_dot = s_k t_k`` (``(N, A)``)."""
+    gap = lam0_dot[:, None, :] - s[..., None] * t
+    size = np.sqrt(np.maximum(k.material_dot(a, lam0_dot, lam0_dot), 0.0))[:, None] + np.abs(s)
+    return np.sqrt(np.maximum(k.material_dot(a, gap, gap), 0.0)) <= _ALONG_RTOL * size
+
+
+def _tip_velocity(document, lam0_dot, a, arms: Arms, contours: Contours) -> np.ndarray:
+    """tip.w, else X_t + s τ of the first face or strand along the tip's motion, else the
+    ds-weighted mean of X_t + lam0_dot^a X_a over the smallest contour of a steady tip."""
+    if document.tip.w is not None:
+        return document.tip.w
+    s = k.arm_rates(a=a, lam0_dot=lam0_dot, t=arms.t)
+    along = _along(a, lam0_dot, arms.t, s)
+    for i, role in enumerate(arms.roles):
+        if role != "line" and along[:, i].all():
+            return arms.X_t[:, i] + s[:, i, None] * arms.tau[:, i]
+    if contours.bounds and document.tip.steady:
+        part = contours.part(0)
+        moving = part["X_t"] + np.einsum("na,nkai->nki", lam0_dot, part["X_a"])
+        total = part["ds"].sum(axis=1)
+        if (total > 0).all():
+            return np.einsum("nk,nki->ni", part["ds"], moving) / total[:, None]
+    raise JumpcheckError(
+        "required: no face or strand follows the tip's motion and there is no steady contour to "
+        "take the tip's velocity from",
+        field="tip.w",
+    )
+
+
+@dataclass(frozen=True)
+class TipEvaluation(Evaluation):
+    """A tip's evaluation: its supplies are derived with the tip's own agents (:meth:`supplies`)."""
+
+    #: the velocity (and its size) of each agent a name can give: ``arm:NAME``, ``contour-mean``
+    agents: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+
+    def supplies(self, agent: str = "tip") -> dict[str, Jump]:
+        """P, W and the tip's brackets; ``D = A(w)``, ``E = D + BB``, and ``A`` with ``agent``."""
+        b, kin = self.brackets, self.kinematics
+        P, W = b["P"], b["W"]
+        D = absorbed(P, W, kin.w, norm(kin.w))
+        E = Jump(D.value + b["BB"].value, D.scale + b["BB"].scale)
+        if agent in ("tip", "discontinuity"):
+            A = D
+        elif agent == "velocity":
+            A = absorbed(P, W, kin.V_agent, norm(kin.V_agent))
+        elif agent in self.agents:
+            A = absorbed(P, W, *self.agents[agent])
+        else:
+            raise JumpcheckError(
+                f"a sheet tip's agent is 'tip', 'arm:NAME' (an arm with X_t), 'contour-mean' (with a "
+                f"contour) or a velocity, not {agent!r}",
+                field="tip.agent",
+            )
+        D_lim = absorbed(b["P_limit"], b["W_limit"], kin.w, norm(kin.w))
+        E_lim = Jump(D_lim.value + b["BB"].value, D_lim.scale + b["BB"].scale)
+        out = {k_: v for k_, v in b.items() if k_ != "W_limit"}
+        return {**out, "E": E, "D": D, "A": A, "E_limit": E_lim}
+
+
+class SheetTip(Body):
+    name = "sheet-tip"
+    document = DOCUMENT
+    discontinuity = "tip"
+    section = (
+        "Point discontinuities in line discontinuities in a sheet, and a crack as a time-dependent boundary"
+    )
+    supplies = SUPPLIES
+    checks = (
+        CheckInfo("tip_position", "", "X_k - X_tip = 0", "every arm that gives X meets at the tip"),
+        CheckInfo(
+            "tip_velocity_compatibility",
+            "velocityjumpsurf",
+            "X_t + lam0_dot^a X_a = w (steady contours); X_t,k + s_k τ_k = w (arms along the motion)",
+            "one spatial velocity for the tip, from every sector and arm",
+        ),
+        CheckInfo(
+            "tip_mass",
+            "transport",
+            "M = Σ_Γ ds mu V_n + Σ_k m_k s_k = 0",
+            "no mass is created at the tip (else P and E are not Galilean invariant)",
+        ),
+        CheckInfo(
+            "tip_momentum",
+            "spatiallagrangian",
+            "P = Σ_Γ ds n_a[sigma^ab X_b + mu V_n X_t] + Σ_k [f_k τ_k + m_k s_k X_t,k]",
+            "force supply P at the tip against the declared one",
+        ),
+        CheckInfo(
+            "tip_energy",
+            "temporallagrangian",
+            "E = W + BB - P·w, W = Σ_Γ ds [n_a sigma^ab X_b·X_t + ½ mu V_n |X_t|²] + "
+            "Σ_k [f_k τ_k·X_t,k + ½ m_k s_k |X_t,k|²]",
+            "power supply E at the tip against the declared one",
+        ),
+        CheckInfo(
+            "griffith",
+            "temporallagrangian",
+            "G(tip) - G_c = (D + BB)/adot = 0 (when tip.ideal)",
+            "an ideal tip: the energy delivered per length of crack is the faces' fracture energy",
+        ),
+        CheckInfo(
+            "free_faces",
+            "boundarymomentumsurf",
+            "n_a sigma^ab X_b = 0 on each face's side",
+            "crack faces are free material boundaries (faces with a side state)",
+        ),
+        CheckInfo(
+            "contour_independence",
+            "",
+            "P_c - P_0, W_c - W_0, M_c - M_0 = 0 over the contours",
+            "the contour terms do not depend on the contour (two or more contours)",
+        ),
+        CheckInfo(
+            "j_integral",
+            "",
+            "D - adot J_e = 0 (when tip.steady)",
+            "a steady tip: the power absorbed moving with the tip is adot times the contour integral J_e",
+        ),
+        CheckInfo(
+            "dissipation",
+            "",
+            "E >= 0 (when passive)",
+            "a passive tip cannot create energy: G(tip) >= G_c (tip.passive, --passive)",
+        ),
+    )
+
+    @classmethod
+    def state(cls, document) -> TipState:
+        params = document.params
+        mu = params.mu if params is not None and params.mu is not None else np.ones(1)
+        contours = _contours(document, mu)
+        arms, sides = _arms(document)
+        tip = document.tip
+        a = _metric(document, contours)
+        w = _tip_velocity(document, tip.lam0_dot, a, arms, contours)
+        agent = tip.agent
+        return TipState(
+            lam0_dot=tip.lam0_dot,
+            X=tip.X,
+            w=w,
+            a=a,
+            e=tip.e,
+            t=tip.t,
+            contours=contours,
+            arms=arms,
+            sides=sides,
+            steady=bool(tip.steady),
+            ideal=bool(tip.ideal),
+            V_agent=agent if isinstance(agent, np.ndarray) else None,
+        )
+
+    @classmethod
+    def default_agent(cls, state: TipState) -> str:
+        return "tip"
+
+    @classmethod
+    def evaluate(cls, state: TipState, *, checks: bool = True) -> TipEvaluation:
+        a, lam0_dot, arms, C = state.a, state.lam0_dot, state.arms, state.contours
+        adot = k.material_speed(a=a, lam0_dot=lam0_dot)
+        moving = adot > 0
+        if state.e is not None:
+            e = state.e / k.material_speed(a=a, lam0_dot=state.e)[:, None]
+        else:
+            e = np.divide(
+                lam0_dot,
+                adot[:, None],
+                out=np.zeros(np.broadcast(lam0_dot, adot[:, None]).shape),
+                where=moving[:, None],
+            )
+        s = k.arm_rates(a=a, lam0_dot=lam0_dot, t=arms.t)
+        on_arms = k.arm_fluxes(f=arms.f, m=arms.m, s=s, tau=arms.tau, X_t=arms.X_t)
+        per_contour = [k.contour_fluxes(**C.part(c), lam0_dot=lam0_dot) for c in range(len(C.bounds))]
+        first = per_contour[0] + on_arms if per_contour else on_arms
+        BB = k.boundary_boundary(gamma=arms.gamma, s=s)
+        J_contour = k.contour_release(**C.part(0), w=state.w, e=e) if per_contour else None
+        J_e = k.energy_release(J_contour=J_contour, a=a, t=arms.t, e=e, f=arms.f, m=arms.m, s=s)
+        weights = k.extrapolation_weights(np.array(C.eps))
+        if per_contour:
+            limit = [
+                Jump(
+                    sum(wc * getattr(fc, q).value for wc, fc in zip(weights, per_contour, strict=True))
+                    + getattr(on_arms, q).value,
+                    sum(abs(wc) * getattr(fc, q).scale for wc, fc in zip(weights, per_contour, strict=True))
+                    + getattr(on_arms, q).scale,
+                )
+                for q in ("P", "W")
+            ]
+        else:
+            limit = [on_arms.P, on_arms.W]
+        G_c = np.divide(-BB.value, adot, out=np.zeros(np.broadcast(BB.value, adot).shape), where=moving)
+        brackets = {
+            "P": first.P,
+            "W": first.W,
+            "G_c": Jump(G_c, np.divide(BB.scale, adot, out=np.zeros_like(G_c), where=moving)),
+            "J_e": J_e,
+            "BB": BB,
+            "M": first.M,
+            "adot": Jump(adot, adot),
+            "P_limit": limit[0],
+            "W_limit": limit[1],
+        }
+        kinematics = Kinematics.of(
+            X_t_plus=state.w, X_t_minus=state.w, w=state.w, speed=adot, V_agent=state.V_agent
+        )
+        agents = {
+            f"arm:{name}": (arms.X_t[:, i], norm(arms.X_t[:, i]))
+            for i, name in enumerate(arms.names)
+            if arms.has_X_t[i]
+        }
+        if per_contour:
+            part = C.part(0)
+            total = part["ds"].sum(axis=1)
+            mean = np.einsum("nk,nki->ni", part["ds"], part["X_t"]) / np.where(total > 0, total, 1.0)[:, None]
+            agents["contour-mean"] = (mean, norm(mean))
+        results: dict = {}
+        if checks:
+            results = cls._checks(state, per_contour, first, s, adot, e, J_e, BB)
+        return TipEvaluation(results, brackets, kinematics, agents)
+
+    @staticmethod
+    def _checks(state: TipState, per_contour, first, s, adot, e, J_e, BB) -> dict:
+        arms, w = state.arms, state.w
+        results: dict = {}
+        given = [i for i in range(len(arms.names)) if arms.has_X[i]]
+        results["tip_position"] = [
+            Jump(arms.X[:, i] - state.X, norm(arms.X[:, i]) + norm(state.X)) for i in given
+        ] or "no arm gives its position X"
+        results["tip_velocity_compatibility"] = SheetTip._compatibility(state, s)
+        results["tip_mass"] = [first.M]
+        moving = adot > 0
+        D = absorbed(first.P, first.W, w, norm(w))
+        if state.ideal:
+            safe = np.where(moving, adot, 1.0)
+            griffith = Jump((D.value + BB.value) / safe, (D.scale + BB.scale) / safe)
+            results["griffith"] = Partial.where(moving, [griffith], _NO_SPEED)
+        else:
+            results["griffith"] = "the tip is not declared ideal (tip.ideal)"
+        if state.sides.arm:
+            sides = state.sides
+            results["free_faces"] = [
+                k.traction_free(n=sides.n[:, j], sigma=sides.sigma[:, j], X_a=sides.X_a[:, j])
+                for j in range(len(sides.arm))
+            ]
+        else:
+            results["free_faces"] = "no face gives its one-sided state (arms.NAME.side)"
+        if len(per_contour) >= 2:
+            base = per_contour[0]
+            results["contour_independence"] = [
+                Jump(
+                    getattr(fc, q).value - getattr(base, q).value,
+                    getattr(fc, q).scale + getattr(base, q).scale,
+                )
+                for fc in per_contour[1:]
+                for q in ("P", "W", "M")
+            ]
+        else:
+            results["contour_independence"] = "fewer than two contours"
+        if state.steady:
+            results["j_integral"] = [Jump(D.value - adot * J_e.value, D.scale + adot * J_e.scale)]
+        else:
+            results["j_integral"] = "the tip is not declared steady (tip.steady)"
+        return results
+
+    @staticmethod
+    def _compatibility(state: TipState, s: np.ndarray):
+        """``X_t + lam0_dot^a X_a = w`` at every point of every contour of a steady tip; for each
+        face or strand along the motion ``X_t,k + s_k τ_k = w``; for a face with a side state
+        otherwise ``X_t,k + lam0_dot^a X_a(side) = w``."""
+        arms, C, w, lam0_dot = state.arms, state.contours, state.w, state.lam0_dot
+        parts: list[Jump] = []
+        applies: list[np.ndarray] = []
+        n = max(w.shape[0], lam0_dot.shape[0])
+        if state.steady and C.bounds:
+            moving = C.X_t + np.einsum("na,nkai->nki", lam0_dot, C.X_a) - w[:, None, :]
+            size = norm(C.X_t) + np.einsum("na,nka->nk", np.abs(lam0_dot), norm(C.X_a)) + norm(w)[:, None]
+            parts.append(Jump(moving, np.sqrt(np.einsum("nk,nk->n", size, size))))
+            applies.append(np.ones(n, dtype=bool))
+        along = _along(state.a, lam0_dot, arms.t, s)
+        sides = dict(zip(state.sides.arm, range(len(state.sides.arm)), strict=True))
+        for i, role in enumerate(arms.roles):
+            if role == "line":
+                continue
+            follow = np.broadcast_to(along[:, i], (n,))
+            r_along = arms.X_t[:, i] + s[:, i, None] * arms.tau[:, i] - w
+            size = norm(arms.X_t[:, i]) + np.abs(s[:, i]) * norm(arms.tau[:, i]) + norm(w)
+            if i in sides:
+                X_a = state.sides.X_a[:, sides[i]]
+                r_side = arms.X_t[:, i] + contract(lam0_dot, X_a) - w
+                size_side = (
+                    norm(arms.X_t[:, i]) + np.einsum("na,na->n", np.abs(lam0_dot), norm(X_a)) + norm(w)
+                )
+                value = np.where(follow[:, None], r_along, r_side)
+                parts.append(Jump(value, np.where(follow, size, size_side)))
+                applies.append(np.ones(n, dtype=bool))
+            else:
+                parts.append(Jump(np.where(follow[:, None], r_along, 0.0), size))
+                applies.append(follow)
+        if not parts:
+            return "no steady contour, and no face or strand"
+        return Partial(
+            parts,
+            np.logical_or.reduce(applies),
+            "no steady contour, and no face or strand follows the tip's motion or gives its side state",
+        )

@@ -1,0 +1,292 @@
+"""The sheet-tip jump-state document (SPEC §2.4; the tip formulation's §2).
+
+A tip is the point where a sheet's line discontinuities and free edges end and meet (a crack
+tip, a tear tip, a slitting knife, the junction of a trouser tear). The document gives the tip's
+state (``tip``), zero or more contours around it (``contours``, a map name -> contour) whose
+points carry the bulk fields, and the arms that end at it (``arms``, a map name -> arm: crack
+faces, fold and seam lines, concentrated strands). Every array has a leading sample axis (N, or
+1 to broadcast); a contour's arrays add an axis of K points after it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import JumpcheckError
+from ..quantities import Boost, SupplyInfo
+from ..tolerances import RANK_RTOL, SYMMETRY_RTOL
+from ._base import document_block
+from ._spec import Block, Field, array, named_vector
+
+#: the agents a tip document may name; ``arm:NAME`` moves with that arm's material at the tip
+AGENT_NAMES = ("tip", "discontinuity", "contour-mean", "arm:")
+#: the roles of an arm
+ROLES = ("face", "line", "strand")
+
+P = SupplyInfo(
+    "P",
+    "vector",
+    "force",
+    "force supply at the tip, Σ_Γ ds n_a[sigma^ab X_b + mu V_n X_t] + Σ_k [f τ + m s X_t]: the "
+    "concentrated external force on the sheet there is F_ext = -P",
+    check="tip_momentum",
+)
+E = SupplyInfo(
+    "E",
+    "scalar",
+    "power",
+    "power supply at the tip, Galilean invariant: E = D + BB (the agent moves with the tip); E > 0 "
+    "is power taken out of the sheet at the tip",
+    check="tip_energy",
+    derived=True,
+    alternative="W",
+    nonnegative="dissipation",
+)
+W = SupplyInfo(
+    "W",
+    "scalar",
+    "power",
+    "the energy bracket at the tip (stress power and convected kinetic energy over the contour and "
+    "the arms): the power absorbed by an agent at rest in the frame of the data",
+    check="tip_energy",
+    boost=Boost.SHIFT,
+)
+D = SupplyInfo(
+    "D", "scalar", "power", "power absorbed by an agent moving with the tip, W - P·w", derived=True
+)
+A = SupplyInfo(
+    "A", "scalar", "power", "power absorbed at the tip with the case's agent, A(V) = W - P·V", derived=True
+)
+G = SupplyInfo(
+    "G",
+    "scalar",
+    "energy per length",
+    "energy release rate A / adot: the energy delivered to the tip, with the case's agent, per unit "
+    "length of crack growth (the face energy not subtracted)",
+    boost=Boost.FOLLOWS,
+    derived=True,
+)
+F_EXT = SupplyInfo(
+    "F_ext",
+    "vector",
+    "force",
+    "the concentrated external force on the sheet at the tip, -P",
+    boost=Boost.FOLLOWS,
+    derived=True,
+)
+G_C = SupplyInfo(
+    "G_c",
+    "scalar",
+    "energy per length",
+    "the fracture energy the declared faces carry, -BB / adot (2 gamma for a straight crack); 0 where "
+    "the tip does not move",
+)
+J_E = SupplyInfo(
+    "J_e",
+    "scalar",
+    "energy per length",
+    "the contour integral of the energy-momentum tensor along e, with the arms' share; D = adot J_e "
+    "for a steady tip that conserves mass",
+)
+BB = SupplyInfo(
+    "BB",
+    "scalar",
+    "power",
+    "the boundary-boundary term L_S ∂tλ0^a (θ^R_a - θ^L_a) = Σ_k gamma_k s_k "
+    "(-2 gamma adot for a straight crack)",
+)
+M = SupplyInfo("M", "scalar", "mass rate", "mass created at the tip per unit time (0 when mass is conserved)")
+ADOT = SupplyInfo("adot", "scalar", "speed", "the tip's material speed |lam0_dot|_a")
+P_LIMIT = SupplyInfo(
+    "P_limit",
+    "vector",
+    "force",
+    "P with the contour terms extrapolated linearly to eps = 0 (P itself with fewer than two contours)",
+)
+E_LIMIT = SupplyInfo(
+    "E_limit",
+    "scalar",
+    "power",
+    "E with the contour terms extrapolated linearly to eps = 0 (E itself with fewer than two contours)",
+)
+
+#: the supplies of a tip, in report order
+SUPPLIES = (P, E, W, D, A, G, F_EXT, G_C, J_E, BB, M, ADOT, P_LIMIT, E_LIMIT)
+
+PARAMS = Block(
+    "SheetTipParams",
+    "Material parameters.",
+    {
+        "mu": array("scalar", "mass per area (required unless every contour gives mu)", sign="positive"),
+        "a": array(
+            "matrix",
+            "reference metric a_ab at the tip (N×2×2); default the ds-weighted mean of X_a·X_b over "
+            "the smallest contour, else the identity",
+        ),
+    },
+)
+
+TIP = Block(
+    "SheetTipState",
+    "The tip λ0(t): where it is and how it moves.",
+    {
+        "lam0": array("pair", "the tip's material position λ0^a", required=True),
+        "lam0_dot": array("pair", "the tip's total material velocity dλ0^a/dt", required=True),
+        "X": array("vector", "the tip's spatial position", required=True),
+        "w": array(
+            "vector",
+            "the tip's spatial velocity; default X_t + s τ of the first face or strand along the "
+            "tip's motion, else of the smallest contour (steady tips)",
+        ),
+        "e": array("pair", "the crack direction e^a (normalised in a); default lam0_dot / adot"),
+        "t": array("scalar", "time of each sample (boosts then move X)"),
+        "agent": named_vector(
+            "who applies -P: 'tip' (default, also 'discontinuity'), 'arm:NAME' (that arm's material "
+            "at the tip: a substrate, a waist), 'contour-mean' (the ds-weighted mean X_t of the "
+            "smallest contour) or a velocity (boosted with the data)",
+            AGENT_NAMES,
+        ),
+        "passive": Field("bool", "the tip cannot create energy: check E >= 0 (G(tip) >= G_c)"),
+        "steady": Field(
+            "bool", "fields stationary in the tip's frame: checks j_integral and steady compatibility"
+        ),
+        "ideal": Field("bool", "the tip dissipates nothing (E = 0): checks griffith, G(tip) = G_c"),
+    },
+)
+
+CONTOUR = Block(
+    "SheetTipContour",
+    "A contour around the tip, sampled at K points (arrays N×K×…).",
+    {
+        "eps": array(
+            "scalar",
+            "nominal radius (one number; used for the limit eps -> 0)",
+            required=True,
+            sign="positive",
+        ),
+        "n": array("points_pair", "unit co-normal n_a (covariant) pointing away from the tip", required=True),
+        "ds": array("points", "quadrature weights (metric length)", required=True, sign="nonnegative"),
+        "X_a": array("points_frame", "∂aX at each point", required=True),
+        "X_t": array("points_vector", "material velocity at each point", required=True),
+        "sigma": array("points_matrix", "surface stress sigma^ab (symmetric)", required=True),
+        "mu": array("points", "mass per area at each point", sign="positive"),
+    },
+)
+
+FACE_SIDE = Block(
+    "SheetTipFaceSide",
+    "The one-sided state of a crack face at points near the tip (checks free_faces).",
+    {
+        "n": array("pair", "co-normal of the face, pointing out of the material", required=True),
+        "X_a": array("frame", "∂aX on the face", required=True),
+        "sigma": array("matrix", "surface stress sigma^ab on the face (symmetric)", required=True),
+    },
+)
+
+ARM = Block(
+    "SheetTipArm",
+    "A curve of ∂V that ends at the tip.",
+    {
+        "role": Field(
+            "literal",
+            "'face' (a free edge), 'line' (a fold, a seam) or 'strand' (a concentrated force or mass)",
+            required=True,
+            choices=ROLES,
+        ),
+        "t": array("pair", "unit material tangent t^a, pointing away from the tip", required=True),
+        "tau": array("vector", "spatial unit tangent t^a X_a on the arm", required=True),
+        "X": array("vector", "position at the tip (checked against tip.X)"),
+        "X_t": array("vector", "material velocity at the tip (faces, strands, and lines that carry f or m)"),
+        "f": array("scalar", "concentrated tension (force; default 0)"),
+        "m": array("scalar", "concentrated mass per length (default 0)", sign="nonnegative"),
+        "gamma": array("scalar", "edge energy per length gamma = -L_S (default 0)"),
+        "side": Field("block", "a face's one-sided state near the tip", block=FACE_SIDE),
+    },
+)
+
+
+def _first(bad: np.ndarray) -> int:
+    return int(np.argmax(bad))
+
+
+def _symmetric(s: np.ndarray, field: str) -> None:
+    size = np.sqrt(np.einsum("...ab,...ab->...", s, s))
+    bad = ~(np.abs(s[..., 0, 1] - s[..., 1, 0]) <= SYMMETRY_RTOL * size)
+    if bad.any():
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise JumpcheckError("not symmetric: sigma^12 differs from sigma^21", field=field, index=index)
+
+
+def _rank(X_a: np.ndarray, field: str) -> None:
+    X_1, X_2 = X_a[..., 0, :], X_a[..., 1, :]
+    cross = np.linalg.norm(np.cross(X_1, X_2), axis=-1)
+    bad = ~(cross > RANK_RTOL * np.linalg.norm(X_1, axis=-1) * np.linalg.norm(X_2, axis=-1))
+    if bad.any():
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise JumpcheckError("X_1 and X_2 must span a plane (rank 2)", field=field, index=index)
+
+
+def _finish(doc) -> None:
+    params_mu = doc.params.mu if doc.params is not None else None
+    for name, c in doc.contours.items():
+        where = f"contours.{name}"
+        if c.eps.shape[0] != 1:
+            raise JumpcheckError("one number (the contour's nominal radius)", field=f"{where}.eps")
+        K = c.n.shape[1]
+        for key in ("ds", "X_a", "X_t", "sigma", "mu"):
+            value = getattr(c, key)
+            if value is not None and value.shape[1] != K:
+                raise JumpcheckError(f"has {value.shape[1]} points, but n has {K}", field=f"{where}.{key}")
+        _rank(c.X_a, f"{where}.X_a")
+        _symmetric(c.sigma, f"{where}.sigma")
+        if c.mu is None and params_mu is None:
+            raise JumpcheckError(
+                f"required unless every contour gives mu ({where} does not)", field="params.mu"
+            )
+    for name, arm in doc.arms.items():
+        where = f"arms.{name}"
+        carries = any(v is not None and (v != 0).any() for v in (arm.f, arm.m))
+        if arm.X_t is None and (arm.role != "line" or carries):
+            what = "a line that carries f or m" if arm.role == "line" else f"a {arm.role}"
+            raise JumpcheckError(f"required for {what}", field=f"{where}.X_t")
+        if arm.side is not None:
+            if arm.role != "face":
+                raise JumpcheckError("only a face has a one-sided state here", field=f"{where}.side")
+            _rank(arm.side.X_a, f"{where}.side.X_a")
+            _symmetric(arm.side.sigma, f"{where}.side.sigma")
+    if doc.params is not None and doc.params.a is not None:
+        a = doc.params.a
+        _symmetric(a, "params.a")
+        bad = ~((a[:, 0, 0] > 0) & (a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] * a[:, 1, 0] > 0))
+        if bad.any():
+            raise JumpcheckError("must be positive definite", field="params.a", index=(_first(bad),))
+    agent = doc.tip.agent
+    if isinstance(agent, str) and agent.startswith("arm:"):
+        arm = doc.arms.get(agent[4:])
+        if arm is None or arm.X_t is None:
+            known = ", ".join(f"arm:{k}" for k, v in doc.arms.items() if v.X_t is not None) or "none"
+            raise JumpcheckError(
+                f"no arm {agent[4:]!r} with a velocity X_t (known: {known})", field="tip.agent"
+            )
+    if agent == "contour-mean" and not doc.contours:
+        raise JumpcheckError("'contour-mean' needs a contour", field="tip.agent")
+    if doc.tip.e is not None and not (np.abs(doc.tip.e) > 0).any(axis=-1).all():
+        raise JumpcheckError(
+            "must not be zero", field="tip.e", index=(_first(~(np.abs(doc.tip.e) > 0).any(-1)),)
+        )
+
+
+DOCUMENT = document_block(
+    "sheet-tip",
+    "A point where a sheet's line discontinuities and free edges end and meet (a crack or tear tip).",
+    {
+        "params": Field("block", "material parameters", block=PARAMS, default=None),
+        "tip": Field("block", "the tip's state", required=True, block=TIP),
+        "contours": Field("map", "contours around the tip, by name", block=CONTOUR, default={}),
+        "arms": Field("map", "the arms that end at the tip, by name", block=ARM, default={}),
+    },
+    _finish,
+    supplies=SUPPLIES,
+    name="SheetTip",
+    who="a sheet tip",
+)

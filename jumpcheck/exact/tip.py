@@ -235,19 +235,29 @@ def knife(
     tension: float = 0.0,
     radii: tuple[float, ...] = (1e-3, 1e-2, 0.3),
     points: int = 32,
+    face_load: float = 0.0,
 ) -> dict[str, Any]:
     """A web moving at U e_x past a knife at rest at the origin: the tip at ``λ0 = (-U t, 0)``,
     the slit faces along +x from it (material and moving with the web), the knife's force K
-    through ``sigma = (K/π) cos θ / r e_r e_r`` plus a uniform ``tension`` along the crack."""
+    through ``sigma = (K/π) cos θ / r e_r e_r`` plus a uniform ``tension`` along the crack.
+
+    ``face_load`` p adds the bounded stress ``sigma^22 = p θ / 2π`` (θ from the upper face, 0, to
+    the lower one, 2π): a load on the lower face whose contour terms grow like eps, which only the
+    limit eps -> 0 removes; the contours then use Gauss-Legendre points (the integrand is no longer
+    periodic) and the faces give no side state."""
     lam0_dot = np.array([-U, 0.0])
     frame = np.eye(2, 3)
     X_t = np.array([U, 0.0, 0.0])
     contours = {}
     for i, eps in enumerate(radii):
-        theta, n, ds = _circle(eps, 0.0, points)
+        if face_load:
+            theta, n, ds = _gauss_sectors(eps, [0.0, np.pi, 2 * np.pi], points)
+        else:
+            theta, n, ds = _circle(eps, 0.0, points)
         e_r = n
         sigma = (K / (np.pi * eps)) * np.cos(theta)[:, None, None] * np.einsum("ka,kb->kab", e_r, e_r)
         sigma = sigma + tension * np.array([[1.0, 0], [0, 0]])
+        sigma = sigma + face_load * (theta / (2 * np.pi))[:, None, None] * np.array([[0, 0], [0, 1.0]])
         k = len(theta)
         contours[f"r{i}"] = {
             "eps": eps,
@@ -274,6 +284,9 @@ def knife(
         }
         for name, n_face in (("upper_face", [0, -1.0]), ("lower_face", [0, 1.0]))
     }
+    if face_load:
+        for arm in arms.values():
+            del arm["side"]
     return {
         "jumpcheck": 1,
         "kind": "jump",

@@ -268,7 +268,7 @@ def _finish(doc) -> None:
             raise JumpcheckError(
                 f"no arm {agent[4:]!r} with a velocity X_t (known: {known})", field="tip.agent"
             )
-    if agent == "contour-mean" and not doc.contours:
+    if isinstance(agent, str) and agent == "contour-mean" and not doc.contours:
         raise JumpcheckError("'contour-mean' needs a contour", field="tip.agent")
     if doc.tip.e is not None and not (np.abs(doc.tip.e) > 0).any(axis=-1).all():
         raise JumpcheckError(

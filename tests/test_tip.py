@@ -1,0 +1,420 @@
+"""The sheet-tip body (SPEC §2.4): the anchors of the tip formulation, each number derived here
+from its law (Rivlin and Thomas, the string limit of the trouser, Kendall's peel with inertia,
+the knife's force through a 1/r field), the kernels against explicit loops, the string body as
+an independent reference for strands, and the invariances (boosts to 1e4, rotations, linear
+changes of material coordinates)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import jumpcheck
+from jumpcheck.bodies import for_document
+from jumpcheck.bodies._base import boost, rotate
+from jumpcheck.documents import parse
+from jumpcheck.exact import tip as ex
+from jumpcheck.invariance import proper_rotation
+from jumpcheck.kernels import tip as k
+
+#: anchors on exact data (SPEC §3): to 1e-12
+EXACT = 1e-12
+
+
+def evaluate(tree, agent="tip"):
+    """The tip's supplies per sample (values), and G = A / adot, with ``agent``."""
+    doc = parse(tree)
+    body = for_document(doc)
+    state = body.state(doc)
+    ev = body.evaluate(state)
+    sup = ev.supplies(agent)
+    values = {name: q.value for name, q in sup.items()}
+    values["G"] = values["A"] / values["adot"]
+    return values, sup, state, body
+
+
+def case(tree, **options):
+    report = jumpcheck.check(tree, **options)
+    assert not report.errors, report.errors
+    (c,) = report.cases
+    return report, c, {v.id: v.status.value for v in c.checks}
+
+
+# ---- A1: quasi-static trouser tear (Rivlin and Thomas) ---------------------------------------
+
+
+@pytest.mark.parametrize("c", [0.05, 0.8, 1e-6])
+def test_trouser_tear_energy_release_rate_is_twice_the_leg_load_less_inertia(c):
+    F, b, mu = 3.0, 0.5, 0.2
+    values, *_ = evaluate(ex.trouser(F=F, b=b, mu=mu, c=c))
+    expected = 2 * (F - mu * b * c**2)  # Rivlin-Thomas G = 2F/h, with the folds' momentum flux
+    assert np.abs(values["G"] - expected).max() <= EXACT * expected
+    assert np.abs(values["G_c"] - expected).max() <= EXACT * expected  # ideal: G_c = 2 gamma = G
+    assert np.abs(values["J_e"] - expected).max() <= EXACT * expected
+    assert np.abs(values["E"]).max() <= EXACT * expected * c
+    assert np.abs(values["P"]).max() <= EXACT
+    if c < 1e-3:
+        assert abs(values["G"][0] - 2 * F) <= 2 * mu * b * c**2 + EXACT  # G -> 2F as c -> 0
+
+
+def test_trouser_contour_fluxes_vanish_at_every_radius():
+    tree = ex.trouser()
+    _, _, state, _ = evaluate(tree)
+    contours = state.contours
+    assert contours.eps == (0.01, 0.05, 0.2)
+    for c in range(3):
+        P, W, M = k.contour_fluxes(**contours.part(c), lam0_dot=state.lam0_dot)
+        assert np.abs(P.value).max() <= EXACT * P.scale.max()
+        assert np.abs(W.value).max() <= EXACT * W.scale.max()
+        assert np.abs(M.value).max() <= EXACT * M.scale.max()
+    _, _, statuses = case(tree)
+    assert set(statuses.values()) == {"pass"}  # every check applies to the trouser, and passes
+
+
+# ---- A2: the dynamic trouser in the string limit ----------------------------------------------
+
+
+@pytest.mark.parametrize("beta", [0.0, 0.7, 2.3])
+@pytest.mark.parametrize("agent", ["tip", "arm:waist", "arm:upper", "arm:lower", "velocity"])
+def test_dynamic_trouser_release_rate_for_any_agent_and_leg_tilt(beta, agent):
+    F, m, c = 2.0, 0.3, 1.5
+    tree = ex.dynamic_trouser(F=F, m=m, c=c, beta=beta)
+    if agent == "velocity":
+        tree["tip"]["agent"] = [0.3, -4.0, 2.5]
+    values, *_ = evaluate(tree, agent)
+    expected = 2 * (F - m * c**2)  # string-limit trouser, free tip (P = 0): every agent alike
+    assert np.abs(values["P"]).max() <= EXACT
+    assert np.abs(values["G"] - expected).max() <= EXACT * 2 * F
+    assert np.abs(values["E"]).max() <= EXACT * F * c  # legs with gamma = F - m c²: ideal
+
+
+def test_dynamic_trouser_vanishes_at_the_legs_wave_speed():
+    F, m = 2.0, 0.3
+    values, *_ = evaluate(ex.dynamic_trouser(F=F, m=m, c=np.sqrt(F / m)))
+    assert np.abs(values["G"]).max() <= EXACT * F
+
+
+def test_dynamic_trouser_with_a_free_waist_carries_the_waist_momentum_flux():
+    F, m, c = 2.0, 0.3, 1.5
+    tree = ex.dynamic_trouser(F=F, m=m, c=c, free_waist=True)
+    values, *_ = evaluate(tree, "arm:waist")
+    # momentum: the waist (2m, at rest) feeds 2 m c x mass flux ... the tip must push with 2 m c² e_x
+    F_ext = -values["P"]
+    assert np.abs(F_ext - [2 * m * c**2, 0, 0]).max() <= EXACT
+    assert np.abs(values["G"] - 2 * (F - m * c**2)).max() <= EXACT * F  # with the waist as agent
+    tip_values, *_ = evaluate(tree, "tip")
+    # an agent moving with the tip also does work against P: D = W - P·w = 2 c (F - m c²) + 2 m c³
+    assert np.abs(tip_values["G"] - 2 * F).max() <= EXACT * F
+
+
+# ---- A3: the peel (Kendall with inertia), and the string body as reference --------------------
+
+
+@pytest.mark.parametrize("theta", [0.0, 0.3, np.pi / 2, 2.0, np.pi])
+def test_peel_release_rate(theta):
+    F, m, c = 2.0, 0.3, 1.5
+    values, *_ = evaluate(ex.peel(F=F, m=m, c=c, theta=theta), "arm:strip")
+    expected = (F - m * c**2) * (1 - np.cos(theta))
+    assert np.abs(values["G"] - expected).max() <= EXACT * F
+    tip_values, *_ = evaluate(ex.peel(F=F, m=m, c=c, theta=theta), "tip")
+    assert np.abs(tip_values["D"] - F * c).max() <= EXACT * F * c  # SPEC §3: D = sigma c
+
+
+def _peel_as_string(F, m, c, theta):
+    """The same peel front as a string jump (SPEC §2.1): plus side the strip (s > s0), minus side
+    the peeled arm, whose tangent X_s points towards the front."""
+    tau = np.array([-np.cos(theta), np.sin(theta), 0.0])
+    w = np.array([c, 0.0, 0.0])
+    return {
+        "jumpcheck": 1, "kind": "jump", "body": "string", "params": {"mu": m},
+        "jump": {"s0_dot": [c], "agent": "plus"},
+        "plus": {"X": [0, 0, 0], "X_s": [1.0, 0, 0], "X_t": [0, 0, 0], "sigma": 0.0},
+        "minus": {"X": [0, 0, 0], "X_s": -tau, "X_t": w + c * tau, "sigma": F},
+    }
+
+
+def test_strands_match_the_string_body():
+    """Two strands meeting at a point are a string's jump: the same P and W (E differs: the
+    string's agent for E is the mean material velocity, the tip's the tip, A-6)."""
+    F, m, c, theta = 2.0, 0.3, 1.5, 2.0
+    values, *_ = evaluate(ex.peel(F=F, m=m, c=c, theta=theta), "arm:strip")
+    report = jumpcheck.check(_peel_as_string(F, m, c, theta))
+    supplies = report.cases[0].supplies
+    np.testing.assert_allclose(values["P"][0], supplies["P"].mean, rtol=0, atol=EXACT)
+    assert abs(values["W"][0] - supplies["W"].mean) <= EXACT
+    assert abs(values["G"][0] - supplies["G"].mean) <= EXACT  # agent: the strip, in both
+
+
+# ---- A4: a knife slitting a moving web, and the straight crack --------------------------------
+
+
+def _knife_law(K, U):
+    """P and W of the 1/r field sigma = (K/π) cos θ / r e_r e_r over a circle of radius r around
+    the tip, the web moving at U e_x through it (n = e_r, ds = r dθ, V_n = -U cos θ), by sympy."""
+    theta, r, K_, U_, mu = sp.symbols("theta r K U mu", positive=True)
+    e_r = sp.Matrix([sp.cos(theta), sp.sin(theta)])
+    g = K_ / sp.pi * sp.cos(theta)
+    traction = (g / r) * e_r  # n·sigma = sigma_rr e_r on a circle
+    V_n = -U_ * sp.cos(theta)
+    flux = traction + mu * V_n * sp.Matrix([U_, 0])
+    P = [sp.simplify(sp.integrate(q * r, (theta, 0, 2 * sp.pi))) for q in flux]
+    power = traction.dot(sp.Matrix([U_, 0])) + sp.Rational(1, 2) * mu * V_n * U_**2
+    W = sp.simplify(sp.integrate(power * r, (theta, 0, 2 * sp.pi)))
+    assert not any(q.has(r) for q in [*P, W])  # the singularity cancels ds ∝ r: a finite limit
+    subs = {K_: K, U_: U}
+    return np.array([float(P[0].subs(subs)), float(P[1].subs(subs)), 0.0]), float(W.subs(subs))
+
+
+def test_knife_release_rate_is_the_knife_force_through_a_genuine_contour_limit():
+    K, U, gamma = 1.5, 2.0, 0.4
+    P_law, W_law = _knife_law(K, U)
+    values, _, state, _ = evaluate(ex.knife(K=K, U=U, gamma=gamma))
+    assert np.abs(values["P"] - P_law).max() <= EXACT * K
+    assert np.abs(values["W"] - W_law).max() <= EXACT * K * U
+    assert np.abs(values["G"] - K).max() <= EXACT * K  # G = the knife force
+    assert np.abs(values["J_e"] - K).max() <= EXACT * K
+    assert np.abs(values["G_c"] - 2 * gamma).max() <= EXACT * K
+    assert np.abs(values["E"] - U * (K - 2 * gamma)).max() <= EXACT * K * U
+    # every radius (1e-3, 1e-2, 0.3) carries the same finite force: none of it is on the arms
+    for c in range(3):
+        P, W, _ = k.contour_fluxes(**state.contours.part(c), lam0_dot=state.lam0_dot)
+        assert np.abs(P.value - P_law).max() <= EXACT * K
+        assert np.abs(W.value - W_law).max() <= EXACT * K * U
+    arms_only = ex.knife(K=K, U=U, gamma=gamma)
+    arms_only["contours"] = {}
+    assert np.abs(evaluate(arms_only)[0]["P"]).max() == 0.0
+    _, _, statuses = case(ex.knife(K=K, U=U, gamma=gamma))
+    assert statuses["tip_momentum"] == statuses["tip_energy"] == statuses["j_integral"] == "pass"
+    assert statuses["contour_independence"] == statuses["free_faces"] == statuses["dissipation"] == "pass"
+
+
+def test_limit_removes_contour_terms_that_grow_with_the_radius():
+    """A bounded load on a face adds ``∫_0^2π p θ/2π sin θ dθ · eps = -p eps`` to P_y on a
+    contour of radius eps: contour_independence sees it, the extrapolation to eps = 0 removes it."""
+    K, U, p = 1.5, 2.0, 0.7
+    theta = sp.symbols("theta")
+    slope = float(sp.integrate(theta / (2 * sp.pi) * sp.sin(theta), (theta, 0, 2 * sp.pi)))
+    assert slope == -1.0
+    radii = (0.01, 0.02, 0.05)
+    tree = ex.knife(K=K, U=U, face_load=p, radii=radii, points=24)
+    values, _, state, _ = evaluate(tree)
+    P_law, _ = _knife_law(K, U)
+    for c, eps in enumerate(radii):
+        P, _, _ = k.contour_fluxes(**state.contours.part(c), lam0_dot=state.lam0_dot)
+        np.testing.assert_allclose(P.value[0], P_law + np.array([0, slope * p * eps, 0]), rtol=0, atol=EXACT)
+    np.testing.assert_allclose(values["P"][0], P_law + np.array([0, slope * p * radii[0], 0]), rtol=0, atol=EXACT)
+    np.testing.assert_allclose(values["P_limit"][0], P_law, rtol=0, atol=EXACT)
+    _, _, statuses = case(tree)
+    assert statuses["contour_independence"] == "fail"
+
+
+def test_straight_crack_under_uniform_tension_has_no_supplies():
+    values, *_ = evaluate(ex.straight_crack(tension=0.8, U=2.0))
+    for name in ("P", "E", "W", "D", "A", "G", "G_c", "J_e", "BB", "M", "P_limit", "E_limit"):
+        assert np.abs(values[name]).max() <= EXACT, name
+    report, _, statuses = case(ex.straight_crack())
+    assert report.exit_code == 0 and statuses["griffith"] == "pass"
+
+
+# ---- A5: what must fail ------------------------------------------------------------------------
+
+
+def test_knife_declared_free_and_ideal_fails():
+    report, _, statuses = case(ex.knife_declared_free())
+    assert report.exit_code == 1
+    assert statuses["tip_momentum"] == statuses["tip_energy"] == statuses["griffith"] == "fail"
+    assert statuses["tip_mass"] == statuses["free_faces"] == "pass"
+
+
+def test_junction_that_creates_mass_fails_galilean_invariance_by_M_C():
+    m, c = 0.3, 1.5
+    tree = ex.junction_without_mass_conservation()
+    M = (2.2 * m) * c - 2 * (m * c)  # waist 2.2 m fed at c, two legs of m leaving at c
+    values, _, state, body = evaluate(tree)
+    assert np.abs(values["M"] - M).max() <= EXACT
+    report, c_, statuses = case(tree)
+    assert report.exit_code == 1 and statuses["tip_mass"] == "fail"
+    galilean = c_.invariance["galilean"]
+    assert not galilean.passed and "tip_mass" in galilean.reason
+    speed = np.linalg.norm([c, 0, 0] + c * np.array([0.0, np.cos(0.7), np.sin(0.7)]))  # largest |X_t|
+    assert abs(galilean.max_change["P"] - abs(M) * speed) <= EXACT
+    C = np.array([3.0, -1.0, 2.0])
+    boosted = body.evaluate(boost(state, C, body.times(state))).supplies("tip")
+    assert np.abs(boosted["P"].value - values["P"] - M * C).max() <= 1e-14
+
+
+# ---- invariance ------------------------------------------------------------------------------
+
+ANCHORS = {
+    "trouser": ex.trouser,
+    "dynamic_trouser": ex.dynamic_trouser,
+    "free_waist": lambda: ex.dynamic_trouser(free_waist=True),
+    "peel": ex.peel,
+    "knife": ex.knife,
+    "straight_crack": ex.straight_crack,
+}
+
+
+@pytest.mark.parametrize("name", list(ANCHORS))
+@pytest.mark.parametrize("speed", [1.0, 1e2, 1e4])
+def test_boosts_leave_G_E_A_J_unchanged(name, speed):
+    tree = ANCHORS[name]()
+    agent = tree["tip"].get("agent", "tip")
+    values, sup, state, body = evaluate(tree, agent)
+    rng = np.random.default_rng(7)
+    C = speed * rng.standard_normal(3)
+    b_sup = body.evaluate(boost(state, C, body.times(state))).supplies(agent)
+    b_values = {q: v.value for q, v in b_sup.items()}
+    b_values["G"] = b_values["A"] / b_values["adot"]
+    eps = np.finfo(float).eps
+    for q in ("E", "A", "D", "J_e", "P", "G_c", "E_limit"):
+        scale = np.maximum(sup[q].scale, b_sup[q].scale)
+        assert (np.abs(np.asarray(b_values[q] - values[q])).reshape(len(scale), -1).max(axis=1)
+                <= 64 * eps * scale + 1e-300).all(), q
+    G_scale = b_sup["A"].scale / values["adot"]
+    assert (np.abs(b_values["G"] - values["G"]) <= 64 * eps * G_scale).all()
+    shift = b_values["W"] - values["W"] - values["P"] @ C  # W moves by exactly P·C
+    assert (np.abs(shift) <= 64 * eps * (b_sup["W"].scale + np.linalg.norm(values["P"], axis=-1) * speed)).all()
+    assert np.abs(b_values["G"] - values["G"]).max() <= 1e-6 * max(1.0, np.abs(values["G"]).max())
+
+
+@pytest.mark.parametrize("name", list(ANCHORS))
+def test_rotation_turns_P_and_keeps_the_scalars(name):
+    tree = ANCHORS[name]()
+    agent = tree["tip"].get("agent", "tip")
+    values, _, state, body = evaluate(tree, agent)
+    Q = proper_rotation(11)
+    turned = body.evaluate(rotate(state, Q)).supplies(agent)
+    np.testing.assert_allclose(turned["P"].value, values["P"] @ Q.T, rtol=0, atol=1e-13)
+    for q in ("E", "W", "D", "A", "G_c", "J_e", "BB", "M"):
+        np.testing.assert_allclose(turned[q].value, values[q], rtol=1e-13, atol=1e-13)
+
+
+@pytest.mark.parametrize("name", ["trouser", "knife", "peel", "dynamic_trouser"])
+def test_linear_change_of_material_coordinates_changes_nothing(name):
+    L = np.array([[1.3, 0.4], [-0.2, 0.9]])  # sheared and stretched
+    tree = ANCHORS[name]()
+    agent = tree["tip"].get("agent", "tip")
+    values, *_ = evaluate(tree, agent)
+    changed, *_ = evaluate(ex.change_coordinates(tree, L), agent)
+    for q in ("P", "E", "W", "D", "A", "G", "G_c", "J_e", "BB", "M", "adot", "P_limit", "E_limit"):
+        np.testing.assert_allclose(changed[q], values[q], rtol=1e-13, atol=1e-13, err_msg=q)
+
+
+def test_every_anchor_passes_its_own_invariance_checks():
+    for name, build in ANCHORS.items():
+        _, c_, _ = case(build())
+        assert c_.invariance["galilean"].passed and c_.invariance["rotation"].passed, name
+
+
+# ---- kernels against explicit loops ------------------------------------------------------------
+
+
+def test_contour_kernel_against_an_explicit_loop():
+    rng = np.random.default_rng(3)
+    N, K = 4, 7
+    n = rng.standard_normal((N, K, 2))
+    ds = rng.uniform(0.1, 1.0, (N, K))
+    X_a = rng.standard_normal((N, K, 2, 3))
+    X_t = rng.standard_normal((N, K, 3))
+    sigma = rng.standard_normal((N, K, 2, 2))
+    sigma = sigma + sigma.transpose(0, 1, 3, 2)
+    mu = rng.uniform(0.5, 2.0, (N, K))
+    lam0_dot = rng.standard_normal((N, 2))
+    P, W, M = k.contour_fluxes(n=n, ds=ds, X_a=X_a, X_t=X_t, sigma=sigma, mu=mu, lam0_dot=lam0_dot)
+    for i in range(N):
+        P_i, W_i, M_i = np.zeros(3), 0.0, 0.0
+        for j in range(K):
+            V_n = lam0_dot[i] @ n[i, j]
+            traction = sum(n[i, j, a] * sigma[i, j, a, b] * X_a[i, j, b] for a in range(2) for b in range(2))
+            P_i += ds[i, j] * (traction + mu[i, j] * V_n * X_t[i, j])
+            W_i += ds[i, j] * (traction @ X_t[i, j] + 0.5 * mu[i, j] * V_n * X_t[i, j] @ X_t[i, j])
+            M_i += ds[i, j] * mu[i, j] * V_n
+        np.testing.assert_allclose(P.value[i], P_i, rtol=1e-13, atol=1e-13)
+        assert abs(W.value[i] - W_i) <= 1e-12 and abs(M.value[i] - M_i) <= 1e-13
+
+
+def test_arm_kernels_against_an_explicit_loop():
+    rng = np.random.default_rng(5)
+    N, A = 3, 4
+    f, m, gamma = rng.standard_normal((N, A)), rng.uniform(0, 1, (N, A)), rng.uniform(0, 1, (N, A))
+    tau, X_t = rng.standard_normal((N, A, 3)), rng.standard_normal((N, A, 3))
+    a = np.array([[[2.0, 0.3], [0.3, 1.0]]] * N)
+    lam0_dot, t = rng.standard_normal((N, 2)), rng.standard_normal((N, A, 2))
+    s = k.arm_rates(a=a, lam0_dot=lam0_dot, t=t)
+    P, W, M = k.arm_fluxes(f=f, m=m, s=s, tau=tau, X_t=X_t)
+    BB = k.boundary_boundary(gamma=gamma, s=s)
+    for i in range(N):
+        s_i = [lam0_dot[i] @ a[i] @ t[i, j] for j in range(A)]
+        np.testing.assert_allclose(s[i], s_i, rtol=1e-14)
+        P_i = sum(f[i, j] * tau[i, j] + m[i, j] * s_i[j] * X_t[i, j] for j in range(A))
+        W_i = sum(f[i, j] * tau[i, j] @ X_t[i, j] + 0.5 * m[i, j] * s_i[j] * X_t[i, j] @ X_t[i, j] for j in range(A))
+        np.testing.assert_allclose(P.value[i], P_i, rtol=1e-13, atol=1e-14)
+        assert abs(W.value[i] - W_i) <= 1e-13
+        assert abs(M.value[i] - sum(m[i, j] * s_i[j] for j in range(A))) <= 1e-14
+        assert abs(BB.value[i] - sum(gamma[i, j] * s_i[j] for j in range(A))) <= 1e-14
+
+
+def test_boundary_boundary_term_of_a_straight_crack_is_minus_twice_gamma_adot():
+    """``L_S ∂tλ0 (θ^R - θ^L)`` with ``L_S = -gamma``, ``θ^R = -θ^L = e`` (the crack's own
+    direction, the paper's θ^R = -θ^L): ``-2 gamma adot``, the faces lengthening at adot each."""
+    gamma, adot = 0.4, 2.0
+    values, *_ = evaluate(ex.knife(gamma=gamma, U=adot))
+    assert np.abs(values["BB"] + 2 * gamma * adot).max() <= EXACT
+
+
+# ---- documents -----------------------------------------------------------------------------------
+
+
+def test_npz_and_json_give_the_same_report(tmp_path):
+    from jumpcheck.writers import write_tree
+
+    tree = ex.knife()
+    reports = []
+    for suffix in ("json", "npz"):
+        path = tmp_path / f"knife.{suffix}"
+        write_tree(tree, path)
+        report = jumpcheck.check(path)
+        reports.append(json.dumps(report.to_dict()["cases"][0]["supplies"], sort_keys=True))
+    assert reports[0] == reports[1]
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        (lambda t: t["contours"]["r0"].update(ds=t["contours"]["r0"]["ds"][:-1]), "contours.r0.ds"),
+        (lambda t: t["arms"]["upper_face"].pop("X_t"), "arms.upper_face.X_t"),
+        (lambda t: t["tip"].update(agent="arm:nothing"), "tip.agent"),
+        (lambda t: t["arms"]["upper_face"].update(role="crack"), "arms.upper_face.role"),
+        (lambda t: t["contours"]["r1"]["sigma"].__setitem__((3, 0, 1), 5.0), "contours.r1.sigma"),
+        (lambda t: t["contours"]["r1"].update(eps=[0.1, 0.2]), "contours.r1.eps"),
+    ],
+)
+def test_bad_documents_name_the_field(change, field):
+    from jumpcheck.errors import JumpcheckError
+
+    tree = ex.knife()
+    change(tree)
+    with pytest.raises(JumpcheckError) as err:
+        parse(tree)
+    assert err.value.field is not None and err.value.field.startswith(field), err.value
+
+
+def test_a_bad_file_exits_2_with_one_line(tmp_path):
+    from click.testing import CliRunner
+
+    from jumpcheck.cli import main
+    from jumpcheck.writers import write_tree
+
+    tree = ex.knife()
+    tree["contours"]["r0"]["ds"] = tree["contours"]["r0"]["ds"][:-1]
+    write_tree(tree, tmp_path / "bad.json")
+    write_tree(ex.trouser(), tmp_path / "good.json")
+    result = CliRunner().invoke(main, ["validate", str(tmp_path / "bad.json"), str(tmp_path / "good.json")])
+    assert result.exit_code == 2
+    lines = [line for line in result.stderr.splitlines() if "bad.json" in line]
+    assert len(lines) == 1 and "contours.r0.ds" in lines[0] and "Traceback" not in result.output
+    assert "good" in result.output

@@ -91,7 +91,8 @@ def test_csv_rows_match_the_json_per_sample_values(batch):
     header, rows, result = _csv(batch)
     assert result.exit_code == 2
     assert len(rows) == sum(c["n_samples"] for c in report["cases"])
-    assert {r["body"] for r in rows} == {"string", "sheet", "elastica"} & {s.name.split("-")[0] for s in SAMPLES.values()}
+    prefixes = {"sheet-tip" if s.name.startswith("sheet-tip-") else s.name.split("-")[0] for s in SAMPLES.values()}
+    assert {r["body"] for r in rows} == {"string", "sheet", "elastica", "sheet-tip"} & prefixes
     assert header[: len(FIXED_COLUMNS)] == list(FIXED_COLUMNS)
     assert header[7:10] == ["P_x", "P_y", "P_z"] and "F_ext_z" in header and "check:energy" in header
     assert {r["agent"] for r in rows} >= {"mean", "minus"}

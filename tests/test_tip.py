@@ -418,3 +418,84 @@ def test_a_bad_file_exits_2_with_one_line(tmp_path):
     lines = [line for line in result.stderr.splitlines() if "bad.json" in line]
     assert len(lines) == 1 and "contours.r0.ds" in lines[0] and "Traceback" not in result.output
     assert "good" in result.output
+
+
+# ---- from fields: contours built at several radii -------------------------------------------
+
+
+def _knife_mesh(K=1.5, U=2.0, gamma=0.4, mu=0.2, p=0.0, nr=40, nt=49):
+    """The knife's exact field (``sigma = (K/π) cos θ / r e_r e_r``, plus ``p θ/2π`` on σ^22) on a
+    polar mesh that moves with the tip, two frames."""
+    t = np.array([0.0, 0.5])
+    r = np.geomspace(0.004, 0.4, nr)
+    theta = np.linspace(0.0, 2 * np.pi, nt)
+    e_r = np.stack([np.cos(theta), np.sin(theta)], -1)
+    radial = np.einsum("ka,kb->kab", e_r, e_r) * (K / np.pi * np.cos(theta))[:, None, None]
+    sigma = radial[None] / r[:, None, None, None] + p * (theta / (2 * np.pi))[None, :, None, None] * np.diag([0, 1.0])
+    m = t.size
+    faces = {name: {"role": "face", "t": [1.0, 0], "tau": [1.0, 0, 0], "X_t": [U, 0, 0], "gamma": gamma}
+             for name in ("upper_face", "lower_face")}
+    return {
+        "jumpcheck": 1, "kind": "fields", "body": "sheet-tip", "name": "knife from fields",
+        "params": {"mu": mu},
+        "fields": {
+            "t": t, "r": r, "theta": theta,
+            "X_a": np.broadcast_to(np.eye(2, 3), (m, nr, nt, 2, 3)).copy(),
+            "X_t": np.broadcast_to([U, 0.0, 0.0], (m, nr, nt, 3)).copy(),
+            "sigma": np.broadcast_to(sigma, (m, nr, nt, 2, 2)).copy(),
+        },
+        "track": {"lam0": np.stack([-U * t, 0 * t], -1), "lam0_dot": np.tile([-U, 0.0], (m, 1)),
+                  "X": np.zeros((m, 3)), "w": np.zeros((m, 3))},
+        "tip": {"steady": True},
+        "arms": faces,
+    }
+
+
+def test_from_fields_on_mesh_radii_reproduces_the_exact_field():
+    from jumpcheck.extract.tip import tip_from_fields
+
+    K, U = 1.5, 2.0
+    mesh = _knife_mesh(K=K, U=U)
+    radii = mesh["fields"]["r"][[5, 15, 30]]  # on rings: the interpolation is exact there
+    result = tip_from_fields(mesh, radii=radii)
+    values, *_ = evaluate(result.tree)
+    assert np.abs(values["G"] - K).max() <= EXACT * K
+    assert np.abs(values["P"] - _knife_law(K, U)[0]).max() <= EXACT * K
+    assert max(np.max(u) for u in result.info["uncertainty"].values()) <= EXACT * K * U
+    report, _, statuses = case(result.tree)
+    assert report.exit_code == 0 and statuses["contour_independence"] == "pass"
+
+
+def test_from_fields_spread_over_radii_is_the_uncertainty():
+    """Between the rings the interpolated 1/r field is off by little; a face load whose contour
+    terms grow like eps (P_y = -p eps, derived above) sets the spread: p (eps_max - eps_min)/2."""
+    from jumpcheck.extract.tip import tip_from_fields
+
+    K, U, p = 1.5, 2.0, 0.7
+    radii = [0.011, 0.023, 0.047, 0.09]
+    result = tip_from_fields(_knife_mesh(K=K, U=U, p=p, nt=97), radii=radii)
+    P = np.array(result.info["values"]["P"])  # radii × frames × 3
+    for i, eps in enumerate(radii):
+        assert np.abs(P[i, :, 0] - K).max() <= 1e-3 * K
+        assert np.abs(P[i, :, 1] + p * eps).max() <= 1e-3 * p * eps
+    u = np.array(result.info["uncertainty"]["P"])
+    assert np.abs(u[:, 1] - 0.5 * p * (radii[-1] - radii[0])).max() <= 1e-3 * p * radii[-1]
+    limit = np.array(result.info["limit"]["P"])
+    assert np.abs(limit[:, 1]).max() <= 1e-3 * p * radii[-1]  # the extrapolation to eps = 0
+    G = np.array(result.info["values"]["G"])
+    assert np.abs(G - K).max() <= 1e-3 * K
+    assert result.tree["extraction"]["uncertainty"] == result.info["uncertainty"]
+
+
+def test_from_fields_bad_mesh_names_the_field():
+    from jumpcheck.errors import JumpcheckError
+    from jumpcheck.extract.tip import tip_from_fields
+
+    mesh = _knife_mesh()
+    mesh["fields"]["X_t"] = mesh["fields"]["X_t"][:, :-1]
+    with pytest.raises(JumpcheckError) as err:
+        tip_from_fields(mesh)
+    assert err.value.field == "fields.X_t"
+    with pytest.raises(JumpcheckError) as err:
+        tip_from_fields(_knife_mesh(), radii=[1.0])
+    assert err.value.field == "radii"

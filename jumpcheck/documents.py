@@ -46,14 +46,18 @@ def _message(error: dict[str, Any], block) -> str:
     return error["msg"][0].lower() + error["msg"][1:]
 
 
-def _lean_order(block, error: dict[str, Any]) -> tuple:
+def _lean_order(block, error: dict[str, Any], entries: dict[tuple, int] | None = None) -> tuple:
     """Where the lean validator would meet this error: in each block it rejects unknown keys
-    before it validates the fields, in their order; the first error of both is then the same."""
+    before it validates the fields, in their order, and a map's entries in the map's order
+    (``entries``: the first error's position for each entry, pydantic validating them in that
+    order); the first error of both is then the same."""
     rank: list[int] = []
     loc = list(error["loc"])
     unknown = error["type"] == "extra_forbidden"
+    done: list[Any] = []
     while loc and block is not None:
         key = loc.pop(0)
+        done.append(key)
         if unknown and not loc:
             rank.append(-1)
             break
@@ -62,14 +66,27 @@ def _lean_order(block, error: dict[str, Any]) -> tuple:
         f = block.fields.get(key)
         block = f.block if f is not None else None
         if f is not None and f.kind == "map" and loc:
-            loc.pop(0)
+            done.append(loc.pop(0))
+            rank.append((entries or {}).get(tuple(done), 0))
     return tuple(rank)
+
+
+def _map_entries(errors: list[dict[str, Any]]) -> dict[tuple, int]:
+    """For every prefix of every error's location, the position of the first error under it."""
+    out: dict[tuple, int] = {}
+    for i, error in enumerate(errors):
+        loc = tuple(error["loc"])
+        for n in range(1, len(loc) + 1):
+            out.setdefault(loc[:n], i)
+    return out
 
 
 def from_validation_error(err, source: str | None, block) -> JumpcheckError:
     """A pydantic ValidationError of ``block``'s model as one JumpcheckError (the first
     problem, and a count)."""
-    errors = sorted(err.errors(include_url=False), key=lambda e: _lean_order(block, e))
+    raw = err.errors(include_url=False)
+    entries = _map_entries(raw)
+    errors = sorted(raw, key=lambda e: _lean_order(block, e, entries))
     first = errors[0]
     message = _message(first, block)
     if len(errors) > 1:
@@ -119,6 +136,10 @@ def format_of(body, kind: str | None):
     """The format (a Block) of ``body``'s documents of ``kind`` (``"fields"``, else jump)."""
     if kind != "fields":
         return body.document
+    if getattr(body, "name", None) == "sheet-tip":  # fields on a polar mesh around the tip
+        from .extract.tip import DOCUMENT as TIP_FIELDS
+
+        return TIP_FIELDS
     from .extract._recipes import recipe_for
     from .models.fields import fields_block
 
@@ -230,6 +251,10 @@ def _extract(document: Any, source: str, settings):
         )
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            if document.body == "sheet-tip":
+                from .extract.tip import extract_document
+
+                return extract_document(document, settings)
             return extract(document, settings)
     except JumpcheckError as err:
         raise err.with_source(source) from None

@@ -25,7 +25,7 @@ def _blocks(kind: str) -> list:
     if kind == "fields":
         from .extract import RECIPES
 
-        bodies = [b for b in bodies if b in RECIPES]
+        bodies = [b for b in bodies if b in RECIPES or b == "sheet-tip"]
     return [block_of({"kind": kind, "body": b}) for b in bodies]
 
 

@@ -499,3 +499,23 @@ def test_from_fields_bad_mesh_names_the_field():
     with pytest.raises(JumpcheckError) as err:
         tip_from_fields(_knife_mesh(), radii=[1.0])
     assert err.value.field == "radii"
+
+
+def test_extract_command_and_validate_read_a_tip_field_document(tmp_path):
+    from click.testing import CliRunner
+
+    from jumpcheck.cli import main
+    from jumpcheck.documents import parse_with_pydantic
+    from jumpcheck.writers import write_tree
+
+    mesh = _knife_mesh()
+    assert parse_with_pydantic(mesh).n_samples == parse(mesh).n_samples == 2
+    write_tree(mesh, tmp_path / "mesh.npz")
+    result = CliRunner().invoke(main, ["extract", str(tmp_path / "mesh.npz"), "-o", str(tmp_path / "tip.json")])
+    assert result.exit_code == 0, result.output
+    tree = json.loads((tmp_path / "tip.json").read_text())
+    assert tree["body"] == "sheet-tip" and len(tree["contours"]) == 4
+    assert set(tree["extraction"]["uncertainty"]) >= {"P", "E", "G", "J_e"}
+    report = jumpcheck.check(tmp_path / "mesh.npz")  # extracted on the fly
+    G = report.cases[0].supplies["G"].mean
+    assert abs(G - 1.5) <= 1e-3 * 1.5

@@ -21,6 +21,7 @@ extrapolation to eps = 0.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -97,6 +98,7 @@ class TipExtraction:
 def _check_mesh(doc) -> None:
     f = doc.fields
     m, nr, nt = f.t.shape[0], f.r.shape[0], f.theta.shape[0]
+    object.__setattr__(doc, "n_samples", m)
     if not (f.r > 0).all():
         raise JumpcheckError("radii must be > 0", field="fields.r")
     if nr < 4:
@@ -204,14 +206,13 @@ def _supplies(tree: dict[str, Any], agent: str) -> dict[str, np.ndarray]:
     return values
 
 
-def tip_from_fields(document: dict[str, Any], *, radii: Any = None, count: int = 4) -> TipExtraction:
+def tip_from_fields(document: Any, *, radii: Any = None, count: int = 4) -> TipExtraction:
     """The sheet-tip jump tree of a tip's field document (:data:`DOCUMENT`), with one contour at
     each of ``radii`` (default ``count`` radii spaced geometrically between the second ring and
     the last but one), and ``info``: the radii, each supply at each radius, the extrapolation to
     eps = 0, and the spread (half the range over the radii) as each supply's uncertainty.
     Bad input raises :class:`~jumpcheck.errors.JumpcheckError` naming the field."""
-    doc = validate(document, DOCUMENT)
-    _check_mesh(doc)
+    doc = document if isinstance(document, DOCUMENT.record) else validate(document, DOCUMENT)
     r = doc.fields.r
     if radii is None:
         radii = np.geomspace(r[1], r[-2], count)
@@ -236,8 +237,25 @@ def tip_from_fields(document: dict[str, Any], *, radii: Any = None, count: int =
         "limit": {"P": limit["P_limit"].tolist(), "E": limit["E_limit"].tolist()},
         "uncertainty": {q: (0.5 * (v.max(axis=0) - v.min(axis=0))).tolist() for q, v in at.items()},
     }
+    m = doc.fields.t.shape[0]
     tree["extraction"] = {
         "settings": {"method": info["method"], "radii": ", ".join(f"{x:g}" for x in radii)},
+        "frames": {"total": m, "selected": m, "used": m, "skipped": 0},
         "uncertainty": info["uncertainty"],
     }
     return TipExtraction(tree, info)
+
+
+def extract_document(document: Any, settings: Any = None) -> TipExtraction:
+    """:func:`tip_from_fields` of a validated document, as ``jumpcheck extract`` and on-the-fly
+    extraction call it: ``settings`` may be a dict with ``radii`` (a list) or ``count``; the
+    string and elastica settings (windows, gaps) do not apply to a polar mesh and are ignored."""
+    chosen = settings if isinstance(settings, dict) else {}
+    unknown = set(chosen) - {"radii", "count"}
+    if unknown:
+        raise JumpcheckError(f"a sheet tip's extraction takes radii and count, not {sorted(unknown)}",
+                             field="settings")
+    return tip_from_fields(document, radii=chosen.get("radii"), count=int(chosen.get("count", 4)))
+
+
+DOCUMENT = dataclasses.replace(DOCUMENT, finish=_check_mesh)

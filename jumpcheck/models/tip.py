@@ -227,6 +227,11 @@ def _rank(X_a: np.ndarray, field: str) -> None:
 
 
 def _finish(doc) -> None:
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflowing entry fails the check it meets
+        _check(doc)
+
+
+def _check(doc) -> None:
     params_mu = doc.params.mu if doc.params is not None else None
     for name, c in doc.contours.items():
         where = f"contours.{name}"

@@ -19,7 +19,7 @@ from .tolerances import ToleranceLayer
 Source = str | os.PathLike[str] | Mapping[str, Any] | Any
 
 #: the verdicts beside the bodies' checks that --skip, --only and tolerances may name
-INVARIANCE_CHECKS = ("galilean", "rotation")
+INVARIANCE_CHECKS = ("galilean", "rotation", "coordinates")
 
 
 def known_check_ids() -> set[str]:

@@ -452,7 +452,7 @@ def _check_tolerance_ids(body: type[Body], document) -> None:
 
     if document.tolerance is None:
         return
-    known = {c.id for c in body.checks} | {"galilean", "rotation"}
+    known = {c.id for c in body.checks} | {"galilean", "rotation", "coordinates"}
     for check_id in document.tolerance.checks:
         if check_id not in known:
             raise JumpcheckError(
@@ -568,6 +568,11 @@ def _evaluate_case(
         boosts = span.boosts
     galilean = invariance.Galilean(body, boosts, tolerances, agent) if _wanted("galilean", options) else None
     rotation = invariance.Rotation(body, tolerances, agent=agent) if _wanted("rotation", options) else None
+    coordinates = (
+        invariance.Coordinates(body, tolerances, agent=agent)
+        if body.has_coordinates and _wanted("coordinates", options)
+        else None
+    )
     line: _LineIntegral | None = None
     propagation = Propagation.of(body, document)
     # record checks read the extraction record (or do not apply); their reasons are notes
@@ -579,7 +584,8 @@ def _evaluate_case(
     offset = 0 if span is None else span.offset
     tally = span.merged if span is not None else None
     if tally is not None:
-        accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line = tally
+        accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line = tally[:10]
+        coordinates = tally.coordinates
     spans = _chunks(n, options.chunk_size) if span is None else span.chunks(document.n_samples)
     for start, stop in spans if tally is None else ():
         chunk = take(state, start - offset, stop - offset)
@@ -632,6 +638,8 @@ def _evaluate_case(
 
         picked = None if options.invariance == "all" else _boosted(start, m, mass_ratios)
         invariance.add(galilean, rotation, chunk, sup, start, m, picked)
+        if coordinates is not None:
+            coordinates.add(chunk, sup, start, m)
         for key, acc in stats.items():
             if key == "G":
                 G, defined = release_rate(sup["A"], ev.kinematics.speed)
@@ -650,7 +658,9 @@ def _evaluate_case(
                 "a record with samples along a line (jump.l) is checked in one process: its line "
                 "integral runs across the chunks", field="jump.l",
             )
-        return Tally(accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line)
+        return Tally(
+            accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line, coordinates
+        )
 
     for check_id, any_sample in applied.items():
         if not any_sample:
@@ -691,6 +701,7 @@ def _evaluate_case(
         invariance={
             **({"galilean": galilean.verdict(mass_failed)} if galilean is not None else {}),
             **({"rotation": rotation.verdict()} if rotation is not None else {}),
+            **({"coordinates": coordinates.verdict()} if coordinates is not None else {}),
         },
         declared=declared_report,
         extraction=plain(getattr(document, "extraction", None)),
@@ -857,14 +868,17 @@ class Tally(NamedTuple):
     galilean: Any
     rotation: Any
     line: Any
+    #: the change of material coordinates (bodies that have one), else None
+    coordinates: Any = None
 
 
 def merge(a: Tally, b: Tally) -> Tally:
     """The tally of two consecutive parts of a record (``a`` before ``b``): exactly what one loop
     over both would have accumulated (maxima, the first worst sample on ties, counts, the block
     sums and batch sums in order)."""
-    accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line = a
-    accs_b, against_b, alternatives_b, na_b, applied_b, stats_b, deviations_b, galilean_b, rotation_b, _ = b
+    accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line, coordinates = a
+    accs_b, against_b, alternatives_b, na_b, applied_b, stats_b, deviations_b, galilean_b, rotation_b = b[:9]
+    coords_b = b.coordinates
     return Tally(
         {k: _merge_check(v, accs_b[k]) for k, v in accs.items()},
         {k: _merge_check(v, against_b[k]) for k, v in against.items()},
@@ -877,6 +891,7 @@ def merge(a: Tally, b: Tally) -> Tally:
         _merge_comparison(galilean, galilean_b),
         _merge_comparison(rotation, rotation_b),
         line,
+        _merge_comparison(coordinates, coords_b),
     )
 
 

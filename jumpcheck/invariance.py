@@ -286,6 +286,49 @@ class Rotation(_Comparison):
         )
 
 
+#: the linear change of material coordinates of the coordinate check: sheared and stretched, fixed
+DEFAULT_COORDINATES = np.array([[1.3, 0.4], [-0.2, 0.9]])
+
+
+class Coordinates(_Comparison):
+    """Accumulates the changes of the supplies under a linear change of material coordinates
+    ``λ' = L λ`` (a body that has material coordinates and says how its state transforms,
+    ``Body.change_coordinates``): every supply is a scalar or a spatial vector, so none may
+    change. Like the rotation it is evaluated on the samples of the fixed blocks."""
+
+    def __init__(self, body, tolerances, L: np.ndarray | None = None, agent: str = "mean"):
+        self.body, self.agent = body, agent
+        self.L = DEFAULT_COORDINATES if L is None else L
+        self.n_samples = 0
+        self.names = tuple(s.name for s in shared_first(body.supplies) if s.boost != Boost.FOLLOWS)
+        super().__init__(tolerances, "coordinates", self.names)
+
+    def add(self, chunk, sup, start: int, n: int) -> None:
+        picked = fixed_blocks(start, n)
+        if picked.size == 0:
+            return
+        part, sup = subsample(chunk, sup, picked, n)
+        (changed,) = evaluate_copies(self.body, [self.body.change_coordinates(part, self.L)], picked.size,
+                                     self.agent)
+        self.n_samples += picked.size
+        for name in self.names:
+            a, b = sup[name], changed[name]
+            self.compare(name, magnitude(b.value - a.value), a.scale + b.scale)
+
+    def verdict(self):
+        from .report import InvarianceVerdict
+
+        bad = self.failing()
+        reason = None
+        if bad:
+            reason = "; ".join(f"{k} changes by up to {_fmt(self.max_change[k])}" for k in bad)
+            reason += f" under the change of material coordinates λ' = L λ, L = {self.L.tolist()}"
+        return InvarianceVerdict(
+            kind="coordinates", passed=not bad, max_change=dict(self.max_change), reason=reason,
+            n_samples=self.n_samples,
+        )
+
+
 def add(galilean: Galilean | None, rotation: Rotation | None, chunk, sup, start: int, m: int, picked) -> None:
     """The invariance checks wanted (None: not wanted) on a chunk of ``m`` samples from
     ``start``, the boosts at ``picked`` (None: every sample). When the boosts and the rotation

@@ -519,3 +519,26 @@ def test_extract_command_and_validate_read_a_tip_field_document(tmp_path):
     report = jumpcheck.check(tmp_path / "mesh.npz")  # extracted on the fly
     G = report.cases[0].supplies["G"].mean
     assert abs(G - 1.5) <= 1e-3 * 1.5
+
+
+def test_the_report_checks_a_change_of_material_coordinates_and_it_can_fail():
+    from dataclasses import replace
+
+    from jumpcheck.bodies.tip import SheetTip
+    from jumpcheck.invariance import Coordinates
+    from jumpcheck.tolerances import Tolerances
+
+    _, c_, _ = case(ex.knife())
+    assert c_.invariance["coordinates"].passed and c_.invariance["coordinates"].n_samples == 3
+
+    class Careless(SheetTip):  # forgets that the stress is contravariant
+        @classmethod
+        def change_coordinates(cls, state, L):
+            changed = SheetTip.change_coordinates(state, L)
+            return replace(changed, contours=replace(changed.contours, sigma=state.contours.sigma))
+
+    _, sup, state, _ = evaluate(ex.knife())
+    check = Coordinates(Careless, Tolerances(()), agent="tip")
+    check.add(state, sup, 0, 3)
+    verdict = check.verdict()
+    assert not verdict.passed and "P changes" in verdict.reason

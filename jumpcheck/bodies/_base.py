@@ -276,6 +276,14 @@ class Body(ABC):
         else the mean material velocity (SPEC §3)."""
         return cls.reservoir(state) or "mean"
 
+    #: whether :meth:`change_coordinates` is implemented (then the ``coordinates`` invariance runs)
+    has_coordinates: ClassVar[bool] = False
+
+    @classmethod
+    def change_coordinates(cls, state: Any, L: np.ndarray) -> Any:
+        """The state in material coordinates ``λ' = L λ`` (bodies with ``has_coordinates``)."""
+        raise NotImplementedError(f"{cls.name} does not transform its material coordinates")
+
     @staticmethod
     def times(state: Any) -> np.ndarray | None:
         """Sample times, when the document gave them (used by boosts of X)."""

@@ -14,7 +14,7 @@ eq. ``energyjumpsurf``, has no counterpart where three or more pieces meet).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -341,6 +341,38 @@ class SheetTip(Body):
     @classmethod
     def default_agent(cls, state: TipState) -> str:
         return "tip"
+
+    has_coordinates = True
+
+    @classmethod
+    def change_coordinates(cls, state: TipState, L: np.ndarray) -> TipState:
+        """The state in material coordinates ``λ' = L λ`` (the tip formulation's §4): ``lam0_dot``,
+        ``e``, the arms' ``t`` and the stresses contravariant (``sigma' = L sigma Lᵀ``), the
+        co-normals, frames ``X_a`` and the metric covariant; ``ds`` is metric length."""
+        L_inv = np.linalg.inv(L)
+
+        def up(v):
+            return None if v is None else np.einsum("ab,...b->...a", L, v)
+
+        def down(v):
+            return np.einsum("...b,ba->...a", v, L_inv)
+
+        def frame(X_a):
+            return np.einsum("...bi,ba->...ai", X_a, L_inv)
+
+        def stress(s):
+            return np.einsum("ac,...cd,bd->...ab", L, s, L)
+
+        C, sides = state.contours, state.sides
+        return replace(
+            state,
+            lam0_dot=up(state.lam0_dot),
+            e=up(state.e),
+            a=np.einsum("ca,...cd,db->...ab", L_inv, state.a, L_inv),
+            contours=replace(C, n=down(C.n), X_a=frame(C.X_a), sigma=stress(C.sigma)),
+            arms=replace(state.arms, t=up(state.arms.t)),
+            sides=replace(sides, n=down(sides.n), X_a=frame(sides.X_a), sigma=stress(sides.sigma)),
+        )
 
     @classmethod
     def evaluate(cls, state: TipState, *, checks: bool = True) -> TipEvaluation:

@@ -55,7 +55,8 @@ def material_speed(*, a: np.ndarray, lam0_dot: np.ndarray) -> np.ndarray:
 
 def arm_rates(*, a: np.ndarray, lam0_dot: np.ndarray, t: np.ndarray) -> np.ndarray:
     """``s_k = a_ab lam0_dot^a t_k^b``: the rate at which the tip moves into arm k's material
-    (``(N, A)``; ``-adot`` for a face that trails an advancing tip)."""
+    (``(N, A)``; ``-adot`` for a face that trails an advancing tip): ``∂tλ0^a θ_a`` of eq.
+    ``temporallagrangian`` on each piece of ∂V, with the outward tangent ``-t_k``, up to sign."""
     return material_dot(a, lam0_dot, t)
 
 
@@ -141,7 +142,9 @@ def energy_release(
 ) -> Jump:
     """``J_e``: the contour integral of the sheet's energy-momentum tensor along ``e`` plus the
     arms' share ``Σ_k a(t_k, e) (½ m_k s_k² - f_k)`` (the tip formulation's §5; with no stored
-    energy in an inextensible sheet). ``J_contour`` is :func:`contour_release` of the contour."""
+    energy in an inextensible sheet). The seed states no J integral: this is its eqs.
+    ``boundaryenergysurf`` and ``boundarymomentumsurf`` on the contour, combined as
+    ``D = W - P·w`` for a steady tip. ``J_contour`` is :func:`contour_release` of the contour."""
     along = material_dot(a, t, e)
     value = np.einsum("nk,nk->n", along, 0.5 * m * s**2 - f)
     size = np.einsum("nk,nk->n", np.abs(along), 0.5 * m * s**2 + np.abs(f))
@@ -163,7 +166,8 @@ def contour_release(
 ) -> Jump:
     """The contour's share of ``J_e``: ``Σ ds [½ mu |X_t - w|² n_a e^a - n_a sigma^a_b e^b]`` with
     ``sigma^a_b = sigma^ac a_cb`` and the metric ``a_cb = X_c·X_b`` at each point (Rice's J and
-    Freund's crack-tip flux divided by the speed, the tip formulation's §5)."""
+    Freund's crack-tip flux divided by the speed, the tip formulation's §5; from eqs.
+    ``boundarymomentumsurf``, ``boundaryenergysurf`` with steady fields ``X_t = w - lam0_dot^a X_a``)."""
     metric = np.einsum("nkai,nkbi->nkab", X_a, X_a)
     e_down = np.einsum("nkab,nb->nka", metric, e)
     relative = X_t - w[:, None, :]
@@ -178,7 +182,8 @@ def contour_release(
 
 def extrapolation_weights(eps: np.ndarray) -> np.ndarray:
     """The weights ``w_c`` of the least-squares line through ``(eps_c, q_c)`` at eps = 0:
-    ``q(0) = Σ_c w_c q_c`` (one contour: its own value)."""
+    ``q(0) = Σ_c w_c q_c`` (one contour: its own value): the limit ``Γ_ε -> ∂∂V`` of the bulk's
+    boundary terms in eqs. ``spatiallagrangian``, ``temporallagrangian``."""
     eps = np.asarray(eps, dtype=float)
     if eps.size < 2:
         return np.ones(eps.size)

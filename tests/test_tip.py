@@ -542,3 +542,30 @@ def test_the_report_checks_a_change_of_material_coordinates_and_it_can_fail():
     check.add(state, sup, 0, 3)
     verdict = check.verdict()
     assert not verdict.passed and "P changes" in verdict.reason
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_contours_given_by_their_points(closed):
+    """Co-normals and weights formed from the points: exact where the rule is (a polygon's
+    co-normals on a uniform circle are radial), the trapezoid on chords otherwise: the 1/r field's
+    force then comes out as K times chord/arc, sin(h/2)/(h/2)."""
+    K, U, points = 1.5, 2.0, 400
+    tree = ex.knife(K=K, U=U, points=points)
+    lam0 = np.asarray(tree["tip"]["lam0"])
+    for c in tree["contours"].values():
+        theta = np.arctan2(c["n"][:, 1], c["n"][:, 0])
+        offsets = c["eps"] * np.stack([np.cos(theta), np.sin(theta)], -1)
+        given_n = c.pop("n")
+        c.pop("ds")
+        if closed:  # the first and last points of the face-to-face circle coincide: drop one
+            for key in ("X_a", "X_t", "sigma"):
+                c[key] = c[key][:-1]
+            offsets, given_n = offsets[:-1], given_n[:-1]
+        c["lam"] = lam0[:, None, :] + offsets[None]
+        c["closed"] = closed
+    values, _, state, _ = evaluate(tree)
+    h = 2 * np.pi / points
+    if closed:
+        np.testing.assert_allclose(state.contours.part(0)["n"][0], given_n, rtol=0, atol=1e-13)
+        assert np.abs(values["P"][:, 0] - K * np.sin(h / 2) / (h / 2)).max() <= EXACT * K
+    assert np.abs(values["G"] - K).max() <= 2e-5 * K

@@ -25,7 +25,7 @@ from ..kernels.sheet import contract
 from ..kernels.supplies import Kinematics, absorbed
 from ..models.tip import DOCUMENT, SUPPLIES
 from ..quantities import CheckInfo
-from ._base import Body, Evaluation, Partial, spatial
+from ._base import Body, Evaluation, Partial, _arrays, spatial
 
 #: how closely an arm's tangent must follow the tip's motion for ``X_t + s τ = w`` to apply
 _ALONG_RTOL = 1e-9
@@ -115,19 +115,30 @@ def _stack(values: list[np.ndarray], trailing: tuple[int, ...], axis_len: int = 
     return np.ascontiguousarray(np.stack(parts, axis=1))
 
 
+def _conormals(document, c) -> tuple[np.ndarray, np.ndarray]:
+    """A contour's co-normals and weights: as given, or formed from its points ``lam``."""
+    if c.n is not None and c.ds is not None:
+        return c.n, c.ds
+    params = document.params
+    a = params.a if params is not None and params.a is not None else None
+    return k.polygon_contour(lam=c.lam, lam0=document.tip.lam0, X_a=c.X_a, closed=bool(c.closed), a=a)
+
+
 def _contours(document, mu: np.ndarray | None) -> Contours:
     items = sorted(document.contours.items(), key=lambda kv: float(kv[1].eps[0]))
     bounds, start = [], 0
     for _, c in items:
-        bounds.append((start, start + c.n.shape[1]))
-        start += c.n.shape[1]
+        K = c.X_a.shape[1]
+        bounds.append((start, start + K))
+        start += K
     mus = [
-        c.mu if c.mu is not None else np.broadcast_to(mu[:, None], (mu.shape[0], c.n.shape[1]))
+        c.mu if c.mu is not None else np.broadcast_to(mu[:, None], (mu.shape[0], c.X_a.shape[1]))
         for _, c in items
     ]
+    geometry = [_conormals(document, c) for _, c in items]
     return Contours(
-        n=_stack([c.n for _, c in items], (2,), 1),
-        ds=_stack([c.ds for _, c in items], (), 1),
+        n=_stack([n for n, _ in geometry], (2,), 1),
+        ds=_stack([ds for _, ds in geometry], (), 1),
         X_a=_stack([c.X_a for _, c in items], (2, 3), 1),
         X_t=_stack([c.X_t for _, c in items], (3,), 1),
         sigma=_stack([c.sigma for _, c in items], (2, 2), 1),
@@ -490,7 +501,7 @@ class SheetTip(Body):
         arms, C, w, lam0_dot = state.arms, state.contours, state.w, state.lam0_dot
         parts: list[Jump] = []
         applies: list[np.ndarray] = []
-        n = max(w.shape[0], lam0_dot.shape[0])
+        n = max(a.shape[0] for _, a in _arrays(state))  # the samples of the chunk
         if state.steady and C.bounds:
             moving = C.X_t + np.einsum("na,nkai->nki", lam0_dot, C.X_a) - w[:, None, :]
             size = norm(C.X_t) + np.einsum("na,nka->nk", np.abs(lam0_dot), norm(C.X_a)) + norm(w)[:, None]

@@ -191,6 +191,43 @@ def extrapolation_weights(eps: np.ndarray) -> np.ndarray:
     return (S2 - eps * S1) / (count * S2 - S1**2)
 
 
+def polygon_contour(
+    *, lam: np.ndarray, lam0: np.ndarray, X_a: np.ndarray, closed: bool, a: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Co-normals and quadrature weights of a contour given by its points ``lam`` (N, K, 2), in
+    order: the tangent ``T`` by central differences (periodic when ``closed``, one-sided at the
+    ends of a contour that runs from face to face), the covariant co-normal ``n ∝ (T^2, -T^1)``
+    turned to point away from the tip ``lam0`` and normalised in the metric (``a`` (N, 2, 2), else
+    ``X_a·X_b`` at each point), and trapezoid weights from the segments' metric lengths. The
+    bulk's boundary terms of eqs. ``boundarymomentumsurf``, ``boundaryenergysurf`` are then
+    summed with these weights."""
+    metric = np.einsum("nkai,nkbi->nkab", X_a, X_a) if a is None else np.broadcast_to(
+        a[:, None], (*np.broadcast_shapes(lam.shape[:2], X_a.shape[:2]), 2, 2))
+    if closed:
+        ahead, behind = np.roll(lam, -1, axis=1), np.roll(lam, 1, axis=1)
+        T = 0.5 * (ahead - behind)
+        steps = ahead - lam
+    else:
+        T = np.gradient(lam, axis=1)
+        steps = np.diff(lam, axis=1)
+    n = np.stack([T[..., 1], -T[..., 0]], -1)
+    outward = np.einsum("nka,nka->nk", n, lam - lam0[:, None, :])
+    n = np.where((outward < 0)[..., None], -n, n)
+    n = n / np.sqrt(np.einsum("nkab,nka,nkb->nk", np.linalg.inv(metric), n, n))[..., None]
+    if closed:
+        mid = 0.5 * (metric + np.roll(metric, -1, axis=1))
+    else:
+        mid = 0.5 * (metric[:, 1:] + metric[:, :-1])
+    length = np.sqrt(np.einsum("nkab,nka,nkb->nk", mid, steps, steps))
+    if closed:
+        ds = 0.5 * (length + np.roll(length, 1, axis=1))
+    else:
+        ds = np.zeros((length.shape[0], length.shape[1] + 1))
+        ds[:, :-1] += 0.5 * length
+        ds[:, 1:] += 0.5 * length
+    return n, ds
+
+
 def traction_free(*, n: np.ndarray, sigma: np.ndarray, X_a: np.ndarray) -> Jump:
     """A free material boundary (a crack face, ``boundarymomentumsurf`` with nothing beyond it):
     ``n_a sigma^ab X_b = 0`` on the face, ``n`` the face's co-normal."""

@@ -164,8 +164,14 @@ CONTOUR = Block(
             required=True,
             sign="positive",
         ),
-        "n": array("points_pair", "unit co-normal n_a (covariant) pointing away from the tip", required=True),
-        "ds": array("points", "quadrature weights (metric length)", required=True, sign="nonnegative"),
+        "n": array("points_pair", "unit co-normal n_a (covariant) pointing away from the tip (or give lam)"),
+        "ds": array("points", "quadrature weights (metric length; or give lam)", sign="nonnegative"),
+        "lam": array(
+            "points_pair",
+            "material positions of the points, in order along the contour: without n and ds the tool "
+            "forms them (central differences, trapezoid weights in the metric)",
+        ),
+        "closed": Field("bool", "with lam: the contour closes on itself (default: it runs face to face)"),
         "X_a": array("points_frame", "∂aX at each point", required=True),
         "X_t": array("points_vector", "material velocity at each point", required=True),
         "sigma": array("points_matrix", "surface stress sigma^ab (symmetric)", required=True),
@@ -237,11 +243,17 @@ def _check(doc) -> None:
         where = f"contours.{name}"
         if c.eps.shape[0] != 1:
             raise JumpcheckError("one number (the contour's nominal radius)", field=f"{where}.eps")
-        K = c.n.shape[1]
-        for key in ("ds", "X_a", "X_t", "sigma", "mu"):
+        if c.lam is None and (c.n is None or c.ds is None):
+            missing = "n" if c.n is None else "ds"
+            raise JumpcheckError("required unless lam gives the contour's points", field=f"{where}.{missing}")
+        ref = "n" if c.n is not None else "lam"
+        K = getattr(c, ref).shape[1]
+        if c.lam is not None and c.n is None and K < 2 + bool(c.closed):
+            raise JumpcheckError(f"needs at least {2 + bool(c.closed)} points to form co-normals", field=f"{where}.lam")
+        for key in ("n", "ds", "lam", "X_a", "X_t", "sigma", "mu"):
             value = getattr(c, key)
             if value is not None and value.shape[1] != K:
-                raise JumpcheckError(f"has {value.shape[1]} points, but n has {K}", field=f"{where}.{key}")
+                raise JumpcheckError(f"has {value.shape[1]} points, but {ref} has {K}", field=f"{where}.{key}")
         _rank(c.X_a, f"{where}.X_a")
         _symmetric(c.sigma, f"{where}.sigma")
         if c.mu is None and params_mu is None:

@@ -249,11 +249,13 @@ def _check(doc) -> None:
         ref = "n" if c.n is not None else "lam"
         K = getattr(c, ref).shape[1]
         if c.lam is not None and c.n is None and K < 2 + bool(c.closed):
-            raise JumpcheckError(f"needs at least {2 + bool(c.closed)} points to form co-normals", field=f"{where}.lam")
+            least = 2 + bool(c.closed)
+            raise JumpcheckError(f"needs at least {least} points to form co-normals", field=f"{where}.lam")
         for key in ("n", "ds", "lam", "X_a", "X_t", "sigma", "mu"):
             value = getattr(c, key)
             if value is not None and value.shape[1] != K:
-                raise JumpcheckError(f"has {value.shape[1]} points, but {ref} has {K}", field=f"{where}.{key}")
+                message = f"has {value.shape[1]} points, but {ref} has {K}"
+                raise JumpcheckError(message, field=f"{where}.{key}")
         _rank(c.X_a, f"{where}.X_a")
         _symmetric(c.sigma, f"{where}.sigma")
         if c.mu is None and params_mu is None:

@@ -705,7 +705,7 @@ def _evaluate_case(
         },
         declared=declared_report,
         extraction=plain(getattr(document, "extraction", None)),
-        coordinate=_coordinate(_discontinuity(body, document)) if span is None else span.coordinate,
+        coordinate=_coordinate(document, body) if span is None else span.coordinate,
         totals=line.totals() if line is not None else None,
         agent=agent,
     )
@@ -818,9 +818,10 @@ def _stem(source: str) -> str:
     return base.split(".", 1)[0] or source
 
 
-def _coordinate(jump) -> tuple[str, np.ndarray] | None:
-    """The samples' coordinate: l along a sheet's line (its samples lie along it), else t (``jump``:
-    the document's block that describes the discontinuity)."""
+def _coordinate(document, body: type[Body] | None = None) -> tuple[str, np.ndarray] | None:
+    """The samples' coordinate: l along a sheet's line (its samples lie along it), else t, from
+    the document's block that describes the discontinuity (``jump``; a tip's ``tip``)."""
+    jump = _discontinuity(body, document) if body is not None else getattr(document, "jump", None)
     for key in ("l", "t"):
         value = getattr(jump, key, None)
         if value is not None:

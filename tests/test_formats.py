@@ -230,7 +230,8 @@ def test_junit_structure_and_counts(batch):
     for case, suite in zip(report["cases"], suites, strict=False):
         assert suite.get("name") == f"{case['source']}::{case['name']}"
         names = [t.get("name") for t in suite.findall("testcase")]
-        assert names == [c["id"] for c in case["checks"]] + ["galilean", "rotation"]
+        assert names == [c["id"] for c in case["checks"]] + list(case["invariance"])
+        assert list(case["invariance"])[:2] == ["galilean", "rotation"]
 
 
 def test_junit_failure_carries_the_numbers():

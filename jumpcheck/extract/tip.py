@@ -194,12 +194,10 @@ def _tree(doc, radii: list[float]) -> dict[str, Any]:
 
 
 def _supplies(tree: dict[str, Any], agent: str) -> dict[str, np.ndarray]:
-    from ..bodies import for_document
-    from ..documents import parse
+    from ..bodies.tip import SheetTip
 
-    doc = parse(tree)
-    body = for_document(doc)
-    sup = body.evaluate(body.state(doc), checks=False).supplies(agent)
+    doc = validate(tree, SheetTip.document)
+    sup = SheetTip.evaluate(SheetTip.state(doc), checks=False).supplies(agent)
     values = {name: q.value for name, q in sup.items()}
     adot = values["adot"]
     values["G"] = np.divide(values["A"], adot, out=np.zeros_like(values["A"]), where=adot > 0)

@@ -426,29 +426,7 @@ def test_a_bad_file_exits_2_with_one_line(tmp_path):
 def _knife_mesh(K=1.5, U=2.0, gamma=0.4, mu=0.2, p=0.0, nr=40, nt=49):
     """The knife's exact field (``sigma = (K/π) cos θ / r e_r e_r``, plus ``p θ/2π`` on σ^22) on a
     polar mesh that moves with the tip, two frames."""
-    t = np.array([0.0, 0.5])
-    r = np.geomspace(0.004, 0.4, nr)
-    theta = np.linspace(0.0, 2 * np.pi, nt)
-    e_r = np.stack([np.cos(theta), np.sin(theta)], -1)
-    radial = np.einsum("ka,kb->kab", e_r, e_r) * (K / np.pi * np.cos(theta))[:, None, None]
-    sigma = radial[None] / r[:, None, None, None] + p * (theta / (2 * np.pi))[None, :, None, None] * np.diag([0, 1.0])
-    m = t.size
-    faces = {name: {"role": "face", "t": [1.0, 0], "tau": [1.0, 0, 0], "X_t": [U, 0, 0], "gamma": gamma}
-             for name in ("upper_face", "lower_face")}
-    return {
-        "jumpcheck": 1, "kind": "fields", "body": "sheet-tip", "name": "knife from fields",
-        "params": {"mu": mu},
-        "fields": {
-            "t": t, "r": r, "theta": theta,
-            "X_a": np.broadcast_to(np.eye(2, 3), (m, nr, nt, 2, 3)).copy(),
-            "X_t": np.broadcast_to([U, 0.0, 0.0], (m, nr, nt, 3)).copy(),
-            "sigma": np.broadcast_to(sigma, (m, nr, nt, 2, 2)).copy(),
-        },
-        "track": {"lam0": np.stack([-U * t, 0 * t], -1), "lam0_dot": np.tile([-U, 0.0], (m, 1)),
-                  "X": np.zeros((m, 3)), "w": np.zeros((m, 3))},
-        "tip": {"steady": True},
-        "arms": faces,
-    }
+    return ex.knife_fields(K=K, U=U, gamma=gamma, mu=mu, face_load=p, rings=nr, rays=nt)
 
 
 def test_from_fields_on_mesh_radii_reproduces_the_exact_field():

@@ -337,6 +337,45 @@ def junction_without_mass_conservation() -> dict[str, Any]:
     return tree
 
 
+def knife_fields(
+    K: float = 1.5, U: float = 2.0, gamma: float = 0.4, mu: float = MU, face_load: float = 0.0,
+    rings: int = 33, rays: int = 49,
+) -> dict[str, Any]:
+    """The knife's exact field as a tip field document: a polar mesh that moves with the tip
+    (rings geometric from 0.004 to 0.4, rays from the upper face round to the lower one), two
+    frames. With 33 rings the default radii of the extraction (four, geometric from the second
+    ring to the last but one) fall on rings, where the interpolation is exact."""
+    t = np.array([0.0, 0.5])
+    r = np.geomspace(0.004, 0.4, rings)
+    theta = np.linspace(0.0, 2 * np.pi, rays)
+    e_r = np.stack([np.cos(theta), np.sin(theta)], -1)
+    radial = np.einsum("ka,kb->kab", e_r, e_r) * (K / np.pi * np.cos(theta))[:, None, None]
+    load = face_load * (theta / (2 * np.pi))[None, :, None, None] * np.diag([0.0, 1.0])
+    sigma = radial[None] / r[:, None, None, None] + load
+    m = t.size
+    faces = {
+        name: {"role": "face", "t": [1.0, 0], "tau": [1.0, 0, 0], "X_t": [U, 0, 0], "gamma": gamma}
+        for name in ("upper_face", "lower_face")
+    }
+    return {
+        "jumpcheck": 1, "kind": "fields", "body": "sheet-tip",
+        "name": f"knife slitting a moving web, from fields (K = {K:g})",
+        "params": {"mu": mu},
+        "fields": {
+            "t": t, "r": r, "theta": theta,
+            "X_a": np.broadcast_to(np.eye(2, 3), (m, rings, rays, 2, 3)).copy(),
+            "X_t": np.broadcast_to([U, 0.0, 0.0], (m, rings, rays, 3)).copy(),
+            "sigma": np.broadcast_to(sigma, (m, rings, rays, 2, 2)).copy(),
+        },
+        "track": {
+            "lam0": np.stack([-U * t, 0 * t], -1), "lam0_dot": np.tile([-U, 0.0], (m, 1)),
+            "X": np.zeros((m, 3)), "w": np.zeros((m, 3)),
+        },
+        "tip": {"steady": True, "passive": True},
+        "arms": faces,
+    }
+
+
 def change_coordinates(tree: dict[str, Any], L: np.ndarray) -> dict[str, Any]:
     """The same tip in material coordinates ``λ' = L λ`` (the tip formulation's §4): contravariant
     ``lam0``, ``lam0_dot``, ``e``, the arms' ``t`` and the stresses (``sigma' = L sigma Lᵀ``),
@@ -398,6 +437,12 @@ def _samples():
         ),
         Sample(
             "sheet-tip-straight-crack", "straight crack under uniform tension: every supply 0", straight_crack
+        ),
+        Sample(
+            "fields-sheet-tip-knife",
+            "the knife's 1/r field on a polar mesh around the tip: extracted, G = K",
+            knife_fields,
+            format="npz",
         ),
         Sample(
             "sheet-tip-bad-free-knife",

@@ -338,8 +338,13 @@ def junction_without_mass_conservation() -> dict[str, Any]:
 
 
 def knife_fields(
-    K: float = 1.5, U: float = 2.0, gamma: float = 0.4, mu: float = MU, face_load: float = 0.0,
-    rings: int = 33, rays: int = 49,
+    K: float = 1.5,
+    U: float = 2.0,
+    gamma: float = 0.4,
+    mu: float = MU,
+    face_load: float = 0.0,
+    rings: int = 33,
+    rays: int = 49,
 ) -> dict[str, Any]:
     """The knife's exact field as a tip field document: a polar mesh that moves with the tip
     (rings geometric from 0.004 to 0.4, rays from the upper face round to the lower one), two
@@ -358,18 +363,24 @@ def knife_fields(
         for name in ("upper_face", "lower_face")
     }
     return {
-        "jumpcheck": 1, "kind": "fields", "body": "sheet-tip",
+        "jumpcheck": 1,
+        "kind": "fields",
+        "body": "sheet-tip",
         "name": f"knife slitting a moving web, from fields (K = {K:g})",
         "params": {"mu": mu},
         "fields": {
-            "t": t, "r": r, "theta": theta,
+            "t": t,
+            "r": r,
+            "theta": theta,
             "X_a": np.broadcast_to(np.eye(2, 3), (m, rings, rays, 2, 3)).copy(),
             "X_t": np.broadcast_to([U, 0.0, 0.0], (m, rings, rays, 3)).copy(),
             "sigma": np.broadcast_to(sigma, (m, rings, rays, 2, 2)).copy(),
         },
         "track": {
-            "lam0": np.stack([-U * t, 0 * t], -1), "lam0_dot": np.tile([-U, 0.0], (m, 1)),
-            "X": np.zeros((m, 3)), "w": np.zeros((m, 3)),
+            "lam0": np.stack([-U * t, 0 * t], -1),
+            "lam0_dot": np.tile([-U, 0.0], (m, 1)),
+            "X": np.zeros((m, 3)),
+            "w": np.zeros((m, 3)),
         },
         "tip": {"steady": True, "passive": True},
         "arms": faces,

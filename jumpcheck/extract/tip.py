@@ -251,8 +251,9 @@ def extract_document(document: Any, settings: Any = None) -> TipExtraction:
     chosen = settings if isinstance(settings, dict) else {}
     unknown = set(chosen) - {"radii", "count"}
     if unknown:
-        raise JumpcheckError(f"a sheet tip's extraction takes radii and count, not {sorted(unknown)}",
-                             field="settings")
+        raise JumpcheckError(
+            f"a sheet tip's extraction takes radii and count, not {sorted(unknown)}", field="settings"
+        )
     return tip_from_fields(document, radii=chosen.get("radii"), count=int(chosen.get("count", 4)))
 
 

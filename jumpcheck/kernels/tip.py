@@ -201,8 +201,11 @@ def polygon_contour(
     ``X_a·X_b`` at each point), and trapezoid weights from the segments' metric lengths. The
     bulk's boundary terms of eqs. ``boundarymomentumsurf``, ``boundaryenergysurf`` are then
     summed with these weights."""
-    metric = np.einsum("nkai,nkbi->nkab", X_a, X_a) if a is None else np.broadcast_to(
-        a[:, None], (*np.broadcast_shapes(lam.shape[:2], X_a.shape[:2]), 2, 2))
+    metric = (
+        np.einsum("nkai,nkbi->nkab", X_a, X_a)
+        if a is None
+        else np.broadcast_to(a[:, None], (*np.broadcast_shapes(lam.shape[:2], X_a.shape[:2]), 2, 2))
+    )
     if closed:
         ahead, behind = np.roll(lam, -1, axis=1), np.roll(lam, 1, axis=1)
         T = 0.5 * (ahead - behind)

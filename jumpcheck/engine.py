@@ -78,7 +78,7 @@ OVER = ("sample", "record")
 #: per fixed block, how many of the samples with the largest mass and metric residuals are boosted
 WORST_BOOSTED = 8
 #: the checks whose worst samples are boosted (only mass conservation breaks Galilean invariance)
-_MASS_CHECKS = ("mass", "metric")
+_MASS_CHECKS = ("mass", "metric", "tip_mass")
 
 
 class _CheckAccumulator:
@@ -524,7 +524,7 @@ def _check_tolerance_ids(body: type[Body], document) -> None:
 
     if document.tolerance is None:
         return
-    known = {c.id for c in body.checks} | {"galilean", "rotation"}
+    known = {c.id for c in body.checks} | {"galilean", "rotation", "coordinates"}
     for check_id in document.tolerance.checks:
         if check_id not in known:
             raise JumpcheckError(
@@ -550,10 +550,16 @@ def _first(*values: Any) -> Any:
 def _agent(body: type[Body], state, document, options: Options) -> tuple[str, Any]:
     """The case's agent (command line > the file's jump.agent > configuration > the reservoir
     side > mean), and the state with the agent's velocity in it when one is given."""
-    agent = _first(options.agent, getattr(document.jump, "agent", None), options.config_agent)
+    block = _discontinuity(body, document)
+    agent = _first(options.agent, getattr(block, "agent", None), options.config_agent)
     if isinstance(agent, np.ndarray):
         return "velocity", dataclasses.replace(state, V_agent=agent)
-    return agent or body.reservoir(state) or "mean", state
+    return agent or body.default_agent(state), state
+
+
+def _discontinuity(body: type[Body], document) -> Any:
+    """The document's block that describes the discontinuity (``jump``; a tip's ``tip``)."""
+    return getattr(document, body.discontinuity, None)
 
 
 def _boosted(start: int, m: int, ratios: list[np.ndarray]) -> np.ndarray:
@@ -603,7 +609,8 @@ def _evaluate_case(
     over = options.over or ("record" if measured else "sample")
     declared = _declared(body, document, options)
     agent, state = _agent(body, state, document, options)
-    passive = bool(_first(options.passive, getattr(document.jump, "passive", None), options.config_passive))
+    own_passive = getattr(_discontinuity(body, document), "passive", None)
+    passive = bool(_first(options.passive, own_passive, options.config_passive))
     keep = options.per_sample
     infos = [c for c in body.checks if _wanted(c.id, options)]
     supply_checks = _supply_checks(body)
@@ -655,6 +662,11 @@ def _evaluate_case(
         boosts = span.boosts
     galilean = invariance.Galilean(body, boosts, tolerances, agent) if _wanted("galilean", options) else None
     rotation = invariance.Rotation(body, tolerances, agent=agent) if _wanted("rotation", options) else None
+    coordinates = (
+        invariance.Coordinates(body, tolerances, agent=agent)
+        if body.has_coordinates and _wanted("coordinates", options)
+        else None
+    )
     line: _LineIntegral | None = None
     # record checks read the extraction record (or do not apply); their reasons are notes
     from_record = {c.id: record_checks.evaluate(c.id, document, n) for c in infos if c.record}
@@ -665,7 +677,8 @@ def _evaluate_case(
     offset = 0 if span is None else span.offset
     tally = span.merged if span is not None else None
     if tally is not None:
-        accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line = tally
+        accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line = tally[:10]
+        coordinates = tally.coordinates
     spans = _chunks(n, options.chunk_size) if span is None else span.chunks(document.n_samples)
     for start, stop in spans if tally is None else ():
         chunk = take(state, start - offset, stop - offset)
@@ -730,6 +743,8 @@ def _evaluate_case(
 
         picked = None if options.invariance == "all" else _boosted(start, m, mass_ratios)
         invariance.add(galilean, rotation, chunk, sup, start, m, picked)
+        if coordinates is not None:
+            coordinates.add(chunk, sup, start, m)
         for key, acc in stats.items():
             if key == "G":
                 G, defined = release_rate(sup["A"], ev.kinematics.speed)
@@ -749,7 +764,9 @@ def _evaluate_case(
                 "a record with samples along a line (jump.l) is checked in one process: its line "
                 "integral runs across the chunks", field="jump.l",
             )
-        return Tally(accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line)
+        return Tally(
+            accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line, coordinates
+        )
 
     for check_id, any_sample in applied.items():
         if not any_sample:
@@ -760,7 +777,7 @@ def _evaluate_case(
         if info.id in na:
             verdicts.append(_not_applicable(info, accs[info.id], na[info.id]))
         elif info.id in sign_checks and not passive:
-            reason = "the discontinuity is not declared passive (jump.passive, --passive)"
+            reason = f"the discontinuity is not declared passive ({body.discontinuity}.passive, --passive)"
             verdicts.append(_not_applicable(info, accs[info.id], reason))
         elif info.id not in supply_checks:
             verdicts.append(accs[info.id].verdict(info, notes.get(info.id)))
@@ -778,7 +795,9 @@ def _evaluate_case(
     if measured:
         verdicts = _layered(verdicts, document.extraction)
 
-    mass_failed = any(v.id == "mass" and v.status == Status.FAIL for v in verdicts)
+    mass_failed = next(
+        (v.id for v in verdicts if v.id in ("mass", "tip_mass") and v.status == Status.FAIL), None
+    )
     supplies = {k: a.stats() for k, a in stats.items()}
     if "F_ext" in by_name:
         supplies["F_ext"] = _negated("F_ext", supplies["P"])
@@ -793,10 +812,11 @@ def _evaluate_case(
         invariance={
             **({"galilean": galilean.verdict(mass_failed)} if galilean is not None else {}),
             **({"rotation": rotation.verdict()} if rotation is not None else {}),
+            **({"coordinates": coordinates.verdict()} if coordinates is not None else {}),
         },
         declared=declared_report,
         extraction=plain(getattr(document, "extraction", None)),
-        coordinate=_coordinate(document) if span is None else span.coordinate,
+        coordinate=_coordinate(document, body) if span is None else span.coordinate,
         totals=line.totals() if line is not None else None,
         agent=agent,
     )
@@ -1094,9 +1114,10 @@ def _stem(source: str) -> str:
     return base.split(".", 1)[0] or source
 
 
-def _coordinate(document) -> tuple[str, np.ndarray] | None:
-    """The samples' coordinate: l along a sheet's line (its samples lie along it), else t."""
-    jump = document.jump
+def _coordinate(document, body: type[Body] | None = None) -> tuple[str, np.ndarray] | None:
+    """The samples' coordinate: l along a sheet's line (its samples lie along it), else t, from
+    the document's block that describes the discontinuity (``jump``; a tip's ``tip``)."""
+    jump = _discontinuity(body, document) if body is not None else getattr(document, "jump", None)
     for key in ("l", "t"):
         value = getattr(jump, key, None)
         if value is not None:
@@ -1144,14 +1165,17 @@ class Tally(NamedTuple):
     galilean: Any
     rotation: Any
     line: Any
+    #: the change of material coordinates (bodies that have one), else None
+    coordinates: Any = None
 
 
 def merge(a: Tally, b: Tally) -> Tally:
     """The tally of two consecutive parts of a record (``a`` before ``b``): exactly what one loop
     over both would have accumulated (maxima, the first worst sample on ties, counts, the block
     sums and batch sums in order)."""
-    accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line = a
-    accs_b, against_b, alternatives_b, na_b, applied_b, stats_b, deviations_b, galilean_b, rotation_b, _ = b
+    accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line, coordinates = a
+    accs_b, against_b, alternatives_b, na_b, applied_b, stats_b, deviations_b, galilean_b, rotation_b = b[:9]
+    coords_b = b.coordinates
     return Tally(
         {k: _merge_check(v, accs_b[k]) for k, v in accs.items()},
         {k: _merge_check(v, against_b[k]) for k, v in against.items()},
@@ -1164,6 +1188,7 @@ def merge(a: Tally, b: Tally) -> Tally:
         _merge_comparison(galilean, galilean_b),
         _merge_comparison(rotation, rotation_b),
         line,
+        _merge_comparison(coordinates, coords_b),
     )
 
 

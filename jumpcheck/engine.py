@@ -1026,9 +1026,12 @@ def _record_verdict(
             worst = measurement
         status = max(status, st, key=_ORDER.__getitem__)
     assert worst is not None
+    # the maxima and the worst sample are the per-frame view's (SPEC §7); the record's deviation
+    # and its bounds are under measurement
+    frames = _worst([against[s.name] for s in rows_ if s.name in deviations])
     return CheckVerdict(
-        info.id, info.equation, status, acc.rtol, acc.atol, max_residual=worst["deviation"],
-        max_scaled_residual=worst["deviation"] / worst["scale"] if worst["scale"] else None,
+        info.id, info.equation, status, acc.rtol, acc.atol, max_residual=frames.max_r,
+        max_scaled_residual=frames.max_scaled, worst_sample=frames.worst,
         reason="; ".join(reasons), max_uncertainty=worst["u"], measurement=worst,
         values=np.maximum.reduce(per_frame) if per_frame else None,
     )

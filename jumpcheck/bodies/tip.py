@@ -447,7 +447,7 @@ class SheetTip(Body):
         results: dict = {}
         if checks:
             results = cls._checks(state, per_contour, first, s, adot, e, J_e, BB)
-        return TipEvaluation(results, brackets, kinematics, agents)
+        return TipEvaluation(results, brackets, kinematics, agents=agents)
 
     @staticmethod
     def _checks(state: TipState, per_contour, first, s, adot, e, J_e, BB) -> dict:

@@ -31,6 +31,73 @@ from jumpcheck.adapters.mujoco import ChainRecorder, replay  # noqa: E402
 TUNED = Settings(degree=1, window=20, gap=5, time_degree=2, time_window=13)
 
 
+# -- a chain held at its root: connect, weld, a joint limit -------------------------------------
+
+HOLDS = {
+    # the root link is free (a free joint) and held at its origin by an equality to the world
+    "connect": ('<freejoint name="root"/>', '<connect body1="link0" anchor="0 0 0"/>'),
+    "weld": ('<freejoint name="root"/>', '<weld body1="link0" anchor="0 0 0"/>'),
+    # ... or slides along the chain, and its limit holds it (a force through the joint)
+    "joint limit": ('<joint name="root" type="slide" axis="1 0 0" limited="true" range="-1 0"/>', ""),
+    # ... or is held at its origin by a connect to a body of its own (not the world)
+    "connect to a body": (
+        '<freejoint name="root"/>', '<connect body1="link0" body2="post" anchor="0 0 0"/>'
+    ),
+}
+
+
+@pytest.mark.parametrize("hold", HOLDS)
+def test_root_link_held_by_a_constraint_carries_the_pull(hold):
+    """Ten hinged links along +x, the first held by ``hold``, the last pulled along +x by a known
+    force F (``xfrc_applied``) and damped to rest: every link carries F, the root link included
+    (it was recorded at F/2 when the hold was a connect: its far end's force with nothing at its
+    near end). The anchor's own constraint force is F too."""
+    n, pull = 10, 0.7
+    joint, equality = HOLDS[hold]
+    body = links_xml(n, joint='type="hinge" axis="0 0 1" damping="1e-4"')
+    body = body.replace('<joint name="j0" type="hinge" axis="0 0 1" damping="1e-4"/>', joint, 1)
+    post = '<body name="post"><geom size="0.001" contype="0" conaffinity="0" mass="1"/></body>'
+    xml = f"""<mujoco><option timestep="1e-4" gravity="0 0 0" integrator="implicitfast"/>
+      <worldbody>{body}{post}</worldbody><equality>{equality}</equality></mujoco>"""
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    data.xfrc_applied[model.body(f"link{n - 1}").id, :3] = [pull, 0.0, 0.0]
+    for _ in range(2000):
+        mujoco.mj_step(model, data)
+    recorder = ChainRecorder(model, "link*")
+    recorder.record(data)
+    sigma = recorder.document()["fields"]["sigma"][0]
+    np.testing.assert_allclose(sigma, pull, rtol=1e-5)
+    if equality:
+        rows = recorder.frame_data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+        np.testing.assert_allclose(np.abs(recorder.frame_data.efc_force[rows][0]), pull, rtol=1e-6)
+
+
+def test_a_contact_is_taken_where_it_acts():
+    """A chain pushed (compressed) onto a wall at its root: the contact acts at the root's near
+    end, so the root link carries the push like every other link (−F, not −F/2)."""
+    n, pull = 6, 0.4
+    body = links_xml(n, joint='type="hinge" axis="0 0 1" damping="1e-4"',
+                     geom='contype="1" conaffinity="0"')
+    body = body.replace('<joint name="j0" type="hinge" axis="0 0 1" damping="1e-4"/>',
+                        '<joint name="root" type="slide" axis="1 0 0"/>', 1)
+    # a wall normal to the chain just behind its root: the root's capsule end (radius 2 mm) rests on it
+    wall = '<geom type="box" pos="-0.0021 0 0" size="0.0001 0.05 0.05" contype="0" conaffinity="1"/>'
+    xml = f"""<mujoco><option timestep="1e-4" gravity="0 0 0" integrator="implicitfast"/>
+      <worldbody>{wall}{body}</worldbody></mujoco>"""
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    data.xfrc_applied[model.body(f"link{n - 1}").id, :3] = [-pull, 0.0, 0.0]  # pushed onto the wall
+    for _ in range(3000):
+        mujoco.mj_step(model, data)
+    recorder = ChainRecorder(model, "link*")
+    recorder.record(data)
+    assert recorder.frame_data.ncon >= 1
+    sigma = recorder.document()["fields"]["sigma"][0]
+    # compression: the contact at the root's near end balances the push, every link carries −pull
+    np.testing.assert_allclose(sigma, -pull, rtol=1e-5)
+
+
 # -- the kink (120 links, shared with test_extract_mujoco) ---------------------------------------
 
 

@@ -28,8 +28,14 @@ offset repeated once more. So a chain of n links has n + 1 nodes:
   beyond a point back with ``-sigma X_s``, so the axial force there is
   ``-F·X_s``. At the far end the force from the next link is
   ``-cfrc_int[b[i+1], 3:]``; at the last link's far end it is the external
-  force on the last body, ``cfrc_ext[b[-1], 3:]`` (applied forces, contacts and
-  equality constraints such as an anchor), taken as acting at its tip. The
+  force on the last body, ``cfrc_ext[b[-1], 3:]``, taken as acting at its tip.
+  The forces that hold the chain are taken where they act (:func:`held`):
+  contacts, ``connect`` and ``weld`` equalities; one on the near half of its
+  link adds to the near end's force, one on the far half to the far end's (a
+  root link held at its origin by a ``connect`` carries the full load, not
+  half of it). Joint limits and joint forces act through the joints and are
+  in ``cfrc_int``; applied body forces (``xfrc_applied``) stay with the far
+  end of the last link and are split evenly on other links. The
   tension at the centre is the mean of the two plus the centrifugal part
   ``J |ω × X_s|²``: each half of a link spinning at ω pulls on the other with
   ω² times the first moment J of its mass about the centre. The link's mass
@@ -73,6 +79,8 @@ except ImportError as err:  # pragma: no cover - exercised only without the extr
 MU_RTOL = 1e-9
 
 _ANGULAR = {int(mujoco.mjtJoint.mjJNT_BALL), int(mujoco.mjtJoint.mjJNT_HINGE)}
+_CONNECT, _WELD = int(mujoco.mjtEq.mjEQ_CONNECT), int(mujoco.mjtEq.mjEQ_WELD)
+_SITE = int(mujoco.mjtObj.mjOBJ_SITE)
 
 
 def _name(model, body: int) -> str:
@@ -148,6 +156,9 @@ class ChainRecorder(Frames):
         self._end_local = end_local
         self._roots = model.body_rootid[ids]
         self._J = _half_moment(model, ids, offsets / lengths[:, None])
+        #: link index of each body of the model (-1: not a link)
+        self._link_of = np.full(model.nbody, -1)
+        self._link_of[ids] = np.arange(ids.size)
         self._scratch = mujoco.MjData(model)
         self._spec = int(mujoco.mjtState.mjSTATE_INTEGRATION)
         self._state = np.empty(mujoco.mj_stateSize(model, self._spec))
@@ -186,10 +197,68 @@ class ChainRecorder(Frames):
         X_t = v[owner] + np.cross(omega[owner], X - com[owner])
         X_s = np.diff(X, axis=0) / self.lengths[:, None]
         near = d.cfrc_int[ids, 3:]
-        far = np.vstack([near[1:], -d.cfrc_ext[ids[-1], 3:]])
+        # the forces that hold the chain where they act: each on the half of its link it acts on
+        link, force, point = held(self.model, d)
+        mine = self._link_of[link]
+        ours = mine >= 0
+        mine, force, point = mine[ours], force[ours], point[ours]
+        along = np.einsum("kc,kc->k", point - X[mine], X_s[mine]) / self.lengths[mine]
+        halves = np.zeros_like(near)  # Σ on the near half − Σ on the far half
+        np.add.at(halves, mine, np.sign(0.5 - along)[:, None] * force)
+        located = np.zeros_like(near)
+        np.add.at(located, mine, force)
+        # what cfrc_ext has besides them (applied forces): on the last link at its tip, as before
+        rest = d.cfrc_ext[ids[-1], 3:] - located[-1]
+        far = np.vstack([near[1:], -rest])
         spin = np.cross(omega, X_s)
-        sigma = -0.5 * np.einsum("ic,ic->i", near + far, X_s) + self._J * np.einsum("ic,ic->i", spin, spin)
+        axial = np.einsum("ic,ic->i", near + far + halves, X_s)
+        sigma = -0.5 * axial + self._J * np.einsum("ic,ic->i", spin, spin)
         return X, X_t, sigma
+
+
+def held(model, d) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The point forces of the constraints that hold bodies, as ``mj_rnePostConstraint`` adds them
+    to ``cfrc_ext``: ``(body, force, point)`` per force (world frame). Contacts (``mj_contactForce``
+    at the contact point: the force of geom1 on geom2, and its opposite), ``connect`` and ``weld``
+    equalities (``efc_force`` on body1 at its anchor, its opposite on body2 at its own). Joint
+    limits, joint equalities and applied joint forces act through the joints: they are in
+    ``cfrc_int``."""
+    bodies, forces, points = [], [], []
+    frame = np.empty(6)
+    for i in range(d.ncon):
+        contact = d.contact[i]
+        if contact.efc_address < 0 or contact.geom[0] < 0 or contact.geom[1] < 0:
+            continue  # excluded, or a flex's contact
+        mujoco.mj_contactForce(model, d, i, frame)
+        f = contact.frame.reshape(3, 3).T @ frame[:3]
+        b1, b2 = model.geom_bodyid[contact.geom]
+        bodies += [b1, b2]
+        forces += [-f, f]
+        points += [contact.pos.copy(), contact.pos.copy()]
+    rows = np.flatnonzero(d.efc_type == int(mujoco.mjtConstraint.mjCNSTR_EQUALITY))
+    seen = set()
+    for row in rows:
+        eq = int(d.efc_id[row])
+        kind = model.eq_type[eq]
+        if eq in seen or kind not in (_CONNECT, _WELD):
+            continue
+        seen.add(eq)
+        f = d.efc_force[row : row + 3].copy()
+        data = model.eq_data[eq]
+        for which, sign in ((0, 1.0), (1, -1.0)):
+            obj = (model.eq_obj1id, model.eq_obj2id)[which][eq]
+            if model.eq_objtype[eq] == _SITE:
+                body, point = model.site_bodyid[obj], d.site_xpos[obj].copy()
+            else:
+                # connect: anchor of body1 in data[0:3], of body2 in data[3:6]; weld: the reverse
+                local = data[3 * (which if kind == _CONNECT else 1 - which) :][:3]
+                body, point = obj, d.xpos[obj] + d.xmat[obj].reshape(3, 3) @ local
+            bodies.append(body)
+            forces.append(sign * f)
+            points.append(point)
+    if not bodies:
+        return np.zeros(0, dtype=int), np.zeros((0, 3)), np.zeros((0, 3))
+    return np.array(bodies, dtype=int), np.array(forces), np.array(points)
 
 
 def _check_chain(model, ids: np.ndarray) -> None:

@@ -206,7 +206,8 @@ def execute_validate(
         return EXIT_INPUT
     scheduler = request.scheduler or config.scheduler
     try:
-        with ProgressBar(stderr, enabled=not request.quiet and _isatty(stderr)) as bar:
+        bar_color = use_color(request.color, stderr, to_file=False, env=env)
+        with ProgressBar(stderr, enabled=not request.quiet and _isatty(stderr), color=bar_color) as bar:
             report = check_batch(
                 request.paths, opts, documents, jobs=request.jobs, progress=bar.update, client=scheduler
             )

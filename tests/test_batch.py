@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import shutil
 
 import pytest
@@ -156,6 +157,25 @@ def test_progress_bar_only_on_a_terminal_for_long_batches(tmp_path, monkeypatch)
     assert invoke("validate", tmp_path, "--format", "json", "--quiet").stderr == ""
     short = invoke("validate", *sorted(tmp_path.iterdir())[:3], "--format", "json")
     assert short.stderr == ""
+
+
+def test_progress_bar_follows_the_colour_setting(tmp_path, monkeypatch):
+    """``--color never`` and ``NO_COLOR`` draw the bar without a single SGR (style) code; ``always``
+    colours it. Only the cursor codes that redraw the bar remain."""
+    for i in range(progress.MIN_FILES):
+        shutil.copy(SAMPLE_DIR / "string-lariat.json", tmp_path / f"case{i:02}.json")
+    monkeypatch.setattr(commands, "_isatty", lambda stream: True)
+    monkeypatch.delenv("NO_COLOR", raising=False)
+    sgr = re.compile(r"\x1b\[[0-9;]*m")
+    coloured = invoke("validate", tmp_path, "--format", "json", "--color", "always", env={"TERM": "xterm"})
+    assert "checking" in coloured.stderr and sgr.search(coloured.stderr)
+    for args, env in (
+        (["--color", "never"], {"TERM": "xterm"}),
+        ([], {"NO_COLOR": "1", "TERM": "xterm"}),
+    ):
+        plain = invoke("validate", tmp_path, "--format", "json", *args, env=env)
+        assert "checking" in plain.stderr and f"{progress.MIN_FILES}/{progress.MIN_FILES}" in plain.stderr
+        assert not sgr.search(plain.stderr), plain.stderr
 
 
 @pytest.mark.parametrize(

@@ -12,12 +12,13 @@ class ProgressBar:
     """``update(done, total)`` draws a transient bar once ``total >= MIN_FILES``.
 
     ``enabled=False`` (stderr is not a terminal, or ``--quiet``) makes it do
-    nothing. The bar is refreshed on each update, without a thread of its own,
+    nothing; ``color=False`` (``--color never``, ``NO_COLOR``) draws it without
+    colour or any other style (only the cursor codes that redraw it). The bar is refreshed on each update, without a thread of its own,
     so worker processes are never forked while a refresh thread runs.
     """
 
-    def __init__(self, stream: TextIO, *, enabled: bool):
-        self.stream, self.enabled = stream, enabled
+    def __init__(self, stream: TextIO, *, enabled: bool, color: bool = True):
+        self.stream, self.enabled, self.color = stream, enabled, color
         self._progress: Any = None
         self._task: Any = None
 
@@ -40,7 +41,12 @@ class ProgressBar:
                 BarColumn(),
                 MofNCompleteColumn(),
                 TimeRemainingColumn(),
-                console=Console(file=self.stream, force_terminal=True),
+                console=Console(
+                    file=self.stream,
+                    force_terminal=True,
+                    color_system="auto" if self.color else None,
+                    no_color=not self.color,
+                ),
                 auto_refresh=False,
                 transient=True,
                 redirect_stdout=False,

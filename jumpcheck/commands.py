@@ -339,8 +339,12 @@ def _frame(path: str, request: PlotRequest, documents) -> tuple[Any, list[str]]:
         if err.field == "frame":
             err.field = "--frame"
         raise
+    from .units import table
+
     name = getattr(doc, "name", None)
-    return (lambda: plot.frame_figure(diagnosis, name=name, source=source)), diagnosis["messages"]
+    units = table(getattr(doc, "units", None), doc.body)
+    draw = lambda: plot.frame_figure(diagnosis, name=name, source=source, units=units)  # noqa: E731
+    return draw, diagnosis["messages"]
 
 
 def _drawn(draw, kind: str, output: str, stderr: TextIO) -> bytes | None:

@@ -75,7 +75,8 @@ def from_validation_error(err, source: str | None, block) -> JumpcheckError:
     if len(errors) > 1:
         message += f" (and {len(errors) - 1} more problem{'s' * (len(errors) > 2)})"
     index = first.get("ctx", {}).get("index", ())
-    return JumpcheckError(message, source=source, field=_field(first["loc"]) or None, index=index)
+    field = _field(first["loc"]) + first.get("ctx", {}).get("suffix", "")
+    return JumpcheckError(message, source=source, field=field or None, index=index)
 
 
 def _named(tree: dict[str, Any], key: str, choices) -> str:

@@ -386,9 +386,23 @@ class _LineIntegral:
         return out
 
 
+def _article(name: str) -> str:
+    return ("an " if name[:1] in "aeiou" else "a ") + name
+
+
 def _declared(body: type[Body], document, options: Options) -> dict[str, np.ndarray]:
     """Declared supplies of the body: command line > the file's ``supplies`` > configuration."""
     rows = {s.name: s for s in body.supplies if s.declarable}
+    # the command line names this document's supplies: one the body has not is a mistake (exit 2);
+    # the configuration serves every body of a project, so it declares what each one has
+    foreign = [name for name in options.expect if name not in rows]
+    if foreign:
+        names = list(rows)
+        listed = ", ".join(names[:-1]) + f" or {names[-1]}" if len(names) > 1 else "".join(names)
+        raise JumpcheckError(
+            f"{_article(body.name)} has no supply {foreign[0]} (it declares {listed})",
+            field="--expect",
+        )
     # a name some other body declares with another kind is read as this body's (quantities.resolve)
     out = {k: resolve(rows[k], v) for k, v in options.config_expect.items() if k in rows}
     if document.supplies is not None:
@@ -768,7 +782,11 @@ def _worst(accs: list[_CheckAccumulator]) -> _CheckAccumulator:
 def check_document(document, source: str, options: Options) -> CaseReport:
     """The CaseReport of one validated jump-state document (its body named by ``document.body``,
     a model's document by ``document.model``)."""
-    return evaluate_case(for_document(document), document, source=source, options=options)
+    from .units import annotate
+
+    body = for_document(document)
+    case = evaluate_case(body, document, source=source, options=options)
+    return annotate(case, document, _declared(body, document, options))
 
 
 def _negated(name: str, s: SupplyStats) -> SupplyStats:

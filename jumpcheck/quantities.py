@@ -210,12 +210,44 @@ def describe(value: Any) -> str:
     return names.get(type(value), type(value).__name__)
 
 
+#: what users call the fields of the format, by the paper's symbol they mean (for suggestions)
+SYNONYMS = {
+    "tension": "sigma", "stress": "sigma", "T": "sigma", "sig": "sigma",
+    "density": "mu", "rho": "mu", "mass_per_length": "mu", "lineal_density": "mu", "m": "mu",
+    "position": "X", "pos": "X", "x": "X", "r": "X",
+    "velocity": "X_t", "vel": "X_t", "v": "X_t", "u": "X_t",
+    "tangent": "X_s", "t_hat": "X_s", "curvature": "X_ss", "kappa": "X_ss",
+    "speed": "s0_dot", "s_dot": "s0_dot", "sdot": "s0_dot", "c": "s0_dot", "front_speed": "s0_dot",
+    "bending_stiffness": "B", "bending_modulus": "B", "EI": "B", "stiffness": "B",
+    "rotary_inertia": "M", "inertia": "M", "J": "M",
+    "time": "t", "times": "t", "force": "P", "torque": "R", "couple": "R", "power": "E",
+    "unit": "units", "mks": "SI", "metric": "SI",
+}
+
+
+def _fold(name: str) -> str:
+    return name.lower().replace("_", "").replace("-", "").replace(" ", "")
+
+
 def suggest(name: str, known: Iterable[str]) -> str:
-    """`` (did you mean 'mass'?)`` when a known name is close to ``name``, else ``""``."""
+    """`` (did you mean 'mass'?)`` when a known name is close to ``name``, else ``""``: the same
+    name but for case and underscores (``x_s``: ``X_s``), a synonym of a known field
+    (``tension``: ``sigma``), or a near spelling. Long names (untrusted input) get none."""
     import difflib
 
-    close = difflib.get_close_matches(name, list(known), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+    known = list(known)
+    name = str(name)
+    if len(name) > 100:
+        return ""
+    folded = {_fold(k): k for k in known}
+    close = folded.get(_fold(name))
+    if close is None:
+        alias = SYNONYMS.get(name, SYNONYMS.get(name.lower()))
+        close = alias if alias in known else None
+    if close is None:
+        matches = difflib.get_close_matches(name, known, n=1)
+        close = matches[0] if matches else None
+    return f" (did you mean {close!r}?)" if close else ""
 
 
 def _names(known: Iterable[str]) -> str:

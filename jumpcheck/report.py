@@ -239,6 +239,8 @@ class CaseReport:
     totals: dict[str, Any] | None = None
     #: who applies -P, for A and G: plus, minus, mean, discontinuity or velocity (SPEC §3)
     agent: str | None = None
+    #: the document's units, per quantity (``system`` first when one is named); None: not given
+    units: dict[str, str] | None = None
 
     @property
     def passed(self) -> bool:
@@ -300,6 +302,8 @@ class CaseReport:
             out["extraction"] = self.extraction
         if self.totals is not None:
             out["totals"] = {k: plain(v) for k, v in self.totals.items()}
+        if self.units is not None:
+            out["units"] = dict(self.units)
         return out
 
 

@@ -121,3 +121,56 @@ def test_zip_that_is_not_npz(tmp_path):
     result = _run([path])
     assert result.exit_code == 2
     assert path in result.stderr
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        ({"plus.tension": 1.0}, "plus.tension: unknown field (did you mean 'sigma'?)"),
+        ({"plus.sigam": 1.0}, "plus.sigam: unknown field (did you mean 'sigma'?)"),
+        ({"minus.x_t": [0, 0, 0]}, "minus.x_t: unknown field (did you mean 'X_t'?)"),
+        ({"params.density": 1.0}, "params.density: unknown field (did you mean 'mu'?)"),
+        ({"jump.speed": 1.0}, "jump.speed: unknown field (did you mean 's0_dot'?)"),
+        ({"unit": "SI"}, "unit: unknown field (did you mean 'units'?)"),
+    ],
+)
+def test_unknown_keys_name_the_nearest_valid_key(tmp_path, overrides, message):
+    path = _write(tmp_path, "case.json", _json(string_tree(**overrides)))
+    result = _run([path])
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert result.stderr.splitlines() == [f"{path}: {message}"]
+
+
+def test_a_long_unknown_key_gets_no_suggestion(tmp_path):
+    """A key of thousands of characters (within limits.string_chars) gets no suggestion: a long
+    untrusted name is not compared character by character with every field."""
+    tree = string_tree()
+    tree["plus"]["sigma" * 800] = 1.0
+    path = _write(tmp_path, "case.json", _json(tree))
+    result = _run([path])
+    assert result.exit_code == 2 and "unknown field" in result.stderr and "did you mean" not in result.stderr
+
+
+def test_a_declared_supply_the_body_does_not_have_is_an_input_error(tmp_path):
+    """``--expect R=0`` on a string (no torque supply) is exit 2, not silently dropped; on an elastica
+    it is checked; in the file it is an unknown field with the body's supplies."""
+    string = _write(tmp_path, "string.json", _json(string_tree()))
+    result = _run([string, "--expect", "R=0"])
+    assert result.exit_code == 2
+    assert result.stderr.splitlines() == [
+        f"{string}: --expect: a string has no supply R (it declares P, E or W)"
+    ]
+    assert _run([string, "--expect", "P=0"]).exit_code in (0, 1)
+    in_file = _write(tmp_path, "declared.json", _json(string_tree(supplies={"R": [0, 0, 0]})))
+    result = _run([in_file])
+    assert result.exit_code == 2
+    assert result.stderr.splitlines() == [f"{in_file}: supplies.R: unknown field (a string declares P, E or W)"]
+    from .elastica_states import ROLLING
+
+    elastica = _write(tmp_path, "elastica.json", _json(ROLLING))
+    assert _run([elastica, "--expect", "R=0,0.99955"]).exit_code == 0
+    # a batch: the string is the one input error, the elastica is still checked
+    both = _run([string, elastica, "--expect", "R=0,0.99955", "--format", "json"])
+    report = json.loads(both.stdout)
+    assert both.exit_code == 2 and [e["source"] for e in report["errors"]] == [string]
+    assert [c["source"] for c in report["cases"]] == [elastica] and report["cases"][0]["passed"]

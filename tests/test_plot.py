@@ -119,7 +119,8 @@ def test_one_panel_per_quantity_and_the_residuals(bad_case):
     assert "G" not in lines_of(power) and "G" in lines_of(release)  # G has its own axis
     assert release.get_title(loc="left").startswith("energy per length: G")
     np.testing.assert_array_equal(lines_of(force)["P_y"].get_ydata(), case.supplies["P"].values[:, 1])
-    assert residuals.get_yscale() == "log" and residuals.get_xlabel() == "t"
+    assert residuals.get_yscale() == "symlog" and residuals.get_xlabel() == "t"
+    assert residuals.get_ylim()[0] == 0.0  # a residual of 0 is drawn at 0
     lines = lines_of(residuals)
     for c in case.checks:
         if c.values is None:
@@ -127,7 +128,7 @@ def test_one_panel_per_quantity_and_the_residuals(bad_case):
             continue
         line = lines[f"{c.id} ({c.status})"]
         np.testing.assert_array_equal(line.get_xdata(), case.coordinate[1])
-        np.testing.assert_array_equal(line.get_ydata(), np.maximum(c.values, plot.FLOOR))
+        np.testing.assert_array_equal(line.get_ydata(), c.values)
     assert set(lines["rtol = 1e-09"].get_ydata()) == {1e-9}
     failing = [c for c in case.checks if c.status == "fail"]
     assert {c.id for c in failing} == {"velocity_compatibility", "momentum"}
@@ -360,6 +361,23 @@ def test_frame_figure_shows_the_nodes_fits_windows_and_scans(noisy_frame):
     width, height = _png_size(data)
     assert (width, height) == tuple(round(v) for v in fig.get_size_inches() * plot.DPI)
     assert _pixels(data).var() > 0.005
+
+
+def test_frame_figure_has_units_on_its_axes(noisy_frame):
+    """The document's units on the fit panels' axes (a dimensionless X_s gets none); opened as a PNG."""
+    from PIL import Image
+
+    from jumpcheck.units import table
+
+    doc, d = noisy_frame
+    fig = plot.frame_figure(d, name=doc.name, units=table("cgs", "string"))
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert {"X (cm)", "X_t (cm/s)", "sigma (dyn)", "X_s"} <= set(labels)
+    assert "s (cm)" in [ax.get_xlabel() for ax in fig.axes]
+    assert "X" in [ax.get_ylabel() for ax in plot.frame_figure(d).axes]  # none given: none shown
+    with Image.open(io.BytesIO(plot.image(fig, "png"))) as img:
+        assert img.size == tuple(round(v) for v in fig.get_size_inches() * plot.DPI)
+        assert np.asarray(img.convert("L")).std() > 10
 
 
 def test_frame_figure_shows_the_extractions_messages(noisy_frame):

@@ -894,4 +894,6 @@ def _tree(doc, body, recipe: Recipe, frames, s0, ds0, s0_dot, ds0_dot, limits) -
         tree["supplies"] = {k: v[frames] if v.shape[0] > 1 else v for k, v in declared.items()}
     if doc.tolerance is not None:
         tree["tolerance"] = as_tree(doc.tolerance, TOLERANCE)
+    if getattr(doc, "units", None) is not None:
+        tree["units"] = doc.units
     return tree

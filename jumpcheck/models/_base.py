@@ -124,6 +124,13 @@ def _uncertainties_have_fields(document: Any, block: Block) -> None:
                 )
 
 
+#: the ``units`` field of every document (jumpcheck.units)
+UNITS_DOC = (
+    "the data's units, shown in reports and figures (nothing is converted): a system, SI, cgs or "
+    "mm-g-s, or an object of base units (length, mass, time), a system and quantities' units"
+)
+
+
 def document_block(
     body: str,
     doc: str,
@@ -156,6 +163,7 @@ def document_block(
             "block", "declared supplies", block=supplies_block(body, supplies, name=name, who=who)
         ),
         "tolerance": Field("block", "tolerances", block=TOLERANCE),
+        "units": Field("units", UNITS_DOC),
         "extraction": Field("info", "how the states were extracted from fields (informational)"),
     }
     block = Block(f"{name or body.capitalize()}Document", doc, {**common, **fields, **tail}, finish_document)

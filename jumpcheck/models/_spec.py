@@ -267,6 +267,10 @@ def _value(value: Any, f: Field, path: str) -> Any:
         return {k: validate(v, f.block, _join(path, k)) for k, v in value.items()}
     if f.kind == "named_vector":
         return _named_vector(value, f, path)
+    if f.kind == "units":
+        from ..units import parse
+
+        return parse(value, path)
     return _scalar(value, f, path)
 
 
@@ -470,6 +474,27 @@ def _annotation(f: Field) -> Any:
 
         schema = {"anyOf": [{"enum": list(f.choices)}, _array_schema(Field("vector"))]}
         return Annotated[Any, PlainValidator(check_named), WithJsonSchema(schema)]
+    if f.kind == "units":
+        from ..units import BASES, QUANTITIES, SYSTEMS, parse
+
+        def check_units(value: Any) -> Any:
+            try:
+                return parse(value, "")
+            except JumpcheckError as err:
+                from pydantic_core import PydanticCustomError
+
+                # the key within units (".length") travels as a suffix of the field's location
+                context = {"msg": err.message, "index": err.index, "suffix": err.field or ""}
+                raise PydanticCustomError("jumpcheck", "{msg}", context) from None
+
+        names = {"enum": ["system", *BASES, *QUANTITIES]}
+        schema = {
+            "anyOf": [
+                {"enum": list(SYSTEMS)},
+                {"type": "object", "propertyNames": names, "additionalProperties": {"type": "string"}},
+            ]
+        }
+        return Annotated[Any, PlainValidator(check_units), WithJsonSchema(schema)]
     if f.kind == "literal":
         # a plain Literal: pydantic's discriminated unions need one (the body); the model's
         # before-validator keeps booleans out, as the lean validator does (True == 1)

@@ -13,7 +13,7 @@ from functools import cache, partial
 from typing import Any
 
 from ..errors import JumpcheckError
-from ._base import TOLERANCE
+from ._base import TOLERANCE, UNITS_DOC
 from ._spec import Block, Field, grid
 
 FIELDS = Block(
@@ -136,6 +136,7 @@ def _document(
             "minus": Field("block", "the side s < s0", block=FIELD_SIDE),
             "supplies": Field("block", "declared supplies, for the jump document", block=supplies),
             "tolerance": Field("block", "tolerances, for the jump document", block=TOLERANCE),
+            "units": Field("units", UNITS_DOC),
         },
         finish,
     )

@@ -85,3 +85,12 @@ def check_details(c: CheckVerdict) -> str:
     if c.reason:
         lines.append(f"note: {c.reason}")
     return "\n".join(lines)
+
+
+def units_line(units: dict[str, str]) -> str:
+    """``SI (length m, mass kg, time s)``, or the base units and the quantities given their own."""
+    system = units.get("system")
+    base = [f"{name} {units[name]}" for name in ("length", "mass", "time") if name in units]
+    if system:
+        return f"{system}" + (f" ({', '.join(base)})" if base else "")
+    return ", ".join(base) or "per quantity"

@@ -13,8 +13,9 @@ class ProgressBar:
 
     ``enabled=False`` (stderr is not a terminal, or ``--quiet``) makes it do
     nothing; ``color=False`` (``--color never``, ``NO_COLOR``) draws it without
-    colour or any other style (only the cursor codes that redraw it). The bar is refreshed on each update, without a thread of its own,
-    so worker processes are never forked while a refresh thread runs.
+    colour or any other style (only the cursor codes that redraw it). The bar is
+    refreshed on each update, without a thread of its own, so worker processes are
+    never forked while a refresh thread runs.
     """
 
     def __init__(self, stream: TextIO, *, enabled: bool, color: bool = True):

@@ -17,7 +17,7 @@ import numpy as np
 from ..report import AGENT_SUPPLIES, CaseReport, Report, Status, worst_at
 from ._base import Renderer, RenderOptions
 from ._common import num as _num
-from ._common import safe, summary
+from ._common import safe, summary, units_line
 
 _STATUS_STYLE = {
     Status.PASS: "green",
@@ -94,6 +94,8 @@ def _case(case: CaseReport, quiet: bool, per_sample: bool = False) -> list[Block
             (case.status.upper(), _STATUS_STYLE.get(case.status, "")),
         ]
     ]
+    if case.units:
+        out.append([(f"  units: {units_line(case.units)}", "")])
     if case.extraction is not None:
         out.append([(f"  extracted from raw fields: {_extraction_line(case.extraction)}", "")])
         out += [[(f"    {message}", "yellow")] for message in _diagnostics(case.extraction)]
@@ -160,17 +162,22 @@ def _supplies(case: CaseReport) -> _Table:
                ("min", "right"), ("max", "right")]
     if extracted:
         columns.append(("δ per frame (max)", "right"))
+    units = case.units or {}
+    if units:
+        columns.insert(1, ("unit", "left"))
     table = _Table(columns)
     for name, s in case.supplies.items():
+        unit = [(units.get(name, ""), "")] if units else []
         if name in AGENT_SUPPLIES and case.agent is not None:
             name = f"{name} (agent {case.agent})"
         if s.n_defined == 0:
-            table.rows.append([(name, ""), ("undefined (zero speed)", ""), *[("", "")] * (len(columns) - 2)])
+            blank = [("", "")] * (len(columns) - 2 - len(unit))
+            table.rows.append([(name, ""), *unit, ("undefined (zero speed)", ""), *blank])
             continue
         mean = _num(s.mean)
         if s.stderr is not None:
             mean += f" ± {_num(s.stderr)}"
-        row = [(name, ""), (mean, ""), (_num(s.min), ""), (_num(s.max), "")]
+        row = [(name, ""), *unit, (mean, ""), (_num(s.min), ""), (_num(s.max), "")]
         if extracted:
             row.append((_num(s.uncertainty) if s.uncertainty is not None else "", "dim"))
         table.rows.append(row)

@@ -16,7 +16,7 @@ with :func:`image`); nothing here reads files or writes them.
 
 from __future__ import annotations
 
-from ._case import FLOOR, ROUNDING, figure, panels
+from ._case import LINEAR_DECADES, ROUNDING, figure, panels
 from ._context import Context, context
 from ._figure import DPI, FIGURE_FORMATS, WIDTH, figure_format, image, require
 from ._frame import frame_figure
@@ -31,7 +31,7 @@ def figure_bytes(case, kind: str = "png", context: Context | None = None) -> byt
 __all__ = [
     "DPI",
     "FIGURE_FORMATS",
-    "FLOOR",
+    "LINEAR_DECADES",
     "ROUNDING",
     "WIDTH",
     "Context",

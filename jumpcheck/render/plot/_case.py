@@ -27,6 +27,7 @@ from ...errors import JumpcheckError
 from ...quantities import Boost
 from ...report import AGENT_SUPPLIES, CaseReport, Status
 from ...tolerances import COVERAGE
+from ...units import label as label_of
 from ._context import Context
 from ._figure import (
     AXES,
@@ -42,8 +43,15 @@ from ._figure import (
     wrap,
 )
 
-#: scaled residuals of exactly 0 are drawn here (a log axis has no 0)
-FLOOR = 1e-18
+#: the residual axis is logarithmic from this many decades below the smallest non-zero residual
+#: (or rtol) drawn, and linear below it, down to 0: a residual of exactly 0 is drawn at 0
+LINEAR_DECADES = 1
+#: the tolerance lines of the residual panel, one style each (dashes and colour), in rtol order
+_TOLERANCE_STYLES = (
+    ("black", "--"), ("tab:red", ":"), ("tab:purple", "-."), ("tab:olive", (0, (3, 1, 1, 1, 1, 1))),
+)
+#: markers of the scalar supplies of a panel (so that equal curves stay visible), staggered
+_SCALAR_MARKERS = "osD^v<>p"
 #: a supply within this fraction of the size of its terms is rounding noise: drawn as 0
 ROUNDING = 1e-13
 #: samples up to which every sample gets a marker; and up to which lines are dashed
@@ -121,6 +129,8 @@ def _supply_panel(ax, case: CaseReport, x: np.ndarray, quantity: str, names: lis
     zeroed_any, any_value, all_zero, largest = False, False, True, 0.0
     extra: list[tuple[Any, str]] = []  # bands, declared lines and tolerances: listed after the supplies
     scalar = 0
+    drawn: dict[str, np.ndarray] = {}  # the scalars drawn so far, to name those another one hides
+    hidden: dict[str, str] = {}  # name -> " (= A, W)": the legend says which curves coincide
     for name in names:
         s = case.supplies[name]
         if s.values is None:
@@ -136,16 +146,28 @@ def _supply_panel(ax, case: CaseReport, x: np.ndarray, quantity: str, names: lis
         finite = values[np.isfinite(values)]
         any_value = any_value or bool(finite.size)
         all_zero = all_zero and not bool(np.any(finite != 0))
+        style = dict(marker)
         if c == 1:
             colors = [_SCALAR_COLORS[scalar % len(_SCALAR_COLORS)]]
             dashes = _SCALAR_LINES[scalar % len(_SCALAR_LINES)] if n <= DASHED else "-"
+            # each scalar its own marker, on samples staggered between the scalars: where curves
+            # coincide (W = D = A when the agent rests), every one of them still shows
+            every = max(1, n // 12)
+            style = {"marker": _SCALAR_MARKERS[scalar % len(_SCALAR_MARKERS)], "markersize": 4.5,
+                     "markevery": (min(scalar * max(1, every // 4), n - 1), every),
+                     "markerfacecolor": "none", "markeredgewidth": 1.1}
             scalar += 1
         else:
             colors, dashes = list(COMPONENT_COLORS), "-"
+        same = [other for other, v in drawn.items() if c == 1 and _coincide(v, values[:, 0])]
+        if c == 1:
+            drawn[name] = values[:, 0].copy()
+        if same:
+            hidden[name] = f" (= {', '.join(same)})"
         for j in range(c):
             label = f"{name}_{AXES[j]}" if c == 3 else name
             ax.plot(x, values[:, j], dashes, color=colors[j], label=label, linewidth=width, zorder=4,
-                    **marker)
+                    **style)
         if s.uncertainty_values is not None and (c > 1 or name in banded):
             delta = COVERAGE * np.abs(np.asarray(s.uncertainty_values, dtype=float).reshape(n, -1))
             for j in range(c):
@@ -157,6 +179,11 @@ def _supply_panel(ax, case: CaseReport, x: np.ndarray, quantity: str, names: lis
         if context is not None and name in context.declared:
             extra.extend(_declared(ax, case, x, name, c, context))
     ax.set_title(_title(case, quantity, names), fontsize=10, loc="left")
+    unit = {(case.units or {}).get(m) for m in names} - {None, "1"}
+    if len(unit) == 1:
+        ax.set_ylabel(f"{quantity} ({unit.pop()})", fontsize=8)
+    elif unit:  # a panel's supplies in units of their own (a document naming them one by one)
+        ax.set_ylabel(", ".join(label_of(m, case.units) for m in names), fontsize=7)
     ax.axhline(0.0, color="0.7", linewidth=0.8, zorder=0)
     ax.grid(True, alpha=0.3)
     if not any_value:
@@ -167,11 +194,22 @@ def _supply_panel(ax, case: CaseReport, x: np.ndarray, quantity: str, names: lis
                 f"largest {largest:.2g})", transform=ax.transAxes, ha="center", va="center", fontsize=8,
                 color="0.25", bbox={"facecolor": "white", "edgecolor": "0.8", "alpha": 0.9}, zorder=5)
     handles, labels = ax.get_legend_handles_labels()
+    labels = [text + hidden.get(text, "") for text in labels]
     handles += [h for h, _ in extra]
     labels += [text for _, text in extra]
     if handles:
         ax.legend(handles, labels, fontsize=LEGEND_SIZE - 1, loc="upper left", bbox_to_anchor=(1.005, 1.0),
                   borderaxespad=0.0, frameon=False)
+
+
+def _coincide(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two curves lie on each other as drawn: within 1e-3 of the larger's largest value at
+    every sample (and undefined at the same samples)."""
+    if not np.array_equal(np.isnan(a), np.isnan(b)):
+        return False
+    both = ~np.isnan(a)
+    size = max(float(np.abs(a[both]).max(initial=0.0)), float(np.abs(b[both]).max(initial=0.0)))
+    return bool(np.all(np.abs(a[both] - b[both]) <= 1e-3 * size))
 
 
 def _declared(ax, case: CaseReport, x, name: str, c: int, context: Context) -> list[tuple[Any, str]]:
@@ -210,11 +248,13 @@ def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str
     small = n <= MARKED
     lowest = np.inf
     colors = _colors(len(case.checks))
+    tolerances = _tolerance_labels(case)
     for i, c in enumerate(case.checks):
         if c.values is None:
             continue
-        values = np.maximum(np.broadcast_to(np.asarray(c.values, dtype=float), x.shape), FLOOR)
-        lowest = min(lowest, float(values.min()))
+        values = np.broadcast_to(np.asarray(c.values, dtype=float), x.shape)
+        positive = values[values > 0]
+        lowest = min(lowest, float(positive.min(initial=np.inf)))
         # earlier checks get larger markers, drawn below: equal residuals show as rings
         size = max(3.0, 7.0 - 0.5 * i)
         style = {"marker": _MARKERS[i % len(_MARKERS)], "markersize": size} if small else {}
@@ -224,15 +264,18 @@ def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str
         if c.status in (Status.FAIL, Status.INCONCLUSIVE) and c.worst_sample is not None:
             ax.plot(x[c.worst_sample], values[c.worst_sample], "o", markersize=9, markerfacecolor="none",
                     markeredgecolor=STATUS_COLORS[c.status], markeredgewidth=2, label="_", zorder=3)
-    tolerances = _tolerance_labels(case)
-    for rtol, text in tolerances.items():
-        ax.axhline(max(rtol, FLOOR), color="black", linestyle="--", linewidth=1.2, label=text)
-    ax.set_yscale("log")
-    # a decade below the smallest residual or rtol drawn (FLOOR / 10 when some residual is 0)
-    ax.set_ylim(bottom=min(lowest, *(max(r, FLOOR) for r in tolerances), 1.0) / 10)
-    ax.set_ylabel(f"|r| / scale  (0 drawn at {FLOOR:g})", fontsize=9)
-    ax.set_title("scaled residuals; dashed: rtol (a sample passes when |r|/scale ≤ rtol + atol/scale)",
-                 fontsize=10, loc="left")
+    for k, (rtol, text) in enumerate(tolerances.items()):
+        color, dashes = _TOLERANCE_STYLES[k % len(_TOLERANCE_STYLES)]
+        ax.axhline(rtol, color=color, linestyle=dashes, linewidth=1.3, label=text, gid=f"rtol {rtol:g}")
+    # logarithmic down to a decade below the smallest non-zero residual or rtol, linear below: 0 is 0
+    smallest = min(lowest, *(r for r in tolerances if r > 0), 1.0)
+    linear = 10.0 ** (np.floor(np.log10(smallest)) - LINEAR_DECADES)
+    ax.set_yscale("symlog", linthresh=linear, linscale=0.4)
+    ax.set_ylim(bottom=0.0)
+    ax.axhspan(0.0, linear, color="0.93", zorder=0, linewidth=0, gid="linear range")
+    ax.set_ylabel(f"|r| / scale  (linear below {linear:.0e}: 0 is 0)", fontsize=9)
+    ax.set_title("scaled residuals; tolerance lines: rtol (a sample passes when |r|/scale ≤ rtol + "
+                 "atol/scale)", fontsize=10, loc="left")
     ax.grid(True, which="major", alpha=0.3)
     return ax.get_legend_handles_labels()
 
@@ -310,7 +353,7 @@ def figure(case: CaseReport, context: Context | None = None) -> Any:
     for ax, (quantity, names) in zip(axes, groups, strict=False):
         _supply_panel(ax, case, x, quantity, names, context)
     handles, legend_labels = _residuals(axes[-1], case, x)
-    axes[-1].set_xlabel(label)
+    axes[-1].set_xlabel(label_of(label, case.units))
     if bottom is not None:
         notes_panel(bottom, below, handles, legend_labels, lines, legend)
     else:

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from ...tolerances import COVERAGE
+from ...units import label as label_of
 from ._figure import (
     AXES,
     COMPONENT_COLORS,
@@ -72,7 +73,7 @@ def _projection(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return mean, basis
 
 
-def _nodes_panel(ax, d: dict[str, Any]) -> None:
+def _nodes_panel(ax, d: dict[str, Any], units: dict[str, str] | None = None) -> None:
     """The frame's curve in its plane, each side's window, the discontinuity and its tangents."""
     X = np.asarray(d["nodes"]["X"], dtype=float)
     s = np.asarray(d["nodes"]["s"], dtype=float)
@@ -109,6 +110,8 @@ def _nodes_panel(ax, d: dict[str, Any]) -> None:
                 "arrowstyle": "-|>", "color": "black", "linewidth": 1.4, "mutation_scale": 12,
                 "shrinkA": 0, "shrinkB": 0})
         ax.plot(*at, "*", color="black", markersize=11, zorder=4, label=f"discontinuity, s0 = {d['s0']:.4g}")
+    if (units or {}).get("X"):
+        ax.set_xlabel(f"in-plane coordinate ({units['X']})", fontsize=7)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_title("the nodes in their plane of best fit; arrows: the one-sided tangents X_s", fontsize=9,
                  loc="left")
@@ -146,7 +149,7 @@ def _choices(ax, d: dict[str, Any]) -> None:
     text.set_in_layout(False)
 
 
-def _fit_panel(ax, d: dict[str, Any], name: str) -> None:
+def _fit_panel(ax, d: dict[str, Any], name: str, units: dict[str, str] | None = None) -> None:
     s0 = d["s0"]
     sides = [side for side in _sides(d) if name in d["sides"][side]]
     spans = [np.asarray(d["sides"][side][name]["window_s"], dtype=float) for side in sides]
@@ -204,7 +207,7 @@ def _fit_panel(ax, d: dict[str, Any], name: str) -> None:
         else f"the fit's s-derivative of order {order}; ×: finite differences"
     )
     ax.set_title(f"{name}: {what}", fontsize=8, loc="left")
-    ax.set_ylabel(name, fontsize=8)
+    ax.set_ylabel(label_of(name, units), fontsize=8)
     ax.tick_params(labelsize=7)
     ax.grid(True, alpha=0.3)
 
@@ -286,9 +289,16 @@ def _legend_handles() -> tuple[list[Any], list[str]]:
     return handles, labels
 
 
-def frame_figure(diagnosis: dict[str, Any], *, name: str | None = None, source: str | None = None) -> Any:
+def frame_figure(
+    diagnosis: dict[str, Any],
+    *,
+    name: str | None = None,
+    source: str | None = None,
+    units: dict[str, str] | None = None,
+) -> Any:
     """The figure of one frame of an extraction (``diagnosis``: what
-    :func:`jumpcheck.extract.diagnose` returns), a matplotlib Figure."""
+    :func:`jumpcheck.extract.diagnose` returns), a matplotlib Figure; ``units``: each quantity's
+    unit (:func:`jumpcheck.units.table` of the document's), shown on the axes."""
     limits = _limits(diagnosis)
     handles, labels = _legend_handles()
     legend = LegendLayout.of(labels, NOTE_WIDTH, size=7.5)
@@ -303,16 +313,16 @@ def frame_figure(diagnosis: dict[str, Any], *, name: str | None = None, source: 
     top, bottom = split(fig, body, below)
     grid = top.add_gridspec(1 + len(limits), 2, height_ratios=[OVERVIEW] + [ROW] * len(limits),
                             width_ratios=COLUMNS)
-    _nodes_panel(top.add_subplot(grid[0, 0]), diagnosis)
+    _nodes_panel(top.add_subplot(grid[0, 0]), diagnosis, units)
     _choices(top.add_subplot(grid[0, 1]), diagnosis)
     fits = []
     for i, limit in enumerate(limits, 1):
         fit = top.add_subplot(grid[i, 0])
-        _fit_panel(fit, diagnosis, limit)
+        _fit_panel(fit, diagnosis, limit, units)
         fits.append(fit)
         _scan_panel(top.add_subplot(grid[i, 1]), diagnosis, limit)
     if fits:
-        fits[-1].set_xlabel("s", fontsize=8)
+        fits[-1].set_xlabel(label_of("s", units), fontsize=8)
     title = f"{name or 'field document'}: frame {diagnosis['frame']} (t = {diagnosis['t']:.6g})"
     top.suptitle(title + (f"\n{source}" if source else ""), fontsize=11)
     if bottom is not None:

@@ -96,7 +96,8 @@ def summary_figure(report: Report, *, rows: int = MAX_ROWS) -> Any:
         "rtol (log scale); the colour is the verdict (a pass right of the line lies within atol, "
         "where the scale is small; an inconclusive check, within its uncertainty band on extracted "
         "data); checks that do not apply are left out; "
-        "0 is drawn at the left edge; the worst check of a file that does not pass is named."
+        "0 is drawn at the left edge; a file that does not pass is labelled with its worst failing "
+        "check (its worst inconclusive one when none fails)."
     ]
     if len(report.cases) > rows:
         paragraphs.append(f"… and {len(report.cases) - rows} more files, not drawn (the report lists them)")
@@ -118,9 +119,10 @@ def summary_figure(report: Report, *, rows: int = MAX_ROWS) -> Any:
             if xs:
                 ax.plot(xs, [y] * len(xs), "o", color=STATUS_COLORS[status], markersize=5, alpha=0.85,
                         markeredgewidth=0.5, markeredgecolor="white", zorder=2 + _ORDER.index(status))
-        bad = [(r, i) for i, s, r in row if s != Status.PASS]
+        # the check that makes the file's verdict: a failing one before any inconclusive one
+        bad = [(s == Status.FAIL, r, i) for i, s, r in row if s != Status.PASS]
         if bad:
-            r, check = max(bad)
+            _, r, check = max(bad)
             ax.annotate(check, (min(max(r, lo), hi), y), xytext=(6, 0), textcoords="offset points",
                         fontsize=6.5, va="center", color="0.2", annotation_clip=False)
     ax.axvline(1.0, color="black", linestyle="--", linewidth=1.0)

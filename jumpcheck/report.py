@@ -79,6 +79,14 @@ def worst_at(sample: int | None, coordinate: tuple[str, np.ndarray] | None) -> d
     return {name: float(values[min(sample, values.size - 1)])}
 
 
+def _html(report: Report) -> str:
+    """The report as an HTML ``<div>`` for notebooks (the page of ``--format html`` without its
+    ``<head>``)."""
+    import importlib
+
+    return importlib.import_module("jumpcheck.render.html").fragment(report)
+
+
 def _rendered(report: Report, fmt: str) -> str:
     """``report`` in a format of the render registry (looked up by name at call time: the
     renderers build on this module)."""
@@ -276,7 +284,7 @@ class CaseReport:
         return _rendered(Report([self]), "text")
 
     def _repr_html_(self) -> str:
-        return _rendered(Report([self]), "html")
+        return _html(Report([self]))
 
     def check(self, check_id: str) -> CheckVerdict:
         """The verdict of ``check_id`` (KeyError if it was not run)."""
@@ -349,7 +357,7 @@ class Report:
 
     def _repr_html_(self) -> str:
         """The report as a notebook shows it."""
-        return _rendered(self, "html")
+        return _html(self)
 
     def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
         return {

@@ -1,13 +1,20 @@
-"""The PyElastica recorder on a real Cosserat-rod run: a rod pulled from rest.
+"""The PyElastica recorder on real Cosserat-rod runs: a rod pulled from rest, a clamped rod bent by
+an end couple, a pre-stressed rod.
 
-A straight rod along +x, its first node and director held (OneEndFixedBC), its
+Pulled: a straight rod along +x, its first node and director held (OneEndFixedBC), its
 last node pulled along +x by EndpointForces ramped to F, with uniform
 analytical damping. The tension front runs to the fixed end, reflects and is
 damped out: at the end every element carries F. Throughout the run the
-recorded tension is the axial part of the force PyElastica itself applies to
-the nodes (``internal_forces``, summed from the fixed end), the kinetic energy
-is the rod's own ``compute_translational_energy()``, and s, s_sigma and mu are
-the rod's rest lengths and ρA.
+recorded tension is the axial part of the force PyElastica itself computes for
+the recorded state (``compute_internal_forces_and_torques`` at that instant, its
+``internal_forces`` summed from the fixed end), the kinetic energy is the rod's
+own ``compute_translational_energy()``, and s, s_sigma and mu are the rod's rest
+lengths and ρA.
+
+Bent: the first third of a rod clamped straight (the bonded side, at rest), the
+rest bent by an end couple C into an arc of curvature κ = C/B: the rolling
+elastica of SPEC §3 with the contact at rest (s0_dot = 0), R = Bκ n, E = 0, and
+P = 0 (no end force: F = 0 on both sides, the free side's multiplier is −Bκ²).
 """
 
 from __future__ import annotations
@@ -40,6 +47,8 @@ class Probe(ea.CallBackBaseClass):
 
     def make_callback(self, system, time, current_step: int) -> None:
         if current_step % self.step_skip == 0:
+            # PyElastica's own forces at this instant (the integrator recomputes them before use)
+            system.compute_internal_forces_and_torques(time)
             self.out.setdefault("internal_forces", []).append(system.internal_forces.copy())
             self.out.setdefault("tangents", []).append(system.tangents.copy())
             self.out.setdefault("kinetic", []).append(system.compute_translational_energy())
@@ -58,7 +67,7 @@ def pulled():
         ea.EndpointForces, np.zeros(3), np.array([FORCE, 0.0, 0.0]), ramp_up_time=2e-3
     )
     simulator.dampen(rod).using(ea.AnalyticalLinearDamper, uniform_damping_constant=120.0, time_step=DT)
-    record = RodRecord()
+    record = RodRecord(body="string")
     simulator.collect_diagnostics(rod).using(FieldCallback, step_skip=SKIP, record=record)
     probe: dict = {}
     simulator.collect_diagnostics(rod).using(Probe, step_skip=SKIP, out=probe)
@@ -90,7 +99,8 @@ def test_tension_is_the_force_pyelastica_applies(pulled):
     # a run, not a static state: the front has not reached the fixed end in frame 10, and overshoots later
     assert abs(sigma[10, 0]) < 0.05 * FORCE < 0.5 * FORCE < sigma[10, -1]
     assert scale > 1.1 * FORCE
-    np.testing.assert_allclose(sigma[1:], expected[1:], rtol=0, atol=1e-10 * scale)
+    # every frame, the first (t = 0, before PyElastica has evaluated a force) included
+    np.testing.assert_allclose(sigma, expected, rtol=0, atol=1e-10 * scale)
 
 
 def test_settled_rod_carries_the_end_force(pulled):
@@ -138,3 +148,114 @@ def test_bad_use():
     with pytest.raises(JumpcheckError, match="not finite") as info:
         callback.make_callback(rod, 0.2, 4)
     assert info.value.field == "fields.X"
+
+
+def test_a_pre_stressed_rod_is_recorded_under_its_tension_at_t_0():
+    """Rest lengths 2 % shorter than the rod: at t = 0, before any step (PyElastica's
+    internal_stress is still 0), the tension is EA ε / (1 + ε) (the stress over the dilatation),
+    not 0; and as an elastica (straight, at rest) the multiplier is the same."""
+    strain = 0.02
+    for body in ("string", "elastica"):
+        rod = ea.CosseratRod.straight_rod(
+            10, np.zeros(3), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), 1.0, 0.01, 1000.0,
+            youngs_modulus=1e6, shear_modulus=1e6 / 3,
+        )
+        rod.rest_lengths[:] = rod.rest_lengths / (1 + strain)
+        assert not rod.internal_stress.any()
+        callback = FieldCallback(record=RodRecord(body=body))
+        callback.make_callback(rod, 0.0, 0)
+        sigma = callback.document()["fields"]["sigma"][0]
+        expected = 1e6 * np.pi * 0.01**2 * strain / (1 + strain)
+        np.testing.assert_allclose(sigma, expected, rtol=1e-12)
+        assert callback.document()["recorder"]["max_stretch"] == pytest.approx(strain, rel=1e-12)
+
+
+# -- a clamped rod bent by an end couple: the rolling elastica's anchor at s0_dot = 0 ------------
+
+BENT_N, BENT_RADIUS, BENT_YOUNG, CLAMPED, KAPPA = 60, 0.02, 1e8, 20, 1.5
+BENT_DT, BENT_END, BENT_SKIP = 2e-5, 1.0, 250
+
+
+class EndCouple(ea.NoForces):
+    """A couple ``couple`` (lab frame) on the last element, ramped over ``ramp``."""
+
+    def __init__(self, couple, ramp: float) -> None:
+        super().__init__()
+        self.couple, self.ramp = np.asarray(couple, dtype=float), ramp
+
+    def apply_torques(self, system, time=0.0) -> None:
+        system.external_torques[..., -1] += system.director_collection[..., -1] @ (
+            min(1.0, time / self.ramp) * self.couple
+        )
+
+
+@pytest.fixture(scope="module")
+def bent():
+    """The rod of 60 elements, its first 20 clamped (positions and directors), bent about z by an end
+    couple Bκ, damped to rest; recorded as an elastica every 250 steps (a few seconds)."""
+    simulator = Simulator()
+    rod = ea.CosseratRod.straight_rod(
+        BENT_N, np.zeros(3), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), 1.0, BENT_RADIUS,
+        DENSITY, youngs_modulus=BENT_YOUNG, shear_modulus=BENT_YOUNG / 1.5,
+    )
+    simulator.append(rod)
+    B = BENT_YOUNG * np.pi * BENT_RADIUS**4 / 4
+    simulator.constrain(rod).using(
+        ea.GeneralConstraint, constrained_position_idx=tuple(range(CLAMPED + 1)),
+        constrained_director_idx=tuple(range(CLAMPED)),
+    )
+    simulator.add_forcing_to(rod).using(EndCouple, [0.0, 0.0, B * KAPPA], 0.1)
+    simulator.dampen(rod).using(ea.AnalyticalLinearDamper, uniform_damping_constant=40.0, time_step=BENT_DT)
+    record = RodRecord()
+    simulator.collect_diagnostics(rod).using(FieldCallback, step_skip=BENT_SKIP, record=record)
+    simulator.finalize()
+    ea.integrate(ea.PositionVerlet(), simulator, BENT_END, round(BENT_END / BENT_DT), progress_bar=False)
+    # the clamp's edge: the curvature of voronoi point CLAMPED (between the last clamped element and the
+    # first free one) acts over its voronoi domain, which begins half an element before node CLAMPED
+    h = record.s[1] - record.s[0]
+    track = {"s0": np.full(record.n_frames, record.s[CLAMPED] - 0.5 * h)}
+    return record.document(name="PyElastica rod bent by an end couple", track=track), record, rod, B
+
+
+def test_the_record_is_an_elastica_with_the_rod_s_parameters(bent):
+    tree, record, rod, B = bent
+    assert tree["body"] == "elastica" and tree["kind"] == "fields"
+    params = tree["params"]
+    assert params["B"] == pytest.approx(B, rel=1e-12)
+    assert params["M"] == pytest.approx(DENSITY * np.pi * BENT_RADIUS**4 / 4, rel=1e-12)  # ρI
+    assert params["mu"] == pytest.approx(DENSITY * np.pi * BENT_RADIUS**2, rel=1e-12)
+    recorder = tree["recorder"]
+    assert recorder["extensible"] is True and recorder["body"] == "elastica"
+    assert 0 < recorder["max_stretch"] < 1e-3 and 0 < recorder["max_shear"] < 1e-2
+    # the couple is PyElastica's own internal couple (material frame, at the voronoi points), in the lab
+    couple = np.einsum("jiv,jv->vi", rod.director_collection[..., :-1], rod.internal_couple)
+    np.testing.assert_allclose(record.couples[-1], couple, rtol=0, atol=1e-6 * B * KAPPA)
+    parse(tree)
+
+
+def test_the_multiplier_is_the_axial_force_less_b_kappa_squared(bent):
+    """At rest with no end force the free side carries no force (n = 0), so sigma = −Bκ² there; the
+    clamped side is straight and unstressed: sigma = 0."""
+    tree, _, _, B = bent
+    sigma = tree["fields"]["sigma"][-1]
+    np.testing.assert_allclose(sigma[CLAMPED + 2 : -2], -B * KAPPA**2, rtol=1e-6)
+    np.testing.assert_allclose(sigma[: CLAMPED - 1], 0.0, atol=1e-9 * B * KAPPA**2)
+
+
+def test_record_means_match_the_rolling_elastica_at_rest(bent):
+    """SPEC §3 with s0_dot = 0: R = (B − M·0)κ n = Bκ e_y, E = 0, and P = 0; extraction uses most
+    frames of the settled record and the bulk balance holds on both sides."""
+    import jumpcheck
+
+    tree, _, _, B = bent
+    report = jumpcheck.check(tree, extraction={"frames": "100:"})
+    (case,) = report.cases
+    frames = case.extraction["frames"]
+    assert frames["used"] >= 0.9 * frames["selected"]
+    R, P, E = (case.supplies[k] for k in ("R", "P", "E"))
+    anchor = np.array([0.0, B * KAPPA, 0.0])
+    assert np.abs(np.asarray(R.mean) - anchor).max() <= 1e-4 * B * KAPPA
+    assert np.abs(np.asarray(P.mean)).max() <= 1e-3 * B * KAPPA**2  # P's terms are of order Bκ²
+    assert abs(E.mean) <= 3 * (E.stderr or 0.0) + 1e-3 * E.uncertainty + 1e-9
+    bulk = case.check("bulk_momentum")
+    assert bulk.status.value == "pass" and bulk.max_scaled_residual < 1e-3

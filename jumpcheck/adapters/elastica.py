@@ -1,4 +1,4 @@
-"""PyElastica recorder: a Cosserat rod as a string's field document (SPEC §6.2).
+"""PyElastica recorder: a Cosserat rod as an elastica's field document (SPEC §2.3, §6.2).
 
 >>> import elastica as ea
 >>> from jumpcheck.adapters.elastica import FieldCallback, RodRecord
@@ -16,21 +16,30 @@ the frames go into a :class:`RodRecord` the script keeps; the callback's own
   ``velocity_collection`` (3 × (n+1) in PyElastica, (n+1) × 3 here);
 - ``fields.s``: the nodes' arc length in the rest state, the cumulative
   ``rest_lengths`` (s is a material coordinate; a stretched rod is longer);
-- ``fields.sigma`` at ``fields.s_sigma`` (the elements' rest midpoints): the
-  axial force of each element. PyElastica's ``internal_stress`` is the
-  shear/stretch force S(σ_strain − σ_rest) in the material frame (rows
-  d1, d2, d3 of ``director_collection``); the force in the lab frame is
-  ``Qᵀ internal_stress / dilatation`` (the cross section shrinks as the element
-  stretches, see ``_compute_internal_forces``), and its component along the
-  element's tangent is the tension;
-- ``params.mu``: ``density · volume / rest_lengths`` (ρA at rest), one value
-  for the rod.
+- ``fields.sigma`` at ``fields.s_sigma`` (the elements' rest midpoints);
+- ``params``: ``mu = density · volume / rest_lengths`` (ρA), and for the
+  elastica ``B`` (the bending stiffness EI: ``bend_matrix[0, 0]``) and ``M``
+  (the rotary inertia per length ρI: ``mass_second_moment_of_inertia[0, 0] /
+  rest_lengths``), each one value for the rod;
+- ``recorder``: what the document was recorded from, and that a Cosserat rod
+  is extensible and shearable: its largest stretch ``|dilatation − 1|`` and
+  shear over the record.
 
-The stress, dilatation and tangents are those of PyElastica's last force
-evaluation: with ``PositionVerlet`` that is half a step before the positions
-and velocities the callback sees (an O(dt) lag). The document is a string's:
-bending and shear stiffness are not in it, so it describes rods whose bending
-is negligible at the scale of the fit windows.
+The internal force and couple are evaluated at the recorded state itself, with
+PyElastica's constitutive laws (:func:`internal_force`: ``n = Qᵀ S (σ_strain −
+σ_rest) / dilatation``, and the couple's curvature ``κ`` from consecutive
+directors as in ``_compute_bending_twist_strains``): so positions, velocities
+and forces belong to one instant, and the frame at t = 0, before PyElastica
+has evaluated any force, carries the rod's pre-stress (a rod whose rest lengths
+differ from its lengths is recorded under that tension, not at 0).
+
+An elastica's internal force is ``F = M X_tts − B X_sss + sigma X_s`` (SPEC
+§2.3, momentumjumpelastica), and ``sigma`` is the inextensibility multiplier,
+not the axial force: with ``X_s·X_sss = −κ²`` and ``X_s·X_tts = −|X_ts|²``,
+``F·X_s = sigma + Bκ² − M|X_ts|²``, so the recorded ``sigma`` is the rod's
+axial force ``n·X_s`` less ``Bκ²`` plus ``M|X_ts|²`` (``|X_ts|²`` from the
+elements' angular velocity about their normals, ``ω1² + ω2²``). ``body="string"``
+records the string's document instead (``sigma`` the axial force, no B or M).
 """
 
 from __future__ import annotations
@@ -45,43 +54,114 @@ from ._frames import Frames
 
 try:
     from elastica import CallBackBaseClass
+    from elastica._rotations import _inv_rotate
 except ImportError as err:  # pragma: no cover - exercised only without the extra
     raise ImportError('the PyElastica recorder needs pyelastica: pip install "jumpcheck[elastica]"') from err
 
-#: elements whose masses per rest length differ by more than this are not one string
+#: elements whose masses per rest length (or stiffnesses) differ by more than this are not one body
 MU_RTOL = 1e-9
+BODIES = ("elastica", "string")
+
+
+def internal_force(rod) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(n, tangents, strain)`` at the rod's current state: the internal force of each element in
+    the lab frame (e × 3), its unit tangent, and the shear/stretch strain σ − σ_rest (3 × e, the
+    material frame), with PyElastica's law ``n = Qᵀ S (σ − σ_rest) / dilatation`` (as
+    ``_compute_internal_shear_stretch_stresses_from_model`` and ``_compute_internal_forces``)."""
+    X = np.asarray(rod.position_collection, dtype=float)
+    Q = np.asarray(rod.director_collection, dtype=float)
+    dx = np.diff(X, axis=1)
+    lengths = np.linalg.norm(dx, axis=0)
+    tangents = dx / lengths
+    dilatation = lengths / np.asarray(rod.rest_lengths, dtype=float)
+    strain = dilatation * np.einsum("jie,ie->je", Q, tangents)
+    strain[2] -= 1.0
+    strain -= np.asarray(rod.rest_sigma, dtype=float)
+    stress = np.einsum("ije,je->ie", np.asarray(rod.shear_matrix, dtype=float), strain)
+    n = np.einsum("jie,je->ei", Q, stress) / dilatation[:, None]
+    return n, tangents.T, strain
 
 
 def axial_force(rod) -> np.ndarray:
-    """The tension of each element: ``(Qᵀ internal_stress / dilatation) · tangent``."""
-    lab = np.einsum("jie,je->ie", rod.director_collection, rod.internal_stress) / rod.dilatation
-    return np.einsum("ie,ie->e", lab, rod.tangents)
+    """The tension of each element at the rod's current state: ``n · tangent``."""
+    n, tangents, _ = internal_force(rod)
+    return np.einsum("ei,ei->e", n, tangents)
+
+
+def curvature(rod) -> np.ndarray:
+    """The curvature vector κ at the voronoi points (3 × (e − 1), material frame), from
+    consecutive directors as PyElastica's ``_compute_bending_twist_strains``."""
+    Q = np.ascontiguousarray(rod.director_collection, dtype=float)
+    return _inv_rotate(Q) / np.asarray(rod.rest_voronoi_lengths, dtype=float)
+
+
+def _one(values: np.ndarray, what: str, field: str, keyword: str) -> float:
+    values = np.asarray(values, dtype=float)
+    if values.max() - values.min() > MU_RTOL * abs(values).max():
+        raise JumpcheckError(
+            f"the rod's {what} varies ({values.min():.6g} … {values.max():.6g}): an elastica has one; "
+            f"give RodRecord({keyword}=...)",
+            field=field,
+        )
+    return float(values.ravel()[0])
 
 
 def mass_per_length(rod) -> float:
     """ρA of the rod at rest (one value, or JumpcheckError naming ``params.mu``)."""
     per_element = np.broadcast_to(rod.density * rod.volume / rod.rest_lengths, rod.rest_lengths.shape)
-    if per_element.max() - per_element.min() > MU_RTOL * per_element.max():
-        raise JumpcheckError(
-            f"the rod's mass per length varies ({per_element.min():.6g} … {per_element.max():.6g}): "
-            "a string has one mu; give RodRecord(mu=...)",
-            field="params.mu",
-        )
-    return float(per_element[0])
+    return _one(per_element, "mass per length", "params.mu", "mu")
+
+
+def bending_stiffness(rod) -> float:
+    """EI of the rod (``bend_matrix[0, 0] = bend_matrix[1, 1]`` at every voronoi point)."""
+    bend = np.asarray(rod.bend_matrix, dtype=float)
+    return _one(np.concatenate([bend[0, 0], bend[1, 1]]), "bending stiffness", "params.B", "B")
+
+
+def rotary_inertia(rod) -> float:
+    """ρI per length (``mass_second_moment_of_inertia[0, 0] / rest_lengths``, both axes)."""
+    J = np.asarray(rod.mass_second_moment_of_inertia, dtype=float)
+    rest = np.asarray(rod.rest_lengths, dtype=float)
+    return _one(np.concatenate([J[0, 0] / rest, J[1, 1] / rest]), "rotary inertia", "params.M", "M")
+
+
+def _at_elements(voronoi: np.ndarray) -> np.ndarray:
+    """Values at the e − 1 voronoi points, at the e elements: the mean of the two neighbours (the end
+    elements take their one neighbour's)."""
+    if voronoi.size == 0:
+        return np.zeros(1)
+    return np.concatenate([voronoi[:1], 0.5 * (voronoi[1:] + voronoi[:-1]), voronoi[-1:]])
 
 
 class RodRecord(Frames):
     """The frames of one Cosserat rod, filled by :class:`FieldCallback` (or by :meth:`add`).
 
-    The grid (s from the rest lengths) and mu are read from the rod at the
-    first frame; ``mu`` sets the mass per length instead.
+    ``body``: ``"elastica"`` (default: B, M and the multiplier sigma) or ``"string"`` (the axial
+    force as sigma). The grid (s from the rest lengths), mu, B and M are read from the rod at the
+    first frame; ``mu``, ``B``, ``M`` set them instead.
     """
 
-    def __init__(self, mu: float | None = None) -> None:
+    def __init__(
+        self,
+        mu: float | None = None,
+        *,
+        body: str = "elastica",
+        B: float | None = None,
+        M: float | None = None,
+    ) -> None:
         super().__init__(np.zeros(0), np.zeros(0), np.nan)
-        if mu is not None and not (np.isfinite(mu) and mu > 0):
-            raise JumpcheckError(f"must be a positive number, got {mu!r}", field="params.mu")
-        self._mu_given = mu
+        if body not in BODIES:
+            raise JumpcheckError(f"must be 'elastica' or 'string', got {body!r}", field="body")
+        for name, value, sign in (("mu", mu, "positive"), ("B", B, "nonnegative"), ("M", M, "nonnegative")):
+            ok = value is None or (np.isfinite(value) and (value > 0 if sign == "positive" else value >= 0))
+            if not ok:
+                raise JumpcheckError(f"must be a {sign} number, got {value!r}", field=f"params.{name}")
+        self.body = body
+        self._given = {"mu": mu, "B": B, "M": M}
+        self.B = self.M = np.nan
+        #: per frame: the internal couple at the voronoi points, lab frame ((e − 1) × 3)
+        self.couples: list[np.ndarray] = []
+        self._stretch = self._shear = 0.0
 
     def add(self, rod, time: float) -> None:
         """Record ``rod`` at ``time``."""
@@ -89,7 +169,16 @@ class RodRecord(Frames):
             rest = np.asarray(rod.rest_lengths, dtype=float)
             self.s = np.concatenate([[0.0], np.cumsum(rest)])
             self.s_sigma = self.s[:-1] + 0.5 * rest
-            self.mu = float(self._mu_given) if self._mu_given is not None else mass_per_length(rod)
+            given = self._given
+            self.mu = float(given["mu"]) if given["mu"] is not None else mass_per_length(rod)
+            if self.body == "elastica":
+                if np.abs(np.asarray(rod.rest_kappa)[:2]).max(initial=0.0) > 0:
+                    raise JumpcheckError(
+                        "the rod is naturally curved (rest_kappa ≠ 0): an elastica is naturally straight",
+                        field="rest_kappa",
+                    )
+                self.B = float(given["B"]) if given["B"] is not None else bending_stiffness(rod)
+                self.M = float(given["M"]) if given["M"] is not None else rotary_inertia(rod)
         X = np.asarray(rod.position_collection).T
         if X.shape[0] != self.s.shape[0]:
             raise JumpcheckError(
@@ -99,7 +188,38 @@ class RodRecord(Frames):
         if not np.isfinite(X).all():
             raise JumpcheckError(f"the rod's positions are not finite at t = {time!r} (a diverged run?)",
                                  field="fields.X")
-        self.append(time, X, np.asarray(rod.velocity_collection).T, axial_force(rod))
+        n, tangents, strain = internal_force(rod)
+        sigma = np.einsum("ei,ei->e", n, tangents)
+        self._stretch = max(self._stretch, float(np.abs(strain[2] + np.asarray(rod.rest_sigma)[2]).max()))
+        self._shear = max(self._shear, float(np.abs(strain[:2]).max()))
+        if self.body == "elastica":
+            kappa = curvature(rod)
+            Q = np.asarray(rod.director_collection, dtype=float)
+            # the couple B κ at the voronoi points, in the lab frame (the frame of the element before)
+            self.couples.append(np.einsum("jiv,jv->vi", Q[..., :-1], self.B * kappa))
+            bending = self.B * _at_elements(kappa[0] ** 2 + kappa[1] ** 2)
+            omega = np.asarray(rod.omega_collection, dtype=float)
+            sigma = sigma - bending + self.M * (omega[0] ** 2 + omega[1] ** 2)
+        self.append(time, X, np.asarray(rod.velocity_collection).T, sigma)
+
+    def document(self, **extra: Any) -> dict[str, Any]:
+        """The field-document tree of the frames so far (see :meth:`Frames.document`): an
+        elastica's (params mu, M, B) unless the record was made with ``body="string"``."""
+        tree = super().document(**extra)
+        tree["recorder"] = {
+            "simulator": "PyElastica",
+            "body": self.body,
+            "extensible": True,
+            "max_stretch": self._stretch,
+            "max_shear": self._shear,
+            "note": "a Cosserat rod is extensible and shearable: |X_s| = dilatation; "
+            + ("sigma = n·X_s − Bκ² + M|X_ts|² (the elastica's multiplier)" if self.body == "elastica"
+               else "sigma = n·X_s (the axial force)"),
+        }
+        if self.body == "elastica":
+            tree["body"] = "elastica"
+            tree["params"] = {"mu": self.mu, "M": self.M, "B": self.B}
+        return tree
 
 
 class FieldCallback(CallBackBaseClass):

@@ -428,6 +428,8 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     if skipped:  # left out when empty: NPZ has no empty groups, and every container reads the same
         info["frames"]["skipped_because"] = skipped
     info["diagnostics"] = _diagnostics(limits, ladder, cfg, stops, s0, _spacing(f.s))
+    if getattr(doc, "recorder", None):
+        info["recorder"] = doc.recorder
     tree["extraction"] = info
     state = _State(cfg, recipe, ladder, limits, s0, stops)
     return Extraction(tree, info, frames), state

@@ -137,6 +137,10 @@ def _document(
             "supplies": Field("block", "declared supplies, for the jump document", block=supplies),
             "tolerance": Field("block", "tolerances, for the jump document", block=TOLERANCE),
             "units": Field("units", UNITS_DOC),
+            "recorder": Field(
+                "info", "what recorded the fields (a simulator recorder: the body, whether it is "
+                "extensible), informational; passed on to the extraction record"
+            ),
         },
         finish,
     )

@@ -251,4 +251,9 @@ def _extraction_line(info: dict[str, Any]) -> str:
     track = _table(info, "track")
     if "method" in track:
         parts.append(f"s0 {track['method']}")
+    recorder = _table(info, "recorder")
+    if recorder.get("extensible") is True:
+        stretch = recorder.get("max_stretch")
+        size = f", stretch up to {_num(stretch)}" if isinstance(stretch, (int, float)) else ""
+        parts.append(f"recorded by {recorder.get('simulator', 'a recorder')}: extensible data{size}")
     return "; ".join(str(p) for p in parts)

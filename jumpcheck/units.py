@@ -256,19 +256,27 @@ def annotate(case: Any, document: Any, declared: dict[str, Any] | None = None) -
 
     units = table(getattr(document, "units", None), case.body)
     checks = []
-    for check in case.checks:
-        hint = None
-        if check.status.value == "fail" and check.id == "inextensibility":
-            hint = inextensibility_hint(document)
-        elif check.status.value == "fail" and check.id == "momentum":
-            stats = case.supplies.get("P")
-            hint = momentum_hint(
-                document,
-                None if stats is None else stats.mean,
-                None if declared is None else declared.get("P"),
-            )
-        if hint is not None:
-            reason = hint if check.reason is None else f"{check.reason}; {hint}"
-            check = dataclasses.replace(check, reason=reason)
-        checks.append(check)
+    # the hints read sizes only: an overflowing product (finite inputs near 1e300) gives no hint
+    with np.errstate(all="ignore"):
+        for check in case.checks:
+            checks.append(_hinted(check, case, document, declared))
     return dataclasses.replace(case, checks=checks, units=units)
+
+
+def _hinted(check: Any, case: Any, document: Any, declared: dict[str, Any] | None) -> Any:
+    """``check`` with a units hint added to its reason when it fails the way mixed units do."""
+    import dataclasses
+
+    if check.status.value != "fail" or check.id not in ("inextensibility", "momentum"):
+        return check
+    if check.id == "inextensibility":
+        hint = inextensibility_hint(document)
+    else:
+        stats = case.supplies.get("P")
+        hint = momentum_hint(
+            document, None if stats is None else stats.mean, None if declared is None else declared.get("P")
+        )
+    if hint is None:
+        return check
+    reason = hint if check.reason is None else f"{check.reason}; {hint}"
+    return dataclasses.replace(check, reason=reason)

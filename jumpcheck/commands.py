@@ -218,7 +218,8 @@ def execute_validate(
         return EXIT_INPUT
     scheduler = request.scheduler or config.scheduler
     try:
-        with ProgressBar(stderr, enabled=not request.quiet and _isatty(stderr)) as bar:
+        bar_color = use_color(request.color, stderr, to_file=False, env=env)
+        with ProgressBar(stderr, enabled=not request.quiet and _isatty(stderr), color=bar_color) as bar:
             report = check_batch(
                 request.paths, opts, documents, jobs=request.jobs, progress=bar.update, client=scheduler
             )
@@ -351,8 +352,12 @@ def _frame(path: str, request: PlotRequest, documents) -> tuple[Any, list[str]]:
         if err.field == "frame":
             err.field = "--frame"
         raise
+    from .units import table
+
     name = getattr(doc, "name", None)
-    return (lambda: plot.frame_figure(diagnosis, name=name, source=source)), diagnosis["messages"]
+    units = table(getattr(doc, "units", None), doc.body)
+    draw = lambda: plot.frame_figure(diagnosis, name=name, source=source, units=units)  # noqa: E731
+    return draw, diagnosis["messages"]
 
 
 def _drawn(draw, kind: str, output: str, stderr: TextIO) -> bytes | None:

@@ -79,6 +79,14 @@ def worst_at(sample: int | None, coordinate: tuple[str, np.ndarray] | None) -> d
     return {name: float(values[min(sample, values.size - 1)])}
 
 
+def _html(report: Report) -> str:
+    """The report as an HTML ``<div>`` for notebooks (the page of ``--format html`` without its
+    ``<head>``)."""
+    import importlib
+
+    return importlib.import_module("jumpcheck.render.html").fragment(report)
+
+
 def _rendered(report: Report, fmt: str) -> str:
     """``report`` in a format of the render registry (looked up by name at call time: the
     renderers build on this module)."""
@@ -260,6 +268,8 @@ class CaseReport:
     totals: dict[str, Any] | None = None
     #: who applies -P, for A and G: plus, minus, mean, discontinuity or velocity (SPEC §3)
     agent: str | None = None
+    #: the document's units, per quantity (``system`` first when one is named); None: not given
+    units: dict[str, str] | None = None
 
     @property
     def passed(self) -> bool:
@@ -295,7 +305,7 @@ class CaseReport:
         return _rendered(Report([self]), "text")
 
     def _repr_html_(self) -> str:
-        return _rendered(Report([self]), "html")
+        return _html(Report([self]))
 
     def frame_of(self, sample: int | None) -> int | None:
         """The frame of the fields a sample of extracted data came from
@@ -337,6 +347,8 @@ class CaseReport:
             out["extraction"] = self.extraction
         if self.totals is not None:
             out["totals"] = {k: plain(v) for k, v in self.totals.items()}
+        if self.units is not None:
+            out["units"] = dict(self.units)
         return out
 
 
@@ -385,7 +397,7 @@ class Report:
 
     def _repr_html_(self) -> str:
         """The report as a notebook shows it."""
-        return _rendered(self, "html")
+        return _html(self)
 
     def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
         return {

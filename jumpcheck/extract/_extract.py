@@ -464,6 +464,8 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
         info["diagnostics"]["messages"].append(stretched)
     if reasons[NEAR_END].any():
         info["diagnostics"]["messages"].append(near_end_message(near_end, selected[reasons[NEAR_END]], f.s))
+    if getattr(doc, "recorder", None):
+        info["recorder"] = doc.recorder
     tree["extraction"] = info
     state = _State(cfg, recipe, ladder, limits, s0, stops)
     return Extraction(tree, info, frames), state
@@ -1313,4 +1315,6 @@ def _tree(doc, body, recipe: Recipe, frames, s0, ds0, s0_dot, ds0_dot, limits) -
         tree["supplies"] = {k: v[frames] if v.shape[0] > 1 else v for k, v in declared.items()}
     if doc.tolerance is not None:
         tree["tolerance"] = as_tree(doc.tolerance, TOLERANCE)
+    if getattr(doc, "units", None) is not None:
+        tree["units"] = doc.units
     return tree

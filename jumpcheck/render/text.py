@@ -17,7 +17,7 @@ import numpy as np
 from ..report import AGENT_SUPPLIES, CaseReport, Report, Status, worst_at
 from ._base import Renderer, RenderOptions
 from ._common import num as _num
-from ._common import safe, summary
+from ._common import safe, summary, units_line
 
 _STATUS_STYLE = {
     Status.PASS: "green",
@@ -99,6 +99,8 @@ def _case(case: CaseReport, quiet: bool, per_sample: bool = False) -> list[Block
             (case.status.upper(), _STATUS_STYLE.get(case.status, "")),
         ]
     ]
+    if case.units:
+        out.append([(f"  units: {units_line(case.units)}", "")])
     if case.extraction is not None:
         out.append([(f"  extracted from raw fields: {_extraction_line(case.extraction)}", "")])
         out += [[(f"    {message}", "yellow")] for message in _diagnostics(case.extraction)]
@@ -165,17 +167,22 @@ def _supplies(case: CaseReport) -> _Table:
                ("min", "right"), ("max", "right")]
     if extracted:
         columns.append(("δ per frame (max)", "right"))
+    units = case.units or {}
+    if units:
+        columns.insert(1, ("unit", "left"))
     table = _Table(columns)
     for name, s in case.supplies.items():
+        unit = [(units.get(name, ""), "")] if units else []
         if name in AGENT_SUPPLIES and case.agent is not None:
             name = f"{name} (agent {case.agent})"
         if s.n_defined == 0:
-            table.rows.append([(name, ""), ("undefined (zero speed)", ""), *[("", "")] * (len(columns) - 2)])
+            blank = [("", "")] * (len(columns) - 2 - len(unit))
+            table.rows.append([(name, ""), *unit, ("undefined (zero speed)", ""), *blank])
             continue
         mean = _num(s.mean)
         if s.stderr is not None:
             mean += f" ± {_num(s.stderr)}"
-        row = [(name, ""), (mean, ""), (_num(s.min), ""), (_num(s.max), "")]
+        row = [(name, ""), *unit, (mean, ""), (_num(s.min), ""), (_num(s.max), "")]
         if extracted:
             row.append((_num(s.uncertainty) if s.uncertainty is not None else "", "dim"))
         table.rows.append(row)
@@ -249,4 +256,9 @@ def _extraction_line(info: dict[str, Any]) -> str:
     track = _table(info, "track")
     if "method" in track:
         parts.append(f"s0 {track['method']}")
+    recorder = _table(info, "recorder")
+    if recorder.get("extensible") is True:
+        stretch = recorder.get("max_stretch")
+        size = f", stretch up to {_num(stretch)}" if isinstance(stretch, (int, float)) else ""
+        parts.append(f"recorded by {recorder.get('simulator', 'a recorder')}: extensible data{size}")
     return "; ".join(str(p) for p in parts)

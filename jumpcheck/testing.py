@@ -31,10 +31,18 @@ def _at(values: np.ndarray, sample: int) -> np.ndarray:
 def _comparisons(case: CaseReport, check_id: str, declared: dict[str, np.ndarray], supplies) -> list[str]:
     """``P: inferred [..], declared [..]`` at the check's worst sample, for each supply it compares."""
     verdict = case.check(check_id)
+    lines = []
+    m = verdict.measurement or {}
+    if "tau_pass" in m:  # measured data: the record's verdict first
+        fails = f", fails for τ < {m['tau_fail']:.3g}" if m.get("tau_fail") else ""
+        lines.append(
+            f"over the record: off the declaration by {m['deviation']:.3g} ± {m['u']:.3g} "
+            f"(u_stat {m['u_stat']:.2g}, u_sys {m['u_sys']:.2g}); passes for τ ≥ {m['tau_pass']:.3g}"
+            f"{fails}; τ = {m['tau']:.3g}"
+        )
     sample = verdict.worst_sample
     if sample is None:
-        return []
-    lines = []
+        return lines
     for info in supplies:
         stats = case.supplies.get(info.name)
         if info.check != check_id or info.name not in declared or stats is None or stats.values is None:

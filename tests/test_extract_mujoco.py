@@ -143,7 +143,9 @@ def test_validate_declared_free_kink_is_not_failed(run, clean):
         rtol=0.05,
         extraction=Settings(degree=1, window=20, gap=5, frames=clean),
     ).cases[0]
-    assert tuned.check("momentum").status == "pass"
+    # fixed fits of degree 1 carry a larger δ (4 % of P's physical scale): over the record
+    # their P cannot show 5 % of it, and is not failed either
+    assert tuned.check("momentum").status in ("pass", "inconclusive")
     assert tuned.check("position").status == "pass"
     assert tuned.check("energy").status in ("pass", "inconclusive")
     P = tuned.supplies["P"]
@@ -154,7 +156,7 @@ def test_validate_declared_free_kink_is_not_failed(run, clean):
 def test_a_simulators_suite_checks_the_recorders_document(run, clean, jumpcheck_check):
     """What issue 14 asks a simulator's own tests to be able to write: the recorder's document as
     it is (a tree held in memory), dict settings, the pytest plugin's fixture."""
-    settings = {"degree": 1, "window": 20, "gap": 5, "frames": f"{clean.start}:{clean.stop}"}
+    settings = {"frames": f"{clean.start}:{clean.stop}"}
     report = jumpcheck_check(run.tree, expect={"P": 0}, only=["momentum", "position"], rtol=0.05,
                              extraction=settings)
     assert report.cases[0].check("momentum").status == "pass"
@@ -170,11 +172,15 @@ def test_the_recorders_document_over_the_record(run, clean):
 
     frames = {"frames": f"{clean.start}:{clean.stop}"}
     report = assert_jump_conditions(run.recorder.document(), expect={"P": 0, "E": 0}, over="record",
-                                    rtol=1e-2, only=["momentum", "energy"], extraction=frames)
+                                    rtol=0.05, only=["momentum", "energy"], extraction=frames)
     case = report.cases[0]
     assert {c.id: c.status for c in case.checks if c.applicable} == {"momentum": "pass", "energy": "pass"}
     assert case.supplies["P"].stderr is not None and np.min(case.supplies["P"].n_eff) > 30  # frames are correlated
     # per sample, the same declarations are not met at this tolerance: the record decides
     with pytest.raises(AssertionError, match=r"momentum \[momentumjump\]"):
+        assert_jump_conditions(run.recorder.document(), expect={"P": 0, "E": 0}, rtol=1e-2,
+                               only=["momentum", "energy"], extraction=frames, over="sample")
+    # over the record at 1 % of P's physical scale the measurement cannot tell, and says so
+    with pytest.raises(AssertionError, match=r"over the record: off the declaration by .* passes for τ ≥"):
         assert_jump_conditions(run.recorder.document(), expect={"P": 0, "E": 0}, rtol=1e-2,
                                only=["momentum", "energy"], extraction=frames)

@@ -197,9 +197,10 @@ def test_a_mapping_reads_a_simulators_dataset_in_memory_and_in_every_container(t
         report["cases"][0]["name"] = reference["cases"][0]["name"]
         assert report == reference, path
     result = _validate(tmp_path / "sim.h5", "--map", "X=position,X_t=velocity", "--map", "sigma=tension,s=s,t=t")
-    # inconclusive jump conditions; the manufactured fold does not solve its bulk equations
+    # the manufactured fold does not solve its bulk equations: over the record bulk_momentum
+    # fails in more batches than chance allows
     assert result.exit_code == 1 and "25 samples" in result.stdout, result.output
-    assert "bulk_momentum" in result.stdout and "inconclusive" in result.stdout
+    assert "bulk_momentum" in result.stdout and "batches" in result.stdout
     # the dimension names must fit the roles
     result = _validate(tmp_path / "sim.nc", "--map", "X=position,X_t=velocity,sigma=tension,mu=line_density")
     assert result.exit_code == 2

@@ -44,8 +44,9 @@ def test_a_failing_document_shows_inferred_against_declared_and_hides_jumpcheck(
     result.assert_outcomes(passed=1, failed=1)
     result.stdout.fnmatch_lines([
         "*lariat with extra tension: jump conditions not satisfied:",
-        "*momentum [[]momentumjump[]]: fail, max residual 0.05 *at sample 11",
-        "*P at sample 11: inferred [[]-0.0118383, -0.0459008, 0.015905[]], declared [[]0, 0, 0[]]*",
+        # the worst sample on P's physical scale (SPEC §9)
+        "*momentum [[]momentumjump[]]: fail, max residual 0.05 *at sample 14",
+        "*P at sample 14: inferred [[]-0.0380353, 0.0172994, 0.0274599[]], declared [[]0, 0, 0[]]*",
         "*energy [[]energyjump[]]: fail*",
         "*E at sample 11: inferred 0.0291201, declared 0 *",
     ])

@@ -27,6 +27,7 @@ from ...errors import JumpcheckError
 from ...quantities import Boost
 from ...report import AGENT_SUPPLIES, CaseReport, Status
 from ...tolerances import COVERAGE
+from ...tolerances import ROUNDING as TERMS_ROUNDING
 from ...units import label as label_of
 from ._context import Context
 from ._figure import (
@@ -221,8 +222,14 @@ def _declared(ax, case: CaseReport, x, name: str, c: int, context: Context) -> l
     verdict = next((v for v in case.checks if v.id == info.check), None)
     bound = None
     if verdict is not None and verdict.status != Status.NA and name in context.scales:
-        # the check's bound on |value - declared|: the value's terms plus |declared| (kernels' deviation)
-        size = context.scales[name] + np.linalg.norm(target, axis=1)
+        # the check's bound on |value - declared| (engine._compare): the supply's physical scale,
+        # never below the rounding of its terms; else its terms plus |declared| (SPEC §5)
+        if name in context.physical:
+            size = context.physical[name]
+            if verdict.rtol > 0:
+                size = size + (TERMS_ROUNDING / verdict.rtol) * context.scales[name]
+        else:
+            size = context.scales[name] + np.linalg.norm(target, axis=1)
         bound = verdict.atol + verdict.rtol * size
     out = []
     for j in range(c):

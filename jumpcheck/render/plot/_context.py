@@ -27,6 +27,9 @@ class Context:
 
     declared: Mapping[str, np.ndarray] = field(default_factory=dict)
     scales: Mapping[str, np.ndarray] = field(default_factory=dict)
+    #: per supply and sample, its physical scale, on which a declared supply's tolerance is
+    #: stated (SPEC §9; absent for a body without one: its terms' sizes serve)
+    physical: Mapping[str, np.ndarray] = field(default_factory=dict)
 
 
 def context(document, options: Options, agent: str | None = None) -> Context:
@@ -38,12 +41,15 @@ def context(document, options: Options, agent: str | None = None) -> Context:
     n = document.n_samples
     named = agent if agent in AGENTS and agent != "velocity" else None
     parts: dict[str, list[np.ndarray]] = {}
+    physical: dict[str, list[np.ndarray]] = {}
     for start in range(0, n, DEFAULT_CHUNK):
         stop = min(n, start + DEFAULT_CHUNK)
         ev = body.evaluate(take(state, start, stop), checks=False)
         supplies = ev.supplies(named or "mean")
         for name, q in supplies.items():
             parts.setdefault(name, []).append(np.broadcast_to(q.scale, (stop - start,)))
+        for name, scale in (ev.scales(named or "mean") or {}).items():
+            physical.setdefault(name, []).append(np.broadcast_to(scale, (stop - start,)))
         if named is None:  # an agent's velocity given as data: A's terms are at most W's and P·V's
             parts["A"][-1] = np.maximum.reduce([parts[k][-1] for k in ("E", "W", "D")])
         # G = A / speed where the discontinuity moves through the material
@@ -51,4 +57,4 @@ def context(document, options: Options, agent: str | None = None) -> Context:
         G = np.divide(parts["A"][-1], speed, out=np.zeros(stop - start), where=speed > 0)
         parts.setdefault("G", []).append(G)
     scales = {k: np.concatenate(v) for k, v in parts.items()}
-    return Context(declared, scales)
+    return Context(declared, scales, {k: np.concatenate(v) for k, v in physical.items()})

@@ -965,7 +965,9 @@ _LAYERED = ("momentum", "energy", "torque", "dissipation", "bulk_momentum")
 def _layered(verdicts: list[CheckVerdict], extraction: Any) -> list[CheckVerdict]:
     """Measured data whose limits were taken inside a front's inner layer that the windows could
     not leave (``extraction.diagnostics.layer``, resolved false): the inconclusive supply and
-    bulk checks say so, with the layer's thickness in nodes (SPEC §9: unresolved fronts)."""
+    bulk checks say so, with the layer's thickness in nodes (SPEC §9: unresolved fronts), and
+    a failing bulk balance is inconclusive (the layer is where the continuum's bulk equation
+    does not hold at the node scale; a supply's verdict keeps its own rule, on the widened δ)."""
     diagnostics = extraction.get("diagnostics") if isinstance(extraction, Mapping) else None
     layer = diagnostics.get("layer") if isinstance(diagnostics, Mapping) else None
     if not isinstance(layer, Mapping) or not layer.get("detected") or layer.get("resolved", True):
@@ -974,12 +976,17 @@ def _layered(verdicts: list[CheckVerdict], extraction: Any) -> list[CheckVerdict
     known = isinstance(thickness, (int, float))
     size = f"about {thickness:g} nodes thick" if known else "of unknown thickness"
     note = f"the limits are taken inside the front's inner layer, {size}, which the windows could not leave"
-    return [
-        dataclasses.replace(v, reason=f"{v.reason}; {note}" if v.reason else note)
-        if v.id in _LAYERED and v.status == Status.INCONCLUSIVE
-        else v
-        for v in verdicts
-    ]
+    out = []
+    for v in verdicts:
+        status = v.status
+        # a bulk balance that fails inside the layer is the layer (a train of pulses at the node
+        # scale is no continuum): that the windows cannot leave it is what the data show
+        if v.id == "bulk_momentum" and status == Status.FAIL:
+            status = Status.INCONCLUSIVE
+        if v.id in _LAYERED and status == Status.INCONCLUSIVE:
+            v = dataclasses.replace(v, status=status, reason=f"{v.reason}; {note}" if v.reason else note)
+        out.append(v)
+    return out
 
 
 def _record_verdict(

@@ -471,6 +471,15 @@ def _supply_checks(body: type[Body]) -> dict[str, list[SupplyInfo]]:
     return out
 
 
+def _free_end(body: type[Body], state, declared: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """At a free end (a void side that is not driven, SPEC §2.1), the supplies that vanish (its
+    boundary conditions: P and W, and R for an elastica), as declarations, where nothing is
+    declared for their check (a declaration makes it a driven end with a known supply)."""
+    checks = {s.name: s.check for s in body.supplies}
+    told = {checks.get(name) for name in declared}
+    return {k: v for k, v in body.free_end(state).items() if checks.get(k) not in told}
+
+
 def _first(*values: Any) -> Any:
     return next((v for v in values if v is not None), None)
 
@@ -524,10 +533,16 @@ def _evaluate_case(
     else:
         tolerances = Tolerances((options.cli_tolerance, own, options.config_tolerance))
     declared = _declared(body, document, options)
+    implied = _free_end(body, state, declared)
+    declared = {**implied, **declared}
     agent, state = _agent(body, state, document, options)
     passive = bool(_first(options.passive, getattr(document.jump, "passive", None), options.config_passive))
     keep = options.per_sample
     infos = [c for c in body.checks if _wanted(c.id, options)]
+    void = body.void(state)
+    if void:  # at a free or driven end the supply checks are the boundary conditions
+        labels = body.boundary_equations
+        infos = [dataclasses.replace(c, equation=labels.get(c.id, c.equation)) for c in infos]
     supply_checks = _supply_checks(body)
     sign_checks = {s.nonnegative: s.name for s in body.supplies if s.nonnegative}
     by_name = {s.name: s for s in body.supplies}
@@ -665,7 +680,13 @@ def _evaluate_case(
                 _supply_verdict(info, supply_checks[info.id], declared, against, alternatives,
                                 accs[info.id], declared_report)
             )
-    declared_report["supplies"] = sorted(declared)
+    declared_report["supplies"] = sorted(k for k in declared if k not in implied)
+    if void:
+        declared_report["end"] = {
+            "side": void,
+            "kind": "free" if implied else "driven",
+            "vanish": sorted(implied),
+        }
 
     mass_failed = any(v.id == "mass" and v.status == Status.FAIL for v in verdicts)
     supplies = {k: a.stats() for k, a in stats.items()}

@@ -44,7 +44,7 @@ CASES = {
     "unknown body": (_json(string_tree(body="rope")), "body: unknown body 'rope'"),
     "unknown kind": (_json(string_tree(kind="state")), "kind: unknown kind 'state'"),
     "mu not positive": (_json(string_tree(**{"params.mu": -1.0})), "params.mu: must be > 0"),
-    "unknown field": (_json(string_tree(**{"plus.X_tt": [0, 0, 0]})), "plus.X_tt: unknown field"),
+    "unknown field": (_json(string_tree(**{"plus.X_sss": [0, 0, 0]})), "plus.X_sss: unknown field"),
     "two reservoirs": (_json(string_tree(plus={"reservoir": True}, minus={"reservoir": True})), "minus.reservoir: at most one side"),
     "wrong version": (_json(string_tree(jumpcheck=2)), "jumpcheck: must be 1, got 2"),
     "empty file": ("", "empty file"),

@@ -45,6 +45,7 @@ def test_registered_with_the_checks_of_spec_2_3():
     assert [c.id for c in Elastica.checks] == [
         "position",
         "velocity_compatibility",
+        "acceleration_compatibility",
         "inextensibility",
         "inextensibility_derivatives",
         "tangent_rate_compatibility",

@@ -144,7 +144,8 @@ def test_expect_overrides_the_file():
 def test_skip_and_only():
     case = jumpcheck.check(string_tree(), skip=["mass", "position"]).cases[0]
     assert [c.id for c in case.checks] == [
-        "velocity_compatibility", "inextensibility", "momentum", "energy", "bulk_momentum", "dissipation"
+        "velocity_compatibility", "acceleration_compatibility", "inextensibility", "momentum", "energy",
+        "bulk_momentum", "dissipation",
     ]
     case = jumpcheck.check(string_tree(), only=["momentum"]).cases[0]
     assert [c.id for c in case.checks] == ["momentum"]

@@ -267,6 +267,21 @@ class Body(ABC):
         """The side (``plus``, ``minus``) that is a reservoir at rest, if any: the default agent."""
         return None
 
+    #: the seed labels of the supply checks at a free or driven end (a void side), by check id
+    boundary_equations: ClassVar[dict[str, str]] = {}
+
+    @staticmethod
+    def void(state: Any) -> str | None:
+        """The side (``plus``, ``minus``) that is void, if any: nothing beyond a free or driven end
+        (SPEC §2.1). Its brackets are then the material side's alone."""
+        return None
+
+    @staticmethod
+    def free_end(state: Any) -> dict[str, np.ndarray]:
+        """The supplies that vanish at a free (not driven) end, as declarations: its boundary
+        conditions (empty when no side is void or the end is driven)."""
+        return {}
+
     @staticmethod
     def times(state: Any) -> np.ndarray | None:
         """Sample times, when the document gave them (used by boosts of X)."""

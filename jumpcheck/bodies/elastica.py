@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -15,6 +16,7 @@ from ..models.elastica import DOCUMENT
 from ..quantities import DISSIPATION, CheckInfo, R, bulk_momentum, with_supplies
 from ..tolerances import ATOL, RTOL
 from ._base import Body, CheckResult, Evaluation, Partial, agent_velocity, apply, bracket, spatial
+from .string import acceleration, free_end, no_material, void_label
 
 #: why ``energy_smooth`` does not apply to a case with a kink
 KINKED = "the tangent jumps ([[X_s]] ≠ 0): the smooth form does not apply"
@@ -33,6 +35,12 @@ class ElasticaSide:
     X_tts: np.ndarray = spatial()
     sigma: np.ndarray
     mu: np.ndarray
+    #: no material on this side (a free or driven end): the end's kinematics, nothing else
+    void: bool = False
+    #: a void side's end is driven by an agent (its supplies are reported, not required to vanish)
+    driven: bool = False
+    #: the optional field of acceleration_compatibility
+    X_tt: np.ndarray | None = spatial(None, None)
 
 
 @dataclass(frozen=True)
@@ -47,6 +55,32 @@ class ElasticaState:
     mu_per_side: bool
     #: the agent's velocity, when the document gives one (jump.agent)
     V_agent: np.ndarray | None = spatial("velocity", None)
+    #: ∂t² s0, when the document gives it (acceleration_compatibility)
+    s0_ddot: np.ndarray | None = None
+
+
+_ZERO_VECTOR = np.zeros((1, 3))
+_ZERO = np.zeros(1)
+
+
+def _void_side(material: ElasticaSide, driven: bool) -> ElasticaSide:
+    """The void side beyond a free or driven end (SPEC §2.1): the end's position, tangent and
+    velocity (for the mean material velocity of E and the end's spatial velocity), with no
+    curvature, tension, mass or tangent rates, so that every term of its brackets vanishes
+    (with the shared M and B: ``M X_tts - B X_sss``, ``B X_ss + M s0_dot X_ts``), boosted or not."""
+    zero = _ZERO_VECTOR
+    return ElasticaSide(
+        X=material.X, X_s=material.X_s, X_ss=zero, X_sss=zero, X_t=material.X_t, X_ts=zero,
+        X_tts=zero, sigma=_ZERO, mu=_ZERO, void=True, driven=driven,
+    )
+
+
+def _sides(document, mu) -> tuple[ElasticaSide, ElasticaSide]:
+    plus, minus = (None if s.void else _side(s, mu) for s in (document.plus, document.minus))
+    return (
+        plus or _void_side(minus, document.plus.driven),
+        minus or _void_side(plus, document.minus.driven),
+    )
 
 
 def _side(doc_side, mu) -> ElasticaSide:
@@ -60,6 +94,7 @@ def _side(doc_side, mu) -> ElasticaSide:
         X_tts=doc_side.X_tts,
         sigma=doc_side.sigma,
         mu=doc_side.mu if doc_side.mu is not None else mu,
+        X_tt=doc_side.X_tt,
     )
 
 
@@ -146,6 +181,13 @@ class Elastica(Body):
             "[[X_t + s0_dot X_s]] = 0",
             "one spatial velocity for the discontinuity",
         ),
+        CheckInfo(
+            "acceleration_compatibility",
+            "compatibility",
+            "[[X_tt + 2 s0_dot X_ts + s0_dot² X_ss + s0_ddot X_s]] = 0",
+            "the time derivative of compatibility along s0(t): one spatial acceleration for the "
+            "discontinuity (when both sides give X_tt and jump.s0_ddot is given)",
+        ),
         CheckInfo("inextensibility", "", "|X_s±| - 1 = 0", "arc length is material"),
         CheckInfo(
             "inextensibility_derivatives",
@@ -197,17 +239,31 @@ class Elastica(Body):
 
     @classmethod
     def state(cls, document) -> ElasticaState:
-        mu = document.params.mu
+        plus, minus = _sides(document, document.params.mu)
         return ElasticaState(
-            plus=_side(document.plus, mu),
-            minus=_side(document.minus, mu),
+            plus=plus,
+            minus=minus,
             s0_dot=document.jump.s0_dot,
             M=document.params.M,
             B=document.params.B,
             t=document.jump.t,
             mu_per_side=document.plus.mu is not None or document.minus.mu is not None,
             V_agent=agent_velocity(document),
+            s0_ddot=document.jump.s0_ddot,
         )
+
+    void = staticmethod(void_label)
+    boundary_equations: ClassVar[dict[str, str]] = {
+        "momentum": "momentumjumpelastica",
+        "torque": "momentumjumpelasticatorque",
+        "energy": "energyjumpelastica",
+    }
+
+    @staticmethod
+    def free_end(state: ElasticaState) -> dict[str, np.ndarray]:
+        """At a free end: P, R and W vanish (the one-sided brackets of eqs.
+        ``momentumjumpelastica``, ``momentumjumpelasticatorque``, ``energyjumpelastica``)."""
+        return free_end(state, (("P", 3), ("R", 3), ("W", 0)))
 
     @classmethod
     def evaluate(cls, state: ElasticaState, *, checks: bool = True) -> Evaluation:
@@ -241,19 +297,28 @@ class Elastica(Body):
     ) -> dict[str, CheckResult]:
         s0_dot = state.s0_dot
         lengths = plus.X_s_norm, minus.X_s_norm
+        void = void_label(state)
+        material = [s for s in (plus, minus) if not s.void]
         results: dict[str, CheckResult] = {
             "position": [bracket(string.position, plus, minus)],
             "velocity_compatibility": [bracket(string.spatial_velocity, plus, minus, s0_dot=s0_dot)],
-            "inextensibility": [apply(string.inextensibility, s) for s in (plus, minus)],
+            "acceleration_compatibility": acceleration(state, void),
+            "inextensibility": [apply(string.inextensibility, s) for s in material],
             "inextensibility_derivatives": [
-                c for s in (plus, minus) for c in apply(k.inextensibility_derivatives, s)
+                c for s in material for c in apply(k.inextensibility_derivatives, s)
             ],
             "mass": (
                 [bracket(string.mass_flux, plus, minus, s0_dot=s0_dot)]
-                if state.mu_per_side
+                if state.mu_per_side or void
                 else "no per-side mu given"
             ),
         }
+        if void:
+            why = no_material(void)
+            for check_id in ("position", "velocity_compatibility", "tangent_rate_compatibility"):
+                results[check_id] = why
+            results["energy_smooth"] = why
+            return results
         # only where the tangent is continuous does it have one rate on both sides
         smooth = continuous_tangent(plus, minus, lengths)
         rate = bracket(k.tangent_rate, plus, minus, s0_dot=s0_dot)

@@ -11,6 +11,7 @@ material. This is the orientation the momentum and energy brackets assume
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -20,6 +21,7 @@ from ..kernels.supplies import Kinematics
 from ..models.sheet import DOCUMENT
 from ..quantities import DISSIPATION, CheckInfo
 from ._base import Body, Evaluation, agent_velocity, apply, bracket, spatial
+from .string import free_end, no_material, void_label
 
 
 @dataclass(frozen=True)
@@ -30,6 +32,21 @@ class SheetSide:
     sigma: np.ndarray
     mu: np.ndarray
     X_ll: np.ndarray | None = spatial(None, None)
+    #: no material on this side (a free edge): the edge's kinematics and frame, nothing else
+    void: bool = False
+    #: a void side's edge is driven by an agent (its supplies are reported, not required to vanish)
+    driven: bool = False
+
+
+def _void_side(material: SheetSide, driven: bool) -> SheetSide:
+    """The void side beyond a free or driven edge (SPEC §2.1, eqs. ``boundarymomentumsurf``,
+    ``boundaryenergysurf``): the edge's position, tangents and velocity (so ν, V_n, the mean
+    material velocity of E and the line's spatial velocity are the material side's), with no
+    stress and no mass, so that its terms of every bracket vanish, boosted or not."""
+    return SheetSide(
+        X=material.X, X_a=material.X_a, X_t=material.X_t, sigma=np.zeros((1, 2, 2)),
+        mu=np.zeros(1), void=True, driven=driven,
+    )
 
 
 @dataclass(frozen=True)
@@ -152,9 +169,10 @@ class Sheet(Body):
     @classmethod
     def state(cls, document) -> SheetState:
         mu = document.params.mu
+        plus, minus = (None if s.void else _side(s, mu) for s in (document.plus, document.minus))
         return SheetState(
-            plus=_side(document.plus, mu),
-            minus=_side(document.minus, mu),
+            plus=plus or _void_side(minus, document.plus.driven),
+            minus=minus or _void_side(plus, document.minus.driven),
             lam0_dot=document.jump.lam0_dot,
             lam0_l=document.jump.lam0_l,
             a=document.params.a,
@@ -162,6 +180,13 @@ class Sheet(Body):
             t=document.jump.t,
             V_agent=agent_velocity(document),
         )
+
+    void = staticmethod(void_label)
+    free_end = staticmethod(free_end)
+    boundary_equations: ClassVar[dict[str, str]] = {
+        "momentum": "boundarymomentumsurf",
+        "energy": "boundaryenergysurf",
+    }
 
     @staticmethod
     def line_element(state: SheetState) -> tuple[np.ndarray, np.ndarray] | None:
@@ -213,6 +238,17 @@ class Sheet(Body):
             + ([] if state.a is None else [apply(k.metric_reference, s, a=state.a) for s in (plus, minus)]),
             "mass": [bracket(k.mass_flux, plus, minus)],
         }
+        void = void_label(state)
+        if void:  # a free edge: only what one side's limits say applies
+            why = no_material(void).replace("end", "edge")
+            for check_id in results:
+                if check_id != "mass":
+                    results[check_id] = why
+            material = minus if void == "plus" else plus
+            if state.a is not None:
+                results["metric"] = [apply(k.metric_reference, material, a=state.a)]
+            results["curve_curvature"] = results["geodesic_curvature"] = why
+            return results
         missing = [name for name, s in (("plus", plus), ("minus", minus)) if s.X_ll is None]
         if missing:
             sides = " and ".join(missing) + " side" + "s" * (len(missing) > 1)

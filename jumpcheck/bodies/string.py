@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from ..kernels import string as k
-from ..kernels._jump import Jump, dot, norm
+from ..kernels._jump import Jump, dot, jump, norm
 from ..kernels.supplies import Kinematics
 from ..models.string import DOCUMENT
 from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
@@ -22,6 +23,14 @@ class StringSide:
     X: np.ndarray | None = spatial("position", None)
     X_s: np.ndarray | None = spatial(None, None)
     reservoir: bool = False
+    #: no material on this side (a free or driven end): the end's own kinematics, no tension or mass
+    void: bool = False
+    #: a void side's end is driven by an agent (its supplies are reported, not required to vanish)
+    driven: bool = False
+    #: the optional fields of acceleration_compatibility
+    X_tt: np.ndarray | None = spatial(None, None)
+    X_ts: np.ndarray | None = spatial(None, None)
+    X_ss: np.ndarray | None = spatial(None, None)
 
 
 @dataclass(frozen=True)
@@ -34,6 +43,8 @@ class StringState:
     mu_per_side: bool
     #: the agent's velocity, when the document gives one (jump.agent)
     V_agent: np.ndarray | None = spatial("velocity", None)
+    #: ∂t² s0, when the document gives it (acceleration_compatibility)
+    s0_ddot: np.ndarray | None = None
 
 
 _ZERO_VECTOR = np.zeros((1, 3))
@@ -48,7 +59,51 @@ def _side(doc_side, mu) -> StringSide:
         X=doc_side.X,
         X_s=doc_side.X_s,
         reservoir=doc_side.reservoir,
+        X_tt=doc_side.X_tt,
+        X_ts=doc_side.X_ts,
+        X_ss=doc_side.X_ss,
     )
+
+
+def void_side(material: StringSide, driven: bool = False) -> StringSide:
+    """The void side beyond a free or driven end (SPEC §2.1): nothing there, so no tension and
+    no mass (its terms of every bracket vanish, boosted or not: the brackets are then the
+    material side's alone, eqs. ``boundarymomentum``, ``boundaryenergy``), with the end's own
+    position, tangent and velocity, so that the mean material velocity of ``E`` and the end's
+    spatial velocity ``w`` are the material side's."""
+    return StringSide(
+        X_t=material.X_t, sigma=_ZERO, mu=_ZERO, X=material.X, X_s=material.X_s, void=True,
+        driven=driven,
+    )
+
+
+def sides(document, mu) -> tuple[StringSide, StringSide]:
+    """The plus and minus sides of a string (or elastica-like) document, a void one built from
+    the other (:func:`void_side`)."""
+    plus, minus = (None if s.void else _side(s, mu) for s in (document.plus, document.minus))
+    return (
+        plus or void_side(minus, document.plus.driven),
+        minus or void_side(plus, document.minus.driven),
+    )
+
+
+def free_end(state, vanish: tuple[tuple[str, int], ...] = (("P", 3), ("W", 0))) -> dict[str, np.ndarray]:
+    """At a free end (a void side that is not driven), the supplies that must vanish, as
+    declarations (name -> zeros: a vector for ``3``, a scalar for ``0``); else none."""
+    label = void_label(state)
+    if label is None or getattr(state, label).driven:
+        return {}
+    return {name: np.zeros((1, 3)) if size else np.zeros(1) for name, size in vanish}
+
+
+def void_label(state) -> str | None:
+    """The side (``plus``, ``minus``) of a state that is void, if any."""
+    return next((n for n in ("plus", "minus") if getattr(state, n).void), None)
+
+
+#: why a check that needs both sides does not apply at a free or driven end
+def no_material(label: str) -> str:
+    return f"the {label} side is void (a free or driven end): there is no material beyond the end"
 
 
 @dataclass(frozen=True)
@@ -93,6 +148,13 @@ class String(Body):
             "[[X_t + s0_dot X_s]] = 0",
             "one spatial velocity for the discontinuity",
         ),
+        CheckInfo(
+            "acceleration_compatibility",
+            "compatibility",
+            "[[X_tt + 2 s0_dot X_ts + s0_dot² X_ss + s0_ddot X_s]] = 0",
+            "the time derivative of compatibility along s0(t): one spatial acceleration for the "
+            "discontinuity (when both sides give X_tt, X_ts, X_ss and jump.s0_ddot is given)",
+        ),
         CheckInfo("inextensibility", "", "|X_s±| - 1 = 0", "arc length is material"),
         CheckInfo(
             "mass",
@@ -118,19 +180,27 @@ class String(Body):
 
     @classmethod
     def state(cls, document) -> StringState:
-        mu = document.params.mu
+        plus, minus = sides(document, document.params.mu)
         return StringState(
-            plus=_side(document.plus, mu),
-            minus=_side(document.minus, mu),
+            plus=plus,
+            minus=minus,
             s0_dot=document.jump.s0_dot,
             t=document.jump.t,
             mu_per_side=document.plus.mu is not None or document.minus.mu is not None,
             V_agent=agent_velocity(document),
+            s0_ddot=document.jump.s0_ddot,
         )
 
     @staticmethod
     def reservoir(state: StringState) -> str | None:
         return next((n for n, s in (("plus", state.plus), ("minus", state.minus)) if s.reservoir), None)
+
+    void = staticmethod(void_label)
+    free_end = staticmethod(free_end)
+    boundary_equations: ClassVar[dict[str, str]] = {
+        "momentum": "boundarymomentum",
+        "energy": "boundaryenergy",
+    }
 
     @classmethod
     def evaluate(cls, state: StringState, *, checks: bool = True) -> Evaluation:
@@ -154,20 +224,53 @@ class String(Body):
     @staticmethod
     def _checks(state: StringState, plus: _Limits, minus: _Limits) -> dict[str, list[Jump] | str]:
         results: dict[str, list[Jump] | str] = {}
-        reservoir = String.reservoir(state)
-        if reservoir:
-            why = f"the {reservoir} side is a reservoir: no X, X_s"
+        reservoir, void = String.reservoir(state), void_label(state)
+        if reservoir or void:
+            why = no_material(void) if void else f"the {reservoir} side is a reservoir: no X, X_s"
             results["position"] = why
             results["velocity_compatibility"] = why
         else:
             results["position"] = [bracket(k.position, plus, minus)]
             compatibility = bracket(k.spatial_velocity, plus, minus, s0_dot=state.s0_dot)
             results["velocity_compatibility"] = [compatibility]
+        results["acceleration_compatibility"] = acceleration(state, reservoir or void)
         results["inextensibility"] = [
             apply(k.inextensibility, limits)
             for side, limits in ((state.plus, plus), (state.minus, minus))
-            if side.X_s is not None
+            if side.X_s is not None and not side.void
         ]
         mass = [bracket(k.mass_flux, plus, minus, s0_dot=state.s0_dot)]
-        results["mass"] = mass if state.mu_per_side else "no per-side mu given"
+        # at a void end the flux is the material side's alone: what crosses the end would leave
+        # the body into nothing (a spool or nozzle that takes or gives material is a reservoir)
+        results["mass"] = mass if state.mu_per_side or void else "no per-side mu given"
         return results
+
+
+#: the fields acceleration_compatibility needs on each side
+ACCELERATION_FIELDS = ("X_tt", "X_ts", "X_ss")
+
+
+def acceleration(state, one_sided: str | None) -> list[Jump] | str:
+    """``acceleration_compatibility`` of a string or elastica state: the jump of
+    :func:`~jumpcheck.kernels.string.spatial_acceleration`, or why it does not apply."""
+    if one_sided:
+        kind = "void" if getattr(state, one_sided).void else "a reservoir"
+        return f"the {one_sided} side is {kind}: there is no second side to match"
+    missing = [
+        f"{label}.{name}"
+        for label in ("plus", "minus")
+        for name in ACCELERATION_FIELDS
+        if getattr(getattr(state, label), name) is None
+    ]
+    if state.s0_ddot is None:
+        missing.append("jump.s0_ddot")
+    if missing:
+        return "needs X_tt, X_ts, X_ss on both sides and jump.s0_ddot; not given: " + ", ".join(missing)
+    return [
+        jump(
+            *(
+                apply(k.spatial_acceleration, s, s0_dot=state.s0_dot, s0_ddot=state.s0_ddot)
+                for s in (state.plus, state.minus)
+            )
+        )
+    ]

@@ -32,6 +32,27 @@ def spatial_velocity(
     return term(X_t, X_t_norm) + scaled(s0_dot, X_s, X_s_norm)
 
 
+def spatial_acceleration(
+    *,
+    X_tt: np.ndarray,
+    X_ts: np.ndarray,
+    X_ss: np.ndarray,
+    X_s: np.ndarray,
+    s0_dot: np.ndarray,
+    s0_ddot: np.ndarray,
+    X_s_norm: np.ndarray | None = None,
+) -> Term:
+    """One side of the time derivative of eq. ``compatibility`` along ``s = s0(t)``:
+    ``X_tt + 2 s0_dot X_ts + s0_dot² X_ss + s0_ddot X_s``, the discontinuity's spatial
+    acceleration (``d/dt [X_t + s0_dot X_s]`` at ``s0(t)``, with ``X_st = X_ts``)."""
+    return (
+        term(X_tt)
+        + scaled(2.0 * s0_dot, X_ts)
+        + scaled(s0_dot * s0_dot, X_ss)
+        + scaled(s0_ddot, X_s, X_s_norm)
+    )
+
+
 def inextensibility(*, X_s: np.ndarray, X_s_norm: np.ndarray | None = None) -> Jump:
     """``|X_s| - 1 = 0`` on one side (arc length is the material coordinate)."""
     length = norm(X_s, X_s_norm)

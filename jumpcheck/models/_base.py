@@ -36,6 +36,58 @@ TOLERANCE = Block(
 AGENT_NAMES = ("plus", "minus", "mean", "discontinuity")
 
 
+#: the fields of a side that may be void: no material beyond a free or driven end (SPEC §2.1)
+VOID_FIELDS = {
+    "void": Field(
+        "bool",
+        "no material on this side: a free end (checks boundarymomentum, boundaryenergy), or a "
+        "driven one (with driven: true)",
+        default=False,
+    ),
+    "driven": Field(
+        "bool",
+        "a void side's end is driven by an agent (a hand, a spool): momentum and energy give the "
+        "supply it provides instead of requiring it to vanish",
+        default=False,
+    ),
+}
+
+
+def check_void(doc: Any, names: Iterable[str]) -> str | None:
+    """The void side of a document (``plus``, ``minus``) or None, after checking that at most one
+    side is void, that it gives none of ``names`` (nothing lies beyond the end), that only a void
+    side is driven, and that the agent is not the void side's material (it has none)."""
+    void = [label for label in ("plus", "minus") if getattr(doc, label).void]
+    for label in ("plus", "minus"):
+        side = getattr(doc, label)
+        if side.driven and not side.void:
+            raise JumpcheckError("only a void side (void: true) is driven", field=f"{label}.driven")
+    if len(void) > 1:
+        raise JumpcheckError("at most one side may be void (a body with material)", field="minus.void")
+    if not void:
+        return None
+    label = void[0]
+    side = getattr(doc, label)
+    if getattr(side, "reservoir", False):
+        raise JumpcheckError(
+            "a side is a reservoir (material at rest) or void (no material), not both",
+            field=f"{label}.reservoir",
+        )
+    for name in (*names, "uncertainty"):
+        if getattr(side, name, None) is not None:
+            raise JumpcheckError(
+                "a void side has no material beyond the end: give no fields but void (and driven)",
+                field=f"{label}.{name}",
+            )
+    if isinstance(getattr(doc.jump, "agent", None), str) and doc.jump.agent == label:
+        raise JumpcheckError(
+            f"the {label} side is void: it has no material to move with; the end's own material "
+            "is 'mean'",
+            field="jump.agent",
+        )
+    return label
+
+
 def jump_fields() -> dict[str, Field]:
     """The fields of every body's ``jump`` block about what acts there (SPEC §3)."""
     return {

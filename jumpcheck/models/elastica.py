@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..errors import JumpcheckError
 from ..quantities import R, with_supplies
-from ._base import document_block, with_uncertainty
+from ._base import VOID_FIELDS, check_void, document_block, with_uncertainty
 from ._spec import Block, Field, array
 from .string import JUMP
 
@@ -23,27 +23,41 @@ PARAMS = Block(
     },
 )
 
+#: the limits every side with material gives
+REQUIRED = ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts", "sigma")
+
 SIDE = with_uncertainty(
     Block(
         "ElasticaSide",
-        "One-sided limits at s0 of the midline and its derivatives.",
+        "One-sided limits at s0 of the midline and its derivatives (none on a void side).",
         {
-            "X": array("vector", "position", required=True),
-            "X_s": array("vector", "unit tangent dX/ds", required=True),
-            "X_ss": array("vector", "d²X/ds² (curvature vector)", required=True),
-            "X_sss": array("vector", "d³X/ds³", required=True),
-            "X_t": array("vector", "material velocity dX/dt", required=True),
-            "X_ts": array("vector", "d/dt dX/ds: rate of change of the tangent", required=True),
-            "X_tts": array("vector", "d²/dt² dX/ds", required=True),
-            "sigma": array("scalar", "tension (the inextensibility multiplier)", required=True),
+            **VOID_FIELDS,
+            "X": array("vector", "position"),
+            "X_s": array("vector", "unit tangent dX/ds"),
+            "X_ss": array("vector", "d²X/ds² (curvature vector)"),
+            "X_sss": array("vector", "d³X/ds³"),
+            "X_t": array("vector", "material velocity dX/dt"),
+            "X_ts": array("vector", "d/dt dX/ds: rate of change of the tangent"),
+            "X_tts": array("vector", "d²/dt² dX/ds"),
+            "sigma": array("scalar", "tension (the inextensibility multiplier)"),
             "mu": array("scalar", "this side's mass per length", sign="positive"),
+            "X_tt": array("vector", "material acceleration (for acceleration_compatibility)"),
         },
     )
 )
 
 
 def _finish(doc) -> None:
-    if doc.params.mu is None and (doc.plus.mu is None or doc.minus.mu is None):
+    void = check_void(doc, (*REQUIRED, "mu", "X_tt"))
+    for label in ("plus", "minus"):
+        if label == void:
+            continue
+        for name in REQUIRED:
+            if getattr(getattr(doc, label), name) is None:
+                raise JumpcheckError("required field is missing", field=f"{label}.{name}")
+    if doc.params.mu is None and any(
+        getattr(doc, label).mu is None for label in ("plus", "minus") if label != void
+    ):
         raise JumpcheckError("required unless both sides give mu", field="params.mu")
 
 

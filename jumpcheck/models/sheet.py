@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import JumpcheckError
 from ..quantities import STANDARD
 from ..tolerances import RANK_RTOL, SYMMETRY_RTOL
-from ._base import document_block, jump_fields
+from ._base import VOID_FIELDS, check_void, document_block, jump_fields
 from ._spec import Block, Field, array
 
 #: the supplies of a sheet: the standard ones
@@ -41,14 +41,18 @@ JUMP = Block(
     },
 )
 
+#: the limits every side with material gives
+REQUIRED = ("X", "X_a", "X_t", "sigma")
+
 SIDE = Block(
     "SheetSide",
-    "One-sided limits at the line λ0(l, t).",
+    "One-sided limits at the line λ0(l, t) (none on a void side: a free edge).",
     {
-        "X": array("vector", "position", required=True),
-        "X_a": array("frame", "tangents ∂aX: X_a[n, a] (N×2×3)", required=True),
-        "X_t": array("vector", "material velocity", required=True),
-        "sigma": array("matrix", "surface stress sigma^ab (contravariant, symmetric)", required=True),
+        **VOID_FIELDS,
+        "X": array("vector", "position"),
+        "X_a": array("frame", "tangents ∂aX: X_a[n, a] (N×2×3)"),
+        "X_t": array("vector", "material velocity"),
+        "sigma": array("matrix", "surface stress sigma^ab (contravariant, symmetric)"),
         "X_ll": array("vector", "∂l²X, second derivative along the line"),
         "mu": array("scalar", "this side's mass per area", sign="positive"),
     },
@@ -73,8 +77,14 @@ def _check_symmetric(s: np.ndarray, field: str, symbol: str) -> None:
 
 def _finish(doc) -> None:
     lam0_l = doc.jump.lam0_l
+    void = check_void(doc, (*REQUIRED, "X_ll", "mu"))
     for label in ("plus", "minus"):
+        if label == void:
+            continue
         side = getattr(doc, label)
+        for name in REQUIRED:
+            if getattr(side, name) is None:
+                raise JumpcheckError("required field is missing", field=f"{label}.{name}")
         X_1, X_2 = side.X_a[:, 0], side.X_a[:, 1]
         size_1, size_2 = np.linalg.norm(X_1, axis=-1), np.linalg.norm(X_2, axis=-1)
         cross = np.linalg.norm(np.cross(X_1, X_2), axis=-1)
@@ -106,7 +116,9 @@ def _finish(doc) -> None:
         bad = ~((a[:, 0, 0] > 0) & (a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] * a[:, 1, 0] > 0))
         if bad.any():
             raise JumpcheckError("must be positive definite", field="params.a", index=(_first(bad),))
-    if doc.params.mu is None and (doc.plus.mu is None or doc.minus.mu is None):
+    if doc.params.mu is None and any(
+        getattr(doc, label).mu is None for label in ("plus", "minus") if label != void
+    ):
         raise JumpcheckError("required unless both sides give mu", field="params.mu")
     _check_l(doc)
 

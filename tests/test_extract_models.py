@@ -149,7 +149,7 @@ def test_uncertainty_blocks_are_coerced_like_their_fields():
 @pytest.mark.parametrize(
     ("block", "value", "field", "words"),
     [
-        ("plus", {"X_ss": [1.0, 0, 0]}, "plus.uncertainty.X_ss", "unknown field"),
+        ("plus", {"X_sss": [1.0, 0, 0]}, "plus.uncertainty.X_sss", "unknown field"),
         ("plus", {"X_s": [-0.1, 0, 0]}, "plus.uncertainty.X_s[0]", ">= 0"),
         ("plus", {"sigma": [0.1, 0.1, 0.1]}, "plus.uncertainty.sigma", "3 samples"),
         ("plus", {"X_s": [[0, 0, 0], [0, np.inf, 0]]}, "plus.uncertainty.X_s[1][1]", "not a finite"),

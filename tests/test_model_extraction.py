@@ -101,6 +101,15 @@ def _same(got, want):
             np.testing.assert_array_equal(got[key], value)
 
 
+def _without(block, names):
+    """A tree's block without ``names``, in its uncertainty and correlation blocks too."""
+    out = {k: v for k, v in block.items() if k not in names}
+    for key in ("uncertainty", "correlation"):
+        if isinstance(out.get(key), dict):
+            out[key] = _without(out[key], names)
+    return out
+
+
 @pytest.mark.parametrize(
     "name",
     ["fields-string-lariat-n100.npz", "fields-string-lariat-tracked.npz", "fields-string-cayley.npz",
@@ -113,11 +122,20 @@ def test_built_in_models_extract_as_the_hand_written_bodies(name):
     assert derived.tree["body"] == "model" and derived.tree["model"] == tree["body"]
     assert derived.info["body"] == "model" and derived.info["model"] == tree["body"]
     np.testing.assert_array_equal(derived.frames, hand.frames)
+    # the hand-written bodies' documents also carry acceleration_compatibility's limits (a
+    # model's jump document has no such fields): the rest is the same
+    further = {"string": {"X_tt", "X_ts", "X_ss"}, "elastica": {"X_tt"}}[tree["body"]]
+    extra = further | {"s0_ddot"}
+    assert hand.info["acceleration"] == {"written": True, "fields": [*sorted(further), "s0_ddot"]}
     for block in ("plus", "minus", "jump"):
         want, got = hand.tree[block], derived.tree[block]
+        if "uncertainty" in want:
+            assert extra & set(want) == extra & set(want["uncertainty"])
+            want = _without(want, extra)
         assert list(got) == list(want)
         _same(got, want)
-    assert derived.info["adaptive"] == hand.info["adaptive"] and derived.info["track"] == hand.info["track"]
+    adaptive = {side: _without(limits, further) for side, limits in hand.info["adaptive"].items()}
+    assert derived.info["adaptive"] == adaptive and derived.info["track"] == hand.info["track"]
     # the bulk residual: the derivation's bulk.X on the same fits as the hand-written balance
     assert set(derived.info["bulk_momentum"]) == set(hand.info["bulk_momentum"])
     for side, want in hand.info["bulk_momentum"].items():
@@ -136,7 +154,9 @@ def test_built_in_models_extract_as_the_hand_written_bodies(name):
     hand_case = jumpcheck.check(hand.tree).cases[0]
     derived_case = jumpcheck.check(derived.tree).cases[0]
     assert derived_case.body == f"model:{tree['body']}"
-    assert [(c.id, c.status) for c in derived_case.checks] == [(c.id, c.status) for c in hand_case.checks]
+    assert [(c.id, c.status) for c in derived_case.checks] == [
+        (c.id, c.status) for c in hand_case.checks if c.id != "acceleration_compatibility"
+    ]
 
 
 def test_the_bulk_kernels_of_the_built_in_models_are_the_hand_written_balances(rng):

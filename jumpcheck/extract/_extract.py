@@ -37,7 +37,7 @@ import numpy as np
 from ..errors import JumpcheckError
 from . import _adapt
 from ._bulk import bulk_balance, bulk_momentum
-from ._fit import polynomials, time_derivative
+from ._fit import polynomials, time_derivative, time_derivative_shifted
 from ._recipes import Recipe, recipe_for
 from ._speed import rate
 from ._track import CHORD, second_corners, track
@@ -263,30 +263,58 @@ class _Source:
     coords: np.ndarray
     #: the same field from a time fit one degree higher (time-truncation estimate)
     alt: np.ndarray | None = None
+    #: a further limit's time-derived field (:func:`second_limits`), fitted in every frame
+    #: (:func:`._fit.time_derivative_shifted`), and the interval of s that its own time windows
+    #: sweep, (lo, hi) per frame (set where the track is known)
+    shifted: bool = False
+    span: tuple[np.ndarray, np.ndarray] | None = None
 
     @property
     def swept(self) -> bool:
         return self.alt is not None
 
 
-def _sources(doc, recipe: Recipe, cfg: Settings) -> tuple[dict, dict[str, tuple[tuple, int]]]:
-    """Node fields to fit, and for each limit (source key, s-derivative order)."""
+def second_limits(doc, recipe: Recipe, cfg: Settings) -> dict[str, tuple[int, int]]:
+    """The recipe's further limits (acceleration_compatibility's) that the settings allow: every
+    one, or none when a fixed degree is below one's s-derivative or the time fits' degree below
+    one's time derivative."""
+    velocities = doc.fields.X_t is not None
+    for kt, ks in recipe.second.values():
+        fitted = kt - 1 if (kt and velocities) else kt
+        if (cfg.degree is not None and cfg.degree < ks) or cfg.time_degree < fitted:
+            return {}
+    return dict(recipe.second)
+
+
+def _sources(
+    doc, recipe: Recipe, cfg: Settings, second: bool = True
+) -> tuple[dict, dict[str, tuple[tuple, int]]]:
+    """Node fields to fit, and for each limit (source key, s-derivative order); ``second``: the
+    further limits as well (:func:`second_limits`)."""
     f = doc.fields
     half = cfg.time_window // 2
     sources: dict[tuple, _Source] = {("X", 0): _Source(f.X, f.s)}
     plan: dict[str, tuple[tuple, int]] = {}
-    for name, (kt, ks) in recipe.limits.items():
+    further = second_limits(doc, recipe, cfg) if second else {}
+    for name, (kt, ks) in {**recipe.limits, **further}.items():
         base, order = ("X_t", kt - 1) if (kt and f.X_t is not None) else ("X", kt)
         key = (base, order)
         if key not in sources:
             values = getattr(f, base)
             if order == 0:
                 sources[key] = _Source(values, f.s)
-            else:
+            elif name in recipe.limits:
                 sources[key] = _Source(
                     time_derivative(f.t, values, half, cfg.time_degree, order),
                     f.s,
                     time_derivative(f.t, values, half, cfg.time_degree + 1, order),
+                )
+            else:  # a further limit decides no frame: its time fits reach the record's ends
+                sources[key] = _Source(
+                    time_derivative_shifted(f.t, values, half, cfg.time_degree, order),
+                    f.s,
+                    time_derivative_shifted(f.t, values, half, cfg.time_degree + 1, order),
+                    shifted=True,
                 )
         plan[name] = (key, ks)
     # scalar side fields (a tension) at their own points; an optional one only when given
@@ -300,8 +328,9 @@ def _sources(doc, recipe: Recipe, cfg: Settings) -> tuple[dict, dict[str, tuple[
     return sources, plan
 
 
-def _swept(s0, cfg: Settings) -> tuple[np.ndarray, np.ndarray]:
-    """The interval of s that the discontinuity covers during each frame's time window."""
+def _swept(s0, cfg: Settings, shifted: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """The interval of s that the discontinuity covers during each frame's time window (with
+    ``shifted``, also at the record's ends, over the windows shifted inwards there)."""
     m = s0.shape[0]
     half = cfg.time_window // 2
     lo = np.full(m, np.nan)
@@ -310,6 +339,9 @@ def _swept(s0, cfg: Settings) -> tuple[np.ndarray, np.ndarray]:
         sw = np.lib.stride_tricks.sliding_window_view(s0, cfg.time_window)
         lo[half : m - half] = sw.min(axis=1)
         hi[half : m - half] = sw.max(axis=1)
+        if shifted:
+            lo[:half], hi[:half] = sw[0].min(), sw[0].max()
+            lo[m - half :], hi[m - half :] = sw[-1].min(), sw[-1].max()
     return lo, hi
 
 
@@ -387,6 +419,7 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     corners = second_corners(f.s, f.X, s0, recipe.kink_order)
     stops = _stops(doc, cfg, corners)
     limits, frames, reasons = _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops)
+    acceleration = _complete_second(limits, recipe, speed, frames)
 
     s0_used, ds0_used = s0[frames], ds0[frames]
     values = {
@@ -395,6 +428,9 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     }
     speeds = (speed.s0_dot[frames], speed.delta[frames])
     tree = _tree(doc, body, recipe, frames, s0_used, ds0_used, *speeds, values)
+    if acceleration["written"] and "s0_ddot" in body.document.fields["jump"].block.fields:
+        tree["jump"]["s0_ddot"] = speed.s0_ddot[frames]
+        tree["jump"]["uncertainty"]["s0_ddot"] = speed.ddelta[frames]
     info = {
         "from": "fields",
         "body": doc.body,
@@ -424,6 +460,8 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
             for side in limits
         },
     }
+    if recipe.second:
+        info["acceleration"] = acceleration
     skipped = {k: int(v.sum()) for k, v in reasons.items() if v.any()}
     if skipped:  # left out when empty: NPZ has no empty groups, and every container reads the same
         info["frames"]["skipped_because"] = skipped
@@ -435,14 +473,17 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
 
 def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, correlations=True):
     """Every side's limits at the frames where they can be had: (limits, frames, reasons); with
-    ``correlations``, also the correlation of each vector limit's error."""
+    ``correlations``, also the correlation of each vector limit's error (and the further limits
+    of :func:`second_limits`, which decide no frame)."""
     f = doc.fields
     m = f.t.shape[0]
     swept = _swept(s0, cfg)
-    sources, plan = _sources(doc, recipe, cfg)
+    sources, plan = _sources(doc, recipe, cfg, second=correlations)
     time_ok = np.ones(m, dtype=bool)
-    for src in sources.values():
-        if src.swept:
+    for key, src in sources.items():
+        if src.shifted:
+            sources[key] = replace(src, span=_swept(s0, cfg, shifted=True))
+        elif src.swept:
             time_ok &= np.isfinite(swept[0]) & np.isfinite(src.values[:, 0, 0])
     no_kink = ~found[selected]
     no_time = ~no_kink & ~time_ok[selected]
@@ -454,8 +495,9 @@ def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, co
             limits[side] = _side(
                 sources, plan, side, candidates, s0, swept, ds0, ladder, cfg, stops[side], correlations
             )
-            for lim in limits[side].values():
-                missing |= lim["missing"]
+            for name, lim in limits[side].items():
+                if name not in recipe.second:
+                    missing |= lim["missing"]
     no_space = np.zeros(selected.size, dtype=bool)
     no_space[np.searchsorted(selected, candidates[missing])] = True
     reasons = {
@@ -469,7 +511,9 @@ def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, co
         raise JumpcheckError(_no_frame_message(reasons, selected, cfg, m, f.s.shape[0]), field="fields")
     keep = ~missing
     for side in limits:
-        for lim in limits[side].values():
+        for name, lim in limits[side].items():
+            if name in recipe.second:  # a further limit that some kept frame lacks is dropped
+                lim["incomplete"] = bool(lim["missing"][keep].any())
             if "correlation" in lim:
                 lim["correlation"] = lim["correlation"][keep]
             for key in (
@@ -489,6 +533,28 @@ def _limits(doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, co
                 lim[key] = lim[key][keep]
             lim["frames"] = frames
     return limits, frames, reasons
+
+
+def _complete_second(limits, recipe: Recipe, speed, frames) -> dict[str, Any]:
+    """Keep the further limits (:func:`second_limits`) only where every side has all of them at
+    every frame, with a finite s0_ddot (else drop them all: the document then has no
+    acceleration_compatibility). Returns the extraction record's note on them."""
+    names = sorted(recipe.second)
+    why = None
+    if not names:
+        why = "the body has none"
+    elif not all(name in named for named in limits.values() for name in names):
+        why = "the settings leave no room for them (a fixed degree or time degree too low)"
+    elif any(named[name]["incomplete"] for named in limits.values() for name in names):
+        why = "their windows do not fit at every frame"
+    elif speed.s0_ddot is None or not np.isfinite(speed.s0_ddot[frames]).all():
+        why = "the track's fits give no s0_ddot at every frame"
+    if why is not None:
+        for named in limits.values():
+            for name in names:
+                named.pop(name, None)
+        return {"written": False, "fields": names, "reason": why}
+    return {"written": True, "fields": [*names, "s0_ddot"]}
 
 
 def _meet(first, recipe: Recipe, s0, ds0, found):
@@ -569,7 +635,7 @@ def _side(
     # sources on the same nodes and windows (positions and given velocities) share their fits
     groups: dict[tuple, list[tuple]] = {}
     for key, src in sources.items():
-        groups.setdefault((id(src.coords), src.swept), []).append(key)
+        groups.setdefault((id(src.coords), src.swept, src.shifted), []).append(key)
     shared = []
     for keys in groups.values():
         first = sources[keys[0]]
@@ -594,7 +660,8 @@ def _side(
         bid = block_id[sel] - block_id[sel][0]
         offset = block_id[sel][0]
         for src, keys, slices, orders in shared:
-            lo, hi = (swept[0][frames], swept[1][frames]) if src.swept else (s0[sel], s0[sel])
+            span = src.span or swept
+            lo, hi = (span[0][frames], span[1][frames]) if src.swept else (s0[sel], s0[sel])
             # only what can fit in some frame of the chunk is scanned
             part, gap_at, window_at = ladder.trim(_adapt.reach(src.coords, lo, hi, side, stop[sel]))
             if len(keys) == 1:
@@ -627,7 +694,8 @@ def _side(
         for part in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing"):
             rec[part] = np.concatenate(rec[part])
         src = sources[key]
-        lo, hi = (swept[0][candidates], swept[1][candidates]) if src.swept else (s0, s0)
+        span = src.span or swept
+        lo, hi = (span[0][candidates], span[1][candidates]) if src.swept else (s0, s0)
         fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop)
         # the uncertainty of s0 moves the limit by the next derivative times δs0
         rec["track"] = np.abs(fits.derivative(ks + 1)) * ds0[:, None]

@@ -118,6 +118,24 @@ def time_derivative(t: np.ndarray, A: np.ndarray, half: int, degree: int, order:
     return out
 
 
+def time_derivative_shifted(t: np.ndarray, A: np.ndarray, half: int, degree: int, order: int) -> np.ndarray:
+    """:func:`time_derivative` in every frame: the first and last ``half`` frames, whose centred
+    window does not fit, take the record's first or last ``2 half + 1`` frames instead (the fit
+    evaluated off its centre), NaN only when the record is shorter than a window."""
+    out = time_derivative(t, A, half, degree, order)
+    m, length = A.shape[0], 2 * half + 1
+    if m < length:
+        return out
+    for j in (*range(half), *range(m - half, m)):  # at most 2 half frames, each its own weights
+        start = 0 if j < half else m - length
+        u = t[start : start + length] - t[j]
+        scale = np.abs(u).max()
+        Q, R = np.linalg.qr(vander(u / scale, degree))
+        weights = math.factorial(order) * np.linalg.solve(R, Q.T)[order] / scale**order
+        out[j] = np.einsum("l,l...->...", weights, A[start : start + length])
+    return out
+
+
 @dataclass(frozen=True)
 class Polynomials:
     """Least-squares polynomials of every degree ``0..P`` through ``F`` windows at once.

@@ -48,6 +48,9 @@ class Recipe:
     label: str = "a string"
     #: the registry name of the body ("string", "model:extensible-string")
     body: str = "string"
+    #: the further limits of acceleration_compatibility (SPEC §2.1), written when the settings
+    #: allow all of them and they can be had at every frame; they steer no choice of the others
+    second: dict[str, tuple[int, int]] = field(default_factory=dict)
 
 
 RECIPES: dict[str, Recipe] = {
@@ -55,6 +58,7 @@ RECIPES: dict[str, Recipe] = {
         limits={"X": (0, 0), "X_s": (0, 1), "X_t": (1, 0)},
         kink_order=1,
         indicator="largest turning angle between consecutive links",
+        second={"X_ts": (1, 1), "X_ss": (0, 2), "X_tt": (2, 0)},
     ),
     "elastica": Recipe(
         limits={
@@ -71,6 +75,7 @@ RECIPES: dict[str, Recipe] = {
         family="elastica",
         label="an elastica",
         body="elastica",
+        second={"X_tt": (2, 0)},
     ),
 }
 

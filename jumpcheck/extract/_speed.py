@@ -58,6 +58,9 @@ class Speed:
     degree: np.ndarray
     #: the track's frame-to-frame noise ν
     noise: float
+    #: ``s0_ddot`` (the second derivative of the same fits) and its uncertainty
+    s0_ddot: np.ndarray | None = None
+    ddelta: np.ndarray | None = None
 
     def describe(self, frames: np.ndarray) -> dict[str, Any]:
         """The choices at ``frames``, for the extraction record: the window lengths (in frames) and
@@ -135,9 +138,12 @@ def rate(t, s0, ds0, found, selected, *, given: bool) -> Speed:
     fit, fit_delta = np.full(m, np.nan), np.full(m, np.nan)
     half, degree = np.zeros(m, int), np.zeros(m, int)
     s0_dot[frames], delta[frames] = best["slope"], best["delta"]
+    s0_ddot, ddelta = np.full(m, np.nan), np.full(m, np.nan)
+    s0_ddot[frames], ddelta[frames] = best["curvature"], best["curvature_delta"]
     fit[frames], fit_delta[frames] = best["value"], best["value_delta"]
     half[frames], degree[frames] = best["half"], best["degree"]
-    return Speed(s0_dot, delta, fit, fit_delta, half, degree, float(np.sqrt(nu2) / RESOLUTION))
+    noise = float(np.sqrt(nu2) / RESOLUTION)
+    return Speed(s0_dot, delta, fit, fit_delta, half, degree, noise, s0_ddot, ddelta)
 
 
 def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np.ndarray]:
@@ -183,6 +189,9 @@ def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np
         sd = np.sqrt(s2 * var1[:, q]) * inflate
         # the change to degree q + 2, less its own noise: what degree q leaves out
         change2 = (slope[:, top] - slope[:, q]) ** 2 - s2 * (var1[:, top] - var1[:, q]) * inflate**2
+        # s0_ddot from the same fit (zero for a line), its truncation estimated the same way
+        curv, var2 = one.derivatives(2, at)[:, :, 0], one.variance_factor(2, at)
+        curv_change2 = (curv[:, top] - curv[:, q]) ** 2 - s2 * (var2[:, top] - var2[:, q]) * inflate**2
         rows.append(
             {
                 "H": H,
@@ -195,6 +204,13 @@ def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np
                 if top > q
                 else np.zeros(K),
                 "passes": passes[slot],
+                "curvature": curv[:, q],
+                "curvature_sd": np.sqrt(s2 * var2[:, q]) * inflate,
+                "curvature_truncation": np.sqrt(
+                    np.maximum(curv_change2, 0.25 * (curv[:, top] - curv[:, q]) ** 2)
+                )
+                if top > q
+                else np.zeros(K),
             }
         )
     table = {k: np.stack([row[k] for row in rows]) for k in rows[0] if k != "H"}
@@ -210,6 +226,8 @@ def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np
         "delta": np.hypot(chosen["sd"], chosen["truncation"]),
         "value": chosen["value"],
         "value_delta": chosen["sd_value"],
+        "curvature": chosen["curvature"],
+        "curvature_delta": np.hypot(chosen["curvature_sd"], chosen["curvature_truncation"]),
         "half": np.array([row["H"] for row in rows])[pick],
         "degree": np.full(K, q),
     }

@@ -202,3 +202,76 @@ def test_needs_every_field():
     check = jumpcheck.check(tree).cases[0].check("acceleration_compatibility")
     assert check.status == "n/a"
     assert "minus.X_tt" in check.reason and "plus.X_ts" in check.reason and "jump.s0_ddot" in check.reason
+
+
+# --- extracted documents ----------------------------------------------------------------------
+
+
+def _extracted(motion, n=200, **options):
+    from jumpcheck.documents import parse
+    from jumpcheck.extract import extract
+
+    return extract(parse(exact.sample(motion, n, **options)))
+
+
+@pytest.mark.parametrize("velocities", [True, False], ids=["X_t given", "X only"])
+def test_extraction_writes_the_second_derivatives_of_the_fold(velocities):
+    """Every extracted frame, those at the record's ends included, gets X_tt, X_ts, X_ss with
+    their uncertainties and s0_ddot: within a few δ of the exact values (derived above for the
+    fold), and the check is not failed by exact fields."""
+    motion = exact.Fold()
+    result = _extracted(motion, X_t=velocities)
+    tree = result.tree
+    assert result.info["acceleration"] == {"written": True, "fields": ["X_ss", "X_ts", "X_tt", "s0_ddot"]}
+    t = np.asarray(tree["jump"]["t"])
+    s0, _, s0_ddot = motion.s0(t)
+    u = s0 - 0.5 * motion.length
+    exact_limits = {
+        "plus": {"X_ss": motion.helix.d(u, 2), "X_ts": 0 * u[:, None], "X_tt": 0 * u[:, None]},
+        "minus": {"X_ss": motion.helix.d(u, 2), "X_ts": 0 * u[:, None], "X_tt": s0_ddot[:, None] * motion.D},
+    }
+    for label, limits in exact_limits.items():
+        side = tree[label]
+        for name, want in limits.items():
+            error = np.abs(np.asarray(side[name]) - want)
+            delta = np.asarray(side["uncertainty"][name])
+            assert (error <= 3.0 * delta + 1e-9).all(), (label, name, float(error.max()))
+            assert delta.max() < 0.05  # a measurement, not a shrug
+    error = np.abs(np.asarray(tree["jump"]["s0_ddot"]) - s0_ddot)
+    assert (error <= 3.0 * np.asarray(tree["jump"]["uncertainty"]["s0_ddot"]) + 1e-9).all()
+    case = jumpcheck.check(tree).cases[0]
+    assert case.check("acceleration_compatibility").status in ("pass", "inconclusive")
+    if not velocities:  # the ends of the record have no time window for X_t: not extracted
+        assert t.size < len(exact.sample(motion, 200)["fields"]["t"])
+
+
+def test_extraction_with_a_track_fit_wrong_at_second_order_is_caught():
+    """The fold's front accelerates (s0_ddot up to U a ω = 1.2); a track fitted by a straight line
+    (constant speed, s0_ddot = 0 with no uncertainty) leaves s0_ddot [[X_s]] = s0_ddot D in the
+    bracket: the check fails by max |s0_ddot| |D|, beyond the limits' own uncertainty."""
+    motion = exact.Fold()
+    tree = _extracted(motion).tree
+    s0_ddot = np.asarray(tree["jump"]["s0_ddot"])
+    tree["jump"]["s0_ddot"] = np.zeros_like(s0_ddot)
+    tree["jump"]["uncertainty"]["s0_ddot"] = np.zeros_like(s0_ddot)
+    case = jumpcheck.check(tree).cases[0]
+    check = case.check("acceleration_compatibility")
+    assert check.status == "fail"
+    _, _, exact_ddot = motion.s0(np.asarray(tree["jump"]["t"]))
+    assert check.max_residual == pytest.approx(np.abs(exact_ddot).max() * np.linalg.norm(motion.D), rel=0.02)
+    assert case.check("velocity_compatibility").status != "fail"  # first order is fine
+
+
+def test_extracted_elastica_peel_gets_the_check():
+    motion = exact.Peel()
+    result = _extracted(motion)
+    assert result.info["acceleration"]["written"]
+    tree = result.tree
+    t = np.asarray(tree["jump"]["t"])
+    _, s0_dot, s0_ddot = motion.s0(t)
+    d1, d2 = motion.curve.d(0 * t, 1), motion.curve.d(0 * t, 2)
+    want = s0_ddot[:, None] * (motion.e - d1) + (s0_dot**2)[:, None] * d2
+    error = np.abs(np.asarray(tree["plus"]["X_tt"]) - want)
+    assert (error <= 3.0 * np.asarray(tree["plus"]["uncertainty"]["X_tt"]) + 1e-9).all()
+    case = jumpcheck.check(tree).cases[0]
+    assert case.check("acceleration_compatibility").status in ("pass", "inconclusive")

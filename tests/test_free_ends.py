@@ -340,3 +340,21 @@ def test_sheet_edge_is_the_string_end_per_length():
     assert a.supplies["P"].mean == pytest.approx(b.supplies["P"].mean, abs=TOL)
     assert a.supplies["W"].mean == pytest.approx(b.supplies["W"].mean, abs=TOL)
     assert a.supplies["E"].mean == pytest.approx(b.supplies["E"].mean, abs=TOL)
+
+
+def test_sheet_free_edge_sample_a_hem_in_general_coordinates():
+    """The shipped free edge: a frame that is nowhere orthonormal, a tension τ along the edge
+    (σ^ab = τ lam0_l^a lam0_l^b, which a free edge may carry: ν_a lam0_l^a = ν·X_l = 0), a
+    flapping velocity: P = 0 and W = 0 at every sample, boosted or rotated."""
+    from jumpcheck.exact import get
+    from jumpcheck.kernels import sheet as ks
+
+    tree = get("sheet-free-edge").build()
+    a = ks.metric(tree["minus"]["X_a"])
+    assert np.abs(a - np.eye(2)).max() > 0.1
+    case = _case(tree)
+    assert case.passed and case.declared["end"]["kind"] == "free"
+    assert case.check("momentum").max_scaled_residual < 1e-14
+    # the same edge under an added isotropic stress (a traction across the edge) is not free
+    nu_up = tree["minus"]["sigma"] + 0.3 * np.eye(2)
+    assert not _case({**tree, "minus": {**tree["minus"], "sigma": nu_up}}).passed

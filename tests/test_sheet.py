@@ -23,7 +23,8 @@ from .test_sheet_kernels import random_tree
 SETTINGS = settings(max_examples=20, derandomize=True, deadline=None, database=None)
 SEEDS = st.integers(0, 2**32 - 1)
 SHEET_SAMPLES = [s for s in SAMPLES.values() if s.name.startswith("sheet-")]
-EXACT = [s for s in SHEET_SAMPLES if s.expect == 0]
+#: the two-sided exact samples (the free edge, a void side, is tested in test_free_ends.py)
+EXACT = [s for s in SHEET_SAMPLES if s.expect == 0 and not s.build()["plus"].get("void")]
 
 SPEC_ORDER = [
     "position",

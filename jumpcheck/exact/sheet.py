@@ -390,6 +390,33 @@ def metric_jump(n: int = N, seed: int = 18, stretch: float = 1.05) -> dict[str, 
     return general(tree, line, rng)
 
 
+def free_edge(n: int = N, seed: int = 20) -> dict[str, Any]:
+    """A flapping sheet's free edge that carries a tension along itself (a hem): at each sample a
+    random frame X_a (not orthonormal), a line tangent lam0_l, a velocity X_t, and the stress
+    sigma^ab = τ lam0_l^a lam0_l^b, so that ν_a sigma^ab = τ (ν·X_l) lam0_l^b = 0 (ν ⟂ X_l). The
+    edge is material (lam0_dot = 0) and the plus side void: boundarymomentumsurf and
+    boundaryenergysurf hold, P = 0, W = 0."""
+    rng = np.random.default_rng(seed)
+    X_a = rng.uniform(-1.0, 1.0, (n, 2, 3)) + np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    lam0_l = unit(rng.uniform(-1.0, 1.0, (n, 2)))
+    tau = rng.uniform(0.1, 2.0, n)
+    return {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "sheet",
+        "name": "free edge of a flapping sheet, a hem under tension",
+        "params": {"mu": MU},
+        "jump": {"lam0_dot": np.zeros((n, 2)), "lam0_l": lam0_l, "t": np.full(n, T0)},
+        "plus": {"void": True},
+        "minus": {
+            "X": rng.uniform(-1.0, 1.0, (n, 3)),
+            "X_a": X_a,
+            "X_t": rng.uniform(-2.0, 2.0, (n, 3)),
+            "sigma": tau[:, None, None] * lam0_l[:, :, None] * lam0_l[:, None, :],
+        },
+    }
+
+
 def _samples():
     return (
         Sample(
@@ -428,6 +455,11 @@ def _samples():
             "steady fold with extra line-normal tension: P and E non-zero, declared",
             fold_tension,
             format="npz",
+        ),
+        Sample(
+            "sheet-free-edge",
+            "a flapping sheet's free edge, tension along it only (a void side): P = 0, W = 0",
+            free_edge,
         ),
         Sample(
             "sheet-metric-jump",

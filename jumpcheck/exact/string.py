@@ -204,6 +204,75 @@ def bad_compatibility(n: int = N, seed: int = 5) -> dict[str, Any]:
     return doc
 
 
+def _normal_to(rng: np.random.Generator, X_s: np.ndarray) -> np.ndarray:
+    """A random unit vector normal to each row of ``X_s``."""
+    v = random_units(rng, X_s.shape[0])
+    v = v - np.einsum("ij,ij->i", v, X_s)[:, None] * X_s
+    return v / np.linalg.norm(v, axis=1)[:, None]
+
+
+def accelerating_lariat(n: int = N, seed: int = 19) -> dict[str, Any]:
+    """A lariat whose flow speeds up: both sides X = Γ±(s - s0(t)) with s0_dot = -T,
+    s0_ddot = -a, so X_t = T X_s, X_ss = Γ'' = κ n, X_ts = -s0_dot Γ'' = T κ n and
+    X_tt = s0_dot² Γ'' - s0_ddot Γ' = T² κ n + a X_s on each side; sigma = mu T² at the kink
+    (P = 0, E = 0). Each side's spatial acceleration of the corner,
+    X_tt + 2 s0_dot X_ts + s0_dot² X_ss + s0_ddot X_s, is zero: acceleration_compatibility."""
+    rng = np.random.default_rng(seed)
+    X_s_minus, X_s_plus = kinked_tangents(rng, n)
+    T, a = rng.uniform(0.5, 3.0, n), rng.uniform(-2.0, 2.0, n)
+    X = rng.uniform(-1, 1, (n, 3))
+
+    def side(X_s):
+        kappa_n = rng.uniform(0.2, 2.0, n)[:, None] * _normal_to(rng, X_s)
+        return {
+            **_side(X, X_s, T[:, None] * X_s, MU * T**2),
+            "X_ss": kappa_n,
+            "X_ts": T[:, None] * kappa_n,
+            "X_tt": (T**2)[:, None] * kappa_n + a[:, None] * X_s,
+        }
+
+    doc = _doc("lariat speeding up", side(X_s_plus), side(X_s_minus), -T, {"P": np.zeros(3), "E": 0.0})
+    doc["jump"]["s0_ddot"] = -a
+    return doc
+
+
+def whip_tip(n: int = N, L: float = 2.0, omega: float = 3.0, mu: float = 0.7) -> dict[str, Any]:
+    """The free tip of a whirled whip: a straight string rotating about s = 0 at rate ω and
+    drifting at V, X = s e_r(ωt) + V t. Its bulk equation, -μω² s e_r = ∂s(sigma e_r), gives
+    sigma = ½μω²(L² - s²): zero at the tip s = L, where X_t = Lω e_θ + V. The plus side is void
+    (no material beyond the end): boundarymomentum and boundaryenergy hold, P = 0, W = 0."""
+    t = np.linspace(0.0, 2.0, n)
+    e_r = np.stack([np.cos(omega * t), np.sin(omega * t), 0 * t], axis=1)
+    e_th = np.stack([-np.sin(omega * t), np.cos(omega * t), 0 * t], axis=1)
+    V = np.array([0.5, -1.0, 0.25])
+    doc = _doc(
+        "free tip of a whirled whip",
+        {"void": True},
+        _side(L * e_r + t[:, None] * V, e_r, L * omega * e_th + V, 0.5 * mu * omega**2 * (L**2 - L**2)),
+        np.zeros(n),
+        None,
+        mu=mu,
+        t=t,
+    )
+    del doc["supplies"]
+    return doc
+
+
+def bad_free_end(n: int = N, L: float = 2.0, omega: float = 3.0, mu: float = 0.7) -> dict[str, Any]:
+    """The whirled whip cut at s = L/2 and declared a free end: the tension there,
+    ½μω²(L² - L²/4), fails boundarymomentum (it is the force of the outer half)."""
+    doc = whip_tip(n, L, omega, mu)
+    doc["name"] = "a 'free' end under tension (fails)"
+    minus = doc["minus"]
+    e_r = minus["X_s"]
+    t = doc["jump"]["t"]
+    V = np.array([0.5, -1.0, 0.25])
+    minus["X"] = 0.5 * L * e_r + t[:, None] * V
+    minus["X_t"] = 0.5 * (minus["X_t"] - V) + V
+    minus["sigma"] = np.full(n, 0.5 * mu * omega**2 * (L**2 - 0.25 * L**2))
+    return doc
+
+
 def _samples():
     return (
         Sample("string-lariat", "Routh's lariat through a steady kink: P = 0, E = 0", lariat),
@@ -236,6 +305,22 @@ def _samples():
         ),
         Sample(
             "string-knot", "a knot joining ropes of μ = 0.05 and 0.2 (s0_dot = 0): mass is conserved", knot
+        ),
+        Sample(
+            "string-lariat-accelerating",
+            "a lariat speeding up, with second derivatives: acceleration_compatibility applies",
+            accelerating_lariat,
+        ),
+        Sample(
+            "string-whip-tip",
+            "the free tip of a whirled whip (a void side): boundarymomentum, boundaryenergy hold",
+            whip_tip,
+        ),
+        Sample(
+            "string-bad-free-end",
+            "a 'free' end under tension: fails boundarymomentum and boundaryenergy",
+            bad_free_end,
+            expect=1,
         ),
         Sample(
             "string-bad-landing-passive",

@@ -703,6 +703,8 @@ def _side(
         if src.swept:
             alt = fits.derivative(ks, values=src.alt)
             rec["time"] = np.sqrt(_adapt.systematic2(alt - rec["value"], block_id))
+            if src.shifted:  # an off-centre time fit errs more than its block's: its own change
+                rec["time"] = np.maximum(rec["time"], np.abs(alt - rec["value"]))
         rec["delta"] = np.sqrt(
             rec["noise"] ** 2
             + rec["truncation"] ** 2

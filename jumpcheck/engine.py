@@ -490,6 +490,12 @@ def _agent(body: type[Body], state, document, options: Options) -> tuple[str, An
     agent = _first(options.agent, getattr(document.jump, "agent", None), options.config_agent)
     if isinstance(agent, np.ndarray):
         return "velocity", dataclasses.replace(state, V_agent=agent)
+    if agent is not None and agent == body.void(state):
+        raise JumpcheckError(
+            f"the {agent} side is void (a free or driven end): it has no material to move with; "
+            "the end's own material is 'mean'",
+            field="agent",
+        )
     return agent or body.reservoir(state) or "mean", state
 
 

@@ -90,6 +90,26 @@ def test_free_end_at_rest_and_in_uniform_motion_gives_zero(void, velocity):
     assert case.invariance["galilean"].passed and case.invariance["rotation"].passed
 
 
+def test_a_travelling_wave_has_tension_mu_c2_everywhere():
+    """Why the whip's tip is taken from a whirled whip: in a travelling wave X = F(s - ct) + Vt of
+    an inextensible string (any curved F), the bulk equation μc²F'' = σ'F' + σF'' forces
+    σ' = 0 and σ = μc² (F'' ⟂ F'), so a tip with σ = 0 in a travelling wave is straight and in
+    uniform motion (test_free_end_at_rest_and_in_uniform_motion_gives_zero); a tip whose
+    tension vanishes while the string curves needs a motion that is not a travelling wave."""
+    sp = pytest.importorskip("sympy")
+    s, t, c, mu, kappa = sp.symbols("s t c mu kappa", positive=True)
+    sigma = sp.Function("sigma")
+    u = s - c * t
+    F = sp.Matrix([sp.cos(kappa * u), sp.sin(kappa * u), 0]) / kappa  # a circle by arc length
+    X = F + sp.Matrix([1, 2, 3]) * t
+    residual = mu * X.diff(t, 2) - (sigma(u) * X.diff(s)).diff(s)
+    tangent, normal = X.diff(s), X.diff(s, 2) / kappa
+    along = sp.simplify(residual.dot(tangent))
+    across = sp.simplify(residual.dot(normal))
+    assert sp.simplify(along + sp.Subs(sp.Derivative(sigma(s), s), s, u).doit()) == 0
+    assert sp.solve(across, sigma(u)) == [mu * c**2]
+
+
 def _rotating_whip(L=2.0, omega=3.0, mu=0.7, drift=(0.5, -1.0, 0.25), n=9):
     """A straight string rotating about s = 0 at rate ω (and drifting uniformly): X = s e_r(ωt) +
     V t. Bulk: μX_tt = -μω² s e_r = ∂s(σ e_r) gives σ = ½μω²(L² - s²), zero at the free tip
@@ -358,3 +378,10 @@ def test_sheet_free_edge_sample_a_hem_in_general_coordinates():
     # the same edge under an added isotropic stress (a traction across the edge) is not free
     nu_up = tree["minus"]["sigma"] + 0.3 * np.eye(2)
     assert not _case({**tree, "minus": {**tree["minus"], "sigma": nu_up}}).passed
+
+
+def test_the_agent_cannot_be_the_void_side():
+    tree = _doc("string", {"X": [0, 0, 0], "X_s": [1, 0, 0], "X_t": [0, 1, 0], "sigma": 0.0}, void="plus")
+    with pytest.raises(JumpcheckError, match="void"):
+        jumpcheck.check(tree, agent="plus")
+    assert _case(tree, agent="minus").passed  # the end's own material: A = W - P·X_t = 0

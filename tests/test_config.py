@@ -130,8 +130,8 @@ def test_skip_only_format_boosts_from_configuration_and_the_command_line_overrid
     result = invoke("validate", f"data/{BAD}")
     case = json.loads(result.stdout)["cases"][0]  # the configured format
     assert [c["id"] for c in case["checks"]] == [
-        "position", "velocity_compatibility", "inextensibility", "momentum", "energy", "bulk_momentum",
-        "dissipation"]
+        "position", "velocity_compatibility", "acceleration_compatibility", "inextensibility", "momentum",
+        "energy", "bulk_momentum", "dissipation"]
     assert case["invariance"]["galilean"]["boosts"][-2:] == [[10.0, 0.0, 0.0], [0.0, -5.0, 0.0]]
     result = invoke("validate", f"data/{BAD}", "--skip", "position", "--boost", "1,2,3")
     case = json.loads(result.stdout)["cases"][0]

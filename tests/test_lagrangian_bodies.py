@@ -31,7 +31,14 @@ SAMPLE_FILES = sorted(
     p
     for p in SAMPLES.iterdir()
     if p.name.startswith(("string-", "elastica-", "fields-string-", "fields-elastica-"))
+    # a model's document has no void sides (free and driven ends are the hand-written bodies')
+    and not any(side.get("void") for side in (read_tree(str(p)).get("plus", {}), read_tree(str(p)).get("minus", {})))
 )
+
+#: the hand-written bodies' check that the models' derivations do not give (a model's document
+#: has no X_tt, s0_ddot): left out of the comparison, with the fields it reads
+HAND_ONLY = "acceleration_compatibility"
+ACCELERATION_FIELDS = {"string": ("X_tt", "X_ts", "X_ss"), "elastica": ("X_tt",)}
 
 
 def _tree(path):
@@ -43,8 +50,29 @@ def _tree(path):
 
 
 def as_model(tree):
-    """The same document read as a document of the built-in model of the same name."""
-    return {**tree, "body": "model", "model": tree["body"]}
+    """The same document read as a document of the built-in model of the same name (without the
+    fields of acceleration_compatibility, which a model's document does not have)."""
+    out = {**tree, "body": "model", "model": tree["body"]}
+    for label, names in (("plus", ACCELERATION_FIELDS[tree["body"]]), ("minus", ACCELERATION_FIELDS[tree["body"]]),
+                         ("jump", ("s0_ddot",))):
+        block = out.get(label)
+        if isinstance(block, dict) and not block.get("reservoir"):
+            block = {k: v for k, v in block.items() if k not in names}
+            if isinstance(block.get("uncertainty"), dict):
+                block["uncertainty"] = _without(block["uncertainty"], names)
+            out[label] = block
+    return out
+
+
+def _without(block, names):
+    out = {k: v for k, v in block.items() if k not in names}
+    if isinstance(out.get("correlation"), dict):
+        out["correlation"] = {k: v for k, v in out["correlation"].items() if k not in names}
+    return out
+
+
+def _hand_checks(case):
+    return [c for c in case.checks if c.id != HAND_ONLY]
 
 
 def _scales(tree, agent, velocity=None):
@@ -97,8 +125,8 @@ def compare_cases(hand, derived, check_scales, supply_scales, what: str) -> floa
     """Assert that two case reports agree; return the worst relative difference seen."""
     worst = 0.0
     assert derived.n_samples == hand.n_samples and derived.agent == hand.agent
-    assert [c.id for c in derived.checks] == [c.id for c in hand.checks], what
-    for h, d in zip(hand.checks, derived.checks, strict=True):
+    assert [c.id for c in derived.checks] == [c.id for c in _hand_checks(hand)], what
+    for h, d in zip(_hand_checks(hand), derived.checks, strict=True):
         where = f"{what}: {h.id}"
         assert (d.status, d.reason, d.equation) == (h.status, h.reason, h.equation), where
         if h.status == Status.NA:
@@ -148,7 +176,9 @@ def test_the_derived_body_reproduces_the_handwritten_one_through_the_engine(path
     checks, supplies = _scales(tree, hand.agent)
     compare_cases(hand, derived, checks, supplies, path.name)
     # the JSON reports have the same keys and the same words (every status, reason, agent)
-    assert _shape(derived.to_dict()) == _shape(hand.to_dict())
+    report = hand.to_dict()
+    report["checks"] = [c for c in report["checks"] if c["id"] != HAND_ONLY]
+    assert _shape(derived.to_dict()) == _shape(report)
 
 
 def _shape(tree):
@@ -235,6 +265,8 @@ def test_derived_elastica_on_random_states(seed):
             _close(g[name].value, w[name].value, w[name].scale, name)
             np.testing.assert_allclose(g[name].scale, w[name].scale, rtol=1e-13)
     for check, result in want.checks.items():
+        if check == HAND_ONLY:
+            continue
         if isinstance(result, str):
             assert got.checks[check] == result
             continue

@@ -129,9 +129,11 @@ def test_the_body_of_a_model_is_made_from_its_derivation():
     # the derived string and elastica list the hand-written bodies' checks, in the same order
     for name, hand in (("string", String), ("elastica", Elastica)):
         derived = model_body(name)
-        assert [c.id for c in derived.checks] == [c.id for c in hand.checks]
+        # (but acceleration_compatibility, which a model's document has no fields for)
+        hand_checks = [c for c in hand.checks if c.id != "acceleration_compatibility"]
+        assert [c.id for c in derived.checks] == [c.id for c in hand_checks]
         assert derived.supplies == hand.supplies
-        assert [c.equation for c in derived.checks] == [c.equation for c in hand.checks]
+        assert [c.equation for c in derived.checks] == [c.equation for c in hand_checks]
     # the state's fields carry how they transform: X a position, X_t a velocity, the rest vectors
     import dataclasses
 

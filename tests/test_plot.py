@@ -320,7 +320,8 @@ def noisy_frame():
 def test_diagnose_gives_each_limit_its_order_and_the_messages(noisy_frame):
     _, d = noisy_frame
     orders = {name: e["order"] for name, e in d["sides"]["plus"].items()}
-    assert orders == {"X": 0, "X_s": 1, "X_t": 0, "sigma": 0}
+    # with acceleration_compatibility's limits, which the extraction writes too
+    assert orders == {"X": 0, "X_s": 1, "X_t": 0, "sigma": 0, "X_ss": 2, "X_ts": 1, "X_tt": 0}
     assert d["messages"] == []  # every limit of this sample settles
 
 
@@ -328,10 +329,12 @@ def test_frame_figure_shows_the_nodes_fits_windows_and_scans(noisy_frame):
     doc, d = noisy_frame
     fig = plot.frame_figure(d, name=doc.name, source=str(NOISY))
     nodes, choices, *rows = fig.axes
-    assert len(rows) == 2 * 4  # X, X_s, X_t, sigma: a fit and a scan each
+    limits = list(d["sides"]["plus"])  # X, X_s, X_t, sigma and acceleration_compatibility's
+    assert sorted(limits) == ["X", "X_s", "X_ss", "X_t", "X_ts", "X_tt", "sigma"]
+    assert len(rows) == 2 * len(limits)  # a fit and a scan each
     fits, scans = rows[0::2], rows[1::2]
-    assert [ax.get_title(loc="left").split(":")[0] for ax in fits] == ["X", "X_s", "X_t", "sigma"]
-    for ax, name in zip(fits, ["X", "X_s", "X_t", "sigma"], strict=True):
+    assert [ax.get_title(loc="left").split(":")[0] for ax in fits] == limits
+    for ax, name in zip(fits, limits, strict=True):
         lines = ax.get_lines()
         s0 = [line for line in lines if line.get_linestyle() == "--" and line.get_color() == "black"]
         assert s0 and s0[0].get_xdata()[0] == d["s0"]  # the discontinuity
@@ -343,7 +346,7 @@ def test_frame_figure_shows_the_nodes_fits_windows_and_scans(noisy_frame):
             np.testing.assert_array_equal(found[0].get_ydata(), curve[:, 0])
             windows = [p for p in ax.patches if np.isclose(p.get_x(), min(e["window_s"]))]
             assert windows and np.isclose(windows[0].get_width(), np.ptp(e["window_s"]))
-    for ax, name in zip(scans, ["X", "X_s", "X_t", "sigma"], strict=True):
+    for ax, name in zip(scans, limits, strict=True):
         assert ax.get_yscale() == "log" and ax.get_xscale() == "symlog"
         assert [float(t) for t in ax.get_xticks()] == [float(g) for g in d["sides"]["plus"][name]["scan"]["gap"]]
         e = d["sides"]["minus"][name]

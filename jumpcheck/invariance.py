@@ -59,6 +59,8 @@ def largest_speed_squared(state, chunk: int = 1 << 16) -> float:
     """The largest |X_t|² of a state (the parts of a record: their maximum is the record's)."""
     v2 = 0.0
     for a in velocities(state):
+        if a.ndim > 2:  # velocities at several points per sample (a tip's contours and arms)
+            a = a.reshape(-1, a.shape[-1])
         for start in range(0, a.shape[0], chunk):
             # the largest |X_t|² (one square root at the end: it is monotonic, so max |X_t| exactly)
             v2 = max(v2, float(squares(a[start : start + chunk]).max()))
@@ -157,7 +159,8 @@ class Galilean(_Comparison):
                 shift = b.value - a.value - dot(P, C)
                 self.compare(name, np.abs(shift), a.scale + b.scale + P_size * norm(C))
 
-    def verdict(self, mass_failed: bool):
+    def verdict(self, mass_failed: str | bool | None):
+        """The verdict; ``mass_failed`` names the failed mass check (``mass``, ``tip_mass``), if any."""
         from .report import InvarianceVerdict
 
         reason = None
@@ -171,7 +174,9 @@ class Galilean(_Comparison):
             ]
             reason = "; ".join(parts) + " under a boost"
             if mass_failed:
-                reason += " (mass is not conserved across the jump: see check 'mass')"
+                check = mass_failed if isinstance(mass_failed, str) else "mass"
+                where = "at the tip" if check == "tip_mass" else "across the jump"
+                reason += f" (mass is not conserved {where}: see check '{check}')"
         return InvarianceVerdict(
             kind="galilean",
             passed=not bad,
@@ -277,6 +282,49 @@ class Rotation(_Comparison):
             max_change=dict(self.max_change),
             rotation=self.Q.tolist(),
             reason=reason,
+            n_samples=self.n_samples,
+        )
+
+
+#: the linear change of material coordinates of the coordinate check: sheared and stretched, fixed
+DEFAULT_COORDINATES = np.array([[1.3, 0.4], [-0.2, 0.9]])
+
+
+class Coordinates(_Comparison):
+    """Accumulates the changes of the supplies under a linear change of material coordinates
+    ``λ' = L λ`` (a body that has material coordinates and says how its state transforms,
+    ``Body.change_coordinates``): every supply is a scalar or a spatial vector, so none may
+    change. Like the rotation it is evaluated on the samples of the fixed blocks."""
+
+    def __init__(self, body, tolerances, L: np.ndarray | None = None, agent: str = "mean"):
+        self.body, self.agent = body, agent
+        self.L = DEFAULT_COORDINATES if L is None else L
+        self.n_samples = 0
+        self.names = tuple(s.name for s in shared_first(body.supplies) if s.boost != Boost.FOLLOWS)
+        super().__init__(tolerances, "coordinates", self.names)
+
+    def add(self, chunk, sup, start: int, n: int) -> None:
+        picked = fixed_blocks(start, n)
+        if picked.size == 0:
+            return
+        part, sup = subsample(chunk, sup, picked, n)
+        (changed,) = evaluate_copies(self.body, [self.body.change_coordinates(part, self.L)], picked.size,
+                                     self.agent)
+        self.n_samples += picked.size
+        for name in self.names:
+            a, b = sup[name], changed[name]
+            self.compare(name, magnitude(b.value - a.value), a.scale + b.scale)
+
+    def verdict(self):
+        from .report import InvarianceVerdict
+
+        bad = self.failing()
+        reason = None
+        if bad:
+            reason = "; ".join(f"{k} changes by up to {_fmt(self.max_change[k])}" for k in bad)
+            reason += f" under the change of material coordinates λ' = L λ, L = {self.L.tolist()}"
+        return InvarianceVerdict(
+            kind="coordinates", passed=not bad, max_change=dict(self.max_change), reason=reason,
             n_samples=self.n_samples,
         )
 

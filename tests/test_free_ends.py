@@ -374,7 +374,7 @@ def test_sheet_free_edge_sample_a_hem_in_general_coordinates():
     assert np.abs(a - np.eye(2)).max() > 0.1
     case = _case(tree)
     assert case.passed and case.declared["end"]["kind"] == "free"
-    assert case.check("momentum").max_scaled_residual < 1e-14
+    assert case.check("momentum").max_residual < 1e-14  # stresses and frames of order 1
     # the same edge under an added isotropic stress (a traction across the edge) is not free
     nu_up = tree["minus"]["sigma"] + 0.3 * np.eye(2)
     assert not _case({**tree, "minus": {**tree["minus"], "sigma": nu_up}}).passed

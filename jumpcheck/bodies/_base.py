@@ -24,7 +24,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..kernels._jump import Jump, Term, jump
-from ..kernels.supplies import Kinematics, derive
+from ..kernels.supplies import Kinematics, derive, supply_scales
 from ..models._spec import Block
 from ..quantities import STANDARD, CheckInfo, SupplyInfo
 
@@ -148,7 +148,8 @@ def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:
         if role == "velocity":
             return a + C
         if role == "position" and t is not None:
-            return a + t[:, None] * C
+            # a stack of positions per sample (a tip's arms, N×A×3) moves with the sample's time
+            return a + t.reshape(-1, *([1] * (a.ndim - 1))) * C
         return a
 
     return _map(state, shift)
@@ -219,17 +220,28 @@ class Evaluation:
     :class:`Partial` check;
     ``brackets`` holds the body's supplies by name (at least ``P``, the
     momentum jump, and ``W``, the energy bracket); ``kinematics`` the
-    velocities that the derived supplies need.
+    velocities that the derived supplies need; ``physical`` the Galilean-invariant scales of
+    ``P`` and ``E`` (:func:`jumpcheck.kernels.supplies.physical_scales`, SPEC §9), and of any
+    other bracket whose terms' sizes are invariant already (the elastica's ``R``), when the body
+    knows them.
     """
 
     checks: dict[str, CheckResult]
     brackets: dict[str, Jump]
     kinematics: Kinematics
+    physical: dict[str, np.ndarray] | None = None
 
     def supplies(self, agent: str = "mean") -> dict[str, Jump]:
         """The brackets and the supplies derived from them with ``agent``
         (:func:`jumpcheck.kernels.supplies.derive`)."""
         return derive(self.brackets, self.kinematics, agent)
+
+    def scales(self, agent: str = "mean") -> dict[str, np.ndarray] | None:
+        """The physical scale of every supply with ``agent`` (None when the body has none:
+        a declared supply is then compared on the scale of its terms, SPEC §5)."""
+        if self.physical is None:
+            return None
+        return supply_scales(self.physical, self.kinematics, agent)
 
 
 class Body(ABC):
@@ -250,6 +262,8 @@ class Body(ABC):
     supplies: ClassVar[tuple[SupplyInfo, ...]] = STANDARD
     #: the format of this body's jump-state document (see jumpcheck.models)
     document: ClassVar[Block]
+    #: the document's block that describes the discontinuity (its agent, passive, t, l)
+    discontinuity: ClassVar[str] = "jump"
 
     @classmethod
     @abstractmethod
@@ -281,6 +295,20 @@ class Body(ABC):
         """The supplies that vanish at a free (not driven) end, as declarations: its boundary
         conditions (empty when no side is void or the end is driven)."""
         return {}
+
+    @classmethod
+    def default_agent(cls, state: Any) -> str:
+        """The agent when neither the document nor the options name one: the reservoir side,
+        else the mean material velocity (SPEC §3)."""
+        return cls.reservoir(state) or "mean"
+
+    #: whether :meth:`change_coordinates` is implemented (then the ``coordinates`` invariance runs)
+    has_coordinates: ClassVar[bool] = False
+
+    @classmethod
+    def change_coordinates(cls, state: Any, L: np.ndarray) -> Any:
+        """The state in material coordinates ``λ' = L λ`` (bodies with ``has_coordinates``)."""
+        raise NotImplementedError(f"{cls.name} does not transform its material coordinates")
 
     @staticmethod
     def times(state: Any) -> np.ndarray | None:

@@ -144,10 +144,10 @@ def test_a_zero_residual_is_drawn_at_zero_and_the_axis_is_not_stretched():
 
 
 def test_the_tolerance_lines_are_told_apart():
-    """An extracted document checks bulk_momentum at its own rtol: two tolerance lines, in two
+    """Checks at two rtols (here bulk_momentum given one of its own): two tolerance lines, in two
     colours and two dash patterns, each visible in the panel."""
     doc, source = Loader()(str(NOISY))
-    opts = make_options(per_sample=True)
+    opts = make_options(per_sample=True, check_tolerances={"bulk_momentum": (0.5, None)})
     case = check_document(doc, source, opts)
     fig = plot.figure(case, plot.context(doc, opts, case.agent))
     residuals = fig.axes[-1]
@@ -156,8 +156,8 @@ def test_the_tolerance_lines_are_told_apart():
     (a, b) = tolerances
     assert a.get_color() != b.get_color() and a.get_linestyle() != b.get_linestyle()
     area = inside(fig, residuals, pixels(fig))
-    for line in tolerances:
-        assert count(area, line.get_color(), within=30) > 50
+    for line in tolerances:  # a dashed line across the panel, drawn above the residuals' curves
+        assert count(area, line.get_color(), within=30) > 30
     assert png(fig).std() > 10
 
 

@@ -80,7 +80,9 @@ def test_declared_supplies_over_the_record():
     over = jumpcheck.check(noisy, over="record").cases[0].check("momentum")
     assert over.status == "inconclusive"  # not within 1e-9, but within 3 standard errors
     assert "over the record" in over.reason
-    assert over.max_residual < 3 * over.max_uncertainty
+    # the record's deviation against its uncertainty (max_residual is the per-frame view's)
+    assert over.measurement["deviation"] < 3 * over.max_uncertainty
     assert jumpcheck.check(noisy, over="record", rtol=1e-2).cases[0].check("momentum").status == "pass"
     biased = jumpcheck.check(_noisy_lariat(1e-2), over="record", rtol=1e-4).cases[0].check("momentum")
-    assert biased.status == "fail" and biased.max_residual == pytest.approx(np.sqrt(3) * 1e-2, rel=0.05)
+    assert biased.status == "fail"
+    assert biased.measurement["deviation"] == pytest.approx(np.sqrt(3) * 1e-2, rel=0.05)

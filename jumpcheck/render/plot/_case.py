@@ -273,7 +273,9 @@ def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str
                     markeredgecolor=STATUS_COLORS[c.status], markeredgewidth=2, label="_", zorder=3)
     for k, (rtol, text) in enumerate(tolerances.items()):
         color, dashes = _TOLERANCE_STYLES[k % len(_TOLERANCE_STYLES)]
-        ax.axhline(rtol, color=color, linestyle=dashes, linewidth=1.3, label=text, gid=f"rtol {rtol:g}")
+        # above the residuals' curves, which may run along them
+        ax.axhline(rtol, color=color, linestyle=dashes, linewidth=1.3, label=text, gid=f"rtol {rtol:g}",
+                   zorder=4)
     # logarithmic down to a decade below the smallest non-zero residual or rtol, linear below: 0 is 0
     smallest = min(lowest, *(r for r in tolerances if r > 0), 1.0)
     linear = 10.0 ** (np.floor(np.log10(smallest)) - LINEAR_DECADES)

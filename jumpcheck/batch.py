@@ -6,7 +6,9 @@ document is a file with a container's suffix, see :mod:`jumpcheck.containers`,
 or a directory with the suffix of a container whose documents are directories,
 ``*.zarr``, which is not looked into), ``FILE::/GROUP`` (a group of a file)
 or a glob pattern (the documents it matches, ``**`` matching any depth; a
-directory it matches counts as the documents below it). Each
+directory it matches counts as the documents below it). A directory or a
+pattern passes over the JSON reports jumpcheck wrote (known by their first
+keys, see :func:`is_report`); named as a file, a report is read. Each
 argument's files are sorted; arguments keep their order; a file named twice
 is checked once. A directory or pattern that yields nothing is an
 input error for that argument, and the others are still checked.
@@ -20,6 +22,8 @@ from __future__ import annotations
 import glob
 import itertools
 import os
+import re
+import stat
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -60,6 +64,26 @@ def _is_document(name: str) -> bool:
     return name.lower().endswith(suffixes())
 
 
+#: how a JSON report of jumpcheck's begins (SPEC §7: its first keys, in its order)
+_REPORT_START = re.compile(rb'\A\s*\{\s*"tool"\s*:\s*"jumpcheck"\s*,\s*"version"\s*:\s*"[^"\\]{0,100}"\s*,'
+                           rb'\s*"report_format"\s*:')
+
+
+def is_report(path: str) -> bool:
+    """Whether ``path`` is a JSON report jumpcheck wrote (known by its content, whatever its
+    name): a folder or pattern passes over such files, so a report written among the
+    documents is not read back as one on the next run."""
+    if not path.lower().endswith(".json"):
+        return False
+    try:
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            return False
+        with open(path, "rb") as handle:
+            return _REPORT_START.match(handle.read(512)) is not None
+    except OSError:
+        return False
+
+
 def _is_document_directory(path: str) -> bool:
     """A directory that is one document (a Zarr store), not a folder of them."""
     return os.fspath(path).rstrip("/" + os.sep).lower().endswith(directories()) if directories() else False
@@ -79,7 +103,9 @@ def _documents_below(folder: str) -> list[str]:
         found.extend(os.path.join(root, d) for d in dirs if _is_document_directory(d))
         dirs[:] = [d for d in dirs if not _is_document_directory(d)]
         found.extend(
-            os.path.join(root, f) for f in files if _is_document(f) and not f.startswith(".")
+            path
+            for f in files
+            if _is_document(f) and not f.startswith(".") and not is_report(path := os.path.join(root, f))
         )
     return sorted(found)
 
@@ -99,7 +125,7 @@ def _expand_one(arg: str) -> list[str] | InputError:
                 found.append(match)
             elif os.path.isdir(match):
                 found.extend(_documents_below(match))
-            elif _is_document(match):
+            elif _is_document(match) and not is_report(match):
                 found.append(match)
         return found or InputError(arg, "no files match this pattern")
     return [arg]  # does not exist: reading it reports "no such file"

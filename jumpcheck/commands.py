@@ -191,10 +191,13 @@ def execute_validate(
 ) -> int:
     """Check the request's paths and write the report; the exit code."""
     from . import render
-    from .batch import check_batch
+    from .batch import check_batch, expand
     from .render.progress import ProgressBar
+    from .writers import refuse_inputs
 
     try:
+        checks = request.checks
+        refuse_inputs(request.output, [*expand(request.paths).paths, checks.model, checks.config])
         config = configuration(request.checks)
         fmt = request.format or config.format or "text"
         renderer = render.get(fmt)
@@ -248,6 +251,19 @@ def _with_inconclusive(code: int, mode: str | None, stderr: TextIO) -> int:
     return EXIT_FAIL if mode == "fail" else EXIT_OK
 
 
+def _refused(output: str | None, inputs, stderr: TextIO) -> bool:
+    """Whether ``output`` is one of ``inputs`` (see :func:`jumpcheck.writers.refuse_inputs`),
+    said in one line."""
+    from .writers import refuse_inputs
+
+    try:
+        refuse_inputs(output, inputs)
+    except JumpcheckError as err:
+        stderr.write(f"{err}\n")
+        return True
+    return False
+
+
 def execute_plot(request: PlotRequest, stderr: TextIO) -> int:
     """Draw a figure into ``request.output``: a document's supplies and residuals (checked with
     per-sample values), one frame of a field document's extraction (``frame``), or the summary
@@ -257,8 +273,12 @@ def execute_plot(request: PlotRequest, stderr: TextIO) -> int:
     2 for bad input, a bad figure name or no matplotlib (a summary is still written when some
     of its files are unreadable: they are listed in it, and the exit code is 2).
     """
+    from .batch import expand
     from .render import plot
 
+    checks = request.checks
+    if _refused(request.output, [*expand(request.paths).paths, checks.model, checks.config], stderr):
+        return EXIT_INPUT
     try:
         kind = plot.figure_format(request.output)
         plot.require()  # before any work: without matplotlib, say so at once
@@ -425,6 +445,8 @@ def execute_extract(
 
     to_stdout = request.output in (None, "-")
     binary = stdout_bytes if stdout_bytes is not None else getattr(stdout, "buffer", None)
+    if _refused(request.output, [request.path, request.model, request.config], stderr):
+        return EXIT_INPUT
     try:
         container = _extract_container(request)
         if to_stdout and container.name != "json":
@@ -583,6 +605,8 @@ def execute_schema(
     ``model``)."""
     from .schema import schema_json
 
+    if _refused(output, [model], stderr):
+        return EXIT_INPUT
     try:
         text = schema_json(kind, use_model(model) if model is not None else None)
     except JumpcheckError as err:
@@ -616,6 +640,8 @@ def execute_record_mujoco(request: RecordRequest, stdout: TextIO, stderr: TextIO
         from .adapters.mujoco import replay
     except ImportError as err:
         stderr.write(f"jumpcheck: {err}\n")
+        return EXIT_INPUT
+    if _refused(request.output, [request.model, request.states], stderr):
         return EXIT_INPUT
     bodies = request.bodies
     chain: str | list[str] = [b.strip() for b in bodies.split(",")] if "," in bodies else bodies

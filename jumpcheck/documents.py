@@ -149,6 +149,39 @@ def parse(tree: dict[str, Any], source: str | None = None, models: tuple[str, ..
         raise (err.with_source(source) if source else err) from None
 
 
+def check_names(skeleton: dict[str, Any], models: tuple[str, ...] = ()) -> None:
+    """Refuse the unknown fields of a document from its names alone, before a container reads
+    any of its arrays (``skeleton``: the tree with every array as None; see
+    :func:`jumpcheck.containers._layout.skeleton`). A document whose body or kind is not
+    known yet (a model's document, a missing or bad ``body``) is left to :func:`parse`."""
+    from .bodies import MODEL
+
+    body, kind = skeleton.get("body"), skeleton.get("kind")
+    if not isinstance(body, str) or body == MODEL or kind not in KINDS:
+        return
+    try:
+        block = block_of({"body": body, "kind": kind}, models)
+    except JumpcheckError:
+        return
+    _known(skeleton, block, "")
+
+
+def _known(tree: dict[str, Any], block, path: str) -> None:
+    for key, value in tree.items():
+        where = f"{path}.{key}" if path else str(key)
+        f = block.fields.get(key)
+        if f is None:
+            raise JumpcheckError(block.unknown(key), field=where)
+        if not isinstance(value, dict) or f.block is None:
+            continue
+        if f.kind == "map":
+            for name, item in value.items():
+                if isinstance(item, dict):
+                    _known(item, f.block, f"{where}.{name}")
+        else:
+            _known(value, f.block, where)
+
+
 def parse_with_pydantic(tree: dict[str, Any], source: str | None = None, models: tuple[str, ...] = ()):
     """The same validation through the generated pydantic model (an instance of it)."""
     from pydantic import ValidationError
@@ -205,7 +238,8 @@ def validated(
         from .readers import read_tree
 
         source = os.fspath(item)
-        return parse(read_tree(source, limits, _roles(mapping)), source, models), source
+        tree = read_tree(source, limits, _roles(mapping), names=lambda names: check_names(names, models))
+        return parse(tree, source, models), source
     from .containers.netcdf import is_xarray
 
     if is_xarray(item):  # before Mapping: a Dataset is one

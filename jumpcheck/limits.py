@@ -25,8 +25,11 @@ class Limits:
     json_depth: int = 64
     #: the most digits of an integer in a JSON document
     integer_digits: int = 40
-    #: the largest compressed NPZ (or HDF5, Zarr) member, inflated
+    #: the bytes a document's arrays may inflate to, in all (memory and spill files): compressed
+    #: or chunked members of NPZ, HDF5, Zarr and netCDF files (a text counts string_chars bytes)
     inflated_bytes: int = 4 << 30
+    #: the most groups, arrays and links an HDF5 or netCDF file holds, or files a Zarr store
+    objects: int = 10_000
     #: a configuration file (TOML)
     config_bytes: int = 1 << 20
 

@@ -13,12 +13,12 @@ import stat
 import sys
 from typing import TYPE_CHECKING, Any
 
-from .containers import CONTAINERS, Container, by_magic, by_suffix
+from .containers import CONTAINERS, Container, by_magic, by_suffix, read_stream
 from .errors import JumpcheckError
 from .limits import DEFAULT, Limits
 
 if TYPE_CHECKING:
-    from .containers._layout import RoleMap
+    from .containers._layout import Names, RoleMap
 
 STDIN = "-"
 #: bytes read to recognise a container by its content
@@ -26,7 +26,10 @@ _MAGIC_BYTES = 8
 
 
 def read_tree(
-    path: str | os.PathLike[str], limits: Limits = DEFAULT, roles: RoleMap | None = None
+    path: str | os.PathLike[str],
+    limits: Limits = DEFAULT,
+    roles: RoleMap | None = None,
+    names: Names | None = None,
 ) -> dict[str, Any]:
     """Read ``path`` (``-`` for standard input) into a tree.
 
@@ -34,18 +37,18 @@ def read_tree(
     device could block or never end; ``-`` reads a stream. A directory is read
     only when it is a directory container's (a ``.zarr`` store). ``roles`` map
     the arrays of hierarchical files in other layouts (see
-    :mod:`jumpcheck.containers._layout`); ``FILE::/GROUP`` selects a group.
+    :mod:`jumpcheck.containers._layout`); ``FILE::/GROUP`` selects a group. ``names`` checks
+    a document's member names before any of its arrays is read (containers that can).
     """
     source = os.fspath(path)
     if source == STDIN:
-        data = sys.stdin.buffer.read(limits.json_bytes + 1)
+        data = read_stream(sys.stdin.buffer, limits.json_bytes + 1)
         container = by_magic(data[:_MAGIC_BYTES]) or CONTAINERS["json"]
-        if container.hierarchical:
-            return container.implementation(source).loads(data, source, limits, roles=roles)
-        return container.implementation(source).loads(data, source, limits)
+        reader = container.implementation(source)
+        return reader.loads(data, source, limits, **_keywords(container, roles, names))
     source, group = split_group(source)
     if os.path.isdir(source):
-        return _read_directory(source, os.fspath(path), group, limits, roles)
+        return _read_directory(source, os.fspath(path), group, limits, roles, names)
     try:
         mode = os.stat(source).st_mode
         if stat.S_ISDIR(mode):
@@ -60,14 +63,24 @@ def read_tree(
         container = by_magic(head, prefer=by_suffix(source)) or by_suffix(source) or CONTAINERS["json"]
         if container.hierarchical:
             reader = container.implementation(source)
-            return reader.read(source, os.fspath(path), limits, group=group, roles=roles)
+            keywords = _keywords(container, roles, names)
+            return reader.read(source, os.fspath(path), limits, group=group, **keywords)
         if group is not None:
             raise JumpcheckError(f"{container.name} files have no groups (::{group})", source=source)
-        return container.implementation(source).read(source, source, limits)
+        reader = container.implementation(source)
+        return reader.read(source, source, limits, **_keywords(container, roles, names))
     except FileNotFoundError:
         raise JumpcheckError("no such file", source=source) from None
     except OSError as err:
         raise JumpcheckError(f"cannot read: {err.strerror or err}", source=source) from None
+
+
+def _keywords(container: Container, roles: RoleMap | None, names: Names | None) -> dict[str, Any]:
+    """The keywords a container's read and loads take beyond (path, source, limits)."""
+    out: dict[str, Any] = {"roles": roles} if container.hierarchical else {}
+    if container.names:
+        out["names"] = names
+    return out
 
 
 # ---- hierarchical containers: FILE::/GROUP, and documents that are directories ----------------
@@ -91,8 +104,9 @@ def _directory_container(source: str) -> Container:
 
 
 def _read_directory(
-    source: str, label: str, group: str | None, limits: Limits, roles: RoleMap | None
+    source: str, label: str, group: str | None, limits: Limits, roles: RoleMap | None, names: Names | None
 ) -> dict[str, Any]:
     """A document that is a directory (a Zarr store)."""
     container = _directory_container(source)
-    return container.implementation(label).read(source, label, limits, group=group, roles=roles)
+    return container.implementation(label).read(source, label, limits, group=group,
+                                                **_keywords(container, roles, names))

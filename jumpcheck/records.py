@@ -73,12 +73,9 @@ def _container(path: str) -> str:
 def _view(path: str, container: str):
     """The store's groups and arrays (lazy), and a closer."""
     if container == "zarr":
-        import zarr
-
         from .containers import zarr as z
 
-        root = zarr.open_group(store=zarr.storage.LocalStore(path, read_only=True), mode="r")
-        return z._view(root, path), lambda: None
+        return z._view(z.open_root(path, path), path), lambda: None  # the store's own files only
     import h5py
 
     from .containers import hdf5 as h

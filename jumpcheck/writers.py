@@ -117,6 +117,40 @@ def atomic_open(path: str | os.PathLike[str], *, text: bool = True) -> Iterator[
             raise
 
 
+def refuse_inputs(output: str | os.PathLike[str] | None, inputs) -> None:
+    """Refuse to write ``output`` when it is one of ``inputs`` (files a run reads: documents,
+    models, states, configurations), or resolves to one: the same file through a symbolic
+    or a hard link, or a file inside an input directory (a Zarr store). Writing there would
+    replace what was read with what was written (a document with its own report)."""
+    from .errors import JumpcheckError
+    from .readers import STDIN, split_group
+
+    if output is None or os.fspath(output) == STDIN:
+        return
+    out = os.fspath(output)
+    try:
+        out_stat = os.stat(out)
+    except OSError:
+        out_stat = None
+    if out_stat is not None and not (stat.S_ISREG(out_stat.st_mode) or stat.S_ISDIR(out_stat.st_mode)):
+        return  # a device or a FIFO (-o /dev/stdout) is written, never replaced
+    out_real = os.path.realpath(out)
+    for item in inputs:
+        if item is None or os.fspath(item) == STDIN:
+            continue
+        path = split_group(os.fspath(item))[0]
+        try:
+            in_stat = os.stat(path)
+        except OSError:
+            continue
+        same = out_stat is not None and (out_stat.st_dev, out_stat.st_ino) == (in_stat.st_dev, in_stat.st_ino)
+        inside = stat.S_ISDIR(in_stat.st_mode) and out_real.startswith(os.path.realpath(path) + os.sep)
+        if same or inside:
+            where = "is" if same else "is inside"
+            raise JumpcheckError(f"{where} an input of this run ({path}): write the output elsewhere",
+                                 source=out)
+
+
 def _copy_into(source: Path, target: Path) -> None:
     """Rewrite ``target`` in place with ``source``'s bytes (its hard links see them)."""
     with open(source, "rb") as src, open(target, "r+b") as dst:

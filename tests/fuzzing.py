@@ -203,13 +203,17 @@ def mutate_zip(tree: dict, rng: np.random.Generator) -> bytes:
 
 def outcome(data: bytes | dict, suffix: str, folder: Path) -> tuple[str, str]:
     """(kind, message) of checking one input: pass/fail/inconclusive, input, internal, crash."""
+    if isinstance(data, dict):
+        return classify(lambda: jumpcheck.check(data))
+    path = folder / f"case{suffix}"
+    path.write_bytes(data)
+    return classify(lambda: jumpcheck.check(path))
+
+
+def classify(check: Callable[[], jumpcheck.Report]) -> tuple[str, str]:
+    """(kind, message) of one check: pass/fail/inconclusive, input, internal, crash."""
     try:
-        if isinstance(data, dict):
-            report = jumpcheck.check(data)
-        else:
-            path = folder / f"case{suffix}"
-            path.write_bytes(data)
-            report = jumpcheck.check(path)
+        report = check()
     except JumpcheckError as err:
         message = str(err)
         kind = "internal" if "internal error" in message else "input"

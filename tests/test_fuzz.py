@@ -15,7 +15,7 @@ import jumpcheck
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact import SAMPLES
 
-from . import fuzzing
+from . import fuzzing, fuzzing_containers
 
 fuzzing_trees = fuzzing.trees()
 
@@ -140,3 +140,30 @@ def test_the_two_validators_agree_on_the_corpus():
             except JumpcheckError as err:
                 results.append(err.location)
         assert results[0] == results[1], results
+
+
+# --- HDF5, Zarr and netCDF (tests/fuzzing_containers.py) -------------------------------------------
+CONTAINER_CAMPAIGN = {name: 60 if name.startswith("hdf5") else 30 for name in fuzzing_containers.GENERATORS}
+
+
+@pytest.mark.parametrize("generator", list(CONTAINER_CAMPAIGN))
+def test_hostile_containers_give_a_report_or_one_line_and_read_nothing_outside(generator, tmp_path):
+    """Byte-level and structural attacks on every hierarchical container: no internal error, no
+    crash, one line, and not one open or read of the files the attacks point at (inotify)."""
+    mutate, suffix = fuzzing_containers.GENERATORS[generator]
+    rng = np.random.default_rng(2024)
+    names = [n for n in fuzzing.NAMES if not n.startswith("fields-")]
+    seen = collections.Counter()
+    watch = fuzzing_containers.Watch()
+    try:
+        for _ in range(CONTAINER_CAMPAIGN[generator]):
+            data = mutate(fuzzing_trees[names[int(rng.integers(len(names)))]], rng)
+            watch.events()
+            kind, message = fuzzing_containers.outcome(data, suffix, tmp_path)
+            seen[kind] += 1
+            assert kind not in ("internal", "crash"), message
+            assert "\n" not in message
+            assert watch.events() == 0, f"read outside the input: {kind}: {message}"
+    finally:
+        watch.close()
+    assert seen["input"] > 0  # the attacks are refused

@@ -295,12 +295,19 @@ def load_model(path: str | os.PathLike[str]):
 
 
 def _states(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
+    """The saved rollout's arrays, read by the hardened NPZ reader (no pickles, each member's
+    declared size checked before it is inflated, within the default limits)."""
+    import stat
+
+    from ..containers.npz import read_arrays
+
     source = os.fspath(path)
     try:
-        with np.load(source, allow_pickle=False) as archive:
-            return {key: archive[key] for key in archive.files}
-    except (OSError, ValueError) as err:
-        raise JumpcheckError(f"cannot read the states: {err}", source=source) from None
+        if not stat.S_ISREG(os.stat(source).st_mode):
+            raise JumpcheckError("is not a regular file (a FIFO, a socket or a device)", source=source)
+    except OSError as err:
+        raise JumpcheckError(f"cannot read the states: {err.strerror or err}", source=source) from None
+    return read_arrays(source)
 
 
 def _rows(array: np.ndarray, width: int, what: str, field: str) -> np.ndarray:

@@ -17,6 +17,11 @@ Two flags extend the contract:
   group to read, from ``FILE::/GROUP``) and ``roles`` (a
   :class:`._layout.RoleMap`: how arrays of files in other layouts map onto
   the document's fields); :mod:`._layout` turns its groups into the tree.
+- ``names``: its ``read`` and ``loads`` also take the keyword ``names``: a
+  check of a document's member names (:data:`._layout.Names`), run on the
+  names, attributes and declared shapes before any array is read, so that an
+  unknown member is refused before it costs anything (hierarchical containers
+  and NPZ).
 - ``directory``: a document of this container is a directory (a Zarr store),
   not a file. It has ``read`` and ``write(tree, path)`` instead of ``loads``
   and ``dumps``; batch expansion takes such a directory as one document and
@@ -57,6 +62,8 @@ class Container:
     hierarchical: bool = False
     #: a document is a directory (read and write, no loads and dumps)
     directory: bool = False
+    #: read and loads take names= (see the module docstring)
+    names: bool = False
 
     def implementation(self, source: str | None = None) -> ModuleType:
         """The container's module; a missing optional dependency is a JumpcheckError."""
@@ -73,17 +80,18 @@ class Container:
 
 CONTAINERS: dict[str, Container] = {
     "json": Container("json", (".json",), (), "jumpcheck.containers.json"),
-    "npz": Container("npz", (".npz",), (b"PK\x03\x04",), "jumpcheck.containers.npz"),
+    "npz": Container("npz", (".npz",), (b"PK\x03\x04",), "jumpcheck.containers.npz", names=True),
     "hdf5": Container(
         "hdf5", (".h5", ".hdf5"), (HDF5_MAGIC,), "jumpcheck.containers.hdf5", "h5py", "hdf5",
-        hierarchical=True,
+        hierarchical=True, names=True,
     ),
     "zarr": Container(
-        "zarr", (".zarr",), (), "jumpcheck.containers.zarr", "zarr", "zarr", hierarchical=True, directory=True
+        "zarr", (".zarr",), (), "jumpcheck.containers.zarr", "zarr", "zarr",
+        hierarchical=True, directory=True, names=True,
     ),
     "netcdf": Container(
         "netcdf", (".nc",), (b"CDF\x01", b"CDF\x02", b"CDF\x05", HDF5_MAGIC), "jumpcheck.containers.netcdf",
-        "xarray", "xarray", hierarchical=True,
+        "xarray", "xarray", hierarchical=True, names=True,
     ),
 }
 
@@ -106,6 +114,19 @@ def by_magic(head: bytes, prefer: Container | None = None) -> Container | None:
     return prefer if prefer in found else next(iter(found), None)
 
 
+def read_stream(stream, most: int) -> bytes:
+    """At most ``most`` bytes of ``stream``, read a block at a time (never a buffer of ``most``
+    bytes allocated up front: a limit may be far larger than memory)."""
+    blocks, left = [], most
+    while left > 0:
+        block = stream.read(min(left, 1 << 20))
+        if not block:
+            break
+        blocks.append(block)
+        left -= len(block)
+    return b"".join(blocks)
+
+
 def directories() -> tuple[str, ...]:
     """The suffixes of containers whose documents are directories (``.zarr``)."""
     return tuple(s for c in CONTAINERS.values() if c.directory for s in c.suffixes)
@@ -119,4 +140,4 @@ def files_pattern() -> str:
 
 
 __all__ = ["CONTAINERS", "HDF5_MAGIC", "Container", "by_magic", "by_suffix", "directories", "files_pattern",
-           "suffixes"]
+           "read_stream", "suffixes"]

@@ -233,6 +233,28 @@ def _read(array: Array, source: str, where: str) -> Any:
         raise err.with_source(source) from None
     except (OSError, ValueError, KeyError, RuntimeError, TypeError) as err:
         raise JumpcheckError(f"unreadable array: {err}", source=source, field=where) from None
+    except Exception as err:  # a library's (zlib.error, ZeroDivisionError...), of a damaged file
+        if not library_error(err):
+            raise
+        raise JumpcheckError(f"unreadable array: {failure(err)}", source=source, field=where) from None
+
+
+def failure(err: BaseException) -> str:
+    """A library's exception as the end of a one-line message (its type and its text)."""
+    text = " ".join(str(err).split())
+    text = text if len(text) <= 160 else text[:157] + "..."
+    return f"{type(err).__name__}: {text}" if text else type(err).__name__
+
+
+def library_error(err: BaseException) -> bool:
+    """Whether ``err`` was raised inside a container's library (h5py, zarr, xarray and its
+    backends), not in jumpcheck's own code: what a damaged file makes a library raise."""
+    import os
+
+    tb, last = err.__traceback__, None
+    while tb is not None:
+        last, tb = tb.tb_frame.f_code.co_filename, tb.tb_next
+    return last is not None and f"{os.sep}jumpcheck{os.sep}" not in last
 
 
 def _visible(attrs: Mapping[str, Any]) -> Iterable[tuple[str, Any]]:
@@ -261,7 +283,7 @@ def native(group: Group, source: str, prefix: str = "") -> dict[str, Any]:
         except ValueError:
             raise JumpcheckError("not JSON text", source=source, field=f"{prefix}{LISTS_ATTRIBUTE}") from None
         for key in names if isinstance(names, list) else ():
-            if isinstance(tree.get(key), str):
+            if isinstance(key, str) and isinstance(tree.get(key), str):
                 tree[key] = [tree[key]]
     order = attribute(group.attrs.get(ORDER_ATTRIBUTE))
     if isinstance(order, list) and set(order) == set(tree):
@@ -519,38 +541,101 @@ def h5md(root: Group, group: Group, roles: Mapping[str, str | float], source: st
     return mapped(particles, base, source, defaults)
 
 
-def _bounded(group: Group, source: str, limits: Limits, prefix: str = "") -> Group:
-    """``group`` whose arrays refuse to be inflated beyond ``limits.inflated_bytes`` (checked from
-    their declared shape when read, before anything is allocated or spilled): a small compressed
-    file, or unwritten chunks that read as fill values, could otherwise fill memory or the disk."""
+def declared_bytes(array: Array, limits: Limits) -> int:
+    """What reading ``array`` may inflate to, from its declared shape: its bytes, or for texts
+    ``limits.string_chars`` per element (the longest text a file may hold)."""
+    count = math.prod(array.shape)
+    return count * (limits.string_chars if array.dtype.kind == "U" else array.dtype.itemsize)
+
+
+class Budget:
+    """One document's budget of inflated bytes (``limits.inflated_bytes``, memory and spill
+    files together): every array that is not read in place is charged its declared bytes
+    before it is read, once."""
+
+    def __init__(self, source: str, limits: Limits):
+        self.source, self.limits = source, limits
+        self.spent = 0
+        self._charged: set[int] = set()
+
+    def charge(self, array: Array, where: str) -> None:
+        if array.in_place or id(array) in self._charged:
+            return
+        nbytes = declared_bytes(array, self.limits)
+        cap = self.limits.inflated_bytes
+        if nbytes > cap:
+            shape = "×".join(map(str, array.shape)) or "()"
+            what = "texts" if array.dtype.kind == "U" else str(array.dtype)
+            raise JumpcheckError(
+                f"declares shape {shape} of {what}: {nbytes} bytes inflated, more than "
+                f"limits.inflated_bytes = {cap}",
+                source=self.source,
+                field=where,
+            )
+        if self.spent + nbytes > cap:
+            raise JumpcheckError(
+                f"the document's arrays inflate to {self.spent + nbytes} bytes or more in all, more "
+                f"than limits.inflated_bytes = {cap} (one budget per document)",
+                source=self.source,
+                field=where,
+            )
+        self.spent += nbytes
+        self._charged.add(id(array))
+
+
+def _arrays(group: Group, prefix: str = "") -> Iterable[tuple[str, Array]]:
+    for name, member in group.members.items():
+        if isinstance(member, Group):
+            yield from _arrays(member, f"{prefix}{name}.")
+        else:
+            yield f"{prefix}{name}", member
+
+
+def _bounded(group: Group, budget: Budget, prefix: str = "") -> Group:
+    """``group`` whose arrays are charged to ``budget`` (from their declared shape, before
+    anything is allocated or spilled) when read: a small compressed file, or unwritten chunks
+    that read as fill values, could otherwise fill memory or the disk."""
     if prefix.count(".") >= MAX_DEPTH:
-        raise JumpcheckError(f"groups nested deeper than {MAX_DEPTH}", source=source, field=prefix)
+        raise JumpcheckError(f"groups nested deeper than {MAX_DEPTH}", source=budget.source, field=prefix)
     members: dict[str, Array | Group] = {}
     for name, member in group.members.items():
         where = f"{prefix}{name}"
         if isinstance(member, Group):
-            members[name] = _bounded(member, source, limits, where + ".")
-        elif member.in_place or member.dtype.kind == "U":
+            members[name] = _bounded(member, budget, where + ".")
+        elif member.in_place:
             members[name] = member
         else:
-            members[name] = replace(member, read=_checked(member, source, where, limits))
+            members[name] = replace(member, read=_charged(member, where, budget))
     return Group(members, group.attrs)
 
 
-def _checked(array: Array, source: str, where: str, limits: Limits) -> Callable[[], Any]:
+def _charged(array: Array, where: str, budget: Budget) -> Callable[[], Any]:
     def read() -> Any:
-        nbytes = math.prod(array.shape) * array.dtype.itemsize
-        if nbytes > limits.inflated_bytes:
-            shape = "×".join(map(str, array.shape))
-            raise JumpcheckError(
-                f"declares shape {shape} of {array.dtype}: {nbytes} bytes inflated, more than "
-                f"limits.inflated_bytes = {limits.inflated_bytes}",
-                source=source,
-                field=where,
-            )
+        budget.charge(array, where)
         return array.read()
 
     return read
+
+
+#: a check of a native document's names before any array is read (see :func:`skeleton`)
+Names = Callable[[dict[str, Any]], None]
+
+
+def skeleton(group: Group, source: str, prefix: str = "") -> dict[str, Any]:
+    """A native group's names without its data: groups as dicts, attributes as values, arrays
+    as None, except the 0-d texts ``body`` and ``kind`` of the top group (read: they say which
+    fields the document may have)."""
+    if prefix.count(".") >= MAX_DEPTH:
+        raise JumpcheckError(f"groups nested deeper than {MAX_DEPTH}", source=source, field=prefix)
+    out: dict[str, Any] = {k: attribute(v) for k, v in _visible(group.attrs)}
+    for name, member in group.members.items():
+        if isinstance(member, Group):
+            out[name] = skeleton(member, source, f"{prefix}{name}.")
+        elif not prefix and name in ("body", "kind") and member.dtype.kind == "U" and member.shape == ():
+            out[name] = _read(member, source, name)
+        else:
+            out[name] = None
+    return out
 
 
 def tree(
@@ -559,12 +644,26 @@ def tree(
     roles: RoleMap | None = None,
     group: str | None = None,
     limits: Limits = DEFAULT,
+    names: Names | None = None,
 ) -> dict[str, Any]:
     """The document tree of ``root`` (or of its group at path ``group``), read within ``limits``:
-    arrays inflated up to ``limits.inflated_bytes``, texts up to ``limits.string_chars``."""
+    arrays inflated up to ``limits.inflated_bytes`` in all, texts up to ``limits.string_chars``.
+
+    A native document's names are checked by ``names`` (its unknown fields refused) and its
+    arrays' declared sizes charged to the budget before any of its data is read."""
     from .json import check_texts
 
-    root = _bounded(root, source, limits)
+    budget = Budget(source, limits)
+    unbounded = select(root, group, source) if group else root
+    if is_native(unbounded):
+        if names is not None:
+            try:
+                names(skeleton(unbounded, source))
+            except JumpcheckError as err:
+                raise err.with_source(source) from None
+        for where, array in _arrays(unbounded):
+            budget.charge(array, where)  # the arrays of the original view: each charged once
+    root = _bounded(root, budget)
     node = select(root, group, source) if group else root
     roles = roles or RoleMap()
     if is_native(node):

@@ -10,8 +10,9 @@ Large datasets never have to fit in memory: a contiguous, uncompressed
 dataset is memory-mapped where it lies in the file (``dataset.id.get_offset()``),
 and a chunked or compressed one is streamed, a block of rows at a time, into
 a memory-mapped temporary file (:func:`._spill.assemble`). External links are
-not followed, virtual and externally stored datasets are read through HDF5
-(never mapped), and a group that contains itself is an error.
+not followed, virtual datasets and raw external storage (values in other
+files) are refused, each group is visited once (a cycle, or a second link to
+a group, is an error) and at most ``limits.objects`` links are followed.
 """
 
 from __future__ import annotations
@@ -63,11 +64,11 @@ def _dims(dset) -> tuple[str, ...] | None:
         for axis in dset.dims:
             label = axis.label
             if not label and len(axis):
-                label = axis[0].name.rsplit("/", 1)[-1]
+                label = (axis[0].name or "").rsplit("/", 1)[-1]  # an anonymous scale has no name
             if not label:
                 return None
             names.append(label)
-    except (OSError, RuntimeError, ValueError, KeyError):
+    except (OSError, RuntimeError, ValueError, KeyError, TypeError):
         return None
     return tuple(names) if names else None
 
@@ -122,43 +123,109 @@ def _array(dset, path: str, source: str, where: str) -> Array:
     return Array(tuple(dset.shape), dtype, _reader(dset, path), _dims(dset), attrs, in_place)
 
 
-def _view(group, path: str, source: str, ancestors: frozenset[int] = frozenset(), prefix: str = "") -> Group:
+class _Walk:
+    """One visit of a file's objects: each group at most once (a second link to one is refused,
+    so that groups linking the next one twice cannot cost 2^depth), a cycle refused, at most
+    ``limits.objects`` links followed, and only data inside the file (see :func:`_refuse`)."""
+
+    def __init__(self, path: str, source: str, limits: Limits):
+        self.path, self.source, self.limits = path, source, limits
+        self.groups: dict[int, str] = {}
+        self.count = 0
+
+    def group(self, group, ancestors: frozenset[int], prefix: str) -> Group:
+        import h5py
+
+        if len(ancestors) > _layout.MAX_DEPTH:
+            raise JumpcheckError(f"groups nested deeper than {_layout.MAX_DEPTH}", source=self.source,
+                                 field=prefix)
+        key = hash(group.id)
+        self.groups[key] = prefix.rstrip(".") or "/"
+        ancestors = ancestors | {key}
+        members: dict[str, Array | Group] = {}
+        for name in group:
+            where = f"{prefix}{name}"
+            self.count += 1
+            if self.count > self.limits.objects:
+                raise JumpcheckError(
+                    f"more than limits.objects = {self.limits.objects} groups, arrays and links",
+                    source=self.source, field=where,
+                )
+            link = group.get(name, getlink=True)
+            if isinstance(link, h5py.ExternalLink):
+                raise JumpcheckError("an external link (to another file) is not followed", source=self.source,
+                                     field=where)
+            obj = group.get(name)
+            if obj is None:
+                raise JumpcheckError("a link to nothing", source=self.source, field=where)
+            if isinstance(obj, h5py.Group):
+                other = hash(obj.id)
+                if other in ancestors:
+                    raise JumpcheckError("a group that contains itself", source=self.source, field=where)
+                if other in self.groups:
+                    raise JumpcheckError(
+                        f"a second link to the group {self.groups[other]} (each group is read once)",
+                        source=self.source, field=where,
+                    )
+                members[name] = self.group(obj, ancestors, where + ".")
+            elif isinstance(obj, h5py.Dataset):
+                _refuse(obj, self.source, where)
+                if not _is_placeholder(obj):
+                    members[name] = _array(obj, self.path, self.source, where)
+        return Group(members, _attrs(group, self.source, prefix.rstrip(".") or None))
+
+
+def _refuse(dset, source: str, where: str) -> None:
+    """Only a dataset's own bytes in this file are read: raw external storage and virtual
+    datasets (whose values come from other files) are refused, whatever is read of them."""
+    if dset.is_virtual:
+        raise JumpcheckError("a virtual dataset (its values come from other files) is not read",
+                             source=source, field=where)
+    if dset.external:
+        raise JumpcheckError("a dataset stored in another file (raw external storage) is not read",
+                             source=source, field=where)
+
+
+def _view(handle, path: str, source: str, limits: Limits = DEFAULT) -> Group:
+    """The view of an open file (its root group): see :class:`_Walk`."""
+    return _Walk(path, source, limits).group(handle["/"], frozenset(), "")
+
+
+def check(target, source: str, limits: Limits = DEFAULT) -> None:
+    """Apply this module's reading policy to an HDF5 file (a path or a file object) without
+    reading any data: netCDF-4 files are checked so before xarray opens them."""
     import h5py
 
-    if len(ancestors) > _layout.MAX_DEPTH:
-        raise JumpcheckError(f"groups nested deeper than {_layout.MAX_DEPTH}", source=source, field=prefix)
-    ancestors = ancestors | {hash(group.id)}
-    members: dict[str, Array | Group] = {}
-    for name in group:
-        where = f"{prefix}{name}"
-        link = group.get(name, getlink=True)
-        if isinstance(link, h5py.ExternalLink):
-            raise JumpcheckError("an external link (to another file) is not followed", source=source,
-                                 field=where)
-        obj = group.get(name)
-        if obj is None:
-            raise JumpcheckError("a link to nothing", source=source, field=where)
-        if isinstance(obj, h5py.Group):
-            if hash(obj.id) in ancestors:
-                raise JumpcheckError("a group that contains itself", source=source, field=where)
-            members[name] = _view(obj, path, source, ancestors, where + ".")
-        elif isinstance(obj, h5py.Dataset) and not _is_placeholder(obj):
-            members[name] = _array(obj, path, source, where)
-    return Group(members, _attrs(group, source, prefix.rstrip(".") or None))
+    try:
+        with h5py.File(target, "r") as handle:
+            _view(handle, "", source, limits)
+    except JumpcheckError:
+        raise
+    except (OSError, ValueError, KeyError, RuntimeError, TypeError) as err:
+        raise JumpcheckError(f"not a readable HDF5 file: {err}", source=source) from None
+    except Exception as err:  # a library's, of a damaged file
+        if not _layout.library_error(err):
+            raise
+        raise JumpcheckError(f"not a readable HDF5 file: {_layout.failure(err)}", source=source) from None
 
 
 def _read(
-    target, path: str, source: str, roles: RoleMap | None, group: str | None, limits: Limits
+    target, path: str, source: str, roles: RoleMap | None, group: str | None, limits: Limits,
+    names: _layout.Names | None,
 ) -> dict[str, Any]:
     import h5py
 
     try:
         with h5py.File(target, "r") as handle:
-            return _layout.tree(_view(handle, path, source), source, roles, group, limits)
+            return _layout.tree(_view(handle, path, source, limits), source, roles, group, limits, names)
     except JumpcheckError:
         raise
     except (OSError, ValueError, KeyError, RuntimeError, TypeError) as err:
         raise JumpcheckError(f"not a readable HDF5 file: {err}", source=source) from None
+    except Exception as err:  # a library's, of a damaged file
+        if not _layout.library_error(err):
+            raise
+        raise JumpcheckError(f"not a readable HDF5 file: {_layout.failure(err)}", source=source) from None
 
 
 def read(
@@ -168,9 +235,11 @@ def read(
     *,
     group: str | None = None,
     roles: RoleMap | None = None,
+    names: _layout.Names | None = None,
 ) -> dict[str, Any]:
-    """Read the HDF5 file at ``path`` (its group ``group``, with the mappings ``roles``)."""
-    return _read(path, path, source, roles, group, limits)
+    """Read the HDF5 file at ``path`` (its group ``group``, with the mappings ``roles``; ``names``
+    checks a native document's names before anything is read)."""
+    return _read(path, path, source, roles, group, limits, names)
 
 
 def loads(
@@ -180,9 +249,10 @@ def loads(
     *,
     group: str | None = None,
     roles: RoleMap | None = None,
+    names: _layout.Names | None = None,
 ) -> dict[str, Any]:
     """Read an HDF5 file held in memory (standard input)."""
-    return _read(io.BytesIO(data), "", source, roles, group, limits)
+    return _read(io.BytesIO(data), "", source, roles, group, limits, names)
 
 
 def _store(group, tree: dict[str, Any], where: str = "") -> None:

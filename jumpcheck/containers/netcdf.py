@@ -13,15 +13,19 @@ it would be written to; in a Dataset, a variable named ``plus/X`` is ``X``
 of group ``plus``.
 
 Variables are read a block of rows at a time (xarray's lazy indexing, no
-caching) into a memory-mapped temporary file when large.
+caching) into a memory-mapped temporary file when large. A netCDF-4 file is an
+HDF5 file and is read by the HDF5 reading policy (:func:`.hdf5.check`) before
+xarray opens it: what is refused as ``.h5`` is refused as ``.nc``.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import io
 import json
 import os
 import tempfile
+import warnings
 from typing import Any
 
 import numpy as np
@@ -123,8 +127,6 @@ def tree_of(
 
 def _backend(source: str | None) -> None:
     """xarray reads and writes netCDF-4 through h5netcdf (or netCDF4): one of them must be there."""
-    import importlib.util
-
     if importlib.util.find_spec("h5netcdf") is None and importlib.util.find_spec("netCDF4") is None:
         raise JumpcheckError(
             'netCDF files need h5netcdf (or netCDF4) beside xarray: pip install "jumpcheck[xarray]"',
@@ -132,15 +134,69 @@ def _backend(source: str | None) -> None:
         )
 
 
-def _open(target, source: str, roles: RoleMap | None, group: str | None, limits: Limits) -> dict[str, Any]:
+def _options(target) -> dict[str, Any]:
+    """How xarray opens ``target``: a netCDF-4 (HDF5) file through h5netcdf, with unlabelled
+    dimensions named as they are met (what xarray does anyway, without its warning), and no
+    index built at opening (an index variable would be read whole before any limit applies)."""
+    import inspect
+
+    import xarray as xr
+
+    options = dict(_OPEN)
+    if "create_default_indexes" in inspect.signature(xr.open_datatree).parameters:
+        options["create_default_indexes"] = False
+    if _is_hdf5(target) and importlib.util.find_spec("h5netcdf") is not None:
+        options.update(engine="h5netcdf", phony_dims="access")
+    return options
+
+
+def _is_hdf5(target) -> bool:
+    from . import HDF5_MAGIC
+
+    if isinstance(target, io.BytesIO):
+        return target.getvalue()[: len(HDF5_MAGIC)] == HDF5_MAGIC
+    with open(target, "rb") as handle:
+        return handle.read(len(HDF5_MAGIC)) == HDF5_MAGIC
+
+
+def _check_hdf5(target, source: str, limits: Limits) -> None:
+    """A netCDF-4 file is an HDF5 file, read by the same policy as one (:func:`.hdf5.check`):
+    no external link, external storage or virtual dataset, each group once, at most
+    ``limits.objects`` links."""
+    try:
+        import h5py  # noqa: F401
+    except ImportError:
+        raise JumpcheckError('netCDF-4 files are checked through h5py: pip install "jumpcheck[xarray]"',
+                             source=source) from None
+    from . import hdf5
+
+    hdf5.check(target, source, limits)
+    if isinstance(target, io.BytesIO):
+        target.seek(0)
+
+
+def _open(
+    target, source: str, roles: RoleMap | None, group: str | None, limits: Limits,
+    names: _layout.Names | None = None,
+) -> dict[str, Any]:
     import xarray as xr
 
     _backend(source)
     try:
-        with xr.open_datatree(target, **_OPEN) as dt:
-            return _layout.tree(_tree_group(dt), source, roles, group, limits)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # a library's warnings are no message of jumpcheck's
+            if _is_hdf5(target):
+                _check_hdf5(target, source, limits)
+            dt = xr.open_datatree(target, **_options(target))
+            with dt:
+                view = _tree_group(dt)
+                return _layout.tree(view, source, roles, group, limits, names)
     except JumpcheckError:
         raise
+    except Exception as err:  # a library's (h5netcdf's AttributeError of broken dimension scales...)
+        if not _layout.library_error(err):
+            raise
+        raise JumpcheckError(f"not a readable netCDF file: {_layout.failure(err)}", source=source) from None
     except (OSError, ValueError, KeyError, TypeError, RuntimeError, IndexError) as err:
         raise JumpcheckError(f"not a readable netCDF file: {err}", source=source) from None
 
@@ -152,9 +208,10 @@ def read(
     *,
     group: str | None = None,
     roles: RoleMap | None = None,
+    names: _layout.Names | None = None,
 ) -> dict[str, Any]:
     """Read the netCDF file at ``path``."""
-    return _open(path, source, roles, group, limits)
+    return _open(path, source, roles, group, limits, names)
 
 
 def loads(
@@ -164,9 +221,10 @@ def loads(
     *,
     group: str | None = None,
     roles: RoleMap | None = None,
+    names: _layout.Names | None = None,
 ) -> dict[str, Any]:
     """Read a netCDF file held in memory (standard input)."""
-    return _open(io.BytesIO(data), source, roles, group, limits)
+    return _open(io.BytesIO(data), source, roles, group, limits, names)
 
 
 def _datasets(tree: dict[str, Any], path: str, out: dict[str, Any]) -> None:

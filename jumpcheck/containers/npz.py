@@ -2,8 +2,10 @@
 (SPEC §6.1: ``plus/X``, ``jump/s0_dot``; ``body`` and ``kind`` as 0-d strings).
 
 Pickled (object) arrays are never read. Every member is checked before any of
-its data is: the zip entry (no encryption, a supported compression method, an
-inflated size within :class:`~jumpcheck.limits.Limits`), then its ``.npy``
+its data is: the zip entries (no encryption, a supported compression method, no
+name twice, the sizes they inflate to within ``limits.inflated_bytes`` in all,
+see :class:`~jumpcheck.limits.Limits`), the document's names (an unknown
+member refused before it is read), then each member's ``.npy``
 header, whose declared shape must account for exactly the bytes the member
 holds. Large stored members are memory-mapped (see MMAP_MIN_BYTES) once their
 CRC-32 is verified; the others are streamed and, when large, spilled to a
@@ -14,6 +16,7 @@ read as it is checked, chunk by chunk.
 from __future__ import annotations
 
 import io
+import os
 import struct
 import tokenize
 import zipfile
@@ -187,27 +190,94 @@ def _member(handle, archive: zipfile.ZipFile, info: zipfile.ZipInfo, path: str, 
     return _streamed(archive, info)
 
 
-def _members(handle, path: str, source: str, limits: Limits) -> Iterator[tuple[str, np.ndarray]]:
+def _inflated(info: zipfile.ZipInfo, path: str) -> int:
+    """The bytes reading a member costs in memory or spill files (none when it is mapped)."""
+    return 0 if _mapped(info, path) else info.file_size
+
+
+def _mapped(info: zipfile.ZipInfo, path: str) -> bool:
+    return bool(path) and info.compress_type == zipfile.ZIP_STORED and info.file_size >= MMAP_MIN_BYTES
+
+
+def _entries(archive: zipfile.ZipFile, path: str, source: str, limits: Limits) -> list[zipfile.ZipInfo]:
+    """The archive's members, checked from the central directory before any is read: ``.npy``
+    members, each name once (the last of two would win silently), every entry readable, and
+    the bytes they inflate to within ``limits.inflated_bytes`` in all."""
+    infos = archive.infolist()
+    seen: set[str] = set()
+    total = 0
+    for info in infos:
+        name = info.filename.removesuffix(".npy")
+        field = name.replace("/", ".")
+        if not info.filename.endswith(".npy"):
+            raise JumpcheckError("not a .npy array member", source=source, field=field)
+        if name in seen:
+            message = "two members have this name (which would be read?)"
+            raise JumpcheckError(message, source=source, field=field)
+        seen.add(name)
+        try:
+            _check_entry(info, limits)
+        except _Bad as err:
+            raise JumpcheckError(str(err), source=source, field=field) from None
+        total += _inflated(info, path)
+        if total > limits.inflated_bytes:
+            raise JumpcheckError(
+                f"the members inflate to {total} bytes or more in all, more than limits.inflated_bytes = "
+                f"{limits.inflated_bytes} (one budget per document)",
+                source=source,
+                field=field,
+            )
+    return infos
+
+
+def _read_member(
+    handle, archive, info: zipfile.ZipInfo, path: str, source: str, limits: Limits
+) -> np.ndarray:
+    field = info.filename.removesuffix(".npy").replace("/", ".")
+    try:
+        return _member(handle, archive, info, path, limits)
+    except JumpcheckError:
+        raise
+    except _Bad as err:
+        raise JumpcheckError(str(err), source=source, field=field) from None
+    except (zipfile.BadZipFile, zlib.error, EOFError, OSError) as err:
+        raise JumpcheckError(f"corrupt member: {_reason(err)}", source=source, field=field) from None
+    except RuntimeError as err:  # what zipfile raises for what it cannot read (an unknown method too)
+        message = f"unreadable member: {_reason(err)}"
+        raise JumpcheckError(message, source=source, field=field) from None
+    except (ValueError, SyntaxError, TypeError, tokenize.TokenError) as err:  # a damaged .npy header
+        message = f"unreadable .npy header: {_reason(err)}"
+        raise JumpcheckError(message, source=source, field=field) from None
+
+
+#: members read before the others to check the names (``body``, ``kind``), when at most this large
+_NAMING_BYTES = 1 << 16
+
+
+def _members(handle, path: str, source: str, limits: Limits, names=None) -> Iterator[tuple[str, np.ndarray]]:
     with zipfile.ZipFile(handle) as archive:
-        for info in archive.infolist():
+        infos = _entries(archive, path, source, limits)
+        if names is not None:
+            _check_names(handle, archive, infos, path, source, limits, names)
+        for info in infos:
             name = info.filename.removesuffix(".npy")
-            field = name.replace("/", ".")
-            if not info.filename.endswith(".npy"):
-                raise JumpcheckError("not a .npy array member", source=source, field=field)
-            try:
-                yield name, _member(handle, archive, info, path, limits)
-            except JumpcheckError:
-                raise
-            except _Bad as err:
-                raise JumpcheckError(str(err), source=source, field=field) from None
-            except (zipfile.BadZipFile, zlib.error, EOFError, OSError) as err:
-                raise JumpcheckError(f"corrupt member: {_reason(err)}", source=source, field=field) from None
-            except RuntimeError as err:  # what zipfile raises for what it cannot read (an unknown method too)
-                message = f"unreadable member: {_reason(err)}"
-                raise JumpcheckError(message, source=source, field=field) from None
-            except (ValueError, SyntaxError, TypeError, tokenize.TokenError) as err:  # a damaged .npy header
-                message = f"unreadable .npy header: {_reason(err)}"
-                raise JumpcheckError(message, source=source, field=field) from None
+            yield name, _read_member(handle, archive, info, path, source, limits)
+
+
+def _check_names(handle, archive, infos, path: str, source: str, limits: Limits, names) -> None:
+    """``names`` on the document's names (arrays as None, the small ``body`` and ``kind`` read)."""
+    flat: dict[str, Any] = {}
+    for info in infos:
+        name = info.filename.removesuffix(".npy")
+        value = None
+        if name in ("body", "kind") and info.file_size <= _NAMING_BYTES:
+            value = _npz_value(_read_member(handle, archive, info, path, source, limits))
+            value = value if isinstance(value, str) else None
+        flat[name] = value
+    try:
+        names(_unflatten(flat, source))
+    except JumpcheckError as err:
+        raise err.with_source(source) from None
 
 
 def _reason(err: Exception) -> str:
@@ -216,13 +286,13 @@ def _reason(err: Exception) -> str:
     return text if len(text) <= 120 else text[:117] + "..."
 
 
-def _tree(handle, path: str, source: str, limits: Limits) -> dict[str, Any]:
+def _tree(handle, path: str, source: str, limits: Limits, names=None) -> dict[str, Any]:
     head = handle.read(len(NPY_MAGIC))
     handle.seek(0)
     if head == NPY_MAGIC:
         raise JumpcheckError("a single .npy array, not an NPZ archive of a document's fields", source=source)
     try:
-        members = {name: _npz_value(value) for name, value in _members(handle, path, source, limits)}
+        members = {name: _npz_value(value) for name, value in _members(handle, path, source, limits, names)}
     except JumpcheckError:
         raise
     except _ARCHIVE_ERRORS as err:
@@ -230,16 +300,34 @@ def _tree(handle, path: str, source: str, limits: Limits) -> dict[str, Any]:
     return _unflatten(members, source)
 
 
-def read(path: str, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
+def read(path: str, source: str, limits: Limits = DEFAULT, *, names=None) -> dict[str, Any]:
     """Read the NPZ archive at ``path``; large stored members are memory-mapped (after their
-    CRC is checked), others streamed, so a record larger than memory is read as it is checked."""
+    CRC is checked), others streamed, so a record larger than memory is read as it is checked.
+    ``names`` checks the document's names before any other member is read."""
     with open(path, "rb") as handle:
-        return _tree(handle, path, source, limits)
+        return _tree(handle, path, source, limits, names)
 
 
-def loads(data: bytes, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
+def loads(data: bytes, source: str, limits: Limits = DEFAULT, *, names=None) -> dict[str, Any]:
     """Read an NPZ archive held in memory (standard input)."""
-    return _tree(io.BytesIO(data), "", source, limits)
+    return _tree(io.BytesIO(data), "", source, limits, names)
+
+
+def read_arrays(path: str | os.PathLike[str], limits: Limits = DEFAULT) -> dict[str, np.ndarray]:
+    """The members of any NPZ file (not a document: a simulator's saved states), by their names,
+    read as documents are (no pickles, each name once, within ``limits``)."""
+    source = os.fspath(path)
+    with open(source, "rb") as handle:
+        head = handle.read(len(NPY_MAGIC))
+        handle.seek(0)
+        if head == NPY_MAGIC:
+            raise JumpcheckError("a single .npy array, not an NPZ archive", source=source)
+        try:
+            return dict(_members(handle, source, source, limits))
+        except JumpcheckError:
+            raise
+        except _ARCHIVE_ERRORS as err:
+            raise JumpcheckError(f"not a readable NPZ file: {_reason(err)}", source=source) from None
 
 
 def _flatten(tree: dict[str, Any], prefix: str = "") -> Iterator[tuple[str, np.ndarray]]:

@@ -12,14 +12,18 @@ and ``write`` instead of ``loads`` and ``dumps`` (see
 :mod:`jumpcheck.containers`). Arrays are read a block of whole chunks at a
 time into a memory-mapped temporary file when large (:func:`._spill.assemble`),
 so a record larger than memory is checked as it is for NPZ (chunks that were
-never written read as the array's fill value, as Zarr defines).
+never written read as the array's fill value, as Zarr defines). Only the
+store's own regular files are read (:func:`check_store`).
 """
 
 from __future__ import annotations
 
+import logging
 import os
 import shutil
+import stat
 import tempfile
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -87,6 +91,79 @@ def _view(group, source: str, prefix: str = "") -> Group:
     return Group(members, dict(group.attrs))
 
 
+def check_store(path: str, source: str, limits: Limits = DEFAULT) -> None:
+    """Only the store's own regular files are read: a symbolic link (which could point out of
+    the store, or at an endless device), a FIFO (which blocks), a socket or a device anywhere
+    inside it is refused before Zarr opens anything, and so is a store of more than
+    ``limits.objects`` files and folders or nested deeper than :data:`._layout.MAX_DEPTH`."""
+    count = 0
+    folders = [(path, 0)]
+    while folders:
+        folder, depth = folders.pop()
+        if depth > _layout.MAX_DEPTH:
+            raise JumpcheckError(f"folders nested deeper than {_layout.MAX_DEPTH}", source=source)
+        try:
+            entries = list(os.scandir(folder))
+        except OSError as err:
+            raise JumpcheckError(f"cannot read the store: {err.strerror or err}", source=source) from None
+        for entry in entries:
+            count += 1
+            where = os.path.relpath(entry.path, path)
+            if count > limits.objects:
+                raise JumpcheckError(f"more than limits.objects = {limits.objects} files and folders",
+                                     source=source)
+            try:
+                mode = entry.stat(follow_symlinks=False).st_mode
+            except OSError as err:
+                raise JumpcheckError(f"cannot read {where!r} in the store: {err.strerror or err}",
+                                     source=source) from None
+            if stat.S_ISLNK(mode):
+                raise JumpcheckError(
+                    f"{where!r} in the store is a symbolic link: only the store's own files are read",
+                    source=source,
+                )
+            if stat.S_ISDIR(mode):
+                folders.append((entry.path, depth + 1))
+            elif not stat.S_ISREG(mode):
+                raise JumpcheckError(
+                    f"{where!r} in the store is not a regular file (a FIFO, a socket or a device)",
+                    source=source,
+                )
+
+
+def open_root(path: str, source: str, limits: Limits = DEFAULT):
+    """The store's root group, read-only, after :func:`check_store` (the store's own listing,
+    never its consolidated metadata, names the members: it cannot name paths outside)."""
+    import zarr
+
+    check_store(path, source, limits)
+    _quiet_asyncio()
+    store = zarr.storage.LocalStore(path, read_only=True)
+    return zarr.open_group(store=store, mode="r", use_consolidated=False)
+
+
+class _ZarrTaskErrors(logging.Filter):
+    """Drops asyncio's "Task exception was never retrieved" reports of Zarr's own tasks: when
+    one chunk fails, Zarr raises that error (which jumpcheck reports in one line) and leaves
+    the other chunks' failures unretrieved; asyncio would print each with its traceback."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if not str(record.msg).startswith("Task exception was never retrieved"):
+            return True
+        text = " ".join(str(a) for a in record.args or ()) + repr(getattr(record, "exc_info", None))
+        task = record.__dict__.get("task") or ""
+        return "zarr" not in text and "zarr" not in repr(task) and "zarr" not in record.getMessage()
+
+
+_FILTER = _ZarrTaskErrors()
+
+
+def _quiet_asyncio() -> None:
+    logger = logging.getLogger("asyncio")
+    if _FILTER not in logger.filters:
+        logger.addFilter(_FILTER)
+
+
 def read(
     path: str,
     source: str,
@@ -94,19 +171,23 @@ def read(
     *,
     group: str | None = None,
     roles: RoleMap | None = None,
+    names: _layout.Names | None = None,
 ) -> dict[str, Any]:
     """Read the Zarr store (a directory) at ``path``."""
-    import zarr
-
     try:
-        store = zarr.storage.LocalStore(path, read_only=True)
-        root = zarr.open_group(store=store, mode="r")
-        return _layout.tree(_view(root, source), source, roles, group, limits)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            root = open_root(path, source, limits)
+            return _layout.tree(_view(root, source), source, roles, group, limits, names)
     except JumpcheckError:
         raise
     except (OSError, ValueError, KeyError, TypeError, RuntimeError) as err:
         message = f"not a readable Zarr store: {type(err).__name__}: {err}"
         raise JumpcheckError(message, source=source) from None
+    except Exception as err:  # a library's, of damaged metadata (ZeroDivisionError of chunks of 0...)
+        if not _layout.library_error(err):
+            raise
+        raise JumpcheckError(f"not a readable Zarr store: {_layout.failure(err)}", source=source) from None
 
 
 def _store(group, tree: dict[str, Any], where: str = "") -> None:

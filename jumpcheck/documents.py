@@ -157,7 +157,7 @@ def check_names(skeleton: dict[str, Any], models: tuple[str, ...] = ()) -> None:
     from .bodies import MODEL
 
     body, kind = skeleton.get("body"), skeleton.get("kind")
-    if not isinstance(body, str) or body == MODEL or kind not in KINDS:
+    if not isinstance(body, str) or body == MODEL or not isinstance(kind, str) or kind not in KINDS:
         return
     try:
         block = block_of({"body": body, "kind": kind}, models)

@@ -421,3 +421,30 @@ def test_a_json_limit_of_a_terabyte_allocates_nothing_up_front(tmp_path):
     assert jumpcheck.check(doc, limits=Limits(json_bytes=1 << 40)).exit_code == 0
     piped = CliRunner().invoke(main, ["validate", "-", "--config", str(config)], input=doc.read_bytes())
     assert piped.exit_code == 0, piped.output
+
+
+def _damaged_heap(path):
+    """The file with the free space of its global heap (where its strings lie) of size 0: HDF5's
+    decoder steps by each object's size, so it would never leave that object."""
+    data = bytearray(path.read_bytes())
+    at = data.find(b"GCOL")
+    size = int.from_bytes(data[at + 8 : at + 16], "little")
+    here = at + 16
+    while here + 16 <= at + size:
+        index, length = int.from_bytes(data[here : here + 2], "little"), int.from_bytes(data[here + 8 : here + 16], "little")
+        if index == 0:
+            data[here + 8 : here + 16] = bytes(8)
+            break
+        here += 16 + (length + 7) // 8 * 8
+    path.write_bytes(bytes(data))
+
+
+@pytest.mark.parametrize("suffix", [".h5", ".nc"])
+def test_a_global_heap_that_hdf5_would_decode_forever_is_refused(tmp_path, suffix):
+    path = tmp_path / f"doc{suffix}"
+    write_tree(exact.fold(), path)
+    _damaged_heap(path)
+    out = _run("validate", path, "--no-config")
+    assert out.returncode == 2, out.stderr
+    assert out.stderr.strip() == f"{path}: a damaged global heap at byte {path.read_bytes().find(b'GCOL')} (HDF5 " \
+        "would loop forever reading its strings)"

@@ -186,6 +186,58 @@ def _refuse(dset, source: str, where: str) -> None:
                              source=source, field=where)
 
 
+#: the signature of an HDF5 global heap collection (where variable-length strings lie)
+_HEAP = b"GCOL"
+#: bytes read at a time when the file is scanned for its global heaps
+_SCAN_BYTES = 1 << 24
+
+
+def _looping_heap(collection: bytes) -> bool:
+    """Whether HDF5 would loop forever decoding this global heap collection: it steps from
+    object to object by each one's declared size, so a free-space object of size 0 (or a size
+    that wraps the pointer round) never reaches the end (HDF5 1.14's H5HG deserializer)."""
+    at, end = 16, len(collection)
+    while at < end and at + 16 <= end:
+        index = int.from_bytes(collection[at : at + 2], "little")
+        size = int.from_bytes(collection[at + 8 : at + 16], "little")
+        need = (16 + ((size + 7) & ~7)) % (1 << 64) if index else size
+        if need == 0 or need >= 1 << 63:
+            return True
+        at += need
+    return False
+
+
+def check_heaps(target, source: str) -> None:
+    """Refuse a file with a global heap collection HDF5 could not decode without looping
+    forever (a damaged file), before h5py reads any variable-length string (see
+    :func:`_looping_heap`). The file is scanned a block at a time for the collections'
+    signature; a collection's header must be plausible (version 1, its size within the file)
+    for it to be decoded, as HDF5 would."""
+    handle = io.BytesIO(target.getvalue()) if isinstance(target, io.BytesIO) else open(target, "rb")
+    with handle:
+        total = handle.seek(0, io.SEEK_END)
+        handle.seek(0)
+        start, tail = 0, b""
+        while block := handle.read(_SCAN_BYTES):
+            data = tail + block
+            found = data.find(_HEAP)
+            while found >= 0:
+                at = start - len(tail) + found
+                here = handle.tell()
+                handle.seek(at)
+                header = handle.read(16)
+                size = int.from_bytes(header[8:16], "little") if len(header) == 16 else 0
+                if header[4:5] == b"\x01" and 16 < size <= total - at and size <= 1 << 30:
+                    handle.seek(at)
+                    if _looping_heap(handle.read(size)):
+                        raise JumpcheckError(f"a damaged global heap at byte {at} (HDF5 would loop "
+                                             "forever reading its strings)", source=source)
+                handle.seek(here)
+                found = data.find(_HEAP, found + 1)
+            start += len(block)
+            tail = data[-(len(_HEAP) - 1) :]
+
+
 def _view(handle, path: str, source: str, limits: Limits = DEFAULT) -> Group:
     """The view of an open file (its root group): see :class:`_Walk`."""
     return _Walk(path, source, limits).group(handle["/"], frozenset(), "")
@@ -197,6 +249,7 @@ def check(target, source: str, limits: Limits = DEFAULT) -> None:
     import h5py
 
     try:
+        check_heaps(target, source)
         with h5py.File(target, "r") as handle:
             _view(handle, "", source, limits)
     except JumpcheckError:
@@ -216,6 +269,7 @@ def _read(
     import h5py
 
     try:
+        check_heaps(target, source)
         with h5py.File(target, "r") as handle:
             return _layout.tree(_view(handle, path, source, limits), source, roles, group, limits, names)
     except JumpcheckError:

@@ -22,6 +22,7 @@ import logging
 import os
 import shutil
 import stat
+import sys
 import tempfile
 import warnings
 from pathlib import Path
@@ -142,17 +143,36 @@ def open_root(path: str, source: str, limits: Limits = DEFAULT):
     return zarr.open_group(store=store, mode="r", use_consolidated=False)
 
 
+#: what asyncio reports of tasks left behind: their exceptions, or the tasks themselves when
+#: they are collected still pending (at the interpreter's exit, after the one-line error)
+_LEFT_BEHIND = ("exception was never retrieved", "was destroyed but it is pending")
+
+
 class _ZarrTaskErrors(logging.Filter):
-    """Drops asyncio's "Task exception was never retrieved" reports of Zarr's own tasks: when
-    one chunk fails, Zarr raises that error (which jumpcheck reports in one line) and leaves
-    the other chunks' failures unretrieved; asyncio would print each with its traceback."""
+    """Drops asyncio's reports of Zarr's own tasks left behind: when one chunk fails, Zarr
+    raises that error (which jumpcheck reports in one line) and leaves the other chunks' tasks
+    unretrieved, or pending until they are collected; asyncio would print each, with its
+    traceback."""
 
     def filter(self, record: logging.LogRecord) -> bool:
-        if not str(record.msg).startswith("Task exception was never retrieved"):
+        head = str(record.msg).split("\n", 1)[0]
+        if not any(what in head for what in _LEFT_BEHIND):  # a task's or a future's
             return True
         text = " ".join(str(a) for a in record.args or ()) + repr(getattr(record, "exc_info", None))
         task = record.__dict__.get("task") or ""
-        return "zarr" not in text and "zarr" not in repr(task) and "zarr" not in record.getMessage()
+        mentioned = "zarr" in text or "zarr" in repr(task) or "zarr" in record.getMessage()
+        return not (mentioned or _raised_in_zarr(record.exc_info))
+
+
+def _raised_in_zarr(exc_info) -> bool:
+    """Whether an exception's traceback runs through Zarr's code (a gathered future's does,
+    though its repr names only asyncio)."""
+    tb = exc_info[2] if isinstance(exc_info, tuple) and len(exc_info) == 3 else None
+    while tb is not None:
+        if "zarr" in tb.tb_frame.f_code.co_filename:
+            return True
+        tb = tb.tb_next
+    return False
 
 
 _FILTER = _ZarrTaskErrors()
@@ -162,6 +182,23 @@ def _quiet_asyncio() -> None:
     logger = logging.getLogger("asyncio")
     if _FILTER not in logger.filters:
         logger.addFilter(_FILTER)
+    if not getattr(sys.unraisablehook, "_jumpcheck_zarr", False):
+        sys.unraisablehook = _unraisable(sys.unraisablehook)
+
+
+def _unraisable(previous):
+    """``sys.unraisablehook`` without the reports of Zarr's own coroutines closed while still
+    pending (collected after a chunk failed, or at the interpreter's exit: "Exception ignored
+    in: <coroutine object concurrent_map...>"); every other report goes to ``previous``."""
+
+    def hook(unraisable) -> None:
+        code = getattr(getattr(unraisable, "object", None), "cr_code", None)
+        if code is not None and "zarr" in (code.co_filename or ""):
+            return
+        previous(unraisable)
+
+    hook._jumpcheck_zarr = True  # type: ignore[attr-defined]
+    return hook
 
 
 def read(

@@ -967,7 +967,7 @@ def _imbalance(force: np.ndarray, kinematics, m: int) -> dict[str, np.ndarray]:
     ``½ F |[[X_t]]|`` (SPEC §9; ``F`` from :func:`_excess`)."""
     force = np.broadcast_to(force, (m,))
     dX_t = magnitude(np.broadcast_to(kinematics.X_t_plus - kinematics.X_t_minus, (m, 3)))
-    return {"P": force, "F_ext": force, "E": 0.5 * force * dX_t}
+    return {"P": force, "E": 0.5 * force * dX_t}
 
 
 def _resolved(part: Jump, h: float, m: int) -> Jump:

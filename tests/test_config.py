@@ -220,7 +220,7 @@ def test_the_readmes_example_is_a_valid_configuration(project):
 
     from .conftest import ROOT
 
-    block = re.search(r"```toml\n(\[tool\.jumpcheck\].*?)```", (ROOT / "README.md").read_text(), re.S)
+    block = re.search(r"```toml\n(\[tool\.jumpcheck\].*?)```", (ROOT / "docs" / "manual.md").read_text(), re.S)
     (project / "pyproject.toml").write_text(block.group(1))
     loaded = config.discover(None, commands.names())
     assert loaded.source == "pyproject.toml"

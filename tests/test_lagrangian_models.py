@@ -294,7 +294,7 @@ def test_the_readme_model_file_and_document(tmp_path, monkeypatch):
     from jumpcheck.cli import main
     from jumpcheck.report import Status
 
-    text = (ROOT / "README.md").read_text()
+    text = (ROOT / "docs" / "manual.md").read_text()
     section = text.split("## Models: jump conditions from your Lagrangian", 1)[1].split("\n## ", 1)[0]
     source = re.search(r"```python\n(.*?)```", section, re.S).group(1)
     document = re.search(r"```json\n(.*?)```", section, re.S).group(1)

@@ -302,13 +302,9 @@ class Body(ABC):
         else the mean material velocity (SPEC §3)."""
         return cls.reservoir(state) or "mean"
 
-    #: whether :meth:`change_coordinates` is implemented (then the ``coordinates`` invariance runs)
+    #: whether the body has ``change_coordinates(state, L)``, its state in material coordinates
+    #: ``λ' = L λ`` (then the ``coordinates`` invariance runs: the sheet tip's, TIPS §4)
     has_coordinates: ClassVar[bool] = False
-
-    @classmethod
-    def change_coordinates(cls, state: Any, L: np.ndarray) -> Any:
-        """The state in material coordinates ``λ' = L λ`` (bodies with ``has_coordinates``)."""
-        raise NotImplementedError(f"{cls.name} does not transform its material coordinates")
 
     @staticmethod
     def times(state: Any) -> np.ndarray | None:

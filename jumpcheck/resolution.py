@@ -574,9 +574,16 @@ def supply_scale(document, options, name: str, declared) -> float:
 
 
 def _resolution(doc) -> tuple[float | None, int | None]:
-    """(mean node spacing, node count) of a field document's ``fields.s``; (None, None) else."""
+    """(mean node spacing, node count) of a field document's ``fields.s``; of an extracted jump
+    document, what its extraction recorded (``extraction.resolution``); (None, None) else."""
     s = getattr(getattr(doc, "fields", None), "s", None)
     if s is None:
+        extraction = getattr(doc, "extraction", None)
+        grid = extraction.get("resolution") if isinstance(extraction, Mapping) else None
+        h = grid.get("h") if isinstance(grid, Mapping) else None
+        nodes = grid.get("nodes") if isinstance(grid, Mapping) else None
+        if isinstance(h, (int, float)) and math.isfinite(h) and h > 0:
+            return float(h), int(nodes) if isinstance(nodes, int) else None
         return None, None
     s = np.asarray(s, dtype=float)
     return float((s[-1] - s[0]) / (s.size - 1)), int(s.size)
@@ -674,8 +681,9 @@ def converge_documents(
             if h is not None:
                 spacing = float(h[i])
             if spacing is None:
-                raise JumpcheckError("a jump document does not record its node spacing: give --h (one per "
-                                     "run) or --nodes, or the field documents", source=source, field="h")
+                raise JumpcheckError("a jump document that was not extracted records no node spacing: give "
+                                     "--h (one per run) or --nodes, or the field documents",
+                                     source=source, field="h")
             if is_fields(doc):
                 doc = parse(extracted_tree(doc, source, extraction), source, models)
             jumps.append((doc, source, spacing, count))

@@ -447,3 +447,21 @@ def test_a_coarser_triple_that_oscillates_is_outside_the_asymptotic_range():
     assert s.convergence == [MONOTONE] and s.coarser[0]["convergence"] == [OSCILLATORY]
     assert s.asymptotic == [False]
     assert verdict(s, 1.0, scale=1.0, rtol=0.5, atol=0.0)["status"] == "inconclusive"
+
+
+def test_extracted_jump_documents_carry_their_node_spacing():
+    """A jump document written by the extraction records its fields' node spacing
+    (``extraction.resolution``): its series needs no --h, and gives the fields' own analysis."""
+    from jumpcheck.extract import extract
+
+    fields = jumpcheck.converge(LARIAT)
+    extracted = [extract(path).tree for path in LARIAT]
+    assert [t["extraction"]["resolution"]["nodes"] for t in extracted] == [100, 200, 400]
+    jumps = jumpcheck.converge(extracted)
+    for name in ("P", "E"):
+        np.testing.assert_allclose(jumps.supplies[name].order, fields.supplies[name].order, rtol=1e-9)
+    bare = [dict(t) for t in extracted]
+    for t in bare:
+        t.pop("extraction")
+    with pytest.raises(jumpcheck.JumpcheckError, match="records no node spacing"):
+        jumpcheck.converge(bare)

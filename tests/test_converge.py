@@ -248,9 +248,13 @@ def test_verdict_passes_the_truth_and_fails_20_percent_off(cayley_series):
 
 def test_jump_documents_need_their_spacing_and_give_the_same_series(cayley_series):
     trees = [jumpcheck.extract(doc).tree for doc in cayley_series]
+    bare = [{k: v for k, v in t.items() if k != "extraction"} for t in trees]
     with pytest.raises(JumpcheckError, match="node spacing"):
-        jumpcheck.converge(trees)
+        jumpcheck.converge(bare)
     from_fields = jumpcheck.converge(cayley_series)
+    # extracted documents carry their fields' node spacing (extraction.resolution)
+    recorded = jumpcheck.converge(trees)
+    assert recorded.supplies["E"].order == pytest.approx(from_fields.supplies["E"].order, rel=1e-9)
     h = [float(doc["fields"]["s"][1] - doc["fields"]["s"][0]) for doc in cayley_series]
     from_jumps = jumpcheck.converge(trees, h=h)
     assert from_jumps.supplies["E"].extrapolated == pytest.approx(from_fields.supplies["E"].extrapolated, rel=1e-12)

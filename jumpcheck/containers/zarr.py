@@ -184,6 +184,9 @@ def _quiet_asyncio() -> None:
         logger.addFilter(_FILTER)
     if not getattr(sys.unraisablehook, "_jumpcheck_zarr", False):
         sys.unraisablehook = _unraisable(sys.unraisablehook)
+    # a coroutine of Zarr's that a failed gather never started, collected later
+    warnings.filterwarnings("ignore", message=r"coroutine '.*concurrent_map.*' was never awaited",
+                            category=RuntimeWarning)
 
 
 def _unraisable(previous):

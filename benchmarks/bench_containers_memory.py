@@ -57,8 +57,12 @@ def _block(seed: int = 0) -> dict[str, dict[str, np.ndarray]]:
     def side():
         X_s = rng.standard_normal((BLOCK, 3))
         X_s /= np.linalg.norm(X_s, axis=1, keepdims=True)
-        return {"X": rng.standard_normal((BLOCK, 3)), "X_s": X_s, "X_t": rng.standard_normal((BLOCK, 3)),
-                "sigma": rng.uniform(0.5, 2.0, BLOCK)}
+        return {
+            "X": rng.standard_normal((BLOCK, 3)),
+            "X_s": X_s,
+            "X_t": rng.standard_normal((BLOCK, 3)),
+            "sigma": rng.uniform(0.5, 2.0, BLOCK),
+        }
 
     return {"jump": {"s0_dot": rng.standard_normal(BLOCK)}, "plus": side(), "minus": side()}
 
@@ -109,7 +113,9 @@ def validate(path: Path) -> tuple[int, float, int]:
     start = time.perf_counter()
     proc = subprocess.Popen(
         [sys.executable, "-m", "jumpcheck", "validate", str(path), "--quiet", "--no-config"],
-        env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        env=ENV,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
     )
     _, status, usage = os.wait4(proc.pid, 0)
     elapsed = time.perf_counter() - start
@@ -134,14 +140,22 @@ def main() -> int:
     data_bytes = n * 8 * PER_SAMPLE
     folder = args.keep or Path(tempfile.mkdtemp(prefix="jumpcheck-bench-", dir=os.environ.get("TMPDIR")))
     folder.mkdir(parents=True, exist_ok=True)
-    print(f"memory {memory / 1e9:.1f} GB; record: N = {n:.3g} string samples, {data_bytes / 1e9:.2f} GB "
-          f"of float64 (twice: {2 * data_bytes / 1e9:.1f} GB)")
+    print(
+        f"memory {memory / 1e9:.1f} GB; record: N = {n:.3g} string samples, {data_bytes / 1e9:.2f} GB "
+        f"of float64 (twice: {2 * data_bytes / 1e9:.1f} GB)"
+    )
     block = _block()
     cases = {
-        "contiguous": ("HDF5 contiguous (memory-mapped)", folder / "huge.h5",
-                       lambda p: write_hdf5(p, n, block, chunked=False)),
-        "chunked": ("HDF5 chunked + lzf (streamed)", folder / "huge-chunked.h5",
-                    lambda p: write_hdf5(p, n, block, chunked=True)),
+        "contiguous": (
+            "HDF5 contiguous (memory-mapped)",
+            folder / "huge.h5",
+            lambda p: write_hdf5(p, n, block, chunked=False),
+        ),
+        "chunked": (
+            "HDF5 chunked + lzf (streamed)",
+            folder / "huge-chunked.h5",
+            lambda p: write_hdf5(p, n, block, chunked=True),
+        ),
         "zarr": ("Zarr 3, zstd (streamed)", folder / "huge.zarr", lambda p: write_zarr(p, n, block)),
     }
     missed = False
@@ -156,16 +170,21 @@ def main() -> int:
             ok = rss < TARGET_RSS
             missed |= not ok
             rows.append((label, _size(path), rss, seconds, written, code, ok))
-            print(f"  {label:<34} file {_size(path) / 1e9:6.2f} GB  peak RSS {rss / 1e6:7.0f} MB "
-                  f"({rss / data_bytes:.3f} of the data)  validate {seconds:5.0f} s (exit {code})  "
-                  f"written in {written:4.0f} s  {'met' if ok else 'MISSED'}", flush=True)
+            print(
+                f"  {label:<34} file {_size(path) / 1e9:6.2f} GB  peak RSS {rss / 1e6:7.0f} MB "
+                f"({rss / data_bytes:.3f} of the data)  validate {seconds:5.0f} s (exit {code})  "
+                f"written in {written:4.0f} s  {'met' if ok else 'MISSED'}",
+                flush=True,
+            )
             if not args.keep:
                 shutil.rmtree(path) if path.is_dir() else path.unlink()
     finally:
         if not args.keep:
             shutil.rmtree(folder, ignore_errors=True)
-    print(f"target: peak RSS < {TARGET_RSS / 2**30:.0f} GiB with {data_bytes / 1e9:.2f} GB of data: "
-          f"{'missed' if missed else 'met'}")
+    print(
+        f"target: peak RSS < {TARGET_RSS / 2**30:.0f} GiB with {data_bytes / 1e9:.2f} GB of data: "
+        f"{'missed' if missed else 'met'}"
+    )
     return 1 if missed else 0
 
 

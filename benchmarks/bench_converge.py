@@ -54,9 +54,11 @@ def main() -> None:
     print(f"  sum of the three extractions       {floor_w:8.3f} s   {floor_c:8.3f} s")
     print(f"  converge (extractions included)    {conv_w:8.3f} s   {conv_c:8.3f} s")
     print(f"  ratio (target ≤ 3)                 {conv_w / floor_w:8.2f}     {conv_c / floor_c:8.2f}")
-    print(f"  E: order {E.order[0]:.3g}, extrapolated {E.extrapolated[0]:.10g} (truth {truth:.10g}), "
-          f"GCI {E.gci[0]:.3g}; verdicts: "
-          + ", ".join(f"{k} {s.verdict['status']}" for k, s in report.supplies.items() if s.verdict))
+    print(
+        f"  E: order {E.order[0]:.3g}, extrapolated {E.extrapolated[0]:.10g} (truth {truth:.10g}), "
+        f"GCI {E.gci[0]:.3g}; verdicts: "
+        + ", ".join(f"{k} {s.verdict['status']}" for k, s in report.supplies.items() if s.verdict)
+    )
 
 
 if __name__ == "__main__":

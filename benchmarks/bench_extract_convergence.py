@@ -65,7 +65,13 @@ def main() -> None:
     args = parser.parse_args()
     start = time.perf_counter()
     columns = (
-        ("n", 4), ("frames", 6), ("error P", 10), ("order", 5), ("rel P", 9), ("error E", 10), ("order", 5)
+        ("n", 4),
+        ("frames", 6),
+        ("error P", 10),
+        ("order", 5),
+        ("rel P", 9),
+        ("error E", 10),
+        ("order", 5),
     )
     header = f"{'case':<42} " + " ".join(f"{c:>{w}}" for c, w in columns) + f" {'in 3δ':>6}"
     print(header)

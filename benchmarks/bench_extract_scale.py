@@ -103,21 +103,31 @@ def main() -> None:
     used = extract(doc).info["frames"]["used"]
     print(f"record: {m} frames × {n} nodes ({size / 1e6:.0f} MB of fields), {used} frames extracted")
     print(f"  floor: one least-squares fit per side per frame  {t_floor:8.2f} s")
-    print(f"  extraction, every setting given                  {t_fixed:8.2f} s  "
-          f"({t_fixed / t_floor:5.1f}x the floor)")
-    print(f"  extraction, adaptive (the defaults)              {t_adaptive:8.2f} s  "
-          f"({t_adaptive / t_floor:5.1f}x the floor, target <= 5x)")
+    print(
+        f"  extraction, every setting given                  {t_fixed:8.2f} s  "
+        f"({t_fixed / t_floor:5.1f}x the floor)"
+    )
+    print(
+        f"  extraction, adaptive (the defaults)              {t_adaptive:8.2f} s  "
+        f"({t_adaptive / t_floor:5.1f}x the floor, target <= 5x)"
+    )
     fewer_frames = record(m // 10, n)
     fewer_nodes = record(m, n // 10)
     t_frames = best(lambda: extract(fewer_frames), r)
     t_nodes = best(lambda: extract(fewer_nodes), r)
-    print(f"  adaptive at {m // 10} frames: {t_frames:.2f} s; slope over the decade of frames "
-          f"{math.log10(t_adaptive / t_frames):.2f} (1 is linear)")
-    print(f"  adaptive at {n // 10} nodes: {t_nodes:.2f} s; slope over the decade of nodes "
-          f"{math.log10(t_adaptive / t_nodes):.2f} (1 is linear)")
+    print(
+        f"  adaptive at {m // 10} frames: {t_frames:.2f} s; slope over the decade of frames "
+        f"{math.log10(t_adaptive / t_frames):.2f} (1 is linear)"
+    )
+    print(
+        f"  adaptive at {n // 10} nodes: {t_nodes:.2f} s; slope over the decade of nodes "
+        f"{math.log10(t_adaptive / t_nodes):.2f} (1 is linear)"
+    )
     p_small, p_full = peak(lambda: extract(fewer_frames)), peak(lambda: extract(doc))
-    print(f"  peak memory beyond the document: {p_small / 1e6:.0f} MB at {m // 10} frames, "
-          f"{p_full / 1e6:.0f} MB at {m} frames (the fields: {size / 1e7:.0f} and {size / 1e6:.0f} MB)")
+    print(
+        f"  peak memory beyond the document: {p_small / 1e6:.0f} MB at {m // 10} frames, "
+        f"{p_full / 1e6:.0f} MB at {m} frames (the fields: {size / 1e7:.0f} and {size / 1e6:.0f} MB)"
+    )
 
 
 if __name__ == "__main__":

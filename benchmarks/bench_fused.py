@@ -139,11 +139,17 @@ def _elastica_supplies(p, m, s0, mu, M, B):
             op(R, _mul(c, side[f]), out=R)
             Rs += np.abs(c) * nrm[f][k]
         X_t = side["X_t"]
-        terms.append((
-            side["sigma"] * _dot(side["X_s"], X_t), 0.5 * ms0 * sq["X_t"][k],
-            M * _dot(side["X_tts"], X_t), -B * _dot(side["X_sss"], X_t),
-            B * _dot(side["X_ss"], side["X_ts"]), 0.5 * Ms0 * sq["X_ts"][k], 0.5 * B * s0 * sq["X_ss"][k],
-        ))
+        terms.append(
+            (
+                side["sigma"] * _dot(side["X_s"], X_t),
+                0.5 * ms0 * sq["X_t"][k],
+                M * _dot(side["X_tts"], X_t),
+                -B * _dot(side["X_sss"], X_t),
+                B * _dot(side["X_ss"], side["X_ts"]),
+                0.5 * Ms0 * sq["X_ts"][k],
+                0.5 * B * s0 * sq["X_ss"][k],
+            )
+        )
     out = _derived(P, Ps, terms[0], terms[1], p, m, s0, nrm["X_t"])
     out["R"] = (R, Rs)
     return out, {**{f"{f}_norm": v for f, v in nrm.items()}, **{f"{f}_sq": v for f, v in sq.items()}}
@@ -205,8 +211,16 @@ def _elastica_checks(checks, a, p, m, s0, known):
 
 BODIES = {
     "string": (["position", "velocity_compatibility", "inextensibility"], _string_checks),
-    "elastica": (["position", "velocity_compatibility", "inextensibility", "inextensibility_derivatives",
-                  "tangent_rate_compatibility"], _elastica_checks),
+    "elastica": (
+        [
+            "position",
+            "velocity_compatibility",
+            "inextensibility",
+            "inextensibility_derivatives",
+            "tangent_rate_compatibility",
+        ],
+        _elastica_checks,
+    ),
 }
 
 
@@ -333,10 +347,13 @@ def main() -> int:
                 fn(*fn_args)
                 times[name].append(time.perf_counter() - t0)
         t = {k: min(v) for k, v in times.items()}
-        print(f"{body:9s} N={args.n:.0e}: floor {t['floor'] * 1e3:.0f} ms, fused numpy "
-              f"{t['fused'] * 1e3:.0f} ms ({t['fused'] / t['floor']:.2f}x the floor), jumpcheck.check() "
-              f"{t['check'] * 1e3:.0f} ms ({t['check'] / t['floor']:.2f}x; "
-              f"{t['check'] / t['fused']:.2f}x fused)", flush=True)
+        print(
+            f"{body:9s} N={args.n:.0e}: floor {t['floor'] * 1e3:.0f} ms, fused numpy "
+            f"{t['fused'] * 1e3:.0f} ms ({t['fused'] / t['floor']:.2f}x the floor), jumpcheck.check() "
+            f"{t['check'] * 1e3:.0f} ms ({t['check'] / t['floor']:.2f}x; "
+            f"{t['check'] / t['fused']:.2f}x fused)",
+            flush=True,
+        )
     return 0
 
 

@@ -45,8 +45,15 @@ def write(path: Path, n: int, seed: int = 0) -> None:
     root.create_group("params").create_array("mu", shape=(), dtype=float)[...] = 0.08
     shapes = {"jump/s0_dot": (n,), "jump/t": (n,)}
     for side in ("plus", "minus"):
-        shapes.update({f"{side}/X": (n, 3), f"{side}/X_s": (n, 3), f"{side}/X_t": (n, 3),
-                       f"{side}/sigma": (n,), f"{side}/mu": (n,)})
+        shapes.update(
+            {
+                f"{side}/X": (n, 3),
+                f"{side}/X_s": (n, 3),
+                f"{side}/X_t": (n, 3),
+                f"{side}/sigma": (n,),
+                f"{side}/mu": (n,),
+            }
+        )
     arrays = {}
     for name, shape in shapes.items():
         group, leaf = name.split("/")
@@ -91,11 +98,15 @@ def main() -> int:
     try:
         path = tmp / "record.zarr"
         t_write, _ = timed(lambda: write(path, args.samples))
-        print(f"record: {args.samples:.2e} string samples, Zarr chunks of {ROWS} rows, "
-              f"written in {t_write:.0f} s")
+        print(
+            f"record: {args.samples:.2e} string samples, Zarr chunks of {ROWS} rows, "
+            f"written in {t_write:.0f} s"
+        )
         t_serial, serial = timed(lambda: json.render(jumpcheck.check(path)))
-        print(f"  single process (jumpcheck.check)      {t_serial:7.1f} s   "
-              f"{args.samples / t_serial:.2e} samples/s")
+        print(
+            f"  single process (jumpcheck.check)      {t_serial:7.1f} s   "
+            f"{args.samples / t_serial:.2e} samples/s"
+        )
         differ = 0
         runs = [("Dask threads in this process", None, 1)]
         for workers in sorted({1, args.workers}):
@@ -104,13 +115,23 @@ def main() -> int:
             if workers is None:
                 t, report = timed(lambda: json.render(check_record(path)))
             else:
-                with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=":0") as cluster, Client(cluster) as client:
+                with (
+                    LocalCluster(
+                        n_workers=workers,
+                        threads_per_worker=1,
+                        processes=True,
+                        host="127.0.0.1",
+                        dashboard_address=":0",
+                    ) as cluster,
+                    Client(cluster) as client,
+                ):
                     t, report = timed(lambda client=client: json.render(check_record(path, client=client)))
             same = report == serial
             differ += not same
-            print(f"  {label:38s} {t:7.1f} s   {args.samples / t / count:.2e} samples/s per worker, "
-                  f"{t / t_serial:.2f}x the single process; report identical: {same}")
+            print(
+                f"  {label:38s} {t:7.1f} s   {args.samples / t / count:.2e} samples/s per worker, "
+                f"{t / t_serial:.2f}x the single process; report identical: {same}"
+            )
         return 1 if differ else 0
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -63,11 +63,22 @@ def string_tree(n: int, seed: int = 0) -> dict:
     rng = np.random.default_rng(seed)
 
     def side():
-        return {"X": rng.standard_normal((n, 3)), "X_s": _units(rng, n),
-                "X_t": rng.standard_normal((n, 3)), "sigma": rng.uniform(0.5, 2.0, n)}
+        return {
+            "X": rng.standard_normal((n, 3)),
+            "X_s": _units(rng, n),
+            "X_t": rng.standard_normal((n, 3)),
+            "sigma": rng.uniform(0.5, 2.0, n),
+        }
 
-    return {"jumpcheck": 1, "kind": "jump", "body": "string", "params": {"mu": 0.08},
-            "jump": {"s0_dot": rng.standard_normal(n)}, "plus": side(), "minus": side()}
+    return {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "string",
+        "params": {"mu": 0.08},
+        "jump": {"s0_dot": rng.standard_normal(n)},
+        "plus": side(),
+        "minus": side(),
+    }
 
 
 def sheet_tree(n: int, seed: int = 0) -> dict:
@@ -76,12 +87,22 @@ def sheet_tree(n: int, seed: int = 0) -> dict:
 
     def side():
         s = rng.standard_normal((n, 2, 2))
-        return {"X": rng.standard_normal((n, 3)), "X_a": X_a + 0.1 * rng.standard_normal((n, 2, 3)),
-                "X_t": rng.standard_normal((n, 3)), "sigma": s + s.transpose(0, 2, 1)}
+        return {
+            "X": rng.standard_normal((n, 3)),
+            "X_a": X_a + 0.1 * rng.standard_normal((n, 2, 3)),
+            "X_t": rng.standard_normal((n, 3)),
+            "sigma": s + s.transpose(0, 2, 1),
+        }
 
-    return {"jumpcheck": 1, "kind": "jump", "body": "sheet", "params": {"mu": 0.2},
-            "jump": {"lam0_dot": rng.standard_normal((n, 2)), "lam0_l": rng.standard_normal((n, 2))},
-            "plus": side(), "minus": side()}
+    return {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "sheet",
+        "params": {"mu": 0.2},
+        "jump": {"lam0_dot": rng.standard_normal((n, 2)), "lam0_l": rng.standard_normal((n, 2))},
+        "plus": side(),
+        "minus": side(),
+    }
 
 
 def elastica_tree(n: int, seed: int = 0) -> dict:
@@ -91,16 +112,22 @@ def elastica_tree(n: int, seed: int = 0) -> dict:
         out = {k: rng.standard_normal((n, 3)) for k in ("X", "X_ss", "X_sss", "X_t", "X_ts", "X_tts")}
         return {**out, "X_s": _units(rng, n), "sigma": rng.uniform(0.5, 2.0, n)}
 
-    return {"jumpcheck": 1, "kind": "jump", "body": "elastica",
-            "params": {"mu": 0.08, "M": 1e-4, "B": 0.02},
-            "jump": {"s0_dot": rng.standard_normal(n)}, "plus": side(), "minus": side()}
+    return {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "elastica",
+        "params": {"mu": 0.08, "M": 1e-4, "B": 0.02},
+        "jump": {"s0_dot": rng.standard_normal(n)},
+        "plus": side(),
+        "minus": side(),
+    }
 
 
 TREES = {"string": string_tree, "sheet": sheet_tree, "elastica": elastica_tree}
 
 # ---- floors: P and E straight from the arrays, one numpy expression per body -------------------
 FLOORS = {
-    "string": '''
+    "string": """
 def floor(t):
     p, m, s0, mu = t["plus"], t["minus"], t["jump"]["s0_dot"], t["params"]["mu"]
     d = lambda a, b: np.einsum("ij,ij->i", a, b)
@@ -110,8 +137,8 @@ def floor(t):
          - m["sigma"] * d(m["X_s"], m["X_t"]) - 0.5 * mu * s0 * d(m["X_t"], m["X_t"])
          - 0.5 * d(P, p["X_t"] + m["X_t"]))
     return P, E
-''',
-    "sheet": '''
+""",
+    "sheet": """
 def floor(t):
     j, mu = t["jump"], t["params"]["mu"]
     def side(s):
@@ -131,8 +158,8 @@ def floor(t):
     P = fp - fm
     E = wp - wm - 0.5 * np.einsum("ni,ni->n", P, t["plus"]["X_t"] + t["minus"]["X_t"])
     return P, E
-''',
-    "elastica": '''
+""",
+    "elastica": """
 def floor(t):
     s0, par = t["jump"]["s0_dot"], t["params"]
     mu, M, B = par["mu"], par["M"], par["B"]
@@ -147,7 +174,7 @@ def floor(t):
     P = fp - fm
     E = wp - wm - 0.5 * d(P, t["plus"]["X_t"] + t["minus"]["X_t"])
     return P, E
-''',
+""",
 }
 
 
@@ -248,8 +275,13 @@ def in_process(body: str, n: int, repeat: int) -> None:
     floor = _floor(body)
     jumpcheck.check(doc)  # the first call imports the engine's modules
     t_floor, t_check = best_of_pairs(lambda: floor(tree), lambda: jumpcheck.check(doc), repeat)
-    record(body, f"check() N={n:.0e}", t_check / t_floor, 3,
-           f"{t_check * 1e3:.0f} ms vs floor {t_floor * 1e3:.0f} ms")
+    record(
+        body,
+        f"check() N={n:.0e}",
+        t_check / t_floor,
+        3,
+        f"{t_check * 1e3:.0f} ms vs floor {t_floor * 1e3:.0f} ms",
+    )
 
 
 def end_to_end(body: str, n: int, repeat: int, tmp: Path) -> None:
@@ -268,14 +300,29 @@ def end_to_end(body: str, n: int, repeat: int, tmp: Path) -> None:
             node[leaf] = a if a.ndim else a.item()
         floor(t)
     """)
-    t_floor, t_ours = alternate([[PY, "-c", "import numpy as np\n" + floor_script],
-                                 [PY, "-m", "jumpcheck", "validate", str(path), "--format", "json"]], repeat)
-    record(body, f"validate NPZ N={n:.0e}", t_ours / t_floor, 2,
-           f"{t_ours * 1e3:.0f} ms vs {t_floor * 1e3:.0f} ms")
+    t_floor, t_ours = alternate(
+        [
+            [PY, "-c", "import numpy as np\n" + floor_script],
+            [PY, "-m", "jumpcheck", "validate", str(path), "--format", "json"],
+        ],
+        repeat,
+    )
+    record(
+        body,
+        f"validate NPZ N={n:.0e}",
+        t_ours / t_floor,
+        2,
+        f"{t_ours * 1e3:.0f} ms vs {t_floor * 1e3:.0f} ms",
+    )
     rss = peak_rss([PY, "-m", "jumpcheck", "validate", str(path), "--format", "json"])
     budget = 2 * _arrays_bytes(tree) + 150 * 2**20
-    record(body, f"peak RSS N={n:.0e}", rss / budget, 1,
-           f"{rss / 2**20:.0f} MB vs budget {budget / 2**20:.0f} MB (2x arrays + 150 MB)")
+    record(
+        body,
+        f"peak RSS N={n:.0e}",
+        rss / budget,
+        1,
+        f"{rss / 2**20:.0f} MB vs budget {budget / 2**20:.0f} MB (2x arrays + 150 MB)",
+    )
 
 
 def json_input(body: str, n: int, repeat: int, tmp: Path) -> None:
@@ -291,10 +338,16 @@ def json_input(body: str, n: int, repeat: int, tmp: Path) -> None:
                     np.asarray(v, dtype=float)
         arrays(orjson.loads(open({str(path)!r}, "rb").read()))
     """)
-    t_floor, t_ours = alternate([[PY, "-c", floor_script],
-                                 [PY, "-m", "jumpcheck", "validate", str(path), "--format", "json"]], repeat)
-    record(body, f"validate JSON N={n:.0e}", t_ours / t_floor, 1.5,
-           f"{t_ours * 1e3:.0f} ms vs {t_floor * 1e3:.0f} ms")
+    t_floor, t_ours = alternate(
+        [[PY, "-c", floor_script], [PY, "-m", "jumpcheck", "validate", str(path), "--format", "json"]], repeat
+    )
+    record(
+        body,
+        f"validate JSON N={n:.0e}",
+        t_ours / t_floor,
+        1.5,
+        f"{t_ours * 1e3:.0f} ms vs {t_floor * 1e3:.0f} ms",
+    )
 
 
 def start_up(body: str, repeat: int, tmp: Path) -> None:
@@ -303,10 +356,17 @@ def start_up(body: str, repeat: int, tmp: Path) -> None:
     formats = ("text", "json")
     t_floor, *t_formats = alternate(
         [[PY, "-c", "import numpy"]]
-        + [[PY, "-m", "jumpcheck", "validate", str(path), "--format", fmt] for fmt in formats], repeat)
+        + [[PY, "-m", "jumpcheck", "validate", str(path), "--format", fmt] for fmt in formats],
+        repeat,
+    )
     for fmt, t_ours in zip(formats, t_formats, strict=True):
-        record(body, f"start-up, one sample ({fmt})", t_ours / t_floor, 2,
-               f"{t_ours * 1e3:.0f} ms vs import numpy {t_floor * 1e3:.0f} ms")
+        record(
+            body,
+            f"start-up, one sample ({fmt})",
+            t_ours / t_floor,
+            2,
+            f"{t_ours * 1e3:.0f} ms vs import numpy {t_floor * 1e3:.0f} ms",
+        )
 
 
 def many_files(count: int, tmp: Path, calls: int) -> None:
@@ -319,7 +379,10 @@ def many_files(count: int, tmp: Path, calls: int) -> None:
         (folder / f"case{i:05d}.json").write_bytes(tree_to_json(string_tree(1, seed=i)))
     files = sorted(str(p) for p in folder.iterdir())
     script = tmp / "minimal.py"
-    script.write_text("import sys, numpy as np, orjson\n" + FLOORS["string"] + textwrap.dedent("""
+    script.write_text(
+        "import sys, numpy as np, orjson\n"
+        + FLOORS["string"]
+        + textwrap.dedent("""
         def arrays(node):
             for k, v in node.items():
                 if isinstance(v, dict):
@@ -330,7 +393,8 @@ def many_files(count: int, tmp: Path, calls: int) -> None:
             t = orjson.loads(open(name, "rb").read())
             arrays(t)
             floor(t)
-    """))
+    """)
+    )
     t0 = time.perf_counter()
     for name in files[:calls]:
         subprocess.run([PY, str(script), name], env=ENV, check=True)
@@ -338,8 +402,10 @@ def many_files(count: int, tmp: Path, calls: int) -> None:
     t_batch = run([PY, str(script), *files], 1)
     t_ours = run([PY, "-m", "jumpcheck", "validate", *files, "--format", "json"], 1)
     t_jobs = run([PY, "-m", "jumpcheck", "validate", *files, "--format", "json", "-j", "2"], 1)
-    detail = (f"jumpcheck {count / t_ours:.0f} files/s (-j 2: {count / t_jobs:.0f}); "
-              f"script per file {1 / per_call:.0f} files/s; one script for all {count / t_batch:.0f} files/s")
+    detail = (
+        f"jumpcheck {count / t_ours:.0f} files/s (-j 2: {count / t_jobs:.0f}); "
+        f"script per file {1 / per_call:.0f} files/s; one script for all {count / t_batch:.0f} files/s"
+    )
     record("string", f"{count} one-sample files vs a script each", (t_ours / count) / per_call, 1, detail)
 
 
@@ -352,13 +418,18 @@ def huge(tmp: Path, n: int = 50_000_000) -> None:
     import zipfile
 
     with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_STORED, allowZip64=True) as z:
-        for name, value in (("jumpcheck", np.array(1)), ("kind", np.array("jump")),
-                            ("body", np.array("string")), ("params/mu", np.array(0.08))):
+        for name, value in (
+            ("jumpcheck", np.array(1)),
+            ("kind", np.array("jump")),
+            ("body", np.array("string")),
+            ("params/mu", np.array(0.08)),
+        ):
             with z.open(name + ".npy", "w", force_zip64=True) as f:
                 np.lib.format.write_array(f, value)
         for member, shape in [("jump/s0_dot", (n,))] + [
             (f"{side}/{k}", (n, 3) if k != "sigma" else (n,))
-            for side in ("plus", "minus") for k in ("X", "X_s", "X_t", "sigma")
+            for side in ("plus", "minus")
+            for k in ("X", "X_s", "X_t", "sigma")
         ]:
             with z.open(member + ".npy", "w", force_zip64=True) as f:
                 header = {"descr": "<f8", "fortran_order": False, "shape": shape}
@@ -373,8 +444,13 @@ def huge(tmp: Path, n: int = 50_000_000) -> None:
     t0 = time.perf_counter()
     rss = peak_rss([PY, "-m", "jumpcheck", "validate", str(path), "--format", "json"])
     elapsed = time.perf_counter() - t0
-    record("string", f"peak RSS N={n:.0e} ({path.stat().st_size / 2**30:.1f} GB)",
-           rss / 2**31, 1, f"{rss / 2**20:.0f} MB vs 2048 MB; {elapsed:.0f} s")
+    record(
+        "string",
+        f"peak RSS N={n:.0e} ({path.stat().st_size / 2**30:.1f} GB)",
+        rss / 2**31,
+        1,
+        f"{rss / 2**20:.0f} MB vs 2048 MB; {elapsed:.0f} s",
+    )
     path.unlink()
 
 

@@ -77,8 +77,11 @@ def main_() -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--save", type=Path, help="write each input that gives an internal error here")
     parser.add_argument("--containers", type=int, default=0, help="inputs per container (HDF5, Zarr, netCDF)")
-    parser.add_argument("--only", default=",".join(CONTAINER_GENERATORS),
-                        help="the containers of --containers, separated by commas")
+    parser.add_argument(
+        "--only",
+        default=",".join(CONTAINER_GENERATORS),
+        help="the containers of --containers, separated by commas",
+    )
     parser.add_argument("--hang", type=float, default=20.0, help="seconds after which an input is a hang")
     args = parser.parse_args()
     problems: set[str] = set()
@@ -232,13 +235,18 @@ def _containers(args, problems: set[str]) -> None:
             if (i + 1) % 1000 == 0:
                 per = {g: sum(c.values()) for g, c in counts.items()}
                 bad = sum(c["internal"] + c["crash"] for c in counts.values())
-                print(f"  {container}: {i + 1} inputs, {time.perf_counter() - start:.0f} s, {per}, "
-                      f"{bad} internal, {hangs} hangs, {outside} reads outside", flush=True)
+                print(
+                    f"  {container}: {i + 1} inputs, {time.perf_counter() - start:.0f} s, {per}, "
+                    f"{bad} internal, {hangs} hangs, {outside} reads outside",
+                    flush=True,
+                )
         elapsed = time.perf_counter() - start
         internal = sum(c["internal"] + c["crash"] for c in counts.values())
-        print(f"{container}: {done} inputs in {elapsed:.0f} s (seed {args.seed}): {internal} "
-              f"internal errors, {hangs} hangs (> {args.hang:g} s; slowest {slowest:.1f} s), {outside} reads "
-              "outside the input")
+        print(
+            f"{container}: {done} inputs in {elapsed:.0f} s (seed {args.seed}): {internal} "
+            f"internal errors, {hangs} hangs (> {args.hang:g} s; slowest {slowest:.1f} s), {outside} reads "
+            "outside the input"
+        )
         for name, counter in counts.items():
             print(f"  {name:<17} " + ", ".join(f"{k} {v}" for k, v in sorted(counter.items())))
         print("  through the CLI: " + ", ".join(f"{k} {v}" for k, v in sorted(cli.items())), flush=True)

@@ -19,7 +19,14 @@ from ._version import __version__
 from .errors import JumpcheckError
 
 __all__ = [
-    "JumpcheckError", "Report", "__version__", "check", "check_many", "check_record", "converge", "extract",
+    "JumpcheckError",
+    "Report",
+    "__version__",
+    "check",
+    "check_many",
+    "check_record",
+    "converge",
+    "extract",
     "load",
 ]
 
@@ -32,7 +39,11 @@ if TYPE_CHECKING:
     from .resolution import converge
 
 _LAZY = {
-    "check": "api", "check_many": "api", "check_record": "records", "load": "documents", "Report": "report",
+    "check": "api",
+    "check_many": "api",
+    "check_record": "records",
+    "load": "documents",
+    "Report": "report",
     "converge": "resolution",
 }
 

@@ -168,8 +168,10 @@ def coerce_single(value: Any, kind: str) -> tuple[np.ndarray, bool]:
         have = arr.shape[axis]
         if want is None:
             if have not in (2, 3):
-                what = "a correlation matrix needs 2 or 3 rows and columns" if kind == "correlation" else (
-                    "a vector needs 2 or 3 components"
+                what = (
+                    "a correlation matrix needs 2 or 3 rows and columns"
+                    if kind == "correlation"
+                    else ("a vector needs 2 or 3 components")
                 )
                 raise JumpcheckError(f"{what}, got {have} ({_describe(shape_in)})")
         elif want != POINTS and have != want:

@@ -65,8 +65,10 @@ def _is_document(name: str) -> bool:
 
 
 #: how a JSON report of jumpcheck's begins (SPEC §7: its first keys, in its order)
-_REPORT_START = re.compile(rb'\A\s*\{\s*"tool"\s*:\s*"jumpcheck"\s*,\s*"version"\s*:\s*"[^"\\]{0,100}"\s*,'
-                           rb'\s*"report_format"\s*:')
+_REPORT_START = re.compile(
+    rb'\A\s*\{\s*"tool"\s*:\s*"jumpcheck"\s*,\s*"version"\s*:\s*"[^"\\]{0,100}"\s*,'
+    rb'\s*"report_format"\s*:'
+)
 
 
 def is_report(path: str) -> bool:

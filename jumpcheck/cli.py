@@ -89,17 +89,27 @@ def _extraction_options(command):
     """The fit settings of field extraction (jumpcheck.extract.Settings)."""
     count = click.IntRange(min=0)
     options = [
-        click.option("--degree", type=count,
-                     help="Degree of the fits in s (default: chosen per side and block of frames)."),
-        click.option("--window", type=count,
-                     help="Nodes per one-sided window (default: chosen from the data)."),
-        click.option("--gap", type=count,
-                     help="Nodes left out next to the discontinuity (default: chosen from the data)."),
+        click.option(
+            "--degree",
+            type=count,
+            help="Degree of the fits in s (default: chosen per side and block of frames).",
+        ),
+        click.option(
+            "--window", type=count, help="Nodes per one-sided window (default: chosen from the data)."
+        ),
+        click.option(
+            "--gap",
+            type=count,
+            help="Nodes left out next to the discontinuity (default: chosen from the data).",
+        ),
         click.option("--frames", metavar="START:STOP[:STEP]", help="Frames to extract (default all)."),
         click.option("--time-degree", type=count, help="Degree of the fits in t (default 4)."),
         click.option("--time-window", type=count, help="Frames per time window, odd (default 15)."),
-        click.option("--block", type=click.IntRange(min=1),
-                     help="Frames per block of the adaptive choice (default 32)."),
+        click.option(
+            "--block",
+            type=click.IntRange(min=1),
+            help="Frames per block of the adaptive choice (default 32).",
+        ),
     ]
     for option in reversed(options):
         command = option(command)
@@ -161,8 +171,9 @@ _MAP_HELP = (
 
 
 def _map_option(command):
-    return click.option("--map", "mapping", multiple=True, callback=_parse_map, metavar="ROLE=NAME,..",
-                        help=_MAP_HELP)(command)
+    return click.option(
+        "--map", "mapping", multiple=True, callback=_parse_map, metavar="ROLE=NAME,..", help=_MAP_HELP
+    )(command)
 
 
 def _parse_boost(ctx, param, values: tuple[str, ...]) -> tuple[tuple[float, float, float], ...]:
@@ -214,12 +225,8 @@ def _check_options(command):
     """The options that decide the checks, shared by validate and plot."""
     for option in reversed(
         [
-            click.option(
-                "--rtol", type=click.FloatRange(min=0), help="Relative tolerance (default 1e-9)."
-            ),
-            click.option(
-                "--atol", type=click.FloatRange(min=0), help="Absolute tolerance (default 1e-12)."
-            ),
+            click.option("--rtol", type=click.FloatRange(min=0), help="Relative tolerance (default 1e-9)."),
+            click.option("--atol", type=click.FloatRange(min=0), help="Absolute tolerance (default 1e-12)."),
             click.option(
                 "--boost",
                 multiple=True,
@@ -268,10 +275,20 @@ def _check_options(command):
                 help="Boost fixed blocks and each block's worst mass samples (sampled, the "
                 "default), or every sample.",
             ),
-            click.option("--skip", multiple=True, callback=_check_ids, metavar="ID",
-                         help="Do not run this check (repeatable)."),
-            click.option("--only", multiple=True, callback=_check_ids, metavar="ID",
-                         help="Run only this check (repeatable)."),
+            click.option(
+                "--skip",
+                multiple=True,
+                callback=_check_ids,
+                metavar="ID",
+                help="Do not run this check (repeatable).",
+            ),
+            click.option(
+                "--only",
+                multiple=True,
+                callback=_check_ids,
+                metavar="ID",
+                help="Run only this check (repeatable).",
+            ),
             click.option(
                 "--model",
                 callback=_use_model,
@@ -286,9 +303,7 @@ def _check_options(command):
                 type=click.Path(dir_okay=False),
                 help="Read settings from this TOML file (pyproject.toml: its [tool.jumpcheck]).",
             ),
-            click.option(
-                "--no-config", is_flag=True, help="Ignore pyproject.toml and jumpcheck.toml."
-            ),
+            click.option("--no-config", is_flag=True, help="Ignore pyproject.toml and jumpcheck.toml."),
             _map_option,
         ]
     ):
@@ -296,8 +311,24 @@ def _check_options(command):
     return command
 
 
-def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, strict, over, invariance, model,
-                   config, no_config, mapping, **fits):
+def _check_request(
+    rtol,
+    atol,
+    boost,
+    expect,
+    skip,
+    only,
+    agent,
+    passive,
+    strict,
+    over,
+    invariance,
+    model,
+    config,
+    no_config,
+    mapping,
+    **fits,
+):
     from .commands import CheckRequest
 
     if config is not None and no_config:
@@ -307,9 +338,22 @@ def _check_request(rtol, atol, boost, expect, skip, only, agent, passive, strict
     except JumpcheckError as err:
         raise click.UsageError(str(err)) from None
     return CheckRequest(
-        rtol=rtol, atol=atol, expect=expect, skip=skip, only=only, boosts=boost, agent=agent,
-        passive=passive or None, strict=strict, over=over, invariance=invariance, config=config,
-        no_config=no_config, extraction=extraction, model=model, mapping=mapping,
+        rtol=rtol,
+        atol=atol,
+        expect=expect,
+        skip=skip,
+        only=only,
+        boosts=boost,
+        agent=agent,
+        passive=passive or None,
+        strict=strict,
+        over=over,
+        invariance=invariance,
+        config=config,
+        no_config=no_config,
+        extraction=extraction,
+        model=model,
+        mapping=mapping,
     )
 
 
@@ -346,24 +390,44 @@ def _parse_agent(ctx, param, value: str | None):
     type=click.Choice(_format_choices()),
     help="Report format (default: the configuration's, else text).",
 )
-@click.option("-o", "--output", type=click.Path(dir_okay=False),
-              help="Write the report to this file (atomically).")
-@click.option("--per-sample", is_flag=True,
-              help="JSON, JSON Lines: per-sample values of every check and supply (CSV always has "
-              "them); text: the worst samples of each check that did not pass.")
-@click.option("--inconclusive", "inconclusive", type=click.Choice(["pass", "fail", "warn"]),
-              help="What an inconclusive verdict (exit 3 by default) makes of the exit code: pass "
-              "(0), fail (1), or warn (0, and a line on stderr).")
-@click.option("-j", "--jobs", type=click.IntRange(min=0), default=1, show_default=True,
-              help="Worker processes (0: one per CPU).")
-@click.option("--scheduler", metavar="ADDRESS",
-              help="Check each file as one task on the Dask cluster of this scheduler "
-              "(tcp://host:8786; jumpcheck[dask]). The report is a serial run's.")
-@click.option("-q", "--quiet", is_flag=True,
-              help="Text: only failures and the summary. No progress bar.")
-@click.option("--color", type=click.Choice(["auto", "always", "never"]), default="auto",
-              show_default=True,
-              help="Colour the text report (auto: on a terminal, unless NO_COLOR).")
+@click.option(
+    "-o", "--output", type=click.Path(dir_okay=False), help="Write the report to this file (atomically)."
+)
+@click.option(
+    "--per-sample",
+    is_flag=True,
+    help="JSON, JSON Lines: per-sample values of every check and supply (CSV always has "
+    "them); text: the worst samples of each check that did not pass.",
+)
+@click.option(
+    "--inconclusive",
+    "inconclusive",
+    type=click.Choice(["pass", "fail", "warn"]),
+    help="What an inconclusive verdict (exit 3 by default) makes of the exit code: pass "
+    "(0), fail (1), or warn (0, and a line on stderr).",
+)
+@click.option(
+    "-j",
+    "--jobs",
+    type=click.IntRange(min=0),
+    default=1,
+    show_default=True,
+    help="Worker processes (0: one per CPU).",
+)
+@click.option(
+    "--scheduler",
+    metavar="ADDRESS",
+    help="Check each file as one task on the Dask cluster of this scheduler "
+    "(tcp://host:8786; jumpcheck[dask]). The report is a serial run's.",
+)
+@click.option("-q", "--quiet", is_flag=True, help="Text: only failures and the summary. No progress bar.")
+@click.option(
+    "--color",
+    type=click.Choice(["auto", "always", "never"]),
+    default="auto",
+    show_default=True,
+    help="Colour the text report (auto: on a terminal, unless NO_COLOR).",
+)
 @_check_options
 @_extraction_options
 def validate(paths, fmt, output, per_sample, inconclusive, jobs, scheduler, quiet, color, **checks):
@@ -387,16 +451,30 @@ def validate(paths, fmt, output, per_sample, inconclusive, jobs, scheduler, quie
 
 @main.command(epilog=EPILOG_PLOT)
 @click.argument("paths", nargs=-1, required=True)
-@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
-              help="The figure (.png, .svg or .pdf).")
-@click.option("--frame", type=int, metavar="K",
-              help="Draw frame K of a field document's extraction (an index into its record; "
-              "negative counts from the end).")
-@click.option("--summary", is_flag=True,
-              help="Draw the summary of the files even for one PATH (several PATHs, a directory "
-              "or a pattern always give it).")
-@click.option("-j", "--jobs", type=click.IntRange(min=0), default=1, show_default=True,
-              help="Worker processes for a summary (0: one per CPU).")
+@click.option(
+    "-o", "--output", required=True, type=click.Path(dir_okay=False), help="The figure (.png, .svg or .pdf)."
+)
+@click.option(
+    "--frame",
+    type=int,
+    metavar="K",
+    help="Draw frame K of a field document's extraction (an index into its record; "
+    "negative counts from the end).",
+)
+@click.option(
+    "--summary",
+    is_flag=True,
+    help="Draw the summary of the files even for one PATH (several PATHs, a directory "
+    "or a pattern always give it).",
+)
+@click.option(
+    "-j",
+    "--jobs",
+    type=click.IntRange(min=0),
+    default=1,
+    show_default=True,
+    help="Worker processes for a summary (0: one per CPU).",
+)
 @_check_options
 @_extraction_options
 def plot(paths, output, frame, summary, jobs, **checks):
@@ -404,24 +482,33 @@ def plot(paths, output, frame, summary, jobs, **checks):
     a field document (--frame); or a summary of several files."""
     from .commands import PlotRequest, execute_plot
 
-    request = PlotRequest(paths=paths, output=output, checks=_check_request(**checks), frame=frame,
-                          summary=summary, jobs=jobs)
+    request = PlotRequest(
+        paths=paths, output=output, checks=_check_request(**checks), frame=frame, summary=summary, jobs=jobs
+    )
     sys.exit(execute_plot(request, sys.stderr))
 
 
 @main.command(epilog=EPILOG_EXTRACT)
 @click.argument("path", type=click.Path(allow_dash=True))
 @click.option(
-    "-o", "--output", type=click.Path(writable=True, allow_dash=True),
+    "-o",
+    "--output",
+    type=click.Path(writable=True, allow_dash=True),
     help="Write the jump document here (.json, .npz, .h5, .zarr, .nc; '-' or none: standard output).",
 )
 @click.option(
-    "--format", "fmt", metavar="CONTAINER",
+    "--format",
+    "fmt",
+    metavar="CONTAINER",
     help="json, npz, hdf5 or netcdf (default: the suffix of -o; JSON on standard output).",
 )
 @_map_option
-@click.option("--config", "config", type=click.Path(dir_okay=False),
-              help="Read the map from this TOML file (pyproject.toml: its [tool.jumpcheck]).")
+@click.option(
+    "--config",
+    "config",
+    type=click.Path(dir_okay=False),
+    help="Read the map from this TOML file (pyproject.toml: its [tool.jumpcheck]).",
+)
 @click.option("--no-config", is_flag=True, help="Ignore pyproject.toml and jumpcheck.toml.")
 @click.option(
     "--model",
@@ -445,8 +532,16 @@ def extract(path, output, fmt, mapping, config, no_config, model, **fits):
         raise click.UsageError(str(err)) from None
     if config is not None and no_config:
         raise click.UsageError("--config and --no-config exclude each other")
-    request = ExtractRequest(path=path, settings=settings, output=output, mapping=mapping, config=config,
-                             no_config=no_config, format=fmt, model=model)
+    request = ExtractRequest(
+        path=path,
+        settings=settings,
+        output=output,
+        mapping=mapping,
+        config=config,
+        no_config=no_config,
+        format=fmt,
+        model=model,
+    )
     sys.exit(execute_extract(request, sys.stdout, sys.stderr))
 
 
@@ -492,38 +587,105 @@ def _numbers(kind):
 
 @main.command(epilog=EPILOG_CONVERGE)
 @click.argument("paths", nargs=-1, required=True, metavar="RUN...")
-@click.option("--h", "--spacing", "h", callback=_numbers(float), metavar="H1,H2,..",
-              help="The node spacing of each run, in the order given (default: from fields.s).")
-@click.option("--nodes", callback=_numbers(int), metavar="N1,N2,..",
-              help="The node count of each run (grids of one length: h = 1/(N - 1)).")
-@click.option("--order", type=click.FloatRange(min=0, min_open=True),
-              help="The formal order: assumed with two runs (Fs = 3); with three or more it judges "
-              "the asymptotic range.")
-@click.option("--expect", multiple=True, callback=_parse_expect, metavar="P=..,E=..",
-              help="Declare supplies (over the documents' own), e.g. P=0,E=0.")
-@click.option("--rtol", type=click.FloatRange(min=0),
-              help="Tolerance, a fraction of the supply's scale (default: the document's, else 0.05).")
-@click.option("--atol", type=click.FloatRange(min=0),
-              help="Absolute tolerance (default: the document's, else 1e-12).")
-@click.option("-k", "--coverage", type=click.FloatRange(min=0), default=3.0, show_default=True,
-              help="Coverage k of the equivalence rule.")
-@click.option("--agent", callback=_parse_agent, metavar="NAME|VX,VY,VZ",
-              help="Who applies -P, for A and G (as for validate).")
-@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True,
-              help="Report format.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False),
-              help="Write the report to this file (atomically).")
-@click.option("--color", type=click.Choice(["auto", "always", "never"]), default="auto", show_default=True,
-              help="Colour the text report (auto: on a terminal, unless NO_COLOR).")
-@click.option("--inconclusive", "inconclusive", type=click.Choice(["pass", "fail", "warn"]),
-              help="What an inconclusive verdict (exit 3 by default) makes of the exit code: pass "
-              "(0), fail (1), or warn (0, and a line on stderr).")
-@click.option("--model", metavar="PATH|NAME",
-              help="The model of documents with body 'model' (a model file is trusted code: it is imported).")
+@click.option(
+    "--h",
+    "--spacing",
+    "h",
+    callback=_numbers(float),
+    metavar="H1,H2,..",
+    help="The node spacing of each run, in the order given (default: from fields.s).",
+)
+@click.option(
+    "--nodes",
+    callback=_numbers(int),
+    metavar="N1,N2,..",
+    help="The node count of each run (grids of one length: h = 1/(N - 1)).",
+)
+@click.option(
+    "--order",
+    type=click.FloatRange(min=0, min_open=True),
+    help="The formal order: assumed with two runs (Fs = 3); with three or more it judges "
+    "the asymptotic range.",
+)
+@click.option(
+    "--expect",
+    multiple=True,
+    callback=_parse_expect,
+    metavar="P=..,E=..",
+    help="Declare supplies (over the documents' own), e.g. P=0,E=0.",
+)
+@click.option(
+    "--rtol",
+    type=click.FloatRange(min=0),
+    help="Tolerance, a fraction of the supply's scale (default: the document's, else 0.05).",
+)
+@click.option(
+    "--atol", type=click.FloatRange(min=0), help="Absolute tolerance (default: the document's, else 1e-12)."
+)
+@click.option(
+    "-k",
+    "--coverage",
+    type=click.FloatRange(min=0),
+    default=3.0,
+    show_default=True,
+    help="Coverage k of the equivalence rule.",
+)
+@click.option(
+    "--agent",
+    callback=_parse_agent,
+    metavar="NAME|VX,VY,VZ",
+    help="Who applies -P, for A and G (as for validate).",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["text", "json"]),
+    default="text",
+    show_default=True,
+    help="Report format.",
+)
+@click.option(
+    "-o", "--output", type=click.Path(dir_okay=False), help="Write the report to this file (atomically)."
+)
+@click.option(
+    "--color",
+    type=click.Choice(["auto", "always", "never"]),
+    default="auto",
+    show_default=True,
+    help="Colour the text report (auto: on a terminal, unless NO_COLOR).",
+)
+@click.option(
+    "--inconclusive",
+    "inconclusive",
+    type=click.Choice(["pass", "fail", "warn"]),
+    help="What an inconclusive verdict (exit 3 by default) makes of the exit code: pass "
+    "(0), fail (1), or warn (0, and a line on stderr).",
+)
+@click.option(
+    "--model",
+    metavar="PATH|NAME",
+    help="The model of documents with body 'model' (a model file is trusted code: it is imported).",
+)
 @_map_option
 @_extraction_options
-def converge(paths, h, nodes, order, expect, rtol, atol, coverage, agent, fmt, output, color, inconclusive,
-             model, mapping, **fits):
+def converge(
+    paths,
+    h,
+    nodes,
+    order,
+    expect,
+    rtol,
+    atol,
+    coverage,
+    agent,
+    fmt,
+    output,
+    color,
+    inconclusive,
+    model,
+    mapping,
+    **fits,
+):
     """Runs of one problem at several resolutions: observed order, Richardson extrapolation,
     grid-convergence index and a verdict on the extrapolated supplies."""
     from .commands import ConvergeRequest, execute_converge
@@ -533,9 +695,22 @@ def converge(paths, h, nodes, order, expect, rtol, atol, coverage, agent, fmt, o
     except JumpcheckError as err:
         raise click.UsageError(str(err)) from None
     request = ConvergeRequest(
-        paths=paths, h=h, nodes=nodes, order=order, expect=expect, rtol=rtol, atol=atol, coverage=coverage,
-        agent=agent, extraction=extraction, model=model, mapping=mapping, format=fmt, output=output,
-        color=color, inconclusive=inconclusive,
+        paths=paths,
+        h=h,
+        nodes=nodes,
+        order=order,
+        expect=expect,
+        rtol=rtol,
+        atol=atol,
+        coverage=coverage,
+        agent=agent,
+        extraction=extraction,
+        model=model,
+        mapping=mapping,
+        format=fmt,
+        output=output,
+        color=color,
+        inconclusive=inconclusive,
     )
     sys.exit(execute_converge(request, sys.stdout, sys.stderr))
 
@@ -550,8 +725,12 @@ def record():
 @click.argument("states", type=click.Path(dir_okay=False))
 @click.option("--bodies", required=True, help="The chain, root first: a glob ('link*') or NAME,NAME,...")
 @click.option("--end", help="A site on the last body at the chain's free end.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True),
-              help="Write the field document here (.json, .npz, .h5, .zarr, .nc; default JSON to stdout).")
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, writable=True),
+    help="Write the field document here (.json, .npz, .h5, .zarr, .nc; default JSON to stdout).",
+)
 def record_mujoco(model, states, bodies, end, output):
     """Replay STATES (NPZ from mujoco.rollout: state, optional control and control_spec) through MODEL."""
     from .commands import RecordRequest, execute_record_mujoco
@@ -562,8 +741,11 @@ def record_mujoco(model, states, bodies, end, output):
 
 @main.command()
 @click.argument("body", required=False)
-@click.option("--model", metavar="PATH|NAME",
-              help="The conditions derived from a model file or a built-in model (extensible-string …).")
+@click.option(
+    "--model",
+    metavar="PATH|NAME",
+    help="The conditions derived from a model file or a built-in model (extensible-string …).",
+)
 @click.option("--latex", is_flag=True, help="With --model: a LaTeX align block tagged with the check ids.")
 def equations(body, model, latex):
     """Print the jump conditions of BODY (string, sheet, elastica; default all) with check ids.
@@ -582,7 +764,9 @@ def equations(body, model, latex):
 @main.command()
 @click.argument("name", required=False)
 @click.option(
-    "-o", "--output", type=click.Path(writable=True),
+    "-o",
+    "--output",
+    type=click.Path(writable=True),
     help="File (.json, .npz, .h5, .zarr, .nc), or a folder with --all.",
 )
 @click.option("--list", "list_", is_flag=True, help="List the built-in samples.")

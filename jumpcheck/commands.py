@@ -328,15 +328,16 @@ def execute_plot(request: PlotRequest, stderr: TextIO) -> int:
 
 
 def _plot_mode(request: PlotRequest) -> str:
-    """"frame", "summary" or "case"; JumpcheckError when --frame is given with a batch."""
+    """ "frame", "summary" or "case"; JumpcheckError when --frame is given with a batch."""
     from .batch import expand
 
     batch = request.summary or len(request.paths) != 1 or expand(request.paths).items != list(request.paths)
     if request.frame is None:
         return "summary" if batch else "case"
     if batch:
-        raise JumpcheckError("draws one frame of one field document: give one file, without --summary",
-                             field="--frame")
+        raise JumpcheckError(
+            "draws one frame of one field document: give one file, without --summary", field="--frame"
+        )
     return "frame"
 
 
@@ -532,7 +533,7 @@ def execute_equations(
         stderr.write(f"unknown body {body!r}{suggest(body, BODIES)} (one of {', '.join(BODIES)})\n")
         return EXIT_INPUT
     for cls in [BODIES[body]] if body else [b for name, b in BODIES.items() if not is_model(name)]:
-        stdout.write(f"{cls.name} — seed section \"{cls.section}\"\n")
+        stdout.write(f'{cls.name} — seed section "{cls.section}"\n')
         width = max(len(c.id) for c in cls.checks)
         for c in cls.checks:
             label = f"[{c.equation}]" if c.equation else ""
@@ -543,8 +544,10 @@ def execute_equations(
 
 
 def _supply_words(cls, stdout: TextIO, indent: str) -> None:
-    stdout.write(f"{indent}supplies (P and E are the paper's brackets: F_ext = -P is the external force,\n"
-                 f"{indent}E > 0 is power taken out of the body at the discontinuity):\n")
+    stdout.write(
+        f"{indent}supplies (P and E are the paper's brackets: F_ext = -P is the external force,\n"
+        f"{indent}E > 0 is power taken out of the body at the discontinuity):\n"
+    )
     width = max(len(s.name) for s in cls.supplies)
     for supply in cls.supplies:
         stdout.write(f"{indent}{supply.name:<{width}}  {supply.doc}\n")
@@ -742,9 +745,17 @@ def execute_converge(
     try:
         with internal_errors():
             report = converge_documents(
-                documents, h=request.h, nodes=request.nodes, order=request.order, expect=request.expect,
-                rtol=request.rtol, atol=request.atol, coverage=request.coverage, agent=request.agent,
-                extraction=request.extraction, models=models,
+                documents,
+                h=request.h,
+                nodes=request.nodes,
+                order=request.order,
+                expect=request.expect,
+                rtol=request.rtol,
+                atol=request.atol,
+                coverage=request.coverage,
+                agent=request.agent,
+                extraction=request.extraction,
+                models=models,
             )
     except JumpcheckError as err:
         stderr.write(f"{err}\n")

@@ -68,8 +68,24 @@ from .tolerances import ATOL, RTOL, ToleranceLayer
 PYPROJECT = "pyproject.toml"
 JUMPCHECK_TOML = "jumpcheck.toml"
 _KEYS = (
-    "rtol", "atol", "checks", "skip", "only", "format", "boosts", "expect", "agent", "passive", "invariance",
-    "strict", "limits", "over", "inconclusive", "model", "map", "scheduler",
+    "rtol",
+    "atol",
+    "checks",
+    "skip",
+    "only",
+    "format",
+    "boosts",
+    "expect",
+    "agent",
+    "passive",
+    "invariance",
+    "strict",
+    "limits",
+    "over",
+    "inconclusive",
+    "model",
+    "map",
+    "scheduler",
 )
 _CHECK_KEYS = ("rtol", "atol")
 
@@ -284,8 +300,9 @@ def refuse_loosening(config: Config) -> None:
     from .tolerances import CHECK_DEFAULTS
 
     def refuse(key: str, what: str) -> JumpcheckError:
-        return JumpcheckError(f"--strict: a configuration may not {what}", source=config.source,
-                              field=config.prefix + key)
+        return JumpcheckError(
+            f"--strict: a configuration may not {what}", source=config.source, field=config.prefix + key
+        )
 
     layer = config.tolerance
     for key, value, default in (("rtol", layer.rtol, RTOL), ("atol", layer.atol, ATOL)):
@@ -295,8 +312,9 @@ def refuse_loosening(config: Config) -> None:
         defaults = CHECK_DEFAULTS.get(check_id, (RTOL, ATOL))
         for key, value, default in zip(_CHECK_KEYS, values, defaults, strict=True):
             if value is not None and value > default:
-                raise refuse(f"checks.{check_id}.{key}",
-                             f"loosen a tolerance ({value:g} > the default {default:g})")
+                raise refuse(
+                    f"checks.{check_id}.{key}", f"loosen a tolerance ({value:g} > the default {default:g})"
+                )
     for key in ("skip", "only"):
         if getattr(config, key):
             raise refuse(key, "turn checks off")

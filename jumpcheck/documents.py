@@ -230,9 +230,7 @@ def parse_with_pydantic(tree: dict[str, Any], source: str | None = None, models:
         raise (err.with_source(source) if source else err) from None
 
 
-def load(
-    item: Any, limits: Limits = DEFAULT, models: tuple[str, ...] = (), *, mapping: Any = None
-):
+def load(item: Any, limits: Limits = DEFAULT, models: tuple[str, ...] = (), *, mapping: Any = None):
     """Read and validate a document: a path (``-`` for standard input) read within ``limits``,
     a tree or an xarray Dataset (see the module docstring); ``mapping`` maps roles to the names
     of the arrays of files in other layouts (``{"X": "position", "X_t": "velocity", "sigma":

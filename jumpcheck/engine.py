@@ -321,7 +321,11 @@ class _StatAccumulator:
     standard error of the mean from batch means)."""
 
     def __init__(
-        self, name: str, keep: bool, masked: bool = False, record: _BatchMeans | None = None,
+        self,
+        name: str,
+        keep: bool,
+        masked: bool = False,
+        record: _BatchMeans | None = None,
         systematic: tuple[_BatchMeans, _BatchMeans] | None = None,
     ):
         self.name, self.masked, self.record = name, masked, record
@@ -353,8 +357,12 @@ class _StatAccumulator:
             zero = np.zeros(value.shape)
             spread = zero if delta is None else np.broadcast_to(delta, value.shape)
             self.systematic[0].add(start, spread, defined)
-            extra = zero if bulk is None else np.broadcast_to(
-                np.broadcast_to(bulk, (n,)).reshape(-1, *([1] * (value.ndim - 1))), value.shape
+            extra = (
+                zero
+                if bulk is None
+                else np.broadcast_to(
+                    np.broadcast_to(bulk, (n,)).reshape(-1, *([1] * (value.ndim - 1))), value.shape
+                )
             )
             self.systematic[1].add(start, extra, defined)
         if self.values is not None:
@@ -678,16 +686,21 @@ def _evaluate_case(
     # F_ext follows from P's statistics; G is defined where the discontinuity moves
     stats = {
         s.name: _StatAccumulator(
-            s.name, keep, s.name == "G", _BatchMeans(n) if record else None,
+            s.name,
+            keep,
+            s.name == "G",
+            _BatchMeans(n) if record else None,
             (_BatchMeans(n), _BatchMeans(n)) if record and propagation is not None else None,
         )
         for s in body.supplies
         if s.name != "F_ext"
     }
     #: the record mode: each declared supply (and its alternative) against its record mean
-    deviations = {
-        s.name: (_Measured(n), _Measured(n) if s.name in alternatives else None) for s in compared
-    } if over_record else {}
+    deviations = (
+        {s.name: (_Measured(n), _Measured(n) if s.name in alternatives else None) for s in compared}
+        if over_record
+        else {}
+    )
     #: measured data: the bulk imbalance over the fit windows, a force per frame (SPEC §9)
     bulk = record_checks.bulk_force(document, n) if measured else None
     resolution = _resolution(document) if measured else None
@@ -786,8 +799,13 @@ def _evaluate_case(
                 acc.add(G, m, defined, unc.supply("G", G) if unc else None, start, imbalance.get("G"))
             else:
                 q = sup[key]
-                acc.add(q.value, m, delta=unc.supply(key, q.value) if unc else None, start=start,
-                        bulk=imbalance.get(key))
+                acc.add(
+                    q.value,
+                    m,
+                    delta=unc.supply(key, q.value) if unc else None,
+                    start=start,
+                    bulk=imbalance.get(key),
+                )
         element = body.line_element(chunk)
         if element is not None:
             line = line or _LineIntegral()
@@ -797,7 +815,8 @@ def _evaluate_case(
         if line is not None:
             raise JumpcheckError(
                 "a record with samples along a line (jump.l) is checked in one process: its line "
-                "integral runs across the chunks", field="jump.l",
+                "integral runs across the chunks",
+                field="jump.l",
             )
         return Tally(
             accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line, coordinates
@@ -818,13 +837,21 @@ def _evaluate_case(
             verdicts.append(accs[info.id].verdict(info, notes.get(info.id)))
         elif over_record and any(s.name in deviations for s in supply_checks[info.id]):
             verdicts.append(
-                _record_verdict(info, supply_checks[info.id], deviations, against, accs[info.id],
-                                declared_report)
+                _record_verdict(
+                    info, supply_checks[info.id], deviations, against, accs[info.id], declared_report
+                )
             )
         else:
             verdicts.append(
-                _supply_verdict(info, supply_checks[info.id], declared, against, alternatives,
-                                accs[info.id], declared_report)
+                _supply_verdict(
+                    info,
+                    supply_checks[info.id],
+                    declared,
+                    against,
+                    alternatives,
+                    accs[info.id],
+                    declared_report,
+                )
             )
     declared_report["supplies"] = sorted(k for k in declared if k not in implied)
     if void:
@@ -1078,9 +1105,17 @@ def _record_verdict(
     # and its bounds are under measurement
     frames = _worst([against[s.name] for s in rows_ if s.name in deviations])
     return CheckVerdict(
-        info.id, info.equation, status, acc.rtol, acc.atol, max_residual=frames.max_r,
-        max_scaled_residual=frames.max_scaled, worst_sample=frames.worst,
-        reason="; ".join(reasons), max_uncertainty=worst["u"], measurement=worst,
+        info.id,
+        info.equation,
+        status,
+        acc.rtol,
+        acc.atol,
+        max_residual=frames.max_r,
+        max_scaled_residual=frames.max_scaled,
+        worst_sample=frames.worst,
+        reason="; ".join(reasons),
+        max_uncertainty=worst["u"],
+        measurement=worst,
         values=np.maximum.reduce(per_frame) if per_frame else None,
     )
 
@@ -1238,8 +1273,10 @@ def merge(a: Tally, b: Tally) -> Tally:
         {**na, **{k: v for k, v in na_b.items() if k not in na}},
         {k: applied.get(k, False) or applied_b.get(k, False) for k in {**applied, **applied_b}},
         {k: _merge_stats(v, stats_b[k]) for k, v in stats.items()},
-        {k: (_merge_measured(x, deviations_b[k][0]), _merge_measured(y, deviations_b[k][1]))
-         for k, (x, y) in deviations.items()},
+        {
+            k: (_merge_measured(x, deviations_b[k][0]), _merge_measured(y, deviations_b[k][1]))
+            for k, (x, y) in deviations.items()
+        },
         _merge_comparison(galilean, galilean_b),
         _merge_comparison(rotation, rotation_b),
         line,

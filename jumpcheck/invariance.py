@@ -308,8 +308,9 @@ class Coordinates(_Comparison):
         if picked.size == 0:
             return
         part, sup = subsample(chunk, sup, picked, n)
-        (changed,) = evaluate_copies(self.body, [self.body.change_coordinates(part, self.L)], picked.size,
-                                     self.agent)
+        (changed,) = evaluate_copies(
+            self.body, [self.body.change_coordinates(part, self.L)], picked.size, self.agent
+        )
         self.n_samples += picked.size
         for name in self.names:
             a, b = sup[name], changed[name]
@@ -324,7 +325,10 @@ class Coordinates(_Comparison):
             reason = "; ".join(f"{k} changes by up to {_fmt(self.max_change[k])}" for k in bad)
             reason += f" under the change of material coordinates λ' = L λ, L = {self.L.tolist()}"
         return InvarianceVerdict(
-            kind="coordinates", passed=not bad, max_change=dict(self.max_change), reason=reason,
+            kind="coordinates",
+            passed=not bad,
+            max_change=dict(self.max_change),
+            reason=reason,
             n_samples=self.n_samples,
         )
 

@@ -100,40 +100,62 @@ class SupplyInfo:
 
 
 P = SupplyInfo(
-    "P", "vector", "force",
+    "P",
+    "vector",
+    "force",
     "force supply, the momentum jump: the concentrated external force on the body is F_ext = -P",
     check="momentum",
 )
 R = SupplyInfo("R", "vector", "torque", "torque supply, the couple jump (elastica)", check="torque")
 E = SupplyInfo(
-    "E", "scalar", "power",
+    "E",
+    "scalar",
+    "power",
     "power supply, Galilean invariant (the agent moves with the mean material velocity); "
     "E > 0 is power taken out of the body at the discontinuity",
-    check="energy", derived=True, alternative="W",
+    check="energy",
+    derived=True,
+    alternative="W",
 )
 W = SupplyInfo(
-    "W", "scalar", "power",
+    "W",
+    "scalar",
+    "power",
     "the energy bracket, W = E + ½ P·(X_t+ + X_t-): the power absorbed by an agent at rest in the frame "
     "of the data (changes by P·C under a boost)",
-    check="energy", boost=Boost.SHIFT,
+    check="energy",
+    boost=Boost.SHIFT,
 )
 D = SupplyInfo(
-    "D", "scalar", "power", "power absorbed by an agent moving with the discontinuity, W - P·w",
+    "D",
+    "scalar",
+    "power",
+    "power absorbed by an agent moving with the discontinuity, W - P·w",
     derived=True,
 )
 A = SupplyInfo(
-    "A", "scalar", "power",
+    "A",
+    "scalar",
+    "power",
     "power absorbed at the discontinuity with the case's agent, A(V) = W - P·V; >= 0 when passive",
-    derived=True, nonnegative="dissipation",
+    derived=True,
+    nonnegative="dissipation",
 )
 G = SupplyInfo(
-    "G", "scalar", "energy per length",
+    "G",
+    "scalar",
+    "energy per length",
     "A per unit length (area) of material crossing the discontinuity: the energy release rate",
-    boost=Boost.FOLLOWS, derived=True,
+    boost=Boost.FOLLOWS,
+    derived=True,
 )
 F_ext = SupplyInfo(
-    "F_ext", "vector", "force", "the concentrated external force on the body, -P",
-    boost=Boost.FOLLOWS, derived=True,
+    "F_ext",
+    "vector",
+    "force",
+    "the concentrated external force on the body, -P",
+    boost=Boost.FOLLOWS,
+    derived=True,
 )
 
 #: the supplies of every body, in report order; a body inserts its own (e.g. R after P)
@@ -212,16 +234,48 @@ def describe(value: Any) -> str:
 
 #: what users call the fields of the format, by the paper's symbol they mean (for suggestions)
 SYNONYMS = {
-    "tension": "sigma", "stress": "sigma", "T": "sigma", "sig": "sigma",
-    "density": "mu", "rho": "mu", "mass_per_length": "mu", "lineal_density": "mu", "m": "mu",
-    "position": "X", "pos": "X", "x": "X", "r": "X",
-    "velocity": "X_t", "vel": "X_t", "v": "X_t", "u": "X_t",
-    "tangent": "X_s", "t_hat": "X_s", "curvature": "X_ss", "kappa": "X_ss",
-    "speed": "s0_dot", "s_dot": "s0_dot", "sdot": "s0_dot", "c": "s0_dot", "front_speed": "s0_dot",
-    "bending_stiffness": "B", "bending_modulus": "B", "EI": "B", "stiffness": "B",
-    "rotary_inertia": "M", "inertia": "M", "J": "M",
-    "time": "t", "times": "t", "force": "P", "torque": "R", "couple": "R", "power": "E",
-    "unit": "units", "mks": "SI", "metric": "SI",
+    "tension": "sigma",
+    "stress": "sigma",
+    "T": "sigma",
+    "sig": "sigma",
+    "density": "mu",
+    "rho": "mu",
+    "mass_per_length": "mu",
+    "lineal_density": "mu",
+    "m": "mu",
+    "position": "X",
+    "pos": "X",
+    "x": "X",
+    "r": "X",
+    "velocity": "X_t",
+    "vel": "X_t",
+    "v": "X_t",
+    "u": "X_t",
+    "tangent": "X_s",
+    "t_hat": "X_s",
+    "curvature": "X_ss",
+    "kappa": "X_ss",
+    "speed": "s0_dot",
+    "s_dot": "s0_dot",
+    "sdot": "s0_dot",
+    "c": "s0_dot",
+    "front_speed": "s0_dot",
+    "bending_stiffness": "B",
+    "bending_modulus": "B",
+    "EI": "B",
+    "stiffness": "B",
+    "rotary_inertia": "M",
+    "inertia": "M",
+    "J": "M",
+    "time": "t",
+    "times": "t",
+    "force": "P",
+    "torque": "R",
+    "couple": "R",
+    "power": "E",
+    "unit": "units",
+    "mks": "SI",
+    "metric": "SI",
 }
 
 
@@ -383,8 +437,11 @@ def parse_agent(value: Any, *, field: str = "agent") -> str | np.ndarray:
             raise err.within(field) from None
     if isinstance(value, str) and not any(c.isdigit() for c in value):
         names = ", ".join(AGENT_NAMES)
-        raise JumpcheckError(f"unknown agent {value!r}{suggest(value, AGENT_NAMES)} (one of {names}, "
-                             "or a velocity VX,VY[,VZ])", field=field)
+        raise JumpcheckError(
+            f"unknown agent {value!r}{suggest(value, AGENT_NAMES)} (one of {names}, "
+            "or a velocity VX,VY[,VZ])",
+            field=field,
+        )
     (velocity,) = parse_boosts([value], field=field)
     return np.array([velocity])
 

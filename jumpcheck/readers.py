@@ -108,5 +108,6 @@ def _read_directory(
 ) -> dict[str, Any]:
     """A document that is a directory (a Zarr store)."""
     container = _directory_container(source)
-    return container.implementation(label).read(source, label, limits, group=group,
-                                                **_keywords(container, roles, names))
+    return container.implementation(label).read(
+        source, label, limits, group=group, **_keywords(container, roles, names)
+    )

@@ -66,8 +66,9 @@ def _container(path: str) -> str:
         return "zarr"
     if lowered.endswith((".h5", ".hdf5")):
         return "hdf5"
-    raise JumpcheckError("a record checked as Dask arrays is a Zarr store (.zarr) or an HDF5 file "
-                         "(.h5, .hdf5)", source=path)
+    raise JumpcheckError(
+        "a record checked as Dask arrays is a Zarr store (.zarr) or an HDF5 file (.h5, .hdf5)", source=path
+    )
 
 
 def _view(path: str, container: str):
@@ -109,8 +110,9 @@ def _skeleton(path: str, container: str) -> tuple[dict[str, Any], dict[str, Rows
         }
         lazy = _replace_reads(view, rows, "")
         if not _layout.is_native(lazy):
-            raise JumpcheckError("a record checked as Dask arrays holds the SPEC's tree (no --map, no H5MD)",
-                                 source=path)
+            raise JumpcheckError(
+                "a record checked as Dask arrays holds the SPEC's tree (no --map, no H5MD)", source=path
+            )
         tree = _layout.native(lazy, path)
     finally:
         close()
@@ -165,8 +167,9 @@ def _part_document(skeleton, fields, offset: int, source: str, models, blocks):
         return parse(tree, source, models)
     except JumpcheckError as err:
         if err.field in fields and err.index:
-            raise JumpcheckError(err.message, source=source, field=err.field,
-                                 index=(err.index[0] + offset, *err.index[1:])) from None
+            raise JumpcheckError(
+                err.message, source=source, field=err.field, index=(err.index[0] + offset, *err.index[1:])
+            ) from None
         raise
 
 
@@ -277,8 +280,12 @@ def _check(source: str, options, models, client, chunks_per_part: int):
     first = _part_document(skeleton, fields, 0, source, models, [r[0:chunk] for r in rows.values()])
     body = for_document(first)
     if body.line_element(body.state(first)) is not None:
-        raise JumpcheckError("a record with samples along a line (jump.l) is checked in one process: its "
-                             "line integral runs across the parts", source=source, field="jump.l")
+        raise JumpcheckError(
+            "a record with samples along a line (jump.l) is checked in one process: its "
+            "line integral runs across the parts",
+            source=source,
+            field="jump.l",
+        )
     prepare = dask.delayed(_prepare, pure=True)
     checked = [prepare(skeleton, fields, o, min(n, o + size), source, models, arrays) for o in offsets]
     v2, error = _compute(_reduce(checked, _first_of), client)
@@ -286,8 +293,10 @@ def _check(source: str, options, models, client, chunks_per_part: int):
         raise error
     boosts = default_boosts(None, options.boosts, v=speed_of(v2))
     tally = dask.delayed(_tally, pure=True)
-    tallies = [tally(skeleton, fields, o, min(n, o + size), n, source, models, options, boosts, arrays)
-               for o in offsets]
+    tallies = [
+        tally(skeleton, fields, o, min(n, o + size), n, source, models, options, boosts, arrays)
+        for o in offsets
+    ]
     merged = _compute(_reduce(tallies, merge), client)
     coordinate = _coordinate(first, rows, merged, n, options.per_sample)
     span = Span(n, 0, boosts, options.chunk_size, merged=merged, coordinate=coordinate)

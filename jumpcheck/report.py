@@ -273,9 +273,7 @@ class CaseReport:
 
     @property
     def passed(self) -> bool:
-        return all(c.passed for c in self.checks) and all(
-            v.passed for v in self.invariance.values()
-        )
+        return all(c.passed for c in self.checks) and all(v.passed for v in self.invariance.values())
 
     @property
     def status(self) -> Status:

@@ -51,7 +51,11 @@ ROUNDING = 64 * np.finfo(float).eps
 
 #: how a component's series converges
 MONOTONE, OSCILLATORY, DIVERGING, NOISE, ASSUMED = (
-    "monotone", "oscillatory", "diverging", "within noise", "assumed order",
+    "monotone",
+    "oscillatory",
+    "diverging",
+    "within noise",
+    "assumed order",
 )
 
 
@@ -179,7 +183,7 @@ class Series:
         return a if self.kind == "vector" else a[0]
 
     def to_dict(self) -> dict[str, Any]:
-        clean = (lambda x: None if x is None or not np.isfinite(x) else float(x))  # noqa: E731
+        clean = lambda x: None if x is None or not np.isfinite(x) else float(x)  # noqa: E731
         out: dict[str, Any] = {
             "kind": self.kind,
             "values": [self._out(v) for v in self.values],
@@ -196,8 +200,12 @@ class Series:
             "asymptotic": self._out(self.asymptotic),
             "uncertainty": self._out(self.uncertainty),
             "coarser": [
-                {"runs": c["runs"], "observed_order": self._out([clean(v) for v in c["order"]]),
-                 "convergence": self._out(c["convergence"]), "extrapolated": self._out(c["extrapolated"])}
+                {
+                    "runs": c["runs"],
+                    "observed_order": self._out([clean(v) for v in c["order"]]),
+                    "convergence": self._out(c["convergence"]),
+                    "extrapolated": self._out(c["extrapolated"]),
+                }
                 for c in self.coarser
             ],
         }
@@ -284,8 +292,9 @@ def analyse(
     sort = np.argsort(h, kind="stable")
     h, values = h[sort], values[sort]
     if np.any(np.diff(h) <= 1e-12 * h[1:]):
-        raise JumpcheckError("two runs have the same resolution: a series needs different node spacings",
-                             field="h")
+        raise JumpcheckError(
+            "two runs have the same resolution: a series needs different node spacings", field="h"
+        )
     se = None if stderr is None else np.asarray(stderr, dtype=float).reshape(values.shape)[sort]
     r = h[1:] / h[:-1]
     floor = ROUNDING * np.max(np.abs(values), axis=0)
@@ -294,8 +303,10 @@ def analyse(
     coarser: list[dict[str, Any]] = []
     if runs == 2:
         if order is None:
-            raise JumpcheckError("two runs give no observed order: give the formal order (--order), "
-                                 "or a third run", field="order")
+            raise JumpcheckError(
+                "two runs give no observed order: give the formal order (--order), or a third run",
+                field="order",
+            )
         p = np.full(comps, float(order))
         e21 = values[1] - values[0]
         noise = coverage * (np.hypot(se[0], se[1]) if se is not None else 0.0) + floor
@@ -345,10 +356,21 @@ def analyse(
         return [float(a / abs(b)) if b != 0 and np.isfinite(a) else None for a, b in pairs]
 
     return Series(
-        name=name, kind=kind, values=values, stderr=se, convergence=list(convergence), order=order_out,
-        extrapolated=ext, gci=u_num, safety_factor=safety, gci_relative=relative(u_num, phi1),
-        extrapolated_relative_error=relative(np.abs(ext - phi1), ext), asymptotic_ratio=ratio,
-        asymptotic_ratio_coarse=ratio_coarse, asymptotic=asymptotic, uncertainty=np.hypot(u_num, u_stat),
+        name=name,
+        kind=kind,
+        values=values,
+        stderr=se,
+        convergence=list(convergence),
+        order=order_out,
+        extrapolated=ext,
+        gci=u_num,
+        safety_factor=safety,
+        gci_relative=relative(u_num, phi1),
+        extrapolated_relative_error=relative(np.abs(ext - phi1), ext),
+        asymptotic_ratio=ratio,
+        asymptotic_ratio_coarse=ratio_coarse,
+        asymptotic=asymptotic,
+        uncertainty=np.hypot(u_num, u_stat),
         coarser=coarser,
     )
 
@@ -380,8 +402,13 @@ def verdict(series: Series, declared, scale: float, rtol: float, atol: float, co
     u = float(np.linalg.norm(series.uncertainty))
     tau = atol + rtol * scale
     out = equivalence(d, u, tau, coverage)
-    out.update(declared=declared if series.kind == "vector" else float(declared[0]), scale=scale, rtol=rtol,
-               atol=atol, coverage=coverage)
+    out.update(
+        declared=declared if series.kind == "vector" else float(declared[0]),
+        scale=scale,
+        rtol=rtol,
+        atol=atol,
+        coverage=coverage,
+    )
     # how a series converges cannot decide a verdict when all its runs agree to NEGLIGIBLE τ
     decides = np.ptp(series.values, axis=0) > NEGLIGIBLE * tau
     reasons, minor = [], []
@@ -391,11 +418,16 @@ def verdict(series: Series, declared, scale: float, rtol: float, atol: float, co
             if comps:
                 keep.append(f"{_which(series, comps)} {label} with refinement: nothing is extrapolated")
     for keep, where in ((reasons, decides), (minor, ~decides)):
-        outside = [j for j, a in enumerate(series.asymptotic)
-                   if a is False and series.convergence[j] == MONOTONE and where[j]]
+        outside = [
+            j
+            for j, a in enumerate(series.asymptotic)
+            if a is False and series.convergence[j] == MONOTONE and where[j]
+        ]
         if outside:
-            keep.append(f"{_which(series, outside)} outside the asymptotic range "
-                        "(GCI_coarse / (r^p GCI_fine) differs from 1)")
+            keep.append(
+                f"{_which(series, outside)} outside the asymptotic range "
+                "(GCI_coarse / (r^p GCI_fine) differs from 1)"
+            )
     if reasons and out["status"] == Status.PASS.value:
         out["status"] = Status.INCONCLUSIVE.value
     if minor:
@@ -430,8 +462,14 @@ class Run:
     document: Any
 
     def to_dict(self) -> dict[str, Any]:
-        return {"source": self.source, "name": self.name, "h": self.h, "nodes": self.nodes,
-                "samples": self.samples, "t": None if self.t is None else list(self.t)}
+        return {
+            "source": self.source,
+            "name": self.name,
+            "h": self.h,
+            "nodes": self.nodes,
+            "samples": self.samples,
+            "t": None if self.t is None else list(self.t),
+        }
 
 
 @dataclass(frozen=True)
@@ -510,27 +548,40 @@ def _same_problem(docs: Sequence[tuple[Any, str]]) -> None:
     p0 = _params(first)
     for doc, src in docs[1:]:
         if doc.body != first.body or getattr(doc, "model", None) != getattr(first, "model", None):
-            raise JumpcheckError(f"body {doc.body!r} is not that of {src0} ({first.body!r}): the runs of a "
-                                 "series are of one problem", source=src, field="body")
+            raise JumpcheckError(
+                f"body {doc.body!r} is not that of {src0} ({first.body!r}): the runs of a "
+                "series are of one problem",
+                source=src,
+                field="body",
+            )
         p = _params(doc)
         if set(p) != set(p0):
-            raise JumpcheckError(f"params {sorted(p)} are not those of {src0} ({sorted(p0)})", source=src,
-                                 field="params")
+            raise JumpcheckError(
+                f"params {sorted(p)} are not those of {src0} ({sorted(p0)})", source=src, field="params"
+            )
         for key, value in p.items():
             a, b = np.asarray(value, dtype=float), np.asarray(p0[key], dtype=float)
             if a.shape != b.shape or not np.allclose(a, b, rtol=1e-9, atol=0.0):
-                raise JumpcheckError(f"{np.ravel(a)[:3].tolist()} differs from {src0}'s "
-                                     f"{np.ravel(b)[:3].tolist()}: the runs of a series are of one problem",
-                                     source=src, field=f"params.{key}")
+                raise JumpcheckError(
+                    f"{np.ravel(a)[:3].tolist()} differs from {src0}'s "
+                    f"{np.ravel(b)[:3].tolist()}: the runs of a series are of one problem",
+                    source=src,
+                    field=f"params.{key}",
+                )
         if _reservoirs(doc) != _reservoirs(first):
-            raise JumpcheckError(f"its reservoir sides are not those of {src0}", source=src,
-                                 field="reservoir")
+            raise JumpcheckError(
+                f"its reservoir sides are not those of {src0}", source=src, field="reservoir"
+            )
         f, f0 = (getattr(getattr(d, "fields", None), "s", None) for d in (doc, first))
         if f is not None and f0 is not None:
             length, length0 = float(f[-1] - f[0]), float(f0[-1] - f0[0])
             if not math.isclose(length, length0, rel_tol=1e-6):
-                raise JumpcheckError(f"the body spans {length:.6g} in s, {src0}'s {length0:.6g}: the runs "
-                                     "of a series are of one problem", source=src, field="fields.s")
+                raise JumpcheckError(
+                    f"the body spans {length:.6g} in s, {src0}'s {length0:.6g}: the runs "
+                    "of a series are of one problem",
+                    source=src,
+                    field="fields.s",
+                )
 
 
 def supply_scale(document, options, name: str, declared) -> float:
@@ -630,8 +681,18 @@ def converge(
         for item in runs:
             documents.append(validated(item, limits, models, mapping))
     return converge_documents(
-        documents, h=h, nodes=nodes, order=order, expect=expect, rtol=rtol, atol=atol, coverage=coverage,
-        asymptotic_tol=asymptotic_tol, agent=agent, extraction=extraction, models=models,
+        documents,
+        h=h,
+        nodes=nodes,
+        order=order,
+        expect=expect,
+        rtol=rtol,
+        atol=atol,
+        coverage=coverage,
+        asymptotic_tol=asymptotic_tol,
+        agent=agent,
+        extraction=extraction,
+        models=models,
     )
 
 
@@ -658,8 +719,9 @@ def converge_documents(
     from .tolerances import ToleranceLayer, Tolerances
 
     if len(documents) < 2:
-        raise JumpcheckError("a resolution series needs two runs or more (three for an observed order)",
-                             field="runs")
+        raise JumpcheckError(
+            "a resolution series needs two runs or more (three for an observed order)", field="runs"
+        )
     for given, label in ((h, "--h"), (nodes, "--nodes")):
         if given is not None and len(given) != len(documents):
             raise JumpcheckError(f"{len(given)} values for {len(documents)} runs", field=label)
@@ -681,9 +743,12 @@ def converge_documents(
             if h is not None:
                 spacing = float(h[i])
             if spacing is None:
-                raise JumpcheckError("a jump document that was not extracted records no node spacing: give "
-                                     "--h (one per run) or --nodes, or the field documents",
-                                     source=source, field="h")
+                raise JumpcheckError(
+                    "a jump document that was not extracted records no node spacing: give "
+                    "--h (one per run) or --nodes, or the field documents",
+                    source=source,
+                    field="h",
+                )
             if is_fields(doc):
                 doc = parse(extracted_tree(doc, source, extraction), source, models)
             jumps.append((doc, source, spacing, count))
@@ -693,8 +758,9 @@ def converge_documents(
     with internal_errors():
         for (doc, source, spacing, count), mask in zip(jumps, masks, strict=True):
             # per-sample values only where the means are taken over part of the record
-            options = make_options(expect=expect, rtol=rtol, atol=atol, agent=agent, over="record",
-                                   per_sample=mask is not None)
+            options = make_options(
+                expect=expect, rtol=rtol, atol=atol, agent=agent, over="record", per_sample=mask is not None
+            )
             case = check_document(doc, source, options)
             frames = getattr(doc.jump, "t", None)
             t = None
@@ -708,8 +774,9 @@ def converge_documents(
     rows = {s.name: s for s in _body(finest.document).supplies}
     unknown = [k for k in options.expect if k not in rows]
     if unknown:
-        raise JumpcheckError(f"{unknown[0]} is not a supply of a {finest.case.body}",
-                             field=f"--expect.{unknown[0]}")
+        raise JumpcheckError(
+            f"{unknown[0]} is not a supply of a {finest.case.body}", field=f"--expect.{unknown[0]}"
+        )
     supplies: dict[str, Series] = {}
     for name in finest.case.supplies:
         stats = [r.case.supplies[name] for r in built]
@@ -719,9 +786,12 @@ def converge_documents(
         missing = next(lacking, None)
         if missing is not None:
             if wanted:
-                raise JumpcheckError(f"the declared {name} has no finite record mean in this run (no frame "
-                                     "defines it): the series cannot judge it", source=missing.source,
-                                     field=f"supplies.{name}")
+                raise JumpcheckError(
+                    f"the declared {name} has no finite record mean in this run (no frame "
+                    "defines it): the series cannot judge it",
+                    source=missing.source,
+                    field=f"supplies.{name}",
+                )
             notes.append(f"{name}: undefined in {missing.source} (zero speed, or no frame); not analysed")
             continue
         values = np.array([np.atleast_1d(np.asarray(m, dtype=float)) for m, _ in means])
@@ -730,14 +800,26 @@ def converge_documents(
             # an extracted run without a standard error (too few samples for batch means) is not
             # exact: its statistical part is unknown, never zero
             unknown_se = [np.inf if getattr(r.document, "extraction", None) else 0.0 for r in built]
-            se = np.array([
-                np.atleast_1d(np.asarray(e, dtype=float)) if e is not None else np.full(values.shape[1], u)
-                for (_, e), u in zip(means, unknown_se, strict=True)
-            ])
+            se = np.array(
+                [
+                    np.atleast_1d(np.asarray(e, dtype=float))
+                    if e is not None
+                    else np.full(values.shape[1], u)
+                    for (_, e), u in zip(means, unknown_se, strict=True)
+                ]
+            )
             se = np.where(np.isnan(se), np.inf, se)
         kind = "vector" if np.ndim(stats[0].mean) else "scalar"
-        series = analyse(name, values, [r.h for r in built], stderr=se, order=order, coverage=coverage,
-                         asymptotic_tol=asymptotic_tol, kind=kind)
+        series = analyse(
+            name,
+            values,
+            [r.h for r in built],
+            stderr=se,
+            order=order,
+            coverage=coverage,
+            asymptotic_tol=asymptotic_tol,
+            kind=kind,
+        )
         if name in declared and name in rows and rows[name].check is not None:
             target = np.asarray(declared[name], dtype=float)
             if masks[0] is not None and target.shape[:1] == masks[0].shape:
@@ -783,9 +865,11 @@ def _common_span(docs: list[Any]) -> tuple[list[np.ndarray | None], list[str]]:
         return none, []
     counts = [int(m.sum()) for m in masks]
     if min(counts) < MIN_COMMON:
-        return none, [f"the records span different times (common part {max(hi - lo, 0.0):.4g} of "
-                      f"{width:.4g}, too short for a mean): record means of a time-dependent supply are "
-                      "compared over different intervals"]
+        return none, [
+            f"the records span different times (common part {max(hi - lo, 0.0):.4g} of "
+            f"{width:.4g}, too short for a mean): record means of a time-dependent supply are "
+            "compared over different intervals"
+        ]
     return [None if m.all() else m for m in masks], [
         f"the records span different times: the means are taken over the span they share, "
         f"t = {lo:.6g} … {hi:.6g} ({', '.join(map(str, counts))} samples of the runs, finest first; "
@@ -805,4 +889,3 @@ def _record(stats, mask: np.ndarray | None):
         return None
     mean, stderr, _ = record_mean(np.asarray(stats.values)[use])
     return mean, stderr
-

@@ -67,8 +67,7 @@ def failures(report: Report, declared: dict[str, np.ndarray] | None = None, supp
             problems.append(
                 f"{c.id} [{c.equation or '-'}]: {c.status}, max residual {c.max_residual:.3g} "
                 f"(scaled {c.max_scaled_residual:.3g}, rtol {c.rtol:g}, atol {c.atol:g}) "
-                f"at sample {c.worst_sample}"
-                + (f" ({c.reason})" if c.reason else "")
+                f"at sample {c.worst_sample}" + (f" ({c.reason})" if c.reason else "")
             )
             problems.extend("    " + line for line in _comparisons(case, c.id, declared or {}, supplies))
         for kind, v in case.invariance.items():

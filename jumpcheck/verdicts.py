@@ -106,7 +106,9 @@ class FrameCounts:
     def merged(self, other: FrameCounts) -> FrameCounts:
         out = FrameCounts(self.n, self.batch)
         out.total, out.within, out.beyond = (
-            self.total + other.total, self.within + other.within, self.beyond + other.beyond
+            self.total + other.total,
+            self.within + other.within,
+            self.beyond + other.beyond,
         )
         out.batches_used = self.batches_used | other.batches_used
         out.batches_beyond = self.batches_beyond | other.batches_beyond

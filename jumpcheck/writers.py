@@ -147,8 +147,9 @@ def refuse_inputs(output: str | os.PathLike[str] | None, inputs) -> None:
         inside = stat.S_ISDIR(in_stat.st_mode) and out_real.startswith(os.path.realpath(path) + os.sep)
         if same or inside:
             where = "is" if same else "is inside"
-            raise JumpcheckError(f"{where} an input of this run ({path}): write the output elsewhere",
-                                 source=out)
+            raise JumpcheckError(
+                f"{where} an input of this run ({path}): write the output elsewhere", source=out
+            )
 
 
 def _copy_into(source: Path, target: Path) -> None:

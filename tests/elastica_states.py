@@ -48,9 +48,7 @@ def reversed_orientation(state: ElasticaState) -> ElasticaState:
     def flip(side: ElasticaSide) -> ElasticaSide:
         return dataclasses.replace(side, **{f: -getattr(side, f) for f in ODD_IN_S})
 
-    return dataclasses.replace(
-        state, plus=flip(state.minus), minus=flip(state.plus), s0_dot=-state.s0_dot
-    )
+    return dataclasses.replace(state, plus=flip(state.minus), minus=flip(state.plus), s0_dot=-state.s0_dot)
 
 
 #: a contact rolling along a substrate with B = 2, M = 0.01, κ = 0.5, c = s0_dot = ±0.3 (SPEC §3):
@@ -67,12 +65,24 @@ ROLLING = {
     "params": {"mu": 0.1, "M": 0.01, "B": 2.0},
     "jump": {"s0_dot": [0.3, -0.3]},
     "plus": {
-        "X": [0, 0], "X_s": [1, 0], "X_ss": [0, 0.5], "X_sss": [-0.25, 0],
-        "X_t": [0, 0], "X_ts": [[0, -0.15], [0, 0.15]], "X_tts": [-0.0225, 0], "sigma": 1.0,
+        "X": [0, 0],
+        "X_s": [1, 0],
+        "X_ss": [0, 0.5],
+        "X_sss": [-0.25, 0],
+        "X_t": [0, 0],
+        "X_ts": [[0, -0.15], [0, 0.15]],
+        "X_tts": [-0.0225, 0],
+        "sigma": 1.0,
     },
     "minus": {
-        "X": [0, 0], "X_s": [1, 0], "X_ss": [0, 0], "X_sss": [0, 0],
-        "X_t": [0, 0], "X_ts": [0, 0], "X_tts": [0, 0], "sigma": 1.0,
+        "X": [0, 0],
+        "X_s": [1, 0],
+        "X_ss": [0, 0],
+        "X_sss": [0, 0],
+        "X_t": [0, 0],
+        "X_ts": [0, 0],
+        "X_tts": [0, 0],
+        "sigma": 1.0,
     },
     "supplies": {"P": [0.499775, 0], "R": [0, 0.99955], "E": [-0.07496625, 0.07496625]},
 }

@@ -25,7 +25,11 @@ from jumpcheck.containers.npz import dumps as tree_to_npz
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact import SAMPLES
 
-NAMES = [*sorted(n for n in SAMPLES if not n.startswith("fields-")), "fields-string-fold", "fields-elastica-peel"]
+NAMES = [
+    *sorted(n for n in SAMPLES if not n.startswith("fields-")),
+    "fields-string-fold",
+    "fields-elastica-peel",
+]
 
 
 def trees() -> dict[str, dict]:
@@ -34,13 +38,34 @@ def trees() -> dict[str, dict]:
 
 def _junk(rng: np.random.Generator):
     choices: list[Callable[[], object]] = [
-        lambda: None, lambda: True, lambda: int(rng.integers(-3, 4)), lambda: float("nan"),
-        lambda: float("inf"), lambda: 1e308 * 10, lambda: 10**400, lambda: "", lambda: "x" * 5000,
-        lambda: "\ud800", lambda: "line\nbreak\x1b[31m", lambda: [], lambda: {}, lambda: [[1.0, 2.0], [3.0]],
-        lambda: [1.0, 2.0, 3.0, 4.0], lambda: [[[[1.0]]]], lambda: {"reservoir": True},
-        lambda: np.zeros((3, 3)), lambda: np.array(["a", "bc"]), lambda: np.array([1, 1]),
-        lambda: np.array(True), lambda: np.zeros(0), lambda: [1.0, "1.0"], lambda: [True, 0.0, 0.0],
-        lambda: b"1e-09", lambda: -1.0, lambda: 0.0, lambda: np.array([np.nan]),
+        lambda: None,
+        lambda: True,
+        lambda: int(rng.integers(-3, 4)),
+        lambda: float("nan"),
+        lambda: float("inf"),
+        lambda: 1e308 * 10,
+        lambda: 10**400,
+        lambda: "",
+        lambda: "x" * 5000,
+        lambda: "\ud800",
+        lambda: "line\nbreak\x1b[31m",
+        lambda: [],
+        lambda: {},
+        lambda: [[1.0, 2.0], [3.0]],
+        lambda: [1.0, 2.0, 3.0, 4.0],
+        lambda: [[[[1.0]]]],
+        lambda: {"reservoir": True},
+        lambda: np.zeros((3, 3)),
+        lambda: np.array(["a", "bc"]),
+        lambda: np.array([1, 1]),
+        lambda: np.array(True),
+        lambda: np.zeros(0),
+        lambda: [1.0, "1.0"],
+        lambda: [True, 0.0, 0.0],
+        lambda: b"1e-09",
+        lambda: -1.0,
+        lambda: 0.0,
+        lambda: np.array([np.nan]),
     ]
     return choices[int(rng.integers(len(choices)))]()
 
@@ -105,7 +130,9 @@ def mutate_json(tree: dict, rng: np.random.Generator) -> bytes:
         text = data.decode("utf-8", "surrogatepass")
         at = text.index('"', 1)
         end = text.index(",", at)
-        data = bytearray((text[: end + 1] + " " + text[1 : end + 1] + text[end + 1 :]).encode("utf-8", "surrogatepass"))
+        data = bytearray(
+            (text[: end + 1] + " " + text[1 : end + 1] + text[end + 1 :]).encode("utf-8", "surrogatepass")
+        )
     elif action == 3:  # numbers out of range
         text = data.decode("utf-8", "surrogatepass")
         for old, new in (("1.0", "1e400"), ("0.0", "1" + "0" * 5000), ("0", "-0")):
@@ -145,7 +172,9 @@ def mutate_npz_members(tree: dict, rng: np.random.Generator) -> bytes:
         else:
             flat[key] = np.array(value.tolist() if value.ndim else [value.item()], dtype=object)
     buffer = io.BytesIO()
-    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED if rng.integers(2) else zipfile.ZIP_STORED) as archive:
+    with zipfile.ZipFile(
+        buffer, "w", zipfile.ZIP_DEFLATED if rng.integers(2) else zipfile.ZIP_STORED
+    ) as archive:
         for key, value in flat.items():
             member = io.BytesIO()
             np.lib.format.write_array(member, np.asanyarray(value), allow_pickle=True)

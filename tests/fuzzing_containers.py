@@ -156,8 +156,12 @@ def _attack_hdf5(f, rng: np.random.Generator) -> None:
         group["elsewhere"] = h5py.ExternalLink(str(out / "other.h5"), _pick(rng, ["/plus", "/values", "/"]))
     elif action == 1:
         n = max(int(np.prod(shape)), 1)
-        f.create_dataset(target, shape=shape or (), dtype="<f8",
-                         external=[(str(out / _pick(rng, ["passwd", "fifo"])), 0, 8 * n)])
+        f.create_dataset(
+            target,
+            shape=shape or (),
+            dtype="<f8",
+            external=[(str(out / _pick(rng, ["passwd", "fifo"])), 0, 8 * n)],
+        )
     elif action == 2:
         layout = h5py.VirtualLayout(shape=(3,), dtype="f8")
         layout[:] = h5py.VirtualSource(str(out / "other.h5"), "values", shape=(64,))[:3]
@@ -176,18 +180,22 @@ def _attack_hdf5(f, rng: np.random.Generator) -> None:
             here["a"], here["b"] = following, following
     elif action == 6:  # a huge declared shape, never written (fill values)
         rows = int(rng.choice([10**9, 10**12]))  # beyond the budget (below it, they would be read)
-        f.create_dataset(target, shape=(rows, *shape[1:]), dtype="f8", chunks=(1 << 14, *shape[1:]),
-                         compression="gzip")
+        f.create_dataset(
+            target, shape=(rows, *shape[1:]), dtype="f8", chunks=(1 << 14, *shape[1:]), compression="gzip"
+        )
     elif action == 7:  # texts, many of them or a long one
         count = int(rng.choice([1, 10**7]))
         width = int(rng.choice([8, 5000, 1 << 16]))
-        f.create_dataset(target, shape=(count,), dtype=f"S{width}", chunks=(min(count, 1 << 12),),
-                         compression="gzip")
+        f.create_dataset(
+            target, shape=(count,), dtype=f"S{width}", chunks=(min(count, 1 << 12),), compression="gzip"
+        )
     elif action == 8:  # odd data types
         kinds = [
             np.zeros(shape or (), dtype=[("a", "f8"), ("b", "i4")]),
-            np.zeros(shape or (), dtype="c16"), np.zeros(shape or (), dtype="f2"),
-            np.zeros(shape or (), dtype="u8") + np.iinfo(np.uint64).max, np.zeros(shape or (), dtype=bool),
+            np.zeros(shape or (), dtype="c16"),
+            np.zeros(shape or (), dtype="f2"),
+            np.zeros(shape or (), dtype="u8") + np.iinfo(np.uint64).max,
+            np.zeros(shape or (), dtype=bool),
             np.zeros(shape or (), dtype="V8"),
         ]
         choice = int(rng.integers(len(kinds) + 3))
@@ -218,7 +226,9 @@ def _attack_hdf5(f, rng: np.random.Generator) -> None:
         if rng.integers(2):
             f.create_dataset(target, shape=(0, *shape[1:]), dtype="f8")
     elif action == 13:  # an unknown member
-        group.create_dataset(_pick(rng, ["junk", "X_x", "reservoir", "body"]), data=np.zeros(int(rng.integers(1, 9))))
+        group.create_dataset(
+            _pick(rng, ["junk", "X_x", "reservoir", "body"]), data=np.zeros(int(rng.integers(1, 9)))
+        )
     elif action == 14:  # a committed data type, and a dataset of it
         f["kind_t"] = np.dtype("f8")
         f.create_dataset("typed", shape=(3,), dtype=f["kind_t"])
@@ -226,9 +236,20 @@ def _attack_hdf5(f, rng: np.random.Generator) -> None:
         if datasets:
             group["shared"] = f[_pick(rng, datasets)]
     elif action == 16:  # attributes of odd types
-        group.attrs[_pick(rng, ["body", "kind", "name", "jumpcheck_map", "_jumpcheck_order", "_jumpcheck_lists"])] = \
-            _pick(rng, [np.zeros(2, dtype=[("a", "f8")]), h5py.Empty("f8"), b"\xff\xfe", "X=nothing,t=t",
-                        '["a"', np.array([1, 2]), "[1, 2, {\"a\": 3}]"])
+        group.attrs[
+            _pick(rng, ["body", "kind", "name", "jumpcheck_map", "_jumpcheck_order", "_jumpcheck_lists"])
+        ] = _pick(
+            rng,
+            [
+                np.zeros(2, dtype=[("a", "f8")]),
+                h5py.Empty("f8"),
+                b"\xff\xfe",
+                "X=nothing,t=t",
+                '["a"',
+                np.array([1, 2]),
+                '[1, 2, {"a": 3}]',
+            ],
+        )
     elif action == 17:  # a group selected that is not there, or an H5MD marker
         f.create_group("h5md")
         f.create_group("particles/chain/position")
@@ -335,8 +356,11 @@ def zarr_structure(tree: dict, rng: np.random.Generator) -> Store:
     zarr_format = int(rng.choice([2, 3]))
     files = dict(_store_files(tree, zarr_format))
     out = outside()
-    arrays = [k for k in _metadata_names(files) if k.endswith((".zarray",)) or (
-        k.endswith("zarr.json") and b'"array"' in files[k])]
+    arrays = [
+        k
+        for k in _metadata_names(files)
+        if k.endswith((".zarray",)) or (k.endswith("zarr.json") and b'"array"' in files[k])
+    ]
     meta = _pick(rng, arrays) or _pick(rng, _metadata_names(files))
     chunk = _pick(rng, _chunks(files))
     action = int(rng.integers(16))
@@ -349,11 +373,15 @@ def zarr_structure(tree: dict, rng: np.random.Generator) -> Store:
     elif action == 3:
         files[f"linked{int(rng.integers(3))}"] = ("symlink", str(out / "folder"))
     elif action == 4:  # huge declared shapes
+
         def huge(m):
             m["shape"] = [int(rng.choice([10**9, 10**12, 2**62])), *m.get("shape", [])[1:]]
+
         _edit_json(files, meta, huge)
     elif action == 5:  # odd data types
-        dtype = _pick(rng, ["|O", "<U10", "|b1", "<c16", "|V8", "string", "float16", "<M8[s]", "int128", 5, None])
+        dtype = _pick(
+            rng, ["|O", "<U10", "|b1", "<c16", "|V8", "string", "float16", "<M8[s]", "int128", 5, None]
+        )
         _edit_json(files, meta, lambda m: m.__setitem__("data_type" if zarr_format == 3 else "dtype", dtype))
     elif action == 6:  # odd chunking
         chunks = _pick(rng, [[0], [-1], ["a"], [], [2**40], None, [1, 1, 1, 1, 1]])
@@ -361,11 +389,23 @@ def zarr_structure(tree: dict, rng: np.random.Generator) -> Store:
         value = chunks if zarr_format == 2 else {"name": "regular", "configuration": {"chunk_shape": chunks}}
         _edit_json(files, meta, lambda m: m.__setitem__(key, value))
     elif action == 7:  # fill values
-        _edit_json(files, meta, lambda m: m.__setitem__(
-            "fill_value", _pick(rng, ["NaN", "Infinity", 1e308, "x", [1, 2], None, True])))
+        _edit_json(
+            files,
+            meta,
+            lambda m: m.__setitem__(
+                "fill_value", _pick(rng, ["NaN", "Infinity", 1e308, "x", [1, 2], None, True])
+            ),
+        )
     elif action == 8:  # codecs
-        codec = _pick(rng, [{"name": "no-such-codec"}, {"name": "zstd", "configuration": {"level": 99}},
-                            {"name": "blosc", "configuration": {"cname": "nope"}}, {"id": "zlib", "level": -9}])
+        codec = _pick(
+            rng,
+            [
+                {"name": "no-such-codec"},
+                {"name": "zstd", "configuration": {"level": 99}},
+                {"name": "blosc", "configuration": {"cname": "nope"}},
+                {"id": "zlib", "level": -9},
+            ],
+        )
         key = "codecs" if zarr_format == 3 else "compressor"
         _edit_json(files, meta, lambda m: m.__setitem__(key, [codec] if zarr_format == 3 else codec))
     elif action == 9:  # node type, format, metadata removed
@@ -386,11 +426,17 @@ def zarr_structure(tree: dict, rng: np.random.Generator) -> Store:
     elif action == 12:  # consolidated metadata naming what lies outside
         evil = {"../../" + str(out).lstrip("/") + "/folder": {"zarr_format": 3, "node_type": "group"}}
         if zarr_format == 3:
-            _edit_json(files, "zarr.json", lambda m: m.__setitem__(
-                "consolidated_metadata", {"kind": "inline", "must_understand": False, "metadata": evil}))
+            _edit_json(
+                files,
+                "zarr.json",
+                lambda m: m.__setitem__(
+                    "consolidated_metadata", {"kind": "inline", "must_understand": False, "metadata": evil}
+                ),
+            )
         else:
-            files[".zmetadata"] = json.dumps({"zarr_consolidated_format": 1, "metadata": {
-                "../../x/.zgroup": {"zarr_format": 2}}}).encode()
+            files[".zmetadata"] = json.dumps(
+                {"zarr_consolidated_format": 1, "metadata": {"../../x/.zgroup": {"zarr_format": 2}}}
+            ).encode()
     elif action == 13:  # attributes: long texts, odd mappings, dimension names
         name = (meta or "zarr.json") if zarr_format == 3 else ".zattrs"
         files.setdefault(name, b"{}")
@@ -405,12 +451,23 @@ def zarr_structure(tree: dict, rng: np.random.Generator) -> Store:
         _edit_json(files, name, attrs)
     elif action == 14:  # deep folders, many files
         depth = int(rng.integers(60, 80))
-        files["/".join(f"d{i}" for i in range(depth)) + "/zarr.json"] = b'{"zarr_format": 3, "node_type": "group"}'
+        files["/".join(f"d{i}" for i in range(depth)) + "/zarr.json"] = (
+            b'{"zarr_format": 3, "node_type": "group"}'
+        )
         for i in range(int(rng.integers(0, 200))):
             files[f"many/{i}"] = b""
     else:  # metadata that is not JSON, or JSON nested deeply
-        text = _pick(rng, [b"{", b"[" * 5000 + b"]" * 5000, b'{"a": NaN}', b'{"zarr_format": 3, "zarr_format": 2}',
-                           b"\xff\xfe", b""])
+        text = _pick(
+            rng,
+            [
+                b"{",
+                b"[" * 5000 + b"]" * 5000,
+                b'{"a": NaN}',
+                b'{"zarr_format": 3, "zarr_format": 2}',
+                b"\xff\xfe",
+                b"",
+            ],
+        )
         files[meta or "zarr.json"] = text
     return Store(files)
 

@@ -133,8 +133,15 @@ class Run:
 
 
 @functools.cache
-def kink_run(n: int = 120, dt: float = 5e-5, frame: float = 0.0009, t_end: float = 0.33,
-             sigma0: float = 1.2, u: float = 0.5, ramp: float = 0.002) -> Run:
+def kink_run(
+    n: int = 120,
+    dt: float = 5e-5,
+    frame: float = 0.0009,
+    t_end: float = 0.33,
+    sigma0: float = 1.2,
+    u: float = 0.5,
+    ramp: float = 0.002,
+) -> Run:
     """The kink scenario, recorded every ``frame`` seconds from t = 0 (a few seconds of CPU)."""
     model = mujoco.MjModel.from_xml_string(kink_xml(n, dt))
     data = mujoco.MjData(model)
@@ -236,8 +243,14 @@ def landing_xml(n: int = 100, dt: float = 1e-4, radius: float = 0.002, gap: floa
 
 
 @functools.cache
-def landing_run(n: int = 100, v: float = 2.0, dt: float = 1e-4, frame: float = 0.001,
-                zigzag: float = 0.05, radius: float = 0.002) -> Run:
+def landing_run(
+    n: int = 100,
+    v: float = 2.0,
+    dt: float = 1e-4,
+    frame: float = 0.001,
+    zigzag: float = 0.05,
+    radius: float = 0.002,
+) -> Run:
     """The landing scenario: the chain falls at v, every link tilted by ±zigzag (a straight chain
     would land as a rigid strut and bounce), recorded every ``frame`` until 3/4 of it has landed.
 

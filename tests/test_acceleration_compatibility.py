@@ -67,7 +67,9 @@ def test_lariat(motion):
     ell = np.zeros_like(t)
     tree = motion.limits(t)
     tree["jump"]["s0_ddot"] = s0_ddot.tolist()
-    tree = _with_acceleration(tree, {lab: _flow(motion.curves[lab], ell, s0_dot, s0_ddot) for lab in ("plus", "minus")})
+    tree = _with_acceleration(
+        tree, {lab: _flow(motion.curves[lab], ell, s0_dot, s0_ddot) for lab in ("plus", "minus")}
+    )
     case = jumpcheck.check(tree).cases[0]
     check = case.check("acceleration_compatibility")
     assert check.status == "pass" and check.equation == "compatibility"

@@ -58,11 +58,20 @@ class Probe(ea.CallBackBaseClass):
 def pulled():
     simulator = Simulator()
     rod = ea.CosseratRod.straight_rod(
-        N, np.zeros(3), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]),
-        LENGTH, RADIUS, DENSITY, youngs_modulus=YOUNG, shear_modulus=YOUNG / 3,
+        N,
+        np.zeros(3),
+        np.array([1.0, 0.0, 0.0]),
+        np.array([0.0, 0.0, 1.0]),
+        LENGTH,
+        RADIUS,
+        DENSITY,
+        youngs_modulus=YOUNG,
+        shear_modulus=YOUNG / 3,
     )
     simulator.append(rod)
-    simulator.constrain(rod).using(ea.OneEndFixedBC, constrained_position_idx=(0,), constrained_director_idx=(0,))
+    simulator.constrain(rod).using(
+        ea.OneEndFixedBC, constrained_position_idx=(0,), constrained_director_idx=(0,)
+    )
     simulator.add_forcing_to(rod).using(
         ea.EndpointForces, np.zeros(3), np.array([FORCE, 0.0, 0.0]), ramp_up_time=2e-3
     )
@@ -136,8 +145,15 @@ def test_bad_use():
     with pytest.raises(JumpcheckError, match="no frame recorded"):
         callback.document()
     rod = ea.CosseratRod.straight_rod(
-        4, np.zeros(3), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), 1.0, 0.01, 1000.0,
-        youngs_modulus=1e6, shear_modulus=1e6 / 3,
+        4,
+        np.zeros(3),
+        np.array([1.0, 0.0, 0.0]),
+        np.array([0.0, 0.0, 1.0]),
+        1.0,
+        0.01,
+        1000.0,
+        youngs_modulus=1e6,
+        shear_modulus=1e6 / 3,
     )
     callback.make_callback(rod, 0.0, 0)
     callback.make_callback(rod, 0.1, 1)  # skipped
@@ -157,8 +173,15 @@ def test_a_pre_stressed_rod_is_recorded_under_its_tension_at_t_0():
     strain = 0.02
     for body in ("string", "elastica"):
         rod = ea.CosseratRod.straight_rod(
-            10, np.zeros(3), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), 1.0, 0.01, 1000.0,
-            youngs_modulus=1e6, shear_modulus=1e6 / 3,
+            10,
+            np.zeros(3),
+            np.array([1.0, 0.0, 0.0]),
+            np.array([0.0, 0.0, 1.0]),
+            1.0,
+            0.01,
+            1000.0,
+            youngs_modulus=1e6,
+            shear_modulus=1e6 / 3,
         )
         rod.rest_lengths[:] = rod.rest_lengths / (1 + strain)
         assert not rod.internal_stress.any()
@@ -195,13 +218,21 @@ def bent():
     couple Bκ, damped to rest; recorded as an elastica every 250 steps (a few seconds)."""
     simulator = Simulator()
     rod = ea.CosseratRod.straight_rod(
-        BENT_N, np.zeros(3), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), 1.0, BENT_RADIUS,
-        DENSITY, youngs_modulus=BENT_YOUNG, shear_modulus=BENT_YOUNG / 1.5,
+        BENT_N,
+        np.zeros(3),
+        np.array([1.0, 0.0, 0.0]),
+        np.array([0.0, 0.0, 1.0]),
+        1.0,
+        BENT_RADIUS,
+        DENSITY,
+        youngs_modulus=BENT_YOUNG,
+        shear_modulus=BENT_YOUNG / 1.5,
     )
     simulator.append(rod)
     B = BENT_YOUNG * np.pi * BENT_RADIUS**4 / 4
     simulator.constrain(rod).using(
-        ea.GeneralConstraint, constrained_position_idx=tuple(range(CLAMPED + 1)),
+        ea.GeneralConstraint,
+        constrained_position_idx=tuple(range(CLAMPED + 1)),
         constrained_director_idx=tuple(range(CLAMPED)),
     )
     simulator.add_forcing_to(rod).using(EndCouple, [0.0, 0.0, B * KAPPA], 0.1)

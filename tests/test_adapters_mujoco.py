@@ -40,9 +40,7 @@ HOLDS = {
     # ... or slides along the chain, and its limit holds it (a force through the joint)
     "joint limit": ('<joint name="root" type="slide" axis="1 0 0" limited="true" range="-1 0"/>', ""),
     # ... or is held at its origin by a connect to a body of its own (not the world)
-    "connect to a body": (
-        '<freejoint name="root"/>', '<connect body1="link0" body2="post" anchor="0 0 0"/>'
-    ),
+    "connect to a body": ('<freejoint name="root"/>', '<connect body1="link0" body2="post" anchor="0 0 0"/>'),
 }
 
 
@@ -77,10 +75,12 @@ def test_a_contact_is_taken_where_it_acts():
     """A chain pushed (compressed) onto a wall at its root: the contact acts at the root's near
     end, so the root link carries the push like every other link (−F, not −F/2)."""
     n, pull = 6, 0.4
-    body = links_xml(n, joint='type="hinge" axis="0 0 1" damping="1e-4"',
-                     geom='contype="1" conaffinity="0"')
-    body = body.replace('<joint name="j0" type="hinge" axis="0 0 1" damping="1e-4"/>',
-                        '<joint name="root" type="slide" axis="1 0 0"/>', 1)
+    body = links_xml(n, joint='type="hinge" axis="0 0 1" damping="1e-4"', geom='contype="1" conaffinity="0"')
+    body = body.replace(
+        '<joint name="j0" type="hinge" axis="0 0 1" damping="1e-4"/>',
+        '<joint name="root" type="slide" axis="1 0 0"/>',
+        1,
+    )
     # a wall normal to the chain just behind its root: the root's capsule end (radius 2 mm) rests on it
     wall = '<geom type="box" pos="-0.0021 0 0" size="0.0001 0.05 0.05" contype="0" conaffinity="1"/>'
     xml = f"""<mujoco><option timestep="1e-4" gravity="0 0 0" integrator="implicitfast"/>
@@ -121,7 +121,9 @@ def test_at_rest_every_link_carries_the_pull(kink):
     """Frame 0, after settling: σ = σ0 on every link, and the anchor holds σ0."""
     sigma = kink.tree["fields"]["sigma"][0]
     np.testing.assert_allclose(sigma, kink.info["sigma0"], rtol=1e-8)
-    np.testing.assert_allclose(kink.info["anchor_force"][0], [kink.info["sigma0"], 0, 0], rtol=1e-8, atol=1e-9)
+    np.testing.assert_allclose(
+        kink.info["anchor_force"][0], [kink.info["sigma0"], 0, 0], rtol=1e-8, atol=1e-9
+    )
     assert np.abs(kink.tree["fields"]["X_t"][0]).max() < 1e-9
 
 
@@ -193,7 +195,9 @@ def landing():
 def test_landing_energy_and_free_fall(landing):
     """Kinetic energy as MuJoCo's; the falling part, away from the pile, falls freely: no tension."""
     recorded = kinetic_energy(landing.tree)
-    np.testing.assert_allclose(recorded, landing.chain_kinetic, rtol=0, atol=1e-9 * landing.chain_kinetic.max())
+    np.testing.assert_allclose(
+        recorded, landing.chain_kinetic, rtol=0, atol=1e-9 * landing.chain_kinetic.max()
+    )
     f = landing.tree["fields"]
     v = landing.info["v"]
     s0 = landing.tree["track"]["s0"]
@@ -236,8 +240,9 @@ def ball_chain_xml(n: int = 12) -> str:
     each link's joint and a site at the free tip."""
     links = links_xml(n, joint='type="ball"')
     for i in range(n):
-        links = links.replace(f'<joint name="j{i}" type="ball"/>',
-                              f'<joint name="j{i}" type="ball"/><site name="f{i}"/>', 1)
+        links = links.replace(
+            f'<joint name="j{i}" type="ball"/>', f'<joint name="j{i}" type="ball"/><site name="f{i}"/>', 1
+        )
     links = links.replace("</body>", f'<site name="tip" pos="{LINK} 0 0"/></body>', 1)
     sensors = "".join(f'<force site="f{i}"/>' for i in range(n))
     return f"""
@@ -267,13 +272,17 @@ def ball_chain():
                 mujoco.mj_objectVelocity(model, d, mujoco.mjtObj.mjOBJ_XBODY, by_site.ids[i], velocity[i], 0)
             mujoco.mj_objectVelocity(model, d, mujoco.mjtObj.mjOBJ_SITE, model.site("tip").id, velocity[n], 0)
             sites = d.site_xpos[[model.site(f"f{i}").id for i in range(n)]]
-            frames.append({
-                "velocity": velocity,
-                "sensor": d.sensordata.reshape(n, 3).copy(),
-                "site_xmat": d.site_xmat[[model.site(f"f{i}").id for i in range(n)]].reshape(n, 3, 3).copy(),
-                "nodes": np.vstack([sites, d.site_xpos[model.site("tip").id]]),
-                "energy": d.energy.copy(),
-            })
+            frames.append(
+                {
+                    "velocity": velocity,
+                    "sensor": d.sensordata.reshape(n, 3).copy(),
+                    "site_xmat": d.site_xmat[[model.site(f"f{i}").id for i in range(n)]]
+                    .reshape(n, 3, 3)
+                    .copy(),
+                    "nodes": np.vstack([sites, d.site_xpos[model.site("tip").id]]),
+                    "energy": d.energy.copy(),
+                }
+            )
     return by_site.document(), by_pattern.document(), frames
 
 
@@ -395,15 +404,18 @@ def test_record_command_writes_the_replay(rollout_files, tmp_path):
     doc = load(out)
     np.testing.assert_allclose(doc.fields.sigma, live["fields"]["sigma"], rtol=1e-9, atol=1e-12)
     names = ",".join(f"link{i}" for i in range(20))
-    to_stdout = CliRunner().invoke(main, ["record", "mujoco", str(model_path), str(states), "--bodies", names])
+    to_stdout = CliRunner().invoke(
+        main, ["record", "mujoco", str(model_path), str(states), "--bodies", names]
+    )
     assert to_stdout.exit_code == 0
     tree = json.loads(to_stdout.output)
     np.testing.assert_allclose(tree["fields"]["X"], live["fields"]["X"], rtol=1e-9, atol=1e-12)
     bad = CliRunner().invoke(main, ["record", "mujoco", str(model_path), str(states), "--bodies", "rope*"])
     assert bad.exit_code == 2
     assert "bodies: no body name matches 'rope*'" in bad.output
-    missing = CliRunner().invoke(main, ["record", "mujoco", str(model_path), str(tmp_path / "none.npz"),
-                                        "--bodies", "link*"])
+    missing = CliRunner().invoke(
+        main, ["record", "mujoco", str(model_path), str(tmp_path / "none.npz"), "--bodies", "link*"]
+    )
     assert missing.exit_code == 2 and "none.npz" in missing.output and "Traceback" not in missing.output
 
 
@@ -435,8 +447,10 @@ def test_bad_bodies_name_the_field(small_model, bodies, message):
 
 
 def test_joint_away_from_the_body_origin_is_refused():
-    xml = kink_xml(4, 5e-5).replace('<joint name="j2" type="hinge" axis="0 0 1"/>',
-                                    '<joint name="j2" type="hinge" axis="0 0 1" pos="0.002 0 0"/>')
+    xml = kink_xml(4, 5e-5).replace(
+        '<joint name="j2" type="hinge" axis="0 0 1"/>',
+        '<joint name="j2" type="hinge" axis="0 0 1" pos="0.002 0 0"/>',
+    )
     with pytest.raises(JumpcheckError, match="joint 'j2' of 'link2' is not at the body's origin") as info:
         ChainRecorder(mujoco.MjModel.from_xml_string(xml), "link*")
     assert info.value.field == "bodies"

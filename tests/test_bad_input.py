@@ -34,18 +34,33 @@ CASES = {
     "top-level array": ("[1, 2, 3]", "the top level must be a JSON object, not an array"),
     "deeply nested array": ("[" * 100000 + "]" * 100000, "not valid JSON: nested too deeply"),
     "deeply nested object": ('{"a":' * 100000 + "1" + "}" * 100000, "not valid JSON: nested too deeply"),
-    "nan": (_json(string_tree(**{"plus.X": [[0, 0, 0], [0, float("nan"), 0]]})), "plus.X[1][1]: not a finite number"),
+    "nan": (
+        _json(string_tree(**{"plus.X": [[0, 0, 0], [0, float("nan"), 0]]})),
+        "plus.X[1][1]: not a finite number",
+    ),
     "infinity": (_json(string_tree(**{"plus.sigma": float("inf")})), "plus.sigma: not a finite number"),
-    "string for number": (_json(string_tree(**{"minus.X_t": [0, "fast", 0]})), "minus.X_t[1]: expected a number, got 'fast'"),
-    "4 components": (_json(string_tree(**{"plus.X": [0, 0, 0, 0]})), "plus.X: a vector needs 2 or 3 components, got 4"),
-    "sample mismatch": (_json(string_tree(**{"jump.s0_dot": [1.0, 2.0, 3.0]})), "plus.X_s: has 2 samples, but jump.s0_dot has 3"),
+    "string for number": (
+        _json(string_tree(**{"minus.X_t": [0, "fast", 0]})),
+        "minus.X_t[1]: expected a number, got 'fast'",
+    ),
+    "4 components": (
+        _json(string_tree(**{"plus.X": [0, 0, 0, 0]})),
+        "plus.X: a vector needs 2 or 3 components, got 4",
+    ),
+    "sample mismatch": (
+        _json(string_tree(**{"jump.s0_dot": [1.0, 2.0, 3.0]})),
+        "plus.X_s: has 2 samples, but jump.s0_dot has 3",
+    ),
     "empty array": (_json(string_tree(**{"jump.s0_dot": []})), "jump.s0_dot: empty array"),
     "missing field": (_json(string_tree(**{"plus.X_s": DELETE})), "plus.X_s: required field is missing"),
     "unknown body": (_json(string_tree(body="rope")), "body: unknown body 'rope'"),
     "unknown kind": (_json(string_tree(kind="state")), "kind: unknown kind 'state'"),
     "mu not positive": (_json(string_tree(**{"params.mu": -1.0})), "params.mu: must be > 0"),
     "unknown field": (_json(string_tree(**{"plus.X_sss": [0, 0, 0]})), "plus.X_sss: unknown field"),
-    "two reservoirs": (_json(string_tree(plus={"reservoir": True}, minus={"reservoir": True})), "minus.reservoir: at most one side"),
+    "two reservoirs": (
+        _json(string_tree(plus={"reservoir": True}, minus={"reservoir": True})),
+        "minus.reservoir: at most one side",
+    ),
     "wrong version": (_json(string_tree(jumpcheck=2)), "jumpcheck: must be 1, got 2"),
     "empty file": ("", "empty file"),
 }
@@ -69,8 +84,10 @@ def test_missing_file_and_directory_without_documents(tmp_path):
     result = _run([str(tmp_path / "nope.json"), str(tmp_path)])
     assert result.exit_code == 2
     lines = result.stderr.strip().splitlines()
-    assert lines == [f"{tmp_path / 'nope.json'}: no such file",
-                     f"{tmp_path}: no documents (.json, .npz, .h5, .hdf5, .zarr, .nc) in this directory"]
+    assert lines == [
+        f"{tmp_path / 'nope.json'}: no such file",
+        f"{tmp_path}: no documents (.json, .npz, .h5, .hdf5, .zarr, .nc) in this directory",
+    ]
 
 
 def test_corrupt_npz(tmp_path):
@@ -82,8 +99,15 @@ def test_corrupt_npz(tmp_path):
 
 def test_npz_with_pickled_object_array(tmp_path):
     buffer = io.BytesIO()
-    np.savez(buffer, **{"jumpcheck": np.array(1), "kind": np.array("jump"), "body": np.array("string"),
-                        "plus/X": np.array([{"evil": 1}], dtype=object)})
+    np.savez(
+        buffer,
+        **{
+            "jumpcheck": np.array(1),
+            "kind": np.array("jump"),
+            "body": np.array("string"),
+            "plus/X": np.array([{"evil": 1}], dtype=object),
+        },
+    )
     path = _write(tmp_path, "pickled.npz", buffer.getvalue())
     result = _run([path])
     assert result.exit_code == 2
@@ -110,7 +134,12 @@ def test_a_bad_file_does_not_stop_the_batch(tmp_path):
     report = json.loads(result.stdout)
     assert [c["source"] for c in report["cases"]] == [good, failing]
     assert [c["passed"] for c in report["cases"]] == [True, False]
-    assert report["errors"] == [{"source": bad, "message": "not valid JSON: Expecting property name enclosed in double quotes at line 1 column 2"}]
+    assert report["errors"] == [
+        {
+            "source": bad,
+            "message": "not valid JSON: Expecting property name enclosed in double quotes at line 1 column 2",
+        }
+    ]
 
 
 def test_zip_that_is_not_npz(tmp_path):
@@ -164,7 +193,9 @@ def test_a_declared_supply_the_body_does_not_have_is_an_input_error(tmp_path):
     in_file = _write(tmp_path, "declared.json", _json(string_tree(supplies={"R": [0, 0, 0]})))
     result = _run([in_file])
     assert result.exit_code == 2
-    assert result.stderr.splitlines() == [f"{in_file}: supplies.R: unknown field (a string declares P, E or W)"]
+    assert result.stderr.splitlines() == [
+        f"{in_file}: supplies.R: unknown field (a string declares P, E or W)"
+    ]
     from .elastica_states import ROLLING
 
     elastica = _write(tmp_path, "elastica.json", _json(ROLLING))

@@ -47,14 +47,22 @@ def test_directory_is_every_document_below_it_sorted(tree):
     expansion = expand([tree])
     assert expansion.errors == []
     assert [p.removeprefix(f"{tree}/") for p in expansion.paths] == [
-        "a/bad-speed.json", "a/broken.json", "b/deep/z.json", "b/fold.NPZ", "top.json",
+        "a/bad-speed.json",
+        "a/broken.json",
+        "b/deep/z.json",
+        "b/fold.NPZ",
+        "top.json",
     ]
 
 
 def test_globs_recursive_arguments_in_order_duplicates_once(tree):
     expansion = expand([f"{tree}/top.json", f"{tree}/**/*.json", f"{tree}/b", f"{tree}/nothing/*.npz"])
     assert [p.removeprefix(f"{tree}/") if isinstance(p, str) else p.message for p in expansion.items] == [
-        "top.json", "a/bad-speed.json", "a/broken.json", "b/deep/z.json", "b/fold.NPZ",
+        "top.json",
+        "a/bad-speed.json",
+        "a/broken.json",
+        "b/deep/z.json",
+        "b/fold.NPZ",
         "no files match this pattern",
     ]
     assert expansion.errors[0].source == f"{tree}/nothing/*.npz"
@@ -79,8 +87,10 @@ def test_parallel_report_is_the_serial_report(tree, jobs):
     parallel = invoke("validate", *args, "-j", jobs)
     assert serial.exit_code == parallel.exit_code == 2
     assert serial.stdout == parallel.stdout
-    assert serial.stderr == parallel.stderr == f"{tree}/a/broken.json: not valid JSON: " \
+    assert (
+        serial.stderr == parallel.stderr == f"{tree}/a/broken.json: not valid JSON: "
         "Expecting property name enclosed in double quotes at line 1 column 2\n"
+    )
     report = json.loads(parallel.stdout)
     assert len(report["cases"]) == 4 + len(SAMPLES) and len(report["errors"]) == 1
     assert [c["passed"] for c in report["cases"][:4]] == [False, True, True, True]
@@ -115,8 +125,12 @@ def _case(status):
 @pytest.mark.parametrize(
     ("statuses", "errors", "code"),
     [
-        (["pass"], 0, 0), (["pass", "inconclusive"], 0, 3), (["inconclusive", "fail"], 0, 1),
-        (["pass", "fail", "inconclusive"], 1, 2), ([], 1, 2), (["n/a", "pass"], 0, 0),
+        (["pass"], 0, 0),
+        (["pass", "inconclusive"], 0, 3),
+        (["inconclusive", "fail"], 0, 1),
+        (["pass", "fail", "inconclusive"], 1, 2),
+        ([], 1, 2),
+        (["n/a", "pass"], 0, 0),
     ],
 )
 def test_exit_code_is_the_worst(statuses, errors, code):

@@ -48,11 +48,31 @@ def test_validate_json_report_has_the_spec_keys():
     assert set(report) >= {"tool", "version", "report_format", "passed", "cases", "errors"}
     assert report["tool"] == "jumpcheck" and report["report_format"] == 1 and report["passed"]
     case = report["cases"][0]
-    assert set(case) >= {"source", "name", "body", "n_samples", "passed", "checks", "supplies", "invariance", "declared"}
+    assert set(case) >= {
+        "source",
+        "name",
+        "body",
+        "n_samples",
+        "passed",
+        "checks",
+        "supplies",
+        "invariance",
+        "declared",
+    }
     assert case["declared"]["E_matches"] == "E"
     check = case["checks"][0]
-    assert set(check) >= {"id", "equation", "status", "passed", "applicable", "max_residual",
-                          "max_scaled_residual", "worst_sample", "rtol", "atol"}
+    assert set(check) >= {
+        "id",
+        "equation",
+        "status",
+        "passed",
+        "applicable",
+        "max_residual",
+        "max_scaled_residual",
+        "worst_sample",
+        "rtol",
+        "atol",
+    }
     assert set(case["supplies"]) == {"P", "E", "W", "D", "A", "G", "F_ext"}
     assert case["supplies"]["A"]["agent"] == case["supplies"]["G"]["agent"] == "mean"
     assert set(case["supplies"]["P"]) == {"mean", "min", "max"}  # no values without --per-sample
@@ -94,7 +114,11 @@ def test_parse_expect():
     assert parse_assignments(("P=0,E=0",)) == {"P": [0.0], "E": [0.0]}
     assert parse_assignments(("P=1,2,3", "E=-0.5")) == {"P": [1.0, 2.0, 3.0], "E": [-0.5]}
     declared = _parse_expect(None, None, ("P=1,2,3", "E=-0.5", "R=0"))
-    assert {k: v.tolist() for k, v in declared.items()} == {"P": [[1.0, 2.0, 3.0]], "E": [-0.5], "R": [[0.0] * 3]}
+    assert {k: v.tolist() for k, v in declared.items()} == {
+        "P": [[1.0, 2.0, 3.0]],
+        "E": [-0.5],
+        "R": [[0.0] * 3],
+    }
 
 
 @pytest.mark.parametrize("bad", ["Q=1", "P=x", "E=1,2", "1,2"])
@@ -106,8 +130,20 @@ def test_bad_expect_is_a_usage_error(bad):
 
 def test_boost_skip_only_and_tolerances():
     path = str(SAMPLE_DIR / "string-bad-compatibility.json")
-    result = invoke("validate", path, "--boost", "10,0,0", "--boost", "0,-5", "--only", "position",
-                    "--only", "galilean", "--format", "json")
+    result = invoke(
+        "validate",
+        path,
+        "--boost",
+        "10,0,0",
+        "--boost",
+        "0,-5",
+        "--only",
+        "position",
+        "--only",
+        "galilean",
+        "--format",
+        "json",
+    )
     assert result.exit_code == 0
     case = json.loads(result.stdout)["cases"][0]
     assert [c["id"] for c in case["checks"]] == ["position"]
@@ -163,9 +199,22 @@ def test_help_has_examples():
 def test_real_subprocess():
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.run(
-        [sys.executable, "-m", "jumpcheck", "validate", "samples/string-bad-compatibility.json",
-         "samples/string-lariat.json", "missing.json", "--format", "json"],
-        cwd=ROOT, capture_output=True, text=True, env=env, check=False,
+        [
+            sys.executable,
+            "-m",
+            "jumpcheck",
+            "validate",
+            "samples/string-bad-compatibility.json",
+            "samples/string-lariat.json",
+            "missing.json",
+            "--format",
+            "json",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
     )
     assert proc.returncode == 2
     assert proc.stderr.strip() == "missing.json: no such file"

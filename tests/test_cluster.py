@@ -25,7 +25,11 @@ def invoke(*args, **kw):
 def cluster():
     """Two single-threaded workers in this process, reached over TCP on the loopback."""
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=False, protocol="tcp", host="127.0.0.1",
+        n_workers=2,
+        threads_per_worker=1,
+        processes=False,
+        protocol="tcp",
+        host="127.0.0.1",
         dashboard_address=":0",  # the HTTP server on a free port (8787 may be taken)
     ) as cluster:
         yield cluster
@@ -78,10 +82,13 @@ def test_check_many_with_a_client_and_progress(cluster, runs):
 
 def test_standard_input_is_read_by_the_client(cluster, runs):
     text = (SAMPLE_DIR / "string-cayley.json").read_text()
-    result = invoke("validate", runs / "b", "-", "--scheduler", cluster.scheduler_address, "--format", "json",
-                    input=text)
+    result = invoke(
+        "validate", runs / "b", "-", "--scheduler", cluster.scheduler_address, "--format", "json", input=text
+    )
     assert [c["source"] for c in json.loads(result.stdout)["cases"]] == [
-        f"{runs}/b/fold.npz", f"{runs}/b/z.json", "-",
+        f"{runs}/b/fold.npz",
+        f"{runs}/b/z.json",
+        "-",
     ]
     assert result.exit_code == 0
 
@@ -91,8 +98,10 @@ def test_scheduler_from_the_configuration(cluster, runs, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     configured = invoke("validate", runs / "b")
     assert configured.exit_code == 0
-    report, plain = json.loads(configured.stdout), json.loads(invoke("validate", runs / "b", "--no-config",
-                                                                          "--format", "json").stdout)
+    report, plain = (
+        json.loads(configured.stdout),
+        json.loads(invoke("validate", runs / "b", "--no-config", "--format", "json").stdout),
+    )
     assert (report.pop("configuration"), plain.pop("configuration")) == ("jumpcheck.toml", None)
     assert report == plain
     (tmp_path / "jumpcheck.toml").write_text("scheduler = 8786\n")
@@ -129,9 +138,17 @@ def test_a_file_whose_worker_dies_is_an_error_and_the_others_are_checked(tmp_pat
     paths = [str(SAMPLE_DIR / "string-cayley.json"), "die.json", str(SAMPLE_DIR / "string-lariat.json")]
     import dask
 
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), distributed.LocalCluster(
-        n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=":0",
-    ) as cluster, distributed.Client(cluster) as client:
+    with (
+        dask.config.set({"distributed.scheduler.allowed-failures": 0}),
+        distributed.LocalCluster(
+            n_workers=1,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=":0",
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         results = list(run_files(paths, check, client))
     assert [r.name for r in (results[0], results[2])] == ["Cayley's chain from a heap", "lariat"]
     assert results[1].source == "die.json"
@@ -189,6 +206,8 @@ def test_an_endpoint_that_is_not_a_scheduler_is_one_line(runs, not_a_scheduler, 
         jumpcheck.check_many([runs / "b"], client=address)
     # the length of a handshake, then garbage: distributed's own error, as one line
     state["payload"], state["hold"] = struct.pack("<Q", 100) + b"\xff" * 100, 1.0
-    with pytest.raises(jumpcheck.JumpcheckError, match=r"^scheduler: cannot reach the scheduler tcp://") as err:
+    with pytest.raises(
+        jumpcheck.JumpcheckError, match=r"^scheduler: cannot reach the scheduler tcp://"
+    ) as err:
         jumpcheck.check_many([runs / "b"], client=address)
     assert "\n" not in str(err.value) and "internal error" not in str(err.value)

@@ -130,8 +130,15 @@ def test_skip_only_format_boosts_from_configuration_and_the_command_line_overrid
     result = invoke("validate", f"data/{BAD}")
     case = json.loads(result.stdout)["cases"][0]  # the configured format
     assert [c["id"] for c in case["checks"]] == [
-        "position", "velocity_compatibility", "acceleration_compatibility", "inextensibility", "momentum",
-        "energy", "bulk_momentum", "dissipation"]
+        "position",
+        "velocity_compatibility",
+        "acceleration_compatibility",
+        "inextensibility",
+        "momentum",
+        "energy",
+        "bulk_momentum",
+        "dissipation",
+    ]
     assert case["invariance"]["galilean"]["boosts"][-2:] == [[10.0, 0.0, 0.0], [0.0, -5.0, 0.0]]
     result = invoke("validate", f"data/{BAD}", "--skip", "position", "--boost", "1,2,3")
     case = json.loads(result.stdout)["cases"][0]
@@ -167,20 +174,59 @@ def test_expect_from_configuration_is_below_the_files_supplies(project):
 @pytest.mark.parametrize(
     ("text", "line"),
     [
-        ("[tool.jumpcheck]\nrtoll = 1e-6\n", "pyproject.toml: tool.jumpcheck.rtoll: unknown key (did you mean 'rtol'?)"),
-        ("[tool.jumpcheck]\nrtol = 'tight'\n", "pyproject.toml: tool.jumpcheck.rtol: expected a number, got a string"),
+        (
+            "[tool.jumpcheck]\nrtoll = 1e-6\n",
+            "pyproject.toml: tool.jumpcheck.rtoll: unknown key (did you mean 'rtol'?)",
+        ),
+        (
+            "[tool.jumpcheck]\nrtol = 'tight'\n",
+            "pyproject.toml: tool.jumpcheck.rtol: expected a number, got a string",
+        ),
         ("[tool.jumpcheck]\nrtol = -1\n", "pyproject.toml: tool.jumpcheck.rtol: must be >= 0, got -1"),
-        ("[tool.jumpcheck]\natol = true\n", "pyproject.toml: tool.jumpcheck.atol: expected a number, got a boolean"),
-        ("[tool.jumpcheck.checks.momentm]\nrtol = 1\n", "pyproject.toml: tool.jumpcheck.checks.momentm: unknown check id (did you mean 'momentum'?)"),
-        ("[tool.jumpcheck.checks.momentum]\nrtl = 1\n", "pyproject.toml: tool.jumpcheck.checks.momentum.rtl: unknown key (did you mean 'rtol'?)"),
-        ("[tool.jumpcheck.checks]\nmomentum = 1e-6\n", "pyproject.toml: tool.jumpcheck.checks.momentum: expected a table, got float"),
-        ("[tool.jumpcheck]\nskip = 'mass'\n", "pyproject.toml: tool.jumpcheck.skip: expected an array of check ids, got a string"),
-        ("[tool.jumpcheck]\nonly = ['mass', 'mas']\n", "pyproject.toml: tool.jumpcheck.only[1]: unknown check id 'mas' (did you mean 'mass'?)"),
-        ("[tool.jumpcheck]\nformat = 'xml'\n", "pyproject.toml: tool.jumpcheck.format: unknown format 'xml' (one of text, json, jsonl, csv, junit, github, html)"),
-        ("[tool.jumpcheck]\nboosts = [1, 2, 3]\n", "pyproject.toml: tool.jumpcheck.boosts[0]: expected [cx, cy, cz] (2 or 3 numbers)"),
-        ("[tool.jumpcheck]\nboosts = [[1, 'x', 3]]\n", "pyproject.toml: tool.jumpcheck.boosts[0][1]: expected a number, got a string"),
-        ("[tool.jumpcheck.expect]\nQ = 0\n", "pyproject.toml: tool.jumpcheck.expect.Q: unknown supply (expected P, E, W or R)"),
-        ("[tool.jumpcheck.expect]\nE = [0, 1]\n", "pyproject.toml: tool.jumpcheck.expect.E: E takes one number"),
+        (
+            "[tool.jumpcheck]\natol = true\n",
+            "pyproject.toml: tool.jumpcheck.atol: expected a number, got a boolean",
+        ),
+        (
+            "[tool.jumpcheck.checks.momentm]\nrtol = 1\n",
+            "pyproject.toml: tool.jumpcheck.checks.momentm: unknown check id (did you mean 'momentum'?)",
+        ),
+        (
+            "[tool.jumpcheck.checks.momentum]\nrtl = 1\n",
+            "pyproject.toml: tool.jumpcheck.checks.momentum.rtl: unknown key (did you mean 'rtol'?)",
+        ),
+        (
+            "[tool.jumpcheck.checks]\nmomentum = 1e-6\n",
+            "pyproject.toml: tool.jumpcheck.checks.momentum: expected a table, got float",
+        ),
+        (
+            "[tool.jumpcheck]\nskip = 'mass'\n",
+            "pyproject.toml: tool.jumpcheck.skip: expected an array of check ids, got a string",
+        ),
+        (
+            "[tool.jumpcheck]\nonly = ['mass', 'mas']\n",
+            "pyproject.toml: tool.jumpcheck.only[1]: unknown check id 'mas' (did you mean 'mass'?)",
+        ),
+        (
+            "[tool.jumpcheck]\nformat = 'xml'\n",
+            "pyproject.toml: tool.jumpcheck.format: unknown format 'xml' (one of text, json, jsonl, csv, junit, github, html)",
+        ),
+        (
+            "[tool.jumpcheck]\nboosts = [1, 2, 3]\n",
+            "pyproject.toml: tool.jumpcheck.boosts[0]: expected [cx, cy, cz] (2 or 3 numbers)",
+        ),
+        (
+            "[tool.jumpcheck]\nboosts = [[1, 'x', 3]]\n",
+            "pyproject.toml: tool.jumpcheck.boosts[0][1]: expected a number, got a string",
+        ),
+        (
+            "[tool.jumpcheck.expect]\nQ = 0\n",
+            "pyproject.toml: tool.jumpcheck.expect.Q: unknown supply (expected P, E, W or R)",
+        ),
+        (
+            "[tool.jumpcheck.expect]\nE = [0, 1]\n",
+            "pyproject.toml: tool.jumpcheck.expect.E: E takes one number",
+        ),
         ("[tool]\njumpcheck = 3\n", "pyproject.toml: tool.jumpcheck: expected a table, got int"),
         ("[tool.jumpcheck\n", "pyproject.toml: not valid TOML: "),
     ],
@@ -220,7 +266,9 @@ def test_the_readmes_example_is_a_valid_configuration(project):
 
     from .conftest import ROOT
 
-    block = re.search(r"```toml\n(\[tool\.jumpcheck\].*?)```", (ROOT / "docs" / "manual.md").read_text(), re.S)
+    block = re.search(
+        r"```toml\n(\[tool\.jumpcheck\].*?)```", (ROOT / "docs" / "manual.md").read_text(), re.S
+    )
     (project / "pyproject.toml").write_text(block.group(1))
     loaded = config.discover(None, commands.names())
     assert loaded.source == "pyproject.toml"
@@ -239,7 +287,9 @@ def test_agent_passive_and_invariance_from_configuration(project):
     assert case["supplies"]["A"]["agent"] == "discontinuity"
     assert {c["id"]: c["status"] for c in case["checks"]}["dissipation"] == "pass"
     assert case["invariance"]["galilean"]["n_samples"] == case["n_samples"]
-    case = json.loads(invoke("validate", "data/string-table.json", "--format", "json", "--agent", "plus").stdout)
+    case = json.loads(
+        invoke("validate", "data/string-table.json", "--format", "json", "--agent", "plus").stdout
+    )
     assert case["cases"][0]["supplies"]["A"]["agent"] == "plus"
     doc = json.loads((project / "data" / "string-table.json").read_text())
     doc["jump"]["agent"] = "mean"

@@ -68,7 +68,9 @@ def test_a_new_container_is_read_written_and_found(jdoc, tmp_path):
 
 
 def test_a_missing_optional_dependency_names_the_extra(monkeypatch, tmp_path):
-    entry = Container("fancy", (".fancy",), (), __name__, requires="no_such_module_for_jumpcheck", extra="fancy")
+    entry = Container(
+        "fancy", (".fancy",), (), __name__, requires="no_such_module_for_jumpcheck", extra="fancy"
+    )
     monkeypatch.setitem(containers.CONTAINERS, "fancy", entry)
     (tmp_path / "x.fancy").write_bytes(b"{}")
     with pytest.raises(JumpcheckError) as err:

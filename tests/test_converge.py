@@ -61,7 +61,9 @@ def test_celik_2008_table_1_first_column():
     assert round(abs(ext - phi[0]) / ext, 3) == 0.017
     assert round(float(gci(phi[0], phi[1], r21, p)) / phi[0], 3) == 0.022
     # the same through analyse (which sorts by h)
-    s = analyse("phi", [phi[2], phi[0], phi[1]], [1 / math.sqrt(4500), 1 / math.sqrt(18000), 1 / math.sqrt(8000)])
+    s = analyse(
+        "phi", [phi[2], phi[0], phi[1]], [1 / math.sqrt(4500), 1 / math.sqrt(18000), 1 / math.sqrt(8000)]
+    )
     assert s.convergence == [MONOTONE]
     assert s.order[0] == pytest.approx(p, rel=1e-12)
     assert s.gci_relative[0] == pytest.approx(0.02175, abs=5e-5)
@@ -233,7 +235,10 @@ def test_verdict_passes_the_truth_and_fails_20_percent_off(cayley_series):
     truth = 0.5 * F.MU * 1.4**3
     good = jumpcheck.converge(cayley_series, expect={"P": 0, "E": truth})
     assert good.exit_code == 0
-    assert {k: s.verdict["status"] for k, s in good.supplies.items() if s.verdict} == {"P": "pass", "E": "pass"}
+    assert {k: s.verdict["status"] for k, s in good.supplies.items() if s.verdict} == {
+        "P": "pass",
+        "E": "pass",
+    }
     # the tolerance is rtol of the scale the energy check uses today (SPEC §5: the sum of the
     # norms of the terms, 4.2 E here, plus |declared|): at rtol 0.02 the 20 % error is decisive
     off = jumpcheck.converge(cayley_series, expect={"E": 1.2 * truth}, rtol=0.02)
@@ -243,7 +248,9 @@ def test_verdict_passes_the_truth_and_fails_20_percent_off(cayley_series):
     assert v["tau_pass"] == pytest.approx(v["deviation"] + 3 * v["uncertainty"])
     assert v["tau_fail"] == pytest.approx(v["deviation"] - 3 * v["uncertainty"])
     assert v["tolerance"] == pytest.approx(0.02 * v["scale"] + 1e-9)
-    assert good.supplies["E"].verdict["tolerance"] == pytest.approx(0.05 * good.supplies["E"].verdict["scale"] + 1e-9)
+    assert good.supplies["E"].verdict["tolerance"] == pytest.approx(
+        0.05 * good.supplies["E"].verdict["scale"] + 1e-9
+    )
 
 
 def test_jump_documents_need_their_spacing_and_give_the_same_series(cayley_series):
@@ -257,7 +264,9 @@ def test_jump_documents_need_their_spacing_and_give_the_same_series(cayley_serie
     assert recorded.supplies["E"].order == pytest.approx(from_fields.supplies["E"].order, rel=1e-9)
     h = [float(doc["fields"]["s"][1] - doc["fields"]["s"][0]) for doc in cayley_series]
     from_jumps = jumpcheck.converge(trees, h=h)
-    assert from_jumps.supplies["E"].extrapolated == pytest.approx(from_fields.supplies["E"].extrapolated, rel=1e-12)
+    assert from_jumps.supplies["E"].extrapolated == pytest.approx(
+        from_fields.supplies["E"].extrapolated, rel=1e-12
+    )
     by_nodes = jumpcheck.converge(trees, nodes=[100, 200, 400])
     assert by_nodes.supplies["E"].order == pytest.approx(from_fields.supplies["E"].order, rel=1e-12)
 
@@ -274,15 +283,53 @@ def test_cli_text_and_json(tmp_path):
     code, out, err = run(*LARIAT, format="json", output=str(target))
     assert code == 0 and out == "" and err == ""
     report = json.loads(target.read_text())
-    assert set(report) == {"tool", "version", "report_format", "command", "passed", "status", "coverage", "order",
-                           "runs", "ratios", "supplies", "notes"}
+    assert set(report) == {
+        "tool",
+        "version",
+        "report_format",
+        "command",
+        "passed",
+        "status",
+        "coverage",
+        "order",
+        "runs",
+        "ratios",
+        "supplies",
+        "notes",
+    }
     assert set(report["runs"][0]) == {"source", "name", "h", "nodes", "samples", "t"}
     E = report["supplies"]["E"]
-    assert set(E) >= {"kind", "values", "stderr", "convergence", "observed_order", "extrapolated", "gci",
-                      "safety_factor", "gci_relative", "extrapolated_relative_error", "asymptotic_ratio",
-                      "asymptotic_ratio_coarse", "asymptotic", "uncertainty", "coarser", "verdict"}
-    assert set(E["verdict"]) >= {"status", "deviation", "uncertainty", "tolerance", "tau_pass", "tau_fail",
-                                 "declared", "scale", "rtol", "atol", "coverage"}
+    assert set(E) >= {
+        "kind",
+        "values",
+        "stderr",
+        "convergence",
+        "observed_order",
+        "extrapolated",
+        "gci",
+        "safety_factor",
+        "gci_relative",
+        "extrapolated_relative_error",
+        "asymptotic_ratio",
+        "asymptotic_ratio_coarse",
+        "asymptotic",
+        "uncertainty",
+        "coarser",
+        "verdict",
+    }
+    assert set(E["verdict"]) >= {
+        "status",
+        "deviation",
+        "uncertainty",
+        "tolerance",
+        "tau_pass",
+        "tau_fail",
+        "declared",
+        "scale",
+        "rtol",
+        "atol",
+        "coverage",
+    }
     assert len(report["supplies"]["P"]["observed_order"]) == 3  # a vector: per component
     assert report["runs"][0]["nodes"] == 400
 
@@ -341,11 +388,21 @@ def test_every_unreadable_run_is_named(tmp_path):
 
 def test_the_command_line_runs_and_has_examples():
     env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "NO_COLOR": "1"}
-    help_ = subprocess.run([sys.executable, "-m", "jumpcheck", "converge", "--help"], capture_output=True,
-                           text=True, env=env, cwd=ROOT)
+    help_ = subprocess.run(
+        [sys.executable, "-m", "jumpcheck", "converge", "--help"],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+    )
     assert help_.returncode == 0 and "Examples:" in help_.stdout and "--order" in help_.stdout
-    done = subprocess.run([sys.executable, "-m", "jumpcheck", "converge", *LARIAT, "--expect", "E=0.01",
-                           "--rtol", "0.01"], capture_output=True, text=True, env=env, cwd=ROOT)
+    done = subprocess.run(
+        [sys.executable, "-m", "jumpcheck", "converge", *LARIAT, "--expect", "E=0.01", "--rtol", "0.01"],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+    )
     assert done.returncode == 1, done.stderr  # E declared off by 0.01: 1.2 % of its scale 0.81
     assert "converge: fail" in done.stdout
 
@@ -381,10 +438,19 @@ def test_text_report_of_four_runs_in_colour_and_plain():
 
     h = np.array([0.01, 0.02, 0.04, 0.08])
     values = 1.0 + 2.0 * h**2
-    runs = [{"jumpcheck": 1, "kind": "jump", "body": "string", "params": {"mu": 1.0},
-             "jump": {"s0_dot": [-1.0]}, "plus": {"X": [0, 0, 0], "X_s": [0, 0, 1], "X_t": [0, 0, 1],
-                                                 "sigma": [1.0 + e]},
-             "minus": {"reservoir": True}, "supplies": {"P": [0, 0, 0]}} for e in values - 1.0]
+    runs = [
+        {
+            "jumpcheck": 1,
+            "kind": "jump",
+            "body": "string",
+            "params": {"mu": 1.0},
+            "jump": {"s0_dot": [-1.0]},
+            "plus": {"X": [0, 0, 0], "X_s": [0, 0, 1], "X_t": [0, 0, 1], "sigma": [1.0 + e]},
+            "minus": {"reservoir": True},
+            "supplies": {"P": [0, 0, 0]},
+        }
+        for e in values - 1.0
+    ]
     report = jumpcheck.converge(runs, h=h)
     P = report.supplies["P"]
     # P = [[σ X_s + μ s0_dot X_t]] (momentumjump), here P_z = σ+ − μ: 2 h², order 2
@@ -403,9 +469,15 @@ def test_cli_two_runs_node_counts_and_the_inconclusive_exit(tmp_path):
     h = np.array([0.01, 0.02, 0.04])
     paths = []
     for i, sigma in enumerate((1.0, 1.02, 0.99)):  # P_z = σ - μ oscillates with refinement
-        tree = {"jumpcheck": 1, "kind": "jump", "body": "string", "params": {"mu": 1.0},
-                "jump": {"s0_dot": [-1.0]}, "plus": {"X": [0, 0, 0], "X_s": [0, 0, 1], "X_t": [0, 0, 1],
-                                                    "sigma": [sigma]}, "minus": {"reservoir": True}}
+        tree = {
+            "jumpcheck": 1,
+            "kind": "jump",
+            "body": "string",
+            "params": {"mu": 1.0},
+            "jump": {"s0_dot": [-1.0]},
+            "plus": {"X": [0, 0, 0], "X_s": [0, 0, 1], "X_t": [0, 0, 1], "sigma": [sigma]},
+            "minus": {"reservoir": True},
+        }
         paths.append(tmp_path / f"run{i}.json")
         paths[-1].write_text(json.dumps(tree))
     paths = [str(p) for p in paths]
@@ -431,12 +503,17 @@ def test_a_simulated_kink_series_passes_the_truth_and_fails_an_energy_off():
     from jumpcheck.exact import chains
 
     runs = [
-        chains.kink(chains.Chain(n_links=n, length=1.0, mu=1.0, stiffness=1000.0, damping=1.0), frames=120).tree
+        chains.kink(
+            chains.Chain(n_links=n, length=1.0, mu=1.0, stiffness=1000.0, damping=1.0), frames=120
+        ).tree
         for n in (60, 120, 240)
     ]
     truth = jumpcheck.converge(runs, expect={"P": 0, "E": 0})
     assert [r.nodes for r in truth.runs] == [241, 121, 61]
-    assert {k: s.verdict["status"] for k, s in truth.supplies.items() if s.verdict} == {"P": "pass", "E": "pass"}
+    assert {k: s.verdict["status"] for k, s in truth.supplies.items() if s.verdict} == {
+        "P": "pass",
+        "E": "pass",
+    }
     E = truth.supplies["E"]
     scale, rtol = E.verdict["scale"], E.verdict["rtol"]  # |declared| = 0 in this scale
     off = verdict(E, 0.2 * scale, scale + 0.2 * scale, rtol, 0.0)

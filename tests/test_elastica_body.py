@@ -104,7 +104,9 @@ def test_a_contact_moving_while_both_sides_rest_is_inadmissible():
     case = _case(tree)
     kappa = _norm(tree["plus"]["X_ss"])
     c = np.abs(tree["jump"]["s0_dot"])
-    assert case.check("tangent_rate_compatibility").max_residual == pytest.approx((c * kappa).max(), rel=1e-14)
+    assert case.check("tangent_rate_compatibility").max_residual == pytest.approx(
+        (c * kappa).max(), rel=1e-14
+    )
     assert [v.id for v in case.checks if v.status == "fail"] == ["tangent_rate_compatibility"]
 
 
@@ -116,14 +118,33 @@ def test_a_drum_peel_without_the_drums_spin_fails():
     r, Omega, mu, B = 0.5, 2.0, 0.1, 0.3
     c = Omega * r  # the contact stays put in space: material leaves the drum at the peel speed
     tree = {
-        "jumpcheck": 1, "kind": "jump", "body": "elastica", "name": "drum peel",
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "elastica",
+        "name": "drum peel",
         "params": {"mu": mu, "M": 0.0, "B": B},
         # minus: on the drum (s < s0), plus: the free straight arm; material moves to +s: s0_dot = -c
         "jump": {"s0_dot": -c},
-        "minus": {"X": [0, 0], "X_s": [1, 0], "X_ss": [0, 1 / r], "X_sss": [-1 / r**2, 0],
-                  "X_t": [c, 0], "X_ts": [0, Omega], "X_tts": [-Omega**2, 0], "sigma": 1.0},
-        "plus": {"X": [0, 0], "X_s": [1, 0], "X_ss": [0, 0], "X_sss": [0, 0],
-                 "X_t": [c, 0], "X_ts": [0, 0], "X_tts": [0, 0], "sigma": 1.0 + 0.5 * B / r**2},
+        "minus": {
+            "X": [0, 0],
+            "X_s": [1, 0],
+            "X_ss": [0, 1 / r],
+            "X_sss": [-1 / r**2, 0],
+            "X_t": [c, 0],
+            "X_ts": [0, Omega],
+            "X_tts": [-(Omega**2), 0],
+            "sigma": 1.0,
+        },
+        "plus": {
+            "X": [0, 0],
+            "X_s": [1, 0],
+            "X_ss": [0, 0],
+            "X_sss": [0, 0],
+            "X_t": [c, 0],
+            "X_ts": [0, 0],
+            "X_tts": [0, 0],
+            "sigma": 1.0 + 0.5 * B / r**2,
+        },
     }
     case = _case(tree)
     assert case.check("tangent_rate_compatibility").status == "pass"
@@ -158,8 +179,7 @@ def _turning_jump(tree):
     """``[[X_ts + s0_dot X_ss]]``, the rate at which the tangent jump [[X_s]] grows."""
     c = np.asarray(tree["jump"]["s0_dot"])[:, None]
     plus, minus = (
-        np.asarray(tree[side]["X_ts"]) + c * np.asarray(tree[side]["X_ss"])
-        for side in ("plus", "minus")
+        np.asarray(tree[side]["X_ts"]) + c * np.asarray(tree[side]["X_ss"]) for side in ("plus", "minus")
     )
     return plus - minus
 
@@ -345,7 +365,9 @@ def test_samples_cover_both_formats_and_a_failure():
     assert {s.format for s in ELASTICA_SAMPLES} == {"json", "npz"}
     failing = {s.name for s in ELASTICA_SAMPLES if s.expect == 1}
     assert failing == {
-        "elastica-bad-inextensibility", "elastica-bad-static-contact", "elastica-bad-curvature-derivative"
+        "elastica-bad-inextensibility",
+        "elastica-bad-static-contact",
+        "elastica-bad-curvature-derivative",
     }
 
 

@@ -70,9 +70,11 @@ R_SYM = _torque(PLUS) - _torque(MINUS)
 W_SYM = _power(PLUS) - _power(MINUS)
 E_SYM = W_SYM - P_SYM.dot(PLUS.X_t + MINUS.X_t) / 2
 # the three smooth-tangent equations ending in energyjumpelasticasmooth, X_s = X_s+
-P_SMOOTH_SYM = (M * PLUS.X_tts - B * PLUS.X_sss) - (M * MINUS.X_tts - B * MINUS.X_sss) + (
-    PLUS.sigma - MINUS.sigma
-) * PLUS.X_s
+P_SMOOTH_SYM = (
+    (M * PLUS.X_tts - B * PLUS.X_sss)
+    - (M * MINUS.X_tts - B * MINUS.X_sss)
+    + (PLUS.sigma - MINUS.sigma) * PLUS.X_s
+)
 E_SMOOTH_SYM = (B * PLUS.X_ss.dot(PLUS.X_ts) - B * MINUS.X_ss.dot(MINUS.X_ts)) + c / 2 * (
     (M * PLUS.X_ts.dot(PLUS.X_ts) + B * PLUS.X_ss.dot(PLUS.X_ss))
     - (M * MINUS.X_ts.dot(MINUS.X_ts) + B * MINUS.X_ss.dot(MINUS.X_ss))
@@ -127,7 +129,9 @@ def _close(kernel_value: np.ndarray, reference_value: np.ndarray, scale: np.ndar
 def test_momentum_torque_energy_match_the_seed_equations(reference, seed):
     state = random_state(np.random.default_rng(seed))
     params = {"s0_dot": state.s0_dot, "M": state.M, "B": state.B}
-    P, R, W = (bracket(kernel, state.plus, state.minus, **params) for kernel in (k.momentum, k.torque, k.energy))
+    P, R, W = (
+        bracket(kernel, state.plus, state.minus, **params) for kernel in (k.momentum, k.torque, k.energy)
+    )
     E = energy(P, W, Kinematics.of(X_t_plus=state.plus.X_t, X_t_minus=state.minus.X_t, w=0, speed=0))
     for name, got in (("P", P), ("R", R), ("W", W), ("E", E)):
         _close(got.value, _per_sample(reference[name], state), got.scale)
@@ -198,8 +202,14 @@ def test_the_squares_the_norms_were_taken_of_give_the_same_terms():
     s = state.plus
     alone = k.inextensibility_derivatives(X_s=s.X_s, X_ss=s.X_ss, X_sss=s.X_sss, X_ts=s.X_ts, X_tts=s.X_tts)
     ours = k.inextensibility_derivatives(
-        X_s=s.X_s, X_ss=s.X_ss, X_sss=s.X_sss, X_ts=s.X_ts, X_tts=s.X_tts,
-        X_ss_sq=limits.X_ss_sq, X_ts_sq=limits.X_ts_sq, X_ss_norm=limits.X_ss_norm,
+        X_s=s.X_s,
+        X_ss=s.X_ss,
+        X_sss=s.X_sss,
+        X_ts=s.X_ts,
+        X_tts=s.X_tts,
+        X_ss_sq=limits.X_ss_sq,
+        X_ts_sq=limits.X_ts_sq,
+        X_ss_norm=limits.X_ss_norm,
     )
     for a, b in zip(ours, alone, strict=True):
         np.testing.assert_array_equal(a.value, b.value)

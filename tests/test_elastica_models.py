@@ -59,7 +59,10 @@ def test_planar_vectors_are_promoted():
 def test_torque_supply_is_an_elastica_supply():
     assert parse(rolling_tree()).supplies.R is not None
     string = {
-        "jumpcheck": 1, "kind": "jump", "body": "string", "params": {"mu": 1.0},
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "string",
+        "params": {"mu": 1.0},
         "jump": {"s0_dot": 1.0},
         "plus": {"X": [0, 0], "X_s": [1, 0], "X_t": [0, 0], "sigma": 1.0},
         "minus": {"X": [0, 0], "X_s": [1, 0], "X_t": [0, 0], "sigma": 1.0},

@@ -53,9 +53,13 @@ def test_default_tolerances():
     assert jumpcheck.check(tree, rtol=1e-6).cases[0].check("bulk_momentum").rtol == 1e-6
     tree = string_tree(tolerance={"checks": {"bulk_momentum": {"rtol": 0.2}}})
     assert jumpcheck.check(tree, rtol=1e-6).cases[0].check("bulk_momentum").rtol == 0.2
-    assert jumpcheck.check(tree, check_tolerances={"bulk_momentum": (0.01, None)}).cases[0].check(
-        "bulk_momentum"
-    ).rtol == 0.01
+    assert (
+        jumpcheck.check(tree, check_tolerances={"bulk_momentum": (0.01, None)})
+        .cases[0]
+        .check("bulk_momentum")
+        .rtol
+        == 0.01
+    )
     # under --strict a document may only tighten it: its global rtol does
     strict = jumpcheck.check(string_tree(tolerance={"rtol": 1e-3}), strict=True).cases[0]
     assert strict.check("bulk_momentum").rtol == 1e-3
@@ -125,11 +129,15 @@ def test_a_declared_E_is_compared_with_E_only():
 def test_cayley_with_half_the_tension_and_a_declared_E_of_zero_fails():
     """The issue's example: tension ½μv² at the pick-up gives W = 0 but E = ¼μv³ ≠ 0."""
     mu, v = 0.3, 2.0
-    tree = string_tree(**{
-        "params.mu": mu, "jump.s0_dot": -v,
-        "plus": {"X": [0, 0, 1], "X_s": [0, 0, 1], "X_t": [0, 0, v], "sigma": 0.5 * mu * v**2},
-        "minus": {"reservoir": True}, "supplies": {"E": 0.0},
-    })
+    tree = string_tree(
+        **{
+            "params.mu": mu,
+            "jump.s0_dot": -v,
+            "plus": {"X": [0, 0, 1], "X_s": [0, 0, 1], "X_t": [0, 0, v], "sigma": 0.5 * mu * v**2},
+            "minus": {"reservoir": True},
+            "supplies": {"E": 0.0},
+        }
+    )
     case = jumpcheck.check(tree).cases[0]
     assert case.supplies["E"].mean == pytest.approx(0.25 * mu * v**3, rel=1e-14)
     assert case.supplies["W"].mean == pytest.approx(0.0, abs=1e-15)
@@ -146,8 +154,13 @@ def test_expect_overrides_the_file():
 def test_skip_and_only():
     case = jumpcheck.check(string_tree(), skip=["mass", "position"]).cases[0]
     assert [c.id for c in case.checks] == [
-        "velocity_compatibility", "acceleration_compatibility", "inextensibility", "momentum", "energy",
-        "bulk_momentum", "dissipation",
+        "velocity_compatibility",
+        "acceleration_compatibility",
+        "inextensibility",
+        "momentum",
+        "energy",
+        "bulk_momentum",
+        "dissipation",
     ]
     case = jumpcheck.check(string_tree(), only=["momentum"]).cases[0]
     assert [c.id for c in case.checks] == ["momentum"]
@@ -201,8 +214,9 @@ def test_copies_evaluated_stacked_are_the_copies_evaluated_one_by_one(body_name)
         for key, q in alone.items():
             value, scale = np.broadcast_to(q.value, together[key].value.shape), q.scale
             np.testing.assert_allclose(together[key].value, value, rtol=0, atol=1e-14 * float(np.max(scale)))
-            np.testing.assert_allclose(together[key].scale, np.broadcast_to(scale, together[key].scale.shape),
-                                       rtol=1e-14)
+            np.testing.assert_allclose(
+                together[key].scale, np.broadcast_to(scale, together[key].scale.shape), rtol=1e-14
+            )
 
 
 @pytest.mark.parametrize("body_name", ["string", "sheet", "elastica"])

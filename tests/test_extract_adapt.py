@@ -37,7 +37,9 @@ def test_polynomials_of_every_degree_match_polyfit(uniform):
     for p in range(6):
         reference = fit(r, y, p)
         for k in range(3):
-            np.testing.assert_allclose(poly.derivatives(k)[:, p], reference.derivative(k), rtol=1e-8, atol=1e-9)
+            np.testing.assert_allclose(
+                poly.derivatives(k)[:, p], reference.derivative(k), rtol=1e-8, atol=1e-9
+            )
             stat = np.sqrt(poly.s2()[:, p] * poly.variance_factor(k)[:, p, None])
             np.testing.assert_allclose(stat, reference.stat_error(k), rtol=1e-6)
         for i in range(F):
@@ -86,8 +88,20 @@ def test_the_uniform_scan_measures_the_residuals_of_an_exact_fit_as_zero():
     shape = (2, 3, 3, m, 2)
     out = {0: (np.full(shape, np.nan), np.full(shape, np.nan))}
     s0 = np.full(m, 0.3)
-    adapt._scan_uniform(coords, values, np.arange(m), s0, s0, s0, "plus", [0], ladder, out, np.zeros((2, 3, m), bool),
-                        np.full(m, np.inf))
+    adapt._scan_uniform(
+        coords,
+        values,
+        np.arange(m),
+        s0,
+        s0,
+        s0,
+        "plus",
+        [0],
+        ladder,
+        out,
+        np.zeros((2, 3, m), bool),
+        np.full(m, np.inf),
+    )
     value, stat = out[0]
     # the cubic is exact at the top degree (the ladder's highest candidate, 2, plus one)
     top = stat[:, :, -1]
@@ -109,7 +123,9 @@ def test_the_choice_does_not_depend_on_rounding():
     for side in ("plus", "minus"):
         for limit, choice in a[side].items():
             for key in ("gap", "window", "degree"):
-                np.testing.assert_array_equal(choice[key], b[side][limit][key], err_msg=f"{side}.{limit}.{key}")
+                np.testing.assert_array_equal(
+                    choice[key], b[side][limit][key], err_msg=f"{side}.{limit}.{key}"
+                )
     from jumpcheck.exact.study import _supplies
 
     P_a, P_b = (_supplies(r)[0] for r in results)
@@ -287,8 +303,9 @@ def test_windows_stop_short_of_a_second_corner():
     s, X = _polyline(frames=3, n=241, corners=((0.6, 0.4), (0.9, 0.5)))
     stop = second_corners(s, X, np.full(3, 0.6), 1)[0]
     ladder = adapt.Ladder(adapt.GAPS, adapt.WINDOWS, (1, 2))
-    scan = adapt.scan(s, X, np.arange(3), np.full(3, 0.6), np.full(3, 0.6), np.full(3, 0.6), "plus", [1],
-                      ladder, stop)[1]
+    scan = adapt.scan(
+        s, X, np.arange(3), np.full(3, 0.6), np.full(3, 0.6), np.full(3, 0.6), "plus", [1], ladder, stop
+    )[1]
     for i, g in enumerate(ladder.gaps):
         for j, w in enumerate(ladder.windows):
             far = 0.6 + (g + w) * (s[1] - s[0])

@@ -77,4 +77,7 @@ def test_a_reservoir_side_has_no_bulk_residual_and_the_record_is_plain(tmp_path)
     write_tree(result.tree, tmp_path / "jumps.npz")
     back = read_tree(tmp_path / "jumps.npz")["extraction"]
     np.testing.assert_allclose(np.asarray(back["bulk_momentum"]["plus"]["scale"]), bulk["plus"]["scale"])
-    assert list(np.asarray(back["adaptive"]["plus"]["X_s"]["window"])) == result.info["adaptive"]["plus"]["X_s"]["window"]
+    assert (
+        list(np.asarray(back["adaptive"]["plus"]["X_s"]["window"]))
+        == result.info["adaptive"]["plus"]["X_s"]["window"]
+    )

@@ -74,19 +74,26 @@ def test_extract_to_stdout_in_a_binary_container_pipes_into_validate(fmt):
     data = extracted.stdout_bytes
     assert data[:4] == (b"PK\x03\x04" if fmt == "npz" else b"\x89HDF")
     as_json = invoke("extract", FOLD, "--frames", "10:30")
-    checked, reference = (invoke("validate", "-", "--format", "json", input=given)
-                          for given in (data, as_json.stdout))
+    checked, reference = (
+        invoke("validate", "-", "--format", "json", input=given) for given in (data, as_json.stdout)
+    )
     assert checked.exit_code == reference.exit_code == 0, checked.output
     a, b = (json.loads(r.stdout)["cases"][0] for r in (checked, reference))
     assert a["n_samples"] == b["n_samples"] == 20
     np.testing.assert_allclose(a["supplies"]["P"]["mean"], b["supplies"]["P"]["mean"], rtol=0, atol=1e-15)
 
 
-@pytest.mark.parametrize(("args", "words"), [
-    (["--format", "zarr"], "a zarr store is a directory and cannot go to standard output: give -o NAME.zarr"),
-    (["--format", "npz", "-o", "x.json"], "--format npz, but the suffix of x.json says json"),
-    (["--format", "npzz"], "unknown format 'npzz' (did you mean 'npz'?)"),
-])
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (
+            ["--format", "zarr"],
+            "a zarr store is a directory and cannot go to standard output: give -o NAME.zarr",
+        ),
+        (["--format", "npz", "-o", "x.json"], "--format npz, but the suffix of x.json says json"),
+        (["--format", "npzz"], "unknown format 'npzz' (did you mean 'npz'?)"),
+    ],
+)
 def test_extract_format_errors_are_one_line(args, words, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     result = invoke("extract", FOLD, *args)
@@ -97,11 +104,34 @@ def test_extract_format_errors_are_one_line(args, words, tmp_path, monkeypatch):
 
 
 def test_validate_options_reach_the_extraction():
-    result = invoke("validate", FOLD, "--format", "json", "--degree", "3", "--window", "10",
-                    "--gap", "1", "--time-degree", "3", "--time-window", "9", "--frames", "::2")
+    result = invoke(
+        "validate",
+        FOLD,
+        "--format",
+        "json",
+        "--degree",
+        "3",
+        "--window",
+        "10",
+        "--gap",
+        "1",
+        "--time-degree",
+        "3",
+        "--time-window",
+        "9",
+        "--frames",
+        "::2",
+    )
     assert result.exit_code == 0, result.output
     settings = json.loads(result.stdout)["cases"][0]["extraction"]["settings"]
-    assert settings == {"degree": 3, "window": 10, "gap": 1, "time_degree": 3, "time_window": 9, "frames": "::2"}
+    assert settings == {
+        "degree": 3,
+        "window": 10,
+        "gap": 1,
+        "time_degree": 3,
+        "time_window": 9,
+        "frames": "::2",
+    }
 
 
 def test_text_report_says_the_states_were_extracted():

@@ -50,7 +50,8 @@ def test_diagnose_gives_what_a_plot_of_one_frame_needs(fold):
             assert entry["curve_s"][0] == pytest.approx(out["s0"])
             np.testing.assert_allclose(entry["curve"][0], entry["value"], rtol=1e-9, atol=1e-12)
             assert np.linalg.norm(entry["delta"]) == pytest.approx(
-                np.sqrt(sum(entry[p] ** 2 for p in ("noise", "truncation", "plateau", "time", "track"))), rel=1e-9
+                np.sqrt(sum(entry[p] ** 2 for p in ("noise", "truncation", "plateau", "time", "track"))),
+                rel=1e-9,
             )
             scan = entry["scan"]
             assert len(scan["chosen"]) == len(scan["gap"]) == len(scan["reference"])
@@ -73,7 +74,17 @@ def test_the_record_says_what_was_chosen_and_why():
         record = result.info["adaptive"][side]["X_s"]
         blocks = len(record["frames"])
         assert blocks == 4
-        for key in ("gap", "window", "degree", "noise", "truncation", "plateau", "time", "settled", "dominant"):
+        for key in (
+            "gap",
+            "window",
+            "degree",
+            "noise",
+            "truncation",
+            "plateau",
+            "time",
+            "settled",
+            "dominant",
+        ):
             assert len(record[key]) == blocks
         assert record["frames"][0][0] == int(result.frames[0])
         assert record["frames"][-1][1] == int(result.frames[-1])

@@ -24,6 +24,7 @@ FIELDS = ("X", "X_s", "X_t", "sigma")
 
 def _random_case(rng, n=6):
     """A string jump state with every field uncertain, and the δ as arrays."""
+
     def unit(k):
         v = rng.standard_normal((k, 3))
         return v / np.linalg.norm(v, axis=1, keepdims=True)
@@ -36,8 +37,12 @@ def _random_case(rng, n=6):
         "jump": {"s0_dot": rng.uniform(-2, 2, n), "uncertainty": {"s0_dot": rng.uniform(0, 0.1, n)}},
     }
     for side in ("plus", "minus"):
-        values = {"X": rng.standard_normal((n, 3)), "X_s": unit(n), "X_t": rng.standard_normal((n, 3)),
-                  "sigma": rng.uniform(0.5, 2.0, n)}
+        values = {
+            "X": rng.standard_normal((n, 3)),
+            "X_s": unit(n),
+            "X_t": rng.standard_normal((n, 3)),
+            "sigma": rng.uniform(0.5, 2.0, n),
+        }
         delta = {k: rng.uniform(0, 0.05, v.shape) for k, v in values.items()}
         tree[side] = {**values, "uncertainty": delta}
     return tree

@@ -94,9 +94,7 @@ def test_helix_derivatives_and_frame():
         np.testing.assert_allclose(numeric, h.d(ell, k + 1), atol=1e-7)
     np.testing.assert_allclose(np.linalg.norm(h.d(ell, 1), axis=1), 1.0)
     np.testing.assert_allclose(np.linalg.norm(h.d(ell, 2), axis=1), 0.7)
-    np.testing.assert_allclose(
-        h.d(np.zeros(1), 1)[0], np.array([1.0, 1.0, 0.0]) / np.sqrt(2), atol=1e-15
-    )
+    np.testing.assert_allclose(h.d(np.zeros(1), 1)[0], np.array([1.0, 1.0, 0.0]) / np.sqrt(2), atol=1e-15)
     # the tangent keeps a constant angle with the axis
     np.testing.assert_allclose(h.d(ell, 1) @ h.axis, 0.3 / np.hypot(0.7, 0.3))
 

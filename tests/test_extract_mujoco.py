@@ -157,12 +157,16 @@ def test_a_simulators_suite_checks_the_recorders_document(run, clean, jumpcheck_
     """What issue 14 asks a simulator's own tests to be able to write: the recorder's document as
     it is (a tree held in memory), dict settings, the pytest plugin's fixture."""
     settings = {"frames": f"{clean.start}:{clean.stop}"}
-    report = jumpcheck_check(run.tree, expect={"P": 0}, only=["momentum", "position"], rtol=0.05,
-                             extraction=settings)
+    report = jumpcheck_check(
+        run.tree, expect={"P": 0}, only=["momentum", "position"], rtol=0.05, extraction=settings
+    )
     assert report.cases[0].check("momentum").status == "pass"
-    with pytest.raises(AssertionError, match=r"momentum \[momentumjump\]: fail[\s\S]*P at sample \d+: inferred"):
-        jumpcheck_check(run.tree, expect={"P": [0.0, 0.5, 0.0]}, only=["momentum"], rtol=0.05,
-                        extraction=settings)
+    with pytest.raises(
+        AssertionError, match=r"momentum \[momentumjump\]: fail[\s\S]*P at sample \d+: inferred"
+    ):
+        jumpcheck_check(
+            run.tree, expect={"P": [0.0, 0.5, 0.0]}, only=["momentum"], rtol=0.05, extraction=settings
+        )
 
 
 def test_the_recorders_document_over_the_record(run, clean):
@@ -171,16 +175,35 @@ def test_the_recorders_document_over_the_record(run, clean):
     from jumpcheck.testing import assert_jump_conditions
 
     frames = {"frames": f"{clean.start}:{clean.stop}"}
-    report = assert_jump_conditions(run.recorder.document(), expect={"P": 0, "E": 0}, over="record",
-                                    rtol=0.05, only=["momentum", "energy"], extraction=frames)
+    report = assert_jump_conditions(
+        run.recorder.document(),
+        expect={"P": 0, "E": 0},
+        over="record",
+        rtol=0.05,
+        only=["momentum", "energy"],
+        extraction=frames,
+    )
     case = report.cases[0]
     assert {c.id: c.status for c in case.checks if c.applicable} == {"momentum": "pass", "energy": "pass"}
-    assert case.supplies["P"].stderr is not None and np.min(case.supplies["P"].n_eff) > 30  # frames are correlated
+    assert (
+        case.supplies["P"].stderr is not None and np.min(case.supplies["P"].n_eff) > 30
+    )  # frames are correlated
     # per sample, the same declarations are not met at this tolerance: the record decides
     with pytest.raises(AssertionError, match=r"momentum \[momentumjump\]"):
-        assert_jump_conditions(run.recorder.document(), expect={"P": 0, "E": 0}, rtol=1e-2,
-                               only=["momentum", "energy"], extraction=frames, over="sample")
+        assert_jump_conditions(
+            run.recorder.document(),
+            expect={"P": 0, "E": 0},
+            rtol=1e-2,
+            only=["momentum", "energy"],
+            extraction=frames,
+            over="sample",
+        )
     # over the record at 1 % of P's physical scale the measurement cannot tell, and says so
     with pytest.raises(AssertionError, match=r"over the record: off the declaration by .* passes for τ ≥"):
-        assert_jump_conditions(run.recorder.document(), expect={"P": 0, "E": 0}, rtol=1e-2,
-                               only=["momentum", "energy"], extraction=frames)
+        assert_jump_conditions(
+            run.recorder.document(),
+            expect={"P": 0, "E": 0},
+            rtol=1e-2,
+            only=["momentum", "energy"],
+            extraction=frames,
+        )

@@ -91,7 +91,9 @@ def test_csv_rows_match_the_json_per_sample_values(batch):
     header, rows, result = _csv(batch)
     assert result.exit_code == 2
     assert len(rows) == sum(c["n_samples"] for c in report["cases"])
-    prefixes = {"sheet-tip" if s.name.startswith("sheet-tip-") else s.name.split("-")[0] for s in SAMPLES.values()}
+    prefixes = {
+        "sheet-tip" if s.name.startswith("sheet-tip-") else s.name.split("-")[0] for s in SAMPLES.values()
+    }
     assert {r["body"] for r in rows} == {"string", "sheet", "elastica", "sheet-tip"} & prefixes
     assert header[: len(FIXED_COLUMNS)] == list(FIXED_COLUMNS)
     assert header[7:10] == ["P_x", "P_y", "P_z"] and "F_ext_z" in header and "check:energy" in header
@@ -137,8 +139,12 @@ def test_csv_coordinate_and_undefined_cells():
 
 def _case(source, *, supplies, checks, coordinate=None, n=2):
     return CaseReport(
-        source=source, name=source, body="string", n_samples=n,
-        checks=checks, supplies=supplies,
+        source=source,
+        name=source,
+        body="string",
+        n_samples=n,
+        checks=checks,
+        supplies=supplies,
         invariance={"galilean": InvarianceVerdict("galilean", True, {"P": 0.0})},
         coordinate=coordinate,
     )
@@ -146,28 +152,51 @@ def _case(source, *, supplies, checks, coordinate=None, n=2):
 
 def _supply(name, values, defined=None):
     values = np.asarray(values, dtype=float)
-    return SupplyStats(name, values.mean(axis=0), values.min(axis=0), values.max(axis=0),
-                       len(values), values, defined)
+    return SupplyStats(
+        name, values.mean(axis=0), values.min(axis=0), values.max(axis=0), len(values), values, defined
+    )
 
 
 def test_csv_columns_are_the_union_in_a_fixed_order():
     a = _case(
-        "a", coordinate=("t", np.array([0.0, 0.5])),
+        "a",
+        coordinate=("t", np.array([0.0, 0.5])),
         supplies={"E": _supply("E", [1.0, 2.0]), "P": _supply("P", [[1, 2, 3], [4, 5, 6]])},
-        checks=[CheckVerdict("mass", "", "pass", 1e-9, 1e-12, 0.0, 0.0, 0, values=np.array([0.0, 0.25])),
-                CheckVerdict("position", "", "n/a", 1e-9, 1e-12, reason="reservoir")],
+        checks=[
+            CheckVerdict("mass", "", "pass", 1e-9, 1e-12, 0.0, 0.0, 0, values=np.array([0.0, 0.25])),
+            CheckVerdict("position", "", "n/a", 1e-9, 1e-12, reason="reservoir"),
+        ],
     )
     b = _case(
-        "b", coordinate=("l", np.array([1.0])), n=2,
-        supplies={"R": _supply("R", [[0, 0, 1], [0, 0, 2]]), "Z": _supply("Z", [7.0, 8.0]),
-                  "E": _supply("E", [3.0, 4.0])},
-        checks=[CheckVerdict("zeta", "", "fail", 1e-9, 1e-12, 1.0, 0.5, 1, values=np.array([0.1, 0.5])),
-                CheckVerdict("position", "", "pass", 1e-9, 1e-12, 0.0, 0.0, 0, values=np.zeros(2))],
+        "b",
+        coordinate=("l", np.array([1.0])),
+        n=2,
+        supplies={
+            "R": _supply("R", [[0, 0, 1], [0, 0, 2]]),
+            "Z": _supply("Z", [7.0, 8.0]),
+            "E": _supply("E", [3.0, 4.0]),
+        },
+        checks=[
+            CheckVerdict("zeta", "", "fail", 1e-9, 1e-12, 1.0, 0.5, 1, values=np.array([0.1, 0.5])),
+            CheckVerdict("position", "", "pass", 1e-9, 1e-12, 0.0, 0.0, 0, values=np.zeros(2)),
+        ],
     )
     text = render.get("csv").render(Report([b, a]))
     header, *rows = list(csv.reader(io.StringIO(text)))
-    assert header == [*FIXED_COLUMNS, "P_x", "P_y", "P_z", "E", "R_x", "R_y", "R_z", "Z",
-                      "check:position", "check:mass", "check:zeta"]
+    assert header == [
+        *FIXED_COLUMNS,
+        "P_x",
+        "P_y",
+        "P_z",
+        "E",
+        "R_x",
+        "R_y",
+        "R_z",
+        "Z",
+        "check:position",
+        "check:mass",
+        "check:zeta",
+    ]
     assert render.get("csv").render(Report([a, b])).splitlines()[0] == ",".join(header)
     cells = [dict(zip(header, r, strict=True)) for r in rows]
     assert [(c["source"], c["sample"]) for c in cells] == [("b", "0"), ("b", "1"), ("a", "0"), ("a", "1")]
@@ -226,7 +255,8 @@ def test_junit_structure_and_counts(batch):
     failing += sum(not v["passed"] for case in report["cases"] for v in case["invariance"].values())
     assert totals["errors"] == 1 and totals["failures"] == failing >= 2
     assert totals["skipped"] == sum(  # n/a, and inconclusive (JUnit has no third outcome)
-        c["status"] in ("n/a", "inconclusive") for case in report["cases"] for c in case["checks"])
+        c["status"] in ("n/a", "inconclusive") for case in report["cases"] for c in case["checks"]
+    )
     for case, suite in zip(report["cases"], suites, strict=False):
         assert suite.get("name") == f"{case['source']}::{case['name']}"
         names = [t.get("name") for t in suite.findall("testcase")]
@@ -254,13 +284,13 @@ def test_junit_failure_carries_the_numbers():
 
 
 def test_junit_error_suite_and_unsafe_characters(tmp_path):
-    tree = string_tree(name="kink\x01 <&> \"quoted\"")
+    tree = string_tree(name='kink\x01 <&> "quoted"')
     weird = tmp_path / "weird.json"
     weird.write_text(json.dumps(tree))
     root, result = _junit([weird, tmp_path / "missing.json"])
     assert result.exit_code == 2
     first, second = root.findall("testsuite")
-    assert first.get("name") == f"{weird}::kink\ufffd <&> \"quoted\""
+    assert first.get("name") == f'{weird}::kink\ufffd <&> "quoted"'
     assert second.get("name") == str(tmp_path / "missing.json")
     (testcase,) = second.findall("testcase")
     error = testcase.find("error")
@@ -284,10 +314,16 @@ def test_github_annotations(batch):
     expected = []
     for case in report["cases"]:
         levels = {"fail": "error", "inconclusive": "warning"}
-        expected += [(levels[c["status"]], case["source"], f"jumpcheck {c['id']}")
-                     for c in case["checks"] if c["status"] in levels]
-        expected += [("error", case["source"], f"jumpcheck {kind}")
-                     for kind, v in case["invariance"].items() if not v["passed"]]
+        expected += [
+            (levels[c["status"]], case["source"], f"jumpcheck {c['id']}")
+            for c in case["checks"]
+            if c["status"] in levels
+        ]
+        expected += [
+            ("error", case["source"], f"jumpcheck {kind}")
+            for kind, v in case["invariance"].items()
+            if not v["passed"]
+        ]
     expected.append(("error", str(batch[1]), "jumpcheck input"))
     assert [(level, f, title) for level, f, title, _ in found] == expected
     bad = str(SAMPLE_DIR / "string-bad-compatibility.json")
@@ -309,13 +345,20 @@ def test_github_escapes_and_no_file_for_stdin():
 
 
 def test_github_warns_for_inconclusive():
-    check = CheckVerdict("momentum", "momentumjump", "inconclusive", 1e-9, 1e-12, 1e-6, 1e-7, 3,
-                         max_uncertainty=1e-5)
+    check = CheckVerdict(
+        "momentum", "momentumjump", "inconclusive", 1e-9, 1e-12, 1e-6, 1e-7, 3, max_uncertainty=1e-5
+    )
     case = _case("run.json", supplies={}, checks=[check])
     found, plain = _annotations(render.get("github").render(Report([case])))
-    assert found == [("warning", "run.json", "jumpcheck momentum",
-                      "run.json: momentum [momentumjump] inconclusive: max residual 1e-06, max scaled "
-                      "residual 1e-07, worst sample 3; tolerance rtol 1e-09, atol 1e-12; uncertainty 1e-05")]
+    assert found == [
+        (
+            "warning",
+            "run.json",
+            "jumpcheck momentum",
+            "run.json: momentum [momentumjump] inconclusive: max residual 1e-06, max scaled "
+            "residual 1e-07, worst sample 3; tolerance rtol 1e-09, atol 1e-12; uncertainty 1e-05",
+        )
+    ]
     assert plain == ["jumpcheck: 1 file: 1 inconclusive"]
     root = ET.fromstring(render.get("junit").render(Report([case])))
     skipped = root.find("testsuite/testcase/skipped")
@@ -341,8 +384,10 @@ def test_quiet_text_shows_only_problems(batch):
 
 @pytest.mark.parametrize("fmt", ["json", "jsonl", "csv", "junit", "github"])
 def test_quiet_leaves_machine_formats_alone(batch, fmt):
-    assert invoke("validate", *batch, "--format", fmt, "--quiet").stdout == invoke(
-        "validate", *batch, "--format", fmt).stdout
+    assert (
+        invoke("validate", *batch, "--format", fmt, "--quiet").stdout
+        == invoke("validate", *batch, "--format", fmt).stdout
+    )
 
 
 def test_every_format_renders_an_empty_report():
@@ -369,6 +414,7 @@ def test_a_string_batch_does_not_import_the_other_bodies(tmp_path):
         "print(sorted(m for m in sys.modules if m.startswith('jumpcheck.bodies.')))\n"
     )
     env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}
-    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
-                         env=env, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, env=env, check=True
+    )
     assert out.stdout.strip() == "['jumpcheck.bodies._base', 'jumpcheck.bodies.string']"

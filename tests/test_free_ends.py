@@ -119,12 +119,16 @@ def _rotating_whip(L=2.0, omega=3.0, mu=0.7, drift=(0.5, -1.0, 0.25), n=9):
     e_th = np.stack([-np.sin(omega * t), np.cos(omega * t), 0 * t], axis=1)
     V = np.asarray(drift)
     sigma = 0.5 * mu * omega**2 * (L**2 - L**2)
-    return t, {
-        "X": (L * e_r + t[:, None] * V).tolist(),
-        "X_s": e_r.tolist(),
-        "X_t": (L * omega * e_th + V).tolist(),
-        "sigma": np.full(n, sigma).tolist(),
-    }, mu
+    return (
+        t,
+        {
+            "X": (L * e_r + t[:, None] * V).tolist(),
+            "X_s": e_r.tolist(),
+            "X_t": (L * omega * e_th + V).tolist(),
+            "sigma": np.full(n, sigma).tolist(),
+        },
+        mu,
+    )
 
 
 def test_whip_tip_is_free():
@@ -244,7 +248,10 @@ def test_an_end_that_swallows_material_breaks_mass_and_galilean_invariance():
         ({"plus": {"void": True}, "minus": {"void": True}}, "minus.void"),
         ({"plus": {"void": True, "X": [0, 0, 0]}}, "plus.X"),
         ({"plus": {"void": True, "reservoir": True}}, "plus.reservoir"),
-        ({"minus": {"X": [0, 0, 0], "X_s": [1, 0, 0], "X_t": [0, 0, 0], "sigma": 0, "driven": True}}, "minus.driven"),
+        (
+            {"minus": {"X": [0, 0, 0], "X_s": [1, 0, 0], "X_t": [0, 0, 0], "sigma": 0, "driven": True}},
+            "minus.driven",
+        ),
         ({"plus": {"void": True}, "jump": {"s0_dot": [0.0], "agent": "plus"}}, "jump.agent"),
     ],
 )
@@ -265,8 +272,14 @@ def _rotating_rod(L=1.2, omega=2.0, mu=0.9, M=0.05, B=0.3, tip_tension=None):
     (the rotary inertia's share of the contact force), and B X_ss + M s0_dot X_ts = 0 holds."""
     sigma = M * omega**2 if tip_tension is None else tip_tension
     tip = {
-        "X": [L, 0, 0], "X_s": [1, 0, 0], "X_ss": [0, 0, 0], "X_sss": [0, 0, 0],
-        "X_t": [0, L * omega, 0], "X_ts": [0, omega, 0], "X_tts": [-(omega**2), 0, 0], "sigma": sigma,
+        "X": [L, 0, 0],
+        "X_s": [1, 0, 0],
+        "X_ss": [0, 0, 0],
+        "X_sss": [0, 0, 0],
+        "X_t": [0, L * omega, 0],
+        "X_ts": [0, omega, 0],
+        "X_tts": [-(omega**2), 0, 0],
+        "sigma": sigma,
     }
     return _doc("elastica", tip, void="plus", params={"mu": mu, "M": M, "B": B})
 
@@ -293,10 +306,18 @@ def test_elastica_clamped_by_a_hand_reports_moment_and_force():
     P = B X_sss⁻ (the hand's couple and force are -R and -P)."""
     B, kappa = 0.3, 1.7
     tip = {
-        "X": [0, 0, 0], "X_s": [1, 0, 0], "X_ss": [0, kappa, 0], "X_sss": [-(kappa**2), 0, 0],
-        "X_t": [0, 0, 0], "X_ts": [0, 0, 0], "X_tts": [0, 0, 0], "sigma": 0.0,
+        "X": [0, 0, 0],
+        "X_s": [1, 0, 0],
+        "X_ss": [0, kappa, 0],
+        "X_sss": [-(kappa**2), 0, 0],
+        "X_t": [0, 0, 0],
+        "X_ts": [0, 0, 0],
+        "X_tts": [0, 0, 0],
+        "sigma": 0.0,
     }
-    case = _case(_doc("elastica", tip, void="plus", extra={"driven": True}, params={"mu": 1.0, "M": 0.0, "B": B}))
+    case = _case(
+        _doc("elastica", tip, void="plus", extra={"driven": True}, params={"mu": 1.0, "M": 0.0, "B": B})
+    )
     assert case.passed
     assert case.supplies["R"].mean == pytest.approx([0, -B * kappa, 0], abs=TOL)
     assert case.supplies["P"].mean == pytest.approx([-B * kappa**2, 0, 0], abs=TOL)
@@ -309,14 +330,20 @@ def _sheet_edge(X_t, sigma, *, lam0_dot=(0.0, 0.0), void="plus", mu=1.0):
     """A flat sheet X = λ¹ e_x + λ² e_y with its edge along λ¹ = 0 (l = λ²: θ = e_y, N = e_z,
     ν = θ × N = e_x, the plus side λ¹ > 0)."""
     material = {
-        "X": [0, 0, 0], "X_a": [[1, 0, 0], [0, 1, 0]], "X_t": list(X_t),
+        "X": [0, 0, 0],
+        "X_a": [[1, 0, 0], [0, 1, 0]],
+        "X_t": list(X_t),
         "sigma": [[sigma[0], sigma[1]], [sigma[1], sigma[2]]],
     }
     other = "minus" if void == "plus" else "plus"
     return {
-        "jumpcheck": 1, "kind": "jump", "body": "sheet", "params": {"mu": mu},
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "sheet",
+        "params": {"mu": mu},
         "jump": {"lam0_dot": [list(lam0_dot)], "lam0_l": [[0.0, 1.0]]},
-        void: {"void": True}, other: material,
+        void: {"void": True},
+        other: material,
     }
 
 
@@ -347,14 +374,26 @@ def test_sheet_edge_is_the_string_end_per_length():
     X_s = np.array([0.6, 0.8, 0.0])
     X_t = np.array([0.3, -0.1, 0.7])
     sheet = {
-        "jumpcheck": 1, "kind": "jump", "body": "sheet", "params": {"mu": mu},
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "sheet",
+        "params": {"mu": mu},
         "jump": {"lam0_dot": [[-c, 0.0]], "lam0_l": [[0.0, 1.0]]},
         "plus": {"void": True},
-        "minus": {"X": [0, 0, 0], "X_a": [X_s.tolist(), [0, 0, 1]], "X_t": X_t.tolist(),
-                  "sigma": [[sigma, 0], [0, 0]]},
+        "minus": {
+            "X": [0, 0, 0],
+            "X_a": [X_s.tolist(), [0, 0, 1]],
+            "X_t": X_t.tolist(),
+            "sigma": [[sigma, 0], [0, 0]],
+        },
     }
-    string = _doc("string", {"X": [0, 0, 0], "X_s": X_s.tolist(), "X_t": X_t.tolist(), "sigma": sigma},
-                  void="plus", s0_dot=-c, params={"mu": mu})
+    string = _doc(
+        "string",
+        {"X": [0, 0, 0], "X_s": X_s.tolist(), "X_t": X_t.tolist(), "sigma": sigma},
+        void="plus",
+        s0_dot=-c,
+        params={"mu": mu},
+    )
     a, b = _case(sheet), _case(string)
     # the sheet's ν = θ × N with θ = e_z, N = X_1 × X_2 / |…|: ν = X_s here, so V_n = lam0_dot^1
     assert a.supplies["P"].mean == pytest.approx(b.supplies["P"].mean, abs=TOL)

@@ -20,13 +20,25 @@ from . import fuzzing, fuzzing_containers
 fuzzing_trees = fuzzing.trees()
 
 # small documents of every body and kind (field samples are large: use two small ones)
-NAMES = [*sorted(n for n in SAMPLES if not n.startswith("fields-")), "fields-string-fold", "fields-elastica-peel"]
+NAMES = [
+    *sorted(n for n in SAMPLES if not n.startswith("fields-")),
+    "fields-string-fold",
+    "fields-elastica-peel",
+]
 TREES = {name: SAMPLES[name].build() for name in NAMES}
 
 JUNK = st.one_of(
-    st.none(), st.booleans(), st.integers(-3, 3), st.floats(allow_nan=True, allow_infinity=True),
-    st.text(max_size=5), st.just([]), st.just({}), st.just([[1.0, 2.0], [3.0]]),
-    st.just([1.0, 2.0, 3.0, 4.0]), st.just([[[[1.0]]]]), st.just({"reservoir": True}),
+    st.none(),
+    st.booleans(),
+    st.integers(-3, 3),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=5),
+    st.just([]),
+    st.just({}),
+    st.just([[1.0, 2.0], [3.0]]),
+    st.just([1.0, 2.0, 3.0, 4.0]),
+    st.just([[[[1.0]]]]),
+    st.just({"reservoir": True}),
 )
 
 

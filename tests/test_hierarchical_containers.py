@@ -90,13 +90,17 @@ def test_extract_and_sample_write_every_container(tmp_path):
         assert _json_report(tmp_path / f"run.{suffix}") == reference
     assert h5py.is_hdf5(tmp_path / "run.h5") and (tmp_path / "run.zarr" / "zarr.json").is_file()
     # the extraction record keeps its order, also in Zarr and netCDF (which keep none of their own)
-    assert list(read_tree(tmp_path / "run.zarr")["extraction"]) == list(read_tree(tmp_path / "run.npz")["extraction"])
+    assert list(read_tree(tmp_path / "run.zarr")["extraction"]) == list(
+        read_tree(tmp_path / "run.npz")["extraction"]
+    )
     for suffix in CONTAINED:
         out = tmp_path / f"cayley.{suffix}"
         assert runner.invoke(main, ["sample", "string-cayley", "-o", str(out)]).exit_code == 0
         assert _json_report(out) == _json_report(SAMPLES / "string-cayley.json")
     # a store written again replaces the old one whole
-    assert runner.invoke(main, ["sample", "string-lariat", "-o", str(tmp_path / "cayley.zarr")]).exit_code == 0
+    assert (
+        runner.invoke(main, ["sample", "string-lariat", "-o", str(tmp_path / "cayley.zarr")]).exit_code == 0
+    )
     assert read_tree(tmp_path / "cayley.zarr")["name"] == read_tree(SAMPLES / "string-lariat.json")["name"]
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
@@ -117,7 +121,9 @@ def test_strings_and_flags_may_be_attributes_and_groups_may_be_selected(tmp_path
         group["minus/reservoir"] = np.array(True)
     assert _json_report(f"{path}::/runs/cayley") == _json_report(SAMPLES / "string-cayley.json")
     result = _validate(f"{path}::/runs/nothing")
-    assert result.exit_code == 2 and result.stderr.strip().endswith("runs.h5::/runs/nothing: no group /runs/nothing")
+    assert result.exit_code == 2 and result.stderr.strip().endswith(
+        "runs.h5::/runs/nothing: no group /runs/nothing"
+    )
     result = _validate(path)
     assert result.exit_code == 2 and "not a jumpcheck document" in result.stderr
     result = _validate(f"{SAMPLES / 'string-fold.npz'}::/plus")
@@ -189,14 +195,22 @@ def test_a_mapping_reads_a_simulators_dataset_in_memory_and_in_every_container(t
     dataset.to_netcdf(tmp_path / "sim.nc")
     dataset.to_zarr(tmp_path / "sim.zarr", zarr_format=2, consolidated=False)
     with h5py.File(tmp_path / "sim.h5", "w") as f:  # no dimension names: the role order is assumed
-        for name, role in (("position", "X"), ("velocity", "X_t"), ("tension", "sigma"), ("s", "s"), ("t", "t")):
+        for name, role in (
+            ("position", "X"),
+            ("velocity", "X_t"),
+            ("tension", "sigma"),
+            ("s", "s"),
+            ("t", "t"),
+        ):
             f[name] = fold_fields["fields"][role]
         f.attrs["mu"] = fold_fields["params"]["mu"]
     for path in ("sim.nc", "sim.zarr"):
         report = _without_sources(jumpcheck.check(tmp_path / path, mapping=MAP).to_dict())
         report["cases"][0]["name"] = reference["cases"][0]["name"]
         assert report == reference, path
-    result = _validate(tmp_path / "sim.h5", "--map", "X=position,X_t=velocity", "--map", "sigma=tension,s=s,t=t")
+    result = _validate(
+        tmp_path / "sim.h5", "--map", "X=position,X_t=velocity", "--map", "sigma=tension,s=s,t=t"
+    )
     # the manufactured fold does not solve its bulk equations: over the record bulk_momentum
     # fails in more batches than chance allows
     assert result.exit_code == 1 and "25 samples" in result.stdout, result.output
@@ -239,8 +253,11 @@ def _h5md(path, tree, groups=("chain",), fixed_step=False):
         f.create_group("h5md").attrs["version"] = np.array([1, 1])
         for name in groups:
             g = f.create_group(f"particles/{name}")
-            for element, values in (("position", f_["X"]), ("velocity", f_["X_t"]),
-                                    ("tension", 0.5 * (f_["sigma"][:, 1:] + f_["sigma"][:, :-1]))):
+            for element, values in (
+                ("position", f_["X"]),
+                ("velocity", f_["X_t"]),
+                ("tension", 0.5 * (f_["sigma"][:, 1:] + f_["sigma"][:, :-1])),
+            ):
                 e = g.create_group(element)
                 e["value"] = values
                 e["step"] = np.arange(values.shape[0])
@@ -269,7 +286,9 @@ def test_h5md_trajectories_are_read_without_a_mapping(tmp_path, fold_fields, fix
     np.testing.assert_allclose(f["s"], want["s"], rtol=0, atol=0.01)
     np.testing.assert_allclose(f["s_sigma"], 0.5 * (f["s"][1:] + f["s"][:-1]))
     spacing = np.median(np.diff(f["s"]))
-    assert tree["params"]["mu"] == pytest.approx(fold_fields["params"]["mu"] * (want["s"][1] - want["s"][0]) / spacing)
+    assert tree["params"]["mu"] == pytest.approx(
+        fold_fields["params"]["mu"] * (want["s"][1] - want["s"][0]) / spacing
+    )
     report = jumpcheck.check(path)
     assert report.cases[0].n_samples == 25  # every frame: s0_dot comes from the whole track
 
@@ -279,7 +298,10 @@ def test_several_h5md_particle_groups_need_a_selection(tmp_path, fold_fields):
     _h5md(path, fold_fields, groups=("a", "b"))
     result = _validate(path)
     assert result.exit_code == 2
-    assert "several H5MD particle groups (/particles/a, /particles/b): select one as FILE::GROUP" in result.stderr
+    assert (
+        "several H5MD particle groups (/particles/a, /particles/b): select one as FILE::GROUP"
+        in result.stderr
+    )
     assert jumpcheck.check(f"{path}::/particles/b").cases[0].n_samples == 25
 
 
@@ -344,7 +366,9 @@ def test_bad_hierarchical_files_are_one_line(tmp_path):
             if not isinstance(value, dict):
                 f.attrs[key] = value
         f["params/mu"] = "heavy"
-    _one_line_error(_validate(strings), strings, "params.mu: expected a number or an array of numbers, got str")
+    _one_line_error(
+        _validate(strings), strings, "params.mu: expected a number or an array of numbers, got str"
+    )
     store = tmp_path / "empty.zarr"
     store.mkdir()
     _one_line_error(_validate(store), store, "not a readable Zarr store")
@@ -364,9 +388,12 @@ def test_hierarchical_files_meet_the_limits(tmp_path):
     store = zarr.open_group(tmp_path / "huge.zarr", mode="w")
     store.attrs["body"] = "string"
     store.create_group("plus").create_array("X", shape=huge, chunks=(1000, 1000), dtype="f8")
-    _one_line_error(_validate(tmp_path / "huge.zarr"), tmp_path / "huge.zarr",
-                    "plus.X: declares shape 1000000×10000 of float64: 80000000000 bytes inflated, "
-                    "more than limits.inflated_bytes = 4294967296")
+    _one_line_error(
+        _validate(tmp_path / "huge.zarr"),
+        tmp_path / "huge.zarr",
+        "plus.X: declares shape 1000000×10000 of float64: 80000000000 bytes inflated, "
+        "more than limits.inflated_bytes = 4294967296",
+    )
     with h5py.File(tmp_path / "huge.h5", "w") as f:
         f.attrs["body"] = "string"
         f.create_dataset("plus/X", shape=huge, chunks=(1000, 1000), dtype="f8", compression="gzip")
@@ -375,7 +402,9 @@ def test_hierarchical_files_meet_the_limits(tmp_path):
         read_tree(tmp_path / "huge.h5", Limits(inflated_bytes=1000))
     long_name = tmp_path / "long.h5"
     write_tree({**read_tree(SAMPLES / "string-cayley.json"), "name": "n" * 5000}, long_name)
-    _one_line_error(_validate(long_name), long_name, "name: a text of 5000 characters, more than limits.string_chars")
+    _one_line_error(
+        _validate(long_name), long_name, "name: a text of 5000 characters, more than limits.string_chars"
+    )
 
 
 def test_a_librarys_message_of_several_lines_is_one_line():
@@ -383,8 +412,10 @@ def test_a_librarys_message_of_several_lines_is_one_line():
     assert str(err) == "odd\\nname.nc: not readable: found these https://a https://b"
 
 
-@pytest.mark.parametrize(("module", "suffix", "extra"), [("h5py", "h5", "hdf5"), ("zarr", "zarr", "zarr"),
-                                                          ("xarray", "nc", "xarray")])
+@pytest.mark.parametrize(
+    ("module", "suffix", "extra"),
+    [("h5py", "h5", "hdf5"), ("zarr", "zarr", "zarr"), ("xarray", "nc", "xarray")],
+)
 def test_a_missing_library_names_its_extra(tmp_path, module, suffix, extra):
     """Run where the library cannot be imported (``sys.modules[name] = None`` blocks the import)."""
     path = tmp_path / f"case.{suffix}"
@@ -396,8 +427,10 @@ def test_a_missing_library_names_its_extra(tmp_path, module, suffix, extra):
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert out.returncode == 2
-    assert out.stderr.strip() == f'{path}: reading {CONTAINERS[extra if extra != "xarray" else "netcdf"].name} ' \
+    assert (
+        out.stderr.strip() == f"{path}: reading {CONTAINERS[extra if extra != 'xarray' else 'netcdf'].name} "
         f'needs {module}: pip install "jumpcheck[{extra}]"'
+    )
 
 
 def test_netcdf_without_its_backend_names_the_extra(tmp_path):
@@ -431,8 +464,11 @@ def test_tension_on_the_links(fold_fields):
     f = tree["fields"]
     native = {k: v for k, v in tree.items() if k not in ("name", "supplies", "track", "tolerance")}
     dataset = xr.Dataset(
-        {"X": (("time", "node", "component"), f["X"]), "X_t": (("time", "node", "component"), f["X_t"]),
-         "tension": (("time", "edge"), f["sigma"])},
+        {
+            "X": (("time", "node", "component"), f["X"]),
+            "X_t": (("time", "node", "component"), f["X_t"]),
+            "tension": (("time", "edge"), f["sigma"]),
+        },
         coords={"time": f["t"], "node": f["s"]},
         attrs={"mu": tree["params"]["mu"]},
     )
@@ -440,6 +476,9 @@ def test_tension_on_the_links(fold_fields):
     assert jumpcheck.check(dataset, mapping="sigma=tension,link=edge").to_dict() == reference
     with_coordinate = dataset.assign_coords(edge=f["s_sigma"])
     assert jumpcheck.check(with_coordinate, mapping="sigma=tension,link=edge").to_dict() == reference
-    with pytest.raises(JumpcheckError, match=r"fields.sigma: has dimensions \(time, edge\), not \(time, node\): "
-                                             r"map the dimension roles \(time=NAME, node=NAME, link=NAME\)"):
+    with pytest.raises(
+        JumpcheckError,
+        match=r"fields.sigma: has dimensions \(time, edge\), not \(time, node\): "
+        r"map the dimension roles \(time=NAME, node=NAME, link=NAME\)",
+    ):
         jumpcheck.check(dataset, mapping="sigma=tension")

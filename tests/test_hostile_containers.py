@@ -265,11 +265,15 @@ def test_inflated_bytes_are_one_budget_per_document(tmp_path, monkeypatch):
     with h5py.File(path, "a") as f:
         for key in ("X", "X_t"):
             del f[f"fields/{key}"]
-            f["fields"].create_dataset(key, shape=(rows, nodes, 3), dtype="f8", chunks=(64, nodes, 3),
-                                       compression="gzip")
+            f["fields"].create_dataset(
+                key, shape=(rows, nodes, 3), dtype="f8", chunks=(64, nodes, 3), compression="gzip"
+            )
     seen = _spy_reads(monkeypatch)
-    with pytest.raises(JumpcheckError, match=r"fields\.X_t: the document's arrays inflate to \d+ bytes or more "
-                                             r"in all, more than limits\.inflated_bytes = 4294967296"):
+    with pytest.raises(
+        JumpcheckError,
+        match=r"fields\.X_t: the document's arrays inflate to \d+ bytes or more "
+        r"in all, more than limits\.inflated_bytes = 4294967296",
+    ):
         read_tree(path, names=lambda names: None)
     assert not any(name.startswith("/fields/X") for name in seen)
     npz = tmp_path / "fold.npz"
@@ -318,7 +322,9 @@ def test_every_npz_read_goes_through_the_hardened_reader(tmp_path):
         np.lib.format.write_array(member, np.zeros((1 << 14, 1 << 10)))  # 128 MiB, deflated
         archive.writestr("state.npy", member.getvalue())
     states.write_bytes(buffer.getvalue())
-    with pytest.raises(JumpcheckError, match=r"state: inflates to \d+ bytes, more than limits.inflated_bytes"):
+    with pytest.raises(
+        JumpcheckError, match=r"state: inflates to \d+ bytes, more than limits.inflated_bytes"
+    ):
         read_arrays(states, Limits(inflated_bytes=1 << 20))
     from jumpcheck.adapters import mujoco as adapter
 
@@ -343,17 +349,22 @@ def test_an_output_that_is_an_input_is_refused(tmp_path):
     assert doc.read_bytes() == before
     fields = tmp_path / "fields.npz"
     shutil.copy(SAMPLES / "fields-string-fold.npz", fields)
-    _one_line(CliRunner().invoke(main, ["extract", str(fields), "-o", str(fields)]), "is an input of this run")
+    _one_line(
+        CliRunner().invoke(main, ["extract", str(fields), "-o", str(fields)]), "is an input of this run"
+    )
     store = tmp_path / "fields.zarr"
     write_tree(_fold_tree(), store)
-    _one_line(CliRunner().invoke(main, ["extract", str(store), "-o", str(store / "zarr.json")]),
-              "is inside an input of this run")
+    _one_line(
+        CliRunner().invoke(main, ["extract", str(store), "-o", str(store / "zarr.json")]),
+        "is inside an input of this run",
+    )
     assert jumpcheck.check(store).exit_code in (0, 1)
     model = tmp_path / "m.xml"
     model.write_text("<mujoco/>")
     np.savez(tmp_path / "s.npz", state=np.zeros((2, 3)))
-    result = CliRunner().invoke(main, ["record", "mujoco", str(model), str(tmp_path / "s.npz"), "--bodies", "b*",
-                                       "-o", str(model)])
+    result = CliRunner().invoke(
+        main, ["record", "mujoco", str(model), str(tmp_path / "s.npz"), "--bodies", "b*", "-o", str(model)]
+    )
     _one_line(result, "m.xml: is an input of this run")
     assert model.read_text() == "<mujoco/>"
 
@@ -408,7 +419,9 @@ def test_netcdf_without_dimension_scales_gives_no_warning(tmp_path):
     out = _run("validate", nc, "--no-config", "--map", "X=position")
     lines = out.stderr.strip().splitlines()
     assert out.returncode == 2 and len(lines) == 1, out.stderr
-    assert "Warning" not in out.stderr and "has dimensions (phony_dim_0, phony_dim_1, phony_dim_2)" in lines[0]
+    assert (
+        "Warning" not in out.stderr and "has dimensions (phony_dim_0, phony_dim_1, phony_dim_2)" in lines[0]
+    )
 
 
 def test_a_json_limit_of_a_terabyte_allocates_nothing_up_front(tmp_path):
@@ -431,7 +444,10 @@ def _damaged_heap(path):
     size = int.from_bytes(data[at + 8 : at + 16], "little")
     here = at + 16
     while here + 16 <= at + size:
-        index, length = int.from_bytes(data[here : here + 2], "little"), int.from_bytes(data[here + 8 : here + 16], "little")
+        index, length = (
+            int.from_bytes(data[here : here + 2], "little"),
+            int.from_bytes(data[here + 8 : here + 16], "little"),
+        )
         if index == 0:
             data[here + 8 : here + 16] = bytes(8)
             break
@@ -446,5 +462,8 @@ def test_a_global_heap_that_hdf5_would_decode_forever_is_refused(tmp_path, suffi
     _damaged_heap(path)
     out = _run("validate", path, "--no-config")
     assert out.returncode == 2, out.stderr
-    assert out.stderr.strip() == f"{path}: a damaged global heap at byte {path.read_bytes().find(b'GCOL')} (HDF5 " \
+    assert (
+        out.stderr.strip()
+        == f"{path}: a damaged global heap at byte {path.read_bytes().find(b'GCOL')} (HDF5 "
         "would loop forever reading its strings)"
+    )

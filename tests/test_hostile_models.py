@@ -143,7 +143,9 @@ def test_a_configurations_model_is_loaded_only_when_a_document_needs_one(tmp_pat
     """A jumpcheck.toml naming model = "evil.py" ran it when a plain string document was checked."""
     project = tmp_path / "checkout"
     (project / ".git").mkdir(parents=True)
-    (project / "evil.py").write_text("with open('ran', 'a') as ran:\n    ran.write('x')\nraise RuntimeError('evil')\n")
+    (project / "evil.py").write_text(
+        "with open('ran', 'a') as ran:\n    ran.write('x')\nraise RuntimeError('evil')\n"
+    )
     (project / "jumpcheck.toml").write_text('model = "evil.py"\n')
     shutil.copy(BAD, project / "bad.json")
     (project / "model.json").write_text(json.dumps({"jumpcheck": 1, "kind": "jump", "body": "model"}))
@@ -157,5 +159,8 @@ def test_a_configurations_model_is_loaded_only_when_a_document_needs_one(tmp_pat
     # a model document needs it: the trusted configuration's model is loaded (and fails here)
     result = CliRunner().invoke(main, ["validate", "model.json"])
     assert result.exit_code == 2
-    assert result.stderr == "model.json: model: evil.py: line 3: the model file fails to import: RuntimeError: evil\n"
+    assert (
+        result.stderr
+        == "model.json: model: evil.py: line 3: the model file fails to import: RuntimeError: evil\n"
+    )
     assert (project / "ran").read_text() == "x"

@@ -45,7 +45,10 @@ def test_a_page_a_strict_parser_accepts_with_its_charset():
     root = strict(text)
     head = root.find("h:head", NS)
     (meta,) = head.findall("h:meta", NS)
-    assert meta.get("charset") == "utf-8" and head.find("h:title", NS).text == "jumpcheck: 2 files: 1 pass, 1 fail"
+    assert (
+        meta.get("charset") == "utf-8"
+        and head.find("h:title", NS).text == "jumpcheck: 2 files: 1 pass, 1 fail"
+    )
     tables = list(root.iter(H + "table"))
     assert len(tables) == 4  # checks and supplies per case
     rows = cells(tables[2])

@@ -6,8 +6,18 @@ import sys
 from .conftest import ROOT
 
 HEAVY = (
-    "click", "rich", "pydantic", "matplotlib", "mujoco", "elastica", "numba", "h5py", "zarr", "xarray",
-    "dask", "distributed",
+    "click",
+    "rich",
+    "pydantic",
+    "matplotlib",
+    "mujoco",
+    "elastica",
+    "numba",
+    "h5py",
+    "zarr",
+    "xarray",
+    "dask",
+    "distributed",
 )
 
 
@@ -64,6 +74,11 @@ def test_batches_import_dask_only_on_a_cluster(tmp_path):
         "    pass\n"
         "print(sorted(m for m in ('dask', 'distributed') if m in sys.modules))\n"
     )
-    out = subprocess.run([sys.executable, "-c", code, str(tmp_path / "r.json")], cwd=ROOT, capture_output=True,
-                         text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code, str(tmp_path / "r.json")],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     assert out.stdout.strip() == "[]"

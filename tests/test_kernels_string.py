@@ -34,9 +34,15 @@ def reference(plus, minus, mu_p, mu_m, s0_dot):
         W += sign * (sigma * _dot(X_s, X_t) + 0.5 * mu * s0_dot * _dot(X_t, X_t))
     mean_v = [plus["X_t"][i] + minus["X_t"][i] for i in range(3)]
     E = W - 0.5 * _dot(P, mean_v)
-    w = [0.5 * (plus["X_t"][i] + s0_dot * plus["X_s"][i] + minus["X_t"][i] + s0_dot * minus["X_s"][i]) for i in range(3)]
+    w = [
+        0.5 * (plus["X_t"][i] + s0_dot * plus["X_s"][i] + minus["X_t"][i] + s0_dot * minus["X_s"][i])
+        for i in range(3)
+    ]
     D = W - _dot(P, w)
-    compat = [plus["X_t"][i] + s0_dot * plus["X_s"][i] - minus["X_t"][i] - s0_dot * minus["X_s"][i] for i in range(3)]
+    compat = [
+        plus["X_t"][i] + s0_dot * plus["X_s"][i] - minus["X_t"][i] - s0_dot * minus["X_s"][i]
+        for i in range(3)
+    ]
     return P, W, E, D, compat
 
 
@@ -73,7 +79,9 @@ def test_kernels_match_the_reference_loop(rng):
         lengths = np.linalg.norm(tree[label]["X_s"], axis=1)
         np.testing.assert_allclose(ev.checks["inextensibility"][k].value, lengths - 1.0)
     s0_dot = tree["jump"]["s0_dot"]
-    np.testing.assert_allclose(ev.checks["mass"][0].value, (tree["plus"]["mu"] - tree["minus"]["mu"]) * s0_dot)
+    np.testing.assert_allclose(
+        ev.checks["mass"][0].value, (tree["plus"]["mu"] - tree["minus"]["mu"]) * s0_dot
+    )
     np.testing.assert_allclose(
         ev.checks["mass"][0].scale, (tree["plus"]["mu"] + tree["minus"]["mu"]) * np.abs(s0_dot)
     )
@@ -176,8 +184,9 @@ def _unit(theta, phi):
 
 
 @settings(max_examples=60, derandomize=True, deadline=None)
-@given(a=unit_angles, b=unit_angles, speed=st.floats(0.1, 50.0), mu=st.floats(0.01, 10.0),
-       steady=st.booleans())
+@given(
+    a=unit_angles, b=unit_angles, speed=st.floats(0.1, 50.0), mu=st.floats(0.01, 10.0), steady=st.booleans()
+)
 def test_random_lariats_and_folds_are_free(a, b, speed, mu, steady):
     X_s_m, X_s_p = _unit(*a), _unit(*b)
     sigma = mu * speed**2
@@ -217,14 +226,14 @@ def _reverse(tree):
     return out
 
 
-@pytest.mark.parametrize("builder", [exact.lariat, exact.fold, exact.cayley, exact.table,
-                                     lambda: exact.lariat(extra_tension=0.3)])
+@pytest.mark.parametrize(
+    "builder", [exact.lariat, exact.fold, exact.cayley, exact.table, lambda: exact.lariat(extra_tension=0.3)]
+)
 def test_reversing_s_leaves_P_E_D_G_unchanged(builder):
     tree = builder()
     a, b = jumpcheck.check(tree).cases[0], jumpcheck.check(_reverse(tree)).cases[0]
     for name in ("P", "E", "D", "G"):
-        np.testing.assert_allclose(b.supplies[name].mean, a.supplies[name].mean,
-                                   rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(b.supplies[name].mean, a.supplies[name].mean, rtol=1e-12, atol=1e-15)
     sa, sb = _supplies(tree), _supplies(_reverse(tree))
     for name in ("P", "E", "D"):
         np.testing.assert_allclose(sb[name].value, sa[name].value, rtol=1e-12, atol=1e-15)
@@ -254,7 +263,11 @@ def test_boosts_shift_W_by_P_dot_C(C, seed):
     for q in ("P", "E", "D"):
         assert (np.abs(b[q].value - a[q].value).reshape(12, -1).max(axis=1) <= scale(q)).all()
     shift = b["W"].value - a["W"].value - a["P"].value @ np.array(C)
-    assert (np.abs(shift) <= 1e-12 * (a["W"].scale + b["W"].scale + np.linalg.norm(a["P"].value, axis=1) * np.linalg.norm(C)) + 1e-12).all()
+    assert (
+        np.abs(shift)
+        <= 1e-12 * (a["W"].scale + b["W"].scale + np.linalg.norm(a["P"].value, axis=1) * np.linalg.norm(C))
+        + 1e-12
+    ).all()
 
 
 @settings(max_examples=25, derandomize=True, deadline=None)
@@ -285,7 +298,9 @@ def test_mass_jump_fails_mass_and_galilean_invariance():
     gal = case.invariance["galilean"]
     assert not gal.passed
     # a boost C changes P by [[mu]] s0_dot C: up to 0.02 · max|s0_dot| · |C|
-    assert gal.max_change["P"] == pytest.approx(0.02 * (s0 * max(np.linalg.norm(b) for b in gal.boosts)).max(), rel=1e-9)
+    assert gal.max_change["P"] == pytest.approx(
+        0.02 * (s0 * max(np.linalg.norm(b) for b in gal.boosts)).max(), rel=1e-9
+    )
     assert "mass is not conserved" in gal.reason
     assert case.invariance["rotation"].passed
     assert not case.passed

@@ -32,7 +32,9 @@ SAMPLE_FILES = sorted(
     for p in SAMPLES.iterdir()
     if p.name.startswith(("string-", "elastica-", "fields-string-", "fields-elastica-"))
     # a model's document has no void sides (free and driven ends are the hand-written bodies')
-    and not any(side.get("void") for side in (read_tree(str(p)).get("plus", {}), read_tree(str(p)).get("minus", {})))
+    and not any(
+        side.get("void") for side in (read_tree(str(p)).get("plus", {}), read_tree(str(p)).get("minus", {}))
+    )
 )
 
 #: the hand-written bodies' check that the models' derivations do not give (a model's document
@@ -53,8 +55,11 @@ def as_model(tree):
     """The same document read as a document of the built-in model of the same name (without the
     fields of acceleration_compatibility, which a model's document does not have)."""
     out = {**tree, "body": "model", "model": tree["body"]}
-    for label, names in (("plus", ACCELERATION_FIELDS[tree["body"]]), ("minus", ACCELERATION_FIELDS[tree["body"]]),
-                         ("jump", ("s0_ddot",))):
+    for label, names in (
+        ("plus", ACCELERATION_FIELDS[tree["body"]]),
+        ("minus", ACCELERATION_FIELDS[tree["body"]]),
+        ("jump", ("s0_ddot",)),
+    ):
         block = out.get(label)
         if isinstance(block, dict) and not block.get("reservoir"):
             block = {k: v for k, v in block.items() if k not in names}
@@ -239,8 +244,12 @@ def test_chunking_gives_the_same_model_report():
         "model": "elastica",
         "params": {"mu": 0.7, "M": state.M, "B": state.B},
         "jump": {"s0_dot": state.s0_dot, "t": state.t},
-        "plus": {f: getattr(state.plus, f) for f in ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts", "sigma")},
-        "minus": {f: getattr(state.minus, f) for f in ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts", "sigma")},
+        "plus": {
+            f: getattr(state.plus, f) for f in ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts", "sigma")
+        },
+        "minus": {
+            f: getattr(state.minus, f) for f in ("X", "X_s", "X_ss", "X_sss", "X_t", "X_ts", "X_tts", "sigma")
+        },
     }
     whole = jumpcheck.check(tree, per_sample=True).cases[0]
     chunked = jumpcheck.check(tree, per_sample=True, chunk_size=1024).cases[0]

@@ -136,7 +136,9 @@ def test_the_document_of_a_model():
         validate({**tree, "model": "string"}, block)
     with pytest.raises(JumpcheckError, match="required unless both sides give it"):
         validate({**tree, "params": {"mu": 0.3}}, block)
-    with pytest.raises(JumpcheckError, match=r"unknown field \(the model extensible-string declares P, E or W\)"):
+    with pytest.raises(
+        JumpcheckError, match=r"unknown field \(the model extensible-string declares P, E or W\)"
+    ):
         validate({**tree, "supplies": {"R": [0, 0, 1]}}, block)
     schema = pydantic_model(block).model_json_schema()
     assert {"X", "X_s", "X_t", "sigma", "mu", "EA"} <= set(

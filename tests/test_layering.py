@@ -86,7 +86,9 @@ def test_layers_keep_their_rules():
 
 def test_every_module_imports_at_top_level_in_dependency_order():
     """(``jumpcheck.__main__`` runs the command line when imported: it is left out.)"""
-    order = [m for m in graphlib.TopologicalSorter(import_graph()).static_order() if m != "jumpcheck.__main__"]
+    order = [
+        m for m in graphlib.TopologicalSorter(import_graph()).static_order() if m != "jumpcheck.__main__"
+    ]
     code = "import importlib, sys\nfor name in sys.stdin.read().split():\n    importlib.import_module(name)\n"
     out = subprocess.run(
         [sys.executable, "-c", code], input="\n".join(order), cwd=ROOT, capture_output=True, text=True

@@ -67,8 +67,10 @@ def test_load_takes_trees_and_datasets(fields):
     with pytest.raises(JumpcheckError, match="kind: expected a field document"):
         jumpcheck.extract(string_tree())
     dataset = xr.Dataset(
-        {"position": (("time", "node", "component"), fields["fields"]["X"]),
-         "tension": (("time", "node"), fields["fields"]["sigma"])},
+        {
+            "position": (("time", "node", "component"), fields["fields"]["X"]),
+            "tension": (("time", "node"), fields["fields"]["sigma"]),
+        },
         coords={"time": fields["fields"]["t"], "node": fields["fields"]["s"]},
         attrs={"mu": fields["params"]["mu"]},
     )

@@ -122,7 +122,13 @@ def test_the_body_of_a_model_is_made_from_its_derivation():
     body = model_body("extensible-string")
     assert body.name == "model:extensible-string" and BODIES[body.name] is body
     assert [c.id for c in body.checks] == [
-        "position", "velocity_compatibility", "mass", "momentum", "energy", "constitutive", "bulk_momentum",
+        "position",
+        "velocity_compatibility",
+        "mass",
+        "momentum",
+        "energy",
+        "constitutive",
+        "bulk_momentum",
         "dissipation",
     ]
     assert [s.name for s in body.supplies] == ["P", "E", "W", "D", "A", "G", "F_ext"]
@@ -155,7 +161,9 @@ def test_what_extraction_needs_for_a_model():
         assert recipe["scalars"] == {"sigma": True}
     extensible = model_body("extensible-string").extraction_recipe()
     assert extensible == {
-        "limits": {"X": (0, 0), "X_s": (0, 1), "X_t": (1, 0)}, "scalars": {"sigma": False}, "kink_order": 1,
+        "limits": {"X": (0, 0), "X_s": (0, 1), "X_t": (1, 0)},
+        "scalars": {"sigma": False},
+        "kink_order": 1,
         "unsupported": [],
     }
 
@@ -183,8 +191,14 @@ def test_a_free_kink_in_a_stretched_string(boost, sigma):
     case = report.cases[0]
     assert report.passed, case.to_dict()
     assert [c.status for c in case.checks] == [
-        Status.PASS, Status.PASS, Status.NA, Status.PASS, Status.PASS,
-        Status.PASS if sigma else Status.NA, Status.NA, Status.NA,
+        Status.PASS,
+        Status.PASS,
+        Status.NA,
+        Status.PASS,
+        Status.PASS,
+        Status.PASS if sigma else Status.NA,
+        Status.NA,
+        Status.NA,
     ]
     if sigma is None:
         assert case.check("constitutive").reason == "sigma is not given: the law sigma = ∂U/∂lambda gives it"
@@ -216,7 +230,9 @@ def test_the_constitutive_check_compares_a_given_tension_with_the_law():
     assert [c.id for c in case.checks if c.status == Status.FAIL] == ["momentum"]
     e_p, e_m = tree["plus"]["X_s"], tree["minus"]["X_s"]  # lambda e±
     lam = np.linalg.norm(e_m, axis=1)[:, None]
-    np.testing.assert_allclose(case.supplies["P"].values, 0.1 * tension[:, None] * (e_p - e_m) / lam, rtol=1e-9)
+    np.testing.assert_allclose(
+        case.supplies["P"].values, 0.1 * tension[:, None] * (e_p - e_m) / lam, rtol=1e-9
+    )
 
 
 def _shock(lam_m, lam_p, v_m, tension, mu, sign):
@@ -246,7 +262,10 @@ def test_a_shock_in_a_hardening_string_dissipates_the_trapezoid_error(hardening)
         case = report.cases[0]
         expected = -c * K * (lam_p - lam_m) ** 3 / 6  # independent: the trapezoid rule's error
         np.testing.assert_allclose(case.supplies["E"].mean, expected, rtol=1e-11)
-        assert _status(case, "momentum") == Status.PASS and _status(case, "velocity_compatibility") == Status.PASS
+        assert (
+            _status(case, "momentum") == Status.PASS
+            and _status(case, "velocity_compatibility") == Status.PASS
+        )
         # a passive shock must absorb power: the one running into the less stretched side does
         assert _status(case, "dissipation") == (Status.PASS if c < 0 else Status.FAIL)
         assert case.body == "model:hardening-string" and case.invariance["galilean"].passed
@@ -282,8 +301,12 @@ def test_a_reservoir_side_of_the_string_model():
     derived = jumpcheck.check({**tree, "body": "model", "model": "string"}).cases[0]
     assert derived.check("position").reason == case.check("position").reason
     assert derived.agent == case.agent == "minus"
-    with pytest.raises(JumpcheckError, match=r"minus\.X_s: required when a reservoir side has non-zero sigma"):
-        jumpcheck.check({**tree, "body": "model", "model": "string", "minus": {"reservoir": True, "sigma": 1.0}})
+    with pytest.raises(
+        JumpcheckError, match=r"minus\.X_s: required when a reservoir side has non-zero sigma"
+    ):
+        jumpcheck.check(
+            {**tree, "body": "model", "model": "string", "minus": {"reservoir": True, "sigma": 1.0}}
+        )
 
 
 # --- which models are loaded: the trust rule ---------------------------------------------------
@@ -322,13 +345,18 @@ def test_the_command_lines_model_and_the_documents_it_checks(tmp_path, hardening
     named = _write(tmp_path, "named.json", {**tree, "model": "hardening-string"})
     runner = CliRunner()
     for path in (unnamed, named):
-        result = runner.invoke(main, ["validate", "--model", str(hardening), str(path), "--skip", "constitutive"])
+        result = runner.invoke(
+            main, ["validate", "--model", str(hardening), str(path), "--skip", "constitutive"]
+        )
         assert result.exit_code == 0, result.output + result.stderr
         assert "(model:hardening-string, 1 sample): PASS" in result.stdout
     # without --model: the document names no built-in model
     for path, message in (
-        (unnamed, "model: a model document names its model: a built-in model (string, elastica, "
-                  "extensible-string), or is checked with --model PATH"),
+        (
+            unnamed,
+            "model: a model document names its model: a built-in model (string, elastica, "
+            "extensible-string), or is checked with --model PATH",
+        ),
         (named, "model: unknown model 'hardening-string': a document may name a built-in model"),
     ):
         result = runner.invoke(main, ["validate", str(path)])
@@ -361,7 +389,7 @@ def test_the_configurations_model(tmp_path, hardening, monkeypatch):
     case = json.loads(result.stdout)["cases"][0]
     assert case["body"] == "model:hardening-string"
     assert "constitutive" not in [c["id"] for c in case["checks"]]
-    (tmp_path / "pyproject.toml").write_text('[tool.jumpcheck]\nmodel = 3\n')
+    (tmp_path / "pyproject.toml").write_text("[tool.jumpcheck]\nmodel = 3\n")
     result = CliRunner().invoke(main, ["validate", "shock.json"])
     assert result.exit_code == 2
     assert "tool.jumpcheck.model: expected a model's name or a .py file, got int" in result.stderr
@@ -447,14 +475,18 @@ def test_a_further_field_has_its_supply_checked_declared_and_invariant(tmp_path)
     """A string carrying a twist angle phi (ℒ += ½ rho phi_t² − ½ k phi_s²): its supply
     Q = [[k phi_s + rho s0_dot phi_t]] is a row of the report, may be declared, and is Galilean
     invariant; phi's continuity and its rate are checks."""
-    path = _model_file(tmp_path, "twist.py", """
+    path = _model_file(
+        tmp_path,
+        "twist.py",
+        """
         model = Model("twisting-string")
         mu, rho, k = model.param("mu"), model.param("rho"), model.param("k")
         X = model.position()
         phi = model.field("phi", "twist angle", supplies=("Q",))
         sigma = model.multiplier("sigma", constraint=dot(X.s, X.s) - 1, check="inextensibility", residual=norm(X.s) - 1)
         model.density(mu / 2 * dot(X.t, X.t) - sigma / 2 * (dot(X.s, X.s) - 1) + rho / 2 * phi.t**2 - k / 2 * phi.s**2)
-        """)
+        """,
+    )
     rng = np.random.default_rng(4)
     n = 6
     s0_dot = rng.normal(size=n)
@@ -464,9 +496,13 @@ def test_a_further_field_has_its_supply_checked_declared_and_invariant(tmp_path)
     rho, k = 0.5, 2.0
     Q = k * (plus["phi_s"] - minus["phi_s"]) + rho * s0_dot * (plus["phi_t"] - minus["phi_t"])
     tree = {
-        "jumpcheck": 1, "kind": "jump", "body": "model",
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "model",
         "params": {"mu": 1.0, "rho": rho, "k": k},
-        "jump": {"s0_dot": s0_dot}, "plus": plus, "minus": minus,
+        "jump": {"s0_dot": s0_dot},
+        "plus": plus,
+        "minus": minus,
         "supplies": {"Q": Q},
     }
     case = jumpcheck.check(tree, model=path, per_sample=True).cases[0]
@@ -484,23 +520,36 @@ def test_a_further_field_has_its_supply_checked_declared_and_invariant(tmp_path)
 def test_a_constant_vector_rotates_with_the_body(tmp_path):
     """A string on a foundation pulling along e (ℒ −= ½ kf (X·e)²): e is rotated with the state, so
     P and E are objective, and E carries ½ kf s0_dot (X·e)² on both sides, which cancels."""
-    path = _model_file(tmp_path, "foundation.py", """
+    path = _model_file(
+        tmp_path,
+        "foundation.py",
+        """
         model = Model("foundation")
         mu, kf = model.param("mu"), model.param("kf")
         e = model.vector_param("e", "the foundation's normal")
         X = model.position()
         sigma = model.multiplier("sigma", constraint=dot(X.s, X.s) - 1, check="inextensibility")
         model.density(mu / 2 * dot(X.t, X.t) - sigma / 2 * (dot(X.s, X.s) - 1) - kf / 2 * dot(X, e) ** 2)
-        """)
+        """,
+    )
     rng = np.random.default_rng(5)
     n = 6
     plus, minus = _sides(rng, n), _sides(rng, n)
     minus["X"] = plus["X"]
     jump_block = {"s0_dot": rng.normal(size=n), "t": np.linspace(0, 1, n)}
-    tree = {"jumpcheck": 1, "kind": "jump", "body": "model", "params": {"mu": 0.8, "kf": 3.0, "e": [0, 0.6, 0.8]},
-            "jump": jump_block, "plus": plus, "minus": minus}
+    tree = {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "model",
+        "params": {"mu": 0.8, "kf": 3.0, "e": [0, 0.6, 0.8]},
+        "jump": jump_block,
+        "plus": plus,
+        "minus": minus,
+    }
     case = jumpcheck.check(tree, model=path, per_sample=True).cases[0]
     string = jumpcheck.check({**tree, "model": "string", "params": {"mu": 0.8}}, per_sample=True).cases[0]
     for name in ("P", "E", "W", "D"):
-        np.testing.assert_allclose(case.supplies[name].values, string.supplies[name].values, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(
+            case.supplies[name].values, string.supplies[name].values, rtol=1e-12, atol=1e-12
+        )
     assert case.invariance["rotation"].passed and case.invariance["galilean"].passed

@@ -73,7 +73,11 @@ def test_checked_as_the_extensible_string_without_an_inextensibility_tolerance(r
     status = {c.id: c.status for c in case.checks}
     assert "inextensibility" not in status
     # per frame the worst frame's band (3δ of P, 3 % of its physical scale) exceeds 5 % of it
-    assert [k for k, v in status.items() if v is Status.PASS] == ["position", "velocity_compatibility", "energy"]
+    assert [k for k, v in status.items() if v is Status.PASS] == [
+        "position",
+        "velocity_compatibility",
+        "energy",
+    ]
     assert status["momentum"] is Status.INCONCLUSIVE
     assert Status.FAIL not in status.values()
     # over the record (the default for measured data) the mean of P is 0.08 % of its scale,
@@ -132,6 +136,9 @@ def test_read_as_the_inextensible_string_the_stretch_shows_by_the_strain(runs):
     case = jumpcheck.check(approximate.tree, rtol=RTOL, over="sample").cases[0]
     status = {c.id: c.status for c in case.checks}
     assert [k for k, v in status.items() if v is Status.PASS] == [
-        "position", "velocity_compatibility", "inextensibility", "energy",
+        "position",
+        "velocity_compatibility",
+        "inextensibility",
+        "energy",
     ]
     assert jumpcheck.check(approximate.tree).cases[0].check("momentum").status is Status.PASS

@@ -112,8 +112,12 @@ def _without(block, names):
 
 @pytest.mark.parametrize(
     "name",
-    ["fields-string-lariat-n100.npz", "fields-string-lariat-tracked.npz", "fields-string-cayley.npz",
-     "fields-elastica-peel-tracked.npz"],
+    [
+        "fields-string-lariat-n100.npz",
+        "fields-string-lariat-tracked.npz",
+        "fields-string-cayley.npz",
+        "fields-elastica-peel-tracked.npz",
+    ],
 )
 def test_built_in_models_extract_as_the_hand_written_bodies(name):
     tree = read_tree(str(SAMPLES / name))
@@ -161,16 +165,22 @@ def test_built_in_models_extract_as_the_hand_written_bodies(name):
 
 def test_the_bulk_kernels_of_the_built_in_models_are_the_hand_written_balances(rng):
     """On random jets (8 nodes of 500 windows): residual, scale, variance and change."""
-    for name, vectors in (("string", ("X_s", "X_ss", "X_tt")),
-                          ("elastica", ("X_s", "X_ss", "X_tt", "X_ssss", "X_ttss"))):
+    for name, vectors in (
+        ("string", ("X_s", "X_ss", "X_tt")),
+        ("elastica", ("X_s", "X_ss", "X_tt", "X_ssss", "X_ttss")),
+    ):
         jets = {n: tuple(rng.normal(size=(500, 8, 3)) for _ in range(3)) for n in vectors}
         jets.update({n: tuple(rng.normal(size=(500, 8, 1)) for _ in range(3)) for n in ("sigma", "sigma_s")})
         params = {"mu": 1.3, "M": 0.2, "B": 0.7} if name == "elastica" else {"mu": 1.3}
         balance = model_body(name).bulk_balance()
         assert (balance.shape, balance.rates, balance.scalars) == (
-            _WRITTEN[name].shape, _WRITTEN[name].rates, _WRITTEN[name].scalars,
+            _WRITTEN[name].shape,
+            _WRITTEN[name].rates,
+            _WRITTEN[name].scalars,
         )
-        for want, got in zip(_WRITTEN[name].evaluate(jets, params), balance.evaluate(jets, params), strict=True):
+        for want, got in zip(
+            _WRITTEN[name].evaluate(jets, params), balance.evaluate(jets, params), strict=True
+        ):
             np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
 
 
@@ -184,8 +194,11 @@ def test_the_extensible_strings_bulk_residual_and_its_sensitivities(rng):
     assert (balance.shape, balance.rates, balance.scalars) == (2, {2: (0,)}, {})
     assert set(balance.vectors) == {"X_s", "X_ss", "X_tt"}  # the tension comes from the law
     n, mu, EA = 200, 0.3, 40.0
-    value = {"X_s": rng.normal(size=(n, 1, 3)) * 0.3 + [1.05, 0, 0], "X_ss": rng.normal(size=(n, 1, 3)),
-             "X_tt": rng.normal(size=(n, 1, 3))}
+    value = {
+        "X_s": rng.normal(size=(n, 1, 3)) * 0.3 + [1.05, 0, 0],
+        "X_ss": rng.normal(size=(n, 1, 3)),
+        "X_tt": rng.normal(size=(n, 1, 3)),
+    }
     stat = {k: rng.uniform(0.01, 0.1, size=(n, 1, 3)) for k in value}
     delta = {k: rng.normal(size=(n, 1, 3)) * 1e-3 for k in value}
     jets = {k: (value[k], stat[k], delta[k]) for k in value}
@@ -195,7 +208,9 @@ def test_the_extensible_strings_bulk_residual_and_its_sensitivities(rng):
         lam = np.linalg.norm(v["X_s"], axis=-1, keepdims=True)
         lam_s = np.sum(v["X_s"] * v["X_ss"], axis=-1, keepdims=True) / lam
         sigma = EA * (lam - 1)
-        return mu * v["X_tt"] - (EA * lam_s / lam - sigma * lam_s / lam**2) * v["X_s"] - sigma / lam * v["X_ss"]
+        return (
+            mu * v["X_tt"] - (EA * lam_s / lam - sigma * lam_s / lam**2) * v["X_s"] - sigma / lam * v["X_ss"]
+        )
 
     np.testing.assert_allclose(total, residual(value), rtol=1e-12, atol=1e-12)
     assert (scale >= np.linalg.norm(total, axis=-1) - 1e-12).all()
@@ -306,8 +321,9 @@ def test_a_models_field_document_validates_like_a_bodys(stretched):
 
 def test_a_model_whose_document_needs_other_fields_is_refused_in_one_line(tmp_path):
     path = tmp_path / "twist.py"
-    path.write_text(textwrap.dedent(
-        """
+    path.write_text(
+        textwrap.dedent(
+            """
         from jumpcheck.lagrangian import Model, dot
         model = Model("twisting-string")
         mu, rho, k = model.param("mu"), model.param("rho"), model.param("k")
@@ -316,9 +332,15 @@ def test_a_model_whose_document_needs_other_fields_is_refused_in_one_line(tmp_pa
         sigma = model.multiplier("sigma", constraint=dot(X.s, X.s) - 1, check="inextensibility")
         model.density(mu / 2 * dot(X.t, X.t) - sigma / 2 * (dot(X.s, X.s) - 1) + rho / 2 * phi.t**2 - k / 2 * phi.s**2)
         """
-    ))
+        )
+    )
     lariat = read_tree(str(SAMPLES / "fields-string-lariat-n100.npz"))
-    tree = {**lariat, "body": "model", "model": "twisting-string", "params": {"mu": 0.08, "rho": 1.0, "k": 1.0}}
+    tree = {
+        **lariat,
+        "body": "model",
+        "model": "twisting-string",
+        "params": {"mu": 0.08, "rho": 1.0, "k": 1.0},
+    }
     with pytest.raises(JumpcheckError) as info:
         jumpcheck.check(tree, model=path)
     assert info.value.field == "body"
@@ -371,16 +393,20 @@ def test_extract_and_validate_a_models_fields_on_the_command_line(tmp_path, stre
         "elastica, extensible-string), or is checked with --model PATH\n"
     )
     out = tmp_path / "jumps.json"
-    result = runner.invoke(main, ["extract", "--model", str(model), str(tmp_path / "run.npz"), "-o", str(out)])
+    result = runner.invoke(
+        main, ["extract", "--model", str(model), str(tmp_path / "run.npz"), "-o", str(out)]
+    )
     assert result.exit_code == 0, result.stderr
     written = json.loads(out.read_text())
     assert (written["body"], written["model"]) == ("model", "hardening-string")
     assert written["extraction"]["body"] == "model" and set(written["extraction"]["bulk_momentum"]) == {
-        "plus", "minus",
+        "plus",
+        "minus",
     }
     for target in (out, tmp_path / "run.npz"):
-        result = runner.invoke(main, ["validate", "--model", str(model), str(target), "--rtol", "1e-3",
-                                      "--format", "json"])
+        result = runner.invoke(
+            main, ["validate", "--model", str(model), str(target), "--rtol", "1e-3", "--format", "json"]
+        )
         assert result.exit_code == 0, result.stdout + result.stderr
         case = json.loads(result.stdout)["cases"][0]
         assert case["body"] == "model:hardening-string"
@@ -424,8 +450,9 @@ def test_a_supply_name_two_bodies_declare_with_different_kinds_is_read_per_body(
     (a vector): ``--expect R=3`` is 3 for the model's cases and (3, 3, 3) for the elastica's;
     declared values that neither kind takes are refused."""
     path = tmp_path / "twist.py"
-    path.write_text(textwrap.dedent(
-        """
+    path.write_text(
+        textwrap.dedent(
+            """
         from jumpcheck.lagrangian import Model, dot
         model = Model("twisting")
         mu, rho, k = model.param("mu"), model.param("rho"), model.param("k")
@@ -434,12 +461,18 @@ def test_a_supply_name_two_bodies_declare_with_different_kinds_is_read_per_body(
         sigma = model.multiplier("sigma", constraint=dot(X.s, X.s) - 1, check="inextensibility")
         model.density(mu / 2 * dot(X.t, X.t) - sigma / 2 * (dot(X.s, X.s) - 1) + rho / 2 * phi.t**2 - k / 2 * phi.s**2)
         """
-    ))
+        )
+    )
     side = {"X": [0, 0, 0], "X_s": [1, 0, 0], "X_t": [0, 0, 0], "sigma": 1.0, "phi": 0.0}
     doc = {
-        "jumpcheck": 1, "kind": "jump", "body": "model", "model": "twisting",
-        "params": {"mu": 1.0, "rho": 2.0, "k": 3.0}, "jump": {"s0_dot": [0.5]},
-        "plus": {**side, "phi_s": 1.0, "phi_t": 1.0}, "minus": {**side, "phi_s": 0.0, "phi_t": 1.5},
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "model",
+        "model": "twisting",
+        "params": {"mu": 1.0, "rho": 2.0, "k": 3.0},
+        "jump": {"s0_dot": [0.5]},
+        "plus": {**side, "phi_s": 1.0, "phi_t": 1.0},
+        "minus": {**side, "phi_s": 0.0, "phi_t": 1.5},
     }
     # R = [[k phi_s + rho s0_dot phi_t]] = 3 + 2 · 0.5 · (1 − 1.5) = 2.5
     case = jumpcheck.check(doc, model=path, expect={"R": 3.0}).cases[0]

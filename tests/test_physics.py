@@ -87,9 +87,13 @@ def _flat_sheet(lam0_dot, mu_plus, mu_minus):
     frame = [e[0], e[1]]
     side = {"X": [0, 0, 0], "X_a": frame, "X_t": [0, 0, 0], "sigma": [[0, 0], [0, 0]]}
     return {
-        "jumpcheck": 1, "kind": "jump", "body": "sheet", "params": {},
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "sheet",
+        "params": {},
         "jump": {"lam0_dot": lam0_dot, "lam0_l": [0.0, 1.0]},
-        "plus": {**side, "mu": mu_plus}, "minus": {**side, "mu": mu_minus},
+        "plus": {**side, "mu": mu_plus},
+        "minus": {**side, "mu": mu_minus},
     }
 
 
@@ -224,7 +228,7 @@ def test_one_moving_mass_jump_in_a_million_samples_fails_galilean_invariance():
     tree = _lariat_with_mu(n, seed=21)
     rng = np.random.default_rng(22)
     block = rng.integers(0, n // 1024)
-    block += (block % 8 == 0)  # away from the fixed blocks, which are boosted whole anyway
+    block += block % 8 == 0  # away from the fixed blocks, which are boosted whole anyway
     i = int(block * 1024 + rng.integers(0, 1024))
     tree["minus"]["mu"][i] *= 1.5
     case = jumpcheck.check(tree).cases[0]

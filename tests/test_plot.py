@@ -140,7 +140,9 @@ def test_elastica_torque_has_its_own_axis():
     fig = plot.figure(case, context)
     assert len(fig.axes) == 5
     force, torque = fig.axes[:2]
-    assert {"P_x", "P_y", "P_z"} <= set(lines_of(force)) and not any(k.startswith("R") for k in lines_of(force))
+    assert {"P_x", "P_y", "P_z"} <= set(lines_of(force)) and not any(
+        k.startswith("R") for k in lines_of(force)
+    )
     assert {"R_x", "R_y", "R_z"} <= set(lines_of(torque))
     assert torque.get_title(loc="left").startswith("torque: R")
 
@@ -210,7 +212,9 @@ def test_long_records_draw_lines_and_few_samples_markers(tmp_path):
         line = lines_of(fig.axes[0])["P_x"]
         assert (line.get_marker(), line.get_linestyle()) == (marker, style)
     residuals = [line for line in long.axes[-1].get_lines() if "(" in line.get_label()]
-    assert residuals and all(line.get_marker() == "None" and line.get_linestyle() == "-" for line in residuals)
+    assert residuals and all(
+        line.get_marker() == "None" and line.get_linestyle() == "-" for line in residuals
+    )
     dashed = {line.get_linestyle() for line in few.axes[-1].get_lines() if "(" in line.get_label()}
     assert len(dashed) > 1  # few samples: dashes tell equal residuals apart
 
@@ -349,7 +353,9 @@ def test_frame_figure_shows_the_nodes_fits_windows_and_scans(noisy_frame):
             assert windows and np.isclose(windows[0].get_width(), np.ptp(e["window_s"]))
     for ax, name in zip(scans, limits, strict=True):
         assert ax.get_yscale() == "log" and ax.get_xscale() == "symlog"
-        assert [float(t) for t in ax.get_xticks()] == [float(g) for g in d["sides"]["plus"][name]["scan"]["gap"]]
+        assert [float(t) for t in ax.get_xticks()] == [
+            float(g) for g in d["sides"]["plus"][name]["scan"]["gap"]
+        ]
         e = d["sides"]["minus"][name]
         chosen = np.linalg.norm(np.asarray(e["scan"]["chosen"]) - np.asarray(e["value"]), axis=1)
         drawn_chosen = ax.get_lines()[0].get_ydata()
@@ -404,10 +410,15 @@ def test_frame_on_the_command_line(tmp_path):
     ("args", "message"),
     [
         ([NOISY, "--frame", "999"], f"{NOISY}: --frame: frame 999 is outside the record (frames 0 to 40)"),
-        ([BAD, "--frame", "0"], f"{BAD}: --frame: a frame is drawn from a field document (kind 'fields'), "
-                                 "this is kind 'jump': plot it without --frame"),
-        ([NOISY, BAD, "--frame", "0"], "--frame: draws one frame of one field document: give one file, "
-                                        "without --summary"),
+        (
+            [BAD, "--frame", "0"],
+            f"{BAD}: --frame: a frame is drawn from a field document (kind 'fields'), "
+            "this is kind 'jump': plot it without --frame",
+        ),
+        (
+            [NOISY, BAD, "--frame", "0"],
+            "--frame: draws one frame of one field document: give one file, without --summary",
+        ),
     ],
 )
 def test_bad_frames_are_one_line(tmp_path, args, message):

@@ -65,11 +65,18 @@ def cayley(n: int, **extra) -> dict:
     v = 1.5 + 0.5 * np.sin(2 * np.pi * t)
     zero = np.zeros(n)
     return {
-        "jumpcheck": 1, "kind": "jump", "body": "string", "name": "Cayley, varying speed",
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "string",
+        "name": "Cayley, varying speed",
         "params": {"mu": 0.5},
         "jump": {"s0_dot": -v, "t": t},
-        "plus": {"X": np.zeros((n, 3)), "X_s": np.column_stack([zero, zero, zero + 1]),
-                 "X_t": np.column_stack([zero, zero, v]), "sigma": 0.5 * v**2},
+        "plus": {
+            "X": np.zeros((n, 3)),
+            "X_s": np.column_stack([zero, zero, zero + 1]),
+            "X_t": np.column_stack([zero, zero, v]),
+            "sigma": 0.5 * v**2,
+        },
         "minus": {"reservoir": True},
         "supplies": {"P": [0, 0, 0]},
         **extra,
@@ -166,15 +173,27 @@ def test_the_summary_names_a_failing_file_by_its_failing_check():
     with the failing one (the one that makes its verdict)."""
 
     def case(source, checks):
-        verdicts = [CheckVerdict(i, "", status, 1e-3, 1e-12, r * 1e-3, r * 1e-3, 0) for i, status, r in checks]
-        return CaseReport(source, source, "string", 1, verdicts, {},
-                          {"galilean": InvarianceVerdict("galilean", True, {"P": 0.0})})
+        verdicts = [
+            CheckVerdict(i, "", status, 1e-3, 1e-12, r * 1e-3, r * 1e-3, 0) for i, status, r in checks
+        ]
+        return CaseReport(
+            source,
+            source,
+            "string",
+            1,
+            verdicts,
+            {},
+            {"galilean": InvarianceVerdict("galilean", True, {"P": 0.0})},
+        )
 
-    report = Report([
-        case("runs/a.json", [("momentum", "fail", 3.0), ("energy", "inconclusive", 300.0)]),
-        case("runs/b.json", [("energy", "inconclusive", 30.0), ("momentum", "pass", 0.1)]),
-        case("runs/c.json", [("momentum", "pass", 0.5)]),
-    ], [])
+    report = Report(
+        [
+            case("runs/a.json", [("momentum", "fail", 3.0), ("energy", "inconclusive", 300.0)]),
+            case("runs/b.json", [("energy", "inconclusive", 30.0), ("momentum", "pass", 0.1)]),
+            case("runs/c.json", [("momentum", "pass", 0.5)]),
+        ],
+        [],
+    )
     fig = plot.summary_figure(report)
     (ax,) = fig.axes
     names = {round(t.xy[1]): t.get_text() for t in ax.texts}

@@ -88,11 +88,15 @@ def project(tmp_path_factory):
 def _pre_commit(config: dict, project, home, *files, verbose=False):
     path = project / "config.yaml"
     path.write_text(yaml.safe_dump(config))
-    env = {**os.environ, "PRE_COMMIT_HOME": str(home), "PATH": f"{Path(sys.executable).parent}{os.pathsep}"
-           + os.environ.get("PATH", "")}
+    env = {
+        **os.environ,
+        "PRE_COMMIT_HOME": str(home),
+        "PATH": f"{Path(sys.executable).parent}{os.pathsep}" + os.environ.get("PATH", ""),
+    }
     command = [sys.executable, "-m", "pre_commit", "run", "-c", str(path), *(["--verbose"] * verbose)]
-    return subprocess.run([*command, "--files", *files],
-                          cwd=project, env=env, capture_output=True, text=True, timeout=600)
+    return subprocess.run(
+        [*command, "--files", *files], cwd=project, env=env, capture_output=True, text=True, timeout=600
+    )
 
 
 def test_the_documented_remote_hook_runs_from_a_clone(project, tmp_path):
@@ -100,8 +104,9 @@ def test_the_documented_remote_hook_runs_from_a_clone(project, tmp_path):
     pre-commit installs jumpcheck from it and runs the hook on the staged files."""
     clone = tmp_path / "jumpcheck"
     subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True, capture_output=True)
-    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=clone, check=True, capture_output=True,
-                          text=True).stdout.strip()
+    head = subprocess.run(
+        ["git", "rev-parse", "HEAD"], cwd=clone, check=True, capture_output=True, text=True
+    ).stdout.strip()
     config = _documented("remote")
     assert re.fullmatch(r"[0-9a-f]{40}", config["repos"][0]["rev"])  # the README pins a commit
     config["repos"][0].update(repo=str(clone), rev=head)

@@ -33,23 +33,28 @@ def test_the_plugin_is_registered_by_its_entry_point(pytester):
 
 
 def test_a_failing_document_shows_inferred_against_declared_and_hides_jumpcheck(pytester):
-    _suite(pytester, (
-        "def test_cayley(jumpcheck_check):\n"
-        "    report = jumpcheck_check(SAMPLES + '/string-cayley.json')\n"
-        "    assert report.cases[0].supplies['E'].mean > 0\n\n"
-        "def test_tension(jumpcheck_check):\n"
-        "    jumpcheck_check(SAMPLES + '/string-lariat-tension.npz', expect={'P': 0, 'E': 0})\n"
-    ))
+    _suite(
+        pytester,
+        (
+            "def test_cayley(jumpcheck_check):\n"
+            "    report = jumpcheck_check(SAMPLES + '/string-cayley.json')\n"
+            "    assert report.cases[0].supplies['E'].mean > 0\n\n"
+            "def test_tension(jumpcheck_check):\n"
+            "    jumpcheck_check(SAMPLES + '/string-lariat-tension.npz', expect={'P': 0, 'E': 0})\n"
+        ),
+    )
     result = _run(pytester)
     result.assert_outcomes(passed=1, failed=1)
-    result.stdout.fnmatch_lines([
-        "*lariat with extra tension: jump conditions not satisfied:",
-        # the worst sample on P's physical scale (SPEC §9)
-        "*momentum [[]momentumjump[]]: fail, max residual 0.05 *at sample 14",
-        "*P at sample 14: inferred [[]-0.0380353, 0.0172994, 0.0274599[]], declared [[]0, 0, 0[]]*",
-        "*energy [[]energyjump[]]: fail*",
-        "*E at sample 11: inferred 0.0291201, declared 0 *",
-    ])
+    result.stdout.fnmatch_lines(
+        [
+            "*lariat with extra tension: jump conditions not satisfied:",
+            # the worst sample on P's physical scale (SPEC §9)
+            "*momentum [[]momentumjump[]]: fail, max residual 0.05 *at sample 14",
+            "*P at sample 14: inferred [[]-0.0380353, 0.0172994, 0.0274599[]], declared [[]0, 0, 0[]]*",
+            "*energy [[]energyjump[]]: fail*",
+            "*E at sample 11: inferred 0.0291201, declared 0 *",
+        ]
+    )
     text = result.stdout.str()
     assert "jumpcheck_check(SAMPLES + '/string-lariat-tension.npz'" in text  # the test's own line
     for hidden in ("testing.py", "pytest_plugin.py", "def assert_jump_conditions", "def __call__"):
@@ -69,12 +74,14 @@ def test_suite_wide_tolerances(pytester):
     command line or the ini file; a test's own rtol wins over both."""
     doc = string_tree(**{"plus.sigma": 4.0 + 4e-6})
     pytester.makefile(".json", case=json.dumps(doc))
-    pytester.makepyfile(test_sim=(
-        "def test_default(jumpcheck_check):\n"
-        "    jumpcheck_check('case.json', expect={'P': 0})\n\n"
-        "def test_strict(jumpcheck_check):\n"
-        "    jumpcheck_check('case.json', expect={'P': 0}, rtol=1e-9)\n"
-    ))
+    pytester.makepyfile(
+        test_sim=(
+            "def test_default(jumpcheck_check):\n"
+            "    jumpcheck_check('case.json', expect={'P': 0})\n\n"
+            "def test_strict(jumpcheck_check):\n"
+            "    jumpcheck_check('case.json', expect={'P': 0}, rtol=1e-9)\n"
+        )
+    )
     _run(pytester).assert_outcomes(failed=2)
     _run(pytester, "--jumpcheck-rtol=1e-3").assert_outcomes(passed=1, failed=1)
     pytester.makeini("[pytest]\njumpcheck_rtol = 1e-3\n")

@@ -116,8 +116,11 @@ def test_given_windows_past_a_second_kink_are_named():
 
 
 def test_not_applicable_without_an_extraction():
-    for tree in (string_tree(), str(SAMPLES / "elastica-rolling.json"), {**string_tree(), "body": "model",
-                                                                         "model": "string"}):
+    for tree in (
+        string_tree(),
+        str(SAMPLES / "elastica-rolling.json"),
+        {**string_tree(), "body": "model", "model": "string"},
+    ):
         bulk = jumpcheck.check(tree).cases[0].check("bulk_momentum")
         assert (bulk.status, bulk.reason) == ("n/a", "not extracted from fields (no fit windows)")
     # a reservoir side has no residual; a record from before the windows' length is n/a too
@@ -141,21 +144,33 @@ def test_an_extracted_file_keeps_the_check(tmp_path, lariat, suffix):
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
-        (lambda b: b["plus"].update(residual=b["plus"]["residual"][:-1]),
-         "extraction.bulk_momentum.plus.residual: expected one number per sample (21), got shape (20,)"),
-        (lambda b: b["plus"]["scale"].__setitem__(2, -1.0),
-         "extraction.bulk_momentum.plus.scale[2]: expected a number >= 0 (or null)"),
-        (lambda b: b["minus"]["residual"].__setitem__(0, "x"),
-         "extraction.bulk_momentum.minus.residual: expected numbers (or null where there is none)"),
-        (lambda b: b["minus"]["straddles"].__setitem__(0, "yes"),
-         "extraction.bulk_momentum.minus.straddles: expected one boolean per sample (21)"),
-        (lambda b: b.update(middle={}), "extraction.bulk_momentum: expected an object with a plus and/or minus side"),
+        (
+            lambda b: b["plus"].update(residual=b["plus"]["residual"][:-1]),
+            "extraction.bulk_momentum.plus.residual: expected one number per sample (21), got shape (20,)",
+        ),
+        (
+            lambda b: b["plus"]["scale"].__setitem__(2, -1.0),
+            "extraction.bulk_momentum.plus.scale[2]: expected a number >= 0 (or null)",
+        ),
+        (
+            lambda b: b["minus"]["residual"].__setitem__(0, "x"),
+            "extraction.bulk_momentum.minus.residual: expected numbers (or null where there is none)",
+        ),
+        (
+            lambda b: b["minus"]["straddles"].__setitem__(0, "yes"),
+            "extraction.bulk_momentum.minus.straddles: expected one boolean per sample (21)",
+        ),
+        (
+            lambda b: b.update(middle={}),
+            "extraction.bulk_momentum: expected an object with a plus and/or minus side",
+        ),
         (lambda b: b["plus"].pop("scale"), "extraction.bulk_momentum.plus: missing scale"),
     ],
 )
 def test_a_malformed_record_is_one_line(tmp_path, edit, message):
-    tree = json.loads(json.dumps(extracted_tree(parse(sample(Lariat(), 60, frames=21)), "x"),
-                                 default=lambda a: a.tolist()))
+    tree = json.loads(
+        json.dumps(extracted_tree(parse(sample(Lariat(), 60, frames=21)), "x"), default=lambda a: a.tolist())
+    )
     edit(tree["extraction"]["bulk_momentum"])
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(tree))
@@ -190,7 +205,14 @@ def test_skip_only_and_the_configured_tolerance(tmp_path, graded):
     assert invoke("validate", path, "--only", "bulk_momentum", "--rtol", "0.5").exit_code in (0, 3)
     (tmp_path / "jumpcheck.toml").write_text("[checks.bulk_momentum]\nrtol = 0.5\n")
     configured = invoke(
-        "validate", path, "--only", "bulk_momentum", "--config", tmp_path / "jumpcheck.toml", "--format", "json"
+        "validate",
+        path,
+        "--only",
+        "bulk_momentum",
+        "--config",
+        tmp_path / "jumpcheck.toml",
+        "--format",
+        "json",
     )
     assert configured.exit_code in (0, 3)
     (bulk,) = [c for c in json.loads(configured.stdout)["cases"][0]["checks"] if c["id"] == "bulk_momentum"]

@@ -27,12 +27,25 @@ def string_tree(n: int, seed: int = 0) -> dict:
     rng = np.random.default_rng(seed)
 
     def side():
-        return {"X": rng.standard_normal((n, 3)), "X_s": _units(rng, n), "X_t": rng.standard_normal((n, 3)),
-                "sigma": rng.uniform(0.5, 2.0, n), "mu": np.full(n, 0.08)}
+        return {
+            "X": rng.standard_normal((n, 3)),
+            "X_s": _units(rng, n),
+            "X_t": rng.standard_normal((n, 3)),
+            "sigma": rng.uniform(0.5, 2.0, n),
+            "mu": np.full(n, 0.08),
+        }
 
-    tree = {"jumpcheck": 1, "kind": "jump", "body": "string", "name": "record", "params": {"mu": 0.08},
-            "jump": {"s0_dot": rng.standard_normal(n), "t": np.linspace(0.0, 1.0, n), "passive": True},
-            "plus": side(), "minus": side(), "supplies": {"P": np.zeros(3)}}
+    tree = {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "string",
+        "name": "record",
+        "params": {"mu": 0.08},
+        "jump": {"s0_dot": rng.standard_normal(n), "t": np.linspace(0.0, 1.0, n), "passive": True},
+        "plus": side(),
+        "minus": side(),
+        "supplies": {"P": np.zeros(3)},
+    }
     tree["plus"]["mu"][n // 3] = 0.09
     return tree
 
@@ -44,8 +57,15 @@ def elastica_tree(n: int, seed: int = 1) -> dict:
         out = {k: rng.standard_normal((n, 3)) for k in ("X", "X_ss", "X_sss", "X_t", "X_ts", "X_tts")}
         return {**out, "X_s": _units(rng, n), "sigma": rng.uniform(0.5, 2.0, n)}
 
-    return {"jumpcheck": 1, "kind": "jump", "body": "elastica", "params": {"mu": 0.08, "M": 1e-4, "B": 0.02},
-            "jump": {"s0_dot": rng.standard_normal(n)}, "plus": side(), "minus": side()}
+    return {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "elastica",
+        "params": {"mu": 0.08, "M": 1e-4, "B": 0.02},
+        "jump": {"s0_dot": rng.standard_normal(n)},
+        "plus": side(),
+        "minus": side(),
+    }
 
 
 def write_zarr(tree: dict, path, rows: int) -> None:
@@ -71,8 +91,9 @@ def same(path, *, chunks_per_part: int, **kw) -> str:
     """The JSON report of the single-process run, after asserting that the record's is the same."""
     json = get("json")
     serial = json.render(jumpcheck.check(path, **kw), per_sample=kw.get("per_sample", False))
-    parts = json.render(check_record(path, chunks_per_part=chunks_per_part, **kw),
-                        per_sample=kw.get("per_sample", False))
+    parts = json.render(
+        check_record(path, chunks_per_part=chunks_per_part, **kw), per_sample=kw.get("per_sample", False)
+    )
     assert parts == serial
     return serial
 
@@ -97,8 +118,9 @@ def test_per_sample_values_text_and_worst_sample_times(tmp_path):
     json = same(path, chunks_per_part=1, per_sample=True, chunk_size=4096)
     assert '"worst_sample": 10000' in json and '"t": 0.333' in json
     text = get("text")
-    assert (text.render(check_record(path, chunks_per_part=1, chunk_size=4096), per_sample=True)
-            == text.render(jumpcheck.check(path, chunk_size=4096), per_sample=True))
+    assert text.render(
+        check_record(path, chunks_per_part=1, chunk_size=4096), per_sample=True
+    ) == text.render(jumpcheck.check(path, chunk_size=4096), per_sample=True)
 
 
 def test_an_hdf5_record_on_a_cluster(tmp_path):
@@ -107,8 +129,15 @@ def test_an_hdf5_record_on_a_cluster(tmp_path):
 
     path = tmp_path / "elastica.h5"
     write_tree(elastica_tree(70_000), path)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0",
-                                  ) as cluster, distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=False,
+            dashboard_address=":0",
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         json = get("json").render(check_record(path, client=client, chunks_per_part=1))
     assert json == get("json").render(jumpcheck.check(path))
     assert '"body": "elastica"' in json
@@ -136,12 +165,26 @@ def test_a_sheet_along_its_line_is_refused(tmp_path):
 
     def side():
         s = rng.standard_normal((n, 2, 2))
-        return {"X": rng.standard_normal((n, 3)), "X_a": X_a, "X_t": rng.standard_normal((n, 3)),
-                "sigma": s + s.transpose(0, 2, 1)}
+        return {
+            "X": rng.standard_normal((n, 3)),
+            "X_a": X_a,
+            "X_t": rng.standard_normal((n, 3)),
+            "sigma": s + s.transpose(0, 2, 1),
+        }
 
-    tree = {"jumpcheck": 1, "kind": "jump", "body": "sheet", "params": {"mu": 0.2},
-            "jump": {"lam0_dot": rng.standard_normal((n, 2)), "lam0_l": rng.standard_normal((n, 2)),
-                     "l": np.arange(n, dtype=float)}, "plus": side(), "minus": side()}
+    tree = {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "sheet",
+        "params": {"mu": 0.2},
+        "jump": {
+            "lam0_dot": rng.standard_normal((n, 2)),
+            "lam0_l": rng.standard_normal((n, 2)),
+            "l": np.arange(n, dtype=float),
+        },
+        "plus": side(),
+        "minus": side(),
+    }
     path = tmp_path / "sheet.zarr"
     write_zarr(tree, path, rows=1000)
     with pytest.raises(JumpcheckError, match=r"jump\.l: a record with samples along a line"):

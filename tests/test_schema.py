@@ -57,10 +57,16 @@ def test_lean_and_pydantic_validators_agree():
         tree = sample.build()
         lean, model = parse(tree), parse_with_pydantic(tree)
         assert lean.n_samples == model.n_samples
-    trees = [string_tree(**{"plus.X": [[0, 0, 0], [0, float("nan"), 0]]}),
-             string_tree(**{"params.mu": -1.0}), string_tree(plus={"reservoir": True}, minus={"reservoir": True}),
-             string_tree(**{"plus.X_sss": [0, 0, 0]}), string_tree(plus={"void": True}, minus={"void": True}),
-             string_tree(**{"plus.void": True}), string_tree(jumpcheck=2), string_tree(**{"jump.s0_dot": [1.0, 2.0, 3.0]})]
+    trees = [
+        string_tree(**{"plus.X": [[0, 0, 0], [0, float("nan"), 0]]}),
+        string_tree(**{"params.mu": -1.0}),
+        string_tree(plus={"reservoir": True}, minus={"reservoir": True}),
+        string_tree(**{"plus.X_sss": [0, 0, 0]}),
+        string_tree(plus={"void": True}, minus={"void": True}),
+        string_tree(**{"plus.void": True}),
+        string_tree(jumpcheck=2),
+        string_tree(**{"jump.s0_dot": [1.0, 2.0, 3.0]}),
+    ]
     for tree in trees:
         with pytest.raises(JumpcheckError) as lean:
             parse(tree, "f.json")

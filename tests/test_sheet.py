@@ -22,7 +22,9 @@ from .test_sheet_kernels import random_tree
 
 SETTINGS = settings(max_examples=20, derandomize=True, deadline=None, database=None)
 SEEDS = st.integers(0, 2**32 - 1)
-SHEET_SAMPLES = [s for s in SAMPLES.values() if s.name.startswith("sheet-") and not s.name.startswith("sheet-tip-")]
+SHEET_SAMPLES = [
+    s for s in SAMPLES.values() if s.name.startswith("sheet-") and not s.name.startswith("sheet-tip-")
+]
 #: the two-sided exact samples (the free edge, a void side, is tested in test_free_ends.py)
 EXACT = [s for s in SHEET_SAMPLES if s.expect == 0 and not s.build()["plus"].get("void")]
 
@@ -141,9 +143,7 @@ def test_without_stress_the_lariat_needs_a_supply():
     assert case.check("velocity_compatibility").status == "pass"
     X_t_plus, X_t_minus = tree["plus"]["X_t"], tree["minus"]["X_t"]
     T = np.linalg.norm(X_t_plus, axis=-1)[:, None]
-    np.testing.assert_allclose(
-        _supplies(tree)["P"].value, -ex.MU * T * (X_t_plus - X_t_minus), atol=1e-14
-    )
+    np.testing.assert_allclose(_supplies(tree)["P"].value, -ex.MU * T * (X_t_plus - X_t_minus), atol=1e-14)
 
 
 def test_helix_fold_exercises_curvature_checks():
@@ -173,12 +173,23 @@ def _planar_circle(fold_back: bool):
     zero = np.zeros((1, 3))
 
     def side(sign):
-        return {"X": rho * e_r, "X_a": np.stack([sign * e_r, rho * e_psi], 1), "X_t": zero,
-                "sigma": np.zeros((1, 2, 2)), "X_ll": -rho * e_r}
+        return {
+            "X": rho * e_r,
+            "X_a": np.stack([sign * e_r, rho * e_psi], 1),
+            "X_t": zero,
+            "sigma": np.zeros((1, 2, 2)),
+            "X_ll": -rho * e_r,
+        }
 
-    return {"jumpcheck": 1, "kind": "jump", "body": "sheet", "params": {"mu": 1.0},
-            "jump": {"lam0_dot": [0.0, 0.0], "lam0_l": [0.0, 1.0], "l": psi},
-            "plus": side(1.0), "minus": side(-1.0 if fold_back else 1.0)}
+    return {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "sheet",
+        "params": {"mu": 1.0},
+        "jump": {"lam0_dot": [0.0, 0.0], "lam0_l": [0.0, 1.0], "l": psi},
+        "plus": side(1.0),
+        "minus": side(-1.0 if fold_back else 1.0),
+    }
 
 
 def test_geodesic_curvature_must_match_across_the_line():
@@ -303,8 +314,9 @@ def test_a_change_of_coordinates_keeps_P_and_E(seed):
         before = _supplies(tree)
         after = _supplies(ex.change_coordinates(tree, _random_jacobian(rng, n)))
         for name in ("P", "E", "W", "D"):
-            np.testing.assert_allclose(after[name].value, before[name].value, rtol=1e-9,
-                                       atol=1e-11 * before[name].scale.max())
+            np.testing.assert_allclose(
+                after[name].value, before[name].value, rtol=1e-9, atol=1e-11 * before[name].scale.max()
+            )
 
 
 @SETTINGS
@@ -345,9 +357,7 @@ def test_shear_normal_to_the_line(seed):
         changed["plus"]["sigma"] = tree["plus"]["sigma"] + dp * shear
         changed["minus"]["sigma"] = tree["minus"]["sigma"] + dm * shear
         after = _supplies(changed)
-        np.testing.assert_allclose(
-            after["P"].value - before["P"].value, (dp - dm) * geo.theta, atol=1e-12
-        )
+        np.testing.assert_allclose(after["P"].value - before["P"].value, (dp - dm) * geo.theta, atol=1e-12)
         np.testing.assert_allclose(after["E"].value, before["E"].value, atol=1e-12)
 
 
@@ -383,12 +393,9 @@ def test_orientation_reversal_keeps_P_and_E(seed):
     for name, variant in variants.items():
         after = _supplies(variant)
         for key in ("P", "E", "W", "D"):
-            np.testing.assert_allclose(after[key].value, before[key].value, atol=1e-12,
-                                       err_msg=name)
+            np.testing.assert_allclose(after[key].value, before[key].value, atol=1e-12, err_msg=name)
         case = _case(variant)
-        assert [(c.id, c.status) for c in case.checks] == [
-            (c.id, c.status) for c in reference.checks
-        ]
+        assert [(c.id, c.status) for c in case.checks] == [(c.id, c.status) for c in reference.checks]
         np.testing.assert_allclose(case.totals["P"], reference.totals["P"], atol=1e-12)
         assert case.totals["E"] == pytest.approx(reference.totals["E"], abs=1e-12)
         assert case.totals["length"] == pytest.approx(reference.totals["length"], rel=1e-12)
@@ -402,8 +409,7 @@ def test_the_plus_side_is_the_one_nu_points_into():
     np.testing.assert_allclose(after["E"].value, -before["E"].value, atol=1e-15)
     assert not _case(_swap_sides(tree)).passed
     # reversing l alone, without swapping the blocks, does the same
-    np.testing.assert_allclose(_supplies(_reverse_l(tree))["P"].value, -before["P"].value,
-                               atol=1e-15)
+    np.testing.assert_allclose(_supplies(_reverse_l(tree))["P"].value, -before["P"].value, atol=1e-15)
 
 
 # -- metric jumps and the reference metric --------------------------------------------------
@@ -536,13 +542,24 @@ def test_other_bad_documents():
 # -- the README's minimal example -----------------------------------------------------------
 
 MINIMAL = {
-    "jumpcheck": 1, "kind": "jump", "body": "sheet", "name": "right-angle lariat",
+    "jumpcheck": 1,
+    "kind": "jump",
+    "body": "sheet",
+    "name": "right-angle lariat",
     "params": {"mu": 0.5},
     "jump": {"lam0_dot": [-2.0, 0.0], "lam0_l": [0.0, 1.0], "l": [0.0, 1.0]},
-    "plus": {"X": [[0, 0, 0], [0, 1, 0]], "X_a": [[0, 0, 1], [0, 1, 0]],
-             "X_t": [0, 0, 2], "sigma": [[2.0, 0.0], [0.0, 0.0]]},
-    "minus": {"X": [[0, 0, 0], [0, 1, 0]], "X_a": [[1, 0, 0], [0, 1, 0]],
-              "X_t": [2, 0, 0], "sigma": [[2.0, 0.0], [0.0, 0.0]]},
+    "plus": {
+        "X": [[0, 0, 0], [0, 1, 0]],
+        "X_a": [[0, 0, 1], [0, 1, 0]],
+        "X_t": [0, 0, 2],
+        "sigma": [[2.0, 0.0], [0.0, 0.0]],
+    },
+    "minus": {
+        "X": [[0, 0, 0], [0, 1, 0]],
+        "X_a": [[1, 0, 0], [0, 1, 0]],
+        "X_t": [2, 0, 0],
+        "sigma": [[2.0, 0.0], [0.0, 0.0]],
+    },
     "supplies": {"P": [0, 0, 0], "E": 0.0},
 }
 

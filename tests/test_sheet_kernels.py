@@ -52,10 +52,7 @@ def _reference_side(side, lam0_dot, lam0_l):
     nu = [sum(nu_up[i] * X_a[i][c] for i in range(2)) for c in range(3)]
     V_n = sum(lam0_dot[i] * nu_a[i] for i in range(2))
     lam_X = [sum(lam0_dot[i] * X_a[i][c] for i in range(2)) for c in range(3)]
-    traction = [
-        sum(nu_a[i] * sigma[i][j] * X_a[j][c] for i in range(2) for j in range(2))
-        for c in range(3)
-    ]
+    traction = [sum(nu_a[i] * sigma[i][j] * X_a[j][c] for i in range(2) for j in range(2)) for c in range(3)]
     out = {
         "a": a,
         "sqrt_a": sqrt_a,
@@ -199,8 +196,13 @@ def test_momentum_and_energy_brackets_match_the_reference(seed):
     E = np.array([r["W"] - 0.5 * _dot(r["P"], X_t_sum[i].tolist()) for i, r in enumerate(ref)])
     np.testing.assert_allclose(sup["E"].value, E, rtol=1e-9, atol=1e-12)
     w = np.array(
-        [[(p + m) / 2 for p, m in zip(r["plus"]["line_velocity"], r["minus"]["line_velocity"],
-                                       strict=True)] for r in ref]
+        [
+            [
+                (p + m) / 2
+                for p, m in zip(r["plus"]["line_velocity"], r["minus"]["line_velocity"], strict=True)
+            ]
+            for r in ref
+        ]
     )
     np.testing.assert_allclose(ev.kinematics.w, w, rtol=1e-9, atol=1e-12)
     speed = [(abs(r["plus"]["V_n"]) + abs(r["minus"]["V_n"])) / 2 for r in ref]
@@ -240,11 +242,9 @@ def test_a_hand_computed_static_fold():
         "params": {"mu": 1.0},
         "jump": {"lam0_dot": [0.0, 0.0], "lam0_l": [0.0, 1.0]},
         # plus: N = e_z × e_y = -e_x, ν = e_y × (-e_x) = e_z
-        "plus": {"X": [0, 0, 0], "X_a": [e_z, e_y], "X_t": [0, 0, 0],
-                 "sigma": [[s_plus, 0.0], [0.0, 0.0]]},
+        "plus": {"X": [0, 0, 0], "X_a": [e_z, e_y], "X_t": [0, 0, 0], "sigma": [[s_plus, 0.0], [0.0, 0.0]]},
         # minus: N = e_x × e_y = e_z, ν = e_y × e_z = e_x
-        "minus": {"X": [0, 0, 0], "X_a": [e_x, e_y], "X_t": [0, 0, 0],
-                  "sigma": [[s_minus, 0.0], [0.0, 0.0]]},
+        "minus": {"X": [0, 0, 0], "X_a": [e_x, e_y], "X_t": [0, 0, 0], "sigma": [[s_minus, 0.0], [0.0, 0.0]]},
     }
     ev = _evaluate(tree)
     np.testing.assert_allclose(ev.brackets["P"].value, [s_plus * e_z - s_minus * e_x], atol=1e-15)
@@ -260,10 +260,8 @@ def test_a_hand_computed_lariat_through_a_right_angle():
         "body": "sheet",
         "params": {"mu": 0.5},
         "jump": {"lam0_dot": [-2.0, 0.0], "lam0_l": [0.0, 1.0]},
-        "plus": {"X": [0, 0, 0], "X_a": [e_z, e_y], "X_t": 2 * e_z,
-                 "sigma": [[2.0, 0.0], [0.0, 5.0]]},
-        "minus": {"X": [0, 0, 0], "X_a": [e_x, e_y], "X_t": 2 * e_x,
-                  "sigma": [[2.0, 0.0], [0.0, -1.0]]},
+        "plus": {"X": [0, 0, 0], "X_a": [e_z, e_y], "X_t": 2 * e_z, "sigma": [[2.0, 0.0], [0.0, 5.0]]},
+        "minus": {"X": [0, 0, 0], "X_a": [e_x, e_y], "X_t": 2 * e_x, "sigma": [[2.0, 0.0], [0.0, -1.0]]},
     }
     ev = _evaluate(tree)
     assert np.abs(ev.brackets["P"].value).max() == pytest.approx(0.0, abs=1e-15)

@@ -39,7 +39,10 @@ def momentum_flux(*, X_t: np.ndarray, mu: np.ndarray, s0_dot: np.ndarray) -> Ter
 class FluxString(String):
     name = "flux-string"
     supplies = with_supplies(Q)
-    checks = (*String.checks, CheckInfo("flux", "", "Q = [[mu s0_dot X_t]]", "the flux against its declaration"))
+    checks = (
+        *String.checks,
+        CheckInfo("flux", "", "Q = [[mu s0_dot X_t]]", "the flux against its declaration"),
+    )
     document = document_block(
         "flux-string",
         "A string that also reports its momentum flux.",

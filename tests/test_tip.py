@@ -129,7 +129,10 @@ def _peel_as_string(F, m, c, theta):
     tau = np.array([-np.cos(theta), np.sin(theta), 0.0])
     w = np.array([c, 0.0, 0.0])
     return {
-        "jumpcheck": 1, "kind": "jump", "body": "string", "params": {"mu": m},
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "string",
+        "params": {"mu": m},
         "jump": {"s0_dot": [c], "agent": "plus"},
         "plus": {"X": [0, 0, 0], "X_s": [1.0, 0, 0], "X_t": [0, 0, 0], "sigma": 0.0},
         "minus": {"X": [0, 0, 0], "X_s": -tau, "X_t": w + c * tau, "sigma": F},
@@ -205,7 +208,9 @@ def test_limit_removes_contour_terms_that_grow_with_the_radius():
     for c, eps in enumerate(radii):
         P, _, _ = k.contour_fluxes(**state.contours.part(c), lam0_dot=state.lam0_dot)
         np.testing.assert_allclose(P.value[0], P_law + np.array([0, slope * p * eps, 0]), rtol=0, atol=EXACT)
-    np.testing.assert_allclose(values["P"][0], P_law + np.array([0, slope * p * radii[0], 0]), rtol=0, atol=EXACT)
+    np.testing.assert_allclose(
+        values["P"][0], P_law + np.array([0, slope * p * radii[0], 0]), rtol=0, atol=EXACT
+    )
     np.testing.assert_allclose(values["P_limit"][0], P_law, rtol=0, atol=EXACT)
     _, _, statuses = case(tree)
     assert statuses["contour_independence"] == "fail"
@@ -272,12 +277,16 @@ def test_boosts_leave_G_E_A_J_unchanged(name, speed):
     eps = np.finfo(float).eps
     for q in ("E", "A", "D", "J_e", "P", "G_c", "E_limit"):
         scale = np.maximum(sup[q].scale, b_sup[q].scale)
-        assert (np.abs(np.asarray(b_values[q] - values[q])).reshape(len(scale), -1).max(axis=1)
-                <= 64 * eps * scale + 1e-300).all(), q
+        assert (
+            np.abs(np.asarray(b_values[q] - values[q])).reshape(len(scale), -1).max(axis=1)
+            <= 64 * eps * scale + 1e-300
+        ).all(), q
     G_scale = b_sup["A"].scale / values["adot"]
     assert (np.abs(b_values["G"] - values["G"]) <= 64 * eps * G_scale).all()
     shift = b_values["W"] - values["W"] - values["P"] @ C  # W moves by exactly P·C
-    assert (np.abs(shift) <= 64 * eps * (b_sup["W"].scale + np.linalg.norm(values["P"], axis=-1) * speed)).all()
+    assert (
+        np.abs(shift) <= 64 * eps * (b_sup["W"].scale + np.linalg.norm(values["P"], axis=-1) * speed)
+    ).all()
     assert np.abs(b_values["G"] - values["G"]).max() <= 1e-6 * max(1.0, np.abs(values["G"]).max())
 
 
@@ -351,7 +360,9 @@ def test_arm_kernels_against_an_explicit_loop():
         s_i = [lam0_dot[i] @ a[i] @ t[i, j] for j in range(A)]
         np.testing.assert_allclose(s[i], s_i, rtol=1e-14)
         P_i = sum(f[i, j] * tau[i, j] + m[i, j] * s_i[j] * X_t[i, j] for j in range(A))
-        W_i = sum(f[i, j] * tau[i, j] @ X_t[i, j] + 0.5 * m[i, j] * s_i[j] * X_t[i, j] @ X_t[i, j] for j in range(A))
+        W_i = sum(
+            f[i, j] * tau[i, j] @ X_t[i, j] + 0.5 * m[i, j] * s_i[j] * X_t[i, j] @ X_t[i, j] for j in range(A)
+        )
         np.testing.assert_allclose(P.value[i], P_i, rtol=1e-13, atol=1e-14)
         assert abs(W.value[i] - W_i) <= 1e-13
         assert abs(M.value[i] - sum(m[i, j] * s_i[j] for j in range(A))) <= 1e-14
@@ -489,7 +500,9 @@ def test_extract_command_and_validate_read_a_tip_field_document(tmp_path):
     mesh = _knife_mesh()
     assert parse_with_pydantic(mesh).n_samples == parse(mesh).n_samples == 2
     write_tree(mesh, tmp_path / "mesh.npz")
-    result = CliRunner().invoke(main, ["extract", str(tmp_path / "mesh.npz"), "-o", str(tmp_path / "tip.json")])
+    result = CliRunner().invoke(
+        main, ["extract", str(tmp_path / "mesh.npz"), "-o", str(tmp_path / "tip.json")]
+    )
     assert result.exit_code == 0, result.output
     tree = json.loads((tmp_path / "tip.json").read_text())
     assert tree["body"] == "sheet-tip" and len(tree["contours"]) == 4

@@ -52,8 +52,17 @@ def dims(body: str, *names: str) -> tuple[int, ...]:
         # momentumjumpelasticatorque: R = [[B X_ss + M s0_dot X_ts]]
         ("elastica", "R", [("B", "X_ss"), ("M", "s0_dot", "X_ts")]),
         # energyjumpelastica: E = [[B X_ss·X_ts + F·X_t + ½ s0_dot (mu X_t² + M X_ts² + B X_ss²)]] − ...
-        ("elastica", "E", [("B", "X_ss", "X_ts"), ("P", "X_t"), ("s0_dot", "mu", "X_t", "X_t"),
-                           ("s0_dot", "M", "X_ts", "X_ts"), ("s0_dot", "B", "X_ss", "X_ss")]),
+        (
+            "elastica",
+            "E",
+            [
+                ("B", "X_ss", "X_ts"),
+                ("P", "X_t"),
+                ("s0_dot", "mu", "X_t", "X_t"),
+                ("s0_dot", "M", "X_ts", "X_ts"),
+                ("s0_dot", "B", "X_ss", "X_ss"),
+            ],
+        ),
         # momentumjumpsurf: P = [[nu_α σ^αβ X_a[β] + mu V_n X_t]] (per length of the line)
         ("sheet", "P", [("sigma", "X_a"), ("mu", "lam0_dot", "X_t")]),
         ("sheet", "E", [("sigma", "X_a", "X_t"), ("mu", "lam0_dot", "X_t", "X_t")]),
@@ -70,14 +79,28 @@ def test_every_term_of_a_bracket_has_the_supply_s_dimension(body, supply, terms)
 def test_a_system_names_every_quantity_of_the_body():
     si = units.table("SI", "string")
     assert si["system"] == "SI"
-    assert (si["P"], si["E"], si["W"], si["D"], si["G"], si["sigma"], si["mu"]) == ("N", "W", "W", "W", "J/m", "N", "kg/m")
+    assert (si["P"], si["E"], si["W"], si["D"], si["G"], si["sigma"], si["mu"]) == (
+        "N",
+        "W",
+        "W",
+        "W",
+        "J/m",
+        "N",
+        "kg/m",
+    )
     assert (si["X"], si["X_t"], si["s0_dot"], si["t"], si["X_s"]) == ("m", "m/s", "m/s", "s", "1")
     elastica = units.table("SI", "elastica")
     assert (elastica["R"], elastica["B"], elastica["M"], elastica["X_ss"]) == ("N·m", "N·m²", "kg·m", "1/m")
     cgs = units.table("cgs", "string")
     assert (cgs["P"], cgs["E"], cgs["mu"], cgs["G"]) == ("dyn", "erg/s", "g/cm", "erg/cm")
     sheet = units.table("SI", "sheet")
-    assert (sheet["sigma"], sheet["P"], sheet["E"], sheet["G"], sheet["mu"]) == ("N/m", "N/m", "W/m", "J/m²", "kg/m²")
+    assert (sheet["sigma"], sheet["P"], sheet["E"], sheet["G"], sheet["mu"]) == (
+        "N/m",
+        "N/m",
+        "W/m",
+        "J/m²",
+        "kg/m²",
+    )
     mm = units.table("mm-g-s", "string")  # no named units: composed from the base units
     assert (mm["P"], mm["E"], mm["mu"]) == ("g·mm/s²", "g·mm²/s³", "g/mm")
     own = units.table({"length": "mm", "mass": "g", "time": "ms", "sigma": "mN"}, "string")
@@ -100,10 +123,18 @@ def test_the_report_table_and_json_show_them(tmp_path):
     row = next(line for line in lines if line.startswith("P "))
     assert row.split()[1] == "N"
     # a document without units: no key, no column
-    plain = json.loads(invoke("validate", write(tmp_path, string_tree(), "plain.json"), "--format", "json").stdout)
+    plain = json.loads(
+        invoke("validate", write(tmp_path, string_tree(), "plain.json"), "--format", "json").stdout
+    )
     assert "units" not in plain["cases"][0]
-    assert "unit" not in next(li for li in invoke("validate", tmp_path / "plain.json").stdout.splitlines()
-                              if li.startswith("supply")).split()
+    assert (
+        "unit"
+        not in next(
+            li
+            for li in invoke("validate", tmp_path / "plain.json").stdout.splitlines()
+            if li.startswith("supply")
+        ).split()
+    )
 
 
 def test_units_in_npz_and_through_an_extraction(tmp_path):
@@ -125,12 +156,21 @@ def test_units_in_npz_and_through_an_extraction(tmp_path):
 @pytest.mark.parametrize(
     ("value", "message"),
     [
-        ("imperial", "units: unknown system 'imperial' (one of SI, cgs, mm-g-s, mm-kg-s, or an object of units)"),
-        ("si", "units: unknown system 'si' (did you mean 'SI'?) (one of SI, cgs, mm-g-s, mm-kg-s, or an object of units)"),
+        (
+            "imperial",
+            "units: unknown system 'imperial' (one of SI, cgs, mm-g-s, mm-kg-s, or an object of units)",
+        ),
+        (
+            "si",
+            "units: unknown system 'si' (did you mean 'SI'?) (one of SI, cgs, mm-g-s, mm-kg-s, or an object of units)",
+        ),
         ({"lenght": "mm"}, "units.lenght: unknown quantity (did you mean 'length'?)"),
         ({"tension": "N"}, "units.tension: unknown quantity (did you mean 'sigma'?)"),
         ({"length": 1}, "units.length: expected the unit's name (a non-empty string)"),
-        ({"system": "mks"}, "units.system: unknown system 'mks' (did you mean 'SI'?) (one of SI, cgs, mm-g-s, mm-kg-s)"),
+        (
+            {"system": "mks"},
+            "units.system: unknown system 'mks' (did you mean 'SI'?) (one of SI, cgs, mm-g-s, mm-kg-s)",
+        ),
         ({"X": "m" * 41}, "units.X: a unit name is at most 40 printable characters"),
         ([1, 2], "units: expected a system's name (SI, cgs, mm-g-s) or an object of units"),
     ],
@@ -166,7 +206,9 @@ def test_mu_in_grams_makes_momentum_suggest_units(tmp_path):
     check = {c["id"]: c for c in json.loads(result.stdout)["cases"][0]["checks"]}["momentum"]
     assert check["status"] == "fail" and "≈ 1e-3 times its momentum flux" in check["reason"]
     # a wrong kink speed fails momentum too, but not by a power of ten: no units hint
-    bad = json.loads(invoke("validate", SAMPLE_DIR / "string-bad-compatibility.json", "--format", "json").stdout)
+    bad = json.loads(
+        invoke("validate", SAMPLE_DIR / "string-bad-compatibility.json", "--format", "json").stdout
+    )
     check = {c["id"]: c for c in bad["cases"][0]["checks"]}["momentum"]
     assert check["status"] == "fail" and "units" not in (check.get("reason") or "")
 
@@ -183,4 +225,4 @@ def test_a_declared_supply_off_by_a_power_of_ten_suggests_units(tmp_path):
 def test_decade_detection():
     assert units._decade(1000.0) == 3 and units._decade(1e-3 * 1.02) == -3
     assert units._decade(1.0) is None and units._decade(2.0) is None and units._decade(0.0) is None
-    assert units._decade(np.nan) is None and units._decade(10 ** 2.1) is None
+    assert units._decade(np.nan) is None and units._decade(10**2.1) is None

@@ -130,7 +130,11 @@ def test_a_bare_npy_file_named_npz(tmp_path):
 def test_an_integer_of_4301_digits(tmp_path, where):
     text = json.dumps(string_tree(), default=lambda a: a.tolist())
     big = "1" * 4301
-    text = text.replace('"mu": 1.0', f'"mu": {big}') if where == "a value" else "{" + f'"junk": {big}, ' + text[1:]
+    text = (
+        text.replace('"mu": 1.0', f'"mu": {big}')
+        if where == "a value"
+        else "{" + f'"junk": {big}, ' + text[1:]
+    )
     (tmp_path / "x.json").write_text(text)
     _one_line(_validate(tmp_path / "x.json"), "an integer of 4301 digits")
 
@@ -150,15 +154,19 @@ def test_a_tolerance_of_ten_to_the_400(tmp_path):
 
 
 def test_a_lone_surrogate_in_the_name(tmp_path):
-    (tmp_path / "x.json").write_bytes(json.dumps({**string_tree(), "name": "A"})
-                                      .replace('"name": "A"', '"name": "\\ud800"').encode())
+    (tmp_path / "x.json").write_bytes(
+        json.dumps({**string_tree(), "name": "A"}).replace('"name": "A"', '"name": "\\ud800"').encode()
+    )
     _one_line(_validate(tmp_path / "x.json"), "name", "lone surrogate")
     with pytest.raises(JumpcheckError, match="lone surrogate"):
         jumpcheck.check({**string_tree(), "name": "\ud800"})
 
 
-@pytest.mark.parametrize("value", [np.array([1, 1]), np.array([], dtype=int), np.zeros((), dtype="V4")],
-                         ids=["[1, 1]", "[]", "void"])
+@pytest.mark.parametrize(
+    "value",
+    [np.array([1, 1]), np.array([], dtype=int), np.zeros((), dtype="V4")],
+    ids=["[1, 1]", "[]", "void"],
+)
 def test_npz_version_members_that_are_not_a_version(tmp_path, value):
     tree = {**exact.fold(), "jumpcheck": value}
     (tmp_path / "x.npz").write_bytes(tree_to_npz(tree))
@@ -179,8 +187,11 @@ def test_messages_show_arrays_by_their_shape(tmp_path):
     assert err.value.message == "expected a number >= 0, got an array of shape 3×3"
 
 
-@pytest.mark.parametrize("bad", [{"jumpcheck": [1]}, {"jumpcheck": True}, {"tolerance": {"atol": b"1e-09"}}],
-                         ids=["list", "true", "bytes"])
+@pytest.mark.parametrize(
+    "bad",
+    [{"jumpcheck": [1]}, {"jumpcheck": True}, {"tolerance": {"atol": b"1e-09"}}],
+    ids=["list", "true", "bytes"],
+)
 def test_the_validators_agree_where_they_did_not(bad):
     from jumpcheck.documents import parse, parse_with_pydantic
 
@@ -219,8 +230,7 @@ def test_a_zip_bomb_is_refused_before_it_inflates(tmp_path):
 
 
 def test_a_long_text_in_an_array_is_refused_before_numpy_sees_it(tmp_path):
-    (tmp_path / "x.json").write_text(
-        json.dumps(string_tree(**{"plus.sigma": [1.0, "y" * 1_000_000]})))
+    (tmp_path / "x.json").write_text(json.dumps(string_tree(**{"plus.sigma": [1.0, "y" * 1_000_000]})))
     line = _one_line(_validate(tmp_path / "x.json"), "plus.sigma[1]: expected a number, got 'yyy")
     assert len(line) < 200
 
@@ -297,8 +307,9 @@ def test_output_onto_a_hard_link_and_a_private_file(tmp_path):
 
 
 def test_temporary_files_of_killed_runs_are_removed_and_sigterm_cleans_up(tmp_path):
-    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
-                          text=True, check=True).stdout.strip()
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True, check=True
+    ).stdout.strip()
     stale = tmp_path / f".report.json.jumpcheck-{dead}.tmp"
     stale.write_text("partial")
     assert _validate(SAMPLE, "-o", tmp_path / "report.json").exit_code == 0
@@ -342,7 +353,8 @@ def test_strict_documents_cannot_loosen_tolerances(tmp_path):
 
 def test_strict_documents_cannot_bring_uncertainties(tmp_path):
     extracted = jumpcheck.documents.extracted_tree(
-        jumpcheck.documents.load(ROOT / "samples" / "fields-string-fold-wrong-tension.npz"), "x")
+        jumpcheck.documents.load(ROOT / "samples" / "fields-string-fold-wrong-tension.npz"), "x"
+    )
     with pytest.raises(JumpcheckError, match="strict: a document may not bring its own uncertainties"):
         jumpcheck.check(extracted, strict=True)
     assert jumpcheck.check(extracted).exit_code in (1, 3)
@@ -391,7 +403,7 @@ def test_the_scan_for_repeated_keys_agrees_with_a_regular_expression():
     from jumpcheck.containers.json import _check_keys
 
     rng = np.random.default_rng(11)
-    texts = ["a", "b", "{", "}", 'q"', "x\\", "{\"a\": 1}", "é", "a b"]
+    texts = ["a", "b", "{", "}", 'q"', "x\\", '{"a": 1}', "é", "a b"]
 
     def value(level):
         kind = rng.integers(0, 5 if level < 4 else 3)
@@ -419,7 +431,9 @@ def test_the_scan_for_repeated_keys_agrees_with_a_regular_expression():
         parts = []
         for k in keys:
             v = value(1)
-            parts.append(f"{json.dumps(k)}:{' ' * int(rng.integers(0, 2))}{v if isinstance(v, _Raw) else json.dumps(v)}")
+            parts.append(
+                f"{json.dumps(k)}:{' ' * int(rng.integers(0, 2))}{v if isinstance(v, _Raw) else json.dumps(v)}"
+            )
         data = ("{" + ", ".join(parts) + "}").encode()
         expected = _repeated_key_by_regex(data)
         try:
@@ -443,7 +457,9 @@ def test_objects_nested_deeply(tmp_path, depth):
     (tmp_path / "x.json").write_text(json.dumps({**string_tree(), "meta": "DEEP"}).replace('"DEEP"', deep))
     line = _one_line(_validate(tmp_path / "x.json"), "x.json")
     assert "nested more than limits.json_depth = 64 deep" in line or "nested too deeply" in line
-    (tmp_path / "y.json").write_text(json.dumps({**string_tree(), "meta": "DEEP"}).replace('"DEEP"', deep[:-1]))
+    (tmp_path / "y.json").write_text(
+        json.dumps({**string_tree(), "meta": "DEEP"}).replace('"DEEP"', deep[:-1])
+    )
     assert _validate(tmp_path / "y.json").exit_code == 2
 
 
@@ -509,7 +525,7 @@ def test_text_output_escapes_control_characters_from_files(tmp_path):
 
 def test_csv_text_cells_are_not_formulas(tmp_path):
     tree = json.loads(SAMPLE.read_text())
-    tree["name"] = "=HYPERLINK(\"http://x\")"
+    tree["name"] = '=HYPERLINK("http://x")'
     (tmp_path / "x.json").write_text(json.dumps(tree))
     rows = _validate(tmp_path / "x.json", "--format", "csv").stdout.splitlines()
     assert rows[1].split(",")[1].startswith("'=HYPERLINK") or "'=HYPERLINK" in rows[1]

@@ -55,7 +55,9 @@ def test_a_measurement_that_cannot_tell_is_never_a_fail():
             assert status != Status.FAIL
 
 
-@pytest.mark.parametrize(("k", "n", "p"), [(0, 10, 0.1), (3, 10, 0.1), (6, 25, 0.042), (25, 25, 0.5), (1, 400, P_BEYOND)])
+@pytest.mark.parametrize(
+    ("k", "n", "p"), [(0, 10, 0.1), (3, 10, 0.1), (6, 25, 0.042), (25, 25, 0.5), (1, 400, P_BEYOND)]
+)
 def test_binomial_tail_against_the_explicit_sum(k, n, p):
     explicit = sum(math.comb(n, j) * p**j * (1 - p) ** (n - j) for j in range(k, n + 1))
     assert binomial_tail(k, n, p) == pytest.approx(explicit, rel=1e-12, abs=1e-300)
@@ -112,10 +114,17 @@ def _cayley_state(v=2.0, mu=1.3, n=5):
     t = rng.normal(size=(n, 3))
     t /= np.linalg.norm(t, axis=1, keepdims=True)
     doc = {
-        "jumpcheck": 1, "kind": "jump", "body": "string", "params": {"mu": mu},
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "string",
+        "params": {"mu": mu},
         "jump": {"s0_dot": (-v * np.ones(n)).tolist()},
-        "plus": {"X": np.zeros((n, 3)).tolist(), "X_s": t.tolist(), "X_t": (v * t).tolist(),
-                 "sigma": (mu * v * v * np.ones(n)).tolist()},
+        "plus": {
+            "X": np.zeros((n, 3)).tolist(),
+            "X_s": t.tolist(),
+            "X_t": (v * t).tolist(),
+            "sigma": (mu * v * v * np.ones(n)).tolist(),
+        },
         "minus": {"reservoir": True},
     }
     return doc
@@ -140,15 +149,30 @@ def test_cayley_scales_are_those_of_the_derivation():
 
 def _random_string(rng, n=64):
     """A string state with mass conserved and arbitrary limits."""
+
     def vec():
         return rng.normal(size=(n, 3))
+
     X_s = vec()
     X_s2 = vec()
     return {
-        "jumpcheck": 1, "kind": "jump", "body": "string", "params": {"mu": 0.7},
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "string",
+        "params": {"mu": 0.7},
         "jump": {"s0_dot": rng.normal(size=n).tolist(), "t": rng.uniform(0, 1, n).tolist()},
-        "plus": {"X": vec().tolist(), "X_s": X_s.tolist(), "X_t": vec().tolist(), "sigma": rng.uniform(0, 3, n).tolist()},
-        "minus": {"X": vec().tolist(), "X_s": X_s2.tolist(), "X_t": vec().tolist(), "sigma": rng.uniform(0, 3, n).tolist()},
+        "plus": {
+            "X": vec().tolist(),
+            "X_s": X_s.tolist(),
+            "X_t": vec().tolist(),
+            "sigma": rng.uniform(0, 3, n).tolist(),
+        },
+        "minus": {
+            "X": vec().tolist(),
+            "X_s": X_s2.tolist(),
+            "X_t": vec().tolist(),
+            "sigma": rng.uniform(0, 3, n).tolist(),
+        },
     }
 
 

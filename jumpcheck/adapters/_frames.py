@@ -69,8 +69,9 @@ class Frames:
                 field=unknown[0],
             )
         if not self._t:
-            raise JumpcheckError("no frame recorded yet: call record() after the steps you keep",
-                                 field="fields.t")
+            raise JumpcheckError(
+                "no frame recorded yet: call record() after the steps you keep", field="fields.t"
+            )
         tree: dict[str, Any] = {
             "jumpcheck": 1,
             "kind": "fields",

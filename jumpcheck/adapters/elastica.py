@@ -186,8 +186,9 @@ class RodRecord(Frames):
                 field="fields.X",
             )
         if not np.isfinite(X).all():
-            raise JumpcheckError(f"the rod's positions are not finite at t = {time!r} (a diverged run?)",
-                                 field="fields.X")
+            raise JumpcheckError(
+                f"the rod's positions are not finite at t = {time!r} (a diverged run?)", field="fields.X"
+            )
         n, tangents, strain = internal_force(rod)
         sigma = np.einsum("ei,ei->e", n, tangents)
         self._stretch = max(self._stretch, float(np.abs(strain[2] + np.asarray(rod.rest_sigma)[2]).max()))
@@ -213,8 +214,11 @@ class RodRecord(Frames):
             "max_stretch": self._stretch,
             "max_shear": self._shear,
             "note": "a Cosserat rod is extensible and shearable: |X_s| = dilatation; "
-            + ("sigma = n·X_s − Bκ² + M|X_ts|² (the elastica's multiplier)" if self.body == "elastica"
-               else "sigma = n·X_s (the axial force)"),
+            + (
+                "sigma = n·X_s − Bκ² + M|X_ts|² (the elastica's multiplier)"
+                if self.body == "elastica"
+                else "sigma = n·X_s (the axial force)"
+            ),
         }
         if self.body == "elastica":
             tree["body"] = "elastica"

@@ -71,9 +71,7 @@ from ._frames import Frames
 try:
     import mujoco
 except ImportError as err:  # pragma: no cover - exercised only without the extra
-    raise ImportError(
-        'the MuJoCo recorder needs mujoco: pip install "jumpcheck[mujoco]"'
-    ) from err
+    raise ImportError('the MuJoCo recorder needs mujoco: pip install "jumpcheck[mujoco]"') from err
 
 #: links whose masses per length differ by more than this are not one string
 MU_RTOL = 1e-9
@@ -143,9 +141,7 @@ class ChainRecorder(Frames):
         lengths = np.linalg.norm(offsets, axis=1)
         if not (lengths > 0).all():
             link = int(np.flatnonzero(lengths <= 0)[0])
-            raise JumpcheckError(
-                f"link {link} ({_name(model, ids[link])!r}) has zero length", field="bodies"
-            )
+            raise JumpcheckError(f"link {link} ({_name(model, ids[link])!r}) has zero length", field="bodies")
         s = np.concatenate([[0.0], np.cumsum(lengths)])
         super().__init__(s, s[:-1] + 0.5 * lengths, _mass_per_length(model, ids, lengths, mu))
         self.model = model

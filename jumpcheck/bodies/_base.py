@@ -126,6 +126,7 @@ def release(state: Any, stop: int) -> None:
 
 def rotate(state: Any, Q: np.ndarray) -> Any:
     """Every spatial vector ``v -> Q v``."""
+
     def turn(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
         if not f.metadata.get("spatial"):
             return a

@@ -70,8 +70,17 @@ def _void_side(material: ElasticaSide, driven: bool) -> ElasticaSide:
     (with the shared M and B: ``M X_tts - B X_sss``, ``B X_ss + M s0_dot X_ts``), boosted or not."""
     zero = _ZERO_VECTOR
     return ElasticaSide(
-        X=material.X, X_s=material.X_s, X_ss=zero, X_sss=zero, X_t=material.X_t, X_ts=zero,
-        X_tts=zero, sigma=_ZERO, mu=_ZERO, void=True, driven=driven,
+        X=material.X,
+        X_s=material.X_s,
+        X_ss=zero,
+        X_sss=zero,
+        X_t=material.X_t,
+        X_ts=zero,
+        X_tts=zero,
+        sigma=_ZERO,
+        mu=_ZERO,
+        void=True,
+        driven=driven,
     )
 
 

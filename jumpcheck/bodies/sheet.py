@@ -44,8 +44,13 @@ def _void_side(material: SheetSide, driven: bool) -> SheetSide:
     material velocity of E and the line's spatial velocity are the material side's), with no
     stress and no mass, so that its terms of every bracket vanish, boosted or not."""
     return SheetSide(
-        X=material.X, X_a=material.X_a, X_t=material.X_t, sigma=np.zeros((1, 2, 2)),
-        mu=np.zeros(1), void=True, driven=driven,
+        X=material.X,
+        X_a=material.X_a,
+        X_t=material.X_t,
+        sigma=np.zeros((1, 2, 2)),
+        mu=np.zeros(1),
+        void=True,
+        driven=driven,
     )
 
 
@@ -94,8 +99,16 @@ class _Limits:
     def of(cls, side: SheetSide, lam0_dot: np.ndarray, lam0_l: np.ndarray) -> _Limits:
         geo = k.geometry(X_a=side.X_a, lam0_l=lam0_l)
         return cls(
-            side.X, side.X_a, side.X_t, side.sigma, side.mu, side.X_ll,
-            geo.X_l, geo.nu, geo.nu_a, k.normal_speed(lam0_dot=lam0_dot, nu_a=geo.nu_a),
+            side.X,
+            side.X_a,
+            side.X_t,
+            side.sigma,
+            side.mu,
+            side.X_ll,
+            geo.X_l,
+            geo.nu,
+            geo.nu_a,
+            k.normal_speed(lam0_dot=lam0_dot, nu_a=geo.nu_a),
         )
 
 
@@ -112,9 +125,7 @@ class Sheet(Body):
             "[[X_ll]] = 0",
             "one second derivative for the line (when X_ll is given on both sides)",
         ),
-        CheckInfo(
-            "curve_metric", "curvemetricjumpsurf", "[[X_l·X_l]] = 0", "one curve metric"
-        ),
+        CheckInfo("curve_metric", "curvemetricjumpsurf", "[[X_l·X_l]] = 0", "one curve metric"),
         CheckInfo(
             "velocity_compatibility",
             "velocityjumpsurf",

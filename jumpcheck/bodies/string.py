@@ -72,7 +72,12 @@ def void_side(material: StringSide, driven: bool = False) -> StringSide:
     position, tangent and velocity, so that the mean material velocity of ``E`` and the end's
     spatial velocity ``w`` are the material side's."""
     return StringSide(
-        X_t=material.X_t, sigma=_ZERO, mu=_ZERO, X=material.X, X_s=material.X_s, void=True,
+        X_t=material.X_t,
+        sigma=_ZERO,
+        mu=_ZERO,
+        X=material.X,
+        X_s=material.X_s,
+        void=True,
         driven=driven,
     )
 

@@ -72,7 +72,7 @@ class Container:
                 importlib.import_module(self.requires)
             except ImportError:
                 raise JumpcheckError(
-                    f"reading {self.name} needs {self.requires}: pip install \"jumpcheck[{self.extra}]\"",
+                    f'reading {self.name} needs {self.requires}: pip install "jumpcheck[{self.extra}]"',
                     source=source,
                 ) from None
         return importlib.import_module(self.module)
@@ -82,16 +82,35 @@ CONTAINERS: dict[str, Container] = {
     "json": Container("json", (".json",), (), "jumpcheck.containers.json"),
     "npz": Container("npz", (".npz",), (b"PK\x03\x04",), "jumpcheck.containers.npz", names=True),
     "hdf5": Container(
-        "hdf5", (".h5", ".hdf5"), (HDF5_MAGIC,), "jumpcheck.containers.hdf5", "h5py", "hdf5",
-        hierarchical=True, names=True,
+        "hdf5",
+        (".h5", ".hdf5"),
+        (HDF5_MAGIC,),
+        "jumpcheck.containers.hdf5",
+        "h5py",
+        "hdf5",
+        hierarchical=True,
+        names=True,
     ),
     "zarr": Container(
-        "zarr", (".zarr",), (), "jumpcheck.containers.zarr", "zarr", "zarr",
-        hierarchical=True, directory=True, names=True,
+        "zarr",
+        (".zarr",),
+        (),
+        "jumpcheck.containers.zarr",
+        "zarr",
+        "zarr",
+        hierarchical=True,
+        directory=True,
+        names=True,
     ),
     "netcdf": Container(
-        "netcdf", (".nc",), (b"CDF\x01", b"CDF\x02", b"CDF\x05", HDF5_MAGIC), "jumpcheck.containers.netcdf",
-        "xarray", "xarray", hierarchical=True, names=True,
+        "netcdf",
+        (".nc",),
+        (b"CDF\x01", b"CDF\x02", b"CDF\x05", HDF5_MAGIC),
+        "jumpcheck.containers.netcdf",
+        "xarray",
+        "xarray",
+        hierarchical=True,
+        names=True,
     ),
 }
 
@@ -139,5 +158,14 @@ def files_pattern() -> str:
     return r"\.(" + "|".join(ends) + ")$"
 
 
-__all__ = ["CONTAINERS", "HDF5_MAGIC", "Container", "by_magic", "by_suffix", "directories", "files_pattern",
-           "read_stream", "suffixes"]
+__all__ = [
+    "CONTAINERS",
+    "HDF5_MAGIC",
+    "Container",
+    "by_magic",
+    "by_suffix",
+    "directories",
+    "files_pattern",
+    "read_stream",
+    "suffixes",
+]

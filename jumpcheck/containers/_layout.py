@@ -337,8 +337,11 @@ class _Mapped:
         found = _lookup(self.group, str(name))
         if not isinstance(found, Array):
             what = "a group" if isinstance(found, Group) else "not in the file"
-            raise JumpcheckError(f"{name!r} is {what} (mapped by {role}={name})", source=self.source,
-                                 field=".".join(ARRAY_ROLES[role]))
+            raise JumpcheckError(
+                f"{name!r} is {what} (mapped by {role}={name})",
+                source=self.source,
+                field=".".join(ARRAY_ROLES[role]),
+            )
         return found
 
     def coordinate(self, dim_role: str) -> Array | None:
@@ -354,8 +357,9 @@ class _Mapped:
         where = ".".join(ARRAY_ROLES[role])
         values = _read(array, self.source, where)
         if not isinstance(values, np.ndarray):
-            raise JumpcheckError(f"expected numbers, got {type(values).__name__}", source=self.source,
-                                 field=where)
+            raise JumpcheckError(
+                f"expected numbers, got {type(values).__name__}", source=self.source, field=where
+            )
         want = want or _ARRAY_DIMS[role]
         if array.dims is None or len(array.dims) != len(want) or len(want) == 1:
             return values
@@ -411,8 +415,9 @@ def _sigma(m: _Mapped, fields: dict[str, Any]) -> None:
         fields["s_sigma"] = 0.5 * (s[1:] + s[:-1])  # on the links between consecutive nodes
 
 
-def mapped(group: Group, roles: Mapping[str, str | float], source: str,
-           defaults: Mapping[str, Any] | None = None) -> dict[str, Any]:
+def mapped(
+    group: Group, roles: Mapping[str, str | float], source: str, defaults: Mapping[str, Any] | None = None
+) -> dict[str, Any]:
     """A field document (SPEC §6.2) from the arrays the roles name (and ``defaults``: values
     for roles the mapping leaves out, as H5MD gives them)."""
     m = _Mapped(group, dict(roles), source)
@@ -440,8 +445,7 @@ def mapped(group: Group, roles: Mapping[str, str | float], source: str,
     for role, where in (("t", "time"), ("s", "node")):
         if role not in fields:
             raise JumpcheckError(
-                f"required: map it ({role}=NAME) or give the {where} dimension "
-                f"{m.dim(where)!r} a coordinate",
+                f"required: map it ({role}=NAME) or give the {where} dimension {m.dim(where)!r} a coordinate",
                 source=source,
                 field=f"fields.{role}",
             )
@@ -484,8 +488,7 @@ def _h5md_particles(root: Group, group: Group, source: str) -> Group | None:
     if not groups:
         raise JumpcheckError("H5MD file without a particle group holding position", source=source)
     names = ", ".join(f"/particles/{k}" for k in sorted(groups))
-    raise JumpcheckError(f"several H5MD particle groups ({names}): select one as FILE::GROUP",
-                         source=source)
+    raise JumpcheckError(f"several H5MD particle groups ({names}): select one as FILE::GROUP", source=source)
 
 
 def _h5md_time(element: Group, frames: int, source: str, where: str) -> np.ndarray:

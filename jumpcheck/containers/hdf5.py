@@ -137,8 +137,9 @@ class _Walk:
         import h5py
 
         if len(ancestors) > _layout.MAX_DEPTH:
-            raise JumpcheckError(f"groups nested deeper than {_layout.MAX_DEPTH}", source=self.source,
-                                 field=prefix)
+            raise JumpcheckError(
+                f"groups nested deeper than {_layout.MAX_DEPTH}", source=self.source, field=prefix
+            )
         key = hash(group.id)
         self.groups[key] = prefix.rstrip(".") or "/"
         ancestors = ancestors | {key}
@@ -149,12 +150,14 @@ class _Walk:
             if self.count > self.limits.objects:
                 raise JumpcheckError(
                     f"more than limits.objects = {self.limits.objects} groups, arrays and links",
-                    source=self.source, field=where,
+                    source=self.source,
+                    field=where,
                 )
             link = group.get(name, getlink=True)
             if isinstance(link, h5py.ExternalLink):
-                raise JumpcheckError("an external link (to another file) is not followed", source=self.source,
-                                     field=where)
+                raise JumpcheckError(
+                    "an external link (to another file) is not followed", source=self.source, field=where
+                )
             obj = group.get(name)
             if obj is None:
                 raise JumpcheckError("a link to nothing", source=self.source, field=where)
@@ -165,7 +168,8 @@ class _Walk:
                 if other in self.groups:
                     raise JumpcheckError(
                         f"a second link to the group {self.groups[other]} (each group is read once)",
-                        source=self.source, field=where,
+                        source=self.source,
+                        field=where,
                     )
                 members[name] = self.group(obj, ancestors, where + ".")
             elif isinstance(obj, h5py.Dataset):
@@ -179,11 +183,13 @@ def _refuse(dset, source: str, where: str) -> None:
     """Only a dataset's own bytes in this file are read: raw external storage and virtual
     datasets (whose values come from other files) are refused, whatever is read of them."""
     if dset.is_virtual:
-        raise JumpcheckError("a virtual dataset (its values come from other files) is not read",
-                             source=source, field=where)
+        raise JumpcheckError(
+            "a virtual dataset (its values come from other files) is not read", source=source, field=where
+        )
     if dset.external:
-        raise JumpcheckError("a dataset stored in another file (raw external storage) is not read",
-                             source=source, field=where)
+        raise JumpcheckError(
+            "a dataset stored in another file (raw external storage) is not read", source=source, field=where
+        )
 
 
 #: the signature of an HDF5 global heap collection (where variable-length strings lie)
@@ -230,8 +236,11 @@ def check_heaps(target, source: str) -> None:
                 if header[4:5] == b"\x01" and 16 < size <= total - at and size <= 1 << 30:
                     handle.seek(at)
                     if _looping_heap(handle.read(size)):
-                        raise JumpcheckError(f"a damaged global heap at byte {at} (HDF5 would loop "
-                                             "forever reading its strings)", source=source)
+                        raise JumpcheckError(
+                            f"a damaged global heap at byte {at} (HDF5 would loop "
+                            "forever reading its strings)",
+                            source=source,
+                        )
                 handle.seek(here)
                 found = data.find(_HEAP, found + 1)
             start += len(block)
@@ -263,7 +272,12 @@ def check(target, source: str, limits: Limits = DEFAULT) -> None:
 
 
 def _read(
-    target, path: str, source: str, roles: RoleMap | None, group: str | None, limits: Limits,
+    target,
+    path: str,
+    source: str,
+    roles: RoleMap | None,
+    group: str | None,
+    limits: Limits,
     names: _layout.Names | None,
 ) -> dict[str, Any]:
     import h5py

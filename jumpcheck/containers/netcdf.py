@@ -166,8 +166,9 @@ def _check_hdf5(target, source: str, limits: Limits) -> None:
     try:
         import h5py  # noqa: F401
     except ImportError:
-        raise JumpcheckError('netCDF-4 files are checked through h5py: pip install "jumpcheck[xarray]"',
-                             source=source) from None
+        raise JumpcheckError(
+            'netCDF-4 files are checked through h5py: pip install "jumpcheck[xarray]"', source=source
+        ) from None
     from . import hdf5
 
     hdf5.check(target, source, limits)
@@ -176,7 +177,11 @@ def _check_hdf5(target, source: str, limits: Limits) -> None:
 
 
 def _open(
-    target, source: str, roles: RoleMap | None, group: str | None, limits: Limits,
+    target,
+    source: str,
+    roles: RoleMap | None,
+    group: str | None,
+    limits: Limits,
     names: _layout.Names | None = None,
 ) -> dict[str, Any]:
     import xarray as xr

@@ -81,7 +81,11 @@ _METHODS = {zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED, zipfile.ZIP_BZIP2, zipfile
 _ENCRYPTED, _PATCHED = 0x1, 0x20
 #: what zipfile raises for an archive it cannot read
 _ARCHIVE_ERRORS = (
-    zipfile.BadZipFile, zlib.error, OSError, EOFError, ValueError,
+    zipfile.BadZipFile,
+    zlib.error,
+    OSError,
+    EOFError,
+    ValueError,
     # encrypted members and compression methods zipfile lacks raise RuntimeError (or a subclass)
     RuntimeError,
 )

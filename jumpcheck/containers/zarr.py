@@ -111,13 +111,15 @@ def check_store(path: str, source: str, limits: Limits = DEFAULT) -> None:
             count += 1
             where = os.path.relpath(entry.path, path)
             if count > limits.objects:
-                raise JumpcheckError(f"more than limits.objects = {limits.objects} files and folders",
-                                     source=source)
+                raise JumpcheckError(
+                    f"more than limits.objects = {limits.objects} files and folders", source=source
+                )
             try:
                 mode = entry.stat(follow_symlinks=False).st_mode
             except OSError as err:
-                raise JumpcheckError(f"cannot read {where!r} in the store: {err.strerror or err}",
-                                     source=source) from None
+                raise JumpcheckError(
+                    f"cannot read {where!r} in the store: {err.strerror or err}", source=source
+                ) from None
             if stat.S_ISLNK(mode):
                 raise JumpcheckError(
                     f"{where!r} in the store is a symbolic link: only the store's own files are read",
@@ -185,8 +187,9 @@ def _quiet_asyncio() -> None:
     if not getattr(sys.unraisablehook, "_jumpcheck_zarr", False):
         sys.unraisablehook = _unraisable(sys.unraisablehook)
     # a coroutine of Zarr's that a failed gather never started, collected later
-    warnings.filterwarnings("ignore", message=r"coroutine '.*concurrent_map.*' was never awaited",
-                            category=RuntimeWarning)
+    warnings.filterwarnings(
+        "ignore", message=r"coroutine '.*concurrent_map.*' was never awaited", category=RuntimeWarning
+    )
 
 
 def _unraisable(previous):

@@ -13,7 +13,11 @@ from ._sample import Sample
 SAMPLES: dict[str, Sample] = {
     s.name: s
     for s in (
-        *string._samples(), *sheet._samples(), *elastica._samples(), *fields._samples(), *tip._samples()
+        *string._samples(),
+        *sheet._samples(),
+        *elastica._samples(),
+        *fields._samples(),
+        *tip._samples(),
     )
 }
 

@@ -603,8 +603,15 @@ def fall(
     rng = np.random.default_rng(seed)
     mu = chain.mu
     s, t, X, V, sigma, T_links, s0, mass, EA, dt, steps = _landing(
-        chain, v=v, belt=0.0, laid=False, frames=frames, landed=landed, fraction=fraction,
-        contact=contact, contact_damping=contact_damping,
+        chain,
+        v=v,
+        belt=0.0,
+        laid=False,
+        frames=frames,
+        landed=landed,
+        fraction=fraction,
+        contact=contact,
+        contact_damping=contact_damping,
     )
     absorbed = _agent_frame_power(t, V, mass, np.zeros(3))
     R = _rotation(rng)
@@ -612,8 +619,22 @@ def fall(
     P = -mu * v**2 * up
     tree = _document(
         "a chain falling onto a table (simulated)",
-        chain, s, t, X, V, sigma, T_links, s0, R, noise, (chain.h, v, mu * v**2), 1.0, rng,
-        "string", True, EA,
+        chain,
+        s,
+        t,
+        X,
+        V,
+        sigma,
+        T_links,
+        s0,
+        R,
+        noise,
+        (chain.h, v, mu * v**2),
+        1.0,
+        rng,
+        "string",
+        True,
+        EA,
         plus={"reservoir": True},
         supplies={"P": P.tolist(), "E": 0.0},
     )
@@ -677,8 +698,15 @@ def laydown(
     rng = np.random.default_rng(seed)
     mu = chain.mu
     s, t, X, V, sigma, T_links, s0, mass, EA, dt, steps = _landing(
-        chain, v=v, belt=belt, laid=True, frames=frames, landed=landed, fraction=fraction,
-        contact=contact, contact_damping=contact_damping,
+        chain,
+        v=v,
+        belt=belt,
+        laid=True,
+        frames=frames,
+        landed=landed,
+        fraction=fraction,
+        contact=contact,
+        contact_damping=contact_damping,
     )
     absorbed = _agent_frame_power(t, V, mass, np.array([belt, 0.0, 0.0]))
     R = _rotation(rng)
@@ -686,8 +714,22 @@ def laydown(
     P = -mu * v**2 * (along + up)
     tree = _document(
         "a chain laid onto a moving belt (simulated)",
-        chain, s, t, X, V, sigma, T_links, s0, R, noise, (chain.h, max(v, abs(belt)), mu * v**2), 1.0, rng,
-        "string", True, EA,
+        chain,
+        s,
+        t,
+        X,
+        V,
+        sigma,
+        T_links,
+        s0,
+        R,
+        noise,
+        (chain.h, max(v, abs(belt)), mu * v**2),
+        1.0,
+        rng,
+        "string",
+        True,
+        EA,
         supplies={"P": P.tolist(), "E": 0.0},
     )
     ones = np.ones(frames)

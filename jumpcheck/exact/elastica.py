@@ -157,9 +157,10 @@ def rolling(n: int = N, seed: int = 12) -> dict[str, Any]:
     X = rng.uniform(-1, 1, (n, 3))
     t, nrm = free.t, free.n
     stiffness = B_BEND - M_ROT * c**2
-    P = -stiffness[:, None] * (kappa_s[:, None] * nrm - (kappa**2)[:, None] * t) + (
-        sigma_plus - sigma_minus
-    )[:, None] * t
+    P = (
+        -stiffness[:, None] * (kappa_s[:, None] * nrm - (kappa**2)[:, None] * t)
+        + (sigma_plus - sigma_minus)[:, None] * t
+    )
     plus = {k: _embed(v, Q) for k, v in free.derivatives().items()}
     minus = {k: _embed(v, Q) for k, v in _flat(n).derivatives().items()}
     rest = np.zeros((n, 3))
@@ -251,9 +252,7 @@ def _moving_doc(
         vectors = {k: _embed(v, Q) for k, v in a.derivatives(centripetal, curvature_square).items()}
         return _side(X, _embed(X_t, Q), sigma, vectors)
 
-    return _doc(
-        name, side(plus, X_t_plus, sigma_plus), side(minus, X_t_minus, sigma_minus), c, supplies
-    )
+    return _doc(name, side(plus, X_t_plus, sigma_plus), side(minus, X_t_minus, sigma_minus), c, supplies)
 
 
 def smooth_contact(n: int = N, seed: int = 13) -> dict[str, Any]:

@@ -213,9 +213,7 @@ class Fold(Motion):
 
     name = "semi-quiescent fold on a helix"
 
-    def __init__(
-        self, U: float = 1.2, wobble: float = 0.25, omega: float = 4.0, extra_tension: float = 0.0
-    ):
+    def __init__(self, U: float = 1.2, wobble: float = 0.25, omega: float = 4.0, extra_tension: float = 0.0):
         self.U, self.wobble, self.omega = U, wobble, omega
         #: added to the minus side's tension: the fold then needs a supply P = -Δσ X_s-
         self.extra_tension = extra_tension
@@ -489,9 +487,7 @@ def _samples():
         Sample(
             "fields-string-fold-wrong-tension",
             "fold fields whose moving side carries 20 % extra tension: P = 0 fails",
-            lambda: sample(
-                Fold(extra_tension=0.2 * MU * 1.2**2), 100, rtol=SAMPLE_RTOL, atol=SAMPLE_ATOL
-            ),
+            lambda: sample(Fold(extra_tension=0.2 * MU * 1.2**2), 100, rtol=SAMPLE_RTOL, atol=SAMPLE_ATOL),
             format="npz",
             expect=1,
         ),

@@ -76,8 +76,10 @@ def _samples_along(n: int, length: float = 1.5, stretch: float = 0.2):
 
 
 def _rotate_about(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
-    return np.cos(angle) * v + np.sin(angle) * np.cross(axis, v) + (1 - np.cos(angle)) * (
-        np.einsum("ni,ni->n", axis, v)[:, None] * axis
+    return (
+        np.cos(angle) * v
+        + np.sin(angle) * np.cross(axis, v)
+        + (1 - np.cos(angle)) * (np.einsum("ni,ni->n", axis, v)[:, None] * axis)
     )
 
 
@@ -288,8 +290,7 @@ def place(tree: dict[str, Any], R: np.ndarray, b: np.ndarray) -> dict[str, Any]:
     out = dict(tree)
     for label in ("plus", "minus"):
         side = {
-            key: value if key == "sigma" else np.asarray(value) @ R.T
-            for key, value in tree[label].items()
+            key: value if key == "sigma" else np.asarray(value) @ R.T for key, value in tree[label].items()
         }
         side["X"] = side["X"] + b
         out[label] = side
@@ -308,9 +309,7 @@ def general(tree: dict[str, Any], line: Line, rng: np.random.Generator) -> dict[
 def _build(name: str, line: Line, motion_of, seed: int, *, reference_metric: bool = False):
     rng = np.random.default_rng(seed)
     speed = rng.uniform(0.6, 2.5)
-    tree = adapted_document(
-        name, line, motion_of(line, speed), rng, reference_metric=reference_metric
-    )
+    tree = adapted_document(name, line, motion_of(line, speed), rng, reference_metric=reference_metric)
     return general(tree, line, rng)
 
 
@@ -383,7 +382,13 @@ def metric_jump(n: int = N, seed: int = 18, stretch: float = 1.05) -> dict[str, 
     rng = np.random.default_rng(seed)
     base = fold_line(n, 2.1, with_X_ll=True)
     line = Line(
-        base.l, base.s, base.X, base.X_s, stretch * base.X_n_plus, base.X_n_minus, base.u_l,
+        base.l,
+        base.s,
+        base.X,
+        base.X_s,
+        stretch * base.X_n_plus,
+        base.X_n_minus,
+        base.u_l,
         base.X_ll,
     )
     tree = adapted_document("fold with a metric jump (fails)", line, steady(line, 1.5), rng)

@@ -283,9 +283,7 @@ def _samples():
             format="npz",
         ),
         Sample("string-cayley", "Cayley's chain drawn from a heap: P = 0, E = ½μv³", cayley),
-        Sample(
-            "string-table", "chain falling onto a table: F_ext = μv², E = 0, D = ½μv³", table
-        ),
+        Sample("string-table", "chain falling onto a table: F_ext = μv², E = 0, D = ½μv³", table),
         Sample(
             "string-lariat-tension",
             "lariat with extra tension: non-zero P and E, declared",

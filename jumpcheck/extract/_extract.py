@@ -415,7 +415,16 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
             # the fitted track smooths what is left of the frame-to-frame scatter
             corners = second_corners(f.s, f.X, s0, recipe.kink_order)
             first = _limits(
-                doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, _stops(doc, cfg, corners),
+                doc,
+                cfg,
+                ladder,
+                recipe,
+                sides,
+                selected,
+                s0,
+                ds0,
+                found,
+                _stops(doc, cfg, corners),
                 correlations=False,
             )
             first_outliers = robust.outliers
@@ -680,9 +689,7 @@ def _layers(args, limits, frames, reasons, speed):
     moved: dict[str, int] = {}
     if least:
         try:
-            second = _limits(
-                doc, cfg, ladder, recipe, sides, frames, s0, ds0, found, stops, least_gaps=least
-            )
+            second = _limits(doc, cfg, ladder, recipe, sides, frames, s0, ds0, found, stops, least_gaps=least)
         except JumpcheckError:
             second = None
         if second is not None and second[1].size >= RESOLVED * frames.size:

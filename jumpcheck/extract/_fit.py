@@ -264,8 +264,10 @@ def node_time_derivative(
         weights.append(
             None if order > q else math.factorial(order) * rows[:, order] / scale[:, None] ** order
         )
-    outs = [np.zeros((*nodes.shape, A.shape[2])) if wt is None else np.empty((*nodes.shape, A.shape[2]))
-            for wt in weights]
+    outs = [
+        np.zeros((*nodes.shape, A.shape[2])) if wt is None else np.empty((*nodes.shape, A.shape[2]))
+        for wt in weights
+    ]
     for a in range(0, frames.size, 256):
         b = slice(a, a + 256)
         history = A[idx[b][:, :, None], nodes[b][:, None, :]]

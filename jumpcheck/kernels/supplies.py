@@ -64,9 +64,7 @@ class Kinematics:
         )
 
 
-def absorbed(
-    P: Jump, W: Jump, V: np.ndarray, V_size: np.ndarray, P_size: np.ndarray | None = None
-) -> Jump:
+def absorbed(P: Jump, W: Jump, V: np.ndarray, V_size: np.ndarray, P_size: np.ndarray | None = None) -> Jump:
     """``A(V) = W - P·V``: the power absorbed at the discontinuity when the agent that applies
     ``-P`` moves with velocity ``V``; ``V_size`` is the size of ``V``'s terms (SPEC §5), and
     ``P_size`` is ``|P|`` when it is known already."""

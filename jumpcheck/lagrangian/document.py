@@ -50,8 +50,6 @@ def is_vector(derivation: Derivation, name: str) -> bool:
     return bool(info and info.vector)
 
 
-
-
 @cache
 def supply_table(derivation: Derivation) -> tuple[SupplyInfo, ...]:
     """The model's supplies, in report order: the standard ones (P, E, W, D, A, G, F_ext), the couple
@@ -108,9 +106,7 @@ def document_block(derivation: Derivation) -> Block:
         )
     for p in scalar_params:
         side_fields[p.name] = array("scalar", f"this side's {p.doc or p.name}", sign=p.sign)
-    side = with_uncertainty(
-        Block(f"{prefix}Side", f"One-sided limits at s0 ({model.name}).", side_fields)
-    )
+    side = with_uncertainty(Block(f"{prefix}Side", f"One-sided limits at s0 ({model.name}).", side_fields))
 
     def finish(doc: Any) -> None:
         named = getattr(doc, "model", None)

@@ -81,8 +81,7 @@ def check_void(doc: Any, names: Iterable[str]) -> str | None:
             )
     if isinstance(getattr(doc.jump, "agent", None), str) and doc.jump.agent == label:
         raise JumpcheckError(
-            f"the {label} side is void: it has no material to move with; the end's own material "
-            "is 'mean'",
+            f"the {label} side is void: it has no material to move with; the end's own material is 'mean'",
             field="jump.agent",
         )
     return label

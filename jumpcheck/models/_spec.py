@@ -157,8 +157,9 @@ def check_correlation(arr: np.ndarray, path: str, single: bool) -> None:
 
     def fail(message: str, bad: np.ndarray) -> None:
         n = int(np.flatnonzero(bad)[0])
-        raise JumpcheckError(f"not a correlation matrix: {message}", field=path or None,
-                             index=() if single else (n,))
+        raise JumpcheckError(
+            f"not a correlation matrix: {message}", field=path or None, index=() if single else (n,)
+        )
 
     asymmetric = np.abs(arr - np.swapaxes(arr, 1, 2)).max(axis=(1, 2)) > tol
     if asymmetric.any():
@@ -558,8 +559,10 @@ def pydantic_model(block: Block) -> type:
 
         def _no_booleans(cls, data, names=tuple(literals)):
             if isinstance(data, dict) and any(isinstance(data.get(n), (bool, np.bool_)) for n in names):
-                data = {k: ("(a boolean)" if k in names and isinstance(v, (bool, np.bool_)) else v)
-                        for k, v in data.items()}
+                data = {
+                    k: ("(a boolean)" if k in names and isinstance(v, (bool, np.bool_)) else v)
+                    for k, v in data.items()
+                }
             return data
 
         validators["no_booleans"] = model_validator(mode="before")(classmethod(_no_booleans))

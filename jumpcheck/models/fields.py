@@ -44,9 +44,7 @@ FIELD_SIDE = Block(
 
 def _axis(arr, axis: int, want: int, what: str, ref: str, path: str) -> None:
     if arr.shape[axis] != want:
-        raise JumpcheckError(
-            f"has {arr.shape[axis]} {what} (axis {axis}), but {ref} has {want}", field=path
-        )
+        raise JumpcheckError(f"has {arr.shape[axis]} {what} (axis {axis}), but {ref} has {want}", field=path)
 
 
 #: the scalar side fields of the built-in bodies' field documents: (name, required, what it is)
@@ -86,9 +84,7 @@ def _finish(
         where, ref = (at, f"fields.s_{name}") if at is not None else (f.s, "fields.s")
         _axis(values, 1, where.shape[0], "points", ref, f"fields.{name}")
     if doc.track is not None and doc.track.s0.shape[0] != m:
-        raise JumpcheckError(
-            f"has {doc.track.s0.shape[0]} entries, but fields.t has {m}", field="track.s0"
-        )
+        raise JumpcheckError(f"has {doc.track.s0.shape[0]} entries, but fields.t has {m}", field="track.s0")
     sides = {label: getattr(doc, label) for label in ("plus", "minus")}
     reservoirs = [label for label, side in sides.items() if side is not None and side.reservoir]
     if reservoirs and not reservoir:
@@ -138,8 +134,9 @@ def _document(
             "tolerance": Field("block", "tolerances, for the jump document", block=TOLERANCE),
             "units": Field("units", UNITS_DOC),
             "recorder": Field(
-                "info", "what recorded the fields (a simulator recorder: the body, whether it is "
-                "extensible), informational; passed on to the extraction record"
+                "info",
+                "what recorded the fields (a simulator recorder: the body, whether it is "
+                "extensible), informational; passed on to the extraction record",
             ),
         },
         finish,
@@ -179,8 +176,9 @@ def model_fields_block(
         own[name] = grid(2, f"{what}, m × k, at s_{name} (default: at the nodes){need}")
         own[f"s_{name}"] = grid(1, f"where {name} is given, k (e.g. link midpoints)", increasing=True)
     position = {k: v for k, v in FIELDS.fields.items() if k in ("s", "t", "X", "X_t")}
-    fields = Block(f"{prefix}Fields", f"The fields of the model {model} at every node and frame.",
-                   {**position, **own})
+    fields = Block(
+        f"{prefix}Fields", f"The fields of the model {model} at every node and frame.", {**position, **own}
+    )
     named = Field("str", "the model's name (a built-in model, or the file given with --model)")
     finish = partial(
         _finish, params=params, supplies=supplies, scalars=scalars, model=model, reservoir=reservoir

@@ -104,8 +104,7 @@ def _finish(doc) -> None:
         if bad.any():
             i = _first(bad)
             raise JumpcheckError(
-                "the line has no tangent: "
-                f"X_l = lam0_l^a X_a[a] is zero on the {label} side",
+                f"the line has no tangent: X_l = lam0_l^a X_a[a] is zero on the {label} side",
                 field="jump.lam0_l",
                 index=(i,),
             )

@@ -48,12 +48,19 @@ def _series_rows(series: Series, coarser: bool) -> list[list[tuple[str, str]]]:
         verdict = ("", "")
         if j == 0 and series.verdict is not None:
             verdict = (series.verdict["status"], _STYLE[series.verdict["status"]])
-        rows.append([
-            (_component(series, j), ""), (finest, ""), (_order(float(series.order[j])), ""), (conv, style),
-            (num(float(series.extrapolated[j])), ""), (gci, ""), (asym, ""),
-            *([(", ".join(_order(float(c["order"][j])) for c in series.coarser), "")] if coarser else []),
-            verdict,
-        ])
+        rows.append(
+            [
+                (_component(series, j), ""),
+                (finest, ""),
+                (_order(float(series.order[j])), ""),
+                (conv, style),
+                (num(float(series.extrapolated[j])), ""),
+                (gci, ""),
+                (asym, ""),
+                *([(", ".join(_order(float(c["order"][j])) for c in series.coarser), "")] if coarser else []),
+                verdict,
+            ]
+        )
     return rows
 
 
@@ -72,26 +79,51 @@ def _verdict_line(series: Series) -> list[tuple[str, str]]:
 
 
 def blocks(report: ConvergenceReport) -> list:
-    runs = _Table([("run", "right"), ("h", "right"), ("r", "right"), ("nodes", "right"), ("samples", "right"),
-                   ("source", "left")])
+    runs = _Table(
+        [
+            ("run", "right"),
+            ("h", "right"),
+            ("r", "right"),
+            ("nodes", "right"),
+            ("samples", "right"),
+            ("source", "left"),
+        ]
+    )
     ratios = ["—", *(f"{r:.3g}" for r in report.ratios)]
     for i, run in enumerate(report.runs):
-        runs.rows.append([
-            (str(i + 1), ""), (num(run.h), ""), (ratios[i], ""), (str(run.nodes or "—"), ""),
-            (str(run.samples), ""), (run.source, ""),
-        ])
+        runs.rows.append(
+            [
+                (str(i + 1), ""),
+                (num(run.h), ""),
+                (ratios[i], ""),
+                (str(run.nodes or "—"), ""),
+                (str(run.samples), ""),
+                (run.source, ""),
+            ]
+        )
     record = any(s.stderr is not None for s in report.supplies.values())
     finest = "finest ± standard error" if record else "finest"
     coarser = len(report.runs) >= 4
-    table = _Table([("supply", "left"), (finest, "right"), ("order p", "right"), ("convergence", "left"),
-                    ("extrapolated", "right"), ("GCI_fine", "right"), ("asymptotic", "left"),
-                    *([("p, coarser triples", "right")] if coarser else []), ("verdict", "left")])
+    table = _Table(
+        [
+            ("supply", "left"),
+            (finest, "right"),
+            ("order p", "right"),
+            ("convergence", "left"),
+            ("extrapolated", "right"),
+            ("GCI_fine", "right"),
+            ("asymptotic", "left"),
+            *([("p, coarser triples", "right")] if coarser else []),
+            ("verdict", "left"),
+        ]
+    )
     for series in report.supplies.values():
         table.rows += _series_rows(series, coarser)
     fs = {s.safety_factor for s in report.supplies.values()}
     what = (
         f"order observed from the three finest runs (Celik et al. 2008), Fs = {num(min(fs, default=1.25))}"
-        if len(report.runs) >= 3 else f"order {num(report.order)} assumed (two runs), Fs = 3"
+        if len(report.runs) >= 3
+        else f"order {num(report.order)} assumed (two runs), Fs = 3"
     )
     title = [("resolution series", "bold"), (f" of {len(report.runs)} runs, finest first; {what}", "")]
     out: list = [title, runs, [], table, []]
@@ -102,9 +134,17 @@ def blocks(report: ConvergenceReport) -> list:
         out.append([("note", "dim"), (f" {note}", "")])
     declared = sum(s.verdict is not None for s in report.supplies.values())
     status = report.status.value if declared else "no declared supply: nothing to verify"
-    out.append([("converge: ", ""), (status, _STYLE.get(status, "")),
-                (f" ({declared} declared suppl{'y' if declared == 1 else 'ies'}, coverage k = "
-                 f"{num(report.coverage)})", "")])
+    out.append(
+        [
+            ("converge: ", ""),
+            (status, _STYLE.get(status, "")),
+            (
+                f" ({declared} declared suppl{'y' if declared == 1 else 'ies'}, coverage k = "
+                f"{num(report.coverage)})",
+                "",
+            ),
+        ]
+    )
     return out
 
 

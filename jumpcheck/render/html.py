@@ -19,7 +19,10 @@ from ._base import Renderer, RenderOptions
 from ._common import num, summary, units_line
 
 _COLOURS = {
-    Status.PASS: "#1a7f37", Status.FAIL: "#cf222e", Status.NA: "#6e7781", Status.INCONCLUSIVE: "#9a6700",
+    Status.PASS: "#1a7f37",
+    Status.FAIL: "#cf222e",
+    Status.NA: "#6e7781",
+    Status.INCONCLUSIVE: "#9a6700",
 }
 #: the page's own style sheet (inline: nothing is fetched)
 STYLE = """
@@ -40,8 +43,10 @@ def _table(header: list[str], rows: list[list[str]], numbers: set[int] = frozens
     head = "".join(f"<th>{escape(h)}</th>" for h in header)
     body = "".join(
         "<tr>"
-        + "".join(f"<td class='number'>{cell}</td>" if i in numbers else f"<td>{cell}</td>"
-                  for i, cell in enumerate(row))
+        + "".join(
+            f"<td class='number'>{cell}</td>" if i in numbers else f"<td>{cell}</td>"
+            for i, cell in enumerate(row)
+        )
         + "</tr>"
         for row in rows
     )
@@ -59,8 +64,10 @@ def _case(case: CaseReport, quiet: bool) -> str:
     if case.units:
         parts.append(f"<p class='units'>units: {escape(units_line(case.units))}</p>")
     if case.extraction is not None:
-        parts.append(f"<p class='extraction'>extracted from raw fields: "
-                     f"{escape(_extraction_line(case.extraction))}</p>")
+        parts.append(
+            f"<p class='extraction'>extracted from raw fields: "
+            f"{escape(_extraction_line(case.extraction))}</p>"
+        )
         parts += [f"<p class='extraction'>{escape(m)}</p>" for m in _diagnostics(case.extraction)]
     extracted = any(c.max_uncertainty is not None for c in case.checks)
     header = ["check", "equation", "max residual", "max scaled", "worst"]
@@ -70,8 +77,13 @@ def _case(case: CaseReport, quiet: bool) -> str:
     for c in case.checks:
         if quiet and c.status.passed:
             continue
-        row = [escape(c.id), escape(c.equation or "—"), escape(num(c.max_residual)),
-               escape(num(c.max_scaled_residual)), escape(_worst(case, c))]
+        row = [
+            escape(c.id),
+            escape(c.equation or "—"),
+            escape(num(c.max_residual)),
+            escape(num(c.max_scaled_residual)),
+            escape(_worst(case, c)),
+        ]
         if extracted:
             row.append(escape(num(c.max_uncertainty)) if c.max_uncertainty is not None else "")
         row += [_status(c.status), escape(c.reason or "")]
@@ -86,8 +98,10 @@ def _case(case: CaseReport, quiet: bool) -> str:
         verdict = "invariant" if v.passed else "NOT invariant"
         style = _COLOURS[Status.PASS if v.passed else Status.FAIL]
         reason = escape(" — " + v.reason) if v.reason else ""
-        parts.append(f"<p>{escape(kind)}: <span style='color:{style};font-weight:bold'>{verdict}</span> "
-                     f"(max {escape(changes)}){reason}</p>")
+        parts.append(
+            f"<p>{escape(kind)}: <span style='color:{style};font-weight:bold'>{verdict}</span> "
+            f"(max {escape(changes)}){reason}</p>"
+        )
     if case.declared and "E_matches" in case.declared:
         parts.append(f"<p>declared E matches: {escape(str(case.declared['E_matches']))}</p>")
     return "".join(parts)
@@ -97,8 +111,13 @@ def _supplies(case: CaseReport) -> str:
     record = any(s.batches is not None for s in case.supplies.values())
     extracted = any(s.uncertainty is not None for s in case.supplies.values())
     units = case.units or {}
-    header = ["supply", *(["unit"] if units else []),
-              "mean ± standard error" if record else "mean", "min", "max"]
+    header = [
+        "supply",
+        *(["unit"] if units else []),
+        "mean ± standard error" if record else "mean",
+        "min",
+        "max",
+    ]
     header += ["δ per frame (max)"] if extracted else []
     rows: list[list[str]] = []
     for name, s in case.supplies.items():
@@ -142,7 +161,7 @@ class HtmlRenderer(Renderer):
 
     def write(self, report: Report, stream: TextIO, options: RenderOptions) -> None:
         stream.write(
-            "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+            '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
             f"<title>{escape(_title(report))}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n"
         )
         stream.write(fragment(report, options))

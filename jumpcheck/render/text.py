@@ -163,8 +163,12 @@ def _supplies(case: CaseReport) -> _Table:
     per-frame uncertainty δ of extracted data, in a column of its own (it is not the mean's)."""
     record = any(s.batches is not None for s in case.supplies.values())
     extracted = any(s.uncertainty is not None for s in case.supplies.values())
-    columns = [("supply", "left"), ("mean ± standard error" if record else "mean", "right"),
-               ("min", "right"), ("max", "right")]
+    columns = [
+        ("supply", "left"),
+        ("mean ± standard error" if record else "mean", "right"),
+        ("min", "right"),
+        ("max", "right"),
+    ]
     if extracted:
         columns.append(("δ per frame (max)", "right"))
     units = case.units or {}

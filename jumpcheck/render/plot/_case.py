@@ -49,7 +49,10 @@ from ._figure import (
 LINEAR_DECADES = 1
 #: the tolerance lines of the residual panel, one style each (dashes and colour), in rtol order
 _TOLERANCE_STYLES = (
-    ("black", "--"), ("tab:red", ":"), ("tab:purple", "-."), ("tab:olive", (0, (3, 1, 1, 1, 1, 1))),
+    ("black", "--"),
+    ("tab:red", ":"),
+    ("tab:purple", "-."),
+    ("tab:olive", (0, (3, 1, 1, 1, 1, 1))),
 )
 #: markers of the scalar supplies of a panel (so that equal curves stay visible), staggered
 _SCALAR_MARKERS = "osD^v<>p"
@@ -113,8 +116,9 @@ def _resolved(values: np.ndarray, scale: np.ndarray | None) -> tuple[np.ndarray,
     return np.where(noise, 0.0, values), bool(zeroed.any())
 
 
-def _supply_panel(ax, case: CaseReport, x: np.ndarray, quantity: str, names: list[str],
-                  context: Context | None) -> None:
+def _supply_panel(
+    ax, case: CaseReport, x: np.ndarray, quantity: str, names: list[str], context: Context | None
+) -> None:
     """Draw a panel's supplies, their bands, and the declared values with their tolerance.
 
     Every component of a vector gets its ±COVERAGE·δ band; of several scalars in a panel only
@@ -124,8 +128,9 @@ def _supply_panel(ax, case: CaseReport, x: np.ndarray, quantity: str, names: lis
     marker = {"marker": "o", "markersize": 3} if n <= MARKED else {}
     width = 1.5 if n <= DASHED else 0.8
     declared = set(context.declared) if context else set()
-    scalars = [m for m in names if case.supplies[m].values is not None
-               and np.size(case.supplies[m].values) == n]
+    scalars = [
+        m for m in names if case.supplies[m].values is not None and np.size(case.supplies[m].values) == n
+    ]
     banded = [m for m in scalars if m in declared] or scalars[:1]
     zeroed_any, any_value, all_zero, largest = False, False, True, 0.0
     extra: list[tuple[Any, str]] = []  # bands, declared lines and tolerances: listed after the supplies
@@ -154,9 +159,13 @@ def _supply_panel(ax, case: CaseReport, x: np.ndarray, quantity: str, names: lis
             # each scalar its own marker, on samples staggered between the scalars: where curves
             # coincide (W = D = A when the agent rests), every one of them still shows
             every = max(1, n // 12)
-            style = {"marker": _SCALAR_MARKERS[scalar % len(_SCALAR_MARKERS)], "markersize": 4.5,
-                     "markevery": (min(scalar * max(1, every // 4), n - 1), every),
-                     "markerfacecolor": "none", "markeredgewidth": 1.1}
+            style = {
+                "marker": _SCALAR_MARKERS[scalar % len(_SCALAR_MARKERS)],
+                "markersize": 4.5,
+                "markevery": (min(scalar * max(1, every // 4), n - 1), every),
+                "markerfacecolor": "none",
+                "markeredgewidth": 1.1,
+            }
             scalar += 1
         else:
             colors, dashes = list(COMPONENT_COLORS), "-"
@@ -167,14 +176,21 @@ def _supply_panel(ax, case: CaseReport, x: np.ndarray, quantity: str, names: lis
             hidden[name] = f" (= {', '.join(same)})"
         for j in range(c):
             label = f"{name}_{AXES[j]}" if c == 3 else name
-            ax.plot(x, values[:, j], dashes, color=colors[j], label=label, linewidth=width, zorder=4,
-                    **style)
+            ax.plot(x, values[:, j], dashes, color=colors[j], label=label, linewidth=width, zorder=4, **style)
         if s.uncertainty_values is not None and (c > 1 or name in banded):
             delta = COVERAGE * np.abs(np.asarray(s.uncertainty_values, dtype=float).reshape(n, -1))
             for j in range(c):
-                band = ax.fill_between(x, values[:, j] - delta[:, j], values[:, j] + delta[:, j],
-                                       color=colors[j], alpha=0.18, linewidth=0, zorder=1, label="_",
-                                       gid=f"band {name}" + (f"_{AXES[j]}" if c == 3 else ""))
+                band = ax.fill_between(
+                    x,
+                    values[:, j] - delta[:, j],
+                    values[:, j] + delta[:, j],
+                    color=colors[j],
+                    alpha=0.18,
+                    linewidth=0,
+                    zorder=1,
+                    label="_",
+                    gid=f"band {name}" + (f"_{AXES[j]}" if c == 3 else ""),
+                )
                 if j == 0:
                     extra.append((band, f"±{COVERAGE:g}δ" + (f" of {name}" if c == 1 else "")))
         if context is not None and name in context.declared:
@@ -188,19 +204,43 @@ def _supply_panel(ax, case: CaseReport, x: np.ndarray, quantity: str, names: lis
     ax.axhline(0.0, color="0.7", linewidth=0.8, zorder=0)
     ax.grid(True, alpha=0.3)
     if not any_value:
-        ax.text(0.5, 0.5, "not defined at any sample (the discontinuity does not move through the "
-                "material)", transform=ax.transAxes, ha="center", va="center", fontsize=8, color="0.3")
+        ax.text(
+            0.5,
+            0.5,
+            "not defined at any sample (the discontinuity does not move through the material)",
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize=8,
+            color="0.3",
+        )
     elif all_zero and zeroed_any:
-        ax.text(0.5, 0.62, f"zero to rounding (|value| ≤ {ROUNDING:g} × the size of its terms; "
-                f"largest {largest:.2g})", transform=ax.transAxes, ha="center", va="center", fontsize=8,
-                color="0.25", bbox={"facecolor": "white", "edgecolor": "0.8", "alpha": 0.9}, zorder=5)
+        ax.text(
+            0.5,
+            0.62,
+            f"zero to rounding (|value| ≤ {ROUNDING:g} × the size of its terms; largest {largest:.2g})",
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize=8,
+            color="0.25",
+            bbox={"facecolor": "white", "edgecolor": "0.8", "alpha": 0.9},
+            zorder=5,
+        )
     handles, labels = ax.get_legend_handles_labels()
     labels = [text + hidden.get(text, "") for text in labels]
     handles += [h for h, _ in extra]
     labels += [text for _, text in extra]
     if handles:
-        ax.legend(handles, labels, fontsize=LEGEND_SIZE - 1, loc="upper left", bbox_to_anchor=(1.005, 1.0),
-                  borderaxespad=0.0, frameon=False)
+        ax.legend(
+            handles,
+            labels,
+            fontsize=LEGEND_SIZE - 1,
+            loc="upper left",
+            bbox_to_anchor=(1.005, 1.0),
+            borderaxespad=0.0,
+            frameon=False,
+        )
 
 
 def _coincide(a: np.ndarray, b: np.ndarray) -> bool:
@@ -234,14 +274,31 @@ def _declared(ax, case: CaseReport, x, name: str, c: int, context: Context) -> l
     out = []
     for j in range(c):
         suffix = f"_{AXES[j]}" if c == 3 else ""
-        (line,) = ax.plot(x, target[:, j], color="black", linestyle=(0, (5, 3)), linewidth=1.0, zorder=5,
-                          label="_", gid=f"declared {name}{suffix}")
+        (line,) = ax.plot(
+            x,
+            target[:, j],
+            color="black",
+            linestyle=(0, (5, 3)),
+            linewidth=1.0,
+            zorder=5,
+            label="_",
+            gid=f"declared {name}{suffix}",
+        )
         if j == 0:
             out.append((line, f"declared {name}"))
         if bound is None:
             continue
-        band = ax.fill_between(x, target[:, j] - bound, target[:, j] + bound, facecolor="0.5", alpha=0.12,
-                               edgecolor="none", zorder=2, label="_", gid=f"tolerance {name}{suffix}")
+        band = ax.fill_between(
+            x,
+            target[:, j] - bound,
+            target[:, j] + bound,
+            facecolor="0.5",
+            alpha=0.12,
+            edgecolor="none",
+            zorder=2,
+            label="_",
+            gid=f"tolerance {name}{suffix}",
+        )
         for edge in (target[:, j] - bound, target[:, j] + bound):
             ax.plot(x, edge, color="0.45", linewidth=0.6, zorder=2, label="_")
         if j == 0:
@@ -266,16 +323,34 @@ def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str
         size = max(3.0, 7.0 - 0.5 * i)
         style = {"marker": _MARKERS[i % len(_MARKERS)], "markersize": size} if small else {}
         dashes = _LINES[i % len(_LINES)] if n <= DASHED else "-"
-        ax.plot(x, values, dashes, color=colors[i], label=f"{c.id} ({c.status})",
-                linewidth=1.4 if n <= DASHED else 0.7, zorder=2 + i / 100, **style)
+        ax.plot(
+            x,
+            values,
+            dashes,
+            color=colors[i],
+            label=f"{c.id} ({c.status})",
+            linewidth=1.4 if n <= DASHED else 0.7,
+            zorder=2 + i / 100,
+            **style,
+        )
         if c.status in (Status.FAIL, Status.INCONCLUSIVE) and c.worst_sample is not None:
-            ax.plot(x[c.worst_sample], values[c.worst_sample], "o", markersize=9, markerfacecolor="none",
-                    markeredgecolor=STATUS_COLORS[c.status], markeredgewidth=2, label="_", zorder=3)
+            ax.plot(
+                x[c.worst_sample],
+                values[c.worst_sample],
+                "o",
+                markersize=9,
+                markerfacecolor="none",
+                markeredgecolor=STATUS_COLORS[c.status],
+                markeredgewidth=2,
+                label="_",
+                zorder=3,
+            )
     for k, (rtol, text) in enumerate(tolerances.items()):
         color, dashes = _TOLERANCE_STYLES[k % len(_TOLERANCE_STYLES)]
         # above the residuals' curves, which may run along them
-        ax.axhline(rtol, color=color, linestyle=dashes, linewidth=1.3, label=text, gid=f"rtol {rtol:g}",
-                   zorder=4)
+        ax.axhline(
+            rtol, color=color, linestyle=dashes, linewidth=1.3, label=text, gid=f"rtol {rtol:g}", zorder=4
+        )
     # logarithmic down to a decade below the smallest non-zero residual or rtol, linear below: 0 is 0
     smallest = min(lowest, *(r for r in tolerances if r > 0), 1.0)
     linear = 10.0 ** (np.floor(np.log10(smallest)) - LINEAR_DECADES)
@@ -283,8 +358,11 @@ def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str
     ax.set_ylim(bottom=0.0)
     ax.axhspan(0.0, linear, color="0.93", zorder=0, linewidth=0, gid="linear range")
     ax.set_ylabel(f"|r| / scale  (linear below {linear:.0e}: 0 is 0)", fontsize=9)
-    ax.set_title("scaled residuals; tolerance lines: rtol (a sample passes when |r|/scale ≤ rtol + "
-                 "atol/scale)", fontsize=10, loc="left")
+    ax.set_title(
+        "scaled residuals; tolerance lines: rtol (a sample passes when |r|/scale ≤ rtol + atol/scale)",
+        fontsize=10,
+        loc="left",
+    )
     ax.grid(True, which="major", alpha=0.3)
     return ax.get_legend_handles_labels()
 
@@ -341,11 +419,18 @@ def figure(case: CaseReport, context: Context | None = None) -> Any:
     labels = [f"{c.id} ({c.status})" for c in case.checks if c.values is not None]
     labels += list(_tolerance_labels(case).values())
     legend = LegendLayout.of(labels, NOTE_WIDTH)
-    not_drawn = [f"{c.id} {c.status}" + (f" ({c.reason})" if c.reason else "")
-                 for c in case.checks if c.values is None]
-    paragraphs = (["not drawn: " + "; ".join(not_drawn)] if not_drawn else [])
-    above = [c.id for c in case.checks if c.values is not None and c.status == Status.PASS
-             and c.max_scaled_residual is not None and c.max_scaled_residual > c.rtol]
+    not_drawn = [
+        f"{c.id} {c.status}" + (f" ({c.reason})" if c.reason else "") for c in case.checks if c.values is None
+    ]
+    paragraphs = ["not drawn: " + "; ".join(not_drawn)] if not_drawn else []
+    above = [
+        c.id
+        for c in case.checks
+        if c.values is not None
+        and c.status == Status.PASS
+        and c.max_scaled_residual is not None
+        and c.max_scaled_residual > c.rtol
+    ]
     if above:
         paragraphs.append(
             f"{', '.join(above)} pass{'es' * (len(above) == 1)} above the rtol line: where the scale is "
@@ -357,8 +442,9 @@ def figure(case: CaseReport, context: Context | None = None) -> Any:
     body = HEADER + PANEL * len(groups) + RESIDUALS
     fig = new_figure(body + below)
     top, bottom = split(fig, body, below)
-    axes = top.subplots(len(groups) + 1, 1, sharex=True,
-                        height_ratios=[PANEL] * len(groups) + [RESIDUALS], squeeze=False)[:, 0]
+    axes = top.subplots(
+        len(groups) + 1, 1, sharex=True, height_ratios=[PANEL] * len(groups) + [RESIDUALS], squeeze=False
+    )[:, 0]
     for ax, (quantity, names) in zip(axes, groups, strict=False):
         _supply_panel(ax, case, x, quantity, names, context)
     handles, legend_labels = _residuals(axes[-1], case, x)

@@ -99,15 +99,16 @@ def image(fig: Any, kind: str = "png") -> bytes:
     with Image.open(buffer) as full:
         pixels = np.asarray(full.convert("RGB"))
     flat = pixels.reshape(-1, 3).astype(np.int64)
-    keys, inverse, counts = np.unique(flat[:, 0] << 16 | flat[:, 1] << 8 | flat[:, 2], return_inverse=True,
-                                      return_counts=True)
+    keys, inverse, counts = np.unique(
+        flat[:, 0] << 16 | flat[:, 1] << 8 | flat[:, 2], return_inverse=True, return_counts=True
+    )
     colors = _palette(fig, keys, counts)
     # each colour of the image to the nearest of the palette (PIL's own mapping is approximate)
     unique = np.stack([keys >> 16, (keys >> 8) & 255, keys & 255], axis=1)
     nearest = np.empty(keys.size, dtype=np.uint8)
     for start in range(0, keys.size, 4096):
-        d = ((unique[start:start + 4096, None, :] - colors[None, :, :].astype(np.int64)) ** 2).sum(axis=2)
-        nearest[start:start + 4096] = np.argmin(d, axis=1)
+        d = ((unique[start : start + 4096, None, :] - colors[None, :, :].astype(np.int64)) ** 2).sum(axis=2)
+        nearest[start : start + 4096] = np.argmin(d, axis=1)
     indexed = Image.fromarray(nearest[inverse].reshape(pixels.shape[:2]), mode="P")
     indexed.putpalette(colors.ravel().tolist())
     out = io.BytesIO()
@@ -126,8 +127,13 @@ def _palette(fig: Any, keys: np.ndarray, counts: np.ndarray) -> np.ndarray:
 
     exact: dict[int, None] = {}
     for artist in fig.findobj():
-        for getter in ("get_color", "get_markerfacecolor", "get_markeredgecolor", "get_facecolor",
-                       "get_edgecolor"):
+        for getter in (
+            "get_color",
+            "get_markerfacecolor",
+            "get_markeredgecolor",
+            "get_facecolor",
+            "get_edgecolor",
+        ):
             method = getattr(artist, getter, None)
             if method is None:
                 continue
@@ -212,14 +218,21 @@ def notes_panel(
     both left out of the layout (their room was reserved by the subfigure's height)."""
     if handles:
         box = sub.legend(
-            handles, labels, loc="upper center", bbox_to_anchor=(0.5, 1.0), ncols=legend.ncols,
-            fontsize=legend.size, frameon=False, borderaxespad=0.2,
+            handles,
+            labels,
+            loc="upper center",
+            bbox_to_anchor=(0.5, 1.0),
+            ncols=legend.ncols,
+            fontsize=legend.size,
+            frameon=False,
+            borderaxespad=0.2,
         )
         box.set_in_layout(False)
     if lines:
         top = 1.0 - (legend.height + NOTE_PAD) / height
-        text = sub.text(0.015, top, "\n".join(lines), va="top", ha="left", fontsize=NOTE_SIZE,
-                        linespacing=1.15)
+        text = sub.text(
+            0.015, top, "\n".join(lines), va="top", ha="left", fontsize=NOTE_SIZE, linespacing=1.15
+        )
         text.set_in_layout(False)
 
 

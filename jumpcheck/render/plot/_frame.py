@@ -94,8 +94,15 @@ def _nodes_panel(ax, d: dict[str, Any], units: dict[str, str] | None = None) -> 
         if shown is not None:
             w = limits[shown]
             q = p[w["nodes"]]
-            ax.plot(q[:, 0], q[:, 1], "o", color=SIDE_COLORS[side], markersize=3.5, zorder=2,
-                    label=f"{side} {shown} window ({len(w['nodes'])} nodes, gap {w['gap']})")
+            ax.plot(
+                q[:, 0],
+                q[:, 1],
+                "o",
+                color=SIDE_COLORS[side],
+                markersize=3.5,
+                zorder=2,
+                label=f"{side} {shown} window ({len(w['nodes'])} nodes, gap {w['gap']})",
+            )
         if "X" in limits:
             at = project(limits["X"]["value"])[0]
     if at is not None:
@@ -106,15 +113,27 @@ def _nodes_panel(ax, d: dict[str, Any], units: dict[str, str] | None = None) -> 
             sign = 1.0 if side == "plus" else -1.0
             t = np.asarray(tangent["value"], dtype=float)
             end = project(np.asarray(d["sides"][side]["X"]["value"]) + sign * length * t)[0]
-            ax.annotate("", xy=end, xytext=at, zorder=5, arrowprops={
-                "arrowstyle": "-|>", "color": "black", "linewidth": 1.4, "mutation_scale": 12,
-                "shrinkA": 0, "shrinkB": 0})
+            ax.annotate(
+                "",
+                xy=end,
+                xytext=at,
+                zorder=5,
+                arrowprops={
+                    "arrowstyle": "-|>",
+                    "color": "black",
+                    "linewidth": 1.4,
+                    "mutation_scale": 12,
+                    "shrinkA": 0,
+                    "shrinkB": 0,
+                },
+            )
         ax.plot(*at, "*", color="black", markersize=11, zorder=4, label=f"discontinuity, s0 = {d['s0']:.4g}")
     if (units or {}).get("X"):
         ax.set_xlabel(f"in-plane coordinate ({units['X']})", fontsize=7)
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title("the nodes in their plane of best fit; arrows: the one-sided tangents X_s", fontsize=9,
-                 loc="left")
+    ax.set_title(
+        "the nodes in their plane of best fit; arrows: the one-sided tangents X_s", fontsize=9, loc="left"
+    )
     ax.tick_params(labelsize=7)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, loc="best", framealpha=0.85)
@@ -137,15 +156,27 @@ def _choices(ax, d: dict[str, Any]) -> None:
             rows.append(f"{name:<7}{side:<6}{choice}{delta:>10.2e}  {part}")
     speed = f"s0_dot = {d['s0_dot']:.6g} ± {d['s0_dot_uncertainty']:.2g}"
     head = [f"s0 = {d['s0']:.6g}, {speed}"]
-    head += [f"{side}: a reservoir (no limits fitted)" for side in ("minus", "plus")
-             if side not in d["sides"]]
+    head += [
+        f"{side}: a reservoir (no limits fitted)" for side in ("minus", "plus") if side not in d["sides"]
+    ]
     head.append("")
     lines = head + rows
     # monospace: about 0.6 em a character; the column is about a third of the figure's width
-    size = min(7.5, _TABLE_WIDTH * 72 / (0.61 * max(len(line) for line in lines)),
-               OVERVIEW * 0.72 * 72 / (1.2 * len(lines)))
-    text = ax.text(0.0, 1.0, "\n".join(lines), transform=ax.transAxes, va="top", ha="left",
-                   family="monospace", fontsize=size)
+    size = min(
+        7.5,
+        _TABLE_WIDTH * 72 / (0.61 * max(len(line) for line in lines)),
+        OVERVIEW * 0.72 * 72 / (1.2 * len(lines)),
+    )
+    text = ax.text(
+        0.0,
+        1.0,
+        "\n".join(lines),
+        transform=ax.transAxes,
+        va="top",
+        ha="left",
+        family="monospace",
+        fontsize=size,
+    )
     text.set_in_layout(False)
 
 
@@ -192,8 +223,18 @@ def _fit_panel(ax, d: dict[str, Any], name: str, units: dict[str, str] | None = 
         ys.extend([curve, (value - delta)[None], (value + delta)[None]])
         nudge = (0.012 if side == "plus" else -0.012) * (hi - lo)
         for j in range(value.size):
-            ax.errorbar(s0 + nudge, value[j], yerr=delta[j], fmt="D", color=colors[j], markersize=4.5,
-                        markeredgecolor=SIDE_COLORS[side], markeredgewidth=1.2, capsize=2.5, elinewidth=1.0)
+            ax.errorbar(
+                s0 + nudge,
+                value[j],
+                yerr=delta[j],
+                fmt="D",
+                color=colors[j],
+                markersize=4.5,
+                markeredgecolor=SIDE_COLORS[side],
+                markeredgewidth=1.2,
+                capsize=2.5,
+                elinewidth=1.0,
+            )
     ax.axvline(s0, color="black", linestyle="--", linewidth=1.0)
     ax.set_xlim(lo, hi)
     values = np.concatenate([np.asarray(y, dtype=float).ravel() for y in ys])
@@ -203,7 +244,8 @@ def _fit_panel(ax, d: dict[str, Any], name: str, units: dict[str, str] | None = 
         pad = 0.08 * (top - bottom) or 0.05 * max(abs(top), 1e-300)
         ax.set_ylim(bottom - pad, top + pad)
     what = (
-        "the fit of the data" if order == 0
+        "the fit of the data"
+        if order == 0
         else f"the fit's s-derivative of order {order}; ×: finite differences"
     )
     ax.set_title(f"{name}: {what}", fontsize=8, loc="left")
@@ -233,8 +275,9 @@ def _scan_panel(ax, d: dict[str, Any], name: str) -> None:
     for side, gap, chosen, reference, delta, picked in curves:
         color = SIDE_COLORS[side]
         ax.plot(gap, np.maximum(chosen, floor), "o-", color=color, markersize=3, linewidth=1.2)
-        ax.plot(gap, np.maximum(reference, floor), "s--", color=color, markersize=2.5, linewidth=0.9,
-                alpha=0.6)
+        ax.plot(
+            gap, np.maximum(reference, floor), "s--", color=color, markersize=2.5, linewidth=0.9, alpha=0.6
+        )
         if delta > 0:
             ax.axhline(delta, color=color, linestyle=":", linewidth=1.2)
         ax.axvline(picked, color=color, linewidth=0.8, alpha=0.7)
@@ -311,8 +354,9 @@ def frame_figure(
     body = HEADER + OVERVIEW + ROW * len(limits)
     fig = new_figure(body + below)
     top, bottom = split(fig, body, below)
-    grid = top.add_gridspec(1 + len(limits), 2, height_ratios=[OVERVIEW] + [ROW] * len(limits),
-                            width_ratios=COLUMNS)
+    grid = top.add_gridspec(
+        1 + len(limits), 2, height_ratios=[OVERVIEW] + [ROW] * len(limits), width_ratios=COLUMNS
+    )
     _nodes_panel(top.add_subplot(grid[0, 0]), diagnosis, units)
     _choices(top.add_subplot(grid[0, 1]), diagnosis)
     fits = []

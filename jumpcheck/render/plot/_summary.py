@@ -57,7 +57,7 @@ def common_folder(sources: list[str]) -> str:
 def _label(source: str, folder: str, case_status: Status, invariance_failed: list[str]) -> str:
     name = safe(os.path.relpath(source, folder) if folder else source)
     if len(name) > LABEL:
-        name = "…" + name[-(LABEL - 1):]
+        name = "…" + name[-(LABEL - 1) :]
     extra = f", {' and '.join(invariance_failed)} not invariant" if invariance_failed else ""
     return f"{name}  {case_status.value}{extra}"
 
@@ -85,8 +85,9 @@ def summary_figure(report: Report, *, rows: int = MAX_ROWS) -> Any:
     from matplotlib.lines import Line2D
 
     statuses = [Status.PASS, Status.INCONCLUSIVE, Status.FAIL]
-    handles = [Line2D([], [], marker="o", linestyle="none", color=STATUS_COLORS[s], markersize=6)
-               for s in statuses]
+    handles = [
+        Line2D([], [], marker="o", linestyle="none", color=STATUS_COLORS[s], markersize=6) for s in statuses
+    ]
     labels = [s.value for s in statuses]
     handles.append(Line2D([], [], color="black", linestyle="--"))
     labels.append("tolerance: worst |r|/scale = rtol")
@@ -117,14 +118,31 @@ def summary_figure(report: Report, *, rows: int = MAX_ROWS) -> Any:
         for status in _ORDER:
             xs = [min(max(r, lo), hi) for _, s, r in row if s == status]
             if xs:
-                ax.plot(xs, [y] * len(xs), "o", color=STATUS_COLORS[status], markersize=5, alpha=0.85,
-                        markeredgewidth=0.5, markeredgecolor="white", zorder=2 + _ORDER.index(status))
+                ax.plot(
+                    xs,
+                    [y] * len(xs),
+                    "o",
+                    color=STATUS_COLORS[status],
+                    markersize=5,
+                    alpha=0.85,
+                    markeredgewidth=0.5,
+                    markeredgecolor="white",
+                    zorder=2 + _ORDER.index(status),
+                )
         # the check that makes the file's verdict: a failing one before any inconclusive one
         bad = [(s == Status.FAIL, r, i) for i, s, r in row if s != Status.PASS]
         if bad:
             _, r, check = max(bad)
-            ax.annotate(check, (min(max(r, lo), hi), y), xytext=(6, 0), textcoords="offset points",
-                        fontsize=6.5, va="center", color="0.2", annotation_clip=False)
+            ax.annotate(
+                check,
+                (min(max(r, lo), hi), y),
+                xytext=(6, 0),
+                textcoords="offset points",
+                fontsize=6.5,
+                va="center",
+                color="0.2",
+                annotation_clip=False,
+            )
     ax.axvline(1.0, color="black", linestyle="--", linewidth=1.0)
     ax.set_xscale("log")
     ax.set_xlim(lo, hi)
@@ -133,8 +151,10 @@ def summary_figure(report: Report, *, rows: int = MAX_ROWS) -> Any:
         ax.text(0.5, 0.5, "no file could be checked", transform=ax.transAxes, ha="center", va="center")
     ax.set_yticks(range(len(cases)))
     ticks = ax.set_yticklabels(
-        [_label(c.source, folder, c.status, [k for k, v in c.invariance.items() if not v.passed])
-         for c in cases],
+        [
+            _label(c.source, folder, c.status, [k for k, v in c.invariance.items() if not v.passed])
+            for c in cases
+        ],
         fontsize=7,
     )
     for tick, case in zip(ticks, cases, strict=True):

@@ -1,13 +1,13 @@
 """The long fuzz campaign (issue 13): hostile inputs through the library and the command line,
 counted by outcome.
 
-Inputs come from ``tests/fuzzing.py`` (seeded): corrupted trees, JSON bytes, NPZ members and
+Inputs come from ``tests/helpers/fuzzing.py`` (seeded): corrupted trees, JSON bytes, NPZ members and
 raw zip/npy bytes built from every shipped sample. Each goes through ``jumpcheck.check``; a
 share also through ``jumpcheck validate`` (click's runner, in process), whose exit code must
 be 0-3 with at most one line on standard error and never a traceback.
 
 With ``--containers N`` (issue 24), N more inputs per container from
-``tests/fuzzing_containers.py``: HDF5, Zarr (formats 2 and 3) and netCDF, half corrupted at the
+``tests/helpers/fuzzing_containers.py``: HDF5, Zarr (formats 2 and 3) and netCDF, half corrupted at the
 byte level, half attacked in their structure (links, external storage and virtual datasets
 pointing out of the input, cycles, groups linked twice, huge declared shapes, odd data types,
 symbolic links, FIFOs and devices in a store, broken metadata). Every open or read of the

@@ -357,7 +357,7 @@ def _frame(path: str, request: PlotRequest, documents) -> tuple[Any, list[str]]:
     """How to draw a field document's frame, and its extraction's diagnostics."""
     from .documents import validated
     from .extract import diagnose
-    from .models.fields import is_fields
+    from .formats.fields import is_fields
     from .render import plot
 
     doc, source = validated(path, documents.limits, documents.models, documents.roles)

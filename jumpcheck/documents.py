@@ -18,9 +18,9 @@ from typing import Any
 import numpy as np
 
 from .errors import JumpcheckError
+from .formats._spec import missing_message
+from .formats.fields import is_fields
 from .limits import DEFAULT, Limits
-from .models._spec import missing_message
-from .models.fields import is_fields
 
 KINDS = ("jump", "fields")
 
@@ -151,7 +151,7 @@ def format_of(body, kind: str | None):
 
         return TIP_FIELDS
     from .extract._recipes import recipe_for
-    from .models.fields import fields_block
+    from .formats.fields import fields_block
 
     recipe = recipe_for(body)  # a body whose fields cannot be extracted says so here
     fields = body.document.fields
@@ -170,7 +170,7 @@ def _check_kind(tree: dict[str, Any]) -> None:
 def parse(tree: dict[str, Any], source: str | None = None, models: tuple[str, ...] = ()):
     """Validate a tree as a jump-state or field document of its ``body`` (an immutable Record);
     ``models``: the trusted models a model document may name (see :func:`body_of`)."""
-    from .models import validate
+    from .formats import validate
 
     try:
         _check_kind(tree)
@@ -217,7 +217,7 @@ def parse_with_pydantic(tree: dict[str, Any], source: str | None = None, models:
     """The same validation through the generated pydantic model (an instance of it)."""
     from pydantic import ValidationError
 
-    from .models import pydantic_model
+    from .formats import pydantic_model
 
     try:
         _check_kind(tree)

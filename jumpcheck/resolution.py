@@ -715,7 +715,7 @@ def converge_documents(
     from .api import make_options
     from .documents import extracted_tree, parse
     from .engine import check_document, declared_supplies
-    from .models.fields import is_fields
+    from .formats.fields import is_fields
     from .tolerances import ToleranceLayer, Tolerances
 
     if len(documents) < 2:

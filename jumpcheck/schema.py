@@ -35,7 +35,7 @@ def document_schema(kind: str = "jump", body=None) -> dict[str, Any]:
     from pydantic import Field, TypeAdapter
 
     from .documents import format_of
-    from .models import pydantic_model
+    from .formats import pydantic_model
 
     blocks = _blocks(kind) if body is None else [format_of(body, kind)]
     models = tuple(pydantic_model(block) for block in blocks)

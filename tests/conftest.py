@@ -1,47 +1,9 @@
-from __future__ import annotations
+"""Fixtures shared by every test (helpers live in :mod:`tests.helpers`)."""
 
-import copy
-from pathlib import Path
+from __future__ import annotations
 
 import numpy as np
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
-SAMPLES = ROOT / "samples"
-
-
-def string_tree(**overrides):
-    """A minimal valid string document (a lariat kink), as a plain tree."""
-    tree = {
-        "jumpcheck": 1,
-        "kind": "jump",
-        "body": "string",
-        "name": "minimal",
-        "params": {"mu": 1.0},
-        "jump": {"s0_dot": [-2.0, -2.0]},
-        "plus": {"X": [0, 0, 0], "X_s": [[1, 0, 0], [0, 1, 0]], "X_t": [[2, 0, 0], [0, 2, 0]], "sigma": 4.0},
-        "minus": {"X": [0, 0, 0], "X_s": [0, 0, 1], "X_t": [0, 0, 2], "sigma": 4.0},
-    }
-    return edited(tree, **overrides)
-
-
-#: an override value that removes the key
-DELETE = object()
-
-
-def edited(tree, **overrides):
-    """A deep copy of ``tree`` with ``{"plus.X_s": value}`` overrides (DELETE removes a key)."""
-    tree = copy.deepcopy(tree)
-    for path, value in overrides.items():
-        node = tree
-        *parents, leaf = path.split(".")
-        for p in parents:
-            node = node[p]
-        if value is DELETE:
-            del node[leaf]
-        else:
-            node[leaf] = value
-    return tree
 
 
 @pytest.fixture

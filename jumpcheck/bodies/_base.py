@@ -23,9 +23,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ..formats._spec import Block
 from ..kernels._jump import Jump, Term, jump
 from ..kernels.supplies import Kinematics, derive, supply_scales
-from ..models._spec import Block
 from ..quantities import STANDARD, CheckInfo, SupplyInfo
 
 
@@ -261,7 +261,7 @@ class Body(ABC):
     checks: ClassVar[tuple[CheckInfo, ...]]
     #: the supplies this body reports, in report order
     supplies: ClassVar[tuple[SupplyInfo, ...]] = STANDARD
-    #: the format of this body's jump-state document (see jumpcheck.models)
+    #: the format of this body's jump-state document (see jumpcheck.formats)
     document: ClassVar[Block]
     #: the document's block that describes the discontinuity (its agent, passive, t, l)
     discontinuity: ClassVar[str] = "jump"

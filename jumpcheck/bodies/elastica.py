@@ -8,11 +8,11 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..formats.elastica import DOCUMENT
 from ..kernels import elastica as k
 from ..kernels import string
 from ..kernels._jump import difference, dot, jump
 from ..kernels.supplies import Kinematics, energy, physical_scales
-from ..models.elastica import DOCUMENT
 from ..quantities import DISSIPATION, CheckInfo, R, bulk_momentum, with_supplies
 from ..tolerances import ATOL, RTOL
 from ._base import Body, CheckResult, Evaluation, Partial, agent_velocity, apply, bracket, spatial

@@ -15,10 +15,10 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..formats.sheet import DOCUMENT
 from ..kernels import sheet as k
 from ..kernels._jump import Jump, jump, norm
 from ..kernels.supplies import Kinematics, physical_scales
-from ..models.sheet import DOCUMENT
 from ..quantities import DISSIPATION, CheckInfo
 from ._base import Body, Evaluation, agent_velocity, apply, bracket, spatial
 from .string import free_end, no_material, void_label

@@ -7,10 +7,10 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..formats.string import DOCUMENT
 from ..kernels import string as k
 from ..kernels._jump import Jump, dot, jump, norm
 from ..kernels.supplies import Kinematics, physical_scales
-from ..models.string import DOCUMENT
 from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
 from ._base import Body, Evaluation, agent_velocity, apply, bracket, spatial
 

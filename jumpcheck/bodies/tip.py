@@ -19,11 +19,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..errors import JumpcheckError
+from ..formats.tip import DOCUMENT, SUPPLIES
 from ..kernels import tip as k
 from ..kernels._jump import Jump, norm
 from ..kernels.sheet import contract
 from ..kernels.supplies import Kinematics, absorbed
-from ..models.tip import DOCUMENT, SUPPLIES
 from ..quantities import CheckInfo
 from ._base import Body, Evaluation, Partial, _arrays, spatial
 

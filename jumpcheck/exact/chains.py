@@ -40,7 +40,7 @@ Scenarios (SPEC §3 anchors):
   ``μ' = μ / (1 + ε)`` (tension ``μ' v²``). Each link is jerked
   into motion when it leaves the heap; the dashpots damp the ringing.
 - :func:`kink`: a kink running along a taut chain (the scenario of the MuJoCo
-  kink in tests/mujoco_chains.py): the chain at rest under tension, its end pulled by
+  kink in tests/helpers/mujoco_chains.py): the chain at rest under tension, its end pulled by
   ``sigma0`` and driven sideways at ``u``. The kink runs at
   ``c = sqrt(T / mu)`` with ``T = sigma0 / cos θ``, ``u = c sin θ``; the plus side
   rests. P = 0 and E = 0 without joint damping; with it, E is the power the
@@ -590,7 +590,7 @@ def fall(
     """A chain falling at speed ``v`` onto a table: F_ext = +μv² up the chain, E = 0, D = ½μv³.
 
     The chain falls straight, along its length, onto a table at rest (no gravity: it falls at a
-    uniform speed, as the landing of tests/mujoco_chains.py); ``landed`` links lie in the pile at
+    uniform speed, as the landing of tests/helpers/mujoco_chains.py); ``landed`` links lie in the pile at
     the start, and ``frames`` frames are recorded while a further ``fraction`` of the chain lands.
     Each node that reaches the table is stopped by the contact (see :func:`_landing`) and comes to
     rest in a pile at the contact point: the plus side (s > s0, s = 0 the chain's top) is a

@@ -11,7 +11,7 @@ damping 0.5–5, EA/T 10²–10⁴ and N 100–1000 over the four scenarios;
 :func:`judge` extracts a run with the default settings, checks it with the
 continuum's supplies declared (the truth) and with E declared off by a
 fraction of it, in the default mode and over the record, and returns what
-``benchmarks/bench_verdicts.py`` prints and ``tests/test_verdicts_family.py``
+``benchmarks/bench_verdicts.py`` prints and ``tests/verdicts/test_verdicts_family.py``
 asserts. **Offsets.** E declared ``f`` off is ``E_true + f |E_true|`` where the
 truth is not zero (Cayley's ½μv³), else ``E_true + f · scale_E`` with the
 physical scale of E (SPEC §9), ``|<σ X_s>| |[[X_t]]| + ½ μ |s0_dot|

@@ -1353,8 +1353,8 @@ def _is_reservoir(doc, label: str) -> bool:
 
 
 def _tree(doc, body, recipe: Recipe, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:
-    from ..models._base import TOLERANCE
-    from ..models._spec import as_tree
+    from ..formats._base import TOLERANCE
+    from ..formats._spec import as_tree
 
     blocks = body.document.fields
     params = blocks["params"].block

@@ -28,8 +28,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import JumpcheckError
-from ..models._spec import Block, Field, grid, validate
-from ..models.tip import ARM, PARAMS, TIP
+from ..formats._spec import Block, Field, grid, validate
+from ..formats.tip import ARM, PARAMS, TIP
 
 MESH = Block(
     "SheetTipMesh",
@@ -170,7 +170,7 @@ def _contour(doc, eps: float) -> dict[str, np.ndarray]:
 
 
 def _tree(doc, radii: list[float]) -> dict[str, Any]:
-    from ..models._spec import as_tree
+    from ..formats._spec import as_tree
 
     contours = {f"r{i}": _contour(doc, eps) for i, eps in enumerate(radii)}
     tip = as_tree(doc.tip, TIP_FLAGS) if doc.tip is not None else {}

@@ -485,7 +485,7 @@ def model_fields(body: type[ModelBody], recipe) -> Any:
     """The field document (a Block) of a model's body, whose scalar fields are those of ``recipe``
     (:func:`jumpcheck.extract._recipes.recipe_for`): each given as ``fields.<name>`` at
     ``fields.s_<name>``, required as in the jump document."""
-    from ..models.fields import model_fields_block
+    from ..formats.fields import model_fields_block
 
     d = body.derivation
     fields = body.document.fields

@@ -1,7 +1,7 @@
 """The jump-state document a model requires (``"body": "model"``), and its arrays for the kernels.
 
 The table is built from the derivation with the same Block/Field/array
-pieces as the hand-written bodies' documents (``jumpcheck.models.string``), so
+pieces as the hand-written bodies' documents (``jumpcheck.formats.string``), so
 the run-time validator, the pydantic models and ``jumpcheck schema`` all work
 for a model unchanged.
 """
@@ -14,10 +14,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import JumpcheckError
-from ..models._base import document_block as _document_block
-from ..models._base import with_uncertainty
-from ..models._spec import Block, Field, array
-from ..models.string import JUMP
+from ..formats._base import document_block as _document_block
+from ..formats._base import with_uncertainty
+from ..formats._spec import Block, Field, array
+from ..formats.string import JUMP
 from ..quantities import R, SupplyInfo, with_supplies
 from .derive import Derivation
 from .model import parse_jet

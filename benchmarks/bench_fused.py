@@ -156,7 +156,8 @@ def _elastica_supplies(p, m, s0, mu, M, B):
 
 
 def _derived(P, Ps, terms_p, terms_m, p, m, s0, Xtn):
-    """W from its terms, E = W - ½ P·(X_t+ + X_t-) and D = W - P·w (SPEC §3), with scales."""
+    """W from its terms, E = W - ½ P·(X_t+ + X_t-) and D = W - P·w (docs/reference/spec.md §3), with
+    scales."""
     W = terms_p[0].copy()
     Ws = np.abs(terms_p[0])
     for t in terms_p[1:]:

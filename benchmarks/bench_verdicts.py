@@ -13,7 +13,7 @@ documents) and with ``over="record"``.
 
 **Offsets**: E declared ``f`` off is ``E_true + f·|E_true|`` where the truth
 is not zero (Cayley: ½μ'v³), else ``E_true + f·scale_E``, the physical scale
-of SPEC §9, ``|<σ X_s>| |[[X_t]]| + ½ μ |s0_dot| |[[X_t]]|²`` of the
+of docs/reference/spec.md §9, ``|<σ X_s>| |[[X_t]]| + ½ μ |s0_dot| |[[X_t]]|²`` of the
 continuum's limits (the fall ½μv³, the lay-down μv³, the kink about 0.64 for
 T = 1.21, c = 3.9, u = 0.5). P is declared true.
 
@@ -79,7 +79,7 @@ def main() -> None:
         cases = [c for c in cases if any(part in c.name for part in args.case)]
     print(
         "E off by f: E_true + f |E_true| (truth not zero), else E_true + f scale_E, "
-        "scale_E = |<sigma X_s>| |[[X_t]]| + 1/2 mu |s0_dot| |[[X_t]]|^2 (SPEC §9)"
+        "scale_E = |<sigma X_s>| |[[X_t]]| + 1/2 mu |s0_dot| |[[X_t]]|^2 (docs/reference/spec.md §9)"
     )
     header = (
         f"{'case':<50} {'default':<8} {'record':<8} {'E; E - truth ± u_stat ± u_sys (/scale_E)':<42}"

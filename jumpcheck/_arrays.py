@@ -16,7 +16,7 @@ corr.     ``(d,d)``/(n,d,d)   ``(n, 3, 3)``: the correlation of a vector's compo
 ========  ==================  =================================
 
 The ``points_*`` kinds hold one value of the corresponding kind at each of K points of a curve
-(a contour around a sheet's tip, SPEC §2.4): ``points`` is ``(K,)``/``(n, K)``, and
+(a contour around a sheet's tip, docs/reference/spec.md §2.4): ``points`` is ``(K,)``/``(n, K)``, and
 ``points_vector``, ``points_pair``, ``points_frame``, ``points_matrix`` put a K axis of any length
 before the trailing shape above (``(n, K, 3)``, ``(n, K, 2)``, ``(n, K, 2, 3)``, ``(n, K, 2, 2)``).
 """

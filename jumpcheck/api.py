@@ -62,7 +62,7 @@ def make_options(
     ``NAME=V,...`` texts. ``agent`` (who applies -P: ``"plus"``, ``"minus"``,
     ``"mean"``, ``"discontinuity"`` or a velocity) and ``passive`` override a
     file's ``jump.agent`` and ``jump.passive``; ``invariance="all"`` boosts
-    every sample instead of the subsample of SPEC §4.
+    every sample instead of the subsample of docs/reference/spec.md §4.
     """
     skip, only = tuple(skip), tuple(only)
     named = (*skip, *only, *(check_tolerances or {}))
@@ -133,7 +133,7 @@ def check(
     """Check one document and return its Report.
 
     ``document`` is a path (JSON, NPZ, HDF5, Zarr, netCDF; ``FILE::/GROUP``),
-    a tree (nested dicts of numpy arrays, as the SPEC's document), an
+    a tree (nested dicts of numpy arrays, as the spec's document), an
     ``xarray.Dataset`` or ``DataTree``, a document model, or a validated
     document. Keyword arguments are those of :func:`make_options`: ``rtol``,
     ``atol``, ``check_tolerances`` ({id: (rtol, atol)}), ``expect`` ({"P": 0,
@@ -141,7 +141,7 @@ def check(
     ``agent``, ``passive``, ``invariance``, ``strict``, ``over`` ("record":
     declared supplies against record means, by the equivalence rule, and per-frame checks on
     measured data by their count of frames; "sample": every sample decides; default: "record"
-    for documents extracted from fields, else "sample", SPEC §9); ``extraction``
+    for documents extracted from fields, else "sample", docs/reference/spec.md §9); ``extraction``
     (:class:`jumpcheck.extract.Settings` or a dict of them, for field
     documents), ``mapping`` (roles to names, for files and Datasets in other
     layouts: ``{"X": "position", "X_t": "velocity", "sigma": "tension"}``) and

@@ -64,7 +64,7 @@ def _is_document(name: str) -> bool:
     return name.lower().endswith(suffixes())
 
 
-#: how a JSON report of jumpcheck's begins (SPEC §7: its first keys, in its order)
+#: how a JSON report of jumpcheck's begins (docs/reference/spec.md §7: its first keys, in its order)
 _REPORT_START = re.compile(
     rb'\A\s*\{\s*"tool"\s*:\s*"jumpcheck"\s*,\s*"version"\s*:\s*"[^"\\]{0,100}"\s*,'
     rb'\s*"report_format"\s*:'

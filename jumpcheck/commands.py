@@ -1,7 +1,7 @@
 """What the commands do, given plain request objects (the click layer only fills these in).
 
 Each ``execute_*`` writes to the streams it is given and returns the exit code
-(SPEC §8); bad input is one line on the error stream and exit 2.
+(docs/reference/spec.md §8); bad input is one line on the error stream and exit 2.
 Configuration is read here: the library itself never reads it.
 """
 
@@ -653,7 +653,8 @@ class RecordRequest:
 
 
 def execute_record_mujoco(request: RecordRequest, stdout: TextIO, stderr: TextIO) -> int:
-    """Replay a MuJoCo rollout through its model and write the field document (SPEC §6.2)."""
+    """Replay a MuJoCo rollout through its model and write the field document (docs/reference/spec.md
+    §6.2)."""
     from .containers import CONTAINERS
     from .writers import write_tree
 
@@ -717,7 +718,7 @@ def execute_converge(
     request: ConvergeRequest, stdout: TextIO, stderr: TextIO, env: Mapping[str, str] = os.environ
 ) -> int:
     """Read every run (each unreadable one is a line on ``stderr``, and exit 2), analyse the
-    series and write its report; the exit code of its verdicts (SPEC §8)."""
+    series and write its report; the exit code of its verdicts (docs/reference/spec.md §8)."""
     from .containers._layout import RoleMap
     from .documents import validated
     from .limits import DEFAULT

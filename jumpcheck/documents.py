@@ -2,7 +2,7 @@
 
 A document may be given as a path (any container; ``FILE::/GROUP`` for a group
 of a hierarchical one), as a tree (nested dicts of numpy arrays, lists and
-numbers: the SPEC's tree), as an ``xarray.Dataset`` or ``DataTree``, as a
+numbers: the spec's tree), as an ``xarray.Dataset`` or ``DataTree``, as a
 generated pydantic model, or already validated. Arrays of files and Datasets
 in other layouts are found through a mapping of roles to names
 (:class:`jumpcheck.containers._layout.RoleMap`).
@@ -249,7 +249,7 @@ def _roles(mapping: Any):
 
 
 def _tree_of(item: Mapping, roles) -> dict[str, Any]:
-    """A tree given in memory: the SPEC's tree as it is, arrays in another layout through roles."""
+    """A tree given in memory: the spec's tree as it is, arrays in another layout through roles."""
     from .containers import _layout
 
     tree = dict(item)

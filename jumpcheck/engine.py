@@ -61,13 +61,14 @@ class Options:
     #: the configuration's agent and passive, below the file's
     config_agent: str | np.ndarray | None = None
     config_passive: bool | None = None
-    #: "sampled": boost the fixed blocks and each block's worst mass samples (SPEC §4); "all"
+    #: "sampled": boost the fixed blocks and each block's worst mass samples (docs/reference/spec.md §4);
+    #: "all"
     invariance: str = "sampled"
     #: a document's tolerance block may only tighten (see also documents.Loader's strict)
     strict: bool = False
     #: "sample": a declared supply is compared at every sample (and the worst sample decides
     #: every check); "record": its record mean is, by the equivalence rule, and a per-frame check
-    #: on measured data fails only on statistical evidence (SPEC §9); None: "record" for a
+    #: on measured data fails only on statistical evidence (docs/reference/spec.md §9); None: "record" for a
     #: document extracted from fields, else "sample"
     over: str | None = None
 
@@ -92,7 +93,7 @@ class _CheckAccumulator:
 
     def __init__(self, rtol: float, atol: float, keep: bool, frames: FrameCounts | None = None):
         self.rtol, self.atol = rtol, atol
-        #: measured data in the record mode: the per-frame counts that decide (SPEC §9)
+        #: measured data in the record mode: the per-frame counts that decide (docs/reference/spec.md §9)
         self.frames = frames
         self.max_r = 0.0
         self.max_scaled = 0.0
@@ -207,7 +208,7 @@ class _CheckAccumulator:
         return Status.INCONCLUSIVE if self.inconclusive else Status.PASS
 
     def counts(self) -> dict[str, Any] | None:
-        """The per-frame counts of measured data (SPEC §9), when they were kept."""
+        """The per-frame counts of measured data (docs/reference/spec.md §9), when they were kept."""
         return self.frames.summary() if self.frames is not None and self.frames.total else None
 
     def verdict(self, info, reason: str | None = None) -> CheckVerdict:
@@ -329,7 +330,8 @@ class _StatAccumulator:
         systematic: tuple[_BatchMeans, _BatchMeans] | None = None,
     ):
         self.name, self.masked, self.record = name, masked, record
-        #: measured data: the record means of the per-frame δ and of the bulk imbalance (SPEC §9)
+        #: measured data: the record means of the per-frame δ and of the bulk imbalance
+        #: (docs/reference/spec.md §9)
         self.systematic = systematic
         self.sums: list[np.ndarray] = []
         self.count = 0
@@ -418,7 +420,7 @@ class _StatAccumulator:
 
 def _systematic(delta: _BatchMeans, bulk: _BatchMeans, shape: tuple[int, ...]) -> Any:
     """``u_sys``: the record means of the per-frame δ and of the bulk imbalance, in quadrature
-    (SPEC §9: a systematic part every frame shares is not divided by √n)."""
+    (docs/reference/spec.md §9: a systematic part every frame shares is not divided by √n)."""
     d, *_ = delta.result(shape)
     b, *_ = bulk.result(shape)
     if d is None:
@@ -566,8 +568,8 @@ def _supply_checks(body: type[Body]) -> dict[str, list[SupplyInfo]]:
 
 
 def _free_end(body: type[Body], state, declared: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """At a free end (a void side that is not driven, SPEC §2.1), the supplies that vanish (its
-    boundary conditions: P and W, and R for an elastica), as declarations, where nothing is
+    """At a free end (a void side that is not driven, docs/reference/spec.md §2.1), the supplies that vanish
+    (its boundary conditions: P and W, and R for an elastica), as declarations, where nothing is
     declared for their check (a declaration makes it a driven end with a known supply)."""
     checks = {s.name: s.check for s in body.supplies}
     told = {checks.get(name) for name in declared}
@@ -600,7 +602,7 @@ def _discontinuity(body: type[Body], document) -> Any:
 
 
 def _boosted(start: int, m: int, ratios: list[np.ndarray]) -> np.ndarray:
-    """The samples of a chunk whose boosts are evaluated (SPEC §4): the fixed blocks of the
+    """The samples of a chunk whose boosts are evaluated (docs/reference/spec.md §4): the fixed blocks of the
     rotation check, and in each fixed block the WORST_BOOSTED samples with the largest mass
     and metric residuals (relative to their tolerance), so that a sample that breaks mass
     conservation is always among them. Chunks hold whole blocks: the choice does not depend on
@@ -638,8 +640,8 @@ def _evaluate_case(
         tolerances = Tolerances((options.cli_tolerance, options.config_tolerance), tightening=own)
     else:
         tolerances = Tolerances((options.cli_tolerance, own, options.config_tolerance))
-    # a document extracted from fields is a measurement (SPEC §9): its own default tolerance, and
-    # by default its declared supplies are compared over the record
+    # a document extracted from fields is a measurement (docs/reference/spec.md §9): its own default
+    # tolerance, and by default its declared supplies are compared over the record
     measured = getattr(document, "extraction", None) is not None
     if measured:
         tolerances = tolerances.then(ToleranceLayer(rtol=MEASURED_RTOL))
@@ -701,7 +703,7 @@ def _evaluate_case(
         if over_record
         else {}
     )
-    #: measured data: the bulk imbalance over the fit windows, a force per frame (SPEC §9)
+    #: measured data: the bulk imbalance over the fit windows, a force per frame (docs/reference/spec.md §9)
     bulk = record_checks.bulk_force(document, n) if measured else None
     resolution = _resolution(document) if measured else None
     if span is None:
@@ -892,7 +894,7 @@ def _evaluate_case(
 
 class _Measured:
     """The record mode's comparison of one declared supply: the record means of its deviation,
-    of its physical scale, of its per-frame δ and of the bulk imbalance (SPEC §9).
+    of its physical scale, of its per-frame δ and of the bulk imbalance (docs/reference/spec.md §9).
 
     On measured data the means are weighted by ``1/δ²`` (δ the frame's uncertainty of the
     supply, a radius for a vector): a frame the extraction could not resolve (start-up
@@ -954,9 +956,9 @@ def _merge_measured(a: _Measured | None, b: _Measured | None) -> _Measured | Non
 
 
 def _compare(q: Jump, target: Any, physical: Mapping[str, np.ndarray] | None, name: str, rtol: float) -> Jump:
-    """``q - target`` on the supply's physical, Galilean-invariant scale (SPEC §9), never below
-    the rounding of the terms ``q`` is summed from; where the body has no physical scale (a
-    model's), on the scale of its terms plus ``|target|`` (SPEC §5)."""
+    """``q - target`` on the supply's physical, Galilean-invariant scale (docs/reference/spec.md §9), never
+    below the rounding of the terms ``q`` is summed from; where the body has no physical scale (a
+    model's), on the scale of its terms plus ``|target|`` (docs/reference/spec.md §5)."""
     if physical is None or name not in physical:
         return deviation(q.value, target, q.scale)
     return Jump(q.value - target, _physical_scale(q, physical, name, rtol))
@@ -977,7 +979,7 @@ def _excess(residuals, scales, deltas, sup, tolerance: tuple[float, float], m: i
     its bound ``atol + rtol · (scale + scale_P)`` per side (as :mod:`jumpcheck.record_checks`
     states it) and beyond its own band 3δ; sides in quadrature. An imbalance within the check's
     tolerance, or within its uncertainty (a wake's ripples below what the windows resolve), is
-    no measured bias of the limits; what the data show beyond both is (SPEC §9)."""
+    no measured bias of the limits; what the data show beyond both is (docs/reference/spec.md §9)."""
     rtol, atol = tolerance
     scale_P = sup["P"].scale
     total = np.zeros(m)
@@ -991,7 +993,7 @@ def _excess(residuals, scales, deltas, sup, tolerance: tuple[float, float], m: i
 def _imbalance(force: np.ndarray, kinematics, m: int) -> dict[str, np.ndarray]:
     """The bulk imbalance's share of the systematic error of P and E per sample: a force ``F``
     unexplained in the windows moves P by up to ``F`` and ``E = <f>·[[X_t]]`` by up to
-    ``½ F |[[X_t]]|`` (SPEC §9; ``F`` from :func:`_excess`)."""
+    ``½ F |[[X_t]]|`` (docs/reference/spec.md §9; ``F`` from :func:`_excess`)."""
     force = np.broadcast_to(force, (m,))
     dX_t = magnitude(np.broadcast_to(kinematics.X_t_plus - kinematics.X_t_minus, (m, 3)))
     return {"P": force, "E": 0.5 * force * dX_t}
@@ -1019,8 +1021,8 @@ _LAYERED = ("momentum", "energy", "torque", "dissipation", "bulk_momentum")
 def _layered(verdicts: list[CheckVerdict], extraction: Any) -> list[CheckVerdict]:
     """Measured data whose limits were taken inside a front's inner layer that the windows could
     not leave (``extraction.diagnostics.layer``, resolved false): the inconclusive supply and
-    bulk checks say so, with the layer's thickness in nodes (SPEC §9: unresolved fronts), and
-    a failing bulk balance is inconclusive (the layer is where the continuum's bulk equation
+    bulk checks say so, with the layer's thickness in nodes (docs/reference/spec.md §9: unresolved fronts),
+    and a failing bulk balance is inconclusive (the layer is where the continuum's bulk equation
     does not hold at the node scale; a supply's verdict keeps its own rule, on the widened δ)."""
     diagnostics = extraction.get("diagnostics") if isinstance(extraction, Mapping) else None
     layer = diagnostics.get("layer") if isinstance(diagnostics, Mapping) else None
@@ -1101,8 +1103,8 @@ def _record_verdict(
             worst = measurement
         status = max(status, st, key=_ORDER.__getitem__)
     assert worst is not None
-    # the maxima and the worst sample are the per-frame view's (SPEC §7); the record's deviation
-    # and its bounds are under measurement
+    # the maxima and the worst sample are the per-frame view's (docs/reference/spec.md §7); the record's
+    # deviation and its bounds are under measurement
     frames = _worst([against[s.name] for s in rows_ if s.name in deviations])
     return CheckVerdict(
         info.id,

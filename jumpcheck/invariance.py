@@ -1,11 +1,11 @@
-"""Galilean and rotation invariance of the inferred supplies (SPEC §4), for any body.
+"""Galilean and rotation invariance of the inferred supplies (docs/reference/spec.md §4), for any body.
 
 Each chunk of a case is evaluated again under boosts ``X -> X + C t``,
 ``X_t -> X_t + C`` and under a proper rotation Q. What each supply must do
 is read from the body's supply table: the invariant ones (P, E, D, and R of
 an elastica) must not change under a boost and the shifted one (W) must
 change by exactly ``P·C``; under Q vectors rotate and scalars stay. The
-comparison uses the tolerances of SPEC §5 with the
+comparison uses the tolerances of docs/reference/spec.md §5 with the
 scales of both evaluations (check ids ``galilean`` and ``rotation``).
 """
 

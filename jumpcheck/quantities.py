@@ -59,7 +59,7 @@ def bulk_momentum(equation: str, balance: str) -> CheckInfo:
 
 
 class Boost(StrEnum):
-    """How a supply changes under a Galilean boost ``X -> X + C t`` (SPEC §4)."""
+    """How a supply changes under a Galilean boost ``X -> X + C t`` (docs/reference/spec.md §4)."""
 
     #: unchanged (P, E, D, R)
     INVARIANT = "invariant"
@@ -71,7 +71,7 @@ class Boost(StrEnum):
 
 @dataclass(frozen=True)
 class SupplyInfo:
-    """One concentrated supply: a row of a body's supply table (SPEC §3).
+    """One concentrated supply: a row of a body's supply table (docs/reference/spec.md §3).
 
     ``derived`` supplies are computed by the engine, the same way for every
     body, from the body's brackets and kinematics (see

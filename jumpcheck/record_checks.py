@@ -19,7 +19,7 @@ as a force, with the forces of the jump:
 
     r = residual · length,    scale = scale_P + scale · length,    δ = uncertainty · length,
 
-with ``scale_P`` the momentum jump's own scale (SPEC §5: the norms of
+with ``scale_P`` the momentum jump's own scale (docs/reference/spec.md §5: the norms of
 ``sigma X_s`` and ``mu s0_dot X_t`` on both sides, and of the elastica's
 bending and rotary terms), one component per side. By the triangle
 inequality ``|∫ r ds| ≤ length · rms|r|`` over the window: ``r`` bounds the
@@ -175,7 +175,8 @@ def bulk_force(document: Any, n: int) -> tuple[list[np.ndarray], list[np.ndarray
     (``residual · length``, 0 where a frame has none), its own scale (``scale · length``) and
     its uncertainty, or None when the extraction record has none. The imbalance bounds the
     force the windows' material leaves unexplained, which may enter the extrapolated limits:
-    beyond what ``bulk_momentum`` accepts, it is a systematic part of P's uncertainty (SPEC §9)."""
+    beyond what ``bulk_momentum`` accepts, it is a systematic part of P's uncertainty (docs/reference/spec.md
+    §9)."""
     extraction = getattr(document, "extraction", None)
     if extraction is None:
         return None

@@ -111,7 +111,7 @@ def _skeleton(path: str, container: str) -> tuple[dict[str, Any], dict[str, Rows
         lazy = _replace_reads(view, rows, "")
         if not _layout.is_native(lazy):
             raise JumpcheckError(
-                "a record checked as Dask arrays holds the SPEC's tree (no --map, no H5MD)", source=path
+                "a record checked as Dask arrays holds the spec's tree (no --map, no H5MD)", source=path
             )
         tree = _layout.native(lazy, path)
     finally:

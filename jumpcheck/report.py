@@ -1,6 +1,6 @@
 """Result objects: what was checked and what came out. They only record outcomes.
 
-``Report.to_dict()`` is the JSON report of SPEC §7; renderers format these
+``Report.to_dict()`` is the JSON report of docs/reference/spec.md §7; renderers format these
 objects and nothing else.
 """
 
@@ -17,12 +17,12 @@ from ._version import __version__
 REPORT_FORMAT = 1
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT, EXIT_INCONCLUSIVE = 0, 1, 2, 3
-#: the supplies that depend on the case's agent: their report names it (SPEC §7)
+#: the supplies that depend on the case's agent: their report names it (docs/reference/spec.md §7)
 AGENT_SUPPLIES = ("A", "G")
 
 
 class Status(StrEnum):
-    """A verdict; the values are SPEC §7's strings."""
+    """A verdict; the values are docs/reference/spec.md §7's strings."""
 
     PASS = "pass"
     FAIL = "fail"
@@ -37,7 +37,7 @@ class Status(StrEnum):
 
     @property
     def exit_code(self) -> int:
-        """What this status of a case contributes to the exit code (SPEC §8)."""
+        """What this status of a case contributes to the exit code (docs/reference/spec.md §8)."""
         return _EXIT[self]
 
 
@@ -112,7 +112,7 @@ class CheckVerdict:
     max_uncertainty: float | None = None
     #: per-sample scaled residuals (with per_sample)
     values: np.ndarray | None = None
-    #: measured data (SPEC §9): the tolerance, the error parts and the equivalence verdict's
+    #: measured data (docs/reference/spec.md §9): the tolerance, the error parts and the equivalence verdict's
     #: bounds of a record comparison (tau, tau_pass, tau_fail, u_stat, u_sys, scale, deviation),
     #: and the per-frame counts (frames_beyond, frames_expected, p_value, ...)
     measurement: dict[str, Any] | None = None
@@ -178,8 +178,8 @@ class SupplyStats:
     stderr: Any = None
     n_eff: Any = None
     batches: int | None = None
-    #: measured data (SPEC §9): the systematic part of the record mean's uncertainty (the mean
-    #: per-frame δ, not divided by √n, and for P and E the bulk imbalance); ``u`` combines it with
+    #: measured data (docs/reference/spec.md §9): the systematic part of the record mean's uncertainty (the
+    #: mean per-frame δ, not divided by √n, and for P and E the bulk imbalance); ``u`` combines it with
     #: the statistical part ``stderr`` in quadrature
     u_sys: Any = None
 
@@ -222,7 +222,7 @@ class SupplyStats:
 
 @dataclass(frozen=True)
 class InvarianceVerdict:
-    """Galilean or rotation invariance of the inferred supplies (SPEC §4)."""
+    """Galilean or rotation invariance of the inferred supplies (docs/reference/spec.md §4)."""
 
     kind: str
     passed: bool
@@ -266,7 +266,7 @@ class CaseReport:
     coordinate: tuple[str, np.ndarray] | None = None
     #: integrals along the line (sheets with jump.l): ∫ P dS, ∫ E dS and the length ∫ dS
     totals: dict[str, Any] | None = None
-    #: who applies -P, for A and G: plus, minus, mean, discontinuity or velocity (SPEC §3)
+    #: who applies -P, for A and G: plus, minus, mean, discontinuity or velocity (docs/reference/spec.md §3)
     agent: str | None = None
     #: the document's units, per quantity (``system`` first when one is named); None: not given
     units: dict[str, str] | None = None

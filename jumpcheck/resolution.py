@@ -1,10 +1,11 @@
-"""Resolution series: runs of one problem at several resolutions (SPEC §9, "Resolution series").
+"""Resolution series: runs of one problem at several resolutions (docs/reference/spec.md §9, "Resolution
+series").
 
 Each run's record means of the supplies (as the report gives them, with their batch-means
 standard errors for extracted data) are compared across resolutions: the observed order of
 convergence from the three finest runs, the Richardson-extrapolated value, Roache's
 grid-convergence index (GCI; ASME V&V 20) and the asymptotic-range indicator, and a verdict on
-the extrapolated value against the declared supply, the equivalence rule of SPEC §9 with
+the extrapolated value against the declared supply, the equivalence rule of docs/reference/spec.md §9 with
 ``u = √(GCI² + u_stat²)``.
 
 The order follows the iterative procedure of Celik et al. (2008, J. Fluids Eng. 130, 078001),
@@ -37,9 +38,9 @@ from .report import EXIT_FAIL, EXIT_INCONCLUSIVE, EXIT_OK, REPORT_FORMAT, Status
 #: Roache's safety factors: three or more runs (observed order), two runs (assumed order)
 FS_OBSERVED = 1.25
 FS_ASSUMED = 3.0
-#: the coverage k of the equivalence rule (SPEC §9)
+#: the coverage k of the equivalence rule (docs/reference/spec.md §9)
 COVERAGE = 3.0
-#: SPEC §9: the default tolerance of a measured supply, a fraction of its scale
+#: docs/reference/spec.md §9: the default tolerance of a measured supply, a fraction of its scale
 MEASURED_RTOL = 0.05
 #: the asymptotic range: every computable indicator GCI_coarse / (r^p GCI_fine) within
 #: [1 / (1 + a), 1 + a] (with r = 2 this allows the observed order to differ by about 0.32)
@@ -376,7 +377,7 @@ def analyse(
 
 
 def equivalence(deviation: float, u: float, tau: float, coverage: float = COVERAGE) -> dict[str, Any]:
-    """SPEC §9's equivalence rule: ``pass`` when ``|d| + k·u ≤ τ``, ``fail`` when
+    """docs/reference/spec.md §9's equivalence rule: ``pass`` when ``|d| + k·u ≤ τ``, ``fail`` when
     ``|d| − k·u > τ``, else ``inconclusive``; with the smallest τ that would pass (``|d| + k·u``)
     and the largest that would fail (any τ below ``|d| − k·u``; None when no τ ≥ 0 would)."""
     d = abs(float(deviation))
@@ -586,10 +587,11 @@ def _same_problem(docs: Sequence[tuple[Any, str]]) -> None:
 
 def supply_scale(document, options, name: str, declared) -> float:
     """The physical scale of the supply ``name`` on which its tolerance is stated: the record mean
-    of its Galilean-invariant scale (SPEC §9, :func:`jumpcheck.kernels.supplies.physical_scales`;
+    of its Galilean-invariant scale (docs/reference/spec.md §9,
+    :func:`jumpcheck.kernels.supplies.physical_scales`;
     ``G``'s is ``A``'s over the speed), as the record verdicts of ``validate`` take it. A body
     without physical scales (none of the built-in ones) falls back on the sum of the norms of the
-    supply's terms plus ``|declared|`` (SPEC §5)."""
+    supply's terms plus ``|declared|`` (docs/reference/spec.md §5)."""
     from .bodies import for_document
     from .bodies._base import take
     from .engine import _agent, _chunks

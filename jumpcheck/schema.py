@@ -1,7 +1,7 @@
 """The JSON Schemas of jumpcheck's documents, generated from the pydantic models.
 
-Two kinds, each discriminated by ``body``: jump-state documents (SPEC §6.1)
-and field documents (SPEC §6.2, for the bodies whose fields can be extracted).
+Two kinds, each discriminated by ``body``: jump-state documents (docs/reference/spec.md §6.1)
+and field documents (docs/reference/spec.md §6.2, for the bodies whose fields can be extracted).
 ``schemas/`` holds both, kept in step with the models by a test.
 """
 

@@ -1,10 +1,10 @@
-"""Tolerances: the defaults, and how layers of settings combine (SPEC §5).
+"""Tolerances: the defaults, and how layers of settings combine (docs/reference/spec.md §5).
 
 A check passes when ``|r| <= atol + rtol * scale`` for every sample. Settings
 come in layers, command line > the file's ``tolerance`` block > configuration
 > defaults; a per-check value beats a global one from any layer. A check with
 a default of its own (:data:`CHECK_DEFAULTS`) takes it where no layer gives a
-value: a global ``--rtol`` sets it too (SPEC §9: tolerances apply to every
+value: a global ``--rtol`` sets it too (docs/reference/spec.md §9: tolerances apply to every
 check alike, record checks included).
 """
 
@@ -15,11 +15,12 @@ from dataclasses import dataclass, field
 
 RTOL = 1e-9
 ATOL = 1e-12
-#: the default rtol of measured data (a document extracted from fields, SPEC §9), on the
+#: the default rtol of measured data (a document extracted from fields, docs/reference/spec.md §9), on the
 #: physical scale of each supply and on the terms' scale of every other check
 MEASURED_RTOL = 0.05
 #: a declared supply's tolerance is never below the rounding of the terms its value is summed
-#: from: ``ROUNDING`` times the sum of their norms (SPEC §5), added to the physical scale's share
+#: from: ``ROUNDING`` times the sum of their norms (docs/reference/spec.md §5), added to the physical scale's
+#: share
 ROUNDING = 64 * 2.220446049250313e-16
 
 #: input validation of sheet frames: ``|X_1 × X_2| > RANK_RTOL · |X_1| |X_2|``

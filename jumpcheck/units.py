@@ -1,6 +1,6 @@
 """Units a document may declare (``units``), as the report, the table and the figures show them.
 
-Nothing is converted (SPEC §1: the units are the user's): ``units`` only names
+Nothing is converted (docs/reference/spec.md §1: the units are the user's): ``units`` only names
 them. A document gives a system, ``"units": "SI"`` (or ``"cgs"``, ``"mm-g-s"``),
 or an object: base units (``length``, ``mass``, ``time``, or a ``system`` to
 start from) and the unit of any quantity by its name (``"sigma": "mN"``).

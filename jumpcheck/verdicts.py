@@ -1,5 +1,5 @@
 """Verdicts on measured data: the error model, the equivalence rule and the count of frames
-(SPEC §9).
+(docs/reference/spec.md §9).
 
 A jump document extracted from fields is a measurement. Its record means carry a statistical
 part ``u_stat`` (the standard error from batch means, which shrinks with the number of frames)

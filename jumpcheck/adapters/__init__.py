@@ -1,4 +1,4 @@
-"""Recorders that turn simulator runs into field documents (SPEC §6.2).
+"""Recorders that turn simulator runs into field documents (docs/reference/spec.md §6.2).
 
 Each simulator has its own module, imported only when asked for, so that
 ``import jumpcheck`` never imports a simulator:

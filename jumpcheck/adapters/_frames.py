@@ -2,7 +2,7 @@
 
 A recorder appends one frame at a time (time, node positions and velocities,
 tensions); :class:`Frames` checks that time advances, stacks the frames into
-the arrays of SPEC §6.2 and adds what the caller knows and the simulator
+the arrays of docs/reference/spec.md §6.2 and adds what the caller knows and the simulator
 cannot tell (where the discontinuity is, which side is a heap, the declared
 supplies). Only numpy is imported here.
 """

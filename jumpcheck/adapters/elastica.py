@@ -1,4 +1,4 @@
-"""PyElastica recorder: a Cosserat rod as an elastica's field document (SPEC §2.3, §6.2).
+"""PyElastica recorder: a Cosserat rod as an elastica's field document (docs/reference/spec.md §2.3, §6.2).
 
 >>> import elastica as ea
 >>> from jumpcheck.adapters.elastica import FieldCallback, RodRecord
@@ -33,7 +33,7 @@ and forces belong to one instant, and the frame at t = 0, before PyElastica
 has evaluated any force, carries the rod's pre-stress (a rod whose rest lengths
 differ from its lengths is recorded under that tension, not at 0).
 
-An elastica's internal force is ``F = M X_tts − B X_sss + sigma X_s`` (SPEC
+An elastica's internal force is ``F = M X_tts − B X_sss + sigma X_s`` (docs/reference/spec.md
 §2.3, momentumjumpelastica), and ``sigma`` is the inextensibility multiplier,
 not the axial force: with ``X_s·X_sss = −κ²`` and ``X_s·X_tts = −|X_ts|²``,
 ``F·X_s = sigma + Bκ² − M|X_ts|²``, so the recorded ``sigma`` is the rod's

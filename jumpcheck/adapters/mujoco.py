@@ -1,4 +1,4 @@
-"""MuJoCo recorder: a chain of rigid bodies as a string's field document (SPEC §6.2).
+"""MuJoCo recorder: a chain of rigid bodies as a string's field document (docs/reference/spec.md §6.2).
 
 >>> import mujoco
 >>> from jumpcheck.adapters.mujoco import ChainRecorder

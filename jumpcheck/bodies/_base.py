@@ -222,8 +222,8 @@ class Evaluation:
     ``brackets`` holds the body's supplies by name (at least ``P``, the
     momentum jump, and ``W``, the energy bracket); ``kinematics`` the
     velocities that the derived supplies need; ``physical`` the Galilean-invariant scales of
-    ``P`` and ``E`` (:func:`jumpcheck.kernels.supplies.physical_scales`, SPEC §9), and of any
-    other bracket whose terms' sizes are invariant already (the elastica's ``R``), when the body
+    ``P`` and ``E`` (:func:`jumpcheck.kernels.supplies.physical_scales`, docs/reference/spec.md §9), and of
+    any other bracket whose terms' sizes are invariant already (the elastica's ``R``), when the body
     knows them.
     """
 
@@ -239,7 +239,7 @@ class Evaluation:
 
     def scales(self, agent: str = "mean") -> dict[str, np.ndarray] | None:
         """The physical scale of every supply with ``agent`` (None when the body has none:
-        a declared supply is then compared on the scale of its terms, SPEC §5)."""
+        a declared supply is then compared on the scale of its terms, docs/reference/spec.md §5)."""
         if self.physical is None:
             return None
         return supply_scales(self.physical, self.kinematics, agent)
@@ -288,7 +288,7 @@ class Body(ABC):
     @staticmethod
     def void(state: Any) -> str | None:
         """The side (``plus``, ``minus``) that is void, if any: nothing beyond a free or driven end
-        (SPEC §2.1). Its brackets are then the material side's alone."""
+        (docs/reference/spec.md §2.1). Its brackets are then the material side's alone."""
         return None
 
     @staticmethod
@@ -300,7 +300,7 @@ class Body(ABC):
     @classmethod
     def default_agent(cls, state: Any) -> str:
         """The agent when neither the document nor the options name one: the reservoir side,
-        else the mean material velocity (SPEC §3)."""
+        else the mean material velocity (docs/reference/spec.md §3)."""
         return cls.reservoir(state) or "mean"
 
     #: whether the body has ``change_coordinates(state, L)``, its state in material coordinates

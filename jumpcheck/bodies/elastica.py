@@ -1,4 +1,4 @@
-"""The elastica body: document -> state -> residuals (SPEC §2.3)."""
+"""The elastica body: document -> state -> residuals (docs/reference/spec.md §2.3)."""
 
 from __future__ import annotations
 
@@ -64,8 +64,8 @@ _ZERO = np.zeros(1)
 
 
 def _void_side(material: ElasticaSide, driven: bool) -> ElasticaSide:
-    """The void side beyond a free or driven end (SPEC §2.1): the end's position, tangent and
-    velocity (for the mean material velocity of E and the end's spatial velocity), with no
+    """The void side beyond a free or driven end (docs/reference/spec.md §2.1): the end's position, tangent
+    and velocity (for the mean material velocity of E and the end's spatial velocity), with no
     curvature, tension, mass or tangent rates, so that every term of its brackets vanishes
     (with the shared M and B: ``M X_tts - B X_sss``, ``B X_ss + M s0_dot X_ts``), boosted or not."""
     zero = _ZERO_VECTOR
@@ -156,7 +156,7 @@ class _Limits:
 
 
 def _physical(state: ElasticaState, plus: _Limits, minus: _Limits, brackets, kinematics) -> dict:
-    """The invariant scales of P, E and R (SPEC §9). Each side's force is
+    """The invariant scales of P, E and R (docs/reference/spec.md §9). Each side's force is
     ``F = M X_tts - B X_sss + sigma X_s`` (eq. ``momentumjumpelastica``), and with mass conserved
     eq. ``energyjumpelastica`` gives ``E = <F>·[[X_t]] + [[B X_ss·X_ts + ½ s0_dot (M X_ts·X_ts + B
     X_ss·X_ss)]]`` (the kinetic terms cancel as for the string); the bending bracket is made of
@@ -183,7 +183,7 @@ KINKED_EVERYWHERE = "the tangent jumps ([[X_s]] ≠ 0) at every sample: no tange
 def continuous_tangent(
     plus: ElasticaSide, minus: ElasticaSide, X_s_norms: tuple[np.ndarray, np.ndarray] | None = None
 ) -> np.ndarray:
-    """Per sample, whether ``[[X_s]] = 0`` within the default tolerances (SPEC §5);
+    """Per sample, whether ``[[X_s]] = 0`` within the default tolerances (docs/reference/spec.md §5);
     ``X_s_norms``: ``|X_s|`` of each side when they are known already."""
     if X_s_norms is None:
         kink = bracket(k.tangent, plus, minus)
@@ -194,7 +194,7 @@ def continuous_tangent(
 
 
 def tangent_is_continuous(plus: ElasticaSide, minus: ElasticaSide) -> bool:
-    """Whether ``[[X_s]] = 0`` at every sample, within the default tolerances (SPEC §5)."""
+    """Whether ``[[X_s]] = 0`` at every sample, within the default tolerances (docs/reference/spec.md §5)."""
     return bool(continuous_tangent(plus, minus).all())
 
 

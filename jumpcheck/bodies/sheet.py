@@ -1,4 +1,4 @@
-"""The sheet body: document -> state -> residuals (SPEC §2.2).
+"""The sheet body: document -> state -> residuals (docs/reference/spec.md §2.2).
 
 Each side carries its own Darboux frame ``θ = X_l/|X_l|``, ``N = X_1 × X_2/|…|``,
 ``ν = θ × N``. Its components ``ν^a`` (and, with a continuous metric, ``ν_a``)
@@ -39,7 +39,7 @@ class SheetSide:
 
 
 def _void_side(material: SheetSide, driven: bool) -> SheetSide:
-    """The void side beyond a free or driven edge (SPEC §2.1, eqs. ``boundarymomentumsurf``,
+    """The void side beyond a free or driven edge (docs/reference/spec.md §2.1, eqs. ``boundarymomentumsurf``,
     ``boundaryenergysurf``): the edge's position, tangents and velocity (so ν, V_n, the mean
     material velocity of E and the line's spatial velocity are the material side's), with no
     stress and no mass, so that its terms of every bracket vanish, boosted or not."""

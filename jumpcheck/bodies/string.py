@@ -1,4 +1,4 @@
-"""The string body: document -> state -> residuals (SPEC §2.1)."""
+"""The string body: document -> state -> residuals (docs/reference/spec.md §2.1)."""
 
 from __future__ import annotations
 
@@ -66,8 +66,8 @@ def _side(doc_side, mu) -> StringSide:
 
 
 def void_side(material: StringSide, driven: bool = False) -> StringSide:
-    """The void side beyond a free or driven end (SPEC §2.1): nothing there, so no tension and
-    no mass (its terms of every bracket vanish, boosted or not: the brackets are then the
+    """The void side beyond a free or driven end (docs/reference/spec.md §2.1): nothing there, so no tension
+    and no mass (its terms of every bracket vanish, boosted or not: the brackets are then the
     material side's alone, eqs. ``boundarymomentum``, ``boundaryenergy``), with the end's own
     position, tangent and velocity, so that the mean material velocity of ``E`` and the end's
     spatial velocity ``w`` are the material side's."""

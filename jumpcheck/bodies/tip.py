@@ -1,4 +1,5 @@
-"""The sheet-tip body: document -> state -> point balances (SPEC §2.4; the tip formulation's §3).
+"""The sheet-tip body: document -> state -> point balances (docs/reference/spec.md §2.4; the tip formulation's
+§3).
 
 The state stacks what the document gives by name: every contour's points one after the other
 along one axis of points (``bounds`` says where each contour lies, smallest radius first), every

@@ -7,7 +7,7 @@ mapped or streamed block by block when large, see :mod:`._spill`). This module
 turns a view into the plain tree of :mod:`jumpcheck.readers`, in one of three
 layouts:
 
-- **native**: the SPEC's tree, as in NPZ (``plus/X`` is array ``X`` in group
+- **native**: the spec's tree, as in NPZ (``plus/X`` is array ``X`` in group
   ``plus``); ``body``, ``kind``, ``name`` (any string, boolean or integer) may
   also be attributes of their group. A group is native when it has ``body``,
   ``kind`` or ``jumpcheck``, as an array or an attribute;
@@ -44,7 +44,7 @@ ORDER_ATTRIBUTE = "_jumpcheck_order"
 #: (netCDF's) records, as JSON text, which of a group's attributes are lists
 LISTS_ATTRIBUTE = "_jumpcheck_lists"
 
-#: mapped arrays: role -> (block, field) of the field document (SPEC §6.2)
+#: mapped arrays: role -> (block, field) of the field document (docs/reference/spec.md §6.2)
 ARRAY_ROLES: dict[str, tuple[str, str]] = {
     "X": ("fields", "X"),
     "X_t": ("fields", "X_t"),
@@ -262,7 +262,7 @@ def _visible(attrs: Mapping[str, Any]) -> Iterable[tuple[str, Any]]:
 
 
 def native(group: Group, source: str, prefix: str = "") -> dict[str, Any]:
-    """The SPEC's tree: groups as dicts, arrays as values, attributes as fields of their group."""
+    """The spec's tree: groups as dicts, arrays as values, attributes as fields of their group."""
     if prefix.count(".") >= MAX_DEPTH:
         raise JumpcheckError(f"groups nested deeper than {MAX_DEPTH}", source=source, field=prefix)
     tree: dict[str, Any] = {k: attribute(v) for k, v in _visible(group.attrs)}
@@ -418,7 +418,7 @@ def _sigma(m: _Mapped, fields: dict[str, Any]) -> None:
 def mapped(
     group: Group, roles: Mapping[str, str | float], source: str, defaults: Mapping[str, Any] | None = None
 ) -> dict[str, Any]:
-    """A field document (SPEC §6.2) from the arrays the roles name (and ``defaults``: values
+    """A field document (docs/reference/spec.md §6.2) from the arrays the roles name (and ``defaults``: values
     for roles the mapping leaves out, as H5MD gives them)."""
     m = _Mapped(group, dict(roles), source)
     defaults = dict(defaults or {})

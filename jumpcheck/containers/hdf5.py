@@ -1,4 +1,4 @@
-"""HDF5 documents (h5py, ``jumpcheck[hdf5]``): the tree as groups and datasets (SPEC §6.1).
+"""HDF5 documents (h5py, ``jumpcheck[hdf5]``): the tree as groups and datasets (docs/reference/spec.md §6.1).
 
 ``plus/X`` is dataset ``X`` in group ``plus``; strings, booleans and integers
 may be 0-d datasets or attributes of their group. Files in other layouts are

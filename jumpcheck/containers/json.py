@@ -1,4 +1,4 @@
-"""JSON documents: the tree is the JSON object itself (SPEC §6.1).
+"""JSON documents: the tree is the JSON object itself (docs/reference/spec.md §6.1).
 
 Hostile input meets limits before it costs anything (:class:`~jumpcheck.limits.Limits`):
 the file's size is checked before it is read; an object may not repeat a key

@@ -2,7 +2,7 @@
 
 A ``.nc`` file (netCDF-4, or classic netCDF-3) is opened with xarray as a tree
 of groups (``xarray.open_datatree``, times and fill values left undecoded): the
-SPEC's tree is group ``plus`` holding variable ``X``, with strings, booleans
+the spec's tree is group ``plus`` holding variable ``X``, with strings, booleans
 and integers as attributes of their group; files in other layouts are read
 through a mapping of roles to names, where the variables' dimension names
 say which axis is ``time``, ``node`` and ``component`` (see :mod:`._layout`).

@@ -1,5 +1,5 @@
 """NPZ documents: the tree flattened with ``/`` into the members of a zip of ``.npy`` arrays
-(SPEC §6.1: ``plus/X``, ``jump/s0_dot``; ``body`` and ``kind`` as 0-d strings).
+(docs/reference/spec.md §6.1: ``plus/X``, ``jump/s0_dot``; ``body`` and ``kind`` as 0-d strings).
 
 Pickled (object) arrays are never read. Every member is checked before any of
 its data is: the zip entries (no encryption, a supported compression method, no
@@ -344,7 +344,7 @@ def _flatten(tree: dict[str, Any], prefix: str = "") -> Iterator[tuple[str, np.n
 
 
 def dumps(tree: dict[str, Any], compressed: bool = False) -> bytes:
-    """A tree as an NPZ archive with ``/``-separated member names (SPEC §6.1)."""
+    """A tree as an NPZ archive with ``/``-separated member names (docs/reference/spec.md §6.1)."""
     buffer = io.BytesIO()
     (np.savez_compressed if compressed else np.savez)(buffer, **dict(_flatten(tree)))
     return buffer.getvalue()

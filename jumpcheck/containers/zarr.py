@@ -1,5 +1,5 @@
 """Zarr documents (zarr, ``jumpcheck[zarr]``): a ``.zarr`` directory holding the tree as groups
-and arrays (SPEC §6.1), in Zarr format 2 or 3.
+and arrays (docs/reference/spec.md §6.1), in Zarr format 2 or 3.
 
 ``plus/X`` is array ``X`` in group ``plus``; strings (which Zarr 3 has no
 stable array type for) are attributes of their group, and so may be

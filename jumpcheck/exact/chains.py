@@ -3,7 +3,7 @@
 Field documents with a known answer that a continuum formula does not make
 easy: a simulated chain spreads its discontinuity over a few links, rings,
 and leaves a wake, as real simulator output does. Each scenario returns a
-:class:`ChainRun`: the field document (SPEC §6.2), the exact answer of the
+:class:`ChainRun`: the field document (docs/reference/spec.md §6.2), the exact answer of the
 continuum limit at every frame, and what the simulation measured.
 
 The chain: ``n_links`` links of rest length ``h = length / n_links`` between
@@ -33,7 +33,7 @@ approximation is made: ``|X_s| = 1 + ε`` and the link force is
 ``sigma X_s / |X_s|``. Checked as the inextensible string instead (the same
 document with ``"body": "string"``), the stretch shows as ``|X_s| − 1 = ε``.
 
-Scenarios (SPEC §3 anchors):
+Scenarios (docs/reference/spec.md §3 anchors):
 
 - :func:`cayley`: Cayley's chain drawn from a heap at rest at speed ``v`` by
   its driven end: P = 0, E = ½ μ' v³ with the strained density
@@ -481,7 +481,8 @@ def kink(
 
 def _agent_frame_power(t, V, mass, velocity, span: int = 41) -> np.ndarray:
     """Per frame, ``−dK/dt`` of the chain's kinetic energy in the frame of an agent moving at
-    ``velocity`` (the power absorbed with that agent, SPEC §3), averaged over ``span`` frames."""
+    ``velocity`` (the power absorbed with that agent, docs/reference/spec.md §3), averaged over ``span``
+    frames."""
     relative = V - np.asarray(velocity)[None, None, :]
     kinetic = 0.5 * np.einsum("n,mn->m", mass, np.einsum("mnc,mnc->mn", relative, relative))
     rate = -np.gradient(kinetic, t)
@@ -596,7 +597,8 @@ def fall(
     rest in a pile at the contact point: the plus side (s > s0, s = 0 the chain's top) is a
     reservoir at rest. The falling part is free: its links are slack as they land, it carries no
     tension and keeps its speed. With the table as the agent (the reservoir side, the default),
-    ``A = ½μv³`` and ``G = ½μv²``: the kinetic energy per length lost at the landing (SPEC §3);
+    ``A = ½μv³`` and ``G = ½μv²``: the kinetic energy per length lost at the landing (docs/reference/spec.md
+    §3);
     ``measured["absorbed_power"]`` is the rate at which the chain loses its kinetic energy.
     """
     chain = chain or Chain(n_links=200, length=2.0, mu=1.0, stiffness=1000.0, damping=1.0)
@@ -649,7 +651,7 @@ def fall(
         "s0_dot": -v * ones,
         "plus": None,
         "minus": {"X_s": np.outer(ones, -up), "X_t": np.outer(ones, -v * up), "sigma": np.zeros(frames)},
-        # the physical scales (SPEC §9): |[[sigma X_s]]| + mu |s0_dot| |[[X_t]]|, and
+        # the physical scales (docs/reference/spec.md §9): |[[sigma X_s]]| + mu |s0_dot| |[[X_t]]|, and
         # |<sigma X_s>| |[[X_t]]| + ½ mu |s0_dot| |[[X_t]]|²
         "scale": {"P": mu * v**2, "E": 0.5 * mu * v**3, "s0_dot": v, "sigma": mu * v**2},
     }
@@ -684,7 +686,7 @@ def laydown(
 
     - ``P = [[σ X_s + μ s0_dot X_t]] = −μv [[X_t]] = −μv² (e_belt + e_up)``: the belt pushes up
       by μv² (it stops the fall) and forward by μv² (it brings the landing material from U − v to U);
-    - ``E = <σ X_s>·[[X_t]] = 0`` (SPEC §3 with mass conserved);
+    - ``E = <σ X_s>·[[X_t]] = 0`` (docs/reference/spec.md §3 with mass conserved);
     - the belt as the agent, ``A(U e_belt) = W − P·U e_belt = ½ μ v |[[X_t]]|² = μv³``: the kinetic
       energy, in the belt's frame, of the material that lands (``½|X_t− − U e_belt|² = v²`` per
       mass) at the rate μv; ``G = A / v = μv²``; and ``D = A(w) = 0`` with the landing point's
@@ -744,7 +746,7 @@ def laydown(
         "s0_dot": -v * ones,
         "plus": {"X_s": np.outer(ones, along), "X_t": np.outer(ones, belt * along), "sigma": 0.0 * ones},
         "minus": {"X_s": np.outer(ones, -up), "X_t": np.outer(ones, minus_velocity), "sigma": 0.0 * ones},
-        # |[[X_t]]| = √2 v: the physical scales of SPEC §9
+        # |[[X_t]]| = √2 v: the physical scales of docs/reference/spec.md §9
         "scale": {"P": np.sqrt(2.0) * mu * v**2, "E": mu * v**3, "s0_dot": v, "sigma": mu * v**2},
     }
     measured = {"absorbed_power": absorbed, "dt": dt, "steps": steps, "strain": 0.0}

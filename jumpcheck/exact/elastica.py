@@ -1,5 +1,5 @@
 """Exact elastica states: a contact rolling steadily along a substrate (the
-adhesion anchor of SPEC §3), a moving contact with continuous tangent, a moving
+adhesion anchor of docs/reference/spec.md §3), a moving contact with continuous tangent, a moving
 kink, and states that break the kinematics: a contact that moves while both
 sides stay at rest (inadmissible: its tangent would have to jump), and
 derivatives that break inextensibility.

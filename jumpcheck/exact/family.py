@@ -1,4 +1,4 @@
-"""A family of simulated chains and the verdicts jumpcheck gives on them (SPEC §9).
+"""A family of simulated chains and the verdicts jumpcheck gives on them (docs/reference/spec.md §9).
 
 Each :class:`Case` is one seeded run of :mod:`jumpcheck.exact.chains`: a
 scenario (Cayley's pick-up, a kink, a fall onto a table, a lay-down onto a
@@ -14,7 +14,7 @@ fraction of it, in the default mode and over the record, and returns what
 ``benchmarks/bench_verdicts.py`` prints and ``tests/verdicts/test_verdicts_family.py``
 asserts. **Offsets.** E declared ``f`` off is ``E_true + f |E_true|`` where the
 truth is not zero (Cayley's ½μv³), else ``E_true + f · scale_E`` with the
-physical scale of E (SPEC §9), ``|<σ X_s>| |[[X_t]]| + ½ μ |s0_dot|
+physical scale of E (docs/reference/spec.md §9), ``|<σ X_s>| |[[X_t]]| + ½ μ |s0_dot|
 |[[X_t]]|²`` of the continuum's limits (a reservoir side: σ X_s = 0, X_t = 0):
 ½μv³ for the fall, μv³ for the lay-down, ``T cos(θ/2) |[[X_t]]| + ½ μ c
 |[[X_t]]|²`` for the kink. P is declared true throughout.
@@ -30,7 +30,7 @@ import numpy as np
 
 from .chains import Chain, ChainRun, cayley, fall, kink, laydown
 
-#: the check coverage k of SPEC §9 (frames beyond k·δ)
+#: the check coverage k of docs/reference/spec.md §9 (frames beyond k·δ)
 COVERAGE = 3.0
 #: E declared off by these fractions (see the module docstring)
 OFFSETS = (0.0, 0.2, 0.5)
@@ -107,7 +107,7 @@ def by_name(name: str) -> Case:
 
 
 def physical_scales(answer: dict[str, Any], mu: float) -> tuple[float, float]:
-    """(scale of P, scale of E) of SPEC §9 from the continuum's limits, as record means:
+    """(scale of P, scale of E) of docs/reference/spec.md §9 from the continuum's limits, as record means:
     ``|[[σ X_s]]| + μ |s0_dot| |[[X_t]]|`` and ``|<σ X_s>| |[[X_t]]| + ½ μ |s0_dot| |[[X_t]]|²``."""
 
     def side(name):

@@ -112,7 +112,7 @@ def table(n: int = N, seed: int = 4) -> dict[str, Any]:
 
 
 def peel(n: int = N, seed: int = 7, substrate: float = 0.0) -> dict[str, Any]:
-    """A string peeled steadily from a substrate at peel angle θ, front speed c (SPEC §3).
+    """A string peeled steadily from a substrate at peel angle θ, front speed c (docs/reference/spec.md §3).
 
     The bonded side (minus) lies straight along a, at rest on the substrate, with no tension;
     the peeled arm (plus) leaves along b (cos θ = a·b) with tension sigma. The front eats into

@@ -1,5 +1,5 @@
-"""Exact sheet tips (SPEC §2.4): the trouser tear, the peel, a knife slitting a moving web, a
-straight crack, and two that must fail.
+"""Exact sheet tips (docs/reference/spec.md §2.4): the trouser tear, the peel, a knife slitting a moving web,
+a straight crack, and two that must fail.
 
 Each builder returns a jump-state tree from the kinematics and the balance laws of its
 configuration (compatibility ``X_t + s τ = w`` on every arm, steady fields ``X_t = w -

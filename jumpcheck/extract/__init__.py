@@ -1,4 +1,4 @@
-"""Field extraction: one-sided limits with uncertainties from raw fields (SPEC §6.2).
+"""Field extraction: one-sided limits with uncertainties from raw fields (docs/reference/spec.md §6.2).
 
 >>> import jumpcheck
 >>> result = jumpcheck.extract("fields.npz", {"window": 20, "gap": 4})   # doctest: +SKIP

@@ -23,7 +23,7 @@ tangent (its gap and width), moved, as the time-derived limits' windows
 are, beyond the nodes the discontinuity sweeps during the time fits, and
 ended, as adaptive windows are, short of a second corner. Reported per frame:
 the root-mean-square over the window's nodes of ``|r|`` (``residual``), of
-the sum of the norms of its terms (``scale``, SPEC §5) and of its uncertainty
+the sum of the norms of its terms (``scale``, docs/reference/spec.md §5) and of its uncertainty
 (the fits' residual scatter propagated to each term, the change when every
 fit gains a degree, and the accelerations' change when the time fits gain
 one), and the window's reach from the discontinuity (``length``: the record

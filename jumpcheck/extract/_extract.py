@@ -248,7 +248,7 @@ def promised_order(body: Any, settings: Settings | None = None, *, velocities: b
 
 @dataclass(frozen=True)
 class Extraction:
-    """The jump-state tree (SPEC §6.1, with uncertainty blocks) and how it was obtained."""
+    """The jump-state tree (docs/reference/spec.md §6.1, with uncertainty blocks) and how it was obtained."""
 
     tree: dict[str, Any]
     info: dict[str, Any]
@@ -473,7 +473,7 @@ def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
             "skipped": int(selected.size - frames.size),
         },
         "frame_index": frames.tolist(),
-        # the node spacing in s: the length on which measured positions are judged (SPEC §9)
+        # the node spacing in s: the length on which measured positions are judged (docs/reference/spec.md §9)
         "resolution": {"h": _spacing(f.s), "nodes": int(f.s.size)},
         "track": {
             "method": method,

@@ -48,8 +48,8 @@ class Recipe:
     label: str = "a string"
     #: the registry name of the body ("string", "model:extensible-string")
     body: str = "string"
-    #: the further limits of acceleration_compatibility (SPEC §2.1), written when the settings
-    #: allow all of them and they can be had at every frame; they steer no choice of the others
+    #: the further limits of acceleration_compatibility (docs/reference/spec.md §2.1), written when the
+    #: settings allow all of them and they can be had at every frame; they steer no choice of the others
     second: dict[str, tuple[int, int]] = field(default_factory=dict)
 
 

@@ -9,8 +9,8 @@ mesh of this kind never interpolates across a crack: the faces are its edges in 
 Lagrange interpolation at every θ node), builds each contour's co-normal and quadrature weights
 from the metric (the co-normal of a circle ``r = const`` is ``∂_a r`` normalised in ``a``, its
 length element ``r |(-sin θ, cos θ)|_a dθ``, trapezoid weights in θ), and writes a sheet-tip
-jump tree (SPEC §2.4) with one contour per radius and the arms as given. Every radius is also
-evaluated on its own: the spread of the supplies over the radii (half the range) is reported as
+jump tree (docs/reference/spec.md §2.4) with one contour per radius and the arms as given. Every radius is
+also evaluated on its own: the spread of the supplies over the radii (half the range) is reported as
 their uncertainty in the tree's ``extraction`` block, beside the values at each radius and the
 extrapolation to eps = 0.
 

@@ -1,4 +1,4 @@
-"""Blocks shared by every body's jump-state document (SPEC §6.1).
+"""Blocks shared by every body's jump-state document (docs/reference/spec.md §6.1).
 
 Unknown keys are rejected everywhere, so a misspelt field is an error rather
 than silently ignored.
@@ -24,7 +24,7 @@ CHECK_TOLERANCE = Block(
 
 TOLERANCE = Block(
     "Tolerance",
-    "|r| <= atol + rtol * scale for every sample (SPEC §5).",
+    "|r| <= atol + rtol * scale for every sample (docs/reference/spec.md §5).",
     {
         "rtol": Field("tol", "relative tolerance (default 1e-9)"),
         "atol": Field("tol", "absolute tolerance (default 1e-12)"),
@@ -36,7 +36,8 @@ TOLERANCE = Block(
 AGENT_NAMES = ("plus", "minus", "mean", "discontinuity")
 
 
-#: the fields of a side that may be void: no material beyond a free or driven end (SPEC §2.1)
+#: the fields of a side that may be void: no material beyond a free or driven end (docs/reference/spec.md
+#: §2.1)
 VOID_FIELDS = {
     "void": Field(
         "bool",
@@ -88,7 +89,7 @@ def check_void(doc: Any, names: Iterable[str]) -> str | None:
 
 
 def jump_fields() -> dict[str, Field]:
-    """The fields of every body's ``jump`` block about what acts there (SPEC §3)."""
+    """The fields of every body's ``jump`` block about what acts there (docs/reference/spec.md §3)."""
     return {
         "agent": named_vector(
             "who applies -P: 'plus' or 'minus' (that side's material: a table, a heap, a substrate), "

@@ -1,4 +1,4 @@
-"""The elastica jump-state document (SPEC §2.3)."""
+"""The elastica jump-state document (docs/reference/spec.md §2.3)."""
 
 from __future__ import annotations
 

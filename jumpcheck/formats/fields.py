@@ -1,4 +1,4 @@
-"""The field document (SPEC §6.2): raw simulation output on a grid of nodes and frames.
+"""The field document (docs/reference/spec.md §6.2): raw simulation output on a grid of nodes and frames.
 
 ``fields.X[j, i]`` is the position of node ``s[i]`` at time ``t[j]``; one-sided
 limits at the discontinuity are estimated from it by :mod:`jumpcheck.extract`.
@@ -149,7 +149,8 @@ def fields_block(body: str, params: Block, supplies: Block) -> Block:
     are ``params`` and ``supplies``."""
     return _document(
         f"{body.capitalize()}FieldsDocument",
-        f"Fields of a {body} on a grid of nodes × frames (SPEC §6.2).",
+        f"Fields of {'an' if body[0] in 'aeiou' else 'a'} {body} on a grid of nodes × frames "
+        "(docs/reference/spec.md §6.2).",
         body,
         FIELDS,
         params,
@@ -185,7 +186,7 @@ def model_fields_block(
     )
     return _document(
         f"{prefix}FieldsDocument",
-        f"Fields of a body of the model {model} on a grid of nodes × frames (SPEC §6.2).",
+        f"Fields of a body of the model {model} on a grid of nodes × frames (docs/reference/spec.md §6.2).",
         "model",
         fields,
         params,

@@ -1,4 +1,4 @@
-"""The sheet jump-state document (SPEC §2.2).
+"""The sheet jump-state document (docs/reference/spec.md §2.2).
 
 Coordinates λ^α are general curvilinear ones: nothing here assumes that the
 frame ``X_a`` is orthonormal. The validators reject what would make the

@@ -1,4 +1,4 @@
-"""The string jump-state document (SPEC §2.1)."""
+"""The string jump-state document (docs/reference/spec.md §2.1)."""
 
 from __future__ import annotations
 

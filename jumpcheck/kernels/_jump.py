@@ -1,4 +1,4 @@
-"""Terms, jumps of sums of terms, and the scale used by the tolerances (SPEC §5).
+"""Terms, jumps of sums of terms, and the scale used by the tolerances (docs/reference/spec.md §5).
 
 The one kernel convention: a *side kernel* takes a side's named arrays as
 keywords and returns a :class:`Term`, the sum of the terms it is made of
@@ -95,7 +95,7 @@ class Jump(NamedTuple):
 
 
 def jump(plus: Term, minus: Term) -> Jump:
-    """``[[q]] = q+ - q-`` of a side kernel's two Terms, with the scale of SPEC §5."""
+    """``[[q]] = q+ - q-`` of a side kernel's two Terms, with the scale of docs/reference/spec.md §5."""
     return Jump(plus.value - minus.value, _total(plus.sizes + minus.sizes))
 
 

@@ -6,7 +6,7 @@ with ``X_a[n, a] = ∂aX``, 2×2 tensors ``(N, 2, 2)``; a leading 1 broadcasts.
 Coordinates are general: the metric ``a_ab = X_a·X_b`` is never assumed to be
 the identity.
 
-Residual scales follow SPEC §5 with two readings made explicit: a contraction
+Residual scales follow docs/reference/spec.md §5 with two readings made explicit: a contraction
 ``c^a X_a`` counts as its two terms ``c^1 X_1`` and ``c^2 X_2``, and a dot
 product ``u·v`` counts with size ``|u| |v|``, so that what cancels inside a
 projection (a component along the line, a right angle) still sets the scale.

@@ -1,10 +1,11 @@
-"""The supplies every body shares, derived in one place from its brackets and kinematics (SPEC §3).
+"""The supplies every body shares, derived in one place from its brackets and kinematics
+(docs/reference/spec.md §3).
 
 A body supplies its momentum jump ``P`` and the bracket ``W`` on the left of
 its energy jump condition (and any body-specific bracket, such as the
 elastica's torque ``R``), together with its :class:`Kinematics`. If the
 force ``-P`` is applied by an agent moving with velocity ``V``, the power
-absorbed at the discontinuity is ``A(V) = W - P·V`` (SPEC §3); the named
+absorbed at the discontinuity is ``A(V) = W - P·V`` (docs/reference/spec.md §3); the named
 supplies are such agents: ``E`` (the mean material velocity, the paper's
 Galilean-invariant form of eqs. ``energyjump``, ``energyjumpsurf``,
 ``energyjumpelastica``), ``W = A(0)`` and ``D`` (an agent that moves with
@@ -66,7 +67,7 @@ class Kinematics:
 
 def absorbed(P: Jump, W: Jump, V: np.ndarray, V_size: np.ndarray, P_size: np.ndarray | None = None) -> Jump:
     """``A(V) = W - P·V``: the power absorbed at the discontinuity when the agent that applies
-    ``-P`` moves with velocity ``V``; ``V_size`` is the size of ``V``'s terms (SPEC §5), and
+    ``-P`` moves with velocity ``V``; ``V_size`` is the size of ``V``'s terms (docs/reference/spec.md §5), and
     ``P_size`` is ``|P|`` when it is known already."""
     return Jump(W.value - dot(P.value, V), W.scale + norm(P.value, P_size) * V_size)
 
@@ -84,7 +85,7 @@ def dissipation(P: Jump, W: Jump, kinematics: Kinematics, P_size: np.ndarray | N
     return absorbed(P, W, kinematics.w, norm(kinematics.w), P_size)
 
 
-#: who applies -P (SPEC §3): the material of one side, the mean material velocity, the
+#: who applies -P (docs/reference/spec.md §3): the material of one side, the mean material velocity, the
 #: discontinuity itself, or a velocity given as data
 AGENTS = ("plus", "minus", "mean", "discontinuity", "velocity")
 
@@ -129,7 +130,8 @@ def physical_scales(
     kinematics: Kinematics,
     E_extra: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
-    """Galilean-invariant scales of ``P`` and ``E`` per sample (SPEC §9), from each side's force
+    """Galilean-invariant scales of ``P`` and ``E`` per sample (docs/reference/spec.md §9), from each side's
+    force
     ``f`` (``sigma X_s``; a sheet's traction ``nu_a sigma^ab X_b``; the elastica's
     ``M X_tts - B X_sss + sigma X_s``) and mass flux ``m`` (``mu s0_dot``, ``mu V_n``).
 
@@ -137,7 +139,7 @@ def physical_scales(
     the energy supply that follows from eq. ``energyjump``, ``E = W - ½ P·(X_t+ + X_t-)``, is
     exactly ``E = <f>·[[X_t]]`` (``<f>`` the mean of the sides; the kinetic terms cancel, see the
     derivation in ``docs/reference/spec.md`` §9). Every factor is invariant under ``X_t -> X_t +
-    C``, unlike the sum of the norms of the frame's terms (SPEC §5), which grows with the
+    C``, unlike the sum of the norms of the frame's terms (docs/reference/spec.md §5), which grows with the
     frame's speed. The scales are the norms of these invariant terms, and for E also the
     kinetic-energy flux ``½ |m| |[[X_t]]|²`` (the power a pick-up or a landing absorbs):
 
@@ -161,8 +163,9 @@ def supply_scales(
 ) -> dict[str, np.ndarray]:
     """The physical scale of every supply from those of ``P`` and ``E`` (:func:`physical_scales`).
 
-    ``A(V) = E + P·(<X_t> - V)`` (SPEC §3), so its scale is ``scale_E + scale_P |V - <X_t>|``,
-    which is invariant when ``V`` moves with the data (the agents ``plus``, ``minus``, ``mean``,
+    ``A(V) = E + P·(<X_t> - V)`` (docs/reference/spec.md §3), so its scale is
+    ``scale_E + scale_P |V - <X_t>|``, which is invariant when ``V`` moves with the data (the agents ``plus``,
+    ``minus``, ``mean``,
     ``discontinuity``, or a velocity given as data); ``W = A(0)`` is not invariant, and neither
     is its scale. A body's other supplies (the elastica's ``R``) keep theirs."""
     k = kinematics

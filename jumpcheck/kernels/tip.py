@@ -1,5 +1,5 @@
 """Point balances at a sheet's tip (seed section ``crack``: eqs. ``generalL``,
-``spatiallagrangian``, ``temporallagrangian``; SPEC §2.4 and its tip formulation §3).
+``spatiallagrangian``, ``temporallagrangian``; docs/reference/spec.md §2.4 and its tip formulation §3).
 
 The tip is the boundary ``∂∂V`` of the boundary ``∂V``. Its supplies are the limit, over a
 contour ``Γ_ε`` that shrinks onto it, of the bulk's boundary terms (those of
@@ -11,8 +11,9 @@ term of ``temporallagrangian``.
 Shapes: per sample ``(N, ...)`` with a leading 1 broadcasting; a contour's points add an axis of
 K points (``n`` ``(N, K, 2)``, ``X_a`` ``(N, K, 2, 3)``, ...), the arms an axis of A arms
 (``t`` ``(N, A, 2)``, ``tau`` ``(N, A, 3)``, ``f`` ``(N, A)``). Sums over points and arms are
-einsums: no Python loop over samples. Scales follow SPEC §5: each point's ``n_a sigma^ab X_b``
-counts ``Σ |n_a sigma^ab| |X_b|`` and ``mu V_n X_t`` counts ``|mu V_n| |X_t|``, both times
+einsums: no Python loop over samples. Scales follow docs/reference/spec.md §5: each point's
+``n_a sigma^ab X_b`` counts ``Σ |n_a sigma^ab| |X_b|`` and ``mu V_n X_t`` counts ``|mu V_n| |X_t|``, both
+times
 ``ds``; each arm's ``f τ`` counts ``|f|`` and ``m s X_t`` counts ``|m s| |X_t|``.
 """
 

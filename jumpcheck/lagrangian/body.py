@@ -346,8 +346,8 @@ class ModelBody(Body):
 
     @classmethod
     def _physical(cls, state, p, m, common, brackets, kinematics) -> dict[str, Any] | None:
-        """The invariant scales of P and E (SPEC §9, :func:`physical_scales`) from the derived
-        side terms themselves: each side's force is its momentum term at rest
+        """The invariant scales of P and E (docs/reference/spec.md §9, :func:`physical_scales`) from the
+        derived side terms themselves: each side's force is its momentum term at rest
         (``X_t = 0``), its mass flux the part of that term proportional to ``X_t``, and the
         sizes of its energy terms at rest (what no boost changes: the elastica's bending
         bracket) enter the scale of E. The model's own brackets keep the sizes of their terms.

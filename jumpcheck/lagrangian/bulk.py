@@ -104,8 +104,8 @@ class DerivedBalance:
         """The model's bulk equation (``bulk.X``: eq. bulkmomentum for the string,
         bulkmomentumelastica for the elastica) at every node of the windows, from the fitted jets
         ``{name: (value, stat, change)}`` (vectors (F, J, 3), scalars (F, J, 1)): the residual
-        vector, its scale (the sum of the norms of its terms, SPEC §5), the statistical variance
-        per component (each jet's scatter through the equation's derivative, added in quadrature)
+        vector, its scale (the sum of the norms of its terms, docs/reference/spec.md §5), the statistical
+        variance per component (each jet's scatter through the equation's derivative, added in quadrature)
         and the change when every fit gains a degree (to first order)."""
         base = {name: jets[name][0] for name in self.vectors}
         base.update({name: jets[name][0][..., 0] for name in self.scalar_jets})

@@ -17,7 +17,7 @@ go through ``sympy.cse`` and sympy's numpy printer, as
 ``c_k[:, None] v_k``, so a dot product is computed once per pair of arrays
 and no component is split out.
 
-The size of a term (SPEC §5): a vector term ``c v`` counts ``|c| |v|``; in a
+The size of a term (docs/reference/spec.md §5): a vector term ``c v`` counts ``|c| |v|``; in a
 bracket (a balance or a compatibility condition) a scalar term counts its
 magnitude, as the hand-written bodies' kernels do; in a one-sided residual
 (a constraint and its derivatives, whose terms cancel to zero) a dot product
@@ -67,7 +67,7 @@ def _norm_symbol(name: str) -> sp.Symbol:
 
 
 def size(expr: sp.Expr) -> sp.Expr:
-    """The size of one term: ``|c| Π|u||w|`` over its dot products (SPEC §5)."""
+    """The size of one term: ``|c| Π|u||w|`` over its dot products (docs/reference/spec.md §5)."""
     out = sp.Integer(1)
     for factor in sp.Mul.make_args(expr):
         base, exponent = factor.as_base_exp()

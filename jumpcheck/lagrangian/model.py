@@ -44,7 +44,7 @@ _TANGENT = ("free", "continuous", "either")
 
 
 def jet_name(field: str, i: int, j: int) -> str:
-    """``∂t^i ∂s^j`` of ``field`` in the SPEC's spelling: ``X_ts``, ``X_tts``, ``sigma_s``."""
+    """``∂t^i ∂s^j`` of ``field`` in the spec's spelling: ``X_ts``, ``X_tts``, ``sigma_s``."""
     return field if i + j == 0 else f"{field}_{'t' * i}{'s' * j}"
 
 

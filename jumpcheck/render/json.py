@@ -1,4 +1,4 @@
-"""The JSON report of SPEC §7."""
+"""The JSON report of docs/reference/spec.md §7."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""acceleration_compatibility (SPEC §2.1): the time derivative of eq. ``compatibility`` along
+"""acceleration_compatibility (docs/reference/spec.md §2.1): the time derivative of eq. ``compatibility`` along
 ``s = s0(t)``, ``[[X_tt + 2 s0_dot X_ts + s0_dot² X_ss + s0_ddot X_s]] = 0``.
 
 The identity is derived symbolically; the exact motions of :mod:`jumpcheck.exact.fields` (with

@@ -63,7 +63,7 @@ def test_registered_with_the_checks_of_spec_2_3():
     assert labels["energy_smooth"] == "energyjumpelasticasmooth"
 
 
-# --- the adhesion anchor: a contact rolling along a substrate (SPEC §3) ---------------------
+# --- the adhesion anchor: a contact rolling along a substrate (docs/reference/spec.md §3) ---------------------
 
 
 def test_rolling_anchor_by_hand():

@@ -1,4 +1,4 @@
-"""Free and driven ends: a void side (SPEC §2.1, eqs. ``boundarymomentum``, ``boundaryenergy``,
+"""Free and driven ends: a void side (docs/reference/spec.md §2.1, eqs. ``boundarymomentum``, ``boundaryenergy``,
 ``boundarymomentumsurf``, ``boundaryenergysurf``).
 
 Every expected number is derived here from the bulk equations and the one-sided balances of the

@@ -1,4 +1,4 @@
-"""The paper's kinematics completed and supplies that mean what users read into them (SPEC §2-§4):
+"""The paper's kinematics completed and supplies that mean what users read into them (docs/reference/spec.md §2-§4):
 derivations checked with sympy, and hand-computed states for mass in flux form, the agent's
 absorbed power A and release rate G, passive discontinuities and the boosted subsample."""
 
@@ -108,7 +108,7 @@ def test_a_sheet_junction_conserves_mass_unless_the_line_moves_through_material(
     assert case.check("mass").max_residual == pytest.approx(1.5 * 0.8, rel=1e-15)
 
 
-# --- the agent, A and G (SPEC §3) ----------------------------------------------------------------
+# --- the agent, A and G (docs/reference/spec.md §3) ----------------------------------------------------------------
 
 
 @pytest.mark.parametrize("name", ["string-cayley", "string-table"])
@@ -213,7 +213,7 @@ def test_cayleys_chain_is_passive():
     assert case.check("dissipation").status == "pass" and case.passed
 
 
-# --- the boosted subsample (SPEC §4) -------------------------------------------------------------
+# --- the boosted subsample (docs/reference/spec.md §4) -------------------------------------------------------------
 
 
 def _lariat_with_mu(n: int, seed: int):

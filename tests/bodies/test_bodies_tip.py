@@ -1,4 +1,4 @@
-"""The sheet-tip body (SPEC §2.4): the anchors of the tip formulation, each number derived here
+"""The sheet-tip body (docs/reference/spec.md §2.4): the anchors of the tip formulation, each number derived here
 from its law (Rivlin and Thomas, the string limit of the trouser, Kendall's peel with inertia,
 the knife's force through a 1/r field), the kernels against explicit loops, the string body as
 an independent reference for strands, and the invariances (boosts to 1e4, rotations, linear
@@ -20,7 +20,7 @@ from jumpcheck.exact import tip as ex
 from jumpcheck.invariance import proper_rotation
 from jumpcheck.kernels import tip as k
 
-#: anchors on exact data (SPEC §3): to 1e-12
+#: anchors on exact data (docs/reference/spec.md §3): to 1e-12
 EXACT = 1e-12
 
 
@@ -120,11 +120,11 @@ def test_peel_release_rate(theta):
     expected = (F - m * c**2) * (1 - np.cos(theta))
     assert np.abs(values["G"] - expected).max() <= EXACT * F
     tip_values, *_ = evaluate(ex.peel(F=F, m=m, c=c, theta=theta), "tip")
-    assert np.abs(tip_values["D"] - F * c).max() <= EXACT * F * c  # SPEC §3: D = sigma c
+    assert np.abs(tip_values["D"] - F * c).max() <= EXACT * F * c  # docs/reference/spec.md §3: D = sigma c
 
 
 def _peel_as_string(F, m, c, theta):
-    """The same peel front as a string jump (SPEC §2.1): plus side the strip (s > s0), minus side
+    """The same peel front as a string jump (docs/reference/spec.md §2.1): plus side the strip (s > s0), minus side
     the peeled arm, whose tangent X_s points towards the front."""
     tau = np.array([-np.cos(theta), np.sin(theta), 0.0])
     w = np.array([c, 0.0, 0.0])

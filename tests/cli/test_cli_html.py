@@ -53,7 +53,7 @@ def test_a_page_a_strict_parser_accepts_with_its_charset():
     rows = cells(tables[2])
     assert rows[0] == ["check", "equation", "max residual", "max scaled", "worst", "status", "note"]
     momentum = next(r for r in rows if r[0] == "momentum")
-    # the worst sample on P's physical scale (SPEC §9)
+    # the worst sample on P's physical scale (docs/reference/spec.md §9)
     assert momentum[5] == "fail" and momentum[4] == "4 (t=0.267)"
     # nothing is fetched: no script, no link, no external resource of any kind
     assert not re.search(r"<script|<link|\bsrc=|\bhref=|@import|url\(", text, re.I)

@@ -59,7 +59,7 @@ def png(fig) -> np.ndarray:
 
 def cayley(n: int, **extra) -> dict:
     """Cayley's chain drawn up at a speed that varies over n samples: P = 0, so that W, D and A
-    (agent: the heap) all equal E = ½μv³ (SPEC §3)."""
+    (agent: the heap) all equal E = ½μv³ (docs/reference/spec.md §3)."""
     t = np.linspace(0.0, 1.0, n)
     v = 1.5 + 0.5 * np.sin(2 * np.pi * t)
     zero = np.zeros(n)

@@ -48,7 +48,7 @@ def test_a_failing_document_shows_inferred_against_declared_and_hides_jumpcheck(
     result.stdout.fnmatch_lines(
         [
             "*lariat with extra tension: jump conditions not satisfied:",
-            # the worst sample on P's physical scale (SPEC §9)
+            # the worst sample on P's physical scale (docs/reference/spec.md §9)
             "*momentum [[]momentumjump[]]: fail, max residual 0.05 *at sample 14",
             "*P at sample 14: inferred [[]-0.0380353, 0.0172994, 0.0274599[]], declared [[]0, 0, 0[]]*",
             "*energy [[]energyjump[]]: fail*",

@@ -1,4 +1,4 @@
-"""HDF5, Zarr and netCDF documents (issue 14): the SPEC's tree as groups and arrays gives the report
+"""HDF5, Zarr and netCDF documents (issue 14): the spec's tree as groups and arrays gives the report
 of the same document in NPZ, byte for byte; files of other tools through a mapping of roles, a group
 of a file, H5MD trajectories; large arrays memory-mapped or streamed; bad files are one line.
 
@@ -54,7 +54,7 @@ def _json_report(*paths, args=()):
     return json.dumps(_without_sources(json.loads(result.stdout)), indent=1)
 
 
-# ---- the SPEC's tree in every container --------------------------------------------------------
+# ---- the spec's tree in every container --------------------------------------------------------
 @pytest.mark.slow
 def test_every_sample_gives_the_same_report_in_every_container(tmp_path):
     """All shipped samples (jump and field documents, every body) as .h5, .zarr and .nc: the

@@ -45,7 +45,7 @@ def test_default_tolerances():
     case = jumpcheck.check(string_tree()).cases[0]
     assert {(c.rtol, c.atol) for c in case.checks if c.id != "bulk_momentum"} == {(RTOL, ATOL)}
     # a check with a default of its own keeps it where no layer gives a value; a global value of
-    # any layer sets it too (SPEC §9: --rtol applies to every check, record checks included)
+    # any layer sets it too (docs/reference/spec.md §9: --rtol applies to every check, record checks included)
     assert (case.check("bulk_momentum").rtol, case.check("bulk_momentum").atol) == (BULK_MOMENTUM_RTOL, ATOL)
     tree = string_tree(tolerance={"rtol": 1e-3})
     assert jumpcheck.check(tree).cases[0].check("bulk_momentum").rtol == 1e-3
@@ -99,7 +99,7 @@ def test_undeclared_supplies_do_not_fail():
 
 
 def test_a_declared_E_is_compared_with_E_only():
-    """SPEC §3: a declared E that equals W fails (with a reason that says to declare W);
+    """docs/reference/spec.md §3: a declared E that equals W fails (with a reason that says to declare W);
     a declared W is compared with W."""
     tree = exact.lariat(extra_tension=0.5)
     case = jumpcheck.check(tree).cases[0]

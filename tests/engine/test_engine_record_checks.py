@@ -54,7 +54,7 @@ def graded():
 
 def _reference(jump_tree) -> float:
     """max over frames and sides of residual·length / (scale_P + scale·length), with scale_P the
-    sum of |sigma X_s| and |mu s0_dot X_t| over both sides (SPEC §5), from the tree itself."""
+    sum of |sigma X_s| and |mu s0_dot X_t| over both sides (docs/reference/spec.md §5), from the tree itself."""
     mu, s0_dot = np.asarray(jump_tree["params"]["mu"]), np.asarray(jump_tree["jump"]["s0_dot"])
     scale_P = 0.0
     for side in ("plus", "minus"):
@@ -199,7 +199,7 @@ def test_skip_only_and_the_configured_tolerance(tmp_path, graded):
     assert "bulk_momentum" not in {c["id"] for c in skipped["cases"][0]["checks"]}
     only = json.loads(invoke("validate", path, "--only", "bulk_momentum", "--format", "json").stdout)
     assert [c["id"] for c in only["cases"][0]["checks"]] == ["bulk_momentum"]
-    # --rtol sets it like every other check (SPEC §9), and so does a per-check setting
+    # --rtol sets it like every other check (docs/reference/spec.md §9), and so does a per-check setting
     assert invoke("validate", path, "--only", "bulk_momentum").exit_code == 1
     assert invoke("validate", path, "--only", "bulk_momentum", "--rtol", "0.5").exit_code in (0, 3)
     (tmp_path / "jumpcheck.toml").write_text("[checks.bulk_momentum]\nrtol = 0.5\n")

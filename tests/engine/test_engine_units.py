@@ -2,7 +2,7 @@
 hint in the reason of a check that fails the way mixed units make it fail.
 
 The dimensions of every quantity are checked against the jump conditions themselves: each term
-of each bracket (SPEC §2) has the dimension of the supply it sums to.
+of each bracket (docs/reference/spec.md §2) has the dimension of the supply it sums to.
 """
 
 from __future__ import annotations

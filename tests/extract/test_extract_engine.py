@@ -48,7 +48,7 @@ def _random_case(rng, n=6):
 
 
 def _reference_P_E(t):
-    """P and E of SPEC §2.1 written out directly (not through jumpcheck's kernels)."""
+    """P and E of docs/reference/spec.md §2.1 written out directly (not through jumpcheck's kernels)."""
     mu, s0_dot = t["params"]["mu"], t["jump"]["s0_dot"]
     out = {}
     for side in ("plus", "minus"):

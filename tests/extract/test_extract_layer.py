@@ -95,7 +95,7 @@ def test_stiffer_links_the_layer_is_reported_and_the_tension_widened():
     # the bulk balance fails inside the layer: that is the layer, not a verdict
     bulk = report.cases[0].check("bulk_momentum")
     assert bulk.status.value == "inconclusive" and "inner layer" in bulk.reason
-    # the verdict says why, with the layer's thickness in nodes (SPEC §9: unresolved fronts)
+    # the verdict says why, with the layer's thickness in nodes (docs/reference/spec.md §9: unresolved fronts)
     assert f"inner layer, about {layer['thickness_nodes']:g} nodes thick" in energy.reason
 
 

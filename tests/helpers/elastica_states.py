@@ -50,7 +50,7 @@ def reversed_orientation(state: ElasticaState) -> ElasticaState:
     return dataclasses.replace(state, plus=flip(state.minus), minus=flip(state.plus), s0_dot=-state.s0_dot)
 
 
-#: a contact rolling along a substrate with B = 2, M = 0.01, κ = 0.5, c = s0_dot = ±0.3 (SPEC §3):
+#: a contact rolling along a substrate with B = 2, M = 0.01, κ = 0.5, c = s0_dot = ±0.3 (docs/reference/spec.md §3):
 #: the free side (plus) curls away from the straight bonded side with X_ss+ = κ n, n = e_y; the
 #: material at the contact is at rest, but the free side's tangent turns as it is laid down or
 #: lifted: X_ts+ = -c κ n, X_tts+ = c² X_sss+. With B - M c² = 1.9991:

@@ -170,7 +170,7 @@ def test_inextensibility_derivatives_match(reference, seed):
 
 
 def test_scales_are_the_sums_of_the_term_norms():
-    """SPEC §5: the torque's scale is |B X_ss±| + |M s0_dot X_ts±| summed over sides."""
+    """docs/reference/spec.md §5: the torque's scale is |B X_ss±| + |M s0_dot X_ts±| summed over sides."""
     state = random_state(np.random.default_rng(7))
     R = bracket(k.torque, state.plus, state.minus, s0_dot=state.s0_dot, M=state.M, B=state.B)
     norm = np.linalg.norm

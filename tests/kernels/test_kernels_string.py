@@ -1,5 +1,5 @@
 """String kernels (seed section "A point discontinuity in a string") against an
-explicit per-sample reference, the physical anchors of SPEC §3, and properties."""
+explicit per-sample reference, the physical anchors of docs/reference/spec.md §3, and properties."""
 
 from __future__ import annotations
 
@@ -121,7 +121,7 @@ def test_the_energy_bracket_with_the_square_of_X_t_given_is_the_same():
     np.testing.assert_array_equal(given[0].X_t_norm, np.sqrt(given[0].X_t_sq))
 
 
-# ---- physical anchors (SPEC §3) ----------------------------------------------------------------
+# ---- physical anchors (docs/reference/spec.md §3) ----------------------------------------------------------------
 def test_cayley_anchor():
     mu, v = 0.3, 2.5
     tree = string_tree(

@@ -116,7 +116,7 @@ def _scales(tree, agent, velocity=None):
     return checks, per_sample
 
 
-#: a declared supply is compared on its physical scale (SPEC §9), which is smaller than the
+#: a declared supply is compared on its physical scale (docs/reference/spec.md §9), which is smaller than the
 #: terms it is summed from (at most ROUNDING / rtol of them: 7e4 at rtol 1e-9), so the two
 #: implementations' rounding of a supply, divided by it, differs by up to that much more
 SUPPLY_RTOL = 1e-10
@@ -298,7 +298,7 @@ def test_derived_elastica_on_random_states(seed):
 
 
 def test_mass_is_checked_in_flux_form():
-    """SPEC §2.1: ``[[mu]] s0_dot = 0``. A splice of ropes of different density that does not move
+    """docs/reference/spec.md §2.1: ``[[mu]] s0_dot = 0``. A splice of ropes of different density that does not move
     through the material (s0_dot = 0) conserves mass; one that moves does not."""
     k = kernels(load_model("string"))
     n = 3

@@ -28,7 +28,7 @@ from jumpcheck.report import Status
 
 #: these tests read the per-frame bands (``over="sample"``, the strict rule; the record rule of
 #: measured data is tested in tests/verdicts/test_verdicts_equivalence.py), at the default tolerance of measured data:
-#: the physical scale of P (SPEC §9) is about a tenth of its terms' sizes, which 0.02 was of
+#: the physical scale of P (docs/reference/spec.md §9) is about a tenth of its terms' sizes, which 0.02 was of
 RTOL = 0.05
 CHAIN = Chain(n_links=200, length=2.0, mu=0.08)
 

@@ -386,7 +386,7 @@ def test_bulk_residuals_vanish_on_a_lariat():
 
 @pytest.mark.parametrize("name", ["string", "elastica", "extensible-string"])
 def test_derived_supplies_are_galilean_invariant_and_objective(name):
-    """SPEC §4 on random states: under X_t -> X_t + C, P and E stay and W shifts by P·C; under a
+    """docs/reference/spec.md §4 on random states: under X_t -> X_t + C, P and E stay and W shifts by P·C; under a
     rotation Q of every vector, P -> Q P and E stays."""
     model = load_model(name)
     d = derive(model)

@@ -13,7 +13,7 @@ lengths and ρA.
 
 Bent: the first third of a rod clamped straight (the bonded side, at rest), the
 rest bent by an end couple C into an arc of curvature κ = C/B: the rolling
-elastica of SPEC §3 with the contact at rest (s0_dot = 0), R = Bκ n, E = 0, and
+elastica of docs/reference/spec.md §3 with the contact at rest (s0_dot = 0), R = Bκ n, E = 0, and
 P = 0 (no end force: F = 0 on both sides, the free side's multiplier is −Bκ²).
 """
 
@@ -276,7 +276,7 @@ def test_the_multiplier_is_the_axial_force_less_b_kappa_squared(bent):
 
 
 def test_record_means_match_the_rolling_elastica_at_rest(bent):
-    """SPEC §3 with s0_dot = 0: R = (B − M·0)κ n = Bκ e_y, E = 0, and P = 0; extraction uses most
+    """docs/reference/spec.md §3 with s0_dot = 0: R = (B − M·0)κ n = Bκ e_y, E = 0, and P = 0; extraction uses most
     frames of the settled record and the bulk balance holds on both sides."""
     import jumpcheck
 

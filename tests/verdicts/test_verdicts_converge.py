@@ -238,7 +238,7 @@ def test_verdict_passes_the_truth_and_fails_20_percent_off(cayley_series):
         "P": "pass",
         "E": "pass",
     }
-    # the tolerance is rtol of the scale the energy check uses today (SPEC §5: the sum of the
+    # the tolerance is rtol of the scale the energy check uses today (docs/reference/spec.md §5: the sum of the
     # norms of the terms, 4.2 E here, plus |declared|): at rtol 0.02 the 20 % error is decisive
     off = jumpcheck.converge(cayley_series, expect={"E": 1.2 * truth}, rtol=0.02)
     v = off.supplies["E"].verdict

@@ -1,4 +1,4 @@
-"""Verdicts on measured data (SPEC §9): the error model, the equivalence rule, the count of frames,
+"""Verdicts on measured data (docs/reference/spec.md §9): the error model, the equivalence rule, the count of frames,
 the physical (Galilean-invariant) scales of the supplies, and the default mode of extracted
 documents."""
 
@@ -107,7 +107,7 @@ def test_counting_does_not_depend_on_the_chunking():
 
 
 def _cayley_state(v=2.0, mu=1.3, n=5):
-    """Cayley's pick-up (SPEC §3) along a random direction: plus side lifted at speed v under
+    """Cayley's pick-up (docs/reference/spec.md §3) along a random direction: plus side lifted at speed v under
     tension mu v², minus side the heap at rest."""
     rng = np.random.default_rng(11)
     t = rng.normal(size=(n, 3))
@@ -213,7 +213,7 @@ def test_sheet_and_elastica_have_physical_scales():
 
 
 def test_elastica_rolling_E_scale_holds_its_bending_flux():
-    """Rolling elastica (SPEC §3): E = -½(B - M s0_dot²) κ² s0_dot; the bending energy flux
+    """Rolling elastica (docs/reference/spec.md §3): E = -½(B - M s0_dot²) κ² s0_dot; the bending energy flux
     ½ |s0_dot| B κ² is part of its scale."""
     parsed = jumpcheck.load(str(SAMPLES / "elastica-rolling.json"))
     body = for_document(parsed)

@@ -1,10 +1,10 @@
-"""Verdicts on simulation output (SPEC §9), shown on a family of simulated chains and on MuJoCo.
+"""Verdicts on simulation output (docs/reference/spec.md §9), shown on a family of simulated chains and on MuJoCo.
 
 The new scenarios first, as physics against their continuum answers: a chain
 falling onto a table (jumpcheck.exact.chains.fall: F_ext = μv² up, E = 0,
 A = ½μv³ with the table as agent) and a chain laid onto a moving belt
 (laydown: P = −μv²(e_belt + e_up), E = 0, A = μv³ with the belt as agent,
-derived here with sympy from the brackets of SPEC §2.1 and §3).
+derived here with sympy from the brackets of docs/reference/spec.md §2.1 and §3).
 
 Then the verdicts, on the fast subset of jumpcheck.exact.family (QUICK) and
 on a MuJoCo kink (with the recorder's track, and tracked by jumpcheck) and a
@@ -69,7 +69,7 @@ def test_the_fall_lands_a_free_chain_on_a_resting_pile(falling):
     np.testing.assert_allclose(f["X_t"][air], np.broadcast_to(-v * up, f["X_t"][air].shape), atol=1e-9)
     assert np.abs(f["sigma"]).max() < 1e-6 * mu * v**2
     assert np.abs(f["X_t"][pile]).max() < 1e-3 * v
-    # the kinetic energy lost per unit time, the table the agent: ½μv³ (SPEC §3), to a landing in 75
+    # the kinetic energy lost per unit time, the table the agent: ½μv³ (docs/reference/spec.md §3), to a landing in 75
     assert _kinetic_rate(run, 0.0) == pytest.approx(0.5 * mu * v**3, rel=0.015)
 
 
@@ -94,7 +94,7 @@ def test_the_fall_s_supplies_within_their_stated_uncertainty(falling):
 
 
 def test_the_laydown_answer_from_the_brackets():
-    """P, E, W, A(belt), G and D of the lay-down, from SPEC §2.1 and §3 with sympy, against the
+    """P, E, W, A(belt), G and D of the lay-down, from docs/reference/spec.md §2.1 and §3 with sympy, against the
     closed forms of jumpcheck.exact.chains.laydown (belt along x, up along z, s0_dot = −v)."""
     U, v, mu = sp.symbols("U v mu", positive=True)
     s0_dot = -v
@@ -121,7 +121,7 @@ def test_the_laydown_answer_from_the_brackets():
     assert sp.simplify(A - mu * v**3) == 0
     assert sp.simplify(A / v - mu * v**2) == 0  # G = A / |s0_dot|
     assert sp.simplify(W - P.dot(w)) == 0  # D = A(w)
-    # the physical scales of SPEC §9: |[[X_t]]| = √2 v
+    # the physical scales of docs/reference/spec.md §9: |[[X_t]]| = √2 v
     dv = sp.sqrt(jump(lambda k: X_t[k]).dot(jump(lambda k: X_t[k])))
     assert sp.simplify(mu * v * dv - sp.sqrt(2) * mu * v**2) == 0
     assert sp.simplify(mu * v * dv**2 / 2 - mu * v**3) == 0
@@ -237,7 +237,7 @@ def mujoco_kink():
     result = jumpcheck.extract(run.tree, Settings(frames=slice(first, last + 1)))
     ideal = run.info["ideal"]
     T, c, theta, mu = ideal["tension"], ideal["kink_speed"], ideal["theta"], chains.MU
-    # the physical scale of E (SPEC §9): the moving side's velocity is the jump of X_t
+    # the physical scale of E (docs/reference/spec.md §9): the moving side's velocity is the jump of X_t
     jump = np.hypot(c * (1 - np.cos(theta)), run.info["u"])
     scale_E = T * np.cos(theta / 2) * jump + 0.5 * mu * c * jump**2
     return result, {"P": [0.0, 0.0, 0.0], "E": 0.0}, scale_E
@@ -245,7 +245,7 @@ def mujoco_kink():
 
 @pytest.fixture(scope="module")
 def mujoco_kink_tracked(mujoco_kink):
-    """The same kink without the recorder's track: jumpcheck tracks it (SPEC §9, a robust track)."""
+    """The same kink without the recorder's track: jumpcheck tracks it (docs/reference/spec.md §9, a robust track)."""
     run = _mujoco().kink_run()
     first, last = run.info["clean"]
     tree = {key: value for key, value in run.tree.items() if key != "track"}

@@ -263,7 +263,7 @@ def _declared(ax, case: CaseReport, x, name: str, c: int, context: Context) -> l
     bound = None
     if verdict is not None and verdict.status != Status.NA and name in context.scales:
         # the check's bound on |value - declared| (engine._compare): the supply's physical scale,
-        # never below the rounding of its terms; else its terms plus |declared| (SPEC §5)
+        # never below the rounding of its terms; else its terms plus |declared| (docs/reference/spec.md §5)
         if name in context.physical:
             size = context.physical[name]
             if verdict.rtol > 0:

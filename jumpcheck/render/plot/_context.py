@@ -28,7 +28,7 @@ class Context:
     declared: Mapping[str, np.ndarray] = field(default_factory=dict)
     scales: Mapping[str, np.ndarray] = field(default_factory=dict)
     #: per supply and sample, its physical scale, on which a declared supply's tolerance is
-    #: stated (SPEC §9; absent for a body without one: its terms' sizes serve)
+    #: stated (docs/reference/spec.md §9; absent for a body without one: its terms' sizes serve)
     physical: Mapping[str, np.ndarray] = field(default_factory=dict)
 
 

@@ -18,7 +18,7 @@ import time
 
 from jumpcheck.documents import parse
 from jumpcheck.exact.fields import MU, Cayley, sample
-from jumpcheck.extract import extract
+from jumpcheck.extraction import extract
 from jumpcheck.resolution import converge_documents
 
 

@@ -21,7 +21,7 @@ along the tangents only, and the wake's ripple lies across them.)
 then the targets of the extraction issue measured in the same run: the
 Cayley record mean of E against ½μv³ and of P against μv² (the record mean
 weights frames by 1/δ², with a batch-means standard error; see
-jumpcheck.extract.record_mean), the frames outside 3δ there (a per-frame
+jumpcheck.extraction.record_mean), the frames outside 3δ there (a per-frame
 verdict fails on any of them), the kink's mean P, median δP and speed against
 σ and c, and, when shared/data is beside the repository (development only),
 the MuJoCo kink's median |P|/σ.
@@ -37,7 +37,7 @@ import numpy as np
 
 from jumpcheck.exact.chains import Chain, cayley, kink
 from jumpcheck.exact.study import Calibration, compare_run
-from jumpcheck.extract import Settings, record_mean
+from jumpcheck.extraction import Settings, record_mean
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "mujoco_kink_fields.npz"
 
@@ -200,7 +200,7 @@ def main() -> None:
     if SHARED.exists():
         from jumpcheck.documents import load
         from jumpcheck.exact.study import _supplies
-        from jumpcheck.extract import extract
+        from jumpcheck.extraction import extract
 
         mujoco = extract(load(SHARED), Settings(frames=slice(39, 306)))
         P, _, dP, _ = _supplies(mujoco.tree)

@@ -24,7 +24,7 @@ import numpy as np
 
 from jumpcheck.exact.fields import Cayley, Fold, Lariat, Peel
 from jumpcheck.exact.study import RESOLUTIONS, compare, observed_order
-from jumpcheck.extract import Settings, promised_order
+from jumpcheck.extraction import Settings, promised_order
 
 QUINTIC = Settings(degree=5, window=16, gap=2, time_degree=5, time_window=17)
 

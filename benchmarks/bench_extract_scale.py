@@ -34,7 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from jumpcheck.documents import parse
 from jumpcheck.exact.fields import Lariat, sample
-from jumpcheck.extract import Settings, extract
+from jumpcheck.extraction import Settings, extract
 
 DEGREE, WINDOW, GAP = 2, 20, 5
 

@@ -27,7 +27,7 @@ import numpy as np
 
 from jumpcheck.documents import parse
 from jumpcheck.exact.fields import Lariat, sample
-from jumpcheck.extract import Settings, extract
+from jumpcheck.extraction import Settings, extract
 
 
 def best(fn, repeat: int = 3) -> float:

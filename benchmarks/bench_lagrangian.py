@@ -40,7 +40,7 @@ import jumpcheck
 from jumpcheck.bodies._base import components
 from jumpcheck.bodies.elastica import Elastica, ElasticaSide, ElasticaState
 from jumpcheck.bodies.string import String, StringSide, StringState
-from jumpcheck.extract._bulk import bulk_balance
+from jumpcheck.extraction._bulk import bulk_balance
 from jumpcheck.lagrangian.body import model_body
 from jumpcheck.readers import read_tree
 

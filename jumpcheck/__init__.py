@@ -15,8 +15,11 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from . import _aliases
 from ._version import __version__
 from .errors import JumpcheckError
+
+_aliases.install()  # the old path jumpcheck.extract.* (now jumpcheck.extraction), for one release
 
 __all__ = [
     "JumpcheckError",
@@ -31,9 +34,9 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:
-    from . import extract
     from .api import check, check_many
     from .documents import load
+    from .extraction import extract
     from .records import check_record
     from .report import Report
     from .resolution import converge
@@ -42,6 +45,7 @@ _LAZY = {
     "check": "api",
     "check_many": "api",
     "check_record": "records",
+    "extract": "extraction",
     "load": "documents",
     "Report": "report",
     "converge": "resolution",
@@ -49,12 +53,12 @@ _LAZY = {
 
 
 def __getattr__(name: str) -> Any:
-    if name == "extract":  # the subpackage, which is callable: jumpcheck.extract(document, settings)
-        import importlib
-
-        return importlib.import_module(".extract", __name__)
     if name in _LAZY:
         import importlib
 
         return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module 'jumpcheck' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

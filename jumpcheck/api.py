@@ -142,7 +142,7 @@ def check(
     declared supplies against record means, by the equivalence rule, and per-frame checks on
     measured data by their count of frames; "sample": every sample decides; default: "record"
     for documents extracted from fields, else "sample", docs/reference/spec.md §9); ``extraction``
-    (:class:`jumpcheck.extract.Settings` or a dict of them, for field
+    (:class:`jumpcheck.extraction.Settings` or a dict of them, for field
     documents), ``mapping`` (roles to names, for files and Datasets in other
     layouts: ``{"X": "position", "X_t": "velocity", "sigma": "tension"}``) and
     ``limits`` (:class:`jumpcheck.limits.Limits`). ``model``, for documents
@@ -170,7 +170,7 @@ def extract(
     limits: Limits = DEFAULT,
     model: Any = None,
 ):
-    """The one-sided limits of a field document (see :func:`jumpcheck.extract.extract`);
+    """The one-sided limits of a field document (see :func:`jumpcheck.extraction.extract`);
     ``model`` as for :func:`check` (a model's field document may name a built-in model)."""
     from .documents import extraction
 

@@ -86,7 +86,7 @@ Examples:
 
 
 def _extraction_options(command):
-    """The fit settings of field extraction (jumpcheck.extract.Settings)."""
+    """The fit settings of field extraction (jumpcheck.extraction.Settings)."""
     count = click.IntRange(min=0)
     options = [
         click.option(
@@ -121,7 +121,7 @@ def _settings(degree, window, gap, frames, time_degree, time_window, block):
     document's check then never imports the extraction)."""
     if all(v is None for v in (degree, window, gap, frames, time_degree, time_window, block)):
         return None
-    from .extract import Settings, parse_frames
+    from .extraction import Settings, parse_frames
 
     return Settings(
         degree=degree,

@@ -44,7 +44,7 @@ class CheckRequest:
     #: an explicit configuration file; otherwise one is looked for (unless no_config)
     config: str | None = None
     no_config: bool = False
-    #: fit settings for field documents (jumpcheck.extract.Settings; None: the defaults)
+    #: fit settings for field documents (jumpcheck.extraction.Settings; None: the defaults)
     extraction: Any = None
     #: a model (a built-in model's name or a model file's path) for documents with body "model"
     model: str | None = None
@@ -356,7 +356,7 @@ def _case(path: str, opts: Options, documents) -> tuple[Any, list[str]]:
 def _frame(path: str, request: PlotRequest, documents) -> tuple[Any, list[str]]:
     """How to draw a field document's frame, and its extraction's diagnostics."""
     from .documents import validated
-    from .extract import diagnose
+    from .extraction import diagnose
     from .formats.fields import is_fields
     from .render import plot
 
@@ -408,7 +408,7 @@ def _write(path: str, data: bytes, stderr: TextIO) -> int:
 @dataclass(frozen=True)
 class ExtractRequest:
     path: str
-    #: jumpcheck.extract.Settings (None: the defaults)
+    #: jumpcheck.extraction.Settings (None: the defaults)
     settings: Any = None
     #: None or "-": standard output; else a file whose suffix names its container
     output: str | None = None
@@ -703,7 +703,7 @@ class ConvergeRequest:
     atol: float | None = None
     coverage: float = 3.0
     agent: Any = None
-    #: fit settings for field documents (jumpcheck.extract.Settings; None: the defaults)
+    #: fit settings for field documents (jumpcheck.extraction.Settings; None: the defaults)
     extraction: Any = None
     model: str | None = None
     mapping: Mapping[str, Any] = field(default_factory=dict)

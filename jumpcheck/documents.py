@@ -147,10 +147,10 @@ def format_of(body, kind: str | None):
     if kind != "fields":
         return body.document
     if getattr(body, "name", None) == "sheet-tip":  # fields on a polar mesh around the tip
-        from .extract.tip import DOCUMENT as TIP_FIELDS
+        from .extraction.tip import DOCUMENT as TIP_FIELDS
 
         return TIP_FIELDS
-    from .extract._recipes import recipe_for
+    from .extraction._recipes import recipe_for
     from .formats.fields import fields_block
 
     recipe = recipe_for(body)  # a body whose fields cannot be extracted says so here
@@ -283,7 +283,7 @@ def validated(
 
 
 def _extract(document: Any, source: str, settings):
-    from .extract._extract import extract
+    from .extraction._extract import extract
 
     if not is_fields(document):
         raise JumpcheckError(
@@ -294,7 +294,7 @@ def _extract(document: Any, source: str, settings):
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             if document.body == "sheet-tip":
-                from .extract.tip import extract_document
+                from .extraction.tip import extract_document
 
                 return extract_document(document, settings)
             return extract(document, settings)
@@ -336,11 +336,11 @@ def extraction(
     model: Any = None,
 ):
     """Extract a field document given in any form :func:`validated` takes; ``settings`` are
-    :class:`jumpcheck.extract.Settings` or a dict of them (``{"window": 20, "frames": "44:302"}``);
+    :class:`jumpcheck.extraction.Settings` or a dict of them (``{"window": 20, "frames": "44:302"}``);
     ``model``: the models a model's field document may name (see :func:`trusted_models` and
     :func:`body_of`; a built-in model needs none).
 
-    Returns the :class:`jumpcheck.extract.Extraction`; its ``tree`` is the jump-state tree,
+    Returns the :class:`jumpcheck.extraction.Extraction`; its ``tree`` is the jump-state tree,
     whose ``extraction.source`` names the input (unless it was a validated document).
     """
     document, source = validated(item, limits, trusted_models(model), mapping)
@@ -355,7 +355,7 @@ class Loader:
     """How the items of a check become validated jump-state documents.
 
     A path is read within ``limits``, a tree validated; a field document is
-    extracted on the fly with ``extraction`` (:class:`jumpcheck.extract.Settings`
+    extracted on the fly with ``extraction`` (:class:`jumpcheck.extraction.Settings`
     or a dict, None for the defaults), and the jump document then carries the
     extraction record, which the report shows. With ``strict``, a jump document
     may not bring uncertainty blocks of its own (they turn failures into

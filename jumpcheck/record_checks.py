@@ -1,6 +1,6 @@
 """Record checks: what the fields the limits came from say about them (``CheckInfo.record``).
 
-A jump document extracted from fields (:mod:`jumpcheck.extract`) keeps its
+A jump document extracted from fields (:mod:`jumpcheck.extraction`) keeps its
 extraction record, in memory or in the file ``jumpcheck extract`` writes. A
 record check reads that record instead of running the body's kernels:
 :func:`evaluate` gives, once per case, a :class:`RecordCheck` whose

@@ -884,7 +884,7 @@ def _record(stats, mask: np.ndarray | None):
     over all of them); None where the supply is defined at no such sample."""
     if mask is None:
         return None if stats.n_defined == 0 or stats.mean is None else (stats.mean, stats.stderr)
-    from .extract import record_mean
+    from .extraction import record_mean
 
     use = mask if stats.defined is None else mask & stats.defined
     if not use.any():

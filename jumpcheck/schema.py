@@ -23,7 +23,7 @@ def _blocks(kind: str) -> list:
 
     bodies = [b for b in BODIES if not is_model(b)]  # a model's documents: document_schema(kind, body)
     if kind == "fields":
-        from .extract import RECIPES
+        from .extraction import RECIPES
 
         bodies = [b for b in bodies if b in RECIPES or b == "sheet-tip"]
     return [block_of({"kind": kind, "body": b}) for b in bodies]

@@ -77,7 +77,7 @@ def _supplies(tree):
 def compare(motion: Motion, n: int, settings=None, **sample_options) -> Comparison:
     """Sample ``motion`` on ``n`` nodes, extract, and compare P and E with the exact ones."""
     from ..documents import parse
-    from ..extract import extract
+    from ..extraction import extract
 
     tree = sample(motion, n, **sample_options)
     result = extract(parse(tree), settings)
@@ -113,7 +113,7 @@ def compare_run(run, settings=None) -> tuple[Comparison, Any]:
     """Extract a simulated chain run (:mod:`jumpcheck.exact.chains`) and compare P and E with its
     known answer at the frames extraction used; returns the comparison and the extraction."""
     from ..documents import parse
-    from ..extract import extract
+    from ..extraction import extract
 
     result = extract(parse(run.tree), settings)
     frames = result.frames

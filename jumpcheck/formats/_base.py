@@ -122,7 +122,7 @@ def with_uncertainty(block: Block) -> Block:
     """``block`` with an optional ``uncertainty`` block: δ of each of its array fields, and for
     its vectors optionally the correlation of their components' errors.
 
-    Extracted jump states carry these (see :mod:`jumpcheck.extract`); each δ
+    Extracted jump states carry these (see :mod:`jumpcheck.extraction`); each δ
     has the shape of its field and is >= 0, each correlation is a 3×3 (2×2 for
     planar data) correlation matrix per sample, and the sample counts are
     checked with the rest of the document. Without a correlation the errors of

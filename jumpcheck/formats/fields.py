@@ -1,7 +1,7 @@
 """The field document (docs/reference/spec.md §6.2): raw simulation output on a grid of nodes and frames.
 
 ``fields.X[j, i]`` is the position of node ``s[i]`` at time ``t[j]``; one-sided
-limits at the discontinuity are estimated from it by :mod:`jumpcheck.extract`.
+limits at the discontinuity are estimated from it by :mod:`jumpcheck.extraction`.
 ``params`` is the body's own params block, so a field document of a body
 takes exactly the parameters of that body's jump document (all of them: a
 field document has no per-side alternatives).

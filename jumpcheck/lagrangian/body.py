@@ -258,7 +258,7 @@ class ModelBody(Body):
     @classmethod
     def extraction_recipe(cls) -> dict[str, Any]:
         """What field extraction must estimate for this model's jump documents (plain data, in the
-        terms of :mod:`jumpcheck.extract`'s recipes): ``limits``, each one-sided jet of the
+        terms of :mod:`jumpcheck.extraction`'s recipes): ``limits``, each one-sided jet of the
         position by name -> (time derivatives, space derivatives) of ``fields.X``; ``scalars``,
         each scalar side field -> whether it is required (a multiplier such as the string's
         tension) or optional (a law's symbol, such as the extensible string's ``sigma``: the law
@@ -483,7 +483,7 @@ def body_class(d: Derivation) -> type[ModelBody]:
 
 def model_fields(body: type[ModelBody], recipe) -> Any:
     """The field document (a Block) of a model's body, whose scalar fields are those of ``recipe``
-    (:func:`jumpcheck.extract._recipes.recipe_for`): each given as ``fields.<name>`` at
+    (:func:`jumpcheck.extraction._recipes.recipe_for`): each given as ``fields.<name>`` at
     ``fields.s_<name>``, required as in the jump document."""
     from ..formats.fields import model_fields_block
 

@@ -1,7 +1,7 @@
 """The bulk Euler–Lagrange equation of a model as a residual of field documents, with its
 first-order sensitivities, compiled by the model's code generator.
 
-Field extraction (:mod:`jumpcheck.extract._bulk`) checks that the fields
+Field extraction (:mod:`jumpcheck.extraction._bulk`) checks that the fields
 solve the body's bulk equations where the one-sided limits come from. For a
 model the equation is the derivation's ``bulk.X`` (``Derivation.bulk["X"]``,
 e.g. ``mu X_tt − ∂s(sigma/lambda X_s)`` of the extensible string, eq.
@@ -71,7 +71,7 @@ def sensitivities(calc: Calculus, f: Vec, name: str, vector: bool) -> dict[tuple
 
 @dataclasses.dataclass(frozen=True)
 class DerivedBalance:
-    """The bulk residual of a model, for :func:`jumpcheck.extract._bulk.bulk_momentum`.
+    """The bulk residual of a model, for :func:`jumpcheck.extraction._bulk.bulk_momentum`.
 
     ``shape``: the highest s-derivative of X the equation takes at fixed time (from fits of
     ``fields.X``); ``rates``: time order i -> the s-derivatives of ``∂t^i X`` it takes (from

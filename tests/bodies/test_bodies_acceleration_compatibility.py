@@ -211,7 +211,7 @@ def test_needs_every_field():
 
 def _extracted(motion, n=200, **options):
     from jumpcheck.documents import parse
-    from jumpcheck.extract import extract
+    from jumpcheck.extraction import extract
 
     return extract(parse(exact.sample(motion, n, **options)))
 

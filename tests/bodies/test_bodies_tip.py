@@ -441,7 +441,7 @@ def _knife_mesh(K=1.5, U=2.0, gamma=0.4, mu=0.2, p=0.0, nr=40, nt=49):
 
 
 def test_from_fields_on_mesh_radii_reproduces_the_exact_field():
-    from jumpcheck.extract.tip import tip_from_fields
+    from jumpcheck.extraction.tip import tip_from_fields
 
     K, U = 1.5, 2.0
     mesh = _knife_mesh(K=K, U=U)
@@ -458,7 +458,7 @@ def test_from_fields_on_mesh_radii_reproduces_the_exact_field():
 def test_from_fields_spread_over_radii_is_the_uncertainty():
     """Between the rings the interpolated 1/r field is off by little; a face load whose contour
     terms grow like eps (P_y = -p eps, derived above) sets the spread: p (eps_max - eps_min)/2."""
-    from jumpcheck.extract.tip import tip_from_fields
+    from jumpcheck.extraction.tip import tip_from_fields
 
     K, U, p = 1.5, 2.0, 0.7
     radii = [0.011, 0.023, 0.047, 0.09]
@@ -478,7 +478,7 @@ def test_from_fields_spread_over_radii_is_the_uncertainty():
 
 def test_from_fields_bad_mesh_names_the_field():
     from jumpcheck.errors import JumpcheckError
-    from jumpcheck.extract.tip import tip_from_fields
+    from jumpcheck.extraction.tip import tip_from_fields
 
     mesh = _knife_mesh()
     mesh["fields"]["X_t"] = mesh["fields"]["X_t"][:, :-1]

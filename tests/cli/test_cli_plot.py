@@ -21,7 +21,7 @@ from click.testing import CliRunner
 from jumpcheck.api import make_options
 from jumpcheck.documents import Loader, validated
 from jumpcheck.engine import check_document
-from jumpcheck.extract import diagnose
+from jumpcheck.extraction import diagnose
 from jumpcheck.render import plot
 from jumpcheck.tolerances import COVERAGE
 from tests.helpers import ROOT, string_tree

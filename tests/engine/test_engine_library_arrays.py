@@ -1,10 +1,11 @@
 """Arrays in, results out (issue 14, item 3): check, load and extract take paths, trees of numpy
-arrays and xarray Datasets alike; extraction settings may be a dict; jumpcheck.extract is callable."""
+arrays and xarray Datasets alike; extraction settings may be a dict; jumpcheck.extract is a function."""
 
 from __future__ import annotations
 
 import subprocess
 import sys
+import types
 
 import numpy as np
 import pytest
@@ -28,25 +29,23 @@ def test_extract_is_callable_and_takes_every_form(tmp_path, fields):
     write_tree(fields, path)
     from_path = jumpcheck.extract(path, {"window": 14, "frames": "2:23"})
     from_tree = jumpcheck.extract(fields, {"window": 14, "frames": "2:23"})
-    settings = jumpcheck.extract.Settings(window=14, frames=slice(2, 23))
+    settings = jumpcheck.extraction.Settings(window=14, frames=slice(2, 23))
     from_document = jumpcheck.extract(jumpcheck.load(fields), settings)
     assert from_path.info["settings"] == from_tree.info["settings"] == from_document.info["settings"]
     assert from_path.info["settings"]["window"] == 14 and from_path.info["settings"]["frames"] == "2:23"
     assert from_path.tree["extraction"]["source"] == str(path)
     assert from_tree.tree["extraction"]["source"] == "<document>"
-    assert "source" not in from_document.tree["extraction"]  # as jumpcheck.extract.extract always did
+    assert "source" not in from_document.tree["extraction"]  # as jumpcheck.extraction.extract always did
     for name in ("plus", "minus"):
         for key, value in from_tree.tree[name].items():
             if isinstance(value, np.ndarray):
                 np.testing.assert_array_equal(value, from_path.tree[name][key])
     # the extracted tree is a jump document the library checks
     assert jumpcheck.check(from_tree.tree).cases[0].n_samples == from_tree.frames.size
-    from jumpcheck.extract import extract
+    from jumpcheck.extraction import extract
 
     assert extract(fields).frames.size == jumpcheck.extract(fields).frames.size
-    import jumpcheck.extract as package
-
-    assert package is jumpcheck.extract and callable(package)
+    assert jumpcheck.extract is extract and isinstance(extract, types.FunctionType)
 
 
 def test_settings_as_a_dict_are_checked(fields):

@@ -17,10 +17,10 @@ import pytest
 from jumpcheck.documents import parse
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.fields import Fold, Lariat, sample
-from jumpcheck.extract import Settings, extract, record_mean
-from jumpcheck.extract import _adapt as adapt
-from jumpcheck.extract._fit import evaluate, fit, polynomials
-from jumpcheck.extract._track import corner_indicator, guess, second_corners
+from jumpcheck.extraction import Settings, extract, record_mean
+from jumpcheck.extraction import _adapt as adapt
+from jumpcheck.extraction._fit import evaluate, fit, polynomials
+from jumpcheck.extraction._track import corner_indicator, guess, second_corners
 
 
 @pytest.mark.parametrize("uniform", [True, False])

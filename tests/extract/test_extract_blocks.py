@@ -15,8 +15,8 @@ import pytest
 
 import jumpcheck
 from jumpcheck.exact.chains import Chain, kink
-from jumpcheck.extract import _extract, extract
-from jumpcheck.extract._adapt import blocks_of
+from jumpcheck.extraction import _extract, extract
+from jumpcheck.extraction._adapt import blocks_of
 
 
 @pytest.fixture(scope="module")

@@ -18,7 +18,7 @@ import pytest
 
 from jumpcheck.documents import parse
 from jumpcheck.exact.fields import Cayley, Lariat, Peel, sample
-from jumpcheck.extract import extract
+from jumpcheck.extraction import extract
 from jumpcheck.readers import read_tree
 from jumpcheck.writers import write_tree
 

@@ -18,7 +18,7 @@ import pytest
 from jumpcheck.documents import parse
 from jumpcheck.exact.chains import Chain, cayley, kink
 from jumpcheck.exact.study import Calibration, compare_run
-from jumpcheck.extract import Settings, extract, record_mean
+from jumpcheck.extraction import Settings, extract, record_mean
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ import pytest
 
 from jumpcheck.exact.fields import Cayley, Fold, Lariat, Peel
 from jumpcheck.exact.study import compare, convergence
-from jumpcheck.extract import Settings, promised_order
+from jumpcheck.extraction import Settings, promised_order
 
 FRAMES = 31
 # every fit setting fixed (gap and window as the fixed defaults before the adaptive ones), so that

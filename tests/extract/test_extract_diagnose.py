@@ -15,7 +15,7 @@ from jumpcheck.documents import extracted_tree, parse
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.chains import Chain, kink
 from jumpcheck.exact.fields import Fold, Lariat, sample
-from jumpcheck.extract import Settings, diagnose, extract
+from jumpcheck.extraction import Settings, diagnose, extract
 from jumpcheck.writers import write_tree
 from tests.helpers import SAMPLES as SAMPLE_DIR
 

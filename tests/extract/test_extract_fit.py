@@ -9,9 +9,9 @@ import pytest
 
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.fields import Fold, Helix, Lariat, frame, sample
-from jumpcheck.extract import Settings, parse_frames, promised_order
-from jumpcheck.extract._fit import derivative_powers, fit, polynomials, time_derivative, vander
-from jumpcheck.extract._track import guess, track
+from jumpcheck.extraction import Settings, parse_frames, promised_order
+from jumpcheck.extraction._fit import derivative_powers, fit, polynomials, time_derivative, vander
+from jumpcheck.extraction._track import guess, track
 
 
 def _windows(rng, F=7, w=9, c=2):

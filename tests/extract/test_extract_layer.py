@@ -17,8 +17,8 @@ import pytest
 
 import jumpcheck
 from jumpcheck.exact.chains import Chain, cayley, kink
-from jumpcheck.extract import extract
-from jumpcheck.extract._layer import INTERMITTENT, profile
+from jumpcheck.extraction import extract
+from jumpcheck.extraction._layer import INTERMITTENT, profile
 
 
 def test_the_profile_against_an_explicit_loop():

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from jumpcheck.exact.fields import Fold, sample
-from jumpcheck.extract._speed import rate
+from jumpcheck.extraction._speed import rate
 
 
 def _rate(t, s0, frames=None):

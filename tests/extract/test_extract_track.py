@@ -11,9 +11,9 @@ import pytest
 
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.chains import Chain, kink
-from jumpcheck.extract import extract
-from jumpcheck.extract._robust import place_outliers, robust_track, theil_sen
-from jumpcheck.extract._speed import rate
+from jumpcheck.extraction import extract
+from jumpcheck.extraction._robust import place_outliers, robust_track, theil_sen
+from jumpcheck.extraction._speed import rate
 
 H = 0.01
 

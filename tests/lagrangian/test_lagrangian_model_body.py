@@ -152,7 +152,7 @@ def test_the_body_of_a_model_is_made_from_its_derivation():
 def test_what_extraction_needs_for_a_model():
     """The limits a model's field documents need: the hand-written bodies' recipes for the string and
     the elastica (the tension is fitted from fields.sigma); the extensible string's tension is optional."""
-    from jumpcheck.extract import RECIPES
+    from jumpcheck.extraction import RECIPES
 
     for name in ("string", "elastica"):
         recipe = model_body(name).extraction_recipe()

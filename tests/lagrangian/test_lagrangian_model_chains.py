@@ -23,7 +23,7 @@ import pytest
 
 import jumpcheck
 from jumpcheck.exact.chains import Chain, kink
-from jumpcheck.extract import extract
+from jumpcheck.extraction import extract
 from jumpcheck.report import Status
 
 #: these tests read the per-frame bands (``over="sample"``, the strict rule; the record rule of

@@ -30,8 +30,8 @@ from jumpcheck.cli import main
 from jumpcheck.documents import parse, parse_with_pydantic
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.fields import ExtensibleLariat, sample
-from jumpcheck.extract import Settings, diagnose, extract, promised_order
-from jumpcheck.extract._bulk import _WRITTEN
+from jumpcheck.extraction import Settings, diagnose, extract, promised_order
+from jumpcheck.extraction._bulk import _WRITTEN
 from jumpcheck.lagrangian.body import model_body
 from jumpcheck.readers import read_tree
 from jumpcheck.report import Status

@@ -48,9 +48,83 @@ def test_the_package_itself_never_imports_an_old_path():
             "jumpcheck.engine",
             "jumpcheck.schema",
             "jumpcheck.commands",
-            "jumpcheck.extract",
+            "jumpcheck.extraction",
             "jumpcheck.lagrangian.document",
         )
     )
     done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+
+
+@pytest.mark.parametrize(
+    ("statement", "same", "old_modules"),
+    [
+        (
+            "import jumpcheck.extract as old; import jumpcheck.extraction as new",
+            "old.Settings is new.Settings and old.diagnose is new.diagnose",
+            1,
+        ),
+        (
+            "from jumpcheck.extract import Settings as old; from jumpcheck.extraction import Settings as new",
+            "old is new",
+            1,
+        ),
+        (
+            "import jumpcheck.extract._extract as old; import jumpcheck.extraction._extract as new",
+            "old is new",
+            2,  # jumpcheck.extract, then jumpcheck.extract._extract
+        ),
+        (
+            "from jumpcheck.extract.tip import tip_from_fields as old\n"
+            "from jumpcheck.extraction.tip import tip_from_fields as new",
+            "old is new",
+            2,
+        ),
+    ],
+)
+def test_old_extract_path_warns_and_gives_the_same_objects(statement, same, old_modules):
+    code = f"{statement}\nassert {same}, 'not the same object'\n"
+    strict = subprocess.run(
+        [sys.executable, "-W", "error::DeprecationWarning", "-c", code],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert strict.returncode == 1
+    assert "jumpcheck.extract is renamed jumpcheck.extraction" in strict.stderr
+    lenient = subprocess.run(
+        [sys.executable, "-W", "default", "-c", code], cwd=ROOT, capture_output=True, text=True
+    )
+    assert lenient.returncode == 0, lenient.stderr
+    # one warning per old module imported, each naming the importing line (not importlib's)
+    assert lenient.stderr.count("<string>:1: DeprecationWarning") == old_modules, lenient.stderr
+    assert lenient.stderr.count("DeprecationWarning") == old_modules, lenient.stderr
+
+
+def test_the_old_extract_package_still_extracts_and_keeps_its_modules_whole():
+    code = """
+import warnings
+warnings.simplefilter("ignore", DeprecationWarning)
+import jumpcheck, jumpcheck.extract as old, jumpcheck.extraction._extract as real
+from jumpcheck.exact.fields import Fold, sample
+fields = sample(Fold(), 60, frames=25)
+assert old(fields, {"window": 14}).frames.size == jumpcheck.extraction.extract(fields, {"window": 14}).frames.size
+assert real.__spec__.name == "jumpcheck.extraction._extract", real.__spec__
+import jumpcheck.extract._extract
+assert real.__spec__.name == "jumpcheck.extraction._extract", real.__spec__
+"""
+    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+
+
+def test_jumpcheck_extract_is_a_plain_function_until_the_old_path_is_imported():
+    code = """
+import types, jumpcheck
+assert isinstance(jumpcheck.extract, types.FunctionType), jumpcheck.extract
+assert jumpcheck.extract is jumpcheck.extraction.extract
+assert "extract" in dir(jumpcheck) and "extraction" not in jumpcheck.__all__
+"""
+    done = subprocess.run(
+        [sys.executable, "-W", "error", "-c", code], cwd=ROOT, capture_output=True, text=True
+    )
     assert done.returncode == 0, done.stderr

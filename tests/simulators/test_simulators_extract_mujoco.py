@@ -18,7 +18,7 @@ import pytest
 import jumpcheck
 from jumpcheck.documents import parse
 from jumpcheck.exact.study import _supplies
-from jumpcheck.extract import Settings, extract
+from jumpcheck.extraction import Settings, extract
 from tests.helpers.mujoco_chains import kink_run
 
 pytestmark = pytest.mark.simulators

@@ -19,7 +19,7 @@ import jumpcheck
 from jumpcheck.documents import extracted_tree as extract_document
 from jumpcheck.documents import parse
 from jumpcheck.errors import JumpcheckError
-from jumpcheck.extract import Settings
+from jumpcheck.extraction import Settings
 from tests.helpers.mujoco_chains import (
     LINK,
     MASS,

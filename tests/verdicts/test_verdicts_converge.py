@@ -409,7 +409,7 @@ def test_the_command_line_runs_and_has_examples():
 def test_means_are_taken_over_the_time_span_every_run_covers():
     """The peel's E changes in time, and these runs' frame interval follows h: each run's mean is
     over the span the finest covers (its own declared, per-frame E passes there)."""
-    from jumpcheck.extract import record_mean
+    from jumpcheck.extraction import record_mean
 
     report = jumpcheck.converge([F.sample(F.Peel(), n, rtol=0.05, atol=1e-9) for n in (100, 200, 400)])
     assert any("the span they share" in note for note in report.notes)
@@ -533,7 +533,7 @@ def test_a_coarser_triple_that_oscillates_is_outside_the_asymptotic_range():
 def test_extracted_jump_documents_carry_their_node_spacing():
     """A jump document written by the extraction records its fields' node spacing
     (``extraction.resolution``): its series needs no --h, and gives the fields' own analysis."""
-    from jumpcheck.extract import extract
+    from jumpcheck.extraction import extract
 
     fields = jumpcheck.converge(LARIAT)
     extracted = [extract(path).tree for path in LARIAT]

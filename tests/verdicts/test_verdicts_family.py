@@ -26,7 +26,7 @@ import sympy as sp
 import jumpcheck
 from jumpcheck.exact.chains import Chain, fall, laydown
 from jumpcheck.exact.family import MODES, QUICK, by_name, judge, physical_scales
-from jumpcheck.extract import Settings
+from jumpcheck.extraction import Settings
 
 # -- the new scenarios, against their continuum answers ----------------------------------------
 

@@ -10,7 +10,7 @@ with :func:`image`); nothing here reads files or writes them.
   the :class:`Context` of :func:`context` for declared values, tolerance
   bands and what is zero to rounding;
 - :func:`frame_figure`: one frame of a field document's extraction, from
-  :func:`jumpcheck.extract.diagnose`;
+  :func:`jumpcheck.extraction.diagnose`;
 - :func:`summary_figure`: every file of a batch's :class:`~jumpcheck.report.Report`.
 """
 

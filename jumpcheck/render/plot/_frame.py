@@ -1,5 +1,5 @@
 """The figure of one frame of a field document's extraction (from
-:func:`jumpcheck.extract.diagnose`): how each one-sided limit was obtained.
+:func:`jumpcheck.extraction.diagnose`): how each one-sided limit was obtained.
 
 - top left, the nodes: the frame's curve in its plane of best fit, with the
   nodes of each side's tangent window, the discontinuity and the two one-sided
@@ -340,7 +340,7 @@ def frame_figure(
     units: dict[str, str] | None = None,
 ) -> Any:
     """The figure of one frame of an extraction (``diagnosis``: what
-    :func:`jumpcheck.extract.diagnose` returns), a matplotlib Figure; ``units``: each quantity's
+    :func:`jumpcheck.extraction.diagnose` returns), a matplotlib Figure; ``units``: each quantity's
     unit (:func:`jumpcheck.units.table` of the document's), shown on the axes."""
     limits = _limits(diagnosis)
     handles, labels = _legend_handles()

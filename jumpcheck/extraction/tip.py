@@ -14,7 +14,7 @@ also evaluated on its own: the spread of the supplies over the radii (half the r
 their uncertainty in the tree's ``extraction`` block, beside the values at each radius and the
 extrapolation to eps = 0.
 
->>> from jumpcheck.extract.tip import tip_from_fields       # doctest: +SKIP
+>>> from jumpcheck.extraction.tip import tip_from_fields       # doctest: +SKIP
 >>> result = tip_from_fields(tree, radii=[0.02, 0.05, 0.1])  # doctest: +SKIP
 >>> result.info["uncertainty"]["G"]                          # doctest: +SKIP
 """

@@ -5,10 +5,12 @@
 >>> result.tree["plus"]["uncertainty"]["X_s"]                            # doctest: +SKIP
 >>> jumpcheck.check(result.tree, expect={"P": 0, "E": 0})                # doctest: +SKIP
 
-The package is itself callable: ``jumpcheck.extract(document, settings)`` is
-:func:`extract`, which takes a path, a tree (nested dicts of arrays), an
-``xarray.Dataset`` or a validated document, and settings as
-:class:`Settings`, a dict of them, or None (the body's defaults).
+The function ``jumpcheck.extract(document, settings)`` is :func:`extract`,
+which takes a path, a tree (nested dicts of arrays), an ``xarray.Dataset`` or
+a validated document, and settings as :class:`Settings`, a dict of them, or
+None (the body's defaults). (This package was ``jumpcheck.extract``, itself
+callable; that path still imports, with a DeprecationWarning, for one
+release.)
 
 ``result.tree`` is a jump-state tree (kind "jump") whose sides carry an
 ``uncertainty`` block, ready for :func:`jumpcheck.check` or
@@ -18,8 +20,6 @@ frames used and skipped, and the track.
 
 from __future__ import annotations
 
-import sys
-from types import ModuleType
 from typing import Any
 
 from ._diagnose import diagnose
@@ -45,17 +45,6 @@ def extract(document: Any, settings: Any = None, *, mapping: Any = None, model: 
 
     return extraction(document, settings, mapping, model=model)
 
-
-class _CallablePackage(ModuleType):
-    """``jumpcheck.extract`` is this package; calling it calls :func:`extract`."""
-
-    def __call__(
-        self, document: Any, settings: Any = None, *, mapping: Any = None, model: Any = None
-    ) -> Extraction:
-        return extract(document, settings, mapping=mapping, model=model)
-
-
-sys.modules[__name__].__class__ = _CallablePackage
 
 __all__ = [
     "DEFAULTS",

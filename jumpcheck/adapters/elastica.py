@@ -23,7 +23,13 @@ the frames go into a :class:`RodRecord` the script keeps; the callback's own
   rest_lengths``), each one value for the rod;
 - ``recorder``: what the document was recorded from, and that a Cosserat rod
   is extensible and shearable: its largest stretch ``|dilatation − 1|`` and
-  shear over the record.
+  shear over the record; and how far the internal couple (``B κ`` of the
+  directors) is from ``B X_s × X_ss`` of the recorded midline
+  (``max_couple_mismatch``, ``rms_couple_mismatch``, relative to the largest
+  couple: the shear's gradient). The field document has no couple field: for
+  the Kirchhoff rod the couple is ``B X_s × X_ss``, which extraction takes
+  from ``fields.X`` (momentumjumpelasticatorque); ``RodRecord.couples`` keeps
+  the directors' couple per frame.
 
 The internal force and couple are evaluated at the recorded state itself, with
 PyElastica's constitutive laws (:func:`internal_force`: ``n = Qᵀ S (σ_strain −
@@ -95,6 +101,20 @@ def curvature(rod) -> np.ndarray:
     return _inv_rotate(Q) / np.asarray(rod.rest_voronoi_lengths, dtype=float)
 
 
+def midline_curvature(rod) -> np.ndarray:
+    """The curvature vector of the midline X at the voronoi points (lab frame, (e − 1) × 3), per
+    rest length: the turning angle of consecutive element tangents about their common normal, over
+    ``rest_voronoi_lengths`` — the ``X_s × X_ss`` the elastica sees in the node positions alone."""
+    X = np.asarray(rod.position_collection, dtype=float)
+    dx = np.diff(X, axis=1)
+    t = (dx / np.linalg.norm(dx, axis=0)).T
+    cross = np.cross(t[:-1], t[1:])
+    sin = np.linalg.norm(cross, axis=1)
+    angle = np.arctan2(sin, np.einsum("vi,vi->v", t[:-1], t[1:]))
+    per_sin = np.divide(angle, sin, out=np.ones_like(angle), where=sin > 0)
+    return cross * (per_sin / np.asarray(rod.rest_voronoi_lengths, dtype=float))[:, None]
+
+
 def _one(values: np.ndarray, what: str, field: str, keyword: str) -> float:
     values = np.asarray(values, dtype=float)
     if values.max() - values.min() > MU_RTOL * abs(values).max():
@@ -162,6 +182,10 @@ class RodRecord(Frames):
         #: per frame: the internal couple at the voronoi points, lab frame ((e − 1) × 3)
         self.couples: list[np.ndarray] = []
         self._stretch = self._shear = 0.0
+        #: |couple − B X_s × X_ss| over the record: its largest value and sum of squares (with their
+        #: count), and the largest |couple|
+        self._couple_gap = self._couple_sq = self._couple_max = 0.0
+        self._couple_count = 0
 
     def add(self, rod, time: float) -> None:
         """Record ``rod`` at ``time``."""
@@ -197,7 +221,13 @@ class RodRecord(Frames):
             kappa = curvature(rod)
             Q = np.asarray(rod.director_collection, dtype=float)
             # the couple B κ at the voronoi points, in the lab frame (the frame of the element before)
-            self.couples.append(np.einsum("jiv,jv->vi", Q[..., :-1], self.B * kappa))
+            couple = np.einsum("jiv,jv->vi", Q[..., :-1], self.B * kappa)
+            self.couples.append(couple)
+            gap = np.linalg.norm(couple - self.B * midline_curvature(rod), axis=1)
+            self._couple_gap = max(self._couple_gap, float(gap.max(initial=0.0)))
+            self._couple_sq += float(np.sum(gap**2))
+            self._couple_count += gap.size
+            self._couple_max = max(self._couple_max, float(np.linalg.norm(couple, axis=1).max(initial=0.0)))
             bending = self.B * _at_elements(kappa[0] ** 2 + kappa[1] ** 2)
             omega = np.asarray(rod.omega_collection, dtype=float)
             sigma = sigma - bending + self.M * (omega[0] ** 2 + omega[1] ** 2)
@@ -223,6 +253,16 @@ class RodRecord(Frames):
         if self.body == "elastica":
             tree["body"] = "elastica"
             tree["params"] = {"mu": self.mu, "M": self.M, "B": self.B}
+            scale = self._couple_max if self._couple_max > 0 else 1.0
+            rms = np.sqrt(self._couple_sq / max(self._couple_count, 1))
+            tree["recorder"]["max_couple_mismatch"] = self._couple_gap / scale
+            tree["recorder"]["rms_couple_mismatch"] = float(rms) / scale
+            tree["recorder"]["note"] += (
+                "; the internal couple is B κ (the Kirchhoff rod's): it is B X_s × X_ss of the recorded X "
+                "up to the shear's gradient (couple_mismatch: the directors' curvature against the "
+                "midline's, relative to the largest couple), so it is no field of its own (it is kept on "
+                "RodRecord.couples)"
+            )
         return tree
 
 

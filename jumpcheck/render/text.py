@@ -262,7 +262,7 @@ def _extraction_line(info: dict[str, Any]) -> str:
         parts.append(f"s0 {track['method']}")
     recorder = _table(info, "recorder")
     if recorder.get("extensible") is True:
-        stretch = recorder.get("max_stretch")
-        size = f", stretch up to {_num(stretch)}" if isinstance(stretch, (int, float)) else ""
+        sizes = ((what, recorder.get(f"max_{what}")) for what in ("stretch", "shear"))
+        size = "".join(f", {what} up to {_num(v)}" for what, v in sizes if isinstance(v, (int, float)))
         parts.append(f"recorded by {recorder.get('simulator', 'a recorder')}: extensible data{size}")
     return "; ".join(str(p) for p in parts)

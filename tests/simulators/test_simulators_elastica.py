@@ -260,6 +260,8 @@ def test_the_record_is_an_elastica_with_the_rod_s_parameters(bent):
     recorder = tree["recorder"]
     assert recorder["extensible"] is True and recorder["body"] == "elastica"
     assert 0 < recorder["max_stretch"] < 1e-3 and 0 < recorder["max_shear"] < 1e-2
+    # the directors' couple against B X_s × X_ss of the midline: 2 % at the clamp's edge, 0.06 % overall
+    assert recorder["rms_couple_mismatch"] < 2e-3 and recorder["max_couple_mismatch"] < 0.05
     # the couple is PyElastica's own internal couple (material frame, at the voronoi points), in the lab
     couple = np.einsum("jiv,jv->vi", rod.director_collection[..., :-1], rod.internal_couple)
     np.testing.assert_allclose(record.couples[-1], couple, rtol=0, atol=1e-6 * B * KAPPA)

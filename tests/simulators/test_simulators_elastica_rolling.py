@@ -273,6 +273,18 @@ def test_wrong_rolling_anchors_fail(rolling, checked):
         assert case.check(check_id).status.value == "fail", (check_id, wrong)
 
 
+def test_the_contact_curvature_condition(rolling):
+    """With the plane as the agent (the bonded side), G = A/|c| = −½(B − Mc²)κ²: at M = 0 the
+    contact-curvature condition ½Bκ² = w of adhesion (docs/reference/spec.md §3), here negative: the
+    bond lays the rod down against its bending, so it does the work ½Bκ² per length laid."""
+    tree, _ = rolling
+    (case,) = jumpcheck.check(tree, extraction={"frames": f"{FIRST}:"}, agent="minus").cases
+    G = case.supplies["G"]
+    M = DENSITY * np.pi * RADIUS**4 / 4
+    expected = -0.5 * (B - M * SPEED**2) * KAPPA**2
+    assert abs(G.mean - expected) <= 3 * G.uncertainty and G.uncertainty < 0.08 * abs(expected)
+
+
 def test_bulk_balance_holds(checked):
     """bulkmomentumelastica over each side's window, with the recorded multiplier sigma: not failed."""
     bulk = checked.cases[0].check("bulk_momentum")

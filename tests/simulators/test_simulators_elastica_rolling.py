@@ -165,7 +165,8 @@ def rolling():
     simulator.collect_diagnostics(rod).using(FieldCallback, step_skip=SKIP, record=record)
     simulator.finalize()
     ea.integrate(ea.PositionVerlet(), simulator, T_END, round(T_END / DT), progress_bar=False)
-    tree = record.document(name="PyElastica rod rolling onto a plane", track={"s0": s_contact(record._t)})
+    times = record.document()["fields"]["t"]
+    tree = record.document(name="PyElastica rod rolling onto a plane", track={"s0": s_contact(times)})
     return tree, record
 
 
@@ -181,15 +182,21 @@ def anchors() -> dict:
     }
 
 
-def _verdicts(tree, supplies):
-    """The report of the record from frame FIRST on (the settled, undamped frames), ``supplies`` declared."""
-    return jumpcheck.check({**tree, "supplies": supplies}, extraction={"frames": f"{FIRST}:"})
+@pytest.fixture(scope="module")
+def extracted(rolling):
+    """The jump document extracted from frame FIRST on (the settled, undamped frames)."""
+    tree, _ = rolling
+    return jumpcheck.extract(tree, {"frames": f"{FIRST}:"}).tree
+
+
+def _verdicts(jumps, supplies, **options):
+    """The report on the extracted document ``jumps`` with ``supplies`` declared (record mode)."""
+    return jumpcheck.check({**jumps, "supplies": supplies}, **options)
 
 
 @pytest.fixture(scope="module")
-def checked(rolling):
-    tree, _ = rolling
-    return _verdicts(tree, anchors())
+def checked(extracted):
+    return _verdicts(extracted, anchors())
 
 
 def test_the_record_is_an_extensible_rolling_elastica(rolling):
@@ -258,27 +265,25 @@ def test_record_means_match_the_rolling_elastica(checked):
     assert "recorded by PyElastica: extensible data, stretch up to" in text and ", shear up to" in text
 
 
-def test_wrong_rolling_anchors_fail(rolling, checked):
+def test_wrong_rolling_anchors_fail(extracted):
     """The measurement tells the anchor from its near misses: E of the wrong sign (the contact moving
     the other way), E without the ½ (the bending energy's flux left out) and R without the free
     side's curvature (R = 0, as for a straight rod) all fail."""
-    tree, _ = rolling
     right = anchors()
     for wrong, check_id in (
         ({**right, "E": -right["E"]}, "energy"),
         ({**right, "E": 2 * right["E"]}, "energy"),
         ({**right, "R": [0.0, 0.0, 0.0]}, "torque"),
     ):
-        (case,) = _verdicts(tree, wrong).cases
+        (case,) = _verdicts(extracted, wrong).cases
         assert case.check(check_id).status.value == "fail", (check_id, wrong)
 
 
-def test_the_contact_curvature_condition(rolling):
+def test_the_contact_curvature_condition(extracted):
     """With the plane as the agent (the bonded side), G = A/|c| = −½(B − Mc²)κ²: at M = 0 the
     contact-curvature condition ½Bκ² = w of adhesion (docs/reference/spec.md §3), here negative: the
     bond lays the rod down against its bending, so it does the work ½Bκ² per length laid."""
-    tree, _ = rolling
-    (case,) = jumpcheck.check(tree, extraction={"frames": f"{FIRST}:"}, agent="minus").cases
+    (case,) = _verdicts(extracted, anchors(), agent="minus").cases
     G = case.supplies["G"]
     M = DENSITY * np.pi * RADIUS**4 / 4
     expected = -0.5 * (B - M * SPEED**2) * KAPPA**2

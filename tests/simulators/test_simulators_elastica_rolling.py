@@ -199,6 +199,52 @@ def checked(extracted):
     return _verdicts(extracted, anchors())
 
 
+def test_the_anchors_are_the_paper_s_brackets_of_the_steady_arc():
+    """Derived with sympy from the paper's elastica section: the arc translating with the contact,
+    X = c t e_x + Y(s − c t) with Y the arc of curvature κ from the contact, satisfies
+    bulkmomentumelastica with sigma = μc² − (B − Mc²)κ² (F = μc² X_s), and with the bonded side
+    straight, at rest and under the same axial force, momentumjumpelastica,
+    momentumjumpelasticatorque and energyjumpelastica give the anchors() used here."""
+    sp = pytest.importorskip("sympy")
+    s, t, c, kappa, mu, M, B_ = sp.symbols("s t c kappa mu M B", positive=True)
+    u = s - c * t
+    X = sp.Matrix([c * t + sp.sin(kappa * u) / kappa, (1 - sp.cos(kappa * u)) / kappa])
+    d = {
+        "X_s": X.diff(s),
+        "X_ss": X.diff(s, 2),
+        "X_sss": X.diff(s, 3),
+        "X_t": X.diff(t),
+        "X_ts": X.diff(t, s),
+        "X_tts": X.diff(t, 2, s),
+    }
+    sigma = mu * c**2 - (B_ - M * c**2) * kappa**2
+    F = M * d["X_tts"] - B_ * d["X_sss"] + sigma * d["X_s"]
+    assert sp.simplify(mu * X.diff(t, 2) - F.diff(s)) == sp.zeros(2, 1)
+    plus = {k: v.subs(s, c * t) for k, v in d.items()}
+    F_plus = F.subs(s, c * t)
+    F_minus = sp.Matrix([mu * c**2, 0])  # the bonded side: X_s = e_x, at rest, sigma = μc²
+    P = F_plus + mu * c * plus["X_t"] - F_minus
+    R = B_ * plus["X_ss"] + M * c * plus["X_ts"]
+    W_plus = (
+        B_ * plus["X_ss"].dot(plus["X_ts"])
+        + F_plus.dot(plus["X_t"])
+        + c
+        / 2
+        * (
+            mu * plus["X_t"].dot(plus["X_t"])
+            + M * plus["X_ts"].dot(plus["X_ts"])
+            + B_ * plus["X_ss"].dot(plus["X_ss"])
+        )
+    )
+    E = W_plus - P.dot(plus["X_t"]) / 2  # the bonded side's bracket and velocity are zero
+    assert sp.simplify(P) == sp.zeros(2, 1)
+    assert sp.simplify(R - sp.Matrix([0, (B_ - M * c**2) * kappa])) == sp.zeros(2, 1)
+    assert sp.simplify(E + (B_ - M * c**2) * kappa**2 * c / 2) == 0
+    values = {c: SPEED, kappa: KAPPA, M: DENSITY * np.pi * RADIUS**4 / 4, B_: B}
+    assert float(E.subs(values)) == pytest.approx(anchors()["E"], rel=1e-12)
+    assert float(R[1].subs(values)) == pytest.approx(anchors()["R"][1], rel=1e-12)
+
+
 def test_the_record_is_an_extensible_rolling_elastica(rolling):
     """The document is the elastica's, states that the rod stretches and shears, and by how much:
     the arc's axial force μc² stretches it by μc²/EA; the steady arc has no shear, its vibration a little."""

@@ -266,7 +266,9 @@ def test_the_readmes_example_is_a_valid_configuration(project):
     from tests.helpers import ROOT
 
     block = re.search(
-        r"```toml\n(\[tool\.jumpcheck\].*?)```", (ROOT / "docs" / "manual.md").read_text(), re.S
+        r"```toml\n(\[tool\.jumpcheck\].*?)```",
+        (ROOT / "docs" / "reference" / "configuration.md").read_text(),
+        re.S,
     )
     (project / "pyproject.toml").write_text(block.group(1))
     loaded = config.discover(None, commands.names())

@@ -295,11 +295,12 @@ def test_the_readme_model_file_and_document(tmp_path, monkeypatch):
     from jumpcheck.cli import main
     from jumpcheck.report import Status
 
-    text = (ROOT / "docs" / "manual.md").read_text()
-    section = text.split("## Models: jump conditions from your Lagrangian", 1)[1].split("\n## ", 1)[0]
+    section = (ROOT / "docs" / "how-to" / "lagrangian.md").read_text()
     source = re.search(r"```python\n(.*?)```", section, re.S).group(1)
     document = re.search(r"```json\n(.*?)```", section, re.S).group(1)
-    printed, report = re.findall(r"```text\n(.*?)```", section, re.S)[:2]
+    printed, report = re.findall(r"```console\n(.*?)```", section, re.S)[:2]
+    command, printed = printed.split("\n", 1)
+    assert command == "$ jumpcheck equations --model hardening.py"
     assert len(source.strip().splitlines()) <= 15
     (tmp_path / "hardening.py").write_text(source)
     (tmp_path / "shock.json").write_text(document)

@@ -53,14 +53,14 @@ def test_the_hook_as_pre_commit_runs_it():
 
 
 def test_readme_documents_the_hook():
-    text = (ROOT / "docs" / "manual.md").read_text()
+    text = (ROOT / "docs" / "how-to" / "ci.md").read_text()
     assert "repos:" in text and "id: jumpcheck" in text and ".pre-commit-hooks.yaml" in text
 
 
 # ---- the README's configurations, run by pre-commit itself -----------------------------------------
 def _documented(kind: str) -> dict:
     """The YAML block of the README that follows the marker ``<!-- pre-commit: KIND ...``."""
-    text = (ROOT / "docs" / "manual.md").read_text()
+    text = (ROOT / "docs" / "how-to" / "ci.md").read_text()
     after = text[text.index(f"<!-- pre-commit: {kind}") :]
     block = after[after.index("```yaml\n") + 8 : after.index("```\n", after.index("```yaml\n") + 8)]
     return yaml.safe_load(block)

@@ -1,0 +1,109 @@
+"""Every runnable example of the docs and the README runs, and prints what the page shows.
+
+The convention (which blocks run, how their output is compared) is in
+``tests/helpers/docs_examples.py`` and docs/contributing.md.
+"""
+
+from __future__ import annotations
+
+import doctest
+import os
+import shlex
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from jumpcheck.cli import main
+from tests.helpers import ROOT, SAMPLES
+from tests.helpers.docs_examples import Block, blocks, braces, matches, normalise, runnable, session
+
+PAGES = [*sorted((ROOT / "docs").rglob("*.md")), ROOT / "README.md"]
+EXAMPLES = {str(p.relative_to(ROOT)): [b for b in blocks(p, ROOT) if runnable(b)] for p in PAGES}
+
+
+def _trimmed(lines: list[str]) -> list[str]:
+    while lines and not lines[-1]:
+        lines = lines[:-1]
+    return lines
+
+
+def _console(block: Block, folder: str) -> None:
+    for command, shown in session(block.body):
+        words = shlex.split(command)
+        assert words[0] == "jumpcheck", f"{block.where}: a console example runs jumpcheck: {command}"
+        args = [w for word in words[1:] for w in braces(word)]
+        result = CliRunner().invoke(main, args)
+        assert not isinstance(result.exception, Exception) or isinstance(result.exception, SystemExit), (
+            f"{block.where}: {command} raised {result.exception!r}"
+        )
+        expected = normalise("\n".join(shown).rstrip("\n"), folder)
+        out, err = (normalise(text, folder) for text in (result.stdout, result.stderr))
+        # a terminal shows standard error's lines where they were written: first or last here
+        ways = [_trimmed(err + out), _trimmed(out + err)]
+        assert any(matches(expected, lines) for lines in ways), f"{block.where}: $ {command}\n" + "\n".join(
+            ways[0]
+        )
+
+
+def _pycon(block: Block, namespace: dict, folder: str) -> None:
+    test = doctest.DocTestParser().get_doctest(block.body, namespace, block.where, block.page, block.line)
+    checker = doctest.OutputChecker()
+
+    class Normalising(doctest.OutputChecker):
+        def check_output(self, want, got, optionflags):
+            want, got = ("\n".join(normalise(t, folder)) + "\n" for t in (want, got))
+            return checker.check_output(want, got, optionflags)
+
+    runner = doctest.DocTestRunner(checker=Normalising(), optionflags=doctest.ELLIPSIS)
+    runner.run(test, clear_globs=False)
+    namespace.update(test.globs)  # the DocTest ran in a copy: the page's later blocks see its names
+    assert runner.failures == 0, f"{block.where}: {runner.failures} doctest example(s) failed (above)"
+
+
+@pytest.fixture
+def folder(tmp_path, monkeypatch):
+    """A fresh folder holding the repository's samples, the examples' working directory."""
+    (tmp_path / "samples").symlink_to(SAMPLES, target_is_directory=True)
+    monkeypatch.chdir(tmp_path)
+    return str(tmp_path)
+
+
+@pytest.mark.parametrize("page", [p for p, found in EXAMPLES.items() if found])
+def test_examples_run(page, folder):
+    namespace: dict = {"__name__": "__docs__"}
+    for block in EXAMPLES[page]:
+        if block.skip is not None:
+            continue
+        if block.file is not None:
+            (Path(folder) / block.file).write_text(block.body)
+        elif block.lang == "console":
+            _console(block, folder)
+        elif block.lang == "pycon":
+            _pycon(block, namespace, folder)
+        else:
+            code = compile(block.body, block.where, "exec")
+            exec(code, namespace)
+
+
+def test_every_example_not_run_says_why():
+    for found in EXAMPLES.values():
+        for block in found:
+            assert block.skip is None or block.skip, f"{block.where}: 'not run' needs a reason"
+
+
+def test_the_docs_have_runnable_examples():
+    """The convention is in use: console sessions, doctests and Python blocks are run."""
+    run = [b for found in EXAMPLES.values() for b in found if b.skip is None]
+    assert {"console", "pycon", "python"} <= {b.lang for b in run}
+    assert sum(b.lang == "console" for b in run) >= 5
+
+
+def test_the_helpers_compare_as_documented():
+    assert braces("n{100,200}.npz") == ["n100.npz", "n200.npz"]
+    assert normalise("/tmp/x/a.json 2.22e-16  1e-09   -3.1e-12 ", "/tmp/x") == ["a.json ~0 1e-09 ~0"]
+    assert normalise("  indented  a", "/tmp/x") == ["  indented a"]
+    assert matches(["a", "...", "d"], ["a", "b", "c", "d"]) and matches(["a", "..."], ["a"])
+    assert not matches(["a", "...", "d"], ["a", "b"]) and not matches(["a"], ["a", "b"])
+    assert matches(["ab..."], ["abc"]) and not matches(["ab..."], ["ac"]) and not matches(["x"], [])
+    assert os.sep == "/"  # paths in the examples are POSIX paths

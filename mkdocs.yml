@@ -7,6 +7,9 @@ edit_uri: ""
 docs_dir: docs
 site_dir: site
 strict: true
+# the griffe extension of the API reference, not a page
+exclude_docs: |
+  _ext/
 
 theme:
   name: material
@@ -81,7 +84,9 @@ plugins:
         python:
           paths: [.]
           options:
-            docstring_style: numpy
+            docstring_style: sphinx
+            extensions:
+              - docs/_ext/rest_docstrings.py:RestDocstrings
             show_source: false
             show_root_heading: true
             show_symbol_type_heading: true

@@ -35,7 +35,8 @@ CORRELATION_ATOL = 1e-9
 #: of the jump's forces. Discrete chains that solve their equations stay within 2.5 % wherever the
 #: imbalance is resolved (outside its band: 8 simulated kinks, 4 Cayley chains but for one frame of
 #: start-up ringing the time fits do not follow, at 17 %; MuJoCo 3e-5); fields that do not solve
-#: them (the manufactured fold, peel and Cayley fields) reach 8.5-38 %. docs/manual.md gives the figures.
+#: them (the manufactured fold, peel and Cayley fields) reach 8.5-38 %. docs/explanation/extraction.md
+#: gives the figures.
 BULK_MOMENTUM_RTOL = 0.05
 
 #: checks whose tolerance is not the global one by default: check id -> (rtol, atol)

@@ -18,7 +18,7 @@ class RenderOptions:
     per_sample: bool = False
     #: colour (the text format only)
     color: bool = False
-    #: only problems and the summary (human-oriented formats only; see docs/manual.md)
+    #: only problems and the summary (human-oriented formats only; see docs/reference/output-formats.md)
     quiet: bool = False
 
 

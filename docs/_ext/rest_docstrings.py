@@ -39,6 +39,10 @@ def _doctests(lines: list[str]) -> list[str]:
     return out
 
 
+def _indent(line: str) -> int:
+    return len(line) - len(line.lstrip())
+
+
 def _literal_blocks(lines: list[str]) -> list[str]:
     """A paragraph ending in ``::`` and the indented block after it: a python fence."""
     out: list[str] = []
@@ -46,9 +50,9 @@ def _literal_blocks(lines: list[str]) -> list[str]:
     while i < len(lines):
         line = lines[i]
         if line.rstrip().endswith("::") and i + 1 < len(lines) and not lines[i + 1].strip():
-            indent = len(line) - len(line.lstrip())
+            indent = _indent(line)
             j = i + 2
-            while j < len(lines) and (not lines[j].strip() or len(lines[j]) - len(lines[j].lstrip()) > indent):
+            while j < len(lines) and (not lines[j].strip() or _indent(lines[j]) > indent):
                 j += 1
             block = textwrap.dedent("\n".join(lines[i + 2 : j])).strip("\n").splitlines()
             if block:

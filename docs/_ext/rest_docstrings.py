@@ -11,14 +11,14 @@ import re
 import textwrap
 from typing import Any
 
-import griffe
-
-ROLE = re.compile(r":(?:func|class|data|mod|meth|attr|exc|obj|const):`~?([^`]+)`")
+ROLE = re.compile(r":(?:func|class|data|mod|meth|attr|exc|obj|const):`(~?)([^`]+)`")
 SKIP = re.compile(r"\s*#\s*doctest:.*$")
 
 
 def _role(match: re.Match[str]) -> str:
-    return f"``{match.group(1)}``"
+    """``:func:`a.b``` reads ``a.b``, and ``:func:`~a.b``` reads ``b``, as Sphinx shows them."""
+    name = match.group(2)
+    return f"``{name.rsplit('.', 1)[-1] if match.group(1) else name}``"
 
 
 def _doctests(lines: list[str]) -> list[str]:
@@ -70,9 +70,20 @@ def convert(text: str) -> str:
     return "\n".join(_doctests(_literal_blocks(lines)))
 
 
-class RestDocstrings(griffe.Extension):
-    """Convert every docstring as it is loaded."""
+def _extension() -> type:
+    import griffe  # the docs extra's; the conversion above needs nothing (tests/docs test it)
 
-    def on_instance(self, *, obj: griffe.Object, **kwargs: Any) -> None:
-        if obj.docstring is not None:
-            obj.docstring.value = convert(obj.docstring.value)
+    class RestDocstrings(griffe.Extension):
+        """Convert every docstring as it is loaded."""
+
+        def on_instance(self, *, obj: griffe.Object, **kwargs: Any) -> None:
+            if obj.docstring is not None:
+                obj.docstring.value = convert(obj.docstring.value)
+
+    return RestDocstrings
+
+
+def __getattr__(name: str) -> Any:
+    if name == "RestDocstrings":  # what mkdocs.yml names: made when mkdocstrings asks for it
+        return _extension()
+    raise AttributeError(name)

@@ -108,3 +108,29 @@ def test_the_figures_are_the_tools_own():
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) < 150_000
     (front,) = IMAGE.findall((ROOT / "README.md").read_text())
     assert (ROOT / front).resolve() in shown
+
+
+def test_the_api_reference_reads_rest_docstrings_as_markdown():
+    """docs/_ext/rest_docstrings.py: roles become code, doctests and ``::`` blocks fences."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("rest_docstrings", DOCS / "_ext" / "rest_docstrings.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    text = "See :func:`~jumpcheck.api.check` and :class:`Settings`.\n\n>>> f(1)  # doctest: +SKIP\n2\n\nEnd::\n\n    x = 1\n\nAfter."
+    assert module.convert(text).splitlines() == [
+        "See ``check`` and ``Settings``.",
+        "",
+        "```pycon",
+        ">>> f(1)",
+        "2",
+        "```",
+        "",
+        "End:",
+        "",
+        "```python",
+        "x = 1",
+        "```",
+        "",
+        "After.",
+    ]

@@ -69,7 +69,18 @@ def folder(tmp_path, monkeypatch):
     return str(tmp_path)
 
 
-@pytest.mark.parametrize("page", [p for p, found in EXAMPLES.items() if found])
+#: pages whose examples take more than about 5 s (a simulated chain extracted, resolution series)
+SLOW = {"docs/explanation/verdicts.md"}
+
+
+@pytest.mark.parametrize(
+    "page",
+    [
+        pytest.param(p, marks=[pytest.mark.slow] if p in SLOW else [])
+        for p, found in EXAMPLES.items()
+        if found
+    ],
+)
 def test_examples_run(page, folder):
     namespace: dict = {"__name__": "__docs__"}
     for block in EXAMPLES[page]:

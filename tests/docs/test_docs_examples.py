@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import doctest
 import os
+import re
 import shlex
 from pathlib import Path
 
+import click
 import pytest
 from click.testing import CliRunner
 
@@ -118,3 +120,44 @@ def test_the_helpers_compare_as_documented():
     assert not matches(["a", "...", "d"], ["a", "b"]) and not matches(["a"], ["a", "b"])
     assert matches(["ab..."], ["abc"]) and not matches(["ab..."], ["ac"]) and not matches(["x"], [])
     assert os.sep == "/"  # paths in the examples are POSIX paths
+
+
+def _documented_commands():
+    """Every ``jumpcheck ...`` line of the shell and console blocks (run or not), cut at a
+    comment, a pipe or a ``&&``, as (where, words)."""
+    for path in PAGES:
+        for block in blocks(path, ROOT):
+            if block.lang not in ("sh", "bash", "console", "text"):
+                continue
+            for i, line in enumerate(block.body.splitlines()):
+                line = line.removeprefix("$ ").strip()
+                if line.startswith("jumpcheck "):
+                    line = re.split(r"\s(?:#|\||&&|\|\||&)\s|\s&$", line)[0]
+                    yield f"{block.page}:{block.line + 1 + i}", shlex.split(line)[1:]
+
+
+def _parse(words: list[str]) -> None:
+    command, name, args = main.commands[words[0]], words[0], words[1:]
+    while isinstance(command, click.Group) and args and args[0] in command.commands:
+        command, name, args = command.commands[args[0]], args[0], args[1:]  # record mujoco
+    try:
+        command.make_context(name, [w for word in args for w in braces(word)])
+    except click.exceptions.Exit:  # --help, --list: parsed
+        pass
+
+
+def test_every_documented_command_line_parses():
+    """Commands that are shown but not run (files of the reader's) still name real commands,
+    options and values: click parses each of them."""
+    found = list(_documented_commands())
+    assert len(found) > 30
+    for where, words in found:
+        assert words and words[0] in main.commands, f"{where}: no command {words[:1]}"
+        try:
+            _parse(words)
+        except click.UsageError as err:
+            raise AssertionError(f"{where}: jumpcheck {shlex.join(words)}: {err.format_message()}") from None
+    with pytest.raises(click.UsageError, match="--nope"):
+        _parse(["validate", "run.npz", "--nope"])
+    with pytest.raises(click.UsageError, match="--nope"):
+        _parse(["record", "mujoco", "chain.xml", "states.npz", "--nope"])

@@ -161,3 +161,36 @@ def test_every_documented_command_line_parses():
         _parse(["validate", "run.npz", "--nope"])
     with pytest.raises(click.UsageError, match="--nope"):
         _parse(["record", "mujoco", "chain.xml", "states.npz", "--nope"])
+
+
+#: the sheet tip's formulation proposes its own layout (contours as a list); the format that the
+#: tool reads is in docs/reference/formats.md
+FORMULATION = "docs/reference/tips.md"
+
+
+def test_every_complete_document_shown_checks_as_it_says(folder):
+    """A ``json`` block that is a whole jump document (not elided with ``...``) loads, and its
+    declared supplies hold; a model's document is checked with its model file (written above)."""
+    import json
+
+    import jumpcheck
+
+    shown = [
+        b
+        for path in PAGES
+        for b in blocks(path, ROOT)
+        if b.lang == "json" and b.body.lstrip().startswith('{"jumpcheck"') and b.page != FORMULATION
+    ]
+    checked = 0
+    for block in shown:
+        try:
+            tree = json.loads(block.body)
+        except json.JSONDecodeError:
+            assert "..." in block.body, f"{block.where}: not JSON, and not elided with ..."
+            continue
+        if tree.get("body") == "model":
+            continue  # run with its model file by test_examples_run (docs/how-to/lagrangian.md)
+        report = jumpcheck.check(tree)
+        assert report.exit_code == 0, f"{block.where}: {tree.get('name')} exits {report.exit_code}"
+        checked += 1
+    assert checked >= 4

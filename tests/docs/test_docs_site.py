@@ -134,3 +134,21 @@ def test_the_api_reference_reads_rest_docstrings_as_markdown():
         "",
         "After.",
     ]
+
+
+def test_ci_builds_the_site_strictly_before_the_test_command():
+    import tomllib
+
+    run = (ROOT / ".ci" / "run").read_text().splitlines()
+    install = run.index('python -m pip install --quiet ".[docs]"')
+    build = next(i for i, line in enumerate(run) if line.startswith("python -m mkdocs build --strict"))
+    assert install < build < len(run) - 1
+    assert run[-1] == 'python -m pip install ".[test]" && python -m pytest'
+    extra = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]["docs"]
+    names = {re.match(r"[\w.-]+", spec).group(0): spec for spec in extra}
+    assert {"mkdocs", "mkdocs-material", "mkdocstrings", "mkdocs-click"} <= set(names)
+    assert all(">=" in spec for spec in extra)
+    config = yaml.safe_load((ROOT / "mkdocs.yml").read_text())
+    assert config["strict"] is True and config["theme"]["font"] is False  # offline: no web fonts
+    plugins = {next(iter(p)) if isinstance(p, dict) else p for p in config["plugins"]}
+    assert not plugins & {"social", "privacy", "offline-fetch"}  # nothing that fetches at build time

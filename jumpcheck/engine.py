@@ -662,7 +662,7 @@ def _evaluate_case(
     sign_checks = {s.nonnegative: s.name for s in body.supplies if s.nonnegative}
     by_name = {s.name: s for s in body.supplies}
 
-    propagation = Propagation.of(body, document)
+    propagation = Propagation.of(body, document, state)
     over_record = over == "record"
     # measured data in the record mode: per-frame checks are decided by their count of frames
     counted = over_record and propagation is not None

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bodies._base import components, rows
+from .bodies._base import components, rows, take
 from .kernels._jump import Jump, magnitude
 from .kernels.supplies import release_rate
 
@@ -141,6 +141,19 @@ class ChunkUncertainty:
         return magnitude(self.supply(key, like))
 
 
+class Spread:
+    """Uncertainties a body measures itself, chunk by chunk, from data a measured document gives
+    redundantly (a sheet tip's contours at several radii: :meth:`Body.spread`)."""
+
+    def __init__(self, body, state):
+        self.body, self.state = body, state
+
+    def chunk(self, start: int, stop: int, m: int, agent: str = "mean") -> ChunkUncertainty:
+        """The uncertainties of samples ``start:stop`` (``m`` of them), A and G with ``agent``."""
+        checks, supplies = self.body.spread(take(self.state, start, stop), m, agent)
+        return ChunkUncertainty(checks, supplies, m)
+
+
 class Propagation:
     """Perturbed evaluations of a document, chunk by chunk as the engine goes."""
 
@@ -148,8 +161,12 @@ class Propagation:
         self.body, self.document = body, document
 
     @classmethod
-    def of(cls, body, document) -> Propagation | None:
-        """The propagation for a document with uncertainties, else None."""
+    def of(cls, body, document, state=None) -> Propagation | Spread | None:
+        """The propagation for a document with uncertainties, else None; a body that measures
+        the spread of a measured document itself (``body.spreads``) gives :class:`Spread` of
+        ``state`` (the state as the engine evaluates it, its agent's velocity included)."""
+        if state is not None and body.spreads(document):
+            return Spread(body, state)
         return cls(body, document) if uncertain(body, document) else None
 
     def _changes(self, plus, minus, m: int, agent: str):

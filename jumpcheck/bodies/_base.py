@@ -303,6 +303,21 @@ class Body(ABC):
         else the mean material velocity (docs/reference/spec.md §3)."""
         return cls.reservoir(state) or "mean"
 
+    @staticmethod
+    def spreads(document: Any) -> bool:
+        """Whether the body measures the uncertainty of a measured document itself, from data the
+        document gives redundantly (a sheet tip's contours at several radii), rather than from the
+        ``uncertainty`` blocks of its fields (docs/reference/spec.md §9). Then :meth:`spread` gives it."""
+        return False
+
+    @classmethod
+    def spread(
+        cls, state: Any, m: int, agent: str
+    ) -> tuple[dict[str, list[np.ndarray]], dict[str, np.ndarray]]:
+        """The uncertainty of a chunk of ``m`` samples (when :meth:`spreads`): per check, a radius
+        per residual component; per supply, δ per component (A and G with ``agent``)."""
+        raise NotImplementedError(f"a {cls.name} measures no spread")
+
     #: whether the body has ``change_coordinates(state, L)``, its state in material coordinates
     #: ``λ' = L λ`` (then the ``coordinates`` invariance runs: the sheet tip's, TIPS §4)
     has_coordinates: ClassVar[bool] = False

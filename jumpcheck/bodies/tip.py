@@ -104,6 +104,13 @@ class TipState:
     V_agent: np.ndarray | None = spatial("velocity", None)
 
 
+def _one_contour(C: Contours, c: int) -> Contours:
+    """Contour ``c`` of ``C`` alone."""
+    start, stop = C.bounds[c]
+    cut = {name: getattr(C, name)[:, start:stop] for name in ("n", "ds", "X_a", "X_t", "sigma", "mu")}
+    return replace(C, **cut, bounds=((0, stop - start),), eps=(C.eps[c],))
+
+
 def _stack(values: list[np.ndarray], trailing: tuple[int, ...], axis_len: int = 0) -> np.ndarray:
     """Arrays ``(n_i, *trailing)`` (or ``(n_i, K_i, *trailing)``) one after the other along a new
     axis (or their K axes, ``axis_len`` > 0), broadcast to the largest sample count."""
@@ -257,6 +264,41 @@ class TipEvaluation(Evaluation):
         out = {k_: v for k_, v in b.items() if k_ != "W_limit"}
         return {**out, "E": E, "D": D, "A": A, "E_limit": E_lim}
 
+    def _agent_velocity(self, agent: str) -> np.ndarray:
+        kin = self.kinematics
+        if agent == "velocity" and kin.V_agent is not None:
+            return kin.V_agent
+        if agent in self.agents:
+            return self.agents[agent][0]
+        return kin.w
+
+    def scales(self, agent: str = "tip") -> dict[str, np.ndarray] | None:
+        """The physical, Galilean-invariant scale of every supply with ``agent`` (docs/reference/spec.md §9).
+
+        ``physical`` holds the sizes of the invariant terms of ``P`` and of ``D = A(w)``
+        (:func:`jumpcheck.kernels.tip.invariant_sizes` over the smallest contour, and the arms') and
+        of the boundary-boundary term ``Σ |gamma_k| |s_k|``. ``E = D + BB``; ``A(V) = D + P·(w - V)``
+        has ``scale_D + scale_P |V - w|``, invariant for every agent that moves with the data (the
+        tip, an arm's material, the contour's mean, a velocity given as data); ``W = A(0)`` is not
+        invariant, and neither is its scale."""
+        if self.physical is None:
+            return None
+        w = self.kinematics.w
+        sP, sD, sBB = self.physical["P"], self.physical["D"], self.physical["BB"]
+
+        def of(V: np.ndarray) -> np.ndarray:
+            return sD + sP * norm(V - w)
+
+        return {
+            "P": sP,
+            "E": sD + sBB,
+            "D": sD,
+            "W": of(np.zeros_like(w)),
+            "A": of(self._agent_velocity(agent)),
+            "E_limit": sD + sBB,
+            "P_limit": sP,
+        }
+
 
 class SheetTip(Body):
     name = "sheet-tip"
@@ -354,6 +396,39 @@ class SheetTip(Body):
     def default_agent(cls, state: TipState) -> str:
         return "tip"
 
+    @staticmethod
+    def spreads(document) -> bool:
+        """A measured tip (one extracted from fields: it has an ``extraction`` block) with two or
+        more contours measures its own uncertainty: the spread of its supplies over the radii."""
+        return getattr(document, "extraction", None) is not None and len(document.contours) >= 2
+
+    @classmethod
+    def spread(cls, state: TipState, m: int, agent: str):
+        """δ of a measured tip's supplies: half their range over the contours, each contour
+        evaluated alone with the arms (docs/reference/spec.md §9: the extraction's own systematic
+        estimate; the contour terms of an exact field do not depend on the radius, the tip
+        formulation's §3.4, so what they do is what the fields leave unresolved: noise, an
+        interpolation, a term that grows with eps). ``griffith`` gets E's δ over ``adot``, and
+        ``tip_mass`` M's; the other checks compare data the contours give once."""
+        C = state.contours
+        values: list[dict[str, np.ndarray]] = []
+        for c in range(len(C.bounds)):
+            ev = cls.evaluate(replace(state, contours=_one_contour(C, c)), checks=False)
+            sup = {name: q.value for name, q in ev.supplies(agent).items()}
+            adot = sup["adot"]
+            sup["G"] = np.divide(
+                sup["A"], adot, out=np.zeros(np.broadcast(sup["A"], adot).shape), where=adot > 0
+            )
+            values.append({name: np.broadcast_to(v, (m, *np.shape(v)[1:])) for name, v in sup.items()})
+        spread = {
+            name: 0.5
+            * (np.max([v[name] for v in values], axis=0) - np.min([v[name] for v in values], axis=0))
+            for name in values[0]
+        }
+        adot = values[0]["adot"]
+        griffith = np.divide(spread["E"], adot, out=np.zeros(m), where=adot > 0)
+        return {"griffith": [griffith], "tip_mass": [spread["M"]]}, spread
+
     has_coordinates = True
 
     @classmethod
@@ -445,10 +520,18 @@ class SheetTip(Body):
             total = part["ds"].sum(axis=1)
             mean = np.einsum("nk,nki->ni", part["ds"], part["X_t"]) / np.where(total > 0, total, 1.0)[:, None]
             agents["contour-mean"] = (mean, norm(mean))
+        sizes = [k.arm_invariant_sizes(f=arms.f, m=arms.m, s=s, tau=arms.tau, X_t=arms.X_t, w=state.w)]
+        if per_contour:
+            sizes.append(k.invariant_sizes(**C.part(0), lam0_dot=lam0_dot, w=state.w))
+        physical = {
+            "P": sum(p for p, _ in sizes),
+            "D": sum(d for _, d in sizes),
+            "BB": BB.scale,
+        }
         results: dict = {}
         if checks:
             results = cls._checks(state, per_contour, first, s, adot, e, J_e, BB)
-        return TipEvaluation(results, brackets, kinematics, agents=agents)
+        return TipEvaluation(results, brackets, kinematics, physical, agents=agents)
 
     @staticmethod
     def _checks(state: TipState, per_contour, first, s, adot, e, J_e, BB) -> dict:

@@ -237,3 +237,46 @@ def traction_free(*, n: np.ndarray, sigma: np.ndarray, X_a: np.ndarray) -> Jump:
     ``n_a sigma^ab X_b = 0`` on the face, ``n`` the face's co-normal."""
     value, size = _traction(n, sigma, X_a)
     return Jump(value, size)
+
+
+def invariant_sizes(
+    *,
+    n: np.ndarray,
+    ds: np.ndarray,
+    X_a: np.ndarray,
+    X_t: np.ndarray,
+    sigma: np.ndarray,
+    mu: np.ndarray,
+    lam0_dot: np.ndarray,
+    w: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The Galilean-invariant sizes of one contour's terms of ``P`` and ``D`` (docs/reference/spec.md §9).
+
+    With ``v = X_t - w`` (the material's velocity relative to the tip, unchanged by a boost),
+    eqs. ``boundarymomentumsurf``, ``boundaryenergysurf`` on the contour read
+    ``P_Γ = Σ ds n_a[sigma^ab X_b + mu V_n v] + M_Γ w`` and
+    ``W_Γ - P_Γ·w = Σ ds [n_a sigma^ab X_b·v + ½ mu V_n |v|²] - ½ M_Γ |w|²``: with mass conserved
+    (``M = 0``, checked by ``tip_mass``) only invariant terms remain. Their sizes are
+    ``Σ ds [Σ |n_a sigma^ab| |X_b| + |mu V_n| |v|]`` and
+    ``Σ ds [Σ |n_a sigma^ab| |X_b| |v| + ½ |mu V_n| |v|²]``."""
+    V_n = np.einsum("na,nka->nk", lam0_dot, n)
+    _, t_size = _traction(n, sigma, X_a)
+    v = norm(X_t - w[:, None, :])
+    flow = np.abs(mu * V_n)
+    P = np.einsum("nk,nk->n", ds, t_size + flow * v)
+    D = np.einsum("nk,nk->n", ds, t_size * v + 0.5 * flow * v * v)
+    return P, D
+
+
+def arm_invariant_sizes(
+    *, f: np.ndarray, m: np.ndarray, s: np.ndarray, tau: np.ndarray, X_t: np.ndarray, w: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The arms' share of :func:`invariant_sizes`: with ``v_k = X_t,k - w``, a strand's end terms
+    (eqs. ``boundarymomentum``, ``boundaryenergy``) are ``f_k τ_k + m_k s_k v_k`` in ``P`` and
+    ``f_k τ_k·v_k + ½ m_k s_k |v_k|²`` in ``D``, once the mass they carry, ``Σ m_k s_k``, has
+    joined ``M``; their sizes are ``|f_k| + |m_k s_k| |v_k|`` and
+    ``|f_k| |v_k| + ½ |m_k s_k| |v_k|²``."""
+    v = norm(X_t - w[:, None, :])
+    f_size = np.abs(f) * norm(tau)
+    flow = np.abs(m * s)
+    return (f_size + flow * v).sum(axis=-1), (f_size * v + 0.5 * flow * v * v).sum(axis=-1)

@@ -13,6 +13,7 @@ frame     ``(2,d)``/(n,2,d)   ``(n, 2, 3)`` (``X_a[n, alpha]``)
 matrix    ``(2,2)``/(n,2,2)   ``(n, 2, 2)`` (``sigma^ab``, ``a_ab``)
 corr.     ``(d,d)``/(n,d,d)   ``(n, 3, 3)``: the correlation of a vector's components;
                               planar ones get z uncorrelated (1 on the diagonal)
+hessian   ``(2,2,d)``/(n,2,2,d) ``(n, 2, 2, 3)`` (``X_ab[n, alpha, beta]`` = ∂α∂βX)
 ========  ==================  =================================
 
 The ``points_*`` kinds hold one value of the corresponding kind at each of K points of a curve
@@ -53,6 +54,7 @@ TRAILING: dict[str, tuple[int | None, ...]] = {
     "points_pair": (POINTS, 2),
     "points_frame": (POINTS, 2, None),
     "points_matrix": (POINTS, 2, 2),
+    "hessian": (2, 2, None),
 }
 
 
@@ -212,4 +214,5 @@ def _expect(kind: str) -> str:
         "points_pair": "(K pairs, one per point, or N rows of them)",
         "points_frame": "(K frames [X_1, X_2], one per point, or N rows of them)",
         "points_matrix": "(K 2×2 matrices, one per point, or N rows of them)",
+        "hessian": "(2×2 vectors [[X_11, X_12], [X_21, X_22]], or N of them)",
     }[kind]

@@ -32,6 +32,10 @@ class SheetSide:
     sigma: np.ndarray
     mu: np.ndarray
     X_ll: np.ndarray | None = spatial(None, None)
+    #: the optional fields of acceleration_compatibility: ∂t²X, ∂t∂aX, ∂a∂bX
+    X_tt: np.ndarray | None = spatial(None, None)
+    X_ta: np.ndarray | None = spatial(None, None)
+    X_ab: np.ndarray | None = spatial(None, None)
     #: no material on this side (a free edge): the edge's kinematics and frame, nothing else
     void: bool = False
     #: a void side's edge is driven by an agent (its supplies are reported, not required to vanish)
@@ -66,6 +70,8 @@ class SheetState:
     t: np.ndarray | None
     #: the agent's velocity, when the document gives one (jump.agent)
     V_agent: np.ndarray | None = spatial("velocity", None)
+    #: ∂t²λ0^a at fixed l, when the document gives it (acceleration_compatibility)
+    lam0_ddot: np.ndarray | None = None
 
 
 def _side(doc_side, mu) -> SheetSide:
@@ -76,6 +82,9 @@ def _side(doc_side, mu) -> SheetSide:
         sigma=doc_side.sigma,
         mu=doc_side.mu if doc_side.mu is not None else mu,
         X_ll=doc_side.X_ll,
+        X_tt=doc_side.X_tt,
+        X_ta=doc_side.X_ta,
+        X_ab=doc_side.X_ab,
     )
 
 
@@ -112,6 +121,37 @@ class _Limits:
         )
 
 
+#: the fields acceleration_compatibility needs on each side
+ACCELERATION_FIELDS = ("X_tt", "X_ta", "X_ab")
+
+
+def _acceleration(state: SheetState) -> list[Jump] | str:
+    """``acceleration_compatibility``: the jump of :func:`~jumpcheck.kernels.sheet.spatial_acceleration`,
+    or why it does not apply."""
+    void = void_label(state)
+    if void:
+        return no_material(void).replace("end", "edge")
+    missing = [
+        f"{label}.{name}"
+        for label in ("plus", "minus")
+        for name in ACCELERATION_FIELDS
+        if getattr(getattr(state, label), name) is None
+    ]
+    if state.lam0_ddot is None:
+        missing.append("jump.lam0_ddot")
+    if missing:
+        return "needs X_tt, X_ta, X_ab on both sides and jump.lam0_ddot; not given: " + ", ".join(missing)
+    return [
+        bracket(
+            k.spatial_acceleration,
+            state.plus,
+            state.minus,
+            lam0_dot=state.lam0_dot,
+            lam0_ddot=state.lam0_ddot,
+        )
+    ]
+
+
 class Sheet(Body):
     name = "sheet"
     document = DOCUMENT
@@ -131,6 +171,13 @@ class Sheet(Body):
             "velocityjumpsurf",
             "[[X_t + lam0_dot^a X_a]] = 0",
             "one spatial velocity for the line",
+        ),
+        CheckInfo(
+            "acceleration_compatibility",
+            "velocityjumpsurf",
+            "[[X_tt + 2 lam0_dot^a X_ta + lam0_dot^a lam0_dot^b X_ab + lam0_ddot^a X_a]] = 0",
+            "the time derivative of velocityjumpsurf along λ0(l, t): one spatial acceleration for "
+            "the line (when both sides give X_tt, X_ta, X_ab and jump.lam0_ddot is given)",
         ),
         CheckInfo(
             "velocity_compatibility_normal",
@@ -190,6 +237,7 @@ class Sheet(Body):
             l=document.jump.l,
             t=document.jump.t,
             V_agent=agent_velocity(document),
+            lam0_ddot=document.jump.lam0_ddot,
         )
 
     void = staticmethod(void_label)
@@ -255,6 +303,7 @@ class Sheet(Body):
             "metric": [bracket(k.metric_side, plus, minus)]
             + ([] if state.a is None else [apply(k.metric_reference, s, a=state.a) for s in (plus, minus)]),
             "mass": [bracket(k.mass_flux, plus, minus)],
+            "acceleration_compatibility": _acceleration(state),
         }
         void = void_label(state)
         if void:  # a free edge: only what one side's limits say applies

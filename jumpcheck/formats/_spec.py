@@ -423,6 +423,7 @@ _SINGLE = {
     "points_pair": ((1, None), (2, 2)),
     "points_frame": ((1, None), (2, 2), (2, 3)),
     "points_matrix": ((1, None), (2, 2), (2, 2)),
+    "hessian": ((2, 2), (2, 2), (2, 3)),
 }
 
 

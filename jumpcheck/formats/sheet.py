@@ -37,12 +37,19 @@ JUMP = Block(
         "lam0_l": array("pair", "∂l λ0^a: tangent of the line in the coordinates", required=True),
         "l": array("scalar", "curve coordinate of each sample (strictly monotonic); enables totals"),
         "t": array("scalar", "time of each sample"),
+        "lam0_ddot": array(
+            "pair",
+            "∂t² λ0^a at fixed l: the line's acceleration through the coordinates "
+            "(acceleration_compatibility)",
+        ),
         **jump_fields(),
     },
 )
 
 #: the limits every side with material gives
 REQUIRED = ("X", "X_a", "X_t", "sigma")
+#: the further limits of acceleration_compatibility (docs/reference/spec.md §2.1)
+ACCELERATION = ("X_tt", "X_ta", "X_ab")
 
 SIDE = Block(
     "SheetSide",
@@ -54,6 +61,11 @@ SIDE = Block(
         "X_t": array("vector", "material velocity"),
         "sigma": array("matrix", "surface stress sigma^ab (contravariant, symmetric)"),
         "X_ll": array("vector", "∂l²X, second derivative along the line"),
+        "X_tt": array("vector", "material acceleration ∂t²X (acceleration_compatibility)"),
+        "X_ta": array("frame", "∂t∂aX: X_ta[n, a] (N×2×3; acceleration_compatibility)"),
+        "X_ab": array(
+            "hessian", "∂a∂bX: X_ab[n, a, b] (N×2×2×3, symmetric in a, b; acceleration_compatibility)"
+        ),
         "mu": array("scalar", "this side's mass per area", sign="positive"),
     },
 )
@@ -75,9 +87,17 @@ def _check_symmetric(s: np.ndarray, field: str, symbol: str) -> None:
         )
 
 
+def _check_hessian(X_ab: np.ndarray, field: str) -> None:
+    """``∂1∂2X = ∂2∂1X``: the second derivatives of a smooth side commute."""
+    size = np.sqrt(np.einsum("nabi,nabi->n", X_ab, X_ab))
+    bad = ~(np.linalg.norm(X_ab[:, 0, 1] - X_ab[:, 1, 0], axis=-1) <= SYMMETRY_RTOL * size)
+    if bad.any():
+        raise JumpcheckError("not symmetric: X_12 differs from X_21", field=field, index=(_first(bad),))
+
+
 def _finish(doc) -> None:
     lam0_l = doc.jump.lam0_l
-    void = check_void(doc, (*REQUIRED, "X_ll", "mu"))
+    void = check_void(doc, (*REQUIRED, "X_ll", "mu", *ACCELERATION))
     for label in ("plus", "minus"):
         if label == void:
             continue
@@ -109,6 +129,8 @@ def _finish(doc) -> None:
                 index=(i,),
             )
         _check_symmetric(side.sigma, f"{label}.sigma", "sigma^")
+        if side.X_ab is not None:
+            _check_hessian(side.X_ab, f"{label}.X_ab")
     if doc.params.a is not None:
         a = doc.params.a
         _check_symmetric(a, "params.a", "a_")

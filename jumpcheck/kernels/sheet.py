@@ -119,6 +119,30 @@ def spatial_velocity(*, X_t: np.ndarray, X_a: np.ndarray, lam0_dot: np.ndarray) 
     return term(X_t + contract(lam0_dot, X_a), norm(X_t) + _reach(lam0_dot, X_a))
 
 
+def spatial_acceleration(
+    *,
+    X_tt: np.ndarray,
+    X_ta: np.ndarray,
+    X_ab: np.ndarray,
+    X_a: np.ndarray,
+    lam0_dot: np.ndarray,
+    lam0_ddot: np.ndarray,
+) -> Term:
+    """One side of the time derivative of eq. ``velocityjumpsurf`` along the line ``λ0(l, t)``
+    at fixed l: ``X_tt + 2 ∂tλ0^a ∂t∂aX + ∂tλ0^a ∂tλ0^b ∂a∂bX + ∂t²λ0^a ∂aX``, the line's
+    spatial acceleration (``d/dt [X_t + ∂tλ0^a ∂aX]`` at ``λ0(l, t)``, with ``∂a∂tX = ∂t∂aX``;
+    docs/reference/spec.md §2.1, the sheet's form of the string's
+    ``X_tt + 2 s0_dot X_ts + s0_dot² X_ss + s0_ddot X_s``)."""
+    convected = np.einsum("...a,...b,...abi->...i", lam0_dot, lam0_dot, X_ab)
+    convected_size = np.einsum("...a,...b,...ab->...", np.abs(lam0_dot), np.abs(lam0_dot), norm(X_ab))
+    return (
+        term(X_tt)
+        + term(2.0 * contract(lam0_dot, X_ta), 2.0 * _reach(lam0_dot, X_ta))
+        + term(convected, convected_size)
+        + term(contract(lam0_ddot, X_a), _reach(lam0_ddot, X_a))
+    )
+
+
 def line_velocity(*, X_t: np.ndarray, V_n: np.ndarray, nu: np.ndarray) -> Term:
     """One side of eq. ``velocityjumpsurf2``: ``X_t + V_n ν``, the line's spatial velocity."""
     return term(X_t + V_n[..., None] * nu, norm(X_t) + np.abs(V_n))

@@ -33,6 +33,7 @@ SPEC_ORDER = [
     "curve_curvature",
     "curve_metric",
     "velocity_compatibility",
+    "acceleration_compatibility",
     "velocity_compatibility_normal",
     "boundary_velocity",
     "geodesic_curvature",

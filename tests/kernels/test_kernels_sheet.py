@@ -188,7 +188,8 @@ def test_momentum_and_energy_brackets_match_the_reference(seed):
 def test_scales_bound_their_residuals(seed):
     """A scale is a sum of norms of the terms, so it is never below the residual."""
     ev = _evaluate(random_tree(seed))
-    components = [c for result in ev.checks.values() for c in result] + [ev.brackets["P"], ev.brackets["W"]]
+    applied = [result for result in ev.checks.values() if not isinstance(result, str)]
+    components = [c for result in applied for c in result] + [ev.brackets["P"], ev.brackets["W"]]
     for c in components:
         assert np.all(c.residual <= c.scale * (1 + 1e-12))
         assert np.all(c.scale > 0)

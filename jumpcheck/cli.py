@@ -246,8 +246,9 @@ def _check_options(command):
                 callback=_parse_agent,
                 metavar="NAME|VX,VY,VZ",
                 help="Who applies -P, for A and G: plus or minus (that side's material: a table, a "
-                "heap, a substrate), mean, discontinuity, or its velocity. Default: the file's "
-                "jump.agent, else the reservoir side, else mean.",
+                "heap, a substrate), mean, discontinuity, or its velocity; for a sheet tip also "
+                "tip, arm:NAME (that arm's material) or contour-mean. Default: the file's "
+                "jump.agent (tip.agent), else the reservoir side, else mean (a tip: tip).",
             ),
             click.option(
                 "--passive",

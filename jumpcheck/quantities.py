@@ -421,12 +421,18 @@ def parse_boosts(values: Iterable[Any], *, field: str = "boosts") -> tuple[tuple
 
 #: the agents a name can give (a velocity is given as numbers instead); see kernels.supplies.AGENTS
 AGENT_NAMES = ("plus", "minus", "mean", "discontinuity")
+#: the further names a sheet tip's agent may have (docs/reference/tips.md §2): the tip itself,
+#: the ds-weighted mean velocity of its smallest contour, and ``arm:NAME``, that arm's material
+TIP_AGENT_NAMES = ("tip", "contour-mean", "arm:NAME")
 
 
 def parse_agent(value: Any, *, field: str = "agent") -> str | np.ndarray:
-    """An agent: one of :data:`AGENT_NAMES`, or its velocity (``"VX,VY[,VZ]"``, 2-3 numbers, or
+    """An agent: one of :data:`AGENT_NAMES` or :data:`TIP_AGENT_NAMES` (a sheet tip's; which a
+    body accepts is its evaluation's to say), or its velocity (``"VX,VY[,VZ]"``, 2-3 numbers, or
     an array of them per sample)."""
-    if isinstance(value, str) and value in AGENT_NAMES:
+    if isinstance(value, str) and (
+        value in AGENT_NAMES or value in TIP_AGENT_NAMES[:2] or (value.startswith("arm:") and value[4:])
+    ):
         return value
     if isinstance(value, np.ndarray):
         from ._arrays import coerce
@@ -437,9 +443,10 @@ def parse_agent(value: Any, *, field: str = "agent") -> str | np.ndarray:
             raise err.within(field) from None
     if isinstance(value, str) and not any(c.isdigit() for c in value):
         names = ", ".join(AGENT_NAMES)
+        tips = ", ".join(TIP_AGENT_NAMES)
         raise JumpcheckError(
-            f"unknown agent {value!r}{suggest(value, AGENT_NAMES)} (one of {names}, "
-            "or a velocity VX,VY[,VZ])",
+            f"unknown agent {value!r}{suggest(value, (*AGENT_NAMES, *TIP_AGENT_NAMES[:2]))} (one of "
+            f"{names}; for a sheet tip {tips}; or a velocity VX,VY[,VZ])",
             field=field,
         )
     (velocity,) = parse_boosts([value], field=field)

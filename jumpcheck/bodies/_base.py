@@ -23,9 +23,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ..errors import JumpcheckError
 from ..formats._spec import Block
 from ..kernels._jump import Jump, Term, jump
-from ..kernels.supplies import Kinematics, derive, supply_scales
+from ..kernels.supplies import AGENTS, Kinematics, derive, supply_scales
 from ..quantities import STANDARD, CheckInfo, SupplyInfo
 
 
@@ -234,7 +235,14 @@ class Evaluation:
 
     def supplies(self, agent: str = "mean") -> dict[str, Jump]:
         """The brackets and the supplies derived from them with ``agent``
-        (:func:`jumpcheck.kernels.supplies.derive`)."""
+        (:func:`jumpcheck.kernels.supplies.derive`); an agent this body has not (a sheet tip's
+        ``tip``, say) is a JumpcheckError located at ``agent``."""
+        if agent not in AGENTS or (agent == "velocity" and self.kinematics.V_agent is None):
+            raise JumpcheckError(
+                f"{agent!r} is not an agent of this body (plus, minus, mean, discontinuity or a "
+                "velocity; tip, arm:NAME and contour-mean are a sheet tip's)",
+                field="agent",
+            )
         return derive(self.brackets, self.kinematics, agent)
 
     def scales(self, agent: str = "mean") -> dict[str, np.ndarray] | None:

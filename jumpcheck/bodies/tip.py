@@ -254,10 +254,11 @@ class TipEvaluation(Evaluation):
         elif agent in self.agents:
             A = absorbed(P, W, *self.agents[agent])
         else:
+            arms = ", ".join(name for name in self.agents if name.startswith("arm:")) or "no arm gives X_t"
             raise JumpcheckError(
-                f"a sheet tip's agent is 'tip', 'arm:NAME' (an arm with X_t), 'contour-mean' (with a "
-                f"contour) or a velocity, not {agent!r}",
-                field="tip.agent",
+                f"a sheet tip's agent is 'tip', 'arm:NAME' (an arm with X_t: {arms}), 'contour-mean' "
+                f"(with a contour) or a velocity, not {agent!r}",
+                field="agent",
             )
         D_lim = absorbed(b["P_limit"], b["W_limit"], kin.w, norm(kin.w))
         E_lim = Jump(D_lim.value + b["BB"].value, D_lim.scale + b["BB"].scale)

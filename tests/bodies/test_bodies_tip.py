@@ -560,3 +560,56 @@ def test_contours_given_by_their_points(closed):
         np.testing.assert_allclose(state.contours.part(0)["n"][0], given_n, rtol=0, atol=1e-13)
         assert np.abs(values["P"][:, 0] - K * np.sin(h / 2) / (h / 2)).max() <= EXACT * K
     assert np.abs(values["G"] - K).max() <= 2e-5 * K
+
+
+# ---- the command line's agent ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("agent", "law"),
+    [
+        ("arm:strip", lambda F, m, c, theta: (F - m * c**2) * (1 - np.cos(theta))),  # Kendall, inertia
+        ("tip", lambda F, m, c, theta: F),  # D = F c: the tip's agent also works against P
+        ("discontinuity", lambda F, m, c, theta: F),
+    ],
+)
+def test_the_command_line_names_a_tips_agents(tmp_path, agent, law):
+    from click.testing import CliRunner
+
+    from jumpcheck.cli import main
+    from jumpcheck.writers import write_tree
+
+    F, m, c, theta = 2.0, 0.3, 1.5, 2.0
+    tree = ex.peel(F=F, m=m, c=c, theta=theta)
+    del tree["tip"]["agent"]  # the command line names it
+    write_tree(tree, tmp_path / "peel.json")
+    result = CliRunner().invoke(
+        main, ["validate", str(tmp_path / "peel.json"), "--agent", agent, "--format", "json"]
+    )
+    assert result.exit_code in (0, 1), result.output
+    (report,) = json.loads(result.stdout)["cases"]
+    assert report["supplies"]["G"]["agent"] == report["supplies"]["A"]["agent"] == agent
+    assert abs(report["supplies"]["G"]["mean"] - law(F, m, c, theta)) <= EXACT * F
+
+
+def test_an_agent_the_body_does_not_have_is_one_line_naming_it(tmp_path):
+    from click.testing import CliRunner
+
+    from jumpcheck.cli import main
+    from jumpcheck.writers import write_tree
+    from tests.helpers import string_tree
+
+    write_tree(ex.peel(), tmp_path / "peel.json")
+    write_tree(string_tree(), tmp_path / "string.json")
+    runner = CliRunner()
+    for path, agent, words in (
+        ("string.json", "tip", "not an agent of this body"),
+        ("peel.json", "plus", "a sheet tip's agent is"),
+        ("peel.json", "arm:nothing", "arm:strip"),
+    ):
+        result = runner.invoke(main, ["validate", str(tmp_path / path), "--agent", agent])
+        lines = [line for line in result.stderr.splitlines() if path in line]
+        assert result.exit_code == 2 and len(lines) == 1 and words in lines[0], result.output
+        assert "agent" in lines[0] and "Traceback" not in result.output
+    result = runner.invoke(main, ["validate", str(tmp_path / "peel.json"), "--agent", "tap"])
+    assert result.exit_code == 2 and "did you mean 'tip'" in result.output

@@ -722,6 +722,7 @@ def _evaluate_case(
     from_record = {c.id: record_checks.evaluate(c.id, document, n) for c in infos if c.record}
     na.update({k: v for k, v in from_record.items() if isinstance(v, str)})
     notes = {k: v.reason for k, v in from_record.items() if not isinstance(v, str) and v.reason}
+    notes.update(body.notes(state))
 
     # a span of a record (jumpcheck.records) holds samples offset:offset + its length
     offset = 0 if span is None else span.offset

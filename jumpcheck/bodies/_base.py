@@ -312,6 +312,12 @@ class Body(ABC):
         return cls.reservoir(state) or "mean"
 
     @staticmethod
+    def notes(state: Any) -> dict[str, str]:
+        """Warnings about a case, by the id of the check whose verdict they qualify (shown as its
+        reason): what the data do not break but a reader of that verdict should know."""
+        return {}
+
+    @staticmethod
     def spreads(document: Any) -> bool:
         """Whether the body measures the uncertainty of a measured document itself, from data the
         document gives redundantly (a sheet tip's contours at several radii), rather than from the

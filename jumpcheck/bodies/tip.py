@@ -30,6 +30,8 @@ from ._base import Body, Evaluation, Partial, _arrays, spatial
 
 #: how closely an arm's tangent must follow the tip's motion for ``X_t + s τ = w`` to apply
 _ALONG_RTOL = 1e-9
+#: beyond this fraction of adot, lam0_dot is not along the crack (e, the faces): a kinked crack
+_KINK_RTOL = 1e-6
 _NO_SPEED = "the tip does not move through the material (adot = 0)"
 
 
@@ -396,6 +398,42 @@ class SheetTip(Body):
     @classmethod
     def default_agent(cls, state: TipState) -> str:
         return "tip"
+
+    @staticmethod
+    def notes(state: TipState) -> dict[str, str]:
+        """The tip formulation's A-9: a kinked crack, where the tip does not run along the crack
+        (``|lam0_dot - adot e|_a`` beyond :data:`_KINK_RTOL` adot for a given ``e``, or a face whose
+        tangent does not follow the motion, ``lam0_dot ≠ s_k t_k``). ``θ^R = -θ^L`` then fails and
+        ``G = A/adot`` (per length of the path the tip runs) and ``J_e`` (along e) measure different
+        things: a warning on the checks that compare them, not a failure."""
+        a, lam0_dot = state.a, state.lam0_dot
+        adot = k.material_speed(a=a, lam0_dot=lam0_dot)
+        gaps = []
+        if state.e is not None:
+            e = state.e / k.material_speed(a=a, lam0_dot=state.e)[:, None]
+            gap = lam0_dot - adot[:, None] * e
+            gaps.append(np.sqrt(np.maximum(k.material_dot(a, gap, gap), 0.0)))
+        faces = [i for i, role in enumerate(state.arms.roles) if role == "face"]
+        if faces:
+            t = state.arms.t[:, faces]
+            s = k.arm_rates(a=a, lam0_dot=lam0_dot, t=t)
+            gap = lam0_dot[:, None, :] - s[..., None] * t
+            gaps.append(np.sqrt(np.maximum(k.material_dot(a, gap, gap), 0.0)).max(axis=1))
+        if not gaps:
+            return {}
+        n = max(x.shape[0] for _, x in _arrays(state))
+        gap, adot = np.broadcast_arrays(np.maximum.reduce(gaps), adot)
+        ratio = np.broadcast_to(np.divide(gap, adot, out=np.zeros(adot.shape), where=adot > 0), (n,))
+        kinked = ratio > _KINK_RTOL
+        if not kinked.any():
+            return {}
+        note = (
+            f"the tip does not run along its crack at {int(kinked.sum())} of {kinked.size} samples "
+            f"(largest |lam0_dot - adot e|/adot, e or a face's tangent, {float(ratio.max()):.3g}): a "
+            "kinked crack (docs/reference/tips.md §8, A-9); G = A/adot is per length of the tip's "
+            "path, J_e along e"
+        )
+        return {"griffith": note, "j_integral": note, "dissipation": note}
 
     @staticmethod
     def spreads(document) -> bool:

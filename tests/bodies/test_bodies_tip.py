@@ -613,3 +613,25 @@ def test_an_agent_the_body_does_not_have_is_one_line_naming_it(tmp_path):
         assert "agent" in lines[0] and "Traceback" not in result.output
     result = runner.invoke(main, ["validate", str(tmp_path / "peel.json"), "--agent", "tap"])
     assert result.exit_code == 2 and "did you mean 'tip'" in result.output
+
+
+# ---- a kinked crack (the tip formulation's A-9) ------------------------------------------------
+
+
+@pytest.mark.parametrize("beta", [0.0, 0.3])
+def test_a_crack_direction_off_the_tips_motion_is_a_warning(beta):
+    """e turned by beta from the tip's motion: ``|lam0_dot - adot e| / adot = 2 sin(beta/2)``.
+    The checks whose meaning depends on it say so: ``dissipation`` still passes, while
+    ``D = adot J_e`` holds for J along the motion only, so ``j_integral`` (J along e) fails by
+    ``adot (J_motion - J_e)`` and its reason says why."""
+    tree = ex.knife()
+    tree["tip"]["e"] = [-np.cos(beta), -np.sin(beta)]  # the tip runs along -x
+    _, c_, statuses = case(tree)
+    reasons = {v.id: v.reason or "" for v in c_.checks}
+    assert statuses["dissipation"] == "pass"
+    assert statuses["j_integral"] == ("fail" if beta else "pass")
+    for check_id in ("j_integral", "dissipation"):
+        assert ("kinked crack" in reasons[check_id]) == (beta > 0)
+    if beta:
+        assert f"{2 * np.sin(beta / 2):.3g}" in reasons["j_integral"]
+        assert "3 of 3 samples" in reasons["j_integral"]

@@ -569,11 +569,13 @@ class SheetTip(Body):
         }
         results: dict = {}
         if checks:
-            results = cls._checks(state, per_contour, first, s, adot, e, J_e, BB)
+            results = cls._checks(state, per_contour, first, s, adot, J_e, BB, physical)
         return TipEvaluation(results, brackets, kinematics, physical, agents=agents)
 
     @staticmethod
-    def _checks(state: TipState, per_contour, first, s, adot, e, J_e, BB) -> dict:
+    def _checks(state: TipState, per_contour, first, s, adot, J_e, BB, physical) -> dict:
+        """The checks; those that compare the power D are stated on its invariant scale
+        (``physical``, docs/reference/spec.md §9), so that their verdicts do not depend on the frame."""
         arms, w = state.arms, state.w
         results: dict = {}
         given = [i for i in range(len(arms.names)) if arms.has_X[i]]
@@ -586,7 +588,7 @@ class SheetTip(Body):
         D = absorbed(first.P, first.W, w, norm(w))
         if state.ideal:
             safe = np.where(moving, adot, 1.0)
-            griffith = Jump((D.value + BB.value) / safe, (D.scale + BB.scale) / safe)
+            griffith = Jump((D.value + BB.value) / safe, (physical["D"] + physical["BB"]) / safe)
             results["griffith"] = Partial.where(moving, [griffith], _NO_SPEED)
         else:
             results["griffith"] = "the tip is not declared ideal (tip.ideal)"
@@ -611,7 +613,7 @@ class SheetTip(Body):
         else:
             results["contour_independence"] = "fewer than two contours"
         if state.steady:
-            results["j_integral"] = [Jump(D.value - adot * J_e.value, D.scale + adot * J_e.scale)]
+            results["j_integral"] = [Jump(D.value - adot * J_e.value, physical["D"] + adot * J_e.scale)]
         else:
             results["j_integral"] = "the tip is not declared steady (tip.steady)"
         return results
@@ -620,14 +622,17 @@ class SheetTip(Body):
     def _compatibility(state: TipState, s: np.ndarray):
         """``X_t + lam0_dot^a X_a = w`` at every point of every contour of a steady tip; for each
         face or strand along the motion ``X_t,k + s_k τ_k = w``; for a face with a side state
-        otherwise ``X_t,k + lam0_dot^a X_a(side) = w``."""
+        otherwise ``X_t,k + lam0_dot^a X_a(side) = w``. Each is sized by its invariant terms,
+        ``|X_t - w|`` and ``|lam0_dot^a| |X_a|`` (``|s_k| |τ_k|``): a boost does not change them."""
         arms, C, w, lam0_dot = state.arms, state.contours, state.w, state.lam0_dot
         parts: list[Jump] = []
         applies: list[np.ndarray] = []
         n = max(a.shape[0] for _, a in _arrays(state))  # the samples of the chunk
         if state.steady and C.bounds:
             moving = C.X_t + np.einsum("na,nkai->nki", lam0_dot, C.X_a) - w[:, None, :]
-            size = norm(C.X_t) + np.einsum("na,nka->nk", np.abs(lam0_dot), norm(C.X_a)) + norm(w)[:, None]
+            # sized by the velocity relative to the tip, which a boost does not change
+            relative = norm(C.X_t - w[:, None, :])
+            size = relative + np.einsum("na,nka->nk", np.abs(lam0_dot), norm(C.X_a))
             parts.append(Jump(moving, np.sqrt(np.einsum("nk,nk->n", size, size))))
             applies.append(np.ones(n, dtype=bool))
         along = _along(state.a, lam0_dot, arms.t, s)
@@ -637,13 +642,12 @@ class SheetTip(Body):
                 continue
             follow = np.broadcast_to(along[:, i], (n,))
             r_along = arms.X_t[:, i] + s[:, i, None] * arms.tau[:, i] - w
-            size = norm(arms.X_t[:, i]) + np.abs(s[:, i]) * norm(arms.tau[:, i]) + norm(w)
+            relative = norm(arms.X_t[:, i] - w)
+            size = relative + np.abs(s[:, i]) * norm(arms.tau[:, i])
             if i in sides:
                 X_a = state.sides.X_a[:, sides[i]]
                 r_side = arms.X_t[:, i] + contract(lam0_dot, X_a) - w
-                size_side = (
-                    norm(arms.X_t[:, i]) + np.einsum("na,na->n", np.abs(lam0_dot), norm(X_a)) + norm(w)
-                )
+                size_side = relative + np.einsum("na,na->n", np.abs(lam0_dot), norm(X_a))
                 value = np.where(follow[:, None], r_along, r_side)
                 parts.append(Jump(value, np.where(follow, size, size_side)))
                 applies.append(np.ones(n, dtype=bool))

@@ -147,3 +147,20 @@ def test_galilean_boosts_to_1e4_leave_the_verdict_unchanged(factor):
             for key in ("deviation", "u", "scale", "tau"):
                 assert abs(a[key] - b[key]) <= 1e-6 * max(1.0, abs(a[key])), (check_id, key, C)
         assert abs(case.supplies["G"].mean - K) <= 0.05 * K
+
+
+def test_griffith_and_the_j_integral_do_not_depend_on_the_frame():
+    """The knife declared ideal fails griffith (E = U(K - 2 gamma) = 1.4, not 0) at rest and in
+    frames moving at 10⁴, where the terms' sizes (|P||w|) would otherwise swallow it;
+    ``D = adot J_e`` holds in every frame."""
+    for C in ([0.0, 0, 0], [1e4, 0, 0], [0, 3e3, -4e3]):
+        mesh = noisy_knife(noise=0.01, seed=5, C=C)
+        mesh["tip"]["ideal"] = True
+        checks, _ = verdicts(tip_from_fields(mesh).tree)
+        assert checks["griffith"].status.value == "fail", C
+        assert checks["j_integral"].status.value == "pass", C
+        assert checks["tip_velocity_compatibility"].status.value == "pass", C
+        G_minus_Gc = U * (K - 2 * GAMMA) / U
+        scale = checks["griffith"].max_residual / checks["griffith"].max_scaled_residual
+        assert abs(checks["griffith"].max_residual - G_minus_Gc) <= 0.05 * G_minus_Gc
+        assert scale < 5 * K  # the invariant scale, (scale_D + 2 gamma U) / U, not |P| |w| / U

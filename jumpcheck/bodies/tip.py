@@ -26,6 +26,7 @@ from ..kernels._jump import Jump, norm
 from ..kernels.sheet import contract
 from ..kernels.supplies import Kinematics, absorbed
 from ..quantities import CheckInfo
+from . import _tip_lines
 from ._base import Body, Evaluation, Partial, _arrays, spatial
 
 #: how closely an arm's tangent must follow the tip's motion for ``X_t + s τ = w`` to apply
@@ -104,6 +105,8 @@ class TipState:
     ideal: bool = False
     #: the agent's velocity, when the document gives one (tip.agent)
     V_agent: np.ndarray | None = spatial("velocity", None)
+    #: the line arms' jump states at their points (arms.NAME.line), if any
+    lines: _tip_lines.Lines | None = None
 
 
 def _one_contour(C: Contours, c: int) -> Contours:
@@ -357,6 +360,13 @@ class SheetTip(Body):
             "the contour terms do not depend on the contour (two or more contours)",
         ),
         CheckInfo(
+            "lines",
+            "velocityjumpsurf, transport",
+            "the sheet body's checks at each line arm's points (arms.NAME.line)",
+            "the lines that end at the tip are line discontinuities: position, tangents, metric, "
+            "compatibility and mass at their points",
+        ),
+        CheckInfo(
             "j_integral",
             "",
             "D - adot J_e = 0 (when tip.steady)",
@@ -393,6 +403,7 @@ class SheetTip(Body):
             steady=bool(tip.steady),
             ideal=bool(tip.ideal),
             V_agent=agent if isinstance(agent, np.ndarray) else None,
+            lines=_tip_lines.lines_of(document, mu),
         )
 
     @classmethod
@@ -498,6 +509,7 @@ class SheetTip(Body):
             contours=replace(C, n=down(C.n), X_a=frame(C.X_a), sigma=stress(C.sigma)),
             arms=replace(state.arms, t=up(state.arms.t)),
             sides=replace(sides, n=down(sides.n), X_a=frame(sides.X_a), sigma=stress(sides.sigma)),
+            lines=_tip_lines.changed(state.lines, up, frame, stress),
         )
 
     @classmethod
@@ -535,6 +547,12 @@ class SheetTip(Body):
         else:
             limit = [on_arms.P, on_arms.W]
         G_c = np.divide(-BB.value, adot, out=np.zeros(np.broadcast(BB.value, adot).shape), where=moving)
+        n = max(x.shape[0] for _, x in _arrays(state))
+        lines = (
+            _tip_lines.evaluate(state.lines, n, C.eps[0] if C.bounds else None, checks=checks)
+            if state.lines is not None
+            else None
+        )
         brackets = {
             "P": first.P,
             "W": first.W,
@@ -545,6 +563,8 @@ class SheetTip(Body):
             "adot": Jump(adot, adot),
             "P_limit": limit[0],
             "W_limit": limit[1],
+            "P_lines": lines.P if lines else Jump(np.zeros((1, 3)), np.zeros(1)),
+            "E_lines": lines.E if lines else Jump(np.zeros(1), np.zeros(1)),
         }
         kinematics = Kinematics.of(
             X_t_plus=state.w, X_t_minus=state.w, w=state.w, speed=adot, V_agent=state.V_agent
@@ -570,6 +590,9 @@ class SheetTip(Body):
         results: dict = {}
         if checks:
             results = cls._checks(state, per_contour, first, s, adot, J_e, BB, physical)
+            results["lines"] = (
+                lines.residuals if lines else "no line arm gives its jump state (arms.NAME.line)"
+            )
         return TipEvaluation(results, brackets, kinematics, physical, agents=agents)
 
     @staticmethod

@@ -57,6 +57,36 @@ def _gauss_sectors(eps: float, edges: list[float], points: int):
     return theta, np.stack([np.cos(theta), np.sin(theta)], -1), np.concatenate(weights)
 
 
+def _fold(X_tip, along, waist, leg, w, lam0_dot, sigma, points=(0.002, 0.01, 0.05, 0.25)):
+    """A trouser fold's jump state at points ``l`` from the tip along ``t = (0, along)``: the
+    waist at rest and the leg moving with ``w - lam0_dot^a X_a`` (steady), both under
+    ``sigma = mu c² e_1 e_1``, the semi-quiescent fold (free: P = 0, E = 0 per length). The plus
+    side is the one ν = θ × N points into: the waist for the upper fold, the leg for the lower."""
+    l = np.asarray(points, dtype=float)
+    X = X_tip[:, None, :] + along * l[None, :, None] * np.array([0.0, 1.0, 0.0])
+    K = l.size
+
+    def side(frame):
+        X_t = w - np.einsum("a,ai->i", lam0_dot, frame)
+        return {
+            "X": X,
+            "X_a": np.broadcast_to(frame, (K, 2, 3)).copy(),
+            "X_t": np.broadcast_to(X_t, (K, 3)).copy(),
+            "sigma": np.broadcast_to(sigma, (K, 2, 2)).copy(),
+        }
+
+    plus, minus = (side(waist), side(leg)) if along > 0 else (side(leg), side(waist))
+    return {
+        "jump": {
+            "l": l,
+            "lam0_dot": np.broadcast_to(lam0_dot, (K, 2)).copy(),
+            "lam0_l": np.broadcast_to([0.0, along], (K, 2)).copy(),
+        },
+        "plus": plus,
+        "minus": minus,
+    }
+
+
 def trouser(
     F: float = 3.0,
     b: float = 0.5,
@@ -104,8 +134,14 @@ def trouser(
             "gamma": f,
             "side": {"n": n_face, "X_a": frame, "sigma": sigma},
         }
-    arms["upper_fold"] = {"role": "line", "t": [0, 1.0], "tau": [0, 1.0, 0], "X": X_tip}
-    arms["lower_fold"] = {"role": "line", "t": [0, -1.0], "tau": [0, -1.0, 0], "X": X_tip}
+    for name, along, leg in (("upper_fold", 1.0, "upper"), ("lower_fold", -1.0, "lower")):
+        arms[name] = {
+            "role": "line",
+            "t": [0, along],
+            "tau": [0, along, 0],
+            "X": X_tip,
+            "line": _fold(X_tip, along, frames["waist"], frames[leg], w, lam0_dot, sigma),
+        }
     return {
         "jumpcheck": 1,
         "kind": "jump",

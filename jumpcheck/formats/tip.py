@@ -110,8 +110,22 @@ E_LIMIT = SupplyInfo(
     "E with the contour terms extrapolated linearly to eps = 0 (E itself with fewer than two contours)",
 )
 
+P_LINES = SupplyInfo(
+    "P_lines",
+    "vector",
+    "force",
+    "the line arms' P per length integrated over the part of each line inside the smallest contour "
+    "(arms.NAME.line; 0 without), what that contour's P holds of the lines' supplies",
+)
+E_LINES = SupplyInfo(
+    "E_lines",
+    "scalar",
+    "power",
+    "the line arms' E per length integrated over the part of each line inside the smallest contour",
+)
+
 #: the supplies of a tip, in report order
-SUPPLIES = (P, E, W, D, A, G, F_EXT, G_C, J_E, BB, M, ADOT, P_LIMIT, E_LIMIT)
+SUPPLIES = (P, E, W, D, A, G, F_EXT, G_C, J_E, BB, M, ADOT, P_LIMIT, E_LIMIT, P_LINES, E_LINES)
 
 PARAMS = Block(
     "SheetTipParams",
@@ -189,6 +203,41 @@ FACE_SIDE = Block(
     },
 )
 
+LINE_JUMP = Block(
+    "SheetTipLineJump",
+    "The line λ0(l, t) at L points approaching the tip (arrays N×L×…).",
+    {
+        "l": array(
+            "points", "metric distance of each point from the tip along the line (> 0)", required=True
+        ),
+        "lam0_dot": array("points_pair", "∂tλ0^a at each point", required=True),
+        "lam0_l": array("points_pair", "∂lλ0^a at each point", required=True),
+    },
+)
+
+LINE_SIDE = Block(
+    "SheetTipLineSide",
+    "One side's limits at the line's points (arrays N×L×…), as a sheet document's side.",
+    {
+        "X": array("points_vector", "position", required=True),
+        "X_a": array("points_frame", "tangents ∂aX", required=True),
+        "X_t": array("points_vector", "material velocity", required=True),
+        "sigma": array("points_matrix", "surface stress sigma^ab (symmetric)", required=True),
+        "mu": array("points", "this side's mass per area (default params.mu)", sign="positive"),
+    },
+)
+
+LINE = Block(
+    "SheetTipLine",
+    "A line's jump state at points approaching the tip: the sheet body's checks and P, E per length "
+    "(docs/reference/spec.md §2.2), with the points along an axis after the sample axis.",
+    {
+        "jump": Field("block", "the line at its points", required=True, block=LINE_JUMP),
+        "plus": Field("block", "the side that ν = θ × N points into", required=True, block=LINE_SIDE),
+        "minus": Field("block", "the other side", required=True, block=LINE_SIDE),
+    },
+)
+
 ARM = Block(
     "SheetTipArm",
     "A curve of ∂V that ends at the tip.",
@@ -207,6 +256,7 @@ ARM = Block(
         "m": array("scalar", "concentrated mass per length (default 0)", sign="nonnegative"),
         "gamma": array("scalar", "edge energy per length gamma = -L_S (default 0)"),
         "side": Field("block", "a face's one-sided state near the tip", block=FACE_SIDE),
+        "line": Field("block", "a line's jump state at points approaching the tip", block=LINE),
     },
 )
 
@@ -235,6 +285,34 @@ def _rank(X_a: np.ndarray, field: str) -> None:
 def _finish(doc) -> None:
     with np.errstate(over="ignore", invalid="ignore"):  # an overflowing entry fails the check it meets
         _check(doc)
+
+
+def _check_line(arm, where: str, params_mu) -> None:
+    """A line block: on a line arm, every array with the same number of points, frames of rank 2,
+    symmetric stresses, a mass per area, and points at positive distances from the tip."""
+    if arm.role != "line":
+        raise JumpcheckError("only a line has a line jump state", field=f"{where}.line")
+    line = arm.line
+    K = line.jump.l.shape[1]
+    blocks = {"jump": line.jump, "plus": line.plus, "minus": line.minus}
+    for label, block in blocks.items():
+        for key in ("l", "lam0_dot", "lam0_l", "X", "X_a", "X_t", "sigma", "mu"):
+            value = getattr(block, key, None)
+            if value is not None and value.shape[1] != K:
+                message = f"has {value.shape[1]} points, but jump.l has {K}"
+                raise JumpcheckError(message, field=f"{where}.line.{label}.{key}")
+    if not (line.jump.l > 0).all():
+        raise JumpcheckError("distances from the tip must be > 0", field=f"{where}.line.jump.l")
+    if K > 1 and not (np.diff(line.jump.l, axis=1) > 0).all():
+        raise JumpcheckError(
+            "the points must be ordered away from the tip (increasing l)", field=f"{where}.line.jump.l"
+        )
+    for label in ("plus", "minus"):
+        side = blocks[label]
+        _rank(side.X_a, f"{where}.line.{label}.X_a")
+        _symmetric(side.sigma, f"{where}.line.{label}.sigma")
+        if side.mu is None and params_mu is None:
+            raise JumpcheckError("required unless both sides give mu", field="params.mu")
 
 
 def _check(doc) -> None:
@@ -268,6 +346,8 @@ def _check(doc) -> None:
         if arm.X_t is None and (arm.role != "line" or carries):
             what = "a line that carries f or m" if arm.role == "line" else f"a {arm.role}"
             raise JumpcheckError(f"required for {what}", field=f"{where}.X_t")
+        if arm.line is not None:
+            _check_line(arm, where, params_mu)
         if arm.side is not None:
             if arm.role != "face":
                 raise JumpcheckError("only a face has a one-sided state here", field=f"{where}.side")

@@ -635,3 +635,68 @@ def test_a_crack_direction_off_the_tips_motion_is_a_warning(beta):
     if beta:
         assert f"{2 * np.sin(beta / 2):.3g}" in reasons["j_integral"]
         assert "3 of 3 samples" in reasons["j_integral"]
+
+
+# ---- line arms: a fold's jump state approaching the tip ---------------------------------------
+
+
+def test_the_trouser_folds_are_free_lines_at_every_point():
+    """The semi-quiescent fold (sigma = mu c² across it on both sides, the waist at rest, the leg
+    steady): P = 0 and E = 0 per length at every point, and every sheet check holds there."""
+    values, _, state, _ = evaluate(ex.trouser())
+    assert state.lines.names == ("upper_fold", "lower_fold") and state.lines.l.shape == (1, 8)
+    assert np.abs(values["P_lines"]).max() <= EXACT and np.abs(values["E_lines"]).max() <= EXACT
+    _, _, statuses = case(ex.trouser())
+    assert statuses["lines"] == "pass"
+
+
+def test_a_fold_that_carries_a_line_force_integrates_it_inside_the_smallest_contour():
+    """A tension ``delta`` more on the upper leg's side of the upper fold: per length,
+    ``P = [[nu_a sigma^ab X_b + mu V_n X_t]] = delta e_z`` and ``E = [[...]] - ½ P·(X_t+ + X_t-)
+    = delta c - ½ delta c = ½ delta c`` (the leg: ν = -e_z, ν_1 = 1, V_n = c,
+    X_t = (c, 0, c)); over ``l ∈ [0, eps = 0.01]`` the totals are ``delta eps e_z`` and
+    ``½ delta c eps``, unchanged by a boost."""
+    delta, c, eps = 0.4, 0.05, 0.01
+    tree = ex.trouser(c=c)
+    tree["arms"]["upper_fold"]["line"]["minus"]["sigma"][:, 0, 0] += delta
+    values, _, state, body = evaluate(tree)
+    np.testing.assert_allclose(values["P_lines"], [[0.0, 0.0, delta * eps]] * 3, rtol=0, atol=EXACT)
+    np.testing.assert_allclose(values["E_lines"], 0.5 * delta * c * eps, rtol=0, atol=EXACT)
+    boosted = body.evaluate(boost(state, np.array([1e4, -2e3, 3e3]), body.times(state))).supplies("tip")
+    assert np.abs(boosted["P_lines"].value - values["P_lines"]).max() <= 1e-9
+    assert np.abs(boosted["E_lines"].value - values["E_lines"]).max() <= 1e-9
+    _, c_, statuses = case(tree)
+    assert statuses["lines"] == "pass" and c_.invariance["galilean"].passed
+
+
+def test_a_line_whose_sides_part_fails_at_that_point():
+    tree = ex.trouser()
+    tree["arms"]["lower_fold"]["line"]["plus"]["X"] = tree["arms"]["lower_fold"]["line"]["plus"]["X"].copy()
+    tree["arms"]["lower_fold"]["line"]["plus"]["X"][:, 2] += [0.0, 0.0, 1e-3]  # the third point
+    report, c_, statuses = case(tree)
+    assert report.exit_code == 1 and statuses["lines"] == "fail"
+    assert abs(c_.check("lines").max_residual - 1e-3) <= EXACT
+
+
+@pytest.mark.parametrize(
+    ("edit", "where"),
+    [
+        (
+            lambda t: t["arms"]["upper_inseam"].update(line=t["arms"]["upper_fold"]["line"]),
+            "upper_inseam.line",
+        ),
+        (
+            lambda t: t["arms"]["upper_fold"]["line"]["jump"].update(l=[0.01, 0.002, 0.05, 0.25]),
+            "line.jump.l",
+        ),
+        (lambda t: t["arms"]["upper_fold"]["line"]["plus"].update(X_t=np.zeros((3, 3))), "line.plus.X_t"),
+    ],
+)
+def test_a_bad_line_block_names_its_field(edit, where):
+    from jumpcheck.errors import JumpcheckError
+
+    tree = ex.trouser()
+    edit(tree)
+    with pytest.raises(JumpcheckError) as err:
+        parse(tree)
+    assert where in err.value.field

@@ -23,9 +23,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ..errors import JumpcheckError
 from ..formats._spec import Block
 from ..kernels._jump import Jump, Term, jump
-from ..kernels.supplies import Kinematics, derive, supply_scales
+from ..kernels.supplies import AGENTS, Kinematics, derive, supply_scales
 from ..quantities import STANDARD, CheckInfo, SupplyInfo
 
 
@@ -234,7 +235,14 @@ class Evaluation:
 
     def supplies(self, agent: str = "mean") -> dict[str, Jump]:
         """The brackets and the supplies derived from them with ``agent``
-        (:func:`jumpcheck.kernels.supplies.derive`)."""
+        (:func:`jumpcheck.kernels.supplies.derive`); an agent this body has not (a sheet tip's
+        ``tip``, say) is a JumpcheckError located at ``agent``."""
+        if agent not in AGENTS or (agent == "velocity" and self.kinematics.V_agent is None):
+            raise JumpcheckError(
+                f"{agent!r} is not an agent of this body (plus, minus, mean, discontinuity or a "
+                "velocity; tip, arm:NAME and contour-mean are a sheet tip's)",
+                field="agent",
+            )
         return derive(self.brackets, self.kinematics, agent)
 
     def scales(self, agent: str = "mean") -> dict[str, np.ndarray] | None:
@@ -302,6 +310,27 @@ class Body(ABC):
         """The agent when neither the document nor the options name one: the reservoir side,
         else the mean material velocity (docs/reference/spec.md §3)."""
         return cls.reservoir(state) or "mean"
+
+    @staticmethod
+    def notes(state: Any) -> dict[str, str]:
+        """Warnings about a case, by the id of the check whose verdict they qualify (shown as its
+        reason): what the data do not break but a reader of that verdict should know."""
+        return {}
+
+    @staticmethod
+    def spreads(document: Any) -> bool:
+        """Whether the body measures the uncertainty of a measured document itself, from data the
+        document gives redundantly (a sheet tip's contours at several radii), rather than from the
+        ``uncertainty`` blocks of its fields (docs/reference/spec.md §9). Then :meth:`spread` gives it."""
+        return False
+
+    @classmethod
+    def spread(
+        cls, state: Any, m: int, agent: str
+    ) -> tuple[dict[str, list[np.ndarray]], dict[str, np.ndarray]]:
+        """The uncertainty of a chunk of ``m`` samples (when :meth:`spreads`): per check, a radius
+        per residual component; per supply, δ per component (A and G with ``agent``)."""
+        raise NotImplementedError(f"a {cls.name} measures no spread")
 
     #: whether the body has ``change_coordinates(state, L)``, its state in material coordinates
     #: ``λ' = L λ`` (then the ``coordinates`` invariance runs: the sheet tip's, TIPS §4)

@@ -26,10 +26,13 @@ from ..kernels._jump import Jump, norm
 from ..kernels.sheet import contract
 from ..kernels.supplies import Kinematics, absorbed
 from ..quantities import CheckInfo
+from . import _tip_lines
 from ._base import Body, Evaluation, Partial, _arrays, spatial
 
 #: how closely an arm's tangent must follow the tip's motion for ``X_t + s τ = w`` to apply
 _ALONG_RTOL = 1e-9
+#: beyond this fraction of adot, lam0_dot is not along the crack (e, the faces): a kinked crack
+_KINK_RTOL = 1e-6
 _NO_SPEED = "the tip does not move through the material (adot = 0)"
 
 
@@ -102,6 +105,15 @@ class TipState:
     ideal: bool = False
     #: the agent's velocity, when the document gives one (tip.agent)
     V_agent: np.ndarray | None = spatial("velocity", None)
+    #: the line arms' jump states at their points (arms.NAME.line), if any
+    lines: _tip_lines.Lines | None = None
+
+
+def _one_contour(C: Contours, c: int) -> Contours:
+    """Contour ``c`` of ``C`` alone."""
+    start, stop = C.bounds[c]
+    cut = {name: getattr(C, name)[:, start:stop] for name in ("n", "ds", "X_a", "X_t", "sigma", "mu")}
+    return replace(C, **cut, bounds=((0, stop - start),), eps=(C.eps[c],))
 
 
 def _stack(values: list[np.ndarray], trailing: tuple[int, ...], axis_len: int = 0) -> np.ndarray:
@@ -247,15 +259,51 @@ class TipEvaluation(Evaluation):
         elif agent in self.agents:
             A = absorbed(P, W, *self.agents[agent])
         else:
+            arms = ", ".join(name for name in self.agents if name.startswith("arm:")) or "no arm gives X_t"
             raise JumpcheckError(
-                f"a sheet tip's agent is 'tip', 'arm:NAME' (an arm with X_t), 'contour-mean' (with a "
-                f"contour) or a velocity, not {agent!r}",
-                field="tip.agent",
+                f"a sheet tip's agent is 'tip', 'arm:NAME' (an arm with X_t: {arms}), 'contour-mean' "
+                f"(with a contour) or a velocity, not {agent!r}",
+                field="agent",
             )
         D_lim = absorbed(b["P_limit"], b["W_limit"], kin.w, norm(kin.w))
         E_lim = Jump(D_lim.value + b["BB"].value, D_lim.scale + b["BB"].scale)
         out = {k_: v for k_, v in b.items() if k_ != "W_limit"}
         return {**out, "E": E, "D": D, "A": A, "E_limit": E_lim}
+
+    def _agent_velocity(self, agent: str) -> np.ndarray:
+        kin = self.kinematics
+        if agent == "velocity" and kin.V_agent is not None:
+            return kin.V_agent
+        if agent in self.agents:
+            return self.agents[agent][0]
+        return kin.w
+
+    def scales(self, agent: str = "tip") -> dict[str, np.ndarray] | None:
+        """The physical, Galilean-invariant scale of every supply with ``agent`` (docs/reference/spec.md §9).
+
+        ``physical`` holds the sizes of the invariant terms of ``P`` and of ``D = A(w)``
+        (:func:`jumpcheck.kernels.tip.invariant_sizes` over the smallest contour, and the arms') and
+        of the boundary-boundary term ``Σ |gamma_k| |s_k|``. ``E = D + BB``; ``A(V) = D + P·(w - V)``
+        has ``scale_D + scale_P |V - w|``, invariant for every agent that moves with the data (the
+        tip, an arm's material, the contour's mean, a velocity given as data); ``W = A(0)`` is not
+        invariant, and neither is its scale."""
+        if self.physical is None:
+            return None
+        w = self.kinematics.w
+        sP, sD, sBB = self.physical["P"], self.physical["D"], self.physical["BB"]
+
+        def of(V: np.ndarray) -> np.ndarray:
+            return sD + sP * norm(V - w)
+
+        return {
+            "P": sP,
+            "E": sD + sBB,
+            "D": sD,
+            "W": of(np.zeros_like(w)),
+            "A": of(self._agent_velocity(agent)),
+            "E_limit": sD + sBB,
+            "P_limit": sP,
+        }
 
 
 class SheetTip(Body):
@@ -312,6 +360,13 @@ class SheetTip(Body):
             "the contour terms do not depend on the contour (two or more contours)",
         ),
         CheckInfo(
+            "lines",
+            "velocityjumpsurf, transport",
+            "the sheet body's checks at each line arm's points (arms.NAME.line)",
+            "the lines that end at the tip are line discontinuities: position, tangents, metric, "
+            "compatibility and mass at their points",
+        ),
+        CheckInfo(
             "j_integral",
             "",
             "D - adot J_e = 0 (when tip.steady)",
@@ -348,11 +403,81 @@ class SheetTip(Body):
             steady=bool(tip.steady),
             ideal=bool(tip.ideal),
             V_agent=agent if isinstance(agent, np.ndarray) else None,
+            lines=_tip_lines.lines_of(document, mu),
         )
 
     @classmethod
     def default_agent(cls, state: TipState) -> str:
         return "tip"
+
+    @staticmethod
+    def notes(state: TipState) -> dict[str, str]:
+        """The tip formulation's A-9: a kinked crack, where the tip does not run along the crack
+        (``|lam0_dot - adot e|_a`` beyond :data:`_KINK_RTOL` adot for a given ``e``, or a face whose
+        tangent does not follow the motion, ``lam0_dot ≠ s_k t_k``). ``θ^R = -θ^L`` then fails and
+        ``G = A/adot`` (per length of the path the tip runs) and ``J_e`` (along e) measure different
+        things: a warning on the checks that compare them, not a failure."""
+        a, lam0_dot = state.a, state.lam0_dot
+        adot = k.material_speed(a=a, lam0_dot=lam0_dot)
+        gaps = []
+        if state.e is not None:
+            e = state.e / k.material_speed(a=a, lam0_dot=state.e)[:, None]
+            gap = lam0_dot - adot[:, None] * e
+            gaps.append(np.sqrt(np.maximum(k.material_dot(a, gap, gap), 0.0)))
+        faces = [i for i, role in enumerate(state.arms.roles) if role == "face"]
+        if faces:
+            t = state.arms.t[:, faces]
+            s = k.arm_rates(a=a, lam0_dot=lam0_dot, t=t)
+            gap = lam0_dot[:, None, :] - s[..., None] * t
+            gaps.append(np.sqrt(np.maximum(k.material_dot(a, gap, gap), 0.0)).max(axis=1))
+        if not gaps:
+            return {}
+        n = max(x.shape[0] for _, x in _arrays(state))
+        gap, adot = np.broadcast_arrays(np.maximum.reduce(gaps), adot)
+        ratio = np.broadcast_to(np.divide(gap, adot, out=np.zeros(adot.shape), where=adot > 0), (n,))
+        kinked = ratio > _KINK_RTOL
+        if not kinked.any():
+            return {}
+        note = (
+            f"the tip does not run along its crack at {int(kinked.sum())} of {kinked.size} samples "
+            f"(largest |lam0_dot - adot e|/adot, e or a face's tangent, {float(ratio.max()):.3g}): a "
+            "kinked crack (docs/reference/tips.md §8, A-9); G = A/adot is per length of the tip's "
+            "path, J_e along e"
+        )
+        return {"griffith": note, "j_integral": note, "dissipation": note}
+
+    @staticmethod
+    def spreads(document) -> bool:
+        """A measured tip (one extracted from fields: it has an ``extraction`` block) with two or
+        more contours measures its own uncertainty: the spread of its supplies over the radii."""
+        return getattr(document, "extraction", None) is not None and len(document.contours) >= 2
+
+    @classmethod
+    def spread(cls, state: TipState, m: int, agent: str):
+        """δ of a measured tip's supplies: half their range over the contours, each contour
+        evaluated alone with the arms (docs/reference/spec.md §9: the extraction's own systematic
+        estimate; the contour terms of an exact field do not depend on the radius, the tip
+        formulation's §3.4, so what they do is what the fields leave unresolved: noise, an
+        interpolation, a term that grows with eps). ``griffith`` gets E's δ over ``adot``, and
+        ``tip_mass`` M's; the other checks compare data the contours give once."""
+        C = state.contours
+        values: list[dict[str, np.ndarray]] = []
+        for c in range(len(C.bounds)):
+            ev = cls.evaluate(replace(state, contours=_one_contour(C, c)), checks=False)
+            sup = {name: q.value for name, q in ev.supplies(agent).items()}
+            adot = sup["adot"]
+            sup["G"] = np.divide(
+                sup["A"], adot, out=np.zeros(np.broadcast(sup["A"], adot).shape), where=adot > 0
+            )
+            values.append({name: np.broadcast_to(v, (m, *np.shape(v)[1:])) for name, v in sup.items()})
+        spread = {
+            name: 0.5
+            * (np.max([v[name] for v in values], axis=0) - np.min([v[name] for v in values], axis=0))
+            for name in values[0]
+        }
+        adot = values[0]["adot"]
+        griffith = np.divide(spread["E"], adot, out=np.zeros(m), where=adot > 0)
+        return {"griffith": [griffith], "tip_mass": [spread["M"]]}, spread
 
     has_coordinates = True
 
@@ -384,6 +509,7 @@ class SheetTip(Body):
             contours=replace(C, n=down(C.n), X_a=frame(C.X_a), sigma=stress(C.sigma)),
             arms=replace(state.arms, t=up(state.arms.t)),
             sides=replace(sides, n=down(sides.n), X_a=frame(sides.X_a), sigma=stress(sides.sigma)),
+            lines=_tip_lines.changed(state.lines, up, frame, stress),
         )
 
     @classmethod
@@ -421,6 +547,12 @@ class SheetTip(Body):
         else:
             limit = [on_arms.P, on_arms.W]
         G_c = np.divide(-BB.value, adot, out=np.zeros(np.broadcast(BB.value, adot).shape), where=moving)
+        n = max(x.shape[0] for _, x in _arrays(state))
+        lines = (
+            _tip_lines.evaluate(state.lines, n, C.eps[0] if C.bounds else None, checks=checks)
+            if state.lines is not None
+            else None
+        )
         brackets = {
             "P": first.P,
             "W": first.W,
@@ -431,6 +563,8 @@ class SheetTip(Body):
             "adot": Jump(adot, adot),
             "P_limit": limit[0],
             "W_limit": limit[1],
+            "P_lines": lines.P if lines else Jump(np.zeros((1, 3)), np.zeros(1)),
+            "E_lines": lines.E if lines else Jump(np.zeros(1), np.zeros(1)),
         }
         kinematics = Kinematics.of(
             X_t_plus=state.w, X_t_minus=state.w, w=state.w, speed=adot, V_agent=state.V_agent
@@ -445,13 +579,26 @@ class SheetTip(Body):
             total = part["ds"].sum(axis=1)
             mean = np.einsum("nk,nki->ni", part["ds"], part["X_t"]) / np.where(total > 0, total, 1.0)[:, None]
             agents["contour-mean"] = (mean, norm(mean))
+        sizes = [k.arm_invariant_sizes(f=arms.f, m=arms.m, s=s, tau=arms.tau, X_t=arms.X_t, w=state.w)]
+        if per_contour:
+            sizes.append(k.invariant_sizes(**C.part(0), lam0_dot=lam0_dot, w=state.w))
+        physical = {
+            "P": sum(p for p, _ in sizes),
+            "D": sum(d for _, d in sizes),
+            "BB": BB.scale,
+        }
         results: dict = {}
         if checks:
-            results = cls._checks(state, per_contour, first, s, adot, e, J_e, BB)
-        return TipEvaluation(results, brackets, kinematics, agents=agents)
+            results = cls._checks(state, per_contour, first, s, adot, J_e, BB, physical)
+            results["lines"] = (
+                lines.residuals if lines else "no line arm gives its jump state (arms.NAME.line)"
+            )
+        return TipEvaluation(results, brackets, kinematics, physical, agents=agents)
 
     @staticmethod
-    def _checks(state: TipState, per_contour, first, s, adot, e, J_e, BB) -> dict:
+    def _checks(state: TipState, per_contour, first, s, adot, J_e, BB, physical) -> dict:
+        """The checks; those that compare the power D are stated on its invariant scale
+        (``physical``, docs/reference/spec.md §9), so that their verdicts do not depend on the frame."""
         arms, w = state.arms, state.w
         results: dict = {}
         given = [i for i in range(len(arms.names)) if arms.has_X[i]]
@@ -464,7 +611,7 @@ class SheetTip(Body):
         D = absorbed(first.P, first.W, w, norm(w))
         if state.ideal:
             safe = np.where(moving, adot, 1.0)
-            griffith = Jump((D.value + BB.value) / safe, (D.scale + BB.scale) / safe)
+            griffith = Jump((D.value + BB.value) / safe, (physical["D"] + physical["BB"]) / safe)
             results["griffith"] = Partial.where(moving, [griffith], _NO_SPEED)
         else:
             results["griffith"] = "the tip is not declared ideal (tip.ideal)"
@@ -489,7 +636,7 @@ class SheetTip(Body):
         else:
             results["contour_independence"] = "fewer than two contours"
         if state.steady:
-            results["j_integral"] = [Jump(D.value - adot * J_e.value, D.scale + adot * J_e.scale)]
+            results["j_integral"] = [Jump(D.value - adot * J_e.value, physical["D"] + adot * J_e.scale)]
         else:
             results["j_integral"] = "the tip is not declared steady (tip.steady)"
         return results
@@ -498,14 +645,17 @@ class SheetTip(Body):
     def _compatibility(state: TipState, s: np.ndarray):
         """``X_t + lam0_dot^a X_a = w`` at every point of every contour of a steady tip; for each
         face or strand along the motion ``X_t,k + s_k τ_k = w``; for a face with a side state
-        otherwise ``X_t,k + lam0_dot^a X_a(side) = w``."""
+        otherwise ``X_t,k + lam0_dot^a X_a(side) = w``. Each is sized by its invariant terms,
+        ``|X_t - w|`` and ``|lam0_dot^a| |X_a|`` (``|s_k| |τ_k|``): a boost does not change them."""
         arms, C, w, lam0_dot = state.arms, state.contours, state.w, state.lam0_dot
         parts: list[Jump] = []
         applies: list[np.ndarray] = []
         n = max(a.shape[0] for _, a in _arrays(state))  # the samples of the chunk
         if state.steady and C.bounds:
             moving = C.X_t + np.einsum("na,nkai->nki", lam0_dot, C.X_a) - w[:, None, :]
-            size = norm(C.X_t) + np.einsum("na,nka->nk", np.abs(lam0_dot), norm(C.X_a)) + norm(w)[:, None]
+            # sized by the velocity relative to the tip, which a boost does not change
+            relative = norm(C.X_t - w[:, None, :])
+            size = relative + np.einsum("na,nka->nk", np.abs(lam0_dot), norm(C.X_a))
             parts.append(Jump(moving, np.sqrt(np.einsum("nk,nk->n", size, size))))
             applies.append(np.ones(n, dtype=bool))
         along = _along(state.a, lam0_dot, arms.t, s)
@@ -515,13 +665,12 @@ class SheetTip(Body):
                 continue
             follow = np.broadcast_to(along[:, i], (n,))
             r_along = arms.X_t[:, i] + s[:, i, None] * arms.tau[:, i] - w
-            size = norm(arms.X_t[:, i]) + np.abs(s[:, i]) * norm(arms.tau[:, i]) + norm(w)
+            relative = norm(arms.X_t[:, i] - w)
+            size = relative + np.abs(s[:, i]) * norm(arms.tau[:, i])
             if i in sides:
                 X_a = state.sides.X_a[:, sides[i]]
                 r_side = arms.X_t[:, i] + contract(lam0_dot, X_a) - w
-                size_side = (
-                    norm(arms.X_t[:, i]) + np.einsum("na,na->n", np.abs(lam0_dot), norm(X_a)) + norm(w)
-                )
+                size_side = relative + np.einsum("na,na->n", np.abs(lam0_dot), norm(X_a))
                 value = np.where(follow[:, None], r_along, r_side)
                 parts.append(Jump(value, np.where(follow, size, size_side)))
                 applies.append(np.ones(n, dtype=bool))

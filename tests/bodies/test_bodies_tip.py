@@ -560,3 +560,143 @@ def test_contours_given_by_their_points(closed):
         np.testing.assert_allclose(state.contours.part(0)["n"][0], given_n, rtol=0, atol=1e-13)
         assert np.abs(values["P"][:, 0] - K * np.sin(h / 2) / (h / 2)).max() <= EXACT * K
     assert np.abs(values["G"] - K).max() <= 2e-5 * K
+
+
+# ---- the command line's agent ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("agent", "law"),
+    [
+        ("arm:strip", lambda F, m, c, theta: (F - m * c**2) * (1 - np.cos(theta))),  # Kendall, inertia
+        ("tip", lambda F, m, c, theta: F),  # D = F c: the tip's agent also works against P
+        ("discontinuity", lambda F, m, c, theta: F),
+    ],
+)
+def test_the_command_line_names_a_tips_agents(tmp_path, agent, law):
+    from click.testing import CliRunner
+
+    from jumpcheck.cli import main
+    from jumpcheck.writers import write_tree
+
+    F, m, c, theta = 2.0, 0.3, 1.5, 2.0
+    tree = ex.peel(F=F, m=m, c=c, theta=theta)
+    del tree["tip"]["agent"]  # the command line names it
+    write_tree(tree, tmp_path / "peel.json")
+    result = CliRunner().invoke(
+        main, ["validate", str(tmp_path / "peel.json"), "--agent", agent, "--format", "json"]
+    )
+    assert result.exit_code in (0, 1), result.output
+    (report,) = json.loads(result.stdout)["cases"]
+    assert report["supplies"]["G"]["agent"] == report["supplies"]["A"]["agent"] == agent
+    assert abs(report["supplies"]["G"]["mean"] - law(F, m, c, theta)) <= EXACT * F
+
+
+def test_an_agent_the_body_does_not_have_is_one_line_naming_it(tmp_path):
+    from click.testing import CliRunner
+
+    from jumpcheck.cli import main
+    from jumpcheck.writers import write_tree
+    from tests.helpers import string_tree
+
+    write_tree(ex.peel(), tmp_path / "peel.json")
+    write_tree(string_tree(), tmp_path / "string.json")
+    runner = CliRunner()
+    for path, agent, words in (
+        ("string.json", "tip", "not an agent of this body"),
+        ("peel.json", "plus", "a sheet tip's agent is"),
+        ("peel.json", "arm:nothing", "arm:strip"),
+    ):
+        result = runner.invoke(main, ["validate", str(tmp_path / path), "--agent", agent])
+        lines = [line for line in result.stderr.splitlines() if path in line]
+        assert result.exit_code == 2 and len(lines) == 1 and words in lines[0], result.output
+        assert "agent" in lines[0] and "Traceback" not in result.output
+    result = runner.invoke(main, ["validate", str(tmp_path / "peel.json"), "--agent", "tap"])
+    assert result.exit_code == 2 and "did you mean 'tip'" in result.output
+
+
+# ---- a kinked crack (the tip formulation's A-9) ------------------------------------------------
+
+
+@pytest.mark.parametrize("beta", [0.0, 0.3])
+def test_a_crack_direction_off_the_tips_motion_is_a_warning(beta):
+    """e turned by beta from the tip's motion: ``|lam0_dot - adot e| / adot = 2 sin(beta/2)``.
+    The checks whose meaning depends on it say so: ``dissipation`` still passes, while
+    ``D = adot J_e`` holds for J along the motion only, so ``j_integral`` (J along e) fails by
+    ``adot (J_motion - J_e)`` and its reason says why."""
+    tree = ex.knife()
+    tree["tip"]["e"] = [-np.cos(beta), -np.sin(beta)]  # the tip runs along -x
+    _, c_, statuses = case(tree)
+    reasons = {v.id: v.reason or "" for v in c_.checks}
+    assert statuses["dissipation"] == "pass"
+    assert statuses["j_integral"] == ("fail" if beta else "pass")
+    for check_id in ("j_integral", "dissipation"):
+        assert ("kinked crack" in reasons[check_id]) == (beta > 0)
+    if beta:
+        assert f"{2 * np.sin(beta / 2):.3g}" in reasons["j_integral"]
+        assert "3 of 3 samples" in reasons["j_integral"]
+
+
+# ---- line arms: a fold's jump state approaching the tip ---------------------------------------
+
+
+def test_the_trouser_folds_are_free_lines_at_every_point():
+    """The semi-quiescent fold (sigma = mu c² across it on both sides, the waist at rest, the leg
+    steady): P = 0 and E = 0 per length at every point, and every sheet check holds there."""
+    values, _, state, _ = evaluate(ex.trouser())
+    assert state.lines.names == ("upper_fold", "lower_fold") and state.lines.l.shape == (1, 8)
+    assert np.abs(values["P_lines"]).max() <= EXACT and np.abs(values["E_lines"]).max() <= EXACT
+    _, _, statuses = case(ex.trouser())
+    assert statuses["lines"] == "pass"
+
+
+def test_a_fold_that_carries_a_line_force_integrates_it_inside_the_smallest_contour():
+    """A tension ``delta`` more on the upper leg's side of the upper fold: per length,
+    ``P = [[nu_a sigma^ab X_b + mu V_n X_t]] = delta e_z`` and ``E = [[...]] - ½ P·(X_t+ + X_t-)
+    = delta c - ½ delta c = ½ delta c`` (the leg: ν = -e_z, ν_1 = 1, V_n = c,
+    X_t = (c, 0, c)); over ``l ∈ [0, eps = 0.01]`` the totals are ``delta eps e_z`` and
+    ``½ delta c eps``, unchanged by a boost."""
+    delta, c, eps = 0.4, 0.05, 0.01
+    tree = ex.trouser(c=c)
+    tree["arms"]["upper_fold"]["line"]["minus"]["sigma"][:, 0, 0] += delta
+    values, _, state, body = evaluate(tree)
+    np.testing.assert_allclose(values["P_lines"], [[0.0, 0.0, delta * eps]] * 3, rtol=0, atol=EXACT)
+    np.testing.assert_allclose(values["E_lines"], 0.5 * delta * c * eps, rtol=0, atol=EXACT)
+    boosted = body.evaluate(boost(state, np.array([1e4, -2e3, 3e3]), body.times(state))).supplies("tip")
+    assert np.abs(boosted["P_lines"].value - values["P_lines"]).max() <= 1e-9
+    assert np.abs(boosted["E_lines"].value - values["E_lines"]).max() <= 1e-9
+    _, c_, statuses = case(tree)
+    assert statuses["lines"] == "pass" and c_.invariance["galilean"].passed
+
+
+def test_a_line_whose_sides_part_fails_at_that_point():
+    tree = ex.trouser()
+    tree["arms"]["lower_fold"]["line"]["plus"]["X"] = tree["arms"]["lower_fold"]["line"]["plus"]["X"].copy()
+    tree["arms"]["lower_fold"]["line"]["plus"]["X"][:, 2] += [0.0, 0.0, 1e-3]  # the third point
+    report, c_, statuses = case(tree)
+    assert report.exit_code == 1 and statuses["lines"] == "fail"
+    assert abs(c_.check("lines").max_residual - 1e-3) <= EXACT
+
+
+@pytest.mark.parametrize(
+    ("edit", "where"),
+    [
+        (
+            lambda t: t["arms"]["upper_inseam"].update(line=t["arms"]["upper_fold"]["line"]),
+            "upper_inseam.line",
+        ),
+        (
+            lambda t: t["arms"]["upper_fold"]["line"]["jump"].update(l=[0.01, 0.002, 0.05, 0.25]),
+            "line.jump.l",
+        ),
+        (lambda t: t["arms"]["upper_fold"]["line"]["plus"].update(X_t=np.zeros((3, 3))), "line.plus.X_t"),
+    ],
+)
+def test_a_bad_line_block_names_its_field(edit, where):
+    from jumpcheck.errors import JumpcheckError
+
+    tree = ex.trouser()
+    edit(tree)
+    with pytest.raises(JumpcheckError) as err:
+        parse(tree)
+    assert where in err.value.field

@@ -358,7 +358,7 @@ def extract(doc, settings: Settings | Mapping[str, Any] | None = None) -> Extrac
 
 @dataclass(frozen=True)
 class _State:
-    """What an extraction knows beyond its tree (for :func:`jumpcheck.extract.diagnose`)."""
+    """What an extraction knows beyond its tree (for :func:`jumpcheck.extraction.diagnose`)."""
 
     cfg: Settings
     recipe: Recipe

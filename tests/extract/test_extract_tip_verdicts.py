@@ -15,7 +15,7 @@ import jumpcheck
 from jumpcheck.bodies import for_document
 from jumpcheck.documents import parse
 from jumpcheck.exact import tip as ex
-from jumpcheck.extract.tip import tip_from_fields
+from jumpcheck.extraction.tip import tip_from_fields
 
 K, U, GAMMA, MU = 1.5, 2.0, 0.4, 0.2
 SUPPLIES = ("tip_momentum", "tip_energy")

@@ -476,3 +476,16 @@ def test_a_directory_or_summary_flag_draws_the_summary(tmp_path):
     (w1, h1), (w2, h2) = _png_size(one.read_bytes()), _png_size(out.read_bytes())
     assert w1 == w2 == 900 and h2 - h1 == 24  # one row (0.24 inch) more
     assert h1 < 400  # a summary's row, not a case's panels
+
+
+@pytest.mark.parametrize("name", ["sheet-tip-peel.json", "sheet-tip-trouser.json", "sheet-tip-knife.npz"])
+def test_a_sheet_tip_is_drawn_with_its_own_agent(tmp_path, name):
+    """A tip's agents are tip, arm:NAME and contour-mean: the figure takes the case's, never a
+    two-sided body's "mean" (which a tip rejects)."""
+    out = tmp_path / "tip.png"
+    result = invoke("plot", SAMPLE_DIR / name, "-o", out)
+    assert result.exit_code == 0, result.output
+    assert _pixels(out.read_bytes()).var() > 0.005
+    case, context = drawn(SAMPLE_DIR / name)
+    assert case.agent in ("tip", "contour-mean") or case.agent.startswith("arm:")
+    assert context.scales["G"].shape == (case.n_samples,)

@@ -17,7 +17,6 @@ import numpy as np
 from ...bodies import for_document
 from ...bodies._base import take
 from ...engine import DEFAULT_CHUNK, Options, declared_supplies
-from ...kernels.supplies import AGENTS
 
 
 @dataclass(frozen=True)
@@ -39,16 +38,19 @@ def context(document, options: Options, agent: str | None = None) -> Context:
     declared = {k: np.asarray(v, dtype=float) for k, v in declared_supplies(document, options).items()}
     state = body.state(document)
     n = document.n_samples
-    named = agent if agent in AGENTS and agent != "velocity" else None
+    # a named agent of this body (a sheet tip's are tip, arm:NAME and contour-mean), else the
+    # body's default: an agent given as a velocity is data, and A's scale is bounded below
+    named = agent if agent and agent != "velocity" else None
+    fallback = named or body.default_agent(state)
     parts: dict[str, list[np.ndarray]] = {}
     physical: dict[str, list[np.ndarray]] = {}
     for start in range(0, n, DEFAULT_CHUNK):
         stop = min(n, start + DEFAULT_CHUNK)
         ev = body.evaluate(take(state, start, stop), checks=False)
-        supplies = ev.supplies(named or "mean")
+        supplies = ev.supplies(fallback)
         for name, q in supplies.items():
             parts.setdefault(name, []).append(np.broadcast_to(q.scale, (stop - start,)))
-        for name, scale in (ev.scales(named or "mean") or {}).items():
+        for name, scale in (ev.scales(fallback) or {}).items():
             physical.setdefault(name, []).append(np.broadcast_to(scale, (stop - start,)))
         if named is None:  # an agent's velocity given as data: A's terms are at most W's and P·V's
             parts["A"][-1] = np.maximum.reduce([parts[k][-1] for k in ("E", "W", "D")])

@@ -164,6 +164,15 @@ def cli(jumpcheck: str) -> None:
         expect(one_line_naming(out.stderr, extra), f"jumpcheck {' '.join(args)}: {out.stderr.strip()[:300]}")
 
 
+def installed() -> None:
+    """What the wheel ships besides the modules: the PEP 561 marker, from the installed package."""
+    from importlib.resources import files
+
+    package = files("jumpcheck")
+    expect(package.joinpath("py.typed").is_file(), "the installed package ships py.typed")
+    expect(not str(package).startswith(str(ROOT)), f"jumpcheck is imported from the checkout: {package}")
+
+
 def main() -> int:
     present = [m for m in EXTRAS if importlib.util.find_spec(m) is not None]
     if present:
@@ -179,6 +188,7 @@ def main() -> int:
         Path("run.h5").write_bytes(b"\x89HDF\r\n\x1a\n" + bytes(64))  # HDF5 by its name and its bytes
         library()
         cli(jumpcheck)
+        installed()
     if failures:
         print(f"base_smoke: {len(failures)} of {done} expectations failed")
         return 1

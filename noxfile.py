@@ -80,8 +80,14 @@ def base(session: nox.Session) -> None:
 def bench(session: nox.Session) -> None:
     """The benchmarks' quick runs; their ratios are against floors measured in the same run."""
     session.install(".")
-    for script, *arguments in BENCHMARKS:
-        session.run("python", script, *arguments, *session.posargs)
+    missed = []
+    for script, *arguments in BENCHMARKS:  # every one runs, then the session fails if one did
+        try:
+            session.run("python", script, *arguments, *session.posargs)
+        except nox.command.CommandFailed:
+            missed.append(script)
+    if missed:
+        session.error(f"targets missed: {', '.join(missed)}")
 
 
 if __name__ == "__main__":

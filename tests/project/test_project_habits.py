@@ -22,6 +22,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from click.testing import CliRunner
 
 from jumpcheck.exact import SAMPLES
 from tests.helpers import ROOT
@@ -96,21 +97,24 @@ WORKFLOW = ".github/workflows/ci.yml"
 
 
 def _check_jsonschema(schema: str, path: Path):
-    return _run(sys.executable, "-m", "check_jsonschema", "--builtin-schema", schema, str(path))
+    """check-jsonschema's command line, in-process: its schema is the vendored copy."""
+    from check_jsonschema.cli.main_command import main
+
+    return CliRunner().invoke(main, ["--builtin-schema", schema, str(path)])
 
 
 def test_workflow_is_valid_against_the_github_workflow_schema(tmp_path):
     out = _check_jsonschema("vendor.github-workflows", ROOT / WORKFLOW)
-    assert out.returncode == 0, out.stdout + out.stderr
+    assert out.exit_code == 0, out.output
     out = _check_jsonschema("vendor.dependabot", ROOT / ".github" / "dependabot.yml")
-    assert out.returncode == 0, out.stdout + out.stderr
+    assert out.exit_code == 0, out.output
     # the schema refuses a broken workflow: a job without runs-on, a step with a misspelt key
     broken = _yaml(WORKFLOW)
     del broken["jobs"]["bench"]["runs-on"]
     broken["jobs"]["tests"]["steps"][0]["usess"] = broken["jobs"]["tests"]["steps"][0].pop("uses")
     (tmp_path / "ci.yml").write_text(yaml.safe_dump(broken))
     out = _check_jsonschema("vendor.github-workflows", tmp_path / "ci.yml")
-    assert out.returncode == 1 and "runs-on" in out.stdout, out.stdout
+    assert out.exit_code == 1 and "runs-on" in out.output, out.output
 
 
 def _runs(job: dict) -> str:
@@ -241,6 +245,7 @@ def _pre_commit(root: Path, home: Path, *args: str):
     return _run(sys.executable, "-m", "pre_commit", "run", "-c", "offline.yaml", *args, cwd=root, env=env)
 
 
+@pytest.mark.slow
 def test_pre_commit_passes_on_the_tree(checkout, tmp_path):
     out = _pre_commit(checkout, tmp_path, "--all-files", "--verbose")
     assert out.returncode == 0, out.stdout + out.stderr
@@ -251,6 +256,7 @@ def test_pre_commit_passes_on_the_tree(checkout, tmp_path):
     assert counts and tuple(map(sum, zip(*counts, strict=True))) == (36, 36), out.stdout
 
 
+@pytest.mark.slow
 def test_pre_commit_refuses_a_failing_sample_and_unformatted_code(checkout, tmp_path):
     shutil.copy(checkout / "samples" / "string-bad-compatibility.json", checkout / "samples" / "new.json")
     (checkout / "jumpcheck" / "_new.py").write_text("x=[1,\n2]\nprint(undefined_name)\n")

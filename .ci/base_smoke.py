@@ -170,7 +170,8 @@ def installed() -> None:
 
     package = files("jumpcheck")
     expect(package.joinpath("py.typed").is_file(), "the installed package ships py.typed")
-    expect(not str(package).startswith(str(ROOT)), f"jumpcheck is imported from the checkout: {package}")
+    checkout = Path(str(package)).resolve() == (ROOT / "jumpcheck").resolve()
+    expect(not checkout, f"jumpcheck is imported from the checkout, not the install: {package}")
 
 
 def main() -> int:

@@ -164,8 +164,10 @@ def test_pre_commit_runs_ruff_mypy_and_jumpcheck():
     assert "markdown" in hooks["ruff-format"][1]["types_or"]  # the docs' code blocks too
     assert hooks["mypy"][0] == "https://github.com/pre-commit/mirrors-mypy"
     assert hooks["jumpcheck"][0] == "local"
+    # the workflow and dependabot's file against their schemas, as the test below does
+    assert {"check-github-workflows", "check-dependabot"} <= set(hooks)
     for repo in _yaml(CONFIG)["repos"]:  # the mirrors are pinned to a release
-        assert repo["repo"] == "local" or re.fullmatch(r"v\d+\.\d+\.\d+", repo["rev"]), repo
+        assert repo["repo"] == "local" or re.fullmatch(r"v?\d+\.\d+\.\d+", repo["rev"]), repo
 
 
 def test_mypy_hook_checks_what_tool_mypy_checks():

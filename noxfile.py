@@ -4,7 +4,8 @@
 # ///
 """The project's tasks: ``nox -s tests``, ``nox -s lint``, ... (``nox -l`` lists them).
 
-Each session builds a virtual environment of its own and runs what ``.ci/run`` runs:
+Each session builds a virtual environment of its own (``.ci/run`` runs the commands of
+``base``, ``lint`` and ``tests`` without needing nox):
 
 - ``tests``: the README's test command (``pip install ".[test]"``, then ``pytest``) on
   Python 3.11-3.13; arguments after ``--`` go to pytest (``nox -s tests-3.12 -- -m "not slow"``);
@@ -16,8 +17,8 @@ Each session builds a virtual environment of its own and runs what ``.ci/run`` r
 - ``bench``: the benchmarks' quick runs (about a minute), each printing its ratios against a
   floor measured in the same run and exiting 1 when a target is missed.
 
-Run with ``nox`` (``pip install --group dev`` or ``pipx run nox``), or as a script:
-``python noxfile.py -s lint``.
+Run with ``nox`` (``pip install --group dev`` or ``pipx run nox``), or as a script whose
+dependencies are in the block above: ``pipx run noxfile.py -s lint``.
 """
 
 from __future__ import annotations

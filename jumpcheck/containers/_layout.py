@@ -422,6 +422,27 @@ def mapped(
     for roles the mapping leaves out, as H5MD gives them)."""
     m = _Mapped(group, dict(roles), source)
     defaults = dict(defaults or {})
+    fields = _mapped_fields(m, defaults, source)
+    _sigma(m, fields)
+    if "sigma" not in fields and "sigma" in defaults:
+        fields.update(defaults["sigma"])
+    tree: dict[str, Any] = {"jumpcheck": 1, "kind": "fields", "body": str(m.roles.get("body", "string"))}
+    name = m.roles.get("name", group.attrs.get("name"))
+    if name is not None:
+        tree["name"] = str(attribute(name))
+    params = {role: m.param(role) for role in PARAM_ROLES}
+    params = {role: defaults.get(role) if v is None else v for role, v in params.items()}
+    tree["params"] = {role: v for role, v in params.items() if v is not None}
+    tree["fields"] = fields
+    s0 = m.array("s0")
+    if s0 is not None:
+        tree["track"] = {"s0": m.values("s0", s0)}
+    return tree
+
+
+def _mapped_fields(m: _Mapped, defaults: dict[str, Any], source: str) -> dict[str, Any]:
+    """The coordinates t and s (a mapped array, else the dimension's coordinate) and X, X_t, each
+    from ``defaults`` when the roles leave it out; t, s and X are required."""
     fields: dict[str, Any] = {}
     for role in ("t", "s"):
         dim = "time" if role == "t" else "node"
@@ -449,26 +470,7 @@ def mapped(
                 source=source,
                 field=f"fields.{role}",
             )
-    _sigma(m, fields)
-    if "sigma" not in fields and "sigma" in defaults:
-        fields.update(defaults["sigma"])
-    tree: dict[str, Any] = {"jumpcheck": 1, "kind": "fields", "body": str(m.roles.get("body", "string"))}
-    name = m.roles.get("name", group.attrs.get("name"))
-    if name is not None:
-        tree["name"] = str(attribute(name))
-    params = {}
-    for role in PARAM_ROLES:
-        value = m.param(role)
-        if value is None and role in defaults:
-            value = defaults[role]
-        if value is not None:
-            params[role] = value
-    tree["params"] = params
-    tree["fields"] = fields
-    s0 = m.array("s0")
-    if s0 is not None:
-        tree["track"] = {"s0": m.values("s0", s0)}
-    return tree
+    return fields
 
 
 # ---- H5MD --------------------------------------------------------------------------------------

@@ -448,86 +448,103 @@ def _pydantic_error(err: JumpcheckError) -> Exception:
 
 
 def _annotation(f: Field) -> Any:
+    """The pydantic annotation of a field: its type, the lean validator's check, and its JSON
+    schema (one builder per kind)."""
+    if f.kind in ARRAY_KINDS:
+        return _array_annotation(f)
+    builder = _ANNOTATIONS.get(f.kind)
+    if builder is None:
+        raise AssertionError(f.kind)
+    return builder(f)
+
+
+def _checked(validate: Callable[[Any, Field], Any], f: Field) -> Callable[[Any], Any]:
+    """``validate(value, f)`` as a pydantic validator: a JumpcheckError becomes pydantic's error
+    with the same message and index."""
+
+    def check(value: Any) -> Any:
+        try:
+            return validate(value, f)
+        except JumpcheckError as err:
+            raise _pydantic_error(err) from None
+
+    return check
+
+
+def _validated(kind: Any, check: Callable[[Any], Any], schema: dict[str, Any]) -> Any:
     from typing import Annotated
 
     from pydantic import PlainValidator, WithJsonSchema
 
-    if f.kind in ARRAY_KINDS:
+    return Annotated[kind, PlainValidator(check), WithJsonSchema(schema)]
 
-        def check(value: Any, f: Field = f) -> np.ndarray:
-            try:
-                return _array(value, f, "")
-            except JumpcheckError as err:
-                raise _pydantic_error(err) from None
 
-        return Annotated[np.ndarray, PlainValidator(check), WithJsonSchema(_array_schema(f))]
-    if f.kind == "grid":
+def _array_annotation(f: Field) -> Any:
+    return _validated(np.ndarray, _checked(lambda v, f: _array(v, f, ""), f), _array_schema(f))
 
-        def check_grid(value: Any, f: Field = f) -> np.ndarray:
-            try:
-                return _grid_value(value, f)
-            except JumpcheckError as err:
-                raise _pydantic_error(err) from None
 
-        schema: dict[str, Any] = dict(_NUMBER)
-        for _ in range(f.ndim):
-            schema = {"type": "array", "items": schema, "minItems": 1}
-        return Annotated[np.ndarray, PlainValidator(check_grid), WithJsonSchema(schema)]
-    if f.kind == "info":
-        return dict[str, Any]
-    if f.kind == "block":
-        return pydantic_model(f.block)
-    if f.kind == "map":
-        return dict[str, pydantic_model(f.block)]
-    if f.kind == "named_vector":
+def _grid_annotation(f: Field) -> Any:
+    schema: dict[str, Any] = dict(_NUMBER)
+    for _ in range(f.ndim):
+        schema = {"type": "array", "items": schema, "minItems": 1}
+    return _validated(np.ndarray, _checked(_grid_value, f), schema)
 
-        def check_named(value: Any, f: Field = f) -> str | np.ndarray:
-            try:
-                return _named_vector(value, f, "")
-            except JumpcheckError as err:
-                raise _pydantic_error(err) from None
 
-        names = [c for c in f.choices if not c.endswith(":")]
-        prefixes = [{"type": "string", "pattern": f"^{c}.+"} for c in f.choices if c.endswith(":")]
-        schema = {"anyOf": [{"enum": names}, *prefixes, _array_schema(Field("vector"))]}
-        return Annotated[Any, PlainValidator(check_named), WithJsonSchema(schema)]
-    if f.kind == "units":
-        from ..units import BASES, QUANTITIES, SYSTEMS, parse
+def _named_vector_annotation(f: Field) -> Any:
+    names = [c for c in f.choices if not c.endswith(":")]
+    prefixes = [{"type": "string", "pattern": f"^{c}.+"} for c in f.choices if c.endswith(":")]
+    schema = {"anyOf": [{"enum": names}, *prefixes, _array_schema(Field("vector"))]}
+    return _validated(Any, _checked(lambda v, f: _named_vector(v, f, ""), f), schema)
 
-        def check_units(value: Any) -> Any:
-            try:
-                return parse(value, "")
-            except JumpcheckError as err:
-                from pydantic_core import PydanticCustomError
 
-                # the key within units (".length") travels as a suffix of the field's location
-                context = {"msg": err.message, "index": err.index, "suffix": err.field or ""}
-                raise PydanticCustomError("jumpcheck", "{msg}", context) from None
+def _units_annotation(f: Field) -> Any:
+    from ..units import BASES, QUANTITIES, SYSTEMS, parse
 
-        names = {"enum": ["system", *BASES, *QUANTITIES]}
-        schema = {
-            "anyOf": [
-                {"enum": list(SYSTEMS)},
-                {"type": "object", "propertyNames": names, "additionalProperties": {"type": "string"}},
-            ]
-        }
-        return Annotated[Any, PlainValidator(check_units), WithJsonSchema(schema)]
-    if f.kind == "literal":
-        # a plain Literal: pydantic's discriminated unions need one (the body); the model's
-        # before-validator keeps booleans out, as the lean validator does (True == 1)
-        from typing import Literal
+    def check_units(value: Any) -> Any:
+        try:
+            return parse(value, "")
+        except JumpcheckError as err:
+            from pydantic_core import PydanticCustomError
 
-        return Literal[f.choices]
-    if f.kind in ("bool", "str", "tol"):
+            # the key within units (".length") travels as a suffix of the field's location
+            context = {"msg": err.message, "index": err.index, "suffix": err.field or ""}
+            raise PydanticCustomError("jumpcheck", "{msg}", context) from None
 
-        def check_scalar(value: Any, f: Field = f) -> Any:
-            try:
-                return _scalar(value, f, "")
-            except JumpcheckError as err:
-                raise _pydantic_error(err) from None
+    names = {"enum": ["system", *BASES, *QUANTITIES]}
+    schema = {
+        "anyOf": [
+            {"enum": list(SYSTEMS)},
+            {"type": "object", "propertyNames": names, "additionalProperties": {"type": "string"}},
+        ]
+    }
+    return _validated(Any, check_units, schema)
 
-        return Annotated[Any, PlainValidator(check_scalar), WithJsonSchema(_scalar_schema(f))]
-    raise AssertionError(f.kind)
+
+def _literal_annotation(f: Field) -> Any:
+    # a plain Literal: pydantic's discriminated unions need one (the body); the model's
+    # before-validator keeps booleans out, as the lean validator does (True == 1)
+    from typing import Literal
+
+    return Literal[f.choices]
+
+
+def _scalar_annotation(f: Field) -> Any:
+    return _validated(Any, _checked(lambda v, f: _scalar(v, f, ""), f), _scalar_schema(f))
+
+
+#: field kind -> its pydantic annotation (array kinds: :func:`_array_annotation`)
+_ANNOTATIONS: dict[str, Callable[[Field], Any]] = {
+    "grid": _grid_annotation,
+    "info": lambda f: dict[str, Any],
+    "block": lambda f: pydantic_model(f.block),
+    "map": lambda f: dict[str, pydantic_model(f.block)],
+    "named_vector": _named_vector_annotation,
+    "units": _units_annotation,
+    "literal": _literal_annotation,
+    "bool": _scalar_annotation,
+    "str": _scalar_annotation,
+    "tol": _scalar_annotation,
+}
 
 
 def _scalar_schema(f: Field) -> dict[str, Any]:

@@ -59,14 +59,38 @@ def _finish(
     model: str | None = None,
     reservoir: bool = True,
 ) -> None:
-    f = doc.fields
-    m, n = f.t.shape[0], f.s.shape[0]
+    """The checks of a field document beyond its fields' own: its model, the shapes of the
+    fields against ``t`` and ``s``, the track, the reservoir sides, the parameters and the
+    declared supplies; then its samples (one per frame)."""
+    m = doc.fields.t.shape[0]
     if model is not None:
         named = getattr(doc, "model", None)
         if named is not None and named != model:
             raise JumpcheckError(f"the document is for the model {named!r}, not {model!r}", field="model")
         if named is None:  # the model it was read as (extraction writes it into the jump document)
             object.__setattr__(doc, "model", model)
+    _check_field_shapes(doc.fields, scalars)
+    if doc.track is not None and doc.track.s0.shape[0] != m:
+        raise JumpcheckError(f"has {doc.track.s0.shape[0]} entries, but fields.t has {m}", field="track.s0")
+    _check_reservoirs(doc, model, reservoir)
+    for name in params.fields:
+        if getattr(doc.params, name) is None:
+            raise JumpcheckError("required in a field document", field=f"params.{name}")
+    for name in supplies.fields:
+        # a declared supply is one value for all frames, or one per frame
+        value = getattr(doc.supplies, name, None) if doc.supplies is not None else None
+        if value is not None and value.shape[0] not in (1, m):
+            raise JumpcheckError(
+                f"has {value.shape[0]} samples: give 1, or one per frame ({m})",
+                field=f"supplies.{name}",
+            )
+    object.__setattr__(doc, "n_samples", m)
+
+
+def _check_field_shapes(f: Any, scalars: tuple[tuple[str, bool, str], ...]) -> None:
+    """X and X_t are (frames, nodes); each scalar field (frames, its points: ``s_<name>`` if
+    given, else the nodes), and present when required."""
+    m, n = f.t.shape[0], f.s.shape[0]
     for name in ("X", "X_t"):
         arr = getattr(f, name)
         if arr is not None:
@@ -83,8 +107,10 @@ def _finish(
         _axis(values, 0, m, "frames", "fields.t", f"fields.{name}")
         where, ref = (at, f"fields.s_{name}") if at is not None else (f.s, "fields.s")
         _axis(values, 1, where.shape[0], "points", ref, f"fields.{name}")
-    if doc.track is not None and doc.track.s0.shape[0] != m:
-        raise JumpcheckError(f"has {doc.track.s0.shape[0]} entries, but fields.t has {m}", field="track.s0")
+
+
+def _check_reservoirs(doc: Any, model: str | None, reservoir: bool) -> None:
+    """At most one reservoir side, only where the body has them, and only with a given track."""
     sides = {label: getattr(doc, label) for label in ("plus", "minus")}
     reservoirs = [label for label, side in sides.items() if side is not None and side.reservoir]
     if reservoirs and not reservoir:
@@ -98,18 +124,6 @@ def _finish(
         raise JumpcheckError(
             "required when a side is a reservoir (a heap cannot be tracked)", field="track.s0"
         )
-    for name in params.fields:
-        if getattr(doc.params, name) is None:
-            raise JumpcheckError("required in a field document", field=f"params.{name}")
-    for name in supplies.fields:
-        # a declared supply is one value for all frames, or one per frame
-        value = getattr(doc.supplies, name, None) if doc.supplies is not None else None
-        if value is not None and value.shape[0] not in (1, m):
-            raise JumpcheckError(
-                f"has {value.shape[0]} samples: give 1, or one per frame ({m})",
-                field=f"supplies.{name}",
-            )
-    object.__setattr__(doc, "n_samples", m)
 
 
 def _document(

@@ -10,6 +10,8 @@ faces, fold and seam lines, concentrated strands). Every array has a leading sam
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ..errors import JumpcheckError
@@ -238,47 +240,64 @@ def _finish(doc) -> None:
 
 
 def _check(doc) -> None:
+    """The checks of a tip document beyond its fields' own: its contours, arms, parameters and
+    agent."""
     params_mu = doc.params.mu if doc.params is not None else None
     for name, c in doc.contours.items():
-        where = f"contours.{name}"
-        if c.eps.shape[0] != 1:
-            raise JumpcheckError("one number (the contour's nominal radius)", field=f"{where}.eps")
-        if c.lam is None and (c.n is None or c.ds is None):
-            missing = "n" if c.n is None else "ds"
-            raise JumpcheckError("required unless lam gives the contour's points", field=f"{where}.{missing}")
-        ref = "n" if c.n is not None else "lam"
-        K = getattr(c, ref).shape[1]
-        if c.lam is not None and c.n is None and K < 2 + bool(c.closed):
-            least = 2 + bool(c.closed)
-            raise JumpcheckError(f"needs at least {least} points to form co-normals", field=f"{where}.lam")
-        for key in ("n", "ds", "lam", "X_a", "X_t", "sigma", "mu"):
-            value = getattr(c, key)
-            if value is not None and value.shape[1] != K:
-                message = f"has {value.shape[1]} points, but {ref} has {K}"
-                raise JumpcheckError(message, field=f"{where}.{key}")
-        _rank(c.X_a, f"{where}.X_a")
-        _symmetric(c.sigma, f"{where}.sigma")
-        if c.mu is None and params_mu is None:
-            raise JumpcheckError(
-                f"required unless every contour gives mu ({where} does not)", field="params.mu"
-            )
+        _check_contour(c, f"contours.{name}", params_mu)
     for name, arm in doc.arms.items():
-        where = f"arms.{name}"
-        carries = any(v is not None and (v != 0).any() for v in (arm.f, arm.m))
-        if arm.X_t is None and (arm.role != "line" or carries):
-            what = "a line that carries f or m" if arm.role == "line" else f"a {arm.role}"
-            raise JumpcheckError(f"required for {what}", field=f"{where}.X_t")
-        if arm.side is not None:
-            if arm.role != "face":
-                raise JumpcheckError("only a face has a one-sided state here", field=f"{where}.side")
-            _rank(arm.side.X_a, f"{where}.side.X_a")
-            _symmetric(arm.side.sigma, f"{where}.side.sigma")
+        _check_arm(arm, f"arms.{name}")
     if doc.params is not None and doc.params.a is not None:
         a = doc.params.a
         _symmetric(a, "params.a")
         bad = ~((a[:, 0, 0] > 0) & (a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] * a[:, 1, 0] > 0))
         if bad.any():
             raise JumpcheckError("must be positive definite", field="params.a", index=(_first(bad),))
+    _check_agent(doc)
+    if doc.tip.e is not None and not (np.abs(doc.tip.e) > 0).any(axis=-1).all():
+        raise JumpcheckError(
+            "must not be zero", field="tip.e", index=(_first(~(np.abs(doc.tip.e) > 0).any(-1)),)
+        )
+
+
+def _check_contour(c: Any, where: str, params_mu: Any) -> None:
+    """A contour: one radius, its points given (lam, or n and ds), every field on them."""
+    if c.eps.shape[0] != 1:
+        raise JumpcheckError("one number (the contour's nominal radius)", field=f"{where}.eps")
+    if c.lam is None and (c.n is None or c.ds is None):
+        missing = "n" if c.n is None else "ds"
+        raise JumpcheckError("required unless lam gives the contour's points", field=f"{where}.{missing}")
+    ref = "n" if c.n is not None else "lam"
+    K = getattr(c, ref).shape[1]
+    if c.lam is not None and c.n is None and K < 2 + bool(c.closed):
+        least = 2 + bool(c.closed)
+        raise JumpcheckError(f"needs at least {least} points to form co-normals", field=f"{where}.lam")
+    for key in ("n", "ds", "lam", "X_a", "X_t", "sigma", "mu"):
+        value = getattr(c, key)
+        if value is not None and value.shape[1] != K:
+            message = f"has {value.shape[1]} points, but {ref} has {K}"
+            raise JumpcheckError(message, field=f"{where}.{key}")
+    _rank(c.X_a, f"{where}.X_a")
+    _symmetric(c.sigma, f"{where}.sigma")
+    if c.mu is None and params_mu is None:
+        raise JumpcheckError(f"required unless every contour gives mu ({where} does not)", field="params.mu")
+
+
+def _check_arm(arm: Any, where: str) -> None:
+    """An arm: a velocity where it moves material or carries f or m; a side only on a face."""
+    carries = any(v is not None and (v != 0).any() for v in (arm.f, arm.m))
+    if arm.X_t is None and (arm.role != "line" or carries):
+        what = "a line that carries f or m" if arm.role == "line" else f"a {arm.role}"
+        raise JumpcheckError(f"required for {what}", field=f"{where}.X_t")
+    if arm.side is not None:
+        if arm.role != "face":
+            raise JumpcheckError("only a face has a one-sided state here", field=f"{where}.side")
+        _rank(arm.side.X_a, f"{where}.side.X_a")
+        _symmetric(arm.side.sigma, f"{where}.side.sigma")
+
+
+def _check_agent(doc) -> None:
+    """An agent ``arm:NAME`` names an arm with a velocity; ``contour-mean`` needs a contour."""
     agent = doc.tip.agent
     if isinstance(agent, str) and agent.startswith("arm:"):
         arm = doc.arms.get(agent[4:])
@@ -289,10 +308,6 @@ def _check(doc) -> None:
             )
     if isinstance(agent, str) and agent == "contour-mean" and not doc.contours:
         raise JumpcheckError("'contour-mean' needs a contour", field="tip.agent")
-    if doc.tip.e is not None and not (np.abs(doc.tip.e) > 0).any(axis=-1).all():
-        raise JumpcheckError(
-            "must not be zero", field="tip.e", index=(_first(~(np.abs(doc.tip.e) > 0).any(-1)),)
-        )
 
 
 DOCUMENT = document_block(

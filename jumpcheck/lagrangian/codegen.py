@@ -135,11 +135,50 @@ def _with_norms(expr: sp.Expr) -> sp.Expr:
 
 
 def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compiled:
-    """Generate, compile and return the kernel of the named conditions."""
+    """Generate, compile and return the kernel of the named conditions.
+
+    The phases: each condition's terms and their sizes become slots of one list of scalar
+    expressions (:func:`_outputs`), which common-subexpression elimination reduces; the
+    kernel's inputs are read off what is left (:func:`_kernel_inputs`); and the kernel's
+    source is written (:func:`_kernel_source`) and compiled.
+    """
     b = _Builder(derivation)
     conditions = [derivation.conditions[n] for n in names]
-    #: (name, kind, [(value, size slot)]): a scalar value is a slot, a vector's is (basis vector, slot)
-    outputs: list[tuple[str, str, list[tuple[Any, int]]]] = []
+    outputs, scalars, vectors = _outputs(b, conditions)
+    quantities = _needed_quantities(b, scalars)
+    definitions = {
+        s: _with_norms(b.quantities[s].definition if s in b.quantities else b.laws[s].definition)
+        for s in quantities
+    }
+    # constitutive checks compare a given law symbol with its definition: that needs the symbol given
+    checks_of_law = {
+        c.name: law
+        for c in conditions
+        for law in b.laws.values()
+        if c.check == law.check and c.expression.has(law.symbol)
+    }
+    replacements, reduced = sp.cse(scalars, symbols=sp.numbered_symbols("_x"), optimizations="basic")
+    every = set().union(
+        *(e.free_symbols for e in [*reduced, *(r for _, r in replacements), *definitions.values()])
+    )
+    every -= {s for s, _ in replacements}
+    inputs = _kernel_inputs(b, every, definitions, quantities, vectors)
+    source = _kernel_source(
+        b, inputs, every, definitions, quantities, replacements, reduced, outputs, checks_of_law
+    )
+    namespace: dict[str, Any] = {"numpy": np, "_dot": _dot, "_col": _col, "Term": Term}
+    exec(compile(source, f"<jumpcheck model {derivation.model.name}>", "exec"), namespace)
+    return Compiled(namespace["kernel"], source, tuple(inputs.required), tuple(inputs.optional), names)
+
+
+#: (name, kind, [(value, size slot)]): a scalar value is a slot, a vector's is (basis vector, slot)
+_Output = tuple[str, str, list[tuple[Any, int]]]
+
+
+def _outputs(b: _Builder, conditions: list) -> tuple[list[_Output], list[sp.Expr], set[str]]:
+    """Each condition's terms and their sizes, as slots of one list of scalar expressions; and
+    the vectors the conditions name."""
+    outputs: list[_Output] = []
     scalars: list[sp.Expr] = []
 
     def slot(expr: sp.Expr) -> int:
@@ -168,32 +207,30 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
             terms = [t.coefficient for t in c.terms]
             parts = [(slot(t), slot(size(t) if one_sided else sp.Abs(t))) for t in terms]
             outputs.append((c.name, "scalar", parts))
+    return outputs, scalars, vectors
 
-    quantities = _needed_quantities(b, scalars)
-    definitions = {
-        s: _with_norms(b.quantities[s].definition if s in b.quantities else b.laws[s].definition)
-        for s in quantities
-    }
-    # constitutive checks compare a given law symbol with its definition: that needs the symbol given
-    checks_of_law = {
-        c.name: law
-        for c in conditions
-        for law in b.laws.values()
-        if c.check == law.check and c.expression.has(law.symbol)
-    }
 
-    replacements, reduced = sp.cse(scalars, symbols=sp.numbered_symbols("_x"), optimizations="basic")
-    every = set().union(
-        *(e.free_symbols for e in [*reduced, *(r for _, r in replacements), *definitions.values()])
-    )
-    every -= {s for s, _ in replacements}
+@dataclasses.dataclass(frozen=True)
+class _Inputs:
+    """What the kernel takes and forms first: its keyword arguments, and its dot products."""
+
+    required: list[str]
+    optional: list[str]
+    #: the Gram symbols (dot products) the expressions use
+    grams: list[sp.Symbol]
+    #: the vectors whose norms the expressions use (beyond the diagonal Gram symbols)
+    norms: set[str]
+
+
+def _kernel_inputs(b: _Builder, every: set, definitions: dict, quantities, vectors: set[str]) -> _Inputs:
+    """The kernel's arguments: every vector and scalar the reduced expressions use."""
     grams = sorted((s for s in every if gram_info(s) is not None), key=str)
     norms = {s.name.strip("|") for s in every if s.name.startswith("|")}
     for g in grams:
         info = gram_info(g)
         if info.u == info.w:
             norms.discard(info.u)  # computed from the dot product below
-    vectors |= {n for g in grams for n in (gram_info(g).u, gram_info(g).w)} | norms
+    vectors = vectors | {n for g in grams for n in (gram_info(g).u, gram_info(g).w)} | norms
     scalar_inputs = {
         s
         for s in every
@@ -205,26 +242,31 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
     law_inputs = sorted((s for s in quantities if s in b.laws), key=str)
     required = sorted({*vectors, *(s.name for s in scalar_inputs)} - b.vector_params, key=str)
     required += sorted(v for v in vectors if v in b.vector_params)
-    optional = [s.name for s in law_inputs]
+    return _Inputs(required, [s.name for s in law_inputs], grams, norms)
 
+
+def _kernel_source(
+    b: _Builder,
+    inputs: _Inputs,
+    every,
+    definitions,
+    quantities,
+    replacements,
+    reduced,
+    outputs,
+    checks_of_law,
+) -> str:
+    """The kernel's Python source: dot products and norms, quantities, the common
+    subexpressions, then each output Term."""
     printer = NumPyPrinter({"fully_qualified_modules": True, "allow_unknown_functions": False})
 
     def code(expr: sp.Expr) -> str:
         mapping = {s: sp.Symbol(b.ident(s)) for s in expr.free_symbols}
         return printer.doprint(expr.xreplace(mapping))
 
-    lines = [f"def kernel(*, {', '.join([*required, *(f'{o}=None' for o in optional)])}, **_other):"]
-    diag_norms = set()
-    for g in grams:
-        info = gram_info(g)
-        lines.append(f"    {b.ident(g)} = _dot({info.u}, {info.w})")
-        if info.u == info.w and _norm_symbol(info.u) in every | set().union(
-            *(e.free_symbols for e in definitions.values())
-        ):
-            lines.append(f"    {b.ident(_norm_symbol(info.u))} = numpy.sqrt({b.ident(g)})")
-            diag_norms.add(info.u)
-    for n in sorted(norms - diag_norms):
-        lines.append(f"    {b.ident(_norm_symbol(n))} = numpy.sqrt(_dot({n}, {n}))")
+    arguments = ", ".join([*inputs.required, *(f"{o}=None" for o in inputs.optional)])
+    lines = [f"def kernel(*, {arguments}, **_other):"]
+    lines += _norm_lines(b, inputs, every, definitions)
     for s in quantities:
         target = b.ident(s)
         if s in b.laws:
@@ -236,18 +278,7 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
         lines.append(f"    {s.name} = {code(r)}")
     lines.append("    out = {}")
     for name, kind, parts in outputs:
-        values, sizes = [], []
-        for value, size_slot in parts:
-            if kind == "vector":
-                vec, i = value
-                coefficient = reduced[i]
-                values.append(vec if coefficient == 1 else f"_col({code(coefficient)}) * {vec}")
-            else:
-                values.append(code(reduced[value]))
-            sizes.append(code(reduced[size_slot]))
-        if not values:  # an expression that vanishes identically
-            values = sizes = ["numpy.zeros((1, 3))" if kind == "vector" else "numpy.zeros(1)"]
-        statement = f"out[{name!r}] = Term(({', '.join(values)},), ({', '.join(sizes)},))"
+        statement = _output_statement(name, kind, parts, reduced, code)
         law = checks_of_law.get(name)
         if law is not None:
             lines.append(f"    if _given_{law.symbol.name}:")
@@ -255,10 +286,38 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
         else:
             lines.append(f"    {statement}")
     lines.append("    return out")
-    source = "\n".join(lines) + "\n"
-    namespace: dict[str, Any] = {"numpy": np, "_dot": _dot, "_col": _col, "Term": Term}
-    exec(compile(source, f"<jumpcheck model {derivation.model.name}>", "exec"), namespace)
-    return Compiled(namespace["kernel"], source, tuple(required), tuple(optional), names)
+    return "\n".join(lines) + "\n"
+
+
+def _norm_lines(b: _Builder, inputs: _Inputs, every: set, definitions: dict) -> list[str]:
+    """The kernel's dot products, and the norms taken of them or of the vectors."""
+    lines, diag_norms = [], set()
+    used = every | set().union(*(e.free_symbols for e in definitions.values()))
+    for g in inputs.grams:
+        info = gram_info(g)
+        lines.append(f"    {b.ident(g)} = _dot({info.u}, {info.w})")
+        if info.u == info.w and _norm_symbol(info.u) in used:
+            lines.append(f"    {b.ident(_norm_symbol(info.u))} = numpy.sqrt({b.ident(g)})")
+            diag_norms.add(info.u)
+    for n in sorted(inputs.norms - diag_norms):
+        lines.append(f"    {b.ident(_norm_symbol(n))} = numpy.sqrt(_dot({n}, {n}))")
+    return lines
+
+
+def _output_statement(name: str, kind: str, parts, reduced, code) -> str:
+    """``out[name] = Term((values,), (sizes,))`` of one output."""
+    values, sizes = [], []
+    for value, size_slot in parts:
+        if kind == "vector":
+            vec, i = value
+            coefficient = reduced[i]
+            values.append(vec if coefficient == 1 else f"_col({code(coefficient)}) * {vec}")
+        else:
+            values.append(code(reduced[value]))
+        sizes.append(code(reduced[size_slot]))
+    if not values:  # an expression that vanishes identically
+        values = sizes = ["numpy.zeros((1, 3))" if kind == "vector" else "numpy.zeros(1)"]
+    return f"out[{name!r}] = Term(({', '.join(values)},), ({', '.join(sizes)},))"
 
 
 class Kernels:

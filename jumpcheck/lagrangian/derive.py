@@ -32,6 +32,7 @@ boundary and an ``s0`` acceleration; they are refused.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterable, Iterator
 from functools import cache
 from typing import Any
 
@@ -242,9 +243,57 @@ def _drop_continuous(calc: Calculus, continuous: set[str], x: Any) -> Any:
 
 @cache
 def derive(model: Model) -> Derivation:
-    """Derive the bulk equations and every jump condition of ``model`` (cached per model)."""
-    from .paper import bulk_label, label
+    """Derive the bulk equations and every jump condition of ``model`` (cached per model).
 
+    The phases, in order: the model is checked (:func:`_checked_density`); the one-sided action
+    is varied field by field (:func:`_variations`: the bulk equations and the boundary fluxes);
+    the jump conditions are collected, each phase a helper (compatibility, constraints, mass,
+    balances, energy, the smooth form, the constraints' derivatives, the laws); and the bulk
+    equations are added as residuals for field documents.
+    """
+    from .paper import label
+
+    L, calc, jets = _checked_density(model)
+    basis = {jet_name(f, i, j) for f, orders in jets.items() if f in calc.vector_fields for i, j in orders}
+    basis |= calc.vector_params
+    on_shell = _on_shell(model, calc, L)
+    bulk, divergence, fluxes = _variations(model, calc, L, jets, basis)
+
+    conditions: dict[str, Condition] = {}
+
+    def put(found: Iterable[Condition]) -> None:
+        for c in found:
+            conditions[c.name] = dataclasses.replace(c, equation=label(model, c) or c.equation)
+
+    put(_compatibility(model))
+    put(_constraints(model, calc))
+    mass = _mass(calc, L)
+    put(_mass_condition(mass))
+    put(_balances(model, fluxes))
+    power = _power(model, calc, fluxes, on_shell)
+    put([_energy_condition(power)])
+    put(_smooth_form(model, calc, fluxes, power))
+    # the one-sided fields the conditions need; then the constraints' derivatives they determine
+    needed: set[str] = set()
+    for c in conditions.values():
+        needed |= _inputs(calc, c.expression)
+    known_jets = {
+        n for n in needed if parse_jet(n)[0] in model.fields or parse_jet(n)[0] in model.multipliers
+    }
+    put(_constraint_derivatives(model, calc, known_jets))
+    put(_laws(model, calc))
+
+    optional = tuple(sorted(law.symbol.name for law in model.laws.values()))
+    required = tuple(sorted((known_jets | {"X"}) - set(optional), key=_field_order))
+    conditions.update(_bulk_conditions(model, bulk))
+    return Derivation(model, bulk, divergence, conditions, mass, required, optional, fluxes, on_shell)
+
+
+def _checked_density(model: Model) -> tuple[sp.Expr, Calculus, dict[str, set[tuple[int, int]]]]:
+    """The density, its calculus and its jets (field → the orders (i, j) of ∂t^i ∂s^j it
+    involves), once the model is one that can be derived: a density and a position, known
+    symbols, no s0_dot in the density, derivatives within the bounds and no second time
+    derivative."""
     L = model.lagrangian
     if L is None:
         raise JumpcheckError(
@@ -266,7 +315,6 @@ def derive(model: Model) -> Derivation:
     from .bounds import MAX_ORDER, measure
 
     measure(L, "density", model._sizes, source=model.source)  # also a density set without model.density
-    jets = _jets(calc, L)
     for where, expr in (("density", L), *((m.symbol.name, m.constraint) for m in model.multipliers.values())):
         for field, orders in _jets(calc, expr).items():
             if any(i + j > MAX_ORDER for i, j in orders):
@@ -276,6 +324,7 @@ def derive(model: Model) -> Derivation:
                     source=model.source,
                     field=where,
                 )
+    jets = _jets(calc, L)
     for field, orders in jets.items():
         if any(i >= 2 for i, _ in orders):
             raise JumpcheckError(
@@ -284,11 +333,12 @@ def derive(model: Model) -> Derivation:
                 source=model.source,
                 field="density",
             )
-    basis = {jet_name(f, i, j) for f, orders in jets.items() if f in calc.vector_fields for i, j in orders}
-    basis |= calc.vector_params
-    on_shell = _on_shell(model, calc, L)
+    return L, calc, jets
 
-    # δF: bulk equations and boundary coefficients, field by field
+
+def _variations(model: Model, calc: Calculus, L: sp.Expr, jets, basis: set[str]):
+    """δF, field by field: the bulk equations, the terms of the divergence form, and the
+    boundary fluxes (the coefficient of ∂s^m δF at s0, by m)."""
     bulk: dict[str, Any] = {}
     divergence: dict[str, list[tuple[int, int, int, Any]]] = {}
     fluxes: dict[str, dict[int, Any]] = {}
@@ -307,175 +357,175 @@ def derive(model: Model) -> Derivation:
         bulk[name] = calc.restore(scale(field_bulk, -1))
         divergence[name] = parts
         fluxes[name] = {m: calc.restore(scale(c, -1)) for m, c in sorted(boundary.items())}
+    return bulk, divergence, fluxes
 
-    conditions: dict[str, Condition] = {}
 
-    def put(c: Condition) -> None:
-        found = label(model, c)
-        conditions[c.name] = dataclasses.replace(c, equation=found or c.equation)
-
-    # compatibility: continuity of ∂s^k F along s0(t), and its total time derivative
+def _compatibility(model: Model) -> Iterator[Condition]:
+    """Continuity of ∂s^k F along s0(t), and its total time derivative; with a tangent that may
+    kink, whether it does."""
     for name, info in model.fields.items():
         for k in info.continuous:
             value = info_jet(info, 0, k)
             rate = add(info_jet(info, 1, k), scale(info_jet(info, 0, k + 1), S0_DOT))
             ids = _continuity_ids(name, k)
-            put(
-                Condition(
-                    ids[0],
-                    ids[0],
-                    "bracket",
-                    info.vector,
-                    value,
-                    description=f"[[{jet_name(name, 0, k)}]] = 0: continuity at the discontinuity",
-                )
+            yield Condition(
+                ids[0],
+                ids[0],
+                "bracket",
+                info.vector,
+                value,
+                description=f"[[{jet_name(name, 0, k)}]] = 0: continuity at the discontinuity",
             )
-            put(
-                Condition(
-                    ids[1],
-                    ids[1],
-                    "bracket",
-                    info.vector,
-                    rate,
-                    equation="compatibility" if k == 0 else "",
-                    description=f"d/dt of [[{jet_name(name, 0, k)}(s0(t), t)]] = 0",
-                )
+            yield Condition(
+                ids[1],
+                ids[1],
+                "bracket",
+                info.vector,
+                rate,
+                equation="compatibility" if k == 0 else "",
+                description=f"d/dt of [[{jet_name(name, 0, k)}(s0(t), t)]] = 0",
             )
     if model.tangent == "either":
-        put(
-            Condition(
-                "tangent",
-                "",
-                "bracket",
-                True,
-                Vec.basis("X_s"),
-                description="[[X_s]]: whether the tangent is continuous (the smooth form's premise)",
-                applies="decides where the smooth form applies",
-            )
+        yield Condition(
+            "tangent",
+            "",
+            "bracket",
+            True,
+            Vec.basis("X_s"),
+            description="[[X_s]]: whether the tangent is continuous (the smooth form's premise)",
+            applies="decides where the smooth form applies",
         )
         rate = Vec.basis("X_ts") + Vec.basis("X_ss") * S0_DOT
-        put(
-            Condition(
-                "tangent_rate_compatibility",
-                "tangent_rate_compatibility",
-                "bracket",
-                True,
-                rate,
-                description="d/dt of [[X_s(s0(t), t)]] = 0",
-                applies="where the tangent is continuous",
-            )
+        yield Condition(
+            "tangent_rate_compatibility",
+            "tangent_rate_compatibility",
+            "bracket",
+            True,
+            rate,
+            description="d/dt of [[X_s(s0(t), t)]] = 0",
+            applies="where the tangent is continuous",
         )
 
-    # constraints (their derivatives are added below, once the document's fields are known)
+
+def _constraints(model: Model, calc: Calculus) -> Iterator[Condition]:
+    """Each multiplier's constraint on each side (its derivatives: :func:`_constraint_derivatives`)."""
     for m in model.multipliers.values():
-        put(
-            Condition(
-                m.check,
-                m.check,
-                "side",
-                False,
-                calc.restore(m.residual),
-                description=f"the constraint of {m.symbol} on each side",
-            )
+        yield Condition(
+            m.check,
+            m.check,
+            "side",
+            False,
+            calc.restore(m.residual),
+            description=f"the constraint of {m.symbol} on each side",
         )
 
-    # mass in flux form
-    mass = None
+
+def _mass(calc: Calculus, L: sp.Expr) -> Any:
+    """The mass per length (2 ∂ℒ/∂(X_t·X_t)) when the density's kinetic term is that of a mass
+    made of parameters, else None."""
     X_t_grams = [
         s for s in calc.base_symbols(L) if gram_info(s) and "X_t" in (gram_info(s).u, gram_info(s).w)
     ]
     if X_t_grams == [gram("X_t", "X_t")] or not X_t_grams:
         candidate = calc.restore(2 * calc.partial(L, gram("X_t", "X_t")))
         if candidate.free_symbols <= calc.params:
-            mass = candidate
-    if mass is not None and mass != 0:
-        put(
-            Condition(
-                "mass",
-                "mass",
-                "bracket",
-                False,
-                mass * S0_DOT,
-                equation="transport",
-                description="[[mu]] s0_dot = 0: the mass that crosses the discontinuity is conserved",
-                applies="when a side gives its own parameters",
-            )
-        )
+            return candidate
+    return None
 
-    # balances: the coefficient of ∂s^m δF, and the energy
+
+def _mass_condition(mass: Any) -> list[Condition]:
+    """Mass in flux form, for a nonzero mass."""
+    if mass is None or mass == 0:
+        return []
+    return [
+        Condition(
+            "mass",
+            "mass",
+            "bracket",
+            False,
+            mass * S0_DOT,
+            equation="transport",
+            description="[[mu]] s0_dot = 0: the mass that crosses the discontinuity is conserved",
+            applies="when a side gives its own parameters",
+        )
+    ]
+
+
+def _balances(model: Model, fluxes: dict[str, dict[int, Any]]) -> Iterator[Condition]:
+    """The balances: the coefficient of ∂s^m δF at s0, each with its supply."""
     for name, by_order in fluxes.items():
         info = model.fields[name]
         for m, flux in by_order.items():
             cname = _condition_name(model, name, m)
             supply = _supply_name(model, name, m)
             what = "force" if (name == "X" and m == 0) else ("couple" if name == "X" else "generalized force")
-            put(
-                Condition(
-                    cname,
-                    cname,
-                    "bracket",
-                    info.vector,
-                    flux,
-                    supply=supply,
-                    description=f"{what} supply {supply}: coefficient of ∂s^{m}δ{name} at s0",
-                )
+            yield Condition(
+                cname,
+                cname,
+                "bracket",
+                info.vector,
+                flux,
+                supply=supply,
+                description=f"{what} supply {supply}: coefficient of ∂s^{m}δ{name} at s0",
             )
+
+
+def _power(model: Model, calc: Calculus, fluxes: dict[str, dict[int, Any]], on_shell: sp.Expr) -> Any:
+    """The power of the boundary fluxes, Σ flux·∂t∂s^m F, less s0_dot times the on-shell density."""
     power = sp.Integer(0)
     for name, by_order in fluxes.items():
         info = model.fields[name]
         for m, flux in by_order.items():
             power += pair(flux, info_jet(info, 1, m))
-    power = calc.restore(power - S0_DOT * on_shell)
-    put(
-        Condition(
-            "energy",
-            "energy",
-            "bracket",
-            False,
-            power,
-            supply="W",
-            description="power supply: E = [[Π]] − ½ P·(X_t+ + X_t−), Galilean invariant",
-        )
+    return calc.restore(power - S0_DOT * on_shell)
+
+
+def _energy_condition(power: Any) -> Condition:
+    return Condition(
+        "energy",
+        "energy",
+        "bracket",
+        False,
+        power,
+        supply="W",
+        description="power supply: E = [[Π]] − ½ P·(X_t+ + X_t−), Galilean invariant",
     )
 
-    # the smooth form, where the tangent (hence the velocity) is continuous
-    if model.tangent in ("continuous", "either") and 0 in fluxes.get("X", {}):
-        continuous = {"X", "X_s", "X_t"}
-        P_side = _drop_continuous(calc, continuous, fluxes["X"][0])
-        E_side = _drop_continuous(
-            calc, continuous, calc.restore(power - dot(fluxes["X"][0], Vec.basis("X_t")))
-        )
-        applies = "always" if model.tangent == "continuous" else "where the tangent is continuous"
-        put(
-            Condition(
-                "momentum_smooth",
-                "energy_smooth",
-                "bracket",
-                True,
-                P_side,
-                description="P with [[X_s]] = [[X_t]] = 0 (continuous X_s, X_t: pass their common value)",
-                applies=applies,
-            )
-        )
-        put(
-            Condition(
-                "energy_smooth",
-                "energy_smooth",
-                "bracket",
-                False,
-                E_side,
-                description="E with [[X_s]] = [[X_t]] = 0 (a term P·X_t cancelled from both sides)",
-                applies=applies,
-            )
-        )
 
-    # the one-sided fields the conditions need; then the constraints' derivatives they determine
-    needed: set[str] = set()
-    for c in conditions.values():
-        needed |= _inputs(calc, c.expression)
-    known_jets = {
-        n for n in needed if parse_jet(n)[0] in model.fields or parse_jet(n)[0] in model.multipliers
-    }
+def _smooth_form(
+    model: Model, calc: Calculus, fluxes: dict[str, dict[int, Any]], power: Any
+) -> list[Condition]:
+    """The smooth form, where the tangent (hence the velocity) is continuous."""
+    if model.tangent not in ("continuous", "either") or 0 not in fluxes.get("X", {}):
+        return []
+    continuous = {"X", "X_s", "X_t"}
+    P_side = _drop_continuous(calc, continuous, fluxes["X"][0])
+    E_side = _drop_continuous(calc, continuous, calc.restore(power - dot(fluxes["X"][0], Vec.basis("X_t"))))
+    applies = "always" if model.tangent == "continuous" else "where the tangent is continuous"
+    return [
+        Condition(
+            "momentum_smooth",
+            "energy_smooth",
+            "bracket",
+            True,
+            P_side,
+            description="P with [[X_s]] = [[X_t]] = 0 (continuous X_s, X_t: pass their common value)",
+            applies=applies,
+        ),
+        Condition(
+            "energy_smooth",
+            "energy_smooth",
+            "bracket",
+            False,
+            E_side,
+            description="E with [[X_s]] = [[X_t]] = 0 (a term P·X_t cancelled from both sides)",
+            applies=applies,
+        ),
+    ]
+
+
+def _constraint_derivatives(model: Model, calc: Calculus, known_jets: set[str]) -> Iterator[Condition]:
+    """The derivatives of each constraint (up to third order) that the known jets determine."""
     for mult in model.multipliers.values():
         constraint = calc.restore(mult.constraint)
         for i, j in ((0, 1), (1, 0), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1, 2), (0, 3)):
@@ -484,35 +534,38 @@ def derive(model: Model) -> Derivation:
                 continue
             _, d = d.as_content_primitive()
             suffix = "t" * i + "s" * j
-            put(
-                Condition(
-                    f"{mult.check}_derivatives.{suffix}",
-                    f"{mult.check}_derivatives",
-                    "side",
-                    False,
-                    d,
-                    description=f"∂{suffix} of the constraint of {mult.symbol}",
-                )
-            )
-    for law in model.laws.values():
-        residual = law.symbol - calc.restore(law.definition)
-        put(
-            Condition(
-                law.check,
-                law.check,
+            yield Condition(
+                f"{mult.check}_derivatives.{suffix}",
+                f"{mult.check}_derivatives",
                 "side",
                 False,
-                residual,
-                description=f"{law.symbol} against the law {law.symbol} = ∂{law.energy}/∂{law.variable}",
-                applies=f"when {law.symbol} is given",
+                d,
+                description=f"∂{suffix} of the constraint of {mult.symbol}",
             )
+
+
+def _laws(model: Model, calc: Calculus) -> Iterator[Condition]:
+    """Each constitutive law, as a residual where its symbol is given."""
+    for law in model.laws.values():
+        residual = law.symbol - calc.restore(law.definition)
+        yield Condition(
+            law.check,
+            law.check,
+            "side",
+            False,
+            residual,
+            description=f"{law.symbol} against the law {law.symbol} = ∂{law.energy}/∂{law.variable}",
+            applies=f"when {law.symbol} is given",
         )
 
-    optional = tuple(sorted(law.symbol.name for law in model.laws.values()))
-    required = tuple(sorted((known_jets | {"X"}) - set(optional), key=_field_order))
-    # the bulk equations, as residuals for field documents (they need further jets: X_tt, sigma_s …)
-    for name, equation in bulk.items():
-        conditions[f"bulk.{name}"] = Condition(
+
+def _bulk_conditions(model: Model, bulk: dict[str, Any]) -> dict[str, Condition]:
+    """The bulk equations, as residuals for field documents (they need further jets: X_tt,
+    sigma_s …); not labelled by :func:`~jumpcheck.lagrangian.paper.label` but by their own."""
+    from .paper import bulk_label
+
+    return {
+        f"bulk.{name}": Condition(
             f"bulk.{name}",
             "bulk",
             "side",
@@ -522,7 +575,8 @@ def derive(model: Model) -> Derivation:
             description=f"the bulk Euler–Lagrange equation of {name}",
             applies="in the bulk (field documents)",
         )
-    return Derivation(model, bulk, divergence, conditions, mass, required, optional, fluxes, on_shell)
+        for name, equation in bulk.items()
+    }
 
 
 def info_jet(info, i: int, j: int) -> Any:

@@ -364,112 +364,206 @@ def zarr_structure(tree: dict, rng: np.random.Generator) -> Store:
     meta = _pick(rng, arrays) or _pick(rng, _metadata_names(files))
     chunk = _pick(rng, _chunks(files))
     action = int(rng.integers(16))
-    if action == 0 and chunk:
-        files[chunk] = ("symlink", str(out / _pick(rng, ["passwd", "other.h5", "fifo"])))
-    elif action == 1 and chunk:
-        files[chunk] = ("symlink", _pick(rng, ["/dev/zero", "/dev/urandom", "/dev/null"]))
-    elif action == 2 and chunk:
-        files[chunk] = ("fifo",)
-    elif action == 3:
-        files[f"linked{int(rng.integers(3))}"] = ("symlink", str(out / "folder"))
-    elif action == 4:  # huge declared shapes
+    attack = _ZARR_ATTACKS.get(action)
+    if attack is None or (action in _NEEDS_A_CHUNK and not chunk):
+        attack = _zarr_metadata_text
+    attack(files, meta, chunk, zarr_format, out, rng)
+    return Store(files)
 
-        def huge(m):
-            m["shape"] = [int(rng.choice([10**9, 10**12, 2**62])), *m.get("shape", [])[1:]]
 
-        _edit_json(files, meta, huge)
-    elif action == 5:  # odd data types
-        dtype = _pick(
-            rng, ["|O", "<U10", "|b1", "<c16", "|V8", "string", "float16", "<M8[s]", "int128", 5, None]
-        )
-        _edit_json(files, meta, lambda m: m.__setitem__("data_type" if zarr_format == 3 else "dtype", dtype))
-    elif action == 6:  # odd chunking
-        chunks = _pick(rng, [[0], [-1], ["a"], [], [2**40], None, [1, 1, 1, 1, 1]])
-        key = "chunks" if zarr_format == 2 else "chunk_grid"
-        value = chunks if zarr_format == 2 else {"name": "regular", "configuration": {"chunk_shape": chunks}}
-        _edit_json(files, meta, lambda m: m.__setitem__(key, value))
-    elif action == 7:  # fill values
+def _zarr_symlink_outside(
+    files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator
+) -> None:
+    """A chunk that is a symbolic link to a file outside the store."""
+    files[chunk] = ("symlink", str(out / _pick(rng, ["passwd", "other.h5", "fifo"])))
+
+
+def _zarr_symlink_device(
+    files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator
+) -> None:
+    """A chunk that is a symbolic link to a device."""
+    files[chunk] = ("symlink", _pick(rng, ["/dev/zero", "/dev/urandom", "/dev/null"]))
+
+
+def _zarr_fifo_chunk(files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator) -> None:
+    """A chunk that is a named pipe (reading it would block)."""
+    files[chunk] = ("fifo",)
+
+
+def _zarr_linked_folder(
+    files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator
+) -> None:
+    """A symbolic link to a folder outside the store."""
+    files[f"linked{int(rng.integers(3))}"] = ("symlink", str(out / "folder"))
+
+
+def _zarr_huge_shapes(
+    files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator
+) -> None:
+    """Huge declared shapes."""
+
+    def huge(m):
+        m["shape"] = [int(rng.choice([10**9, 10**12, 2**62])), *m.get("shape", [])[1:]]
+
+    _edit_json(files, meta, huge)
+
+
+def _zarr_odd_dtypes(files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator) -> None:
+    """Odd data types."""
+    dtype = _pick(rng, ["|O", "<U10", "|b1", "<c16", "|V8", "string", "float16", "<M8[s]", "int128", 5, None])
+    _edit_json(files, meta, lambda m: m.__setitem__("data_type" if zarr_format == 3 else "dtype", dtype))
+
+
+def _zarr_odd_chunking(
+    files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator
+) -> None:
+    """Odd chunking."""
+    chunks = _pick(rng, [[0], [-1], ["a"], [], [2**40], None, [1, 1, 1, 1, 1]])
+    key = "chunks" if zarr_format == 2 else "chunk_grid"
+    value = chunks if zarr_format == 2 else {"name": "regular", "configuration": {"chunk_shape": chunks}}
+    _edit_json(files, meta, lambda m: m.__setitem__(key, value))
+
+
+def _zarr_fill_values(
+    files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator
+) -> None:
+    """Fill values."""
+    _edit_json(
+        files,
+        meta,
+        lambda m: m.__setitem__(
+            "fill_value", _pick(rng, ["NaN", "Infinity", 1e308, "x", [1, 2], None, True])
+        ),
+    )
+
+
+def _zarr_codecs(files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator) -> None:
+    """Codecs."""
+    codec = _pick(
+        rng,
+        [
+            {"name": "no-such-codec"},
+            {"name": "zstd", "configuration": {"level": 99}},
+            {"name": "blosc", "configuration": {"cname": "nope"}},
+            {"id": "zlib", "level": -9},
+        ],
+    )
+    key = "codecs" if zarr_format == 3 else "compressor"
+    _edit_json(files, meta, lambda m: m.__setitem__(key, [codec] if zarr_format == 3 else codec))
+
+
+def _zarr_node_type(files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator) -> None:
+    """Node type, format, metadata removed."""
+    choice = int(rng.integers(3))
+    if choice == 0:
+        _edit_json(files, meta, lambda m: m.__setitem__("node_type", "group"))
+    elif choice == 1:
+        _edit_json(files, meta, lambda m: m.__setitem__("zarr_format", _pick(rng, [1, 4, "3", None])))
+    else:
+        files.pop(meta, None)
+
+
+def _zarr_missing_chunk(
+    files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator
+) -> None:
+    """A chunk removed."""
+    del files[chunk]
+
+
+def _zarr_garbage_chunks(
+    files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator
+) -> None:
+    """Every chunk of an array garbage (several failures at once)."""
+    folder = chunk.rsplit("/", 2)[0] if chunk else ""
+    for name in _chunks(files):
+        if name.startswith(folder):
+            files[name] = b"garbage" * int(rng.integers(1, 9))
+
+
+def _zarr_consolidated_outside(
+    files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator
+) -> None:
+    """Consolidated metadata naming what lies outside."""
+    evil = {"../../" + str(out).lstrip("/") + "/folder": {"zarr_format": 3, "node_type": "group"}}
+    if zarr_format == 3:
         _edit_json(
             files,
-            meta,
+            "zarr.json",
             lambda m: m.__setitem__(
-                "fill_value", _pick(rng, ["NaN", "Infinity", 1e308, "x", [1, 2], None, True])
+                "consolidated_metadata", {"kind": "inline", "must_understand": False, "metadata": evil}
             ),
         )
-    elif action == 8:  # codecs
-        codec = _pick(
-            rng,
-            [
-                {"name": "no-such-codec"},
-                {"name": "zstd", "configuration": {"level": 99}},
-                {"name": "blosc", "configuration": {"cname": "nope"}},
-                {"id": "zlib", "level": -9},
-            ],
-        )
-        key = "codecs" if zarr_format == 3 else "compressor"
-        _edit_json(files, meta, lambda m: m.__setitem__(key, [codec] if zarr_format == 3 else codec))
-    elif action == 9:  # node type, format, metadata removed
-        choice = int(rng.integers(3))
-        if choice == 0:
-            _edit_json(files, meta, lambda m: m.__setitem__("node_type", "group"))
-        elif choice == 1:
-            _edit_json(files, meta, lambda m: m.__setitem__("zarr_format", _pick(rng, [1, 4, "3", None])))
-        else:
-            files.pop(meta, None)
-    elif action == 10 and chunk:
-        del files[chunk]
-    elif action == 11:  # every chunk of an array garbage (several failures at once)
-        folder = chunk.rsplit("/", 2)[0] if chunk else ""
-        for name in _chunks(files):
-            if name.startswith(folder):
-                files[name] = b"garbage" * int(rng.integers(1, 9))
-    elif action == 12:  # consolidated metadata naming what lies outside
-        evil = {"../../" + str(out).lstrip("/") + "/folder": {"zarr_format": 3, "node_type": "group"}}
-        if zarr_format == 3:
-            _edit_json(
-                files,
-                "zarr.json",
-                lambda m: m.__setitem__(
-                    "consolidated_metadata", {"kind": "inline", "must_understand": False, "metadata": evil}
-                ),
-            )
-        else:
-            files[".zmetadata"] = json.dumps(
-                {"zarr_consolidated_format": 1, "metadata": {"../../x/.zgroup": {"zarr_format": 2}}}
-            ).encode()
-    elif action == 13:  # attributes: long texts, odd mappings, dimension names
-        name = (meta or "zarr.json") if zarr_format == 3 else ".zattrs"
-        files.setdefault(name, b"{}")
-        key = _pick(rng, ["name", "body", "kind", "jumpcheck_map", "_ARRAY_DIMENSIONS", "_jumpcheck_order"])
-        value = _pick(rng, ["y" * 10_000, "X=nope", ["a", 1], {"a": [1]}, [None], "model", 7])
+    else:
+        files[".zmetadata"] = json.dumps(
+            {"zarr_consolidated_format": 1, "metadata": {"../../x/.zgroup": {"zarr_format": 2}}}
+        ).encode()
 
-        def attrs(m):
-            (m.setdefault("attributes", {}) if zarr_format == 3 else m)[key] = value
-            if zarr_format == 3 and rng.integers(2):
-                m["dimension_names"] = _pick(rng, [[1, 2], ["a"], None, "time"])
 
-        _edit_json(files, name, attrs)
-    elif action == 14:  # deep folders, many files
-        depth = int(rng.integers(60, 80))
-        files["/".join(f"d{i}" for i in range(depth)) + "/zarr.json"] = (
-            b'{"zarr_format": 3, "node_type": "group"}'
-        )
-        for i in range(int(rng.integers(0, 200))):
-            files[f"many/{i}"] = b""
-    else:  # metadata that is not JSON, or JSON nested deeply
-        text = _pick(
-            rng,
-            [
-                b"{",
-                b"[" * 5000 + b"]" * 5000,
-                b'{"a": NaN}',
-                b'{"zarr_format": 3, "zarr_format": 2}',
-                b"\xff\xfe",
-                b"",
-            ],
-        )
-        files[meta or "zarr.json"] = text
-    return Store(files)
+def _zarr_attributes(files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator) -> None:
+    """Attributes: long texts, odd mappings, dimension names."""
+    name = (meta or "zarr.json") if zarr_format == 3 else ".zattrs"
+    files.setdefault(name, b"{}")
+    key = _pick(rng, ["name", "body", "kind", "jumpcheck_map", "_ARRAY_DIMENSIONS", "_jumpcheck_order"])
+    value = _pick(rng, ["y" * 10_000, "X=nope", ["a", 1], {"a": [1]}, [None], "model", 7])
+
+    def attrs(m):
+        (m.setdefault("attributes", {}) if zarr_format == 3 else m)[key] = value
+        if zarr_format == 3 and rng.integers(2):
+            m["dimension_names"] = _pick(rng, [[1, 2], ["a"], None, "time"])
+
+    _edit_json(files, name, attrs)
+
+
+def _zarr_deep_folders(
+    files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator
+) -> None:
+    """Deep folders, many files."""
+    depth = int(rng.integers(60, 80))
+    files["/".join(f"d{i}" for i in range(depth)) + "/zarr.json"] = (
+        b'{"zarr_format": 3, "node_type": "group"}'
+    )
+    for i in range(int(rng.integers(0, 200))):
+        files[f"many/{i}"] = b""
+
+
+def _zarr_metadata_text(
+    files: dict, meta, chunk, zarr_format: int, out: Path, rng: np.random.Generator
+) -> None:
+    """Metadata that is not JSON, or JSON nested deeply."""
+    text = _pick(
+        rng,
+        [
+            b"{",
+            b"[" * 5000 + b"]" * 5000,
+            b'{"a": NaN}',
+            b'{"zarr_format": 3, "zarr_format": 2}',
+            b"\xff\xfe",
+            b"",
+        ],
+    )
+    files[meta or "zarr.json"] = text
+
+
+#: action -> the attack on a Zarr store it draws (an action needing a chunk, in a store
+#: without one, and any other action, gives the metadata text attack)
+_ZARR_ATTACKS = {
+    0: _zarr_symlink_outside,
+    1: _zarr_symlink_device,
+    2: _zarr_fifo_chunk,
+    3: _zarr_linked_folder,
+    4: _zarr_huge_shapes,
+    5: _zarr_odd_dtypes,
+    6: _zarr_odd_chunking,
+    7: _zarr_fill_values,
+    8: _zarr_codecs,
+    9: _zarr_node_type,
+    10: _zarr_missing_chunk,
+    11: _zarr_garbage_chunks,
+    12: _zarr_consolidated_outside,
+    13: _zarr_attributes,
+    14: _zarr_deep_folders,
+}
+_NEEDS_A_CHUNK = {0, 1, 2, 10}
 
 
 # ---- inputs on disk --------------------------------------------------------------------------------

@@ -152,23 +152,11 @@ def _supply_panel(
         finite = values[np.isfinite(values)]
         any_value = any_value or bool(finite.size)
         all_zero = all_zero and not bool(np.any(finite != 0))
-        style = dict(marker)
         if c == 1:
-            colors = [_SCALAR_COLORS[scalar % len(_SCALAR_COLORS)]]
-            dashes = _SCALAR_LINES[scalar % len(_SCALAR_LINES)] if n <= DASHED else "-"
-            # each scalar its own marker, on samples staggered between the scalars: where curves
-            # coincide (W = D = A when the agent rests), every one of them still shows
-            every = max(1, n // 12)
-            style = {
-                "marker": _SCALAR_MARKERS[scalar % len(_SCALAR_MARKERS)],
-                "markersize": 4.5,
-                "markevery": (min(scalar * max(1, every // 4), n - 1), every),
-                "markerfacecolor": "none",
-                "markeredgewidth": 1.1,
-            }
+            colors, dashes, style = _scalar_style(scalar, n)
             scalar += 1
         else:
-            colors, dashes = list(COMPONENT_COLORS), "-"
+            colors, dashes, style = list(COMPONENT_COLORS), "-", dict(marker)
         same = [other for other, v in drawn.items() if c == 1 and _coincide(v, values[:, 0])]
         if c == 1:
             drawn[name] = values[:, 0].copy()
@@ -178,55 +166,11 @@ def _supply_panel(
             label = f"{name}_{AXES[j]}" if c == 3 else name
             ax.plot(x, values[:, j], dashes, color=colors[j], label=label, linewidth=width, zorder=4, **style)
         if s.uncertainty_values is not None and (c > 1 or name in banded):
-            delta = COVERAGE * np.abs(np.asarray(s.uncertainty_values, dtype=float).reshape(n, -1))
-            for j in range(c):
-                band = ax.fill_between(
-                    x,
-                    values[:, j] - delta[:, j],
-                    values[:, j] + delta[:, j],
-                    color=colors[j],
-                    alpha=0.18,
-                    linewidth=0,
-                    zorder=1,
-                    label="_",
-                    gid=f"band {name}" + (f"_{AXES[j]}" if c == 3 else ""),
-                )
-                if j == 0:
-                    extra.append((band, f"±{COVERAGE:g}δ" + (f" of {name}" if c == 1 else "")))
+            extra += _bands(ax, x, values, s.uncertainty_values, name, colors)
         if context is not None and name in context.declared:
             extra.extend(_declared(ax, case, x, name, c, context))
-    ax.set_title(_title(case, quantity, names), fontsize=10, loc="left")
-    unit = {(case.units or {}).get(m) for m in names} - {None, "1"}
-    if len(unit) == 1:
-        ax.set_ylabel(f"{quantity} ({unit.pop()})", fontsize=8)
-    elif unit:  # a panel's supplies in units of their own (a document naming them one by one)
-        ax.set_ylabel(", ".join(label_of(m, case.units) for m in names), fontsize=7)
-    ax.axhline(0.0, color="0.7", linewidth=0.8, zorder=0)
-    ax.grid(True, alpha=0.3)
-    if not any_value:
-        ax.text(
-            0.5,
-            0.5,
-            "not defined at any sample (the discontinuity does not move through the material)",
-            transform=ax.transAxes,
-            ha="center",
-            va="center",
-            fontsize=8,
-            color="0.3",
-        )
-    elif all_zero and zeroed_any:
-        ax.text(
-            0.5,
-            0.62,
-            f"zero to rounding (|value| ≤ {ROUNDING:g} × the size of its terms; largest {largest:.2g})",
-            transform=ax.transAxes,
-            ha="center",
-            va="center",
-            fontsize=8,
-            color="0.25",
-            bbox={"facecolor": "white", "edgecolor": "0.8", "alpha": 0.9},
-            zorder=5,
-        )
+    _panel_axes(ax, case, quantity, names)
+    _panel_note(ax, any_value, all_zero and zeroed_any, largest)
     handles, labels = ax.get_legend_handles_labels()
     labels = [text + hidden.get(text, "") for text in labels]
     handles += [h for h, _ in extra]
@@ -240,6 +184,85 @@ def _supply_panel(
             bbox_to_anchor=(1.005, 1.0),
             borderaxespad=0.0,
             frameon=False,
+        )
+
+
+def _scalar_style(scalar: int, n: int) -> tuple[list[str], str, dict[str, Any]]:
+    """The colour, dashes and markers of the ``scalar``-th scalar of a panel: each scalar its
+    own marker, on samples staggered between the scalars, so that where curves coincide
+    (W = D = A when the agent rests) every one of them still shows."""
+    colors = [_SCALAR_COLORS[scalar % len(_SCALAR_COLORS)]]
+    dashes = _SCALAR_LINES[scalar % len(_SCALAR_LINES)] if n <= DASHED else "-"
+    every = max(1, n // 12)
+    style = {
+        "marker": _SCALAR_MARKERS[scalar % len(_SCALAR_MARKERS)],
+        "markersize": 4.5,
+        "markevery": (min(scalar * max(1, every // 4), n - 1), every),
+        "markerfacecolor": "none",
+        "markeredgewidth": 1.1,
+    }
+    return colors, dashes, style
+
+
+def _bands(ax, x: np.ndarray, values: np.ndarray, uncertainty, name: str, colors) -> list[tuple[Any, str]]:
+    """The ±COVERAGE·δ band of each component of a supply; the first one for the legend."""
+    n, c = values.shape
+    delta = COVERAGE * np.abs(np.asarray(uncertainty, dtype=float).reshape(n, -1))
+    extra = []
+    for j in range(c):
+        band = ax.fill_between(
+            x,
+            values[:, j] - delta[:, j],
+            values[:, j] + delta[:, j],
+            color=colors[j],
+            alpha=0.18,
+            linewidth=0,
+            zorder=1,
+            label="_",
+            gid=f"band {name}" + (f"_{AXES[j]}" if c == 3 else ""),
+        )
+        if j == 0:
+            extra.append((band, f"±{COVERAGE:g}δ" + (f" of {name}" if c == 1 else "")))
+    return extra
+
+
+def _panel_axes(ax, case: CaseReport, quantity: str, names: list[str]) -> None:
+    """A supply panel's title, unit, zero line and grid."""
+    ax.set_title(_title(case, quantity, names), fontsize=10, loc="left")
+    unit = {(case.units or {}).get(m) for m in names} - {None, "1"}
+    if len(unit) == 1:
+        ax.set_ylabel(f"{quantity} ({unit.pop()})", fontsize=8)
+    elif unit:  # a panel's supplies in units of their own (a document naming them one by one)
+        ax.set_ylabel(", ".join(label_of(m, case.units) for m in names), fontsize=7)
+    ax.axhline(0.0, color="0.7", linewidth=0.8, zorder=0)
+    ax.grid(True, alpha=0.3)
+
+
+def _panel_note(ax, any_value: bool, rounded: bool, largest: float) -> None:
+    """A note on a panel with no value at any sample, or whose values are all zero to rounding."""
+    if not any_value:
+        ax.text(
+            0.5,
+            0.5,
+            "not defined at any sample (the discontinuity does not move through the material)",
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize=8,
+            color="0.3",
+        )
+    elif rounded:
+        ax.text(
+            0.5,
+            0.62,
+            f"zero to rounding (|value| ≤ {ROUNDING:g} × the size of its terms; largest {largest:.2g})",
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize=8,
+            color="0.25",
+            bbox={"facecolor": "white", "edgecolor": "0.8", "alpha": 0.9},
+            zorder=5,
         )
 
 

@@ -16,9 +16,9 @@ from __future__ import annotations
 import argparse
 import time
 
+from jumpcheck import extract
 from jumpcheck.documents import parse
 from jumpcheck.exact.fields import MU, Cayley, sample
-from jumpcheck.extraction import extract
 from jumpcheck.resolution import converge_documents
 
 

@@ -198,9 +198,9 @@ def main() -> None:
         f"median δP / σ = {np.median(comparison.radius_P) / sigma:.5f}, speed / c - 1 = {speed / c - 1:+.5f}"
     )
     if SHARED.exists():
+        from jumpcheck import extract
         from jumpcheck.documents import load
         from jumpcheck.exact.study import _supplies
-        from jumpcheck.extraction import extract
 
         mujoco = extract(load(SHARED), Settings(frames=slice(39, 306)))
         P, _, dP, _ = _supplies(mujoco.tree)

@@ -32,9 +32,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from jumpcheck import extract
 from jumpcheck.documents import parse
 from jumpcheck.exact.fields import Lariat, sample
-from jumpcheck.extraction import Settings, extract
+from jumpcheck.extraction import Settings
 
 DEGREE, WINDOW, GAP = 2, 20, 5
 

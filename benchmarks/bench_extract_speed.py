@@ -25,9 +25,10 @@ import tracemalloc
 
 import numpy as np
 
+from jumpcheck import extract
 from jumpcheck.documents import parse
 from jumpcheck.exact.fields import Lariat, sample
-from jumpcheck.extraction import Settings, extract
+from jumpcheck.extraction import Settings
 
 
 def best(fn, repeat: int = 3) -> float:

@@ -15,11 +15,22 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from . import _aliases
+from . import _aliases, _presenter
 from ._version import __version__
 from .errors import JumpcheckError
 
 _aliases.install()  # the old path jumpcheck.extract.* (now jumpcheck.extraction), for one release
+
+
+def _present(report: Any, fmt: str) -> str:
+    """str(report) and a notebook's HTML: the renderers, imported at first use (they build on
+    jumpcheck.report, which therefore cannot import them)."""
+    import importlib
+
+    return importlib.import_module(".render", __name__).present(report, fmt)
+
+
+_presenter.install(_present)
 
 __all__ = [
     "JumpcheckError",
@@ -34,9 +45,8 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:
-    from .api import check, check_many
+    from .api import check, check_many, extract
     from .documents import load
-    from .extraction import extract
     from .records import check_record
     from .report import Report
     from .resolution import converge
@@ -45,7 +55,7 @@ _LAZY = {
     "check": "api",
     "check_many": "api",
     "check_record": "records",
-    "extract": "extraction",
+    "extract": "api",
     "load": "documents",
     "Report": "report",
     "converge": "resolution",

@@ -2,13 +2,14 @@
 
 The field-extraction package was called ``jumpcheck.extract`` and was itself
 callable; it is now :mod:`jumpcheck.extraction`, and ``jumpcheck.extract`` is
-the plain function :func:`jumpcheck.extraction.extract`. A finder on
+the plain function :func:`jumpcheck.api.extract`. A finder on
 :data:`sys.meta_path` keeps the old module paths importable, each with one
 :class:`DeprecationWarning`:
 
 - ``import jumpcheck.extract`` gives a callable alias of the package (its
-  attributes are those of :mod:`jumpcheck.extraction`, and calling it
-  extracts, as the old package did);
+  attributes are those of :mod:`jumpcheck.extraction`, its ``extract`` is
+  :func:`jumpcheck.api.extract`, and calling it extracts, as the old package
+  did);
 - ``import jumpcheck.extract._extract`` (and every other submodule) gives the
   very module of :mod:`jumpcheck.extraction`.
 """
@@ -27,6 +28,8 @@ __all__ = ["RENAMED", "install"]
 
 #: old package path → new package path
 RENAMED = {"jumpcheck.extract": "jumpcheck.extraction"}
+#: the function that calling the old package calls (and its attribute ``extract``)
+_FUNCTION = ("jumpcheck.api", "extract")
 
 
 class _CallableAlias(ModuleType):
@@ -35,13 +38,20 @@ class _CallableAlias(ModuleType):
     _target: str
 
     def __getattr__(self, name: str) -> Any:
+        if name == _FUNCTION[1]:
+            return _function()
         return getattr(importlib.import_module(self._target), name)
 
     def __dir__(self) -> list[str]:
-        return sorted(set(super().__dir__()) | set(dir(importlib.import_module(self._target))))
+        names = set(dir(importlib.import_module(self._target))) | {_FUNCTION[1]}
+        return sorted(set(super().__dir__()) | names)
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
-        return importlib.import_module(self._target).extract(*args, **kwargs)
+        return _function()(*args, **kwargs)
+
+
+def _function() -> Any:
+    return getattr(importlib.import_module(_FUNCTION[0]), _FUNCTION[1])
 
 
 class _AliasFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):

@@ -6,13 +6,21 @@ several-GB record would therefore look like a several-GB process. After each
 chunk of samples, :func:`release` tells the kernel that the rows before it are
 no longer needed (``MADV_DONTNEED`` on a read-only file mapping only drops the
 pages; reading them again would fetch them from the file).
+
+This is the engine's concern, not a body's: the engine's chunk loop releases
+the rows of a body's state it has evaluated (a body only computes), as the
+scans of :mod:`jumpcheck._arrays` and :mod:`jumpcheck.invariance` release theirs.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import mmap
+from typing import Any
 
 import numpy as np
+
+__all__ = ["release"]
 
 _PAGE = mmap.PAGESIZE
 
@@ -26,14 +34,22 @@ def _mapping(arr: np.ndarray) -> np.memmap | None:
     return base
 
 
-def release(arr: np.ndarray, stop: int | None = None) -> None:
+def release(arr: Any, stop: int | None = None) -> None:
     """Drop the resident pages of ``arr``'s rows before ``stop`` (all rows if None).
 
-    A no-op for arrays that are not views of a read-only memory map, and for
-    layouts where rows are not contiguous bytes. A C-order array's first rows
+    ``arr`` is an array, or a state (a dataclass of arrays, its sides nested
+    dataclasses), whose every array is released. A no-op for arrays that are
+    not views of a read-only memory map, and for layouts where rows are not
+    contiguous bytes. A C-order array's first rows
     are one range of bytes; in a Fortran-order one (an NPZ member written from
     a transposed array) each column's first rows are a range of their own.
     """
+    if dataclasses.is_dataclass(arr):
+        for f in dataclasses.fields(arr):
+            value = getattr(arr, f.name)
+            if isinstance(value, np.ndarray) or dataclasses.is_dataclass(value):
+                release(value, stop)
+        return
     base = _mapping(arr)
     if base is None or not hasattr(mmap, "MADV_DONTNEED") or arr.shape[0] == 0:
         return

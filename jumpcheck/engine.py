@@ -19,8 +19,13 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import invariance, record_checks
+from ._case import case_agent as _agent
+from ._case import discontinuity as _discontinuity
+from ._case import first_given as _first
+from ._memory import release
 from .bodies import Body, for_document
-from .bodies._base import Partial, components, release, rows, take
+from .bodies._base import Partial, components, rows, take
+from .bodies._base import sample_coordinate as _coordinate
 from .errors import JumpcheckError
 from .kernels._jump import Jump, deviation, magnitude
 from .kernels.supplies import release_rate
@@ -574,31 +579,6 @@ def _free_end(body: type[Body], state, declared: dict[str, np.ndarray]) -> dict[
     checks = {s.name: s.check for s in body.supplies}
     told = {checks.get(name) for name in declared}
     return {k: v for k, v in body.free_end(state).items() if checks.get(k) not in told}
-
-
-def _first(*values: Any) -> Any:
-    return next((v for v in values if v is not None), None)
-
-
-def _agent(body: type[Body], state, document, options: Options) -> tuple[str, Any]:
-    """The case's agent (command line > the file's jump.agent > configuration > the reservoir
-    side > mean), and the state with the agent's velocity in it when one is given."""
-    block = _discontinuity(body, document)
-    agent = _first(options.agent, getattr(block, "agent", None), options.config_agent)
-    if isinstance(agent, np.ndarray):
-        return "velocity", dataclasses.replace(state, V_agent=agent)
-    if agent is not None and agent == body.void(state):
-        raise JumpcheckError(
-            f"the {agent} side is void (a free or driven end): it has no material to move with; "
-            "the end's own material is 'mean'",
-            field="agent",
-        )
-    return agent or body.default_agent(state), state
-
-
-def _discontinuity(body: type[Body], document) -> Any:
-    """The document's block that describes the discontinuity (``jump``; a tip's ``tip``)."""
-    return getattr(document, body.discontinuity, None)
 
 
 def _boosted(start: int, m: int, ratios: list[np.ndarray]) -> np.ndarray:
@@ -1204,17 +1184,6 @@ def _not_applicable(info, acc: _CheckAccumulator, reason: str) -> CheckVerdict:
 def _stem(source: str) -> str:
     base = source.replace("\\", "/").rsplit("/", 1)[-1]
     return base.split(".", 1)[0] or source
-
-
-def _coordinate(document, body: type[Body] | None = None) -> tuple[str, np.ndarray] | None:
-    """The samples' coordinate: l along a sheet's line (its samples lie along it), else t, from
-    the document's block that describes the discontinuity (``jump``; a tip's ``tip``)."""
-    jump = _discontinuity(body, document) if body is not None else getattr(document, "jump", None)
-    for key in ("l", "t"):
-        value = getattr(jump, key, None)
-        if value is not None:
-            return key, value
-    return None
 
 
 # ---- a record checked in parts (jumpcheck.records): the same accumulators, merged in order ----

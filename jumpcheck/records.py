@@ -241,11 +241,12 @@ def check_record(
     chunks). Bad input raises :class:`~jumpcheck.errors.JumpcheckError`, naming the record's
     sample where a part found it.
     """
-    from .api import _models, make_options
+    from .api import make_options
+    from .documents import trusted_models
     from .errors import require
 
     require("dask", "dask", "check_record needs dask")  # before anything is read
-    models = _models(model)  # first: the options may name the models' check ids and supplies
+    models = trusted_models(model)  # first: the options may name the models' check ids and supplies
     options = make_options(**kwargs)
     source = os.fspath(path)
     owned = False
@@ -306,9 +307,9 @@ def _check(source: str, options, models, client, chunks_per_part: int):
 def _coordinate(first, rows: Mapping[str, Rows], merged, n: int, per_sample: bool):
     """The record's coordinate (t, or l) where the report shows it: every sample with
     ``per_sample``, else the worst samples only (the others are zero pages, never touched)."""
-    from .engine import _coordinate as coordinate_of
+    from .bodies import sample_coordinate
 
-    found = coordinate_of(first)
+    found = sample_coordinate(first)
     if found is None:
         return None
     name = found[0]

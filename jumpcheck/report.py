@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _presenter
 from ._version import __version__
 
 REPORT_FORMAT = 1
@@ -82,17 +83,14 @@ def worst_at(sample: int | None, coordinate: tuple[str, np.ndarray] | None) -> d
 def _html(report: Report) -> str:
     """The report as an HTML ``<div>`` for notebooks (the page of ``--format html`` without its
     ``<head>``)."""
-    import importlib
-
-    return importlib.import_module("jumpcheck.render.html").fragment(report)
+    return _presenter.show(report, "html")
 
 
 def _rendered(report: Report, fmt: str) -> str:
-    """``report`` in a format of the render registry (looked up by name at call time: the
-    renderers build on this module)."""
-    import importlib
-
-    return importlib.import_module("jumpcheck.render").get(fmt).render(report)
+    """``report`` as ``jumpcheck validate`` prints it in format ``fmt``. The renderers build on
+    this module, so it does not import them: :mod:`jumpcheck._presenter` calls the presenter
+    the package installs (:func:`jumpcheck.render.present`)."""
+    return _presenter.show(report, fmt)
 
 
 @dataclass(frozen=True)

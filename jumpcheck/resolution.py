@@ -592,17 +592,20 @@ def supply_scale(document, options, name: str, declared) -> float:
     ``G``'s is ``A``'s over the speed), as the record verdicts of ``validate`` take it. A body
     without physical scales (none of the built-in ones) falls back on the sum of the norms of the
     supply's terms plus ``|declared|`` (docs/reference/spec.md §5)."""
+    from ._case import case_agent
     from .bodies import for_document
     from .bodies._base import take
-    from .engine import _agent, _chunks
+    from .engine import whole_chunk
 
     body = for_document(document)
     state = body.state(document)
-    agent, state = _agent(body, state, document, options)
+    agent, state = case_agent(body, state, document, options)
     total, count, fallback = 0.0, 0, False
     n = document.n_samples
+    size = whole_chunk(options.chunk_size)  # the engine's chunks
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        for start, stop in _chunks(n, options.chunk_size):
+        for start in range(0, n, size):
+            stop = min(n, start + size)
             ev = body.evaluate(take(state, start, stop))
             m = stop - start
             physical = ev.scales(agent)

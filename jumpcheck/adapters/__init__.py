@@ -15,3 +15,5 @@ Both give ``document(**extra)`` (the field-document tree: a dict of numpy
 arrays, ready for :func:`jumpcheck.documents.parse` and :func:`jumpcheck.check`)
 and ``save(path, **extra)`` (JSON, or NPZ for a ``.npz`` path).
 """
+
+__all__: list[str] = []

@@ -14,7 +14,7 @@ from __future__ import annotations
 import importlib
 from collections.abc import Iterator, Mapping
 
-from ._base import Body
+from ._base import Body, sample_coordinate
 
 #: built-in body name -> "module:Class" within this package
 _BUILTIN = {
@@ -112,5 +112,6 @@ __all__ = [
     "is_model",
     "model_key",
     "register",
+    "sample_coordinate",
     "unregister",
 ]

@@ -116,12 +116,21 @@ def block(a: np.ndarray, k: int, m: int) -> np.ndarray:
     return a[k * m : (k + 1) * m] if a.shape[0] > 1 else a
 
 
-def release(state: Any, stop: int) -> None:
-    """Let the memory-mapped arrays of a state drop their rows before ``stop``."""
-    from .._memory import release as release_rows
+def n_rows(state: Any) -> int:
+    """The rows of a state: its longest array's (a broadcast array has one)."""
+    return max(a.shape[0] for _, a in _arrays(state))
 
-    for _, a in _arrays(state):
-        release_rows(a, stop)
+
+def sample_coordinate(document: Any, body: type[Body] | None = None) -> tuple[str, np.ndarray] | None:
+    """The samples' coordinate: l along a sheet's line (its samples lie along it), else t, from
+    the document's block that describes the discontinuity (``body.discontinuity``: ``jump``; a
+    tip's ``tip``; ``jump`` without a body). None when the document has neither."""
+    block = getattr(document, body.discontinuity if body is not None else "jump", None)
+    for key in ("l", "t"):
+        value = getattr(block, key, None)
+        if value is not None:
+            return key, value
+    return None
 
 
 def rotate(state: Any, Q: np.ndarray) -> Any:

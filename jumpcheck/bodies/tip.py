@@ -26,7 +26,7 @@ from ..kernels._jump import Jump, norm
 from ..kernels.sheet import contract
 from ..kernels.supplies import Kinematics, absorbed
 from ..quantities import CheckInfo
-from ._base import Body, Evaluation, Partial, _arrays, spatial
+from ._base import Body, Evaluation, Partial, n_rows, spatial
 
 #: how closely an arm's tangent must follow the tip's motion for ``X_t + s τ = w`` to apply
 _ALONG_RTOL = 1e-9
@@ -502,7 +502,7 @@ class SheetTip(Body):
         arms, C, w, lam0_dot = state.arms, state.contours, state.w, state.lam0_dot
         parts: list[Jump] = []
         applies: list[np.ndarray] = []
-        n = max(a.shape[0] for _, a in _arrays(state))  # the samples of the chunk
+        n = n_rows(state)  # the samples of the chunk
         if state.steady and C.bounds:
             moving = C.X_t + np.einsum("na,nkai->nki", lam0_dot, C.X_a) - w[:, None, :]
             size = norm(C.X_t) + np.einsum("na,nka->nk", np.abs(lam0_dot), norm(C.X_a)) + norm(w)[:, None]

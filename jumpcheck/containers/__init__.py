@@ -41,9 +41,7 @@ from dataclasses import dataclass
 from types import ModuleType
 
 from ..errors import JumpcheckError
-
-#: the leading bytes of every HDF5 file (netCDF-4 files included)
-HDF5_MAGIC = b"\x89HDF\r\n\x1a\n"
+from ._bytes import HDF5_MAGIC, read_stream
 
 
 @dataclass(frozen=True)
@@ -131,19 +129,6 @@ def by_magic(head: bytes, prefer: Container | None = None) -> Container | None:
     suffix names) when it is one of several that match."""
     found = [c for c in CONTAINERS.values() if any(head.startswith(m) for m in c.magic)]
     return prefer if prefer in found else next(iter(found), None)
-
-
-def read_stream(stream, most: int) -> bytes:
-    """At most ``most`` bytes of ``stream``, read a block at a time (never a buffer of ``most``
-    bytes allocated up front: a limit may be far larger than memory)."""
-    blocks, left = [], most
-    while left > 0:
-        block = stream.read(min(left, 1 << 20))
-        if not block:
-            break
-        blocks.append(block)
-        left -= len(block)
-    return b"".join(blocks)
 
 
 def directories() -> tuple[str, ...]:

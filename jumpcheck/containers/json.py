@@ -26,7 +26,7 @@ def read(path: str, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
     with open(path, "rb") as handle:
         size = os.fstat(handle.fileno()).st_size
         _check_size(size, source, limits)
-        from . import read_stream
+        from ._bytes import read_stream
 
         # the file's size, not the limit: a limit of a terabyte must not allocate one
         return loads(read_stream(handle, min(size, limits.json_bytes) + 1), source, limits)

@@ -151,7 +151,7 @@ def _options(target) -> dict[str, Any]:
 
 
 def _is_hdf5(target) -> bool:
-    from . import HDF5_MAGIC
+    from ._bytes import HDF5_MAGIC
 
     if isinstance(target, io.BytesIO):
         return target.getvalue()[: len(HDF5_MAGIC)] == HDF5_MAGIC

@@ -76,8 +76,8 @@ def _supplies(tree):
 
 def compare(motion: Motion, n: int, settings=None, **sample_options) -> Comparison:
     """Sample ``motion`` on ``n`` nodes, extract, and compare P and E with the exact ones."""
+    from ..api import extract
     from ..documents import parse
-    from ..extraction import extract
 
     tree = sample(motion, n, **sample_options)
     result = extract(parse(tree), settings)
@@ -112,8 +112,8 @@ def convergence(motion: Motion, settings=None, resolutions=RESOLUTIONS, **sample
 def compare_run(run, settings=None) -> tuple[Comparison, Any]:
     """Extract a simulated chain run (:mod:`jumpcheck.exact.chains`) and compare P and E with its
     known answer at the frames extraction used; returns the comparison and the extraction."""
+    from ..api import extract
     from ..documents import parse
-    from ..extraction import extract
 
     result = extract(parse(run.tree), settings)
     frames = result.frames

@@ -5,12 +5,14 @@
 >>> result.tree["plus"]["uncertainty"]["X_s"]                            # doctest: +SKIP
 >>> jumpcheck.check(result.tree, expect={"P": 0, "E": 0})                # doctest: +SKIP
 
-The function ``jumpcheck.extract(document, settings)`` is :func:`extract`,
-which takes a path, a tree (nested dicts of arrays), an ``xarray.Dataset`` or
-a validated document, and settings as :class:`Settings`, a dict of them, or
-None (the body's defaults). (This package was ``jumpcheck.extract``, itself
-callable; that path still imports, with a DeprecationWarning, for one
-release.)
+The function :func:`jumpcheck.extract` (``jumpcheck.extract(document,
+settings)``) takes a path, a tree (nested dicts of arrays), an
+``xarray.Dataset`` or a validated document, and settings as :class:`Settings`,
+a dict of them, or None (the body's defaults); this package works on
+validated field documents and does not read files (:mod:`jumpcheck.documents`
+reads them, and extracts field documents on the fly with it). The package
+was ``jumpcheck.extract``, itself callable; that path still imports, with a
+DeprecationWarning, for one release.
 
 ``result.tree`` is a jump-state tree (kind "jump") whose sides carry an
 ``uncertainty`` block, ready for :func:`jumpcheck.check` or
@@ -20,31 +22,10 @@ frames used and skipped, and the track.
 
 from __future__ import annotations
 
-from typing import Any
-
 from ._diagnose import diagnose
 from ._extract import DEFAULTS, Extraction, Settings, parse_frames, promised_order
 from ._recipes import RECIPES
 from ._record import record_mean
-
-
-def extract(document: Any, settings: Any = None, *, mapping: Any = None, model: Any = None) -> Extraction:
-    """The one-sided limits of a field document, with uncertainties.
-
-    ``document``: a path (any container, ``FILE::/GROUP``), a tree, an xarray
-    Dataset or a validated field document; ``settings``: :class:`Settings`, a
-    dict of them (``{"window": 20, "frames": "44:302"}``) or None;
-    ``mapping``: roles to names for files and Datasets in other layouts
-    (``{"X": "position", "sigma": "tension"}``); ``model``: for field
-    documents with body ``"model"``, a model file's path or a built-in
-    model's name (or several), as for :func:`jumpcheck.check` (a document may
-    name a built-in model without it). Bad input raises
-    :class:`~jumpcheck.errors.JumpcheckError`.
-    """
-    from ..documents import extraction
-
-    return extraction(document, settings, mapping, model=model)
-
 
 __all__ = [
     "DEFAULTS",
@@ -52,7 +33,6 @@ __all__ = [
     "Extraction",
     "Settings",
     "diagnose",
-    "extract",
     "parse_frames",
     "promised_order",
     "record_mean",

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import JumpcheckError
 from . import _adapt
-from ._extract import Settings, _run
+from ._extract import Settings, run
 from ._fit import evaluate, polynomials
 
 #: points of a fitted curve, from s0 to the window's far end
@@ -49,7 +49,7 @@ def diagnose(doc, settings: Settings | None = None, frame: int = 0) -> dict[str,
     chosen window and degree at each gap of the ladder, ``reference`` that of
     the gap's reference candidate (NaN where none fits).
     """
-    result, state = _run(doc, settings)
+    result, state = run(doc, settings)
     frames = result.frames
     m = doc.fields.t.shape[0]
     if not isinstance(frame, (int, np.integer)) or isinstance(frame, bool):

@@ -353,7 +353,7 @@ def _frames_text(frames: slice, m: int) -> str:
 
 def extract(doc, settings: Settings | Mapping[str, Any] | None = None) -> Extraction:
     """Estimate the one-sided limits of a validated field document, frame by frame."""
-    return _run(doc, settings)[0]
+    return run(doc, settings)[0]
 
 
 @dataclass(frozen=True)
@@ -368,7 +368,7 @@ class _State:
     stops: dict[str, np.ndarray]
 
 
-def _run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
+def run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     from ..bodies import for_document
 
     body = for_document(doc)

@@ -14,6 +14,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from ._extra import require_sympy
+from .builtin import BUILTIN
+
 __all__ = [
     "BUILTIN",
     "Derivation",
@@ -30,9 +33,6 @@ __all__ = [
     "load_model",
     "norm",
 ]
-
-#: built-in model name -> module in jumpcheck.lagrangian.builtin
-BUILTIN = {"string": "string", "elastica": "elastica", "extensible-string": "extensible_string"}
 
 if TYPE_CHECKING:
     from ..kernels._jump import Term, jump
@@ -65,14 +65,6 @@ _LAZY = {
 _WITHOUT_SYMPY = {"Term", "jump", "load_model"}
 
 
-def require_sympy(source: str | None = None) -> None:
-    """Raise :class:`~jumpcheck.errors.MissingExtra` (one line naming ``jumpcheck[models]``)
-    when sympy is not installed; called before anything of a model is imported."""
-    from ..errors import require
-
-    require("sympy", "models", "models need sympy", source=source)
-
-
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
         import importlib
@@ -83,3 +75,7 @@ def __getattr__(name: str) -> Any:
         relative = module if module.startswith(".") else f".{module}"
         return getattr(importlib.import_module(relative, __name__), name)
     raise AttributeError(f"module 'jumpcheck.lagrangian' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -46,7 +46,7 @@ from ..kernels._jump import Jump, difference, jump
 from ..kernels.supplies import Kinematics, energy, physical_scales
 from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
 from ..tolerances import ATOL, RTOL
-from . import BUILTIN
+from .builtin import BUILTIN
 from .codegen import kernels
 from .derive import Derivation, derive, inputs
 from .document import describe, document_block, is_vector, supply_table

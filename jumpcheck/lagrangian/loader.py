@@ -16,7 +16,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import JumpcheckError
-from . import BUILTIN, require_sympy
+from ._extra import require_sympy
+from .builtin import BUILTIN
 
 
 def _the_model(module: Any, source: str) -> Any:

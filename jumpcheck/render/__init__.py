@@ -9,8 +9,12 @@ Renderer modules are imported only when used (rich is heavy).
 from __future__ import annotations
 
 import importlib
+from typing import TYPE_CHECKING
 
 from ._base import Renderer, RenderOptions
+
+if TYPE_CHECKING:
+    from ..report import Report
 
 #: format name -> "module:Class" (imported lazily)
 RENDERERS: dict[str, str] = {
@@ -30,4 +34,15 @@ def get(name: str) -> Renderer:
     return getattr(importlib.import_module(module), cls)()
 
 
-__all__ = ["RENDERERS", "RenderOptions", "Renderer", "get"]
+def present(report: Report, fmt: str) -> str:
+    """``str(report)`` (``fmt="text"``) and a notebook's ``_repr_html_`` (``"html"``: the page of
+    ``--format html`` without its ``<head>``); ``jumpcheck`` installs this function as the
+    reports' presenter (:mod:`jumpcheck._presenter`)."""
+    if fmt == "html":
+        from .html import fragment
+
+        return fragment(report)
+    return get(fmt).render(report)
+
+
+__all__ = ["RENDERERS", "RenderOptions", "Renderer", "get", "present"]

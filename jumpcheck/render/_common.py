@@ -5,7 +5,9 @@ from __future__ import annotations
 import re
 from typing import Any
 
-from ..report import CheckVerdict, InvarianceVerdict, Report, Status
+import numpy as np
+
+from ..report import CaseReport, CheckVerdict, InvarianceVerdict, Report, Status, worst_at
 
 #: control characters (C0, DEL, C1): from a file, they could fake lines or colours in a terminal
 _CONTROL = re.compile("[\x00-\x1f\x7f-\x9f]")
@@ -94,3 +96,56 @@ def units_line(units: dict[str, str]) -> str:
     if system:
         return f"{system}" + (f" ({', '.join(base)})" if base else "")
     return ", ".join(base) or "per quantity"
+
+
+def sample_label(case: CaseReport, sample: int) -> str:
+    """A sample's index, with its time (or l along a sheet's line) when the document gives it;
+    for extracted data the frame of the fields it came from (what ``plot --frame`` takes)."""
+    frame = case.frame_of(sample)
+    label = f"frame {frame}" if frame is not None else str(sample)
+    where = worst_at(sample, case.coordinate)
+    if not where:
+        return label
+    ((name, value),) = where.items()
+    return f"{label} ({name}={num(value)})"
+
+
+def worst_label(case: CaseReport, c: CheckVerdict) -> str:
+    """The worst sample of a check, labelled as :func:`sample_label` does; "" where none applies."""
+    return sample_label(case, c.worst_sample) if c.worst_sample is not None and c.applicable else ""
+
+
+def diagnostics(info: dict[str, Any]) -> list[str]:
+    """The extraction's diagnostic messages (plain sentences naming the setting that would help),
+    as the record holds them: a list, or an array once read back from a container."""
+    messages = _table(info, "diagnostics").get("messages")
+    if isinstance(messages, np.ndarray):
+        messages = messages.ravel().tolist()
+    if isinstance(messages, str):
+        messages = [messages]
+    return [m for m in messages if isinstance(m, str)] if isinstance(messages, (list, tuple)) else []
+
+
+def _table(info: Any, key: str) -> dict[str, Any]:
+    """``info[key]`` when it is a table (a hand-edited extraction record may hold anything)."""
+    value = info.get(key) if isinstance(info, dict) else None
+    return value if isinstance(value, dict) else {}
+
+
+def extraction_line(info: dict[str, Any]) -> str:
+    """Settings, frames used and skipped, and how s0 was found, on one line."""
+    settings = _table(info, "settings")
+    parts = [f"{str(k).replace('_', ' ')} {settings[k]}" for k in settings if str(settings[k]) != ""]
+    frames = _table(info, "frames")
+    if frames:
+        parts.append(f"{frames.get('used')} of {frames.get('selected')} frames used")
+        parts += [f"{n} skipped: {why}" for why, n in _table(frames, "skipped_because").items()]
+    track = _table(info, "track")
+    if "method" in track:
+        parts.append(f"s0 {track['method']}")
+    recorder = _table(info, "recorder")
+    if recorder.get("extensible") is True:
+        stretch = recorder.get("max_stretch")
+        size = f", stretch up to {num(stretch)}" if isinstance(stretch, (int, float)) else ""
+        parts.append(f"recorded by {recorder.get('simulator', 'a recorder')}: extensible data{size}")
+    return "; ".join(str(p) for p in parts)

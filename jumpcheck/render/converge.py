@@ -10,8 +10,8 @@ from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
 
+from ._blocks import Table, draw_plain, draw_rich
 from ._common import num
-from .text import _draw_plain, _draw_rich, _Table
 
 if TYPE_CHECKING:
     from ..resolution import ConvergenceReport, Series
@@ -79,7 +79,7 @@ def _verdict_line(series: Series) -> list[tuple[str, str]]:
 
 
 def blocks(report: ConvergenceReport) -> list:
-    runs = _Table(
+    runs = Table(
         [
             ("run", "right"),
             ("h", "right"),
@@ -104,7 +104,7 @@ def blocks(report: ConvergenceReport) -> list:
     record = any(s.stderr is not None for s in report.supplies.values())
     finest = "finest ± standard error" if record else "finest"
     coarser = len(report.runs) >= 4
-    table = _Table(
+    table = Table(
         [
             ("supply", "left"),
             (finest, "right"),
@@ -149,7 +149,7 @@ def blocks(report: ConvergenceReport) -> list:
 
 
 def write(report: ConvergenceReport, stream: TextIO, color: bool = False) -> None:
-    (_draw_rich if color else _draw_plain)(blocks(report), stream)
+    (draw_rich if color else draw_plain)(blocks(report), stream)
 
 
 def render(report: ConvergenceReport, color: bool = False) -> str:

@@ -16,7 +16,7 @@ from typing import Any, TextIO
 
 from ..report import AGENT_SUPPLIES, CaseReport, Report, Status
 from ._base import Renderer, RenderOptions
-from ._common import num, summary, units_line
+from ._common import diagnostics, extraction_line, num, summary, units_line, worst_label
 
 _COLOURS = {
     Status.PASS: "#1a7f37",
@@ -54,8 +54,6 @@ def _table(header: list[str], rows: list[list[str]], numbers: set[int] = frozens
 
 
 def _case(case: CaseReport, quiet: bool) -> str:
-    from .text import _diagnostics, _extraction_line, _worst
-
     samples = f"{case.n_samples} sample{'s' * (case.n_samples != 1)}"
     parts = [
         f"<h2>{escape(case.source)}</h2><p>{escape(case.name)} ({escape(case.body)}, {samples}): "
@@ -65,10 +63,9 @@ def _case(case: CaseReport, quiet: bool) -> str:
         parts.append(f"<p class='units'>units: {escape(units_line(case.units))}</p>")
     if case.extraction is not None:
         parts.append(
-            f"<p class='extraction'>extracted from raw fields: "
-            f"{escape(_extraction_line(case.extraction))}</p>"
+            f"<p class='extraction'>extracted from raw fields: {escape(extraction_line(case.extraction))}</p>"
         )
-        parts += [f"<p class='extraction'>{escape(m)}</p>" for m in _diagnostics(case.extraction)]
+        parts += [f"<p class='extraction'>{escape(m)}</p>" for m in diagnostics(case.extraction)]
     extracted = any(c.max_uncertainty is not None for c in case.checks)
     header = ["check", "equation", "max residual", "max scaled", "worst"]
     header += ["uncertainty δ (max)"] if extracted else []
@@ -82,7 +79,7 @@ def _case(case: CaseReport, quiet: bool) -> str:
             escape(c.equation or "—"),
             escape(num(c.max_residual)),
             escape(num(c.max_scaled_residual)),
-            escape(_worst(case, c)),
+            escape(worst_label(case, c)),
         ]
         if extracted:
             row.append(escape(num(c.max_uncertainty)) if c.max_uncertainty is not None else "")

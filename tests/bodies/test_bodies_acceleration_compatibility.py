@@ -210,8 +210,8 @@ def test_needs_every_field():
 
 
 def _extracted(motion, n=200, **options):
+    from jumpcheck import extract
     from jumpcheck.documents import parse
-    from jumpcheck.extraction import extract
 
     return extract(parse(exact.sample(motion, n, **options)))
 

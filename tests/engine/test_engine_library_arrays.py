@@ -35,16 +35,15 @@ def test_extract_is_callable_and_takes_every_form(tmp_path, fields):
     assert from_path.info["settings"]["window"] == 14 and from_path.info["settings"]["frames"] == "2:23"
     assert from_path.tree["extraction"]["source"] == str(path)
     assert from_tree.tree["extraction"]["source"] == "<document>"
-    assert "source" not in from_document.tree["extraction"]  # as jumpcheck.extraction.extract always did
+    assert "source" not in from_document.tree["extraction"]  # as jumpcheck.extract always did
     for name in ("plus", "minus"):
         for key, value in from_tree.tree[name].items():
             if isinstance(value, np.ndarray):
                 np.testing.assert_array_equal(value, from_path.tree[name][key])
     # the extracted tree is a jump document the library checks
     assert jumpcheck.check(from_tree.tree).cases[0].n_samples == from_tree.frames.size
-    from jumpcheck.extraction import extract
+    from jumpcheck.api import extract
 
-    assert extract(fields).frames.size == jumpcheck.extract(fields).frames.size
     assert jumpcheck.extract is extract and isinstance(extract, types.FunctionType)
 
 

@@ -18,11 +18,12 @@ import pytest
 from click.testing import CliRunner
 
 import jumpcheck
+from jumpcheck import extract
 from jumpcheck.cli import main
 from jumpcheck.documents import extracted_tree, parse
 from jumpcheck.exact.chains import Chain, kink
 from jumpcheck.exact.fields import Fold, Lariat, sample
-from jumpcheck.extraction import Settings, extract
+from jumpcheck.extraction import Settings
 from jumpcheck.tolerances import BULK_MOMENTUM_RTOL
 from jumpcheck.writers import write_tree
 from tests.helpers import SAMPLES, string_tree

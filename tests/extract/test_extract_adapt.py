@@ -14,10 +14,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from jumpcheck import extract
 from jumpcheck.documents import parse
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.fields import Fold, Lariat, sample
-from jumpcheck.extraction import Settings, extract, record_mean
+from jumpcheck.extraction import Settings, record_mean
 from jumpcheck.extraction import _adapt as adapt
 from jumpcheck.extraction._fit import evaluate, fit, polynomials
 from jumpcheck.extraction._track import corner_indicator, guess, second_corners

@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 
 import jumpcheck
+from jumpcheck import extract
 from jumpcheck.exact.chains import Chain, kink
-from jumpcheck.extraction import _extract, extract
+from jumpcheck.extraction import _extract
 from jumpcheck.extraction._adapt import blocks_of
 
 

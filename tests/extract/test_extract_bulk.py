@@ -16,9 +16,9 @@ import json
 import numpy as np
 import pytest
 
+from jumpcheck import extract
 from jumpcheck.documents import parse
 from jumpcheck.exact.fields import Cayley, Lariat, Peel, sample
-from jumpcheck.extraction import extract
 from jumpcheck.readers import read_tree
 from jumpcheck.writers import write_tree
 

@@ -15,10 +15,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from jumpcheck import extract
 from jumpcheck.documents import parse
 from jumpcheck.exact.chains import Chain, cayley, kink
 from jumpcheck.exact.study import Calibration, compare_run
-from jumpcheck.extraction import Settings, extract, record_mean
+from jumpcheck.extraction import Settings, record_mean
 
 
 @pytest.fixture(scope="module")

@@ -10,12 +10,13 @@ import pytest
 from click.testing import CliRunner
 
 import jumpcheck
+from jumpcheck import extract
 from jumpcheck.cli import main
 from jumpcheck.documents import extracted_tree, parse
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.chains import Chain, kink
 from jumpcheck.exact.fields import Fold, Lariat, sample
-from jumpcheck.extraction import Settings, diagnose, extract
+from jumpcheck.extraction import Settings, diagnose
 from jumpcheck.writers import write_tree
 from tests.helpers import SAMPLES as SAMPLE_DIR
 

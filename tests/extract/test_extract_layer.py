@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 import jumpcheck
+from jumpcheck import extract
 from jumpcheck.exact.chains import Chain, cayley, kink
-from jumpcheck.extraction import extract
 from jumpcheck.extraction._layer import INTERMITTENT, profile
 
 

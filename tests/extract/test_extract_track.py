@@ -9,9 +9,9 @@ import copy
 import numpy as np
 import pytest
 
+from jumpcheck import extract
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.chains import Chain, kink
-from jumpcheck.extraction import extract
 from jumpcheck.extraction._robust import place_outliers, robust_track, theil_sen
 from jumpcheck.extraction._speed import rate
 

@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 
 import jumpcheck
+from jumpcheck import extract
 from jumpcheck.exact.chains import Chain, kink
-from jumpcheck.extraction import extract
 from jumpcheck.report import Status
 
 #: these tests read the per-frame bands (``over="sample"``, the strict rule; the record rule of

@@ -26,11 +26,12 @@ import pytest
 from click.testing import CliRunner
 
 import jumpcheck
+from jumpcheck import extract
 from jumpcheck.cli import main
 from jumpcheck.documents import parse, parse_with_pydantic
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.fields import ExtensibleLariat, sample
-from jumpcheck.extraction import Settings, diagnose, extract, promised_order
+from jumpcheck.extraction import Settings, diagnose, promised_order
 from jumpcheck.extraction._bulk import _WRITTEN
 from jumpcheck.lagrangian.body import model_body
 from jumpcheck.readers import read_tree

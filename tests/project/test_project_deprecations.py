@@ -108,7 +108,12 @@ warnings.simplefilter("ignore", DeprecationWarning)
 import jumpcheck, jumpcheck.extract as old, jumpcheck.extraction._extract as real
 from jumpcheck.exact.fields import Fold, sample
 fields = sample(Fold(), 60, frames=25)
-assert old(fields, {"window": 14}).frames.size == jumpcheck.extraction.extract(fields, {"window": 14}).frames.size
+assert old(fields, {"window": 14}).frames.size == jumpcheck.extract(fields, {"window": 14}).frames.size
+from jumpcheck.extract import extract
+import jumpcheck.api
+assert extract is jumpcheck.api.extract
+# (importing the old path binds jumpcheck.extract to the old package, which calls the function)
+assert jumpcheck.extract is old
 assert real.__spec__.name == "jumpcheck.extraction._extract", real.__spec__
 import jumpcheck.extract._extract
 assert real.__spec__.name == "jumpcheck.extraction._extract", real.__spec__
@@ -121,7 +126,8 @@ def test_jumpcheck_extract_is_a_plain_function_until_the_old_path_is_imported():
     code = """
 import types, jumpcheck
 assert isinstance(jumpcheck.extract, types.FunctionType), jumpcheck.extract
-assert jumpcheck.extract is jumpcheck.extraction.extract
+import jumpcheck.api
+assert jumpcheck.extract is jumpcheck.api.extract
 assert "extract" in dir(jumpcheck) and "extraction" not in jumpcheck.__all__
 """
     done = subprocess.run(

@@ -16,9 +16,10 @@ import numpy as np
 import pytest
 
 import jumpcheck
+from jumpcheck import extract
 from jumpcheck.documents import parse
 from jumpcheck.exact.study import _supplies
-from jumpcheck.extraction import Settings, extract
+from jumpcheck.extraction import Settings
 from tests.helpers.mujoco_chains import kink_run
 
 pytestmark = pytest.mark.simulators

@@ -533,7 +533,7 @@ def test_a_coarser_triple_that_oscillates_is_outside_the_asymptotic_range():
 def test_extracted_jump_documents_carry_their_node_spacing():
     """A jump document written by the extraction records its fields' node spacing
     (``extraction.resolution``): its series needs no --h, and gives the fields' own analysis."""
-    from jumpcheck.extraction import extract
+    from jumpcheck import extract
 
     fields = jumpcheck.converge(LARIAT)
     extracted = [extract(path).tree for path in LARIAT]

@@ -3,7 +3,7 @@
 The density is eq. ``elasticalagrangiandensity``.
 """
 
-from jumpcheck.lagrangian import Model, dot, norm
+from jumpcheck.lagrangian.model import Model, dot, norm
 
 model = Model(
     "elastica",

@@ -3,7 +3,7 @@
 s is the reference arc length and mu the mass per reference length.
 """
 
-from jumpcheck.lagrangian import Model, dot, norm
+from jumpcheck.lagrangian.model import Model, dot, norm
 
 model = Model("extensible-string", "An elastic string with the linear law U = ½ EA (lambda − 1)².")
 mu = model.param("mu", "mass per reference length", sign="positive")

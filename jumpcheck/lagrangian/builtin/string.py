@@ -1,6 +1,6 @@
 """The inextensible string (seed section "A point discontinuity in a string", eq. ``stringaction``)."""
 
-from jumpcheck.lagrangian import Model, dot, norm
+from jumpcheck.lagrangian.model import Model, dot, norm
 
 model = Model(
     "string",

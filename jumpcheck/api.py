@@ -208,3 +208,16 @@ def check_many(
     options = make_options(**kwargs)
     load = loader(extraction, mapping, limits=limits, strict=options.strict, model=models)
     return check_batch(paths, options, load, jobs=jobs, progress=progress, client=client)
+
+
+__all__ = [
+    "INVARIANCE_CHECKS",
+    "Source",
+    "check",
+    "check_many",
+    "declarable_supplies",
+    "extract",
+    "known_check_ids",
+    "loader",
+    "make_options",
+]

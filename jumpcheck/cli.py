@@ -823,3 +823,22 @@ def run() -> None:
     except Exception as err:
         click.echo(f"jumpcheck: {internal(err)}", err=True)
         sys.exit(EXIT_INPUT)
+
+
+__all__ = [
+    "EPILOG_CONVERGE",
+    "EPILOG_EXTRACT",
+    "EPILOG_PLOT",
+    "EPILOG_VALIDATE",
+    "converge",
+    "equations",
+    "extract",
+    "main",
+    "plot",
+    "record",
+    "record_mujoco",
+    "run",
+    "sample",
+    "schema",
+    "validate",
+]

@@ -170,3 +170,11 @@ def run_files(
     finally:
         for future in futures.values():
             future.release()
+
+
+__all__ = [
+    "CONNECT_TIMEOUT",
+    "HANDSHAKE_BYTES",
+    "connect",
+    "run_files",
+]

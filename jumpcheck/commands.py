@@ -775,3 +775,29 @@ def execute_converge(
         stderr.write(f"{request.output}: cannot write: {err.strerror or err}\n")
         return EXIT_INPUT
     return code
+
+
+__all__ = [
+    "CheckRequest",
+    "ConvergeRequest",
+    "ExtractRequest",
+    "PlotRequest",
+    "RecordRequest",
+    "SampleRequest",
+    "ValidateRequest",
+    "configuration",
+    "execute_converge",
+    "execute_equations",
+    "execute_extract",
+    "execute_plot",
+    "execute_record_mujoco",
+    "execute_sample",
+    "execute_schema",
+    "execute_validate",
+    "loader",
+    "names",
+    "options",
+    "roles",
+    "use_color",
+    "use_model",
+]

@@ -394,3 +394,22 @@ def _refuse_uncertainty(document: Any, source: str) -> None:
                 source=source,
                 field=f"{label}.uncertainty",
             )
+
+
+__all__ = [
+    "IN_MEMORY",
+    "KINDS",
+    "Loader",
+    "block_of",
+    "body_of",
+    "check_names",
+    "extracted_tree",
+    "extraction",
+    "format_of",
+    "from_validation_error",
+    "load",
+    "parse",
+    "parse_with_pydantic",
+    "trusted_models",
+    "validated",
+]

@@ -1298,3 +1298,20 @@ def _merge_comparison(a, b):
     out.worst = {k: max(v, b.worst[k]) for k, v in a.worst.items()}
     out.n_samples = a.n_samples + b.n_samples
     return out
+
+
+__all__ = [
+    "DEFAULT_CHUNK",
+    "INVARIANCE",
+    "OVER",
+    "WORST_BOOSTED",
+    "Options",
+    "Span",
+    "Tally",
+    "batch_size",
+    "check_document",
+    "declared_supplies",
+    "evaluate_case",
+    "merge",
+    "whole_chunk",
+]

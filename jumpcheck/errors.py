@@ -123,3 +123,13 @@ def internal_errors(source: str | None = None) -> Iterator[None]:
         raise
     except Exception as err:
         raise internal(err, source) from err
+
+
+__all__ = [
+    "ISSUES",
+    "JumpcheckError",
+    "MissingExtra",
+    "internal",
+    "internal_errors",
+    "require",
+]

@@ -352,3 +352,25 @@ def add(galilean: Galilean | None, rotation: Rotation | None, chunk, sup, start:
     supplies = evaluate_copies(galilean.body, copies, fixed.size, galilean.agent)
     galilean.compare_copies(part_sup, supplies[:-1], fixed.size)
     rotation.compare_copies(part_sup, supplies[-1:], fixed.size)
+
+
+__all__ = [
+    "DEFAULT_COORDINATES",
+    "DEFAULT_ROTATION",
+    "ROTATION_BLOCK",
+    "ROTATION_STRIDE",
+    "Coordinates",
+    "Galilean",
+    "Rotation",
+    "add",
+    "default_boosts",
+    "evaluate_copies",
+    "fixed_blocks",
+    "largest_speed_squared",
+    "proper_rotation",
+    "rotation_about",
+    "speed_of",
+    "squares",
+    "subsample",
+    "velocity_scale",
+]

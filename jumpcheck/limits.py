@@ -55,3 +55,10 @@ def shown(text: str, limit: int = 60) -> str:
     """``repr(text)``, shortened to about ``limit`` characters (file contents in messages)."""
     text = repr(text)
     return text if len(text) <= limit else text[: limit - 5] + "…" + text[-3:]
+
+
+__all__ = [
+    "DEFAULT",
+    "Limits",
+    "shown",
+]

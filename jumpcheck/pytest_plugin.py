@@ -89,3 +89,11 @@ def jumpcheck_check(request: pytest.FixtureRequest) -> JumpcheckCheck:
     """Check a document's jump conditions; fail the test, showing the failing checks, if they
     do not hold (see :mod:`jumpcheck.pytest_plugin`)."""
     return JumpcheckCheck(request.config.stash[_SUITE])
+
+
+__all__ = [
+    "JumpcheckCheck",
+    "jumpcheck_check",
+    "pytest_addoption",
+    "pytest_configure",
+]

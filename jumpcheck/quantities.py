@@ -459,3 +459,37 @@ def check_ids(values: Iterable[Any], known: Iterable[str], *, field: str) -> tup
             )
         out.append(value)
     return tuple(out)
+
+
+__all__ = [
+    "AGENT_NAMES",
+    "DISSIPATION",
+    "STANDARD",
+    "SYNONYMS",
+    "A",
+    "Ambiguous",
+    "Boost",
+    "CheckInfo",
+    "D",
+    "E",
+    "F_ext",
+    "G",
+    "P",
+    "Pending",
+    "R",
+    "SupplyInfo",
+    "W",
+    "bulk_momentum",
+    "check_ids",
+    "declarable",
+    "declared_value",
+    "describe",
+    "parse_agent",
+    "parse_assignments",
+    "parse_boosts",
+    "parse_declarations",
+    "resolve",
+    "shared_first",
+    "suggest",
+    "with_supplies",
+]

@@ -111,3 +111,11 @@ def _read_directory(
     return container.implementation(label).read(
         source, label, limits, group=group, **_keywords(container, roles, names)
     )
+
+
+__all__ = [
+    "GROUP_SEPARATOR",
+    "STDIN",
+    "read_tree",
+    "split_group",
+]

@@ -190,3 +190,13 @@ def bulk_force(document: Any, n: int) -> tuple[list[np.ndarray], list[np.ndarray
 RECORD_CHECKS: dict[str, Callable[[Mapping[str, Any], int], RecordCheck | str]] = {
     "bulk_momentum": bulk_momentum,
 }
+
+
+__all__ = [
+    "RECORD_CHECKS",
+    "SIDES",
+    "RecordCheck",
+    "bulk_force",
+    "bulk_momentum",
+    "evaluate",
+]

@@ -323,3 +323,10 @@ def _coordinate(first, rows: Mapping[str, Rows], merged, n: int, per_sample: boo
         for acc in accs.values():
             out[acc.worst] = float(rows[field][acc.worst])
     return name, out
+
+
+__all__ = [
+    "CHUNKS_PER_PART",
+    "Rows",
+    "check_record",
+]

@@ -405,3 +405,23 @@ class Report:
             "errors": [e.to_dict() for e in self.errors],
             "configuration": self.configuration,
         }
+
+
+__all__ = [
+    "AGENT_SUPPLIES",
+    "EXIT_FAIL",
+    "EXIT_INCONCLUSIVE",
+    "EXIT_INPUT",
+    "EXIT_OK",
+    "REPORT_FORMAT",
+    "CaseReport",
+    "CheckVerdict",
+    "InputError",
+    "InvarianceVerdict",
+    "Report",
+    "Status",
+    "SupplyStats",
+    "plain",
+    "worst_at",
+    "worst_exit",
+]

@@ -894,3 +894,33 @@ def _record(stats, mask: np.ndarray | None):
         return None
     mean, stderr, _ = record_mean(np.asarray(stats.values)[use])
     return mean, stderr
+
+
+__all__ = [
+    "ASSUMED",
+    "ASYMPTOTIC_TOL",
+    "COVERAGE",
+    "DIVERGING",
+    "FS_ASSUMED",
+    "FS_OBSERVED",
+    "MEASURED_RTOL",
+    "MIN_COMMON",
+    "MONOTONE",
+    "NEGLIGIBLE",
+    "NOISE",
+    "OSCILLATORY",
+    "ROUNDING",
+    "ConvergenceReport",
+    "Run",
+    "Series",
+    "analyse",
+    "asymptotic_ratio",
+    "converge",
+    "converge_documents",
+    "equivalence",
+    "extrapolated",
+    "gci",
+    "observed_order",
+    "supply_scale",
+    "verdict",
+]

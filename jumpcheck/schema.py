@@ -61,3 +61,11 @@ def jump_schema() -> dict[str, Any]:
 def schema_json(kind: str = "jump", body=None) -> str:
     """The schema as indented JSON text with a final newline."""
     return json.dumps(document_schema(kind, body), indent=2, ensure_ascii=False) + "\n"
+
+
+__all__ = [
+    "KINDS",
+    "document_schema",
+    "jump_schema",
+    "schema_json",
+]

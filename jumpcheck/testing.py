@@ -106,3 +106,9 @@ def assert_jump_conditions(document_or_path: Any, **kwargs: Any) -> Report:
     problems = failures(report, declared_supplies(document, detailed), body.supplies)
     name = report.cases[0].name if report.cases else "document"
     raise AssertionError(f"{name}: jump conditions not satisfied:\n  " + "\n  ".join(problems))
+
+
+__all__ = [
+    "assert_jump_conditions",
+    "failures",
+]

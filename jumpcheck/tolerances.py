@@ -94,3 +94,19 @@ class Tolerances:
         if check_id in CHECK_DEFAULTS:
             return CHECK_DEFAULTS[check_id][which]
         return default
+
+
+__all__ = [
+    "ATOL",
+    "BULK_MOMENTUM_RTOL",
+    "CHECK_DEFAULTS",
+    "CORRELATION_ATOL",
+    "COVERAGE",
+    "MEASURED_RTOL",
+    "RANK_RTOL",
+    "ROUNDING",
+    "RTOL",
+    "SYMMETRY_RTOL",
+    "ToleranceLayer",
+    "Tolerances",
+]

@@ -197,3 +197,11 @@ class Propagation:
             {k: np.sqrt(v) for k, v in supplies.items()},
             m,
         )
+
+
+__all__ = [
+    "ChunkUncertainty",
+    "Propagation",
+    "perturbations",
+    "uncertain",
+]

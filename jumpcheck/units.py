@@ -308,3 +308,19 @@ def _hinted(check: Any, case: Any, document: Any, declared: dict[str, Any] | Non
         return check
     reason = hint if check.reason is None else f"{check.reason}; {hint}"
     return dataclasses.replace(check, reason=reason)
+
+
+__all__ = [
+    "BASES",
+    "DECADE",
+    "DIMENSIONS",
+    "MAX_CHARS",
+    "QUANTITIES",
+    "SYSTEMS",
+    "annotate",
+    "inextensibility_hint",
+    "label",
+    "momentum_hint",
+    "parse",
+    "table",
+]

@@ -142,3 +142,13 @@ class FrameCounts:
         if self.within >= RESOLVED * self.total:
             return Status.PASS, s
         return Status.INCONCLUSIVE, s
+
+
+__all__ = [
+    "FALSE_ALARM",
+    "P_BEYOND",
+    "RESOLVED",
+    "FrameCounts",
+    "binomial_tail",
+    "equivalence",
+]

@@ -176,3 +176,11 @@ def write_tree(tree: dict[str, Any], path: str | os.PathLike[str], container=Non
         module.write(tree, path)
     else:
         atomic_write(path, module.dumps(tree))
+
+
+__all__ = [
+    "atomic_open",
+    "atomic_write",
+    "refuse_inputs",
+    "write_tree",
+]

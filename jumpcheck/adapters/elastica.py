@@ -249,3 +249,17 @@ class FieldCallback(CallBackBaseClass):
     def save(self, path: str | os.PathLike[str], **extra: Any) -> None:
         """Write :meth:`document` to ``path`` (NPZ for ``.npz``, JSON otherwise)."""
         self.record.save(path, **extra)
+
+
+__all__ = [
+    "BODIES",
+    "MU_RTOL",
+    "FieldCallback",
+    "RodRecord",
+    "axial_force",
+    "bending_stiffness",
+    "curvature",
+    "internal_force",
+    "mass_per_length",
+    "rotary_inertia",
+]

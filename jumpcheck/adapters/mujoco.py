@@ -450,3 +450,13 @@ def replay(
     except JumpcheckError as err:
         raise err.with_source(source) from None
     return recorder.document()
+
+
+__all__ = [
+    "MU_RTOL",
+    "ChainRecorder",
+    "body_ids",
+    "held",
+    "load_model",
+    "replay",
+]

@@ -365,3 +365,14 @@ class Elastica(Body):
         else:
             results["energy_smooth"] = KINKED
         return results
+
+
+__all__ = [
+    "KINKED",
+    "KINKED_EVERYWHERE",
+    "Elastica",
+    "ElasticaSide",
+    "ElasticaState",
+    "continuous_tangent",
+    "tangent_is_continuous",
+]

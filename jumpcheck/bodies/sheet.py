@@ -276,3 +276,10 @@ class Sheet(Body):
             results["curve_curvature"] = [bracket(k.curve_curvature, plus, minus)]
             results["geodesic_curvature"] = [bracket(k.geodesic_curvature, plus, minus)]
         return results
+
+
+__all__ = [
+    "Sheet",
+    "SheetSide",
+    "SheetState",
+]

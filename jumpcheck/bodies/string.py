@@ -286,3 +286,17 @@ def acceleration(state, one_sided: str | None) -> list[Jump] | str:
             )
         )
     ]
+
+
+__all__ = [
+    "ACCELERATION_FIELDS",
+    "String",
+    "StringSide",
+    "StringState",
+    "acceleration",
+    "free_end",
+    "no_material",
+    "sides",
+    "void_label",
+    "void_side",
+]

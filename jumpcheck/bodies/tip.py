@@ -535,3 +535,13 @@ class SheetTip(Body):
             np.logical_or.reduce(applies),
             "no steady contour, and no face or strand follows the tip's motion or gives its side state",
         )
+
+
+__all__ = [
+    "Arms",
+    "Contours",
+    "SheetTip",
+    "Sides",
+    "TipEvaluation",
+    "TipState",
+]

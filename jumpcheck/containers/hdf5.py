@@ -355,3 +355,14 @@ def dumps(tree: dict[str, Any]) -> bytes:
     with h5py.File(buffer, "w", track_order=True) as handle:
         _store(handle, tree)
     return buffer.getvalue()
+
+
+__all__ = [
+    "BLOCK_BYTES",
+    "MMAP_MIN_BYTES",
+    "check",
+    "check_heaps",
+    "dumps",
+    "loads",
+    "read",
+]

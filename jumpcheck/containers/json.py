@@ -179,3 +179,11 @@ def dumps(tree: dict[str, Any]) -> bytes:
     from ..report import plain
 
     return orjson.dumps(plain(tree), option=orjson.OPT_INDENT_2) + b"\n"
+
+
+__all__ = [
+    "check_texts",
+    "dumps",
+    "loads",
+    "read",
+]

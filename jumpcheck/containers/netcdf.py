@@ -279,3 +279,15 @@ def dumps(tree: dict[str, Any]) -> bytes:
             return handle.read()
     finally:
         os.unlink(path)
+
+
+__all__ = [
+    "BLOCK_BYTES",
+    "SMALL_BYTES",
+    "dumps",
+    "is_xarray",
+    "loads",
+    "read",
+    "tree_of",
+    "view",
+]

@@ -348,3 +348,13 @@ def dumps(tree: dict[str, Any], compressed: bool = False) -> bytes:
     buffer = io.BytesIO()
     (np.savez_compressed if compressed else np.savez)(buffer, **dict(_flatten(tree)))
     return buffer.getvalue()
+
+
+__all__ = [
+    "MMAP_MIN_BYTES",
+    "NPY_MAGIC",
+    "dumps",
+    "loads",
+    "read",
+    "read_arrays",
+]

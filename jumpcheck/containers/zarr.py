@@ -286,3 +286,13 @@ def write(tree: dict[str, Any], path: str | os.PathLike[str]) -> None:
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+__all__ = [
+    "BLOCK_BYTES",
+    "SMALL_BYTES",
+    "check_store",
+    "open_root",
+    "read",
+    "write",
+]

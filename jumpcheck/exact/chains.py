@@ -804,3 +804,14 @@ def _line_track(s, X, strain) -> np.ndarray:
     # the rest side ends at the anchor, x = L (1 + strain), stretched by the tension T
     anchor = s[-1] * (1.0 + strain)
     return np.where(count >= 4, s[-1] - (anchor - x0) / (1.0 + strain), np.nan)
+
+
+__all__ = [
+    "MODELS",
+    "Chain",
+    "ChainRun",
+    "cayley",
+    "fall",
+    "kink",
+    "laydown",
+]

@@ -329,3 +329,18 @@ def _samples():
             expect=1,
         ),
     )
+
+
+__all__ = [
+    "B_BEND",
+    "MU",
+    "M_ROT",
+    "Angle",
+    "N",
+    "bad_curvature_derivative",
+    "bad_inextensibility",
+    "kink",
+    "rolling",
+    "smooth_contact",
+    "static_contact",
+]

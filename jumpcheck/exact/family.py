@@ -233,3 +233,17 @@ def _first(value) -> float | None:
     if value is None:
         return None
     return float(np.asarray(value, float).reshape(-1)[0])
+
+
+__all__ = [
+    "COVERAGE",
+    "FAMILY",
+    "MODES",
+    "OFFSETS",
+    "QUICK",
+    "Case",
+    "by_name",
+    "declared",
+    "judge",
+    "physical_scales",
+]

@@ -505,3 +505,20 @@ def _samples():
         ),
         *series,
     )
+
+
+__all__ = [
+    "MOTIONS",
+    "MU",
+    "SAMPLE_ATOL",
+    "SAMPLE_RTOL",
+    "Cayley",
+    "ExtensibleLariat",
+    "Fold",
+    "Helix",
+    "Lariat",
+    "Motion",
+    "Peel",
+    "frame",
+    "sample",
+]

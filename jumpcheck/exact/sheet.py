@@ -473,3 +473,33 @@ def _samples():
             expect=1,
         ),
     )
+
+
+__all__ = [
+    "MU",
+    "N0",
+    "T0",
+    "Line",
+    "Motion",
+    "N",
+    "adapted_document",
+    "change_coordinates",
+    "fold_line",
+    "fold_quiescent",
+    "fold_steady",
+    "fold_tension",
+    "free_edge",
+    "general",
+    "helix_fold",
+    "helix_fold_quiescent",
+    "helix_line",
+    "metric_jump",
+    "place",
+    "plane_cylinder_line",
+    "plane_cylinder_quiescent",
+    "plane_cylinder_steady",
+    "quiescent",
+    "rotation",
+    "smooth_jacobian",
+    "steady",
+]

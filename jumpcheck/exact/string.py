@@ -339,3 +339,21 @@ def _samples():
             expect=1,
         ),
     )
+
+
+__all__ = [
+    "MU",
+    "N",
+    "accelerating_lariat",
+    "bad_compatibility",
+    "bad_free_end",
+    "bad_mass_flux",
+    "cayley",
+    "fold",
+    "knot",
+    "landing_under_tension",
+    "lariat",
+    "peel",
+    "table",
+    "whip_tip",
+]

@@ -152,3 +152,14 @@ class Calibration:
             float(np.median(delta) / middle) if middle > 0 else float("inf"),
             int(error.size),
         )
+
+
+__all__ = [
+    "RESOLUTIONS",
+    "Calibration",
+    "Comparison",
+    "compare",
+    "compare_run",
+    "convergence",
+    "observed_order",
+]

@@ -468,3 +468,18 @@ def _samples():
             expect=1,
         ),
     )
+
+
+__all__ = [
+    "MU",
+    "TIMES",
+    "change_coordinates",
+    "dynamic_trouser",
+    "junction_without_mass_conservation",
+    "knife",
+    "knife_declared_free",
+    "knife_fields",
+    "peel",
+    "straight_crack",
+    "trouser",
+]

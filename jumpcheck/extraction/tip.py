@@ -258,3 +258,15 @@ def extract_document(document: Any, settings: Any = None) -> TipExtraction:
 
 
 DOCUMENT = dataclasses.replace(DOCUMENT, finish=_check_mesh)
+
+
+__all__ = [
+    "DOCUMENT",
+    "MESH",
+    "SPREAD",
+    "TIP_FLAGS",
+    "TRACK",
+    "TipExtraction",
+    "extract_document",
+    "tip_from_fields",
+]

@@ -73,3 +73,12 @@ DOCUMENT = document_block(
     _finish,
     supplies=SUPPLIES,
 )
+
+
+__all__ = [
+    "DOCUMENT",
+    "PARAMS",
+    "REQUIRED",
+    "SIDE",
+    "SUPPLIES",
+]

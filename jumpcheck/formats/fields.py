@@ -213,3 +213,14 @@ def model_fields_block(
 def is_fields(document: Any) -> bool:
     """Whether a validated document is a field document."""
     return getattr(document, "kind", None) == "fields"
+
+
+__all__ = [
+    "FIELDS",
+    "FIELD_SIDE",
+    "TENSION",
+    "TRACK",
+    "fields_block",
+    "is_fields",
+    "model_fields_block",
+]

@@ -152,3 +152,13 @@ DOCUMENT = document_block(
     _finish,
     supplies=SUPPLIES,
 )
+
+
+__all__ = [
+    "DOCUMENT",
+    "JUMP",
+    "PARAMS",
+    "REQUIRED",
+    "SIDE",
+    "SUPPLIES",
+]

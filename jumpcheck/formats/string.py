@@ -90,3 +90,12 @@ DOCUMENT = document_block(
     _finish,
     supplies=SUPPLIES,
 )
+
+
+__all__ = [
+    "DOCUMENT",
+    "JUMP",
+    "PARAMS",
+    "SIDE",
+    "SUPPLIES",
+]

@@ -324,3 +324,30 @@ DOCUMENT = document_block(
     name="SheetTip",
     who="a sheet tip",
 )
+
+
+__all__ = [
+    "ADOT",
+    "AGENT_NAMES",
+    "ARM",
+    "BB",
+    "CONTOUR",
+    "DOCUMENT",
+    "E_LIMIT",
+    "FACE_SIDE",
+    "F_EXT",
+    "G_C",
+    "J_E",
+    "PARAMS",
+    "P_LIMIT",
+    "ROLES",
+    "SUPPLIES",
+    "TIP",
+    "A",
+    "D",
+    "E",
+    "G",
+    "M",
+    "P",
+    "W",
+]

@@ -178,3 +178,15 @@ def momentum_smooth(
     three equations ending in ``energyjumpelasticasmooth``): its jump is
     ``P = [[M X_tts - B X_sss]] + [[sigma]] X_s``, with the common ``tangent`` X_s."""
     return scaled(M, X_tts, X_tts_norm) + scaled(-B, X_sss, X_sss_norm) + term(sigma[:, None] * tangent)
+
+
+__all__ = [
+    "bending_energy",
+    "energy",
+    "inextensibility_derivatives",
+    "momentum",
+    "momentum_smooth",
+    "tangent",
+    "tangent_rate",
+    "torque",
+]

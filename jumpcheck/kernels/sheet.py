@@ -198,3 +198,27 @@ def energy(
     speed = norm(X_t)
     kinetic = 0.5 * mu * V_n * dot(X_t, X_t)
     return term(dot(stress.value, X_t) + kinetic, stress.scale * speed + np.abs(kinetic))
+
+
+__all__ = [
+    "Geometry",
+    "boundary_velocity",
+    "contract",
+    "curve_curvature",
+    "curve_metric",
+    "curve_tangent",
+    "energy",
+    "geodesic_curvature",
+    "geometry",
+    "inverse",
+    "line_velocity",
+    "mass_flux",
+    "metric",
+    "metric_reference",
+    "metric_side",
+    "momentum",
+    "normal_speed",
+    "position",
+    "spatial_velocity",
+    "traction",
+]

@@ -95,3 +95,14 @@ def energy(
     Its jump is ``W = E + ½ P·(X_t+ + X_t-)`` (see :mod:`jumpcheck.kernels.supplies`).
     """
     return term(sigma * dot(X_s, X_t)) + term(0.5 * mu * s0_dot * square(X_t, X_t_sq))
+
+
+__all__ = [
+    "energy",
+    "inextensibility",
+    "mass_flux",
+    "momentum",
+    "position",
+    "spatial_acceleration",
+    "spatial_velocity",
+]

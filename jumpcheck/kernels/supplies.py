@@ -178,3 +178,17 @@ def supply_scales(
     velocity = {"plus": k.X_t_plus, "minus": k.X_t_minus, "discontinuity": k.w, "velocity": k.V_agent}
     A = sE if agent == "mean" else of(velocity[agent])
     return {**physical, "W": of(None), "D": of(k.w), "A": A}
+
+
+__all__ = [
+    "AGENTS",
+    "Kinematics",
+    "absorbed",
+    "agent_power",
+    "derive",
+    "dissipation",
+    "energy",
+    "physical_scales",
+    "release_rate",
+    "supply_scales",
+]

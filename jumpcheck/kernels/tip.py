@@ -237,3 +237,19 @@ def traction_free(*, n: np.ndarray, sigma: np.ndarray, X_a: np.ndarray) -> Jump:
     ``n_a sigma^ab X_b = 0`` on the face, ``n`` the face's co-normal."""
     value, size = _traction(n, sigma, X_a)
     return Jump(value, size)
+
+
+__all__ = [
+    "Fluxes",
+    "arm_fluxes",
+    "arm_rates",
+    "boundary_boundary",
+    "contour_fluxes",
+    "contour_release",
+    "energy_release",
+    "extrapolation_weights",
+    "material_dot",
+    "material_speed",
+    "polygon_contour",
+    "traction_free",
+]

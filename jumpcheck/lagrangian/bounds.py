@@ -151,3 +151,14 @@ def deadline(what: str, source: str | None, field: str, seconds: float | None = 
         state["armed"] = False
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
+
+
+__all__ = [
+    "MAX_DEPTH",
+    "MAX_NODES",
+    "MAX_ORDER",
+    "MAX_TERMS",
+    "SECONDS",
+    "deadline",
+    "measure",
+]

@@ -187,3 +187,12 @@ class Calculus:
         for definition, symbol in self._restore:
             x = x.subs(definition, symbol)
         return sp.expand(x)
+
+
+__all__ = [
+    "Calculus",
+    "add",
+    "pair",
+    "scale",
+    "zero",
+]

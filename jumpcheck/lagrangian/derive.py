@@ -620,3 +620,14 @@ def _inputs(calc: Calculus, x: Any) -> set[str]:
 def inputs(derivation: Derivation, name: str) -> frozenset[str]:
     """The one-sided arrays (jets, multipliers, law symbols) that the condition ``name`` needs."""
     return frozenset(_inputs(Calculus(derivation.model), derivation.conditions[name].expression))
+
+
+__all__ = [
+    "Condition",
+    "Derivation",
+    "Term",
+    "derive",
+    "info_jet",
+    "inputs",
+    "split_terms",
+]

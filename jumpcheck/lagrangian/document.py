@@ -202,3 +202,13 @@ def params_per_side(derivation: Derivation, document: Any) -> bool:
         for label in ("plus", "minus")
         for p in derivation.model.params.values()
     )
+
+
+__all__ = [
+    "describe",
+    "document_block",
+    "is_vector",
+    "params_per_side",
+    "side_arrays",
+    "supply_table",
+]

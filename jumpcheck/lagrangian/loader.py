@@ -149,3 +149,8 @@ def _derived(model: Any) -> Any:
             f"the derivation fails: {type(err).__name__}: {err}", source=model.source, field="density"
         ) from None
     return model
+
+
+__all__ = [
+    "load_model",
+]

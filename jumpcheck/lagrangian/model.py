@@ -415,3 +415,23 @@ class Model:
 
     def __repr__(self) -> str:
         return f"Model({self.name!r})"
+
+
+__all__ = [
+    "S0_DOT",
+    "Field",
+    "FieldInfo",
+    "GramInfo",
+    "Law",
+    "Model",
+    "Multiplier",
+    "Param",
+    "Quantity",
+    "Vec",
+    "dot",
+    "gram",
+    "gram_info",
+    "jet_name",
+    "norm",
+    "parse_jet",
+]

@@ -85,3 +85,12 @@ def bulk_label(expression: Any) -> str:
         if same(expression, expr):
             return name
     return ""
+
+
+__all__ = [
+    "bulk_entries",
+    "bulk_label",
+    "entries",
+    "label",
+    "same",
+]

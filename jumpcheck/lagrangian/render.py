@@ -278,3 +278,11 @@ def equations_latex(model: Model | Derivation) -> str:
         lines.append(f"& {condition_latex(d, c)} \\tag{{{tag}}}{end}")
     lines.append(r"\end{align}")
     return "\n".join(lines) + "\n"
+
+
+__all__ = [
+    "condition_latex",
+    "condition_text",
+    "equations_latex",
+    "equations_text",
+]

@@ -176,3 +176,13 @@ def write_format(report: ConvergenceReport, fmt: str, stream: TextIO, color: boo
         write_json(report, stream)
     else:
         write(report, stream, color)
+
+
+__all__ = [
+    "FORMATS",
+    "blocks",
+    "render",
+    "write",
+    "write_format",
+    "write_json",
+]

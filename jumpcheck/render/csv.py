@@ -140,3 +140,12 @@ class CsvRenderer(Renderer):
         writer = csv.writer(stream, lineterminator="\n")
         writer.writerow(header)
         writer.writerows(rows(report, header))
+
+
+__all__ = [
+    "COORDINATES",
+    "FIXED_COLUMNS",
+    "CsvRenderer",
+    "columns",
+    "rows",
+]

@@ -51,3 +51,11 @@ class GitHubRenderer(Renderer):
         for error in report.errors:
             stream.write(command("error", error.source, "jumpcheck input", error.message) + "\n")
         stream.write(f"jumpcheck: {summary(report)}\n")
+
+
+__all__ = [
+    "GitHubRenderer",
+    "command",
+    "escape_data",
+    "escape_property",
+]

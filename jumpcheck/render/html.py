@@ -163,3 +163,10 @@ class HtmlRenderer(Renderer):
         )
         stream.write(fragment(report, options))
         stream.write("\n</body>\n</html>\n")
+
+
+__all__ = [
+    "STYLE",
+    "HtmlRenderer",
+    "fragment",
+]

@@ -15,3 +15,8 @@ class JsonRenderer(Renderer):
         data = report.to_dict(options.per_sample)
         option = orjson.OPT_INDENT_2 | orjson.OPT_SERIALIZE_NUMPY
         stream.write(orjson.dumps(data, option=option).decode() + "\n")
+
+
+__all__ = [
+    "JsonRenderer",
+]

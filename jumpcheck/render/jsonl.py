@@ -18,3 +18,8 @@ class JsonLinesRenderer(Renderer):
             stream.write(line.decode() + "\n")
         for error in report.errors:
             stream.write(orjson.dumps(error.to_dict()).decode() + "\n")
+
+
+__all__ = [
+    "JsonLinesRenderer",
+]

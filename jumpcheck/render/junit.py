@@ -99,3 +99,8 @@ class JUnitRenderer(Renderer):
         stream.write('<?xml version="1.0" encoding="UTF-8"?>\n')
         stream.write(ET.tostring(root, encoding="unicode"))
         stream.write("\n")
+
+
+__all__ = [
+    "JUnitRenderer",
+]

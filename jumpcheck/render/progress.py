@@ -56,3 +56,9 @@ class ProgressBar:
             self._progress.start()
             self._task = self._progress.add_task("checking", total=total)
         self._progress.update(self._task, completed=done, refresh=True)
+
+
+__all__ = [
+    "MIN_FILES",
+    "ProgressBar",
+]

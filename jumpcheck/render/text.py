@@ -169,3 +169,9 @@ def _uncertainty_note(c) -> str:
     if c.max_uncertainty is None:
         return ""
     return f"uncertainty δ up to {_num(c.max_uncertainty)}"
+
+
+__all__ = [
+    "WORST_SHOWN",
+    "TextRenderer",
+]

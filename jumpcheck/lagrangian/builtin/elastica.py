@@ -25,3 +25,8 @@ sigma = model.multiplier(
 model.density(
     (mu * dot(X.t, X.t) + M * dot(X.ts, X.ts) - B * dot(X.ss, X.ss) - sigma * (dot(X.s, X.s) - 1)) / 2
 )
+
+
+__all__ = [
+    "model",
+]

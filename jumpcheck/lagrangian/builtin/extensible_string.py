@@ -13,3 +13,8 @@ lam = model.quantity("lambda", norm(X.s), "stretch |X_s|")
 U = model.quantity("U", EA / 2 * (lam - 1) ** 2, "stored energy per reference length")
 sigma = model.law("sigma", U, lam, "tension dU/dlambda (optional: derived from the law when absent)")
 model.density(mu / 2 * dot(X.t, X.t) - U)
+
+
+__all__ = [
+    "model",
+]

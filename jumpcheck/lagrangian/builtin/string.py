@@ -18,3 +18,8 @@ sigma = model.multiplier(
     residual=norm(X.s) - 1,
 )
 model.density((mu * dot(X.t, X.t) - sigma * (dot(X.s, X.s) - 1)) / 2)
+
+
+__all__ = [
+    "model",
+]

@@ -23,6 +23,7 @@ import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -142,7 +143,6 @@ def _attack_hdf5(f, rng: np.random.Generator) -> None:
     """One structural attack on an open HDF5 (or netCDF-4) file."""
     import h5py
 
-    out = outside()
     datasets, groups = _datasets(f), _groups(f)
     target = _pick(rng, datasets) or "extra"
     group = f[_pick(rng, groups)]
@@ -152,118 +152,226 @@ def _attack_hdf5(f, rng: np.random.Generator) -> None:
         del f[target]
     else:
         shape = (3,)
-    if action == 0:
-        group["elsewhere"] = h5py.ExternalLink(str(out / "other.h5"), _pick(rng, ["/plus", "/values", "/"]))
-    elif action == 1:
-        n = max(int(np.prod(shape)), 1)
-        f.create_dataset(
-            target,
-            shape=shape or (),
-            dtype="<f8",
-            external=[(str(out / _pick(rng, ["passwd", "fifo"])), 0, 8 * n)],
-        )
-    elif action == 2:
-        layout = h5py.VirtualLayout(shape=(3,), dtype="f8")
-        layout[:] = h5py.VirtualSource(str(out / "other.h5"), "values", shape=(64,))[:3]
-        f.create_virtual_dataset(target, layout)
-    elif action == 3:  # a cycle
-        name = _pick(rng, [g for g in groups if g != "/"]) or "/"
-        f[name]["again"] = f[name] if rng.integers(2) else f["/"]
-    elif action == 4:  # soft links: a cycle, to nothing, elsewhere in the file
-        kind = int(rng.integers(3))
-        path = {0: f"{group.name.rstrip('/')}/loop", 1: "/nowhere/at/all", 2: "/" + target}[kind]
-        group["loop" if kind == 0 else "soft"] = h5py.SoftLink(path)
-    elif action == 5:  # groups that each link the next one twice
-        depth = int(rng.integers(8, 26))
-        chain = [group.create_group(f"dag{i}") for i in range(depth)]
-        for here, following in itertools.pairwise(chain):
-            here["a"], here["b"] = following, following
-    elif action == 6:  # a huge declared shape, never written (fill values)
-        rows = int(rng.choice([10**9, 10**12]))  # beyond the budget (below it, they would be read)
-        f.create_dataset(
-            target, shape=(rows, *shape[1:]), dtype="f8", chunks=(1 << 14, *shape[1:]), compression="gzip"
-        )
-    elif action == 7:  # texts, many of them or a long one
-        count = int(rng.choice([1, 10**7]))
-        width = int(rng.choice([8, 5000, 1 << 16]))
-        f.create_dataset(
-            target, shape=(count,), dtype=f"S{width}", chunks=(min(count, 1 << 12),), compression="gzip"
-        )
-    elif action == 8:  # odd data types
-        kinds = [
-            np.zeros(shape or (), dtype=[("a", "f8"), ("b", "i4")]),
-            np.zeros(shape or (), dtype="c16"),
-            np.zeros(shape or (), dtype="f2"),
-            np.zeros(shape or (), dtype="u8") + np.iinfo(np.uint64).max,
-            np.zeros(shape or (), dtype=bool),
-            np.zeros(shape or (), dtype="V8"),
-        ]
-        choice = int(rng.integers(len(kinds) + 3))
-        if choice < len(kinds):
-            f.create_dataset(target, data=kinds[choice])
-        elif choice == len(kinds):
-            f.create_dataset(target, shape=(3,), dtype=h5py.vlen_dtype(np.float64))
-        elif choice == len(kinds) + 1:
-            f.create_dataset(target, shape=(2,), dtype=h5py.ref_dtype)[0] = f["/"].ref
-        else:
-            f.create_dataset(target, data=h5py.Empty("f8"))
-    elif action == 9:  # a value moved into an attribute, or an attribute beside a dataset of its name
-        name = target.rsplit("/", 1)
-        parent = f[name[0]] if len(name) == 2 else f["/"]
-        parent.attrs[name[-1]] = _pick(rng, [1.0, "text", np.zeros(3), "x" * 10_000, np.zeros((2, 2))])
-        if rng.integers(2):
-            parent.create_dataset(name[-1], data=np.zeros(3))
-    elif action == 10:  # deep nesting
-        node = group
-        for i in range(int(rng.integers(60, 80))):
-            node = node.create_group(f"n{i}")
-    elif action == 11:  # many objects
-        for i in range(int(rng.integers(200, 400))):
-            group.create_group(f"many{i}")
-        for i in range(int(rng.integers(0, 3))):
-            group.attrs[f"a{i}"] = np.zeros(int(rng.integers(1, 8000)))
-    elif action == 12:  # nothing, or an empty or zero-length array where one was
-        if rng.integers(2):
-            f.create_dataset(target, shape=(0, *shape[1:]), dtype="f8")
-    elif action == 13:  # an unknown member
-        group.create_dataset(
-            _pick(rng, ["junk", "X_x", "reservoir", "body"]), data=np.zeros(int(rng.integers(1, 9)))
-        )
-    elif action == 14:  # a committed data type, and a dataset of it
-        f["kind_t"] = np.dtype("f8")
-        f.create_dataset("typed", shape=(3,), dtype=f["kind_t"])
-    elif action == 15:  # a dataset linked in two places
-        if datasets:
-            group["shared"] = f[_pick(rng, datasets)]
-    elif action == 16:  # attributes of odd types
-        group.attrs[
-            _pick(rng, ["body", "kind", "name", "jumpcheck_map", "_jumpcheck_order", "_jumpcheck_lists"])
-        ] = _pick(
-            rng,
-            [
-                np.zeros(2, dtype=[("a", "f8")]),
-                h5py.Empty("f8"),
-                b"\xff\xfe",
-                "X=nothing,t=t",
-                '["a"',
-                np.array([1, 2]),
-                '[1, 2, {"a": 3}]',
-            ],
-        )
-    elif action == 17:  # a group selected that is not there, or an H5MD marker
-        f.create_group("h5md")
-        f.create_group("particles/chain/position")
-        if rng.integers(2):
-            f["particles/chain/position/value"] = np.zeros((2, 3, 3))
-    elif action == 18:  # a huge chunk of a small array
-        f.create_dataset(target + "_c", shape=(4,), maxshape=(None,), chunks=(1 << 26,), dtype="f8")
-    else:  # dimension scales broken (netCDF's dimensions)
-        if datasets:
-            dset = f[_pick(rng, datasets)]
-            for key in ("DIMENSION_LIST", "REFERENCE_LIST", "CLASS", "NAME", "_Netcdf4Dimid"):
-                if key in dset.attrs and rng.integers(2):
-                    del dset.attrs[key]
-            dset.attrs["_Netcdf4Dimid"] = int(rng.integers(-5, 50))
+    at = _H5Target(f, h5py, outside(), datasets, groups, target, group, shape)
+    _H5_ATTACKS.get(action, _h5_dimension_scales)(at, rng)
+
+
+@dataclass(frozen=True)
+class _H5Target:
+    """What an attack on an HDF5 file works on: the file, h5py, the folder outside, the file's
+    datasets and groups, the dataset picked (removed first when the attack replaces it; its
+    shape) and the group picked."""
+
+    f: Any
+    h5py: Any
+    out: Path
+    datasets: list
+    groups: list
+    target: str
+    group: Any
+    shape: tuple
+
+
+def _h5_external_link(at: _H5Target, rng: np.random.Generator) -> None:
+    """An external link to a file outside."""
+    at.group["elsewhere"] = at.h5py.ExternalLink(
+        str(at.out / "other.h5"), _pick(rng, ["/plus", "/values", "/"])
+    )
+
+
+def _h5_external_storage(at: _H5Target, rng: np.random.Generator) -> None:
+    """A dataset stored in a file outside (a secret, a pipe)."""
+    n = max(int(np.prod(at.shape)), 1)
+    at.f.create_dataset(
+        at.target,
+        shape=at.shape or (),
+        dtype="<f8",
+        external=[(str(at.out / _pick(rng, ["passwd", "fifo"])), 0, 8 * n)],
+    )
+
+
+def _h5_virtual_dataset(at: _H5Target, rng: np.random.Generator) -> None:
+    """A virtual dataset mapping a file outside."""
+    layout = at.h5py.VirtualLayout(shape=(3,), dtype="f8")
+    layout[:] = at.h5py.VirtualSource(str(at.out / "other.h5"), "values", shape=(64,))[:3]
+    at.f.create_virtual_dataset(at.target, layout)
+
+
+def _h5_hard_cycle(at: _H5Target, rng: np.random.Generator) -> None:
+    """A cycle."""
+    name = _pick(rng, [g for g in at.groups if g != "/"]) or "/"
+    at.f[name]["again"] = at.f[name] if rng.integers(2) else at.f["/"]
+
+
+def _h5_soft_links(at: _H5Target, rng: np.random.Generator) -> None:
+    """Soft links: a cycle, to nothing, elsewhere in the file."""
+    kind = int(rng.integers(3))
+    path = {0: f"{at.group.name.rstrip('/')}/loop", 1: "/nowhere/at/all", 2: "/" + at.target}[kind]
+    at.group["loop" if kind == 0 else "soft"] = at.h5py.SoftLink(path)
+
+
+def _h5_link_dag(at: _H5Target, rng: np.random.Generator) -> None:
+    """Groups that each link the next one twice."""
+    depth = int(rng.integers(8, 26))
+    chain = [at.group.create_group(f"dag{i}") for i in range(depth)]
+    for here, following in itertools.pairwise(chain):
+        here["a"], here["b"] = following, following
+
+
+def _h5_huge_shape(at: _H5Target, rng: np.random.Generator) -> None:
+    """A huge declared shape, never written (fill values)."""
+    rows = int(rng.choice([10**9, 10**12]))  # beyond the budget (below it, they would be read)
+    at.f.create_dataset(
+        at.target,
+        shape=(rows, *at.shape[1:]),
+        dtype="f8",
+        chunks=(1 << 14, *at.shape[1:]),
+        compression="gzip",
+    )
+
+
+def _h5_texts(at: _H5Target, rng: np.random.Generator) -> None:
+    """Texts, many of them or a long one."""
+    count = int(rng.choice([1, 10**7]))
+    width = int(rng.choice([8, 5000, 1 << 16]))
+    at.f.create_dataset(
+        at.target, shape=(count,), dtype=f"S{width}", chunks=(min(count, 1 << 12),), compression="gzip"
+    )
+
+
+def _h5_odd_dtypes(at: _H5Target, rng: np.random.Generator) -> None:
+    """Odd data types."""
+    kinds = [
+        np.zeros(at.shape or (), dtype=[("a", "f8"), ("b", "i4")]),
+        np.zeros(at.shape or (), dtype="c16"),
+        np.zeros(at.shape or (), dtype="f2"),
+        np.zeros(at.shape or (), dtype="u8") + np.iinfo(np.uint64).max,
+        np.zeros(at.shape or (), dtype=bool),
+        np.zeros(at.shape or (), dtype="V8"),
+    ]
+    choice = int(rng.integers(len(kinds) + 3))
+    if choice < len(kinds):
+        at.f.create_dataset(at.target, data=kinds[choice])
+    elif choice == len(kinds):
+        at.f.create_dataset(at.target, shape=(3,), dtype=at.h5py.vlen_dtype(np.float64))
+    elif choice == len(kinds) + 1:
+        at.f.create_dataset(at.target, shape=(2,), dtype=at.h5py.ref_dtype)[0] = at.f["/"].ref
+    else:
+        at.f.create_dataset(at.target, data=at.h5py.Empty("f8"))
+
+
+def _h5_value_as_attribute(at: _H5Target, rng: np.random.Generator) -> None:
+    """A value moved into an attribute, or an attribute beside a dataset of its name."""
+    name = at.target.rsplit("/", 1)
+    parent = at.f[name[0]] if len(name) == 2 else at.f["/"]
+    parent.attrs[name[-1]] = _pick(rng, [1.0, "text", np.zeros(3), "x" * 10_000, np.zeros((2, 2))])
+    if rng.integers(2):
+        parent.create_dataset(name[-1], data=np.zeros(3))
+
+
+def _h5_deep_nesting(at: _H5Target, rng: np.random.Generator) -> None:
+    """Deep nesting."""
+    node = at.group
+    for i in range(int(rng.integers(60, 80))):
+        node = node.create_group(f"n{i}")
+
+
+def _h5_many_objects(at: _H5Target, rng: np.random.Generator) -> None:
+    """Many objects."""
+    for i in range(int(rng.integers(200, 400))):
+        at.group.create_group(f"many{i}")
+    for i in range(int(rng.integers(0, 3))):
+        at.group.attrs[f"a{i}"] = np.zeros(int(rng.integers(1, 8000)))
+
+
+def _h5_empty_array(at: _H5Target, rng: np.random.Generator) -> None:
+    """Nothing, or an empty or zero-length array where one was."""
+    if rng.integers(2):
+        at.f.create_dataset(at.target, shape=(0, *at.shape[1:]), dtype="f8")
+
+
+def _h5_unknown_member(at: _H5Target, rng: np.random.Generator) -> None:
+    """An unknown member."""
+    at.group.create_dataset(
+        _pick(rng, ["junk", "X_x", "reservoir", "body"]), data=np.zeros(int(rng.integers(1, 9)))
+    )
+
+
+def _h5_committed_type(at: _H5Target, rng: np.random.Generator) -> None:
+    """A committed data type, and a dataset of it."""
+    at.f["kind_t"] = np.dtype("f8")
+    at.f.create_dataset("typed", shape=(3,), dtype=at.f["kind_t"])
+
+
+def _h5_shared_dataset(at: _H5Target, rng: np.random.Generator) -> None:
+    """A dataset linked in two places."""
+    if at.datasets:
+        at.group["shared"] = at.f[_pick(rng, at.datasets)]
+
+
+def _h5_odd_attributes(at: _H5Target, rng: np.random.Generator) -> None:
+    """Attributes of odd types."""
+    at.group.attrs[
+        _pick(rng, ["body", "kind", "name", "jumpcheck_map", "_jumpcheck_order", "_jumpcheck_lists"])
+    ] = _pick(
+        rng,
+        [
+            np.zeros(2, dtype=[("a", "f8")]),
+            at.h5py.Empty("f8"),
+            b"\xff\xfe",
+            "X=nothing,t=t",
+            '["a"',
+            np.array([1, 2]),
+            '[1, 2, {"a": 3}]',
+        ],
+    )
+
+
+def _h5_h5md_marker(at: _H5Target, rng: np.random.Generator) -> None:
+    """A group selected that is not there, or an H5MD marker."""
+    at.f.create_group("h5md")
+    at.f.create_group("particles/chain/position")
+    if rng.integers(2):
+        at.f["particles/chain/position/value"] = np.zeros((2, 3, 3))
+
+
+def _h5_huge_chunk(at: _H5Target, rng: np.random.Generator) -> None:
+    """A huge chunk of a small array."""
+    at.f.create_dataset(at.target + "_c", shape=(4,), maxshape=(None,), chunks=(1 << 26,), dtype="f8")
+
+
+def _h5_dimension_scales(at: _H5Target, rng: np.random.Generator) -> None:
+    """Dimension scales broken (netCDF's dimensions)."""
+    if at.datasets:
+        dset = at.f[_pick(rng, at.datasets)]
+        for key in ("DIMENSION_LIST", "REFERENCE_LIST", "CLASS", "NAME", "_Netcdf4Dimid"):
+            if key in dset.attrs and rng.integers(2):
+                del dset.attrs[key]
+        dset.attrs["_Netcdf4Dimid"] = int(rng.integers(-5, 50))
+
+
+#: action -> the attack on an HDF5 file it draws (any other action: broken dimension scales)
+_H5_ATTACKS = {
+    0: _h5_external_link,
+    1: _h5_external_storage,
+    2: _h5_virtual_dataset,
+    3: _h5_hard_cycle,
+    4: _h5_soft_links,
+    5: _h5_link_dag,
+    6: _h5_huge_shape,
+    7: _h5_texts,
+    8: _h5_odd_dtypes,
+    9: _h5_value_as_attribute,
+    10: _h5_deep_nesting,
+    11: _h5_many_objects,
+    12: _h5_empty_array,
+    13: _h5_unknown_member,
+    14: _h5_committed_type,
+    15: _h5_shared_dataset,
+    16: _h5_odd_attributes,
+    17: _h5_h5md_marker,
+    18: _h5_huge_chunk,
+}
 
 
 def _structure(data: bytes, rng: np.random.Generator) -> bytes:

@@ -170,8 +170,15 @@ def extract(
     limits: Limits = DEFAULT,
     model: Any = None,
 ):
-    """The one-sided limits of a field document (see :func:`jumpcheck.extraction.extract`);
-    ``model`` as for :func:`check` (a model's field document may name a built-in model)."""
+    """The one-sided limits of a field document, with their uncertainties (:mod:`jumpcheck.extraction`).
+
+    ``document``: a path (any container, ``FILE::/GROUP``), a tree, an xarray Dataset or a
+    validated field document; ``settings``: :class:`jumpcheck.extraction.Settings`, a dict of
+    them (``{"window": 20, "frames": "44:302"}``) or None (the body's defaults); ``mapping``:
+    roles to names for files and Datasets in other layouts; ``model`` as for :func:`check` (a
+    model's field document may name a built-in model). Returns an
+    :class:`~jumpcheck.extraction.Extraction` (``.tree``, ``.info``); bad input raises
+    :class:`~jumpcheck.errors.JumpcheckError`."""
     from .documents import extraction
 
     with internal_errors():
@@ -208,3 +215,16 @@ def check_many(
     options = make_options(**kwargs)
     load = loader(extraction, mapping, limits=limits, strict=options.strict, model=models)
     return check_batch(paths, options, load, jobs=jobs, progress=progress, client=client)
+
+
+__all__ = [
+    "INVARIANCE_CHECKS",
+    "Source",
+    "check",
+    "check_many",
+    "declarable_supplies",
+    "extract",
+    "known_check_ids",
+    "loader",
+    "make_options",
+]

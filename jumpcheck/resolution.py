@@ -592,17 +592,20 @@ def supply_scale(document, options, name: str, declared) -> float:
     ``G``'s is ``A``'s over the speed), as the record verdicts of ``validate`` take it. A body
     without physical scales (none of the built-in ones) falls back on the sum of the norms of the
     supply's terms plus ``|declared|`` (docs/reference/spec.md §5)."""
+    from ._case import case_agent
     from .bodies import for_document
     from .bodies._base import take
-    from .engine import _agent, _chunks
+    from .engine import whole_chunk
 
     body = for_document(document)
     state = body.state(document)
-    agent, state = _agent(body, state, document, options)
+    agent, state = case_agent(body, state, document, options)
     total, count, fallback = 0.0, 0, False
     n = document.n_samples
+    size = whole_chunk(options.chunk_size)  # the engine's chunks
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        for start, stop in _chunks(n, options.chunk_size):
+        for start in range(0, n, size):
+            stop = min(n, start + size)
             ev = body.evaluate(take(state, start, stop))
             m = stop - start
             physical = ev.scales(agent)
@@ -891,3 +894,33 @@ def _record(stats, mask: np.ndarray | None):
         return None
     mean, stderr, _ = record_mean(np.asarray(stats.values)[use])
     return mean, stderr
+
+
+__all__ = [
+    "ASSUMED",
+    "ASYMPTOTIC_TOL",
+    "COVERAGE",
+    "DIVERGING",
+    "FS_ASSUMED",
+    "FS_OBSERVED",
+    "MEASURED_RTOL",
+    "MIN_COMMON",
+    "MONOTONE",
+    "NEGLIGIBLE",
+    "NOISE",
+    "OSCILLATORY",
+    "ROUNDING",
+    "ConvergenceReport",
+    "Run",
+    "Series",
+    "analyse",
+    "asymptotic_ratio",
+    "converge",
+    "converge_documents",
+    "equivalence",
+    "extrapolated",
+    "gci",
+    "observed_order",
+    "supply_scale",
+    "verdict",
+]

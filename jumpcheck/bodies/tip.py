@@ -27,7 +27,7 @@ from ..kernels.sheet import contract
 from ..kernels.supplies import Kinematics, absorbed
 from ..quantities import CheckInfo
 from . import _tip_lines
-from ._base import Body, Evaluation, Partial, _arrays, spatial
+from ._base import Body, Evaluation, Partial, n_rows, spatial
 
 #: how closely an arm's tangent must follow the tip's motion for ``X_t + s τ = w`` to apply
 _ALONG_RTOL = 1e-9
@@ -432,7 +432,7 @@ class SheetTip(Body):
             gaps.append(np.sqrt(np.maximum(k.material_dot(a, gap, gap), 0.0)).max(axis=1))
         if not gaps:
             return {}
-        n = max(x.shape[0] for _, x in _arrays(state))
+        n = n_rows(state)
         gap, adot = np.broadcast_arrays(np.maximum.reduce(gaps), adot)
         ratio = np.broadcast_to(np.divide(gap, adot, out=np.zeros(adot.shape), where=adot > 0), (n,))
         kinked = ratio > _KINK_RTOL
@@ -547,7 +547,7 @@ class SheetTip(Body):
         else:
             limit = [on_arms.P, on_arms.W]
         G_c = np.divide(-BB.value, adot, out=np.zeros(np.broadcast(BB.value, adot).shape), where=moving)
-        n = max(x.shape[0] for _, x in _arrays(state))
+        n = n_rows(state)
         lines = (
             _tip_lines.evaluate(state.lines, n, C.eps[0] if C.bounds else None, checks=checks)
             if state.lines is not None
@@ -650,7 +650,7 @@ class SheetTip(Body):
         arms, C, w, lam0_dot = state.arms, state.contours, state.w, state.lam0_dot
         parts: list[Jump] = []
         applies: list[np.ndarray] = []
-        n = max(a.shape[0] for _, a in _arrays(state))  # the samples of the chunk
+        n = n_rows(state)  # the samples of the chunk
         if state.steady and C.bounds:
             moving = C.X_t + np.einsum("na,nkai->nki", lam0_dot, C.X_a) - w[:, None, :]
             # sized by the velocity relative to the tip, which a boost does not change
@@ -684,3 +684,13 @@ class SheetTip(Body):
             np.logical_or.reduce(applies),
             "no steady contour, and no face or strand follows the tip's motion or gives its side state",
         )
+
+
+__all__ = [
+    "Arms",
+    "Contours",
+    "SheetTip",
+    "Sides",
+    "TipEvaluation",
+    "TipState",
+]

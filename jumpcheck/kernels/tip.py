@@ -280,3 +280,21 @@ def arm_invariant_sizes(
     f_size = np.abs(f) * norm(tau)
     flow = np.abs(m * s)
     return (f_size + flow * v).sum(axis=-1), (f_size * v + 0.5 * flow * v * v).sum(axis=-1)
+
+
+__all__ = [
+    "Fluxes",
+    "arm_fluxes",
+    "arm_invariant_sizes",
+    "arm_rates",
+    "boundary_boundary",
+    "contour_fluxes",
+    "contour_release",
+    "energy_release",
+    "extrapolation_weights",
+    "invariant_sizes",
+    "material_dot",
+    "material_speed",
+    "polygon_contour",
+    "traction_free",
+]

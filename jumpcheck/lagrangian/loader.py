@@ -16,7 +16,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import JumpcheckError
-from . import BUILTIN, require_sympy
+from ._extra import require_sympy
+from .builtin import BUILTIN
 
 
 def _the_model(module: Any, source: str) -> Any:
@@ -148,3 +149,8 @@ def _derived(model: Any) -> Any:
             f"the derivation fails: {type(err).__name__}: {err}", source=model.source, field="density"
         ) from None
     return model
+
+
+__all__ = [
+    "load_model",
+]

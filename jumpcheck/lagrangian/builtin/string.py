@@ -1,6 +1,6 @@
 """The inextensible string (seed section "A point discontinuity in a string", eq. ``stringaction``)."""
 
-from jumpcheck.lagrangian import Model, dot, norm
+from jumpcheck.lagrangian.model import Model, dot, norm
 
 model = Model(
     "string",
@@ -18,3 +18,8 @@ sigma = model.multiplier(
     residual=norm(X.s) - 1,
 )
 model.density((mu * dot(X.t, X.t) - sigma * (dot(X.s, X.s) - 1)) / 2)
+
+
+__all__ = [
+    "model",
+]

@@ -276,27 +276,7 @@ def analyse(
       finest runs, and with four or more runs from the next triple with the fine order (which
       must not oscillate or diverge itself).
     """
-    values = np.asarray(values, dtype=float)
-    if values.ndim == 1:
-        values = values[:, None]
-        kind = kind or "scalar"
-    kind = kind or "vector"
-    h = np.asarray(h, dtype=float)
-    if h.shape != (values.shape[0],):
-        raise JumpcheckError(f"{values.shape[0]} runs but {h.size} resolutions", field="h")
-    if values.shape[0] < 2:
-        raise JumpcheckError("a resolution series needs two runs or more", field="runs")
-    if not np.all(np.isfinite(values)):
-        raise JumpcheckError("every value of a series must be a finite number", field=name)
-    if not np.all(np.isfinite(h)) or np.any(h <= 0):
-        raise JumpcheckError("every node spacing must be a positive number", field="h")
-    sort = np.argsort(h, kind="stable")
-    h, values = h[sort], values[sort]
-    if np.any(np.diff(h) <= 1e-12 * h[1:]):
-        raise JumpcheckError(
-            "two runs have the same resolution: a series needs different node spacings", field="h"
-        )
-    se = None if stderr is None else np.asarray(stderr, dtype=float).reshape(values.shape)[sort]
+    values, h, se, kind = _series_input(name, values, h, stderr, kind)
     r = h[1:] / h[:-1]
     floor = ROUNDING * np.max(np.abs(values), axis=0)
     runs, comps = values.shape
@@ -338,17 +318,7 @@ def analyse(
             coarser.append(
                 {"runs": [i, i + 1, i + 2], "order": p_i, "convergence": conv_i, "extrapolated": ext_i}
             )
-    asymptotic: list[bool | None] = []
-    for j in range(comps):
-        ratios = [x[j] for x in (ratio, ratio_coarse) if np.isfinite(x[j])]
-        # a coarser triple that oscillates or diverges is not in the asymptotic range either
-        coarse_bad = bool(coarser) and coarser[0]["convergence"][j] in (OSCILLATORY, DIVERGING)
-        if convergence[j] in (OSCILLATORY, DIVERGING) or (convergence[j] == MONOTONE and coarse_bad):
-            asymptotic.append(False)
-        elif not ratios:
-            asymptotic.append(None)
-        else:
-            asymptotic.append(all(1.0 / (1.0 + asymptotic_tol) <= x <= 1.0 + asymptotic_tol for x in ratios))
+    asymptotic = _asymptotic(convergence, ratio, ratio_coarse, coarser, asymptotic_tol)
     u_stat = se[0] if se is not None else np.zeros(comps)
     phi1 = values[0]
 
@@ -374,6 +344,49 @@ def analyse(
         uncertainty=np.hypot(u_num, u_stat),
         coarser=coarser,
     )
+
+
+def _series_input(name: str, values, h, stderr, kind: str | None):
+    """:func:`analyse`'s input checked and sorted finest first: (values (runs, comps), h, standard
+    errors or None, kind)."""
+    values = np.asarray(values, dtype=float)
+    if values.ndim == 1:
+        values = values[:, None]
+        kind = kind or "scalar"
+    kind = kind or "vector"
+    h = np.asarray(h, dtype=float)
+    if h.shape != (values.shape[0],):
+        raise JumpcheckError(f"{values.shape[0]} runs but {h.size} resolutions", field="h")
+    if values.shape[0] < 2:
+        raise JumpcheckError("a resolution series needs two runs or more", field="runs")
+    if not np.all(np.isfinite(values)):
+        raise JumpcheckError("every value of a series must be a finite number", field=name)
+    if not np.all(np.isfinite(h)) or np.any(h <= 0):
+        raise JumpcheckError("every node spacing must be a positive number", field="h")
+    sort = np.argsort(h, kind="stable")
+    h, values = h[sort], values[sort]
+    if np.any(np.diff(h) <= 1e-12 * h[1:]):
+        raise JumpcheckError(
+            "two runs have the same resolution: a series needs different node spacings", field="h"
+        )
+    se = None if stderr is None else np.asarray(stderr, dtype=float).reshape(values.shape)[sort]
+    return values, h, se, kind
+
+
+def _asymptotic(convergence, ratio, ratio_coarse, coarser, asymptotic_tol: float) -> list[bool | None]:
+    """Per component, whether the runs are in the asymptotic range (None: nothing tells)."""
+    asymptotic: list[bool | None] = []
+    for j, conv in enumerate(convergence):
+        ratios = [x[j] for x in (ratio, ratio_coarse) if np.isfinite(x[j])]
+        # a coarser triple that oscillates or diverges is not in the asymptotic range either
+        coarse_bad = bool(coarser) and coarser[0]["convergence"][j] in (OSCILLATORY, DIVERGING)
+        if conv in (OSCILLATORY, DIVERGING) or (conv == MONOTONE and coarse_bad):
+            asymptotic.append(False)
+        elif not ratios:
+            asymptotic.append(None)
+        else:
+            asymptotic.append(all(1.0 / (1.0 + asymptotic_tol) <= x <= 1.0 + asymptotic_tol for x in ratios))
+    return asymptotic
 
 
 def equivalence(deviation: float, u: float, tau: float, coverage: float = COVERAGE) -> dict[str, Any]:
@@ -715,46 +728,12 @@ def converge_documents(
 ) -> ConvergenceReport:
     """:func:`converge` of validated documents, each with its source label."""
     from .api import make_options
-    from .documents import extracted_tree, parse
     from .engine import check_document, declared_supplies
-    from .formats.fields import is_fields
     from .tolerances import ToleranceLayer, Tolerances
 
-    if len(documents) < 2:
-        raise JumpcheckError(
-            "a resolution series needs two runs or more (three for an observed order)", field="runs"
-        )
-    for given, label in ((h, "--h"), (nodes, "--nodes")):
-        if given is not None and len(given) != len(documents):
-            raise JumpcheckError(f"{len(given)} values for {len(documents)} runs", field=label)
-    if h is not None and nodes is not None:
-        raise JumpcheckError("give the spacings or the node counts, not both", field="--h")
-    if nodes is not None:
-        if any(int(n) < 2 for n in nodes):
-            raise JumpcheckError("a grid has two nodes or more", field="--nodes")
-        h = [1.0 / (int(n) - 1) for n in nodes]
-    if h is not None and any(not (math.isfinite(x) and x > 0) for x in h):
-        raise JumpcheckError("every node spacing must be a positive number", field="--h")
-    if order is not None and not (math.isfinite(order) and order > 0):
-        raise JumpcheckError("the order must be a positive number", field="--order")
+    h = _spacings(len(documents), h, nodes, order)
     _same_problem(documents)
-    jumps: list[tuple[Any, str, float, int | None]] = []
-    with internal_errors():
-        for i, (doc, source) in enumerate(documents):
-            spacing, count = _resolution(doc)
-            if h is not None:
-                spacing = float(h[i])
-            if spacing is None:
-                raise JumpcheckError(
-                    "a jump document that was not extracted records no node spacing: give "
-                    "--h (one per run) or --nodes, or the field documents",
-                    source=source,
-                    field="h",
-                )
-            if is_fields(doc):
-                doc = parse(extracted_tree(doc, source, extraction), source, models)
-            jumps.append((doc, source, spacing, count))
-    jumps.sort(key=lambda j: j[2])
+    jumps = _jumps(documents, h, extraction, models)
     masks, notes = _common_span([doc for doc, *_ in jumps])
     built: list[Run] = []
     with internal_errors():
@@ -796,21 +775,7 @@ def converge_documents(
                 )
             notes.append(f"{name}: undefined in {missing.source} (zero speed, or no frame); not analysed")
             continue
-        values = np.array([np.atleast_1d(np.asarray(m, dtype=float)) for m, _ in means])
-        se = None
-        if any(e is not None for _, e in means):
-            # an extracted run without a standard error (too few samples for batch means) is not
-            # exact: its statistical part is unknown, never zero
-            unknown_se = [np.inf if getattr(r.document, "extraction", None) else 0.0 for r in built]
-            se = np.array(
-                [
-                    np.atleast_1d(np.asarray(e, dtype=float))
-                    if e is not None
-                    else np.full(values.shape[1], u)
-                    for (_, e), u in zip(means, unknown_se, strict=True)
-                ]
-            )
-            se = np.where(np.isnan(se), np.inf, se)
+        values, se = _means(means, built)
         kind = "vector" if np.ndim(stats[0].mean) else "scalar"
         series = analyse(
             name,
@@ -832,6 +797,73 @@ def converge_documents(
             series = _with_verdict(series, verdict(series, mean_target, scale, rt, at, coverage))
         supplies[name] = series
     return ConvergenceReport(built, supplies, coverage, order, notes)
+
+
+def _spacings(runs: int, h, nodes, order) -> Sequence[float] | None:
+    """The node spacings the user gives for a series of ``runs`` (from ``h`` or ``nodes``; None:
+    each run's own), the order checked too; bad values raise JumpcheckError naming the option."""
+    if runs < 2:
+        raise JumpcheckError(
+            "a resolution series needs two runs or more (three for an observed order)", field="runs"
+        )
+    for given, label in ((h, "--h"), (nodes, "--nodes")):
+        if given is not None and len(given) != runs:
+            raise JumpcheckError(f"{len(given)} values for {runs} runs", field=label)
+    if h is not None and nodes is not None:
+        raise JumpcheckError("give the spacings or the node counts, not both", field="--h")
+    if nodes is not None:
+        if any(int(n) < 2 for n in nodes):
+            raise JumpcheckError("a grid has two nodes or more", field="--nodes")
+        h = [1.0 / (int(n) - 1) for n in nodes]
+    if h is not None and any(not (math.isfinite(x) and x > 0) for x in h):
+        raise JumpcheckError("every node spacing must be a positive number", field="--h")
+    if order is not None and not (math.isfinite(order) and order > 0):
+        raise JumpcheckError("the order must be a positive number", field="--order")
+    return h
+
+
+def _jumps(documents, h, extraction, models) -> list[tuple[Any, str, float, int | None]]:
+    """Each run as (jump document, source, node spacing, node count), finest first; a field
+    document is extracted first."""
+    from .documents import extracted_tree, parse
+    from .formats.fields import is_fields
+
+    jumps: list[tuple[Any, str, float, int | None]] = []
+    with internal_errors():
+        for i, (doc, source) in enumerate(documents):
+            spacing, count = _resolution(doc)
+            if h is not None:
+                spacing = float(h[i])
+            if spacing is None:
+                raise JumpcheckError(
+                    "a jump document that was not extracted records no node spacing: give "
+                    "--h (one per run) or --nodes, or the field documents",
+                    source=source,
+                    field="h",
+                )
+            if is_fields(doc):
+                doc = parse(extracted_tree(doc, source, extraction), source, models)
+            jumps.append((doc, source, spacing, count))
+    jumps.sort(key=lambda j: j[2])
+    return jumps
+
+
+def _means(means, built) -> tuple[np.ndarray, np.ndarray | None]:
+    """The runs' record means of one supply (runs, comps), and their standard errors (None when
+    no run has one)."""
+    values = np.array([np.atleast_1d(np.asarray(m, dtype=float)) for m, _ in means])
+    if not any(e is not None for _, e in means):
+        return values, None
+    # an extracted run without a standard error (too few samples for batch means) is not
+    # exact: its statistical part is unknown, never zero
+    unknown_se = [np.inf if getattr(r.document, "extraction", None) else 0.0 for r in built]
+    se = np.array(
+        [
+            np.atleast_1d(np.asarray(e, dtype=float)) if e is not None else np.full(values.shape[1], u)
+            for (_, e), u in zip(means, unknown_se, strict=True)
+        ]
+    )
+    return values, np.where(np.isnan(se), np.inf, se)
 
 
 def _with_verdict(series: Series, v: dict[str, Any]) -> Series:

@@ -144,6 +144,9 @@ class Scan:
     stat: np.ndarray
     #: (G, W, F): the window fits on the body
     fits: np.ndarray
+    #: (G, W, F): every component of the window's values is finite (None: judged from ``value``,
+    #: which then holds every component)
+    known: np.ndarray | None = None
 
 
 def uniform(coords: np.ndarray) -> bool:
@@ -154,31 +157,46 @@ def uniform(coords: np.ndarray) -> bool:
     return bool(np.ptp(h) <= 1e-9 * np.abs(h).max())
 
 
-def scan(coords, values, frames, s0, lo, hi, side, orders, ladder: Ladder, stop=None) -> dict[int, Scan]:
+def scan(
+    coords, values, frames, s0, lo, hi, side, orders, ladder: Ladder, stop=None, components=None
+) -> dict[int, Scan]:
     """Estimates of the ``orders``-th s-derivatives at ``s0`` of a node field, for every candidate.
 
     ``values`` (m, n', c) at ``coords`` (n',); ``frames`` (F,) the frames;
     the windows start beyond ``[lo, hi]`` (F,) (``s0`` itself, or the interval
     it sweeps during a time window) and end short of ``stop`` (F,), a second
     corner (default: the body's end). Derivatives are in s: on the minus side
-    the distance ``r = s0 - s`` runs the other way.
+    the distance ``r = s0 - s`` runs the other way. ``components``: per order,
+    the indices of the components wanted (default all); a Scan then holds those,
+    with ``known`` judged from all of them.
     """
     G, W = len(ladder.gaps), len(ladder.windows)
     D1 = len(ladder.degrees) + 1
     F, c = frames.size, values.shape[2]
-    out = {k: (np.full((G, W, D1, F, c), np.nan), np.full((G, W, D1, F, c), np.nan)) for k in orders}
+    comps = {k: np.arange(c) if components is None else np.asarray(components[k]) for k in orders}
+    out = {
+        k: (np.full((G, W, D1, F, comps[k].size), np.nan), np.full((G, W, D1, F, comps[k].size), np.nan))
+        for k in orders
+    }
     fits = np.zeros((G, W, F), dtype=bool)
+    known = np.zeros((G, W, F), dtype=bool)
     if stop is None:
         stop = np.full(F, np.inf if side == "plus" else -np.inf)
+    args = (coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps, known)
     if uniform(coords):
-        _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop)
+        _scan_uniform(*args)
     else:
-        _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop)
-    return {k: Scan(v, s, fits) for k, (v, s) in out.items()}
+        _scan_general(*args)
+    return {k: Scan(v, s, fits, known) for k, (v, s) in out.items()}
 
 
-def _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop) -> None:
-    """Any grid: one batched QR per candidate window."""
+def _scan_general(
+    coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps=None, known=None
+) -> None:
+    """Any grid: one batched QR per candidate window (``comps``: per order, the components
+    written to ``out``; ``known``, (G, W, F), where the fit's values are all finite)."""
+    if comps is None:
+        comps = {k: np.arange(values.shape[2]) for k in orders}
     degrees = [*ladder.degrees, ladder.top]
     sign = 1.0 if side == "plus" else -1.0
     allowed = ladder.allowed().any(axis=2)
@@ -194,17 +212,25 @@ def _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
             use = np.flatnonzero(ok)
             r = sign * (coords[idx[use]] - s0[use, None])
             poly = polynomials(r, values[frames[use, None], idx[use]], ladder.top)
+            if known is not None:
+                known[i, j, use] = np.isfinite(poly.coef).all(axis=(1, 2))
             s2 = poly.s2()[:, degrees]
             for k in orders:
                 value, stat = out[k]
+                c = comps[k]
                 # (mixed indexing puts the frames first)
-                value[i, j, :, use] = sign**k * poly.derivatives(k)[:, degrees]
-                stat[i, j, :, use] = np.sqrt(poly.variance_factor(k)[:, degrees, None] * s2)
+                value[i, j, :, use] = sign**k * poly.derivatives(k)[:, degrees][..., c]
+                stat[i, j, :, use] = np.sqrt(poly.variance_factor(k)[:, degrees, None] * s2[..., c])
 
 
-def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop) -> None:
+def _scan_uniform(
+    coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps=None, known=None
+) -> None:
     """Equally spaced nodes: every window of one width has the same points, so one orthonormal
-    basis serves all frames and gaps; the nodes beyond the gap are gathered once as a strip."""
+    basis serves all frames and gaps; the nodes beyond the gap are gathered once as a strip
+    (``comps`` and ``known`` as for :func:`_scan_general`)."""
+    if comps is None:
+        comps = {k: np.arange(values.shape[2]) for k in orders}
     n = coords.size
     h = (coords[-1] - coords[0]) / (n - 1)
     sign = 1.0 if side == "plus" else -1.0
@@ -262,20 +288,24 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
         dof = (w - np.array(degrees) - 1).astype(float)
         s2 = np.where(dof > 0, sse / np.maximum(dof, 1), 0.0).reshape(*shape, len(degrees))
         coef = coef.reshape(*shape, P + 1)
+        if known is not None:
+            known[rows, j] = np.isfinite(coef).all(axis=(1, 3)).T
         # s0 in the window's variable: r = h (gap + offset + j), x = (r / h - gap - offset - half) / half
         x0 = -(gaps[None, :] + offset[:, None] + half) / half
+        every = {k: comps[k].size == coef.shape[1] for k in orders}
         for k in orders:
+            c = slice(None) if every[k] else comps[k]
             powers = derivative_powers(x0, P, k)
             terms = (powers @ basis) / (half * h) ** k
             # (F, c, gaps, D1)
-            value = (terms[:, None] * coef) @ upto
+            value = (terms[:, None] * coef[:, c]) @ upto
             if k == 0:
-                value += base[..., None]
+                value += base[:, c, None]
             var = ((terms**2) @ upto)[:, None]
             v_out, s_out = out[k]
             # (F, c, gaps, D1) -> (gaps, D1, F, c)
             v_out[rows, j] = sign**k * np.transpose(value, (2, 3, 0, 1))
-            s_out[rows, j] = np.sqrt(np.transpose(var * s2, (2, 3, 0, 1)))
+            s_out[rows, j] = np.sqrt(np.transpose(var * s2[:, c], (2, 3, 0, 1)))
     for k in orders:
         for a in out[k]:
             np.copyto(a, np.nan, where=~fits[:, :, None, :, None])
@@ -410,8 +440,12 @@ def choose(
     F = block_id.size
     nb = int(block_id[-1]) + 1
     B = int(np.bincount(block_id).max())
-    known = np.isfinite(result.value).all(axis=-1)
-    valid = result.fits[:, :, None, :] & ladder.allowed()[..., None] & known[:, :, :D] & known[:, :, 1:]
+    if result.known is None:
+        known = np.isfinite(result.value).all(axis=-1)
+        known = known[:, :, :D] & known[:, :, 1:]
+    else:
+        known = result.known[:, :, None]
+    valid = result.fits[:, :, None, :] & ladder.allowed()[..., None] & known
     # frame-level arrays are (G, W, D, c, nb, B), zero where the candidate is not valid
     e = _blocked(result.value[:, :, :D], nb, B, valid)
     eh = _blocked(result.value[:, :, 1:], nb, B, valid)

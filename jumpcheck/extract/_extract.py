@@ -590,30 +590,39 @@ def _limits(
         if near.any():
             text += "; " + near_end_message(near_end, selected[near], f.s)
         raise JumpcheckError(text, field="fields")
-    keep = ~missing
-    for side in limits:
-        for name, lim in limits[side].items():
-            if name in recipe.second:  # a further limit that some kept frame lacks is dropped
+    _keep(limits, ~missing, frames, recipe)
+    return limits, frames, reasons
+
+
+#: what a limit records per candidate frame (kept only at the frames used)
+_PER_FRAME = (
+    "value",
+    "delta",
+    "noise",
+    "truncation",
+    "plateau",
+    "time",
+    "track",
+    "gap",
+    "window",
+    "degree",
+    "block",
+    "s0",
+)
+
+
+def _keep(limits, keep: np.ndarray, frames: np.ndarray, recipe: Recipe) -> None:
+    """Keep, in place, each limit's per-frame records at the candidate frames ``keep`` (those that
+    are ``frames``); a further limit that some kept frame lacks is marked incomplete."""
+    for named in limits.values():
+        for name, lim in named.items():
+            if name in recipe.second:
                 lim["incomplete"] = bool(lim["missing"][keep].any())
             if "correlation" in lim:
                 lim["correlation"] = lim["correlation"][keep]
-            for key in (
-                "value",
-                "delta",
-                "noise",
-                "truncation",
-                "plateau",
-                "time",
-                "track",
-                "gap",
-                "window",
-                "degree",
-                "block",
-                "s0",
-            ):
+            for key in _PER_FRAME:
                 lim[key] = lim[key][keep]
             lim["frames"] = frames
-    return limits, frames, reasons
 
 
 def _complete_second(limits, recipe: Recipe, speed, frames) -> dict[str, Any]:
@@ -925,29 +934,15 @@ def _side(
     """Each limit of one side at the candidate frames: value, δ and its parts, the choices."""
     s0 = s0_all[candidates]
     stop = stop_all[candidates]
-    ds0 = ds0_all[candidates]
     block_id = _adapt.blocks_of(candidates.size, cfg.block)
     nb = int(block_id[-1]) + 1
     # chunks of whole blocks keep the scan's memory bounded
     per_chunk = max(1, CHUNK_FRAMES // max(cfg.block, 1))
     chunk_of = block_id // per_chunk
-    # sources on the same nodes and windows (positions and given velocities) share their fits
-    groups: dict[tuple, list[tuple]] = {}
-    for key, src in sources.items():
-        groups.setdefault((id(src.coords), src.swept, src.shifted), []).append(key)
-    shared = []
-    for keys in groups.values():
-        first = sources[keys[0]]
-        sizes = [sources[k].values.shape[2] for k in keys]
-        bounds = np.concatenate([[0], np.cumsum(sizes)])
-        slices = {k: slice(int(a), int(b)) for k, a, b in zip(keys, bounds[:-1], bounds[1:], strict=True)}
-        orders = sorted({ks for key, ks in plan.values() if key in slices})
-        shared.append((first, keys, slices, orders))
+    shared = _shared(sources, plan)
     out: dict[str, dict[str, Any]] = {}
     for name in plan:
-        out[name] = {
-            k: [] for k in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing")
-        }
+        out[name] = {k: [] for k in _CHOICE_PARTS}
         out[name].update(
             settled=np.zeros(nb, dtype=bool),
             confirmed=np.zeros(nb, dtype=bool),
@@ -955,88 +950,154 @@ def _side(
         )
     for chunk in np.unique(chunk_of):
         sel = chunk_of == chunk
-        frames = candidates[sel]
-        bid = block_id[sel] - block_id[sel][0]
-        offset = block_id[sel][0]
-        for src, keys, slices, orders in shared:
-            span = src.span or swept
-            lo, hi = (span[0][frames], span[1][frames]) if src.swept else (s0[sel], s0[sel])
-            # only what can fit in some frame of the chunk is scanned
-            room = _adapt.reach(src.coords, lo, hi, side, stop[sel])
-            part, gap_at, window_at = ladder.trim(room, least_gap)
-            if len(keys) == 1:
-                values, at = src.values, frames
-            else:  # the chunk's frames of the fields fitted together (never a copy of the record)
-                values = np.concatenate([sources[k].values[frames] for k in keys], axis=2)
-                at = np.arange(frames.size)
-            scans = _adapt.scan(src.coords, values, at, s0[sel], lo, hi, side, orders, part, stop[sel])
-            for ks in orders:
-                wanted = {name: slices[key] for name, (key, k) in plan.items() if key in slices and k == ks}
-                for name, choice in _adapt.choose(scans[ks], part, bid, wanted).items():
-                    rec = out[name]
-                    choice = replace(choice, gap=gap_at[choice.gap], window=window_at[choice.window])
-                    for part_name in (
-                        "value",
-                        "noise",
-                        "truncation",
-                        "plateau",
-                        "gap",
-                        "window",
-                        "degree",
-                        "missing",
-                    ):
-                        rec[part_name].append(getattr(choice, part_name))
-                    rec["settled"][offset : offset + choice.settled.size] = choice.settled
-                    rec["confirmed"][offset : offset + choice.settled.size] = choice.confirmed
-                    rec["dominant"][offset : offset + choice.dominant.size] = choice.dominant
+        for group in shared:
+            _scan_chunk(
+                sources,
+                plan,
+                group,
+                out,
+                side,
+                candidates[sel],
+                s0[sel],
+                stop[sel],
+                swept,
+                ladder,
+                block_id[sel],
+                least_gap,
+            )
     for name, (key, ks) in plan.items():
-        rec = out[name]
-        for part in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing"):
-            rec[part] = np.concatenate(rec[part])
-        src = sources[key]
-        span = src.span or swept
-        lo, hi = (span[0][candidates], span[1][candidates]) if src.swept else (s0, s0)
-        fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop)
-        # the own block's choice in every frame; near a block's edges the estimate and its error
-        # parts are blended with the neighbouring block's choice (a partition of unity), so that
-        # the limit does not step where the choice changes
-        own = rec["value"]
-        if cfg.adaptive and nb > 1:
-            _blend(rec, fits, ks, block_id)
-        # the uncertainty of s0 moves the limit by the next derivative times δs0
-        rec["track"] = np.abs(fits.derivative(ks + 1)) * ds0[:, None]
-        rec["time"] = np.zeros_like(rec["value"])
-        if src.swept:
-            alt = fits.derivative(ks, values=src.alt)
-            rec["time"] = np.sqrt(_adapt.systematic2(alt - own, block_id))
-            if src.shifted:  # an off-centre time fit errs more than its block's: its own change
-                rec["time"] = np.maximum(rec["time"], np.abs(alt - own))
-        rec["delta"] = np.sqrt(
-            rec["noise"] ** 2
-            + rec["truncation"] ** 2
-            + rec["plateau"] ** 2
-            + rec["time"] ** 2
-            + rec["track"] ** 2
+        _finish(
+            out[name],
+            sources[key],
+            key,
+            ks,
+            side,
+            candidates,
+            s0,
+            stop,
+            swept,
+            ds0_all[candidates],
+            ladder,
+            cfg,
+            block_id,
+            correlations,
         )
-        if correlations and rec["value"].shape[1] > 1:
-            # a vector's error has a direction: each part's, from samples of it (see _adapt.correlation)
-            directions = {
-                "noise": _centred_steps(rec["value"], block_id),
-                "truncation": fits.variant(ks, extra_degree=1) - own,
-                "plateau": _gap_change(fits, ks, own),
-                "time": alt - own if src.swept else np.zeros_like(own),
-                "track": fits.derivative(ks + 1) * ds0[:, None],
-            }
-            parts = [(rec[part], direction) for part, direction in directions.items()]
-            rec["correlation"] = _adapt.correlation(parts, block_id)
-        rec["block"] = block_id
-        rec["block_of_candidates"] = block_id
-        rec["candidates"] = candidates
-        rec["s0"] = s0
-        rec["source"] = key
-        rec["order"] = ks
-        rec["fits"] = fits
     return out
+
+
+#: what the choice gives per frame of a limit
+_CHOICE_PARTS = ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing")
+
+
+def _shared(sources, plan) -> list[tuple]:
+    """The sources on the same nodes and windows (positions and given velocities), fitted
+    together: per group (its first source, its keys, each key's slice of the components, the
+    s-derivative orders wanted, and per order the components wanted)."""
+    groups: dict[tuple, list[tuple]] = {}
+    for key, src in sources.items():
+        groups.setdefault((id(src.coords), src.swept, src.shifted), []).append(key)
+    shared = []
+    for keys in groups.values():
+        sizes = [sources[k].values.shape[2] for k in keys]
+        bounds = np.concatenate([[0], np.cumsum(sizes)])
+        slices = {k: slice(int(a), int(b)) for k, a, b in zip(keys, bounds[:-1], bounds[1:], strict=True)}
+        orders = sorted({ks for key, ks in plan.values() if key in slices})
+        # an order is estimated only for the components of the limits that want it
+        components = {
+            ks: np.concatenate(
+                [np.arange(slices[k].start, slices[k].stop) for k in keys if (k, ks) in plan.values()]
+            )
+            for ks in orders
+        }
+        shared.append((sources[keys[0]], keys, slices, orders, components))
+    return shared
+
+
+def _scan_chunk(sources, plan, group, out, side, frames, s0, stop, swept, ladder, bid, least_gap) -> None:
+    """Scan one chunk of frames for one group of sources and append, per limit, its choice."""
+    src, keys, slices, orders, components = group
+    offset = bid[0]
+    bid = bid - offset
+    span = src.span or swept
+    lo, hi = (span[0][frames], span[1][frames]) if src.swept else (s0, s0)
+    # only what can fit in some frame of the chunk is scanned
+    room = _adapt.reach(src.coords, lo, hi, side, stop)
+    part, gap_at, window_at = ladder.trim(room, least_gap)
+    if len(keys) == 1:
+        values, at = src.values, frames
+    else:  # the chunk's frames of the fields fitted together (never a copy of the record)
+        values = np.concatenate([sources[k].values[frames] for k in keys], axis=2)
+        at = np.arange(frames.size)
+    scans = _adapt.scan(src.coords, values, at, s0, lo, hi, side, orders, part, stop, components)
+    for ks in orders:
+        # each limit's components among those scanned for the order
+        place = {int(c): i for i, c in enumerate(components[ks])}
+        wanted = {
+            name: slice(place[slices[key].start], place[slices[key].stop - 1] + 1)
+            for name, (key, k) in plan.items()
+            if key in slices and k == ks
+        }
+        for name, choice in _adapt.choose(scans[ks], part, bid, wanted).items():
+            rec = out[name]
+            choice = replace(choice, gap=gap_at[choice.gap], window=window_at[choice.window])
+            for part_name in _CHOICE_PARTS:
+                rec[part_name].append(getattr(choice, part_name))
+            rec["settled"][offset : offset + choice.settled.size] = choice.settled
+            rec["confirmed"][offset : offset + choice.settled.size] = choice.confirmed
+            rec["dominant"][offset : offset + choice.dominant.size] = choice.dominant
+
+
+def _finish(rec, src, key, ks, side, candidates, s0, stop, swept, ds0, ladder, cfg, block_id, correlations):
+    """One limit's record completed: its choices joined over the chunks, blended across blocks,
+    and δ with its parts (and, with ``correlations``, the correlation of a vector's error)."""
+    nb = int(block_id[-1]) + 1
+    for part in _CHOICE_PARTS:
+        rec[part] = np.concatenate(rec[part])
+    span = src.span or swept
+    lo, hi = (span[0][candidates], span[1][candidates]) if src.swept else (s0, s0)
+    fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop)
+    # the own block's choice in every frame; near a block's edges the estimate and its error
+    # parts are blended with the neighbouring block's choice (a partition of unity), so that
+    # the limit does not step where the choice changes
+    own = rec["value"]
+    if cfg.adaptive and nb > 1:
+        _blend(rec, fits, ks, block_id)
+    # the uncertainty of s0 moves the limit by the next derivative times δs0
+    next_derivative = fits.derivative(ks + 1)
+    rec["track"] = np.abs(next_derivative) * ds0[:, None]
+    rec["time"] = np.zeros_like(rec["value"])
+    if src.swept:
+        alt = fits.derivative(ks, values=src.alt)
+        rec["time"] = np.sqrt(_adapt.systematic2(alt - own, block_id))
+        if src.shifted:  # an off-centre time fit errs more than its block's: its own change
+            rec["time"] = np.maximum(rec["time"], np.abs(alt - own))
+    rec["delta"] = np.sqrt(
+        rec["noise"] ** 2
+        + rec["truncation"] ** 2
+        + rec["plateau"] ** 2
+        + rec["time"] ** 2
+        + rec["track"] ** 2
+    )
+    if correlations and rec["value"].shape[1] > 1:
+        # a vector's error has a direction: each part's, from samples of it (see _adapt.correlation)
+        directions = {
+            "noise": _centred_steps(rec["value"], block_id),
+            "truncation": fits.variant(ks, extra_degree=1) - own,
+            "plateau": _gap_change(fits, ks, own),
+            "time": alt - own if src.swept else np.zeros_like(own),
+            "track": next_derivative * ds0[:, None],
+        }
+        parts = [(rec[part], direction) for part, direction in directions.items()]
+        rec["correlation"] = _adapt.correlation(parts, block_id)
+    rec.update(
+        block=block_id,
+        block_of_candidates=block_id,
+        candidates=candidates,
+        s0=s0,
+        source=key,
+        order=ks,
+        fits=fits,
+    )
 
 
 def blend_weights(block_id: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._fit import derivative_powers, polynomials, vander
+from ._fit import derivative_powers, polynomials, thin_product, vander
 
 #: candidate gaps and windows, in nodes (roughly geometric, so that a few cover every scale)
 GAPS = (0, 1, 2, 3, 5, 8, 12, 18, 27, 40, 60, 90)
@@ -275,16 +275,16 @@ def _scan_uniform(
         Yg = np.take(Y, gaps[:, None] + np.arange(w), axis=2)
         shape = Yg.shape[:-1]
         Yg = Yg.reshape(-1, w)
-        coef = Yg @ Q
+        coef = thin_product(Yg, Q)
         # the residual sum of squares from the residuals themselves: as sum(Y²) - sum(coef²) it
         # was the difference of two O(1) sums, so that rounding (which differs with the BLAS
         # kernel of the machine) set the smallest residuals, and through them the choice
-        resid = coef @ Q.T
+        resid = thin_product(coef, Q.T)
         np.subtract(Yg, resid, out=resid)
         sse_top = np.einsum("ij,ij->i", resid, resid)
         del resid, Yg
         coef = np.concatenate([coef, np.zeros((coef.shape[0], P - top))], axis=-1)
-        sse = sse_top[:, None] + (coef**2) @ above
+        sse = sse_top[:, None] + thin_product(coef**2, above)
         dof = (w - np.array(degrees) - 1).astype(float)
         s2 = np.where(dof > 0, sse / np.maximum(dof, 1), 0.0).reshape(*shape, len(degrees))
         coef = coef.reshape(*shape, P + 1)

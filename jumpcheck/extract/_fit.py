@@ -27,6 +27,30 @@ def vander(x: np.ndarray, degree: int) -> np.ndarray:
     return out
 
 
+#: m·n·k of one product in :func:`thin_product`: OpenBLAS runs a product this small on one thread
+SERIAL_PRODUCT = 1 << 17
+
+
+def thin_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a @ b`` for a tall 2-D ``a`` (N, k) and a small ``b`` (k, n), in blocks of rows.
+
+    Such a product moves N (k + n) numbers for 2 N k n operations: memory, not arithmetic,
+    bounds it, and OpenBLAS's threads (which it starts for a product of more than about 2¹⁸
+    operations) cost more than they give; on a machine whose cores are busy they wait for each
+    other, three times as long. In blocks below that size each product runs on one thread, with
+    the same kernel and so the same rounding as the whole product.
+    """
+    N, k = a.shape
+    n = b.shape[1]
+    rows = max(1, SERIAL_PRODUCT // max(k * n, 1))
+    if N <= rows:
+        return a @ b
+    out = np.empty((N, n), dtype=np.result_type(a, b))
+    for start in range(0, N, rows):  # a few dozen blocks at most: a loop over blocks, not samples
+        np.matmul(a[start : start + rows], b, out=out[start : start + rows])
+    return out
+
+
 def derivative_powers(x: np.ndarray, degree: int, k: int) -> np.ndarray:
     """The k-th derivatives of the monomials ``x**q``, ``q = 0 .. degree``, at ``x``:
     ``q!/(q-k)! x**(q-k)``, zero for ``q < k``; along a new last axis."""

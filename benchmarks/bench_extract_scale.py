@@ -1,10 +1,11 @@
-"""Adaptive extraction at scale against one least-squares fit per side per frame (issue 15, item 2).
+"""Adaptive extraction at scale against one least-squares fit per side per frame (issue 27).
 
-    python benchmarks/bench_extract_scale.py [--frames 10000] [--nodes 1000] [--quick]
+    PYTHONPATH=. python benchmarks/bench_extract_scale.py [--frames 10000] [--nodes 1000] [--quick]
 
 The record is a noisy manufactured lariat (jumpcheck.exact.fields, velocities and
-tension at the nodes, the kink crossing a tenth of the nodes). Measured side by side
-in one run (best of ``--repeat``):
+tension at the nodes, the kink crossing a tenth of the nodes). Measured side by side,
+three runs of each in turn (``--runs``), median and range printed, wall-clock and CPU
+time (the machine may be shared: CPU time is what the other users change least):
 
 - the floor: for every frame and each side, one vectorized least-squares fit with
   fixed settings (degree 2, the 20 nodes beyond a gap of 5 from the kink) of X, X_t
@@ -13,16 +14,22 @@ in one run (best of ``--repeat``):
 - the extraction with every setting given (``degree=2, window=20, gap=5``);
 - the adaptive extraction (the defaults: gap, window and degree chosen per block of
   frames, with calibrated uncertainties);
-- linearity: the adaptive extraction's time at a tenth of the frames and at a tenth
-  of the nodes, as the slope of log time against log size over that decade;
+- linearity: the adaptive extraction's time at a tenth of the frames, as the slope of
+  log time against log frames over that decade (and over a decade of nodes);
 - memory: the peak of the extraction's allocations (tracemalloc) beyond the document,
   at a tenth of the frames and at all of them (extraction works on chunks of frames).
+
+Targets (issue 27), each a ratio of medians of the same run: the extraction with every
+setting given ≤ 5× the floor, the adaptive one ≤ 2× that and ≤ 10× the floor, the slope
+over the decade of frames ≤ 1.15, and peak memory at all the frames ≤ 2.5× that at a
+tenth (bounded by the chunks, not the record). Exit 1 when one is missed.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import sys
 import time
 import tracemalloc
@@ -39,13 +46,17 @@ from jumpcheck.extract import Settings, extract
 DEGREE, WINDOW, GAP = 2, 20, 5
 
 
-def best(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+def timed(fn) -> tuple[float, float]:
+    """(wall-clock, CPU) seconds of one call."""
+    w0, c0 = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - w0, time.process_time() - c0
+
+
+def median_range(values: list[float]) -> str:
+    """``median (min–max)`` of a few numbers."""
+    v = sorted(values)
+    return f"{statistics.median(v):8.3g} ({v[0]:.3g}–{v[-1]:.3g})"
 
 
 def peak(fn) -> int:
@@ -83,52 +94,98 @@ def floor(doc) -> dict[str, np.ndarray]:
     return out
 
 
-def main() -> None:
+#: the targets of issue 27: (what, the ratio's key, the largest it may be)
+TARGETS = (
+    ("every setting given / the floor", "fixed/floor", 5.0),
+    ("adaptive / every setting given", "adaptive/fixed", 2.0),
+    ("adaptive / the floor", "adaptive/floor", 10.0),
+)
+#: linear in frames: the slope of log time over the decade of frames at most this
+LINEAR = 1.15
+#: bounded memory: the peak at all the frames at most this many times that at a tenth
+MEMORY = 2.5
+
+
+def measure(doc, runs: int) -> dict[str, list[tuple[float, float]]]:
+    """(wall, CPU) of the floor, the fixed and the adaptive extraction, ``runs`` times in turn."""
+    fixed = Settings(degree=DEGREE, window=WINDOW, gap=GAP)
+    out: dict[str, list[tuple[float, float]]] = {"floor": [], "fixed": [], "adaptive": []}
+    for _ in range(runs):
+        out["floor"].append(timed(lambda: floor(doc)))
+        out["fixed"].append(timed(lambda: extract(doc, fixed)))
+        out["adaptive"].append(timed(lambda: extract(doc)))
+    return out
+
+
+def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=10_000)
     parser.add_argument("--nodes", type=int, default=1_000)
-    parser.add_argument("--repeat", type=int, default=2)
-    parser.add_argument("--quick", action="store_true", help="2,000 frames × 500 nodes, one run")
+    parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--quick", action="store_true", help="2,000 frames × 500 nodes")
     args = parser.parse_args()
     if args.quick:
-        args.frames, args.nodes, args.repeat = 2_000, 500, 1
-    m, n, r = args.frames, args.nodes, args.repeat
+        args.frames, args.nodes = 2_000, 500
+    m, n, runs = args.frames, args.nodes, args.runs
     doc = record(m, n)
     f = doc.fields
     size = f.X.nbytes + f.X_t.nbytes + f.sigma.nbytes
-    fixed = Settings(degree=DEGREE, window=WINDOW, gap=GAP)
-    t_floor = best(lambda: floor(doc), r)
-    t_fixed = best(lambda: extract(doc, fixed), r)
-    t_adaptive = best(lambda: extract(doc), r)
     used = extract(doc).info["frames"]["used"]
+    times = measure(doc, runs)
     print(f"record: {m} frames × {n} nodes ({size / 1e6:.0f} MB of fields), {used} frames extracted")
-    print(f"  floor: one least-squares fit per side per frame  {t_floor:8.2f} s")
-    print(
-        f"  extraction, every setting given                  {t_fixed:8.2f} s  "
-        f"({t_fixed / t_floor:5.1f}x the floor)"
-    )
-    print(
-        f"  extraction, adaptive (the defaults)              {t_adaptive:8.2f} s  "
-        f"({t_adaptive / t_floor:5.1f}x the floor, target <= 5x)"
-    )
+    print(f"{runs} runs, median (range)               wall-clock s              CPU s")
+    labels = {
+        "floor": "floor: one fit per side per frame",
+        "fixed": "extraction, every setting given",
+        "adaptive": "extraction, adaptive (the defaults)",
+    }
+    for key, label in labels.items():
+        wall, cpu = zip(*times[key], strict=True)
+        print(f"  {label:36s} {median_range(list(wall))}  {median_range(list(cpu))}")
+    ratios = {}
+    for _, key, _ in TARGETS:
+        num, den = key.split("/")
+        for clock in (0, 1):
+            ratios[key, clock] = [a[clock] / b[clock] for a, b in zip(times[num], times[den], strict=True)]
+    missed = []
+    for what, key, limit in TARGETS:
+        wall, cpu = ratios[key, 0], ratios[key, 1]
+        ok = statistics.median(wall) <= limit
+        missed += [] if ok else [what]
+        print(
+            f"  ratio {what:32s} {median_range(wall)}  {median_range(cpu)}  "
+            f"target <= {limit:g}: {'met' if ok else 'missed'}"
+        )
     fewer_frames = record(m // 10, n)
     fewer_nodes = record(m, n // 10)
-    t_frames = best(lambda: extract(fewer_frames), r)
-    t_nodes = best(lambda: extract(fewer_nodes), r)
+    t_full = statistics.median(w for w, _ in times["adaptive"])
+    t_frames = statistics.median(timed(lambda: extract(fewer_frames))[0] for _ in range(runs))
+    t_nodes = statistics.median(timed(lambda: extract(fewer_nodes))[0] for _ in range(runs))
+    slope = math.log10(t_full / t_frames)
+    ok = slope <= LINEAR
+    missed += [] if ok else ["linear in frames"]
     print(
         f"  adaptive at {m // 10} frames: {t_frames:.2f} s; slope over the decade of frames "
-        f"{math.log10(t_adaptive / t_frames):.2f} (1 is linear)"
+        f"{slope:.2f} (1 is linear; target <= {LINEAR:g}: {'met' if ok else 'missed'})"
     )
     print(
         f"  adaptive at {n // 10} nodes: {t_nodes:.2f} s; slope over the decade of nodes "
-        f"{math.log10(t_adaptive / t_nodes):.2f} (1 is linear)"
+        f"{math.log10(t_full / t_nodes):.2f} (1 is linear)"
     )
     p_small, p_full = peak(lambda: extract(fewer_frames)), peak(lambda: extract(doc))
+    ok = p_full <= MEMORY * p_small
+    missed += [] if ok else ["bounded memory"]
     print(
         f"  peak memory beyond the document: {p_small / 1e6:.0f} MB at {m // 10} frames, "
-        f"{p_full / 1e6:.0f} MB at {m} frames (the fields: {size / 1e7:.0f} and {size / 1e6:.0f} MB)"
+        f"{p_full / 1e6:.0f} MB at {m} frames (the fields: {size / 1e7:.0f} and {size / 1e6:.0f} MB; "
+        f"target <= {MEMORY:g}x: {'met' if ok else 'missed'})"
     )
+    if missed:
+        print(f"targets missed: {', '.join(missed)}")
+        return 1
+    print("every target met")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

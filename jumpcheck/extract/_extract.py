@@ -1370,42 +1370,48 @@ def _record(lim: dict[str, Any], ladder) -> dict[str, Any]:
     """What was chosen for one limit, block by block, and why: the parts of δ (medians over the
     block's frames) and whether the limit settled (a larger gap confirms it)."""
     frames = lim["frames"]
-    block = lim["block"]
+    # the frames of a block are consecutive (the blocks follow the frames)
+    blocks, first, size = np.unique(lim["block"], return_index=True, return_counts=True)
     gaps, windows, degrees = (np.array(v) for v in (ladder.gaps, ladder.windows, ladder.degrees))
+    g, w, p = _main_choice(lim, blocks, (gaps.size, windows.size, degrees.size))
     rows: dict[str, list] = {
-        k: []
-        for k in (
-            "frames",
-            "gap",
-            "window",
-            "degree",
-            "noise",
-            "truncation",
-            "plateau",
-            "time",
-            "settled",
-            "confirmed",
-            "dominant",
-        )
+        "frames": np.stack([frames[first], frames[first + size - 1]], axis=1).tolist(),
+        "gap": gaps[g].tolist(),
+        "window": windows[w].tolist(),
+        "degree": degrees[p].tolist(),
     }
-    for b in np.unique(block):
-        here = block == b
-        if not here.any():
-            continue
-        # the block's main choice: the setting most of its frames use
-        keys = np.stack([lim["gap"][here], lim["window"][here], lim["degree"][here]])
-        uniq, counts = np.unique(keys, axis=1, return_counts=True)
-        g, w, p = uniq[:, np.argmax(counts)]
-        rows["frames"].append([int(frames[here][0]), int(frames[here][-1])])
-        rows["gap"].append(int(gaps[g]))
-        rows["window"].append(int(windows[w]))
-        rows["degree"].append(int(degrees[p]))
-        for part in ("noise", "truncation", "plateau", "time"):
-            rows[part].append(float(np.median(np.linalg.norm(lim[part][here], axis=1))))
-        rows["settled"].append(bool(lim["settled"][b]))
-        rows["confirmed"].append(bool(lim["confirmed"][b]))
-        rows["dominant"].append(str(lim["dominant"][b]))
+    for part in ("noise", "truncation", "plateau", "time"):
+        rows[part] = _block_medians(np.linalg.norm(lim[part], axis=1), first, size).tolist()
+    rows["settled"] = [bool(x) for x in lim["settled"][blocks]]
+    rows["confirmed"] = [bool(x) for x in lim["confirmed"][blocks]]
+    rows["dominant"] = [str(x) for x in lim["dominant"][blocks]]
     return rows
+
+
+def _main_choice(lim: dict[str, Any], blocks: np.ndarray, shape: tuple[int, int, int]):
+    """Per block, the setting most of its frames use (of several, the first in the ladder's
+    order of gap, window, degree), as ladder indices (g, w, p)."""
+    size = int(np.prod(shape))
+    key = np.ravel_multi_index((lim["gap"], lim["window"], lim["degree"]), shape)
+    pair, count = np.unique(lim["block"].astype(np.int64) * size + key, return_counts=True)
+    where = np.searchsorted(blocks, pair // size)
+    # by block, then the most frames, then the ladder's order: each block's first is its choice
+    order = np.lexsort((pair, -count, where))
+    pick = order[np.searchsorted(where[order], np.arange(blocks.size))]
+    return np.unravel_index(pair[pick] % size, shape)
+
+
+def _block_medians(x: np.ndarray, first: np.ndarray, size: np.ndarray) -> np.ndarray:
+    """The median of ``x`` over each run of consecutive entries (``first``, ``size``), as
+    ``np.median`` gives it (the mean of the middle two of an even count; NaN if any is NaN)."""
+    group = np.repeat(np.arange(first.size), size)
+    ranked = x[np.lexsort((x, group))]
+    lower = first + (size - 1) // 2
+    upper = first + size // 2
+    out = (ranked[lower] + ranked[upper]) / 2
+    out = np.where(lower == upper, ranked[lower], out)
+    nan = np.add.reduceat(np.isnan(x).astype(int), first) > 0 if x.size else np.zeros(0, bool)
+    return np.where(nan, np.nan, out)
 
 
 def _is_reservoir(doc, label: str) -> bool:

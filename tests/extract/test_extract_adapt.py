@@ -343,3 +343,83 @@ def test_the_correlation_of_a_vector_error_from_samples_of_its_parts_directions(
     np.testing.assert_array_equal(none, np.broadcast_to(np.eye(3), (F, 3, 3)))
     zero = adapt.correlation([(np.zeros((F, 3)), samples)], block)
     np.testing.assert_array_equal(zero, np.broadcast_to(np.eye(3), (F, 3, 3)))
+
+
+@pytest.mark.parametrize("uniform", [True, False])
+def test_a_scan_of_some_components_is_the_full_scan_of_those(uniform):
+    """Per order, the components wanted: the same numbers as the scan of every component (byte for
+    byte), and ``known`` is whether every component of a window is finite."""
+    rng = np.random.default_rng(11)
+    n, m, c = 80, 9, 4
+    coords = np.linspace(0.0, 1.0, n) if uniform else np.sort(rng.uniform(0.0, 1.0, n))
+    values = np.cumsum(rng.standard_normal((m, n, c)), axis=1) * 0.05
+    values[3, 60, 3] = np.nan  # one component of one node: the windows over it are not known
+    frames = np.arange(m)
+    s0 = rng.uniform(0.4, 0.6, m)
+    ladder = adapt.Ladder((0, 1, 3, 8), (6, 9, 19), (1, 2))
+    full = adapt.scan(coords, values, frames, s0, s0, s0, "plus", [0, 1, 2], ladder)
+    wanted = {0: np.arange(c), 1: np.array([0, 1, 2]), 2: np.array([2])}
+    part = adapt.scan(coords, values, frames, s0, s0, s0, "plus", [0, 1, 2], ladder, components=wanted)
+    for k, comps in wanted.items():
+        np.testing.assert_array_equal(part[k].value, full[k].value[..., comps])
+        np.testing.assert_array_equal(part[k].stat, full[k].stat[..., comps])
+        np.testing.assert_array_equal(part[k].fits, full[k].fits)
+        finite = np.isfinite(full[k].value).all(axis=(2, 4))
+        fits = full[k].fits
+        np.testing.assert_array_equal(part[k].known[fits], finite[fits])
+    assert not part[0].known[full[0].fits].all()
+
+
+def test_thin_products_in_blocks_are_the_whole_product():
+    """The row blocks of :func:`_fit.thin_product` give ``a @ b`` to the last bit."""
+    from jumpcheck.extract._fit import SERIAL_PRODUCT, thin_product
+
+    rng = np.random.default_rng(2)
+    for k, n in ((120, 6), (6, 120), (6, 5)):
+        a = rng.standard_normal((3 * SERIAL_PRODUCT // (k * n) + 17, k))
+        b = rng.standard_normal((k, n))
+        np.testing.assert_array_equal(thin_product(a, b), a @ b)
+        np.testing.assert_array_equal(thin_product(a, np.asfortranarray(b)), a @ b)
+
+
+def test_the_record_of_each_block_against_a_loop_over_blocks():
+    """Each block's main choice (the setting most of its frames use, the first in the ladder's
+    order of several) and the medians of its error parts, as np.unique and np.median per block."""
+    from jumpcheck.extract._extract import _record
+
+    rng = np.random.default_rng(4)
+    ladder = adapt.Ladder((0, 1, 3), (6, 9, 19, 40), (1, 2, 3))
+    block = np.repeat(np.arange(7), rng.integers(1, 9, 7))
+    block = block[block != 2]  # a block whose frames were all left out
+    F = block.size
+    lim = {
+        "frames": np.sort(rng.choice(10 * F, F, replace=False)),
+        "block": block,
+        "gap": rng.integers(0, 2, F),
+        "window": rng.integers(0, 2, F),
+        "degree": rng.integers(0, 3, F),
+        "settled": rng.uniform(size=7) > 0.5,
+        "confirmed": rng.uniform(size=7) > 0.5,
+        "dominant": np.array(["noise", "truncation", "plateau"] * 3, dtype=object)[:7],
+    }
+    for part in ("noise", "truncation", "plateau", "time"):
+        lim[part] = rng.standard_normal((F, 3))
+    lim["time"][0, 1] = np.nan
+    rows = _record(lim, ladder)
+    for i, b in enumerate(np.unique(block)):
+        here = block == b
+        keys = np.stack([lim["gap"][here], lim["window"][here], lim["degree"][here]])
+        uniq, counts = np.unique(keys, axis=1, return_counts=True)
+        g, w, p = uniq[:, np.argmax(counts)]
+        assert rows["frames"][i] == [int(lim["frames"][here][0]), int(lim["frames"][here][-1])]
+        assert (rows["gap"][i], rows["window"][i], rows["degree"][i]) == (
+            ladder.gaps[g],
+            ladder.windows[w],
+            ladder.degrees[p],
+        )
+        for part in ("noise", "truncation", "plateau", "time"):
+            expected = float(np.median(np.linalg.norm(lim[part][here], axis=1)))
+            assert rows[part][i] == expected or (np.isnan(expected) and np.isnan(rows[part][i]))
+        assert rows["settled"][i] == bool(lim["settled"][b])
+        assert rows["dominant"][i] == lim["dominant"][b]
+    assert np.isnan(rows["time"][0])

@@ -288,11 +288,13 @@ def second_limits(doc, recipe: Recipe, cfg: Settings) -> dict[str, tuple[int, in
 
 
 def _sources(
-    doc, recipe: Recipe, cfg: Settings, second: bool = True
+    doc, recipe: Recipe, cfg: Settings, second: bool = True, nodes: slice | None = None
 ) -> tuple[dict, dict[str, tuple[tuple, int]]]:
     """Node fields to fit, and for each limit (source key, s-derivative order); ``second``: the
-    further limits as well (:func:`second_limits`)."""
+    further limits as well (:func:`second_limits`). ``nodes``: the nodes any window can reach
+    (:func:`_reach`); time-derived fields are computed there only (NaN elsewhere)."""
     f = doc.fields
+    nodes = nodes if nodes is not None else slice(None)
     half = cfg.time_window // 2
     sources: dict[tuple, _Source] = {("X", 0): _Source(f.X, f.s)}
     plan: dict[str, tuple[tuple, int]] = {}
@@ -306,15 +308,15 @@ def _sources(
                 sources[key] = _Source(values, f.s)
             elif name in recipe.limits:
                 sources[key] = _Source(
-                    time_derivative(f.t, values, half, cfg.time_degree, order),
+                    _on_nodes(time_derivative, f.t, values, nodes, half, cfg.time_degree, order),
                     f.s,
-                    time_derivative(f.t, values, half, cfg.time_degree + 1, order),
+                    _on_nodes(time_derivative, f.t, values, nodes, half, cfg.time_degree + 1, order),
                 )
             else:  # a further limit decides no frame: its time fits reach the record's ends
                 sources[key] = _Source(
-                    time_derivative_shifted(f.t, values, half, cfg.time_degree, order),
+                    _on_nodes(time_derivative_shifted, f.t, values, nodes, half, cfg.time_degree, order),
                     f.s,
-                    time_derivative_shifted(f.t, values, half, cfg.time_degree + 1, order),
+                    _on_nodes(time_derivative_shifted, f.t, values, nodes, half, cfg.time_degree + 1, order),
                     shifted=True,
                 )
         plan[name] = (key, ks)
@@ -327,6 +329,34 @@ def _sources(
         sources[(name, 0)] = _Source(values[:, :, None], at if at is not None else f.s)
         plan[name] = ((name, 0), 0)
     return sources, plan
+
+
+def _on_nodes(derivative, t, values: np.ndarray, nodes: slice, *args) -> np.ndarray:
+    """A time derivative (:func:`._fit.time_derivative` or its shifted form) of ``values``
+    (m, n, c) at the nodes ``nodes`` only, NaN at the others (each node's history is its own)."""
+    if nodes == slice(None):
+        return derivative(t, values, *args)
+    out = np.full(values.shape, np.nan)
+    out[:, nodes] = derivative(t, values[:, nodes], *args)
+    return out
+
+
+def _reach(coords: np.ndarray, s0: np.ndarray, cfg: Settings, ladder, frames: np.ndarray) -> slice:
+    """The nodes that a window of the ladder can use in ``frames``: beyond the interval the
+    discontinuity sweeps during their time windows (at the record's ends, the shifted ones'), by
+    at most the largest gap and window, each side."""
+    lo, hi = _swept(s0, cfg, shifted=True)
+    ends = np.concatenate([lo[frames], hi[frames], s0[frames]])
+    ends = ends[np.isfinite(ends)]
+    if not ends.size:
+        return slice(None)
+    n = coords.size
+    extent = max(ladder.gaps) + max(ladder.windows) + 1
+    first = int(np.searchsorted(coords, ends.min(), side="left")) - 1 - extent
+    last = int(np.searchsorted(coords, ends.max(), side="right")) + extent
+    if first <= 0 and last >= n:
+        return slice(None)
+    return slice(max(first, 0), min(last, n))
 
 
 def _swept(s0, cfg: Settings, shifted: bool = False) -> tuple[np.ndarray, np.ndarray]:
@@ -541,13 +571,16 @@ def _limits(
     f = doc.fields
     m = f.t.shape[0]
     swept = _swept(s0, cfg)
-    sources, plan = _sources(doc, recipe, cfg, second=correlations)
+    nodes = _reach(f.s, s0, cfg, ladder, selected)
+    sources, plan = _sources(doc, recipe, cfg, second=correlations, nodes=nodes)
+    # (the fields are finite: a time-derived field is NaN at a frame whose time window does not fit)
+    probe = nodes.start or 0
     time_ok = np.ones(m, dtype=bool)
     for key, src in sources.items():
         if src.shifted:
             sources[key] = replace(src, span=_swept(s0, cfg, shifted=True))
         elif src.swept:
-            time_ok &= np.isfinite(swept[0]) & np.isfinite(src.values[:, 0, 0])
+            time_ok &= np.isfinite(swept[0]) & np.isfinite(src.values[:, probe, 0])
     no_kink = ~found[selected]
     no_time = ~no_kink & ~time_ok[selected]
     candidates = selected[~no_kink & ~no_time]

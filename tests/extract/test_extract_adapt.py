@@ -423,3 +423,26 @@ def test_the_record_of_each_block_against_a_loop_over_blocks():
         assert rows["settled"][i] == bool(lim["settled"][b])
         assert rows["dominant"][i] == lim["dominant"][b]
     assert np.isnan(rows["time"][0])
+
+
+def test_time_derivatives_only_where_windows_reach_change_nothing(monkeypatch):
+    """The time-derived fields are computed at the nodes a window of the ladder can reach only
+    (:func:`_extract._reach`); every extracted number is the same as from the whole body's."""
+    from jumpcheck.extract import _extract
+
+    tree = sample(Lariat(), 400, frames=60, nodes_per_frame=0.3, noise=1e-4, seed=3)
+    doc = parse(tree)
+    settings = Settings(degree=2, window=12, gap=3)
+    part = extract(doc, settings)
+    reach = _extract._reach(
+        doc.fields.s, doc.track.s0, settings.resolve("string"), settings.ladder("string"), np.arange(60)
+    )
+    assert 0 < reach.start and reach.stop < 400  # the test means something: nodes were left out
+    monkeypatch.setattr(_extract, "_reach", lambda *args: slice(None))
+    whole = extract(doc, settings)
+    for side in ("plus", "minus"):
+        for name in ("X", "X_s", "X_t", "X_tt", "X_ts"):
+            np.testing.assert_array_equal(part.tree[side][name], whole.tree[side][name])
+            np.testing.assert_array_equal(
+                part.tree[side]["uncertainty"][name], whole.tree[side]["uncertainty"][name]
+            )

@@ -158,7 +158,7 @@ def uniform(coords: np.ndarray) -> bool:
 
 
 def scan(
-    coords, values, frames, s0, lo, hi, side, orders, ladder: Ladder, stop=None, components=None
+    coords, values, frames, s0, lo, hi, side, orders, ladder: Ladder, stop=None, components=None, node0=0
 ) -> dict[int, Scan]:
     """Estimates of the ``orders``-th s-derivatives at ``s0`` of a node field, for every candidate.
 
@@ -168,7 +168,8 @@ def scan(
     corner (default: the body's end). Derivatives are in s: on the minus side
     the distance ``r = s0 - s`` runs the other way. ``components``: per order,
     the indices of the components wanted (default all); a Scan then holds those,
-    with ``known`` judged from all of them.
+    with ``known`` judged from all of them. ``node0``: the node of ``values``' first (they may
+    hold only the nodes from it that the windows read).
     """
     G, W = len(ladder.gaps), len(ladder.windows)
     D1 = len(ladder.degrees) + 1
@@ -182,7 +183,7 @@ def scan(
     known = np.zeros((G, W, F), dtype=bool)
     if stop is None:
         stop = np.full(F, np.inf if side == "plus" else -np.inf)
-    args = (coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps, known)
+    args = (coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps, known, node0)
     if uniform(coords):
         _scan_uniform(*args)
     else:
@@ -191,7 +192,7 @@ def scan(
 
 
 def _scan_general(
-    coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps=None, known=None
+    coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps=None, known=None, node0=0
 ) -> None:
     """Any grid: one batched QR per candidate window (``comps``: per order, the components
     written to ``out``; ``known``, (G, W, F), where the fit's values are all finite)."""
@@ -211,7 +212,7 @@ def _scan_general(
                 continue
             use = np.flatnonzero(ok)
             r = sign * (coords[idx[use]] - s0[use, None])
-            poly = polynomials(r, values[frames[use, None], idx[use]], ladder.top)
+            poly = polynomials(r, values[frames[use, None], idx[use] - node0], ladder.top)
             if known is not None:
                 known[i, j, use] = np.isfinite(poly.coef).all(axis=(1, 2))
             s2 = poly.s2()[:, degrees]
@@ -224,7 +225,7 @@ def _scan_general(
 
 
 def _scan_uniform(
-    coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps=None, known=None
+    coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps=None, known=None, node0=0
 ) -> None:
     """Equally spaced nodes: every window of one width has the same points, so one orthonormal
     basis serves all frames and gaps; the nodes beyond the gap are gathered once as a strip
@@ -256,7 +257,7 @@ def _scan_uniform(
     strip = first[:, None] + (1 if side == "plus" else -1) * np.arange(reach)
     # (F, c, reach), nodes last for fast windows; less the first node's value, which keeps the
     # residual sums free of cancellation (a constant shifts the value of every fit alike)
-    Y = np.ascontiguousarray(np.swapaxes(values[frames[:, None], np.clip(strip, 0, n - 1)], 1, 2))
+    Y = np.ascontiguousarray(np.swapaxes(values[frames[:, None], np.clip(strip, 0, n - 1) - node0], 1, 2))
     base = Y[:, :, :1].copy()
     Y -= base
     for j, w in enumerate(ladder.windows):

@@ -269,6 +269,9 @@ class _Source:
     #: sweep, (lo, hi) per frame (set where the track is known)
     shifted: bool = False
     span: tuple[np.ndarray, np.ndarray] | None = None
+    #: the nodes a window can read (:func:`_reach`; a time-derived field is computed there only);
+    #: None: every node
+    reach: slice | None = None
 
     @property
     def swept(self) -> bool:
@@ -296,7 +299,7 @@ def _sources(
     f = doc.fields
     nodes = nodes if nodes is not None else slice(None)
     half = cfg.time_window // 2
-    sources: dict[tuple, _Source] = {("X", 0): _Source(f.X, f.s)}
+    sources: dict[tuple, _Source] = {("X", 0): _Source(f.X, f.s, reach=nodes)}
     plan: dict[str, tuple[tuple, int]] = {}
     further = second_limits(doc, recipe, cfg) if second else {}
     for name, (kt, ks) in {**recipe.limits, **further}.items():
@@ -305,12 +308,13 @@ def _sources(
         if key not in sources:
             values = getattr(f, base)
             if order == 0:
-                sources[key] = _Source(values, f.s)
+                sources[key] = _Source(values, f.s, reach=nodes)
             elif name in recipe.limits:
                 sources[key] = _Source(
                     _on_nodes(time_derivative, f.t, values, nodes, half, cfg.time_degree, order),
                     f.s,
                     _on_nodes(time_derivative, f.t, values, nodes, half, cfg.time_degree + 1, order),
+                    reach=nodes,
                 )
             else:  # a further limit decides no frame: its time fits reach the record's ends
                 sources[key] = _Source(
@@ -318,6 +322,7 @@ def _sources(
                     f.s,
                     _on_nodes(time_derivative_shifted, f.t, values, nodes, half, cfg.time_degree + 1, order),
                     shifted=True,
+                    reach=nodes,
                 )
         plan[name] = (key, ks)
     # scalar side fields (a tension) at their own points; an optional one only when given
@@ -326,7 +331,10 @@ def _sources(
         if values is None:
             continue
         at = getattr(f, f"s_{name}")
-        sources[(name, 0)] = _Source(values[:, :, None], at if at is not None else f.s)
+        own = at is not None and at is not f.s
+        sources[(name, 0)] = _Source(
+            values[:, :, None], at if at is not None else f.s, reach=slice(None) if own else nodes
+        )
         plan[name] = ((name, 0), 0)
     return sources, plan
 
@@ -1056,12 +1064,14 @@ def _scan_chunk(sources, plan, group, out, side, frames, s0, stop, swept, ladder
     # only what can fit in some frame of the chunk is scanned
     room = _adapt.reach(src.coords, lo, hi, side, stop)
     part, gap_at, window_at = ladder.trim(room, least_gap)
+    same = src.reach is not None and all(sources[k].reach == src.reach for k in keys)
+    reach = src.reach if same else slice(None)
     if len(keys) == 1:
-        values, at = src.values, frames
-    else:  # the chunk's frames of the fields fitted together (never a copy of the record)
-        values = np.concatenate([sources[k].values[frames] for k in keys], axis=2)
-        at = np.arange(frames.size)
-    scans = _adapt.scan(src.coords, values, at, s0, lo, hi, side, orders, part, stop, components)
+        values, at, first = src.values, frames, 0
+    else:  # the chunk's frames of the fields fitted together, at the nodes a window can read
+        values = np.concatenate([sources[k].values[frames, reach] for k in keys], axis=2)
+        at, first = np.arange(frames.size), reach.start or 0
+    scans = _adapt.scan(src.coords, values, at, s0, lo, hi, side, orders, part, stop, components, first)
     for ks in orders:
         # each limit's components among those scanned for the order
         place = {int(c): i for i, c in enumerate(components[ks])}

@@ -108,7 +108,8 @@ def _limit(doc, state, side: str, lim: dict[str, Any], k: int, index: int) -> di
     lo, hi = fits.lo[row : row + 1], fits.hi[row : row + 1]
     idx, _ = _adapt.windows(src.coords, lo, hi, side, gap, width)
     r = sign * (src.coords[idx] - s0)
-    poly = polynomials(r, src.values[index, idx[0]][None], degree)
+    data = src.values[index, idx[0] - src.node0]
+    poly = polynomials(r, data[None], degree)
     far = float(np.abs(r).max())
     grid = np.linspace(0.0, far, CURVE_POINTS)[None, :]
     curve, _ = evaluate(poly, ks, grid, degree)
@@ -119,7 +120,7 @@ def _limit(doc, state, side: str, lim: dict[str, Any], k: int, index: int) -> di
         "degree": degree,
         "nodes": idx[0].tolist(),
         "window_s": src.coords[idx[0]].tolist(),
-        "data": src.values[index, idx[0]].tolist(),
+        "data": data.tolist(),
         "curve_s": (s0 + sign * grid[0]).tolist(),
         "curve": (sign**ks * curve[0]).tolist(),
         "value": np.atleast_1d(lim["value"][k]).tolist(),
@@ -151,6 +152,7 @@ def _scan(doc, state, side, lim, row: int, chosen: tuple[int, int, int]) -> dict
         [lim["order"]],
         ladder,
         state.stops[side][frames],
+        node0=src.node0,
     )[lim["order"]]
     c = src.values.shape[2]
     choice = _adapt.choose(

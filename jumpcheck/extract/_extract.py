@@ -272,6 +272,8 @@ class _Source:
     #: the nodes a window can read (:func:`_reach`; a time-derived field is computed there only);
     #: None: every node
     reach: slice | None = None
+    #: the node of ``values``' first (a time-derived field holds the nodes of ``reach`` only)
+    node0: int = 0
 
     @property
     def swept(self) -> bool:
@@ -315,6 +317,7 @@ def _sources(
                     f.s,
                     _on_nodes(time_derivative, f.t, values, nodes, half, cfg.time_degree + 1, order),
                     reach=nodes,
+                    node0=nodes.start or 0,
                 )
             else:  # a further limit decides no frame: its time fits reach the record's ends
                 sources[key] = _Source(
@@ -323,6 +326,7 @@ def _sources(
                     _on_nodes(time_derivative_shifted, f.t, values, nodes, half, cfg.time_degree + 1, order),
                     shifted=True,
                     reach=nodes,
+                    node0=nodes.start or 0,
                 )
         plan[name] = (key, ks)
     # scalar side fields (a tension) at their own points; an optional one only when given
@@ -341,12 +345,8 @@ def _sources(
 
 def _on_nodes(derivative, t, values: np.ndarray, nodes: slice, *args) -> np.ndarray:
     """A time derivative (:func:`._fit.time_derivative` or its shifted form) of ``values``
-    (m, n, c) at the nodes ``nodes`` only, NaN at the others (each node's history is its own)."""
-    if nodes == slice(None):
-        return derivative(t, values, *args)
-    out = np.full(values.shape, np.nan)
-    out[:, nodes] = derivative(t, values[:, nodes], *args)
-    return out
+    (m, n, c) at the nodes ``nodes`` only, (m, n', c) (each node's history is its own)."""
+    return derivative(t, values if nodes == slice(None) else values[:, nodes], *args)
 
 
 def _reach(coords: np.ndarray, s0: np.ndarray, cfg: Settings, ladder, frames: np.ndarray) -> slice:
@@ -582,13 +582,12 @@ def _limits(
     nodes = _reach(f.s, s0, cfg, ladder, selected)
     sources, plan = _sources(doc, recipe, cfg, second=correlations, nodes=nodes)
     # (the fields are finite: a time-derived field is NaN at a frame whose time window does not fit)
-    probe = nodes.start or 0
     time_ok = np.ones(m, dtype=bool)
     for key, src in sources.items():
         if src.shifted:
             sources[key] = replace(src, span=_swept(s0, cfg, shifted=True))
         elif src.swept:
-            time_ok &= np.isfinite(swept[0]) & np.isfinite(src.values[:, probe, 0])
+            time_ok &= np.isfinite(swept[0]) & np.isfinite(src.values[:, 0, 0])
     no_kink = ~found[selected]
     no_time = ~no_kink & ~time_ok[selected]
     candidates = selected[~no_kink & ~no_time]
@@ -1030,6 +1029,13 @@ def _side(
 _CHOICE_PARTS = ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing")
 
 
+def _at_nodes(src: _Source, frames: np.ndarray, nodes: slice) -> np.ndarray:
+    """A source's values at ``frames`` and the nodes ``nodes`` (of the body), (F, n', c)."""
+    start = (nodes.start or 0) - src.node0
+    stop = None if nodes.stop is None else nodes.stop - src.node0
+    return src.values[frames, start:stop]
+
+
 def _shared(sources, plan) -> list[tuple]:
     """The sources on the same nodes and windows (positions and given velocities), fitted
     together: per group (its first source, its keys, each key's slice of the components, the
@@ -1067,10 +1073,11 @@ def _scan_chunk(sources, plan, group, out, side, frames, s0, stop, swept, ladder
     same = src.reach is not None and all(sources[k].reach == src.reach for k in keys)
     reach = src.reach if same else slice(None)
     if len(keys) == 1:
-        values, at, first = src.values, frames, 0
+        values, at, first = src.values, frames, src.node0
     else:  # the chunk's frames of the fields fitted together, at the nodes a window can read
-        values = np.concatenate([sources[k].values[frames, reach] for k in keys], axis=2)
-        at, first = np.arange(frames.size), reach.start or 0
+        first = reach.start or 0
+        values = np.concatenate([_at_nodes(sources[k], frames, reach) for k in keys], axis=2)
+        at = np.arange(frames.size)
     scans = _adapt.scan(src.coords, values, at, s0, lo, hi, side, orders, part, stop, components, first)
     for ks in orders:
         # each limit's components among those scanned for the order
@@ -1256,7 +1263,7 @@ class _Chosen:
                 lo, hi = self.lo[use], self.hi[use]
                 idx, _ = _adapt.windows(self.src.coords, lo, hi, self.side, int(g), int(w))
                 r = sign * (self.src.coords[idx] - self.s0[use, None])
-                poly = polynomials(r, values[self.frames[use, None], idx], int(p))
+                poly = polynomials(r, values[self.frames[use, None], idx - self.src.node0], int(p))
                 where = None if at is None else sign * at[use]
                 out[use] = sign**k * poly.derivatives(k, where)[:, int(p)]
         return out
@@ -1281,7 +1288,7 @@ class _Chosen:
             if not use.size:
                 continue
             r = sign * (self.src.coords[idx] - self.s0[use, None])
-            poly = polynomials(r, values[self.frames[use, None], idx], int(degrees[p]))
+            poly = polynomials(r, values[self.frames[use, None], idx - self.src.node0], int(degrees[p]))
             out[pick] = sign**k * poly.derivatives(k)[:, int(degrees[p])]
         return out
 
@@ -1311,7 +1318,7 @@ class _Chosen:
                 continue
             r = sign * (self.src.coords[idx] - self.s0[use, None])
             degree = int(p) + extra_degree
-            poly = polynomials(r, values[self.frames[use, None], idx], degree)
+            poly = polynomials(r, values[self.frames[use, None], idx - self.src.node0], degree)
             out[use] = sign**k * poly.derivatives(k)[:, degree]
         return out
 

@@ -22,7 +22,9 @@ time (the machine may be shared: CPU time is what the other users change least):
 Targets (issue 27), each a ratio of medians of the same run: the extraction with every
 setting given ≤ 5× the floor, the adaptive one ≤ 2× that and ≤ 10× the floor, the slope
 over the decade of frames ≤ 1.15, and peak memory at all the frames ≤ 2.5× that at a
-tenth (bounded by the chunks, not the record). Exit 1 when one is missed.
+tenth (bounded by the chunks, not the record). Each is judged in CPU time (on a shared machine
+the wall-clock time depends on what the other users run; both are printed). Exit 1 when one is
+missed.
 """
 
 from __future__ import annotations
@@ -150,7 +152,7 @@ def main() -> int:
     missed = []
     for what, key, limit in TARGETS:
         wall, cpu = ratios[key, 0], ratios[key, 1]
-        ok = statistics.median(wall) <= limit
+        ok = statistics.median(cpu) <= limit
         missed += [] if ok else [what]
         print(
             f"  ratio {what:32s} {median_range(wall)}  {median_range(cpu)}  "
@@ -158,19 +160,23 @@ def main() -> int:
         )
     fewer_frames = record(m // 10, n)
     fewer_nodes = record(m, n // 10)
-    t_full = statistics.median(w for w, _ in times["adaptive"])
-    t_frames = statistics.median(timed(lambda: extract(fewer_frames))[0] for _ in range(runs))
-    t_nodes = statistics.median(timed(lambda: extract(fewer_nodes))[0] for _ in range(runs))
-    slope = math.log10(t_full / t_frames)
-    ok = slope <= LINEAR
+    t_full = [statistics.median(t[clock] for t in times["adaptive"]) for clock in (0, 1)]
+    by_frames = [timed(lambda: extract(fewer_frames)) for _ in range(runs)]
+    by_nodes = [timed(lambda: extract(fewer_nodes)) for _ in range(runs)]
+    t_frames = [statistics.median(t[clock] for t in by_frames) for clock in (0, 1)]
+    t_nodes = [statistics.median(t[clock] for t in by_nodes) for clock in (0, 1)]
+    slope = [math.log10(t_full[clock] / t_frames[clock]) for clock in (0, 1)]
+    ok = slope[1] <= LINEAR
     missed += [] if ok else ["linear in frames"]
     print(
-        f"  adaptive at {m // 10} frames: {t_frames:.2f} s; slope over the decade of frames "
-        f"{slope:.2f} (1 is linear; target <= {LINEAR:g}: {'met' if ok else 'missed'})"
+        f"  adaptive at {m // 10} frames: {t_frames[0]:.2f} s ({t_frames[1]:.2f} s CPU); slope over "
+        f"the decade of frames {slope[0]:.2f} ({slope[1]:.2f} CPU; 1 is linear; target <= {LINEAR:g}: "
+        f"{'met' if ok else 'missed'})"
     )
     print(
-        f"  adaptive at {n // 10} nodes: {t_nodes:.2f} s; slope over the decade of nodes "
-        f"{math.log10(t_full / t_nodes):.2f} (1 is linear)"
+        f"  adaptive at {n // 10} nodes: {t_nodes[0]:.2f} s ({t_nodes[1]:.2f} s CPU); slope over the "
+        f"decade of nodes {math.log10(t_full[0] / t_nodes[0]):.2f} "
+        f"({math.log10(t_full[1] / t_nodes[1]):.2f} CPU; 1 is linear)"
     )
     p_small, p_full = peak(lambda: extract(fewer_frames)), peak(lambda: extract(doc))
     ok = p_full <= MEMORY * p_small

@@ -11,6 +11,8 @@ AR(1) series whose standard error is known in closed form.
 
 from __future__ import annotations
 
+import importlib
+
 import numpy as np
 import pytest
 
@@ -372,7 +374,8 @@ def test_a_scan_of_some_components_is_the_full_scan_of_those(uniform):
 
 def test_thin_products_in_blocks_are_the_whole_product():
     """The row blocks of :func:`_fit.thin_product` give ``a @ b`` to the last bit."""
-    from jumpcheck.extract._fit import SERIAL_PRODUCT, thin_product
+    fit_module = importlib.import_module(f"{adapt.__package__}._fit")
+    SERIAL_PRODUCT, thin_product = fit_module.SERIAL_PRODUCT, fit_module.thin_product
 
     rng = np.random.default_rng(2)
     for k, n in ((120, 6), (6, 120), (6, 5)):
@@ -385,7 +388,7 @@ def test_thin_products_in_blocks_are_the_whole_product():
 def test_the_record_of_each_block_against_a_loop_over_blocks():
     """Each block's main choice (the setting most of its frames use, the first in the ladder's
     order of several) and the medians of its error parts, as np.unique and np.median per block."""
-    from jumpcheck.extract._extract import _record
+    _record = importlib.import_module(f"{adapt.__package__}._extract")._record
 
     rng = np.random.default_rng(4)
     ladder = adapt.Ladder((0, 1, 3), (6, 9, 19, 40), (1, 2, 3))
@@ -428,7 +431,7 @@ def test_the_record_of_each_block_against_a_loop_over_blocks():
 def test_time_derivatives_only_where_windows_reach_change_nothing(monkeypatch):
     """The time-derived fields are computed at the nodes a window of the ladder can reach only
     (:func:`_extract._reach`); every extracted number is the same as from the whole body's."""
-    from jumpcheck.extract import _extract
+    _extract = importlib.import_module(f"{adapt.__package__}._extract")
 
     tree = sample(Lariat(), 400, frames=60, nodes_per_frame=0.3, noise=1e-4, seed=3)
     doc = parse(tree)

@@ -269,6 +269,11 @@ class _Source:
     #: sweep, (lo, hi) per frame (set where the track is known)
     shifted: bool = False
     span: tuple[np.ndarray, np.ndarray] | None = None
+    #: the nodes a window can read (:func:`_reach`; a time-derived field is computed there only);
+    #: None: every node
+    reach: slice | None = None
+    #: the node of ``values``' first (a time-derived field holds the nodes of ``reach`` only)
+    node0: int = 0
 
     @property
     def swept(self) -> bool:
@@ -288,13 +293,15 @@ def second_limits(doc, recipe: Recipe, cfg: Settings) -> dict[str, tuple[int, in
 
 
 def _sources(
-    doc, recipe: Recipe, cfg: Settings, second: bool = True
+    doc, recipe: Recipe, cfg: Settings, second: bool = True, nodes: slice | None = None
 ) -> tuple[dict, dict[str, tuple[tuple, int]]]:
     """Node fields to fit, and for each limit (source key, s-derivative order); ``second``: the
-    further limits as well (:func:`second_limits`)."""
+    further limits as well (:func:`second_limits`). ``nodes``: the nodes any window can reach
+    (:func:`_reach`); time-derived fields are computed there only (NaN elsewhere)."""
     f = doc.fields
+    nodes = nodes if nodes is not None else slice(None)
     half = cfg.time_window // 2
-    sources: dict[tuple, _Source] = {("X", 0): _Source(f.X, f.s)}
+    sources: dict[tuple, _Source] = {("X", 0): _Source(f.X, f.s, reach=nodes)}
     plan: dict[str, tuple[tuple, int]] = {}
     further = second_limits(doc, recipe, cfg) if second else {}
     for name, (kt, ks) in {**recipe.limits, **further}.items():
@@ -303,19 +310,23 @@ def _sources(
         if key not in sources:
             values = getattr(f, base)
             if order == 0:
-                sources[key] = _Source(values, f.s)
+                sources[key] = _Source(values, f.s, reach=nodes)
             elif name in recipe.limits:
                 sources[key] = _Source(
-                    time_derivative(f.t, values, half, cfg.time_degree, order),
+                    _on_nodes(time_derivative, f.t, values, nodes, half, cfg.time_degree, order),
                     f.s,
-                    time_derivative(f.t, values, half, cfg.time_degree + 1, order),
+                    _on_nodes(time_derivative, f.t, values, nodes, half, cfg.time_degree + 1, order),
+                    reach=nodes,
+                    node0=nodes.start or 0,
                 )
             else:  # a further limit decides no frame: its time fits reach the record's ends
                 sources[key] = _Source(
-                    time_derivative_shifted(f.t, values, half, cfg.time_degree, order),
+                    _on_nodes(time_derivative_shifted, f.t, values, nodes, half, cfg.time_degree, order),
                     f.s,
-                    time_derivative_shifted(f.t, values, half, cfg.time_degree + 1, order),
+                    _on_nodes(time_derivative_shifted, f.t, values, nodes, half, cfg.time_degree + 1, order),
                     shifted=True,
+                    reach=nodes,
+                    node0=nodes.start or 0,
                 )
         plan[name] = (key, ks)
     # scalar side fields (a tension) at their own points; an optional one only when given
@@ -324,9 +335,36 @@ def _sources(
         if values is None:
             continue
         at = getattr(f, f"s_{name}")
-        sources[(name, 0)] = _Source(values[:, :, None], at if at is not None else f.s)
+        own = at is not None and at is not f.s
+        sources[(name, 0)] = _Source(
+            values[:, :, None], at if at is not None else f.s, reach=slice(None) if own else nodes
+        )
         plan[name] = ((name, 0), 0)
     return sources, plan
+
+
+def _on_nodes(derivative, t, values: np.ndarray, nodes: slice, *args) -> np.ndarray:
+    """A time derivative (:func:`._fit.time_derivative` or its shifted form) of ``values``
+    (m, n, c) at the nodes ``nodes`` only, (m, n', c) (each node's history is its own)."""
+    return derivative(t, values if nodes == slice(None) else values[:, nodes], *args)
+
+
+def _reach(coords: np.ndarray, s0: np.ndarray, cfg: Settings, ladder, frames: np.ndarray) -> slice:
+    """The nodes that a window of the ladder can use in ``frames``: beyond the interval the
+    discontinuity sweeps during their time windows (at the record's ends, the shifted ones'), by
+    at most the largest gap and window, each side."""
+    lo, hi = _swept(s0, cfg, shifted=True)
+    ends = np.concatenate([lo[frames], hi[frames], s0[frames]])
+    ends = ends[np.isfinite(ends)]
+    if not ends.size:
+        return slice(None)
+    n = coords.size
+    extent = max(ladder.gaps) + max(ladder.windows) + 1
+    first = int(np.searchsorted(coords, ends.min(), side="left")) - 1 - extent
+    last = int(np.searchsorted(coords, ends.max(), side="right")) + extent
+    if first <= 0 and last >= n:
+        return slice(None)
+    return slice(max(first, 0), min(last, n))
 
 
 def _swept(s0, cfg: Settings, shifted: bool = False) -> tuple[np.ndarray, np.ndarray]:
@@ -541,7 +579,9 @@ def _limits(
     f = doc.fields
     m = f.t.shape[0]
     swept = _swept(s0, cfg)
-    sources, plan = _sources(doc, recipe, cfg, second=correlations)
+    nodes = _reach(f.s, s0, cfg, ladder, selected)
+    sources, plan = _sources(doc, recipe, cfg, second=correlations, nodes=nodes)
+    # (the fields are finite: a time-derived field is NaN at a frame whose time window does not fit)
     time_ok = np.ones(m, dtype=bool)
     for key, src in sources.items():
         if src.shifted:
@@ -590,30 +630,39 @@ def _limits(
         if near.any():
             text += "; " + near_end_message(near_end, selected[near], f.s)
         raise JumpcheckError(text, field="fields")
-    keep = ~missing
-    for side in limits:
-        for name, lim in limits[side].items():
-            if name in recipe.second:  # a further limit that some kept frame lacks is dropped
+    _keep(limits, ~missing, frames, recipe)
+    return limits, frames, reasons
+
+
+#: what a limit records per candidate frame (kept only at the frames used)
+_PER_FRAME = (
+    "value",
+    "delta",
+    "noise",
+    "truncation",
+    "plateau",
+    "time",
+    "track",
+    "gap",
+    "window",
+    "degree",
+    "block",
+    "s0",
+)
+
+
+def _keep(limits, keep: np.ndarray, frames: np.ndarray, recipe: Recipe) -> None:
+    """Keep, in place, each limit's per-frame records at the candidate frames ``keep`` (those that
+    are ``frames``); a further limit that some kept frame lacks is marked incomplete."""
+    for named in limits.values():
+        for name, lim in named.items():
+            if name in recipe.second:
                 lim["incomplete"] = bool(lim["missing"][keep].any())
             if "correlation" in lim:
                 lim["correlation"] = lim["correlation"][keep]
-            for key in (
-                "value",
-                "delta",
-                "noise",
-                "truncation",
-                "plateau",
-                "time",
-                "track",
-                "gap",
-                "window",
-                "degree",
-                "block",
-                "s0",
-            ):
+            for key in _PER_FRAME:
                 lim[key] = lim[key][keep]
             lim["frames"] = frames
-    return limits, frames, reasons
 
 
 def _complete_second(limits, recipe: Recipe, speed, frames) -> dict[str, Any]:
@@ -925,29 +974,15 @@ def _side(
     """Each limit of one side at the candidate frames: value, δ and its parts, the choices."""
     s0 = s0_all[candidates]
     stop = stop_all[candidates]
-    ds0 = ds0_all[candidates]
     block_id = _adapt.blocks_of(candidates.size, cfg.block)
     nb = int(block_id[-1]) + 1
     # chunks of whole blocks keep the scan's memory bounded
     per_chunk = max(1, CHUNK_FRAMES // max(cfg.block, 1))
     chunk_of = block_id // per_chunk
-    # sources on the same nodes and windows (positions and given velocities) share their fits
-    groups: dict[tuple, list[tuple]] = {}
-    for key, src in sources.items():
-        groups.setdefault((id(src.coords), src.swept, src.shifted), []).append(key)
-    shared = []
-    for keys in groups.values():
-        first = sources[keys[0]]
-        sizes = [sources[k].values.shape[2] for k in keys]
-        bounds = np.concatenate([[0], np.cumsum(sizes)])
-        slices = {k: slice(int(a), int(b)) for k, a, b in zip(keys, bounds[:-1], bounds[1:], strict=True)}
-        orders = sorted({ks for key, ks in plan.values() if key in slices})
-        shared.append((first, keys, slices, orders))
+    shared = _shared(sources, plan)
     out: dict[str, dict[str, Any]] = {}
     for name in plan:
-        out[name] = {
-            k: [] for k in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing")
-        }
+        out[name] = {k: [] for k in _CHOICE_PARTS}
         out[name].update(
             settled=np.zeros(nb, dtype=bool),
             confirmed=np.zeros(nb, dtype=bool),
@@ -955,88 +990,164 @@ def _side(
         )
     for chunk in np.unique(chunk_of):
         sel = chunk_of == chunk
-        frames = candidates[sel]
-        bid = block_id[sel] - block_id[sel][0]
-        offset = block_id[sel][0]
-        for src, keys, slices, orders in shared:
-            span = src.span or swept
-            lo, hi = (span[0][frames], span[1][frames]) if src.swept else (s0[sel], s0[sel])
-            # only what can fit in some frame of the chunk is scanned
-            room = _adapt.reach(src.coords, lo, hi, side, stop[sel])
-            part, gap_at, window_at = ladder.trim(room, least_gap)
-            if len(keys) == 1:
-                values, at = src.values, frames
-            else:  # the chunk's frames of the fields fitted together (never a copy of the record)
-                values = np.concatenate([sources[k].values[frames] for k in keys], axis=2)
-                at = np.arange(frames.size)
-            scans = _adapt.scan(src.coords, values, at, s0[sel], lo, hi, side, orders, part, stop[sel])
-            for ks in orders:
-                wanted = {name: slices[key] for name, (key, k) in plan.items() if key in slices and k == ks}
-                for name, choice in _adapt.choose(scans[ks], part, bid, wanted).items():
-                    rec = out[name]
-                    choice = replace(choice, gap=gap_at[choice.gap], window=window_at[choice.window])
-                    for part_name in (
-                        "value",
-                        "noise",
-                        "truncation",
-                        "plateau",
-                        "gap",
-                        "window",
-                        "degree",
-                        "missing",
-                    ):
-                        rec[part_name].append(getattr(choice, part_name))
-                    rec["settled"][offset : offset + choice.settled.size] = choice.settled
-                    rec["confirmed"][offset : offset + choice.settled.size] = choice.confirmed
-                    rec["dominant"][offset : offset + choice.dominant.size] = choice.dominant
+        for group in shared:
+            _scan_chunk(
+                sources,
+                plan,
+                group,
+                out,
+                side,
+                candidates[sel],
+                s0[sel],
+                stop[sel],
+                swept,
+                ladder,
+                block_id[sel],
+                least_gap,
+            )
     for name, (key, ks) in plan.items():
-        rec = out[name]
-        for part in ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing"):
-            rec[part] = np.concatenate(rec[part])
-        src = sources[key]
-        span = src.span or swept
-        lo, hi = (span[0][candidates], span[1][candidates]) if src.swept else (s0, s0)
-        fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop)
-        # the own block's choice in every frame; near a block's edges the estimate and its error
-        # parts are blended with the neighbouring block's choice (a partition of unity), so that
-        # the limit does not step where the choice changes
-        own = rec["value"]
-        if cfg.adaptive and nb > 1:
-            _blend(rec, fits, ks, block_id)
-        # the uncertainty of s0 moves the limit by the next derivative times δs0
-        rec["track"] = np.abs(fits.derivative(ks + 1)) * ds0[:, None]
-        rec["time"] = np.zeros_like(rec["value"])
-        if src.swept:
-            alt = fits.derivative(ks, values=src.alt)
-            rec["time"] = np.sqrt(_adapt.systematic2(alt - own, block_id))
-            if src.shifted:  # an off-centre time fit errs more than its block's: its own change
-                rec["time"] = np.maximum(rec["time"], np.abs(alt - own))
-        rec["delta"] = np.sqrt(
-            rec["noise"] ** 2
-            + rec["truncation"] ** 2
-            + rec["plateau"] ** 2
-            + rec["time"] ** 2
-            + rec["track"] ** 2
+        _finish(
+            out[name],
+            sources[key],
+            key,
+            ks,
+            side,
+            candidates,
+            s0,
+            stop,
+            swept,
+            ds0_all[candidates],
+            ladder,
+            cfg,
+            block_id,
+            correlations,
         )
-        if correlations and rec["value"].shape[1] > 1:
-            # a vector's error has a direction: each part's, from samples of it (see _adapt.correlation)
-            directions = {
-                "noise": _centred_steps(rec["value"], block_id),
-                "truncation": fits.variant(ks, extra_degree=1) - own,
-                "plateau": _gap_change(fits, ks, own),
-                "time": alt - own if src.swept else np.zeros_like(own),
-                "track": fits.derivative(ks + 1) * ds0[:, None],
-            }
-            parts = [(rec[part], direction) for part, direction in directions.items()]
-            rec["correlation"] = _adapt.correlation(parts, block_id)
-        rec["block"] = block_id
-        rec["block_of_candidates"] = block_id
-        rec["candidates"] = candidates
-        rec["s0"] = s0
-        rec["source"] = key
-        rec["order"] = ks
-        rec["fits"] = fits
     return out
+
+
+#: what the choice gives per frame of a limit
+_CHOICE_PARTS = ("value", "noise", "truncation", "plateau", "gap", "window", "degree", "missing")
+
+
+def _at_nodes(src: _Source, frames: np.ndarray, nodes: slice) -> np.ndarray:
+    """A source's values at ``frames`` and the nodes ``nodes`` (of the body), (F, n', c)."""
+    start = (nodes.start or 0) - src.node0
+    stop = None if nodes.stop is None else nodes.stop - src.node0
+    return src.values[frames, start:stop]
+
+
+def _shared(sources, plan) -> list[tuple]:
+    """The sources on the same nodes and windows (positions and given velocities), fitted
+    together: per group (its first source, its keys, each key's slice of the components, the
+    s-derivative orders wanted, and per order the components wanted)."""
+    groups: dict[tuple, list[tuple]] = {}
+    for key, src in sources.items():
+        groups.setdefault((id(src.coords), src.swept, src.shifted), []).append(key)
+    shared = []
+    for keys in groups.values():
+        sizes = [sources[k].values.shape[2] for k in keys]
+        bounds = np.concatenate([[0], np.cumsum(sizes)])
+        slices = {k: slice(int(a), int(b)) for k, a, b in zip(keys, bounds[:-1], bounds[1:], strict=True)}
+        orders = sorted({ks for key, ks in plan.values() if key in slices})
+        # an order is estimated only for the components of the limits that want it
+        components = {
+            ks: np.concatenate(
+                [np.arange(slices[k].start, slices[k].stop) for k in keys if (k, ks) in plan.values()]
+            )
+            for ks in orders
+        }
+        shared.append((sources[keys[0]], keys, slices, orders, components))
+    return shared
+
+
+def _scan_chunk(sources, plan, group, out, side, frames, s0, stop, swept, ladder, bid, least_gap) -> None:
+    """Scan one chunk of frames for one group of sources and append, per limit, its choice."""
+    src, keys, slices, orders, components = group
+    offset = bid[0]
+    bid = bid - offset
+    span = src.span or swept
+    lo, hi = (span[0][frames], span[1][frames]) if src.swept else (s0, s0)
+    # only what can fit in some frame of the chunk is scanned
+    room = _adapt.reach(src.coords, lo, hi, side, stop)
+    part, gap_at, window_at = ladder.trim(room, least_gap)
+    same = src.reach is not None and all(sources[k].reach == src.reach for k in keys)
+    reach = src.reach if same else slice(None)
+    if len(keys) == 1:
+        values, at, first = src.values, frames, src.node0
+    else:  # the chunk's frames of the fields fitted together, at the nodes a window can read
+        first = reach.start or 0
+        values = np.concatenate([_at_nodes(sources[k], frames, reach) for k in keys], axis=2)
+        at = np.arange(frames.size)
+    scans = _adapt.scan(src.coords, values, at, s0, lo, hi, side, orders, part, stop, components, first)
+    for ks in orders:
+        # each limit's components among those scanned for the order
+        place = {int(c): i for i, c in enumerate(components[ks])}
+        wanted = {
+            name: slice(place[slices[key].start], place[slices[key].stop - 1] + 1)
+            for name, (key, k) in plan.items()
+            if key in slices and k == ks
+        }
+        for name, choice in _adapt.choose(scans[ks], part, bid, wanted).items():
+            rec = out[name]
+            choice = replace(choice, gap=gap_at[choice.gap], window=window_at[choice.window])
+            for part_name in _CHOICE_PARTS:
+                rec[part_name].append(getattr(choice, part_name))
+            rec["settled"][offset : offset + choice.settled.size] = choice.settled
+            rec["confirmed"][offset : offset + choice.settled.size] = choice.confirmed
+            rec["dominant"][offset : offset + choice.dominant.size] = choice.dominant
+
+
+def _finish(rec, src, key, ks, side, candidates, s0, stop, swept, ds0, ladder, cfg, block_id, correlations):
+    """One limit's record completed: its choices joined over the chunks, blended across blocks,
+    and δ with its parts (and, with ``correlations``, the correlation of a vector's error)."""
+    nb = int(block_id[-1]) + 1
+    for part in _CHOICE_PARTS:
+        rec[part] = np.concatenate(rec[part])
+    span = src.span or swept
+    lo, hi = (span[0][candidates], span[1][candidates]) if src.swept else (s0, s0)
+    fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop)
+    # the own block's choice in every frame; near a block's edges the estimate and its error
+    # parts are blended with the neighbouring block's choice (a partition of unity), so that
+    # the limit does not step where the choice changes
+    own = rec["value"]
+    if cfg.adaptive and nb > 1:
+        _blend(rec, fits, ks, block_id)
+    # the uncertainty of s0 moves the limit by the next derivative times δs0
+    next_derivative = fits.derivative(ks + 1)
+    rec["track"] = np.abs(next_derivative) * ds0[:, None]
+    rec["time"] = np.zeros_like(rec["value"])
+    if src.swept:
+        alt = fits.derivative(ks, values=src.alt)
+        rec["time"] = np.sqrt(_adapt.systematic2(alt - own, block_id))
+        if src.shifted:  # an off-centre time fit errs more than its block's: its own change
+            rec["time"] = np.maximum(rec["time"], np.abs(alt - own))
+    rec["delta"] = np.sqrt(
+        rec["noise"] ** 2
+        + rec["truncation"] ** 2
+        + rec["plateau"] ** 2
+        + rec["time"] ** 2
+        + rec["track"] ** 2
+    )
+    if correlations and rec["value"].shape[1] > 1:
+        # a vector's error has a direction: each part's, from samples of it (see _adapt.correlation)
+        directions = {
+            "noise": _centred_steps(rec["value"], block_id),
+            "truncation": fits.variant(ks, extra_degree=1) - own,
+            "plateau": _gap_change(fits, ks, own),
+            "time": alt - own if src.swept else np.zeros_like(own),
+            "track": next_derivative * ds0[:, None],
+        }
+        parts = [(rec[part], direction) for part, direction in directions.items()]
+        rec["correlation"] = _adapt.correlation(parts, block_id)
+    rec.update(
+        block=block_id,
+        block_of_candidates=block_id,
+        candidates=candidates,
+        s0=s0,
+        source=key,
+        order=ks,
+        fits=fits,
+    )
 
 
 def blend_weights(block_id: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -1152,7 +1263,7 @@ class _Chosen:
                 lo, hi = self.lo[use], self.hi[use]
                 idx, _ = _adapt.windows(self.src.coords, lo, hi, self.side, int(g), int(w))
                 r = sign * (self.src.coords[idx] - self.s0[use, None])
-                poly = polynomials(r, values[self.frames[use, None], idx], int(p))
+                poly = polynomials(r, values[self.frames[use, None], idx - self.src.node0], int(p))
                 where = None if at is None else sign * at[use]
                 out[use] = sign**k * poly.derivatives(k, where)[:, int(p)]
         return out
@@ -1177,7 +1288,7 @@ class _Chosen:
             if not use.size:
                 continue
             r = sign * (self.src.coords[idx] - self.s0[use, None])
-            poly = polynomials(r, values[self.frames[use, None], idx], int(degrees[p]))
+            poly = polynomials(r, values[self.frames[use, None], idx - self.src.node0], int(degrees[p]))
             out[pick] = sign**k * poly.derivatives(k)[:, int(degrees[p])]
         return out
 
@@ -1207,7 +1318,7 @@ class _Chosen:
                 continue
             r = sign * (self.src.coords[idx] - self.s0[use, None])
             degree = int(p) + extra_degree
-            poly = polynomials(r, values[self.frames[use, None], idx], degree)
+            poly = polynomials(r, values[self.frames[use, None], idx - self.src.node0], degree)
             out[use] = sign**k * poly.derivatives(k)[:, degree]
         return out
 
@@ -1309,42 +1420,48 @@ def _record(lim: dict[str, Any], ladder) -> dict[str, Any]:
     """What was chosen for one limit, block by block, and why: the parts of δ (medians over the
     block's frames) and whether the limit settled (a larger gap confirms it)."""
     frames = lim["frames"]
-    block = lim["block"]
+    # the frames of a block are consecutive (the blocks follow the frames)
+    blocks, first, size = np.unique(lim["block"], return_index=True, return_counts=True)
     gaps, windows, degrees = (np.array(v) for v in (ladder.gaps, ladder.windows, ladder.degrees))
+    g, w, p = _main_choice(lim, blocks, (gaps.size, windows.size, degrees.size))
     rows: dict[str, list] = {
-        k: []
-        for k in (
-            "frames",
-            "gap",
-            "window",
-            "degree",
-            "noise",
-            "truncation",
-            "plateau",
-            "time",
-            "settled",
-            "confirmed",
-            "dominant",
-        )
+        "frames": np.stack([frames[first], frames[first + size - 1]], axis=1).tolist(),
+        "gap": gaps[g].tolist(),
+        "window": windows[w].tolist(),
+        "degree": degrees[p].tolist(),
     }
-    for b in np.unique(block):
-        here = block == b
-        if not here.any():
-            continue
-        # the block's main choice: the setting most of its frames use
-        keys = np.stack([lim["gap"][here], lim["window"][here], lim["degree"][here]])
-        uniq, counts = np.unique(keys, axis=1, return_counts=True)
-        g, w, p = uniq[:, np.argmax(counts)]
-        rows["frames"].append([int(frames[here][0]), int(frames[here][-1])])
-        rows["gap"].append(int(gaps[g]))
-        rows["window"].append(int(windows[w]))
-        rows["degree"].append(int(degrees[p]))
-        for part in ("noise", "truncation", "plateau", "time"):
-            rows[part].append(float(np.median(np.linalg.norm(lim[part][here], axis=1))))
-        rows["settled"].append(bool(lim["settled"][b]))
-        rows["confirmed"].append(bool(lim["confirmed"][b]))
-        rows["dominant"].append(str(lim["dominant"][b]))
+    for part in ("noise", "truncation", "plateau", "time"):
+        rows[part] = _block_medians(np.linalg.norm(lim[part], axis=1), first, size).tolist()
+    rows["settled"] = [bool(x) for x in lim["settled"][blocks]]
+    rows["confirmed"] = [bool(x) for x in lim["confirmed"][blocks]]
+    rows["dominant"] = [str(x) for x in lim["dominant"][blocks]]
     return rows
+
+
+def _main_choice(lim: dict[str, Any], blocks: np.ndarray, shape: tuple[int, int, int]):
+    """Per block, the setting most of its frames use (of several, the first in the ladder's
+    order of gap, window, degree), as ladder indices (g, w, p)."""
+    size = int(np.prod(shape))
+    key = np.ravel_multi_index((lim["gap"], lim["window"], lim["degree"]), shape)
+    pair, count = np.unique(lim["block"].astype(np.int64) * size + key, return_counts=True)
+    where = np.searchsorted(blocks, pair // size)
+    # by block, then the most frames, then the ladder's order: each block's first is its choice
+    order = np.lexsort((pair, -count, where))
+    pick = order[np.searchsorted(where[order], np.arange(blocks.size))]
+    return np.unravel_index(pair[pick] % size, shape)
+
+
+def _block_medians(x: np.ndarray, first: np.ndarray, size: np.ndarray) -> np.ndarray:
+    """The median of ``x`` over each run of consecutive entries (``first``, ``size``), as
+    ``np.median`` gives it (the mean of the middle two of an even count; NaN if any is NaN)."""
+    group = np.repeat(np.arange(first.size), size)
+    ranked = x[np.lexsort((x, group))]
+    lower = first + (size - 1) // 2
+    upper = first + size // 2
+    out = (ranked[lower] + ranked[upper]) / 2
+    out = np.where(lower == upper, ranked[lower], out)
+    nan = np.add.reduceat(np.isnan(x).astype(int), first) > 0 if x.size else np.zeros(0, bool)
+    return np.where(nan, np.nan, out)
 
 
 def _is_reservoir(doc, label: str) -> bool:

@@ -24,7 +24,7 @@ from .bodies._base import Partial, components, release, rows, take
 from .errors import JumpcheckError
 from .kernels._jump import Jump, deviation, magnitude
 from .kernels.supplies import release_rate
-from .quantities import SupplyInfo, resolve
+from .quantities import CheckInfo, SupplyInfo, resolve
 from .report import CaseReport, CheckVerdict, Status, SupplyStats, plain
 from .tolerances import COVERAGE, MEASURED_RTOL, ROUNDING, ToleranceLayer, Tolerances
 from .uncertainty import Propagation
@@ -503,9 +503,13 @@ def declared_supplies(document, options: Options) -> dict[str, np.ndarray]:
 
 
 def _wanted(check_id: str, options: Options) -> bool:
-    if options.only and check_id not in options.only:
+    return _chosen(check_id, options.only, options.skip)
+
+
+def _chosen(check_id: str, only: frozenset[str], skip: frozenset[str]) -> bool:
+    if only and check_id not in only:
         return False
-    return check_id not in options.skip
+    return check_id not in skip
 
 
 def whole_chunk(size: int) -> int:
@@ -623,6 +627,385 @@ def _boosted(start: int, m: int, ratios: list[np.ndarray]) -> np.ndarray:
     return np.flatnonzero(picked)
 
 
+@dataclass(frozen=True)
+class _Plan:
+    """What checking a case needs that depends only on its body, the checks chosen and which
+    side is void: built once and shared by every case (every file of a batch) that has them."""
+
+    #: the checks wanted, in table order (at a free or driven end, with its boundary equations)
+    infos: tuple[CheckInfo, ...]
+    #: check id -> the body's supplies that it compares with their declarations, in table order
+    supply_checks: Mapping[str, list[SupplyInfo]]
+    #: sign check id -> the supply it bounds (checked when the discontinuity is passive)
+    sign_checks: Mapping[str, str]
+    by_name: Mapping[str, SupplyInfo]
+    galilean: bool
+    rotation: bool
+    coordinates: bool
+
+
+@functools.lru_cache(maxsize=256)
+def _plan(body: type[Body], void: str | None, only: frozenset[str], skip: frozenset[str]) -> _Plan:
+    """The plan of a body's cases (cached: a batch of files of one body builds it once)."""
+    infos = [c for c in body.checks if _chosen(c.id, only, skip)]
+    if void:  # at a free or driven end the supply checks are the boundary conditions
+        labels = body.boundary_equations
+        infos = [dataclasses.replace(c, equation=labels.get(c.id, c.equation)) for c in infos]
+    return _Plan(
+        infos=tuple(infos),
+        supply_checks=_supply_checks(body),
+        sign_checks={s.nonnegative: s.name for s in body.supplies if s.nonnegative},
+        by_name={s.name: s for s in body.supplies},
+        galilean=_chosen("galilean", only, skip),
+        rotation=_chosen("rotation", only, skip),
+        coordinates=body.has_coordinates and _chosen("coordinates", only, skip),
+    )
+
+
+def _tolerances(document, options: Options) -> tuple[Tolerances, bool]:
+    """The case's tolerance layers, and whether the document is a measurement: a document
+    extracted from fields has its own default tolerance (docs/reference/spec.md §9)."""
+    own = ToleranceLayer.from_model(document.tolerance)
+    if options.strict:
+        tolerances = Tolerances((options.cli_tolerance, options.config_tolerance), tightening=own)
+    else:
+        tolerances = Tolerances((options.cli_tolerance, own, options.config_tolerance))
+    measured = getattr(document, "extraction", None) is not None
+    if measured:
+        tolerances = tolerances.then(ToleranceLayer(rtol=MEASURED_RTOL))
+    return tolerances, measured
+
+
+class _Step(NamedTuple):
+    """One chunk of the loop: global samples ``start:stop``, rows ``lo:hi`` of the document."""
+
+    start: int
+    stop: int
+    lo: int
+    hi: int
+    m: int
+    ev: Any
+    sup: dict[str, Jump]
+    physical: Mapping[str, np.ndarray] | None
+    unc: Any
+    imbalance: dict[str, np.ndarray]
+
+
+class _Case:
+    """One case being checked: its inputs resolved (set-up), the accumulators the chunk loop
+    fills (:meth:`run`), and the report assembled from them (:meth:`report`)."""
+
+    def __init__(self, body: type[Body], document, options: Options, span: Span | None):
+        _check_tolerance_ids(body, document)
+        self.body, self.document, self.options, self.span = body, document, options, span
+        self.state = body.state(document)
+        self.n = document.n_samples if span is None else span.n
+        self._resolve()
+        self.plan = _plan(body, self.void, options.only, options.skip)
+        self._accumulators()
+        self._invariance()
+        # record checks read the extraction record (or do not apply); their reasons are notes
+        self.from_record = {
+            c.id: record_checks.evaluate(c.id, document, self.n) for c in self.plan.infos if c.record
+        }
+        self.na.update({k: v for k, v in self.from_record.items() if isinstance(v, str)})
+        self.notes = {k: v.reason for k, v in self.from_record.items() if not isinstance(v, str) and v.reason}
+
+    # ---- set-up -------------------------------------------------------------------------------
+    def _resolve(self) -> None:
+        """Tolerances, declarations, the agent, passivity, the uncertainties of the case."""
+        body, document, options = self.body, self.document, self.options
+        self.tolerances, self.measured = _tolerances(document, options)
+        # measured data: by default its declared supplies are compared over the record
+        self.over_record = (options.over or ("record" if self.measured else "sample")) == "record"
+        declared = _declared(body, document, options)
+        self.implied = _free_end(body, self.state, declared)
+        self.declared = {**self.implied, **declared}
+        self.agent, self.state = _agent(body, self.state, document, options)
+        own_passive = getattr(_discontinuity(body, document), "passive", None)
+        self.passive = bool(_first(options.passive, own_passive, options.config_passive))
+        self.void = body.void(self.state)
+        self.propagation = Propagation.of(body, document)
+        # measured data in the record mode: per-frame checks are decided by their count of frames
+        self.counted = self.over_record and self.propagation is not None
+
+    def _check_accumulator(self, check_id: str) -> _CheckAccumulator:
+        frames = FrameCounts(self.n, batch_size(self.n)) if self.counted else None
+        return _CheckAccumulator(*self.tolerances.for_check(check_id), self.options.per_sample, frames)
+
+    def _accumulators(self) -> None:
+        plan, n, keep = self.plan, self.n, self.options.per_sample
+        self.accs = {c.id: self._check_accumulator(c.id) for c in plan.infos}
+        # declared supplies: one comparison each, and one with the alternative it may match instead
+        self.compared = [
+            s for c in plan.infos for s in plan.supply_checks.get(c.id, ()) if s.name in self.declared
+        ]
+        self.against = {s.name: self._check_accumulator(s.check) for s in self.compared}
+        self.alternatives = {
+            s.name: self._check_accumulator(s.check)
+            for s in self.compared
+            if s.alternative and s.alternative in plan.by_name
+        }
+        self.na: dict[str, str] = {}
+        #: checks that apply at some samples only (Partial), and whether any sample of the case had one
+        self.applied: dict[str, bool] = {}
+        # a record (extracted frames, or --over record) also gets each mean's standard error, and
+        # measured data the systematic part of its uncertainty; F_ext follows from P's statistics,
+        # G is defined where the discontinuity moves
+        record = self.measured or self.over_record
+        systematic = record and self.propagation is not None
+        self.stats = {
+            s.name: _StatAccumulator(
+                s.name,
+                keep,
+                s.name == "G",
+                _BatchMeans(n) if record else None,
+                (_BatchMeans(n), _BatchMeans(n)) if systematic else None,
+            )
+            for s in self.body.supplies
+            if s.name != "F_ext"
+        }
+        #: the record mode: each declared supply (and its alternative) against its record mean
+        self.deviations = (
+            {
+                s.name: (_Measured(n), _Measured(n) if s.name in self.alternatives else None)
+                for s in self.compared
+            }
+            if self.over_record
+            else {}
+        )
+        #: measured data: the bulk imbalance over the fit windows, a force per frame
+        #: (docs/reference/spec.md §9)
+        self.bulk = record_checks.bulk_force(self.document, n) if self.measured else None
+        self.resolution = _resolution(self.document) if self.measured else None
+        self.line: _LineIntegral | None = None
+
+    def _invariance(self) -> None:
+        plan, options, tolerances, agent, body = (
+            self.plan,
+            self.options,
+            self.tolerances,
+            self.agent,
+            self.body,
+        )
+        if self.span is None:
+            boosts = invariance.default_boosts(self.state, options.boosts, options.chunk_size)
+        else:  # the speed of a part's boosts is the whole record's
+            boosts = self.span.boosts
+        self.galilean = invariance.Galilean(body, boosts, tolerances, agent) if plan.galilean else None
+        self.rotation = invariance.Rotation(body, tolerances, agent=agent) if plan.rotation else None
+        self.coordinates = invariance.Coordinates(body, tolerances, agent=agent) if plan.coordinates else None
+
+    # ---- the chunk loop -----------------------------------------------------------------------
+    def run(self) -> None:
+        """Accumulate every chunk (a span of a record: its own; with the span's merged tally,
+        none: the accumulators are the tally's)."""
+        span = self.span
+        if span is not None and span.merged is not None:
+            self._restore(span.merged)
+            return
+        # a span of a record (jumpcheck.records) holds samples offset:offset + its length
+        offset = 0 if span is None else span.offset
+        spans = (
+            _chunks(self.n, self.options.chunk_size) if span is None else span.chunks(self.document.n_samples)
+        )
+        for start, stop in spans:
+            self._chunk(start, stop, offset)
+
+    def _chunk(self, start: int, stop: int, offset: int) -> None:
+        lo, hi, m = start - offset, stop - offset, stop - start
+        chunk = take(self.state, lo, hi)
+        ev = self.body.evaluate(chunk)
+        sup = ev.supplies(self.agent)
+        physical = ev.scales(self.agent)
+        unc = self.propagation.chunk(lo, hi, m, self.agent) if self.propagation else None
+        imbalance = {}
+        if self.bulk is not None:
+            part = [[rows(a, lo, hi) for a in side] for side in self.bulk]
+            excess = _excess(*part, sup, self.tolerances.for_check("bulk_momentum"), m)
+            imbalance = _imbalance(excess, ev.kinematics, m)
+        step = _Step(start, stop, lo, hi, m, ev, sup, physical, unc, imbalance)
+        self._compare_declared(step)
+        mass_ratios = []
+        for info in self.plan.infos:
+            ratio = self._check(info, step)
+            if ratio is not None and info.id in _MASS_CHECKS:
+                mass_ratios.append(ratio)
+        picked = None if self.options.invariance == "all" else _boosted(start, m, mass_ratios)
+        invariance.add(self.galilean, self.rotation, chunk, sup, start, m, picked)
+        if self.coordinates is not None:
+            self.coordinates.add(chunk, sup, start, m)
+        self._supply_stats(step)
+        element = self.body.line_element(chunk)
+        if element is not None:
+            self.line = self.line or _LineIntegral()
+            self.line.add(*element, sup, m)
+        release(self.state, hi)
+
+    def _compare_declared(self, step: _Step) -> None:
+        """Each declared supply (and its alternative) against the chunk's inferred one."""
+        unc = step.unc
+        for s in self.compared:
+            target = rows(self.declared[s.name], step.lo, step.hi)
+            pairs = ((self.against[s.name], s.name), (self.alternatives.get(s.name), s.alternative))
+            for k, (acc, q_name) in enumerate(pairs):
+                if acc is None:
+                    continue
+                q = step.sup[q_name]
+                d = _compare(q, target, step.physical, q_name, acc.rtol)
+                du = [unc.radius(q_name, q.value)] if unc else None
+                acc.add(step.start, [d], step.m, du)
+                if s.name in self.deviations:
+                    delta = unc.supply(q_name, q.value) if unc else None
+                    self.deviations[s.name][k].add(step.start, d, step.m, delta, step.imbalance.get(q_name))
+
+    def _check(self, info: CheckInfo, step: _Step) -> np.ndarray | None:
+        """Accumulate one check on a chunk; its per-sample |r| / bound when it is a kernel's."""
+        plan, acc, unc = self.plan, self.accs[info.id], step.unc
+        if info.id in plan.supply_checks:
+            return None
+        if info.record:
+            record_check = self.from_record[info.id]
+            if not isinstance(record_check, str):
+                parts, deltas = record_check.chunk(step.start, step.stop, step.sup)
+                acc.add(step.start, parts, step.m, deltas)
+            return None
+        if info.id in plan.sign_checks:
+            if self.passive:
+                supply = plan.sign_checks[info.id]
+                q = step.sup[supply]
+                scale = _physical_scale(q, step.physical, supply, acc.rtol)
+                du = [unc.radius(supply, q.value)] if unc else None
+                acc.add(step.start, [Jump(np.minimum(q.value, 0.0), scale)], step.m, du)
+            return None
+        result = step.ev.checks[info.id]
+        if isinstance(result, str):
+            self.na[info.id] = result
+            return None
+        applies = None
+        if isinstance(result, Partial):
+            self.applied[info.id] = self.applied.get(info.id, False) or bool(result.applies.any())
+            self.na.setdefault(f"{info.id}:reason", result.reason)
+            applies = result.applies
+        parts = components(result)
+        if self.measured and info.id == "position" and self.resolution is not None:
+            parts = [_resolved(p, self.resolution, step.m) for p in parts]
+        deltas = unc.check(info.id, len(parts)) if unc else None
+        return acc.add(step.start, parts, step.m, deltas, applies)
+
+    def _supply_stats(self, step: _Step) -> None:
+        unc = step.unc
+        for key, acc in self.stats.items():
+            if key == "G":
+                G, defined = release_rate(step.sup["A"], step.ev.kinematics.speed)
+                acc.add(
+                    G,
+                    step.m,
+                    defined,
+                    unc.supply("G", G) if unc else None,
+                    step.start,
+                    step.imbalance.get("G"),
+                )
+            else:
+                q = step.sup[key]
+                delta = unc.supply(key, q.value) if unc else None
+                acc.add(q.value, step.m, delta=delta, start=step.start, bulk=step.imbalance.get(key))
+
+    # ---- a record in parts ----------------------------------------------------------------------
+    def tally(self) -> Tally:
+        """The accumulators of a span of a record, to be merged with the other spans' in order."""
+        if self.line is not None:
+            raise JumpcheckError(
+                "a record with samples along a line (jump.l) is checked in one process: its line "
+                "integral runs across the chunks",
+                field="jump.l",
+            )
+        return Tally(
+            self.accs,
+            self.against,
+            self.alternatives,
+            self.na,
+            self.applied,
+            self.stats,
+            self.deviations,
+            self.galilean,
+            self.rotation,
+            self.line,
+            self.coordinates,
+        )
+
+    def _restore(self, tally: Tally) -> None:
+        self.accs, self.against, self.alternatives, self.na, self.applied, self.stats = tally[:6]
+        self.deviations, self.galilean, self.rotation, self.line = tally[6:10]
+        self.coordinates = tally.coordinates
+
+    # ---- the report -----------------------------------------------------------------------------
+    def _verdicts(self) -> tuple[list[CheckVerdict], dict[str, Any]]:
+        for check_id, any_sample in self.applied.items():
+            if not any_sample:
+                self.na[check_id] = self.na[f"{check_id}:reason"]
+        declared_report: dict[str, Any] = {}
+        verdicts = [self._verdict(info, declared_report) for info in self.plan.infos]
+        declared_report["supplies"] = sorted(k for k in self.declared if k not in self.implied)
+        if self.void:
+            declared_report["end"] = {
+                "side": self.void,
+                "kind": "free" if self.implied else "driven",
+                "vanish": sorted(self.implied),
+            }
+        if self.measured:
+            verdicts = _layered(verdicts, self.document.extraction)
+        return verdicts, declared_report
+
+    def _verdict(self, info: CheckInfo, declared_report: dict[str, Any]) -> CheckVerdict:
+        plan, acc = self.plan, self.accs[info.id]
+        if info.id in self.na:
+            return _not_applicable(info, acc, self.na[info.id])
+        if info.id in plan.sign_checks and not self.passive:
+            reason = (
+                f"the discontinuity is not declared passive ({self.body.discontinuity}.passive, --passive)"
+            )
+            return _not_applicable(info, acc, reason)
+        if info.id not in plan.supply_checks:
+            return acc.verdict(info, self.notes.get(info.id))
+        supplies = plan.supply_checks[info.id]
+        if self.over_record and any(s.name in self.deviations for s in supplies):
+            return _record_verdict(info, supplies, self.deviations, self.against, acc, declared_report)
+        return _supply_verdict(
+            info, supplies, self.declared, self.against, self.alternatives, acc, declared_report
+        )
+
+    def report(self, source: str, name: str | None) -> CaseReport:
+        verdicts, declared_report = self._verdicts()
+        mass_failed = next(
+            (v.id for v in verdicts if v.id in ("mass", "tip_mass") and v.status == Status.FAIL), None
+        )
+        supplies = {k: a.stats() for k, a in self.stats.items()}
+        if "F_ext" in self.plan.by_name:
+            supplies["F_ext"] = _negated("F_ext", supplies["P"])
+        supplies = {s.name: supplies[s.name] for s in self.body.supplies}
+        galilean, rotation, coordinates = self.galilean, self.rotation, self.coordinates
+        document, span = self.document, self.span
+        return CaseReport(
+            source=source,
+            name=name or document.name or _stem(source),
+            body=self.body.name,
+            n_samples=self.n,
+            checks=verdicts,
+            supplies=supplies,
+            invariance={
+                **({"galilean": galilean.verdict(mass_failed)} if galilean is not None else {}),
+                **({"rotation": rotation.verdict()} if rotation is not None else {}),
+                **({"coordinates": coordinates.verdict()} if coordinates is not None else {}),
+            },
+            declared=declared_report,
+            extraction=plain(getattr(document, "extraction", None)),
+            coordinate=_coordinate(document, self.body) if span is None else span.coordinate,
+            totals=self.line.totals() if self.line is not None else None,
+            agent=self.agent,
+        )
+
+
 def _evaluate_case(
     body: type[Body],
     document,
@@ -632,264 +1015,11 @@ def _evaluate_case(
     name: str | None = None,
     span: Span | None = None,
 ) -> CaseReport | Tally:
-    _check_tolerance_ids(body, document)
-    state = body.state(document)
-    n = document.n_samples if span is None else span.n
-    own = ToleranceLayer.from_model(document.tolerance)
-    if options.strict:
-        tolerances = Tolerances((options.cli_tolerance, options.config_tolerance), tightening=own)
-    else:
-        tolerances = Tolerances((options.cli_tolerance, own, options.config_tolerance))
-    # a document extracted from fields is a measurement (docs/reference/spec.md §9): its own default
-    # tolerance, and by default its declared supplies are compared over the record
-    measured = getattr(document, "extraction", None) is not None
-    if measured:
-        tolerances = tolerances.then(ToleranceLayer(rtol=MEASURED_RTOL))
-    over = options.over or ("record" if measured else "sample")
-    declared = _declared(body, document, options)
-    implied = _free_end(body, state, declared)
-    declared = {**implied, **declared}
-    agent, state = _agent(body, state, document, options)
-    own_passive = getattr(_discontinuity(body, document), "passive", None)
-    passive = bool(_first(options.passive, own_passive, options.config_passive))
-    keep = options.per_sample
-    infos = [c for c in body.checks if _wanted(c.id, options)]
-    void = body.void(state)
-    if void:  # at a free or driven end the supply checks are the boundary conditions
-        labels = body.boundary_equations
-        infos = [dataclasses.replace(c, equation=labels.get(c.id, c.equation)) for c in infos]
-    supply_checks = _supply_checks(body)
-    sign_checks = {s.nonnegative: s.name for s in body.supplies if s.nonnegative}
-    by_name = {s.name: s for s in body.supplies}
-
-    propagation = Propagation.of(body, document)
-    over_record = over == "record"
-    # measured data in the record mode: per-frame checks are decided by their count of frames
-    counted = over_record and propagation is not None
-
-    def frames() -> FrameCounts | None:
-        return FrameCounts(n, batch_size(n)) if counted else None
-
-    accs = {c.id: _CheckAccumulator(*tolerances.for_check(c.id), keep, frames()) for c in infos}
-    # declared supplies: one comparison each, and one with the alternative it may match instead
-    compared = [s for c in infos for s in supply_checks.get(c.id, ()) if s.name in declared]
-    against = {s.name: _CheckAccumulator(*tolerances.for_check(s.check), keep, frames()) for s in compared}
-    alternatives = {
-        s.name: _CheckAccumulator(*tolerances.for_check(s.check), keep, frames())
-        for s in compared
-        if s.alternative and s.alternative in by_name
-    }
-    na: dict[str, str] = {}
-    #: checks that apply at some samples only (Partial), and whether any sample of the case had one
-    applied: dict[str, bool] = {}
-    # a record (extracted frames, or --over record) also gets each mean's standard error, and
-    # measured data the systematic part of its uncertainty
-    record = measured or over_record
-    # F_ext follows from P's statistics; G is defined where the discontinuity moves
-    stats = {
-        s.name: _StatAccumulator(
-            s.name,
-            keep,
-            s.name == "G",
-            _BatchMeans(n) if record else None,
-            (_BatchMeans(n), _BatchMeans(n)) if record and propagation is not None else None,
-        )
-        for s in body.supplies
-        if s.name != "F_ext"
-    }
-    #: the record mode: each declared supply (and its alternative) against its record mean
-    deviations = (
-        {s.name: (_Measured(n), _Measured(n) if s.name in alternatives else None) for s in compared}
-        if over_record
-        else {}
-    )
-    #: measured data: the bulk imbalance over the fit windows, a force per frame (docs/reference/spec.md §9)
-    bulk = record_checks.bulk_force(document, n) if measured else None
-    resolution = _resolution(document) if measured else None
-    if span is None:
-        boosts = invariance.default_boosts(state, options.boosts, options.chunk_size)
-    else:  # the speed of a part's boosts is the whole record's
-        boosts = span.boosts
-    galilean = invariance.Galilean(body, boosts, tolerances, agent) if _wanted("galilean", options) else None
-    rotation = invariance.Rotation(body, tolerances, agent=agent) if _wanted("rotation", options) else None
-    coordinates = (
-        invariance.Coordinates(body, tolerances, agent=agent)
-        if body.has_coordinates and _wanted("coordinates", options)
-        else None
-    )
-    line: _LineIntegral | None = None
-    # record checks read the extraction record (or do not apply); their reasons are notes
-    from_record = {c.id: record_checks.evaluate(c.id, document, n) for c in infos if c.record}
-    na.update({k: v for k, v in from_record.items() if isinstance(v, str)})
-    notes = {k: v.reason for k, v in from_record.items() if not isinstance(v, str) and v.reason}
-
-    # a span of a record (jumpcheck.records) holds samples offset:offset + its length
-    offset = 0 if span is None else span.offset
-    tally = span.merged if span is not None else None
-    if tally is not None:
-        accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line = tally[:10]
-        coordinates = tally.coordinates
-    spans = _chunks(n, options.chunk_size) if span is None else span.chunks(document.n_samples)
-    for start, stop in spans if tally is None else ():
-        chunk = take(state, start - offset, stop - offset)
-        m = stop - start
-        ev = body.evaluate(chunk)
-        sup = ev.supplies(agent)
-        physical = ev.scales(agent)
-        unc = propagation.chunk(start - offset, stop - offset, m, agent) if propagation else None
-        imbalance = {}
-        if bulk is not None:
-            part = [[rows(a, start - offset, stop - offset) for a in side] for side in bulk]
-            excess = _excess(*part, sup, tolerances.for_check("bulk_momentum"), m)
-            imbalance = _imbalance(excess, ev.kinematics, m)
-
-        for s in compared:
-            target = rows(declared[s.name], start - offset, stop - offset)
-            pairs = ((against[s.name], s.name), (alternatives.get(s.name), s.alternative))
-            for k, (acc, q_name) in enumerate(pairs):
-                if acc is None:
-                    continue
-                q = sup[q_name]
-                d = _compare(q, target, physical, q_name, acc.rtol)
-                du = [unc.radius(q_name, q.value)] if unc else None
-                acc.add(start, [d], m, du)
-                if s.name in deviations:
-                    delta = unc.supply(q_name, q.value) if unc else None
-                    deviations[s.name][k].add(start, d, m, delta, imbalance.get(q_name))
-        mass_ratios = []
-        for info in infos:
-            if info.id in supply_checks:
-                continue
-            if info.record:
-                record_check = from_record[info.id]
-                if not isinstance(record_check, str):
-                    parts, deltas = record_check.chunk(start, stop, sup)
-                    accs[info.id].add(start, parts, m, deltas)
-                continue
-            if info.id in sign_checks:
-                if passive:
-                    supply = sign_checks[info.id]
-                    q = sup[supply]
-                    scale = _physical_scale(q, physical, supply, accs[info.id].rtol)
-                    du = [unc.radius(supply, q.value)] if unc else None
-                    accs[info.id].add(start, [Jump(np.minimum(q.value, 0.0), scale)], m, du)
-                continue
-            result = ev.checks[info.id]
-            if isinstance(result, str):
-                na[info.id] = result
-                continue
-            applies = None
-            if isinstance(result, Partial):
-                applied[info.id] = applied.get(info.id, False) or bool(result.applies.any())
-                na.setdefault(f"{info.id}:reason", result.reason)
-                applies = result.applies
-            parts = components(result)
-            if measured and info.id == "position" and resolution is not None:
-                parts = [_resolved(p, resolution, m) for p in parts]
-            deltas = unc.check(info.id, len(parts)) if unc else None
-            ratio = accs[info.id].add(start, parts, m, deltas, applies)
-            if info.id in _MASS_CHECKS:
-                mass_ratios.append(ratio)
-
-        picked = None if options.invariance == "all" else _boosted(start, m, mass_ratios)
-        invariance.add(galilean, rotation, chunk, sup, start, m, picked)
-        if coordinates is not None:
-            coordinates.add(chunk, sup, start, m)
-        for key, acc in stats.items():
-            if key == "G":
-                G, defined = release_rate(sup["A"], ev.kinematics.speed)
-                acc.add(G, m, defined, unc.supply("G", G) if unc else None, start, imbalance.get("G"))
-            else:
-                q = sup[key]
-                acc.add(
-                    q.value,
-                    m,
-                    delta=unc.supply(key, q.value) if unc else None,
-                    start=start,
-                    bulk=imbalance.get(key),
-                )
-        element = body.line_element(chunk)
-        if element is not None:
-            line = line or _LineIntegral()
-            line.add(*element, sup, m)
-        release(state, stop - offset)
-    if span is not None and tally is None:
-        if line is not None:
-            raise JumpcheckError(
-                "a record with samples along a line (jump.l) is checked in one process: its line "
-                "integral runs across the chunks",
-                field="jump.l",
-            )
-        return Tally(
-            accs, against, alternatives, na, applied, stats, deviations, galilean, rotation, line, coordinates
-        )
-
-    for check_id, any_sample in applied.items():
-        if not any_sample:
-            na[check_id] = na[f"{check_id}:reason"]
-    verdicts: list[CheckVerdict] = []
-    declared_report: dict[str, Any] = {}
-    for info in infos:
-        if info.id in na:
-            verdicts.append(_not_applicable(info, accs[info.id], na[info.id]))
-        elif info.id in sign_checks and not passive:
-            reason = f"the discontinuity is not declared passive ({body.discontinuity}.passive, --passive)"
-            verdicts.append(_not_applicable(info, accs[info.id], reason))
-        elif info.id not in supply_checks:
-            verdicts.append(accs[info.id].verdict(info, notes.get(info.id)))
-        elif over_record and any(s.name in deviations for s in supply_checks[info.id]):
-            verdicts.append(
-                _record_verdict(
-                    info, supply_checks[info.id], deviations, against, accs[info.id], declared_report
-                )
-            )
-        else:
-            verdicts.append(
-                _supply_verdict(
-                    info,
-                    supply_checks[info.id],
-                    declared,
-                    against,
-                    alternatives,
-                    accs[info.id],
-                    declared_report,
-                )
-            )
-    declared_report["supplies"] = sorted(k for k in declared if k not in implied)
-    if void:
-        declared_report["end"] = {
-            "side": void,
-            "kind": "free" if implied else "driven",
-            "vanish": sorted(implied),
-        }
-    if measured:
-        verdicts = _layered(verdicts, document.extraction)
-
-    mass_failed = next(
-        (v.id for v in verdicts if v.id in ("mass", "tip_mass") and v.status == Status.FAIL), None
-    )
-    supplies = {k: a.stats() for k, a in stats.items()}
-    if "F_ext" in by_name:
-        supplies["F_ext"] = _negated("F_ext", supplies["P"])
-    supplies = {s.name: supplies[s.name] for s in body.supplies}
-    return CaseReport(
-        source=source,
-        name=name or document.name or _stem(source),
-        body=body.name,
-        n_samples=n,
-        checks=verdicts,
-        supplies=supplies,
-        invariance={
-            **({"galilean": galilean.verdict(mass_failed)} if galilean is not None else {}),
-            **({"rotation": rotation.verdict()} if rotation is not None else {}),
-            **({"coordinates": coordinates.verdict()} if coordinates is not None else {}),
-        },
-        declared=declared_report,
-        extraction=plain(getattr(document, "extraction", None)),
-        coordinate=_coordinate(document, body) if span is None else span.coordinate,
-        totals=line.totals() if line is not None else None,
-        agent=agent,
-    )
+    case = _Case(body, document, options, span)
+    case.run()
+    if span is not None and span.merged is None:
+        return case.tally()
+    return case.report(source, name)
 
 
 class _Measured:
@@ -1084,20 +1214,7 @@ def _record_verdict(
             f"τ = {tau:.3g} ({tol.rtol:g} of the scale {res['scale']:.3g})"
         )
         if alternative is not None:
-            alt = alternative.result("scalar")
-            alt_status = Status.INCONCLUSIVE
-            if alt is not None:
-                alt_status = equivalence(alt["deviation"], alt["u"], tau)[0]
-            matches = s.name if st != Status.FAIL else "neither"
-            if st == Status.FAIL and alt_status == Status.PASS:
-                matches = s.alternative
-            declared_report[f"{s.name}_matches"] = matches
-            if matches == s.alternative:
-                text += (
-                    f"; the declared {s.name} equals the record mean of {s.alternative}, the power in "
-                    f"the frame of the data; declare it as {s.alternative} (supplies.{s.alternative}, "
-                    f"--expect {s.alternative}=...) if that was meant"
-                )
+            text += _record_match(s, st, alternative, tau, declared_report)
         reasons.append(text)
         if worst is None or _ORDER[st] > _ORDER[status]:
             worst = measurement
@@ -1119,6 +1236,27 @@ def _record_verdict(
         max_uncertainty=worst["u"],
         measurement=worst,
         values=np.maximum.reduce(per_frame) if per_frame else None,
+    )
+
+
+def _record_match(s: SupplyInfo, st: Status, alternative: _Measured, tau: float, declared_report) -> str:
+    """Whether a declared supply matched its own record mean, its alternative's (a declared E
+    that equals W's) or neither, in ``declared_report``; what the reason adds when it is the
+    alternative."""
+    alt = alternative.result("scalar")
+    alt_status = Status.INCONCLUSIVE
+    if alt is not None:
+        alt_status = equivalence(alt["deviation"], alt["u"], tau)[0]
+    matches = s.name if st != Status.FAIL else "neither"
+    if st == Status.FAIL and alt_status == Status.PASS:
+        matches = s.alternative
+    declared_report[f"{s.name}_matches"] = matches
+    if matches != s.alternative:
+        return ""
+    return (
+        f"; the declared {s.name} equals the record mean of {s.alternative}, the power in "
+        f"the frame of the data; declare it as {s.alternative} (supplies.{s.alternative}, "
+        f"--expect {s.alternative}=...) if that was meant"
     )
 
 

@@ -196,37 +196,78 @@ def _run(
                 progress(done, total)
             yield result
         return
+    yield from _run_pool(paths, options, loader, workers, progress)
+
+
+#: files per task of a worker pool at most: a task's cost (pickling the options and the
+#: loader, a round trip through the pool's queues) is paid once for its files, while a batch
+#: still makes several tasks per worker to even the load
+CHUNK_FILES = 64
+
+
+def _tasks(paths: list[str], workers: int) -> list[list[str]]:
+    """The paths in consecutive tasks of at most CHUNK_FILES, about eight per worker (standard
+    input, which workers do not have, is a task of its own, read here)."""
+    size = max(1, min(CHUNK_FILES, -(-len(paths) // (8 * workers))))
+    tasks: list[list[str]] = []
+    for path in paths:
+        if path == STDIN:
+            tasks += [[path], []]
+        elif not tasks or len(tasks[-1]) >= size:
+            tasks.append([path])
+        else:
+            tasks[-1].append(path)
+    return [task for task in tasks if task]
+
+
+def check_files(paths: list[str], options: Options, loader: Loader) -> list[CaseReport | InputError]:
+    """The results of several files, in order (one task of a worker pool)."""
+    return [check_file(path, options, loader) for path in paths]
+
+
+def _run_pool(
+    paths: list[str], options: Options, loader: Loader, workers: int, progress: Progress | None
+) -> Iterator[CaseReport | InputError]:
+    """The result of each path, in order, from a pool of ``workers`` processes started once;
+    the files go to them in consecutive tasks of several files each (:func:`_tasks`)."""
+    total = len(paths)
     counter = itertools.count(1)  # next() on it is atomic: callbacks run in the pool's thread
 
-    def tick(_: Future | None) -> None:
-        done = next(counter)
-        if progress:
-            progress(done, total)
+    def tick(files: int) -> None:
+        for _ in range(files):
+            done = next(counter)
+            if progress:
+                progress(done, total)
+
+    def ticker(files: int) -> Callable[[Future], None]:
+        return lambda _: tick(files)
 
     from concurrent.futures import ProcessPoolExecutor  # only parallel runs pay its import
     from concurrent.futures.process import BrokenProcessPool
 
+    tasks = _tasks(paths, workers)
     with ProcessPoolExecutor(max_workers=workers) as pool:
         futures: list[Future | None] = []
         try:
-            for path in paths:
+            for task in tasks:
                 # worker processes have no standard input: read "-" here
-                future = None if path == STDIN else pool.submit(check_file, path, options, loader)
+                future = None if task == [STDIN] else pool.submit(check_files, task, options, loader)
                 if future is not None:
-                    future.add_done_callback(tick)
+                    future.add_done_callback(ticker(len(task)))
                 futures.append(future)
-            for path, future in zip(paths, futures, strict=True):
+            for task, future in zip(tasks, futures, strict=True):
                 if future is None:
-                    result = check_file(path, options, loader)
-                    tick(None)
+                    result = check_file(STDIN, options, loader)
+                    tick(1)
                     yield result
                     continue
                 try:
-                    yield future.result()
+                    yield from future.result()
                 except BrokenProcessPool:
                     # a worker died (killed, out of memory, a crash in a library): check the files
                     # the pool still owed one by one, each in a process of its own
-                    yield _alone(path, options, loader)
+                    for path in task:
+                        yield _alone(path, options, loader)
         except BaseException:
             for future in futures:
                 if future is not None:
@@ -248,7 +289,7 @@ def _alone(path: str, options: Options, loader: Loader) -> CaseReport | InputErr
 
 
 def check_batch(
-    args: Iterable[str | os.PathLike[str]],
+    args: Iterable[str | os.PathLike[str]] | Expansion,
     options: Options,
     loader: Loader | None = None,
     *,
@@ -256,14 +297,15 @@ def check_batch(
     progress: Progress | None = None,
     client=None,
 ) -> Report:
-    """Expand ``args`` and check every file; unreadable ones become ``errors`` entries.
+    """Expand ``args`` (unless they are an :class:`Expansion` already) and check every file;
+    unreadable ones become ``errors`` entries.
 
     ``jobs`` worker processes (0: one per CPU), or one task per file on a Dask cluster:
     ``client`` is a ``distributed.Client`` or a scheduler's address (:mod:`jumpcheck.cluster`;
     ``jobs`` is then unused). The Report is the same for any ``jobs`` and on any cluster.
     ``progress(done, total)`` is called as files finish.
     """
-    expansion = expand(args)
+    expansion = args if isinstance(args, Expansion) else expand(args)
     owned = None
     if client is not None:
         from .cluster import connect
@@ -285,4 +327,4 @@ def _report(expansion: Expansion, results: Iterator[CaseReport | InputError]) ->
     return Report(cases, errors)
 
 
-__all__ = ["Expansion", "check_batch", "check_file", "expand", "worker_count"]
+__all__ = ["Expansion", "check_batch", "check_file", "check_files", "expand", "worker_count"]

@@ -209,7 +209,8 @@ def execute_validate(
 
     try:
         checks = request.checks
-        refuse_inputs(request.output, [*expand(request.paths).paths, checks.model, checks.config])
+        expansion = expand(request.paths)  # once: the batch checks what was refused here
+        refuse_inputs(request.output, [*expansion.paths, checks.model, checks.config])
         config = configuration(request.checks, stderr)
         fmt = request.format or config.format or "text"
         renderer = render.get(fmt)
@@ -224,7 +225,7 @@ def execute_validate(
         bar_color = use_color(request.color, stderr, to_file=False, env=env)
         with ProgressBar(stderr, enabled=not request.quiet and _isatty(stderr), color=bar_color) as bar:
             report = check_batch(
-                request.paths, opts, documents, jobs=request.jobs, progress=bar.update, client=scheduler
+                expansion, opts, documents, jobs=request.jobs, progress=bar.update, client=scheduler
             )
     except JumpcheckError as err:  # the scheduler cannot be reached, or dask is not installed
         stderr.write(f"{err}\n")

@@ -11,6 +11,8 @@ scales of both evaluations (check ids ``galilean`` and ``rotation``).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ._memory import release
@@ -119,15 +121,29 @@ class _Comparison:
         return [k for k, r in self.worst.items() if r > 1.0]
 
 
+@functools.lru_cache(maxsize=64)  # bodies derived from models are classes made at run time
+def _galilean_names(body) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The supplies a boost leaves unchanged, and those it shifts by P·C (once per body)."""
+    rows = shared_first(body.supplies)
+    invariant = tuple(s.name for s in rows if s.boost == Boost.INVARIANT)
+    return invariant, tuple(s.name for s in rows if s.boost == Boost.SHIFT)
+
+
+@functools.lru_cache(maxsize=64)
+def _rotation_names(body) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The vector and the scalar supplies a rotation is compared on (once per body)."""
+    compared = [s for s in shared_first(body.supplies) if s.boost != Boost.FOLLOWS]
+    vectors = tuple(s.name for s in compared if s.kind == "vector")
+    return vectors, tuple(s.name for s in compared if s.kind == "scalar")
+
+
 class Galilean(_Comparison):
     """Accumulates the changes of the supplies under each boost over the chunks."""
 
     def __init__(self, body, boosts: list[np.ndarray], tolerances, agent: str = "mean"):
         self.body, self.boosts, self.agent = body, boosts, agent
         self.n_samples = 0
-        rows = shared_first(body.supplies)
-        self.invariant = tuple(s.name for s in rows if s.boost == Boost.INVARIANT)
-        self.shifted = tuple(s.name for s in rows if s.boost == Boost.SHIFT)
+        self.invariant, self.shifted = _galilean_names(body)
         super().__init__(tolerances, "galilean", (*self.invariant, *self.shifted))
 
     def add(self, chunk, sup, m: int, picked: np.ndarray | None = None) -> None:
@@ -238,9 +254,7 @@ class Rotation(_Comparison):
         self.body, self.agent = body, agent
         self.Q = DEFAULT_ROTATION if Q is None else Q
         self.n_samples = 0
-        compared = [s for s in shared_first(body.supplies) if s.boost != Boost.FOLLOWS]
-        self.vectors = tuple(s.name for s in compared if s.kind == "vector")
-        self.scalars = tuple(s.name for s in compared if s.kind == "scalar")
+        self.vectors, self.scalars = _rotation_names(body)
         super().__init__(tolerances, "rotation", (*self.vectors, *self.scalars))
 
     def add(self, chunk, sup, start: int, n: int) -> None:

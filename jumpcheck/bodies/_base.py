@@ -34,24 +34,61 @@ def spatial(role: str | None = None, default: Any = dataclasses.MISSING) -> Any:
     return dataclasses.field(default=default, metadata={"spatial": True, "role": role})
 
 
+@functools.lru_cache(maxsize=256)  # a model's states are classes made at run time
+def _fields(cls: type) -> tuple[dataclasses.Field, ...]:
+    """A state class's fields (the same for every instance: looked up once per class)."""
+    return dataclasses.fields(cls)
+
+
+def _is_state(value: Any) -> bool:
+    return hasattr(type(value), "__dataclass_fields__")  # dataclasses.is_dataclass of an instance
+
+
+@functools.lru_cache(maxsize=256)
+def _plain_init(cls: type) -> bool:
+    """Whether ``dataclasses.replace`` on ``cls`` only sets the fields it is given: every field
+    is an init field, nothing runs after ``__init__`` and nothing is cached on the instance
+    (states are frozen records of arrays)."""
+    cached = any(isinstance(v, functools.cached_property) for c in cls.__mro__ for v in vars(c).values())
+    return (
+        not hasattr(cls, "__post_init__")
+        and not hasattr(cls, "__slots__")
+        and not cached
+        and all(f.init for f in dataclasses.fields(cls))
+    )
+
+
+def _replace(obj: Any, changes: dict[str, Any]) -> Any:
+    """``dataclasses.replace(obj, **changes)``, without its keyword call of ``__init__`` where that
+    would only set the fields (a state is replaced for every chunk and every transformed copy)."""
+    if not changes:
+        return obj
+    if not _plain_init(type(obj)):
+        return dataclasses.replace(obj, **changes)
+    new = object.__new__(type(obj))
+    new.__dict__.update(obj.__dict__)
+    new.__dict__.update(changes)
+    return new
+
+
 def _map(obj: Any, fn: Callable[[dataclasses.Field, np.ndarray], np.ndarray]) -> Any:
     changes = {}
-    for f in dataclasses.fields(obj):
+    for f in _fields(type(obj)):
         value = getattr(obj, f.name)
         if isinstance(value, np.ndarray):
             changes[f.name] = fn(f, value)
-        elif dataclasses.is_dataclass(value):
+        elif _is_state(value):
             changes[f.name] = _map(value, fn)
-    return dataclasses.replace(obj, **changes)
+    return _replace(obj, changes)
 
 
 def _arrays(obj: Any) -> Iterator[tuple[dataclasses.Field, np.ndarray]]:
     """Every (field, array) of a state, its sides included."""
-    for f in dataclasses.fields(obj):
+    for f in _fields(type(obj)):
         value = getattr(obj, f.name)
         if isinstance(value, np.ndarray):
             yield f, value
-        elif dataclasses.is_dataclass(value):
+        elif _is_state(value):
             yield from _arrays(value)
 
 
@@ -94,7 +131,7 @@ def stack(states: list[Any], m: int) -> Any:
 
     def merge(objs: list[Any]) -> Any:
         changes = {}
-        for f in dataclasses.fields(objs[0]):
+        for f in _fields(type(objs[0])):
             values = [getattr(o, f.name) for o in objs]
             first = values[0]
             if isinstance(first, np.ndarray):
@@ -104,9 +141,9 @@ def stack(states: list[Any], m: int) -> Any:
                 for k, v in enumerate(values):
                     out[k * m : (k + 1) * m] = v
                 changes[f.name] = out
-            elif dataclasses.is_dataclass(first):
+            elif _is_state(first):
                 changes[f.name] = merge(values)
-        return dataclasses.replace(objs[0], **changes)
+        return _replace(objs[0], changes)
 
     return merge(states)
 

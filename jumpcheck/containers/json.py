@@ -122,7 +122,9 @@ def _check_keys(data: bytes, source: str, limits: Limits) -> None:
             match = _STRING.match(data, quote)
             after = match.end()
             if match.group(1) and scopes:
-                key = json.loads(data[quote : match.start(1)])
+                text = data[quote + 1 : match.start(1) - 1]
+                # a key without escapes is its UTF-8 bytes (the document parsed: they are valid)
+                key = json.loads(data[quote : match.start(1)]) if b"\\" in text else text.decode()
                 if key in scopes[-1]:
                     raise JumpcheckError(f"the key {shown(key)} appears twice in one object", source=source)
                 scopes[-1].add(key)

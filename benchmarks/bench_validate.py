@@ -1,10 +1,18 @@
-"""Speed and memory of jumpcheck against floors measured in the same run (issue 7).
+"""Speed and memory of jumpcheck against floors measured in the same run (issues 7, 27).
 
 For each body it generates its own data and prints the ratio of jumpcheck's
 time to a floor that does the least the same job needs:
 
-- in-process ``jumpcheck.check()`` on N = 10⁶ samples, against one hand-written
-  numpy expression computing P and E from the same arrays (target <= 3x);
+- in-process ``jumpcheck.check()`` on N = 10⁶ samples, against the fused numpy
+  reference of ``bench_fused.py`` (every number of the report, written as plain
+  numpy with no framework; string and elastica): target <= 1.3x. The ratio to
+  one bare numpy expression computing P and E is printed beside it. That bare
+  floor was the old target (<= 3x), which numpy cannot meet for a report of
+  every check and scale: the fused reference itself is 2.7-3.8x the bare floor.
+  The decision (issue 27): one numpy implementation, no compiled kernel,
+  because a report must not depend on what happens to be installed; the target
+  is the fused reference. The sheet has no fused reference: its ratio to the
+  bare floor is printed, with no target;
 - end-to-end ``jumpcheck validate`` on an NPZ of N = 10⁶ samples, against
   ``python -c`` loading the NPZ and computing that expression (target <= 2x);
 - JSON input of N = 10⁵ samples, against parsing the file with orjson plus
@@ -12,12 +20,9 @@ time to a floor that does the least the same job needs:
 - start-up: ``jumpcheck validate`` of a one-sample file, against
   ``python -c "import numpy"`` (target <= 2x);
 - peak RSS of ``validate`` at N = 10⁶, against 2x the input arrays' bytes +
-  150 MB (target <= 1);
-- many small files: 2,000 one-sample files in one ``jumpcheck validate``
-  (serial, and with ``-j 2``), in files per second, against a minimal numpy
-  script run once per file (target: faster, <= 1x the time per file); the rate
-  of one script process that reads and computes every file is shown too.
+  150 MB (target <= 1).
 
+Many small files (a folder of 2,000 small documents) are ``bench_small_files.py``'s.
 It also checks that jumpcheck's P and E equal the floor's to 1e-12 relative.
 ``--huge`` adds the bounded-memory run: N = 5x10⁷ string samples (an
 uncompressed NPZ of ~8 GB, memory-mapped), peak RSS < 2 GB.
@@ -269,18 +274,39 @@ def correctness(body: str, n: int) -> None:
     print(f"{body:9s} P, E equal the floor's to {max(err_P, err_E):.1e} relative (n = {n})", flush=True)
 
 
+#: check() against the fused reference of bench_fused.py (issue 27)
+FUSED_TARGET = 1.3
+
+
 def in_process(body: str, n: int, repeat: int) -> None:
+    import bench_fused  # beside this script; it imports this module for its data and floors
+
     tree = TREES[body](n)
     doc = parse(tree)
     floor = _floor(body)
     jumpcheck.check(doc)  # the first call imports the engine's modules
-    t_floor, t_check = best_of_pairs(lambda: floor(tree), lambda: jumpcheck.check(doc), repeat)
+    runs = {"floor": lambda: floor(tree), "check": lambda: jumpcheck.check(doc)}
+    if body in bench_fused.BODIES:
+        runs["fused"] = lambda: bench_fused.fused(tree, body)
+    times: dict[str, list[float]] = {k: [] for k in runs}
+    for _ in range(repeat):  # in alternation: on a shared host the speed drifts over seconds
+        for key, fn in runs.items():
+            times[key].append(best(fn, 1))
+    t = {k: min(v) for k, v in times.items()}
+    bare = f"bare P-and-E floor {t['floor'] * 1e3:.0f} ms ({t['check'] / t['floor']:.2f}x)"
+    if "fused" not in t:
+        print(
+            f"{body:9s} {f'check() N={n:.0e} vs the bare floor':34s} {t['check'] / t['floor']:6.2f}x  "
+            f"(no fused reference for this body: no target) {t['check'] * 1e3:.0f} ms vs {bare}",
+            flush=True,
+        )
+        return
     record(
         body,
-        f"check() N={n:.0e}",
-        t_check / t_floor,
-        3,
-        f"{t_check * 1e3:.0f} ms vs floor {t_floor * 1e3:.0f} ms",
+        f"check() N={n:.0e} vs fused",
+        t["check"] / t["fused"],
+        FUSED_TARGET,
+        f"{t['check'] * 1e3:.0f} ms vs fused {t['fused'] * 1e3:.0f} ms; {bare}",
     )
 
 
@@ -369,46 +395,6 @@ def start_up(body: str, repeat: int, tmp: Path) -> None:
         )
 
 
-def many_files(count: int, tmp: Path, calls: int) -> None:
-    """Files per second: one ``jumpcheck validate`` of ``count`` files (serial and -j 2)
-    against a minimal numpy script run once per file (``calls`` of them timed), and,
-    for reference, against one process that reads and computes every file."""
-    folder = tmp / "many"
-    folder.mkdir()
-    for i in range(count):
-        (folder / f"case{i:05d}.json").write_bytes(tree_to_json(string_tree(1, seed=i)))
-    files = sorted(str(p) for p in folder.iterdir())
-    script = tmp / "minimal.py"
-    script.write_text(
-        "import sys, numpy as np, orjson\n"
-        + FLOORS["string"]
-        + textwrap.dedent("""
-        def arrays(node):
-            for k, v in node.items():
-                if isinstance(v, dict):
-                    arrays(v)
-                elif isinstance(v, list):
-                    node[k] = np.asarray(v, dtype=float)
-        for name in sys.argv[1:]:
-            t = orjson.loads(open(name, "rb").read())
-            arrays(t)
-            floor(t)
-    """)
-    )
-    t0 = time.perf_counter()
-    for name in files[:calls]:
-        subprocess.run([PY, str(script), name], env=ENV, check=True)
-    per_call = (time.perf_counter() - t0) / calls
-    t_batch = run([PY, str(script), *files], 1)
-    t_ours = run([PY, "-m", "jumpcheck", "validate", *files, "--format", "json"], 1)
-    t_jobs = run([PY, "-m", "jumpcheck", "validate", *files, "--format", "json", "-j", "2"], 1)
-    detail = (
-        f"jumpcheck {count / t_ours:.0f} files/s (-j 2: {count / t_jobs:.0f}); "
-        f"script per file {1 / per_call:.0f} files/s; one script for all {count / t_batch:.0f} files/s"
-    )
-    record("string", f"{count} one-sample files vs a script each", (t_ours / count) / per_call, 1, detail)
-
-
 def huge(tmp: Path, n: int = 50_000_000) -> None:
     path = tmp / "huge.npz"
     tree = string_tree(1)
@@ -473,7 +459,6 @@ def main() -> int:
             end_to_end(body, n, repeat, tmp)
             json_input(body, n // 10, repeat, tmp)
             start_up(body, 5 if args.quick else 8, tmp)
-        many_files(200 if args.quick else 2000, tmp, calls=20 if args.quick else 100)
         if args.huge:
             huge(tmp)
     missed = [r for r in ROWS if r[2] > r[3]]

@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import json
+import multiprocessing
+import os
 import re
 import shutil
+import sys
 
 import pytest
 from click.testing import CliRunner
 
 import jumpcheck
-from jumpcheck import commands
+from jumpcheck import batch, commands
 from jumpcheck.batch import expand, worker_count
 from jumpcheck.cli import main
 from jumpcheck.errors import JumpcheckError
@@ -18,6 +21,7 @@ from jumpcheck.exact import SAMPLES
 from jumpcheck.render import progress
 from jumpcheck.report import CaseReport, CheckVerdict, InvarianceVerdict, Report
 from tests.helpers import SAMPLES as SAMPLE_DIR
+from tests.helpers import string_tree
 
 
 def invoke(*args, **kw):
@@ -114,6 +118,68 @@ def test_check_many_library(tree):
     assert sorted(seen) == [(i, 5) for i in range(1, 6)]
     with pytest.raises(JumpcheckError, match="unknown check id"):
         jumpcheck.check_many([tree], skip=["nonsense"])
+
+
+def test_pool_tasks_are_consecutive_files_and_stdin_is_one_of_its_own():
+    paths = [f"f{i}.json" for i in range(40)]
+    tasks = batch._tasks(paths, workers=2)
+    assert [p for task in tasks for p in task] == paths  # every file once, in order
+    assert [len(task) for task in tasks] == [3] * 13 + [1]  # ⌈40 / 16⌉ files a task
+    assert max(len(t) for t in batch._tasks(paths * 100, workers=2)) == batch.CHUNK_FILES
+    mixed = batch._tasks(["a", "b", "-", "c", "d", "e"], workers=1)
+    assert mixed == [["a"], ["b"], ["-"], ["c"], ["d"], ["e"]]
+    tasks = batch._tasks([*paths[:20], "-", *paths[20:]], workers=2)
+    stdin = tasks.index(["-"])  # no task reaches across standard input
+    assert tasks[stdin - 1][-1] == paths[19] and tasks[stdin + 1][0] == paths[20]
+
+
+def _small_folder(tmp_path, count):
+    folder = tmp_path / "many"
+    folder.mkdir()
+    for i in range(count):
+        tree = string_tree(name=f"case {i}", **{"params.mu": 1.0 + 0.25 * i})
+        (folder / f"case{i:03d}.json").write_text(json.dumps(tree))
+    return folder
+
+
+def test_parallel_tasks_of_several_files_give_the_serial_report(tmp_path):
+    folder = _small_folder(tmp_path, 37)  # ⌈37 / 16⌉ = 3 files a task, the last one short
+    (folder / "case010.json").write_text("{")
+    serial = invoke("validate", folder, "--format", "jsonl")
+    parallel = invoke("validate", folder, "--format", "jsonl", "-j", "2")
+    assert serial.exit_code == parallel.exit_code == 2
+    assert serial.stdout == parallel.stdout and serial.stderr == parallel.stderr
+    names = [json.loads(line)["name"] for line in parallel.stdout.splitlines() if '"name"' in line]
+    assert names == [f"case {i}" for i in range(37) if i != 10]
+    seen = []
+    jumpcheck.check_many([folder], jobs=2, progress=lambda done, total: seen.append((done, total)))
+    assert sorted(seen) == [(i, 37) for i in range(1, 38)]
+
+
+#: the file whose check kills its worker process (test_a_worker_that_dies_costs_only_its_file)
+_FATAL: list[str] = []
+_REAL_CHECK_FILE = batch.check_file
+
+
+def _dies_on_fatal(path, options, loader=None):
+    """check_file, but the process exits on the fatal file (a crash in a library, the OOM
+    killer); at module level, so that the pool can send it to a worker of its own."""
+    if path in _FATAL:
+        os._exit(9)
+    return _REAL_CHECK_FILE(path, options, loader)
+
+
+def test_a_worker_that_dies_costs_only_its_file(tmp_path, monkeypatch):
+    if multiprocessing.get_start_method() != "fork":
+        pytest.skip("the patched check_file reaches the workers by fork only")
+    folder = _small_folder(tmp_path, 20)  # 2 files a task: case004 and case005 are one
+    fatal = str(folder / "case005.json")
+    monkeypatch.setattr(batch, "check_file", _dies_on_fatal)
+    monkeypatch.setattr(sys.modules[__name__], "_FATAL", [fatal])
+    report = jumpcheck.check_many([folder], jobs=2)
+    assert [c.name for c in report.cases] == [f"case {i}" for i in range(20) if i != 5]
+    assert [e.source for e in report.errors] == [fatal]
+    assert "the process checking it died" in report.errors[0].message
 
 
 def _case(status):

@@ -16,7 +16,18 @@ import functools
 import numpy as np
 
 from ._memory import release
-from .bodies._base import block, boost, rotate, select, select_rows, stack, velocities
+from .bodies._base import (
+    block,
+    boosting,
+    rotate,
+    select,
+    select_rows,
+    stack,
+    stack_transformed,
+    transformed,
+    turning,
+    velocities,
+)
 from .kernels._jump import Jump, dot, magnitude, norm
 from .quantities import Boost, shared_first
 
@@ -153,12 +164,17 @@ class Galilean(_Comparison):
             return
         chunk, sup = subsample(chunk, sup, picked, m)
         m = m if picked is None else picked.size
-        self.compare_copies(sup, evaluate_copies(self.body, self.copies(chunk), m, self.agent), m)
+        boosted = evaluate_transformed(self.body, chunk, self.transforms(chunk), m, self.agent)
+        self.compare_copies(sup, boosted, m)
+
+    def transforms(self, state) -> list:
+        """The transform of the state's arrays under each boost."""
+        t = self.body.times(state)
+        return [boosting(C, t) for C in self.boosts]
 
     def copies(self, state) -> list:
         """The state under each boost."""
-        t = self.body.times(state)
-        return [boost(state, C, t) for C in self.boosts]
+        return [transformed(state, fn) for fn in self.transforms(state)]
 
     def compare_copies(self, sup, boosted: list[dict], m: int) -> None:
         """Compare the supplies ``sup`` of ``m`` samples with those of each boosted copy (in the
@@ -229,6 +245,16 @@ def subsample(state, sup, picked: np.ndarray | None, m: int):
     return select(state, picked), {k: Jump(*(select_rows(a, picked) for a in q)) for k, q in sup.items()}
 
 
+def evaluate_transformed(body, state, transforms: list, m: int, agent: str) -> list[dict]:
+    """:func:`evaluate_copies` of the copies of ``state`` that ``transforms`` make, stacked
+    straight from the state (:func:`~jumpcheck.bodies._base.stack_transformed`)."""
+    if len(transforms) == 1:
+        return [body.evaluate(transformed(state, transforms[0]), checks=False).supplies(agent)]
+    sup = body.evaluate(stack_transformed(state, transforms, m), checks=False).supplies(agent)
+    parts = range(len(transforms))
+    return [{k: Jump(block(q.value, i, m), block(q.scale, i, m)) for k, q in sup.items()} for i in parts]
+
+
 def evaluate_copies(body, copies: list, m: int, agent: str) -> list[dict]:
     """The supplies of each of several transformed copies of ``m`` samples, from one evaluation
     of the copies stacked (:func:`~jumpcheck.bodies._base.stack`): numpy's cost per call is
@@ -264,8 +290,12 @@ class Rotation(_Comparison):
         if picked.size == 0:
             return
         part, sup = subsample(chunk, sup, picked, n)
-        rotated = evaluate_copies(self.body, self.copies(part), picked.size, self.agent)
+        rotated = evaluate_transformed(self.body, part, self.transforms(), picked.size, self.agent)
         self.compare_copies(sup, rotated, picked.size)
+
+    def transforms(self) -> list:
+        """The transform of a state's arrays under Q."""
+        return [turning(self.Q)]
 
     def copies(self, state) -> list:
         """The state rotated by Q."""
@@ -362,7 +392,7 @@ def add(galilean: Galilean | None, rotation: Rotation | None, chunk, sup, start:
             rotation.add(chunk, sup, start, m)
         return
     part, part_sup = subsample(chunk, sup, fixed, m)
-    copies = galilean.copies(part) + rotation.copies(part)
-    supplies = evaluate_copies(galilean.body, copies, fixed.size, galilean.agent)
+    transforms = galilean.transforms(part) + rotation.transforms()
+    supplies = evaluate_transformed(galilean.body, part, transforms, fixed.size, galilean.agent)
     galilean.compare_copies(part_sup, supplies[:-1], fixed.size)
     rotation.compare_copies(part_sup, supplies[-1:], fixed.size)

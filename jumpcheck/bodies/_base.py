@@ -28,6 +28,9 @@ from ..kernels._jump import Jump, Term, jump
 from ..kernels.supplies import Kinematics, derive, supply_scales
 from ..quantities import STANDARD, CheckInfo, SupplyInfo
 
+#: a transform of a state's arrays: (field, array) -> the transformed array
+Transform = Callable[[dataclasses.Field, np.ndarray], np.ndarray]
+
 
 def spatial(role: str | None = None, default: Any = dataclasses.MISSING) -> Any:
     """A dataclass field holding vectors in E³ (rotated; boosted per ``role``)."""
@@ -148,6 +151,33 @@ def stack(states: list[Any], m: int) -> Any:
     return merge(states)
 
 
+def stack_transformed(state: Any, transforms: list[Transform], m: int) -> Any:
+    """``stack([_map(state, fn) for fn in transforms], m)`` in one walk over the state's fields,
+    with no copy of the state made for each transform (a chunk's boosts and rotation)."""
+    changes = {}
+    for f in _fields(type(state)):
+        a = getattr(state, f.name)
+        if isinstance(a, np.ndarray):
+            values = [fn(f, a) for fn in transforms]
+            first = values[0]
+            if first.shape[0] == 1 and all(v is first for v in values):
+                if first is not a:
+                    changes[f.name] = first
+                continue
+            out = np.empty((len(values) * m, *first.shape[1:]), order="F")
+            for k, v in enumerate(values):
+                out[k * m : (k + 1) * m] = v
+            changes[f.name] = out
+        elif _is_state(a):
+            changes[f.name] = stack_transformed(a, transforms, m)
+    return _replace(state, changes)
+
+
+def transformed(state: Any, fn: Transform) -> Any:
+    """The state with ``fn`` applied to each array (its sides' included)."""
+    return _map(state, fn)
+
+
 def block(a: np.ndarray, k: int, m: int) -> np.ndarray:
     """Rows ``k m : (k + 1) m`` of a stacked array (:func:`stack`); a broadcast array as it is."""
     return a[k * m : (k + 1) * m] if a.shape[0] > 1 else a
@@ -161,8 +191,8 @@ def release(state: Any, stop: int) -> None:
         release_rows(a, stop)
 
 
-def rotate(state: Any, Q: np.ndarray) -> Any:
-    """Every spatial vector ``v -> Q v``."""
+def turning(Q: np.ndarray) -> Transform:
+    """The transform of a state's arrays under the rotation ``Q`` (:func:`rotate`)."""
 
     def turn(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
         if not f.metadata.get("spatial"):
@@ -170,7 +200,12 @@ def rotate(state: Any, Q: np.ndarray) -> Any:
         # (Q a^T)^T of a column-major (n, 3) array is column-major with no copy
         return (Q @ a.T).T if a.ndim == 2 else np.asfortranarray(a @ Q.T)
 
-    return _map(state, turn)
+    return turn
+
+
+def rotate(state: Any, Q: np.ndarray) -> Any:
+    """Every spatial vector ``v -> Q v``."""
+    return _map(state, turning(Q))
 
 
 def velocities(state: Any) -> list[np.ndarray]:
@@ -178,8 +213,9 @@ def velocities(state: Any) -> list[np.ndarray]:
     return [a for f, a in _arrays(state) if f.metadata.get("role") == "velocity"]
 
 
-def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:
-    """Galilean boost ``X -> X + C t``, ``X_t -> X_t + C`` (other fields unchanged)."""
+def boosting(C: np.ndarray, t: np.ndarray | None) -> Transform:
+    """The transform of a state's arrays under the Galilean boost ``C`` (:func:`boost`), ``t``
+    the samples' times (None: unknown)."""
 
     def shift(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
         role = f.metadata.get("role")
@@ -190,7 +226,12 @@ def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:
             return a + t.reshape(-1, *([1] * (a.ndim - 1))) * C
         return a
 
-    return _map(state, shift)
+    return shift
+
+
+def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:
+    """Galilean boost ``X -> X + C t``, ``X_t -> X_t + C`` (other fields unchanged)."""
+    return _map(state, boosting(C, t))
 
 
 def agent_velocity(document: Any) -> np.ndarray | None:

@@ -14,7 +14,9 @@ It prints files per second and the ratio of jumpcheck's time to the floor's
 (target <= 3x, serially and with ``-j 2``). Each of the three rounds runs the
 floor and the two jumpcheck runs in turn (on a shared host the speed drifts
 over seconds); the median and the range of the three ratios are printed, and
-the median decides.
+the median of the wall-clock ratios decides. The ratio of CPU times (user +
+system, the workers of ``-j 2`` included) is printed beside it: on a shared
+host it is what the other users change least.
 
 Run: ``python benchmarks/bench_small_files.py [--quick] [--files N] [--rounds R]``.
 Exit status 1 when a target is missed. ``--quick`` writes 200 files.
@@ -26,6 +28,7 @@ import argparse
 import compileall
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -86,13 +89,19 @@ FLOOR = (
 )
 
 
-def timed(cmd: list[str]) -> float:
-    t0 = time.perf_counter()
+def _cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)  # the workers of -j 2 included
+    return usage.ru_utime + usage.ru_stime
+
+
+def timed(cmd: list[str]) -> tuple[float, float]:
+    """The wall-clock and the CPU time of one run of ``cmd``."""
+    t0, c0 = time.perf_counter(), _cpu()
     proc = subprocess.run(cmd, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, check=False)
-    elapsed = time.perf_counter() - t0
+    elapsed, cpu = time.perf_counter() - t0, _cpu() - c0
     if proc.returncode not in (0, 1):
         raise SystemExit(f"{cmd} failed ({proc.returncode}): {proc.stderr.decode()[-500:]}")
-    return elapsed
+    return elapsed, cpu
 
 
 def main() -> int:
@@ -116,28 +125,32 @@ def main() -> int:
             "serial": [PY, "-m", "jumpcheck", "validate", "--format", "jsonl", str(folder)],
             "-j 2": [PY, "-m", "jumpcheck", "validate", "--format", "jsonl", "-j", "2", str(folder)],
         }
-        times: dict[str, list[float]] = {k: [] for k in cmds}
+        times: dict[str, list[tuple[float, float]]] = {k: [] for k in cmds}
         for _ in range(args.rounds):
             for key, cmd in cmds.items():
                 times[key].append(timed(cmd))
-    floor = times["floor"]
     print(
         f"{count} one-case string documents of {SAMPLES} samples; {args.rounds} rounds "
-        f"(median, range in brackets)"
+        f"(median, range in brackets; CPU: the processes' user + system time, workers included)"
     )
-    rate = [count / t for t in floor]
-    print(f"  floor (one process: json.load, P and E)  {statistics.median(rate):7.0f} files/s")
+    floor = [wall for wall, _ in times["floor"]]
+    floor_cpu = [cpu for _, cpu in times["floor"]]
+    rate = statistics.median([count / t for t in floor])
+    print(f"  floor (one process: json.load, P and E)  {rate:7.0f} files/s")
     missed = 0
     for key in ("serial", "-j 2"):
-        ratios = [t / f for t, f in zip(times[key], floor, strict=True)]
-        rates = [count / t for t in times[key]]
+        wall = [w for w, _ in times[key]]
+        ratios = [t / f for t, f in zip(wall, floor, strict=True)]
+        cpu = [c / f for (_, c), f in zip(times[key], floor_cpu, strict=True)]
+        rates = [count / t for t in wall]
         median = statistics.median(ratios)
         ok = median <= TARGET
         missed += not ok
         print(
             f"  jumpcheck validate {key:6s}                {statistics.median(rates):7.0f} files/s "
             f"[{min(rates):.0f}-{max(rates):.0f}]   {median:5.2f}x the floor "
-            f"[{min(ratios):.2f}-{max(ratios):.2f}]  (target <= {TARGET:g}x) {'ok' if ok else 'MISSED'}"
+            f"[{min(ratios):.2f}-{max(ratios):.2f}]  (target <= {TARGET:g}x) {'ok' if ok else 'MISSED'}; "
+            f"CPU {statistics.median(cpu):.2f}x [{min(cpu):.2f}-{max(cpu):.2f}]"
         )
     return 1 if missed else 0
 

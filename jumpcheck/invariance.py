@@ -11,10 +11,23 @@ scales of both evaluations (check ids ``galilean`` and ``rotation``).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ._memory import release
-from .bodies._base import block, boost, rotate, select, select_rows, stack, velocities
+from .bodies._base import (
+    block,
+    boosting,
+    rotate,
+    select,
+    select_rows,
+    stack,
+    stack_transformed,
+    transformed,
+    turning,
+    velocities,
+)
 from .kernels._jump import Jump, dot, magnitude, norm
 from .quantities import Boost, shared_first
 
@@ -119,15 +132,29 @@ class _Comparison:
         return [k for k, r in self.worst.items() if r > 1.0]
 
 
+@functools.lru_cache(maxsize=64)  # bodies derived from models are classes made at run time
+def _galilean_names(body) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The supplies a boost leaves unchanged, and those it shifts by P·C (once per body)."""
+    rows = shared_first(body.supplies)
+    invariant = tuple(s.name for s in rows if s.boost == Boost.INVARIANT)
+    return invariant, tuple(s.name for s in rows if s.boost == Boost.SHIFT)
+
+
+@functools.lru_cache(maxsize=64)
+def _rotation_names(body) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The vector and the scalar supplies a rotation is compared on (once per body)."""
+    compared = [s for s in shared_first(body.supplies) if s.boost != Boost.FOLLOWS]
+    vectors = tuple(s.name for s in compared if s.kind == "vector")
+    return vectors, tuple(s.name for s in compared if s.kind == "scalar")
+
+
 class Galilean(_Comparison):
     """Accumulates the changes of the supplies under each boost over the chunks."""
 
     def __init__(self, body, boosts: list[np.ndarray], tolerances, agent: str = "mean"):
         self.body, self.boosts, self.agent = body, boosts, agent
         self.n_samples = 0
-        rows = shared_first(body.supplies)
-        self.invariant = tuple(s.name for s in rows if s.boost == Boost.INVARIANT)
-        self.shifted = tuple(s.name for s in rows if s.boost == Boost.SHIFT)
+        self.invariant, self.shifted = _galilean_names(body)
         super().__init__(tolerances, "galilean", (*self.invariant, *self.shifted))
 
     def add(self, chunk, sup, m: int, picked: np.ndarray | None = None) -> None:
@@ -137,12 +164,17 @@ class Galilean(_Comparison):
             return
         chunk, sup = subsample(chunk, sup, picked, m)
         m = m if picked is None else picked.size
-        self.compare_copies(sup, evaluate_copies(self.body, self.copies(chunk), m, self.agent), m)
+        boosted = evaluate_transformed(self.body, chunk, self.transforms(chunk), m, self.agent)
+        self.compare_copies(sup, boosted, m)
+
+    def transforms(self, state) -> list:
+        """The transform of the state's arrays under each boost."""
+        t = self.body.times(state)
+        return [boosting(C, t) for C in self.boosts]
 
     def copies(self, state) -> list:
         """The state under each boost."""
-        t = self.body.times(state)
-        return [boost(state, C, t) for C in self.boosts]
+        return [transformed(state, fn) for fn in self.transforms(state)]
 
     def compare_copies(self, sup, boosted: list[dict], m: int) -> None:
         """Compare the supplies ``sup`` of ``m`` samples with those of each boosted copy (in the
@@ -213,6 +245,16 @@ def subsample(state, sup, picked: np.ndarray | None, m: int):
     return select(state, picked), {k: Jump(*(select_rows(a, picked) for a in q)) for k, q in sup.items()}
 
 
+def evaluate_transformed(body, state, transforms: list, m: int, agent: str) -> list[dict]:
+    """:func:`evaluate_copies` of the copies of ``state`` that ``transforms`` make, stacked
+    straight from the state (:func:`~jumpcheck.bodies._base.stack_transformed`)."""
+    if len(transforms) == 1:
+        return [body.evaluate(transformed(state, transforms[0]), checks=False).supplies(agent)]
+    sup = body.evaluate(stack_transformed(state, transforms, m), checks=False).supplies(agent)
+    parts = range(len(transforms))
+    return [{k: Jump(block(q.value, i, m), block(q.scale, i, m)) for k, q in sup.items()} for i in parts]
+
+
 def evaluate_copies(body, copies: list, m: int, agent: str) -> list[dict]:
     """The supplies of each of several transformed copies of ``m`` samples, from one evaluation
     of the copies stacked (:func:`~jumpcheck.bodies._base.stack`): numpy's cost per call is
@@ -238,9 +280,7 @@ class Rotation(_Comparison):
         self.body, self.agent = body, agent
         self.Q = DEFAULT_ROTATION if Q is None else Q
         self.n_samples = 0
-        compared = [s for s in shared_first(body.supplies) if s.boost != Boost.FOLLOWS]
-        self.vectors = tuple(s.name for s in compared if s.kind == "vector")
-        self.scalars = tuple(s.name for s in compared if s.kind == "scalar")
+        self.vectors, self.scalars = _rotation_names(body)
         super().__init__(tolerances, "rotation", (*self.vectors, *self.scalars))
 
     def add(self, chunk, sup, start: int, n: int) -> None:
@@ -250,8 +290,12 @@ class Rotation(_Comparison):
         if picked.size == 0:
             return
         part, sup = subsample(chunk, sup, picked, n)
-        rotated = evaluate_copies(self.body, self.copies(part), picked.size, self.agent)
+        rotated = evaluate_transformed(self.body, part, self.transforms(), picked.size, self.agent)
         self.compare_copies(sup, rotated, picked.size)
+
+    def transforms(self) -> list:
+        """The transform of a state's arrays under Q."""
+        return [turning(self.Q)]
 
     def copies(self, state) -> list:
         """The state rotated by Q."""
@@ -348,8 +392,8 @@ def add(galilean: Galilean | None, rotation: Rotation | None, chunk, sup, start:
             rotation.add(chunk, sup, start, m)
         return
     part, part_sup = subsample(chunk, sup, fixed, m)
-    copies = galilean.copies(part) + rotation.copies(part)
-    supplies = evaluate_copies(galilean.body, copies, fixed.size, galilean.agent)
+    transforms = galilean.transforms(part) + rotation.transforms()
+    supplies = evaluate_transformed(galilean.body, part, transforms, fixed.size, galilean.agent)
     galilean.compare_copies(part_sup, supplies[:-1], fixed.size)
     rotation.compare_copies(part_sup, supplies[-1:], fixed.size)
 

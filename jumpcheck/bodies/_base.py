@@ -29,30 +29,70 @@ from ..kernels._jump import Jump, Term, jump
 from ..kernels.supplies import AGENTS, Kinematics, derive, supply_scales
 from ..quantities import STANDARD, CheckInfo, SupplyInfo
 
+#: a transform of a state's arrays: (field, array) -> the transformed array
+Transform = Callable[[dataclasses.Field, np.ndarray], np.ndarray]
+
 
 def spatial(role: str | None = None, default: Any = dataclasses.MISSING) -> Any:
     """A dataclass field holding vectors in E³ (rotated; boosted per ``role``)."""
     return dataclasses.field(default=default, metadata={"spatial": True, "role": role})
 
 
+@functools.lru_cache(maxsize=256)  # a model's states are classes made at run time
+def _fields(cls: type) -> tuple[dataclasses.Field, ...]:
+    """A state class's fields (the same for every instance: looked up once per class)."""
+    return dataclasses.fields(cls)
+
+
+def _is_state(value: Any) -> bool:
+    return hasattr(type(value), "__dataclass_fields__")  # dataclasses.is_dataclass of an instance
+
+
+@functools.lru_cache(maxsize=256)
+def _plain_init(cls: type) -> bool:
+    """Whether ``dataclasses.replace`` on ``cls`` only sets the fields it is given: every field
+    is an init field, nothing runs after ``__init__`` and nothing is cached on the instance
+    (states are frozen records of arrays)."""
+    cached = any(isinstance(v, functools.cached_property) for c in cls.__mro__ for v in vars(c).values())
+    return (
+        not hasattr(cls, "__post_init__")
+        and not hasattr(cls, "__slots__")
+        and not cached
+        and all(f.init for f in dataclasses.fields(cls))
+    )
+
+
+def _replace(obj: Any, changes: dict[str, Any]) -> Any:
+    """``dataclasses.replace(obj, **changes)``, without its keyword call of ``__init__`` where that
+    would only set the fields (a state is replaced for every chunk and every transformed copy)."""
+    if not changes:
+        return obj
+    if not _plain_init(type(obj)):
+        return dataclasses.replace(obj, **changes)
+    new = object.__new__(type(obj))
+    new.__dict__.update(obj.__dict__)
+    new.__dict__.update(changes)
+    return new
+
+
 def _map(obj: Any, fn: Callable[[dataclasses.Field, np.ndarray], np.ndarray]) -> Any:
     changes = {}
-    for f in dataclasses.fields(obj):
+    for f in _fields(type(obj)):
         value = getattr(obj, f.name)
         if isinstance(value, np.ndarray):
             changes[f.name] = fn(f, value)
-        elif dataclasses.is_dataclass(value):
+        elif _is_state(value):
             changes[f.name] = _map(value, fn)
-    return dataclasses.replace(obj, **changes)
+    return _replace(obj, changes)
 
 
 def _arrays(obj: Any) -> Iterator[tuple[dataclasses.Field, np.ndarray]]:
     """Every (field, array) of a state, its sides included."""
-    for f in dataclasses.fields(obj):
+    for f in _fields(type(obj)):
         value = getattr(obj, f.name)
         if isinstance(value, np.ndarray):
             yield f, value
-        elif dataclasses.is_dataclass(value):
+        elif _is_state(value):
             yield from _arrays(value)
 
 
@@ -95,7 +135,7 @@ def stack(states: list[Any], m: int) -> Any:
 
     def merge(objs: list[Any]) -> Any:
         changes = {}
-        for f in dataclasses.fields(objs[0]):
+        for f in _fields(type(objs[0])):
             values = [getattr(o, f.name) for o in objs]
             first = values[0]
             if isinstance(first, np.ndarray):
@@ -105,11 +145,38 @@ def stack(states: list[Any], m: int) -> Any:
                 for k, v in enumerate(values):
                     out[k * m : (k + 1) * m] = v
                 changes[f.name] = out
-            elif dataclasses.is_dataclass(first):
+            elif _is_state(first):
                 changes[f.name] = merge(values)
-        return dataclasses.replace(objs[0], **changes)
+        return _replace(objs[0], changes)
 
     return merge(states)
+
+
+def stack_transformed(state: Any, transforms: list[Transform], m: int) -> Any:
+    """``stack([_map(state, fn) for fn in transforms], m)`` in one walk over the state's fields,
+    with no copy of the state made for each transform (a chunk's boosts and rotation)."""
+    changes = {}
+    for f in _fields(type(state)):
+        a = getattr(state, f.name)
+        if isinstance(a, np.ndarray):
+            values = [fn(f, a) for fn in transforms]
+            first = values[0]
+            if first.shape[0] == 1 and all(v is first for v in values):
+                if first is not a:
+                    changes[f.name] = first
+                continue
+            out = np.empty((len(values) * m, *first.shape[1:]), order="F")
+            for k, v in enumerate(values):
+                out[k * m : (k + 1) * m] = v
+            changes[f.name] = out
+        elif _is_state(a):
+            changes[f.name] = stack_transformed(a, transforms, m)
+    return _replace(state, changes)
+
+
+def transformed(state: Any, fn: Transform) -> Any:
+    """The state with ``fn`` applied to each array (its sides' included)."""
+    return _map(state, fn)
 
 
 def block(a: np.ndarray, k: int, m: int) -> np.ndarray:
@@ -134,8 +201,8 @@ def sample_coordinate(document: Any, body: type[Body] | None = None) -> tuple[st
     return None
 
 
-def rotate(state: Any, Q: np.ndarray) -> Any:
-    """Every spatial vector ``v -> Q v``."""
+def turning(Q: np.ndarray) -> Transform:
+    """The transform of a state's arrays under the rotation ``Q`` (:func:`rotate`)."""
 
     def turn(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
         if not f.metadata.get("spatial"):
@@ -143,7 +210,12 @@ def rotate(state: Any, Q: np.ndarray) -> Any:
         # (Q a^T)^T of a column-major (n, 3) array is column-major with no copy
         return (Q @ a.T).T if a.ndim == 2 else np.asfortranarray(a @ Q.T)
 
-    return _map(state, turn)
+    return turn
+
+
+def rotate(state: Any, Q: np.ndarray) -> Any:
+    """Every spatial vector ``v -> Q v``."""
+    return _map(state, turning(Q))
 
 
 def velocities(state: Any) -> list[np.ndarray]:
@@ -151,8 +223,9 @@ def velocities(state: Any) -> list[np.ndarray]:
     return [a for f, a in _arrays(state) if f.metadata.get("role") == "velocity"]
 
 
-def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:
-    """Galilean boost ``X -> X + C t``, ``X_t -> X_t + C`` (other fields unchanged)."""
+def boosting(C: np.ndarray, t: np.ndarray | None) -> Transform:
+    """The transform of a state's arrays under the Galilean boost ``C`` (:func:`boost`), ``t``
+    the samples' times (None: unknown)."""
 
     def shift(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
         role = f.metadata.get("role")
@@ -163,7 +236,12 @@ def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:
             return a + t.reshape(-1, *([1] * (a.ndim - 1))) * C
         return a
 
-    return _map(state, shift)
+    return shift
+
+
+def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:
+    """Galilean boost ``X -> X + C t``, ``X_t -> X_t + C`` (other fields unchanged)."""
+    return _map(state, boosting(C, t))
 
 
 def agent_velocity(document: Any) -> np.ndarray | None:

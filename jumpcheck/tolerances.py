@@ -85,8 +85,9 @@ class Tolerances:
     def _pick(self, check_id: str, which: int, default: float) -> float:
         for layer in self.layers:
             per = layer.checks.get(check_id)
-            if per is not None and per[which] is not None:
-                return per[which]
+            own = None if per is None else per[which]
+            if own is not None:
+                return own
         for layer in self.layers:
             value = (layer.rtol, layer.atol)[which]
             if value is not None:

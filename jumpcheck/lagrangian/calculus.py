@@ -64,8 +64,7 @@ class Calculus:
             return "s0_dot"
         if symbol in self.definitions:
             return "quantity"
-        if gram_info(symbol) is not None:
-            info = gram_info(symbol)
+        if (info := gram_info(symbol)) is not None:
             if all(self.is_basis(n) for n in (info.u, info.w)):
                 return "gram"
             return "unknown"
@@ -142,8 +141,8 @@ class Calculus:
         kind = self.kind(symbol)
         if kind == "param":
             return sp.Integer(0)
-        if kind == "gram":
-            info = gram_info(symbol)
+        info = gram_info(symbol)
+        if kind == "gram" and info is not None:
             u, w = Vec.basis(info.u), Vec.basis(info.w)
             return dot(self.shift(info.u, direction), w) + dot(u, self.shift(info.w, direction))
         if kind == "scalar_jet":

@@ -430,7 +430,7 @@ def _parse_agent(ctx, param, value: str | None):
 )
 @_check_options
 @_extraction_options
-def validate(paths, fmt, output, per_sample, inconclusive, jobs, scheduler, quiet, color, **checks):
+def validate(paths, fmt, output, per_sample, inconclusive, jobs, scheduler, quiet, color, **checks) -> None:
     """Check the jump conditions of each PATH (JSON, NPZ, HDF5, Zarr, netCDF; '-' reads standard input)."""
     from .commands import ValidateRequest, execute_validate
 
@@ -477,7 +477,7 @@ def validate(paths, fmt, output, per_sample, inconclusive, jobs, scheduler, quie
 )
 @_check_options
 @_extraction_options
-def plot(paths, output, frame, summary, jobs, **checks):
+def plot(paths, output, frame, summary, jobs, **checks) -> None:
     """Draw PATH's supplies and each check's scaled residual against its tolerance; a frame of
     a field document (--frame); or a summary of several files."""
     from .commands import PlotRequest, execute_plot
@@ -716,7 +716,7 @@ def converge(
 
 
 @main.group()
-def record():
+def record() -> None:
     """Turn a simulator's saved run into a field document (needs the simulator's extra)."""
 
 
@@ -731,7 +731,7 @@ def record():
     type=click.Path(dir_okay=False, writable=True),
     help="Write the field document here (.json, .npz, .h5, .zarr, .nc; default JSON to stdout).",
 )
-def record_mujoco(model, states, bodies, end, output):
+def record_mujoco(model, states, bodies, end, output) -> None:
     """Replay STATES (NPZ from mujoco.rollout: state, optional control and control_spec) through MODEL."""
     from .commands import RecordRequest, execute_record_mujoco
 
@@ -747,7 +747,7 @@ def record_mujoco(model, states, bodies, end, output):
     help="The conditions derived from a model file or a built-in model (extensible-string …).",
 )
 @click.option("--latex", is_flag=True, help="With --model: a LaTeX align block tagged with the check ids.")
-def equations(body, model, latex):
+def equations(body, model, latex) -> None:
     """Print the jump conditions of BODY (string, sheet, elastica; default all) with check ids.
 
     \b
@@ -771,7 +771,7 @@ def equations(body, model, latex):
 )
 @click.option("--list", "list_", is_flag=True, help="List the built-in samples.")
 @click.option("--all", "all_", is_flag=True, help="Write every sample into the folder given by -o.")
-def sample(name, output, list_, all_):
+def sample(name, output, list_, all_) -> None:
     """Write the built-in exact solution NAME (JSON to stdout without -o).
 
     \b
@@ -796,7 +796,7 @@ def sample(name, output, list_, all_):
 )
 @click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write the schema here.")
 @click.option("--model", metavar="PATH|NAME", help="The documents of this model (body 'model').")
-def schema(kind, output, model):
+def schema(kind, output, model) -> None:
     """Print the JSON Schema of jump-state (or field) documents.
 
     \b

@@ -46,7 +46,7 @@ class JumpcheckError(Exception):
         source: str | None = None,
         field: str | None = None,
         index: tuple[int, ...] = (),
-    ):
+    ) -> None:
         message = _one_line(message)
         super().__init__(message)
         self.message = message

@@ -90,7 +90,7 @@ def _fmt(x: float) -> str:
 
 
 class _Comparison:
-    def __init__(self, tolerances, check_id: str, names: tuple[str, ...]):
+    def __init__(self, tolerances, check_id: str, names: tuple[str, ...]) -> None:
         self.rtol, self.atol = tolerances.for_check(check_id)
         self.max_change = {k: 0.0 for k in names}
         self.worst = {k: 0.0 for k in names}
@@ -122,7 +122,7 @@ class _Comparison:
 class Galilean(_Comparison):
     """Accumulates the changes of the supplies under each boost over the chunks."""
 
-    def __init__(self, body, boosts: list[np.ndarray], tolerances, agent: str = "mean"):
+    def __init__(self, body, boosts: list[np.ndarray], tolerances, agent: str = "mean") -> None:
         self.body, self.boosts, self.agent = body, boosts, agent
         self.n_samples = 0
         rows = shared_first(body.supplies)
@@ -234,7 +234,7 @@ class Rotation(_Comparison):
     on the chunking), and the verdict says on how many samples.
     """
 
-    def __init__(self, body, tolerances, Q: np.ndarray | None = None, agent: str = "mean"):
+    def __init__(self, body, tolerances, Q: np.ndarray | None = None, agent: str = "mean") -> None:
         self.body, self.agent = body, agent
         self.Q = DEFAULT_ROTATION if Q is None else Q
         self.n_samples = 0
@@ -296,7 +296,7 @@ class Coordinates(_Comparison):
     ``Body.change_coordinates``): every supply is a scalar or a spatial vector, so none may
     change. Like the rotation it is evaluated on the samples of the fixed blocks."""
 
-    def __init__(self, body, tolerances, L: np.ndarray | None = None, agent: str = "mean"):
+    def __init__(self, body, tolerances, L: np.ndarray | None = None, agent: str = "mean") -> None:
         self.body, self.agent = body, agent
         self.L = DEFAULT_COORDINATES if L is None else L
         self.n_samples = 0

@@ -69,7 +69,7 @@ def _suite_options(config: pytest.Config) -> dict[str, Any]:
 class JumpcheckCheck:
     """The ``jumpcheck_check`` fixture's value: call it with a document and options."""
 
-    def __init__(self, defaults: dict[str, Any]):
+    def __init__(self, defaults: dict[str, Any]) -> None:
         #: the suite's options (``--jumpcheck-rtol`` ...), under each call's own
         self.defaults = defaults
 

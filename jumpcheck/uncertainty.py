@@ -144,7 +144,7 @@ class ChunkUncertainty:
 class Propagation:
     """Perturbed evaluations of a document, chunk by chunk as the engine goes."""
 
-    def __init__(self, body, document):
+    def __init__(self, body, document) -> None:
         self.body, self.document = body, document
 
     @classmethod

@@ -82,7 +82,7 @@ class FrameCounts:
     whose interval ``r ± kδ`` lies wholly within the bound (``within``), wholly beyond it
     (``beyond``), or neither; and the batches (of the batch means) that hold a frame beyond."""
 
-    def __init__(self, n: int, batch: int):
+    def __init__(self, n: int, batch: int) -> None:
         self.n, self.batch = n, batch
         self.total = self.within = self.beyond = 0
         self.batches_used = np.zeros(-(-n // batch) if n else 0, dtype=bool)

@@ -135,7 +135,7 @@ class _Limits:
     computed once, when a kernel first asks for it: every term ``c v`` of a side is then sized
     ``|c| |v|``, and ``X_t·X_t``, ``X_ss·X_ss``, ``X_ts·X_ts`` are formed once."""
 
-    def __init__(self, side: ElasticaSide):
+    def __init__(self, side: ElasticaSide) -> None:
         self._side = side
 
     def __getattr__(self, name: str):

@@ -556,7 +556,7 @@ class Budget:
     files together): every array that is not read in place is charged its declared bytes
     before it is read, once."""
 
-    def __init__(self, source: str, limits: Limits):
+    def __init__(self, source: str, limits: Limits) -> None:
         self.source, self.limits = source, limits
         self.spent = 0
         self._charged: set[int] = set()

@@ -128,7 +128,7 @@ class _Walk:
     so that groups linking the next one twice cannot cost 2^depth), a cycle refused, at most
     ``limits.objects`` links followed, and only data inside the file (see :func:`_refuse`)."""
 
-    def __init__(self, path: str, source: str, limits: Limits):
+    def __init__(self, path: str, source: str, limits: Limits) -> None:
         self.path, self.source, self.limits = path, source, limits
         self.groups: dict[int, str] = {}
         self.count = 0

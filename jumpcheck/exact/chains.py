@@ -106,7 +106,7 @@ class ChainRun:
 class _Dynamics:
     """Forces of links and joints on the nodes, vectorized over the nodes."""
 
-    def __init__(self, chain: Chain, tension: float):
+    def __init__(self, chain: Chain, tension: float) -> None:
         self.h = chain.h
         self.EA = chain.stiffness * tension
         self.C = chain.damping * 2.0 * np.sqrt(self.EA * chain.mu)

@@ -154,7 +154,7 @@ class Lariat(Motion):
     name = "lariat on a helix and a circle"
     solves_bulk = True
 
-    def __init__(self, T: float = 1.5):
+    def __init__(self, T: float = 1.5) -> None:
         self.T = T
         self.curves = {
             "plus": Helix(0.6, 0.25, frame([1.0, 0.2, 0.1], [0.0, 1.0, 0.3])),
@@ -184,7 +184,7 @@ class ExtensibleLariat(Lariat):
     body = "model"
     model = "extensible-string"
 
-    def __init__(self, v: float = 1.5, stretch: float = 1.1):
+    def __init__(self, v: float = 1.5, stretch: float = 1.1) -> None:
         super().__init__(v)
         self.stretch = stretch
         self.EA = MU * stretch * v**2 / (stretch - 1.0)
@@ -213,7 +213,9 @@ class Fold(Motion):
 
     name = "semi-quiescent fold on a helix"
 
-    def __init__(self, U: float = 1.2, wobble: float = 0.25, omega: float = 4.0, extra_tension: float = 0.0):
+    def __init__(
+        self, U: float = 1.2, wobble: float = 0.25, omega: float = 4.0, extra_tension: float = 0.0
+    ) -> None:
         self.U, self.wobble, self.omega = U, wobble, omega
         #: added to the minus side's tension: the fold then needs a supply P = -Δσ X_s-
         self.extra_tension = extra_tension
@@ -249,7 +251,7 @@ class Cayley(Motion):
     name = "Cayley's chain drawn from a heap"
     reservoir = "minus"
 
-    def __init__(self, v: float = 1.4):
+    def __init__(self, v: float = 1.4) -> None:
         self.v = v
         self.curve = Helix(0.5, 0.3, frame([0.2, 0.1, 1.0], [1.0, 0.0, 0.0]))
 
@@ -281,7 +283,7 @@ class Peel(Motion):
     name = "elastica peeled from a straight bond"
     body = "elastica"
 
-    def __init__(self, v: float = -0.9, wobble: float = 0.3, omega: float = 3.0):
+    def __init__(self, v: float = -0.9, wobble: float = 0.3, omega: float = 3.0) -> None:
         self.v, self.wobble, self.omega = v, wobble, omega
         self.e = np.array([0.8, 0.6, 0.0])
         self.curve = Helix(0.8, 0.3, frame(self.e, [0.0, 0.0, 1.0]))
@@ -444,7 +446,7 @@ SAMPLE_ATOL = 1e-9
 
 
 def _samples():
-    def make(motion, n=100, **kw):
+    def make(motion, n: int = 100, **kw):
         rtol = kw.pop("rtol", SAMPLE_RTOL)
         return lambda: sample(motion(), n, rtol=rtol, atol=SAMPLE_ATOL, **kw)
 

@@ -40,7 +40,7 @@ def pair(a: Any, b: Any) -> sp.Expr:
 class Calculus:
     """The chain rule and total derivatives for one model."""
 
-    def __init__(self, model: Model):
+    def __init__(self, model: Model) -> None:
         self.model = model
         self.definitions: dict[sp.Symbol, sp.Expr] = {
             q.symbol: q.definition for q in model.quantities.values()

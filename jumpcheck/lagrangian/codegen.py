@@ -84,7 +84,7 @@ def size(expr: sp.Expr) -> sp.Expr:
 class _Builder:
     """Collects the scalar expressions of a kernel and prints its source."""
 
-    def __init__(self, derivation: Derivation):
+    def __init__(self, derivation: Derivation) -> None:
         self.d = derivation
         model = derivation.model
         self.laws = {law.symbol: law for law in model.laws.values()}
@@ -264,7 +264,7 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
 class Kernels:
     """The numpy kernels of one model (compiled on first use per selection, then cached)."""
 
-    def __init__(self, derivation: Derivation):
+    def __init__(self, derivation: Derivation) -> None:
         self.derivation = derivation
         self._compiled: dict[tuple[str, ...], Compiled] = {}
 

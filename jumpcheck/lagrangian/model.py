@@ -95,7 +95,7 @@ class Vec:
 
     __slots__ = ("terms",)
 
-    def __init__(self, terms: dict[str, Any] | None = None):
+    def __init__(self, terms: dict[str, Any] | None = None) -> None:
         clean: dict[str, sp.Expr] = {}
         for name, c in (terms or {}).items():
             c = sp.sympify(c)
@@ -173,7 +173,7 @@ class Field:
     a scalar field's are sympy symbols.
     """
 
-    def __init__(self, name: str, vector: bool):
+    def __init__(self, name: str, vector: bool) -> None:
         self.name = name
         self.vector = vector
 
@@ -263,7 +263,7 @@ class Model:
 
     def __init__(
         self, name: str, doc: str = "", *, section: str = "", tangent: str = "free", reservoir: bool = False
-    ):
+    ) -> None:
         if tangent not in _TANGENT:
             raise JumpcheckError(
                 f"tangent must be one of {', '.join(_TANGENT)}, got {tangent!r}", field="tangent"

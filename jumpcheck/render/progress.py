@@ -18,7 +18,7 @@ class ProgressBar:
     never forked while a refresh thread runs.
     """
 
-    def __init__(self, stream: TextIO, *, enabled: bool, color: bool = True):
+    def __init__(self, stream: TextIO, *, enabled: bool, color: bool = True) -> None:
         self.stream, self.enabled, self.color = stream, enabled, color
         self._progress: Any = None
         self._task: Any = None

@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Iterator, Mapping
+from typing import Any
 
+from ..quantities import SupplyInfo
 from ._base import Body
 
 #: built-in body name -> "module:Class" within this package
@@ -65,7 +67,7 @@ def get(name: str) -> type[Body]:
     return BODIES[name]
 
 
-def for_document(document) -> type[Body]:
+def for_document(document: Any) -> type[Body]:
     """The body of a validated document (a model's document names its model)."""
     if document.body == MODEL:
         return BODIES[model_key(document.model)]
@@ -95,7 +97,7 @@ def all_check_ids() -> set[str]:
     return {c.id for b in BODIES.values() for c in b.checks}
 
 
-def all_supplies() -> list[tuple]:
+def all_supplies() -> list[tuple[SupplyInfo, ...]]:
     """The supply table of every body, in registry order."""
     return [b.supplies for b in BODIES.values()]
 

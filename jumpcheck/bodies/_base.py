@@ -19,7 +19,7 @@ import functools
 import inspect
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterator
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -28,14 +28,17 @@ from ..kernels._jump import Jump, Term, jump
 from ..kernels.supplies import Kinematics, derive, supply_scales
 from ..quantities import STANDARD, CheckInfo, SupplyInfo
 
+#: what a side kernel returns: a Term, or a Jump or list of Jumps for kernels that take both sides
+_Out = TypeVar("_Out")
+
 
 def spatial(role: str | None = None, default: Any = dataclasses.MISSING) -> Any:
     """A dataclass field holding vectors in E³ (rotated; boosted per ``role``)."""
     return dataclasses.field(default=default, metadata={"spatial": True, "role": role})
 
 
-def _map(obj: Any, fn: Callable[[dataclasses.Field, np.ndarray], np.ndarray]) -> Any:
-    changes = {}
+def _map(obj: Any, fn: Callable[[dataclasses.Field[Any], np.ndarray], np.ndarray]) -> Any:
+    changes: dict[str, Any] = {}
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
         if isinstance(value, np.ndarray):
@@ -45,7 +48,7 @@ def _map(obj: Any, fn: Callable[[dataclasses.Field, np.ndarray], np.ndarray]) ->
     return dataclasses.replace(obj, **changes)
 
 
-def _arrays(obj: Any) -> Iterator[tuple[dataclasses.Field, np.ndarray]]:
+def _arrays(obj: Any) -> Iterator[tuple[dataclasses.Field[Any], np.ndarray]]:
     """Every (field, array) of a state, its sides included."""
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
@@ -93,7 +96,7 @@ def stack(states: list[Any], m: int) -> Any:
     """
 
     def merge(objs: list[Any]) -> Any:
-        changes = {}
+        changes: dict[str, Any] = {}
         for f in dataclasses.fields(objs[0]):
             values = [getattr(o, f.name) for o in objs]
             first = values[0]
@@ -127,7 +130,7 @@ def release(state: Any, stop: int) -> None:
 def rotate(state: Any, Q: np.ndarray) -> Any:
     """Every spatial vector ``v -> Q v``."""
 
-    def turn(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
+    def turn(f: dataclasses.Field[Any], a: np.ndarray) -> np.ndarray:
         if not f.metadata.get("spatial"):
             return a
         # (Q a^T)^T of a column-major (n, 3) array is column-major with no copy
@@ -144,7 +147,7 @@ def velocities(state: Any) -> list[np.ndarray]:
 def boost(state: Any, C: np.ndarray, t: np.ndarray | None) -> Any:
     """Galilean boost ``X -> X + C t``, ``X_t -> X_t + C`` (other fields unchanged)."""
 
-    def shift(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
+    def shift(f: dataclasses.Field[Any], a: np.ndarray) -> np.ndarray:
         role = f.metadata.get("role")
         if role == "velocity":
             return a + C
@@ -167,11 +170,11 @@ def _keywords(kernel: Callable[..., Any]) -> tuple[str, ...]:
     return tuple(inspect.signature(kernel).parameters)
 
 
-def apply(kernel: Callable[..., Term], side: Any, **shared: Any) -> Term:
+def apply(kernel: Callable[..., _Out], side: Any, **shared: Any) -> _Out:
     """A side kernel on one side: each keyword it takes is ``shared[name]`` if given, else the
     side's attribute of that name (attributes the side lacks or holds as None are left to
     the kernel's defaults)."""
-    arguments = {}
+    arguments: dict[str, Any] = {}
     for name in _keywords(kernel):
         value = shared[name] if name in shared else getattr(side, name, None)
         if value is not None:
@@ -196,7 +199,7 @@ class Partial:
     @classmethod
     def where(cls, applies: np.ndarray, components: list[Jump], reason: str) -> Partial:
         """The components with their residuals set to zero where ``applies`` is false."""
-        masked = []
+        masked: list[Jump] = []
         for c in components:
             keep = np.broadcast_to(applies, c.value.shape[:1]).reshape(-1, *([1] * (c.value.ndim - 1)))
             masked.append(Jump(np.where(keep, c.value, 0.0), c.scale))

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
+from .._types import Document
 from ..formats.elastica import DOCUMENT
 from ..kernels import elastica as k
 from ..kernels import string
-from ..kernels._jump import difference, dot, jump
+from ..kernels._jump import Jump, difference, dot, jump
 from ..kernels.supplies import Kinematics, energy, physical_scales
 from ..quantities import DISSIPATION, CheckInfo, R, bulk_momentum, with_supplies
 from ..tolerances import ATOL, RTOL
@@ -33,8 +34,8 @@ class ElasticaSide:
     X_t: np.ndarray = spatial("velocity")
     X_ts: np.ndarray = spatial()
     X_tts: np.ndarray = spatial()
-    sigma: np.ndarray
-    mu: np.ndarray
+    sigma: np.ndarray  # type: ignore[misc]  # spatial() without a default is a required field, which mypy cannot see
+    mu: np.ndarray  # type: ignore[misc]  # spatial() without a default is a required field, which mypy cannot see
     #: no material on this side (a free or driven end): the end's kinematics, nothing else
     void: bool = False
     #: a void side's end is driven by an agent (its supplies are reported, not required to vanish)
@@ -84,15 +85,17 @@ def _void_side(material: ElasticaSide, driven: bool) -> ElasticaSide:
     )
 
 
-def _sides(document, mu) -> tuple[ElasticaSide, ElasticaSide]:
+def _sides(document: Document, mu: np.ndarray) -> tuple[ElasticaSide, ElasticaSide]:
     plus, minus = (None if s.void else _side(s, mu) for s in (document.plus, document.minus))
-    return (
-        plus or _void_side(minus, document.plus.driven),
-        minus or _void_side(plus, document.minus.driven),
-    )
+    if plus is None:
+        assert minus is not None, "a validated document has at most one void side"
+        plus = _void_side(minus, document.plus.driven)
+    if minus is None:
+        minus = _void_side(plus, document.minus.driven)
+    return plus, minus
 
 
-def _side(doc_side, mu) -> ElasticaSide:
+def _side(doc_side: Document, mu: np.ndarray) -> ElasticaSide:
     return ElasticaSide(
         X=doc_side.X,
         X_s=doc_side.X_s,
@@ -107,7 +110,7 @@ def _side(doc_side, mu) -> ElasticaSide:
     )
 
 
-def _square_of(name: str) -> functools.cached_property:
+def _square_of(name: str) -> functools.cached_property[np.ndarray]:
     """``side.name · side.name`` per sample, computed once per side when first asked for."""
 
     def sq(self: _Limits) -> np.ndarray:
@@ -118,7 +121,7 @@ def _square_of(name: str) -> functools.cached_property:
     return functools.cached_property(sq)
 
 
-def _norm_of(name: str) -> functools.cached_property:
+def _norm_of(name: str) -> functools.cached_property[np.ndarray]:
     """``|side.name|`` per sample (the root of its square, :func:`_square_of`), computed once per
     side when first asked for."""
 
@@ -138,7 +141,7 @@ class _Limits:
     def __init__(self, side: ElasticaSide) -> None:
         self._side = side
 
-    def __getattr__(self, name: str):
+    def __getattr__(self, name: str) -> Any:
         return getattr(self._side, name)
 
     X_s_sq = _square_of("X_s")
@@ -155,7 +158,9 @@ class _Limits:
     X_tts_norm = _norm_of("X_tts")
 
 
-def _physical(state: ElasticaState, plus: _Limits, minus: _Limits, brackets, kinematics) -> dict:
+def _physical(
+    state: ElasticaState, plus: _Limits, minus: _Limits, brackets: dict[str, Jump], kinematics: Kinematics
+) -> dict[str, np.ndarray]:
     """The invariant scales of P, E and R (docs/reference/spec.md §9). Each side's force is
     ``F = M X_tts - B X_sss + sigma X_s`` (eq. ``momentumjumpelastica``), and with mass conserved
     eq. ``energyjumpelastica`` gives ``E = <F>·[[X_t]] + [[B X_ss·X_ts + ½ s0_dot (M X_ts·X_ts + B
@@ -168,8 +173,11 @@ def _physical(state: ElasticaState, plus: _Limits, minus: _Limits, brackets, kin
         return M[:, None] * s.X_tts - B[:, None] * s.X_sss + s.sigma[:, None] * s.X_s
 
     extra = sum(
-        np.abs(B * dot(s.X_ss, s.X_ts)) + 0.5 * np.abs(s0_dot) * (M * s.X_ts_sq + B * s.X_ss_sq)
-        for s in (plus, minus)
+        (
+            np.abs(B * dot(s.X_ss, s.X_ts)) + 0.5 * np.abs(s0_dot) * (M * s.X_ts_sq + B * s.X_ss_sq)
+            for s in (plus, minus)
+        ),
+        start=np.zeros(1),
     )
     out = physical_scales(force(plus), force(minus), plus.mu * s0_dot, minus.mu * s0_dot, kinematics, extra)
     out["R"] = brackets["R"].scale
@@ -181,7 +189,9 @@ KINKED_EVERYWHERE = "the tangent jumps ([[X_s]] ≠ 0) at every sample: no tange
 
 
 def continuous_tangent(
-    plus: ElasticaSide, minus: ElasticaSide, X_s_norms: tuple[np.ndarray, np.ndarray] | None = None
+    plus: ElasticaSide | _Limits,
+    minus: ElasticaSide | _Limits,
+    X_s_norms: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Per sample, whether ``[[X_s]] = 0`` within the default tolerances (docs/reference/spec.md §5);
     ``X_s_norms``: ``|X_s|`` of each side when they are known already."""
@@ -268,7 +278,7 @@ class Elastica(Body):
     )
 
     @classmethod
-    def state(cls, document) -> ElasticaState:
+    def state(cls, document: Document) -> ElasticaState:
         plus, minus = _sides(document, document.params.mu)
         return ElasticaState(
             plus=plus,
@@ -323,7 +333,7 @@ class Elastica(Body):
 
     @staticmethod
     def _checks(
-        state: ElasticaState, plus: _Limits, minus: _Limits, brackets, kinematics
+        state: ElasticaState, plus: _Limits, minus: _Limits, brackets: dict[str, Jump], kinematics: Kinematics
     ) -> dict[str, CheckResult]:
         s0_dot = state.s0_dot
         lengths = plus.X_s_norm, minus.X_s_norm

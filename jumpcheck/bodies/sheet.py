@@ -15,12 +15,13 @@ from typing import ClassVar
 
 import numpy as np
 
+from .._types import Document
 from ..formats.sheet import DOCUMENT
 from ..kernels import sheet as k
-from ..kernels._jump import Jump, jump, norm
+from ..kernels._jump import jump, norm
 from ..kernels.supplies import Kinematics, physical_scales
 from ..quantities import DISSIPATION, CheckInfo
-from ._base import Body, Evaluation, agent_velocity, apply, bracket, spatial
+from ._base import Body, CheckResult, Evaluation, agent_velocity, apply, bracket, spatial
 from .string import free_end, no_material, void_label
 
 
@@ -29,8 +30,8 @@ class SheetSide:
     X: np.ndarray = spatial("position")
     X_a: np.ndarray = spatial()
     X_t: np.ndarray = spatial("velocity")
-    sigma: np.ndarray
-    mu: np.ndarray
+    sigma: np.ndarray  # type: ignore[misc]  # spatial() without a default is a required field, which mypy cannot see
+    mu: np.ndarray  # type: ignore[misc]  # spatial() without a default is a required field, which mypy cannot see
     X_ll: np.ndarray | None = spatial(None, None)
     #: no material on this side (a free edge): the edge's kinematics and frame, nothing else
     void: bool = False
@@ -68,7 +69,7 @@ class SheetState:
     V_agent: np.ndarray | None = spatial("velocity", None)
 
 
-def _side(doc_side, mu) -> SheetSide:
+def _side(doc_side: Document, mu: np.ndarray) -> SheetSide:
     return SheetSide(
         X=doc_side.X,
         X_a=doc_side.X_a,
@@ -178,12 +179,17 @@ class Sheet(Body):
     )
 
     @classmethod
-    def state(cls, document) -> SheetState:
+    def state(cls, document: Document) -> SheetState:
         mu = document.params.mu
         plus, minus = (None if s.void else _side(s, mu) for s in (document.plus, document.minus))
+        if plus is None:
+            assert minus is not None, "a validated document has at most one void side"
+            plus = _void_side(minus, document.plus.driven)
+        if minus is None:
+            minus = _void_side(plus, document.minus.driven)
         return SheetState(
-            plus=plus or _void_side(minus, document.plus.driven),
-            minus=minus or _void_side(plus, document.minus.driven),
+            plus=plus,
+            minus=minus,
             lam0_dot=document.jump.lam0_dot,
             lam0_l=document.jump.lam0_l,
             a=document.params.a,
@@ -228,15 +234,15 @@ class Sheet(Body):
             minus.mu * minus.V_n,
             kinematics,
         )
-        results: dict[str, list[Jump] | str] = {}
+        results: dict[str, CheckResult] = {}
         if checks:
             results = cls._checks(state, plus, minus)
         return Evaluation(results, brackets, kinematics, physical)
 
     @staticmethod
-    def _checks(state: SheetState, plus: _Limits, minus: _Limits) -> dict[str, list[Jump] | str]:
+    def _checks(state: SheetState, plus: _Limits, minus: _Limits) -> dict[str, CheckResult]:
         lam0_dot = state.lam0_dot
-        results: dict[str, list[Jump] | str] = {
+        results: dict[str, CheckResult] = {
             "position": [bracket(k.position, plus, minus)],
             "curve_tangent": [bracket(k.curve_tangent, plus, minus)],
             "curve_metric": [bracket(k.curve_metric, plus, minus)],

@@ -3,23 +3,24 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
+from .._types import Document
 from ..formats.string import DOCUMENT
 from ..kernels import string as k
 from ..kernels._jump import Jump, dot, jump, norm
 from ..kernels.supplies import Kinematics, physical_scales
 from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
-from ._base import Body, Evaluation, agent_velocity, apply, bracket, spatial
+from ._base import Body, CheckResult, Evaluation, agent_velocity, apply, bracket, spatial
 
 
 @dataclass(frozen=True)
 class StringSide:
     X_t: np.ndarray = spatial("velocity")
-    sigma: np.ndarray
-    mu: np.ndarray
+    sigma: np.ndarray  # type: ignore[misc]  # spatial() without a default is a required field, which mypy cannot see
+    mu: np.ndarray  # type: ignore[misc]  # spatial() without a default is a required field, which mypy cannot see
     X: np.ndarray | None = spatial("position", None)
     X_s: np.ndarray | None = spatial(None, None)
     reservoir: bool = False
@@ -51,7 +52,7 @@ _ZERO_VECTOR = np.zeros((1, 3))
 _ZERO = np.zeros(1)
 
 
-def _side(doc_side, mu) -> StringSide:
+def _side(doc_side: Document, mu: np.ndarray) -> StringSide:
     return StringSide(
         X_t=doc_side.X_t if doc_side.X_t is not None else _ZERO_VECTOR,
         sigma=doc_side.sigma if doc_side.sigma is not None else _ZERO,
@@ -82,17 +83,19 @@ def void_side(material: StringSide, driven: bool = False) -> StringSide:
     )
 
 
-def sides(document, mu) -> tuple[StringSide, StringSide]:
+def sides(document: Document, mu: np.ndarray) -> tuple[StringSide, StringSide]:
     """The plus and minus sides of a string (or elastica-like) document, a void one built from
     the other (:func:`void_side`)."""
     plus, minus = (None if s.void else _side(s, mu) for s in (document.plus, document.minus))
-    return (
-        plus or void_side(minus, document.plus.driven),
-        minus or void_side(plus, document.minus.driven),
-    )
+    if plus is None:
+        assert minus is not None, "a validated document has at most one void side"
+        plus = void_side(minus, document.plus.driven)
+    if minus is None:
+        minus = void_side(plus, document.minus.driven)
+    return plus, minus
 
 
-def free_end(state, vanish: tuple[tuple[str, int], ...] = (("P", 3), ("W", 0))) -> dict[str, np.ndarray]:
+def free_end(state: Any, vanish: tuple[tuple[str, int], ...] = (("P", 3), ("W", 0))) -> dict[str, np.ndarray]:
     """At a free end (a void side that is not driven), the supplies that must vanish, as
     declarations (name -> zeros: a vector for ``3``, a scalar for ``0``); else none."""
     label = void_label(state)
@@ -101,7 +104,7 @@ def free_end(state, vanish: tuple[tuple[str, int], ...] = (("P", 3), ("W", 0))) 
     return {name: np.zeros((1, 3)) if size else np.zeros(1) for name, size in vanish}
 
 
-def void_label(state) -> str | None:
+def void_label(state: Any) -> str | None:
     """The side (``plus``, ``minus``) of a state that is void, if any."""
     return next((n for n in ("plus", "minus") if getattr(state, n).void), None)
 
@@ -127,15 +130,14 @@ class _Limits:
 
     @classmethod
     def of(cls, side: StringSide) -> _Limits:
-        given = side.X_s is not None
         X_t_sq = dot(side.X_t, side.X_t)
         return cls(
             X=side.X,
-            X_s=side.X_s if given else _ZERO_VECTOR,
+            X_s=side.X_s if side.X_s is not None else _ZERO_VECTOR,
             X_t=side.X_t,
             sigma=side.sigma,
             mu=side.mu,
-            X_s_norm=norm(side.X_s) if given else _ZERO,
+            X_s_norm=norm(side.X_s) if side.X_s is not None else _ZERO,
             X_t_norm=np.sqrt(X_t_sq),
             X_t_sq=X_t_sq,
         )
@@ -184,7 +186,7 @@ class String(Body):
     )
 
     @classmethod
-    def state(cls, document) -> StringState:
+    def state(cls, document: Document) -> StringState:
         plus, minus = sides(document, document.params.mu)
         return StringState(
             plus=plus,
@@ -228,14 +230,14 @@ class String(Body):
             minus.mu * s0_dot,
             kinematics,
         )
-        results: dict[str, list[Jump] | str] = {}
+        results: dict[str, CheckResult] = {}
         if checks:
             results = cls._checks(state, plus, minus)
         return Evaluation(results, brackets, kinematics, physical)
 
     @staticmethod
-    def _checks(state: StringState, plus: _Limits, minus: _Limits) -> dict[str, list[Jump] | str]:
-        results: dict[str, list[Jump] | str] = {}
+    def _checks(state: StringState, plus: _Limits, minus: _Limits) -> dict[str, CheckResult]:
+        results: dict[str, CheckResult] = {}
         reservoir, void = String.reservoir(state), void_label(state)
         if reservoir or void:
             why = no_material(void) if void else f"the {reservoir} side is a reservoir: no X, X_s"
@@ -262,7 +264,7 @@ class String(Body):
 ACCELERATION_FIELDS = ("X_tt", "X_ts", "X_ss")
 
 
-def acceleration(state, one_sided: str | None) -> list[Jump] | str:
+def acceleration(state: Any, one_sided: str | None) -> list[Jump] | str:
     """``acceleration_compatibility`` of a string or elastica state: the jump of
     :func:`~jumpcheck.kernels.string.spatial_acceleration`, or why it does not apply."""
     if one_sided:

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._types import Document
 from ..errors import JumpcheckError
 from ..formats.tip import DOCUMENT, SUPPLIES
 from ..kernels import tip as k
@@ -26,7 +27,7 @@ from ..kernels._jump import Jump, norm
 from ..kernels.sheet import contract
 from ..kernels.supplies import Kinematics, absorbed
 from ..quantities import CheckInfo
-from ._base import Body, Evaluation, Partial, _arrays, spatial
+from ._base import Body, CheckResult, Evaluation, Partial, _arrays, spatial
 
 #: how closely an arm's tangent must follow the tip's motion for ``X_t + s τ = w`` to apply
 _ALONG_RTOL = 1e-9
@@ -41,8 +42,8 @@ class Contours:
     ds: np.ndarray
     X_a: np.ndarray = spatial()
     X_t: np.ndarray = spatial("velocity")
-    sigma: np.ndarray = field(default=None)  # type: ignore[assignment]
-    mu: np.ndarray = field(default=None)  # type: ignore[assignment]
+    sigma: np.ndarray = field(default=None)  # type: ignore[arg-type]
+    mu: np.ndarray = field(default=None)  # type: ignore[arg-type]
     #: (start, stop) of each contour's points, and its radius, smallest radius first
     bounds: tuple[tuple[int, int], ...] = ()
     eps: tuple[float, ...] = ()
@@ -67,9 +68,9 @@ class Arms:
     tau: np.ndarray = spatial()
     X_t: np.ndarray = spatial("velocity")
     X: np.ndarray = spatial("position")
-    f: np.ndarray = field(default=None)  # type: ignore[assignment]
-    m: np.ndarray = field(default=None)  # type: ignore[assignment]
-    gamma: np.ndarray = field(default=None)  # type: ignore[assignment]
+    f: np.ndarray = field(default=None)  # type: ignore[arg-type]
+    m: np.ndarray = field(default=None)  # type: ignore[arg-type]
+    gamma: np.ndarray = field(default=None)  # type: ignore[arg-type]
     names: tuple[str, ...] = ()
     roles: tuple[str, ...] = ()
     has_X: tuple[bool, ...] = ()
@@ -82,7 +83,7 @@ class Sides:
 
     n: np.ndarray
     X_a: np.ndarray = spatial()
-    sigma: np.ndarray = field(default=None)  # type: ignore[assignment]
+    sigma: np.ndarray = field(default=None)  # type: ignore[arg-type]
     arm: tuple[int, ...] = ()
 
 
@@ -92,7 +93,7 @@ class TipState:
     X: np.ndarray = spatial("position")
     #: the tip's spatial velocity (given, or taken from an arm or a contour)
     w: np.ndarray = spatial("velocity")
-    a: np.ndarray = field(default=None)  # type: ignore[assignment]
+    a: np.ndarray = field(default=None)  # type: ignore[arg-type]
     e: np.ndarray | None = None
     t: np.ndarray | None = None
     contours: Contours = field(default=None)  # type: ignore[assignment]
@@ -116,7 +117,7 @@ def _stack(values: list[np.ndarray], trailing: tuple[int, ...], axis_len: int = 
     return np.ascontiguousarray(np.stack(parts, axis=1))
 
 
-def _conormals(document, c) -> tuple[np.ndarray, np.ndarray]:
+def _conormals(document: Document, c: Document) -> tuple[np.ndarray, np.ndarray]:
     """A contour's co-normals and weights: as given, or formed from its points ``lam``."""
     if c.n is not None and c.ds is not None:
         return c.n, c.ds
@@ -125,9 +126,10 @@ def _conormals(document, c) -> tuple[np.ndarray, np.ndarray]:
     return k.polygon_contour(lam=c.lam, lam0=document.tip.lam0, X_a=c.X_a, closed=bool(c.closed), a=a)
 
 
-def _contours(document, mu: np.ndarray | None) -> Contours:
+def _contours(document: Document, mu: np.ndarray) -> Contours:
     items = sorted(document.contours.items(), key=lambda kv: float(kv[1].eps[0]))
-    bounds, start = [], 0
+    bounds: list[tuple[int, int]] = []
+    start = 0
     for _, c in items:
         K = c.X_a.shape[1]
         bounds.append((start, start + K))
@@ -153,11 +155,11 @@ _ZERO = np.zeros(1)
 _ZERO_VECTOR = np.zeros((1, 3))
 
 
-def _arms(document) -> tuple[Arms, Sides]:
+def _arms(document: Document) -> tuple[Arms, Sides]:
     items = list(document.arms.items())
     tip_X = document.tip.X
 
-    def given(v, default):
+    def given(v: np.ndarray | None, default: np.ndarray) -> np.ndarray:
         return v if v is not None else default
 
     arms = Arms(
@@ -183,7 +185,7 @@ def _arms(document) -> tuple[Arms, Sides]:
     return arms, sides
 
 
-def _metric(document, contours: Contours) -> np.ndarray:
+def _metric(document: Document, contours: Contours) -> np.ndarray:
     """params.a; else the ds-weighted mean of X_a·X_b over the smallest contour; else the identity."""
     params = document.params
     if params is not None and params.a is not None:
@@ -204,7 +206,9 @@ def _along(a: np.ndarray, lam0_dot: np.ndarray, t: np.ndarray, s: np.ndarray) ->
     return np.sqrt(np.maximum(k.material_dot(a, gap, gap), 0.0)) <= _ALONG_RTOL * size
 
 
-def _tip_velocity(document, lam0_dot, a, arms: Arms, contours: Contours) -> np.ndarray:
+def _tip_velocity(
+    document: Document, lam0_dot: np.ndarray, a: np.ndarray, arms: Arms, contours: Contours
+) -> np.ndarray:
     """tip.w, else X_t + s τ of the first face or strand along the tip's motion, else the
     ds-weighted mean of X_t + lam0_dot^a X_a over the smallest contour of a steady tip."""
     if document.tip.w is not None:
@@ -243,6 +247,7 @@ class TipEvaluation(Evaluation):
         if agent in ("tip", "discontinuity"):
             A = D
         elif agent == "velocity":
+            assert kin.V_agent is not None, "the agent 'velocity' comes with its V_agent"
             A = absorbed(P, W, kin.V_agent, norm(kin.V_agent))
         elif agent in self.agents:
             A = absorbed(P, W, *self.agents[agent])
@@ -326,7 +331,7 @@ class SheetTip(Body):
     )
 
     @classmethod
-    def state(cls, document) -> TipState:
+    def state(cls, document: Document) -> TipState:
         params = document.params
         mu = params.mu if params is not None and params.mu is not None else np.ones(1)
         contours = _contours(document, mu)
@@ -363,23 +368,23 @@ class SheetTip(Body):
         co-normals, frames ``X_a`` and the metric covariant; ``ds`` is metric length."""
         L_inv = np.linalg.inv(L)
 
-        def up(v):
-            return None if v is None else np.einsum("ab,...b->...a", L, v)
+        def up(v: np.ndarray) -> np.ndarray:
+            return np.einsum("ab,...b->...a", L, v)
 
-        def down(v):
+        def down(v: np.ndarray) -> np.ndarray:
             return np.einsum("...b,ba->...a", v, L_inv)
 
-        def frame(X_a):
+        def frame(X_a: np.ndarray) -> np.ndarray:
             return np.einsum("...bi,ba->...ai", X_a, L_inv)
 
-        def stress(s):
+        def stress(s: np.ndarray) -> np.ndarray:
             return np.einsum("ac,...cd,bd->...ab", L, s, L)
 
         C, sides = state.contours, state.sides
         return replace(
             state,
             lam0_dot=up(state.lam0_dot),
-            e=up(state.e),
+            e=None if state.e is None else up(state.e),
             a=np.einsum("ca,...cd,db->...ab", L_inv, state.a, L_inv),
             contours=replace(C, n=down(C.n), X_a=frame(C.X_a), sigma=stress(C.sigma)),
             arms=replace(state.arms, t=up(state.arms.t)),
@@ -445,15 +450,24 @@ class SheetTip(Body):
             total = part["ds"].sum(axis=1)
             mean = np.einsum("nk,nki->ni", part["ds"], part["X_t"]) / np.where(total > 0, total, 1.0)[:, None]
             agents["contour-mean"] = (mean, norm(mean))
-        results: dict = {}
+        results: dict[str, CheckResult] = {}
         if checks:
             results = cls._checks(state, per_contour, first, s, adot, e, J_e, BB)
         return TipEvaluation(results, brackets, kinematics, agents=agents)
 
     @staticmethod
-    def _checks(state: TipState, per_contour, first, s, adot, e, J_e, BB) -> dict:
+    def _checks(
+        state: TipState,
+        per_contour: list[k.Fluxes],
+        first: k.Fluxes,
+        s: np.ndarray,
+        adot: np.ndarray,
+        e: np.ndarray,
+        J_e: Jump,
+        BB: Jump,
+    ) -> dict[str, CheckResult]:
         arms, w = state.arms, state.w
-        results: dict = {}
+        results: dict[str, CheckResult] = {}
         given = [i for i in range(len(arms.names)) if arms.has_X[i]]
         results["tip_position"] = [
             Jump(arms.X[:, i] - state.X, norm(arms.X[:, i]) + norm(state.X)) for i in given
@@ -495,7 +509,7 @@ class SheetTip(Body):
         return results
 
     @staticmethod
-    def _compatibility(state: TipState, s: np.ndarray):
+    def _compatibility(state: TipState, s: np.ndarray) -> CheckResult:
         """``X_t + lam0_dot^a X_a = w`` at every point of every contour of a steady tip; for each
         face or strand along the motion ``X_t,k + s_k τ_k = w``; for a face with a side state
         otherwise ``X_t,k + lam0_dot^a X_a(side) = w``."""

@@ -100,6 +100,7 @@ def agent_power(
     if agent == "minus":
         return absorbed(P, W, k.X_t_minus, k.X_t_minus_norm, P_size)
     if agent == "velocity":
+        assert k.V_agent is not None, "the agent 'velocity' comes with its V_agent"
         return absorbed(P, W, k.V_agent, norm(k.V_agent), P_size)
     return {"mean": E, "discontinuity": D}[agent]
 

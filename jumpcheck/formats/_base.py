@@ -158,7 +158,7 @@ def _uncertainties_have_fields(document: Any, block: Block) -> None:
         if f.kind != "block" or part is None or getattr(part, "uncertainty", None) is None:
             continue
         delta = part.uncertainty
-        fields = f.block.fields["uncertainty"].block.fields
+        fields = f.inner.fields["uncertainty"].inner.fields
         for name, g in fields.items():
             if g.kind in ARRAY_KINDS and getattr(delta, name) is not None and getattr(part, name) is None:
                 raise JumpcheckError(
@@ -168,7 +168,7 @@ def _uncertainties_have_fields(document: Any, block: Block) -> None:
         correlation = getattr(delta, "correlation", None)
         if correlation is None:
             continue
-        for name in fields["correlation"].block.fields:
+        for name in fields["correlation"].inner.fields:
             if getattr(correlation, name) is not None and getattr(delta, name) is None:
                 raise JumpcheckError(
                     f"a correlation of the error of {label}.{name}, whose uncertainty is not given",

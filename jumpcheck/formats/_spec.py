@@ -18,14 +18,18 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import types
 from collections.abc import Callable, Iterator
 from functools import cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._arrays import TRAILING, coerce_single, first_non_finite, numbers
 from ..errors import JumpcheckError
+
+if TYPE_CHECKING:
+    from pydantic import BaseModel
 
 ARRAY_KINDS = frozenset(TRAILING)
 
@@ -48,6 +52,12 @@ class Field:
     ndim: int = 0
     #: for vectors: a single number stands for every component (a declared ``P: 0``)
     every_component: bool = False
+
+    @property
+    def inner(self) -> Block:
+        """The block of a "block" field, or of the values of a "map" field."""
+        assert self.block is not None, f"a {self.kind} field without its block"
+        return self.block
 
 
 def array(
@@ -97,7 +107,7 @@ class Block:
 class Record:
     """An immutable, validated block of a document; fields are attributes."""
 
-    __slots__ = ()
+    __slots__: tuple[str, ...] = ()
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError(f"{type(self).__name__} is immutable")
@@ -115,7 +125,7 @@ class Record:
 def _record_class(block: Block) -> type:
     names = (*block.fields, *(("n_samples",) if block.finish else ()))
 
-    def __init__(self, **values: Any) -> None:
+    def __init__(self: Record, **values: Any) -> None:
         for k in names:
             object.__setattr__(self, k, values.get(k))
 
@@ -266,11 +276,11 @@ def _value(value: Any, f: Field, path: str) -> Any:
             raise JumpcheckError(f"expected an object, got {_kind_name(value)}", field=path)
         return value
     if f.kind == "block":
-        return validate(value, f.block, path)
+        return validate(value, f.inner, path)
     if f.kind == "map":
         if not isinstance(value, dict):
             raise JumpcheckError(f"expected an object, got {_kind_name(value)}", field=path)
-        return {k: validate(v, f.block, _join(path, k)) for k, v in value.items()}
+        return {k: validate(v, f.inner, _join(path, k)) for k, v in value.items()}
     if f.kind == "named_vector":
         return _named_vector(value, f, path)
     if f.kind == "units":
@@ -371,10 +381,10 @@ def walk(obj: Any, block: Block, prefix: str = "") -> Iterator[tuple[str, np.nda
         if f.kind in ARRAY_KINDS or (f.kind == "named_vector" and isinstance(value, np.ndarray)):
             yield prefix + name, value
         elif f.kind == "block":
-            yield from walk(value, f.block, prefix + name + ".")
+            yield from walk(value, f.inner, prefix + name + ".")
         elif f.kind == "map":
             for key, item in value.items():
-                yield from walk(item, f.block, f"{prefix}{name}.{key}.")
+                yield from walk(item, f.inner, f"{prefix}{name}.{key}.")
 
 
 def as_tree(obj: Any, block: Block) -> dict[str, Any]:
@@ -385,9 +395,9 @@ def as_tree(obj: Any, block: Block) -> dict[str, Any]:
         if value is None:
             continue
         if f.kind == "block":
-            out[name] = as_tree(value, f.block)
+            out[name] = as_tree(value, f.inner)
         elif f.kind == "map":
-            out[name] = {k: as_tree(v, f.block) for k, v in value.items()}
+            out[name] = {k: as_tree(v, f.inner) for k, v in value.items()}
         else:
             out[name] = value
     return out
@@ -476,9 +486,10 @@ def _annotation(f: Field) -> Any:
     if f.kind == "info":
         return dict[str, Any]
     if f.kind == "block":
-        return pydantic_model(f.block)
+        return pydantic_model(f.inner)
     if f.kind == "map":
-        return dict[str, pydantic_model(f.block)]
+        # dict[str, Model] of a model made at run time
+        return types.GenericAlias(dict, (str, pydantic_model(f.inner)))
     if f.kind == "named_vector":
 
         def check_named(value: Any, f: Field = f) -> str | np.ndarray:
@@ -504,11 +515,11 @@ def _annotation(f: Field) -> Any:
                 context = {"msg": err.message, "index": err.index, "suffix": err.field or ""}
                 raise PydanticCustomError("jumpcheck", "{msg}", context) from None
 
-        names = {"enum": ["system", *BASES, *QUANTITIES]}
+        keys = {"enum": ["system", *BASES, *QUANTITIES]}
         schema = {
             "anyOf": [
                 {"enum": list(SYSTEMS)},
-                {"type": "object", "propertyNames": names, "additionalProperties": {"type": "string"}},
+                {"type": "object", "propertyNames": keys, "additionalProperties": {"type": "string"}},
             ]
         }
         return Annotated[Any, PlainValidator(check_units), WithJsonSchema(schema)]
@@ -541,23 +552,23 @@ def _scalar_schema(f: Field) -> dict[str, Any]:
 
 
 @cache
-def pydantic_model(block: Block) -> type:
+def pydantic_model(block: Block) -> type[BaseModel]:
     """The pydantic v2 model of ``block`` (generated once, cached)."""
     from pydantic import ConfigDict, create_model, model_validator
     from pydantic import Field as PydField
 
-    fields = {}
+    fields: dict[str, Any] = {}
     for name, f in block.fields.items():
         annotation = _annotation(f)
         if f.required:
             fields[name] = (annotation, PydField(description=f.doc or None))
         else:
             fields[name] = (annotation | None, PydField(f.default, description=f.doc or None))
-    validators = {}
+    validators: dict[str, Any] = {}
     literals = [name for name, f in block.fields.items() if f.kind == "literal"]
     if literals:
 
-        def _no_booleans(cls, data, names=tuple(literals)):
+        def _no_booleans(cls: Any, data: Any, names: tuple[str, ...] = tuple(literals)) -> Any:
             if isinstance(data, dict) and any(isinstance(data.get(n), (bool, np.bool_)) for n in names):
                 data = {
                     k: ("(a boolean)" if k in names and isinstance(v, (bool, np.bool_)) else v)
@@ -565,10 +576,11 @@ def pydantic_model(block: Block) -> type:
                 }
             return data
 
-        validators["no_booleans"] = model_validator(mode="before")(classmethod(_no_booleans))
+        # model_validator makes a function whose first argument is cls a classmethod
+        validators["no_booleans"] = model_validator(mode="before")(_no_booleans)
     if block.finish is not None:
 
-        def _finish(self, finish=block.finish):
+        def _finish(self: Any, finish: Callable[[Any], None] = block.finish) -> Any:
             finish(self)
             return self
 

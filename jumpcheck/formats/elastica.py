@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .._types import Document
 from ..errors import JumpcheckError
 from ..quantities import R, with_supplies
 from ._base import VOID_FIELDS, check_void, document_block, with_uncertainty
@@ -47,7 +48,7 @@ SIDE = with_uncertainty(
 )
 
 
-def _finish(doc) -> None:
+def _finish(doc: Document) -> None:
     void = check_void(doc, (*REQUIRED, "mu", "X_tt"))
     for label in ("plus", "minus"):
         if label == void:

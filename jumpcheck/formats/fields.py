@@ -9,9 +9,13 @@ field document has no per-side alternatives).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import cache, partial
 from typing import Any
 
+import numpy as np
+
+from .._types import Document
 from ..errors import JumpcheckError
 from ._base import TOLERANCE, UNITS_DOC
 from ._spec import Block, Field, grid
@@ -42,7 +46,7 @@ FIELD_SIDE = Block(
 )
 
 
-def _axis(arr, axis: int, want: int, what: str, ref: str, path: str) -> None:
+def _axis(arr: np.ndarray, axis: int, want: int, what: str, ref: str, path: str) -> None:
     if arr.shape[axis] != want:
         raise JumpcheckError(f"has {arr.shape[axis]} {what} (axis {axis}), but {ref} has {want}", field=path)
 
@@ -113,7 +117,14 @@ def _finish(
 
 
 def _document(
-    name: str, doc: str, body: str, fields: Block, params: Block, supplies: Block, finish, model=()
+    name: str,
+    doc: str,
+    body: str,
+    fields: Block,
+    params: Block,
+    supplies: Block,
+    finish: Callable[[Document], None],
+    model: tuple[tuple[str, Field], ...] = (),
 ) -> Block:
     """A field document's top-level block; ``model``: the ``model`` field of a model's."""
     return Block(

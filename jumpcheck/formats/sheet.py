@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._types import Document
 from ..errors import JumpcheckError
 from ..quantities import STANDARD
 from ..tolerances import RANK_RTOL, SYMMETRY_RTOL
@@ -75,7 +76,7 @@ def _check_symmetric(s: np.ndarray, field: str, symbol: str) -> None:
         )
 
 
-def _finish(doc) -> None:
+def _finish(doc: Document) -> None:
     lam0_l = doc.jump.lam0_l
     void = check_void(doc, (*REQUIRED, "X_ll", "mu"))
     for label in ("plus", "minus"):
@@ -122,7 +123,7 @@ def _finish(doc) -> None:
     _check_l(doc)
 
 
-def _check_l(doc) -> None:
+def _check_l(doc: Document) -> None:
     l = doc.jump.l
     if l is None or doc.n_samples == 1:
         return

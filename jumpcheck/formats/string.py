@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .._types import Document
 from ..errors import JumpcheckError
 from ..quantities import STANDARD
 from ._base import VOID_FIELDS, check_void, document_block, jump_fields, with_uncertainty
@@ -53,7 +54,7 @@ SIDE = with_uncertainty(
 )
 
 
-def _finish(doc) -> None:
+def _finish(doc: Document) -> None:
     if doc.plus.reservoir and doc.minus.reservoir:
         raise JumpcheckError("at most one side may be a reservoir", field="minus.reservoir")
     void = check_void(doc, ("X", "X_s", "X_t", "sigma", "mu", "X_tt", "X_ts", "X_ss"))

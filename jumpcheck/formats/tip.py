@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._types import Document
 from ..errors import JumpcheckError
 from ..quantities import Boost, SupplyInfo
 from ..tolerances import RANK_RTOL, SYMMETRY_RTOL
@@ -232,12 +233,12 @@ def _rank(X_a: np.ndarray, field: str) -> None:
         raise JumpcheckError("X_1 and X_2 must span a plane (rank 2)", field=field, index=index)
 
 
-def _finish(doc) -> None:
+def _finish(doc: Document) -> None:
     with np.errstate(over="ignore", invalid="ignore"):  # an overflowing entry fails the check it meets
         _check(doc)
 
 
-def _check(doc) -> None:
+def _check(doc: Document) -> None:
     params_mu = doc.params.mu if doc.params is not None else None
     for name, c in doc.contours.items():
         where = f"contours.{name}"

@@ -34,23 +34,28 @@ from __future__ import annotations
 
 import dataclasses
 from functools import cache
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from .._types import Document
 from ..bodies import BODIES, Body, model_key, register
 from ..bodies._base import Evaluation, Partial, agent_velocity, spatial
 from ..bodies.elastica import KINKED, KINKED_EVERYWHERE
 from ..errors import JumpcheckError
-from ..kernels._jump import Jump, difference, jump
+from ..kernels._jump import Jump, Term, difference, jump
 from ..kernels.supplies import Kinematics, energy, physical_scales
 from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
 from ..tolerances import ATOL, RTOL
 from . import BUILTIN
-from .codegen import kernels
+from .codegen import Compiled, kernels
 from .derive import Derivation, derive, inputs
 from .document import describe, document_block, is_vector, supply_table
-from .model import parse_jet
+from .model import Model, parse_jet
+
+if TYPE_CHECKING:
+    from ..extract._recipes import Recipe
+    from ..formats._spec import Block
 
 #: the conditions whose brackets are the standard supplies
 _STANDARD_BRACKETS = {"P": "momentum", "W": "energy"}
@@ -220,7 +225,7 @@ class ModelBody(Body):
     _mass_params: ClassVar[frozenset[str]]
 
     @classmethod
-    def state(cls, document) -> Any:
+    def state(cls, document: Document) -> Any:
         d = cls.derivation
         own = False
         sides = []
@@ -293,13 +298,13 @@ class ModelBody(Body):
         return balance(cls.derivation)
 
     @staticmethod
-    def reservoir(state) -> str | None:
+    def reservoir(state: Any) -> str | None:
         return next((n for n in ("plus", "minus") if getattr(state, n).reservoir), None)
 
     @classmethod
-    def _arrays(cls, side, compiled) -> dict[str, Any]:
+    def _arrays(cls, side: Any, compiled: Compiled) -> dict[str, Any]:
         """A side's arrays for a kernel; what a reservoir does not give is 0 (no X, X_s: no term)."""
-        out = {}
+        out: dict[str, Any] = {}
         for name in compiled.required:
             if name == "s0_dot" or name in cls._vector_params:
                 continue  # common to both sides (_common)
@@ -314,13 +319,13 @@ class ModelBody(Body):
         return out
 
     @classmethod
-    def _common(cls, state) -> dict[str, Any]:
+    def _common(cls, state: Any) -> dict[str, Any]:
         common = {"s0_dot": state.s0_dot}
         common.update({n: getattr(state, f"param_{n}") for n in cls._vector_params})
         return common
 
     @classmethod
-    def evaluate(cls, state, *, checks: bool = True) -> Evaluation:
+    def evaluate(cls, state: Any, *, checks: bool = True) -> Evaluation:
         compiled = cls._full if checks else cls._supplies_only
         common = cls._common(state)
         plus = {**cls._arrays(state.plus, compiled), **common}
@@ -345,7 +350,15 @@ class ModelBody(Body):
         return Evaluation(results, brackets, kinematics, physical)
 
     @classmethod
-    def _physical(cls, state, p, m, common, brackets, kinematics) -> dict[str, Any] | None:
+    def _physical(
+        cls,
+        state: Any,
+        p: dict[str, Term],
+        m: dict[str, Term],
+        common: dict[str, Any],
+        brackets: dict[str, Jump],
+        kinematics: Kinematics,
+    ) -> dict[str, Any] | None:
         """The invariant scales of P and E (docs/reference/spec.md §9, :func:`physical_scales`) from the
         derived side terms themselves: each side's force is its momentum term at rest
         (``X_t = 0``), its mass flux the part of that term proportional to ``X_t``, and the
@@ -353,7 +366,9 @@ class ModelBody(Body):
         bracket) enter the scale of E. The model's own brackets keep the sizes of their terms.
         Galilean invariance (a momentum term linear in X_t) is what these scales assume."""
         compiled = cls._supplies_only
-        forces, fluxes, extra = [], [], []
+        forces: list[np.ndarray] = []
+        fluxes: list[np.ndarray] = []
+        extra: list[np.ndarray] = []
         for side, full in ((state.plus, p), (state.minus, m)):
             args = {**cls._arrays(side, compiled), **common}
             if "X_t" not in args:
@@ -373,15 +388,24 @@ class ModelBody(Body):
             forces.append(f)
             fluxes.append(flux)
             extra.append(rest["energy"].scale)
-        out = physical_scales(*forces, *fluxes, kinematics, extra[0] + extra[1])
+        out = physical_scales(forces[0], forces[1], fluxes[0], fluxes[1], kinematics, extra[0] + extra[1])
         out.update({name: brackets[name].scale for name in cls._brackets})
         return out
 
     @classmethod
-    def _checks(cls, state, p, m, plus, minus, brackets, kinematics) -> dict[str, Any]:
+    def _checks(
+        cls,
+        state: Any,
+        p: dict[str, Term],
+        m: dict[str, Term],
+        plus: dict[str, Any],
+        minus: dict[str, Any],
+        brackets: dict[str, Jump],
+        kinematics: Kinematics,
+    ) -> dict[str, Any]:
         sides = ((state.plus, p), (state.minus, m))
         reservoir = cls.reservoir(state)
-        lacking = []
+        lacking: list[str] = []
         if reservoir:
             side = getattr(state, reservoir)
             given = cls.derivation.side_fields
@@ -401,6 +425,7 @@ class ModelBody(Body):
                 )
             elif plan.kind == "tangent_rate":
                 rates = [jump(p[n], m[n]) for n in names]
+                assert smooth is not None, "a tangent_rate plan is made for tangent 'either' alone"
                 results[plan.check] = Partial.where(smooth, rates, KINKED_EVERYWHERE)
             elif plan.kind == "smooth":
                 results[plan.check] = cls._smooth_form(state, plus, minus, brackets, kinematics, smooth)
@@ -429,13 +454,23 @@ class ModelBody(Body):
         return results
 
     @classmethod
-    def _smooth_form(cls, state, plus, minus, brackets, kinematics, smooth) -> Any:
+    def _smooth_form(
+        cls,
+        state: Any,
+        plus: dict[str, Any],
+        minus: dict[str, Any],
+        brackets: dict[str, Jump],
+        kinematics: Kinematics,
+        smooth: np.ndarray | None,
+    ) -> Any:
         """Where the tangent is continuous, the simplified conditions against P and E (as the
         elastica's ``energy_smooth``): X, X_s and X_t take their common (mean) value."""
         if smooth is not None and not smooth.all():
             return KINKED
         common = cls._common(state)
-        mean = {f: 0.5 * (plus[f] + minus[f]) for f in ("X", "X_s", "X_t") if f in plus and f in minus}
+        mean: dict[str, Any] = {
+            f: 0.5 * (plus[f] + minus[f]) for f in ("X", "X_s", "X_t") if f in plus and f in minus
+        }
         ps = cls._smooth.function(**{**cls._arrays(state.plus, cls._smooth), **common, **mean})
         ms = cls._smooth.function(**{**cls._arrays(state.minus, cls._smooth), **common, **mean})
         P, W = brackets["P"], brackets["W"]
@@ -481,7 +516,7 @@ def body_class(d: Derivation) -> type[ModelBody]:
     return type(f"{_camel(model.name)}Body", (ModelBody,), namespace)
 
 
-def model_fields(body: type[ModelBody], recipe) -> Any:
+def model_fields(body: type[ModelBody], recipe: Recipe) -> Block:
     """The field document (a Block) of a model's body, whose scalar fields are those of ``recipe``
     (:func:`jumpcheck.extract._recipes.recipe_for`): each given as ``fields.<name>`` at
     ``fields.s_<name>``, required as in the jump document."""
@@ -496,8 +531,8 @@ def model_fields(body: type[ModelBody], recipe) -> Any:
     return model_fields_block(
         body.model_name,
         f"Model{_camel(body.model_name)}",
-        fields["params"].block,
-        fields["supplies"].block,
+        fields["params"].inner,
+        fields["supplies"].inner,
         scalars,
         d.model.reservoir,
     )
@@ -529,7 +564,7 @@ def model_body(spec: str) -> type[ModelBody]:
 _FAILED: dict[Any, JumpcheckError] = {}
 
 
-def _body(model) -> type[ModelBody]:
+def _body(model: Model) -> type[ModelBody]:
     """The body of a loaded model, its kernels generated within the bounds of :mod:`.bounds`."""
     from .bounds import deadline
 

@@ -25,6 +25,7 @@ import signal
 import threading
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
+from types import FrameType
 from typing import Any
 
 import sympy as sp
@@ -132,7 +133,7 @@ def deadline(what: str, source: str | None, field: str, seconds: float | None = 
         return
     state = {"armed": True}
 
-    def alarm(signum, frame):
+    def alarm(signum: int, frame: FrameType | None) -> None:
         if state["armed"]:
             raise _Overtime
 

@@ -100,7 +100,9 @@ class DerivedBalance:
             out[p.name] = value[0] if p.vector else float(value.reshape(-1)[0])
         return out
 
-    def evaluate(self, jets: dict[str, tuple], params: dict[str, Any]) -> tuple:
+    def evaluate(
+        self, jets: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]], params: dict[str, Any]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The model's bulk equation (``bulk.X``: eq. bulkmomentum for the string,
         bulkmomentumelastica for the elastica) at every node of the windows, from the fitted jets
         ``{name: (value, stat, change)}`` (vectors (F, J, 3), scalars (F, J, 1)): the residual

@@ -39,7 +39,7 @@ import sympy as sp
 
 from ..errors import JumpcheckError
 from .calculus import Calculus, add, pair, scale, zero
-from .model import S0_DOT, Model, Vec, dot, gram, gram_info, jet_name, parse_jet
+from .model import S0_DOT, FieldInfo, Model, Vec, dot, gram, gram_info, jet_name, parse_jet
 
 
 @dataclasses.dataclass(frozen=True)
@@ -235,6 +235,7 @@ def _drop_continuous(calc: Calculus, continuous: set[str], x: Any) -> Any:
     if isinstance(x, Vec):
         out = Vec()
         for t in terms:
+            assert t.vector is not None, "a term of a vector names its basis vector"
             out = out + Vec.basis(t.vector) * t.coefficient
         return out
     return sp.Add(*(t.coefficient for t in terms))
@@ -525,7 +526,7 @@ def derive(model: Model) -> Derivation:
     return Derivation(model, bulk, divergence, conditions, mass, required, optional, fluxes, on_shell)
 
 
-def info_jet(info, i: int, j: int) -> Any:
+def info_jet(info: FieldInfo, i: int, j: int) -> Any:
     name = jet_name(info.name, i, j)
     return Vec.basis(name) if info.vector else sp.Symbol(name, real=True)
 

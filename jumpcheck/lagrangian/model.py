@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 import sympy as sp
@@ -138,7 +138,7 @@ class Vec:
     def dot(self, other: Vec) -> sp.Expr:
         return dot(self, other)
 
-    def map(self, fn) -> Vec:
+    def map(self, fn: Callable[[Any], Any]) -> Vec:
         """The vector with ``fn`` applied to every coefficient."""
         return Vec({k: fn(c) for k, c in self.terms.items()})
 
@@ -177,15 +177,15 @@ class Field:
         self.name = name
         self.vector = vector
 
-    def jet(self, i: int = 0, j: int = 0):
+    def jet(self, i: int = 0, j: int = 0) -> Any:
         name = jet_name(self.name, i, j)
         return Vec.basis(name) if self.vector else sp.Symbol(name, real=True)
 
     @property
-    def value(self):
+    def value(self) -> Any:
         return self.jet()
 
-    def __getattr__(self, suffix: str):
+    def __getattr__(self, suffix: str) -> Any:
         if suffix and set(suffix) <= {"s", "t"}:
             return self.jet(suffix.count("t"), suffix.count("s"))
         raise AttributeError(suffix)
@@ -296,7 +296,7 @@ class Model:
 
     # --- declarations -------------------------------------------------------------------------
 
-    def _claim(self, name: str) -> None:
+    def _claim(self, name: object) -> None:
         if not isinstance(name, str) or not _NAME.match(name):
             raise JumpcheckError(
                 f"{name!r} is not a valid name (letters and digits, starting with a letter, no '_')",

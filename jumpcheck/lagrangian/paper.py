@@ -9,11 +9,14 @@ label when it is symbolically identical.
 from __future__ import annotations
 
 from functools import cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import sympy as sp
 
-from .model import S0_DOT, Vec, dot
+from .model import S0_DOT, Model, Vec, dot
+
+if TYPE_CHECKING:
+    from .derive import Condition
 
 
 def _v(name: str) -> Vec:
@@ -72,7 +75,7 @@ def same(a: Any, b: Any) -> bool:
     return sp.expand(a - b) == 0
 
 
-def label(model, condition) -> str:
+def label(model: Model, condition: Condition) -> str:
     """The paper's label of ``condition`` when it is the paper's expression, else ""."""
     for name, expr in entries().get(condition.name, ()):
         if same(condition.expression, expr):

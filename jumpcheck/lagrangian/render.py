@@ -52,7 +52,8 @@ def _text_term(coefficient: sp.Expr, vector: str | None) -> tuple[bool, str]:
     c, rest = coefficient.as_coeff_Mul()
     negative = bool(c < 0)
     c = abs(c)
-    num, den = [], []
+    num: list[str] = []
+    den: list[str] = []
     for f in sp.Mul.make_args(rest) if rest != 1 else ():
         base, e = f.as_base_exp()
         (den if e.is_negative else num).append(_text_power(base, -e if e.is_negative else e))

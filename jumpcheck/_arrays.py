@@ -106,10 +106,10 @@ def numbers(value: Any) -> np.ndarray:
 def _numeric(kind: type) -> bool:
     """Numbers as a parser gives them (int, float), numpy's, and arrays (their dtype is checked
     on conversion); bool is not a number here."""
-    return kind is not bool and issubclass(kind, (int, float, np.number, np.ndarray)) and kind is not np.bool_
+    return kind is not bool and issubclass(kind, (int, float, np.number, np.ndarray))
 
 
-def _leaf_types(value: list | tuple) -> set[type]:
+def _leaf_types(value: list[Any] | tuple[Any, ...]) -> set[type]:
     """The types of the leaves of nested lists, gathered a level at a time at C speed (no
     Python loop over the entries). Lists mixed with other values count as leaves too."""
     depth = 0

@@ -18,7 +18,7 @@ _PAGE = mmap.PAGESIZE
 
 
 def _mapping(arr: np.ndarray) -> np.memmap | None:
-    base = arr
+    base: np.ndarray | None = arr
     while isinstance(base, np.ndarray) and not isinstance(base, np.memmap):
         base = base.base
     if not isinstance(base, np.memmap) or getattr(base, "_mmap", None) is None:
@@ -37,7 +37,7 @@ def release(arr: np.ndarray, stop: int | None = None) -> None:
     base = _mapping(arr)
     if base is None or not hasattr(mmap, "MADV_DONTNEED") or arr.shape[0] == 0:
         return
-    mm = base._mmap
+    mm = base._mmap  # type: ignore[attr-defined]  # numpy's stubs leave out memmap._mmap
     start = np.frombuffer(mm, dtype=np.uint8).__array_interface__["data"][0]
     lo = arr.__array_interface__["data"][0] - start
     n = arr.shape[0]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Iterable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .batch import check_batch
 from .bodies import all_check_ids, all_supplies
@@ -12,9 +12,21 @@ from .documents import Loader
 from .engine import DEFAULT_CHUNK, INVARIANCE, OVER, Options, check_document
 from .errors import JumpcheckError, internal_errors
 from .limits import DEFAULT, Limits
-from .quantities import check_ids, declarable, parse_agent, parse_boosts, parse_declarations
+from .quantities import (
+    Ambiguous,
+    SupplyInfo,
+    check_ids,
+    declarable,
+    parse_agent,
+    parse_boosts,
+    parse_declarations,
+)
 from .report import Report
 from .tolerances import ToleranceLayer
+
+if TYPE_CHECKING:
+    from .extract import Extraction
+    from .extract.tip import TipExtraction
 
 Source = str | os.PathLike[str] | Mapping[str, Any] | Any
 
@@ -27,7 +39,7 @@ def known_check_ids() -> set[str]:
     return all_check_ids() | set(INVARIANCE_CHECKS)
 
 
-def declarable_supplies() -> dict:
+def declarable_supplies() -> dict[str, SupplyInfo | Ambiguous]:
     """Every supply a document or the command line may declare, by name (any body's)."""
     return declarable(all_supplies())
 
@@ -169,7 +181,7 @@ def extract(
     mapping: Any = None,
     limits: Limits = DEFAULT,
     model: Any = None,
-):
+) -> Extraction | TipExtraction:
     """The one-sided limits of a field document (see :func:`jumpcheck.extract.extract`);
     ``model`` as for :func:`check` (a model's field document may name a built-in model)."""
     from .documents import extraction

@@ -11,16 +11,26 @@ in other layouts are found through a mapping of roles to names
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._types import Document
 from .errors import JumpcheckError
 from .formats._spec import missing_message
 from .formats.fields import is_fields
 from .limits import DEFAULT, Limits
+
+if TYPE_CHECKING:
+    from pydantic import BaseModel, ValidationError
+
+    from .bodies import Body
+    from .containers._layout import RoleMap
+    from .extract import Extraction
+    from .extract.tip import TipExtraction
+    from .formats._spec import Block
 
 KINDS = ("jump", "fields")
 
@@ -32,7 +42,7 @@ def _field(loc: tuple[Any, ...]) -> str:
     return out
 
 
-def _message(error: dict[str, Any], block) -> str:
+def _message(error: dict[str, Any], block: Block) -> str:
     kind = error["type"]
     if kind == "missing":
         parent = block.at(tuple(error["loc"][:-1]))
@@ -41,12 +51,15 @@ def _message(error: dict[str, Any], block) -> str:
     if kind == "extra_forbidden":
         parent = block.at(tuple(error["loc"][:-1]))
         return parent.unknown(error["loc"][-1]) if parent is not None else "unknown field"
+    msg: str = error["msg"]
     if kind == "jumpcheck":
-        return error["msg"]
-    return error["msg"][0].lower() + error["msg"][1:]
+        return msg
+    return msg[0].lower() + msg[1:]
 
 
-def _lean_order(block, error: dict[str, Any], entries: dict[tuple, int] | None = None) -> tuple:
+def _lean_order(
+    block: Block | None, error: dict[str, Any], entries: dict[tuple[Any, ...], int] | None = None
+) -> tuple[int, ...]:
     """Where the lean validator would meet this error: in each block it rejects unknown keys
     before it validates the fields, in their order, and a map's entries in the map's order
     (``entries``: the first error's position for each entry, pydantic validating them in that
@@ -71,9 +84,9 @@ def _lean_order(block, error: dict[str, Any], entries: dict[tuple, int] | None =
     return tuple(rank)
 
 
-def _map_entries(errors: list[dict[str, Any]]) -> dict[tuple, int]:
+def _map_entries(errors: list[dict[str, Any]]) -> dict[tuple[Any, ...], int]:
     """For every prefix of every error's location, the position of the first error under it."""
-    out: dict[tuple, int] = {}
+    out: dict[tuple[Any, ...], int] = {}
     for i, error in enumerate(errors):
         loc = tuple(error["loc"])
         for n in range(1, len(loc) + 1):
@@ -81,10 +94,10 @@ def _map_entries(errors: list[dict[str, Any]]) -> dict[tuple, int]:
     return out
 
 
-def from_validation_error(err, source: str | None, block) -> JumpcheckError:
+def from_validation_error(err: ValidationError, source: str | None, block: Block) -> JumpcheckError:
     """A pydantic ValidationError of ``block``'s model as one JumpcheckError (the first
     problem, and a count)."""
-    raw = err.errors(include_url=False)
+    raw: list[dict[str, Any]] = [dict(e) for e in err.errors(include_url=False)]
     entries = _map_entries(raw)
     errors = sorted(raw, key=lambda e: _lean_order(block, e, entries))
     first = errors[0]
@@ -96,7 +109,7 @@ def from_validation_error(err, source: str | None, block) -> JumpcheckError:
     return JumpcheckError(message, source=source, field=field or None, index=index)
 
 
-def _named(tree: dict[str, Any], key: str, choices) -> str:
+def _named(tree: dict[str, Any], key: str, choices: Sequence[str]) -> str:
     """The value of ``tree[key]``, which must be one of ``choices`` (a string)."""
     value = tree.get(key)
     if value is None:
@@ -112,7 +125,7 @@ def _named(tree: dict[str, Any], key: str, choices) -> str:
     return value
 
 
-def body_of(tree: dict[str, Any], models: tuple[str, ...] = ()):
+def body_of(tree: dict[str, Any], models: tuple[str, ...] = ()) -> type[Body]:
     """The body class named by a tree's ``body`` field.
 
     A model's document (``"body": "model"``) names a built-in model or one of ``models``, the
@@ -137,12 +150,12 @@ def body_of(tree: dict[str, Any], models: tuple[str, ...] = ()):
     return BODIES[_named(tree, "body", document_bodies())]
 
 
-def block_of(tree: dict[str, Any], models: tuple[str, ...] = ()):
+def block_of(tree: dict[str, Any], models: tuple[str, ...] = ()) -> Block:
     """The format (a Block) of a tree: its body's jump document, or its field document."""
     return format_of(body_of(tree, models), tree.get("kind"))
 
 
-def format_of(body, kind: str | None):
+def format_of(body: type[Body], kind: str | None) -> Block:
     """The format (a Block) of ``body``'s documents of ``kind`` (``"fields"``, else jump)."""
     if kind != "fields":
         return body.document
@@ -157,9 +170,10 @@ def format_of(body, kind: str | None):
     fields = body.document.fields
     model = getattr(body, "model_name", None)
     if model is None:
-        return fields_block(body.name, fields["params"].block, fields["supplies"].block)
-    from .lagrangian.body import model_fields
+        return fields_block(body.name, fields["params"].inner, fields["supplies"].inner)
+    from .lagrangian.body import ModelBody, model_fields
 
+    assert issubclass(body, ModelBody), "a body with a model_name is a model's"
     return model_fields(body, recipe)
 
 
@@ -167,7 +181,7 @@ def _check_kind(tree: dict[str, Any]) -> None:
     _named(tree, "kind", KINDS)
 
 
-def parse(tree: dict[str, Any], source: str | None = None, models: tuple[str, ...] = ()):
+def parse(tree: dict[str, Any], source: str | None = None, models: tuple[str, ...] = ()) -> Document:
     """Validate a tree as a jump-state or field document of its ``body`` (an immutable Record);
     ``models``: the trusted models a model document may name (see :func:`body_of`)."""
     from .formats import validate
@@ -197,7 +211,7 @@ def check_names(skeleton: dict[str, Any], models: tuple[str, ...] = ()) -> None:
     _known(skeleton, block, "")
 
 
-def _known(tree: dict[str, Any], block, path: str) -> None:
+def _known(tree: dict[str, Any], block: Block, path: str) -> None:
     for key, value in tree.items():
         where = f"{path}.{key}" if path else str(key)
         f = block.fields.get(key)
@@ -213,7 +227,9 @@ def _known(tree: dict[str, Any], block, path: str) -> None:
             _known(value, f.block, where)
 
 
-def parse_with_pydantic(tree: dict[str, Any], source: str | None = None, models: tuple[str, ...] = ()):
+def parse_with_pydantic(
+    tree: dict[str, Any], source: str | None = None, models: tuple[str, ...] = ()
+) -> BaseModel:
     """The same validation through the generated pydantic model (an instance of it)."""
     from pydantic import ValidationError
 
@@ -230,7 +246,9 @@ def parse_with_pydantic(tree: dict[str, Any], source: str | None = None, models:
         raise (err.with_source(source) if source else err) from None
 
 
-def load(item: Any, limits: Limits = DEFAULT, models: tuple[str, ...] = (), *, mapping: Any = None):
+def load(
+    item: Any, limits: Limits = DEFAULT, models: tuple[str, ...] = (), *, mapping: Any = None
+) -> Document:
     """Read and validate a document: a path (``-`` for standard input) read within ``limits``,
     a tree or an xarray Dataset (see the module docstring); ``mapping`` maps roles to the names
     of the arrays of files in other layouts (``{"X": "position", "X_t": "velocity", "sigma":
@@ -242,13 +260,13 @@ def load(item: Any, limits: Limits = DEFAULT, models: tuple[str, ...] = (), *, m
 IN_MEMORY = "<document>"
 
 
-def _roles(mapping: Any):
+def _roles(mapping: Any) -> RoleMap:
     from .containers._layout import RoleMap
 
     return RoleMap.of(mapping)
 
 
-def _tree_of(item: Mapping, roles) -> dict[str, Any]:
+def _tree_of(item: Mapping[str, Any], roles: RoleMap) -> dict[str, Any]:
     """A tree given in memory: the spec's tree as it is, arrays in another layout through roles."""
     from .containers import _layout
 
@@ -282,7 +300,7 @@ def validated(
     return item, IN_MEMORY
 
 
-def _extract(document: Any, source: str, settings):
+def _extract(document: Any, source: str, settings: Any) -> Extraction | TipExtraction:
     from .extract._extract import extract
 
     if not is_fields(document):
@@ -302,11 +320,12 @@ def _extract(document: Any, source: str, settings):
         raise err.with_source(source) from None
 
 
-def extracted_tree(document: Any, source: str, settings=None) -> dict[str, Any]:
+def extracted_tree(document: Any, source: str, settings: Any = None) -> dict[str, Any]:
     """The jump-state tree extracted from a validated field document (uncertainties included)."""
     result = _extract(document, source, settings)
     result.tree["extraction"]["source"] = source
-    return result.tree
+    tree: dict[str, Any] = result.tree
+    return tree
 
 
 def trusted_models(model: Any) -> tuple[str, ...]:
@@ -334,7 +353,7 @@ def extraction(
     mapping: Any = None,
     limits: Limits = DEFAULT,
     model: Any = None,
-):
+) -> Extraction | TipExtraction:
     """Extract a field document given in any form :func:`validated` takes; ``settings`` are
     :class:`jumpcheck.extract.Settings` or a dict of them (``{"window": 20, "frames": "44:302"}``);
     ``model``: the models a model's field document may name (see :func:`trusted_models` and

@@ -22,9 +22,12 @@ the ini keys ``jumpcheck_rtol``, ``jumpcheck_atol`` and
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pytest
+
+if TYPE_CHECKING:
+    from .report import Report
 
 _OPTIONS = {
     "rtol": ("--jumpcheck-rtol", float, "Relative tolerance of jumpcheck_check (default 1e-9)."),
@@ -41,7 +44,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
         parser.addini(f"jumpcheck_{name}", help_text, default=None)
 
 
-_SUITE = pytest.StashKey[dict]()
+_SUITE = pytest.StashKey[dict[str, Any]]()
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -73,7 +76,7 @@ class JumpcheckCheck:
         #: the suite's options (``--jumpcheck-rtol`` ...), under each call's own
         self.defaults = defaults
 
-    def __call__(self, document: Any, **options: Any):
+    def __call__(self, document: Any, **options: Any) -> Report:
         __tracebackhide__ = True
         from .errors import JumpcheckError
         from .testing import assert_jump_conditions

@@ -208,9 +208,11 @@ def resolve(info: SupplyInfo, value: Any) -> np.ndarray:
     """A parsed declaration for a body whose row of that supply is ``info``: a :class:`Pending`
     value is read now, as that kind (a JumpcheckError where it was given if it cannot be)."""
     if not isinstance(value, Pending):
-        return value
+        parsed: np.ndarray = value
+        return parsed
     field, _, _ = value.field.rpartition(".")
-    return parse_declarations({info.name: value.value}, {info.name: info}, field=field)[info.name]
+    read: np.ndarray = parse_declarations({info.name: value.value}, {info.name: info}, field=field)[info.name]
+    return read
 
 
 def declared_value(info: SupplyInfo, value: Any) -> np.ndarray:
@@ -397,7 +399,7 @@ def parse_assignments(texts: Iterable[str], *, field: str = "expect") -> dict[st
 def parse_boosts(values: Iterable[Any], *, field: str = "boosts") -> tuple[tuple[float, float, float], ...]:
     """Boost velocities, each ``"CX,CY[,CZ]"`` (the command line) or a list of 2 or 3 numbers
     (the configuration); z = 0 when two are given."""
-    out = []
+    out: list[tuple[float, float, float]] = []
     for i, value in enumerate(values):
         if isinstance(value, str):
             parts = value.split(",")
@@ -415,8 +417,8 @@ def parse_boosts(values: Iterable[Any], *, field: str = "boosts") -> tuple[tuple
             if not isinstance(value, (list, tuple)) or len(value) not in (2, 3):
                 raise JumpcheckError("expected [cx, cy, cz] (2 or 3 numbers)", field=field, index=(i,))
             numbers = [_number(c, field, (i, j)) for j, c in enumerate(value)]
-        out.append((*numbers, 0.0)[:3])
-    return tuple(out)  # type: ignore[return-value]
+        out.append((numbers[0], numbers[1], numbers[2] if len(numbers) == 3 else 0.0))
+    return tuple(out)
 
 
 #: the agents a name can give (a velocity is given as numbers instead); see kernels.supplies.AGENTS

@@ -45,7 +45,8 @@ def read_tree(
         data = read_stream(sys.stdin.buffer, limits.json_bytes + 1)
         container = by_magic(data[:_MAGIC_BYTES]) or CONTAINERS["json"]
         reader = container.implementation(source)
-        return reader.loads(data, source, limits, **_keywords(container, roles, names))
+        tree: dict[str, Any] = reader.loads(data, source, limits, **_keywords(container, roles, names))
+        return tree
     source, group = split_group(source)
     if os.path.isdir(source):
         return _read_directory(source, os.fspath(path), group, limits, roles, names)
@@ -64,11 +65,13 @@ def read_tree(
         if container.hierarchical:
             reader = container.implementation(source)
             keywords = _keywords(container, roles, names)
-            return reader.read(source, os.fspath(path), limits, group=group, **keywords)
+            grouped: dict[str, Any] = reader.read(source, os.fspath(path), limits, group=group, **keywords)
+            return grouped
         if group is not None:
             raise JumpcheckError(f"{container.name} files have no groups (::{group})", source=source)
         reader = container.implementation(source)
-        return reader.read(source, source, limits, **_keywords(container, roles, names))
+        flat: dict[str, Any] = reader.read(source, source, limits, **_keywords(container, roles, names))
+        return flat
     except FileNotFoundError:
         raise JumpcheckError("no such file", source=source) from None
     except OSError as err:
@@ -108,6 +111,7 @@ def _read_directory(
 ) -> dict[str, Any]:
     """A document that is a directory (a Zarr store)."""
     container = _directory_container(source)
-    return container.implementation(label).read(
+    tree: dict[str, Any] = container.implementation(label).read(
         source, label, limits, group=group, **_keywords(container, roles, names)
     )
+    return tree

@@ -84,7 +84,8 @@ def _html(report: Report) -> str:
     ``<head>``)."""
     import importlib
 
-    return importlib.import_module("jumpcheck.render.html").fragment(report)
+    html: str = importlib.import_module("jumpcheck.render.html").fragment(report)
+    return html
 
 
 def _rendered(report: Report, fmt: str) -> str:
@@ -92,7 +93,8 @@ def _rendered(report: Report, fmt: str) -> str:
     renderers build on this module)."""
     import importlib
 
-    return importlib.import_module("jumpcheck.render").get(fmt).render(report)
+    text: str = importlib.import_module("jumpcheck.render").get(fmt).render(report)
+    return text
 
 
 @dataclass(frozen=True)

@@ -10,10 +10,12 @@ jumpcheck) adds the fixture ``jumpcheck_check`` and suite-wide tolerances.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
 
+from .quantities import SupplyInfo
 from .report import CaseReport, Report
 
 
@@ -25,10 +27,13 @@ def _number(value: Any) -> str:
 
 
 def _at(values: np.ndarray, sample: int) -> np.ndarray:
-    return values[sample if values.shape[0] > 1 else 0]
+    row: np.ndarray = values[sample if values.shape[0] > 1 else 0]
+    return row
 
 
-def _comparisons(case: CaseReport, check_id: str, declared: dict[str, np.ndarray], supplies) -> list[str]:
+def _comparisons(
+    case: CaseReport, check_id: str, declared: dict[str, np.ndarray], supplies: Iterable[SupplyInfo]
+) -> list[str]:
     """``P: inferred [..], declared [..]`` at the check's worst sample, for each supply it compares."""
     verdict = case.check(check_id)
     lines = []
@@ -55,7 +60,9 @@ def _comparisons(case: CaseReport, check_id: str, declared: dict[str, np.ndarray
     return lines
 
 
-def failures(report: Report, declared: dict[str, np.ndarray] | None = None, supplies=()) -> list[str]:
+def failures(
+    report: Report, declared: dict[str, np.ndarray] | None = None, supplies: Iterable[SupplyInfo] = ()
+) -> list[str]:
     """One line per failing (or inconclusive) check and invariance verdict of ``report``'s cases;
     with ``declared`` (name -> values) and per-sample supplies in the report, each supply check
     adds the inferred and the declared value at its worst sample."""

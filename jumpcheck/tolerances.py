@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 RTOL = 1e-9
 ATOL = 1e-12
@@ -55,7 +56,7 @@ class ToleranceLayer:
     checks: Mapping[str, tuple[float | None, float | None]] = field(default_factory=dict)
 
     @classmethod
-    def from_model(cls, model) -> ToleranceLayer:
+    def from_model(cls, model: Any) -> ToleranceLayer:
         """From a document's ``tolerance`` block (or ``None``)."""
         if model is None:
             return cls()

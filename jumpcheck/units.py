@@ -175,15 +175,16 @@ def table(units: str | dict[str, str] | None, body: str) -> dict[str, str] | Non
     for i, name in enumerate(BASES):
         base[i] = given.get(name, base[i])
     named = system in _NAMED and tuple(base) == SYSTEMS[system]
+    three = (base[0], base[1], base[2])
     out: dict[str, str] = {"system": system} if system else {}
     out.update({name: given[name] for name in BASES if name in given})
     for name, (dims, form) in DIMENSIONS.get(body, _LINE).items():
         if name in given:
             out[name] = given[name]
-        elif named:
-            out[name] = _named(form, system, tuple(base))
+        elif named and system:
+            out[name] = _named(form, system, three)
         elif "?" not in [b for b, e in zip(base, dims, strict=True) if e]:
-            out[name] = _composed(dims, tuple(base))
+            out[name] = _composed(dims, three)
     return out
 
 
@@ -217,7 +218,8 @@ def _typical(values: np.ndarray) -> float:
 
 
 def _norm(v: Any) -> np.ndarray:
-    return np.linalg.norm(np.atleast_2d(np.asarray(v, dtype=float)), axis=-1)
+    norms: np.ndarray = np.linalg.norm(np.atleast_2d(np.asarray(v, dtype=float)), axis=-1)
+    return norms
 
 
 def inextensibility_hint(document: Any) -> str | None:

@@ -39,6 +39,7 @@ import importlib
 import os
 from dataclasses import dataclass
 from types import ModuleType
+from typing import BinaryIO
 
 from ..errors import JumpcheckError
 
@@ -133,10 +134,11 @@ def by_magic(head: bytes, prefer: Container | None = None) -> Container | None:
     return prefer if prefer in found else next(iter(found), None)
 
 
-def read_stream(stream, most: int) -> bytes:
+def read_stream(stream: BinaryIO, most: int) -> bytes:
     """At most ``most`` bytes of ``stream``, read a block at a time (never a buffer of ``most``
     bytes allocated up front: a limit may be far larger than memory)."""
-    blocks, left = [], most
+    blocks: list[bytes] = []
+    left = most
     while left > 0:
         block = stream.read(min(left, 1 << 20))
         if not block:

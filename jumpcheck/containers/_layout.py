@@ -100,6 +100,11 @@ class Group:
     attrs: Mapping[str, Any] = field(default_factory=dict)
 
 
+def _held(arr: np.ndarray) -> Callable[[], np.ndarray]:
+    """A reader of an array held in memory already."""
+    return lambda: arr
+
+
 def from_dict(tree: Mapping[str, Any]) -> Group:
     """A tree held in memory (nested dicts of arrays) as a view: dicts are groups, strings and
     numbers attributes, arrays (and lists) arrays without dimension names."""
@@ -111,9 +116,9 @@ def from_dict(tree: Mapping[str, Any]) -> Group:
         elif isinstance(value, (np.ndarray, list, tuple)):
             arr = np.asarray(value)
             if arr.dtype.kind in "US":
-                member = Array(arr.shape, np.dtype("U"), lambda arr=arr: arr.tolist(), in_place=True)
+                member = Array(arr.shape, np.dtype("U"), arr.tolist, in_place=True)
             else:
-                member = Array(arr.shape, arr.dtype, lambda arr=arr: arr, in_place=True)
+                member = Array(arr.shape, arr.dtype, _held(arr), in_place=True)
             members[str(key)] = member
         else:
             attrs[str(key)] = value
@@ -134,8 +139,8 @@ def parse_mapping(value: Any, field: str = "map") -> dict[str, str | float]:
     """
     if value is None:
         return {}
+    pairs: list[tuple[Any, Any]] = []
     if isinstance(value, str):
-        pairs = []
         for part in filter(None, (p.strip() for p in value.split(","))):
             role, eq, name = part.partition("=")
             if not eq or not role.strip() or not name.strip():
@@ -482,7 +487,12 @@ def _h5md_particles(root: Group, group: Group, source: str) -> Group | None:
     particles = group.members.get("particles")
     if not isinstance(particles, Group):
         return None
-    groups = {k: g for k, g in particles.members.items() if isinstance(g, Group) and "position" in g.members}
+    # a particle group's position is a group (its value and time), not a dataset
+    groups = {
+        k: g
+        for k, g in particles.members.items()
+        if isinstance(g, Group) and isinstance(g.members.get("position"), Group)
+    }
     if len(groups) == 1:
         return next(iter(groups.values()))
     if not groups:
@@ -516,6 +526,7 @@ def h5md(root: Group, group: Group, roles: Mapping[str, str | float], source: st
     if particles is None:
         return None
     position = particles.members["position"]
+    assert isinstance(position, Group), "an H5MD particle group's position is a group"
     value = position.members.get("value")
     if not isinstance(value, Array):
         raise JumpcheckError("an H5MD position needs its value", source=source, field="fields.X")

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import io
 import os
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -37,7 +38,7 @@ BLOCK_BYTES = 1 << 23
 _NETCDF_DIMENSION = b"This is a netCDF dimension but not a netCDF variable"
 
 
-def _attrs(obj, source: str, where: str) -> dict[str, Any]:
+def _attrs(obj: Any, source: str, where: str | None) -> dict[str, Any]:
     out = {}
     for name in obj.attrs:
         try:
@@ -51,13 +52,13 @@ def _attrs(obj, source: str, where: str) -> dict[str, Any]:
     return out
 
 
-def _is_placeholder(dset) -> bool:
+def _is_placeholder(dset: Any) -> bool:
     """A netCDF-4 dimension without a coordinate variable (an empty dimension scale)."""
     name = dset.attrs.get("NAME") if "NAME" in dset.attrs else None
     return isinstance(name, bytes) and name.startswith(_NETCDF_DIMENSION)
 
 
-def _dims(dset) -> tuple[str, ...] | None:
+def _dims(dset: Any) -> tuple[str, ...] | None:
     """The dimension names: each axis's label, else its (first) dimension scale's name."""
     names = []
     try:
@@ -73,7 +74,7 @@ def _dims(dset) -> tuple[str, ...] | None:
     return tuple(names) if names else None
 
 
-def _mappable(dset, path: str) -> int | None:
+def _mappable(dset: Any, path: str) -> int | None:
     """The file offset of a dataset's bytes when it can be memory-mapped there, else None."""
     if not path or dset.chunks is not None or dset.compression is not None or dset.is_virtual:
         return None
@@ -82,10 +83,10 @@ def _mappable(dset, path: str) -> int | None:
     offset = dset.id.get_offset()
     if offset is None or offset + dset.nbytes > os.path.getsize(path):
         return None  # never written (only its fill value), or a truncated file
-    return offset
+    return int(offset)
 
 
-def _blocks(dset):
+def _blocks(dset: Any) -> Iterator[np.ndarray]:
     """Consecutive blocks of rows, each about BLOCK_BYTES (whole chunks along the first axis)."""
     rows = dset.shape[0]
     row_bytes = max(dset.nbytes // max(rows, 1), 1)
@@ -96,8 +97,8 @@ def _blocks(dset):
         yield dset[start : start + step]
 
 
-def _reader(dset, path: str):
-    def read():
+def _reader(dset: Any, path: str) -> Callable[[], Any]:
+    def read() -> Any:
         import h5py
 
         if h5py.check_string_dtype(dset.dtype) is not None:
@@ -113,7 +114,7 @@ def _reader(dset, path: str):
     return read
 
 
-def _array(dset, path: str, source: str, where: str) -> Array:
+def _array(dset: Any, path: str, source: str, where: str) -> Array:
     import h5py
 
     dtype = np.dtype("U") if h5py.check_string_dtype(dset.dtype) is not None else dset.dtype
@@ -133,7 +134,7 @@ class _Walk:
         self.groups: dict[int, str] = {}
         self.count = 0
 
-    def group(self, group, ancestors: frozenset[int], prefix: str) -> Group:
+    def group(self, group: Any, ancestors: frozenset[int], prefix: str) -> Group:
         import h5py
 
         if len(ancestors) > _layout.MAX_DEPTH:
@@ -179,7 +180,7 @@ class _Walk:
         return Group(members, _attrs(group, self.source, prefix.rstrip(".") or None))
 
 
-def _refuse(dset, source: str, where: str) -> None:
+def _refuse(dset: Any, source: str, where: str) -> None:
     """Only a dataset's own bytes in this file are read: raw external storage and virtual
     datasets (whose values come from other files) are refused, whatever is read of them."""
     if dset.is_virtual:
@@ -213,7 +214,7 @@ def _looping_heap(collection: bytes) -> bool:
     return False
 
 
-def check_heaps(target, source: str) -> None:
+def check_heaps(target: str | io.BytesIO, source: str) -> None:
     """Refuse a file with a global heap collection HDF5 could not decode without looping
     forever (a damaged file), before h5py reads any variable-length string (see
     :func:`_looping_heap`). The file is scanned a block at a time for the collections'
@@ -247,12 +248,12 @@ def check_heaps(target, source: str) -> None:
             tail = data[-(len(_HEAP) - 1) :]
 
 
-def _view(handle, path: str, source: str, limits: Limits = DEFAULT) -> Group:
+def _view(handle: Any, path: str, source: str, limits: Limits = DEFAULT) -> Group:
     """The view of an open file (its root group): see :class:`_Walk`."""
     return _Walk(path, source, limits).group(handle["/"], frozenset(), "")
 
 
-def check(target, source: str, limits: Limits = DEFAULT) -> None:
+def check(target: str | io.BytesIO, source: str, limits: Limits = DEFAULT) -> None:
     """Apply this module's reading policy to an HDF5 file (a path or a file object) without
     reading any data: netCDF-4 files are checked so before xarray opens them."""
     import h5py
@@ -272,7 +273,7 @@ def check(target, source: str, limits: Limits = DEFAULT) -> None:
 
 
 def _read(
-    target,
+    target: str | io.BytesIO,
     path: str,
     source: str,
     roles: RoleMap | None,
@@ -323,7 +324,7 @@ def loads(
     return _read(io.BytesIO(data), "", source, roles, group, limits, names)
 
 
-def _store(group, tree: dict[str, Any], where: str = "") -> None:
+def _store(group: Any, tree: dict[str, Any], where: str = "") -> None:
     import h5py
 
     for key, value in tree.items():

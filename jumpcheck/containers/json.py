@@ -56,7 +56,8 @@ def loads(data: bytes, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
     except orjson.JSONDecodeError:
         tree = _loads_slowly(data, source, limits)
     if not isinstance(tree, dict):
-        kind = {list: "an array", str: "a string"}.get(type(tree), type(tree).__name__)
+        kinds: dict[type, str] = {list: "an array", str: "a string"}
+        kind = kinds.get(type(tree), type(tree).__name__)
         raise JumpcheckError(f"the top level must be a JSON object, not {kind}", source=source)
     _check_keys(data, source, limits)
     check_texts(tree, source, limits)
@@ -120,6 +121,7 @@ def _check_keys(data: bytes, source: str, limits: Limits) -> None:
             return
         if here == quote:
             match = _STRING.match(data, quote)
+            assert match is not None, "the text parsed: a quote outside strings opens one"
             after = match.end()
             if match.group(1) and scopes:
                 key = json.loads(data[quote : match.start(1)])

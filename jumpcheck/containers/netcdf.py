@@ -26,6 +26,7 @@ import json
 import os
 import tempfile
 import warnings
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -42,7 +43,7 @@ SMALL_BYTES = 1 << 20
 _OPEN = {"decode_times": False, "decode_timedelta": False, "mask_and_scale": False, "cache": False}
 
 
-def _blocks(variable):
+def _blocks(variable: Any) -> Iterator[np.ndarray]:
     rows = variable.shape[0]
     row_bytes = max(variable.nbytes // max(rows, 1), 1)
     step = max(BLOCK_BYTES // row_bytes, 1)
@@ -50,8 +51,8 @@ def _blocks(variable):
         yield np.asarray(variable[start : start + step].values)
 
 
-def _reader(variable):
-    def read():
+def _reader(variable: Any) -> Callable[[], Any]:
+    def read() -> Any:
         if variable.dtype.kind in "USO":
             value = variable.values
             if np.ndim(value) == 0:
@@ -65,7 +66,7 @@ def _reader(variable):
     return read
 
 
-def _array(variable) -> Array:
+def _array(variable: Any) -> Array:
     dtype = np.dtype("U") if variable.dtype.kind in "USO" else np.dtype(variable.dtype)
     dims = tuple(str(d) for d in variable.dims)
     return Array(tuple(variable.shape), dtype, _reader(variable), dims, dict(variable.attrs))
@@ -87,7 +88,7 @@ def _freeze(members: dict[str, Any]) -> dict[str, Array | Group]:
     }
 
 
-def _dataset_group(dataset, children: dict[str, Group] | None = None) -> Group:
+def _dataset_group(dataset: Any, children: dict[str, Group] | None = None) -> Group:
     members: dict[str, Any] = {}
     for name, variable in dataset.variables.items():
         _place(members, str(name), _array(variable))
@@ -96,7 +97,7 @@ def _dataset_group(dataset, children: dict[str, Group] | None = None) -> Group:
     return Group(frozen, dict(dataset.attrs))
 
 
-def _tree_group(node) -> Group:
+def _tree_group(node: Any) -> Group:
     children = {str(name): _tree_group(child) for name, child in node.children.items()}
     return _dataset_group(node.to_dataset(inherit=False), children)
 
@@ -134,7 +135,7 @@ def _backend(source: str | None) -> None:
         )
 
 
-def _options(target) -> dict[str, Any]:
+def _options(target: str | io.BytesIO) -> dict[str, Any]:
     """How xarray opens ``target``: a netCDF-4 (HDF5) file through h5netcdf, with unlabelled
     dimensions named as they are met (what xarray does anyway, without its warning), and no
     index built at opening (an index variable would be read whole before any limit applies)."""
@@ -142,7 +143,7 @@ def _options(target) -> dict[str, Any]:
 
     import xarray as xr
 
-    options = dict(_OPEN)
+    options: dict[str, Any] = dict(_OPEN)
     if "create_default_indexes" in inspect.signature(xr.open_datatree).parameters:
         options["create_default_indexes"] = False
     if _is_hdf5(target) and importlib.util.find_spec("h5netcdf") is not None:
@@ -150,7 +151,7 @@ def _options(target) -> dict[str, Any]:
     return options
 
 
-def _is_hdf5(target) -> bool:
+def _is_hdf5(target: str | io.BytesIO) -> bool:
     from . import HDF5_MAGIC
 
     if isinstance(target, io.BytesIO):
@@ -159,7 +160,7 @@ def _is_hdf5(target) -> bool:
         return handle.read(len(HDF5_MAGIC)) == HDF5_MAGIC
 
 
-def _check_hdf5(target, source: str, limits: Limits) -> None:
+def _check_hdf5(target: str | io.BytesIO, source: str, limits: Limits) -> None:
     """A netCDF-4 file is an HDF5 file, read by the same policy as one (:func:`.hdf5.check`):
     no external link, external storage or virtual dataset, each group once, at most
     ``limits.objects`` links."""
@@ -177,7 +178,7 @@ def _check_hdf5(target, source: str, limits: Limits) -> None:
 
 
 def _open(
-    target,
+    target: str | io.BytesIO,
     source: str,
     roles: RoleMap | None,
     group: str | None,

@@ -22,13 +22,16 @@ import tokenize
 import zipfile
 import zlib
 from collections.abc import Iterator
-from typing import Any
+from typing import IO, TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from ..errors import JumpcheckError
 from ..limits import DEFAULT, Limits
 from ._spill import assemble
+
+if TYPE_CHECKING:
+    from ._layout import Names
 
 #: the leading bytes of a bare .npy file
 NPY_MAGIC = b"\x93NUMPY"
@@ -61,7 +64,7 @@ def _npz_value(arr: np.ndarray) -> Any:
     return arr
 
 
-def _header(stream) -> tuple[tuple[int, ...], bool, np.dtype]:
+def _header(stream: IO[bytes]) -> tuple[tuple[int, ...], bool, np.dtype[Any]]:
     """``(shape, fortran_order, dtype)`` of the ``.npy`` header at the stream's position."""
     version = np.lib.format.read_magic(stream)
     if version == (1, 0):
@@ -106,7 +109,7 @@ def _check_entry(info: zipfile.ZipInfo, limits: Limits) -> None:
         )
 
 
-def _declared(shape, dtype: np.dtype, info: zipfile.ZipInfo, header_bytes: int) -> int:
+def _declared(shape: tuple[int, ...], dtype: np.dtype[Any], info: zipfile.ZipInfo, header_bytes: int) -> int:
     """The data bytes the header declares, which must be what the member holds."""
     if dtype.hasobject:
         raise _Bad("object (pickled) arrays are not accepted")
@@ -125,17 +128,17 @@ def _declared(shape, dtype: np.dtype, info: zipfile.ZipInfo, header_bytes: int) 
     return nbytes
 
 
-def _data_offset(handle, info: zipfile.ZipInfo) -> int:
+def _data_offset(handle: IO[bytes], info: zipfile.ZipInfo) -> int:
     """Where a stored member's bytes begin in the file (after its local header)."""
     handle.seek(info.header_offset)
     local = handle.read(30)
     if len(local) < 30 or local[:4] != b"PK\x03\x04":
         raise _Bad("its local header is damaged")
     name_length, extra_length = struct.unpack("<HH", local[26:30])
-    return info.header_offset + 30 + name_length + extra_length
+    return info.header_offset + 30 + int(name_length) + int(extra_length)
 
 
-def _crc(handle, start: int, size: int) -> int:
+def _crc(handle: IO[bytes], start: int, size: int) -> int:
     """CRC-32 of ``size`` bytes of the file from ``start``, read a block at a time."""
     handle.seek(start)
     crc, left = 0, size
@@ -148,7 +151,7 @@ def _crc(handle, start: int, size: int) -> int:
     return crc
 
 
-def _memory_map(handle, path: str, info: zipfile.ZipInfo) -> np.ndarray:
+def _memory_map(handle: IO[bytes], path: str, info: zipfile.ZipInfo) -> np.ndarray:
     """A read-only memory map of a large stored member, its CRC checked first (streamed)."""
     start = _data_offset(handle, info)
     if _crc(handle, start, info.file_size) != info.CRC:
@@ -157,11 +160,11 @@ def _memory_map(handle, path: str, info: zipfile.ZipInfo) -> np.ndarray:
     shape, fortran, dtype = _header(handle)
     header_bytes = handle.tell() - start
     _declared(shape, dtype, info, header_bytes)
-    order = "F" if fortran else "C"
+    order: Literal["F", "C"] = "F" if fortran else "C"
     return np.memmap(path, dtype=dtype, mode="r", offset=start + header_bytes, shape=shape, order=order)
 
 
-def _blocks(stream, nbytes: int, itemsize: int) -> Iterator[bytes]:
+def _blocks(stream: IO[bytes], nbytes: int, itemsize: int) -> Iterator[bytes]:
     left = nbytes
     step = max(itemsize, _BLOCK_BYTES // itemsize * itemsize)
     while left:
@@ -179,7 +182,7 @@ def _streamed(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> np.ndarray:
         shape, fortran, dtype = _header(stream)
         nbytes = _declared(shape, dtype, info, stream.tell())
         raw = (np.frombuffer(b, dtype=np.uint8) for b in _blocks(stream, nbytes, dtype.itemsize))
-        data = assemble(raw, (nbytes,), np.uint8).view(dtype)
+        data = assemble(raw, (nbytes,), np.dtype(np.uint8)).view(dtype)
         if stream.read(1):
             raise _Bad("more data than its header declares")
     if fortran:  # the bytes of an F-order array are its transpose in C order
@@ -187,7 +190,9 @@ def _streamed(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> np.ndarray:
     return data.reshape(shape)
 
 
-def _member(handle, archive: zipfile.ZipFile, info: zipfile.ZipInfo, path: str, limits: Limits) -> np.ndarray:
+def _member(
+    handle: IO[bytes], archive: zipfile.ZipFile, info: zipfile.ZipInfo, path: str, limits: Limits
+) -> np.ndarray:
     _check_entry(info, limits)
     if path and info.compress_type == zipfile.ZIP_STORED and info.file_size >= MMAP_MIN_BYTES:
         return _memory_map(handle, path, info)
@@ -235,7 +240,7 @@ def _entries(archive: zipfile.ZipFile, path: str, source: str, limits: Limits) -
 
 
 def _read_member(
-    handle, archive, info: zipfile.ZipInfo, path: str, source: str, limits: Limits
+    handle: IO[bytes], archive: zipfile.ZipFile, info: zipfile.ZipInfo, path: str, source: str, limits: Limits
 ) -> np.ndarray:
     field = info.filename.removesuffix(".npy").replace("/", ".")
     try:
@@ -258,7 +263,9 @@ def _read_member(
 _NAMING_BYTES = 1 << 16
 
 
-def _members(handle, path: str, source: str, limits: Limits, names=None) -> Iterator[tuple[str, np.ndarray]]:
+def _members(
+    handle: IO[bytes], path: str, source: str, limits: Limits, names: Names | None = None
+) -> Iterator[tuple[str, np.ndarray]]:
     with zipfile.ZipFile(handle) as archive:
         infos = _entries(archive, path, source, limits)
         if names is not None:
@@ -268,7 +275,15 @@ def _members(handle, path: str, source: str, limits: Limits, names=None) -> Iter
             yield name, _read_member(handle, archive, info, path, source, limits)
 
 
-def _check_names(handle, archive, infos, path: str, source: str, limits: Limits, names) -> None:
+def _check_names(
+    handle: IO[bytes],
+    archive: zipfile.ZipFile,
+    infos: list[zipfile.ZipInfo],
+    path: str,
+    source: str,
+    limits: Limits,
+    names: Names,
+) -> None:
     """``names`` on the document's names (arrays as None, the small ``body`` and ``kind`` read)."""
     flat: dict[str, Any] = {}
     for info in infos:
@@ -290,7 +305,9 @@ def _reason(err: Exception) -> str:
     return text if len(text) <= 120 else text[:117] + "..."
 
 
-def _tree(handle, path: str, source: str, limits: Limits, names=None) -> dict[str, Any]:
+def _tree(
+    handle: IO[bytes], path: str, source: str, limits: Limits, names: Names | None = None
+) -> dict[str, Any]:
     head = handle.read(len(NPY_MAGIC))
     handle.seek(0)
     if head == NPY_MAGIC:
@@ -304,7 +321,7 @@ def _tree(handle, path: str, source: str, limits: Limits, names=None) -> dict[st
     return _unflatten(members, source)
 
 
-def read(path: str, source: str, limits: Limits = DEFAULT, *, names=None) -> dict[str, Any]:
+def read(path: str, source: str, limits: Limits = DEFAULT, *, names: Names | None = None) -> dict[str, Any]:
     """Read the NPZ archive at ``path``; large stored members are memory-mapped (after their
     CRC is checked), others streamed, so a record larger than memory is read as it is checked.
     ``names`` checks the document's names before any other member is read."""
@@ -312,7 +329,9 @@ def read(path: str, source: str, limits: Limits = DEFAULT, *, names=None) -> dic
         return _tree(handle, path, source, limits, names)
 
 
-def loads(data: bytes, source: str, limits: Limits = DEFAULT, *, names=None) -> dict[str, Any]:
+def loads(
+    data: bytes, source: str, limits: Limits = DEFAULT, *, names: Names | None = None
+) -> dict[str, Any]:
     """Read an NPZ archive held in memory (standard input)."""
     return _tree(io.BytesIO(data), "", source, limits, names)
 
@@ -346,5 +365,6 @@ def _flatten(tree: dict[str, Any], prefix: str = "") -> Iterator[tuple[str, np.n
 def dumps(tree: dict[str, Any], compressed: bool = False) -> bytes:
     """A tree as an NPZ archive with ``/``-separated member names (docs/reference/spec.md §6.1)."""
     buffer = io.BytesIO()
-    (np.savez_compressed if compressed else np.savez)(buffer, **dict(_flatten(tree)))
+    members: dict[str, Any] = dict(_flatten(tree))
+    (np.savez_compressed if compressed else np.savez)(buffer, **members)
     return buffer.getvalue()

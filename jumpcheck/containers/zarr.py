@@ -25,6 +25,7 @@ import stat
 import sys
 import tempfile
 import warnings
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -42,7 +43,7 @@ BLOCK_BYTES = 1 << 23
 SMALL_BYTES = 1 << 20
 
 
-def _dims(arr) -> tuple[str, ...] | None:
+def _dims(arr: Any) -> tuple[str, ...] | None:
     names = getattr(arr.metadata, "dimension_names", None)
     if names is None:
         names = arr.attrs.get("_ARRAY_DIMENSIONS")
@@ -51,7 +52,7 @@ def _dims(arr) -> tuple[str, ...] | None:
     return tuple(names)
 
 
-def _blocks(arr):
+def _blocks(arr: Any) -> Iterator[np.ndarray]:
     rows = arr.shape[0]
     row_bytes = max(arr.nbytes // max(rows, 1), 1)
     chunk = arr.chunks[0] if arr.chunks else 1
@@ -60,8 +61,8 @@ def _blocks(arr):
         yield arr[start : start + step]
 
 
-def _reader(arr):
-    def read():
+def _reader(arr: Any) -> Callable[[], Any]:
+    def read() -> Any:
         if arr.dtype.kind in "UTO":
             value = arr[()]
             return str(value) if np.ndim(value) == 0 else [str(v) for v in np.asarray(value).reshape(-1)]
@@ -72,12 +73,12 @@ def _reader(arr):
     return read
 
 
-def _array(arr) -> Array:
+def _array(arr: Any) -> Array:
     dtype = np.dtype("U") if arr.dtype.kind in "UTO" else np.dtype(arr.dtype)
     return Array(tuple(arr.shape), dtype, _reader(arr), _dims(arr), dict(arr.attrs))
 
 
-def _view(group, source: str, prefix: str = "") -> Group:
+def _view(group: Any, source: str, prefix: str = "") -> Group:
     import zarr
 
     if prefix.count(".") > _layout.MAX_DEPTH:
@@ -134,7 +135,7 @@ def check_store(path: str, source: str, limits: Limits = DEFAULT) -> None:
                 )
 
 
-def open_root(path: str, source: str, limits: Limits = DEFAULT):
+def open_root(path: str, source: str, limits: Limits = DEFAULT) -> Any:
     """The store's root group, read-only, after :func:`check_store` (the store's own listing,
     never its consolidated metadata, names the members: it cannot name paths outside)."""
     import zarr
@@ -166,7 +167,7 @@ class _ZarrTaskErrors(logging.Filter):
         return not (mentioned or _raised_in_zarr(record.exc_info))
 
 
-def _raised_in_zarr(exc_info) -> bool:
+def _raised_in_zarr(exc_info: Any) -> bool:
     """Whether an exception's traceback runs through Zarr's code (a gathered future's does,
     though its repr names only asyncio)."""
     tb = exc_info[2] if isinstance(exc_info, tuple) and len(exc_info) == 3 else None
@@ -192,12 +193,12 @@ def _quiet_asyncio() -> None:
     )
 
 
-def _unraisable(previous):
+def _unraisable(previous: Callable[[Any], object]) -> Callable[[Any], None]:
     """``sys.unraisablehook`` without the reports of Zarr's own coroutines closed while still
     pending (collected after a chunk failed, or at the interpreter's exit: "Exception ignored
     in: <coroutine object concurrent_map...>"); every other report goes to ``previous``."""
 
-    def hook(unraisable) -> None:
+    def hook(unraisable: Any) -> None:
         code = getattr(getattr(unraisable, "object", None), "cr_code", None)
         if code is not None and "zarr" in (code.co_filename or ""):
             return
@@ -233,7 +234,7 @@ def read(
         raise JumpcheckError(f"not a readable Zarr store: {_layout.failure(err)}", source=source) from None
 
 
-def _store(group, tree: dict[str, Any], where: str = "") -> None:
+def _store(group: Any, tree: dict[str, Any], where: str = "") -> None:
     attrs: dict[str, Any] = {}
     for key, value in tree.items():
         name = f"{where}{key}"

@@ -15,7 +15,9 @@ def random_units(rng: np.random.Generator, n: int) -> np.ndarray:
     return unit(rng.standard_normal((n, 3)))
 
 
-def kinked_tangents(rng: np.random.Generator, n: int, min_angle: float = 0.3):
+def kinked_tangents(
+    rng: np.random.Generator, n: int, min_angle: float = 0.3
+) -> tuple[np.ndarray, np.ndarray]:
     """Pairs of unit tangents (minus, plus) meeting at angles in [min_angle, π - min_angle]."""
     a = random_units(rng, n)
     normal = unit(np.cross(a, random_units(rng, n)))

@@ -131,7 +131,7 @@ class _Dynamics:
             F += self._joints(t, dv, length)
         return F, T, length
 
-    def _joints(self, t, dv, length) -> np.ndarray:
+    def _joints(self, t: np.ndarray, dv: np.ndarray, length: np.ndarray) -> np.ndarray:
         """Bending and its dashpot: forces from the joint energy and Rayleigh function."""
         # rate of each link's unit vector, (I - t t) dv / l
         tdot = (dv - np.einsum("ic,ic->i", t, dv)[:, None] * t) / length[:, None]
@@ -175,7 +175,24 @@ MODELS = ("string", "extensible-string")
 
 
 def _document(
-    name, chain, s, t, X, V, sigma, T, s0, R, noise, scales, stretch, rng, model, tension, EA, **blocks
+    name: str,
+    chain: Chain,
+    s: np.ndarray,
+    t: np.ndarray,
+    X: np.ndarray,
+    V: np.ndarray,
+    sigma: np.ndarray,
+    T: np.ndarray,
+    s0: np.ndarray | None,
+    R: np.ndarray,
+    noise: float,
+    scales: tuple[float, float, float],
+    stretch: float,
+    rng: np.random.Generator,
+    model: str,
+    tension: bool,
+    EA: float,
+    **blocks: Any,
 ) -> dict[str, Any]:
     """The field document of a run: positions rotated by R, measurement noise added. For the
     inextensible string, s is measured along the chain stretched by its steady strain
@@ -332,9 +349,9 @@ def _kink_state(sigma0: float, mu: float, u: float, EA: float) -> tuple[float, f
     kink speed ``c'² = T (1 + T / EA) / mu`` (bisection: u grows with θ)."""
     lo, hi = 0.0, 0.5 * np.pi - 1e-9
 
-    def speed(theta):
+    def speed(theta: float) -> float:
         T = sigma0 / np.cos(theta)
-        return np.sqrt(T * (1.0 + T / EA) / mu) * np.sin(theta)
+        return float(np.sqrt(T * (1.0 + T / EA) / mu) * np.sin(theta))
 
     for _ in range(200):
         mid = 0.5 * (lo + hi)
@@ -479,7 +496,9 @@ def kink(
     return ChainRun(tree, answer, measured)
 
 
-def _agent_frame_power(t, V, mass, velocity, span: int = 41) -> np.ndarray:
+def _agent_frame_power(
+    t: np.ndarray, V: np.ndarray, mass: np.ndarray, velocity: Any, span: int = 41
+) -> np.ndarray:
     """Per frame, ``−dK/dt`` of the chain's kinetic energy in the frame of an agent moving at
     ``velocity`` (the power absorbed with that agent, docs/reference/spec.md §3), averaged over ``span``
     frames."""
@@ -492,7 +511,18 @@ def _agent_frame_power(t, V, mass, velocity, span: int = 41) -> np.ndarray:
     return np.convolve(padded, kernel, mode="valid")
 
 
-def _landing(chain, *, v, belt, laid, frames, landed, fraction, contact, contact_damping):
+def _landing(
+    chain: Chain,
+    *,
+    v: float,
+    belt: float,
+    laid: bool,
+    frames: int,
+    landed: int,
+    fraction: float,
+    contact: float,
+    contact_damping: float,
+) -> tuple[Any, ...]:
     """Integrate a chain falling at ``v`` (along −z, s = 0 at its free top end) onto the plane z = 0,
     which moves at ``belt`` along +x; the landed part piles at the contact point (``laid`` False)
     or lies along +x (``laid`` True). Returns the recorded arrays and the run's numbers.
@@ -753,7 +783,17 @@ def laydown(
     return ChainRun(tree, answer, measured)
 
 
-def _absorbed(t, X, V, sigma, mass, h, link: int, into: str, span: int = 41) -> np.ndarray:
+def _absorbed(
+    t: np.ndarray,
+    X: np.ndarray,
+    V: np.ndarray,
+    sigma: np.ndarray,
+    mass: np.ndarray,
+    h: float,
+    link: int,
+    into: str,
+    span: int = 41,
+) -> np.ndarray:
     """Per frame, the power absorbed in one part of the chain, from the recorded fields: what link
     ``link`` delivers to the nodes ``"beyond"`` it (higher s) or ``"below"`` it, less the rate of
     their kinetic energy, both averaged over ``span`` frames (the ringing of stiff links comes and
@@ -781,7 +821,7 @@ def _smoothstep(x: float) -> float:
     return x * x * (3.0 - 2.0 * x)
 
 
-def _line_track(s, X, strain) -> np.ndarray:
+def _line_track(s: np.ndarray, X: np.ndarray, strain: float) -> np.ndarray:
     """The simulator's track: the moving segment's line, fitted from 5 links off the end to
     12 links behind the kink (the node of largest turning angle), meets the rest line y = 0.
 

@@ -77,9 +77,15 @@ def _embed(v: np.ndarray, Q: np.ndarray) -> np.ndarray:
     return np.einsum("nij,nj->ni", Q, np.concatenate([v, np.zeros((len(v), 1))], axis=1))
 
 
-def _doc(name: str, plus, minus, s0_dot, supplies=None) -> dict[str, Any]:
+def _doc(
+    name: str,
+    plus: dict[str, Any],
+    minus: dict[str, Any],
+    s0_dot: np.ndarray,
+    supplies: dict[str, Any] | None = None,
+) -> dict[str, Any]:
     n = len(s0_dot)
-    doc = {
+    doc: dict[str, Any] = {
         "jumpcheck": 1,
         "kind": "jump",
         "body": "elastica",
@@ -94,7 +100,9 @@ def _doc(name: str, plus, minus, s0_dot, supplies=None) -> dict[str, Any]:
     return doc
 
 
-def _side(X, X_t, sigma, vectors) -> dict[str, Any]:
+def _side(
+    X: np.ndarray, X_t: np.ndarray, sigma: np.ndarray, vectors: dict[str, np.ndarray]
+) -> dict[str, Any]:
     return {"X": X, **vectors, "X_t": X_t, "sigma": sigma}
 
 
@@ -184,7 +192,15 @@ def _random_angle(rng: np.random.Generator, phi: np.ndarray) -> Angle:
     return Angle(phi, *rng.uniform(-2.0, 2.0, (4, n)))
 
 
-def _supplies(plus: Angle, minus: Angle, X_t_plus, X_t_minus, sigma_plus, sigma_minus, c):
+def _supplies(
+    plus: Angle,
+    minus: Angle,
+    X_t_plus: np.ndarray,
+    X_t_minus: np.ndarray,
+    sigma_plus: np.ndarray,
+    sigma_minus: np.ndarray,
+    c: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """P, R, E of eqs. ``momentumjumpelastica``, ``momentumjumpelasticatorque`` and
     ``energyjumpelastica`` for planar states, worked out in each side's (t, n) frame.
 
@@ -194,7 +210,7 @@ def _supplies(plus: Angle, minus: Angle, X_t_plus, X_t_minus, sigma_plus, sigma_
     """
     M, B = M_ROT, B_BEND
 
-    def one(a: Angle, X_t, sigma):
+    def one(a: Angle, X_t: np.ndarray, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         F_t = sigma + B * a.phi_s**2 - M * a.phi_t**2
         F_n = M * a.phi_tt - B * a.phi_ss
         momentum = F_t[:, None] * a.t + F_n[:, None] * a.n + (MU * c)[:, None] * X_t
@@ -212,7 +228,7 @@ def _supplies(plus: Angle, minus: Angle, X_t_plus, X_t_minus, sigma_plus, sigma_
     return P, Rp - Rm, (Wp - Wm) - 0.5 * dot(P, X_t_plus + X_t_minus)
 
 
-def _moving(n: int, seed: int, kinked: bool):
+def _moving(n: int, seed: int, kinked: bool) -> tuple[Any, ...]:
     """Random planar states (angles, velocities, tensions) that satisfy
     compatibility ``X_t+ = X_t- - s0_dot [[X_s]]``; a continuous tangent also
     keeps ``[[X_ts + s0_dot X_ss]] = 0`` (it stays continuous as s0 moves)."""
@@ -248,7 +264,7 @@ def _moving_doc(
         P, R, E = _supplies(plus, minus, X_t_plus, X_t_minus, sigma_plus, sigma_minus, c)
         supplies = {"P": _embed(P, Q), "R": _embed(R, Q), "E": E}
 
-    def side(a: Angle, X_t, sigma):
+    def side(a: Angle, X_t: np.ndarray, sigma: np.ndarray) -> dict[str, Any]:
         vectors = {k: _embed(v, Q) for k, v in a.derivatives(centripetal, curvature_square).items()}
         return _side(X, _embed(X_t, Q), sigma, vectors)
 
@@ -291,7 +307,7 @@ def bad_curvature_derivative(n: int = N, seed: int = 16) -> dict[str, Any]:
     return doc
 
 
-def _samples():
+def _samples() -> tuple[Sample, ...]:
     return (
         Sample(
             "elastica-rolling",

@@ -23,12 +23,16 @@ physical scale of E (docs/reference/spec.md §9), ``|<σ X_s>| |[[X_t]]| + ½ μ
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .chains import Chain, ChainRun, cayley, fall, kink, laydown
+
+if TYPE_CHECKING:
+    from ..report import CaseReport
 
 #: the check coverage k of docs/reference/spec.md §9 (frames beyond k·δ)
 COVERAGE = 3.0
@@ -61,11 +65,17 @@ class Case:
         return Chain(self.n_links, 0.01 * self.n_links, mu, stiffness=self.stiffness, damping=self.damping)
 
     def run(self) -> ChainRun:
-        scenario = {"cayley": cayley, "kink": kink, "fall": fall, "laydown": laydown}[self.scenario]
+        scenarios: dict[str, Callable[..., ChainRun]] = {
+            "cayley": cayley,
+            "kink": kink,
+            "fall": fall,
+            "laydown": laydown,
+        }
+        scenario = scenarios[self.scenario]
         return scenario(self.chain(), frames=self.frames, seed=self.seed, **self.options)
 
 
-def _case(scenario, n, stiffness, damping, seed, **options) -> Case:
+def _case(scenario: str, n: int, stiffness: float, damping: float, seed: int, **options: Any) -> Case:
     extra = "".join(f" {k}={v:g}" for k, v in options.items() if isinstance(v, float))
     name = f"{scenario} N={n} EA/T={stiffness:.0e} ζ={damping:g}{extra}"
     return Case(name, scenario, n, stiffness, damping, seed=seed, options=options)
@@ -110,7 +120,7 @@ def physical_scales(answer: dict[str, Any], mu: float) -> tuple[float, float]:
     """(scale of P, scale of E) of docs/reference/spec.md §9 from the continuum's limits, as record means:
     ``|[[σ X_s]]| + μ |s0_dot| |[[X_t]]|`` and ``|<σ X_s>| |[[X_t]]| + ½ μ |s0_dot| |[[X_t]]|²``."""
 
-    def side(name):
+    def side(name: str) -> tuple[np.ndarray, np.ndarray]:
         limits = answer[name]
         if limits is None:  # a reservoir: no tension, at rest
             return np.zeros(3), np.zeros(3)
@@ -133,14 +143,20 @@ def declared(run: ChainRun, offset: float) -> tuple[dict[str, Any], float]:
     return {"P": P.tolist(), "E": E_off}, E_off
 
 
-def _check_dict(case, check_id) -> dict[str, Any]:
+def _check_dict(case: CaseReport, check_id: str) -> dict[str, Any]:
     for check in case.to_dict()["checks"]:
         if check["id"] == check_id:
             return check
     return {}
 
 
-def judge(case: Case, *, offsets=OFFSETS, modes=MODES, run: ChainRun | None = None) -> dict[str, Any]:
+def judge(
+    case: Case,
+    *,
+    offsets: Sequence[float] = OFFSETS,
+    modes: Sequence[str] = MODES,
+    run: ChainRun | None = None,
+) -> dict[str, Any]:
     """Simulate ``case``, extract with the defaults, check with the truth and with E off.
 
     Returns a row: ``"verdicts"[mode][offset]`` the energy check's status (with the truth:
@@ -181,7 +197,7 @@ def judge(case: Case, *, offsets=OFFSETS, modes=MODES, run: ChainRun | None = No
     }
     clock = time.perf_counter()
     for mode in modes:
-        over = {} if mode == "default" else {"over": mode}
+        over: dict[str, Any] = {} if mode == "default" else {"over": mode}
         for offset in offsets:
             expect, E_declared = declared(run, offset)
             truth = offset == 0.0
@@ -229,7 +245,7 @@ def judge(case: Case, *, offsets=OFFSETS, modes=MODES, run: ChainRun | None = No
     return row
 
 
-def _first(value) -> float | None:
+def _first(value: Any) -> float | None:
     if value is None:
         return None
     return float(np.asarray(value, float).reshape(-1)[0])

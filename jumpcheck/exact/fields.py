@@ -43,6 +43,7 @@ false: all but the lariat) say so, with ``bulk_momentum``'s tolerance set to
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -82,7 +83,7 @@ class Helix:
         return (self.tau * T + self.kappa * B) / np.hypot(self.kappa, self.tau)
 
 
-def frame(tangent, normal_hint) -> np.ndarray:
+def frame(tangent: Any, normal_hint: Any) -> np.ndarray:
     """A proper orthonormal frame (T, N, B): T along ``tangent``, N towards ``normal_hint``."""
     T = np.asarray(tangent, dtype=float)
     T = T / np.linalg.norm(T)
@@ -92,7 +93,9 @@ def frame(tangent, normal_hint) -> np.ndarray:
     return np.stack([T, N, np.cross(T, N)])
 
 
-def _quadratic(t: np.ndarray, s_mid: float, rate: float, accel: float):
+def _quadratic(
+    t: np.ndarray, s_mid: float, rate: float, accel: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(s0, s0_dot, s0_ddot) of ``s0 = s_mid + rate t + ½ accel t²``."""
     return s_mid + rate * t + 0.5 * accel * t**2, rate + accel * t, accel + 0 * t
 
@@ -161,10 +164,10 @@ class Lariat(Motion):
             "minus": Helix(0.5, 0.0, frame([0.3, 1.0, -0.2], [1.0, 0.0, 0.5])),
         }
 
-    def s0(self, t):
+    def s0(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return _quadratic(t, 0.5 * self.length, -self.T, 0.0)
 
-    def side(self, label, ell, t):
+    def side(self, label: str, ell: np.ndarray, t: np.ndarray) -> dict[str, np.ndarray]:
         curve = self.curves[label]
         _, s0_dot, _ = self.s0(t)
         X_s = curve.d(ell, 1)
@@ -193,7 +196,7 @@ class ExtensibleLariat(Lariat):
     def params(self) -> dict[str, float]:
         return {"mu": MU, "EA": self.EA}
 
-    def side(self, label, ell, t):
+    def side(self, label: str, ell: np.ndarray, t: np.ndarray) -> dict[str, np.ndarray]:
         curve = self.curves[label]
         _, s0_dot, _ = self.s0(t)
         lam = self.stretch
@@ -223,12 +226,12 @@ class Fold(Motion):
         axis = self.helix.axis
         self.D = 2.0 * (self.helix.d(np.zeros(()), 1) @ axis) * axis
 
-    def s0(self, t):
+    def s0(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         U, a, w = self.U, self.wobble, self.omega
         s0 = 0.5 * self.length - U * t + U * a * (np.cos(w * t) - 1.0) / w
         return s0, -U * (1.0 + a * np.sin(w * t)), -U * a * w * np.cos(w * t)
 
-    def side(self, label, ell, t):
+    def side(self, label: str, ell: np.ndarray, t: np.ndarray) -> dict[str, np.ndarray]:
         s0, s0_dot, _ = self.s0(t)
         s = s0 + ell - 0.5 * self.length
         X, X_s = self.helix.d(s, 0) + np.array([0.4, 0.3, -0.2]), self.helix.d(s, 1)
@@ -255,13 +258,13 @@ class Cayley(Motion):
         self.v = v
         self.curve = Helix(0.5, 0.3, frame([0.2, 0.1, 1.0], [1.0, 0.0, 0.0]))
 
-    def s0(self, t):
+    def s0(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return _quadratic(t, 0.5 * self.length, -self.v, 0.0)
 
-    def supplies(self, t):
+    def supplies(self, t: np.ndarray) -> dict[str, Any]:
         return {"P": np.zeros(3), "E": 0.5 * MU * self.v**3}
 
-    def side(self, label, ell, t):
+    def side(self, label: str, ell: np.ndarray, t: np.ndarray) -> dict[str, np.ndarray]:
         _, s0_dot, _ = self.s0(t)
         if label == "minus":
             # the heap: material at rest at the pick-up point, no tension
@@ -295,12 +298,12 @@ class Peel(Motion):
 
         return {"mu": MU, "M": M_ROT, "B": B_BEND}
 
-    def s0(self, t):
+    def s0(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         v, a, w = self.v, self.wobble, self.omega
         s0 = 0.5 * self.length + v * t + v * a * (1.0 - np.cos(w * t)) / w
         return s0, v * (1.0 + a * np.sin(w * t)), v * a * w * np.cos(w * t)
 
-    def supplies(self, t):
+    def supplies(self, t: np.ndarray) -> dict[str, Any]:
         """Worked out in the helix's Frenet frame (T = e, N, B) at the contact, where X_t± = 0:
         P = (Bκ² - M s0_dot² κ² + [[sigma]]) T - M s0_ddot κ N + (M s0_dot² - B) κτ B,
         R = (B - M s0_dot²) κ N, E = -½ s0_dot κ² (B - M s0_dot²)."""
@@ -319,7 +322,7 @@ class Peel(Motion):
         E = -0.5 * rate * kappa**2 * (B - M * rate**2)
         return {"P": P, "R": R, "E": E}
 
-    def side(self, label, ell, t):
+    def side(self, label: str, ell: np.ndarray, t: np.ndarray) -> dict[str, np.ndarray]:
         s0, s0_dot, s0_ddot = self.s0(t)
         drift = self.origin + (s0 - 0.5 * self.length)[..., None] * self.e
         rate, accel = s0_dot[..., None], s0_ddot[..., None]
@@ -445,8 +448,8 @@ SAMPLE_RTOL = 0.05
 SAMPLE_ATOL = 1e-9
 
 
-def _samples():
-    def make(motion, n: int = 100, **kw):
+def _samples() -> tuple[Sample, ...]:
+    def make(motion: Callable[[], Motion], n: int = 100, **kw: Any) -> Callable[[], dict[str, Any]]:
         rtol = kw.pop("rtol", SAMPLE_RTOL)
         return lambda: sample(motion(), n, rtol=rtol, atol=SAMPLE_ATOL, **kw)
 

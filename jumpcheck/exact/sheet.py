@@ -69,7 +69,9 @@ class Motion:
     normal_tension_minus: np.ndarray
 
 
-def _samples_along(n: int, length: float = 1.5, stretch: float = 0.2):
+def _samples_along(
+    n: int, length: float = 1.5, stretch: float = 0.2
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """l in [0, length] and a non-uniform s(l) = l + stretch l², with s' and s''."""
     l = np.linspace(0.0, length, n)
     return l, l + stretch * l**2, 1.0 + 2.0 * stretch * l, np.full(n, 2.0 * stretch)
@@ -172,14 +174,14 @@ def quiescent(line: Line, U: float, mu: float = MU) -> Motion:
     )
 
 
-def _stress(line: Line, normal_tension, shear, along) -> np.ndarray:
+def _stress(line: Line, normal_tension: np.ndarray, shear: np.ndarray, along: np.ndarray) -> np.ndarray:
     """``sigma^ab = s_nn ν^a ν^b + s_nθ (ν^a θ^b + θ^a ν^b) + s_θθ θ^a θ^b`` in u coordinates,
     where ``ν^a = (1, 0)`` and ``θ^a = (0, 1/|∂sX|)``."""
     n = line.X.shape[0]
     nu = np.tile([1.0, 0.0], (n, 1))
     theta = np.stack([np.zeros(n), 1.0 / np.linalg.norm(line.X_s, axis=-1)], -1)
 
-    def outer(p, q):
+    def outer(p: np.ndarray, q: np.ndarray) -> np.ndarray:
         return np.einsum("na,nb->nab", p, q)
 
     return (
@@ -306,7 +308,14 @@ def general(tree: dict[str, Any], line: Line, rng: np.random.Generator) -> dict[
     return place(change_coordinates(tree, K), rotation(rng), rng.uniform(-1, 1, 3))
 
 
-def _build(name: str, line: Line, motion_of, seed: int, *, reference_metric: bool = False):
+def _build(
+    name: str,
+    line: Line,
+    motion_of: Callable[[Line, float], Any],
+    seed: int,
+    *,
+    reference_metric: bool = False,
+) -> dict[str, Any]:
     rng = np.random.default_rng(seed)
     speed = rng.uniform(0.6, 2.5)
     tree = adapted_document(name, line, motion_of(line, speed), rng, reference_metric=reference_metric)
@@ -422,7 +431,7 @@ def free_edge(n: int = N, seed: int = 20) -> dict[str, Any]:
     }
 
 
-def _samples():
+def _samples() -> tuple[Sample, ...]:
     return (
         Sample(
             "sheet-fold-steady",

@@ -19,7 +19,16 @@ N = 16
 MU = 0.08
 
 
-def _doc(name: str, plus, minus, s0_dot, supplies, *, mu=MU, t=None) -> dict[str, Any]:
+def _doc(
+    name: str,
+    plus: dict[str, Any],
+    minus: dict[str, Any],
+    s0_dot: Any,
+    supplies: dict[str, Any] | None,
+    *,
+    mu: Any = MU,
+    t: np.ndarray | None = None,
+) -> dict[str, Any]:
     n = len(s0_dot)
     return {
         "jumpcheck": 1,
@@ -34,7 +43,7 @@ def _doc(name: str, plus, minus, s0_dot, supplies, *, mu=MU, t=None) -> dict[str
     }
 
 
-def _side(X, X_s, X_t, sigma) -> dict[str, Any]:
+def _side(X: np.ndarray, X_s: np.ndarray, X_t: np.ndarray, sigma: np.ndarray | float) -> dict[str, Any]:
     return {"X": X, "X_s": X_s, "X_t": X_t, "sigma": sigma}
 
 
@@ -222,7 +231,7 @@ def accelerating_lariat(n: int = N, seed: int = 19) -> dict[str, Any]:
     T, a = rng.uniform(0.5, 3.0, n), rng.uniform(-2.0, 2.0, n)
     X = rng.uniform(-1, 1, (n, 3))
 
-    def side(X_s):
+    def side(X_s: np.ndarray) -> dict[str, Any]:
         kappa_n = rng.uniform(0.2, 2.0, n)[:, None] * _normal_to(rng, X_s)
         return {
             **_side(X, X_s, T[:, None] * X_s, MU * T**2),
@@ -273,7 +282,7 @@ def bad_free_end(n: int = N, L: float = 2.0, omega: float = 3.0, mu: float = 0.7
     return doc
 
 
-def _samples():
+def _samples() -> tuple[Sample, ...]:
     return (
         Sample("string-lariat", "Routh's lariat through a steady kink: P = 0, E = 0", lariat),
         Sample(

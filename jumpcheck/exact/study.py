@@ -12,11 +12,13 @@ observed order. :func:`compare_run` does the same for a simulated chain
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from .chains import ChainRun
 from .fields import Motion, sample
 
 RESOLUTIONS = (50, 100, 200, 400)
@@ -59,7 +61,9 @@ class Comparison:
         )
 
 
-def _supplies(tree):
+def _supplies(
+    tree: dict[str, Any],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
     from ..bodies import for_document
     from ..documents import parse
     from ..uncertainty import Propagation, uncertain
@@ -74,7 +78,7 @@ def _supplies(tree):
     return P, E, unc.supply("P", P), unc.supply("E", E)
 
 
-def compare(motion: Motion, n: int, settings=None, **sample_options) -> Comparison:
+def compare(motion: Motion, n: int, settings: Any = None, **sample_options: Any) -> Comparison:
     """Sample ``motion`` on ``n`` nodes, extract, and compare P and E with the exact ones."""
     from ..documents import parse
     from ..extract import extract
@@ -83,17 +87,21 @@ def compare(motion: Motion, n: int, settings=None, **sample_options) -> Comparis
     result = extract(parse(tree), settings)
     t = result.tree["jump"]["t"]
     P, E, dP, dE = _supplies(result.tree)
+    assert dP is not None, "an extracted document carries its uncertainties"
+    assert dE is not None, "an extracted document carries its uncertainties"
     P_exact, E_exact, _, _ = _supplies(motion.limits(t))
     h = float(tree["fields"]["s"][1] - tree["fields"]["s"][0])
     return Comparison(n, h, t, P, E, P_exact, E_exact, dP, dE)
 
 
-def observed_order(h, error) -> float:
+def observed_order(h: Sequence[float], error: Sequence[float]) -> float:
     """Least-squares slope of log(error) against log(h)."""
     return float(np.polyfit(np.log(h), np.log(error), 1)[0])
 
 
-def convergence(motion: Motion, settings=None, resolutions=RESOLUTIONS, **sample_options):
+def convergence(
+    motion: Motion, settings: Any = None, resolutions: Sequence[int] = RESOLUTIONS, **sample_options: Any
+) -> dict[str, Any]:
     """Max errors of P and E over the frames at each resolution, and the observed orders."""
     rows = [compare(motion, n, settings, **sample_options) for n in resolutions]
     h = [r.h for r in rows]
@@ -109,7 +117,7 @@ def convergence(motion: Motion, settings=None, resolutions=RESOLUTIONS, **sample
     }
 
 
-def compare_run(run, settings=None) -> tuple[Comparison, Any]:
+def compare_run(run: ChainRun, settings: Any = None) -> tuple[Comparison, Any]:
     """Extract a simulated chain run (:mod:`jumpcheck.exact.chains`) and compare P and E with its
     known answer at the frames extraction used; returns the comparison and the extraction."""
     from ..documents import parse
@@ -118,6 +126,8 @@ def compare_run(run, settings=None) -> tuple[Comparison, Any]:
     result = extract(parse(run.tree), settings)
     frames = result.frames
     P, E, dP, dE = _supplies(result.tree)
+    assert dP is not None, "an extracted document carries its uncertainties"
+    assert dE is not None, "an extracted document carries its uncertainties"
     s = run.tree["fields"]["s"]
     comparison = Comparison(
         int(s.size),

@@ -46,10 +46,11 @@ def _circle(eps: float, start: float, points: int) -> tuple[np.ndarray, np.ndarr
     return theta, np.stack([np.cos(theta), np.sin(theta)], -1), ds
 
 
-def _gauss_sectors(eps: float, edges: list[float], points: int):
+def _gauss_sectors(eps: float, edges: list[float], points: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Angles, co-normals and Gauss-Legendre weights on each sector ``edges[i]..edges[i+1]``."""
     x, wq = np.polynomial.legendre.leggauss(points)
-    thetas, weights = [], []
+    thetas: list[np.ndarray] = []
+    weights: list[np.ndarray] = []
     for lo, hi in itertools.pairwise(edges):
         thetas.append(0.5 * (hi - lo) * x + 0.5 * (hi + lo))
         weights.append(0.5 * (hi - lo) * wq * eps)
@@ -396,16 +397,16 @@ def change_coordinates(tree: dict[str, Any], L: np.ndarray) -> dict[str, Any]:
     L = np.asarray(L, dtype=float)
     L_inv = np.linalg.inv(L)
 
-    def up(v):
+    def up(v: Any) -> np.ndarray:
         return np.einsum("ab,...b->...a", L, np.asarray(v, dtype=float))
 
-    def down(v):
+    def down(v: Any) -> np.ndarray:
         return np.einsum("...b,ba->...a", np.asarray(v, dtype=float), L_inv)
 
-    def frame(X_a):
+    def frame(X_a: Any) -> np.ndarray:
         return np.einsum("...bi,ba->...ai", np.asarray(X_a, dtype=float), L_inv)
 
-    def stress(s):
+    def stress(s: Any) -> np.ndarray:
         return np.einsum("ac,...cd,bd->...ab", L, np.asarray(s, dtype=float), L)
 
     out = {**tree, "tip": dict(tree["tip"]), "params": dict(tree.get("params", {}))}
@@ -430,7 +431,7 @@ def change_coordinates(tree: dict[str, Any], L: np.ndarray) -> dict[str, Any]:
     return out
 
 
-def _samples():
+def _samples() -> tuple[Sample, ...]:
     return (
         Sample(
             "sheet-tip-trouser", "quasi-static trouser tear: P = 0, E = 0, G = G_c = 2(F - mu b c²)", trouser

@@ -38,6 +38,7 @@ steps only); sums over the frames of a block are masked einsum reductions.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -121,7 +122,9 @@ def reach(coords: np.ndarray, lo: np.ndarray, hi: np.ndarray, side: str, stop: n
     return int(room.max()) if room.size else 0
 
 
-def windows(coords: np.ndarray, lo: np.ndarray, hi: np.ndarray, side: str, gap: int, width: int):
+def windows(
+    coords: np.ndarray, lo: np.ndarray, hi: np.ndarray, side: str, gap: int, width: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Node indices (F, width) on ``side`` of [lo, hi] past ``gap`` nodes, nearest first; and whether
     they fit on the body."""
     n = coords.shape[0]
@@ -154,7 +157,18 @@ def uniform(coords: np.ndarray) -> bool:
     return bool(np.ptp(h) <= 1e-9 * np.abs(h).max())
 
 
-def scan(coords, values, frames, s0, lo, hi, side, orders, ladder: Ladder, stop=None) -> dict[int, Scan]:
+def scan(
+    coords: np.ndarray,
+    values: np.ndarray,
+    frames: np.ndarray,
+    s0: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    side: str,
+    orders: Sequence[int],
+    ladder: Ladder,
+    stop: np.ndarray | None = None,
+) -> dict[int, Scan]:
     """Estimates of the ``orders``-th s-derivatives at ``s0`` of a node field, for every candidate.
 
     ``values`` (m, n', c) at ``coords`` (n',); ``frames`` (F,) the frames;
@@ -177,11 +191,24 @@ def scan(coords, values, frames, s0, lo, hi, side, orders, ladder: Ladder, stop=
     return {k: Scan(v, s, fits) for k, (v, s) in out.items()}
 
 
-def _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop) -> None:
+def _scan_general(
+    coords: np.ndarray,
+    values: np.ndarray,
+    frames: np.ndarray,
+    s0: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    side: str,
+    orders: Sequence[int],
+    ladder: Ladder,
+    out: dict[int, tuple[np.ndarray, np.ndarray]],
+    fits: np.ndarray,
+    stop: np.ndarray,
+) -> None:
     """Any grid: one batched QR per candidate window."""
     degrees = [*ladder.degrees, ladder.top]
     sign = 1.0 if side == "plus" else -1.0
-    allowed = ladder.allowed().any(axis=2)
+    allowed = np.asarray(ladder.allowed().any(axis=2))
     for i, g in enumerate(ladder.gaps):
         for j, w in enumerate(ladder.windows):
             if not allowed[i, j]:
@@ -202,7 +229,20 @@ def _scan_general(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
                 stat[i, j, :, use] = np.sqrt(poly.variance_factor(k)[:, degrees, None] * s2)
 
 
-def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop) -> None:
+def _scan_uniform(
+    coords: np.ndarray,
+    values: np.ndarray,
+    frames: np.ndarray,
+    s0: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    side: str,
+    orders: Sequence[int],
+    ladder: Ladder,
+    out: dict[int, tuple[np.ndarray, np.ndarray]],
+    fits: np.ndarray,
+    stop: np.ndarray,
+) -> None:
     """Equally spaced nodes: every window of one width has the same points, so one orthonormal
     basis serves all frames and gaps; the nodes beyond the gap are gathered once as a strip."""
     n = coords.size
@@ -210,7 +250,7 @@ def _scan_uniform(coords, values, frames, s0, lo, hi, side, orders, ladder, out,
     sign = 1.0 if side == "plus" else -1.0
     degrees = [*ladder.degrees, ladder.top]
     P = ladder.top
-    allowed = ladder.allowed().any(axis=2)
+    allowed = np.asarray(ladder.allowed().any(axis=2))
     if side == "plus":
         first = np.searchsorted(coords, hi, side="right")
         offset = (coords[np.minimum(first, n - 1)] - s0) / h
@@ -331,7 +371,7 @@ def _first_mask(m: np.ndarray) -> np.ndarray:
     return m[..., 1:] * m[..., :-1]
 
 
-def _jitter2(d1, m1, d3, m3) -> np.ndarray:
+def _jitter2(d1: np.ndarray, m1: np.ndarray, d3: np.ndarray, m3: np.ndarray) -> np.ndarray:
     """Frame-to-frame variance of a series from its first and third differences, (..., nb, c).
 
     Third differences (``var(Δ³e) / 20``) are blind to a smooth trend, but
@@ -425,7 +465,7 @@ def choose(
     noise2 = np.maximum(s2, np.swapaxes(J2, -1, -2)[..., None])
     mean_noise2 = _ratio(_msum(noise2, m), n, 1)
 
-    def bias2(a, b, va, vb, mask):
+    def bias2(a: np.ndarray, b: np.ndarray, va: np.ndarray, vb: np.ndarray, mask: np.ndarray) -> np.ndarray:
         """Mean square of a - b over each block less its noise (the larger of the mean
         residual-based variance difference |va - vb| and the jitter of a - b), plus one standard
         error of that estimate: a bias that the noise could hide is not taken to be zero."""
@@ -588,6 +628,7 @@ def correlation(parts: list[tuple[np.ndarray, np.ndarray]], block_id: np.ndarray
     known = (delta[:, :, None] > 0) & (delta[:, None, :] > 0)
     R = np.where(known, R, eye)
     # a frame whose parts are not all finite (no candidate fits there) knows no correlation
-    R = np.where(np.isfinite(R).all(axis=(1, 2))[:, None, None], R, eye)
+    whole = np.asarray(np.isfinite(R).all(axis=(1, 2)))
+    R = np.where(whole[:, None, None], R, eye)
     # rounding can leave an entry a hair beyond ±1
     return np.clip(0.5 * (R + np.swapaxes(R, 1, 2)), -1.0, 1.0)

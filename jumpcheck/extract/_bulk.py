@@ -38,13 +38,18 @@ second corner) has no residual (NaN).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeAlias
 
 import numpy as np
 
+from .._types import Document
 from . import _adapt
 from ._fit import evaluate, node_time_derivative, polynomials
+
+#: a fitted derivative: its value, statistical standard error and change with one more degree
+_Jet: TypeAlias = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 #: nodes of a window the balance is evaluated at (spread over it)
 POINTS = 8
@@ -52,7 +57,14 @@ POINTS = 8
 FRAMES = 256
 
 
-def _fit_at(values, idx, r, at, degree, orders):
+def _fit_at(
+    values: np.ndarray,
+    idx: np.ndarray | None,
+    r: np.ndarray,
+    at: np.ndarray,
+    degree: int,
+    orders: Iterable[int],
+) -> dict[int, _Jet]:
     """Fits of ``values`` (F, n, c) at nodes ``idx`` (F, w) (abscissae ``r``; ``idx`` None: the
     values are the window's already), of degree ``degree`` and one more, evaluated at ``at``
     (F, J): per order k, (value, stat, change to the next degree)."""
@@ -89,11 +101,11 @@ class _Written:
     def scalars(self) -> dict[str, tuple[int, ...]]:
         return {"sigma": (0, 1)}
 
-    def params(self, doc) -> dict[str, float]:
+    def params(self, doc: Document) -> dict[str, float]:
         names = ("mu", "M", "B") if self.elastica else ("mu",)
         return {name: float(getattr(doc.params, name)[0]) for name in names}
 
-    def evaluate(self, jets, params) -> tuple:
+    def evaluate(self, jets: dict[str, _Jet], params: dict[str, float]) -> tuple[Any, Any, Any, Any]:
         """bulkmomentum, bulkmomentumelastica: the residual at each node, its scale (the sum of the
         norms of its terms), the statistical variance per component and the change with a degree."""
         mu = params["mu"]
@@ -121,7 +133,7 @@ class _Written:
 _WRITTEN = {"string": _Written(elastica=False), "elastica": _Written(elastica=True)}
 
 
-def bulk_balance(body) -> Any:
+def bulk_balance(body: Any) -> Any:
     """The bulk balance of a body: the hand-written one of the string or the elastica, else the
     body's own (a model's, derived from its Lagrangian: :meth:`ModelBody.bulk_balance`)."""
     if body.name in _WRITTEN:
@@ -134,7 +146,15 @@ def _jet(field: str, i: int, j: int) -> str:
 
 
 def bulk_momentum(
-    doc, balance, cfg, side: str, frames, s0_all, choice, corner_all, stop_all
+    doc: Document,
+    balance: Any,
+    cfg: Any,
+    side: str,
+    frames: np.ndarray,
+    s0_all: np.ndarray,
+    choice: Any,
+    corner_all: Any,
+    stop_all: Any,
 ) -> dict[str, np.ndarray]:
     """The bulk momentum residual of one side at the used ``frames`` (``s0_all`` the track in every
     frame); ``balance`` is the body's (:func:`bulk_balance`); ``choice`` gives, per frame, the gap,
@@ -180,7 +200,7 @@ def bulk_momentum(
             # the balance is evaluated at a few nodes spread over the window
             at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
 
-            def term(fits, k):
+            def term(fits: dict[int, _Jet], k: int) -> _Jet:
                 value, stat, change = fits[k]
                 return sign**k * value, stat, sign**k * change
 
@@ -235,7 +255,7 @@ def bulk_momentum(
     }
 
 
-def _product(a, b, factor):
+def _product(a: _Jet, b: _Jet, factor: float) -> _Jet:
     """``factor · a b`` of a scalar fit ``a`` and a vector fit ``b``: value, stat, change."""
     value = factor * a[0] * b[0]
     stat = np.sqrt((a[1] * b[0]) ** 2 + (a[0] * b[1]) ** 2)

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from .._types import Document
 from ..errors import JumpcheckError
 from . import _adapt
 from ._extract import Settings, _run
@@ -23,7 +24,7 @@ from ._fit import evaluate, polynomials
 CURVE_POINTS = 64
 
 
-def diagnose(doc, settings: Settings | None = None, frame: int = 0) -> dict[str, Any]:
+def diagnose(doc: Document, settings: Settings | None = None, frame: Any = 0) -> dict[str, Any]:
     """Everything about frame ``frame`` (an index into the record) of the extraction of ``doc``.
 
     Returns plain values (lists, floats, strings)::
@@ -94,7 +95,7 @@ def diagnose(doc, settings: Settings | None = None, frame: int = 0) -> dict[str,
     return out
 
 
-def _limit(doc, state, side: str, lim: dict[str, Any], k: int, index: int) -> dict[str, Any]:
+def _limit(doc: Document, state: Any, side: str, lim: dict[str, Any], k: int, index: int) -> dict[str, Any]:
     ladder = state.ladder
     fits = lim["fits"]
     src = fits.src
@@ -131,7 +132,9 @@ def _limit(doc, state, side: str, lim: dict[str, Any], k: int, index: int) -> di
     return entry
 
 
-def _scan(doc, state, side, lim, row: int, chosen: tuple[int, int, int]) -> dict[str, list]:
+def _scan(
+    doc: Document, state: Any, side: str, lim: dict[str, Any], row: int, chosen: tuple[int, int, int]
+) -> dict[str, list[Any]]:
     """The plateau scan of one frame: its block scanned again, with the tables of the choice."""
     ladder = state.ladder
     fits = lim["fits"]
@@ -157,12 +160,13 @@ def _scan(doc, state, side, lim, row: int, chosen: tuple[int, int, int]) -> dict
         result, ladder, np.zeros(frames.size, dtype=int), {"limit": slice(0, c)}, tables=True
     )
     table = choice["limit"].table
+    assert table is not None, "choose(tables=True) gives the tables"
     _, w_i, p_i = chosen
     G = len(ladder.gaps)
     rw, rd = table["reference_window"][:, 0], table["reference_degree"][:, 0]
     value = result.value[:, :, : len(ladder.degrees)]
 
-    def norm_or_nan(v):
+    def norm_or_nan(v: np.ndarray) -> list[float]:
         return v.tolist() if np.isfinite(v).all() else [float("nan")] * c
 
     return {

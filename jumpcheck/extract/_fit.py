@@ -240,8 +240,14 @@ def evaluate(poly: Polynomials, k: int, r: np.ndarray, degree: int) -> tuple[np.
 
 
 def node_time_derivative(
-    t: np.ndarray, A: np.ndarray, frames: np.ndarray, nodes: np.ndarray, half: int, degree, order: int
-):
+    t: np.ndarray,
+    A: np.ndarray,
+    frames: np.ndarray,
+    nodes: np.ndarray,
+    half: int,
+    degree: int | tuple[int, ...],
+    order: int,
+) -> np.ndarray | tuple[np.ndarray, ...]:
     """The ``order``-th time derivative of ``A`` (m, n, c) at ``frames`` (F,) and, in each, the
     nodes ``nodes`` (F, J): a polynomial of ``degree`` over ``2 half + 1`` frames at fixed node,
     centred where it fits and shifted inwards at the record's ends (so that every frame has one).

@@ -13,6 +13,8 @@ gives the standard error.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ..errors import JumpcheckError
@@ -21,7 +23,7 @@ from ..errors import JumpcheckError
 MIN_BATCHES = 5
 
 
-def record_mean(values, deltas=None) -> tuple[np.ndarray, np.ndarray, float]:
+def record_mean(values: Any, deltas: Any = None) -> tuple[np.ndarray, np.ndarray, float]:
     """``(mean, standard error, effective number of independent frames)`` of ``values`` (N,) or
     (N, c), one row per frame.
 
@@ -88,5 +90,5 @@ def _student(dof: int) -> float:
     return t / z
 
 
-def _shape(a: np.ndarray, vector: bool):
+def _shape(a: np.ndarray, vector: bool) -> np.ndarray:
     return a if vector else a[0]

@@ -71,7 +71,7 @@ def theil_sen(
     return intercept, slope
 
 
-def robust_track(t, s0, found, selected, h: float) -> Robust:
+def robust_track(t: np.ndarray, s0: np.ndarray, found: np.ndarray, selected: np.ndarray, h: float) -> Robust:
     """Outliers and segments of the track ``s0`` (m,) over the selected frames where it was found."""
     m = t.shape[0]
     use = np.zeros(m, dtype=bool)
@@ -130,7 +130,9 @@ def robust_track(t, s0, found, selected, h: float) -> Robust:
     return Robust(outliers, segment, line, bound)
 
 
-def place_outliers(t, robust: Robust, s0, ds0, s0_dot, ds0_dot):
+def place_outliers(
+    t: np.ndarray, robust: Robust, s0: np.ndarray, ds0: np.ndarray, s0_dot: np.ndarray, ds0_dot: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Outlier frames placed on their segment's fitted track: from the nearest inliers before and
     after in the same segment (their fitted s0 and s0_dot carried to the frame; the mean of the two
     where both exist), δ their own widened by half the two placements' difference. Returns new

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from ._fit import polynomials, vander
+from ._fit import Polynomials, polynomials, vander
 
 #: half-widths of the windows, in frames
 HALF_WIDTHS = (3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 90, 128, 181, 256, 362, 512, 724, 1024, 1448, 2048)
@@ -106,14 +106,17 @@ def _lag1(resid: np.ndarray) -> np.ndarray:
 WINDOW_BUDGET = 1 << 19
 
 
-def rate(t, s0, ds0, found, selected, *, given: bool) -> Speed:
+def rate(
+    t: np.ndarray, s0: np.ndarray, ds0: np.ndarray, found: np.ndarray, selected: np.ndarray, *, given: bool
+) -> Speed:
     """Fit ``s0(t)`` over the selected frames where it is known; ``s0_dot`` in each of them."""
     m = t.shape[0]
     use = np.zeros(m, dtype=bool)
     use[selected] = True
     use &= found & np.isfinite(s0)
     frames = np.flatnonzero(use)
-    out = Speed(*(np.full(m, np.nan) for _ in range(4)), np.zeros(m, int), np.zeros(m, int), 0.0)
+    nan = np.full(m, np.nan)
+    out = Speed(nan.copy(), nan.copy(), nan.copy(), nan.copy(), np.zeros(m, int), np.zeros(m, int), 0.0)
     K = frames.size
     if K < 2:
         return out
@@ -233,13 +236,13 @@ def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np
     }
 
 
-def _at(poly, rows: np.ndarray):
+def _at(poly: Polynomials, rows: np.ndarray) -> Polynomials:
     """The fits of ``poly`` picked by window for each frame (rows into its windows)."""
     basis = poly.basis if poly.basis.ndim == 2 else poly.basis[rows]
     return type(poly)(poly.coef[rows], poly.sse[rows], basis, poly.centre[rows], poly.half[rows], poly.w)
 
 
-def _values(poly, r, q):
+def _values(poly: Polynomials, r: np.ndarray, q: int) -> np.ndarray:
     """The degree-q fit at each window point, (F, w)."""
     x = (r - poly.centre[:, None]) / poly.half[:, None]
     powers = vander(x, poly.degree)

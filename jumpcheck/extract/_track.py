@@ -82,9 +82,18 @@ def track(s: np.ndarray, X: np.ndarray, kink_order: int, degree: int, window: in
     m, n = X.shape[:2]
     if m > FRAMES:
         parts = [track(s, X[c], kink_order, degree, window, gap) for c in _chunks(m)]
-        fields = ("s0", "uncertainty", "found", "near_end", "at_start")
-        joined = (np.concatenate([getattr(p, k) for p in parts]) for k in fields)
-        return TrackResult(*joined, needs=gap + window)
+
+        def joined(k: str) -> np.ndarray:
+            return np.concatenate([getattr(p, k) for p in parts])
+
+        return TrackResult(
+            joined("s0"),
+            joined("uncertainty"),
+            joined("found"),
+            joined("near_end"),
+            joined("at_start"),
+            gap + window,
+        )
     last_minus, first_plus = guess(s, X, kink_order)
     minus_idx = last_minus[:, None] - gap - np.arange(window)
     plus_idx = first_plus[:, None] + gap + np.arange(window)
@@ -128,7 +137,14 @@ def track(s: np.ndarray, X: np.ndarray, kink_order: int, degree: int, window: in
     return TrackResult(s0, delta, found, near_end, at_start, gap + window)
 
 
-def _near_end(s, X, kink_order, last_minus, first_plus, found) -> tuple[np.ndarray, np.ndarray]:
+def _near_end(
+    s: np.ndarray,
+    X: np.ndarray,
+    kink_order: int,
+    last_minus: np.ndarray,
+    first_plus: np.ndarray,
+    found: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """Per frame whose windows do not fit: the corner's distance in nodes from the nearer end of
     the body, where a corner is seen at all (the indicator there above 10⁻³ of its largest over
     the record, and above rounding), NaN elsewhere; and whether that end is the first node's."""

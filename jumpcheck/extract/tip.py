@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from .._types import Document
 from ..errors import JumpcheckError
 from ..formats._spec import Block, Field, grid, validate
 from ..formats.tip import ARM, PARAMS, TIP
@@ -95,7 +96,7 @@ class TipExtraction:
     info: dict[str, Any]
 
 
-def _check_mesh(doc) -> None:
+def _check_mesh(doc: Document) -> None:
     f = doc.fields
     m, nr, nt = f.t.shape[0], f.r.shape[0], f.theta.shape[0]
     object.__setattr__(doc, "n_samples", m)
@@ -136,7 +137,7 @@ def _ring(values: np.ndarray, index: np.ndarray, weights: np.ndarray) -> np.ndar
     return np.einsum("p,mp...->m...", weights, values[:, index])
 
 
-def _contour(doc, eps: float) -> dict[str, np.ndarray]:
+def _contour(doc: Document, eps: float) -> dict[str, np.ndarray]:
     """The contour of radius eps: the fields interpolated onto it, the co-normal ``∂_a r``
     normalised in the metric at each point (``params.a``, else ``X_a·X_b`` there) and the
     trapezoid weights of the length element ``eps |(-sin θ, cos θ)|_a dθ``."""
@@ -169,7 +170,7 @@ def _contour(doc, eps: float) -> dict[str, np.ndarray]:
     return contour
 
 
-def _tree(doc, radii: list[float]) -> dict[str, Any]:
+def _tree(doc: Document, radii: list[float]) -> dict[str, Any]:
     from ..formats._spec import as_tree
 
     contours = {f"r{i}": _contour(doc, eps) for i, eps in enumerate(radii)}
@@ -210,7 +211,7 @@ def tip_from_fields(document: Any, *, radii: Any = None, count: int = 4) -> TipE
     the last but one), and ``info``: the radii, each supply at each radius, the extrapolation to
     eps = 0, and the spread (half the range over the radii) as each supply's uncertainty.
     Bad input raises :class:`~jumpcheck.errors.JumpcheckError` naming the field."""
-    doc = document if isinstance(document, DOCUMENT.record) else validate(document, DOCUMENT)
+    doc: Document = document if isinstance(document, DOCUMENT.record) else validate(document, DOCUMENT)
     r = doc.fields.r
     if radii is None:
         radii = np.geomspace(r[1], r[-2], count)

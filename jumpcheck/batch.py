@@ -26,7 +26,7 @@ import re
 import stat
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from .containers import directories, suffixes
 from .documents import Loader
@@ -99,7 +99,7 @@ def _inside_document_directory(path: str) -> bool:
 def _documents_below(folder: str) -> list[str]:
     """Every document below ``folder``; hidden files and folders are passed over, as glob does.
     A directory that is a document (``*.zarr``) is one, and is not looked into."""
-    found = []
+    found: list[str] = []
     for root, dirs, files in os.walk(folder):
         dirs[:] = [d for d in dirs if not d.startswith(".")]
         found.extend(os.path.join(root, d) for d in dirs if _is_document_directory(d))
@@ -141,7 +141,7 @@ def expand(args: Iterable[str | os.PathLike[str]]) -> Expansion:
     """The files named by PATH arguments (see the module docstring)."""
     items: list[str | InputError] = []
     seen: set[str] = set()
-    for arg in map(os.fspath, args):
+    for arg in (os.fspath(a) for a in args):
         result = _expand_one(arg)
         if isinstance(result, InputError):
             items.append(result)
@@ -177,7 +177,12 @@ def worker_count(jobs: int) -> int:
 
 
 def _run(
-    paths: list[str], options: Options, loader: Loader, jobs: int, progress: Progress | None, client=None
+    paths: list[str],
+    options: Options,
+    loader: Loader,
+    jobs: int,
+    progress: Progress | None,
+    client: Any = None,
 ) -> Iterator[CaseReport | InputError]:
     """The result of each path, in order (one task per file on ``client``'s Dask cluster, if given)."""
     if client is not None:
@@ -198,7 +203,7 @@ def _run(
         return
     counter = itertools.count(1)  # next() on it is atomic: callbacks run in the pool's thread
 
-    def tick(_: Future | None) -> None:
+    def tick(_: Future[CaseReport | InputError] | None) -> None:
         done = next(counter)
         if progress:
             progress(done, total)
@@ -207,7 +212,7 @@ def _run(
     from concurrent.futures.process import BrokenProcessPool
 
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures: list[Future | None] = []
+        futures: list[Future[CaseReport | InputError] | None] = []
         try:
             for path in paths:
                 # worker processes have no standard input: read "-" here
@@ -254,7 +259,7 @@ def check_batch(
     *,
     jobs: int = 1,
     progress: Progress | None = None,
-    client=None,
+    client: Any = None,
 ) -> Report:
     """Expand ``args`` and check every file; unreadable ones become ``errors`` entries.
 
@@ -281,7 +286,10 @@ def _report(expansion: Expansion, results: Iterator[CaseReport | InputError]) ->
     errors: list[InputError] = []
     for item in expansion.items:
         result = next(results) if isinstance(item, str) else item
-        (errors if isinstance(result, InputError) else cases).append(result)
+        if isinstance(result, InputError):
+            errors.append(result)
+        else:
+            cases.append(result)
     return Report(cases, errors)
 
 

@@ -27,7 +27,7 @@ from .report import CaseReport, InputError
 CONNECT_TIMEOUT = 10
 
 
-def _distributed():
+def _distributed() -> Any:
     from .errors import require
 
     return require("distributed", "dask", "a scheduler needs dask.distributed", field="scheduler")
@@ -95,7 +95,7 @@ def _probe(scheduler: str) -> None:
         )
 
 
-def _forget(err: BaseException, distributed) -> None:
+def _forget(err: BaseException, distributed: Any) -> None:
     """The Client whose constructor raised ``err`` would, when collected, wait 20 s to close
     and print a traceback: close it briefly here, and make its ``__del__`` do nothing."""
     tb = err.__traceback__
@@ -116,7 +116,10 @@ def _died(path: str, err: BaseException) -> InputError:
 
 
 def run_files(
-    paths: list[str], check: Callable[[str], CaseReport | InputError], client, progress=None
+    paths: list[str],
+    check: Callable[[str], CaseReport | InputError],
+    client: Any,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Iterator[CaseReport | InputError]:
     """The result of each path, in order: ``check(path)`` as one task on ``client``'s cluster (a
     picklable callable: :func:`jumpcheck.batch.check_file` with the batch's options and loader);

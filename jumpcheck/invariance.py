@@ -11,6 +11,9 @@ scales of both evaluations (check ids ``galilean`` and ``rotation``).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import TYPE_CHECKING, Any, TypeAlias
+
 import numpy as np
 
 from ._memory import release
@@ -18,12 +21,21 @@ from .bodies._base import block, boost, rotate, select, select_rows, stack, velo
 from .kernels._jump import Jump, dot, magnitude, norm
 from .quantities import Boost, shared_first
 
+if TYPE_CHECKING:
+    from .bodies import Body
+    from .report import InvarianceVerdict
+    from .tolerances import Tolerances
 
-def rotation_about(axis, angle: float) -> np.ndarray:
+#: a chunk's supplies by name
+Supplies: TypeAlias = dict[str, Jump]
+
+
+def rotation_about(axis: Any, angle: float) -> np.ndarray:
     """The proper rotation by ``angle`` about ``axis`` (Rodrigues' formula)."""
     k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
     K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
+    Q: np.ndarray = np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
+    return Q
 
 
 #: the rotation of the invariance check: fixed, so reports are reproducible; about an
@@ -38,10 +50,11 @@ def proper_rotation(seed: int) -> np.ndarray:
     q = q * np.sign(np.diag(r))
     if np.linalg.det(q) < 0:
         q[:, 0] = -q[:, 0]
-    return q
+    out: np.ndarray = q
+    return out
 
 
-def velocity_scale(state, chunk: int = 1 << 16) -> float:
+def velocity_scale(state: Any, chunk: int = 1 << 16) -> float:
     """The largest material speed |X_t| of a state, over all samples (1 if all are at rest).
 
     Scanned ``chunk`` rows at a time, so that memory-mapped records stay out of memory.
@@ -55,7 +68,7 @@ def speed_of(v2: float) -> float:
     return v if v > 0 else 1.0
 
 
-def largest_speed_squared(state, chunk: int = 1 << 16) -> float:
+def largest_speed_squared(state: Any, chunk: int = 1 << 16) -> float:
     """The largest |X_t|² of a state (the parts of a record: their maximum is the record's)."""
     v2 = 0.0
     for a in velocities(state):
@@ -72,13 +85,15 @@ def squares(v: np.ndarray) -> np.ndarray:
     """``v·v`` per row of a row-major (n, k) array, summed a column at a time: twice as fast as a
     row-wise dot product on this layout, and the same sums, bit for bit, as the kernels' dot
     products on their column-major chunks."""
-    out = v[:, 0] * v[:, 0]
+    out: np.ndarray = v[:, 0] * v[:, 0]
     for j in range(1, v.shape[1]):
         out += v[:, j] * v[:, j]
     return out
 
 
-def default_boosts(state, extra, chunk: int = 1 << 16, v: float | None = None) -> list[np.ndarray]:
+def default_boosts(
+    state: Any, extra: Iterable[Any], chunk: int = 1 << 16, v: float | None = None
+) -> list[np.ndarray]:
     """Three orthogonal boosts of the case's velocity scale (``v``, else the state's), then the
     user's."""
     v = velocity_scale(state, chunk) if v is None else v
@@ -90,7 +105,7 @@ def _fmt(x: float) -> str:
 
 
 class _Comparison:
-    def __init__(self, tolerances, check_id: str, names: tuple[str, ...]) -> None:
+    def __init__(self, tolerances: Tolerances, check_id: str, names: tuple[str, ...]) -> None:
         self.rtol, self.atol = tolerances.for_check(check_id)
         self.max_change = {k: 0.0 for k in names}
         self.worst = {k: 0.0 for k in names}
@@ -122,7 +137,9 @@ class _Comparison:
 class Galilean(_Comparison):
     """Accumulates the changes of the supplies under each boost over the chunks."""
 
-    def __init__(self, body, boosts: list[np.ndarray], tolerances, agent: str = "mean") -> None:
+    def __init__(
+        self, body: type[Body], boosts: list[np.ndarray], tolerances: Tolerances, agent: str = "mean"
+    ) -> None:
         self.body, self.boosts, self.agent = body, boosts, agent
         self.n_samples = 0
         rows = shared_first(body.supplies)
@@ -130,7 +147,7 @@ class Galilean(_Comparison):
         self.shifted = tuple(s.name for s in rows if s.boost == Boost.SHIFT)
         super().__init__(tolerances, "galilean", (*self.invariant, *self.shifted))
 
-    def add(self, chunk, sup, m: int, picked: np.ndarray | None = None) -> None:
+    def add(self, chunk: Any, sup: Supplies, m: int, picked: np.ndarray | None = None) -> None:
         """Compare the supplies of a chunk of ``m`` samples with those of its boosts, at the
         samples ``picked`` (positions within the chunk; None: every sample)."""
         if picked is not None and picked.size == 0:
@@ -139,12 +156,12 @@ class Galilean(_Comparison):
         m = m if picked is None else picked.size
         self.compare_copies(sup, evaluate_copies(self.body, self.copies(chunk), m, self.agent), m)
 
-    def copies(self, state) -> list:
+    def copies(self, state: Any) -> list[Any]:
         """The state under each boost."""
         t = self.body.times(state)
         return [boost(state, C, t) for C in self.boosts]
 
-    def compare_copies(self, sup, boosted: list[dict], m: int) -> None:
+    def compare_copies(self, sup: Supplies, boosted: list[Supplies], m: int) -> None:
         """Compare the supplies ``sup`` of ``m`` samples with those of each boosted copy (in the
         boosts' order)."""
         self.n_samples += m
@@ -159,7 +176,7 @@ class Galilean(_Comparison):
                 shift = b.value - a.value - dot(P, C)
                 self.compare(name, np.abs(shift), a.scale + b.scale + P_size * norm(C))
 
-    def verdict(self, mass_failed: str | bool | None):
+    def verdict(self, mass_failed: str | bool | None) -> InvarianceVerdict:
         """The verdict; ``mass_failed`` names the failed mass check (``mass``, ``tip_mass``), if any."""
         from .report import InvarianceVerdict
 
@@ -205,7 +222,7 @@ def fixed_blocks(start: int, n: int) -> np.ndarray:
     return np.concatenate(spans) - start
 
 
-def subsample(state, sup, picked: np.ndarray | None, m: int):
+def subsample(state: Any, sup: Supplies, picked: np.ndarray | None, m: int) -> tuple[Any, Supplies]:
     """The samples ``picked`` of a chunk of ``m`` samples: its state (column-major) and its
     supplies; the chunk as it is when ``picked`` is None or every sample."""
     if picked is None or picked.size == m:
@@ -213,7 +230,7 @@ def subsample(state, sup, picked: np.ndarray | None, m: int):
     return select(state, picked), {k: Jump(*(select_rows(a, picked) for a in q)) for k, q in sup.items()}
 
 
-def evaluate_copies(body, copies: list, m: int, agent: str) -> list[dict]:
+def evaluate_copies(body: type[Body], copies: list[Any], m: int, agent: str) -> list[Supplies]:
     """The supplies of each of several transformed copies of ``m`` samples, from one evaluation
     of the copies stacked (:func:`~jumpcheck.bodies._base.stack`): numpy's cost per call is
     paid once for all of them."""
@@ -234,7 +251,9 @@ class Rotation(_Comparison):
     on the chunking), and the verdict says on how many samples.
     """
 
-    def __init__(self, body, tolerances, Q: np.ndarray | None = None, agent: str = "mean") -> None:
+    def __init__(
+        self, body: type[Body], tolerances: Tolerances, Q: np.ndarray | None = None, agent: str = "mean"
+    ) -> None:
         self.body, self.agent = body, agent
         self.Q = DEFAULT_ROTATION if Q is None else Q
         self.n_samples = 0
@@ -243,7 +262,7 @@ class Rotation(_Comparison):
         self.scalars = tuple(s.name for s in compared if s.kind == "scalar")
         super().__init__(tolerances, "rotation", (*self.vectors, *self.scalars))
 
-    def add(self, chunk, sup, start: int, n: int) -> None:
+    def add(self, chunk: Any, sup: Supplies, start: int, n: int) -> None:
         """Compare the supplies of the chunk's samples in the fixed blocks (:func:`fixed_blocks`)
         with those of the rotated state."""
         picked = fixed_blocks(start, n)
@@ -253,13 +272,13 @@ class Rotation(_Comparison):
         rotated = evaluate_copies(self.body, self.copies(part), picked.size, self.agent)
         self.compare_copies(sup, rotated, picked.size)
 
-    def copies(self, state) -> list:
+    def copies(self, state: Any) -> list[Any]:
         """The state rotated by Q."""
         return [rotate(state, self.Q)]
 
-    def compare_copies(self, sup, rotated: list[dict], m: int) -> None:
+    def compare_copies(self, sup: Supplies, copies: list[Supplies], m: int) -> None:
         """Compare the supplies ``sup`` of ``m`` samples with those of the rotated copy."""
-        (rotated,) = rotated
+        (rotated,) = copies
         self.n_samples += m
         for name in self.vectors:
             a, b = sup[name], rotated[name]
@@ -268,7 +287,7 @@ class Rotation(_Comparison):
             a, b = sup[name], rotated[name]
             self.compare(name, np.abs(b.value - a.value), a.scale + b.scale)
 
-    def verdict(self):
+    def verdict(self) -> InvarianceVerdict:
         from .report import InvarianceVerdict
 
         bad = self.failing()
@@ -296,14 +315,17 @@ class Coordinates(_Comparison):
     ``Body.change_coordinates``): every supply is a scalar or a spatial vector, so none may
     change. Like the rotation it is evaluated on the samples of the fixed blocks."""
 
-    def __init__(self, body, tolerances, L: np.ndarray | None = None, agent: str = "mean") -> None:
+    # body: one with change_coordinates (Body.has_coordinates), which Body itself does not declare
+    def __init__(
+        self, body: Any, tolerances: Tolerances, L: np.ndarray | None = None, agent: str = "mean"
+    ) -> None:
         self.body, self.agent = body, agent
         self.L = DEFAULT_COORDINATES if L is None else L
         self.n_samples = 0
         self.names = tuple(s.name for s in shared_first(body.supplies) if s.boost != Boost.FOLLOWS)
         super().__init__(tolerances, "coordinates", self.names)
 
-    def add(self, chunk, sup, start: int, n: int) -> None:
+    def add(self, chunk: Any, sup: Supplies, start: int, n: int) -> None:
         picked = fixed_blocks(start, n)
         if picked.size == 0:
             return
@@ -316,7 +338,7 @@ class Coordinates(_Comparison):
             a, b = sup[name], changed[name]
             self.compare(name, magnitude(b.value - a.value), a.scale + b.scale)
 
-    def verdict(self):
+    def verdict(self) -> InvarianceVerdict:
         from .report import InvarianceVerdict
 
         bad = self.failing()
@@ -333,7 +355,15 @@ class Coordinates(_Comparison):
         )
 
 
-def add(galilean: Galilean | None, rotation: Rotation | None, chunk, sup, start: int, m: int, picked) -> None:
+def add(
+    galilean: Galilean | None,
+    rotation: Rotation | None,
+    chunk: Any,
+    sup: Supplies,
+    start: int,
+    m: int,
+    picked: np.ndarray | None,
+) -> None:
     """The invariance checks wanted (None: not wanted) on a chunk of ``m`` samples from
     ``start``, the boosts at ``picked`` (None: every sample). When the boosts and the rotation
     fall on the same samples (no mass residual singled out others), the samples are selected

@@ -20,14 +20,19 @@ speed is the whole record's), the second checks. A sheet with samples along its 
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._types import Document
 from .errors import JumpcheckError, internal_errors
-from .report import Report
+from .report import CaseReport, Report
+
+if TYPE_CHECKING:
+    from .containers._layout import Array, Group
+    from .engine import Options
 
 #: engine chunks per part (one task each): 16 chunks of 65,536 samples, about 20 MB of a string
 CHUNKS_PER_PART = 16
@@ -48,7 +53,7 @@ class Rows:
     def ndim(self) -> int:
         return len(self.shape)
 
-    def __getitem__(self, key) -> np.ndarray:
+    def __getitem__(self, key: Any) -> np.ndarray:
         if self.container == "zarr":
             import zarr
 
@@ -71,7 +76,7 @@ def _container(path: str) -> str:
     )
 
 
-def _view(path: str, container: str):
+def _view(path: str, container: str) -> tuple[Group, Callable[[], None]]:
     """The store's groups and arrays (lazy), and a closer."""
     if container == "zarr":
         from .containers import zarr as z
@@ -94,7 +99,7 @@ def _skeleton(path: str, container: str) -> tuple[dict[str, Any], dict[str, Rows
     try:
         arrays: dict[str, tuple[str, Any]] = {}
 
-        def walk(group, prefix: str, where: str) -> None:
+        def walk(group: Group, prefix: str, where: str) -> None:
             for name, member in group.members.items():
                 if isinstance(member, _layout.Group):
                     walk(member, f"{prefix}{name}/", f"{where}{name}.")
@@ -123,25 +128,29 @@ def _skeleton(path: str, container: str) -> tuple[dict[str, Any], dict[str, Rows
     return tree, rows, n
 
 
-def _replace_reads(group, rows: Mapping[str, Rows], where: str):
+def _replace_reads(group: Group, rows: Mapping[str, Rows], where: str) -> Group:
     """The view with the arrays of ``rows`` read as their :class:`Rows` (nothing is read)."""
     from dataclasses import replace
 
     from .containers import _layout
 
-    members = {}
+    members: dict[str, Array | Group] = {}
     for name, member in group.members.items():
         field = f"{where}{name}"
         if isinstance(member, _layout.Group):
             members[name] = _replace_reads(member, rows, field + ".")
         elif field in rows:
-            members[name] = replace(member, read=lambda r=rows[field]: r)
+            members[name] = replace(member, read=_constant(rows[field]))
         else:
             members[name] = replace(member, read=_eager(member))
     return _layout.Group(members, group.attrs)
 
 
-def _eager(member):
+def _constant(value: Any) -> Callable[[], Any]:
+    return lambda: value
+
+
+def _eager(member: Array) -> Callable[[], Any]:
     value = member.read()
     return lambda: value
 
@@ -158,7 +167,14 @@ def _filled(tree: Mapping[str, Any], values: Mapping[str, np.ndarray], where: st
     return out
 
 
-def _part_document(skeleton, fields, offset: int, source: str, models, blocks):
+def _part_document(
+    skeleton: dict[str, Any],
+    fields: list[str],
+    offset: int,
+    source: str,
+    models: tuple[str, ...],
+    blocks: list[np.ndarray],
+) -> Document:
     """The validated document of one part; a bad value's index is the record's."""
     from .documents import parse
 
@@ -179,7 +195,15 @@ def _read(rows: list[Rows], start: int, stop: int) -> list[np.ndarray]:
     return [r[start:stop] for r in rows]
 
 
-def _prepare(skeleton, fields, offset: int, stop: int, source: str, models, rows):
+def _prepare(
+    skeleton: dict[str, Any],
+    fields: list[str],
+    offset: int,
+    stop: int,
+    source: str,
+    models: tuple[str, ...],
+    rows: list[Rows],
+) -> tuple[float, JumpcheckError | None]:
     """First pass over a part: (its largest |X_t|², None), or (0, the error of its input)."""
     from .bodies import for_document
     from .invariance import largest_speed_squared
@@ -192,12 +216,25 @@ def _prepare(skeleton, fields, offset: int, stop: int, source: str, models, rows
         return 0.0, err
 
 
-def _first_of(a, b):
+def _first_of(
+    a: tuple[float, JumpcheckError | None], b: tuple[float, JumpcheckError | None]
+) -> tuple[float, JumpcheckError | None]:
     """The largest speed of two consecutive parts, and the first error."""
     return max(a[0], b[0]), a[1] if a[1] is not None else b[1]
 
 
-def _tally(skeleton, fields, offset: int, stop: int, n: int, source: str, models, options, boosts, rows):
+def _tally(
+    skeleton: dict[str, Any],
+    fields: list[str],
+    offset: int,
+    stop: int,
+    n: int,
+    source: str,
+    models: tuple[str, ...],
+    options: Options,
+    boosts: list[np.ndarray],
+    rows: list[Rows],
+) -> Any:
     """Second pass over a part: the engine's accumulators of its samples."""
     from .bodies import for_document
     from .engine import Span, evaluate_case
@@ -208,18 +245,18 @@ def _tally(skeleton, fields, offset: int, stop: int, n: int, source: str, models
         return evaluate_case(for_document(document), document, source=source, options=options, span=span)
 
 
-def _reduce(items: list, combine):
+def _reduce(items: list[Any], combine: Callable[[Any, Any], Any]) -> Any:
     """A balanced tree of ``combine`` tasks over ``items`` in order (left before right)."""
-    import dask
+    from dask.delayed import delayed
 
-    task = dask.delayed(combine, pure=True)
+    task = delayed(combine, pure=True)
     while len(items) > 1:
         pairs = [task(items[i], items[i + 1]) for i in range(0, len(items) - 1, 2)]
         items = pairs + ([items[-1]] if len(items) % 2 else [])
     return items[0]
 
 
-def _compute(value, client):
+def _compute(value: Any, client: Any) -> Any:
     if client is None:
         return value.compute(scheduler="threads")
     return client.compute(value).result()
@@ -261,8 +298,10 @@ def check_record(
             client.close()
 
 
-def _check(source: str, options, models, client, chunks_per_part: int):
-    import dask
+def _check(
+    source: str, options: Options, models: tuple[str, ...], client: Any, chunks_per_part: int
+) -> CaseReport:
+    from dask.delayed import delayed
 
     from .bodies import for_document
     from .engine import Span, evaluate_case, merge, whole_chunk
@@ -286,13 +325,13 @@ def _check(source: str, options, models, client, chunks_per_part: int):
             source=source,
             field="jump.l",
         )
-    prepare = dask.delayed(_prepare, pure=True)
+    prepare = delayed(_prepare, pure=True)
     checked = [prepare(skeleton, fields, o, min(n, o + size), source, models, arrays) for o in offsets]
     v2, error = _compute(_reduce(checked, _first_of), client)
     if error is not None:
         raise error
     boosts = default_boosts(None, options.boosts, v=speed_of(v2))
-    tally = dask.delayed(_tally, pure=True)
+    tally = delayed(_tally, pure=True)
     tallies = [
         tally(skeleton, fields, o, min(n, o + size), n, source, models, options, boosts, arrays)
         for o in offsets
@@ -300,10 +339,14 @@ def _check(source: str, options, models, client, chunks_per_part: int):
     merged = _compute(_reduce(tallies, merge), client)
     coordinate = _coordinate(first, rows, merged, n, options.per_sample)
     span = Span(n, 0, boosts, options.chunk_size, merged=merged, coordinate=coordinate)
-    return evaluate_case(body, first, source=source, options=options, span=span)
+    report = evaluate_case(body, first, source=source, options=options, span=span)
+    assert isinstance(report, CaseReport), "a span with the merged tallies gives the report"
+    return report
 
 
-def _coordinate(first, rows: Mapping[str, Rows], merged, n: int, per_sample: bool):
+def _coordinate(
+    first: Document, rows: Mapping[str, Rows], merged: Any, n: int, per_sample: bool
+) -> tuple[str, Any] | None:
     """The record's coordinate (t, or l) where the report shows it: every sample with
     ``per_sample``, else the worst samples only (the others are zero pages, never touched)."""
     from .engine import _coordinate as coordinate_of

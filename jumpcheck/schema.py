@@ -8,7 +8,11 @@ and field documents (docs/reference/spec.md §6.2, for the bodies whose fields c
 from __future__ import annotations
 
 import json
-from typing import Annotated, Any, Union
+from typing import TYPE_CHECKING, Annotated, Any, Union
+
+if TYPE_CHECKING:
+    from .formats._spec import Block
+    from .lagrangian.body import ModelBody
 
 #: document kind -> (file name in schemas/, title)
 KINDS = {
@@ -17,7 +21,7 @@ KINDS = {
 }
 
 
-def _blocks(kind: str) -> list:
+def _blocks(kind: str) -> list[Block]:
     from .bodies import BODIES, is_model
     from .documents import block_of
 
@@ -29,7 +33,7 @@ def _blocks(kind: str) -> list:
     return [block_of({"kind": kind, "body": b}) for b in bodies]
 
 
-def document_schema(kind: str = "jump", body=None) -> dict[str, Any]:
+def document_schema(kind: str = "jump", body: type[ModelBody] | None = None) -> dict[str, Any]:
     """The schema of a document of ``kind`` ("jump" or "fields") of any built-in body, or of the
     model body ``body`` (see :func:`jumpcheck.lagrangian.body.model_body`)."""
     from pydantic import Field, TypeAdapter
@@ -40,9 +44,11 @@ def document_schema(kind: str = "jump", body=None) -> dict[str, Any]:
     blocks = _blocks(kind) if body is None else [format_of(body, kind)]
     models = tuple(pydantic_model(block) for block in blocks)
     if len(models) == 1:
-        adapter = TypeAdapter(models[0])
+        adapter: TypeAdapter[Any] = TypeAdapter(models[0])
     else:
-        adapter = TypeAdapter(Annotated[Union[models], Field(discriminator="body")])  # noqa: UP007
+        # a union of the models made at run time: a type to pydantic, a value to mypy
+        union: Any = Annotated[Union[models], Field(discriminator="body")]  # noqa: UP007
+        adapter = TypeAdapter(union)
     schema = {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": KINDS[kind][1],
@@ -58,6 +64,6 @@ def jump_schema() -> dict[str, Any]:
     return document_schema("jump")
 
 
-def schema_json(kind: str = "jump", body=None) -> str:
+def schema_json(kind: str = "jump", body: type[ModelBody] | None = None) -> str:
     """The schema as indented JSON text with a final newline."""
     return json.dumps(document_schema(kind, body), indent=2, ensure_ascii=False) + "\n"

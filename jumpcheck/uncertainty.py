@@ -29,23 +29,29 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .bodies._base import components, rows
+from ._types import Document
+from .bodies._base import CheckResult, components, rows
 from .kernels._jump import Jump, magnitude
 from .kernels.supplies import release_rate
 
+if TYPE_CHECKING:
+    from .bodies import Body
+    from .formats._spec import Block
 
-def _replace(record, **changes):
+
+def _replace(record: Document, **changes: Any) -> Document:
     """A copy of an immutable Record with some fields changed."""
     values = {k: getattr(record, k) for k in type(record).__slots__}
     return type(record)(**{**values, **changes})
 
 
-def _rows(record, block, start: int, stop: int):
+def _rows(record: Document, block: Block, start: int, stop: int) -> Document:
     """Samples ``start:stop`` of every array of a validated block (a broadcast one stays)."""
-    changes = {}
+    changes: dict[str, Any] = {}
     for name, f in block.fields.items():
         value = getattr(record, name, None)
         if value is None:
@@ -53,14 +59,14 @@ def _rows(record, block, start: int, stop: int):
         if isinstance(value, np.ndarray):
             changes[name] = rows(value, start, stop)
         elif f.kind == "block":
-            changes[name] = _rows(value, f.block, start, stop)
+            changes[name] = _rows(value, f.inner, start, stop)
     return _replace(record, **changes)
 
 
-def _uncertain_blocks(body, document) -> Iterator[tuple[str, object, object]]:
+def _uncertain_blocks(body: type[Body], document: Document) -> Iterator[tuple[str, Document, Document]]:
     """(label, block, its uncertainty record) for each block of the document that has one."""
     for label, f in body.document.fields.items():
-        if f.kind != "block" or "uncertainty" not in f.block.fields:
+        if f.kind != "block" or "uncertainty" not in f.inner.fields:
             continue
         block = getattr(document, label)
         delta = getattr(block, "uncertainty", None) if block is not None else None
@@ -68,12 +74,14 @@ def _uncertain_blocks(body, document) -> Iterator[tuple[str, object, object]]:
             yield label, block, delta
 
 
-def uncertain(body, document) -> bool:
+def uncertain(body: type[Body], document: Document) -> bool:
     """Whether any block of the document carries uncertainties (extracted data)."""
     return any(True for _ in _uncertain_blocks(body, document))
 
 
-def perturbations(body, document) -> Iterator[tuple[str, list[tuple[object, object]], np.ndarray | None]]:
+def perturbations(
+    body: type[Body], document: Document
+) -> Iterator[tuple[str, list[tuple[Document, ...]], np.ndarray | None]]:
     """``(field, [(document + δ_c, document - δ_c) for each uncertain component c], R)``, with ``R``
     (n, k, k) the correlation of the moved components' errors when the document gives one."""
     for label, block, delta in _uncertain_blocks(body, document):
@@ -86,7 +94,8 @@ def perturbations(body, document) -> Iterator[tuple[str, list[tuple[object, obje
             n = max(value.shape[0], d.shape[0])
             base = np.broadcast_to(value, (n, *value.shape[1:]))
             flat = np.broadcast_to(d, base.shape).reshape(n, -1)
-            pairs, moved = [], []
+            pairs: list[tuple[Document, ...]] = []
+            moved: list[int] = []
             for c in range(flat.shape[1]):
                 if not flat[:, c].any():
                     continue
@@ -110,12 +119,14 @@ def _combine(changes: list[np.ndarray], R: np.ndarray | None, radius: bool) -> n
     D = np.stack(changes)
     if R is None:
         size = np.linalg.norm(D.reshape(*D.shape[:2], -1), axis=-1) if radius else np.abs(D)
-        return size.sum(axis=0) ** 2
+        squared: np.ndarray = size.sum(axis=0) ** 2
+        return squared
     R = np.broadcast_to(R, (D.shape[1], *R.shape[1:]))
     flat = D.reshape(D.shape[0], D.shape[1], -1)
     var = np.einsum("mcd,cmk,dmk->mk", R, flat, flat)
     var = var.sum(axis=1) if radius else var.reshape(D.shape[1:])
-    return np.maximum(var, 0.0)
+    nonnegative: np.ndarray = np.maximum(var, 0.0)
+    return nonnegative
 
 
 @dataclass(frozen=True)
@@ -141,18 +152,25 @@ class ChunkUncertainty:
         return magnitude(self.supply(key, like))
 
 
+def _parts(result: CheckResult) -> list[Jump]:
+    """The residual components of a check result (none for a check that does not apply)."""
+    return [] if isinstance(result, str) else components(result)
+
+
 class Propagation:
     """Perturbed evaluations of a document, chunk by chunk as the engine goes."""
 
-    def __init__(self, body, document) -> None:
+    def __init__(self, body: type[Body], document: Document) -> None:
         self.body, self.document = body, document
 
     @classmethod
-    def of(cls, body, document) -> Propagation | None:
+    def of(cls, body: type[Body], document: Document) -> Propagation | None:
         """The propagation for a document with uncertainties, else None."""
         return cls(body, document) if uncertain(body, document) else None
 
-    def _changes(self, plus, minus, m: int, agent: str):
+    def _changes(
+        self, plus: Document, minus: Document, m: int, agent: str
+    ) -> tuple[dict[str, list[np.ndarray]], dict[str, np.ndarray]]:
         """Half the (signed) change of every residual component and supply between two documents."""
         a = self.body.evaluate(self.body.state(plus))
         b = self.body.evaluate(self.body.state(minus))
@@ -161,7 +179,7 @@ class Propagation:
         checks = {
             check_id: [
                 np.broadcast_to(0.5 * (ja.value - jb.value), (m, *np.shape(ja.value)[1:]))
-                for ja, jb in zip(components(ca), components(b.checks[check_id]), strict=True)
+                for ja, jb in zip(_parts(ca), _parts(b.checks[check_id]), strict=True)
             ]
             for check_id, ca in a.checks.items()
             if not isinstance(ca, str) and not isinstance(b.checks[check_id], str)
@@ -169,7 +187,7 @@ class Propagation:
         sa, sb = a.supplies(agent), b.supplies(agent)
         sa["G"] = Jump(release_rate(sa["A"], a.kinematics.speed)[0], sa["A"].scale)
         sb["G"] = Jump(release_rate(sb["A"], b.kinematics.speed)[0], sb["A"].scale)
-        supplies = {}
+        supplies: dict[str, np.ndarray] = {}
         for key, qa in sa.items():
             change = 0.5 * (qa.value - sb[key].value)
             supplies[key] = np.broadcast_to(change, (m, *np.shape(change)[1:]))

@@ -21,12 +21,13 @@ import os
 import signal
 import stat
 import threading
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO, Any
+from types import FrameType
+from typing import IO, Any, NoReturn
 
-from .containers import CONTAINERS, by_suffix
+from .containers import CONTAINERS, Container, by_suffix
 
 #: the marker in temporary files' names: ``.{name}.jumpcheck-{pid}.tmp``
 _TEMPORARY = ".jumpcheck-"
@@ -67,7 +68,7 @@ def _interruptible() -> Iterator[None]:
         yield
         return
 
-    def terminate(signum, frame):
+    def terminate(signum: int, frame: FrameType | None) -> NoReturn:
         raise SystemExit(128 + signum)
 
     previous = signal.signal(signal.SIGTERM, terminate)
@@ -86,7 +87,7 @@ def atomic_open(path: str | os.PathLike[str], *, text: bool = True) -> Iterator[
     the temporary file is removed and the target is left as it was. Text is
     UTF-8 and written as given (no newline translation).
     """
-    mode = {"mode": "w", "encoding": "utf-8", "newline": ""} if text else {"mode": "wb"}
+    mode: dict[str, Any] = {"mode": "w", "encoding": "utf-8", "newline": ""} if text else {"mode": "wb"}
     target = Path(os.path.realpath(path))
     try:
         existing = os.stat(target)
@@ -117,7 +118,9 @@ def atomic_open(path: str | os.PathLike[str], *, text: bool = True) -> Iterator[
             raise
 
 
-def refuse_inputs(output: str | os.PathLike[str] | None, inputs) -> None:
+def refuse_inputs(
+    output: str | os.PathLike[str] | None, inputs: Iterable[str | os.PathLike[str] | None]
+) -> None:
     """Refuse to write ``output`` when it is one of ``inputs`` (files a run reads: documents,
     models, states, configurations), or resolves to one: the same file through a symbolic
     or a hard link, or a file inside an input directory (a Zarr store). Writing there would
@@ -166,7 +169,9 @@ def atomic_write(path: str | os.PathLike[str], data: bytes) -> None:
         handle.write(data)
 
 
-def write_tree(tree: dict[str, Any], path: str | os.PathLike[str], container=None) -> None:
+def write_tree(
+    tree: dict[str, Any], path: str | os.PathLike[str], container: Container | None = None
+) -> None:
     """Write a tree in ``container`` (default: the one its suffix names, JSON when none does):
     through the container's own ``write(tree, path)`` when it has one (a Zarr store is a
     directory), else its ``dumps`` and an atomic write."""

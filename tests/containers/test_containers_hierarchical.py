@@ -306,7 +306,6 @@ def test_several_h5md_particle_groups_need_a_selection(tmp_path, fold_fields):
     assert jumpcheck.check(f"{path}::/particles/b").cases[0].n_samples == 25
 
 
-
 def test_an_h5md_position_that_is_a_dataset_is_one_line(tmp_path):
     """A particle group whose position is a dataset, not H5MD's group of value and time, is no
     particle group: exit 2 and one line (it was an internal error)."""
@@ -318,6 +317,7 @@ def test_an_h5md_position_that_is_a_dataset_is_one_line(tmp_path):
     assert result.exit_code == 2
     assert "H5MD file without a particle group holding position" in result.stderr
     assert "internal error" not in result.stderr
+
 
 # ---- bounded memory -----------------------------------------------------------------------------
 def test_large_arrays_are_memory_mapped_or_streamed(tmp_path, monkeypatch):

@@ -53,8 +53,8 @@ from ..errors import JumpcheckError
 from ._frames import Frames
 
 try:
-    from elastica import CallBackBaseClass
     from elastica._rotations import _inv_rotate
+    from elastica.callback_functions import CallBackBaseClass
 except ImportError as err:  # pragma: no cover - exercised only without the extra
     raise ImportError('the PyElastica recorder needs pyelastica: pip install "jumpcheck[elastica]"') from err
 
@@ -63,7 +63,7 @@ MU_RTOL = 1e-9
 BODIES = ("elastica", "string")
 
 
-def internal_force(rod) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def internal_force(rod: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(n, tangents, strain)`` at the rod's current state: the internal force of each element in
     the lab frame (e × 3), its unit tangent, and the shear/stretch strain σ − σ_rest (3 × e, the
     material frame), with PyElastica's law ``n = Qᵀ S (σ − σ_rest) / dilatation`` (as
@@ -82,17 +82,19 @@ def internal_force(rod) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return n, tangents.T, strain
 
 
-def axial_force(rod) -> np.ndarray:
+def axial_force(rod: Any) -> np.ndarray:
     """The tension of each element at the rod's current state: ``n · tangent``."""
     n, tangents, _ = internal_force(rod)
-    return np.einsum("ei,ei->e", n, tangents)
+    axial: np.ndarray = np.einsum("ei,ei->e", n, tangents)
+    return axial
 
 
-def curvature(rod) -> np.ndarray:
+def curvature(rod: Any) -> np.ndarray:
     """The curvature vector κ at the voronoi points (3 × (e − 1), material frame), from
     consecutive directors as PyElastica's ``_compute_bending_twist_strains``."""
     Q = np.ascontiguousarray(rod.director_collection, dtype=float)
-    return _inv_rotate(Q) / np.asarray(rod.rest_voronoi_lengths, dtype=float)
+    kappa: np.ndarray = _inv_rotate(Q) / np.asarray(rod.rest_voronoi_lengths, dtype=float)
+    return kappa
 
 
 def _one(values: np.ndarray, what: str, field: str, keyword: str) -> float:
@@ -106,19 +108,19 @@ def _one(values: np.ndarray, what: str, field: str, keyword: str) -> float:
     return float(values.ravel()[0])
 
 
-def mass_per_length(rod) -> float:
+def mass_per_length(rod: Any) -> float:
     """ρA of the rod at rest (one value, or JumpcheckError naming ``params.mu``)."""
     per_element = np.broadcast_to(rod.density * rod.volume / rod.rest_lengths, rod.rest_lengths.shape)
     return _one(per_element, "mass per length", "params.mu", "mu")
 
 
-def bending_stiffness(rod) -> float:
+def bending_stiffness(rod: Any) -> float:
     """EI of the rod (``bend_matrix[0, 0] = bend_matrix[1, 1]`` at every voronoi point)."""
     bend = np.asarray(rod.bend_matrix, dtype=float)
     return _one(np.concatenate([bend[0, 0], bend[1, 1]]), "bending stiffness", "params.B", "B")
 
 
-def rotary_inertia(rod) -> float:
+def rotary_inertia(rod: Any) -> float:
     """ρI per length (``mass_second_moment_of_inertia[0, 0] / rest_lengths``, both axes)."""
     J = np.asarray(rod.mass_second_moment_of_inertia, dtype=float)
     rest = np.asarray(rod.rest_lengths, dtype=float)
@@ -163,7 +165,7 @@ class RodRecord(Frames):
         self.couples: list[np.ndarray] = []
         self._stretch = self._shear = 0.0
 
-    def add(self, rod, time: float) -> None:
+    def add(self, rod: Any, time: float) -> None:
         """Record ``rod`` at ``time``."""
         if self.n_frames == 0:
             rest = np.asarray(rod.rest_lengths, dtype=float)
@@ -226,18 +228,19 @@ class RodRecord(Frames):
         return tree
 
 
-class FieldCallback(CallBackBaseClass):
+class FieldCallback(CallBackBaseClass[Any]):
     """Record a rod every ``step_skip`` steps into ``record`` (a :class:`RodRecord`; a new one by
     default, reachable as ``.record``), for ``simulator.collect_diagnostics(rod).using(...)``."""
 
     def __init__(self, step_skip: int = 1, record: RodRecord | None = None) -> None:
         super().__init__()
-        if not isinstance(step_skip, (int, np.integer)) or isinstance(step_skip, bool) or step_skip < 1:
+        # a caller's value is checked, whatever its annotation says
+        if not isinstance(step_skip, (int, np.integer)) or isinstance(step_skip, bool) or step_skip < 1:  # type: ignore[redundant-expr]
             raise JumpcheckError(f"must be a positive integer, got {step_skip!r}", field="step_skip")
         self.step_skip = int(step_skip)
         self.record = record if record is not None else RodRecord()
 
-    def make_callback(self, system, time, current_step: int) -> None:
+    def make_callback(self, system: Any, time: float, current_step: int) -> None:
         """Called by PyElastica after every step (and once at t = 0): keep every ``step_skip``-th."""
         if current_step % self.step_skip == 0:
             self.record.add(system, time)

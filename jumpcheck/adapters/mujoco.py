@@ -81,11 +81,11 @@ _CONNECT, _WELD = int(mujoco.mjtEq.mjEQ_CONNECT), int(mujoco.mjtEq.mjEQ_WELD)
 _SITE = int(mujoco.mjtObj.mjOBJ_SITE)
 
 
-def _name(model, body: int) -> str:
+def _name(model: Any, body: int) -> str:
     return model.body(body).name or f"#{body}"
 
 
-def body_ids(model, bodies: str | Sequence[str | int]) -> np.ndarray:
+def body_ids(model: Any, bodies: str | Sequence[str | int]) -> np.ndarray:
     """Body ids of ``bodies``: a glob pattern over body names (ids in tree order), or a list
     of names or ids in the order given."""
     if isinstance(bodies, str):
@@ -101,7 +101,7 @@ def body_ids(model, bodies: str | Sequence[str | int]) -> np.ndarray:
                 ids.append(model.body(item).id)
             except KeyError:
                 raise JumpcheckError(f"the model has no body named {item!r}", field="bodies") from None
-        elif isinstance(item, (int, np.integer)) and not isinstance(item, bool):
+        elif not isinstance(item, bool) and isinstance(item, (int, np.integer)):
             if not 1 <= item < model.nbody:
                 raise JumpcheckError(
                     f"body id {item} is not a body of the model (1 … {model.nbody - 1})", field="bodies"
@@ -128,7 +128,7 @@ class ChainRecorder(Frames):
 
     def __init__(
         self,
-        model,
+        model: Any,
         bodies: str | Sequence[str | int],
         *,
         end: str | int | None = None,
@@ -160,12 +160,12 @@ class ChainRecorder(Frames):
         self._state = np.empty(mujoco.mj_stateSize(model, self._spec))
 
     @property
-    def frame_data(self):
+    def frame_data(self) -> Any:
         """The recorder's own MjData at the last recorded frame (``mj_forward`` and
         ``mj_rnePostConstraint`` done): any other output of the simulator at the same instant."""
         return self._scratch
 
-    def record(self, data) -> None:
+    def record(self, data: Any) -> None:
         """Record the current instant of ``data`` (call after ``mj_step``, once per kept frame)."""
         if data.qpos.shape[0] != self.model.nq or data.qvel.shape[0] != self.model.nv:
             raise JumpcheckError("belongs to another model (its qpos/qvel sizes differ)", field="data")
@@ -180,7 +180,7 @@ class ChainRecorder(Frames):
         mujoco.mj_rnePostConstraint(self.model, d)
         self.append(d.time, *self.frame(d))
 
-    def frame(self, d) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def frame(self, d: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(X, X_t, sigma)`` of a data on which ``mj_forward`` and ``mj_rnePostConstraint`` ran."""
         ids = self.ids
         origin = d.xpos[ids]
@@ -212,7 +212,7 @@ class ChainRecorder(Frames):
         return X, X_t, sigma
 
 
-def held(model, d) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def held(model: Any, d: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The point forces of the constraints that hold bodies, as ``mj_rnePostConstraint`` adds them
     to ``cfrc_ext``: ``(body, force, point)`` per force (world frame). Contacts (``mj_contactForce``
     at the contact point: the force of geom1 on geom2, and its opposite), ``connect`` and ``weld``
@@ -257,7 +257,7 @@ def held(model, d) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.array(bodies, dtype=int), np.array(forces), np.array(points)
 
 
-def _check_chain(model, ids: np.ndarray) -> None:
+def _check_chain(model: Any, ids: np.ndarray) -> None:
     """Each body the child of the one before, with its ball or hinge joints at its origin."""
     if np.unique(ids).size != ids.size:
         raise JumpcheckError("a body is listed twice", field="bodies")
@@ -281,7 +281,7 @@ def _check_chain(model, ids: np.ndarray) -> None:
         )
 
 
-def _half_moment(model, ids: np.ndarray, axis: np.ndarray) -> np.ndarray:
+def _half_moment(model: Any, ids: np.ndarray, axis: np.ndarray) -> np.ndarray:
     """J = ½ √(m I⊥) per link: the first moment of half its mass about its centre, for two equal
     point masses that give its transverse inertia I⊥ (the mean over the two axes normal to the link)."""
     rot = _rotations(model.body_iquat[ids])
@@ -289,7 +289,8 @@ def _half_moment(model, ids: np.ndarray, axis: np.ndarray) -> np.ndarray:
     tensor = np.einsum("bij,bj,bkj->bik", rot, model.body_inertia[ids], rot)
     about_axis = np.einsum("bi,bij,bj->b", axis, tensor, axis)
     transverse = 0.5 * (np.trace(tensor, axis1=1, axis2=2) - about_axis)
-    return 0.5 * np.sqrt(model.body_mass[ids] * np.maximum(transverse, 0.0))
+    half: np.ndarray = 0.5 * np.sqrt(model.body_mass[ids] * np.maximum(transverse, 0.0))
+    return half
 
 
 def _rotations(quat: np.ndarray) -> np.ndarray:
@@ -305,7 +306,7 @@ def _rotations(quat: np.ndarray) -> np.ndarray:
     )
 
 
-def _end_offset(model, ids: np.ndarray, end: str | int | None) -> np.ndarray:
+def _end_offset(model: Any, ids: np.ndarray, end: str | int | None) -> np.ndarray:
     """The free end of the last link, in the last body's frame."""
     if end is not None:
         try:
@@ -329,7 +330,7 @@ def _end_offset(model, ids: np.ndarray, end: str | int | None) -> np.ndarray:
     return np.array(pos[-1], dtype=float)
 
 
-def _mass_per_length(model, ids: np.ndarray, lengths: np.ndarray, mu: float | None) -> float:
+def _mass_per_length(model: Any, ids: np.ndarray, lengths: np.ndarray, mu: float | None) -> float:
     if mu is not None:
         if not np.isfinite(mu) or mu <= 0:
             raise JumpcheckError(f"must be a positive number, got {mu!r}", field="params.mu")
@@ -348,7 +349,7 @@ def _mass_per_length(model, ids: np.ndarray, lengths: np.ndarray, mu: float | No
     return float(per_link[0] if same else model.body_mass[ids].sum() / lengths.sum())
 
 
-def load_model(path: str | os.PathLike[str]):
+def load_model(path: str | os.PathLike[str]) -> Any:
     """An MjModel from an MJCF/URDF file (or a compiled ``.mjb``), errors as JumpcheckError."""
     source = os.fspath(path)
     try:
@@ -414,7 +415,7 @@ def replay(
     model = load_model(model_path)
     source = os.fspath(states_path)
     arrays = _states(source)
-    key = next((k for k in ("state", "states") if k in arrays), None)
+    key: str | None = next((k for k in ("state", "states") if k in arrays), None)
     if key is None and len(arrays) == 1:
         key = next(iter(arrays))
     if key is None:

@@ -27,7 +27,8 @@ RENDERERS: dict[str, str] = {
 def get(name: str) -> Renderer:
     """An instance of the renderer registered as ``name``."""
     module, _, cls = RENDERERS[name].partition(":")
-    return getattr(importlib.import_module(module), cls)()
+    renderer: Renderer = getattr(importlib.import_module(module), cls)()
+    return renderer
 
 
 __all__ = ["RENDERERS", "RenderOptions", "Renderer", "get"]

@@ -6,7 +6,7 @@ aligned text); data from files is never parsed as markup.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, TextIO
+from typing import TYPE_CHECKING, Any, Literal, TextIO
 
 import numpy as np
 
@@ -66,6 +66,7 @@ def _series_rows(series: Series, coarser: bool) -> list[list[tuple[str, str]]]:
 
 def _verdict_line(series: Series) -> list[tuple[str, str]]:
     v = series.verdict
+    assert v is not None, "a verdict line is drawn for a series with a verdict"
     fail = "no τ" if v["tau_fail"] is None else f"τ < {num(v['tau_fail'])}"
     text = (
         f" {series.name}: |extrapolated − declared| = {num(v['deviation'])}, u = {num(v['uncertainty'])}, "
@@ -78,7 +79,7 @@ def _verdict_line(series: Series) -> list[tuple[str, str]]:
     return [(v["status"], _STYLE[v["status"]]), (text, "")]
 
 
-def blocks(report: ConvergenceReport) -> list:
+def blocks(report: ConvergenceReport) -> list[Any]:
     runs = _Table(
         [
             ("run", "right"),
@@ -104,6 +105,7 @@ def blocks(report: ConvergenceReport) -> list:
     record = any(s.stderr is not None for s in report.supplies.values())
     finest = "finest ± standard error" if record else "finest"
     coarser = len(report.runs) >= 4
+    more: list[tuple[str, Literal["left", "right"]]] = [("p, coarser triples", "right")] if coarser else []
     table = _Table(
         [
             ("supply", "left"),
@@ -113,7 +115,7 @@ def blocks(report: ConvergenceReport) -> list:
             ("extrapolated", "right"),
             ("GCI_fine", "right"),
             ("asymptotic", "left"),
-            *([("p, coarser triples", "right")] if coarser else []),
+            *more,
             ("verdict", "left"),
         ]
     )
@@ -126,7 +128,7 @@ def blocks(report: ConvergenceReport) -> list:
         else f"order {num(report.order)} assumed (two runs), Fs = 3"
     )
     title = [("resolution series", "bold"), (f" of {len(report.runs)} runs, finest first; {what}", "")]
-    out: list = [title, runs, [], table, []]
+    out: list[Any] = [title, runs, [], table, []]
     for series in report.supplies.values():
         if series.verdict is not None:
             out.append(_verdict_line(series))

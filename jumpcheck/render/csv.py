@@ -22,11 +22,14 @@ from __future__ import annotations
 
 import csv
 from collections.abc import Iterator
-from typing import TextIO
+from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
 
 from ..report import CaseReport, Report, SupplyStats
+
+if TYPE_CHECKING:
+    from ..quantities import SupplyInfo
 from ._base import Renderer, RenderOptions
 
 FIXED_COLUMNS = ("source", "case", "body", "agent", "sample", "t", "l")
@@ -54,7 +57,7 @@ def _orders(bodies: set[str]) -> tuple[list[str], list[str]]:
     from ..quantities import shared_first
 
     checks: list[str] = []
-    rows: dict[str, object] = {}
+    rows: dict[str, SupplyInfo] = {}
     for name in BODIES:
         if name in bodies:
             checks.extend(c.id for c in BODIES[name].checks if c.id not in checks)
@@ -68,7 +71,7 @@ def columns(report: Report) -> list[str]:
     check_ids: set[str] = set()
     for case in report.cases:
         for name, s in case.supplies.items():
-            if _per_sample(case, s) and name not in supplies:
+            if s.values is not None and _per_sample(case, s) and name not in supplies:
                 supplies[name] = _supply_columns(name, s.values)
         check_ids.update(c.id for c in case.checks)
     check_order, supply_order = _orders({case.body for case in report.cases})
@@ -100,7 +103,7 @@ def _case_matrix(case: CaseReport, header: list[str]) -> tuple[np.ndarray, np.nd
     if case.coordinate is not None:
         put(*case.coordinate)
     for name, s in case.supplies.items():
-        if _per_sample(case, s):
+        if s.values is not None and _per_sample(case, s):
             flat = s.values.reshape(n, -1)
             for j, col in enumerate(_supply_columns(name, s.values)):
                 put(col, flat[:, j], s.defined)

@@ -11,6 +11,7 @@ data), the supplies with their unit and per-frame δ, the invariance verdicts.
 
 from __future__ import annotations
 
+from collections.abc import Set
 from html import escape
 from typing import Any, TextIO
 
@@ -39,7 +40,7 @@ def _status(status: Status) -> str:
     return f'<span style="color:{_COLOURS[status]};font-weight:bold">{escape(status.value)}</span>'
 
 
-def _table(header: list[str], rows: list[list[str]], numbers: set[int] = frozenset()) -> str:
+def _table(header: list[str], rows: list[list[str]], numbers: Set[int] = frozenset()) -> str:
     head = "".join(f"<th>{escape(h)}</th>" for h in header)
     body = "".join(
         "<tr>"

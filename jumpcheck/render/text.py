@@ -10,11 +10,11 @@ Data (names, reasons, paths) is never parsed as markup.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, TextIO
+from typing import Any, Literal, TextIO
 
 import numpy as np
 
-from ..report import AGENT_SUPPLIES, CaseReport, Report, Status, worst_at
+from ..report import AGENT_SUPPLIES, CaseReport, CheckVerdict, Report, Status, worst_at
 from ._base import Renderer, RenderOptions
 from ._common import num as _num
 from ._common import safe, summary, units_line
@@ -32,7 +32,7 @@ Line = list[Cell]
 
 @dataclass
 class _Table:
-    columns: list[tuple[str, str]]  # (header, "left" | "right")
+    columns: list[tuple[str, Literal["left", "right"]]]
     rows: list[list[Cell]] = field(default_factory=list)
 
 
@@ -73,7 +73,7 @@ def _at(case: CaseReport, sample: int) -> str:
     return f"{label} ({name}={_num(value)})"
 
 
-def _worst(case: CaseReport, c) -> str:
+def _worst(case: CaseReport, c: CheckVerdict) -> str:
     return _at(case, c.worst_sample) if c.worst_sample is not None and c.applicable else ""
 
 
@@ -163,7 +163,7 @@ def _supplies(case: CaseReport) -> _Table:
     per-frame uncertainty δ of extracted data, in a column of its own (it is not the mean's)."""
     record = any(s.batches is not None for s in case.supplies.values())
     extracted = any(s.uncertainty is not None for s in case.supplies.values())
-    columns = [
+    columns: list[tuple[str, Literal["left", "right"]]] = [
         ("supply", "left"),
         ("mean ± standard error" if record else "mean", "right"),
         ("min", "right"),
@@ -226,7 +226,7 @@ def _draw_rich(blocks: list[Block], stream: TextIO) -> None:
             console.print(Text.assemble(*((safe(t), s) for t, s in block)) if block else "")
 
 
-def _uncertainty_note(c) -> str:
+def _uncertainty_note(c: CheckVerdict) -> str:
     if c.max_uncertainty is None:
         return ""
     return f"uncertainty δ up to {_num(c.max_uncertainty)}"

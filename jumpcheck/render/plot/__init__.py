@@ -16,14 +16,19 @@ with :func:`image`); nothing here reads files or writes them.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from ._case import LINEAR_DECADES, ROUNDING, figure, panels
 from ._context import Context, context
 from ._figure import DPI, FIGURE_FORMATS, WIDTH, figure_format, image, require
 from ._frame import frame_figure
 from ._summary import summary_figure
 
+if TYPE_CHECKING:
+    from ...report import CaseReport
 
-def figure_bytes(case, kind: str = "png", context: Context | None = None) -> bytes:
+
+def figure_bytes(case: CaseReport, kind: str = "png", context: Context | None = None) -> bytes:
     """The case's figure as a PNG, SVG or PDF file's bytes."""
     return image(figure(case, context), kind)
 

@@ -18,7 +18,7 @@ residual panel is ``rtol``, the bound where ``scale`` is large against ``atol/rt
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -30,6 +30,9 @@ from ...tolerances import COVERAGE
 from ...tolerances import ROUNDING as TERMS_ROUNDING
 from ...units import label as label_of
 from ._context import Context
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 from ._figure import (
     AXES,
     COMPONENT_COLORS,
@@ -48,7 +51,7 @@ from ._figure import (
 #: (or rtol) drawn, and linear below it, down to 0: a residual of exactly 0 is drawn at 0
 LINEAR_DECADES = 1
 #: the tolerance lines of the residual panel, one style each (dashes and colour), in rtol order
-_TOLERANCE_STYLES = (
+_TOLERANCE_STYLES: tuple[tuple[str, Any], ...] = (
     ("black", "--"),
     ("tab:red", ":"),
     ("tab:purple", "-."),
@@ -117,7 +120,7 @@ def _resolved(values: np.ndarray, scale: np.ndarray | None) -> tuple[np.ndarray,
 
 
 def _supply_panel(
-    ax, case: CaseReport, x: np.ndarray, quantity: str, names: list[str], context: Context | None
+    ax: Axes, case: CaseReport, x: np.ndarray, quantity: str, names: list[str], context: Context | None
 ) -> None:
     """Draw a panel's supplies, their bands, and the declared values with their tolerance.
 
@@ -128,9 +131,7 @@ def _supply_panel(
     marker = {"marker": "o", "markersize": 3} if n <= MARKED else {}
     width = 1.5 if n <= DASHED else 0.8
     declared = set(context.declared) if context else set()
-    scalars = [
-        m for m in names if case.supplies[m].values is not None and np.size(case.supplies[m].values) == n
-    ]
+    scalars = [m for m in names if (v := case.supplies[m].values) is not None and np.size(v) == n]
     banded = [m for m in scalars if m in declared] or scalars[:1]
     zeroed_any, any_value, all_zero, largest = False, False, True, 0.0
     extra: list[tuple[Any, str]] = []  # bands, declared lines and tolerances: listed after the supplies
@@ -152,7 +153,7 @@ def _supply_panel(
         finite = values[np.isfinite(values)]
         any_value = any_value or bool(finite.size)
         all_zero = all_zero and not bool(np.any(finite != 0))
-        style = dict(marker)
+        style: dict[str, Any] = dict(marker)
         if c == 1:
             colors = [_SCALAR_COLORS[scalar % len(_SCALAR_COLORS)]]
             dashes = _SCALAR_LINES[scalar % len(_SCALAR_LINES)] if n <= DASHED else "-"
@@ -253,7 +254,9 @@ def _coincide(a: np.ndarray, b: np.ndarray) -> bool:
     return bool(np.all(np.abs(a[both] - b[both]) <= 1e-3 * size))
 
 
-def _declared(ax, case: CaseReport, x, name: str, c: int, context: Context) -> list[tuple[Any, str]]:
+def _declared(
+    ax: Axes, case: CaseReport, x: np.ndarray, name: str, c: int, context: Context
+) -> list[tuple[Any, str]]:
     """The declared value of a supply (a dashed line) and its tolerance band around it (edged,
     so that the bands of a vector's components stay apart); their legend entries."""
     n = case.n_samples
@@ -271,7 +274,7 @@ def _declared(ax, case: CaseReport, x, name: str, c: int, context: Context) -> l
         else:
             size = context.scales[name] + np.linalg.norm(target, axis=1)
         bound = verdict.atol + verdict.rtol * size
-    out = []
+    out: list[tuple[Any, str]] = []
     for j in range(c):
         suffix = f"_{AXES[j]}" if c == 3 else ""
         (line,) = ax.plot(
@@ -306,7 +309,7 @@ def _declared(ax, case: CaseReport, x, name: str, c: int, context: Context) -> l
     return out
 
 
-def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str]]:
+def _residuals(ax: Axes, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str]]:
     """Each applicable check's scaled residual and its rtol line; the legend's (handles, labels)."""
     n = case.n_samples
     small = n <= MARKED
@@ -321,7 +324,7 @@ def _residuals(ax, case: CaseReport, x: np.ndarray) -> tuple[list[Any], list[str
         lowest = min(lowest, float(positive.min(initial=np.inf)))
         # earlier checks get larger markers, drawn below: equal residuals show as rings
         size = max(3.0, 7.0 - 0.5 * i)
-        style = {"marker": _MARKERS[i % len(_MARKERS)], "markersize": size} if small else {}
+        style: dict[str, Any] = {"marker": _MARKERS[i % len(_MARKERS)], "markersize": size} if small else {}
         dashes = _LINES[i % len(_LINES)] if n <= DASHED else "-"
         ax.plot(
             x,

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..._types import Document
 from ...bodies import for_document
 from ...bodies._base import take
 from ...engine import DEFAULT_CHUNK, Options, declared_supplies
@@ -32,7 +33,7 @@ class Context:
     physical: Mapping[str, np.ndarray] = field(default_factory=dict)
 
 
-def context(document, options: Options, agent: str | None = None) -> Context:
+def context(document: Document, options: Options, agent: str | None = None) -> Context:
     """The context of a validated jump-state document checked with ``options``; ``agent`` is
     the case's agent (``CaseReport.agent``: A's and G's scales depend on it)."""
     body = for_document(document)

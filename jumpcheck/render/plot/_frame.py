@@ -17,11 +17,15 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ...tolerances import COVERAGE
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.ticker import NullLocator
 from ...units import label as label_of
 from ._figure import (
     AXES,
@@ -73,14 +77,15 @@ def _projection(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return mean, basis
 
 
-def _nodes_panel(ax, d: dict[str, Any], units: dict[str, str] | None = None) -> None:
+def _nodes_panel(ax: Axes, d: dict[str, Any], units: dict[str, str] | None = None) -> None:
     """The frame's curve in its plane, each side's window, the discontinuity and its tangents."""
     X = np.asarray(d["nodes"]["X"], dtype=float)
     s = np.asarray(d["nodes"]["s"], dtype=float)
     mean, basis = _projection(X)
 
-    def project(points):
-        return (np.asarray(points, dtype=float).reshape(-1, 3) - mean) @ basis.T
+    def project(points: Any) -> np.ndarray:
+        projected: np.ndarray = (np.asarray(points, dtype=float).reshape(-1, 3) - mean) @ basis.T
+        return projected
 
     p = project(X)
     ax.plot(p[:, 0], p[:, 1], "-", color="0.75", linewidth=1.0, zorder=1)
@@ -128,7 +133,7 @@ def _nodes_panel(ax, d: dict[str, Any], units: dict[str, str] | None = None) -> 
                 },
             )
         ax.plot(*at, "*", color="black", markersize=11, zorder=4, label=f"discontinuity, s0 = {d['s0']:.4g}")
-    if (units or {}).get("X"):
+    if units and units.get("X"):
         ax.set_xlabel(f"in-plane coordinate ({units['X']})", fontsize=7)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_title(
@@ -139,7 +144,7 @@ def _nodes_panel(ax, d: dict[str, Any], units: dict[str, str] | None = None) -> 
     ax.legend(fontsize=7, loc="best", framealpha=0.85)
 
 
-def _choices(ax, d: dict[str, Any]) -> None:
+def _choices(ax: Axes, d: dict[str, Any]) -> None:
     """The table of choices: per limit and side, gap, window, degree, |δ| and its largest part."""
     ax.set_axis_off()
     parts = ("noise", "truncation", "plateau", "time", "track")
@@ -180,7 +185,7 @@ def _choices(ax, d: dict[str, Any]) -> None:
     text.set_in_layout(False)
 
 
-def _fit_panel(ax, d: dict[str, Any], name: str, units: dict[str, str] | None = None) -> None:
+def _fit_panel(ax: Axes, d: dict[str, Any], name: str, units: dict[str, str] | None = None) -> None:
     s0 = d["s0"]
     sides = [side for side in _sides(d) if name in d["sides"][side]]
     spans = [np.asarray(d["sides"][side][name]["window_s"], dtype=float) for side in sides]
@@ -254,7 +259,7 @@ def _fit_panel(ax, d: dict[str, Any], name: str, units: dict[str, str] | None = 
     ax.grid(True, alpha=0.3)
 
 
-def _scan_panel(ax, d: dict[str, Any], name: str) -> None:
+def _scan_panel(ax: Axes, d: dict[str, Any], name: str) -> None:
     """|estimate − limit| against the gap, for the chosen window and degree and for each gap's
     reference candidate; the limit's |δ| dotted; the chosen gap marked."""
     found: list[float] = []
@@ -294,7 +299,7 @@ def _scan_panel(ax, d: dict[str, Any], name: str) -> None:
     ax.grid(True, which="major", alpha=0.3)
 
 
-def _no_ticks():
+def _no_ticks() -> NullLocator:
     from matplotlib.ticker import NullLocator
 
     return NullLocator()

@@ -65,9 +65,9 @@ def _label(source: str, folder: str, case_status: Status, invariance_failed: lis
 def ratios(report: Report) -> list[list[tuple[str, Status, float]]]:
     """Per case, each applicable check's (id, status, worst |r|/scale ÷ rtol); rtol 0 gives
     inf for a residual and 0 for none."""
-    out = []
+    out: list[list[tuple[str, Status, float]]] = []
     for case in report.cases:
-        row = []
+        row: list[tuple[str, Status, float]] = []
         for c in case.checks:
             if c.status == Status.NA or c.max_scaled_residual is None:
                 continue

@@ -8,12 +8,21 @@ same functions the library and the configuration use (:mod:`jumpcheck.quantities
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
 
 from ._version import __version__
 from .errors import JumpcheckError
 from .report import EXIT_INPUT
+
+if TYPE_CHECKING:
+    from .commands import CheckRequest
+    from .extract import Settings
+
+#: a click command that a shared group of options decorates
+_F = TypeVar("_F", bound=Callable[..., Any])
 
 EPILOG_VALIDATE = """\b
 Examples:
@@ -85,7 +94,7 @@ Examples:
 """
 
 
-def _extraction_options(command):
+def _extraction_options(command: _F) -> _F:
     """The fit settings of field extraction (jumpcheck.extract.Settings)."""
     count = click.IntRange(min=0)
     options = [
@@ -116,7 +125,15 @@ def _extraction_options(command):
     return command
 
 
-def _settings(degree, window, gap, frames, time_degree, time_window, block):
+def _settings(
+    degree: int | None,
+    window: int | None,
+    gap: int | None,
+    frames: str | None,
+    time_degree: int | None,
+    time_window: int | None,
+    block: int | None,
+) -> Settings | None:
     """The fit settings given on the command line; None when none is (the defaults: a jump
     document's check then never imports the extraction)."""
     if all(v is None for v in (degree, window, gap, frames, time_degree, time_window, block)):
@@ -138,7 +155,7 @@ def _bad_parameter(err: JumpcheckError) -> click.BadParameter:
     return click.BadParameter(err.message)
 
 
-def _parse_expect(ctx, param, values: tuple[str, ...]):
+def _parse_expect(ctx: click.Context, param: click.Parameter, values: tuple[str, ...]) -> dict[str, Any]:
     """``--expect P=0,E=0`` / ``P=1,2,3`` (repeatable) -> declared supplies, by name."""
     if not values:
         return {}
@@ -151,7 +168,7 @@ def _parse_expect(ctx, param, values: tuple[str, ...]):
         raise click.BadParameter(err.located().removeprefix("--expect").lstrip(".: ")) from None
 
 
-def _parse_map(ctx, param, values: tuple[str, ...]):
+def _parse_map(ctx: click.Context, param: click.Parameter, values: tuple[str, ...]) -> dict[str, str | float]:
     """``--map X=position,X_t=velocity,sigma=tension`` (repeatable) -> {role: name}."""
     if not values:
         return {}
@@ -170,13 +187,15 @@ _MAP_HELP = (
 )
 
 
-def _map_option(command):
+def _map_option(command: _F) -> _F:
     return click.option(
         "--map", "mapping", multiple=True, callback=_parse_map, metavar="ROLE=NAME,..", help=_MAP_HELP
     )(command)
 
 
-def _parse_boost(ctx, param, values: tuple[str, ...]) -> tuple[tuple[float, float, float], ...]:
+def _parse_boost(
+    ctx: click.Context, param: click.Parameter, values: tuple[str, ...]
+) -> tuple[tuple[float, float, float], ...]:
     from .quantities import parse_boosts
 
     try:
@@ -208,7 +227,7 @@ def _format_choices() -> list[str]:
     return list(RENDERERS)
 
 
-def _check_ids(ctx, param, values: tuple[str, ...]) -> tuple[str, ...]:
+def _check_ids(ctx: click.Context, param: click.Parameter, values: tuple[str, ...]) -> tuple[str, ...]:
     if not values:
         return values
     from .api import known_check_ids
@@ -221,7 +240,7 @@ def _check_ids(ctx, param, values: tuple[str, ...]) -> tuple[str, ...]:
         raise click.BadParameter(f"{err.message} (known: {', '.join(sorted(known))})") from None
 
 
-def _check_options(command):
+def _check_options(command: _F) -> _F:
     """The options that decide the checks, shared by validate and plot."""
     for option in reversed(
         [
@@ -312,23 +331,23 @@ def _check_options(command):
 
 
 def _check_request(
-    rtol,
-    atol,
-    boost,
-    expect,
-    skip,
-    only,
-    agent,
-    passive,
-    strict,
-    over,
-    invariance,
-    model,
-    config,
-    no_config,
-    mapping,
-    **fits,
-):
+    rtol: float | None,
+    atol: float | None,
+    boost: tuple[tuple[float, float, float], ...],
+    expect: dict[str, Any],
+    skip: tuple[str, ...],
+    only: tuple[str, ...],
+    agent: Any,
+    passive: bool,
+    strict: bool,
+    over: str | None,
+    invariance: str | None,
+    model: str | None,
+    config: str | None,
+    no_config: bool,
+    mapping: dict[str, str | float],
+    **fits: Any,
+) -> CheckRequest:
     from .commands import CheckRequest
 
     if config is not None and no_config:
@@ -357,7 +376,7 @@ def _check_request(
     )
 
 
-def _use_model(ctx, param, value: str | None):
+def _use_model(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
     """Register the model before the other options are parsed (they may name its checks and
     supplies); a model that cannot be loaded is reported by the command, in one line."""
     if value is None:
@@ -371,7 +390,7 @@ def _use_model(ctx, param, value: str | None):
     return value
 
 
-def _parse_agent(ctx, param, value: str | None):
+def _parse_agent(ctx: click.Context, param: click.Parameter, value: str | None) -> Any:
     if value is None:
         return None
     from .quantities import parse_agent
@@ -430,7 +449,18 @@ def _parse_agent(ctx, param, value: str | None):
 )
 @_check_options
 @_extraction_options
-def validate(paths, fmt, output, per_sample, inconclusive, jobs, scheduler, quiet, color, **checks) -> None:
+def validate(
+    paths: tuple[str, ...],
+    fmt: str,
+    output: str | None,
+    per_sample: bool,
+    inconclusive: str | None,
+    jobs: int,
+    scheduler: str | None,
+    quiet: bool,
+    color: str,
+    **checks: Any,
+) -> None:
     """Check the jump conditions of each PATH (JSON, NPZ, HDF5, Zarr, netCDF; '-' reads standard input)."""
     from .commands import ValidateRequest, execute_validate
 
@@ -477,7 +507,9 @@ def validate(paths, fmt, output, per_sample, inconclusive, jobs, scheduler, quie
 )
 @_check_options
 @_extraction_options
-def plot(paths, output, frame, summary, jobs, **checks) -> None:
+def plot(
+    paths: tuple[str, ...], output: str, frame: int | None, summary: bool, jobs: int, **checks: Any
+) -> None:
     """Draw PATH's supplies and each check's scaled residual against its tolerance; a frame of
     a field document (--frame); or a summary of several files."""
     from .commands import PlotRequest, execute_plot
@@ -517,7 +549,16 @@ def plot(paths, output, frame, summary, jobs, **checks) -> None:
     "imported) or a built-in model (string, elastica, extensible-string).",
 )
 @_extraction_options
-def extract(path, output, fmt, mapping, config, no_config, model, **fits):
+def extract(
+    path: str,
+    output: str | None,
+    fmt: str | None,
+    mapping: dict[str, str | float],
+    config: str | None,
+    no_config: bool,
+    model: str | None,
+    **fits: Any,
+) -> None:
     """Estimate one-sided limits, with uncertainties, from the field document PATH.
 
     The result is a jump-state document whose sides carry an 'uncertainty'
@@ -573,8 +614,8 @@ inconclusive.
 """
 
 
-def _numbers(kind):
-    def parse(ctx, param, value: str | None):
+def _numbers(kind: type[float] | type[int]) -> Callable[[click.Context, click.Parameter, str | None], Any]:
+    def parse(ctx: click.Context, param: click.Parameter, value: str | None) -> tuple[Any, ...] | None:
         if value is None:
             return None
         try:
@@ -669,23 +710,23 @@ def _numbers(kind):
 @_map_option
 @_extraction_options
 def converge(
-    paths,
-    h,
-    nodes,
-    order,
-    expect,
-    rtol,
-    atol,
-    coverage,
-    agent,
-    fmt,
-    output,
-    color,
-    inconclusive,
-    model,
-    mapping,
-    **fits,
-):
+    paths: tuple[str, ...],
+    h: tuple[float, ...] | None,
+    nodes: tuple[int, ...] | None,
+    order: float | None,
+    expect: dict[str, Any],
+    rtol: float | None,
+    atol: float | None,
+    coverage: float,
+    agent: Any,
+    fmt: str,
+    output: str | None,
+    color: str,
+    inconclusive: str | None,
+    model: str | None,
+    mapping: dict[str, str | float],
+    **fits: Any,
+) -> None:
     """Runs of one problem at several resolutions: observed order, Richardson extrapolation,
     grid-convergence index and a verdict on the extrapolated supplies."""
     from .commands import ConvergeRequest, execute_converge
@@ -731,7 +772,7 @@ def record() -> None:
     type=click.Path(dir_okay=False, writable=True),
     help="Write the field document here (.json, .npz, .h5, .zarr, .nc; default JSON to stdout).",
 )
-def record_mujoco(model, states, bodies, end, output) -> None:
+def record_mujoco(model: str, states: str, bodies: str, end: str | None, output: str | None) -> None:
     """Replay STATES (NPZ from mujoco.rollout: state, optional control and control_spec) through MODEL."""
     from .commands import RecordRequest, execute_record_mujoco
 
@@ -747,7 +788,7 @@ def record_mujoco(model, states, bodies, end, output) -> None:
     help="The conditions derived from a model file or a built-in model (extensible-string …).",
 )
 @click.option("--latex", is_flag=True, help="With --model: a LaTeX align block tagged with the check ids.")
-def equations(body, model, latex) -> None:
+def equations(body: str | None, model: str | None, latex: bool) -> None:
     """Print the jump conditions of BODY (string, sheet, elastica; default all) with check ids.
 
     \b
@@ -771,7 +812,7 @@ def equations(body, model, latex) -> None:
 )
 @click.option("--list", "list_", is_flag=True, help="List the built-in samples.")
 @click.option("--all", "all_", is_flag=True, help="Write every sample into the folder given by -o.")
-def sample(name, output, list_, all_) -> None:
+def sample(name: str | None, output: str | None, list_: bool, all_: bool) -> None:
     """Write the built-in exact solution NAME (JSON to stdout without -o).
 
     \b
@@ -796,7 +837,7 @@ def sample(name, output, list_, all_) -> None:
 )
 @click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write the schema here.")
 @click.option("--model", metavar="PATH|NAME", help="The documents of this model (body 'model').")
-def schema(kind, output, model) -> None:
+def schema(kind: str, output: str | None, model: str | None) -> None:
     """Print the JSON Schema of jump-state (or field) documents.
 
     \b

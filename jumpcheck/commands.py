@@ -9,16 +9,21 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, BinaryIO, TextIO
+from typing import IO, TYPE_CHECKING, Any, BinaryIO, TextIO, cast
 
 from .config import Config, Names, load, refuse_loosening, search
 from .errors import JumpcheckError, internal_errors
 from .report import EXIT_FAIL, EXIT_INCONCLUSIVE, EXIT_INPUT, EXIT_OK, InputError
 
 if TYPE_CHECKING:
+    from .bodies import Body
+    from .containers import Container
+    from .containers._layout import RoleMap
+    from .documents import Loader
     from .engine import Options
+    from .lagrangian.body import ModelBody
 
 
 @dataclass(frozen=True)
@@ -55,7 +60,7 @@ class CheckRequest:
         return bool(self.strict if self.strict is not None else config.strict)
 
 
-def use_model(spec: str):
+def use_model(spec: str) -> type[ModelBody]:
     """Load a model named on the command line or in the configuration (a built-in model's name or
     a model file's path: trusted code, imported) and register its body, so that its check ids
     and supplies are known; JumpcheckError (one line) if it cannot be loaded."""
@@ -67,14 +72,14 @@ def use_model(spec: str):
     return model_body(spec)
 
 
-def roles(mapping: Mapping[str, Any], config: Config):
+def roles(mapping: Mapping[str, Any], config: Config) -> RoleMap | None:
     """The command line's mapping over the configuration's (None when neither maps anything)."""
     from .containers._layout import RoleMap
 
     return RoleMap.of(mapping, config.mapping) if (mapping or config.mapping) else None
 
 
-def loader(request: CheckRequest, config: Config):
+def loader(request: CheckRequest, config: Config) -> Loader:
     """How documents are loaded: within the configuration's limits, strictly if asked, field
     documents extracted with the request's settings, files in other layouts read through the
     request's mapping over the configuration's; model documents may name the models of the
@@ -174,7 +179,7 @@ def options(request: CheckRequest, config: Config, *, per_sample: bool) -> Optio
     )
 
 
-def _isatty(stream: TextIO) -> bool:
+def _isatty(stream: IO[Any]) -> bool:
     try:
         return stream.isatty()
     except (AttributeError, ValueError):
@@ -249,7 +254,7 @@ def execute_validate(
 
     try:
         with atomic_open(request.output) as handle:
-            renderer.write(report, handle, render_options)
+            renderer.write(report, cast(TextIO, handle), render_options)  # opened as text
     except OSError as err:
         stderr.write(f"{request.output}: cannot write: {err.strerror or err}\n")
         return EXIT_INPUT
@@ -265,7 +270,7 @@ def _with_inconclusive(code: int, mode: str | None, stderr: TextIO) -> int:
     return EXIT_FAIL if mode == "fail" else EXIT_OK
 
 
-def _refused(output: str | None, inputs, stderr: TextIO) -> bool:
+def _refused(output: str | None, inputs: list[str | None], stderr: TextIO) -> bool:
     """Whether ``output`` is one of ``inputs`` (see :func:`jumpcheck.writers.refuse_inputs`),
     said in one line."""
     from .writers import refuse_inputs
@@ -341,7 +346,7 @@ def _plot_mode(request: PlotRequest) -> str:
     return "frame"
 
 
-def _case(path: str, opts: Options, documents) -> tuple[Any, list[str]]:
+def _case(path: str, opts: Options, documents: Loader) -> tuple[Any, list[str]]:
     """How to draw a document's figure, and its extraction's diagnostics."""
     from .engine import check_document
     from .render import plot
@@ -353,7 +358,7 @@ def _case(path: str, opts: Options, documents) -> tuple[Any, list[str]]:
     return (lambda: plot.figure(case, context)), list(messages)
 
 
-def _frame(path: str, request: PlotRequest, documents) -> tuple[Any, list[str]]:
+def _frame(path: str, request: PlotRequest, documents: Loader) -> tuple[Any, list[str]]:
     """How to draw a field document's frame, and its extraction's diagnostics."""
     from .documents import validated
     from .extract import diagnose
@@ -381,7 +386,7 @@ def _frame(path: str, request: PlotRequest, documents) -> tuple[Any, list[str]]:
     return draw, diagnosis["messages"]
 
 
-def _drawn(draw, kind: str, output: str, stderr: TextIO) -> bytes | None:
+def _drawn(draw: Callable[[], Any], kind: str, output: str, stderr: TextIO) -> bytes | None:
     """The bytes of the figure ``draw()`` makes, or None after one line on ``stderr``."""
     from .render import plot
 
@@ -424,12 +429,12 @@ class ExtractRequest:
     model: str | None = None
 
 
-def _extract_container(request: ExtractRequest):
+def _extract_container(request: ExtractRequest) -> Container:
     """The container the extraction is written in: --format, else the output's suffix, else JSON."""
     from .containers import CONTAINERS, by_suffix
 
     to_stdout = request.output in (None, "-")
-    named = by_suffix(request.output) if not to_stdout else None
+    named = by_suffix(request.output) if request.output is not None and not to_stdout else None
     if request.format is not None:
         container = CONTAINERS.get(request.format) or by_suffix(f"x.{request.format}")  # nc, h5
         if container is None:
@@ -493,9 +498,11 @@ def execute_extract(
             stdout.write(data.decode())
         else:
             stdout.flush()
+            assert binary is not None, "checked above: a binary container needs a binary stdout"
             binary.write(data)
             binary.flush()
         return EXIT_OK
+    assert request.output is not None, "not standard output: a file"
     try:
         write_tree(tree, request.output, container)
     except JumpcheckError as err:
@@ -543,7 +550,7 @@ def execute_equations(
     return EXIT_OK
 
 
-def _supply_words(cls, stdout: TextIO, indent: str) -> None:
+def _supply_words(cls: type[Body], stdout: TextIO, indent: str) -> None:
     stdout.write(
         f"{indent}supplies (P and E are the paper's brackets: F_ext = -P is the external force,\n"
         f"{indent}E > 0 is power taken out of the body at the discontinuity):\n"
@@ -770,7 +777,7 @@ def execute_converge(
 
     try:
         with atomic_open(request.output) as handle:
-            render.write_format(report, request.format, handle, False)
+            render.write_format(report, request.format, cast(TextIO, handle), False)  # opened as text
     except OSError as err:
         stderr.write(f"{request.output}: cannot write: {err.strerror or err}\n")
         return EXIT_INPUT

@@ -55,6 +55,7 @@ from .containers._layout import parse_mapping
 from .errors import JumpcheckError
 from .limits import DEFAULT, Limits
 from .quantities import (
+    Ambiguous,
     SupplyInfo,
     check_ids,
     describe,
@@ -99,7 +100,7 @@ class Names:
 
     checks: Callable[[], Collection[str]]
     formats: Callable[[], Collection[str]]
-    supplies: Callable[[], Mapping[str, SupplyInfo]]
+    supplies: Callable[[], Mapping[str, SupplyInfo | Ambiguous]]
     #: loads the configuration's ``model`` before its check ids and supplies are validated (the
     #: model's become known); None: a model is only recorded
     model: Callable[[str], Any] | None = None

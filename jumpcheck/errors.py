@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator
 from contextlib import contextmanager
+from types import ModuleType
 
 #: where an internal error should be reported
 ISSUES = "https://github.com/jumpcheck/jumpcheck/issues"
@@ -92,7 +93,9 @@ class MissingExtra(JumpcheckError, ImportError):
     an import)."""
 
 
-def require(module: str, extra: str, needs: str, *, source: str | None = None, field: str | None = None):
+def require(
+    module: str, extra: str, needs: str, *, source: str | None = None, field: str | None = None
+) -> ModuleType:
     """Import ``module`` (the top-level name of an optional dependency) and return it, or raise
     :class:`MissingExtra`: ``{needs}: pip install "jumpcheck[{extra}]"`` (``needs``: "models
     need sympy")."""

@@ -72,7 +72,7 @@ class RecordCheck:
     ) -> tuple[list[Jump], list[np.ndarray]]:
         """The residual components and their uncertainties of samples ``start:stop``."""
         m = stop - start
-        extra = 0.0
+        extra: np.ndarray | float = 0.0
         if self.supply_scale is not None:
             extra = np.broadcast_to(supplies[self.supply_scale].scale, (m,))
         parts = [

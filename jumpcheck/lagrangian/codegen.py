@@ -39,7 +39,7 @@ from sympy.printing.numpy import NumPyPrinter
 from ..errors import JumpcheckError
 from ..kernels._jump import Jump, Term, jump
 from .derive import Derivation, derive
-from .model import Model, Vec, gram, gram_info, parse_jet
+from .model import GramInfo, Model, Vec, gram, gram_info, parse_jet
 
 
 def _col(c: Any) -> Any:
@@ -124,6 +124,13 @@ def _needed_quantities(b: _Builder, exprs: Iterable[sp.Expr]) -> list[sp.Symbol]
     return [s for s in order if s in need]
 
 
+def _gram_pair(g: sp.Symbol) -> GramInfo:
+    """The basis vectors of a dot-product symbol (one that :func:`gram_info` knows)."""
+    info = gram_info(g)
+    assert info is not None, f"{g} is a dot product of basis vectors"
+    return info
+
+
 def _with_norms(expr: sp.Expr) -> sp.Expr:
     """``sqrt(u·u) -> |u|`` so that a norm is computed once."""
     reps = {}
@@ -153,14 +160,19 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
         if law is not None:
             # sigma − (its law): two terms, so that the scale is |sigma| + |law| (not the law's expansion)
             by_law = law.symbol - c.expression  # the law's value
-            parts = [(slot(law.symbol), slot(sp.Abs(law.symbol))), (slot(-by_law), slot(sp.Abs(by_law)))]
+            parts: list[tuple[Any, int]] = [
+                (slot(law.symbol), slot(sp.Abs(law.symbol))),
+                (slot(-by_law), slot(sp.Abs(by_law))),
+            ]
             outputs.append((c.name, "scalar", parts))
             continue
         one_sided = c.scope == "side"
         if c.vector:
             sizes: dict[str, sp.Expr] = {}
             for t in c.terms:
-                sizes[t.vector] = sizes.get(t.vector, 0) + size(t.coefficient) * _norm_symbol(t.vector)
+                vector = t.vector
+                assert vector is not None, "a term of a vector condition names its basis vector"
+                sizes[vector] = sizes.get(vector, 0) + size(t.coefficient) * _norm_symbol(vector)
             parts = [(name, slot(coef)) for name, coef in c.expression.terms.items()]
             vectors |= set(c.expression.terms)
             outputs.append((c.name, "vector", [(p, slot(sizes[p[0]])) for p in parts]))
@@ -190,10 +202,10 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
     grams = sorted((s for s in every if gram_info(s) is not None), key=str)
     norms = {s.name.strip("|") for s in every if s.name.startswith("|")}
     for g in grams:
-        info = gram_info(g)
+        info = _gram_pair(g)
         if info.u == info.w:
             norms.discard(info.u)  # computed from the dot product below
-    vectors |= {n for g in grams for n in (gram_info(g).u, gram_info(g).w)} | norms
+    vectors |= {n for g in grams for n in (_gram_pair(g).u, _gram_pair(g).w)} | norms
     scalar_inputs = {
         s
         for s in every
@@ -214,9 +226,9 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
         return printer.doprint(expr.xreplace(mapping))
 
     lines = [f"def kernel(*, {', '.join([*required, *(f'{o}=None' for o in optional)])}, **_other):"]
-    diag_norms = set()
+    diag_norms: set[str] = set()
     for g in grams:
-        info = gram_info(g)
+        info = _gram_pair(g)
         lines.append(f"    {b.ident(g)} = _dot({info.u}, {info.w})")
         if info.u == info.w and _norm_symbol(info.u) in every | set().union(
             *(e.free_symbols for e in definitions.values())
@@ -236,7 +248,8 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
         lines.append(f"    {s.name} = {code(r)}")
     lines.append("    out = {}")
     for name, kind, parts in outputs:
-        values, sizes = [], []
+        values: list[str] = []
+        size_codes: list[str] = []
         for value, size_slot in parts:
             if kind == "vector":
                 vec, i = value
@@ -244,10 +257,10 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
                 values.append(vec if coefficient == 1 else f"_col({code(coefficient)}) * {vec}")
             else:
                 values.append(code(reduced[value]))
-            sizes.append(code(reduced[size_slot]))
+            size_codes.append(code(reduced[size_slot]))
         if not values:  # an expression that vanishes identically
-            values = sizes = ["numpy.zeros((1, 3))" if kind == "vector" else "numpy.zeros(1)"]
-        statement = f"out[{name!r}] = Term(({', '.join(values)},), ({', '.join(sizes)},))"
+            values = size_codes = ["numpy.zeros((1, 3))" if kind == "vector" else "numpy.zeros(1)"]
+        statement = f"out[{name!r}] = Term(({', '.join(values)},), ({', '.join(size_codes)},))"
         law = checks_of_law.get(name)
         if law is not None:
             lines.append(f"    if _given_{law.symbol.name}:")

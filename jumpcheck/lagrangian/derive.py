@@ -259,9 +259,9 @@ def derive(model: Model) -> Derivation:
     calc.check_symbols(L, "density")
     for q in model.quantities.values():
         calc.check_symbols(q.definition, q.symbol.name)
-    for m in model.multipliers.values():
-        calc.check_symbols(m.constraint, m.symbol.name)
-        calc.check_symbols(m.residual, m.symbol.name)
+    for mult in model.multipliers.values():
+        calc.check_symbols(mult.constraint, mult.symbol.name)
+        calc.check_symbols(mult.residual, mult.symbol.name)
     if S0_DOT in calc.base_symbols(L):
         raise JumpcheckError("the density may not involve s0_dot", source=model.source, field="density")
     from .bounds import MAX_ORDER, measure
@@ -294,9 +294,11 @@ def derive(model: Model) -> Derivation:
     divergence: dict[str, list[tuple[int, int, int, Any]]] = {}
     fluxes: dict[str, dict[int, Any]] = {}
     for name, info in model.fields.items():
-        orders = sorted(jets.get(name, ()), key=lambda ij: (ij[0] + ij[1], ij[0]))
-        field_bulk, boundary, parts = zero(info.vector), {}, []
-        for i, j in orders:
+        by_degree = sorted(jets.get(name, ()), key=lambda ij: (ij[0] + ij[1], ij[0]))
+        field_bulk = zero(info.vector)
+        boundary: dict[int, Any] = {}
+        parts: list[tuple[int, int, int, Any]] = []
+        for i, j in by_degree:
             jet = jet_name(name, i, j)
             A = calc.gradient(L, jet, basis) if info.vector else calc.partial(L, sp.Symbol(jet, real=True))
             A = calc.restore(A)
@@ -368,23 +370,21 @@ def derive(model: Model) -> Derivation:
         )
 
     # constraints (their derivatives are added below, once the document's fields are known)
-    for m in model.multipliers.values():
+    for mult in model.multipliers.values():
         put(
             Condition(
-                m.check,
-                m.check,
+                mult.check,
+                mult.check,
                 "side",
                 False,
-                calc.restore(m.residual),
-                description=f"the constraint of {m.symbol} on each side",
+                calc.restore(mult.residual),
+                description=f"the constraint of {mult.symbol} on each side",
             )
         )
 
     # mass in flux form
     mass = None
-    X_t_grams = [
-        s for s in calc.base_symbols(L) if gram_info(s) and "X_t" in (gram_info(s).u, gram_info(s).w)
-    ]
+    X_t_grams = [s for s in calc.base_symbols(L) if (g := gram_info(s)) and "X_t" in (g.u, g.w)]
     if X_t_grams == [gram("X_t", "X_t")] or not X_t_grams:
         candidate = calc.restore(2 * calc.partial(L, gram("X_t", "X_t")))
         if candidate.free_symbols <= calc.params:

@@ -171,7 +171,8 @@ def judge(
     run = run if run is not None else case.run()
     simulated = time.perf_counter() - clock
     clock = time.perf_counter()
-    result = jumpcheck.extract(run.tree)
+    # a callable module to mypy: the ignore goes when jumpcheck.extract is a plain function
+    result = jumpcheck.extract(run.tree)  # type: ignore[operator]
     extracted = time.perf_counter() - clock
     tree = result.tree
     agent = run.answer.get("agent")

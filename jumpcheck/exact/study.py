@@ -121,9 +121,10 @@ def compare_run(run: ChainRun, settings: Any = None) -> tuple[Comparison, Any]:
     """Extract a simulated chain run (:mod:`jumpcheck.exact.chains`) and compare P and E with its
     known answer at the frames extraction used; returns the comparison and the extraction."""
     from ..documents import parse
-    from ..extract import extract
+    from ..extract import Extraction, extract
 
     result = extract(parse(run.tree), settings)
+    assert isinstance(result, Extraction), "a chain's fields are a string's, not a sheet tip's"
     frames = result.frames
     P, E, dP, dE = _supplies(result.tree)
     assert dP is not None, "an extracted document carries its uncertainties"

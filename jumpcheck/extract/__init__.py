@@ -20,15 +20,20 @@ from __future__ import annotations
 
 import sys
 from types import ModuleType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ._diagnose import diagnose
 from ._extract import DEFAULTS, Extraction, Settings, parse_frames, promised_order
 from ._recipes import RECIPES
 from ._record import record_mean
 
+if TYPE_CHECKING:
+    from .tip import TipExtraction
 
-def extract(document: Any, settings: Any = None, *, mapping: Any = None, model: Any = None) -> Extraction:
+
+def extract(
+    document: Any, settings: Any = None, *, mapping: Any = None, model: Any = None
+) -> Extraction | TipExtraction:
     """The one-sided limits of a field document, with uncertainties.
 
     ``document``: a path (any container, ``FILE::/GROUP``), a tree, an xarray
@@ -51,7 +56,7 @@ class _CallablePackage(ModuleType):
 
     def __call__(
         self, document: Any, settings: Any = None, *, mapping: Any = None, model: Any = None
-    ) -> Extraction:
+    ) -> Extraction | TipExtraction:
         return extract(document, settings, mapping=mapping, model=model)
 
 

@@ -22,9 +22,12 @@ the ini keys ``jumpcheck_rtol``, ``jumpcheck_atol`` and
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pytest
+
+if TYPE_CHECKING:
+    from .report import Report
 
 _OPTIONS = {
     "rtol": ("--jumpcheck-rtol", float, "Relative tolerance of jumpcheck_check (default 1e-9)."),
@@ -41,7 +44,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
         parser.addini(f"jumpcheck_{name}", help_text, default=None)
 
 
-_SUITE = pytest.StashKey[dict]()
+_SUITE = pytest.StashKey[dict[str, Any]]()
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -69,11 +72,11 @@ def _suite_options(config: pytest.Config) -> dict[str, Any]:
 class JumpcheckCheck:
     """The ``jumpcheck_check`` fixture's value: call it with a document and options."""
 
-    def __init__(self, defaults: dict[str, Any]):
+    def __init__(self, defaults: dict[str, Any]) -> None:
         #: the suite's options (``--jumpcheck-rtol`` ...), under each call's own
         self.defaults = defaults
 
-    def __call__(self, document: Any, **options: Any):
+    def __call__(self, document: Any, **options: Any) -> Report:
         __tracebackhide__ = True
         from .errors import JumpcheckError
         from .testing import assert_jump_conditions

@@ -19,7 +19,7 @@ import functools
 import inspect
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterator
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -31,6 +31,8 @@ from ..quantities import STANDARD, CheckInfo, SupplyInfo
 
 #: a transform of a state's arrays: (field, array) -> the transformed array
 Transform = Callable[[dataclasses.Field, np.ndarray], np.ndarray]
+#: what a side kernel returns: a Term, or a Jump or list of Jumps for kernels that take both sides
+_Out = TypeVar("_Out")
 
 
 def spatial(role: str | None = None, default: Any = dataclasses.MISSING) -> Any:
@@ -75,8 +77,8 @@ def _replace(obj: Any, changes: dict[str, Any]) -> Any:
     return new
 
 
-def _map(obj: Any, fn: Callable[[dataclasses.Field, np.ndarray], np.ndarray]) -> Any:
-    changes = {}
+def _map(obj: Any, fn: Callable[[dataclasses.Field[Any], np.ndarray], np.ndarray]) -> Any:
+    changes: dict[str, Any] = {}
     for f in _fields(type(obj)):
         value = getattr(obj, f.name)
         if isinstance(value, np.ndarray):
@@ -86,7 +88,7 @@ def _map(obj: Any, fn: Callable[[dataclasses.Field, np.ndarray], np.ndarray]) ->
     return _replace(obj, changes)
 
 
-def _arrays(obj: Any) -> Iterator[tuple[dataclasses.Field, np.ndarray]]:
+def _arrays(obj: Any) -> Iterator[tuple[dataclasses.Field[Any], np.ndarray]]:
     """Every (field, array) of a state, its sides included."""
     for f in _fields(type(obj)):
         value = getattr(obj, f.name)
@@ -134,7 +136,7 @@ def stack(states: list[Any], m: int) -> Any:
     """
 
     def merge(objs: list[Any]) -> Any:
-        changes = {}
+        changes: dict[str, Any] = {}
         for f in _fields(type(objs[0])):
             values = [getattr(o, f.name) for o in objs]
             first = values[0]
@@ -204,7 +206,7 @@ def sample_coordinate(document: Any, body: type[Body] | None = None) -> tuple[st
 def turning(Q: np.ndarray) -> Transform:
     """The transform of a state's arrays under the rotation ``Q`` (:func:`rotate`)."""
 
-    def turn(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
+    def turn(f: dataclasses.Field[Any], a: np.ndarray) -> np.ndarray:
         if not f.metadata.get("spatial"):
             return a
         # (Q a^T)^T of a column-major (n, 3) array is column-major with no copy
@@ -227,7 +229,7 @@ def boosting(C: np.ndarray, t: np.ndarray | None) -> Transform:
     """The transform of a state's arrays under the Galilean boost ``C`` (:func:`boost`), ``t``
     the samples' times (None: unknown)."""
 
-    def shift(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
+    def shift(f: dataclasses.Field[Any], a: np.ndarray) -> np.ndarray:
         role = f.metadata.get("role")
         if role == "velocity":
             return a + C
@@ -255,11 +257,11 @@ def _keywords(kernel: Callable[..., Any]) -> tuple[str, ...]:
     return tuple(inspect.signature(kernel).parameters)
 
 
-def apply(kernel: Callable[..., Term], side: Any, **shared: Any) -> Term:
+def apply(kernel: Callable[..., _Out], side: Any, **shared: Any) -> _Out:
     """A side kernel on one side: each keyword it takes is ``shared[name]`` if given, else the
     side's attribute of that name (attributes the side lacks or holds as None are left to
     the kernel's defaults)."""
-    arguments = {}
+    arguments: dict[str, Any] = {}
     for name in _keywords(kernel):
         value = shared[name] if name in shared else getattr(side, name, None)
         if value is not None:
@@ -284,7 +286,7 @@ class Partial:
     @classmethod
     def where(cls, applies: np.ndarray, components: list[Jump], reason: str) -> Partial:
         """The components with their residuals set to zero where ``applies`` is false."""
-        masked = []
+        masked: list[Jump] = []
         for c in components:
             keep = np.broadcast_to(applies, c.value.shape[:1]).reshape(-1, *([1] * (c.value.ndim - 1)))
             masked.append(Jump(np.where(keep, c.value, 0.0), c.scale))

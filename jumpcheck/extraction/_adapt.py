@@ -121,7 +121,9 @@ def reach(coords: np.ndarray, lo: np.ndarray, hi: np.ndarray, side: str, stop: n
     return int(room.max()) if room.size else 0
 
 
-def windows(coords: np.ndarray, lo: np.ndarray, hi: np.ndarray, side: str, gap: int, width: int):
+def windows(
+    coords: np.ndarray, lo: np.ndarray, hi: np.ndarray, side: str, gap: int, width: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Node indices (F, width) on ``side`` of [lo, hi] past ``gap`` nodes, nearest first; and whether
     they fit on the body."""
     n = coords.shape[0]
@@ -200,7 +202,7 @@ def _scan_general(
         comps = {k: np.arange(values.shape[2]) for k in orders}
     degrees = [*ladder.degrees, ladder.top]
     sign = 1.0 if side == "plus" else -1.0
-    allowed = ladder.allowed().any(axis=2)
+    allowed = np.asarray(ladder.allowed().any(axis=2))
     for i, g in enumerate(ladder.gaps):
         for j, w in enumerate(ladder.windows):
             if not allowed[i, j]:
@@ -237,7 +239,7 @@ def _scan_uniform(
     sign = 1.0 if side == "plus" else -1.0
     degrees = [*ladder.degrees, ladder.top]
     P = ladder.top
-    allowed = ladder.allowed().any(axis=2)
+    allowed = np.asarray(ladder.allowed().any(axis=2))
     if side == "plus":
         first = np.searchsorted(coords, hi, side="right")
         offset = (coords[np.minimum(first, n - 1)] - s0) / h
@@ -362,7 +364,7 @@ def _first_mask(m: np.ndarray) -> np.ndarray:
     return m[..., 1:] * m[..., :-1]
 
 
-def _jitter2(d1, m1, d3, m3) -> np.ndarray:
+def _jitter2(d1: np.ndarray, m1: np.ndarray, d3: np.ndarray, m3: np.ndarray) -> np.ndarray:
     """Frame-to-frame variance of a series from its first and third differences, (..., nb, c).
 
     Third differences (``var(Δ³e) / 20``) are blind to a smooth trend, but
@@ -460,7 +462,7 @@ def choose(
     noise2 = np.maximum(s2, np.swapaxes(J2, -1, -2)[..., None])
     mean_noise2 = _ratio(_msum(noise2, m), n, 1)
 
-    def bias2(a, b, va, vb, mask):
+    def bias2(a: np.ndarray, b: np.ndarray, va: np.ndarray, vb: np.ndarray, mask: np.ndarray) -> np.ndarray:
         """Mean square of a - b over each block less its noise (the larger of the mean
         residual-based variance difference |va - vb| and the jitter of a - b), plus one standard
         error of that estimate: a bias that the noise could hide is not taken to be zero."""
@@ -623,6 +625,7 @@ def correlation(parts: list[tuple[np.ndarray, np.ndarray]], block_id: np.ndarray
     known = (delta[:, :, None] > 0) & (delta[:, None, :] > 0)
     R = np.where(known, R, eye)
     # a frame whose parts are not all finite (no candidate fits there) knows no correlation
-    R = np.where(np.isfinite(R).all(axis=(1, 2))[:, None, None], R, eye)
+    whole = np.asarray(np.isfinite(R).all(axis=(1, 2)))
+    R = np.where(whole[:, None, None], R, eye)
     # rounding can leave an entry a hair beyond ±1
     return np.clip(0.5 * (R + np.swapaxes(R, 1, 2)), -1.0, 1.0)

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from .._types import Document
 from ..errors import JumpcheckError
 from ..quantities import Boost, SupplyInfo
 from ..tolerances import RANK_RTOL, SYMMETRY_RTOL
@@ -284,7 +285,7 @@ def _rank(X_a: np.ndarray, field: str) -> None:
         raise JumpcheckError("X_1 and X_2 must span a plane (rank 2)", field=field, index=index)
 
 
-def _finish(doc) -> None:
+def _finish(doc: Document) -> None:
     with np.errstate(over="ignore", invalid="ignore"):  # an overflowing entry fails the check it meets
         _check(doc)
 
@@ -317,7 +318,7 @@ def _check_line(arm, where: str, params_mu) -> None:
             raise JumpcheckError("required unless both sides give mu", field="params.mu")
 
 
-def _check(doc) -> None:
+def _check(doc: Document) -> None:
     """The checks of a tip document beyond its fields' own: its contours, arms, parameters and
     agent."""
     params_mu = doc.params.mu if doc.params is not None else None

@@ -39,7 +39,7 @@ from sympy.printing.numpy import NumPyPrinter
 from ..errors import JumpcheckError
 from ..kernels._jump import Jump, Term, jump
 from .derive import Derivation, derive
-from .model import Model, Vec, gram, gram_info, parse_jet
+from .model import GramInfo, Model, Vec, gram, gram_info, parse_jet
 
 
 def _col(c: Any) -> Any:
@@ -84,7 +84,7 @@ def size(expr: sp.Expr) -> sp.Expr:
 class _Builder:
     """Collects the scalar expressions of a kernel and prints its source."""
 
-    def __init__(self, derivation: Derivation):
+    def __init__(self, derivation: Derivation) -> None:
         self.d = derivation
         model = derivation.model
         self.laws = {law.symbol: law for law in model.laws.values()}
@@ -122,6 +122,13 @@ def _needed_quantities(b: _Builder, exprs: Iterable[sp.Expr]) -> list[sp.Symbol]
             )
     order = [*b.quantities, *b.laws]
     return [s for s in order if s in need]
+
+
+def _gram_pair(g: sp.Symbol) -> GramInfo:
+    """The basis vectors of a dot-product symbol (one that :func:`gram_info` knows)."""
+    info = gram_info(g)
+    assert info is not None, f"{g} is a dot product of basis vectors"
+    return info
 
 
 def _with_norms(expr: sp.Expr) -> sp.Expr:
@@ -192,14 +199,19 @@ def _outputs(b: _Builder, conditions: list) -> tuple[list[_Output], list[sp.Expr
         if law is not None:
             # sigma − (its law): two terms, so that the scale is |sigma| + |law| (not the law's expansion)
             by_law = law.symbol - c.expression  # the law's value
-            parts = [(slot(law.symbol), slot(sp.Abs(law.symbol))), (slot(-by_law), slot(sp.Abs(by_law)))]
+            parts: list[tuple[Any, int]] = [
+                (slot(law.symbol), slot(sp.Abs(law.symbol))),
+                (slot(-by_law), slot(sp.Abs(by_law))),
+            ]
             outputs.append((c.name, "scalar", parts))
             continue
         one_sided = c.scope == "side"
         if c.vector:
             sizes: dict[str, sp.Expr] = {}
             for t in c.terms:
-                sizes[t.vector] = sizes.get(t.vector, 0) + size(t.coefficient) * _norm_symbol(t.vector)
+                vector = t.vector
+                assert vector is not None, "a term of a vector condition names its basis vector"
+                sizes[vector] = sizes.get(vector, 0) + size(t.coefficient) * _norm_symbol(vector)
             parts = [(name, slot(coef)) for name, coef in c.expression.terms.items()]
             vectors |= set(c.expression.terms)
             outputs.append((c.name, "vector", [(p, slot(sizes[p[0]])) for p in parts]))
@@ -227,7 +239,7 @@ def _kernel_inputs(b: _Builder, every: set, definitions: dict, quantities, vecto
     grams = sorted((s for s in every if gram_info(s) is not None), key=str)
     norms = {s.name.strip("|") for s in every if s.name.startswith("|")}
     for g in grams:
-        info = gram_info(g)
+        info = _gram_pair(g)
         if info.u == info.w:
             norms.discard(info.u)  # computed from the dot product below
     vectors = vectors | {n for g in grams for n in (gram_info(g).u, gram_info(g).w)} | norms
@@ -323,7 +335,7 @@ def _output_statement(name: str, kind: str, parts, reduced, code) -> str:
 class Kernels:
     """The numpy kernels of one model (compiled on first use per selection, then cached)."""
 
-    def __init__(self, derivation: Derivation):
+    def __init__(self, derivation: Derivation) -> None:
         self.derivation = derivation
         self._compiled: dict[tuple[str, ...], Compiled] = {}
 

@@ -40,7 +40,7 @@ import sympy as sp
 
 from ..errors import JumpcheckError
 from .calculus import Calculus, add, pair, scale, zero
-from .model import S0_DOT, Model, Vec, dot, gram, gram_info, jet_name, parse_jet
+from .model import S0_DOT, FieldInfo, Model, Vec, dot, gram, gram_info, jet_name, parse_jet
 
 
 @dataclasses.dataclass(frozen=True)
@@ -236,6 +236,7 @@ def _drop_continuous(calc: Calculus, continuous: set[str], x: Any) -> Any:
     if isinstance(x, Vec):
         out = Vec()
         for t in terms:
+            assert t.vector is not None, "a term of a vector names its basis vector"
             out = out + Vec.basis(t.vector) * t.coefficient
         return out
     return sp.Add(*(t.coefficient for t in terms))
@@ -307,9 +308,9 @@ def _checked_density(model: Model) -> tuple[sp.Expr, Calculus, dict[str, set[tup
     calc.check_symbols(L, "density")
     for q in model.quantities.values():
         calc.check_symbols(q.definition, q.symbol.name)
-    for m in model.multipliers.values():
-        calc.check_symbols(m.constraint, m.symbol.name)
-        calc.check_symbols(m.residual, m.symbol.name)
+    for mult in model.multipliers.values():
+        calc.check_symbols(mult.constraint, mult.symbol.name)
+        calc.check_symbols(mult.residual, mult.symbol.name)
     if S0_DOT in calc.base_symbols(L):
         raise JumpcheckError("the density may not involve s0_dot", source=model.source, field="density")
     from .bounds import MAX_ORDER, measure
@@ -343,9 +344,11 @@ def _variations(model: Model, calc: Calculus, L: sp.Expr, jets, basis: set[str])
     divergence: dict[str, list[tuple[int, int, int, Any]]] = {}
     fluxes: dict[str, dict[int, Any]] = {}
     for name, info in model.fields.items():
-        orders = sorted(jets.get(name, ()), key=lambda ij: (ij[0] + ij[1], ij[0]))
-        field_bulk, boundary, parts = zero(info.vector), {}, []
-        for i, j in orders:
+        by_degree = sorted(jets.get(name, ()), key=lambda ij: (ij[0] + ij[1], ij[0]))
+        field_bulk = zero(info.vector)
+        boundary: dict[int, Any] = {}
+        parts: list[tuple[int, int, int, Any]] = []
+        for i, j in by_degree:
             jet = jet_name(name, i, j)
             A = calc.gradient(L, jet, basis) if info.vector else calc.partial(L, sp.Symbol(jet, real=True))
             A = calc.restore(A)
@@ -579,7 +582,7 @@ def _bulk_conditions(model: Model, bulk: dict[str, Any]) -> dict[str, Condition]
     }
 
 
-def info_jet(info, i: int, j: int) -> Any:
+def info_jet(info: FieldInfo, i: int, j: int) -> Any:
     name = jet_name(info.name, i, j)
     return Vec.basis(name) if info.vector else sp.Symbol(name, real=True)
 

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 import sympy as sp
@@ -95,7 +95,7 @@ class Vec:
 
     __slots__ = ("terms",)
 
-    def __init__(self, terms: dict[str, Any] | None = None):
+    def __init__(self, terms: dict[str, Any] | None = None) -> None:
         clean: dict[str, sp.Expr] = {}
         for name, c in (terms or {}).items():
             c = sp.sympify(c)
@@ -138,7 +138,7 @@ class Vec:
     def dot(self, other: Vec) -> sp.Expr:
         return dot(self, other)
 
-    def map(self, fn) -> Vec:
+    def map(self, fn: Callable[[Any], Any]) -> Vec:
         """The vector with ``fn`` applied to every coefficient."""
         return Vec({k: fn(c) for k, c in self.terms.items()})
 
@@ -173,19 +173,19 @@ class Field:
     a scalar field's are sympy symbols.
     """
 
-    def __init__(self, name: str, vector: bool):
+    def __init__(self, name: str, vector: bool) -> None:
         self.name = name
         self.vector = vector
 
-    def jet(self, i: int = 0, j: int = 0):
+    def jet(self, i: int = 0, j: int = 0) -> Any:
         name = jet_name(self.name, i, j)
         return Vec.basis(name) if self.vector else sp.Symbol(name, real=True)
 
     @property
-    def value(self):
+    def value(self) -> Any:
         return self.jet()
 
-    def __getattr__(self, suffix: str):
+    def __getattr__(self, suffix: str) -> Any:
         if suffix and set(suffix) <= {"s", "t"}:
             return self.jet(suffix.count("t"), suffix.count("s"))
         raise AttributeError(suffix)
@@ -263,7 +263,7 @@ class Model:
 
     def __init__(
         self, name: str, doc: str = "", *, section: str = "", tangent: str = "free", reservoir: bool = False
-    ):
+    ) -> None:
         if tangent not in _TANGENT:
             raise JumpcheckError(
                 f"tangent must be one of {', '.join(_TANGENT)}, got {tangent!r}", field="tangent"
@@ -296,7 +296,7 @@ class Model:
 
     # --- declarations -------------------------------------------------------------------------
 
-    def _claim(self, name: str) -> None:
+    def _claim(self, name: object) -> None:
         if not isinstance(name, str) or not _NAME.match(name):
             raise JumpcheckError(
                 f"{name!r} is not a valid name (letters and digits, starting with a letter, no '_')",

@@ -9,7 +9,7 @@ Data (names, reasons, paths) is never parsed as markup.
 
 from __future__ import annotations
 
-from typing import TextIO
+from typing import Literal, TextIO
 
 import numpy as np
 
@@ -135,7 +135,7 @@ def _supplies(case: CaseReport) -> Table:
     per-frame uncertainty δ of extracted data, in a column of its own (it is not the mean's)."""
     record = any(s.batches is not None for s in case.supplies.values())
     extracted = any(s.uncertainty is not None for s in case.supplies.values())
-    columns = [
+    columns: list[tuple[str, Literal["left", "right"]]] = [
         ("supply", "left"),
         ("mean ± standard error" if record else "mean", "right"),
         ("min", "right"),

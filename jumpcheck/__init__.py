@@ -27,7 +27,8 @@ def _present(report: Any, fmt: str) -> str:
     jumpcheck.report, which therefore cannot import them)."""
     import importlib
 
-    return importlib.import_module(".render", __name__).present(report, fmt)
+    text: str = importlib.import_module(".render", __name__).present(report, fmt)
+    return text
 
 
 _presenter.install(_present)

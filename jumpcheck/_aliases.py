@@ -86,6 +86,7 @@ class _AliasFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         if isinstance(module, _CallableAlias):
             module.__path__ = []  # a package, so that its old submodule paths import
         else:
+            assert module.__spec__ is not None  # set by the import system from find_spec's
             module.__spec__ = self._specs.pop(module.__spec__.name)
 
 

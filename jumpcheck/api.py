@@ -25,8 +25,8 @@ from .report import Report
 from .tolerances import ToleranceLayer
 
 if TYPE_CHECKING:
-    from .extract import Extraction
-    from .extract.tip import TipExtraction
+    from .extraction import Extraction
+    from .extraction.tip import TipExtraction
 
 Source = str | os.PathLike[str] | Mapping[str, Any] | Any
 

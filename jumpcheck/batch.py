@@ -244,7 +244,7 @@ def _run_pool(
             if progress:
                 progress(done, total)
 
-    def ticker(files: int) -> Callable[[Future], None]:
+    def ticker(files: int) -> Callable[[Future[Any]], None]:
         return lambda _: tick(files)
 
     from concurrent.futures import ProcessPoolExecutor  # only parallel runs pay its import
@@ -252,7 +252,7 @@ def _run_pool(
 
     tasks = _tasks(paths, workers)
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures: list[Future[CaseReport | InputError] | None] = []
+        futures: list[Future[list[CaseReport | InputError]] | None] = []
         try:
             for task in tasks:
                 # worker processes have no standard input: read "-" here

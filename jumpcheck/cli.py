@@ -19,7 +19,7 @@ from .report import EXIT_INPUT
 
 if TYPE_CHECKING:
     from .commands import CheckRequest
-    from .extract import Settings
+    from .extraction import Settings
 
 #: a click command that a shared group of options decorates
 _F = TypeVar("_F", bound=Callable[..., Any])

@@ -28,8 +28,8 @@ if TYPE_CHECKING:
 
     from .bodies import Body
     from .containers._layout import RoleMap
-    from .extract import Extraction
-    from .extract.tip import TipExtraction
+    from .extraction import Extraction
+    from .extraction.tip import TipExtraction
     from .formats._spec import Block
 
 KINDS = ("jump", "fields")

@@ -19,6 +19,7 @@ import numpy as np
 
 from ._memory import release
 from .bodies._base import (
+    Transform,
     block,
     boosting,
     rotate,
@@ -147,7 +148,7 @@ class _Comparison:
 
 
 @functools.lru_cache(maxsize=64)  # bodies derived from models are classes made at run time
-def _galilean_names(body) -> tuple[tuple[str, ...], tuple[str, ...]]:
+def _galilean_names(body: type[Body]) -> tuple[tuple[str, ...], tuple[str, ...]]:
     """The supplies a boost leaves unchanged, and those it shifts by P·C (once per body)."""
     rows = shared_first(body.supplies)
     invariant = tuple(s.name for s in rows if s.boost == Boost.INVARIANT)
@@ -155,7 +156,7 @@ def _galilean_names(body) -> tuple[tuple[str, ...], tuple[str, ...]]:
 
 
 @functools.lru_cache(maxsize=64)
-def _rotation_names(body) -> tuple[tuple[str, ...], tuple[str, ...]]:
+def _rotation_names(body: type[Body]) -> tuple[tuple[str, ...], tuple[str, ...]]:
     """The vector and the scalar supplies a rotation is compared on (once per body)."""
     compared = [s for s in shared_first(body.supplies) if s.boost != Boost.FOLLOWS]
     vectors = tuple(s.name for s in compared if s.kind == "vector")
@@ -183,7 +184,7 @@ class Galilean(_Comparison):
         boosted = evaluate_transformed(self.body, chunk, self.transforms(chunk), m, self.agent)
         self.compare_copies(sup, boosted, m)
 
-    def transforms(self, state) -> list:
+    def transforms(self, state: Any) -> list[Transform]:
         """The transform of the state's arrays under each boost."""
         t = self.body.times(state)
         return [boosting(C, t) for C in self.boosts]
@@ -261,7 +262,9 @@ def subsample(state: Any, sup: Supplies, picked: np.ndarray | None, m: int) -> t
     return select(state, picked), {k: Jump(*(select_rows(a, picked) for a in q)) for k, q in sup.items()}
 
 
-def evaluate_transformed(body, state, transforms: list, m: int, agent: str) -> list[dict]:
+def evaluate_transformed(
+    body: type[Body], state: Any, transforms: list[Transform], m: int, agent: str
+) -> list[Supplies]:
     """:func:`evaluate_copies` of the copies of ``state`` that ``transforms`` make, stacked
     straight from the state (:func:`~jumpcheck.bodies._base.stack_transformed`)."""
     if len(transforms) == 1:
@@ -311,7 +314,7 @@ class Rotation(_Comparison):
         rotated = evaluate_transformed(self.body, part, self.transforms(), picked.size, self.agent)
         self.compare_copies(sup, rotated, picked.size)
 
-    def transforms(self) -> list:
+    def transforms(self) -> list[Transform]:
         """The transform of a state's arrays under Q."""
         return [turning(self.Q)]
 

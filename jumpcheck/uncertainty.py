@@ -156,7 +156,7 @@ class Spread:
     """Uncertainties a body measures itself, chunk by chunk, from data a measured document gives
     redundantly (a sheet tip's contours at several radii: :meth:`Body.spread`)."""
 
-    def __init__(self, body, state):
+    def __init__(self, body: type[Body], state: Any) -> None:
         self.body, self.state = body, state
 
     def chunk(self, start: int, stop: int, m: int, agent: str = "mean") -> ChunkUncertainty:

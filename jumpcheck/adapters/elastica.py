@@ -103,7 +103,7 @@ def curvature(rod: Any) -> np.ndarray:
     return kappa
 
 
-def midline_curvature(rod) -> np.ndarray:
+def midline_curvature(rod: Any) -> np.ndarray:
     """The curvature vector of the midline X at the voronoi points (lab frame, (e − 1) × 3), per
     rest length: the turning angle of consecutive element tangents about their common normal, over
     ``rest_voronoi_lengths`` — the ``X_s × X_ss`` the elastica sees in the node positions alone."""
@@ -114,7 +114,8 @@ def midline_curvature(rod) -> np.ndarray:
     sin = np.linalg.norm(cross, axis=1)
     angle = np.arctan2(sin, np.einsum("vi,vi->v", t[:-1], t[1:]))
     per_sin = np.divide(angle, sin, out=np.ones_like(angle), where=sin > 0)
-    return cross * (per_sin / np.asarray(rod.rest_voronoi_lengths, dtype=float))[:, None]
+    kappa: np.ndarray = cross * (per_sin / np.asarray(rod.rest_voronoi_lengths, dtype=float))[:, None]
+    return kappa
 
 
 def _one(values: np.ndarray, what: str, field: str, keyword: str) -> float:

@@ -30,7 +30,7 @@ from ..kernels.supplies import AGENTS, Kinematics, derive, supply_scales
 from ..quantities import STANDARD, CheckInfo, SupplyInfo
 
 #: a transform of a state's arrays: (field, array) -> the transformed array
-Transform = Callable[[dataclasses.Field, np.ndarray], np.ndarray]
+Transform = Callable[[dataclasses.Field[Any], np.ndarray], np.ndarray]
 #: what a side kernel returns: a Term, or a Jump or list of Jumps for kernels that take both sides
 _Out = TypeVar("_Out")
 
@@ -41,7 +41,7 @@ def spatial(role: str | None = None, default: Any = dataclasses.MISSING) -> Any:
 
 
 @functools.lru_cache(maxsize=256)  # a model's states are classes made at run time
-def _fields(cls: type) -> tuple[dataclasses.Field, ...]:
+def _fields(cls: type) -> tuple[dataclasses.Field[Any], ...]:
     """A state class's fields (the same for every instance: looked up once per class)."""
     return dataclasses.fields(cls)
 
@@ -69,7 +69,7 @@ def _replace(obj: Any, changes: dict[str, Any]) -> Any:
     would only set the fields (a state is replaced for every chunk and every transformed copy)."""
     if not changes:
         return obj
-    if not _plain_init(type(obj)):
+    if not _plain_init(type(obj)):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
         return dataclasses.replace(obj, **changes)
     new = object.__new__(type(obj))
     new.__dict__.update(obj.__dict__)
@@ -79,7 +79,7 @@ def _replace(obj: Any, changes: dict[str, Any]) -> Any:
 
 def _map(obj: Any, fn: Callable[[dataclasses.Field[Any], np.ndarray], np.ndarray]) -> Any:
     changes: dict[str, Any] = {}
-    for f in _fields(type(obj)):
+    for f in _fields(type(obj)):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
         value = getattr(obj, f.name)
         if isinstance(value, np.ndarray):
             changes[f.name] = fn(f, value)
@@ -90,7 +90,7 @@ def _map(obj: Any, fn: Callable[[dataclasses.Field[Any], np.ndarray], np.ndarray
 
 def _arrays(obj: Any) -> Iterator[tuple[dataclasses.Field[Any], np.ndarray]]:
     """Every (field, array) of a state, its sides included."""
-    for f in _fields(type(obj)):
+    for f in _fields(type(obj)):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
         value = getattr(obj, f.name)
         if isinstance(value, np.ndarray):
             yield f, value
@@ -137,7 +137,7 @@ def stack(states: list[Any], m: int) -> Any:
 
     def merge(objs: list[Any]) -> Any:
         changes: dict[str, Any] = {}
-        for f in _fields(type(objs[0])):
+        for f in _fields(type(objs[0])):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
             values = [getattr(o, f.name) for o in objs]
             first = values[0]
             if isinstance(first, np.ndarray):
@@ -158,7 +158,7 @@ def stack_transformed(state: Any, transforms: list[Transform], m: int) -> Any:
     """``stack([_map(state, fn) for fn in transforms], m)`` in one walk over the state's fields,
     with no copy of the state made for each transform (a chunk's boosts and rotation)."""
     changes = {}
-    for f in _fields(type(state)):
+    for f in _fields(type(state)):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
         a = getattr(state, f.name)
         if isinstance(a, np.ndarray):
             values = [fn(f, a) for fn in transforms]

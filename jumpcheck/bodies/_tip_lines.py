@@ -12,10 +12,12 @@ contour of radius eps gains from the lines it crosses (the tip formulation's §3
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._types import Document
 from ..kernels._jump import Jump, norm
 from ._base import components
 from .sheet import Sheet, SheetSide, SheetState
@@ -43,7 +45,7 @@ def _concatenate(values: list[np.ndarray]) -> np.ndarray:
     )
 
 
-def lines_of(document, mu: np.ndarray) -> Lines | None:
+def lines_of(document: Document, mu: np.ndarray) -> Lines | None:
     """The line blocks of a tip document's arms, or None when no arm gives one."""
     items = [(name, arm.line) for name, arm in document.arms.items() if arm.line is not None]
     if not items:
@@ -79,7 +81,12 @@ def lines_of(document, mu: np.ndarray) -> Lines | None:
     )
 
 
-def changed(lines: Lines | None, up, frame, stress) -> Lines | None:
+def changed(
+    lines: Lines | None,
+    up: Callable[[np.ndarray], np.ndarray],
+    frame: Callable[[np.ndarray], np.ndarray],
+    stress: Callable[[np.ndarray], np.ndarray],
+) -> Lines | None:
     """The lines in material coordinates ``λ' = L λ`` (``up``: contravariant components,
     ``frame``: the covariant ``X_a``, ``stress``: ``sigma' = L sigma Lᵀ``)."""
     if lines is None:

@@ -16,6 +16,7 @@ eq. ``energyjumpsurf``, has no counterpart where three or more pieces meet).
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
@@ -452,13 +453,15 @@ class SheetTip(Body):
         return {"griffith": note, "j_integral": note, "dissipation": note}
 
     @staticmethod
-    def spreads(document) -> bool:
+    def spreads(document: Document) -> bool:
         """A measured tip (one extracted from fields: it has an ``extraction`` block) with two or
         more contours measures its own uncertainty: the spread of its supplies over the radii."""
         return getattr(document, "extraction", None) is not None and len(document.contours) >= 2
 
     @classmethod
-    def spread(cls, state: TipState, m: int, agent: str):
+    def spread(
+        cls, state: TipState, m: int, agent: str
+    ) -> tuple[dict[str, list[np.ndarray]], dict[str, np.ndarray]]:
         """δ of a measured tip's supplies: half their range over the contours, each contour
         evaluated alone with the arms (docs/reference/spec.md §9: the extraction's own systematic
         estimate; the contour terms of an exact field do not depend on the radius, the tip
@@ -587,7 +590,7 @@ class SheetTip(Body):
         sizes = [k.arm_invariant_sizes(f=arms.f, m=arms.m, s=s, tau=arms.tau, X_t=arms.X_t, w=state.w)]
         if per_contour:
             sizes.append(k.invariant_sizes(**C.part(0), lam0_dot=lam0_dot, w=state.w))
-        physical = {
+        physical: dict[str, Any] = {  # arrays: sizes is never empty, so no sum is the int 0
             "P": sum(p for p, _ in sizes),
             "D": sum(d for _, d in sizes),
             "BB": BB.scale,
@@ -601,7 +604,16 @@ class SheetTip(Body):
         return TipEvaluation(results, brackets, kinematics, physical, agents=agents)
 
     @staticmethod
-    def _checks(state: TipState, per_contour, first, s, adot, J_e, BB, physical) -> dict:
+    def _checks(
+        state: TipState,
+        per_contour: list[k.Fluxes],
+        first: k.Fluxes,
+        s: np.ndarray,
+        adot: np.ndarray,
+        J_e: Jump,
+        BB: Jump,
+        physical: dict[str, Any],
+    ) -> dict[str, CheckResult]:
         """The checks; those that compare the power D are stated on its invariant scale
         (``physical``, docs/reference/spec.md §9), so that their verdicts do not depend on the frame."""
         arms, w = state.arms, state.w

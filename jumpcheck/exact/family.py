@@ -166,13 +166,14 @@ def judge(
     and the engine's own per-frame count (``frames_beyond``, ``frames_expected``, ``p_value``),
     the physical scales, and the runtimes of simulation, extraction and checks (s)."""
     import jumpcheck
+    from jumpcheck.extraction import Extraction
 
     clock = time.perf_counter()
     run = run if run is not None else case.run()
     simulated = time.perf_counter() - clock
     clock = time.perf_counter()
-    # a callable module to mypy: the ignore goes when jumpcheck.extract is a plain function
-    result = jumpcheck.extract(run.tree)  # type: ignore[operator]
+    result = jumpcheck.extract(run.tree)
+    assert isinstance(result, Extraction)  # a chain's string document, never a sheet tip's
     extracted = time.perf_counter() - clock
     tree = result.tree
     agent = run.answer.get("agent")

@@ -58,7 +58,16 @@ def _gauss_sectors(eps: float, edges: list[float], points: int) -> tuple[np.ndar
     return theta, np.stack([np.cos(theta), np.sin(theta)], -1), np.concatenate(weights)
 
 
-def _fold(X_tip, along, waist, leg, w, lam0_dot, sigma, points=(0.002, 0.01, 0.05, 0.25)):
+def _fold(
+    X_tip: np.ndarray,
+    along: float,
+    waist: np.ndarray,
+    leg: np.ndarray,
+    w: np.ndarray,
+    lam0_dot: np.ndarray,
+    sigma: np.ndarray,
+    points: tuple[float, ...] = (0.002, 0.01, 0.05, 0.25),
+) -> dict[str, Any]:
     """A trouser fold's jump state at points ``l`` from the tip along ``t = (0, along)``: the
     waist at rest and the leg moving with ``w - lam0_dot^a X_a`` (steady), both under
     ``sigma = mu c² e_1 e_1``, the semi-quiescent fold (free: P = 0, E = 0 per length). The plus
@@ -67,7 +76,7 @@ def _fold(X_tip, along, waist, leg, w, lam0_dot, sigma, points=(0.002, 0.01, 0.0
     X = X_tip[:, None, :] + along * l[None, :, None] * np.array([0.0, 1.0, 0.0])
     K = l.size
 
-    def side(frame):
+    def side(frame: np.ndarray) -> dict[str, np.ndarray]:
         X_t = w - np.einsum("a,ai->i", lam0_dot, frame)
         return {
             "X": X,

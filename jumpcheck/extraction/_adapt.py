@@ -38,6 +38,7 @@ steps only); sums over the frames of a block are masked einsum reductions.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -160,7 +161,18 @@ def uniform(coords: np.ndarray) -> bool:
 
 
 def scan(
-    coords, values, frames, s0, lo, hi, side, orders, ladder: Ladder, stop=None, components=None, node0=0
+    coords: np.ndarray,
+    values: np.ndarray,
+    frames: np.ndarray,
+    s0: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    side: str,
+    orders: Sequence[int],
+    ladder: Ladder,
+    stop: np.ndarray | None = None,
+    components: Mapping[int, np.ndarray] | None = None,
+    node0: int = 0,
 ) -> dict[int, Scan]:
     """Estimates of the ``orders``-th s-derivatives at ``s0`` of a node field, for every candidate.
 
@@ -194,7 +206,21 @@ def scan(
 
 
 def _scan_general(
-    coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps=None, known=None, node0=0
+    coords: np.ndarray,
+    values: np.ndarray,
+    frames: np.ndarray,
+    s0: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    side: str,
+    orders: Sequence[int],
+    ladder: Ladder,
+    out: dict[int, tuple[np.ndarray, np.ndarray]],
+    fits: np.ndarray,
+    stop: np.ndarray,
+    comps: dict[int, np.ndarray] | None = None,
+    known: np.ndarray | None = None,
+    node0: int = 0,
 ) -> None:
     """Any grid: one batched QR per candidate window (``comps``: per order, the components
     written to ``out``; ``known``, (G, W, F), where the fit's values are all finite)."""
@@ -227,7 +253,21 @@ def _scan_general(
 
 
 def _scan_uniform(
-    coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps=None, known=None, node0=0
+    coords: np.ndarray,
+    values: np.ndarray,
+    frames: np.ndarray,
+    s0: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    side: str,
+    orders: Sequence[int],
+    ladder: Ladder,
+    out: dict[int, tuple[np.ndarray, np.ndarray]],
+    fits: np.ndarray,
+    stop: np.ndarray,
+    comps: dict[int, np.ndarray] | None = None,
+    known: np.ndarray | None = None,
+    node0: int = 0,
 ) -> None:
     """Equally spaced nodes: every window of one width has the same points, so one orthonormal
     basis serves all frames and gaps; the nodes beyond the gap are gathered once as a strip

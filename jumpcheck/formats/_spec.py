@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import types
 from collections.abc import Callable, Iterator
 from functools import cache
 from typing import TYPE_CHECKING, Any
@@ -542,12 +543,21 @@ def _scalar_annotation(f: Field) -> Any:
     return _validated(Any, _checked(lambda v, f: _scalar(v, f, ""), f), _scalar_schema(f))
 
 
+def _block_annotation(f: Field) -> Any:
+    return pydantic_model(f.inner)
+
+
+def _map_annotation(f: Field) -> Any:
+    # dict[str, Model] of a model made at run time
+    return types.GenericAlias(dict, (str, pydantic_model(f.inner)))
+
+
 #: field kind -> its pydantic annotation (array kinds: :func:`_array_annotation`)
 _ANNOTATIONS: dict[str, Callable[[Field], Any]] = {
     "grid": _grid_annotation,
     "info": lambda f: dict[str, Any],
-    "block": lambda f: pydantic_model(f.block),
-    "map": lambda f: dict[str, pydantic_model(f.block)],
+    "block": _block_annotation,
+    "map": _map_annotation,
     "named_vector": _named_vector_annotation,
     "units": _units_annotation,
     "literal": _literal_annotation,

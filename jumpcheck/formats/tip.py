@@ -290,7 +290,7 @@ def _finish(doc: Document) -> None:
         _check(doc)
 
 
-def _check_line(arm, where: str, params_mu) -> None:
+def _check_line(arm: Any, where: str, params_mu: Any) -> None:
     """A line block: on a line arm, every array with the same number of points, frames of rank 2,
     symmetric stresses, a mass per area, and points at positive distances from the tip."""
     if arm.role != "line":
@@ -378,7 +378,7 @@ def _check_arm(arm: Any, where: str, params_mu: Any) -> None:
         _symmetric(arm.side.sigma, f"{where}.side.sigma")
 
 
-def _check_agent(doc) -> None:
+def _check_agent(doc: Document) -> None:
     """An agent ``arm:NAME`` names an arm with a velocity; ``contour-mean`` needs a contour."""
     agent = doc.tip.agent
     if isinstance(agent, str) and agent.startswith("arm:"):

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from ._extra import require_sympy
+from ._extra import require_sympy as require_sympy  # re-exported: the CLI and documents call it
 from .builtin import BUILTIN
 
 __all__ = [

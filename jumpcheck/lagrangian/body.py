@@ -54,7 +54,7 @@ from .document import describe, document_block, is_vector, supply_table
 from .model import Model, parse_jet
 
 if TYPE_CHECKING:
-    from ..extract._recipes import Recipe
+    from ..extraction._recipes import Recipe
     from ..formats._spec import Block
 
 #: the conditions whose brackets are the standard supplies

@@ -28,7 +28,7 @@ still sets the scale.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from functools import cache
 from typing import Any
 
@@ -38,8 +38,8 @@ from sympy.printing.numpy import NumPyPrinter
 
 from ..errors import JumpcheckError
 from ..kernels._jump import Jump, Term, jump
-from .derive import Derivation, derive
-from .model import GramInfo, Model, Vec, gram, gram_info, parse_jet
+from .derive import Condition, Derivation, derive
+from .model import GramInfo, Law, Model, Vec, gram, gram_info, parse_jet
 
 
 def _col(c: Any) -> Any:
@@ -182,7 +182,7 @@ def compile_conditions(derivation: Derivation, names: tuple[str, ...]) -> Compil
 _Output = tuple[str, str, list[tuple[Any, int]]]
 
 
-def _outputs(b: _Builder, conditions: list) -> tuple[list[_Output], list[sp.Expr], set[str]]:
+def _outputs(b: _Builder, conditions: list[Condition]) -> tuple[list[_Output], list[sp.Expr], set[str]]:
     """Each condition's terms and their sizes, as slots of one list of scalar expressions; and
     the vectors the conditions name."""
     outputs: list[_Output] = []
@@ -234,7 +234,13 @@ class _Inputs:
     norms: set[str]
 
 
-def _kernel_inputs(b: _Builder, every: set, definitions: dict, quantities, vectors: set[str]) -> _Inputs:
+def _kernel_inputs(
+    b: _Builder,
+    every: set[sp.Symbol],
+    definitions: dict[sp.Symbol, sp.Expr],
+    quantities: list[sp.Symbol],
+    vectors: set[str],
+) -> _Inputs:
     """The kernel's arguments: every vector and scalar the reduced expressions use."""
     grams = sorted((s for s in every if gram_info(s) is not None), key=str)
     norms = {s.name.strip("|") for s in every if s.name.startswith("|")}
@@ -242,7 +248,7 @@ def _kernel_inputs(b: _Builder, every: set, definitions: dict, quantities, vecto
         info = _gram_pair(g)
         if info.u == info.w:
             norms.discard(info.u)  # computed from the dot product below
-    vectors = vectors | {n for g in grams for n in (gram_info(g).u, gram_info(g).w)} | norms
+    vectors = vectors | {n for g in grams for n in (_gram_pair(g).u, _gram_pair(g).w)} | norms
     scalar_inputs = {
         s
         for s in every
@@ -260,13 +266,13 @@ def _kernel_inputs(b: _Builder, every: set, definitions: dict, quantities, vecto
 def _kernel_source(
     b: _Builder,
     inputs: _Inputs,
-    every,
-    definitions,
-    quantities,
-    replacements,
-    reduced,
-    outputs,
-    checks_of_law,
+    every: set[sp.Symbol],
+    definitions: dict[sp.Symbol, sp.Expr],
+    quantities: list[sp.Symbol],
+    replacements: list[tuple[sp.Symbol, sp.Expr]],
+    reduced: list[sp.Expr],
+    outputs: list[_Output],
+    checks_of_law: dict[str, Law],
 ) -> str:
     """The kernel's Python source: dot products and norms, quantities, the common
     subexpressions, then each output Term."""
@@ -301,12 +307,14 @@ def _kernel_source(
     return "\n".join(lines) + "\n"
 
 
-def _norm_lines(b: _Builder, inputs: _Inputs, every: set, definitions: dict) -> list[str]:
+def _norm_lines(
+    b: _Builder, inputs: _Inputs, every: set[sp.Symbol], definitions: dict[sp.Symbol, sp.Expr]
+) -> list[str]:
     """The kernel's dot products, and the norms taken of them or of the vectors."""
     lines, diag_norms = [], set()
     used = every | set().union(*(e.free_symbols for e in definitions.values()))
     for g in inputs.grams:
-        info = gram_info(g)
+        info = _gram_pair(g)
         lines.append(f"    {b.ident(g)} = _dot({info.u}, {info.w})")
         if info.u == info.w and _norm_symbol(info.u) in used:
             lines.append(f"    {b.ident(_norm_symbol(info.u))} = numpy.sqrt({b.ident(g)})")
@@ -316,7 +324,13 @@ def _norm_lines(b: _Builder, inputs: _Inputs, every: set, definitions: dict) -> 
     return lines
 
 
-def _output_statement(name: str, kind: str, parts, reduced, code) -> str:
+def _output_statement(
+    name: str,
+    kind: str,
+    parts: list[tuple[Any, int]],
+    reduced: list[sp.Expr],
+    code: Callable[[sp.Expr], str],
+) -> str:
     """``out[name] = Term((values,), (sizes,))`` of one output."""
     values, sizes = [], []
     for value, size_slot in parts:

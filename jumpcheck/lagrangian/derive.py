@@ -337,7 +337,9 @@ def _checked_density(model: Model) -> tuple[sp.Expr, Calculus, dict[str, set[tup
     return L, calc, jets
 
 
-def _variations(model: Model, calc: Calculus, L: sp.Expr, jets, basis: set[str]):
+def _variations(
+    model: Model, calc: Calculus, L: sp.Expr, jets: dict[str, set[tuple[int, int]]], basis: set[str]
+) -> tuple[dict[str, Any], dict[str, list[tuple[int, int, int, Any]]], dict[str, dict[int, Any]]]:
     """δF, field by field: the bulk equations, the terms of the divergence form, and the
     boundary fluxes (the coefficient of ∂s^m δF at s0, by m)."""
     bulk: dict[str, Any] = {}
@@ -426,9 +428,7 @@ def _constraints(model: Model, calc: Calculus) -> Iterator[Condition]:
 def _mass(calc: Calculus, L: sp.Expr) -> Any:
     """The mass per length (2 ∂ℒ/∂(X_t·X_t)) when the density's kinetic term is that of a mass
     made of parameters, else None."""
-    X_t_grams = [
-        s for s in calc.base_symbols(L) if gram_info(s) and "X_t" in (gram_info(s).u, gram_info(s).w)
-    ]
+    X_t_grams = [s for s in calc.base_symbols(L) if (info := gram_info(s)) and "X_t" in (info.u, info.w)]
     if X_t_grams == [gram("X_t", "X_t")] or not X_t_grams:
         candidate = calc.restore(2 * calc.partial(L, gram("X_t", "X_t")))
         if candidate.free_symbols <= calc.params:

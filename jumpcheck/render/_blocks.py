@@ -9,7 +9,7 @@ parsed as markup.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TextIO
+from typing import Literal, TextIO
 
 from ._common import safe
 
@@ -23,7 +23,7 @@ Line = list[Cell]
 class Table:
     """Columns (header, ``"left"`` or ``"right"``) and rows of cells."""
 
-    columns: list[tuple[str, str]]  # (header, "left" | "right")
+    columns: list[tuple[str, Literal["left", "right"]]]
     rows: list[list[Cell]] = field(default_factory=list)
 
 

@@ -13,7 +13,7 @@ from typing import Literal, TextIO
 
 import numpy as np
 
-from ..report import AGENT_SUPPLIES, CaseReport, Report, Status
+from ..report import AGENT_SUPPLIES, CaseReport, CheckVerdict, Report, Status
 from ._base import Renderer, RenderOptions
 from ._blocks import Block, Table, draw_plain, draw_rich
 from ._common import diagnostics, extraction_line, safe, sample_label, summary, units_line, worst_label
@@ -165,7 +165,7 @@ def _supplies(case: CaseReport) -> Table:
     return table
 
 
-def _uncertainty_note(c) -> str:
+def _uncertainty_note(c: CheckVerdict) -> str:
     if c.max_uncertainty is None:
         return ""
     return f"uncertainty δ up to {_num(c.max_uncertainty)}"

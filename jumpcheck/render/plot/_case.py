@@ -205,7 +205,9 @@ def _scalar_style(scalar: int, n: int) -> tuple[list[str], str, dict[str, Any]]:
     return colors, dashes, style
 
 
-def _bands(ax, x: np.ndarray, values: np.ndarray, uncertainty, name: str, colors) -> list[tuple[Any, str]]:
+def _bands(
+    ax: Axes, x: np.ndarray, values: np.ndarray, uncertainty: np.ndarray, name: str, colors: list[str]
+) -> list[tuple[Any, str]]:
     """The ±COVERAGE·δ band of each component of a supply; the first one for the legend."""
     n, c = values.shape
     delta = COVERAGE * np.abs(np.asarray(uncertainty, dtype=float).reshape(n, -1))
@@ -227,7 +229,7 @@ def _bands(ax, x: np.ndarray, values: np.ndarray, uncertainty, name: str, colors
     return extra
 
 
-def _panel_axes(ax, case: CaseReport, quantity: str, names: list[str]) -> None:
+def _panel_axes(ax: Axes, case: CaseReport, quantity: str, names: list[str]) -> None:
     """A supply panel's title, unit, zero line and grid."""
     ax.set_title(_title(case, quantity, names), fontsize=10, loc="left")
     unit = {(case.units or {}).get(m) for m in names} - {None, "1"}
@@ -239,7 +241,7 @@ def _panel_axes(ax, case: CaseReport, quantity: str, names: list[str]) -> None:
     ax.grid(True, alpha=0.3)
 
 
-def _panel_note(ax, any_value: bool, rounded: bool, largest: float) -> None:
+def _panel_note(ax: Axes, any_value: bool, rounded: bool, largest: float) -> None:
     """A note on a panel with no value at any sample, or whose values are all zero to rounding."""
     if not any_value:
         ax.text(

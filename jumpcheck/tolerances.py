@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 RTOL = 1e-9
 ATOL = 1e-12
@@ -56,7 +57,7 @@ class ToleranceLayer:
     checks: Mapping[str, tuple[float | None, float | None]] = field(default_factory=dict)
 
     @classmethod
-    def from_model(cls, model) -> ToleranceLayer:
+    def from_model(cls, model: Any) -> ToleranceLayer:
         """From a document's ``tolerance`` block (or ``None``)."""
         if model is None:
             return cls()
@@ -86,8 +87,9 @@ class Tolerances:
     def _pick(self, check_id: str, which: int, default: float) -> float:
         for layer in self.layers:
             per = layer.checks.get(check_id)
-            if per is not None and per[which] is not None:
-                return per[which]
+            own = None if per is None else per[which]
+            if own is not None:
+                return own
         for layer in self.layers:
             value = (layer.rtol, layer.atol)[which]
             if value is not None:

@@ -19,7 +19,7 @@ import functools
 import inspect
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterator
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -30,7 +30,9 @@ from ..kernels.supplies import AGENTS, Kinematics, derive, supply_scales
 from ..quantities import STANDARD, CheckInfo, SupplyInfo
 
 #: a transform of a state's arrays: (field, array) -> the transformed array
-Transform = Callable[[dataclasses.Field, np.ndarray], np.ndarray]
+Transform = Callable[[dataclasses.Field[Any], np.ndarray], np.ndarray]
+#: what a side kernel returns: a Term, or a Jump or list of Jumps for kernels that take both sides
+_Out = TypeVar("_Out")
 
 
 def spatial(role: str | None = None, default: Any = dataclasses.MISSING) -> Any:
@@ -39,7 +41,7 @@ def spatial(role: str | None = None, default: Any = dataclasses.MISSING) -> Any:
 
 
 @functools.lru_cache(maxsize=256)  # a model's states are classes made at run time
-def _fields(cls: type) -> tuple[dataclasses.Field, ...]:
+def _fields(cls: type) -> tuple[dataclasses.Field[Any], ...]:
     """A state class's fields (the same for every instance: looked up once per class)."""
     return dataclasses.fields(cls)
 
@@ -67,7 +69,7 @@ def _replace(obj: Any, changes: dict[str, Any]) -> Any:
     would only set the fields (a state is replaced for every chunk and every transformed copy)."""
     if not changes:
         return obj
-    if not _plain_init(type(obj)):
+    if not _plain_init(type(obj)):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
         return dataclasses.replace(obj, **changes)
     new = object.__new__(type(obj))
     new.__dict__.update(obj.__dict__)
@@ -75,9 +77,9 @@ def _replace(obj: Any, changes: dict[str, Any]) -> Any:
     return new
 
 
-def _map(obj: Any, fn: Callable[[dataclasses.Field, np.ndarray], np.ndarray]) -> Any:
-    changes = {}
-    for f in _fields(type(obj)):
+def _map(obj: Any, fn: Callable[[dataclasses.Field[Any], np.ndarray], np.ndarray]) -> Any:
+    changes: dict[str, Any] = {}
+    for f in _fields(type(obj)):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
         value = getattr(obj, f.name)
         if isinstance(value, np.ndarray):
             changes[f.name] = fn(f, value)
@@ -86,9 +88,9 @@ def _map(obj: Any, fn: Callable[[dataclasses.Field, np.ndarray], np.ndarray]) ->
     return _replace(obj, changes)
 
 
-def _arrays(obj: Any) -> Iterator[tuple[dataclasses.Field, np.ndarray]]:
+def _arrays(obj: Any) -> Iterator[tuple[dataclasses.Field[Any], np.ndarray]]:
     """Every (field, array) of a state, its sides included."""
-    for f in _fields(type(obj)):
+    for f in _fields(type(obj)):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
         value = getattr(obj, f.name)
         if isinstance(value, np.ndarray):
             yield f, value
@@ -134,8 +136,8 @@ def stack(states: list[Any], m: int) -> Any:
     """
 
     def merge(objs: list[Any]) -> Any:
-        changes = {}
-        for f in _fields(type(objs[0])):
+        changes: dict[str, Any] = {}
+        for f in _fields(type(objs[0])):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
             values = [getattr(o, f.name) for o in objs]
             first = values[0]
             if isinstance(first, np.ndarray):
@@ -156,7 +158,7 @@ def stack_transformed(state: Any, transforms: list[Transform], m: int) -> Any:
     """``stack([_map(state, fn) for fn in transforms], m)`` in one walk over the state's fields,
     with no copy of the state made for each transform (a chunk's boosts and rotation)."""
     changes = {}
-    for f in _fields(type(state)):
+    for f in _fields(type(state)):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
         a = getattr(state, f.name)
         if isinstance(a, np.ndarray):
             values = [fn(f, a) for fn in transforms]
@@ -204,7 +206,7 @@ def sample_coordinate(document: Any, body: type[Body] | None = None) -> tuple[st
 def turning(Q: np.ndarray) -> Transform:
     """The transform of a state's arrays under the rotation ``Q`` (:func:`rotate`)."""
 
-    def turn(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
+    def turn(f: dataclasses.Field[Any], a: np.ndarray) -> np.ndarray:
         if not f.metadata.get("spatial"):
             return a
         # (Q a^T)^T of a column-major (n, 3) array is column-major with no copy
@@ -227,7 +229,7 @@ def boosting(C: np.ndarray, t: np.ndarray | None) -> Transform:
     """The transform of a state's arrays under the Galilean boost ``C`` (:func:`boost`), ``t``
     the samples' times (None: unknown)."""
 
-    def shift(f: dataclasses.Field, a: np.ndarray) -> np.ndarray:
+    def shift(f: dataclasses.Field[Any], a: np.ndarray) -> np.ndarray:
         role = f.metadata.get("role")
         if role == "velocity":
             return a + C
@@ -255,11 +257,11 @@ def _keywords(kernel: Callable[..., Any]) -> tuple[str, ...]:
     return tuple(inspect.signature(kernel).parameters)
 
 
-def apply(kernel: Callable[..., Term], side: Any, **shared: Any) -> Term:
+def apply(kernel: Callable[..., _Out], side: Any, **shared: Any) -> _Out:
     """A side kernel on one side: each keyword it takes is ``shared[name]`` if given, else the
     side's attribute of that name (attributes the side lacks or holds as None are left to
     the kernel's defaults)."""
-    arguments = {}
+    arguments: dict[str, Any] = {}
     for name in _keywords(kernel):
         value = shared[name] if name in shared else getattr(side, name, None)
         if value is not None:
@@ -284,7 +286,7 @@ class Partial:
     @classmethod
     def where(cls, applies: np.ndarray, components: list[Jump], reason: str) -> Partial:
         """The components with their residuals set to zero where ``applies`` is false."""
-        masked = []
+        masked: list[Jump] = []
         for c in components:
             keep = np.broadcast_to(applies, c.value.shape[:1]).reshape(-1, *([1] * (c.value.ndim - 1)))
             masked.append(Jump(np.where(keep, c.value, 0.0), c.scale))

@@ -46,10 +46,11 @@ def _circle(eps: float, start: float, points: int) -> tuple[np.ndarray, np.ndarr
     return theta, np.stack([np.cos(theta), np.sin(theta)], -1), ds
 
 
-def _gauss_sectors(eps: float, edges: list[float], points: int):
+def _gauss_sectors(eps: float, edges: list[float], points: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Angles, co-normals and Gauss-Legendre weights on each sector ``edges[i]..edges[i+1]``."""
     x, wq = np.polynomial.legendre.leggauss(points)
-    thetas, weights = [], []
+    thetas: list[np.ndarray] = []
+    weights: list[np.ndarray] = []
     for lo, hi in itertools.pairwise(edges):
         thetas.append(0.5 * (hi - lo) * x + 0.5 * (hi + lo))
         weights.append(0.5 * (hi - lo) * wq * eps)
@@ -57,7 +58,16 @@ def _gauss_sectors(eps: float, edges: list[float], points: int):
     return theta, np.stack([np.cos(theta), np.sin(theta)], -1), np.concatenate(weights)
 
 
-def _fold(X_tip, along, waist, leg, w, lam0_dot, sigma, points=(0.002, 0.01, 0.05, 0.25)):
+def _fold(
+    X_tip: np.ndarray,
+    along: float,
+    waist: np.ndarray,
+    leg: np.ndarray,
+    w: np.ndarray,
+    lam0_dot: np.ndarray,
+    sigma: np.ndarray,
+    points: tuple[float, ...] = (0.002, 0.01, 0.05, 0.25),
+) -> dict[str, Any]:
     """A trouser fold's jump state at points ``l`` from the tip along ``t = (0, along)``: the
     waist at rest and the leg moving with ``w - lam0_dot^a X_a`` (steady), both under
     ``sigma = mu c² e_1 e_1``, the semi-quiescent fold (free: P = 0, E = 0 per length). The plus
@@ -66,7 +76,7 @@ def _fold(X_tip, along, waist, leg, w, lam0_dot, sigma, points=(0.002, 0.01, 0.0
     X = X_tip[:, None, :] + along * l[None, :, None] * np.array([0.0, 1.0, 0.0])
     K = l.size
 
-    def side(frame):
+    def side(frame: np.ndarray) -> dict[str, np.ndarray]:
         X_t = w - np.einsum("a,ai->i", lam0_dot, frame)
         return {
             "X": X,
@@ -432,16 +442,16 @@ def change_coordinates(tree: dict[str, Any], L: np.ndarray) -> dict[str, Any]:
     L = np.asarray(L, dtype=float)
     L_inv = np.linalg.inv(L)
 
-    def up(v):
+    def up(v: Any) -> np.ndarray:
         return np.einsum("ab,...b->...a", L, np.asarray(v, dtype=float))
 
-    def down(v):
+    def down(v: Any) -> np.ndarray:
         return np.einsum("...b,ba->...a", np.asarray(v, dtype=float), L_inv)
 
-    def frame(X_a):
+    def frame(X_a: Any) -> np.ndarray:
         return np.einsum("...bi,ba->...ai", np.asarray(X_a, dtype=float), L_inv)
 
-    def stress(s):
+    def stress(s: Any) -> np.ndarray:
         return np.einsum("ac,...cd,bd->...ab", L, np.asarray(s, dtype=float), L)
 
     out = {**tree, "tip": dict(tree["tip"]), "params": dict(tree.get("params", {}))}
@@ -466,7 +476,7 @@ def change_coordinates(tree: dict[str, Any], L: np.ndarray) -> dict[str, Any]:
     return out
 
 
-def _samples():
+def _samples() -> tuple[Sample, ...]:
     return (
         Sample(
             "sheet-tip-trouser", "quasi-static trouser tear: P = 0, E = 0, G = G_c = 2(F - mu b c²)", trouser

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from .._types import Document
 from ..errors import JumpcheckError
 from ..quantities import Boost, SupplyInfo
 from ..tolerances import RANK_RTOL, SYMMETRY_RTOL
@@ -284,12 +285,12 @@ def _rank(X_a: np.ndarray, field: str) -> None:
         raise JumpcheckError("X_1 and X_2 must span a plane (rank 2)", field=field, index=index)
 
 
-def _finish(doc) -> None:
+def _finish(doc: Document) -> None:
     with np.errstate(over="ignore", invalid="ignore"):  # an overflowing entry fails the check it meets
         _check(doc)
 
 
-def _check_line(arm, where: str, params_mu) -> None:
+def _check_line(arm: Any, where: str, params_mu: Any) -> None:
     """A line block: on a line arm, every array with the same number of points, frames of rank 2,
     symmetric stresses, a mass per area, and points at positive distances from the tip."""
     if arm.role != "line":
@@ -317,7 +318,7 @@ def _check_line(arm, where: str, params_mu) -> None:
             raise JumpcheckError("required unless both sides give mu", field="params.mu")
 
 
-def _check(doc) -> None:
+def _check(doc: Document) -> None:
     """The checks of a tip document beyond its fields' own: its contours, arms, parameters and
     agent."""
     params_mu = doc.params.mu if doc.params is not None else None
@@ -377,7 +378,7 @@ def _check_arm(arm: Any, where: str, params_mu: Any) -> None:
         _symmetric(arm.side.sigma, f"{where}.side.sigma")
 
 
-def _check_agent(doc) -> None:
+def _check_agent(doc: Document) -> None:
     """An agent ``arm:NAME`` names an arm with a velocity; ``contour-mean`` needs a contour."""
     agent = doc.tip.agent
     if isinstance(agent, str) and agent.startswith("arm:"):

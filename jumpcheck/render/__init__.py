@@ -31,7 +31,8 @@ RENDERERS: dict[str, str] = {
 def get(name: str) -> Renderer:
     """An instance of the renderer registered as ``name``."""
     module, _, cls = RENDERERS[name].partition(":")
-    return getattr(importlib.import_module(module), cls)()
+    renderer: Renderer = getattr(importlib.import_module(module), cls)()
+    return renderer
 
 
 def present(report: Report, fmt: str) -> str:

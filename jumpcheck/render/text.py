@@ -9,11 +9,11 @@ Data (names, reasons, paths) is never parsed as markup.
 
 from __future__ import annotations
 
-from typing import TextIO
+from typing import Literal, TextIO
 
 import numpy as np
 
-from ..report import AGENT_SUPPLIES, CaseReport, Report, Status
+from ..report import AGENT_SUPPLIES, CaseReport, CheckVerdict, Report, Status
 from ._base import Renderer, RenderOptions
 from ._blocks import Block, Table, draw_plain, draw_rich
 from ._common import diagnostics, extraction_line, safe, sample_label, summary, units_line, worst_label
@@ -135,7 +135,7 @@ def _supplies(case: CaseReport) -> Table:
     per-frame uncertainty δ of extracted data, in a column of its own (it is not the mean's)."""
     record = any(s.batches is not None for s in case.supplies.values())
     extracted = any(s.uncertainty is not None for s in case.supplies.values())
-    columns = [
+    columns: list[tuple[str, Literal["left", "right"]]] = [
         ("supply", "left"),
         ("mean ± standard error" if record else "mean", "right"),
         ("min", "right"),
@@ -165,7 +165,7 @@ def _supplies(case: CaseReport) -> Table:
     return table
 
 
-def _uncertainty_note(c) -> str:
+def _uncertainty_note(c: CheckVerdict) -> str:
     if c.max_uncertainty is None:
         return ""
     return f"uncertainty δ up to {_num(c.max_uncertainty)}"

@@ -14,7 +14,7 @@ import functools
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, TypeVar, cast, overload
 
 import numpy as np
 
@@ -23,12 +23,13 @@ from ._case import case_agent as _agent
 from ._case import discontinuity as _discontinuity
 from ._case import first_given as _first
 from ._memory import release
+from ._types import Document
 from .bodies import Body, for_document
 from .bodies._base import Partial, components, rows, take
 from .bodies._base import sample_coordinate as _coordinate
 from .errors import JumpcheckError
 from .kernels._jump import Jump, deviation, magnitude
-from .kernels.supplies import release_rate
+from .kernels.supplies import Kinematics, release_rate
 from .quantities import CheckInfo, SupplyInfo, resolve
 from .report import CaseReport, CheckVerdict, Status, SupplyStats, plain
 from .tolerances import COVERAGE, MEASURED_RTOL, ROUNDING, ToleranceLayer, Tolerances
@@ -148,7 +149,9 @@ class _CheckAccumulator:
             self.frames.add(offset, beyond, within, applies)
         return r, scaled, ratio
 
-    def _finite(self, components: list[Jump], n: int):
+    def _finite(
+        self, components: list[Jump], n: int
+    ) -> tuple[float, float, np.ndarray | None, np.ndarray] | None:
         """What :meth:`ratios` gives when every residual and scale is finite and every scale and
         bound is positive (the usual case; else None): the same values in fewer passes, and
         the per-sample scaled residuals only when they are kept."""
@@ -185,6 +188,7 @@ class _CheckAccumulator:
     ) -> np.ndarray:
         """Accumulate one chunk's residual components; returns each sample's |r| / bound."""
         fast = self._finite(components, n) if deltas is None else None
+        scaled: np.ndarray | None
         if fast is None:
             r, scaled, ratio = self.ratios(components, n, deltas, offset, applies)
             max_r, max_scaled = float(r.max()), float(scaled.max())
@@ -196,6 +200,7 @@ class _CheckAccumulator:
         if ratio[i] > self.worst_ratio:
             self.worst_ratio, self.worst = float(ratio[i]), offset + i
         if self.values is not None:
+            assert scaled is not None  # _finite keeps the scaled residuals when values are kept
             self.values.append(scaled)
         return ratio
 
@@ -216,7 +221,7 @@ class _CheckAccumulator:
         """The per-frame counts of measured data (docs/reference/spec.md §9), when they were kept."""
         return self.frames.summary() if self.frames is not None and self.frames.total else None
 
-    def verdict(self, info, reason: str | None = None) -> CheckVerdict:
+    def verdict(self, info: CheckInfo, reason: str | None = None) -> CheckVerdict:
         status = self.status
         counts = self.counts()
         if counts is not None and status == Status.FAIL:
@@ -316,7 +321,7 @@ class _BatchMeans:
         n_eff = np.divide(variance, stderr**2, out=np.full_like(variance, np.inf), where=stderr > 0)
         n_eff = np.minimum(n_eff, total)
 
-        def shaped(x):
+        def shaped(x: np.ndarray) -> Any:
             return float(x[0]) if not shape else x.reshape(shape)
 
         return shaped(mean), shaped(stderr), shaped(n_eff), B
@@ -477,7 +482,7 @@ def _article(name: str) -> str:
     return ("an " if name[:1] in "aeiou" else "a ") + name
 
 
-def _declared(body: type[Body], document, options: Options) -> dict[str, np.ndarray]:
+def _declared(body: type[Body], document: Document, options: Options) -> dict[str, np.ndarray]:
     """Declared supplies of the body: command line > the file's ``supplies`` > configuration."""
     rows = {s.name: s for s in body.supplies if s.declarable}
     # the command line names this document's supplies: one the body has not is a mistake (exit 2);
@@ -501,7 +506,7 @@ def _declared(body: type[Body], document, options: Options) -> dict[str, np.ndar
     return out
 
 
-def declared_supplies(document, options: Options) -> dict[str, np.ndarray]:
+def declared_supplies(document: Document, options: Options) -> dict[str, np.ndarray]:
     """The supplies declared for a validated jump-state document (name -> values, one row or one
     per sample), as its checks compare them: command line > the file's > configuration."""
     return _declared(for_document(document), document, options)
@@ -530,7 +535,7 @@ def _chunks(n: int, size: int) -> Iterable[tuple[int, int]]:
 
 def evaluate_case(
     body: type[Body],
-    document,
+    document: Document,
     *,
     source: str,
     options: Options,
@@ -550,7 +555,7 @@ def evaluate_case(
         return _evaluate_case(body, document, source=source, options=options, name=name, span=span)
 
 
-def _check_tolerance_ids(body: type[Body], document) -> None:
+def _check_tolerance_ids(body: type[Body], document: Document) -> None:
     """A document's per-check tolerances must name checks that exist (a misspelt id would
     otherwise be ignored silently)."""
     from .quantities import suggest
@@ -576,7 +581,7 @@ def _supply_checks(body: type[Body]) -> dict[str, list[SupplyInfo]]:
     return out
 
 
-def _free_end(body: type[Body], state, declared: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+def _free_end(body: type[Body], state: Any, declared: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """At a free end (a void side that is not driven, docs/reference/spec.md §2.1), the supplies that vanish
     (its boundary conditions: P and W, and R for an elastica), as declarations, where nothing is
     declared for their check (a declaration makes it a driven end with a known supply)."""
@@ -642,7 +647,7 @@ def _plan(body: type[Body], void: str | None, only: frozenset[str], skip: frozen
     )
 
 
-def _tolerances(document, options: Options) -> tuple[Tolerances, bool]:
+def _tolerances(document: Document, options: Options) -> tuple[Tolerances, bool]:
     """The case's tolerance layers, and whether the document is a measurement: a document
     extracted from fields has its own default tolerance (docs/reference/spec.md §9)."""
     own = ToleranceLayer.from_model(document.tolerance)
@@ -675,7 +680,7 @@ class _Case:
     """One case being checked: its inputs resolved (set-up), the accumulators the chunk loop
     fills (:meth:`run`), and the report assembled from them (:meth:`report`)."""
 
-    def __init__(self, body: type[Body], document, options: Options, span: Span | None):
+    def __init__(self, body: type[Body], document: Document, options: Options, span: Span | None):
         _check_tolerance_ids(body, document)
         self.body, self.document, self.options, self.span = body, document, options, span
         self.state = body.state(document)
@@ -721,9 +726,10 @@ class _Case:
         self.compared = [
             s for c in plan.infos for s in plan.supply_checks.get(c.id, ()) if s.name in self.declared
         ]
-        self.against = {s.name: self._check_accumulator(s.check) for s in self.compared}
+        # the supplies compared are supply_checks', each of which names its check
+        self.against = {s.name: self._check_accumulator(cast(str, s.check)) for s in self.compared}
         self.alternatives = {
-            s.name: self._check_accumulator(s.check)
+            s.name: self._check_accumulator(cast(str, s.check))
             for s in self.compared
             if s.alternative and s.alternative in plan.by_name
         }
@@ -800,14 +806,14 @@ class _Case:
         sup = ev.supplies(self.agent)
         physical = ev.scales(self.agent)
         unc = self.propagation.chunk(lo, hi, m, self.agent) if self.propagation else None
-        imbalance = {}
+        imbalance: dict[str, np.ndarray] = {}
         if self.bulk is not None:
-            part = [[rows(a, lo, hi) for a in side] for side in self.bulk]
-            excess = _excess(*part, sup, self.tolerances.for_check("bulk_momentum"), m)
+            residuals, scales, deltas = ([rows(a, lo, hi) for a in side] for side in self.bulk)
+            excess = _excess(residuals, scales, deltas, sup, self.tolerances.for_check("bulk_momentum"), m)
             imbalance = _imbalance(excess, ev.kinematics, m)
         step = _Step(start, stop, lo, hi, m, ev, sup, physical, unc, imbalance)
         self._compare_declared(step)
-        mass_ratios = []
+        mass_ratios: list[np.ndarray] = []
         for info in self.plan.infos:
             ratio = self._check(info, step)
             if ratio is not None and info.id in _MASS_CHECKS:
@@ -832,17 +838,21 @@ class _Case:
             for k, (acc, q_name) in enumerate(pairs):
                 if acc is None:
                     continue
+                assert q_name is not None  # an alternative's accumulator exists only where it is named
                 q = step.sup[q_name]
                 d = _compare(q, target, step.physical, q_name, acc.rtol)
                 du = [unc.radius(q_name, q.value)] if unc else None
                 acc.add(step.start, [d], step.m, du)
                 if s.name in self.deviations:
                     delta = unc.supply(q_name, q.value) if unc else None
-                    self.deviations[s.name][k].add(step.start, d, step.m, delta, step.imbalance.get(q_name))
+                    measured = self.deviations[s.name][k]
+                    assert measured is not None  # as the alternative's accumulator
+                    measured.add(step.start, d, step.m, delta, step.imbalance.get(q_name))
 
     def _check(self, info: CheckInfo, step: _Step) -> np.ndarray | None:
         """Accumulate one check on a chunk; its per-sample |r| / bound when it is a kernel's."""
         plan, acc, unc = self.plan, self.accs[info.id], step.unc
+        deltas: list[np.ndarray] | None
         if info.id in plan.supply_checks:
             return None
         if info.record:
@@ -989,7 +999,7 @@ class _Case:
 
 def _evaluate_case(
     body: type[Body],
-    document,
+    document: Document,
     *,
     source: str,
     options: Options,
@@ -1057,9 +1067,14 @@ class _Measured:
 _WEIGHT_FLOOR = 1e-3
 
 
+@overload
+def _merge_measured(a: _Measured, b: _Measured | None) -> _Measured: ...
+@overload
+def _merge_measured(a: None, b: _Measured | None) -> None: ...
 def _merge_measured(a: _Measured | None, b: _Measured | None) -> _Measured | None:
     if a is None:
         return None
+    assert b is not None  # the parts of one record compare the same supplies
     out = copy.copy(a)
     out.dev, out.scale = _merge_batches(a.dev, b.dev), _merge_batches(a.scale, b.scale)
     out.delta, out.bulk = _merge_batches(a.delta, b.delta), _merge_batches(a.bulk, b.bulk)
@@ -1085,7 +1100,14 @@ def _physical_scale(q: Jump, physical: Mapping[str, np.ndarray] | None, name: st
     return scale + (ROUNDING / rtol) * q.scale if rtol > 0 else scale
 
 
-def _excess(residuals, scales, deltas, sup, tolerance: tuple[float, float], m: int) -> np.ndarray:
+def _excess(
+    residuals: list[np.ndarray],
+    scales: list[np.ndarray],
+    deltas: list[np.ndarray],
+    sup: Mapping[str, Jump],
+    tolerance: tuple[float, float],
+    m: int,
+) -> np.ndarray:
     """The bulk imbalance that the windows resolve beyond what ``bulk_momentum`` accepts: beyond
     its bound ``atol + rtol · (scale + scale_P)`` per side (as :mod:`jumpcheck.record_checks`
     states it) and beyond its own band 3δ; sides in quadrature. An imbalance within the check's
@@ -1101,7 +1123,7 @@ def _excess(residuals, scales, deltas, sup, tolerance: tuple[float, float], m: i
     return np.sqrt(total)
 
 
-def _imbalance(force: np.ndarray, kinematics, m: int) -> dict[str, np.ndarray]:
+def _imbalance(force: np.ndarray, kinematics: Kinematics, m: int) -> dict[str, np.ndarray]:
     """The bulk imbalance's share of the systematic error of P and E per sample: a force ``F``
     unexplained in the windows moves P by up to ``F`` and ``E = <f>·[[X_t]]`` by up to
     ``½ F |[[X_t]]|`` (docs/reference/spec.md §9; ``F`` from :func:`_excess`)."""
@@ -1117,7 +1139,7 @@ def _resolved(part: Jump, h: float, m: int) -> Jump:
     return Jump(part.value, np.full(m, 2.0 * h))
 
 
-def _resolution(document) -> float | None:
+def _resolution(document: Document) -> float | None:
     """The node spacing in s of the fields a document was extracted from, if recorded."""
     extraction = getattr(document, "extraction", None)
     h = extraction.get("resolution", {}).get("h") if isinstance(extraction, Mapping) else None
@@ -1157,7 +1179,12 @@ def _layered(verdicts: list[CheckVerdict], extraction: Any) -> list[CheckVerdict
 
 
 def _record_verdict(
-    info, rows_, deviations, against, acc: _CheckAccumulator, declared_report
+    info: CheckInfo,
+    rows_: list[SupplyInfo],
+    deviations: Mapping[str, tuple[_Measured, _Measured | None]],
+    against: Mapping[str, _CheckAccumulator],
+    acc: _CheckAccumulator,
+    declared_report: dict[str, Any],
 ) -> CheckVerdict:
     """The record mode: each declared supply against the record mean of its inferred value, by
     the equivalence rule (:func:`jumpcheck.verdicts.equivalence`): pass when the deviation and
@@ -1172,8 +1199,9 @@ def _record_verdict(
     for s in rows_:
         if s.name not in deviations:
             continue
-        if against[s.name].values is not None:
-            per_frame.append(np.concatenate(against[s.name].values))
+        values = against[s.name].values
+        if values is not None:
+            per_frame.append(np.concatenate(values))
         own, alternative = deviations[s.name]
         res = own.result(s.kind)
         if res is None:
@@ -1220,7 +1248,9 @@ def _record_verdict(
     )
 
 
-def _record_match(s: SupplyInfo, st: Status, alternative: _Measured, tau: float, declared_report) -> str:
+def _record_match(
+    s: SupplyInfo, st: Status, alternative: _Measured, tau: float, declared_report: dict[str, Any]
+) -> str:
     """Whether a declared supply matched its own record mean, its alternative's (a declared E
     that equals W's) or neither, in ``declared_report``; what the reason adds when it is the
     alternative."""
@@ -1228,7 +1258,7 @@ def _record_match(s: SupplyInfo, st: Status, alternative: _Measured, tau: float,
     alt_status = Status.INCONCLUSIVE
     if alt is not None:
         alt_status = equivalence(alt["deviation"], alt["u"], tau)[0]
-    matches = s.name if st != Status.FAIL else "neither"
+    matches: str | None = s.name if st != Status.FAIL else "neither"
     if st == Status.FAIL and alt_status == Status.PASS:
         matches = s.alternative
     declared_report[f"{s.name}_matches"] = matches
@@ -1241,7 +1271,15 @@ def _record_match(s: SupplyInfo, st: Status, alternative: _Measured, tau: float,
     )
 
 
-def _supply_verdict(info, rows_, declared, against, alternatives, acc, declared_report) -> CheckVerdict:
+def _supply_verdict(
+    info: CheckInfo,
+    rows_: list[SupplyInfo],
+    declared: Mapping[str, np.ndarray],
+    against: Mapping[str, _CheckAccumulator],
+    alternatives: Mapping[str, _CheckAccumulator],
+    acc: _CheckAccumulator,
+    declared_report: dict[str, Any],
+) -> CheckVerdict:
     """The verdict of a supply check: each declared supply against its inferred value.
 
     A declaration that fails against its supply but matches the alternative (a declared E that
@@ -1284,18 +1322,19 @@ def _worst(accs: list[_CheckAccumulator]) -> _CheckAccumulator:
     if frames:
         out.frames = functools.reduce(FrameCounts.merged, frames)
     if out.values is not None:
-        out.values = [np.maximum.reduce([np.concatenate(a.values) for a in accs])]
+        out.values = [np.maximum.reduce([np.concatenate(a.values) for a in accs if a.values is not None])]
     return out
 
 
-def check_document(document, source: str, options: Options) -> CaseReport:
+def check_document(document: Document, source: str, options: Options) -> CaseReport:
     """The CaseReport of one validated jump-state document (its body named by ``document.body``,
     a model's document by ``document.model``)."""
     from .units import annotate
 
     body = for_document(document)
     case = evaluate_case(body, document, source=source, options=options)
-    return annotate(case, document, _declared(body, document, options))
+    report: CaseReport = annotate(case, document, _declared(body, document, options))
+    return report
 
 
 def _negated(name: str, s: SupplyStats) -> SupplyStats:
@@ -1316,7 +1355,7 @@ def _negated(name: str, s: SupplyStats) -> SupplyStats:
     )
 
 
-def _not_applicable(info, acc: _CheckAccumulator, reason: str) -> CheckVerdict:
+def _not_applicable(info: CheckInfo, acc: _CheckAccumulator, reason: str) -> CheckVerdict:
     return CheckVerdict(info.id, info.equation, Status.NA, acc.rtol, acc.atol, reason=reason)
 
 
@@ -1361,12 +1400,12 @@ class Tally(NamedTuple):
     na: dict[str, str]
     applied: dict[str, bool]
     stats: dict[str, _StatAccumulator]
-    deviations: dict[str, tuple[_BatchMeans, _BatchMeans]]
-    galilean: Any
-    rotation: Any
-    line: Any
+    deviations: dict[str, tuple[_Measured, _Measured | None]]
+    galilean: invariance.Galilean | None
+    rotation: invariance.Rotation | None
+    line: _LineIntegral | None
     #: the change of material coordinates (bodies that have one), else None
-    coordinates: Any = None
+    coordinates: invariance.Coordinates | None = None
 
 
 def merge(a: Tally, b: Tally) -> Tally:
@@ -1402,14 +1441,23 @@ def _merge_check(a: _CheckAccumulator, b: _CheckAccumulator) -> _CheckAccumulato
     uncertainties = [u for u in (a.max_u, b.max_u) if u is not None]
     out.max_u = max(uncertainties) if uncertainties else None
     out.inconclusive, out.nonfinite = a.inconclusive or b.inconclusive, a.nonfinite or b.nonfinite
-    out.frames = None if a.frames is None else a.frames.merged(b.frames)
-    out.values = None if a.values is None else a.values + b.values
+    if a.frames is not None:
+        assert b.frames is not None  # the parts of one record count frames alike
+        out.frames = a.frames.merged(b.frames)
+    if a.values is not None:
+        assert b.values is not None  # and keep their values alike
+        out.values = a.values + b.values
     return out
 
 
+@overload
+def _merge_batches(a: _BatchMeans, b: _BatchMeans | None) -> _BatchMeans: ...
+@overload
+def _merge_batches(a: None, b: _BatchMeans | None) -> None: ...
 def _merge_batches(a: _BatchMeans | None, b: _BatchMeans | None) -> _BatchMeans | None:
     if a is None:
         return None
+    assert b is not None  # the parts of one record accumulate alike
     out = copy.copy(a)
     out.parts = a.parts + b.parts
     return out
@@ -1421,17 +1469,28 @@ def _merge_stats(a: _StatAccumulator, b: _StatAccumulator) -> _StatAccumulator:
     out.lo = b.lo if a.lo is None else a.lo if b.lo is None else np.minimum(a.lo, b.lo)
     out.hi = b.hi if a.hi is None else a.hi if b.hi is None else np.maximum(a.hi, b.hi)
     out.u_max = b.u_max if a.u_max is None else a.u_max if b.u_max is None else np.maximum(a.u_max, b.u_max)
-    out.values = None if a.values is None else a.values + b.values
-    out.u_values = None if a.u_values is None else a.u_values + b.u_values
+    # the parts of one record keep their values alike
+    if a.values is not None:
+        assert b.values is not None
+        out.values = a.values + b.values
+    if a.u_values is not None:
+        assert b.u_values is not None
+        out.u_values = a.u_values + b.u_values
     out.record = _merge_batches(a.record, b.record)
     if a.systematic is not None:
-        out.systematic = tuple(_merge_batches(x, y) for x, y in zip(a.systematic, b.systematic, strict=True))
+        assert b.systematic is not None  # measured data have it in every part
+        (delta, bulk), (delta_b, bulk_b) = a.systematic, b.systematic
+        out.systematic = (_merge_batches(delta, delta_b), _merge_batches(bulk, bulk_b))
     return out
 
 
-def _merge_comparison(a, b):
+_C = TypeVar("_C", invariance.Galilean, invariance.Rotation, invariance.Coordinates)
+
+
+def _merge_comparison(a: _C | None, b: _C | None) -> _C | None:
     if a is None:
         return None
+    assert b is not None  # the parts of one record compare alike
     out = copy.copy(a)
     out.max_change = {k: max(v, b.max_change[k]) for k, v in a.max_change.items()}
     out.worst = {k: max(v, b.worst[k]) for k, v in a.worst.items()}

@@ -28,25 +28,38 @@ direction (:func:`._adapt.correlation`) and written beside δ
 from __future__ import annotations
 
 import numbers
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeAlias, cast
 
 import numpy as np
 
+from .._types import Document
 from ..errors import JumpcheckError
 from . import _adapt, _layer
 from ._bulk import bulk_balance, bulk_momentum
 from ._fit import polynomials, time_derivative, time_derivative_shifted
 from ._recipes import Recipe, recipe_for
-from ._robust import place_outliers, robust_track
-from ._speed import rate
-from ._track import CHORD, second_corners, track
+from ._robust import Robust, place_outliers, robust_track
+from ._speed import Speed, rate
+from ._track import CHORD, TrackResult, second_corners, track
+
+if TYPE_CHECKING:
+    from ..bodies import Body
 
 SIDES = ("plus", "minus")
 
 #: frames per chunk of the scan: memory is bounded by a chunk, whatever the record's length
 CHUNK_FRAMES = 128
+
+#: per side, per limit: its record (value, δ and its parts, the choices)
+_Limits: TypeAlias = dict[str, dict[str, dict[str, Any]]]
+#: a node field's key: (field, order of its time derivative)
+_Key: TypeAlias = tuple[str, int]
+#: per limit: (its source's key, its s-derivative order)
+_Plan: TypeAlias = dict[str, tuple[_Key, int]]
+#: sources fitted together (:func:`_shared`)
+_Group: TypeAlias = tuple["_Source", list[_Key], dict[_Key, slice], list[int], dict[int, np.ndarray]]
 
 
 @dataclass(frozen=True)
@@ -115,9 +128,14 @@ class Settings:
             value = getattr(out, name)
             if value is None and name in _ADAPTIVE:
                 continue
-            if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)) or value < 0:
+            # (typeshed does not register bool as a numbers.Integral, so mypy thinks the test unreachable)
+            if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)) or value < 0:  # type: ignore[redundant-expr, unreachable]
                 raise JumpcheckError(f"must be a non-negative integer, got {_plain(value)}", field=name)
-            out = replace(out, **{name: int(value)})
+            out = replace(out, **cast(dict[str, Any], {name: int(value)}))
+        # (the loop leaves the time fits' settings and the block integers)
+        assert out.time_degree is not None
+        assert out.time_window is not None
+        assert out.block is not None
         need_s = max(ks for _, ks in recipe.limits.values())
         need_t = max(kt for kt, _ in recipe.limits.values())
         if out.degree is not None and out.degree < need_s:
@@ -237,6 +255,7 @@ def promised_order(body: Any, settings: Settings | None = None, *, velocities: b
     recipe = recipe_for(body)
     cfg = (settings or Settings()).resolve(recipe)
     degree = cfg.degree if cfg.degree is not None else max(degrees(recipe))
+    assert cfg.time_degree is not None  # resolved
     orders = [cfg.time_degree]
     for kt, ks in recipe.limits.values():
         fitted = kt - 1 if (kt and velocities) else kt
@@ -280,11 +299,12 @@ class _Source:
         return self.alt is not None
 
 
-def second_limits(doc, recipe: Recipe, cfg: Settings) -> dict[str, tuple[int, int]]:
+def second_limits(doc: Document, recipe: Recipe, cfg: Settings) -> dict[str, tuple[int, int]]:
     """The recipe's further limits (acceleration_compatibility's) that the settings allow: every
     one, or none when a fixed degree is below one's s-derivative or the time fits' degree below
     one's time derivative."""
     velocities = doc.fields.X_t is not None
+    assert cfg.time_degree is not None  # resolved settings
     for kt, ks in recipe.second.values():
         fitted = kt - 1 if (kt and velocities) else kt
         if (cfg.degree is not None and cfg.degree < ks) or cfg.time_degree < fitted:
@@ -293,16 +313,18 @@ def second_limits(doc, recipe: Recipe, cfg: Settings) -> dict[str, tuple[int, in
 
 
 def _sources(
-    doc, recipe: Recipe, cfg: Settings, second: bool = True, nodes: slice | None = None
-) -> tuple[dict, dict[str, tuple[tuple, int]]]:
+    doc: Document, recipe: Recipe, cfg: Settings, second: bool = True, nodes: slice | None = None
+) -> tuple[dict[_Key, _Source], _Plan]:
     """Node fields to fit, and for each limit (source key, s-derivative order); ``second``: the
     further limits as well (:func:`second_limits`). ``nodes``: the nodes any window can reach
     (:func:`_reach`); time-derived fields are computed there only (NaN elsewhere)."""
     f = doc.fields
     nodes = nodes if nodes is not None else slice(None)
+    assert cfg.time_window is not None  # resolved settings
+    assert cfg.time_degree is not None
     half = cfg.time_window // 2
-    sources: dict[tuple, _Source] = {("X", 0): _Source(f.X, f.s, reach=nodes)}
-    plan: dict[str, tuple[tuple, int]] = {}
+    sources: dict[_Key, _Source] = {("X", 0): _Source(f.X, f.s, reach=nodes)}
+    plan: _Plan = {}
     further = second_limits(doc, recipe, cfg) if second else {}
     for name, (kt, ks) in {**recipe.limits, **further}.items():
         base, order = ("X_t", kt - 1) if (kt and f.X_t is not None) else ("X", kt)
@@ -343,13 +365,17 @@ def _sources(
     return sources, plan
 
 
-def _on_nodes(derivative, t, values: np.ndarray, nodes: slice, *args) -> np.ndarray:
+def _on_nodes(
+    derivative: Callable[..., np.ndarray], t: np.ndarray, values: np.ndarray, nodes: slice, *args: int
+) -> np.ndarray:
     """A time derivative (:func:`._fit.time_derivative` or its shifted form) of ``values``
     (m, n, c) at the nodes ``nodes`` only, (m, n', c) (each node's history is its own)."""
     return derivative(t, values if nodes == slice(None) else values[:, nodes], *args)
 
 
-def _reach(coords: np.ndarray, s0: np.ndarray, cfg: Settings, ladder, frames: np.ndarray) -> slice:
+def _reach(
+    coords: np.ndarray, s0: np.ndarray, cfg: Settings, ladder: _adapt.Ladder, frames: np.ndarray
+) -> slice:
     """The nodes that a window of the ladder can use in ``frames``: beyond the interval the
     discontinuity sweeps during their time windows (at the record's ends, the shifted ones'), by
     at most the largest gap and window, each side."""
@@ -367,10 +393,11 @@ def _reach(coords: np.ndarray, s0: np.ndarray, cfg: Settings, ladder, frames: np
     return slice(max(first, 0), min(last, n))
 
 
-def _swept(s0, cfg: Settings, shifted: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def _swept(s0: np.ndarray, cfg: Settings, shifted: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """The interval of s that the discontinuity covers during each frame's time window (with
     ``shifted``, also at the record's ends, over the windows shifted inwards there)."""
     m = s0.shape[0]
+    assert cfg.time_window is not None  # resolved settings
     half = cfg.time_window // 2
     lo = np.full(m, np.nan)
     hi = np.full(m, np.nan)
@@ -389,7 +416,7 @@ def _frames_text(frames: slice, m: int) -> str:
     return ":".join("" if p is None else str(p) for p in parts)
 
 
-def extract(doc, settings: Settings | Mapping[str, Any] | None = None) -> Extraction:
+def extract(doc: Document, settings: Settings | Mapping[str, Any] | None = None) -> Extraction:
     """Estimate the one-sided limits of a validated field document, frame by frame."""
     return run(doc, settings)[0]
 
@@ -406,7 +433,7 @@ class _State:
     stops: dict[str, np.ndarray]
 
 
-def run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
+def run(doc: Document, settings: Settings | Mapping[str, Any] | None) -> tuple[Extraction, _State]:
     from ..bodies import for_document
 
     body = for_document(doc)
@@ -418,6 +445,7 @@ def run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     m = f.t.shape[0]
     selected = np.arange(m)[cfg.frames]
     if selected.size == 0:
+        assert cfg.frames is not None  # resolved settings
         raise JumpcheckError(
             f"the range {_frames_text(cfg.frames, m)} selects no frame "
             f"(the record has {m} frames, 0 to {m - 1})",
@@ -496,7 +524,11 @@ def run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     }
     speeds = (speed.s0_dot[frames], speed.delta[frames])
     tree = _tree(doc, body, recipe, frames, s0_used, ds0_used, *speeds, values)
+    assert body.document.fields["jump"].block is not None  # every body's document has a jump block
     if acceleration["written"] and "s0_ddot" in body.document.fields["jump"].block.fields:
+        # (written: the track's fits gave s0_ddot, and with it its uncertainty)
+        assert speed.s0_ddot is not None
+        assert speed.ddelta is not None
         tree["jump"]["s0_ddot"] = speed.s0_ddot[frames]
         tree["jump"]["uncertainty"]["s0_ddot"] = speed.ddelta[frames]
     info = {
@@ -548,6 +580,7 @@ def run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
     if stretched:
         info["diagnostics"]["messages"].append(stretched)
     if reasons[NEAR_END].any():
+        assert near_end is not None  # only the tracker's result gives frames near an end
         info["diagnostics"]["messages"].append(near_end_message(near_end, selected[reasons[NEAR_END]], f.s))
     if getattr(doc, "recorder", None):
         info["recorder"] = doc.recorder
@@ -557,20 +590,20 @@ def run(doc, settings: Settings | None) -> tuple[Extraction, _State]:
 
 
 def _limits(
-    doc,
-    cfg,
-    ladder,
-    recipe,
-    sides,
-    selected,
-    s0,
-    ds0,
-    found,
-    stops,
-    correlations=True,
-    near_end=None,
-    least_gaps=None,
-):
+    doc: Document,
+    cfg: Settings,
+    ladder: _adapt.Ladder,
+    recipe: Recipe,
+    sides: list[str],
+    selected: np.ndarray,
+    s0: np.ndarray,
+    ds0: np.ndarray,
+    found: np.ndarray,
+    stops: dict[str, np.ndarray],
+    correlations: bool = True,
+    near_end: TrackResult | None = None,
+    least_gaps: dict[str, int] | None = None,
+) -> tuple[_Limits, np.ndarray, dict[str, np.ndarray]]:
     """Every side's limits at the frames where they can be had: (limits, frames, reasons); with
     ``correlations``, also the correlation of each vector limit's error (and the further limits
     of :func:`second_limits`, which decide no frame). ``near_end``: the
@@ -591,7 +624,7 @@ def _limits(
     no_kink = ~found[selected]
     no_time = ~no_kink & ~time_ok[selected]
     candidates = selected[~no_kink & ~no_time]
-    limits: dict[str, dict[str, Any]] = {}
+    limits: _Limits = {}
     missing = np.zeros(candidates.size, dtype=bool)
     if candidates.size:
         for side in sides:
@@ -628,6 +661,7 @@ def _limits(
     if frames.size == 0:
         text = _no_frame_message(reasons, selected, cfg, m, f.s.shape[0])
         if near.any():
+            assert near_end is not None
             text += "; " + near_end_message(near_end, selected[near], f.s)
         raise JumpcheckError(text, field="fields")
     _keep(limits, ~missing, frames, recipe)
@@ -651,7 +685,7 @@ _PER_FRAME = (
 )
 
 
-def _keep(limits, keep: np.ndarray, frames: np.ndarray, recipe: Recipe) -> None:
+def _keep(limits: _Limits, keep: np.ndarray, frames: np.ndarray, recipe: Recipe) -> None:
     """Keep, in place, each limit's per-frame records at the candidate frames ``keep`` (those that
     are ``frames``); a further limit that some kept frame lacks is marked incomplete."""
     for named in limits.values():
@@ -665,7 +699,7 @@ def _keep(limits, keep: np.ndarray, frames: np.ndarray, recipe: Recipe) -> None:
             lim["frames"] = frames
 
 
-def _complete_second(limits, recipe: Recipe, speed, frames) -> dict[str, Any]:
+def _complete_second(limits: _Limits, recipe: Recipe, speed: Speed, frames: np.ndarray) -> dict[str, Any]:
     """Keep the further limits (:func:`second_limits`) only where every side has all of them at
     every frame, with a finite s0_ddot (else drop them all: the document then has no
     acceleration_compatibility). Returns the extraction record's note on them."""
@@ -693,7 +727,9 @@ BEYOND_LAYER = "no window beyond the layer fits"
 RESOLVED = 0.5
 
 
-def _layers(args, limits, frames, reasons, speed):
+def _layers(
+    args: tuple[Any, ...], limits: _Limits, frames: np.ndarray, reasons: dict[str, np.ndarray], speed: Speed
+) -> tuple[_Limits, np.ndarray, dict[str, np.ndarray], dict[str, Any] | None]:
     """Fronts with inner structure (:mod:`._layer`): where a side's tension is intermittent at the
     node scale next to the front and its limits were taken inside that layer, extract again with
     gaps beyond it; where no window beyond it fits in enough frames, widen the tension's δ to the
@@ -737,6 +773,7 @@ def _layers(args, limits, frames, reasons, speed):
             unresolved.add(side)
     moved: dict[str, int] = {}
     if least:
+        second: tuple[_Limits, np.ndarray, dict[str, np.ndarray]] | None
         try:
             second = _limits(doc, cfg, ladder, recipe, sides, frames, s0, ds0, found, stops, least_gaps=least)
         except JumpcheckError:
@@ -801,7 +838,7 @@ def _layers(args, limits, frames, reasons, speed):
     )
 
 
-def _widen(named: dict[str, dict[str, Any]], prof, ladder) -> None:
+def _widen(named: dict[str, dict[str, Any]], prof: _layer.Profile, ladder: _adapt.Ladder) -> None:
     """Widen, in place, the δ of a side's tension to the largest jitter of the raw tension over the
     distances each frame's window spans (from its gap to its far end), in quadrature."""
     lim = named.get("sigma")
@@ -831,7 +868,16 @@ def _segments(segment: np.ndarray, frames: np.ndarray) -> list[list[int]]:
     return out
 
 
-def _robust_rate(t, s0, ds0, found, selected, robust, *, given: bool):
+def _robust_rate(
+    t: np.ndarray,
+    s0: np.ndarray,
+    ds0: np.ndarray,
+    found: np.ndarray,
+    selected: np.ndarray,
+    robust: Robust,
+    *,
+    given: bool,
+) -> tuple[np.ndarray, np.ndarray, Speed]:
     """The track's speed fitted segment by segment over its inliers (:mod:`._robust`), the outliers
     placed on the fitted track: (s0, δs0, Speed). A given track keeps its own s0 but at outliers;
     a located one takes the fitted s0."""
@@ -851,6 +897,7 @@ def _robust_rate(t, s0, ds0, found, selected, robust, *, given: bool):
             if getattr(speed, name) is not None
         }
         speed = replace(speed, **merged, noise=max(speed.noise, part.noise))
+    assert speed is not None  # there is at least one segment
     fitted, fitted_delta, s0_dot, delta = place_outliers(
         t, robust, speed.s0, speed.s0_delta, speed.s0_dot, speed.delta
     )
@@ -861,7 +908,13 @@ def _robust_rate(t, s0, ds0, found, selected, robust, *, given: bool):
     return fitted, fitted_delta, speed
 
 
-def _meet(first, recipe: Recipe, s0, ds0, found):
+def _meet(
+    first: tuple[_Limits, np.ndarray, dict[str, np.ndarray]],
+    recipe: Recipe,
+    s0: np.ndarray,
+    ds0: np.ndarray,
+    found: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Where the two sides' fitted curves meet, from one pass of limits: s0 moves by
     ``u = -[[D]]·[[D']] / |[[D']]|²``, D the derivative below the one that jumps (X for a
     string's kink, X_s for an elastica's contact); its uncertainty is ``|δ[[D]]| / |[[D']]|``.
@@ -889,9 +942,11 @@ def _meet(first, recipe: Recipe, s0, ds0, found):
 NEAR_END = "discontinuity too near an end"
 
 
-def near_end_message(near, frames: np.ndarray, s: np.ndarray) -> str:
+def near_end_message(near: TrackResult, frames: np.ndarray, s: np.ndarray) -> str:
     """What the tracker saw in ``frames`` (its :class:`~._track.TrackResult` ``near``): how far the
     discontinuity is from which end, what its windows need, and what would fit."""
+    assert near.near_end is not None  # the tracker saw frames near an end
+    assert near.at_start is not None
     parts = []
     for start in (True, False):
         here = frames[near.at_start[frames] == start]
@@ -916,7 +971,9 @@ def near_end_message(near, frames: np.ndarray, s: np.ndarray) -> str:
     return "; ".join(parts)
 
 
-def _no_frame_message(reasons, selected, cfg: Settings, m: int, n: int) -> str:
+def _no_frame_message(
+    reasons: dict[str, np.ndarray], selected: np.ndarray, cfg: Settings, m: int, n: int
+) -> str:
     """Why no frame could be used, and what would help."""
     counts = {k: int(v.sum()) for k, v in reasons.items() if v.any()}
     why = ", ".join(f"{v} of {selected.size} selected frames: {k}" for k, v in counts.items())
@@ -942,7 +999,7 @@ def _no_frame_message(reasons, selected, cfg: Settings, m: int, n: int) -> str:
     return text + (": " + "; ".join(hints) if hints else "")
 
 
-def _stops(doc, cfg: Settings, corners) -> dict[str, np.ndarray]:
+def _stops(doc: Document, cfg: Settings, corners: tuple[np.ndarray, np.ndarray]) -> dict[str, np.ndarray]:
     """Where each side's windows must end: adaptive windows (and the gaps before them) stop short
     of a second corner (``corners``, the nearest on each side), since what lies beyond is another
     state of the body (given gap and window are the user's, corner or not)."""
@@ -958,22 +1015,23 @@ def _spacing(s: np.ndarray) -> float:
 
 
 def _side(
-    sources,
-    plan,
-    side,
-    candidates,
-    s0_all,
-    swept,
-    ds0_all,
-    ladder,
-    cfg,
-    stop_all,
-    correlations=True,
-    least_gap=0,
-) -> dict[str, dict]:
+    sources: dict[_Key, _Source],
+    plan: _Plan,
+    side: str,
+    candidates: np.ndarray,
+    s0_all: np.ndarray,
+    swept: tuple[np.ndarray, np.ndarray],
+    ds0_all: np.ndarray,
+    ladder: _adapt.Ladder,
+    cfg: Settings,
+    stop_all: np.ndarray,
+    correlations: bool = True,
+    least_gap: int = 0,
+) -> dict[str, dict[str, Any]]:
     """Each limit of one side at the candidate frames: value, δ and its parts, the choices."""
     s0 = s0_all[candidates]
     stop = stop_all[candidates]
+    assert cfg.block is not None  # resolved settings
     block_id = _adapt.blocks_of(candidates.size, cfg.block)
     nb = int(block_id[-1]) + 1
     # chunks of whole blocks keep the scan's memory bounded
@@ -1036,11 +1094,11 @@ def _at_nodes(src: _Source, frames: np.ndarray, nodes: slice) -> np.ndarray:
     return src.values[frames, start:stop]
 
 
-def _shared(sources, plan) -> list[tuple]:
+def _shared(sources: dict[_Key, _Source], plan: _Plan) -> list[_Group]:
     """The sources on the same nodes and windows (positions and given velocities), fitted
     together: per group (its first source, its keys, each key's slice of the components, the
     s-derivative orders wanted, and per order the components wanted)."""
-    groups: dict[tuple, list[tuple]] = {}
+    groups: dict[tuple[int, bool, bool], list[_Key]] = {}
     for key, src in sources.items():
         groups.setdefault((id(src.coords), src.swept, src.shifted), []).append(key)
     shared = []
@@ -1060,7 +1118,20 @@ def _shared(sources, plan) -> list[tuple]:
     return shared
 
 
-def _scan_chunk(sources, plan, group, out, side, frames, s0, stop, swept, ladder, bid, least_gap) -> None:
+def _scan_chunk(
+    sources: dict[_Key, _Source],
+    plan: _Plan,
+    group: _Group,
+    out: dict[str, dict[str, Any]],
+    side: str,
+    frames: np.ndarray,
+    s0: np.ndarray,
+    stop: np.ndarray,
+    swept: tuple[np.ndarray, np.ndarray],
+    ladder: _adapt.Ladder,
+    bid: np.ndarray,
+    least_gap: int,
+) -> None:
     """Scan one chunk of frames for one group of sources and append, per limit, its choice."""
     src, keys, slices, orders, components = group
     offset = bid[0]
@@ -1072,6 +1143,7 @@ def _scan_chunk(sources, plan, group, out, side, frames, s0, stop, swept, ladder
     part, gap_at, window_at = ladder.trim(room, least_gap)
     same = src.reach is not None and all(sources[k].reach == src.reach for k in keys)
     reach = src.reach if same else slice(None)
+    assert reach is not None  # (same: src.reach is a slice)
     if len(keys) == 1:
         values, at, first = src.values, frames, src.node0
     else:  # the chunk's frames of the fields fitted together, at the nodes a window can read
@@ -1097,7 +1169,22 @@ def _scan_chunk(sources, plan, group, out, side, frames, s0, stop, swept, ladder
             rec["dominant"][offset : offset + choice.dominant.size] = choice.dominant
 
 
-def _finish(rec, src, key, ks, side, candidates, s0, stop, swept, ds0, ladder, cfg, block_id, correlations):
+def _finish(
+    rec: dict[str, Any],
+    src: _Source,
+    key: _Key,
+    ks: int,
+    side: str,
+    candidates: np.ndarray,
+    s0: np.ndarray,
+    stop: np.ndarray,
+    swept: tuple[np.ndarray, np.ndarray],
+    ds0: np.ndarray,
+    ladder: _adapt.Ladder,
+    cfg: Settings,
+    block_id: np.ndarray,
+    correlations: bool,
+) -> None:
     """One limit's record completed: its choices joined over the chunks, blended across blocks,
     and δ with its parts (and, with ``correlations``, the correlation of a vector's error)."""
     nb = int(block_id[-1]) + 1
@@ -1239,7 +1326,18 @@ def _centred_steps(value: np.ndarray, block_id: np.ndarray) -> np.ndarray:
 class _Chosen:
     """The chosen fit of one limit in every frame, refitted to evaluate it anywhere."""
 
-    def __init__(self, src: _Source, frames, s0, lo, hi, side, ladder, rec, stop=None):
+    def __init__(
+        self,
+        src: _Source,
+        frames: np.ndarray,
+        s0: np.ndarray,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        side: str,
+        ladder: _adapt.Ladder,
+        rec: dict[str, Any],
+        stop: np.ndarray | None = None,
+    ) -> None:
         self.src, self.frames, self.s0, self.lo, self.hi, self.side = src, frames, s0, lo, hi, side
         self.ladder = ladder
         self.stop = stop
@@ -1268,7 +1366,9 @@ class _Chosen:
                 out[use] = sign**k * poly.derivatives(k, where)[:, int(p)]
         return out
 
-    def at(self, k: int, rows: np.ndarray, gap, window, degree) -> np.ndarray:
+    def at(
+        self, k: int, rows: np.ndarray, gap: np.ndarray, window: np.ndarray, degree: np.ndarray
+    ) -> np.ndarray:
         """The k-th s-derivative at s0 in the frames ``rows`` of the fits of other choices (ladder
         indices of gap, window and degree per row), (R, c); NaN where such a fit does not fit."""
         values = self.src.values
@@ -1330,7 +1430,14 @@ _HINTS = {
 }
 
 
-def _diagnostics(limits, ladder, cfg: Settings, stops, s0, h: float) -> dict[str, Any]:
+def _diagnostics(
+    limits: _Limits,
+    ladder: _adapt.Ladder,
+    cfg: Settings,
+    stops: dict[str, np.ndarray],
+    s0: np.ndarray,
+    h: float,
+) -> dict[str, Any]:
     """Where the limits have not settled (they still change with the gap more than their noise and
     truncation explain), and the setting that would help, as plain sentences."""
     messages = []
@@ -1372,7 +1479,7 @@ STRETCH_STEADY = 0.9
 STRETCH_LEAST = 1e-6
 
 
-def _stretch_hint(doc, limits) -> str | None:
+def _stretch_hint(doc: Document, limits: _Limits) -> str | None:
     """For the inextensible string: a sentence when a side's ``|X_s| − 1 = ε`` is steady and well
     beyond its δ (the data are of a stretched body, such as a chain of springs, which the
     inextensible string cannot be: its momentum jump then leaves a residual of order ε times the
@@ -1404,7 +1511,18 @@ def _stretch_hint(doc, limits) -> str | None:
     )
 
 
-def _bulk_record(doc, balance, cfg, side, frames, s0, tangent, ladder, corners, stops) -> dict[str, list]:
+def _bulk_record(
+    doc: Document,
+    balance: Any,
+    cfg: Settings,
+    side: str,
+    frames: np.ndarray,
+    s0: np.ndarray,
+    tangent: dict[str, Any],
+    ladder: _adapt.Ladder,
+    corners: tuple[np.ndarray, np.ndarray],
+    stops: dict[str, np.ndarray],
+) -> dict[str, list[Any]]:
     """The bulk momentum residual over the windows of the side's tangent, as plain lists."""
     choice = (
         np.array(ladder.gaps)[tangent["gap"]],
@@ -1416,7 +1534,7 @@ def _bulk_record(doc, balance, cfg, side, frames, s0, tangent, ladder, corners, 
     return {k: v.tolist() for k, v in bulk.items()}
 
 
-def _record(lim: dict[str, Any], ladder) -> dict[str, Any]:
+def _record(lim: dict[str, Any], ladder: _adapt.Ladder) -> dict[str, Any]:
     """What was chosen for one limit, block by block, and why: the parts of δ (medians over the
     block's frames) and whether the limit settled (a larger gap confirms it)."""
     frames = lim["frames"]
@@ -1424,7 +1542,7 @@ def _record(lim: dict[str, Any], ladder) -> dict[str, Any]:
     blocks, first, size = np.unique(lim["block"], return_index=True, return_counts=True)
     gaps, windows, degrees = (np.array(v) for v in (ladder.gaps, ladder.windows, ladder.degrees))
     g, w, p = _main_choice(lim, blocks, (gaps.size, windows.size, degrees.size))
-    rows: dict[str, list] = {
+    rows: dict[str, list[Any]] = {
         "frames": np.stack([frames[first], frames[first + size - 1]], axis=1).tolist(),
         "gap": gaps[g].tolist(),
         "window": windows[w].tolist(),
@@ -1438,7 +1556,9 @@ def _record(lim: dict[str, Any], ladder) -> dict[str, Any]:
     return rows
 
 
-def _main_choice(lim: dict[str, Any], blocks: np.ndarray, shape: tuple[int, int, int]):
+def _main_choice(
+    lim: dict[str, Any], blocks: np.ndarray, shape: tuple[int, int, int]
+) -> tuple[np.ndarray, ...]:
     """Per block, the setting most of its frames use (of several, the first in the ladder's
     order of gap, window, degree), as ladder indices (g, w, p)."""
     size = int(np.prod(shape))
@@ -1464,17 +1584,28 @@ def _block_medians(x: np.ndarray, first: np.ndarray, size: np.ndarray) -> np.nda
     return np.where(nan, np.nan, out)
 
 
-def _is_reservoir(doc, label: str) -> bool:
+def _is_reservoir(doc: Document, label: str) -> bool:
     side = getattr(doc, label)
     return side is not None and side.reservoir
 
 
-def _tree(doc, body, recipe: Recipe, frames, s0, ds0, s0_dot, ds0_dot, limits) -> dict[str, Any]:
+def _tree(
+    doc: Document,
+    body: type[Body],
+    recipe: Recipe,
+    frames: np.ndarray,
+    s0: np.ndarray,
+    ds0: np.ndarray,
+    s0_dot: np.ndarray,
+    ds0_dot: np.ndarray,
+    limits: dict[str, dict[str, tuple[np.ndarray, np.ndarray, np.ndarray | None]]],
+) -> dict[str, Any]:
     from ..formats._base import TOLERANCE
     from ..formats._spec import as_tree
 
     blocks = body.document.fields
     params = blocks["params"].block
+    assert params is not None  # a document's params are a block
     tree: dict[str, Any] = {
         "jumpcheck": 1,
         "kind": "jump",
@@ -1509,6 +1640,7 @@ def _tree(doc, body, recipe: Recipe, frames, s0, ds0, s0_dot, ds0_dot, limits) -
         tree[side] = block
     if doc.supplies is not None:
         # per-frame declarations follow the frames that became samples
+        assert blocks["supplies"].block is not None
         declared = as_tree(doc.supplies, blocks["supplies"].block)
         tree["supplies"] = {k: v[frames] if v.shape[0] > 1 else v for k, v in declared.items()}
     if doc.tolerance is not None:

@@ -25,15 +25,21 @@ components of a supply; the only loops are over the few runs and over the fixed-
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ._types import Document, FloatArray
 from ._version import __version__
 from .errors import JumpcheckError, internal_errors
-from .report import EXIT_FAIL, EXIT_INCONCLUSIVE, EXIT_OK, REPORT_FORMAT, Status, plain
+from .report import EXIT_FAIL, EXIT_INCONCLUSIVE, EXIT_OK, REPORT_FORMAT, Status, SupplyStats, plain
+
+if TYPE_CHECKING:
+    from .bodies._base import Body
+    from .engine import Options
 
 #: Roache's safety factors: three or more runs (observed order), two runs (assumed order)
 FS_OBSERVED = 1.25
@@ -60,7 +66,9 @@ MONOTONE, OSCILLATORY, DIVERGING, NOISE, ASSUMED = (
 )
 
 
-def _fixed_point(ratio, s, r21, r32, steps: int = 200) -> tuple[np.ndarray, np.ndarray]:
+def _fixed_point(
+    ratio: FloatArray, s: FloatArray, r21: float, r32: float, steps: int = 200
+) -> tuple[np.ndarray, np.ndarray]:
     """Celik's iteration ``p ← |ln|ratio| + q(p)| / ln r21`` from ``q = 0``; (p, converged)."""
     lr = np.log(np.abs(ratio))
     p = np.abs(lr) / math.log(r21)
@@ -77,12 +85,12 @@ def _fixed_point(ratio, s, r21, r32, steps: int = 200) -> tuple[np.ndarray, np.n
     return p, done & np.isfinite(p)
 
 
-def _bisection(ratio, s, r21, r32, steps: int = 200) -> np.ndarray:
+def _bisection(ratio: FloatArray, s: FloatArray, r21: float, r32: float, steps: int = 200) -> np.ndarray:
     """The root of ``p ln r21 − ln|ratio| − q(p) = 0`` in (0, 64], where the fixed point does
     not settle (r32 much larger than r21 makes it repel) or settles on a root of the other
     branch of Celik's absolute value; NaN where there is no root."""
 
-    def f(p):
+    def f(p: FloatArray) -> FloatArray:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             return p * math.log(r21) - np.log(np.abs(ratio)) - np.log((r21**p - s) / (r32**p - s))
 
@@ -99,7 +107,7 @@ def _bisection(ratio, s, r21, r32, steps: int = 200) -> np.ndarray:
     return np.where(ok, 0.5 * (lo + hi), np.nan)
 
 
-def observed_order(phi1, phi2, phi3, r21: float, r32: float) -> np.ndarray:
+def observed_order(phi1: ArrayLike, phi2: ArrayLike, phi3: ArrayLike, r21: float, r32: float) -> np.ndarray:
     """The observed order p of three solutions, finest first, with refinement ratios
     ``r21 = h2/h1`` and ``r32 = h3/h2`` (Celik et al. 2008, eqs. 3-5): Celik's fixed-point
     iteration, and a bisection of the same equation where the iteration does not converge.
@@ -123,19 +131,23 @@ def observed_order(phi1, phi2, phi3, r21: float, r32: float) -> np.ndarray:
     return np.where(valid, p, np.nan)
 
 
-def extrapolated(phi1, phi2, r21: float, p) -> np.ndarray:
+def extrapolated(phi1: ArrayLike, phi2: ArrayLike, r21: float, p: ArrayLike) -> np.ndarray:
     """Richardson's extrapolation ``(r21^p φ1 − φ2) / (r21^p − 1)`` (Celik et al. 2008, eq. 6)."""
     rp = np.power(r21, p)
     return (rp * np.asarray(phi1, float) - np.asarray(phi2, float)) / (rp - 1.0)
 
 
-def gci(phi1, phi2, r21: float, p, safety: float = FS_OBSERVED) -> np.ndarray:
+def gci(
+    phi1: ArrayLike, phi2: ArrayLike, r21: float, p: ArrayLike, safety: float = FS_OBSERVED
+) -> np.ndarray:
     """Roache's grid-convergence index of the fine solution, in the solution's units:
     ``Fs |φ2 − φ1| / (r21^p − 1)`` (Celik et al. 2008, eq. 7, times |φ1|)."""
     return safety * np.abs(np.asarray(phi2, float) - np.asarray(phi1, float)) / (np.power(r21, p) - 1.0)
 
 
-def asymptotic_ratio(phi1, phi2, phi3, r21: float, r32: float, p) -> np.ndarray:
+def asymptotic_ratio(
+    phi1: ArrayLike, phi2: ArrayLike, phi3: ArrayLike, r21: float, r32: float, p: ArrayLike
+) -> np.ndarray:
     """Roache's asymptotic-range indicator ``GCI_32 / (r21^p GCI_21)`` with order p (GCIs in the
     solution's units): 1 in the asymptotic range. With p the observed order of these three
     solutions it is 1 by construction; it tells something with an assumed order, or on a
@@ -179,12 +191,12 @@ class Series:
     coarser: list[dict[str, Any]] = field(default_factory=list)
     verdict: dict[str, Any] | None = None
 
-    def _out(self, a) -> Any:
+    def _out(self, a: Any) -> Any:
         a = plain(np.asarray(a) if not isinstance(a, list) else a)
         return a if self.kind == "vector" else a[0]
 
     def to_dict(self) -> dict[str, Any]:
-        clean = lambda x: None if x is None or not np.isfinite(x) else float(x)  # noqa: E731
+        clean: Callable[[Any], float | None] = lambda x: None if x is None or not np.isfinite(x) else float(x)  # noqa: E731
         out: dict[str, Any] = {
             "kind": self.kind,
             "values": [self._out(v) for v in self.values],
@@ -215,7 +227,9 @@ class Series:
         return out
 
 
-def _unresolved(e21, se1, se2, r21: float, order: float | None):
+def _unresolved(
+    e21: FloatArray, se1: ArrayLike, se2: ArrayLike, r21: float, order: float | None
+) -> FloatArray:
     """The numerical uncertainty of a finest pair whose difference is not resolved: the two-run
     GCI (Fs = 3) of the difference or of its noise, whichever is larger, with the order assumed
     (``order``, else 1: a small change across a small refinement ratio is no small error)."""
@@ -223,7 +237,15 @@ def _unresolved(e21, se1, se2, r21: float, order: float | None):
     return FS_ASSUMED * np.maximum(np.abs(e21), np.hypot(se1, se2)) / (r21**p - 1.0)
 
 
-def _triple(values, stderr, r21, r32, coverage, floor, order=None):
+def _triple(
+    values: FloatArray,
+    stderr: FloatArray | None,
+    r21: float,
+    r32: float,
+    coverage: float,
+    floor: FloatArray,
+    order: float | None = None,
+) -> tuple[list[str], FloatArray, FloatArray, FloatArray]:
     """(convergence, order, extrapolated, gci) of the three finest rows of ``values``
     (runs × components), with the observed order."""
     phi1, phi2, phi3 = values[0], values[1], values[2]
@@ -250,10 +272,10 @@ def _triple(values, stderr, r21, r32, coverage, floor, order=None):
 
 def analyse(
     name: str,
-    values,
-    h,
+    values: ArrayLike,
+    h: ArrayLike,
     *,
-    stderr=None,
+    stderr: ArrayLike | None = None,
     order: float | None = None,
     coverage: float = COVERAGE,
     asymptotic_tol: float = ASYMPTOTIC_TOL,
@@ -294,7 +316,9 @@ def analyse(
         resolved = np.abs(e21) > noise
         convergence = [ASSUMED if ok else NOISE for ok in resolved]
         ext = np.where(resolved, extrapolated(values[0], values[1], r[0], p), values[0])
-        unresolved = _unresolved(e21, *((se[0], se[1]) if se is not None else (0.0, 0.0)), r[0], order)
+        # mypy maps a star argument of unknown length (a union of tuples, an array) onto every
+        # parameter, so the positional arguments after it are too many (mypy's limitation)
+        unresolved = _unresolved(e21, *((se[0], se[1]) if se is not None else (0.0, 0.0)), r[0], order)  # type: ignore[call-arg]
         u_num = np.where(resolved, gci(values[0], values[1], r[0], p, FS_ASSUMED), unresolved)
         order_out, ratio, ratio_coarse, safety = np.where(resolved, p, np.nan), nan, nan, FS_ASSUMED
     else:
@@ -304,12 +328,12 @@ def analyse(
         ratio = nan
         if order is not None:
             with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-                ratio = np.where(monotone, asymptotic_ratio(*values[:3], r[0], r[1], float(order)), np.nan)
+                ratio = np.where(monotone, asymptotic_ratio(*values[:3], r[0], r[1], float(order)), np.nan)  # type: ignore[call-arg]
         ratio_coarse = nan
         if runs >= 4:
             with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
                 ratio_coarse = np.where(
-                    monotone, asymptotic_ratio(*values[1:4], r[1], r[2], order_out), np.nan
+                    monotone, asymptotic_ratio(values[1], values[2], values[3], r[1], r[2], order_out), np.nan
                 )
         for i in range(1, runs - 2):
             conv_i, p_i, ext_i, _ = _triple(
@@ -322,7 +346,7 @@ def analyse(
     u_stat = se[0] if se is not None else np.zeros(comps)
     phi1 = values[0]
 
-    def relative(num, den):
+    def relative(num: FloatArray, den: FloatArray) -> list[float | None]:
         pairs = zip(num, den, strict=True)
         return [float(a / abs(b)) if b != 0 and np.isfinite(a) else None for a, b in pairs]
 
@@ -346,7 +370,9 @@ def analyse(
     )
 
 
-def _series_input(name: str, values, h, stderr, kind: str | None):
+def _series_input(
+    name: str, values: ArrayLike, h: ArrayLike, stderr: ArrayLike | None, kind: str | None
+) -> tuple[FloatArray, FloatArray, FloatArray | None, str]:
     """:func:`analyse`'s input checked and sorted finest first: (values (runs, comps), h, standard
     errors or None, kind)."""
     values = np.asarray(values, dtype=float)
@@ -373,7 +399,13 @@ def _series_input(name: str, values, h, stderr, kind: str | None):
     return values, h, se, kind
 
 
-def _asymptotic(convergence, ratio, ratio_coarse, coarser, asymptotic_tol: float) -> list[bool | None]:
+def _asymptotic(
+    convergence: Sequence[str],
+    ratio: FloatArray,
+    ratio_coarse: FloatArray,
+    coarser: list[dict[str, Any]],
+    asymptotic_tol: float,
+) -> list[bool | None]:
     """Per component, whether the runs are in the asymptotic range (None: nothing tells)."""
     asymptotic: list[bool | None] = []
     for j, conv in enumerate(convergence):
@@ -406,7 +438,9 @@ def equivalence(deviation: float, u: float, tau: float, coverage: float = COVERA
     }
 
 
-def verdict(series: Series, declared, scale: float, rtol: float, atol: float, coverage: float = COVERAGE):
+def verdict(
+    series: Series, declared: ArrayLike, scale: float, rtol: float, atol: float, coverage: float = COVERAGE
+) -> dict[str, Any]:
     """The equivalence verdict of the extrapolated value against ``declared``; τ = atol + rtol ·
     scale. A series that is oscillatory, diverging or outside the asymptotic range cannot pass
     (such a pass becomes ``inconclusive``, with the reason) unless all its runs agree to
@@ -425,7 +459,8 @@ def verdict(series: Series, declared, scale: float, rtol: float, atol: float, co
     )
     # how a series converges cannot decide a verdict when all its runs agree to NEGLIGIBLE τ
     decides = np.ptp(series.values, axis=0) > NEGLIGIBLE * tau
-    reasons, minor = [], []
+    reasons: list[str] = []
+    minor: list[str] = []
     for label, bad in (("oscillates", OSCILLATORY), ("diverges", DIVERGING)):
         for keep, where in ((reasons, decides), (minor, ~decides)):
             comps = [j for j, c in enumerate(series.convergence) if c == bad and where[j]]
@@ -473,7 +508,7 @@ class Run:
     samples: int
     t: tuple[float, float] | None
     case: Any
-    document: Any
+    document: Document
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -540,7 +575,7 @@ class ConvergenceReport:
         return render(self)
 
 
-def _params(document) -> dict[str, Any]:
+def _params(document: Document) -> dict[str, Any]:
     params = getattr(document, "params", None)
     if params is None:
         return {}
@@ -550,7 +585,7 @@ def _params(document) -> dict[str, Any]:
     return {k: getattr(params, k) for k in names if getattr(params, k) is not None}
 
 
-def _reservoirs(document) -> tuple[bool, bool]:
+def _reservoirs(document: Document) -> tuple[bool, ...]:
     sides = (getattr(document, side, None) for side in ("plus", "minus"))
     return tuple(bool(getattr(side, "reservoir", False)) for side in sides)
 
@@ -598,7 +633,7 @@ def _same_problem(docs: Sequence[tuple[Any, str]]) -> None:
                 )
 
 
-def supply_scale(document, options, name: str, declared) -> float:
+def supply_scale(document: Document, options: Options, name: str, declared: ArrayLike) -> float:
     """The physical scale of the supply ``name`` on which its tolerance is stated: the record mean
     of its Galilean-invariant scale (docs/reference/spec.md §9,
     :func:`jumpcheck.kernels.supplies.physical_scales`;
@@ -642,7 +677,7 @@ def supply_scale(document, options, name: str, declared) -> float:
     return mean
 
 
-def _resolution(doc) -> tuple[float | None, int | None]:
+def _resolution(doc: Document) -> tuple[float | None, int | None]:
     """(mean node spacing, node count) of a field document's ``fields.s``; of an extracted jump
     document, what its extraction recorded (``extraction.resolution``); (None, None) else."""
     s = getattr(getattr(doc, "fields", None), "s", None)
@@ -778,7 +813,8 @@ def converge_documents(
                 )
             notes.append(f"{name}: undefined in {missing.source} (zero speed, or no frame); not analysed")
             continue
-        values, se = _means(means, built)
+        # no mean is None: a run without one was skipped above
+        values, se = _means(cast("list[tuple[Any, Any]]", means), built)
         kind = "vector" if np.ndim(stats[0].mean) else "scalar"
         series = analyse(
             name,
@@ -796,13 +832,15 @@ def converge_documents(
                 target = target[masks[0]]
             mean_target = np.mean(target, axis=0) if target.ndim > (1 if kind == "vector" else 0) else target
             scale = supply_scale(finest.document, options, name, mean_target)
-            rt, at = layers.for_check(rows[name].check)
+            rt, at = layers.for_check(cast("str", rows[name].check))  # not None: the condition above
             series = _with_verdict(series, verdict(series, mean_target, scale, rt, at, coverage))
         supplies[name] = series
     return ConvergenceReport(built, supplies, coverage, order, notes)
 
 
-def _spacings(runs: int, h, nodes, order) -> Sequence[float] | None:
+def _spacings(
+    runs: int, h: Sequence[float] | None, nodes: Sequence[int] | None, order: float | None
+) -> Sequence[float] | None:
     """The node spacings the user gives for a series of ``runs`` (from ``h`` or ``nodes``; None:
     each run's own), the order checked too; bad values raise JumpcheckError naming the option."""
     if runs < 2:
@@ -825,7 +863,12 @@ def _spacings(runs: int, h, nodes, order) -> Sequence[float] | None:
     return h
 
 
-def _jumps(documents, h, extraction, models) -> list[tuple[Any, str, float, int | None]]:
+def _jumps(
+    documents: Sequence[tuple[Document, str]],
+    h: Sequence[float] | None,
+    extraction: Any,
+    models: tuple[str, ...],
+) -> list[tuple[Any, str, float, int | None]]:
     """Each run as (jump document, source, node spacing, node count), finest first; a field
     document is extracted first."""
     from .documents import extracted_tree, parse
@@ -851,7 +894,7 @@ def _jumps(documents, h, extraction, models) -> list[tuple[Any, str, float, int 
     return jumps
 
 
-def _means(means, built) -> tuple[np.ndarray, np.ndarray | None]:
+def _means(means: Sequence[tuple[Any, Any]], built: Sequence[Run]) -> tuple[np.ndarray, np.ndarray | None]:
     """The runs' record means of one supply (runs, comps), and their standard errors (None when
     no run has one)."""
     values = np.array([np.atleast_1d(np.asarray(m, dtype=float)) for m, _ in means])
@@ -875,7 +918,7 @@ def _with_verdict(series: Series, v: dict[str, Any]) -> Series:
     return dataclasses.replace(series, verdict=v)
 
 
-def _body(document):
+def _body(document: Document) -> type[Body]:
     from .bodies import for_document
 
     return for_document(document)
@@ -890,7 +933,7 @@ def _common_span(docs: list[Any]) -> tuple[list[np.ndarray | None], list[str]]:
     all cover (the record means of a time-dependent supply are then means over one interval);
     None for a run whose every sample is used. And what the reader should know about it."""
     none: list[np.ndarray | None] = [None] * len(docs)
-    times = [getattr(d.jump, "t", None) for d in docs]
+    times: list[Any] = [getattr(d.jump, "t", None) for d in docs]
     pairs = zip(times, docs, strict=True)
     if any(t is None or np.ndim(t) != 1 or np.size(t) != d.n_samples for t, d in pairs):
         return none, []
@@ -914,7 +957,7 @@ def _common_span(docs: list[Any]) -> tuple[list[np.ndarray | None], list[str]]:
     ]
 
 
-def _record(stats, mask: np.ndarray | None):
+def _record(stats: SupplyStats, mask: np.ndarray | None) -> tuple[Any, Any] | None:
     """(mean, standard error) of a supply over a run's samples in ``mask`` (None: the report's,
     over all of them); None where the supply is defined at no such sample."""
     if mask is None:

@@ -418,8 +418,9 @@ class Body(ABC):
         cls, state: Any, m: int, agent: str
     ) -> tuple[dict[str, list[np.ndarray]], dict[str, np.ndarray]]:
         """The uncertainty of a chunk of ``m`` samples (when :meth:`spreads`): per check, a radius
-        per residual component; per supply, δ per component (A and G with ``agent``)."""
-        raise NotImplementedError(f"a {cls.name} measures no spread")
+        per residual component; per supply, δ per component (A and G with ``agent``). A body
+        whose documents give nothing redundant measures none: no radius and no δ."""
+        return {}, {}
 
     #: whether the body has ``change_coordinates(state, L)``, its state in material coordinates
     #: ``λ' = L λ`` (then the ``coordinates`` invariance runs: the sheet tip's, TIPS §4)

@@ -275,32 +275,7 @@ def cayley(
     lowest = first  # nodes below this index rest in the heap at the origin
 
     m = frames
-    X = np.zeros((m, N + 1, 3))
-    V = np.zeros((m, N + 1, 3))
-    sigma = np.zeros((m, N))
-    T_links = np.zeros((m, N))
-    s0 = np.zeros(m)
-    for k in range((m - 1) * every + 1):
-        while lowest > 0 and np.linalg.norm(x[lowest]) >= h:
-            lowest -= 1
-        free = slice(max(lowest - 1, 0), N + 1)
-        F, T, length = dyn.forces(x[free], v_nodes[free])
-        j, at_frame = divmod(k, every)
-        if at_frame == 0:
-            X[j], V[j] = x, v_nodes
-            ratio = np.where(length > 0, h / np.maximum(length, 1e-300), 1.0)
-            sigma[j, free.start :] = T * ratio
-            T_links[j, free.start :] = T
-            # the material point at the heap: below the lowest lifted node by its height
-            s0[j] = s[lowest] - np.linalg.norm(x[lowest]) / (1.0 + strain)
-        acc = F / mass[free, None]
-        acc[0] = 0.0 if lowest > 0 else acc[0]
-        moving = v_nodes[free]
-        moving += dt * acc
-        moving[-1] = (v, 0.0, 0.0)
-        if lowest > 0:
-            moving[0] = 0.0
-        x[free] += dt * moving
+    X, V, sigma, T_links, s0 = _draw(dyn, x, v_nodes, lowest, mass, s, v, strain, dt, every, m)
     t = dt * every * np.arange(m)
     # through the top link, into the chain below it: the pull T t on node N - 1
     absorbed = _absorbed(t, X, V, sigma, mass, h, link=N - 1, into="below")
@@ -327,8 +302,66 @@ def cayley(
         minus={"reservoir": True},
         supplies={"P": [0.0, 0.0, 0.0], "E": 0.5 * mu * v**3 / (1.0 + strain)},
     )
+    answer = _cayley_answer(m, mu, v, strain, e)
+    measured = {"absorbed_power": absorbed, "dt": dt, "steps": (m - 1) * every, "strain": strain}
+    return ChainRun(tree, answer, measured)
+
+
+def _draw(
+    dyn: _Dynamics,
+    x: np.ndarray,
+    v_nodes: np.ndarray,
+    lowest: int,
+    mass: np.ndarray,
+    s: np.ndarray,
+    v: float,
+    strain: float,
+    dt: float,
+    every: int,
+    m: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Integrate Cayley's chain from the state ``x``, ``v_nodes`` (updated in place), nodes below
+    ``lowest`` resting in the heap at the origin, the top node driven at ``v`` along +x; record
+    ``m`` frames, one every ``every`` steps: (X, V, sigma, T_links, s0).
+
+    Only the lifted links and the one leaving the heap are integrated; a node joins them when
+    its link's end has left the heap by a link's length h."""
+    N, h = mass.shape[0] - 1, dyn.h
+    X = np.zeros((m, N + 1, 3))
+    V = np.zeros((m, N + 1, 3))
+    sigma = np.zeros((m, N))
+    T_links = np.zeros((m, N))
+    s0 = np.zeros(m)
+    for k in range((m - 1) * every + 1):
+        while lowest > 0 and np.linalg.norm(x[lowest]) >= h:
+            lowest -= 1
+        free = slice(max(lowest - 1, 0), N + 1)
+        F, T, length = dyn.forces(x[free], v_nodes[free])
+        j, at_frame = divmod(k, every)
+        if at_frame == 0:
+            X[j], V[j] = x, v_nodes
+            ratio = np.where(length > 0, h / np.maximum(length, 1e-300), 1.0)
+            sigma[j, free.start :] = T * ratio
+            T_links[j, free.start :] = T
+            # the material point at the heap: below the lowest lifted node by its height
+            s0[j] = s[lowest] - np.linalg.norm(x[lowest]) / (1.0 + strain)
+        acc = F / mass[free, None]
+        acc[0] = 0.0 if lowest > 0 else acc[0]
+        moving = v_nodes[free]
+        moving += dt * acc
+        moving[-1] = (v, 0.0, 0.0)
+        if lowest > 0:
+            moving[0] = 0.0
+        x[free] += dt * moving
+    return X, V, sigma, T_links, s0
+
+
+def _cayley_answer(m: int, mu: float, v: float, strain: float, e: np.ndarray) -> dict[str, Any]:
+    """Cayley's chain's continuum answer at each of ``m`` frames (the chain leaving along ``e``):
+    P = 0, E = ½ μ' v³ with ``μ' = μ / (1 + ε)``, the heap a reservoir (docs/reference/spec.md §3)."""
+    tension = mu * v**2
     ones = np.ones(m)
-    answer = {
+    return {
         "P": np.zeros((m, 3)),
         "E": 0.5 * mu * v**3 / (1.0 + strain) * ones,
         "s0_dot": -v * ones,
@@ -340,8 +373,6 @@ def cayley(
         "minus": None,
         "scale": {"P": tension, "E": 0.5 * mu * v**3, "s0_dot": v, "sigma": tension},
     }
-    measured = {"absorbed_power": absorbed, "dt": dt, "steps": (m - 1) * every, "strain": strain}
-    return ChainRun(tree, answer, measured)
 
 
 def _kink_state(sigma0: float, mu: float, u: float, EA: float) -> tuple[float, float, float]:
@@ -419,28 +450,7 @@ def kink(
     x[:, 0] = s * (1.0 + strain)
     v_nodes = np.zeros((N + 1, 3))
     m = frames
-    X = np.zeros((m, N + 1, 3))
-    V = np.zeros((m, N + 1, 3))
-    sigma = np.zeros((m, N))
-    T_links = np.zeros((m, N))
-    for k in range(first + (m - 1) * every + 1):
-        F, Tl, length = dyn.forces(x, v_nodes)
-        j, at_frame = divmod(k - first, every)
-        if k >= first and at_frame == 0:
-            X[j], V[j] = x, v_nodes
-            sigma[j] = Tl * h / length
-            T_links[j] = Tl
-        # the driven end: its sideways speed is prescribed, smoothly ramped, and its pull follows
-        side_speed = u * _smoothstep(k * dt / ramp)
-        if turn is not None:
-            side_speed += (turn[1] - u) * _smoothstep((k * dt - turn[0]) / ramp)
-        F[0, 0] -= T * np.sqrt(max(1.0 - (side_speed / c) ** 2, 0.0))
-        acc = F / mass[:, None]
-        v_nodes += dt * acc
-        v_nodes[0, 1] = side_speed
-        v_nodes[0, 2] = 0.0
-        v_nodes[-1] = 0.0
-        x += dt * v_nodes
+    X, V, sigma, T_links = _drive(dyn, x, v_nodes, mass, T, c, u, ramp, turn, dt, every, first, m)
     t = dt * (first + every * np.arange(m))
     # what the kink absorbs: the power sent through a link near the end, less the kinetic energy
     # gained beyond it (the joints' dissipation where they are damped; 0 for a chain without)
@@ -471,16 +481,80 @@ def kink(
         dyn.EA,
         supplies={"P": [0.0, 0.0, 0.0], "E": 0.0},
     )
+    E = absorbed if chain.bending_damping else np.zeros(m)
+    answer = _kink_answer(m, theta, T, strain, c, u, R, s0_exact, E, model)
+    measured = {"absorbed_power": absorbed, "dt": dt, "steps": first + m * every, "strain": strain}
+    return ChainRun(tree, answer, measured)
+
+
+def _drive(
+    dyn: _Dynamics,
+    x: np.ndarray,
+    v_nodes: np.ndarray,
+    mass: np.ndarray,
+    T: float,
+    c: float,
+    u: float,
+    ramp: float,
+    turn: tuple[float, float] | None,
+    dt: float,
+    every: int,
+    first: int,
+    m: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Integrate the kink's chain from ``x``, ``v_nodes`` (updated in place), its end s = 0 driven
+    sideways and pulled with ``T cos θ(t)``, ``sin θ(t) = u(t) / c``, its end s = L anchored;
+    record ``m`` frames, one every ``every`` steps from step ``first``: (X, V, sigma, T_links)."""
+    N, h = mass.shape[0] - 1, dyn.h
+    X = np.zeros((m, N + 1, 3))
+    V = np.zeros((m, N + 1, 3))
+    sigma = np.zeros((m, N))
+    T_links = np.zeros((m, N))
+    for k in range(first + (m - 1) * every + 1):
+        F, Tl, length = dyn.forces(x, v_nodes)
+        j, at_frame = divmod(k - first, every)
+        if k >= first and at_frame == 0:
+            X[j], V[j] = x, v_nodes
+            sigma[j] = Tl * h / length
+            T_links[j] = Tl
+        # the driven end: its sideways speed is prescribed, smoothly ramped, and its pull follows
+        side_speed = u * _smoothstep(k * dt / ramp)
+        if turn is not None:
+            side_speed += (turn[1] - u) * _smoothstep((k * dt - turn[0]) / ramp)
+        F[0, 0] -= T * np.sqrt(max(1.0 - (side_speed / c) ** 2, 0.0))
+        acc = F / mass[:, None]
+        v_nodes += dt * acc
+        v_nodes[0, 1] = side_speed
+        v_nodes[0, 2] = 0.0
+        v_nodes[-1] = 0.0
+        x += dt * v_nodes
+    return X, V, sigma, T_links
+
+
+def _kink_answer(
+    m: int,
+    theta: float,
+    T: float,
+    strain: float,
+    c: float,
+    u: float,
+    R: np.ndarray,
+    s0_exact: np.ndarray,
+    E: np.ndarray,
+    model: str,
+) -> dict[str, Any]:
+    """The kink's continuum answer at each of ``m`` frames, rotated by ``R``, in the document's
+    arc length: strained (the string's), or the rest length (``|X_s| = 1 + ε``). The plus side
+    rests along +x; the minus side runs at angle ``θ`` with velocity ``(c (1 − cos θ), u, 0)``."""
     ones = np.ones(m)
-    # the document's arc length: strained (the string's), or the rest length (|X_s| = 1 + ε)
     stretch = 1.0 + strain if model == "string" else 1.0
     lam = 1.0 + strain if model != "string" else 1.0
     rest = lam * np.array([1.0, 0.0, 0.0])
     moving = lam * np.array([np.cos(theta), -np.sin(theta), 0.0])
     velocity = np.array([c * (1.0 - np.cos(theta)), u, 0.0])
-    answer = {
+    return {
         "P": np.zeros((m, 3)),
-        "E": absorbed if chain.bending_damping else np.zeros(m),
+        "E": E,
         "s0_dot": c / lam * ones,
         "s0": s0_exact * stretch,
         "plus": {"X_s": np.outer(ones, R @ rest), "X_t": np.zeros((m, 3)), "sigma": T * ones},
@@ -492,8 +566,6 @@ def kink(
         "scale": {"P": T, "E": T * u, "s0_dot": c / lam, "sigma": T},
         "theta": theta,
     }
-    measured = {"absorbed_power": absorbed, "dt": dt, "steps": first + m * every, "strain": strain}
-    return ChainRun(tree, answer, measured)
 
 
 def _agent_frame_power(
@@ -551,12 +623,6 @@ def _landing(
     s = h * np.arange(N + 1)
     mass = np.full(N + 1, mu * h)
     mass[0] = 0.5 * mu * h  # the free top end
-    k_n = mass * omega**2
-    c_n = 2.0 * contact_damping * mass * omega
-    c_t = 2.0 * mass[:, None] * omega
-    k_t = mass[:, None] * omega**2
-    plane = np.array([belt, 0.0])
-    step = dt / mass[:, None]
 
     x = np.zeros((N + 1, 3))
     v_nodes = np.zeros((N + 1, 3))
@@ -570,6 +636,38 @@ def _landing(
     anchor = x[:, :2].copy()  # where each node touched the plane, carried with it
 
     m = frames
+    contact_law = (omega, contact_damping, np.array([belt, 0.0]))
+    X, V, sigma, T_links, s0 = _touch_down(
+        dyn, x, v_nodes, touched, anchor, s, mass, contact_law, dt, every, m
+    )
+    t = dt * every * np.arange(m)
+    return s, t, X, V, sigma, T_links, s0, mass, dyn.EA, dt, (m - 1) * every
+
+
+def _touch_down(
+    dyn: _Dynamics,
+    x: np.ndarray,
+    v_nodes: np.ndarray,
+    touched: np.ndarray,
+    anchor: np.ndarray,
+    s: np.ndarray,
+    mass: np.ndarray,
+    contact_law: tuple[float, float, np.ndarray],
+    dt: float,
+    every: int,
+    m: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Integrate the landing chain from ``x``, ``v_nodes``, ``touched``, ``anchor`` (all updated
+    in place) with the penalty contact ``contact_law = (omega, contact_damping, plane velocity)``
+    of :func:`_landing`; record ``m`` frames, one every ``every`` steps:
+    (X, V, sigma, T_links, s0)."""
+    omega, contact_damping, plane = contact_law
+    N, h = mass.shape[0] - 1, dyn.h
+    k_n = mass * omega**2
+    c_n = 2.0 * contact_damping * mass * omega
+    c_t = 2.0 * mass[:, None] * omega
+    k_t = mass[:, None] * omega**2
+    step = dt / mass[:, None]
     X = np.zeros((m, N + 1, 3))
     V = np.zeros((m, N + 1, 3))
     sigma = np.zeros((m, N))
@@ -602,8 +700,7 @@ def _landing(
         v_nodes += step * F
         x += dt * v_nodes
         anchor[c] += dt * plane
-    t = dt * every * np.arange(m)
-    return s, t, X, V, sigma, T_links, s0, mass, dyn.EA, dt, (m - 1) * every
+    return X, V, sigma, T_links, s0
 
 
 def fall(

@@ -32,6 +32,7 @@ import numpy as np
 from .chains import Chain, ChainRun, cayley, fall, kink, laydown
 
 if TYPE_CHECKING:
+    from ..extraction import Extraction
     from ..report import CaseReport
 
 #: the check coverage k of docs/reference/spec.md §9 (frames beyond k·δ)
@@ -166,37 +167,12 @@ def judge(
     and the engine's own per-frame count (``frames_beyond``, ``frames_expected``, ``p_value``),
     the physical scales, and the runtimes of simulation, extraction and checks (s)."""
     import jumpcheck
-    from jumpcheck.extraction import Extraction
 
-    clock = time.perf_counter()
-    run = run if run is not None else case.run()
-    simulated = time.perf_counter() - clock
-    clock = time.perf_counter()
-    result = jumpcheck.extract(run.tree)
-    assert isinstance(result, Extraction)  # a chain's string document, never a sheet tip's
-    extracted = time.perf_counter() - clock
+    run, result, times = _simulate(case, run)
     tree = result.tree
     agent = run.answer.get("agent")
     options = {"agent": agent} if agent else {}
-    mu = run.tree["params"]["mu"]
-    scale_P, scale_E = physical_scales(run.answer, mu)
-    row: dict[str, Any] = {
-        "case": case.name,
-        "scenario": case.scenario,
-        "N": case.n_links,
-        "stiffness": case.stiffness,
-        "damping": case.damping,
-        "frames_used": int(result.frames.size),
-        "scale_P": scale_P,
-        "scale_E": scale_E,
-        "E_true": float(np.mean(run.answer["E"])),
-        "verdicts": {mode: {} for mode in modes},
-        "truth_fails": {},
-        "momentum": {},
-        "engine": {},
-        "times": {"simulate": simulated, "extract": extracted},
-        "steps": int(run.measured["steps"]),
-    }
+    row = _row(case, run, int(result.frames.size), modes, times)
     clock = time.perf_counter()
     for mode in modes:
         over: dict[str, Any] = {} if mode == "default" else {"over": mode}
@@ -208,43 +184,93 @@ def judge(
             )
             checked = report.cases[0]
             row["verdicts"][mode][offset] = checked.check("energy").status.value
-            if not truth:
-                continue
-            row["truth_fails"][mode] = [c.id for c in checked.checks if c.status.value == "fail"]
-            row["momentum"][mode] = checked.check("momentum").status.value
-            energy = _check_dict(checked, "energy")
-            row["engine"][mode] = {
-                key: energy.get(key)
-                for key in (
-                    "tau",
-                    "tau_pass",
-                    "tau_fail",
-                    "u_stat",
-                    "u_sys",
-                    "scale",
-                    "frames_beyond",
-                    "frames_expected",
-                    "p_value",
-                )
-            }
-            if mode != "default":
-                continue
-            E = checked.supplies["E"]
-            supply = checked.to_dict()["supplies"]["E"]
-            row["E"] = {
-                "mean": float(np.asarray(E.mean).reshape(-1)[0]),
-                "u_stat": _first(supply.get("u_stat", supply.get("stderr"))),
-                "u_sys": _first(supply.get("u_sys")),
-            }
-            if E.values is None or E.uncertainty_values is None:
-                row["beyond"] = (None, int(result.frames.size))
-                continue
-            values, delta = np.asarray(E.values, float), np.asarray(E.uncertainty_values, float)
-            row["beyond"] = (int(np.sum(np.abs(values - E_declared) > COVERAGE * delta)), int(values.size))
+            if truth:
+                _record_truth(row, mode, checked, E_declared, int(result.frames.size))
     row["times"]["check"] = time.perf_counter() - clock
     default = row["verdicts"].get("default", {})
     row["decisive"] = default.get(0.0) == "pass" and default.get(0.2) == "fail"
     return row
+
+
+def _simulate(case: Case, run: ChainRun | None) -> tuple[ChainRun, Extraction, dict[str, float]]:
+    """(the run, its extraction with the defaults, their runtimes in s): ``run`` if given, else
+    ``case`` simulated."""
+    import jumpcheck
+    from jumpcheck.extraction import Extraction
+
+    clock = time.perf_counter()
+    run = run if run is not None else case.run()
+    simulated = time.perf_counter() - clock
+    clock = time.perf_counter()
+    result = jumpcheck.extract(run.tree)
+    assert isinstance(result, Extraction)  # a chain's string document, never a sheet tip's
+    extracted = time.perf_counter() - clock
+    return run, result, {"simulate": simulated, "extract": extracted}
+
+
+def _row(
+    case: Case, run: ChainRun, frames_used: int, modes: Sequence[str], times: dict[str, float]
+) -> dict[str, Any]:
+    """The row of ``case`` before its checks: the case, the physical scales, the truth's E and
+    empty tables for the verdicts (see :func:`judge`)."""
+    scale_P, scale_E = physical_scales(run.answer, run.tree["params"]["mu"])
+    return {
+        "case": case.name,
+        "scenario": case.scenario,
+        "N": case.n_links,
+        "stiffness": case.stiffness,
+        "damping": case.damping,
+        "frames_used": frames_used,
+        "scale_P": scale_P,
+        "scale_E": scale_E,
+        "E_true": float(np.mean(run.answer["E"])),
+        "verdicts": {mode: {} for mode in modes},
+        "truth_fails": {},
+        "momentum": {},
+        "engine": {},
+        "times": times,
+        "steps": int(run.measured["steps"]),
+    }
+
+
+#: the energy check's numbers a row keeps per mode (``"engine"``)
+_ENGINE_KEYS = (
+    "tau",
+    "tau_pass",
+    "tau_fail",
+    "u_stat",
+    "u_sys",
+    "scale",
+    "frames_beyond",
+    "frames_expected",
+    "p_value",
+)
+
+
+def _record_truth(
+    row: dict[str, Any], mode: str, checked: CaseReport, E_declared: float, frames: int
+) -> None:
+    """Into ``row``: what the check with the truth declared gave in ``mode`` (the failing checks,
+    the momentum verdict, the energy check's numbers) and, in the default mode, the record's E
+    and the frames beyond k·δ of the truth (``"beyond"``: (count, frames))."""
+    row["truth_fails"][mode] = [c.id for c in checked.checks if c.status.value == "fail"]
+    row["momentum"][mode] = checked.check("momentum").status.value
+    energy = _check_dict(checked, "energy")
+    row["engine"][mode] = {key: energy.get(key) for key in _ENGINE_KEYS}
+    if mode != "default":
+        return
+    E = checked.supplies["E"]
+    supply = checked.to_dict()["supplies"]["E"]
+    row["E"] = {
+        "mean": float(np.asarray(E.mean).reshape(-1)[0]),
+        "u_stat": _first(supply.get("u_stat", supply.get("stderr"))),
+        "u_sys": _first(supply.get("u_sys")),
+    }
+    if E.values is None or E.uncertainty_values is None:
+        row["beyond"] = (None, frames)
+        return
+    values, delta = np.asarray(E.values, float), np.asarray(E.uncertainty_values, float)
+    row["beyond"] = (int(np.sum(np.abs(values - E_declared) > COVERAGE * delta)), int(values.size))
 
 
 def _first(value: Any) -> float | None:

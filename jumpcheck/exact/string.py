@@ -283,6 +283,12 @@ def bad_free_end(n: int = N, L: float = 2.0, omega: float = 3.0, mu: float = 0.7
 
 
 def _samples() -> tuple[Sample, ...]:
+    """The string's built-in samples: the exact solutions, then those that must fail."""
+    return (*_holding(), *_failing())
+
+
+def _holding() -> tuple[Sample, ...]:
+    """The exact solutions of the string: every check passes (``expect`` 0)."""
     return (
         Sample("string-lariat", "Routh's lariat through a steady kink: P = 0, E = 0", lariat),
         Sample(
@@ -323,6 +329,12 @@ def _samples() -> tuple[Sample, ...]:
             "the free tip of a whirled whip (a void side): boundarymomentum, boundaryenergy hold",
             whip_tip,
         ),
+    )
+
+
+def _failing() -> tuple[Sample, ...]:
+    """Strings that break one law each: the check must fail (``expect=1``)."""
+    return (
         Sample(
             "string-bad-free-end",
             "a 'free' end under tension: fails boundarymomentum and boundaryenergy",

@@ -116,42 +116,9 @@ def trouser(
     w = np.array([c, 0.0, 0.0])
     lam0_dot = np.array([c, 0.0])
     sigma = mu * c**2 * np.array([[1.0, 0], [0, 0]])
-    contours = {}
-    for i, eps in enumerate(radii):
-        theta, n, ds = _gauss_sectors(eps, [-np.pi, -np.pi / 2, np.pi / 2, np.pi], points)
-        sector = np.where(np.abs(theta) < np.pi / 2, "waist", np.where(theta > 0, "upper", "lower"))
-        X_a = np.stack([frames[s] for s in sector])
-        X_t = w - np.einsum("a,kai->ki", lam0_dot, X_a)  # steady in the tip's frame
-        contours[f"r{i}"] = {
-            "eps": eps,
-            "n": n,
-            "ds": ds,
-            "X_a": X_a,
-            "X_t": X_t,
-            "sigma": np.broadcast_to(sigma, (len(theta), 2, 2)).copy(),
-        }
+    contours = _trouser_contours(radii, points, frames, w, lam0_dot, sigma)
     X_tip = TIMES[:, None] * w
-    arms = {}
-    for name, frame, n_face in (("upper", frames["upper"], [0, -1.0]), ("lower", frames["lower"], [0, 1.0])):
-        tau = -frame[0]
-        arms[f"{name}_inseam"] = {
-            "role": "face",
-            "t": [-1.0, 0],
-            "tau": tau,
-            "X": X_tip,
-            "X_t": w + c * tau,
-            "f": f,
-            "gamma": f,
-            "side": {"n": n_face, "X_a": frame, "sigma": sigma},
-        }
-    for name, along, leg in (("upper_fold", 1.0, "upper"), ("lower_fold", -1.0, "lower")):
-        arms[name] = {
-            "role": "line",
-            "t": [0, along],
-            "tau": [0, along, 0],
-            "X": X_tip,
-            "line": _fold(X_tip, along, frames["waist"], frames[leg], w, lam0_dot, sigma),
-        }
+    arms = _trouser_arms(X_tip, frames, w, c, f, lam0_dot, sigma)
     return {
         "jumpcheck": 1,
         "kind": "jump",
@@ -172,6 +139,69 @@ def trouser(
         "arms": arms,
         "supplies": {"P": np.zeros(3), "E": 0.0},
     }
+
+
+def _trouser_contours(
+    radii: tuple[float, ...],
+    points: int,
+    frames: dict[str, np.ndarray],
+    w: np.ndarray,
+    lam0_dot: np.ndarray,
+    sigma: np.ndarray,
+) -> dict[str, Any]:
+    """The trouser's circular contours of radii ``radii`` about the tip, crossing the waist
+    (``|θ| < π/2``) and both legs, ``points`` Gauss points per sector, the fields steady in the
+    tip's frame (``X_t = w - lam0_dot^a X_a``) under the uniform ``sigma``."""
+    contours = {}
+    for i, eps in enumerate(radii):
+        theta, n, ds = _gauss_sectors(eps, [-np.pi, -np.pi / 2, np.pi / 2, np.pi], points)
+        sector = np.where(np.abs(theta) < np.pi / 2, "waist", np.where(theta > 0, "upper", "lower"))
+        X_a = np.stack([frames[s] for s in sector])
+        X_t = w - np.einsum("a,kai->ki", lam0_dot, X_a)  # steady in the tip's frame
+        contours[f"r{i}"] = {
+            "eps": eps,
+            "n": n,
+            "ds": ds,
+            "X_a": X_a,
+            "X_t": X_t,
+            "sigma": np.broadcast_to(sigma, (len(theta), 2, 2)).copy(),
+        }
+    return contours
+
+
+def _trouser_arms(
+    X_tip: np.ndarray,
+    frames: dict[str, np.ndarray],
+    w: np.ndarray,
+    c: float,
+    f: float,
+    lam0_dot: np.ndarray,
+    sigma: np.ndarray,
+) -> dict[str, Any]:
+    """The trouser's arms: the two inseams (faces carrying the concentrated tension ``f = F - mu
+    b c²``, compatibility ``X_t = w + c τ``) and the two free folds below the waist."""
+    arms: dict[str, Any] = {}
+    for name, frame, n_face in (("upper", frames["upper"], [0, -1.0]), ("lower", frames["lower"], [0, 1.0])):
+        tau = -frame[0]
+        arms[f"{name}_inseam"] = {
+            "role": "face",
+            "t": [-1.0, 0],
+            "tau": tau,
+            "X": X_tip,
+            "X_t": w + c * tau,
+            "f": f,
+            "gamma": f,
+            "side": {"n": n_face, "X_a": frame, "sigma": sigma},
+        }
+    for name, along, leg in (("upper_fold", 1.0, "upper"), ("lower_fold", -1.0, "lower")):
+        arms[name] = {
+            "role": "line",
+            "t": [0, along],
+            "tau": [0, along, 0],
+            "X": X_tip,
+            "line": _fold(X_tip, along, frames["waist"], frames[leg], w, lam0_dot, sigma),
+        }
+    return arms
 
 
 def dynamic_trouser(
@@ -294,45 +324,9 @@ def knife(
     lam0_dot = np.array([-U, 0.0])
     frame = np.eye(2, 3)
     X_t = np.array([U, 0.0, 0.0])
-    contours = {}
-    for i, eps in enumerate(radii):
-        if face_load:
-            theta, n, ds = _gauss_sectors(eps, [0.0, np.pi, 2 * np.pi], points)
-        else:
-            theta, n, ds = _circle(eps, 0.0, points)
-        e_r = n
-        sigma = (K / (np.pi * eps)) * np.cos(theta)[:, None, None] * np.einsum("ka,kb->kab", e_r, e_r)
-        sigma = sigma + tension * np.array([[1.0, 0], [0, 0]])
-        sigma = sigma + face_load * (theta / (2 * np.pi))[:, None, None] * np.array([[0, 0], [0, 1.0]])
-        k = len(theta)
-        contours[f"r{i}"] = {
-            "eps": eps,
-            "n": n,
-            "ds": ds,
-            "X_a": np.broadcast_to(frame, (k, 2, 3)).copy(),
-            "X_t": np.broadcast_to(X_t, (k, 3)).copy(),
-            "sigma": sigma,
-        }
-    r_face = 0.05
-    face_sigma = (K / (np.pi * r_face)) * np.array([[1.0, 0], [0, 0]]) + tension * np.array(
-        [[1.0, 0], [0, 0]]
-    )
+    contours = _knife_contours(K, tension, face_load, radii, points, frame, X_t)
     X_tip = np.zeros((1, 3))
-    arms = {
-        name: {
-            "role": "face",
-            "t": [1.0, 0],
-            "tau": [1.0, 0, 0],
-            "X": X_tip,
-            "X_t": X_t,
-            "gamma": gamma,
-            "side": {"n": n_face, "X_a": frame, "sigma": face_sigma},
-        }
-        for name, n_face in (("upper_face", [0, -1.0]), ("lower_face", [0, 1.0]))
-    }
-    if face_load:
-        for arm in arms.values():
-            del arm["side"]
+    arms = _knife_faces(K, tension, gamma, face_load, X_tip, X_t, frame)
     return {
         "jumpcheck": 1,
         "kind": "jump",
@@ -352,6 +346,74 @@ def knife(
         "arms": arms,
         "supplies": {"P": [K, 0.0, 0.0], "E": U * (K - 2 * gamma)},
     }
+
+
+def _knife_contours(
+    K: float,
+    tension: float,
+    face_load: float,
+    radii: tuple[float, ...],
+    points: int,
+    frame: np.ndarray,
+    X_t: np.ndarray,
+) -> dict[str, Any]:
+    """The knife's circular contours of radii ``radii`` about the tip, the web moving with
+    ``X_t``, under ``sigma = (K/π) cos θ / r e_r e_r`` plus the uniform ``tension`` along the crack
+    and the face load's ``p θ / 2π e_2 e_2`` (Gauss-Legendre sectors with a face load, else
+    ``points`` equal arcs)."""
+    contours = {}
+    for i, eps in enumerate(radii):
+        if face_load:
+            theta, n, ds = _gauss_sectors(eps, [0.0, np.pi, 2 * np.pi], points)
+        else:
+            theta, n, ds = _circle(eps, 0.0, points)
+        e_r = n
+        sigma = (K / (np.pi * eps)) * np.cos(theta)[:, None, None] * np.einsum("ka,kb->kab", e_r, e_r)
+        sigma = sigma + tension * np.array([[1.0, 0], [0, 0]])
+        sigma = sigma + face_load * (theta / (2 * np.pi))[:, None, None] * np.array([[0, 0], [0, 1.0]])
+        k = len(theta)
+        contours[f"r{i}"] = {
+            "eps": eps,
+            "n": n,
+            "ds": ds,
+            "X_a": np.broadcast_to(frame, (k, 2, 3)).copy(),
+            "X_t": np.broadcast_to(X_t, (k, 3)).copy(),
+            "sigma": sigma,
+        }
+    return contours
+
+
+def _knife_faces(
+    K: float,
+    tension: float,
+    gamma: float,
+    face_load: float,
+    X_tip: np.ndarray,
+    X_t: np.ndarray,
+    frame: np.ndarray,
+) -> dict[str, Any]:
+    """The slit's two faces (material, moving with the web, face energy ``gamma``), with the side
+    state at ``r = 0.05`` on the crack line unless a ``face_load`` is applied (then none)."""
+    r_face = 0.05
+    face_sigma = (K / (np.pi * r_face)) * np.array([[1.0, 0], [0, 0]]) + tension * np.array(
+        [[1.0, 0], [0, 0]]
+    )
+    arms: dict[str, Any] = {
+        name: {
+            "role": "face",
+            "t": [1.0, 0],
+            "tau": [1.0, 0, 0],
+            "X": X_tip,
+            "X_t": X_t,
+            "gamma": gamma,
+            "side": {"n": n_face, "X_a": frame, "sigma": face_sigma},
+        }
+        for name, n_face in (("upper_face", [0, -1.0]), ("lower_face", [0, 1.0]))
+    }
+    if face_load:
+        for arm in arms.values():
+            del arm["side"]
+    return arms
 
 
 def straight_crack(tension: float = 0.8, U: float = 2.0) -> dict[str, Any]:

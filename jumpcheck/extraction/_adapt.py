@@ -252,6 +252,39 @@ def _scan_general(
                 stat[i, j, :, use] = np.sqrt(poly.variance_factor(k)[:, degrees, None] * s2[..., c])
 
 
+def _fit_windows(
+    Y: np.ndarray, gaps: np.ndarray, w: int, P: int, degrees: list[int], above: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The fits of :func:`_scan_uniform` of one window width ``w`` at each of ``gaps`` along the
+    strip ``Y`` (F, c, reach): the coefficients in the orthonormal basis (F, c, gaps, P + 1),
+    every degree's residual variance (F, c, gaps, degrees) and the map from that basis to the
+    window's monomials (P + 1, P + 1)."""
+    half = 0.5 * (w - 1)
+    x = (np.arange(w) - half) / half
+    top = min(P, w - 1)
+    Q, R = np.linalg.qr(vander(x, top))
+    basis = np.zeros((P + 1, P + 1))
+    basis[: top + 1, : top + 1] = np.linalg.inv(R)
+    # (F c gaps, w): each gap's window gathered from the strip, one row per fit
+    Yg = np.take(Y, gaps[:, None] + np.arange(w), axis=2)
+    shape = Yg.shape[:-1]
+    Yg = Yg.reshape(-1, w)
+    coef = thin_product(Yg, Q)
+    # the residual sum of squares from the residuals themselves: as sum(Y²) - sum(coef²) it
+    # was the difference of two O(1) sums, so that rounding (which differs with the BLAS
+    # kernel of the machine) set the smallest residuals, and through them the choice
+    resid = thin_product(coef, Q.T)
+    np.subtract(Yg, resid, out=resid)
+    sse_top = np.einsum("ij,ij->i", resid, resid)
+    del resid, Yg
+    coef = np.concatenate([coef, np.zeros((coef.shape[0], P - top))], axis=-1)
+    sse = sse_top[:, None] + thin_product(coef**2, above)
+    dof = (w - np.array(degrees) - 1).astype(float)
+    s2 = np.where(dof > 0, sse / np.maximum(dof, 1), 0.0).reshape(*shape, len(degrees))
+    coef = coef.reshape(*shape, P + 1)
+    return coef, s2, basis
+
+
 def _scan_uniform(
     coords: np.ndarray,
     values: np.ndarray,
@@ -309,28 +342,7 @@ def _scan_uniform(
         gaps = np.array(ladder.gaps)[rows]
         fits[rows, j] = room[None, :] >= gaps[:, None] + w
         half = 0.5 * (w - 1)
-        x = (np.arange(w) - half) / half
-        top = min(P, w - 1)
-        Q, R = np.linalg.qr(vander(x, top))
-        basis = np.zeros((P + 1, P + 1))
-        basis[: top + 1, : top + 1] = np.linalg.inv(R)
-        # (F c gaps, w): each gap's window gathered from the strip, one row per fit
-        Yg = np.take(Y, gaps[:, None] + np.arange(w), axis=2)
-        shape = Yg.shape[:-1]
-        Yg = Yg.reshape(-1, w)
-        coef = thin_product(Yg, Q)
-        # the residual sum of squares from the residuals themselves: as sum(Y²) - sum(coef²) it
-        # was the difference of two O(1) sums, so that rounding (which differs with the BLAS
-        # kernel of the machine) set the smallest residuals, and through them the choice
-        resid = thin_product(coef, Q.T)
-        np.subtract(Yg, resid, out=resid)
-        sse_top = np.einsum("ij,ij->i", resid, resid)
-        del resid, Yg
-        coef = np.concatenate([coef, np.zeros((coef.shape[0], P - top))], axis=-1)
-        sse = sse_top[:, None] + thin_product(coef**2, above)
-        dof = (w - np.array(degrees) - 1).astype(float)
-        s2 = np.where(dof > 0, sse / np.maximum(dof, 1), 0.0).reshape(*shape, len(degrees))
-        coef = coef.reshape(*shape, P + 1)
+        coef, s2, basis = _fit_windows(Y, gaps, w, P, degrees, above)
         if known is not None:
             known[rows, j] = np.isfinite(coef).all(axis=(1, 3)).T
         # s0 in the window's variable: r = h (gap + offset + j), x = (r / h - gap - offset - half) / half
@@ -469,18 +481,45 @@ class Choice:
         return np.sqrt(self.noise**2 + self.truncation**2 + self.plateau**2)
 
 
-def choose(
-    result: Scan, ladder: Ladder, block_id: np.ndarray, limits: dict[str, slice], *, tables: bool = False
-) -> dict[str, Choice]:
-    """For each limit (a slice of the scanned components): per block, the candidate of smallest
-    error; its estimate and error parts in every frame (and, with ``tables``, the scan itself).
+@dataclass(frozen=True)
+class _Blocked:
+    """The frame-level arrays of :func:`choose`, (G, W, D, c, nb, B) and zero where the candidate
+    is not valid: estimates ``e``, their variances ``s2``, the mask ``m`` and count ``n`` of valid
+    frames, the noise (``noise2``, its block mean ``mean_noise2``), the truncation ``trunc2`` and
+    each candidate's own error but for the plateau ``own2``; ``least``, the frames a block needs."""
 
-    Sums over the frames of a block are masked einsum reductions (one pass, no
-    temporaries) over zero-filled arrays; a gap's larger neighbours on the
-    ladder are views shifted along the gap axis.
-    """
+    valid: np.ndarray
+    e: np.ndarray
+    s2: np.ndarray
+    m: np.ndarray
+    n: np.ndarray
+    noise2: np.ndarray
+    mean_noise2: np.ndarray
+    trunc2: np.ndarray
+    own2: np.ndarray
+    least: int
+
+
+def _bias2(a: np.ndarray, b: np.ndarray, va: np.ndarray, vb: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """Mean square of a - b over each block less its noise (the larger of the mean
+    residual-based variance difference |va - vb| and the jitter of a - b), plus one standard
+    error of that estimate: a bias that the noise could hide is not taken to be zero."""
+    diff = a - b
+    count = mask.sum(axis=-1)
+    square = _ratio(_msum(diff, mask, diff), count, 1)
+    jitter = _series_jitter2(diff, mask)
+    var = np.maximum(np.abs(_ratio(_msum(va - vb, mask), count, 1)), jitter)
+    bias = np.maximum(square - var, 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        spread = np.sqrt((2 * var**2 + 4 * bias * var) / np.maximum(count, 1)[..., None])
+    return bias + spread
+
+
+def _blocked_arrays(result: Scan, ladder: Ladder, block_id: np.ndarray) -> _Blocked:
+    """The candidates' estimates of :func:`choose` per block (zero-filled where not valid), with
+    each one's noise (the larger of its residual variance and its frame-to-frame jitter) and
+    truncation (its bias against the next degree)."""
     D = len(ladder.degrees)
-    F = block_id.size
     nb = int(block_id[-1]) + 1
     B = int(np.bincount(block_id).max())
     if result.known is None:
@@ -501,122 +540,171 @@ def choose(
     J2 = _series_jitter2(e, m)
     noise2 = np.maximum(s2, np.swapaxes(J2, -1, -2)[..., None])
     mean_noise2 = _ratio(_msum(noise2, m), n, 1)
-
-    def bias2(a: np.ndarray, b: np.ndarray, va: np.ndarray, vb: np.ndarray, mask: np.ndarray) -> np.ndarray:
-        """Mean square of a - b over each block less its noise (the larger of the mean
-        residual-based variance difference |va - vb| and the jitter of a - b), plus one standard
-        error of that estimate: a bias that the noise could hide is not taken to be zero."""
-        diff = a - b
-        count = mask.sum(axis=-1)
-        square = _ratio(_msum(diff, mask, diff), count, 1)
-        jitter = _series_jitter2(diff, mask)
-        var = np.maximum(np.abs(_ratio(_msum(va - vb, mask), count, 1)), jitter)
-        bias = np.maximum(square - var, 0.0)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            spread = np.sqrt((2 * var**2 + 4 * bias * var) / np.maximum(count, 1)[..., None])
-        return bias + spread
-
-    trunc2 = np.nan_to_num(bias2(eh, e, sh2, s2, m), nan=0.0)
+    trunc2 = np.nan_to_num(_bias2(eh, e, sh2, s2, m), nan=0.0)
     # each candidate's error but for the plateau, per block and component
     own2 = mean_noise2 + trunc2
+    return _Blocked(valid, e, s2, m, n, noise2, mean_noise2, trunc2, own2, least)
 
-    G, W = len(ladder.gaps), len(ladder.windows)
+
+def _gap_plateau(
+    R: np.ndarray, Rs2: np.ndarray, Rm: np.ndarray, Rown: np.ndarray, G: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each gap's plateau (the references ``R`` of :func:`choose`, one per gap): its reference
+    against the references of a few larger gaps, beyond their own errors, and where nothing
+    further out can confirm it, its change from the gap before. Returns (plateau², the same with
+    the references' truncation allowed to fall short by ``_REFERENCE``, compared)."""
+    # (twice, once allowing the references' truncation to fall short by _REFERENCE: for the
+    # diagnosis "settled", which should not blame the limit for what the references miss)
+    gap_plateau2 = np.zeros((2, *Rown.shape))
+    compared = np.zeros(Rown.shape[:-1], dtype=bool)
+    allowance = np.array([1.0, _REFERENCE])[:, None, None, None, None, None]
+    for j in (j for j in _FURTHER if j < G):
+        b2 = _bias2(R[:-j], R[j:], Rs2[:-j], Rs2[j:], Rm[:-j] * Rm[j:])
+        excess = np.sqrt(b2) - allowance * np.sqrt(Rown[j:])
+        finite = np.isfinite(excess)
+        gap_plateau2[:, :-j] = np.maximum(
+            gap_plateau2[:, :-j], np.where(finite, np.maximum(excess, 0.0), 0.0) ** 2
+        )
+        compared[:-j] |= finite[0].all(axis=-1)
+    # ... and where nothing further out can confirm it, its change from the gap before: the
+    # limit is taken to be still changing as fast as it was
+    b2 = _bias2(R[1:], R[:-1], Rs2[1:], Rs2[:-1], Rm[1:] * Rm[:-1])
+    excess = np.sqrt(b2) - allowance * np.sqrt(Rown[:-1])
+    unconfirmed = ~compared[1:, ..., None] & np.isfinite(excess)
+    gap_plateau2[:, 1:] = np.where(
+        unconfirmed, np.maximum(gap_plateau2[:, 1:], np.maximum(excess, 0.0) ** 2), gap_plateau2[:, 1:]
+    )
+    return gap_plateau2[0], gap_plateau2[1], compared
+
+
+def choose(
+    result: Scan, ladder: Ladder, block_id: np.ndarray, limits: dict[str, slice], *, tables: bool = False
+) -> dict[str, Choice]:
+    """For each limit (a slice of the scanned components): per block, the candidate of smallest
+    error; its estimate and error parts in every frame (and, with ``tables``, the scan itself).
+
+    Sums over the frames of a block are masked einsum reductions (one pass, no
+    temporaries) over zero-filled arrays; a gap's larger neighbours on the
+    ladder are views shifted along the gap axis.
+    """
+    arrays = _blocked_arrays(result, ladder, block_id)
+    return {
+        name: _choose_limit(result, ladder, block_id, arrays, part, tables) for name, part in limits.items()
+    }
+
+
+def _rank(
+    crit: np.ndarray, valid: np.ndarray, block_id: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+    """The ranking of :func:`_choose_limit`: per block the candidates by their criterion
+    ``crit`` (G, W, D, nb); in each frame the best that fits it. Returns (the criterion as
+    ranked, whether each ranked candidate fits each frame, the picked (gap, window, degree) per
+    frame and the best per block)."""
+    F = block_id.size
+    nb = crit.shape[-1]
+    frames = np.arange(F)
+    blocks = np.arange(nb)
+    # a block too short to judge any candidate takes the ranking of the block before it
+    judged = np.isfinite(crit).reshape(-1, nb).any(axis=0)
+    source = np.maximum.accumulate(np.where(judged, blocks, 0))
+    crit = crit[..., source]
+    order = np.argsort(crit.reshape(-1, nb).T, axis=1, kind="stable")
+    fits_flat = valid.reshape(-1, F)
+    ranked = fits_flat[order[block_id], frames[:, None]]
+    pick = order[block_id, np.argmax(ranked, axis=1)]
+    gi, wi, di = np.unravel_index(pick, crit.shape[:3])
+    bg, bw, bd = np.unravel_index(order[:, 0], crit.shape[:3])
+    return crit, ranked, (gi, wi, di), (bg, bw, bd)
+
+
+def _references(
+    own: np.ndarray, arrays: _Blocked, part: slice, ladder: Ladder
+) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, ...]]:
+    """Per gap and block the reference of :func:`_choose_limit` (the candidate of that gap with
+    the smallest ``own`` error): its window and degree, and its frame-level series, mask,
+    variances and own error in the candidates' layout, one window and degree each (G, 1, 1, ...)."""
+    e, s2, m, own2 = arrays.e, arrays.s2, arrays.m, arrays.own2
+    G, W, D = len(ladder.gaps), len(ladder.windows), len(ladder.degrees)
+    nb = own.shape[-1]
+    blocks = np.arange(nb)
+    # per gap and block the reference: the candidate of that gap with the smallest own error
+    best = np.argmin(own.reshape(G, W * D, nb), axis=1)
+    rw, rd = np.unravel_index(best, (W, D))
+    rg = np.arange(G)[:, None]
+    has_ref = np.isfinite(own[rg, rw, rd, blocks])
+    # the references' frame-level series, (G, c, nb, B)
+    ref, ref_s2 = (np.swapaxes(a[rg, rw, rd, part, blocks], 1, 2) for a in (e, s2))
+    ref_m = m[rg, rw, rd, blocks] * has_ref[..., None]
+    ref = np.where(has_ref[:, None, :, None], ref, 0.0)
+    ref_own = own2[rg, rw, rd, blocks][..., part]
+    # the references in the candidates' layout, one window and degree each: (G, 1, 1, ...)
+    R, Rm, Rs2, Rown = (a[:, None, None] for a in (ref, ref_m, ref_s2, ref_own))
+    return (rw, rd), (R, Rm, Rs2, Rown)
+
+
+def _choose_limit(
+    result: Scan, ladder: Ladder, block_id: np.ndarray, arrays: _Blocked, part: slice, tables: bool
+) -> Choice:
+    """One limit of :func:`choose` (the components ``part``): per gap and block the reference
+    (the candidate of that gap with the smallest own error), each candidate's plateau against
+    it, and per block the candidate of smallest error that fits each frame."""
+    valid, e, s2, m, n = arrays.valid, arrays.e, arrays.s2, arrays.m, arrays.n
+    noise2, mean_noise2, trunc2, own2 = arrays.noise2, arrays.mean_noise2, arrays.trunc2, arrays.own2
+    F = block_id.size
+    nb = int(block_id[-1]) + 1
+    B = int(np.bincount(block_id).max())
+    G = len(ladder.gaps)
     frames = np.arange(F)
     pos = frames - block_id * B
     blocks = np.arange(nb)
-    out = {}
-    for name, part in limits.items():
-        own = own2[..., part].sum(axis=-1)
-        own = np.where(np.isfinite(own) & (n >= least), own, np.inf)
-        # per gap and block the reference: the candidate of that gap with the smallest own error
-        best = np.argmin(own.reshape(G, W * D, nb), axis=1)
-        rw, rd = np.unravel_index(best, (W, D))
-        rg = np.arange(G)[:, None]
-        has_ref = np.isfinite(own[rg, rw, rd, blocks])
-        # the references' frame-level series, (G, c, nb, B)
-        ref, ref_s2 = (np.swapaxes(a[rg, rw, rd, part, blocks], 1, 2) for a in (e, s2))
-        ref_m = m[rg, rw, rd, blocks] * has_ref[..., None]
-        ref = np.where(has_ref[:, None, :, None], ref, 0.0)
-        ref_own = own2[rg, rw, rd, blocks][..., part]
-        ep, s2p = e[:, :, :, part], s2[:, :, :, part]
-        # the references in the candidates' layout, one window and degree each: (G, 1, 1, ...)
-        R, Rm, Rs2, Rown = (a[:, None, None] for a in (ref, ref_m, ref_s2, ref_own))
-        # each gap's plateau: its reference against the references of a few larger gaps, beyond
-        # their own errors ...
-        # (twice, once allowing the references' truncation to fall short by _REFERENCE: for the
-        # diagnosis "settled", which should not blame the limit for what the references miss)
-        gap_plateau2 = np.zeros((2, *Rown.shape))
-        compared = np.zeros(Rown.shape[:-1], dtype=bool)
-        allowance = np.array([1.0, _REFERENCE])[:, None, None, None, None, None]
-        for j in (j for j in _FURTHER if j < G):
-            b2 = bias2(R[:-j], R[j:], Rs2[:-j], Rs2[j:], Rm[:-j] * Rm[j:])
-            excess = np.sqrt(b2) - allowance * np.sqrt(Rown[j:])
-            finite = np.isfinite(excess)
-            gap_plateau2[:, :-j] = np.maximum(
-                gap_plateau2[:, :-j], np.where(finite, np.maximum(excess, 0.0), 0.0) ** 2
-            )
-            compared[:-j] |= finite[0].all(axis=-1)
-        # ... and where nothing further out can confirm it, its change from the gap before: the
-        # limit is taken to be still changing as fast as it was
-        b2 = bias2(R[1:], R[:-1], Rs2[1:], Rs2[:-1], Rm[1:] * Rm[:-1])
-        excess = np.sqrt(b2) - allowance * np.sqrt(Rown[:-1])
-        unconfirmed = ~compared[1:, ..., None] & np.isfinite(excess)
-        gap_plateau2[:, 1:] = np.where(
-            unconfirmed, np.maximum(gap_plateau2[:, 1:], np.maximum(excess, 0.0) ** 2), gap_plateau2[:, 1:]
-        )
-        gap_plateau2, strict2 = gap_plateau2
-        # a candidate adds what sets it apart from its gap's reference, beyond the reference's error
-        b2 = bias2(ep, R, s2p, Rs2, m * Rm)
-        apart = np.nan_to_num(np.maximum(np.sqrt(b2) - np.sqrt(Rown), 0.0), nan=0.0)
-        plateau2 = gap_plateau2 + apart**2
-        compared = np.broadcast_to(compared, own.shape)
-        crit2 = (mean_noise2[..., part] + trunc2[..., part] + plateau2).sum(axis=-1)
-        crit = np.where(np.isfinite(crit2) & (n >= least), np.sqrt(np.abs(crit2)), np.inf)
-        # a block too short to judge any candidate takes the ranking of the block before it
-        judged = np.isfinite(crit).reshape(-1, nb).any(axis=0)
-        source = np.maximum.accumulate(np.where(judged, blocks, 0))
-        crit = crit[..., source]
-        order = np.argsort(crit.reshape(-1, nb).T, axis=1, kind="stable")
-        fits_flat = valid.reshape(-1, F)
-        ranked = fits_flat[order[block_id], frames[:, None]]
-        pick = order[block_id, np.argmax(ranked, axis=1)]
-        gi, wi, di = np.unravel_index(pick, crit.shape[:3])
-        bg, bw, bd = np.unravel_index(order[:, 0], crit.shape[:3])
-        sums = np.nan_to_num(
-            np.stack(
-                [
-                    mean_noise2[bg, bw, bd, blocks][..., part].sum(axis=-1),
-                    trunc2[bg, bw, bd, blocks][..., part].sum(axis=-1),
-                    plateau2[bg, bw, bd, blocks].sum(axis=-1),
-                    strict2[bg, 0, 0, blocks].sum(axis=-1),
-                ]
-            ),
-            nan=0.0,
-        )
-        out[name] = Choice(
-            value=result.value[gi, wi, di, frames][:, part],
-            noise=np.sqrt(noise2[gi, wi, di, part, block_id, pos]),
-            truncation=np.sqrt(trunc2[gi, wi, di, block_id][:, part]),
-            plateau=np.sqrt(plateau2[gi, wi, di, block_id]),
-            gap=gi,
-            window=wi,
-            degree=di,
-            missing=~ranked.any(axis=1),
-            settled=sums[3] <= SETTLED**2 * (sums[0] + sums[1]),
-            confirmed=compared[bg, bw, bd, blocks],
-            dominant=np.array(["noise", "truncation", "plateau"])[np.argmax(sums[:3], axis=0)],
-            block=block_id,
-            table=None
-            if not tables
-            else {
-                "criterion": crit,
-                "own": np.sqrt(own),
-                "plateau": np.sqrt(plateau2.sum(axis=-1)),
-                "reference_window": rw,
-                "reference_degree": rd,
-            },
-        )
-    return out
+    own = own2[..., part].sum(axis=-1)
+    own = np.where(np.isfinite(own) & (n >= arrays.least), own, np.inf)
+    (rw, rd), (R, Rm, Rs2, Rown) = _references(own, arrays, part, ladder)
+    ep, s2p = e[:, :, :, part], s2[:, :, :, part]
+    # each gap's plateau: its reference against the references of a few larger gaps
+    gap_plateau2, strict2, compared = _gap_plateau(R, Rs2, Rm, Rown, G)
+    # a candidate adds what sets it apart from its gap's reference, beyond the reference's error
+    b2 = _bias2(ep, R, s2p, Rs2, m * Rm)
+    apart = np.nan_to_num(np.maximum(np.sqrt(b2) - np.sqrt(Rown), 0.0), nan=0.0)
+    plateau2 = gap_plateau2 + apart**2
+    compared = np.broadcast_to(compared, own.shape)
+    crit2 = (mean_noise2[..., part] + trunc2[..., part] + plateau2).sum(axis=-1)
+    crit = np.where(np.isfinite(crit2) & (n >= arrays.least), np.sqrt(np.abs(crit2)), np.inf)
+    crit, ranked, (gi, wi, di), (bg, bw, bd) = _rank(crit, valid, block_id)
+    sums = np.nan_to_num(
+        np.stack(
+            [
+                mean_noise2[bg, bw, bd, blocks][..., part].sum(axis=-1),
+                trunc2[bg, bw, bd, blocks][..., part].sum(axis=-1),
+                plateau2[bg, bw, bd, blocks].sum(axis=-1),
+                strict2[bg, 0, 0, blocks].sum(axis=-1),
+            ]
+        ),
+        nan=0.0,
+    )
+    return Choice(
+        value=result.value[gi, wi, di, frames][:, part],
+        noise=np.sqrt(noise2[gi, wi, di, part, block_id, pos]),
+        truncation=np.sqrt(trunc2[gi, wi, di, block_id][:, part]),
+        plateau=np.sqrt(plateau2[gi, wi, di, block_id]),
+        gap=gi,
+        window=wi,
+        degree=di,
+        missing=np.asarray(~ranked.any(axis=1)),
+        settled=sums[3] <= SETTLED**2 * (sums[0] + sums[1]),
+        confirmed=compared[bg, bw, bd, blocks],
+        dominant=np.array(["noise", "truncation", "plateau"])[np.argmax(sums[:3], axis=0)],
+        block=block_id,
+        table=None
+        if not tables
+        else {
+            "criterion": crit,
+            "own": np.sqrt(own),
+            "plateau": np.sqrt(plateau2.sum(axis=-1)),
+            "reference_window": rw,
+            "reference_degree": rd,
+        },
+    )
 
 
 def systematic2(diff: np.ndarray, block_id: np.ndarray) -> np.ndarray:

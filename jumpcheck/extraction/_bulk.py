@@ -199,39 +199,9 @@ def bulk_momentum(
             r = sign * (f.s[idx] - s0[use, None])
             # the balance is evaluated at a few nodes spread over the window
             at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
-
-            def term(fits: dict[int, _Jet], k: int) -> _Jet:
-                value, stat, change = fits[k]
-                return sign**k * value, stat, sign**k * change
-
-            jets = {}
-            if balance.shape:
-                shape = _fit_at(f.X[frames[use]], idx, r, at, max(int(p), need), range(1, need + 1))
-                jets.update({_jet("X", 0, k): term(shape, k) for k in range(1, need + 1)})
-            # the time derivatives, and from the time fit one degree higher: what their time
-            # truncation may be
-            alt_jets = {}
-            for i, orders in balance.rates.items():
-                source, order = (f.X_t, i - 1) if f.X_t is not None else (f.X, i)
-                acc, acc_alt = node_time_derivative(f.t, source, frames[use], idx, half, time_degrees, order)
-                degree = max(int(p), 2, *orders)
-                rate = _fit_at(acc, None, r, at, degree, orders)
-                rate_alt = _fit_at(acc_alt, None, r, at, degree, orders)
-                jets.update({_jet("X", i, k): term(rate, k) for k in orders})
-                alt_jets.update({_jet("X", i, k): term(rate_alt, k) for k in orders})
-            for name, orders in balance.scalars.items():
-                # the field at its own points within the window's span
-                values, s_at = getattr(f, name), getattr(f, f"s_{name}")
-                s_at = s_at if s_at is not None else f.s
-                lo = np.minimum(f.s[idx[:, 0]], f.s[idx[:, -1]])
-                hi = np.maximum(f.s[idx[:, 0]], f.s[idx[:, -1]])
-                first = np.searchsorted(s_at, lo, side="left")
-                count = max(int(np.min(np.searchsorted(s_at, hi, side="right") - first)), 1)
-                sidx = np.clip(first[:, None] + np.arange(count), 0, s_at.size - 1)
-                rs = sign * (s_at[sidx] - s0[use, None])
-                degree = min(max(2, max(orders) + 1), max(count - 2, 0))
-                scalar = _fit_at(values[frames[use]][:, :, None], sidx, rs, at, degree, orders)
-                jets.update({_jet(name, 0, k): term(scalar, k) for k in orders})
+            jets, alt_jets = _chunk_jets(
+                f, balance, frames[use], s0[use], idx, r, at, int(p), need, sign, half, time_degrees
+            )
             total, node_scale, stat2, change = balance.evaluate(jets, params)
             # the balance's change when the time derivatives come from the higher time degree
             time_change = balance.evaluate({**jets, **alt_jets}, params)[0] - total
@@ -253,6 +223,60 @@ def bulk_momentum(
         "length": length,
         "straddles": straddles,
     }
+
+
+def _chunk_jets(
+    f: Any,
+    balance: Any,
+    frames: np.ndarray,
+    s0: np.ndarray,
+    idx: np.ndarray,
+    r: np.ndarray,
+    at: np.ndarray,
+    p: int,
+    need: int,
+    sign: float,
+    half: int,
+    time_degrees: tuple[int, int],
+) -> tuple[dict[str, _Jet], dict[str, _Jet]]:
+    """The fits that :func:`bulk_momentum` evaluates its balance on, for one chunk of ``frames``
+    sharing a window (nodes ``idx`` at signed distances ``r`` from ``s0``, evaluated at ``at``)
+    of fit degree ``p``: the jets of the shape, of the time derivatives and of the scalar fields,
+    and the time derivatives' jets from the time fit one degree higher (their time truncation)."""
+
+    def term(fits: dict[int, _Jet], k: int) -> _Jet:
+        value, stat, change = fits[k]
+        return sign**k * value, stat, sign**k * change
+
+    jets: dict[str, _Jet] = {}
+    if balance.shape:
+        shape = _fit_at(f.X[frames], idx, r, at, max(p, need), range(1, need + 1))
+        jets.update({_jet("X", 0, k): term(shape, k) for k in range(1, need + 1)})
+    # the time derivatives, and from the time fit one degree higher: what their time
+    # truncation may be
+    alt_jets: dict[str, _Jet] = {}
+    for i, orders in balance.rates.items():
+        source, order = (f.X_t, i - 1) if f.X_t is not None else (f.X, i)
+        acc, acc_alt = node_time_derivative(f.t, source, frames, idx, half, time_degrees, order)
+        degree = max(p, 2, *orders)
+        rate = _fit_at(acc, None, r, at, degree, orders)
+        rate_alt = _fit_at(acc_alt, None, r, at, degree, orders)
+        jets.update({_jet("X", i, k): term(rate, k) for k in orders})
+        alt_jets.update({_jet("X", i, k): term(rate_alt, k) for k in orders})
+    for name, orders in balance.scalars.items():
+        # the field at its own points within the window's span
+        values, s_at = getattr(f, name), getattr(f, f"s_{name}")
+        s_at = s_at if s_at is not None else f.s
+        lo = np.minimum(f.s[idx[:, 0]], f.s[idx[:, -1]])
+        hi = np.maximum(f.s[idx[:, 0]], f.s[idx[:, -1]])
+        first = np.searchsorted(s_at, lo, side="left")
+        count = max(int(np.min(np.searchsorted(s_at, hi, side="right") - first)), 1)
+        sidx = np.clip(first[:, None] + np.arange(count), 0, s_at.size - 1)
+        rs = sign * (s_at[sidx] - s0[:, None])
+        degree = min(max(2, max(orders) + 1), max(count - 2, 0))
+        scalar = _fit_at(values[frames][:, :, None], sidx, rs, at, degree, orders)
+        jets.update({_jet(name, 0, k): term(scalar, k) for k in orders})
+    return jets, alt_jets
 
 
 def _product(a: _Jet, b: _Jet, factor: float) -> _Jet:

@@ -433,16 +433,8 @@ class _State:
     stops: dict[str, np.ndarray]
 
 
-def run(doc: Document, settings: Settings | Mapping[str, Any] | None) -> tuple[Extraction, _State]:
-    from ..bodies import for_document
-
-    body = for_document(doc)
-    recipe = recipe_for(body)
-    balance = bulk_balance(body)  # a model's bulk equation that the fits cannot give says so first
-    cfg = Settings.of(settings).resolve(recipe)
-    ladder = cfg.ladder(recipe)
-    f = doc.fields
-    m = f.t.shape[0]
+def _selected(cfg: Settings, m: int) -> np.ndarray:
+    """The frames of the record that the settings' range selects (at least one, or the error)."""
     selected = np.arange(m)[cfg.frames]
     if selected.size == 0:
         assert cfg.frames is not None  # resolved settings
@@ -451,60 +443,127 @@ def run(doc: Document, settings: Settings | Mapping[str, Any] | None) -> tuple[E
             f"(the record has {m} frames, 0 to {m - 1})",
             field="frames",
         )
-    sides = [label for label in SIDES if not _is_reservoir(doc, label)]
+    return selected
 
+
+@dataclass(frozen=True)
+class _Placed:
+    """Where the discontinuity is in every frame of the record (:func:`_place`): the track ``s0``
+    and its uncertainty ``ds0``, the frames where it was ``found``, its ``speed``, the robust local
+    line whose outliers it flags, the tracker's result ``near_end`` (None for a given track) and
+    the ``method``'s description."""
+
+    s0: np.ndarray
+    ds0: np.ndarray
+    found: np.ndarray
+    speed: Speed
+    robust: Robust
+    near_end: TrackResult | None
+    method: str
+
+
+def _place(
+    doc: Document,
+    cfg: Settings,
+    ladder: _adapt.Ladder,
+    recipe: Recipe,
+    sides: list[str],
+    selected: np.ndarray,
+) -> _Placed:
+    """The track of the discontinuity and its speed: the document's own (``track.s0``), or the
+    tracker's, its outliers placed on the robust line of their neighbours and, where it found
+    the discontinuity, placed again where the adaptive fits meet (:func:`_place_again`)."""
+    f = doc.fields
+    m = f.t.shape[0]
     h = _spacing(f.s)
     if doc.track is not None:
         s0, ds0 = doc.track.s0, np.zeros(m)
         found = np.ones(m, dtype=bool)
-        method = "given (track.s0)"
         robust = robust_track(f.t, s0, found, selected, h)
         s0, ds0, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=True)
-        near_end = None
-    else:
-        degree, window, gap = (
-            v if v is not None else d
-            for v, d in zip((cfg.degree, cfg.window, cfg.gap), _TRACK_PROBE[recipe.family], strict=True)
-        )
-        tracked = track(f.s, f.X, recipe.kink_order, degree, window, gap)
-        s0, ds0, found = tracked.s0, tracked.uncertainty, tracked.found
-        near_end = tracked
-        method = f"tracked: {recipe.indicator}, refined where the one-sided fits meet"
-        # a frame where the locator jumps to another feature is placed on the robust local line
-        # of its neighbours before any fit is taken there
-        robust = robust_track(f.t, s0, found, selected, h)
-        s0 = np.where(robust.outliers, robust.line, s0)
-        ds0 = np.where(robust.outliers, np.maximum(ds0, robust.bound), ds0)
-        if found[selected].any():
-            # the tracker's fits sit next to the discontinuity; the adaptive ones, clear of what
-            # disturbs it there, place it again (one Newton step where the two sides meet), and
-            # the fitted track smooths what is left of the frame-to-frame scatter
-            corners = second_corners(f.s, f.X, s0, recipe.kink_order)
-            first = _limits(
-                doc,
-                cfg,
-                ladder,
-                recipe,
-                sides,
-                selected,
-                s0,
-                ds0,
-                found,
-                _stops(doc, cfg, corners),
-                correlations=False,
-            )
-            first_outliers = robust.outliers
-            s0, ds0, found = _meet(first, recipe, s0, ds0, found)
-            robust = robust_track(f.t, s0, found, selected, h)
-            robust = replace(robust, outliers=robust.outliers | (first_outliers & found))
-            smoothed, smoothed_delta, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=False)
-            smooth = np.isfinite(speed.s0) & found
-            s0 = np.where(smooth, smoothed, s0)
-            ds0 = np.where(smooth & ~robust.outliers, np.minimum(ds0, smoothed_delta), ds0)
-            ds0 = np.where(smooth & robust.outliers, smoothed_delta, ds0)
-            method += "; placed again where the adaptive fits meet, then smoothed by the track fit"
-        else:  # (nothing found: the track stays as the tracker left it)
-            s0, ds0, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=True)
+        return _Placed(s0, ds0, found, speed, robust, None, "given (track.s0)")
+    degree, window, gap = (
+        v if v is not None else d
+        for v, d in zip((cfg.degree, cfg.window, cfg.gap), _TRACK_PROBE[recipe.family], strict=True)
+    )
+    tracked = track(f.s, f.X, recipe.kink_order, degree, window, gap)
+    s0, ds0, found = tracked.s0, tracked.uncertainty, tracked.found
+    method = f"tracked: {recipe.indicator}, refined where the one-sided fits meet"
+    # a frame where the locator jumps to another feature is placed on the robust local line
+    # of its neighbours before any fit is taken there
+    robust = robust_track(f.t, s0, found, selected, h)
+    s0 = np.where(robust.outliers, robust.line, s0)
+    ds0 = np.where(robust.outliers, np.maximum(ds0, robust.bound), ds0)
+    if not found[selected].any():  # (nothing found: the track stays as the tracker left it)
+        s0, ds0, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=True)
+        return _Placed(s0, ds0, found, speed, robust, tracked, method)
+    s0, ds0, found, speed, robust = _place_again(
+        doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, robust.outliers
+    )
+    method += "; placed again where the adaptive fits meet, then smoothed by the track fit"
+    return _Placed(s0, ds0, found, speed, robust, tracked, method)
+
+
+def _place_again(
+    doc: Document,
+    cfg: Settings,
+    ladder: _adapt.Ladder,
+    recipe: Recipe,
+    sides: list[str],
+    selected: np.ndarray,
+    s0: np.ndarray,
+    ds0: np.ndarray,
+    found: np.ndarray,
+    first_outliers: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, Speed, Robust]:
+    """The tracker's fits sit next to the discontinuity; the adaptive ones, clear of what
+    disturbs it there, place it again (one Newton step where the two sides meet, :func:`_meet`),
+    and the fitted track smooths what is left of the frame-to-frame scatter. ``first_outliers``:
+    the frames the tracker's track had as outliers. Returns (s0, ds0, found, speed, robust)."""
+    f = doc.fields
+    h = _spacing(f.s)
+    corners = second_corners(f.s, f.X, s0, recipe.kink_order)
+    first = _limits(
+        doc,
+        cfg,
+        ladder,
+        recipe,
+        sides,
+        selected,
+        s0,
+        ds0,
+        found,
+        _stops(doc, cfg, corners),
+        correlations=False,
+    )
+    s0, ds0, found = _meet(first, recipe, s0, ds0, found)
+    robust = robust_track(f.t, s0, found, selected, h)
+    robust = replace(robust, outliers=robust.outliers | (first_outliers & found))
+    smoothed, smoothed_delta, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=False)
+    smooth = np.isfinite(speed.s0) & found
+    s0 = np.where(smooth, smoothed, s0)
+    ds0 = np.where(smooth & ~robust.outliers, np.minimum(ds0, smoothed_delta), ds0)
+    ds0 = np.where(smooth & robust.outliers, smoothed_delta, ds0)
+    return s0, ds0, found, speed, robust
+
+
+def run(doc: Document, settings: Settings | Mapping[str, Any] | None) -> tuple[Extraction, _State]:
+    """The extraction of a field document (:func:`extract`) and the state that further checks of
+    it reuse: the track placed (:func:`_place`), every side's limits at the frames where they can
+    be had, a front's inner structure handled (:func:`_layers`), the document's tree and its
+    ``extraction`` record (:func:`_info`)."""
+    from ..bodies import for_document
+
+    body = for_document(doc)
+    recipe = recipe_for(body)
+    balance = bulk_balance(body)  # a model's bulk equation that the fits cannot give says so first
+    cfg = Settings.of(settings).resolve(recipe)
+    ladder = cfg.ladder(recipe)
+    f = doc.fields
+    selected = _selected(cfg, f.t.shape[0])
+    sides = [label for label in SIDES if not _is_reservoir(doc, label)]
+    placed = _place(doc, cfg, ladder, recipe, sides, selected)
+    s0, ds0, found, speed, near_end = placed.s0, placed.ds0, placed.found, placed.speed, placed.near_end
     corners = second_corners(f.s, f.X, s0, recipe.kink_order)
     stops = _stops(doc, cfg, corners)
     limits, frames, reasons = _limits(
@@ -517,13 +576,12 @@ def run(doc: Document, settings: Settings | Mapping[str, Any] | None) -> tuple[E
         limits, frames, reasons, layer = _layers(args, limits, frames, reasons, speed)
     acceleration = _complete_second(limits, recipe, speed, frames)
 
-    s0_used, ds0_used = s0[frames], ds0[frames]
     values = {
         side: {name: (lim["value"], lim["delta"], lim.get("correlation")) for name, lim in named.items()}
         for side, named in limits.items()
     }
     speeds = (speed.s0_dot[frames], speed.delta[frames])
-    tree = _tree(doc, body, recipe, frames, s0_used, ds0_used, *speeds, values)
+    tree = _tree(doc, body, recipe, frames, s0[frames], ds0[frames], *speeds, values)
     assert body.document.fields["jump"].block is not None  # every body's document has a jump block
     if acceleration["written"] and "s0_ddot" in body.document.fields["jump"].block.fields:
         # (written: the track's fits gave s0_ddot, and with it its uncertainty)
@@ -531,7 +589,40 @@ def run(doc: Document, settings: Settings | Mapping[str, Any] | None) -> tuple[E
         assert speed.ddelta is not None
         tree["jump"]["s0_ddot"] = speed.s0_ddot[frames]
         tree["jump"]["uncertainty"]["s0_ddot"] = speed.ddelta[frames]
-    info = {
+    info = _info(doc, recipe, cfg, ladder, balance, selected, frames, placed, limits, corners, stops)
+    if recipe.second:
+        info["acceleration"] = acceleration
+    skipped = {k: int(v.sum()) for k, v in reasons.items() if v.any()}
+    if skipped:  # left out when empty: NPZ has no empty groups, and every container reads the same
+        info["frames"]["skipped_because"] = skipped
+    info["diagnostics"] = _run_diagnostics(doc, cfg, ladder, selected, placed, limits, reasons, stops, layer)
+    if getattr(doc, "recorder", None):
+        info["recorder"] = doc.recorder
+    tree["extraction"] = info
+    state = _State(cfg, recipe, ladder, limits, s0, stops)
+    return Extraction(tree, info, frames), state
+
+
+def _info(
+    doc: Document,
+    recipe: Recipe,
+    cfg: Settings,
+    ladder: _adapt.Ladder,
+    balance: Any,
+    selected: np.ndarray,
+    frames: np.ndarray,
+    placed: _Placed,
+    limits: _Limits,
+    corners: tuple[np.ndarray, np.ndarray],
+    stops: dict[str, np.ndarray],
+) -> dict[str, Any]:
+    """The ``extraction`` record of :func:`run` but for its acceleration, skipped frames,
+    diagnostics and recorder: the settings, the frames, the resolution, the track, the adaptive
+    choices and the bulk momentum residuals."""
+    f = doc.fields
+    m = f.t.shape[0]
+    s0, speed, robust = placed.s0, placed.speed, placed.robust
+    return {
         "from": "fields",
         "body": doc.body,
         **({"model": doc.model} if recipe.body != doc.body else {}),
@@ -546,9 +637,9 @@ def run(doc: Document, settings: Settings | Mapping[str, Any] | None) -> tuple[E
         # the node spacing in s: the length on which measured positions are judged (docs/reference/spec.md §9)
         "resolution": {"h": _spacing(f.s), "nodes": int(f.s.size)},
         "track": {
-            "method": method,
-            "s0": s0_used.tolist(),
-            "uncertainty": ds0_used.tolist(),
+            "method": placed.method,
+            "s0": s0[frames].tolist(),
+            "uncertainty": placed.ds0[frames].tolist(),
             "s0_dot_mean": float(np.mean(speed.s0_dot[frames])),
             "speed": speed.describe(frames),
             # frames of the record where the locator jumped to another feature (their samples)
@@ -566,27 +657,35 @@ def run(doc: Document, settings: Settings | Mapping[str, Any] | None) -> tuple[E
             for side in limits
         },
     }
-    if recipe.second:
-        info["acceleration"] = acceleration
-    skipped = {k: int(v.sum()) for k, v in reasons.items() if v.any()}
-    if skipped:  # left out when empty: NPZ has no empty groups, and every container reads the same
-        info["frames"]["skipped_because"] = skipped
-    info["diagnostics"] = _diagnostics(limits, ladder, cfg, stops, s0, _spacing(f.s))
+
+
+def _run_diagnostics(
+    doc: Document,
+    cfg: Settings,
+    ladder: _adapt.Ladder,
+    selected: np.ndarray,
+    placed: _Placed,
+    limits: _Limits,
+    reasons: dict[str, np.ndarray],
+    stops: dict[str, np.ndarray],
+    layer: dict[str, Any] | None,
+) -> dict[str, Any]:
+    """The diagnostics of :func:`run`'s record (:func:`_diagnostics`), with what a layer, a
+    stretched body and frames near an end add to them."""
+    f = doc.fields
+    diagnostics = _diagnostics(limits, ladder, cfg, stops, placed.s0, _spacing(f.s))
     if layer is not None:
-        info["diagnostics"]["layer"] = layer
-        info["diagnostics"]["messages"].append(layer["reason"])
-        info["diagnostics"]["settled"] &= layer["resolved"]
+        diagnostics["layer"] = layer
+        diagnostics["messages"].append(layer["reason"])
+        diagnostics["settled"] &= layer["resolved"]
     stretched = _stretch_hint(doc, limits)
     if stretched:
-        info["diagnostics"]["messages"].append(stretched)
+        diagnostics["messages"].append(stretched)
     if reasons[NEAR_END].any():
+        near_end = placed.near_end
         assert near_end is not None  # only the tracker's result gives frames near an end
-        info["diagnostics"]["messages"].append(near_end_message(near_end, selected[reasons[NEAR_END]], f.s))
-    if getattr(doc, "recorder", None):
-        info["recorder"] = doc.recorder
-    tree["extraction"] = info
-    state = _State(cfg, recipe, ladder, limits, s0, stops)
-    return Extraction(tree, info, frames), state
+        diagnostics["messages"].append(near_end_message(near_end, selected[reasons[NEAR_END]], f.s))
+    return diagnostics
 
 
 def _limits(
@@ -736,13 +835,47 @@ def _layers(
     pulses' jitter over each frame's window (so that the checks are inconclusive, not failed).
     Returns (limits, frames, reasons, the layer's record or None)."""
     doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, _ = args
+    gaps = np.array(ladder.gaps)
+    layered, beyond = _detect_layers(doc, recipe, limits, frames, s0, speed, gaps)
+    if not layered:
+        return limits, frames, reasons, None
+    least, unresolved = _least_gaps(layered, beyond, gaps)
+    moved: dict[str, int] = {}
+    frames_before = frames
+    if least:
+        second: tuple[_Limits, np.ndarray, dict[str, np.ndarray]] | None
+        try:
+            second = _limits(doc, cfg, ladder, recipe, sides, frames, s0, ds0, found, stops, least_gaps=least)
+        except JumpcheckError:
+            second = None
+        if second is not None and second[1].size >= RESOLVED * frames.size:
+            limits, kept = second[0], second[1]
+            lost = np.isin(selected, frames) & ~np.isin(selected, kept)
+            reasons = {**reasons, BEYOND_LAYER: lost}
+            moved = {side: int(kept.size) for side in least}
+            frames = kept
+    record = _layer_record(limits, ladder, layered, beyond, least, unresolved, moved, frames_before.size)
+    return limits, frames, reasons, record
+
+
+def _detect_layers(
+    doc: Document,
+    recipe: Recipe,
+    limits: _Limits,
+    frames: np.ndarray,
+    s0: np.ndarray,
+    speed: Speed,
+    gaps: np.ndarray,
+) -> tuple[dict[str, _layer.Profile], dict[str, str]]:
+    """The sides of :func:`_layers` whose tension next to the front is intermittent at the node
+    scale (their profiles, :func:`._layer.profile`), and of those, the ones whose windows lie
+    beyond the layer already (with what to say of them)."""
     f = doc.fields
     h = _spacing(f.s)
     coords = f.s_sigma if f.s_sigma is not None else f.s
     mu = getattr(doc.params, "mu", None)
     mu = float(np.median(np.asarray(mu, dtype=float))) if mu is not None else 0.0
     flux = mu * float(np.nanmedian(speed.s0_dot[frames])) ** 2 if frames.size else 0.0
-    gaps = np.array(ladder.gaps)
     layered: dict[str, _layer.Profile] = {}
     beyond: dict[str, str] = {}
     for side in limits:
@@ -756,12 +889,18 @@ def _layers(
         if np.isfinite(prof.thickness) and used >= prof.thickness:
             beyond[side] = f"{side} side: its windows lie beyond it already (gaps of {used} nodes or more)"
         layered[side] = prof
-    if not layered:
-        return limits, frames, reasons, None
-    inside = [side for side in layered if side not in beyond]
+    return layered, beyond
+
+
+def _least_gaps(
+    layered: dict[str, _layer.Profile], beyond: dict[str, str], gaps: np.ndarray
+) -> tuple[dict[str, int], set[str]]:
+    """Per side whose limits were taken inside its layer, the smallest gap of the ladder that
+    clears the layer; and the sides where none does (for which the least gap only leaves out
+    the link being picked up)."""
     least: dict[str, int] = {}
     unresolved: set[str] = set()
-    for side in inside:
+    for side in (side for side in layered if side not in beyond):
         thick = layered[side].thickness
         larger = gaps[gaps >= thick] if np.isfinite(thick) else gaps[:0]
         if larger.size:
@@ -771,23 +910,22 @@ def _layers(
             # time mean too, is left out (the pulses beyond average out over the record)
             least[side] = int(gaps[gaps >= _layer.LEAST][0]) if (gaps >= _layer.LEAST).any() else 0
             unresolved.add(side)
-    moved: dict[str, int] = {}
-    if least:
-        second: tuple[_Limits, np.ndarray, dict[str, np.ndarray]] | None
-        try:
-            second = _limits(doc, cfg, ladder, recipe, sides, frames, s0, ds0, found, stops, least_gaps=least)
-        except JumpcheckError:
-            second = None
-        if second is not None and second[1].size >= RESOLVED * frames.size:
-            limits, kept = second[0], second[1]
-            lost = np.isin(selected, frames) & ~np.isin(selected, kept)
-            reasons = {**reasons, BEYOND_LAYER: lost}
-            moved = {side: int(kept.size) for side in least}
-            frames_before, frames = frames, kept
-        else:
-            frames_before = frames
-    else:
-        frames_before = frames
+    return least, unresolved
+
+
+def _layer_record(
+    limits: _Limits,
+    ladder: _adapt.Ladder,
+    layered: dict[str, _layer.Profile],
+    beyond: dict[str, str],
+    least: dict[str, int],
+    unresolved: set[str],
+    moved: dict[str, int],
+    before: int,
+) -> dict[str, Any]:
+    """The layer's record of :func:`_layers` (``before``: the frames used before the limits were
+    taken beyond it); a side whose limits stay inside its layer has its tension's δ widened
+    (:func:`_widen`) in ``limits``, in place."""
     quantities, parts = [], []
     resolved = True
     thickness = 0.0
@@ -809,7 +947,7 @@ def _layers(
         if side in moved and side not in unresolved:
             parts.append(
                 f"{what}; the limits are taken beyond it, with gaps of at least {least[side]} nodes, "
-                f"in {moved[side]} of {frames_before.size} frames (in the others no such window fits)"
+                f"in {moved[side]} of {before} frames (in the others no such window fits)"
             )
             continue
         resolved = False
@@ -824,18 +962,13 @@ def _layers(
             "the pulses' jitter over each window, so the checks that use it cannot pass or fail; a "
             "longer body beyond the front, or a tolerance as wide as the pulses, would resolve it"
         )
-    return (
-        limits,
-        frames,
-        reasons,
-        {
-            "detected": True,
-            "resolved": resolved,
-            "thickness_nodes": float(thickness),
-            "quantities": quantities,
-            "reason": "front with inner structure (a layer): " + "; ".join(parts),
-        },
-    )
+    return {
+        "detected": True,
+        "resolved": resolved,
+        "thickness_nodes": float(thickness),
+        "quantities": quantities,
+        "reason": "front with inner structure (a layer): " + "; ".join(parts),
+    }
 
 
 def _widen(named: dict[str, dict[str, Any]], prof: _layer.Profile, ladder: _adapt.Ladder) -> None:

@@ -149,73 +149,75 @@ def rate(
     return Speed(s0_dot, delta, fit, fit_delta, half, degree, noise, s0_ddot, ddelta)
 
 
+def _window_row(tau: np.ndarray, z: np.ndarray, q: int, nu2: float, H: int) -> dict[str, Any]:
+    """One half-width ``H`` of :func:`_longest`: per frame, the degree-q fit of its window (the
+    distinct windows fitted once each), the residual test, and the slope, value, curvature and
+    their uncertainties and truncations."""
+    K = tau.size
+    w = min(2 * H + 1, K)
+    # the distinct windows (shifted inwards at the record's ends) are fitted once each ...
+    start = np.clip(np.arange(K) - H, 0, K - w)
+    # long windows that start a few frames apart fit alike: at most 256 distinct ones, fewer
+    # for windows of more than 2048 frames (memory: distinct windows × frames stays bounded)
+    distinct = min(256, max(16, WINDOW_BUDGET // w))
+    thin = max(1, (K - w + 1) // distinct)
+    start = np.minimum((start // thin) * thin, K - w)
+    starts = np.unique(start)
+    slot = np.searchsorted(starts, start)
+    idx = starts[:, None] + np.arange(w)
+    top = min(q + 2, w - 1)
+    origin = tau[idx[:, 0]]
+    r = tau[idx] - origin[:, None]
+    poly = polynomials(r, z[idx][..., None], top)
+    sse = poly.sse[:, q, 0]
+    dof = w - q - 1
+    s2 = np.maximum(sse / max(dof, 1), nu2)
+    # the residuals' correlation changes slowly with the window's start: a few windows tell it
+    stride = max(1, starts.size // 32)
+    some = np.arange(0, starts.size, stride)
+    resid = z[idx[some]] - _values(_at(poly, some), r[some], q)
+    rho = np.maximum(_lag1(resid), 0.0) if dof > 2 else np.zeros(some.size)
+    rho = rho[np.minimum(np.arange(starts.size) // stride, some.size - 1)]
+    inflate = np.sqrt((1 + rho) / (1 - rho))
+    passes = sse <= nu2 * (dof + 3 * np.sqrt(2 * max(dof, 1))) if dof > 0 else np.ones(starts.size, bool)
+    # ... and evaluated at each frame of the record that uses them
+    at = tau - origin[slot]
+    one = _at(poly, slot)
+    slope = one.derivatives(1, at)[:, :, 0]
+    var1 = one.variance_factor(1, at)
+    s2, inflate = s2[slot], inflate[slot]
+    sd = np.sqrt(s2 * var1[:, q]) * inflate
+    # the change to degree q + 2, less its own noise: what degree q leaves out
+    change2 = (slope[:, top] - slope[:, q]) ** 2 - s2 * (var1[:, top] - var1[:, q]) * inflate**2
+    # s0_ddot from the same fit (zero for a line), its truncation estimated the same way
+    curv, var2 = one.derivatives(2, at)[:, :, 0], one.variance_factor(2, at)
+    curv_change2 = (curv[:, top] - curv[:, q]) ** 2 - s2 * (var2[:, top] - var2[:, q]) * inflate**2
+    return {
+        "H": H,
+        "slope": slope[:, q],
+        "value": one.derivatives(0, at)[:, q, 0],
+        "sd": sd,
+        "sd_value": np.sqrt(s2 * one.variance_factor(0, at)[:, q]) * inflate,
+        # (never below half the change: what a smooth track's misfit hides is no noise)
+        "truncation": np.sqrt(np.maximum(change2, 0.25 * (slope[:, top] - slope[:, q]) ** 2))
+        if top > q
+        else np.zeros(K),
+        "passes": passes[slot],
+        "curvature": curv[:, q],
+        "curvature_sd": np.sqrt(s2 * var2[:, q]) * inflate,
+        "curvature_truncation": np.sqrt(np.maximum(curv_change2, 0.25 * (curv[:, top] - curv[:, q]) ** 2))
+        if top > q
+        else np.zeros(K),
+    }
+
+
 def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np.ndarray]:
     """For degree q: per frame, the longest window that passes the residual test (and every
     shorter one does), with its slope, value and their uncertainties."""
     K = tau.size
     halves = sorted({min(H, int(np.ceil((K - 1) / 2))) for H in HALF_WIDTHS})
     halves = [H for H in halves if min(2 * H + 1, K) >= q + 2]
-    rows = []
-    for H in halves:
-        w = min(2 * H + 1, K)
-        # the distinct windows (shifted inwards at the record's ends) are fitted once each ...
-        start = np.clip(np.arange(K) - H, 0, K - w)
-        # long windows that start a few frames apart fit alike: at most 256 distinct ones, fewer
-        # for windows of more than 2048 frames (memory: distinct windows × frames stays bounded)
-        distinct = min(256, max(16, WINDOW_BUDGET // w))
-        thin = max(1, (K - w + 1) // distinct)
-        start = np.minimum((start // thin) * thin, K - w)
-        starts = np.unique(start)
-        slot = np.searchsorted(starts, start)
-        idx = starts[:, None] + np.arange(w)
-        top = min(q + 2, w - 1)
-        origin = tau[idx[:, 0]]
-        r = tau[idx] - origin[:, None]
-        poly = polynomials(r, z[idx][..., None], top)
-        sse = poly.sse[:, q, 0]
-        dof = w - q - 1
-        s2 = np.maximum(sse / max(dof, 1), nu2)
-        # the residuals' correlation changes slowly with the window's start: a few windows tell it
-        stride = max(1, starts.size // 32)
-        some = np.arange(0, starts.size, stride)
-        resid = z[idx[some]] - _values(_at(poly, some), r[some], q)
-        rho = np.maximum(_lag1(resid), 0.0) if dof > 2 else np.zeros(some.size)
-        rho = rho[np.minimum(np.arange(starts.size) // stride, some.size - 1)]
-        inflate = np.sqrt((1 + rho) / (1 - rho))
-        passes = sse <= nu2 * (dof + 3 * np.sqrt(2 * max(dof, 1))) if dof > 0 else np.ones(starts.size, bool)
-        # ... and evaluated at each frame of the record that uses them
-        at = tau - origin[slot]
-        one = _at(poly, slot)
-        slope = one.derivatives(1, at)[:, :, 0]
-        var1 = one.variance_factor(1, at)
-        s2, inflate = s2[slot], inflate[slot]
-        sd = np.sqrt(s2 * var1[:, q]) * inflate
-        # the change to degree q + 2, less its own noise: what degree q leaves out
-        change2 = (slope[:, top] - slope[:, q]) ** 2 - s2 * (var1[:, top] - var1[:, q]) * inflate**2
-        # s0_ddot from the same fit (zero for a line), its truncation estimated the same way
-        curv, var2 = one.derivatives(2, at)[:, :, 0], one.variance_factor(2, at)
-        curv_change2 = (curv[:, top] - curv[:, q]) ** 2 - s2 * (var2[:, top] - var2[:, q]) * inflate**2
-        rows.append(
-            {
-                "H": H,
-                "slope": slope[:, q],
-                "value": one.derivatives(0, at)[:, q, 0],
-                "sd": sd,
-                "sd_value": np.sqrt(s2 * one.variance_factor(0, at)[:, q]) * inflate,
-                # (never below half the change: what a smooth track's misfit hides is no noise)
-                "truncation": np.sqrt(np.maximum(change2, 0.25 * (slope[:, top] - slope[:, q]) ** 2))
-                if top > q
-                else np.zeros(K),
-                "passes": passes[slot],
-                "curvature": curv[:, q],
-                "curvature_sd": np.sqrt(s2 * var2[:, q]) * inflate,
-                "curvature_truncation": np.sqrt(
-                    np.maximum(curv_change2, 0.25 * (curv[:, top] - curv[:, q]) ** 2)
-                )
-                if top > q
-                else np.zeros(K),
-            }
-        )
+    rows = [_window_row(tau, z, q, nu2, H) for H in halves]
     table = {k: np.stack([row[k] for row in rows]) for k in rows[0] if k != "H"}
     passes = table["passes"]
     passes[0] = True

@@ -80,6 +80,27 @@ def _verdict_line(series: Series) -> list[tuple[str, str]]:
 
 
 def blocks(report: ConvergenceReport) -> list[Any]:
+    """The text report of a resolution series: the title, the runs' table, the supplies' table,
+    the verdicts, the notes and the closing status line."""
+    fs = {s.safety_factor for s in report.supplies.values()}
+    what = (
+        f"order observed from the three finest runs (Celik et al. 2008), Fs = {num(min(fs, default=1.25))}"
+        if len(report.runs) >= 3
+        else f"order {num(report.order)} assumed (two runs), Fs = 3"
+    )
+    title = [("resolution series", "bold"), (f" of {len(report.runs)} runs, finest first; {what}", "")]
+    out: list[Any] = [title, _runs_table(report), [], _supplies_table(report), []]
+    for series in report.supplies.values():
+        if series.verdict is not None:
+            out.append(_verdict_line(series))
+    for note in report.notes:
+        out.append([("note", "dim"), (f" {note}", "")])
+    out.append(_status_line(report))
+    return out
+
+
+def _runs_table(report: ConvergenceReport) -> Table:
+    """One row per run, finest first: its spacing h, the ratio r to the finer run, nodes, samples."""
     runs = Table(
         [
             ("run", "right"),
@@ -102,6 +123,12 @@ def blocks(report: ConvergenceReport) -> list[Any]:
                 (run.source, ""),
             ]
         )
+    return runs
+
+
+def _supplies_table(report: ConvergenceReport) -> Table:
+    """One row (or more) per supply: the finest value, the observed order, the extrapolation,
+    GCI_fine, the asymptotic-range check, the coarser triples' orders (4 runs or more), the verdict."""
     record = any(s.stderr is not None for s in report.supplies.values())
     finest = "finest ± standard error" if record else "finest"
     coarser = len(report.runs) >= 4
@@ -121,33 +148,22 @@ def blocks(report: ConvergenceReport) -> list[Any]:
     )
     for series in report.supplies.values():
         table.rows += _series_rows(series, coarser)
-    fs = {s.safety_factor for s in report.supplies.values()}
-    what = (
-        f"order observed from the three finest runs (Celik et al. 2008), Fs = {num(min(fs, default=1.25))}"
-        if len(report.runs) >= 3
-        else f"order {num(report.order)} assumed (two runs), Fs = 3"
-    )
-    title = [("resolution series", "bold"), (f" of {len(report.runs)} runs, finest first; {what}", "")]
-    out: list[Any] = [title, runs, [], table, []]
-    for series in report.supplies.values():
-        if series.verdict is not None:
-            out.append(_verdict_line(series))
-    for note in report.notes:
-        out.append([("note", "dim"), (f" {note}", "")])
+    return table
+
+
+def _status_line(report: ConvergenceReport) -> list[tuple[str, str]]:
+    """The closing line: the series' status (or that nothing was declared) and the coverage."""
     declared = sum(s.verdict is not None for s in report.supplies.values())
     status = report.status.value if declared else "no declared supply: nothing to verify"
-    out.append(
-        [
-            ("converge: ", ""),
-            (status, _STYLE.get(status, "")),
-            (
-                f" ({declared} declared suppl{'y' if declared == 1 else 'ies'}, coverage k = "
-                f"{num(report.coverage)})",
-                "",
-            ),
-        ]
-    )
-    return out
+    return [
+        ("converge: ", ""),
+        (status, _STYLE.get(status, "")),
+        (
+            f" ({declared} declared suppl{'y' if declared == 1 else 'ies'}, coverage k = "
+            f"{num(report.coverage)})",
+            "",
+        ),
+    ]
 
 
 def write(report: ConvergenceReport, stream: TextIO, color: bool = False) -> None:

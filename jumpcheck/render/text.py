@@ -63,6 +63,8 @@ def _worst_samples(case: CaseReport) -> list[Block]:
 
 
 def _case(case: CaseReport, quiet: bool, per_sample: bool = False) -> list[Block]:
+    """One file's section: its header, units and extraction lines, the checks' table, its worst
+    samples (``per_sample``), its supplies and its invariance lines (``quiet``: failures only)."""
     samples = f"{case.n_samples} sample{'s' * (case.n_samples != 1)}"
     out: list[Block] = [
         [
@@ -76,6 +78,21 @@ def _case(case: CaseReport, quiet: bool, per_sample: bool = False) -> list[Block
     if case.extraction is not None:
         out.append([(f"  extracted from raw fields: {extraction_line(case.extraction)}", "")])
         out += [[(f"    {message}", "yellow")] for message in diagnostics(case.extraction)]
+    out.append(_checks_table(case, quiet))
+    if per_sample:
+        out += _worst_samples(case)
+    if not quiet:
+        out.append(_supplies(case))
+    out += _invariance(case, quiet)
+    if case.declared and "E_matches" in case.declared:
+        out.append([(f"  declared E matches: {case.declared['E_matches']}", "")])
+    out.append([])
+    return out
+
+
+def _checks_table(case: CaseReport, quiet: bool) -> Table:
+    """One row per check (``quiet``: those not passing): residuals, the worst sample, the status
+    and a note (the check's reason or its uncertainty)."""
     checks = Table(
         [
             ("check", "left"),
@@ -102,11 +119,13 @@ def _case(case: CaseReport, quiet: bool, per_sample: bool = False) -> list[Block
                 (note, "dim"),
             ]
         )
-    out.append(checks)
-    if per_sample:
-        out += _worst_samples(case)
-    if not quiet:
-        out.append(_supplies(case))
+    return checks
+
+
+def _invariance(case: CaseReport, quiet: bool) -> list[Block]:
+    """A line per invariance test (``quiet``: those failing): the largest changes of the supplies
+    and the samples tested, with its reason when it fails."""
+    out: list[Block] = []
     for kind, v in case.invariance.items():
         if quiet and v.passed:
             continue
@@ -124,9 +143,6 @@ def _case(case: CaseReport, quiet: bool, per_sample: bool = False) -> list[Block
         )
         if v.reason:
             out.append([(f"    {v.reason}", "red")])
-    if case.declared and "E_matches" in case.declared:
-        out.append([(f"  declared E matches: {case.declared['E_matches']}", "")])
-    out.append([])
     return out
 
 

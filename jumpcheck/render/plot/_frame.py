@@ -24,6 +24,8 @@ import numpy as np
 from ...tolerances import COVERAGE
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     from matplotlib.axes import Axes
     from matplotlib.ticker import NullLocator
 from ...units import label as label_of
@@ -111,27 +113,7 @@ def _nodes_panel(ax: Axes, d: dict[str, Any], units: dict[str, str] | None = Non
         if "X" in limits:
             at = project(limits["X"]["value"])[0]
     if at is not None:
-        for side in sides:
-            tangent = d["sides"][side].get("X_s")
-            if tangent is None:
-                continue
-            sign = 1.0 if side == "plus" else -1.0
-            t = np.asarray(tangent["value"], dtype=float)
-            end = project(np.asarray(d["sides"][side]["X"]["value"]) + sign * length * t)[0]
-            ax.annotate(
-                "",
-                xy=end,
-                xytext=at,
-                zorder=5,
-                arrowprops={
-                    "arrowstyle": "-|>",
-                    "color": "black",
-                    "linewidth": 1.4,
-                    "mutation_scale": 12,
-                    "shrinkA": 0,
-                    "shrinkB": 0,
-                },
-            )
+        _tangent_arrows(ax, d, sides, at, length, project)
         ax.plot(*at, "*", color="black", markersize=11, zorder=4, label=f"discontinuity, s0 = {d['s0']:.4g}")
     if units and units.get("X"):
         ax.set_xlabel(f"in-plane coordinate ({units['X']})", fontsize=7)
@@ -142,6 +124,39 @@ def _nodes_panel(ax: Axes, d: dict[str, Any], units: dict[str, str] | None = Non
     ax.tick_params(labelsize=7)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, loc="best", framealpha=0.85)
+
+
+def _tangent_arrows(
+    ax: Axes,
+    d: dict[str, Any],
+    sides: list[str],
+    at: Any,
+    length: float,
+    project: Callable[[Any], np.ndarray],
+) -> None:
+    """An arrow from the discontinuity ``at`` along each side's one-sided tangent X_s (along
+    +X_s on the plus side, −X_s on the minus side), ``length`` long before projection."""
+    for side in sides:
+        tangent = d["sides"][side].get("X_s")
+        if tangent is None:
+            continue
+        sign = 1.0 if side == "plus" else -1.0
+        t = np.asarray(tangent["value"], dtype=float)
+        end = project(np.asarray(d["sides"][side]["X"]["value"]) + sign * length * t)[0]
+        ax.annotate(
+            "",
+            xy=end,
+            xytext=at,
+            zorder=5,
+            arrowprops={
+                "arrowstyle": "-|>",
+                "color": "black",
+                "linewidth": 1.4,
+                "mutation_scale": 12,
+                "shrinkA": 0,
+                "shrinkB": 0,
+            },
+        )
 
 
 def _choices(ax: Axes, d: dict[str, Any]) -> None:
@@ -186,6 +201,7 @@ def _choices(ax: Axes, d: dict[str, Any]) -> None:
 
 
 def _fit_panel(ax: Axes, d: dict[str, Any], name: str, units: dict[str, str] | None = None) -> None:
+    """Each side's fit of ``name`` about s0 (:func:`_fit_side`), the discontinuity dashed."""
     s0 = d["s0"]
     sides = [side for side in _sides(d) if name in d["sides"][side]]
     spans = [np.asarray(d["sides"][side][name]["window_s"], dtype=float) for side in sides]
@@ -196,50 +212,8 @@ def _fit_panel(ax: Axes, d: dict[str, Any], name: str, units: dict[str, str] | N
     ys: list[np.ndarray] = []
     order = 0
     for side in sides:
-        e = d["sides"][side][name]
-        order = e["order"]
-        ws = np.asarray(e["window_s"], dtype=float)
-        data = np.asarray(e["data"], dtype=float).reshape(ws.size, -1)
-        curve = np.asarray(e["curve"], dtype=float).reshape(len(e["curve_s"]), -1)
-        value = np.asarray(e["value"], dtype=float)
-        delta = COVERAGE * np.abs(np.asarray(e["delta"], dtype=float))
-        colors = _colors(curve.shape[1])
-        ax.axvspan(ws.min(), ws.max(), color=SIDE_COLORS[side], alpha=0.09, linewidth=0)
-        if order == 0:
-            field, coordinate = d["nodes"].get(name), d["nodes"].get(f"s_{name}", d["nodes"]["s"])
-            if field is not None:
-                fs = np.asarray(coordinate, dtype=float)
-                fv = np.asarray(field, dtype=float).reshape(fs.size, -1)
-                near = (fs >= lo) & (fs <= hi)
-                for j in range(fv.shape[1]):
-                    ax.plot(fs[near], fv[near, j], ".", color=colors[j], markersize=2.5, alpha=0.35)
-            for j in range(data.shape[1]):
-                ax.plot(ws, data[:, j], ".", color=colors[j], markersize=4.5)
-            ys.append(data)
-        elif ws.size > order:
-            rank = np.argsort(ws)
-            diff, at = data[rank], ws[rank]
-            for _ in range(order):
-                diff = np.gradient(diff, at, axis=0, edge_order=2 if diff.shape[0] > 2 else 1)
-            for j in range(diff.shape[1]):
-                ax.plot(at, diff[:, j], "x", color=colors[j], markersize=3, alpha=0.5, markeredgewidth=0.8)
-        for j in range(curve.shape[1]):
-            ax.plot(e["curve_s"], curve[:, j], "-", color=colors[j], linewidth=1.3)
-        ys.extend([curve, (value - delta)[None], (value + delta)[None]])
-        nudge = (0.012 if side == "plus" else -0.012) * (hi - lo)
-        for j in range(value.size):
-            ax.errorbar(
-                s0 + nudge,
-                value[j],
-                yerr=delta[j],
-                fmt="D",
-                color=colors[j],
-                markersize=4.5,
-                markeredgecolor=SIDE_COLORS[side],
-                markeredgewidth=1.2,
-                capsize=2.5,
-                elinewidth=1.0,
-            )
+        order, drawn = _fit_side(ax, d, name, side, lo, hi)
+        ys.extend(drawn)
     ax.axvline(s0, color="black", linestyle="--", linewidth=1.0)
     ax.set_xlim(lo, hi)
     values = np.concatenate([np.asarray(y, dtype=float).ravel() for y in ys])
@@ -257,6 +231,61 @@ def _fit_panel(ax: Axes, d: dict[str, Any], name: str, units: dict[str, str] | N
     ax.set_ylabel(label_of(name, units), fontsize=8)
     ax.tick_params(labelsize=7)
     ax.grid(True, alpha=0.3)
+
+
+def _fit_side(
+    ax: Axes, d: dict[str, Any], name: str, side: str, lo: float, hi: float
+) -> tuple[int, list[np.ndarray]]:
+    """One side's fit of ``name``: its window shaded, the data (order 0, with the nearby nodes) or
+    finite differences of the data (higher orders), the fitted curve and the limit with its
+    uncertainty band; returns the derivative's order and the values drawn (for the y range)."""
+    s0 = d["s0"]
+    e = d["sides"][side][name]
+    order: int = e["order"]
+    ys: list[np.ndarray] = []
+    ws = np.asarray(e["window_s"], dtype=float)
+    data = np.asarray(e["data"], dtype=float).reshape(ws.size, -1)
+    curve = np.asarray(e["curve"], dtype=float).reshape(len(e["curve_s"]), -1)
+    value = np.asarray(e["value"], dtype=float)
+    delta = COVERAGE * np.abs(np.asarray(e["delta"], dtype=float))
+    colors = _colors(curve.shape[1])
+    ax.axvspan(ws.min(), ws.max(), color=SIDE_COLORS[side], alpha=0.09, linewidth=0)
+    if order == 0:
+        field, coordinate = d["nodes"].get(name), d["nodes"].get(f"s_{name}", d["nodes"]["s"])
+        if field is not None:
+            fs = np.asarray(coordinate, dtype=float)
+            fv = np.asarray(field, dtype=float).reshape(fs.size, -1)
+            near = (fs >= lo) & (fs <= hi)
+            for j in range(fv.shape[1]):
+                ax.plot(fs[near], fv[near, j], ".", color=colors[j], markersize=2.5, alpha=0.35)
+        for j in range(data.shape[1]):
+            ax.plot(ws, data[:, j], ".", color=colors[j], markersize=4.5)
+        ys.append(data)
+    elif ws.size > order:
+        rank = np.argsort(ws)
+        diff, at = data[rank], ws[rank]
+        for _ in range(order):
+            diff = np.gradient(diff, at, axis=0, edge_order=2 if diff.shape[0] > 2 else 1)
+        for j in range(diff.shape[1]):
+            ax.plot(at, diff[:, j], "x", color=colors[j], markersize=3, alpha=0.5, markeredgewidth=0.8)
+    for j in range(curve.shape[1]):
+        ax.plot(e["curve_s"], curve[:, j], "-", color=colors[j], linewidth=1.3)
+    ys.extend([curve, (value - delta)[None], (value + delta)[None]])
+    nudge = (0.012 if side == "plus" else -0.012) * (hi - lo)
+    for j in range(value.size):
+        ax.errorbar(
+            s0 + nudge,
+            value[j],
+            yerr=delta[j],
+            fmt="D",
+            color=colors[j],
+            markersize=4.5,
+            markeredgecolor=SIDE_COLORS[side],
+            markeredgewidth=1.2,
+            capsize=2.5,
+            elinewidth=1.0,
+        )
+    return order, ys
 
 
 def _scan_panel(ax: Axes, d: dict[str, Any], name: str) -> None:

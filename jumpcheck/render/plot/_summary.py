@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from ...report import Report, Status
+from ...report import CaseReport, Report, Status
 from .._common import safe, summary
 from ._figure import (
     NOTE_SIZE,
@@ -82,16 +82,50 @@ def summary_figure(report: Report, *, rows: int = MAX_ROWS) -> Any:
     """The summary figure of a batch's Report (a matplotlib Figure): at most ``rows`` files."""
     cases = report.cases[:rows]
     points = ratios(report)[:rows]
+    handles, labels = _legend_entries()
+    legend = LegendLayout.of(labels, NOTE_WIDTH)
+    lines = wrap(_notes(report, rows), NOTE_WIDTH, NOTE_SIZE)
+    below = notes_height(legend, lines)
+    body = HEADER + ROW * max(len(cases), 1) + AXIS
+    fig = new_figure(body + below)
+    top, bottom = split(fig, body, below)
+    ax = top.subplots()
+    folder = common_folder([c.source for c in cases])
+    finite = [r for row in points for _, _, r in row if np.isfinite(r) and r > 0]
+    lo = min([*finite, 1e-3]) / 5
+    hi = max([*finite, 10.0]) * 5
+    for y, row in enumerate(points):
+        _draw_row(ax, y, row, lo, hi)
+    ax.axvline(1.0, color="black", linestyle="--", linewidth=1.0)
+    ax.set_xscale("log")
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(max(len(cases), 1) - 0.5, -0.5)
+    if not cases:
+        ax.text(0.5, 0.5, "no file could be checked", transform=ax.transAxes, ha="center", va="center")
+    _label_files(ax, cases, folder)
+    where = f" in {safe(folder)}{os.sep}" if folder else ""
+    top.suptitle(f"jumpcheck: {summary(report)}{where}", fontsize=11)
+    if bottom is not None:
+        notes_panel(bottom, below, handles, labels, lines, legend)
+    return fig
+
+
+def _legend_entries() -> tuple[list[Any], list[str]]:
+    """The legend's handles and labels: one marker per verdict, then the tolerance line."""
     from matplotlib.lines import Line2D
 
     statuses = [Status.PASS, Status.INCONCLUSIVE, Status.FAIL]
-    handles = [
+    handles: list[Any] = [
         Line2D([], [], marker="o", linestyle="none", color=STATUS_COLORS[s], markersize=6) for s in statuses
     ]
     labels = [s.value for s in statuses]
     handles.append(Line2D([], [], color="black", linestyle="--"))
     labels.append("tolerance: worst |r|/scale = rtol")
-    legend = LegendLayout.of(labels, NOTE_WIDTH)
+    return handles, labels
+
+
+def _notes(report: Report, rows: int) -> list[str]:
+    """The paragraphs below the summary: how to read it, the files not drawn, the unreadable ones."""
     paragraphs = [
         "each point: a check's worst scaled residual |r|/scale over the file's samples, divided by its "
         "rtol (log scale); the colour is the verdict (a pass right of the line lies within atol, "
@@ -104,51 +138,44 @@ def summary_figure(report: Report, *, rows: int = MAX_ROWS) -> Any:
         paragraphs.append(f"… and {len(report.cases) - rows} more files, not drawn (the report lists them)")
     for e in report.errors:
         paragraphs.append(f"unreadable: {safe(e.source)}: {safe(e.message)}")
-    lines = wrap(paragraphs, NOTE_WIDTH, NOTE_SIZE)
-    below = notes_height(legend, lines)
-    body = HEADER + ROW * max(len(cases), 1) + AXIS
-    fig = new_figure(body + below)
-    top, bottom = split(fig, body, below)
-    ax = top.subplots()
-    folder = common_folder([c.source for c in cases])
-    finite = [r for row in points for _, _, r in row if np.isfinite(r) and r > 0]
-    lo = min([*finite, 1e-3]) / 5
-    hi = max([*finite, 10.0]) * 5
-    for y, row in enumerate(points):
-        for status in _ORDER:
-            xs = [min(max(r, lo), hi) for _, s, r in row if s == status]
-            if xs:
-                ax.plot(
-                    xs,
-                    [y] * len(xs),
-                    "o",
-                    color=STATUS_COLORS[status],
-                    markersize=5,
-                    alpha=0.85,
-                    markeredgewidth=0.5,
-                    markeredgecolor="white",
-                    zorder=2 + _ORDER.index(status),
-                )
-        # the check that makes the file's verdict: a failing one before any inconclusive one
-        bad = [(s == Status.FAIL, r, i) for i, s, r in row if s != Status.PASS]
-        if bad:
-            _, r, check = max(bad)
-            ax.annotate(
-                check,
-                (min(max(r, lo), hi), y),
-                xytext=(6, 0),
-                textcoords="offset points",
-                fontsize=6.5,
-                va="center",
-                color="0.2",
-                annotation_clip=False,
+    return paragraphs
+
+
+def _draw_row(ax: Any, y: int, row: list[tuple[str, Status, float]], lo: float, hi: float) -> None:
+    """One file's row: a point per check (clipped to [lo, hi]), coloured by its verdict, and the
+    label of the check that makes the file's verdict."""
+    for status in _ORDER:
+        xs = [min(max(r, lo), hi) for _, s, r in row if s == status]
+        if xs:
+            ax.plot(
+                xs,
+                [y] * len(xs),
+                "o",
+                color=STATUS_COLORS[status],
+                markersize=5,
+                alpha=0.85,
+                markeredgewidth=0.5,
+                markeredgecolor="white",
+                zorder=2 + _ORDER.index(status),
             )
-    ax.axvline(1.0, color="black", linestyle="--", linewidth=1.0)
-    ax.set_xscale("log")
-    ax.set_xlim(lo, hi)
-    ax.set_ylim(max(len(cases), 1) - 0.5, -0.5)
-    if not cases:
-        ax.text(0.5, 0.5, "no file could be checked", transform=ax.transAxes, ha="center", va="center")
+    # the check that makes the file's verdict: a failing one before any inconclusive one
+    bad = [(s == Status.FAIL, r, i) for i, s, r in row if s != Status.PASS]
+    if bad:
+        _, r, check = max(bad)
+        ax.annotate(
+            check,
+            (min(max(r, lo), hi), y),
+            xytext=(6, 0),
+            textcoords="offset points",
+            fontsize=6.5,
+            va="center",
+            color="0.2",
+            annotation_clip=False,
+        )
+
+
+def _label_files(ax: Any, cases: list[CaseReport], folder: str) -> None:
+    """The y axis: each file's label, coloured by its verdict; the x label and the grid."""
     ax.set_yticks(range(len(cases)))
     ticks = ax.set_yticklabels(
         [
@@ -163,8 +190,3 @@ def summary_figure(report: Report, *, rows: int = MAX_ROWS) -> Any:
     ax.grid(True, axis="x", which="major", alpha=0.3)
     ax.grid(True, axis="y", alpha=0.15)
     ax.tick_params(axis="x", labelsize=8)
-    where = f" in {safe(folder)}{os.sep}" if folder else ""
-    top.suptitle(f"jumpcheck: {summary(report)}{where}", fontsize=11)
-    if bottom is not None:
-        notes_panel(bottom, below, handles, labels, lines, legend)
-    return fig

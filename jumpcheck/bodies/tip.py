@@ -522,18 +522,12 @@ class SheetTip(Body):
 
     @classmethod
     def evaluate(cls, state: TipState, *, checks: bool = True) -> TipEvaluation:
+        """The tip's brackets (first contour plus arms, and their eps -> 0 limits), kinematics,
+        physical sizes, agents and, with ``checks``, the check results."""
         a, lam0_dot, arms, C = state.a, state.lam0_dot, state.arms, state.contours
         adot = k.material_speed(a=a, lam0_dot=lam0_dot)
         moving = adot > 0
-        if state.e is not None:
-            e = state.e / k.material_speed(a=a, lam0_dot=state.e)[:, None]
-        else:
-            e = np.divide(
-                lam0_dot,
-                adot[:, None],
-                out=np.zeros(np.broadcast(lam0_dot, adot[:, None]).shape),
-                where=moving[:, None],
-            )
+        e = cls._direction(state, lam0_dot, adot, moving)
         s = k.arm_rates(a=a, lam0_dot=lam0_dot, t=arms.t)
         on_arms = k.arm_fluxes(f=arms.f, m=arms.m, s=s, tau=arms.tau, X_t=arms.X_t)
         per_contour = [k.contour_fluxes(**C.part(c), lam0_dot=lam0_dot) for c in range(len(C.bounds))]
@@ -541,19 +535,7 @@ class SheetTip(Body):
         BB = k.boundary_boundary(gamma=arms.gamma, s=s)
         J_contour = k.contour_release(**C.part(0), w=state.w, e=e) if per_contour else None
         J_e = k.energy_release(J_contour=J_contour, a=a, t=arms.t, e=e, f=arms.f, m=arms.m, s=s)
-        weights = k.extrapolation_weights(np.array(C.eps))
-        if per_contour:
-            limit = [
-                Jump(
-                    sum(wc * getattr(fc, q).value for wc, fc in zip(weights, per_contour, strict=True))
-                    + getattr(on_arms, q).value,
-                    sum(abs(wc) * getattr(fc, q).scale for wc, fc in zip(weights, per_contour, strict=True))
-                    + getattr(on_arms, q).scale,
-                )
-                for q in ("P", "W")
-            ]
-        else:
-            limit = [on_arms.P, on_arms.W]
+        limit = cls._limit(np.array(C.eps), per_contour, on_arms)
         G_c = np.divide(-BB.value, adot, out=np.zeros(np.broadcast(BB.value, adot).shape), where=moving)
         n = n_rows(state)
         lines = (
@@ -577,24 +559,8 @@ class SheetTip(Body):
         kinematics = Kinematics.of(
             X_t_plus=state.w, X_t_minus=state.w, w=state.w, speed=adot, V_agent=state.V_agent
         )
-        agents = {
-            f"arm:{name}": (arms.X_t[:, i], norm(arms.X_t[:, i]))
-            for i, name in enumerate(arms.names)
-            if arms.has_X_t[i]
-        }
-        if per_contour:
-            part = C.part(0)
-            total = part["ds"].sum(axis=1)
-            mean = np.einsum("nk,nki->ni", part["ds"], part["X_t"]) / np.where(total > 0, total, 1.0)[:, None]
-            agents["contour-mean"] = (mean, norm(mean))
-        sizes = [k.arm_invariant_sizes(f=arms.f, m=arms.m, s=s, tau=arms.tau, X_t=arms.X_t, w=state.w)]
-        if per_contour:
-            sizes.append(k.invariant_sizes(**C.part(0), lam0_dot=lam0_dot, w=state.w))
-        physical: dict[str, Any] = {  # arrays: sizes is never empty, so no sum is the int 0
-            "P": sum(p for p, _ in sizes),
-            "D": sum(d for _, d in sizes),
-            "BB": BB.scale,
-        }
+        agents = cls._agents(state, bool(per_contour))
+        physical = cls._physical(state, s, bool(per_contour), BB)
         results: dict[str, CheckResult] = {}
         if checks:
             results = cls._checks(state, per_contour, first, s, adot, J_e, BB, physical)
@@ -602,6 +568,69 @@ class SheetTip(Body):
                 lines.residuals if lines else "no line arm gives its jump state (arms.NAME.line)"
             )
         return TipEvaluation(results, brackets, kinematics, physical, agents=agents)
+
+    @staticmethod
+    def _direction(state: TipState, lam0_dot: np.ndarray, adot: np.ndarray, moving: np.ndarray) -> np.ndarray:
+        """The unit direction e of the tip's motion: the declared ``e`` normalised, else
+        lam0_dot / adot where the tip moves (zero where it is at rest)."""
+        if state.e is not None:
+            e: np.ndarray = state.e / k.material_speed(a=state.a, lam0_dot=state.e)[:, None]
+            return e
+        return np.divide(
+            lam0_dot,
+            adot[:, None],
+            out=np.zeros(np.broadcast(lam0_dot, adot[:, None]).shape),
+            where=moving[:, None],
+        )
+
+    @staticmethod
+    def _limit(eps: np.ndarray, per_contour: list[k.Fluxes], on_arms: k.Fluxes) -> list[Jump]:
+        """P and W at eps -> 0: the contours' fluxes extrapolated by the least-squares line through
+        ``(eps_c, q_c)`` (:func:`~jumpcheck.kernels.tip.extrapolation_weights`), plus the arms'
+        fluxes; the arms' alone when no contour is given."""
+        if not per_contour:
+            return [on_arms.P, on_arms.W]
+        weights = k.extrapolation_weights(eps)
+        return [
+            Jump(
+                sum(wc * getattr(fc, q).value for wc, fc in zip(weights, per_contour, strict=True))
+                + getattr(on_arms, q).value,
+                sum(abs(wc) * getattr(fc, q).scale for wc, fc in zip(weights, per_contour, strict=True))
+                + getattr(on_arms, q).scale,
+            )
+            for q in ("P", "W")
+        ]
+
+    @staticmethod
+    def _agents(state: TipState, contours: bool) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """The velocities an agent may move with: each arm's declared X_t and, with contours, the
+        length-weighted mean X_t of the innermost contour."""
+        arms = state.arms
+        agents = {
+            f"arm:{name}": (arms.X_t[:, i], norm(arms.X_t[:, i]))
+            for i, name in enumerate(arms.names)
+            if arms.has_X_t[i]
+        }
+        if contours:
+            part = state.contours.part(0)
+            total = part["ds"].sum(axis=1)
+            mean = np.einsum("nk,nki->ni", part["ds"], part["X_t"]) / np.where(total > 0, total, 1.0)[:, None]
+            agents["contour-mean"] = (mean, norm(mean))
+        return agents
+
+    @staticmethod
+    def _physical(state: TipState, s: np.ndarray, contours: bool, BB: Jump) -> dict[str, Any]:
+        """The physical sizes of P, D (the arms' and, with contours, the innermost contour's) and BB."""
+        arms = state.arms
+        sizes = [k.arm_invariant_sizes(f=arms.f, m=arms.m, s=s, tau=arms.tau, X_t=arms.X_t, w=state.w)]
+        if contours:
+            sizes.append(k.invariant_sizes(**state.contours.part(0), lam0_dot=state.lam0_dot, w=state.w))
+        physical: dict[str, Any] = {  # arrays: sizes is never empty, so no sum is the int 0
+            "P": sum(p for p, _ in sizes),
+            "D": sum(d for _, d in sizes),
+            "BB": BB.scale,
+        }
+        return physical
 
     @staticmethod
     def _checks(

@@ -8,6 +8,7 @@ for a model unchanged.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import cache
 from typing import Any
 
@@ -71,11 +72,33 @@ def supply_table(derivation: Derivation) -> tuple[SupplyInfo, ...]:
 def document_block(derivation: Derivation) -> Block:
     """The Block of a ``"body": "model"`` jump document for this model (cached)."""
     model = derivation.model
-    scalar_params = [p for p in model.params.values() if not p.vector]
     # block names say "Model": the JSON Schema of a model named "string" defines no StringParams,
     # StringSide of its own beside the built-in string's (whose fields differ)
     prefix = f"Model{_camel(model.name)}"
-    params = Block(
+    params = _params_block(derivation, prefix)
+    side = _side_block(derivation, prefix)
+    finish = _finisher(derivation)
+    return _document_block(
+        "model",
+        f"A discontinuity in a body described by the model {model.name}.",
+        {
+            "model": Field("str", "the model's name (a built-in model, or the file given with --model)"),
+            "params": Field("block", "material parameters", required=True, block=params),
+            "jump": Field("block", "the discontinuity", required=True, block=JUMP),
+            "plus": Field("block", "the side s > s0", required=True, block=side),
+            "minus": Field("block", "the side s < s0", required=True, block=side),
+        },
+        finish,
+        supplies=supply_table(derivation),
+        name=prefix,
+        who=f"the model {model.name}",
+    )
+
+
+def _params_block(derivation: Derivation, prefix: str) -> Block:
+    """The model's parameters: vectors required, scalars required unless both sides give them."""
+    model = derivation.model
+    return Block(
         f"{prefix}Params",
         f"Parameters of the model {model.name}.",
         {
@@ -88,6 +111,13 @@ def document_block(derivation: Derivation) -> Block:
             for p in model.params.values()
         },
     )
+
+
+def _side_block(derivation: Derivation, prefix: str) -> Block:
+    """One side's limits: the reservoir flag (a model with one), the derivation's side fields,
+    its optional laws' fields and a side's own value of each scalar parameter."""
+    model = derivation.model
+    scalar_params = [p for p in model.params.values() if not p.vector]
     side_fields: dict[str, Field] = {}
     if model.reservoir:
         side_fields["reservoir"] = Field(
@@ -106,7 +136,14 @@ def document_block(derivation: Derivation) -> Block:
         )
     for p in scalar_params:
         side_fields[p.name] = array("scalar", f"this side's {p.doc or p.name}", sign=p.sign)
-    side = with_uncertainty(Block(f"{prefix}Side", f"One-sided limits at s0 ({model.name}).", side_fields))
+    return with_uncertainty(Block(f"{prefix}Side", f"One-sided limits at s0 ({model.name}).", side_fields))
+
+
+def _finisher(derivation: Derivation) -> Callable[[Any], None]:
+    """The run-time checks of a read document: its model's name, at most one reservoir side,
+    the required side fields, and each scalar parameter given somewhere."""
+    model = derivation.model
+    scalar_params = [p for p in model.params.values() if not p.vector]
 
     def finish(doc: Any) -> None:
         named = getattr(doc, "model", None)
@@ -132,21 +169,7 @@ def document_block(derivation: Derivation) -> Block:
             ):
                 raise JumpcheckError("required unless both sides give it", field=f"params.{p.name}")
 
-    return _document_block(
-        "model",
-        f"A discontinuity in a body described by the model {model.name}.",
-        {
-            "model": Field("str", "the model's name (a built-in model, or the file given with --model)"),
-            "params": Field("block", "material parameters", required=True, block=params),
-            "jump": Field("block", "the discontinuity", required=True, block=JUMP),
-            "plus": Field("block", "the side s > s0", required=True, block=side),
-            "minus": Field("block", "the side s < s0", required=True, block=side),
-        },
-        finish,
-        supplies=supply_table(derivation),
-        name=prefix,
-        who=f"the model {model.name}",
-    )
+    return finish
 
 
 def _reservoir_side(derivation: Derivation, side: Any, label: str) -> None:

@@ -765,14 +765,53 @@ def converge_documents(
     models: tuple[str, ...] = (),
 ) -> ConvergenceReport:
     """:func:`converge` of validated documents, each with its source label."""
-    from .api import make_options
-    from .engine import check_document, declared_supplies
+    from .engine import declared_supplies
     from .tolerances import ToleranceLayer, Tolerances
 
     h = _spacings(len(documents), h, nodes, order)
     _same_problem(documents)
     jumps = _jumps(documents, h, extraction, models)
     masks, notes = _common_span([doc for doc, *_ in jumps])
+    built, options = _check_runs(jumps, masks, expect=expect, rtol=rtol, atol=atol, agent=agent)
+    finest = built[0]
+    declared = declared_supplies(finest.document, options)
+    own = ToleranceLayer.from_model(finest.document.tolerance)
+    layers = Tolerances((options.cli_tolerance, own, ToleranceLayer(MEASURED_RTOL, None)))
+    rows = {s.name: s for s in _body(finest.document).supplies}
+    unknown = [k for k in options.expect if k not in rows]
+    if unknown:
+        raise JumpcheckError(
+            f"{unknown[0]} is not a supply of a {finest.case.body}", field=f"--expect.{unknown[0]}"
+        )
+    supplies: dict[str, Series] = {}
+    for name in finest.case.supplies:
+        check = rows[name].check if name in declared and name in rows else None
+        series = _supply_series(name, built, masks, notes, check is not None, order, coverage, asymptotic_tol)
+        if series is None:
+            continue
+        if check is not None:
+            mean_target = _mean_target(declared[name], masks[0], series.kind)
+            scale = supply_scale(finest.document, options, name, mean_target)
+            rt, at = layers.for_check(check)
+            series = _with_verdict(series, verdict(series, mean_target, scale, rt, at, coverage))
+        supplies[name] = series
+    return ConvergenceReport(built, supplies, coverage, order, notes)
+
+
+def _check_runs(
+    jumps: list[tuple[Any, str, float, int | None]],
+    masks: list[np.ndarray | None],
+    *,
+    expect: Mapping[str, Any] | Iterable[str] | None,
+    rtol: float | None,
+    atol: float | None,
+    agent: Any,
+) -> tuple[list[Run], Options]:
+    """Each run's jump document checked over its record (finest first), and the options of the
+    last one (the options differ between runs only in ``per_sample``)."""
+    from .api import make_options
+    from .engine import check_document
+
     built: list[Run] = []
     with internal_errors():
         for (doc, source, spacing, count), mask in zip(jumps, masks, strict=True):
@@ -786,56 +825,57 @@ def converge_documents(
             if frames is not None and np.size(frames):
                 t = (float(np.min(frames)), float(np.max(frames)))
             built.append(Run(source, case.name, spacing, count, doc.n_samples, t, case, doc))
-    finest = built[0]
-    declared = declared_supplies(finest.document, options)
-    own = ToleranceLayer.from_model(finest.document.tolerance)
-    layers = Tolerances((options.cli_tolerance, own, ToleranceLayer(MEASURED_RTOL, None)))
-    rows = {s.name: s for s in _body(finest.document).supplies}
-    unknown = [k for k in options.expect if k not in rows]
-    if unknown:
-        raise JumpcheckError(
-            f"{unknown[0]} is not a supply of a {finest.case.body}", field=f"--expect.{unknown[0]}"
-        )
-    supplies: dict[str, Series] = {}
-    for name in finest.case.supplies:
-        stats = [r.case.supplies[name] for r in built]
-        means = [_record(s, mask) for s, mask in zip(stats, masks, strict=True)]
-        wanted = name in declared and name in rows and rows[name].check is not None
-        lacking = (r for r, m in zip(built, means, strict=True) if m is None or not np.all(np.isfinite(m[0])))
-        missing = next(lacking, None)
-        if missing is not None:
-            if wanted:
-                raise JumpcheckError(
-                    f"the declared {name} has no finite record mean in this run (no frame "
-                    "defines it): the series cannot judge it",
-                    source=missing.source,
-                    field=f"supplies.{name}",
-                )
-            notes.append(f"{name}: undefined in {missing.source} (zero speed, or no frame); not analysed")
-            continue
-        # no mean is None: a run without one was skipped above
-        values, se = _means(cast("list[tuple[Any, Any]]", means), built)
-        kind = "vector" if np.ndim(stats[0].mean) else "scalar"
-        series = analyse(
-            name,
-            values,
-            [r.h for r in built],
-            stderr=se,
-            order=order,
-            coverage=coverage,
-            asymptotic_tol=asymptotic_tol,
-            kind=kind,
-        )
-        if name in declared and name in rows and rows[name].check is not None:
-            target = np.asarray(declared[name], dtype=float)
-            if masks[0] is not None and target.shape[:1] == masks[0].shape:
-                target = target[masks[0]]
-            mean_target = np.mean(target, axis=0) if target.ndim > (1 if kind == "vector" else 0) else target
-            scale = supply_scale(finest.document, options, name, mean_target)
-            rt, at = layers.for_check(cast("str", rows[name].check))  # not None: the condition above
-            series = _with_verdict(series, verdict(series, mean_target, scale, rt, at, coverage))
-        supplies[name] = series
-    return ConvergenceReport(built, supplies, coverage, order, notes)
+    return built, options
+
+
+def _supply_series(
+    name: str,
+    built: list[Run],
+    masks: list[np.ndarray | None],
+    notes: list[str],
+    wanted: bool,
+    order: float | None,
+    coverage: float,
+    asymptotic_tol: float,
+) -> Series | None:
+    """The convergence (:func:`analyse`) of one supply's record means over the runs; None (with
+    a note) when a run has no finite mean of it, an error if the supply is ``wanted`` (declared)."""
+    stats = [r.case.supplies[name] for r in built]
+    means = [_record(s, mask) for s, mask in zip(stats, masks, strict=True)]
+    lacking = (r for r, m in zip(built, means, strict=True) if m is None or not np.all(np.isfinite(m[0])))
+    missing = next(lacking, None)
+    if missing is not None:
+        if wanted:
+            raise JumpcheckError(
+                f"the declared {name} has no finite record mean in this run (no frame "
+                "defines it): the series cannot judge it",
+                source=missing.source,
+                field=f"supplies.{name}",
+            )
+        notes.append(f"{name}: undefined in {missing.source} (zero speed, or no frame); not analysed")
+        return None
+    # no mean is None: a run without one was skipped above
+    values, se = _means(cast("list[tuple[Any, Any]]", means), built)
+    kind = "vector" if np.ndim(stats[0].mean) else "scalar"
+    return analyse(
+        name,
+        values,
+        [r.h for r in built],
+        stderr=se,
+        order=order,
+        coverage=coverage,
+        asymptotic_tol=asymptotic_tol,
+        kind=kind,
+    )
+
+
+def _mean_target(declared: Any, mask: np.ndarray | None, kind: str) -> np.ndarray:
+    """The declared value's mean over the finest run's common span (its frames in ``mask``)."""
+    target = np.asarray(declared, dtype=float)
+    if mask is not None and target.shape[:1] == mask.shape:
+        target = target[mask]
+    mean: np.ndarray = np.mean(target, axis=0) if target.ndim > (1 if kind == "vector" else 0) else target
+    return mean
 
 
 def _spacings(

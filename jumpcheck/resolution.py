@@ -305,22 +305,8 @@ def analyse(
     nan = np.full(comps, np.nan)
     coarser: list[dict[str, Any]] = []
     if runs == 2:
-        if order is None:
-            raise JumpcheckError(
-                "two runs give no observed order: give the formal order (--order), or a third run",
-                field="order",
-            )
-        p = np.full(comps, float(order))
-        e21 = values[1] - values[0]
-        noise = coverage * (np.hypot(se[0], se[1]) if se is not None else 0.0) + floor
-        resolved = np.abs(e21) > noise
-        convergence = [ASSUMED if ok else NOISE for ok in resolved]
-        ext = np.where(resolved, extrapolated(values[0], values[1], r[0], p), values[0])
-        # mypy maps a star argument of unknown length (a union of tuples, an array) onto every
-        # parameter, so the positional arguments after it are too many (mypy's limitation)
-        unresolved = _unresolved(e21, *((se[0], se[1]) if se is not None else (0.0, 0.0)), r[0], order)  # type: ignore[call-arg]
-        u_num = np.where(resolved, gci(values[0], values[1], r[0], p, FS_ASSUMED), unresolved)
-        order_out, ratio, ratio_coarse, safety = np.where(resolved, p, np.nan), nan, nan, FS_ASSUMED
+        convergence, order_out, ext, u_num = _two_runs(values, se, r[0], order, coverage, floor)
+        ratio, ratio_coarse, safety = nan, nan, FS_ASSUMED
     else:
         convergence, order_out, ext, u_num = _triple(values, se, r[0], r[1], coverage, floor, order)
         safety = FS_OBSERVED
@@ -335,13 +321,7 @@ def analyse(
                 ratio_coarse = np.where(
                     monotone, asymptotic_ratio(values[1], values[2], values[3], r[1], r[2], order_out), np.nan
                 )
-        for i in range(1, runs - 2):
-            conv_i, p_i, ext_i, _ = _triple(
-                values[i:], None if se is None else se[i:], r[i], r[i + 1], coverage, floor
-            )
-            coarser.append(
-                {"runs": [i, i + 1, i + 2], "order": p_i, "convergence": conv_i, "extrapolated": ext_i}
-            )
+        coarser = _coarser_triples(values, se, r, coverage, floor)
     asymptotic = _asymptotic(convergence, ratio, ratio_coarse, coarser, asymptotic_tol)
     u_stat = se[0] if se is not None else np.zeros(comps)
     phi1 = values[0]
@@ -368,6 +348,49 @@ def analyse(
         uncertainty=np.hypot(u_num, u_stat),
         coarser=coarser,
     )
+
+
+def _two_runs(
+    values: FloatArray,
+    se: FloatArray | None,
+    r21: float,
+    order: float | None,
+    coverage: float,
+    floor: FloatArray,
+) -> tuple[list[str], FloatArray, FloatArray, FloatArray]:
+    """Two runs: the convergence (assumed order, or within noise), the order, the extrapolation
+    and the two-run GCI (Fs = 3) per component; ``order`` is required."""
+    if order is None:
+        raise JumpcheckError(
+            "two runs give no observed order: give the formal order (--order), or a third run",
+            field="order",
+        )
+    p = np.full(values.shape[1], float(order))
+    e21 = values[1] - values[0]
+    noise = coverage * (np.hypot(se[0], se[1]) if se is not None else 0.0) + floor
+    resolved = np.abs(e21) > noise
+    convergence = [ASSUMED if ok else NOISE for ok in resolved]
+    ext = np.where(resolved, extrapolated(values[0], values[1], r21, p), values[0])
+    # mypy maps a star argument of unknown length (a union of tuples, an array) onto every
+    # parameter, so the positional arguments after it are too many (mypy's limitation)
+    unresolved = _unresolved(e21, *((se[0], se[1]) if se is not None else (0.0, 0.0)), r21, order)  # type: ignore[call-arg]
+    u_num = np.where(resolved, gci(values[0], values[1], r21, p, FS_ASSUMED), unresolved)
+    return convergence, np.where(resolved, p, np.nan), ext, u_num
+
+
+def _coarser_triples(
+    values: FloatArray, se: FloatArray | None, r: FloatArray, coverage: float, floor: FloatArray
+) -> list[dict[str, Any]]:
+    """With four runs or more: the order, convergence and extrapolation of each coarser triple."""
+    coarser: list[dict[str, Any]] = []
+    for i in range(1, values.shape[0] - 2):
+        conv_i, p_i, ext_i, _ = _triple(
+            values[i:], None if se is None else se[i:], r[i], r[i + 1], coverage, floor
+        )
+        coarser.append(
+            {"runs": [i, i + 1, i + 2], "order": p_i, "convergence": conv_i, "extrapolated": ext_i}
+        )
+    return coarser
 
 
 def _series_input(

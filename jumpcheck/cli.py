@@ -241,11 +241,30 @@ def _check_ids(ctx: click.Context, param: click.Parameter, values: tuple[str, ..
 
 
 def _check_options(command: _F) -> _F:
-    """The options that decide the checks, shared by validate and plot."""
+    """The options that decide the checks, shared by validate and plot (in --help in this order)."""
+    for group in reversed(
+        [_tolerance_options, _declaration_options, _policy_options, _selection_options, _settings_options]
+    ):
+        command = group(command)
+    return command
+
+
+def _tolerance_options(command: _F) -> _F:
+    """The tolerances of the checks."""
     for option in reversed(
         [
             click.option("--rtol", type=click.FloatRange(min=0), help="Relative tolerance (default 1e-9)."),
             click.option("--atol", type=click.FloatRange(min=0), help="Absolute tolerance (default 1e-12)."),
+        ]
+    ):
+        command = option(command)
+    return command
+
+
+def _declaration_options(command: _F) -> _F:
+    """What the user declares of the discontinuity: boosts, supplies, the agent, passivity."""
+    for option in reversed(
+        [
             click.option(
                 "--boost",
                 multiple=True,
@@ -274,6 +293,16 @@ def _check_options(command: _F) -> _F:
                 is_flag=True,
                 help="The discontinuity is passive: check that it absorbs power (A >= 0).",
             ),
+        ]
+    ):
+        command = option(command)
+    return command
+
+
+def _policy_options(command: _F) -> _F:
+    """How strictly and over what the checks are judged: --strict, --over, --invariance."""
+    for option in reversed(
+        [
             click.option(
                 "--strict",
                 is_flag=True,
@@ -295,6 +324,16 @@ def _check_options(command: _F) -> _F:
                 help="Boost fixed blocks and each block's worst mass samples (sampled, the "
                 "default), or every sample.",
             ),
+        ]
+    ):
+        command = option(command)
+    return command
+
+
+def _selection_options(command: _F) -> _F:
+    """Which checks run (--skip, --only) and the model that may define them."""
+    for option in reversed(
+        [
             click.option(
                 "--skip",
                 multiple=True,
@@ -317,6 +356,16 @@ def _check_options(command: _F) -> _F:
                 help="The model of documents with body 'model': a model file (trusted code: it is "
                 "imported) or a built-in model (string, elastica, extensible-string).",
             ),
+        ]
+    ):
+        command = option(command)
+    return command
+
+
+def _settings_options(command: _F) -> _F:
+    """Where settings come from: a config file, none, or --map."""
+    for option in reversed(
+        [
             click.option(
                 "--config",
                 "config",

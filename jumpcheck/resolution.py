@@ -305,22 +305,8 @@ def analyse(
     nan = np.full(comps, np.nan)
     coarser: list[dict[str, Any]] = []
     if runs == 2:
-        if order is None:
-            raise JumpcheckError(
-                "two runs give no observed order: give the formal order (--order), or a third run",
-                field="order",
-            )
-        p = np.full(comps, float(order))
-        e21 = values[1] - values[0]
-        noise = coverage * (np.hypot(se[0], se[1]) if se is not None else 0.0) + floor
-        resolved = np.abs(e21) > noise
-        convergence = [ASSUMED if ok else NOISE for ok in resolved]
-        ext = np.where(resolved, extrapolated(values[0], values[1], r[0], p), values[0])
-        # mypy maps a star argument of unknown length (a union of tuples, an array) onto every
-        # parameter, so the positional arguments after it are too many (mypy's limitation)
-        unresolved = _unresolved(e21, *((se[0], se[1]) if se is not None else (0.0, 0.0)), r[0], order)  # type: ignore[call-arg]
-        u_num = np.where(resolved, gci(values[0], values[1], r[0], p, FS_ASSUMED), unresolved)
-        order_out, ratio, ratio_coarse, safety = np.where(resolved, p, np.nan), nan, nan, FS_ASSUMED
+        convergence, order_out, ext, u_num = _two_runs(values, se, r[0], order, coverage, floor)
+        ratio, ratio_coarse, safety = nan, nan, FS_ASSUMED
     else:
         convergence, order_out, ext, u_num = _triple(values, se, r[0], r[1], coverage, floor, order)
         safety = FS_OBSERVED
@@ -335,13 +321,7 @@ def analyse(
                 ratio_coarse = np.where(
                     monotone, asymptotic_ratio(values[1], values[2], values[3], r[1], r[2], order_out), np.nan
                 )
-        for i in range(1, runs - 2):
-            conv_i, p_i, ext_i, _ = _triple(
-                values[i:], None if se is None else se[i:], r[i], r[i + 1], coverage, floor
-            )
-            coarser.append(
-                {"runs": [i, i + 1, i + 2], "order": p_i, "convergence": conv_i, "extrapolated": ext_i}
-            )
+        coarser = _coarser_triples(values, se, r, coverage, floor)
     asymptotic = _asymptotic(convergence, ratio, ratio_coarse, coarser, asymptotic_tol)
     u_stat = se[0] if se is not None else np.zeros(comps)
     phi1 = values[0]
@@ -368,6 +348,49 @@ def analyse(
         uncertainty=np.hypot(u_num, u_stat),
         coarser=coarser,
     )
+
+
+def _two_runs(
+    values: FloatArray,
+    se: FloatArray | None,
+    r21: float,
+    order: float | None,
+    coverage: float,
+    floor: FloatArray,
+) -> tuple[list[str], FloatArray, FloatArray, FloatArray]:
+    """Two runs: the convergence (assumed order, or within noise), the order, the extrapolation
+    and the two-run GCI (Fs = 3) per component; ``order`` is required."""
+    if order is None:
+        raise JumpcheckError(
+            "two runs give no observed order: give the formal order (--order), or a third run",
+            field="order",
+        )
+    p = np.full(values.shape[1], float(order))
+    e21 = values[1] - values[0]
+    noise = coverage * (np.hypot(se[0], se[1]) if se is not None else 0.0) + floor
+    resolved = np.abs(e21) > noise
+    convergence = [ASSUMED if ok else NOISE for ok in resolved]
+    ext = np.where(resolved, extrapolated(values[0], values[1], r21, p), values[0])
+    # mypy maps a star argument of unknown length (a union of tuples, an array) onto every
+    # parameter, so the positional arguments after it are too many (mypy's limitation)
+    unresolved = _unresolved(e21, *((se[0], se[1]) if se is not None else (0.0, 0.0)), r21, order)  # type: ignore[call-arg]
+    u_num = np.where(resolved, gci(values[0], values[1], r21, p, FS_ASSUMED), unresolved)
+    return convergence, np.where(resolved, p, np.nan), ext, u_num
+
+
+def _coarser_triples(
+    values: FloatArray, se: FloatArray | None, r: FloatArray, coverage: float, floor: FloatArray
+) -> list[dict[str, Any]]:
+    """With four runs or more: the order, convergence and extrapolation of each coarser triple."""
+    coarser: list[dict[str, Any]] = []
+    for i in range(1, values.shape[0] - 2):
+        conv_i, p_i, ext_i, _ = _triple(
+            values[i:], None if se is None else se[i:], r[i], r[i + 1], coverage, floor
+        )
+        coarser.append(
+            {"runs": [i, i + 1, i + 2], "order": p_i, "convergence": conv_i, "extrapolated": ext_i}
+        )
+    return coarser
 
 
 def _series_input(
@@ -765,14 +788,53 @@ def converge_documents(
     models: tuple[str, ...] = (),
 ) -> ConvergenceReport:
     """:func:`converge` of validated documents, each with its source label."""
-    from .api import make_options
-    from .engine import check_document, declared_supplies
+    from .engine import declared_supplies
     from .tolerances import ToleranceLayer, Tolerances
 
     h = _spacings(len(documents), h, nodes, order)
     _same_problem(documents)
     jumps = _jumps(documents, h, extraction, models)
     masks, notes = _common_span([doc for doc, *_ in jumps])
+    built, options = _check_runs(jumps, masks, expect=expect, rtol=rtol, atol=atol, agent=agent)
+    finest = built[0]
+    declared = declared_supplies(finest.document, options)
+    own = ToleranceLayer.from_model(finest.document.tolerance)
+    layers = Tolerances((options.cli_tolerance, own, ToleranceLayer(MEASURED_RTOL, None)))
+    rows = {s.name: s for s in _body(finest.document).supplies}
+    unknown = [k for k in options.expect if k not in rows]
+    if unknown:
+        raise JumpcheckError(
+            f"{unknown[0]} is not a supply of a {finest.case.body}", field=f"--expect.{unknown[0]}"
+        )
+    supplies: dict[str, Series] = {}
+    for name in finest.case.supplies:
+        check = rows[name].check if name in declared and name in rows else None
+        series = _supply_series(name, built, masks, notes, check is not None, order, coverage, asymptotic_tol)
+        if series is None:
+            continue
+        if check is not None:
+            mean_target = _mean_target(declared[name], masks[0], series.kind)
+            scale = supply_scale(finest.document, options, name, mean_target)
+            rt, at = layers.for_check(check)
+            series = _with_verdict(series, verdict(series, mean_target, scale, rt, at, coverage))
+        supplies[name] = series
+    return ConvergenceReport(built, supplies, coverage, order, notes)
+
+
+def _check_runs(
+    jumps: list[tuple[Any, str, float, int | None]],
+    masks: list[np.ndarray | None],
+    *,
+    expect: Mapping[str, Any] | Iterable[str] | None,
+    rtol: float | None,
+    atol: float | None,
+    agent: Any,
+) -> tuple[list[Run], Options]:
+    """Each run's jump document checked over its record (finest first), and the options of the
+    last one (the options differ between runs only in ``per_sample``)."""
+    from .api import make_options
+    from .engine import check_document
+
     built: list[Run] = []
     with internal_errors():
         for (doc, source, spacing, count), mask in zip(jumps, masks, strict=True):
@@ -786,56 +848,57 @@ def converge_documents(
             if frames is not None and np.size(frames):
                 t = (float(np.min(frames)), float(np.max(frames)))
             built.append(Run(source, case.name, spacing, count, doc.n_samples, t, case, doc))
-    finest = built[0]
-    declared = declared_supplies(finest.document, options)
-    own = ToleranceLayer.from_model(finest.document.tolerance)
-    layers = Tolerances((options.cli_tolerance, own, ToleranceLayer(MEASURED_RTOL, None)))
-    rows = {s.name: s for s in _body(finest.document).supplies}
-    unknown = [k for k in options.expect if k not in rows]
-    if unknown:
-        raise JumpcheckError(
-            f"{unknown[0]} is not a supply of a {finest.case.body}", field=f"--expect.{unknown[0]}"
-        )
-    supplies: dict[str, Series] = {}
-    for name in finest.case.supplies:
-        stats = [r.case.supplies[name] for r in built]
-        means = [_record(s, mask) for s, mask in zip(stats, masks, strict=True)]
-        wanted = name in declared and name in rows and rows[name].check is not None
-        lacking = (r for r, m in zip(built, means, strict=True) if m is None or not np.all(np.isfinite(m[0])))
-        missing = next(lacking, None)
-        if missing is not None:
-            if wanted:
-                raise JumpcheckError(
-                    f"the declared {name} has no finite record mean in this run (no frame "
-                    "defines it): the series cannot judge it",
-                    source=missing.source,
-                    field=f"supplies.{name}",
-                )
-            notes.append(f"{name}: undefined in {missing.source} (zero speed, or no frame); not analysed")
-            continue
-        # no mean is None: a run without one was skipped above
-        values, se = _means(cast("list[tuple[Any, Any]]", means), built)
-        kind = "vector" if np.ndim(stats[0].mean) else "scalar"
-        series = analyse(
-            name,
-            values,
-            [r.h for r in built],
-            stderr=se,
-            order=order,
-            coverage=coverage,
-            asymptotic_tol=asymptotic_tol,
-            kind=kind,
-        )
-        if name in declared and name in rows and rows[name].check is not None:
-            target = np.asarray(declared[name], dtype=float)
-            if masks[0] is not None and target.shape[:1] == masks[0].shape:
-                target = target[masks[0]]
-            mean_target = np.mean(target, axis=0) if target.ndim > (1 if kind == "vector" else 0) else target
-            scale = supply_scale(finest.document, options, name, mean_target)
-            rt, at = layers.for_check(cast("str", rows[name].check))  # not None: the condition above
-            series = _with_verdict(series, verdict(series, mean_target, scale, rt, at, coverage))
-        supplies[name] = series
-    return ConvergenceReport(built, supplies, coverage, order, notes)
+    return built, options
+
+
+def _supply_series(
+    name: str,
+    built: list[Run],
+    masks: list[np.ndarray | None],
+    notes: list[str],
+    wanted: bool,
+    order: float | None,
+    coverage: float,
+    asymptotic_tol: float,
+) -> Series | None:
+    """The convergence (:func:`analyse`) of one supply's record means over the runs; None (with
+    a note) when a run has no finite mean of it, an error if the supply is ``wanted`` (declared)."""
+    stats = [r.case.supplies[name] for r in built]
+    means = [_record(s, mask) for s, mask in zip(stats, masks, strict=True)]
+    lacking = (r for r, m in zip(built, means, strict=True) if m is None or not np.all(np.isfinite(m[0])))
+    missing = next(lacking, None)
+    if missing is not None:
+        if wanted:
+            raise JumpcheckError(
+                f"the declared {name} has no finite record mean in this run (no frame "
+                "defines it): the series cannot judge it",
+                source=missing.source,
+                field=f"supplies.{name}",
+            )
+        notes.append(f"{name}: undefined in {missing.source} (zero speed, or no frame); not analysed")
+        return None
+    # no mean is None: a run without one was skipped above
+    values, se = _means(cast("list[tuple[Any, Any]]", means), built)
+    kind = "vector" if np.ndim(stats[0].mean) else "scalar"
+    return analyse(
+        name,
+        values,
+        [r.h for r in built],
+        stderr=se,
+        order=order,
+        coverage=coverage,
+        asymptotic_tol=asymptotic_tol,
+        kind=kind,
+    )
+
+
+def _mean_target(declared: Any, mask: np.ndarray | None, kind: str) -> np.ndarray:
+    """The declared value's mean over the finest run's common span (its frames in ``mask``)."""
+    target = np.asarray(declared, dtype=float)
+    if mask is not None and target.shape[:1] == mask.shape:
+        target = target[mask]
+    mean: np.ndarray = np.mean(target, axis=0) if target.ndim > (1 if kind == "vector" else 0) else target
+    return mean
 
 
 def _spacings(

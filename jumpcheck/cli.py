@@ -8,7 +8,7 @@ same functions the library and the configuration use (:mod:`jumpcheck.quantities
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
@@ -94,6 +94,14 @@ Examples:
 """
 
 
+def _stacked(command: _F, decorators: Sequence[Callable[[_F], _F]]) -> _F:
+    """``command`` under ``decorators`` as if written above it in this order (``--help`` lists
+    the options in it)."""
+    for decorate in reversed(decorators):
+        command = decorate(command)
+    return command
+
+
 def _extraction_options(command: _F) -> _F:
     """The fit settings of field extraction (jumpcheck.extraction.Settings)."""
     count = click.IntRange(min=0)
@@ -120,9 +128,7 @@ def _extraction_options(command: _F) -> _F:
             help="Frames per block of the adaptive choice (default 32).",
         ),
     ]
-    for option in reversed(options):
-        command = option(command)
-    return command
+    return _stacked(command, options)
 
 
 def _settings(
@@ -242,28 +248,27 @@ def _check_ids(ctx: click.Context, param: click.Parameter, values: tuple[str, ..
 
 def _check_options(command: _F) -> _F:
     """The options that decide the checks, shared by validate and plot (in --help in this order)."""
-    for group in reversed(
-        [_tolerance_options, _declaration_options, _policy_options, _selection_options, _settings_options]
-    ):
-        command = group(command)
-    return command
+    return _stacked(
+        command,
+        [_tolerance_options, _declaration_options, _policy_options, _selection_options, _settings_options],
+    )
 
 
 def _tolerance_options(command: _F) -> _F:
     """The tolerances of the checks."""
-    for option in reversed(
+    return _stacked(
+        command,
         [
             click.option("--rtol", type=click.FloatRange(min=0), help="Relative tolerance (default 1e-9)."),
             click.option("--atol", type=click.FloatRange(min=0), help="Absolute tolerance (default 1e-12)."),
-        ]
-    ):
-        command = option(command)
-    return command
+        ],
+    )
 
 
 def _declaration_options(command: _F) -> _F:
     """What the user declares of the discontinuity: boosts, supplies, the agent, passivity."""
-    for option in reversed(
+    return _stacked(
+        command,
         [
             click.option(
                 "--boost",
@@ -293,15 +298,14 @@ def _declaration_options(command: _F) -> _F:
                 is_flag=True,
                 help="The discontinuity is passive: check that it absorbs power (A >= 0).",
             ),
-        ]
-    ):
-        command = option(command)
-    return command
+        ],
+    )
 
 
 def _policy_options(command: _F) -> _F:
     """How strictly and over what the checks are judged: --strict, --over, --invariance."""
-    for option in reversed(
+    return _stacked(
+        command,
         [
             click.option(
                 "--strict",
@@ -324,15 +328,14 @@ def _policy_options(command: _F) -> _F:
                 help="Boost fixed blocks and each block's worst mass samples (sampled, the "
                 "default), or every sample.",
             ),
-        ]
-    ):
-        command = option(command)
-    return command
+        ],
+    )
 
 
 def _selection_options(command: _F) -> _F:
     """Which checks run (--skip, --only) and the model that may define them."""
-    for option in reversed(
+    return _stacked(
+        command,
         [
             click.option(
                 "--skip",
@@ -356,15 +359,14 @@ def _selection_options(command: _F) -> _F:
                 help="The model of documents with body 'model': a model file (trusted code: it is "
                 "imported) or a built-in model (string, elastica, extensible-string).",
             ),
-        ]
-    ):
-        command = option(command)
-    return command
+        ],
+    )
 
 
 def _settings_options(command: _F) -> _F:
     """Where settings come from: a config file, none, or --map."""
-    for option in reversed(
+    return _stacked(
+        command,
         [
             click.option(
                 "--config",
@@ -374,10 +376,8 @@ def _settings_options(command: _F) -> _F:
             ),
             click.option("--no-config", is_flag=True, help="Ignore pyproject.toml and jumpcheck.toml."),
             _map_option,
-        ]
-    ):
-        command = option(command)
-    return command
+        ],
+    )
 
 
 def _check_request(

@@ -22,7 +22,7 @@ from ..kernels._jump import Jump, jump, norm
 from ..kernels.supplies import Kinematics, physical_scales
 from ..quantities import DISSIPATION, CheckInfo
 from ._base import Body, CheckResult, Evaluation, agent_velocity, apply, bracket, spatial
-from .string import free_end, no_material, void_label
+from .string import free_end, missing_acceleration, no_material, void_label
 
 
 @dataclass(frozen=True)
@@ -132,16 +132,9 @@ def _acceleration(state: SheetState) -> list[Jump] | str:
     void = void_label(state)
     if void:
         return no_material(void).replace("end", "edge")
-    missing = [
-        f"{label}.{name}"
-        for label in ("plus", "minus")
-        for name in ACCELERATION_FIELDS
-        if getattr(getattr(state, label), name) is None
-    ]
-    if state.lam0_ddot is None:
-        missing.append("jump.lam0_ddot")
+    missing = missing_acceleration(state, ACCELERATION_FIELDS, "lam0_ddot", state.lam0_ddot)
     if missing:
-        return "needs X_tt, X_ta, X_ab on both sides and jump.lam0_ddot; not given: " + ", ".join(missing)
+        return missing
     return [
         bracket(
             k.spatial_acceleration,

@@ -264,22 +264,31 @@ class String(Body):
 ACCELERATION_FIELDS = ("X_tt", "X_ts", "X_ss")
 
 
+def missing_acceleration(state: Any, fields: tuple[str, ...], rate: str, value: Any) -> str | None:
+    """Why ``acceleration_compatibility`` does not apply, when a side lacks one of ``fields`` or
+    the jump lacks the second rate ``rate`` (``value``); None when everything is given."""
+    missing = [
+        f"{label}.{name}"
+        for label in ("plus", "minus")
+        for name in fields
+        if getattr(getattr(state, label), name) is None
+    ]
+    if value is None:
+        missing.append(f"jump.{rate}")
+    if not missing:
+        return None
+    return f"needs {', '.join(fields)} on both sides and jump.{rate}; not given: " + ", ".join(missing)
+
+
 def acceleration(state: Any, one_sided: str | None) -> list[Jump] | str:
     """``acceleration_compatibility`` of a string or elastica state: the jump of
     :func:`~jumpcheck.kernels.string.spatial_acceleration`, or why it does not apply."""
     if one_sided:
         kind = "void" if getattr(state, one_sided).void else "a reservoir"
         return f"the {one_sided} side is {kind}: there is no second side to match"
-    missing = [
-        f"{label}.{name}"
-        for label in ("plus", "minus")
-        for name in ACCELERATION_FIELDS
-        if getattr(getattr(state, label), name) is None
-    ]
-    if state.s0_ddot is None:
-        missing.append("jump.s0_ddot")
+    missing = missing_acceleration(state, ACCELERATION_FIELDS, "s0_ddot", state.s0_ddot)
     if missing:
-        return "needs X_tt, X_ts, X_ss on both sides and jump.s0_ddot; not given: " + ", ".join(missing)
+        return missing
     return [
         jump(
             *(
@@ -297,6 +306,7 @@ __all__ = [
     "StringState",
     "acceleration",
     "free_end",
+    "missing_acceleration",
     "no_material",
     "sides",
     "void_label",

@@ -54,6 +54,14 @@ VOID_FIELDS = {
 }
 
 
+def require_mu(doc: Any, void: str | None) -> None:
+    """``params.mu`` is required unless every side with material (not ``void``) gives its own."""
+    if doc.params.mu is None and any(
+        getattr(doc, label).mu is None for label in ("plus", "minus") if label != void
+    ):
+        raise JumpcheckError("required unless both sides give mu", field="params.mu")
+
+
 def check_void(doc: Any, names: Iterable[str]) -> str | None:
     """The void side of a document (``plus``, ``minus``) or None, after checking that at most one
     side is void, that it gives none of ``names`` (nothing lies beyond the end), that only a void

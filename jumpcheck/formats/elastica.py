@@ -5,7 +5,7 @@ from __future__ import annotations
 from .._types import Document
 from ..errors import JumpcheckError
 from ..quantities import R, with_supplies
-from ._base import VOID_FIELDS, check_void, document_block, with_uncertainty
+from ._base import VOID_FIELDS, check_void, document_block, require_mu, with_uncertainty
 from ._spec import Block, Field, array
 from .string import JUMP
 
@@ -56,10 +56,7 @@ def _finish(doc: Document) -> None:
         for name in REQUIRED:
             if getattr(getattr(doc, label), name) is None:
                 raise JumpcheckError("required field is missing", field=f"{label}.{name}")
-    if doc.params.mu is None and any(
-        getattr(doc, label).mu is None for label in ("plus", "minus") if label != void
-    ):
-        raise JumpcheckError("required unless both sides give mu", field="params.mu")
+    require_mu(doc, void)
 
 
 DOCUMENT = document_block(

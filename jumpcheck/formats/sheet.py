@@ -15,7 +15,7 @@ from .._types import Document
 from ..errors import JumpcheckError
 from ..quantities import STANDARD
 from ..tolerances import RANK_RTOL, SYMMETRY_RTOL
-from ._base import VOID_FIELDS, check_void, document_block, jump_fields
+from ._base import VOID_FIELDS, check_void, document_block, jump_fields, require_mu
 from ._spec import Block, Field, array
 
 #: the supplies of a sheet: the standard ones
@@ -138,10 +138,7 @@ def _finish(doc: Document) -> None:
         bad = ~((a[:, 0, 0] > 0) & (a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] * a[:, 1, 0] > 0))
         if bad.any():
             raise JumpcheckError("must be positive definite", field="params.a", index=(_first(bad),))
-    if doc.params.mu is None and any(
-        getattr(doc, label).mu is None for label in ("plus", "minus") if label != void
-    ):
-        raise JumpcheckError("required unless both sides give mu", field="params.mu")
+    require_mu(doc, void)
     _check_l(doc)
 
 

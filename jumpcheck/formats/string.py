@@ -5,7 +5,7 @@ from __future__ import annotations
 from .._types import Document
 from ..errors import JumpcheckError
 from ..quantities import STANDARD
-from ._base import VOID_FIELDS, check_void, document_block, jump_fields, with_uncertainty
+from ._base import VOID_FIELDS, check_void, document_block, jump_fields, require_mu, with_uncertainty
 from ._spec import Block, Field, array
 
 #: the supplies of a string: the standard ones
@@ -73,10 +73,7 @@ def _finish(doc: Document) -> None:
                 raise JumpcheckError(
                     "required field is missing (the side is not a reservoir)", field=f"{label}.{name}"
                 )
-    if doc.params.mu is None and any(
-        getattr(doc, label).mu is None for label in ("plus", "minus") if label != void
-    ):
-        raise JumpcheckError("required unless both sides give mu", field="params.mu")
+    require_mu(doc, void)
 
 
 DOCUMENT = document_block(

@@ -200,11 +200,11 @@ def _open(
     except JumpcheckError:
         raise
     except Exception as err:  # a library's (h5netcdf's AttributeError of broken dimension scales...)
-        if not _layout.library_error(err):
-            raise
-        raise JumpcheckError(f"not a readable netCDF file: {_layout.failure(err)}", source=source) from None
-    except (OSError, ValueError, KeyError, TypeError, RuntimeError, IndexError) as err:
-        raise JumpcheckError(f"not a readable netCDF file: {err}", source=source) from None
+        if _layout.library_error(err):
+            raise JumpcheckError(f"not a readable netCDF file: {_layout.failure(err)}", source=source) from None
+        if isinstance(err, (OSError, ValueError, KeyError, TypeError, RuntimeError, IndexError)):
+            raise JumpcheckError(f"not a readable netCDF file: {err}", source=source) from None
+        raise
 
 
 def read(

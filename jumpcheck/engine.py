@@ -1033,7 +1033,7 @@ class _Measured:
         if delta is not None:
             delta = np.broadcast_to(delta, value.shape)
             radius = magnitude(delta)
-            weight = 1.0 / (radius * radius + (_WEIGHT_FLOOR * scale) ** 2 + np.finfo(float).tiny)
+            weight = 1.0 / (radius * radius + (_WEIGHT_FLOOR * scale) ** 2 + _WEIGHT_TINY)
         self.dev.add(start, value, weight)
         self.scale.add(start, scale, weight)
         self.delta.add(start, np.zeros(value.shape) if delta is None else delta, weight)
@@ -1065,6 +1065,10 @@ class _Measured:
 #: every weight because its δ happens to vanish, and δ far below any tolerance one would state
 #: (the default is 5 % of the scale) does not make the weights follow its rounding
 _WEIGHT_FLOOR = 1e-3
+#: what keeps a frame's weight finite where its δ and its scale both vanish (a free end of exact
+#: data: every term of its boundary condition is 0): small enough to lie below any δ² of real
+#: data, large enough that sums of weights over a record, and their squares, do not overflow
+_WEIGHT_TINY = 1e-120
 
 
 @overload

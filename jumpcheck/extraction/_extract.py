@@ -476,12 +476,15 @@ def _place(
     f = doc.fields
     m = f.t.shape[0]
     h = _spacing(f.s)
-    if doc.track is not None:
-        s0, ds0 = doc.track.s0, np.zeros(m)
+    void = _void(doc)
+    if doc.track is not None or void is not None:
+        # a void side's end without a track is the grid's own end (docs/reference/spec.md §6.2)
+        s0 = doc.track.s0 if doc.track is not None else np.full(m, f.s[-1] if void == "plus" else f.s[0])
+        ds0 = np.zeros(m)
         found = np.ones(m, dtype=bool)
         robust = robust_track(f.t, s0, found, selected, h)
         s0, ds0, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=True)
-        return _Placed(s0, ds0, found, speed, robust, None, "given (track.s0)")
+        return _Placed(s0, ds0, found, speed, robust, None, _given(doc, void))
     degree, window, gap = (
         v if v is not None else d
         for v, d in zip((cfg.degree, cfg.window, cfg.gap), _TRACK_PROBE[recipe.family], strict=True)
@@ -561,7 +564,7 @@ def run(doc: Document, settings: Settings | Mapping[str, Any] | None) -> tuple[E
     ladder = cfg.ladder(recipe)
     f = doc.fields
     selected = _selected(cfg, f.t.shape[0])
-    sides = [label for label in SIDES if not _is_reservoir(doc, label)]
+    sides = [label for label in SIDES if not _is_reservoir(doc, label) and label != _void(doc)]
     placed = _place(doc, cfg, ladder, recipe, sides, selected)
     s0, ds0, found, speed, near_end = placed.s0, placed.ds0, placed.found, placed.speed, placed.near_end
     corners = second_corners(f.s, f.X, s0, recipe.kink_order)
@@ -1722,6 +1725,27 @@ def _is_reservoir(doc: Document, label: str) -> bool:
     return side is not None and side.reservoir
 
 
+def _void(doc: Document) -> str | None:
+    """The void side of a field document (no material beyond its end), if any."""
+    return next((label for label in SIDES if getattr(getattr(doc, label), "void", False)), None)
+
+
+def _given(doc: Document, void: str | None) -> str:
+    """How a track that is not located was placed: the document's, or a void side's end."""
+    if doc.track is not None:
+        beyond = f"; nodes beyond it on the void {void} side ignored" if void else ""
+        return f"given (track.s0){beyond}"
+    return f"the end of the grid (the {void} side is void: the {'last' if void == 'plus' else 'first'} node)"
+
+
+def _one_sided(doc: Document, label: str) -> dict[str, bool]:
+    """The jump document's side without limits: a void one (and whether driven), or a reservoir."""
+    side = getattr(doc, label)
+    if side is not None and getattr(side, "void", False):
+        return {"void": True, **({"driven": True} if side.driven else {})}
+    return {"reservoir": True}
+
+
 def _tree(
     doc: Document,
     body: type[Body],
@@ -1756,7 +1780,7 @@ def _tree(
         tree["name"] = doc.name
     for side in SIDES:
         if side not in limits:
-            tree[side] = {"reservoir": True}
+            tree[side] = _one_sided(doc, side)
             continue
         block: dict[str, Any] = {}
         delta: dict[str, Any] = {}

@@ -17,7 +17,7 @@ import numpy as np
 
 from .._types import Document
 from ..errors import JumpcheckError
-from ._base import TOLERANCE, UNITS_DOC
+from ._base import TOLERANCE, UNITS_DOC, VOID_FIELDS
 from ._spec import Block, Field, grid
 
 FIELDS = Block(
@@ -42,7 +42,11 @@ TRACK = Block(
 FIELD_SIDE = Block(
     "FieldSide",
     "A side of the discontinuity.",
-    {"reservoir": Field("bool", "a pile or heap at rest: no limits extracted", default=False)},
+    {
+        "reservoir": Field("bool", "a pile or heap at rest: no limits extracted", default=False),
+        # a void side: the discontinuity is an end of the material (docs/reference/spec.md §2.1, §6.2)
+        **VOID_FIELDS,
+    },
 )
 
 
@@ -62,10 +66,11 @@ def _finish(
     scalars: tuple[tuple[str, bool, str], ...] = TENSION,
     model: str | None = None,
     reservoir: bool = True,
+    void: bool = True,
 ) -> None:
     """The checks of a field document beyond its fields' own: its model, the shapes of the
-    fields against ``t`` and ``s``, the track, the reservoir sides, the parameters and the
-    declared supplies; then its samples (one per frame)."""
+    fields against ``t`` and ``s``, the track, the reservoir and void sides, the parameters and
+    the declared supplies; then its samples (one per frame)."""
     m = doc.fields.t.shape[0]
     if model is not None:
         named = getattr(doc, "model", None)
@@ -77,6 +82,7 @@ def _finish(
     if doc.track is not None and doc.track.s0.shape[0] != m:
         raise JumpcheckError(f"has {doc.track.s0.shape[0]} entries, but fields.t has {m}", field="track.s0")
     _check_reservoirs(doc, model, reservoir)
+    _check_voids(doc, model, void)
     for name in params.fields:
         if getattr(doc.params, name) is None:
             raise JumpcheckError("required in a field document", field=f"params.{name}")
@@ -128,6 +134,50 @@ def _check_reservoirs(doc: Any, model: str | None, reservoir: bool) -> None:
         raise JumpcheckError(
             "required when a side is a reservoir (a heap cannot be tracked)", field="track.s0"
         )
+
+
+def _check_voids(doc: Any, model: str | None, void: bool) -> None:
+    """At most one void side (docs/reference/spec.md §2.1), only where the body has them, never a
+    reservoir, with material on its other side; only a void side is driven; a given track keeps
+    the end on the grid (what lies beyond it on the void side is ignored)."""
+    sides = {label: getattr(doc, label) for label in ("plus", "minus")}
+    for label, side in sides.items():
+        if side is not None and side.driven and not side.void:
+            raise JumpcheckError("only a void side (void: true) is driven", field=f"{label}.driven")
+    voids = [label for label, side in sides.items() if side is not None and side.void]
+    if not voids:
+        return
+    if not void:
+        raise JumpcheckError(
+            f"the model {model} has no void sides (free or driven ends): its jump document has none",
+            field=f"{voids[0]}.void",
+        )
+    if len(voids) > 1:
+        raise JumpcheckError("at most one side may be void (the other is the material)", field="minus.void")
+    label = voids[0]
+    other = "minus" if label == "plus" else "plus"
+    if sides[label].reservoir:
+        raise JumpcheckError(
+            "a side is a reservoir (material at rest) or void (no material), not both",
+            field=f"{label}.reservoir",
+        )
+    if sides[other] is not None and sides[other].reservoir:
+        raise JumpcheckError(
+            f"the {label} side is void: the {other} side is the material whose end it is, not a reservoir",
+            field=f"{other}.reservoir",
+        )
+    s = doc.fields.s
+    if doc.track is not None:
+        s0 = doc.track.s0
+        # the material lies on the other side of the end: some of the grid must be there
+        inside = (s0 > s[0]) & (s0 <= s[-1]) if label == "plus" else (s0 >= s[0]) & (s0 < s[-1])
+        if not inside.all():
+            j = int(np.flatnonzero(~inside)[0])
+            raise JumpcheckError(
+                f"frame {j}: the end s0 = {s0[j]:g} leaves no node of the material ({other} side) "
+                f"on the grid [{s[0]:g}, {s[-1]:g}]",
+                field="track.s0",
+            )
 
 
 def _document(
@@ -192,10 +242,13 @@ def model_fields_block(
     supplies: Block,
     scalars: tuple[tuple[str, bool, str], ...],
     reservoir: bool,
+    void: bool = False,
 ) -> Block:
     """The field document of the model ``model`` (body ``"model"``): the position's fields, and
     per scalar side field ``(name, required, what it is)`` its values ``fields.<name>`` at
-    ``fields.s_<name>``; ``prefix`` names the blocks (``ModelExtensibleString``)."""
+    ``fields.s_<name>``; ``prefix`` names the blocks (``ModelExtensibleString``). ``reservoir``,
+    ``void``: whether the model's jump document has reservoir or void sides (free and driven
+    ends; a side marked so is refused otherwise)."""
     own: dict[str, Field] = {}
     for name, required, what in scalars:
         need = "; required" if required else ""
@@ -207,7 +260,13 @@ def model_fields_block(
     )
     named = Field("str", "the model's name (a built-in model, or the file given with --model)")
     finish = partial(
-        _finish, params=params, supplies=supplies, scalars=scalars, model=model, reservoir=reservoir
+        _finish,
+        params=params,
+        supplies=supplies,
+        scalars=scalars,
+        model=model,
+        reservoir=reservoir,
+        void=void,
     )
     return _document(
         f"{prefix}FieldsDocument",

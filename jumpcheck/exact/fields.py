@@ -30,6 +30,10 @@ sampled on any grid of nodes and frames and the exact one-sided limits
   oscillating speed: ``X_s`` is continuous and ``X_ss`` jumps by ``κ N``. The
   supplies P, R, E follow from the limits; only they enter the comparison.
 
+And, not a :class:`Motion` (no discontinuity moves through the material), the
+**whirled whip** (:func:`whip_tip_fields`): a straight string rotating rigidly
+with its plus side void, the free tip the grid's last node.
+
 Fields away from the discontinuity (the tension's variation along s) need not
 solve the bulk equations: only the one-sided limits enter the jump conditions.
 The check ``bulk_momentum`` (:mod:`jumpcheck.record_checks`) would see it (a helix at
@@ -448,6 +452,36 @@ SAMPLE_RTOL = 0.05
 SAMPLE_ATOL = 1e-9
 
 
+def whip_tip_fields(
+    n: int = 30, frames: int = 41, L: float = 2.0, omega: float = 3.0, mu: float = 0.7
+) -> dict[str, Any]:
+    """Fields of a whirled whip whose tip is free (a void plus side, docs/reference/spec.md §2.1): the
+    straight string of :func:`jumpcheck.exact.string.whip_tip`, X = s e_r(ωt) + V t on
+    ``n`` nodes of [0, L] and ``frames`` frames of t in [0, 1], sigma = ½μω²(L² - s²), without
+    velocities (fitted in time) and without a track: the end is the grid's last node. At the
+    tip sigma = 0 and s0_dot = 0: boundarymomentum and boundaryenergy hold, P = 0, W = 0.
+    Every term at a free end vanishes, so the tolerance's atol is the tension called zero."""
+    s = np.linspace(0.0, L, n)
+    t = np.linspace(0.0, 1.0, frames)
+    e_r = np.stack([np.cos(omega * t), np.sin(omega * t), 0 * t], axis=1)
+    V = np.array([0.5, -1.0, 0.25])
+    return {
+        "jumpcheck": 1,
+        "kind": "fields",
+        "body": "string",
+        "name": "free tip of a whirled whip, from fields",
+        "params": {"mu": mu},
+        "fields": {
+            "s": s,
+            "t": t,
+            "X": s[None, :, None] * e_r[:, None, :] + t[:, None, None] * V,
+            "sigma": np.broadcast_to(0.5 * mu * omega**2 * (L**2 - s**2), (frames, n)).copy(),
+        },
+        "plus": {"void": True},
+        "tolerance": {"rtol": SAMPLE_RTOL, "atol": SAMPLE_ATOL},
+    }
+
+
 def _samples() -> tuple[Sample, ...]:
     def make(motion: Callable[[], Motion], n: int = 100, **kw: Any) -> Callable[[], dict[str, Any]]:
         rtol = kw.pop("rtol", SAMPLE_RTOL)
@@ -497,6 +531,12 @@ def _samples() -> tuple[Sample, ...]:
             expect=1,
         ),
         Sample(
+            "fields-string-whip-tip",
+            "fields of a whirled whip's free tip (a void side, no track): boundarymomentum holds",
+            whip_tip_fields,
+            format="npz",
+        ),
+        Sample(
             "fields-elastica-peel",
             "an elastica peeled from a straight bond: X_ss jumps at the moving contact",
             make(Peel),
@@ -526,4 +566,5 @@ __all__ = [
     "Peel",
     "frame",
     "sample",
+    "whip_tip_fields",
 ]

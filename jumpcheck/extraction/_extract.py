@@ -480,11 +480,15 @@ def _place(
     if doc.track is not None or void is not None:
         # a void side's end without a track is the grid's own end (docs/reference/spec.md §6.2)
         s0 = doc.track.s0 if doc.track is not None else np.full(m, f.s[-1] if void == "plus" else f.s[0])
+        # an end's track is fitted from its first selected frame's place: an end that does not
+        # move through the material has s0_dot exactly 0 (G = A/|s0_dot| is then undefined)
+        ref = s0[selected[0]] if void is not None else 0.0
         ds0 = np.zeros(m)
         found = np.ones(m, dtype=bool)
-        robust = robust_track(f.t, s0, found, selected, h)
-        s0, ds0, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=True)
-        return _Placed(s0, ds0, found, speed, robust, None, _given(doc, void))
+        robust = robust_track(f.t, s0 - ref, found, selected, h)
+        s0, ds0, speed = _robust_rate(f.t, s0 - ref, ds0, found, selected, robust, given=True)
+        speed = replace(speed, s0=speed.s0 + ref)
+        return _Placed(s0 + ref, ds0, found, speed, robust, None, _given(doc, void))
     degree, window, gap = (
         v if v is not None else d
         for v, d in zip((cfg.degree, cfg.window, cfg.gap), _TRACK_PROBE[recipe.family], strict=True)

@@ -89,6 +89,7 @@ def test_free_end_at_rest_and_in_uniform_motion(void, velocity, velocities):
     status = _status(case)
     assert status["momentum"] == status["energy"] == "pass"
     assert status["position"] == status["acceleration_compatibility"] == "n/a"
+    assert "void" in case.check("acceleration_compatibility").reason
     assert case.check("momentum").equation == "boundarymomentum"
     assert case.declared["end"] == {"side": void, "kind": "free", "vanish": ["P", "W"]}
     for name in ("P", "W", "E"):
@@ -262,7 +263,10 @@ def test_hand_force_is_recovered_within_its_uncertainty():
     F = 2.0
     s, t, X, X_t, sigma, e, v, mu = _pulled(F, noise=1e-4)
     tree = _fields("string", s, t, X, sigma, params={"mu": mu}, X_t=X_t, atol=1e-3)
-    case = jumpcheck.check({**tree, "plus": {"void": True, "driven": True}}).cases[0]
+    driven = {**tree, "plus": {"void": True, "driven": True}}
+    assert jumpcheck.extract(driven).tree["plus"] == {"void": True, "driven": True}
+    case = jumpcheck.check(driven).cases[0]
+    assert case.declared["end"]["kind"] == "driven"
     P = case.supplies["P"]
     assert np.all(P.u > 0) and np.all(P.u < 0.01 * F)
     assert np.all(np.abs(P.mean + F * e) <= 2 * P.u)
@@ -433,3 +437,20 @@ def test_a_model_field_document_refuses_void_sides():
     with pytest.raises(JumpcheckError, match="no void sides") as info:
         jumpcheck.extract({**tree, "plus": {"void": True}})
     assert info.value.location == "plus.void"
+
+
+@pytest.mark.parametrize("suffix", [".json", ".npz"])
+def test_the_extracted_jump_document_checks_as_the_fields_do(tmp_path, suffix):
+    """``jumpcheck extract`` writes the void side into the jump document; read back from either
+    container, it gives the field document's verdicts and supplies."""
+    s, t = np.linspace(0.0, L, 40), np.linspace(0.0, 1.0, 31)
+    X, _, sigma, _, _ = _whip(s, t)
+    fields = tmp_path / "whip.npz"
+    write_tree({**_fields("string", s, t, X, sigma, params={"mu": MU}), "plus": {"void": True}}, fields)
+    jumps = tmp_path / f"jumps{suffix}"
+    result = CliRunner().invoke(main, ["extract", str(fields), "-o", str(jumps)])
+    assert result.exit_code == 0, result.output
+    a, b = (jumpcheck.check(p).cases[0] for p in (fields, jumps))
+    assert _status(a) == _status(b) and b.passed
+    assert b.declared["end"] == {"side": "plus", "kind": "free", "vanish": ["P", "W"]}
+    np.testing.assert_allclose(a.supplies["P"].mean, b.supplies["P"].mean, rtol=0, atol=1e-15)

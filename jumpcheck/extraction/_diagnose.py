@@ -39,7 +39,8 @@ def diagnose(doc: Document, settings: Settings | None = None, frame: Any = 0) ->
                                     "scan": {"gap": [...], "chosen": [...], "chosen_criterion": [...],
                                              "reference": [...], "reference_window": [...],
                                              "reference_degree": [...], "reference_error": [...]}},
-                           ...}, "minus": {...}}}
+                           ...}, "minus": {...}},
+         "unfitted": {"minus": "a reservoir"}}
 
     ``data`` are the node values the limit was fitted to (positions for X and
     X_s, velocities for X_t, tensions for sigma); ``curve`` is the fit's
@@ -48,7 +49,8 @@ def diagnose(doc: Document, settings: Settings | None = None, frame: Any = 0) ->
     ``messages`` are the extraction's diagnostics (plain sentences: where the limits have
     not settled, and the setting that would help). In ``scan``, ``chosen`` is the estimate with the
     chosen window and degree at each gap of the ladder, ``reference`` that of
-    the gap's reference candidate (NaN where none fits).
+    the gap's reference candidate (NaN where none fits). ``unfitted`` names each side without
+    limits: a reservoir, or void (no material beyond a free or driven end).
     """
     result, state = run(doc, settings)
     frames = result.frames
@@ -92,7 +94,15 @@ def diagnose(doc: Document, settings: Settings | None = None, frame: Any = 0) ->
     }
     for side, named in state.limits.items():
         out["sides"][side] = {name: _limit(doc, state, side, lim, k, index) for name, lim in named.items()}
+    # a side without limits: a reservoir, or void (no material beyond a free or driven end)
+    out["unfitted"] = {side: _unfitted(tree[side]) for side in ("minus", "plus") if side not in state.limits}
     return out
+
+
+def _unfitted(side: dict[str, Any]) -> str:
+    if side.get("void"):
+        return f"void (a {'driven' if side.get('driven') else 'free'} end: no material)"
+    return "a reservoir"
 
 
 def _limit(doc: Document, state: Any, side: str, lim: dict[str, Any], k: int, index: int) -> dict[str, Any]:

@@ -113,6 +113,21 @@ def _whip(s, t, L=L, omega=OMEGA, mu=MU):
     return X, X_t, sigma, e_r, e_th
 
 
+def test_the_whirled_whip_solves_the_bulk_equation():
+    """``μX_tt = ∂s(σX_s)`` (eq. ``bulkmomentum``) for X = Q(s e_r(ωt)) + V t with
+    σ = ½μω²(L² - s²), for any fixed rotation Q and drift V; σ(L) = 0."""
+    sp = pytest.importorskip("sympy")
+    s, t, w, mu, Ls = sp.symbols("s t omega mu L", positive=True)
+    Q = sp.Matrix(TILT.tolist())
+    X = Q * sp.Matrix([s * sp.cos(w * t), s * sp.sin(w * t), 0]) + sp.Matrix(DRIFT.tolist()) * t
+    sigma = mu * w**2 * (Ls**2 - s**2) / 2
+    residual = mu * X.diff(t, 2) - (sigma * X.diff(s)).diff(s)
+    assert all(
+        abs(float(sp.simplify(r).subs({s: 0.7, t: 0.3, w: 3, mu: 0.7, Ls: 2}))) < 1e-12 for r in residual
+    )
+    assert sigma.subs(s, Ls) == 0
+
+
 def test_whip_tip_is_free():
     s, t = np.linspace(0.0, L, 50), np.linspace(0.0, 1.0, 31)
     X, _, sigma, e_r, e_th = _whip(s, t)
@@ -356,11 +371,35 @@ def _rod(kappa_tip, m=41, **blocks):
     return {**tree, **blocks}, state
 
 
+def test_the_rotating_frame_force_of_the_whirled_rod():
+    """For X = R(ωt) Y(s), Y' = T(θ) = (cos θ, sin θ, 0), the contact force of
+    bulkmomentumelastica, ``F = M X_tts - B X_sss + σ X_s``, is ``R G`` with
+    ``G = (σ - Mω² + Bθ'²) T - Bθ'' N`` (N = (-sin θ, cos θ, 0)), and μX_tt = -μω² R Y: the bulk
+    equation μX_tt = ∂s F is ``G' = -μω² Y``, the ODE :func:`_rod_shape` integrates (with
+    ``κ = θ'``, ``κ' = -G·N/B`` and ``σ = G·T + Mω² - Bκ²``)."""
+    sp = pytest.importorskip("sympy")
+    s, t, w, M, Bs = sp.symbols("s t omega M B", positive=True)
+    theta, sigma = sp.Function("theta")(s), sp.Function("sigma")(s)
+    R = sp.Matrix([[sp.cos(w * t), -sp.sin(w * t), 0], [sp.sin(w * t), sp.cos(w * t), 0], [0, 0, 1]])
+    T = sp.Matrix([sp.cos(theta), sp.sin(theta), 0])
+    N = sp.Matrix([-sp.sin(theta), sp.cos(theta), 0])
+    X_s = R * T  # the tangent of X = R Y
+    F = M * X_s.diff(t, 2) - Bs * X_s.diff(s, 2) + sigma * X_s
+    kappa = theta.diff(s)
+    G = (sigma - M * w**2 + Bs * kappa**2) * T - Bs * kappa.diff(s) * N
+    assert sp.simplify(R.T * F - G) == sp.zeros(3, 1)
+    Y = sp.Matrix([sp.Function("Y1")(s), sp.Function("Y2")(s), 0])
+    assert sp.simplify((R * Y).diff(t, 2) + w**2 * R * Y) == sp.zeros(3, 1)
+
+
 def test_elastica_free_tip_of_a_whirled_bent_rod():
     """The rod bends (|κ| up to 1.4 at the root), its free tip has F = 0 and B X_ss = 0: the
     free end passes (P, R, W within 2e-3 of the rod's O(1) forces, the scale of its fits)."""
     tree, state = _rod(0.0, plus={"void": True})
     assert np.abs(state[:, 3]).max() > 1.0
+    # the integration keeps the rod inextensible and the tip as set: |Y'| = 1 by construction,
+    # F = 0 and κ = 0 at s = L, and the root's force is what the bulk equation leaves there
+    assert state[-1, 3] == 0.0 and np.all(state[-1, 4:] == 0.0)
     case = jumpcheck.check(tree).cases[0]
     assert case.passed, [(c.id, c.reason) for c in case.checks if not c.passed]
     assert case.declared["end"]["vanish"] == ["P", "R", "W"]
@@ -454,3 +493,17 @@ def test_the_extracted_jump_document_checks_as_the_fields_do(tmp_path, suffix):
     assert _status(a) == _status(b) and b.passed
     assert b.declared["end"] == {"side": "plus", "kind": "free", "vanish": ["P", "W"]}
     np.testing.assert_allclose(a.supplies["P"].mean, b.supplies["P"].mean, rtol=0, atol=1e-15)
+
+
+def test_the_frame_diagnosis_names_the_void_side(tmp_path):
+    """``diagnose`` (and the frame plot it draws) says which side is void, not 'a reservoir'."""
+    from jumpcheck.documents import parse
+    from jumpcheck.extraction import diagnose
+
+    s, t = np.linspace(0.0, L, 40), np.linspace(0.0, 1.0, 31)
+    X, _, sigma, _, _ = _whip(s, t)
+    tree = {**_fields("string", s, t, X, sigma, params={"mu": MU}), "plus": {"void": True, "driven": True}}
+    frame = diagnose(parse(tree), None, 15)
+    assert frame["unfitted"] == {"plus": "void (a driven end: no material)"} and set(frame["sides"]) == {
+        "minus"
+    }

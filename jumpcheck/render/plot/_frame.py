@@ -176,8 +176,11 @@ def _choices(ax: Axes, d: dict[str, Any]) -> None:
             rows.append(f"{name:<7}{side:<6}{choice}{delta:>10.2e}  {part}")
     speed = f"s0_dot = {d['s0_dot']:.6g} ± {d['s0_dot_uncertainty']:.2g}"
     head = [f"s0 = {d['s0']:.6g}, {speed}"]
+    unfitted = d.get("unfitted", {})
     head += [
-        f"{side}: a reservoir (no limits fitted)" for side in ("minus", "plus") if side not in d["sides"]
+        f"{side}: {unfitted.get(side, 'a reservoir')} (no limits fitted)"
+        for side in ("minus", "plus")
+        if side not in d["sides"]
     ]
     head.append("")
     lines = head + rows

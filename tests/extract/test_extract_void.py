@@ -147,6 +147,29 @@ def test_whip_tip_is_free():
     assert np.abs(case.supplies["P"].mean).max() <= 1e-12
 
 
+@pytest.mark.parametrize("tip", [0.0, 0.05])
+def test_noisy_whip_tip_passes_free_and_fails_under_tension(tip):
+    """Seeded noise of 0.1 % of the root tension on σ (and 10⁻⁵ L on X), judged at an atol of
+    2 % of it. Adding a constant σ_tip to σ still solves the bulk equation (the whip is straight:
+    (σX_s)' = σ'X_s), so σ_tip = 5 % is an exact whip held at its tip: called free it fails,
+    its deviation several times its uncertainty; σ_tip = 0 passes. A third of a turn: the
+    tip's force turns with the whip, and the verdict is on the record mean."""
+    s, t = np.linspace(0.0, L, 60), np.linspace(0.0, 0.3, 41)
+    X, _, sigma, _, _ = _whip(s, t)
+    root = 0.5 * MU * OMEGA**2 * L**2
+    rng = np.random.default_rng(5)
+    noisy = sigma + tip * root + 1e-3 * root * rng.standard_normal(sigma.shape)
+    X = X + 1e-5 * L * rng.standard_normal(X.shape)
+    tree = {**_fields("string", s, t, X, noisy, params={"mu": MU}, atol=0.02 * root), "plus": {"void": True}}
+    check = jumpcheck.check(tree).cases[0].check("momentum")
+    if tip == 0.0:
+        assert check.status == "pass"
+        return
+    assert check.status == "fail"
+    assert check.measurement["deviation"] > 3 * check.measurement["u"]
+    assert check.max_residual == pytest.approx(tip * root, rel=0.15)
+
+
 def test_whip_tip_reversed_in_s_is_the_void_minus_side():
     """s → L - s: the tip is the first node, the material the plus side; the same verdict."""
     s, t = np.linspace(0.0, L, 50), np.linspace(0.0, 1.0, 31)

@@ -696,6 +696,8 @@ class _Case:
         self.na.update({k: v for k, v in self.from_record.items() if isinstance(v, str)})
         self.notes = {k: v.reason for k, v in self.from_record.items() if not isinstance(v, str) and v.reason}
         self.notes.update(body.notes(self.state))
+        undefined, self.arms = body.point_limits(self.state)
+        self.na.update(undefined)
 
     # ---- set-up -------------------------------------------------------------------------------
     def _resolve(self) -> None:
@@ -993,6 +995,7 @@ class _Case:
             extraction=plain(getattr(document, "extraction", None)),
             coordinate=_coordinate(document, self.body) if span is None else span.coordinate,
             totals=self.line.totals() if self.line is not None else None,
+            arms=self.arms,
             agent=self.agent,
         )
 

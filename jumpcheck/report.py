@@ -264,6 +264,9 @@ class CaseReport:
     coordinate: tuple[str, np.ndarray] | None = None
     #: integrals along the line (sheets with jump.l): ∫ P dS, ∫ E dS and the length ∫ dS
     totals: dict[str, Any] | None = None
+    #: a sheet tip's arms that report on themselves: ``arms.NAME.line``, whether a line arm's
+    #: supplies per length have a point limit (docs/reference/tips.md §3.4, §7)
+    arms: dict[str, Any] | None = None
     #: who applies -P, for A and G: plus, minus, mean, discontinuity or velocity (docs/reference/spec.md §3)
     agent: str | None = None
     #: the document's units, per quantity (``system`` first when one is named); None: not given
@@ -343,6 +346,8 @@ class CaseReport:
             out["extraction"] = self.extraction
         if self.totals is not None:
             out["totals"] = {k: plain(v) for k, v in self.totals.items()}
+        if self.arms is not None:
+            out["arms"] = plain(self.arms)
         if self.units is not None:
             out["units"] = dict(self.units)
         return out

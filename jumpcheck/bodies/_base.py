@@ -407,6 +407,13 @@ class Body(ABC):
         return {}
 
     @staticmethod
+    def point_limits(state: Any) -> tuple[dict[str, str], dict[str, Any] | None]:
+        """Checks whose quantity has no limit at the discontinuity for this case, by id with the
+        reason (reported n/a, neither pass nor fail), and the report's entries on it (a sheet
+        tip's ``arms``; None: the body reports none)."""
+        return {}, None
+
+    @staticmethod
     def spreads(document: Any) -> bool:
         """Whether the body measures the uncertainty of a measured document itself, from data the
         document gives redundantly (a sheet tip's contours at several radii), rather than from the

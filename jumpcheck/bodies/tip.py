@@ -36,6 +36,23 @@ _ALONG_RTOL = 1e-9
 #: beyond this fraction of adot, lam0_dot is not along the crack (e, the faces): a kinked crack
 _KINK_RTOL = 1e-6
 _NO_SPEED = "the tip does not move through the material (adot = 0)"
+#: the checks of the point's own supplies, which a line supply without a point limit leaves
+#: undefined (``j_integral`` compares the smallest contour's D and J_e, both with the lines' share)
+_AT_THE_POINT = ("tip_momentum", "tip_energy", "griffith", "dissipation", "contour_independence")
+
+
+def _no_limit(found: _tip_lines.Limit) -> str:
+    """Why a line arm leaves the point's supplies undefined: its divergent exponents."""
+    nearest = min(_tip_lines.NEAREST, found.points)
+    parts = [
+        f"{q} per length grows like l^{e[0]:.3g} (± {e[1]:.2g}, over the {nearest} points nearest the tip)"
+        for q, e in found.exponents.items()
+        if e is not None and e[0] + _tip_lines.Z * e[1] <= -1.0 + 1e-9
+    ]
+    return (
+        f"the point limit does not exist: line arm {found.name}'s {' and '.join(parts)}, which is "
+        "not integrable as l -> 0 (an exponent > -1 is; docs/reference/tips.md §7)"
+    )
 
 
 @dataclass(frozen=True)
@@ -453,6 +470,22 @@ class SheetTip(Body):
         return {"griffith": note, "j_integral": note, "dissipation": note}
 
     @staticmethod
+    def point_limits(state: TipState) -> tuple[dict[str, str], dict[str, Any] | None]:
+        """Whether each line arm's P and E per length have a point limit (docs/reference/tips.md
+        §7): the exponent of ``|P|``, ``|E| ~ l^p`` over the points nearest the tip
+        (:func:`~jumpcheck.bodies._tip_lines.exponent`). ``∫_0 P_line dS`` exists iff ``p > -1``; a
+        line with ``p <= -1`` beyond its uncertainty makes the point's own balances
+        (:data:`_AT_THE_POINT`) n/a with that reason. The report's ``arms.NAME.line`` gives them."""
+        if state.lines is None:
+            return {}, None
+        found = _tip_lines.limits(state.lines, n_rows(state), state.w)
+        arms = {f.name: {"line": f.entry()} for f in found}
+        reasons = [_no_limit(f) for f in found if not f.integrable]
+        if not reasons:
+            return {}, arms
+        return dict.fromkeys(_AT_THE_POINT, "; ".join(reasons)), arms
+
+    @staticmethod
     def spreads(document: Document) -> bool:
         """A measured tip (one extracted from fields: it has an ``extraction`` block) with two or
         more contours measures its own uncertainty: the spread of its supplies over the radii."""
@@ -530,19 +563,18 @@ class SheetTip(Body):
         e = cls._direction(state, lam0_dot, adot, moving)
         s = k.arm_rates(a=a, lam0_dot=lam0_dot, t=arms.t)
         on_arms = k.arm_fluxes(f=arms.f, m=arms.m, s=s, tau=arms.tau, X_t=arms.X_t)
-        per_contour = [k.contour_fluxes(**C.part(c), lam0_dot=lam0_dot) for c in range(len(C.bounds))]
+        n = n_rows(state)
+        lines = (
+            _tip_lines.evaluate(state.lines, n, state.w, checks=checks) if state.lines is not None else None
+        )
+        per_contour, D_contour = cls._fluxes(state, lines, on_arms)
         first = per_contour[0] + on_arms if per_contour else on_arms
         BB = k.boundary_boundary(gamma=arms.gamma, s=s)
         J_contour = k.contour_release(**C.part(0), w=state.w, e=e) if per_contour else None
         J_e = k.energy_release(J_contour=J_contour, a=a, t=arms.t, e=e, f=arms.f, m=arms.m, s=s)
         limit = cls._limit(np.array(C.eps), per_contour, on_arms)
         G_c = np.divide(-BB.value, adot, out=np.zeros(np.broadcast(BB.value, adot).shape), where=moving)
-        n = n_rows(state)
-        lines = (
-            _tip_lines.evaluate(state.lines, n, C.eps[0] if C.bounds else None, checks=checks)
-            if state.lines is not None
-            else None
-        )
+        reach = C.eps[0] if C.bounds else None
         brackets = {
             "P": first.P,
             "W": first.W,
@@ -553,21 +585,52 @@ class SheetTip(Body):
             "adot": Jump(adot, adot),
             "P_limit": limit[0],
             "W_limit": limit[1],
-            "P_lines": lines.P if lines else Jump(np.zeros((1, 3)), np.zeros(1)),
-            "E_lines": lines.E if lines else Jump(np.zeros(1), np.zeros(1)),
+            "P_lines": lines.total("P", reach) if lines else Jump(np.zeros((1, 3)), np.zeros(1)),
+            "E_lines": lines.total("E", reach) if lines else Jump(np.zeros(1), np.zeros(1)),
+            "D_lines": lines.total("D", reach) if lines else Jump(np.zeros(1), np.zeros(1)),
         }
         kinematics = Kinematics.of(
             X_t_plus=state.w, X_t_minus=state.w, w=state.w, speed=adot, V_agent=state.V_agent
         )
         agents = cls._agents(state, bool(per_contour))
         physical = cls._physical(state, s, bool(per_contour), BB)
+        if lines is not None and reach is not None:  # the sizes of what was subtracted
+            physical["P"] = physical["P"] + brackets["P_lines"].scale
+            physical["D"] = physical["D"] + brackets["D_lines"].scale
         results: dict[str, CheckResult] = {}
         if checks:
-            results = cls._checks(state, per_contour, first, s, adot, J_e, BB, physical)
+            results = cls._checks(state, per_contour, first, s, adot, J_e, BB, physical, D_contour)
             results["lines"] = (
                 lines.residuals if lines else "no line arm gives its jump state (arms.NAME.line)"
             )
         return TipEvaluation(results, brackets, kinematics, physical, agents=agents)
+
+    @staticmethod
+    def _fluxes(
+        state: TipState, lines: _tip_lines.LineResults | None, on_arms: k.Fluxes
+    ) -> tuple[list[k.Fluxes], Jump]:
+        """Each contour's fluxes less the supplies of the line arms it crosses (the tip
+        formulation's §3.4: ``∫_0^eps P_line dS`` and the share of ``W``, so that what is left is
+        the point's own at every radius), and ``D = A(w)`` of the smallest contour with the arms
+        before that subtraction (``j_integral``: ``J_e``'s contour integral holds the lines'
+        share too, ``D_line = adot J_line`` per length on a steady line)."""
+        C, w = state.contours, state.w
+        raw = [k.contour_fluxes(**C.part(c), lam0_dot=state.lam0_dot) for c in range(len(C.bounds))]
+        first = raw[0] + on_arms if raw else on_arms
+        D_contour = absorbed(first.P, first.W, w, norm(w))
+        if lines is None:
+            return raw, D_contour
+        out = []
+        for fluxes, eps in zip(raw, C.eps, strict=True):
+            P, W = lines.subtracted(eps, np.broadcast_to(w, (n_rows(state), 3)))
+            out.append(
+                k.Fluxes(
+                    Jump(fluxes.P.value - P.value, fluxes.P.scale + P.scale),
+                    Jump(fluxes.W.value - W.value, fluxes.W.scale + W.scale),
+                    fluxes.M,
+                )
+            )
+        return out, D_contour
 
     @staticmethod
     def _direction(state: TipState, lam0_dot: np.ndarray, adot: np.ndarray, moving: np.ndarray) -> np.ndarray:
@@ -642,6 +705,7 @@ class SheetTip(Body):
         J_e: Jump,
         BB: Jump,
         physical: dict[str, Any],
+        D_contour: Jump,
     ) -> dict[str, CheckResult]:
         """The checks; those that compare the power D are stated on its invariant scale
         (``physical``, docs/reference/spec.md §9), so that their verdicts do not depend on the frame."""
@@ -682,7 +746,9 @@ class SheetTip(Body):
         else:
             results["contour_independence"] = "fewer than two contours"
         if state.steady:
-            results["j_integral"] = [Jump(D.value - adot * J_e.value, physical["D"] + adot * J_e.scale)]
+            results["j_integral"] = [
+                Jump(D_contour.value - adot * J_e.value, physical["D"] + adot * J_e.scale)
+            ]
         else:
             results["j_integral"] = "the tip is not declared steady (tip.steady)"
         return results

@@ -104,9 +104,20 @@ def trouser(
     c: float = 0.05,
     radii: tuple[float, ...] = (0.01, 0.05, 0.2),
     points: int = 12,
+    fold_tension: float = 0.0,
+    fold_exponent: float = 0.0,
 ) -> dict[str, Any]:
     """The quasi-static trouser tear at tear speed c: waist ``x > 0`` flat and at rest, legs
-    ``x < 0`` hanging up (``y > 0``) and down (``y < 0``), the tip at ``λ0 = (c t, 0)``."""
+    ``x < 0`` hanging up (``y > 0``) and down (``y < 0``), the tip at ``λ0 = (c t, 0)``.
+
+    ``fold_tension`` δ and ``fold_exponent`` p add ``δ y^p`` to the upper leg's ``sigma^11``
+    (``y``: the distance from the tip along the upper fold): divergence free (it depends on y
+    alone) and free on the inseam (``n = (0, -1)``), so the upper fold carries the line supply
+    ``δ l^p`` per length (and the contours that cross it ``∫_0^eps`` of it) and nothing else
+    changes. The leg's contour points then use Gauss points in ``v`` with ``θ = π - (π/2)
+    v^(1/(p+1))``, which makes the integrand smooth (p > -1)."""
+    if fold_tension and fold_exponent <= -1.0:
+        raise ValueError("a fold supply l^p with p <= -1 has no contour flux (not integrable)")
     f = F - mu * b * c**2
     frames = {
         "waist": np.array([[1.0, 0, 0], [0, 1.0, 0]]),
@@ -119,6 +130,8 @@ def trouser(
     contours = _trouser_contours(radii, points, frames, w, lam0_dot, sigma)
     X_tip = TIMES[:, None] * w
     arms = _trouser_arms(X_tip, frames, w, c, f, lam0_dot, sigma)
+    if fold_tension:
+        _tension_the_upper_fold(contours, arms, radii, points, fold_tension, fold_exponent)
     return {
         "jumpcheck": 1,
         "kind": "jump",
@@ -167,6 +180,30 @@ def _trouser_contours(
             "sigma": np.broadcast_to(sigma, (len(theta), 2, 2)).copy(),
         }
     return contours
+
+
+def _tension_the_upper_fold(
+    contours: dict[str, Any],
+    arms: dict[str, Any],
+    radii: tuple[float, ...],
+    points: int,
+    delta: float,
+    p: float,
+) -> None:
+    """``sigma^11 += δ y^p`` on the upper leg: its contour points (re-placed by the substitution
+    ``θ = π - (π/2) v^q``, ``q = 1/(p+1)``, Gauss-Legendre in v) and the upper fold's leg side."""
+    x, wq = np.polynomial.legendre.leggauss(points)
+    v, wv = 0.5 * (x[::-1] + 1.0), 0.5 * wq[::-1]
+    q = 1.0 / (p + 1.0)
+    theta = np.pi - 0.5 * np.pi * v**q  # increasing: v runs from 1 down
+    for i, eps in enumerate(radii):
+        contour = contours[f"r{i}"]
+        upper = np.flatnonzero((contour["n"][:, 0] < 0) & (contour["n"][:, 1] > 0))
+        contour["n"][upper] = np.stack([np.cos(theta), np.sin(theta)], -1)
+        contour["ds"][upper] = eps * 0.5 * np.pi * q * v ** (q - 1.0) * wv
+        contour["sigma"][upper, 0, 0] += delta * (eps * np.sin(theta)) ** p
+    leg = arms["upper_fold"]["line"]["minus"]
+    leg["sigma"][:, 0, 0] += delta * arms["upper_fold"]["line"]["jump"]["l"] ** p
 
 
 def _trouser_arms(

@@ -118,17 +118,26 @@ P_LINES = SupplyInfo(
     "vector",
     "force",
     "the line arms' P per length integrated over the part of each line inside the smallest contour "
-    "(arms.NAME.line; 0 without), what that contour's P holds of the lines' supplies",
+    "(arms.NAME.line; 0 without): what that contour's P held of the lines' supplies, subtracted "
+    "from P (each contour's at its own radius)",
 )
 E_LINES = SupplyInfo(
     "E_lines",
     "scalar",
     "power",
-    "the line arms' E per length integrated over the part of each line inside the smallest contour",
+    "the line arms' E per length (with their sides' mean velocity, eq. energyjumpsurf) integrated "
+    "over the part of each line inside the smallest contour",
+)
+D_LINES = SupplyInfo(
+    "D_lines",
+    "scalar",
+    "power",
+    "the line arms' W - P·w per length (w the tip's velocity) integrated over the part of each line "
+    "inside the smallest contour, E_lines + ∫ P_line·(X̄_t - w) dS: what was subtracted from D and E",
 )
 
 #: the supplies of a tip, in report order
-SUPPLIES = (P, E, W, D, A, G, F_EXT, G_C, J_E, BB, M, ADOT, P_LIMIT, E_LIMIT, P_LINES, E_LINES)
+SUPPLIES = (P, E, W, D, A, G, F_EXT, G_C, J_E, BB, M, ADOT, P_LIMIT, E_LIMIT, P_LINES, E_LINES, D_LINES)
 
 PARAMS = Block(
     "SheetTipParams",
@@ -415,13 +424,16 @@ __all__ = [
     "BB",
     "CONTOUR",
     "DOCUMENT",
+    "D_LINES",
     "E_LIMIT",
+    "E_LINES",
     "FACE_SIDE",
     "F_EXT",
     "G_C",
     "J_E",
     "PARAMS",
     "P_LIMIT",
+    "P_LINES",
     "ROLES",
     "SUPPLIES",
     "TIP",

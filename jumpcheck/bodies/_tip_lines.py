@@ -157,6 +157,11 @@ class Exponent:
         """``∫_0 q dl`` does not exist: ``p <= -1`` beyond ``Z`` se (integrable iff ``p > -1``)."""
         return self.resolved & (self.p + Z * self.se <= -1.0 + _AT_BOUND)
 
+    @property
+    def undecided(self) -> np.ndarray:
+        """``p = -1`` lies within ``Z`` se: the points cannot tell whether ``∫_0 q dl`` exists."""
+        return self.resolved & ~self.divergent & (self.p - Z * self.se <= -1.0 + _AT_BOUND)
+
 
 def exponent(magnitude: np.ndarray, scale: np.ndarray, l: np.ndarray) -> Exponent:
     """The power law of a supply's size per length ``magnitude`` (``(n, L)``, its ``scale`` for
@@ -295,13 +300,14 @@ def _flat(a: np.ndarray, n: int) -> np.ndarray:
 class Limit:
     """Whether one line arm's supplies per length have a point limit, over all samples: the
     exponent of ``|P|`` and of ``|E|`` with its standard error at the sample where it is most
-    singular (None: no supply beyond rounding at any sample), and the verdicts."""
+    singular (None: no supply beyond rounding at any sample), and the verdicts (``integrable``
+    None: ``p = -1`` within the uncertainty at some sample, and divergent at none)."""
 
     name: str
     points: int
     exponents: dict[str, tuple[float, float] | None]
     bounded: bool
-    integrable: bool
+    integrable: bool | None
 
     def entry(self) -> dict[str, Any]:
         """The report's ``arms.NAME.line``."""
@@ -330,13 +336,15 @@ def limits(lines: Lines, n: int, w: np.ndarray) -> list[Limit]:
     out = []
     for i, ((start, stop), name) in enumerate(zip(lines.bounds, lines.names, strict=True)):
         fits = {q: results.exponents[q][i] for q in ("P", "E")}
+        divergent = any(bool(fit.divergent.any()) for fit in fits.values())
+        undecided = any(bool(fit.undecided.any()) for fit in fits.values())
         out.append(
             Limit(
                 name=name,
                 points=stop - start,
                 exponents={q: _worst(fit) for q, fit in fits.items()},
                 bounded=all(bool(fit.bounded.all()) for fit in fits.values()),
-                integrable=not any(bool(fit.divergent.any()) for fit in fits.values()),
+                integrable=False if divergent else None if undecided else True,
             )
         )
     return out

@@ -480,7 +480,7 @@ class SheetTip(Body):
             return {}, None
         found = _tip_lines.limits(state.lines, n_rows(state), state.w)
         arms = {f.name: {"line": f.entry()} for f in found}
-        reasons = [_no_limit(f) for f in found if not f.integrable]
+        reasons = [_no_limit(f) for f in found if f.integrable is False]
         if not reasons:
             return {}, arms
         return dict.fromkeys(_AT_THE_POINT, "; ".join(reasons)), arms

@@ -655,10 +655,15 @@ def test_a_fold_that_carries_a_line_force_integrates_it_inside_the_smallest_cont
     ``P = [[nu_a sigma^ab X_b + mu V_n X_t]] = delta e_z`` and ``E = [[...]] - ½ P·(X_t+ + X_t-)
     = delta c - ½ delta c = ½ delta c`` (the leg: ν = -e_z, ν_1 = 1, V_n = c,
     X_t = (c, 0, c)); over ``l ∈ [0, eps = 0.01]`` the totals are ``delta eps e_z`` and
-    ``½ delta c eps``, unchanged by a boost."""
+    ``½ delta c eps``, unchanged by a boost (the contours carry the same tension on the leg, and
+    what they hold of it is subtracted: tests/bodies/test_bodies_tip_lines.py)."""
     delta, c, eps = 0.4, 0.05, 0.01
-    tree = ex.trouser(c=c)
-    tree["arms"]["upper_fold"]["line"]["minus"]["sigma"][:, 0, 0] += delta
+    tree = ex.trouser(c=c, fold_tension=delta)
+    line = ex.trouser(c=c)["arms"]["upper_fold"]["line"]
+    line["minus"]["sigma"][:, 0, 0] += delta
+    np.testing.assert_array_equal(
+        tree["arms"]["upper_fold"]["line"]["minus"]["sigma"], line["minus"]["sigma"]
+    )
     values, _, state, body = evaluate(tree)
     np.testing.assert_allclose(values["P_lines"], [[0.0, 0.0, delta * eps]] * 3, rtol=0, atol=EXACT)
     np.testing.assert_allclose(values["E_lines"], 0.5 * delta * c * eps, rtol=0, atol=EXACT)
@@ -666,7 +671,7 @@ def test_a_fold_that_carries_a_line_force_integrates_it_inside_the_smallest_cont
     assert np.abs(boosted["P_lines"].value - values["P_lines"]).max() <= 1e-9
     assert np.abs(boosted["E_lines"].value - values["E_lines"]).max() <= 1e-9
     _, c_, statuses = case(tree)
-    assert statuses["lines"] == "pass" and c_.invariance["galilean"].passed
+    assert set(statuses.values()) == {"pass"} and c_.invariance["galilean"].passed
 
 
 def test_a_line_whose_sides_part_fails_at_that_point():

@@ -380,7 +380,8 @@ class SheetTip(Body):
             "contour_independence",
             "",
             "P_c - P_0, W_c - W_0, M_c - M_0 = 0 over the contours",
-            "the contour terms do not depend on the contour (two or more contours)",
+            "the contour terms, less the line supplies each contour crosses, do not depend on the contour "
+            "(two or more contours)",
         ),
         CheckInfo(
             "lines",

@@ -143,17 +143,23 @@ _AT_BOUND = 1e-9
 class Exponent:
     """The exponent ``p`` of ``|q| ~ l^p`` over the :data:`NEAREST` points nearest the tip, per
     sample (``(n,)``): the least-squares slope of ``log|q|`` against ``log l``, its standard
-    error ``se`` (0 from two points), and whether at least two of those points carry ``q``
-    beyond rounding (``resolved``; else ``p = 0``: no supply to grow)."""
+    error ``se`` (0 from two points), whether any of those points carries ``q`` beyond rounding
+    (``carries``) and whether at least two do (``resolved``; else ``p = 0``)."""
 
     p: np.ndarray
     se: np.ndarray
     resolved: np.ndarray
+    carries: np.ndarray
 
     @property
     def bounded(self) -> np.ndarray:
         """``q`` stays bounded as ``l -> 0``: no supply, or ``p >= 0`` within ``Z`` se."""
-        return ~self.resolved | (self.p + Z * self.se >= -_AT_BOUND)
+        return ~self.carries | (self.resolved & (self.p + Z * self.se >= -_AT_BOUND))
+
+    @property
+    def unknown(self) -> np.ndarray:
+        """One point alone carries ``q``: no power law to fit."""
+        return self.carries & ~self.resolved
 
     @property
     def divergent(self) -> np.ndarray:
@@ -188,7 +194,7 @@ def exponent(magnitude: np.ndarray, scale: np.ndarray, l: np.ndarray) -> Exponen
     se = np.sqrt(
         np.divide(residual.sum(axis=1), dof * Sxx, out=np.zeros(Sxx.shape), where=resolved & (dof > 0))
     )
-    return Exponent(p, se, resolved)
+    return Exponent(p, se, resolved, count >= 1)
 
 
 def _inside(q: np.ndarray, l: np.ndarray, eps: float, p: np.ndarray) -> np.ndarray:
@@ -303,13 +309,14 @@ def _flat(a: np.ndarray, n: int) -> np.ndarray:
 class Limit:
     """Whether one line arm's supplies per length have a point limit, over all samples: the
     exponent of ``|P|`` and of ``|E|`` with its standard error at the sample where it is most
-    singular (None: no supply beyond rounding at any sample), and the verdicts (``integrable``
-    None: ``p = -1`` within the uncertainty at some sample, and divergent at none)."""
+    singular (None: no power law at any sample), and the verdicts (None: the points cannot tell,
+    ``p = -1`` within the uncertainty or a single point carrying the supply, at some sample, and
+    the contrary at none)."""
 
     name: str
     points: int
     exponents: dict[str, tuple[float, float] | None]
-    bounded: bool
+    bounded: bool | None
     integrable: bool | None
 
     def entry(self) -> dict[str, Any]:
@@ -338,15 +345,17 @@ def limits(lines: Lines, n: int, w: np.ndarray) -> list[Limit]:
     results = evaluate(lines, n, w, checks=False)
     out = []
     for i, ((start, stop), name) in enumerate(zip(lines.bounds, lines.names, strict=True)):
-        fits = {q: results.exponents[q][i] for q in ("P", "E")}
-        divergent = any(bool(fit.divergent.any()) for fit in fits.values())
-        undecided = any(bool(fit.undecided.any()) for fit in fits.values())
+        fits = [results.exponents[q][i] for q in ("P", "E")]
+        unknown = any(bool(fit.unknown.any()) for fit in fits)
+        unbounded = any(bool((fit.resolved & ~fit.bounded).any()) for fit in fits)
+        divergent = any(bool(fit.divergent.any()) for fit in fits)
+        undecided = unknown or any(bool(fit.undecided.any()) for fit in fits)
         out.append(
             Limit(
                 name=name,
                 points=stop - start,
-                exponents={q: _worst(fit) for q, fit in fits.items()},
-                bounded=all(bool(fit.bounded.all()) for fit in fits.values()),
+                exponents={q: _worst(fit) for q, fit in zip(("P", "E"), fits, strict=True)},
+                bounded=False if unbounded else None if unknown else True,
                 integrable=False if divergent else None if undecided else True,
             )
         )

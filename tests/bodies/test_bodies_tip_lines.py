@@ -256,3 +256,22 @@ def test_the_exponent_against_a_fit_per_sample():
         assert abs(fit.p[i] - slope) <= 1e-12 and abs(fit.se[i] - se) <= 1e-12
         assert fit.resolved[i]
     assert not fit.resolved[4] and fit.p[4] == 0 and fit.bounded[4] and not fit.divergent[4]
+
+
+def test_a_line_of_one_point_cannot_tell_and_is_held_constant_to_the_tip():
+    """One point gives no power law: ``bounded`` and ``integrable`` are null and the checks run,
+    with the supply held constant from the tip (exact for the constant fold tension)."""
+    tree = ex.trouser(c=C, fold_tension=DELTA)
+    line = tree["arms"]["upper_fold"]["line"]
+    for block in ("jump", "plus", "minus"):
+        for key, value in line[block].items():
+            a = np.asarray(value)
+            line[block][key] = a[:1] if a.shape[0] == 4 else a[:, :1]  # (L, ...) or (N, L, ...)
+    _, case, status = statuses(tree)
+    entry = case.to_dict()["arms"]["upper_fold"]["line"]
+    assert entry["points"] == 1 and entry["exponent"] == {"P": None, "E": None}
+    assert entry["bounded"] is None and entry["integrable"] is None
+    assert set(status.values()) == {"pass"}
+    np.testing.assert_allclose(
+        case.supplies["P_lines"].mean, [0.0, 0.0, DELTA * RADII[0]], rtol=0, atol=EXACT
+    )

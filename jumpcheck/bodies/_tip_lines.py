@@ -236,25 +236,31 @@ class LineResults:
     bounds: tuple[tuple[int, int], ...]
     exponents: dict[str, list[Exponent]]
 
-    def total(self, name: str, eps: float | None) -> Jump:
+    def total(self, name: str, eps: float | None, *, converging: bool = False) -> Jump:
         """``∫_0^eps q dS`` of ``P``, ``E`` or ``D``, summed over the lines (``eps`` None: the
         whole of each line given), each with its fitted power law where it is integrable (else
-        ``p = 0``: what the points give, held constant to the tip)."""
+        ``p = 0``: what the points give, held constant to the tip); ``converging``: without the
+        samples of a line whose P or E per length diverges (no point limit to subtract it from)."""
         q = self.per_length[name]
         value, size = np.zeros(q.value.shape[:1] + q.value.shape[2:]), np.zeros(q.value.shape[0])
-        for (start, stop), fit in zip(self.bounds, self.exponents[name], strict=True):
+        for i, ((start, stop), fit) in enumerate(zip(self.bounds, self.exponents[name], strict=True)):
             part = slice(start, stop)
             reach = float(np.max(self.l[:, part])) if eps is None else eps
             p = np.where(fit.p > -1.0 + 1e-6, fit.p, 0.0)
-            value = value + _inside(q.value[:, part], self.l[:, part], reach, p)
-            size = size + _inside(q.scale[:, part], self.l[:, part], reach, p)
+            keep = np.ones(p.shape)
+            if converging:
+                keep = 1.0 - (self.exponents["P"][i].divergent | self.exponents["E"][i].divergent)
+            line = _inside(q.value[:, part], self.l[:, part], reach, p)
+            value = value + keep.reshape(-1, *(1,) * (line.ndim - 1)) * line
+            size = size + keep * _inside(q.scale[:, part], self.l[:, part], reach, p)
         return Jump(value, size)
 
     def subtracted(self, eps: float, w: np.ndarray) -> tuple[Jump, Jump]:
         """What a contour of radius ``eps`` holds of the lines it crosses: ``∫_0^eps P dS`` and
         ``∫_0^eps W dS = ∫_0^eps D dS + (∫_0^eps P dS)·w`` (``w`` is one velocity along the lines,
-        so the share of ``W`` follows from the invariant ``D``: a boost moves it by ``P·C``)."""
-        P, D = self.total("P", eps), self.total("D", eps)
+        so the share of ``W`` follows from the invariant ``D``: a boost moves it by ``P·C``). A line
+        without a point limit is not subtracted: the point's balances are n/a then."""
+        P, D = self.total("P", eps, converging=True), self.total("D", eps, converging=True)
         W = Jump(D.value + np.einsum("ni,ni->n", P.value, w), D.scale + P.scale * norm(w))
         return P, W
 

@@ -45,13 +45,14 @@ def _no_limit(found: _tip_lines.Limit) -> str:
     """Why a line arm leaves the point's supplies undefined: its divergent exponents."""
     nearest = min(_tip_lines.NEAREST, found.points)
     parts = [
-        f"{q} per length grows like l^{e[0]:.3g} (± {e[1]:.2g}, over the {nearest} points nearest the tip)"
+        f"{q} ~ l^{e[0]:.3g} ± {e[1]:.2g}"
         for q, e in found.exponents.items()
         if e is not None and e[0] + _tip_lines.Z * e[1] <= -1.0 + 1e-9
     ]
     return (
-        f"the point limit does not exist: line arm {found.name}'s {' and '.join(parts)}, which is "
-        "not integrable as l -> 0 (an exponent > -1 is; docs/reference/tips.md §7)"
+        f"the point limit does not exist: line arm {found.name} has {' and '.join(parts)} per length "
+        f"over its {nearest} points nearest the tip, not integrable as l -> 0 (an exponent > -1 is; "
+        "docs/reference/tips.md §7)"
     )
 
 

@@ -135,6 +135,9 @@ def test_a_fold_supply_that_is_not_integrable_leaves_the_point_balances_na(p):
     entry = case.to_dict()["arms"]["upper_fold"]["line"]
     assert abs(entry["exponent"]["P"] - p) <= 1e-12 and entry["integrable"] is False
     assert entry["bounded"] is False
+    # nothing is subtracted: P and E are the smallest contour's (0 here, the contours untouched)
+    assert np.abs(case.supplies["P"].mean).max() <= EXACT and abs(case.supplies["E"].mean) <= EXACT
+    assert case.supplies["P_lines"].mean[2] > 0  # what the points give, held constant to the tip
 
 
 def test_an_exponent_at_minus_one_within_its_uncertainty_is_not_declared_divergent():

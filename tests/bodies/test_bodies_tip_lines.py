@@ -175,6 +175,8 @@ def test_boosts_up_to_1e4_change_nothing(p):
         for name in ("P", "E", "D", "G_c", "P_lines", "E_lines", "D_lines"):
             change = np.abs(after[name].value - before[name].value).max()
             assert change <= 1e-9 * max(1.0, np.abs(before[name].value).max()), name
+        shift = after["W"].value - before["W"].value - before["P"].value @ np.array(C_, dtype=float)
+        assert np.abs(shift).max() <= 1e-9 * max(1.0, np.abs(C_).max())  # W moves by P·C
         assert body.point_limits(moved)[0].keys() == limits[0].keys()
 
 

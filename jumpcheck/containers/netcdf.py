@@ -200,11 +200,11 @@ def _open(
     except JumpcheckError:
         raise
     except Exception as err:  # a library's (h5netcdf's AttributeError of broken dimension scales...)
-        if _layout.library_error(err):
-            raise JumpcheckError(f"not a readable netCDF file: {_layout.failure(err)}", source=source) from None
-        if isinstance(err, (OSError, ValueError, KeyError, TypeError, RuntimeError, IndexError)):
-            raise JumpcheckError(f"not a readable netCDF file: {err}", source=source) from None
-        raise
+        readable = (OSError, ValueError, KeyError, TypeError, RuntimeError, IndexError)
+        if not (_layout.library_error(err) or isinstance(err, readable)):
+            raise
+        why = _layout.failure(err) if _layout.library_error(err) else str(err)
+        raise JumpcheckError(f"not a readable netCDF file: {why}", source=source) from None
 
 
 def read(

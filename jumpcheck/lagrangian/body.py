@@ -42,7 +42,9 @@ from .._types import Document
 from ..bodies import BODIES, Body, model_key, register
 from ..bodies._base import Evaluation, Partial, agent_velocity, spatial
 from ..bodies.elastica import KINKED, KINKED_EVERYWHERE
+from ..bodies.string import String, acceleration, free_end, missing_acceleration, no_material, void_label
 from ..errors import JumpcheckError
+from ..kernels import string as kinematic
 from ..kernels._jump import Jump, Term, difference, jump
 from ..kernels.supplies import Kinematics, energy, physical_scales
 from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
@@ -50,7 +52,14 @@ from ..tolerances import ATOL, RTOL
 from .builtin import BUILTIN
 from .codegen import Compiled, kernels
 from .derive import Derivation, derive, inputs
-from .document import describe, document_block, is_vector, supply_table
+from .document import (
+    acceleration_checks,
+    acceleration_side_fields,
+    describe,
+    document_block,
+    is_vector,
+    supply_table,
+)
 from .model import Model, parse_jet
 
 if TYPE_CHECKING:
@@ -125,7 +134,38 @@ def check_rows(d: Derivation) -> tuple[CheckInfo, ...]:
         labels = list(dict.fromkeys(c.equation for c in bulk if c.equation))
         balance = "; ".join(condition_text(c, d.model).removesuffix(" = 0 (each side)") for c in bulk)
         rows.append(bulk_momentum(", ".join(labels), balance))
-    return (*rows, DISSIPATION)
+    return (*_with_accelerations(d, rows), DISSIPATION)
+
+
+#: the position's acceleration_compatibility, as the built-in string and elastica report it
+_ACCELERATION_ROW = next(c for c in String.checks if c.id == "acceleration_compatibility")
+
+
+def _acceleration_row(check: str, field: str, jets: tuple[str, ...]) -> CheckInfo:
+    """The row of a field's acceleration_compatibility (:func:`.document.acceleration_checks`)."""
+    if field == "X":
+        return _ACCELERATION_ROW
+    tt, ts, ss, s = jets
+    return CheckInfo(
+        check,
+        "",
+        f"[[{tt} + 2 s0_dot {ts} + s0_dot² {ss} + s0_ddot {s}]] = 0",
+        f"the time derivative of {field}'s rate compatibility along s0(t): d²/dt² {field}(s0(t), t) "
+        f"is one on both sides (when both sides give {tt}, {ts}, {ss} and jump.s0_ddot is given)",
+    )
+
+
+def _with_accelerations(d: Derivation, rows: list[CheckInfo]) -> list[CheckInfo]:
+    """``rows`` with each continuous field's acceleration_compatibility after its rate
+    compatibility (the position's after ``velocity_compatibility``, as in the built-in bodies)."""
+    from .derive import _continuity_ids
+
+    out = list(rows)
+    for check, field, jets in acceleration_checks(d):
+        rate = _continuity_ids(field, 0)[1]
+        at = next((i + 1 for i, row in enumerate(out) if row.id == rate), len(out))
+        out.insert(at, _acceleration_row(check, field, jets))
+    return out
 
 
 # --- the state ------------------------------------------------------------------------------------
@@ -142,7 +182,7 @@ def _state_classes(d: Derivation) -> tuple[type, type]:
     """(side, state) dataclasses of the model, with the transformation metadata of each field."""
     model = d.model
     fields: list[tuple[str, Any, Any]] = []
-    for name in (*d.side_fields, *d.optional_side_fields):
+    for name in (*d.side_fields, *d.optional_side_fields, *acceleration_side_fields(d)):
         if is_vector(d, name):
             fields.append((name, Any, spatial(_role(name), None)))
         else:
@@ -151,6 +191,9 @@ def _state_classes(d: Derivation) -> tuple[type, type]:
         if not p.vector:
             fields.append((p.name, Any, dataclasses.field(default=None)))
     fields.append(("reservoir", bool, dataclasses.field(default=False)))
+    # no material on this side (a free or driven end): every field None, its fluxes zero
+    fields.append(("void", bool, dataclasses.field(default=False)))
+    fields.append(("driven", bool, dataclasses.field(default=False)))
     camel = _camel(model.name)
     side = dataclasses.make_dataclass(f"{camel}Side", fields, frozen=True)
     state_fields: list[tuple[str, Any, Any]] = [
@@ -158,6 +201,8 @@ def _state_classes(d: Derivation) -> tuple[type, type]:
         ("minus", side, dataclasses.field()),
         ("s0_dot", Any, dataclasses.field()),
         ("t", Any, dataclasses.field(default=None)),
+        #: ∂t² s0, when the document gives it (acceleration_compatibility)
+        ("s0_ddot", Any, dataclasses.field(default=None)),
         #: whether a side gave its own value of a parameter in the mass (then ``mass`` is checked)
         ("own_mass", bool, dataclasses.field(default=False)),
         #: the agent's velocity, when the document gives one (jump.agent)
@@ -223,6 +268,23 @@ class ModelBody(Body):
     _vectors: ClassVar[frozenset[str]]
     _vector_params: ClassVar[tuple[str, ...]]
     _mass_params: ClassVar[frozenset[str]]
+    #: the continuous fields' acceleration_compatibility: (check id, field, its four jets, vector)
+    _accelerations: ClassVar[tuple[tuple[str, str, tuple[str, ...], bool], ...]]
+    #: the supplies that vanish at a free end: every bracket (P, W and each further one), by size
+    _vanish: ClassVar[tuple[tuple[str, int], ...]]
+    #: every model's documents may have a void side (a free or driven end, docs/reference/spec.md
+    #: §2.1): nothing lies beyond it, so its fluxes are zero and each bracket is the material
+    #: side's alone (``d.model.reservoir`` says whether a side may be a reservoir)
+    void_sides: ClassVar[bool] = True
+
+    void = staticmethod(void_label)
+
+    @classmethod
+    def free_end(cls, state: Any) -> dict[str, np.ndarray]:
+        """At a free end (a void side that is not driven) every bracket's supply vanishes: P and W
+        (eqs. ``boundarymomentum``, ``boundaryenergy`` of the string), the couple R and each
+        further field's supply: the one-sided brackets with nothing on the void side."""
+        return free_end(state, cls._vanish)
 
     @classmethod
     def state(cls, document: Document) -> Any:
@@ -231,9 +293,12 @@ class ModelBody(Body):
         sides = []
         for label in ("plus", "minus"):
             s = getattr(document, label)
+            if s.void:  # nothing beyond the end: no field, no parameter of its own
+                sides.append(cls._side_class(void=True, driven=bool(s.driven)))
+                continue
             reservoir = bool(getattr(s, "reservoir", False))
             values: dict[str, Any] = {"reservoir": reservoir}
-            for name in (*d.side_fields, *d.optional_side_fields):
+            for name in (*d.side_fields, *d.optional_side_fields, *acceleration_side_fields(d)):
                 value = getattr(s, name, None)
                 if value is None and reservoir and name in d.side_fields:
                     # a heap at rest: no tension unless given, material at rest (boosted with the data)
@@ -255,6 +320,7 @@ class ModelBody(Body):
             minus=sides[1],
             s0_dot=document.jump.s0_dot,
             t=document.jump.t,
+            s0_ddot=document.jump.s0_ddot,
             own_mass=own,
             V_agent=agent_velocity(document),
             **vectors,
@@ -269,7 +335,9 @@ class ModelBody(Body):
         tension) or optional (a law's symbol, such as the extensible string's ``sigma``: the law
         gives it when the record does not); ``kink_order``, the lowest s-derivative of X that
         may jump (1: the tangent, a corner; 2: the curvature, where the tangent is continuous);
-        ``unsupported``, the side fields extraction cannot estimate (jets of further fields)."""
+        ``unsupported``, the side fields extraction cannot estimate (jets of further fields);
+        ``second``, the further jets of X that only acceleration_compatibility reads (the
+        built-in recipes' ``second``: written when they can be had)."""
         d = cls.derivation
         limits = {}
         scalars = {}
@@ -282,11 +350,16 @@ class ModelBody(Body):
                 scalars[name] = name in d.side_fields
             else:
                 unsupported.append(name)
+        # the further jets of the position's acceleration_compatibility (a recipe's ``second``)
+        second = {
+            name: parse_jet(name)[1:] for name in acceleration_side_fields(d) if parse_jet(name)[0] == "X"
+        }
         return {
             "limits": limits,
             "scalars": scalars,
             "kink_order": 1 if d.model.tangent == "free" else 2,
             "unsupported": unsupported,
+            "second": second,
         }
 
     @classmethod
@@ -325,17 +398,35 @@ class ModelBody(Body):
         return common
 
     @classmethod
+    def _sides(cls, state: Any, compiled: Compiled) -> tuple[dict[str, Any], ...]:
+        """Each side's arrays and the kernels' terms on them: ``(plus, minus, p, m)``. A void side
+        has nothing: every term of its fluxes is zero (its brackets are the material side's
+        alone, the paper's ``boundarymomentum``, ``boundaryenergy``), and it moves with the end's
+        material (its X_t is the other side's: the mean material velocity of E is that of the
+        end, as for the built-in bodies)."""
+        common = cls._common(state)
+        arrays = {
+            n: None if getattr(state, n).void else {**cls._arrays(getattr(state, n), compiled), **common}
+            for n in ("plus", "minus")
+        }
+        terms = {n: None if a is None else compiled.function(**a) for n, a in arrays.items()}
+        void = void_label(state)
+        if void:
+            material = "minus" if void == "plus" else "plus"
+            arrays[void] = arrays[material]
+            terms[void] = {name: _nothing(t) for name, t in terms[material].items()}
+        return arrays["plus"], arrays["minus"], terms["plus"], terms["minus"]
+
+    @classmethod
     def evaluate(cls, state: Any, *, checks: bool = True) -> Evaluation:
         compiled = cls._full if checks else cls._supplies_only
         common = cls._common(state)
-        plus = {**cls._arrays(state.plus, compiled), **common}
-        minus = {**cls._arrays(state.minus, compiled), **common}
-        p, m = compiled.function(**plus), compiled.function(**minus)
+        plus, minus, p, m = cls._sides(state, compiled)
         brackets = {name: jump(p[c], m[c]) for name, c in {**_STANDARD_BRACKETS, **cls._brackets}.items()}
         moving = [
             side["velocity_compatibility"].value
             for side, s in ((p, state.plus), (m, state.minus))
-            if not s.reservoir
+            if not s.reservoir and not s.void
         ]
         w = moving[0] if len(moving) == 1 else 0.5 * (moving[0] + moving[1])
         kinematics = Kinematics.of(
@@ -364,7 +455,8 @@ class ModelBody(Body):
         (``X_t = 0``), its mass flux the part of that term proportional to ``X_t``, and the
         sizes of its energy terms at rest (what no boost changes: the elastica's bending
         bracket) enter the scale of E. The model's own brackets keep the sizes of their terms.
-        Galilean invariance (a momentum term linear in X_t) is what these scales assume."""
+        Galilean invariance (a momentum term linear in X_t) is what these scales assume. A void
+        side has no force, no mass flux and no energy term."""
         compiled = cls._supplies_only
         forces: list[np.ndarray] = []
         fluxes: list[np.ndarray] = []
@@ -374,6 +466,11 @@ class ModelBody(Body):
             if "X_t" not in args:
                 return None
             shape = np.shape(full["momentum"].value)
+            if side.void:
+                forces.append(np.zeros(shape))
+                fluxes.append(np.zeros(shape[:1]))
+                extra.append(np.zeros_like(full["energy"].scale))
+                continue
             rest = compiled.function(**{**args, "X_t": np.zeros((1, 3))})
             f = np.broadcast_to(rest["momentum"].value, shape)
             # the flux from a probe velocity along x as fast as the faster side (1 where both
@@ -403,8 +500,14 @@ class ModelBody(Body):
         brackets: dict[str, Jump],
         kinematics: Kinematics,
     ) -> dict[str, Any]:
-        sides = ((state.plus, p), (state.minus, m))
-        reservoir = cls.reservoir(state)
+        sides = tuple((s, out) for s, out in ((state.plus, p), (state.minus, m)) if not s.void)
+        reservoir, void = cls.reservoir(state), void_label(state)
+        results: dict[str, Any] = cls._accelerations_of(state, reservoir or void)
+        if void:  # the conditions that need material on both sides: none beyond a free end
+            nothing = no_material(void)
+            results.update(
+                {plan.check: nothing for plan in cls._plans if plan.kind not in ("mass", "side", "law")}
+            )
         lacking: list[str] = []
         if reservoir:
             side = getattr(state, reservoir)
@@ -414,13 +517,16 @@ class ModelBody(Body):
         if cls.derivation.model.tangent == "either":
             kink = jump(p["tangent"], m["tangent"])
             smooth = kink.residual <= ATOL + RTOL * kink.scale
-        results: dict[str, Any] = {}
         for plan in cls._plans:
             names = plan.conditions
+            if plan.check in results:
+                continue
             if plan.kind == "mass":
+                # at a void end the flux is the material side's alone (what crosses the end would
+                # leave the body into nothing), as for the built-in bodies
                 results[plan.check] = (
                     [jump(p[n], m[n]) for n in names]
-                    if state.own_mass
+                    if state.own_mass or void
                     else f"no per-side {', '.join(sorted(cls._mass_params))} given"
                 )
             elif plan.kind == "tangent_rate":
@@ -454,6 +560,29 @@ class ModelBody(Body):
         return results
 
     @classmethod
+    def _accelerations_of(cls, state: Any, one_sided: str | None) -> dict[str, Any]:
+        """Each continuous field's acceleration_compatibility (the position's as
+        :func:`~jumpcheck.bodies.string.acceleration` gives the built-in string's), or why not."""
+        out: dict[str, Any] = {}
+        for check, _, jets, vector in cls._accelerations:
+            if one_sided:
+                out[check] = acceleration(state, one_sided)
+                continue
+            missing = missing_acceleration(state, jets[:3], "s0_ddot", state.s0_ddot)
+            if missing:
+                out[check] = missing
+                continue
+            out[check] = [
+                jump(
+                    *(
+                        _spatial_acceleration(getattr(state, n), jets, vector, state)
+                        for n in ("plus", "minus")
+                    )
+                )
+            ]
+        return out
+
+    @classmethod
     def _smooth_form(
         cls,
         state: Any,
@@ -480,6 +609,36 @@ class ModelBody(Body):
         ]
 
 
+def _nothing(t: Term) -> Term:
+    """The term of a void side: nothing, of the shape of the material side's ``t``."""
+    return Term((np.zeros_like(t.value),), (np.zeros_like(t.scale),))
+
+
+def _spatial_acceleration(side: Any, jets: tuple[str, ...], vector: bool, state: Any) -> Term:
+    """One side of ``F_tt + 2 s0_dot F_ts + s0_dot² F_ss + s0_ddot F_s`` (the kernel of the built-in
+    bodies, :func:`~jumpcheck.kernels.string.spatial_acceleration`; a scalar field's jets as
+    vectors of one component): ``d²/dt² F(s0(t), t)`` on that side."""
+    tt, ts, ss, s = (np.asarray(getattr(side, n)) for n in jets)
+    if not vector:
+        tt, ts, ss, s = (np.reshape(a, (-1, 1)) for a in (tt, ts, ss, s))
+    out = kinematic.spatial_acceleration(
+        X_tt=tt, X_ts=ts, X_ss=ss, X_s=s, s0_dot=state.s0_dot, s0_ddot=state.s0_ddot
+    )
+    if vector:
+        return out
+    return Term(tuple(np.reshape(v, np.shape(v)[:1]) for v in out.values), out.sizes)
+
+
+_BOUNDARY = {"momentumjump": "boundarymomentum", "energyjump": "boundaryenergy"}
+
+
+def _boundary_equations(rows: tuple[CheckInfo, ...]) -> dict[str, str]:
+    """The seed labels of the supply checks at a free or driven end: the string's
+    ``boundarymomentum`` and ``boundaryenergy`` where the jump's label is ``momentumjump``,
+    ``energyjump``; any other bracket keeps its own (the one-sided bracket at the end)."""
+    return {row.id: _BOUNDARY[row.equation] for row in rows if row.equation in _BOUNDARY}
+
+
 @cache
 def body_class(d: Derivation) -> type[ModelBody]:
     """The Body of a derivation (made once per derivation; not registered)."""
@@ -493,11 +652,21 @@ def body_class(d: Derivation) -> type[ModelBody]:
         "velocity_compatibility",
     }
     side, state = _state_classes(d)
+    rows = check_rows(d)
+    supplies = supply_table(d)
+    kinds = {row.name: 3 if row.kind == "vector" else 0 for row in supplies}
+    vanish = (("P", 3), *((name, kinds[name]) for name in brackets), ("W", 0))
+    accelerations = tuple(
+        (check, field, jets, model.fields[field].vector) for check, field, jets in acceleration_checks(d)
+    )
     namespace = {
         "name": model_key(model.name),
         "section": model.section or model.doc or f"the model {model.name}",
-        "checks": check_rows(d),
-        "supplies": supply_table(d),
+        "checks": rows,
+        "supplies": supplies,
+        "boundary_equations": _boundary_equations(rows),
+        "_accelerations": accelerations,
+        "_vanish": vanish,
         "document": document_block(d),
         "derivation": d,
         "model_name": model.name,

@@ -15,13 +15,13 @@ from typing import Any
 import numpy as np
 
 from ..errors import JumpcheckError
+from ..formats._base import VOID_FIELDS, check_void, with_uncertainty
 from ..formats._base import document_block as _document_block
-from ..formats._base import with_uncertainty
 from ..formats._spec import Block, Field, array
 from ..formats.string import JUMP
 from ..quantities import R, SupplyInfo, with_supplies
 from .derive import Derivation
-from .model import parse_jet
+from .model import jet_name, parse_jet
 
 _SUPERSCRIPT = {2: "²", 3: "³", 4: "⁴"}
 
@@ -49,6 +49,53 @@ def is_vector(derivation: Derivation, name: str) -> bool:
     field = parse_jet(name)[0]
     info = derivation.model.fields.get(field)
     return bool(info and info.vector)
+
+
+#: the jets of acceleration_compatibility, in the order of its formula: ∂t²F, ∂t∂sF, ∂s²F, ∂sF
+_ACCELERATION_JETS = ((2, 0), (1, 1), (0, 2), (0, 1))
+
+
+def acceleration_checks(derivation: Derivation) -> tuple[tuple[str, str, tuple[str, ...]], ...]:
+    """``(check id, field, jets)`` of each field continuous at the discontinuity (``0`` among its
+    continuous orders): the time derivative of its rate compatibility along ``s = s0(t)``,
+    ``[[F_tt + 2 s0_dot F_ts + s0_dot² F_ss + s0_ddot F_s]] = 0`` (docs/reference/spec.md §2.1, the
+    second derivative of ``F(s0(t), t)``), a kinematic identity of every continuous field: the
+    position's check is ``acceleration_compatibility``, a further field's
+    ``<field>_acceleration_compatibility``. A field that may jump (no ``0`` among its orders) has
+    none: its two sides need not move together."""
+    out = []
+    for name, info in derivation.model.fields.items():
+        if 0 not in info.continuous:
+            continue
+        check = "acceleration_compatibility" if name == "X" else f"{name}_acceleration_compatibility"
+        out.append((check, name, tuple(jet_name(name, i, j) for i, j in _ACCELERATION_JETS)))
+    return tuple(out)
+
+
+def acceleration_side_fields(derivation: Derivation) -> tuple[str, ...]:
+    """The optional side fields that only :func:`acceleration_checks` read (``X_tt`` of a string;
+    ``X_ts``, ``X_ss`` when the density does not already need them)."""
+    given = {*derivation.side_fields, *derivation.optional_side_fields}
+    jets = (jet for _, _, names in acceleration_checks(derivation) for jet in names[:3])
+    return tuple(dict.fromkeys(jet for jet in jets if jet not in given))
+
+
+def _acceleration_doc(derivation: Derivation, name: str) -> str:
+    field = parse_jet(name)[0]
+    check = next(c for c, f, _ in acceleration_checks(derivation) if f == field)
+    return f"{describe(derivation, name)} (for {check})"
+
+
+def side_names(derivation: Derivation) -> tuple[str, ...]:
+    """Every array field of a side: the required, the laws', the acceleration's and the scalar
+    parameters (what a void side may not give)."""
+    params = tuple(p.name for p in derivation.model.params.values() if not p.vector)
+    return (
+        *derivation.side_fields,
+        *derivation.optional_side_fields,
+        *acceleration_side_fields(derivation),
+        *params,
+    )
 
 
 @cache
@@ -114,8 +161,10 @@ def _params_block(derivation: Derivation, prefix: str) -> Block:
 
 
 def _side_block(derivation: Derivation, prefix: str) -> Block:
-    """One side's limits: the reservoir flag (a model with one), the derivation's side fields,
-    its optional laws' fields and a side's own value of each scalar parameter."""
+    """One side's limits: the reservoir flag (a model with one), the void and driven flags (every
+    model: a free or driven end, docs/reference/spec.md §2.1), the derivation's side fields, its
+    optional laws' fields, the further jets of acceleration_compatibility and a side's own value
+    of each scalar parameter."""
     model = derivation.model
     scalar_params = [p for p in model.params.values() if not p.vector]
     side_fields: dict[str, Field] = {}
@@ -123,6 +172,7 @@ def _side_block(derivation: Derivation, prefix: str) -> Block:
         side_fields["reservoir"] = Field(
             "bool", "a pile or heap at rest (only X_t and the scalars; default 0)", default=False
         )
+    side_fields.update(VOID_FIELDS)
     for name in derivation.side_fields:
         side_fields[name] = array(
             "vector" if is_vector(derivation, name) else "scalar",
@@ -134,16 +184,23 @@ def _side_block(derivation: Derivation, prefix: str) -> Block:
         side_fields[name] = array(
             "scalar", f"{describe(derivation, name)}; when given, checked as {law.check}"
         )
+    for name in acceleration_side_fields(derivation):
+        kind = "vector" if is_vector(derivation, name) else "scalar"
+        side_fields[name] = array(kind, _acceleration_doc(derivation, name))
     for p in scalar_params:
         side_fields[p.name] = array("scalar", f"this side's {p.doc or p.name}", sign=p.sign)
-    return with_uncertainty(Block(f"{prefix}Side", f"One-sided limits at s0 ({model.name}).", side_fields))
+    doc = f"One-sided limits at s0 ({model.name}); a void side (no material beyond a free or driven end) gives nothing."
+    return with_uncertainty(Block(f"{prefix}Side", doc, side_fields))
 
 
 def _finisher(derivation: Derivation) -> Callable[[Any], None]:
-    """The run-time checks of a read document: its model's name, at most one reservoir side,
-    the required side fields, and each scalar parameter given somewhere."""
+    """The run-time checks of a read document: its model's name, at most one reservoir side, at
+    most one void side that gives nothing (:func:`~jumpcheck.formats._base.check_void`, as for
+    the built-in bodies), the required fields of each side with material, and each scalar
+    parameter given somewhere (on the side with material, at a void end)."""
     model = derivation.model
     scalar_params = [p for p in model.params.values() if not p.vector]
+    names = side_names(derivation)
 
     def finish(doc: Any) -> None:
         named = getattr(doc, "model", None)
@@ -155,7 +212,9 @@ def _finisher(derivation: Derivation) -> Callable[[Any], None]:
             object.__setattr__(doc, "model", model.name)
         if model.reservoir and doc.plus.reservoir and doc.minus.reservoir:
             raise JumpcheckError("at most one side may be a reservoir", field="minus.reservoir")
-        for label in ("plus", "minus"):
+        void = check_void(doc, names)
+        material = tuple(label for label in ("plus", "minus") if label != void)
+        for label in material:
             s = getattr(doc, label)
             if model.reservoir and s.reservoir:
                 _reservoir_side(derivation, s, label)
@@ -164,8 +223,8 @@ def _finisher(derivation: Derivation) -> Callable[[Any], None]:
                 if getattr(s, name) is None:
                     raise JumpcheckError("required field is missing", field=f"{label}.{name}")
         for p in scalar_params:
-            if getattr(doc.params, p.name) is None and (
-                getattr(doc.plus, p.name) is None or getattr(doc.minus, p.name) is None
+            if getattr(doc.params, p.name) is None and any(
+                getattr(getattr(doc, label), p.name) is None for label in material
             ):
                 raise JumpcheckError("required unless both sides give it", field=f"params.{p.name}")
 
@@ -228,10 +287,13 @@ def params_per_side(derivation: Derivation, document: Any) -> bool:
 
 
 __all__ = [
+    "acceleration_checks",
+    "acceleration_side_fields",
     "describe",
     "document_block",
     "is_vector",
     "params_per_side",
     "side_arrays",
+    "side_names",
     "supply_table",
 ]

@@ -11,7 +11,8 @@ from typing import Any
 import sympy as sp
 
 from .calculus import Calculus
-from .derive import Condition, Derivation, derive
+from .derive import Condition, Derivation, _continuity_ids, derive
+from .document import acceleration_checks, acceleration_side_fields
 from .model import S0_DOT, Model, Vec, gram_info, parse_jet
 from .paper import bulk_label
 
@@ -157,6 +158,31 @@ def _quantity_text(expr: sp.Expr) -> str:
     return _text_expr(expr)
 
 
+def _accelerations(d: Derivation) -> dict[str, list[tuple[str, str, tuple[str, ...]]]]:
+    """Each continuous field's acceleration_compatibility (:func:`.document.acceleration_checks`),
+    by the rate compatibility it follows in the listings."""
+    out: dict[str, list[tuple[str, str, tuple[str, ...]]]] = {}
+    for check, field, jets in acceleration_checks(d):
+        out.setdefault(_continuity_ids(field, 0)[1], []).append((check, field, jets))
+    return out
+
+
+def _acceleration_text(field: str, jets: tuple[str, ...]) -> str:
+    tt, ts, ss, s = jets
+    note = "   [compatibility]" if field == "X" else ""
+    return f"[[{tt} + 2 s0_dot {ts} + s0_dot² {ss} + s0_ddot {s}]] = 0{note}   (when {tt}, {ts}, {ss}, s0_ddot are given)"
+
+
+def _acceleration_latex(d: Derivation, field: str, check: str) -> str:
+    vector = d.model.fields[field].vector
+    tt, ts, ss, s = (
+        _latex_jet(jet, vector) for jet in next(j for c, _, j in acceleration_checks(d) if c == check)
+    )
+    inner = rf"{tt} + 2\partial_t s_0{ts} + \left(\partial_t s_0\right)^2{ss} + \partial_t^2 s_0{s}"
+    tag = check.replace("_", r"\_") + (", compatibility" if field == "X" else "")
+    return rf"& \left\llbracket {inner} \right\rrbracket = 0 \tag{{{tag}}}"
+
+
 def equations_text(model: Model | Derivation) -> str:
     """The derived conditions of a model as plain text, one per line, with check ids."""
     d = model if isinstance(model, Derivation) else derive(model)
@@ -178,7 +204,10 @@ def equations_text(model: Model | Derivation) -> str:
         )
     lines.append("")
     at_jump = [c for c in d.conditions.values() if c.check != "bulk"]  # the bulk is printed above
-    width = max(len(c.check) for c in at_jump)
+    after = _accelerations(d)
+    width = max(
+        len(c) for c in [c.check for c in at_jump] + [a[0] for found in after.values() for a in found]
+    )
     seen: set[str] = set()
     for c in at_jump:
         check = (c.check or "(premise)") if c.check not in seen else ""
@@ -186,11 +215,18 @@ def equations_text(model: Model | Derivation) -> str:
         note = f"   [{c.equation}]" if c.equation else ""
         applies = f"   ({c.applies})" if c.applies not in ("always",) else ""
         lines.append(f"{check:<{width}}  {condition_text(c, m)}{note}{applies}")
+        for acceleration, field, jets in after.pop(c.check, ()):
+            lines.append(f"{acceleration:<{width}}  {_acceleration_text(field, jets)}")
     lines.append("")
+    optional = (*d.optional_side_fields, *acceleration_side_fields(d))
     lines.append(
         f"per side: {', '.join(d.side_fields)}"
-        + (f"; optional: {', '.join(d.optional_side_fields)}" if d.optional_side_fields else "")
-        + f"; params: {', '.join(m.params)}; jump: s0_dot"
+        + (f"; optional: {', '.join(optional)}" if optional else "")
+        + f"; params: {', '.join(m.params)}; jump: s0_dot (s0_ddot optional)"
+    )
+    lines.append(
+        "a side may be void (a free or driven end): nothing lies beyond it, its fluxes are zero, "
+        "so each bracket is the other side's alone"
     )
     return "\n".join(lines) + "\n"
 
@@ -273,10 +309,13 @@ def equations_latex(model: Model | Derivation) -> str:
         tag = r" \tag{" + (label or f"bulk {field}") + "}"
         lines.append(f"0 &= {_latex_expr(d, d.bulk[field])}{tag} \\\\")
     conditions = [c for c in d.conditions.values() if c.check != "bulk"]
-    for i, c in enumerate(conditions):
+    after = _accelerations(d)
+    rows = []
+    for c in conditions:
         tag = (c.check or "premise").replace("_", r"\_") + (f", {c.equation}" if c.equation else "")
-        end = "" if i == len(conditions) - 1 else r" \\"
-        lines.append(f"& {condition_latex(d, c)} \\tag{{{tag}}}{end}")
+        rows.append(f"& {condition_latex(d, c)} \\tag{{{tag}}}")
+        rows += [_acceleration_latex(d, field, check) for check, field, _ in after.pop(c.check, ())]
+    lines += [row + ("" if i == len(rows) - 1 else r" \\") for i, row in enumerate(rows)]
     lines.append(r"\end{align}")
     return "\n".join(lines) + "\n"
 

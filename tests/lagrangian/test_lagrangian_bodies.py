@@ -26,20 +26,12 @@ from tests.helpers import SAMPLES
 from tests.helpers.elastica_states import random_state
 
 RTOL = 1e-12
+#: every sample of the two bodies, the free ends (void sides) and the accelerations included
 SAMPLE_FILES = sorted(
     p
     for p in SAMPLES.iterdir()
     if p.name.startswith(("string-", "elastica-", "fields-string-", "fields-elastica-"))
-    # a model's document has no void sides (free and driven ends are the hand-written bodies')
-    and not any(
-        side.get("void") for side in (read_tree(str(p)).get("plus", {}), read_tree(str(p)).get("minus", {}))
-    )
 )
-
-#: the hand-written bodies' check that the models' derivations do not give (a model's document
-#: has no X_tt, s0_ddot): left out of the comparison, with the fields it reads
-HAND_ONLY = "acceleration_compatibility"
-ACCELERATION_FIELDS = {"string": ("X_tt", "X_ts", "X_ss"), "elastica": ("X_tt",)}
 
 
 def _tree(path):
@@ -51,32 +43,9 @@ def _tree(path):
 
 
 def as_model(tree):
-    """The same document read as a document of the built-in model of the same name (without the
-    fields of acceleration_compatibility, which a model's document does not have)."""
-    out = {**tree, "body": "model", "model": tree["body"]}
-    for label, names in (
-        ("plus", ACCELERATION_FIELDS[tree["body"]]),
-        ("minus", ACCELERATION_FIELDS[tree["body"]]),
-        ("jump", ("s0_ddot",)),
-    ):
-        block = out.get(label)
-        if isinstance(block, dict) and not block.get("reservoir"):
-            block = {k: v for k, v in block.items() if k not in names}
-            if isinstance(block.get("uncertainty"), dict):
-                block["uncertainty"] = _without(block["uncertainty"], names)
-            out[label] = block
-    return out
-
-
-def _without(block, names):
-    out = {k: v for k, v in block.items() if k not in names}
-    if isinstance(out.get("correlation"), dict):
-        out["correlation"] = {k: v for k, v in out["correlation"].items() if k not in names}
-    return out
-
-
-def _hand_checks(case):
-    return [c for c in case.checks if c.id != HAND_ONLY]
+    """The same document read as a document of the built-in model of the same name (its void
+    side, X_tt, X_ts, X_ss and s0_ddot as they are)."""
+    return {**tree, "body": "model", "model": tree["body"]}
 
 
 def _scales(tree, agent, velocity=None):
@@ -138,8 +107,8 @@ def compare_cases(hand, derived, check_scales, supply_scales, what: str) -> floa
     """Assert that two case reports agree; return the worst relative difference seen."""
     worst = 0.0
     assert derived.n_samples == hand.n_samples and derived.agent == hand.agent
-    assert [c.id for c in derived.checks] == [c.id for c in _hand_checks(hand)], what
-    for h, d in zip(_hand_checks(hand), derived.checks, strict=True):
+    assert [c.id for c in derived.checks] == [c.id for c in hand.checks], what
+    for h, d in zip(hand.checks, derived.checks, strict=True):
         where = f"{what}: {h.id}"
         assert (d.status, d.reason, d.equation) == (h.status, h.reason, h.equation), where
         if h.status == Status.NA:
@@ -193,9 +162,7 @@ def test_the_derived_body_reproduces_the_handwritten_one_through_the_engine(path
     checks, supplies = _scales(tree, hand.agent)
     compare_cases(hand, derived, checks, supplies, path.name)
     # the JSON reports have the same keys and the same words (every status, reason, agent)
-    report = hand.to_dict()
-    report["checks"] = [c for c in report["checks"] if c["id"] != HAND_ONLY]
-    assert _shape(derived.to_dict()) == _shape(report)
+    assert _shape(derived.to_dict()) == _shape(hand.to_dict())
 
 
 def _shape(tree):
@@ -272,12 +239,25 @@ def test_derived_elastica_on_random_states(seed):
     the hand-written body's, as polynomials are, with the same scales."""
     from jumpcheck.bodies.elastica import Elastica
 
-    state = random_state(np.random.default_rng(seed), n=64)
+    rng = np.random.default_rng(seed)
+    state = random_state(rng, n=64)
+    # and the further limits of acceleration_compatibility, at random too
+    state = dataclasses.replace(
+        state,
+        plus=dataclasses.replace(state.plus, X_tt=rng.normal(size=(64, 3))),
+        minus=dataclasses.replace(state.minus, X_tt=rng.normal(size=(64, 3))),
+        s0_ddot=rng.normal(size=64),
+    )
     want = Elastica.evaluate(state)
+    assert not isinstance(want.checks["acceleration_compatibility"], str)
     body = model_body("elastica")
     plus, minus, _ = _state_arrays(state)
     model_state = body._state_class(
-        plus=body._side_class(**plus), minus=body._side_class(**minus), s0_dot=state.s0_dot, t=state.t
+        plus=body._side_class(**plus, X_tt=state.plus.X_tt),
+        minus=body._side_class(**minus, X_tt=state.minus.X_tt),
+        s0_dot=state.s0_dot,
+        s0_ddot=state.s0_ddot,
+        t=state.t,
     )
     got = body.evaluate(model_state)
     for agent in ("mean", "plus", "discontinuity"):
@@ -286,8 +266,6 @@ def test_derived_elastica_on_random_states(seed):
             _close(g[name].value, w[name].value, w[name].scale, name)
             np.testing.assert_allclose(g[name].scale, w[name].scale, rtol=1e-13)
     for check, result in want.checks.items():
-        if check == HAND_ONLY:
-            continue
         if isinstance(result, str):
             assert got.checks[check] == result
             continue

@@ -123,6 +123,7 @@ def test_the_body_of_a_model_is_made_from_its_derivation():
     assert [c.id for c in body.checks] == [
         "position",
         "velocity_compatibility",
+        "acceleration_compatibility",
         "mass",
         "momentum",
         "energy",
@@ -134,11 +135,12 @@ def test_the_body_of_a_model_is_made_from_its_derivation():
     # the derived string and elastica list the hand-written bodies' checks, in the same order
     for name, hand in (("string", String), ("elastica", Elastica)):
         derived = model_body(name)
-        # (but acceleration_compatibility, which a model's document has no fields for)
-        hand_checks = [c for c in hand.checks if c.id != "acceleration_compatibility"]
-        assert [c.id for c in derived.checks] == [c.id for c in hand_checks]
+        assert [c.id for c in derived.checks] == [c.id for c in hand.checks]
         assert derived.supplies == hand.supplies
-        assert [c.equation for c in derived.checks] == [c.equation for c in hand_checks]
+        assert [c.equation for c in derived.checks] == [c.equation for c in hand.checks]
+        # at a free or driven end, the same labels (boundarymomentum, boundaryenergy of the string)
+        at_end = {c.id: derived.boundary_equations.get(c.id, c.equation) for c in derived.checks}
+        assert at_end == {c.id: hand.boundary_equations.get(c.id, c.equation) for c in hand.checks}
     # the state's fields carry how they transform: X a position, X_t a velocity, the rest vectors
     import dataclasses
 
@@ -158,12 +160,14 @@ def test_what_extraction_needs_for_a_model():
         recipe = model_body(name).extraction_recipe()
         assert recipe["limits"] == RECIPES[name].limits and recipe["kink_order"] == RECIPES[name].kink_order
         assert recipe["scalars"] == {"sigma": True}
+        assert recipe["second"] == RECIPES[name].second
     extensible = model_body("extensible-string").extraction_recipe()
     assert extensible == {
         "limits": {"X": (0, 0), "X_s": (0, 1), "X_t": (1, 0)},
         "scalars": {"sigma": False},
         "kink_order": 1,
         "unsupported": [],
+        "second": {"X_tt": (2, 0), "X_ts": (1, 1), "X_ss": (0, 2)},
     }
 
 
@@ -192,6 +196,7 @@ def test_a_free_kink_in_a_stretched_string(boost, sigma):
     assert [c.status for c in case.checks] == [
         Status.PASS,
         Status.PASS,
+        Status.NA,  # acceleration_compatibility: no X_tt, X_ts, X_ss, s0_ddot given
         Status.NA,
         Status.PASS,
         Status.PASS,

@@ -158,9 +158,11 @@ def test_built_in_models_extract_as_the_hand_written_bodies(name):
     hand_case = jumpcheck.check(hand.tree).cases[0]
     derived_case = jumpcheck.check(derived.tree).cases[0]
     assert derived_case.body == f"model:{tree['body']}"
-    assert [(c.id, c.status) for c in derived_case.checks] == [
+    # (but acceleration_compatibility, n/a on the model's: its extraction writes no X_tt, s0_ddot)
+    assert [(c.id, c.status) for c in derived_case.checks if c.id != "acceleration_compatibility"] == [
         (c.id, c.status) for c in hand_case.checks if c.id != "acceleration_compatibility"
     ]
+    assert derived_case.check("acceleration_compatibility").status == "n/a"
 
 
 def test_the_bulk_kernels_of_the_built_in_models_are_the_hand_written_balances(rng):

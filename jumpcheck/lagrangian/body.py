@@ -398,23 +398,22 @@ class ModelBody(Body):
         return common
 
     @classmethod
-    def _sides(cls, state: Any, compiled: Compiled) -> tuple[dict[str, Any], ...]:
+    def _sides(
+        cls, state: Any, compiled: Compiled
+    ) -> tuple[dict[str, Any], dict[str, Any], dict[str, Term], dict[str, Term]]:
         """Each side's arrays and the kernels' terms on them: ``(plus, minus, p, m)``. A void side
         has nothing: every term of its fluxes is zero (its brackets are the material side's
         alone, the paper's ``boundarymomentum``, ``boundaryenergy``), and it moves with the end's
         material (its X_t is the other side's: the mean material velocity of E is that of the
         end, as for the built-in bodies)."""
         common = cls._common(state)
-        arrays = {
-            n: None if getattr(state, n).void else {**cls._arrays(getattr(state, n), compiled), **common}
-            for n in ("plus", "minus")
-        }
-        terms = {n: None if a is None else compiled.function(**a) for n, a in arrays.items()}
         void = void_label(state)
+        material = [n for n in ("plus", "minus") if n != void]
+        arrays = {n: {**cls._arrays(getattr(state, n), compiled), **common} for n in material}
+        terms: dict[str, dict[str, Term]] = {n: compiled.function(**arrays[n]) for n in material}
         if void:
-            material = "minus" if void == "plus" else "plus"
-            arrays[void] = arrays[material]
-            terms[void] = {name: _nothing(t) for name, t in terms[material].items()}
+            arrays[void] = arrays[material[0]]
+            terms[void] = {name: _nothing(t) for name, t in terms[material[0]].items()}
         return arrays["plus"], arrays["minus"], terms["plus"], terms["minus"]
 
     @classmethod

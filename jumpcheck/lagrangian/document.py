@@ -173,12 +173,10 @@ def _side_block(derivation: Derivation, prefix: str) -> Block:
             "bool", "a pile or heap at rest (only X_t and the scalars; default 0)", default=False
         )
     side_fields.update(VOID_FIELDS)
+    # required on each side with material (a void side gives none): checked by the finisher
     for name in derivation.side_fields:
-        side_fields[name] = array(
-            "vector" if is_vector(derivation, name) else "scalar",
-            describe(derivation, name),
-            required=not model.reservoir,
-        )
+        kind = "vector" if is_vector(derivation, name) else "scalar"
+        side_fields[name] = array(kind, describe(derivation, name))
     for name in derivation.optional_side_fields:
         law = model.laws[name]
         side_fields[name] = array(
@@ -189,7 +187,10 @@ def _side_block(derivation: Derivation, prefix: str) -> Block:
         side_fields[name] = array(kind, _acceleration_doc(derivation, name))
     for p in scalar_params:
         side_fields[p.name] = array("scalar", f"this side's {p.doc or p.name}", sign=p.sign)
-    doc = f"One-sided limits at s0 ({model.name}); a void side (no material beyond a free or driven end) gives nothing."
+    doc = (
+        f"One-sided limits at s0 ({model.name}); a void side (no material beyond a free or driven "
+        "end) gives nothing."
+    )
     return with_uncertainty(Block(f"{prefix}Side", doc, side_fields))
 
 

@@ -170,7 +170,8 @@ def _accelerations(d: Derivation) -> dict[str, list[tuple[str, str, tuple[str, .
 def _acceleration_text(field: str, jets: tuple[str, ...]) -> str:
     tt, ts, ss, s = jets
     note = "   [compatibility]" if field == "X" else ""
-    return f"[[{tt} + 2 s0_dot {ts} + s0_dot² {ss} + s0_ddot {s}]] = 0{note}   (when {tt}, {ts}, {ss}, s0_ddot are given)"
+    applies = f"   (when {tt}, {ts}, {ss}, s0_ddot are given)"
+    return f"[[{tt} + 2 s0_dot {ts} + s0_dot² {ss} + s0_ddot {s}]] = 0{note}{applies}"
 
 
 def _acceleration_latex(d: Derivation, field: str, check: str) -> str:

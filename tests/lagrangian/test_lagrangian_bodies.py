@@ -18,6 +18,7 @@ from jumpcheck import record_checks
 from jumpcheck.bodies import BODIES
 from jumpcheck.bodies._base import components
 from jumpcheck.documents import extracted_tree, load, parse
+from jumpcheck.exact import fields as exact
 from jumpcheck.lagrangian import jump, kernels, load_model
 from jumpcheck.lagrangian.body import model_body
 from jumpcheck.readers import read_tree
@@ -292,3 +293,121 @@ def test_mass_is_checked_in_flux_form():
     mass = jump(p["mass"], m["mass"])
     np.testing.assert_allclose(mass.value, [0.0, 0.75, -3.0])
     np.testing.assert_allclose(mass.scale, [0.0, 1.25, 5.0])
+
+
+# --- acceleration_compatibility and free ends: the same reports as the hand-written bodies ----------
+
+
+def _flow(curve, s0_dot, s0_ddot):
+    """X = Γ(s − s0(t)) at s = s0: X_ss = Γ'', X_ts = −s0_dot Γ'', X_tt = s0_dot² Γ'' − s0_ddot Γ'
+    (differentiating X(s, t) = Γ(s − s0(t)) twice)."""
+    zero = np.zeros_like(s0_dot)
+    d1, d2 = curve.d(zero, 1), curve.d(zero, 2)
+    return {
+        "X_ss": d2,
+        "X_ts": -s0_dot[:, None] * d2,
+        "X_tt": (s0_dot**2)[:, None] * d2 - s0_ddot[:, None] * d1,
+    }
+
+
+class _AcceleratingLariat(exact.Lariat):
+    """The lariat's shape with the flow speeding up, s0 = s_mid − T t − ½ 0.8 t²."""
+
+    def s0(self, t):
+        return exact._quadratic(t, 0.5 * self.length, -self.T, -0.8)
+
+
+class _AcceleratingCayley(exact.Cayley):
+    """Cayley's chain drawn ever faster, s0 = s_mid − v t − ½ 1.3 t²."""
+
+    def s0(self, t):
+        return exact._quadratic(t, 0.5 * self.length, -self.v, -1.3)
+
+
+def _accelerating(motion, sides):
+    """The exact limits of ``motion`` at 9 times with jump.s0_ddot and each side's X_tt, X_ts,
+    X_ss of the flow X = Γ(s − s0(t))."""
+    t = np.linspace(-0.4, 0.4, 9)
+    _, s0_dot, s0_ddot = motion.s0(t)
+    tree = motion.limits(t)
+    tree["jump"]["s0_ddot"] = s0_ddot
+    for label in sides:
+        curve = motion.curves[label] if hasattr(motion, "curves") else motion.curve
+        tree[label].update(_flow(curve, s0_dot, s0_ddot))
+    return tree
+
+
+ACCELERATING = {
+    "lariat": (lambda: _accelerating(exact.Lariat(), ("plus", "minus")), "pass"),
+    "lariat-accelerating": (lambda: _accelerating(_AcceleratingLariat(), ("plus", "minus")), "pass"),
+    # the heap is a reservoir: no second side to match
+    "cayley-accelerating": (lambda: _accelerating(_AcceleratingCayley(), ("plus",)), "n/a"),
+}
+
+
+@pytest.mark.parametrize("name", list(ACCELERATING))
+def test_acceleration_compatibility_of_the_model_is_the_hand_written_one(name):
+    """On the exact lariat (steady and speeding up) and Cayley's accelerating pick-up, the
+    derived string reports acceleration_compatibility (and everything else) as the built-in
+    string does; on the lariat it holds to 1e-12."""
+    make, status = ACCELERATING[name]
+    tree = make()
+    hand, derived = _checked(tree)
+    checks, supplies = _scales(tree, hand.agent)
+    compare_cases(hand, derived, checks, supplies, name)
+    check = derived.check("acceleration_compatibility")
+    assert check.status == status and check.equation == "compatibility"
+    if status == "pass":
+        assert check.max_residual <= 1e-12
+    else:
+        assert check.reason == "the minus side is a reservoir: there is no second side to match"
+
+
+def test_a_wrong_acceleration_fails_the_model_by_the_error():
+    """X_tt+ off by δ (a fit wrong at second order): the residual is |δ| exactly, as for the
+    built-in string, while velocity_compatibility still passes."""
+    tree = _accelerating(_AcceleratingLariat(), ("plus", "minus"))
+    delta = np.random.default_rng(11).normal(scale=1e-3, size=(9, 3))
+    tree["plus"]["X_tt"] = tree["plus"]["X_tt"] + delta
+    hand, derived = _checked(tree)
+    checks, supplies = _scales(tree, hand.agent)
+    compare_cases(hand, derived, checks, supplies, "wrong X_tt")
+    check = derived.check("acceleration_compatibility")
+    assert check.status == "fail"
+    assert check.max_residual == pytest.approx(np.linalg.norm(delta, axis=1).max(), rel=1e-9)
+    assert derived.check("velocity_compatibility").status == "pass"
+
+
+def _voided(path, label, driven):
+    tree = _tree(SAMPLES / path)
+    tree[label] = {"void": True, "driven": True} if driven else {"void": True}
+    tree.pop("supplies", None)  # a declaration would make a free end a driven one
+    if isinstance(tree["jump"].get("agent"), str) and tree["jump"]["agent"] == label:
+        del tree["jump"]["agent"]
+    return tree
+
+
+VOIDED = [
+    ("string-lariat.json", "plus", False),
+    ("string-lariat.json", "minus", True),
+    ("string-peel.json", "minus", False),
+    ("elastica-rolling.json", "plus", False),
+    ("elastica-rolling.json", "minus", True),
+    ("fields-string-fold.npz", "plus", False),
+]
+
+
+@pytest.mark.parametrize(("path", "label", "driven"), VOIDED, ids=[f"{p}-{s}-{d}" for p, s, d in VOIDED])
+def test_free_and_driven_ends_of_the_model_are_the_hand_written_ones(path, label, driven):
+    """A sample with one side made void (free, or driven): the same report, the brackets the
+    material side's one-sided fluxes, at a free end P, W (and the elastica's R) declared zero."""
+    tree = _voided(path, label, driven)
+    hand, derived = _checked(tree)
+    checks, supplies = _scales(tree, hand.agent)
+    compare_cases(hand, derived, checks, supplies, f"{path} {label} void")
+    assert derived.declared["end"] == {
+        "side": label,
+        "kind": "driven" if driven else "free",
+        "vanish": [] if driven else ["P", "R", "W"] if path.startswith("elastica") else ["P", "W"],
+    }
+    assert {c.id: c.status for c in derived.checks}["position"] == "n/a"

@@ -60,12 +60,14 @@ from .document import (
     is_vector,
     supply_table,
 )
-from .model import Model, parse_jet
+from .model import Model, jet_name, parse_jet
 
 if TYPE_CHECKING:
     from ..extraction._recipes import Recipe
     from ..formats._spec import Block
 
+#: the order of the further limits of acceleration_compatibility in a recipe (the built-in ones')
+_SECOND_ORDER = ((1, 1), (0, 2), (2, 0))
 #: the conditions whose brackets are the standard supplies
 _STANDARD_BRACKETS = {"P": "momentum", "W": "energy"}
 _SMOOTH = ("momentum_smooth", "energy_smooth")
@@ -350,10 +352,10 @@ class ModelBody(Body):
                 scalars[name] = name in d.side_fields
             else:
                 unsupported.append(name)
-        # the further jets of the position's acceleration_compatibility (a recipe's ``second``)
-        second = {
-            name: parse_jet(name)[1:] for name in acceleration_side_fields(d) if parse_jet(name)[0] == "X"
-        }
+        # the further jets of the position's acceleration_compatibility (a recipe's ``second``, in
+        # the built-in recipes' order: X_ts, X_ss, X_tt)
+        jets = [parse_jet(name)[1:] for name in acceleration_side_fields(d) if parse_jet(name)[0] == "X"]
+        second = {jet_name("X", i, j): (i, j) for i, j in sorted(jets, key=_SECOND_ORDER.index)}
         return {
             "limits": limits,
             "scalars": scalars,

@@ -33,6 +33,7 @@ from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.fields import ExtensibleLariat, sample
 from jumpcheck.extraction import Settings, diagnose, promised_order
 from jumpcheck.extraction._bulk import _WRITTEN
+from jumpcheck.extraction._recipes import recipe_for
 from jumpcheck.lagrangian.body import model_body
 from jumpcheck.readers import read_tree
 from jumpcheck.report import Status
@@ -126,11 +127,16 @@ def test_built_in_models_extract_as_the_hand_written_bodies(name):
     assert derived.tree["body"] == "model" and derived.tree["model"] == tree["body"]
     assert derived.info["body"] == "model" and derived.info["model"] == tree["body"]
     np.testing.assert_array_equal(derived.frames, hand.frames)
-    # the hand-written bodies' documents also carry acceleration_compatibility's limits (a
-    # model's jump document has no such fields): the rest is the same
+    # the hand-written bodies' documents also carry acceleration_compatibility's limits; a model's
+    # does where its recipe reads the body's "second" limits (then everything is the same)
     further = {"string": {"X_tt", "X_ts", "X_ss"}, "elastica": {"X_tt"}}[tree["body"]]
-    extra = further | {"s0_ddot"}
+    assert model_body(tree["body"]).extraction_recipe()["second"].keys() == further
     assert hand.info["acceleration"] == {"written": True, "fields": [*sorted(further), "s0_ddot"]}
+    second = recipe_for(model_body(tree["body"])).second
+    if second:
+        assert derived.info["acceleration"] == hand.info["acceleration"]
+        further = set()
+    extra = further | {"s0_ddot"} if further else set()
     for block in ("plus", "minus", "jump"):
         want, got = hand.tree[block], derived.tree[block]
         if "uncertainty" in want:
@@ -158,11 +164,14 @@ def test_built_in_models_extract_as_the_hand_written_bodies(name):
     hand_case = jumpcheck.check(hand.tree).cases[0]
     derived_case = jumpcheck.check(derived.tree).cases[0]
     assert derived_case.body == f"model:{tree['body']}"
-    # (but acceleration_compatibility, n/a on the model's: its extraction writes no X_tt, s0_ddot)
-    assert [(c.id, c.status) for c in derived_case.checks if c.id != "acceleration_compatibility"] == [
-        (c.id, c.status) for c in hand_case.checks if c.id != "acceleration_compatibility"
+    # acceleration_compatibility too, where the model's recipe writes its further limits (the
+    # body's extraction_recipe lists them as "second", as the built-in recipes do); else it is n/a
+    accelerated = {"acceleration_compatibility"} if not second else set()
+    assert [(c.id, c.status) for c in derived_case.checks if c.id not in accelerated] == [
+        (c.id, c.status) for c in hand_case.checks if c.id not in accelerated
     ]
-    assert derived_case.check("acceleration_compatibility").status == "n/a"
+    if accelerated:
+        assert derived_case.check("acceleration_compatibility").status == "n/a"
 
 
 def test_the_bulk_kernels_of_the_built_in_models_are_the_hand_written_balances(rng):

@@ -64,8 +64,9 @@ def require_mu(doc: Any, void: str | None) -> None:
 
 def check_void(doc: Any, names: Iterable[str]) -> str | None:
     """The void side of a document (``plus``, ``minus``) or None, after checking that at most one
-    side is void, that it gives none of ``names`` (nothing lies beyond the end), that only a void
-    side is driven, and that the agent is not the void side's material (it has none)."""
+    side is void, that it gives none of ``names`` (nothing lies beyond the end), that the other
+    side has material (is not a reservoir), that only a void side is driven, and that the agent
+    is not the void side's material (it has none)."""
     void = [label for label in ("plus", "minus") if getattr(doc, label).void]
     for label in ("plus", "minus"):
         side = getattr(doc, label)
@@ -81,6 +82,12 @@ def check_void(doc: Any, names: Iterable[str]) -> str | None:
         raise JumpcheckError(
             "a side is a reservoir (material at rest) or void (no material), not both",
             field=f"{label}.reservoir",
+        )
+    other = "minus" if label == "plus" else "plus"
+    if getattr(getattr(doc, other), "reservoir", False):
+        raise JumpcheckError(
+            f"the {label} side is void: the end needs material on the {other} side, not a reservoir",
+            field=f"{other}.reservoir",
         )
     for name in (*names, "uncertainty"):
         if getattr(side, name, None) is not None:

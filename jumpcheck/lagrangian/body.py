@@ -7,7 +7,8 @@ Everything the hand-written bodies declare by hand is read off the derivation:
   ``velocity_compatibility``, the constraints and their derivatives,
   ``tangent_rate_compatibility``, ``mass``, the balances, ``energy``,
   ``energy_smooth``, ``constitutive`` …) in the order of the hand-written
-  bodies, then ``dissipation``;
+  bodies, each continuous field's ``acceleration_compatibility`` after its
+  rate compatibility, then ``dissipation``;
 - ``supplies``: the standard rows, R when the density has second s-derivatives,
   and a row for each further bracket (a further field's supply);
 - ``document``: the model's jump-state document (:mod:`.document`);
@@ -15,7 +16,12 @@ Everything the hand-written bodies declare by hand is read off the derivation:
   whose metadata say how it transforms (``X`` a position, ``X_t`` a velocity,
   every other jet of a vector field a vector of E³; see
   :func:`jumpcheck.bodies._base.spatial`), so that boosts, rotations,
-  chunking and uncertainty propagation need no code of the model's.
+  chunking and uncertainty propagation need no code of the model's;
+- free and driven ends: a void side (docs/reference/spec.md §2.1) has no
+  material, so every flux the derivation reads off the boundary terms is zero
+  there and each bracket is the material side's (for the string the paper's
+  ``boundarymomentum``, ``boundaryenergy``); at a free end every bracket's
+  supply is declared to vanish (:meth:`ModelBody.free_end`).
 
 ``evaluate`` calls the generated kernels once per side and returns the
 checks' residuals, the brackets (``P``, ``W``, ``R`` …) and the kinematics,
@@ -463,15 +469,15 @@ class ModelBody(Body):
         fluxes: list[np.ndarray] = []
         extra: list[np.ndarray] = []
         for side, full in ((state.plus, p), (state.minus, m)):
-            args = {**cls._arrays(side, compiled), **common}
-            if "X_t" not in args:
-                return None
             shape = np.shape(full["momentum"].value)
             if side.void:
                 forces.append(np.zeros(shape))
                 fluxes.append(np.zeros(shape[:1]))
                 extra.append(np.zeros_like(full["energy"].scale))
                 continue
+            args = {**cls._arrays(side, compiled), **common}
+            if "X_t" not in args:
+                return None
             rest = compiled.function(**{**args, "X_t": np.zeros((1, 3))})
             f = np.broadcast_to(rest["momentum"].value, shape)
             # the flux from a probe velocity along x as fast as the faster side (1 where both

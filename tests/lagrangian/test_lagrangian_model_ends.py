@@ -221,6 +221,12 @@ def _model_tree(**sides):
             r"reservoir \(material at rest\) or void",
         ),
         ({"plus": {"void": True}, "minus": {"void": True}}, "minus.void", "at most one side may be void"),
+        # a heap at rest with nothing beyond it: no material at the end (it used to crash both)
+        (
+            {"plus": {"void": True}, "minus": {"reservoir": True}},
+            "minus.reservoir",
+            "needs material on the minus",
+        ),
         ({"plus": {"driven": True}}, "plus.driven", "only a void side"),
     ],
 )

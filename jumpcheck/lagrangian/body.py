@@ -166,11 +166,11 @@ def _acceleration_row(check: str, field: str, jets: tuple[str, ...]) -> CheckInf
 def _with_accelerations(d: Derivation, rows: list[CheckInfo]) -> list[CheckInfo]:
     """``rows`` with each continuous field's acceleration_compatibility after its rate
     compatibility (the position's after ``velocity_compatibility``, as in the built-in bodies)."""
-    from .derive import _continuity_ids
+    from .derive import continuity_ids
 
     out = list(rows)
     for check, field, jets in acceleration_checks(d):
-        rate = _continuity_ids(field, 0)[1]
+        rate = continuity_ids(field, 0)[1]
         at = next((i + 1 for i, row in enumerate(out) if row.id == rate), len(out))
         out.insert(at, _acceleration_row(check, field, jets))
     return out

@@ -372,7 +372,7 @@ def _compatibility(model: Model) -> Iterator[Condition]:
         for k in info.continuous:
             value = info_jet(info, 0, k)
             rate = add(info_jet(info, 1, k), scale(info_jet(info, 0, k + 1), S0_DOT))
-            ids = _continuity_ids(name, k)
+            ids = continuity_ids(name, k)
             yield Condition(
                 ids[0],
                 ids[0],
@@ -587,7 +587,9 @@ def info_jet(info: FieldInfo, i: int, j: int) -> Any:
     return Vec.basis(name) if info.vector else sp.Symbol(name, real=True)
 
 
-def _continuity_ids(field: str, k: int) -> tuple[str, str]:
+def continuity_ids(field: str, k: int) -> tuple[str, str]:
+    """The check ids of ``[[∂s^k F]] = 0`` and of its rate along ``s0(t)`` (``position``,
+    ``velocity_compatibility`` for X itself)."""
     if field == "X":
         return {
             0: ("position", "velocity_compatibility"),
@@ -629,6 +631,7 @@ __all__ = [
     "Condition",
     "Derivation",
     "Term",
+    "continuity_ids",
     "derive",
     "info_jet",
     "inputs",

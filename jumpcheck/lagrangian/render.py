@@ -11,7 +11,7 @@ from typing import Any
 import sympy as sp
 
 from .calculus import Calculus
-from .derive import Condition, Derivation, _continuity_ids, derive
+from .derive import Condition, Derivation, continuity_ids, derive
 from .document import acceleration_checks, acceleration_side_fields
 from .model import S0_DOT, Model, Vec, gram_info, parse_jet
 from .paper import bulk_label
@@ -163,7 +163,7 @@ def _accelerations(d: Derivation) -> dict[str, list[tuple[str, str, tuple[str, .
     by the rate compatibility it follows in the listings."""
     out: dict[str, list[tuple[str, str, tuple[str, ...]]]] = {}
     for check, field, jets in acceleration_checks(d):
-        out.setdefault(_continuity_ids(field, 0)[1], []).append((check, field, jets))
+        out.setdefault(continuity_ids(field, 0)[1], []).append((check, field, jets))
     return out
 
 

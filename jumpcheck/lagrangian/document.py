@@ -62,7 +62,8 @@ def acceleration_checks(derivation: Derivation) -> tuple[tuple[str, str, tuple[s
     second derivative of ``F(s0(t), t)``), a kinematic identity of every continuous field: the
     position's check is ``acceleration_compatibility``, a further field's
     ``<field>_acceleration_compatibility``. A field that may jump (no ``0`` among its orders) has
-    none: its two sides need not move together."""
+    none: its two sides need not move together. A continuous derivative (``∂s^k F``, k > 0) gets
+    only its rate compatibility: its second derivative would need jets of order k + 2."""
     out = []
     for name, info in derivation.model.fields.items():
         if 0 not in info.continuous:

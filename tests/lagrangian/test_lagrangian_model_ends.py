@@ -262,3 +262,17 @@ def test_schema_and_equations_list_void_sides_and_accelerations():
     assert "a side may be void" in text
     latex = runner.invoke(main, ["equations", "--model", "elastica", "--latex"]).stdout
     assert r"\tag{acceleration\_compatibility, compatibility}" in latex
+
+
+def test_a_field_that_may_jump_has_no_acceleration_compatibility(tmp_path):
+    """φ declared free to jump (``continuous=()``): no continuity, no rate and no acceleration
+    check of φ, and no φ_tt field; X keeps its own."""
+    path = tmp_path / "slipping.py"
+    text = textwrap.dedent(TWIST).replace('"twisting-string"', '"slipping-twist"')
+    path.write_text(text.replace('supplies=("Q",))', 'supplies=("Q",), continuous=())'))
+    body = model_body(str(path))
+    ids = [c.id for c in body.checks]
+    assert "acceleration_compatibility" in ids and "Q" in ids
+    assert not [i for i in ids if i.startswith("phi_")]
+    side = body.document.fields["plus"].inner.fields
+    assert {"X_tt", "X_ts", "X_ss"} <= set(side) and "phi_tt" not in side and "phi_ss" not in side

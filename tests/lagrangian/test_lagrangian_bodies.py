@@ -18,6 +18,7 @@ from jumpcheck import record_checks
 from jumpcheck.bodies import BODIES
 from jumpcheck.bodies._base import components
 from jumpcheck.documents import extracted_tree, load, parse
+from jumpcheck.exact import fields as exact
 from jumpcheck.lagrangian import jump, kernels, load_model
 from jumpcheck.lagrangian.body import model_body
 from jumpcheck.readers import read_tree
@@ -26,20 +27,12 @@ from tests.helpers import SAMPLES
 from tests.helpers.elastica_states import random_state
 
 RTOL = 1e-12
+#: every sample of the two bodies, the free ends (void sides) and the accelerations included
 SAMPLE_FILES = sorted(
     p
     for p in SAMPLES.iterdir()
     if p.name.startswith(("string-", "elastica-", "fields-string-", "fields-elastica-"))
-    # a model's document has no void sides (free and driven ends are the hand-written bodies')
-    and not any(
-        side.get("void") for side in (read_tree(str(p)).get("plus", {}), read_tree(str(p)).get("minus", {}))
-    )
 )
-
-#: the hand-written bodies' check that the models' derivations do not give (a model's document
-#: has no X_tt, s0_ddot): left out of the comparison, with the fields it reads
-HAND_ONLY = "acceleration_compatibility"
-ACCELERATION_FIELDS = {"string": ("X_tt", "X_ts", "X_ss"), "elastica": ("X_tt",)}
 
 
 def _tree(path):
@@ -51,32 +44,9 @@ def _tree(path):
 
 
 def as_model(tree):
-    """The same document read as a document of the built-in model of the same name (without the
-    fields of acceleration_compatibility, which a model's document does not have)."""
-    out = {**tree, "body": "model", "model": tree["body"]}
-    for label, names in (
-        ("plus", ACCELERATION_FIELDS[tree["body"]]),
-        ("minus", ACCELERATION_FIELDS[tree["body"]]),
-        ("jump", ("s0_ddot",)),
-    ):
-        block = out.get(label)
-        if isinstance(block, dict) and not block.get("reservoir"):
-            block = {k: v for k, v in block.items() if k not in names}
-            if isinstance(block.get("uncertainty"), dict):
-                block["uncertainty"] = _without(block["uncertainty"], names)
-            out[label] = block
-    return out
-
-
-def _without(block, names):
-    out = {k: v for k, v in block.items() if k not in names}
-    if isinstance(out.get("correlation"), dict):
-        out["correlation"] = {k: v for k, v in out["correlation"].items() if k not in names}
-    return out
-
-
-def _hand_checks(case):
-    return [c for c in case.checks if c.id != HAND_ONLY]
+    """The same document read as a document of the built-in model of the same name (its void
+    side, X_tt, X_ts, X_ss and s0_ddot as they are)."""
+    return {**tree, "body": "model", "model": tree["body"]}
 
 
 def _scales(tree, agent, velocity=None):
@@ -138,8 +108,8 @@ def compare_cases(hand, derived, check_scales, supply_scales, what: str) -> floa
     """Assert that two case reports agree; return the worst relative difference seen."""
     worst = 0.0
     assert derived.n_samples == hand.n_samples and derived.agent == hand.agent
-    assert [c.id for c in derived.checks] == [c.id for c in _hand_checks(hand)], what
-    for h, d in zip(_hand_checks(hand), derived.checks, strict=True):
+    assert [c.id for c in derived.checks] == [c.id for c in hand.checks], what
+    for h, d in zip(hand.checks, derived.checks, strict=True):
         where = f"{what}: {h.id}"
         assert (d.status, d.reason, d.equation) == (h.status, h.reason, h.equation), where
         if h.status == Status.NA:
@@ -193,9 +163,7 @@ def test_the_derived_body_reproduces_the_handwritten_one_through_the_engine(path
     checks, supplies = _scales(tree, hand.agent)
     compare_cases(hand, derived, checks, supplies, path.name)
     # the JSON reports have the same keys and the same words (every status, reason, agent)
-    report = hand.to_dict()
-    report["checks"] = [c for c in report["checks"] if c["id"] != HAND_ONLY]
-    assert _shape(derived.to_dict()) == _shape(report)
+    assert _shape(derived.to_dict()) == _shape(hand.to_dict())
 
 
 def _shape(tree):
@@ -272,12 +240,25 @@ def test_derived_elastica_on_random_states(seed):
     the hand-written body's, as polynomials are, with the same scales."""
     from jumpcheck.bodies.elastica import Elastica
 
-    state = random_state(np.random.default_rng(seed), n=64)
+    rng = np.random.default_rng(seed)
+    state = random_state(rng, n=64)
+    # and the further limits of acceleration_compatibility, at random too
+    state = dataclasses.replace(
+        state,
+        plus=dataclasses.replace(state.plus, X_tt=rng.normal(size=(64, 3))),
+        minus=dataclasses.replace(state.minus, X_tt=rng.normal(size=(64, 3))),
+        s0_ddot=rng.normal(size=64),
+    )
     want = Elastica.evaluate(state)
+    assert not isinstance(want.checks["acceleration_compatibility"], str)
     body = model_body("elastica")
     plus, minus, _ = _state_arrays(state)
     model_state = body._state_class(
-        plus=body._side_class(**plus), minus=body._side_class(**minus), s0_dot=state.s0_dot, t=state.t
+        plus=body._side_class(**plus, X_tt=state.plus.X_tt),
+        minus=body._side_class(**minus, X_tt=state.minus.X_tt),
+        s0_dot=state.s0_dot,
+        s0_ddot=state.s0_ddot,
+        t=state.t,
     )
     got = body.evaluate(model_state)
     for agent in ("mean", "plus", "discontinuity"):
@@ -286,8 +267,6 @@ def test_derived_elastica_on_random_states(seed):
             _close(g[name].value, w[name].value, w[name].scale, name)
             np.testing.assert_allclose(g[name].scale, w[name].scale, rtol=1e-13)
     for check, result in want.checks.items():
-        if check == HAND_ONLY:
-            continue
         if isinstance(result, str):
             assert got.checks[check] == result
             continue
@@ -314,3 +293,121 @@ def test_mass_is_checked_in_flux_form():
     mass = jump(p["mass"], m["mass"])
     np.testing.assert_allclose(mass.value, [0.0, 0.75, -3.0])
     np.testing.assert_allclose(mass.scale, [0.0, 1.25, 5.0])
+
+
+# --- acceleration_compatibility and free ends: the same reports as the hand-written bodies ----------
+
+
+def _flow(curve, s0_dot, s0_ddot):
+    """X = Γ(s − s0(t)) at s = s0: X_ss = Γ'', X_ts = −s0_dot Γ'', X_tt = s0_dot² Γ'' − s0_ddot Γ'
+    (differentiating X(s, t) = Γ(s − s0(t)) twice)."""
+    zero = np.zeros_like(s0_dot)
+    d1, d2 = curve.d(zero, 1), curve.d(zero, 2)
+    return {
+        "X_ss": d2,
+        "X_ts": -s0_dot[:, None] * d2,
+        "X_tt": (s0_dot**2)[:, None] * d2 - s0_ddot[:, None] * d1,
+    }
+
+
+class _AcceleratingLariat(exact.Lariat):
+    """The lariat's shape with the flow speeding up, s0 = s_mid − T t − ½ 0.8 t²."""
+
+    def s0(self, t):
+        return exact._quadratic(t, 0.5 * self.length, -self.T, -0.8)
+
+
+class _AcceleratingCayley(exact.Cayley):
+    """Cayley's chain drawn ever faster, s0 = s_mid − v t − ½ 1.3 t²."""
+
+    def s0(self, t):
+        return exact._quadratic(t, 0.5 * self.length, -self.v, -1.3)
+
+
+def _accelerating(motion, sides):
+    """The exact limits of ``motion`` at 9 times with jump.s0_ddot and each side's X_tt, X_ts,
+    X_ss of the flow X = Γ(s − s0(t))."""
+    t = np.linspace(-0.4, 0.4, 9)
+    _, s0_dot, s0_ddot = motion.s0(t)
+    tree = motion.limits(t)
+    tree["jump"]["s0_ddot"] = s0_ddot
+    for label in sides:
+        curve = motion.curves[label] if hasattr(motion, "curves") else motion.curve
+        tree[label].update(_flow(curve, s0_dot, s0_ddot))
+    return tree
+
+
+ACCELERATING = {
+    "lariat": (lambda: _accelerating(exact.Lariat(), ("plus", "minus")), "pass"),
+    "lariat-accelerating": (lambda: _accelerating(_AcceleratingLariat(), ("plus", "minus")), "pass"),
+    # the heap is a reservoir: no second side to match
+    "cayley-accelerating": (lambda: _accelerating(_AcceleratingCayley(), ("plus",)), "n/a"),
+}
+
+
+@pytest.mark.parametrize("name", list(ACCELERATING))
+def test_acceleration_compatibility_of_the_model_is_the_hand_written_one(name):
+    """On the exact lariat (steady and speeding up) and Cayley's accelerating pick-up, the
+    derived string reports acceleration_compatibility (and everything else) as the built-in
+    string does; on the lariat it holds to 1e-12."""
+    make, status = ACCELERATING[name]
+    tree = make()
+    hand, derived = _checked(tree)
+    checks, supplies = _scales(tree, hand.agent)
+    compare_cases(hand, derived, checks, supplies, name)
+    check = derived.check("acceleration_compatibility")
+    assert check.status == status and check.equation == "compatibility"
+    if status == "pass":
+        assert check.max_residual <= 1e-12
+    else:
+        assert check.reason == "the minus side is a reservoir: there is no second side to match"
+
+
+def test_a_wrong_acceleration_fails_the_model_by_the_error():
+    """X_tt+ off by δ (a fit wrong at second order): the residual is |δ| exactly, as for the
+    built-in string, while velocity_compatibility still passes."""
+    tree = _accelerating(_AcceleratingLariat(), ("plus", "minus"))
+    delta = np.random.default_rng(11).normal(scale=1e-3, size=(9, 3))
+    tree["plus"]["X_tt"] = tree["plus"]["X_tt"] + delta
+    hand, derived = _checked(tree)
+    checks, supplies = _scales(tree, hand.agent)
+    compare_cases(hand, derived, checks, supplies, "wrong X_tt")
+    check = derived.check("acceleration_compatibility")
+    assert check.status == "fail"
+    assert check.max_residual == pytest.approx(np.linalg.norm(delta, axis=1).max(), rel=1e-9)
+    assert derived.check("velocity_compatibility").status == "pass"
+
+
+def _voided(path, label, driven):
+    tree = _tree(SAMPLES / path)
+    tree[label] = {"void": True, "driven": True} if driven else {"void": True}
+    tree.pop("supplies", None)  # a declaration would make a free end a driven one
+    if isinstance(tree["jump"].get("agent"), str) and tree["jump"]["agent"] == label:
+        del tree["jump"]["agent"]
+    return tree
+
+
+VOIDED = [
+    ("string-lariat.json", "plus", False),
+    ("string-lariat.json", "minus", True),
+    ("string-peel.json", "minus", False),
+    ("elastica-rolling.json", "plus", False),
+    ("elastica-rolling.json", "minus", True),
+    ("fields-string-fold.npz", "plus", False),
+]
+
+
+@pytest.mark.parametrize(("path", "label", "driven"), VOIDED, ids=[f"{p}-{s}-{d}" for p, s, d in VOIDED])
+def test_free_and_driven_ends_of_the_model_are_the_hand_written_ones(path, label, driven):
+    """A sample with one side made void (free, or driven): the same report, the brackets the
+    material side's one-sided fluxes, at a free end P, W (and the elastica's R) declared zero."""
+    tree = _voided(path, label, driven)
+    hand, derived = _checked(tree)
+    checks, supplies = _scales(tree, hand.agent)
+    compare_cases(hand, derived, checks, supplies, f"{path} {label} void")
+    assert derived.declared["end"] == {
+        "side": label,
+        "kind": "driven" if driven else "free",
+        "vanish": [] if driven else ["P", "R", "W"] if path.startswith("elastica") else ["P", "W"],
+    }
+    assert {c.id: c.status for c in derived.checks}["position"] == "n/a"

@@ -128,6 +128,7 @@ def _model_recipe(body: str, model: str, spec: dict[str, Any]) -> Recipe:
         kink_order=spec["kink_order"],
         indicator=base.indicator,
         scalars=dict(spec["scalars"]),
+        second=dict(spec.get("second", {})),
         family=family,
         label=label,
         body=body,

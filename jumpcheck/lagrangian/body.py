@@ -711,6 +711,7 @@ def model_fields(body: type[ModelBody], recipe: Recipe) -> Block:
         fields["supplies"].inner,
         scalars,
         d.model.reservoir,
+        void=body.void_sides,
     )
 
 

@@ -491,14 +491,27 @@ def test_bad_void_side_exits_2_with_one_line(tmp_path):
     assert lines == [f"{path}: minus.void: at most one side may be void (the other is the material)"]
 
 
-def test_a_model_field_document_refuses_void_sides():
-    """The models' jump documents have no void sides (yet): their field documents say so."""
+def test_a_model_field_document_has_void_sides_too():
+    """A model's field document may end in a free end as the built-in bodies' do. Cut through
+    the stretched lariat at the grid's last node and called free, the end carries the loop's
+    tension (jumpcheck.exact.fields.ExtensibleLariat): the extensible string's momentum flux is
+    sigma X_s / lambda with |X_s| = lambda, so momentum fails by sigma there. With the sample's
+    track the "end" runs through the material at the flow's speed, where sigma X_s / lambda +
+    mu s0_dot X_t = 0 (the lariat's balance): momentum passes, and mass fails (the material
+    vanishes into the void)."""
     from jumpcheck.exact.fields import ExtensibleLariat, sample
 
     tree = sample(ExtensibleLariat(), 40, frames=9)
-    with pytest.raises(JumpcheckError, match="no void sides") as info:
-        jumpcheck.extract({**tree, "plus": {"void": True}})
-    assert info.value.location == "plus.void"
+    fixed = {k: v for k, v in tree.items() if k != "track"}
+    result = jumpcheck.extract({**fixed, "plus": {"void": True}})
+    assert result.tree["plus"] == {"void": True} and result.tree["model"] == tree["model"]
+    np.testing.assert_array_equal(result.tree["jump"]["s0_dot"], 0.0)
+    momentum = jumpcheck.check(result.tree).cases[0].check("momentum")
+    assert momentum.status == "fail"
+    sigma = np.asarray(tree["fields"]["sigma"])[:, -1]
+    np.testing.assert_allclose(momentum.max_residual, np.max(sigma), rtol=1e-3)
+    running = jumpcheck.check(jumpcheck.extract({**tree, "plus": {"void": True}}).tree).cases[0]
+    assert running.check("momentum").status == "pass" and running.check("mass").status == "fail"
 
 
 @pytest.mark.parametrize("suffix", [".json", ".npz"])

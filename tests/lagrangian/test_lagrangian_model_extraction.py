@@ -127,25 +127,18 @@ def test_built_in_models_extract_as_the_hand_written_bodies(name):
     assert derived.tree["body"] == "model" and derived.tree["model"] == tree["body"]
     assert derived.info["body"] == "model" and derived.info["model"] == tree["body"]
     np.testing.assert_array_equal(derived.frames, hand.frames)
-    # the hand-written bodies' documents also carry acceleration_compatibility's limits; a model's
-    # does where its recipe reads the body's "second" limits (then everything is the same)
+    # the hand-written bodies' documents carry acceleration_compatibility's limits, and so does a
+    # model's: its body lists them as "second", as the built-in recipes do
     further = {"string": {"X_tt", "X_ts", "X_ss"}, "elastica": {"X_tt"}}[tree["body"]]
     assert model_body(tree["body"]).extraction_recipe()["second"].keys() == further
     assert hand.info["acceleration"] == {"written": True, "fields": [*sorted(further), "s0_ddot"]}
-    second = recipe_for(model_body(tree["body"])).second
-    if second:
-        assert derived.info["acceleration"] == hand.info["acceleration"]
-        further = set()
-    extra = further | {"s0_ddot"} if further else set()
+    assert set(recipe_for(model_body(tree["body"])).second) == further
+    assert derived.info["acceleration"] == hand.info["acceleration"]
     for block in ("plus", "minus", "jump"):
         want, got = hand.tree[block], derived.tree[block]
-        if "uncertainty" in want:
-            assert extra & set(want) == extra & set(want["uncertainty"])
-            want = _without(want, extra)
         assert list(got) == list(want)
         _same(got, want)
-    adaptive = {side: _without(limits, further) for side, limits in hand.info["adaptive"].items()}
-    assert derived.info["adaptive"] == adaptive and derived.info["track"] == hand.info["track"]
+    assert derived.info["adaptive"] == hand.info["adaptive"] and derived.info["track"] == hand.info["track"]
     # the bulk residual: the derivation's bulk.X on the same fits as the hand-written balance
     assert set(derived.info["bulk_momentum"]) == set(hand.info["bulk_momentum"])
     for side, want in hand.info["bulk_momentum"].items():
@@ -164,14 +157,26 @@ def test_built_in_models_extract_as_the_hand_written_bodies(name):
     hand_case = jumpcheck.check(hand.tree).cases[0]
     derived_case = jumpcheck.check(derived.tree).cases[0]
     assert derived_case.body == f"model:{tree['body']}"
-    # acceleration_compatibility too, where the model's recipe writes its further limits (the
-    # body's extraction_recipe lists them as "second", as the built-in recipes do); else it is n/a
-    accelerated = {"acceleration_compatibility"} if not second else set()
-    assert [(c.id, c.status) for c in derived_case.checks if c.id not in accelerated] == [
-        (c.id, c.status) for c in hand_case.checks if c.id not in accelerated
-    ]
-    if accelerated:
-        assert derived_case.check("acceleration_compatibility").status == "n/a"
+    # acceleration_compatibility included: the model's document carries the same limits
+    assert [(c.id, c.status) for c in derived_case.checks] == [(c.id, c.status) for c in hand_case.checks]
+    heap = any(tree.get(side, {}).get("reservoir") for side in ("plus", "minus"))
+    assert derived_case.check("acceleration_compatibility").status == ("n/a" if heap else "pass")
+
+
+def test_a_models_field_document_with_a_free_end_extracts_as_the_hand_written_body():
+    """The whirled whip's free tip (void plus side) read as the model ``string``: the same
+    one-sided limits, the void side written as such, and the same checks; P = 0 at the tip."""
+    tree = read_tree(str(SAMPLES / "fields-string-whip-tip.npz"))
+    assert tree["plus"]["void"] is True
+    hand = extract(parse(tree))
+    derived = extract(parse(as_model(tree)))
+    assert derived.tree["plus"] == hand.tree["plus"] == {"void": True}
+    _same(derived.tree["minus"], hand.tree["minus"])
+    hand_case = jumpcheck.check(hand.tree).cases[0]
+    derived_case = jumpcheck.check(derived.tree).cases[0]
+    assert [(c.id, c.status) for c in derived_case.checks] == [(c.id, c.status) for c in hand_case.checks]
+    assert derived_case.check("momentum").status == "pass"
+    assert derived_case.check("acceleration_compatibility").status == "n/a"
 
 
 def test_the_bulk_kernels_of_the_built_in_models_are_the_hand_written_balances(rng):

@@ -43,7 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._fit import derivative_powers, polynomials, thin_product, vander
+from ._fit import Field, derivative_powers, polynomials, thin_product, vander
 
 #: candidate gaps and windows, in nodes (roughly geometric, so that a few cover every scale)
 GAPS = (0, 1, 2, 3, 5, 8, 12, 18, 27, 40, 60, 90)
@@ -162,7 +162,7 @@ def uniform(coords: np.ndarray) -> bool:
 
 def scan(
     coords: np.ndarray,
-    values: np.ndarray,
+    values: Field,
     frames: np.ndarray,
     s0: np.ndarray,
     lo: np.ndarray,
@@ -207,7 +207,7 @@ def scan(
 
 def _scan_general(
     coords: np.ndarray,
-    values: np.ndarray,
+    values: Field,
     frames: np.ndarray,
     s0: np.ndarray,
     lo: np.ndarray,
@@ -287,7 +287,7 @@ def _fit_windows(
 
 def _scan_uniform(
     coords: np.ndarray,
-    values: np.ndarray,
+    values: Field,
     frames: np.ndarray,
     s0: np.ndarray,
     lo: np.ndarray,

@@ -28,7 +28,7 @@ direction (:func:`._adapt.correlation`) and written beside δ
 from __future__ import annotations
 
 import numbers
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, TypeAlias, cast
 
@@ -38,7 +38,7 @@ from .._types import Document
 from ..errors import JumpcheckError
 from . import _adapt, _layer
 from ._bulk import bulk_balance, bulk_momentum
-from ._fit import polynomials, time_derivative, time_derivative_shifted
+from ._fit import Field, TimeDerivative, polynomials
 from ._recipes import Recipe, recipe_for
 from ._robust import Robust, place_outliers, robust_track
 from ._speed import Speed, rate
@@ -279,10 +279,10 @@ class Extraction:
 class _Source:
     """A node field to fit in s: values (m, n', c) at ``coords``, optionally time-derived."""
 
-    values: np.ndarray
+    values: Field
     coords: np.ndarray
     #: the same field from a time fit one degree higher (time-truncation estimate)
-    alt: np.ndarray | None = None
+    alt: Field | None = None
     #: a further limit's time-derived field (:func:`second_limits`), fitted in every frame
     #: (:func:`._fit.time_derivative_shifted`), and the interval of s that its own time windows
     #: sweep, (lo, hi) per frame (set where the track is known)
@@ -333,20 +333,13 @@ def _sources(
             values = getattr(f, base)
             if order == 0:
                 sources[key] = _Source(values, f.s, reach=nodes)
-            elif name in recipe.limits:
+            else:  # (a further limit decides no frame: its time fits reach the record's ends)
+                shifted = name not in recipe.limits
                 sources[key] = _Source(
-                    _on_nodes(time_derivative, f.t, values, nodes, half, cfg.time_degree, order),
+                    _on_nodes(f.t, values, nodes, half, cfg.time_degree, order, shifted),
                     f.s,
-                    _on_nodes(time_derivative, f.t, values, nodes, half, cfg.time_degree + 1, order),
-                    reach=nodes,
-                    node0=nodes.start or 0,
-                )
-            else:  # a further limit decides no frame: its time fits reach the record's ends
-                sources[key] = _Source(
-                    _on_nodes(time_derivative_shifted, f.t, values, nodes, half, cfg.time_degree, order),
-                    f.s,
-                    _on_nodes(time_derivative_shifted, f.t, values, nodes, half, cfg.time_degree + 1, order),
-                    shifted=True,
+                    _on_nodes(f.t, values, nodes, half, cfg.time_degree + 1, order, shifted),
+                    shifted=shifted,
                     reach=nodes,
                     node0=nodes.start or 0,
                 )
@@ -366,11 +359,13 @@ def _sources(
 
 
 def _on_nodes(
-    derivative: Callable[..., np.ndarray], t: np.ndarray, values: np.ndarray, nodes: slice, *args: int
-) -> np.ndarray:
-    """A time derivative (:func:`._fit.time_derivative` or its shifted form) of ``values``
-    (m, n, c) at the nodes ``nodes`` only, (m, n', c) (each node's history is its own)."""
-    return derivative(t, values if nodes == slice(None) else values[:, nodes], *args)
+    t: np.ndarray, values: np.ndarray, nodes: slice, half: int, degree: int, order: int, shifted: bool
+) -> TimeDerivative:
+    """A time derivative (:func:`._fit.time_derivative` or, ``shifted``, its shifted form) of
+    ``values`` (m, n, c) at the nodes ``nodes`` only, (m, n', c) (each node's history is its own),
+    computed where it is read (:class:`._fit.TimeDerivative`): per chunk of frames, only at the
+    nodes their windows read, so that memory does not grow with the record."""
+    return TimeDerivative(t, values[:, nodes], half, degree, order, shifted=shifted)
 
 
 def _reach(
@@ -879,7 +874,7 @@ def _detect_layers(
     layered: dict[str, _layer.Profile] = {}
     beyond: dict[str, str] = {}
     for side in limits:
-        prof = _layer.profile(coords, f.sigma[frames], s0[frames], side, h, abs(flux))
+        prof = _layer.profile(coords, f.sigma, s0[frames], side, h, abs(flux), frames)
         if not prof.detected:
             continue
         # (the further limits of acceleration_compatibility decide nothing here)
@@ -1479,9 +1474,7 @@ class _Chosen:
         self.degree = np.array(ladder.degrees)[rec["degree"]]
         self.missing = rec["missing"]
 
-    def derivative(
-        self, k: int, at: np.ndarray | None = None, values: np.ndarray | None = None
-    ) -> np.ndarray:
+    def derivative(self, k: int, at: np.ndarray | None = None, values: Field | None = None) -> np.ndarray:
         """The k-th s-derivative of the chosen fit at ``s0 + at`` (default s0), (F, c)."""
         values = self.src.values if values is None else values
         sign = 1.0 if self.side == "plus" else -1.0

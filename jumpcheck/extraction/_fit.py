@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -263,6 +264,53 @@ def evaluate(poly: Polynomials, k: int, r: np.ndarray, degree: int) -> tuple[np.
     return value, (terms**2).sum(axis=-1)
 
 
+def _time_weights_at(
+    t: np.ndarray, frames: np.ndarray, half: int, degrees: tuple[int, ...], order: int
+) -> tuple[np.ndarray, list[np.ndarray | None]]:
+    """The frames of each of ``frames``' time windows (F, w) (centred where they fit, shifted
+    inwards at the record's ends) and, per degree, the weights of the ``order``-th derivative at
+    the frame over them (F, w), None where the degree is below the order (the derivative is 0)."""
+    m = t.shape[0]
+    w = min(2 * half + 1, m)
+    start = np.clip(frames - half, 0, m - w)
+    idx = start[:, None] + np.arange(w)
+    u = t[idx] - t[frames][:, None]
+    scale = np.abs(u).max(axis=1)
+    scale = np.where(scale > 0, scale, 1.0)
+    weights: list[np.ndarray | None] = []
+    for d in degrees:
+        q = min(d, w - 1)
+        Q, R = np.linalg.qr(vander(u / scale[:, None], q))
+        rows = np.linalg.solve(R, np.swapaxes(Q, 1, 2))
+        weights.append(
+            None if order > q else math.factorial(order) * rows[:, order] / scale[:, None] ** order
+        )
+    return idx, weights
+
+
+#: history values gathered at once by :func:`_apply_weights` (memory bound of a read, 8 MB)
+HISTORY_BUDGET = 1 << 20
+
+
+def _apply_weights(
+    A: np.ndarray, idx: np.ndarray, weights: list[np.ndarray | None], nodes: np.ndarray, rows: int = 0
+) -> list[np.ndarray]:
+    """Per weights of :func:`_time_weights_at`, the weighted sums over the time windows ``idx``
+    (F, w) of ``A`` (m, n, c) at the nodes ``nodes`` (F, J): (F, J, c) each (zero for None); the
+    histories are gathered in chunks of ``rows`` frames (default: within HISTORY_BUDGET)."""
+    F, J = nodes.shape
+    c = A.shape[2]
+    rows = rows or max(1, HISTORY_BUDGET // max(idx.shape[1] * J * c, 1))
+    outs = [np.zeros((F, J, c)) if wt is None else np.empty((F, J, c)) for wt in weights]
+    for a in range(0, F, rows):  # chunks of frames: a loop over blocks, not samples
+        b = slice(a, a + rows)
+        history = A[idx[b][:, :, None], nodes[b][:, None, :]]
+        for wt, out in zip(weights, outs, strict=True):
+            if wt is not None:
+                out[b] = np.einsum("fl,fljc->fjc", wt[b], history)
+    return outs
+
+
 def node_time_derivative(
     t: np.ndarray,
     A: np.ndarray,
@@ -278,30 +326,61 @@ def node_time_derivative(
     Returns (F, J, c); the histories are gathered in chunks of frames. ``degree`` may be a tuple
     of degrees: then a tuple of results, from one gathering of the histories."""
     degrees = degree if isinstance(degree, tuple) else (degree,)
-    m = A.shape[0]
-    w = min(2 * half + 1, m)
-    start = np.clip(frames - half, 0, m - w)
-    idx = start[:, None] + np.arange(w)
-    u = t[idx] - t[frames][:, None]
-    scale = np.abs(u).max(axis=1)
-    scale = np.where(scale > 0, scale, 1.0)
-    weights = []
-    for d in degrees:
-        q = min(d, w - 1)
-        V = vander(u / scale[:, None], q)
-        Q, R = np.linalg.qr(V)
-        rows = np.linalg.solve(R, np.swapaxes(Q, 1, 2))
-        weights.append(
-            None if order > q else math.factorial(order) * rows[:, order] / scale[:, None] ** order
-        )
-    outs = [
-        np.zeros((*nodes.shape, A.shape[2])) if wt is None else np.empty((*nodes.shape, A.shape[2]))
-        for wt in weights
-    ]
-    for a in range(0, frames.size, 256):
-        b = slice(a, a + 256)
-        history = A[idx[b][:, :, None], nodes[b][:, None, :]]
-        for wt, out in zip(weights, outs, strict=True):
-            if wt is not None:
-                out[b] = np.einsum("fl,fljc->fjc", wt[b], history)
+    idx, weights = _time_weights_at(t, frames, half, degrees, order)
+    outs = _apply_weights(A, idx, weights, nodes, rows=256)
     return tuple(outs) if isinstance(degree, tuple) else outs[0]
+
+
+class TimeDerivative:
+    """:func:`time_derivative` of ``A`` (m, n, c) (with ``shifted``, :func:`time_derivative_shifted`)
+    computed where it is read, not stored: indexed like the (m, n, c) array it stands for, by
+    ``[frames, nodes]`` (integer arrays that broadcast, or a slice of nodes) and optionally a
+    component, each read computes the frames and nodes it reads only (its histories gathered
+    within HISTORY_BUDGET), so that memory does not grow with the record. The values are those
+    of the stored derivative, bit for bit (the same weights, each frame's sum alike)."""
+
+    def __init__(self, t: np.ndarray, A: np.ndarray, half: int, degree: int, order: int, *, shifted: bool):
+        m = A.shape[0]
+        self.A = A
+        self.shape: tuple[int, ...] = tuple(A.shape)
+        self.ndim = 3
+        frames = np.arange(m)
+        self._idx, weights = _time_weights_at(t, frames, half, (degree,), order)
+        self._weights = weights
+        length = 2 * half + 1
+        # where the stored derivative is NaN: no window fits; unshifted, also the ends' frames
+        self._nan = np.full(m, m < length) if shifted else (frames < half) | (frames >= m - half)
+
+    def _read(self, frames: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+        """At ``frames`` (F,) and, in each, ``nodes`` (F, J): (F, J, c)."""
+        idx = self._idx[frames]
+        weights = [None if wt is None else wt[frames] for wt in self._weights]
+        out = _apply_weights(self.A, idx, weights, nodes)[0]
+        out[self._nan[frames]] = np.nan
+        return out
+
+    def __getitem__(self, key: Any) -> np.ndarray:
+        key = key if isinstance(key, tuple) else (key,)
+        m, n = self.shape[:2]
+        which, at = key[0], key[1] if len(key) > 1 else slice(None)
+        frames = np.arange(m)[which] if isinstance(which, slice) else np.asarray(which)
+        if isinstance(at, slice):
+            nodes = np.arange(n)[at]
+            flat = frames.reshape(-1)
+            out = self._read(flat, np.broadcast_to(nodes, (flat.size, nodes.size)))
+            out = out.reshape(*frames.shape, nodes.size, self.shape[2])
+        else:
+            f, j = np.broadcast_arrays(frames, np.asarray(at))
+            shape = f.shape
+            f2 = f.reshape(-1, shape[-1] if f.ndim else 1)
+            j2 = j.reshape(f2.shape)
+            if (f2 == f2[:, :1]).all():  # one frame per row: the rows' nodes read together
+                out = self._read(f2[:, 0], j2)
+            else:
+                out = self._read(f2.reshape(-1), j2.reshape(-1, 1))
+            out = out.reshape(*shape, self.shape[2])
+        return out[(Ellipsis, *key[2:])] if len(key) > 2 else out
+
+
+#: a node field (m, n, c): stored, or a time derivative computed where it is read
+Field = np.ndarray | TimeDerivative

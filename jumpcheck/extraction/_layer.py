@@ -70,27 +70,65 @@ class Profile:
         return self.jitter / self.scale
 
 
+#: frames read at once by :func:`profile` (its memory does not grow with the record)
+CHUNK = 1024
+
+
+def _running(total: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """``total`` plus the sum of ``rows`` over frames, added in the order one sum over all the
+    frames adds them (each row in turn, the total first): a sum in chunks, bit for bit the same."""
+    return np.nansum(np.concatenate([total[None], rows]), axis=0)
+
+
+def _sums(
+    coords: np.ndarray, sigma: np.ndarray, s0: np.ndarray, sign: float, h: float, frames: np.ndarray
+) -> tuple[np.ndarray, ...]:
+    """Per distance 0 … FARTHEST − 1 from the front: the frames that reach it, the sum of the
+    tension there, the number of frame-to-frame steps and the sum of their squares; read in
+    chunks of CHUNK frames (the row before each chunk carried over for the steps)."""
+    k = sigma.shape[1]
+    J = FARTHEST
+    count = np.zeros(J, dtype=np.int64)
+    pairs = np.zeros(J, dtype=np.int64)
+    total, step2 = np.zeros(J), np.zeros(J)
+    last = None
+    for a in range(0, frames.size, CHUNK):  # chunks of frames: a loop over blocks, not samples
+        at = s0[a : a + CHUNK, None] + sign * (np.arange(J)[None, :] + 0.5) * h
+        idx = np.searchsorted(coords, at)
+        if sign < 0:
+            idx = idx - 1
+        ok = (idx >= 0) & (idx < k) & np.isfinite(at)
+        values = np.where(ok, sigma[frames[a : a + CHUNK, None], np.clip(idx, 0, k - 1)], np.nan)
+        count += ok.sum(axis=0)
+        total = _running(total, values)
+        with np.errstate(invalid="ignore"):
+            step = np.diff(values if last is None else np.concatenate([last, values]), axis=0)
+        pairs += np.isfinite(step).sum(axis=0)
+        step2 = _running(step2, step**2)
+        last = values[-1:]
+    return count, total, pairs, step2
+
+
 def profile(
-    coords: np.ndarray, sigma: np.ndarray, s0: np.ndarray, side: str, h: float, flux: float
+    coords: np.ndarray,
+    sigma: np.ndarray,
+    s0: np.ndarray,
+    side: str,
+    h: float,
+    flux: float,
+    frames: np.ndarray | None = None,
 ) -> Profile:
     """The tension's profile on ``side`` of the front: ``sigma`` (F, k) at ``coords`` (k,) in the
     frames whose front is at ``s0`` (F,), node spacing ``h``; ``flux`` the momentum flux
-    ``mu s0_dot²`` (a floor of the scale, for a side whose tension vanishes)."""
-    F, k = sigma.shape
+    ``mu s0_dot²`` (a floor of the scale, for a side whose tension vanishes). With ``frames``
+    (F,), ``sigma`` is the whole record's (m, k) and its rows ``frames`` are read."""
+    frames = np.arange(sigma.shape[0]) if frames is None else frames
+    F = frames.size
     sign = 1.0 if side == "plus" else -1.0
-    J = FARTHEST
-    at = s0[:, None] + sign * (np.arange(J)[None, :] + 0.5) * h
-    idx = np.searchsorted(coords, at)
-    if side == "minus":
-        idx = idx - 1
-    ok = (idx >= 0) & (idx < k) & np.isfinite(at)
-    values = np.where(ok, sigma[np.arange(F)[:, None], np.clip(idx, 0, k - 1)], np.nan)
-    count = ok.sum(axis=0)
+    count, total, pairs, step2 = _sums(coords, sigma, s0, sign, h, frames)
     with np.errstate(invalid="ignore", divide="ignore"):
-        mean = np.nansum(values, axis=0) / np.maximum(count, 1)
-        step = np.diff(values, axis=0)
-        pairs = np.isfinite(step).sum(axis=0)
-        jitter = np.sqrt(np.nansum(step**2, axis=0) / np.maximum(2 * pairs, 1))
+        mean = total / np.maximum(count, 1)
+        jitter = np.sqrt(step2 / np.maximum(2 * pairs, 1))
     enough = (count >= max(REACHED * F, 8)) & (pairs >= 4)
     if not enough.any():
         return Profile(count, mean, jitter, 1.0, 0.0, 0)

@@ -10,7 +10,15 @@ import pytest
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.fields import Fold, Helix, Lariat, frame, sample
 from jumpcheck.extraction import Settings, parse_frames, promised_order
-from jumpcheck.extraction._fit import derivative_powers, fit, polynomials, time_derivative, vander
+from jumpcheck.extraction._fit import (
+    TimeDerivative,
+    derivative_powers,
+    fit,
+    polynomials,
+    time_derivative,
+    time_derivative_shifted,
+    vander,
+)
 from jumpcheck.extraction._track import guess, track
 
 
@@ -83,6 +91,30 @@ def test_time_derivative_of_a_polynomial_history_is_exact():
     quartic = time_derivative(t, A, 3, 4, 1)
     np.testing.assert_allclose(quartic[3:-3, 1, 0], 3 * np.cos(3 * t[3:-3]), rtol=1e-5)
     assert np.abs(first[3:-3, 1, 0] - 3 * np.cos(3 * t[3:-3])).max() > 1e-4
+
+
+@pytest.mark.parametrize("shifted", [False, True])
+@pytest.mark.parametrize(("degree", "order"), [(4, 1), (5, 1), (4, 2)])
+def test_a_time_derivative_read_where_needed_is_the_stored_one(shifted, degree, order, monkeypatch):
+    """:class:`TimeDerivative` computes only the frames and nodes it is asked for, in chunks; each
+    kind of read gives the stored derivative's numbers bit for bit, whatever the chunk."""
+    rng = np.random.default_rng(27)
+    m, n, half = 90, 40, 7
+    t = np.cumsum(rng.uniform(0.5, 1.5, m)) * 0.01
+    A = rng.standard_normal((m, n + 10, 3))[:, 5 : 5 + n]  # a view, as the reachable nodes are
+    stored = (time_derivative_shifted if shifted else time_derivative)(t, A, half, degree, order)
+    lazy = TimeDerivative(t, A, half, degree, order, shifted=shifted)
+    assert lazy.shape == stored.shape
+    frames = np.sort(rng.choice(m, 30, replace=False))
+    frames[:2] = (0, m - 1)  # the record's ends: shifted windows, or none
+    nodes = rng.integers(0, n, (30, 12))
+    for rows in (1 << 20, 1, 7):  # the whole read at once, frame by frame, in chunks of 7 frames
+        monkeypatch.setattr("jumpcheck.extraction._fit.HISTORY_BUDGET", rows * 15 * 12 * 3)
+        np.testing.assert_array_equal(lazy[frames[:, None], nodes], stored[frames[:, None], nodes])
+    np.testing.assert_array_equal(lazy[frames, 3:31], stored[frames, 3:31])
+    np.testing.assert_array_equal(lazy[:, 0, 0], stored[:, 0, 0])
+    np.testing.assert_array_equal(lazy[half, nodes[0]], stored[half, nodes[0]])
+    assert np.isnan(lazy[0, :2]).all() != shifted  # unshifted: no window at the record's ends
 
 
 def test_helix_derivatives_and_frame():

@@ -50,6 +50,25 @@ def test_the_profile_against_an_explicit_loop():
     assert quiet.thickness == 0.0 and not quiet.detected
 
 
+def test_the_profile_in_chunks_of_frames_is_the_same_bit_for_bit(monkeypatch):
+    """The profile reads the record in chunks of frames (memory bounded); its sums are added in
+    the order of one sum over all frames, so that no number changes with the chunk."""
+    rng = np.random.default_rng(51)
+    F, k, h = 70, 300, 0.01
+    coords = h * (np.arange(k) + 0.5)
+    s0 = 0.3 + 0.004 * np.arange(F)
+    sigma = 1.0 + 0.3 * rng.standard_normal((F + 5, k))
+    frames = np.arange(3, F + 3)
+    whole = profile(coords, sigma[frames], s0, "minus", h, 0.0)
+    for chunk in (1, 8, 69):
+        monkeypatch.setattr("jumpcheck.extraction._layer.CHUNK", chunk)
+        part = profile(coords, sigma, s0, "minus", h, 0.0, frames)
+        for name in ("count", "mean", "jitter"):
+            np.testing.assert_array_equal(getattr(part, name), getattr(whole, name))
+        assert (part.scale, part.reach, part.contrast) == (whole.scale, whole.reach, whole.contrast)
+        assert part.thickness == whole.thickness or (np.isnan(part.thickness) and np.isnan(whole.thickness))
+
+
 def _E(result):
     E = jumpcheck.check(result.tree, per_sample=True).cases[0].supplies["E"]
     return np.asarray(E.values), np.asarray(E.uncertainty_values), float(E.stderr)

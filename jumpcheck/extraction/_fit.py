@@ -290,6 +290,8 @@ def _time_weights_at(
 
 #: history values gathered at once by :func:`_apply_weights` (memory bound of a read, 8 MB)
 HISTORY_BUDGET = 1 << 20
+#: consecutive frames that :class:`TimeDerivative` reads as one slab of the record
+RUN = 4
 
 
 def _apply_weights(
@@ -352,11 +354,46 @@ class TimeDerivative:
         self._nan = np.full(m, m < length) if shifted else (frames < half) | (frames >= m - half)
 
     def _read(self, frames: np.ndarray, nodes: np.ndarray) -> np.ndarray:
-        """At ``frames`` (F,) and, in each, ``nodes`` (F, J): (F, J, c)."""
-        idx = self._idx[frames]
-        weights = [None if wt is None else wt[frames] for wt in self._weights]
-        out = _apply_weights(self.A, idx, weights, nodes)[0]
+        """At ``frames`` (F,) and, in each, ``nodes`` (F, J): (F, J, c), from the rows of the
+        frames read over the range of nodes read (:meth:`_rows`)."""
+        F, J = nodes.shape
+        if not (F and J):
+            return np.empty((F, J, self.shape[2]))
+        lo, hi = int(nodes.min()), int(nodes.max()) + 1
+        unique, inverse = np.unique(frames, return_inverse=True)
+        out = self._rows(unique, lo, hi)[inverse.reshape(-1, 1), nodes - lo]
         out[self._nan[frames]] = np.nan
+        return out
+
+    def _rows(self, frames: np.ndarray, lo: int, hi: int) -> np.ndarray:
+        """At the sorted ``frames`` and nodes ``lo:hi``, (F, hi - lo, c). A run of consecutive
+        centred frames is one slab of the record, its windows a view (:func:`time_derivative`'s
+        sum); the record's ends and isolated frames gather their own windows."""
+        m = self.shape[0]
+        half = self._idx.shape[1] // 2
+        wt = self._weights[0]
+        out = np.zeros((frames.size, hi - lo, self.shape[2]))
+        if wt is None:
+            return out
+        # runs of at least RUN consecutive centred frames, each within the history budget
+        centred = (frames >= half) & (frames < m - half) & (self._idx.shape[1] == 2 * half + 1)
+        cut = np.flatnonzero((np.diff(frames) != 1) | ~centred[1:] | ~centred[:-1]) + 1
+        starts, stops = np.concatenate([[0], cut]), np.concatenate([cut, [frames.size]])
+        per = max(RUN, HISTORY_BUDGET // max((hi - lo) * self.shape[2] * (2 * half + 1), 1))
+        slab = np.zeros(frames.size, dtype=bool)
+        for a, b in zip(starts, stops, strict=True):  # runs and chunks of frames, not samples
+            if b - a < RUN or not centred[a]:
+                continue
+            slab[a:b] = True
+            for c in range(a, b, per):
+                d = min(c + per, b)
+                f0, f1 = frames[c] - half, frames[d - 1] + half + 1
+                windows = np.lib.stride_tricks.sliding_window_view(self.A[f0:f1, lo:hi], 2 * half + 1, axis=0)
+                out[c:d] = np.einsum("jl,j...l->j...", wt[frames[c:d]], windows)
+        rest = np.flatnonzero(~slab)
+        if rest.size:
+            nodes = np.broadcast_to(np.arange(lo, hi), (rest.size, hi - lo))
+            out[rest] = _apply_weights(self.A, self._idx[frames[rest]], [wt[frames[rest]]], nodes)[0]
         return out
 
     def __getitem__(self, key: Any) -> np.ndarray:

@@ -107,10 +107,12 @@ def test_a_time_derivative_read_where_needed_is_the_stored_one(shifted, degree, 
     assert lazy.shape == stored.shape
     frames = np.sort(rng.choice(m, 30, replace=False))
     frames[:2] = (0, m - 1)  # the record's ends: shifted windows, or none
-    nodes = rng.integers(0, n, (30, 12))
+    nodes = rng.integers(0, n - 10, (30, 12))
     for rows in (1 << 20, 1, 7):  # the whole read at once, frame by frame, in chunks of 7 frames
         monkeypatch.setattr("jumpcheck.extraction._fit.HISTORY_BUDGET", rows * 15 * 12 * 3)
         np.testing.assert_array_equal(lazy[frames[:, None], nodes], stored[frames[:, None], nodes])
+        run = np.arange(2, m - 2)[:, None]  # consecutive frames: read as slabs of the record
+        np.testing.assert_array_equal(lazy[run, nodes[:1] + run // 9], stored[run, nodes[:1] + run // 9])
     np.testing.assert_array_equal(lazy[frames, 3:31], stored[frames, 3:31])
     np.testing.assert_array_equal(lazy[:, 0, 0], stored[:, 0, 0])
     np.testing.assert_array_equal(lazy[half, nodes[0]], stored[half, nodes[0]])

@@ -1,4 +1,5 @@
-"""Renamed import paths, kept for one release: ``jumpcheck.extract`` → :mod:`jumpcheck.extraction`.
+"""Renamed import paths, kept for one release: ``jumpcheck.extract`` → :mod:`jumpcheck.extraction`,
+``jumpcheck.lagrangian.derive`` → :mod:`jumpcheck.lagrangian.derivation`.
 
 The field-extraction package was called ``jumpcheck.extract`` and was itself
 callable; it is now :mod:`jumpcheck.extraction`, and ``jumpcheck.extract`` is
@@ -12,6 +13,14 @@ the plain function :func:`jumpcheck.api.extract`. A finder on
   did);
 - ``import jumpcheck.extract._extract`` (and every other submodule) gives the
   very module of :mod:`jumpcheck.extraction`.
+
+The module ``jumpcheck.lagrangian.derive`` had the name of the function
+:func:`jumpcheck.lagrangian.derive` that the package exports, so importing the
+module replaced the function on the package (the import system sets a
+submodule as its parent's attribute). The module is now
+:mod:`jumpcheck.lagrangian.derivation`; its old path gives a callable alias in
+the same way, so ``jumpcheck.lagrangian.derive`` stays callable whatever has
+been imported.
 """
 
 from __future__ import annotations
@@ -26,32 +35,40 @@ from typing import Any
 
 __all__ = ["RENAMED", "install"]
 
-#: old package path → new package path
-RENAMED = {"jumpcheck.extract": "jumpcheck.extraction"}
-#: the function that calling the old package calls (and its attribute ``extract``)
-_FUNCTION = ("jumpcheck.api", "extract")
+#: old module path → new module path
+RENAMED = {
+    "jumpcheck.extract": "jumpcheck.extraction",
+    "jumpcheck.lagrangian.derive": "jumpcheck.lagrangian.derivation",
+}
+#: the function that calling an old module calls (and its attribute of the same name)
+_FUNCTIONS = {
+    "jumpcheck.extract": ("jumpcheck.api", "extract"),
+    "jumpcheck.lagrangian.derive": ("jumpcheck.lagrangian.derivation", "derive"),
+}
 
 
 class _CallableAlias(ModuleType):
-    """The old ``jumpcheck.extract`` package: :mod:`jumpcheck.extraction`'s names, and callable."""
+    """An old module path: the new module's names, and callable as the function it was named
+    after (``jumpcheck.extract``, ``jumpcheck.lagrangian.derive``)."""
 
     _target: str
 
     def __getattr__(self, name: str) -> Any:
-        if name == _FUNCTION[1]:
-            return _function()
+        if name == _FUNCTIONS[self.__name__][1]:
+            return _function(self.__name__)
         return getattr(importlib.import_module(self._target), name)
 
     def __dir__(self) -> list[str]:
-        names = set(dir(importlib.import_module(self._target))) | {_FUNCTION[1]}
+        names = set(dir(importlib.import_module(self._target))) | {_FUNCTIONS[self.__name__][1]}
         return sorted(set(super().__dir__()) | names)
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
-        return _function()(*args, **kwargs)
+        return _function(self.__name__)(*args, **kwargs)
 
 
-def _function() -> Any:
-    return getattr(importlib.import_module(_FUNCTION[0]), _FUNCTION[1])
+def _function(old: str) -> Any:
+    module, name = _FUNCTIONS[old]
+    return getattr(importlib.import_module(module), name)
 
 
 class _AliasFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):

@@ -37,7 +37,7 @@ __all__ = [
 if TYPE_CHECKING:
     from ..kernels._jump import Term, jump
     from .codegen import Kernels, kernels
-    from .derive import Derivation, derive
+    from .derivation import Derivation, derive
     from .document import document_block
     from .loader import load_model
     from .model import Model, dot, norm
@@ -49,8 +49,8 @@ _LAZY = {
     "jump": "..kernels._jump",
     "Kernels": "codegen",
     "kernels": "codegen",
-    "Derivation": "derive",
-    "derive": "derive",
+    "Derivation": "derivation",
+    "derive": "derivation",
     "document_block": "document",
     "load_model": "loader",
     "Model": "model",

@@ -1,5 +1,5 @@
 """The engine's body for a model: a :class:`~jumpcheck.bodies._base.Body` made at run time
-from a :class:`~jumpcheck.lagrangian.derive.Derivation`.
+from a :class:`~jumpcheck.lagrangian.derivation.Derivation`.
 
 Everything the hand-written bodies declare by hand is read off the derivation:
 
@@ -57,7 +57,7 @@ from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
 from ..tolerances import ATOL, RTOL
 from .builtin import BUILTIN
 from .codegen import Compiled, kernels
-from .derive import Derivation, derive, inputs
+from .derivation import Derivation, derive, inputs
 from .document import (
     acceleration_checks,
     acceleration_side_fields,
@@ -166,7 +166,7 @@ def _acceleration_row(check: str, field: str, jets: tuple[str, ...]) -> CheckInf
 def _with_accelerations(d: Derivation, rows: list[CheckInfo]) -> list[CheckInfo]:
     """``rows`` with each continuous field's acceleration_compatibility after its rate
     compatibility (the position's after ``velocity_compatibility``, as in the built-in bodies)."""
-    from .derive import continuity_ids
+    from .derivation import continuity_ids
 
     out = list(rows)
     for check, field, jets in acceleration_checks(d):

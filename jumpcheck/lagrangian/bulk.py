@@ -32,7 +32,7 @@ import sympy as sp
 from ..errors import JumpcheckError
 from .calculus import Calculus
 from .codegen import compile_conditions
-from .derive import Condition, Derivation, inputs
+from .derivation import Condition, Derivation, inputs
 from .model import Vec, gram_info, parse_jet
 
 #: the condition of the position's bulk equation

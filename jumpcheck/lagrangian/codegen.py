@@ -38,7 +38,7 @@ from sympy.printing.numpy import NumPyPrinter
 
 from ..errors import JumpcheckError
 from ..kernels._jump import Jump, Term, jump
-from .derive import Condition, Derivation, derive
+from .derivation import Condition, Derivation, derive
 from .model import GramInfo, Law, Model, Vec, gram, gram_info, parse_jet
 
 

@@ -20,7 +20,7 @@ from ..formats._base import document_block as _document_block
 from ..formats._spec import Block, Field, array
 from ..formats.string import JUMP
 from ..quantities import R, SupplyInfo, with_supplies
-from .derive import Derivation
+from .derivation import Derivation
 from .model import jet_name, parse_jet
 
 _SUPERSCRIPT = {2: "²", 3: "³", 4: "⁴"}

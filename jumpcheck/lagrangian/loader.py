@@ -137,7 +137,7 @@ def _file_model(key: tuple[str, float], text: str) -> Any:
 def _derived(model: Any) -> Any:
     """The model, once its derivation is done (within the bounds of :mod:`.bounds`)."""
     from .bounds import deadline
-    from .derive import derive
+    from .derivation import derive
 
     try:
         with deadline("the derivation", model.source, "density"):

@@ -16,7 +16,7 @@ import sympy as sp
 from .model import S0_DOT, Model, Vec, dot
 
 if TYPE_CHECKING:
-    from .derive import Condition
+    from .derivation import Condition
 
 
 def _v(name: str) -> Vec:

@@ -11,7 +11,7 @@ from typing import Any
 import sympy as sp
 
 from .calculus import Calculus
-from .derive import Condition, Derivation, continuity_ids, derive
+from .derivation import Condition, Derivation, continuity_ids, derive
 from .document import acceleration_checks, acceleration_side_fields
 from .model import S0_DOT, Model, Vec, gram_info, parse_jet
 from .paper import bulk_label

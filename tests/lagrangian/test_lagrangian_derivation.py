@@ -11,7 +11,7 @@ from __future__ import annotations
 import sympy as sp
 
 from jumpcheck.lagrangian import load_model
-from jumpcheck.lagrangian.derive import derive
+from jumpcheck.lagrangian.derivation import derive
 from jumpcheck.lagrangian.model import Vec
 from tests.helpers.lagrangian import components, is_zero, vec
 

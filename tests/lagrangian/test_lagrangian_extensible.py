@@ -33,7 +33,7 @@ import sympy as sp
 
 from jumpcheck.errors import JumpcheckError
 from jumpcheck.lagrangian import equations_text, jump, kernels, load_model
-from jumpcheck.lagrangian.derive import derive
+from jumpcheck.lagrangian.derivation import derive
 from tests.helpers.lagrangian import components, is_zero, mean_energy, vec
 
 HARDENING = textwrap.dedent(

@@ -23,7 +23,7 @@ from jumpcheck.lagrangian import (
     kernels,
     load_model,
 )
-from jumpcheck.lagrangian.derive import derive
+from jumpcheck.lagrangian.derivation import derive
 from tests.helpers import ROOT
 from tests.helpers.lagrangian import components, is_zero, mean_energy, vec
 

@@ -134,3 +134,40 @@ assert "extract" in dir(jumpcheck) and "extraction" not in jumpcheck.__all__
         [sys.executable, "-W", "error", "-c", code], cwd=ROOT, capture_output=True, text=True
     )
     assert done.returncode == 0, done.stderr
+
+
+def test_the_lagrangian_derive_function_survives_its_modules_import():
+    """``jumpcheck.lagrangian.derive`` is the function, whatever has been imported: the module
+    that defines it is ``jumpcheck.lagrangian.derivation`` (importing a submodule named
+    ``derive`` used to bind the module over the function on the package)."""
+    code = """
+import types
+import jumpcheck.lagrangian as lagrangian
+import jumpcheck.lagrangian.body, jumpcheck.lagrangian.derivation
+from jumpcheck.lagrangian import derive
+assert not isinstance(derive, types.ModuleType), derive
+assert lagrangian.derive is jumpcheck.lagrangian.derivation.derive
+"""
+    done = subprocess.run(
+        [sys.executable, "-W", "error", "-c", code], cwd=ROOT, capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+
+
+def test_the_old_derive_module_path_warns_and_stays_callable():
+    code = """
+import warnings
+from jumpcheck.lagrangian.derivation import derive, Derivation
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    from jumpcheck.lagrangian.derive import derive as old, Derivation as old_class
+assert [w.category for w in caught] == [DeprecationWarning], caught
+assert "jumpcheck.lagrangian.derive is renamed jumpcheck.lagrangian.derivation" in str(caught[0].message)
+assert old is derive and old_class is Derivation
+import jumpcheck.lagrangian as lagrangian
+# the old module binds itself on the package, and it calls the function
+model = lagrangian.load_model("string")
+assert isinstance(lagrangian.derive(model), Derivation)
+"""
+    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Any
 
 from .containers import directories, suffixes
 from .documents import Loader
-from .engine import Options, check_document
+from .engine import Options, check_document, check_together
 from .errors import JumpcheckError, internal, internal_errors
 from .readers import STDIN
 from .report import CaseReport, InputError, Report
@@ -195,14 +195,20 @@ def _run(
     total = len(paths)
     workers = min(worker_count(jobs), total)
     if workers <= 1:
-        for done, path in enumerate(paths, 1):
-            result = check_file(path, options, loader)
-            if progress:
-                progress(done, total)
-            yield result
+        done = 0
+        for start in range(0, total, SERIAL_FILES):
+            task = paths[start : start + SERIAL_FILES]
+            for result in check_files(task, options, loader):
+                done += 1
+                if progress:
+                    progress(done, total)
+                yield result
         return
     yield from _run_pool(paths, options, loader, workers, progress)
 
+
+#: files checked together in a serial run (read, then checked: :func:`check_files`)
+SERIAL_FILES = 256
 
 #: files per task of a worker pool at most: a task's cost (pickling the options and the
 #: loader, a round trip through the pool's queues) is paid once for its files, while a batch
@@ -226,8 +232,41 @@ def _tasks(paths: list[str], workers: int) -> list[list[str]]:
 
 
 def check_files(paths: list[str], options: Options, loader: Loader) -> list[CaseReport | InputError]:
-    """The results of several files, in order (one task of a worker pool)."""
-    return [check_file(path, options, loader) for path in paths]
+    """The results of several files, in order (a task of a worker pool, or of a serial run):
+    each file is read on its own (one that fails is an InputError and changes no other's
+    result); small documents of one layout are then checked together
+    (:func:`jumpcheck.engine.check_together`), each report exactly the one :func:`check_file`
+    gives."""
+    loaded = [_read(path, loader) for path in paths]
+    documents = [item for item in loaded if not isinstance(item, InputError)]
+    checked = iter(check_together(documents, options) if documents else [])
+    results: list[CaseReport | InputError] = []
+    for path, item in zip(paths, loaded, strict=True):
+        if isinstance(item, InputError):
+            results.append(item)
+            continue
+        report = next(checked)
+        results.append(report if report is not None else _check_loaded(path, *item, options))
+    return results
+
+
+def _read(path: str, loader: Loader) -> tuple[Any, str] | InputError:
+    """A file's validated document and source label, or the InputError that says why not."""
+    try:
+        with internal_errors(path):
+            document: tuple[Any, str] = loader(path)
+            return document
+    except JumpcheckError as err:
+        return InputError(path, err.with_source(path).located())
+
+
+def _check_loaded(path: str, document: Any, source: str, options: Options) -> CaseReport | InputError:
+    """:func:`check_file` of a document read already."""
+    try:
+        with internal_errors(path):
+            return check_document(document, source, options)
+    except JumpcheckError as err:
+        return InputError(path, err.with_source(path).located())
 
 
 def _run_pool(

@@ -25,10 +25,10 @@ from ._case import first_given as _first
 from ._memory import release
 from ._types import Document
 from .bodies import Body, for_document
-from .bodies._base import Partial, components, rows, take
+from .bodies._base import Partial, boosting, components, concatenate, layout, rows, take
 from .bodies._base import sample_coordinate as _coordinate
 from .errors import JumpcheckError
-from .kernels._jump import Jump, deviation, magnitude
+from .kernels._jump import Jump, deviation, dot, magnitude, norm
 from .kernels.supplies import Kinematics, release_rate
 from .quantities import CheckInfo, SupplyInfo, resolve
 from .report import CaseReport, CheckVerdict, Status, SupplyStats, plain
@@ -1498,6 +1498,339 @@ def _merge_comparison(a: _C | None, b: _C | None) -> _C | None:
     return out
 
 
+# ---- small documents checked together: their samples stacked in one evaluation, then split ----
+
+#: documents of fewer samples than this (one fixed block) are checked together: each is one
+#: chunk and one block of the means, and every one of its samples is boosted and rotated
+#: (docs/reference/spec.md §4), so stacking changes no choice of samples
+_TOGETHER_BELOW = _BLOCK
+
+
+def _stack_key(case: _Case) -> tuple[Any, ...] | None:
+    """What cases must share to be evaluated together (None: the case is checked alone): the
+    body and the plan of checks, the number of samples, the state's layout (its fields, shapes
+    and broadcast values), the tolerances, the agent, passivity, the declared supplies' names
+    and shapes, and the boosts' count. Measured data, records, lines along a sheet, material
+    coordinates and per-sample output are checked alone."""
+    body, n, options = case.body, case.n, case.options
+    if not (body.stackable and 2 <= n < _TOGETHER_BELOW) or options.per_sample or case.span is not None:
+        return None
+    if case.measured or case.propagation is not None or case.over_record or case.bulk is not None:
+        return None
+    if case.coordinates is not None or body.line_element(case.state) is not None:
+        return None
+    if any(not isinstance(v, str) for v in case.from_record.values()):
+        return None
+    state = layout(case.state, n)
+    if state is None:
+        return None
+    ids = [c.id for c in case.plan.infos] + ["galilean", "rotation"]
+    declared = tuple((k, np.shape(v)[1:], np.shape(v)[0] == 1) for k, v in sorted(case.declared.items()))
+    key = (
+        body,
+        id(case.plan),  # plans are cached: one object per body, void side and choice of checks
+        n,
+        state,
+        tuple(case.tolerances.for_check(i) for i in ids),
+        case.agent,
+        case.passive,
+        declared,
+        tuple(sorted(case.implied)),
+        None if case.galilean is None else len(case.galilean.boosts),
+        case.rotation is not None,
+    )
+    try:
+        hash(key)
+    except TypeError:  # a state field that is no array, state or plain value
+        return None
+    return key
+
+
+def check_together(items: list[tuple[Document, str]], options: Options) -> list[CaseReport | None]:
+    """The CaseReport of each validated document, small documents of one layout evaluated
+    together (:func:`_stack_key`): their samples are concatenated, evaluated once with their
+    boosts and rotation, and every per-sample result is split back into each document's own
+    accumulators, which give exactly the report :func:`check_document` gives. None for a
+    document to be checked alone (by :func:`check_document`, which then reports its error if
+    it has one): one that cannot be set up, or whose group's evaluation fails."""
+    out: list[CaseReport | None] = [None] * len(items)
+    groups: dict[tuple[Any, ...], list[tuple[int, _Case]]] = {}
+    for i, (document, source) in enumerate(items):
+        try:
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                case = _Case(for_document(document), document, options, None)
+                key = _stack_key(case)
+                if key is None:  # checked alone, here
+                    case.run()
+                    out[i] = _annotated(case, document, source, options)
+        except Exception:  # checked again alone, where its error is reported
+            continue
+        if key is not None:
+            groups.setdefault(key, []).append((i, case))
+    for members in groups.values():
+        for part in _parts(members, options.chunk_size):
+            try:
+                with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                    _run_together([case for _, case in part])
+                    for i, case in part:
+                        out[i] = _annotated(case, *items[i], options)
+            except Exception:  # each is checked alone and reports its own error
+                for i, _ in part:
+                    out[i] = None
+    return out
+
+
+def _annotated(case: _Case, document: Document, source: str, options: Options) -> CaseReport:
+    """:func:`check_document`'s report of a case that has run."""
+    from .units import annotate
+
+    report: CaseReport = annotate(
+        case.report(source, None), document, _declared(case.body, document, options)
+    )
+    return report
+
+
+def _parts(members: list[tuple[int, _Case]], samples: int) -> Iterable[list[tuple[int, _Case]]]:
+    """A group's cases in parts of about ``samples`` samples (a chunk of the engine's loop)."""
+    size = max(1, whole_chunk(samples) // members[0][1].n)
+    for start in range(0, len(members), size):
+        yield members[start : start + size]
+
+
+def _run_together(cases: list[_Case]) -> None:
+    """:meth:`_Case.run` of cases of one :func:`_stack_key`, in one evaluation of their stacked
+    samples, each case's accumulators filled with its own rows."""
+    lead = cases[0]
+    body, agent, n = lead.body, lead.agent, lead.n
+    total = len(cases) * n
+    chunk = take(concatenate([c.state for c in cases], n), 0, total)
+    ev = body.evaluate(chunk)
+    sup = ev.supplies(agent)
+    physical = ev.scales(agent)
+    split = _Split(len(cases), n)
+    for s in lead.compared:
+        target = split.joined([rows(c.declared[s.name], 0, n) for c in cases])
+        for q_name, accs in (
+            (s.name, [c.against[s.name] for c in cases]),
+            (s.alternative, [c.alternatives[s.name] for c in cases] if s.name in lead.alternatives else None),
+        ):
+            if accs is not None and q_name is not None:
+                split.add(accs, [_compare(sup[q_name], target, physical, q_name, accs[0].rtol)])
+    for info in lead.plan.infos:
+        _check_together(cases, info, ev, sup, physical, split)
+    _invariance_together(cases, chunk, sup, split)
+    for key in lead.stats:
+        accs_ = [c.stats[key] for c in cases]
+        if key == "G":
+            G, defined = release_rate(sup["A"], ev.kinematics.speed)
+            split.stats(accs_, G, defined)
+        else:
+            split.stats(accs_, sup[key].value, None)
+
+
+def _check_together(
+    cases: list[_Case],
+    info: CheckInfo,
+    ev: Any,
+    sup: dict[str, Jump],
+    physical: Mapping[str, np.ndarray] | None,
+    split: _Split,
+) -> None:
+    """:meth:`_Case._check` of one check for cases evaluated together."""
+    lead = cases[0]
+    plan, accs = lead.plan, [c.accs[info.id] for c in cases]
+    if info.id in plan.supply_checks or info.record:
+        return  # supply checks are compared above; a record check is n/a (_stack_key)
+    if info.id in plan.sign_checks:
+        if lead.passive:
+            supply = plan.sign_checks[info.id]
+            q = sup[supply]
+            scale = _physical_scale(q, physical, supply, accs[0].rtol)
+            split.add(accs, [Jump(np.minimum(q.value, 0.0), scale)])
+        return
+    result = ev.checks[info.id]
+    if isinstance(result, str):
+        for case in cases:
+            case.na[info.id] = result
+        return
+    if isinstance(result, Partial):
+        applies = split.any(np.broadcast_to(result.applies, (split.total,)))
+        for case, any_sample in zip(cases, applies, strict=True):
+            case.applied[info.id] = case.applied.get(info.id, False) or any_sample
+            case.na.setdefault(f"{info.id}:reason", result.reason)
+    split.add(accs, components(result))
+
+
+def _invariance_together(cases: list[_Case], chunk: Any, sup: dict[str, Jump], split: _Split) -> None:
+    """The boosts and the rotation of cases evaluated together: each case's own boosts at its
+    own rows, every copy in one stacked evaluation (:func:`jumpcheck.invariance.add`)."""
+    lead = cases[0]
+    transforms: list[Any] = []
+    boosts: list[np.ndarray] = []
+    if lead.galilean is not None:
+        times = lead.body.times(chunk)
+        for b in range(len(lead.galilean.boosts)):
+            per_case = np.array([c.galilean.boosts[b] for c in cases if c.galilean is not None])
+            boosts.append(np.asfortranarray(np.repeat(per_case, split.n, axis=0)))
+            transforms.append(boosting(boosts[-1], times))
+    if lead.rotation is not None:
+        transforms += lead.rotation.transforms()
+    if not transforms:
+        return
+    copies = invariance.evaluate_transformed(lead.body, chunk, transforms, split.total, lead.agent)
+    if lead.galilean is not None:
+        galileans = [c.galilean for c in cases if c.galilean is not None]
+        split.galilean(galileans, sup, copies[: len(boosts)], boosts)
+    if lead.rotation is not None:
+        rotations = [c.rotation for c in cases if c.rotation is not None]
+        split.rotation(rotations, sup, copies[-1])
+
+
+class _Split:
+    """Per-sample results of ``k`` cases of ``n`` samples each, stacked, split back into each
+    case's accumulators: what each case's own chunk would have added, by the same formulas on
+    the same rows (maxima, minima and first worst samples per case; each case's block sums
+    summed over its own rows, in its own order)."""
+
+    def __init__(self, k: int, n: int):
+        self.k, self.n, self.total = k, n, k * n
+
+    def each(self, a: np.ndarray) -> np.ndarray:
+        """A stacked per-sample array as (case, sample, ...)."""
+        return np.broadcast_to(a, (self.total, *np.shape(a)[1:])).reshape(self.k, self.n, *np.shape(a)[1:])
+
+    def any(self, a: np.ndarray) -> list[bool]:
+        """Whether each case has a true sample of a stacked boolean array."""
+        found: list[bool] = np.asarray(self.each(a).any(axis=1)).tolist()
+        return found
+
+    def joined(self, arrays: list[np.ndarray]) -> np.ndarray:
+        """Each case's rows of an array (one row or ``n``) one after the other."""
+        first = arrays[0]
+        if first.shape[0] == 1 and all(a.shape[0] == 1 and np.array_equal(a, first) for a in arrays):
+            return first
+        return np.concatenate([np.broadcast_to(a, (self.n, *a.shape[1:])) for a in arrays])
+
+    def add(self, accs: list[_CheckAccumulator], parts: list[Jump]) -> None:
+        """:meth:`_CheckAccumulator.add` of each case's rows (its :meth:`~_CheckAccumulator.ratios`,
+        which :meth:`~_CheckAccumulator._finite` equals where it applies; no uncertainties)."""
+        total, atol, rtol = self.total, accs[0].atol, accs[0].rtol
+        r, scaled, ratio = np.zeros(total), np.zeros(total), np.zeros(total)
+        nonfinite = np.zeros(total, dtype=bool)
+        for c in parts:
+            rc = np.broadcast_to(magnitude(c.value), (total,))
+            sc = np.broadcast_to(c.scale, (total,))
+            bound = atol + rtol * sc
+            np.maximum(r, rc, out=r)
+            np.maximum(scaled, np.divide(rc, sc, out=np.zeros(total), where=sc > 0), out=scaled)
+            q = np.divide(rc, bound, out=np.where(rc > 0, np.inf, 0.0), where=bound > 0)
+            finite = np.isfinite(rc) & np.isfinite(sc)
+            if not finite.all():
+                nonfinite |= ~finite
+                q = np.where(finite, q, np.inf)
+                r = np.where(np.isfinite(r), r, np.inf)
+            np.maximum(ratio, q, out=ratio)
+        ratios = self.each(ratio)
+        worst = ratios.argmax(axis=1)
+        columns = zip(
+            self.each(r).max(axis=1).tolist(),
+            self.each(scaled).max(axis=1).tolist(),
+            ratios[np.arange(self.k), worst].tolist(),
+            worst.tolist(),
+            self.any(nonfinite),
+            strict=True,
+        )
+        for acc, (max_r, max_scaled, top, i, bad) in zip(accs, columns, strict=True):
+            acc.max_r = max(acc.max_r, max_r)
+            acc.max_scaled = max(acc.max_scaled, max_scaled)
+            if top > acc.worst_ratio:
+                acc.worst_ratio, acc.worst = top, i
+            acc.nonfinite = acc.nonfinite or bad
+
+    def stats(self, accs: list[_StatAccumulator], value: np.ndarray, defined: np.ndarray | None) -> None:
+        """:meth:`_StatAccumulator.add` of each case's rows (no record, no uncertainties)."""
+        value = np.broadcast_to(value, (self.total, *value.shape[1:]))
+        shape = (-1, *([1] * (value.ndim - 1)))
+        if defined is None:
+            counts = [self.n] * self.k
+            each = self.each(value)
+            sums, lo, hi = each.sum(axis=1, keepdims=True), each.min(axis=1), each.max(axis=1)
+        else:
+            defined = np.broadcast_to(defined, (self.total,))
+            masks = self.each(defined)
+            counts = masks.sum(axis=1).tolist()
+            sums = self.each(np.where(defined.reshape(shape), value, 0.0)).sum(axis=1, keepdims=True)
+            lo = self.each(np.where(defined.reshape(shape), value, np.inf)).min(axis=1)
+            hi = self.each(np.where(defined.reshape(shape), value, -np.inf)).max(axis=1)
+        for k, acc in enumerate(accs):
+            if defined is not None:
+                acc.masks.append(np.array(masks[k]))
+            acc.sums.append(sums[k])
+            acc.count += counts[k]
+            if counts[k]:
+                acc.lo = lo[k] if acc.lo is None else np.minimum(acc.lo, lo[k])
+                acc.hi = hi[k] if acc.hi is None else np.maximum(acc.hi, hi[k])
+
+    def compare(self, comps: list[Any], name: str, change: np.ndarray, scale: np.ndarray) -> None:
+        """``invariance._Comparison.compare`` of each case's rows."""
+        total = self.total
+        change = np.broadcast_to(change, (total,))
+        bound = comps[0].atol + comps[0].rtol * np.broadcast_to(scale, (total,))
+        ratio = np.divide(change, bound, out=np.where(change > 0, np.inf, 0.0), where=bound > 0)
+        ratio = np.where(np.isfinite(change) & np.isfinite(bound), ratio, np.inf)
+        change = np.where(np.isfinite(change), change, np.inf)
+        columns = zip(
+            self.each(change).max(axis=1).tolist(), self.each(ratio).max(axis=1).tolist(), strict=True
+        )
+        for comp, (top, worst) in zip(comps, columns, strict=True):
+            comp.max_change[name] = max(comp.max_change[name], top)
+            comp.worst[name] = max(comp.worst[name], worst)
+
+    def galilean(
+        self,
+        comps: list[invariance.Galilean],
+        sup: dict[str, Jump],
+        boosted: list[dict[str, Jump]],
+        boosts: list[np.ndarray],
+    ) -> None:
+        """``invariance.Galilean.compare_copies`` of each case's rows, under its own boosts."""
+        lead, n = comps[0], self.n
+        P = sup["P"].value
+        P_size = norm(P)
+        for b, (C, b_sup) in enumerate(zip(boosts, boosted, strict=True)):
+            for name in lead.invariant:
+                a, q = sup[name], b_sup[name]
+                self.compare(comps, name, magnitude(q.value - a.value), a.scale + q.scale)
+            C_size = np.repeat(np.array([norm(c.boosts[b]) for c in comps]), n)
+            # the shift P·C, row by row as each case's own dot product of P with its boost
+            if P.flags.f_contiguous:
+                shift_PC = dot(P, C)
+            else:
+                shift_PC = np.concatenate(
+                    [dot(P[k * n : (k + 1) * n], c.boosts[b]) for k, c in enumerate(comps)]
+                )
+            for name in lead.shifted:
+                a, q = sup[name], b_sup[name]
+                shift = q.value - a.value - shift_PC
+                self.compare(comps, name, np.abs(shift), a.scale + q.scale + P_size * C_size)
+        for comp in comps:
+            comp.n_samples += n
+
+    def rotation(
+        self, comps: list[invariance.Rotation], sup: dict[str, Jump], rotated: dict[str, Jump]
+    ) -> None:
+        """``invariance.Rotation.compare_copies`` of each case's rows."""
+        lead = comps[0]
+        for name in lead.vectors:
+            a, b = sup[name], rotated[name]
+            self.compare(comps, name, norm(b.value - a.value @ lead.Q.T), a.scale + b.scale)
+        for name in lead.scalars:
+            a, b = sup[name], rotated[name]
+            self.compare(comps, name, np.abs(b.value - a.value), a.scale + b.scale)
+        for comp in comps:
+            comp.n_samples += self.n
+
+
 __all__ = [
     "DEFAULT_CHUNK",
     "INVARIANCE",
@@ -1508,6 +1841,7 @@ __all__ = [
     "Tally",
     "batch_size",
     "check_document",
+    "check_together",
     "declared_supplies",
     "evaluate_case",
     "merge",

@@ -154,6 +154,49 @@ def stack(states: list[Any], m: int) -> Any:
     return merge(states)
 
 
+def layout(state: Any, n: int) -> tuple[Any, ...] | None:
+    """What a state of ``n`` samples must share with another to be evaluated with it in one
+    stacked evaluation (:func:`concatenate`): which fields it has, their shapes beyond the sample
+    axis, every field that is not an array, and the value of each broadcast (length-1) array,
+    which stays broadcast as it is in the state's own evaluation. None when an array has
+    neither ``n`` rows nor one."""
+    out: list[Any] = []
+    for f in _fields(type(state)):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
+        value = getattr(state, f.name)
+        if isinstance(value, np.ndarray):
+            if value.shape[0] == n:
+                out.append((f.name, value.shape[1:], value.dtype.str))
+            elif value.shape[0] == 1:
+                out.append((f.name, value.shape, value.dtype.str, value.tobytes()))
+            else:
+                return None
+        elif _is_state(value):
+            inner = layout(value, n)
+            if inner is None:
+                return None
+            out.append((f.name, inner))
+        else:
+            out.append((f.name, value))
+    return tuple(out)
+
+
+def concatenate(states: list[Any], n: int) -> Any:
+    """States of ``n`` samples each and one :func:`layout`, one after the other: ``len(states) * n``
+    samples, column-major; the broadcast arrays (the same in every state) stay broadcast. Every
+    kernel of a :attr:`Body.stackable` body works row by row, so the rows of each block are those
+    of that state's own evaluation."""
+    first = states[0]
+    changes: dict[str, Any] = {}
+    for f in _fields(type(first)):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
+        value = getattr(first, f.name)
+        if isinstance(value, np.ndarray):
+            if value.shape[0] == n:
+                changes[f.name] = np.asfortranarray(np.concatenate([getattr(s, f.name) for s in states]))
+        elif _is_state(value):
+            changes[f.name] = concatenate([getattr(s, f.name) for s in states], n)
+    return _replace(first, changes)
+
+
 def stack_transformed(state: Any, transforms: list[Transform], m: int) -> Any:
     """``stack([_map(state, fn) for fn in transforms], m)`` in one walk over the state's fields,
     with no copy of the state made for each transform (a chunk's boosts and rotation)."""
@@ -362,6 +405,11 @@ class Body(ABC):
     document: ClassVar[Block]
     #: the document's block that describes the discontinuity (its agent, passive, t, l)
     discontinuity: ClassVar[str] = "jump"
+    #: whether :meth:`evaluate` works row by row and decides nothing from the samples' values
+    #: (no branch on ``.all()`` or ``.any()`` of them): then small documents of one layout are
+    #: evaluated together, their samples stacked (:func:`concatenate`), and each gets exactly
+    #: the rows of its own evaluation
+    stackable: ClassVar[bool] = False
 
     @classmethod
     @abstractmethod

@@ -148,6 +148,7 @@ def _acceleration(state: SheetState) -> list[Jump] | str:
 
 class Sheet(Body):
     name = "sheet"
+    stackable = True
     document = DOCUMENT
     section = "A line discontinuity in a sheet"
     checks = (

@@ -145,6 +145,7 @@ class _Limits:
 
 class String(Body):
     name = "string"
+    stackable = True
     document = DOCUMENT
     section = "A point discontinuity in a string"
     checks = (

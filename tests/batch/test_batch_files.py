@@ -169,12 +169,24 @@ def _dies_on_fatal(path, options, loader=None):
     return _REAL_CHECK_FILE(path, options, loader)
 
 
+_REAL_READ = batch._read
+
+
+def _dies_reading_fatal(path, loader):
+    """batch._read, but the process exits on the fatal file (the tasks of a pool read their
+    files, then check them together)."""
+    if path in _FATAL:
+        os._exit(9)
+    return _REAL_READ(path, loader)
+
+
 def test_a_worker_that_dies_costs_only_its_file(tmp_path, monkeypatch):
     if multiprocessing.get_start_method() != "fork":
         pytest.skip("the patched check_file reaches the workers by fork only")
     folder = _small_folder(tmp_path, 20)  # 2 files a task: case004 and case005 are one
     fatal = str(folder / "case005.json")
     monkeypatch.setattr(batch, "check_file", _dies_on_fatal)
+    monkeypatch.setattr(batch, "_read", _dies_reading_fatal)
     monkeypatch.setattr(sys.modules[__name__], "_FATAL", [fatal])
     report = jumpcheck.check_many([folder], jobs=2)
     assert [c.name for c in report.cases] == [f"case {i}" for i in range(20) if i != 5]

@@ -1,0 +1,185 @@
+"""Small documents checked together (one stacked evaluation, split per document) report exactly
+what each reports checked alone: byte for byte, on a mixed folder generated here (seeded)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from jumpcheck import engine
+from jumpcheck.batch import check_file, check_files, expand
+from jumpcheck.documents import Loader
+from jumpcheck.engine import Options
+from jumpcheck.report import Report
+from tests.helpers import SAMPLES
+
+#: samples whose variants join groups of several documents (string and sheet layouts)
+VARIED = (
+    "string-lariat.json",
+    "string-cayley.json",
+    "string-bad-free-end.json",
+    "string-bad-landing-passive.json",
+    "string-table.json",
+    "sheet-fold-steady.json",
+    "sheet-free-edge.json",
+    "sheet-metric-jump.json",
+    "elastica-rolling.json",
+    "sheet-tip-peel.json",
+)
+
+
+def _varied(tree, n, rng, scale):
+    """``tree`` with every per-sample array (``n`` rows) of its sides and jump perturbed."""
+    for block in ("plus", "minus", "jump"):
+        for key, value in tree.get(block, {}).items():
+            if not isinstance(value, list):
+                continue
+            a = np.asarray(value)
+            if a.dtype.kind == "f" and a.ndim >= 1 and a.shape[0] == n and n > 3:
+                tree[block][key] = (a * (1.0 + scale * rng.standard_normal(a.shape))).tolist()
+    return tree
+
+
+def _string(rng, n, **extra):
+    def side():
+        X_s = rng.standard_normal((n, 3))
+        X_s /= np.linalg.norm(X_s, axis=1, keepdims=True)
+        return {
+            "X": rng.standard_normal((n, 3)).tolist(),
+            "X_s": X_s.tolist(),
+            "X_t": rng.standard_normal((n, 3)).tolist(),
+            "sigma": rng.uniform(0.5, 2.0, n).tolist(),
+        }
+
+    tree = {
+        "jumpcheck": 1,
+        "kind": "jump",
+        "body": "string",
+        "params": {"mu": 0.08},
+        "jump": {"s0_dot": rng.standard_normal(n).tolist()},
+        "plus": side(),
+        "minus": side(),
+    }
+    for path, value in extra.items():
+        node = tree
+        *parents, leaf = path.split(".")
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = value
+    return tree
+
+
+def _mixed(folder, seed=27):
+    """Good and failing documents of several bodies, layouts, sizes, tolerances and declared
+    supplies (per file), with unreadable and invalid files among them."""
+    rng = np.random.default_rng(seed)
+    folder.mkdir()
+    for name in VARIED:
+        tree = json.loads((SAMPLES / name).read_text())
+        n = Loader()(str(SAMPLES / name))[0].n_samples
+        for k, scale in enumerate((0.0, 1e-12, 1e-6)):
+            (folder / f"{name[:-5]}-{k}.json").write_text(
+                json.dumps(_varied(json.loads(json.dumps(tree)), n, rng, scale))
+            )
+    for i in range(24):
+        n = (8, 16)[i % 2]
+        extra = {}
+        if i % 3 == 0:
+            extra["tolerance.rtol"] = 1e-6
+        if i % 4 == 1:
+            extra["supplies.P"] = rng.standard_normal(3).tolist()
+        if i % 4 == 2:
+            extra["supplies.E"] = rng.standard_normal(n).tolist()
+        if i % 5 == 0:
+            extra["jump.passive"] = True
+        if i % 7 == 3:
+            extra["plus.sigma"] = 1.5  # one value for every sample: broadcast
+        if i % 6 == 5:
+            extra["jump.t"] = np.linspace(0.0, 1.0, n).tolist()
+        tree = _string(rng, n, **extra)
+        if i == 11:  # overflows float64: non-finite residuals fail with a reason
+            tree["plus"]["X_t"][3] = [1e300, 1e300, 1e300]
+        if i == 13:  # the same scale-free residual in two documents: ties of worst samples
+            tree["minus"] = tree["plus"]
+        (folder / f"random-{i:02d}.json").write_text(json.dumps(tree))
+    (folder / "one-sample.json").write_text(json.dumps(_string(rng, 1)))
+    (folder / "long.json").write_text(json.dumps(_string(rng, 1030)))
+    (folder / "broken.json").write_text('{"jumpcheck": 1, "kind": "jump", "body": ')
+    (folder / "bad-field.json").write_text(json.dumps(_string(rng, 16, **{"plus.sigma": "taut"})))
+    (folder / "bad-agent.json").write_text(json.dumps(_string(rng, 16, **{"jump.agent": "nobody"})))
+    return folder
+
+
+OPTIONS = {
+    "default": Options(),
+    "passive": Options(passive=True),
+    "expect": Options(expect={"E": np.array([0.25])}),
+    "agent": Options(agent="plus"),
+    "no rotation": Options(skip=frozenset({"rotation"})),
+    "only momentum": Options(only=frozenset({"momentum", "galilean"})),
+    "all boosted": Options(invariance="all", boosts=((0.5, -1.0, 2.0),)),
+}
+
+
+def _text(results):
+    cases = [r for r in results if hasattr(r, "checks")]
+    errors = [r for r in results if not hasattr(r, "checks")]
+    report = Report(cases, errors)
+    return json.dumps(report.to_dict(), sort_keys=False), report.exit_code
+
+
+@pytest.fixture(scope="module")
+def mixed(tmp_path_factory):
+    return expand([_mixed(tmp_path_factory.mktemp("together") / "docs")]).paths
+
+
+@pytest.mark.parametrize("label", list(OPTIONS))
+def test_together_reports_what_each_reports_alone(mixed, label, monkeypatch):
+    options = OPTIONS[label]
+    sizes = []
+    run = engine._run_together
+
+    def counted(cases):
+        sizes.append(len(cases))
+        run(cases)
+
+    monkeypatch.setattr(engine, "_run_together", counted)
+    together = check_files(mixed, options, Loader())
+    alone = [check_file(path, options, Loader()) for path in mixed]
+    assert _text(together) == _text(alone)
+    # the stacked path did run, on groups of several documents
+    assert max(sizes) >= 3
+    assert sum(sizes) >= 20
+    # the bad files are reported, and the others still checked
+    errors = {r.source.rsplit("/", 1)[-1] for r in together if not hasattr(r, "checks")}
+    assert {"broken.json", "bad-field.json", "bad-agent.json"} <= errors
+    assert len(together) - len(errors) >= 40
+
+
+def test_a_failing_group_falls_back_to_each_alone(mixed, monkeypatch):
+    """An evaluation that raises for a group changes no report: each is checked alone."""
+
+    def broken(cases):
+        raise FloatingPointError("a group's evaluation failed")
+
+    monkeypatch.setattr(engine, "_run_together", broken)
+    options = Options()
+    assert _text(check_files(mixed, options, Loader())) == _text(
+        [check_file(p, options, Loader()) for p in mixed]
+    )
+
+
+def test_groups_share_layout_and_tolerances(tmp_path):
+    """Documents of one layout form one group; another tolerance or size starts another."""
+    rng = np.random.default_rng(3)
+    folder = tmp_path / "docs"
+    folder.mkdir()
+    for i in range(6):
+        extra = {"tolerance.rtol": 1e-6} if i >= 4 else {}
+        (folder / f"d{i}.json").write_text(json.dumps(_string(rng, 16 if i != 3 else 12, **extra)))
+    loaded = [Loader()(p) for p in expand([folder]).paths]
+    keys = [engine._stack_key(engine._Case(engine.for_document(d), d, Options(), None)) for d, _ in loaded]
+    assert keys[0] == keys[1] == keys[2] != keys[3]
+    assert keys[4] == keys[5] != keys[0]

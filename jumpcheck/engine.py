@@ -25,7 +25,7 @@ from ._case import first_given as _first
 from ._memory import release
 from ._types import Document
 from .bodies import Body, for_document
-from .bodies._base import Partial, boosting, components, concatenate, layout, rows, take
+from .bodies._base import Partial, boosting, components, concatenate, layout, rows, take, velocities
 from .bodies._base import sample_coordinate as _coordinate
 from .errors import JumpcheckError
 from .kernels._jump import Jump, deviation, dot, magnitude, norm
@@ -680,7 +680,16 @@ class _Case:
     """One case being checked: its inputs resolved (set-up), the accumulators the chunk loop
     fills (:meth:`run`), and the report assembled from them (:meth:`report`)."""
 
-    def __init__(self, body: type[Body], document: Document, options: Options, span: Span | None):
+    def __init__(
+        self,
+        body: type[Body],
+        document: Document,
+        options: Options,
+        span: Span | None,
+        together: bool = False,
+    ):
+        """``together``: the invariance checks are set up later, by :meth:`_invariance` or, for
+        cases checked together, by :func:`_invariance_setup`."""
         _check_tolerance_ids(body, document)
         self.body, self.document, self.options, self.span = body, document, options, span
         self.state = body.state(document)
@@ -688,7 +697,11 @@ class _Case:
         self._resolve()
         self.plan = _plan(body, self.void, options.only, options.skip)
         self._accumulators()
-        self._invariance()
+        self.galilean: invariance.Galilean | None = None
+        self.rotation: invariance.Rotation | None = None
+        self.coordinates: invariance.Coordinates | None = None
+        if not together:
+            self._invariance()
         # record checks read the extraction record (or do not apply); their reasons are notes
         self.from_record = {
             c.id: record_checks.evaluate(c.id, document, self.n) for c in self.plan.infos if c.record
@@ -1517,7 +1530,7 @@ def _stack_key(case: _Case) -> tuple[Any, ...] | None:
         return None
     if case.measured or case.propagation is not None or case.over_record or case.bulk is not None:
         return None
-    if case.coordinates is not None or body.line_element(case.state) is not None:
+    if case.plan.coordinates or body.line_element(case.state) is not None:
         return None
     if any(not isinstance(v, str) for v in case.from_record.values()):
         return None
@@ -1536,8 +1549,6 @@ def _stack_key(case: _Case) -> tuple[Any, ...] | None:
         case.passive,
         declared,
         tuple(sorted(case.implied)),
-        None if case.galilean is None else len(case.galilean.boosts),
-        case.rotation is not None,
     )
     try:
         hash(key)
@@ -1558,9 +1569,10 @@ def check_together(items: list[tuple[Document, str]], options: Options) -> list[
     for i, (document, source) in enumerate(items):
         try:
             with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-                case = _Case(for_document(document), document, options, None)
+                case = _Case(for_document(document), document, options, None, together=True)
                 key = _stack_key(case)
                 if key is None:  # checked alone, here
+                    case._invariance()
                     case.run()
                     out[i] = _annotated(case, document, source, options)
         except Exception:  # checked again alone, where its error is reported
@@ -1603,7 +1615,9 @@ def _run_together(cases: list[_Case]) -> None:
     lead = cases[0]
     body, agent, n = lead.body, lead.agent, lead.n
     total = len(cases) * n
-    chunk = take(concatenate([c.state for c in cases], n), 0, total)
+    stacked = concatenate([c.state for c in cases], n)
+    _invariance_setup(cases, stacked)
+    chunk = take(stacked, 0, total)
     ev = body.evaluate(chunk)
     sup = ev.supplies(agent)
     physical = ev.scales(agent)
@@ -1626,6 +1640,32 @@ def _run_together(cases: list[_Case]) -> None:
             split.stats(accs_, G, defined)
         else:
             split.stats(accs_, sup[key].value, None)
+
+
+def _invariance_setup(cases: list[_Case], stacked: Any) -> None:
+    """:meth:`_Case._invariance` of cases checked together: each case's boosts of its own
+    velocity scale, its largest |X_t|² read from its rows of the stacked state (the same
+    squares, and each case's maximum of them, as :func:`jumpcheck.invariance.velocity_scale`)."""
+    lead = cases[0]
+    body, plan, options, n = lead.body, lead.plan, lead.options, lead.n
+    if plan.galilean:
+        largest = np.zeros((len(cases), 0))
+        for a in velocities(stacked):
+            top = (
+                invariance.squares(a).max(keepdims=True)
+                if a.shape[0] == 1
+                else invariance.squares(a).reshape(-1, n).max(axis=1)
+            )
+            largest = np.column_stack([largest, np.broadcast_to(top, (len(cases),))])
+        for case, row in zip(cases, largest.tolist(), strict=True):
+            v2 = 0.0
+            for top in row:  # in the order of the arrays, as largest_speed_squared takes them
+                v2 = max(v2, top)
+            boosts = invariance.default_boosts(None, options.boosts, v=invariance.speed_of(v2))
+            case.galilean = invariance.Galilean(body, boosts, case.tolerances, case.agent)
+    if plan.rotation:
+        for case in cases:
+            case.rotation = invariance.Rotation(body, case.tolerances, agent=case.agent)
 
 
 def _check_together(

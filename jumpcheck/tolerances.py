@@ -71,6 +71,8 @@ class Tolerances:
 
     layers: tuple[ToleranceLayer, ...] = ()
     tightening: ToleranceLayer | None = None
+    #: check id -> (rtol, atol), as resolved (a case asks for each check's several times)
+    _resolved: dict[str, tuple[float, float]] = field(default_factory=dict, compare=False, repr=False)
 
     def then(self, lower: ToleranceLayer) -> Tolerances:
         """These settings with ``lower`` beneath them."""
@@ -78,6 +80,12 @@ class Tolerances:
 
     def for_check(self, check_id: str) -> tuple[float, float]:
         """``(rtol, atol)`` for ``check_id``."""
+        known = self._resolved.get(check_id)
+        if known is None:
+            known = self._resolved[check_id] = self._for_check(check_id)
+        return known
+
+    def _for_check(self, check_id: str) -> tuple[float, float]:
         rtol, atol = self._pick(check_id, 0, RTOL), self._pick(check_id, 1, ATOL)
         if self.tightening is not None:
             own = Tolerances((self.tightening,))

@@ -135,7 +135,8 @@ def first_non_finite(arr: np.ndarray) -> tuple[int, ...] | None:
         if not finite.all():
             bad = np.argwhere(~finite)[0]
             return (start + int(bad[0]), *map(int, bad[1:]))
-        release(arr, start + SCAN_ROWS)
+        if arr.base is not None:  # a view (of a memory map, maybe): an array of its own is none
+            release(arr, start + SCAN_ROWS)
     return None
 
 

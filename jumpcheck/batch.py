@@ -19,6 +19,8 @@ parallel run reports exactly what a serial one does.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import glob
 import itertools
 import os
@@ -237,9 +239,10 @@ def check_files(paths: list[str], options: Options, loader: Loader) -> list[Case
     result); small documents of one layout are then checked together
     (:func:`jumpcheck.engine.check_together`), each report exactly the one :func:`check_file`
     gives."""
-    loaded = [_read(path, loader) for path in paths]
-    documents = [item for item in loaded if not isinstance(item, InputError)]
-    checked = iter(check_together(documents, options) if documents else [])
+    with fewer_collections():
+        loaded = [_read(path, loader) for path in paths]
+        documents = [item for item in loaded if not isinstance(item, InputError)]
+        checked = iter(check_together(documents, options) if documents else [])
     results: list[CaseReport | InputError] = []
     for path, item in zip(paths, loaded, strict=True):
         if isinstance(item, InputError):
@@ -248,6 +251,25 @@ def check_files(paths: list[str], options: Options, loader: Loader) -> list[Case
         report = next(checked)
         results.append(report if report is not None else _check_loaded(path, *item, options))
     return results
+
+
+#: objects allocated between two collections of the youngest generation while a batch is read
+#: and checked (Python's default is 700): its trees, documents and reports are many small objects
+#: that live to its end, and every full collection walks all of them again (the 2,000 files of
+#: benchmarks/bench_small_files.py take 14 % less CPU)
+GC_THRESHOLD = 100_000
+
+
+@contextlib.contextmanager
+def fewer_collections() -> Iterator[None]:
+    """Collect reference cycles less often while a batch is read and checked (it makes almost
+    none; memory is freed by reference counting); the thresholds are restored afterwards."""
+    before = gc.get_threshold()
+    gc.set_threshold(max(before[0], GC_THRESHOLD), *before[1:])
+    try:
+        yield
+    finally:
+        gc.set_threshold(*before)
 
 
 def _read(path: str, loader: Loader) -> tuple[Any, str] | InputError:
@@ -356,7 +378,10 @@ def check_batch(
 
         client, owned = connect(client)
     try:
-        return _report(expansion, _run(expansion.paths, options, loader or Loader(), jobs, progress, client))
+        with fewer_collections():
+            return _report(
+                expansion, _run(expansion.paths, options, loader or Loader(), jobs, progress, client)
+            )
     finally:
         if owned:
             client.close()

@@ -647,18 +647,37 @@ def _plan(body: type[Body], void: str | None, only: frozenset[str], skip: frozen
     )
 
 
+#: (id of the options, measured) -> (the options, their tolerances) for documents without a
+#: tolerance block of their own: the files of a batch share one Tolerances and what it resolved
+_SHARED_TOLERANCES: dict[tuple[int, bool], tuple[Options, Tolerances]] = {}
+
+
 def _tolerances(document: Document, options: Options) -> tuple[Tolerances, bool]:
     """The case's tolerance layers, and whether the document is a measurement: a document
     extracted from fields has its own default tolerance (docs/reference/spec.md §9)."""
+    measured = getattr(document, "extraction", None) is not None
+    if document.tolerance is not None:
+        return _layered_tolerances(document, options, measured), measured
+    known = _SHARED_TOLERANCES.get((id(options), measured))
+    if known is None or known[0] is not options:  # an id is reused only once its object is gone
+        if len(_SHARED_TOLERANCES) >= 64:
+            _SHARED_TOLERANCES.clear()
+        known = _SHARED_TOLERANCES[id(options), measured] = (
+            options,
+            _layered_tolerances(document, options, measured),
+        )
+    return known[1], measured
+
+
+def _layered_tolerances(document: Document, options: Options, measured: bool) -> Tolerances:
     own = ToleranceLayer.from_model(document.tolerance)
     if options.strict:
         tolerances = Tolerances((options.cli_tolerance, options.config_tolerance), tightening=own)
     else:
         tolerances = Tolerances((options.cli_tolerance, own, options.config_tolerance))
-    measured = getattr(document, "extraction", None) is not None
     if measured:
         tolerances = tolerances.then(ToleranceLayer(rtol=MEASURED_RTOL))
-    return tolerances, measured
+    return tolerances
 
 
 class _Step(NamedTuple):

@@ -161,22 +161,22 @@ def layout(state: Any, n: int) -> tuple[Any, ...] | None:
     which stays broadcast as it is in the state's own evaluation. None when an array has
     neither ``n`` rows nor one."""
     out: list[Any] = []
-    for f in _fields(type(state)):  # type: ignore[arg-type]  # classes are Hashable; mypy misses it
-        value = getattr(state, f.name)
+    for name, value in vars(state).items():  # a dataclass's fields, in their order
         if isinstance(value, np.ndarray):
-            if value.shape[0] == n:
-                out.append((f.name, value.shape[1:], value.dtype.str))
-            elif value.shape[0] == 1:
-                out.append((f.name, value.shape, value.dtype.str, value.tobytes()))
+            rows_ = value.shape[0]
+            if rows_ == n:
+                out.append((name, value.shape[1:], value.dtype.str))
+            elif rows_ == 1:
+                out.append((name, value.shape, value.dtype.str, value.tobytes()))
             else:
                 return None
         elif _is_state(value):
             inner = layout(value, n)
             if inner is None:
                 return None
-            out.append((f.name, inner))
+            out.append((name, inner))
         else:
-            out.append((f.name, value))
+            out.append((name, value))
     return tuple(out)
 
 

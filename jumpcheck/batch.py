@@ -213,9 +213,10 @@ def _run(
 SERIAL_FILES = 256
 
 #: files per task of a worker pool at most: a task's cost (pickling the options and the
-#: loader, a round trip through the pool's queues) is paid once for its files, while a batch
-#: still makes several tasks per worker to even the load
-CHUNK_FILES = 64
+#: loader, a round trip through the pool's queues) is paid once for its files, whose small
+#: documents are checked together, while a batch still makes several tasks per worker to even
+#: the load
+CHUNK_FILES = 256
 
 
 def _tasks(paths: list[str], workers: int) -> list[list[str]]:

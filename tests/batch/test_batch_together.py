@@ -83,7 +83,7 @@ def _mixed(folder, seed=27):
             (folder / f"{name[:-5]}-{k}.json").write_text(
                 json.dumps(_varied(json.loads(json.dumps(tree)), n, rng, scale))
             )
-    for i in range(24):
+    for i in range(32):
         n = (8, 16)[i % 2]
         extra = {}
         if i % 3 == 0:
@@ -98,6 +98,8 @@ def _mixed(folder, seed=27):
             extra["plus.sigma"] = 1.5  # one value for every sample: broadcast
         if i % 6 == 5:
             extra["jump.t"] = np.linspace(0.0, 1.0, n).tolist()
+        if i % 8 == 6:  # the agent's velocity: one for every sample, or one per sample
+            extra["jump.agent"] = rng.standard_normal(3 if i < 12 else (n, 3)).tolist()
         tree = _string(rng, n, **extra)
         if i == 11:  # overflows float64: non-finite residuals fail with a reason
             tree["plus"]["X_t"][3] = [1e300, 1e300, 1e300]

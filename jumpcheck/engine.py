@@ -736,7 +736,9 @@ class _Case:
         self.tolerances, self.measured = _tolerances(document, options)
         # measured data: by default its declared supplies are compared over the record
         self.over_record = (options.over or ("record" if self.measured else "sample")) == "record"
-        declared = _declared(body, document, options)
+        #: the declared supplies (command line > the file's > configuration), as the report's units
+        #: hints read them
+        self.given = declared = _declared(body, document, options)
         self.implied = _free_end(body, self.state, declared)
         self.declared = {**self.implied, **declared}
         self.agent, self.state = _agent(body, self.state, document, options)
@@ -1585,39 +1587,36 @@ def check_together(items: list[tuple[Document, str]], options: Options) -> list[
     it has one): one that cannot be set up, or whose group's evaluation fails."""
     out: list[CaseReport | None] = [None] * len(items)
     groups: dict[tuple[Any, ...], list[tuple[int, _Case]]] = {}
-    for i, (document, source) in enumerate(items):
-        try:
-            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        for i, (document, source) in enumerate(items):
+            try:
                 case = _Case(for_document(document), document, options, None, together=True)
                 key = _stack_key(case)
                 if key is None:  # checked alone, here
                     case._invariance()
                     case.run()
-                    out[i] = _annotated(case, document, source, options)
-        except Exception:  # checked again alone, where its error is reported
-            continue
-        if key is not None:
-            groups.setdefault(key, []).append((i, case))
-    for members in groups.values():
-        for part in _parts(members, options.chunk_size):
-            try:
-                with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                    out[i] = _annotated(case, document, source)
+            except Exception:  # checked again alone, where its error is reported
+                continue
+            if key is not None:
+                groups.setdefault(key, []).append((i, case))
+        for members in groups.values():
+            for part in _parts(members, options.chunk_size):
+                try:
                     _run_together([case for _, case in part])
                     for i, case in part:
-                        out[i] = _annotated(case, *items[i], options)
-            except Exception:  # each is checked alone and reports its own error
-                for i, _ in part:
-                    out[i] = None
+                        out[i] = _annotated(case, *items[i])
+                except Exception:  # each is checked alone and reports its own error
+                    for i, _ in part:
+                        out[i] = None
     return out
 
 
-def _annotated(case: _Case, document: Document, source: str, options: Options) -> CaseReport:
+def _annotated(case: _Case, document: Document, source: str) -> CaseReport:
     """:func:`check_document`'s report of a case that has run."""
     from .units import annotate
 
-    report: CaseReport = annotate(
-        case.report(source, None), document, _declared(case.body, document, options)
-    )
+    report: CaseReport = annotate(case.report(source, None), document, case.given)
     return report
 
 

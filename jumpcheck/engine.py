@@ -1390,7 +1390,14 @@ def _negated(name: str, s: SupplyStats) -> SupplyStats:
 
 
 def _not_applicable(info: CheckInfo, acc: _CheckAccumulator, reason: str) -> CheckVerdict:
-    return CheckVerdict(info.id, info.equation, Status.NA, acc.rtol, acc.atol, reason=reason)
+    return _na_verdict(info.id, info.equation, acc.rtol, acc.atol, reason)
+
+
+@functools.lru_cache(maxsize=1024)
+def _na_verdict(check_id: str, equation: str, rtol: float, atol: float, reason: str) -> CheckVerdict:
+    """The verdict of a check that does not apply: made once for each reason and tolerance, and
+    shared by the reports of a batch (a verdict is immutable), which also pickle it once per task."""
+    return CheckVerdict(check_id, equation, Status.NA, rtol, atol, reason=reason)
 
 
 def _stem(source: str) -> str:

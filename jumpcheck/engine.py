@@ -407,12 +407,12 @@ class _StatAccumulator:
             self.u_max = top if self.u_max is None else np.maximum(self.u_max, top)
 
     def stats(self) -> SupplyStats:
-        mask = np.concatenate(self.masks) if self.masked else None
+        mask = _joined(self.masks) if self.masked else None
         u_values = np.concatenate(self.u_values) if self.u_values else None
         values = np.concatenate(self.values) if self.values is not None else None
         if self.count == 0:
             return SupplyStats(self.name, None, None, None, 0, values, mask, None, u_values)
-        sums = np.concatenate(self.sums)
+        sums = _joined(self.sums)
         if sums.ndim == 1:
             mean: Any = math.fsum(sums.tolist()) / self.count
         else:
@@ -426,6 +426,11 @@ class _StatAccumulator:
         return SupplyStats(
             self.name, mean, self.lo, self.hi, self.count, values, mask, self.u_max, u_values, **record
         )
+
+
+def _joined(parts: list[np.ndarray]) -> np.ndarray:
+    """The chunks' parts one after the other (a small case's one part as it is)."""
+    return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
 
 def _systematic(delta: _BatchMeans, bulk: _BatchMeans, shape: tuple[int, ...]) -> Any:

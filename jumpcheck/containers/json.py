@@ -59,9 +59,36 @@ def loads(data: bytes, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
         kinds: dict[type, str] = {list: "an array", str: "a string"}
         kind = kinds.get(type(tree), type(tree).__name__)
         raise JumpcheckError(f"the top level must be a JSON object, not {kind}", source=source)
-    _check_keys(data, source, limits)
+    if not _plainly_unique(tree, data, limits):
+        _check_keys(data, source, limits)
     check_texts(tree, source, limits)
     return tree
+
+
+#: where a key may end: a quote, then the colon (a string that holds ``":`` counts once more)
+_KEY_END = re.compile(rb'"\s*:')
+
+
+def _plainly_unique(tree: dict[str, Any], data: bytes, limits: Limits) -> bool:
+    """Whether the parsed tree shows at once what :func:`_check_keys` would find in the text: the
+    objects reached through objects and lists of objects are as many as the text's ``{`` and
+    hold as many keys as the text has places where a key may end (so no key was repeated and no
+    object missed), nested at most ``limits.json_depth`` deep. False leaves the question to
+    :func:`_check_keys` (strings that hold ``{`` or ``":``, objects inside lists of lists)."""
+    keys = objects = 0
+    stack: list[tuple[dict[str, Any], int]] = [(tree, 1)]
+    while stack:
+        node, level = stack.pop()
+        if level > limits.json_depth:
+            return False
+        objects += 1
+        keys += len(node)
+        for value in node.values():
+            if isinstance(value, dict):
+                stack.append((value, level + 1))
+            elif isinstance(value, list) and value and isinstance(value[0], dict):
+                stack.extend((item, level + 1) for item in value if isinstance(item, dict))
+    return objects == data.count(b"{") and keys == len(_KEY_END.findall(data))
 
 
 class _TooManyDigits(ValueError):

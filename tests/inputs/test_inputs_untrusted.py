@@ -556,3 +556,23 @@ def test_an_unexpected_exception_is_an_internal_error_with_exit_2(tmp_path, monk
     assert line.startswith(f"{sheet_sample}: internal error (ZeroDivisionError: a bug); please report")
     with pytest.raises(JumpcheckError, match="internal error"):
         jumpcheck.check(sheet_sample)
+
+
+@pytest.mark.parametrize(
+    ("text", "key"),
+    [
+        ('{"a": 1, "b": {"c": 2, "c": 3}}', "c"),
+        ('{"a": [{"c": 2}, {"c": 2, "c": 3}]}', "c"),
+        ('{"a" : 1, "a": 2}', "a"),  # spaces before the colon
+        ('{"a": [[{"c": 1, "c": 2}]]}', "c"),  # an object in a list of lists
+        ('{"x": "q\\":", "a" : 1, "a": 2}', "a"),  # a string that holds '":'
+        ('{"x": "{", "a": 1, "a": 2}', "a"),  # a string that holds '{'
+    ],
+)
+def test_duplicate_keys_anywhere_are_found(text, key):
+    """The parsed tree's quick count of keys and objects never passes a repeated key: what it
+    cannot tell is left to the scan of the text."""
+    from jumpcheck.containers.json import loads
+
+    with pytest.raises(JumpcheckError, match=f"the key '{key}' appears twice in one object"):
+        loads(text.encode(), "x.json")

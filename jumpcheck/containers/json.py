@@ -178,15 +178,33 @@ def _check_keys(data: bytes, source: str, limits: Limits) -> None:
 def check_texts(tree: Any, source: str, limits: Limits, path: str = "") -> None:
     """Texts in the tree's objects (keys and values): bounded, valid Unicode (also the trees
     of hierarchical containers)."""
-    items = tree.items() if isinstance(tree, dict) else enumerate(tree)
+    named = isinstance(tree, dict)
+    items = tree.items() if named else enumerate(tree)
     for key, value in items:
-        where = f"{path}.{key}".lstrip(".") if isinstance(tree, dict) else f"{path}[{key}]"
         for text in (key, value):
-            if isinstance(text, str):
-                _check_text(text, source, where, limits)
+            if isinstance(text, str) and not _fine(text, limits):
+                _check_text(text, source, _where(path, key, named), limits)
         nested = isinstance(value, list) and value and isinstance(value[0], (dict, str))
         if isinstance(value, dict) or nested:
-            check_texts(value, source, limits, where)
+            check_texts(value, source, limits, _where(path, key, named))
+
+
+def _where(path: str, key: Any, named: bool) -> str:
+    return f"{path}.{key}".lstrip(".") if named else f"{path}[{key}]"
+
+
+def _fine(text: str, limits: Limits) -> bool:
+    """Whether :func:`_check_text` passes ``text`` (asked first: the message's field is made
+    only for a text that fails)."""
+    if len(text) > limits.string_chars:
+        return False
+    if text.isascii():
+        return True
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
 
 
 def _check_text(text: str, source: str, where: str, limits: Limits) -> None:

@@ -125,7 +125,7 @@ def test_pool_tasks_are_consecutive_files_and_stdin_is_one_of_its_own():
     tasks = batch._tasks(paths, workers=2)
     assert [p for task in tasks for p in task] == paths  # every file once, in order
     assert [len(task) for task in tasks] == [3] * 13 + [1]  # ⌈40 / 16⌉ files a task
-    assert max(len(t) for t in batch._tasks(paths * 100, workers=2)) == batch.CHUNK_FILES
+    assert max(len(t) for t in batch._tasks(paths * 1000, workers=2)) == batch.CHUNK_FILES
     mixed = batch._tasks(["a", "b", "-", "c", "d", "e"], workers=1)
     assert mixed == [["a"], ["b"], ["-"], ["c"], ["d"], ["e"]]
     tasks = batch._tasks([*paths[:20], "-", *paths[20:]], workers=2)

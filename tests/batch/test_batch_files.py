@@ -125,7 +125,7 @@ def test_pool_tasks_are_consecutive_files_and_stdin_is_one_of_its_own():
     tasks = batch._tasks(paths, workers=2)
     assert [p for task in tasks for p in task] == paths  # every file once, in order
     assert [len(task) for task in tasks] == [3] * 13 + [1]  # ⌈40 / 16⌉ files a task
-    assert max(len(t) for t in batch._tasks(paths * 100, workers=2)) == batch.CHUNK_FILES
+    assert max(len(t) for t in batch._tasks(paths * 1000, workers=2)) == batch.CHUNK_FILES
     mixed = batch._tasks(["a", "b", "-", "c", "d", "e"], workers=1)
     assert mixed == [["a"], ["b"], ["-"], ["c"], ["d"], ["e"]]
     tasks = batch._tasks([*paths[:20], "-", *paths[20:]], workers=2)
@@ -169,12 +169,24 @@ def _dies_on_fatal(path, options, loader=None):
     return _REAL_CHECK_FILE(path, options, loader)
 
 
+_REAL_READ = batch._read
+
+
+def _dies_reading_fatal(path, loader):
+    """batch._read, but the process exits on the fatal file (the tasks of a pool read their
+    files, then check them together)."""
+    if path in _FATAL:
+        os._exit(9)
+    return _REAL_READ(path, loader)
+
+
 def test_a_worker_that_dies_costs_only_its_file(tmp_path, monkeypatch):
     if multiprocessing.get_start_method() != "fork":
         pytest.skip("the patched check_file reaches the workers by fork only")
     folder = _small_folder(tmp_path, 20)  # 2 files a task: case004 and case005 are one
     fatal = str(folder / "case005.json")
     monkeypatch.setattr(batch, "check_file", _dies_on_fatal)
+    monkeypatch.setattr(batch, "_read", _dies_reading_fatal)
     monkeypatch.setattr(sys.modules[__name__], "_FATAL", [fatal])
     report = jumpcheck.check_many([folder], jobs=2)
     assert [c.name for c in report.cases] == [f"case {i}" for i in range(20) if i != 5]

@@ -26,6 +26,7 @@ from .tolerances import ToleranceLayer
 
 if TYPE_CHECKING:
     from .extraction import Extraction
+    from .extraction.sheet import SheetExtraction
     from .extraction.tip import TipExtraction
 
 Source = str | os.PathLike[str] | Mapping[str, Any] | Any
@@ -181,7 +182,7 @@ def extract(
     mapping: Any = None,
     limits: Limits = DEFAULT,
     model: Any = None,
-) -> Extraction | TipExtraction:
+) -> Extraction | TipExtraction | SheetExtraction:
     """The one-sided limits of a field document, with their uncertainties (:mod:`jumpcheck.extraction`).
 
     ``document``: a path (any container, ``FILE::/GROUP``), a tree, an xarray Dataset or a

@@ -29,6 +29,7 @@ if TYPE_CHECKING:
     from .bodies import Body
     from .containers._layout import RoleMap
     from .extraction import Extraction
+    from .extraction.sheet import SheetExtraction
     from .extraction.tip import TipExtraction
     from .formats._spec import Block
 
@@ -163,6 +164,10 @@ def format_of(body: type[Body], kind: str | None) -> Block:
         from .extraction.tip import DOCUMENT as TIP_FIELDS
 
         return TIP_FIELDS
+    if getattr(body, "name", None) == "sheet":  # fields at material nodes, the line's track
+        from .extraction.sheet import DOCUMENT as SHEET_FIELDS
+
+        return SHEET_FIELDS
     from .extraction._recipes import recipe_for
     from .formats.fields import fields_block
 
@@ -300,7 +305,7 @@ def validated(
     return item, IN_MEMORY
 
 
-def _extract(document: Any, source: str, settings: Any) -> Extraction | TipExtraction:
+def _extract(document: Any, source: str, settings: Any) -> Extraction | TipExtraction | SheetExtraction:
     from .extraction._extract import extract
 
     if not is_fields(document):
@@ -315,6 +320,10 @@ def _extract(document: Any, source: str, settings: Any) -> Extraction | TipExtra
                 from .extraction.tip import extract_document
 
                 return extract_document(document, settings)
+            if document.body == "sheet":
+                from .extraction.sheet import extract_document as extract_sheet
+
+                return extract_sheet(document, settings)
             return extract(document, settings)
     except JumpcheckError as err:
         raise err.with_source(source) from None
@@ -353,7 +362,7 @@ def extraction(
     mapping: Any = None,
     limits: Limits = DEFAULT,
     model: Any = None,
-) -> Extraction | TipExtraction:
+) -> Extraction | TipExtraction | SheetExtraction:
     """Extract a field document given in any form :func:`validated` takes; ``settings`` are
     :class:`jumpcheck.extraction.Settings` or a dict of them (``{"window": 20, "frames": "44:302"}``);
     ``model``: the models a model's field document may name (see :func:`trusted_models` and

@@ -29,7 +29,7 @@ def _blocks(kind: str) -> list[Block]:
     if kind == "fields":
         from .extraction import RECIPES
 
-        bodies = [b for b in bodies if b in RECIPES or b == "sheet-tip"]
+        bodies = [b for b in bodies if b in RECIPES or b in ("sheet-tip", "sheet")]
     return [block_of({"kind": kind, "body": b}) for b in bodies]
 
 

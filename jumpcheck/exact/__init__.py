@@ -7,7 +7,7 @@ tests agree on what each one shows.
 
 from __future__ import annotations
 
-from . import elastica, fields, sheet, string, tip
+from . import elastica, fields, sheet, sheet_fields, string, tip
 from ._sample import Sample
 
 SAMPLES: dict[str, Sample] = {
@@ -18,6 +18,7 @@ SAMPLES: dict[str, Sample] = {
         *elastica._samples(),
         *fields._samples(),
         *tip._samples(),
+        *sheet_fields._samples(),
     )
 }
 

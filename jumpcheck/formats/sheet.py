@@ -15,7 +15,7 @@ from .._types import Document
 from ..errors import JumpcheckError
 from ..quantities import STANDARD
 from ..tolerances import RANK_RTOL, SYMMETRY_RTOL
-from ._base import VOID_FIELDS, check_void, document_block, jump_fields, require_mu
+from ._base import VOID_FIELDS, check_void, document_block, jump_fields, require_mu, with_uncertainty
 from ._spec import Block, Field, array
 
 #: the supplies of a sheet: the standard ones
@@ -30,21 +30,23 @@ PARAMS = Block(
     },
 )
 
-JUMP = Block(
-    "SheetJump",
-    "The line discontinuity λ0(l, t).",
-    {
-        "lam0_dot": array("pair", "∂t λ0^a: velocity of the line through the coordinates", required=True),
-        "lam0_l": array("pair", "∂l λ0^a: tangent of the line in the coordinates", required=True),
-        "l": array("scalar", "curve coordinate of each sample (strictly monotonic); enables totals"),
-        "t": array("scalar", "time of each sample"),
-        "lam0_ddot": array(
-            "pair",
-            "∂t² λ0^a at fixed l: the line's acceleration through the coordinates "
-            "(acceleration_compatibility)",
-        ),
-        **jump_fields(),
-    },
+JUMP = with_uncertainty(
+    Block(
+        "SheetJump",
+        "The line discontinuity λ0(l, t).",
+        {
+            "lam0_dot": array("pair", "∂t λ0^a: velocity of the line through the coordinates", required=True),
+            "lam0_l": array("pair", "∂l λ0^a: tangent of the line in the coordinates", required=True),
+            "l": array("scalar", "curve coordinate of each sample (strictly monotonic); enables totals"),
+            "t": array("scalar", "time of each sample"),
+            "lam0_ddot": array(
+                "pair",
+                "∂t² λ0^a at fixed l: the line's acceleration through the coordinates "
+                "(acceleration_compatibility)",
+            ),
+            **jump_fields(),
+        },
+    )
 )
 
 #: the limits every side with material gives
@@ -52,23 +54,25 @@ REQUIRED = ("X", "X_a", "X_t", "sigma")
 #: the further limits of acceleration_compatibility (docs/reference/spec.md §2.1)
 ACCELERATION = ("X_tt", "X_ta", "X_ab")
 
-SIDE = Block(
-    "SheetSide",
-    "One-sided limits at the line λ0(l, t) (none on a void side: a free edge).",
-    {
-        **VOID_FIELDS,
-        "X": array("vector", "position"),
-        "X_a": array("frame", "tangents ∂aX: X_a[n, a] (N×2×3)"),
-        "X_t": array("vector", "material velocity"),
-        "sigma": array("matrix", "surface stress sigma^ab (contravariant, symmetric)"),
-        "X_ll": array("vector", "∂l²X, second derivative along the line"),
-        "X_tt": array("vector", "material acceleration ∂t²X (acceleration_compatibility)"),
-        "X_ta": array("frame", "∂t∂aX: X_ta[n, a] (N×2×3; acceleration_compatibility)"),
-        "X_ab": array(
-            "hessian", "∂a∂bX: X_ab[n, a, b] (N×2×2×3, symmetric in a, b; acceleration_compatibility)"
-        ),
-        "mu": array("scalar", "this side's mass per area", sign="positive"),
-    },
+SIDE = with_uncertainty(
+    Block(
+        "SheetSide",
+        "One-sided limits at the line λ0(l, t) (none on a void side: a free edge).",
+        {
+            **VOID_FIELDS,
+            "X": array("vector", "position"),
+            "X_a": array("frame", "tangents ∂aX: X_a[n, a] (N×2×3)"),
+            "X_t": array("vector", "material velocity"),
+            "sigma": array("matrix", "surface stress sigma^ab (contravariant, symmetric)"),
+            "X_ll": array("vector", "∂l²X, second derivative along the line"),
+            "X_tt": array("vector", "material acceleration ∂t²X (acceleration_compatibility)"),
+            "X_ta": array("frame", "∂t∂aX: X_ta[n, a] (N×2×3; acceleration_compatibility)"),
+            "X_ab": array(
+                "hessian", "∂a∂bX: X_ab[n, a, b] (N×2×2×3, symmetric in a, b; acceleration_compatibility)"
+            ),
+            "mu": array("scalar", "this side's mass per area", sign="positive"),
+        },
+    )
 )
 
 

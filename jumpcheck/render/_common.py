@@ -142,7 +142,7 @@ def extraction_line(info: dict[str, Any]) -> str:
         parts += [f"{n} skipped: {why}" for why, n in _table(frames, "skipped_because").items()]
     track = _table(info, "track")
     if "method" in track:
-        parts.append(f"s0 {track['method']}")
+        parts.append(f"{track.get('symbol', 's0')} {track['method']}")
     recorder = _table(info, "recorder")
     if recorder.get("extensible") is True:
         sizes = ((what, recorder.get(f"max_{what}")) for what in ("stretch", "shear"))

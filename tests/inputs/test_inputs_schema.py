@@ -27,7 +27,8 @@ def test_field_schema_describes_the_grid_and_its_bodies():
     text = json.dumps(schema)
     for name in ("s_sigma", "track", "reservoir", "StringFieldsDocument", "ElasticaFieldsDocument"):
         assert name in text
-    assert "SheetFieldsDocument" not in text  # no extraction for sheets
+    assert "SheetFieldsDocument" in text  # a sheet line from fields at material nodes
+    assert "SheetTrack" in text
 
 
 def test_schema_command_prints_it():

@@ -66,8 +66,12 @@ TRACK = Block(
 
 #: the extraction's settings: name -> (default, what it is)
 SETTINGS: dict[str, tuple[Any, str]] = {
-    "radius": (None, "window radius in material coordinates (default: window × the node spacing)"),
-    "window": (None, "window radius in node spacings, when radius is not given (default 2 × degree + 2)"),
+    "radius": (
+        None,
+        "window radius in material coordinates (default: window × the node spacing, else the "
+        "least radius that holds 3 × (degree + 1)(degree + 2)/2 nodes on each side of every point)",
+    ),
+    "window": (None, "window radius in node spacings, when radius is not given"),
     "outer": (None, "the second window radius, for the spread (default 2 × radius)"),
     "gap": (0.0, "nodes closer to the line than this many node spacings are left out"),
     "degree": (2, "total degree of the polynomial in (λ, t) (>= 2)"),
@@ -182,8 +186,9 @@ DOCUMENT = Block(
 class _Config:
     """Concrete settings, lengths in material coordinates."""
 
-    radius: float
-    outer: float
+    #: None until chosen from the data (:func:`auto_radius`)
+    radius: float | None
+    outer: float | None
     gap: float
     degree: int
     time_degree: int
@@ -192,13 +197,20 @@ class _Config:
     #: the node spacing (median distance to the nearest node)
     h: float
 
+    @property
+    def radii(self) -> tuple[float, float]:
+        """The window radius and the outer one (once chosen)."""
+        assert self.radius is not None, "radii chosen by sheet_from_fields"
+        assert self.outer is not None, "radii chosen by sheet_from_fields"
+        return self.radius, self.outer
+
     def describe(self) -> dict[str, Any]:
         start, stop, step = self.frames.start, self.frames.stop, self.frames.step
         text = f"{'' if start is None else start}:{'' if stop is None else stop}"
         return {
             "method": "one-sided least squares in (λ, t) on each side of the line",
-            "radius": float(f"{self.radius:.6g}"),
-            "outer": float(f"{self.outer:.6g}"),
+            "radius": float(f"{self.radii[0]:.6g}"),
+            "outer": float(f"{self.radii[1]:.6g}"),
             "gap": float(f"{self.gap:.6g}"),
             "degree": self.degree,
             "time_degree": self.time_degree,
@@ -239,13 +251,15 @@ def _given(value: Any) -> dict[str, Any]:
 
 
 def _integer(value: Any, name: str, least: int) -> int:
-    if not isinstance(value, numbers.Integral) or isinstance(value, bool) or int(value) < least:
+    # (a bool is an Integral: refused; typeshed does not register bool so, hence the ignore)
+    if not isinstance(value, numbers.Integral) or isinstance(value, bool) or int(value) < least:  # type: ignore[redundant-expr, unreachable]
         raise JumpcheckError(f"must be an integer >= {least}, got {value!r}", field=name)
     return int(value)
 
 
 def _length(value: Any, name: str, positive: bool = True) -> float:
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and np.isfinite(float(value))
+    bool_ = isinstance(value, (bool, np.bool_))  # a bool is a Real: refused
+    ok = isinstance(value, numbers.Real) and not bool_ and bool(np.isfinite(float(value)))
     if not ok or float(value) < 0 or (positive and float(value) == 0):
         raise JumpcheckError(f"must be a number {'>' if positive else '>='} 0, got {value!r}", field=name)
     return float(value)
@@ -265,14 +279,15 @@ def configure(doc: Document, settings: Any = None) -> _Config:
         raise JumpcheckError(
             f"needs {window} frames, the record has {doc.fields.t.shape[0]}", field="time_window"
         )
+    radius, outer = None, None
     if given["radius"] is not None:
         radius = _length(given["radius"], "radius")
-    else:
-        window_h = 2 * degree + 2 if given["window"] is None else given["window"]
-        radius = _length(window_h, "window") * h
-    outer = 2.0 * radius if given["outer"] is None else _length(given["outer"], "outer")
-    if outer <= radius:
-        raise JumpcheckError(f"must exceed the radius ({radius:g}), got {outer:g}", field="outer")
+    elif given["window"] is not None:
+        radius = _length(given["window"], "window") * h
+    if given["outer"] is not None:
+        outer = _length(given["outer"], "outer")
+        if radius is not None and outer <= radius:
+            raise JumpcheckError(f"must exceed the radius ({radius:g}), got {outer:g}", field="outer")
     frames = given["frames"]
     if isinstance(frames, str):
         from ._extract import parse_frames
@@ -300,6 +315,31 @@ def node_spacing(lam: np.ndarray) -> float:
     if not h > 0:
         raise JumpcheckError("nodes coincide (their median nearest distance is 0)", field="fields.lam")
     return h
+
+
+def auto_radius(doc: Document, cfg: _Config, frames: np.ndarray, normals: np.ndarray) -> float:
+    """The least radius that holds ``3 × (degree + 1)(degree + 2)/2`` nodes (three per spatial
+    term of the fit) beyond the gap on each side of every line point at every selected frame."""
+    lam, lam0 = doc.fields.lam, doc.track.lam0
+    want = 3 * (cfg.degree + 1) * (cfg.degree + 2) // 2
+    L, n = lam0.shape[1], lam.shape[0]
+    size = max(1, CHUNK_ENTRIES // (L * n))
+    radius = 0.0
+    for i in range(0, frames.size, size):
+        at = frames[i : i + size]
+        rel = lam[None, None] - lam0[at][:, :, None]  # (k, L, n, 2)
+        d = np.linalg.norm(rel, axis=-1)
+        signed = np.einsum("klna,kla->kln", rel, normals[at])
+        for label, side in SIDES.items():
+            on = np.where(side * signed > cfg.gap, d, np.inf)
+            if want > n or not np.isfinite(np.partition(on, want - 1, axis=-1)[..., want - 1]).all():
+                raise JumpcheckError(
+                    f"fewer than {want} nodes on the {label} side of a line point (the fit of degree "
+                    f"{cfg.degree} needs them)",
+                    field="track.lam0",
+                )
+            radius = max(radius, float(np.partition(on, want - 1, axis=-1)[..., want - 1].max()))
+    return radius * (1 + 1e-9)
 
 
 def exponents(degree: int, time_degree: int) -> np.ndarray:
@@ -384,12 +424,12 @@ def _window(
 ) -> _Window:
     f, lam0 = doc.fields, doc.track.lam0
     centres = lam0[frames]  # (k, L, 2)
-    index, valid = neighbours(f.lam, centres, cfg.outer)
+    index, valid = neighbours(f.lam, centres, cfg.radii[1])
     rel = f.lam[index] - centres[:, :, None, :]  # (k, L, C, 2)
     distance = np.linalg.norm(rel, axis=-1)
     at = np.einsum("klca,ktla->klct", f.lam[index], normals[window])
     signed = at - np.einsum("ktla,ktla->klt", lam0[window], normals[window])[:, :, None, :]
-    u = rel / cfg.outer
+    u = rel / cfg.radii[1]
     tau = (f.t[window] - f.t[frames][:, None]) / scale_t  # (k, T)
     u1, u2 = u[..., 0][..., None], u[..., 1][..., None]
     tt = tau[:, None, None, :]
@@ -562,10 +602,10 @@ def _chunk(
     velocity = "X_t" if "X_t" in layout.slices else "X"
     out = {}
     for label, side in SIDES.items():
-        main = _fit(win, side, cfg.radius, cfg.gap)
+        main = _fit(win, side, cfg.radii[0], cfg.gap)
         if not main.ok.all():
-            raise _too_few(main, label, frames, cfg.radius, layout.exps.shape[0])
-        outer = _fit(win, side, cfg.outer, cfg.gap)
+            raise _too_few(main, label, frames, cfg.radii[0], layout.exps.shape[0])
+        outer = _fit(win, side, cfg.radii[1], cfg.gap)
         out[label] = _side_limits(layout, main, outer, velocity)
         out[label]["count"] = (main.count, outer.count)
     return out
@@ -574,7 +614,7 @@ def _chunk(
 def _chunk_frames(doc: Document, cfg: _Config, terms: int) -> int:
     """Frames per chunk: the design matrix of a chunk holds about :data:`CHUNK_ENTRIES` entries."""
     f, L = doc.fields, doc.track.lam0.shape[1]
-    index, _ = neighbours(f.lam, doc.track.lam0[:1], cfg.outer)
+    index, _ = neighbours(f.lam, doc.track.lam0[:1], cfg.radii[1])
     per_frame = L * max(index.shape[-1] * cfg.time_window * (terms + 3 + 4), f.lam.shape[0])
     return max(1, CHUNK_ENTRIES // per_frame)
 
@@ -587,7 +627,7 @@ def _limits(
     data, slices = _data(doc)
     m = f.t.shape[0]
     scale_t = float(np.median(np.diff(f.t))) * (cfg.time_window - 1) / 2
-    layout = _Layout(slices, exponents(cfg.degree, cfg.time_degree), cfg.outer, scale_t)
+    layout = _Layout(slices, exponents(cfg.degree, cfg.time_degree), cfg.radii[1], scale_t)
     windows = time_windows(m, frames, cfg.time_window)
     size = _chunk_frames(doc, cfg, layout.exps.shape[0])
     parts = [
@@ -737,7 +777,7 @@ def _info(
             "l": l.tolist(),
             "lam0_dot_mean": np.mean(rates["lam0_dot"], axis=(0, 1)).tolist(),
         },
-        "windows": {"radius": cfg.radius, "outer": cfg.outer, "sides": windows},
+        "windows": {"radius": cfg.radii[0], "outer": cfg.radii[1], "sides": windows},
     }
     if getattr(doc, "recorder", None):
         info["recorder"] = doc.recorder
@@ -758,6 +798,13 @@ def sheet_from_fields(document: Any, settings: Any = None) -> SheetExtraction:
     L = doc.track.lam0.shape[1]
     l = doc.track.l if doc.track.l is not None else np.arange(L, dtype=float)
     lam0_l, lam0_ll, normals = line_normals(doc.track.lam0, l)
+    if cfg.radius is None:
+        cfg = dataclasses.replace(cfg, radius=auto_radius(doc, cfg, frames, normals))
+    if cfg.outer is None:
+        assert cfg.radius is not None
+        cfg = dataclasses.replace(cfg, outer=2.0 * cfg.radius)
+    elif cfg.radius is not None and cfg.outer <= cfg.radius:
+        raise JumpcheckError(f"must exceed the radius ({cfg.radius:g}), got {cfg.outer:g}", field="outer")
     limits, _ = _limits(doc, cfg, frames, normals)
     rates = track_rates(doc, cfg, frames)
     tree = _tree(doc, frames, limits, rates, lam0_l[frames], lam0_ll[frames])

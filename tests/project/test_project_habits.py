@@ -255,7 +255,7 @@ def test_pre_commit_passes_on_the_tree(checkout, tmp_path):
     assert passed == {"jumpcheck validate samples/", "ruff-check", "ruff-format"}, out.stdout
     # the samples that are made to pass, all of them (pre-commit may split them into batches)
     counts = [tuple(map(int, m)) for m in re.findall(r"(\d+) files: (\d+) pass", out.stdout)]
-    assert counts and tuple(map(sum, zip(*counts, strict=True))) == (36, 36), out.stdout
+    assert counts and tuple(map(sum, zip(*counts, strict=True))) == (37, 37), out.stdout
 
 
 @pytest.mark.slow

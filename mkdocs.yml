@@ -31,6 +31,7 @@ nav:
       - HDF5, Zarr and netCDF: how-to/containers.md
       - Batches and Dask: how-to/dask.md
       - Your own Lagrangian: how-to/lagrangian.md
+      - Check a sheet line from fields: how-to/sheet-fields.md
       - Use the library: how-to/library.md
       - Draw plots: how-to/plots.md
   - Explanation:

@@ -513,7 +513,8 @@ def execute_extract(
         stderr.write(f"{request.output}: cannot write: {err.strerror or err}\n")
         return EXIT_INPUT
     stderr.write(
-        f"{request.output}: {frames['used']} samples from {frames['total']} frames "
+        # (a sheet's line gives several samples per frame, one per point)
+        f"{request.output}: {frames.get('samples', frames['used'])} samples from {frames['total']} frames "
         f"({frames['skipped']} of {frames['selected']} selected skipped)\n"
     )
     return EXIT_OK

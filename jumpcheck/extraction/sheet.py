@@ -765,7 +765,13 @@ def _info(
         "from": "fields",
         "body": "sheet",
         "settings": cfg.describe(),
-        "frames": {"total": m, "selected": int(frames.size), "used": int(frames.size), "skipped": 0},
+        "frames": {
+            "total": m,
+            "selected": int(frames.size),
+            "used": int(frames.size),
+            "skipped": 0,
+            "samples": int(frames.size * L),
+        },
         "frame_index": frames.tolist(),
         "samples": f"frame-major: sample f·{L} + p is point p of the f-th frame used",
         # the node spacing in λ: the length on which measured positions are judged (docs/reference/spec.md §9)

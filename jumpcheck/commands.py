@@ -373,6 +373,12 @@ def _frame(path: str, request: PlotRequest, documents: Loader) -> tuple[Any, lis
             "plot it without --frame",
             field="--frame",
         )
+    if doc.body in ("sheet", "sheet-tip"):  # a frame is drawn along a string's or elastica's s
+        raise JumpcheckError(
+            f"a frame is drawn from the nodes of a string or an elastica, not of a {doc.body}: "
+            "plot it without --frame (its extracted supplies and checks)",
+            field="--frame",
+        )
     try:
         diagnosis = diagnose(doc, request.checks.extraction, request.frame)
     except JumpcheckError as err:

@@ -292,3 +292,19 @@ def test_the_cli_extracts_and_validates_a_sheet_field_document(tmp_path, anchors
     assert result.exit_code == 0, result.output
     result = CliRunner().invoke(main, ["validate", path])
     assert result.exit_code == 0, result.output
+
+
+def test_the_command_line_settings_apply_in_node_spacings(tmp_path):
+    path = _written(tmp_path, peel(nodes=300, frames=5), "peel.npz")
+    out = tmp_path / "jump.json"
+    result = CliRunner().invoke(main, ["extract", path, "-o", str(out), "--window", "9", "--gap", "1"])
+    assert result.exit_code == 0, result.stderr
+    info = json.loads(out.read_text())["extraction"]
+    h = info["resolution"]["h"]
+    assert info["settings"]["radius"] == pytest.approx(9 * h, rel=1e-5)
+    assert info["settings"]["gap"] == pytest.approx(h, rel=1e-5)
+    assert info["settings"]["outer"] == pytest.approx(18 * h, rel=1e-5)
+    result = CliRunner().invoke(main, ["extract", path, "--block", "4"])
+    assert result.exit_code == 2 and "block" in result.stderr
+    result = CliRunner().invoke(main, ["plot", path, "--frame", "1", "-o", str(tmp_path / "f.png")])
+    assert result.exit_code == 2 and "--frame" in result.stderr

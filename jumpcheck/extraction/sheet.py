@@ -13,10 +13,11 @@ of the time window gives every limit at once: ``X``, ``X_a``, ``X_ab`` and, from
 ``X_t``, ``X_ta``, ``X_tt`` (from ``fields.X_t``' own fit when it is given), the stress and the
 density. A node at frame ``j'`` belongs to the side that its signed distance to the line at
 ``j'`` (along the line's material normal, the side ``ν^α`` points into being plus) says, so the
-line may sweep nodes during the time window. Its uncertainty is the fit's standard error (from
-its residuals) and the change of the limit when the window radius grows to ``outer``, in
-quadrature: the layout of the string extraction's ``uncertainty`` blocks, so that the verdicts on
-measured data (docs/reference/spec.md §9) apply.
+line may sweep nodes during the time window. Its uncertainty is, in quadrature, the fit's
+standard error (from its residuals), the change of the limit when the window radius grows to
+``outer``, and its change to the next degree (truncation). The ``uncertainty`` blocks have the
+layout of the string extraction's, so that the verdicts on measured data
+(docs/reference/spec.md §9) apply.
 
 >>> from jumpcheck.extraction.sheet import sheet_from_fields      # doctest: +SKIP
 >>> result = sheet_from_fields(tree, {"radius": 0.2})             # doctest: +SKIP
@@ -344,7 +345,10 @@ def auto_radius(doc: Document, cfg: _Config, frames: np.ndarray, normals: np.nda
 
 def exponents(degree: int, time_degree: int) -> np.ndarray:
     """The monomials ``u1^i u2^j τ^k`` of the fits: total degree <= ``degree``, ``k <=
-    time_degree``, as rows (i, j, k), ordered by total degree."""
+    time_degree``, as rows (i, j, k), ordered by total degree. (A polynomial in λ whose
+    coefficients are polynomials in t, ``i + j <= degree``, was tried: on a curved side behind
+    an accelerating line its many mixed terms, poorly determined one-sided, made X_ab five
+    times worse.)"""
     rows = [
         (i, j, k)
         for total in range(degree + 1)
@@ -451,15 +455,15 @@ class _Fit:
     ok: np.ndarray
 
 
-def _fit(win: _Window, side: float, radius: float, gap: float) -> _Fit:
-    """The one-sided least-squares fit of every component at once, by the normal equations
-    (batched over the chunk's frames and line points)."""
+def _fit(win: _Window, side: float, radius: float, gap: float, terms: int) -> _Fit:
+    """The one-sided least-squares fit of every component at once with the first ``terms``
+    monomials, by the normal equations (batched over the chunk's frames and line points)."""
     w = (win.valid & (win.distance <= radius))[..., None] & (side * win.signed > gap)
     w = w.astype(float)
-    M = np.einsum("klct,klcta,klctb->klab", w, win.A, win.A)
-    rhs = np.einsum("klct,klcta,klcti->klai", w, win.A, win.Y)
+    A = win.A[..., :terms]
+    M = np.einsum("klct,klcta,klctb->klab", w, A, A)
+    rhs = np.einsum("klct,klcta,klcti->klai", w, A, win.Y)
     count = w.sum(axis=(2, 3))
-    terms = win.A.shape[-1]
     diag = np.sqrt(np.einsum("klaa->kla", M))
     unit = np.where(diag > 0, diag, 1.0)
     scaled = M / unit[..., :, None] / unit[..., None, :]
@@ -468,7 +472,7 @@ def _fit(win: _Window, side: float, radius: float, gap: float) -> _Fit:
     safe = np.where(ok[..., None, None], scaled, np.eye(terms))
     inverse = np.linalg.inv(safe) / unit[..., :, None] / unit[..., None, :]
     coef = np.einsum("klab,klbi->klai", inverse, rhs)
-    r = win.Y - np.einsum("klcta,klai->klcti", win.A, coef)
+    r = win.Y - np.einsum("klcta,klai->klcti", A, coef)
     dof = np.maximum(count - terms, 1.0)
     s2 = np.einsum("klct,klcti->kli", w, r * r) / dof[..., None]
     stderr = np.sqrt(np.einsum("klaa->kla", inverse)[..., :, None] * s2[..., None, :])
@@ -481,7 +485,10 @@ class _Layout:
     turn coefficients into derivatives."""
 
     slices: dict[str, slice]
+    #: the monomials of degree + 1 (the truncation's fit); the fits of degree take the first
+    #: ``terms`` (:func:`exponents` lists them by total degree)
     exps: np.ndarray
+    terms: int
     outer: float
     scale_t: float
 
@@ -532,21 +539,25 @@ def _limit(layout: _Layout, coef: np.ndarray, name: str, orders: Any) -> np.ndar
 
 
 def _side_limits(
-    layout: _Layout, main: _Fit, outer: _Fit, velocity: str
-) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Each limit of one side: its value at the main radius and its uncertainty, the standard
-    error of the fit and the change to the outer radius in quadrature."""
-    out = {}
-    for name, (field, orders) in _specs(velocity).items():
+    layout: _Layout, main: _Fit, outer: _Fit, higher: _Fit, velocity: str
+) -> dict[str, tuple[np.ndarray, ...]]:
+    """Each limit of one side: its value at the main radius and its uncertainty, in quadrature
+    the standard error of the fit, the change to the outer radius and the change to the next
+    degree (truncation; none where that fit is not determined)."""
+    specs: dict[str, tuple[str, Any]] = dict(_specs(velocity))
+    if "mu" in layout.slices:
+        specs["mu"] = ("mu", (0, 0, 0))
+    determined = higher.ok[..., None]
+    out: dict[str, tuple[np.ndarray, ...]] = {}
+    for name, (field, orders) in specs.items():
         value = _limit(layout, main.coef, field, orders)
         spread = value - _limit(layout, outer.coef, field, orders)
+        truncation = value - _limit(layout, higher.coef, field, orders)
+        truncation = np.where(determined.reshape(determined.shape + (1,) * (value.ndim - 3)), truncation, 0.0)
         stat = _limit(layout, main.stderr, field, orders)
-        out[name] = (value, np.sqrt(stat * stat + spread * spread))
-    if "mu" in layout.slices:
-        value = layout.derivative(main.coef, "mu", (0, 0, 0))
-        spread = value - layout.derivative(outer.coef, "mu", (0, 0, 0))
-        stat = layout.derivative(main.stderr, "mu", (0, 0, 0))
-        out["mu"] = (value[..., 0], np.sqrt(stat * stat + spread * spread)[..., 0])
+        out[name] = (value, np.sqrt(stat * stat + spread * spread + truncation * truncation))
+    if "mu" in out:
+        out["mu"] = (out["mu"][0][..., 0], out["mu"][1][..., 0])
     value, delta = out["sigma"]
     out["sigma"] = (value.reshape(*value.shape[:-1], 2, 2), delta.reshape(*delta.shape[:-1], 2, 2))
     return out
@@ -596,18 +607,20 @@ def _chunk(
     normals: np.ndarray,
     frames: np.ndarray,
     window: np.ndarray,
-) -> dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]:
+) -> dict[str, dict[str, tuple[np.ndarray, ...]]]:
     """Both sides' limits at a chunk of frames."""
     win = _window(doc, cfg, data, normals, frames, window, layout.exps, layout.scale_t)
     velocity = "X_t" if "X_t" in layout.slices else "X"
     out = {}
+    radius, outer_radius = cfg.radii
     for label, side in SIDES.items():
-        main = _fit(win, side, cfg.radii[0], cfg.gap)
+        main = _fit(win, side, radius, cfg.gap, layout.terms)
         if not main.ok.all():
-            raise _too_few(main, label, frames, cfg.radii[0], layout.exps.shape[0])
-        outer = _fit(win, side, cfg.radii[1], cfg.gap)
-        out[label] = _side_limits(layout, main, outer, velocity)
-        out[label]["count"] = (main.count, outer.count)
+            raise _too_few(main, label, frames, radius, layout.terms)
+        outer = _fit(win, side, outer_radius, cfg.gap, layout.terms)
+        higher = _fit(win, side, radius, cfg.gap, layout.exps.shape[0])
+        out[label] = _side_limits(layout, main, outer, higher, velocity)
+        out[label]["count"] = (main.count, outer.count, higher.ok.astype(float))
     return out
 
 
@@ -621,13 +634,15 @@ def _chunk_frames(doc: Document, cfg: _Config, terms: int) -> int:
 
 def _limits(
     doc: Document, cfg: _Config, frames: np.ndarray, normals: np.ndarray
-) -> tuple[dict[str, dict[str, tuple[np.ndarray, np.ndarray]]], _Layout]:
+) -> tuple[dict[str, dict[str, tuple[np.ndarray, ...]]], _Layout]:
     """Both sides' limits at every selected frame (k, L, …), chunk by chunk."""
     f = doc.fields
     data, slices = _data(doc)
     m = f.t.shape[0]
     scale_t = float(np.median(np.diff(f.t))) * (cfg.time_window - 1) / 2
-    layout = _Layout(slices, exponents(cfg.degree, cfg.time_degree), cfg.radii[1], scale_t)
+    exps = exponents(cfg.degree + 1, cfg.time_degree)
+    terms = exponents(cfg.degree, cfg.time_degree).shape[0]
+    layout = _Layout(slices, exps, terms, cfg.radii[1], scale_t)
     windows = time_windows(m, frames, cfg.time_window)
     size = _chunk_frames(doc, cfg, layout.exps.shape[0])
     parts = [
@@ -636,12 +651,14 @@ def _limits(
     ]
     joined = {
         label: {
-            name: tuple(np.concatenate([p[label][name][q] for p in parts]) for q in (0, 1))
+            name: tuple(
+                np.concatenate([p[label][name][q] for p in parts]) for q in range(len(parts[0][label][name]))
+            )
             for name in parts[0][label]
         }
         for label in SIDES
     }
-    return joined, layout  # type: ignore[return-value]
+    return joined, layout
 
 
 def track_rates(doc: Document, cfg: _Config, frames: np.ndarray) -> dict[str, np.ndarray]:
@@ -671,7 +688,7 @@ def track_rates(doc: Document, cfg: _Config, frames: np.ndarray) -> dict[str, np
 
 
 def _curvature(
-    side: dict[str, tuple[np.ndarray, np.ndarray]], lam0_l: np.ndarray, lam0_ll: np.ndarray
+    side: dict[str, tuple[np.ndarray, ...]], lam0_l: np.ndarray, lam0_ll: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """``X_ll = ∂lλ0^a ∂lλ0^b X_ab + ∂l²λ0^a X_a`` on one side (k, L, 3), and its uncertainty
     from those of X_ab and X_a (a bound: the terms' sizes added)."""
@@ -689,7 +706,7 @@ def _flat(value: np.ndarray) -> np.ndarray:
 
 def _sides(
     tree: dict[str, Any],
-    limits: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]],
+    limits: dict[str, dict[str, tuple[np.ndarray, ...]]],
     lam0_l: np.ndarray,
     lam0_ll: np.ndarray,
 ) -> None:
@@ -758,6 +775,8 @@ def _info(
             "samples_min": int(limits[label]["count"][0].min()),
             "samples_median": float(np.median(limits[label]["count"][0])),
             "samples_outer_median": float(np.median(limits[label]["count"][1])),
+            # the share of fits whose next degree was determined (their truncation is in δ)
+            "truncation_estimated": float(np.mean(limits[label]["count"][2])),
         }
         for label in SIDES
     }

@@ -28,19 +28,37 @@ MU, F, THETA, C, SIGMA_LINE = 0.5, 2.0, 1.1, 0.4, 0.3
 
 
 def peel(
-    *, nodes=400, frames=7, points=5, dt=0.05, accel=0.0, noise=0.0, seed=3, boost=None, K=None, X_t=True
+    *,
+    nodes=400,
+    frames=7,
+    points=5,
+    dt=0.05,
+    accel=0.0,
+    kappa=0.0,
+    noise=0.0,
+    seed=3,
+    boost=None,
+    K=None,
+    X_t=True,
 ):
-    """The peel's field document (module docstring) at scattered nodes of [-1, 1] × [-0.6, 0.6]."""
+    """The peel's field document (module docstring) at scattered nodes of [-1, 1] × [-0.6, 0.6];
+    with ``kappa`` the arm is a circle of that curvature in the x-z plane instead of straight."""
     rng = np.random.default_rng(seed)
     lam = np.column_stack([rng.uniform(-1, 1, nodes), rng.uniform(-0.6, 0.6, nodes)])
     t = (np.arange(frames) - frames // 2) * dt
     lam0 = 0.02 + C * t + 0.5 * accel * t**2
     speed = C + accel * t
     arm = lam[None, :, 0] < lam0[:, None]  # (m, n): the peeled side
-    out = np.array([-np.cos(THETA), 0.0, np.sin(THETA)])
+    s = np.maximum(lam0[:, None] - lam[None, :, 0], 0.0)  # arc length along the arm from the front
+    phi = THETA + kappa * s
+    out = np.stack([-np.cos(phi), 0 * s, np.sin(phi)], -1)  # the arm's tangent γ'(s)
+    if kappa:
+        gamma = np.stack([np.sin(THETA) - np.sin(phi), 0 * s, np.cos(THETA) - np.cos(phi)], -1) / kappa
+    else:
+        gamma = s[..., None] * out
     flat = np.stack(np.broadcast_arrays(lam[None, :, 0], lam[None, :, 1], 0.0 * t[:, None]), -1)
     front = np.stack(np.broadcast_arrays(lam0[:, None], lam[None, :, 1], 0.0 * lam[None, :, 0]), -1)
-    X = np.where(arm[..., None], front + (lam0[:, None] - lam[None, :, 0])[..., None] * out, flat)
+    X = np.where(arm[..., None], front + gamma, flat)
     V = np.where(arm[..., None], speed[:, None, None] * (np.array([1.0, 0, 0]) + out), 0.0)
     sigma = np.zeros((frames, nodes, 2, 2))
     sigma[..., 0, 0] = np.where(arm, F, 0.0)
@@ -147,6 +165,25 @@ def test_accelerating_line_passes_acceleration_compatibility(anchors):
     assert acc["status"] == "pass" and acc["max_residual"] < 1e-9
     assert checks["momentum"]["status"] == checks["energy"]["status"] == "pass"
     assert report.exit_code == 0
+
+
+def test_a_curved_arm_behind_an_accelerating_line_is_measured_within_its_uncertainty(anchors):
+    """X = front + γ(λ0(t) − λ¹) on a circle: X_ab = γ''(0) = κ (sin θ, 0, cos θ) and X_ta =
+    −λ̇0 γ''(0) are not zero, and not polynomials: the fits carry truncation, which δ measures."""
+    a, kappa = 1.5, 1.5
+    doc = declare(peel(nodes=1000, accel=a, kappa=kappa), anchors, a)
+    tree = sheet_from_fields(doc, {"degree": 3}).tree
+    minus = tree["minus"]
+    X_11 = kappa * np.array([np.sin(THETA), 0, np.cos(THETA)])
+    error = np.abs(minus["X_ab"][:, 0, 0] - X_11)
+    assert error.max() < 0.05 * kappa
+    assert np.mean(error <= 3 * minus["uncertainty"]["X_ab"][:, 0, 0]) > 0.9
+    speed = np.repeat(C + a * doc["fields"]["t"], 5)
+    X_t1 = -speed[:, None] * X_11
+    assert np.abs(minus["X_ta"][:, 0] - X_t1).max() < 0.05 * kappa
+    _, _, checks = checked(tree)
+    for check in ("acceleration_compatibility", "momentum", "energy", "velocity_compatibility"):
+        assert checks[check]["status"] == "pass", check
 
 
 @pytest.mark.parametrize(

@@ -701,9 +701,15 @@ def supply_scale(document: Document, options: Options, name: str, declared: Arra
 
 
 def _resolution(doc: Document) -> tuple[float | None, int | None]:
-    """(mean node spacing, node count) of a field document's ``fields.s``; of an extracted jump
+    """(mean node spacing, node count) of a field document's ``fields.s`` (a sheet's: of its
+    ``fields.lam``, the median nearest-node distance); of an extracted jump
     document, what its extraction recorded (``extraction.resolution``); (None, None) else."""
     s = getattr(getattr(doc, "fields", None), "s", None)
+    lam = getattr(getattr(doc, "fields", None), "lam", None)
+    if lam is not None:  # a sheet's nodes: the median distance to the nearest node, as extracted
+        from .extraction.sheet import node_spacing
+
+        return node_spacing(lam), int(lam.shape[0])
     if s is None:
         extraction = getattr(doc, "extraction", None)
         grid = extraction.get("resolution") if isinstance(extraction, Mapping) else None

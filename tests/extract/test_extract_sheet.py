@@ -345,3 +345,22 @@ def test_the_command_line_settings_apply_in_node_spacings(tmp_path):
     assert result.exit_code == 2 and "block" in result.stderr
     result = CliRunner().invoke(main, ["plot", path, "--frame", "1", "-o", str(tmp_path / "f.png")])
     assert result.exit_code == 2 and "--frame" in result.stderr
+
+
+def test_a_resolution_series_of_the_curved_peel_converges_to_the_anchor(tmp_path, anchors):
+    """Three runs at 300, 600 and 1200 nodes, the window a fixed number of node spacings: P and
+    E converge at about second order and extrapolate to the peel's."""
+    paths = []
+    for n in (300, 600, 1200):
+        paths.append(_written(tmp_path, peel(nodes=n, kappa=1.5, seed=31), f"curved-{n}.npz"))
+    want = anchors(C)
+    args = ["converge", *paths, "--window", "10", "--expect", f"E={want['E']!r}", "--format", "json"]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.stderr
+    series = json.loads(result.stdout)["supplies"]
+    P, E = series["P"], series["E"]
+    assert P["convergence"][0] == P["convergence"][2] == E["convergence"] == "monotone"
+    assert 1.0 < E["observed_order"] < 3.0
+    np.testing.assert_allclose(P["extrapolated"], want["P"], atol=0.01)
+    assert E["extrapolated"] == pytest.approx(want["E"], abs=0.002)
+    assert abs(E["values"][0] - want["E"]) > abs(E["extrapolated"] - want["E"])  # extrapolation helps

@@ -69,8 +69,8 @@ TRACK = Block(
 SETTINGS: dict[str, tuple[Any, str]] = {
     "radius": (
         None,
-        "window radius in material coordinates (default: window × the node spacing, else the "
-        "least radius that holds 3 × (degree + 1)(degree + 2)/2 nodes on each side of every point)",
+        "window radius in material coordinates (default: window × the node spacing, else per "
+        "point the least radius that holds 8 nodes per spatial term on each side: auto_radius)",
     ),
     "window": (None, "window radius in node spacings, when radius is not given"),
     "outer": (None, "the second window radius, for the spread (default 2 × radius)"),
@@ -197,21 +197,43 @@ class _Config:
     frames: slice
     #: the node spacing (median distance to the nearest node)
     h: float
+    #: the window radius and the outer one at each selected frame and line point (k, L)
+    radius_at: np.ndarray | None = None
+    outer_at: np.ndarray | None = None
 
     @property
-    def radii(self) -> tuple[float, float]:
-        """The window radius and the outer one (once chosen)."""
-        assert self.radius is not None, "radii chosen by sheet_from_fields"
-        assert self.outer is not None, "radii chosen by sheet_from_fields"
-        return self.radius, self.outer
+    def radii(self) -> tuple[np.ndarray, np.ndarray]:
+        """The window radius and the outer one at each selected frame and line point (k, L)."""
+        assert self.radius_at is not None, "radii chosen by sheet_from_fields"
+        assert self.outer_at is not None, "radii chosen by sheet_from_fields"
+        return self.radius_at, self.outer_at
+
+    def chosen(self, frames: np.ndarray, L: int, auto: Any) -> _Config:
+        """These settings with their radii at ``frames`` (k) and L points: the given ones, else
+        ``auto()`` (k, L); the outer radius twice the radius unless given."""
+        k = frames.size
+        radius = np.full((k, L), self.radius) if self.radius is not None else auto()
+        if not (radius > 0).all():
+            raise JumpcheckError(
+                "the window radius is 0 at a line point: its nodes coincide", field="fields.lam"
+            )
+        outer = 2.0 * radius if self.outer is None else np.full((k, L), self.outer)
+        if self.outer is not None and not (outer > radius).all():
+            raise JumpcheckError(
+                f"must exceed the radius ({float(radius.max()):g}), got {self.outer:g}", field="outer"
+            )
+        return dataclasses.replace(self, radius_at=radius, outer_at=outer)
 
     def describe(self) -> dict[str, Any]:
         start, stop, step = self.frames.start, self.frames.stop, self.frames.step
         text = f"{'' if start is None else start}:{'' if stop is None else stop}"
         return {
             "method": "one-sided least squares in (λ, t) on each side of the line",
-            "radius": float(f"{self.radii[0]:.6g}"),
-            "outer": float(f"{self.radii[1]:.6g}"),
+            "radius": _size(self.radius, self.radii[0]),
+            "outer": _size(
+                self.outer if self.outer is not None or self.radius is None else 2 * self.radius,
+                self.radii[1],
+            ),
             "gap": float(f"{self.gap:.6g}"),
             "degree": self.degree,
             "time_degree": self.time_degree,
@@ -220,6 +242,13 @@ class _Config:
             if text == ":" and step is None
             else text + (f":{step}" if step is not None else ""),
         }
+
+
+def _size(given: float | None, at: np.ndarray) -> float | str:
+    """A radius as the settings show it: the given number, or the range chosen per point."""
+    if given is not None:
+        return float(f"{given:.6g}")
+    return f"{float(at.min()):.4g} to {float(at.max()):.4g} (per point)"
 
 
 def _given(value: Any) -> dict[str, Any]:
@@ -318,28 +347,38 @@ def node_spacing(lam: np.ndarray) -> float:
     return h
 
 
-def auto_radius(doc: Document, cfg: _Config, frames: np.ndarray, normals: np.ndarray) -> float:
-    """The least radius that holds ``3 × (degree + 1)(degree + 2)/2`` nodes (three per spatial
-    term of the fit) beyond the gap on each side of every line point at every selected frame."""
+#: nodes per spatial term of the fit in the default window (fewer where a side has fewer)
+PER_TERM = 8
+#: the least nodes per spatial term on each side of a line point
+LEAST_PER_TERM = 2
+
+
+def auto_radius(doc: Document, cfg: _Config, frames: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """At each selected frame and line point (k, L), the least radius that holds
+    :data:`PER_TERM` nodes per spatial term of the fit (48 at degree 2) beyond the gap on each
+    side, or all the nodes of a side that has fewer (at least :data:`LEAST_PER_TERM` per term)."""
     lam, lam0 = doc.fields.lam, doc.track.lam0
-    want = 3 * (cfg.degree + 1) * (cfg.degree + 2) // 2
+    terms = (cfg.degree + 1) * (cfg.degree + 2) // 2
     L, n = lam0.shape[1], lam.shape[0]
     size = max(1, CHUNK_ENTRIES // (L * n))
-    radius = 0.0
+    radius = np.zeros((frames.size, L))
     for i in range(0, frames.size, size):
         at = frames[i : i + size]
         rel = lam[None, None] - lam0[at][:, :, None]  # (k, L, n, 2)
         d = np.linalg.norm(rel, axis=-1)
         signed = np.einsum("klna,kla->kln", rel, normals[at])
         for label, side in SIDES.items():
-            on = np.where(side * signed > cfg.gap, d, np.inf)
-            if want > n or not np.isfinite(np.partition(on, want - 1, axis=-1)[..., want - 1]).all():
+            on = np.sort(np.where(side * signed > cfg.gap, d, np.inf), axis=-1)
+            count = np.isfinite(on).sum(axis=-1)
+            if not (count >= LEAST_PER_TERM * terms).all():
                 raise JumpcheckError(
-                    f"fewer than {want} nodes on the {label} side of a line point (the fit of degree "
-                    f"{cfg.degree} needs them)",
+                    f"fewer than {LEAST_PER_TERM * terms} nodes on the {label} side of a line point "
+                    f"(the fit of degree {cfg.degree} needs them)",
                     field="track.lam0",
                 )
-            radius = max(radius, float(np.partition(on, want - 1, axis=-1)[..., want - 1].max()))
+            pick = np.minimum(count, PER_TERM * terms) - 1
+            nearest = np.take_along_axis(on, pick[..., None], axis=-1)[..., 0]
+            radius[i : i + size] = np.maximum(radius[i : i + size], nearest)
     return radius * (1 + 1e-9)
 
 
@@ -388,11 +427,11 @@ def line_normals(lam0: np.ndarray, l: np.ndarray) -> tuple[np.ndarray, np.ndarra
 CHUNK_ENTRIES = 4_000_000
 
 
-def neighbours(lam: np.ndarray, centres: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
+def neighbours(lam: np.ndarray, centres: np.ndarray, radius: Any) -> tuple[np.ndarray, np.ndarray]:
     """The nodes within ``radius`` of each centre (…, 2): their indices (…, C), padded, and
     whether each is one (…, C); C is the largest count."""
     d = np.linalg.norm(centres[..., None, :] - lam, axis=-1)
-    inside = d <= radius
+    inside = d <= np.asarray(radius)[..., None]
     C = max(int(inside.sum(axis=-1).max()), 1)
     order = np.argsort(np.where(inside, d, np.inf), axis=-1, kind="stable")[..., :C]
     return order, np.take_along_axis(inside, order, axis=-1)
@@ -425,15 +464,16 @@ def _window(
     window: np.ndarray,
     exps: np.ndarray,
     scale_t: float,
+    outer: np.ndarray,
 ) -> _Window:
     f, lam0 = doc.fields, doc.track.lam0
     centres = lam0[frames]  # (k, L, 2)
-    index, valid = neighbours(f.lam, centres, cfg.radii[1])
+    index, valid = neighbours(f.lam, centres, outer)
     rel = f.lam[index] - centres[:, :, None, :]  # (k, L, C, 2)
     distance = np.linalg.norm(rel, axis=-1)
     at = np.einsum("klca,ktla->klct", f.lam[index], normals[window])
     signed = at - np.einsum("ktla,ktla->klt", lam0[window], normals[window])[:, :, None, :]
-    u = rel / cfg.radii[1]
+    u = rel / outer[..., None, None]
     tau = (f.t[window] - f.t[frames][:, None]) / scale_t  # (k, T)
     u1, u2 = u[..., 0][..., None], u[..., 1][..., None]
     tt = tau[:, None, None, :]
@@ -455,10 +495,10 @@ class _Fit:
     ok: np.ndarray
 
 
-def _fit(win: _Window, side: float, radius: float, gap: float, terms: int) -> _Fit:
+def _fit(win: _Window, side: float, radius: np.ndarray, gap: float, terms: int) -> _Fit:
     """The one-sided least-squares fit of every component at once with the first ``terms``
     monomials, by the normal equations (batched over the chunk's frames and line points)."""
-    w = (win.valid & (win.distance <= radius))[..., None] & (side * win.signed > gap)
+    w = (win.valid & (win.distance <= radius[..., None]))[..., None] & (side * win.signed > gap)
     w = w.astype(float)
     A = win.A[..., :terms]
     M = np.einsum("klct,klcta,klctb->klab", w, A, A)
@@ -489,7 +529,8 @@ class _Layout:
     #: ``terms`` (:func:`exponents` lists them by total degree)
     exps: np.ndarray
     terms: int
-    outer: float
+    #: the outer radius of each fit (k, L, 1): the unit of the fits' λ
+    outer: np.ndarray
     scale_t: float
 
     def term(self, i: int, j: int, k: int) -> int:
@@ -587,13 +628,13 @@ def _data(doc: Document) -> tuple[np.ndarray, dict[str, slice]]:
     return np.concatenate([v for _, v in parts], axis=-1), slices
 
 
-def _too_few(fit: _Fit, label: str, frames: np.ndarray, radius: float, terms: int) -> JumpcheckError:
+def _too_few(fit: _Fit, label: str, frames: np.ndarray, radius: np.ndarray, terms: int) -> JumpcheckError:
     k, p = np.unravel_index(int(np.argmax(~fit.ok)), fit.ok.shape)
     count = int(fit.count[k, p])
     return JumpcheckError(
         f"too few nodes near the line on the {label} side at frame {int(frames[k])}, point {int(p)}: "
-        f"{count} node samples within the radius {radius:.4g} for {terms} terms, or all on a line "
-        "(give a larger radius or window, or more nodes)",
+        f"{count} node samples within the radius {float(radius[k, p]):.4g} for {terms} terms, or all on "
+        "a line (give a larger radius or window, or more nodes)",
         field="track.lam0",
         index=(int(frames[k]), int(p)),
     )
@@ -607,12 +648,14 @@ def _chunk(
     normals: np.ndarray,
     frames: np.ndarray,
     window: np.ndarray,
+    radii: tuple[np.ndarray, np.ndarray],
 ) -> dict[str, dict[str, tuple[np.ndarray, ...]]]:
-    """Both sides' limits at a chunk of frames."""
-    win = _window(doc, cfg, data, normals, frames, window, layout.exps, layout.scale_t)
+    """Both sides' limits at a chunk of frames, whose radii are ``radii`` (k, L each)."""
+    radius, outer_radius = radii
+    win = _window(doc, cfg, data, normals, frames, window, layout.exps, layout.scale_t, outer_radius)
+    layout = dataclasses.replace(layout, outer=outer_radius[..., None])
     velocity = "X_t" if "X_t" in layout.slices else "X"
     out = {}
-    radius, outer_radius = cfg.radii
     for label, side in SIDES.items():
         main = _fit(win, side, radius, cfg.gap, layout.terms)
         if not main.ok.all():
@@ -627,7 +670,7 @@ def _chunk(
 def _chunk_frames(doc: Document, cfg: _Config, terms: int) -> int:
     """Frames per chunk: the design matrix of a chunk holds about :data:`CHUNK_ENTRIES` entries."""
     f, L = doc.fields, doc.track.lam0.shape[1]
-    index, _ = neighbours(f.lam, doc.track.lam0[:1], cfg.radii[1])
+    index, _ = neighbours(f.lam, doc.track.lam0[:1], float(cfg.radii[1].max()))
     per_frame = L * max(index.shape[-1] * cfg.time_window * (terms + 3 + 4), f.lam.shape[0])
     return max(1, CHUNK_ENTRIES // per_frame)
 
@@ -642,11 +685,20 @@ def _limits(
     scale_t = float(np.median(np.diff(f.t))) * (cfg.time_window - 1) / 2
     exps = exponents(cfg.degree + 1, cfg.time_degree)
     terms = exponents(cfg.degree, cfg.time_degree).shape[0]
-    layout = _Layout(slices, exps, terms, cfg.radii[1], scale_t)
+    layout = _Layout(slices, exps, terms, np.ones((1, 1, 1)), scale_t)
     windows = time_windows(m, frames, cfg.time_window)
     size = _chunk_frames(doc, cfg, layout.exps.shape[0])
     parts = [
-        _chunk(doc, cfg, layout, data, normals, frames[i : i + size], windows[i : i + size])
+        _chunk(
+            doc,
+            cfg,
+            layout,
+            data,
+            normals,
+            frames[i : i + size],
+            windows[i : i + size],
+            (cfg.radii[0][i : i + size], cfg.radii[1][i : i + size]),
+        )
         for i in range(0, frames.size, size)
     ]
     joined = {
@@ -802,7 +854,11 @@ def _info(
             "l": l.tolist(),
             "lam0_dot_mean": np.mean(rates["lam0_dot"], axis=(0, 1)).tolist(),
         },
-        "windows": {"radius": cfg.radii[0], "outer": cfg.radii[1], "sides": windows},
+        "windows": {
+            "radius": {q: float(getattr(np, q)(cfg.radii[0])) for q in ("min", "median", "max")},
+            "outer": {q: float(getattr(np, q)(cfg.radii[1])) for q in ("min", "median", "max")},
+            "sides": windows,
+        },
     }
     if getattr(doc, "recorder", None):
         info["recorder"] = doc.recorder
@@ -823,13 +879,7 @@ def sheet_from_fields(document: Any, settings: Any = None) -> SheetExtraction:
     L = doc.track.lam0.shape[1]
     l = doc.track.l if doc.track.l is not None else np.arange(L, dtype=float)
     lam0_l, lam0_ll, normals = line_normals(doc.track.lam0, l)
-    if cfg.radius is None:
-        cfg = dataclasses.replace(cfg, radius=auto_radius(doc, cfg, frames, normals))
-    if cfg.outer is None:
-        assert cfg.radius is not None
-        cfg = dataclasses.replace(cfg, outer=2.0 * cfg.radius)
-    elif cfg.radius is not None and cfg.outer <= cfg.radius:
-        raise JumpcheckError(f"must exceed the radius ({cfg.radius:g}), got {cfg.outer:g}", field="outer")
+    cfg = cfg.chosen(frames, L, lambda: auto_radius(doc, cfg, frames, normals))
     limits, _ = _limits(doc, cfg, frames, normals)
     rates = track_rates(doc, cfg, frames)
     tree = _tree(doc, frames, limits, rates, lam0_l[frames], lam0_ll[frames])

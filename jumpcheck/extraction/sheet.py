@@ -497,12 +497,17 @@ class _Fit:
 
 def _fit(win: _Window, side: float, radius: np.ndarray, gap: float, terms: int) -> _Fit:
     """The one-sided least-squares fit of every component at once with the first ``terms``
-    monomials, by the normal equations (batched over the chunk's frames and line points)."""
+    monomials, batched over the chunk's frames and line points: the normal equations of the
+    column-scaled design, for the data less a constant (their mean at the nearest node over the
+    time window, added back to the value), with one step of refinement on the residuals (the
+    corrected semi-normal equations: without it, the squared condition number cost a boost of
+    10⁴ four digits of E; a batched QR costs ten times the time)."""
     w = (win.valid & (win.distance <= radius[..., None]))[..., None] & (side * win.signed > gap)
     w = w.astype(float)
     A = win.A[..., :terms]
-    M = np.einsum("klct,klcta,klctb->klab", w, A, A)
-    rhs = np.einsum("klct,klcta,klcti->klai", w, A, win.Y)
+    base = win.Y[:, :, 0].mean(axis=2)  # (k, L, components)
+    Y = win.Y - base[:, :, None, None]
+    M = np.einsum("klcta,klctb->klab", w[..., None] * A, A)
     count = w.sum(axis=(2, 3))
     diag = np.sqrt(np.einsum("klaa->kla", M))
     unit = np.where(diag > 0, diag, 1.0)
@@ -511,11 +516,15 @@ def _fit(win: _Window, side: float, radius: np.ndarray, gap: float, terms: int) 
     ok = (count > terms) & (eig[..., 0] > 1e-12 * eig[..., -1]) & (diag > 0).all(axis=-1)
     safe = np.where(ok[..., None, None], scaled, np.eye(terms))
     inverse = np.linalg.inv(safe) / unit[..., :, None] / unit[..., None, :]
-    coef = np.einsum("klab,klbi->klai", inverse, rhs)
-    r = win.Y - np.einsum("klcta,klai->klcti", A, coef)
+    wA = w[..., None] * A
+    coef = inverse @ np.einsum("klcta,klcti->klai", wA, Y)
+    r = Y - np.einsum("klcta,klai->klcti", A, coef)
+    coef += inverse @ np.einsum("klcta,klcti->klai", wA, r)
+    r = Y - np.einsum("klcta,klai->klcti", A, coef)
     dof = np.maximum(count - terms, 1.0)
     s2 = np.einsum("klct,klcti->kli", w, r * r) / dof[..., None]
     stderr = np.sqrt(np.einsum("klaa->kla", inverse)[..., :, None] * s2[..., None, :])
+    coef[:, :, 0] += base
     return _Fit(coef, stderr, count, ok)
 
 

@@ -213,12 +213,15 @@ def test_a_biased_second_order_fit_fails(name, bias, expected):
     assert acc["max_residual"] == pytest.approx(expected, rel=1e-7)
 
 
-def test_galilean_boost_leaves_P_and_E_unchanged():
+@pytest.mark.parametrize(("speed", "tol_P", "tol_E"), [(30.0, 1e-10, 1e-10), (1e4, 1e-8, 1e-5)])
+def test_galilean_boost_leaves_P_and_E_unchanged(speed, tol_P, tol_E):
+    """Up to a boost of 10⁴ (the data's speeds are 0.4): the fits' rounding grows with the
+    positions' size, E's with |P||C| as well (E = W - ½P·(X_t+ + X_t-) cancels terms of that size)."""
     at_rest = checked(sheet_from_fields(peel()).tree)[1]["supplies"]
-    boosted = checked(sheet_from_fields(peel(boost=[30.0, -20.0, 10.0])).tree)[1]["supplies"]
-    np.testing.assert_allclose(boosted["P"]["mean"], at_rest["P"]["mean"], atol=1e-9)
-    assert boosted["E"]["mean"] == pytest.approx(at_rest["E"]["mean"], abs=1e-9)
-    assert boosted["D"]["mean"] == pytest.approx(at_rest["D"]["mean"], abs=1e-9)
+    boosted = checked(sheet_from_fields(peel(boost=[speed, -0.7 * speed, 0.3 * speed])).tree)[1]["supplies"]
+    np.testing.assert_allclose(boosted["P"]["mean"], at_rest["P"]["mean"], atol=tol_P)
+    assert boosted["E"]["mean"] == pytest.approx(at_rest["E"]["mean"], abs=tol_E)
+    assert boosted["D"]["mean"] == pytest.approx(at_rest["D"]["mean"], abs=tol_E)
 
 
 def test_a_linear_change_of_material_coordinates_leaves_the_physics_unchanged():

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 from .containers import directories, suffixes
 from .documents import Loader
-from .engine import Options, check_document, check_together
+from .engine import Options, check_document, check_together, may_stack
 from .errors import JumpcheckError, internal, internal_errors
 from .readers import STDIN
 from .report import CaseReport, InputError, Report
@@ -241,12 +241,19 @@ def check_files(paths: list[str], options: Options, loader: Loader) -> list[Case
     (:func:`jumpcheck.engine.check_together`), each report exactly the one :func:`check_file`
     gives."""
     with fewer_collections():
-        loaded = [_read(path, loader) for path in paths]
-        documents = [item for item in loaded if not isinstance(item, InputError)]
+        loaded: list[tuple[Any, str] | CaseReport | InputError] = []
+        for path in paths:
+            read = _read(path, loader)
+            # one that is checked alone is checked now: the task holds no large document
+            if not isinstance(read, InputError) and not may_stack(read[0]):
+                loaded.append(_check_loaded(path, *read, options))
+            else:
+                loaded.append(read)
+        documents = [item for item in loaded if isinstance(item, tuple)]
         checked = iter(check_together(documents, options) if documents else [])
     results: list[CaseReport | InputError] = []
     for path, item in zip(paths, loaded, strict=True):
-        if isinstance(item, InputError):
+        if not isinstance(item, tuple):
             results.append(item)
             continue
         report = next(checked)

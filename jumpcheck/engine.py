@@ -1559,6 +1559,17 @@ def _merge_comparison(a: _C | None, b: _C | None) -> _C | None:
 _TOGETHER_BELOW = _BLOCK
 
 
+def may_stack(document: Document) -> bool:
+    """Whether :func:`check_together` may evaluate a validated document with others (a
+    :attr:`~jumpcheck.bodies._base.Body.stackable` body, fewer than ``_TOGETHER_BELOW`` samples);
+    a batch checks any other at once, rather than holding it until its task is read."""
+    try:
+        body, n = for_document(document), document.n_samples
+    except Exception:  # checked (and its error reported) with the others
+        return True
+    return bool(body.stackable and n < _TOGETHER_BELOW)
+
+
 def _stack_key(case: _Case) -> tuple[Any, ...] | None:
     """What cases must share to be evaluated together (None: the case is checked alone): the
     body and the plan of checks, the number of samples, the state's layout (its fields, shapes
@@ -1921,6 +1932,7 @@ __all__ = [
     "check_together",
     "declared_supplies",
     "evaluate_case",
+    "may_stack",
     "merge",
     "whole_chunk",
 ]

@@ -185,3 +185,31 @@ def test_groups_share_layout_and_tolerances(tmp_path):
     keys = [engine._stack_key(engine._Case(engine.for_document(d), d, Options(), None)) for d, _ in loaded]
     assert keys[0] == keys[1] == keys[2] != keys[3]
     assert keys[4] == keys[5] != keys[0]
+
+
+def test_a_large_document_is_checked_before_the_next_file_is_read(tmp_path, monkeypatch):
+    """Only documents small enough to be checked together wait for their group: a large one is
+    checked as soon as it is read, so a task of many large files holds one of them at a time."""
+    rng = np.random.default_rng(5)
+    folder = tmp_path / "docs"
+    folder.mkdir()
+    for i, n in enumerate((16, engine._TOGETHER_BELOW, 16, engine._TOGETHER_BELOW + 6)):
+        (folder / f"d{i}.json").write_text(json.dumps(_string(rng, n)))
+    paths = expand([folder]).paths
+    log = []
+    loader = Loader()
+
+    def reading(path):
+        log.append(("read", path.rsplit("/", 1)[-1]))
+        return loader(path)
+
+    def checking(document, source, options):
+        log.append(("check", source.rsplit("/", 1)[-1]))
+        return engine.check_document(document, source, options)
+
+    monkeypatch.setattr("jumpcheck.batch.check_document", checking)
+    results = check_files(paths, Options(), reading)
+    for large in ("d1.json", "d3.json"):
+        at = log.index(("read", large))
+        assert log[at + 1] == ("check", large)
+    assert _text(results) == _text([check_file(p, Options(), Loader()) for p in paths])

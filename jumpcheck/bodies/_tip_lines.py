@@ -7,7 +7,7 @@ them as on any body's arrays. To evaluate, the points are laid out as samples of
 (``N·L`` of them): the sheet body's kernels then give each point's residuals and its ``P`` and
 ``E`` per length (eqs. ``momentumjumpsurf``, ``energyjumpsurf``), and their integrals over the part
 of each line inside a contour, ``∫_0^eps P dS`` with ``dS = |X_l| dl``, are what a contour of
-radius eps gains from the lines it crosses (the tip formulation's §3.1, §3.4): the tip subtracts
+radius eps gains from the lines it crosses (docs/reference/tips.md §3.1, §3.4): the tip subtracts
 them. The point limit exists only when they converge as ``eps -> 0``: :func:`exponent` fits the
 power law of each supply over the points nearest the tip, and :func:`limits` decides
 (docs/reference/tips.md §7).

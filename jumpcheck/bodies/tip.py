@@ -1,12 +1,12 @@
-"""The sheet-tip body: document -> state -> point balances (docs/reference/spec.md §2.4; the tip formulation's
-§3).
+"""The sheet-tip body: document -> state -> point balances (docs/reference/spec.md §2.4;
+docs/reference/tips.md §3).
 
 The state stacks what the document gives by name: every contour's points one after the other
 along one axis of points (``bounds`` says where each contour lies, smallest radius first), every
 arm along an axis of arms, every face's one-sided state along an axis of sides. The shared state
 transforms (boosts, rotations, sample selection) then act on them as on any body's arrays.
 
-Choices (the tip formulation's §8): ``L_S = -gamma`` and ``θ^R - θ^L = -Σ_k t_k`` (A-1, A-2; the
+Choices (docs/reference/tips.md §8): ``L_S = -gamma`` and ``θ^R - θ^L = -Σ_k t_k`` (A-1, A-2; the
 paper fixes neither, and these make the boundary-boundary term ``d/dt ∫_∂V L_S dS``);
 ``∂tλ0^a`` at the tip is its total derivative (A-3); the Galilean-invariant ``E`` is absorbed by
 an agent moving with the tip, ``E = D + BB`` (A-6: the paper's mean of two sides' velocities,
@@ -437,7 +437,7 @@ class SheetTip(Body):
 
     @staticmethod
     def notes(state: TipState) -> dict[str, str]:
-        """The tip formulation's A-9: a kinked crack, where the tip does not run along the crack
+        """docs/reference/tips.md A-9: a kinked crack, where the tip does not run along the crack
         (``|lam0_dot - adot e|_a`` beyond :data:`_KINK_RTOL` adot for a given ``e``, or a face whose
         tangent does not follow the motion, ``lam0_dot ≠ s_k t_k``). ``θ^R = -θ^L`` then fails and
         ``G = A/adot`` (per length of the path the tip runs) and ``J_e`` (along e) measure different
@@ -526,7 +526,7 @@ class SheetTip(Body):
 
     @classmethod
     def change_coordinates(cls, state: TipState, L: np.ndarray) -> TipState:
-        """The state in material coordinates ``λ' = L λ`` (the tip formulation's §4): ``lam0_dot``,
+        """The state in material coordinates ``λ' = L λ`` (docs/reference/tips.md §4): ``lam0_dot``,
         ``e``, the arms' ``t`` and the stresses contravariant (``sigma' = L sigma Lᵀ``), the
         co-normals, frames ``X_a`` and the metric covariant; ``ds`` is metric length."""
         L_inv = np.linalg.inv(L)

@@ -11,7 +11,7 @@ from those laws.
   perpendicular to the waist; the fold lines below the waist are free only when the sheet's
   tension across them is ``mu c²`` on both sides (the semi-quiescent fold, section
   ``examples``), so the rest of the leg load F is a concentrated tension ``F - mu b c²`` along
-  each inseam (the tip formulation's A-7). Circular contours cross the waist and both legs.
+  each inseam (docs/reference/tips.md A-7). Circular contours cross the waist and both legs.
 - :func:`dynamic_trouser`: the string limit, three strands meeting at the tip (a waist of mass
   2m per length, two legs of mass m pulled with F), the legs' plane turned by ``beta`` about
   the waist.
@@ -533,7 +533,7 @@ def knife_fields(
 
 
 def change_coordinates(tree: dict[str, Any], L: np.ndarray) -> dict[str, Any]:
-    """The same tip in material coordinates ``λ' = L λ`` (the tip formulation's §4): contravariant
+    """The same tip in material coordinates ``λ' = L λ`` (docs/reference/tips.md §4): contravariant
     ``lam0``, ``lam0_dot``, ``e``, the arms' ``t`` and the stresses (``sigma' = L sigma Lᵀ``),
     covariant ``X_a`` and co-normals (``X'_a = X_b (L⁻¹)^b_a``) and the metric; ``ds`` is metric
     length and does not change. A document without ``params.a`` and without contours (metric

@@ -1,4 +1,4 @@
-"""The sheet-tip jump-state document (docs/reference/spec.md §2.4; the tip formulation's §2).
+"""The sheet-tip jump-state document (docs/reference/spec.md §2.4; docs/reference/tips.md §2).
 
 A tip is the point where a sheet's line discontinuities and free edges end and meet (a crack
 tip, a tear tip, a slitting knife, the junction of a trouser tear). The document gives the tip's

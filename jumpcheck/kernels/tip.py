@@ -1,5 +1,5 @@
 """Point balances at a sheet's tip (seed section ``crack``: eqs. ``generalL``,
-``spatiallagrangian``, ``temporallagrangian``; docs/reference/spec.md §2.4 and its tip formulation §3).
+``spatiallagrangian``, ``temporallagrangian``; docs/reference/spec.md §2.4 and docs/reference/tips.md §3).
 
 The tip is the boundary ``∂∂V`` of the boundary ``∂V``. Its supplies are the limit, over a
 contour ``Γ_ε`` that shrinks onto it, of the bulk's boundary terms (those of
@@ -49,7 +49,7 @@ def material_dot(a: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 def material_speed(*, a: np.ndarray, lam0_dot: np.ndarray) -> np.ndarray:
     """``adot = |lam0_dot|_a = sqrt(a_ab lam0_dot^a lam0_dot^b)``: the tip's speed through the
-    material (the tip formulation's §1; ``∂tλ0^a`` of ``temporallagrangian`` read as the tip's
+    material (docs/reference/tips.md §1; ``∂tλ0^a`` of ``temporallagrangian`` read as the tip's
     total derivative)."""
     return np.sqrt(np.maximum(material_dot(a, lam0_dot, lam0_dot), 0.0))
 
@@ -125,7 +125,7 @@ def boundary_boundary(*, gamma: np.ndarray, s: np.ndarray) -> Jump:
     With ``L_S = -gamma`` and ``θ^R - θ^L = -Σ_k t_k`` (the tangents of ∂V at the tip, each arm's
     ``t_k`` pointing away from it), this is ``L_S`` times the rate at which ∂V gains length:
     ``-2 gamma adot`` for a straight crack whose two faces trail the tip (the choices A-1, A-2 of
-    the tip formulation's §8, the only reading in which the term is ``d/dt ∫_∂V L_S dS``).
+    docs/reference/tips.md §8, the only reading in which the term is ``d/dt ∫_∂V L_S dS``).
     """
     value = np.einsum("nk,nk->n", gamma, s)
     return Jump(value, np.einsum("nk,nk->n", np.abs(gamma), np.abs(s)))
@@ -142,7 +142,7 @@ def energy_release(
     s: np.ndarray,
 ) -> Jump:
     """``J_e``: the contour integral of the sheet's energy-momentum tensor along ``e`` plus the
-    arms' share ``Σ_k a(t_k, e) (½ m_k s_k² - f_k)`` (the tip formulation's §5; with no stored
+    arms' share ``Σ_k a(t_k, e) (½ m_k s_k² - f_k)`` (docs/reference/tips.md §5; with no stored
     energy in an inextensible sheet). The seed states no J integral: this is its eqs.
     ``boundaryenergysurf`` and ``boundarymomentumsurf`` on the contour, combined as
     ``D = W - P·w`` for a steady tip. ``J_contour`` is :func:`contour_release` of the contour."""
@@ -167,7 +167,7 @@ def contour_release(
 ) -> Jump:
     """The contour's share of ``J_e``: ``Σ ds [½ mu |X_t - w|² n_a e^a - n_a sigma^a_b e^b]`` with
     ``sigma^a_b = sigma^ac a_cb`` and the metric ``a_cb = X_c·X_b`` at each point (Rice's J and
-    Freund's crack-tip flux divided by the speed, the tip formulation's §5; from eqs.
+    Freund's crack-tip flux divided by the speed, docs/reference/tips.md §5; from eqs.
     ``boundarymomentumsurf``, ``boundaryenergysurf`` with steady fields ``X_t = w - lam0_dot^a X_a``)."""
     metric = np.einsum("nkai,nkbi->nkab", X_a, X_a)
     e_down = np.einsum("nkab,nb->nka", metric, e)

@@ -615,7 +615,7 @@ def test_an_agent_the_body_does_not_have_is_one_line_naming_it(tmp_path):
     assert result.exit_code == 2 and "did you mean 'tip'" in result.output
 
 
-# ---- a kinked crack (the tip formulation's A-9) ------------------------------------------------
+# ---- a kinked crack (docs/reference/tips.md A-9) ------------------------------------------------
 
 
 @pytest.mark.parametrize("beta", [0.0, 0.3])

@@ -3,7 +3,7 @@ over the contours' radii is their uncertainty, declared supplies are judged by t
 rule on a Galilean-invariant scale, and boosts of the fields do not change the verdict.
 
 The field is the knife's exact 1/r field (a web moving at U past a knife of force K, faces of
-energy gamma: P = K e_x, E = U (K - 2 gamma), the tip formulation's anchor A4), with seeded noise on
+energy gamma: P = K e_x, E = U (K - 2 gamma), docs/reference/tips.md anchor A4), with seeded noise on
 the stress and the velocity at every node of the polar mesh, over many frames."""
 
 from __future__ import annotations

@@ -148,8 +148,9 @@ def _bulk_parts(d: Derivation, field: str) -> list[tuple[bool, str]]:
                     pieces.append((negative != (sign < 0), text))
             continue
         operator = ("∂t" * i) + ("∂s" * j)
-        if isinstance(A, Vec) and all(_text_term(c, None)[0] for c in A.terms.values()):
-            A, sign = -A, -sign  # ∂s(−sigma X_s) reads as −∂s(sigma X_s)
+        coefficients = A.terms.values() if isinstance(A, Vec) else sp.Add.make_args(A)
+        if all(_text_term(c, None)[0] for c in coefficients):
+            A, sign = -A, -sign  # ∂s(−sigma X_s) reads as −∂s(sigma X_s), − −k phi as + k phi
         pieces.append((sign < 0, f"{operator}({_text_expr(A)})" if operator else _text_expr(A)))
     return pieces
 
@@ -201,7 +202,7 @@ def equations_text(model: Model | Derivation) -> str:
     for field in m.fields:
         label = bulk_label(d.bulk[field])
         lines.append(
-            f"bulk ({field})    {_join(_bulk_parts(d, field))} = 0" + (f"   [{label}]" if label else "")
+            f"{f'bulk ({field})':<11} {_join(_bulk_parts(d, field))} = 0" + (f"   [{label}]" if label else "")
         )
     lines.append("")
     at_jump = [c for c in d.conditions.values() if c.check != "bulk"]  # the bulk is printed above

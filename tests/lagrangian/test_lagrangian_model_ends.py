@@ -276,3 +276,18 @@ def test_a_field_that_may_jump_has_no_acceleration_compatibility(tmp_path):
     assert not [i for i in ids if i.startswith("phi_")]
     side = body.document.fields["plus"].inner.fields
     assert {"X_tt", "X_ts", "X_ss"} <= set(side) and "phi_tt" not in side and "phi_ss" not in side
+
+
+def test_a_negative_bulk_term_reads_with_one_sign(tmp_path):
+    """The twist with a restoring potential −½ k φ²: its Euler–Lagrange equation
+    ∂t(∂ℒ/∂φ_t) + ∂s(∂ℒ/∂φ_s) − ∂ℒ/∂φ = 0 reads ρ φ_tt − ∂s(k φ_s) + k φ = 0, each term with
+    one sign (no "− −k phi", no "∂s(−k phi_s)"), and the bulk lines align."""
+    path = tmp_path / "restoring.py"
+    text = textwrap.dedent(TWIST).replace('"twisting-string"', '"restoring-twist"')
+    path.write_text(text.replace("- k / 2 * phi.s**2)", "- k / 2 * phi.s**2 - k / 2 * phi.value**2)"))
+    out = CliRunner().invoke(main, ["equations", "--model", str(path)])
+    assert out.exit_code == 0, out.output
+    bulk = [x for x in out.stdout.splitlines() if x.startswith("bulk (")]
+    assert bulk[1] == "bulk (phi)  ∂t(phi_t rho) + k phi − ∂s(k phi_s) = 0"
+    # every equation starts in column 12, as the density's does ("density     ℒ = ...")
+    assert all(x[11] == " " and x[12] != " " for x in bulk) and "− −" not in out.stdout

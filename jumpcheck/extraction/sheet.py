@@ -81,9 +81,6 @@ SETTINGS: dict[str, tuple[Any, str]] = {
     "frames": (None, "which frames to extract (START:STOP[:STEP]; default all)"),
 }
 
-#: the limits written on each side: name -> (field fitted, its derivatives (λ1, λ2, t))
-SPACE = {"X": (0, 0, 0), "X_1": (1, 0, 0), "X_2": (0, 1, 0)}
-
 
 @dataclass(frozen=True)
 class SheetExtraction:
@@ -113,8 +110,6 @@ def _check(doc: Document) -> None:
                 f"has shape {have}, expected {expected}{'×d' * (len(shape) == 2 and name[0] == 'X')}",
                 field=f"fields.{name}",
             )
-    if f.X_t is not None and f.X_t.shape[2] != f.X.shape[2]:
-        raise JumpcheckError("has other components than fields.X", field="fields.X_t")
     sigma = f.sigma
     size = np.abs(sigma).max(axis=(-2, -1))
     bad = ~(np.abs(sigma[..., 0, 1] - sigma[..., 1, 0]) <= 1e-9 * size)
@@ -613,20 +608,13 @@ def _side_limits(
     return out
 
 
-def _vectors(values: np.ndarray) -> np.ndarray:
-    """Planar vectors (d = 2) promoted with z = 0 (docs/reference/spec.md §1)."""
-    if values.shape[-1] == 3:
-        return values
-    return np.concatenate([values, np.zeros((*values.shape[:-1], 1))], axis=-1)
-
-
 def _data(doc: Document) -> tuple[np.ndarray, dict[str, slice]]:
     """Every fitted field of every node and frame as one array (m, n, components), and where
     each field sits in it."""
     f = doc.fields
-    parts = [("X", _vectors(f.X))]
+    parts = [("X", f.X)]  # (planar vectors come promoted with z = 0 by the validation)
     if f.X_t is not None:
-        parts.append(("X_t", _vectors(f.X_t)))
+        parts.append(("X_t", f.X_t))
     parts.append(("sigma", f.sigma.reshape(*f.sigma.shape[:2], 4)))
     if f.mu is not None:
         parts.append(("mu", f.mu[..., None]))

@@ -809,6 +809,14 @@ def _tree(
     return tree
 
 
+def _spacing_in_space(h: float, limits: dict[str, Any]) -> float:
+    """The node spacing ``h`` in λ carried into space: times the median stretch ``|X_a|/√2``
+    (Frobenius; 1 where the sheet is isometric to its coordinates) over both sides' limits, so
+    that a change of the material coordinates (λ → 1000 λ) does not change it."""
+    stretch = [np.linalg.norm(limits[label]["X_a"][0], axis=(-2, -1)) / np.sqrt(2.0) for label in SIDES]
+    return float(h * np.median(np.concatenate([a.ravel() for a in stretch])))
+
+
 def _info(
     doc: Document,
     cfg: _Config,
@@ -842,8 +850,13 @@ def _info(
         },
         "frame_index": frames.tolist(),
         "samples": f"frame-major: sample f·{L} + p is point p of the f-th frame used",
-        # the node spacing in λ: the length on which measured positions are judged (docs/reference/spec.md §9)
-        "resolution": {"h": cfg.h, "nodes": int(doc.fields.lam.shape[0])},
+        # the node spacing in space, the length on which measured positions are judged
+        # (docs/reference/spec.md §9), and in λ (whose units are the user's: not a length)
+        "resolution": {
+            "h": _spacing_in_space(cfg.h, limits),
+            "h_lam": cfg.h,
+            "nodes": int(doc.fields.lam.shape[0]),
+        },
         "track": {
             "symbol": "λ0",
             "method": f"given (track.lam0, {L} points along the line)",

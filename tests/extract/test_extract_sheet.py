@@ -340,7 +340,7 @@ def test_the_command_line_settings_apply_in_node_spacings(tmp_path):
     result = CliRunner().invoke(main, ["extract", path, "-o", str(out), "--window", "9", "--gap", "1"])
     assert result.exit_code == 0, result.stderr
     info = json.loads(out.read_text())["extraction"]
-    h = info["resolution"]["h"]
+    h = info["resolution"]["h_lam"]
     assert info["settings"]["radius"] == pytest.approx(9 * h, rel=1e-5)
     assert info["settings"]["gap"] == pytest.approx(h, rel=1e-5)
     assert info["settings"]["outer"] == pytest.approx(18 * h, rel=1e-5)
@@ -367,3 +367,24 @@ def test_a_resolution_series_of_the_curved_peel_converges_to_the_anchor(tmp_path
     np.testing.assert_allclose(P["extrapolated"], want["P"], atol=0.01)
     assert E["extrapolated"] == pytest.approx(want["E"], abs=0.002)
     assert abs(E["values"][0] - want["E"]) > abs(E["extrapolated"] - want["E"])  # extrapolation helps
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e3])
+def test_a_torn_line_fails_position_whatever_the_units_of_the_material_coordinates(scale):
+    """X jumps by 0.02 across the line (a tear). The measured ``position`` is judged on the node
+    spacing in space, 2 h |X_a|: a change of the material coordinates λ → 1000 λ (the same
+    sheet, the same tear) must not widen it a thousandfold and pass the tear."""
+    doc = peel(nodes=400)
+    f = doc["fields"]
+    arm = f["lam"][None, :, 0] < (0.02 + C * f["t"])[:, None]
+    f["X"] = f["X"] + np.where(arm[..., None], [0.0, 0.0, 0.02], 0.0)
+    K = scale * np.eye(2)
+    f["lam"], doc["track"]["lam0"] = f["lam"] @ K.T, doc["track"]["lam0"] @ K.T
+    f["sigma"] = np.einsum("ac,mncd,bd->mnab", K, f["sigma"], K)
+    result = sheet_from_fields(doc)
+    position = checked(result.tree)[2]["position"]
+    assert position["status"] == "fail"
+    assert position["max_residual"] == pytest.approx(0.02, rel=1e-9)
+    resolution = result.info["resolution"]
+    assert resolution["h_lam"] == pytest.approx(scale * 0.03505, rel=1e-3)
+    assert resolution["h"] == pytest.approx(0.03505, rel=1e-3)  # |X_a|/√2 = 1: isometric sides

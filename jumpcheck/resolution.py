@@ -713,7 +713,8 @@ def _resolution(doc: Document) -> tuple[float | None, int | None]:
     if s is None:
         extraction = getattr(doc, "extraction", None)
         grid = extraction.get("resolution") if isinstance(extraction, Mapping) else None
-        h = grid.get("h") if isinstance(grid, Mapping) else None
+        # (a sheet's extraction records its spacing in λ, as its field document gives it)
+        h = grid.get("h_lam", grid.get("h")) if isinstance(grid, Mapping) else None
         nodes = grid.get("nodes") if isinstance(grid, Mapping) else None
         if isinstance(h, (int, float)) and math.isfinite(h) and h > 0:
             return float(h), int(nodes) if isinstance(nodes, int) else None

@@ -388,3 +388,17 @@ def test_a_torn_line_fails_position_whatever_the_units_of_the_material_coordinat
     resolution = result.info["resolution"]
     assert resolution["h_lam"] == pytest.approx(scale * 0.03505, rel=1e-3)
     assert resolution["h"] == pytest.approx(0.03505, rel=1e-3)  # |X_a|/√2 = 1: isometric sides
+
+
+def test_a_resolution_series_reads_the_same_spacing_from_fields_and_from_their_extraction():
+    """A resolution series compares node spacings: a sheet's field document gives its spacing
+    in λ, so the jump document extracted from it must give the same (``resolution.h_lam``), not
+    the spacing in space, or a series mixing the two would compare lengths in two units."""
+    from jumpcheck.documents import parse
+    from jumpcheck.resolution import _resolution
+
+    doc = peel(nodes=300, frames=5, K=[[50.0, 0.0], [0.0, 50.0]])
+    fields = parse(doc)
+    extracted = parse(sheet_from_fields(fields).tree)
+    assert _resolution(extracted) == _resolution(fields)
+    assert _resolution(fields)[0] > 1.0  # (in λ; the spacing in space is 50 times smaller)

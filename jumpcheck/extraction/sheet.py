@@ -81,9 +81,6 @@ SETTINGS: dict[str, tuple[Any, str]] = {
     "frames": (None, "which frames to extract (START:STOP[:STEP]; default all)"),
 }
 
-#: the limits written on each side: name -> (field fitted, its derivatives (λ1, λ2, t))
-SPACE = {"X": (0, 0, 0), "X_1": (1, 0, 0), "X_2": (0, 1, 0)}
-
 
 @dataclass(frozen=True)
 class SheetExtraction:
@@ -113,8 +110,6 @@ def _check(doc: Document) -> None:
                 f"has shape {have}, expected {expected}{'×d' * (len(shape) == 2 and name[0] == 'X')}",
                 field=f"fields.{name}",
             )
-    if f.X_t is not None and f.X_t.shape[2] != f.X.shape[2]:
-        raise JumpcheckError("has other components than fields.X", field="fields.X_t")
     sigma = f.sigma
     size = np.abs(sigma).max(axis=(-2, -1))
     bad = ~(np.abs(sigma[..., 0, 1] - sigma[..., 1, 0]) <= 1e-9 * size)
@@ -613,20 +608,13 @@ def _side_limits(
     return out
 
 
-def _vectors(values: np.ndarray) -> np.ndarray:
-    """Planar vectors (d = 2) promoted with z = 0 (docs/reference/spec.md §1)."""
-    if values.shape[-1] == 3:
-        return values
-    return np.concatenate([values, np.zeros((*values.shape[:-1], 1))], axis=-1)
-
-
 def _data(doc: Document) -> tuple[np.ndarray, dict[str, slice]]:
     """Every fitted field of every node and frame as one array (m, n, components), and where
     each field sits in it."""
     f = doc.fields
-    parts = [("X", _vectors(f.X))]
+    parts = [("X", f.X)]  # (planar vectors come promoted with z = 0 by the validation)
     if f.X_t is not None:
-        parts.append(("X_t", _vectors(f.X_t)))
+        parts.append(("X_t", f.X_t))
     parts.append(("sigma", f.sigma.reshape(*f.sigma.shape[:2], 4)))
     if f.mu is not None:
         parts.append(("mu", f.mu[..., None]))
@@ -821,6 +809,14 @@ def _tree(
     return tree
 
 
+def _spacing_in_space(h: float, limits: dict[str, Any]) -> float:
+    """The node spacing ``h`` in λ carried into space: times the median stretch ``|X_a|/√2``
+    (Frobenius; 1 where the sheet is isometric to its coordinates) over both sides' limits, so
+    that a change of the material coordinates (λ → 1000 λ) does not change it."""
+    stretch = [np.linalg.norm(limits[label]["X_a"][0], axis=(-2, -1)) / np.sqrt(2.0) for label in SIDES]
+    return float(h * np.median(np.concatenate([a.ravel() for a in stretch])))
+
+
 def _info(
     doc: Document,
     cfg: _Config,
@@ -854,8 +850,13 @@ def _info(
         },
         "frame_index": frames.tolist(),
         "samples": f"frame-major: sample f·{L} + p is point p of the f-th frame used",
-        # the node spacing in λ: the length on which measured positions are judged (docs/reference/spec.md §9)
-        "resolution": {"h": cfg.h, "nodes": int(doc.fields.lam.shape[0])},
+        # the node spacing in space, the length on which measured positions are judged
+        # (docs/reference/spec.md §9), and in λ (whose units are the user's: not a length)
+        "resolution": {
+            "h": _spacing_in_space(cfg.h, limits),
+            "h_lam": cfg.h,
+            "nodes": int(doc.fields.lam.shape[0]),
+        },
         "track": {
             "symbol": "λ0",
             "method": f"given (track.lam0, {L} points along the line)",

@@ -40,6 +40,7 @@ from ..formats._base import TOLERANCE, UNITS_DOC
 from ..formats._spec import Block, Field, as_tree, grid, validate
 from ..formats.sheet import DOCUMENT as SHEET
 from ..formats.sheet import PARAMS
+from ..tolerances import SYMMETRY_RTOL
 
 FIELDS = Block(
     "SheetFields",
@@ -112,7 +113,7 @@ def _check(doc: Document) -> None:
             )
     sigma = f.sigma
     size = np.abs(sigma).max(axis=(-2, -1))
-    bad = ~(np.abs(sigma[..., 0, 1] - sigma[..., 1, 0]) <= 1e-9 * size)
+    bad = ~(np.abs(sigma[..., 0, 1] - sigma[..., 1, 0]) <= SYMMETRY_RTOL * size)
     if bad.any():
         j, i = np.unravel_index(int(np.argmax(bad)), bad.shape)
         raise JumpcheckError(
@@ -229,7 +230,8 @@ class _Config:
                 self.outer if self.outer is not None or self.radius is None else 2 * self.radius,
                 self.radii[1],
             ),
-            "gap": float(f"{self.gap:.6g}"),
+            # in node spacings, as the setting is given (gap is kept in material coordinates)
+            "gap": float(f"{self.gap / self.h:.6g}") if self.h > 0 else 0.0,
             "degree": self.degree,
             "time_degree": self.time_degree,
             "time_window": self.time_window,

@@ -292,3 +292,29 @@ def test_sp_repo_review_passes_every_check_that_applies():
 def test_the_package_is_typed():
     assert (ROOT / "jumpcheck" / "py.typed").is_file()
     assert "py.typed" in PYPROJECT["tool"]["setuptools"]["package-data"]["jumpcheck"]
+
+
+@pytest.mark.parametrize(
+    "body",
+    [
+        'import pytest\n\ndef test_a():\n    pytest.skip("no extra")\n',
+        'import pytest\n\npytest.importorskip("no_such_module_jumpcheck")\n\ndef test_a():\n    pass\n',
+    ],
+    ids=["a test", "a module"],
+)
+def test_ci_fails_a_test_that_skips(tmp_path, body):
+    """.ci/run sets JUMPCHECK_NO_SKIPS=1: every extra is installed there, so a skip is a failure
+    (tests/conftest.py); without it the same test only skips."""
+    assert "export JUMPCHECK_NO_SKIPS=1" in (ROOT / ".ci" / "run").read_text()
+    (tmp_path / "test_skipping.py").write_text(body)
+    command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "tests.conftest"]
+    command += [str(tmp_path / "test_skipping.py")]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    strict = subprocess.run(
+        command, cwd=ROOT, capture_output=True, text=True, env={**env, "JUMPCHECK_NO_SKIPS": "1"}
+    )
+    # (a test that skips fails: 1; a module that skips is an error of collection: 2)
+    assert strict.returncode in (1, 2) and "JUMPCHECK_NO_SKIPS=1" in strict.stdout, strict.stdout
+    env.pop("JUMPCHECK_NO_SKIPS", None)
+    lenient = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, env=env)
+    assert lenient.returncode in (0, 5) and "skipped" in lenient.stdout, lenient.stdout

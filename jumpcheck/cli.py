@@ -109,23 +109,30 @@ def _extraction_options(command: _F) -> _F:
         click.option(
             "--degree",
             type=count,
-            help="Degree of the fits in s (default: chosen per side and block of frames).",
+            help="Degree of the fits in s (default: chosen per side and block of frames); a sheet's: "
+            "total degree in (λ, t) (default 2).",
         ),
         click.option(
-            "--window", type=count, help="Nodes per one-sided window (default: chosen from the data)."
+            "--window",
+            type=count,
+            help="Nodes per one-sided window (default: chosen from the data); a sheet's: window "
+            "radius in node spacings (default: per point, 8 nodes per term of the fit on each side).",
         ),
         click.option(
             "--gap",
             type=count,
-            help="Nodes left out next to the discontinuity (default: chosen from the data).",
+            help="Nodes left out next to the discontinuity (default: chosen from the data); a sheet's: "
+            "node spacings (default 0).",
         ),
         click.option("--frames", metavar="START:STOP[:STEP]", help="Frames to extract (default all)."),
-        click.option("--time-degree", type=count, help="Degree of the fits in t (default 4)."),
-        click.option("--time-window", type=count, help="Frames per time window, odd (default 15)."),
+        click.option("--time-degree", type=count, help="Degree of the fits in t (default 4; a sheet's 2)."),
+        click.option(
+            "--time-window", type=count, help="Frames per time window, odd (default 15; a sheet's 5)."
+        ),
         click.option(
             "--block",
             type=click.IntRange(min=1),
-            help="Frames per block of the adaptive choice (default 32).",
+            help="Frames per block of the adaptive choice (default 32; not for sheets).",
         ),
     ]
     return _stacked(command, options)

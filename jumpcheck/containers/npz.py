@@ -50,6 +50,8 @@ def _unflatten(members: dict[str, Any], source: str) -> dict[str, Any]:
             if not isinstance(child, dict):
                 raise JumpcheckError("is both an array and a group", source=source, field=part)
             node = child
+        if parents and leaf == "":  # the member of an empty group (EMPTY_GROUP): the group is all
+            continue
         node[leaf] = value
     return tree
 
@@ -356,10 +358,18 @@ def read_arrays(path: str | os.PathLike[str], limits: Limits = DEFAULT) -> dict[
 def _flatten(tree: dict[str, Any], prefix: str = "") -> Iterator[tuple[str, np.ndarray]]:
     for key, value in tree.items():
         name = f"{prefix}{key}"
-        if isinstance(value, dict):
+        if isinstance(value, dict) and not value:
+            # a zip has no empty folders: an empty group (``"params": {}`` of a document whose
+            # sides give their own mu) is the member ``params/.npy``, read back as the group alone
+            yield name + "/", EMPTY_GROUP
+        elif isinstance(value, dict):
             yield from _flatten(value, name + "/")
         else:
             yield name, np.asarray(value)
+
+
+#: the member that stands for an empty group
+EMPTY_GROUP = np.zeros(0)
 
 
 def dumps(tree: dict[str, Any], compressed: bool = False) -> bytes:

@@ -76,6 +76,23 @@ def test_every_sample_gives_the_same_report_in_every_container(tmp_path):
     assert len(json.loads(reference)["cases"]) == len(originals) > 30
 
 
+def test_every_json_sample_gives_the_same_report_as_npz(tmp_path):
+    """The JSON samples written as NPZ: the same report. A zip has no empty folders, so an empty
+    block (the knot's ``"params": {}``, whose sides give their own mu) is a member of its own
+    and reads back as the block; before, the NPZ lacked ``params`` and was refused."""
+    originals = sorted(SAMPLES.glob("*.json"))
+    assert any(read_tree(p).get("params") == {} for p in originals)
+    (tmp_path / "json").mkdir()
+    (tmp_path / "npz").mkdir()
+    for path in originals:
+        shutil.copy(path, tmp_path / "json" / path.name)
+        write_tree(read_tree(path), tmp_path / "npz" / f"{path.stem}.npz")
+    got = _json_report(tmp_path / "npz").replace(".npz", ".json")
+    assert got == _json_report(tmp_path / "json")
+    knot = read_tree(tmp_path / "npz" / "string-knot.npz")
+    assert knot["params"] == {} and not any(key == "" for key in knot)
+
+
 @pytest.mark.slow
 def test_extract_and_sample_write_every_container(tmp_path):
     fields = tmp_path / "fields.npz"

@@ -482,44 +482,67 @@ def whip_tip_fields(
     }
 
 
-def _samples() -> tuple[Sample, ...]:
-    def make(motion: Callable[[], Motion], n: int = 100, **kw: Any) -> Callable[[], dict[str, Any]]:
-        rtol = kw.pop("rtol", SAMPLE_RTOL)
-        return lambda: sample(motion(), n, rtol=rtol, atol=SAMPLE_ATOL, **kw)
+def _make(motion: Callable[[], Motion], n: int = 100, **kw: Any) -> Callable[[], dict[str, Any]]:
+    """A sample's maker: ``motion`` sampled on ``n`` nodes at the samples' tolerances."""
+    rtol = kw.pop("rtol", SAMPLE_RTOL)
+    return lambda: sample(motion(), n, rtol=rtol, atol=SAMPLE_ATOL, **kw)
 
+
+def _samples() -> tuple[Sample, ...]:
     series = tuple(
         Sample(
             f"fields-string-lariat-n{n}",
             f"lariat fields on {n} nodes (time derivatives fitted): the convergence series",
-            make(Lariat, n, frames=25, X_t=False),
+            _make(Lariat, n, frames=25, X_t=False),
             format="npz",
             expect=0,
         )
         for n in (50, 100, 200, 400)
     )
+    return (*_string_samples(), *_elastica_samples(), *series)
+
+
+def _elastica_samples() -> tuple[Sample, ...]:
+    return (
+        Sample(
+            "fields-elastica-peel",
+            "an elastica peeled from a straight bond: X_ss jumps at the moving contact",
+            _make(Peel),
+            format="npz",
+        ),
+        Sample(
+            "fields-elastica-peel-tracked",
+            "the peeled elastica without a track or velocities: contact located by the X_ss jump",
+            _make(Peel, X_t=False, track=False),
+            format="npz",
+        ),
+    )
+
+
+def _string_samples() -> tuple[Sample, ...]:
     return (
         Sample(
             "fields-string-fold",
             "semi-quiescent fold on a helix, fields with velocities, tension at link midpoints",
-            make(Fold, sigma_at_links=True),
+            _make(Fold, sigma_at_links=True),
             format="npz",
         ),
         Sample(
             "fields-string-cayley",
             "Cayley's chain drawn from a heap (a reservoir side): E = ½μv³",
-            make(Cayley),
+            _make(Cayley),
             format="npz",
         ),
         Sample(
             "fields-string-lariat-tracked",
             "lariat fields without a track: the kink is located in each frame",
-            make(Lariat, frames=41, X_t=False, track=False),
+            _make(Lariat, frames=41, X_t=False, track=False),
             format="npz",
         ),
         Sample(
             "fields-string-fold-noisy",
             "noisy fold fields against a 0.1 % tolerance: inconclusive (exit 3)",
-            make(Fold, noise=1e-3, seed=11, rtol=1e-3),
+            _make(Fold, noise=1e-3, seed=11, rtol=1e-3),
             format="npz",
             expect=3,
         ),
@@ -536,19 +559,6 @@ def _samples() -> tuple[Sample, ...]:
             whip_tip_fields,
             format="npz",
         ),
-        Sample(
-            "fields-elastica-peel",
-            "an elastica peeled from a straight bond: X_ss jumps at the moving contact",
-            make(Peel),
-            format="npz",
-        ),
-        Sample(
-            "fields-elastica-peel-tracked",
-            "the peeled elastica without a track or velocities: contact located by the X_ss jump",
-            make(Peel, X_t=False, track=False),
-            format="npz",
-        ),
-        *series,
     )
 
 

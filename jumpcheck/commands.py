@@ -24,6 +24,8 @@ if TYPE_CHECKING:
     from .documents import Loader
     from .engine import Options
     from .lagrangian.body import ModelBody
+    from .render import PartsRenderer, Renderer, RenderOptions
+    from .report import RenderedReport, Report
 
 
 @dataclass(frozen=True)
@@ -208,7 +210,7 @@ def execute_validate(
 ) -> int:
     """Check the request's paths and write the report; the exit code."""
     from . import render
-    from .batch import check_batch, expand
+    from .batch import check_batch, expand, render_batch
     from .render.progress import ProgressBar
     from .writers import refuse_inputs
 
@@ -226,12 +228,26 @@ def execute_validate(
         stderr.write(f"{err}\n")
         return EXIT_INPUT
     scheduler = request.scheduler or config.scheduler
+    render_options = render.RenderOptions(
+        per_sample=request.per_sample,
+        color=use_color(request.color, stdout, to_file=request.output is not None, env=env),
+        quiet=request.quiet,
+    )
+    # worker processes render their cases' parts of a report made of parts (-j N: far cheaper
+    # to send back than the reports); the parent writes them as it would have rendered them
+    parts = renderer.parts(render_options) if request.jobs != 1 and scheduler is None else None
     try:
         bar_color = use_color(request.color, stderr, to_file=False, env=env)
         with ProgressBar(stderr, enabled=not request.quiet and _isatty(stderr), color=bar_color) as bar:
-            report = check_batch(
-                expansion, opts, documents, jobs=request.jobs, progress=bar.update, client=scheduler
-            )
+            report: Report | RenderedReport
+            if parts is not None:
+                report = render_batch(
+                    expansion, opts, documents, parts, jobs=request.jobs, progress=bar.update
+                )
+            else:
+                report = check_batch(
+                    expansion, opts, documents, jobs=request.jobs, progress=bar.update, client=scheduler
+                )
     except JumpcheckError as err:  # the scheduler cannot be reached, or dask is not installed
         stderr.write(f"{err}\n")
         return EXIT_INPUT
@@ -242,24 +258,31 @@ def execute_validate(
             "jumpcheck: nothing was checked: every check was skipped (--skip, --only, the "
             "configuration) or does not apply\n"
         )
-    render_options = render.RenderOptions(
-        per_sample=request.per_sample,
-        color=use_color(request.color, stdout, to_file=request.output is not None, env=env),
-        quiet=request.quiet,
-    )
     code = _with_inconclusive(report.exit_code, request.inconclusive or config.inconclusive, stderr)
     if request.output is None:
-        renderer.write(report, stdout, render_options)
+        _write_report(renderer, report, stdout, render_options)
         return code
     from .writers import atomic_open
 
     try:
         with atomic_open(request.output) as handle:
-            renderer.write(report, cast(TextIO, handle), render_options)  # opened as text
+            _write_report(renderer, report, cast(TextIO, handle), render_options)  # opened as text
     except OSError as err:
         stderr.write(f"{request.output}: cannot write: {err.strerror or err}\n")
         return EXIT_INPUT
     return code
+
+
+def _write_report(
+    renderer: Renderer, report: Report | RenderedReport, stream: TextIO, options: RenderOptions
+) -> None:
+    """The report of the run (a RenderedReport only when ``renderer.parts()`` made its parts)."""
+    from .report import Report
+
+    if isinstance(report, Report):
+        renderer.write(report, stream, options)
+    else:
+        cast("PartsRenderer", renderer).write(report, stream, options)
 
 
 def _with_inconclusive(code: int, mode: str | None, stderr: TextIO) -> int:

@@ -6,6 +6,7 @@ objects and nothing else.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
@@ -364,14 +365,35 @@ class InputError:
         return {"source": self.source, "message": self.message}
 
 
-@dataclass(frozen=True)
-class Report:
-    """The outcome of a run over one or more files."""
+@dataclass(frozen=True, slots=True)
+class RenderedCase:
+    """A case's part of a report, rendered where the case was checked (a worker process of
+    ``-j``), with what the run's outcome needs of it: a worker sends this back instead of the
+    :class:`CaseReport`, which costs far more to pickle and unpickle."""
 
-    cases: list[CaseReport] = field(default_factory=list)
-    errors: list[InputError] = field(default_factory=list)
-    #: the configuration file that applied (the command line's; None: none, as in the library)
-    configuration: str | None = None
+    source: str
+    status: Status
+    #: :attr:`CaseReport.checked`
+    checked: bool
+    #: the case's part of the report in the run's format (:meth:`jumpcheck.render.PartsRenderer.part`)
+    text: str
+
+    @property
+    def passed(self) -> bool:
+        """:attr:`CaseReport.passed`: no check failed or was inconclusive, every invariance held."""
+        return self.status == Status.PASS
+
+    @property
+    def exit_code(self) -> int:
+        return self.status.exit_code
+
+
+class _Outcome:
+    """What a run's cases and errors decide: whether it passed, its exit code."""
+
+    cases: Sequence[CaseReport | RenderedCase]
+    errors: list[InputError]
+    configuration: str | None
 
     @property
     def passed(self) -> bool:
@@ -388,6 +410,40 @@ class Report:
         codes = [c.exit_code for c in self.cases] + [EXIT_INPUT] * (bool(self.errors) or self.checked_nothing)
         return worst_exit(codes)
 
+    def skeleton(self) -> dict[str, Any]:
+        """The JSON report (docs/reference/spec.md §7) with its ``cases`` left empty."""
+        return {
+            "tool": "jumpcheck",
+            "version": __version__,
+            "report_format": REPORT_FORMAT,
+            "passed": self.passed,
+            "cases": [],
+            "errors": [e.to_dict() for e in self.errors],
+            "configuration": self.configuration,
+        }
+
+
+@dataclass(frozen=True)
+class RenderedReport(_Outcome):
+    """A run's report whose cases were rendered by the worker processes that checked them
+    (``jumpcheck validate -j`` in a format of parts): the renderer writes it out byte for byte
+    as it writes the :class:`Report` of the same run."""
+
+    cases: list[RenderedCase] = field(default_factory=list)
+    errors: list[InputError] = field(default_factory=list)
+    #: the configuration file that applied
+    configuration: str | None = None
+
+
+@dataclass(frozen=True)
+class Report(_Outcome):
+    """The outcome of a run over one or more files."""
+
+    cases: list[CaseReport] = field(default_factory=list)
+    errors: list[InputError] = field(default_factory=list)
+    #: the configuration file that applied (the command line's; None: none, as in the library)
+    configuration: str | None = None
+
     def __add__(self, other: Report) -> Report:
         configuration = self.configuration or other.configuration
         return Report(self.cases + other.cases, self.errors + other.errors, configuration)
@@ -401,15 +457,9 @@ class Report:
         return _html(self)
 
     def to_dict(self, per_sample: bool = False) -> dict[str, Any]:
-        return {
-            "tool": "jumpcheck",
-            "version": __version__,
-            "report_format": REPORT_FORMAT,
-            "passed": self.passed,
-            "cases": [c.to_dict(per_sample) for c in self.cases],
-            "errors": [e.to_dict() for e in self.errors],
-            "configuration": self.configuration,
-        }
+        out = self.skeleton()
+        out["cases"] = [c.to_dict(per_sample) for c in self.cases]
+        return out
 
 
 __all__ = [
@@ -423,6 +473,8 @@ __all__ = [
     "CheckVerdict",
     "InputError",
     "InvarianceVerdict",
+    "RenderedCase",
+    "RenderedReport",
     "Report",
     "Status",
     "SupplyStats",

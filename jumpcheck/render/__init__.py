@@ -11,7 +11,7 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING
 
-from ._base import Renderer, RenderOptions
+from ._base import CaseParts, PartsRenderer, Renderer, RenderOptions
 
 if TYPE_CHECKING:
     from ..report import Report
@@ -46,4 +46,4 @@ def present(report: Report, fmt: str) -> str:
     return get(fmt).render(report)
 
 
-__all__ = ["RENDERERS", "RenderOptions", "Renderer", "get", "present"]
+__all__ = ["RENDERERS", "CaseParts", "PartsRenderer", "RenderOptions", "Renderer", "get", "present"]

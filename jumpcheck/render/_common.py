@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ..report import CaseReport, CheckVerdict, InvarianceVerdict, Report, Status, worst_at
+from ..report import CaseReport, CheckVerdict, InvarianceVerdict, RenderedReport, Report, Status, worst_at
 
 #: control characters (C0, DEL, C1): from a file, they could fake lines or colours in a terminal
 _CONTROL = re.compile("[\x00-\x1f\x7f-\x9f]")
@@ -30,7 +30,7 @@ def num(x: Any) -> str:
     return f"{x:.3g}" if x != 0 else "0"
 
 
-def summary(report: Report) -> str:
+def summary(report: Report | RenderedReport) -> str:
     """``3 files: 2 pass, 1 fail, 1 unreadable``."""
     counts: dict[str, int] = {}
     for case in report.cases:

@@ -8,10 +8,8 @@ Passing cases print nothing, so ``--quiet`` changes nothing here.
 
 from __future__ import annotations
 
-from typing import TextIO
-
-from ..report import Report, Status
-from ._base import Renderer, RenderOptions
+from ..report import CaseReport, RenderedReport, Report, Status
+from ._base import PartsRenderer, RenderOptions
 from ._common import check_message, invariance_message, safe, summary
 
 #: sources that are not files in the repository (no ``file=`` property)
@@ -36,21 +34,23 @@ def command(level: str, source: str, title: str, message: str) -> str:
     return f"::{level} {','.join(properties)}::{escape_data(message)}"
 
 
-class GitHubRenderer(Renderer):
-    def write(self, report: Report, stream: TextIO, options: RenderOptions) -> None:
-        for case in report.cases:
-            for c in case.checks:
-                if c.status in (Status.FAIL, Status.INCONCLUSIVE):
-                    level = "error" if c.status == Status.FAIL else "warning"
-                    message = f"{case.name}: {check_message(c)}"
-                    stream.write(command(level, case.source, f"jumpcheck {c.id}", message) + "\n")
-            for kind, v in case.invariance.items():
-                if not v.passed:
-                    message = f"{case.name}: {invariance_message(kind, v)}"
-                    stream.write(command("error", case.source, f"jumpcheck {kind}", message) + "\n")
-        for error in report.errors:
-            stream.write(command("error", error.source, "jumpcheck input", error.message) + "\n")
-        stream.write(f"jumpcheck: {summary(report)}\n")
+class GitHubRenderer(PartsRenderer):
+    def part(self, case: CaseReport, options: RenderOptions) -> str:
+        lines = []
+        for c in case.checks:
+            if c.status in (Status.FAIL, Status.INCONCLUSIVE):
+                level = "error" if c.status == Status.FAIL else "warning"
+                message = f"{case.name}: {check_message(c)}"
+                lines.append(command(level, case.source, f"jumpcheck {c.id}", message) + "\n")
+        for kind, v in case.invariance.items():
+            if not v.passed:
+                message = f"{case.name}: {invariance_message(kind, v)}"
+                lines.append(command("error", case.source, f"jumpcheck {kind}", message) + "\n")
+        return "".join(lines)
+
+    def tail(self, report: Report | RenderedReport, options: RenderOptions) -> str:
+        lines = [command("error", e.source, "jumpcheck input", e.message) + "\n" for e in report.errors]
+        return "".join(lines) + f"jumpcheck: {summary(report)}\n"
 
 
 __all__ = [

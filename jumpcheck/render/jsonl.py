@@ -3,21 +3,22 @@ line per input error (``{"source", "message"}``, as under the JSON report's ``er
 
 from __future__ import annotations
 
-from typing import TextIO
-
-from ..report import Report
-from ._base import Renderer, RenderOptions
+from ..report import CaseReport, RenderedReport, Report
+from ._base import PartsRenderer, RenderOptions
 
 
-class JsonLinesRenderer(Renderer):
-    def write(self, report: Report, stream: TextIO, options: RenderOptions) -> None:
+class JsonLinesRenderer(PartsRenderer):
+    def part(self, case: CaseReport, options: RenderOptions) -> str:
         import orjson
 
-        for case in report.cases:
-            line = orjson.dumps(case.to_dict(options.per_sample), option=orjson.OPT_SERIALIZE_NUMPY)
-            stream.write(line.decode() + "\n")
-        for error in report.errors:
-            stream.write(orjson.dumps(error.to_dict()).decode() + "\n")
+        return (
+            orjson.dumps(case.to_dict(options.per_sample), option=orjson.OPT_SERIALIZE_NUMPY).decode() + "\n"
+        )
+
+    def tail(self, report: Report | RenderedReport, options: RenderOptions) -> str:
+        import orjson
+
+        return "".join(orjson.dumps(error.to_dict()).decode() + "\n" for error in report.errors)
 
 
 __all__ = [

@@ -9,12 +9,13 @@ Data (names, reasons, paths) is never parsed as markup.
 
 from __future__ import annotations
 
+import io
 from typing import Literal, TextIO
 
 import numpy as np
 
-from ..report import AGENT_SUPPLIES, CaseReport, CheckVerdict, Report, Status
-from ._base import Renderer, RenderOptions
+from ..report import AGENT_SUPPLIES, CaseReport, CheckVerdict, RenderedReport, Report, Status
+from ._base import CaseParts, PartsRenderer, RenderOptions
 from ._blocks import Block, Table, draw_plain, draw_rich
 from ._common import diagnostics, extraction_line, safe, sample_label, summary, units_line, worst_label
 from ._common import num as _num
@@ -27,22 +28,53 @@ _STATUS_STYLE = {
 }
 
 
-class TextRenderer(Renderer):
+class TextRenderer(PartsRenderer):
     """A table per case; with ``quiet``, only the cases that did not pass, their
-    failing or inconclusive checks and invariance verdicts, errors and the summary."""
+    failing or inconclusive checks and invariance verdicts, errors and the summary.
 
-    def write(self, report: Report, stream: TextIO, options: RenderOptions) -> None:
+    Plain text is each case's part drawn on its own (its tables aligned within it), then the
+    tail; coloured text is drawn at once, with rich."""
+
+    def write(self, report: Report | RenderedReport, stream: TextIO, options: RenderOptions) -> None:
+        if not options.color:
+            super().write(report, stream, options)
+            return
+        if not isinstance(report, Report):  # parts() gives workers none to render in colour
+            raise TypeError("a coloured text report is drawn from the cases' reports")
         blocks: list[Block] = []
         for case in report.cases:
-            if options.quiet and case.status == Status.PASS:
-                continue
-            blocks += _case(case, options.quiet, options.per_sample)
-        for error in report.errors:
-            blocks.append([("error", "bold red"), (f" {error.source}: {error.message}", "")])
-        if report.configuration is not None:
-            blocks.append([(f"configuration: {safe(report.configuration)}", "")])
-        blocks.append([(summary(report), "")])
-        (draw_rich if options.color else draw_plain)(blocks, stream)
+            blocks += _blocks(case, options)
+        draw_rich(blocks + _tail(report), stream)
+
+    def parts(self, options: RenderOptions) -> CaseParts | None:
+        return None if options.color else CaseParts(self, options)
+
+    def part(self, case: CaseReport, options: RenderOptions) -> str:
+        return _plain(_blocks(case, options))
+
+    def tail(self, report: Report | RenderedReport, options: RenderOptions) -> str:
+        return _plain(_tail(report))
+
+
+def _blocks(case: CaseReport, options: RenderOptions) -> list[Block]:
+    if options.quiet and case.status == Status.PASS:
+        return []
+    return _case(case, options.quiet, options.per_sample)
+
+
+def _tail(report: Report | RenderedReport) -> list[Block]:
+    """The errors, the configuration and the summary."""
+    blocks: list[Block] = [[("error", "bold red"), (f" {e.source}: {e.message}", "")] for e in report.errors]
+    if report.configuration is not None:
+        blocks.append([(f"configuration: {safe(report.configuration)}", "")])
+    blocks.append([(summary(report), "")])
+    return blocks
+
+
+def _plain(blocks: list[Block]) -> str:
+    buffer = io.StringIO()
+    draw_plain(blocks, buffer)
+    return buffer.getvalue()
 
 
 #: with --per-sample, how many of the worst samples of each failing check are listed

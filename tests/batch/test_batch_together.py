@@ -3,6 +3,7 @@ what each reports checked alone: byte for byte, on a mixed folder generated here
 
 from __future__ import annotations
 
+import io
 import json
 
 import numpy as np
@@ -12,6 +13,7 @@ from jumpcheck import engine
 from jumpcheck.batch import check_file, check_files, expand
 from jumpcheck.documents import Loader
 from jumpcheck.engine import Options
+from jumpcheck.render import RENDERERS, RenderOptions
 from jumpcheck.report import Report
 from tests.helpers import SAMPLES
 
@@ -185,3 +187,123 @@ def test_groups_share_layout_and_tolerances(tmp_path):
     keys = [engine._stack_key(engine._Case(engine.for_document(d), d, Options(), None)) for d, _ in loaded]
     assert keys[0] == keys[1] == keys[2] != keys[3]
     assert keys[4] == keys[5] != keys[0]
+
+
+def _invoke(*args):
+    from click.testing import CliRunner
+
+    from jumpcheck.cli import main
+
+    return CliRunner().invoke(main, [str(a) for a in args])
+
+
+#: the command lines compared serially and with -j 2: every format, and the options that change
+#: what a format writes (quiet, per-sample values, a configuration file's line in the text)
+RUNS = [[f] for f in RENDERERS] + [
+    ["text", "--quiet"],
+    ["text", "--per-sample"],
+    ["github", "--quiet"],
+    ["jsonl", "--per-sample"],
+    ["json", "--per-sample", "--skip", "rotation"],
+    ["text", "--color", "always"],
+]
+
+
+@pytest.fixture(scope="module")
+def mixed_folder(mixed):
+    return mixed[0].rsplit("/", 1)[0]
+
+
+@pytest.mark.parametrize("run", RUNS, ids=" ".join)
+def test_workers_write_what_a_serial_run_writes(mixed_folder, run):
+    """``-j 2`` writes the serial run's report byte for byte, its error lines and exit code,
+    whether its workers send back each case rendered (a format of parts) or its report."""
+    fmt, *extra = run
+    args = ["validate", mixed_folder, "--format", fmt, "--no-config", *extra]
+    serial = _invoke(*args)
+    parallel = _invoke(*args, "-j", "2")
+    assert serial.exit_code == parallel.exit_code == 2  # the unreadable files
+    assert serial.stderr == parallel.stderr
+    assert serial.stderr.count("\n") == 6  # one line per unreadable file
+    assert serial.stdout == parallel.stdout
+    assert len(serial.stdout) > 2000
+
+
+@pytest.mark.parametrize("fmt", ["text", "json", "jsonl", "github"])
+def test_workers_send_back_rendered_parts(mixed, fmt):
+    """A format of parts: every case comes back from the workers as its part of the output (not
+    its report), and the renderer writes them as it writes the serial run's Report."""
+    from jumpcheck.batch import check_batch, render_batch
+    from jumpcheck.render import RenderOptions, get
+    from jumpcheck.report import RenderedCase
+
+    renderer = get(fmt)
+    options = RenderOptions(quiet=fmt == "text")
+    parts = renderer.parts(options)
+    assert parts is not None
+    expansion = expand(mixed)
+    rendered = render_batch(expansion, Options(), Loader(), parts, jobs=2)
+    report = check_batch(expansion, Options(), Loader())
+    assert all(isinstance(c, RenderedCase) for c in rendered.cases)
+    assert [c.source for c in rendered.cases] == [c.source for c in report.cases]
+    assert [c.status for c in rendered.cases] == [c.status for c in report.cases]
+    assert {c.status for c in report.cases} == {"pass", "fail"}
+    assert rendered.errors == report.errors
+    assert (rendered.exit_code, rendered.passed) == (report.exit_code, report.passed) == (2, False)
+    written = io.StringIO()
+    renderer.write(rendered, written, options)
+    assert written.getvalue() == renderer.render(report, quiet=options.quiet)
+
+
+def test_formats_of_whole_reports_are_not_rendered_by_workers():
+    """csv (its columns), junit (its counts), html (one page) and coloured text need every
+    case's report at once: their workers send back the reports."""
+    from jumpcheck.render import RenderOptions, get
+
+    assert [f for f in RENDERERS if get(f).parts(RenderOptions()) is None] == ["csv", "junit", "html"]
+    assert get("text").parts(RenderOptions(color=True)) is None
+
+
+def test_an_empty_json_report_of_parts_is_the_whole_one():
+    """No case at all: the JSON report's skeleton alone (``"cases": []``), as Report.to_dict()."""
+    from jumpcheck.render import get
+    from jumpcheck.report import InputError, RenderedReport
+
+    errors = [InputError("a.json", 'not "valid"\nJSON \u2028')]
+    whole = get("json").render(Report([], errors))
+    written = io.StringIO()
+    get("json").write(RenderedReport([], errors), written, RenderOptions())
+    assert written.getvalue() == whole
+    assert json.loads(whole)["cases"] == []
+
+
+@pytest.mark.parametrize("per_sample", [False, True])
+def test_a_report_of_parts_is_the_report_written_at_once(mixed, per_sample):
+    """The formats of parts against the report written at once: the JSON report is
+    ``Report.to_dict()`` dumped whole, JSON Lines each case's and error's object, and the text
+    every case's blocks and the tail drawn in one go."""
+    import orjson
+
+    from jumpcheck.batch import check_batch, render_batch
+    from jumpcheck.render import get, text
+
+    report = check_batch(expand(mixed), Options(per_sample=per_sample), Loader())
+    options = RenderOptions(per_sample=per_sample)
+    whole = orjson.dumps(report.to_dict(per_sample), option=orjson.OPT_INDENT_2 | orjson.OPT_SERIALIZE_NUMPY)
+    lines = [orjson.dumps(c.to_dict(per_sample), option=orjson.OPT_SERIALIZE_NUMPY) for c in report.cases]
+    lines += [orjson.dumps(e.to_dict()) for e in report.errors]
+    blocks = [b for c in report.cases for b in text._blocks(c, options)] + text._tail(report)
+    expected = {
+        "json": whole.decode() + "\n",
+        "jsonl": "".join(line.decode() + "\n" for line in lines),
+        "text": text._plain(blocks),
+    }
+    for fmt, reference in expected.items():
+        renderer = get(fmt)
+        assert renderer.render(report, per_sample=per_sample) == reference, fmt
+        parts = renderer.parts(options)
+        assert parts is not None
+        rendered = render_batch(expand(mixed), Options(per_sample=per_sample), Loader(), parts, jobs=1)
+        written = io.StringIO()
+        renderer.write(rendered, written, options)
+        assert written.getvalue() == reference, fmt

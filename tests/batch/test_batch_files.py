@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 import multiprocessing
 import os
@@ -300,3 +301,31 @@ def test_color_option(monkeypatch):
     assert "\x1b[" not in invoke("validate", path, env={"NO_COLOR": "1"}).stdout
     assert invoke("validate", path, "--no-color").exit_code == 2  # replaced by --color never
     assert invoke("validate", path, "--color", "sometimes").exit_code == 2
+
+
+def test_a_dying_worker_of_rendered_parts_costs_only_its_file(tmp_path, monkeypatch):
+    """Workers that send back rendered parts (``-j 2 --format jsonl``): the file that kills its
+    worker is an internal error, the others' lines are the serial run's."""
+    if multiprocessing.get_start_method() != "fork":
+        pytest.skip("the patched check_file reaches the workers by fork only")
+    from jumpcheck.documents import Loader
+    from jumpcheck.engine import Options
+    from jumpcheck.render import RenderOptions, get
+
+    folder = _small_folder(tmp_path, 20)
+    fatal = str(folder / "case005.json")
+    serial = get("jsonl").render(batch.check_batch([folder], Options()))
+    monkeypatch.setattr(batch, "check_file", _dies_on_fatal)
+    monkeypatch.setattr(batch, "_read", _dies_reading_fatal)
+    monkeypatch.setattr(sys.modules[__name__], "_FATAL", [fatal])
+    parts = get("jsonl").parts(RenderOptions())
+    assert parts is not None
+    rendered = batch.render_batch(expand([folder]), Options(), Loader(), parts, jobs=2)
+    assert [e.source for e in rendered.errors] == [fatal]
+    assert "the process checking it died" in rendered.errors[0].message
+    assert rendered.exit_code == 2
+    written = io.StringIO()
+    get("jsonl").write(rendered, written, RenderOptions())
+    lines = written.getvalue().splitlines(keepends=True)
+    assert lines[:-1] == [line for line in serial.splitlines(keepends=True) if '"case 5"' not in line]
+    assert json.loads(lines[-1])["source"] == fatal

@@ -138,21 +138,32 @@ def _expand_one(arg: str) -> list[str] | InputError:
     return [arg]  # does not exist: reading it reports "no such file"
 
 
-def _identity(path: str) -> str:
-    return path if path == STDIN else os.path.realpath(path)
+def _identity(path: str, folders: dict[str, str]) -> str:
+    """What tells two names of one file apart: its real path (``folders``: the real paths of
+    the folders met so far, each resolved once for all its files rather than once a file)."""
+    if path == STDIN:
+        return path
+    folder, name = os.path.split(path)
+    if name in ("", ".", "..") or os.path.islink(path):
+        return os.path.realpath(path)
+    real = folders.get(folder)
+    if real is None:
+        real = folders[folder] = os.path.realpath(folder)
+    return os.path.join(real, name)
 
 
 def expand(args: Iterable[str | os.PathLike[str]]) -> Expansion:
     """The files named by PATH arguments (see the module docstring)."""
     items: list[str | InputError] = []
     seen: set[str] = set()
+    folders: dict[str, str] = {}
     for arg in (os.fspath(a) for a in args):
         result = _expand_one(arg)
         if isinstance(result, InputError):
             items.append(result)
             continue
         for path in result:
-            key = _identity(path)
+            key = _identity(path, folders)
             if key not in seen:
                 seen.add(key)
                 items.append(path)

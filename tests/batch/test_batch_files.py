@@ -71,6 +71,33 @@ def test_globs_recursive_arguments_in_order_duplicates_once(tree):
     ]
     assert expansion.errors[0].source == f"{tree}/nothing/*.npz"
     assert expand([f"{tree}/top.json", f"{tree}/a/../top.json"]).paths == [f"{tree}/top.json"]
+    assert expand([f"{tree}/top.json", f"{tree}/./top.json", "-", "-"]).paths == [f"{tree}/top.json", "-"]
+
+
+def test_a_file_named_through_links_is_checked_once(tree, tmp_path):
+    """The same file through a linked file or a linked folder is one file; two files of one
+    name in two folders are two."""
+    (tmp_path / "linked.json").symlink_to(tree / "top.json")
+    (tmp_path / "folder").symlink_to(tree / "b")
+    (tmp_path / "deep").symlink_to(tree / "b" / "deep", target_is_directory=True)
+    (tmp_path / "copy").mkdir()
+    (tmp_path / "copy" / "z.json").write_text((tree / "b" / "deep" / "z.json").read_text())
+    paths = expand(
+        [
+            tree / "top.json",
+            tmp_path / "linked.json",
+            tree / "b",
+            tmp_path / "folder",
+            tmp_path / "deep" / "z.json",
+            tmp_path / "copy",
+        ]
+    ).paths
+    assert paths == [
+        f"{tree}/top.json",
+        f"{tree}/b/deep/z.json",
+        f"{tree}/b/fold.NPZ",
+        f"{tmp_path}/copy/z.json",
+    ]
     assert expand(["-", "-"]).paths == ["-"]
     assert expand([f"{tree}/*.txt"]).errors[0].message == "no files match this pattern"
 

@@ -378,9 +378,10 @@ def _run_pool(
 def _context() -> Any:
     """How the pool's workers start: forked on Linux when this process runs no other thread
     (a forked worker has jumpcheck and numpy imported already: a pool of two starts in about
-    0.04 s, against 0.34 s for a fork server that preloads jumpcheck and 0.55 s spawned, which
-    is Python 3.14's default on Linux), else the platform's default (forking a process whose
-    other threads may hold locks can deadlock the child; macOS does not fork safely at all)."""
+    0.04 s, against 0.34 s from a fork server that preloads jumpcheck, the start Python 3.14
+    makes the default on Linux, and 0.55 s spawned), else the platform's default (forking a
+    process whose other threads may hold locks can deadlock the child; macOS does not fork
+    safely at all)."""
     import multiprocessing
     import sys
     import threading

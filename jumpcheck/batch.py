@@ -28,19 +28,22 @@ import re
 import stat
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from .containers import directories, suffixes
 from .documents import Loader
 from .engine import Options, check_document, check_together, may_stack
 from .errors import JumpcheckError, internal, internal_errors
 from .readers import STDIN
-from .report import CaseReport, InputError, Report
+from .report import CaseReport, InputError, RenderedCase, RenderedReport, Report
 
 if TYPE_CHECKING:
     from concurrent.futures import Future
 
 _GLOB_MAGIC = frozenset("*?[")
+
+#: what a worker sends back of each case's report
+T = TypeVar("T")
 
 #: progress callback: (files done, files in the batch)
 Progress = Callable[[int, int], None]
@@ -135,21 +138,32 @@ def _expand_one(arg: str) -> list[str] | InputError:
     return [arg]  # does not exist: reading it reports "no such file"
 
 
-def _identity(path: str) -> str:
-    return path if path == STDIN else os.path.realpath(path)
+def _identity(path: str, folders: dict[str, str]) -> str:
+    """What tells two names of one file apart: its real path (``folders``: the real paths of
+    the folders met so far, each resolved once for all its files rather than once a file)."""
+    if path == STDIN:
+        return path
+    folder, name = os.path.split(path)
+    if name in ("", ".", "..") or os.path.islink(path):
+        return os.path.realpath(path)
+    real = folders.get(folder)
+    if real is None:
+        real = folders[folder] = os.path.realpath(folder)
+    return os.path.join(real, name)
 
 
 def expand(args: Iterable[str | os.PathLike[str]]) -> Expansion:
     """The files named by PATH arguments (see the module docstring)."""
     items: list[str | InputError] = []
     seen: set[str] = set()
+    folders: dict[str, str] = {}
     for arg in (os.fspath(a) for a in args):
         result = _expand_one(arg)
         if isinstance(result, InputError):
             items.append(result)
             continue
         for path in result:
-            key = _identity(path)
+            key = _identity(path, folders)
             if key not in seen:
                 seen.add(key)
                 items.append(path)
@@ -206,7 +220,12 @@ def _run(
                     progress(done, total)
                 yield result
         return
-    yield from _run_pool(paths, options, loader, workers, progress)
+    yield from _run_pool(paths, options, loader, workers, progress, _as_is)
+
+
+def _as_is(case: CaseReport) -> CaseReport:
+    """A case's report as a worker sends it back when nothing is rendered there."""
+    return case
 
 
 #: files checked together in a serial run (read, then checked: :func:`check_files`)
@@ -299,11 +318,25 @@ def _check_loaded(path: str, document: Any, source: str, options: Options) -> Ca
         return InputError(path, err.with_source(path).located())
 
 
+def _shaped(
+    paths: list[str], options: Options, loader: Loader, shape: Callable[[CaseReport], T]
+) -> list[T | InputError]:
+    """A worker's task: :func:`check_files`, each case's report then as ``shape`` makes it (the
+    report itself, or its part of the output: :class:`jumpcheck.render.CaseParts`)."""
+    return [r if isinstance(r, InputError) else shape(r) for r in check_files(paths, options, loader)]
+
+
 def _run_pool(
-    paths: list[str], options: Options, loader: Loader, workers: int, progress: Progress | None
-) -> Iterator[CaseReport | InputError]:
+    paths: list[str],
+    options: Options,
+    loader: Loader,
+    workers: int,
+    progress: Progress | None,
+    shape: Callable[[CaseReport], T],
+) -> Iterator[T | InputError]:
     """The result of each path, in order, from a pool of ``workers`` processes started once;
-    the files go to them in consecutive tasks of several files each (:func:`_tasks`)."""
+    the files go to them in consecutive tasks of several files each (:func:`_tasks`), and each
+    case's report comes back as ``shape`` makes it in the worker."""
     total = len(paths)
     counter = itertools.count(1)  # next() on it is atomic: callbacks run in the pool's thread
 
@@ -320,18 +353,18 @@ def _run_pool(
     from concurrent.futures.process import BrokenProcessPool
 
     tasks = _tasks(paths, workers)
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures: list[Future[list[CaseReport | InputError]] | None] = []
+    with ProcessPoolExecutor(max_workers=workers, mp_context=_context()) as pool:
+        futures: list[Future[list[T | InputError]] | None] = []
         try:
             for task in tasks:
                 # worker processes have no standard input: read "-" here
-                future = None if task == [STDIN] else pool.submit(check_files, task, options, loader)
+                future = None if task == [STDIN] else pool.submit(_shaped, task, options, loader, shape)
                 if future is not None:
                     future.add_done_callback(ticker(len(task)))
                 futures.append(future)
             for task, future in zip(tasks, futures, strict=True):
                 if future is None:
-                    result = check_file(STDIN, options, loader)
+                    result = _shape(check_file(STDIN, options, loader), shape)
                     tick(1)
                     yield result
                     continue
@@ -341,12 +374,32 @@ def _run_pool(
                     # a worker died (killed, out of memory, a crash in a library): check the files
                     # the pool still owed one by one, each in a process of its own
                     for path in task:
-                        yield _alone(path, options, loader)
+                        yield _shape(_alone(path, options, loader), shape)
         except BaseException:
             for future in futures:
                 if future is not None:
                     future.cancel()
             raise
+
+
+def _context() -> Any:
+    """How the pool's workers start: forked on Linux when this process runs no other thread
+    (a forked worker has jumpcheck and numpy imported already: a pool of two starts in about
+    0.04 s, against 0.34 s from a fork server that preloads jumpcheck, the start Python 3.14
+    makes the default on Linux, and 0.55 s spawned), else the platform's default (forking a
+    process whose other threads may hold locks can deadlock the child; macOS does not fork
+    safely at all)."""
+    import multiprocessing
+    import sys
+    import threading
+
+    if sys.platform.startswith("linux") and threading.active_count() == 1:
+        return multiprocessing.get_context("fork")
+    return None
+
+
+def _shape(result: CaseReport | InputError, shape: Callable[[CaseReport], T]) -> T | InputError:
+    return result if isinstance(result, InputError) else shape(result)
 
 
 def _alone(path: str, options: Options, loader: Loader) -> CaseReport | InputError:
@@ -355,7 +408,7 @@ def _alone(path: str, options: Options, loader: Loader) -> CaseReport | InputErr
     from concurrent.futures import ProcessPoolExecutor
     from concurrent.futures.process import BrokenProcessPool
 
-    with ProcessPoolExecutor(max_workers=1) as pool:
+    with ProcessPoolExecutor(max_workers=1, mp_context=_context()) as pool:
         try:
             return pool.submit(check_file, path, options, loader).result()
         except BrokenProcessPool as err:
@@ -395,8 +448,34 @@ def check_batch(
             client.close()
 
 
-def _report(expansion: Expansion, results: Iterator[CaseReport | InputError]) -> Report:
-    cases: list[CaseReport] = []
+def render_batch(
+    expansion: Expansion,
+    options: Options,
+    loader: Loader,
+    parts: Callable[[CaseReport], RenderedCase],
+    *,
+    jobs: int,
+    progress: Progress | None = None,
+) -> RenderedReport:
+    """:func:`check_batch` in ``jobs`` worker processes (0: one per CPU) that send back each
+    case's part of the output, ``parts(case)`` (:meth:`jumpcheck.render.Renderer.parts`), in
+    place of its report; a renderer writes the RenderedReport as it writes the Report (a
+    file read here, standard input or one checked again after a worker died, is rendered here)."""
+    paths = expansion.paths
+    workers = min(worker_count(jobs), len(paths))
+    with fewer_collections():
+        if workers <= 1:
+            serial = _run(paths, options, loader, 1, progress)
+            results: Iterator[RenderedCase | InputError] = (_shape(r, parts) for r in serial)
+        else:
+            results = _run_pool(paths, options, loader, workers, progress, parts)
+        cases, errors = _collect(expansion, results)
+    return RenderedReport(cases, errors)
+
+
+def _collect(expansion: Expansion, results: Iterator[T | InputError]) -> tuple[list[T], list[InputError]]:
+    """The cases and the errors, in the order of the expansion's items."""
+    cases: list[T] = []
     errors: list[InputError] = []
     for item in expansion.items:
         result = next(results) if isinstance(item, str) else item
@@ -404,7 +483,11 @@ def _report(expansion: Expansion, results: Iterator[CaseReport | InputError]) ->
             errors.append(result)
         else:
             cases.append(result)
-    return Report(cases, errors)
+    return cases, errors
 
 
-__all__ = ["Expansion", "check_batch", "check_file", "check_files", "expand", "worker_count"]
+def _report(expansion: Expansion, results: Iterator[CaseReport | InputError]) -> Report:
+    return Report(*_collect(expansion, results))
+
+
+__all__ = ["Expansion", "check_batch", "check_file", "check_files", "expand", "render_batch", "worker_count"]

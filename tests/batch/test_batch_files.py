@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 import multiprocessing
 import os
@@ -70,6 +71,33 @@ def test_globs_recursive_arguments_in_order_duplicates_once(tree):
     ]
     assert expansion.errors[0].source == f"{tree}/nothing/*.npz"
     assert expand([f"{tree}/top.json", f"{tree}/a/../top.json"]).paths == [f"{tree}/top.json"]
+    assert expand([f"{tree}/top.json", f"{tree}/./top.json", "-", "-"]).paths == [f"{tree}/top.json", "-"]
+
+
+def test_a_file_named_through_links_is_checked_once(tree, tmp_path):
+    """The same file through a linked file or a linked folder is one file; two files of one
+    name in two folders are two."""
+    (tmp_path / "linked.json").symlink_to(tree / "top.json")
+    (tmp_path / "folder").symlink_to(tree / "b")
+    (tmp_path / "deep").symlink_to(tree / "b" / "deep", target_is_directory=True)
+    (tmp_path / "copy").mkdir()
+    (tmp_path / "copy" / "z.json").write_text((tree / "b" / "deep" / "z.json").read_text())
+    paths = expand(
+        [
+            tree / "top.json",
+            tmp_path / "linked.json",
+            tree / "b",
+            tmp_path / "folder",
+            tmp_path / "deep" / "z.json",
+            tmp_path / "copy",
+        ]
+    ).paths
+    assert paths == [
+        f"{tree}/top.json",
+        f"{tree}/b/deep/z.json",
+        f"{tree}/b/fold.NPZ",
+        f"{tmp_path}/copy/z.json",
+    ]
     assert expand(["-", "-"]).paths == ["-"]
     assert expand([f"{tree}/*.txt"]).errors[0].message == "no files match this pattern"
 
@@ -300,3 +328,31 @@ def test_color_option(monkeypatch):
     assert "\x1b[" not in invoke("validate", path, env={"NO_COLOR": "1"}).stdout
     assert invoke("validate", path, "--no-color").exit_code == 2  # replaced by --color never
     assert invoke("validate", path, "--color", "sometimes").exit_code == 2
+
+
+def test_a_dying_worker_of_rendered_parts_costs_only_its_file(tmp_path, monkeypatch):
+    """Workers that send back rendered parts (``-j 2 --format jsonl``): the file that kills its
+    worker is an internal error, the others' lines are the serial run's."""
+    if multiprocessing.get_start_method() != "fork":
+        pytest.skip("the patched check_file reaches the workers by fork only")
+    from jumpcheck.documents import Loader
+    from jumpcheck.engine import Options
+    from jumpcheck.render import RenderOptions, get
+
+    folder = _small_folder(tmp_path, 20)
+    fatal = str(folder / "case005.json")
+    serial = get("jsonl").render(batch.check_batch([folder], Options()))
+    monkeypatch.setattr(batch, "check_file", _dies_on_fatal)
+    monkeypatch.setattr(batch, "_read", _dies_reading_fatal)
+    monkeypatch.setattr(sys.modules[__name__], "_FATAL", [fatal])
+    parts = get("jsonl").parts(RenderOptions())
+    assert parts is not None
+    rendered = batch.render_batch(expand([folder]), Options(), Loader(), parts, jobs=2)
+    assert [e.source for e in rendered.errors] == [fatal]
+    assert "the process checking it died" in rendered.errors[0].message
+    assert rendered.exit_code == 2
+    written = io.StringIO()
+    get("jsonl").write(rendered, written, RenderOptions())
+    lines = written.getvalue().splitlines(keepends=True)
+    assert lines[:-1] == [line for line in serial.splitlines(keepends=True) if '"case 5"' not in line]
+    assert json.loads(lines[-1])["source"] == fatal

@@ -26,12 +26,14 @@ been imported.
 from __future__ import annotations
 
 import importlib
-import importlib.abc
 import importlib.machinery
 import sys
 import warnings
 from types import ModuleType
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
+
+if TYPE_CHECKING:
+    from importlib.abc import Loader
 
 __all__ = ["RENAMED", "install"]
 
@@ -71,8 +73,10 @@ def _function(old: str) -> Any:
     return getattr(importlib.import_module(module), name)
 
 
-class _AliasFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
-    """Finds the old paths of :data:`RENAMED` and loads them as their new modules."""
+class _AliasFinder:
+    """Finds the old paths of :data:`RENAMED` and loads them as their new modules: a meta path
+    finder and its loader by their methods (``importlib.abc`` is not imported for them: it
+    costs every start of the command line more than the rest of this module)."""
 
     def __init__(self) -> None:
         self._specs: dict[str, importlib.machinery.ModuleSpec | None] = {}
@@ -80,7 +84,8 @@ class _AliasFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
     def find_spec(self, fullname: str, path: Any = None, target: Any = None) -> Any:
         for old in RENAMED:
             if fullname == old or fullname.startswith(old + "."):
-                return importlib.machinery.ModuleSpec(fullname, self, is_package=fullname == old)
+                loader = cast("Loader", self)  # a loader by its methods (see the class)
+                return importlib.machinery.ModuleSpec(fullname, loader, is_package=fullname == old)
         return None
 
     def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:

@@ -61,15 +61,17 @@ def read_tree(
             )
         with open(source, "rb") as handle:
             head = handle.read(_MAGIC_BYTES)
-        container = by_magic(head, prefer=by_suffix(source)) or by_suffix(source) or CONTAINERS["json"]
-        if container.hierarchical:
+            container = by_magic(head, prefer=by_suffix(source)) or by_suffix(source) or CONTAINERS["json"]
             reader = container.implementation(source)
+            if hasattr(reader, "read_open") and group is None and not _keywords(container, roles, names):
+                opened: dict[str, Any] = reader.read_open(handle, head, source, limits)  # opened once
+                return opened
+        if container.hierarchical:
             keywords = _keywords(container, roles, names)
             grouped: dict[str, Any] = reader.read(source, os.fspath(path), limits, group=group, **keywords)
             return grouped
         if group is not None:
             raise JumpcheckError(f"{container.name} files have no groups (::{group})", source=source)
-        reader = container.implementation(source)
         flat: dict[str, Any] = reader.read(source, source, limits, **_keywords(container, roles, names))
         return flat
     except FileNotFoundError:

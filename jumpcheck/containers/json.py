@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import os
 import re
-from typing import Any
+from typing import Any, BinaryIO
 
 from ..errors import JumpcheckError
 from ..limits import DEFAULT, Limits, shown
@@ -24,12 +24,18 @@ _STRING = re.compile(rb'"(?:[^"\\]|\\.)*+"(\s*:)?')
 def read(path: str, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
     """Read and parse the JSON document at ``path``."""
     with open(path, "rb") as handle:
-        size = os.fstat(handle.fileno()).st_size
-        _check_size(size, source, limits)
-        from ._bytes import read_stream
+        return read_open(handle, b"", source, limits)
 
-        # the file's size, not the limit: a limit of a terabyte must not allocate one
-        return loads(read_stream(handle, min(size, limits.json_bytes) + 1), source, limits)
+
+def read_open(handle: BinaryIO, head: bytes, source: str, limits: Limits = DEFAULT) -> dict[str, Any]:
+    """Parse the JSON document of an open file whose first bytes, ``head``, were read already
+    (to recognise its container): the file is opened once."""
+    size = os.fstat(handle.fileno()).st_size
+    _check_size(size, source, limits)
+    from ._bytes import read_stream
+
+    # the file's size, not the limit: a limit of a terabyte must not allocate one
+    return loads(head + read_stream(handle, min(size, limits.json_bytes) + 1 - len(head)), source, limits)
 
 
 def _check_size(size: int, source: str, limits: Limits) -> None:

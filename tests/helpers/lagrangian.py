@@ -7,6 +7,18 @@ import sympy as sp
 
 from jumpcheck.lagrangian.model import Vec, gram_info
 
+#: a string with a twist angle phi that carries its own supply Q (a model file's text)
+TWIST = """
+from jumpcheck.lagrangian import Model, dot, norm
+
+model = Model("twisting-string")
+mu, rho, k = model.param("mu"), model.param("rho"), model.param("k")
+X = model.position()
+phi = model.field("phi", "twist angle", supplies=("Q",))
+sigma = model.multiplier("sigma", constraint=dot(X.s, X.s) - 1, check="inextensibility", residual=norm(X.s) - 1)
+model.density(mu / 2 * dot(X.t, X.t) - sigma / 2 * (dot(X.s, X.s) - 1) + rho / 2 * phi.t**2 - k / 2 * phi.s**2)
+"""
+
 
 def vec(name: str) -> sp.Matrix:
     return sp.Matrix(sp.symbols(f"{name}_0:3", real=True))

@@ -41,6 +41,7 @@ from jumpcheck.lagrangian.body import model_body
 from jumpcheck.render import RENDERERS
 from jumpcheck.report import Status
 from tests.helpers import ROOT, SAMPLES
+from tests.helpers.lagrangian import TWIST
 
 HARDENING = textwrap.dedent(
     '''
@@ -479,18 +480,8 @@ def test_a_further_field_has_its_supply_checked_declared_and_invariant(tmp_path)
     """A string carrying a twist angle phi (ℒ += ½ rho phi_t² − ½ k phi_s²): its supply
     Q = [[k phi_s + rho s0_dot phi_t]] is a row of the report, may be declared, and is Galilean
     invariant; phi's continuity and its rate are checks."""
-    path = _model_file(
-        tmp_path,
-        "twist.py",
-        """
-        model = Model("twisting-string")
-        mu, rho, k = model.param("mu"), model.param("rho"), model.param("k")
-        X = model.position()
-        phi = model.field("phi", "twist angle", supplies=("Q",))
-        sigma = model.multiplier("sigma", constraint=dot(X.s, X.s) - 1, check="inextensibility", residual=norm(X.s) - 1)
-        model.density(mu / 2 * dot(X.t, X.t) - sigma / 2 * (dot(X.s, X.s) - 1) + rho / 2 * phi.t**2 - k / 2 * phi.s**2)
-        """,
-    )
+    path = tmp_path / "twist.py"
+    path.write_text(TWIST)
     rng = np.random.default_rng(4)
     n = 6
     s0_dot = rng.normal(size=n)

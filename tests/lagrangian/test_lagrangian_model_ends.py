@@ -10,7 +10,6 @@ a motion made in the test. The comparison of whole reports with the built-in str
 from __future__ import annotations
 
 import json
-import textwrap
 
 import numpy as np
 import pytest
@@ -24,17 +23,7 @@ from jumpcheck.errors import JumpcheckError
 from jumpcheck.lagrangian.body import model_body
 from jumpcheck.readers import read_tree
 from tests.helpers import SAMPLES
-
-TWIST = """
-from jumpcheck.lagrangian import Model, dot, norm
-
-model = Model("twisting-string")
-mu, rho, k = model.param("mu"), model.param("rho"), model.param("k")
-X = model.position()
-phi = model.field("phi", "twist angle", supplies=("Q",))
-sigma = model.multiplier("sigma", constraint=dot(X.s, X.s) - 1, check="inextensibility", residual=norm(X.s) - 1)
-model.density(mu / 2 * dot(X.t, X.t) - sigma / 2 * (dot(X.s, X.s) - 1) + rho / 2 * phi.t**2 - k / 2 * phi.s**2)
-"""
+from tests.helpers.lagrangian import TWIST
 
 
 def _second_derivative_along_s0():
@@ -86,7 +75,7 @@ def test_the_model_residual_is_the_second_derivative_of_x_along_the_discontinuit
 
 def _twist(tmp_path):
     path = tmp_path / "twist.py"
-    path.write_text(textwrap.dedent(TWIST))
+    path.write_text(TWIST)
     return path
 
 
@@ -268,7 +257,7 @@ def test_a_field_that_may_jump_has_no_acceleration_compatibility(tmp_path):
     """φ declared free to jump (``continuous=()``): no continuity, no rate and no acceleration
     check of φ, and no φ_tt field; X keeps its own."""
     path = tmp_path / "slipping.py"
-    text = textwrap.dedent(TWIST).replace('"twisting-string"', '"slipping-twist"')
+    text = TWIST.replace('"twisting-string"', '"slipping-twist"')
     path.write_text(text.replace('supplies=("Q",))', 'supplies=("Q",), continuous=())'))
     body = model_body(str(path))
     ids = [c.id for c in body.checks]
@@ -283,7 +272,7 @@ def test_a_negative_bulk_term_reads_with_one_sign(tmp_path):
     ∂t(∂ℒ/∂φ_t) + ∂s(∂ℒ/∂φ_s) − ∂ℒ/∂φ = 0 reads ρ φ_tt − ∂s(k φ_s) + k φ = 0, each term with
     one sign (no "− −k phi", no "∂s(−k phi_s)"), and the bulk lines align."""
     path = tmp_path / "restoring.py"
-    text = textwrap.dedent(TWIST).replace('"twisting-string"', '"restoring-twist"')
+    text = TWIST.replace('"twisting-string"', '"restoring-twist"')
     path.write_text(text.replace("- k / 2 * phi.s**2)", "- k / 2 * phi.s**2 - k / 2 * phi.value**2)"))
     out = CliRunner().invoke(main, ["equations", "--model", str(path)])
     assert out.exit_code == 0, out.output

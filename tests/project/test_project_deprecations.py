@@ -10,6 +10,26 @@ import pytest
 from tests.helpers import ROOT
 
 
+def _warned(statement: str, same: str, message: str) -> str:
+    """Run ``statement`` and assert ``same`` in a fresh interpreter: with ``-W error`` the old
+    path must warn (an error there) with ``message``; with the default filter it passes. The
+    latter's standard error."""
+    code = f"{statement}\nassert {same}, 'not the same object'\n"
+    strict = subprocess.run(
+        [sys.executable, "-W", "error::DeprecationWarning", "-c", code],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    assert strict.returncode == 1
+    assert message in strict.stderr
+    lenient = subprocess.run(
+        [sys.executable, "-W", "default", "-c", code], cwd=ROOT, capture_output=True, text=True
+    )
+    assert lenient.returncode == 0, lenient.stderr
+    return lenient.stderr
+
+
 @pytest.mark.parametrize(
     ("statement", "same"),
     [
@@ -22,21 +42,8 @@ from tests.helpers import ROOT
     ],
 )
 def test_old_formats_path_warns_and_gives_the_same_objects(statement, same):
-    code = f"{statement}\nassert {same}, 'not the same object'\n"
-    # -W error: the old path must warn (an error here), and nothing else in it may warn
-    strict = subprocess.run(
-        [sys.executable, "-W", "error::DeprecationWarning", "-c", code],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-    )
-    assert strict.returncode == 1
-    assert "jumpcheck.models is renamed jumpcheck.formats" in strict.stderr
-    lenient = subprocess.run(
-        [sys.executable, "-W", "default", "-c", code], cwd=ROOT, capture_output=True, text=True
-    )
-    assert lenient.returncode == 0, lenient.stderr
-    assert lenient.stderr.count("DeprecationWarning") == 1
+    stderr = _warned(statement, same, "jumpcheck.models is renamed jumpcheck.formats")
+    assert stderr.count("DeprecationWarning") == 1  # nothing else on the old path warns
 
 
 def test_the_package_itself_never_imports_an_old_path():
@@ -83,22 +90,10 @@ def test_the_package_itself_never_imports_an_old_path():
     ],
 )
 def test_old_extract_path_warns_and_gives_the_same_objects(statement, same, old_modules):
-    code = f"{statement}\nassert {same}, 'not the same object'\n"
-    strict = subprocess.run(
-        [sys.executable, "-W", "error::DeprecationWarning", "-c", code],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-    )
-    assert strict.returncode == 1
-    assert "jumpcheck.extract is renamed jumpcheck.extraction" in strict.stderr
-    lenient = subprocess.run(
-        [sys.executable, "-W", "default", "-c", code], cwd=ROOT, capture_output=True, text=True
-    )
-    assert lenient.returncode == 0, lenient.stderr
+    stderr = _warned(statement, same, "jumpcheck.extract is renamed jumpcheck.extraction")
     # one warning per old module imported, each naming the importing line (not importlib's)
-    assert lenient.stderr.count("<string>:1: DeprecationWarning") == old_modules, lenient.stderr
-    assert lenient.stderr.count("DeprecationWarning") == old_modules, lenient.stderr
+    assert stderr.count("<string>:1: DeprecationWarning") == old_modules, stderr
+    assert stderr.count("DeprecationWarning") == old_modules, stderr
 
 
 def test_the_old_extract_package_still_extracts_and_keeps_its_modules_whole():

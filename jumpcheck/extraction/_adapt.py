@@ -39,7 +39,7 @@ steps only); sums over the frames of a block are masked einsum reductions.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -197,56 +197,63 @@ def scan(
     known = np.zeros((G, W, F), dtype=bool)
     if stop is None:
         stop = np.full(F, np.inf if side == "plus" else -np.inf)
-    args = (coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps, known, node0)
-    if uniform(coords):
-        _scan_uniform(*args)
-    else:
-        _scan_general(*args)
+    job = _Job(coords, values, frames, s0, lo, hi, side, orders, ladder, out, fits, stop, comps, known, node0)
+    (_scan_uniform if uniform(coords) else _scan_general)(job)
     return {k: Scan(v, s, fits, known) for k, (v, s) in out.items()}
 
 
-def _scan_general(
-    coords: np.ndarray,
-    values: Field,
-    frames: np.ndarray,
-    s0: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
-    side: str,
-    orders: Sequence[int],
-    ladder: Ladder,
-    out: dict[int, tuple[np.ndarray, np.ndarray]],
-    fits: np.ndarray,
-    stop: np.ndarray,
-    comps: dict[int, np.ndarray] | None = None,
-    known: np.ndarray | None = None,
-    node0: int = 0,
-) -> None:
+@dataclass(frozen=True)
+class _Job:
+    """One :func:`scan`: its inputs (as there) and the arrays its fits fill, ``out`` (per order,
+    values and standard errors, (G, W, D1, F, c)), ``fits`` and ``known`` (G, W, F); ``comps``
+    per order the components written (default all)."""
+
+    coords: np.ndarray
+    values: Field
+    frames: np.ndarray
+    s0: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    side: str
+    orders: Sequence[int]
+    ladder: Ladder
+    out: dict[int, tuple[np.ndarray, np.ndarray]]
+    fits: np.ndarray
+    stop: np.ndarray
+    comps: dict[int, np.ndarray] = field(default_factory=dict)
+    known: np.ndarray | None = None
+    node0: int = 0
+
+    def __post_init__(self) -> None:
+        if not self.comps:
+            every = {k: np.arange(self.values.shape[2]) for k in self.orders}
+            object.__setattr__(self, "comps", every)
+
+
+def _scan_general(job: _Job) -> None:
     """Any grid: one batched QR per candidate window (``comps``: per order, the components
     written to ``out``; ``known``, (G, W, F), where the fit's values are all finite)."""
-    if comps is None:
-        comps = {k: np.arange(values.shape[2]) for k in orders}
-    degrees = [*ladder.degrees, ladder.top]
-    sign = 1.0 if side == "plus" else -1.0
-    allowed = np.asarray(ladder.allowed().any(axis=2))
-    for i, g in enumerate(ladder.gaps):
-        for j, w in enumerate(ladder.windows):
+    degrees = [*job.ladder.degrees, job.ladder.top]
+    sign = 1.0 if job.side == "plus" else -1.0
+    allowed = np.asarray(job.ladder.allowed().any(axis=2))
+    for i, g in enumerate(job.ladder.gaps):
+        for j, w in enumerate(job.ladder.windows):
             if not allowed[i, j]:
                 continue
-            idx, ok = windows(coords, lo, hi, side, g, w)
-            ok &= sign * (stop - coords[idx[:, -1]]) > 0
-            fits[i, j] = ok
+            idx, ok = windows(job.coords, job.lo, job.hi, job.side, g, w)
+            ok &= sign * (job.stop - job.coords[idx[:, -1]]) > 0
+            job.fits[i, j] = ok
             if not ok.any():
                 continue
             use = np.flatnonzero(ok)
-            r = sign * (coords[idx[use]] - s0[use, None])
-            poly = polynomials(r, values[frames[use, None], idx[use] - node0], ladder.top)
-            if known is not None:
-                known[i, j, use] = np.isfinite(poly.coef).all(axis=(1, 2))
+            r = sign * (job.coords[idx[use]] - job.s0[use, None])
+            poly = polynomials(r, job.values[job.frames[use, None], idx[use] - job.node0], job.ladder.top)
+            if job.known is not None:
+                job.known[i, j, use] = np.isfinite(poly.coef).all(axis=(1, 2))
             s2 = poly.s2()[:, degrees]
-            for k in orders:
-                value, stat = out[k]
-                c = comps[k]
+            for k in job.orders:
+                value, stat = job.out[k]
+                c = job.comps[k]
                 # (mixed indexing puts the frames first)
                 value[i, j, :, use] = sign**k * poly.derivatives(k)[:, degrees][..., c]
                 stat[i, j, :, use] = np.sqrt(poly.variance_factor(k)[:, degrees, None] * s2[..., c])
@@ -285,71 +292,58 @@ def _fit_windows(
     return coef, s2, basis
 
 
-def _scan_uniform(
-    coords: np.ndarray,
-    values: Field,
-    frames: np.ndarray,
-    s0: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
-    side: str,
-    orders: Sequence[int],
-    ladder: Ladder,
-    out: dict[int, tuple[np.ndarray, np.ndarray]],
-    fits: np.ndarray,
-    stop: np.ndarray,
-    comps: dict[int, np.ndarray] | None = None,
-    known: np.ndarray | None = None,
-    node0: int = 0,
-) -> None:
+def _scan_uniform(job: _Job) -> None:
     """Equally spaced nodes: every window of one width has the same points, so one orthonormal
     basis serves all frames and gaps; the nodes beyond the gap are gathered once as a strip
     (``comps`` and ``known`` as for :func:`_scan_general`)."""
-    if comps is None:
-        comps = {k: np.arange(values.shape[2]) for k in orders}
-    n = coords.size
-    h = (coords[-1] - coords[0]) / (n - 1)
-    sign = 1.0 if side == "plus" else -1.0
-    degrees = [*ladder.degrees, ladder.top]
-    P = ladder.top
-    allowed = np.asarray(ladder.allowed().any(axis=2))
-    if side == "plus":
-        first = np.searchsorted(coords, hi, side="right")
-        offset = (coords[np.minimum(first, n - 1)] - s0) / h
-        room = np.minimum(n, np.searchsorted(coords, stop, side="left")) - first
+    n = job.coords.size
+    h = (job.coords[-1] - job.coords[0]) / (n - 1)
+    sign = 1.0 if job.side == "plus" else -1.0
+    degrees = [*job.ladder.degrees, job.ladder.top]
+    P = job.ladder.top
+    allowed = np.asarray(job.ladder.allowed().any(axis=2))
+    if job.side == "plus":
+        first = np.searchsorted(job.coords, job.hi, side="right")
+        offset = (job.coords[np.minimum(first, n - 1)] - job.s0) / h
+        room = np.minimum(n, np.searchsorted(job.coords, job.stop, side="left")) - first
     else:
-        first = np.searchsorted(coords, lo, side="left") - 1
-        offset = (s0 - coords[np.maximum(first, 0)]) / h
-        room = first + 1 - np.maximum(0, np.searchsorted(coords, stop, side="right"))
+        first = np.searchsorted(job.coords, job.lo, side="left") - 1
+        offset = (job.s0 - job.coords[np.maximum(first, 0)]) / h
+        room = first + 1 - np.maximum(0, np.searchsorted(job.coords, job.stop, side="right"))
     reach = max(
-        g + w for i, g in enumerate(ladder.gaps) for j, w in enumerate(ladder.windows) if allowed[i, j]
+        g + w
+        for i, g in enumerate(job.ladder.gaps)
+        for j, w in enumerate(job.ladder.windows)
+        if allowed[i, j]
     )
     # a lower degree d leaves out the terms above it: sse(d) = sse(top) + Σ_{q > d} coef_q², and
     # the fit's k-th derivative is Σ_{q <= d} (the q-th term): sums by products with these 0/1
     # matrices (P + 1, degrees)
     above = (np.arange(P + 1)[:, None] > np.array(degrees)[None, :]).astype(float)
     upto = 1.0 - above
-    strip = first[:, None] + (1 if side == "plus" else -1) * np.arange(reach)
+    strip = first[:, None] + (1 if job.side == "plus" else -1) * np.arange(reach)
     # (F, c, reach), nodes last for fast windows; less the first node's value, which keeps the
     # residual sums free of cancellation (a constant shifts the value of every fit alike)
-    Y = np.ascontiguousarray(np.swapaxes(values[frames[:, None], np.clip(strip, 0, n - 1) - node0], 1, 2))
+    Y = np.ascontiguousarray(
+        np.swapaxes(job.values[job.frames[:, None], np.clip(strip, 0, n - 1) - job.node0], 1, 2)
+    )
     base = Y[:, :, :1].copy()
     Y -= base
-    for j, w in enumerate(ladder.windows):
-        rows = [i for i in range(len(ladder.gaps)) if allowed[i, j]]
+    for j, w in enumerate(job.ladder.windows):
+        rows = [i for i in range(len(job.ladder.gaps)) if allowed[i, j]]
         if not rows:
             continue
-        gaps = np.array(ladder.gaps)[rows]
-        fits[rows, j] = room[None, :] >= gaps[:, None] + w
+        gaps = np.array(job.ladder.gaps)[rows]
+        job.fits[rows, j] = room[None, :] >= gaps[:, None] + w
         half = 0.5 * (w - 1)
         coef, s2, basis = _fit_windows(Y, gaps, w, P, degrees, above)
-        if known is not None:
-            known[rows, j] = np.isfinite(coef).all(axis=(1, 3)).T
+        if job.known is not None:
+            job.known[rows, j] = np.isfinite(coef).all(axis=(1, 3)).T
         # s0 in the window's variable: r = h (gap + offset + j), x = (r / h - gap - offset - half) / half
         x0 = -(gaps[None, :] + offset[:, None] + half) / half
-        every = {k: comps[k].size == coef.shape[1] for k in orders}
-        for k in orders:
-            c = slice(None) if every[k] else comps[k]
+        every = {k: job.comps[k].size == coef.shape[1] for k in job.orders}
+        for k in job.orders:
+            c = slice(None) if every[k] else job.comps[k]
             powers = derivative_powers(x0, P, k)
             terms = (powers @ basis) / (half * h) ** k
             # (F, c, gaps, D1)
@@ -357,13 +351,13 @@ def _scan_uniform(
             if k == 0:
                 value += base[:, c, None]
             var = ((terms**2) @ upto)[:, None]
-            v_out, s_out = out[k]
+            v_out, s_out = job.out[k]
             # (F, c, gaps, D1) -> (gaps, D1, F, c)
             v_out[rows, j] = sign**k * np.transpose(value, (2, 3, 0, 1))
             s_out[rows, j] = np.sqrt(np.transpose(var * s2[:, c], (2, 3, 0, 1)))
-    for k in orders:
-        for a in out[k]:
-            np.copyto(a, np.nan, where=~fits[:, :, None, :, None])
+    for k in job.orders:
+        for a in job.out[k]:
+            np.copyto(a, np.nan, where=~job.fits[:, :, None, :, None])
 
 
 def blocks_of(F: int, block: int = BLOCK) -> np.ndarray:

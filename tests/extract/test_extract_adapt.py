@@ -67,7 +67,7 @@ def test_the_uniform_scan_is_the_general_one(side):
     for scan in (adapt._scan_uniform, adapt._scan_general):
         out = {k: (np.full(shape, np.nan), np.full(shape, np.nan)) for k in (0, 1)}
         fits = np.zeros((5, 4, m), dtype=bool)
-        scan(coords, values, frames, s0, s0, s0, side, [0, 1], ladder, out, fits, stop)
+        scan(adapt._Job(coords, values, frames, s0, s0, s0, side, [0, 1], ladder, out, fits, stop))
         results.append((out, fits))
     (a, fa), (b, fb) = results
     np.testing.assert_array_equal(fa, fb)
@@ -91,7 +91,7 @@ def test_the_uniform_scan_measures_the_residuals_of_an_exact_fit_as_zero():
     shape = (2, 3, 3, m, 2)
     out = {0: (np.full(shape, np.nan), np.full(shape, np.nan))}
     s0 = np.full(m, 0.3)
-    adapt._scan_uniform(
+    job = adapt._Job(
         coords,
         values,
         np.arange(m),
@@ -105,6 +105,7 @@ def test_the_uniform_scan_measures_the_residuals_of_an_exact_fit_as_zero():
         np.zeros((2, 3, m), bool),
         np.full(m, np.inf),
     )
+    adapt._scan_uniform(job)
     value, stat = out[0]
     # the cubic is exact at the top degree (the ladder's highest candidate, 2, plus one)
     top = stat[:, :, -1]

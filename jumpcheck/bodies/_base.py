@@ -33,6 +33,25 @@ from ..quantities import STANDARD, CheckInfo, SupplyInfo
 Transform = Callable[[dataclasses.Field[Any], np.ndarray], np.ndarray]
 #: what a side kernel returns: a Term, or a Jump or list of Jumps for kernels that take both sides
 _Out = TypeVar("_Out")
+_Side = TypeVar("_Side")
+
+
+def sides(
+    document: Any,
+    mu: np.ndarray,
+    side: Callable[[Any, np.ndarray], _Side],
+    void: Callable[[_Side, bool], _Side],
+) -> tuple[_Side, _Side]:
+    """The plus and minus sides of a document: each built by ``side(document_side, mu)``, but a
+    void one (docs/reference/spec.md §2.1), which ``void(material_side, driven)`` builds from the
+    other (a validated document has at most one)."""
+    plus, minus = (None if s.void else side(s, mu) for s in (document.plus, document.minus))
+    if plus is None:
+        assert minus is not None, "a validated document has at most one void side"
+        plus = void(minus, document.plus.driven)
+    if minus is None:
+        minus = void(plus, document.minus.driven)
+    return plus, minus
 
 
 def spatial(role: str | None = None, default: Any = dataclasses.MISSING) -> Any:

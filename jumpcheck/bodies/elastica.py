@@ -16,7 +16,7 @@ from ..kernels._jump import Jump, difference, dot, jump
 from ..kernels.supplies import Kinematics, energy, physical_scales
 from ..quantities import DISSIPATION, CheckInfo, R, bulk_momentum, with_supplies
 from ..tolerances import ATOL, RTOL
-from ._base import Body, CheckResult, Evaluation, Partial, agent_velocity, apply, bracket, spatial
+from ._base import Body, CheckResult, Evaluation, Partial, agent_velocity, apply, bracket, sides, spatial
 from .string import acceleration, free_end, no_material, void_label
 
 #: why ``energy_smooth`` does not apply to a case with a kink
@@ -83,16 +83,6 @@ def _void_side(material: ElasticaSide, driven: bool) -> ElasticaSide:
         void=True,
         driven=driven,
     )
-
-
-def _sides(document: Document, mu: np.ndarray) -> tuple[ElasticaSide, ElasticaSide]:
-    plus, minus = (None if s.void else _side(s, mu) for s in (document.plus, document.minus))
-    if plus is None:
-        assert minus is not None, "a validated document has at most one void side"
-        plus = _void_side(minus, document.plus.driven)
-    if minus is None:
-        minus = _void_side(plus, document.minus.driven)
-    return plus, minus
 
 
 def _side(doc_side: Document, mu: np.ndarray) -> ElasticaSide:
@@ -279,7 +269,7 @@ class Elastica(Body):
 
     @classmethod
     def state(cls, document: Document) -> ElasticaState:
-        plus, minus = _sides(document, document.params.mu)
+        plus, minus = sides(document, document.params.mu, _side, _void_side)
         return ElasticaState(
             plus=plus,
             minus=minus,

@@ -21,7 +21,7 @@ from ..kernels import sheet as k
 from ..kernels._jump import Jump, jump, norm
 from ..kernels.supplies import Kinematics, physical_scales
 from ..quantities import DISSIPATION, CheckInfo
-from ._base import Body, CheckResult, Evaluation, agent_velocity, apply, bracket, spatial
+from ._base import Body, CheckResult, Evaluation, agent_velocity, apply, bracket, sides, spatial
 from .string import free_end, missing_acceleration, no_material, void_label
 
 
@@ -222,12 +222,7 @@ class Sheet(Body):
     @classmethod
     def state(cls, document: Document) -> SheetState:
         mu = document.params.mu
-        plus, minus = (None if s.void else _side(s, mu) for s in (document.plus, document.minus))
-        if plus is None:
-            assert minus is not None, "a validated document has at most one void side"
-            plus = _void_side(minus, document.plus.driven)
-        if minus is None:
-            minus = _void_side(plus, document.minus.driven)
+        plus, minus = sides(document, mu, _side, _void_side)
         return SheetState(
             plus=plus,
             minus=minus,

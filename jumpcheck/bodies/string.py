@@ -13,7 +13,7 @@ from ..kernels import string as k
 from ..kernels._jump import Jump, dot, jump, norm
 from ..kernels.supplies import Kinematics, physical_scales
 from ..quantities import DISSIPATION, CheckInfo, bulk_momentum
-from ._base import Body, CheckResult, Evaluation, agent_velocity, apply, bracket, spatial
+from ._base import Body, CheckResult, Evaluation, agent_velocity, apply, bracket, sides, spatial
 
 
 @dataclass(frozen=True)
@@ -81,18 +81,6 @@ def void_side(material: StringSide, driven: bool = False) -> StringSide:
         void=True,
         driven=driven,
     )
-
-
-def sides(document: Document, mu: np.ndarray) -> tuple[StringSide, StringSide]:
-    """The plus and minus sides of a string (or elastica-like) document, a void one built from
-    the other (:func:`void_side`)."""
-    plus, minus = (None if s.void else _side(s, mu) for s in (document.plus, document.minus))
-    if plus is None:
-        assert minus is not None, "a validated document has at most one void side"
-        plus = void_side(minus, document.plus.driven)
-    if minus is None:
-        minus = void_side(plus, document.minus.driven)
-    return plus, minus
 
 
 def free_end(state: Any, vanish: tuple[tuple[str, int], ...] = (("P", 3), ("W", 0))) -> dict[str, np.ndarray]:
@@ -188,7 +176,7 @@ class String(Body):
 
     @classmethod
     def state(cls, document: Document) -> StringState:
-        plus, minus = sides(document, document.params.mu)
+        plus, minus = sides(document, document.params.mu, _side, void_side)
         return StringState(
             plus=plus,
             minus=minus,
@@ -309,7 +297,6 @@ __all__ = [
     "free_end",
     "missing_acceleration",
     "no_material",
-    "sides",
     "void_label",
     "void_side",
 ]

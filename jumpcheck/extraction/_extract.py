@@ -442,6 +442,32 @@ def _selected(cfg: Settings, m: int) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class _Context:
+    """What every step of one extraction reads: the validated document, its settings resolved,
+    the candidates' ladder, the body's recipe, the sides fitted (not a reservoir's or a void's)
+    and the frames the settings select."""
+
+    doc: Document
+    cfg: Settings
+    ladder: _adapt.Ladder
+    recipe: Recipe
+    sides: list[str]
+    selected: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Where:
+    """Where the limits are taken, per frame of the record: the track ``s0``, its uncertainty
+    ``ds0``, the frames where the discontinuity was ``found``, and per side where the windows
+    ``stops`` (a second corner, or the body's end)."""
+
+    s0: np.ndarray
+    ds0: np.ndarray
+    found: np.ndarray
+    stops: dict[str, np.ndarray]
+
+
+@dataclass(frozen=True)
 class _Placed:
     """Where the discontinuity is in every frame of the record (:func:`_place`): the track ``s0``
     and its uncertainty ``ds0``, the frames where it was ``found``, its ``speed``, the robust local
@@ -457,17 +483,11 @@ class _Placed:
     method: str
 
 
-def _place(
-    doc: Document,
-    cfg: Settings,
-    ladder: _adapt.Ladder,
-    recipe: Recipe,
-    sides: list[str],
-    selected: np.ndarray,
-) -> _Placed:
+def _place(ctx: _Context) -> _Placed:
     """The track of the discontinuity and its speed: the document's own (``track.s0``), or the
     tracker's, its outliers placed on the robust line of their neighbours and, where it found
     the discontinuity, placed again where the adaptive fits meet (:func:`_place_again`)."""
+    doc, cfg, recipe, selected = ctx.doc, ctx.cfg, ctx.recipe, ctx.selected
     f = doc.fields
     m = f.t.shape[0]
     h = _spacing(f.s)
@@ -499,20 +519,13 @@ def _place(
     if not found[selected].any():  # (nothing found: the track stays as the tracker left it)
         s0, ds0, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=True)
         return _Placed(s0, ds0, found, speed, robust, tracked, method)
-    s0, ds0, found, speed, robust = _place_again(
-        doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, robust.outliers
-    )
+    s0, ds0, found, speed, robust = _place_again(ctx, s0, ds0, found, robust.outliers)
     method += "; placed again where the adaptive fits meet, then smoothed by the track fit"
     return _Placed(s0, ds0, found, speed, robust, tracked, method)
 
 
 def _place_again(
-    doc: Document,
-    cfg: Settings,
-    ladder: _adapt.Ladder,
-    recipe: Recipe,
-    sides: list[str],
-    selected: np.ndarray,
+    ctx: _Context,
     s0: np.ndarray,
     ds0: np.ndarray,
     found: np.ndarray,
@@ -522,23 +535,11 @@ def _place_again(
     disturbs it there, place it again (one Newton step where the two sides meet, :func:`_meet`),
     and the fitted track smooths what is left of the frame-to-frame scatter. ``first_outliers``:
     the frames the tracker's track had as outliers. Returns (s0, ds0, found, speed, robust)."""
-    f = doc.fields
+    f, selected = ctx.doc.fields, ctx.selected
     h = _spacing(f.s)
-    corners = second_corners(f.s, f.X, s0, recipe.kink_order)
-    first = _limits(
-        doc,
-        cfg,
-        ladder,
-        recipe,
-        sides,
-        selected,
-        s0,
-        ds0,
-        found,
-        _stops(doc, cfg, corners),
-        correlations=False,
-    )
-    s0, ds0, found = _meet(first, recipe, s0, ds0, found)
+    corners = second_corners(f.s, f.X, s0, ctx.recipe.kink_order)
+    first = _limits(ctx, _Where(s0, ds0, found, _stops(ctx.doc, ctx.cfg, corners)), correlations=False)
+    s0, ds0, found = _meet(first, ctx.recipe, s0, ds0, found)
     robust = robust_track(f.t, s0, found, selected, h)
     robust = replace(robust, outliers=robust.outliers | (first_outliers & found))
     smoothed, smoothed_delta, speed = _robust_rate(f.t, s0, ds0, found, selected, robust, given=False)
@@ -564,18 +565,17 @@ def run(doc: Document, settings: Settings | Mapping[str, Any] | None) -> tuple[E
     f = doc.fields
     selected = _selected(cfg, f.t.shape[0])
     sides = [label for label in SIDES if not _is_reservoir(doc, label) and label != _void(doc)]
-    placed = _place(doc, cfg, ladder, recipe, sides, selected)
-    s0, ds0, found, speed, near_end = placed.s0, placed.ds0, placed.found, placed.speed, placed.near_end
+    ctx = _Context(doc, cfg, ladder, recipe, sides, selected)
+    placed = _place(ctx)
+    s0, ds0, speed = placed.s0, placed.ds0, placed.speed
     corners = second_corners(f.s, f.X, s0, recipe.kink_order)
     stops = _stops(doc, cfg, corners)
-    limits, frames, reasons = _limits(
-        doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, near_end=near_end
-    )
+    where = _Where(s0, ds0, placed.found, stops)
+    limits, frames, reasons = _limits(ctx, where, near_end=placed.near_end)
     layer = None
     if cfg.adaptive and "sigma" in recipe.scalars and f.sigma is not None and limits:
         # a front with inner structure: move the windows out of the layer, or widen δ over it
-        args = (doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, near_end)
-        limits, frames, reasons, layer = _layers(args, limits, frames, reasons, speed)
+        limits, frames, reasons, layer = _layers(ctx, where, (limits, frames, reasons), speed)
     acceleration = _complete_second(limits, recipe, speed, frames)
 
     values = {
@@ -591,13 +591,13 @@ def run(doc: Document, settings: Settings | Mapping[str, Any] | None) -> tuple[E
         assert speed.ddelta is not None
         tree["jump"]["s0_ddot"] = speed.s0_ddot[frames]
         tree["jump"]["uncertainty"]["s0_ddot"] = speed.ddelta[frames]
-    info = _info(doc, recipe, cfg, ladder, balance, selected, frames, placed, limits, corners, stops)
+    info = _info(ctx, balance, frames, placed, limits, corners, stops)
     if recipe.second:
         info["acceleration"] = acceleration
     skipped = {k: int(v.sum()) for k, v in reasons.items() if v.any()}
     if skipped:  # left out when empty: NPZ has no empty groups, and every container reads the same
         info["frames"]["skipped_because"] = skipped
-    info["diagnostics"] = _run_diagnostics(doc, cfg, ladder, selected, placed, limits, reasons, stops, layer)
+    info["diagnostics"] = _run_diagnostics(ctx, placed, limits, reasons, stops, layer)
     if getattr(doc, "recorder", None):
         info["recorder"] = doc.recorder
     tree["extraction"] = info
@@ -606,12 +606,8 @@ def run(doc: Document, settings: Settings | Mapping[str, Any] | None) -> tuple[E
 
 
 def _info(
-    doc: Document,
-    recipe: Recipe,
-    cfg: Settings,
-    ladder: _adapt.Ladder,
+    ctx: _Context,
     balance: Any,
-    selected: np.ndarray,
     frames: np.ndarray,
     placed: _Placed,
     limits: _Limits,
@@ -621,6 +617,7 @@ def _info(
     """The ``extraction`` record of :func:`run` but for its acceleration, skipped frames,
     diagnostics and recorder: the settings, the frames, the resolution, the track, the adaptive
     choices and the bulk momentum residuals."""
+    doc, cfg, ladder, recipe, selected = ctx.doc, ctx.cfg, ctx.ladder, ctx.recipe, ctx.selected
     f = doc.fields
     m = f.t.shape[0]
     s0, speed, robust = placed.s0, placed.speed, placed.robust
@@ -662,10 +659,7 @@ def _info(
 
 
 def _run_diagnostics(
-    doc: Document,
-    cfg: Settings,
-    ladder: _adapt.Ladder,
-    selected: np.ndarray,
+    ctx: _Context,
     placed: _Placed,
     limits: _Limits,
     reasons: dict[str, np.ndarray],
@@ -674,8 +668,9 @@ def _run_diagnostics(
 ) -> dict[str, Any]:
     """The diagnostics of :func:`run`'s record (:func:`_diagnostics`), with what a layer, a
     stretched body and frames near an end add to them."""
+    doc, selected = ctx.doc, ctx.selected
     f = doc.fields
-    diagnostics = _diagnostics(limits, ladder, cfg, stops, placed.s0, _spacing(f.s))
+    diagnostics = _diagnostics(limits, ctx.ladder, ctx.cfg, stops, placed.s0, _spacing(f.s))
     if layer is not None:
         diagnostics["layer"] = layer
         diagnostics["messages"].append(layer["reason"])
@@ -691,16 +686,8 @@ def _run_diagnostics(
 
 
 def _limits(
-    doc: Document,
-    cfg: Settings,
-    ladder: _adapt.Ladder,
-    recipe: Recipe,
-    sides: list[str],
-    selected: np.ndarray,
-    s0: np.ndarray,
-    ds0: np.ndarray,
-    found: np.ndarray,
-    stops: dict[str, np.ndarray],
+    ctx: _Context,
+    where: _Where,
     correlations: bool = True,
     near_end: TrackResult | None = None,
     least_gaps: dict[str, int] | None = None,
@@ -710,25 +697,19 @@ def _limits(
     of :func:`second_limits`, which decide no frame). ``near_end``: the
     tracker's result, which tells frames whose discontinuity is too near an end of the body;
     ``least_gaps``: per side, the smallest gap the adaptive choice may take (beyond a layer)."""
+    doc, cfg, ladder, recipe, selected = ctx.doc, ctx.cfg, ctx.ladder, ctx.recipe, ctx.selected
+    s0, ds0, stops = where.s0, where.ds0, where.stops
     f = doc.fields
     m = f.t.shape[0]
     swept = _swept(s0, cfg)
     nodes = _reach(f.s, s0, cfg, ladder, selected)
     sources, plan = _sources(doc, recipe, cfg, second=correlations, nodes=nodes)
-    # (the fields are finite: a time-derived field is NaN at a frame whose time window does not fit)
-    time_ok = np.ones(m, dtype=bool)
-    for key, src in sources.items():
-        if src.shifted:
-            sources[key] = replace(src, span=_swept(s0, cfg, shifted=True))
-        elif src.swept:
-            time_ok &= np.isfinite(swept[0]) & np.isfinite(src.values[:, 0, 0])
-    no_kink = ~found[selected]
-    no_time = ~no_kink & ~time_ok[selected]
+    no_kink, no_time = _unplaced(sources, where, cfg, swept, selected)
     candidates = selected[~no_kink & ~no_time]
     limits: _Limits = {}
     missing = np.zeros(candidates.size, dtype=bool)
     if candidates.size:
-        for side in sides:
+        for side in ctx.sides:
             limits[side] = _side(
                 sources,
                 plan,
@@ -767,6 +748,27 @@ def _limits(
         raise JumpcheckError(text, field="fields")
     _keep(limits, ~missing, frames, recipe)
     return limits, frames, reasons
+
+
+def _unplaced(
+    sources: dict[_Key, _Source],
+    where: _Where,
+    cfg: Settings,
+    swept: tuple[np.ndarray, np.ndarray],
+    selected: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Of the ``selected`` frames, those where no discontinuity was found, and of the others those
+    whose time window does not fit (a time-derived field is NaN there: the fields are finite).
+    A source fitted off-centre at the record's ends is given, in place, the interval its shifted
+    windows sweep."""
+    time_ok = np.ones(where.s0.shape[0], dtype=bool)
+    for key, src in sources.items():
+        if src.shifted:
+            sources[key] = replace(src, span=_swept(where.s0, cfg, shifted=True))
+        elif src.swept:
+            time_ok &= np.isfinite(swept[0]) & np.isfinite(src.values[:, 0, 0])
+    no_kink = ~where.found[selected]
+    return no_kink, ~no_kink & ~time_ok[selected]
 
 
 #: what a limit records per candidate frame (kept only at the frames used)
@@ -829,16 +831,17 @@ RESOLVED = 0.5
 
 
 def _layers(
-    args: tuple[Any, ...], limits: _Limits, frames: np.ndarray, reasons: dict[str, np.ndarray], speed: Speed
+    ctx: _Context, where: _Where, first: tuple[_Limits, np.ndarray, dict[str, np.ndarray]], speed: Speed
 ) -> tuple[_Limits, np.ndarray, dict[str, np.ndarray], dict[str, Any] | None]:
     """Fronts with inner structure (:mod:`._layer`): where a side's tension is intermittent at the
     node scale next to the front and its limits were taken inside that layer, extract again with
     gaps beyond it; where no window beyond it fits in enough frames, widen the tension's δ to the
     pulses' jitter over each frame's window (so that the checks are inconclusive, not failed).
-    Returns (limits, frames, reasons, the layer's record or None)."""
-    doc, cfg, ladder, recipe, sides, selected, s0, ds0, found, stops, _ = args
-    gaps = np.array(ladder.gaps)
-    layered, beyond = _detect_layers(doc, recipe, limits, frames, s0, speed, gaps)
+    ``first``: the limits, frames and reasons of :func:`_limits` at ``where``. Returns (limits,
+    frames, reasons, the layer's record or None)."""
+    limits, frames, reasons = first
+    gaps = np.array(ctx.ladder.gaps)
+    layered, beyond = _detect_layers(ctx.doc, ctx.recipe, limits, frames, where.s0, speed, gaps)
     if not layered:
         return limits, frames, reasons, None
     least, unresolved = _least_gaps(layered, beyond, gaps)
@@ -847,16 +850,16 @@ def _layers(
     if least:
         second: tuple[_Limits, np.ndarray, dict[str, np.ndarray]] | None
         try:
-            second = _limits(doc, cfg, ladder, recipe, sides, frames, s0, ds0, found, stops, least_gaps=least)
+            second = _limits(replace(ctx, selected=frames), where, least_gaps=least)
         except JumpcheckError:
             second = None
         if second is not None and second[1].size >= RESOLVED * frames.size:
             limits, kept = second[0], second[1]
-            lost = np.isin(selected, frames) & ~np.isin(selected, kept)
+            lost = np.isin(ctx.selected, frames) & ~np.isin(ctx.selected, kept)
             reasons = {**reasons, BEYOND_LAYER: lost}
             moved = {side: int(kept.size) for side in least}
             frames = kept
-    record = _layer_record(limits, ladder, layered, beyond, least, unresolved, moved, frames_before.size)
+    record = _layer_record(limits, ctx.ladder, layered, beyond, least, unresolved, moved, frames_before.size)
     return limits, frames, reasons, record
 
 

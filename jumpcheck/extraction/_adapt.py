@@ -38,6 +38,7 @@ steps only); sums over the frames of a block are masked einsum reductions.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -259,6 +260,22 @@ def _scan_general(job: _Job) -> None:
                 stat[i, j, :, use] = np.sqrt(poly.variance_factor(k)[:, degrees, None] * s2[..., c])
 
 
+@functools.lru_cache(maxsize=64)
+def _window_basis(w: int, P: int) -> tuple[np.ndarray, np.ndarray]:
+    """The orthonormal basis of ``w`` equally spaced points in [-1, 1] up to degree
+    ``min(P, w - 1)``: its values at the points (w, top + 1) and the map from it to the monomials
+    (P + 1, P + 1), zero beyond top (read-only: every scan of the width shares them)."""
+    half = 0.5 * (w - 1)
+    x = (np.arange(w) - half) / half
+    top = min(P, w - 1)
+    Q, R = np.linalg.qr(vander(x, top))
+    basis = np.zeros((P + 1, P + 1))
+    basis[: top + 1, : top + 1] = np.linalg.inv(R)
+    Q.setflags(write=False)
+    basis.setflags(write=False)
+    return Q, basis
+
+
 def _fit_windows(
     Y: np.ndarray, gaps: np.ndarray, w: int, P: int, degrees: list[int], above: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -266,12 +283,8 @@ def _fit_windows(
     strip ``Y`` (F, c, reach): the coefficients in the orthonormal basis (F, c, gaps, P + 1),
     every degree's residual variance (F, c, gaps, degrees) and the map from that basis to the
     window's monomials (P + 1, P + 1)."""
-    half = 0.5 * (w - 1)
-    x = (np.arange(w) - half) / half
-    top = min(P, w - 1)
-    Q, R = np.linalg.qr(vander(x, top))
-    basis = np.zeros((P + 1, P + 1))
-    basis[: top + 1, : top + 1] = np.linalg.inv(R)
+    Q, basis = _window_basis(w, P)
+    top = Q.shape[1] - 1
     # (F c gaps, w): each gap's window gathered from the strip, one row per fit
     Yg = np.take(Y, gaps[:, None] + np.arange(w), axis=2)
     shape = Yg.shape[:-1]

@@ -11,6 +11,15 @@ time (the machine may be shared: CPU time is what the other users change least):
   fixed settings (degree 2, the 20 nodes beyond a gap of 5 from the kink) of X, X_t
   and sigma, evaluated at the kink: the least a one-sided-limit estimator with
   fixed settings does (numpy, all frames at once);
+- the ladder's least: what the adaptive choice cannot do without, as plain numpy. For
+  every frame, each side and every candidate of the default ladder (each gap and window
+  within reach, degrees 1 to 4 and the next one), the least-squares coefficients of X,
+  X_t and sigma (one product per window width over all its gaps, the orthonormal basis
+  of the window's points), each degree's value at the kink, and one statistic per
+  candidate and block of 32 frames (the mean square of the value's frame-to-frame
+  differences, the first of the several the choice needs: no residuals, no truncation,
+  no plateau, no derivatives, no δ). It is a bound from below, not a reference: the
+  adaptive extraction cannot cost less than it;
 - the extraction with every setting given (``degree=2, window=20, gap=5``);
 - the adaptive extraction (the defaults: gap, window and degree chosen per block of
   frames, with calibrated uncertainties);
@@ -22,9 +31,14 @@ time (the machine may be shared: CPU time is what the other users change least):
 Targets (issue 27), each a ratio of medians of the same run: the extraction with every
 setting given ≤ 5× the floor, the adaptive one ≤ 2× that and ≤ 10× the floor, the slope
 over the decade of frames ≤ 1.15, and peak memory at all the frames ≤ 2.5× that at a
-tenth (bounded by the chunks, not the record). Each is judged in CPU time (on a shared machine
-the wall-clock time depends on what the other users run; both are printed). Exit 1 when one is
-missed.
+tenth (bounded by the chunks, not the record). Each is judged in CPU time (on a shared
+machine the wall-clock time depends on what the other users run; both are printed). Exit 1
+when one is missed.
+
+The ladder's least is printed as a ratio to the floor, and the adaptive extraction as a
+ratio to it, with no target of their own. Where the ladder's least is itself above 10× the
+floor, the adaptive extraction's target is below what the default ladder needs, whatever
+the implementation of the choice.
 """
 
 from __future__ import annotations
@@ -45,6 +59,8 @@ from jumpcheck import extract
 from jumpcheck.documents import parse
 from jumpcheck.exact.fields import Lariat, sample
 from jumpcheck.extraction import Settings
+from jumpcheck.extraction._adapt import BLOCK, GAPS, REACH, WINDOWS
+from jumpcheck.extraction._fit import vander
 
 DEGREE, WINDOW, GAP = 2, 20, 5
 
@@ -97,6 +113,53 @@ def floor(doc) -> dict[str, np.ndarray]:
     return out
 
 
+#: the default ladder's degrees (a string's, docs/reference/spec.md §9) and the next one
+DEGREES, TOP = (1, 2, 3, 4), 5
+
+
+#: frames per chunk of the ladder's least: whole blocks, so that each chunk's windows stay in cache
+LADDER_CHUNK = 4 * BLOCK
+
+
+def ladder_floor(doc) -> float:
+    """The ladder's least (module docstring): every candidate's coefficients, values at the kink
+    and one statistic per block of frames, in chunks of whole blocks of frames. Returns a sum of
+    the statistics (so that nothing is optimised away)."""
+    f = doc.fields
+    s, s0 = f.s, doc.track.s0
+    m, h = s0.size, s[1] - s[0]
+    k = np.searchsorted(s, s0)
+    reach = max(g + w for g in GAPS for w in WINDOWS if g <= REACH * w)
+    bases = {}
+    for w in WINDOWS:
+        half = 0.5 * (w - 1)
+        Q, R = np.linalg.qr(vander((np.arange(w) - half) / half, TOP))
+        gaps = np.array([g for g in GAPS if g <= REACH * w and g + w <= reach])
+        bases[w] = (Q, np.linalg.inv(R), gaps, [d for d in DEGREES if w >= d + 3])
+    total = 0.0
+    for a in range(0, m - m % BLOCK, LADDER_CHUNK):  # chunks of whole blocks, not frames
+        frames = np.arange(a, min(a + LADDER_CHUNK, m - m % BLOCK))
+        values = np.concatenate([f.X[frames], f.X_t[frames], f.sigma[frames][..., None]], -1)
+        for sign, first in ((1, k[frames]), (-1, k[frames] - 1)):
+            strip = np.clip(first[:, None] + sign * np.arange(reach), 0, s.size - 1)
+            # (F, 7, reach): each frame's nodes beyond the kink, nearest first
+            Y = np.ascontiguousarray(np.swapaxes(values[np.arange(frames.size)[:, None], strip], 1, 2))
+            offset = sign * (s[strip[:, 0]] - s0[frames]) / h  # the kink's distance from the first node
+            for w, (Q, basis, gaps, degrees) in bases.items():
+                half = 0.5 * (w - 1)
+                windows = np.take(Y, gaps[:, None] + np.arange(w), axis=2)  # (F, 7, gaps, w)
+                # one product of a tall matrix (a stacked product would be F·7 small ones)
+                coef = (windows.reshape(-1, w) @ Q).reshape(*windows.shape[:-1], TOP + 1)
+                # the kink in each window's variable, the basis there, and each degree's value
+                x0 = -(gaps[None, :] + offset[:, None] + half) / half  # (F, gaps)
+                terms = vander(x0, TOP) @ basis  # (F, gaps, TOP + 1)
+                value = np.cumsum(terms[:, None] * coef, axis=-1)[..., degrees]
+                e = value.reshape(-1, BLOCK, *value.shape[1:])
+                d = np.diff(e, axis=1)
+                total += float(np.einsum("bf...,bf...->b...", d, d).sum())
+    return total
+
+
 #: the targets of issue 27: (what, the ratio's key, the largest it may be)
 TARGETS = (
     ("every setting given / the floor", "fixed/floor", 5.0),
@@ -112,9 +175,10 @@ MEMORY = 2.5
 def measure(doc, runs: int) -> dict[str, list[tuple[float, float]]]:
     """(wall, CPU) of the floor, the fixed and the adaptive extraction, ``runs`` times in turn."""
     fixed = Settings(degree=DEGREE, window=WINDOW, gap=GAP)
-    out: dict[str, list[tuple[float, float]]] = {"floor": [], "fixed": [], "adaptive": []}
+    out: dict[str, list[tuple[float, float]]] = {"floor": [], "ladder": [], "fixed": [], "adaptive": []}
     for _ in range(runs):
         out["floor"].append(timed(lambda: floor(doc)))
+        out["ladder"].append(timed(lambda: ladder_floor(doc)))
         out["fixed"].append(timed(lambda: extract(doc, fixed)))
         out["adaptive"].append(timed(lambda: extract(doc)))
     return out
@@ -139,6 +203,7 @@ def main() -> int:
     print(f"{runs} runs, median (range)               wall-clock s              CPU s")
     labels = {
         "floor": "floor: one fit per side per frame",
+        "ladder": "the ladder's least (no target)",
         "fixed": "extraction, every setting given",
         "adaptive": "extraction, adaptive (the defaults)",
     }
@@ -159,6 +224,18 @@ def main() -> int:
             f"  ratio {what:32s} {median_range(wall)}  {median_range(cpu)}  "
             f"target <= {limit:g}: {'met' if ok else 'missed'}"
         )
+    for what, num, den in (
+        ("the ladder's least / the floor", "ladder", "floor"),
+        ("adaptive / the ladder's least", "adaptive", "ladder"),
+    ):
+        wall, cpu = ([a[c] / b[c] for a, b in zip(times[num], times[den], strict=True)] for c in (0, 1))
+        print(f"  ratio {what:32s} {median_range(wall)}  {median_range(cpu)}  (no target)")
+    reach = max(g + w for g in GAPS for w in WINDOWS if g <= REACH * w)
+    fitted = [(g, w) for w in WINDOWS for g in GAPS if g <= REACH * w and g + w <= reach]
+    print(
+        f"  the default ladder: {len(fitted)} windows fitted per frame and side, reading "
+        f"{sum(w for _, w in fitted)} node values per component (one fit: {WINDOW})"
+    )
     fewer_frames = record(m // 10, n)
     fewer_nodes = record(m, n // 10)
     t_full = [statistics.median(t[clock] for t in times["adaptive"]) for clock in (0, 1)]

@@ -51,6 +51,9 @@ SIDES = ("plus", "minus")
 
 #: frames per chunk of the scan: memory is bounded by a chunk, whatever the record's length
 CHUNK_FRAMES = 128
+#: a smaller ladder (a setting given) scans more frames at once, as many candidate windows ×
+#: frames as the default ladder's chunk, up to this many times CHUNK_FRAMES
+CHUNK_GROWTH = 16
 
 #: per side, per limit: its record (value, δ and its parts, the choices)
 _Limits: TypeAlias = dict[str, dict[str, dict[str, Any]]]
@@ -1172,8 +1175,13 @@ def _side(
     assert cfg.block is not None  # resolved settings
     block_id = _adapt.blocks_of(candidates.size, cfg.block)
     nb = int(block_id[-1]) + 1
-    # chunks of whole blocks keep the scan's memory bounded
-    per_chunk = max(1, CHUNK_FRAMES // max(cfg.block, 1))
+    # chunks of whole blocks keep the scan's memory bounded: the default ladder's 128 frames, or
+    # as many more as a smaller ladder's fewer windows hold in the same memory (fewer calls)
+    windows = len(ladder.gaps) * len(ladder.windows)
+    frames = min(
+        CHUNK_FRAMES * len(_adapt.GAPS) * len(_adapt.WINDOWS) // windows, CHUNK_GROWTH * CHUNK_FRAMES
+    )
+    per_chunk = max(1, frames // max(cfg.block, 1))
     chunk_of = block_id // per_chunk
     shared = _shared(sources, plan)
     out: dict[str, dict[str, Any]] = {}

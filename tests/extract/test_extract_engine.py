@@ -291,3 +291,39 @@ def test_uncertainties_do_not_depend_on_the_chunking():
         np.testing.assert_array_equal(whole.supplies[name].uncertainty, chunked.supplies[name].uncertainty)
     for a, b in zip(whole.checks, chunked.checks, strict=True):
         assert (a.status, a.max_uncertainty, a.worst_sample) == (b.status, b.max_uncertainty, b.worst_sample)
+
+
+def _leaves(tree, prefix=""):
+    """Every array or value of a tree, by its path."""
+    if isinstance(tree, dict):
+        for key, value in tree.items():
+            yield from _leaves(value, f"{prefix}/{key}")
+    else:
+        yield prefix, tree
+
+
+def test_a_smaller_ladder_scans_more_frames_at_once_with_the_same_result(monkeypatch):
+    """With every setting given the ladder is one window, and the scan takes CHUNK_GROWTH times
+    more frames per chunk than the default ladder's: the extraction is the one scanned in the
+    default ladder's chunks, every array of it bit for bit."""
+    from jumpcheck.exact.fields import Lariat, sample
+    from jumpcheck.extraction import Settings, _extract
+
+    doc = parse(sample(Lariat(), 120, frames=600, nodes_per_frame=0.02, noise=1e-4, seed=4))
+    settings = Settings(degree=2, window=20, gap=5)
+    calls = []
+    scan = _extract._scan_chunk
+    monkeypatch.setattr(_extract, "_scan_chunk", lambda *a: calls.append(a[5].size) or scan(*a))
+    together = jumpcheck.extract(doc, settings).tree
+    assert max(calls) == 600  # one chunk per side and group
+    calls.clear()
+    monkeypatch.setattr(_extract, "CHUNK_GROWTH", 1)
+    apart = jumpcheck.extract(doc, settings).tree
+    assert max(calls) == 128  # the default ladder's chunks
+    left, right = dict(_leaves(together)), dict(_leaves(apart))
+    assert left.keys() == right.keys()
+    for path, value in left.items():
+        if isinstance(value, np.ndarray):
+            np.testing.assert_array_equal(value, right[path], err_msg=path)
+        else:
+            assert value == right[path], path

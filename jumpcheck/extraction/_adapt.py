@@ -565,17 +565,27 @@ def _gap_plateau(
     gap_plateau2 = np.zeros((2, *Rown.shape))
     compared = np.zeros(Rown.shape[:-1], dtype=bool)
     allowance = np.array([1.0, _REFERENCE])[:, None, None, None, None, None]
-    for j in (j for j in _FURTHER if j < G):
-        b2 = _bias2(R[:-j], R[j:], Rs2[:-j], Rs2[j:], Rm[:-j] * Rm[j:])
-        excess = np.sqrt(b2) - allowance * np.sqrt(Rown[j:])
+    steps = [j for j in _FURTHER if j < G]
+    if not steps:  # one gap: nothing to compare it with
+        return gap_plateau2[0], gap_plateau2[1], compared
+    # every step's pairs of references in one call (the gaps of each step one after another)
+    ends = np.cumsum([0] + [G - j for j in steps])
+    near = [np.concatenate([a[:-j] for j in steps]) for a in (R, Rs2, Rm)]
+    far = [np.concatenate([a[j:] for j in steps]) for a in (R, Rs2, Rm)]
+    b2_steps = _bias2(near[0], far[0], near[1], far[1], near[2] * far[2])
+    for j, a, b in zip(steps, ends[:-1], ends[1:], strict=True):
+        excess = np.sqrt(b2_steps[a:b]) - allowance * np.sqrt(Rown[j:])
         finite = np.isfinite(excess)
         gap_plateau2[:, :-j] = np.maximum(
             gap_plateau2[:, :-j], np.where(finite, np.maximum(excess, 0.0), 0.0) ** 2
         )
         compared[:-j] |= finite[0].all(axis=-1)
     # ... and where nothing further out can confirm it, its change from the gap before: the
-    # limit is taken to be still changing as fast as it was
-    b2 = _bias2(R[1:], R[:-1], Rs2[1:], Rs2[:-1], Rm[1:] * Rm[:-1])
+    # limit is taken to be still changing as fast as it was. These are the first step's pairs
+    # (steps[0] is 1) the other way round, and _bias2 is symmetric to the bit: each difference
+    # enters squared or by its size
+    assert steps[0] == 1
+    b2 = b2_steps[: G - 1]
     excess = np.sqrt(b2) - allowance * np.sqrt(Rown[:-1])
     unconfirmed = ~compared[1:, ..., None] & np.isfinite(excess)
     gap_plateau2[:, 1:] = np.where(

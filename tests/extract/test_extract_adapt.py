@@ -451,3 +451,16 @@ def test_time_derivatives_only_where_windows_reach_change_nothing(monkeypatch):
             np.testing.assert_array_equal(
                 part.tree[side]["uncertainty"][name], whole.tree[side]["uncertainty"][name]
             )
+
+
+def test_the_bias_of_two_series_is_symmetric_to_the_bit():
+    """_gap_plateau takes a gap's change from the gap before from the pairs it compared the other
+    way round: that is exact only because _bias2(a, b) and _bias2(b, a) agree bit for bit."""
+    rng = np.random.default_rng(12)
+    shape = (5, 2, 3, 3, 4, 32)  # (G, W, D, c, blocks, frames)
+    a, b = rng.normal(size=shape), rng.normal(size=shape) * 1e-3 + 1.0
+    va, vb = rng.random(shape) * 1e-6, rng.random(shape) * 1e-6
+    mask = (rng.random((5, 2, 3, 4, 32)) < 0.9).astype(float)
+    forward, backward = adapt._bias2(a, b, va, vb, mask), adapt._bias2(b, a, vb, va, mask)
+    assert np.isfinite(forward).all() and (forward > 0).all()
+    np.testing.assert_array_equal(forward, backward)

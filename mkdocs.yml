@@ -32,6 +32,7 @@ nav:
       - Batches and Dask: how-to/dask.md
       - Your own Lagrangian: how-to/lagrangian.md
       - Check a sheet line from fields: how-to/sheet-fields.md
+      - Iterate quickly on a long record: how-to/long-records.md
       - Use the library: how-to/library.md
       - Draw plots: how-to/plots.md
   - Explanation:

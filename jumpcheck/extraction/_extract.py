@@ -541,7 +541,8 @@ def _place_again(
     f, selected = ctx.doc.fields, ctx.selected
     h = _spacing(f.s)
     corners = second_corners(f.s, f.X, s0, ctx.recipe.kink_order)
-    first = _limits(ctx, _Where(s0, ds0, found, _stops(ctx.doc, ctx.cfg, corners)), correlations=False)
+    where = _Where(s0, ds0, found, _stops(ctx.doc, ctx.cfg, corners))
+    first = _limits(ctx, where, correlations=False, only=_placing(ctx.recipe))
     s0, ds0, found = _meet(first, ctx.recipe, s0, ds0, found)
     robust = robust_track(f.t, s0, found, selected, h)
     robust = replace(robust, outliers=robust.outliers | (first_outliers & found))
@@ -694,12 +695,14 @@ def _limits(
     correlations: bool = True,
     near_end: TrackResult | None = None,
     least_gaps: dict[str, int] | None = None,
+    only: tuple[str, ...] = (),
 ) -> tuple[_Limits, np.ndarray, dict[str, np.ndarray]]:
     """Every side's limits at the frames where they can be had: (limits, frames, reasons); with
     ``correlations``, also the correlation of each vector limit's error (and the further limits
     of :func:`second_limits`, which decide no frame). ``near_end``: the
     tracker's result, which tells frames whose discontinuity is too near an end of the body;
-    ``least_gaps``: per side, the smallest gap the adaptive choice may take (beyond a layer)."""
+    ``least_gaps``: per side, the smallest gap the adaptive choice may take (beyond a layer);
+    ``only``: the limits wanted, where not all (:func:`_only`; the frames are those of all)."""
     doc, cfg, ladder, recipe, selected = ctx.doc, ctx.cfg, ctx.ladder, ctx.recipe, ctx.selected
     s0, ds0, stops = where.s0, where.ds0, where.stops
     f = doc.fields
@@ -708,6 +711,8 @@ def _limits(
     nodes = _reach(f.s, s0, cfg, ladder, selected)
     sources, plan = _sources(doc, recipe, cfg, second=correlations, nodes=nodes)
     no_kink, no_time = _unplaced(sources, where, cfg, swept, selected)
+    if only:
+        sources, plan = _only(sources, plan, only)
     candidates = selected[~no_kink & ~no_time]
     limits: _Limits = {}
     missing = np.zeros(candidates.size, dtype=bool)
@@ -1061,10 +1066,10 @@ def _meet(
     string's kink, X_s for an elastica's contact); its uncertainty is ``|δ[[D]]| / |[[D']]|``.
     Frames the pass did not reach (their time windows did not fit) keep the tracker's s0."""
     limits, frames, _ = first
-    names = {ks: name for name, (kt, ks) in recipe.limits.items() if kt == 0}
-    if recipe.kink_order not in names or recipe.kink_order - 1 not in names:
+    placing = _placing(recipe)
+    if not placing:
         return s0, ds0, found  # the document has no limit to place it by: the tracker's s0 stays
-    below, jumping = names[recipe.kink_order - 1], names[recipe.kink_order]
+    below, jumping = placing
     jump = {name: limits["plus"][name]["value"] - limits["minus"][name]["value"] for name in (below, jumping)}
     spread = np.hypot(limits["plus"][below]["delta"], limits["minus"][below]["delta"])
     size2 = np.einsum("fc,fc->f", jump[jumping], jump[jumping])
@@ -1074,9 +1079,36 @@ def _meet(
         delta = np.linalg.norm(spread, axis=1) / np.sqrt(size2)
     s0, ds0, found = s0.copy(), ds0.copy(), found.copy()
     moved = ok & np.isfinite(u)
-    s0[frames] = np.where(moved, limits["plus"]["X"]["s0"] + u, s0[frames])
+    s0[frames] = np.where(moved, limits["plus"][below]["s0"] + u, s0[frames])
     ds0[frames] = np.where(moved, delta, ds0[frames])
     return s0, ds0, found
+
+
+def _placing(recipe: Recipe) -> tuple[str, ...]:
+    """The limits :func:`_meet` places the discontinuity by: the derivative below the one that
+    jumps and the one that jumps (X and X_s for a string's kink), or none."""
+    names = {ks: name for name, (kt, ks) in recipe.limits.items() if kt == 0}
+    if recipe.kink_order not in names or recipe.kink_order - 1 not in names:
+        return ()
+    return names[recipe.kink_order - 1], names[recipe.kink_order]
+
+
+def _only(
+    sources: dict[_Key, _Source], plan: _Plan, names: tuple[str, ...]
+) -> tuple[dict[_Key, _Source], _Plan]:
+    """The sources and plan of a pass that needs the limits ``names`` only, and the frames they
+    can be had at: every limit fitted with one of them (the same nodes, windows and values, so
+    the same frames where a window fits) is left out; a limit fitted otherwise stays, for the
+    frames it decides."""
+
+    def group(key: _Key) -> tuple[int, bool, bool]:
+        src = sources[key]
+        return id(src.coords), src.swept, src.shifted
+
+    wanted = {group(plan[name][0]) for name in names}
+    kept = {name: entry for name, entry in plan.items() if name in names or group(entry[0]) not in wanted}
+    keys = {key for key, _ in kept.values()}
+    return {key: src for key, src in sources.items() if key in keys}, kept
 
 
 #: the reason for frames whose discontinuity the tracker sees too near an end for its windows

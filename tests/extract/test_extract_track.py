@@ -14,6 +14,7 @@ from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.chains import Chain, kink
 from jumpcheck.extraction._robust import place_outliers, robust_track, theil_sen
 from jumpcheck.extraction._speed import rate
+from tests.helpers import SAMPLES
 
 H = 0.01
 
@@ -163,3 +164,63 @@ def test_a_stretched_chain_read_as_the_inextensible_string_gets_a_hint():
     )
     messages = extract(approximated.tree).info["diagnostics"]["messages"]
     assert not [m for m in messages if "extensible" in m]
+
+
+def _leaves(tree, prefix=""):
+    """Every array or value of a tree, by its path."""
+    if isinstance(tree, dict):
+        for key, value in tree.items():
+            yield from _leaves(value, f"{prefix}/{key}")
+    else:
+        yield prefix, tree
+
+
+def _untracked(name: str):
+    """A shipped field sample without its track, so that the tracker places the discontinuity."""
+    from jumpcheck.containers import npz
+    from jumpcheck.documents import parse
+
+    path = str(SAMPLES / f"{name}.npz")
+    tree = npz.read(path, path)
+    tree.pop("track", None)
+    return parse(tree)
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "fields-string-lariat-tracked",  # positions only: X_t from time fits, fitted apart from X
+        "fields-string-fold",  # velocities at the nodes (with X), the tension at its own points
+        "fields-elastica-peel-tracked",  # placed by X_s and X_ss
+    ],
+)
+def test_the_placing_pass_fits_only_what_places_and_decides_frames(name, monkeypatch):
+    """The tracker's track is placed again where the adaptive fits of X and X_s meet. That pass
+    leaves out every limit fitted together with those two (the same windows fit in the same
+    frames), and keeps the others, which decide frames of their own: the extraction is the one
+    whose placing pass fits every limit, bit for bit."""
+    from jumpcheck.extraction import _extract
+
+    doc = _untracked(name)
+    only = _extract._only
+    dropped: list[set[str]] = []
+
+    def spy(sources, plan, names):
+        kept = only(sources, plan, names)
+        dropped.append(set(plan) - set(kept[1]))
+        return kept
+
+    monkeypatch.setattr(_extract, "_only", spy)
+    lean = extract(doc).tree
+    assert dropped and dropped[0], "the placing pass leaves out the limits fitted with X"
+    if name == "fields-string-fold":
+        assert "X_t" in dropped[0] and "sigma" not in dropped[0]
+    monkeypatch.setattr(_extract, "_only", lambda sources, plan, names: (sources, plan))
+    full = extract(doc).tree
+    left, right = dict(_leaves(lean)), dict(_leaves(full))
+    assert left.keys() == right.keys()
+    for path, value in left.items():
+        if isinstance(value, np.ndarray):
+            np.testing.assert_array_equal(value, right[path], err_msg=path)
+        else:
+            assert value == right[path], path

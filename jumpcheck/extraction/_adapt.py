@@ -610,13 +610,22 @@ def choose(
     }
 
 
-def _rank(
-    crit: np.ndarray, valid: np.ndarray, block_id: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+@dataclass(frozen=True)
+class _Ranking:
+    """The ranking of :func:`_rank`: the criterion as ranked (each block's, or for a block too
+    short to judge any candidate the one before it, its ``source``), whether each ranked
+    candidate fits each frame, the picked (gap, window, degree) per frame and the best per block."""
+
+    crit: np.ndarray
+    ranked: np.ndarray
+    picks: tuple[np.ndarray, ...]
+    best: tuple[np.ndarray, ...]
+    source: np.ndarray
+
+
+def _rank(crit: np.ndarray, valid: np.ndarray, block_id: np.ndarray) -> _Ranking:
     """The ranking of :func:`_choose_limit`: per block the candidates by their criterion
-    ``crit`` (G, W, D, nb); in each frame the best that fits it. Returns (the criterion as
-    ranked, whether each ranked candidate fits each frame, the picked (gap, window, degree) per
-    frame and the best per block)."""
+    ``crit`` (G, W, D, nb); in each frame the best that fits it."""
     F = block_id.size
     nb = crit.shape[-1]
     frames = np.arange(F)
@@ -631,7 +640,7 @@ def _rank(
     pick = order[block_id, np.argmax(ranked, axis=1)]
     gi, wi, di = np.unravel_index(pick, crit.shape[:3])
     bg, bw, bd = np.unravel_index(order[:, 0], crit.shape[:3])
-    return crit, ranked, (gi, wi, di), (bg, bw, bd)
+    return _Ranking(crit, ranked, (gi, wi, di), (bg, bw, bd), source)
 
 
 def _references(
@@ -659,13 +668,67 @@ def _references(
     return (rw, rd), (R, Rm, Rs2, Rown)
 
 
+def _apart2(
+    arrays: _Blocked, part: slice, refs: tuple[np.ndarray, ...], keep: np.ndarray | None
+) -> np.ndarray:
+    """What sets each candidate apart from its gap's reference beyond the reference's error,
+    squared (G, W, D, nb, c): for every candidate, or (``keep``, (G, W, D)) for those kept only,
+    zero for the others (each kept one's numbers are those of the whole, to the bit)."""
+    R, Rm, Rs2, Rown = refs
+    ep, s2p, m = arrays.e[:, :, :, part], arrays.s2[:, :, :, part], arrays.m
+    if keep is None:
+        b2 = _bias2(ep, R, s2p, Rs2, m * Rm)
+        return np.nan_to_num(np.maximum(np.sqrt(b2) - np.sqrt(Rown), 0.0), nan=0.0) ** 2
+    out = np.zeros(arrays.own2[..., part].shape)
+    gi, wi, di = np.nonzero(keep)
+    if gi.size:
+        # the kept candidates in a row, (K, 1, 1, ...): the layout _bias2's sums are written for
+        def rows(a: np.ndarray, w: np.ndarray | int, d: np.ndarray | int) -> np.ndarray:
+            return a[gi, w, d][:, None, None]
+
+        b2 = _bias2(
+            rows(ep, wi, di),
+            rows(R, 0, 0),
+            rows(s2p, wi, di),
+            rows(Rs2, 0, 0),
+            rows(m, wi, di) * rows(Rm, 0, 0),
+        )
+        apart = np.nan_to_num(np.maximum(np.sqrt(b2) - np.sqrt(rows(Rown, 0, 0)), 0.0), nan=0.0)
+        out[gi, wi, di] = apart[:, 0, 0] ** 2
+    return out
+
+
+def _criterion(arrays: _Blocked, part: slice, plateau2: np.ndarray) -> np.ndarray:
+    """The criterion of :func:`_choose_limit`, (G, W, D, nb): the root-sum-square of each
+    candidate's noise, truncation and ``plateau2`` per block (inf where it cannot be judged)."""
+    crit2 = (arrays.mean_noise2[..., part] + arrays.trunc2[..., part] + plateau2).sum(axis=-1)
+    return np.where(np.isfinite(crit2) & (arrays.n >= arrays.least), np.sqrt(np.abs(crit2)), np.inf)
+
+
+def _unchanged(
+    ranking: _Ranking, low: np.ndarray, keep: np.ndarray, valid: np.ndarray, block_id: np.ndarray
+) -> bool:
+    """Whether leaving out the candidates not ``keep`` (their criterion taken as inf) changes no
+    frame's pick: in every frame, the pick's criterion is below the lower bound ``low`` of the
+    criterion of every candidate left out that fits the frame (or none such fits it)."""
+    F = block_id.size
+    gi, wi, di = ranking.picks
+    least = (
+        np.where(~keep[..., None] & valid, low[..., ranking.source[block_id]], np.inf)
+        .reshape(-1, F)
+        .min(axis=0)
+    )
+    pick = np.where(ranking.ranked.any(axis=1), ranking.crit[gi, wi, di, block_id], np.inf)
+    return bool(((pick < least) | np.isinf(least)).all())
+
+
 def _choose_limit(
     result: Scan, ladder: Ladder, block_id: np.ndarray, arrays: _Blocked, part: slice, tables: bool
 ) -> Choice:
     """One limit of :func:`choose` (the components ``part``): per gap and block the reference
     (the candidate of that gap with the smallest own error), each candidate's plateau against
     it, and per block the candidate of smallest error that fits each frame."""
-    valid, e, s2, m, n = arrays.valid, arrays.e, arrays.s2, arrays.m, arrays.n
+    valid, n = arrays.valid, arrays.n
     noise2, mean_noise2, trunc2, own2 = arrays.noise2, arrays.mean_noise2, arrays.trunc2, arrays.own2
     F = block_id.size
     nb = int(block_id[-1]) + 1
@@ -677,17 +740,21 @@ def _choose_limit(
     own = own2[..., part].sum(axis=-1)
     own = np.where(np.isfinite(own) & (n >= arrays.least), own, np.inf)
     (rw, rd), (R, Rm, Rs2, Rown) = _references(own, arrays, part, ladder)
-    ep, s2p = e[:, :, :, part], s2[:, :, :, part]
     # each gap's plateau: its reference against the references of a few larger gaps
     gap_plateau2, strict2, compared = _gap_plateau(R, Rs2, Rm, Rown, G)
-    # a candidate adds what sets it apart from its gap's reference, beyond the reference's error
-    b2 = _bias2(ep, R, s2p, Rs2, m * Rm)
-    apart = np.nan_to_num(np.maximum(np.sqrt(b2) - np.sqrt(Rown), 0.0), nan=0.0)
-    plateau2 = gap_plateau2 + apart**2
     compared = np.broadcast_to(compared, own.shape)
-    crit2 = (mean_noise2[..., part] + trunc2[..., part] + plateau2).sum(axis=-1)
-    crit = np.where(np.isfinite(crit2) & (n >= arrays.least), np.sqrt(np.abs(crit2)), np.inf)
-    crit, ranked, (gi, wi, di), (bg, bw, bd) = _rank(crit, valid, block_id)
+    # a candidate adds what sets it apart from its gap's reference, beyond the reference's error.
+    # Without it, the criterion is a bound from below, reached by each reference; a candidate
+    # whose bound exceeds in every block the best reference's criterion is never a block's best,
+    # and is left out unless some frame where the best does not fit would have picked it
+    low = _criterion(arrays, part, gap_plateau2)
+    keep = None if tables else (low <= low[np.arange(G)[:, None], rw, rd, blocks].min(axis=0)).any(axis=-1)
+    plateau2 = gap_plateau2 + _apart2(arrays, part, (R, Rm, Rs2, Rown), keep)
+    ranking = _rank(_criterion(arrays, part, plateau2), valid, block_id)
+    if keep is not None and not _unchanged(ranking, low, keep, valid, block_id):
+        plateau2 = gap_plateau2 + _apart2(arrays, part, (R, Rm, Rs2, Rown), None)
+        ranking = _rank(_criterion(arrays, part, plateau2), valid, block_id)
+    crit, ranked, (gi, wi, di), (bg, bw, bd) = ranking.crit, ranking.ranked, ranking.picks, ranking.best
     sums = np.nan_to_num(
         np.stack(
             [

@@ -464,3 +464,31 @@ def test_the_bias_of_two_series_is_symmetric_to_the_bit():
     forward, backward = adapt._bias2(a, b, va, vb, mask), adapt._bias2(b, a, vb, va, mask)
     assert np.isfinite(forward).all() and (forward > 0).all()
     np.testing.assert_array_equal(forward, backward)
+
+
+@pytest.mark.parametrize(
+    ("name", "pruned", "fallback"),
+    [
+        ("fields-string-lariat-n200.npz", True, False),  # every block's pick stands
+        ("fields-string-fold-noisy.npz", True, True),  # frames where a block's best does not fit
+        ("fields-elastica-peel.npz", True, True),
+    ],
+)
+def test_leaving_out_candidates_that_cannot_win_changes_nothing(name, pruned, fallback, monkeypatch):
+    """The choice measures what sets a candidate apart from its gap's reference only for the
+    candidates whose criterion without it does not already exceed, in every block, the best
+    reference's; where a frame whose block's best does not fit could have picked one left out,
+    it measures them all. The extraction is the one that measures every candidate, bit for bit,
+    and both ways are taken on these samples."""
+    from jumpcheck.documents import load
+    from tests.helpers import SAMPLES, assert_same_tree
+
+    doc = load(str(SAMPLES / name))
+    verdicts: list[bool] = []
+    unchanged = adapt._unchanged
+    monkeypatch.setattr(adapt, "_unchanged", lambda *a: verdicts.append(unchanged(*a)) or verdicts[-1])
+    lean = extract(doc).tree
+    assert (True in verdicts) == pruned and (False in verdicts) == fallback
+    monkeypatch.setattr(adapt, "_unchanged", lambda *a: False)  # every candidate measured
+    full = extract(doc).tree
+    assert_same_tree(lean, full)

@@ -15,7 +15,7 @@ from jumpcheck.documents import parse
 from jumpcheck.report import EXIT_FAIL, EXIT_INCONCLUSIVE, EXIT_OK, Report
 from jumpcheck.tolerances import COVERAGE
 from jumpcheck.uncertainty import Propagation, perturbations, uncertain
-from tests.helpers import string_tree
+from tests.helpers import assert_same_tree, string_tree
 
 STRING = get("string")
 FIELDS = ("X", "X_s", "X_t", "sigma")
@@ -293,15 +293,6 @@ def test_uncertainties_do_not_depend_on_the_chunking():
         assert (a.status, a.max_uncertainty, a.worst_sample) == (b.status, b.max_uncertainty, b.worst_sample)
 
 
-def _leaves(tree, prefix=""):
-    """Every array or value of a tree, by its path."""
-    if isinstance(tree, dict):
-        for key, value in tree.items():
-            yield from _leaves(value, f"{prefix}/{key}")
-    else:
-        yield prefix, tree
-
-
 def test_a_smaller_ladder_scans_more_frames_at_once_with_the_same_result(monkeypatch):
     """With every setting given the ladder is one window, and the scan takes CHUNK_GROWTH times
     more frames per chunk than the default ladder's: the extraction is the one scanned in the
@@ -320,10 +311,4 @@ def test_a_smaller_ladder_scans_more_frames_at_once_with_the_same_result(monkeyp
     monkeypatch.setattr(_extract, "CHUNK_GROWTH", 1)
     apart = jumpcheck.extract(doc, settings).tree
     assert max(calls) == 128  # the default ladder's chunks
-    left, right = dict(_leaves(together)), dict(_leaves(apart))
-    assert left.keys() == right.keys()
-    for path, value in left.items():
-        if isinstance(value, np.ndarray):
-            np.testing.assert_array_equal(value, right[path], err_msg=path)
-        else:
-            assert value == right[path], path
+    assert_same_tree(together, apart)

@@ -14,7 +14,7 @@ from jumpcheck.errors import JumpcheckError
 from jumpcheck.exact.chains import Chain, kink
 from jumpcheck.extraction._robust import place_outliers, robust_track, theil_sen
 from jumpcheck.extraction._speed import rate
-from tests.helpers import SAMPLES
+from tests.helpers import SAMPLES, assert_same_tree
 
 H = 0.01
 
@@ -166,15 +166,6 @@ def test_a_stretched_chain_read_as_the_inextensible_string_gets_a_hint():
     assert not [m for m in messages if "extensible" in m]
 
 
-def _leaves(tree, prefix=""):
-    """Every array or value of a tree, by its path."""
-    if isinstance(tree, dict):
-        for key, value in tree.items():
-            yield from _leaves(value, f"{prefix}/{key}")
-    else:
-        yield prefix, tree
-
-
 def _untracked(name: str):
     """A shipped field sample without its track, so that the tracker places the discontinuity."""
     from jumpcheck.containers import npz
@@ -217,10 +208,4 @@ def test_the_placing_pass_fits_only_what_places_and_decides_frames(name, monkeyp
         assert "X_t" in dropped[0] and "sigma" not in dropped[0]
     monkeypatch.setattr(_extract, "_only", lambda sources, plan, names: (sources, plan))
     full = extract(doc).tree
-    left, right = dict(_leaves(lean)), dict(_leaves(full))
-    assert left.keys() == right.keys()
-    for path, value in left.items():
-        if isinstance(value, np.ndarray):
-            np.testing.assert_array_equal(value, right[path], err_msg=path)
-        else:
-            assert value == right[path], path
+    assert_same_tree(lean, full)

@@ -43,4 +43,24 @@ def edited(tree, **overrides):
     return tree
 
 
-__all__ = ["DELETE", "ROOT", "SAMPLES", "edited", "string_tree"]
+def leaves(tree, prefix=""):
+    """Every value of a nested tree of dicts (arrays, lists and scalars), with its path."""
+    if isinstance(tree, dict):
+        for key, value in tree.items():
+            yield from leaves(value, f"{prefix}/{key}")
+    else:
+        yield prefix, tree
+
+
+def assert_same_tree(left, right):
+    """Two trees hold the same paths and, at each, the same values bit for bit (NaN equal to
+    NaN): what a speed change must leave of an extraction."""
+    import numpy as np
+
+    a, b = dict(leaves(left)), dict(leaves(right))
+    assert a.keys() == b.keys(), sorted(set(a) ^ set(b))
+    for path, value in a.items():
+        np.testing.assert_array_equal(value, b[path], err_msg=path)
+
+
+__all__ = ["DELETE", "ROOT", "SAMPLES", "assert_same_tree", "edited", "leaves", "string_tree"]

@@ -352,6 +352,10 @@ def _scan_uniform(job: _Job) -> None:
         coef, s2, basis = _fit_windows(Y, gaps, w, P, degrees, above)
         if job.known is not None:
             job.known[rows, j] = np.isfinite(coef).all(axis=(1, 3)).T
+        # a window that runs off the body (at a gap, in a frame) gives NaN estimates
+        off = ~job.fits[rows, j].T[:, None, :, None]  # (F, 1, gaps, 1)
+        np.copyto(coef, np.nan, where=off)
+        np.copyto(s2, np.nan, where=off)
         # s0 in the window's variable: r = h (gap + offset + j), x = (r / h - gap - offset - half) / half
         x0 = -(gaps[None, :] + offset[:, None] + half) / half
         every = {k: job.comps[k].size == coef.shape[1] for k in job.orders}
@@ -368,9 +372,6 @@ def _scan_uniform(job: _Job) -> None:
             # (F, c, gaps, D1) -> (gaps, D1, F, c)
             v_out[rows, j] = sign**k * np.transpose(value, (2, 3, 0, 1))
             s_out[rows, j] = np.sqrt(np.transpose(var * s2[:, c], (2, 3, 0, 1)))
-    for k in job.orders:
-        for a in job.out[k]:
-            np.copyto(a, np.nan, where=~job.fits[:, :, None, :, None])
 
 
 def blocks_of(F: int, block: int = BLOCK) -> np.ndarray:

@@ -46,7 +46,7 @@ import numpy as np
 
 from .._types import Document
 from . import _adapt
-from ._fit import evaluate, node_time_derivative, polynomials
+from ._fit import evaluate_degrees, groups, node_time_derivative, polynomials
 
 #: a fitted derivative: its value, statistical standard error and change with one more degree
 _Jet: TypeAlias = tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -59,24 +59,25 @@ FRAMES = 256
 
 def _fit_at(
     values: np.ndarray,
+    frames: np.ndarray,
     idx: np.ndarray | None,
     r: np.ndarray,
     at: np.ndarray,
     degree: int,
     orders: Iterable[int],
 ) -> dict[int, _Jet]:
-    """Fits of ``values`` (F, n, c) at nodes ``idx`` (F, w) (abscissae ``r``; ``idx`` None: the
-    values are the window's already), of degree ``degree`` and one more, evaluated at ``at``
-    (F, J): per order k, (value, stat, change to the next degree)."""
-    y = values if idx is None else np.take_along_axis(values, idx[..., None], axis=1)
+    """Fits of ``values`` (m, n, c) in the frames ``frames`` (F,) at nodes ``idx`` (F, w)
+    (abscissae ``r``; ``idx`` None: the values are the window's already, (F, w, c)), of degree
+    ``degree`` and one more, evaluated at ``at`` (F, J): per order k, (value, stat, change to the
+    next degree)."""
+    y = values if idx is None else values[frames[:, None], idx]
     top = min(degree + 1, r.shape[1] - 1)
     degree = min(degree, top)
     poly = polynomials(r, y, top)
     s2 = poly.s2()
     out = {}
     for k in orders:
-        low, var = evaluate(poly, k, at, degree)
-        high, _ = evaluate(poly, k, at, top)
+        (low, var), (high, _) = evaluate_degrees(poly, k, at, (degree, top))
         out[k] = (low, np.sqrt(var[..., None] * s2[:, None, degree]), high - low)
     return out
 
@@ -182,8 +183,7 @@ def bulk_momentum(
     # each frame's window, moved past the swept nodes, and how many of its nodes lie short of the
     # side's stop (a second corner, for adaptive windows): the balance is evaluated over those
     kept = np.zeros(F, dtype=int)
-    for g, w in np.unique(np.stack([gaps, widths]), axis=1).T:
-        use = np.flatnonzero((gaps == g) & (widths == w))
+    for (g, w), use in groups(np.stack([gaps, widths])):
         idx, fits = _adapt.windows(f.s, swept_lo[use], swept_hi[use], side, int(g), int(w))
         short = (sign * (stop_all[frames[use], None] - f.s[idx]) > 0).sum(axis=1)
         kept[use] = np.where(fits, short, 0)
@@ -191,8 +191,7 @@ def bulk_momentum(
     enough = kept >= np.maximum(degrees, need) + 3
     keys = np.stack([gaps, kept, degrees])
     time_degrees = (cfg.time_degree, cfg.time_degree + 1)
-    for g, w, p in np.unique(keys[:, enough], axis=1).T:
-        same = np.flatnonzero((gaps == g) & (kept == w) & (degrees == p))
+    for (g, w, p), same in groups(keys, enough):
         for start in range(0, same.size, FRAMES):  # memory bounded by chunks of frames
             use = same[start : start + FRAMES]
             idx, _ = _adapt.windows(f.s, swept_lo[use], swept_hi[use], side, int(g), int(w))
@@ -250,7 +249,7 @@ def _chunk_jets(
 
     jets: dict[str, _Jet] = {}
     if balance.shape:
-        shape = _fit_at(f.X[frames], idx, r, at, max(p, need), range(1, need + 1))
+        shape = _fit_at(f.X, frames, idx, r, at, max(p, need), range(1, need + 1))
         jets.update({_jet("X", 0, k): term(shape, k) for k in range(1, need + 1)})
     # the time derivatives, and from the time fit one degree higher: what their time
     # truncation may be
@@ -259,8 +258,8 @@ def _chunk_jets(
         source, order = (f.X_t, i - 1) if f.X_t is not None else (f.X, i)
         acc, acc_alt = node_time_derivative(f.t, source, frames, idx, half, time_degrees, order)
         degree = max(p, 2, *orders)
-        rate = _fit_at(acc, None, r, at, degree, orders)
-        rate_alt = _fit_at(acc_alt, None, r, at, degree, orders)
+        rate = _fit_at(acc, frames, None, r, at, degree, orders)
+        rate_alt = _fit_at(acc_alt, frames, None, r, at, degree, orders)
         jets.update({_jet("X", i, k): term(rate, k) for k in orders})
         alt_jets.update({_jet("X", i, k): term(rate_alt, k) for k in orders})
     for name, orders in balance.scalars.items():
@@ -274,7 +273,7 @@ def _chunk_jets(
         sidx = np.clip(first[:, None] + np.arange(count), 0, s_at.size - 1)
         rs = sign * (s_at[sidx] - s0[:, None])
         degree = min(max(2, max(orders) + 1), max(count - 2, 0))
-        scalar = _fit_at(values[frames][:, :, None], sidx, rs, at, degree, orders)
+        scalar = _fit_at(values[:, :, None], frames, sidx, rs, at, degree, orders)
         jets.update({_jet(name, 0, k): term(scalar, k) for k in orders})
     return jets, alt_jets
 

@@ -38,7 +38,7 @@ from .._types import Document
 from ..errors import JumpcheckError
 from . import _adapt, _layer
 from ._bulk import bulk_balance, bulk_momentum
-from ._fit import Field, TimeDerivative, polynomials
+from ._fit import Field, Polynomials, TimeDerivative, groups, polynomials
 from ._recipes import Recipe, recipe_for
 from ._robust import Robust, place_outliers, robust_track
 from ._speed import Speed, rate
@@ -1198,6 +1198,8 @@ def _side(
                 block_id[sel],
                 least_gap,
             )
+    # the refits of the limits of one source, shared while their records are completed
+    caches: dict[_Key, dict[Any, Polynomials]] = {key: {} for key, _ in plan.values()}
     for name, (key, ks) in plan.items():
         _finish(
             out[name],
@@ -1214,7 +1216,10 @@ def _side(
             cfg,
             block_id,
             correlations,
+            caches[key],
         )
+    for rec in out.values():
+        rec["fits"].cache = None
     return out
 
 
@@ -1319,15 +1324,17 @@ def _finish(
     cfg: Settings,
     block_id: np.ndarray,
     correlations: bool,
+    cache: dict[Any, Polynomials] | None = None,
 ) -> None:
     """One limit's record completed: its choices joined over the chunks, blended across blocks,
-    and δ with its parts (and, with ``correlations``, the correlation of a vector's error)."""
+    and δ with its parts (and, with ``correlations``, the correlation of a vector's error);
+    ``cache`` holds the refits of its source's limits (:class:`_Chosen`)."""
     nb = int(block_id[-1]) + 1
     for part in _CHOICE_PARTS:
         rec[part] = np.concatenate(rec[part])
     span = src.span or swept
     lo, hi = (span[0][candidates], span[1][candidates]) if src.swept else (s0, s0)
-    fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop)
+    fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop, cache)
     # the own block's choice in every frame; near a block's edges the estimate and its error
     # parts are blended with the neighbouring block's choice (a partition of unity), so that
     # the limit does not step where the choice changes
@@ -1459,7 +1466,11 @@ def _centred_steps(value: np.ndarray, block_id: np.ndarray) -> np.ndarray:
 
 
 class _Chosen:
-    """The chosen fit of one limit in every frame, refitted to evaluate it anywhere."""
+    """The chosen fit of one limit in every frame, refitted to evaluate it anywhere.
+
+    ``cache`` (shared by the limits of one source on one side, while their records are completed)
+    keeps each refit by what it is fitted from (values, gap, window, degree and frames): the
+    limits of a source that chose alike (all of them, with every setting given) fit it once."""
 
     def __init__(
         self,
@@ -1472,6 +1483,7 @@ class _Chosen:
         ladder: _adapt.Ladder,
         rec: dict[str, Any],
         stop: np.ndarray | None = None,
+        cache: dict[Any, Polynomials] | None = None,
     ) -> None:
         self.src, self.frames, self.s0, self.lo, self.hi, self.side = src, frames, s0, lo, hi, side
         self.ladder = ladder
@@ -1480,21 +1492,38 @@ class _Chosen:
         self.window = np.array(ladder.windows)[rec["window"]]
         self.degree = np.array(ladder.degrees)[rec["degree"]]
         self.missing = rec["missing"]
+        self.cache = cache
+
+    def _fit(self, values: Field, use: np.ndarray, idx: np.ndarray, gap: int, degree: int) -> Polynomials:
+        """The degree-``degree`` fits of ``values`` over the windows ``idx`` (gap ``gap``) of the
+        frames ``use`` (rows of the candidates), from the cache where it holds them."""
+        key = (id(values), gap, idx.shape[1], degree, use.tobytes())
+        if self.cache is not None and key in self.cache:
+            return self.cache[key]
+        sign = 1.0 if self.side == "plus" else -1.0
+        r = sign * (self.src.coords[idx] - self.s0[use, None])
+        data = values[self.frames[use, None], idx - self.src.node0]
+        poly = polynomials(r, data, degree, residuals=False)
+        if self.cache is not None:
+            self.cache[key] = poly
+        return poly
+
+    def _groups(self, only: np.ndarray | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The frames (not missing; and in ``only``) of each chosen (gap, window, degree)."""
+        mask = ~self.missing if only is None else ~self.missing & only
+        return groups(np.stack([self.gap, self.window, self.degree]), mask)
 
     def derivative(self, k: int, at: np.ndarray | None = None, values: Field | None = None) -> np.ndarray:
         """The k-th s-derivative of the chosen fit at ``s0 + at`` (default s0), (F, c)."""
         values = self.src.values if values is None else values
         sign = 1.0 if self.side == "plus" else -1.0
         out = np.full((self.frames.size, values.shape[2]), np.nan)
-        groups = np.stack([self.gap, self.window, self.degree])
-        for g, w, p in np.unique(groups[:, ~self.missing], axis=1).T:
-            same = np.flatnonzero((self.gap == g) & (self.window == w) & (self.degree == p) & ~self.missing)
+        for (g, w, p), same in self._groups():
             for start in range(0, same.size, CHUNK_FRAMES * 2):  # memory bounded by chunks of frames
                 use = same[start : start + CHUNK_FRAMES * 2]
                 lo, hi = self.lo[use], self.hi[use]
                 idx, _ = _adapt.windows(self.src.coords, lo, hi, self.side, int(g), int(w))
-                r = sign * (self.src.coords[idx] - self.s0[use, None])
-                poly = polynomials(r, values[self.frames[use, None], idx - self.src.node0], int(p))
+                poly = self._fit(values, use, idx, int(g), int(p))
                 where = None if at is None else sign * at[use]
                 out[use] = sign**k * poly.derivatives(k, where)[:, int(p)]
         return out
@@ -1509,9 +1538,7 @@ class _Chosen:
         ladder = self.ladder
         gaps, widths, degrees = (np.array(v) for v in (ladder.gaps, ladder.windows, ladder.degrees))
         out = np.full((rows.size, values.shape[2]), np.nan)
-        groups = np.stack([gap, window, degree])
-        for g, w, p in np.unique(groups, axis=1).T:
-            pick = np.flatnonzero((gap == g) & (window == w) & (degree == p))
+        for (g, w, p), pick in groups(np.stack([gap, window, degree])):
             use = rows[pick]
             lo, hi = self.lo[use], self.hi[use]
             idx, ok = _adapt.windows(self.src.coords, lo, hi, self.side, int(gaps[g]), int(widths[w]))
@@ -1520,8 +1547,7 @@ class _Chosen:
             pick, use, idx = pick[ok], use[ok], idx[ok]
             if not use.size:
                 continue
-            r = sign * (self.src.coords[idx] - self.s0[use, None])
-            poly = polynomials(r, values[self.frames[use, None], idx - self.src.node0], int(degrees[p]))
+            poly = self._fit(values, use, idx, int(gaps[g]), int(degrees[p]))
             out[pick] = sign**k * poly.derivatives(k)[:, int(degrees[p])]
         return out
 
@@ -1535,13 +1561,10 @@ class _Chosen:
         sign = 1.0 if self.side == "plus" else -1.0
         gaps = np.array(self.ladder.gaps)
         out = np.full((self.frames.size, values.shape[2]), np.nan)
-        groups = np.stack([self.gap, self.window, self.degree])
-        for g, w, p in np.unique(groups[:, ~self.missing], axis=1).T:
+        for (g, w, p), use in self._groups(only):
             moved = int(np.searchsorted(gaps, g)) + gap_step
             if not 0 <= moved < gaps.size:
                 continue
-            chosen = (self.gap == g) & (self.window == w) & (self.degree == p) & ~self.missing
-            use = np.flatnonzero(chosen if only is None else chosen & only)
             gap = int(gaps[moved])
             idx, ok = _adapt.windows(self.src.coords, self.lo[use], self.hi[use], self.side, gap, int(w))
             if self.stop is not None:
@@ -1549,9 +1572,8 @@ class _Chosen:
             use, idx = use[ok], idx[ok]
             if not use.size:
                 continue
-            r = sign * (self.src.coords[idx] - self.s0[use, None])
             degree = int(p) + extra_degree
-            poly = polynomials(r, values[self.frames[use, None], idx - self.src.node0], degree)
+            poly = self._fit(values, use, idx, gap, degree)
             out[use] = sign**k * poly.derivatives(k)[:, degree]
         return out
 

@@ -11,6 +11,7 @@ error is the residual scatter propagated through the least-squares weights.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -208,6 +209,11 @@ class Polynomials:
         """Variance of those derivatives per unit residual variance, (F, P+1)."""
         return np.cumsum(self._terms(k, at) ** 2, axis=1)
 
+    def derivatives_and_variance(self, k: int, at: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`derivatives` and :meth:`variance_factor` from one evaluation of the basis."""
+        terms = self._terms(k, at)
+        return np.cumsum(terms[:, :, None] * self.coef, axis=1), np.cumsum(terms**2, axis=1)
+
     def s2(self) -> np.ndarray:
         """Residual variance of the fit of each degree, (F, P+1, c) (NaN without degrees of freedom)."""
         dof = self.w - np.arange(self.degree + 1) - 1
@@ -215,8 +221,11 @@ class Polynomials:
             return np.where(dof[None, :, None] > 0, self.sse / np.maximum(dof, 1)[None, :, None], np.nan)
 
 
-def polynomials(r: np.ndarray, y: np.ndarray, degree: int) -> Polynomials:
-    """Fits of every degree up to ``degree`` of ``y`` (F, w, c) at abscissae ``r`` (F, w)."""
+def polynomials(r: np.ndarray, y: np.ndarray, degree: int, *, residuals: bool = True) -> Polynomials:
+    """Fits of every degree up to ``degree`` of ``y`` (F, w, c) at abscissae ``r`` (F, w).
+
+    Without ``residuals`` the residual sums are not computed (``sse`` is NaN): for fits that are
+    only evaluated, the coefficients alike, at half the cost."""
     F, w = r.shape
     centre = 0.5 * (r[:, 0] + r[:, -1])
     half = 0.5 * (r[:, -1] - r[:, 0])
@@ -228,17 +237,19 @@ def polynomials(r: np.ndarray, y: np.ndarray, degree: int) -> Polynomials:
         Q, R = np.linalg.qr(vander(x[0], P))
         basis = np.linalg.inv(R)
         coef = np.matmul(Q.T, y)
-        fitted = np.matmul(Q, coef)
     else:
         Q, R = np.linalg.qr(vander(x, P))
         basis = np.linalg.inv(R)
         coef = np.matmul(np.swapaxes(Q, 1, 2), y)
+    if residuals:
         fitted = np.matmul(Q, coef)
-    np.subtract(y, fitted, out=fitted)
-    top = np.einsum("fwc,fwc->fc", fitted, fitted)
-    # lower degrees leave out the higher terms: the residual grows by their squares (no cancellation)
-    tail = np.cumsum((coef**2)[:, ::-1], axis=1)[:, ::-1]
-    sse = top[:, None] + np.concatenate([tail[:, 1:], np.zeros_like(tail[:, :1])], axis=1)
+        np.subtract(y, fitted, out=fitted)
+        top = np.einsum("fwc,fwc->fc", fitted, fitted)
+        # lower degrees leave out the higher terms: the residual grows by their squares (no cancellation)
+        tail = np.cumsum((coef**2)[:, ::-1], axis=1)[:, ::-1]
+        sse = top[:, None] + np.concatenate([tail[:, 1:], np.zeros_like(tail[:, :1])], axis=1)
+    else:
+        sse = np.full(coef.shape, np.nan)
     if P < degree:
         pad = degree - P
         coef = np.concatenate([coef, np.zeros((F, pad, y.shape[2]))], axis=1)
@@ -252,16 +263,41 @@ def polynomials(r: np.ndarray, y: np.ndarray, degree: int) -> Polynomials:
 def evaluate(poly: Polynomials, k: int, r: np.ndarray, degree: int) -> tuple[np.ndarray, np.ndarray]:
     """The k-th r-derivative of the degree-``degree`` fit at many points ``r`` (F, J) of each window:
     the values (F, J, c) and their variance per unit residual variance (F, J)."""
+    return evaluate_degrees(poly, k, r, (degree,))[0]
+
+
+def evaluate_degrees(
+    poly: Polynomials, k: int, r: np.ndarray, degrees: Sequence[int]
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """:func:`evaluate` for each of ``degrees``, the basis evaluated at ``r`` once for all."""
     P = poly.degree
     x = (r - poly.centre[:, None]) / poly.half[:, None]
     powers = derivative_powers(x, P, k)
     if poly.basis.ndim == 2:
-        terms = powers @ poly.basis
+        every = powers @ poly.basis
     else:
-        terms = np.einsum("fjm,fmi->fji", powers, poly.basis)
-    terms = terms[..., : degree + 1] / poly.half[:, None, None] ** k
-    value = np.einsum("fji,fic->fjc", terms, poly.coef[:, : degree + 1])
-    return value, (terms**2).sum(axis=-1)
+        every = np.einsum("fjm,fmi->fji", powers, poly.basis)
+    out = []
+    for degree in degrees:
+        terms = every[..., : degree + 1] / poly.half[:, None, None] ** k
+        value = np.einsum("fji,fic->fjc", terms, poly.coef[:, : degree + 1])
+        out.append((value, (terms**2).sum(axis=-1)))
+    return out
+
+
+def groups(keys: np.ndarray, mask: np.ndarray | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The distinct columns of the integer ``keys`` (K, F) among the columns ``mask`` (default
+    all), in lexicographic order, each with its columns in increasing order: what
+    ``np.unique(keys[:, mask], axis=1)`` and a mask per column give, by one sort of F columns."""
+    keys = np.asarray(keys)
+    cols = np.arange(keys.shape[1]) if mask is None else np.flatnonzero(mask)
+    if not cols.size:
+        return []
+    order = cols[np.lexsort(keys[::-1][:, cols])]  # stable: each group's columns stay increasing
+    ordered = keys[:, order]
+    cut = np.flatnonzero((ordered[:, 1:] != ordered[:, :-1]).any(axis=0)) + 1
+    bounds = zip(np.concatenate([[0], cut]), np.concatenate([cut, [order.size]]), strict=True)
+    return [(ordered[:, a], order[a:b]) for a, b in bounds]
 
 
 def _time_weights_at(

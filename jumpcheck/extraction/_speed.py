@@ -162,8 +162,10 @@ def _window_row(tau: np.ndarray, z: np.ndarray, q: int, nu2: float, H: int) -> d
     distinct = min(256, max(16, WINDOW_BUDGET // w))
     thin = max(1, (K - w + 1) // distinct)
     start = np.minimum((start // thin) * thin, K - w)
-    starts = np.unique(start)
-    slot = np.searchsorted(starts, start)
+    # (the starts increase with the frame: their distinct values are where they change)
+    new = np.concatenate([[True], start[1:] != start[:-1]])
+    starts = start[new]
+    slot = np.cumsum(new) - 1
     idx = starts[:, None] + np.arange(w)
     top = min(q + 2, w - 1)
     origin = tau[idx[:, 0]]
@@ -183,21 +185,22 @@ def _window_row(tau: np.ndarray, z: np.ndarray, q: int, nu2: float, H: int) -> d
     # ... and evaluated at each frame of the record that uses them
     at = tau - origin[slot]
     one = _at(poly, slot)
-    slope = one.derivatives(1, at)[:, :, 0]
-    var1 = one.variance_factor(1, at)
+    # per order, the fits' derivatives at each frame and their variance factors, from the
+    # basis evaluated there once
+    (value, var0), (slope, var1), (curv, var2) = (one.derivatives_and_variance(k, at) for k in range(3))
+    value, slope, curv = value[:, :, 0], slope[:, :, 0], curv[:, :, 0]
     s2, inflate = s2[slot], inflate[slot]
     sd = np.sqrt(s2 * var1[:, q]) * inflate
     # the change to degree q + 2, less its own noise: what degree q leaves out
     change2 = (slope[:, top] - slope[:, q]) ** 2 - s2 * (var1[:, top] - var1[:, q]) * inflate**2
     # s0_ddot from the same fit (zero for a line), its truncation estimated the same way
-    curv, var2 = one.derivatives(2, at)[:, :, 0], one.variance_factor(2, at)
     curv_change2 = (curv[:, top] - curv[:, q]) ** 2 - s2 * (var2[:, top] - var2[:, q]) * inflate**2
     return {
         "H": H,
         "slope": slope[:, q],
-        "value": one.derivatives(0, at)[:, q, 0],
+        "value": value[:, q],
         "sd": sd,
-        "sd_value": np.sqrt(s2 * one.variance_factor(0, at)[:, q]) * inflate,
+        "sd_value": np.sqrt(s2 * var0[:, q]) * inflate,
         # (never below half the change: what a smooth track's misfit hides is no noise)
         "truncation": np.sqrt(np.maximum(change2, 0.25 * (slope[:, top] - slope[:, q]) ** 2))
         if top > q

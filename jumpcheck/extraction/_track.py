@@ -175,8 +175,10 @@ def corner_indicator(s: np.ndarray, X: np.ndarray, kink_order: int) -> np.ndarra
     if n <= 2 * k + 2:
         return out
     if kink_order == 1:
-        before = _unit(X[:, k:-k] - X[:, : -2 * k])
-        after = _unit(X[:, 2 * k :] - X[:, k:-k])
+        # the chords of k nodes from each node: the one after a node is the one before the node
+        # k further on (one chord array serves both)
+        chords = _unit(X[:, k:] - X[:, :-k])
+        before, after = chords[:, : n - 2 * k], chords[:, k:]
         cos = np.clip(np.einsum("mic,mic->mi", before, after), -1.0, 1.0)
         out[:, k:-k] = np.arccos(cos)
         return out

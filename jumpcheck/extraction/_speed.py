@@ -149,10 +149,27 @@ def rate(
     return Speed(s0_dot, delta, fit, fit_delta, half, degree, noise, s0_ddot, ddelta)
 
 
-def _window_row(tau: np.ndarray, z: np.ndarray, q: int, nu2: float, H: int) -> dict[str, Any]:
+@dataclass(frozen=True)
+class _Row:
+    """One half-width ``H`` of :func:`_longest` for degree ``q``: the fits (up to degree ``top``)
+    of its distinct windows, each frame's window (``slot``) and the windows' starts in time
+    (``origin``), their residual variance and its inflation for correlation, and per frame
+    whether its window passes the residual test."""
+
+    H: int
+    q: int
+    top: int
+    poly: Polynomials
+    slot: np.ndarray
+    origin: np.ndarray
+    s2: np.ndarray
+    inflate: np.ndarray
+    passes: np.ndarray
+
+
+def _window_row(tau: np.ndarray, z: np.ndarray, q: int, nu2: float, H: int) -> _Row:
     """One half-width ``H`` of :func:`_longest`: per frame, the degree-q fit of its window (the
-    distinct windows fitted once each), the residual test, and the slope, value, curvature and
-    their uncertainties and truncations."""
+    distinct windows fitted once each) and the residual test."""
     K = tau.size
     w = min(2 * H + 1, K)
     # the distinct windows (shifted inwards at the record's ends) are fitted once each ...
@@ -182,21 +199,27 @@ def _window_row(tau: np.ndarray, z: np.ndarray, q: int, nu2: float, H: int) -> d
     rho = rho[np.minimum(np.arange(starts.size) // stride, some.size - 1)]
     inflate = np.sqrt((1 + rho) / (1 - rho))
     passes = sse <= nu2 * (dof + 3 * np.sqrt(2 * max(dof, 1))) if dof > 0 else np.ones(starts.size, bool)
-    # ... and evaluated at each frame of the record that uses them
-    at = tau - origin[slot]
-    one = _at(poly, slot)
+    return _Row(H, q, top, poly, slot, origin, s2, inflate, passes[slot])
+
+
+def _evaluate_row(row: _Row, tau: np.ndarray, frames: np.ndarray) -> dict[str, np.ndarray]:
+    """The fits of ``row`` evaluated at the ``frames`` (indices into ``tau``) that keep its window:
+    the slope, value, curvature and their uncertainties and truncations."""
+    q, top, slot = row.q, row.top, row.slot[frames]
+    at = tau[frames] - row.origin[slot]
+    one = _at(row.poly, slot)
     # per order, the fits' derivatives at each frame and their variance factors, from the
     # basis evaluated there once
     (value, var0), (slope, var1), (curv, var2) = (one.derivatives_and_variance(k, at) for k in range(3))
     value, slope, curv = value[:, :, 0], slope[:, :, 0], curv[:, :, 0]
-    s2, inflate = s2[slot], inflate[slot]
+    s2, inflate = row.s2[slot], row.inflate[slot]
     sd = np.sqrt(s2 * var1[:, q]) * inflate
     # the change to degree q + 2, less its own noise: what degree q leaves out
     change2 = (slope[:, top] - slope[:, q]) ** 2 - s2 * (var1[:, top] - var1[:, q]) * inflate**2
     # s0_ddot from the same fit (zero for a line), its truncation estimated the same way
     curv_change2 = (curv[:, top] - curv[:, q]) ** 2 - s2 * (var2[:, top] - var2[:, q]) * inflate**2
+    none = np.zeros(frames.size)
     return {
-        "H": H,
         "slope": slope[:, q],
         "value": value[:, q],
         "sd": sd,
@@ -204,13 +227,12 @@ def _window_row(tau: np.ndarray, z: np.ndarray, q: int, nu2: float, H: int) -> d
         # (never below half the change: what a smooth track's misfit hides is no noise)
         "truncation": np.sqrt(np.maximum(change2, 0.25 * (slope[:, top] - slope[:, q]) ** 2))
         if top > q
-        else np.zeros(K),
-        "passes": passes[slot],
+        else none,
         "curvature": curv[:, q],
         "curvature_sd": np.sqrt(s2 * var2[:, q]) * inflate,
         "curvature_truncation": np.sqrt(np.maximum(curv_change2, 0.25 * (curv[:, top] - curv[:, q]) ** 2))
         if top > q
-        else np.zeros(K),
+        else none,
     }
 
 
@@ -221,14 +243,19 @@ def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np
     halves = sorted({min(H, int(np.ceil((K - 1) / 2))) for H in HALF_WIDTHS})
     halves = [H for H in halves if min(2 * H + 1, K) >= q + 2]
     rows = [_window_row(tau, z, q, nu2, H) for H in halves]
-    table = {k: np.stack([row[k] for row in rows]) for k in rows[0] if k != "H"}
-    passes = table["passes"]
+    passes = np.stack([row.passes for row in rows])
     passes[0] = True
     # the longest window that passes: a shorter one's slope follows a wobble of the track that
     # its own residuals cannot show
     pick = len(rows) - 1 - np.argmax(passes[::-1], axis=0)
-    cols = np.arange(K)
-    chosen = {k: v[pick, cols] for k, v in table.items()}
+    # each window's fits are evaluated at the frames that keep it only
+    chosen: dict[str, np.ndarray] = {}
+    for i, row in enumerate(rows):
+        frames = np.flatnonzero(pick == i)
+        if not frames.size:
+            continue
+        for k, v in _evaluate_row(row, tau, frames).items():
+            chosen.setdefault(k, np.empty(K))[frames] = v
     return {
         "slope": chosen["slope"],
         "delta": np.hypot(chosen["sd"], chosen["truncation"]),
@@ -236,7 +263,7 @@ def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np
         "value_delta": chosen["sd_value"],
         "curvature": chosen["curvature"],
         "curvature_delta": np.hypot(chosen["curvature_sd"], chosen["curvature_truncation"]),
-        "half": np.array([row["H"] for row in rows])[pick],
+        "half": np.array(halves)[pick],
         "degree": np.full(K, q),
     }
 

@@ -46,7 +46,7 @@ import numpy as np
 
 from .._types import Document
 from . import _adapt
-from ._fit import evaluate_degrees, groups, node_time_derivative, polynomials
+from ._fit import TimeWeights, evaluate_degrees, groups, node_time_derivative, polynomials, time_weights_at
 
 #: a fitted derivative: its value, statistical standard error and change with one more degree
 _Jet: TypeAlias = tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -146,6 +146,15 @@ def _jet(field: str, i: int, j: int) -> str:
     return field if i + j == 0 else f"{field}_{'t' * i}{'s' * j}"
 
 
+def time_weights(doc: Document, balance: Any, cfg: Any, frames: np.ndarray) -> dict[int, TimeWeights]:
+    """Per time order of the balance's accelerations, the weights of the time fits (degrees
+    ``time_degree`` and one more) at ``frames``: one set for both sides of :func:`bulk_momentum`."""
+    f = doc.fields
+    degrees = (cfg.time_degree, cfg.time_degree + 1)
+    shift = 1 if f.X_t is not None else 0
+    return {i: time_weights_at(f.t, frames, cfg.time_window // 2, degrees, i - shift) for i in balance.rates}
+
+
 def bulk_momentum(
     doc: Document,
     balance: Any,
@@ -156,13 +165,16 @@ def bulk_momentum(
     choice: Any,
     corner_all: Any,
     stop_all: Any,
+    weights: dict[int, TimeWeights] | None = None,
 ) -> dict[str, np.ndarray]:
     """The bulk momentum residual of one side at the used ``frames`` (``s0_all`` the track in every
     frame); ``balance`` is the body's (:func:`bulk_balance`); ``choice`` gives, per frame, the gap,
     window and degree of the tangent's fit (the ``X_s`` limit's choice); ``corner_all`` where the
     nearest second corner on this side is in every frame (:func:`._track.second_corners`),
-    ``stop_all`` where the side's adaptive windows end, short of it (±inf for given windows)."""
+    ``stop_all`` where the side's adaptive windows end, short of it (±inf for given windows);
+    ``weights`` the time fits' (:func:`time_weights`, made here when not given)."""
     f = doc.fields
+    weights = weights if weights is not None else time_weights(doc, balance, cfg, frames)
     sign = 1.0 if side == "plus" else -1.0
     half = cfg.time_window // 2
     # the nodes the discontinuity sweeps during each time window see it pass: the windows start
@@ -198,8 +210,9 @@ def bulk_momentum(
             r = sign * (f.s[idx] - s0[use, None])
             # the balance is evaluated at a few nodes spread over the window
             at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
+            rows = {i: (w[0][use], [None if v is None else v[use] for v in w[1]]) for i, w in weights.items()}
             jets, alt_jets = _chunk_jets(
-                f, balance, frames[use], s0[use], idx, r, at, int(p), need, sign, half, time_degrees
+                f, balance, frames[use], s0[use], idx, r, at, int(p), need, sign, half, time_degrees, rows
             )
             total, node_scale, stat2, change = balance.evaluate(jets, params)
             # the balance's change when the time derivatives come from the higher time degree
@@ -237,11 +250,13 @@ def _chunk_jets(
     sign: float,
     half: int,
     time_degrees: tuple[int, int],
+    weights: dict[int, TimeWeights],
 ) -> tuple[dict[str, _Jet], dict[str, _Jet]]:
     """The fits that :func:`bulk_momentum` evaluates its balance on, for one chunk of ``frames``
     sharing a window (nodes ``idx`` at signed distances ``r`` from ``s0``, evaluated at ``at``)
     of fit degree ``p``: the jets of the shape, of the time derivatives and of the scalar fields,
-    and the time derivatives' jets from the time fit one degree higher (their time truncation)."""
+    and the time derivatives' jets from the time fit one degree higher (their time truncation;
+    ``weights``, per time order, the time fits' at these frames)."""
 
     def term(fits: dict[int, _Jet], k: int) -> _Jet:
         value, stat, change = fits[k]
@@ -256,7 +271,7 @@ def _chunk_jets(
     alt_jets: dict[str, _Jet] = {}
     for i, orders in balance.rates.items():
         source, order = (f.X_t, i - 1) if f.X_t is not None else (f.X, i)
-        acc, acc_alt = node_time_derivative(f.t, source, frames, idx, half, time_degrees, order)
+        acc, acc_alt = node_time_derivative(f.t, source, frames, idx, half, time_degrees, order, weights[i])
         degree = max(p, 2, *orders)
         rate = _fit_at(acc, frames, None, r, at, degree, orders)
         rate_alt = _fit_at(acc_alt, frames, None, r, at, degree, orders)

@@ -37,8 +37,8 @@ import numpy as np
 from .._types import Document
 from ..errors import JumpcheckError
 from . import _adapt, _layer
-from ._bulk import bulk_balance, bulk_momentum
-from ._fit import Field, Polynomials, TimeDerivative, groups, polynomials
+from ._bulk import bulk_balance, bulk_momentum, time_weights
+from ._fit import Field, Polynomials, TimeDerivative, TimeWeights, groups, polynomials
 from ._recipes import Recipe, recipe_for
 from ._robust import Robust, place_outliers, robust_track
 from ._speed import Speed, rate
@@ -624,6 +624,8 @@ def _info(
     f = doc.fields
     m = f.t.shape[0]
     s0, speed, robust = placed.s0, placed.speed, placed.robust
+    # the bulk balance's time fits at the used frames, for both sides
+    weights = time_weights(doc, balance, cfg, frames)
     return {
         "from": "fields",
         "body": doc.body,
@@ -654,7 +656,7 @@ def _info(
         },
         "bulk_momentum": {
             side: _bulk_record(
-                doc, balance, cfg, side, frames, s0, limits[side]["X_s"], ladder, corners, stops
+                doc, balance, cfg, side, frames, s0, limits[side]["X_s"], ladder, corners, stops, weights
             )
             for side in limits
         },
@@ -1677,15 +1679,17 @@ def _bulk_record(
     ladder: _adapt.Ladder,
     corners: tuple[np.ndarray, np.ndarray],
     stops: dict[str, np.ndarray],
+    weights: dict[int, TimeWeights],
 ) -> dict[str, list[Any]]:
-    """The bulk momentum residual over the windows of the side's tangent, as plain lists."""
+    """The bulk momentum residual over the windows of the side's tangent, as plain lists
+    (``weights``: the time fits', :func:`._bulk.time_weights`)."""
     choice = (
         np.array(ladder.gaps)[tangent["gap"]],
         np.array(ladder.windows)[tangent["window"]],
         np.array(ladder.degrees)[tangent["degree"]],
     )
     corner = corners[0 if side == "plus" else 1]
-    bulk = bulk_momentum(doc, balance, cfg, side, frames, s0, choice, corner, stops[side])
+    bulk = bulk_momentum(doc, balance, cfg, side, frames, s0, choice, corner, stops[side], weights)
     return {k: v.tolist() for k, v in bulk.items()}
 
 

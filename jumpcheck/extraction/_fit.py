@@ -300,9 +300,14 @@ def groups(keys: np.ndarray, mask: np.ndarray | None = None) -> list[tuple[np.nd
     return [(ordered[:, a], order[a:b]) for a, b in bounds]
 
 
-def _time_weights_at(
+#: the time windows of some frames and, per degree, the weights of a derivative over them
+#: (:func:`time_weights_at`)
+TimeWeights = tuple[np.ndarray, list[np.ndarray | None]]
+
+
+def time_weights_at(
     t: np.ndarray, frames: np.ndarray, half: int, degrees: tuple[int, ...], order: int
-) -> tuple[np.ndarray, list[np.ndarray | None]]:
+) -> TimeWeights:
     """The frames of each of ``frames``' time windows (F, w) (centred where they fit, shifted
     inwards at the record's ends) and, per degree, the weights of the ``order``-th derivative at
     the frame over them (F, w), None where the degree is below the order (the derivative is 0)."""
@@ -333,16 +338,21 @@ RUN = 4
 def _apply_weights(
     A: np.ndarray, idx: np.ndarray, weights: list[np.ndarray | None], nodes: np.ndarray, rows: int = 0
 ) -> list[np.ndarray]:
-    """Per weights of :func:`_time_weights_at`, the weighted sums over the time windows ``idx``
+    """Per weights of :func:`time_weights_at`, the weighted sums over the time windows ``idx``
     (F, w) of ``A`` (m, n, c) at the nodes ``nodes`` (F, J): (F, J, c) each (zero for None); the
     histories are gathered in chunks of ``rows`` frames (default: within HISTORY_BUDGET)."""
     F, J = nodes.shape
-    c = A.shape[2]
+    m, n, c = A.shape
     rows = rows or max(1, HISTORY_BUDGET // max(idx.shape[1] * J * c, 1))
     outs = [np.zeros((F, J, c)) if wt is None else np.empty((F, J, c)) for wt in weights]
+    # a stored record is read by flat row numbers (one index array, not two broadcast ones)
+    flat = A.reshape(m * n, c) if isinstance(A, np.ndarray) and A.flags.c_contiguous else None
     for a in range(0, F, rows):  # chunks of frames: a loop over blocks, not samples
         b = slice(a, a + rows)
-        history = A[idx[b][:, :, None], nodes[b][:, None, :]]
+        if flat is None:
+            history = A[idx[b][:, :, None], nodes[b][:, None, :]]
+        else:
+            history = flat[idx[b][:, :, None] * n + nodes[b][:, None, :]]
         for wt, out in zip(weights, outs, strict=True):
             if wt is not None:
                 out[b] = np.einsum("fl,fljc->fjc", wt[b], history)
@@ -357,15 +367,17 @@ def node_time_derivative(
     half: int,
     degree: int | tuple[int, ...],
     order: int,
+    weights: TimeWeights | None = None,
 ) -> np.ndarray | tuple[np.ndarray, ...]:
     """The ``order``-th time derivative of ``A`` (m, n, c) at ``frames`` (F,) and, in each, the
     nodes ``nodes`` (F, J): a polynomial of ``degree`` over ``2 half + 1`` frames at fixed node,
     centred where it fits and shifted inwards at the record's ends (so that every frame has one).
     Returns (F, J, c); the histories are gathered in chunks of frames. ``degree`` may be a tuple
-    of degrees: then a tuple of results, from one gathering of the histories."""
+    of degrees: then a tuple of results, from one gathering of the histories. ``weights``: those of
+    :func:`time_weights_at` for these frames, when they are known already."""
     degrees = degree if isinstance(degree, tuple) else (degree,)
-    idx, weights = _time_weights_at(t, frames, half, degrees, order)
-    outs = _apply_weights(A, idx, weights, nodes, rows=256)
+    idx, wts = weights if weights is not None else time_weights_at(t, frames, half, degrees, order)
+    outs = _apply_weights(A, idx, wts, nodes, rows=256)
     return tuple(outs) if isinstance(degree, tuple) else outs[0]
 
 
@@ -383,7 +395,7 @@ class TimeDerivative:
         self.shape: tuple[int, ...] = tuple(A.shape)
         self.ndim = 3
         frames = np.arange(m)
-        self._idx, weights = _time_weights_at(t, frames, half, (degree,), order)
+        self._idx, weights = time_weights_at(t, frames, half, (degree,), order)
         self._weights = weights
         length = 2 * half + 1
         # where the stored derivative is NaN: no window fits; unshifted, also the ends' frames

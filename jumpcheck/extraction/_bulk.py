@@ -46,7 +46,15 @@ import numpy as np
 
 from .._types import Document
 from . import _adapt
-from ._fit import TimeWeights, evaluate_degrees, groups, node_time_derivative, polynomials, time_weights_at
+from ._fit import (
+    TimeWeights,
+    evaluate_degrees,
+    gather,
+    groups,
+    node_time_derivative,
+    polynomials,
+    time_weights_at,
+)
 
 #: a fitted derivative: its value, statistical standard error and change with one more degree
 _Jet: TypeAlias = tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -70,7 +78,7 @@ def _fit_at(
     (abscissae ``r``; ``idx`` None: the values are the window's already, (F, w, c)), of degree
     ``degree`` and one more, evaluated at ``at`` (F, J): per order k, (value, stat, change to the
     next degree)."""
-    y = values if idx is None else values[frames[:, None], idx]
+    y = values if idx is None else gather(values, frames[:, None], idx)
     top = min(degree + 1, r.shape[1] - 1)
     degree = min(degree, top)
     poly = polynomials(r, y, top)

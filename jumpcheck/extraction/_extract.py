@@ -38,7 +38,7 @@ from .._types import Document
 from ..errors import JumpcheckError
 from . import _adapt, _layer
 from ._bulk import bulk_balance, bulk_momentum, time_weights
-from ._fit import Field, Polynomials, TimeDerivative, TimeWeights, groups, polynomials
+from ._fit import Field, Polynomials, TimeDerivative, TimeWeights, gather, groups, polynomials
 from ._recipes import Recipe, recipe_for
 from ._robust import Robust, place_outliers, robust_track
 from ._speed import Speed, rate
@@ -1504,7 +1504,7 @@ class _Chosen:
             return self.cache[key]
         sign = 1.0 if self.side == "plus" else -1.0
         r = sign * (self.src.coords[idx] - self.s0[use, None])
-        data = values[self.frames[use, None], idx - self.src.node0]
+        data = gather(values, self.frames[use, None], idx - self.src.node0)
         poly = polynomials(r, data, degree, residuals=False)
         if self.cache is not None:
             self.cache[key] = poly

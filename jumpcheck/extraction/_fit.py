@@ -300,6 +300,16 @@ def groups(keys: np.ndarray, mask: np.ndarray | None = None) -> list[tuple[np.nd
     return [(ordered[:, a], order[a:b]) for a, b in bounds]
 
 
+def gather(A: Any, frames: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+    """``A[frames, nodes]`` of a node field (m, n, c) at broadcasting integer arrays of frames and
+    nodes (within range). A stored, C-contiguous record is read by flat row numbers, one index
+    array instead of two broadcast ones: the same values, read about a quarter faster."""
+    if not (isinstance(A, np.ndarray) and A.ndim == 3 and A.flags.c_contiguous):
+        return np.asarray(A[frames, nodes])
+    m, n, c = A.shape
+    return A.reshape(m * n, c)[frames * n + nodes]
+
+
 #: the time windows of some frames and, per degree, the weights of a derivative over them
 #: (:func:`time_weights_at`)
 TimeWeights = tuple[np.ndarray, list[np.ndarray | None]]
@@ -342,17 +352,12 @@ def _apply_weights(
     (F, w) of ``A`` (m, n, c) at the nodes ``nodes`` (F, J): (F, J, c) each (zero for None); the
     histories are gathered in chunks of ``rows`` frames (default: within HISTORY_BUDGET)."""
     F, J = nodes.shape
-    m, n, c = A.shape
+    c = A.shape[2]
     rows = rows or max(1, HISTORY_BUDGET // max(idx.shape[1] * J * c, 1))
     outs = [np.zeros((F, J, c)) if wt is None else np.empty((F, J, c)) for wt in weights]
-    # a stored record is read by flat row numbers (one index array, not two broadcast ones)
-    flat = A.reshape(m * n, c) if isinstance(A, np.ndarray) and A.flags.c_contiguous else None
     for a in range(0, F, rows):  # chunks of frames: a loop over blocks, not samples
         b = slice(a, a + rows)
-        if flat is None:
-            history = A[idx[b][:, :, None], nodes[b][:, None, :]]
-        else:
-            history = flat[idx[b][:, :, None] * n + nodes[b][:, None, :]]
+        history = gather(A, idx[b][:, :, None], nodes[b][:, None, :])
         for wt, out in zip(weights, outs, strict=True):
             if wt is not None:
                 out[b] = np.einsum("fl,fljc->fjc", wt[b], history)

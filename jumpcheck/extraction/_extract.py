@@ -1200,8 +1200,9 @@ def _side(
                 block_id[sel],
                 least_gap,
             )
-    # the refits of the limits of one source, shared while their records are completed
-    caches: dict[_Key, dict[Any, Polynomials]] = {key: {} for key, _ in plan.values()}
+    for rec in out.values():  # each limit's choices, joined over the chunks
+        rec.update({part: np.concatenate(rec[part]) for part in _CHOICE_PARTS})
+    caches = _shared_refits(out, plan)
     for name, (key, ks) in plan.items():
         _finish(
             out[name],
@@ -1218,11 +1219,27 @@ def _side(
             cfg,
             block_id,
             correlations,
-            caches[key],
+            caches.pop(name, None),
         )
-    for rec in out.values():
-        rec["fits"].cache = None
+        out[name]["fits"].cache = None  # (the refits go with the last limit that shares them)
     return out
+
+
+def _shared_refits(out: dict[str, dict[str, Any]], plan: _Plan) -> dict[str, dict[Any, Polynomials]]:
+    """Per limit that made the same choices in every frame as another limit of its source (with
+    every setting given, all of them do): the cache of refits they share (:class:`_Chosen`), so
+    that each refit is made once. Limits that chose otherwise keep no refits (memory)."""
+    alike: dict[tuple[Any, ...], list[str]] = {}
+    for name, (key, _) in plan.items():
+        rec = out[name]
+        choice = tuple(rec[part].tobytes() for part in ("gap", "window", "degree", "missing"))
+        alike.setdefault((key, *choice), []).append(name)
+    caches: dict[str, dict[Any, Polynomials]] = {}
+    for names in alike.values():
+        if len(names) > 1:
+            shared: dict[Any, Polynomials] = {}
+            caches.update(dict.fromkeys(names, shared))
+    return caches
 
 
 #: what the choice gives per frame of a limit
@@ -1328,12 +1345,10 @@ def _finish(
     correlations: bool,
     cache: dict[Any, Polynomials] | None = None,
 ) -> None:
-    """One limit's record completed: its choices joined over the chunks, blended across blocks,
+    """One limit's record completed (its choices joined over the chunks): blended across blocks,
     and δ with its parts (and, with ``correlations``, the correlation of a vector's error);
-    ``cache`` holds the refits of its source's limits (:class:`_Chosen`)."""
+    ``cache`` holds the refits it shares with limits of its source that chose alike."""
     nb = int(block_id[-1]) + 1
-    for part in _CHOICE_PARTS:
-        rec[part] = np.concatenate(rec[part])
     span = src.span or swept
     lo, hi = (span[0][candidates], span[1][candidates]) if src.swept else (s0, s0)
     fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop, cache)
@@ -1470,9 +1485,9 @@ def _centred_steps(value: np.ndarray, block_id: np.ndarray) -> np.ndarray:
 class _Chosen:
     """The chosen fit of one limit in every frame, refitted to evaluate it anywhere.
 
-    ``cache`` (shared by the limits of one source on one side, while their records are completed)
-    keeps each refit by what it is fitted from (values, gap, window, degree and frames): the
-    limits of a source that chose alike (all of them, with every setting given) fit it once."""
+    ``cache`` (shared, while their records are completed, by the limits of one source on one side
+    that chose alike: all of them, with every setting given; :func:`_shared_refits`) keeps each
+    refit by what it is fitted from (values, gap, window, degree and frames): they fit it once."""
 
     def __init__(
         self,

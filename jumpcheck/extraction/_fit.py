@@ -249,7 +249,7 @@ def polynomials(r: np.ndarray, y: np.ndarray, degree: int, *, residuals: bool = 
         tail = np.cumsum((coef**2)[:, ::-1], axis=1)[:, ::-1]
         sse = top[:, None] + np.concatenate([tail[:, 1:], np.zeros_like(tail[:, :1])], axis=1)
     else:
-        sse = np.full(coef.shape, np.nan)
+        sse = np.broadcast_to(np.nan, coef.shape)
     if P < degree:
         pad = degree - P
         coef = np.concatenate([coef, np.zeros((F, pad, y.shape[2]))], axis=1)

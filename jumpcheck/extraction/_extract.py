@@ -1358,8 +1358,13 @@ def _finish(
     own = rec["value"]
     if cfg.adaptive and nb > 1:
         _blend(rec, fits, ks, block_id)
-    # the uncertainty of s0 moves the limit by the next derivative times δs0
-    next_derivative = fits.derivative(ks + 1)
+    # the uncertainty of s0 moves the limit by the next derivative times δs0 (and a vector's
+    # truncation has the direction of the change to the next degree, from the same windows)
+    vector = correlations and rec["value"].shape[1] > 1
+    if vector:
+        next_derivative, raised = fits.next_and_raised(ks)
+    else:
+        next_derivative = fits.derivative(ks + 1)
     rec["track"] = np.abs(next_derivative) * ds0[:, None]
     rec["time"] = np.zeros_like(rec["value"])
     if src.swept:
@@ -1374,11 +1379,11 @@ def _finish(
         + rec["time"] ** 2
         + rec["track"] ** 2
     )
-    if correlations and rec["value"].shape[1] > 1:
+    if vector:
         # a vector's error has a direction: each part's, from samples of it (see _adapt.correlation)
         directions = {
             "noise": _centred_steps(rec["value"], block_id),
-            "truncation": fits.variant(ks, extra_degree=1) - own,
+            "truncation": raised - own,
             "plateau": _gap_change(fits, ks, own),
             "time": alt - own if src.swept else np.zeros_like(own),
             "track": next_derivative * ds0[:, None],
@@ -1511,15 +1516,29 @@ class _Chosen:
         self.missing = rec["missing"]
         self.cache = cache
 
-    def _fit(self, values: Field, use: np.ndarray, idx: np.ndarray, gap: int, degree: int) -> Polynomials:
+    @staticmethod
+    def _key(values: Field, use: np.ndarray, gap: int, width: int, degree: int) -> tuple[Any, ...]:
+        return (id(values), gap, width, degree, use.tobytes())
+
+    def _fit(
+        self,
+        values: Field,
+        use: np.ndarray,
+        idx: np.ndarray,
+        gap: int,
+        degree: int,
+        data: np.ndarray | None = None,
+    ) -> Polynomials:
         """The degree-``degree`` fits of ``values`` over the windows ``idx`` (gap ``gap``) of the
-        frames ``use`` (rows of the candidates), from the cache where it holds them."""
-        key = (id(values), gap, idx.shape[1], degree, use.tobytes())
+        frames ``use`` (rows of the candidates), from the cache where it holds them; ``data``: the
+        values read there, when they are already."""
+        key = self._key(values, use, gap, idx.shape[1], degree)
         if self.cache is not None and key in self.cache:
             return self.cache[key]
         sign = 1.0 if self.side == "plus" else -1.0
         r = sign * (self.src.coords[idx] - self.s0[use, None])
-        data = gather(values, self.frames[use, None], idx - self.src.node0)
+        if data is None:
+            data = gather(values, self.frames[use, None], idx - self.src.node0)
         poly = polynomials(r, data, degree, residuals=False)
         if self.cache is not None:
             self.cache[key] = poly
@@ -1544,6 +1563,32 @@ class _Chosen:
                 where = None if at is None else sign * at[use]
                 out[use] = sign**k * poly.derivatives(k, where)[:, int(p)]
         return out
+
+    def next_and_raised(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """``derivative(k + 1)`` and ``variant(k, extra_degree=1)`` together: their fits share
+        each window, whose values are read once for both, (F, c) each."""
+        values = self.src.values
+        sign = 1.0 if self.side == "plus" else -1.0
+        step = CHUNK_FRAMES * 2  # derivative()'s chunks of frames, fitted alike
+        following, raised = (np.full((self.frames.size, values.shape[2]), np.nan) for _ in range(2))
+        for (g, w, p), same in self._groups():
+            g, w, p = int(g), int(w), int(p)
+            idx, ok = _adapt.windows(self.src.coords, self.lo[same], self.hi[same], self.side, g, w)
+            if self.stop is not None:
+                ok &= sign * (self.stop[same] - self.src.coords[idx[:, -1]]) > 0
+            chunks = [slice(a, a + step) for a in range(0, same.size, step)]
+            keys = [self._key(values, same[c], g, w, p) for c in chunks]
+            keys.append(self._key(values, same[ok], g, w, p + 1))
+            cached = self.cache is not None and all(key in self.cache for key in keys)
+            data = None if cached else gather(values, self.frames[same, None], idx - self.src.node0)
+            for c in chunks:
+                poly = self._fit(values, same[c], idx[c], g, p, None if data is None else data[c])
+                following[same[c]] = sign ** (k + 1) * poly.derivatives(k + 1)[:, p]
+            if ok.any():
+                kept = data if data is None or ok.all() else data[ok]
+                poly = self._fit(values, same[ok], idx[ok], g, p + 1, kept)
+                raised[same[ok]] = sign**k * poly.derivatives(k)[:, p + 1]
+        return following, raised
 
     def at(
         self, k: int, rows: np.ndarray, gap: np.ndarray, window: np.ndarray, degree: np.ndarray

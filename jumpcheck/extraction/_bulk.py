@@ -218,7 +218,10 @@ def bulk_momentum(
             r = sign * (f.s[idx] - s0[use, None])
             # the balance is evaluated at a few nodes spread over the window
             at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
-            rows = {i: (w[0][use], [None if v is None else v[use] for v in w[1]]) for i, w in weights.items()}
+            rows = {
+                i: (frame_idx[use], [None if v is None else v[use] for v in wts])
+                for i, (frame_idx, wts) in weights.items()
+            }
             jets, alt_jets = _chunk_jets(
                 f, balance, frames[use], s0[use], idx, r, at, int(p), need, sign, half, time_degrees, rows
             )

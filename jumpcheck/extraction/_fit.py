@@ -302,12 +302,15 @@ def groups(keys: np.ndarray, mask: np.ndarray | None = None) -> list[tuple[np.nd
 
 def gather(A: Any, frames: np.ndarray, nodes: np.ndarray) -> np.ndarray:
     """``A[frames, nodes]`` of a node field (m, n, c) at broadcasting integer arrays of frames and
-    nodes (within range). A stored, C-contiguous record is read by flat row numbers, one index
-    array instead of two broadcast ones: the same values, read about a quarter faster."""
-    if not (isinstance(A, np.ndarray) and A.ndim == 3 and A.flags.c_contiguous):
+    nodes (within range). A stored, C-contiguous record is read as m n records of c values each,
+    by one flat index array (not two broadcast ones, nor c values one by one): the same values,
+    read about three times faster."""
+    if not (isinstance(A, np.ndarray) and A.ndim == 3 and A.flags.c_contiguous and A.size):
         return np.asarray(A[frames, nodes])
     m, n, c = A.shape
-    return A.reshape(m * n, c)[frames * n + nodes]
+    records = A.reshape(m * n, c).view(np.dtype((np.void, c * A.itemsize))).reshape(m * n)
+    index = frames * n + nodes
+    return np.take(records, index).view(A.dtype).reshape(*index.shape, c)
 
 
 #: the time windows of some frames and, per degree, the weights of a derivative over them

@@ -417,7 +417,7 @@ class TimeDerivative:
             return np.empty((F, J, self.shape[2]))
         lo, hi = int(nodes.min()), int(nodes.max()) + 1
         unique, inverse = np.unique(frames, return_inverse=True)
-        out = self._rows(unique, lo, hi)[inverse.reshape(-1, 1), nodes - lo]
+        out = gather(self._rows(unique, lo, hi), inverse.reshape(-1, 1), nodes - lo)
         out[self._nan[frames]] = np.nan
         return out
 

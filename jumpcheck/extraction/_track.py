@@ -48,8 +48,18 @@ class TrackResult:
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+    """``v / |v|`` along the last axis, 0 where ``|v|`` is 0 (or NaN)."""
+    # |v|² as np.linalg.norm sums it (the squares in component order, the same numbers), without
+    # its temporaries: a loop over the few components, not the samples
+    square = v * v
+    norm2 = square[..., 0].copy()
+    for i in range(1, v.shape[-1]):
+        norm2 += square[..., i]
+    norm = np.sqrt(norm2)[..., None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = v / norm
+    out[~(norm[..., 0] > 0)] = 0.0
+    return out
 
 
 def guess(s: np.ndarray, X: np.ndarray, kink_order: int) -> tuple[np.ndarray, np.ndarray]:

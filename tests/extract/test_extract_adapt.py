@@ -12,6 +12,7 @@ AR(1) series whose standard error is known in closed form.
 from __future__ import annotations
 
 import importlib
+import math
 
 import numpy as np
 import pytest
@@ -23,7 +24,7 @@ from jumpcheck.exact.fields import Fold, Lariat, sample
 from jumpcheck.extraction import Settings, record_mean
 from jumpcheck.extraction import _adapt as adapt
 from jumpcheck.extraction._fit import evaluate, fit, polynomials
-from jumpcheck.extraction._track import corner_indicator, guess, second_corners
+from jumpcheck.extraction._track import CHORD, corner_indicator, guess, second_corners
 
 
 @pytest.mark.parametrize("uniform", [True, False])
@@ -451,3 +452,21 @@ def test_time_derivatives_only_where_windows_reach_change_nothing(monkeypatch):
             np.testing.assert_array_equal(
                 part.tree[side]["uncertainty"][name], whole.tree[side]["uncertainty"][name]
             )
+
+
+def test_corner_indicator_is_the_turning_between_chords_node_by_node():
+    rng = np.random.default_rng(41)
+    m, n, k = 3, 40, CHORD
+    s = np.cumsum(rng.uniform(0.5, 1.5, n))
+    X = np.cumsum(rng.standard_normal((m, n, 3)), axis=1)
+    X[1, 20] = X[1, 20 - k]  # a chord of no length turns by nothing it can tell: a right angle
+    out = corner_indicator(s, X, 1)
+    for f in range(m):
+        for i in range(n):
+            if i < k or i >= n - k:
+                assert out[f, i] == 0.0
+                continue
+            before, after = X[f, i] - X[f, i - k], X[f, i + k] - X[f, i]
+            nb, na = math.sqrt(before @ before), math.sqrt(after @ after)
+            cos = 0.0 if nb == 0 or na == 0 else float(before @ after) / (nb * na)
+            assert out[f, i] == pytest.approx(math.acos(max(-1.0, min(1.0, cos))), abs=1e-12)

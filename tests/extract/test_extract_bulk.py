@@ -19,6 +19,7 @@ import pytest
 from jumpcheck import extract
 from jumpcheck.documents import parse
 from jumpcheck.exact.fields import Cayley, Lariat, Peel, sample
+from jumpcheck.extraction import _extract
 from jumpcheck.readers import read_tree
 from jumpcheck.writers import write_tree
 
@@ -81,3 +82,26 @@ def test_a_reservoir_side_has_no_bulk_residual_and_the_record_is_plain(tmp_path)
         list(np.asarray(back["adaptive"]["plus"]["X_s"]["window"]))
         == result.info["adaptive"]["plus"]["X_s"]["window"]
     )
+
+
+@pytest.mark.parametrize("settings", [None, {"degree": 2, "window": 12, "gap": 3}])
+def test_refits_and_time_weights_shared_between_limits_and_sides_change_nothing(settings, monkeypatch):
+    """The refits that limits of one source share when they chose alike, and the time fits' weights
+    that both sides' bulk balances share, are the numbers each would make alone."""
+    doc = parse(sample(Lariat(), 120, frames=41, noise=1e-4, seed=4))
+    shared = []
+    real = _extract._shared_refits
+
+    def counted(out, plan):
+        caches = real(out, plan)
+        shared.append(len(caches))
+        return caches
+
+    monkeypatch.setattr(_extract, "_shared_refits", counted)
+    together = json.dumps(extract(doc, settings).tree, sort_keys=True, default=repr)
+    if settings is not None:  # every limit of a source chose alike: they share their refits
+        assert min(shared) >= 2
+    monkeypatch.setattr(_extract, "_shared_refits", lambda out, plan: {})
+    monkeypatch.setattr(_extract, "time_weights", lambda *args: None)  # each side makes its own
+    alone = json.dumps(extract(doc, settings).tree, sort_keys=True, default=repr)
+    assert together == alone

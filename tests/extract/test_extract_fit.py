@@ -13,7 +13,11 @@ from jumpcheck.extraction import Settings, parse_frames, promised_order
 from jumpcheck.extraction._fit import (
     TimeDerivative,
     derivative_powers,
+    evaluate,
+    evaluate_degrees,
     fit,
+    gather,
+    groups,
     polynomials,
     time_derivative,
     time_derivative_shifted,
@@ -268,3 +272,54 @@ def test_polynomials_match_polyfit_with_their_residual_sums(uniform):
                 assert poly.sse[i, p, j] == pytest.approx(sse, rel=1e-10)
                 value = poly.derivatives(0, np.zeros(F))[i, p, j]
                 assert value == pytest.approx(np.polyval(coef, 0.0), rel=1e-9, abs=1e-12)
+
+
+def test_groups_are_np_unique_columns_with_their_columns():
+    rng = np.random.default_rng(31)
+    keys = rng.integers(0, 3, (3, 200))
+    mask = rng.random(200) < 0.7
+    got = groups(keys, mask)
+    want = np.unique(keys[:, mask], axis=1).T
+    assert len(got) == len(want)
+    for (key, cols), ref in zip(got, want, strict=True):
+        np.testing.assert_array_equal(key, ref)
+        np.testing.assert_array_equal(cols, np.flatnonzero((keys == ref[:, None]).all(axis=0) & mask))
+    assert groups(keys, np.zeros(200, dtype=bool)) == []
+    assert sum(cols.size for _, cols in groups(keys)) == 200
+
+
+@pytest.mark.parametrize("layout", ["stored", "one component", "strided"])
+def test_gather_is_the_fancy_index_it_replaces(layout):
+    rng = np.random.default_rng(32)
+    A = rng.standard_normal((40, 30, 1 if layout == "one component" else 3))
+    if layout == "strided":
+        A = np.swapaxes(rng.standard_normal((30, 40, 3)), 0, 1)  # not C-contiguous
+    frames = rng.integers(0, 40, (12, 1))
+    nodes = rng.integers(0, 30, (12, 7))
+    out = gather(A, frames, nodes)
+    np.testing.assert_array_equal(out, A[frames, nodes])
+    assert out.shape == (12, 7, A.shape[2])
+    three = gather(A, frames[:, :, None], nodes[:, None, :])  # (frames, times, nodes) as for histories
+    np.testing.assert_array_equal(three, A[frames[:, :, None], nodes[:, None, :]])
+
+
+@pytest.mark.parametrize("uniform", [True, False])
+def test_evaluation_without_residuals_and_of_several_degrees_is_the_same(uniform):
+    rng = np.random.default_rng(33)
+    r, y = _windows(rng, F=5, w=12, c=3)
+    if uniform:
+        r = np.tile(np.linspace(0.2, 1.4, 12), (5, 1))
+    full, bare = polynomials(r, y, 4), polynomials(r, y, 4, residuals=False)
+    np.testing.assert_array_equal(bare.coef, full.coef)
+    np.testing.assert_array_equal(bare.basis, full.basis)
+    assert np.isnan(bare.sse).all()
+    at = rng.uniform(0.0, 1.5, (5, 4))
+    for k in range(4):
+        both = evaluate_degrees(full, k, at, (2, 4))
+        for degree, (value, variance) in zip((2, 4), both, strict=True):
+            ref_value, ref_variance = evaluate(full, k, at, degree)
+            np.testing.assert_array_equal(value, ref_value)
+            np.testing.assert_array_equal(variance, ref_variance)
+        value, variance = full.derivatives_and_variance(k, at[:, 0])
+        np.testing.assert_array_equal(value, full.derivatives(k, at[:, 0]))
+        np.testing.assert_array_equal(variance, full.variance_factor(k, at[:, 0]))

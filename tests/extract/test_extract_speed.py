@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from jumpcheck.exact.fields import Fold, sample
-from jumpcheck.extraction._speed import rate
+from jumpcheck.extraction._speed import RESOLUTION, WINDOW_BUDGET, _longest, rate
 
 
 def _rate(t, s0, frames=None):
@@ -87,3 +87,27 @@ def test_too_few_frames_give_no_speed():
     assert np.isnan(speed.s0_dot).all()
     with pytest.raises(AssertionError):
         np.testing.assert_array_equal(speed.s0_dot, 0.0)
+
+
+def test_each_frame_keeps_the_fit_of_its_window_evaluated_at_the_frame():
+    """The slope, value and curvature in each frame are those of np.polyfit over the frame's
+    window of the half-width kept there (distinct windows thinned as _window_row does)."""
+    rng = np.random.default_rng(35)
+    K = 400
+    tau = np.sort(rng.uniform(0.0, 2.0, K))
+    z = 0.3 + 1.1 * tau + 0.4 * np.sin(3.0 * tau) + 1e-3 * rng.standard_normal(K)
+    nu2 = (1e-3) ** 2 * RESOLUTION**2
+    for q in (1, 3):
+        out = _longest(tau, z, q, nu2)
+        assert (out["degree"] == q).all()
+        for j in range(0, K, 7):
+            H = int(out["half"][j])
+            w = min(2 * H + 1, K)
+            thin = max(1, (K - w + 1) // min(256, max(16, WINDOW_BUDGET // w)))
+            start = min((int(np.clip(j - H, 0, K - w)) // thin) * thin, K - w)
+            tt, zz = tau[start : start + w] - tau[start], z[start : start + w]
+            poly = np.polynomial.Polynomial.fit(tt, zz, q)
+            at = tau[j] - tau[start]
+            assert out["value"][j] == pytest.approx(poly(at), rel=1e-9)
+            assert out["slope"][j] == pytest.approx(poly.deriv(1)(at), rel=1e-7, abs=1e-9)
+            assert out["curvature"][j] == pytest.approx(poly.deriv(2)(at), rel=1e-6, abs=1e-7)

@@ -221,18 +221,40 @@ class Polynomials:
             return np.where(dof[None, :, None] > 0, self.sse / np.maximum(dof, 1)[None, :, None], np.nan)
 
 
-def polynomials(r: np.ndarray, y: np.ndarray, degree: int, *, residuals: bool = True) -> Polynomials:
-    """Fits of every degree up to ``degree`` of ``y`` (F, w, c) at abscissae ``r`` (F, w).
+@dataclass(frozen=True)
+class Abscissae:
+    """Windows' abscissae ``r`` (F, w) in the local variable ``x = (r - centre) / half`` of
+    :class:`Polynomials`, and whether every window has the same points in x (a uniform grid)."""
 
-    Without ``residuals`` the residual sums are not computed (``sse`` is NaN): for fits that are
-    only evaluated, the coefficients alike, at half the cost."""
-    F, w = r.shape
+    centre: np.ndarray
+    half: np.ndarray
+    x: np.ndarray
+    uniform: bool
+
+
+def abscissae(r: np.ndarray) -> Abscissae:
+    """The local variable of :func:`polynomials` for the windows ``r`` (F, w): made once, it
+    serves fits of several degrees or values over the same windows."""
     centre = 0.5 * (r[:, 0] + r[:, -1])
     half = 0.5 * (r[:, -1] - r[:, 0])
     half = np.where(half != 0, half, 1.0)
     x = (r - centre[:, None]) / half[:, None]
+    return Abscissae(centre, half, x, bool(r.shape[0] and np.ptp(x, axis=0).max() < 1e-9))
+
+
+def polynomials(
+    r: np.ndarray | Abscissae, y: np.ndarray, degree: int, *, residuals: bool = True
+) -> Polynomials:
+    """Fits of every degree up to ``degree`` of ``y`` (F, w, c) at abscissae ``r`` (F, w) (or
+    their :func:`abscissae`).
+
+    Without ``residuals`` the residual sums are not computed (``sse`` is NaN): for fits that are
+    only evaluated, the coefficients alike, at half the cost."""
+    local = r if isinstance(r, Abscissae) else abscissae(r)
+    centre, half, x = local.centre, local.half, local.x
+    F, w = x.shape
     P = min(degree, w - 1)
-    if F and np.ptp(x, axis=0).max() < 1e-9:
+    if local.uniform:
         # a uniform grid: the same points in every window, one factorisation for all
         Q, R = np.linalg.qr(vander(x[0], P))
         basis = np.linalg.inv(R)

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from ._fit import Polynomials, polynomials, vander
+from ._fit import Abscissae, Polynomials, abscissae, polynomials, vander
 
 #: half-widths of the windows, in frames
 HALF_WIDTHS = (3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 90, 128, 181, 256, 362, 512, 724, 1024, 1448, 2048)
@@ -125,7 +125,8 @@ def rate(
     floor = (1e-13 * max(np.max(np.abs(z)), np.ptp(tau) * 1e-300)) ** 2
     nu2 = max(nu2, floor) * RESOLUTION**2
 
-    fits = [_longest(tau, z, q, nu2) for q in DEGREES if K >= q + 2]
+    rows = _rows(tau, z, nu2, [q for q in DEGREES if K >= q + 2])
+    fits = [_longest(tau, q, rows[q]) for q in rows]
     table = {k: np.stack([fit[k] for fit in fits]) for k in fits[0]}
     # the degree whose passing window is longest; of several, the lowest (Occam's razor: a higher
     # degree is kept only when the lower cannot fit as long a stretch), unless none passes more
@@ -167,9 +168,23 @@ class _Row:
     passes: np.ndarray
 
 
-def _window_row(tau: np.ndarray, z: np.ndarray, q: int, nu2: float, H: int) -> _Row:
-    """One half-width ``H`` of :func:`_longest`: per frame, the degree-q fit of its window (the
-    distinct windows fitted once each) and the residual test."""
+@dataclass(frozen=True)
+class _Windows:
+    """The windows of one half-width ``H`` of the track's fits, shared by the degrees: the distinct
+    windows (their frames ``idx``, start times ``origin`` and times from there ``r``, with their
+    local variable, and the track there ``y``) and each frame's window (``slot``)."""
+
+    H: int
+    slot: np.ndarray
+    idx: np.ndarray
+    origin: np.ndarray
+    r: np.ndarray
+    local: Abscissae
+    y: np.ndarray
+
+
+def _windows(tau: np.ndarray, z: np.ndarray, H: int) -> _Windows:
+    """The windows of half-width ``H`` (:class:`_Windows`), shifted inwards at the record's ends."""
     K = tau.size
     w = min(2 * H + 1, K)
     # the distinct windows (shifted inwards at the record's ends) are fitted once each ...
@@ -182,24 +197,45 @@ def _window_row(tau: np.ndarray, z: np.ndarray, q: int, nu2: float, H: int) -> _
     # (the starts increase with the frame: their distinct values are where they change)
     new = np.concatenate([[True], start[1:] != start[:-1]])
     starts = start[new]
-    slot = np.cumsum(new) - 1
     idx = starts[:, None] + np.arange(w)
-    top = min(q + 2, w - 1)
     origin = tau[idx[:, 0]]
     r = tau[idx] - origin[:, None]
-    poly = polynomials(r, z[idx][..., None], top)
+    return _Windows(H, np.cumsum(new) - 1, idx, origin, r, abscissae(r), z[idx][..., None])
+
+
+def _rows(tau: np.ndarray, z: np.ndarray, nu2: float, degrees: list[int]) -> dict[int, list[_Row]]:
+    """Per degree q, the rows of :func:`_longest` (one per half-width of the ladder whose windows
+    hold q + 2 frames), each half-width's windows made once for every degree."""
+    K = tau.size
+    rows: dict[int, list[_Row]] = {q: [] for q in degrees}
+    for H in sorted({min(H, int(np.ceil((K - 1) / 2))) for H in HALF_WIDTHS}):
+        windows = _windows(tau, z, H)
+        for q in degrees:
+            if windows.idx.shape[1] >= q + 2:
+                rows[q].append(_window_row(windows, z, q, nu2))
+    return rows
+
+
+def _window_row(win: _Windows, z: np.ndarray, q: int, nu2: float) -> _Row:
+    """One half-width of :func:`_longest`: per frame, the degree-q fit of its window (the distinct
+    windows ``win`` fitted once each) and the residual test."""
+    w = win.idx.shape[1]
+    top = min(q + 2, w - 1)
+    poly = polynomials(win.local, win.y, top)
     sse = poly.sse[:, q, 0]
     dof = w - q - 1
     s2 = np.maximum(sse / max(dof, 1), nu2)
     # the residuals' correlation changes slowly with the window's start: a few windows tell it
-    stride = max(1, starts.size // 32)
-    some = np.arange(0, starts.size, stride)
-    resid = z[idx[some]] - _values(_at(poly, some), r[some], q)
+    count = win.idx.shape[0]
+    stride = max(1, count // 32)
+    some = np.arange(0, count, stride)
+    resid = z[win.idx[some]] - _values(_at(poly, some), win.r[some], q)
     rho = np.maximum(_lag1(resid), 0.0) if dof > 2 else np.zeros(some.size)
-    rho = rho[np.minimum(np.arange(starts.size) // stride, some.size - 1)]
+    rho = rho[np.minimum(np.arange(count) // stride, some.size - 1)]
     inflate = np.sqrt((1 + rho) / (1 - rho))
-    passes = sse <= nu2 * (dof + 3 * np.sqrt(2 * max(dof, 1))) if dof > 0 else np.ones(starts.size, bool)
-    return _Row(H, q, top, poly, slot, origin, s2, inflate, passes[slot])
+    passes = sse <= nu2 * (dof + 3 * np.sqrt(2 * max(dof, 1))) if dof > 0 else np.ones(count, bool)
+    # ... and evaluated at the frames of the record that keep them (:func:`_evaluate_row`)
+    return _Row(win.H, q, top, poly, win.slot, win.origin, s2, inflate, passes[win.slot])
 
 
 def _evaluate_row(row: _Row, tau: np.ndarray, frames: np.ndarray) -> dict[str, np.ndarray]:
@@ -236,13 +272,12 @@ def _evaluate_row(row: _Row, tau: np.ndarray, frames: np.ndarray) -> dict[str, n
     }
 
 
-def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np.ndarray]:
+def _longest(tau: np.ndarray, q: int, rows: list[_Row]) -> dict[str, np.ndarray]:
     """For degree q: per frame, the longest window that passes the residual test (and every
-    shorter one does), with its slope, value and their uncertainties."""
+    shorter one does), with its slope, value and their uncertainties (``rows``: the half-widths'
+    fits of degree q, :func:`_rows`)."""
     K = tau.size
-    halves = sorted({min(H, int(np.ceil((K - 1) / 2))) for H in HALF_WIDTHS})
-    halves = [H for H in halves if min(2 * H + 1, K) >= q + 2]
-    rows = [_window_row(tau, z, q, nu2, H) for H in halves]
+    halves = [row.H for row in rows]
     passes = np.stack([row.passes for row in rows])
     passes[0] = True
     # the longest window that passes: a shorter one's slope follows a wobble of the track that

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from jumpcheck.exact.fields import Fold, sample
-from jumpcheck.extraction._speed import RESOLUTION, WINDOW_BUDGET, _longest, rate
+from jumpcheck.extraction._speed import RESOLUTION, WINDOW_BUDGET, _longest, _rows, rate
 
 
 def _rate(t, s0, frames=None):
@@ -91,14 +91,15 @@ def test_too_few_frames_give_no_speed():
 
 def test_each_frame_keeps_the_fit_of_its_window_evaluated_at_the_frame():
     """The slope, value and curvature in each frame are those of np.polyfit over the frame's
-    window of the half-width kept there (distinct windows thinned as _window_row does)."""
+    window of the half-width kept there (distinct windows thinned as _windows does)."""
     rng = np.random.default_rng(35)
     K = 400
     tau = np.sort(rng.uniform(0.0, 2.0, K))
     z = 0.3 + 1.1 * tau + 0.4 * np.sin(3.0 * tau) + 1e-3 * rng.standard_normal(K)
     nu2 = (1e-3) ** 2 * RESOLUTION**2
+    rows = _rows(tau, z, nu2, [1, 3])
     for q in (1, 3):
-        out = _longest(tau, z, q, nu2)
+        out = _longest(tau, q, rows[q])
         assert (out["degree"] == q).all()
         for j in range(0, K, 7):
             H = int(out["half"][j])

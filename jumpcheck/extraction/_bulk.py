@@ -47,7 +47,9 @@ import numpy as np
 from .._types import Document
 from . import _adapt
 from ._fit import (
+    Abscissae,
     TimeWeights,
+    abscissae,
     evaluate_degrees,
     gather,
     groups,
@@ -69,17 +71,17 @@ def _fit_at(
     values: np.ndarray,
     frames: np.ndarray,
     idx: np.ndarray | None,
-    r: np.ndarray,
+    r: np.ndarray | Abscissae,
     at: np.ndarray,
     degree: int,
     orders: Iterable[int],
 ) -> dict[int, _Jet]:
     """Fits of ``values`` (m, n, c) in the frames ``frames`` (F,) at nodes ``idx`` (F, w)
-    (abscissae ``r``; ``idx`` None: the values are the window's already, (F, w, c)), of degree
-    ``degree`` and one more, evaluated at ``at`` (F, J): per order k, (value, stat, change to the
-    next degree)."""
+    (abscissae ``r``, or their :func:`abscissae`; ``idx`` None: the values are the window's
+    already, (F, w, c)), of degree ``degree`` and one more, evaluated at ``at`` (F, J): per order
+    k, (value, stat, change to the next degree)."""
     y = values if idx is None else gather(values, frames[:, None], idx)
-    top = min(degree + 1, r.shape[1] - 1)
+    top = min(degree + 1, y.shape[1] - 1)
     degree = min(degree, top)
     poly = polynomials(r, y, top)
     s2 = poly.s2()
@@ -274,8 +276,9 @@ def _chunk_jets(
         return sign**k * value, stat, sign**k * change
 
     jets: dict[str, _Jet] = {}
+    local = abscissae(r)  # the window's, for the fits of the shape and of the time derivatives
     if balance.shape:
-        shape = _fit_at(f.X, frames, idx, r, at, max(p, need), range(1, need + 1))
+        shape = _fit_at(f.X, frames, idx, local, at, max(p, need), range(1, need + 1))
         jets.update({_jet("X", 0, k): term(shape, k) for k in range(1, need + 1)})
     # the time derivatives, and from the time fit one degree higher: what their time
     # truncation may be
@@ -284,8 +287,8 @@ def _chunk_jets(
         source, order = (f.X_t, i - 1) if f.X_t is not None else (f.X, i)
         acc, acc_alt = node_time_derivative(f.t, source, frames, idx, half, time_degrees, order, weights[i])
         degree = max(p, 2, *orders)
-        rate = _fit_at(acc, frames, None, r, at, degree, orders)
-        rate_alt = _fit_at(acc_alt, frames, None, r, at, degree, orders)
+        rate = _fit_at(acc, frames, None, local, at, degree, orders)
+        rate_alt = _fit_at(acc_alt, frames, None, local, at, degree, orders)
         jets.update({_jet("X", i, k): term(rate, k) for k in orders})
         alt_jets.update({_jet("X", i, k): term(rate_alt, k) for k in orders})
     for name, orders in balance.scalars.items():

@@ -38,7 +38,17 @@ from .._types import Document
 from ..errors import JumpcheckError
 from . import _adapt, _layer
 from ._bulk import bulk_balance, bulk_momentum, time_weights
-from ._fit import Field, Polynomials, TimeDerivative, TimeWeights, gather, groups, polynomials
+from ._fit import (
+    Abscissae,
+    Field,
+    Polynomials,
+    TimeDerivative,
+    TimeWeights,
+    abscissae,
+    gather,
+    groups,
+    polynomials,
+)
 from ._recipes import Recipe, recipe_for
 from ._robust import Robust, place_outliers, robust_track
 from ._speed import Speed, rate
@@ -1528,21 +1538,27 @@ class _Chosen:
         gap: int,
         degree: int,
         data: np.ndarray | None = None,
+        local: Abscissae | None = None,
     ) -> Polynomials:
         """The degree-``degree`` fits of ``values`` over the windows ``idx`` (gap ``gap``) of the
-        frames ``use`` (rows of the candidates), from the cache where it holds them; ``data``: the
-        values read there, when they are already."""
+        frames ``use`` (rows of the candidates), from the cache where it holds them; ``data`` and
+        ``local``: the values read there and the windows' abscissae, when they are made already."""
         key = self._key(values, use, gap, idx.shape[1], degree)
         if self.cache is not None and key in self.cache:
             return self.cache[key]
-        sign = 1.0 if self.side == "plus" else -1.0
-        r = sign * (self.src.coords[idx] - self.s0[use, None])
+        if local is None:
+            local = abscissae(self._distance(use, idx))
         if data is None:
             data = gather(values, self.frames[use, None], idx - self.src.node0)
-        poly = polynomials(r, data, degree, residuals=False)
+        poly = polynomials(local, data, degree, residuals=False)
         if self.cache is not None:
             self.cache[key] = poly
         return poly
+
+    def _distance(self, use: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """The signed distances from s0 of the nodes ``idx`` of the frames ``use``."""
+        sign = 1.0 if self.side == "plus" else -1.0
+        return sign * (self.src.coords[idx] - self.s0[use, None])
 
     def _groups(self, only: np.ndarray | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
         """The frames (not missing; and in ``only``) of each chosen (gap, window, degree)."""
@@ -1579,14 +1595,20 @@ class _Chosen:
             chunks = [slice(a, a + step) for a in range(0, same.size, step)]
             keys = [self._key(values, same[c], g, w, p) for c in chunks]
             keys.append(self._key(values, same[ok], g, w, p + 1))
-            cached = self.cache is not None and all(key in self.cache for key in keys)
-            data = None if cached else gather(values, self.frames[same, None], idx - self.src.node0)
-            for c in chunks:
-                poly = self._fit(values, same[c], idx[c], g, p, None if data is None else data[c])
+            parts: list[tuple[np.ndarray | None, Abscissae | None]] = [(None, None)] * len(chunks)
+            kept: tuple[np.ndarray | None, Abscissae | None] = (None, None)
+            if not (self.cache is not None and all(key in self.cache for key in keys)):
+                # the group's values and abscissae, made once, in parts for each fit
+                data = gather(values, self.frames[same, None], idx - self.src.node0)
+                r = self._distance(same, idx)
+                local = abscissae(r)
+                parts = [(data[c], local.part(c, r[c])) for c in chunks]
+                kept = (data, local) if ok.all() else (data[ok], local.part(ok, r[ok]))
+            for c, part in zip(chunks, parts, strict=True):
+                poly = self._fit(values, same[c], idx[c], g, p, *part)
                 following[same[c]] = sign ** (k + 1) * poly.derivatives(k + 1)[:, p]
             if ok.any():
-                kept = data if data is None or ok.all() else data[ok]
-                poly = self._fit(values, same[ok], idx[ok], g, p + 1, kept)
+                poly = self._fit(values, same[ok], idx[ok], g, p + 1, *kept)
                 raised[same[ok]] = sign**k * poly.derivatives(k)[:, p + 1]
         return following, raised
 

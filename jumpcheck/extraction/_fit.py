@@ -231,6 +231,13 @@ class Abscissae:
     x: np.ndarray
     uniform: bool
 
+    def part(self, rows: slice | np.ndarray, r: np.ndarray) -> Abscissae:
+        """The abscissae of some of the windows (``r``, theirs): these rows' where every window has
+        the same points (so have some of them), else made from ``r``."""
+        if not (self.uniform and r.shape[0]):
+            return abscissae(r)
+        return Abscissae(self.centre[rows], self.half[rows], self.x[rows], True)
+
 
 def abscissae(r: np.ndarray) -> Abscissae:
     """The local variable of :func:`polynomials` for the windows ``r`` (F, w): made once, it

@@ -12,6 +12,7 @@ from jumpcheck.exact.fields import Fold, Helix, Lariat, frame, sample
 from jumpcheck.extraction import Settings, parse_frames, promised_order
 from jumpcheck.extraction._fit import (
     TimeDerivative,
+    abscissae,
     derivative_powers,
     evaluate,
     evaluate_degrees,
@@ -323,3 +324,21 @@ def test_evaluation_without_residuals_and_of_several_degrees_is_the_same(uniform
         value, variance = full.derivatives_and_variance(k, at[:, 0])
         np.testing.assert_array_equal(value, full.derivatives(k, at[:, 0]))
         np.testing.assert_array_equal(variance, full.variance_factor(k, at[:, 0]))
+
+
+@pytest.mark.parametrize("uniform", [True, False])
+def test_abscissae_made_once_serve_every_fit_and_part_of_the_windows(uniform):
+    rng = np.random.default_rng(34)
+    r, y = _windows(rng, F=9, w=10, c=2)
+    if uniform:
+        r = np.linspace(0.3, 1.2, 10) + 1e-3 * np.arange(9)[:, None]  # the same points in x
+    local = abscissae(r)
+    assert local.uniform == uniform
+    for degree in (1, 3):
+        a, b = polynomials(local, y, degree), polynomials(r, y, degree)
+        np.testing.assert_array_equal(a.coef, b.coef)
+        np.testing.assert_array_equal(a.sse, b.sse)
+    for rows in (slice(2, 6), np.arange(9) % 3 == 0):
+        part, alone = local.part(rows, r[rows]), abscissae(r[rows])
+        assert part.uniform == alone.uniform
+        np.testing.assert_array_equal(polynomials(part, y[rows], 2).coef, polynomials(alone, y[rows], 2).coef)

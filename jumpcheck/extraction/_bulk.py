@@ -38,7 +38,7 @@ second corner) has no residual (NaN).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, TypeAlias
 
@@ -48,6 +48,7 @@ from .._types import Document
 from . import _adapt
 from ._fit import (
     Abscissae,
+    TimeDerivative,
     TimeWeights,
     abscissae,
     evaluate_degrees,
@@ -156,13 +157,32 @@ def _jet(field: str, i: int, j: int) -> str:
     return field if i + j == 0 else f"{field}_{'t' * i}{'s' * j}"
 
 
-def time_weights(doc: Document, balance: Any, cfg: Any, frames: np.ndarray) -> dict[int, TimeWeights]:
+def time_weights(
+    doc: Document,
+    balance: Any,
+    cfg: Any,
+    frames: np.ndarray,
+    derived: Mapping[tuple[str, int], tuple[Any, Any]] | None = None,
+) -> dict[int, TimeWeights]:
     """Per time order of the balance's accelerations, the weights of the time fits (degrees
-    ``time_degree`` and one more) at ``frames``: one set for both sides of :func:`bulk_momentum`."""
+    ``time_degree`` and one more) at ``frames``: one set for both sides of :func:`bulk_momentum`.
+    ``derived``: per (field, order), time derivatives of the limits (:class:`._fit.TimeDerivative`,
+    of both degrees) whose weights, where they are these, are taken rather than made again."""
     f = doc.fields
-    degrees = (cfg.time_degree, cfg.time_degree + 1)
-    shift = 1 if f.X_t is not None else 0
-    return {i: time_weights_at(f.t, frames, cfg.time_window // 2, degrees, i - shift) for i in balance.rates}
+    half, degrees = cfg.time_window // 2, (cfg.time_degree, cfg.time_degree + 1)
+    out = {}
+    for i in balance.rates:
+        key = ("X_t", i - 1) if f.X_t is not None else ("X", i)
+        pair = (derived or {}).get(key, ())
+        if len(pair) == 2 and all(
+            isinstance(d, TimeDerivative) and d.t is f.t and (d.half, d.degree, d.order) == (half, q, key[1])
+            for d, q in zip(pair, degrees, strict=True)
+        ):
+            (idx, low), (_, high) = (d.weights_at(frames) for d in pair)
+            out[i] = (idx, [low, high])
+        else:
+            out[i] = time_weights_at(f.t, frames, half, degrees, key[1])
+    return out
 
 
 def bulk_momentum(

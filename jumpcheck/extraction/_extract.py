@@ -634,8 +634,15 @@ def _info(
     f = doc.fields
     m = f.t.shape[0]
     s0, speed, robust = placed.s0, placed.speed, placed.robust
-    # the bulk balance's time fits at the used frames, for both sides
-    weights = time_weights(doc, balance, cfg, frames)
+    # the bulk balance's time fits at the used frames, for both sides (those of the limits' time
+    # derivatives where they are the same)
+    derived = {
+        lim["source"]: (lim["fits"].src.values, lim["fits"].src.alt)
+        for side in limits.values()
+        for lim in side.values()
+        if "fits" in lim
+    }
+    weights = time_weights(doc, balance, cfg, frames, derived)
     return {
         "from": "fields",
         "body": doc.body,

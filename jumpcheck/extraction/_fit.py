@@ -431,12 +431,19 @@ class TimeDerivative:
         self.A = A
         self.shape: tuple[int, ...] = tuple(A.shape)
         self.ndim = 3
+        self.t, self.half, self.degree, self.order = t, half, degree, order
         frames = np.arange(m)
         self._idx, weights = time_weights_at(t, frames, half, (degree,), order)
         self._weights = weights
         length = 2 * half + 1
         # where the stored derivative is NaN: no window fits; unshifted, also the ends' frames
         self._nan = np.full(m, m < length) if shifted else (frames < half) | (frames >= m - half)
+
+    def weights_at(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Its time windows at ``frames`` and its weights there (:func:`time_weights_at`, made for
+        every frame of the record: each frame's are its own)."""
+        weights = self._weights[0]
+        return self._idx[frames], None if weights is None else weights[frames]
 
     def _read(self, frames: np.ndarray, nodes: np.ndarray) -> np.ndarray:
         """At ``frames`` (F,) and, in each, ``nodes`` (F, J): (F, J, c), from the rows of the

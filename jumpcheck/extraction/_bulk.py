@@ -38,7 +38,7 @@ second corner) has no residual (NaN).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, TypeAlias
 
@@ -46,7 +46,18 @@ import numpy as np
 
 from .._types import Document
 from . import _adapt
-from ._fit import evaluate, node_time_derivative, polynomials
+from ._fit import (
+    Abscissae,
+    TimeDerivative,
+    TimeWeights,
+    abscissae,
+    evaluate_degrees,
+    gather,
+    groups,
+    node_time_derivative,
+    polynomials,
+    time_weights_at,
+)
 
 #: a fitted derivative: its value, statistical standard error and change with one more degree
 _Jet: TypeAlias = tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -59,24 +70,25 @@ FRAMES = 256
 
 def _fit_at(
     values: np.ndarray,
+    frames: np.ndarray,
     idx: np.ndarray | None,
-    r: np.ndarray,
+    r: np.ndarray | Abscissae,
     at: np.ndarray,
     degree: int,
     orders: Iterable[int],
 ) -> dict[int, _Jet]:
-    """Fits of ``values`` (F, n, c) at nodes ``idx`` (F, w) (abscissae ``r``; ``idx`` None: the
-    values are the window's already), of degree ``degree`` and one more, evaluated at ``at``
-    (F, J): per order k, (value, stat, change to the next degree)."""
-    y = values if idx is None else np.take_along_axis(values, idx[..., None], axis=1)
-    top = min(degree + 1, r.shape[1] - 1)
+    """Fits of ``values`` (m, n, c) in the frames ``frames`` (F,) at nodes ``idx`` (F, w)
+    (abscissae ``r``, or their :func:`abscissae`; ``idx`` None: the values are the window's
+    already, (F, w, c)), of degree ``degree`` and one more, evaluated at ``at`` (F, J): per order
+    k, (value, stat, change to the next degree)."""
+    y = values if idx is None else gather(values, frames[:, None], idx)
+    top = min(degree + 1, y.shape[1] - 1)
     degree = min(degree, top)
     poly = polynomials(r, y, top)
     s2 = poly.s2()
     out = {}
     for k in orders:
-        low, var = evaluate(poly, k, at, degree)
-        high, _ = evaluate(poly, k, at, top)
+        (low, var), (high, _) = evaluate_degrees(poly, k, at, (degree, top))
         out[k] = (low, np.sqrt(var[..., None] * s2[:, None, degree]), high - low)
     return out
 
@@ -145,6 +157,34 @@ def _jet(field: str, i: int, j: int) -> str:
     return field if i + j == 0 else f"{field}_{'t' * i}{'s' * j}"
 
 
+def time_weights(
+    doc: Document,
+    balance: Any,
+    cfg: Any,
+    frames: np.ndarray,
+    derived: Mapping[tuple[str, int], tuple[Any, Any]] | None = None,
+) -> dict[int, TimeWeights]:
+    """Per time order of the balance's accelerations, the weights of the time fits (degrees
+    ``time_degree`` and one more) at ``frames``: one set for both sides of :func:`bulk_momentum`.
+    ``derived``: per (field, order), time derivatives of the limits (:class:`._fit.TimeDerivative`,
+    of both degrees) whose weights, where they are these, are taken rather than made again."""
+    f = doc.fields
+    half, degrees = cfg.time_window // 2, (cfg.time_degree, cfg.time_degree + 1)
+    out = {}
+    for i in balance.rates:
+        key = ("X_t", i - 1) if f.X_t is not None else ("X", i)
+        pair = (derived or {}).get(key, ())
+        if len(pair) == 2 and all(
+            isinstance(d, TimeDerivative) and d.t is f.t and (d.half, d.degree, d.order) == (half, q, key[1])
+            for d, q in zip(pair, degrees, strict=True)
+        ):
+            (idx, low), (_, high) = (d.weights_at(frames) for d in pair)
+            out[i] = (idx, [low, high])
+        else:
+            out[i] = time_weights_at(f.t, frames, half, degrees, key[1])
+    return out
+
+
 def bulk_momentum(
     doc: Document,
     balance: Any,
@@ -155,13 +195,16 @@ def bulk_momentum(
     choice: Any,
     corner_all: Any,
     stop_all: Any,
+    weights: dict[int, TimeWeights] | None = None,
 ) -> dict[str, np.ndarray]:
     """The bulk momentum residual of one side at the used ``frames`` (``s0_all`` the track in every
     frame); ``balance`` is the body's (:func:`bulk_balance`); ``choice`` gives, per frame, the gap,
     window and degree of the tangent's fit (the ``X_s`` limit's choice); ``corner_all`` where the
     nearest second corner on this side is in every frame (:func:`._track.second_corners`),
-    ``stop_all`` where the side's adaptive windows end, short of it (±inf for given windows)."""
+    ``stop_all`` where the side's adaptive windows end, short of it (±inf for given windows);
+    ``weights`` the time fits' (:func:`time_weights`, made here when not given)."""
     f = doc.fields
+    weights = weights if weights is not None else time_weights(doc, balance, cfg, frames)
     sign = 1.0 if side == "plus" else -1.0
     half = cfg.time_window // 2
     # the nodes the discontinuity sweeps during each time window see it pass: the windows start
@@ -182,8 +225,7 @@ def bulk_momentum(
     # each frame's window, moved past the swept nodes, and how many of its nodes lie short of the
     # side's stop (a second corner, for adaptive windows): the balance is evaluated over those
     kept = np.zeros(F, dtype=int)
-    for g, w in np.unique(np.stack([gaps, widths]), axis=1).T:
-        use = np.flatnonzero((gaps == g) & (widths == w))
+    for (g, w), use in groups(np.stack([gaps, widths])):
         idx, fits = _adapt.windows(f.s, swept_lo[use], swept_hi[use], side, int(g), int(w))
         short = (sign * (stop_all[frames[use], None] - f.s[idx]) > 0).sum(axis=1)
         kept[use] = np.where(fits, short, 0)
@@ -191,16 +233,19 @@ def bulk_momentum(
     enough = kept >= np.maximum(degrees, need) + 3
     keys = np.stack([gaps, kept, degrees])
     time_degrees = (cfg.time_degree, cfg.time_degree + 1)
-    for g, w, p in np.unique(keys[:, enough], axis=1).T:
-        same = np.flatnonzero((gaps == g) & (kept == w) & (degrees == p))
+    for (g, w, p), same in groups(keys, enough):
         for start in range(0, same.size, FRAMES):  # memory bounded by chunks of frames
             use = same[start : start + FRAMES]
             idx, _ = _adapt.windows(f.s, swept_lo[use], swept_hi[use], side, int(g), int(w))
             r = sign * (f.s[idx] - s0[use, None])
             # the balance is evaluated at a few nodes spread over the window
             at = r[:, np.unique(np.linspace(0, idx.shape[1] - 1, POINTS).round().astype(int))]
+            rows = {
+                i: (frame_idx[use], [None if v is None else v[use] for v in wts])
+                for i, (frame_idx, wts) in weights.items()
+            }
             jets, alt_jets = _chunk_jets(
-                f, balance, frames[use], s0[use], idx, r, at, int(p), need, sign, half, time_degrees
+                f, balance, frames[use], s0[use], idx, r, at, int(p), need, sign, half, time_degrees, rows
             )
             total, node_scale, stat2, change = balance.evaluate(jets, params)
             # the balance's change when the time derivatives come from the higher time degree
@@ -238,29 +283,32 @@ def _chunk_jets(
     sign: float,
     half: int,
     time_degrees: tuple[int, int],
+    weights: dict[int, TimeWeights],
 ) -> tuple[dict[str, _Jet], dict[str, _Jet]]:
     """The fits that :func:`bulk_momentum` evaluates its balance on, for one chunk of ``frames``
     sharing a window (nodes ``idx`` at signed distances ``r`` from ``s0``, evaluated at ``at``)
     of fit degree ``p``: the jets of the shape, of the time derivatives and of the scalar fields,
-    and the time derivatives' jets from the time fit one degree higher (their time truncation)."""
+    and the time derivatives' jets from the time fit one degree higher (their time truncation;
+    ``weights``, per time order, the time fits' at these frames)."""
 
     def term(fits: dict[int, _Jet], k: int) -> _Jet:
         value, stat, change = fits[k]
         return sign**k * value, stat, sign**k * change
 
     jets: dict[str, _Jet] = {}
+    local = abscissae(r)  # the window's, for the fits of the shape and of the time derivatives
     if balance.shape:
-        shape = _fit_at(f.X[frames], idx, r, at, max(p, need), range(1, need + 1))
+        shape = _fit_at(f.X, frames, idx, local, at, max(p, need), range(1, need + 1))
         jets.update({_jet("X", 0, k): term(shape, k) for k in range(1, need + 1)})
     # the time derivatives, and from the time fit one degree higher: what their time
     # truncation may be
     alt_jets: dict[str, _Jet] = {}
     for i, orders in balance.rates.items():
         source, order = (f.X_t, i - 1) if f.X_t is not None else (f.X, i)
-        acc, acc_alt = node_time_derivative(f.t, source, frames, idx, half, time_degrees, order)
+        acc, acc_alt = node_time_derivative(f.t, source, frames, idx, half, time_degrees, order, weights[i])
         degree = max(p, 2, *orders)
-        rate = _fit_at(acc, None, r, at, degree, orders)
-        rate_alt = _fit_at(acc_alt, None, r, at, degree, orders)
+        rate = _fit_at(acc, frames, None, local, at, degree, orders)
+        rate_alt = _fit_at(acc_alt, frames, None, local, at, degree, orders)
         jets.update({_jet("X", i, k): term(rate, k) for k in orders})
         alt_jets.update({_jet("X", i, k): term(rate_alt, k) for k in orders})
     for name, orders in balance.scalars.items():
@@ -274,7 +322,7 @@ def _chunk_jets(
         sidx = np.clip(first[:, None] + np.arange(count), 0, s_at.size - 1)
         rs = sign * (s_at[sidx] - s0[:, None])
         degree = min(max(2, max(orders) + 1), max(count - 2, 0))
-        scalar = _fit_at(values[frames][:, :, None], sidx, rs, at, degree, orders)
+        scalar = _fit_at(values[:, :, None], frames, sidx, rs, at, degree, orders)
         jets.update({_jet(name, 0, k): term(scalar, k) for k in orders})
     return jets, alt_jets
 

@@ -37,8 +37,18 @@ import numpy as np
 from .._types import Document
 from ..errors import JumpcheckError
 from . import _adapt, _layer
-from ._bulk import bulk_balance, bulk_momentum
-from ._fit import Field, TimeDerivative, polynomials
+from ._bulk import bulk_balance, bulk_momentum, time_weights
+from ._fit import (
+    Abscissae,
+    Field,
+    Polynomials,
+    TimeDerivative,
+    TimeWeights,
+    abscissae,
+    gather,
+    groups,
+    polynomials,
+)
 from ._recipes import Recipe, recipe_for
 from ._robust import Robust, place_outliers, robust_track
 from ._speed import Speed, rate
@@ -625,6 +635,15 @@ def _info(
     f = doc.fields
     m = f.t.shape[0]
     s0, speed, robust = placed.s0, placed.speed, placed.robust
+    # the bulk balance's time fits at the used frames, for both sides (those of the limits' time
+    # derivatives where they are the same)
+    derived = {
+        lim["source"]: (lim["fits"].src.values, lim["fits"].src.alt)
+        for side in limits.values()
+        for lim in side.values()
+        if "fits" in lim
+    }
+    weights = time_weights(doc, balance, cfg, frames, derived)
     return {
         "from": "fields",
         "body": doc.body,
@@ -655,7 +674,7 @@ def _info(
         },
         "bulk_momentum": {
             side: _bulk_record(
-                doc, balance, cfg, side, frames, s0, limits[side]["X_s"], ladder, corners, stops
+                doc, balance, cfg, side, frames, s0, limits[side]["X_s"], ladder, corners, stops, weights
             )
             for side in limits
         },
@@ -1241,6 +1260,9 @@ def _side(
                 block_id[sel],
                 least_gap,
             )
+    for rec in out.values():  # each limit's choices, joined over the chunks
+        rec.update({part: np.concatenate(rec[part]) for part in _CHOICE_PARTS})
+    caches = _shared_refits(out, plan)
     for name, (key, ks) in plan.items():
         _finish(
             out[name],
@@ -1257,8 +1279,27 @@ def _side(
             cfg,
             block_id,
             correlations,
+            caches.pop(name, None),
         )
+        out[name]["fits"].cache = None  # (the refits go with the last limit that shares them)
     return out
+
+
+def _shared_refits(out: dict[str, dict[str, Any]], plan: _Plan) -> dict[str, dict[Any, Polynomials]]:
+    """Per limit that made the same choices in every frame as another limit of its source (with
+    every setting given, all of them do): the cache of refits they share (:class:`_Chosen`), so
+    that each refit is made once. Limits that chose otherwise keep no refits (memory)."""
+    alike: dict[tuple[Any, ...], list[str]] = {}
+    for name, (key, _) in plan.items():
+        rec = out[name]
+        choice = tuple(rec[part].tobytes() for part in ("gap", "window", "degree", "missing"))
+        alike.setdefault((key, *choice), []).append(name)
+    caches: dict[str, dict[Any, Polynomials]] = {}
+    for names in alike.values():
+        if len(names) > 1:
+            shared: dict[Any, Polynomials] = {}
+            caches.update(dict.fromkeys(names, shared))
+    return caches
 
 
 #: what the choice gives per frame of a limit
@@ -1362,23 +1403,28 @@ def _finish(
     cfg: Settings,
     block_id: np.ndarray,
     correlations: bool,
+    cache: dict[Any, Polynomials] | None = None,
 ) -> None:
-    """One limit's record completed: its choices joined over the chunks, blended across blocks,
-    and δ with its parts (and, with ``correlations``, the correlation of a vector's error)."""
+    """One limit's record completed (its choices joined over the chunks): blended across blocks,
+    and δ with its parts (and, with ``correlations``, the correlation of a vector's error);
+    ``cache`` holds the refits it shares with limits of its source that chose alike."""
     nb = int(block_id[-1]) + 1
-    for part in _CHOICE_PARTS:
-        rec[part] = np.concatenate(rec[part])
     span = src.span or swept
     lo, hi = (span[0][candidates], span[1][candidates]) if src.swept else (s0, s0)
-    fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop)
+    fits = _Chosen(src, candidates, s0, lo, hi, side, ladder, rec, stop, cache)
     # the own block's choice in every frame; near a block's edges the estimate and its error
     # parts are blended with the neighbouring block's choice (a partition of unity), so that
     # the limit does not step where the choice changes
     own = rec["value"]
     if cfg.adaptive and nb > 1:
         _blend(rec, fits, ks, block_id)
-    # the uncertainty of s0 moves the limit by the next derivative times δs0
-    next_derivative = fits.derivative(ks + 1)
+    # the uncertainty of s0 moves the limit by the next derivative times δs0 (and a vector's
+    # truncation has the direction of the change to the next degree, from the same windows)
+    vector = correlations and rec["value"].shape[1] > 1
+    if vector:
+        next_derivative, raised = fits.next_and_raised(ks)
+    else:
+        next_derivative = fits.derivative(ks + 1)
     rec["track"] = np.abs(next_derivative) * ds0[:, None]
     rec["time"] = np.zeros_like(rec["value"])
     if src.swept:
@@ -1393,11 +1439,11 @@ def _finish(
         + rec["time"] ** 2
         + rec["track"] ** 2
     )
-    if correlations and rec["value"].shape[1] > 1:
+    if vector:
         # a vector's error has a direction: each part's, from samples of it (see _adapt.correlation)
         directions = {
             "noise": _centred_steps(rec["value"], block_id),
-            "truncation": fits.variant(ks, extra_degree=1) - own,
+            "truncation": raised - own,
             "plateau": _gap_change(fits, ks, own),
             "time": alt - own if src.swept else np.zeros_like(own),
             "track": next_derivative * ds0[:, None],
@@ -1502,7 +1548,11 @@ def _centred_steps(value: np.ndarray, block_id: np.ndarray) -> np.ndarray:
 
 
 class _Chosen:
-    """The chosen fit of one limit in every frame, refitted to evaluate it anywhere."""
+    """The chosen fit of one limit in every frame, refitted to evaluate it anywhere.
+
+    ``cache`` (shared, while their records are completed, by the limits of one source on one side
+    that chose alike: all of them, with every setting given; :func:`_shared_refits`) keeps each
+    refit by what it is fitted from (values, gap, window, degree and frames): they fit it once."""
 
     def __init__(
         self,
@@ -1515,6 +1565,7 @@ class _Chosen:
         ladder: _adapt.Ladder,
         rec: dict[str, Any],
         stop: np.ndarray | None = None,
+        cache: dict[Any, Polynomials] | None = None,
     ) -> None:
         self.src, self.frames, self.s0, self.lo, self.hi, self.side = src, frames, s0, lo, hi, side
         self.ladder = ladder
@@ -1523,24 +1574,93 @@ class _Chosen:
         self.window = np.array(ladder.windows)[rec["window"]]
         self.degree = np.array(ladder.degrees)[rec["degree"]]
         self.missing = rec["missing"]
+        self.cache = cache
+
+    @staticmethod
+    def _key(values: Field, use: np.ndarray, gap: int, width: int, degree: int) -> tuple[Any, ...]:
+        return (id(values), gap, width, degree, use.tobytes())
+
+    def _fit(
+        self,
+        values: Field,
+        use: np.ndarray,
+        idx: np.ndarray,
+        gap: int,
+        degree: int,
+        data: np.ndarray | None = None,
+        local: Abscissae | None = None,
+    ) -> Polynomials:
+        """The degree-``degree`` fits of ``values`` over the windows ``idx`` (gap ``gap``) of the
+        frames ``use`` (rows of the candidates), from the cache where it holds them; ``data`` and
+        ``local``: the values read there and the windows' abscissae, when they are made already."""
+        key = self._key(values, use, gap, idx.shape[1], degree)
+        if self.cache is not None and key in self.cache:
+            return self.cache[key]
+        if local is None:
+            local = abscissae(self._distance(use, idx))
+        if data is None:
+            data = gather(values, self.frames[use, None], idx - self.src.node0)
+        poly = polynomials(local, data, degree, residuals=False)
+        if self.cache is not None:
+            self.cache[key] = poly
+        return poly
+
+    def _distance(self, use: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """The signed distances from s0 of the nodes ``idx`` of the frames ``use``."""
+        sign = 1.0 if self.side == "plus" else -1.0
+        return sign * (self.src.coords[idx] - self.s0[use, None])
+
+    def _groups(self, only: np.ndarray | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The frames (not missing; and in ``only``) of each chosen (gap, window, degree)."""
+        mask = ~self.missing if only is None else ~self.missing & only
+        return groups(np.stack([self.gap, self.window, self.degree]), mask)
 
     def derivative(self, k: int, at: np.ndarray | None = None, values: Field | None = None) -> np.ndarray:
         """The k-th s-derivative of the chosen fit at ``s0 + at`` (default s0), (F, c)."""
         values = self.src.values if values is None else values
         sign = 1.0 if self.side == "plus" else -1.0
         out = np.full((self.frames.size, values.shape[2]), np.nan)
-        groups = np.stack([self.gap, self.window, self.degree])
-        for g, w, p in np.unique(groups[:, ~self.missing], axis=1).T:
-            same = np.flatnonzero((self.gap == g) & (self.window == w) & (self.degree == p) & ~self.missing)
+        for (g, w, p), same in self._groups():
             for start in range(0, same.size, CHUNK_FRAMES * 2):  # memory bounded by chunks of frames
                 use = same[start : start + CHUNK_FRAMES * 2]
                 lo, hi = self.lo[use], self.hi[use]
                 idx, _ = _adapt.windows(self.src.coords, lo, hi, self.side, int(g), int(w))
-                r = sign * (self.src.coords[idx] - self.s0[use, None])
-                poly = polynomials(r, values[self.frames[use, None], idx - self.src.node0], int(p))
+                poly = self._fit(values, use, idx, int(g), int(p))
                 where = None if at is None else sign * at[use]
                 out[use] = sign**k * poly.derivatives(k, where)[:, int(p)]
         return out
+
+    def next_and_raised(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """``derivative(k + 1)`` and ``variant(k, extra_degree=1)`` together: their fits share
+        each window, whose values are read once for both, (F, c) each."""
+        values = self.src.values
+        sign = 1.0 if self.side == "plus" else -1.0
+        step = CHUNK_FRAMES * 2  # derivative()'s chunks of frames, fitted alike
+        following, raised = (np.full((self.frames.size, values.shape[2]), np.nan) for _ in range(2))
+        for (g, w, p), same in self._groups():
+            g, w, p = int(g), int(w), int(p)
+            idx, ok = _adapt.windows(self.src.coords, self.lo[same], self.hi[same], self.side, g, w)
+            if self.stop is not None:
+                ok &= sign * (self.stop[same] - self.src.coords[idx[:, -1]]) > 0
+            chunks = [slice(a, a + step) for a in range(0, same.size, step)]
+            keys = [self._key(values, same[c], g, w, p) for c in chunks]
+            keys.append(self._key(values, same[ok], g, w, p + 1))
+            parts: list[tuple[np.ndarray | None, Abscissae | None]] = [(None, None)] * len(chunks)
+            kept: tuple[np.ndarray | None, Abscissae | None] = (None, None)
+            if not (self.cache is not None and all(key in self.cache for key in keys)):
+                # the group's values and abscissae, made once, in parts for each fit
+                data = gather(values, self.frames[same, None], idx - self.src.node0)
+                r = self._distance(same, idx)
+                local = abscissae(r)
+                parts = [(data[c], local.part(c, r[c])) for c in chunks]
+                kept = (data, local) if ok.all() else (data[ok], local.part(ok, r[ok]))
+            for c, part in zip(chunks, parts, strict=True):
+                poly = self._fit(values, same[c], idx[c], g, p, *part)
+                following[same[c]] = sign ** (k + 1) * poly.derivatives(k + 1)[:, p]
+            if ok.any():
+                poly = self._fit(values, same[ok], idx[ok], g, p + 1, *kept)
+                raised[same[ok]] = sign**k * poly.derivatives(k)[:, p + 1]
+        return following, raised
 
     def at(
         self, k: int, rows: np.ndarray, gap: np.ndarray, window: np.ndarray, degree: np.ndarray
@@ -1552,9 +1672,7 @@ class _Chosen:
         ladder = self.ladder
         gaps, widths, degrees = (np.array(v) for v in (ladder.gaps, ladder.windows, ladder.degrees))
         out = np.full((rows.size, values.shape[2]), np.nan)
-        groups = np.stack([gap, window, degree])
-        for g, w, p in np.unique(groups, axis=1).T:
-            pick = np.flatnonzero((gap == g) & (window == w) & (degree == p))
+        for (g, w, p), pick in groups(np.stack([gap, window, degree])):
             use = rows[pick]
             lo, hi = self.lo[use], self.hi[use]
             idx, ok = _adapt.windows(self.src.coords, lo, hi, self.side, int(gaps[g]), int(widths[w]))
@@ -1563,8 +1681,7 @@ class _Chosen:
             pick, use, idx = pick[ok], use[ok], idx[ok]
             if not use.size:
                 continue
-            r = sign * (self.src.coords[idx] - self.s0[use, None])
-            poly = polynomials(r, values[self.frames[use, None], idx - self.src.node0], int(degrees[p]))
+            poly = self._fit(values, use, idx, int(gaps[g]), int(degrees[p]))
             out[pick] = sign**k * poly.derivatives(k)[:, int(degrees[p])]
         return out
 
@@ -1578,13 +1695,10 @@ class _Chosen:
         sign = 1.0 if self.side == "plus" else -1.0
         gaps = np.array(self.ladder.gaps)
         out = np.full((self.frames.size, values.shape[2]), np.nan)
-        groups = np.stack([self.gap, self.window, self.degree])
-        for g, w, p in np.unique(groups[:, ~self.missing], axis=1).T:
+        for (g, w, p), use in self._groups(only):
             moved = int(np.searchsorted(gaps, g)) + gap_step
             if not 0 <= moved < gaps.size:
                 continue
-            chosen = (self.gap == g) & (self.window == w) & (self.degree == p) & ~self.missing
-            use = np.flatnonzero(chosen if only is None else chosen & only)
             gap = int(gaps[moved])
             idx, ok = _adapt.windows(self.src.coords, self.lo[use], self.hi[use], self.side, gap, int(w))
             if self.stop is not None:
@@ -1592,9 +1706,8 @@ class _Chosen:
             use, idx = use[ok], idx[ok]
             if not use.size:
                 continue
-            r = sign * (self.src.coords[idx] - self.s0[use, None])
             degree = int(p) + extra_degree
-            poly = polynomials(r, values[self.frames[use, None], idx - self.src.node0], degree)
+            poly = self._fit(values, use, idx, gap, degree)
             out[use] = sign**k * poly.derivatives(k)[:, degree]
         return out
 
@@ -1698,15 +1811,17 @@ def _bulk_record(
     ladder: _adapt.Ladder,
     corners: tuple[np.ndarray, np.ndarray],
     stops: dict[str, np.ndarray],
+    weights: dict[int, TimeWeights],
 ) -> dict[str, list[Any]]:
-    """The bulk momentum residual over the windows of the side's tangent, as plain lists."""
+    """The bulk momentum residual over the windows of the side's tangent, as plain lists
+    (``weights``: the time fits', :func:`._bulk.time_weights`)."""
     choice = (
         np.array(ladder.gaps)[tangent["gap"]],
         np.array(ladder.windows)[tangent["window"]],
         np.array(ladder.degrees)[tangent["degree"]],
     )
     corner = corners[0 if side == "plus" else 1]
-    bulk = bulk_momentum(doc, balance, cfg, side, frames, s0, choice, corner, stops[side])
+    bulk = bulk_momentum(doc, balance, cfg, side, frames, s0, choice, corner, stops[side], weights)
     return {k: v.tolist() for k, v in bulk.items()}
 
 

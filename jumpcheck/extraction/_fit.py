@@ -11,6 +11,7 @@ error is the residual scatter propagated through the least-squares weights.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -208,6 +209,11 @@ class Polynomials:
         """Variance of those derivatives per unit residual variance, (F, P+1)."""
         return np.cumsum(self._terms(k, at) ** 2, axis=1)
 
+    def derivatives_and_variance(self, k: int, at: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`derivatives` and :meth:`variance_factor` from one evaluation of the basis."""
+        terms = self._terms(k, at)
+        return np.cumsum(terms[:, :, None] * self.coef, axis=1), np.cumsum(terms**2, axis=1)
+
     def s2(self) -> np.ndarray:
         """Residual variance of the fit of each degree, (F, P+1, c) (NaN without degrees of freedom)."""
         dof = self.w - np.arange(self.degree + 1) - 1
@@ -215,30 +221,64 @@ class Polynomials:
             return np.where(dof[None, :, None] > 0, self.sse / np.maximum(dof, 1)[None, :, None], np.nan)
 
 
-def polynomials(r: np.ndarray, y: np.ndarray, degree: int) -> Polynomials:
-    """Fits of every degree up to ``degree`` of ``y`` (F, w, c) at abscissae ``r`` (F, w)."""
-    F, w = r.shape
+@dataclass(frozen=True)
+class Abscissae:
+    """Windows' abscissae ``r`` (F, w) in the local variable ``x = (r - centre) / half`` of
+    :class:`Polynomials`, and whether every window has the same points in x (a uniform grid)."""
+
+    centre: np.ndarray
+    half: np.ndarray
+    x: np.ndarray
+    uniform: bool
+
+    def part(self, rows: slice | np.ndarray, r: np.ndarray) -> Abscissae:
+        """The abscissae of some of the windows (``r``, theirs): these rows' where every window has
+        the same points (so have some of them), else made from ``r``."""
+        if not (self.uniform and r.shape[0]):
+            return abscissae(r)
+        return Abscissae(self.centre[rows], self.half[rows], self.x[rows], True)
+
+
+def abscissae(r: np.ndarray) -> Abscissae:
+    """The local variable of :func:`polynomials` for the windows ``r`` (F, w): made once, it
+    serves fits of several degrees or values over the same windows."""
     centre = 0.5 * (r[:, 0] + r[:, -1])
     half = 0.5 * (r[:, -1] - r[:, 0])
     half = np.where(half != 0, half, 1.0)
     x = (r - centre[:, None]) / half[:, None]
+    return Abscissae(centre, half, x, bool(r.shape[0] and np.ptp(x, axis=0).max() < 1e-9))
+
+
+def polynomials(
+    r: np.ndarray | Abscissae, y: np.ndarray, degree: int, *, residuals: bool = True
+) -> Polynomials:
+    """Fits of every degree up to ``degree`` of ``y`` (F, w, c) at abscissae ``r`` (F, w) (or
+    their :func:`abscissae`).
+
+    Without ``residuals`` the residual sums are not computed (``sse`` is NaN): for fits that are
+    only evaluated, the coefficients alike, at half the cost."""
+    local = r if isinstance(r, Abscissae) else abscissae(r)
+    centre, half, x = local.centre, local.half, local.x
+    F, w = x.shape
     P = min(degree, w - 1)
-    if F and np.ptp(x, axis=0).max() < 1e-9:
+    if local.uniform:
         # a uniform grid: the same points in every window, one factorisation for all
         Q, R = np.linalg.qr(vander(x[0], P))
         basis = np.linalg.inv(R)
         coef = np.matmul(Q.T, y)
-        fitted = np.matmul(Q, coef)
     else:
         Q, R = np.linalg.qr(vander(x, P))
         basis = np.linalg.inv(R)
         coef = np.matmul(np.swapaxes(Q, 1, 2), y)
+    if residuals:
         fitted = np.matmul(Q, coef)
-    np.subtract(y, fitted, out=fitted)
-    top = np.einsum("fwc,fwc->fc", fitted, fitted)
-    # lower degrees leave out the higher terms: the residual grows by their squares (no cancellation)
-    tail = np.cumsum((coef**2)[:, ::-1], axis=1)[:, ::-1]
-    sse = top[:, None] + np.concatenate([tail[:, 1:], np.zeros_like(tail[:, :1])], axis=1)
+        np.subtract(y, fitted, out=fitted)
+        top = np.einsum("fwc,fwc->fc", fitted, fitted)
+        # lower degrees leave out the higher terms: the residual grows by their squares (no cancellation)
+        tail = np.cumsum((coef**2)[:, ::-1], axis=1)[:, ::-1]
+        sse = top[:, None] + np.concatenate([tail[:, 1:], np.zeros_like(tail[:, :1])], axis=1)
+    else:
+        sse = np.broadcast_to(np.nan, coef.shape)
     if P < degree:
         pad = degree - P
         coef = np.concatenate([coef, np.zeros((F, pad, y.shape[2]))], axis=1)
@@ -252,21 +292,64 @@ def polynomials(r: np.ndarray, y: np.ndarray, degree: int) -> Polynomials:
 def evaluate(poly: Polynomials, k: int, r: np.ndarray, degree: int) -> tuple[np.ndarray, np.ndarray]:
     """The k-th r-derivative of the degree-``degree`` fit at many points ``r`` (F, J) of each window:
     the values (F, J, c) and their variance per unit residual variance (F, J)."""
+    return evaluate_degrees(poly, k, r, (degree,))[0]
+
+
+def evaluate_degrees(
+    poly: Polynomials, k: int, r: np.ndarray, degrees: Sequence[int]
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """:func:`evaluate` for each of ``degrees``, the basis evaluated at ``r`` once for all."""
     P = poly.degree
     x = (r - poly.centre[:, None]) / poly.half[:, None]
     powers = derivative_powers(x, P, k)
     if poly.basis.ndim == 2:
-        terms = powers @ poly.basis
+        every = powers @ poly.basis
     else:
-        terms = np.einsum("fjm,fmi->fji", powers, poly.basis)
-    terms = terms[..., : degree + 1] / poly.half[:, None, None] ** k
-    value = np.einsum("fji,fic->fjc", terms, poly.coef[:, : degree + 1])
-    return value, (terms**2).sum(axis=-1)
+        every = np.einsum("fjm,fmi->fji", powers, poly.basis)
+    out = []
+    for degree in degrees:
+        terms = every[..., : degree + 1] / poly.half[:, None, None] ** k
+        value = np.einsum("fji,fic->fjc", terms, poly.coef[:, : degree + 1])
+        out.append((value, (terms**2).sum(axis=-1)))
+    return out
 
 
-def _time_weights_at(
+def groups(keys: np.ndarray, mask: np.ndarray | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The distinct columns of the integer ``keys`` (K, F) among the columns ``mask`` (default
+    all), in lexicographic order, each with its columns in increasing order: what
+    ``np.unique(keys[:, mask], axis=1)`` and a mask per column give, by one sort of F columns."""
+    keys = np.asarray(keys)
+    cols = np.arange(keys.shape[1]) if mask is None else np.flatnonzero(mask)
+    if not cols.size:
+        return []
+    order = cols[np.lexsort(keys[::-1][:, cols])]  # stable: each group's columns stay increasing
+    ordered = keys[:, order]
+    cut = np.flatnonzero((ordered[:, 1:] != ordered[:, :-1]).any(axis=0)) + 1
+    bounds = zip(np.concatenate([[0], cut]), np.concatenate([cut, [order.size]]), strict=True)
+    return [(ordered[:, a], order[a:b]) for a, b in bounds]
+
+
+def gather(A: Any, frames: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+    """``A[frames, nodes]`` of a node field (m, n, c) at broadcasting integer arrays of frames and
+    nodes (within range). A stored, C-contiguous record is read as m n records of c values each,
+    by one flat index array (not two broadcast ones, nor c values one by one): the same values,
+    read about three times faster."""
+    if not (isinstance(A, np.ndarray) and A.ndim == 3 and A.flags.c_contiguous and A.size):
+        return np.asarray(A[frames, nodes])
+    m, n, c = A.shape
+    records = A.reshape(m * n, c).view(np.dtype((np.void, c * A.itemsize))).reshape(m * n)
+    index = frames * n + nodes
+    return np.take(records, index).view(A.dtype).reshape(*index.shape, c)
+
+
+#: the time windows of some frames and, per degree, the weights of a derivative over them
+#: (:func:`time_weights_at`)
+TimeWeights = tuple[np.ndarray, list[np.ndarray | None]]
+
+
+def time_weights_at(
     t: np.ndarray, frames: np.ndarray, half: int, degrees: tuple[int, ...], order: int
-) -> tuple[np.ndarray, list[np.ndarray | None]]:
+) -> TimeWeights:
     """The frames of each of ``frames``' time windows (F, w) (centred where they fit, shifted
     inwards at the record's ends) and, per degree, the weights of the ``order``-th derivative at
     the frame over them (F, w), None where the degree is below the order (the derivative is 0)."""
@@ -297,7 +380,7 @@ RUN = 4
 def _apply_weights(
     A: np.ndarray, idx: np.ndarray, weights: list[np.ndarray | None], nodes: np.ndarray, rows: int = 0
 ) -> list[np.ndarray]:
-    """Per weights of :func:`_time_weights_at`, the weighted sums over the time windows ``idx``
+    """Per weights of :func:`time_weights_at`, the weighted sums over the time windows ``idx``
     (F, w) of ``A`` (m, n, c) at the nodes ``nodes`` (F, J): (F, J, c) each (zero for None); the
     histories are gathered in chunks of ``rows`` frames (default: within HISTORY_BUDGET)."""
     F, J = nodes.shape
@@ -306,7 +389,7 @@ def _apply_weights(
     outs = [np.zeros((F, J, c)) if wt is None else np.empty((F, J, c)) for wt in weights]
     for a in range(0, F, rows):  # chunks of frames: a loop over blocks, not samples
         b = slice(a, a + rows)
-        history = A[idx[b][:, :, None], nodes[b][:, None, :]]
+        history = gather(A, idx[b][:, :, None], nodes[b][:, None, :])
         for wt, out in zip(weights, outs, strict=True):
             if wt is not None:
                 out[b] = np.einsum("fl,fljc->fjc", wt[b], history)
@@ -321,15 +404,17 @@ def node_time_derivative(
     half: int,
     degree: int | tuple[int, ...],
     order: int,
+    weights: TimeWeights | None = None,
 ) -> np.ndarray | tuple[np.ndarray, ...]:
     """The ``order``-th time derivative of ``A`` (m, n, c) at ``frames`` (F,) and, in each, the
     nodes ``nodes`` (F, J): a polynomial of ``degree`` over ``2 half + 1`` frames at fixed node,
     centred where it fits and shifted inwards at the record's ends (so that every frame has one).
     Returns (F, J, c); the histories are gathered in chunks of frames. ``degree`` may be a tuple
-    of degrees: then a tuple of results, from one gathering of the histories."""
+    of degrees: then a tuple of results, from one gathering of the histories. ``weights``: those of
+    :func:`time_weights_at` for these frames, when they are known already."""
     degrees = degree if isinstance(degree, tuple) else (degree,)
-    idx, weights = _time_weights_at(t, frames, half, degrees, order)
-    outs = _apply_weights(A, idx, weights, nodes, rows=256)
+    idx, wts = weights if weights is not None else time_weights_at(t, frames, half, degrees, order)
+    outs = _apply_weights(A, idx, wts, nodes, rows=256)
     return tuple(outs) if isinstance(degree, tuple) else outs[0]
 
 
@@ -346,12 +431,19 @@ class TimeDerivative:
         self.A = A
         self.shape: tuple[int, ...] = tuple(A.shape)
         self.ndim = 3
+        self.t, self.half, self.degree, self.order = t, half, degree, order
         frames = np.arange(m)
-        self._idx, weights = _time_weights_at(t, frames, half, (degree,), order)
+        self._idx, weights = time_weights_at(t, frames, half, (degree,), order)
         self._weights = weights
         length = 2 * half + 1
         # where the stored derivative is NaN: no window fits; unshifted, also the ends' frames
         self._nan = np.full(m, m < length) if shifted else (frames < half) | (frames >= m - half)
+
+    def weights_at(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Its time windows at ``frames`` and its weights there (:func:`time_weights_at`, made for
+        every frame of the record: each frame's are its own)."""
+        weights = self._weights[0]
+        return self._idx[frames], None if weights is None else weights[frames]
 
     def _read(self, frames: np.ndarray, nodes: np.ndarray) -> np.ndarray:
         """At ``frames`` (F,) and, in each, ``nodes`` (F, J): (F, J, c), from the rows of the
@@ -361,7 +453,7 @@ class TimeDerivative:
             return np.empty((F, J, self.shape[2]))
         lo, hi = int(nodes.min()), int(nodes.max()) + 1
         unique, inverse = np.unique(frames, return_inverse=True)
-        out = self._rows(unique, lo, hi)[inverse.reshape(-1, 1), nodes - lo]
+        out = gather(self._rows(unique, lo, hi), inverse.reshape(-1, 1), nodes - lo)
         out[self._nan[frames]] = np.nan
         return out
 

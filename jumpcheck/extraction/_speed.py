@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from ._fit import Polynomials, polynomials, vander
+from ._fit import Abscissae, Polynomials, abscissae, polynomials, vander
 
 #: half-widths of the windows, in frames
 HALF_WIDTHS = (3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 90, 128, 181, 256, 362, 512, 724, 1024, 1448, 2048)
@@ -125,7 +125,8 @@ def rate(
     floor = (1e-13 * max(np.max(np.abs(z)), np.ptp(tau) * 1e-300)) ** 2
     nu2 = max(nu2, floor) * RESOLUTION**2
 
-    fits = [_longest(tau, z, q, nu2) for q in DEGREES if K >= q + 2]
+    rows = _rows(tau, z, nu2, [q for q in DEGREES if K >= q + 2])
+    fits = [_longest(tau, q, rows[q]) for q in rows]
     table = {k: np.stack([fit[k] for fit in fits]) for k in fits[0]}
     # the degree whose passing window is longest; of several, the lowest (Occam's razor: a higher
     # degree is kept only when the lower cannot fit as long a stretch), unless none passes more
@@ -149,10 +150,41 @@ def rate(
     return Speed(s0_dot, delta, fit, fit_delta, half, degree, noise, s0_ddot, ddelta)
 
 
-def _window_row(tau: np.ndarray, z: np.ndarray, q: int, nu2: float, H: int) -> dict[str, Any]:
-    """One half-width ``H`` of :func:`_longest`: per frame, the degree-q fit of its window (the
-    distinct windows fitted once each), the residual test, and the slope, value, curvature and
-    their uncertainties and truncations."""
+@dataclass(frozen=True)
+class _Row:
+    """One half-width ``H`` of :func:`_longest` for degree ``q``: the fits (up to degree ``top``)
+    of its distinct windows, each frame's window (``slot``) and the windows' starts in time
+    (``origin``), their residual variance and its inflation for correlation, and per frame
+    whether its window passes the residual test."""
+
+    H: int
+    q: int
+    top: int
+    poly: Polynomials
+    slot: np.ndarray
+    origin: np.ndarray
+    s2: np.ndarray
+    inflate: np.ndarray
+    passes: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Windows:
+    """The windows of one half-width ``H`` of the track's fits, shared by the degrees: the distinct
+    windows (their frames ``idx``, start times ``origin`` and times from there ``r``, with their
+    local variable, and the track there ``y``) and each frame's window (``slot``)."""
+
+    H: int
+    slot: np.ndarray
+    idx: np.ndarray
+    origin: np.ndarray
+    r: np.ndarray
+    local: Abscissae
+    y: np.ndarray
+
+
+def _windows(tau: np.ndarray, z: np.ndarray, H: int) -> _Windows:
+    """The windows of half-width ``H`` (:class:`_Windows`), shifted inwards at the record's ends."""
     K = tau.size
     w = min(2 * H + 1, K)
     # the distinct windows (shifted inwards at the record's ends) are fitted once each ...
@@ -162,70 +194,103 @@ def _window_row(tau: np.ndarray, z: np.ndarray, q: int, nu2: float, H: int) -> d
     distinct = min(256, max(16, WINDOW_BUDGET // w))
     thin = max(1, (K - w + 1) // distinct)
     start = np.minimum((start // thin) * thin, K - w)
-    starts = np.unique(start)
-    slot = np.searchsorted(starts, start)
+    # (the starts increase with the frame: their distinct values are where they change)
+    new = np.concatenate([[True], start[1:] != start[:-1]])
+    starts = start[new]
     idx = starts[:, None] + np.arange(w)
-    top = min(q + 2, w - 1)
     origin = tau[idx[:, 0]]
     r = tau[idx] - origin[:, None]
-    poly = polynomials(r, z[idx][..., None], top)
+    return _Windows(H, np.cumsum(new) - 1, idx, origin, r, abscissae(r), z[idx][..., None])
+
+
+def _rows(tau: np.ndarray, z: np.ndarray, nu2: float, degrees: list[int]) -> dict[int, list[_Row]]:
+    """Per degree q, the rows of :func:`_longest` (one per half-width of the ladder whose windows
+    hold q + 2 frames), each half-width's windows made once for every degree."""
+    K = tau.size
+    rows: dict[int, list[_Row]] = {q: [] for q in degrees}
+    for H in sorted({min(H, int(np.ceil((K - 1) / 2))) for H in HALF_WIDTHS}):
+        windows = _windows(tau, z, H)
+        for q in degrees:
+            if windows.idx.shape[1] >= q + 2:
+                rows[q].append(_window_row(windows, z, q, nu2))
+    return rows
+
+
+def _window_row(win: _Windows, z: np.ndarray, q: int, nu2: float) -> _Row:
+    """One half-width of :func:`_longest`: per frame, the degree-q fit of its window (the distinct
+    windows ``win`` fitted once each) and the residual test."""
+    w = win.idx.shape[1]
+    top = min(q + 2, w - 1)
+    poly = polynomials(win.local, win.y, top)
     sse = poly.sse[:, q, 0]
     dof = w - q - 1
     s2 = np.maximum(sse / max(dof, 1), nu2)
     # the residuals' correlation changes slowly with the window's start: a few windows tell it
-    stride = max(1, starts.size // 32)
-    some = np.arange(0, starts.size, stride)
-    resid = z[idx[some]] - _values(_at(poly, some), r[some], q)
+    count = win.idx.shape[0]
+    stride = max(1, count // 32)
+    some = np.arange(0, count, stride)
+    resid = z[win.idx[some]] - _values(_at(poly, some), win.r[some], q)
     rho = np.maximum(_lag1(resid), 0.0) if dof > 2 else np.zeros(some.size)
-    rho = rho[np.minimum(np.arange(starts.size) // stride, some.size - 1)]
+    rho = rho[np.minimum(np.arange(count) // stride, some.size - 1)]
     inflate = np.sqrt((1 + rho) / (1 - rho))
-    passes = sse <= nu2 * (dof + 3 * np.sqrt(2 * max(dof, 1))) if dof > 0 else np.ones(starts.size, bool)
-    # ... and evaluated at each frame of the record that uses them
-    at = tau - origin[slot]
-    one = _at(poly, slot)
-    slope = one.derivatives(1, at)[:, :, 0]
-    var1 = one.variance_factor(1, at)
-    s2, inflate = s2[slot], inflate[slot]
+    passes = sse <= nu2 * (dof + 3 * np.sqrt(2 * max(dof, 1))) if dof > 0 else np.ones(count, bool)
+    # ... and evaluated at the frames of the record that keep them (:func:`_evaluate_row`)
+    return _Row(win.H, q, top, poly, win.slot, win.origin, s2, inflate, passes[win.slot])
+
+
+def _evaluate_row(row: _Row, tau: np.ndarray, frames: np.ndarray) -> dict[str, np.ndarray]:
+    """The fits of ``row`` evaluated at the ``frames`` (indices into ``tau``) that keep its window:
+    the slope, value, curvature and their uncertainties and truncations."""
+    q, top, slot = row.q, row.top, row.slot[frames]
+    at = tau[frames] - row.origin[slot]
+    one = _at(row.poly, slot)
+    # per order, the fits' derivatives at each frame and their variance factors, from the
+    # basis evaluated there once
+    (value, var0), (slope, var1), (curv, var2) = (one.derivatives_and_variance(k, at) for k in range(3))
+    value, slope, curv = value[:, :, 0], slope[:, :, 0], curv[:, :, 0]
+    s2, inflate = row.s2[slot], row.inflate[slot]
     sd = np.sqrt(s2 * var1[:, q]) * inflate
     # the change to degree q + 2, less its own noise: what degree q leaves out
     change2 = (slope[:, top] - slope[:, q]) ** 2 - s2 * (var1[:, top] - var1[:, q]) * inflate**2
     # s0_ddot from the same fit (zero for a line), its truncation estimated the same way
-    curv, var2 = one.derivatives(2, at)[:, :, 0], one.variance_factor(2, at)
     curv_change2 = (curv[:, top] - curv[:, q]) ** 2 - s2 * (var2[:, top] - var2[:, q]) * inflate**2
+    none = np.zeros(frames.size)
     return {
-        "H": H,
         "slope": slope[:, q],
-        "value": one.derivatives(0, at)[:, q, 0],
+        "value": value[:, q],
         "sd": sd,
-        "sd_value": np.sqrt(s2 * one.variance_factor(0, at)[:, q]) * inflate,
+        "sd_value": np.sqrt(s2 * var0[:, q]) * inflate,
         # (never below half the change: what a smooth track's misfit hides is no noise)
         "truncation": np.sqrt(np.maximum(change2, 0.25 * (slope[:, top] - slope[:, q]) ** 2))
         if top > q
-        else np.zeros(K),
-        "passes": passes[slot],
+        else none,
         "curvature": curv[:, q],
         "curvature_sd": np.sqrt(s2 * var2[:, q]) * inflate,
         "curvature_truncation": np.sqrt(np.maximum(curv_change2, 0.25 * (curv[:, top] - curv[:, q]) ** 2))
         if top > q
-        else np.zeros(K),
+        else none,
     }
 
 
-def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np.ndarray]:
+def _longest(tau: np.ndarray, q: int, rows: list[_Row]) -> dict[str, np.ndarray]:
     """For degree q: per frame, the longest window that passes the residual test (and every
-    shorter one does), with its slope, value and their uncertainties."""
+    shorter one does), with its slope, value and their uncertainties (``rows``: the half-widths'
+    fits of degree q, :func:`_rows`)."""
     K = tau.size
-    halves = sorted({min(H, int(np.ceil((K - 1) / 2))) for H in HALF_WIDTHS})
-    halves = [H for H in halves if min(2 * H + 1, K) >= q + 2]
-    rows = [_window_row(tau, z, q, nu2, H) for H in halves]
-    table = {k: np.stack([row[k] for row in rows]) for k in rows[0] if k != "H"}
-    passes = table["passes"]
+    halves = [row.H for row in rows]
+    passes = np.stack([row.passes for row in rows])
     passes[0] = True
     # the longest window that passes: a shorter one's slope follows a wobble of the track that
     # its own residuals cannot show
     pick = len(rows) - 1 - np.argmax(passes[::-1], axis=0)
-    cols = np.arange(K)
-    chosen = {k: v[pick, cols] for k, v in table.items()}
+    # each window's fits are evaluated at the frames that keep it only
+    chosen: dict[str, np.ndarray] = {}
+    for i, row in enumerate(rows):
+        frames = np.flatnonzero(pick == i)
+        if not frames.size:
+            continue
+        for k, v in _evaluate_row(row, tau, frames).items():
+            chosen.setdefault(k, np.empty(K))[frames] = v
     return {
         "slope": chosen["slope"],
         "delta": np.hypot(chosen["sd"], chosen["truncation"]),
@@ -233,7 +298,7 @@ def _longest(tau: np.ndarray, z: np.ndarray, q: int, nu2: float) -> dict[str, np
         "value_delta": chosen["sd_value"],
         "curvature": chosen["curvature"],
         "curvature_delta": np.hypot(chosen["curvature_sd"], chosen["curvature_truncation"]),
-        "half": np.array([row["H"] for row in rows])[pick],
+        "half": np.array(halves)[pick],
         "degree": np.full(K, q),
     }
 

@@ -48,8 +48,18 @@ class TrackResult:
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+    """``v / |v|`` along the last axis, 0 where ``|v|`` is 0 (or NaN)."""
+    # |v|² as np.linalg.norm sums it (the squares in component order, the same numbers), without
+    # its temporaries: a loop over the few components, not the samples
+    square = v * v
+    norm2 = square[..., 0].copy()
+    for i in range(1, v.shape[-1]):
+        norm2 += square[..., i]
+    norm = np.sqrt(norm2)[..., None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = v / norm
+    out[~(norm[..., 0] > 0)] = 0.0
+    return out
 
 
 def guess(s: np.ndarray, X: np.ndarray, kink_order: int) -> tuple[np.ndarray, np.ndarray]:
@@ -175,8 +185,10 @@ def corner_indicator(s: np.ndarray, X: np.ndarray, kink_order: int) -> np.ndarra
     if n <= 2 * k + 2:
         return out
     if kink_order == 1:
-        before = _unit(X[:, k:-k] - X[:, : -2 * k])
-        after = _unit(X[:, 2 * k :] - X[:, k:-k])
+        # the chords of k nodes from each node: the one after a node is the one before the node
+        # k further on (one chord array serves both)
+        chords = _unit(X[:, k:] - X[:, :-k])
+        before, after = chords[:, : n - 2 * k], chords[:, k:]
         cos = np.clip(np.einsum("mic,mic->mi", before, after), -1.0, 1.0)
         out[:, k:-k] = np.arccos(cos)
         return out

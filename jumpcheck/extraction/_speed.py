@@ -6,23 +6,22 @@ grows, where short local fits leave it in the slope. A track that
 accelerates needs shorter windows or higher degrees. In every frame, centred
 windows of ``2H + 1`` frames (``H`` on a geometric ladder up to the whole
 record; shifted inwards at the record's ends) and degrees ``q`` = 1, 3 and 5
-are fitted, and the longest window is kept that
-
-- passes a residual test: the residual sum of squares is what the noise of
-  ``s0`` explains, ``SSE / ν² ≤ dof + 3 sqrt(2 dof)``, with ``ν²`` the
-  frame-to-frame variance of the track from its third differences
-  (``var(Δ³ s0) = 20 ν²`` for independent errors); and
-- agrees with every shorter window of the same degree within ``3 σ`` of the
-  shorter one (Lepski's rule: a longer window may only be kept while it adds
-  no visible bias).
+are fitted, and the longest window is kept that passes a residual test: the
+residual sum of squares is what the noise of ``s0`` explains,
+``SSE / ν² ≤ dof + 3 sqrt(2 dof)``, with ``ν²`` the frame-to-frame variance
+of the track from its third differences (``var(Δ³ s0) = 20 ν²`` for
+independent errors), times ``RESOLUTION²``: a slow wobble of the track below
+that is not resolved as motion. A shorter window's slope would follow such a
+wobble, which its own residuals cannot show.
 
 Of the degrees, the one whose passing window is longest is kept, the lowest
 of several; where no degree passes more than the shortest window, the
-smallest uncertainty decides. ``σ`` is the
-slope's standard error from the residual variance (never below ``ν²``),
-inflated for correlated residuals by ``sqrt((1 + ρ) / (1 - ρ))``, ``ρ`` the
-residuals' lag-1 correlation; δ adds the largest disagreement with the
-shorter windows beyond their noise.
+smallest uncertainty decides. The slope's uncertainty is its standard error
+from the residual variance (never below ``ν²``), inflated for correlated
+residuals by ``sqrt((1 + ρ) / (1 - ρ))``, ``ρ`` the residuals' lag-1
+correlation, combined with its truncation: the change to the fit two degrees
+higher over the same window, less that change's own noise (never below half
+the change). ``s0_ddot`` comes from the same fit, its uncertainty the same way.
 """
 
 from __future__ import annotations
@@ -38,8 +37,6 @@ from ._fit import Abscissae, Polynomials, abscissae, polynomials, vander
 #: half-widths of the windows, in frames
 HALF_WIDTHS = (3, 4, 6, 8, 11, 16, 23, 32, 45, 64, 90, 128, 181, 256, 362, 512, 724, 1024, 1448, 2048)
 DEGREES = (1, 3, 5)
-#: disagreement allowed between windows, in standard errors of the shorter one
-KAPPA = 3.0
 #: a slow wobble of the track up to this many times its frame-to-frame noise is not resolved as motion
 RESOLUTION = 5.0
 
@@ -273,8 +270,8 @@ def _evaluate_row(row: _Row, tau: np.ndarray, frames: np.ndarray) -> dict[str, n
 
 
 def _longest(tau: np.ndarray, q: int, rows: list[_Row]) -> dict[str, np.ndarray]:
-    """For degree q: per frame, the longest window that passes the residual test (and every
-    shorter one does), with its slope, value and their uncertainties (``rows``: the half-widths'
+    """For degree q: per frame, the longest window that passes the residual test (the shortest
+    when none does), with its slope, value and their uncertainties (``rows``: the half-widths'
     fits of degree q, :func:`_rows`)."""
     K = tau.size
     halves = [row.H for row in rows]

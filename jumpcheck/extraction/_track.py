@@ -71,8 +71,6 @@ def guess(s: np.ndarray, X: np.ndarray, kink_order: int) -> tuple[np.ndarray, np
     single node that turns most."""
     if X.shape[1] > 4 * CHORD:
         node = np.argmax(corner_indicator(s, X, kink_order), axis=1)
-        if kink_order == 1:
-            return node - 1, node + 1
         return node - 1, node + 1
     if kink_order == 1:
         links = _unit(np.diff(X, axis=1))

@@ -1229,10 +1229,10 @@ def _side(
     # chunks of whole blocks keep the scan's memory bounded: the default ladder's 128 frames, or
     # as many more as a smaller ladder's fewer windows hold in the same memory (fewer calls)
     windows = len(ladder.gaps) * len(ladder.windows)
-    frames = min(
+    chunk_frames = min(
         CHUNK_FRAMES * len(_adapt.GAPS) * len(_adapt.WINDOWS) // windows, CHUNK_GROWTH * CHUNK_FRAMES
     )
-    per_chunk = max(1, frames // max(cfg.block, 1))
+    per_chunk = max(1, chunk_frames // max(cfg.block, 1))
     chunk_of = block_id // per_chunk
     shared = _shared(sources, plan)
     out: dict[str, dict[str, Any]] = {}

@@ -218,6 +218,9 @@ def read(
     names: _layout.Names | None = None,
 ) -> dict[str, Any]:
     """Read the Zarr store (a directory) at ``path``."""
+    # (before the block below: catch_warnings restores the filters it found, and the arrays'
+    # chunks are read, and Zarr's tasks of a failed one collected, after it)
+    _quiet_asyncio()
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

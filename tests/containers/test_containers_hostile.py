@@ -390,6 +390,32 @@ def _run(*args):
     return subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
 
 
+def test_the_filter_of_zarrs_left_behind_coroutines_outlives_the_read(tmp_path):
+    """When a chunk fails, Zarr leaves coroutines that a failed gather never started, and they
+    are collected later, at the latest at the interpreter's exit, where each would print "never
+    awaited" after the one-line error. The filter that keeps them quiet must outlive the read:
+    read() sets it before its own catch_warnings block, which restores the filters it found
+    (inside, the filter was dropped, and the warning came through when the collection was late)."""
+    from jumpcheck.containers import zarr as zarr_container
+
+    store = tmp_path / "doc.zarr"
+    write_tree(string_tree(), store)
+
+    def quiet() -> bool:
+        return any(
+            action == "ignore"
+            and category is RuntimeWarning
+            and "concurrent_map" in getattr(message, "pattern", "")
+            for action, message, category, *_ in warnings.filters
+        )
+
+    with warnings.catch_warnings():  # (the session's own filters stay as they are)
+        warnings.resetwarnings()
+        assert not quiet()
+        zarr_container.read(str(store), str(store))
+        assert quiet()
+
+
 def test_zarr_failures_are_one_line_without_asyncio_tracebacks(tmp_path):
     store = tmp_path / "doc.zarr"
     tree = _fold_tree()

@@ -729,7 +729,11 @@ def _limits(
     swept = _swept(s0, cfg)
     nodes = _reach(f.s, s0, cfg, ladder, selected)
     sources, plan = _sources(doc, recipe, cfg, second=correlations, nodes=nodes)
-    no_kink, no_time = _unplaced(sources, where, cfg, swept, selected)
+    # a source fitted off-centre at the record's ends: the interval its shifted windows sweep
+    sources = {
+        k: replace(v, span=_swept(s0, cfg, shifted=True)) if v.shifted else v for k, v in sources.items()
+    }
+    no_kink, no_time = _unplaced(sources, where, swept, selected)
     if only:
         sources, plan = _only(sources, plan, only)
     candidates = selected[~no_kink & ~no_time]
@@ -778,21 +782,14 @@ def _limits(
 
 
 def _unplaced(
-    sources: dict[_Key, _Source],
-    where: _Where,
-    cfg: Settings,
-    swept: tuple[np.ndarray, np.ndarray],
-    selected: np.ndarray,
+    sources: dict[_Key, _Source], where: _Where, swept: tuple[np.ndarray, np.ndarray], selected: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Of the ``selected`` frames, those where no discontinuity was found, and of the others those
-    whose time window does not fit (a time-derived field is NaN there: the fields are finite).
-    A source fitted off-centre at the record's ends is given, in place, the interval its shifted
-    windows sweep."""
+    whose time window does not fit (a time-derived field is NaN there: the fields are finite;
+    a shifted source's windows fit in every frame)."""
     time_ok = np.ones(where.s0.shape[0], dtype=bool)
-    for key, src in sources.items():
-        if src.shifted:
-            sources[key] = replace(src, span=_swept(where.s0, cfg, shifted=True))
-        elif src.swept:
+    for src in sources.values():
+        if src.swept and not src.shifted:
             time_ok &= np.isfinite(swept[0]) & np.isfinite(src.values[:, 0, 0])
     no_kink = ~where.found[selected]
     return no_kink, ~no_kink & ~time_ok[selected]
@@ -1120,12 +1117,12 @@ def _only(
     the same frames where a window fits) is left out; a limit fitted otherwise stays, for the
     frames it decides."""
 
-    def group(key: _Key) -> tuple[int, bool, bool]:
-        src = sources[key]
-        return id(src.coords), src.swept, src.shifted
-
-    wanted = {group(plan[name][0]) for name in names}
-    kept = {name: entry for name, entry in plan.items() if name in names or group(entry[0]) not in wanted}
+    wanted = {_fitted_with(sources[plan[name][0]]) for name in names}
+    kept = {
+        name: entry
+        for name, entry in plan.items()
+        if name in names or _fitted_with(sources[entry[0]]) not in wanted
+    }
     keys = {key for key, _ in kept.values()}
     return {key: src for key, src in sources.items() if key in keys}, kept
 
@@ -1313,13 +1310,19 @@ def _at_nodes(src: _Source, frames: np.ndarray, nodes: slice) -> np.ndarray:
     return src.values[frames, start:stop]
 
 
+def _fitted_with(src: _Source) -> tuple[int, bool, bool]:
+    """What the sources fitted together share (:func:`_shared`): the nodes, and whether the
+    windows start beyond the swept interval and are shifted at the record's ends."""
+    return id(src.coords), src.swept, src.shifted
+
+
 def _shared(sources: dict[_Key, _Source], plan: _Plan) -> list[_Group]:
     """The sources on the same nodes and windows (positions and given velocities), fitted
     together: per group (its first source, its keys, each key's slice of the components, the
     s-derivative orders wanted, and per order the components wanted)."""
     groups: dict[tuple[int, bool, bool], list[_Key]] = {}
     for key, src in sources.items():
-        groups.setdefault((id(src.coords), src.swept, src.shifted), []).append(key)
+        groups.setdefault(_fitted_with(src), []).append(key)
     shared = []
     for keys in groups.values():
         sizes = [sources[k].values.shape[2] for k in keys]

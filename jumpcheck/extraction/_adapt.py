@@ -699,10 +699,11 @@ def _apart2(
     return out
 
 
-def _criterion(arrays: _Blocked, part: slice, plateau2: np.ndarray) -> np.ndarray:
+def _criterion(arrays: _Blocked, own2: np.ndarray, plateau2: np.ndarray) -> np.ndarray:
     """The criterion of :func:`_choose_limit`, (G, W, D, nb): the root-sum-square of each
-    candidate's noise, truncation and ``plateau2`` per block (inf where it cannot be judged)."""
-    crit2 = (arrays.mean_noise2[..., part] + arrays.trunc2[..., part] + plateau2).sum(axis=-1)
+    candidate's noise and truncation ``own2`` and ``plateau2`` per block, over the limit's
+    components (inf where it cannot be judged)."""
+    crit2 = (own2 + plateau2).sum(axis=-1)
     return np.where(np.isfinite(crit2) & (arrays.n >= arrays.least), np.sqrt(np.abs(crit2)), np.inf)
 
 
@@ -738,7 +739,8 @@ def _choose_limit(
     frames = np.arange(F)
     pos = frames - block_id * B
     blocks = np.arange(nb)
-    own = own2[..., part].sum(axis=-1)
+    own2_part = own2[..., part]  # noise and truncation: the criterion but for the plateau
+    own = own2_part.sum(axis=-1)
     own = np.where(np.isfinite(own) & (n >= arrays.least), own, np.inf)
     (rw, rd), (R, Rm, Rs2, Rown) = _references(own, arrays, part, ladder)
     # each gap's plateau: its reference against the references of a few larger gaps
@@ -748,13 +750,13 @@ def _choose_limit(
     # Without it, the criterion is a bound from below, reached by each reference; a candidate
     # whose bound exceeds in every block the best reference's criterion is never a block's best,
     # and is left out unless some frame where the best does not fit would have picked it
-    low = _criterion(arrays, part, gap_plateau2)
+    low = _criterion(arrays, own2_part, gap_plateau2)
     keep = None if tables else (low <= low[np.arange(G)[:, None], rw, rd, blocks].min(axis=0)).any(axis=-1)
     plateau2 = gap_plateau2 + _apart2(arrays, part, (R, Rm, Rs2, Rown), keep)
-    ranking = _rank(_criterion(arrays, part, plateau2), valid, block_id)
+    ranking = _rank(_criterion(arrays, own2_part, plateau2), valid, block_id)
     if keep is not None and not _unchanged(ranking, low, keep, valid, block_id):
         plateau2 = gap_plateau2 + _apart2(arrays, part, (R, Rm, Rs2, Rown), None)
-        ranking = _rank(_criterion(arrays, part, plateau2), valid, block_id)
+        ranking = _rank(_criterion(arrays, own2_part, plateau2), valid, block_id)
     crit, ranked, (gi, wi, di), (bg, bw, bd) = ranking.crit, ranking.ranked, ranking.picks, ranking.best
     sums = np.nan_to_num(
         np.stack(

@@ -41,6 +41,7 @@ from ..formats._spec import Block, Field, as_tree, grid, validate
 from ..formats.sheet import DOCUMENT as SHEET
 from ..formats.sheet import PARAMS
 from ..tolerances import SYMMETRY_RTOL
+from ._fit import fit
 
 FIELDS = Block(
     "SheetFields",
@@ -714,27 +715,17 @@ def _limits(
 
 def track_rates(doc: Document, cfg: _Config, frames: np.ndarray) -> dict[str, np.ndarray]:
     """``lam0_dot`` and ``lam0_ddot`` (k, L, 2), ∂t and ∂t² of λ0 at fixed l, from a polynomial
-    of ``time_degree`` in t over each frame's time window, and their standard errors from the
-    fit's residuals."""
+    of ``time_degree`` in t over each frame's time window (:func:`._fit.fit`), and their standard
+    errors from the fit's residuals."""
     t, lam0 = doc.fields.t, doc.track.lam0
     windows = time_windows(t.shape[0], frames, cfg.time_window)
-    tau = t[windows] - t[frames][:, None]  # (k, T)
-    scale = float(np.max(np.abs(tau)))
-    V = (tau / scale)[..., None] ** np.arange(cfg.time_degree + 1)  # (k, T, q)
-    Y = lam0[windows].reshape(*windows.shape, -1)  # (k, T, L·2)
-    M = np.einsum("kta,ktb->kab", V, V)
-    inverse = np.linalg.inv(M)
-    coef = np.einsum("kab,ktb,kti->kai", inverse, V, Y)
-    r = Y - np.einsum("kta,kai->kti", V, coef)
-    dof = max(cfg.time_window - cfg.time_degree - 1, 1)
-    s2 = np.einsum("kti,kti->ki", r, r) / dof
-    stderr = np.sqrt(np.einsum("kaa->ka", inverse)[..., None] * s2[:, None, :])
+    fitted = fit(t[windows] - t[frames][:, None], lam0[windows].reshape(*windows.shape, -1), cfg.time_degree)
     shape = (frames.size, lam0.shape[1], 2)
     return {
-        "lam0_dot": (coef[:, 1] / scale).reshape(shape),
-        "lam0_ddot": (2 * coef[:, 2] / scale**2).reshape(shape),
-        "lam0_dot_delta": (stderr[:, 1] / scale).reshape(shape),
-        "lam0_ddot_delta": (2 * stderr[:, 2] / scale**2).reshape(shape),
+        "lam0_dot": fitted.derivative(1).reshape(shape),
+        "lam0_ddot": fitted.derivative(2).reshape(shape),
+        "lam0_dot_delta": fitted.stat_error(1).reshape(shape),
+        "lam0_ddot_delta": fitted.stat_error(2).reshape(shape),
     }
 
 

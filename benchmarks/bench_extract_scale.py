@@ -121,6 +121,13 @@ DEGREES, TOP = (1, 2, 3, 4), 5
 LADDER_CHUNK = 4 * BLOCK
 
 
+def ladder_windows() -> tuple[int, list[tuple[int, int]]]:
+    """The default ladder's reach in nodes (its largest gap + window) and the (gap, window) pairs
+    it fits: each gap within reach of its window, the pair within the reach."""
+    reach = max(g + w for g in GAPS for w in WINDOWS if g <= REACH * w)
+    return reach, [(g, w) for w in WINDOWS for g in GAPS if g <= REACH * w and g + w <= reach]
+
+
 def ladder_floor(doc) -> float:
     """The ladder's least (module docstring): every candidate's coefficients, values at the kink
     and one statistic per block of frames, in chunks of whole blocks of frames. Returns a sum of
@@ -129,12 +136,12 @@ def ladder_floor(doc) -> float:
     s, s0 = f.s, doc.track.s0
     m, h = s0.size, s[1] - s[0]
     k = np.searchsorted(s, s0)
-    reach = max(g + w for g in GAPS for w in WINDOWS if g <= REACH * w)
+    reach, fitted = ladder_windows()
     bases = {}
     for w in WINDOWS:
         half = 0.5 * (w - 1)
         Q, R = np.linalg.qr(vander((np.arange(w) - half) / half, TOP))
-        gaps = np.array([g for g in GAPS if g <= REACH * w and g + w <= reach])
+        gaps = np.array([g for g, width in fitted if width == w])
         bases[w] = (Q, np.linalg.inv(R), gaps, [d for d in DEGREES if w >= d + 3])
     total = 0.0
     for a in range(0, m - m % BLOCK, LADDER_CHUNK):  # chunks of whole blocks, not frames
@@ -230,8 +237,7 @@ def main() -> int:
     ):
         wall, cpu = ([a[c] / b[c] for a, b in zip(times[num], times[den], strict=True)] for c in (0, 1))
         print(f"  ratio {what:32s} {median_range(wall)}  {median_range(cpu)}  (no target)")
-    reach = max(g + w for g in GAPS for w in WINDOWS if g <= REACH * w)
-    fitted = [(g, w) for w in WINDOWS for g in GAPS if g <= REACH * w and g + w <= reach]
+    _, fitted = ladder_windows()
     print(
         f"  the default ladder: {len(fitted)} windows fitted per frame and side, reading "
         f"{sum(w for _, w in fitted)} node values per component (one fit: {WINDOW})"

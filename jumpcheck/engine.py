@@ -517,10 +517,6 @@ def declared_supplies(document: Document, options: Options) -> dict[str, np.ndar
     return _declared(for_document(document), document, options)
 
 
-def _wanted(check_id: str, options: Options) -> bool:
-    return _chosen(check_id, options.only, options.skip)
-
-
 def _chosen(check_id: str, only: frozenset[str], skip: frozenset[str]) -> bool:
     if only and check_id not in only:
         return False

@@ -22,6 +22,7 @@ from jumpcheck.exact.fields import Cayley, Lariat, Peel, sample
 from jumpcheck.extraction import _extract
 from jumpcheck.readers import read_tree
 from jumpcheck.writers import write_tree
+from tests.helpers import assert_same_tree
 
 
 def _bulk(tree, side):
@@ -98,10 +99,10 @@ def test_refits_and_time_weights_shared_between_limits_and_sides_change_nothing(
         return caches
 
     monkeypatch.setattr(_extract, "_shared_refits", counted)
-    together = json.dumps(extract(doc, settings).tree, sort_keys=True, default=repr)
+    together = extract(doc, settings).tree
     if settings is not None:  # every limit of a source chose alike: they share their refits
         assert min(shared) >= 2
     monkeypatch.setattr(_extract, "_shared_refits", lambda out, plan: {})
     monkeypatch.setattr(_extract, "time_weights", lambda *args: None)  # each side makes its own
-    alone = json.dumps(extract(doc, settings).tree, sort_keys=True, default=repr)
-    assert together == alone
+    alone = extract(doc, settings).tree
+    assert_same_tree(together, alone)

@@ -88,6 +88,51 @@ WORST_BOOSTED = 8
 _MASS_CHECKS = ("mass", "metric", "tip_mass")
 
 
+class _Folded(NamedTuple):
+    """Per sample, over a check's residual components (:func:`_fold`): the largest |r|, |r| /
+    scale and |r| / bound, where some residual or scale is not finite, and, with uncertainty
+    bands, (a band beyond the bound that holds its residual, a residual beyond the bound and its
+    band, every residual within the bound less its band)."""
+
+    r: np.ndarray
+    scaled: np.ndarray
+    ratio: np.ndarray
+    nonfinite: np.ndarray
+    measured: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+
+
+def _fold(
+    components: list[Jump], n: int, atol: float, rtol: float, bands: list[np.ndarray] | None
+) -> _Folded:
+    """:class:`_Folded` of ``n`` samples: the bound of a residual is ``atol + rtol · scale``,
+    widened to its band ``COVERAGE · δ`` where ``bands`` are given (measured data)."""
+    r, scaled, ratio = np.zeros(n), np.zeros(n), np.zeros(n)
+    nonfinite = np.zeros(n, dtype=bool)
+    inconclusive, beyond, within = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), np.ones(n, dtype=bool)
+    for i, c in enumerate(components):
+        rc = np.broadcast_to(magnitude(c.value), (n,))
+        sc = np.broadcast_to(c.scale, (n,))
+        bound = atol + rtol * sc
+        if bands is not None:
+            band = bands[i]
+            inconclusive |= (band > bound) & (rc <= band)
+            with np.errstate(invalid="ignore"):
+                beyond |= ~(rc - band <= bound)  # a residual that is not finite is beyond
+                within &= rc + band <= bound
+            bound = np.maximum(bound, band)
+        np.maximum(r, rc, out=r)
+        np.maximum(scaled, np.divide(rc, sc, out=np.zeros(n), where=sc > 0), out=scaled)
+        q = np.divide(rc, bound, out=np.where(rc > 0, np.inf, 0.0), where=bound > 0)
+        # an overflowed residual or scale (inputs too large for float64) fails, never passes
+        finite = np.isfinite(rc) & np.isfinite(sc)
+        if not finite.all():
+            nonfinite |= ~finite
+            q = np.where(finite, q, np.inf)
+            r = np.where(np.isfinite(r), r, np.inf)
+        np.maximum(ratio, q, out=ratio)
+    return _Folded(r, scaled, ratio, nonfinite, None if bands is None else (inconclusive, beyond, within))
+
+
 class _CheckAccumulator:
     """Running max residual, max scaled residual and worst sample of one check.
 
@@ -118,36 +163,18 @@ class _CheckAccumulator:
         offset: int = 0,
         applies: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        r = np.zeros(n)
-        scaled = np.zeros(n)
-        ratio = np.zeros(n)
-        beyond = np.zeros(n, dtype=bool)
-        within = np.ones(n, dtype=bool)
-        for i, c in enumerate(components):
-            rc = np.broadcast_to(magnitude(c.value), (n,))
-            sc = np.broadcast_to(c.scale, (n,))
-            bound = self.atol + self.rtol * sc
-            if deltas is not None:
-                band = COVERAGE * np.broadcast_to(deltas[i], (n,))
-                self.inconclusive |= bool(((band > bound) & (rc <= band)).any())
-                self.max_u = max(self.max_u or 0.0, float(deltas[i].max()))
-                with np.errstate(invalid="ignore"):
-                    beyond |= ~(rc - band <= bound)  # a residual that is not finite is beyond
-                    within &= rc + band <= bound
-                bound = np.maximum(bound, band)
-            np.maximum(r, rc, out=r)
-            np.maximum(scaled, np.divide(rc, sc, out=np.zeros(n), where=sc > 0), out=scaled)
-            q = np.divide(rc, bound, out=np.where(rc > 0, np.inf, 0.0), where=bound > 0)
-            # an overflowed residual or scale (inputs too large for float64) fails, never passes
-            finite = np.isfinite(rc) & np.isfinite(sc)
-            if not finite.all():
-                self.nonfinite = True
-                q = np.where(finite, q, np.inf)
-                r = np.where(np.isfinite(r), r, np.inf)
-            np.maximum(ratio, q, out=ratio)
-        if self.frames is not None and deltas is not None:
-            self.frames.add(offset, beyond, within, applies)
-        return r, scaled, ratio
+        bands = None if deltas is None else [COVERAGE * np.broadcast_to(d, (n,)) for d in deltas]
+        folded = _fold(components, n, self.atol, self.rtol, bands)
+        self.nonfinite |= bool(folded.nonfinite.any())
+        if deltas is not None:
+            assert folded.measured is not None  # (bands given)
+            inconclusive, beyond, within = folded.measured
+            self.inconclusive |= bool(inconclusive.any())
+            if deltas:
+                self.max_u = max(self.max_u or 0.0, max(float(d.max()) for d in deltas))
+            if self.frames is not None:
+                self.frames.add(offset, beyond, within, applies)
+        return folded.r, folded.scaled, folded.ratio
 
     def _finite(
         self, components: list[Jump], n: int
@@ -1798,22 +1825,7 @@ class _Split:
     def add(self, accs: list[_CheckAccumulator], parts: list[Jump]) -> None:
         """:meth:`_CheckAccumulator.add` of each case's rows (its :meth:`~_CheckAccumulator.ratios`,
         which :meth:`~_CheckAccumulator._finite` equals where it applies; no uncertainties)."""
-        total, atol, rtol = self.total, accs[0].atol, accs[0].rtol
-        r, scaled, ratio = np.zeros(total), np.zeros(total), np.zeros(total)
-        nonfinite = np.zeros(total, dtype=bool)
-        for c in parts:
-            rc = np.broadcast_to(magnitude(c.value), (total,))
-            sc = np.broadcast_to(c.scale, (total,))
-            bound = atol + rtol * sc
-            np.maximum(r, rc, out=r)
-            np.maximum(scaled, np.divide(rc, sc, out=np.zeros(total), where=sc > 0), out=scaled)
-            q = np.divide(rc, bound, out=np.where(rc > 0, np.inf, 0.0), where=bound > 0)
-            finite = np.isfinite(rc) & np.isfinite(sc)
-            if not finite.all():
-                nonfinite |= ~finite
-                q = np.where(finite, q, np.inf)
-                r = np.where(np.isfinite(r), r, np.inf)
-            np.maximum(ratio, q, out=ratio)
+        r, scaled, ratio, nonfinite, _ = _fold(parts, self.total, accs[0].atol, accs[0].rtol, None)
         ratios = self.each(ratio)
         worst = ratios.argmax(axis=1)
         columns = zip(
